@@ -1,0 +1,32 @@
+//! Time the nominal study of one controller on one thread.
+//!
+//! `cargo run --release --example one_controller -- pd`
+
+use naive_control::control::ControllerId;
+use naive_control::experiment::{run_study_serial, Study};
+use naive_control::sim::SimConfig;
+
+fn main() {
+    let id: ControllerId = std::env::args()
+        .nth(1)
+        .unwrap_or_else(|| "pd".into())
+        .parse()
+        .expect("a controller id");
+    let study = Study::nominal(
+        vec![id.build_nominal().expect("nominal tuning")],
+        SimConfig::default(),
+    );
+    let start = std::time::Instant::now();
+    let result = run_study_serial(&study);
+    let seconds = start.elapsed().as_secs_f64();
+    let steps: u64 = result.controllers[0].points[0]
+        .runs
+        .iter()
+        .map(|r| r.steps)
+        .sum();
+    println!(
+        "{id}: {seconds:.3} s, {steps} steps, {:.1} ns/step, NAST {:?}",
+        seconds / steps as f64 * 1e9,
+        result.controllers[0].points[0].nast
+    );
+}

@@ -1,0 +1,160 @@
+//! The LQG compensators, full state (4)-(6) and output feedback (4), (5), (7).
+//!
+//! $$\dot x_c = (A - BK - LC)x_c + L y, \qquad u = -K x_c, \qquad x_c(0) = 0$$
+//! with `A = [[0, 1], [0, 0]]`, `B = [0, 1/m]ᵀ` (the controller's mass model), the LQR gain
+//! `K = R⁻¹Bᵀ P` for the state weight `Q = I` and control weight `R = r`, and the Kalman gain
+//! `L = Σ Cᵀ V⁻¹` for process noise entering through `B` (covariance `B w Bᵀ`) and measurement
+//! noise `V = v·I`. Full state: `C = I`, `r = 1.7`, `v = 1`, `w = 15` (6). Output feedback:
+//! `C = [1 0]`, `r = 4.5`, `v = 1`, `w = 15` (7). The compensator is LTI, so its model sees the
+//! unsaturated `u` (SPEC §2). Both are second order and need the mass; unlike a static LQR,
+//! the full-state LQG feeds the measured state through the filter.
+
+use super::riccati::{kalman_gain, lqr_gain};
+use super::{Controller, Measurement, Properties, Sensing, SettlingBehaviour, MASS_MODEL};
+use crate::error::ConfigError;
+use crate::params::{Interval, ParamSpec, Params};
+use nalgebra::DMatrix;
+
+/// Tuning parameters of `lqg-fsf`.
+pub const PARAMS_FULL_STATE: &[ParamSpec] = &[
+    ParamSpec::real("r", 1.7, Interval::POSITIVE, "control weight R (Q = I)"),
+    ParamSpec::real(
+        "w",
+        15.0,
+        Interval::POSITIVE,
+        "process-noise intensity W (through B)",
+    ),
+    ParamSpec::real(
+        "v",
+        1.0,
+        Interval::POSITIVE,
+        "measurement-noise intensity V (V = v·I)",
+    ),
+    MASS_MODEL,
+];
+
+/// Tuning parameters of `lqg-of`.
+pub const PARAMS_OUTPUT: &[ParamSpec] = &[
+    ParamSpec::real("r", 4.5, Interval::POSITIVE, "control weight R (Q = I)"),
+    ParamSpec::real(
+        "w",
+        15.0,
+        Interval::POSITIVE,
+        "process-noise intensity W (through B)",
+    ),
+    ParamSpec::real(
+        "v",
+        1.0,
+        Interval::POSITIVE,
+        "measurement-noise intensity V",
+    ),
+    MASS_MODEL,
+];
+
+/// Table 1 row of `lqg-fsf`.
+pub const PROPERTIES_FULL_STATE: Properties = Properties {
+    name: "LQG Full State",
+    equations: "(4)-(6)",
+    kind: "LTI, Cont.",
+    measurements: "q1, q2",
+    order: 2,
+    mass_required: true,
+    settling: SettlingBehaviour::Infinite,
+    settling_time_choosable: None,
+    umax_choosable: false,
+};
+
+/// Table 1 row of `lqg-of`.
+pub const PROPERTIES_OUTPUT: Properties = Properties {
+    name: "LQG Output Feedback",
+    equations: "(4), (5), (7)",
+    measurements: "q1",
+    ..PROPERTIES_FULL_STATE
+};
+
+/// An LQG compensator (4)-(5).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Lqg {
+    /// `A_c = A − BK − LC`
+    pub a_c: [[f64; 2]; 2],
+    /// `B_c = L` (columns: position, velocity; the velocity column is zero for output feedback)
+    pub b_c: [[f64; 2]; 2],
+    /// `K` (`u = −K x_c`)
+    pub k: [f64; 2],
+    /// what `y` is
+    pub sensing: Sensing,
+}
+
+impl Lqg {
+    /// The full-state design (6).
+    pub fn full_state(p: &Params) -> Result<Self, ConfigError> {
+        Self::design(p, Sensing::FullState)
+    }
+
+    /// The output-feedback design (7).
+    pub fn output_feedback(p: &Params) -> Result<Self, ConfigError> {
+        Self::design(p, Sensing::Position)
+    }
+
+    fn design(p: &Params, sensing: Sensing) -> Result<Self, ConfigError> {
+        let (r, w, v, m) = (p.get("r"), p.get("w"), p.get("v"), p.get("m"));
+        let design_error = |e: super::riccati::RiccatiError| ConfigError::Design {
+            controller: p.controller().to_string(),
+            reason: e.to_string(),
+        };
+        let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 0.0, 0.0]);
+        let b = DMatrix::from_row_slice(2, 1, &[0.0, 1.0 / m]);
+        let q = DMatrix::identity(2, 2);
+        let k = lqr_gain(&a, &b, &q, &DMatrix::from_element(1, 1, r)).map_err(design_error)?;
+        let c = match sensing {
+            Sensing::FullState => DMatrix::identity(2, 2),
+            Sensing::Position => DMatrix::from_row_slice(1, 2, &[1.0, 0.0]),
+        };
+        let outputs = c.nrows();
+        let process = &b * w * b.transpose();
+        let noise = DMatrix::identity(outputs, outputs) * v;
+        let l = kalman_gain(&a, &c, &process, &noise).map_err(design_error)?;
+        let a_c = &a - &b * &k - &l * &c;
+        let mut b_c = [[0.0; 2]; 2];
+        for (i, row) in b_c.iter_mut().enumerate() {
+            for (j, entry) in row.iter_mut().enumerate().take(outputs) {
+                *entry = l[(i, j)];
+            }
+        }
+        Ok(Lqg {
+            a_c: [[a_c[(0, 0)], a_c[(0, 1)]], [a_c[(1, 0)], a_c[(1, 1)]]],
+            b_c,
+            k: [k[(0, 0)], k[(0, 1)]],
+            sensing,
+        })
+    }
+}
+
+impl Controller for Lqg {
+    /// The compensator state (the filter's estimate of `(q1, q2)`).
+    type State = [f64; 2];
+
+    fn sensing(&self) -> Sensing {
+        self.sensing
+    }
+
+    fn initial_state(&self, _y: &Measurement) -> [f64; 2] {
+        [0.0, 0.0]
+    }
+
+    #[inline(always)]
+    fn evaluate(&self, _tau: f64, xc: &[f64; 2], y: &Measurement) -> (f64, [f64; 2]) {
+        // Position-only designs have a zero velocity column, and their q2 is NaN by contract:
+        // never multiply it in.
+        let velocity = match self.sensing {
+            Sensing::FullState => y.q2,
+            Sensing::Position => 0.0,
+        };
+        let (a, b) = (&self.a_c, &self.b_c);
+        let dxc = [
+            a[0][0] * xc[0] + a[0][1] * xc[1] + b[0][0] * y.q1 + b[0][1] * velocity,
+            a[1][0] * xc[0] + a[1][1] * xc[1] + b[1][0] * y.q1 + b[1][1] * velocity,
+        ];
+        (-(self.k[0] * xc[0] + self.k[1] * xc[1]), dxc)
+    }
+}

@@ -1,0 +1,93 @@
+//! The minimum-time (bang–bang) controller, (8).
+//!
+//! $$u = -u_{max}\,\mathrm{sign}\!\left(q_2 + \mathrm{sign}(q_1)\sqrt{2|q_1|u_{max}/m}\right)$$
+//! and `u = −u_max sign(q1)` on the switching curve itself.
+//!
+//! The paper replaces the sign functions by a hyperbolic tangent of high slope to reduce
+//! chattering; SPEC §2 fixes the slope at 22 for both sign functions (the value that reproduces
+//! Table 1). `slope = 0` selects the pure sign law of (8). Needs the mass; measures `q1, q2`;
+//! zeroth order; `u_max = 1` nominally (the law never exceeds `u_max`).
+
+use super::{sign, Controller, Measurement, Properties, Sensing, SettlingBehaviour, MASS_MODEL};
+use crate::error::ConfigError;
+use crate::params::{Interval, ParamSpec, Params};
+
+/// Tuning parameters of `min-time`.
+pub const PARAMS: &[ParamSpec] = &[
+    ParamSpec::real("umax", 1.0, Interval::POSITIVE, "control amplitude u_max"),
+    ParamSpec::real(
+        "slope",
+        22.0,
+        Interval::NON_NEGATIVE,
+        "slope of tanh replacing sign (0 = the pure sign law of (8))",
+    ),
+    MASS_MODEL,
+];
+
+/// Table 1 row.
+pub const PROPERTIES: Properties = Properties {
+    name: "Minimum Time",
+    equations: "(8)",
+    kind: "NLTI, Disc.",
+    measurements: "q1, q2",
+    order: 0,
+    mass_required: true,
+    settling: SettlingBehaviour::Finite,
+    settling_time_choosable: Some(false),
+    umax_choosable: true,
+};
+
+/// Minimum-time law (8), optionally smoothed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MinimumTime {
+    /// control amplitude `u_max`
+    pub umax: f64,
+    /// tanh slope; `0` for the pure sign law
+    pub slope: f64,
+    /// controller's mass model `m`
+    pub mass: f64,
+}
+
+impl MinimumTime {
+    /// Build from validated parameters.
+    pub fn from_params(p: &Params) -> Result<Self, ConfigError> {
+        Ok(MinimumTime {
+            umax: p.get("umax"),
+            slope: p.get("slope"),
+            mass: p.get("m"),
+        })
+    }
+
+    #[inline(always)]
+    fn switch(&self, x: f64) -> f64 {
+        if self.slope > 0.0 {
+            (self.slope * x).tanh()
+        } else {
+            sign(x)
+        }
+    }
+}
+
+impl Controller for MinimumTime {
+    type State = [f64; 0];
+
+    fn sensing(&self) -> Sensing {
+        Sensing::FullState
+    }
+
+    fn initial_state(&self, _y: &Measurement) -> [f64; 0] {
+        []
+    }
+
+    #[inline(always)]
+    fn evaluate(&self, _tau: f64, _xc: &[f64; 0], y: &Measurement) -> (f64, [f64; 0]) {
+        let curve = self.switch(y.q1) * (2.0 * y.q1.abs() * self.umax / self.mass).sqrt();
+        let s = y.q2 + curve;
+        let u = if self.slope == 0.0 && s == 0.0 {
+            -self.umax * sign(y.q1)
+        } else {
+            -self.umax * self.switch(s)
+        };
+        (u, [])
+    }
+}

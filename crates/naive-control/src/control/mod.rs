@@ -1,0 +1,352 @@
+//! Controllers: the thirteen control laws of the study, one file per family.
+//!
+//! Every law implements [`Controller`]: it owns its continuous states, maps the measurement to
+//! a command `u` (before any actuator block and before the plant's unit saturation) and gives
+//! its states' derivatives. The time-varying laws (minimum energy, trap door) also say when they
+//! restart. [`ControllerId`] names the laws; [`AnyController`] holds a built, validated law and
+//! dispatches to the generic simulation once per run, so the step loop is monomorphised for each
+//! law (static dispatch in the hot path).
+
+mod adaptive;
+mod homogeneous;
+mod linear;
+mod lqg;
+mod minimum_energy;
+mod minimum_time;
+pub mod riccati;
+mod saturation;
+mod sliding_mode;
+mod trap_door;
+mod universal;
+
+pub use adaptive::DirectAdaptive;
+pub use homogeneous::Homogeneous;
+pub use linear::Pd;
+pub use lqg::Lqg;
+pub use minimum_energy::{MinimumEnergyClosedLoop, MinimumEnergyOpenLoop};
+pub use minimum_time::MinimumTime;
+pub use saturation::NestedSaturation;
+pub use sliding_mode::{ContinuousSlidingMode, DiscontinuousSlidingMode};
+pub use trap_door::TrapDoor;
+pub use universal::Universal;
+
+use crate::error::ConfigError;
+use crate::params::{ParamSpec, Params};
+use crate::sim::StateVector;
+use serde::Serialize;
+use std::fmt;
+use std::str::FromStr;
+
+/// What a controller measures: `C = I` (full state) or `C = [1 0]` (position only), (1)-(2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Sensing {
+    /// `y = (q1, q2)`
+    FullState,
+    /// `y = q1`
+    Position,
+}
+
+/// A measurement `y` handed to a controller.
+///
+/// For [`Sensing::Position`] the sensor sets `q2` to NaN, so a position-only law that read the
+/// velocity by mistake would poison its run and be caught as a non-finite (diverged) result.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Measurement {
+    /// measured position
+    pub q1: f64,
+    /// measured velocity (NaN when not measured)
+    pub q2: f64,
+}
+
+/// A control law with its own states.
+pub trait Controller: Clone + Send + Sync {
+    /// The controller's continuous states (`[f64; 0]` for static laws).
+    type State: StateVector;
+
+    /// What the law measures.
+    fn sensing(&self) -> Sensing;
+
+    /// The controller's states at `t = 0` given the first measurement.
+    fn initial_state(&self, y: &Measurement) -> Self::State;
+
+    /// The command `u` and `dxc/dt` at cycle time `tau` (time since the last restart, or since
+    /// `t = 0` for laws that never restart). The states are driven by this command, never by the
+    /// actuator's output.
+    fn evaluate(&self, tau: f64, xc: &Self::State, y: &Measurement) -> (f64, Self::State);
+
+    /// The period of the restarts, for the laws with a chosen settling time.
+    fn restart_period(&self) -> Option<f64> {
+        None
+    }
+
+    /// The states at a restart, from the measurement at that instant.
+    fn restart(&self, y: &Measurement) -> Self::State {
+        self.initial_state(y)
+    }
+}
+
+/// Theoretical settling behaviour (Table 1, "TSB").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SettlingBehaviour {
+    /// reaches the origin in finite time under nominal conditions
+    Finite,
+    /// approaches the origin asymptotically
+    Infinite,
+}
+
+/// The property columns of Table 1, as data of each controller.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Properties {
+    /// the paper's name of the controller
+    pub name: &'static str,
+    /// the paper's equation numbers for the law
+    pub equations: &'static str,
+    /// "Type": LTI/LTV/NLTI/NLTV and continuous/discontinuous control signal
+    pub kind: &'static str,
+    /// "Meas. Reqd."
+    pub measurements: &'static str,
+    /// "Order": number of controller states
+    pub order: u8,
+    /// "Mass Reqd.?"
+    pub mass_required: bool,
+    /// "TSB"
+    pub settling: SettlingBehaviour,
+    /// "TST Choose?" (`None` where the theoretical settling time is infinite)
+    pub settling_time_choosable: Option<bool>,
+    /// "u_max Choose?"
+    pub umax_choosable: bool,
+}
+
+macro_rules! controllers {
+    ($( $variant:ident => $id:literal, $params:path, $props:path, $ty:ty, $build:path; )*) => {
+        /// The stable identifiers of the controllers (SPEC §2).
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
+        pub enum ControllerId {
+            $(
+                #[doc = concat!("`", $id, "`")]
+                #[serde(rename = $id)]
+                $variant,
+            )*
+        }
+
+        impl ControllerId {
+            /// Every controller, in the order of Table 1.
+            pub const ALL: &'static [ControllerId] = &[$(ControllerId::$variant),*];
+
+            /// The id as used by the CLI, JSON and file names.
+            pub const fn as_str(self) -> &'static str {
+                match self { $(ControllerId::$variant => $id),* }
+            }
+
+            /// The tuning parameters with their nominal values and allowed ranges.
+            pub fn param_specs(self) -> &'static [ParamSpec] {
+                match self { $(ControllerId::$variant => $params),* }
+            }
+
+            /// The Table 1 property columns.
+            pub fn properties(self) -> Properties {
+                match self { $(ControllerId::$variant => $props),* }
+            }
+        }
+
+        /// A built law of any kind (the enum behind [`AnyController`]).
+        #[derive(Debug, Clone)]
+        pub enum Law {
+            $(
+                #[doc = concat!("`", $id, "`")]
+                $variant($ty),
+            )*
+        }
+
+        impl AnyController {
+            /// Build and validate the controller `id` from its parameters.
+            pub fn build(id: ControllerId, params: &Params) -> Result<Self, ConfigError> {
+                let law = match id {
+                    $(ControllerId::$variant => Law::$variant($build(params)?)),*
+                };
+                Ok(AnyController { params: params.clone(), law })
+            }
+
+            /// Which controller this is.
+            pub fn id(&self) -> ControllerId {
+                match self.law { $(Law::$variant(_) => ControllerId::$variant),* }
+            }
+        }
+
+        impl AnyController {
+            /// Call `visitor` with the concrete law: one `match` per run, then the visitor's
+            /// generic code is monomorphised for that law (static dispatch in the hot path).
+            pub fn visit<V: LawVisitor>(&self, visitor: V) -> V::Output {
+                match &self.law { $(Law::$variant(law) => visitor.visit(law)),* }
+            }
+        }
+    };
+}
+
+controllers! {
+    Pd => "pd", linear::PARAMS, linear::PROPERTIES, Pd, Pd::from_params;
+    LqgFullState => "lqg-fsf", lqg::PARAMS_FULL_STATE, lqg::PROPERTIES_FULL_STATE, Lqg, Lqg::full_state;
+    LqgOutput => "lqg-of", lqg::PARAMS_OUTPUT, lqg::PROPERTIES_OUTPUT, Lqg, Lqg::output_feedback;
+    MinimumTime => "min-time", minimum_time::PARAMS, minimum_time::PROPERTIES, MinimumTime, MinimumTime::from_params;
+    MinimumEnergyOpenLoop => "min-energy-ol", minimum_energy::PARAMS, minimum_energy::PROPERTIES_OPEN_LOOP, MinimumEnergyOpenLoop, MinimumEnergyOpenLoop::from_params;
+    MinimumEnergyClosedLoop => "min-energy-cl", minimum_energy::PARAMS, minimum_energy::PROPERTIES_CLOSED_LOOP, MinimumEnergyClosedLoop, MinimumEnergyClosedLoop::from_params;
+    Saturation => "saturation", saturation::PARAMS, saturation::PROPERTIES, NestedSaturation, NestedSaturation::from_params;
+    TrapDoor => "trap-door", trap_door::PARAMS, trap_door::PROPERTIES, TrapDoor, TrapDoor::from_params;
+    DiscontinuousSlidingMode => "dsmc", sliding_mode::PARAMS_DISCONTINUOUS, sliding_mode::PROPERTIES_DISCONTINUOUS, DiscontinuousSlidingMode, DiscontinuousSlidingMode::from_params;
+    ContinuousSlidingMode => "csmc", sliding_mode::PARAMS_CONTINUOUS, sliding_mode::PROPERTIES_CONTINUOUS, ContinuousSlidingMode, ContinuousSlidingMode::from_params;
+    Homogeneous => "homogeneous", homogeneous::PARAMS, homogeneous::PROPERTIES, Homogeneous, Homogeneous::from_params;
+    DirectAdaptive => "direct-adaptive", adaptive::PARAMS, adaptive::PROPERTIES, DirectAdaptive, DirectAdaptive::from_params;
+    Universal => "universal", universal::PARAMS, universal::PROPERTIES, Universal, Universal::from_params;
+}
+
+/// Generic code to run on whichever concrete law an [`AnyController`] holds.
+pub trait LawVisitor {
+    /// What the visit returns.
+    type Output;
+    /// Run on the concrete law.
+    fn visit<C: Controller>(self, law: &C) -> Self::Output;
+}
+
+/// A built, validated controller: its law and the parameters it was built from.
+#[derive(Debug, Clone)]
+pub struct AnyController {
+    params: Params,
+    /// the law itself (match on it, or reach it generically with [`AnyController::visit`])
+    pub law: Law,
+}
+
+impl AnyController {
+    /// The parameters the controller was built from.
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+}
+
+impl ControllerId {
+    /// The nominal (paper) parameters of this controller.
+    pub fn nominal_params(self) -> Params {
+        Params::nominal(self.as_str(), self.param_specs())
+    }
+
+    /// Build the controller with its nominal tuning.
+    pub fn build_nominal(self) -> Result<AnyController, ConfigError> {
+        AnyController::build(self, &self.nominal_params())
+    }
+
+    /// The known ids, comma separated (for messages).
+    pub fn known() -> String {
+        ControllerId::ALL
+            .iter()
+            .map(|c| c.as_str())
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+}
+
+impl fmt::Display for ControllerId {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl FromStr for ControllerId {
+    type Err = ConfigError;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        ControllerId::ALL
+            .iter()
+            .copied()
+            .find(|c| c.as_str() == s.trim())
+            .ok_or_else(|| ConfigError::UnknownController {
+                id: s.to_string(),
+                known: ControllerId::known(),
+            })
+    }
+}
+
+/// `sat_ε(u)` of the paper's notation: `u` clipped to `[−ε, ε]`.
+#[inline(always)]
+pub fn sat(eps: f64, u: f64) -> f64 {
+    u.clamp(-eps, eps)
+}
+
+/// `sign(u)` of the paper's notation, with `sign(0) = 0` (unlike `f64::signum`).
+#[inline(always)]
+pub fn sign(u: f64) -> f64 {
+    if u > 0.0 {
+        1.0
+    } else if u < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
+
+/// `sign(x)·|x|^p`, the signed power used by the finite-time laws.
+#[inline(always)]
+pub fn signed_power(x: f64, p: f64) -> f64 {
+    if x == 0.0 {
+        0.0
+    } else {
+        sign(x) * x.abs().powf(p)
+    }
+}
+
+/// The mass-model parameter shared by the laws that need the mass (SPEC §2).
+pub(crate) const MASS_MODEL: ParamSpec = ParamSpec::real(
+    "m",
+    1.0,
+    crate::params::Interval::POSITIVE,
+    "the controller's model of the mass (the nominal m = 1, whatever the true mass)",
+);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ids_round_trip_and_every_controller_builds_nominally() {
+        assert_eq!(ControllerId::ALL.len(), 13);
+        for &id in ControllerId::ALL {
+            assert_eq!(id.as_str().parse::<ControllerId>().unwrap(), id);
+            let c = id.build_nominal().unwrap();
+            assert_eq!(c.id(), id);
+            assert_eq!(id.nominal_params().specs().len(), id.param_specs().len());
+        }
+        assert!("nope".parse::<ControllerId>().is_err());
+    }
+
+    #[test]
+    fn order_matches_state_dimension() {
+        for &id in ControllerId::ALL {
+            let c = id.build_nominal().unwrap();
+            let dim = c.visit(StateDim);
+            // The open-loop minimum-energy law holds its sample (q10, q20) as a constant state;
+            // the paper counts it as zeroth order.
+            let expected = match id {
+                ControllerId::MinimumEnergyOpenLoop => 2,
+                _ => id.properties().order as usize,
+            };
+            assert_eq!(dim, expected, "{id}");
+        }
+    }
+
+    struct StateDim;
+    impl LawVisitor for StateDim {
+        type Output = usize;
+        fn visit<C: Controller>(self, _: &C) -> usize {
+            <C::State as StateVector>::DIM
+        }
+    }
+
+    #[test]
+    fn sign_and_signed_power_follow_the_paper() {
+        assert_eq!(sign(0.0), 0.0);
+        assert_eq!(sign(-2.0), -1.0);
+        assert_eq!(signed_power(-8.0, 1.0 / 3.0), -2.0);
+        assert_eq!(signed_power(0.0, 0.5), 0.0);
+        assert_eq!(sat(0.5, 2.0), 0.5);
+    }
+}

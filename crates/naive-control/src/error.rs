@@ -1,0 +1,84 @@
+//! Typed errors of the library. Variants carry the physics: the parameter, its value and the
+//! range it must lie in, so the CLI can print one message that names what is wrong.
+
+use thiserror::Error;
+
+/// A configuration that cannot be simulated: refused before anything runs.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum ConfigError {
+    /// An identifier that names no controller.
+    #[error("unknown controller '{id}' (known: {known})")]
+    UnknownController {
+        /// what was asked for
+        id: String,
+        /// the known ids, comma separated
+        known: String,
+    },
+    /// A parameter name the controller does not have.
+    #[error("controller '{controller}' has no parameter '{name}' (its parameters: {known})")]
+    UnknownParameter {
+        /// controller id
+        controller: String,
+        /// the unknown name
+        name: String,
+        /// the controller's parameter names
+        known: String,
+    },
+    /// A value outside the range that keeps the law valid.
+    #[error("{name} = {value} is out of range: {allowed}")]
+    OutOfRange {
+        /// qualified parameter name, e.g. `pd.k1` or `dt`
+        name: String,
+        /// the offending value
+        value: f64,
+        /// the allowed range, in words
+        allowed: String,
+    },
+    /// A `--set` item or a number that does not parse.
+    #[error("malformed {what} '{text}': {reason}")]
+    Malformed {
+        /// what was being parsed
+        what: &'static str,
+        /// the text given
+        text: String,
+        /// why it does not parse
+        reason: String,
+    },
+    /// A controller whose design step (e.g. a Riccati equation) has no valid solution.
+    #[error("controller '{controller}' cannot be designed: {reason}")]
+    Design {
+        /// controller id
+        controller: String,
+        /// the reason
+        reason: String,
+    },
+}
+
+/// A failure while writing results (reports, plots).
+#[derive(Debug, Error)]
+pub enum OutputError {
+    /// An I/O error on a named path.
+    #[error("cannot write {path}: {source}")]
+    Io {
+        /// the path
+        path: String,
+        /// the cause
+        source: std::io::Error,
+    },
+    /// A plot that could not be drawn.
+    #[error("cannot draw {path}: {reason}")]
+    Plot {
+        /// the path
+        path: String,
+        /// the cause
+        reason: String,
+    },
+    /// Serialisation failed.
+    #[error("cannot serialise {what}: {reason}")]
+    Serialize {
+        /// what was serialised
+        what: String,
+        /// the cause
+        reason: String,
+    },
+}

@@ -1,0 +1,195 @@
+//! A study's results in the shape of SPEC §5, and the study-level metrics.
+//!
+//! **NAST** is the maximum AST over the initial conditions, defined only when every run
+//! settled; **max energy** likewise is the maximum of `∫₀^AST sat(u)² dt` over the runs, only
+//! when all settled (Table 1).
+
+use super::Study;
+use crate::metrics::CHATTER_FLAG_PER_SECOND;
+use crate::sim::{Outcome, RunResult};
+use serde::Serialize;
+use std::collections::BTreeMap;
+
+/// One run as it appears in the JSON.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunRecord {
+    /// initial position
+    pub q10: f64,
+    /// initial velocity
+    pub q20: f64,
+    /// achieved settling time, s (null unless settled)
+    pub ast: Option<f64>,
+    /// `settled`, `not_settled` or `diverged`
+    pub outcome: &'static str,
+    /// time of divergence, s (diverged runs only)
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub diverged_at: Option<f64>,
+    /// the last inward crossing of a run that entered too late to count as settled
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub late_entry: Option<f64>,
+    /// `∫₀^AST sat(u)² dt` (null unless settled)
+    pub energy: Option<f64>,
+    /// peak applied input `|sat(u)|`
+    pub peak_u: f64,
+    /// peak command `|u|` before saturation
+    pub peak_command: f64,
+    /// sign changes of the applied input per second after 1 s
+    pub chattering: f64,
+    /// whether `chattering` exceeds the flag threshold
+    pub chattering_flag: bool,
+    /// RK4 steps taken
+    pub steps: u64,
+}
+
+impl From<&RunResult> for RunRecord {
+    fn from(r: &RunResult) -> Self {
+        RunRecord {
+            q10: r.q10,
+            q20: r.q20,
+            ast: r.ast(),
+            outcome: r.outcome.name(),
+            diverged_at: match r.outcome {
+                Outcome::Diverged { at } => Some(at),
+                _ => None,
+            },
+            late_entry: match r.outcome {
+                Outcome::NotSettled { late_entry } => late_entry,
+                _ => None,
+            },
+            energy: r.energy,
+            peak_u: r.peak_applied,
+            peak_command: r.peak_command,
+            chattering: r.chattering,
+            chattering_flag: r.chattering > CHATTER_FLAG_PER_SECOND,
+            steps: r.steps,
+        }
+    }
+}
+
+/// One grid point of one controller.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PointResult {
+    /// the swept value (null for the nominal study)
+    pub value: Option<f64>,
+    /// maximum AST over the runs (null unless every run settled)
+    pub nast: Option<f64>,
+    /// runs that settled
+    pub settled: usize,
+    /// runs that diverged
+    pub diverged: usize,
+    /// maximum energy over the runs (null unless every run settled)
+    pub max_energy: Option<f64>,
+    /// largest chattering rate over the runs
+    pub max_chattering: f64,
+    /// runs flagged as chattering
+    pub chattering_runs: usize,
+    /// the runs, in the order of the initial conditions
+    pub runs: Vec<RunRecord>,
+}
+
+impl PointResult {
+    fn gather(value: Option<f64>, runs: &[RunResult]) -> Self {
+        let records: Vec<RunRecord> = runs.iter().map(RunRecord::from).collect();
+        let settled = runs.iter().filter(|r| r.ast().is_some()).count();
+        let all_settled = settled == runs.len() && !runs.is_empty();
+        let max_of = |f: &dyn Fn(&RunResult) -> Option<f64>| -> Option<f64> {
+            if !all_settled {
+                return None;
+            }
+            runs.iter().filter_map(f).reduce(f64::max)
+        };
+        PointResult {
+            value,
+            nast: max_of(&|r| r.ast()),
+            settled,
+            diverged: runs
+                .iter()
+                .filter(|r| matches!(r.outcome, Outcome::Diverged { .. }))
+                .count(),
+            max_energy: max_of(&|r| r.energy),
+            max_chattering: runs.iter().map(|r| r.chattering).fold(0.0, f64::max),
+            chattering_runs: records.iter().filter(|r| r.chattering_flag).count(),
+            runs: records,
+        }
+    }
+}
+
+/// One controller's results over the grid.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ControllerResult {
+    /// controller id
+    pub id: &'static str,
+    /// the parameters it ran with
+    pub params: BTreeMap<&'static str, f64>,
+    /// one point per grid value
+    pub points: Vec<PointResult>,
+}
+
+/// A study's results (SPEC §5).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StudyResult {
+    /// test id
+    pub test: String,
+    /// the swept parameter (null for the nominal study)
+    pub parameter: Option<String>,
+    /// the grid values
+    pub values: Vec<Option<f64>>,
+    /// integration step, s
+    pub dt: f64,
+    /// horizon, s
+    pub horizon: f64,
+    /// settling-circle radius
+    pub settle_radius: f64,
+    /// the chattering flag threshold, sign changes per second
+    pub chattering_threshold: f64,
+    /// library version
+    pub version: &'static str,
+    /// per controller, in the order asked
+    pub controllers: Vec<ControllerResult>,
+}
+
+impl StudyResult {
+    /// Gather runs (in the study's order: controller, condition, initial condition).
+    pub fn gather(study: &Study, runs: &[RunResult]) -> Self {
+        let per_point = study.initial.len();
+        let per_controller = per_point * study.conditions.len();
+        let controllers = study
+            .controllers
+            .iter()
+            .enumerate()
+            .map(|(ci, controller)| ControllerResult {
+                id: controller.id().as_str(),
+                params: controller_params(controller),
+                points: study
+                    .conditions
+                    .iter()
+                    .enumerate()
+                    .map(|(pi, condition)| {
+                        let start = ci * per_controller + pi * per_point;
+                        PointResult::gather(condition.value, &runs[start..start + per_point])
+                    })
+                    .collect(),
+            })
+            .collect();
+        StudyResult {
+            test: study.test.clone(),
+            parameter: study.parameter.clone(),
+            values: study.conditions.iter().map(|c| c.value).collect(),
+            dt: study.config.dt,
+            horizon: study.config.horizon,
+            settle_radius: study.config.settle_radius,
+            chattering_threshold: CHATTER_FLAG_PER_SECOND,
+            version: crate::VERSION,
+            controllers,
+        }
+    }
+
+    /// The result of one controller, by id.
+    pub fn controller(&self, id: &str) -> Option<&ControllerResult> {
+        self.controllers.iter().find(|c| c.id == id)
+    }
+}
+
+fn controller_params(controller: &crate::control::AnyController) -> BTreeMap<&'static str, f64> {
+    controller.params().iter().collect()
+}

@@ -1,0 +1,50 @@
+//! # naive-control
+//!
+//! Naive control: take controllers tuned under ideal conditions and find out, by simulation,
+//! how they behave when the world is not ideal. This crate reproduces Rao & Bernstein,
+//! "Naive Control of the Double Integrator" (IEEE Control Systems Magazine, 2001); equation
+//! numbers `(N)` in the docs refer to that paper.
+//!
+//! Every experiment is one closed loop, simulated many times:
+//!
+//! ```text
+//!   Sensor ──► Controller ──► Actuator (sat₁) ──► Plant ──┐
+//!     ▲                                                    │
+//!     └──────────── measurement y = C x ◄──────────────────┘
+//! ```
+//!
+//! - [`plant`]: the double integrator (1)-(2) with its off-nominal parameters;
+//! - [`control`]: the thirteen laws, each citing its equation, with its Table 1 properties;
+//! - [`sim`]: the RK4 driver and the typed [`sim::Outcome`] of a run;
+//! - [`metrics`]: settling time, energy, chattering;
+//! - [`experiment`]: the initial conditions and the nominal study, run in parallel;
+//! - [`report`]: Table 1, phase portraits, the `reproduce` report.
+//!
+//! ```
+//! use naive_control::control::ControllerId;
+//! use naive_control::experiment::{run_study, Study};
+//! use naive_control::sim::SimConfig;
+//!
+//! let pd = ControllerId::Pd.build_nominal().unwrap();
+//! let config = SimConfig::new(1e-2, 60.0).unwrap();
+//! let study = run_study(&Study::nominal(vec![pd], config));
+//! let point = &study.controllers[0].points[0];
+//! assert_eq!(point.settled, 20);
+//! assert!(point.nast.unwrap() > 10.0);
+//! ```
+
+#![deny(missing_docs)]
+
+pub mod actuator;
+pub mod control;
+pub mod error;
+pub mod experiment;
+pub mod metrics;
+pub mod params;
+pub mod plant;
+pub mod report;
+pub mod sensor;
+pub mod sim;
+
+/// The library's version, reported in every study's JSON.
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");

@@ -1,0 +1,11 @@
+//! Metrics computed while a run is integrated: settling (AST), energy, peak input, chattering.
+//!
+//! They are fed one integration step at a time by the driver and keep O(1) state, so a run
+//! needs no trajectory storage. Study-level metrics (NAST, maximum energy) are in
+//! [`crate::experiment`].
+
+mod chattering;
+mod settling;
+
+pub use chattering::{ChatterCounter, CHATTER_DEADBAND, CHATTER_FLAG_PER_SECOND};
+pub use settling::SettlingTracker;

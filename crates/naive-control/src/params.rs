@@ -1,0 +1,295 @@
+//! Named, range-checked controller parameters.
+//!
+//! Every controller declares its tuning parameters as a static table of [`ParamSpec`]s (name,
+//! nominal value, allowed range, meaning). Overrides arrive by name (`--set pd.k1=1.2`, a
+//! config file, the tuner) and are checked against the table before any simulation runs.
+
+use crate::error::ConfigError;
+use serde::Serialize;
+use std::fmt;
+
+/// One end of an allowed interval.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub enum Bound {
+    /// No limit on this side.
+    Unbounded,
+    /// The end value itself is allowed.
+    Closed(f64),
+    /// The end value itself is not allowed.
+    Open(f64),
+}
+
+/// An allowed interval for a parameter value.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Interval {
+    /// lower end
+    pub lo: Bound,
+    /// upper end
+    pub hi: Bound,
+}
+
+impl Interval {
+    /// `(0, ∞)`
+    pub const POSITIVE: Interval = Interval {
+        lo: Bound::Open(0.0),
+        hi: Bound::Unbounded,
+    };
+    /// `[0, ∞)`
+    pub const NON_NEGATIVE: Interval = Interval {
+        lo: Bound::Closed(0.0),
+        hi: Bound::Unbounded,
+    };
+    /// `(0, 1)`
+    pub const UNIT_OPEN: Interval = Interval {
+        lo: Bound::Open(0.0),
+        hi: Bound::Open(1.0),
+    };
+    /// `[lo, hi]`
+    pub const fn closed(lo: f64, hi: f64) -> Interval {
+        Interval {
+            lo: Bound::Closed(lo),
+            hi: Bound::Closed(hi),
+        }
+    }
+
+    /// Whether `x` lies in the interval (non-finite values never do).
+    pub fn contains(&self, x: f64) -> bool {
+        if !x.is_finite() {
+            return false;
+        }
+        let lo_ok = match self.lo {
+            Bound::Unbounded => true,
+            Bound::Closed(v) => x >= v,
+            Bound::Open(v) => x > v,
+        };
+        let hi_ok = match self.hi {
+            Bound::Unbounded => true,
+            Bound::Closed(v) => x <= v,
+            Bound::Open(v) => x < v,
+        };
+        lo_ok && hi_ok
+    }
+}
+
+impl fmt::Display for Interval {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.lo {
+            Bound::Unbounded => write!(f, "(-inf")?,
+            Bound::Closed(v) => write!(f, "[{v}")?,
+            Bound::Open(v) => write!(f, "({v}")?,
+        }
+        match self.hi {
+            Bound::Unbounded => write!(f, ", inf)"),
+            Bound::Closed(v) => write!(f, ", {v}]"),
+            Bound::Open(v) => write!(f, ", {v})"),
+        }
+    }
+}
+
+/// The declaration of one tuning parameter.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ParamSpec {
+    /// name used by `--set ID.NAME=VALUE`, configs and JSON
+    pub name: &'static str,
+    /// the paper's nominal value
+    pub nominal: f64,
+    /// values that keep the law valid
+    pub allowed: Interval,
+    /// whether only integers are allowed (e.g. the trap door's n, p)
+    pub integer: bool,
+    /// what the parameter means, with its symbol in the paper
+    pub doc: &'static str,
+}
+
+impl ParamSpec {
+    /// A real-valued parameter.
+    pub const fn real(
+        name: &'static str,
+        nominal: f64,
+        allowed: Interval,
+        doc: &'static str,
+    ) -> Self {
+        ParamSpec {
+            name,
+            nominal,
+            allowed,
+            integer: false,
+            doc,
+        }
+    }
+
+    /// An integer-valued parameter.
+    pub const fn integer(
+        name: &'static str,
+        nominal: f64,
+        allowed: Interval,
+        doc: &'static str,
+    ) -> Self {
+        ParamSpec {
+            name,
+            nominal,
+            allowed,
+            integer: true,
+            doc,
+        }
+    }
+
+    /// The range in words, for messages.
+    pub fn allowed_text(&self) -> String {
+        if self.integer {
+            format!("an integer in {}", self.allowed)
+        } else {
+            format!("{}", self.allowed)
+        }
+    }
+}
+
+/// Resolved parameter values of one controller: the nominal values with any overrides applied.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Params {
+    controller: &'static str,
+    specs: &'static [ParamSpec],
+    values: Vec<f64>,
+}
+
+impl Params {
+    /// The nominal values of a parameter table.
+    pub fn nominal(controller: &'static str, specs: &'static [ParamSpec]) -> Self {
+        Params {
+            controller,
+            specs,
+            values: specs.iter().map(|s| s.nominal).collect(),
+        }
+    }
+
+    /// Override one parameter by name, checking its range.
+    pub fn set(&mut self, name: &str, value: f64) -> Result<(), ConfigError> {
+        let index = self
+            .specs
+            .iter()
+            .position(|s| s.name == name)
+            .ok_or_else(|| ConfigError::UnknownParameter {
+                controller: self.controller.to_string(),
+                name: name.to_string(),
+                known: self
+                    .specs
+                    .iter()
+                    .map(|s| s.name)
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            })?;
+        let spec = &self.specs[index];
+        if !spec.allowed.contains(value) || (spec.integer && value.fract() != 0.0) {
+            return Err(ConfigError::OutOfRange {
+                name: format!("{}.{}", self.controller, name),
+                value,
+                allowed: spec.allowed_text(),
+            });
+        }
+        self.values[index] = value;
+        Ok(())
+    }
+
+    /// The value of a declared parameter.
+    ///
+    /// Names are compile-time constants of the controller that declared them, so a miss is a
+    /// programming error caught by every test that builds the controller.
+    pub fn get(&self, name: &str) -> f64 {
+        match self.specs.iter().position(|s| s.name == name) {
+            Some(i) => self.values[i],
+            None => unreachable!("parameter '{name}' is not declared by {}", self.controller),
+        }
+    }
+
+    /// `(name, value)` pairs in declaration order.
+    pub fn iter(&self) -> impl Iterator<Item = (&'static str, f64)> + '_ {
+        self.specs
+            .iter()
+            .zip(&self.values)
+            .map(|(s, v)| (s.name, *v))
+    }
+
+    /// The declarations.
+    pub fn specs(&self) -> &'static [ParamSpec] {
+        self.specs
+    }
+
+    /// The controller id these parameters belong to.
+    pub fn controller(&self) -> &'static str {
+        self.controller
+    }
+
+    /// An error naming a parameter whose value breaks a relation between parameters.
+    pub fn relation_error(&self, name: &str, allowed: String) -> ConfigError {
+        ConfigError::OutOfRange {
+            name: format!("{}.{}", self.controller, name),
+            value: self.get(name),
+            allowed,
+        }
+    }
+}
+
+/// Parse a number the way the CLI and configs accept it, naming it in the error.
+pub fn parse_number(what: &'static str, text: &str) -> Result<f64, ConfigError> {
+    let trimmed = text.trim();
+    let value: f64 = trimmed.parse().map_err(|_| ConfigError::Malformed {
+        what,
+        text: text.to_string(),
+        reason: "not a number".to_string(),
+    })?;
+    if !value.is_finite() {
+        return Err(ConfigError::Malformed {
+            what,
+            text: text.to_string(),
+            reason: "not a finite number".to_string(),
+        });
+    }
+    Ok(value)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const SPECS: &[ParamSpec] = &[
+        ParamSpec::real("k1", 1.0, Interval::POSITIVE, "gain"),
+        ParamSpec::integer("n", 0.0, Interval::NON_NEGATIVE, "index"),
+    ];
+
+    #[test]
+    fn intervals_respect_open_and_closed_ends() {
+        assert!(!Interval::POSITIVE.contains(0.0));
+        assert!(Interval::NON_NEGATIVE.contains(0.0));
+        assert!(!Interval::UNIT_OPEN.contains(1.0));
+        assert!(Interval::closed(1.0, 2.0).contains(2.0));
+        assert!(!Interval::POSITIVE.contains(f64::NAN));
+        assert_eq!(Interval::UNIT_OPEN.to_string(), "(0, 1)");
+    }
+
+    #[test]
+    fn set_checks_name_range_and_integrality() {
+        let mut p = Params::nominal("pd", SPECS);
+        assert_eq!(p.get("k1"), 1.0);
+        p.set("k1", 2.5).unwrap();
+        assert_eq!(p.get("k1"), 2.5);
+        assert!(matches!(
+            p.set("k1", -1.0),
+            Err(ConfigError::OutOfRange { .. })
+        ));
+        assert!(matches!(
+            p.set("n", 0.5),
+            Err(ConfigError::OutOfRange { .. })
+        ));
+        assert!(matches!(
+            p.set("k9", 1.0),
+            Err(ConfigError::UnknownParameter { .. })
+        ));
+    }
+
+    #[test]
+    fn numbers_must_be_finite() {
+        assert_eq!(parse_number("x", " 1e-3 ").unwrap(), 1e-3);
+        assert!(parse_number("x", "inf").is_err());
+        assert!(parse_number("x", "1,2").is_err());
+    }
+}

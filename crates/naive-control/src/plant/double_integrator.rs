@@ -1,0 +1,138 @@
+//! The double integrator of (1)-(2), with the off-nominal parameters of the study.
+
+use super::Plant;
+use crate::error::ConfigError;
+
+/// `q1' = q2`, `q2' = f/m − a1·q2 − a0·q1` — (1)-(2) of the paper with `A` generalised so the
+/// pole-perturbation tests fit: `a0 = ωn²`, `a1 = 0` gives `1/(s² + ωn²)`; `a0 = a²`, `a1 = 2a`
+/// gives `1/(s + a)²`. The nominal plant is `m = 1`, `a0 = a1 = 0`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DoubleIntegrator {
+    /// true mass `m` (default: `1`)
+    mass: f64,
+    /// `1/m`, so the step loop multiplies instead of dividing
+    inverse_mass: f64,
+    /// stiffness coefficient `a0` (default: `0`)
+    a0: f64,
+    /// damping coefficient `a1` (default: `0`)
+    a1: f64,
+}
+
+impl Default for DoubleIntegrator {
+    fn default() -> Self {
+        Self::nominal()
+    }
+}
+
+impl DoubleIntegrator {
+    /// The nominal plant `1/s²` with `m = 1`.
+    pub const fn nominal() -> Self {
+        DoubleIntegrator {
+            mass: 1.0,
+            inverse_mass: 1.0,
+            a0: 0.0,
+            a1: 0.0,
+        }
+    }
+
+    /// The plant with true mass `m > 0` (the mass test).
+    pub fn with_mass(mass: f64) -> Result<Self, ConfigError> {
+        if !(mass.is_finite() && mass > 0.0) {
+            return Err(ConfigError::OutOfRange {
+                name: "mass".into(),
+                value: mass,
+                allowed: "(0, inf): the true mass must be positive".into(),
+            });
+        }
+        Ok(DoubleIntegrator {
+            mass,
+            inverse_mass: 1.0 / mass,
+            ..Self::nominal()
+        })
+    }
+
+    /// `1/(s² + ωn²)`: the poles moved apart on the imaginary axis.
+    pub fn imaginary_poles(omega_n: f64) -> Result<Self, ConfigError> {
+        if !(omega_n.is_finite() && omega_n >= 0.0) {
+            return Err(ConfigError::OutOfRange {
+                name: "omega_n".into(),
+                value: omega_n,
+                allowed: "[0, inf)".into(),
+            });
+        }
+        Ok(DoubleIntegrator {
+            a0: omega_n * omega_n,
+            ..Self::nominal()
+        })
+    }
+
+    /// `1/(s + a)²`: both poles moved to `−a` on the real axis (`a < 0` is unstable).
+    pub fn real_poles(a: f64) -> Result<Self, ConfigError> {
+        if !a.is_finite() {
+            return Err(ConfigError::OutOfRange {
+                name: "a".into(),
+                value: a,
+                allowed: "a finite number".into(),
+            });
+        }
+        Ok(DoubleIntegrator {
+            a0: a * a,
+            a1: 2.0 * a,
+            ..Self::nominal()
+        })
+    }
+
+    /// The true mass.
+    pub fn mass(&self) -> f64 {
+        self.mass
+    }
+}
+
+impl Plant for DoubleIntegrator {
+    type State = [f64; 2];
+
+    #[inline(always)]
+    fn initial_state(&self, q1: f64, q2: f64) -> [f64; 2] {
+        [q1, q2]
+    }
+
+    #[inline(always)]
+    fn derivative(&self, x: &[f64; 2], force: f64) -> [f64; 2] {
+        [
+            x[1],
+            force * self.inverse_mass - self.a1 * x[1] - self.a0 * x[0],
+        ]
+    }
+
+    #[inline(always)]
+    fn body(&self, x: &[f64; 2]) -> [f64; 2] {
+        *x
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rejects_non_positive_mass() {
+        assert!(DoubleIntegrator::with_mass(0.0).is_err());
+        assert!(DoubleIntegrator::with_mass(-1.0).is_err());
+        assert!(DoubleIntegrator::with_mass(f64::NAN).is_err());
+        assert_eq!(DoubleIntegrator::with_mass(2.0).unwrap().mass(), 2.0);
+    }
+
+    #[test]
+    fn pole_perturbations_have_the_stated_characteristic_polynomial() {
+        // x' = A x: characteristic polynomial s² + a1 s + a0.
+        let p = DoubleIntegrator::real_poles(0.2).unwrap();
+        assert_eq!(p.derivative(&[1.0, 0.0], 0.0), [0.0, -0.04]);
+        assert_eq!(p.derivative(&[0.0, 1.0], 0.0), [1.0, -0.4]);
+        let p = DoubleIntegrator::imaginary_poles(3.0).unwrap();
+        assert_eq!(p.derivative(&[1.0, 0.0], 0.0), [0.0, -9.0]);
+        assert_eq!(
+            DoubleIntegrator::nominal().derivative(&[3.0, 2.0], 0.5),
+            [2.0, 0.5]
+        );
+    }
+}

@@ -1,0 +1,21 @@
+//! Sensors: what the controller sees of the plant, `y = C x` of (1).
+//!
+//! Full-state feedback measures `y = (q1, q2)`, output feedback `y = q1`; an unmeasured
+//! velocity is handed over as NaN (see [`Measurement`]).
+
+use crate::control::{Measurement, Sensing};
+
+/// The ideal measurement of the body's `(q1, q2)` for a law that senses `sensing`.
+#[inline(always)]
+pub fn measure(sensing: Sensing, body: [f64; 2]) -> Measurement {
+    match sensing {
+        Sensing::FullState => Measurement {
+            q1: body[0],
+            q2: body[1],
+        },
+        Sensing::Position => Measurement {
+            q1: body[0],
+            q2: f64::NAN,
+        },
+    }
+}

@@ -1,0 +1,59 @@
+//! Fixed-size state vectors for the integrator.
+//!
+//! The closed loop's state is a plant state, a controller state and the running energy
+//! integral, each a plain `[f64; N]`; the integrator only needs `x + h·k`, so this small trait
+//! is all it asks of them. Arrays keep every step allocation-free and let the compiler unroll
+//! the RK4 update for each concrete size.
+
+/// A state the RK4 integrator can advance.
+pub trait StateVector: Copy + Send + Sync + std::fmt::Debug {
+    /// The number of components.
+    const DIM: usize;
+    /// All components zero.
+    fn zero() -> Self;
+    /// `self + h · k`.
+    fn add_scaled(&self, h: f64, k: &Self) -> Self;
+    /// `self + h/6 · (k1 + 2 k2 + 2 k3 + k4)`, the RK4 update.
+    fn rk4_update(&self, h: f64, k1: &Self, k2: &Self, k3: &Self, k4: &Self) -> Self;
+    /// Whether every component is finite.
+    fn is_finite(&self) -> bool;
+    /// The components.
+    fn as_slice(&self) -> &[f64];
+}
+
+impl<const N: usize> StateVector for [f64; N] {
+    const DIM: usize = N;
+
+    #[inline(always)]
+    fn zero() -> Self {
+        [0.0; N]
+    }
+
+    #[inline(always)]
+    fn add_scaled(&self, h: f64, k: &Self) -> Self {
+        let mut out = *self;
+        for i in 0..N {
+            out[i] += h * k[i];
+        }
+        out
+    }
+
+    #[inline(always)]
+    fn rk4_update(&self, h: f64, k1: &Self, k2: &Self, k3: &Self, k4: &Self) -> Self {
+        let mut out = *self;
+        let sixth = h / 6.0;
+        for i in 0..N {
+            out[i] += sixth * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+        }
+        out
+    }
+
+    #[inline(always)]
+    fn is_finite(&self) -> bool {
+        self.iter().all(|v| v.is_finite())
+    }
+
+    fn as_slice(&self) -> &[f64] {
+        self
+    }
+}
