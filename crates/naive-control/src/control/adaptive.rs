@@ -98,4 +98,10 @@ impl Controller for DirectAdaptive {
         let dk2 = l12 * p * q1 * q1 + (l12 + l2 * p) * q1 * q2 + l2 * q2 * q2;
         (-xc[0] * q1 - xc[1] * q2, [dk1, dk2])
     }
+
+    /// With frozen gains the loop is `s² + k2 s + k1`: stable only for positive gains (the
+    /// gains' further drift is of the order of `∫ q²`, negligible near the origin).
+    fn is_quiescent(&self, xc: &[f64; 2], _bound: f64) -> bool {
+        xc[0] > 0.0 && xc[1] > 0.0
+    }
 }

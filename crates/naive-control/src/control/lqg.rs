@@ -157,4 +157,8 @@ impl Controller for Lqg {
         ];
         (-(self.k[0] * xc[0] + self.k[1] * xc[1]), dxc)
     }
+
+    fn is_quiescent(&self, xc: &[f64; 2], bound: f64) -> bool {
+        super::all_within(xc, bound)
+    }
 }

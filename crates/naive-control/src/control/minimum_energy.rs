@@ -103,6 +103,11 @@ impl Controller for MinimumEnergyOpenLoop {
     fn restart_period(&self) -> Option<f64> {
         Some(self.tf)
     }
+
+    /// The held sample drives the whole cycle's input.
+    fn is_quiescent(&self, xc: &[f64; 2], bound: f64) -> bool {
+        super::all_within(xc, bound)
+    }
 }
 
 /// Closed-loop minimum-energy law (11)-(12), restarted every `t_f`.

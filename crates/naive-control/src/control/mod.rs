@@ -84,6 +84,19 @@ pub trait Controller: Clone + Send + Sync {
     fn restart(&self, y: &Measurement) -> Self::State {
         self.initial_state(y)
     }
+
+    /// Whether the law, with its states `xc`, is at rest near the origin: with the body within
+    /// `bound` of the origin it will keep it there. Used by the early-stop rule of
+    /// [`crate::sim::SimConfig::early_stop`]; laws whose states can hold energy or whose gain
+    /// can turn destabilising say so here.
+    fn is_quiescent(&self, _xc: &Self::State, _bound: f64) -> bool {
+        true
+    }
+}
+
+/// Whether every component of `x` is within `bound` of zero.
+pub(crate) fn all_within(x: &[f64], bound: f64) -> bool {
+    x.iter().all(|v| v.abs() <= bound)
 }
 
 /// Theoretical settling behaviour (Table 1, "TSB").

@@ -11,7 +11,7 @@
 //!
 //! Bad input gives a typed [`RiccatiError`], never a panic.
 
-use nalgebra::{stack, DMatrix, DVector, Schur, SymmetricEigen, SVD};
+use nalgebra::{DMatrix, DVector, SVD, Schur, SymmetricEigen};
 use thiserror::Error;
 
 type Mat = DMatrix<f64>;
@@ -111,8 +111,13 @@ fn symmetric_part(m: &Mat) -> Mat {
     (m + m.transpose()) * 0.5
 }
 
-fn is_symmetric(m: &Mat) -> bool {
-    (m - m.transpose()).norm() <= SYM_TOL * m.norm()
+/// The symmetric part of `m`, or `NotPositiveDefinite` if `m` is not symmetric.
+fn symmetrised(what: &'static str, m: &Mat) -> Result<Mat, RiccatiError> {
+    if (m - m.transpose()).norm() <= SYM_TOL * m.norm() {
+        Ok(symmetric_part(m))
+    } else {
+        Err(RiccatiError::NotPositiveDefinite { what })
+    }
 }
 
 /// Largest real part of the eigenvalues, or `None` if the Schur form did not converge.
@@ -152,15 +157,8 @@ impl Care {
             Err(RiccatiError::NoStabilizingSolution { .. }) => return Err(not_pd(r_name)),
             other => other?,
         }
-        if !is_symmetric(r) {
-            return Err(not_pd(r_name));
-        }
-        let r = symmetric_part(r);
+        let (q, r) = (symmetrised(q_name, q)?, symmetrised(r_name, r)?);
         let chol = r.clone().cholesky().ok_or(not_pd(r_name))?;
-        if !is_symmetric(q) {
-            return Err(not_pd(q_name));
-        }
-        let q = symmetric_part(q);
         let eig = SymmetricEigen::try_new(q.clone(), f64::EPSILON, EIG_MAX_ITER);
         if eig.is_none_or(|e| e.eigenvalues.min() < -SYM_TOL * q.norm()) {
             return Err(not_pd(q_name));
@@ -191,7 +189,13 @@ impl Care {
         if q_zero && max_real_part(&self.a).is_some_and(|re| re < 0.0) {
             return Ok(Mat::zeros(n, n));
         }
-        let h = stack![self.a, -&self.g; -&self.q, -self.a.transpose()];
+        // H = [[A, −G], [−Q, −Aᵀ]]
+        let h = Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
+            (true, true) => self.a[(i, j)],
+            (true, false) => -self.g[(i, j - n)],
+            (false, true) => -self.q[(i - n, j)],
+            (false, false) => -self.a[(j - n, i - n)],
+        });
         let (p, residual) = self.polish(graph_solution(&matrix_sign(&h)?, n)?);
         if residual.is_nan() || residual > RESIDUAL_TOL {
             return Err(RiccatiError::Inaccurate { residual });
@@ -217,7 +221,7 @@ impl Care {
                 break;
             };
             let res = self.residual(&x);
-            if !(res < best_res) {
+            if res.is_nan() || res >= best_res {
                 break;
             }
             (best_res, best) = (res, x);
@@ -260,11 +264,11 @@ fn matrix_sign(h: &Mat) -> Result<Mat, RiccatiError> {
 
 /// Solves [W12; W22 + I] P = −[W11 + I; W21] by SVD least squares and symmetrises.
 fn graph_solution(w: &Mat, n: usize) -> Result<Mat, RiccatiError> {
-    let id = Mat::identity(n, n);
-    let (w11, w12) = (w.view((0, 0), (n, n)), w.view((0, n), (n, n)));
-    let (w21, w22) = (w.view((n, 0), (n, n)), w.view((n, n), (n, n)));
-    let lhs = stack![w12; w22 + &id];
-    let rhs = -stack![w11 + &id; w21];
+    // W + I = [[W11 + I, W12], [W21, W22 + I]]: its right block column is the matrix,
+    // its left one the negated right-hand side.
+    let w_plus_i = w + Mat::identity(2 * n, 2 * n);
+    let lhs = w_plus_i.columns(n, n).into_owned();
+    let rhs = -w_plus_i.columns(0, n);
     let svd = SVD::try_new(lhs, true, true, f64::EPSILON, EIG_MAX_ITER)
         .ok_or_else(|| no_solution("SVD of the stable subspace did not converge"))?;
     let s_max = svd.singular_values.max();
@@ -297,10 +301,10 @@ fn relative_residual(a: &Mat, g: &Mat, q: &Mat, p: &Mat) -> f64 {
 }
 
 /// Stabilizing solution P (symmetric, PSD) of the continuous-time algebraic Riccati
-/// equation
-///   Aᵀ P + P A − P B R⁻¹ Bᵀ P + Q = 0,
-/// for n = A.nrows() in 1..=8, B n×m, Q n×n symmetric PSD, R m×m symmetric positive
-/// definite. "Stabilizing" means A − B R⁻¹ Bᵀ P is Hurwitz, which is checked.
+/// equation `Aᵀ P + P A − P B R⁻¹ Bᵀ P + Q = 0`, for n = A.nrows() in 1..=8, B n×m,
+/// Q n×n symmetric PSD, R m×m symmetric positive definite.
+///
+/// "Stabilizing" means that A − B R⁻¹ Bᵀ P is Hurwitz; this is checked before returning.
 pub fn solve_care(
     a: &DMatrix<f64>,
     b: &DMatrix<f64>,
@@ -326,6 +330,9 @@ pub fn care_residual(
     if shapes != [(n, n), (n, n), (m, m), (n, n)] {
         return f64::INFINITY;
     }
+    if m == 0 {
+        return relative_residual(a, &Mat::zeros(n, n), q, p);
+    }
     match r.clone().lu().solve(&b.transpose()) {
         Some(rinv_bt) => relative_residual(a, &(b * rinv_bt), q, p),
         None => f64::INFINITY,
@@ -344,10 +351,9 @@ pub fn lqr_gain(
 }
 
 /// Steady-state Kalman–Bucy gain L = Σ Cᵀ V⁻¹ (n×p) where Σ solves the filter Riccati
-/// equation
-///   A Σ + Σ Aᵀ − Σ Cᵀ V⁻¹ C Σ + W = 0   (W = process-noise covariance, n×n,
-///   V = measurement noise, p×p),
-/// obtained by duality: solve_care(Aᵀ, Cᵀ, W, V). A − L C is then Hurwitz.
+/// equation `A Σ + Σ Aᵀ − Σ Cᵀ V⁻¹ C Σ + W = 0` (W = process-noise covariance, n×n,
+/// V = measurement-noise covariance, p×p), obtained by duality as
+/// `solve_care(Aᵀ, Cᵀ, W, V)`. A − L C is then Hurwitz.
 pub fn kalman_gain(
     a: &DMatrix<f64>,
     c: &DMatrix<f64>,
@@ -424,6 +430,21 @@ mod tests {
     }
 
     #[test]
+    fn newton_kleinman_polish_recovers_from_a_perturbed_start() {
+        let (a, b) = double_integrator();
+        let care = Care::new(&a, &b, &Mat::identity(2, 2), &s(1.0), CARE_NAMES).unwrap();
+        let exact = dmatrix![3f64.sqrt(), 1.0; 1.0, 3f64.sqrt()];
+        let start = &exact * (1.0 + 1e-5);
+        let (p, res) = care.polish(start.clone());
+        println!(
+            "polish: residual {:.1e} -> {res:.1e}",
+            care.residual(&start)
+        );
+        assert!(res < 1e-14);
+        assert_relative_eq!(p, exact, max_relative = 1e-12);
+    }
+
+    #[test]
     fn random_systems_have_small_residual_and_stable_closed_loop() {
         let mut rng = Lcg(0x5eed_1234_abcd_0001);
         let mut worst: f64 = 0.0;
@@ -495,10 +516,13 @@ mod tests {
     fn kalman_gain_by_duality() {
         let (a, b) = double_integrator();
         let w = &b * 15.0 * b.transpose();
-        let l = check_filter(&a, &dmatrix![1.0, 0.0], &w, &s(1.0));
-        // Position measurement of a double integrator: L = [√2 (w/v)^¼, √(w/v)].
-        let l_exact = dmatrix![2f64.sqrt() * 15f64.powf(0.25); 15f64.sqrt()];
-        assert_relative_eq!(l, l_exact, max_relative = 1e-10);
+        for v in [1.0, 0.25] {
+            let l = check_filter(&a, &dmatrix![1.0, 0.0], &w, &s(v));
+            // Position measurement of a double integrator: L = [√2 (w/v)^¼, √(w/v)].
+            let ratio: f64 = 15.0 / v;
+            let l_exact = dmatrix![2f64.sqrt() * ratio.powf(0.25); ratio.sqrt()];
+            assert_relative_eq!(l, l_exact, max_relative = 1e-10);
+        }
         let id = Mat::identity(2, 2);
         assert_eq!(check_filter(&a, &id, &w, &id).shape(), (2, 2));
     }
@@ -508,54 +532,49 @@ mod tests {
         use RiccatiError::*;
         let (a, b) = double_integrator();
         let (q, r, id9) = (Mat::identity(2, 2), s(1.0), Mat::identity(9, 9));
-        let col9 = Mat::from_element(9, 1, 1.0);
-        assert_eq!(solve_care(&id9, &col9, &id9, &r), Err(Size { n: 9 }));
-        let empty = Mat::zeros(0, 0);
-        assert_eq!(
-            solve_care(&empty, &empty, &empty, &empty),
-            Err(Size { n: 0 })
+        let (col9, empty) = (Mat::from_element(9, 1, 1.0), Mat::zeros(0, 0));
+        let not_pd = |what| NotPositiveDefinite { what };
+        let dim = |what, expected, found| Dimension {
+            what,
+            expected,
+            found,
+        };
+        let reason = "A has a non-finite entry".to_string();
+        let (c, c3, b3) = (
+            dmatrix![1.0, 0.0],
+            dmatrix![1.0, 0.0, 0.0],
+            dmatrix![0.0; 1.0; 0.0],
         );
-        for bad in [0.0, -1.0, f64::NAN] {
-            let err = solve_care(&a, &b, &q, &s(bad));
-            assert_eq!(err, Err(NotPositiveDefinite { what: "R" }));
+        let (asym, a23, a_inf) = (
+            dmatrix![1.0, 1.0; 0.0, 1.0],
+            Mat::zeros(2, 3),
+            &a * f64::INFINITY,
+        );
+        let cases = [
+            (solve_care(&id9, &col9, &id9, &r), Size { n: 9 }),
+            (solve_care(&empty, &empty, &empty, &empty), Size { n: 0 }),
+            (solve_care(&a, &b, &q, &s(0.0)), not_pd("R")),
+            (solve_care(&a, &b, &q, &s(-1.0)), not_pd("R")),
+            (solve_care(&a, &b, &q, &s(f64::NAN)), not_pd("R")),
+            (solve_care(&a, &q, &q, &asym), not_pd("R")),
+            (solve_care(&a, &b, &-&q, &r), not_pd("Q")),
+            (solve_care(&a, &b, &asym, &r), not_pd("Q")),
+            (solve_care(&a, &b3, &q, &r), dim("B", (2, 1), (3, 1))),
+            (solve_care(&a23, &b, &q, &r), dim("A", (2, 2), (2, 3))),
+            (solve_care(&a, &b, &q, &q), dim("R", (1, 1), (2, 2))),
+            (lqr_gain(&a, &b, &r, &r), dim("Q", (2, 2), (1, 1))),
+            (
+                lqr_gain(&a_inf, &b, &q, &r),
+                NoStabilizingSolution { reason },
+            ),
+            // Kalman errors name the filter matrices.
+            (kalman_gain(&a, &c3, &q, &r), dim("C", (1, 2), (1, 3))),
+            (kalman_gain(&a, &c, &r, &r), dim("W", (2, 2), (1, 1))),
+            (kalman_gain(&a, &c, &q, &s(0.0)), not_pd("V")),
+        ];
+        for (got, want) in cases {
+            assert_eq!(got, Err(want));
         }
-        let asymmetric = dmatrix![1.0, 0.5; 0.0, 1.0];
-        let err = solve_care(&a, &q, &q, &asymmetric);
-        assert_eq!(err, Err(NotPositiveDefinite { what: "R" }));
-        assert_eq!(
-            solve_care(&a, &b, &-&q, &r),
-            Err(NotPositiveDefinite { what: "Q" })
-        );
-        let (expected, found) = ((2, 1), (3, 1));
-        let err = solve_care(&a, &dmatrix![0.0; 1.0; 0.0], &q, &r);
-        assert_eq!(
-            err,
-            Err(Dimension {
-                what: "B",
-                expected,
-                found
-            })
-        );
-        let err = solve_care(&Mat::zeros(2, 3), &b, &q, &r);
-        assert!(matches!(err, Err(Dimension { what: "A", .. })));
-        let err = solve_care(&a, &b, &q, &q);
-        assert!(matches!(err, Err(Dimension { what: "R", .. })));
-        let a_inf = dmatrix![0.0, f64::INFINITY; 0.0, 0.0];
-        let err = solve_care(&a_inf, &b, &q, &r);
-        assert!(matches!(err, Err(NoStabilizingSolution { .. })));
-        // Kalman errors name the filter matrices.
-        let (expected, found) = ((1, 2), (1, 3));
-        let err = kalman_gain(&a, &dmatrix![1.0, 0.0, 0.0], &q, &r);
-        assert_eq!(
-            err,
-            Err(Dimension {
-                what: "C",
-                expected,
-                found
-            })
-        );
-        let err = kalman_gain(&a, &dmatrix![1.0, 0.0], &q, &s(0.0));
-        assert_eq!(err, Err(NotPositiveDefinite { what: "V" }));
     }
 
     #[test]

@@ -103,6 +103,11 @@ impl Controller for TrapDoor {
     fn restart_period(&self) -> Option<f64> {
         Some(self.tf)
     }
+
+    /// The virtual mass can hold energy that the coupling spring hands back to the body.
+    fn is_quiescent(&self, xc: &[f64; 2], bound: f64) -> bool {
+        super::all_within(xc, bound)
+    }
 }
 
 #[cfg(test)]

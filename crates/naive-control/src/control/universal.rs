@@ -80,4 +80,11 @@ impl Controller for Universal {
         let log_k = xc[0].ln().max(0.0);
         (-log_k * log_k.sqrt().cos() * s, [s * s])
     }
+
+    /// With the gain frozen the law is a PD of gain `log k · cos(√log k)`: it holds the body at
+    /// the origin only while that gain is positive.
+    fn is_quiescent(&self, xc: &[f64; 1], _bound: f64) -> bool {
+        let log_k = xc[0].ln().max(0.0);
+        log_k * log_k.sqrt().cos() > 0.0
+    }
 }

@@ -39,6 +39,8 @@ pub struct RunRecord {
     pub chattering_flag: bool,
     /// RK4 steps taken
     pub steps: u64,
+    /// when the run ended (horizon, divergence or early stop), s
+    pub end_time: f64,
 }
 
 impl From<&RunResult> for RunRecord {
@@ -62,6 +64,7 @@ impl From<&RunResult> for RunRecord {
             chattering: r.chattering,
             chattering_flag: r.chattering > CHATTER_FLAG_PER_SECOND,
             steps: r.steps,
+            end_time: r.end_time,
         }
     }
 }

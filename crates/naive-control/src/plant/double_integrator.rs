@@ -125,9 +125,9 @@ mod tests {
     #[test]
     fn pole_perturbations_have_the_stated_characteristic_polynomial() {
         // x' = A x: characteristic polynomial s² + a1 s + a0.
-        let p = DoubleIntegrator::real_poles(0.2).unwrap();
-        assert_eq!(p.derivative(&[1.0, 0.0], 0.0), [0.0, -0.04]);
-        assert_eq!(p.derivative(&[0.0, 1.0], 0.0), [1.0, -0.4]);
+        let p = DoubleIntegrator::real_poles(0.25).unwrap();
+        assert_eq!(p.derivative(&[1.0, 0.0], 0.0), [0.0, -0.0625]);
+        assert_eq!(p.derivative(&[0.0, 1.0], 0.0), [1.0, -0.5]);
         let p = DoubleIntegrator::imaginary_poles(3.0).unwrap();
         assert_eq!(p.derivative(&[1.0, 0.0], 0.0), [0.0, -9.0]);
         assert_eq!(

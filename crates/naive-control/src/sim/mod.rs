@@ -40,6 +40,18 @@ pub struct SimConfig {
     pub divergence_norm: f64,
     /// chattering is counted from this time on (default: `1` s)
     pub chatter_from: f64,
+    /// Stop a run once it is at rest deep inside the settling circle (default: `true`).
+    ///
+    /// **Rule.** At a grid point where the body is inside the settling circle, within
+    /// `quiet_ratio · settle_radius` of the origin, and the law reports itself quiescent
+    /// ([`Controller::is_quiescent`]: its own states small, its gains stabilising), the run
+    /// stops: nothing after that instant can move the last inward crossing. The test
+    /// `early_stop_gives_the_full_horizon_ast` checks that every nominal run gives bit-for-bit
+    /// the same outcome and AST with and without the rule. Chattering is then rated over
+    /// `[1 s, end of run]`.
+    pub early_stop: bool,
+    /// see `early_stop` (default: `1e-4`)
+    pub quiet_ratio: f64,
 }
 
 impl Default for SimConfig {
@@ -51,6 +63,8 @@ impl Default for SimConfig {
             late_fraction: 0.9,
             divergence_norm: 1e6,
             chatter_from: 1.0,
+            early_stop: true,
+            quiet_ratio: 1e-4,
         }
     }
 }
@@ -234,6 +248,7 @@ pub fn simulate<P: Plant, C: Controller, O: Observer>(
     let mut peak_command: f64 = 0.0;
     let mut steps: u64 = 0;
     let mut diverged_at = None;
+    let quiet = config.quiet_ratio * config.settle_radius;
 
     let mut n: u64 = 0;
     let mut t = 0.0;
@@ -294,6 +309,14 @@ pub fn simulate<P: Plant, C: Controller, O: Observer>(
         t = t_next;
         if lands_on_grid {
             n += 1;
+            if config.early_stop
+                && settling.entry().is_some()
+                && body_next[0].abs() <= quiet
+                && body_next[1].abs() <= quiet
+                && law.is_quiescent(&x.law, quiet)
+            {
+                break;
+            }
         }
         if restarts_after {
             if let Some(period) = period {
@@ -339,5 +362,6 @@ pub fn simulate<P: Plant, C: Controller, O: Observer>(
         peak_command,
         chattering: chatter.rate(t),
         steps,
+        end_time: t,
     }
 }

@@ -75,6 +75,8 @@ pub struct RunResult {
     pub chattering: f64,
     /// RK4 steps taken (restart instants split a step in two)
     pub steps: u64,
+    /// when the run ended: the horizon, the divergence, or an early stop, s
+    pub end_time: f64,
 }
 
 impl RunResult {
