@@ -44,6 +44,7 @@ pub mod params;
 pub mod plant;
 pub mod report;
 pub mod sensor;
+pub mod setup;
 pub mod sim;
 
 /// The library's version, reported in every study's JSON.

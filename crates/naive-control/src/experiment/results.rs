@@ -41,6 +41,10 @@ pub struct RunRecord {
     pub steps: u64,
     /// when the run ended (horizon, divergence or early stop), s
     pub end_time: f64,
+    /// position when the run ended
+    pub q1_end: f64,
+    /// velocity when the run ended
+    pub q2_end: f64,
 }
 
 impl From<&RunResult> for RunRecord {
@@ -65,6 +69,8 @@ impl From<&RunResult> for RunRecord {
             chattering_flag: r.chattering > CHATTER_FLAG_PER_SECOND,
             steps: r.steps,
             end_time: r.end_time,
+            q1_end: r.final_body[0],
+            q2_end: r.final_body[1],
         }
     }
 }

@@ -363,5 +363,6 @@ pub fn simulate<P: Plant, C: Controller, O: Observer>(
         chattering: chatter.rate(t),
         steps,
         end_time: t,
+        final_body: plant.body(&x.plant),
     }
 }

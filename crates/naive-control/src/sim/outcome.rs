@@ -77,6 +77,8 @@ pub struct RunResult {
     pub steps: u64,
     /// when the run ended: the horizon, the divergence, or an early stop, s
     pub end_time: f64,
+    /// the body's `(q1, q2)` when the run ended
+    pub final_body: [f64; 2],
 }
 
 impl RunResult {

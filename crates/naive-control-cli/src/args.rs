@@ -1,0 +1,132 @@
+//! The command line, declared with clap.
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use std::path::PathBuf;
+
+/// Naive control of the double integrator: controllers tuned under ideal conditions,
+/// simulated under non-ideal ones (Rao & Bernstein, IEEE CSM 2001).
+#[derive(Debug, Parser)]
+#[command(name = "naive-control", version, about, long_about = None)]
+#[command(after_help = "Example:\n  naive-control reproduce            # the whole study into report/\n  naive-control nominal --controllers pd,csmc")]
+pub struct Cli {
+    /// the command
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The commands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// List the controllers with their Table 1 properties and tuning parameters.
+    #[command(after_help = "Example:\n  naive-control list\n  naive-control list --format json")]
+    List {
+        /// output format (default: table on a terminal, json otherwise)
+        #[arg(long, value_enum)]
+        format: Option<ListFormat>,
+    },
+    /// Run the nominal study (Table 1): every controller from the 20 initial conditions.
+    #[command(after_help = "Example:\n  naive-control nominal --controllers pd,lqg-fsf --set pd.k1=1.2 --format json")]
+    Nominal {
+        /// which controllers and how
+        #[command(flatten)]
+        selection: Selection,
+        /// step and horizon
+        #[command(flatten)]
+        run: RunOptions,
+        /// output format (default: table on a terminal, json otherwise)
+        #[arg(long, value_enum)]
+        format: Option<StudyFormat>,
+    },
+    /// Simulate one trajectory and print t, q1, q2, controller states, u and the applied u.
+    #[command(after_help = "Example:\n  naive-control simulate --controller trap-door --q1 5 --q2 0 --svg trap-door.svg > run.csv")]
+    Simulate {
+        /// controller id (see `naive-control list`)
+        #[arg(long)]
+        controller: String,
+        /// initial position q1(0)
+        #[arg(long, allow_hyphen_values = true)]
+        q1: String,
+        /// initial velocity q2(0)
+        #[arg(long, allow_hyphen_values = true)]
+        q2: String,
+        /// parameter override ID.PARAM=VALUE (repeatable), e.g. pd.k1=1.2
+        #[arg(long = "set", value_name = "ID.PARAM=VALUE")]
+        set: Vec<String>,
+        /// step and horizon
+        #[command(flatten)]
+        run: RunOptions,
+        /// keep every N-th integration step in the output
+        #[arg(long, default_value_t = 10)]
+        every: u64,
+        /// output format
+        #[arg(long, value_enum, default_value_t = TrajectoryFormat::Csv)]
+        format: TrajectoryFormat,
+        /// also draw the time histories to this SVG file
+        #[arg(long)]
+        svg: Option<PathBuf>,
+    },
+    /// Reproduce the paper: Table 1 (ours vs the paper's) and the phase portraits of Figs. 1–3.
+    #[command(after_help = "Example:\n  naive-control reproduce --out report")]
+    Reproduce {
+        /// output folder
+        #[arg(long, default_value = "report")]
+        out: PathBuf,
+        /// step and horizon
+        #[command(flatten)]
+        run: RunOptions,
+    },
+}
+
+/// Which controllers, with which parameters.
+#[derive(Debug, Args)]
+pub struct Selection {
+    /// comma-separated controller ids (default: all thirteen)
+    #[arg(long, value_name = "ID,ID,...")]
+    pub controllers: Option<String>,
+    /// parameter override ID.PARAM=VALUE (repeatable), e.g. pd.k1=1.2
+    #[arg(long = "set", value_name = "ID.PARAM=VALUE")]
+    pub set: Vec<String>,
+}
+
+/// Integration settings.
+#[derive(Debug, Args)]
+pub struct RunOptions {
+    /// RK4 step in seconds
+    #[arg(long, default_value = "0.001", allow_hyphen_values = true)]
+    pub dt: String,
+    /// simulated time in seconds
+    #[arg(long, default_value = "200", allow_hyphen_values = true)]
+    pub horizon: String,
+    /// simulate every run to the horizon (no early stop once settled)
+    #[arg(long)]
+    pub full_horizon: bool,
+}
+
+/// Formats of `list`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ListFormat {
+    /// aligned text
+    Table,
+    /// one JSON document
+    Json,
+}
+
+/// Formats of a study.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum StudyFormat {
+    /// aligned text
+    Table,
+    /// one JSON document (SPEC §5)
+    Json,
+    /// one row per run
+    Csv,
+}
+
+/// Formats of a trajectory.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum TrajectoryFormat {
+    /// one row per sample
+    Csv,
+    /// one JSON document
+    Json,
+}

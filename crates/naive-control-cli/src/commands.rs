@@ -1,0 +1,197 @@
+//! The commands: each turns validated arguments into a library call and prints the result.
+
+use crate::args::{Cli, Command, ListFormat, RunOptions, Selection, StudyFormat, TrajectoryFormat};
+use crate::render;
+use anyhow::{Context, Result};
+use indicatif::{ProgressBar, ProgressStyle};
+use naive_control::control::ControllerId;
+use naive_control::experiment::{run_observed, run_study_with_progress, Study};
+use naive_control::params::parse_number;
+use naive_control::plant::DoubleIntegrator;
+use naive_control::report::{reproduce, ReproduceOptions};
+use naive_control::setup::{build_controllers, parse_controller_list, Override};
+use naive_control::sim::{SimConfig, TrajectoryRecorder};
+use std::io::{IsTerminal, Write};
+
+/// Run one command.
+pub fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        Command::List { format } => list(format),
+        Command::Nominal {
+            selection,
+            run,
+            format,
+        } => nominal(&selection, &run, format),
+        Command::Simulate {
+            controller,
+            q1,
+            q2,
+            set,
+            run,
+            every,
+            format,
+            svg,
+        } => simulate(&controller, &q1, &q2, &set, &run, every, format, svg),
+        Command::Reproduce { out, run } => reproduce_command(out, &run),
+    }
+}
+
+fn sim_config(run: &RunOptions) -> Result<SimConfig> {
+    let dt = parse_number("--dt", &run.dt)?;
+    let horizon = parse_number("--horizon", &run.horizon)?;
+    let mut config = SimConfig::new(dt, horizon)?;
+    config.early_stop = !run.full_horizon;
+    Ok(config)
+}
+
+fn overrides(set: &[String]) -> Result<Vec<Override>> {
+    Ok(set
+        .iter()
+        .map(|s| s.parse::<Override>())
+        .collect::<Result<Vec<_>, _>>()?)
+}
+
+fn stdout_is_terminal() -> bool {
+    std::io::stdout().is_terminal()
+}
+
+/// A progress bar on a terminal; hidden when stderr is piped.
+fn progress(total: usize, what: &str) -> ProgressBar {
+    if !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::new(total as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} runs ({elapsed})")
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    bar.set_message(what.to_string());
+    bar
+}
+
+fn print(text: &str) -> Result<()> {
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
+        // A closed pipe (`| head`) is not a failure of ours.
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        other => other.context("cannot write to standard output"),
+    }
+}
+
+fn list(format: Option<ListFormat>) -> Result<()> {
+    let format = format.unwrap_or(if stdout_is_terminal() {
+        ListFormat::Table
+    } else {
+        ListFormat::Json
+    });
+    match format {
+        ListFormat::Table => print(&render::controller_table()),
+        ListFormat::Json => print(&render::controller_json()?),
+    }
+}
+
+fn nominal(selection: &Selection, run: &RunOptions, format: Option<StudyFormat>) -> Result<()> {
+    let config = sim_config(run)?;
+    let ids = parse_controller_list(selection.controllers.as_deref())?;
+    let controllers = build_controllers(&ids, &overrides(&selection.set)?)?;
+    let study = Study::nominal(controllers, config);
+    let bar = progress(study.run_count(), "nominal");
+    let result = run_study_with_progress(&study, &|| bar.inc(1));
+    bar.finish_and_clear();
+    let format = format.unwrap_or(if stdout_is_terminal() {
+        StudyFormat::Table
+    } else {
+        StudyFormat::Json
+    });
+    match format {
+        StudyFormat::Table => print(&render::study_table(&result)),
+        StudyFormat::Json => print(&(serde_json::to_string_pretty(&result)? + "\n")),
+        StudyFormat::Csv => print(&render::study_csv(&result)),
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn simulate(
+    controller: &str,
+    q1: &str,
+    q2: &str,
+    set: &[String],
+    run: &RunOptions,
+    every: u64,
+    format: TrajectoryFormat,
+    svg: Option<std::path::PathBuf>,
+) -> Result<()> {
+    let config = sim_config(run)?;
+    let id: ControllerId = controller.parse()?;
+    let q10 = parse_number("--q1", q1)?;
+    let q20 = parse_number("--q2", q2)?;
+    if every == 0 {
+        return Err(naive_control::error::ConfigError::OutOfRange {
+            name: "--every".into(),
+            value: 0.0,
+            allowed: "an integer ≥ 1".into(),
+        }
+        .into());
+    }
+    let law = build_controllers(&[id], &overrides(set)?)?.remove(0);
+    let expected = (config.horizon / config.dt) as usize;
+    let mut recorder = TrajectoryRecorder::new(every, expected);
+    let result = run_observed(
+        &DoubleIntegrator::nominal(),
+        &law,
+        &config,
+        [q10, q20],
+        &mut recorder,
+    );
+    let trajectory = recorder.finish();
+    if let Some(path) = &svg {
+        let title = format!(
+            "{} ({id}) from ({q10}, {q20}): {}",
+            id.properties().name,
+            result.outcome
+        );
+        naive_control::report::trajectory_plot::draw_trajectory(path, &title, &trajectory)?;
+    }
+    eprintln!("{id} from ({q10}, {q20}): {}", result.outcome);
+    match format {
+        TrajectoryFormat::Csv => print(&render::trajectory_csv(&trajectory)),
+        TrajectoryFormat::Json => print(&render::trajectory_json(&law, &config, &result, &trajectory)?),
+    }
+}
+
+fn reproduce_command(out: std::path::PathBuf, run: &RunOptions) -> Result<()> {
+    let config = sim_config(run)?;
+    let options = ReproduceOptions {
+        out_dir: out.clone(),
+        config,
+    };
+    let total: usize = naive_control::report::sections()
+        .iter()
+        .map(|s| s.run_count())
+        .sum();
+    let bar = progress(total, "reproduce");
+    let started = std::time::Instant::now();
+    let summaries = reproduce(&options, &|| bar.inc(1))?;
+    bar.finish_and_clear();
+    let mut text = String::new();
+    for s in &summaries {
+        text.push_str(&format!("{}\n  {}\n", s.title, s.summary));
+        for (file, _) in &s.files {
+            text.push_str(&format!("  wrote {}\n", out.join(file).display()));
+        }
+    }
+    text.push_str(&format!(
+        "report written to {} in {:.1} s (start at {})\n",
+        out.display(),
+        started.elapsed().as_secs_f64(),
+        out.join("index.md").display()
+    ));
+    eprint!("{text}");
+    for s in &summaries {
+        if let Some(display) = &s.display {
+            print(display)?;
+        }
+    }
+    Ok(())
+}

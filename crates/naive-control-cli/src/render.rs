@@ -1,0 +1,239 @@
+//! Text renderings of the library's results: aligned tables, CSV and JSON.
+
+use anyhow::Result;
+use naive_control::control::{AnyController, ControllerId, SettlingBehaviour};
+use naive_control::experiment::StudyResult;
+use naive_control::report::paper::table1_row;
+use naive_control::sim::{RunResult, SimConfig, Trajectory};
+use serde_json::json;
+use std::fmt::Write;
+
+fn opt(v: Option<f64>, digits: usize) -> String {
+    v.map_or_else(|| "—".to_string(), |v| format!("{v:.digits$}"))
+}
+
+/// `list` as aligned text.
+pub fn controller_table() -> String {
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "{:<16} {:<28} {:<10} {:<12} {:<9} {:>5} {:>5} {:<7} {:>4} {:>5}  parameters (nominal)",
+        "id", "name", "eq.", "type", "meas.", "order", "mass", "TSB", "TST", "u_max"
+    );
+    for &id in ControllerId::ALL {
+        let p = id.properties();
+        let params = id
+            .param_specs()
+            .iter()
+            .map(|s| format!("{}={}", s.name, trim(s.nominal)))
+            .collect::<Vec<_>>()
+            .join(" ");
+        let _ = writeln!(
+            out,
+            "{:<16} {:<28} {:<10} {:<12} {:<9} {:>5} {:>5} {:<7} {:>4} {:>5}  {}",
+            id.as_str(),
+            p.name,
+            p.equations,
+            p.kind,
+            p.measurements,
+            p.order,
+            yn(p.mass_required),
+            match p.settling {
+                SettlingBehaviour::Finite => "finite",
+                SettlingBehaviour::Infinite => "inf",
+            },
+            p.settling_time_choosable.map_or("—", yn),
+            yn(p.umax_choosable),
+            params
+        );
+    }
+    out.push_str("\nOverride any parameter with --set ID.PARAM=VALUE; `naive-control list --format json` gives the allowed ranges.\n");
+    out
+}
+
+fn yn(b: bool) -> &'static str {
+    if b {
+        "Y"
+    } else {
+        "N"
+    }
+}
+
+fn trim(v: f64) -> String {
+    let s = format!("{v:.6}");
+    s.trim_end_matches('0').trim_end_matches('.').to_string()
+}
+
+/// `list` as JSON.
+pub fn controller_json() -> Result<String> {
+    let controllers: Vec<_> = ControllerId::ALL
+        .iter()
+        .map(|&id| {
+            json!({
+                "id": id.as_str(),
+                "properties": id.properties(),
+                "params": id.param_specs().iter().map(|s| json!({
+                    "name": s.name,
+                    "nominal": s.nominal,
+                    "allowed": s.allowed_text(),
+                    "integer": s.integer,
+                    "doc": s.doc,
+                })).collect::<Vec<_>>(),
+            })
+        })
+        .collect();
+    Ok(serde_json::to_string_pretty(&json!({
+        "version": naive_control::VERSION,
+        "controllers": controllers
+    }))? + "\n")
+}
+
+/// A study as aligned text: one line per controller and grid point.
+pub fn study_table(result: &StudyResult) -> String {
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "test {} · dt {} s · horizon {} s · settling circle {}",
+        result.test, result.dt, result.horizon, result.settle_radius
+    );
+    let _ = writeln!(
+        out,
+        "{:<16} {:>8} {:>9} {:>8} {:>9} {:>10} {:>11} {:>11}",
+        "id", "value", "NAST (s)", "settled", "diverged", "max energy", "chatter /s", "paper NAST"
+    );
+    for c in &result.controllers {
+        let paper = c
+            .id
+            .parse::<ControllerId>()
+            .ok()
+            .and_then(table1_row)
+            .and_then(|r| r.nast);
+        for p in &c.points {
+            let _ = writeln!(
+                out,
+                "{:<16} {:>8} {:>9} {:>5}/{:<2} {:>9} {:>10} {:>11} {:>11}",
+                c.id,
+                opt(p.value, 3),
+                opt(p.nast, 2),
+                p.settled,
+                p.runs.len(),
+                p.diverged,
+                opt(p.max_energy, 2),
+                format!(
+                    "{:.1}{}",
+                    p.max_chattering,
+                    if p.chattering_runs > 0 { " !" } else { "" }
+                ),
+                if result.test == "nominal" {
+                    opt(paper, 2)
+                } else {
+                    String::new()
+                }
+            );
+        }
+    }
+    let _ = writeln!(
+        out,
+        "NAST: the largest settling time over the 20 runs, — unless all settle. `!`: chattering above {} sign changes/s.",
+        result.chattering_threshold
+    );
+    out
+}
+
+/// A study as CSV: one row per run.
+pub fn study_csv(result: &StudyResult) -> String {
+    let mut out = String::from(
+        "test,id,value,q10,q20,outcome,ast,energy,peak_u,peak_command,chattering,end_time\n",
+    );
+    let cell = |v: Option<f64>| v.map_or(String::new(), |v| v.to_string());
+    for c in &result.controllers {
+        for p in &c.points {
+            for r in &p.runs {
+                let _ = writeln!(
+                    out,
+                    "{},{},{},{},{},{},{},{},{},{},{},{}",
+                    result.test,
+                    c.id,
+                    cell(p.value),
+                    r.q10,
+                    r.q20,
+                    r.outcome,
+                    cell(r.ast),
+                    cell(r.energy),
+                    r.peak_u,
+                    r.peak_command,
+                    r.chattering,
+                    r.end_time
+                );
+            }
+        }
+    }
+    out
+}
+
+/// A trajectory as CSV.
+pub fn trajectory_csv(trajectory: &Trajectory) -> String {
+    let mut out = String::from("t,q1,q2");
+    for k in 0..trajectory.controller_dim {
+        let _ = write!(out, ",xc{}", k + 1);
+    }
+    out.push_str(",u,u_applied\n");
+    for i in 0..trajectory.len() {
+        let _ = write!(
+            out,
+            "{},{},{}",
+            trajectory.t[i], trajectory.body[i][0], trajectory.body[i][1]
+        );
+        for v in trajectory.controller_state(i) {
+            let _ = write!(out, ",{v}");
+        }
+        let _ = writeln!(out, ",{},{}", trajectory.command[i], trajectory.applied[i]);
+    }
+    out
+}
+
+/// A trajectory and its run's metrics as JSON.
+pub fn trajectory_json(
+    law: &AnyController,
+    config: &SimConfig,
+    run: &RunResult,
+    trajectory: &Trajectory,
+) -> Result<String> {
+    let states: Vec<Vec<f64>> = (0..trajectory.controller_dim)
+        .map(|k| {
+            (0..trajectory.len())
+                .map(|i| trajectory.controller_state(i)[k])
+                .collect()
+        })
+        .collect();
+    let params: serde_json::Map<String, serde_json::Value> = law
+        .params()
+        .iter()
+        .map(|(k, v)| (k.to_string(), json!(v)))
+        .collect();
+    let doc = json!({
+        "id": law.id().as_str(),
+        "params": params,
+        "q10": run.q10,
+        "q20": run.q20,
+        "dt": config.dt,
+        "horizon": config.horizon,
+        "version": naive_control::VERSION,
+        "outcome": run.outcome.name(),
+        "ast": run.ast(),
+        "energy": run.energy,
+        "peak_u": run.peak_applied,
+        "peak_command": run.peak_command,
+        "chattering": run.chattering,
+        "end_time": run.end_time,
+        "samples": {
+            "t": trajectory.t,
+            "q1": trajectory.body.iter().map(|b| b[0]).collect::<Vec<_>>(),
+            "q2": trajectory.body.iter().map(|b| b[1]).collect::<Vec<_>>(),
+            "controller_states": states,
+            "u": trajectory.command,
+            "u_applied": trajectory.applied,
+        }
+    });
+    Ok(serde_json::to_string_pretty(&doc)? + "\n")
+}

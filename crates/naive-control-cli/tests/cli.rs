@@ -1,0 +1,233 @@
+//! End-to-end tests of the `naive-control` binary: output contracts (SPEC §5) and exit codes.
+
+use serde_json::Value;
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn naive_control(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_naive-control"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn stdout_json(output: &Output) -> Value {
+    assert!(
+        output.status.success(),
+        "failed: {}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    serde_json::from_slice(&output.stdout).expect("stdout is one JSON document")
+}
+
+/// The shared SPEC §5 checker, if this checkout sits beside `shared/` (as in CI).
+fn spec_checker() -> Option<PathBuf> {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../../shared/tools/check-study-json.py");
+    path.exists().then_some(path)
+}
+
+#[test]
+fn nominal_json_follows_the_spec() {
+    let output = naive_control(&[
+        "nominal",
+        "--controllers",
+        "pd,trap-door,universal",
+        "--horizon",
+        "100",
+        "--format",
+        "json",
+    ]);
+    let doc = stdout_json(&output);
+    assert_eq!(doc["test"], "nominal");
+    assert_eq!(doc["dt"], 0.001);
+    assert_eq!(doc["horizon"], 100.0);
+    assert!(doc["version"].is_string());
+    let controllers = doc["controllers"].as_array().unwrap();
+    let ids: Vec<&str> = controllers.iter().map(|c| c["id"].as_str().unwrap()).collect();
+    assert_eq!(ids, ["pd", "trap-door", "universal"]);
+    for c in controllers {
+        let points = c["points"].as_array().unwrap();
+        assert_eq!(points.len(), 1);
+        let point = &points[0];
+        assert!(point["value"].is_null());
+        let runs = point["runs"].as_array().unwrap();
+        assert_eq!(runs.len(), 20);
+        let settled = runs.iter().filter(|r| r["outcome"] == "settled").count();
+        assert_eq!(point["settled"].as_u64().unwrap() as usize, settled);
+        for r in runs {
+            for key in ["q10", "q20", "peak_u", "chattering"] {
+                assert!(r[key].is_number(), "{key} in {r}");
+            }
+            assert!(["settled", "not_settled", "diverged"].contains(&r["outcome"].as_str().unwrap()));
+            assert_eq!(r["ast"].is_null(), r["outcome"] != "settled");
+        }
+        if settled == 20 {
+            let max_ast = runs.iter().map(|r| r["ast"].as_f64().unwrap()).fold(0.0, f64::max);
+            assert_eq!(point["nast"].as_f64().unwrap(), max_ast);
+        } else {
+            assert!(point["nast"].is_null());
+        }
+    }
+    // PD settles from every initial condition; the universal controller from none.
+    assert_eq!(controllers[0]["points"][0]["settled"], 20);
+    assert_eq!(controllers[2]["points"][0]["settled"], 0);
+
+    if let Some(checker) = spec_checker() {
+        let mut child = Command::new("python3")
+            .arg(&checker)
+            .stdin(std::process::Stdio::piped())
+            .stdout(std::process::Stdio::piped())
+            .spawn()
+            .expect("python3 runs");
+        use std::io::Write;
+        child.stdin.take().unwrap().write_all(&output.stdout).unwrap();
+        let checked = child.wait_with_output().unwrap();
+        assert!(
+            checked.status.success(),
+            "check-study-json.py: {}",
+            String::from_utf8_lossy(&checked.stdout)
+        );
+    }
+}
+
+#[test]
+fn set_overrides_change_the_result() {
+    let base = stdout_json(&naive_control(&["nominal", "--controllers", "pd", "--format", "json"]));
+    let tuned = stdout_json(&naive_control(&[
+        "nominal",
+        "--controllers",
+        "pd",
+        "--set",
+        "pd.k2=2",
+        "--format",
+        "json",
+    ]));
+    assert_eq!(tuned["controllers"][0]["params"]["k2"], 2.0);
+    assert_ne!(
+        base["controllers"][0]["points"][0]["nast"],
+        tuned["controllers"][0]["points"][0]["nast"]
+    );
+}
+
+#[test]
+fn bad_input_exits_2_with_one_message_naming_it() {
+    let cases: &[(&[&str], &str)] = &[
+        (&["nominal", "--set", "pd.k9=1"], "k9"),
+        (&["nominal", "--set", "pd.k1=-1"], "pd.k1"),
+        (&["nominal", "--set", "pd.k1=abc"], "pd.k1=abc"),
+        (&["nominal", "--set", "pd.k1"], "pd.k1"),
+        (&["nominal", "--set", "nope.k1=1"], "nope"),
+        (&["nominal", "--controllers", "pd", "--set", "csmc.eps=0.3"], "csmc"),
+        (&["nominal", "--controllers", "pd,nope"], "nope"),
+        (&["nominal", "--set", "saturation.eps=0.6"], "saturation.eps"),
+        (&["nominal", "--set", "homogeneous.alpha=1"], "homogeneous.alpha"),
+        (&["nominal", "--set", "trap-door.n=0.5"], "trap-door.n"),
+        (&["nominal", "--dt", "0"], "dt"),
+        (&["nominal", "--dt", "fast"], "--dt"),
+        (&["nominal", "--horizon", "-5"], "horizon"),
+        (&["simulate", "--controller", "nope", "--q1", "1", "--q2", "0"], "nope"),
+        (&["simulate", "--controller", "pd", "--q1", "x", "--q2", "0"], "--q1"),
+        (&["nominal", "--format", "xml"], "xml"),
+    ];
+    for (args, name) in cases {
+        let output = naive_control(args);
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(stderr.contains(name), "{args:?}: message does not name '{name}': {stderr}");
+        assert!(output.stdout.is_empty(), "{args:?} printed results");
+    }
+}
+
+#[test]
+fn list_names_all_thirteen_with_their_ranges() {
+    let doc = stdout_json(&naive_control(&["list", "--format", "json"]));
+    let controllers = doc["controllers"].as_array().unwrap();
+    assert_eq!(controllers.len(), 13);
+    let saturation = controllers.iter().find(|c| c["id"] == "saturation").unwrap();
+    assert_eq!(saturation["properties"]["umax_choosable"], true);
+    assert!(saturation["params"].as_array().unwrap().iter().any(|p| p["name"] == "eps"));
+    let table = naive_control(&["list", "--format", "table"]);
+    assert!(String::from_utf8_lossy(&table.stdout).contains("trap-door"));
+}
+
+#[test]
+fn simulate_prints_the_trajectory_and_draws_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let svg = dir.path().join("pd.svg");
+    let output = naive_control(&[
+        "simulate",
+        "--controller",
+        "lqg-of",
+        "--q1",
+        "-2",
+        "--q2",
+        "1",
+        "--horizon",
+        "20",
+        "--every",
+        "100",
+        "--svg",
+        svg.to_str().unwrap(),
+    ]);
+    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    let text = String::from_utf8(output.stdout).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next().unwrap(), "t,q1,q2,xc1,xc2,u,u_applied");
+    let first: Vec<f64> = lines.next().unwrap().split(',').map(|v| v.parse().unwrap()).collect();
+    assert_eq!(&first[..3], &[0.0, -2.0, 1.0]);
+    assert!(text.lines().count() > 150);
+    let drawn = std::fs::read_to_string(&svg).unwrap();
+    assert!(drawn.starts_with("<svg") && drawn.contains("q1 (position)"));
+
+    let json = stdout_json(&naive_control(&[
+        "simulate", "--controller", "pd", "--q1", "5", "--q2", "0", "--format", "json",
+    ]));
+    assert_eq!(json["outcome"], "settled");
+    let t = json["samples"]["t"].as_array().unwrap();
+    assert_eq!(t.len(), json["samples"]["u_applied"].as_array().unwrap().len());
+    assert!(json["samples"]["u_applied"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .all(|u| u.as_f64().unwrap().abs() <= 1.0));
+}
+
+#[test]
+fn reproduce_writes_table1_and_the_phase_portraits() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("report");
+    let output = naive_control(&[
+        "reproduce",
+        "--out",
+        out.to_str().unwrap(),
+        "--dt",
+        "0.005",
+        "--horizon",
+        "120",
+    ]);
+    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    for file in [
+        "table1.md",
+        "table1.json",
+        "nominal.json",
+        "index.md",
+        "fig1-phase-portraits.svg",
+        "fig2-phase-portraits.svg",
+        "fig3-phase-portraits.svg",
+    ] {
+        assert!(out.join(file).exists(), "{file} missing");
+    }
+    let table: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("table1.json")).unwrap()).unwrap();
+    assert_eq!(table["rows"].as_array().unwrap().len(), 13);
+    let md = std::fs::read_to_string(out.join("table1.md")).unwrap();
+    assert!(md.contains("NAST ours") && md.contains("NAST paper"));
+    assert!(String::from_utf8_lossy(&output.stdout).contains("Table 1"));
+    let leftovers: Vec<_> = std::fs::read_dir(&out)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
+        .collect();
+    assert!(leftovers.is_empty());
+}

@@ -1,0 +1,143 @@
+//! Turning user input (controller lists, `--set ID.PARAM=VALUE` overrides) into validated,
+//! built controllers — before anything runs.
+
+use crate::control::{AnyController, ControllerId};
+use crate::error::ConfigError;
+use crate::params::parse_number;
+
+/// One `ID.PARAM=VALUE` override.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Override {
+    /// the controller
+    pub controller: ControllerId,
+    /// the parameter name
+    pub param: String,
+    /// the value
+    pub value: f64,
+}
+
+impl std::str::FromStr for Override {
+    type Err = ConfigError;
+
+    /// Parse `ID.PARAM=VALUE` (e.g. `pd.k1=1.2`). The id and the number are checked here; the
+    /// parameter name and range when the controller is built.
+    fn from_str(text: &str) -> Result<Self, ConfigError> {
+        let malformed = |reason: &str| ConfigError::Malformed {
+            what: "--set item",
+            text: text.to_string(),
+            reason: reason.to_string(),
+        };
+        let (key, value) = text
+            .split_once('=')
+            .ok_or_else(|| malformed("expected ID.PARAM=VALUE, e.g. pd.k1=1.2"))?;
+        let (id, param) = key
+            .trim()
+            .split_once('.')
+            .ok_or_else(|| malformed("expected ID.PARAM before '=', e.g. pd.k1"))?;
+        if param.is_empty() {
+            return Err(malformed("the parameter name is empty"));
+        }
+        let value = parse_number("value", value)
+            .map_err(|_| malformed(&format!("the value '{}' is not a finite number", value.trim())))?;
+        Ok(Override {
+            controller: id.parse()?,
+            param: param.trim().to_string(),
+            value,
+        })
+    }
+}
+
+/// Parse a comma-separated list of controller ids (`None` or empty: all thirteen).
+pub fn parse_controller_list(list: Option<&str>) -> Result<Vec<ControllerId>, ConfigError> {
+    let Some(list) = list.filter(|l| !l.trim().is_empty()) else {
+        return Ok(ControllerId::ALL.to_vec());
+    };
+    let mut ids = Vec::new();
+    for item in list.split(',') {
+        let id: ControllerId = item.parse()?;
+        if !ids.contains(&id) {
+            ids.push(id);
+        }
+    }
+    Ok(ids)
+}
+
+/// Build `ids` with `overrides` applied; an override naming a controller that is not in `ids`
+/// is refused (it would silently do nothing).
+pub fn build_controllers(
+    ids: &[ControllerId],
+    overrides: &[Override],
+) -> Result<Vec<AnyController>, ConfigError> {
+    if let Some(stray) = overrides.iter().find(|o| !ids.contains(&o.controller)) {
+        return Err(ConfigError::Malformed {
+            what: "--set item",
+            text: format!("{}.{}={}", stray.controller, stray.param, stray.value),
+            reason: format!(
+                "controller '{}' is not among the selected controllers",
+                stray.controller
+            ),
+        });
+    }
+    ids.iter()
+        .map(|&id| {
+            let mut params = id.nominal_params();
+            for o in overrides.iter().filter(|o| o.controller == id) {
+                params.set(&o.param, o.value)?;
+            }
+            AnyController::build(id, &params)
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_and_applies_overrides() {
+        let o: Override = "pd.k1=1.5".parse().unwrap();
+        assert_eq!(o.controller, ControllerId::Pd);
+        let built = build_controllers(&[ControllerId::Pd], &[o]).unwrap();
+        assert_eq!(built[0].params().get("k1"), 1.5);
+    }
+
+    #[test]
+    fn refuses_malformed_unknown_and_out_of_range() {
+        assert!(matches!(
+            "pd.k1".parse::<Override>(),
+            Err(ConfigError::Malformed { .. })
+        ));
+        assert!(matches!(
+            "pd.k1=abc".parse::<Override>(),
+            Err(ConfigError::Malformed { .. })
+        ));
+        assert!(matches!(
+            "xx.k1=1".parse::<Override>(),
+            Err(ConfigError::UnknownController { .. })
+        ));
+        let bad: Override = "pd.k9=1".parse().unwrap();
+        assert!(matches!(
+            build_controllers(&[ControllerId::Pd], &[bad]),
+            Err(ConfigError::UnknownParameter { .. })
+        ));
+        let negative: Override = "pd.k1=-1".parse().unwrap();
+        assert!(matches!(
+            build_controllers(&[ControllerId::Pd], &[negative]),
+            Err(ConfigError::OutOfRange { .. })
+        ));
+        let stray: Override = "csmc.eps=0.3".parse().unwrap();
+        assert!(build_controllers(&[ControllerId::Pd], &[stray]).is_err());
+        let eps: Override = "saturation.eps=0.5".parse().unwrap();
+        assert!(build_controllers(&[ControllerId::Saturation], &[eps]).is_err());
+    }
+
+    #[test]
+    fn controller_lists() {
+        assert_eq!(parse_controller_list(None).unwrap().len(), 13);
+        assert_eq!(
+            parse_controller_list(Some("pd, csmc,pd")).unwrap(),
+            vec![ControllerId::Pd, ControllerId::ContinuousSlidingMode]
+        );
+        assert!(parse_controller_list(Some("pd,nope")).is_err());
+    }
+}
