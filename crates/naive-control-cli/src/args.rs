@@ -7,7 +7,9 @@ use std::path::PathBuf;
 /// simulated under non-ideal ones (Rao & Bernstein, IEEE CSM 2001).
 #[derive(Debug, Parser)]
 #[command(name = "naive-control", version, about, long_about = None)]
-#[command(after_help = "Example:\n  naive-control reproduce            # the whole study into report/\n  naive-control nominal --controllers pd,csmc")]
+#[command(
+    after_help = "Example:\n  naive-control reproduce            # the whole study into report/\n  naive-control nominal --controllers pd,csmc"
+)]
 pub struct Cli {
     /// the command
     #[command(subcommand)]
@@ -25,7 +27,9 @@ pub enum Command {
         format: Option<ListFormat>,
     },
     /// Run the nominal study (Table 1): every controller from the 20 initial conditions.
-    #[command(after_help = "Example:\n  naive-control nominal --controllers pd,lqg-fsf --set pd.k1=1.2 --format json")]
+    #[command(
+        after_help = "Example:\n  naive-control nominal --controllers pd,lqg-fsf --set pd.k1=1.2 --format json"
+    )]
     Nominal {
         /// which controllers and how
         #[command(flatten)]
@@ -38,7 +42,9 @@ pub enum Command {
         format: Option<StudyFormat>,
     },
     /// Simulate one trajectory and print t, q1, q2, controller states, u and the applied u.
-    #[command(after_help = "Example:\n  naive-control simulate --controller trap-door --q1 5 --q2 0 --svg trap-door.svg > run.csv")]
+    #[command(
+        after_help = "Example:\n  naive-control simulate --controller trap-door --q1 5 --q2 0 --svg trap-door.svg > run.csv"
+    )]
     Simulate {
         /// controller id (see `naive-control list`)
         #[arg(long)]
@@ -52,6 +58,9 @@ pub enum Command {
         /// parameter override ID.PARAM=VALUE (repeatable), e.g. pd.k1=1.2
         #[arg(long = "set", value_name = "ID.PARAM=VALUE")]
         set: Vec<String>,
+        /// TOML file of parameter overrides ([pd] k1 = 1.2 …); --set wins over it
+        #[arg(long, value_name = "FILE")]
+        config: Option<PathBuf>,
         /// step and horizon
         #[command(flatten)]
         run: RunOptions,
@@ -86,6 +95,9 @@ pub struct Selection {
     /// parameter override ID.PARAM=VALUE (repeatable), e.g. pd.k1=1.2
     #[arg(long = "set", value_name = "ID.PARAM=VALUE")]
     pub set: Vec<String>,
+    /// TOML file of parameter overrides ([pd] k1 = 1.2 …); --set wins over it
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
 }
 
 /// Integration settings.

@@ -5,11 +5,14 @@ use crate::render;
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use naive_control::control::ControllerId;
+use naive_control::error::ConfigError;
 use naive_control::experiment::{run_observed, run_study_with_progress, Study};
 use naive_control::params::parse_number;
 use naive_control::plant::DoubleIntegrator;
 use naive_control::report::{reproduce, ReproduceOptions};
-use naive_control::setup::{build_controllers, parse_controller_list, Override};
+use naive_control::setup::{
+    build_controllers, overrides_from_toml, parse_controller_list, Override,
+};
 use naive_control::sim::{SimConfig, TrajectoryRecorder};
 use std::io::{IsTerminal, Write};
 
@@ -27,11 +30,15 @@ pub fn run(cli: Cli) -> Result<()> {
             q1,
             q2,
             set,
+            config,
             run,
             every,
             format,
             svg,
-        } => simulate(&controller, &q1, &q2, &set, &run, every, format, svg),
+        } => {
+            let overrides = overrides(config.as_deref(), &set)?;
+            simulate(&controller, &q1, &q2, &overrides, &run, every, format, svg)
+        }
         Command::Reproduce { out, run } => reproduce_command(out, &run),
     }
 }
@@ -44,11 +51,27 @@ fn sim_config(run: &RunOptions) -> Result<SimConfig> {
     Ok(config)
 }
 
-fn overrides(set: &[String]) -> Result<Vec<Override>> {
-    Ok(set
-        .iter()
-        .map(|s| s.parse::<Override>())
-        .collect::<Result<Vec<_>, _>>()?)
+/// The overrides of a config file (if any) followed by the `--set` items, which win.
+fn overrides(config: Option<&std::path::Path>, set: &[String]) -> Result<Vec<Override>> {
+    let mut all = match config {
+        Some(path) => {
+            let text = std::fs::read_to_string(path).map_err(|e| ConfigError::Malformed {
+                what: "--config file",
+                text: path.display().to_string(),
+                reason: e.to_string(),
+            })?;
+            overrides_from_toml(&text).map_err(|e| ConfigError::Malformed {
+                what: "--config file",
+                text: path.display().to_string(),
+                reason: e.to_string(),
+            })?
+        }
+        None => Vec::new(),
+    };
+    for item in set {
+        all.push(item.parse::<Override>()?);
+    }
+    Ok(all)
 }
 
 fn stdout_is_terminal() -> bool {
@@ -94,7 +117,8 @@ fn list(format: Option<ListFormat>) -> Result<()> {
 fn nominal(selection: &Selection, run: &RunOptions, format: Option<StudyFormat>) -> Result<()> {
     let config = sim_config(run)?;
     let ids = parse_controller_list(selection.controllers.as_deref())?;
-    let controllers = build_controllers(&ids, &overrides(&selection.set)?)?;
+    let overrides = overrides(selection.config.as_deref(), &selection.set)?;
+    let controllers = build_controllers(&ids, &overrides)?;
     let study = Study::nominal(controllers, config);
     let bar = progress(study.run_count(), "nominal");
     let result = run_study_with_progress(&study, &|| bar.inc(1));
@@ -116,7 +140,7 @@ fn simulate(
     controller: &str,
     q1: &str,
     q2: &str,
-    set: &[String],
+    overrides: &[Override],
     run: &RunOptions,
     every: u64,
     format: TrajectoryFormat,
@@ -127,14 +151,14 @@ fn simulate(
     let q10 = parse_number("--q1", q1)?;
     let q20 = parse_number("--q2", q2)?;
     if every == 0 {
-        return Err(naive_control::error::ConfigError::OutOfRange {
+        return Err(ConfigError::OutOfRange {
             name: "--every".into(),
             value: 0.0,
             allowed: "an integer ≥ 1".into(),
         }
         .into());
     }
-    let law = build_controllers(&[id], &overrides(set)?)?.remove(0);
+    let law = build_controllers(&[id], overrides)?.remove(0);
     let expected = (config.horizon / config.dt) as usize;
     let mut recorder = TrajectoryRecorder::new(every, expected);
     let result = run_observed(
@@ -156,7 +180,12 @@ fn simulate(
     eprintln!("{id} from ({q10}, {q20}): {}", result.outcome);
     match format {
         TrajectoryFormat::Csv => print(&render::trajectory_csv(&trajectory)),
-        TrajectoryFormat::Json => print(&render::trajectory_json(&law, &config, &result, &trajectory)?),
+        TrajectoryFormat::Json => print(&render::trajectory_json(
+            &law,
+            &config,
+            &result,
+            &trajectory,
+        )?),
     }
 }
 

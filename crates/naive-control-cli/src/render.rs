@@ -102,12 +102,11 @@ pub fn study_table(result: &StudyResult) -> String {
         "id", "value", "NAST (s)", "settled", "diverged", "max energy", "chatter /s", "paper NAST"
     );
     for c in &result.controllers {
-        let paper = c
-            .id
-            .parse::<ControllerId>()
-            .ok()
-            .and_then(table1_row)
-            .and_then(|r| r.nast);
+        let paper =
+            c.id.parse::<ControllerId>()
+                .ok()
+                .and_then(table1_row)
+                .and_then(|r| r.nast);
         for p in &c.points {
             let _ = writeln!(
                 out,

@@ -22,8 +22,8 @@ fn stdout_json(output: &Output) -> Value {
 
 /// The shared SPEC §5 checker, if this checkout sits beside `shared/` (as in CI).
 fn spec_checker() -> Option<PathBuf> {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/tools/check-study-json.py");
+    let path =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/tools/check-study-json.py");
     path.exists().then_some(path)
 }
 
@@ -44,7 +44,10 @@ fn nominal_json_follows_the_spec() {
     assert_eq!(doc["horizon"], 100.0);
     assert!(doc["version"].is_string());
     let controllers = doc["controllers"].as_array().unwrap();
-    let ids: Vec<&str> = controllers.iter().map(|c| c["id"].as_str().unwrap()).collect();
+    let ids: Vec<&str> = controllers
+        .iter()
+        .map(|c| c["id"].as_str().unwrap())
+        .collect();
     assert_eq!(ids, ["pd", "trap-door", "universal"]);
     for c in controllers {
         let points = c["points"].as_array().unwrap();
@@ -59,11 +62,16 @@ fn nominal_json_follows_the_spec() {
             for key in ["q10", "q20", "peak_u", "chattering"] {
                 assert!(r[key].is_number(), "{key} in {r}");
             }
-            assert!(["settled", "not_settled", "diverged"].contains(&r["outcome"].as_str().unwrap()));
+            assert!(
+                ["settled", "not_settled", "diverged"].contains(&r["outcome"].as_str().unwrap())
+            );
             assert_eq!(r["ast"].is_null(), r["outcome"] != "settled");
         }
         if settled == 20 {
-            let max_ast = runs.iter().map(|r| r["ast"].as_f64().unwrap()).fold(0.0, f64::max);
+            let max_ast = runs
+                .iter()
+                .map(|r| r["ast"].as_f64().unwrap())
+                .fold(0.0, f64::max);
             assert_eq!(point["nast"].as_f64().unwrap(), max_ast);
         } else {
             assert!(point["nast"].is_null());
@@ -81,7 +89,12 @@ fn nominal_json_follows_the_spec() {
             .spawn()
             .expect("python3 runs");
         use std::io::Write;
-        child.stdin.take().unwrap().write_all(&output.stdout).unwrap();
+        child
+            .stdin
+            .take()
+            .unwrap()
+            .write_all(&output.stdout)
+            .unwrap();
         let checked = child.wait_with_output().unwrap();
         assert!(
             checked.status.success(),
@@ -93,7 +106,13 @@ fn nominal_json_follows_the_spec() {
 
 #[test]
 fn set_overrides_change_the_result() {
-    let base = stdout_json(&naive_control(&["nominal", "--controllers", "pd", "--format", "json"]));
+    let base = stdout_json(&naive_control(&[
+        "nominal",
+        "--controllers",
+        "pd",
+        "--format",
+        "json",
+    ]));
     let tuned = stdout_json(&naive_control(&[
         "nominal",
         "--controllers",
@@ -118,23 +137,41 @@ fn bad_input_exits_2_with_one_message_naming_it() {
         (&["nominal", "--set", "pd.k1=abc"], "pd.k1=abc"),
         (&["nominal", "--set", "pd.k1"], "pd.k1"),
         (&["nominal", "--set", "nope.k1=1"], "nope"),
-        (&["nominal", "--controllers", "pd", "--set", "csmc.eps=0.3"], "csmc"),
+        (
+            &["nominal", "--controllers", "pd", "--set", "csmc.eps=0.3"],
+            "csmc",
+        ),
         (&["nominal", "--controllers", "pd,nope"], "nope"),
-        (&["nominal", "--set", "saturation.eps=0.6"], "saturation.eps"),
-        (&["nominal", "--set", "homogeneous.alpha=1"], "homogeneous.alpha"),
+        (
+            &["nominal", "--set", "saturation.eps=0.6"],
+            "saturation.eps",
+        ),
+        (
+            &["nominal", "--set", "homogeneous.alpha=1"],
+            "homogeneous.alpha",
+        ),
         (&["nominal", "--set", "trap-door.n=0.5"], "trap-door.n"),
         (&["nominal", "--dt", "0"], "dt"),
         (&["nominal", "--dt", "fast"], "--dt"),
         (&["nominal", "--horizon", "-5"], "horizon"),
-        (&["simulate", "--controller", "nope", "--q1", "1", "--q2", "0"], "nope"),
-        (&["simulate", "--controller", "pd", "--q1", "x", "--q2", "0"], "--q1"),
+        (
+            &["simulate", "--controller", "nope", "--q1", "1", "--q2", "0"],
+            "nope",
+        ),
+        (
+            &["simulate", "--controller", "pd", "--q1", "x", "--q2", "0"],
+            "--q1",
+        ),
         (&["nominal", "--format", "xml"], "xml"),
     ];
     for (args, name) in cases {
         let output = naive_control(args);
         let stderr = String::from_utf8_lossy(&output.stderr);
         assert_eq!(output.status.code(), Some(2), "{args:?}: {stderr}");
-        assert!(stderr.contains(name), "{args:?}: message does not name '{name}': {stderr}");
+        assert!(
+            stderr.contains(name),
+            "{args:?}: message does not name '{name}': {stderr}"
+        );
         assert!(output.stdout.is_empty(), "{args:?} printed results");
     }
 }
@@ -144,9 +181,16 @@ fn list_names_all_thirteen_with_their_ranges() {
     let doc = stdout_json(&naive_control(&["list", "--format", "json"]));
     let controllers = doc["controllers"].as_array().unwrap();
     assert_eq!(controllers.len(), 13);
-    let saturation = controllers.iter().find(|c| c["id"] == "saturation").unwrap();
+    let saturation = controllers
+        .iter()
+        .find(|c| c["id"] == "saturation")
+        .unwrap();
     assert_eq!(saturation["properties"]["umax_choosable"], true);
-    assert!(saturation["params"].as_array().unwrap().iter().any(|p| p["name"] == "eps"));
+    assert!(saturation["params"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|p| p["name"] == "eps"));
     let table = naive_control(&["list", "--format", "table"]);
     assert!(String::from_utf8_lossy(&table.stdout).contains("trap-door"));
 }
@@ -170,22 +214,42 @@ fn simulate_prints_the_trajectory_and_draws_it() {
         "--svg",
         svg.to_str().unwrap(),
     ]);
-    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
     let text = String::from_utf8(output.stdout).unwrap();
     let mut lines = text.lines();
     assert_eq!(lines.next().unwrap(), "t,q1,q2,xc1,xc2,u,u_applied");
-    let first: Vec<f64> = lines.next().unwrap().split(',').map(|v| v.parse().unwrap()).collect();
+    let first: Vec<f64> = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
     assert_eq!(&first[..3], &[0.0, -2.0, 1.0]);
     assert!(text.lines().count() > 150);
     let drawn = std::fs::read_to_string(&svg).unwrap();
     assert!(drawn.starts_with("<svg") && drawn.contains("q1 (position)"));
 
     let json = stdout_json(&naive_control(&[
-        "simulate", "--controller", "pd", "--q1", "5", "--q2", "0", "--format", "json",
+        "simulate",
+        "--controller",
+        "pd",
+        "--q1",
+        "5",
+        "--q2",
+        "0",
+        "--format",
+        "json",
     ]));
     assert_eq!(json["outcome"], "settled");
     let t = json["samples"]["t"].as_array().unwrap();
-    assert_eq!(t.len(), json["samples"]["u_applied"].as_array().unwrap().len());
+    assert_eq!(
+        t.len(),
+        json["samples"]["u_applied"].as_array().unwrap().len()
+    );
     assert!(json["samples"]["u_applied"]
         .as_array()
         .unwrap()
@@ -206,7 +270,11 @@ fn reproduce_writes_table1_and_the_phase_portraits() {
         "--horizon",
         "120",
     ]);
-    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
     for file in [
         "table1.md",
         "table1.json",
@@ -230,4 +298,33 @@ fn reproduce_writes_table1_and_the_phase_portraits() {
         .filter(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
         .collect();
     assert!(leftovers.is_empty());
+}
+
+#[test]
+fn config_file_overrides_and_set_wins() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = dir.path().join("tuning.toml");
+    std::fs::write(&config, "[pd]\nk1 = 2\nk2 = 1.5\n").unwrap();
+    let doc = stdout_json(&naive_control(&[
+        "nominal",
+        "--controllers",
+        "pd",
+        "--config",
+        config.to_str().unwrap(),
+        "--set",
+        "pd.k2=2",
+        "--horizon",
+        "100",
+        "--format",
+        "json",
+    ]));
+    assert_eq!(doc["controllers"][0]["params"]["k1"], 2.0);
+    assert_eq!(doc["controllers"][0]["params"]["k2"], 2.0);
+    let missing = naive_control(&["nominal", "--config", "/nonexistent/tuning.toml"]);
+    assert_eq!(missing.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&missing.stderr).contains("/nonexistent/tuning.toml"));
+    std::fs::write(&config, "[pd]\nk1 = -1\n").unwrap();
+    let bad = naive_control(&["nominal", "--config", config.to_str().unwrap()]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("pd.k1"));
 }

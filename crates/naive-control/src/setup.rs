@@ -141,3 +141,64 @@ mod tests {
         assert!(parse_controller_list(Some("pd,nope")).is_err());
     }
 }
+
+/// Parse a TOML configuration of parameter overrides: one table per controller id, one key per
+/// parameter (SPEC §5), e.g.
+///
+/// ```toml
+/// [pd]
+/// k1 = 1.2
+/// [lqg-fsf]
+/// r = 2.0
+/// ```
+pub fn overrides_from_toml(text: &str) -> Result<Vec<Override>, ConfigError> {
+    let malformed = |reason: String| ConfigError::Malformed {
+        what: "config",
+        text: String::new(),
+        reason,
+    };
+    let table: toml::Table = text.parse().map_err(|e: toml::de::Error| malformed(e.message().to_string()))?;
+    let mut overrides = Vec::new();
+    for (id, params) in &table {
+        let controller: ControllerId = id.parse()?;
+        let params = params
+            .as_table()
+            .ok_or_else(|| malformed(format!("'{id}' must be a table of parameters, e.g. [{id}]")))?;
+        for (param, value) in params {
+            let value = match value {
+                toml::Value::Float(v) => *v,
+                toml::Value::Integer(v) => *v as f64,
+                other => {
+                    return Err(malformed(format!(
+                        "{id}.{param} must be a number, not {}",
+                        other.type_str()
+                    )))
+                }
+            };
+            overrides.push(Override {
+                controller,
+                param: param.clone(),
+                value,
+            });
+        }
+    }
+    Ok(overrides)
+}
+
+#[cfg(test)]
+mod config_tests {
+    use super::*;
+
+    #[test]
+    fn toml_overrides() {
+        let o = overrides_from_toml("[pd]\nk1 = 2\nk2 = 0.5\n[csmc]\neps = 0.3\n").unwrap();
+        assert_eq!(o.len(), 3);
+        let built = build_controllers(&[ControllerId::Pd, ControllerId::ContinuousSlidingMode], &o).unwrap();
+        assert_eq!(built[0].params().get("k1"), 2.0);
+        assert_eq!(built[1].params().get("eps"), 0.3);
+        assert!(overrides_from_toml("[nope]\nk1 = 1").is_err());
+        assert!(overrides_from_toml("[pd]\nk1 = 'x'").is_err());
+        assert!(overrides_from_toml("pd = 3").is_err());
+        assert!(overrides_from_toml("[pd\n").is_err());
+    }
+}

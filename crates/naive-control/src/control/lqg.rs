@@ -162,3 +162,56 @@ impl Controller for Lqg {
         super::all_within(xc, bound)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::control::ControllerId;
+    use nalgebra::Matrix4;
+
+    /// The closed loop of the unsaturated plant and the compensator, `z = (q1, q2, xc1, xc2)`.
+    fn closed_loop(c: &Lqg) -> Matrix4<f64> {
+        let l = c.b_c;
+        let mut m = Matrix4::zeros();
+        m[(0, 1)] = 1.0;
+        m[(1, 2)] = -c.k[0];
+        m[(1, 3)] = -c.k[1];
+        for i in 0..2 {
+            m[(2 + i, 0)] = l[i][0];
+            m[(2 + i, 1)] = l[i][1];
+            m[(2 + i, 2)] = c.a_c[i][0];
+            m[(2 + i, 3)] = c.a_c[i][1];
+        }
+        m
+    }
+
+    #[test]
+    fn lqr_gain_matches_the_closed_form_of_the_double_integrator() {
+        for id in [ControllerId::LqgFullState, ControllerId::LqgOutput] {
+            let c = match id.build_nominal().unwrap().law {
+                crate::control::Law::LqgFullState(c) | crate::control::Law::LqgOutput(c) => c,
+                _ => unreachable!(),
+            };
+            let r = id.nominal_params().get("r");
+            let expected = [1.0 / r.sqrt(), ((2.0 * r.sqrt() + 1.0) / r).sqrt()];
+            assert!((c.k[0] - expected[0]).abs() < 1e-10 * expected[0], "{id}");
+            assert!((c.k[1] - expected[1]).abs() < 1e-10 * expected[1], "{id}");
+            // Separation principle: the closed loop's eigenvalues are those of A − BK and
+            // A − LC, all in the open left half-plane.
+            let eig = closed_loop(&c).complex_eigenvalues();
+            assert!(eig.iter().all(|e| e.re < 0.0), "{id}: {eig}");
+        }
+    }
+
+    #[test]
+    fn output_feedback_gain_has_no_velocity_column() {
+        let c = Lqg::output_feedback(&ControllerId::LqgOutput.nominal_params()).unwrap();
+        assert_eq!(c.b_c[0][1], 0.0);
+        assert_eq!(c.b_c[1][1], 0.0);
+        // Kalman gain of the double integrator with C = [1 0], W through B, V = v:
+        // L = [√2 (w/v)^¼, √(w/v)].
+        let (w, v) = (15.0_f64, 1.0_f64);
+        assert!((c.b_c[0][0] - 2f64.sqrt() * (w / v).powf(0.25)).abs() < 1e-9);
+        assert!((c.b_c[1][0] - (w / v).sqrt()).abs() < 1e-9);
+    }
+}
