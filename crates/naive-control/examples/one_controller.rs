@@ -1,6 +1,7 @@
 //! Time the nominal study of one controller on one thread.
 //!
-//! `cargo run --release --example one_controller -- pd`
+//! `cargo run --release --example one_controller -- pd` (set `FULL_HORIZON=1` to disable the
+//! early stop)
 
 use naive_control::control::ControllerId;
 use naive_control::experiment::{run_study_serial, Study};
@@ -12,10 +13,11 @@ fn main() {
         .unwrap_or_else(|| "pd".into())
         .parse()
         .expect("a controller id");
-    let study = Study::nominal(
-        vec![id.build_nominal().expect("nominal tuning")],
-        SimConfig::default(),
-    );
+    let config = SimConfig {
+        early_stop: std::env::var_os("FULL_HORIZON").is_none(),
+        ..SimConfig::default()
+    };
+    let study = Study::nominal(vec![id.build_nominal().expect("nominal tuning")], config);
     let start = std::time::Instant::now();
     let result = run_study_serial(&study);
     let seconds = start.elapsed().as_secs_f64();

@@ -37,8 +37,12 @@ impl std::str::FromStr for Override {
         if param.is_empty() {
             return Err(malformed("the parameter name is empty"));
         }
-        let value = parse_number("value", value)
-            .map_err(|_| malformed(&format!("the value '{}' is not a finite number", value.trim())))?;
+        let value = parse_number("value", value).map_err(|_| {
+            malformed(&format!(
+                "the value '{}' is not a finite number",
+                value.trim()
+            ))
+        })?;
         Ok(Override {
             controller: id.parse()?,
             param: param.trim().to_string(),
@@ -157,13 +161,15 @@ pub fn overrides_from_toml(text: &str) -> Result<Vec<Override>, ConfigError> {
         text: String::new(),
         reason,
     };
-    let table: toml::Table = text.parse().map_err(|e: toml::de::Error| malformed(e.message().to_string()))?;
+    let table: toml::Table = text
+        .parse()
+        .map_err(|e: toml::de::Error| malformed(e.message().to_string()))?;
     let mut overrides = Vec::new();
     for (id, params) in &table {
         let controller: ControllerId = id.parse()?;
-        let params = params
-            .as_table()
-            .ok_or_else(|| malformed(format!("'{id}' must be a table of parameters, e.g. [{id}]")))?;
+        let params = params.as_table().ok_or_else(|| {
+            malformed(format!("'{id}' must be a table of parameters, e.g. [{id}]"))
+        })?;
         for (param, value) in params {
             let value = match value {
                 toml::Value::Float(v) => *v,
@@ -193,7 +199,8 @@ mod config_tests {
     fn toml_overrides() {
         let o = overrides_from_toml("[pd]\nk1 = 2\nk2 = 0.5\n[csmc]\neps = 0.3\n").unwrap();
         assert_eq!(o.len(), 3);
-        let built = build_controllers(&[ControllerId::Pd, ControllerId::ContinuousSlidingMode], &o).unwrap();
+        let built = build_controllers(&[ControllerId::Pd, ControllerId::ContinuousSlidingMode], &o)
+            .unwrap();
         assert_eq!(built[0].params().get("k1"), 2.0);
         assert_eq!(built[1].params().get("eps"), 0.3);
         assert!(overrides_from_toml("[nope]\nk1 = 1").is_err());

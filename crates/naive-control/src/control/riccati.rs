@@ -11,7 +11,7 @@
 //!
 //! Bad input gives a typed [`RiccatiError`], never a panic.
 
-use nalgebra::{DMatrix, DVector, SVD, Schur, SymmetricEigen};
+use nalgebra::{DMatrix, DVector, Schur, SymmetricEigen, SVD};
 use thiserror::Error;
 
 type Mat = DMatrix<f64>;

@@ -9,7 +9,7 @@ pub use results::{ControllerResult, PointResult, RunRecord, StudyResult};
 
 use crate::control::{AnyController, Controller, LawVisitor};
 use crate::plant::DoubleIntegrator;
-use crate::sim::{simulate, NoObserver, Observer, RunResult, SimConfig};
+use crate::sim::{simulate, simulate_lanes, NoObserver, Observer, RunResult, SimConfig};
 use rayon::prelude::*;
 
 /// One condition of a study: the plant (and, in later tests, sensor and actuator) for one grid
@@ -106,19 +106,86 @@ pub fn run_study(study: &Study) -> StudyResult {
     run_study_with_progress(study, &|| {})
 }
 
+/// How many runs are simulated side by side (see [`simulate_lanes`]).
+pub const LANES: usize = 4;
+
+/// Simulate a batch of initial conditions of one controller on one plant, [`LANES`] at a time.
+pub fn run_batch(
+    plant: &DoubleIntegrator,
+    controller: &AnyController,
+    config: &SimConfig,
+    initial: &[[f64; 2]],
+) -> Vec<RunResult> {
+    controller.visit(BatchVisitor {
+        plant,
+        config,
+        initial,
+    })
+}
+
+struct BatchVisitor<'a> {
+    plant: &'a DoubleIntegrator,
+    config: &'a SimConfig,
+    initial: &'a [[f64; 2]],
+}
+
+impl LawVisitor for BatchVisitor<'_> {
+    type Output = Vec<RunResult>;
+    fn visit<C: Controller>(self, law: &C) -> Vec<RunResult> {
+        let env = crate::sim::Environment::NOMINAL;
+        let mut out = Vec::with_capacity(self.initial.len());
+        let mut chunks = self.initial.chunks_exact(LANES);
+        for chunk in chunks.by_ref() {
+            let initial: [[f64; 2]; LANES] = std::array::from_fn(|l| chunk[l]);
+            out.extend(simulate_lanes(
+                self.plant,
+                law,
+                self.config,
+                &env,
+                initial,
+                [0; LANES],
+                &mut NoObserver,
+            ));
+        }
+        for &initial in chunks.remainder() {
+            out.push(simulate(
+                self.plant,
+                law,
+                self.config,
+                initial,
+                &mut NoObserver,
+            ));
+        }
+        out
+    }
+}
+
 /// Run a study in parallel, calling `on_run` after each run (for a progress bar).
 pub fn run_study_with_progress(study: &Study, on_run: &(dyn Fn() + Sync)) -> StudyResult {
-    let per_controller = study.conditions.len() * study.initial.len();
-    let runs: Vec<RunResult> = (0..study.run_count())
+    let per_point = study.initial.len();
+    let chunk = LANES * per_point.div_ceil(LANES).div_ceil(LANES).max(1);
+    let batches: Vec<(usize, usize, usize)> = (0..study.controllers.len())
+        .flat_map(|c| (0..study.conditions.len()).map(move |p| (c, p)))
+        .flat_map(|(c, p)| {
+            (0..per_point)
+                .step_by(chunk)
+                .map(move |start| (c, p, start))
+        })
+        .collect();
+    let runs: Vec<RunResult> = batches
         .into_par_iter()
-        .map(|index| {
-            let controller = &study.controllers[index / per_controller];
-            let within = index % per_controller;
-            let condition = &study.conditions[within / study.initial.len()];
-            let initial = study.initial[within % study.initial.len()];
-            let run = run_one(&condition.plant, controller, &study.config, initial);
-            on_run();
-            run
+        .flat_map_iter(|(c, p, start)| {
+            let end = (start + chunk).min(per_point);
+            let runs = run_batch(
+                &study.conditions[p].plant,
+                &study.controllers[c],
+                &study.config,
+                &study.initial[start..end],
+            );
+            for _ in start..end {
+                on_run();
+            }
+            runs
         })
         .collect();
     StudyResult::gather(study, &runs)
@@ -129,15 +196,34 @@ pub fn run_study_serial(study: &Study) -> StudyResult {
     let mut runs = Vec::with_capacity(study.run_count());
     for controller in &study.controllers {
         for condition in &study.conditions {
-            for &initial in &study.initial {
-                runs.push(run_one(
-                    &condition.plant,
-                    controller,
-                    &study.config,
-                    initial,
-                ));
-            }
+            runs.extend(run_batch(
+                &condition.plant,
+                controller,
+                &study.config,
+                &study.initial,
+            ));
         }
     }
     StudyResult::gather(study, &runs)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::control::ControllerId;
+
+    /// Side-by-side runs must be bit-for-bit the runs made alone, for every law.
+    #[test]
+    fn batched_runs_equal_single_runs() {
+        let config = SimConfig::new(2e-3, 60.0).unwrap();
+        let initial: Vec<[f64; 2]> = initial_conditions().iter().copied().take(7).collect();
+        for &id in ControllerId::ALL {
+            let law = id.build_nominal().unwrap();
+            let batch = run_batch(&DoubleIntegrator::nominal(), &law, &config, &initial);
+            for (run, &ic) in batch.iter().zip(&initial) {
+                let alone = run_one(&DoubleIntegrator::nominal(), &law, &config, ic);
+                assert_eq!(*run, alone, "{id} from {ic:?}");
+            }
+        }
+    }
 }

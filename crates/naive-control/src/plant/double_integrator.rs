@@ -16,6 +16,9 @@ pub struct DoubleIntegrator {
     a0: f64,
     /// damping coefficient `a1` (default: `0`)
     a1: f64,
+    /// whether `a0` or `a1` is non-zero; the nominal plant skips their terms, which sit on the
+    /// step's critical dependency chain
+    perturbed: bool,
 }
 
 impl Default for DoubleIntegrator {
@@ -32,6 +35,7 @@ impl DoubleIntegrator {
             inverse_mass: 1.0,
             a0: 0.0,
             a1: 0.0,
+            perturbed: false,
         }
     }
 
@@ -62,6 +66,7 @@ impl DoubleIntegrator {
         }
         Ok(DoubleIntegrator {
             a0: omega_n * omega_n,
+            perturbed: omega_n != 0.0,
             ..Self::nominal()
         })
     }
@@ -78,6 +83,7 @@ impl DoubleIntegrator {
         Ok(DoubleIntegrator {
             a0: a * a,
             a1: 2.0 * a,
+            perturbed: a != 0.0,
             ..Self::nominal()
         })
     }
@@ -98,10 +104,12 @@ impl Plant for DoubleIntegrator {
 
     #[inline(always)]
     fn derivative(&self, x: &[f64; 2], force: f64) -> [f64; 2] {
-        [
-            x[1],
-            force * self.inverse_mass - self.a1 * x[1] - self.a0 * x[0],
-        ]
+        let acceleration = force * self.inverse_mass;
+        if self.perturbed {
+            [x[1], acceleration - self.a1 * x[1] - self.a0 * x[0]]
+        } else {
+            [x[1], acceleration]
+        }
     }
 
     #[inline(always)]

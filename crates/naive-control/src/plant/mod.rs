@@ -4,8 +4,10 @@
 //! derivative of its state, and names which part of its state is the controlled body's position
 //! and velocity `(q1, q2)`: what sensors measure and what settling is judged on.
 
+mod appendage;
 mod double_integrator;
 
+pub use appendage::FlexibleAppendage;
 pub use double_integrator::DoubleIntegrator;
 
 use crate::sim::StateVector;

@@ -1,7 +1,14 @@
-//! Sensors: what the controller sees of the plant, `y = C x` of (1).
+//! Sensors: what the controller sees of the plant, `y = C x` of (1), and how the world spoils
+//! it: a measurement delay ([`DelayLine`]) and white noise ([`NoiseSource`]).
 //!
 //! Full-state feedback measures `y = (q1, q2)`, output feedback `y = q1`; an unmeasured
 //! velocity is handed over as NaN (see [`Measurement`]).
+
+mod delay;
+mod noise;
+
+pub use delay::DelayLine;
+pub use noise::NoiseSource;
 
 use crate::control::{Measurement, Sensing};
 

@@ -10,20 +10,22 @@
 //! two, so the integrator lands exactly on it; the grid itself is unchanged. The last step is
 //! shortened to land on the horizon.
 
+mod environment;
 mod outcome;
 mod state;
 mod trajectory;
 
+pub use environment::Environment;
 pub use outcome::{Outcome, RunResult};
 pub use state::StateVector;
 pub use trajectory::{Trajectory, TrajectoryRecorder};
 
-use crate::actuator::unit_saturation;
-use crate::control::{Controller, Sensing};
+use crate::actuator::ActuatorMemory;
+use crate::control::{Controller, Measurement, Sensing};
 use crate::error::ConfigError;
 use crate::metrics::{ChatterCounter, SettlingTracker};
 use crate::plant::Plant;
-use crate::sensor::measure;
+use crate::sensor::{measure, DelayLine, NoiseSource};
 
 /// Settings of a run.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -42,15 +44,18 @@ pub struct SimConfig {
     pub chatter_from: f64,
     /// Stop a run once it is at rest deep inside the settling circle (default: `true`).
     ///
-    /// **Rule.** At a grid point where the body is inside the settling circle, within
-    /// `quiet_ratio · settle_radius` of the origin, and the law reports itself quiescent
-    /// ([`Controller::is_quiescent`]: its own states small, its gains stabilising), the run
-    /// stops: nothing after that instant can move the last inward crossing. The test
+    /// **Rule.** At a grid point where the body is inside the settling circle, every plant
+    /// state is within `quiet_ratio · settle_radius` of zero, the law reports itself quiescent
+    /// ([`Controller::is_quiescent`]: its own states small, its gains stabilising), a
+    /// rate limiter's held output is as small, and — under a measurement delay — all this has
+    /// held for at least the delay (so the controller sees only the quiet past), the run stops:
+    /// nothing after that instant can move the last inward crossing. Never under noise,
+    /// backlash, a dead zone or a relay ([`Environment::allows_early_stop`]). The test
     /// `early_stop_gives_the_full_horizon_ast` checks that every nominal run gives bit-for-bit
     /// the same outcome and AST with and without the rule. Chattering is then rated over
     /// `[1 s, end of run]`.
     pub early_stop: bool,
-    /// see `early_stop` (default: `1e-4`)
+    /// see `early_stop` (default: `1e-2`)
     pub quiet_ratio: f64,
 }
 
@@ -64,7 +69,7 @@ impl Default for SimConfig {
             divergence_norm: 1e6,
             chatter_from: 1.0,
             early_stop: true,
-            quiet_ratio: 1e-4,
+            quiet_ratio: 1e-2,
         }
     }
 }
@@ -114,6 +119,8 @@ impl SimConfig {
 /// One sample of a trajectory, handed to an [`Observer`] at every integration point.
 #[derive(Debug, Clone, Copy)]
 pub struct Sample<'a> {
+    /// which run of a batch (0 for a single run)
+    pub lane: usize,
     /// time, s
     pub t: f64,
     /// the body's `(q1, q2)`
@@ -157,6 +164,15 @@ struct Joint<PS, CS> {
 
 impl<PS: StateVector, CS: StateVector> Joint<PS, CS> {
     #[inline(always)]
+    fn zero() -> Self {
+        Joint {
+            plant: PS::zero(),
+            law: CS::zero(),
+            energy: 0.0,
+        }
+    }
+
+    #[inline(always)]
     fn add_scaled(&self, h: f64, k: &Self) -> Self {
         Joint {
             plant: self.plant.add_scaled(h, &k.plant),
@@ -182,34 +198,90 @@ impl<PS: StateVector, CS: StateVector> Joint<PS, CS> {
     }
 }
 
+/// Everything one run of a batch carries through the step loop.
+struct Lane<PS, CS> {
+    x: Joint<PS, CS>,
+    active: bool,
+    settling: SettlingTracker,
+    chatter: ChatterCounter,
+    peak_applied: f64,
+    peak_command: f64,
+    steps: u64,
+    diverged_at: Option<f64>,
+    end_time: f64,
+    /// the stateful actuator blocks, and their output held over the current step
+    memory: ActuatorMemory,
+    held: f64,
+    last_update: f64,
+    history: Option<DelayLine>,
+    noise: Option<NoiseSource>,
+    held_noise: [f64; 2],
+    quiet_since: Option<f64>,
+}
+
 /// The closed loop's right-hand side.
 struct ClosedLoop<'a, P, C> {
     plant: &'a P,
     law: &'a C,
+    env: &'a Environment,
     sensing: Sensing,
+    memory: bool,
+    noisy: bool,
 }
 
 impl<P: Plant, C: Controller> ClosedLoop<'_, P, C> {
-    /// `(dx/dt, u, sat(u))` at cycle time `tau`.
+    /// The controller's measurement at time `t` with the plant in state `plant_state`.
     #[inline(always)]
-    fn rhs(
+    fn measure(
         &self,
-        tau: f64,
+        history: &Option<DelayLine>,
+        held_noise: [f64; 2],
+        t: f64,
+        plant_state: &P::State,
+    ) -> Measurement {
+        let mut body = match history {
+            Some(line) => line.delayed(t),
+            None => self.plant.body(plant_state),
+        };
+        if self.noisy {
+            body[0] += held_noise[0];
+            body[1] += held_noise[1];
+        }
+        measure(self.sensing, body)
+    }
+
+    /// `dx/dt` for the command's law-state rate `law_rate` and the force `applied`.
+    #[inline(always)]
+    fn derivative(
+        &self,
         x: &Joint<P::State, C::State>,
-    ) -> (Joint<P::State, C::State>, f64, f64) {
-        let y = measure(self.sensing, self.plant.body(&x.plant));
-        let (command, law_rate) = self.law.evaluate(tau, &x.law, &y);
-        let applied = unit_saturation(command);
-        let derivative = Joint {
+        law_rate: C::State,
+        applied: f64,
+    ) -> Joint<P::State, C::State> {
+        Joint {
             plant: self.plant.derivative(&x.plant, applied),
             law: law_rate,
             energy: applied * applied,
-        };
-        (derivative, command, applied)
+        }
+    }
+
+    /// An RK4 stage after the first: the actuator's memory (if any) is held.
+    #[inline(always)]
+    fn stage(
+        &self,
+        lane: &Lane<P::State, C::State>,
+        tau: f64,
+        t: f64,
+        x: &Joint<P::State, C::State>,
+    ) -> Joint<P::State, C::State> {
+        let y = self.measure(&lane.history, lane.held_noise, t, &x.plant);
+        let (command, law_rate) = self.law.evaluate(tau, &x.law, &y);
+        let signal = if self.memory { lane.held } else { command };
+        self.derivative(x, law_rate, self.env.actuator.apply(signal))
     }
 }
 
-/// Simulate one run of `law` on `plant` from `(q10, q20)`.
+/// Simulate one run of `law` on `plant` from `(q10, q20)` under nominal conditions.
 pub fn simulate<P: Plant, C: Controller, O: Observer>(
     plant: &P,
     law: &C,
@@ -217,42 +289,115 @@ pub fn simulate<P: Plant, C: Controller, O: Observer>(
     initial: [f64; 2],
     observer: &mut O,
 ) -> RunResult {
+    simulate_in(
+        plant,
+        law,
+        config,
+        &Environment::NOMINAL,
+        initial,
+        0,
+        observer,
+    )
+}
+
+/// Simulate one run under `env`; `run_index` selects the run's noise stream.
+pub fn simulate_in<P: Plant, C: Controller, O: Observer>(
+    plant: &P,
+    law: &C,
+    config: &SimConfig,
+    env: &Environment,
+    initial: [f64; 2],
+    run_index: u64,
+    observer: &mut O,
+) -> RunResult {
+    let [result] = simulate_lanes(plant, law, config, env, [initial], [run_index], observer);
+    result
+}
+
+/// Simulate `L` runs that differ only in their initial condition (and noise stream) side by
+/// side, one RK4 stage of every run after another.
+///
+/// Each run is computed with exactly the operations it would get alone — the runs share the
+/// time grid and the restart instants (which depend only on the law), never values — so the
+/// results are bit-for-bit those of [`simulate_in`]. Interleaving independent runs lets the
+/// processor overlap their dependency chains, which a single RK4 step, a chain of four
+/// dependent stages, leaves mostly idle.
+pub fn simulate_lanes<P: Plant, C: Controller, O: Observer, const L: usize>(
+    plant: &P,
+    law: &C,
+    config: &SimConfig,
+    env: &Environment,
+    initial: [[f64; 2]; L],
+    run_index: [u64; L],
+    observer: &mut O,
+) -> [RunResult; L] {
     let sensing = law.sensing();
     let closed_loop = ClosedLoop {
         plant,
         law,
+        env,
         sensing,
+        memory: env.actuator.has_memory(),
+        noisy: env.noise_sigma > 0.0,
     };
-    let plant0 = plant.initial_state(initial[0], initial[1]);
-    let y0 = measure(sensing, plant.body(&plant0));
-    let mut x = Joint {
-        plant: plant0,
-        law: law.initial_state(&y0),
-        energy: 0.0,
-    };
-
     let dt = config.dt;
     let horizon = config.horizon;
+    let period = law.restart_period();
+    let split_points = period.map_or(0, |p| (env.delay / p).ceil() as usize + 1);
+    let mut lanes: [Lane<P::State, C::State>; L] = std::array::from_fn(|l| {
+        let plant0 = plant.initial_state(initial[l][0], initial[l][1]);
+        let history = (env.delay > 0.0).then(|| DelayLine::new(env.delay, dt, split_points));
+        let noise = (env.noise_sigma > 0.0)
+            .then(|| NoiseSource::new(env.noise_sigma, env.seed, run_index[l]).ok())
+            .flatten();
+        let mut lane = Lane {
+            x: Joint {
+                plant: plant0,
+                law: C::State::zero(),
+                energy: 0.0,
+            },
+            active: true,
+            settling: SettlingTracker::new(config.settle_radius, plant.body(&plant0)),
+            chatter: ChatterCounter::new(config.chatter_from),
+            peak_applied: 0.0,
+            peak_command: 0.0,
+            steps: 0,
+            diverged_at: None,
+            end_time: horizon,
+            memory: ActuatorMemory::default(),
+            held: 0.0,
+            last_update: 0.0,
+            history,
+            noise,
+            held_noise: [0.0, 0.0],
+            quiet_since: None,
+        };
+        if let Some(noise) = lane.noise.as_mut() {
+            lane.held_noise = noise.sample();
+        }
+        let y0 = closed_loop.measure(&lane.history, lane.held_noise, 0.0, &plant0);
+        lane.x.law = law.initial_state(&y0);
+        lane
+    });
+
     let grid_points = (horizon / dt - 1e-9).ceil() as u64;
     // Two instants closer than this are the same instant (rounding of n·dt against k·t_f).
     let same_instant = dt * 1e-6;
-    let period = law.restart_period();
     let mut restarts: u64 = 0;
     let mut cycle_start = 0.0;
     let mut next_restart = period.unwrap_or(f64::INFINITY);
-
     let divergence2 = config.divergence_norm * config.divergence_norm;
-    let mut settling = SettlingTracker::new(config.settle_radius, plant.body(&x.plant));
-    let mut chatter = ChatterCounter::new(config.chatter_from);
-    let mut peak_applied: f64 = 0.0;
-    let mut peak_command: f64 = 0.0;
-    let mut steps: u64 = 0;
-    let mut diverged_at = None;
     let quiet = config.quiet_ratio * config.settle_radius;
+    let early_stop = config.early_stop && env.allows_early_stop();
 
+    let mut k1 = [Joint::<P::State, C::State>::zero(); L];
+    let mut k2 = k1;
+    let mut k3 = k1;
+    let mut k4 = k1;
     let mut n: u64 = 0;
     let mut t = 0.0;
-    while n < grid_points {
+    let mut first_step = true;
+    while n < grid_points && lanes.iter().any(|lane| lane.active) {
         let grid_next = if n + 1 >= grid_points {
             horizon
         } else {
@@ -268,60 +413,118 @@ pub fn simulate<P: Plant, C: Controller, O: Observer>(
         let h = t_next - t;
         let tau = t - cycle_start;
 
-        let (k1, command, applied) = closed_loop.rhs(tau, &x);
-        if O::ACTIVE {
-            observer.record(&Sample {
+        // Stage 1: the command at the step's start drives the actuator's memory, the metrics
+        // sample it, and the delay line records the body.
+        for (l, lane) in lanes.iter_mut().enumerate() {
+            if !lane.active {
+                continue;
+            }
+            if !first_step {
+                if let Some(noise) = lane.noise.as_mut() {
+                    lane.held_noise = noise.sample();
+                }
+            }
+            let y = closed_loop.measure(&lane.history, lane.held_noise, t, &lane.x.plant);
+            let (command, law_rate) = law.evaluate(tau, &lane.x.law, &y);
+            let signal = if closed_loop.memory {
+                lane.held = env
+                    .actuator
+                    .update(&mut lane.memory, command, t - lane.last_update);
+                lane.last_update = t;
+                lane.held
+            } else {
+                command
+            };
+            let applied = env.actuator.apply(signal);
+            k1[l] = closed_loop.derivative(&lane.x, law_rate, applied);
+            if let Some(line) = lane.history.as_mut() {
+                line.push(t, plant.body(&lane.x.plant), plant.body(&k1[l].plant));
+            }
+            if O::ACTIVE {
+                observer.record(&Sample {
+                    lane: l,
+                    t,
+                    body: plant.body(&lane.x.plant),
+                    plant: lane.x.plant.as_slice(),
+                    controller: lane.x.law.as_slice(),
+                    command,
+                    applied,
+                });
+            }
+            lane.chatter.sample(t, applied);
+            lane.peak_applied = lane.peak_applied.max(applied.abs());
+            lane.peak_command = lane.peak_command.max(command.abs());
+        }
+        first_step = false;
+        let half = 0.5 * h;
+        for (l, lane) in lanes.iter().enumerate() {
+            if lane.active {
+                k2[l] =
+                    closed_loop.stage(lane, tau + half, t + half, &lane.x.add_scaled(half, &k1[l]));
+            }
+        }
+        for (l, lane) in lanes.iter().enumerate() {
+            if lane.active {
+                k3[l] =
+                    closed_loop.stage(lane, tau + half, t + half, &lane.x.add_scaled(half, &k2[l]));
+            }
+        }
+        for (l, lane) in lanes.iter().enumerate() {
+            if lane.active {
+                k4[l] = closed_loop.stage(lane, tau + h, t + h, &lane.x.add_scaled(h, &k3[l]));
+            }
+        }
+
+        for (l, lane) in lanes.iter_mut().enumerate() {
+            if !lane.active {
+                continue;
+            }
+            let next = lane.x.rk4_update(h, &k1[l], &k2[l], &k3[l], &k4[l]);
+            lane.steps += 1;
+            let plant_norm2: f64 = next.plant.as_slice().iter().map(|v| v * v).sum();
+            if !next.is_finite() || plant_norm2 > divergence2 {
+                lane.diverged_at = Some(t_next);
+                lane.end_time = t_next;
+                lane.active = false;
+                lane.x = next;
+                continue;
+            }
+            let body_next = plant.body(&next.plant);
+            lane.settling.step(
                 t,
-                body: plant.body(&x.plant),
-                plant: x.plant.as_slice(),
-                controller: x.law.as_slice(),
-                command,
-                applied,
-            });
+                plant.body(&lane.x.plant),
+                lane.x.energy,
+                t_next,
+                body_next,
+                next.energy,
+            );
+            lane.x = next;
+            if restarts_after {
+                let y = closed_loop.measure(&lane.history, lane.held_noise, t_next, &lane.x.plant);
+                lane.x.law = law.restart(&y);
+            }
+            if early_stop && lands_on_grid {
+                let quiet_now = lane.settling.entry().is_some()
+                    && lane.x.plant.as_slice().iter().all(|v| v.abs() <= quiet)
+                    && law.is_quiescent(&lane.x.law, quiet)
+                    && (!closed_loop.memory || lane.memory.output(&env.actuator).abs() <= quiet);
+                if quiet_now {
+                    let since = *lane.quiet_since.get_or_insert(t_next);
+                    if t_next - since >= env.delay {
+                        lane.active = false;
+                        lane.end_time = t_next;
+                    }
+                } else {
+                    lane.quiet_since = None;
+                }
+            }
         }
-        chatter.sample(t, applied);
-        peak_applied = peak_applied.max(applied.abs());
-        peak_command = peak_command.max(command.abs());
-
-        let (k2, _, _) = closed_loop.rhs(tau + 0.5 * h, &x.add_scaled(0.5 * h, &k1));
-        let (k3, _, _) = closed_loop.rhs(tau + 0.5 * h, &x.add_scaled(0.5 * h, &k2));
-        let (k4, _, _) = closed_loop.rhs(tau + h, &x.add_scaled(h, &k3));
-        let next = x.rk4_update(h, &k1, &k2, &k3, &k4);
-        steps += 1;
-
-        let body_next = plant.body(&next.plant);
-        let plant_norm2: f64 = next.plant.as_slice().iter().map(|v| v * v).sum();
-        if !next.is_finite() || !command.is_finite() || plant_norm2 > divergence2 {
-            diverged_at = Some(t_next);
-            x = next;
-            t = t_next;
-            break;
-        }
-        settling.step(
-            t,
-            plant.body(&x.plant),
-            x.energy,
-            t_next,
-            body_next,
-            next.energy,
-        );
-        x = next;
         t = t_next;
         if lands_on_grid {
             n += 1;
-            if config.early_stop
-                && settling.entry().is_some()
-                && body_next[0].abs() <= quiet
-                && body_next[1].abs() <= quiet
-                && law.is_quiescent(&x.law, quiet)
-            {
-                break;
-            }
         }
         if restarts_after {
             if let Some(period) = period {
-                let y = measure(sensing, body_next);
-                x.law = law.restart(&y);
                 restarts += 1;
                 cycle_start = next_restart;
                 next_restart = (restarts + 1) as f64 * period;
@@ -329,40 +532,53 @@ pub fn simulate<P: Plant, C: Controller, O: Observer>(
         }
     }
 
-    if O::ACTIVE && diverged_at.is_none() {
-        let (_, command, applied) = closed_loop.rhs(t - cycle_start, &x);
-        observer.record(&Sample {
-            t,
-            body: plant.body(&x.plant),
-            plant: x.plant.as_slice(),
-            controller: x.law.as_slice(),
-            command,
-            applied,
-        });
-    }
-
-    let (outcome, energy) = match (diverged_at, settling.entry()) {
-        (Some(at), _) => (Outcome::Diverged { at }, None),
-        (None, Some((at, energy))) if at <= config.late_fraction * horizon => {
-            (Outcome::Settled { at }, Some(energy))
+    std::array::from_fn(|l| {
+        let lane = &mut lanes[l];
+        if lane.active {
+            lane.end_time = t;
         }
-        (None, entry) => (
-            Outcome::NotSettled {
-                late_entry: entry.map(|(at, _)| at),
-            },
-            None,
-        ),
-    };
-    RunResult {
-        q10: initial[0],
-        q20: initial[1],
-        outcome,
-        energy,
-        peak_applied,
-        peak_command,
-        chattering: chatter.rate(t),
-        steps,
-        end_time: t,
-        final_body: plant.body(&x.plant),
-    }
+        if O::ACTIVE && lane.diverged_at.is_none() {
+            let y =
+                closed_loop.measure(&lane.history, lane.held_noise, lane.end_time, &lane.x.plant);
+            let (command, _) = law.evaluate(lane.end_time - cycle_start, &lane.x.law, &y);
+            let signal = if closed_loop.memory {
+                lane.held
+            } else {
+                command
+            };
+            observer.record(&Sample {
+                lane: l,
+                t: lane.end_time,
+                body: plant.body(&lane.x.plant),
+                plant: lane.x.plant.as_slice(),
+                controller: lane.x.law.as_slice(),
+                command,
+                applied: env.actuator.apply(signal),
+            });
+        }
+        let (outcome, energy) = match (lane.diverged_at, lane.settling.entry()) {
+            (Some(at), _) => (Outcome::Diverged { at }, None),
+            (None, Some((at, energy))) if at <= config.late_fraction * horizon => {
+                (Outcome::Settled { at }, Some(energy))
+            }
+            (None, entry) => (
+                Outcome::NotSettled {
+                    late_entry: entry.map(|(at, _)| at),
+                },
+                None,
+            ),
+        };
+        RunResult {
+            q10: initial[l][0],
+            q20: initial[l][1],
+            outcome,
+            energy,
+            peak_applied: lane.peak_applied,
+            peak_command: lane.peak_command,
+            chattering: lane.chatter.rate(lane.end_time),
+            steps: lane.steps,
+            end_time: lane.end_time,
+            final_body: plant.body(&lane.x.plant),
+        }
+    })
 }

@@ -92,7 +92,7 @@ impl Observer for TrajectoryRecorder {
     const ACTIVE: bool = true;
 
     fn record(&mut self, s: &Sample<'_>) {
-        if self.seen % self.every == 0 {
+        if self.seen.is_multiple_of(self.every) {
             self.push(s.t, s.body, s.controller, s.command, s.applied);
             self.pending = None;
         } else {

@@ -1,0 +1,131 @@
+//! Measurement delay `e^{−τs}` (SPEC §3, test `delay`): a history of the body's state with
+//! cubic Hermite interpolation between integration points.
+//!
+//! The driver pushes `(t, q, q̇)` at every integration point (the derivative comes free from
+//! the first RK4 stage), and every RK4 stage reads `q(t − τ)`. Hermite interpolation with the
+//! stored derivatives is third-order accurate, so the delayed loop keeps RK4's convergence as
+//! `dt` shrinks (linear interpolation would cap it at second order). Before `t = τ` the
+//! controller sees 0. The buffer is sized once per run; the step loop never allocates.
+
+use std::collections::VecDeque;
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Point {
+    t: f64,
+    value: [f64; 2],
+    rate: [f64; 2],
+}
+
+/// The recent history of a two-component signal, for delayed reads.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DelayLine {
+    delay: f64,
+    points: VecDeque<Point>,
+}
+
+impl DelayLine {
+    /// A delay `τ > 0` for a run with step `dt` and `extra` additional (split-step) points per
+    /// delay window.
+    pub fn new(delay: f64, dt: f64, extra: usize) -> Self {
+        let capacity = (delay / dt).ceil() as usize + 8 + extra;
+        DelayLine {
+            delay,
+            points: VecDeque::with_capacity(capacity),
+        }
+    }
+
+    /// The delay `τ`, s.
+    pub fn delay(&self) -> f64 {
+        self.delay
+    }
+
+    /// Record the signal and its rate at time `t` (times must increase).
+    #[inline]
+    pub fn push(&mut self, t: f64, value: [f64; 2], rate: [f64; 2]) {
+        // Keep one point at or before the oldest time still to be read (t − τ minus a step).
+        while self.points.len() >= 2 && self.points[1].t <= t - self.delay - 1e-12 {
+            self.points.pop_front();
+        }
+        self.points.push_back(Point { t, value, rate });
+    }
+
+    /// The signal at `t − τ` (zero before the signal's first point).
+    #[inline]
+    pub fn delayed(&self, t: f64) -> [f64; 2] {
+        let s = t - self.delay;
+        let Some(first) = self.points.front() else {
+            return [0.0, 0.0];
+        };
+        if s < first.t {
+            return [0.0, 0.0];
+        }
+        // The read time is close to the front: walk forward from it.
+        let mut i = 0;
+        while i + 1 < self.points.len() && self.points[i + 1].t < s {
+            i += 1;
+        }
+        let a = &self.points[i];
+        let Some(b) = self.points.get(i + 1) else {
+            return a.value;
+        };
+        let h = b.t - a.t;
+        if h <= 0.0 {
+            return b.value;
+        }
+        let x = ((s - a.t) / h).clamp(0.0, 1.0);
+        let (x2, x3) = (x * x, x * x * x);
+        let h00 = 2.0 * x3 - 3.0 * x2 + 1.0;
+        let h10 = x3 - 2.0 * x2 + x;
+        let h01 = -2.0 * x3 + 3.0 * x2;
+        let h11 = x3 - x2;
+        std::array::from_fn(|k| {
+            h00 * a.value[k] + h10 * h * a.rate[k] + h01 * b.value[k] + h11 * h * b.rate[k]
+        })
+    }
+
+    /// Number of stored points (for tests of the no-growth property).
+    pub fn len(&self) -> usize {
+        self.points.len()
+    }
+
+    /// Whether nothing is stored yet.
+    pub fn is_empty(&self) -> bool {
+        self.points.is_empty()
+    }
+
+    /// The buffer's capacity (fixed for the run).
+    pub fn capacity(&self) -> usize {
+        self.points.capacity()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reads_zero_before_the_delay_and_interpolates_cubics_exactly() {
+        let (tau, dt) = (0.25, 0.01);
+        let mut line = DelayLine::new(tau, dt, 0);
+        let f = |t: f64| [t * t * t - t, 2.0 - t * t];
+        let df = |t: f64| [3.0 * t * t - 1.0, -2.0 * t];
+        let capacity = line.capacity();
+        for n in 0..400 {
+            let t = n as f64 * dt;
+            line.push(t, f(t), df(t));
+            let read = t + 0.37 * dt;
+            let v = line.delayed(read);
+            if read - tau < 0.0 {
+                assert_eq!(v, [0.0, 0.0]);
+            } else if read - tau <= t {
+                let exact = f(read - tau);
+                assert!(
+                    (v[0] - exact[0]).abs() < 1e-12 && (v[1] - exact[1]).abs() < 1e-12,
+                    "{t}"
+                );
+            }
+        }
+        assert!(line.len() <= (tau / dt) as usize + 3);
+        assert_eq!(line.capacity(), capacity, "the buffer must not grow");
+    }
+}

@@ -1,0 +1,75 @@
+//! The experiment's non-ideal world around the loop: what the sensor adds (delay, noise) and
+//! what the actuator does to the command (the input nonlinearities). The plant's own
+//! perturbations (mass, poles, appendage) are the plant's.
+
+use crate::actuator::ActuatorChain;
+use crate::error::ConfigError;
+use crate::sim::SimConfig;
+
+/// Sensor and actuator conditions of a run (SPEC §3).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Environment {
+    /// measurement delay `τ` on `y`, s; before `t = τ` the controller sees 0 (default: `0`)
+    pub delay: f64,
+    /// standard deviation of the white Gaussian noise added to `y` (default: `0`)
+    pub noise_sigma: f64,
+    /// base seed of the noise streams; run `i` uses stream `i` (default: `0`)
+    pub seed: u64,
+    /// the input nonlinearities before the unit saturation (default: none)
+    pub actuator: ActuatorChain,
+}
+
+impl Default for Environment {
+    fn default() -> Self {
+        Self::NOMINAL
+    }
+}
+
+impl Environment {
+    /// Ideal sensor, ideal actuator (only the unit saturation).
+    pub const NOMINAL: Environment = Environment {
+        delay: 0.0,
+        noise_sigma: 0.0,
+        seed: 0,
+        actuator: ActuatorChain::NONE,
+    };
+
+    /// Check the environment against the run settings: a delay is 0 or at least one step
+    /// (RK4's stages read the history, which must already hold the delayed instant), and the
+    /// noise level is finite and non-negative.
+    pub fn validate(&self, config: &SimConfig) -> Result<(), ConfigError> {
+        if !(self.delay.is_finite() && self.delay >= 0.0) {
+            return Err(ConfigError::OutOfRange {
+                name: "delay tau".into(),
+                value: self.delay,
+                allowed: "[0, inf) seconds".into(),
+            });
+        }
+        if self.delay > 0.0 && self.delay < config.dt {
+            return Err(ConfigError::OutOfRange {
+                name: "delay tau".into(),
+                value: self.delay,
+                allowed: format!("0, or at least the step dt = {} s", config.dt),
+            });
+        }
+        if !(self.noise_sigma.is_finite() && self.noise_sigma >= 0.0) {
+            return Err(ConfigError::OutOfRange {
+                name: "noise sigma".into(),
+                value: self.noise_sigma,
+                allowed: "[0, inf)".into(),
+            });
+        }
+        Ok(())
+    }
+
+    /// Whether a settled run may stop early under these conditions (see
+    /// [`SimConfig::early_stop`]): not with noise (the state never comes to rest), and not with
+    /// backlash, a dead zone or a relay, which can hold a force or none at all near the origin
+    /// and let the body creep out of the circle later.
+    pub fn allows_early_stop(&self) -> bool {
+        self.noise_sigma == 0.0
+            && self.actuator.backlash.is_none()
+            && self.actuator.dead_zone.is_none()
+            && !self.actuator.relay
+    }
+}
