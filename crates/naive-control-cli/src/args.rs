@@ -41,6 +41,33 @@ pub enum Command {
         #[arg(long, value_enum)]
         format: Option<StudyFormat>,
     },
+    /// Sweep a stabilization test over its grid (mass, pole-imag, pole-real, delay, appendage,
+    /// noise, rate-limit, backlash, relay, dead-zone).
+    #[command(
+        after_help = "Example:\n  naive-control sweep mass --format json\n  naive-control sweep delay --controllers pd,homogeneous --values 0.1,0.3\n  naive-control sweep appendage --m0 0.2 --values 1,4,8"
+    )]
+    Sweep {
+        /// the test id
+        test: String,
+        /// which controllers and how
+        #[command(flatten)]
+        selection: Selection,
+        /// grid values replacing the default grid, comma separated
+        #[arg(long, value_name = "V1,V2,...", allow_hyphen_values = true)]
+        values: Option<String>,
+        /// appendage masses m0 for the appendage test (default: 0.2,0.5)
+        #[arg(long, value_name = "M1,M2,...")]
+        m0: Option<String>,
+        /// base seed of the measurement-noise streams
+        #[arg(long, default_value = "0")]
+        seed: String,
+        /// step and horizon
+        #[command(flatten)]
+        run: RunOptions,
+        /// output format (default: table on a terminal, json otherwise)
+        #[arg(long, value_enum)]
+        format: Option<StudyFormat>,
+    },
     /// Simulate one trajectory and print t, q1, q2, controller states, u and the applied u.
     #[command(
         after_help = "Example:\n  naive-control simulate --controller trap-door --q1 5 --q2 0 --svg trap-door.svg > run.csv"

@@ -6,6 +6,7 @@ use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use naive_control::control::ControllerId;
 use naive_control::error::ConfigError;
+use naive_control::experiment::suite::TestId;
 use naive_control::experiment::{run_observed, run_study_with_progress, Study};
 use naive_control::params::parse_number;
 use naive_control::plant::DoubleIntegrator;
@@ -25,6 +26,23 @@ pub fn run(cli: Cli) -> Result<()> {
             run,
             format,
         } => nominal(&selection, &run, format),
+        Command::Sweep {
+            test,
+            selection,
+            values,
+            m0,
+            seed,
+            run,
+            format,
+        } => sweep(
+            &test,
+            &selection,
+            values.as_deref(),
+            m0.as_deref(),
+            &seed,
+            &run,
+            format,
+        ),
         Command::Simulate {
             controller,
             q1,
@@ -114,14 +132,72 @@ fn list(format: Option<ListFormat>) -> Result<()> {
     }
 }
 
-fn nominal(selection: &Selection, run: &RunOptions, format: Option<StudyFormat>) -> Result<()> {
-    let config = sim_config(run)?;
+fn selected_controllers(
+    selection: &Selection,
+) -> Result<Vec<naive_control::control::AnyController>> {
     let ids = parse_controller_list(selection.controllers.as_deref())?;
     let overrides = overrides(selection.config.as_deref(), &selection.set)?;
-    let controllers = build_controllers(&ids, &overrides)?;
-    let study = Study::nominal(controllers, config);
-    let bar = progress(study.run_count(), "nominal");
-    let result = run_study_with_progress(&study, &|| bar.inc(1));
+    Ok(build_controllers(&ids, &overrides)?)
+}
+
+fn nominal(selection: &Selection, run: &RunOptions, format: Option<StudyFormat>) -> Result<()> {
+    let config = sim_config(run)?;
+    let study = Study::nominal(selected_controllers(selection)?, config);
+    print_study(&study, "nominal", format)
+}
+
+/// A comma-separated list of numbers, each checked.
+fn parse_list(what: &'static str, text: &str) -> Result<Vec<f64>> {
+    let items: Vec<&str> = text
+        .split(',')
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+        .collect();
+    if items.is_empty() {
+        return Err(ConfigError::Malformed {
+            what,
+            text: text.to_string(),
+            reason: "the list is empty".into(),
+        }
+        .into());
+    }
+    Ok(items
+        .into_iter()
+        .map(|item| parse_number(what, item))
+        .collect::<Result<Vec<_>, _>>()?)
+}
+
+fn sweep(
+    test: &str,
+    selection: &Selection,
+    values: Option<&str>,
+    m0: Option<&str>,
+    seed: &str,
+    run: &RunOptions,
+    format: Option<StudyFormat>,
+) -> Result<()> {
+    let test: TestId = test.parse()?;
+    let config = sim_config(run)?;
+    let values = values.map(|v| parse_list("--values", v)).transpose()?;
+    let m0 = m0.map(|v| parse_list("--m0", v)).transpose()?;
+    let seed: u64 = seed.trim().parse().map_err(|_| ConfigError::Malformed {
+        what: "--seed",
+        text: seed.to_string(),
+        reason: "not a non-negative integer".into(),
+    })?;
+    let study = test.study(
+        selected_controllers(selection)?,
+        config,
+        values.as_deref(),
+        m0.as_deref(),
+        seed,
+    )?;
+    print_study(&study, test.as_str(), format)
+}
+
+fn print_study(study: &Study, what: &str, format: Option<StudyFormat>) -> Result<()> {
+    let bar = progress(study.run_count(), what);
+    let result = run_study_with_progress(study, &|| bar.inc(1));
     bar.finish_and_clear();
     let format = format.unwrap_or(if stdout_is_terminal() {
         StudyFormat::Table

@@ -99,7 +99,18 @@ pub fn study_table(result: &StudyResult) -> String {
     let _ = writeln!(
         out,
         "{:<16} {:>8} {:>9} {:>8} {:>9} {:>10} {:>11} {:>11}",
-        "id", "value", "NAST (s)", "settled", "diverged", "max energy", "chatter /s", "paper NAST"
+        "id",
+        result.parameter.as_deref().unwrap_or("value"),
+        "NAST (s)",
+        "settled",
+        "diverged",
+        "max energy",
+        "chatter /s",
+        if result.test == "nominal" {
+            "paper NAST"
+        } else {
+            "family"
+        }
     );
     for c in &result.controllers {
         let paper =
@@ -126,7 +137,15 @@ pub fn study_table(result: &StudyResult) -> String {
                 if result.test == "nominal" {
                     opt(paper, 2)
                 } else {
-                    String::new()
+                    p.family
+                        .as_ref()
+                        .map(|f| {
+                            f.iter()
+                                .map(|(k, v)| format!("{k}={v}"))
+                                .collect::<Vec<_>>()
+                                .join(" ")
+                        })
+                        .unwrap_or_default()
                 }
             );
         }
@@ -142,18 +161,29 @@ pub fn study_table(result: &StudyResult) -> String {
 /// A study as CSV: one row per run.
 pub fn study_csv(result: &StudyResult) -> String {
     let mut out = String::from(
-        "test,id,value,q10,q20,outcome,ast,energy,peak_u,peak_command,chattering,end_time\n",
+        "test,id,value,family,q10,q20,outcome,ast,energy,peak_u,peak_command,chattering,end_time\n",
     );
     let cell = |v: Option<f64>| v.map_or(String::new(), |v| v.to_string());
     for c in &result.controllers {
         for p in &c.points {
             for r in &p.runs {
+                let family = p
+                    .family
+                    .as_ref()
+                    .map(|f| {
+                        f.iter()
+                            .map(|(k, v)| format!("{k}={v}"))
+                            .collect::<Vec<_>>()
+                            .join(";")
+                    })
+                    .unwrap_or_default();
                 let _ = writeln!(
                     out,
-                    "{},{},{},{},{},{},{},{},{},{},{},{}",
+                    "{},{},{},{},{},{},{},{},{},{},{},{},{}",
                     result.test,
                     c.id,
                     cell(p.value),
+                    family,
                     r.q10,
                     r.q20,
                     r.outcome,

@@ -1,1 +1,198 @@
-fn main() {}
+//! Benchmarks of the nominal study.
+//!
+//! - `nominal/<id>`: the nominal study (20 runs) of one controller with `run_study`, with
+//!   criterion's throughput in RK4 steps per second;
+//! - `pd_full_horizon`: the PD study without early stop, serial (20 × 200 000 steps), against a
+//!   plain hand-written RK4 loop for the same law on the same saturated plant (one run after
+//!   the other), and against the same hand loop advancing four runs side by side as the
+//!   library does (`experiment::LANES`);
+//! - `all_thirteen`: the nominal study of all thirteen controllers (budget: 0.5 s wall on two
+//!   cores).
+//!
+//! Besides criterion's report, each group prints (stderr) figures from its own timed passes:
+//! ns per RK4 step and runs per second, the ratio of the library loop to the hand loop, and
+//! the all-thirteen wall time against its budget.
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use naive_control::control::ControllerId;
+use naive_control::experiment::{initial_conditions, run_study, run_study_serial, Study};
+use naive_control::sim::SimConfig;
+use std::hint::black_box;
+use std::time::{Duration, Instant};
+
+/// The wall time of `f`, best of `passes` (after one untimed warm-up pass).
+fn best_of<T>(passes: usize, mut f: impl FnMut() -> T) -> Duration {
+    black_box(f());
+    (0..passes)
+        .map(|_| {
+            let start = Instant::now();
+            black_box(f());
+            start.elapsed()
+        })
+        .min()
+        .expect("at least one pass")
+}
+
+fn nominal_study(ids: &[ControllerId], config: SimConfig) -> Study {
+    let controllers = ids
+        .iter()
+        .map(|id| id.build_nominal().expect("nominal tunings are valid"))
+        .collect();
+    Study::nominal(controllers, config)
+}
+
+/// RK4 steps taken by all runs of a study.
+fn study_steps(study: &Study) -> u64 {
+    run_study_serial(study)
+        .controllers
+        .iter()
+        .flat_map(|c| &c.points)
+        .flat_map(|p| &p.runs)
+        .map(|r| r.steps)
+        .sum()
+}
+
+fn per_controller(c: &mut Criterion) {
+    let mut group = c.benchmark_group("nominal");
+    for &id in ControllerId::ALL {
+        let study = nominal_study(&[id], SimConfig::default());
+        let steps = study_steps(&study);
+        let runs = study.run_count() as f64;
+        let wall = best_of(3, || run_study(&study)).as_secs_f64();
+        eprintln!(
+            "nominal/{:<16} {:>9} steps  {:>6.2} ns/step (wall, run_study on all cores)  \
+             {:>8.0} runs/s",
+            id.as_str(),
+            steps,
+            wall * 1e9 / steps as f64,
+            runs / wall
+        );
+        group.throughput(Throughput::Elements(steps));
+        group.bench_with_input(
+            BenchmarkId::from_parameter(id.as_str()),
+            &study,
+            |b, study| b.iter(|| run_study(black_box(study))),
+        );
+    }
+    group.finish();
+}
+
+/// The PD law `u = −k1 q1 − k2 q2` on the nominal saturated plant, hand-integrated with RK4:
+/// state `[q1, q2, energy]`, no metrics, `L` initial conditions advanced side by side (`L = 1`
+/// is the plain loop, one run after the other). Returns the final states, summed, so nothing
+/// is optimised away.
+fn hand_rk4_pd<const L: usize>(
+    initial: &[[f64; 2]],
+    k1: f64,
+    k2: f64,
+    dt: f64,
+    steps: u64,
+) -> [f64; 3] {
+    let rhs = |x: [f64; 3]| -> [f64; 3] {
+        let u = (-k1 * x[0] - k2 * x[1]).clamp(-1.0, 1.0);
+        [x[1], u, u * u]
+    };
+    let axpy = |x: [f64; 3], h: f64, k: [f64; 3]| -> [f64; 3] {
+        [x[0] + h * k[0], x[1] + h * k[1], x[2] + h * k[2]]
+    };
+    let mut total = [0.0; 3];
+    for chunk in initial.chunks(L) {
+        let mut xs = [[0.0; 3]; L];
+        for (x, &[q1, q2]) in xs.iter_mut().zip(chunk) {
+            *x = [q1, q2, 0.0];
+        }
+        let lanes = chunk.len();
+        for _ in 0..steps {
+            for x in xs.iter_mut().take(lanes) {
+                let a = rhs(*x);
+                let b = rhs(axpy(*x, 0.5 * dt, a));
+                let c = rhs(axpy(*x, 0.5 * dt, b));
+                let d = rhs(axpy(*x, dt, c));
+                for (i, xi) in x.iter_mut().enumerate() {
+                    *xi += dt / 6.0 * (a[i] + 2.0 * (b[i] + c[i]) + d[i]);
+                }
+            }
+        }
+        for x in xs.iter().take(lanes) {
+            for (t, xi) in total.iter_mut().zip(x) {
+                *t += xi;
+            }
+        }
+    }
+    total
+}
+
+fn pd_full_horizon(c: &mut Criterion) {
+    let config = SimConfig {
+        early_stop: false,
+        ..SimConfig::default()
+    };
+    let study = nominal_study(&[ControllerId::Pd], config);
+    let steps = study_steps(&study);
+    let per_run = (config.horizon / config.dt).round() as u64;
+    assert_eq!(steps, 20 * per_run, "20 full-horizon runs");
+    let params = ControllerId::Pd.nominal_params();
+    let (k1, k2) = (params.get("k1"), params.get("k2"));
+    let initial = initial_conditions();
+    let dt = config.dt;
+
+    let library = best_of(3, || run_study_serial(&study)).as_secs_f64();
+    let hand = best_of(3, || hand_rk4_pd::<1>(&initial, k1, k2, dt, per_run)).as_secs_f64();
+    let hand4 = best_of(3, || hand_rk4_pd::<4>(&initial, k1, k2, dt, per_run)).as_secs_f64();
+    let ns = |seconds: f64| seconds * 1e9 / steps as f64;
+    eprintln!(
+        "pd_full_horizon: library serial {:.1} ms ({:.2} ns/step); plain hand RK4 loop \
+         {:.1} ms ({:.2} ns/step), ratio library/hand = {:.2}; hand loop with 4 runs side by \
+         side {:.1} ms ({:.2} ns/step), ratio library/hand-4 = {:.2}",
+        library * 1e3,
+        ns(library),
+        hand * 1e3,
+        ns(hand),
+        library / hand,
+        hand4 * 1e3,
+        ns(hand4),
+        library / hand4
+    );
+
+    let mut group = c.benchmark_group("pd_full_horizon");
+    group.throughput(Throughput::Elements(steps));
+    group.bench_function("library_serial", |b| {
+        b.iter(|| run_study_serial(black_box(&study)))
+    });
+    group.bench_function("hand_rk4_loop", |b| {
+        b.iter(|| hand_rk4_pd::<1>(black_box(&initial), k1, k2, dt, per_run))
+    });
+    group.bench_function("hand_rk4_loop_4_side_by_side", |b| {
+        b.iter(|| hand_rk4_pd::<4>(black_box(&initial), k1, k2, dt, per_run))
+    });
+    group.finish();
+}
+
+fn all_thirteen(c: &mut Criterion) {
+    let study = nominal_study(ControllerId::ALL, SimConfig::default());
+    let steps = study_steps(&study);
+    let wall = best_of(3, || run_study(&study)).as_secs_f64();
+    let budget = 0.5;
+    eprintln!(
+        "all_thirteen: {} runs, {} steps, {:.3} s wall on {} threads (budget {budget} s: {})",
+        study.run_count(),
+        steps,
+        wall,
+        rayon::current_num_threads(),
+        if wall <= budget { "within" } else { "OVER" }
+    );
+    let mut group = c.benchmark_group("all_thirteen");
+    group.throughput(Throughput::Elements(steps));
+    group.bench_function("run_study", |b| b.iter(|| run_study(black_box(&study))));
+    group.finish();
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default()
+        .sample_size(10)
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(2));
+    targets = per_controller, pd_full_horizon, all_thirteen
+}
+criterion_main!(benches);

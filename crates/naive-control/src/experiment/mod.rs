@@ -3,23 +3,41 @@
 
 mod initial;
 mod results;
+pub mod suite;
 
 pub use initial::{initial_conditions, INITIAL_COUNT, INITIAL_RADIUS};
 pub use results::{ControllerResult, PointResult, RunRecord, StudyResult};
 
 use crate::control::{AnyController, Controller, LawVisitor};
-use crate::plant::DoubleIntegrator;
-use crate::sim::{simulate, simulate_lanes, NoObserver, Observer, RunResult, SimConfig};
+use crate::plant::{DoubleIntegrator, Plant, PlantModel};
+use crate::sim::{
+    simulate, simulate_in, simulate_lanes, Environment, NoObserver, Observer, RunResult, SimConfig,
+};
 use rayon::prelude::*;
 
-/// One condition of a study: the plant (and, in later tests, sensor and actuator) for one grid
-/// value.
+/// One condition of a study: the plant, sensor and actuator for one grid value.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Condition {
     /// the swept value, `None` for the nominal study
     pub value: Option<f64>,
+    /// a second, fixed parameter that groups points into families (the appendage's `m0`)
+    pub family: Option<(&'static str, f64)>,
     /// the plant under this condition
-    pub plant: DoubleIntegrator,
+    pub plant: PlantModel,
+    /// the sensor and actuator under this condition
+    pub env: Environment,
+}
+
+impl Condition {
+    /// The nominal plant and environment.
+    pub fn nominal() -> Self {
+        Condition {
+            value: None,
+            family: None,
+            plant: PlantModel::default(),
+            env: Environment::NOMINAL,
+        }
+    }
 }
 
 /// A study: which test, its conditions, the controllers and the run settings.
@@ -45,10 +63,7 @@ impl Study {
         Study {
             test: "nominal".to_string(),
             parameter: None,
-            conditions: vec![Condition {
-                value: None,
-                plant: DoubleIntegrator::nominal(),
-            }],
+            conditions: vec![Condition::nominal()],
             controllers,
             config,
             initial: initial_conditions().to_vec(),
@@ -109,52 +124,87 @@ pub fn run_study(study: &Study) -> StudyResult {
 /// How many runs are simulated side by side (see [`simulate_lanes`]).
 pub const LANES: usize = 4;
 
-/// Simulate a batch of initial conditions of one controller on one plant, [`LANES`] at a time.
+/// Simulate a batch of initial conditions of one controller on the nominal-environment plant
+/// `plant`, [`LANES`] at a time.
 pub fn run_batch(
     plant: &DoubleIntegrator,
     controller: &AnyController,
     config: &SimConfig,
     initial: &[[f64; 2]],
 ) -> Vec<RunResult> {
-    controller.visit(BatchVisitor {
-        plant,
-        config,
-        initial,
-    })
+    let condition = Condition {
+        plant: PlantModel::Rigid(*plant),
+        ..Condition::nominal()
+    };
+    run_condition_batch(&condition, controller, config, initial, 0)
 }
 
-struct BatchVisitor<'a> {
-    plant: &'a DoubleIntegrator,
+/// Simulate a batch of initial conditions of one controller under `condition`, [`LANES`] at a
+/// time; run `i` of the batch uses noise stream `first_run + i`.
+pub fn run_condition_batch(
+    condition: &Condition,
+    controller: &AnyController,
+    config: &SimConfig,
+    initial: &[[f64; 2]],
+    first_run: u64,
+) -> Vec<RunResult> {
+    match &condition.plant {
+        PlantModel::Rigid(plant) => controller.visit(BatchVisitor {
+            plant,
+            env: &condition.env,
+            config,
+            initial,
+            first_run,
+        }),
+        PlantModel::Appendage(plant) => controller.visit(BatchVisitor {
+            plant,
+            env: &condition.env,
+            config,
+            initial,
+            first_run,
+        }),
+    }
+}
+
+struct BatchVisitor<'a, P> {
+    plant: &'a P,
+    env: &'a Environment,
     config: &'a SimConfig,
     initial: &'a [[f64; 2]],
+    first_run: u64,
 }
 
-impl LawVisitor for BatchVisitor<'_> {
+impl<P: Plant> LawVisitor for BatchVisitor<'_, P> {
     type Output = Vec<RunResult>;
     fn visit<C: Controller>(self, law: &C) -> Vec<RunResult> {
-        let env = crate::sim::Environment::NOMINAL;
         let mut out = Vec::with_capacity(self.initial.len());
         let mut chunks = self.initial.chunks_exact(LANES);
+        let mut run = self.first_run;
         for chunk in chunks.by_ref() {
             let initial: [[f64; 2]; LANES] = std::array::from_fn(|l| chunk[l]);
+            let runs: [u64; LANES] = std::array::from_fn(|l| run + l as u64);
             out.extend(simulate_lanes(
                 self.plant,
                 law,
                 self.config,
-                &env,
+                self.env,
                 initial,
-                [0; LANES],
+                runs,
                 &mut NoObserver,
             ));
+            run += LANES as u64;
         }
         for &initial in chunks.remainder() {
-            out.push(simulate(
+            out.push(simulate_in(
                 self.plant,
                 law,
                 self.config,
+                self.env,
                 initial,
+                run,
                 &mut NoObserver,
             ));
+            run += 1;
         }
         out
     }
@@ -163,7 +213,8 @@ impl LawVisitor for BatchVisitor<'_> {
 /// Run a study in parallel, calling `on_run` after each run (for a progress bar).
 pub fn run_study_with_progress(study: &Study, on_run: &(dyn Fn() + Sync)) -> StudyResult {
     let per_point = study.initial.len();
-    let chunk = LANES * per_point.div_ceil(LANES).div_ceil(LANES).max(1);
+    // One lane group per task: small enough for rayon to balance laws of very different cost.
+    let chunk = LANES;
     let batches: Vec<(usize, usize, usize)> = (0..study.controllers.len())
         .flat_map(|c| (0..study.conditions.len()).map(move |p| (c, p)))
         .flat_map(|(c, p)| {
@@ -176,11 +227,12 @@ pub fn run_study_with_progress(study: &Study, on_run: &(dyn Fn() + Sync)) -> Stu
         .into_par_iter()
         .flat_map_iter(|(c, p, start)| {
             let end = (start + chunk).min(per_point);
-            let runs = run_batch(
-                &study.conditions[p].plant,
+            let runs = run_condition_batch(
+                &study.conditions[p],
                 &study.controllers[c],
                 &study.config,
                 &study.initial[start..end],
+                (p * per_point + start) as u64,
             );
             for _ in start..end {
                 on_run();
@@ -194,13 +246,15 @@ pub fn run_study_with_progress(study: &Study, on_run: &(dyn Fn() + Sync)) -> Stu
 /// Run a study on the calling thread only (for determinism checks and profiling).
 pub fn run_study_serial(study: &Study) -> StudyResult {
     let mut runs = Vec::with_capacity(study.run_count());
+    let per_point = study.initial.len();
     for controller in &study.controllers {
-        for condition in &study.conditions {
-            runs.extend(run_batch(
-                &condition.plant,
+        for (p, condition) in study.conditions.iter().enumerate() {
+            runs.extend(run_condition_batch(
+                condition,
                 controller,
                 &study.config,
                 &study.initial,
+                (p * per_point) as u64,
             ));
         }
     }

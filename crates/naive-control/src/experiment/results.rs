@@ -80,6 +80,9 @@ impl From<&RunResult> for RunRecord {
 pub struct PointResult {
     /// the swept value (null for the nominal study)
     pub value: Option<f64>,
+    /// the family this point belongs to, e.g. `{"m0": 0.2}` for the appendage test
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub family: Option<BTreeMap<&'static str, f64>>,
     /// maximum AST over the runs (null unless every run settled)
     pub nast: Option<f64>,
     /// runs that settled
@@ -97,7 +100,7 @@ pub struct PointResult {
 }
 
 impl PointResult {
-    fn gather(value: Option<f64>, runs: &[RunResult]) -> Self {
+    fn gather(value: Option<f64>, family: Option<(&'static str, f64)>, runs: &[RunResult]) -> Self {
         let records: Vec<RunRecord> = runs.iter().map(RunRecord::from).collect();
         let settled = runs.iter().filter(|r| r.ast().is_some()).count();
         let all_settled = settled == runs.len() && !runs.is_empty();
@@ -109,6 +112,7 @@ impl PointResult {
         };
         PointResult {
             value,
+            family: family.map(|(name, v)| BTreeMap::from([(name, v)])),
             nast: max_of(&|r| r.ast()),
             settled,
             diverged: runs
@@ -151,6 +155,8 @@ pub struct StudyResult {
     pub settle_radius: f64,
     /// the chattering flag threshold, sign changes per second
     pub chattering_threshold: f64,
+    /// base seed of the measurement-noise streams
+    pub seed: u64,
     /// library version
     pub version: &'static str,
     /// per controller, in the order asked
@@ -175,7 +181,11 @@ impl StudyResult {
                     .enumerate()
                     .map(|(pi, condition)| {
                         let start = ci * per_controller + pi * per_point;
-                        PointResult::gather(condition.value, &runs[start..start + per_point])
+                        PointResult::gather(
+                            condition.value,
+                            condition.family,
+                            &runs[start..start + per_point],
+                        )
                     })
                     .collect(),
             })
@@ -188,6 +198,7 @@ impl StudyResult {
             horizon: study.config.horizon,
             settle_radius: study.config.settle_radius,
             chattering_threshold: CHATTER_FLAG_PER_SECOND,
+            seed: study.conditions.first().map_or(0, |c| c.env.seed),
             version: crate::VERSION,
             controllers,
         }

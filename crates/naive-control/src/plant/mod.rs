@@ -23,3 +23,18 @@ pub trait Plant: Clone + Send + Sync {
     /// The controlled body's `(q1, q2)`.
     fn body(&self, x: &Self::State) -> [f64; 2];
 }
+
+/// Any plant of the study, chosen per condition; the step loop is monomorphised for each.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PlantModel {
+    /// the rigid double integrator (nominal, mass, pole perturbations)
+    Rigid(DoubleIntegrator),
+    /// the hub with a flexible appendage
+    Appendage(FlexibleAppendage),
+}
+
+impl Default for PlantModel {
+    fn default() -> Self {
+        PlantModel::Rigid(DoubleIntegrator::nominal())
+    }
+}

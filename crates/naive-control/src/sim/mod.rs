@@ -457,6 +457,13 @@ pub fn simulate_lanes<P: Plant, C: Controller, O: Observer, const L: usize>(
         }
         first_step = false;
         let half = 0.5 * h;
+        // A step that ends on a restart ends its cycle exactly at the period: `k·t_f` and
+        // `(k+1)·t_f` rounded separately can differ by one ulp more than `t_f`, which would
+        // show the last stage the law's shut-off branch instead of its left limit.
+        let tau_end = match period {
+            Some(period) if restarts_after => period,
+            _ => tau + h,
+        };
         for (l, lane) in lanes.iter().enumerate() {
             if lane.active {
                 k2[l] =
@@ -471,7 +478,7 @@ pub fn simulate_lanes<P: Plant, C: Controller, O: Observer, const L: usize>(
         }
         for (l, lane) in lanes.iter().enumerate() {
             if lane.active {
-                k4[l] = closed_loop.stage(lane, tau + h, t + h, &lane.x.add_scaled(h, &k3[l]));
+                k4[l] = closed_loop.stage(lane, tau_end, t + h, &lane.x.add_scaled(h, &k3[l]));
             }
         }
 
