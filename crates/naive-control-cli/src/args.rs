@@ -116,7 +116,8 @@ pub enum Command {
 /// Which controllers, with which parameters.
 #[derive(Debug, Args)]
 pub struct Selection {
-    /// comma-separated controller ids (default: all thirteen)
+    /// comma-separated controller ids (default: all thirteen for `nominal`; for `sweep` the
+    /// eleven that stabilise the nominal plant, as in the paper)
     #[arg(long, value_name = "ID,ID,...")]
     pub controllers: Option<String>,
     /// parameter override ID.PARAM=VALUE (repeatable), e.g. pd.k1=1.2

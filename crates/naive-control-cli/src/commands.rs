@@ -12,7 +12,7 @@ use naive_control::params::parse_number;
 use naive_control::plant::DoubleIntegrator;
 use naive_control::report::{reproduce, ReproduceOptions};
 use naive_control::setup::{
-    build_controllers, overrides_from_toml, parse_controller_list, Override,
+    build_controllers, overrides_from_toml, parse_controller_list_or, Override,
 };
 use naive_control::sim::{SimConfig, TrajectoryRecorder};
 use std::io::{IsTerminal, Write};
@@ -134,15 +134,16 @@ fn list(format: Option<ListFormat>) -> Result<()> {
 
 fn selected_controllers(
     selection: &Selection,
+    default: &[ControllerId],
 ) -> Result<Vec<naive_control::control::AnyController>> {
-    let ids = parse_controller_list(selection.controllers.as_deref())?;
+    let ids = parse_controller_list_or(selection.controllers.as_deref(), default)?;
     let overrides = overrides(selection.config.as_deref(), &selection.set)?;
     Ok(build_controllers(&ids, &overrides)?)
 }
 
 fn nominal(selection: &Selection, run: &RunOptions, format: Option<StudyFormat>) -> Result<()> {
     let config = sim_config(run)?;
-    let study = Study::nominal(selected_controllers(selection)?, config);
+    let study = Study::nominal(selected_controllers(selection, ControllerId::ALL)?, config);
     print_study(&study, "nominal", format)
 }
 
@@ -186,7 +187,7 @@ fn sweep(
         reason: "not a non-negative integer".into(),
     })?;
     let study = test.study(
-        selected_controllers(selection)?,
+        selected_controllers(selection, ControllerId::SUITE)?,
         config,
         values.as_deref(),
         m0.as_deref(),

@@ -42,6 +42,7 @@ pub mod experiment;
 pub mod metrics;
 pub mod params;
 pub mod plant;
+pub mod rating;
 pub mod report;
 pub mod sensor;
 pub mod setup;

@@ -53,8 +53,16 @@ impl std::str::FromStr for Override {
 
 /// Parse a comma-separated list of controller ids (`None` or empty: all thirteen).
 pub fn parse_controller_list(list: Option<&str>) -> Result<Vec<ControllerId>, ConfigError> {
+    parse_controller_list_or(list, ControllerId::ALL)
+}
+
+/// Parse a comma-separated list of controller ids (`None` or empty: `default`).
+pub fn parse_controller_list_or(
+    list: Option<&str>,
+    default: &[ControllerId],
+) -> Result<Vec<ControllerId>, ConfigError> {
     let Some(list) = list.filter(|l| !l.trim().is_empty()) else {
-        return Ok(ControllerId::ALL.to_vec());
+        return Ok(default.to_vec());
     };
     let mut ids = Vec::new();
     for item in list.split(',') {

@@ -238,6 +238,26 @@ impl AnyController {
 }
 
 impl ControllerId {
+    /// The controllers of the off-nominal suites: those that stabilise the nominal plant from
+    /// every initial condition. The paper's rule — the universal stabilizing and open-loop
+    /// minimum-energy controllers "could not stabilize the nominal plant for all the initial
+    /// conditions considered and were therefore not tested further" — which our nominal study
+    /// confirms (0/20 and 16/20 settle; see `table1.md`). Any of them can still be asked for
+    /// by name.
+    pub const SUITE: &'static [ControllerId] = &[
+        ControllerId::Pd,
+        ControllerId::LqgFullState,
+        ControllerId::LqgOutput,
+        ControllerId::MinimumTime,
+        ControllerId::MinimumEnergyClosedLoop,
+        ControllerId::Saturation,
+        ControllerId::TrapDoor,
+        ControllerId::DiscontinuousSlidingMode,
+        ControllerId::ContinuousSlidingMode,
+        ControllerId::Homogeneous,
+        ControllerId::DirectAdaptive,
+    ];
+
     /// The nominal (paper) parameters of this controller.
     pub fn nominal_params(self) -> Params {
         Params::nominal(self.as_str(), self.param_specs())

@@ -1,0 +1,238 @@
+//! Ratings: turning a test's measured degradation into the paper's letters E / G / F / P / VP.
+//!
+//! The paper rates by hand ("qualitative attributes such as the nature of control action and
+//! transient response"). We rate by a rule written before looking at the paper's letters, from
+//! what a control engineer choosing a controller would call good or poor:
+//!
+//! - **Does it still settle?** `settled` is the fraction of all runs (every grid value × the 20
+//!   initial conditions) that settle. A controller that fails from some initial conditions
+//!   somewhere in a moderate range is not "good", whatever its speed elsewhere.
+//! - **How much slower?** `slowdown` is the mean, over the grid values where every run settles,
+//!   of NAST at that value ÷ nominal NAST. Up to a quarter slower is a graceful degradation; twice
+//!   as slow is a real loss; three times is poor.
+//! - **Does it chatter?** When more than a quarter of the runs chatter (see
+//!   [`crate::metrics::CHATTER_FLAG_PER_SECOND`]) the grade drops one step: an actuator that
+//!   switches at the integration rate is a defect in most applications, even if the body settles.
+//!
+//! | grade | settled | slowdown |
+//! |---|---|---|
+//! | E | 100 % | ≤ 1.25 |
+//! | G | ≥ 90 % | ≤ 2 |
+//! | F | ≥ 60 % | ≤ 3 |
+//! | P | ≥ 30 % | any |
+//! | VP | below | any |
+//!
+//! A grade needs both its settled fraction and its slowdown; a controller that settles
+//! everywhere but is four times slower is P. A table column that groups several tests (pole
+//! perturbation: imaginary and real axis; input nonlinearity: rate limit, backlash, relay, dead
+//! zone) takes the mean of the tests' grade points (E = 4 … VP = 0), rounded to the nearest
+//! grade, halves down. The thresholds are fields of [`RatingRule`], so a user can apply their
+//! own.
+
+use crate::experiment::ControllerResult;
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+/// A grade of the paper's scale.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
+pub enum Grade {
+    /// very poor
+    VP,
+    /// poor
+    P,
+    /// fair
+    F,
+    /// good
+    G,
+    /// excellent
+    E,
+}
+
+impl Grade {
+    /// Grade points, VP = 0 … E = 4.
+    pub fn points(self) -> u8 {
+        self as u8
+    }
+
+    /// The grade of `points` (clamped to 0..=4).
+    pub fn from_points(points: u8) -> Grade {
+        match points {
+            0 => Grade::VP,
+            1 => Grade::P,
+            2 => Grade::F,
+            3 => Grade::G,
+            _ => Grade::E,
+        }
+    }
+
+    /// One grade lower (VP stays VP).
+    pub fn lower(self) -> Grade {
+        Grade::from_points(self.points().saturating_sub(1))
+    }
+
+    /// Parse the paper's letters.
+    pub fn parse(letters: &str) -> Option<Grade> {
+        Some(match letters {
+            "E" => Grade::E,
+            "G" => Grade::G,
+            "F" => Grade::F,
+            "P" => Grade::P,
+            "VP" => Grade::VP,
+            _ => return None,
+        })
+    }
+
+    /// The mean of several grades, rounded to the nearest grade, halves down.
+    pub fn mean(grades: &[Grade]) -> Option<Grade> {
+        if grades.is_empty() {
+            return None;
+        }
+        let sum: u32 = grades.iter().map(|g| g.points() as u32).sum();
+        let n = grades.len() as u32;
+        // nearest, with exact halves rounded down: floor((2·sum + n − 1) / (2n))
+        Some(Grade::from_points(((2 * sum + n - 1) / (2 * n)) as u8))
+    }
+}
+
+impl fmt::Display for Grade {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Grade::E => "E",
+            Grade::G => "G",
+            Grade::F => "F",
+            Grade::P => "P",
+            Grade::VP => "VP",
+        })
+    }
+}
+
+/// The thresholds of the rating rule (see the module docs for the reasons).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RatingRule {
+    /// slowdown allowed for E (default: `1.25`)
+    pub excellent_slowdown: f64,
+    /// settled fraction needed for G (default: `0.9`)
+    pub good_settled: f64,
+    /// slowdown allowed for G (default: `2`)
+    pub good_slowdown: f64,
+    /// settled fraction needed for F (default: `0.6`)
+    pub fair_settled: f64,
+    /// slowdown allowed for F (default: `3`)
+    pub fair_slowdown: f64,
+    /// settled fraction needed for P (default: `0.3`)
+    pub poor_settled: f64,
+    /// share of chattering runs above which the grade drops one step (default: `0.25`)
+    pub chattering_share: f64,
+}
+
+impl Default for RatingRule {
+    fn default() -> Self {
+        RatingRule {
+            excellent_slowdown: 1.25,
+            good_settled: 0.9,
+            good_slowdown: 2.0,
+            fair_settled: 0.6,
+            fair_slowdown: 3.0,
+            poor_settled: 0.3,
+            chattering_share: 0.25,
+        }
+    }
+}
+
+/// What a test measured for one controller, and the grade it earns.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TestRating {
+    /// fraction of all runs over the grid that settled
+    pub settled: f64,
+    /// mean NAST ÷ nominal NAST over the fully settled grid values (`None` if there are none)
+    pub slowdown: Option<f64>,
+    /// fraction of runs flagged as chattering
+    pub chattering: f64,
+    /// grid values where every run settled, of all grid values
+    pub settled_points: usize,
+    /// grid values
+    pub points: usize,
+    /// the grade
+    pub grade: Grade,
+}
+
+impl RatingRule {
+    /// Rate one controller's sweep against its nominal NAST.
+    pub fn rate(&self, sweep: &ControllerResult, nominal_nast: Option<f64>) -> TestRating {
+        let runs: usize = sweep.points.iter().map(|p| p.runs.len()).sum();
+        let settled_runs: usize = sweep.points.iter().map(|p| p.settled).sum();
+        let chattering_runs: usize = sweep.points.iter().map(|p| p.chattering_runs).sum();
+        let ratios: Vec<f64> = sweep
+            .points
+            .iter()
+            .filter_map(|p| Some(p.nast? / nominal_nast?))
+            .collect();
+        let settled = if runs == 0 {
+            0.0
+        } else {
+            settled_runs as f64 / runs as f64
+        };
+        let chattering = if runs == 0 {
+            0.0
+        } else {
+            chattering_runs as f64 / runs as f64
+        };
+        let slowdown =
+            (!ratios.is_empty()).then(|| ratios.iter().sum::<f64>() / ratios.len() as f64);
+        let mut grade = self.grade(settled, slowdown);
+        if chattering > self.chattering_share {
+            grade = grade.lower();
+        }
+        TestRating {
+            settled,
+            slowdown,
+            chattering,
+            settled_points: ratios.len(),
+            points: sweep.points.len(),
+            grade,
+        }
+    }
+
+    /// The grade of a settled fraction and a slowdown, before the chattering penalty.
+    pub fn grade(&self, settled: f64, slowdown: Option<f64>) -> Grade {
+        let slow = slowdown.unwrap_or(f64::INFINITY);
+        if settled >= 1.0 && slow <= self.excellent_slowdown {
+            Grade::E
+        } else if settled >= self.good_settled && slow <= self.good_slowdown {
+            Grade::G
+        } else if settled >= self.fair_settled && slow <= self.fair_slowdown {
+            Grade::F
+        } else if settled >= self.poor_settled {
+            Grade::P
+        } else {
+            Grade::VP
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn grades_follow_the_table() {
+        let r = RatingRule::default();
+        assert_eq!(r.grade(1.0, Some(1.1)), Grade::E);
+        assert_eq!(r.grade(1.0, Some(1.5)), Grade::G);
+        assert_eq!(r.grade(0.95, Some(1.1)), Grade::G);
+        assert_eq!(r.grade(0.7, Some(2.5)), Grade::F);
+        assert_eq!(r.grade(1.0, Some(4.0)), Grade::P);
+        assert_eq!(r.grade(0.2, Some(1.0)), Grade::VP);
+        assert_eq!(r.grade(0.5, None), Grade::P);
+    }
+
+    #[test]
+    fn means_round_to_nearest_with_halves_down() {
+        assert_eq!(Grade::mean(&[Grade::E, Grade::G]), Some(Grade::G));
+        assert_eq!(Grade::mean(&[Grade::E, Grade::E, Grade::G]), Some(Grade::E));
+        assert_eq!(Grade::mean(&[Grade::F, Grade::VP, Grade::VP, Grade::E]), Some(Grade::P));
+        assert_eq!(Grade::mean(&[]), None);
+        assert_eq!(Grade::VP.lower(), Grade::VP);
+        assert_eq!(Grade::parse("VP"), Some(Grade::VP));
+    }
+}
