@@ -1,0 +1,246 @@
+//! Phase portraits (Figs. 1–3): the 20 nominal trajectories of each controller in the
+//! `(q1, q2)` plane, with the circle of initial conditions and the settling circle.
+
+use super::font::{ensure_registered, FAMILY};
+use crate::control::{AnyController, ControllerId};
+use crate::error::OutputError;
+use crate::experiment::{initial_conditions, run_observed};
+use crate::plant::DoubleIntegrator;
+use crate::sim::{Observer, Outcome, Sample, SimConfig};
+use plotters::prelude::*;
+use rayon::prelude::*;
+use std::path::Path;
+
+/// Points closer than this to the last kept one (in phase-plane units) are dropped, which keeps
+/// the SVG small without visible change at the scale of the plot.
+const PATH_RESOLUTION: f64 = 0.01;
+
+/// The plotted window is at most this wide in `q1` (either side of zero)...
+const MAX_Q1: f64 = 25.0;
+/// ...and this in `q2`; trajectories leaving it are clipped.
+const MAX_Q2: f64 = 10.0;
+
+/// Records a thinned phase-plane path.
+#[derive(Debug, Clone, Default)]
+pub struct PhasePathRecorder {
+    /// the kept points `(q1, q2)`
+    pub points: Vec<(f64, f64)>,
+    last_seen: Option<(f64, f64)>,
+}
+
+impl Observer for PhasePathRecorder {
+    const ACTIVE: bool = true;
+
+    fn record(&mut self, s: &Sample<'_>) {
+        let p = (s.body[0], s.body[1]);
+        let keep = match self.points.last() {
+            None => true,
+            Some(&(x, y)) => (p.0 - x).hypot(p.1 - y) >= PATH_RESOLUTION,
+        };
+        if keep {
+            self.points.push(p);
+            self.last_seen = None;
+        } else {
+            self.last_seen = Some(p);
+        }
+    }
+}
+
+impl PhasePathRecorder {
+    fn finish(mut self) -> Vec<(f64, f64)> {
+        if let Some(p) = self.last_seen.take() {
+            self.points.push(p);
+        }
+        self.points
+    }
+}
+
+/// The trajectories of one controller from the 20 initial conditions.
+#[derive(Debug, Clone)]
+pub struct PhasePortrait {
+    /// controller
+    pub id: ControllerId,
+    /// one path per initial condition
+    pub paths: Vec<Vec<(f64, f64)>>,
+    /// how each run ended
+    pub outcomes: Vec<Outcome>,
+}
+
+/// Simulate and record the portraits of `controllers` on the nominal plant (in parallel).
+pub fn record_portraits(controllers: &[AnyController], config: &SimConfig) -> Vec<PhasePortrait> {
+    let initial = initial_conditions();
+    let runs: Vec<(Vec<(f64, f64)>, Outcome)> = (0..controllers.len() * initial.len())
+        .into_par_iter()
+        .map(|i| {
+            let mut recorder = PhasePathRecorder::default();
+            let run = run_observed(
+                &DoubleIntegrator::nominal(),
+                &controllers[i / initial.len()],
+                config,
+                initial[i % initial.len()],
+                &mut recorder,
+            );
+            (recorder.finish(), run.outcome)
+        })
+        .collect();
+    controllers
+        .iter()
+        .zip(runs.chunks(initial.len()))
+        .map(|(c, chunk)| PhasePortrait {
+            id: c.id(),
+            paths: chunk.iter().map(|(p, _)| p.clone()).collect(),
+            outcomes: chunk.iter().map(|(_, o)| *o).collect(),
+        })
+        .collect()
+}
+
+fn plot_error(path: &Path, e: impl std::fmt::Display) -> OutputError {
+    OutputError::Plot {
+        path: path.display().to_string(),
+        reason: e.to_string(),
+    }
+}
+
+/// Split a path into the pieces that lie inside the window.
+fn clipped(path: &[(f64, f64)], x: f64, y: f64) -> Vec<Vec<(f64, f64)>> {
+    let mut pieces = vec![Vec::new()];
+    for &(a, b) in path {
+        if a.abs() <= x && b.abs() <= y {
+            if let Some(piece) = pieces.last_mut() {
+                piece.push((a, b));
+            }
+        } else if pieces.last().is_some_and(|p| !p.is_empty()) {
+            pieces.push(Vec::new());
+        }
+    }
+    pieces.retain(|p| p.len() > 1);
+    pieces
+}
+
+/// Draw one figure (a grid of panels, one per portrait) as an SVG, written atomically.
+pub fn draw_phase_figure(
+    path: &Path,
+    title: &str,
+    portraits: &[&PhasePortrait],
+) -> Result<(), OutputError> {
+    ensure_registered()?;
+    let (q1_max, q2_max) = portraits
+        .iter()
+        .flat_map(|p| p.paths.iter().flatten())
+        .fold((5.5_f64, 5.5_f64), |(x, y), &(a, b)| {
+            (x.max(a.abs()), y.max(b.abs()))
+        });
+    let (xr, yr) = ((q1_max * 1.05).min(MAX_Q1), (q2_max * 1.05).min(MAX_Q2));
+    let cols = if portraits.len() <= 4 { 2 } else { 3 };
+    let rows = portraits.len().div_ceil(cols).max(1);
+    let (panel_w, panel_h) = (560u32, 420u32);
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(
+            &mut svg,
+            (panel_w * cols as u32, panel_h * rows as u32 + 50),
+        )
+        .into_drawing_area();
+        root.fill(&WHITE).map_err(|e| plot_error(path, e))?;
+        let (header, body) = root.split_vertically(50);
+        header
+            .draw_text(
+                title,
+                &TextStyle::from((FAMILY, 22)).color(&BLACK),
+                (20, 14),
+            )
+            .map_err(|e| plot_error(path, e))?;
+        let panels = body.split_evenly((rows, cols));
+        for (portrait, panel) in portraits.iter().zip(panels.iter()) {
+            let props = portrait.id.properties();
+            let settled = portrait
+                .outcomes
+                .iter()
+                .filter(|o| matches!(o, Outcome::Settled { .. }))
+                .count();
+            let nast = portrait
+                .outcomes
+                .iter()
+                .map(|o| o.ast())
+                .collect::<Option<Vec<f64>>>()
+                .and_then(|a| a.into_iter().reduce(f64::max));
+            let caption = match nast {
+                Some(nast) => format!("{} ({}) — NAST {nast:.2} s", props.name, portrait.id),
+                None => format!(
+                    "{} ({}) — {settled}/{} settle",
+                    props.name,
+                    portrait.id,
+                    portrait.outcomes.len()
+                ),
+            };
+            let mut chart = ChartBuilder::on(panel)
+                .caption(caption, (FAMILY, 16))
+                .margin(10)
+                .x_label_area_size(36)
+                .y_label_area_size(44)
+                .build_cartesian_2d(-xr..xr, -yr..yr)
+                .map_err(|e| plot_error(path, e))?;
+            chart
+                .configure_mesh()
+                .x_desc("q1 (position)")
+                .y_desc("q2 (velocity)")
+                .label_style((FAMILY, 12))
+                .axis_desc_style((FAMILY, 13))
+                .light_line_style(RGBColor(235, 235, 235))
+                .draw()
+                .map_err(|e| plot_error(path, e))?;
+            let circle = |r: f64| {
+                (0..=180).map(move |k| {
+                    let a = k as f64 / 180.0 * std::f64::consts::TAU;
+                    (r * a.cos(), r * a.sin())
+                })
+            };
+            chart
+                .draw_series(LineSeries::new(circle(5.0), RGBColor(170, 170, 170)))
+                .map_err(|e| plot_error(path, e))?;
+            for (k, trajectory) in portrait.paths.iter().enumerate() {
+                let color = HSLColor(k as f64 / portrait.paths.len() as f64, 0.75, 0.42);
+                for piece in clipped(trajectory, xr, yr) {
+                    chart
+                        .draw_series(LineSeries::new(piece, color.stroke_width(1)))
+                        .map_err(|e| plot_error(path, e))?;
+                }
+                if let Some(&start) = trajectory.first() {
+                    chart
+                        .draw_series(std::iter::once(Circle::new(start, 3, color.filled())))
+                        .map_err(|e| plot_error(path, e))?;
+                }
+            }
+            chart
+                .draw_series(LineSeries::new(circle(0.01), RED.stroke_width(2)))
+                .map_err(|e| plot_error(path, e))?
+                .label("settling circle |q| = 0.01")
+                .legend(|(x, y)| Circle::new((x + 8, y), 3, RED.stroke_width(2)));
+            chart
+                .configure_series_labels()
+                .label_font((FAMILY, 11))
+                .background_style(WHITE.mix(0.8))
+                .border_style(RGBColor(200, 200, 200))
+                .position(SeriesLabelPosition::LowerRight)
+                .draw()
+                .map_err(|e| plot_error(path, e))?;
+        }
+        root.present().map_err(|e| plot_error(path, e))?;
+    }
+    super::output::write_atomic(path, svg.as_bytes())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn clipping_drops_points_outside_and_splits_the_path() {
+        let path = [(0.0, 0.0), (1.0, 0.0), (30.0, 0.0), (2.0, 0.0), (3.0, 0.0)];
+        let pieces = clipped(&path, 25.0, 10.0);
+        assert_eq!(
+            pieces,
+            vec![vec![(0.0, 0.0), (1.0, 0.0)], vec![(2.0, 0.0), (3.0, 0.0)]]
+        );
+    }
+}

@@ -1,0 +1,135 @@
+//! Degradation plots (Figs. 4–8 and the input-nonlinearity tests): NAST against the swept
+//! parameter, one line per controller. As in the paper, a controller's line is drawn only where
+//! it settles from every initial condition, so a line ends (or has a gap) where it stops
+//! settling.
+
+use super::font::{ensure_registered, FAMILY};
+use crate::error::OutputError;
+use crate::experiment::StudyResult;
+use plotters::prelude::*;
+use std::path::Path;
+
+fn plot_error(path: &Path, e: impl std::fmt::Display) -> OutputError {
+    OutputError::Plot {
+        path: path.display().to_string(),
+        reason: e.to_string(),
+    }
+}
+
+/// A distinct colour per controller.
+fn colour(k: usize, n: usize) -> HSLColor {
+    HSLColor(k as f64 / n.max(1) as f64, 0.75, 0.40)
+}
+
+/// Draw `study` (only its points of `family`, if given) to `path`.
+pub fn draw_sweep(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    study: &StudyResult,
+    family: Option<(&str, f64)>,
+    log_x: bool,
+) -> Result<(), OutputError> {
+    ensure_registered()?;
+    let in_family = |p: &crate::experiment::PointResult| match (family, &p.family) {
+        (None, _) => true,
+        (Some((k, v)), Some(f)) => f.get(k) == Some(&v),
+        (Some(_), None) => false,
+    };
+    let xs: Vec<f64> = study
+        .controllers
+        .iter()
+        .flat_map(|c| c.points.iter().filter(|p| in_family(p)).filter_map(|p| p.value))
+        .collect();
+    let (x_lo, x_hi) = xs.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
+    if !x_lo.is_finite() {
+        return Err(plot_error(path, "no grid values to plot"));
+    }
+    let y_hi = study
+        .controllers
+        .iter()
+        .flat_map(|c| c.points.iter().filter(|p| in_family(p)).filter_map(|p| p.nast))
+        .fold(10.0_f64, f64::max)
+        * 1.08;
+    let pad = if log_x { 0.0 } else { (x_hi - x_lo).max(1e-9) * 0.03 };
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (900, 600)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| plot_error(path, e))?;
+        let mut builder = ChartBuilder::on(&root);
+        builder
+            .caption(title, (FAMILY, 18))
+            .margin(14)
+            .x_label_area_size(44)
+            .y_label_area_size(56)
+            .right_y_label_area_size(0);
+        let n = study.controllers.len();
+        macro_rules! draw_body {
+            ($chart:expr) => {{
+                let mut chart = $chart;
+                chart
+                    .configure_mesh()
+                    .x_desc(x_label)
+                    .y_desc("NAST (s) — drawn where all 20 runs settle")
+                    .label_style((FAMILY, 12))
+                    .axis_desc_style((FAMILY, 13))
+                    .light_line_style(RGBColor(235, 235, 235))
+                    .draw()
+                    .map_err(|e| plot_error(path, e))?;
+                for (k, c) in study.controllers.iter().enumerate() {
+                    let color = colour(k, n);
+                    let mut pieces: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
+                    let mut points: Vec<(f64, f64)> = c
+                        .points
+                        .iter()
+                        .filter(|p| in_family(p))
+                        .filter_map(|p| Some((p.value?, p.nast)))
+                        .map(|(x, y)| (x, y.unwrap_or(f64::NAN)))
+                        .collect();
+                    points.sort_by(|a, b| a.0.total_cmp(&b.0));
+                    for (x, y) in points {
+                        if y.is_nan() {
+                            pieces.push(Vec::new());
+                        } else if let Some(piece) = pieces.last_mut() {
+                            piece.push((x, y));
+                        }
+                    }
+                    let mut labelled = false;
+                    for piece in pieces.into_iter().filter(|p| !p.is_empty()) {
+                        chart
+                            .draw_series(piece.iter().map(|&p| Circle::new(p, 3, color.filled())))
+                            .map_err(|e| plot_error(path, e))?;
+                        let series = chart
+                            .draw_series(LineSeries::new(piece, color.stroke_width(2)))
+                            .map_err(|e| plot_error(path, e))?;
+                        if !labelled {
+                            series.label(c.id).legend(move |(x, y)| {
+                                PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
+                            });
+                            labelled = true;
+                        }
+                    }
+                }
+                chart
+                    .configure_series_labels()
+                    .label_font((FAMILY, 12))
+                    .background_style(WHITE.mix(0.85))
+                    .border_style(RGBColor(200, 200, 200))
+                    .position(SeriesLabelPosition::UpperRight)
+                    .draw()
+                    .map_err(|e| plot_error(path, e))?;
+            }};
+        }
+        if log_x {
+            draw_body!(builder
+                .build_cartesian_2d((x_lo * 0.8..x_hi * 1.25).log_scale(), 0.0..y_hi)
+                .map_err(|e| plot_error(path, e))?);
+        } else {
+            draw_body!(builder
+                .build_cartesian_2d(x_lo - pad..x_hi + pad, 0.0..y_hi)
+                .map_err(|e| plot_error(path, e))?);
+        }
+        root.present().map_err(|e| plot_error(path, e))?;
+    }
+    super::output::write_atomic(path, svg.as_bytes())
+}

@@ -1,0 +1,282 @@
+//! Table 2 regenerated: each controller's stabilization ratings from the measured sweeps, by
+//! the written rule of [`crate::rating`], next to the paper's hand-given letters, with every
+//! disagreement described by what the measured curve shows.
+
+use super::paper::{table2_row, TABLE2_COLUMNS};
+use crate::control::ControllerId;
+use crate::experiment::suite::TestId;
+use crate::experiment::StudyResult;
+use crate::rating::{Grade, RatingRule, TestRating};
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::fmt::Write;
+
+/// The tests behind each column of Table 2.
+pub const COLUMN_TESTS: [&[TestId]; 5] = [
+    &[TestId::Mass],
+    &[TestId::PoleImag, TestId::PoleReal],
+    &[TestId::Delay],
+    &[TestId::Appendage],
+    &[
+        TestId::RateLimit,
+        TestId::Backlash,
+        TestId::Relay,
+        TestId::DeadZone,
+    ],
+];
+
+/// One test's rating inside a cell.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TestCell {
+    /// test id
+    pub test: &'static str,
+    /// what was measured and the grade
+    pub rating: TestRating,
+    /// what the measured curve shows, in words
+    pub curve: String,
+}
+
+/// One cell of Table 2.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Table2Cell {
+    /// column title
+    pub column: &'static str,
+    /// our grade
+    pub ours: Grade,
+    /// the paper's grade
+    pub paper: Option<Grade>,
+    /// whether they agree
+    pub agrees: bool,
+    /// the tests behind the cell
+    pub tests: Vec<TestCell>,
+}
+
+/// One controller's row.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Table2Row {
+    /// controller id
+    pub id: &'static str,
+    /// controller name
+    pub name: &'static str,
+    /// nominal NAST the slowdowns are relative to
+    pub nominal_nast: Option<f64>,
+    /// the five cells
+    pub cells: Vec<Table2Cell>,
+}
+
+/// Table 2: ours next to the paper's.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Table2 {
+    /// the rule used
+    pub rule: RatingRule,
+    /// the rows
+    pub rows: Vec<Table2Row>,
+    /// cells that agree with the paper
+    pub agreements: usize,
+    /// cells compared
+    pub compared: usize,
+    /// cells within one grade of the paper's
+    pub within_one_grade: usize,
+    /// library version
+    pub version: &'static str,
+}
+
+/// Describe a sweep curve: where the controller stops settling, how far it slows.
+fn describe(test: TestId, sweep: &crate::experiment::ControllerResult, nominal: Option<f64>, rating: &TestRating) -> String {
+    let mut parts = Vec::new();
+    let fmt_v = |p: &crate::experiment::PointResult| -> String {
+        let mut v = p.value.map_or_else(|| "—".to_string(), |v| format!("{v}"));
+        if let Some(f) = &p.family {
+            for (k, x) in f {
+                let _ = write!(v, " ({k} = {x})");
+            }
+        }
+        v
+    };
+    let failing: Vec<String> = sweep
+        .points
+        .iter()
+        .filter(|p| p.nast.is_none())
+        .map(|p| format!("{} ({}/20{})", fmt_v(p), p.settled, if p.diverged > 0 { format!(", {} diverge", p.diverged) } else { String::new() }))
+        .collect();
+    if failing.is_empty() {
+        parts.push(format!("settles from every initial condition at every {}", test.parameter().unwrap_or("condition")));
+    } else {
+        parts.push(format!("does not settle from every initial condition at {}", failing.join(", ")));
+    }
+    if let (Some(nominal), Some(worst)) = (
+        nominal,
+        sweep
+            .points
+            .iter()
+            .filter_map(|p| p.nast.map(|n| (n, p)))
+            .max_by(|a, b| a.0.total_cmp(&b.0)),
+    ) {
+        parts.push(format!(
+            "mean slowdown {:.2}× (worst NAST {:.1} s at {}, nominal {:.1} s)",
+            rating.slowdown.unwrap_or(f64::NAN),
+            worst.0,
+            fmt_v(worst.1),
+            nominal
+        ));
+    }
+    if rating.chattering > 0.0 {
+        parts.push(format!("{:.0} % of runs chatter", 100.0 * rating.chattering));
+    }
+    format!("{}: {}", test.as_str(), parts.join("; "))
+}
+
+impl Table2 {
+    /// Rate every controller of `nominal` on the sweeps in `sweeps` (by test id).
+    pub fn build(nominal: &StudyResult, sweeps: &BTreeMap<TestId, StudyResult>, rule: RatingRule) -> Self {
+        let mut rows = Vec::new();
+        for controller in &nominal.controllers {
+            let Ok(id) = controller.id.parse::<ControllerId>() else {
+                continue;
+            };
+            let Some(paper) = table2_row(id) else {
+                continue;
+            };
+            let nominal_nast = controller.points.first().and_then(|p| p.nast);
+            let mut cells = Vec::new();
+            for (column, (title, tests)) in TABLE2_COLUMNS.iter().zip(COLUMN_TESTS.iter()).enumerate() {
+                let mut test_cells = Vec::new();
+                for test in tests.iter() {
+                    let Some(sweep) = sweeps.get(test).and_then(|s| s.controller(controller.id)) else {
+                        continue;
+                    };
+                    let rating = rule.rate(sweep, nominal_nast);
+                    test_cells.push(TestCell {
+                        test: test.as_str(),
+                        curve: describe(*test, sweep, nominal_nast, &rating),
+                        rating,
+                    });
+                }
+                let grades: Vec<Grade> = test_cells.iter().map(|c| c.rating.grade).collect();
+                let Some(ours) = Grade::mean(&grades) else {
+                    continue;
+                };
+                let paper_grade = Grade::parse(paper[column]);
+                cells.push(Table2Cell {
+                    column: title,
+                    ours,
+                    paper: paper_grade,
+                    agrees: paper_grade == Some(ours),
+                    tests: test_cells,
+                });
+            }
+            rows.push(Table2Row {
+                id: controller.id,
+                name: id.properties().name,
+                nominal_nast,
+                cells,
+            });
+        }
+        let compared = rows.iter().map(|r| r.cells.iter().filter(|c| c.paper.is_some()).count()).sum();
+        let agreements = rows.iter().map(|r| r.cells.iter().filter(|c| c.agrees).count()).sum();
+        let within_one_grade = rows
+            .iter()
+            .flat_map(|r| &r.cells)
+            .filter(|c| c.paper.is_some_and(|p| (p.points() as i32 - c.ours.points() as i32).abs() <= 1))
+            .count();
+        Table2 {
+            rule,
+            rows,
+            agreements,
+            compared,
+            within_one_grade,
+            version: crate::VERSION,
+        }
+    }
+
+    /// The table as Markdown.
+    pub fn to_markdown(&self) -> String {
+        let mut md = String::new();
+        let _ = writeln!(md, "# Table 2 — performance summary for stabilization\n");
+        let _ = writeln!(
+            md,
+            "Regenerated by naive-control {}. Each cell is **ours** (from the measured sweeps, by the written rule below) and, in brackets, the paper's hand-given letter; **≠** marks a disagreement. \
+             {} of {} cells agree; {} are within one grade.\n",
+            self.version, self.agreements, self.compared, self.within_one_grade
+        );
+        let _ = write!(md, "| Controller |");
+        for c in TABLE2_COLUMNS {
+            let _ = write!(md, " {c} |");
+        }
+        let _ = writeln!(md, "\n|---|---|---|---|---|---|");
+        for row in &self.rows {
+            let _ = write!(md, "| {} |", row.name);
+            for cell in &row.cells {
+                let paper = cell.paper.map_or("—".to_string(), |p| p.to_string());
+                let _ = write!(
+                    md,
+                    " {} ({paper}){} |",
+                    cell.ours,
+                    if cell.agrees { "" } else { " **≠**" }
+                );
+            }
+            let _ = writeln!(md);
+        }
+        let r = &self.rule;
+        let _ = writeln!(
+            md,
+            "\n## The rule\n\n\
+             For each test: *settled* = fraction of all runs over the grid (every grid value × 20 initial conditions) that settle; \
+             *slowdown* = mean over the fully settled grid values of NAST ÷ nominal NAST. \
+             E: every run settles and slowdown ≤ {}; G: settled ≥ {:.0} % and slowdown ≤ {}; F: settled ≥ {:.0} % and slowdown ≤ {}; P: settled ≥ {:.0} %; VP: below. \
+             One grade lower when more than {:.0} % of the runs chatter. A column of several tests takes the mean grade (E = 4 … VP = 0), rounded to the nearest, halves down. \
+             The rule was written from what a control engineer would call good or poor, not fitted to the paper's letters (see `rating.rs`).\n",
+            r.excellent_slowdown,
+            100.0 * r.good_settled,
+            r.good_slowdown,
+            100.0 * r.fair_settled,
+            r.fair_slowdown,
+            100.0 * r.poor_settled,
+            100.0 * r.chattering_share
+        );
+        let _ = writeln!(md, "## What the measured curves show where we disagree\n");
+        for row in &self.rows {
+            for cell in row.cells.iter().filter(|c| !c.agrees) {
+                let _ = writeln!(
+                    md,
+                    "- **{}, {}**: ours {} vs the paper's {}.",
+                    row.name,
+                    cell.column,
+                    cell.ours,
+                    cell.paper.map_or("—".to_string(), |p| p.to_string())
+                );
+                for t in &cell.tests {
+                    let _ = writeln!(
+                        md,
+                        "  - {} — settled {:.0} %, grade {}.",
+                        t.curve,
+                        100.0 * t.rating.settled,
+                        t.rating.grade
+                    );
+                }
+            }
+        }
+        let _ = writeln!(md, "\n## Every test, every controller\n");
+        let _ = writeln!(md, "| Controller | test | settled | fully settled values | slowdown | chattering | grade |");
+        let _ = writeln!(md, "|---|---|---:|---:|---:|---:|:-:|");
+        for row in &self.rows {
+            for cell in &row.cells {
+                for t in &cell.tests {
+                    let _ = writeln!(
+                        md,
+                        "| {} | {} | {:.0} % | {}/{} | {} | {:.0} % | {} |",
+                        row.name,
+                        t.test,
+                        100.0 * t.rating.settled,
+                        t.rating.settled_points,
+                        t.rating.points,
+                        t.rating.slowdown.map_or("—".to_string(), |s| format!("{s:.2}×")),
+                        100.0 * t.rating.chattering,
+                        t.rating.grade
+                    );
+                }
+            }
+        }
+        md
+    }
+}
