@@ -59,7 +59,7 @@ pub enum Command {
         #[arg(long, value_name = "M1,M2,...")]
         m0: Option<String>,
         /// base seed of the measurement-noise streams
-        #[arg(long, default_value = "0")]
+        #[arg(long, default_value = "0", allow_hyphen_values = true)]
         seed: String,
         /// step and horizon
         #[command(flatten)]

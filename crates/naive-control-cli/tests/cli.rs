@@ -328,3 +328,89 @@ fn config_file_overrides_and_set_wins() {
     assert_eq!(bad.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("pd.k1"));
 }
+
+#[test]
+fn sweep_json_follows_the_spec_with_one_point_per_value() {
+    let output = naive_control(&[
+        "sweep",
+        "mass",
+        "--controllers",
+        "pd,csmc",
+        "--values",
+        "0.5,2",
+        "--horizon",
+        "120",
+        "--format",
+        "json",
+    ]);
+    let doc = stdout_json(&output);
+    assert_eq!(doc["test"], "mass");
+    assert_eq!(doc["parameter"], "m");
+    for c in doc["controllers"].as_array().unwrap() {
+        let values: Vec<f64> = c["points"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| p["value"].as_f64().unwrap())
+            .collect();
+        assert_eq!(values, [0.5, 2.0]);
+    }
+    if let Some(checker) = spec_checker() {
+        let mut child = Command::new("python3")
+            .arg(&checker)
+            .stdin(std::process::Stdio::piped())
+            .stdout(std::process::Stdio::piped())
+            .spawn()
+            .expect("python3 runs");
+        use std::io::Write;
+        child
+            .stdin
+            .take()
+            .unwrap()
+            .write_all(&output.stdout)
+            .unwrap();
+        assert!(child.wait_with_output().unwrap().status.success());
+    }
+    let appendage = stdout_json(&naive_control(&[
+        "sweep",
+        "appendage",
+        "--controllers",
+        "pd",
+        "--values",
+        "4",
+        "--m0",
+        "0.2,0.5",
+        "--horizon",
+        "100",
+        "--format",
+        "json",
+    ]));
+    let points = appendage["controllers"][0]["points"].as_array().unwrap();
+    assert_eq!(points.len(), 2);
+    assert_eq!(points[1]["family"]["m0"], 0.5);
+}
+
+#[test]
+fn sweep_bad_input_exits_2_naming_it() {
+    let cases: &[(&[&str], &str)] = &[
+        (&["sweep", "delay", "--values", "-0.1"], "delay"),
+        (&["sweep", "mass", "--values", "0"], "mass"),
+        (&["sweep", "backlash", "--values", "-0.02"], "backlash"),
+        (&["sweep", "dead-zone", "--values", "-1"], "dead-zone"),
+        (&["sweep", "mass", "--values", ","], "--values"),
+        (&["sweep", "wobble"], "wobble"),
+        (&["sweep", "mass", "--m0", "0.2"], "--m0"),
+        (&["sweep", "noise", "--seed", "-3"], "--seed"),
+        (&["sweep", "relay", "--values", "1"], "relay"),
+    ];
+    for (args, name) in cases {
+        let output = naive_control(args);
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(
+            stderr.contains(name),
+            "{args:?}: message does not name '{name}': {stderr}"
+        );
+        assert!(output.stdout.is_empty());
+    }
+}

@@ -230,7 +230,10 @@ mod tests {
     fn means_round_to_nearest_with_halves_down() {
         assert_eq!(Grade::mean(&[Grade::E, Grade::G]), Some(Grade::G));
         assert_eq!(Grade::mean(&[Grade::E, Grade::E, Grade::G]), Some(Grade::E));
-        assert_eq!(Grade::mean(&[Grade::F, Grade::VP, Grade::VP, Grade::E]), Some(Grade::P));
+        assert_eq!(
+            Grade::mean(&[Grade::F, Grade::VP, Grade::VP, Grade::E]),
+            Some(Grade::P)
+        );
         assert_eq!(Grade::mean(&[]), None);
         assert_eq!(Grade::VP.lower(), Grade::VP);
         assert_eq!(Grade::parse("VP"), Some(Grade::VP));

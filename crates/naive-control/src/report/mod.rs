@@ -14,8 +14,8 @@ pub mod table2;
 pub mod trajectory_plot;
 
 use crate::control::{AnyController, ControllerId};
-use crate::experiment::suite::TestId;
 use crate::error::OutputError;
+use crate::experiment::suite::TestId;
 use crate::experiment::{run_study_with_progress, Study};
 use crate::sim::SimConfig;
 use phase::{draw_phase_figure, record_portraits, PhasePortrait};
@@ -260,7 +260,9 @@ impl Section for StabilizationSection {
             .iter()
             .map(|t| match t {
                 TestId::Relay => 1,
-                TestId::Appendage => t.default_grid().len() * TestId::DEFAULT_APPENDAGE_MASSES.len(),
+                TestId::Appendage => {
+                    t.default_grid().len() * TestId::DEFAULT_APPENDAGE_MASSES.len()
+                }
                 _ => t.default_grid().len(),
             })
             .sum();
@@ -277,7 +279,8 @@ impl Section for StabilizationSection {
             .into_iter()
             .filter(|c| ControllerId::SUITE.contains(&c.id()))
             .collect();
-        let nominal = run_study_with_progress(&Study::nominal(controllers.clone(), options.config), on_run);
+        let nominal =
+            run_study_with_progress(&Study::nominal(controllers.clone(), options.config), on_run);
         let mut sweeps = std::collections::BTreeMap::new();
         let mut files = Vec::new();
         for &test in TestId::ALL {
@@ -290,7 +293,10 @@ impl Section for StabilizationSection {
             let result = run_study_with_progress(&study, on_run);
             let json = format!("sweep-{}.json", test.as_str());
             output::write_json(&dir.join(&json), &result)?;
-            files.push((json, format!("the {} sweep, every run (SPEC §5)", test.as_str())));
+            files.push((
+                json,
+                format!("the {} sweep, every run (SPEC §5)", test.as_str()),
+            ));
             if test != TestId::Relay {
                 let (stem, title) = sweep_figure(test);
                 let log_x = test == TestId::RateLimit;
@@ -309,7 +315,14 @@ impl Section for StabilizationSection {
                     }
                 } else {
                     let file = format!("{stem}.svg");
-                    sweep_plot::draw_sweep(&dir.join(&file), &title, test.parameter_label(), &result, None, log_x)?;
+                    sweep_plot::draw_sweep(
+                        &dir.join(&file),
+                        &title,
+                        test.parameter_label(),
+                        &result,
+                        None,
+                        log_x,
+                    )?;
                     files.push((file, format!("NAST against {}", test.parameter_label())));
                 }
             }
@@ -319,8 +332,20 @@ impl Section for StabilizationSection {
         let markdown = table.to_markdown();
         output::write_atomic(&dir.join("table2.md"), markdown.as_bytes())?;
         output::write_json(&dir.join("table2.json"), &table)?;
-        files.insert(0, ("table2.json".to_string(), "the same as data, with every test's measurements".to_string()));
-        files.insert(0, ("table2.md".to_string(), "Table 2, our ratings next to the paper's, disagreements explained".to_string()));
+        files.insert(
+            0,
+            (
+                "table2.json".to_string(),
+                "the same as data, with every test's measurements".to_string(),
+            ),
+        );
+        files.insert(
+            0,
+            (
+                "table2.md".to_string(),
+                "Table 2, our ratings next to the paper's, disagreements explained".to_string(),
+            ),
+        );
         let summary = format!(
             "{} of {} Table 2 cells agree with the paper's letters ({} within one grade), by the written rule in `table2.md`.",
             table.agreements, table.compared, table.within_one_grade
@@ -329,7 +354,14 @@ impl Section for StabilizationSection {
             title: self.title().to_string(),
             files,
             summary,
-            display: Some(markdown.lines().take_while(|l| !l.starts_with("## The rule")).collect::<Vec<_>>().join("\n") + "\n"),
+            display: Some(
+                markdown
+                    .lines()
+                    .take_while(|l| !l.starts_with("## The rule"))
+                    .collect::<Vec<_>>()
+                    .join("\n")
+                    + "\n",
+            ),
         })
     }
 }

@@ -67,11 +67,20 @@ pub const TABLE2: &[(ControllerId, [&str; 5])] = &[
     (ControllerId::LqgFullState, ["G", "G", "E", "G", "F"]),
     (ControllerId::LqgOutput, ["P", "VP", "E", "P", "P"]),
     (ControllerId::MinimumTime, ["F", "F", "VP", "G", "VP"]),
-    (ControllerId::MinimumEnergyClosedLoop, ["F", "F", "P", "P", "F"]),
+    (
+        ControllerId::MinimumEnergyClosedLoop,
+        ["F", "F", "P", "P", "F"],
+    ),
     (ControllerId::Saturation, ["G", "G", "G", "G", "G"]),
     (ControllerId::TrapDoor, ["P", "P", "VP", "VP", "P"]),
-    (ControllerId::DiscontinuousSlidingMode, ["F", "G", "VP", "F", "F"]),
-    (ControllerId::ContinuousSlidingMode, ["G", "G", "F", "F", "G"]),
+    (
+        ControllerId::DiscontinuousSlidingMode,
+        ["F", "G", "VP", "F", "F"],
+    ),
+    (
+        ControllerId::ContinuousSlidingMode,
+        ["G", "G", "F", "F", "G"],
+    ),
     (ControllerId::Homogeneous, ["G", "G", "G", "F", "G"]),
     (ControllerId::DirectAdaptive, ["P", "VP", "P", "VP", "F"]),
 ];

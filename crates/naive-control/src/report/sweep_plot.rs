@@ -39,19 +39,37 @@ pub fn draw_sweep(
     let xs: Vec<f64> = study
         .controllers
         .iter()
-        .flat_map(|c| c.points.iter().filter(|p| in_family(p)).filter_map(|p| p.value))
+        .flat_map(|c| {
+            c.points
+                .iter()
+                .filter(|p| in_family(p))
+                .filter_map(|p| p.value)
+        })
         .collect();
-    let (x_lo, x_hi) = xs.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
+    let (x_lo, x_hi) = xs
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+            (a.min(x), b.max(x))
+        });
     if !x_lo.is_finite() {
         return Err(plot_error(path, "no grid values to plot"));
     }
     let y_hi = study
         .controllers
         .iter()
-        .flat_map(|c| c.points.iter().filter(|p| in_family(p)).filter_map(|p| p.nast))
+        .flat_map(|c| {
+            c.points
+                .iter()
+                .filter(|p| in_family(p))
+                .filter_map(|p| p.nast)
+        })
         .fold(10.0_f64, f64::max)
         * 1.08;
-    let pad = if log_x { 0.0 } else { (x_hi - x_lo).max(1e-9) * 0.03 };
+    let pad = if log_x {
+        0.0
+    } else {
+        (x_hi - x_lo).max(1e-9) * 0.03
+    };
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (900, 600)).into_drawing_area();

@@ -82,7 +82,12 @@ pub struct Table2 {
 }
 
 /// Describe a sweep curve: where the controller stops settling, how far it slows.
-fn describe(test: TestId, sweep: &crate::experiment::ControllerResult, nominal: Option<f64>, rating: &TestRating) -> String {
+fn describe(
+    test: TestId,
+    sweep: &crate::experiment::ControllerResult,
+    nominal: Option<f64>,
+    rating: &TestRating,
+) -> String {
     let mut parts = Vec::new();
     let fmt_v = |p: &crate::experiment::PointResult| -> String {
         let mut v = p.value.map_or_else(|| "—".to_string(), |v| format!("{v}"));
@@ -97,12 +102,29 @@ fn describe(test: TestId, sweep: &crate::experiment::ControllerResult, nominal: 
         .points
         .iter()
         .filter(|p| p.nast.is_none())
-        .map(|p| format!("{} ({}/20{})", fmt_v(p), p.settled, if p.diverged > 0 { format!(", {} diverge", p.diverged) } else { String::new() }))
+        .map(|p| {
+            format!(
+                "{} ({}/20{})",
+                fmt_v(p),
+                p.settled,
+                if p.diverged > 0 {
+                    format!(", {} diverge", p.diverged)
+                } else {
+                    String::new()
+                }
+            )
+        })
         .collect();
     if failing.is_empty() {
-        parts.push(format!("settles from every initial condition at every {}", test.parameter().unwrap_or("condition")));
+        parts.push(format!(
+            "settles from every initial condition at every {}",
+            test.parameter().unwrap_or("condition")
+        ));
     } else {
-        parts.push(format!("does not settle from every initial condition at {}", failing.join(", ")));
+        parts.push(format!(
+            "does not settle from every initial condition at {}",
+            failing.join(", ")
+        ));
     }
     if let (Some(nominal), Some(worst)) = (
         nominal,
@@ -121,14 +143,21 @@ fn describe(test: TestId, sweep: &crate::experiment::ControllerResult, nominal: 
         ));
     }
     if rating.chattering > 0.0 {
-        parts.push(format!("{:.0} % of runs chatter", 100.0 * rating.chattering));
+        parts.push(format!(
+            "{:.0} % of runs chatter",
+            100.0 * rating.chattering
+        ));
     }
     format!("{}: {}", test.as_str(), parts.join("; "))
 }
 
 impl Table2 {
     /// Rate every controller of `nominal` on the sweeps in `sweeps` (by test id).
-    pub fn build(nominal: &StudyResult, sweeps: &BTreeMap<TestId, StudyResult>, rule: RatingRule) -> Self {
+    pub fn build(
+        nominal: &StudyResult,
+        sweeps: &BTreeMap<TestId, StudyResult>,
+        rule: RatingRule,
+    ) -> Self {
         let mut rows = Vec::new();
         for controller in &nominal.controllers {
             let Ok(id) = controller.id.parse::<ControllerId>() else {
@@ -139,10 +168,13 @@ impl Table2 {
             };
             let nominal_nast = controller.points.first().and_then(|p| p.nast);
             let mut cells = Vec::new();
-            for (column, (title, tests)) in TABLE2_COLUMNS.iter().zip(COLUMN_TESTS.iter()).enumerate() {
+            for (column, (title, tests)) in
+                TABLE2_COLUMNS.iter().zip(COLUMN_TESTS.iter()).enumerate()
+            {
                 let mut test_cells = Vec::new();
                 for test in tests.iter() {
-                    let Some(sweep) = sweeps.get(test).and_then(|s| s.controller(controller.id)) else {
+                    let Some(sweep) = sweeps.get(test).and_then(|s| s.controller(controller.id))
+                    else {
                         continue;
                     };
                     let rating = rule.rate(sweep, nominal_nast);
@@ -172,12 +204,21 @@ impl Table2 {
                 cells,
             });
         }
-        let compared = rows.iter().map(|r| r.cells.iter().filter(|c| c.paper.is_some()).count()).sum();
-        let agreements = rows.iter().map(|r| r.cells.iter().filter(|c| c.agrees).count()).sum();
+        let compared = rows
+            .iter()
+            .map(|r| r.cells.iter().filter(|c| c.paper.is_some()).count())
+            .sum();
+        let agreements = rows
+            .iter()
+            .map(|r| r.cells.iter().filter(|c| c.agrees).count())
+            .sum();
         let within_one_grade = rows
             .iter()
             .flat_map(|r| &r.cells)
-            .filter(|c| c.paper.is_some_and(|p| (p.points() as i32 - c.ours.points() as i32).abs() <= 1))
+            .filter(|c| {
+                c.paper
+                    .is_some_and(|p| (p.points() as i32 - c.ours.points() as i32).abs() <= 1)
+            })
             .count();
         Table2 {
             rule,
@@ -270,7 +311,9 @@ impl Table2 {
                         100.0 * t.rating.settled,
                         t.rating.settled_points,
                         t.rating.points,
-                        t.rating.slowdown.map_or("—".to_string(), |s| format!("{s:.2}×")),
+                        t.rating
+                            .slowdown
+                            .map_or("—".to_string(), |s| format!("{s:.2}×")),
                         100.0 * t.rating.chattering,
                         t.rating.grade
                     );

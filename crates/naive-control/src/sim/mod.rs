@@ -54,6 +54,9 @@ pub struct SimConfig {
     /// `early_stop_gives_the_full_horizon_ast` checks that every nominal run gives bit-for-bit
     /// the same outcome and AST with and without the rule. Chattering is then rated over
     /// `[1 s, end of run]`.
+    ///
+    /// The same switch stops a run found outside the circle after `late_fraction` of the
+    /// horizon: any later entry would count as not settled, so the outcome is already decided.
     pub early_stop: bool,
     /// see `early_stop` (default: `1e-2`)
     pub quiet_ratio: f64,
@@ -389,6 +392,7 @@ pub fn simulate_lanes<P: Plant, C: Controller, O: Observer, const L: usize>(
     let divergence2 = config.divergence_norm * config.divergence_norm;
     let quiet = config.quiet_ratio * config.settle_radius;
     let early_stop = config.early_stop && env.allows_early_stop();
+    let late_time = config.late_fraction * horizon;
 
     let mut k1 = [Joint::<P::State, C::State>::zero(); L];
     let mut k2 = k1;
@@ -509,6 +513,18 @@ pub fn simulate_lanes<P: Plant, C: Controller, O: Observer, const L: usize>(
             if restarts_after {
                 let y = closed_loop.measure(&lane.history, lane.held_noise, t_next, &lane.x.plant);
                 lane.x.law = law.restart(&y);
+            }
+            // Outside the circle after the late fraction of the horizon, the run can no longer
+            // settle (a later entry counts as not settled): nothing after this changes the
+            // outcome, which is decided here exactly as at the horizon.
+            if config.early_stop
+                && lands_on_grid
+                && t_next >= late_time
+                && lane.settling.entry().is_none()
+            {
+                lane.active = false;
+                lane.end_time = t_next;
+                continue;
             }
             if early_stop && lands_on_grid {
                 let quiet_now = lane.settling.entry().is_some()
