@@ -24,7 +24,10 @@ fn main() {
     let config = SimConfig::default();
     let mut total = 0.0;
     let mut total_steps = 0u64;
-    println!("{:<12} {:>8} {:>12} {:>9}", "test", "wall (s)", "RK4 steps", "ns/step");
+    println!(
+        "{:<12} {:>8} {:>12} {:>9}",
+        "test", "wall (s)", "RK4 steps", "ns/step"
+    );
     for &test in TestId::ALL {
         let study = test
             .study(controllers.clone(), config, None, None, 0)

@@ -46,6 +46,8 @@ pub struct MinimumTime {
     pub slope: f64,
     /// controller's mass model `m`
     pub mass: f64,
+    /// `2 u_max / m`, precomputed
+    curve_gain: f64,
 }
 
 impl MinimumTime {
@@ -55,6 +57,7 @@ impl MinimumTime {
             umax: p.get("umax"),
             slope: p.get("slope"),
             mass: p.get("m"),
+            curve_gain: 2.0 * p.get("umax") / p.get("m"),
         })
     }
 
@@ -81,7 +84,7 @@ impl Controller for MinimumTime {
 
     #[inline(always)]
     fn evaluate(&self, _tau: f64, _xc: &[f64; 0], y: &Measurement) -> (f64, [f64; 0]) {
-        let curve = self.switch(y.q1) * (2.0 * y.q1.abs() * self.umax / self.mass).sqrt();
+        let curve = self.switch(y.q1) * (y.q1.abs() * self.curve_gain).sqrt();
         let s = y.q2 + curve;
         let u = if self.slope == 0.0 && s == 0.0 {
             -self.umax * sign(y.q1)

@@ -56,6 +56,8 @@ pub struct NestedSaturation {
     pub b: f64,
     /// controller's mass model `m`
     pub mass: f64,
+    /// `a/b`, precomputed
+    a_over_b: f64,
 }
 
 impl NestedSaturation {
@@ -67,6 +69,7 @@ impl NestedSaturation {
             a: p.get("a"),
             b: p.get("b"),
             mass: p.get("m"),
+            a_over_b: p.get("a") / p.get("b"),
         };
         if c.eps >= c.umax / 2.0 {
             return Err(p.relation_error(
@@ -95,7 +98,7 @@ impl Controller for NestedSaturation {
     #[inline(always)]
     fn evaluate(&self, _tau: f64, _xc: &[f64; 0], y: &Measurement) -> (f64, [f64; 0]) {
         let m = self.mass;
-        let inner = sat(self.eps, self.a * m * y.q1 + self.a / self.b * m * y.q2);
+        let inner = sat(self.eps, self.a * m * y.q1 + self.a_over_b * m * y.q2);
         (-sat(self.umax, self.b * m * y.q2 + inner), [])
     }
 }

@@ -122,6 +122,8 @@ pub struct ContinuousSlidingMode {
     pub alpha: f64,
     /// exponent on `φ`: `α/(2−α)` (default) or the printed `2−α`
     pub phi_exponent: f64,
+    /// `1/(2−α)`, precomputed
+    inverse_two_minus_alpha: f64,
     /// controller's mass model `m`
     pub mass: f64,
 }
@@ -139,6 +141,7 @@ impl ContinuousSlidingMode {
             eps: p.get("eps"),
             alpha,
             phi_exponent,
+            inverse_two_minus_alpha: 1.0 / (2.0 - alpha),
             mass: p.get("m"),
         })
     }
@@ -159,7 +162,7 @@ impl Controller for ContinuousSlidingMode {
     fn evaluate(&self, _tau: f64, _xc: &[f64; 0], y: &Measurement) -> (f64, [f64; 0]) {
         let mv = self.mass * y.q2;
         let a = self.alpha;
-        let phi = self.mass * y.q1 + signed_power(mv, 2.0 - a) / (2.0 - a);
+        let phi = self.mass * y.q1 + signed_power(mv, 2.0 - a) * self.inverse_two_minus_alpha;
         let u = -sat(self.eps, signed_power(mv, a))
             - sat(self.eps, signed_power(phi, self.phi_exponent));
         (u, [])

@@ -59,6 +59,8 @@ pub struct TrapDoor {
     pub m0: f64,
     /// theoretical settling time and restart period `t_f` (19), s
     pub tf: f64,
+    /// `k/m0`, precomputed
+    coupling: f64,
 }
 
 impl TrapDoor {
@@ -72,6 +74,7 @@ impl TrapDoor {
             k: ratio * big_k,
             m0: ratio * m,
             tf,
+            coupling: (ratio * big_k) / (ratio * m),
         })
     }
 }
@@ -90,7 +93,7 @@ impl Controller for TrapDoor {
 
     #[inline(always)]
     fn evaluate(&self, tau: f64, xc: &[f64; 2], y: &Measurement) -> (f64, [f64; 2]) {
-        let w = self.k / self.m0;
+        let w = self.coupling;
         let dxc = [xc[1], -w * xc[0] + w * y.q1];
         let u = if tau <= self.tf {
             self.k * xc[0] - (self.big_k + self.k) * y.q1

@@ -14,6 +14,9 @@ pub struct FlexibleAppendage {
     mass: f64,
     appendage_mass: f64,
     stiffness: f64,
+    /// `1/m` and `1/m0`: the step loop multiplies instead of dividing
+    inverse_mass: f64,
+    inverse_appendage_mass: f64,
 }
 
 impl FlexibleAppendage {
@@ -37,6 +40,8 @@ impl FlexibleAppendage {
             mass: 1.0,
             appendage_mass,
             stiffness,
+            inverse_mass: 1.0,
+            inverse_appendage_mass: 1.0 / appendage_mass,
         })
     }
 
@@ -59,9 +64,9 @@ impl Plant for FlexibleAppendage {
         let spring = self.stiffness * (x[2] - x[0]);
         [
             x[1],
-            (force + spring) / self.mass,
+            (force + spring) * self.inverse_mass,
             x[3],
-            -spring / self.appendage_mass,
+            -spring * self.inverse_appendage_mass,
         ]
     }
 

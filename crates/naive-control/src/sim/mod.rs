@@ -184,14 +184,17 @@ impl<PS: StateVector, CS: StateVector> Joint<PS, CS> {
         }
     }
 
+    /// The RK4 update with `sixth = h/6` computed once per step.
     #[inline(always)]
-    fn rk4_update(&self, h: f64, k1: &Self, k2: &Self, k3: &Self, k4: &Self) -> Self {
+    fn rk4_update(&self, sixth: f64, k1: &Self, k2: &Self, k3: &Self, k4: &Self) -> Self {
         Joint {
             plant: self
                 .plant
-                .rk4_update(h, &k1.plant, &k2.plant, &k3.plant, &k4.plant),
-            law: self.law.rk4_update(h, &k1.law, &k2.law, &k3.law, &k4.law),
-            energy: self.energy + h / 6.0 * (k1.energy + 2.0 * (k2.energy + k3.energy) + k4.energy),
+                .rk4_update(sixth, &k1.plant, &k2.plant, &k3.plant, &k4.plant),
+            law: self
+                .law
+                .rk4_update(sixth, &k1.law, &k2.law, &k3.law, &k4.law),
+            energy: self.energy + sixth * (k1.energy + 2.0 * (k2.energy + k3.energy) + k4.energy),
         }
     }
 
@@ -461,6 +464,7 @@ pub fn simulate_lanes<P: Plant, C: Controller, O: Observer, const L: usize>(
         }
         first_step = false;
         let half = 0.5 * h;
+        let sixth = h / 6.0;
         // A step that ends on a restart ends its cycle exactly at the period: `k·t_f` and
         // `(k+1)·t_f` rounded separately can differ by one ulp more than `t_f`, which would
         // show the last stage the law's shut-off branch instead of its left limit.
@@ -490,7 +494,7 @@ pub fn simulate_lanes<P: Plant, C: Controller, O: Observer, const L: usize>(
             if !lane.active {
                 continue;
             }
-            let next = lane.x.rk4_update(h, &k1[l], &k2[l], &k3[l], &k4[l]);
+            let next = lane.x.rk4_update(sixth, &k1[l], &k2[l], &k3[l], &k4[l]);
             lane.steps += 1;
             let plant_norm2: f64 = next.plant.as_slice().iter().map(|v| v * v).sum();
             if !next.is_finite() || plant_norm2 > divergence2 {

@@ -13,8 +13,8 @@ pub trait StateVector: Copy + Send + Sync + std::fmt::Debug {
     fn zero() -> Self;
     /// `self + h · k`.
     fn add_scaled(&self, h: f64, k: &Self) -> Self;
-    /// `self + h/6 · (k1 + 2 k2 + 2 k3 + k4)`, the RK4 update.
-    fn rk4_update(&self, h: f64, k1: &Self, k2: &Self, k3: &Self, k4: &Self) -> Self;
+    /// `self + sixth · (k1 + 2 k2 + 2 k3 + k4)`, the RK4 update with `sixth = h/6`.
+    fn rk4_update(&self, sixth: f64, k1: &Self, k2: &Self, k3: &Self, k4: &Self) -> Self;
     /// Whether every component is finite.
     fn is_finite(&self) -> bool;
     /// The components.
@@ -39,9 +39,8 @@ impl<const N: usize> StateVector for [f64; N] {
     }
 
     #[inline(always)]
-    fn rk4_update(&self, h: f64, k1: &Self, k2: &Self, k3: &Self, k4: &Self) -> Self {
+    fn rk4_update(&self, sixth: f64, k1: &Self, k2: &Self, k3: &Self, k4: &Self) -> Self {
         let mut out = *self;
-        let sixth = h / 6.0;
         for i in 0..N {
             out[i] += sixth * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
         }
