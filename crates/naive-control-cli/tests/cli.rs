@@ -27,6 +27,27 @@ fn spec_checker() -> Option<PathBuf> {
     path.exists().then_some(path)
 }
 
+/// Pipe a study's JSON through the shared SPEC §5 checker (when `shared/` is beside us).
+fn assert_conforms_to_spec(json: &[u8]) {
+    let Some(checker) = spec_checker() else {
+        return;
+    };
+    let mut child = Command::new("python3")
+        .arg(&checker)
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .expect("python3 runs");
+    use std::io::Write;
+    child.stdin.take().unwrap().write_all(json).unwrap();
+    let checked = child.wait_with_output().unwrap();
+    assert!(
+        checked.status.success(),
+        "check-study-json.py: {}",
+        String::from_utf8_lossy(&checked.stdout)
+    );
+}
+
 #[test]
 fn nominal_json_follows_the_spec() {
     let output = naive_control(&[
@@ -81,27 +102,7 @@ fn nominal_json_follows_the_spec() {
     assert_eq!(controllers[0]["points"][0]["settled"], 20);
     assert_eq!(controllers[2]["points"][0]["settled"], 0);
 
-    if let Some(checker) = spec_checker() {
-        let mut child = Command::new("python3")
-            .arg(&checker)
-            .stdin(std::process::Stdio::piped())
-            .stdout(std::process::Stdio::piped())
-            .spawn()
-            .expect("python3 runs");
-        use std::io::Write;
-        child
-            .stdin
-            .take()
-            .unwrap()
-            .write_all(&output.stdout)
-            .unwrap();
-        let checked = child.wait_with_output().unwrap();
-        assert!(
-            checked.status.success(),
-            "check-study-json.py: {}",
-            String::from_utf8_lossy(&checked.stdout)
-        );
-    }
+    assert_conforms_to_spec(&output.stdout);
 }
 
 #[test]
@@ -355,22 +356,7 @@ fn sweep_json_follows_the_spec_with_one_point_per_value() {
             .collect();
         assert_eq!(values, [0.5, 2.0]);
     }
-    if let Some(checker) = spec_checker() {
-        let mut child = Command::new("python3")
-            .arg(&checker)
-            .stdin(std::process::Stdio::piped())
-            .stdout(std::process::Stdio::piped())
-            .spawn()
-            .expect("python3 runs");
-        use std::io::Write;
-        child
-            .stdin
-            .take()
-            .unwrap()
-            .write_all(&output.stdout)
-            .unwrap();
-        assert!(child.wait_with_output().unwrap().status.success());
-    }
+    assert_conforms_to_spec(&output.stdout);
     let appendage = stdout_json(&naive_control(&[
         "sweep",
         "appendage",

@@ -10,7 +10,7 @@
 //! mass; measures `q1, q2`; second order (the two gains). Nominal tuning `λ1 = 0.25`, `λ2 = 1`,
 //! `λ12 = 0`, `p = 0.3`.
 
-use super::{Controller, Measurement, Properties, Sensing, SettlingBehaviour};
+use super::{Controller, Measurement, Properties, SettlingBehaviour};
 use crate::error::ConfigError;
 use crate::params::{Bound, Interval, ParamSpec, Params};
 
@@ -81,14 +81,6 @@ impl DirectAdaptive {
 impl Controller for DirectAdaptive {
     /// The adaptive gains `(k1, k2)`.
     type State = [f64; 2];
-
-    fn sensing(&self) -> Sensing {
-        Sensing::FullState
-    }
-
-    fn initial_state(&self, _y: &Measurement) -> [f64; 2] {
-        [0.0, 0.0]
-    }
 
     #[inline(always)]
     fn evaluate(&self, _tau: f64, xc: &[f64; 2], y: &Measurement) -> (f64, [f64; 2]) {

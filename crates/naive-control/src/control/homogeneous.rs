@@ -5,7 +5,7 @@
 //! variation, as long as the inertia is positive). Finite settling; zeroth order; measures
 //! `q1, q2`. Nominal tuning `k1 = k2 = 0.7`, `α = 0.8`.
 
-use super::{signed_power, Controller, Measurement, Properties, Sensing, SettlingBehaviour};
+use super::{signed_power, Controller, Measurement, Properties, SettlingBehaviour};
 use crate::error::ConfigError;
 use crate::params::{Interval, ParamSpec, Params};
 
@@ -57,14 +57,6 @@ impl Homogeneous {
 
 impl Controller for Homogeneous {
     type State = [f64; 0];
-
-    fn sensing(&self) -> Sensing {
-        Sensing::FullState
-    }
-
-    fn initial_state(&self, _y: &Measurement) -> [f64; 0] {
-        []
-    }
 
     #[inline(always)]
     fn evaluate(&self, _tau: f64, _xc: &[f64; 0], y: &Measurement) -> (f64, [f64; 0]) {

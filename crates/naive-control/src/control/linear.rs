@@ -7,7 +7,7 @@
 //! stable under the unit saturation for all `k1, k2 > 0` ([8], [10], [11]). Nominal tuning:
 //! `k1 = 1`, `k2 = 1.25`. Needs no mass; measures `q1, q2`; zeroth order.
 
-use super::{Controller, Measurement, Properties, Sensing, SettlingBehaviour};
+use super::{Controller, Measurement, Properties, SettlingBehaviour};
 use crate::error::ConfigError;
 use crate::params::{Interval, ParamSpec, Params};
 
@@ -51,14 +51,6 @@ impl Pd {
 
 impl Controller for Pd {
     type State = [f64; 0];
-
-    fn sensing(&self) -> Sensing {
-        Sensing::FullState
-    }
-
-    fn initial_state(&self, _y: &Measurement) -> [f64; 0] {
-        []
-    }
 
     #[inline(always)]
     fn evaluate(&self, _tau: f64, _xc: &[f64; 0], y: &Measurement) -> (f64, [f64; 0]) {

@@ -138,10 +138,6 @@ impl Controller for Lqg {
         self.sensing
     }
 
-    fn initial_state(&self, _y: &Measurement) -> [f64; 2] {
-        [0.0, 0.0]
-    }
-
     #[inline(always)]
     fn evaluate(&self, _tau: f64, xc: &[f64; 2], y: &Measurement) -> (f64, [f64; 2]) {
         // Position-only designs have a zero velocity column, and their q2 is NaN by contract:

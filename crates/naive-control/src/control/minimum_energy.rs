@@ -13,7 +13,7 @@
 //! branch is therefore never reached. Nominal tuning `t_f = 4.17`. Both need the mass; both are
 //! zeroth order (the open-loop law only holds the sample `(q10, q20)` it was started from).
 
-use super::{Controller, Measurement, Properties, Sensing, SettlingBehaviour, MASS_MODEL};
+use super::{Controller, Measurement, Properties, SettlingBehaviour, MASS_MODEL};
 use crate::error::ConfigError;
 use crate::params::{Interval, ParamSpec, Params};
 
@@ -79,10 +79,6 @@ impl Controller for MinimumEnergyOpenLoop {
     /// The held sample `(q10, q20)`; constant between restarts.
     type State = [f64; 2];
 
-    fn sensing(&self) -> Sensing {
-        Sensing::FullState
-    }
-
     fn initial_state(&self, y: &Measurement) -> [f64; 2] {
         [y.q1, y.q2]
     }
@@ -131,14 +127,6 @@ impl MinimumEnergyClosedLoop {
 
 impl Controller for MinimumEnergyClosedLoop {
     type State = [f64; 0];
-
-    fn sensing(&self) -> Sensing {
-        Sensing::FullState
-    }
-
-    fn initial_state(&self, _y: &Measurement) -> [f64; 0] {
-        []
-    }
 
     #[inline(always)]
     fn evaluate(&self, tau: f64, _xc: &[f64; 0], y: &Measurement) -> (f64, [f64; 0]) {

@@ -8,7 +8,7 @@
 //! Table 1). `slope = 0` selects the pure sign law of (8). Needs the mass; measures `q1, q2`;
 //! zeroth order; `u_max = 1` nominally (the law never exceeds `u_max`).
 
-use super::{sign, Controller, Measurement, Properties, Sensing, SettlingBehaviour, MASS_MODEL};
+use super::{sign, Controller, Measurement, Properties, SettlingBehaviour, MASS_MODEL};
 use crate::error::ConfigError;
 use crate::params::{Interval, ParamSpec, Params};
 
@@ -73,14 +73,6 @@ impl MinimumTime {
 
 impl Controller for MinimumTime {
     type State = [f64; 0];
-
-    fn sensing(&self) -> Sensing {
-        Sensing::FullState
-    }
-
-    fn initial_state(&self, _y: &Measurement) -> [f64; 0] {
-        []
-    }
 
     #[inline(always)]
     fn evaluate(&self, _tau: f64, _xc: &[f64; 0], y: &Measurement) -> (f64, [f64; 0]) {

@@ -64,11 +64,15 @@ pub trait Controller: Clone + Send + Sync {
     /// The controller's continuous states (`[f64; 0]` for static laws).
     type State: StateVector;
 
-    /// What the law measures.
-    fn sensing(&self) -> Sensing;
+    /// What the law measures (default: the full state).
+    fn sensing(&self) -> Sensing {
+        Sensing::FullState
+    }
 
-    /// The controller's states at `t = 0` given the first measurement.
-    fn initial_state(&self, y: &Measurement) -> Self::State;
+    /// The controller's states at `t = 0` given the first measurement (default: zero).
+    fn initial_state(&self, _y: &Measurement) -> Self::State {
+        Self::State::zero()
+    }
 
     /// The command `u` and `dxc/dt` at cycle time `tau` (time since the last restart, or since
     /// `t = 0` for laws that never restart). The states are driven by this command, never by the

@@ -7,7 +7,7 @@
 //! `ε = 0.49`, `u_max = 1`, `a = b = 1`, `m = 1`, which is Teel's original law. Needs the mass;
 //! measures `q1, q2`; zeroth order; `|u| ≤ u_max` by construction.
 
-use super::{sat, Controller, Measurement, Properties, Sensing, SettlingBehaviour, MASS_MODEL};
+use super::{sat, Controller, Measurement, Properties, SettlingBehaviour, MASS_MODEL};
 use crate::error::ConfigError;
 use crate::params::{Interval, ParamSpec, Params};
 
@@ -86,14 +86,6 @@ impl NestedSaturation {
 
 impl Controller for NestedSaturation {
     type State = [f64; 0];
-
-    fn sensing(&self) -> Sensing {
-        Sensing::FullState
-    }
-
-    fn initial_state(&self, _y: &Measurement) -> [f64; 0] {
-        []
-    }
 
     #[inline(always)]
     fn evaluate(&self, _tau: f64, _xc: &[f64; 0], y: &Measurement) -> (f64, [f64; 0]) {

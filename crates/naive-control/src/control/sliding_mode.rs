@@ -15,8 +15,7 @@
 //! measure `q1, q2`; zeroth order.
 
 use super::{
-    sat, sign, signed_power, Controller, Measurement, Properties, Sensing, SettlingBehaviour,
-    MASS_MODEL,
+    sat, sign, signed_power, Controller, Measurement, Properties, SettlingBehaviour, MASS_MODEL,
 };
 use crate::error::ConfigError;
 use crate::params::{Interval, ParamSpec, Params};
@@ -97,14 +96,6 @@ impl DiscontinuousSlidingMode {
 impl Controller for DiscontinuousSlidingMode {
     type State = [f64; 0];
 
-    fn sensing(&self) -> Sensing {
-        Sensing::FullState
-    }
-
-    fn initial_state(&self, _y: &Measurement) -> [f64; 0] {
-        []
-    }
-
     #[inline(always)]
     fn evaluate(&self, _tau: f64, _xc: &[f64; 0], y: &Measurement) -> (f64, [f64; 0]) {
         let m = self.mass;
@@ -149,14 +140,6 @@ impl ContinuousSlidingMode {
 
 impl Controller for ContinuousSlidingMode {
     type State = [f64; 0];
-
-    fn sensing(&self) -> Sensing {
-        Sensing::FullState
-    }
-
-    fn initial_state(&self, _y: &Measurement) -> [f64; 0] {
-        []
-    }
 
     #[inline(always)]
     fn evaluate(&self, _tau: f64, _xc: &[f64; 0], y: &Measurement) -> (f64, [f64; 0]) {

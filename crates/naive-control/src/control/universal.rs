@@ -6,7 +6,7 @@
 //! from the circle of radius 5 and dropped it; we simulate it and report what happens. Needs no
 //! mass; measures `q1, q2`; first order (the gain `k`). Nominal tuning `c1 = c2 = 1`, `k(0) = 1`.
 
-use super::{Controller, Measurement, Properties, Sensing, SettlingBehaviour};
+use super::{Controller, Measurement, Properties, SettlingBehaviour};
 use crate::error::ConfigError;
 use crate::params::{Bound, Interval, ParamSpec, Params};
 
@@ -63,10 +63,6 @@ impl Universal {
 impl Controller for Universal {
     /// The adaptive gain `k`.
     type State = [f64; 1];
-
-    fn sensing(&self) -> Sensing {
-        Sensing::FullState
-    }
 
     fn initial_state(&self, _y: &Measurement) -> [f64; 1] {
         [self.k0]

@@ -1,7 +1,7 @@
 //! Phase portraits (Figs. 1–3): the 20 nominal trajectories of each controller in the
 //! `(q1, q2)` plane, with the circle of initial conditions and the settling circle.
 
-use super::font::{ensure_registered, FAMILY};
+use super::font::{ensure_registered, plot_error, FAMILY};
 use crate::control::{AnyController, ControllerId};
 use crate::error::OutputError;
 use crate::experiment::{initial_conditions, run_observed};
@@ -92,13 +92,6 @@ pub fn record_portraits(controllers: &[AnyController], config: &SimConfig) -> Ve
             outcomes: chunk.iter().map(|(_, o)| *o).collect(),
         })
         .collect()
-}
-
-fn plot_error(path: &Path, e: impl std::fmt::Display) -> OutputError {
-    OutputError::Plot {
-        path: path.display().to_string(),
-        reason: e.to_string(),
-    }
 }
 
 /// Split a path into the pieces that lie inside the window.

@@ -3,18 +3,11 @@
 //! it settles from every initial condition, so a line ends (or has a gap) where it stops
 //! settling.
 
-use super::font::{ensure_registered, FAMILY};
+use super::font::{ensure_registered, plot_error, FAMILY};
 use crate::error::OutputError;
 use crate::experiment::StudyResult;
 use plotters::prelude::*;
 use std::path::Path;
-
-fn plot_error(path: &Path, e: impl std::fmt::Display) -> OutputError {
-    OutputError::Plot {
-        path: path.display().to_string(),
-        reason: e.to_string(),
-    }
-}
 
 /// A distinct colour per controller.
 fn colour(k: usize, n: usize) -> HSLColor {

@@ -1,7 +1,7 @@
 //! One run's time histories as an SVG: position and velocity, and the command next to the
 //! applied (saturated) input.
 
-use super::font::{ensure_registered, FAMILY};
+use super::font::{ensure_registered, plot_error, FAMILY};
 use crate::error::OutputError;
 use crate::sim::Trajectory;
 use plotters::prelude::*;
@@ -9,13 +9,6 @@ use std::path::Path;
 
 /// A labelled, coloured line.
 type Series = (&'static str, RGBColor, Vec<(f64, f64)>);
-
-fn plot_error(path: &Path, e: impl std::fmt::Display) -> OutputError {
-    OutputError::Plot {
-        path: path.display().to_string(),
-        reason: e.to_string(),
-    }
-}
 
 fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     let (lo, hi) = values
