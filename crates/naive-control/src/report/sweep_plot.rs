@@ -106,7 +106,18 @@ pub fn draw_sweep(
                         }
                     }
                     let mut labelled = false;
-                    for piece in pieces.into_iter().filter(|p| !p.is_empty()) {
+                    let pieces: Vec<Vec<(f64, f64)>> =
+                        pieces.into_iter().filter(|p| !p.is_empty()).collect();
+                    if pieces.is_empty() {
+                        // No grid value where every run settles: say so in the legend rather
+                        // than leave the controller out silently.
+                        chart
+                            .draw_series(LineSeries::new(Vec::<(f64, f64)>::new(), color))
+                            .map_err(|e| plot_error(path, e))?
+                            .label(format!("{} — never all 20 settle", c.id))
+                            .legend(move |(x, y)| Cross::new((x + 9, y), 4, color.stroke_width(2)));
+                    }
+                    for piece in pieces {
                         chart
                             .draw_series(piece.iter().map(|&p| Circle::new(p, 3, color.filled())))
                             .map_err(|e| plot_error(path, e))?;
@@ -126,7 +137,7 @@ pub fn draw_sweep(
                     .label_font((FAMILY, 12))
                     .background_style(WHITE.mix(0.85))
                     .border_style(RGBColor(200, 200, 200))
-                    .position(SeriesLabelPosition::UpperRight)
+                    .position(SeriesLabelPosition::UpperLeft)
                     .draw()
                     .map_err(|e| plot_error(path, e))?;
             }};
