@@ -62,6 +62,11 @@ impl Environment {
         Ok(())
     }
 
+    /// Whether nothing spoils the loop: no delay, no noise, no input nonlinearity.
+    pub fn is_ideal(&self) -> bool {
+        self.delay == 0.0 && self.noise_sigma == 0.0 && self.actuator.is_empty()
+    }
+
     /// Whether a settled run may stop early under these conditions (see
     /// [`SimConfig::early_stop`]): not with noise (the state never comes to rest), and not with
     /// backlash, a dead zone or a relay, which can hold a force or none at all near the origin

@@ -225,8 +225,9 @@ struct Lane<PS, CS> {
     quiet_since: Option<f64>,
 }
 
-/// The closed loop's right-hand side.
-struct ClosedLoop<'a, P, C> {
+/// The closed loop's right-hand side. `IDEAL` compiles a loop with an ideal sensor and
+/// actuator (no delay, noise or input nonlinearity), whose checks for them vanish.
+struct ClosedLoop<'a, P, C, const IDEAL: bool> {
     plant: &'a P,
     law: &'a C,
     env: &'a Environment,
@@ -235,7 +236,7 @@ struct ClosedLoop<'a, P, C> {
     noisy: bool,
 }
 
-impl<P: Plant, C: Controller> ClosedLoop<'_, P, C> {
+impl<P: Plant, C: Controller, const IDEAL: bool> ClosedLoop<'_, P, C, IDEAL> {
     /// The controller's measurement at time `t` with the plant in state `plant_state`.
     #[inline(always)]
     fn measure(
@@ -245,6 +246,9 @@ impl<P: Plant, C: Controller> ClosedLoop<'_, P, C> {
         t: f64,
         plant_state: &P::State,
     ) -> Measurement {
+        if IDEAL {
+            return measure(self.sensing, self.plant.body(plant_state));
+        }
         let mut body = match history {
             Some(line) => line.delayed(t),
             None => self.plant.body(plant_state),
@@ -283,7 +287,17 @@ impl<P: Plant, C: Controller> ClosedLoop<'_, P, C> {
         let y = self.measure(&lane.history, lane.held_noise, t, &x.plant);
         let (command, law_rate) = self.law.evaluate(tau, &x.law, &y);
         let signal = if self.memory { lane.held } else { command };
-        self.derivative(x, law_rate, self.env.actuator.apply(signal))
+        self.derivative(x, law_rate, self.force(signal))
+    }
+
+    /// The actuator chain and the unit saturation.
+    #[inline(always)]
+    fn force(&self, signal: f64) -> f64 {
+        if IDEAL {
+            crate::actuator::unit_saturation(signal)
+        } else {
+            self.env.actuator.apply(signal)
+        }
     }
 }
 
@@ -337,14 +351,33 @@ pub fn simulate_lanes<P: Plant, C: Controller, O: Observer, const L: usize>(
     run_index: [u64; L],
     observer: &mut O,
 ) -> [RunResult; L] {
+    if env.is_ideal() {
+        simulate_lanes_in::<P, C, O, L, true>(plant, law, config, env, initial, run_index, observer)
+    } else {
+        simulate_lanes_in::<P, C, O, L, false>(
+            plant, law, config, env, initial, run_index, observer,
+        )
+    }
+}
+
+/// [`simulate_lanes`], compiled for an ideal or a non-ideal environment.
+fn simulate_lanes_in<P: Plant, C: Controller, O: Observer, const L: usize, const IDEAL: bool>(
+    plant: &P,
+    law: &C,
+    config: &SimConfig,
+    env: &Environment,
+    initial: [[f64; 2]; L],
+    run_index: [u64; L],
+    observer: &mut O,
+) -> [RunResult; L] {
     let sensing = law.sensing();
-    let closed_loop = ClosedLoop {
+    let closed_loop = ClosedLoop::<P, C, IDEAL> {
         plant,
         law,
         env,
         sensing,
-        memory: env.actuator.has_memory(),
-        noisy: env.noise_sigma > 0.0,
+        memory: !IDEAL && env.actuator.has_memory(),
+        noisy: !IDEAL && env.noise_sigma > 0.0,
     };
     let dt = config.dt;
     let horizon = config.horizon;
@@ -352,8 +385,9 @@ pub fn simulate_lanes<P: Plant, C: Controller, O: Observer, const L: usize>(
     let split_points = period.map_or(0, |p| (env.delay / p).ceil() as usize + 1);
     let mut lanes: [Lane<P::State, C::State>; L] = std::array::from_fn(|l| {
         let plant0 = plant.initial_state(initial[l][0], initial[l][1]);
-        let history = (env.delay > 0.0).then(|| DelayLine::new(env.delay, dt, split_points));
-        let noise = (env.noise_sigma > 0.0)
+        let history =
+            (!IDEAL && env.delay > 0.0).then(|| DelayLine::new(env.delay, dt, split_points));
+        let noise = (!IDEAL && env.noise_sigma > 0.0)
             .then(|| NoiseSource::new(env.noise_sigma, env.seed, run_index[l]).ok())
             .flatten();
         let mut lane = Lane {
@@ -426,7 +460,7 @@ pub fn simulate_lanes<P: Plant, C: Controller, O: Observer, const L: usize>(
             if !lane.active {
                 continue;
             }
-            if !first_step {
+            if !IDEAL && !first_step {
                 if let Some(noise) = lane.noise.as_mut() {
                     lane.held_noise = noise.sample();
                 }
@@ -442,9 +476,9 @@ pub fn simulate_lanes<P: Plant, C: Controller, O: Observer, const L: usize>(
             } else {
                 command
             };
-            let applied = env.actuator.apply(signal);
+            let applied = closed_loop.force(signal);
             k1[l] = closed_loop.derivative(&lane.x, law_rate, applied);
-            if let Some(line) = lane.history.as_mut() {
+            if let (false, Some(line)) = (IDEAL, lane.history.as_mut()) {
                 line.push(t, plant.body(&lane.x.plant), plant.body(&k1[l].plant));
             }
             if O::ACTIVE {
@@ -580,7 +614,7 @@ pub fn simulate_lanes<P: Plant, C: Controller, O: Observer, const L: usize>(
                 plant: lane.x.plant.as_slice(),
                 controller: lane.x.law.as_slice(),
                 command,
-                applied: env.actuator.apply(signal),
+                applied: closed_loop.force(signal),
             });
         }
         let (outcome, energy) = match (lane.diverged_at, lane.settling.entry()) {
