@@ -237,6 +237,19 @@ fn simulate(
     }
     let law = build_controllers(&[id], overrides)?.remove(0);
     let expected = (config.horizon / config.dt) as usize;
+    const MAX_ROWS: usize = 20_000_000;
+    if expected / every as usize > MAX_ROWS {
+        return Err(ConfigError::OutOfRange {
+            name: "--every".into(),
+            value: every as f64,
+            allowed: format!(
+                "at least {} for {} steps (at most {MAX_ROWS} output rows)",
+                expected / MAX_ROWS + 1,
+                expected
+            ),
+        }
+        .into());
+    }
     let mut recorder = TrajectoryRecorder::new(every, expected);
     let result = run_observed(
         &DoubleIntegrator::nominal(),

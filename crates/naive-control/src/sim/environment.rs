@@ -45,6 +45,13 @@ impl Environment {
                 allowed: "[0, inf) seconds".into(),
             });
         }
+        if self.delay > config.horizon {
+            return Err(ConfigError::OutOfRange {
+                name: "delay tau".into(),
+                value: self.delay,
+                allowed: format!("at most the horizon ({} s)", config.horizon),
+            });
+        }
         if self.delay > 0.0 && self.delay < config.dt {
             return Err(ConfigError::OutOfRange {
                 name: "delay tau".into(),

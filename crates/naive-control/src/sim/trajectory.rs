@@ -52,7 +52,8 @@ impl TrajectoryRecorder {
     /// Keep every `every`-th sample (`every ≥ 1`), reserving room for `expected` samples.
     pub fn new(every: u64, expected: usize) -> Self {
         let every = every.max(1);
-        let rows = expected / every as usize + 2;
+        // Reserve for the expected rows, but not beyond a million: a longer recording grows.
+        let rows = (expected / every as usize + 2).min(1_000_000);
         TrajectoryRecorder {
             every,
             seen: 0,
