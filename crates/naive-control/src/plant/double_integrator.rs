@@ -116,6 +116,10 @@ impl Plant for DoubleIntegrator {
     fn body(&self, x: &[f64; 2]) -> [f64; 2] {
         *x
     }
+
+    fn control_authority(&self) -> Option<f64> {
+        (!self.perturbed).then_some(self.inverse_mass)
+    }
 }
 
 #[cfg(test)]

@@ -24,7 +24,10 @@ use crate::actuator::ActuatorMemory;
 use crate::control::{Controller, Measurement, Sensing};
 use crate::error::ConfigError;
 use crate::metrics::{ChatterCounter, SettlingTracker};
-use crate::plant::Plant;
+use crate::plant::{minimum_time_to_origin, Plant};
+
+/// How often (in grid steps) the reachability stop is checked; checking later only stops later.
+const REACH_CHECK_EVERY: u64 = 64;
 use crate::sensor::{measure, DelayLine, NoiseSource};
 
 /// Settings of a run.
@@ -56,7 +59,9 @@ pub struct SimConfig {
     /// `[1 s, end of run]`.
     ///
     /// The same switch stops a run found outside the circle after `late_fraction` of the
-    /// horizon: any later entry would count as not settled, so the outcome is already decided.
+    /// horizon: any later entry would count as not settled, so the outcome is already decided;
+    /// and, on a pure double integrator ([`Plant::control_authority`]), a run that even the
+    /// minimum-time law could not bring into the circle before that time.
     pub early_stop: bool,
     /// see `early_stop` (default: `1e-2`)
     pub quiet_ratio: f64,
@@ -430,6 +435,20 @@ fn simulate_lanes_in<P: Plant, C: Controller, O: Observer, const L: usize, const
     let quiet = config.quiet_ratio * config.settle_radius;
     let early_stop = config.early_stop && env.allows_early_stop();
     let late_time = config.late_fraction * horizon;
+    // Reachability stop: no input within the unit saturation can bring a pure double
+    // integrator to the settling circle sooner than the minimum-time solution allows, so a run
+    // that cannot get there before the late time cannot settle. `reach_slack` bounds the
+    // minimum time from any point of the circle to the origin (triangle inequality of minimum
+    // time), so the test is conservative.
+    let authority = if config.early_stop {
+        plant.control_authority()
+    } else {
+        None
+    };
+    let reach_slack = authority.map_or(0.0, |a| {
+        let r = config.settle_radius;
+        r / a + 2.0 * (r / a + r * r / (2.0 * a * a)).sqrt()
+    });
 
     let mut k1 = [Joint::<P::State, C::State>::zero(); L];
     let mut k2 = k1;
@@ -563,6 +582,15 @@ fn simulate_lanes_in<P: Plant, C: Controller, O: Observer, const L: usize, const
                 lane.active = false;
                 lane.end_time = t_next;
                 continue;
+            }
+            if let (Some(a), true) = (authority, lands_on_grid && n % REACH_CHECK_EVERY == 0) {
+                if lane.settling.entry().is_none()
+                    && t_next + minimum_time_to_origin(body_next, a) - reach_slack > late_time
+                {
+                    lane.active = false;
+                    lane.end_time = t_next;
+                    continue;
+                }
             }
             if early_stop && lands_on_grid {
                 let quiet_now = lane.settling.entry().is_some()
