@@ -6,7 +6,12 @@ use std::path::PathBuf;
 /// Naive control of the double integrator: controllers tuned under ideal conditions,
 /// simulated under non-ideal ones (Rao & Bernstein, IEEE CSM 2001).
 #[derive(Debug, Parser)]
-#[command(name = "naive-control", version, about, long_about = None)]
+#[command(
+    name = "naive-control",
+    version,
+    about = "Naive control of the double integrator: controllers tuned under ideal conditions, simulated under non-ideal ones (Rao & Bernstein, IEEE CSM 2001)",
+    long_about = None
+)]
 #[command(
     after_help = "Example:\n  naive-control reproduce            # the whole study into report/\n  naive-control nominal --controllers pd,csmc"
 )]
@@ -101,7 +106,8 @@ pub enum Command {
         #[arg(long)]
         svg: Option<PathBuf>,
     },
-    /// Reproduce the paper: Table 1 (ours vs the paper's) and the phase portraits of Figs. 1–3.
+    /// Reproduce the paper into a folder: Tables 1 and 2 (ours next to the paper's) and
+    /// Figs. 1–8.
     #[command(after_help = "Example:\n  naive-control reproduce --out report")]
     Reproduce {
         /// output folder
