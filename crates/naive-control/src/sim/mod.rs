@@ -583,7 +583,10 @@ fn simulate_lanes_in<P: Plant, C: Controller, O: Observer, const L: usize, const
                 lane.end_time = t_next;
                 continue;
             }
-            if let (Some(a), true) = (authority, lands_on_grid && n % REACH_CHECK_EVERY == 0) {
+            if let (Some(a), true) = (
+                authority,
+                lands_on_grid && n.is_multiple_of(REACH_CHECK_EVERY),
+            ) {
                 if lane.settling.entry().is_none()
                     && t_next + minimum_time_to_origin(body_next, a) - reach_slack > late_time
                 {
