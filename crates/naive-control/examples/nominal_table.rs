@@ -1,6 +1,7 @@
 //! Print the nominal study's NAST and maximum energy next to the paper's Table 1.
 //!
-//! `cargo run --release --example nominal_table [dt]`
+//! `cargo run --release --example nominal_table [dt]` (set `PER_CONTROLLER=1` for each
+//! controller's serial time as well)
 
 use naive_control::control::ControllerId;
 use naive_control::experiment::{run_study, Study};
@@ -50,6 +51,3 @@ fn main() {
         }
     }
 }
-
-#[allow(dead_code)]
-fn per_controller_timing() {}
