@@ -172,3 +172,53 @@ fn appendage_families_and_the_stiff_limit() {
         "{stiff} vs rigid {rigid}"
     );
 }
+
+/// The stopping rules (at rest, late and outside, unreachable in time) give the same outcome
+/// and energy as the full horizon beyond the nominal runs too: on the mass sweep, where the
+/// reachability bound uses the true mass, and under a rate limit.
+#[test]
+fn stopping_rules_agree_with_the_full_horizon_off_nominal() {
+    let ids = [
+        ControllerId::Pd,
+        ControllerId::MinimumTime,
+        ControllerId::TrapDoor,
+        ControllerId::DirectAdaptive,
+    ];
+    for (test, values) in [
+        (TestId::Mass, &[0.05, 0.5, 2.0][..]),
+        (TestId::RateLimit, &[20.0, 1.0][..]),
+    ] {
+        let run = |early_stop: bool| {
+            let config = SimConfig {
+                early_stop,
+                ..SimConfig::default()
+            };
+            let study = test
+                .study(
+                    ids.iter().map(|&id| law(id)).collect(),
+                    config,
+                    Some(values),
+                    None,
+                    0,
+                )
+                .unwrap();
+            run_study(&study)
+        };
+        let (stopped, full) = (run(true), run(false));
+        for (a, b) in stopped.controllers.iter().zip(&full.controllers) {
+            for (pa, pb) in a.points.iter().zip(&b.points) {
+                for (ra, rb) in pa.runs.iter().zip(&pb.runs) {
+                    assert_eq!(
+                        (ra.outcome, ra.ast, ra.energy),
+                        (rb.outcome, rb.ast, rb.energy),
+                        "{test} {} at {:?} from ({}, {})",
+                        a.id,
+                        pa.value,
+                        ra.q10,
+                        ra.q20
+                    );
+                }
+            }
+        }
+    }
+}
