@@ -165,15 +165,8 @@ impl TestId {
                 condition.plant = PlantModel::Rigid(DoubleIntegrator::real_poles(v()?)?);
             }
             TestId::Delay => {
-                let tau = v()?;
-                if !(tau.is_finite() && tau >= 0.0) {
-                    return Err(ConfigError::OutOfRange {
-                        name: "delay tau".into(),
-                        value: tau,
-                        allowed: "[0, inf) seconds".into(),
-                    });
-                }
-                condition.env.delay = tau;
+                condition.env.delay = v()?;
+                condition.env.validate_values()?;
             }
             TestId::Appendage => {
                 let m0 = m0.unwrap_or(Self::DEFAULT_APPENDAGE_MASSES[0]);
@@ -181,15 +174,8 @@ impl TestId {
                 condition.family = Some(("m0", m0));
             }
             TestId::Noise => {
-                let sigma = v()?;
-                if !(sigma.is_finite() && sigma >= 0.0) {
-                    return Err(ConfigError::OutOfRange {
-                        name: "noise sigma".into(),
-                        value: sigma,
-                        allowed: "[0, inf)".into(),
-                    });
-                }
-                condition.env.noise_sigma = sigma;
+                condition.env.noise_sigma = v()?;
+                condition.env.validate_values()?;
             }
             TestId::RateLimit => {
                 condition.env.actuator = ActuatorChain {

@@ -9,9 +9,26 @@ use crate::experiment::StudyResult;
 use plotters::prelude::*;
 use std::path::Path;
 
+/// Thirteen colours far apart from one another (one per controller, in the order of Table 1).
+const PALETTE: [RGBColor; 13] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(90, 90, 90),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
+    RGBColor(0, 0, 128),
+    RGBColor(128, 0, 0),
+    RGBColor(0, 100, 0),
+];
+
 /// A distinct colour per controller.
-fn colour(k: usize, n: usize) -> HSLColor {
-    HSLColor(k as f64 / n.max(1) as f64, 0.75, 0.40)
+fn colour(k: usize, _n: usize) -> RGBColor {
+    PALETTE[k % PALETTE.len()]
 }
 
 /// Draw `study` (only its points of `family`, if given) to `path`.

@@ -38,13 +38,7 @@ impl Environment {
     /// (RK4's stages read the history, which must already hold the delayed instant), and the
     /// noise level is finite and non-negative.
     pub fn validate(&self, config: &SimConfig) -> Result<(), ConfigError> {
-        if !(self.delay.is_finite() && self.delay >= 0.0) {
-            return Err(ConfigError::OutOfRange {
-                name: "delay tau".into(),
-                value: self.delay,
-                allowed: "[0, inf) seconds".into(),
-            });
-        }
+        self.validate_values()?;
         if self.delay > config.horizon {
             return Err(ConfigError::OutOfRange {
                 name: "delay tau".into(),
@@ -57,6 +51,19 @@ impl Environment {
                 name: "delay tau".into(),
                 value: self.delay,
                 allowed: format!("0, or at least the step dt = {} s", config.dt),
+            });
+        }
+        Ok(())
+    }
+
+    /// The checks that need no run settings: the delay and the noise level are finite and
+    /// non-negative.
+    pub fn validate_values(&self) -> Result<(), ConfigError> {
+        if !(self.delay.is_finite() && self.delay >= 0.0) {
+            return Err(ConfigError::OutOfRange {
+                name: "delay tau".into(),
+                value: self.delay,
+                allowed: "[0, inf) seconds".into(),
             });
         }
         if !(self.noise_sigma.is_finite() && self.noise_sigma >= 0.0) {
