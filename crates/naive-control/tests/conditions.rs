@@ -4,9 +4,8 @@
 use naive_control::actuator::{ActuatorChain, RateLimit};
 use naive_control::control::ControllerId;
 use naive_control::experiment::suite::TestId;
-use naive_control::experiment::{run_study, run_study_serial};
-use naive_control::plant::DoubleIntegrator;
-use naive_control::sim::{simulate_in, Environment, SimConfig, TrajectoryRecorder};
+use naive_control::experiment::{run_condition_observed, run_study, run_study_serial, Condition};
+use naive_control::sim::{Environment, SimConfig, TrajectoryRecorder};
 
 fn law(id: ControllerId) -> naive_control::control::AnyController {
     id.build_nominal().unwrap()
@@ -18,20 +17,22 @@ fn law(id: ControllerId) -> naive_control::control::AnyController {
 fn trap_door_restarts_from_the_delayed_measurement() {
     let tau = 0.2;
     let config = SimConfig::new(1e-3, 10.0).unwrap();
-    let env = Environment {
-        delay: tau,
-        ..Environment::NOMINAL
+    let condition = Condition {
+        env: Environment {
+            delay: tau,
+            ..Environment::NOMINAL
+        },
+        ..Condition::nominal()
     };
     let trap = match law(ControllerId::TrapDoor).law {
         naive_control::control::Law::TrapDoor(t) => t,
         _ => unreachable!(),
     };
     let mut recorder = TrajectoryRecorder::new(1, 10_000);
-    simulate_in(
-        &DoubleIntegrator::nominal(),
-        &trap,
+    run_condition_observed(
+        &condition,
+        &law(ControllerId::TrapDoor),
         &config,
-        &env,
         [3.0, -1.0],
         0,
         &mut recorder,
@@ -116,23 +117,21 @@ fn noise_is_seeded_and_deterministic() {
 fn rate_limited_input_never_moves_faster_than_the_limit() {
     let rate = 2.0;
     let config = SimConfig::new(1e-3, 30.0).unwrap();
-    let env = Environment {
-        actuator: ActuatorChain {
-            rate_limit: Some(RateLimit::new(rate).unwrap()),
-            ..ActuatorChain::NONE
+    let condition = Condition {
+        env: Environment {
+            actuator: ActuatorChain {
+                rate_limit: Some(RateLimit::new(rate).unwrap()),
+                ..ActuatorChain::NONE
+            },
+            ..Environment::NOMINAL
         },
-        ..Environment::NOMINAL
-    };
-    let pd = match law(ControllerId::Pd).law {
-        naive_control::control::Law::Pd(p) => p,
-        _ => unreachable!(),
+        ..Condition::nominal()
     };
     let mut recorder = TrajectoryRecorder::new(1, 30_000);
-    simulate_in(
-        &DoubleIntegrator::nominal(),
-        &pd,
+    run_condition_observed(
+        &condition,
+        &law(ControllerId::Pd),
         &config,
-        &env,
         [0.3, 0.0],
         0,
         &mut recorder,

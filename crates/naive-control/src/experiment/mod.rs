@@ -11,7 +11,7 @@ pub use results::{ControllerResult, PointResult, RunRecord, StudyResult};
 use crate::control::{AnyController, Controller, LawVisitor};
 use crate::plant::{DoubleIntegrator, Plant, PlantModel};
 use crate::sim::{
-    simulate, simulate_in, simulate_lanes, Environment, NoObserver, Observer, RunResult, SimConfig,
+    simulate_in, simulate_lanes, Environment, NoObserver, Observer, RunResult, SimConfig,
 };
 use rayon::prelude::*;
 
@@ -84,25 +84,64 @@ pub fn run_observed<O: Observer>(
     initial: [f64; 2],
     observer: &mut O,
 ) -> RunResult {
-    controller.visit(RunVisitor {
-        plant,
-        config,
-        initial,
-        observer,
-    })
+    let condition = Condition {
+        plant: PlantModel::Rigid(*plant),
+        ..Condition::nominal()
+    };
+    run_condition_observed(&condition, controller, config, initial, 0, observer)
 }
 
-struct RunVisitor<'a, O> {
-    plant: &'a DoubleIntegrator,
+/// Simulate one run of `controller` under `condition` with an observer; `run_index` selects
+/// the run's noise stream.
+pub fn run_condition_observed<O: Observer>(
+    condition: &Condition,
+    controller: &AnyController,
+    config: &SimConfig,
+    initial: [f64; 2],
+    run_index: u64,
+    observer: &mut O,
+) -> RunResult {
+    match &condition.plant {
+        PlantModel::Rigid(plant) => controller.visit(RunVisitor {
+            plant,
+            env: &condition.env,
+            config,
+            initial,
+            run_index,
+            observer,
+        }),
+        PlantModel::Appendage(plant) => controller.visit(RunVisitor {
+            plant,
+            env: &condition.env,
+            config,
+            initial,
+            run_index,
+            observer,
+        }),
+    }
+}
+
+struct RunVisitor<'a, P, O> {
+    plant: &'a P,
+    env: &'a Environment,
     config: &'a SimConfig,
     initial: [f64; 2],
+    run_index: u64,
     observer: &'a mut O,
 }
 
-impl<O: Observer> LawVisitor for RunVisitor<'_, O> {
+impl<P: Plant, O: Observer> LawVisitor for RunVisitor<'_, P, O> {
     type Output = RunResult;
     fn visit<C: Controller>(self, law: &C) -> RunResult {
-        simulate(self.plant, law, self.config, self.initial, self.observer)
+        simulate_in(
+            self.plant,
+            law,
+            self.config,
+            self.env,
+            self.initial,
+            self.run_index,
+            self.observer,
+        )
     }
 }
 
