@@ -115,6 +115,8 @@ pub struct ContinuousSlidingMode {
     pub phi_exponent: f64,
     /// `1/(2−α)`, precomputed
     inverse_two_minus_alpha: f64,
+    /// `ε^(1/β)`: where `|φ|^β` reaches `ε` and the surface term saturates
+    phi_saturates_at: f64,
     /// controller's mass model `m`
     pub mass: f64,
 }
@@ -133,6 +135,7 @@ impl ContinuousSlidingMode {
             alpha,
             phi_exponent,
             inverse_two_minus_alpha: 1.0 / (2.0 - alpha),
+            phi_saturates_at: p.get("eps").powf(1.0 / phi_exponent),
             mass: p.get("m"),
         })
     }
@@ -144,10 +147,60 @@ impl Controller for ContinuousSlidingMode {
     #[inline(always)]
     fn evaluate(&self, _tau: f64, _xc: &[f64; 0], y: &Measurement) -> (f64, [f64; 0]) {
         let mv = self.mass * y.q2;
-        let a = self.alpha;
-        let phi = self.mass * y.q1 + signed_power(mv, 2.0 - a) * self.inverse_two_minus_alpha;
-        let u = -sat(self.eps, signed_power(mv, a))
-            - sat(self.eps, signed_power(phi, self.phi_exponent));
-        (u, [])
+        let speed = mv.abs();
+        // One power serves both velocity terms: |mv|^(2−α) = |mv| · (|mv| / |mv|^α).
+        let (velocity_term, curve) = if speed == 0.0 {
+            (0.0, 0.0)
+        } else {
+            let power = speed.powf(self.alpha);
+            (sign(mv) * power, sign(mv) * speed * (speed / power))
+        };
+        let phi = self.mass * y.q1 + curve * self.inverse_two_minus_alpha;
+        // Beyond `phi_saturates_at` the outer saturation clips whatever the power gives.
+        let surface_term = if phi.abs() >= self.phi_saturates_at {
+            self.eps * sign(phi)
+        } else {
+            sat(self.eps, signed_power(phi, self.phi_exponent))
+        };
+        (-sat(self.eps, velocity_term) - surface_term, [])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::control::ControllerId;
+
+    /// (22)-(23) written out with three powers, as printed.
+    fn continuous_law_as_written(c: &ContinuousSlidingMode, q1: f64, q2: f64) -> f64 {
+        let mv = c.mass * q2;
+        let phi = c.mass * q1 + signed_power(mv, 2.0 - c.alpha) / (2.0 - c.alpha);
+        -sat(c.eps, signed_power(mv, c.alpha)) - sat(c.eps, signed_power(phi, c.phi_exponent))
+    }
+
+    #[test]
+    fn continuous_law_matches_its_equation_with_one_power_saved() {
+        for printed in [0.0, 1.0] {
+            let mut params = ControllerId::ContinuousSlidingMode.nominal_params();
+            params.set("printed", printed).unwrap();
+            params.set("m", 1.3).unwrap();
+            let law = ContinuousSlidingMode::from_params(&params).unwrap();
+            let mut worst: f64 = 0.0;
+            for i in -60i32..=60 {
+                for j in -60i32..=60 {
+                    // dense near the origin and across both saturation thresholds
+                    let q1 = 1e-3 * f64::from(i) * f64::from(i.abs());
+                    let q2 = 1e-3 * f64::from(j) * f64::from(j.abs());
+                    let y = Measurement { q1, q2 };
+                    let (u, _) = law.evaluate(0.0, &[], &y);
+                    let expected = continuous_law_as_written(&law, q1, q2);
+                    worst = worst.max((u - expected).abs());
+                }
+            }
+            assert!(
+                worst <= 1e-14,
+                "printed = {printed}: worst difference {worst:e}"
+            );
+        }
     }
 }

@@ -225,6 +225,9 @@ struct Lane<PS, CS> {
     held: f64,
     last_update: f64,
     history: Option<DelayLine>,
+    /// the delay line's read at `delayed_at` (the current instant once a step has been taken)
+    delayed: [f64; 2],
+    delayed_at: Option<f64>,
     noise: Option<NoiseSource>,
     held_noise: [f64; 2],
     quiet_since: Option<f64>,
@@ -251,12 +254,31 @@ impl<P: Plant, C: Controller, const IDEAL: bool> ClosedLoop<'_, P, C, IDEAL> {
         t: f64,
         plant_state: &P::State,
     ) -> Measurement {
+        let delayed = match history {
+            Some(line) if !IDEAL => line.delayed(t),
+            _ => [0.0; 2],
+        };
+        self.measure_from(history.is_some(), delayed, held_noise, plant_state)
+    }
+
+    /// The controller's measurement given the delay line's read `delayed` at this instant
+    /// (used only when `has_delay`): RK4's second and third stages share one read, and a
+    /// step's last stage shares its read with the next step's first.
+    #[inline(always)]
+    fn measure_from(
+        &self,
+        has_delay: bool,
+        delayed: [f64; 2],
+        held_noise: [f64; 2],
+        plant_state: &P::State,
+    ) -> Measurement {
         if IDEAL {
             return measure(self.sensing, self.plant.body(plant_state));
         }
-        let mut body = match history {
-            Some(line) => line.delayed(t),
-            None => self.plant.body(plant_state),
+        let mut body = if has_delay {
+            delayed
+        } else {
+            self.plant.body(plant_state)
         };
         if self.noisy {
             body[0] += held_noise[0];
@@ -280,16 +302,17 @@ impl<P: Plant, C: Controller, const IDEAL: bool> ClosedLoop<'_, P, C, IDEAL> {
         }
     }
 
-    /// An RK4 stage after the first: the actuator's memory (if any) is held.
+    /// An RK4 stage after the first, `delayed` the delay line's read for its instant: the
+    /// actuator's memory (if any) is held.
     #[inline(always)]
     fn stage(
         &self,
         lane: &Lane<P::State, C::State>,
         tau: f64,
-        t: f64,
+        delayed: [f64; 2],
         x: &Joint<P::State, C::State>,
     ) -> Joint<P::State, C::State> {
-        let y = self.measure(&lane.history, lane.held_noise, t, &x.plant);
+        let y = self.measure_from(lane.history.is_some(), delayed, lane.held_noise, &x.plant);
         let (command, law_rate) = self.law.evaluate(tau, &x.law, &y);
         let signal = if self.memory { lane.held } else { command };
         self.derivative(x, law_rate, self.force(signal))
@@ -413,6 +436,8 @@ fn simulate_lanes_in<P: Plant, C: Controller, O: Observer, const L: usize, const
             held: 0.0,
             last_update: 0.0,
             history,
+            delayed: [0.0; 2],
+            delayed_at: None,
             noise,
             held_noise: [0.0, 0.0],
             quiet_since: None,
@@ -484,7 +509,17 @@ fn simulate_lanes_in<P: Plant, C: Controller, O: Observer, const L: usize, const
                     lane.held_noise = noise.sample();
                 }
             }
-            let y = closed_loop.measure(&lane.history, lane.held_noise, t, &lane.x.plant);
+            if let (false, Some(line)) = (IDEAL, lane.history.as_ref()) {
+                if lane.delayed_at != Some(t) {
+                    lane.delayed = line.delayed(t);
+                }
+            }
+            let y = closed_loop.measure_from(
+                lane.history.is_some(),
+                lane.delayed,
+                lane.held_noise,
+                &lane.x.plant,
+            );
             let (command, law_rate) = law.evaluate(tau, &lane.x.law, &y);
             let signal = if closed_loop.memory {
                 lane.held = env
@@ -525,21 +560,41 @@ fn simulate_lanes_in<P: Plant, C: Controller, O: Observer, const L: usize, const
             Some(period) if restarts_after => period,
             _ => tau + h,
         };
-        for (l, lane) in lanes.iter().enumerate() {
-            if lane.active {
-                k2[l] =
-                    closed_loop.stage(lane, tau + half, t + half, &lane.x.add_scaled(half, &k1[l]));
+        // The delay line's reads at mid-step and at the step's end, once per step.
+        let mut delayed_mid = [[0.0; 2]; L];
+        let mut delayed_end = [[0.0; 2]; L];
+        if !IDEAL {
+            for (l, lane) in lanes.iter().enumerate() {
+                if let (true, Some(line)) = (lane.active, lane.history.as_ref()) {
+                    delayed_mid[l] = line.delayed(t + half);
+                    delayed_end[l] = line.delayed(t_next);
+                }
             }
         }
         for (l, lane) in lanes.iter().enumerate() {
             if lane.active {
-                k3[l] =
-                    closed_loop.stage(lane, tau + half, t + half, &lane.x.add_scaled(half, &k2[l]));
+                k2[l] = closed_loop.stage(
+                    lane,
+                    tau + half,
+                    delayed_mid[l],
+                    &lane.x.add_scaled(half, &k1[l]),
+                );
             }
         }
         for (l, lane) in lanes.iter().enumerate() {
             if lane.active {
-                k4[l] = closed_loop.stage(lane, tau_end, t + h, &lane.x.add_scaled(h, &k3[l]));
+                k3[l] = closed_loop.stage(
+                    lane,
+                    tau + half,
+                    delayed_mid[l],
+                    &lane.x.add_scaled(half, &k2[l]),
+                );
+            }
+        }
+        for (l, lane) in lanes.iter().enumerate() {
+            if lane.active {
+                k4[l] =
+                    closed_loop.stage(lane, tau_end, delayed_end[l], &lane.x.add_scaled(h, &k3[l]));
             }
         }
 
@@ -549,6 +604,8 @@ fn simulate_lanes_in<P: Plant, C: Controller, O: Observer, const L: usize, const
             }
             let next = lane.x.rk4_update(sixth, &k1[l], &k2[l], &k3[l], &k4[l]);
             lane.steps += 1;
+            lane.delayed = delayed_end[l];
+            lane.delayed_at = Some(t_next);
             let plant_norm2: f64 = next.plant.as_slice().iter().map(|v| v * v).sum();
             if !next.is_finite() || plant_norm2 > divergence2 {
                 lane.diverged_at = Some(t_next);
@@ -568,7 +625,12 @@ fn simulate_lanes_in<P: Plant, C: Controller, O: Observer, const L: usize, const
             );
             lane.x = next;
             if restarts_after {
-                let y = closed_loop.measure(&lane.history, lane.held_noise, t_next, &lane.x.plant);
+                let y = closed_loop.measure_from(
+                    lane.history.is_some(),
+                    lane.delayed,
+                    lane.held_noise,
+                    &lane.x.plant,
+                );
                 lane.x.law = law.restart(&y);
             }
             // Outside the circle after the late fraction of the horizon, the run can no longer

@@ -1,0 +1,89 @@
+//! Where the stabilization suite spends its RK4 steps: per test and controller, the steps of
+//! settled runs (split into before and after the AST), of runs that never settled, and of
+//! diverged runs, with the wall time of each test.
+//!
+//! `cargo run --release -p naive-control --example suite_profile [test ...] [controller ...]`
+
+use naive_control::control::ControllerId;
+use naive_control::experiment::run_study;
+use naive_control::experiment::suite::TestId;
+use naive_control::sim::SimConfig;
+use std::time::Instant;
+
+fn main() {
+    let wanted: Vec<String> = std::env::args().skip(1).collect();
+    let controllers: Vec<_> = ControllerId::SUITE
+        .iter()
+        .map(|id| id.build_nominal().expect("nominal tunings are valid"))
+        .collect();
+    let config = SimConfig::default();
+    let steps_per_second = 1.0 / config.dt;
+    println!(
+        "{:<11} {:<16} {:>6} {:>10} {:>10} {:>10} {:>10} {:>7}",
+        "test", "controller", "wall", "settled<", "settled>", "unsettled", "diverged", "ns/step"
+    );
+    for &test in TestId::ALL {
+        let test_named = wanted.iter().any(|w| w == test.as_str());
+        let tests_named = TestId::ALL
+            .iter()
+            .any(|t| wanted.iter().any(|w| w == t.as_str()));
+        if tests_named && !test_named {
+            continue;
+        }
+        let mut totals = [0u64; 4];
+        let mut wall = 0.0;
+        let controllers_named = controllers
+            .iter()
+            .any(|c| wanted.iter().any(|w| w == c.id().as_str()));
+        for controller in controllers
+            .iter()
+            .filter(|c| !controllers_named || wanted.iter().any(|w| w == c.id().as_str()))
+        {
+            let study = test
+                .study(vec![controller.clone()], config, None, None, 0)
+                .expect("default grids are valid");
+            let start = Instant::now();
+            let result = run_study(&study);
+            let seconds = start.elapsed().as_secs_f64();
+            wall += seconds;
+            let c = &result.controllers[0];
+            let mut sums = [0u64; 4];
+            for run in c.points.iter().flat_map(|p| &p.runs) {
+                match (run.outcome, run.ast) {
+                    ("settled", Some(ast)) => {
+                        let before = ((ast * steps_per_second) as u64).min(run.steps);
+                        sums[0] += before;
+                        sums[1] += run.steps - before;
+                    }
+                    ("diverged", _) => sums[3] += run.steps,
+                    _ => sums[2] += run.steps,
+                }
+            }
+            for (t, s) in totals.iter_mut().zip(sums) {
+                *t += s;
+            }
+            let all: u64 = sums.iter().sum();
+            println!(
+                "{:<11} {:<16} {:>6.2} {:>10} {:>10} {:>10} {:>10} {:>7.1}",
+                test.as_str(),
+                c.id,
+                seconds,
+                sums[0],
+                sums[1],
+                sums[2],
+                sums[3],
+                seconds * 2e9 / all as f64
+            );
+        }
+        println!(
+            "{:<11} {:<16} {:>6.2} {:>10} {:>10} {:>10} {:>10}",
+            test.as_str(),
+            "ALL",
+            wall,
+            totals[0],
+            totals[1],
+            totals[2],
+            totals[3]
+        );
+    }
+}
