@@ -106,6 +106,48 @@ pub enum Command {
         #[arg(long)]
         svg: Option<PathBuf>,
     },
+    /// Tune a controller for the fastest worst-case settling (the paper's objective, NAST),
+    /// with the same search and budget for every controller.
+    #[command(
+        after_help = "The search: a particle swarm over each parameter's search range (see `list`), then a\nNelder–Mead polish from the best point; runs that do not settle score as bad values.\nThe reported NAST is re-simulated by exactly what `nominal --set …` runs.\n\nExample:\n  naive-control tune --controller pd --seed 1 --format json\n  naive-control tune --controller homogeneous --params k1,k2 --budget 150\n  naive-control tune --controller pd --objective robust\n  naive-control tune --all --out report"
+    )]
+    Tune {
+        /// controller id (see `naive-control list`)
+        #[arg(long, required_unless_present = "all", conflicts_with = "all")]
+        controller: Option<String>,
+        /// tune every controller and write tuning.md / tuning.json into --out
+        #[arg(long)]
+        all: bool,
+        /// the parameters to tune, comma separated (default: every tunable one; the mass
+        /// model m and u_max stay fixed)
+        #[arg(long, value_name = "P1,P2,...")]
+        params: Option<String>,
+        /// objective evaluations per controller
+        #[arg(long, default_value = "300")]
+        budget: String,
+        /// seed of the search
+        #[arg(long, default_value = "0", allow_hyphen_values = true)]
+        seed: String,
+        /// nominal: worst AST over the 20 initial conditions (NAST); robust: also under mass
+        /// 0.5 and 2, delay 0.1 s and the appendage m0 = 0.2, k = 4
+        #[arg(long, value_enum, default_value_t = ObjectiveArg::Nominal)]
+        objective: ObjectiveArg,
+        /// starting-point override ID.PARAM=VALUE (repeatable); fixed parameters keep it
+        #[arg(long = "set", value_name = "ID.PARAM=VALUE")]
+        set: Vec<String>,
+        /// TOML file of parameter overrides; --set wins over it
+        #[arg(long, value_name = "FILE")]
+        config: Option<PathBuf>,
+        /// output folder of --all
+        #[arg(long, default_value = "report")]
+        out: PathBuf,
+        /// step and horizon
+        #[command(flatten)]
+        run: RunOptions,
+        /// output format (default: table on a terminal, json otherwise)
+        #[arg(long, value_enum)]
+        format: Option<ListFormat>,
+    },
     /// Reproduce the paper into a folder: Tables 1 and 2 (ours next to the paper's) and
     /// Figs. 1–8.
     #[command(after_help = "Example:\n  naive-control reproduce --out report")]
@@ -175,4 +217,13 @@ pub enum TrajectoryFormat {
     Csv,
     /// one JSON document
     Json,
+}
+
+/// The tuner's objectives.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ObjectiveArg {
+    /// worst AST over the 20 initial conditions on the nominal plant
+    Nominal,
+    /// worst AST over the nominal plant and four off-nominal conditions
+    Robust,
 }

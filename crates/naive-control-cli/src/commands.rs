@@ -1,6 +1,8 @@
 //! The commands: each turns validated arguments into a library call and prints the result.
 
-use crate::args::{Cli, Command, ListFormat, RunOptions, Selection, StudyFormat, TrajectoryFormat};
+use crate::args::{
+    Cli, Command, ListFormat, ObjectiveArg, RunOptions, Selection, StudyFormat, TrajectoryFormat,
+};
 use crate::render;
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -10,11 +12,13 @@ use naive_control::experiment::suite::TestId;
 use naive_control::experiment::{run_observed, run_study_with_progress, Study};
 use naive_control::params::parse_number;
 use naive_control::plant::DoubleIntegrator;
+use naive_control::report::tuning::{tuning_markdown, write_tuning};
 use naive_control::report::{reproduce, ReproduceOptions};
 use naive_control::setup::{
     build_controllers, overrides_from_toml, parse_controller_list_or, Override,
 };
 use naive_control::sim::{SimConfig, TrajectoryRecorder};
+use naive_control::tuning::{tune, Objective, TuneRequest};
 use std::io::{IsTerminal, Write};
 
 /// Run one command.
@@ -58,6 +62,33 @@ pub fn run(cli: Cli) -> Result<()> {
             simulate(&controller, &q1, &q2, &overrides, &run, every, format, svg)
         }
         Command::Reproduce { out, run } => reproduce_command(out, &run),
+        Command::Tune {
+            controller,
+            all,
+            params,
+            budget,
+            seed,
+            objective,
+            set,
+            config,
+            out,
+            run,
+            format,
+        } => {
+            let overrides = overrides(config.as_deref(), &set)?;
+            let settings = TuneSettings {
+                params: params.as_deref(),
+                budget: &budget,
+                seed: &seed,
+                objective,
+                run: &run,
+                format,
+            };
+            match (controller, all) {
+                (Some(id), false) => tune_one(&id, &overrides, &settings),
+                _ => tune_every(&overrides, &settings, &out),
+            }
+        }
     }
 }
 
@@ -313,4 +344,158 @@ fn reproduce_command(out: std::path::PathBuf, run: &RunOptions) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// The `tune` options shared by one controller and `--all`.
+struct TuneSettings<'a> {
+    params: Option<&'a str>,
+    budget: &'a str,
+    seed: &'a str,
+    objective: ObjectiveArg,
+    run: &'a RunOptions,
+    format: Option<ListFormat>,
+}
+
+impl TuneSettings<'_> {
+    /// The request for `id`, its starting point the paper's tuning with `overrides` applied.
+    fn request(&self, id: ControllerId, overrides: &[Override]) -> Result<TuneRequest> {
+        let mine: Vec<Override> = overrides
+            .iter()
+            .filter(|o| o.controller == id)
+            .cloned()
+            .collect();
+        let base = build_controllers(&[id], &mine)?.remove(0).params().clone();
+        let budget: usize = self
+            .budget
+            .trim()
+            .parse()
+            .map_err(|_| ConfigError::Malformed {
+                what: "--budget",
+                text: self.budget.to_string(),
+                reason: "not a positive integer".into(),
+            })?;
+        let seed: u64 = self
+            .seed
+            .trim()
+            .parse()
+            .map_err(|_| ConfigError::Malformed {
+                what: "--seed",
+                text: self.seed.to_string(),
+                reason: "not a non-negative integer".into(),
+            })?;
+        let free = self.params.map(|p| {
+            p.split(',')
+                .map(|s| s.trim().to_string())
+                .filter(|s| !s.is_empty())
+                .collect::<Vec<_>>()
+        });
+        if free.as_ref().is_some_and(|f| f.is_empty()) {
+            return Err(ConfigError::Malformed {
+                what: "--params",
+                text: self.params.unwrap_or_default().to_string(),
+                reason: "the list is empty".into(),
+            }
+            .into());
+        }
+        Ok(TuneRequest {
+            id,
+            base,
+            free,
+            objective: match self.objective {
+                ObjectiveArg::Nominal => Objective::Nominal,
+                ObjectiveArg::Robust => Objective::Robust,
+            },
+            budget,
+            seed,
+            config: sim_config(self.run)?,
+        })
+    }
+
+    fn format(&self) -> ListFormat {
+        self.format.unwrap_or(if stdout_is_terminal() {
+            ListFormat::Table
+        } else {
+            ListFormat::Json
+        })
+    }
+}
+
+/// A progress bar counting evaluations; hidden when stderr is piped.
+fn evaluation_progress(total: usize, what: &str) -> ProgressBar {
+    if !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::new(total as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} evaluations ({elapsed})")
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    bar.set_message(what.to_string());
+    bar
+}
+
+fn tune_one(id: &str, overrides: &[Override], settings: &TuneSettings<'_>) -> Result<()> {
+    let id: ControllerId = id.parse()?;
+    if let Some(stray) = overrides.iter().find(|o| o.controller != id) {
+        return Err(ConfigError::Malformed {
+            what: "--set item",
+            text: format!("{}.{}={}", stray.controller, stray.param, stray.value),
+            reason: format!("only {id} is being tuned"),
+        }
+        .into());
+    }
+    let request = settings.request(id, overrides)?;
+    let bar = evaluation_progress(request.budget, &format!("tune {id}"));
+    let started = std::time::Instant::now();
+    let result = tune(&request, &|| bar.inc(1))?;
+    bar.finish_and_clear();
+    eprintln!(
+        "tuned {id} in {:.1} s ({} evaluations)",
+        started.elapsed().as_secs_f64(),
+        result.evaluations
+    );
+    match settings.format() {
+        ListFormat::Table => print(&render::tune_table(&result)),
+        ListFormat::Json => print(&(serde_json::to_string_pretty(&result)? + "\n")),
+    }
+}
+
+fn tune_every(
+    overrides: &[Override],
+    settings: &TuneSettings<'_>,
+    out: &std::path::Path,
+) -> Result<()> {
+    let requests = ControllerId::ALL
+        .iter()
+        .map(|&id| settings.request(id, overrides))
+        .collect::<Result<Vec<_>>>()?;
+    let total = requests.iter().map(|r| r.budget).sum();
+    let bar = evaluation_progress(total, "tune --all");
+    let started = std::time::Instant::now();
+    let mut results = Vec::new();
+    for request in &requests {
+        bar.set_message(format!("tune {}", request.id));
+        let one = std::time::Instant::now();
+        let result = tune(request, &|| bar.inc(1))?;
+        bar.suspend(|| {
+            eprintln!(
+                "tuned {} in {:.1} s ({} evaluations)",
+                request.id,
+                one.elapsed().as_secs_f64(),
+                result.evaluations
+            )
+        });
+        results.push(result);
+    }
+    bar.finish_and_clear();
+    let files = write_tuning(out, &results)?;
+    for (file, _) in &files {
+        eprintln!("wrote {}", out.join(file).display());
+    }
+    eprintln!("tuned all in {:.1} s", started.elapsed().as_secs_f64());
+    match settings.format() {
+        ListFormat::Table => print(&tuning_markdown(&results)),
+        ListFormat::Json => print(&(serde_json::to_string_pretty(&results)? + "\n")),
+    }
 }

@@ -5,6 +5,7 @@ use naive_control::control::{AnyController, ControllerId, SettlingBehaviour};
 use naive_control::experiment::StudyResult;
 use naive_control::report::paper::table1_row;
 use naive_control::sim::{RunResult, SimConfig, Trajectory};
+use naive_control::tuning::TuneResult;
 use serde_json::json;
 use std::fmt::Write;
 
@@ -48,6 +49,27 @@ pub fn controller_table() -> String {
         );
     }
     out.push_str("\nOverride any parameter with --set ID.PARAM=VALUE; `naive-control list --format json` gives the allowed ranges.\n");
+    out.push_str("\nWhere `naive-control tune` searches (log: uniform in ln; other parameters stay fixed):\n");
+    for &id in ControllerId::ALL {
+        let ranges = id
+            .param_specs()
+            .iter()
+            .filter_map(|s| {
+                s.search.map(|r| {
+                    format!(
+                        "{} in [{}, {}]{}{}",
+                        s.name,
+                        trim(r.lo),
+                        trim(r.hi),
+                        if r.log { " log" } else { "" },
+                        if s.integer { " integer" } else { "" }
+                    )
+                })
+            })
+            .collect::<Vec<_>>()
+            .join(", ");
+        let _ = writeln!(out, "  {:<16} {}", id.as_str(), ranges);
+    }
     out
 }
 
@@ -78,6 +100,7 @@ pub fn controller_json() -> Result<String> {
                     "allowed": s.allowed_text(),
                     "integer": s.integer,
                     "doc": s.doc,
+                    "search": s.search.map(|r| json!({"lo": r.lo, "hi": r.hi, "log": r.log})),
                 })).collect::<Vec<_>>(),
             })
         })
@@ -265,4 +288,76 @@ pub fn trajectory_json(
         }
     });
     Ok(serde_json::to_string_pretty(&doc)? + "\n")
+}
+
+/// A tuning as aligned text: the paper's tuning and the tuner's side by side, and the command
+/// that reproduces the tuned NAST.
+pub fn tune_table(result: &TuneResult) -> String {
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "{} — {} objective, {} evaluations (budget {}, seed {}), free: {}",
+        result.id,
+        result.objective,
+        result.evaluations,
+        result.budget,
+        result.seed,
+        result.free.join(", ")
+    );
+    let _ = writeln!(out, "{:<16} {:>20} {:>20}", "", "paper", "tuned");
+    for name in &result.free {
+        let value = |v: &naive_control::tuning::ParamValues| {
+            v.get(name).map_or("—".to_string(), |x| format!("{x}"))
+        };
+        let mark = if result.at_bounds.contains(name) {
+            "  (on the end of its search range)"
+        } else {
+            ""
+        };
+        let _ = writeln!(
+            out,
+            "{:<16} {:>20} {:>20}{mark}",
+            name,
+            value(&result.baseline_params),
+            value(&result.params)
+        );
+    }
+    let cell = |v: Option<f64>| v.map_or("—".to_string(), |x| format!("{x:.3}"));
+    let rows: [(&str, String, String); 4] = [
+        (
+            "NAST (s)",
+            cell(result.baseline.nast),
+            cell(result.tuned.nast),
+        ),
+        (
+            "settled",
+            format!("{}/20", result.baseline.settled),
+            format!("{}/20", result.tuned.settled),
+        ),
+        (
+            "energy",
+            cell(result.baseline.energy),
+            cell(result.tuned.energy),
+        ),
+        (
+            "robust (s)",
+            format!(
+                "{} ({}/{})",
+                cell(result.baseline.robust_nast),
+                result.baseline.robust_settled,
+                result.baseline.robust_runs
+            ),
+            format!(
+                "{} ({}/{})",
+                cell(result.tuned.robust_nast),
+                result.tuned.robust_settled,
+                result.tuned.robust_runs
+            ),
+        ),
+    ];
+    for (label, paper, tuned) in rows {
+        let _ = writeln!(out, "{label:<16} {paper:>20} {tuned:>20}");
+    }
+    let _ = writeln!(out, "reproduce: {}", result.nominal_command());
+    out
 }

@@ -284,6 +284,8 @@ fn reproduce_writes_table1_and_the_phase_portraits() {
         "fig1-phase-portraits.svg",
         "fig2-phase-portraits.svg",
         "fig3-phase-portraits.svg",
+        "tuning.md",
+        "tuning.json",
     ] {
         assert!(out.join(file).exists(), "{file} missing");
     }
@@ -398,5 +400,124 @@ fn sweep_bad_input_exits_2_naming_it() {
             "{args:?}: message does not name '{name}': {stderr}"
         );
         assert!(output.stdout.is_empty());
+    }
+}
+
+#[test]
+fn tune_pd_beats_the_paper_and_nominal_set_reproduces_its_nast_exactly() {
+    let output = naive_control(&[
+        "tune",
+        "--controller",
+        "pd",
+        "--seed",
+        "1",
+        "--format",
+        "json",
+    ]);
+    let tuned = stdout_json(&output);
+    for key in [
+        "id",
+        "objective",
+        "params",
+        "nast",
+        "baseline_nast",
+        "baseline_params",
+        "evaluations",
+    ] {
+        assert!(tuned.get(key).is_some(), "missing {key}");
+    }
+    assert_eq!(tuned["id"], "pd");
+    assert_eq!(tuned["objective"], "nominal");
+    let nast = tuned["nast"].as_f64().unwrap();
+    let paper = tuned["baseline_nast"].as_f64().unwrap();
+    assert!(nast < paper, "tuned {nast} vs paper {paper}");
+    assert_eq!(tuned["baseline_params"]["k1"], 1.0);
+    assert!(tuned["evaluations"].as_u64().unwrap() <= 300);
+
+    let mut args = vec!["nominal", "--controllers", "pd", "--format", "json"];
+    let sets: Vec<String> = tuned["set_args"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s.as_str().unwrap().to_string())
+        .collect();
+    assert_eq!(sets.len(), 2, "{sets:?}");
+    for s in &sets {
+        args.push("--set");
+        args.push(s);
+    }
+    let nominal = stdout_json(&naive_control(&args));
+    let again = nominal["controllers"][0]["points"][0]["nast"]
+        .as_f64()
+        .unwrap();
+    assert_eq!(again.to_bits(), nast.to_bits(), "{again} vs {nast}");
+}
+
+#[test]
+fn tune_all_writes_the_tuning_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("tuned");
+    let output = naive_control(&[
+        "tune",
+        "--all",
+        "--budget",
+        "30",
+        "--dt",
+        "0.01",
+        "--horizon",
+        "80",
+        "--out",
+        out.to_str().unwrap(),
+        "--format",
+        "json",
+    ]);
+    let all = stdout_json(&output);
+    assert_eq!(all.as_array().unwrap().len(), 13);
+    let report: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("tuning.json")).unwrap()).unwrap();
+    assert_eq!(report["controllers"].as_array().unwrap().len(), 13);
+    let md = std::fs::read_to_string(out.join("tuning.md")).unwrap();
+    assert!(md.contains("| `pd` |") && md.contains("naive-control nominal --controllers pd"));
+}
+
+#[test]
+fn tune_bad_input_exits_2_naming_it() {
+    let cases: &[(&[&str], &str)] = &[
+        (&["tune", "--controller", "nope"], "nope"),
+        (&["tune", "--controller", "pd", "--params", "zz"], "zz"),
+        (
+            &["tune", "--controller", "saturation", "--params", "umax"],
+            "umax",
+        ),
+        (&["tune", "--controller", "pd", "--params", "m"], "m"),
+        (&["tune", "--controller", "pd", "--budget", "3"], "budget"),
+        (
+            &["tune", "--controller", "pd", "--budget", "many"],
+            "--budget",
+        ),
+        (&["tune", "--controller", "pd", "--seed", "-1"], "--seed"),
+        (
+            &["tune", "--controller", "pd", "--set", "csmc.eps=0.3"],
+            "csmc",
+        ),
+        (
+            &["tune", "--controller", "pd", "--set", "pd.k1=-2"],
+            "pd.k1",
+        ),
+        (
+            &["tune", "--controller", "pd", "--objective", "fast"],
+            "fast",
+        ),
+        (&["tune"], "--controller"),
+    ];
+    for (args, name) in cases {
+        let output = naive_control(args);
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(
+            stderr.contains(name),
+            "{args:?}: message does not name '{name}': {stderr}"
+        );
+        assert!(output.stdout.is_empty(), "{args:?} printed results");
     }
 }

@@ -18,6 +18,7 @@
 //! - [`sim`]: the RK4 driver and the typed [`sim::Outcome`] of a run;
 //! - [`metrics`]: settling time, energy, chattering;
 //! - [`experiment`]: the initial conditions and the nominal study, run in parallel;
+//! - [`tuning`]: the tuner, the same search and budget for every controller;
 //! - [`report`]: Table 1, phase portraits, the `reproduce` report.
 //!
 //! ```
@@ -47,6 +48,7 @@ pub mod report;
 pub mod sensor;
 pub mod setup;
 pub mod sim;
+pub mod tuning;
 
 /// The library's version, reported in every study's JSON.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");

@@ -99,6 +99,59 @@ pub struct ParamSpec {
     pub integer: bool,
     /// what the parameter means, with its symbol in the paper
     pub doc: &'static str,
+    /// where the tuner searches it (`None`: fixed, as `m` and `u_max` are in the paper)
+    pub search: Option<SearchRange>,
+}
+
+/// The box the tuner searches a parameter in: inside the parameter's allowed range, wide enough
+/// to hold every sensible tuning, and searched on a log scale where the parameter is a gain or a
+/// weight whose useful values span decades.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SearchRange {
+    /// smallest value searched
+    pub lo: f64,
+    /// largest value searched
+    pub hi: f64,
+    /// whether the search is uniform in `ln(value)` rather than in the value
+    pub log: bool,
+}
+
+impl SearchRange {
+    /// The value at position `z ∈ [0, 1]` of the range (`z` is clamped).
+    pub fn value_at(&self, z: f64) -> f64 {
+        let z = z.clamp(0.0, 1.0);
+        if z == 0.0 {
+            return self.lo;
+        }
+        if z == 1.0 {
+            return self.hi;
+        }
+        let value = if self.log {
+            (self.lo.ln() + z * (self.hi.ln() - self.lo.ln())).exp()
+        } else {
+            self.lo + z * (self.hi - self.lo)
+        };
+        // `exp(ln(hi))` can land an ulp outside the range
+        value.clamp(self.lo, self.hi)
+    }
+
+    /// Whether `value` sits on an end of the range (to a relative `1e-9`): a tuning found
+    /// there may be limited by the range rather than by the law.
+    pub fn at_bound(&self, value: f64) -> bool {
+        let near = |end: f64| (value - end).abs() <= 1e-9 * end.abs().max(1e-12);
+        near(self.lo) || near(self.hi)
+    }
+
+    /// The position in `[0, 1]` of `value` (clamped to the range).
+    pub fn position_of(&self, value: f64) -> f64 {
+        let v = value.clamp(self.lo, self.hi);
+        let z = if self.log {
+            (v.ln() - self.lo.ln()) / (self.hi.ln() - self.lo.ln())
+        } else {
+            (v - self.lo) / (self.hi - self.lo)
+        };
+        z.clamp(0.0, 1.0)
+    }
 }
 
 impl ParamSpec {
@@ -115,6 +168,7 @@ impl ParamSpec {
             allowed,
             integer: false,
             doc,
+            search: None,
         }
     }
 
@@ -131,7 +185,20 @@ impl ParamSpec {
             allowed,
             integer: true,
             doc,
+            search: None,
         }
+    }
+
+    /// The same parameter, tuned over `[lo, hi]` uniformly.
+    pub const fn tuned(mut self, lo: f64, hi: f64) -> Self {
+        self.search = Some(SearchRange { lo, hi, log: false });
+        self
+    }
+
+    /// The same parameter, tuned over `[lo, hi]` uniformly in `ln(value)` (`lo > 0`).
+    pub const fn tuned_log(mut self, lo: f64, hi: f64) -> Self {
+        self.search = Some(SearchRange { lo, hi, log: true });
+        self
     }
 
     /// The range in words, for messages.

@@ -16,8 +16,10 @@ use crate::params::{Bound, Interval, ParamSpec, Params};
 
 /// Tuning parameters of `direct-adaptive`.
 pub const PARAMS: &[ParamSpec] = &[
-    ParamSpec::real("lambda1", 0.25, Interval::POSITIVE, "adaptation weight λ1"),
-    ParamSpec::real("lambda2", 1.0, Interval::POSITIVE, "adaptation weight λ2"),
+    ParamSpec::real("lambda1", 0.25, Interval::POSITIVE, "adaptation weight λ1")
+        .tuned_log(0.01, 10.0),
+    ParamSpec::real("lambda2", 1.0, Interval::POSITIVE, "adaptation weight λ2")
+        .tuned_log(0.01, 10.0),
     ParamSpec::real(
         "lambda12",
         0.0,
@@ -26,8 +28,9 @@ pub const PARAMS: &[ParamSpec] = &[
             hi: Bound::Unbounded,
         },
         "cross weight λ12 (λ1 λ2 − λ12² > 0)",
-    ),
-    ParamSpec::real("p", 0.3, Interval::POSITIVE, "error-signal weight p"),
+    )
+    .tuned(-1.0, 1.0),
+    ParamSpec::real("p", 0.3, Interval::POSITIVE, "error-signal weight p").tuned_log(0.01, 10.0),
 ];
 
 /// Table 1 row.

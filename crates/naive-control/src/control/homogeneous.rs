@@ -11,9 +11,9 @@ use crate::params::{Interval, ParamSpec, Params};
 
 /// Tuning parameters of `homogeneous`.
 pub const PARAMS: &[ParamSpec] = &[
-    ParamSpec::real("k1", 0.7, Interval::POSITIVE, "position gain k1"),
-    ParamSpec::real("k2", 0.7, Interval::POSITIVE, "velocity gain k2"),
-    ParamSpec::real("alpha", 0.8, Interval::UNIT_OPEN, "homogeneity exponent α"),
+    ParamSpec::real("k1", 0.7, Interval::POSITIVE, "position gain k1").tuned_log(0.05, 10.0),
+    ParamSpec::real("k2", 0.7, Interval::POSITIVE, "velocity gain k2").tuned_log(0.05, 10.0),
+    ParamSpec::real("alpha", 0.8, Interval::UNIT_OPEN, "homogeneity exponent α").tuned(0.05, 0.95),
 ];
 
 /// Table 1 row.

@@ -13,8 +13,8 @@ use crate::params::{Interval, ParamSpec, Params};
 
 /// Tuning parameters of `pd`.
 pub const PARAMS: &[ParamSpec] = &[
-    ParamSpec::real("k1", 1.0, Interval::POSITIVE, "position gain k1"),
-    ParamSpec::real("k2", 1.25, Interval::POSITIVE, "velocity gain k2"),
+    ParamSpec::real("k1", 1.0, Interval::POSITIVE, "position gain k1").tuned_log(0.05, 20.0),
+    ParamSpec::real("k2", 1.25, Interval::POSITIVE, "velocity gain k2").tuned_log(0.05, 20.0),
 ];
 
 /// Table 1 row.

@@ -17,37 +17,43 @@ use nalgebra::DMatrix;
 
 /// Tuning parameters of `lqg-fsf`.
 pub const PARAMS_FULL_STATE: &[ParamSpec] = &[
-    ParamSpec::real("r", 1.7, Interval::POSITIVE, "control weight R (Q = I)"),
+    ParamSpec::real("r", 1.7, Interval::POSITIVE, "control weight R (Q = I)")
+        .tuned_log(0.01, 100.0),
     ParamSpec::real(
         "w",
         15.0,
         Interval::POSITIVE,
         "process-noise intensity W (through B)",
-    ),
+    )
+    .tuned_log(0.01, 1000.0),
     ParamSpec::real(
         "v",
         1.0,
         Interval::POSITIVE,
         "measurement-noise intensity V (V = v·I)",
-    ),
+    )
+    .tuned_log(0.001, 100.0),
     MASS_MODEL,
 ];
 
 /// Tuning parameters of `lqg-of`.
 pub const PARAMS_OUTPUT: &[ParamSpec] = &[
-    ParamSpec::real("r", 4.5, Interval::POSITIVE, "control weight R (Q = I)"),
+    ParamSpec::real("r", 4.5, Interval::POSITIVE, "control weight R (Q = I)")
+        .tuned_log(0.01, 100.0),
     ParamSpec::real(
         "w",
         15.0,
         Interval::POSITIVE,
         "process-noise intensity W (through B)",
-    ),
+    )
+    .tuned_log(0.01, 1000.0),
     ParamSpec::real(
         "v",
         1.0,
         Interval::POSITIVE,
         "measurement-noise intensity V",
-    ),
+    )
+    .tuned_log(0.001, 100.0),
     MASS_MODEL,
 ];
 

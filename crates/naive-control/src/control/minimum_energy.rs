@@ -27,7 +27,8 @@ pub const PARAMS: &[ParamSpec] = &[
             hi: crate::params::Bound::Unbounded,
         },
         "theoretical settling time t_f (s), also the restart period",
-    ),
+    )
+    .tuned(1.0, 20.0),
     MASS_MODEL,
 ];
 

@@ -20,7 +20,8 @@ pub const PARAMS: &[ParamSpec] = &[
         22.0,
         Interval::NON_NEGATIVE,
         "slope of tanh replacing sign (0 = the pure sign law of (8))",
-    ),
+    )
+    .tuned_log(2.0, 200.0),
     MASS_MODEL,
 ];
 

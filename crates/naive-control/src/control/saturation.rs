@@ -18,15 +18,16 @@ pub const PARAMS: &[ParamSpec] = &[
         0.49,
         Interval::POSITIVE,
         "inner saturation level ε (must be < u_max/2)",
-    ),
+    )
+    .tuned(0.01, 0.49),
     ParamSpec::real(
         "umax",
         1.0,
         Interval::POSITIVE,
         "outer saturation level u_max",
     ),
-    ParamSpec::real("a", 1.0, Interval::POSITIVE, "inner gain a"),
-    ParamSpec::real("b", 1.0, Interval::POSITIVE, "outer gain b"),
+    ParamSpec::real("a", 1.0, Interval::POSITIVE, "inner gain a").tuned_log(0.05, 10.0),
+    ParamSpec::real("b", 1.0, Interval::POSITIVE, "outer gain b").tuned_log(0.05, 10.0),
     MASS_MODEL,
 ];
 

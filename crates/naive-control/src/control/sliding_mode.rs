@@ -22,8 +22,9 @@ use crate::params::{Interval, ParamSpec, Params};
 
 /// Tuning parameters of `dsmc`.
 pub const PARAMS_DISCONTINUOUS: &[ParamSpec] = &[
-    ParamSpec::real("lambda", 0.8, Interval::POSITIVE, "sliding-surface slope λ"),
-    ParamSpec::real("k", 0.2, Interval::POSITIVE, "switching gain k"),
+    ParamSpec::real("lambda", 0.8, Interval::POSITIVE, "sliding-surface slope λ")
+        .tuned_log(0.05, 10.0),
+    ParamSpec::real("k", 0.2, Interval::POSITIVE, "switching gain k").tuned_log(0.01, 2.0),
     MASS_MODEL,
 ];
 
@@ -47,8 +48,9 @@ pub const PARAMS_CONTINUOUS: &[ParamSpec] = &[
         0.5,
         Interval::POSITIVE,
         "saturation level ε (|u| ≤ 2ε)",
-    ),
-    ParamSpec::real("alpha", 0.9, Interval::UNIT_OPEN, "homogeneity exponent α"),
+    )
+    .tuned(0.05, 1.0),
+    ParamSpec::real("alpha", 0.9, Interval::UNIT_OPEN, "homogeneity exponent α").tuned(0.05, 0.95),
     ParamSpec::integer(
         "printed",
         0.0,

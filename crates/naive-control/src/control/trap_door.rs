@@ -24,14 +24,15 @@ use std::f64::consts::FRAC_PI_2;
 
 /// Tuning parameters of `trap-door`.
 pub const PARAMS: &[ParamSpec] = &[
-    ParamSpec::integer("n", 0.0, Interval::closed(0.0, 20.0), "integer n of (18)"),
-    ParamSpec::integer("p", 0.0, Interval::closed(0.0, 20.0), "integer p of (18)"),
+    ParamSpec::integer("n", 0.0, Interval::closed(0.0, 20.0), "integer n of (18)").tuned(0.0, 4.0),
+    ParamSpec::integer("p", 0.0, Interval::closed(0.0, 20.0), "integer p of (18)").tuned(0.0, 4.0),
     ParamSpec::real(
         "K",
         3.0 / 7.0,
         Interval::POSITIVE,
         "virtual spring to ground K",
-    ),
+    )
+    .tuned_log(0.05, 5.0),
     MASS_MODEL,
 ];
 

@@ -12,8 +12,8 @@ use crate::params::{Bound, Interval, ParamSpec, Params};
 
 /// Tuning parameters of `universal`.
 pub const PARAMS: &[ParamSpec] = &[
-    ParamSpec::real("c1", 1.0, Interval::POSITIVE, "position weight c1"),
-    ParamSpec::real("c2", 1.0, Interval::POSITIVE, "velocity weight c2"),
+    ParamSpec::real("c1", 1.0, Interval::POSITIVE, "position weight c1").tuned_log(0.05, 10.0),
+    ParamSpec::real("c2", 1.0, Interval::POSITIVE, "velocity weight c2").tuned_log(0.05, 10.0),
     ParamSpec::real(
         "k0",
         1.0,
@@ -22,7 +22,8 @@ pub const PARAMS: &[ParamSpec] = &[
             hi: Bound::Unbounded,
         },
         "initial gain k(0) ≥ 1",
-    ),
+    )
+    .tuned_log(1.0, 100.0),
 ];
 
 /// Table 1 row.

@@ -12,6 +12,7 @@ pub mod sweep_plot;
 pub mod table1;
 pub mod table2;
 pub mod trajectory_plot;
+pub mod tuning;
 
 use crate::control::{AnyController, ControllerId};
 use crate::error::OutputError;
@@ -60,7 +61,11 @@ pub trait Section: Sync {
 
 /// The sections of the report, in order.
 pub fn sections() -> Vec<Box<dyn Section>> {
-    vec![Box::new(NominalSection), Box::new(StabilizationSection)]
+    vec![
+        Box::new(NominalSection),
+        Box::new(StabilizationSection),
+        Box::new(tuning::TuningSection),
+    ]
 }
 
 /// Run every section and write the report, ending with `index.md`.

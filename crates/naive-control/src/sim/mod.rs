@@ -65,6 +65,10 @@ pub struct SimConfig {
     pub early_stop: bool,
     /// see `early_stop` (default: `1e-2`)
     pub quiet_ratio: f64,
+    /// For searches (the tuner): a run still outside the settling circle at this time stops and
+    /// counts as not settled, since its AST, if it ever settled, would be later than this
+    /// (default: infinity, i.e. off). Studies never set it.
+    pub give_up_after: f64,
 }
 
 impl Default for SimConfig {
@@ -78,6 +82,7 @@ impl Default for SimConfig {
             chatter_from: 1.0,
             early_stop: true,
             quiet_ratio: 1e-2,
+            give_up_after: f64::INFINITY,
         }
     }
 }
@@ -636,10 +641,9 @@ fn simulate_lanes_in<P: Plant, C: Controller, O: Observer, const L: usize, const
             // Outside the circle after the late fraction of the horizon, the run can no longer
             // settle (a later entry counts as not settled): nothing after this changes the
             // outcome, which is decided here exactly as at the horizon.
-            if config.early_stop
-                && lands_on_grid
-                && t_next >= late_time
+            if lands_on_grid
                 && lane.settling.entry().is_none()
+                && ((config.early_stop && t_next >= late_time) || t_next >= config.give_up_after)
             {
                 lane.active = false;
                 lane.end_time = t_next;

@@ -1,0 +1,262 @@
+//! The tuning report (issue 4): for every controller, the paper's tuning next to the tuner's,
+//! with the nominal NAST and energy and the robust worst case of each, and the command that
+//! reproduces each tuned NAST.
+
+use super::output;
+use super::{ReproduceOptions, Section, SectionSummary};
+use crate::control::ControllerId;
+use crate::error::{ConfigError, OutputError};
+use crate::experiment::INITIAL_COUNT;
+use crate::sim::SimConfig;
+use crate::tuning::{robust_conditions, tune, Figures, ParamValues, TuneRequest, TuneResult};
+use serde::Serialize;
+use std::path::Path;
+
+/// The tuning of every controller, in the order of Table 1, each with the same budget and seed.
+pub fn tune_all(
+    budget: usize,
+    seed: u64,
+    config: &SimConfig,
+    on_evaluation: &(dyn Fn() + Sync),
+) -> Result<Vec<TuneResult>, ConfigError> {
+    ControllerId::ALL
+        .iter()
+        .map(|&id| {
+            let request = TuneRequest {
+                budget,
+                seed,
+                config: *config,
+                ..TuneRequest::new(id)
+            };
+            tune(&request, on_evaluation)
+        })
+        .collect()
+}
+
+fn seconds(value: Option<f64>) -> String {
+    value.map_or("—".to_string(), |v| format!("{v:.2}"))
+}
+
+fn params_text(values: &ParamValues, free: &[&str], at_bounds: &[&str]) -> String {
+    values
+        .0
+        .iter()
+        .filter(|(name, _)| free.contains(name))
+        .map(|(name, value)| {
+            let mark = if at_bounds.contains(name) { " ‡" } else { "" };
+            format!("{name} = {}{mark}", short(*value))
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// Four significant digits for tables (the JSON and the `--set` lines keep every digit).
+fn short(value: f64) -> String {
+    if value == 0.0 || value.fract() == 0.0 && value.abs() < 1e6 {
+        return format!("{value}");
+    }
+    let digits = (3 - value.abs().log10().floor() as i32).max(0) as usize;
+    format!("{value:.digits$}")
+}
+
+fn nast_cell(f: &Figures) -> String {
+    match f.nast {
+        Some(v) => format!("{v:.2}"),
+        None => format!("— ({}/20)", f.settled),
+    }
+}
+
+fn robust_cell(f: &Figures) -> String {
+    match f.robust_nast {
+        Some(v) => format!("{v:.2}"),
+        None => format!("— ({}/{})", f.robust_settled, f.robust_runs),
+    }
+}
+
+fn change(result: &TuneResult) -> String {
+    match (result.baseline_nast, result.nast) {
+        (Some(before), Some(after)) => format!("{:+.1} %", 100.0 * (after - before) / before),
+        (None, Some(_)) => "now settles".to_string(),
+        (Some(_), None) => "no longer settles".to_string(),
+        (None, None) => "neither settles".to_string(),
+    }
+}
+
+/// The report as Markdown.
+pub fn tuning_markdown(results: &[TuneResult]) -> String {
+    let mut md = String::from("# Tuning: the paper's hand tuning against the tuner's\n\n");
+    if let Some(first) = results.first() {
+        md.push_str(&format!(
+            "Objective: **{}** — the worst settling time over the 20 initial conditions{}. Every controller gets \
+             the same search (a particle swarm over each tunable parameter's search range, then a Nelder–Mead polish \
+             from the best point; a run that does not settle scores as a bad value), the same budget of {} evaluations \
+             and seed {}. The mass model `m` and `u_max` stay fixed, as in the paper. Every NAST below is a full \
+             re-simulation, the one `naive-control nominal --set …` runs (commands at the end). Robust: the worst AST \
+             over {}.\n\n",
+            first.objective,
+            if first.objective == crate::tuning::Objective::Robust {
+                " on the nominal plant and the robust conditions"
+            } else {
+                " on the nominal plant (the paper's objective)"
+            },
+            first.budget,
+            first.seed,
+            robust_conditions()
+                .iter()
+                .map(|c| c.label)
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
+    }
+    md.push_str(
+        "| controller | paper's tuning | NAST (s) | energy | robust (s) | tuned | NAST (s) | energy | robust (s) | NAST change | evaluations |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    for r in results {
+        md.push_str(&format!(
+            "| `{}` | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
+            r.id,
+            params_text(&r.baseline_params, &r.free, &[]),
+            nast_cell(&r.baseline),
+            seconds(r.baseline.energy),
+            robust_cell(&r.baseline),
+            params_text(&r.params, &r.free, &r.at_bounds),
+            nast_cell(&r.tuned),
+            seconds(r.tuned.energy),
+            robust_cell(&r.tuned),
+            change(r),
+            r.evaluations
+        ));
+    }
+    let faster = results
+        .iter()
+        .filter(|r| matches!((r.baseline_nast, r.nast), (Some(b), Some(a)) if a < b))
+        .count();
+    md.push_str(&format!(
+        "\n{faster} of {} controllers settle faster with the tuner's parameters than with the paper's.\n",
+        results.len()
+    ));
+    let bounded: Vec<String> = results
+        .iter()
+        .filter(|r| !r.at_bounds.is_empty())
+        .map(|r| format!("`{}` ({})", r.id, r.at_bounds.join(", ")))
+        .collect();
+    if !bounded.is_empty() {
+        md.push_str(&format!(
+            "‡ on an end of its search range (see `naive-control list`): {}. There the nominal objective keeps asking \
+             for a more aggressive law — higher gains, a steeper switch — than the range allows, so the optimum lies \
+             beyond it; the range stops the search where the law turns bang-bang or the weights turn extreme.\n",
+            bounded.join("; ")
+        ));
+    }
+    let robust_worse: Vec<&str> = results
+        .iter()
+        .filter(|r| match (r.baseline.robust_nast, r.tuned.robust_nast) {
+            (Some(b), Some(a)) => a > b,
+            (Some(_), None) => true,
+            _ => false,
+        })
+        .map(|r| r.id)
+        .collect();
+    if !robust_worse.is_empty() {
+        md.push_str(&format!(
+            "Tuning for nominal speed costs robustness for {}: their robust worst case is worse than with the paper's \
+             tuning (`tune --objective robust` trades some nominal speed back).\n",
+            robust_worse
+                .iter()
+                .map(|id| format!("`{id}`"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
+    }
+    md.push_str("\n## Reproduce each tuned NAST\n\n```sh\n");
+    for r in results {
+        md.push_str(&r.nominal_command());
+        md.push('\n');
+    }
+    md.push_str("```\n");
+    md
+}
+
+/// The report as data.
+#[derive(Debug, Serialize)]
+struct TuningReport<'a> {
+    version: &'static str,
+    robust_conditions: Vec<&'static str>,
+    controllers: &'a [TuneResult],
+}
+
+/// Write `tuning.md` and `tuning.json` into `dir`; returns the files with descriptions.
+pub fn write_tuning(
+    dir: &Path,
+    results: &[TuneResult],
+) -> Result<Vec<(String, String)>, OutputError> {
+    output::write_atomic(&dir.join("tuning.md"), tuning_markdown(results).as_bytes())?;
+    output::write_json(
+        &dir.join("tuning.json"),
+        &TuningReport {
+            version: crate::VERSION,
+            robust_conditions: robust_conditions().iter().map(|c| c.label).collect(),
+            controllers: results,
+        },
+    )?;
+    Ok(vec![
+        (
+            "tuning.md".to_string(),
+            "the paper's tuning against the tuner's, nominal and robust".to_string(),
+        ),
+        ("tuning.json".to_string(), "the same as data".to_string()),
+    ])
+}
+
+/// The tuning report as a section of `reproduce`: default budget, seed 0, nominal objective.
+pub struct TuningSection;
+
+impl Section for TuningSection {
+    fn title(&self) -> &'static str {
+        "Tuning: a fair optimiser for every controller"
+    }
+
+    fn run_count(&self) -> usize {
+        ControllerId::ALL.len() * crate::tuning::DEFAULT_BUDGET * INITIAL_COUNT
+    }
+
+    fn write(
+        &self,
+        options: &ReproduceOptions,
+        on_run: &(dyn Fn() + Sync),
+    ) -> Result<SectionSummary, OutputError> {
+        let on_evaluation = || {
+            for _ in 0..INITIAL_COUNT {
+                on_run();
+            }
+        };
+        let results = tune_all(
+            crate::tuning::DEFAULT_BUDGET,
+            0,
+            &options.config,
+            &on_evaluation,
+        )
+        .map_err(|e| OutputError::Serialize {
+            what: "tuning".into(),
+            reason: e.to_string(),
+        })?;
+        let files = write_tuning(&options.out_dir, &results)?;
+        let faster = results
+            .iter()
+            .filter(|r| matches!((r.baseline_nast, r.nast), (Some(b), Some(a)) if a < b))
+            .count();
+        let summary = format!(
+            "With the same search and budget ({} evaluations) for every controller, {faster} of {} settle faster \
+             than with the paper's hand tuning.",
+            crate::tuning::DEFAULT_BUDGET,
+            results.len()
+        );
+        Ok(SectionSummary {
+            title: self.title().to_string(),
+            files,
+            summary,
+            display: None,
+        })
+    }
+}

@@ -1,0 +1,258 @@
+//! Nominal tuning (issue 4): the paper's objective — the worst settling time over the 20 initial
+//! conditions under the unit saturation (NAST) — minimised over a controller's tuning
+//! parameters, with the same search and the same budget for every controller, so that the
+//! comparison between controllers no longer depends on how patient a hand tuner was.
+//!
+//! - [`space`]: which parameters are free and where each is searched (the ranges are data of
+//!   each controller's parameter table, next to its law);
+//! - [`objective`]: nominal or robust worst case, and the score of a candidate that does not
+//!   settle;
+//! - [`search`]: particle swarm, then Nelder–Mead (argmin), deterministic for a seed.
+//!
+//! The reported NAST is never the search's own number: the best point is simulated again by
+//! exactly the study `naive-control nominal --set …` runs, and that result is reported.
+
+pub mod objective;
+pub mod search;
+pub mod space;
+
+pub use objective::{robust_conditions, worst_case, LabelledCondition, Objective, WorstCase};
+pub use search::{minimise, SearchOutcome, SearchSettings};
+pub use space::{FreeParameter, SearchSpace};
+
+use crate::control::{AnyController, ControllerId};
+use crate::error::ConfigError;
+use crate::experiment::{run_study, Study};
+use crate::params::Params;
+use crate::sim::SimConfig;
+use serde::ser::SerializeMap;
+use serde::{Serialize, Serializer};
+
+/// The default number of objective evaluations per controller.
+pub const DEFAULT_BUDGET: usize = 300;
+
+/// What to tune and how.
+#[derive(Debug, Clone)]
+pub struct TuneRequest {
+    /// the controller
+    pub id: ControllerId,
+    /// its starting parameters: the paper's tuning, with any `--set` overrides (fixed
+    /// parameters keep these values)
+    pub base: Params,
+    /// the parameters to tune (`None`: every tunable one)
+    pub free: Option<Vec<String>>,
+    /// what to minimise
+    pub objective: Objective,
+    /// evaluations allowed
+    pub budget: usize,
+    /// seed of the search
+    pub seed: u64,
+    /// run settings (dt, horizon)
+    pub config: SimConfig,
+}
+
+impl TuneRequest {
+    /// Tune every tunable parameter of `id` from the paper's tuning, nominal objective, default
+    /// budget, seed 0, default run settings.
+    pub fn new(id: ControllerId) -> Self {
+        TuneRequest {
+            id,
+            base: id.nominal_params(),
+            free: None,
+            objective: Objective::Nominal,
+            budget: DEFAULT_BUDGET,
+            seed: 0,
+            config: SimConfig::default(),
+        }
+    }
+}
+
+/// Parameter values in declaration order, serialised as a JSON object.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ParamValues(pub Vec<(&'static str, f64)>);
+
+impl ParamValues {
+    fn of(params: &Params) -> Self {
+        ParamValues(params.iter().collect())
+    }
+
+    /// The value of `name`, if present.
+    pub fn get(&self, name: &str) -> Option<f64> {
+        self.0.iter().find(|(n, _)| *n == name).map(|(_, v)| *v)
+    }
+}
+
+impl Serialize for ParamValues {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let mut map = serializer.serialize_map(Some(self.0.len()))?;
+        for (name, value) in &self.0 {
+            map.serialize_entry(name, value)?;
+        }
+        map.end()
+    }
+}
+
+/// The figures of one tuning, measured by full simulations.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Figures {
+    /// NAST on the nominal plant (null unless all 20 runs settle), s
+    pub nast: Option<f64>,
+    /// runs of the nominal study that settled
+    pub settled: usize,
+    /// max energy over the nominal runs (null unless all settle)
+    pub energy: Option<f64>,
+    /// worst AST over the robust conditions (null unless every run settles), s
+    pub robust_nast: Option<f64>,
+    /// runs of the robust conditions that settled, of `robust_runs`
+    pub robust_settled: usize,
+    /// runs over the robust conditions
+    pub robust_runs: usize,
+}
+
+/// The result of a tuning (the JSON of `naive-control tune`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TuneResult {
+    /// controller id
+    pub id: &'static str,
+    /// what was minimised
+    pub objective: Objective,
+    /// every parameter of the tuned controller
+    pub params: ParamValues,
+    /// NAST of `params`, exactly what `naive-control nominal --set …` gives
+    pub nast: Option<f64>,
+    /// NAST of the paper's tuning
+    pub baseline_nast: Option<f64>,
+    /// the paper's tuning (with any `--set` overrides)
+    pub baseline_params: ParamValues,
+    /// objective evaluations made
+    pub evaluations: usize,
+    /// the parameters that were free
+    pub free: Vec<&'static str>,
+    /// free parameters whose tuned value sits on an end of its search range (the optimum may
+    /// lie beyond it: more aggressive than the range allows)
+    pub at_bounds: Vec<&'static str>,
+    /// the figures of the tuned controller
+    pub tuned: Figures,
+    /// the figures of the paper's tuning
+    pub baseline: Figures,
+    /// the `--set` arguments that reproduce `params`
+    pub set_args: Vec<String>,
+    /// evaluation budget
+    pub budget: usize,
+    /// seed of the search
+    pub seed: u64,
+    /// the search's best score (equals the objective's worst AST when every run settled)
+    pub search_value: f64,
+}
+
+impl TuneResult {
+    /// The command line that reproduces the tuned NAST.
+    pub fn nominal_command(&self) -> String {
+        let mut line = format!("naive-control nominal --controllers {}", self.id);
+        for arg in &self.set_args {
+            line.push_str(&format!(" --set {arg}"));
+        }
+        line
+    }
+}
+
+/// The full-simulation figures of `controller`: the nominal study exactly as `nominal` runs it,
+/// and the robust conditions.
+pub fn measure(controller: &AnyController, config: &SimConfig) -> Figures {
+    let study = run_study(&Study::nominal(vec![controller.clone()], *config));
+    let point = &study.controllers[0].points[0];
+    let robust = worst_case(controller, &robust_conditions(), config);
+    Figures {
+        nast: point.nast,
+        settled: point.settled,
+        energy: point.max_energy,
+        robust_nast: robust.worst_ast,
+        robust_settled: robust.settled,
+        robust_runs: robust.runs,
+    }
+}
+
+/// Tune one controller. `on_evaluation` is called after each objective evaluation (progress;
+/// at most `request.budget` calls).
+pub fn tune(
+    request: &TuneRequest,
+    on_evaluation: &(dyn Fn() + Sync),
+) -> Result<TuneResult, ConfigError> {
+    let space = SearchSpace::new(request.id, request.base.clone(), request.free.as_deref())?;
+    if request.budget < search::minimum_budget(space.dimension()) {
+        return Err(ConfigError::OutOfRange {
+            name: "budget".into(),
+            value: request.budget as f64,
+            allowed: format!(
+                "at least {} evaluations for {} free parameters",
+                search::minimum_budget(space.dimension()),
+                space.dimension()
+            ),
+        });
+    }
+    let baseline = AnyController::build(request.id, &request.base)?;
+    let conditions = request.objective.conditions();
+    for c in &conditions {
+        c.condition.env.validate(&request.config)?;
+    }
+    let late_time = request.config.late_fraction * request.config.horizon;
+    // Candidates slower than twice the starting tuning are of no interest: give their runs up.
+    let baseline_case = worst_case(&baseline, &conditions, &request.config);
+    let cutoff = baseline_case
+        .worst_ast
+        .map_or(late_time, |ast| (2.0 * ast).min(late_time));
+    let search_config = SimConfig {
+        give_up_after: cutoff,
+        ..request.config
+    };
+    let unusable = cutoff + 10.0 * (baseline_case.runs as f64) + 100.0;
+    let objective = |z: &[f64]| -> f64 {
+        let Ok(controller) = space
+            .params_at(z)
+            .and_then(|p| AnyController::build(request.id, &p))
+        else {
+            return unusable;
+        };
+        worst_case(&controller, &conditions, &search_config).score(cutoff)
+    };
+    let start = space.position_of(&request.base);
+    let outcome = minimise(
+        &objective,
+        space.dimension(),
+        Some(&start),
+        &SearchSettings::new(request.budget, request.seed),
+        on_evaluation,
+    );
+    let best_params = space.params_at(&outcome.best)?;
+    let tuned = AnyController::build(request.id, &best_params)?;
+    let tuned_figures = measure(&tuned, &request.config);
+    let baseline_figures = measure(&baseline, &request.config);
+    let nominal = request.id.nominal_params();
+    let set_args = best_params
+        .iter()
+        .filter(|(name, value)| nominal.get(name) != *value)
+        .map(|(name, value)| format!("{}.{}={}", request.id.as_str(), name, value))
+        .collect();
+    Ok(TuneResult {
+        id: request.id.as_str(),
+        objective: request.objective,
+        params: ParamValues::of(&best_params),
+        nast: tuned_figures.nast,
+        baseline_nast: baseline_figures.nast,
+        baseline_params: ParamValues::of(&request.base),
+        evaluations: outcome.evaluations,
+        free: space.free().iter().map(|f| f.name).collect(),
+        at_bounds: space
+            .free()
+            .iter()
+            .filter(|f| !f.integer && f.range.at_bound(best_params.get(f.name)))
+            .map(|f| f.name)
+            .collect(),
+        tuned: tuned_figures,
+        baseline: baseline_figures,
+        set_args,
+        budget: request.budget,
+        seed: request.seed,
+        search_value: outcome.value,
+    })
+}

@@ -1,0 +1,177 @@
+//! What the tuner minimises: the worst settling time over the 20 initial conditions, on the
+//! nominal plant (the paper's objective) or over a set of off-nominal conditions as well.
+//!
+//! A run that does not settle makes the worst case undefined; the search still needs a number,
+//! so such a candidate scores `cutoff + 10 s` per run that did not settle: worse than every
+//! candidate whose runs all settle, and less bad the fewer runs fail, which points the swarm
+//! towards the settling region. Runs are given up once they are still outside the circle at the
+//! cutoff ([`SimConfig::give_up_after`]): their AST would be later than the cutoff, so the
+//! candidate is already worse than twice the paper's tuning and how much worse does not matter.
+
+use crate::control::AnyController;
+use crate::error::ConfigError;
+use crate::experiment::suite::TestId;
+use crate::experiment::{initial_conditions, run_condition_batch, Condition, LANES};
+use crate::sim::{RunResult, SimConfig};
+use rayon::prelude::*;
+use serde::Serialize;
+use std::fmt;
+use std::str::FromStr;
+
+/// Which worst case the tuner minimises.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Objective {
+    /// the paper's: worst AST over the 20 initial conditions on the nominal plant (NAST)
+    Nominal,
+    /// worst AST over the nominal plant and the conditions of [`robust_conditions`]
+    Robust,
+}
+
+impl Objective {
+    /// The name used by `--objective` and the JSON.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Objective::Nominal => "nominal",
+            Objective::Robust => "robust",
+        }
+    }
+
+    /// The conditions whose runs the objective takes the worst of.
+    pub fn conditions(self) -> Vec<LabelledCondition> {
+        match self {
+            Objective::Nominal => vec![LabelledCondition {
+                label: "nominal",
+                condition: Condition::nominal(),
+            }],
+            Objective::Robust => robust_conditions(),
+        }
+    }
+}
+
+impl fmt::Display for Objective {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl FromStr for Objective {
+    type Err = ConfigError;
+    fn from_str(s: &str) -> Result<Self, ConfigError> {
+        match s {
+            "nominal" => Ok(Objective::Nominal),
+            "robust" => Ok(Objective::Robust),
+            _ => Err(ConfigError::Malformed {
+                what: "objective",
+                text: s.to_string(),
+                reason: "expected nominal or robust".into(),
+            }),
+        }
+    }
+}
+
+/// A condition of an objective with a short label for reports.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LabelledCondition {
+    /// e.g. `mass m = 0.5`
+    pub label: &'static str,
+    /// the plant and environment
+    pub condition: Condition,
+}
+
+/// The robust objective's conditions: the nominal plant, the true mass halved and doubled
+/// (test `mass`), a 0.1 s measurement delay (test `delay`) and the lighter flexible appendage on
+/// a spring k = 4 (test `appendage`, m0 = 0.2) — one mild case of each kind of model error
+/// that a tuning for speed is most likely to be fragile against.
+pub fn robust_conditions() -> Vec<LabelledCondition> {
+    let make = |test: TestId, value: f64, m0: Option<f64>| {
+        test.condition(Some(value), m0, 0)
+            .expect("the robust conditions are valid")
+    };
+    vec![
+        LabelledCondition {
+            label: "nominal",
+            condition: Condition::nominal(),
+        },
+        LabelledCondition {
+            label: "mass m = 0.5",
+            condition: make(TestId::Mass, 0.5, None),
+        },
+        LabelledCondition {
+            label: "mass m = 2",
+            condition: make(TestId::Mass, 2.0, None),
+        },
+        LabelledCondition {
+            label: "delay 0.1 s",
+            condition: make(TestId::Delay, 0.1, None),
+        },
+        LabelledCondition {
+            label: "appendage m0 = 0.2, k = 4",
+            condition: make(TestId::Appendage, 4.0, Some(0.2)),
+        },
+    ]
+}
+
+/// The worst case of one controller over some conditions × the 20 initial conditions.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct WorstCase {
+    /// the largest AST (null unless every run settled)
+    pub worst_ast: Option<f64>,
+    /// the largest energy `∫ sat(u)² dt` up to the AST (null unless every run settled)
+    pub max_energy: Option<f64>,
+    /// runs that settled
+    pub settled: usize,
+    /// runs made
+    pub runs: usize,
+}
+
+impl WorstCase {
+    /// The search's score of this worst case with runs given up at `cutoff` (see the module
+    /// doc).
+    pub fn score(&self, cutoff: f64) -> f64 {
+        match self.worst_ast {
+            Some(ast) => ast,
+            None => cutoff + 10.0 * (self.runs - self.settled) as f64,
+        }
+    }
+}
+
+/// Run `controller` from the 20 initial conditions under every condition, in parallel.
+pub fn worst_case(
+    controller: &AnyController,
+    conditions: &[LabelledCondition],
+    config: &SimConfig,
+) -> WorstCase {
+    let initial = initial_conditions();
+    let tasks: Vec<(usize, usize)> = (0..conditions.len())
+        .flat_map(|c| (0..initial.len()).step_by(LANES).map(move |s| (c, s)))
+        .collect();
+    let runs: Vec<RunResult> = tasks
+        .into_par_iter()
+        .flat_map_iter(|(c, start)| {
+            let end = (start + LANES).min(initial.len());
+            run_condition_batch(
+                &conditions[c].condition,
+                controller,
+                config,
+                &initial[start..end],
+                start as u64,
+            )
+        })
+        .collect();
+    let settled = runs.iter().filter(|r| r.ast().is_some()).count();
+    let all = settled == runs.len();
+    let max = |f: &dyn Fn(&RunResult) -> Option<f64>| {
+        if all {
+            runs.iter().filter_map(f).reduce(f64::max)
+        } else {
+            None
+        }
+    };
+    WorstCase {
+        worst_ast: max(&|r| r.ast()),
+        max_energy: max(&|r| r.energy),
+        settled,
+        runs: runs.len(),
+    }
+}

@@ -1,0 +1,60 @@
+//! The tuner on the real objective: deterministic for a seed at any thread count, never worse
+//! than its starting point, and its reported NAST is the nominal study's.
+
+use naive_control::control::ControllerId;
+use naive_control::tuning::{tune, Objective, TuneRequest};
+
+fn request(id: ControllerId, budget: usize, seed: u64) -> TuneRequest {
+    TuneRequest {
+        budget,
+        seed,
+        ..TuneRequest::new(id)
+    }
+}
+
+#[test]
+fn same_seed_gives_the_same_tuning_at_any_thread_count() {
+    let run = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| tune(&request(ControllerId::Pd, 40, 5), &|| {}).unwrap())
+    };
+    let one = run(1);
+    let three = run(3);
+    assert_eq!(one, three);
+    assert_eq!(one.evaluations, 40);
+}
+
+#[test]
+fn the_search_value_is_the_reported_nast_and_beats_the_papers_homogeneous() {
+    let result = tune(&request(ControllerId::Homogeneous, 100, 1), &|| {}).unwrap();
+    let (paper, tuned) = (result.baseline_nast.unwrap(), result.nast.unwrap());
+    assert!(tuned < paper, "tuned {tuned} vs paper {paper}");
+    // the search's cutoff gives runs up but never changes a settled run's AST
+    assert_eq!(result.search_value, tuned);
+    assert!(result.evaluations <= 100);
+    assert_eq!(result.free, ["k1", "k2", "alpha"]);
+}
+
+#[test]
+fn robust_tuning_never_loses_to_its_starting_point_on_its_objective() {
+    let r = TuneRequest {
+        objective: Objective::Robust,
+        ..request(ControllerId::Pd, 30, 2)
+    };
+    let result = tune(&r, &|| {}).unwrap();
+    let (before, after) = (
+        result.baseline.robust_nast.unwrap(),
+        result.tuned.robust_nast.unwrap(),
+    );
+    assert!(after <= before, "robust {after} vs {before}");
+    assert_eq!(result.search_value, after);
+    assert_eq!(result.tuned.robust_runs, 100);
+}
+
+#[test]
+fn a_budget_too_small_for_the_space_is_refused() {
+    assert!(tune(&request(ControllerId::Pd, 5, 0), &|| {}).is_err());
+}
