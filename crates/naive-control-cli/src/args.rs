@@ -46,10 +46,11 @@ pub enum Command {
         #[arg(long, value_enum)]
         format: Option<StudyFormat>,
     },
-    /// Sweep a stabilization test over its grid (mass, pole-imag, pole-real, delay, appendage,
-    /// noise, rate-limit, backlash, relay, dead-zone).
+    /// Sweep a test over its grid: stabilization (mass, pole-imag, pole-real, delay,
+    /// appendage, noise, rate-limit, backlash, relay, dead-zone), disturbance rejection
+    /// (disturbance-step, disturbance-sine) or command following (command-step, command-sine).
     #[command(
-        after_help = "Example:\n  naive-control sweep mass --format json\n  naive-control sweep delay --controllers pd,homogeneous --values 0.1,0.3\n  naive-control sweep appendage --m0 0.2 --values 1,4,8"
+        after_help = "Example:\n  naive-control sweep mass --format json\n  naive-control sweep delay --controllers pd,homogeneous --values 0.1,0.3\n  naive-control sweep appendage --m0 0.2 --values 1,4,8\n  naive-control sweep disturbance-step --controllers pd,pid --values 0.5\n  naive-control sweep command-sine --frequency 0.05 --amplitude 2"
     )]
     Sweep {
         /// the test id
@@ -66,6 +67,12 @@ pub enum Command {
         /// base seed of the measurement-noise streams
         #[arg(long, default_value = "0", allow_hyphen_values = true)]
         seed: String,
+        /// frequency of the sinusoidal disturbance or reference, Hz
+        #[arg(long, default_value = "0.1", allow_hyphen_values = true)]
+        frequency: String,
+        /// amplitude of the command tests' reference
+        #[arg(long, default_value = "1", allow_hyphen_values = true)]
+        amplitude: String,
         /// step and horizon
         #[command(flatten)]
         run: RunOptions,

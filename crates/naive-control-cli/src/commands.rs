@@ -8,7 +8,7 @@ use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use naive_control::control::ControllerId;
 use naive_control::error::ConfigError;
-use naive_control::experiment::suite::TestId;
+use naive_control::experiment::suite::{SignalOptions, TestId};
 use naive_control::experiment::{run_observed, run_study_with_progress, Study};
 use naive_control::params::parse_number;
 use naive_control::plant::DoubleIntegrator;
@@ -36,17 +36,26 @@ pub fn run(cli: Cli) -> Result<()> {
             values,
             m0,
             seed,
+            frequency,
+            amplitude,
             run,
             format,
-        } => sweep(
-            &test,
-            &selection,
-            values.as_deref(),
-            m0.as_deref(),
-            &seed,
-            &run,
-            format,
-        ),
+        } => {
+            let signals = SignalOptions {
+                frequency: parse_number("--frequency", &frequency)?,
+                amplitude: parse_number("--amplitude", &amplitude)?,
+            };
+            sweep(
+                &test,
+                &selection,
+                values.as_deref(),
+                m0.as_deref(),
+                &seed,
+                &signals,
+                &run,
+                format,
+            )
+        }
         Command::Simulate {
             controller,
             q1,
@@ -199,12 +208,14 @@ fn parse_list(what: &'static str, text: &str) -> Result<Vec<f64>> {
         .collect::<Result<Vec<_>, _>>()?)
 }
 
+#[allow(clippy::too_many_arguments)]
 fn sweep(
     test: &str,
     selection: &Selection,
     values: Option<&str>,
     m0: Option<&str>,
     seed: &str,
+    signals: &SignalOptions,
     run: &RunOptions,
     format: Option<StudyFormat>,
 ) -> Result<()> {
@@ -217,12 +228,13 @@ fn sweep(
         text: seed.to_string(),
         reason: "not a non-negative integer".into(),
     })?;
-    let study = test.study(
+    let study = test.study_with(
         selected_controllers(selection, ControllerId::SUITE)?,
         config,
         values.as_deref(),
         m0.as_deref(),
         seed,
+        signals,
     )?;
     print_study(&study, test.as_str(), format)
 }

@@ -114,6 +114,11 @@ pub fn controller_json() -> Result<String> {
 /// A study as aligned text: one line per controller and grid point.
 pub fn study_table(result: &StudyResult) -> String {
     let mut out = String::new();
+    let driven = result
+        .controllers
+        .iter()
+        .flat_map(|c| &c.points)
+        .any(|p| p.max_steady_state_error.is_some());
     let _ = writeln!(
         out,
         "test {} · dt {} s · horizon {} s · settling circle {}",
@@ -131,6 +136,8 @@ pub fn study_table(result: &StudyResult) -> String {
         "chatter /s",
         if result.test == "nominal" {
             "paper NAST"
+        } else if driven {
+            "max |e| end"
         } else {
             "family"
         }
@@ -159,6 +166,8 @@ pub fn study_table(result: &StudyResult) -> String {
                 ),
                 if result.test == "nominal" {
                     opt(paper, 2)
+                } else if driven {
+                    opt(p.max_steady_state_error, 4)
                 } else {
                     p.family
                         .as_ref()
@@ -175,16 +184,33 @@ pub fn study_table(result: &StudyResult) -> String {
     }
     let _ = writeln!(
         out,
-        "NAST: the largest settling time over the 20 runs, — unless all settle. `!`: chattering above {} sign changes/s.",
+        "NAST: the largest settling time over the runs, — unless all settle. `!`: chattering above {} sign changes/s.",
         result.chattering_threshold
     );
+    if driven {
+        let _ = writeln!(
+            out,
+            "max |e| end: the largest |q1 − r| over the last 20 % of the horizon (steady-state error)."
+        );
+    }
+    for c in &result.controllers {
+        for r in c.points.iter().flat_map(|p| &p.runs) {
+            if let Some(info) = &r.step_info {
+                let _ = writeln!(
+                    out,
+                    "{:<16} RiseTime {:.3} s  Overshoot {:.1} %  PeakTime {:.3} s  SettlingTime {:.3} s  SteadyStateValue {:.4}",
+                    c.id, info.rise_time, info.overshoot, info.peak_time, info.settling_time, info.steady_state_value
+                );
+            }
+        }
+    }
     out
 }
 
 /// A study as CSV: one row per run.
 pub fn study_csv(result: &StudyResult) -> String {
     let mut out = String::from(
-        "test,id,value,family,q10,q20,outcome,ast,energy,peak_u,peak_command,chattering,end_time\n",
+        "test,id,value,family,q10,q20,outcome,ast,energy,peak_u,peak_command,chattering,end_time,steady_state_error\n",
     );
     let cell = |v: Option<f64>| v.map_or(String::new(), |v| v.to_string());
     for c in &result.controllers {
@@ -202,7 +228,7 @@ pub fn study_csv(result: &StudyResult) -> String {
                     .unwrap_or_default();
                 let _ = writeln!(
                     out,
-                    "{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                    "{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
                     result.test,
                     c.id,
                     cell(p.value),
@@ -215,7 +241,8 @@ pub fn study_csv(result: &StudyResult) -> String {
                     r.peak_u,
                     r.peak_command,
                     r.chattering,
-                    r.end_time
+                    r.end_time,
+                    cell(r.steady_state_error)
                 );
             }
         }

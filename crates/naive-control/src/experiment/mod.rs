@@ -9,9 +9,11 @@ pub use initial::{initial_conditions, INITIAL_COUNT, INITIAL_RADIUS};
 pub use results::{ControllerResult, PointResult, RunRecord, StudyResult};
 
 use crate::control::{AnyController, Controller, LawVisitor};
+use crate::metrics::step_info;
 use crate::plant::{DoubleIntegrator, Plant, PlantModel};
 use crate::sim::{
-    simulate_in, simulate_lanes, Environment, NoObserver, Observer, RunResult, SimConfig,
+    simulate_in, simulate_lanes, Environment, NoObserver, Observer, Outcome, RunResult, Signal,
+    SimConfig, TrajectoryRecorder,
 };
 use rayon::prelude::*;
 
@@ -279,7 +281,40 @@ pub fn run_study_with_progress(study: &Study, on_run: &(dyn Fn() + Sync)) -> Stu
             runs
         })
         .collect();
-    StudyResult::gather(study, &runs)
+    let mut result = StudyResult::gather(study, &runs);
+    attach_step_info(study, &mut result);
+    result
+}
+
+/// For conditions with a step reference, record each run's response again and attach
+/// python-control's step-response figures to its record.
+fn attach_step_info(study: &Study, result: &mut StudyResult) {
+    for (ci, controller) in study.controllers.iter().enumerate() {
+        for (pi, condition) in study.conditions.iter().enumerate() {
+            if !matches!(condition.env.reference, Signal::Step { .. }) {
+                continue;
+            }
+            for (ri, &initial) in study.initial.iter().enumerate() {
+                let expected = (study.config.horizon / study.config.dt) as usize + 2;
+                let mut recorder = TrajectoryRecorder::new(1, expected);
+                let run = run_condition_observed(
+                    condition,
+                    controller,
+                    &study.config,
+                    initial,
+                    (pi * study.initial.len() + ri) as u64,
+                    &mut recorder,
+                );
+                if matches!(run.outcome, Outcome::Diverged { .. }) {
+                    continue;
+                }
+                let trajectory = recorder.finish();
+                let q1: Vec<f64> = trajectory.body.iter().map(|b| b[0]).collect();
+                result.controllers[ci].points[pi].runs[ri].step_info =
+                    step_info(&trajectory.t, &q1);
+            }
+        }
+    }
 }
 
 /// Run a study on the calling thread only (for determinism checks and profiling).
@@ -297,7 +332,9 @@ pub fn run_study_serial(study: &Study) -> StudyResult {
             ));
         }
     }
-    StudyResult::gather(study, &runs)
+    let mut result = StudyResult::gather(study, &runs);
+    attach_step_info(study, &mut result);
+    result
 }
 
 #[cfg(test)]

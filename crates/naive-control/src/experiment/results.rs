@@ -5,7 +5,7 @@
 //! when all settled (Table 1).
 
 use super::Study;
-use crate::metrics::CHATTER_FLAG_PER_SECOND;
+use crate::metrics::{StepInfo, CHATTER_FLAG_PER_SECOND};
 use crate::sim::{Outcome, RunResult};
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -45,6 +45,12 @@ pub struct RunRecord {
     pub q1_end: f64,
     /// velocity when the run ended
     pub q2_end: f64,
+    /// peak `|q1 − r|` over the last 20 % of the horizon (disturbance and command tests)
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub steady_state_error: Option<f64>,
+    /// rise time, overshoot, peak time, settling time… of the response (command-step test)
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub step_info: Option<StepInfo>,
 }
 
 impl From<&RunResult> for RunRecord {
@@ -71,6 +77,8 @@ impl From<&RunResult> for RunRecord {
             end_time: r.end_time,
             q1_end: r.final_body[0],
             q2_end: r.final_body[1],
+            steady_state_error: r.steady_state_error,
+            step_info: None,
         }
     }
 }
@@ -95,6 +103,10 @@ pub struct PointResult {
     pub max_chattering: f64,
     /// runs flagged as chattering
     pub chattering_runs: usize,
+    /// largest steady-state error `|q1 − r|` over the runs that did not diverge (disturbance
+    /// and command tests only)
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_steady_state_error: Option<f64>,
     /// the runs, in the order of the initial conditions
     pub runs: Vec<RunRecord>,
 }
@@ -122,6 +134,10 @@ impl PointResult {
             max_energy: max_of(&|r| r.energy),
             max_chattering: runs.iter().map(|r| r.chattering).fold(0.0, f64::max),
             chattering_runs: records.iter().filter(|r| r.chattering_flag).count(),
+            max_steady_state_error: runs
+                .iter()
+                .filter_map(|r| r.steady_state_error)
+                .reduce(f64::max),
             runs: records,
         }
     }

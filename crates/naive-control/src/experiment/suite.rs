@@ -1,12 +1,14 @@
-//! The off-nominal stabilization tests of the paper's section "Off-Nominal Stabilization"
-//! (SPEC §3 rows `mass` through `dead-zone`): each turns a grid value into a [`Condition`].
+//! The tests of SPEC §3: the off-nominal stabilization tests of the paper's section
+//! "Off-Nominal Stabilization" (rows `mass` through `dead-zone`) and the disturbance-rejection
+//! and command-following tests (rows `disturbance-step` through `command-sine`, Fig. 9): each
+//! turns a grid value into a [`Condition`].
 
 use super::{initial_conditions, Condition, Study};
 use crate::actuator::{ActuatorChain, Backlash, DeadZone, RateLimit};
 use crate::control::AnyController;
 use crate::error::ConfigError;
 use crate::plant::{DoubleIntegrator, FlexibleAppendage, PlantModel};
-use crate::sim::SimConfig;
+use crate::sim::{Signal, SimConfig};
 use std::fmt;
 use std::str::FromStr;
 
@@ -33,6 +35,35 @@ pub enum TestId {
     Relay,
     /// actuator dead zone of half-width `d`
     DeadZone,
+    /// constant input disturbance `d` (Fig. 9)
+    DisturbanceStep,
+    /// sinusoidal input disturbance of amplitude `A`, 0.1 Hz
+    DisturbanceSine,
+    /// unit step of the position reference, from rest at the origin (Figs. 11–14)
+    CommandStep,
+    /// sinusoidal position reference, amplitude 1, 0.1 Hz, from rest at the origin
+    CommandSine,
+}
+
+/// The frequency of the sinusoidal disturbance and reference (SPEC §3), Hz.
+pub const SINE_FREQUENCY: f64 = 0.1;
+
+/// Settings of the exogenous signals of the disturbance and command tests.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SignalOptions {
+    /// frequency of the sinusoids, Hz (default: [`SINE_FREQUENCY`])
+    pub frequency: f64,
+    /// amplitude of the command tests' reference (default: `1`)
+    pub amplitude: f64,
+}
+
+impl Default for SignalOptions {
+    fn default() -> Self {
+        SignalOptions {
+            frequency: SINE_FREQUENCY,
+            amplitude: 1.0,
+        }
+    }
 }
 
 impl TestId {
@@ -50,6 +81,29 @@ impl TestId {
         TestId::DeadZone,
     ];
 
+    /// The disturbance-rejection and command-following tests.
+    pub const RESPONSE: &'static [TestId] = &[
+        TestId::DisturbanceStep,
+        TestId::DisturbanceSine,
+        TestId::CommandStep,
+        TestId::CommandSine,
+    ];
+
+    /// Whether the test sweeps a grid (the relay and the command tests have a single
+    /// condition).
+    pub const fn has_grid(self) -> bool {
+        !matches!(
+            self,
+            TestId::Relay | TestId::CommandStep | TestId::CommandSine
+        )
+    }
+
+    /// Whether the test follows a reference from rest at the origin (one run per controller)
+    /// rather than stabilising the 20 initial conditions.
+    pub const fn follows_a_command(self) -> bool {
+        matches!(self, TestId::CommandStep | TestId::CommandSine)
+    }
+
     /// The id used by the CLI and JSON.
     pub const fn as_str(self) -> &'static str {
         match self {
@@ -63,6 +117,10 @@ impl TestId {
             TestId::Backlash => "backlash",
             TestId::Relay => "relay",
             TestId::DeadZone => "dead-zone",
+            TestId::DisturbanceStep => "disturbance-step",
+            TestId::DisturbanceSine => "disturbance-sine",
+            TestId::CommandStep => "command-step",
+            TestId::CommandSine => "command-sine",
         }
     }
 
@@ -77,8 +135,10 @@ impl TestId {
             TestId::Noise => "sigma",
             TestId::RateLimit => "R",
             TestId::Backlash => "b",
-            TestId::Relay => return None,
+            TestId::Relay | TestId::CommandStep | TestId::CommandSine => return None,
             TestId::DeadZone => "d",
+            TestId::DisturbanceStep => "d",
+            TestId::DisturbanceSine => "amplitude",
         })
     }
 
@@ -95,6 +155,10 @@ impl TestId {
             TestId::Backlash => "backlash width b",
             TestId::Relay => "relay",
             TestId::DeadZone => "dead-zone half-width d",
+            TestId::DisturbanceStep => "step disturbance d",
+            TestId::DisturbanceSine => "sinusoidal disturbance amplitude",
+            TestId::CommandStep => "unit step command",
+            TestId::CommandSine => "sinusoidal command",
         }
     }
 
@@ -127,8 +191,10 @@ impl TestId {
             TestId::Noise => vec![0.001, 0.003, 0.01],
             TestId::RateLimit => vec![100.0, 20.0, 10.0, 5.0, 2.0, 1.0, 0.5],
             TestId::Backlash => vec![0.02, 0.05, 0.1, 0.2],
-            TestId::Relay => Vec::new(),
+            TestId::Relay | TestId::CommandStep | TestId::CommandSine => Vec::new(),
             TestId::DeadZone => vec![0.02, 0.05, 0.1, 0.2],
+            TestId::DisturbanceStep => vec![0.25, 0.5, 0.75],
+            TestId::DisturbanceSine => vec![0.25, 0.5],
         }
     }
 
@@ -141,6 +207,17 @@ impl TestId {
         value: Option<f64>,
         m0: Option<f64>,
         seed: u64,
+    ) -> Result<Condition, ConfigError> {
+        self.condition_with(value, m0, seed, &SignalOptions::default())
+    }
+
+    /// [`TestId::condition`] with the signals' frequency and amplitude of `signals`.
+    pub fn condition_with(
+        self,
+        value: Option<f64>,
+        m0: Option<f64>,
+        seed: u64,
+        signals: &SignalOptions,
     ) -> Result<Condition, ConfigError> {
         let v = || -> Result<f64, ConfigError> {
             value.ok_or_else(|| ConfigError::Malformed {
@@ -202,6 +279,18 @@ impl TestId {
                     ..ActuatorChain::NONE
                 };
             }
+            TestId::DisturbanceStep => condition.env.disturbance = Signal::step(v()?)?,
+            TestId::DisturbanceSine => {
+                condition.env.disturbance = Signal::sine(v()?, signals.frequency)?;
+            }
+            TestId::CommandStep => {
+                condition.value = None;
+                condition.env.reference = Signal::step(signals.amplitude)?;
+            }
+            TestId::CommandSine => {
+                condition.value = None;
+                condition.env.reference = Signal::sine(signals.amplitude, signals.frequency)?;
+            }
         }
         Ok(condition)
     }
@@ -216,6 +305,26 @@ impl TestId {
         m0: Option<&[f64]>,
         seed: u64,
     ) -> Result<Study, ConfigError> {
+        self.study_with(
+            controllers,
+            config,
+            values,
+            m0,
+            seed,
+            &SignalOptions::default(),
+        )
+    }
+
+    /// [`TestId::study`] with the signals of `signals` (the disturbance and command tests).
+    pub fn study_with(
+        self,
+        controllers: Vec<AnyController>,
+        config: SimConfig,
+        values: Option<&[f64]>,
+        m0: Option<&[f64]>,
+        seed: u64,
+        signals: &SignalOptions,
+    ) -> Result<Study, ConfigError> {
         let grid: Vec<f64> = values.map_or_else(|| self.default_grid(), <[f64]>::to_vec);
         if values.is_some() && grid.is_empty() {
             return Err(ConfigError::Malformed {
@@ -224,11 +333,11 @@ impl TestId {
                 reason: format!("the grid of '{}' is empty", self.as_str()),
             });
         }
-        if self == TestId::Relay && values.is_some() {
+        if !self.has_grid() && values.is_some() {
             return Err(ConfigError::Malformed {
                 what: "--values",
                 text: String::new(),
-                reason: "the relay test has no grid".into(),
+                reason: format!("the {} test has no grid", self.as_str()),
             });
         }
         if m0.is_some() && self != TestId::Appendage {
@@ -252,7 +361,9 @@ impl TestId {
         }
         let mut conditions = Vec::new();
         match self {
-            TestId::Relay => conditions.push(self.condition(None, None, seed)?),
+            TestId::Relay | TestId::CommandStep | TestId::CommandSine => {
+                conditions.push(self.condition_with(None, None, seed, signals)?);
+            }
             TestId::Appendage => {
                 for &mass in &masses {
                     for &k in &grid {
@@ -262,7 +373,7 @@ impl TestId {
             }
             _ => {
                 for &v in &grid {
-                    conditions.push(self.condition(Some(v), None, seed)?);
+                    conditions.push(self.condition_with(Some(v), None, seed, signals)?);
                 }
             }
         }
@@ -275,7 +386,11 @@ impl TestId {
             conditions,
             controllers,
             config,
-            initial: initial_conditions().to_vec(),
+            initial: if self.follows_a_command() {
+                vec![[0.0, 0.0]]
+            } else {
+                initial_conditions().to_vec()
+            },
         })
     }
 }
@@ -292,15 +407,17 @@ impl FromStr for TestId {
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         TestId::ALL
             .iter()
+            .chain(TestId::RESPONSE)
             .copied()
             .find(|t| t.as_str() == s.trim())
             .ok_or_else(|| ConfigError::Malformed {
                 what: "test id",
                 text: s.to_string(),
                 reason: format!(
-                    "unknown stabilization test (known: {})",
+                    "unknown test (known: {})",
                     TestId::ALL
                         .iter()
+                        .chain(TestId::RESPONSE)
                         .map(|t| t.as_str())
                         .collect::<Vec<_>>()
                         .join(", ")

@@ -1,4 +1,5 @@
-//! Metrics computed while a run is integrated: settling (AST), energy, peak input, chattering.
+//! Metrics computed while a run is integrated: settling (AST), energy, peak input, chattering;
+//! and, from a recorded step response, python-control's `step_info` figures.
 //!
 //! They are fed one integration step at a time by the driver and keep O(1) state, so a run
 //! needs no trajectory storage. Study-level metrics (NAST, maximum energy) are in
@@ -6,6 +7,8 @@
 
 mod chattering;
 mod settling;
+mod step_info;
 
 pub use chattering::{ChatterCounter, CHATTER_DEADBAND, CHATTER_FLAG_PER_SECOND};
 pub use settling::SettlingTracker;
+pub use step_info::{step_info, StepInfo};

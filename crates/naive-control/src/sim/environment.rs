@@ -4,7 +4,7 @@
 
 use crate::actuator::ActuatorChain;
 use crate::error::ConfigError;
-use crate::sim::SimConfig;
+use crate::sim::{Signal, SimConfig};
 
 /// Sensor and actuator conditions of a run (SPEC §3).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -17,6 +17,10 @@ pub struct Environment {
     pub seed: u64,
     /// the input nonlinearities before the unit saturation (default: none)
     pub actuator: ActuatorChain,
+    /// input disturbance `d(t)`, added to the plant's input after the saturation (default: 0)
+    pub disturbance: Signal,
+    /// position reference `r(t)`, subtracted from the measured position (default: 0)
+    pub reference: Signal,
 }
 
 impl Default for Environment {
@@ -32,6 +36,8 @@ impl Environment {
         noise_sigma: 0.0,
         seed: 0,
         actuator: ActuatorChain::NONE,
+        disturbance: Signal::Zero,
+        reference: Signal::Zero,
     };
 
     /// Check the environment against the run settings: a delay is 0 or at least one step
@@ -78,15 +84,25 @@ impl Environment {
 
     /// Whether nothing spoils the loop: no delay, no noise, no input nonlinearity.
     pub fn is_ideal(&self) -> bool {
-        self.delay == 0.0 && self.noise_sigma == 0.0 && self.actuator.is_empty()
+        self.delay == 0.0
+            && self.noise_sigma == 0.0
+            && self.actuator.is_empty()
+            && self.has_no_signals()
+    }
+
+    /// Whether neither a disturbance nor a reference drives the loop.
+    pub fn has_no_signals(&self) -> bool {
+        self.disturbance.is_zero() && self.reference.is_zero()
     }
 
     /// Whether a settled run may stop early under these conditions (see
     /// [`SimConfig::early_stop`]): not with noise (the state never comes to rest), and not with
     /// backlash, a dead zone or a relay, which can hold a force or none at all near the origin
-    /// and let the body creep out of the circle later.
+    /// and let the body creep out of the circle later; and not with a disturbance or a
+    /// reference, whose steady-state error is measured over the last 20 % of the horizon.
     pub fn allows_early_stop(&self) -> bool {
-        self.noise_sigma == 0.0
+        self.has_no_signals()
+            && self.noise_sigma == 0.0
             && self.actuator.backlash.is_none()
             && self.actuator.dead_zone.is_none()
             && !self.actuator.relay

@@ -12,11 +12,13 @@
 
 mod environment;
 mod outcome;
+mod signal;
 mod state;
 mod trajectory;
 
 pub use environment::Environment;
 pub use outcome::{Outcome, RunResult};
+pub use signal::Signal;
 pub use state::StateVector;
 pub use trajectory::{Trajectory, TrajectoryRecorder};
 
@@ -236,7 +238,27 @@ struct Lane<PS, CS> {
     noise: Option<NoiseSource>,
     held_noise: [f64; 2],
     quiet_since: Option<f64>,
+    /// peak `|q1 − r|` over the last 20 % of the horizon
+    steady_error: f64,
 }
+
+/// What settling is judged on: the body's `(q1, q2)`, or `(q1 − r, q2 − ṙ)` when a reference
+/// drives the loop (SPEC §3).
+#[inline(always)]
+fn tracking_error<P: Plant, C: Controller, const IDEAL: bool>(
+    closed_loop: &ClosedLoop<'_, P, C, IDEAL>,
+    body: [f64; 2],
+    t: f64,
+) -> [f64; 2] {
+    if IDEAL || !closed_loop.driven {
+        return body;
+    }
+    let r = &closed_loop.env.reference;
+    [body[0] - r.value(t), body[1] - r.rate(t)]
+}
+
+/// The share of the horizon at its end over which the steady-state error is measured.
+pub const STEADY_STATE_SHARE: f64 = 0.2;
 
 /// The closed loop's right-hand side. `IDEAL` compiles a loop with an ideal sensor and
 /// actuator (no delay, noise or input nonlinearity), whose checks for them vanish.
@@ -247,6 +269,15 @@ struct ClosedLoop<'a, P, C, const IDEAL: bool> {
     sensing: Sensing,
     memory: bool,
     noisy: bool,
+    /// whether a disturbance or a reference drives the loop
+    driven: bool,
+}
+
+/// The disturbance and the reference at one instant (zero unless the loop is driven).
+#[derive(Debug, Clone, Copy, Default)]
+struct Exogenous {
+    disturbance: f64,
+    reference: f64,
 }
 
 impl<P: Plant, C: Controller, const IDEAL: bool> ClosedLoop<'_, P, C, IDEAL> {
@@ -263,7 +294,26 @@ impl<P: Plant, C: Controller, const IDEAL: bool> ClosedLoop<'_, P, C, IDEAL> {
             Some(line) if !IDEAL => line.delayed(t),
             _ => [0.0; 2],
         };
-        self.measure_from(history.is_some(), delayed, held_noise, plant_state)
+        let exogenous = self.exogenous(t);
+        self.measure_from(
+            history.is_some(),
+            delayed,
+            held_noise,
+            exogenous,
+            plant_state,
+        )
+    }
+
+    /// The disturbance and the reference at time `t`.
+    #[inline(always)]
+    fn exogenous(&self, t: f64) -> Exogenous {
+        if IDEAL || !self.driven {
+            return Exogenous::default();
+        }
+        Exogenous {
+            disturbance: self.env.disturbance.value(t),
+            reference: self.env.reference.value(t),
+        }
     }
 
     /// The controller's measurement given the delay line's read `delayed` at this instant
@@ -275,6 +325,7 @@ impl<P: Plant, C: Controller, const IDEAL: bool> ClosedLoop<'_, P, C, IDEAL> {
         has_delay: bool,
         delayed: [f64; 2],
         held_noise: [f64; 2],
+        exogenous: Exogenous,
         plant_state: &P::State,
     ) -> Measurement {
         if IDEAL {
@@ -289,6 +340,9 @@ impl<P: Plant, C: Controller, const IDEAL: bool> ClosedLoop<'_, P, C, IDEAL> {
             body[0] += held_noise[0];
             body[1] += held_noise[1];
         }
+        if self.driven {
+            body[0] -= exogenous.reference;
+        }
         measure(self.sensing, body)
     }
 
@@ -299,9 +353,15 @@ impl<P: Plant, C: Controller, const IDEAL: bool> ClosedLoop<'_, P, C, IDEAL> {
         x: &Joint<P::State, C::State>,
         law_rate: C::State,
         applied: f64,
+        exogenous: Exogenous,
     ) -> Joint<P::State, C::State> {
+        let force = if !IDEAL && self.driven {
+            applied + exogenous.disturbance
+        } else {
+            applied
+        };
         Joint {
-            plant: self.plant.derivative(&x.plant, applied),
+            plant: self.plant.derivative(&x.plant, force),
             law: law_rate,
             energy: applied * applied,
         }
@@ -315,12 +375,19 @@ impl<P: Plant, C: Controller, const IDEAL: bool> ClosedLoop<'_, P, C, IDEAL> {
         lane: &Lane<P::State, C::State>,
         tau: f64,
         delayed: [f64; 2],
+        exogenous: Exogenous,
         x: &Joint<P::State, C::State>,
     ) -> Joint<P::State, C::State> {
-        let y = self.measure_from(lane.history.is_some(), delayed, lane.held_noise, &x.plant);
+        let y = self.measure_from(
+            lane.history.is_some(),
+            delayed,
+            lane.held_noise,
+            exogenous,
+            &x.plant,
+        );
         let (command, law_rate) = self.law.evaluate(tau, &x.law, &y);
         let signal = if self.memory { lane.held } else { command };
-        self.derivative(x, law_rate, self.force(signal))
+        self.derivative(x, law_rate, self.force(signal), exogenous)
     }
 
     /// The actuator chain and the unit saturation.
@@ -411,6 +478,7 @@ fn simulate_lanes_in<P: Plant, C: Controller, O: Observer, const L: usize, const
         sensing,
         memory: !IDEAL && env.actuator.has_memory(),
         noisy: !IDEAL && env.noise_sigma > 0.0,
+        driven: !IDEAL && !env.has_no_signals(),
     };
     let dt = config.dt;
     let horizon = config.horizon;
@@ -430,7 +498,11 @@ fn simulate_lanes_in<P: Plant, C: Controller, O: Observer, const L: usize, const
                 energy: 0.0,
             },
             active: true,
-            settling: SettlingTracker::new(config.settle_radius, plant.body(&plant0)),
+            settling: SettlingTracker::new(
+                config.settle_radius,
+                tracking_error(&closed_loop, plant.body(&plant0), 0.0),
+            ),
+            steady_error: 0.0,
             chatter: ChatterCounter::new(config.chatter_from),
             peak_applied: 0.0,
             peak_command: 0.0,
@@ -470,7 +542,10 @@ fn simulate_lanes_in<P: Plant, C: Controller, O: Observer, const L: usize, const
     // that cannot get there before the late time cannot settle. `reach_slack` bounds the
     // minimum time from any point of the circle to the origin (triangle inequality of minimum
     // time), so the test is conservative.
-    let authority = if config.early_stop {
+    // A driven run's steady-state error needs the whole horizon: no stop decides it early.
+    let decisive_stops = config.early_stop && env.has_no_signals();
+    let steady_from = (1.0 - STEADY_STATE_SHARE) * horizon;
+    let authority = if decisive_stops {
         plant.control_authority()
     } else {
         None
@@ -502,6 +577,10 @@ fn simulate_lanes_in<P: Plant, C: Controller, O: Observer, const L: usize, const
         };
         let h = t_next - t;
         let tau = t - cycle_start;
+        // The exogenous signals at the stages' instants, once per step for every lane.
+        let exogenous_start = closed_loop.exogenous(t);
+        let exogenous_mid = closed_loop.exogenous(t + 0.5 * h);
+        let exogenous_end = closed_loop.exogenous(t_next);
 
         // Stage 1: the command at the step's start drives the actuator's memory, the metrics
         // sample it, and the delay line records the body.
@@ -523,6 +602,7 @@ fn simulate_lanes_in<P: Plant, C: Controller, O: Observer, const L: usize, const
                 lane.history.is_some(),
                 lane.delayed,
                 lane.held_noise,
+                exogenous_start,
                 &lane.x.plant,
             );
             let (command, law_rate) = law.evaluate(tau, &lane.x.law, &y);
@@ -536,7 +616,7 @@ fn simulate_lanes_in<P: Plant, C: Controller, O: Observer, const L: usize, const
                 command
             };
             let applied = closed_loop.force(signal);
-            k1[l] = closed_loop.derivative(&lane.x, law_rate, applied);
+            k1[l] = closed_loop.derivative(&lane.x, law_rate, applied, exogenous_start);
             if let (false, Some(line)) = (IDEAL, lane.history.as_mut()) {
                 line.push(t, plant.body(&lane.x.plant), plant.body(&k1[l].plant));
             }
@@ -582,6 +662,7 @@ fn simulate_lanes_in<P: Plant, C: Controller, O: Observer, const L: usize, const
                     lane,
                     tau + half,
                     delayed_mid[l],
+                    exogenous_mid,
                     &lane.x.add_scaled(half, &k1[l]),
                 );
             }
@@ -592,14 +673,20 @@ fn simulate_lanes_in<P: Plant, C: Controller, O: Observer, const L: usize, const
                     lane,
                     tau + half,
                     delayed_mid[l],
+                    exogenous_mid,
                     &lane.x.add_scaled(half, &k2[l]),
                 );
             }
         }
         for (l, lane) in lanes.iter().enumerate() {
             if lane.active {
-                k4[l] =
-                    closed_loop.stage(lane, tau_end, delayed_end[l], &lane.x.add_scaled(h, &k3[l]));
+                k4[l] = closed_loop.stage(
+                    lane,
+                    tau_end,
+                    delayed_end[l],
+                    exogenous_end,
+                    &lane.x.add_scaled(h, &k3[l]),
+                );
             }
         }
 
@@ -622,18 +709,23 @@ fn simulate_lanes_in<P: Plant, C: Controller, O: Observer, const L: usize, const
             let body_next = plant.body(&next.plant);
             lane.settling.step(
                 t,
-                plant.body(&lane.x.plant),
+                tracking_error(&closed_loop, plant.body(&lane.x.plant), t),
                 lane.x.energy,
                 t_next,
-                body_next,
+                tracking_error(&closed_loop, body_next, t_next),
                 next.energy,
             );
+            if closed_loop.driven && lands_on_grid && t_next >= steady_from {
+                let error = (body_next[0] - exogenous_end.reference).abs();
+                lane.steady_error = lane.steady_error.max(error);
+            }
             lane.x = next;
             if restarts_after {
                 let y = closed_loop.measure_from(
                     lane.history.is_some(),
                     lane.delayed,
                     lane.held_noise,
+                    exogenous_end,
                     &lane.x.plant,
                 );
                 lane.x.law = law.restart(&y);
@@ -643,7 +735,7 @@ fn simulate_lanes_in<P: Plant, C: Controller, O: Observer, const L: usize, const
             // outcome, which is decided here exactly as at the horizon.
             if lands_on_grid
                 && lane.settling.entry().is_none()
-                && ((config.early_stop && t_next >= late_time) || t_next >= config.give_up_after)
+                && ((decisive_stops && t_next >= late_time) || t_next >= config.give_up_after)
             {
                 lane.active = false;
                 lane.end_time = t_next;
@@ -737,6 +829,8 @@ fn simulate_lanes_in<P: Plant, C: Controller, O: Observer, const L: usize, const
             steps: lane.steps,
             end_time: lane.end_time,
             final_body: plant.body(&lane.x.plant),
+            steady_state_error: (closed_loop.driven && lane.diverged_at.is_none())
+                .then_some(lane.steady_error),
         }
     })
 }

@@ -79,6 +79,9 @@ pub struct RunResult {
     pub end_time: f64,
     /// the body's `(q1, q2)` when the run ended
     pub final_body: [f64; 2],
+    /// peak `|q1 − r|` over the last 20 % of the horizon, for runs driven by a disturbance or
+    /// a reference (`None` otherwise, and for diverged runs)
+    pub steady_state_error: Option<f64>,
 }
 
 impl RunResult {
