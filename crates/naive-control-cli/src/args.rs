@@ -181,6 +181,10 @@ pub struct Selection {
     /// TOML file of parameter overrides ([pd] k1 = 1.2 …); --set wins over it
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
+    /// wrap every selected controller in the ad hoc integrator of Fig. 9 with gain KI ≥ 0:
+    /// u = u_law − KI·∫(q1 − r) dt
+    #[arg(long, value_name = "KI", allow_hyphen_values = true)]
+    pub integrator: Option<String>,
 }
 
 /// Integration settings.

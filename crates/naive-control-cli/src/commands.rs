@@ -178,12 +178,25 @@ fn selected_controllers(
 ) -> Result<Vec<naive_control::control::AnyController>> {
     let ids = parse_controller_list_or(selection.controllers.as_deref(), default)?;
     let overrides = overrides(selection.config.as_deref(), &selection.set)?;
-    Ok(build_controllers(&ids, &overrides)?)
+    let controllers = build_controllers(&ids, &overrides)?;
+    match &selection.integrator {
+        None => Ok(controllers),
+        Some(text) => {
+            let gain = parse_number("--integrator", text)?;
+            Ok(controllers
+                .into_iter()
+                .map(|c| c.with_integrator(gain))
+                .collect::<Result<Vec<_>, _>>()?)
+        }
+    }
 }
 
 fn nominal(selection: &Selection, run: &RunOptions, format: Option<StudyFormat>) -> Result<()> {
     let config = sim_config(run)?;
-    let study = Study::nominal(selected_controllers(selection, ControllerId::ALL)?, config);
+    let study = Study::nominal(
+        selected_controllers(selection, ControllerId::TABLE1)?,
+        config,
+    );
     print_study(&study, "nominal", format)
 }
 

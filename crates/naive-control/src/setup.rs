@@ -51,9 +51,9 @@ impl std::str::FromStr for Override {
     }
 }
 
-/// Parse a comma-separated list of controller ids (`None` or empty: all thirteen).
+/// Parse a comma-separated list of controller ids (`None` or empty: the thirteen of Table 1).
 pub fn parse_controller_list(list: Option<&str>) -> Result<Vec<ControllerId>, ConfigError> {
-    parse_controller_list_or(list, ControllerId::ALL)
+    parse_controller_list_or(list, ControllerId::TABLE1)
 }
 
 /// Parse a comma-separated list of controller ids (`None` or empty: `default`).

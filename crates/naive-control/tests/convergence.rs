@@ -115,12 +115,15 @@ fn halving_the_step_leaves_every_nast_within_the_spec_tolerance() {
 }
 
 /// Chattering is said in the output (SPEC §1): the runs of a law that switches at nearly every
-/// step are flagged at both steps, and only discontinuous laws (Table 1 type "Disc.") are.
+/// step are flagged at both steps, and among the paper's tunings only discontinuous laws
+/// (Table 1 type "Disc.") are. (The tuner's integral laws are left out: the tuned
+/// `homogeneous-3`, with gains on the ends of their ranges and α ≈ 0.3, is nearly bang-bang and
+/// does chatter.)
 #[test]
 fn chattering_is_flagged_for_the_discontinuous_sliding_mode_only() {
     let (coarse, fine) = studies();
     for study in [coarse, fine] {
-        for &id in ControllerId::ALL {
+        for &id in ControllerId::TABLE1 {
             let point = &study.controller(id.as_str()).unwrap().points[0];
             if point.chattering_runs > 0 {
                 assert!(

@@ -69,8 +69,8 @@ proptest! {
     fn applied_input_is_saturated_and_energy_is_bounded(
         q1 in -6.0..6.0_f64,
         q2 in -6.0..6.0_f64,
-        factors in prop::collection::vec(0.7..1.4_f64, 5),
-        integers in prop::collection::vec(0u8..=1, 5),
+        factors in prop::collection::vec(0.7..1.4_f64, 7),
+        integers in prop::collection::vec(0u8..=1, 7),
         pure_sign in any::<bool>(),
         mass in 0.25..2.0_f64,
     ) {

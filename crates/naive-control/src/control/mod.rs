@@ -9,8 +9,11 @@
 
 mod adaptive;
 mod homogeneous;
+mod integral;
+mod integrator;
 mod linear;
 mod lqg;
+mod lqg_integral;
 mod minimum_energy;
 mod minimum_time;
 pub mod riccati;
@@ -21,8 +24,11 @@ mod universal;
 
 pub use adaptive::DirectAdaptive;
 pub use homogeneous::Homogeneous;
+pub use integral::{DirectAdaptiveIntegral, Pid, TripleHomogeneous, TripleSaturation};
+pub use integrator::{AdHocIntegrator, Augmented};
 pub use linear::Pd;
 pub use lqg::Lqg;
+pub use lqg_integral::LqgIntegral;
 pub use minimum_energy::{MinimumEnergyClosedLoop, MinimumEnergyOpenLoop};
 pub use minimum_time::MinimumTime;
 pub use saturation::NestedSaturation;
@@ -84,8 +90,9 @@ pub trait Controller: Clone + Send + Sync {
         None
     }
 
-    /// The states at a restart, from the measurement at that instant.
-    fn restart(&self, y: &Measurement) -> Self::State {
+    /// The states at a restart, from the states `xc` just before it and the measurement at
+    /// that instant (default: the initial states for `y`).
+    fn restart(&self, _xc: &Self::State, y: &Measurement) -> Self::State {
         self.initial_state(y)
     }
 
@@ -183,7 +190,7 @@ macro_rules! controllers {
                 let law = match id {
                     $(ControllerId::$variant => Law::$variant($build(params)?)),*
                 };
-                Ok(AnyController { params: params.clone(), law })
+                Ok(AnyController { params: params.clone(), law, integrator: None })
             }
 
             /// Which controller this is.
@@ -196,7 +203,14 @@ macro_rules! controllers {
             /// Call `visitor` with the concrete law: one `match` per run, then the visitor's
             /// generic code is monomorphised for that law (static dispatch in the hot path).
             pub fn visit<V: LawVisitor>(&self, visitor: V) -> V::Output {
-                match &self.law { $(Law::$variant(law) => visitor.visit(law)),* }
+                match (&self.law, self.integrator) {
+                    $(
+                        (Law::$variant(law), None) => visitor.visit(law),
+                        (Law::$variant(law), Some(gain)) => {
+                            visitor.visit(&AdHocIntegrator { law, gain })
+                        }
+                    )*
+                }
             }
         }
     };
@@ -216,6 +230,12 @@ controllers! {
     Homogeneous => "homogeneous", homogeneous::PARAMS, homogeneous::PROPERTIES, Homogeneous, Homogeneous::from_params;
     DirectAdaptive => "direct-adaptive", adaptive::PARAMS, adaptive::PROPERTIES, DirectAdaptive, DirectAdaptive::from_params;
     Universal => "universal", universal::PARAMS, universal::PROPERTIES, Universal, Universal::from_params;
+    Pid => "pid", integral::PARAMS_PID, integral::PROPERTIES_PID, Pid, Pid::from_params;
+    LqgFullStateIntegral => "lqg-fsf-i", lqg_integral::PARAMS_FULL_STATE, lqg_integral::PROPERTIES_FULL_STATE, LqgIntegral, LqgIntegral::full_state;
+    LqgOutputIntegral => "lqg-of-i", lqg_integral::PARAMS_OUTPUT, lqg_integral::PROPERTIES_OUTPUT, LqgIntegral, LqgIntegral::output_feedback;
+    Saturation3 => "saturation-3", integral::PARAMS_SATURATION_3, integral::PROPERTIES_SATURATION_3, TripleSaturation, TripleSaturation::from_params;
+    Homogeneous3 => "homogeneous-3", integral::PARAMS_HOMOGENEOUS_3, integral::PROPERTIES_HOMOGENEOUS_3, TripleHomogeneous, TripleHomogeneous::from_params;
+    DirectAdaptiveIntegral => "direct-adaptive-i", integral::PARAMS_ADAPTIVE_I, integral::PROPERTIES_ADAPTIVE_I, DirectAdaptiveIntegral, DirectAdaptiveIntegral::from_params;
 }
 
 /// Generic code to run on whichever concrete law an [`AnyController`] holds.
@@ -232,12 +252,33 @@ pub struct AnyController {
     params: Params,
     /// the law itself (match on it, or reach it generically with [`AnyController::visit`])
     pub law: Law,
+    /// the gain of the ad hoc integrator of Fig. 9 wrapped around the law, if any
+    integrator: Option<f64>,
 }
 
 impl AnyController {
     /// The parameters the controller was built from.
     pub fn params(&self) -> &Params {
         &self.params
+    }
+
+    /// The same law with the ad hoc integrator of Fig. 9, gain `gain ≥ 0` (finite):
+    /// `u = u_law − gain·∫(q1 − r) dt`.
+    pub fn with_integrator(mut self, gain: f64) -> Result<Self, ConfigError> {
+        if !(gain.is_finite() && gain >= 0.0) {
+            return Err(ConfigError::OutOfRange {
+                name: "--integrator".into(),
+                value: gain,
+                allowed: "[0, inf): the ad hoc integrator's gain k_I".into(),
+            });
+        }
+        self.integrator = Some(gain);
+        Ok(self)
+    }
+
+    /// The ad hoc integrator's gain, if one is wrapped around the law.
+    pub fn integrator(&self) -> Option<f64> {
+        self.integrator
     }
 }
 
@@ -261,6 +302,46 @@ impl ControllerId {
         ControllerId::Homogeneous,
         ControllerId::DirectAdaptive,
     ];
+
+    /// The thirteen controllers of the paper's Table 1, in its order.
+    pub const TABLE1: &'static [ControllerId] = &[
+        ControllerId::Pd,
+        ControllerId::LqgFullState,
+        ControllerId::LqgOutput,
+        ControllerId::MinimumTime,
+        ControllerId::MinimumEnergyOpenLoop,
+        ControllerId::MinimumEnergyClosedLoop,
+        ControllerId::Saturation,
+        ControllerId::TrapDoor,
+        ControllerId::DiscontinuousSlidingMode,
+        ControllerId::ContinuousSlidingMode,
+        ControllerId::Homogeneous,
+        ControllerId::DirectAdaptive,
+        ControllerId::Universal,
+    ];
+
+    /// The integral-augmented controllers of SPEC §4 (the paper's "Integral Control").
+    pub const INTEGRAL: &'static [ControllerId] = &[
+        ControllerId::Pid,
+        ControllerId::LqgFullStateIntegral,
+        ControllerId::LqgOutputIntegral,
+        ControllerId::Saturation3,
+        ControllerId::Homogeneous3,
+        ControllerId::DirectAdaptiveIntegral,
+    ];
+
+    /// The integral version of this controller, if it has one (SPEC §4).
+    pub fn integral_version(self) -> Option<ControllerId> {
+        Some(match self {
+            ControllerId::Pd => ControllerId::Pid,
+            ControllerId::LqgFullState => ControllerId::LqgFullStateIntegral,
+            ControllerId::LqgOutput => ControllerId::LqgOutputIntegral,
+            ControllerId::Saturation => ControllerId::Saturation3,
+            ControllerId::Homogeneous => ControllerId::Homogeneous3,
+            ControllerId::DirectAdaptive => ControllerId::DirectAdaptiveIntegral,
+            _ => return None,
+        })
+    }
 
     /// The nominal (paper) parameters of this controller.
     pub fn nominal_params(self) -> Params {
@@ -345,7 +426,8 @@ mod tests {
 
     #[test]
     fn ids_round_trip_and_every_controller_builds_nominally() {
-        assert_eq!(ControllerId::ALL.len(), 13);
+        assert_eq!(ControllerId::ALL.len(), 19);
+        assert_eq!(ControllerId::TABLE1.len(), 13);
         for &id in ControllerId::ALL {
             assert_eq!(id.as_str().parse::<ControllerId>().unwrap(), id);
             let c = id.build_nominal().unwrap();

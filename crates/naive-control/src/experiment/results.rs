@@ -150,6 +150,9 @@ pub struct ControllerResult {
     pub id: &'static str,
     /// the parameters it ran with
     pub params: BTreeMap<&'static str, f64>,
+    /// the gain of the ad hoc integrator wrapped around it (Fig. 9), if any
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub integrator: Option<f64>,
     /// one point per grid value
     pub points: Vec<PointResult>,
 }
@@ -191,6 +194,7 @@ impl StudyResult {
             .map(|(ci, controller)| ControllerResult {
                 id: controller.id().as_str(),
                 params: controller_params(controller),
+                integrator: controller.integrator(),
                 points: study
                     .conditions
                     .iter()

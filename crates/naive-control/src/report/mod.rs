@@ -130,7 +130,7 @@ pub const PHASE_FIGURES: [(&str, &[ControllerId]); 3] = [
 pub struct NominalSection;
 
 fn nominal_controllers() -> Result<Vec<AnyController>, OutputError> {
-    ControllerId::ALL
+    ControllerId::TABLE1
         .iter()
         .map(|id| {
             id.build_nominal().map_err(|e| OutputError::Serialize {
@@ -148,7 +148,7 @@ impl Section for NominalSection {
 
     fn run_count(&self) -> usize {
         // the study, the same at dt/2, and the portraits
-        3 * ControllerId::ALL.len() * crate::experiment::INITIAL_COUNT
+        3 * ControllerId::TABLE1.len() * crate::experiment::INITIAL_COUNT
     }
 
     fn write(

@@ -136,6 +136,17 @@ pub fn convention(id: ControllerId) -> Option<&'static str> {
         ControllerId::Saturation | ControllerId::Homogeneous | ControllerId::Universal => {
             return None
         }
+        ControllerId::Pid => "PD (3) plus −ki·∫(q1 − r) dt; tuning from the tuner",
+        ControllerId::LqgFullStateIntegral | ControllerId::LqgOutputIntegral => {
+            "LQR for the plant augmented with ∫(q1 − r) dt (Q = I₃); Kalman filter as in (4)-(7); tuning from the tuner"
+        }
+        ControllerId::Saturation3 => {
+            "(31) with gains k_z, k_p, k_v on its three levels: with the printed unit gains its linearisation is (s+1)(s²+1), only marginally stable; tuning from the tuner"
+        }
+        ControllerId::Homogeneous3 => "(30) on (∫(q1 − r) dt, q1, q2); tuning from the tuner",
+        ControllerId::DirectAdaptiveIntegral => {
+            "(32)-(33) with the printed sign of (33) negated, as for (25)-(27); tuning from the tuner"
+        }
     })
 }
 

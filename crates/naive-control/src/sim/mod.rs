@@ -728,7 +728,7 @@ fn simulate_lanes_in<P: Plant, C: Controller, O: Observer, const L: usize, const
                     exogenous_end,
                     &lane.x.plant,
                 );
-                lane.x.law = law.restart(&y);
+                lane.x.law = law.restart(&lane.x.law, &y);
             }
             // Outside the circle after the late fraction of the horizon, the run can no longer
             // settle (a later entry counts as not settled): nothing after this changes the

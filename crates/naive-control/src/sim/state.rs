@@ -19,6 +19,8 @@ pub trait StateVector: Copy + Send + Sync + std::fmt::Debug {
     fn is_finite(&self) -> bool;
     /// The components.
     fn as_slice(&self) -> &[f64];
+    /// The state with components `values` (`values.len() ≥ DIM`).
+    fn from_slice(values: &[f64]) -> Self;
 }
 
 impl<const N: usize> StateVector for [f64; N] {
@@ -54,5 +56,9 @@ impl<const N: usize> StateVector for [f64; N] {
 
     fn as_slice(&self) -> &[f64] {
         self
+    }
+
+    fn from_slice(values: &[f64]) -> Self {
+        std::array::from_fn(|i| values[i])
     }
 }

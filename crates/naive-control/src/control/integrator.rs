@@ -1,0 +1,136 @@
+//! The ad hoc integrator of Fig. 9 (the paper: "for the remaining controllers, an ad hoc
+//! integrator was added"): any law `C`, with `−k_I ∫ y1 dt` added to its command, where `y1`
+//! is the measured position error. The wrapper is itself a [`Controller`], so it runs in every
+//! study; with `k_I = 0` its command is the wrapped law's, bit for bit.
+
+use super::{Controller, Measurement, Sensing};
+use crate::sim::StateVector;
+use std::marker::PhantomData;
+
+/// The most states a wrapped law may have (the thirteen laws have at most three).
+const CAPACITY: usize = 8;
+
+/// The wrapped law's states followed by the integral, packed in one array.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Augmented<S> {
+    packed: [f64; CAPACITY],
+    law: PhantomData<S>,
+}
+
+impl<S: StateVector> Augmented<S> {
+    const FITS: () = assert!(S::DIM < CAPACITY, "the wrapped law has too many states");
+
+    /// Pack the law's states and the integral `z`.
+    pub fn new(inner: &S, z: f64) -> Self {
+        let () = Self::FITS;
+        let mut packed = [0.0; CAPACITY];
+        packed[..S::DIM].copy_from_slice(inner.as_slice());
+        packed[S::DIM] = z;
+        Augmented {
+            packed,
+            law: PhantomData,
+        }
+    }
+
+    /// The wrapped law's states.
+    pub fn inner(&self) -> S {
+        S::from_slice(&self.packed[..S::DIM])
+    }
+
+    /// The integral of the position error.
+    pub fn integral(&self) -> f64 {
+        self.packed[S::DIM]
+    }
+}
+
+impl<S: StateVector> StateVector for Augmented<S> {
+    const DIM: usize = S::DIM + 1;
+
+    #[inline(always)]
+    fn zero() -> Self {
+        Augmented {
+            packed: [0.0; CAPACITY],
+            law: PhantomData,
+        }
+    }
+
+    #[inline(always)]
+    fn add_scaled(&self, h: f64, k: &Self) -> Self {
+        let mut out = *self;
+        for i in 0..Self::DIM {
+            out.packed[i] += h * k.packed[i];
+        }
+        out
+    }
+
+    #[inline(always)]
+    fn rk4_update(&self, sixth: f64, k1: &Self, k2: &Self, k3: &Self, k4: &Self) -> Self {
+        let mut out = *self;
+        for i in 0..Self::DIM {
+            out.packed[i] +=
+                sixth * (k1.packed[i] + 2.0 * (k2.packed[i] + k3.packed[i]) + k4.packed[i]);
+        }
+        out
+    }
+
+    #[inline(always)]
+    fn is_finite(&self) -> bool {
+        self.packed[..Self::DIM].iter().all(|v| v.is_finite())
+    }
+
+    fn as_slice(&self) -> &[f64] {
+        &self.packed[..Self::DIM]
+    }
+
+    fn from_slice(values: &[f64]) -> Self {
+        let mut out = Self::zero();
+        out.packed[..Self::DIM].copy_from_slice(&values[..Self::DIM]);
+        out
+    }
+}
+
+/// A law with the ad hoc integrator: `u = u_C − k_I z`, `ż = y1`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AdHocIntegrator<'a, C> {
+    /// the wrapped law
+    pub law: &'a C,
+    /// the integrator gain `k_I ≥ 0`
+    pub gain: f64,
+}
+
+impl<C: Controller> Controller for AdHocIntegrator<'_, C> {
+    type State = Augmented<C::State>;
+
+    fn sensing(&self) -> Sensing {
+        self.law.sensing()
+    }
+
+    fn initial_state(&self, y: &Measurement) -> Self::State {
+        Augmented::new(&self.law.initial_state(y), 0.0)
+    }
+
+    #[inline(always)]
+    fn evaluate(&self, tau: f64, xc: &Self::State, y: &Measurement) -> (f64, Self::State) {
+        let (u, rate) = self.law.evaluate(tau, &xc.inner(), y);
+        let u = if self.gain == 0.0 {
+            u
+        } else {
+            u - self.gain * xc.integral()
+        };
+        (u, Augmented::new(&rate, y.q1))
+    }
+
+    fn restart_period(&self) -> Option<f64> {
+        self.law.restart_period()
+    }
+
+    /// The law restarts; the integrator, which is not the law's, keeps its value.
+    fn restart(&self, xc: &Self::State, y: &Measurement) -> Self::State {
+        Augmented::new(&self.law.restart(&xc.inner(), y), xc.integral())
+    }
+
+    fn is_quiescent(&self, xc: &Self::State, bound: f64) -> bool {
+        self.law.is_quiescent(&xc.inner(), bound)
+            && (self.gain == 0.0 || xc.integral().abs() <= bound)
+    }
+}

@@ -1,0 +1,142 @@
+//! Disturbances, references and integral action (issue 5): final values that the loop's
+//! structure dictates, and the ad hoc integrator's neutrality at zero gain.
+
+use naive_control::control::{AnyController, ControllerId};
+use naive_control::experiment::suite::TestId;
+use naive_control::experiment::{initial_conditions, run_condition_batch, Condition};
+use naive_control::sim::{Environment, Signal, SimConfig};
+
+fn disturbed(d: f64) -> Condition {
+    TestId::DisturbanceStep.condition(Some(d), None, 0).unwrap()
+}
+
+fn runs(
+    controller: &AnyController,
+    condition: &Condition,
+    config: &SimConfig,
+) -> Vec<naive_control::sim::RunResult> {
+    run_condition_batch(condition, controller, config, &initial_conditions(), 0)
+}
+
+/// PD under a constant disturbance `d` comes to rest where the spring balances it:
+/// `k1 q1 = d` (the loop is unsaturated there), so the steady-state error is `d/k1`.
+#[test]
+fn pd_under_a_constant_disturbance_rests_at_d_over_k1() {
+    let config = SimConfig::new(1e-3, 120.0).unwrap();
+    let mut params = ControllerId::Pd.nominal_params();
+    params.set("k1", 2.0).unwrap();
+    let pd = AnyController::build(ControllerId::Pd, &params).unwrap();
+    for d in [0.25, -0.5] {
+        for run in runs(&pd, &disturbed(d), &config) {
+            assert!((run.final_body[0] - d / 2.0).abs() < 1e-6, "{run:?}");
+            assert!(run.final_body[1].abs() < 1e-6, "{run:?}");
+            let sse = run.steady_state_error.unwrap();
+            assert!((sse - (d / 2.0).abs()).abs() < 1e-6, "{sse}");
+        }
+    }
+}
+
+/// An integrator in the loop cancels a constant disturbance (final value theorem: a local,
+/// linear statement, so from rest at the origin; from the far initial conditions the
+/// saturated integrators can wind up, which the disturbance sweep reports).
+#[test]
+fn pid_and_integral_lqg_drive_the_steady_state_error_to_zero() {
+    let config = SimConfig::default();
+    let from_rest = |law: &AnyController, d: f64| {
+        run_condition_batch(&disturbed(d), law, &config, &[[0.0, 0.0]], 0).remove(0)
+    };
+    for (id, plain) in [
+        (ControllerId::Pid, ControllerId::Pd),
+        (
+            ControllerId::LqgFullStateIntegral,
+            ControllerId::LqgFullState,
+        ),
+        (ControllerId::LqgOutputIntegral, ControllerId::LqgOutput),
+    ] {
+        let law = id.build_nominal().unwrap();
+        for d in [0.25, -0.5] {
+            let run = from_rest(&law, d);
+            let sse = run.steady_state_error.unwrap();
+            assert!(sse < 1e-6, "{id}, d = {d}: {sse}");
+            assert!(run.ast().is_some(), "{id}: {run:?}");
+        }
+        // without the integral the same loop keeps an offset
+        let run = from_rest(&plain.build_nominal().unwrap(), 0.25);
+        assert!(run.steady_state_error.unwrap() > 0.05, "{plain}: {run:?}");
+    }
+}
+
+/// The plant's two integrators make every stable LTI loop follow a position step with no
+/// steady-state error.
+#[test]
+fn every_lti_controller_follows_a_step_with_zero_steady_state_error() {
+    let config = SimConfig::default();
+    let step = TestId::CommandStep.condition(None, None, 0).unwrap();
+    for id in [
+        ControllerId::Pd,
+        ControllerId::LqgFullState,
+        ControllerId::LqgOutput,
+        ControllerId::Pid,
+        ControllerId::LqgFullStateIntegral,
+        ControllerId::LqgOutputIntegral,
+    ] {
+        let law = id.build_nominal().unwrap();
+        let run = run_condition_batch(&step, &law, &config, &[[0.0, 0.0]], 0).remove(0);
+        let sse = run.steady_state_error.unwrap();
+        assert!(sse < 1e-6, "{id}: {sse}");
+        assert!((run.final_body[0] - 1.0).abs() < 1e-6, "{id}: {run:?}");
+    }
+}
+
+/// `--integrator 0` changes nothing: every law, nominal and disturbed, bit for bit.
+#[test]
+fn the_ad_hoc_integrator_with_zero_gain_is_the_wrapped_law() {
+    let config = SimConfig::new(2e-3, 60.0).unwrap();
+    let initial: Vec<[f64; 2]> = initial_conditions().iter().copied().step_by(3).collect();
+    for &id in ControllerId::ALL {
+        let law = id.build_nominal().unwrap();
+        let wrapped = law.clone().with_integrator(0.0).unwrap();
+        for condition in [Condition::nominal(), disturbed(0.25)] {
+            let a = run_condition_batch(&condition, &law, &config, &initial, 0);
+            let b = run_condition_batch(&condition, &wrapped, &config, &initial, 0);
+            assert_eq!(a, b, "{id}");
+        }
+    }
+    assert!(ControllerId::Pd
+        .build_nominal()
+        .unwrap()
+        .with_integrator(-0.1)
+        .is_err());
+}
+
+/// A positive ad hoc integrator gain gives PD integral action: the disturbance is cancelled.
+#[test]
+fn the_ad_hoc_integrator_cancels_a_step_disturbance_for_pd() {
+    let config = SimConfig::default();
+    let law = ControllerId::Pd
+        .build_nominal()
+        .unwrap()
+        .with_integrator(0.1)
+        .unwrap();
+    let run = run_condition_batch(&disturbed(0.25), &law, &config, &[[0.0, 0.0]], 0).remove(0);
+    assert!(run.steady_state_error.unwrap() < 1e-6, "{run:?}");
+}
+
+/// Signals compose with the other conditions: a disturbance under a measurement delay still
+/// leaves PD at `d/k1`.
+#[test]
+fn a_disturbance_under_a_delay_still_rests_at_d_over_k1() {
+    let config = SimConfig::new(1e-3, 120.0).unwrap();
+    let condition = Condition {
+        env: Environment {
+            delay: 0.2,
+            disturbance: Signal::step(0.25).unwrap(),
+            ..Environment::NOMINAL
+        },
+        ..Condition::nominal()
+    };
+    let pd = ControllerId::Pd.build_nominal().unwrap();
+    for run in runs(&pd, &condition, &config) {
+        assert!((run.final_body[0] - 0.25).abs() < 1e-6, "{run:?}");
+    }
+}
