@@ -155,8 +155,8 @@ pub enum Command {
         #[arg(long, value_enum)]
         format: Option<ListFormat>,
     },
-    /// Reproduce the paper into a folder: Tables 1 and 2 (ours next to the paper's) and
-    /// Figs. 1–8.
+    /// Reproduce the paper into a folder: Tables 1–3 (ours next to the paper's), Figs. 1–14
+    /// and the tuning report.
     #[command(after_help = "Example:\n  naive-control reproduce --out report")]
     Reproduce {
         /// output folder

@@ -1,4 +1,5 @@
-//! Wall time of the stabilization suite (issue 3's budget): every stabilization test on its
+//! Wall time of the stabilization suite (issue 3's budget) and of the disturbance and command
+//! tests (issue 5's): every stabilization test on its
 //! default grid, the suite's controllers, 20 initial conditions, default settings. One timed
 //! pass per test (a pass takes seconds, so criterion's ten samples would take many minutes);
 //! prints seconds per test, steps, ns per step and the total.
@@ -55,5 +56,44 @@ fn main() {
     println!(
         "{:<12} {:>8.2} {:>12}   (budget 20 s on 2 cores; ns/step is per core)",
         "all", total, total_steps
+    );
+
+    // Issue 5: the disturbance and command tests, every suite controller with and without its
+    // integral version (its own, or the ad hoc integrator of Fig. 9).
+    let mut with_integrals = controllers.clone();
+    for &id in ControllerId::SUITE {
+        with_integrals.push(
+            naive_control::report::table3::integral_version(id).expect("integral versions build"),
+        );
+    }
+    let mut total = 0.0;
+    let mut total_steps = 0u64;
+    for &test in TestId::RESPONSE {
+        let study = test
+            .study(with_integrals.clone(), config, None, None, 0)
+            .expect("default grids are valid");
+        let start = Instant::now();
+        let result = run_study(&study);
+        let seconds = start.elapsed().as_secs_f64();
+        let steps: u64 = result
+            .controllers
+            .iter()
+            .flat_map(|c| &c.points)
+            .flat_map(|p| &p.runs)
+            .map(|r| r.steps)
+            .sum();
+        total += seconds;
+        total_steps += steps;
+        println!(
+            "{:<16} {:>8.2} {:>12} {:>9.1}",
+            test.as_str(),
+            seconds,
+            steps,
+            seconds / steps as f64 * 1e9 * rayon::current_num_threads() as f64
+        );
+    }
+    println!(
+        "{:<16} {:>8.2} {:>12}   (budget 10 s on 2 cores)",
+        "responses", total, total_steps
     );
 }

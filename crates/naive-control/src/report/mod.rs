@@ -8,9 +8,11 @@ mod font;
 pub mod output;
 pub mod paper;
 pub mod phase;
+pub mod response_plot;
 pub mod sweep_plot;
 pub mod table1;
 pub mod table2;
+pub mod table3;
 pub mod trajectory_plot;
 pub mod tuning;
 
@@ -64,6 +66,7 @@ pub fn sections() -> Vec<Box<dyn Section>> {
     vec![
         Box::new(NominalSection),
         Box::new(StabilizationSection),
+        Box::new(table3::ResponseSection),
         Box::new(tuning::TuningSection),
     ]
 }

@@ -1,0 +1,31 @@
+//! Only the disturbance and command part of `reproduce`: Table 3 and Figs. 11–14 into a folder.
+//!
+//! `cargo run --release -p naive-control --example table3 [out-dir]`
+
+use naive_control::report::table3::ResponseSection;
+use naive_control::report::{ReproduceOptions, Section};
+use naive_control::sim::SimConfig;
+use std::time::Instant;
+
+fn main() {
+    let out = std::env::args().nth(1).unwrap_or_else(|| "report".into());
+    let options = ReproduceOptions {
+        out_dir: out.into(),
+        config: SimConfig::default(),
+    };
+    let start = Instant::now();
+    match ResponseSection.write(&options, &|| {}) {
+        Ok(summary) => {
+            println!("{}", summary.display.unwrap_or_default());
+            eprintln!(
+                "{} in {:.1} s",
+                summary.summary,
+                start.elapsed().as_secs_f64()
+            );
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            std::process::exit(1);
+        }
+    }
+}

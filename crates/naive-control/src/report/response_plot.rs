@@ -1,0 +1,118 @@
+//! Time responses (Figs. 11–14 and the disturbance responses): one line per controller, its
+//! integral version dashed beside it, and the reference in black.
+
+use super::font::{ensure_registered, plot_error, FAMILY};
+use crate::error::OutputError;
+use plotters::prelude::*;
+use std::path::Path;
+
+/// One line of a response figure.
+#[derive(Debug, Clone)]
+pub struct ResponseLine {
+    /// legend text
+    pub label: String,
+    /// `(t, y)` samples
+    pub points: Vec<(f64, f64)>,
+    /// index of the colour (lines of one controller share it)
+    pub colour: usize,
+    /// drawn dashed (the integral versions)
+    pub dashed: bool,
+}
+
+const COLOURS: [RGBColor; 6] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(148, 103, 189),
+    RGBColor(255, 127, 14),
+    RGBColor(140, 86, 75),
+];
+
+/// Draw `lines` (and `reference`, if any) against time to `path`, written atomically.
+pub fn draw_responses(
+    path: &Path,
+    title: &str,
+    y_label: &str,
+    lines: &[ResponseLine],
+    reference: Option<&[(f64, f64)]>,
+) -> Result<(), OutputError> {
+    ensure_registered()?;
+    let all = lines
+        .iter()
+        .flat_map(|l| l.points.iter())
+        .chain(reference.into_iter().flatten());
+    let (mut t_hi, mut lo, mut hi) = (1e-9_f64, f64::INFINITY, f64::NEG_INFINITY);
+    for &(t, y) in all {
+        if y.is_finite() {
+            t_hi = t_hi.max(t);
+            lo = lo.min(y);
+            hi = hi.max(y);
+        }
+    }
+    if !lo.is_finite() {
+        (lo, hi) = (-1.0, 1.0);
+    }
+    // keep runaway responses from flattening the others
+    let (lo, hi) = (lo.max(-5.0), hi.min(5.0));
+    let pad = ((hi - lo) * 0.06).max(1e-3);
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (900, 560)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| plot_error(path, e))?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, (FAMILY, 18))
+            .margin(14)
+            .x_label_area_size(44)
+            .y_label_area_size(56)
+            .build_cartesian_2d(0.0..t_hi, lo - pad..hi + pad)
+            .map_err(|e| plot_error(path, e))?;
+        chart
+            .configure_mesh()
+            .x_desc("t (s)")
+            .y_desc(y_label)
+            .label_style((FAMILY, 12))
+            .axis_desc_style((FAMILY, 13))
+            .light_line_style(RGBColor(235, 235, 235))
+            .draw()
+            .map_err(|e| plot_error(path, e))?;
+        if let Some(reference) = reference {
+            chart
+                .draw_series(LineSeries::new(
+                    reference.iter().copied(),
+                    BLACK.stroke_width(1),
+                ))
+                .map_err(|e| plot_error(path, e))?
+                .label("reference")
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK));
+        }
+        for line in lines {
+            let color = COLOURS[line.colour % COLOURS.len()];
+            let clipped = line
+                .points
+                .iter()
+                .map(|&(t, y)| (t, y.clamp(lo - pad, hi + pad)));
+            let series = if line.dashed {
+                chart
+                    .draw_series(DashedLineSeries::new(clipped, 6, 4, color.stroke_width(2)))
+                    .map_err(|e| plot_error(path, e))?
+            } else {
+                chart
+                    .draw_series(LineSeries::new(clipped, color.stroke_width(2)))
+                    .map_err(|e| plot_error(path, e))?
+            };
+            series.label(line.label.clone()).legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
+            });
+        }
+        chart
+            .configure_series_labels()
+            .label_font((FAMILY, 12))
+            .background_style(WHITE.mix(0.85))
+            .border_style(RGBColor(200, 200, 200))
+            .position(SeriesLabelPosition::LowerRight)
+            .draw()
+            .map_err(|e| plot_error(path, e))?;
+        root.present().map_err(|e| plot_error(path, e))?;
+    }
+    super::output::write_atomic(path, svg.as_bytes())
+}
