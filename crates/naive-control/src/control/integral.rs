@@ -388,25 +388,11 @@ pub struct DirectAdaptiveIntegral {
 }
 
 impl DirectAdaptiveIntegral {
-    /// Build from validated parameters (the weight matrix must be positive definite).
+    /// Build from validated parameters (the weight matrix must be positive definite, as for
+    /// (25)-(27)).
     pub fn from_params(p: &Params) -> Result<Self, ConfigError> {
-        let (l1, l2, l12) = (p.get("lambda1"), p.get("lambda2"), p.get("lambda12"));
-        if l1 * l2 - l12 * l12 <= 0.0 {
-            return Err(p.relation_error(
-                "lambda12",
-                format!(
-                    "|lambda12| < sqrt(lambda1·lambda2) = {} ([[λ1, λ12], [λ12, λ2]] positive definite)",
-                    (l1 * l2).sqrt()
-                ),
-            ));
-        }
         Ok(DirectAdaptiveIntegral {
-            adaptive: super::DirectAdaptive {
-                lambda1: l1,
-                lambda2: l2,
-                lambda12: l12,
-                p: p.get("p"),
-            },
+            adaptive: super::DirectAdaptive::from_params(p)?,
             lambda3: p.get("lambda3"),
         })
     }

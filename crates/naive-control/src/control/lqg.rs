@@ -103,15 +103,50 @@ impl Lqg {
     }
 
     fn design(p: &Params, sensing: Sensing) -> Result<Self, ConfigError> {
-        let (r, w, v, m) = (p.get("r"), p.get("w"), p.get("v"), p.get("m"));
-        let design_error = |e: super::riccati::RiccatiError| ConfigError::Design {
-            controller: p.controller().to_string(),
-            reason: e.to_string(),
-        };
+        let filter = KalmanFilter::design(p, sensing)?;
+        let q = DMatrix::identity(2, 2);
+        let k = lqr_gain(
+            &filter.a,
+            &filter.b,
+            &q,
+            &DMatrix::from_element(1, 1, p.get("r")),
+        )
+        .map_err(|e| design_error(p, e))?;
+        let a_c = &filter.a - &filter.b * &k - &filter.l * &filter.c;
+        Ok(Lqg {
+            a_c: [[a_c[(0, 0)], a_c[(0, 1)]], [a_c[(1, 0)], a_c[(1, 1)]]],
+            b_c: filter.gain,
+            k: [k[(0, 0)], k[(0, 1)]],
+            sensing,
+        })
+    }
+}
+
+/// A failed Riccati solve as a design error of the controller `p` belongs to.
+pub(super) fn design_error(p: &Params, e: super::riccati::RiccatiError) -> ConfigError {
+    ConfigError::Design {
+        controller: p.controller().to_string(),
+        reason: e.to_string(),
+    }
+}
+
+/// The plant model and Kalman filter shared by the LQG designs: `A = [[0, 1], [0, 0]]`,
+/// `B = [0, 1/m]ᵀ`, `C` by `sensing`, `L` for process noise `B w Bᵀ` and measurement noise
+/// `v·I`.
+pub(super) struct KalmanFilter {
+    pub a: DMatrix<f64>,
+    pub b: DMatrix<f64>,
+    pub c: DMatrix<f64>,
+    pub l: DMatrix<f64>,
+    /// `L` as an array (columns: position, velocity; zero velocity column for position only)
+    pub gain: [[f64; 2]; 2],
+}
+
+impl KalmanFilter {
+    pub(super) fn design(p: &Params, sensing: Sensing) -> Result<Self, ConfigError> {
+        let (w, v, m) = (p.get("w"), p.get("v"), p.get("m"));
         let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 0.0, 0.0]);
         let b = DMatrix::from_row_slice(2, 1, &[0.0, 1.0 / m]);
-        let q = DMatrix::identity(2, 2);
-        let k = lqr_gain(&a, &b, &q, &DMatrix::from_element(1, 1, r)).map_err(design_error)?;
         let c = match sensing {
             Sensing::FullState => DMatrix::identity(2, 2),
             Sensing::Position => DMatrix::from_row_slice(1, 2, &[1.0, 0.0]),
@@ -119,20 +154,14 @@ impl Lqg {
         let outputs = c.nrows();
         let process = &b * w * b.transpose();
         let noise = DMatrix::identity(outputs, outputs) * v;
-        let l = kalman_gain(&a, &c, &process, &noise).map_err(design_error)?;
-        let a_c = &a - &b * &k - &l * &c;
-        let mut b_c = [[0.0; 2]; 2];
-        for (i, row) in b_c.iter_mut().enumerate() {
+        let l = kalman_gain(&a, &c, &process, &noise).map_err(|e| design_error(p, e))?;
+        let mut gain = [[0.0; 2]; 2];
+        for (i, row) in gain.iter_mut().enumerate() {
             for (j, entry) in row.iter_mut().enumerate().take(outputs) {
                 *entry = l[(i, j)];
             }
         }
-        Ok(Lqg {
-            a_c: [[a_c[(0, 0)], a_c[(0, 1)]], [a_c[(1, 0)], a_c[(1, 1)]]],
-            b_c,
-            k: [k[(0, 0)], k[(0, 1)]],
-            sensing,
-        })
+        Ok(KalmanFilter { a, b, c, l, gain })
     }
 }
 

@@ -8,7 +8,8 @@
 //! unsaturated `u`. Third order; needs the mass. The paper gives no tuning: the nominal values
 //! come from the tuner (command next to each table).
 
-use super::riccati::{kalman_gain, lqr_gain};
+use super::lqg::{design_error, KalmanFilter};
+use super::riccati::lqr_gain;
 use super::{Controller, Measurement, Properties, Sensing, SettlingBehaviour, MASS_MODEL};
 use crate::error::ConfigError;
 use crate::params::{Interval, ParamSpec, Params};
@@ -115,46 +116,24 @@ impl LqgIntegral {
     }
 
     fn design(p: &Params, sensing: Sensing) -> Result<Self, ConfigError> {
-        let (r, w, v, m) = (p.get("r"), p.get("w"), p.get("v"), p.get("m"));
-        let design_error = |e: super::riccati::RiccatiError| ConfigError::Design {
-            controller: p.controller().to_string(),
-            reason: e.to_string(),
-        };
+        let m = p.get("m");
         let a_aug = DMatrix::from_row_slice(3, 3, &[0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0]);
         let b_aug = DMatrix::from_row_slice(3, 1, &[0.0, 0.0, 1.0 / m]);
         let k = lqr_gain(
             &a_aug,
             &b_aug,
             &DMatrix::identity(3, 3),
-            &DMatrix::from_element(1, 1, r),
+            &DMatrix::from_element(1, 1, p.get("r")),
         )
-        .map_err(design_error)?;
-        let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 0.0, 0.0]);
-        let b = DMatrix::from_row_slice(2, 1, &[0.0, 1.0 / m]);
-        let c = match sensing {
-            Sensing::FullState => DMatrix::identity(2, 2),
-            Sensing::Position => DMatrix::from_row_slice(1, 2, &[1.0, 0.0]),
-        };
-        let outputs = c.nrows();
-        let l = kalman_gain(
-            &a,
-            &c,
-            &(&b * w * b.transpose()),
-            &(DMatrix::identity(outputs, outputs) * v),
-        )
-        .map_err(design_error)?;
+        .map_err(|e| design_error(p, e))?;
+        let filter = KalmanFilter::design(p, sensing)?;
         let k_x = DMatrix::from_row_slice(1, 2, &[k[(0, 1)], k[(0, 2)]]);
-        let a_c = &a - &b * &k_x - &l * &c;
-        let mut gain = [[0.0; 2]; 2];
-        for (i, row) in gain.iter_mut().enumerate() {
-            for (j, entry) in row.iter_mut().enumerate().take(outputs) {
-                *entry = l[(i, j)];
-            }
-        }
+        let a_c = &filter.a - &filter.b * &k_x - &filter.l * &filter.c;
+        let b = &filter.b;
         Ok(LqgIntegral {
             a_c: [[a_c[(0, 0)], a_c[(0, 1)]], [a_c[(1, 0)], a_c[(1, 1)]]],
             b_z: [-b[(0, 0)] * k[(0, 0)], -b[(1, 0)] * k[(0, 0)]],
-            l: gain,
+            l: filter.gain,
             k: [k[(0, 0)], k[(0, 1)], k[(0, 2)]],
             sensing,
         })
