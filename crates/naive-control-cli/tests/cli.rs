@@ -392,6 +392,22 @@ fn sweep_bad_input_exits_2_naming_it() {
         (&["sweep", "mass", "--m0", "0.2"], "--m0"),
         (&["sweep", "noise", "--seed", "-3"], "--seed"),
         (&["sweep", "relay", "--values", "1"], "relay"),
+        (
+            &["sweep", "disturbance-sine", "--frequency", "0"],
+            "frequency",
+        ),
+        (&["sweep", "command-sine", "--frequency", "-1"], "frequency"),
+        (&["sweep", "disturbance-step", "--values", "inf"], "inf"),
+        (
+            &["sweep", "command-sine", "--amplitude", "nan"],
+            "--amplitude",
+        ),
+        (&["sweep", "command-step", "--values", "1"], "command-step"),
+        (&["nominal", "--integrator", "-1"], "--integrator"),
+        (
+            &["sweep", "disturbance-step", "--integrator", "-0.5"],
+            "--integrator",
+        ),
     ];
     for (args, name) in cases {
         let output = naive_control(args);
@@ -522,4 +538,43 @@ fn tune_bad_input_exits_2_naming_it() {
         );
         assert!(output.stdout.is_empty(), "{args:?} printed results");
     }
+}
+
+#[test]
+fn disturbance_and_command_sweeps_report_errors_and_step_figures() {
+    let output = naive_control(&[
+        "sweep",
+        "disturbance-step",
+        "--controllers",
+        "pd,pid",
+        "--values",
+        "0.25",
+        "--horizon",
+        "100",
+        "--format",
+        "json",
+    ]);
+    assert_conforms_to_spec(&output.stdout);
+    let doc = stdout_json(&output);
+    let pd = &doc["controllers"][0]["points"][0];
+    let e = pd["max_steady_state_error"].as_f64().unwrap();
+    assert!((e - 0.25).abs() < 1e-3, "PD keeps d/k1 = 0.25: {e}");
+    let output = naive_control(&[
+        "sweep",
+        "command-step",
+        "--controllers",
+        "pd",
+        "--integrator",
+        "0",
+        "--format",
+        "json",
+    ]);
+    assert_conforms_to_spec(&output.stdout);
+    let doc = stdout_json(&output);
+    let run = &doc["controllers"][0]["points"][0]["runs"][0];
+    assert_eq!(doc["controllers"][0]["integrator"], 0.0);
+    for key in ["RiseTime", "Overshoot", "PeakTime", "SettlingTime"] {
+        assert!(run["step_info"][key].as_f64().is_some(), "{key}");
+    }
+    assert!(run["steady_state_error"].as_f64().unwrap() < 1e-6);
 }
