@@ -12,15 +12,15 @@ use crate::tuning::{robust_conditions, tune, Figures, ParamValues, TuneRequest, 
 use serde::Serialize;
 use std::path::Path;
 
-/// The tuning of every controller, in the order of Table 1, each with the same budget and seed.
+/// The tuning of each of `ids`, in order, each with the same budget and seed.
 pub fn tune_all(
+    ids: &[ControllerId],
     budget: usize,
     seed: u64,
     config: &SimConfig,
     on_evaluation: &(dyn Fn() + Sync),
 ) -> Result<Vec<TuneResult>, ConfigError> {
-    ControllerId::ALL
-        .iter()
+    ids.iter()
         .map(|&id| {
             let request = TuneRequest {
                 budget,
@@ -209,7 +209,9 @@ pub fn write_tuning(
     ])
 }
 
-/// The tuning report as a section of `reproduce`: default budget, seed 0, nominal objective.
+/// The tuning report as a section of `reproduce`: the paper's thirteen controllers, default
+/// budget, seed 0, nominal objective. (The integral laws, which have no paper tuning, carry the
+/// tuner's result and its command beside their parameter tables; `tune --all` retunes all.)
 pub struct TuningSection;
 
 impl Section for TuningSection {
@@ -218,7 +220,7 @@ impl Section for TuningSection {
     }
 
     fn run_count(&self) -> usize {
-        ControllerId::ALL.len() * crate::tuning::DEFAULT_BUDGET * INITIAL_COUNT
+        ControllerId::TABLE1.len() * crate::tuning::DEFAULT_BUDGET * INITIAL_COUNT
     }
 
     fn write(
@@ -232,6 +234,7 @@ impl Section for TuningSection {
             }
         };
         let results = tune_all(
+            ControllerId::TABLE1,
             crate::tuning::DEFAULT_BUDGET,
             0,
             &options.config,
