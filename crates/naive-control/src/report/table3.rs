@@ -494,7 +494,8 @@ impl Section for ResponseSection {
                     dashed: true,
                 });
             }
-            draw_responses(&dir.join(file), title, "q1", &lines, Some(&reference))?;
+            let title = format!("{title}; integral versions dashed");
+            draw_responses(&dir.join(file), &title, "q1", &lines, Some(&reference))?;
             files.push((
                 file.to_string(),
                 "position against time, integral versions dashed".to_string(),
@@ -535,7 +536,8 @@ impl Section for ResponseSection {
                     });
                 }
             }
-            draw_responses(&dir.join(file), title, "q1", &lines, None)?;
+            let title = format!("{title}; integral versions dashed");
+            draw_responses(&dir.join(file), &title, "q1", &lines, None)?;
             files.push((
                 file.to_string(),
                 "position against time, integral versions dashed".to_string(),
