@@ -148,11 +148,16 @@ pub fn study_table(result: &StudyResult) -> String {
                 .ok()
                 .and_then(table1_row)
                 .and_then(|r| r.nast);
+        // a law wrapped in the ad hoc integrator shows its gain: `pd+I0.05`
+        let name = match c.integrator {
+            Some(gain) => format!("{}+I{gain}", c.id),
+            None => c.id.to_string(),
+        };
         for p in &c.points {
             let _ = writeln!(
                 out,
                 "{:<16} {:>8} {:>9} {:>5}/{:<2} {:>9} {:>10} {:>11} {:>11}",
-                c.id,
+                name,
                 opt(p.value, 3),
                 opt(p.nast, 2),
                 p.settled,
