@@ -48,6 +48,20 @@ fn assert_conforms_to_spec(json: &[u8]) {
     );
 }
 
+/// Every case exits 2 before printing anything, with a message naming what is wrong.
+fn assert_refused(cases: &[(&[&str], &str)]) {
+    for (args, name) in cases {
+        let output = naive_control(args);
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(
+            stderr.contains(name),
+            "{args:?}: message does not name '{name}': {stderr}"
+        );
+        assert!(output.stdout.is_empty(), "{args:?} printed results");
+    }
+}
+
 #[test]
 fn nominal_json_follows_the_spec() {
     let output = naive_control(&[
@@ -165,16 +179,7 @@ fn bad_input_exits_2_with_one_message_naming_it() {
         ),
         (&["nominal", "--format", "xml"], "xml"),
     ];
-    for (args, name) in cases {
-        let output = naive_control(args);
-        let stderr = String::from_utf8_lossy(&output.stderr);
-        assert_eq!(output.status.code(), Some(2), "{args:?}: {stderr}");
-        assert!(
-            stderr.contains(name),
-            "{args:?}: message does not name '{name}': {stderr}"
-        );
-        assert!(output.stdout.is_empty(), "{args:?} printed results");
-    }
+    assert_refused(cases);
 }
 
 #[test]
@@ -409,16 +414,7 @@ fn sweep_bad_input_exits_2_naming_it() {
             "--integrator",
         ),
     ];
-    for (args, name) in cases {
-        let output = naive_control(args);
-        let stderr = String::from_utf8_lossy(&output.stderr);
-        assert_eq!(output.status.code(), Some(2), "{args:?}: {stderr}");
-        assert!(
-            stderr.contains(name),
-            "{args:?}: message does not name '{name}': {stderr}"
-        );
-        assert!(output.stdout.is_empty());
-    }
+    assert_refused(cases);
 }
 
 #[test]
@@ -528,16 +524,7 @@ fn tune_bad_input_exits_2_naming_it() {
         ),
         (&["tune"], "--controller"),
     ];
-    for (args, name) in cases {
-        let output = naive_control(args);
-        let stderr = String::from_utf8_lossy(&output.stderr);
-        assert_eq!(output.status.code(), Some(2), "{args:?}: {stderr}");
-        assert!(
-            stderr.contains(name),
-            "{args:?}: message does not name '{name}': {stderr}"
-        );
-        assert!(output.stdout.is_empty(), "{args:?} printed results");
-    }
+    assert_refused(cases);
 }
 
 #[test]
