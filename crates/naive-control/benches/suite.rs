@@ -4,7 +4,7 @@
 //! criterion's ten samples would take many minutes); prints seconds per test, steps, ns per
 //! step and the total.
 //!
-//! `cargo bench -p naive-control --bench suite`
+//! `cargo bench -p naive-control --bench suite [-- stabilization | responses]`
 
 use naive_control::control::{AnyController, ControllerId};
 use naive_control::experiment::run_study;
@@ -54,11 +54,23 @@ fn main() {
     if !std::env::args().any(|a| a == "--bench") {
         return;
     }
+    // `cargo bench --bench suite -- stabilization` (or `responses`) times one group only.
+    let only = |group: &str| {
+        let named: Vec<String> = std::env::args()
+            .filter(|a| a == "stabilization" || a == "responses")
+            .collect();
+        named.is_empty() || named.iter().any(|a| a == group)
+    };
     let controllers: Vec<_> = ControllerId::SUITE
         .iter()
         .map(|id| id.build_nominal().expect("nominal tunings are valid"))
         .collect();
-    time_tests(TestId::ALL, &controllers, "all", "budget 20 s on 2 cores");
+    if only("stabilization") {
+        time_tests(TestId::ALL, &controllers, "all", "budget 20 s on 2 cores");
+    }
+    if !only("responses") {
+        return;
+    }
 
     // Issue 5: every suite controller with and without its integral version (its own, or the
     // ad hoc integrator of Fig. 9).

@@ -7,14 +7,20 @@
 use naive_control::control::ControllerId;
 use naive_control::experiment::run_study;
 use naive_control::experiment::suite::TestId;
+use naive_control::report::table3::integral_version;
 use naive_control::sim::SimConfig;
 use std::time::Instant;
 
 fn main() {
     let wanted: Vec<String> = std::env::args().skip(1).collect();
-    let controllers: Vec<_> = ControllerId::SUITE
+    let mut controllers: Vec<_> = ControllerId::SUITE
         .iter()
         .map(|id| id.build_nominal().expect("nominal tunings are valid"))
+        .collect();
+    // The response tests also run every law's integral version (Table 3's last column).
+    let integral_versions: Vec<_> = ControllerId::SUITE
+        .iter()
+        .map(|&id| integral_version(id).expect("integral versions build"))
         .collect();
     let config = SimConfig::default();
     let steps_per_second = 1.0 / config.dt;
@@ -22,13 +28,17 @@ fn main() {
         "{:<11} {:<16} {:>6} {:>10} {:>10} {:>10} {:>10} {:>7}",
         "test", "controller", "wall", "settled<", "settled>", "unsettled", "diverged", "ns/step"
     );
-    for &test in TestId::ALL {
+    let every_test = TestId::ALL.iter().chain(TestId::RESPONSE);
+    for &test in every_test.clone() {
         let test_named = wanted.iter().any(|w| w == test.as_str());
-        let tests_named = TestId::ALL
-            .iter()
+        let tests_named = every_test
+            .clone()
             .any(|t| wanted.iter().any(|w| w == t.as_str()));
         if tests_named && !test_named {
             continue;
+        }
+        if TestId::RESPONSE.contains(&test) && controllers.len() == ControllerId::SUITE.len() {
+            controllers.extend(integral_versions.iter().cloned());
         }
         let mut totals = [0u64; 4];
         let mut wall = 0.0;
@@ -66,7 +76,10 @@ fn main() {
             println!(
                 "{:<11} {:<16} {:>6.2} {:>10} {:>10} {:>10} {:>10} {:>7.1}",
                 test.as_str(),
-                c.id,
+                match c.integrator {
+                    Some(gain) => format!("{}+I{gain}", c.id),
+                    None => c.id.to_string(),
+                },
                 seconds,
                 sums[0],
                 sums[1],

@@ -140,3 +140,52 @@ fn a_disturbance_under_a_delay_still_rests_at_d_over_k1() {
         assert!((run.final_body[0] - 0.25).abs() < 1e-6, "{run:?}");
     }
 }
+
+/// A driven loop with an ideal sensor and actuator has its own compiled path; the general
+/// path (selected here by a dead zone of width 0, which changes no command) must give the same
+/// results, for disturbances and references, steps and sines.
+#[test]
+fn the_driven_ideal_loop_matches_the_general_loop() {
+    let config = SimConfig::new(1e-3, 40.0).unwrap();
+    let mut laws: Vec<AnyController> = [
+        ControllerId::Pd,
+        ControllerId::ContinuousSlidingMode,
+        ControllerId::Pid,
+        ControllerId::Homogeneous3,
+    ]
+    .iter()
+    .map(|id| id.build_nominal().unwrap())
+    .collect();
+    laws.push(
+        ControllerId::MinimumTime
+            .build_nominal()
+            .unwrap()
+            .with_integrator(0.05)
+            .unwrap(),
+    );
+    let signals = [
+        (Signal::step(0.5).unwrap(), Signal::Zero),
+        (Signal::sine(0.25, 0.1).unwrap(), Signal::Zero),
+        (Signal::Zero, Signal::step(1.0).unwrap()),
+        (Signal::Zero, Signal::sine(1.0, 0.1).unwrap()),
+    ];
+    for law in &laws {
+        for (disturbance, reference) in signals {
+            let ideal = Condition {
+                env: Environment {
+                    disturbance,
+                    reference,
+                    ..Environment::NOMINAL
+                },
+                ..Condition::nominal()
+            };
+            let mut general = ideal.clone();
+            general.env.actuator.dead_zone =
+                Some(naive_control::actuator::DeadZone::new(0.0).unwrap());
+            let starts = [[5.0, 0.0], [-1.0, 3.0], [0.0, 0.0]];
+            let a = run_condition_batch(&ideal, law, &config, &starts, 0);
+            let b = run_condition_batch(&general, law, &config, &starts, 0);
+            assert_eq!(a, b, "{} under {disturbance:?} / {reference:?}", law.id());
+        }
+    }
+}

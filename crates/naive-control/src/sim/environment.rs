@@ -82,12 +82,10 @@ impl Environment {
         Ok(())
     }
 
-    /// Whether nothing spoils the loop: no delay, no noise, no input nonlinearity.
+    /// Whether the sensor and the actuator are ideal: no delay, no noise, no input
+    /// nonlinearity (a disturbance or a reference may still drive the loop).
     pub fn is_ideal(&self) -> bool {
-        self.delay == 0.0
-            && self.noise_sigma == 0.0
-            && self.actuator.is_empty()
-            && self.has_no_signals()
+        self.delay == 0.0 && self.noise_sigma == 0.0 && self.actuator.is_empty()
     }
 
     /// Whether neither a disturbance nor a reference drives the loop.

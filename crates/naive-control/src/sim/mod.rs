@@ -245,12 +245,12 @@ struct Lane<PS, CS> {
 /// What settling is judged on: the body's `(q1, q2)`, or `(q1 − r, q2 − ṙ)` when a reference
 /// drives the loop (SPEC §3).
 #[inline(always)]
-fn tracking_error<P: Plant, C: Controller, const IDEAL: bool>(
-    closed_loop: &ClosedLoop<'_, P, C, IDEAL>,
+fn tracking_error<P: Plant, C: Controller, const IDEAL: bool, const DRIVEN: bool>(
+    closed_loop: &ClosedLoop<'_, P, C, IDEAL, DRIVEN>,
     body: [f64; 2],
     t: f64,
 ) -> [f64; 2] {
-    if IDEAL || !closed_loop.driven {
+    if !closed_loop.driven() {
         return body;
     }
     let r = &closed_loop.env.reference;
@@ -261,15 +261,17 @@ fn tracking_error<P: Plant, C: Controller, const IDEAL: bool>(
 pub const STEADY_STATE_SHARE: f64 = 0.2;
 
 /// The closed loop's right-hand side. `IDEAL` compiles a loop with an ideal sensor and
-/// actuator (no delay, noise or input nonlinearity), whose checks for them vanish.
-struct ClosedLoop<'a, P, C, const IDEAL: bool> {
+/// actuator (no delay, noise or input nonlinearity), whose checks for them vanish; an ideal
+/// loop is driven by a disturbance or a reference exactly when `DRIVEN`, so the nominal loop
+/// carries no trace of the signals. A non-ideal loop (`DRIVEN` unused) reads `driven`.
+struct ClosedLoop<'a, P, C, const IDEAL: bool, const DRIVEN: bool> {
     plant: &'a P,
     law: &'a C,
     env: &'a Environment,
     sensing: Sensing,
     memory: bool,
     noisy: bool,
-    /// whether a disturbance or a reference drives the loop
+    /// whether a disturbance or a reference drives a non-ideal loop
     driven: bool,
 }
 
@@ -280,7 +282,19 @@ struct Exogenous {
     reference: f64,
 }
 
-impl<P: Plant, C: Controller, const IDEAL: bool> ClosedLoop<'_, P, C, IDEAL> {
+impl<P: Plant, C: Controller, const IDEAL: bool, const DRIVEN: bool>
+    ClosedLoop<'_, P, C, IDEAL, DRIVEN>
+{
+    /// Whether a disturbance or a reference drives the loop.
+    #[inline(always)]
+    fn driven(&self) -> bool {
+        if IDEAL {
+            DRIVEN
+        } else {
+            self.driven
+        }
+    }
+
     /// The controller's measurement at time `t` with the plant in state `plant_state`.
     #[inline(always)]
     fn measure(
@@ -307,7 +321,7 @@ impl<P: Plant, C: Controller, const IDEAL: bool> ClosedLoop<'_, P, C, IDEAL> {
     /// The disturbance and the reference at time `t`.
     #[inline(always)]
     fn exogenous(&self, t: f64) -> Exogenous {
-        if IDEAL || !self.driven {
+        if !self.driven() {
             return Exogenous::default();
         }
         Exogenous {
@@ -329,7 +343,11 @@ impl<P: Plant, C: Controller, const IDEAL: bool> ClosedLoop<'_, P, C, IDEAL> {
         plant_state: &P::State,
     ) -> Measurement {
         if IDEAL {
-            return measure(self.sensing, self.plant.body(plant_state));
+            let mut body = self.plant.body(plant_state);
+            if DRIVEN {
+                body[0] -= exogenous.reference;
+            }
+            return measure(self.sensing, body);
         }
         let mut body = if has_delay {
             delayed
@@ -340,7 +358,7 @@ impl<P: Plant, C: Controller, const IDEAL: bool> ClosedLoop<'_, P, C, IDEAL> {
             body[0] += held_noise[0];
             body[1] += held_noise[1];
         }
-        if self.driven {
+        if self.driven() {
             body[0] -= exogenous.reference;
         }
         measure(self.sensing, body)
@@ -355,7 +373,7 @@ impl<P: Plant, C: Controller, const IDEAL: bool> ClosedLoop<'_, P, C, IDEAL> {
         applied: f64,
         exogenous: Exogenous,
     ) -> Joint<P::State, C::State> {
-        let force = if !IDEAL && self.driven {
+        let force = if self.driven() {
             applied + exogenous.disturbance
         } else {
             applied
@@ -451,17 +469,28 @@ pub fn simulate_lanes<P: Plant, C: Controller, O: Observer, const L: usize>(
     run_index: [u64; L],
     observer: &mut O,
 ) -> [RunResult; L] {
-    if env.is_ideal() {
-        simulate_lanes_in::<P, C, O, L, true>(plant, law, config, env, initial, run_index, observer)
-    } else {
-        simulate_lanes_in::<P, C, O, L, false>(
+    match (env.is_ideal(), env.has_no_signals()) {
+        (true, true) => simulate_lanes_in::<P, C, O, L, true, false>(
             plant, law, config, env, initial, run_index, observer,
-        )
+        ),
+        (true, false) => simulate_lanes_in::<P, C, O, L, true, true>(
+            plant, law, config, env, initial, run_index, observer,
+        ),
+        (false, _) => simulate_lanes_in::<P, C, O, L, false, false>(
+            plant, law, config, env, initial, run_index, observer,
+        ),
     }
 }
 
-/// [`simulate_lanes`], compiled for an ideal or a non-ideal environment.
-fn simulate_lanes_in<P: Plant, C: Controller, O: Observer, const L: usize, const IDEAL: bool>(
+/// [`simulate_lanes`], compiled for an ideal environment (undriven or driven) or a non-ideal one.
+fn simulate_lanes_in<
+    P: Plant,
+    C: Controller,
+    O: Observer,
+    const L: usize,
+    const IDEAL: bool,
+    const DRIVEN: bool,
+>(
     plant: &P,
     law: &C,
     config: &SimConfig,
@@ -471,7 +500,7 @@ fn simulate_lanes_in<P: Plant, C: Controller, O: Observer, const L: usize, const
     observer: &mut O,
 ) -> [RunResult; L] {
     let sensing = law.sensing();
-    let closed_loop = ClosedLoop::<P, C, IDEAL> {
+    let closed_loop = ClosedLoop::<P, C, IDEAL, DRIVEN> {
         plant,
         law,
         env,
@@ -562,6 +591,7 @@ fn simulate_lanes_in<P: Plant, C: Controller, O: Observer, const L: usize, const
     let mut n: u64 = 0;
     let mut t = 0.0;
     let mut first_step = true;
+    let mut exogenous_start = closed_loop.exogenous(0.0);
     while n < grid_points && lanes.iter().any(|lane| lane.active) {
         let grid_next = if n + 1 >= grid_points {
             horizon
@@ -577,8 +607,8 @@ fn simulate_lanes_in<P: Plant, C: Controller, O: Observer, const L: usize, const
         };
         let h = t_next - t;
         let tau = t - cycle_start;
-        // The exogenous signals at the stages' instants, once per step for every lane.
-        let exogenous_start = closed_loop.exogenous(t);
+        // The exogenous signals at the stages' instants, once per step for every lane (the
+        // step's start is the previous step's end).
         let exogenous_mid = closed_loop.exogenous(t + 0.5 * h);
         let exogenous_end = closed_loop.exogenous(t_next);
 
@@ -715,7 +745,7 @@ fn simulate_lanes_in<P: Plant, C: Controller, O: Observer, const L: usize, const
                 tracking_error(&closed_loop, body_next, t_next),
                 next.energy,
             );
-            if closed_loop.driven && lands_on_grid && t_next >= steady_from {
+            if closed_loop.driven() && lands_on_grid && t_next >= steady_from {
                 let error = (body_next[0] - exogenous_end.reference).abs();
                 lane.steady_error = lane.steady_error.max(error);
             }
@@ -770,6 +800,7 @@ fn simulate_lanes_in<P: Plant, C: Controller, O: Observer, const L: usize, const
             }
         }
         t = t_next;
+        exogenous_start = exogenous_end;
         if lands_on_grid {
             n += 1;
         }
@@ -829,7 +860,7 @@ fn simulate_lanes_in<P: Plant, C: Controller, O: Observer, const L: usize, const
             steps: lane.steps,
             end_time: lane.end_time,
             final_body: plant.body(&lane.x.plant),
-            steady_state_error: (closed_loop.driven && lane.diverged_at.is_none())
+            steady_state_error: (closed_loop.driven() && lane.diverged_at.is_none())
                 .then_some(lane.steady_error),
         }
     })
