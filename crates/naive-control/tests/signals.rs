@@ -179,7 +179,7 @@ fn the_driven_ideal_loop_matches_the_general_loop() {
                 },
                 ..Condition::nominal()
             };
-            let mut general = ideal.clone();
+            let mut general = ideal;
             general.env.actuator.dead_zone =
                 Some(naive_control::actuator::DeadZone::new(0.0).unwrap());
             let starts = [[5.0, 0.0], [-1.0, 3.0], [0.0, 0.0]];
