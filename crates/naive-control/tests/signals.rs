@@ -189,3 +189,36 @@ fn the_driven_ideal_loop_matches_the_general_loop() {
         }
     }
 }
+
+/// The command-step study's response figures come from the study's own runs (one pass); they
+/// must be those of the recorded response, and the same in parallel and serial.
+#[test]
+fn step_figures_are_those_of_the_recorded_response() {
+    use naive_control::experiment::{run_condition_observed, run_study, run_study_serial};
+    use naive_control::metrics::step_info;
+    use naive_control::sim::TrajectoryRecorder;
+    let config = SimConfig::new(1e-3, 60.0).unwrap();
+    let laws: Vec<AnyController> = [
+        ControllerId::Pd,
+        ControllerId::Saturation,
+        ControllerId::Pid,
+    ]
+    .iter()
+    .map(|id| id.build_nominal().unwrap())
+    .collect();
+    let study = TestId::CommandStep
+        .study(laws.clone(), config, None, None, 0)
+        .unwrap();
+    let parallel = run_study(&study);
+    assert_eq!(parallel, run_study_serial(&study));
+    let condition = study.conditions[0];
+    for (law, result) in laws.iter().zip(&parallel.controllers) {
+        let mut recorder = TrajectoryRecorder::new(1, 60_002);
+        run_condition_observed(&condition, law, &config, [0.0, 0.0], 0, &mut recorder);
+        let trajectory = recorder.finish();
+        let q1: Vec<f64> = trajectory.body.iter().map(|b| b[0]).collect();
+        let expected = step_info(&trajectory.t, &q1);
+        assert!(expected.is_some(), "{}", law.id());
+        assert_eq!(result.points[0].runs[0].step_info, expected, "{}", law.id());
+    }
+}

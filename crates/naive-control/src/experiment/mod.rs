@@ -9,11 +9,11 @@ pub use initial::{initial_conditions, INITIAL_COUNT, INITIAL_RADIUS};
 pub use results::{ControllerResult, PointResult, RunRecord, StudyResult};
 
 use crate::control::{AnyController, Controller, LawVisitor};
-use crate::metrics::step_info;
+use crate::metrics::{step_info, StepInfo};
 use crate::plant::{DoubleIntegrator, Plant, PlantModel};
 use crate::sim::{
     simulate_in, simulate_lanes, Environment, NoObserver, Observer, Outcome, RunResult, Signal,
-    SimConfig, TrajectoryRecorder,
+    SimConfig,
 };
 use rayon::prelude::*;
 
@@ -264,77 +264,106 @@ pub fn run_study_with_progress(study: &Study, on_run: &(dyn Fn() + Sync)) -> Stu
                 .map(move |start| (c, p, start))
         })
         .collect();
-    let runs: Vec<RunResult> = batches
+    let runs: Vec<(RunResult, Option<StepInfo>)> = batches
         .into_par_iter()
         .flat_map_iter(|(c, p, start)| {
             let end = (start + chunk).min(per_point);
-            let runs = run_condition_batch(
-                &study.conditions[p],
-                &study.controllers[c],
-                &study.config,
-                &study.initial[start..end],
-                (p * per_point + start) as u64,
-            );
+            let runs = run_study_batch(study, c, p, start..end);
             for _ in start..end {
                 on_run();
             }
             runs
         })
         .collect();
+    gather_with_step_info(study, runs)
+}
+
+/// Runs `range` of the initial conditions of controller `c` under condition `p` of `study`;
+/// under a step reference each run also records its position and carries python-control's
+/// step-response figures (one pass: the recording changes no result).
+fn run_study_batch(
+    study: &Study,
+    c: usize,
+    p: usize,
+    range: std::ops::Range<usize>,
+) -> Vec<(RunResult, Option<StepInfo>)> {
+    let condition = &study.conditions[p];
+    let controller = &study.controllers[c];
+    let first_run = p * study.initial.len();
+    if !matches!(condition.env.reference, Signal::Step { .. }) {
+        return run_condition_batch(
+            condition,
+            controller,
+            &study.config,
+            &study.initial[range.clone()],
+            (first_run + range.start) as u64,
+        )
+        .into_iter()
+        .map(|run| (run, None))
+        .collect();
+    }
+    let expected = (study.config.horizon / study.config.dt) as usize + 2;
+    range
+        .map(|r| {
+            let mut recorder = PositionRecorder {
+                t: Vec::with_capacity(expected),
+                q1: Vec::with_capacity(expected),
+            };
+            let run = run_condition_observed(
+                condition,
+                controller,
+                &study.config,
+                study.initial[r],
+                (first_run + r) as u64,
+                &mut recorder,
+            );
+            let info = match run.outcome {
+                Outcome::Diverged { .. } => None,
+                _ => step_info(&recorder.t, &recorder.q1),
+            };
+            (run, info)
+        })
+        .collect()
+}
+
+/// Gather runs in the study's order and attach their step-response figures.
+fn gather_with_step_info(study: &Study, runs: Vec<(RunResult, Option<StepInfo>)>) -> StudyResult {
+    let (runs, infos): (Vec<RunResult>, Vec<Option<StepInfo>>) = runs.into_iter().unzip();
     let mut result = StudyResult::gather(study, &runs);
-    attach_step_info(study, &mut result);
+    let records = result
+        .controllers
+        .iter_mut()
+        .flat_map(|c| c.points.iter_mut())
+        .flat_map(|p| p.runs.iter_mut());
+    for (record, info) in records.zip(infos) {
+        record.step_info = info;
+    }
     result
 }
 
-/// For conditions with a step reference, record each run's response again and attach
-/// python-control's step-response figures to its record.
-fn attach_step_info(study: &Study, result: &mut StudyResult) {
-    for (ci, controller) in study.controllers.iter().enumerate() {
-        for (pi, condition) in study.conditions.iter().enumerate() {
-            if !matches!(condition.env.reference, Signal::Step { .. }) {
-                continue;
-            }
-            for (ri, &initial) in study.initial.iter().enumerate() {
-                let expected = (study.config.horizon / study.config.dt) as usize + 2;
-                let mut recorder = TrajectoryRecorder::new(1, expected);
-                let run = run_condition_observed(
-                    condition,
-                    controller,
-                    &study.config,
-                    initial,
-                    (pi * study.initial.len() + ri) as u64,
-                    &mut recorder,
-                );
-                if matches!(run.outcome, Outcome::Diverged { .. }) {
-                    continue;
-                }
-                let trajectory = recorder.finish();
-                let q1: Vec<f64> = trajectory.body.iter().map(|b| b[0]).collect();
-                result.controllers[ci].points[pi].runs[ri].step_info =
-                    step_info(&trajectory.t, &q1);
-            }
-        }
+/// Records a run's position, for its step-response figures.
+struct PositionRecorder {
+    t: Vec<f64>,
+    q1: Vec<f64>,
+}
+
+impl Observer for PositionRecorder {
+    const ACTIVE: bool = true;
+    fn record(&mut self, sample: &crate::sim::Sample<'_>) {
+        self.t.push(sample.t);
+        self.q1.push(sample.body[0]);
     }
 }
 
 /// Run a study on the calling thread only (for determinism checks and profiling).
 pub fn run_study_serial(study: &Study) -> StudyResult {
     let mut runs = Vec::with_capacity(study.run_count());
-    let per_point = study.initial.len();
-    for controller in &study.controllers {
-        for (p, condition) in study.conditions.iter().enumerate() {
-            runs.extend(run_condition_batch(
-                condition,
-                controller,
-                &study.config,
-                &study.initial,
-                (p * per_point) as u64,
-            ));
+    for c in 0..study.controllers.len() {
+        for p in 0..study.conditions.len() {
+            runs.extend(run_study_batch(study, c, p, 0..study.initial.len()));
         }
     }
-    let mut result = StudyResult::gather(study, &runs);
-    attach_step_info(study, &mut result);
-    result
+    gather_with_step_info(study, runs)
 }
 
 #[cfg(test)]
