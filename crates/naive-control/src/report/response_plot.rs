@@ -1,5 +1,5 @@
 //! Time responses (Figs. 11–14 and the disturbance responses): one line per controller, its
-//! integral version dashed beside it, and the reference in black.
+//! integral version dashed beside it (in the legend too), and the reference in black.
 
 use super::font::{ensure_registered, plot_error, FAMILY};
 use crate::error::OutputError;
@@ -100,8 +100,14 @@ pub fn draw_responses(
                     .draw_series(LineSeries::new(clipped, color.stroke_width(2)))
                     .map_err(|e| plot_error(path, e))?
             };
+            // The legend's swatch is drawn as the line is: two dashes, or one stroke.
+            let dashed = line.dashed;
             series.label(line.label.clone()).legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
+                let style = color.stroke_width(2);
+                let (first_end, second_start) = if dashed { (7, 11) } else { (18, 18) };
+                EmptyElement::at((x, y))
+                    + PathElement::new(vec![(0, 0), (first_end, 0)], style)
+                    + PathElement::new(vec![(second_start, 0), (18, 0)], style)
             });
         }
         chart
