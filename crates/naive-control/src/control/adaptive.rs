@@ -85,6 +85,11 @@ impl Controller for DirectAdaptive {
     /// The adaptive gains `(k1, k2)`.
     type State = [f64; 2];
 
+    /// Linear in its inputs, or built from odd pieces: see the trait.
+    fn is_odd(&self) -> bool {
+        true
+    }
+
     #[inline(always)]
     fn evaluate(&self, _tau: f64, xc: &[f64; 2], y: &Measurement) -> (f64, [f64; 2]) {
         let (q1, q2) = (y.q1, y.q2);

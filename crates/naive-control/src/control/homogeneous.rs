@@ -58,6 +58,11 @@ impl Homogeneous {
 impl Controller for Homogeneous {
     type State = [f64; 0];
 
+    /// Linear in its inputs, or built from odd pieces: see the trait.
+    fn is_odd(&self) -> bool {
+        true
+    }
+
     #[inline(always)]
     fn evaluate(&self, _tau: f64, _xc: &[f64; 0], y: &Measurement) -> (f64, [f64; 0]) {
         let u = -self.k1 * signed_power(y.q1, self.position_exponent)

@@ -105,6 +105,11 @@ impl Controller for Pid {
     /// The integral of the position error.
     type State = [f64; 1];
 
+    /// Linear in its inputs, or built from odd pieces: see the trait.
+    fn is_odd(&self) -> bool {
+        true
+    }
+
     #[inline(always)]
     fn evaluate(&self, _tau: f64, xc: &[f64; 1], y: &Measurement) -> (f64, [f64; 1]) {
         (-self.k1 * y.q1 - self.k2 * y.q2 - self.ki * xc[0], [y.q1])
@@ -219,6 +224,11 @@ impl Controller for TripleSaturation {
     /// The integral of the position error.
     type State = [f64; 1];
 
+    /// Linear in its inputs, or built from odd pieces: see the trait.
+    fn is_odd(&self) -> bool {
+        true
+    }
+
     #[inline(always)]
     fn evaluate(&self, _tau: f64, xc: &[f64; 1], y: &Measurement) -> (f64, [f64; 1]) {
         let m = self.mass;
@@ -304,6 +314,11 @@ impl TripleHomogeneous {
 impl Controller for TripleHomogeneous {
     /// The integral of the position error.
     type State = [f64; 1];
+
+    /// Linear in its inputs, or built from odd pieces: see the trait.
+    fn is_odd(&self) -> bool {
+        true
+    }
 
     #[inline(always)]
     fn evaluate(&self, _tau: f64, xc: &[f64; 1], y: &Measurement) -> (f64, [f64; 1]) {
@@ -401,6 +416,11 @@ impl DirectAdaptiveIntegral {
 impl Controller for DirectAdaptiveIntegral {
     /// The adaptive gains `(k1, k2)` and the integral term `φ`.
     type State = [f64; 3];
+
+    /// Linear in its inputs, or built from odd pieces: see the trait.
+    fn is_odd(&self) -> bool {
+        true
+    }
 
     #[inline(always)]
     fn evaluate(&self, tau: f64, xc: &[f64; 3], y: &Measurement) -> (f64, [f64; 3]) {

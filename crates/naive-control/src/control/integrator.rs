@@ -101,6 +101,10 @@ pub struct AdHocIntegrator<'a, C> {
 impl<C: Controller> Controller for AdHocIntegrator<'_, C> {
     type State = Augmented<C::State>;
 
+    fn is_odd(&self) -> bool {
+        self.law.is_odd()
+    }
+
     fn sensing(&self) -> Sensing {
         self.law.sensing()
     }

@@ -52,6 +52,11 @@ impl Pd {
 impl Controller for Pd {
     type State = [f64; 0];
 
+    /// Linear in its inputs, or built from odd pieces: see the trait.
+    fn is_odd(&self) -> bool {
+        true
+    }
+
     #[inline(always)]
     fn evaluate(&self, _tau: f64, _xc: &[f64; 0], y: &Measurement) -> (f64, [f64; 0]) {
         (-self.k1 * y.q1 - self.k2 * y.q2, [])

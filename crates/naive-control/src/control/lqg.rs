@@ -169,6 +169,11 @@ impl Controller for Lqg {
     /// The compensator state (the filter's estimate of `(q1, q2)`).
     type State = [f64; 2];
 
+    /// Linear in its inputs, or built from odd pieces: see the trait.
+    fn is_odd(&self) -> bool {
+        true
+    }
+
     fn sensing(&self) -> Sensing {
         self.sensing
     }

@@ -144,6 +144,11 @@ impl Controller for LqgIntegral {
     /// `(z, x̂1, x̂2)`: the integral of the position error and the filter's estimate.
     type State = [f64; 3];
 
+    /// Linear in its inputs, or built from odd pieces: see the trait.
+    fn is_odd(&self) -> bool {
+        true
+    }
+
     fn sensing(&self) -> Sensing {
         self.sensing
     }

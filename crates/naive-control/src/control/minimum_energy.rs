@@ -80,6 +80,11 @@ impl Controller for MinimumEnergyOpenLoop {
     /// The held sample `(q10, q20)`; constant between restarts.
     type State = [f64; 2];
 
+    /// Linear in its inputs, or built from odd pieces: see the trait.
+    fn is_odd(&self) -> bool {
+        true
+    }
+
     fn initial_state(&self, y: &Measurement) -> [f64; 2] {
         [y.q1, y.q2]
     }
@@ -128,6 +133,11 @@ impl MinimumEnergyClosedLoop {
 
 impl Controller for MinimumEnergyClosedLoop {
     type State = [f64; 0];
+
+    /// Linear in its inputs, or built from odd pieces: see the trait.
+    fn is_odd(&self) -> bool {
+        true
+    }
 
     #[inline(always)]
     fn evaluate(&self, tau: f64, _xc: &[f64; 0], y: &Measurement) -> (f64, [f64; 0]) {

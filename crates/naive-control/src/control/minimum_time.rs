@@ -75,6 +75,11 @@ impl MinimumTime {
 impl Controller for MinimumTime {
     type State = [f64; 0];
 
+    /// Linear in its inputs, or built from odd pieces: see the trait.
+    fn is_odd(&self) -> bool {
+        true
+    }
+
     #[inline(always)]
     fn evaluate(&self, _tau: f64, _xc: &[f64; 0], y: &Measurement) -> (f64, [f64; 0]) {
         let curve = self.switch(y.q1) * (y.q1.abs() * self.curve_gain).sqrt();

@@ -103,6 +103,17 @@ pub trait Controller: Clone + Send + Sync {
     fn is_quiescent(&self, _xc: &Self::State, _bound: f64) -> bool {
         true
     }
+
+    /// Whether the law is odd, exactly: negating the measurement and the law's states negates
+    /// the command and the states' rates, bit for bit, and `initial_state` and `restart`
+    /// commute with negation (default: `false`). Round-to-nearest is symmetric, so a law built
+    /// from sums, products, saturations, `sign`, and functions of `|x|` times `sign(x)` is odd.
+    /// An odd law on an odd plant (see [`crate::plant::Plant::is_odd`]) makes the run from
+    /// `−x0` the mirror image of the run from `x0`, which studies then need not simulate
+    /// (tested for every law and condition).
+    fn is_odd(&self) -> bool {
+        false
+    }
 }
 
 /// Whether every component of `x` is within `bound` of zero.

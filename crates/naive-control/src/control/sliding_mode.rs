@@ -98,6 +98,11 @@ impl DiscontinuousSlidingMode {
 impl Controller for DiscontinuousSlidingMode {
     type State = [f64; 0];
 
+    /// Linear in its inputs, or built from odd pieces: see the trait.
+    fn is_odd(&self) -> bool {
+        true
+    }
+
     #[inline(always)]
     fn evaluate(&self, _tau: f64, _xc: &[f64; 0], y: &Measurement) -> (f64, [f64; 0]) {
         let m = self.mass;
@@ -145,6 +150,11 @@ impl ContinuousSlidingMode {
 
 impl Controller for ContinuousSlidingMode {
     type State = [f64; 0];
+
+    /// Linear in its inputs, or built from odd pieces: see the trait.
+    fn is_odd(&self) -> bool {
+        true
+    }
 
     #[inline(always)]
     fn evaluate(&self, _tau: f64, _xc: &[f64; 0], y: &Measurement) -> (f64, [f64; 0]) {

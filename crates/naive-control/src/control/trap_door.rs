@@ -84,6 +84,11 @@ impl Controller for TrapDoor {
     /// The virtual mass's position and velocity.
     type State = [f64; 2];
 
+    /// Linear in its inputs, or built from odd pieces: see the trait.
+    fn is_odd(&self) -> bool {
+        true
+    }
+
     fn sensing(&self) -> Sensing {
         Sensing::Position
     }

@@ -65,6 +65,11 @@ impl Controller for Universal {
     /// The adaptive gain `k`.
     type State = [f64; 1];
 
+    /// Linear in its inputs, or built from odd pieces: see the trait.
+    fn is_odd(&self) -> bool {
+        true
+    }
+
     fn initial_state(&self, _y: &Measurement) -> [f64; 1] {
         [self.k0]
     }

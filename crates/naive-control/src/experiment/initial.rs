@@ -1,5 +1,8 @@
 //! The initial conditions of the study (SPEC §1): 20 points on the circle of radius 5 in the
-//! `(q1, q2)` plane at angles `18°·k`, `k = 0..19`; the first is `(5, 0)`.
+//! `(q1, q2)` plane at angles `18°·k`, `k = 0..19`; the first is `(5, 0)`. The second half is
+//! the exact negation of the first (angle `18°·k + 180°` to within rounding), so that an odd
+//! loop's runs come in mirror pairs that need simulating once (see
+//! [`crate::control::Controller::is_odd`]).
 
 /// Radius of the circle of initial conditions.
 pub const INITIAL_RADIUS: f64 = 5.0;
@@ -8,9 +11,19 @@ pub const INITIAL_COUNT: usize = 20;
 
 /// The 20 initial conditions `(q10, q20)`.
 pub fn initial_conditions() -> [[f64; 2]; INITIAL_COUNT] {
-    std::array::from_fn(|k| {
+    const HALF: usize = INITIAL_COUNT / 2;
+    let point = |k: usize| {
         let angle = (18.0 * k as f64).to_radians();
         [INITIAL_RADIUS * angle.cos(), INITIAL_RADIUS * angle.sin()]
+    };
+    // `+ 0.0` turns a negated zero into a plain one (JSON prints `-0.0` otherwise).
+    std::array::from_fn(|k| {
+        if k < HALF {
+            point(k)
+        } else {
+            let [q1, q2] = point(k - HALF);
+            [-q1 + 0.0, -q2 + 0.0]
+        }
     })
 }
 
@@ -26,5 +39,17 @@ mod tests {
             assert!((ic[0].hypot(ic[1]) - 5.0).abs() < 1e-12);
         }
         assert!((ics[5][0]).abs() < 1e-12 && (ics[5][1] - 5.0).abs() < 1e-12);
+        for (k, ic) in ics.iter().enumerate() {
+            let angle = (18.0 * k as f64).to_radians();
+            assert!((ic[0] - 5.0 * angle.cos()).abs() < 1e-14, "{k}");
+            assert!((ic[1] - 5.0 * angle.sin()).abs() < 1e-14, "{k}");
+        }
+        for k in 0..10 {
+            assert_eq!(ics[k + 10], [-ics[k][0], -ics[k][1]]);
+        }
+        assert!(ics
+            .iter()
+            .flatten()
+            .all(|v| !(*v == 0.0 && v.is_sign_negative())));
     }
 }

@@ -2,6 +2,7 @@
 //! parallel and gathered in a fixed order, so one thread and many give the same bits.
 
 mod initial;
+pub mod mirror;
 mod results;
 pub mod suite;
 
@@ -181,8 +182,76 @@ pub fn run_batch(
 }
 
 /// Simulate a batch of initial conditions of one controller under `condition`, [`LANES`] at a
-/// time; run `i` of the batch uses noise stream `first_run + i`.
+/// time; run `i` of the batch uses noise stream `first_run + i`. Of a mirror pair of initial
+/// conditions in an odd loop only the first is simulated (see [`mirror`]).
 pub fn run_condition_batch(
+    condition: &Condition,
+    controller: &AnyController,
+    config: &SimConfig,
+    initial: &[[f64; 2]],
+    first_run: u64,
+) -> Vec<RunResult> {
+    let plan = mirror::mirror_plan(
+        initial,
+        mirror::is_odd_loop(controller, &condition.plant, &condition.env),
+    );
+    if plan.iter().all(Option::is_none) {
+        return simulate_batch(condition, controller, config, initial, first_run);
+    }
+    let simulated: Vec<usize> = (0..initial.len()).filter(|&i| plan[i].is_none()).collect();
+    let starts: Vec<[f64; 2]> = simulated.iter().map(|&i| initial[i]).collect();
+    // No noise in an odd loop, so the runs' stream numbers do not matter.
+    let runs = simulate_batch(condition, controller, config, &starts, first_run);
+    expand_mirrors(&plan, &simulated, &runs, initial)
+}
+
+/// The runs of all `initial` conditions from those of the `simulated` ones (`runs`, in the same
+/// order) and the mirror `plan`.
+fn expand_mirrors(
+    plan: &[Option<usize>],
+    simulated: &[usize],
+    runs: &[RunResult],
+    initial: &[[f64; 2]],
+) -> Vec<RunResult> {
+    let mut position = vec![0; plan.len()];
+    for (k, &i) in simulated.iter().enumerate() {
+        position[i] = k;
+    }
+    plan.iter()
+        .enumerate()
+        .map(|(i, mirror_of)| match *mirror_of {
+            None => runs[position[i]],
+            Some(j) => mirror::mirrored(&runs[position[j]], initial[i]),
+        })
+        .collect()
+}
+
+/// [`expand_mirrors`] for runs that carry step figures: a step reference is never an odd
+/// loop, so mirrored runs have none.
+fn with_mirrors(
+    plan: &[Option<usize>],
+    simulated: &[usize],
+    runs: Vec<(RunResult, Option<StepInfo>)>,
+    initial: &[[f64; 2]],
+) -> Vec<(RunResult, Option<StepInfo>)> {
+    let (runs, infos): (Vec<RunResult>, Vec<Option<StepInfo>>) = runs.into_iter().unzip();
+    let mut infos = infos.into_iter();
+    expand_mirrors(plan, simulated, &runs, initial)
+        .into_iter()
+        .zip(plan)
+        .map(|(run, mirror_of)| {
+            let info = if mirror_of.is_none() {
+                infos.next().flatten()
+            } else {
+                None
+            };
+            (run, info)
+        })
+        .collect()
+}
+
+/// [`run_condition_batch`] without looking for mirror pairs.
+fn simulate_batch(
     condition: &Condition,
     controller: &AnyController,
     config: &SimConfig,
@@ -253,58 +322,91 @@ impl<P: Plant> LawVisitor for BatchVisitor<'_, P> {
 
 /// Run a study in parallel, calling `on_run` after each run (for a progress bar).
 pub fn run_study_with_progress(study: &Study, on_run: &(dyn Fn() + Sync)) -> StudyResult {
-    let per_point = study.initial.len();
-    // One lane group per task: small enough for rayon to balance laws of very different cost.
-    let chunk = LANES;
-    let batches: Vec<(usize, usize, usize)> = (0..study.controllers.len())
+    let pairs: Vec<(usize, usize)> = (0..study.controllers.len())
         .flat_map(|c| (0..study.conditions.len()).map(move |p| (c, p)))
-        .flat_map(|(c, p)| {
-            (0..per_point)
-                .step_by(chunk)
-                .map(move |start| (c, p, start))
+        .collect();
+    // Per controller and condition: which runs mirror others, and which to simulate.
+    let plans: Vec<Vec<Option<usize>>> = pairs
+        .iter()
+        .map(|&(c, p)| {
+            let condition = &study.conditions[p];
+            let odd = mirror::is_odd_loop(&study.controllers[c], &condition.plant, &condition.env);
+            mirror::mirror_plan(&study.initial, odd)
         })
         .collect();
-    let runs: Vec<(RunResult, Option<StepInfo>)> = batches
+    let simulated: Vec<Vec<usize>> = plans
+        .iter()
+        .map(|plan| (0..plan.len()).filter(|&i| plan[i].is_none()).collect())
+        .collect();
+    // One lane group per task: small enough for rayon to balance laws of very different cost.
+    let batches: Vec<(usize, &[usize])> = simulated
+        .iter()
+        .enumerate()
+        .flat_map(|(k, runs)| runs.chunks(LANES).map(move |chunk| (k, chunk)))
+        .collect();
+    let results: Vec<Vec<(RunResult, Option<StepInfo>)>> = batches
         .into_par_iter()
-        .flat_map_iter(|(c, p, start)| {
-            let end = (start + chunk).min(per_point);
-            let runs = run_study_batch(study, c, p, start..end);
-            for _ in start..end {
+        .map(|(k, chunk)| {
+            let (c, p) = pairs[k];
+            let runs = run_study_batch(study, c, p, chunk);
+            let mirrors = plans[k]
+                .iter()
+                .filter(|m| m.is_some_and(|j| chunk.contains(&j)))
+                .count();
+            for _ in 0..chunk.len() + mirrors {
                 on_run();
             }
             runs
         })
         .collect();
+    // Back in the study's order, the mirror images filled in.
+    let mut batch_results = results.into_iter();
+    let mut runs = Vec::with_capacity(study.run_count());
+    for (plan, simulated) in plans.iter().zip(&simulated) {
+        let mut simulated_runs = Vec::with_capacity(simulated.len());
+        while simulated_runs.len() < simulated.len() {
+            simulated_runs.extend(batch_results.next().unwrap_or_default());
+        }
+        runs.extend(with_mirrors(
+            plan,
+            simulated,
+            simulated_runs,
+            &study.initial,
+        ));
+    }
     gather_with_step_info(study, runs)
 }
 
-/// Runs `range` of the initial conditions of controller `c` under condition `p` of `study`;
-/// under a step reference each run also records its position and carries python-control's
-/// step-response figures (one pass: the recording changes no result).
+/// Runs initial conditions `which` (consecutive, unless the loop is odd and so noiseless) of
+/// controller `c` under condition `p` of `study`, each on its own noise stream; under a step
+/// reference each run also records its position and carries python-control's step-response
+/// figures (one pass: the recording changes no result).
 fn run_study_batch(
     study: &Study,
     c: usize,
     p: usize,
-    range: std::ops::Range<usize>,
+    which: &[usize],
 ) -> Vec<(RunResult, Option<StepInfo>)> {
     let condition = &study.conditions[p];
     let controller = &study.controllers[c];
     let first_run = p * study.initial.len();
     if !matches!(condition.env.reference, Signal::Step { .. }) {
-        return run_condition_batch(
+        let starts: Vec<[f64; 2]> = which.iter().map(|&i| study.initial[i]).collect();
+        return simulate_batch(
             condition,
             controller,
             &study.config,
-            &study.initial[range.clone()],
-            (first_run + range.start) as u64,
+            &starts,
+            (first_run + which.first().copied().unwrap_or(0)) as u64,
         )
         .into_iter()
         .map(|run| (run, None))
         .collect();
     }
     let expected = (study.config.horizon / study.config.dt) as usize + 2;
-    range
-        .map(|r| {
+    which
+        .iter()
+        .map(|&r| {
             let mut recorder = PositionRecorder {
                 t: Vec::with_capacity(expected),
                 q1: Vec::with_capacity(expected),
@@ -360,7 +462,12 @@ pub fn run_study_serial(study: &Study) -> StudyResult {
     let mut runs = Vec::with_capacity(study.run_count());
     for c in 0..study.controllers.len() {
         for p in 0..study.conditions.len() {
-            runs.extend(run_study_batch(study, c, p, 0..study.initial.len()));
+            let condition = &study.conditions[p];
+            let odd = mirror::is_odd_loop(&study.controllers[c], &condition.plant, &condition.env);
+            let plan = mirror::mirror_plan(&study.initial, odd);
+            let simulated: Vec<usize> = (0..plan.len()).filter(|&i| plan[i].is_none()).collect();
+            let batch = run_study_batch(study, c, p, &simulated);
+            runs.extend(with_mirrors(&plan, &simulated, batch, &study.initial));
         }
     }
     gather_with_step_info(study, runs)

@@ -55,6 +55,11 @@ impl Plant for FlexibleAppendage {
     /// `(q1, q2, xa, xa')`
     type State = [f64; 4];
 
+    /// Linear: see the trait.
+    fn is_odd(&self) -> bool {
+        true
+    }
+
     fn initial_state(&self, q1: f64, q2: f64) -> [f64; 4] {
         [q1, q2, q1, q2]
     }

@@ -97,6 +97,11 @@ impl DoubleIntegrator {
 impl Plant for DoubleIntegrator {
     type State = [f64; 2];
 
+    /// Linear: see the trait.
+    fn is_odd(&self) -> bool {
+        true
+    }
+
     #[inline(always)]
     fn initial_state(&self, q1: f64, q2: f64) -> [f64; 2] {
         [q1, q2]

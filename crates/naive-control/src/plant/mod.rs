@@ -29,6 +29,12 @@ pub trait Plant: Clone + Send + Sync {
     fn control_authority(&self) -> Option<f64> {
         None
     }
+
+    /// Whether the plant is odd, exactly: the state from `(−q1, −q2)` and the derivative at
+    /// `−x` under `−force` are the negations (default: `false`; true of every linear plant).
+    fn is_odd(&self) -> bool {
+        false
+    }
 }
 
 /// The least time in which a double integrator with acceleration bound `a` can bring

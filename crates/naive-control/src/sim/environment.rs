@@ -88,6 +88,13 @@ impl Environment {
         self.delay == 0.0 && self.noise_sigma == 0.0 && self.actuator.is_empty()
     }
 
+    /// Whether the sensor and actuator keep an odd law on an odd plant an odd loop (see
+    /// [`crate::control::Controller::is_odd`]): every input nonlinearity and the delay line are
+    /// odd, but noise (each run has its own stream), a disturbance and a reference are not.
+    pub fn keeps_loops_odd(&self) -> bool {
+        self.noise_sigma == 0.0 && self.has_no_signals()
+    }
+
     /// Whether neither a disturbance nor a reference drives the loop.
     pub fn has_no_signals(&self) -> bool {
         self.disturbance.is_zero() && self.reference.is_zero()

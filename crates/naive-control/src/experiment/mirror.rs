@@ -1,0 +1,74 @@
+//! Mirror pairs of runs. An odd law ([`Controller::is_odd`]) on an odd plant
+//! ([`Plant::is_odd`]) with a sensor and actuator that keep the loop odd
+//! ([`Environment::keeps_loops_odd`]) gives, from `−x0`, exactly the negation of the run from
+//! `x0`: round-to-nearest is symmetric, so every operation of the step loop on negated values
+//! gives the negated result, and the metrics (settling, energy, peaks, chattering) depend on
+//! norms, squares and sign changes only. Such a run is not simulated but mirrored; the test
+//! `mirrored_runs_are_the_runs_simulated` checks it bit for bit for every law and condition.
+
+use crate::control::{AnyController, Controller, LawVisitor};
+use crate::plant::{Plant, PlantModel};
+use crate::sim::{Environment, RunResult};
+
+/// For each initial condition, the earlier one it is the negation of (a mirror pair), when
+/// `odd`; `None` for the runs to simulate.
+pub fn mirror_plan(initial: &[[f64; 2]], odd: bool) -> Vec<Option<usize>> {
+    let mut plan: Vec<Option<usize>> = vec![None; initial.len()];
+    if !odd {
+        return plan;
+    }
+    for i in 0..initial.len() {
+        let negated = [-initial[i][0], -initial[i][1]];
+        plan[i] = (0..i).find(|&j| plan[j].is_none() && initial[j] == negated);
+    }
+    plan
+}
+
+/// The run from `initial`, the mirror image of `run`.
+pub fn mirrored(run: &RunResult, initial: [f64; 2]) -> RunResult {
+    // `+ 0.0` keeps a negated zero from printing as `-0.0`.
+    RunResult {
+        q10: initial[0],
+        q20: initial[1],
+        final_body: [-run.final_body[0] + 0.0, -run.final_body[1] + 0.0],
+        ..*run
+    }
+}
+
+/// Whether `controller` on `plant` under `env` is an odd loop.
+pub fn is_odd_loop(controller: &AnyController, plant: &PlantModel, env: &Environment) -> bool {
+    struct Odd;
+    impl LawVisitor for Odd {
+        type Output = bool;
+        fn visit<C: Controller>(self, law: &C) -> bool {
+            law.is_odd()
+        }
+    }
+    let plant_is_odd = match plant {
+        PlantModel::Rigid(p) => p.is_odd(),
+        PlantModel::Appendage(p) => p.is_odd(),
+    };
+    env.keeps_loops_odd() && plant_is_odd && controller.visit(Odd)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pairs_each_point_with_an_earlier_simulated_negation() {
+        let initial = [
+            [1.0, 0.0],
+            [0.0, 2.0],
+            [-1.0, 0.0],
+            [-0.0, -2.0],
+            [-1.0, -0.0],
+            [3.0, 1.0],
+        ];
+        assert_eq!(
+            mirror_plan(&initial, true),
+            vec![None, None, Some(0), Some(1), Some(0), None]
+        );
+        assert_eq!(mirror_plan(&initial, false), vec![None; 6]);
+    }
+}
