@@ -2,7 +2,9 @@
 //! tests (issue 5's): every test on its default grid, 20 initial conditions (one run from rest
 //! for the command tests), default settings. One timed pass per test (a pass takes seconds, so
 //! criterion's ten samples would take many minutes); prints seconds per test, steps, ns per
-//! step and the total.
+//! step and the total. The steps are every run's, those of mirrored runs (see
+//! `experiment::mirror`) included, which are not simulated: for the tests whose loops are odd
+//! the steps simulated are half of those shown.
 //!
 //! `cargo bench -p naive-control --bench suite [-- stabilization | responses]`
 
