@@ -205,6 +205,31 @@ pub fn run_condition_batch(
     expand_mirrors(&plan, &simulated, &runs, initial)
 }
 
+/// [`run_condition_batch`] with its lane groups spread over the thread pool.
+pub fn run_condition_parallel(
+    condition: &Condition,
+    controller: &AnyController,
+    config: &SimConfig,
+    initial: &[[f64; 2]],
+    first_run: u64,
+) -> Vec<RunResult> {
+    let plan = mirror::mirror_plan(
+        initial,
+        mirror::is_odd_loop(controller, &condition.plant, &condition.env),
+    );
+    let simulated: Vec<usize> = (0..initial.len()).filter(|&i| plan[i].is_none()).collect();
+    let runs: Vec<RunResult> = simulated
+        .par_chunks(LANES)
+        .flat_map_iter(|chunk| {
+            let starts: Vec<[f64; 2]> = chunk.iter().map(|&i| initial[i]).collect();
+            // Consecutive indices unless the loop is odd (and so noiseless): run `i` of
+            // `initial` keeps noise stream `first_run + i`.
+            simulate_batch(condition, controller, config, &starts, first_run + chunk[0] as u64)
+        })
+        .collect();
+    expand_mirrors(&plan, &simulated, &runs, initial)
+}
+
 /// The runs of all `initial` conditions from those of the `simulated` ones (`runs`, in the same
 /// order) and the mirror `plan`.
 fn expand_mirrors(

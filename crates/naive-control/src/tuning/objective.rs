@@ -11,7 +11,7 @@
 use crate::control::AnyController;
 use crate::error::ConfigError;
 use crate::experiment::suite::TestId;
-use crate::experiment::{initial_conditions, run_condition_batch, Condition, LANES};
+use crate::experiment::{initial_conditions, run_condition_parallel, Condition};
 use crate::sim::{RunResult, SimConfig};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -143,21 +143,9 @@ pub fn worst_case(
     config: &SimConfig,
 ) -> WorstCase {
     let initial = initial_conditions();
-    let tasks: Vec<(usize, usize)> = (0..conditions.len())
-        .flat_map(|c| (0..initial.len()).step_by(LANES).map(move |s| (c, s)))
-        .collect();
-    let runs: Vec<RunResult> = tasks
-        .into_par_iter()
-        .flat_map_iter(|(c, start)| {
-            let end = (start + LANES).min(initial.len());
-            run_condition_batch(
-                &conditions[c].condition,
-                controller,
-                config,
-                &initial[start..end],
-                start as u64,
-            )
-        })
+    let runs: Vec<RunResult> = conditions
+        .par_iter()
+        .flat_map_iter(|c| run_condition_parallel(&c.condition, controller, config, &initial, 0))
         .collect();
     let settled = runs.iter().filter(|r| r.ast().is_some()).count();
     let all = settled == runs.len();
