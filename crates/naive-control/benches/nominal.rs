@@ -2,7 +2,7 @@
 //!
 //! - `nominal/<id>`: the nominal study (20 runs) of one controller with `run_study`, with
 //!   criterion's throughput in RK4 steps per second;
-//! - `pd_full_horizon`: the PD study without early stop, serial (20 × 200 000 steps), against a
+//! - `pd_full_horizon`: the PD study without early stop, serial (8 × 200 000 steps), against a
 //!   plain hand-written RK4 loop for the same law on the same saturated plant (one run after
 //!   the other), and against the same hand loop advancing four runs side by side as the
 //!   library does (`experiment::LANES`);
@@ -11,7 +11,9 @@
 //!
 //! Besides criterion's report, each group prints (stderr) figures from its own timed passes:
 //! ns per RK4 step and runs per second, the ratio of the library loop to the hand loop, and
-//! the all-thirteen wall time against its budget.
+//! the all-thirteen wall time against its budget. The studies' step counts include the runs
+//! they mirror instead of simulating (`experiment::mirror`): per step simulated, the cost is
+//! about twice the ns/step printed for `nominal/<id>` and `all_thirteen`.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use naive_control::control::ControllerId;
@@ -127,18 +129,22 @@ fn pd_full_horizon(c: &mut Criterion) {
         early_stop: false,
         ..SimConfig::default()
     };
-    let study = nominal_study(&[ControllerId::Pd], config);
+    // The first eight initial conditions hold no mirror pair (see `experiment::mirror`), so the
+    // library simulates every run, as the hand loops do.
+    const RUNS: usize = 8;
+    let mut study = nominal_study(&[ControllerId::Pd], config);
+    study.initial.truncate(RUNS);
     let steps = study_steps(&study);
     let per_run = (config.horizon / config.dt).round() as u64;
-    assert_eq!(steps, 20 * per_run, "20 full-horizon runs");
+    assert_eq!(steps, RUNS as u64 * per_run, "full-horizon runs");
     let params = ControllerId::Pd.nominal_params();
     let (k1, k2) = (params.get("k1"), params.get("k2"));
-    let initial = initial_conditions();
+    let initial = &initial_conditions()[..RUNS];
     let dt = config.dt;
 
     let library = best_of(3, || run_study_serial(&study)).as_secs_f64();
-    let hand = best_of(3, || hand_rk4_pd::<1>(&initial, k1, k2, dt, per_run)).as_secs_f64();
-    let hand4 = best_of(3, || hand_rk4_pd::<4>(&initial, k1, k2, dt, per_run)).as_secs_f64();
+    let hand = best_of(3, || hand_rk4_pd::<1>(initial, k1, k2, dt, per_run)).as_secs_f64();
+    let hand4 = best_of(3, || hand_rk4_pd::<4>(initial, k1, k2, dt, per_run)).as_secs_f64();
     let ns = |seconds: f64| seconds * 1e9 / steps as f64;
     eprintln!(
         "pd_full_horizon: library serial {:.1} ms ({:.2} ns/step); plain hand RK4 loop \
@@ -160,10 +166,10 @@ fn pd_full_horizon(c: &mut Criterion) {
         b.iter(|| run_study_serial(black_box(&study)))
     });
     group.bench_function("hand_rk4_loop", |b| {
-        b.iter(|| hand_rk4_pd::<1>(black_box(&initial), k1, k2, dt, per_run))
+        b.iter(|| hand_rk4_pd::<1>(black_box(initial), k1, k2, dt, per_run))
     });
     group.bench_function("hand_rk4_loop_4_side_by_side", |b| {
-        b.iter(|| hand_rk4_pd::<4>(black_box(&initial), k1, k2, dt, per_run))
+        b.iter(|| hand_rk4_pd::<4>(black_box(initial), k1, k2, dt, per_run))
     });
     group.finish();
 }

@@ -191,18 +191,27 @@ pub fn run_condition_batch(
     initial: &[[f64; 2]],
     first_run: u64,
 ) -> Vec<RunResult> {
-    let plan = mirror::mirror_plan(
-        initial,
-        mirror::is_odd_loop(controller, &condition.plant, &condition.env),
-    );
-    if plan.iter().all(Option::is_none) {
+    let (plan, simulated) = plan_runs(condition, controller, initial);
+    if simulated.len() == initial.len() {
         return simulate_batch(condition, controller, config, initial, first_run);
     }
-    let simulated: Vec<usize> = (0..initial.len()).filter(|&i| plan[i].is_none()).collect();
     let starts: Vec<[f64; 2]> = simulated.iter().map(|&i| initial[i]).collect();
     // No noise in an odd loop, so the runs' stream numbers do not matter.
     let runs = simulate_batch(condition, controller, config, &starts, first_run);
     expand_mirrors(&plan, &simulated, &runs, initial)
+}
+
+/// The mirror plan of `initial` for `controller` under `condition` (see [`mirror`]) and the
+/// indices of the runs to simulate.
+fn plan_runs(
+    condition: &Condition,
+    controller: &AnyController,
+    initial: &[[f64; 2]],
+) -> (Vec<Option<usize>>, Vec<usize>) {
+    let odd = mirror::is_odd_loop(controller, &condition.plant, &condition.env);
+    let plan = mirror::mirror_plan(initial, odd);
+    let simulated = (0..initial.len()).filter(|&i| plan[i].is_none()).collect();
+    (plan, simulated)
 }
 
 /// [`run_condition_batch`] with its lane groups spread over the thread pool.
@@ -213,18 +222,20 @@ pub fn run_condition_parallel(
     initial: &[[f64; 2]],
     first_run: u64,
 ) -> Vec<RunResult> {
-    let plan = mirror::mirror_plan(
-        initial,
-        mirror::is_odd_loop(controller, &condition.plant, &condition.env),
-    );
-    let simulated: Vec<usize> = (0..initial.len()).filter(|&i| plan[i].is_none()).collect();
+    let (plan, simulated) = plan_runs(condition, controller, initial);
     let runs: Vec<RunResult> = simulated
         .par_chunks(LANES)
         .flat_map_iter(|chunk| {
             let starts: Vec<[f64; 2]> = chunk.iter().map(|&i| initial[i]).collect();
             // Consecutive indices unless the loop is odd (and so noiseless): run `i` of
             // `initial` keeps noise stream `first_run + i`.
-            simulate_batch(condition, controller, config, &starts, first_run + chunk[0] as u64)
+            simulate_batch(
+                condition,
+                controller,
+                config,
+                &starts,
+                first_run + chunk[0] as u64,
+            )
         })
         .collect();
     expand_mirrors(&plan, &simulated, &runs, initial)
@@ -351,18 +362,10 @@ pub fn run_study_with_progress(study: &Study, on_run: &(dyn Fn() + Sync)) -> Stu
         .flat_map(|c| (0..study.conditions.len()).map(move |p| (c, p)))
         .collect();
     // Per controller and condition: which runs mirror others, and which to simulate.
-    let plans: Vec<Vec<Option<usize>>> = pairs
+    let (plans, simulated): (Vec<Vec<Option<usize>>>, Vec<Vec<usize>>) = pairs
         .iter()
-        .map(|&(c, p)| {
-            let condition = &study.conditions[p];
-            let odd = mirror::is_odd_loop(&study.controllers[c], &condition.plant, &condition.env);
-            mirror::mirror_plan(&study.initial, odd)
-        })
-        .collect();
-    let simulated: Vec<Vec<usize>> = plans
-        .iter()
-        .map(|plan| (0..plan.len()).filter(|&i| plan[i].is_none()).collect())
-        .collect();
+        .map(|&(c, p)| plan_runs(&study.conditions[p], &study.controllers[c], &study.initial))
+        .unzip();
     // One lane group per task: small enough for rayon to balance laws of very different cost.
     let batches: Vec<(usize, &[usize])> = simulated
         .iter()
@@ -487,10 +490,8 @@ pub fn run_study_serial(study: &Study) -> StudyResult {
     let mut runs = Vec::with_capacity(study.run_count());
     for c in 0..study.controllers.len() {
         for p in 0..study.conditions.len() {
-            let condition = &study.conditions[p];
-            let odd = mirror::is_odd_loop(&study.controllers[c], &condition.plant, &condition.env);
-            let plan = mirror::mirror_plan(&study.initial, odd);
-            let simulated: Vec<usize> = (0..plan.len()).filter(|&i| plan[i].is_none()).collect();
+            let (plan, simulated) =
+                plan_runs(&study.conditions[p], &study.controllers[c], &study.initial);
             let batch = run_study_batch(study, c, p, &simulated);
             runs.extend(with_mirrors(&plan, &simulated, batch, &study.initial));
         }
