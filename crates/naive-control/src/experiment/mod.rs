@@ -14,7 +14,7 @@ use crate::metrics::{step_info, StepInfo};
 use crate::plant::{DoubleIntegrator, Plant, PlantModel};
 use crate::sim::{
     simulate_in, simulate_lanes, Environment, NoObserver, Observer, Outcome, RunResult, Signal,
-    SimConfig,
+    SimConfig, TrajectoryRecorder,
 };
 use rayon::prelude::*;
 
@@ -435,10 +435,8 @@ fn run_study_batch(
     which
         .iter()
         .map(|&r| {
-            let mut recorder = PositionRecorder {
-                t: Vec::with_capacity(expected),
-                q1: Vec::with_capacity(expected),
-            };
+            // The figures' recorder type: no further instance of the step loop to compile.
+            let mut recorder = TrajectoryRecorder::new(1, expected);
             let run = run_condition_observed(
                 condition,
                 controller,
@@ -449,7 +447,11 @@ fn run_study_batch(
             );
             let info = match run.outcome {
                 Outcome::Diverged { .. } => None,
-                _ => step_info(&recorder.t, &recorder.q1),
+                _ => {
+                    let trajectory = recorder.finish();
+                    let q1: Vec<f64> = trajectory.body.iter().map(|b| b[0]).collect();
+                    step_info(&trajectory.t, &q1)
+                }
             };
             (run, info)
         })
@@ -469,20 +471,6 @@ fn gather_with_step_info(study: &Study, runs: Vec<(RunResult, Option<StepInfo>)>
         record.step_info = info;
     }
     result
-}
-
-/// Records a run's position, for its step-response figures.
-struct PositionRecorder {
-    t: Vec<f64>,
-    q1: Vec<f64>,
-}
-
-impl Observer for PositionRecorder {
-    const ACTIVE: bool = true;
-    fn record(&mut self, sample: &crate::sim::Sample<'_>) {
-        self.t.push(sample.t);
-        self.q1.push(sample.body[0]);
-    }
 }
 
 /// Run a study on the calling thread only (for determinism checks and profiling).

@@ -469,14 +469,16 @@ pub fn simulate_lanes<P: Plant, C: Controller, O: Observer, const L: usize>(
     run_index: [u64; L],
     observer: &mut O,
 ) -> [RunResult; L] {
+    // Recorded runs (figures) take the general path when driven, so that the driven loop is
+    // compiled only for studies; its results are the same (tested).
     match (env.is_ideal(), env.has_no_signals()) {
         (true, true) => simulate_lanes_in::<P, C, O, L, true, false>(
             plant, law, config, env, initial, run_index, observer,
         ),
-        (true, false) => simulate_lanes_in::<P, C, O, L, true, true>(
+        (true, false) if !O::ACTIVE => simulate_lanes_in::<P, C, O, L, true, true>(
             plant, law, config, env, initial, run_index, observer,
         ),
-        (false, _) => simulate_lanes_in::<P, C, O, L, false, false>(
+        _ => simulate_lanes_in::<P, C, O, L, false, false>(
             plant, law, config, env, initial, run_index, observer,
         ),
     }
