@@ -62,17 +62,19 @@ pub enum Command {
         #[arg(long, value_name = "V1,V2,...", allow_hyphen_values = true)]
         values: Option<String>,
         /// appendage masses m0 for the appendage test (default: 0.2,0.5)
-        #[arg(long, value_name = "M1,M2,...")]
+        #[arg(long, value_name = "M1,M2,...", allow_hyphen_values = true)]
         m0: Option<String>,
-        /// base seed of the measurement-noise streams
-        #[arg(long, default_value = "0", allow_hyphen_values = true)]
-        seed: String,
-        /// frequency of the sinusoidal disturbance or reference, Hz
-        #[arg(long, default_value = "0.1", allow_hyphen_values = true)]
-        frequency: String,
-        /// amplitude of the command tests' reference
-        #[arg(long, default_value = "1", allow_hyphen_values = true)]
-        amplitude: String,
+        /// base seed of the measurement-noise streams, for the noise test (default: 0)
+        #[arg(long, allow_hyphen_values = true)]
+        seed: Option<String>,
+        /// frequency of the sinusoidal disturbance or reference, Hz, for disturbance-sine and
+        /// command-sine (default: 0.1)
+        #[arg(long, allow_hyphen_values = true)]
+        frequency: Option<String>,
+        /// amplitude of the command tests' reference, for command-step and command-sine
+        /// (default: 1)
+        #[arg(long, allow_hyphen_values = true)]
+        amplitude: Option<String>,
         /// step and horizon
         #[command(flatten)]
         run: RunOptions,
@@ -103,9 +105,10 @@ pub enum Command {
         /// step and horizon
         #[command(flatten)]
         run: RunOptions,
-        /// keep every N-th integration step in the output
-        #[arg(long, default_value_t = 10)]
-        every: u64,
+        /// keep every N-th integration step in the output (CSV rows are written as the run
+        /// goes; JSON holds them until the end)
+        #[arg(long, default_value = "10", allow_hyphen_values = true)]
+        every: String,
         /// output format
         #[arg(long, value_enum, default_value_t = TrajectoryFormat::Csv)]
         format: TrajectoryFormat,
@@ -130,7 +133,7 @@ pub enum Command {
         #[arg(long, value_name = "P1,P2,...")]
         params: Option<String>,
         /// objective evaluations per controller
-        #[arg(long, default_value = "300")]
+        #[arg(long, default_value = "300", allow_hyphen_values = true)]
         budget: String,
         /// seed of the search
         #[arg(long, default_value = "0", allow_hyphen_values = true)]
@@ -145,9 +148,9 @@ pub enum Command {
         /// TOML file of parameter overrides; --set wins over it
         #[arg(long, value_name = "FILE")]
         config: Option<PathBuf>,
-        /// output folder of --all
-        #[arg(long, default_value = "report")]
-        out: PathBuf,
+        /// output folder of --all (default: report)
+        #[arg(long)]
+        out: Option<PathBuf>,
         /// step and horizon
         #[command(flatten)]
         run: RunOptions,
@@ -199,6 +202,23 @@ pub struct RunOptions {
     /// simulate every run to the horizon (no early stop once settled)
     #[arg(long)]
     pub full_horizon: bool,
+    /// refuse work estimated above this many RK4 steps (every run counted to the horizon;
+    /// the default is about an hour on two cores)
+    #[arg(
+        long,
+        value_name = "STEPS",
+        default_value = "1e11",
+        allow_hyphen_values = true
+    )]
+    pub max_steps: String,
+    /// refuse work whose runs would hold more than this much memory at once, GiB
+    #[arg(
+        long,
+        value_name = "GIB",
+        default_value = "8",
+        allow_hyphen_values = true
+    )]
+    pub max_memory: String,
 }
 
 /// Formats of `list`.

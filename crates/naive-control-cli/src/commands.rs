@@ -9,17 +9,23 @@ use indicatif::{ProgressBar, ProgressStyle};
 use naive_control::control::ControllerId;
 use naive_control::error::ConfigError;
 use naive_control::experiment::suite::{SignalOptions, TestId};
-use naive_control::experiment::{run_observed, run_study_with_progress, Study};
-use naive_control::params::parse_number;
+use naive_control::experiment::{
+    gib, run_observed, run_study_with_progress, single_run, Study, Work, WorkLimits,
+};
+use naive_control::params::{format_number, parse_number};
 use naive_control::plant::DoubleIntegrator;
 use naive_control::report::tuning::{tuning_markdown, write_tuning};
-use naive_control::report::{reproduce, ReproduceOptions};
+use naive_control::report::{reproduce, reproduce_work, ReproduceOptions};
 use naive_control::setup::{
-    build_controllers, overrides_from_toml, parse_controller_list_or, Override,
+    build_controllers, check_no_repeats, list_items, overrides_from_toml, parse_controller_list_or,
+    Override,
 };
+use naive_control::sim::{Row, Trajectory};
 use naive_control::sim::{SimConfig, TrajectoryRecorder};
 use naive_control::tuning::{tune, Objective, TuneRequest};
+use std::cell::RefCell;
 use std::io::{IsTerminal, Write};
+use std::rc::Rc;
 
 /// Run one command.
 pub fn run(cli: Cli) -> Result<()> {
@@ -41,16 +47,26 @@ pub fn run(cli: Cli) -> Result<()> {
             run,
             format,
         } => {
-            let signals = SignalOptions {
-                frequency: parse_number("--frequency", &frequency)?,
-                amplitude: parse_number("--amplitude", &amplitude)?,
+            let test: TestId = test.parse()?;
+            let signals = signal_options(test, frequency.as_deref(), amplitude.as_deref())?;
+            let seed = match seed {
+                Some(text) if test != TestId::Noise => {
+                    return Err(ConfigError::Malformed {
+                        what: "--seed",
+                        text,
+                        reason: format!("only the noise test draws random numbers, not '{test}'"),
+                    }
+                    .into())
+                }
+                Some(text) => parse_seed(&text)?,
+                None => 0,
             };
             sweep(
-                &test,
+                test,
                 &selection,
                 values.as_deref(),
                 m0.as_deref(),
-                &seed,
+                seed,
                 &signals,
                 &run,
                 format,
@@ -68,7 +84,7 @@ pub fn run(cli: Cli) -> Result<()> {
             svg,
         } => {
             let overrides = overrides(config.as_deref(), &set)?;
-            simulate(&controller, &q1, &q2, &overrides, &run, every, format, svg)
+            simulate(&controller, &q1, &q2, &overrides, &run, &every, format, svg)
         }
         Command::Reproduce { out, run } => reproduce_command(out, &run),
         Command::Tune {
@@ -94,11 +110,98 @@ pub fn run(cli: Cli) -> Result<()> {
                 format,
             };
             match (controller, all) {
+                (Some(_), false) if out.is_some() => Err(ConfigError::Malformed {
+                    what: "--out",
+                    text: out.unwrap_or_default().display().to_string(),
+                    reason: "only tune --all writes files; one tuning prints to stdout".into(),
+                }
+                .into()),
                 (Some(id), false) => tune_one(&id, &overrides, &settings),
-                _ => tune_every(&overrides, &settings, &out),
+                _ => tune_every(
+                    &overrides,
+                    &settings,
+                    out.as_deref()
+                        .unwrap_or(naive_control::report::default_out_dir()),
+                ),
             }
         }
     }
+}
+
+/// The signals of a response test; `--frequency` and `--amplitude` are refused where the test
+/// has no signal they would shape.
+fn signal_options(
+    test: TestId,
+    frequency: Option<&str>,
+    amplitude: Option<&str>,
+) -> Result<SignalOptions> {
+    let mut signals = SignalOptions::default();
+    let sine = matches!(test, TestId::DisturbanceSine | TestId::CommandSine);
+    let unused = |flag: &'static str, text: &str, takes: &str| ConfigError::Malformed {
+        what: flag,
+        text: text.to_string(),
+        reason: format!("only {takes} take {flag}, not '{test}'"),
+    };
+    if let Some(text) = frequency {
+        if !sine {
+            return Err(unused("--frequency", text, "disturbance-sine and command-sine").into());
+        }
+        signals.frequency = parse_number("--frequency", text)?;
+    }
+    if let Some(text) = amplitude {
+        if !test.follows_a_command() {
+            return Err(unused("--amplitude", text, "command-step and command-sine").into());
+        }
+        signals.amplitude = parse_number("--amplitude", text)?;
+    }
+    Ok(signals)
+}
+
+fn parse_seed(text: &str) -> Result<u64> {
+    Ok(text.trim().parse().map_err(|_| ConfigError::Malformed {
+        what: "--seed",
+        text: text.to_string(),
+        reason: "not an integer in [0, 18446744073709551615]".into(),
+    })?)
+}
+
+/// The work limits of `--max-steps` and `--max-memory`.
+fn work_limits(run: &RunOptions) -> Result<WorkLimits> {
+    let positive = |what: &'static str, text: &str, unit: &str| -> Result<f64> {
+        let value = parse_number(what, text)?;
+        if value <= 0.0 {
+            return Err(ConfigError::OutOfRange {
+                name: what.into(),
+                value,
+                allowed: format!("(0, inf) {unit}"),
+            }
+            .into());
+        }
+        Ok(value)
+    };
+    Ok(WorkLimits {
+        max_steps: positive("--max-steps", &run.max_steps, "RK4 steps")?,
+        max_bytes: positive("--max-memory", &run.max_memory, "GiB")? * 1024.0 * 1024.0 * 1024.0,
+    })
+}
+
+/// Work above this many steps is long enough to say so before it starts.
+const LONG_WORK_STEPS: f64 = 1e9;
+
+/// Refuse `work` beyond the limits of `run`; announce long work on stderr when no progress bar
+/// shows it (stderr is not a terminal).
+fn admit(work: &Work, run: &RunOptions) -> Result<()> {
+    let limits = work_limits(run)?;
+    limits.check(work)?;
+    if work.steps >= LONG_WORK_STEPS && !std::io::stderr().is_terminal() {
+        eprintln!(
+            "estimate: up to {} RK4 steps (every run counted to the horizon; most stop earlier) and {} of memory; limit {} steps (--max-steps)",
+            format_number(work.steps),
+            gib(work.peak_bytes),
+            format_number(limits.max_steps)
+        );
+    }
+    Ok(())
 }
 
 fn sim_config(run: &RunOptions) -> Result<SimConfig> {
@@ -113,22 +216,28 @@ fn sim_config(run: &RunOptions) -> Result<SimConfig> {
 fn overrides(config: Option<&std::path::Path>, set: &[String]) -> Result<Vec<Override>> {
     let mut all = match config {
         Some(path) => {
-            let text = std::fs::read_to_string(path).map_err(|e| ConfigError::Malformed {
+            let text = std::fs::read_to_string(path).map_err(|e| ConfigError::Unreadable {
                 what: "--config file",
-                text: path.display().to_string(),
+                path: path.display().to_string(),
                 reason: e.to_string(),
             })?;
             overrides_from_toml(&text).map_err(|e| ConfigError::Malformed {
                 what: "--config file",
                 text: path.display().to_string(),
-                reason: e.to_string(),
+                reason: match e {
+                    ConfigError::Malformed { reason, .. } => reason,
+                    other => other.to_string(),
+                },
             })?
         }
         None => Vec::new(),
     };
-    for item in set {
-        all.push(item.parse::<Override>()?);
-    }
+    let given: Vec<Override> = set
+        .iter()
+        .map(|item| item.parse::<Override>())
+        .collect::<Result<_, _>>()?;
+    check_no_repeats(&given)?;
+    all.extend(given);
     Ok(all)
 }
 
@@ -197,25 +306,13 @@ fn nominal(selection: &Selection, run: &RunOptions, format: Option<StudyFormat>)
         selected_controllers(selection, ControllerId::TABLE1)?,
         config,
     );
+    admit(&study.work()?, run)?;
     print_study(&study, "nominal", format)
 }
 
 /// A comma-separated list of numbers, each checked.
 fn parse_list(what: &'static str, text: &str) -> Result<Vec<f64>> {
-    let items: Vec<&str> = text
-        .split(',')
-        .map(str::trim)
-        .filter(|s| !s.is_empty())
-        .collect();
-    if items.is_empty() {
-        return Err(ConfigError::Malformed {
-            what,
-            text: text.to_string(),
-            reason: "the list is empty".into(),
-        }
-        .into());
-    }
-    Ok(items
+    Ok(list_items(what, text)?
         .into_iter()
         .map(|item| parse_number(what, item))
         .collect::<Result<Vec<_>, _>>()?)
@@ -223,24 +320,18 @@ fn parse_list(what: &'static str, text: &str) -> Result<Vec<f64>> {
 
 #[allow(clippy::too_many_arguments)]
 fn sweep(
-    test: &str,
+    test: TestId,
     selection: &Selection,
     values: Option<&str>,
     m0: Option<&str>,
-    seed: &str,
+    seed: u64,
     signals: &SignalOptions,
     run: &RunOptions,
     format: Option<StudyFormat>,
 ) -> Result<()> {
-    let test: TestId = test.parse()?;
     let config = sim_config(run)?;
     let values = values.map(|v| parse_list("--values", v)).transpose()?;
     let m0 = m0.map(|v| parse_list("--m0", v)).transpose()?;
-    let seed: u64 = seed.trim().parse().map_err(|_| ConfigError::Malformed {
-        what: "--seed",
-        text: seed.to_string(),
-        reason: "not a non-negative integer".into(),
-    })?;
     let study = test.study_with(
         selected_controllers(selection, ControllerId::SUITE)?,
         config,
@@ -249,6 +340,7 @@ fn sweep(
         seed,
         signals,
     )?;
+    admit(&study.work()?, run)?;
     print_study(&study, test.as_str(), format)
 }
 
@@ -268,6 +360,12 @@ fn print_study(study: &Study, what: &str, format: Option<StudyFormat>) -> Result
     }
 }
 
+/// The most rows `simulate` writes as CSV (about 4 GB) or holds for JSON.
+const MAX_CSV_ROWS: f64 = 2e7;
+const MAX_JSON_ROWS: f64 = 2e6;
+/// The most points a `--svg` plot keeps: a longer run is thinned further for the figure.
+const MAX_PLOT_POINTS: u64 = 100_000;
+
 #[allow(clippy::too_many_arguments)]
 fn simulate(
     controller: &str,
@@ -275,7 +373,7 @@ fn simulate(
     q2: &str,
     overrides: &[Override],
     run: &RunOptions,
-    every: u64,
+    every: &str,
     format: TrajectoryFormat,
     svg: Option<std::path::PathBuf>,
 ) -> Result<()> {
@@ -283,55 +381,207 @@ fn simulate(
     let id: ControllerId = controller.parse()?;
     let q10 = parse_number("--q1", q1)?;
     let q20 = parse_number("--q2", q2)?;
-    if every == 0 {
-        return Err(ConfigError::OutOfRange {
-            name: "--every".into(),
-            value: 0.0,
-            allowed: "an integer ≥ 1".into(),
-        }
-        .into());
-    }
+    let every: u64 = every
+        .trim()
+        .parse()
+        .ok()
+        .filter(|&n| n >= 1)
+        .ok_or_else(|| ConfigError::Malformed {
+            what: "--every",
+            text: every.to_string(),
+            reason: "not an integer ≥ 1".into(),
+        })?;
     let law = build_controllers(&[id], overrides)?.remove(0);
-    let expected = (config.horizon / config.dt) as usize;
-    const MAX_ROWS: usize = 20_000_000;
-    if expected / every as usize > MAX_ROWS {
+    let work = single_run(&law, &config)?;
+    let rows = work.steps / every as f64;
+    let max_rows = match format {
+        TrajectoryFormat::Csv => MAX_CSV_ROWS,
+        TrajectoryFormat::Json => MAX_JSON_ROWS,
+    };
+    if rows > max_rows {
         return Err(ConfigError::OutOfRange {
             name: "--every".into(),
             value: every as f64,
             allowed: format!(
-                "at least {} for {} steps (at most {MAX_ROWS} output rows)",
-                expected / MAX_ROWS + 1,
-                expected
+                "at least {} for up to {} steps (at most {} output rows{})",
+                (work.steps / max_rows).ceil(),
+                format_number(work.steps),
+                format_number(max_rows),
+                match format {
+                    TrajectoryFormat::Json => "; CSV streams up to ten times more",
+                    TrajectoryFormat::Csv => "",
+                }
             ),
         }
         .into());
     }
-    let mut recorder = TrajectoryRecorder::new(every, expected);
-    let result = run_observed(
-        &DoubleIntegrator::nominal(),
-        &law,
-        &config,
-        [q10, q20],
-        &mut recorder,
-    );
-    let trajectory = recorder.finish();
     if let Some(path) = &svg {
+        check_output_file("--svg", path)?;
+    }
+    admit(&work, run)?;
+    let plot_stride = (rows as u64) / MAX_PLOT_POINTS + 1;
+    let plot = svg.as_ref().map(|_| PlotRows::new(plot_stride));
+    let (result, plot) = match format {
+        TrajectoryFormat::Csv => {
+            let stream = Rc::new(RefCell::new(CsvStream {
+                out: std::io::BufWriter::new(std::io::stdout()),
+                line: String::new(),
+                header_written: false,
+                error: None,
+                plot,
+            }));
+            let sink = Rc::clone(&stream);
+            let mut recorder =
+                TrajectoryRecorder::streaming(every, move |row| sink.borrow_mut().row(row));
+            let result = run_observed(
+                &DoubleIntegrator::nominal(),
+                &law,
+                &config,
+                [q10, q20],
+                &mut recorder,
+            );
+            drop(recorder);
+            let mut stream = stream.borrow_mut();
+            stream.finish()?;
+            (result, stream.plot.take())
+        }
+        TrajectoryFormat::Json => {
+            let mut recorder = TrajectoryRecorder::new(every, rows as usize);
+            let result = run_observed(
+                &DoubleIntegrator::nominal(),
+                &law,
+                &config,
+                [q10, q20],
+                &mut recorder,
+            );
+            let trajectory = recorder.finish();
+            let plot = plot.map(|mut p| {
+                for i in 0..trajectory.len() {
+                    p.keep(&trajectory.row(i));
+                }
+                p
+            });
+            print(&render::trajectory_json(
+                &law,
+                &config,
+                &result,
+                &trajectory,
+            )?)?;
+            (result, plot)
+        }
+    };
+    if let (Some(path), Some(plot)) = (&svg, plot) {
         let title = format!(
             "{} ({id}) from ({q10}, {q20}): {}",
             id.properties().name,
             result.outcome
         );
-        naive_control::report::trajectory_plot::draw_trajectory(path, &title, &trajectory)?;
+        naive_control::report::trajectory_plot::draw_trajectory(path, &title, &plot.finish())?;
     }
     eprintln!("{id} from ({q10}, {q20}): {}", result.outcome);
-    match format {
-        TrajectoryFormat::Csv => print(&render::trajectory_csv(&trajectory)),
-        TrajectoryFormat::Json => print(&render::trajectory_json(
-            &law,
-            &config,
-            &result,
-            &trajectory,
-        )?),
+    Ok(())
+}
+
+/// The rows of a `--svg` figure: every `stride`-th row handed to it, and the last.
+struct PlotRows {
+    stride: u64,
+    seen: u64,
+    kept: Trajectory,
+    /// the latest row not kept (at most one)
+    last: Trajectory,
+}
+
+impl PlotRows {
+    fn new(stride: u64) -> Self {
+        PlotRows {
+            stride,
+            seen: 0,
+            kept: Trajectory::default(),
+            last: Trajectory::default(),
+        }
+    }
+
+    fn keep(&mut self, row: &Row<'_>) {
+        self.last.clear();
+        if self.seen.is_multiple_of(self.stride) {
+            self.kept.push(row);
+        } else {
+            self.last.push(row);
+        }
+        self.seen += 1;
+    }
+
+    fn finish(mut self) -> Trajectory {
+        if !self.last.is_empty() {
+            self.kept.push(&self.last.row(0));
+        }
+        self.kept
+    }
+}
+
+/// CSV rows written to stdout as a run records them; the first write error is kept and stops
+/// the writing (a closed pipe ends the output quietly).
+struct CsvStream {
+    out: std::io::BufWriter<std::io::Stdout>,
+    line: String,
+    header_written: bool,
+    error: Option<std::io::Error>,
+    plot: Option<PlotRows>,
+}
+
+impl CsvStream {
+    fn row(&mut self, row: &Row<'_>) {
+        if let Some(plot) = self.plot.as_mut() {
+            plot.keep(row);
+        }
+        if self.error.is_some() {
+            return;
+        }
+        self.line.clear();
+        if !self.header_written {
+            self.line
+                .push_str(&render::trajectory_csv_header(row.controller.len()));
+            self.header_written = true;
+        }
+        render::trajectory_csv_row(&mut self.line, row);
+        if let Err(e) = self.out.write_all(self.line.as_bytes()) {
+            self.error = Some(e);
+        }
+    }
+
+    fn finish(&mut self) -> Result<()> {
+        let flushed = match self.error.take() {
+            Some(e) => Err(e),
+            None => self.out.flush(),
+        };
+        match flushed {
+            Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+            other => other.context("cannot write to standard output"),
+        }
+    }
+}
+
+/// Refuse an output file whose folder does not exist, or that names a folder.
+fn check_output_file(flag: &'static str, path: &std::path::Path) -> Result<()> {
+    let parent = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(std::path::Path::new("."));
+    let reason = if !parent.is_dir() {
+        Some("its folder does not exist (create it first)")
+    } else if path.is_dir() {
+        Some("it is a folder")
+    } else {
+        None
+    };
+    match reason {
+        Some(reason) => Err(ConfigError::Malformed {
+            what: flag,
+            text: path.display().to_string(),
+            reason: reason.into(),
+        }
+        .into()),
+        None => Ok(()),
     }
 }
 
@@ -341,6 +591,7 @@ fn reproduce_command(out: std::path::PathBuf, run: &RunOptions) -> Result<()> {
         out_dir: out.clone(),
         config,
     };
+    admit(&reproduce_work(&options)?, run)?;
     let total: usize = naive_control::report::sections()
         .iter()
         .map(|s| s.run_count())
@@ -394,34 +645,19 @@ impl TuneSettings<'_> {
             .budget
             .trim()
             .parse()
-            .map_err(|_| ConfigError::Malformed {
+            .ok()
+            .filter(|&b| b > 0)
+            .ok_or_else(|| ConfigError::Malformed {
                 what: "--budget",
                 text: self.budget.to_string(),
                 reason: "not a positive integer".into(),
             })?;
-        let seed: u64 = self
-            .seed
-            .trim()
-            .parse()
-            .map_err(|_| ConfigError::Malformed {
-                what: "--seed",
-                text: self.seed.to_string(),
-                reason: "not a non-negative integer".into(),
-            })?;
-        let free = self.params.map(|p| {
-            p.split(',')
-                .map(|s| s.trim().to_string())
-                .filter(|s| !s.is_empty())
-                .collect::<Vec<_>>()
-        });
-        if free.as_ref().is_some_and(|f| f.is_empty()) {
-            return Err(ConfigError::Malformed {
-                what: "--params",
-                text: self.params.unwrap_or_default().to_string(),
-                reason: "the list is empty".into(),
-            }
-            .into());
-        }
+        let seed = parse_seed(self.seed)?;
+        let free = self
+            .params
+            .map(|p| list_items("--params", p))
+            .transpose()?
+            .map(|items| items.into_iter().map(str::to_string).collect());
         Ok(TuneRequest {
             id,
             base,
@@ -471,6 +707,7 @@ fn tune_one(id: &str, overrides: &[Override], settings: &TuneSettings<'_>) -> Re
         .into());
     }
     let request = settings.request(id, overrides)?;
+    admit(&naive_control::tuning::work(&request)?, settings.run)?;
     let bar = evaluation_progress(request.budget, &format!("tune {id}"));
     let started = std::time::Instant::now();
     let result = tune(&request, &|| bar.inc(1))?;
@@ -495,6 +732,10 @@ fn tune_every(
         .iter()
         .map(|&id| settings.request(id, overrides))
         .collect::<Result<Vec<_>>>()?;
+    let work = requests.iter().try_fold(Work::default(), |sum, r| {
+        naive_control::tuning::work(r).map(|w| sum.then(w))
+    })?;
+    admit(&work, settings.run)?;
     let total = requests.iter().map(|r| r.budget).sum();
     let bar = evaluation_progress(total, "tune --all");
     let started = std::time::Instant::now();

@@ -4,7 +4,7 @@ use anyhow::Result;
 use naive_control::control::{AnyController, ControllerId, SettlingBehaviour};
 use naive_control::experiment::StudyResult;
 use naive_control::report::paper::table1_row;
-use naive_control::sim::{RunResult, SimConfig, Trajectory};
+use naive_control::sim::{Row, RunResult, SimConfig, Trajectory};
 use naive_control::tuning::TuneResult;
 use serde_json::json;
 use std::fmt::Write;
@@ -142,12 +142,22 @@ pub fn study_table(result: &StudyResult) -> String {
             "family"
         }
     );
+    let mut changed = false;
     for c in &result.controllers {
-        let paper =
-            c.id.parse::<ControllerId>()
-                .ok()
-                .and_then(table1_row)
-                .and_then(|r| r.nast);
+        // The paper's NAST is for its own tuning: beside a changed law it would mislead.
+        let id = c.id.parse::<ControllerId>().ok();
+        let as_published = id.is_some_and(|id| {
+            c.integrator.is_none()
+                && id
+                    .nominal_params()
+                    .iter()
+                    .all(|(name, value)| c.params.get(name) == Some(&value))
+        });
+        changed |= !as_published;
+        let paper = id
+            .filter(|_| as_published)
+            .and_then(table1_row)
+            .and_then(|r| r.nast);
         // a law wrapped in the ad hoc integrator shows its gain: `pd+I0.05`
         let name = match c.integrator {
             Some(gain) => format!("{}+I{gain}", c.id),
@@ -170,7 +180,11 @@ pub fn study_table(result: &StudyResult) -> String {
                     if p.chattering_runs > 0 { " !" } else { "" }
                 ),
                 if result.test == "nominal" {
-                    opt(paper, 2)
+                    if as_published {
+                        opt(paper, 2)
+                    } else {
+                        "(changed)".to_string()
+                    }
                 } else if driven {
                     opt(p.max_steady_state_error, 4)
                 } else {
@@ -192,6 +206,12 @@ pub fn study_table(result: &StudyResult) -> String {
         "NAST: the largest settling time over the runs, — unless all settle. `!`: chattering above {} sign changes/s.",
         result.chattering_threshold
     );
+    if changed && result.test == "nominal" {
+        let _ = writeln!(
+            out,
+            "paper NAST: the paper's figure for its own tuning, not shown for a controller changed with --set or --integrator."
+        );
+    }
     if driven {
         let _ = writeln!(
             out,
@@ -217,7 +237,7 @@ pub fn study_csv(result: &StudyResult) -> String {
     let mut out = String::from(
         "test,id,value,family,q10,q20,outcome,ast,energy,peak_u,peak_command,chattering,end_time,steady_state_error\n",
     );
-    let cell = |v: Option<f64>| v.map_or(String::new(), |v| v.to_string());
+    let cell = |v: Option<f64>| v.map_or(String::new(), csv_number);
     for c in &result.controllers {
         for p in &c.points {
             for r in &p.runs {
@@ -243,10 +263,10 @@ pub fn study_csv(result: &StudyResult) -> String {
                     r.outcome,
                     cell(r.ast),
                     cell(r.energy),
-                    r.peak_u,
-                    r.peak_command,
-                    r.chattering,
-                    r.end_time,
+                    csv_number(r.peak_u),
+                    csv_number(r.peak_command),
+                    csv_number(r.chattering),
+                    csv_number(r.end_time),
                     cell(r.steady_state_error)
                 );
             }
@@ -255,25 +275,44 @@ pub fn study_csv(result: &StudyResult) -> String {
     out
 }
 
-/// A trajectory as CSV.
-pub fn trajectory_csv(trajectory: &Trajectory) -> String {
+/// The CSV header of a trajectory whose controller has `states` states.
+pub fn trajectory_csv_header(states: usize) -> String {
     let mut out = String::from("t,q1,q2");
-    for k in 0..trajectory.controller_dim {
+    for k in 0..states {
         let _ = write!(out, ",xc{}", k + 1);
     }
     out.push_str(",u,u_applied\n");
-    for i in 0..trajectory.len() {
-        let _ = write!(
-            out,
-            "{},{},{}",
-            trajectory.t[i], trajectory.body[i][0], trajectory.body[i][1]
-        );
-        for v in trajectory.controller_state(i) {
-            let _ = write!(out, ",{v}");
-        }
-        let _ = writeln!(out, ",{},{}", trajectory.command[i], trajectory.applied[i]);
-    }
     out
+}
+
+/// Append one trajectory sample to `out` as a CSV line (non-finite values as empty fields).
+pub fn trajectory_csv_row(out: &mut String, row: &Row<'_>) {
+    let _ = write!(
+        out,
+        "{},{},{}",
+        csv_number(row.t),
+        csv_number(row.body[0]),
+        csv_number(row.body[1])
+    );
+    for &v in row.controller {
+        let _ = write!(out, ",{}", csv_number(v));
+    }
+    let _ = writeln!(
+        out,
+        ",{},{}",
+        csv_number(row.command),
+        csv_number(row.applied)
+    );
+}
+
+/// A number in a CSV cell: as written, or an empty field when not finite (JSON writes `null`
+/// for the same values).
+fn csv_number(v: f64) -> String {
+    if v.is_finite() {
+        naive_control::params::format_number(v)
+    } else {
+        String::new()
+    }
 }
 
 /// A trajectory and its run's metrics as JSON.

@@ -25,7 +25,7 @@ pub enum ConfigError {
         known: String,
     },
     /// A value outside the range that keeps the law valid.
-    #[error("{name} = {value} is out of range: {allowed}")]
+    #[error("{name} = {} is out of range: {allowed}", crate::params::format_number(*.value))]
     OutOfRange {
         /// qualified parameter name, e.g. `pd.k1` or `dt`
         name: String,
@@ -42,6 +42,26 @@ pub enum ConfigError {
         /// the text given
         text: String,
         /// why it does not parse
+        reason: String,
+    },
+    /// Work far beyond the machine: refused before it starts.
+    #[error("this would take up to {estimate}, more than the limit of {limit}: raise it with {flag}, or ask for less (a larger --dt, a shorter --horizon, fewer controllers or values)")]
+    TooMuchWork {
+        /// the estimate, with its unit
+        estimate: String,
+        /// the limit, with its unit
+        limit: String,
+        /// the flag that raises the limit
+        flag: &'static str,
+    },
+    /// A file that cannot be read.
+    #[error("cannot read {what} '{path}': {reason}")]
+    Unreadable {
+        /// what was being read
+        what: &'static str,
+        /// the path given
+        path: String,
+        /// why
         reason: String,
     },
     /// A controller whose design step (e.g. a Riccati equation) has no valid solution.

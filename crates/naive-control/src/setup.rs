@@ -56,22 +56,72 @@ pub fn parse_controller_list(list: Option<&str>) -> Result<Vec<ControllerId>, Co
     parse_controller_list_or(list, ControllerId::TABLE1)
 }
 
-/// Parse a comma-separated list of controller ids (`None` or empty: `default`).
+/// Parse a comma-separated list of controller ids (`None`: `default`). An empty list or an
+/// empty item is refused: it would otherwise silently mean "the default" or be skipped.
 pub fn parse_controller_list_or(
     list: Option<&str>,
     default: &[ControllerId],
 ) -> Result<Vec<ControllerId>, ConfigError> {
-    let Some(list) = list.filter(|l| !l.trim().is_empty()) else {
+    let Some(list) = list else {
         return Ok(default.to_vec());
     };
     let mut ids = Vec::new();
-    for item in list.split(',') {
+    for item in list_items("--controllers", list)? {
         let id: ControllerId = item.parse()?;
         if !ids.contains(&id) {
             ids.push(id);
         }
     }
     Ok(ids)
+}
+
+/// The trimmed items of a comma-separated list given for `what`; refuses an empty list and an
+/// empty item (`1,,2`), naming its position.
+pub fn list_items<'a>(what: &'static str, text: &'a str) -> Result<Vec<&'a str>, ConfigError> {
+    let malformed = |reason: String| ConfigError::Malformed {
+        what,
+        text: text.to_string(),
+        reason,
+    };
+    if text.trim().is_empty() {
+        return Err(malformed("the list is empty".into()));
+    }
+    let items: Vec<&str> = text.split(',').map(str::trim).collect();
+    if let Some(k) = items.iter().position(|s| s.is_empty()) {
+        return Err(malformed(format!(
+            "item {} of {} is empty",
+            k + 1,
+            items.len()
+        )));
+    }
+    Ok(items)
+}
+
+/// Refuse two overrides of the same parameter of the same controller: which one should win?
+pub fn check_no_repeats(overrides: &[Override]) -> Result<(), ConfigError> {
+    for (k, o) in overrides.iter().enumerate() {
+        if let Some(first) = overrides[..k]
+            .iter()
+            .find(|p| p.controller == o.controller && p.param == o.param)
+        {
+            return Err(ConfigError::Malformed {
+                what: "--set item",
+                text: format!(
+                    "{}.{}={}",
+                    o.controller,
+                    o.param,
+                    crate::params::format_number(o.value)
+                ),
+                reason: format!(
+                    "{}.{} is already set (to {}); give each parameter once",
+                    o.controller,
+                    o.param,
+                    crate::params::format_number(first.value)
+                ),
+            });
+        }
+    }
+    Ok(())
 }
 
 /// Build `ids` with `overrides` applied; an override naming a controller that is not in `ids`
@@ -151,6 +201,24 @@ mod tests {
             vec![ControllerId::Pd, ControllerId::ContinuousSlidingMode]
         );
         assert!(parse_controller_list(Some("pd,nope")).is_err());
+        for bad in ["", " ", "pd,,csmc", "pd,"] {
+            let error = parse_controller_list(Some(bad)).unwrap_err().to_string();
+            assert!(error.contains("empty"), "{bad}: {error}");
+        }
+    }
+
+    #[test]
+    fn a_parameter_set_twice_is_refused() {
+        let twice: Vec<Override> = ["pd.k1=1", "pd.k2=2", "pd.k1=3"]
+            .iter()
+            .map(|s| s.parse().unwrap())
+            .collect();
+        let error = check_no_repeats(&twice).unwrap_err().to_string();
+        assert!(
+            error.contains("pd.k1=3") && error.contains("already set (to 1)"),
+            "{error}"
+        );
+        assert!(check_no_repeats(&twice[..2]).is_ok());
     }
 }
 
@@ -169,9 +237,15 @@ pub fn overrides_from_toml(text: &str) -> Result<Vec<Override>, ConfigError> {
         text: String::new(),
         reason,
     };
-    let table: toml::Table = text
-        .parse()
-        .map_err(|e: toml::de::Error| malformed(e.message().to_string()))?;
+    let table: toml::Table = text.parse().map_err(|e: toml::de::Error| {
+        let place = e.span().map_or(String::new(), |span| {
+            let before = &text[..span.start.min(text.len())];
+            let line = before.matches('\n').count() + 1;
+            let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+            format!("line {line}, column {column}: ")
+        });
+        malformed(format!("{place}{}", e.message().trim()))
+    })?;
     let mut overrides = Vec::new();
     for (id, params) in &table {
         let controller: ControllerId = id.parse()?;

@@ -5,9 +5,13 @@ mod initial;
 pub mod mirror;
 mod results;
 pub mod suite;
+mod work;
 
 pub use initial::{initial_conditions, INITIAL_COUNT, INITIAL_RADIUS};
 pub use results::{ControllerResult, PointResult, RunRecord, StudyResult};
+pub use work::{
+    check_run, gib, run_steps, single_run, Work, WorkLimits, DEFAULT_MAX_BYTES, DEFAULT_MAX_STEPS,
+};
 
 use crate::control::{AnyController, Controller, LawVisitor};
 use crate::metrics::{step_info, StepInfo};

@@ -7,7 +7,8 @@ use super::{initial_conditions, Condition, Study};
 use crate::actuator::{ActuatorChain, Backlash, DeadZone, RateLimit};
 use crate::control::AnyController;
 use crate::error::ConfigError;
-use crate::plant::{DoubleIntegrator, FlexibleAppendage, PlantModel};
+use crate::params::format_number;
+use crate::plant::{DoubleIntegrator, FlexibleAppendage, PlantModel, MAX_RATE_STEP};
 use crate::sim::{Signal, SimConfig};
 use std::fmt;
 use std::str::FromStr;
@@ -326,6 +327,14 @@ impl TestId {
         signals: &SignalOptions,
     ) -> Result<Study, ConfigError> {
         let grid: Vec<f64> = values.map_or_else(|| self.default_grid(), <[f64]>::to_vec);
+        let listed = |values: Option<&[f64]>| {
+            values
+                .unwrap_or_default()
+                .iter()
+                .map(|&v| format_number(v))
+                .collect::<Vec<_>>()
+                .join(",")
+        };
         if values.is_some() && grid.is_empty() {
             return Err(ConfigError::Malformed {
                 what: "--values",
@@ -336,14 +345,14 @@ impl TestId {
         if !self.has_grid() && values.is_some() {
             return Err(ConfigError::Malformed {
                 what: "--values",
-                text: String::new(),
+                text: listed(values),
                 reason: format!("the {} test has no grid", self.as_str()),
             });
         }
         if m0.is_some() && self != TestId::Appendage {
             return Err(ConfigError::Malformed {
                 what: "--m0",
-                text: String::new(),
+                text: listed(m0),
                 reason: format!(
                     "only the appendage test takes --m0, not '{}'",
                     self.as_str()
@@ -379,6 +388,7 @@ impl TestId {
         }
         for c in &conditions {
             c.env.validate(&config)?;
+            self.check_resolved(c, &config)?;
         }
         Ok(Study {
             test: self.as_str().to_string(),
@@ -391,6 +401,37 @@ impl TestId {
             } else {
                 initial_conditions().to_vec()
             },
+        })
+    }
+}
+
+impl TestId {
+    /// Refuse a condition whose plant moves faster than the step resolves (see
+    /// [`MAX_RATE_STEP`]): its numbers would be the integrator's, not the plant's.
+    fn check_resolved(self, condition: &Condition, config: &SimConfig) -> Result<(), ConfigError> {
+        let rate = condition.plant.fastest_rate();
+        if rate * config.dt <= MAX_RATE_STEP {
+            return Ok(());
+        }
+        let name = match condition.family {
+            Some((family, value)) => format!(
+                "{} {} (with {family} = {})",
+                self.as_str(),
+                self.parameter().unwrap_or("value"),
+                format_number(value)
+            ),
+            None => format!("{} {}", self.as_str(), self.parameter().unwrap_or("value")),
+        };
+        Err(ConfigError::OutOfRange {
+            name,
+            value: condition.value.unwrap_or(f64::NAN),
+            allowed: format!(
+                "a plant whose fastest mode the step resolves, |λ|·dt ≤ {MAX_RATE_STEP}: here \
+                 |λ| = {} rad/s, at most {} for dt = {} s",
+                format_number(rate),
+                format_number(MAX_RATE_STEP / config.dt),
+                format_number(config.dt)
+            ),
         })
     }
 }

@@ -92,6 +92,23 @@ impl DoubleIntegrator {
     pub fn mass(&self) -> f64 {
         self.mass
     }
+
+    /// The magnitude of the fastest pole of `1/(s² + a1·s + a0)`, rad/s (infinite when a
+    /// coefficient overflowed).
+    pub fn fastest_rate(&self) -> f64 {
+        let half = 0.5 * self.a1;
+        let discriminant = half * half - self.a0;
+        let rate = if discriminant < 0.0 {
+            self.a0.sqrt()
+        } else {
+            half.abs() + discriminant.sqrt()
+        };
+        if rate.is_nan() {
+            f64::INFINITY
+        } else {
+            rate
+        }
+    }
 }
 
 impl Plant for DoubleIntegrator {

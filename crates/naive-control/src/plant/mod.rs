@@ -61,6 +61,21 @@ pub enum PlantModel {
     Appendage(FlexibleAppendage),
 }
 
+/// The largest `|λ|·dt` the step may take on the plant's fastest mode: RK4 is stable up to
+/// about 2.8, and at 0.5 its error per step is below 3e-4 of the mode's motion (12 steps or
+/// more per period of an oscillation).
+pub const MAX_RATE_STEP: f64 = 0.5;
+
+impl PlantModel {
+    /// The magnitude of the plant's fastest mode, rad/s.
+    pub fn fastest_rate(&self) -> f64 {
+        match self {
+            PlantModel::Rigid(p) => p.fastest_rate(),
+            PlantModel::Appendage(p) => p.fastest_rate(),
+        }
+    }
+}
+
 impl Default for PlantModel {
     fn default() -> Self {
         PlantModel::Rigid(DoubleIntegrator::nominal())

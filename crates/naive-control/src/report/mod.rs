@@ -17,9 +17,9 @@ pub mod trajectory_plot;
 pub mod tuning;
 
 use crate::control::{AnyController, ControllerId};
-use crate::error::OutputError;
+use crate::error::{ConfigError, OutputError};
 use crate::experiment::suite::TestId;
-use crate::experiment::{run_study_with_progress, Study};
+use crate::experiment::{run_steps, run_study_with_progress, Study, Work, INITIAL_COUNT};
 use crate::sim::SimConfig;
 use phase::{draw_phase_figure, record_portraits, PhasePortrait};
 use std::path::{Path, PathBuf};
@@ -53,6 +53,9 @@ pub trait Section: Sync {
     fn title(&self) -> &'static str;
     /// How many simulation runs it makes (for progress).
     fn run_count(&self) -> usize;
+    /// An upper bound on its cost (see [`crate::experiment::Work`]), checked before anything
+    /// runs.
+    fn work(&self, options: &ReproduceOptions) -> Result<Work, ConfigError>;
     /// Run its studies and write its files.
     fn write(
         &self,
@@ -69,6 +72,13 @@ pub fn sections() -> Vec<Box<dyn Section>> {
         Box::new(table3::ResponseSection),
         Box::new(tuning::TuningSection),
     ]
+}
+
+/// An upper bound on the cost of the whole report (see [`crate::experiment::Work`]).
+pub fn reproduce_work(options: &ReproduceOptions) -> Result<Work, ConfigError> {
+    sections()
+        .iter()
+        .try_fold(Work::default(), |sum, s| Ok(sum.then(s.work(options)?)))
 }
 
 /// Run every section and write the report, ending with `index.md`.
@@ -133,15 +143,25 @@ pub const PHASE_FIGURES: [(&str, &[ControllerId]); 3] = [
 pub struct NominalSection;
 
 fn nominal_controllers() -> Result<Vec<AnyController>, OutputError> {
+    table1_controllers().map_err(|e| OutputError::Serialize {
+        what: "the paper's controllers".into(),
+        reason: e.to_string(),
+    })
+}
+
+fn table1_controllers() -> Result<Vec<AnyController>, ConfigError> {
     ControllerId::TABLE1
         .iter()
-        .map(|id| {
-            id.build_nominal().map_err(|e| OutputError::Serialize {
-                what: id.to_string(),
-                reason: e.to_string(),
-            })
-        })
+        .map(|id| id.build_nominal())
         .collect()
+}
+
+/// The suite's controllers: those of [`ControllerId::SUITE`] among the paper's thirteen.
+fn suite_controllers() -> Result<Vec<AnyController>, ConfigError> {
+    Ok(table1_controllers()?
+        .into_iter()
+        .filter(|c| ControllerId::SUITE.contains(&c.id()))
+        .collect())
 }
 
 impl Section for NominalSection {
@@ -152,6 +172,25 @@ impl Section for NominalSection {
     fn run_count(&self) -> usize {
         // the study, the same at dt/2, and the portraits
         3 * ControllerId::TABLE1.len() * crate::experiment::INITIAL_COUNT
+    }
+
+    fn work(&self, options: &ReproduceOptions) -> Result<Work, ConfigError> {
+        let controllers = table1_controllers()?;
+        let half_config = SimConfig {
+            dt: options.config.dt / 2.0,
+            ..options.config
+        };
+        let portraits: f64 = controllers
+            .iter()
+            .map(|c| INITIAL_COUNT as f64 * run_steps(c, &options.config))
+            .sum();
+        Ok(Study::nominal(controllers.clone(), options.config)
+            .work()?
+            .then(Study::nominal(controllers, half_config).work()?)
+            .then(Work {
+                steps: portraits,
+                peak_bytes: 0.0,
+            }))
     }
 
     fn write(
@@ -277,16 +316,27 @@ impl Section for StabilizationSection {
         per_point * (points + 1)
     }
 
+    fn work(&self, options: &ReproduceOptions) -> Result<Work, ConfigError> {
+        let controllers = suite_controllers()?;
+        TestId::ALL.iter().try_fold(
+            Study::nominal(controllers.clone(), options.config).work()?,
+            |sum, test| {
+                let study = test.study(controllers.clone(), options.config, None, None, 0)?;
+                Ok(sum.then(study.work()?))
+            },
+        )
+    }
+
     fn write(
         &self,
         options: &ReproduceOptions,
         on_run: &(dyn Fn() + Sync),
     ) -> Result<SectionSummary, OutputError> {
         let dir = &options.out_dir;
-        let controllers: Vec<AnyController> = nominal_controllers()?
-            .into_iter()
-            .filter(|c| ControllerId::SUITE.contains(&c.id()))
-            .collect();
+        let controllers = suite_controllers().map_err(|e| OutputError::Serialize {
+            what: "the suite's controllers".into(),
+            reason: e.to_string(),
+        })?;
         let nominal =
             run_study_with_progress(&Study::nominal(controllers.clone(), options.config), on_run);
         let mut sweeps = std::collections::BTreeMap::new();

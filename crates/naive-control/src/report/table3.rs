@@ -25,10 +25,11 @@ use super::output;
 use super::response_plot::{draw_responses, ResponseLine};
 use super::{ReproduceOptions, Section, SectionSummary};
 use crate::control::{AnyController, ControllerId};
-use crate::error::OutputError;
+use crate::error::{ConfigError, OutputError};
 use crate::experiment::suite::TestId;
 use crate::experiment::{
-    run_condition_observed, run_study_with_progress, PointResult, Study, StudyResult, INITIAL_COUNT,
+    run_condition_observed, run_study_with_progress, PointResult, Study, StudyResult, Work,
+    INITIAL_COUNT,
 };
 use crate::rating::Grade;
 use crate::sim::{SimConfig, TrajectoryRecorder};
@@ -192,21 +193,10 @@ fn integrator_added(
 }
 
 /// The integral version of a suite controller: its own (SPEC §4) or the ad hoc integrator.
-pub fn integral_version(id: ControllerId) -> Result<AnyController, OutputError> {
-    let build = |id: ControllerId| {
-        id.build_nominal().map_err(|e| OutputError::Serialize {
-            what: id.to_string(),
-            reason: e.to_string(),
-        })
-    };
+pub fn integral_version(id: ControllerId) -> Result<AnyController, ConfigError> {
     match id.integral_version() {
-        Some(own) => build(own),
-        None => build(id)?
-            .with_integrator(AD_HOC_GAIN)
-            .map_err(|e| OutputError::Serialize {
-                what: id.to_string(),
-                reason: e.to_string(),
-            }),
+        Some(own) => own.build_nominal(),
+        None => id.build_nominal()?.with_integrator(AD_HOC_GAIN),
     }
 }
 
@@ -360,6 +350,19 @@ fn response(
 pub struct ResponseSection;
 
 impl ResponseSection {
+    /// The suite's controllers and their integral versions.
+    fn controllers() -> Result<(Vec<AnyController>, Vec<AnyController>), ConfigError> {
+        let base = ControllerId::SUITE
+            .iter()
+            .map(|id| id.build_nominal())
+            .collect::<Result<_, _>>()?;
+        let integral = ControllerId::SUITE
+            .iter()
+            .map(|&id| integral_version(id))
+            .collect::<Result<_, _>>()?;
+        Ok((base, integral))
+    }
+
     fn studies(
         controllers: &[AnyController],
         config: &SimConfig,
@@ -393,25 +396,29 @@ impl Section for ResponseSection {
         n * (5 * INITIAL_COUNT + 2) + n / 2 * INITIAL_COUNT
     }
 
+    fn work(&self, options: &ReproduceOptions) -> Result<Work, ConfigError> {
+        let (base, integral) = Self::controllers()?;
+        let mut all = base;
+        all.extend(integral.iter().cloned());
+        TestId::RESPONSE.iter().try_fold(
+            Study::nominal(integral, options.config).work()?,
+            |sum, test| {
+                let study = test.study(all.clone(), options.config, None, None, 0)?;
+                Ok(sum.then(study.work()?))
+            },
+        )
+    }
+
     fn write(
         &self,
         options: &ReproduceOptions,
         on_run: &(dyn Fn() + Sync),
     ) -> Result<SectionSummary, OutputError> {
         let dir = &options.out_dir;
-        let base: Vec<AnyController> = ControllerId::SUITE
-            .iter()
-            .map(|id| {
-                id.build_nominal().map_err(|e| OutputError::Serialize {
-                    what: id.to_string(),
-                    reason: e.to_string(),
-                })
-            })
-            .collect::<Result<_, _>>()?;
-        let integral: Vec<AnyController> = ControllerId::SUITE
-            .iter()
-            .map(|&id| integral_version(id))
-            .collect::<Result<_, _>>()?;
+        let (base, integral) = Self::controllers().map_err(|e| OutputError::Serialize {
+            what: "the suite's controllers".into(),
+            reason: e.to_string(),
+        })?;
         let mut all = base.clone();
         all.extend(integral.iter().cloned());
         let studies = Self::studies(&all, &options.config, on_run)?;

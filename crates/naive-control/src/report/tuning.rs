@@ -6,7 +6,7 @@ use super::output;
 use super::{ReproduceOptions, Section, SectionSummary};
 use crate::control::ControllerId;
 use crate::error::{ConfigError, OutputError};
-use crate::experiment::INITIAL_COUNT;
+use crate::experiment::{Work, INITIAL_COUNT};
 use crate::sim::SimConfig;
 use crate::tuning::{robust_conditions, tune, Figures, ParamValues, TuneRequest, TuneResult};
 use serde::Serialize;
@@ -31,6 +31,14 @@ pub fn tune_all(
             tune(&request, on_evaluation)
         })
         .collect()
+}
+
+/// The request `reproduce` tunes `id` with: the default budget, seed 0.
+fn report_request(id: ControllerId, config: &SimConfig) -> TuneRequest {
+    TuneRequest {
+        config: *config,
+        ..TuneRequest::new(id)
+    }
 }
 
 fn seconds(value: Option<f64>) -> String {
@@ -221,6 +229,14 @@ impl Section for TuningSection {
 
     fn run_count(&self) -> usize {
         ControllerId::TABLE1.len() * crate::tuning::DEFAULT_BUDGET * INITIAL_COUNT
+    }
+
+    fn work(&self, options: &ReproduceOptions) -> Result<Work, ConfigError> {
+        ControllerId::TABLE1
+            .iter()
+            .try_fold(Work::default(), |sum, &id| {
+                Ok(sum.then(crate::tuning::work(&report_request(id, &options.config))?))
+            })
     }
 
     fn write(

@@ -5,7 +5,9 @@
 //! the first RK4 stage), and every RK4 stage reads `q(t − τ)`. Hermite interpolation with the
 //! stored derivatives is third-order accurate, so the delayed loop keeps RK4's convergence as
 //! `dt` shrinks (linear interpolation would cap it at second order). Before `t = τ` the
-//! controller sees 0. The buffer is sized once per run; the step loop never allocates.
+//! controller sees 0. The buffer is sized once per run; the step loop never allocates. It
+//! holds only what a read can still ask for: the last delay window, and nothing recorded after
+//! `horizon − τ`, which no read before the horizon reaches (see [`DelayLine::capacity_for`]).
 
 use std::collections::VecDeque;
 
@@ -20,18 +22,32 @@ struct Point {
 #[derive(Debug, Clone, PartialEq)]
 pub struct DelayLine {
     delay: f64,
+    /// the latest time whose point a read before the horizon can need
+    last_needed: f64,
     points: VecDeque<Point>,
 }
 
+/// The bytes one stored point takes.
+pub const POINT_BYTES: usize = std::mem::size_of::<Point>();
+
 impl DelayLine {
-    /// A delay `τ > 0` for a run with step `dt` and `extra` additional (split-step) points per
-    /// delay window.
-    pub fn new(delay: f64, dt: f64, extra: usize) -> Self {
-        let capacity = (delay / dt).ceil() as usize + 8 + extra;
+    /// A delay `τ > 0` for a run with step `dt` to `horizon`, of a law restarting every
+    /// `restart_period` (each restart splits a step, adding a point).
+    pub fn new(delay: f64, dt: f64, horizon: f64, restart_period: Option<f64>) -> Self {
         DelayLine {
             delay,
-            points: VecDeque::with_capacity(capacity),
+            last_needed: horizon - delay + dt,
+            points: VecDeque::with_capacity(Self::capacity_for(delay, dt, horizon, restart_period)),
         }
+    }
+
+    /// The points a run holds at most: one delay window of steps and restart instants (or,
+    /// when the delay is more than half the horizon, those up to `horizon − τ`, after which
+    /// nothing is recorded), and a small margin.
+    pub fn capacity_for(delay: f64, dt: f64, horizon: f64, restart_period: Option<f64>) -> usize {
+        let window = delay.min(horizon - delay).max(0.0);
+        let restarts = restart_period.map_or(0.0, |p| (window / p).ceil() + 1.0);
+        ((window / dt).ceil() + restarts) as usize + 8
     }
 
     /// The delay `τ`, s.
@@ -46,7 +62,11 @@ impl DelayLine {
         while self.points.len() >= 2 && self.points[1].t <= t - self.delay - 1e-12 {
             self.points.pop_front();
         }
-        self.points.push_back(Point { t, value, rate });
+        // A point after `horizon − τ + dt` is never read; one at or just past it is, as the
+        // right end of the last interpolation interval.
+        if t <= self.last_needed || self.points.back().is_none_or(|p| p.t < self.last_needed) {
+            self.points.push_back(Point { t, value, rate });
+        }
     }
 
     /// The signal at `t − τ` (zero before the signal's first point).
@@ -106,7 +126,7 @@ mod tests {
     #[test]
     fn reads_zero_before_the_delay_and_interpolates_cubics_exactly() {
         let (tau, dt) = (0.25, 0.01);
-        let mut line = DelayLine::new(tau, dt, 0);
+        let mut line = DelayLine::new(tau, dt, 100.0, None);
         let f = |t: f64| [t * t * t - t, 2.0 - t * t];
         let df = |t: f64| [3.0 * t * t - 1.0, -2.0 * t];
         let capacity = line.capacity();

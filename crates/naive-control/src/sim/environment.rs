@@ -52,6 +52,22 @@ impl Environment {
                 allowed: format!("at most the horizon ({} s)", config.horizon),
             });
         }
+        for signal in [&self.disturbance, &self.reference] {
+            if let Signal::Sine { frequency, .. } = *signal {
+                let nyquist = 0.5 / config.dt;
+                if frequency > nyquist {
+                    return Err(ConfigError::OutOfRange {
+                        name: "frequency".into(),
+                        value: frequency,
+                        allowed: format!(
+                            "(0, {}] Hz: at most the Nyquist frequency 1/(2·dt) of dt = {} s",
+                            crate::params::format_number(nyquist),
+                            crate::params::format_number(config.dt)
+                        ),
+                    });
+                }
+            }
+        }
         if self.delay > 0.0 && self.delay < config.dt {
             return Err(ConfigError::OutOfRange {
                 name: "delay tau".into(),

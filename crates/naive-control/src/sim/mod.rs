@@ -20,12 +20,13 @@ pub use environment::Environment;
 pub use outcome::{Outcome, RunResult};
 pub use signal::Signal;
 pub use state::StateVector;
-pub use trajectory::{Trajectory, TrajectoryRecorder};
+pub use trajectory::{Row, Trajectory, TrajectoryRecorder};
 
 use crate::actuator::ActuatorMemory;
 use crate::control::{Controller, Measurement, Sensing};
 use crate::error::ConfigError;
 use crate::metrics::{ChatterCounter, SettlingTracker};
+use crate::params::format_number;
 use crate::plant::{minimum_time_to_origin, Plant};
 
 /// How often (in grid steps) the reachability stop is checked; checking later only stops later.
@@ -117,11 +118,32 @@ impl SimConfig {
             });
         }
         if horizon / dt > MAX_STEPS {
-            return Err(ConfigError::OutOfRange {
-                name: "dt".into(),
-                value: dt,
-                allowed: format!("at least horizon/{MAX_STEPS:e} = {} s", horizon / MAX_STEPS),
-            });
+            // Blame whichever of the two was moved off its default in the direction of more
+            // steps: a long horizon, or else a short step.
+            let err = if horizon > SimConfig::default().horizon {
+                ConfigError::OutOfRange {
+                    name: "horizon".into(),
+                    value: horizon,
+                    allowed: format!(
+                        "at most {} steps of dt = {} s per run, i.e. at most {} s",
+                        format_number(MAX_STEPS),
+                        format_number(dt),
+                        format_number(dt * MAX_STEPS)
+                    ),
+                }
+            } else {
+                ConfigError::OutOfRange {
+                    name: "dt".into(),
+                    value: dt,
+                    allowed: format!(
+                        "at least horizon/{} = {} s (at most {} steps per run)",
+                        format_number(MAX_STEPS),
+                        format_number(horizon / MAX_STEPS),
+                        format_number(MAX_STEPS)
+                    ),
+                }
+            };
+            return Err(err);
         }
         Ok(SimConfig {
             dt,
@@ -514,11 +536,10 @@ fn simulate_lanes_in<
     let dt = config.dt;
     let horizon = config.horizon;
     let period = law.restart_period();
-    let split_points = period.map_or(0, |p| (env.delay / p).ceil() as usize + 1);
     let mut lanes: [Lane<P::State, C::State>; L] = std::array::from_fn(|l| {
         let plant0 = plant.initial_state(initial[l][0], initial[l][1]);
         let history =
-            (!IDEAL && env.delay > 0.0).then(|| DelayLine::new(env.delay, dt, split_points));
+            (!IDEAL && env.delay > 0.0).then(|| DelayLine::new(env.delay, dt, horizon, period));
         let noise = (!IDEAL && env.noise_sigma > 0.0)
             .then(|| NoiseSource::new(env.noise_sigma, env.seed, run_index[l]).ok())
             .flatten();

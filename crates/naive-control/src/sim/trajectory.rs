@@ -34,18 +34,87 @@ impl Trajectory {
     pub fn is_empty(&self) -> bool {
         self.t.is_empty()
     }
+
+    /// Sample `i` (`i < len()`).
+    pub fn row(&self, i: usize) -> Row<'_> {
+        Row {
+            t: self.t[i],
+            body: self.body[i],
+            controller: self.controller_state(i),
+            command: self.command[i],
+            applied: self.applied[i],
+        }
+    }
+
+    /// Append a sample.
+    pub fn push(&mut self, row: &Row<'_>) {
+        self.controller_dim = row.controller.len();
+        self.t.push(row.t);
+        self.body.push(row.body);
+        self.controller.extend_from_slice(row.controller);
+        self.command.push(row.command);
+        self.applied.push(row.applied);
+    }
+
+    /// Remove every sample, keeping the memory.
+    pub fn clear(&mut self) {
+        self.t.clear();
+        self.body.clear();
+        self.controller.clear();
+        self.command.clear();
+        self.applied.clear();
+    }
 }
 
-/// Keeps every `every`-th sample (and always the first and the last).
-#[derive(Debug, Clone)]
+/// One kept sample, as handed to a streaming recorder's sink.
+#[derive(Debug, Clone, Copy)]
+pub struct Row<'a> {
+    /// time, s
+    pub t: f64,
+    /// the body's `(q1, q2)`
+    pub body: [f64; 2],
+    /// the controller's states
+    pub controller: &'a [f64],
+    /// the command `u`
+    pub command: f64,
+    /// the applied input `sat(u)`
+    pub applied: f64,
+}
+
+/// Where a recorder's kept samples go.
+enum Destination {
+    /// into [`TrajectoryRecorder::trajectory`]
+    Memory,
+    /// to a sink, as they are kept (nothing is held)
+    Stream(Box<dyn FnMut(&Row<'_>)>),
+}
+
+/// Keeps every `every`-th sample (and always the first and the last), in memory or handed to
+/// a sink as the run goes ([`TrajectoryRecorder::streaming`]), so a long recording need not
+/// fit in memory. One type for both, so the step loop is compiled once for recording.
 pub struct TrajectoryRecorder {
     every: u64,
     seen: u64,
     /// the latest sample not kept (reused buffer, so recording does not allocate per step)
     pending: Option<(f64, [f64; 2], f64, f64)>,
     pending_controller: Vec<f64>,
-    /// what has been kept so far
+    /// what has been kept so far (nothing when streaming)
     pub trajectory: Trajectory,
+    destination: Destination,
+}
+
+impl std::fmt::Debug for TrajectoryRecorder {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("TrajectoryRecorder")
+            .field("every", &self.every)
+            .field("seen", &self.seen)
+            .field("rows", &self.trajectory.len())
+            .field(
+                "streaming",
+                &matches!(self.destination, Destination::Stream(_)),
+            )
+            .finish()
+    }
 }
 
 impl TrajectoryRecorder {
@@ -66,17 +135,31 @@ impl TrajectoryRecorder {
                 applied: Vec::with_capacity(rows),
                 ..Trajectory::default()
             },
+            destination: Destination::Memory,
+        }
+    }
+
+    /// Keep every `every`-th sample (`every ≥ 1`) and the last, handing each to `sink` at once
+    /// instead of holding it.
+    pub fn streaming(every: u64, sink: impl FnMut(&Row<'_>) + 'static) -> Self {
+        TrajectoryRecorder {
+            destination: Destination::Stream(Box::new(sink)),
+            ..Self::new(every, 0)
         }
     }
 
     fn push(&mut self, t: f64, body: [f64; 2], controller: &[f64], command: f64, applied: f64) {
-        let tr = &mut self.trajectory;
-        tr.controller_dim = controller.len();
-        tr.t.push(t);
-        tr.body.push(body);
-        tr.controller.extend_from_slice(controller);
-        tr.command.push(command);
-        tr.applied.push(applied);
+        let row = Row {
+            t,
+            body,
+            controller,
+            command,
+            applied,
+        };
+        match &mut self.destination {
+            Destination::Stream(sink) => sink(&row),
+            Destination::Memory => self.trajectory.push(&row),
+        }
     }
 
     /// The trajectory, with the last sample included even if it fell between kept ones.

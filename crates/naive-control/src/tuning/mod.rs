@@ -22,7 +22,7 @@ pub use space::{FreeParameter, SearchSpace};
 
 use crate::control::{AnyController, ControllerId};
 use crate::error::ConfigError;
-use crate::experiment::{run_study, Study};
+use crate::experiment::{check_run, run_study, Study, Work};
 use crate::params::Params;
 use crate::sim::SimConfig;
 use serde::ser::SerializeMap;
@@ -172,12 +172,12 @@ pub fn measure(controller: &AnyController, config: &SimConfig) -> Figures {
     }
 }
 
-/// Tune one controller. `on_evaluation` is called after each objective evaluation (progress;
-/// at most `request.budget` calls).
-pub fn tune(
-    request: &TuneRequest,
-    on_evaluation: &(dyn Fn() + Sync),
-) -> Result<TuneResult, ConfigError> {
+/// Check `request` as [`tune`] would and bound its cost: `budget` evaluations and the
+/// starting point's own over the objective's conditions, and the two full measurements
+/// ([`measure`]). Candidates are bounded by the same per-run limit as the start
+/// ([`crate::experiment::check_run`]; a candidate beyond it scores as unusable), and their
+/// restarts are counted at the starting point's rate.
+pub fn work(request: &TuneRequest) -> Result<Work, ConfigError> {
     let space = SearchSpace::new(request.id, request.base.clone(), request.free.as_deref())?;
     if request.budget < search::minimum_budget(space.dimension()) {
         return Err(ConfigError::OutOfRange {
@@ -191,10 +191,33 @@ pub fn tune(
         });
     }
     let baseline = AnyController::build(request.id, &request.base)?;
+    let over = |conditions: Vec<LabelledCondition>| -> Result<Work, ConfigError> {
+        for c in &conditions {
+            c.condition.env.validate(&request.config)?;
+        }
+        Study {
+            conditions: conditions.into_iter().map(|c| c.condition).collect(),
+            ..Study::nominal(vec![baseline.clone()], request.config)
+        }
+        .work()
+    };
+    let evaluation = over(request.objective.conditions())?;
+    let measurement = over(Objective::Nominal.conditions())?.then(over(robust_conditions())?);
+    Ok(evaluation
+        .repeated(request.budget as f64 + 1.0)
+        .then(measurement.repeated(2.0)))
+}
+
+/// Tune one controller. `on_evaluation` is called after each objective evaluation (progress;
+/// at most `request.budget` calls).
+pub fn tune(
+    request: &TuneRequest,
+    on_evaluation: &(dyn Fn() + Sync),
+) -> Result<TuneResult, ConfigError> {
+    work(request)?;
+    let space = SearchSpace::new(request.id, request.base.clone(), request.free.as_deref())?;
+    let baseline = AnyController::build(request.id, &request.base)?;
     let conditions = request.objective.conditions();
-    for c in &conditions {
-        c.condition.env.validate(&request.config)?;
-    }
     let late_time = request.config.late_fraction * request.config.horizon;
     // Candidates slower than twice the starting tuning are of no interest: give their runs up.
     let baseline_case = worst_case(&baseline, &conditions, &request.config);
@@ -210,6 +233,7 @@ pub fn tune(
         let Ok(controller) = space
             .params_at(z)
             .and_then(|p| AnyController::build(request.id, &p))
+            .and_then(|c| check_run(&c, &search_config).map(|_| c))
         else {
             return unusable;
         };

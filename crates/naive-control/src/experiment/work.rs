@@ -1,0 +1,286 @@
+//! What a piece of work costs before it runs: an upper bound on its RK4 steps (every grid step
+//! and every restart landing, as if no run stopped early) and on the memory its runs hold at
+//! once (delay lines, recorded responses), so that work far beyond the machine is refused
+//! before it starts instead of running for hours or running out of memory.
+//!
+//! ```
+//! use naive_control::control::ControllerId;
+//! use naive_control::experiment::{Study, WorkLimits};
+//! use naive_control::sim::SimConfig;
+//!
+//! let pd = ControllerId::Pd.build_nominal().unwrap();
+//! let study = Study::nominal(vec![pd], SimConfig::default());
+//! let work = study.work().unwrap();
+//! // ten simulated runs (the other ten are mirror images) of 200 000 steps each
+//! assert_eq!(work.steps, 2e6);
+//! assert!(WorkLimits::default().check(&work).is_ok());
+//! ```
+
+use super::{plan_runs, Study, LANES};
+use crate::control::{AnyController, Controller, LawVisitor};
+use crate::error::ConfigError;
+use crate::params::format_number;
+use crate::sensor::{DelayLine, POINT_BYTES};
+use crate::sim::{Signal, SimConfig, MAX_STEPS};
+
+/// An upper bound on the cost of some work.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Work {
+    /// RK4 steps, counting every run to the horizon
+    pub steps: f64,
+    /// bytes held at once by the runs in flight
+    pub peak_bytes: f64,
+}
+
+impl Work {
+    /// `self` followed by `other`: the steps add up, the peak is the larger one.
+    pub fn then(self, other: Work) -> Work {
+        Work {
+            steps: self.steps + other.steps,
+            peak_bytes: self.peak_bytes.max(other.peak_bytes),
+        }
+    }
+
+    /// `self` done `times` times in a row.
+    pub fn repeated(self, times: f64) -> Work {
+        Work {
+            steps: self.steps * times,
+            peak_bytes: self.peak_bytes,
+        }
+    }
+}
+
+/// The default step limit: about an hour on two cores at the laws' typical 30–100 ns per step
+/// (the `pow`-based laws cost up to 200 ns, so their hour is shorter).
+pub const DEFAULT_MAX_STEPS: f64 = 1e11;
+
+/// The default memory limit, bytes (8 GiB).
+pub const DEFAULT_MAX_BYTES: f64 = 8.0 * 1024.0 * 1024.0 * 1024.0;
+
+/// The limits work is checked against before it starts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WorkLimits {
+    /// the most RK4 steps a command may take (default: [`DEFAULT_MAX_STEPS`])
+    pub max_steps: f64,
+    /// the most bytes its runs may hold at once (default: [`DEFAULT_MAX_BYTES`])
+    pub max_bytes: f64,
+}
+
+impl Default for WorkLimits {
+    fn default() -> Self {
+        WorkLimits {
+            max_steps: DEFAULT_MAX_STEPS,
+            max_bytes: DEFAULT_MAX_BYTES,
+        }
+    }
+}
+
+impl WorkLimits {
+    /// Refuse `work` beyond the limits, naming the estimate and the limit it exceeds.
+    pub fn check(&self, work: &Work) -> Result<(), ConfigError> {
+        if work.steps > self.max_steps {
+            return Err(ConfigError::TooMuchWork {
+                estimate: format!("{} RK4 steps", format_number(round3(work.steps))),
+                limit: format!(
+                    "{} steps, about an hour on two cores",
+                    format_number(self.max_steps)
+                ),
+                flag: "--max-steps",
+            });
+        }
+        if work.peak_bytes > self.max_bytes {
+            return Err(ConfigError::TooMuchWork {
+                estimate: format!("{} of memory at once", gib(work.peak_bytes)),
+                limit: gib(self.max_bytes),
+                flag: "--max-memory",
+            });
+        }
+        Ok(())
+    }
+}
+
+/// A number to three significant digits, for estimates.
+fn round3(x: f64) -> f64 {
+    if x == 0.0 || !x.is_finite() {
+        return x;
+    }
+    let scale = 10f64.powi(x.abs().log10().floor() as i32 - 2);
+    (x / scale).round() * scale
+}
+
+/// Bytes in the largest binary unit that keeps the figure at least 1, to three significant
+/// digits (`12.3 GiB`, `40 KiB`).
+pub fn gib(bytes: f64) -> String {
+    const UNITS: [&str; 5] = ["bytes", "KiB", "MiB", "GiB", "TiB"];
+    let mut value = bytes;
+    let mut unit = 0;
+    while value >= 1024.0 && unit + 1 < UNITS.len() {
+        value /= 1024.0;
+        unit += 1;
+    }
+    format!("{} {}", format_number(round3(value)), UNITS[unit])
+}
+
+/// What the cost of a run depends on in a law: its restart period and its number of states.
+fn law_shape(controller: &AnyController) -> (Option<f64>, usize) {
+    struct Shape;
+    impl LawVisitor for Shape {
+        type Output = (Option<f64>, usize);
+        fn visit<C: Controller>(self, law: &C) -> (Option<f64>, usize) {
+            use crate::sim::StateVector;
+            (law.restart_period(), C::State::DIM)
+        }
+    }
+    controller.visit(Shape)
+}
+
+/// The RK4 steps of one run of `controller` to the horizon: the grid's steps and one more for
+/// each restart instant inside a step.
+pub fn run_steps(controller: &AnyController, config: &SimConfig) -> f64 {
+    let grid = (config.horizon / config.dt).ceil();
+    let restarts = law_shape(controller)
+        .0
+        .map_or(0.0, |p| (config.horizon / p).floor());
+    grid + restarts
+}
+
+/// Refuse a controller that would restart more than [`MAX_STEPS`] times in a run: each
+/// restart instant inside a step splits it, so a restart period far below the step (e.g.
+/// `trap-door` with a huge `K`) multiplies the steps. Returns the run's steps.
+pub fn check_run(controller: &AnyController, config: &SimConfig) -> Result<f64, ConfigError> {
+    let (period, _) = law_shape(controller);
+    let restarts = period.map_or(0.0, |p| (config.horizon / p).floor());
+    if let (Some(period), true) = (period, restarts > MAX_STEPS) {
+        return Err(ConfigError::OutOfRange {
+            name: format!("{} restart period", controller.id()),
+            value: period,
+            allowed: format!(
+                "at least horizon/{} = {} s: every restart adds an RK4 step, and this law would \
+                 restart {} times in {} s (change its parameters)",
+                format_number(MAX_STEPS),
+                format_number(config.horizon / MAX_STEPS),
+                format_number(round3(restarts)),
+                format_number(config.horizon),
+            ),
+        });
+    }
+    Ok(run_steps(controller, config))
+}
+
+/// The bytes one run of `controller` holds under a condition with measurement delay `delay`
+/// whose response is recorded when `recorded` (the step-response figures).
+fn run_bytes(controller: &AnyController, config: &SimConfig, delay: f64, recorded: bool) -> f64 {
+    let (period, states) = law_shape(controller);
+    let line = if delay > 0.0 {
+        (DelayLine::capacity_for(delay, config.dt, config.horizon, period) * POINT_BYTES) as f64
+    } else {
+        0.0
+    };
+    // time, (q1, q2), command, applied input and the law's states, per sample
+    let sample = (5 + states) * std::mem::size_of::<f64>();
+    let recording = if recorded {
+        run_steps(controller, config) * sample as f64
+    } else {
+        0.0
+    };
+    line + recording
+}
+
+/// How many runs are in flight at once: a lane group per worker thread.
+fn runs_in_flight() -> f64 {
+    (rayon::current_num_threads() * LANES) as f64
+}
+
+impl Study {
+    /// The study's cost, after checking that no run would take more than [`MAX_STEPS`] steps
+    /// ([`check_run`]). Mirror images are not simulated, so they cost nothing.
+    pub fn work(&self) -> Result<Work, ConfigError> {
+        let mut steps = 0.0;
+        let mut largest_run: f64 = 0.0;
+        let mut runs = 0.0;
+        for controller in &self.controllers {
+            let per_run = check_run(controller, &self.config)?;
+            for condition in &self.conditions {
+                let (_, simulated) = plan_runs(condition, controller, &self.initial);
+                let count = simulated.len() as f64;
+                steps += count * per_run;
+                runs += count;
+                let recorded = matches!(condition.env.reference, Signal::Step { .. });
+                largest_run = largest_run.max(run_bytes(
+                    controller,
+                    &self.config,
+                    condition.env.delay,
+                    recorded,
+                ));
+            }
+        }
+        Ok(Work {
+            steps,
+            peak_bytes: largest_run * runs.min(runs_in_flight()),
+        })
+    }
+}
+
+/// The cost of one trajectory of `controller` (`simulate`), after [`check_run`].
+pub fn single_run(controller: &AnyController, config: &SimConfig) -> Result<Work, ConfigError> {
+    Ok(Work {
+        steps: check_run(controller, config)?,
+        peak_bytes: 0.0,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::control::ControllerId;
+    use crate::experiment::suite::TestId;
+    use crate::setup::{build_controllers, Override};
+
+    #[test]
+    fn restart_landings_count_and_huge_counts_are_refused() {
+        let config = SimConfig::default();
+        let nominal = ControllerId::TrapDoor.build_nominal().unwrap();
+        let period = FRAC_PI_2_SQRT7;
+        assert_eq!(
+            run_steps(&nominal, &config),
+            200_000.0 + (200.0 / period).floor()
+        );
+        let stiff: Override = "trap-door.K=1e16".parse().unwrap();
+        let law = build_controllers(&[ControllerId::TrapDoor], &[stiff])
+            .unwrap()
+            .remove(0);
+        let error = check_run(&law, &config).unwrap_err().to_string();
+        assert!(error.contains("trap-door restart period"), "{error}");
+        assert!(Study::nominal(vec![law], config).work().is_err());
+    }
+
+    const FRAC_PI_2_SQRT7: f64 = std::f64::consts::FRAC_PI_2 * 2.6457513110645907;
+
+    #[test]
+    fn delay_lines_and_limits_are_estimated() {
+        let pd = vec![ControllerId::Pd.build_nominal().unwrap()];
+        let config = SimConfig::new(1e-5, 200.0).unwrap();
+        let study = TestId::Delay
+            .study(pd, config, Some(&[100.0]), None, 0)
+            .unwrap();
+        let work = study.work().unwrap();
+        // a 100 s window of 1e-5 s steps, 40-byte points, ten runs at most in flight
+        let per_run = (1e7 + 8.0) * POINT_BYTES as f64;
+        assert_eq!(work.peak_bytes, per_run * 10f64.min(runs_in_flight()));
+        let tight = WorkLimits {
+            max_bytes: per_run,
+            ..WorkLimits::default()
+        };
+        let error = tight.check(&work).unwrap_err().to_string();
+        assert!(error.contains("--max-memory"), "{error}");
+        let steps = WorkLimits {
+            max_steps: 1e6,
+            ..WorkLimits::default()
+        };
+        let error = steps.check(&work).unwrap_err().to_string();
+        assert!(
+            error.contains("2e8 RK4 steps") && error.contains("--max-steps"),
+            "{error}"
+        );
+    }
+}
