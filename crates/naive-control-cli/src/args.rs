@@ -219,6 +219,9 @@ pub struct RunOptions {
         allow_hyphen_values = true
     )]
     pub max_memory: String,
+    /// check every argument and print the work estimate, then stop without running
+    #[arg(long)]
+    pub dry_run: bool,
 }
 
 /// Formats of `list`.

@@ -29,6 +29,7 @@ use std::rc::Rc;
 
 /// Run one command.
 pub fn run(cli: Cli) -> Result<()> {
+    // Each command validates all its input and bounds its work before running any of it.
     match cli.command {
         Command::List { format } => list(format),
         Command::Nominal {
@@ -189,19 +190,26 @@ fn work_limits(run: &RunOptions) -> Result<WorkLimits> {
 const LONG_WORK_STEPS: f64 = 1e9;
 
 /// Refuse `work` beyond the limits of `run`; announce long work on stderr when no progress bar
-/// shows it (stderr is not a terminal).
-fn admit(work: &Work, run: &RunOptions) -> Result<()> {
+/// shows it (stderr is not a terminal). Whether to go on: not for `--dry-run`, which prints
+/// the estimate instead.
+fn admit(work: &Work, run: &RunOptions) -> Result<bool> {
     let limits = work_limits(run)?;
     limits.check(work)?;
-    if work.steps >= LONG_WORK_STEPS && !std::io::stderr().is_terminal() {
-        eprintln!(
-            "estimate: up to {} RK4 steps (every run counted to the horizon; most stop earlier) and {} of memory; limit {} steps (--max-steps)",
-            format_number(work.steps),
-            gib(work.peak_bytes),
-            format_number(limits.max_steps)
-        );
+    let estimate = format!(
+        "up to {} RK4 steps (every run counted to the horizon; most stop earlier) and {} of memory; limits {} steps (--max-steps), {} (--max-memory)",
+        format_number(work.steps),
+        gib(work.peak_bytes),
+        format_number(limits.max_steps),
+        gib(limits.max_bytes)
+    );
+    if run.dry_run {
+        print(&format!("valid; {estimate}\n"))?;
+        return Ok(false);
     }
-    Ok(())
+    if work.steps >= LONG_WORK_STEPS && !std::io::stderr().is_terminal() {
+        eprintln!("estimate: {estimate}");
+    }
+    Ok(true)
 }
 
 fn sim_config(run: &RunOptions) -> Result<SimConfig> {
@@ -306,7 +314,9 @@ fn nominal(selection: &Selection, run: &RunOptions, format: Option<StudyFormat>)
         selected_controllers(selection, ControllerId::TABLE1)?,
         config,
     );
-    admit(&study.work()?, run)?;
+    if !admit(&study.work()?, run)? {
+        return Ok(());
+    }
     print_study(&study, "nominal", format)
 }
 
@@ -340,7 +350,9 @@ fn sweep(
         seed,
         signals,
     )?;
-    admit(&study.work()?, run)?;
+    if !admit(&study.work()?, run)? {
+        return Ok(());
+    }
     print_study(&study, test.as_str(), format)
 }
 
@@ -418,7 +430,9 @@ fn simulate(
     if let Some(path) = &svg {
         check_output_file("--svg", path)?;
     }
-    admit(&work, run)?;
+    if !admit(&work, run)? {
+        return Ok(());
+    }
     let plot_stride = (rows as u64) / MAX_PLOT_POINTS + 1;
     let plot = svg.as_ref().map(|_| PlotRows::new(plot_stride));
     let (result, plot) = match format {
@@ -591,7 +605,9 @@ fn reproduce_command(out: std::path::PathBuf, run: &RunOptions) -> Result<()> {
         out_dir: out.clone(),
         config,
     };
-    admit(&reproduce_work(&options)?, run)?;
+    if !admit(&reproduce_work(&options)?, run)? {
+        return Ok(());
+    }
     let total: usize = naive_control::report::sections()
         .iter()
         .map(|s| s.run_count())
@@ -707,7 +723,9 @@ fn tune_one(id: &str, overrides: &[Override], settings: &TuneSettings<'_>) -> Re
         .into());
     }
     let request = settings.request(id, overrides)?;
-    admit(&naive_control::tuning::work(&request)?, settings.run)?;
+    if !admit(&naive_control::tuning::work(&request)?, settings.run)? {
+        return Ok(());
+    }
     let bar = evaluation_progress(request.budget, &format!("tune {id}"));
     let started = std::time::Instant::now();
     let result = tune(&request, &|| bar.inc(1))?;
@@ -735,7 +753,9 @@ fn tune_every(
     let work = requests.iter().try_fold(Work::default(), |sum, r| {
         naive_control::tuning::work(r).map(|w| sum.then(w))
     })?;
-    admit(&work, settings.run)?;
+    if !admit(&work, settings.run)? {
+        return Ok(());
+    }
     let total = requests.iter().map(|r| r.budget).sum();
     let bar = evaluation_progress(total, "tune --all");
     let started = std::time::Instant::now();
