@@ -109,8 +109,9 @@ pub enum Command {
         /// output format
         #[arg(long, value_enum, default_value_t = TrajectoryFormat::Csv)]
         format: TrajectoryFormat,
-        /// also draw the time histories to this SVG file
-        #[arg(long)]
+        /// also draw the time histories to this SVG file (its folder must exist; the file is
+        /// replaced whole, and a link at its path is replaced, not followed)
+        #[arg(long, value_name = "FILE")]
         svg: Option<PathBuf>,
     },
     /// Tune a controller for the fastest worst-case settling (the paper's objective, NAST),
@@ -145,8 +146,9 @@ pub enum Command {
         /// TOML file of parameter overrides; --set wins over it
         #[arg(long, value_name = "FILE")]
         config: Option<PathBuf>,
-        /// output folder of --all
-        #[arg(long, default_value = "report")]
+        /// output folder of --all: tuning.md and tuning.json are replaced in it (created if
+        /// missing; its parent must exist)
+        #[arg(long, default_value = "report", value_name = "DIR")]
         out: PathBuf,
         /// step and horizon
         #[command(flatten)]
@@ -159,8 +161,8 @@ pub enum Command {
     /// and the tuning report.
     #[command(after_help = "Example:\n  naive-control reproduce --out report")]
     Reproduce {
-        /// output folder
-        #[arg(long, default_value = "report")]
+        /// output folder (created if missing; its parent must exist)
+        #[arg(long, default_value = "report", value_name = "DIR")]
         out: PathBuf,
         /// step and horizon
         #[command(flatten)]

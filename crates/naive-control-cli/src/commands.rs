@@ -12,7 +12,7 @@ use naive_control::experiment::suite::{SignalOptions, TestId};
 use naive_control::experiment::{run_observed, run_study_with_progress, Study};
 use naive_control::params::parse_number;
 use naive_control::plant::DoubleIntegrator;
-use naive_control::report::tuning::{tuning_markdown, write_tuning};
+use naive_control::report::tuning::{tuning_markdown, write_tuning_report};
 use naive_control::report::{reproduce, ReproduceOptions};
 use naive_control::setup::{
     build_controllers, overrides_from_toml, parse_controller_list_or, Override,
@@ -292,6 +292,9 @@ fn simulate(
         .into());
     }
     let law = build_controllers(&[id], overrides)?.remove(0);
+    if let Some(path) = &svg {
+        naive_control::report::output::check_output_file("--svg", path)?;
+    }
     let expected = (config.horizon / config.dt) as usize;
     const MAX_ROWS: usize = 20_000_000;
     if expected / every as usize > MAX_ROWS {
@@ -337,6 +340,7 @@ fn simulate(
 
 fn reproduce_command(out: std::path::PathBuf, run: &RunOptions) -> Result<()> {
     let config = sim_config(run)?;
+    naive_control::report::output::check_output_dir("--out", &out)?;
     let options = ReproduceOptions {
         out_dir: out.clone(),
         config,
@@ -491,6 +495,7 @@ fn tune_every(
     settings: &TuneSettings<'_>,
     out: &std::path::Path,
 ) -> Result<()> {
+    naive_control::report::output::check_output_dir("--out", out)?;
     let requests = ControllerId::ALL
         .iter()
         .map(|&id| settings.request(id, overrides))
@@ -514,7 +519,7 @@ fn tune_every(
         results.push(result);
     }
     bar.finish_and_clear();
-    let files = write_tuning(out, &results)?;
+    let files = write_tuning_report(out, &results)?;
     for (file, _) in &files {
         eprintln!("wrote {}", out.join(file).display());
     }

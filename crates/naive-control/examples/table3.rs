@@ -9,6 +9,11 @@ use std::time::Instant;
 
 fn main() {
     let out = std::env::args().nth(1).unwrap_or_else(|| "report".into());
+    // A section writes straight into its folder, which must exist.
+    if let Err(e) = std::fs::create_dir_all(&out) {
+        eprintln!("error: cannot create {out}: {e}");
+        std::process::exit(1);
+    }
     let options = ReproduceOptions {
         out_dir: out.into(),
         config: SimConfig::default(),

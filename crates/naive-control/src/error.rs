@@ -52,6 +52,16 @@ pub enum ConfigError {
         /// the reason
         reason: String,
     },
+    /// An output path that cannot be written as asked (checked before any work).
+    #[error("{what} {path}: {reason}")]
+    OutputPath {
+        /// the flag or role of the path, e.g. `--out`
+        what: &'static str,
+        /// the path given
+        path: String,
+        /// why it cannot be written
+        reason: String,
+    },
 }
 
 /// A failure while writing results (reports, plots).

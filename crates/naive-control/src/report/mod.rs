@@ -76,6 +76,19 @@ pub fn reproduce(
     options: &ReproduceOptions,
     on_run: &(dyn Fn() + Sync),
 ) -> Result<Vec<SectionSummary>, OutputError> {
+    output::check_output_dir("output folder", &options.out_dir).map_err(|e| OutputError::Io {
+        path: options.out_dir.display().to_string(),
+        source: std::io::Error::other(e.to_string()),
+    })?;
+    match std::fs::create_dir(&options.out_dir) {
+        Err(e) if e.kind() != std::io::ErrorKind::AlreadyExists => {
+            return Err(OutputError::Io {
+                path: options.out_dir.display().to_string(),
+                source: e,
+            })
+        }
+        _ => {}
+    }
     let mut summaries = Vec::new();
     for section in sections() {
         summaries.push(section.write(options, on_run)?);

@@ -1,35 +1,85 @@
-//! Writing files whole or not at all: write to a temporary file beside the target, then rename.
+//! Writing output files whole or not at all, never through a link planted at their path, and the
+//! checks that an output path can be written, made before any work starts.
+//!
+//! The policy for every output path (the same for `--out` folders and `--svg` files):
+//!
+//! - nothing creates folders on the way to a path: the folder an output *file* goes into must
+//!   exist, and so must the parent of an output *folder* (the folder itself may be created);
+//! - an output file is written to a temporary file in its own folder (an unpredictable name,
+//!   created exclusively, so a link planted there is never followed), flushed to disk, then
+//!   renamed over the path: a reader sees the old file or the new one, and a symbolic link at the
+//!   path is replaced, not written through;
+//! - an output folder given as a symbolic link is refused rather than followed, so a link planted
+//!   in a shared folder cannot send the files elsewhere.
+//!
+//! Every temporary name of ours carries [`TEMP_TAG`], so the leftovers of a killed run can be
+//! told from anyone else's files.
 
-use crate::error::OutputError;
+use crate::error::{ConfigError, OutputError};
 use std::io::Write;
 use std::path::Path;
 
-/// Write `bytes` to `path` atomically (a reader never sees a half-written file).
+/// The part of every temporary name this crate makes (files and staging folders).
+pub const TEMP_TAG: &str = ".naive-control-";
+
+/// How many random characters a temporary name carries.
+pub(crate) const RANDOM_LEN: usize = 6;
+
+/// The folder `path` is in (`.` for a bare file name).
+pub(crate) fn parent_of(path: &Path) -> &Path {
+    path.parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."))
+}
+
+/// `path` without a trailing separator or `.`: its parent joined with its last name (so no
+/// lookup resolves a link at that name by way of a trailing slash). `None` for `.`, `..` or a
+/// root.
+pub(crate) fn normalized(path: &Path) -> Option<std::path::PathBuf> {
+    path.file_name().map(|name| parent_of(path).join(name))
+}
+
+/// Whether `path` is written with a trailing separator (and so names a folder).
+fn ends_with_separator(path: &Path) -> bool {
+    path.as_os_str()
+        .as_encoded_bytes()
+        .last()
+        .is_some_and(|&b| std::path::is_separator(b as char))
+}
+
+/// Write `bytes` to `path` atomically: a reader never sees a half-written file, and a symbolic
+/// link at `path` is replaced by the file rather than written through. The folder `path` is in
+/// must exist.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
     let io_error = |source| OutputError::Io {
         path: path.display().to_string(),
         source,
     };
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    std::fs::create_dir_all(dir).map_err(io_error)?;
+    let dir = parent_of(path);
     let file_name = path
         .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let temporary = dir.join(format!(".{file_name}.{}.tmp", std::process::id()));
-    let result = (|| {
-        let mut file = std::fs::File::create(&temporary)?;
-        file.write_all(bytes)?;
-        file.sync_all()?;
-        std::fs::rename(&temporary, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&temporary);
+        .ok_or_else(|| io_error(std::io::Error::other("the path names no file")))?
+        .to_string_lossy();
+    let prefix = format!(".{file_name}{TEMP_TAG}");
+    let mut builder = tempfile::Builder::new();
+    builder
+        .prefix(&prefix)
+        .suffix(".tmp")
+        .rand_bytes(RANDOM_LEN);
+    // The temporary becomes the output file, so it gets an output file's permissions (the umask
+    // applies) rather than tempfile's private 0600.
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        builder.permissions(std::fs::Permissions::from_mode(0o666));
     }
-    result.map_err(io_error)
+    // An error from here on drops the temporary, which deletes it.
+    let mut file = builder.tempfile_in(dir).map_err(io_error)?;
+    file.write_all(bytes).map_err(io_error)?;
+    file.as_file().sync_all().map_err(io_error)?;
+    // rename(2) replaces the directory entry at `path`, whatever it is (a file or a link).
+    file.persist(path).map_err(|e| io_error(e.error))?;
+    Ok(())
 }
 
 /// Serialise `value` as pretty JSON and write it atomically.
@@ -42,34 +92,218 @@ pub fn write_json<T: serde::Serialize>(path: &Path, value: &T) -> Result<(), Out
     write_atomic(path, text.as_bytes())
 }
 
+fn refuse(what: &'static str, path: &Path, reason: impl Into<String>) -> ConfigError {
+    ConfigError::OutputPath {
+        what,
+        path: path.display().to_string(),
+        reason: reason.into(),
+    }
+}
+
+/// Check that files can be created in the existing folder `dir` (by making and dropping an
+/// anonymous temporary there).
+pub(crate) fn check_writable(
+    what: &'static str,
+    path: &Path,
+    dir: &Path,
+) -> Result<(), ConfigError> {
+    tempfile::tempfile_in(dir).map(drop).map_err(|e| {
+        refuse(
+            what,
+            path,
+            format!("cannot create files in {}: {e}", dir.display()),
+        )
+    })
+}
+
+/// Check that the folder `path` goes into exists and is a folder.
+fn check_parent(what: &'static str, path: &Path) -> Result<(), ConfigError> {
+    let parent = parent_of(path);
+    match std::fs::metadata(parent) {
+        Ok(m) if m.is_dir() => Ok(()),
+        Ok(_) => Err(refuse(
+            what,
+            path,
+            format!("{} is not a folder", parent.display()),
+        )),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Err(refuse(
+            what,
+            path,
+            format!(
+                "the folder {} does not exist (it is not created: make it first)",
+                parent.display()
+            ),
+        )),
+        Err(e) => Err(refuse(
+            what,
+            path,
+            format!("cannot use the folder {}: {e}", parent.display()),
+        )),
+    }
+}
+
+/// Check, before any work, that the output file `path` can be written: its folder exists and
+/// accepts new files, and `path` is not a folder. `what` names the flag in the message (e.g.
+/// `--svg`).
+pub fn check_output_file(what: &'static str, path: &Path) -> Result<(), ConfigError> {
+    let Some(file) = normalized(path).filter(|_| !ends_with_separator(path)) else {
+        return Err(refuse(what, path, "names a folder, not a file"));
+    };
+    check_parent(what, path)?;
+    match std::fs::symlink_metadata(file) {
+        Ok(m) if m.is_dir() => return Err(refuse(what, path, "is a folder, not a file")),
+        Ok(_) => {}
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+        Err(e) => return Err(refuse(what, path, e.to_string())),
+    }
+    check_writable(what, path, parent_of(path))
+}
+
+/// Check, before any work, that the output folder `path` can be written into: its parent
+/// exists, and `path` is either missing (it will be created) or a folder (not a file, not a
+/// symbolic link) that accepts new files. `what` names the flag in the message (e.g. `--out`).
+pub fn check_output_dir(what: &'static str, path: &Path) -> Result<(), ConfigError> {
+    let Some(dir) = normalized(path) else {
+        return Err(refuse(
+            what,
+            path,
+            "name the folder itself (e.g. report), not . or .. or a root",
+        ));
+    };
+    check_parent(what, path)?;
+    match std::fs::symlink_metadata(&dir) {
+        Ok(m) if m.is_dir() => check_writable(what, path, &dir),
+        Ok(m) if m.file_type().is_symlink() => Err(refuse(
+            what,
+            path,
+            "is a symbolic link; links are not followed, give the folder it points to",
+        )),
+        Ok(_) => Err(refuse(what, path, "is a file, not a folder")),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            check_writable(what, path, parent_of(path))
+        }
+        Err(e) => Err(refuse(what, path, e.to_string())),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
+    fn entries(dir: &Path) -> Vec<String> {
+        let mut names: Vec<String> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        names
+    }
+
     #[test]
     fn writes_whole_files_and_leaves_no_temporary() {
-        let dir = std::env::temp_dir().join(format!("nc-write-{}", std::process::id()));
-        let path = dir.join("sub").join("a.txt");
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("a.txt");
         write_atomic(&path, b"hello").unwrap();
         write_atomic(&path, b"world").unwrap();
         assert_eq!(std::fs::read_to_string(&path).unwrap(), "world");
-        let leftovers = std::fs::read_dir(path.parent().unwrap())
+        assert_eq!(entries(dir.path()), ["a.txt"]);
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn output_files_get_the_usual_permissions_not_private_ones() {
+        use std::os::unix::fs::PermissionsExt;
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("a.txt");
+        write_atomic(&path, b"x").unwrap();
+        let mode = std::fs::metadata(&path).unwrap().permissions().mode();
+        // at least the owner can read and write; umask decides the rest, as for any new file
+        assert_eq!(mode & 0o600, 0o600);
+        let umask_allows_group_read = {
+            let probe = dir.path().join("probe");
+            std::fs::write(&probe, b"").unwrap();
+            std::fs::metadata(&probe).unwrap().permissions().mode() & 0o040 != 0
+        };
+        assert_eq!(mode & 0o040 != 0, umask_allows_group_read);
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_symlink_at_the_target_is_replaced_not_written_through() {
+        let dir = tempfile::tempdir().unwrap();
+        let victim = dir.path().join("victim.txt");
+        std::fs::write(&victim, b"precious").unwrap();
+        let out = dir.path().join("out");
+        std::fs::create_dir(&out).unwrap();
+        let target = out.join("index.md");
+        std::os::unix::fs::symlink(&victim, &target).unwrap();
+        write_atomic(&target, b"report").unwrap();
+        assert_eq!(std::fs::read(&victim).unwrap(), b"precious");
+        assert!(!std::fs::symlink_metadata(&target)
             .unwrap()
-            .filter(|e| {
-                e.as_ref()
-                    .unwrap()
-                    .file_name()
-                    .to_string_lossy()
-                    .ends_with(".tmp")
-            })
-            .count();
-        assert_eq!(leftovers, 0);
-        std::fs::remove_dir_all(&dir).unwrap();
+            .file_type()
+            .is_symlink());
+        assert_eq!(std::fs::read(&target).unwrap(), b"report");
+        assert_eq!(entries(&out), ["index.md"]);
+    }
+
+    #[test]
+    fn a_missing_folder_is_not_created() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("sub").join("a.txt");
+        let err = write_atomic(&path, b"x").unwrap_err();
+        assert!(err.to_string().contains(&path.display().to_string()));
+        assert!(!dir.path().join("sub").exists());
     }
 
     #[test]
     fn reports_the_path_on_failure() {
         let err = write_atomic(Path::new("/proc/definitely/not/here.txt"), b"x").unwrap_err();
         assert!(err.to_string().contains("/proc/definitely/not/here.txt"));
+    }
+
+    #[test]
+    fn output_paths_are_checked_with_a_reason() {
+        let dir = tempfile::tempdir().unwrap();
+        let file = dir.path().join("file.txt");
+        std::fs::write(&file, b"").unwrap();
+        let missing = dir.path().join("missing");
+
+        let message = |r: Result<(), ConfigError>| r.unwrap_err().to_string();
+        assert!(check_output_dir("--out", &missing).is_ok());
+        assert!(check_output_dir("--out", dir.path()).is_ok());
+        assert!(message(check_output_dir("--out", &file)).contains("is a file, not a folder"));
+        let deep = message(check_output_dir("--out", &missing.join("report")));
+        assert!(
+            deep.starts_with("--out ") && deep.contains("does not exist"),
+            "{deep}"
+        );
+        assert!(message(check_output_dir("--out", Path::new("."))).contains("name the folder"));
+        assert!(message(check_output_dir("--out", &file.join("x"))).contains("not a folder"));
+
+        assert!(check_output_file("--svg", &file).is_ok());
+        assert!(check_output_file("--svg", &missing).is_ok());
+        let svg = message(check_output_file("--svg", &missing.join("x.svg")));
+        assert!(
+            svg.starts_with("--svg ") && svg.contains("does not exist"),
+            "{svg}"
+        );
+        assert!(message(check_output_file("--svg", dir.path())).contains("is a folder"));
+        assert!(message(check_output_file("--svg", &file.join(""))).contains("names a folder"));
+        assert!(!missing.exists());
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn an_output_folder_given_as_a_link_is_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let real = dir.path().join("real");
+        std::fs::create_dir(&real).unwrap();
+        let link = dir.path().join("link");
+        std::os::unix::fs::symlink(&real, &link).unwrap();
+        for given in [link.clone(), link.join(""), link.join(".")] {
+            let err = check_output_dir("--out", &given).unwrap_err().to_string();
+            assert!(err.contains("symbolic link"), "{given:?}: {err}");
+        }
     }
 }

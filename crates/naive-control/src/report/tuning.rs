@@ -209,6 +209,26 @@ pub fn write_tuning(
     ])
 }
 
+/// Write `tuning.md` and `tuning.json` into the output folder `dir` (created if missing; its
+/// parent must exist), as `tune --all` does. Each file is written whole; they are two files, one
+/// after the other, so a kill between them leaves the new `tuning.md` beside the old
+/// `tuning.json`.
+pub fn write_tuning_report(
+    dir: &Path,
+    results: &[TuneResult],
+) -> Result<Vec<(String, String)>, OutputError> {
+    match std::fs::create_dir(dir) {
+        Err(e) if e.kind() != std::io::ErrorKind::AlreadyExists => {
+            return Err(OutputError::Io {
+                path: dir.display().to_string(),
+                source: e,
+            })
+        }
+        _ => {}
+    }
+    write_tuning(dir, results)
+}
+
 /// The tuning report as a section of `reproduce`: the paper's thirteen controllers, default
 /// budget, seed 0, nominal objective. (The integral laws, which have no paper tuning, carry the
 /// tuner's result and its command beside their parameter tables; `tune --all` retunes all.)
