@@ -159,9 +159,12 @@ pub enum Command {
     },
     /// Reproduce the paper into a folder: Tables 1–3 (ours next to the paper's), Figs. 1–14
     /// and the tuning report.
-    #[command(after_help = "Example:\n  naive-control reproduce --out report")]
+    #[command(
+        after_help = "The report is built in a staging folder beside DIR and swapped in whole at the end: DIR\nholds the complete old report or the complete new one, even after a failure or a kill.\n\nExample:\n  naive-control reproduce --out report"
+    )]
     Reproduce {
-        /// output folder (created if missing; its parent must exist)
+        /// output folder, replaced whole at the end (created if missing; its parent must exist);
+        /// if it exists it must be empty, a previous report or what `tune --all` wrote
         #[arg(long, default_value = "report", value_name = "DIR")]
         out: PathBuf,
         /// step and horizon

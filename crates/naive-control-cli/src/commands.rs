@@ -340,7 +340,7 @@ fn simulate(
 
 fn reproduce_command(out: std::path::PathBuf, run: &RunOptions) -> Result<()> {
     let config = sim_config(run)?;
-    naive_control::report::output::check_output_dir("--out", &out)?;
+    naive_control::report::check_report_dir("--out", &out)?;
     let options = ReproduceOptions {
         out_dir: out.clone(),
         config,

@@ -91,4 +91,13 @@ pub enum OutputError {
         /// the cause
         reason: String,
     },
+    /// Another process is writing the same output folder.
+    #[error("another naive-control run is writing {path}; try again when it has finished")]
+    Busy {
+        /// the output folder
+        path: String,
+    },
+    /// Settings refused before any work (e.g. an output path that cannot be written).
+    #[error(transparent)]
+    Config(#[from] ConfigError),
 }

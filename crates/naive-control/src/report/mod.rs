@@ -3,12 +3,17 @@
 //! `reproduce` is a list of [`Section`]s, each running its study and writing its files; the
 //! folder's `index.md` lists what each section wrote. Later studies (Table 2, Table 3, tuning)
 //! add sections without touching the ones that exist.
+//!
+//! The report is built in a staging folder beside the output folder and swapped in whole at the
+//! end ([`staged`]), so the output folder always holds one complete report, old or new, even if
+//! the run is killed or fails half-way. `index.md` is written last and names every file.
 
 mod font;
 pub mod output;
 pub mod paper;
 pub mod phase;
 pub mod response_plot;
+pub mod staged;
 pub mod sweep_plot;
 pub mod table1;
 pub mod table2;
@@ -17,7 +22,7 @@ pub mod trajectory_plot;
 pub mod tuning;
 
 use crate::control::{AnyController, ControllerId};
-use crate::error::OutputError;
+use crate::error::{ConfigError, OutputError};
 use crate::experiment::suite::TestId;
 use crate::experiment::{run_study_with_progress, Study};
 use crate::sim::SimConfig;
@@ -28,7 +33,8 @@ use table1::Table1;
 /// Settings of a `reproduce` run.
 #[derive(Debug, Clone)]
 pub struct ReproduceOptions {
-    /// output folder (default: `report/`)
+    /// output folder (default: `report/`); [`reproduce`] replaces it whole, a section writes
+    /// into it directly
     pub out_dir: PathBuf,
     /// run settings of every study
     pub config: SimConfig,
@@ -71,29 +77,70 @@ pub fn sections() -> Vec<Box<dyn Section>> {
     ]
 }
 
-/// Run every section and write the report, ending with `index.md`.
+/// The first line of a report's `index.md`, by which a folder is recognised as a report.
+pub const INDEX_HEADING: &str = "# naive-control report";
+
+/// The files `tune --all` writes into an output folder.
+const TUNING_FILES: [&str; 2] = ["tuning.md", "tuning.json"];
+
+/// Whether `reproduce` may replace the folder `dir` whole: it is empty, or a report (its
+/// `index.md` starts with [`INDEX_HEADING`]), or holds only what `tune --all` writes (and
+/// temporaries of ours). Anything else may be someone's files, which replacing would delete.
+fn replaceable(dir: &Path) -> std::io::Result<bool> {
+    let index = std::fs::read_to_string(dir.join("index.md"));
+    if index.is_ok_and(|text| text.lines().next() == Some(INDEX_HEADING)) {
+        return Ok(true);
+    }
+    for entry in std::fs::read_dir(dir)? {
+        let name = entry?.file_name();
+        let name = name.to_string_lossy();
+        if !TUNING_FILES.contains(&name.as_ref()) && !output::is_temporary_file_name(&name) {
+            return Ok(false);
+        }
+    }
+    Ok(true)
+}
+
+/// Check, before any work, that [`reproduce`] can write the report folder `dir`: as
+/// [`output::check_output_dir`], and its parent accepts new folders (the report is staged
+/// there), and `dir`, if it exists, is empty or a previous report (it is replaced whole).
+/// `what` names the flag in the message (e.g. `--out`).
+pub fn check_report_dir(what: &'static str, dir: &Path) -> Result<(), ConfigError> {
+    output::check_output_dir(what, dir)?;
+    let refuse = |reason: String| ConfigError::OutputPath {
+        what,
+        path: dir.display().to_string(),
+        reason,
+    };
+    output::check_writable(what, dir, output::parent_of(dir))?;
+    if dir.is_dir() && !replaceable(dir).map_err(|e| refuse(e.to_string()))? {
+        return Err(refuse(
+            "holds files that are not a naive-control report, and the report replaces the \
+             folder whole: give a new or empty folder, or a previous report"
+                .into(),
+        ));
+    }
+    Ok(())
+}
+
+/// Run every section and write the report, ending with `index.md`. Everything is written to a
+/// staging folder beside `options.out_dir` and swapped in whole at the end (see [`staged`] for
+/// what a reader sees at each moment); on an error the output folder is left as it was.
 pub fn reproduce(
     options: &ReproduceOptions,
     on_run: &(dyn Fn() + Sync),
 ) -> Result<Vec<SectionSummary>, OutputError> {
-    output::check_output_dir("output folder", &options.out_dir).map_err(|e| OutputError::Io {
-        path: options.out_dir.display().to_string(),
-        source: std::io::Error::other(e.to_string()),
-    })?;
-    match std::fs::create_dir(&options.out_dir) {
-        Err(e) if e.kind() != std::io::ErrorKind::AlreadyExists => {
-            return Err(OutputError::Io {
-                path: options.out_dir.display().to_string(),
-                source: e,
-            })
-        }
-        _ => {}
-    }
+    check_report_dir("output folder", &options.out_dir)?;
+    let stage = staged::StagedDir::begin(&options.out_dir)?;
+    let staged_options = ReproduceOptions {
+        out_dir: stage.path().to_path_buf(),
+        ..options.clone()
+    };
     let mut summaries = Vec::new();
     for section in sections() {
-        summaries.push(section.write(options, on_run)?);
+        summaries.push(section.write(&staged_options, on_run)?);
     }
-    let mut index = String::from("# naive-control report\n\n");
+    let mut index = format!("{INDEX_HEADING}\n\n");
     index.push_str(&format!(
         "Reproduction of Rao & Bernstein, \"Naive Control of the Double Integrator\" (IEEE Control Systems Magazine, 2001), by naive-control {}. \
          RK4 with dt = {} s, horizon {} s. Every number here comes from a simulation run by this command.\n\n",
@@ -106,7 +153,8 @@ pub fn reproduce(
         }
         index.push('\n');
     }
-    output::write_atomic(&options.out_dir.join("index.md"), index.as_bytes())?;
+    output::write_atomic(&stage.path().join("index.md"), index.as_bytes())?;
+    stage.commit()?;
     Ok(summaries)
 }
 

@@ -13,7 +13,7 @@
 //!   in a shared folder cannot send the files elsewhere.
 //!
 //! Every temporary name of ours carries [`TEMP_TAG`], so the leftovers of a killed run can be
-//! told from anyone else's files.
+//! told from anyone else's files (see [`super::staged`] for who removes them and when).
 
 use crate::error::{ConfigError, OutputError};
 use std::io::Write;
@@ -45,6 +45,26 @@ fn ends_with_separator(path: &Path) -> bool {
         .as_encoded_bytes()
         .last()
         .is_some_and(|&b| std::path::is_separator(b as char))
+}
+
+/// Whether `name` is a temporary file name made by [`write_atomic`]:
+/// `.{target}.naive-control-XXXXXX.tmp`.
+pub(crate) fn is_temporary_file_name(name: &str) -> bool {
+    let Some(stem) = name
+        .strip_prefix('.')
+        .and_then(|rest| rest.strip_suffix(".tmp"))
+    else {
+        return false;
+    };
+    match stem.rfind(TEMP_TAG) {
+        Some(at) if at > 0 => is_random_part(&stem[at + TEMP_TAG.len()..]),
+        _ => false,
+    }
+}
+
+/// Whether `text` is the random part of one of our temporary names.
+pub(crate) fn is_random_part(text: &str) -> bool {
+    text.len() == RANDOM_LEN && text.bytes().all(|b| b.is_ascii_alphanumeric())
 }
 
 /// Write `bytes` to `path` atomically: a reader never sees a half-written file, and a symbolic
@@ -260,6 +280,25 @@ mod tests {
     fn reports_the_path_on_failure() {
         let err = write_atomic(Path::new("/proc/definitely/not/here.txt"), b"x").unwrap_err();
         assert!(err.to_string().contains("/proc/definitely/not/here.txt"));
+    }
+
+    #[test]
+    fn temporary_names_are_recognised_and_nothing_else() {
+        assert!(is_temporary_file_name(".index.md.naive-control-aB3dE9.tmp"));
+        assert!(is_temporary_file_name(
+            ".a.naive-control-b.naive-control-000000.tmp"
+        ));
+        for other in [
+            "index.md",
+            ".index.md.tmp",
+            ".naive-control-aB3dE9.tmp",
+            ".index.md.naive-control-aB3dE.tmp",
+            ".index.md.naive-control-aB3dE9.tmpx",
+            "index.md.naive-control-aB3dE9.tmp",
+            ".index.md.naive-control-aB-dE9.tmp",
+        ] {
+            assert!(!is_temporary_file_name(other), "{other}");
+        }
     }
 
     #[test]

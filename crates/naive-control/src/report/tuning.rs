@@ -210,13 +210,16 @@ pub fn write_tuning(
 }
 
 /// Write `tuning.md` and `tuning.json` into the output folder `dir` (created if missing; its
-/// parent must exist), as `tune --all` does. Each file is written whole; they are two files, one
-/// after the other, so a kill between them leaves the new `tuning.md` beside the old
+/// parent must exist), as `tune --all` does. The folder is locked while writing (see
+/// [`super::staged::lock_folder`]), so the files never land in a report being swapped, and any
+/// report a killed swap left aside is put back first. Each file is written whole; they are two
+/// files, one after the other, so a kill between them leaves the new `tuning.md` beside the old
 /// `tuning.json`.
 pub fn write_tuning_report(
     dir: &Path,
     results: &[TuneResult],
 ) -> Result<Vec<(String, String)>, OutputError> {
+    let _lock = super::staged::lock_folder(dir)?;
     match std::fs::create_dir(dir) {
         Err(e) if e.kind() != std::io::ErrorKind::AlreadyExists => {
             return Err(OutputError::Io {
