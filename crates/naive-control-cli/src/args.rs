@@ -160,13 +160,17 @@ pub enum Command {
     /// Reproduce the paper into a folder: Tables 1–3 (ours next to the paper's), Figs. 1–14
     /// and the tuning report.
     #[command(
-        after_help = "The report is built in a staging folder beside DIR and swapped in whole at the end: DIR\nholds the complete old report or the complete new one, even after a failure or a kill.\n\nExample:\n  naive-control reproduce --out report"
+        after_help = "The report is built in a staging folder beside DIR and swapped in whole at the end: DIR\nholds the complete old report or the complete new one, even after a failure or a kill.\n\nExample:\n  naive-control reproduce --out report\n  naive-control reproduce --out quick --horizon 20 --dt 0.01 --tune-budget 30   # a rough report in seconds"
     )]
     Reproduce {
         /// output folder, replaced whole at the end (created if missing; its parent must exist);
         /// if it exists it must be empty, a previous report or what `tune --all` wrote
         #[arg(long, default_value = "report", value_name = "DIR")]
         out: PathBuf,
+        /// objective evaluations per controller in the tuning section (fewer: a quicker,
+        /// rougher tuning report)
+        #[arg(long, default_value = "300", value_name = "N")]
+        tune_budget: String,
         /// step and horizon
         #[command(flatten)]
         run: RunOptions,

@@ -70,7 +70,11 @@ pub fn run(cli: Cli) -> Result<()> {
             let overrides = overrides(config.as_deref(), &set)?;
             simulate(&controller, &q1, &q2, &overrides, &run, every, format, svg)
         }
-        Command::Reproduce { out, run } => reproduce_command(out, &run),
+        Command::Reproduce {
+            out,
+            tune_budget,
+            run,
+        } => reproduce_command(out, &tune_budget, &run),
         Command::Tune {
             controller,
             all,
@@ -338,16 +342,26 @@ fn simulate(
     }
 }
 
-fn reproduce_command(out: std::path::PathBuf, run: &RunOptions) -> Result<()> {
+fn reproduce_command(out: std::path::PathBuf, tune_budget: &str, run: &RunOptions) -> Result<()> {
     let config = sim_config(run)?;
+    let tune_budget: usize = tune_budget
+        .trim()
+        .parse()
+        .map_err(|_| ConfigError::Malformed {
+            what: "--tune-budget",
+            text: tune_budget.to_string(),
+            reason: "not a positive integer".into(),
+        })?;
+    naive_control::tuning::check_budget(ControllerId::TABLE1, tune_budget, "--tune-budget")?;
     naive_control::report::check_report_dir("--out", &out)?;
     let options = ReproduceOptions {
         out_dir: out.clone(),
         config,
+        tune_budget,
     };
     let total: usize = naive_control::report::sections()
         .iter()
-        .map(|s| s.run_count())
+        .map(|s| s.run_count(&options))
         .sum();
     let bar = progress(total, "reproduce");
     let started = std::time::Instant::now();

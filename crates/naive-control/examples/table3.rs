@@ -4,7 +4,6 @@
 
 use naive_control::report::table3::ResponseSection;
 use naive_control::report::{ReproduceOptions, Section};
-use naive_control::sim::SimConfig;
 use std::time::Instant;
 
 fn main() {
@@ -14,10 +13,7 @@ fn main() {
         eprintln!("error: cannot create {out}: {e}");
         std::process::exit(1);
     }
-    let options = ReproduceOptions {
-        out_dir: out.into(),
-        config: SimConfig::default(),
-    };
+    let options = ReproduceOptions::new(out);
     let start = Instant::now();
     match ResponseSection.write(&options, &|| {}) {
         Ok(summary) => {

@@ -38,6 +38,20 @@ pub struct ReproduceOptions {
     pub out_dir: PathBuf,
     /// run settings of every study
     pub config: SimConfig,
+    /// objective evaluations per controller in the tuning section
+    /// (default [`crate::tuning::DEFAULT_BUDGET`]; fewer give a quicker, rougher tuning report)
+    pub tune_budget: usize,
+}
+
+impl ReproduceOptions {
+    /// The defaults into `out_dir`: default run settings and tuning budget.
+    pub fn new(out_dir: impl Into<PathBuf>) -> Self {
+        ReproduceOptions {
+            out_dir: out_dir.into(),
+            config: SimConfig::default(),
+            tune_budget: crate::tuning::DEFAULT_BUDGET,
+        }
+    }
 }
 
 /// What a section wrote.
@@ -57,8 +71,8 @@ pub struct SectionSummary {
 pub trait Section: Sync {
     /// The section's title.
     fn title(&self) -> &'static str;
-    /// How many simulation runs it makes (for progress).
-    fn run_count(&self) -> usize;
+    /// How many simulation runs it makes with `options` (for progress).
+    fn run_count(&self, options: &ReproduceOptions) -> usize;
     /// Run its studies and write its files.
     fn write(
         &self,
@@ -131,6 +145,7 @@ pub fn reproduce(
     on_run: &(dyn Fn() + Sync),
 ) -> Result<Vec<SectionSummary>, OutputError> {
     check_report_dir("output folder", &options.out_dir)?;
+    crate::tuning::check_budget(ControllerId::TABLE1, options.tune_budget, "tune_budget")?;
     let stage = staged::StagedDir::begin(&options.out_dir)?;
     let staged_options = ReproduceOptions {
         out_dir: stage.path().to_path_buf(),
@@ -210,7 +225,7 @@ impl Section for NominalSection {
         "Nominal performance: Table 1 and Figs. 1–3"
     }
 
-    fn run_count(&self) -> usize {
+    fn run_count(&self, _options: &ReproduceOptions) -> usize {
         // the study, the same at dt/2, and the portraits
         3 * ControllerId::TABLE1.len() * crate::experiment::INITIAL_COUNT
     }
@@ -323,7 +338,7 @@ impl Section for StabilizationSection {
         "Off-nominal stabilization: Table 2 and Figs. 4–8"
     }
 
-    fn run_count(&self) -> usize {
+    fn run_count(&self, _options: &ReproduceOptions) -> usize {
         let per_point = ControllerId::SUITE.len() * crate::experiment::INITIAL_COUNT;
         let points: usize = TestId::ALL
             .iter()

@@ -388,7 +388,7 @@ impl Section for ResponseSection {
         "Disturbance rejection and command following: Table 3 and Figs. 11–14"
     }
 
-    fn run_count(&self) -> usize {
+    fn run_count(&self, _options: &ReproduceOptions) -> usize {
         let n = 2 * ControllerId::SUITE.len();
         n * (5 * INITIAL_COUNT + 2) + n / 2 * INITIAL_COUNT
     }

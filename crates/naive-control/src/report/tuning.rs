@@ -232,8 +232,8 @@ pub fn write_tuning_report(
     write_tuning(dir, results)
 }
 
-/// The tuning report as a section of `reproduce`: the paper's thirteen controllers, default
-/// budget, seed 0, nominal objective. (The integral laws, which have no paper tuning, carry the
+/// The tuning report as a section of `reproduce`: the paper's thirteen controllers, the
+/// budget of [`ReproduceOptions::tune_budget`], seed 0, nominal objective. (The integral laws, which have no paper tuning, carry the
 /// tuner's result and its command beside their parameter tables; `tune --all` retunes all.)
 pub struct TuningSection;
 
@@ -242,8 +242,8 @@ impl Section for TuningSection {
         "Tuning: a fair optimiser for every controller"
     }
 
-    fn run_count(&self) -> usize {
-        ControllerId::TABLE1.len() * crate::tuning::DEFAULT_BUDGET * INITIAL_COUNT
+    fn run_count(&self, options: &ReproduceOptions) -> usize {
+        ControllerId::TABLE1.len() * options.tune_budget * INITIAL_COUNT
     }
 
     fn write(
@@ -258,7 +258,7 @@ impl Section for TuningSection {
         };
         let results = tune_all(
             ControllerId::TABLE1,
-            crate::tuning::DEFAULT_BUDGET,
+            options.tune_budget,
             0,
             &options.config,
             &on_evaluation,
@@ -275,7 +275,7 @@ impl Section for TuningSection {
         let summary = format!(
             "With the same search and budget ({} evaluations) for every controller, {faster} of {} settle faster \
              than with the paper's hand tuning.",
-            crate::tuning::DEFAULT_BUDGET,
+            options.tune_budget,
             results.len()
         );
         Ok(SectionSummary {

@@ -172,6 +172,27 @@ pub fn measure(controller: &AnyController, config: &SimConfig) -> Figures {
     }
 }
 
+/// Check, before any tuning, that `budget` evaluations are enough to tune every tunable
+/// parameter of each of `ids` from its paper tuning (the check [`tune`] makes per controller).
+/// `name` names the setting in the message (e.g. `--tune-budget`).
+pub fn check_budget(ids: &[ControllerId], budget: usize, name: &str) -> Result<(), ConfigError> {
+    for &id in ids {
+        let space = SearchSpace::new(id, id.nominal_params(), None)?;
+        let needed = search::minimum_budget(space.dimension());
+        if budget < needed {
+            return Err(ConfigError::OutOfRange {
+                name: name.into(),
+                value: budget as f64,
+                allowed: format!(
+                    "at least {needed} evaluations for the {} free parameters of {id}",
+                    space.dimension()
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
 /// Tune one controller. `on_evaluation` is called after each objective evaluation (progress;
 /// at most `request.budget` calls).
 pub fn tune(
