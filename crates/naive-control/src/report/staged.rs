@@ -19,7 +19,7 @@
 //! Between them `DIR` is momentarily absent while the complete old report sits under the backup
 //! name; the next run that writes `DIR` puts it back before anything else.
 //!
-//! Leftovers are recognised by name (ours carry [`TEMP_TAG`](super::output::TEMP_TAG) and the
+//! Leftovers are recognised by name (ours carry [`TEMP_TAG`] and the
 //! folder's name) and removed only while holding the folder's lock, an advisory `flock` on
 //! `.DIR.naive-control-lock` held for the whole run: a leftover found under the lock cannot
 //! belong to a live run. So a second run writing the same folder refuses at once
