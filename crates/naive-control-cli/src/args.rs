@@ -112,8 +112,9 @@ pub enum Command {
         /// output format
         #[arg(long, value_enum, default_value_t = TrajectoryFormat::Csv)]
         format: TrajectoryFormat,
-        /// also draw the time histories to this SVG file
-        #[arg(long)]
+        /// also draw the time histories to this SVG file (its folder must exist; the file is
+        /// replaced whole, and a link at its path is replaced, not followed)
+        #[arg(long, value_name = "FILE")]
         svg: Option<PathBuf>,
     },
     /// Tune a controller for the fastest worst-case settling (the paper's objective, NAST),
@@ -148,8 +149,9 @@ pub enum Command {
         /// TOML file of parameter overrides; --set wins over it
         #[arg(long, value_name = "FILE")]
         config: Option<PathBuf>,
-        /// output folder of --all (default: report)
-        #[arg(long)]
+        /// output folder of --all: tuning.md and tuning.json are replaced in it (created if
+        /// missing; its parent must exist; default: report)
+        #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
         /// step and horizon
         #[command(flatten)]
@@ -160,11 +162,18 @@ pub enum Command {
     },
     /// Reproduce the paper into a folder: Tables 1–3 (ours next to the paper's), Figs. 1–14
     /// and the tuning report.
-    #[command(after_help = "Example:\n  naive-control reproduce --out report")]
+    #[command(
+        after_help = "The report is built in a staging folder beside DIR and swapped in whole at the end: DIR\nholds the complete old report or the complete new one, even after a failure or a kill.\n\nExample:\n  naive-control reproduce --out report\n  naive-control reproduce --out quick --horizon 20 --dt 0.01 --tune-budget 30   # a rough report in seconds"
+    )]
     Reproduce {
-        /// output folder
-        #[arg(long, default_value = "report")]
+        /// output folder, replaced whole at the end (created if missing; its parent must exist);
+        /// if it exists it must be empty, a previous report or what `tune --all` wrote
+        #[arg(long, default_value = "report", value_name = "DIR")]
         out: PathBuf,
+        /// objective evaluations per controller in the tuning section (fewer: a quicker,
+        /// rougher tuning report)
+        #[arg(long, default_value = "300", value_name = "N")]
+        tune_budget: String,
         /// step and horizon
         #[command(flatten)]
         run: RunOptions,

@@ -14,7 +14,7 @@ use naive_control::experiment::{
 };
 use naive_control::params::{format_number, parse_number};
 use naive_control::plant::DoubleIntegrator;
-use naive_control::report::tuning::{tuning_markdown, write_tuning};
+use naive_control::report::tuning::{tuning_markdown, write_tuning_report};
 use naive_control::report::{reproduce, reproduce_work, ReproduceOptions};
 use naive_control::setup::{
     build_controllers, check_no_repeats, list_items, overrides_from_toml, parse_controller_list_or,
@@ -87,7 +87,11 @@ pub fn run(cli: Cli) -> Result<()> {
             let overrides = overrides(config.as_deref(), &set)?;
             simulate(&controller, &q1, &q2, &overrides, &run, &every, format, svg)
         }
-        Command::Reproduce { out, run } => reproduce_command(out, &run),
+        Command::Reproduce {
+            out,
+            tune_budget,
+            run,
+        } => reproduce_command(out, &tune_budget, &run),
         Command::Tune {
             controller,
             all,
@@ -428,7 +432,7 @@ fn simulate(
         .into());
     }
     if let Some(path) = &svg {
-        check_output_file("--svg", path)?;
+        naive_control::report::output::check_output_file("--svg", path)?;
     }
     if !admit(&work, run)? {
         return Ok(());
@@ -575,42 +579,29 @@ impl CsvStream {
     }
 }
 
-/// Refuse an output file whose folder does not exist, or that names a folder.
-fn check_output_file(flag: &'static str, path: &std::path::Path) -> Result<()> {
-    let parent = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(std::path::Path::new("."));
-    let reason = if !parent.is_dir() {
-        Some("its folder does not exist (create it first)")
-    } else if path.is_dir() {
-        Some("it is a folder")
-    } else {
-        None
-    };
-    match reason {
-        Some(reason) => Err(ConfigError::Malformed {
-            what: flag,
-            text: path.display().to_string(),
-            reason: reason.into(),
-        }
-        .into()),
-        None => Ok(()),
-    }
-}
-
-fn reproduce_command(out: std::path::PathBuf, run: &RunOptions) -> Result<()> {
+fn reproduce_command(out: std::path::PathBuf, tune_budget: &str, run: &RunOptions) -> Result<()> {
     let config = sim_config(run)?;
+    let tune_budget: usize = tune_budget
+        .trim()
+        .parse()
+        .map_err(|_| ConfigError::Malformed {
+            what: "--tune-budget",
+            text: tune_budget.to_string(),
+            reason: "not a positive integer".into(),
+        })?;
+    naive_control::tuning::check_budget(ControllerId::TABLE1, tune_budget, "--tune-budget")?;
+    naive_control::report::check_report_dir("--out", &out)?;
     let options = ReproduceOptions {
         out_dir: out.clone(),
         config,
+        tune_budget,
     };
     if !admit(&reproduce_work(&options)?, run)? {
         return Ok(());
     }
     let total: usize = naive_control::report::sections()
         .iter()
-        .map(|s| s.run_count())
+        .map(|s| s.run_count(&options))
         .sum();
     let bar = progress(total, "reproduce");
     let started = std::time::Instant::now();
@@ -746,6 +737,7 @@ fn tune_every(
     settings: &TuneSettings<'_>,
     out: &std::path::Path,
 ) -> Result<()> {
+    naive_control::report::output::check_output_dir("--out", out)?;
     let requests = ControllerId::ALL
         .iter()
         .map(|&id| settings.request(id, overrides))
@@ -775,7 +767,7 @@ fn tune_every(
         results.push(result);
     }
     bar.finish_and_clear();
-    let files = write_tuning(out, &results)?;
+    let files = write_tuning_report(out, &results)?;
     for (file, _) in &files {
         eprintln!("wrote {}", out.join(file).display());
     }

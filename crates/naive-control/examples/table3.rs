@@ -4,15 +4,16 @@
 
 use naive_control::report::table3::ResponseSection;
 use naive_control::report::{ReproduceOptions, Section};
-use naive_control::sim::SimConfig;
 use std::time::Instant;
 
 fn main() {
     let out = std::env::args().nth(1).unwrap_or_else(|| "report".into());
-    let options = ReproduceOptions {
-        out_dir: out.into(),
-        config: SimConfig::default(),
-    };
+    // A section writes straight into its folder, which must exist.
+    if let Err(e) = std::fs::create_dir_all(&out) {
+        eprintln!("error: cannot create {out}: {e}");
+        std::process::exit(1);
+    }
+    let options = ReproduceOptions::new(out);
     let start = Instant::now();
     match ResponseSection.write(&options, &|| {}) {
         Ok(summary) => {

@@ -72,6 +72,16 @@ pub enum ConfigError {
         /// the reason
         reason: String,
     },
+    /// An output path that cannot be written as asked (checked before any work).
+    #[error("{what} {path}: {reason}")]
+    OutputPath {
+        /// the flag or role of the path, e.g. `--out`
+        what: &'static str,
+        /// the path given
+        path: String,
+        /// why it cannot be written
+        reason: String,
+    },
 }
 
 /// A failure while writing results (reports, plots).
@@ -101,4 +111,13 @@ pub enum OutputError {
         /// the cause
         reason: String,
     },
+    /// Another process is writing the same output folder.
+    #[error("another naive-control run is writing {path}; try again when it has finished")]
+    Busy {
+        /// the output folder
+        path: String,
+    },
+    /// Settings refused before any work (e.g. an output path that cannot be written).
+    #[error(transparent)]
+    Config(#[from] ConfigError),
 }

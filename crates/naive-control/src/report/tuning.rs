@@ -33,10 +33,11 @@ pub fn tune_all(
         .collect()
 }
 
-/// The request `reproduce` tunes `id` with: the default budget, seed 0.
-fn report_request(id: ControllerId, config: &SimConfig) -> TuneRequest {
+/// The request `reproduce` tunes `id` with: its budget, seed 0.
+fn report_request(id: ControllerId, options: &ReproduceOptions) -> TuneRequest {
     TuneRequest {
-        config: *config,
+        budget: options.tune_budget,
+        config: options.config,
         ..TuneRequest::new(id)
     }
 }
@@ -217,8 +218,31 @@ pub fn write_tuning(
     ])
 }
 
-/// The tuning report as a section of `reproduce`: the paper's thirteen controllers, default
-/// budget, seed 0, nominal objective. (The integral laws, which have no paper tuning, carry the
+/// Write `tuning.md` and `tuning.json` into the output folder `dir` (created if missing; its
+/// parent must exist), as `tune --all` does. The folder is locked while writing (see
+/// [`super::staged::lock_folder`]), so the files never land in a report being swapped, and any
+/// report a killed swap left aside is put back first. Each file is written whole; they are two
+/// files, one after the other, so a kill between them leaves the new `tuning.md` beside the old
+/// `tuning.json`.
+pub fn write_tuning_report(
+    dir: &Path,
+    results: &[TuneResult],
+) -> Result<Vec<(String, String)>, OutputError> {
+    let _lock = super::staged::lock_folder(dir)?;
+    match std::fs::create_dir(dir) {
+        Err(e) if e.kind() != std::io::ErrorKind::AlreadyExists => {
+            return Err(OutputError::Io {
+                path: dir.display().to_string(),
+                source: e,
+            })
+        }
+        _ => {}
+    }
+    write_tuning(dir, results)
+}
+
+/// The tuning report as a section of `reproduce`: the paper's thirteen controllers, the
+/// budget of [`ReproduceOptions::tune_budget`], seed 0, nominal objective. (The integral laws, which have no paper tuning, carry the
 /// tuner's result and its command beside their parameter tables; `tune --all` retunes all.)
 pub struct TuningSection;
 
@@ -227,15 +251,15 @@ impl Section for TuningSection {
         "Tuning: a fair optimiser for every controller"
     }
 
-    fn run_count(&self) -> usize {
-        ControllerId::TABLE1.len() * crate::tuning::DEFAULT_BUDGET * INITIAL_COUNT
+    fn run_count(&self, options: &ReproduceOptions) -> usize {
+        ControllerId::TABLE1.len() * options.tune_budget * INITIAL_COUNT
     }
 
     fn work(&self, options: &ReproduceOptions) -> Result<Work, ConfigError> {
         ControllerId::TABLE1
             .iter()
             .try_fold(Work::default(), |sum, &id| {
-                Ok(sum.then(crate::tuning::work(&report_request(id, &options.config))?))
+                Ok(sum.then(crate::tuning::work(&report_request(id, options))?))
             })
     }
 
@@ -251,7 +275,7 @@ impl Section for TuningSection {
         };
         let results = tune_all(
             ControllerId::TABLE1,
-            crate::tuning::DEFAULT_BUDGET,
+            options.tune_budget,
             0,
             &options.config,
             &on_evaluation,
@@ -268,7 +292,7 @@ impl Section for TuningSection {
         let summary = format!(
             "With the same search and budget ({} evaluations) for every controller, {faster} of {} settle faster \
              than with the paper's hand tuning.",
-            crate::tuning::DEFAULT_BUDGET,
+            options.tune_budget,
             results.len()
         );
         Ok(SectionSummary {

@@ -172,6 +172,27 @@ pub fn measure(controller: &AnyController, config: &SimConfig) -> Figures {
     }
 }
 
+/// Check, before any tuning, that `budget` evaluations are enough to tune every tunable
+/// parameter of each of `ids` from its paper tuning (the check [`tune`] makes per controller).
+/// `name` names the setting in the message (e.g. `--tune-budget`).
+pub fn check_budget(ids: &[ControllerId], budget: usize, name: &str) -> Result<(), ConfigError> {
+    for &id in ids {
+        let space = SearchSpace::new(id, id.nominal_params(), None)?;
+        let needed = search::minimum_budget(space.dimension());
+        if budget < needed {
+            return Err(ConfigError::OutOfRange {
+                name: name.into(),
+                value: budget as f64,
+                allowed: format!(
+                    "at least {needed} evaluations for the {} free parameters of {id}",
+                    space.dimension()
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
 /// Check `request` as [`tune`] would and bound its cost: `budget` evaluations and the
 /// starting point's own over the objective's conditions, and the two full measurements
 /// ([`measure`]). Candidates are bounded by the same per-run limit as the start
