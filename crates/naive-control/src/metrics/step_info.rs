@@ -1,64 +1,111 @@
-//! Step-response figures (issue 5, command-step test), named and defined as python-control's
-//! `step_info` names and defines them for a sampled response: the final value is the response's
-//! last sample, rise time runs from 10 % to 90 % of it, the settling time is the instant after
-//! which the response stays within 2 % of it, overshoot and undershoot are in percent of it.
-//! Written here because no Rust crate offers these definitions on sampled data.
+//! Step-response figures, named and defined as python-control's `step_info` names and defines
+//! them for a sampled response whose final value is its last sample (python-control 0.10.2,
+//! `control.timeresp.step_info` with `RiseTimeLimits = (0.1, 0.9)` and
+//! `SettlingTimeThreshold = 0.02`). Written here because no Rust crate offers these
+//! definitions on sampled data.
+//!
+//! With `f` the final value and `s = sign(f)` (−1, 0 or 1):
+//!
+//! - the rise starts at the first sample with `s·(y − 0.1·f) ≥ 0` and ends at the first with
+//!   `s·(y − 0.9·f) ≥ 0`: a sample exactly at 10 % or 90 % of `f` counts as reached, and for a
+//!   negative `f` "reaching" means going down to the threshold;
+//! - the response is settled from the sample after the last one with `|y/f − 1| ≥ 0.02`;
+//! - `settling_min` and `settling_max` are the smallest and largest of `f` and the samples
+//!   from the end of the rise on;
+//! - overshoot is `100·(max(s·y) − |f|)/|f|` when positive, else 0, and undershoot
+//!   `−100·y_u/f` for the sample `y_u` that minimises `s·y`, when `s·y_u < 0`, else 0, so
+//!   both are percentages of `|f|` measured away from zero on `f`'s side and on the other;
+//! - the peak is the largest `|y|`, at its first occurrence.
+//!
+//! A final value of zero gives figures as well, as in python-control: `s = 0` makes both rise
+//! thresholds hold at the first sample, so the rise time is 0 and `settling_min` and
+//! `settling_max` cover the whole response (and 0); every nonzero sample is outside any band
+//! relative to 0 while zero samples are inside (`0/0` is NaN, which fails the comparison), so
+//! the settling time is the time of the first sample of the final run of exact zeros;
+//! overshoot and undershoot are 0; peak and peak time are as usual. A final value that is not
+//! finite gives no figures (`None`), where python-control returns NaN figures.
 
 use serde::Serialize;
 
-/// The figures of one step response.
+/// The figures of one step response (see the module documentation for the definitions).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 #[serde(rename_all = "PascalCase")]
 pub struct StepInfo {
-    /// time from first reaching 10 % of the final value to first reaching 90 %, s
+    /// time from first reaching 10 % of the final value to first reaching 90 % (0 when the
+    /// final value is 0), s
     pub rise_time: f64,
-    /// time after which the response stays within 2 % of the final value, s
+    /// time from which on the response stays within 2 % of the final value (for a final value
+    /// of 0: from which on it is exactly 0), s
     pub settling_time: f64,
-    /// smallest value after the rise
+    /// smallest of the final value and the samples from the end of the rise on
     pub settling_min: f64,
-    /// largest value after the rise
+    /// largest of the final value and the samples from the end of the rise on
     pub settling_max: f64,
-    /// `(peak − final) / final`, percent (0 if the response never exceeds its final value)
+    /// how far the response goes beyond its final value, percent of `|final|` (0 if it never
+    /// does, and when the final value is 0)
     pub overshoot: f64,
-    /// the deepest excursion to the wrong side of zero, percent of the final value
+    /// the deepest excursion to the side of zero opposite the final value, percent of
+    /// `|final|` (0 if there is none, and when the final value is 0)
     pub undershoot: f64,
     /// largest `|y|`
     pub peak: f64,
-    /// when the peak occurs, s
+    /// when the peak first occurs, s
     pub peak_time: f64,
     /// the final value (last sample)
     pub steady_state_value: f64,
 }
 
-/// The step-response figures of samples `y` at times `t`; `None` if the response has no
-/// usable final value (empty, non-finite or zero).
+/// The step-response figures of samples `y` at times `t`; `None` if `t` and `y` differ in
+/// length, are empty, or the final value (the last sample) is not finite.
 pub fn step_info(t: &[f64], y: &[f64]) -> Option<StepInfo> {
-    let (&last, &t_end) = (y.last()?, t.last()?);
-    if t.len() != y.len() || !last.is_finite() || last == 0.0 {
+    let (&final_value, &t_end) = (y.last()?, t.last()?);
+    if t.len() != y.len() || !final_value.is_finite() {
         return None;
     }
-    let final_value = last;
-    let scaled = |v: f64| v / final_value;
+    // numpy's sign: 0 for a zero final value, so that every sample meets both thresholds.
+    let sign = if final_value > 0.0 {
+        1.0
+    } else if final_value < 0.0 {
+        -1.0
+    } else {
+        0.0
+    };
+    // The last sample meets both thresholds, so the search always succeeds.
     let first_reaching = |fraction: f64| {
-        y.iter()
-            .position(|&v| scaled(v) >= fraction)
-            .map(|i| (i, t[i]))
+        let threshold = fraction * final_value;
+        y.iter().position(|&v| sign * (v - threshold) >= 0.0)
     };
-    let (rise_start, t10) = first_reaching(0.1)?;
-    let (rise_end, t90) = first_reaching(0.9)?;
-    let _ = rise_start;
-    let threshold = 0.02;
-    let settling_time = match y
+    let (rise_start, rise_end) = (first_reaching(0.1)?, first_reaching(0.9)?);
+    let settled = y
         .iter()
-        .rposition(|&v| (scaled(v) - 1.0).abs() >= threshold)
-    {
-        Some(i) if i + 1 < t.len() => t[i + 1],
-        Some(_) => t_end,
-        None => t[0],
-    };
+        .rposition(|&v| (v / final_value - 1.0).abs() >= 0.02)
+        .map_or(0, |i| i + 1);
+    // The last sample is inside the band (or, for a zero final value, exactly 0), so
+    // `settled` is a sample.
+    let settling_time = t.get(settled).copied().unwrap_or(t_end);
     let after_rise = &y[rise_end..];
-    let settling_min = after_rise.iter().copied().fold(f64::INFINITY, f64::min);
-    let settling_max = after_rise.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let settling_min = after_rise.iter().copied().fold(final_value, f64::min);
+    let settling_max = after_rise.iter().copied().fold(final_value, f64::max);
+    let beyond = y
+        .iter()
+        .map(|&v| sign * v)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let excess = beyond.abs() - final_value.abs();
+    let overshoot = if excess > 0.0 {
+        (100.0 * excess / final_value).abs()
+    } else {
+        0.0
+    };
+    // The first sample that minimises s·y.
+    let deepest = y
+        .iter()
+        .copied()
+        .reduce(|best, v| if sign * v < sign * best { v } else { best })?;
+    let undershoot = if sign * deepest < 0.0 {
+        -100.0 * deepest / final_value
+    } else {
+        0.0
+    };
     let (peak_index, peak) =
         y.iter()
             .map(|v| v.abs())
@@ -67,19 +114,13 @@ pub fn step_info(t: &[f64], y: &[f64]) -> Option<StepInfo> {
                 (0, 0.0),
                 |best, (i, v)| if v > best.1 { (i, v) } else { best },
             );
-    let largest = y
-        .iter()
-        .copied()
-        .map(scaled)
-        .fold(f64::NEG_INFINITY, f64::max);
-    let smallest = y.iter().copied().map(scaled).fold(f64::INFINITY, f64::min);
     Some(StepInfo {
-        rise_time: t90 - t10,
+        rise_time: t[rise_end] - t[rise_start],
         settling_time,
         settling_min,
         settling_max,
-        overshoot: (100.0 * (largest - 1.0)).max(0.0),
-        undershoot: (-100.0 * smallest).max(0.0),
+        overshoot,
+        undershoot,
         peak,
         peak_time: t[peak_index],
         steady_state_value: final_value,
@@ -119,6 +160,109 @@ mod tests {
             "{info:?}"
         );
         assert_eq!(info.undershoot, 0.0);
-        assert!(step_info(&t, &vec![0.0; t.len()]).is_none());
+    }
+
+    fn assert_figures(got: StepInfo, want: StepInfo) {
+        let pairs = [
+            (got.rise_time, want.rise_time, "rise_time"),
+            (got.settling_time, want.settling_time, "settling_time"),
+            (got.settling_min, want.settling_min, "settling_min"),
+            (got.settling_max, want.settling_max, "settling_max"),
+            (got.overshoot, want.overshoot, "overshoot"),
+            (got.undershoot, want.undershoot, "undershoot"),
+            (got.peak, want.peak, "peak"),
+            (got.peak_time, want.peak_time, "peak_time"),
+            (
+                got.steady_state_value,
+                want.steady_state_value,
+                "steady_state_value",
+            ),
+        ];
+        for (g, w, name) in pairs {
+            assert!(
+                (g - w).abs() <= 1e-12 * w.abs().max(1.0),
+                "{name}: {g} != {w}"
+            );
+        }
+    }
+
+    // The expected figures below were worked out by hand from the definitions and agree with
+    // python-control 0.10.2's `step_info(y, T=t)` to the last digit printed.
+
+    #[test]
+    fn samples_exactly_at_ten_percent_count_as_reached() {
+        // 0.1·5.375 / 5.375 rounds to just below 0.1, but 0.1·5.375 − 0.1·5.375 = 0.
+        let f = 5.375;
+        let t = [0.0, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0];
+        let y = [0.0, 0.1 * f, 2.0, 0.9 * f, 5.6, 5.3, f];
+        let want = StepInfo {
+            rise_time: 1.0,     // 0.5 (10 %) to 1.5 (90 %)
+            settling_time: 2.5, // 5.6 is 4.2 % off, 5.3 only 1.4 %
+            settling_min: 0.9 * f,
+            settling_max: 5.6,
+            overshoot: 100.0 * (5.6 - f) / f, // 4.186 %
+            undershoot: 0.0,
+            peak: 5.6,
+            peak_time: 2.0,
+            steady_state_value: f,
+        };
+        assert_figures(step_info(&t, &y).unwrap(), want);
+    }
+
+    #[test]
+    fn negative_final_value_with_a_sample_exactly_at_ninety_percent() {
+        // Reaching means going down to 0.1·f = −0.45 and 0.9·f = −4.05; 0.3 is undershoot, on
+        // the wrong side of zero. 0.9·(−4.5) / (−4.5) rounds to just below 0.9.
+        let f = -4.5;
+        let t = [0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0];
+        let y = [0.0, 0.3, 0.1 * f, 0.9 * f, -4.8, -4.45, f];
+        let want = StepInfo {
+            rise_time: 1.0,     // 2 (10 %) to 3 (90 %)
+            settling_time: 5.0, // −4.8 is 6.7 % off, −4.45 only 1.1 %
+            settling_min: -4.8,
+            settling_max: 0.9 * f,
+            overshoot: 100.0 * (4.8 - 4.5) / 4.5, // 6.667 % beyond −4.5
+            undershoot: 100.0 * 0.3 / 4.5,        // 6.667 % on the positive side
+            peak: 4.8,
+            peak_time: 4.0,
+            steady_state_value: f,
+        };
+        assert_figures(step_info(&t, &y).unwrap(), want);
+    }
+
+    #[test]
+    fn zero_final_value_gives_figures_as_python_control_does() {
+        let t = [0.0, 1.0, 2.0, 3.0, 4.0, 5.0];
+        let y = [0.0, 0.5, -0.2, 0.1, 0.0, 0.0];
+        let want = StepInfo {
+            rise_time: 0.0,
+            settling_time: 4.0, // first sample of the final run of zeros
+            settling_min: -0.2,
+            settling_max: 0.5,
+            overshoot: 0.0,
+            undershoot: 0.0,
+            peak: 0.5,
+            peak_time: 1.0,
+            steady_state_value: 0.0,
+        };
+        assert_figures(step_info(&t, &y).unwrap(), want);
+        let flat = StepInfo {
+            settling_time: 0.0,
+            settling_min: 0.0,
+            settling_max: 0.0,
+            peak: 0.0,
+            peak_time: 0.0,
+            ..want
+        };
+        assert_figures(step_info(&t, &[0.0; 6]).unwrap(), flat);
+    }
+
+    #[test]
+    fn unusable_input_gives_none() {
+        let t = [0.0, 1.0, 2.0];
+        assert!(step_info(&t, &[0.0, 1.0, f64::NAN]).is_none());
+        assert!(step_info(&t, &[0.0, 1.0, f64::INFINITY]).is_none());
+        assert!(step_info(&t, &[0.0, 1.0]).is_none());
+        assert!(step_info(&[], &[]).is_none());
     }
 }
