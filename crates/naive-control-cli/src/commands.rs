@@ -10,7 +10,7 @@ use naive_control::control::ControllerId;
 use naive_control::error::ConfigError;
 use naive_control::experiment::suite::{SignalOptions, TestId};
 use naive_control::experiment::{
-    gib, run_observed, run_study_with_progress, single_run, Study, Work, WorkLimits,
+    approximately, gib, run_observed, run_study_with_progress, single_run, Study, Work, WorkLimits,
 };
 use naive_control::params::{format_number, parse_number};
 use naive_control::plant::DoubleIntegrator;
@@ -201,7 +201,7 @@ fn admit(work: &Work, run: &RunOptions) -> Result<bool> {
     limits.check(work)?;
     let estimate = format!(
         "up to {} RK4 steps (every run counted to the horizon; most stop earlier) and {} of memory; limits {} steps (--max-steps), {} (--max-memory)",
-        format_number(work.steps),
+        approximately(work.steps),
         gib(work.peak_bytes),
         format_number(limits.max_steps),
         gib(limits.max_bytes)

@@ -10,7 +10,8 @@ mod work;
 pub use initial::{initial_conditions, INITIAL_COUNT, INITIAL_RADIUS};
 pub use results::{ControllerResult, PointResult, RunRecord, StudyResult};
 pub use work::{
-    check_run, gib, run_steps, single_run, Work, WorkLimits, DEFAULT_MAX_BYTES, DEFAULT_MAX_STEPS,
+    approximately, check_run, gib, run_steps, single_run, Work, WorkLimits, DEFAULT_MAX_BYTES,
+    DEFAULT_MAX_STEPS,
 };
 
 use crate::control::{AnyController, Controller, LawVisitor};

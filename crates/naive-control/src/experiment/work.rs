@@ -99,6 +99,11 @@ impl WorkLimits {
     }
 }
 
+/// An estimate as text: three significant digits, shortest form (`2.6e11`).
+pub fn approximately(x: f64) -> String {
+    format_number(round3(x))
+}
+
 /// A number to three significant digits, for estimates.
 fn round3(x: f64) -> f64 {
     if x == 0.0 || !x.is_finite() {

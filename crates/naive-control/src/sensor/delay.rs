@@ -148,4 +148,33 @@ mod tests {
         assert!(line.len() <= (tau / dt) as usize + 3);
         assert_eq!(line.capacity(), capacity, "the buffer must not grow");
     }
+
+    /// A line stops recording after `horizon − τ`, and reads up to the horizon are the same as
+    /// from a line that kept everything.
+    #[test]
+    fn a_long_delay_holds_only_what_reads_reach() {
+        let (tau, dt, horizon) = (7.5, 0.01, 10.0);
+        let mut short = DelayLine::new(tau, dt, horizon, None);
+        let mut full = DelayLine::new(tau, dt, 1e9, None);
+        assert!(short.capacity() < 260 + 16, "{}", short.capacity());
+        let f = |t: f64| [t.sin(), t.cos()];
+        let df = |t: f64| [t.cos(), -t.sin()];
+        let capacity = short.capacity();
+        for n in 0..=1000 {
+            let t = n as f64 * dt;
+            short.push(t, f(t), df(t));
+            full.push(t, f(t), df(t));
+            for read in [t, t + 0.5 * dt] {
+                if read <= horizon {
+                    assert_eq!(short.delayed(read), full.delayed(read), "{read}");
+                }
+            }
+        }
+        assert_eq!(short.capacity(), capacity, "the buffer must not grow");
+        assert_eq!(
+            DelayLine::capacity_for(horizon, dt, horizon, None),
+            8,
+            "a delay as long as the horizon reads nothing"
+        );
+    }
 }

@@ -1,0 +1,544 @@
+//! Hostile input: inputs that once hung, aborted or ran for hours now exit quickly with a clear
+//! message (or run bounded), every command line is judged before any work, and random command
+//! lines and config files never crash the tool.
+//!
+//! The fuzzing runs `NAIVE_CONTROL_FUZZ_CASES` command lines (default 2000; the documented long
+//! run sets 100000) through the binary with `--dry-run`, which validates everything and prints
+//! the work estimate but runs nothing.
+
+use proptest::prelude::*;
+use proptest::test_runner::{Config, TestRunner};
+use std::io::Read;
+use std::process::{Child, Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+fn binary() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_naive-control"))
+}
+
+/// Run with a wall-clock bound: a hang fails the test instead of stalling it.
+fn run_within(args: &[&str], limit: Duration) -> Output {
+    let mut child = binary()
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("the binary runs");
+    let started = Instant::now();
+    loop {
+        if child.try_wait().expect("wait").is_some() {
+            return child.wait_with_output().expect("output");
+        }
+        if started.elapsed() > limit {
+            let _ = child.kill();
+            panic!("{args:?} still running after {limit:?}");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// Exits 2 within a few seconds, with a one-line message holding every part of `names`.
+fn assert_refused_quickly(args: &[&str], names: &[&str]) {
+    let output = run_within(args, Duration::from_secs(20));
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(2), "{args:?}: {stderr}");
+    assert_eq!(stderr.trim_end().lines().count(), 1, "{args:?}: {stderr}");
+    for name in names {
+        assert!(stderr.contains(name), "{args:?}: no '{name}' in: {stderr}");
+    }
+    assert!(output.stdout.is_empty(), "{args:?} printed results");
+}
+
+#[test]
+fn restart_periods_far_below_the_step_are_refused() {
+    for args in [
+        &[
+            "nominal",
+            "--controllers",
+            "trap-door",
+            "--set",
+            "trap-door.K=1e16",
+        ][..],
+        &[
+            "nominal",
+            "--controllers",
+            "trap-door",
+            "--set",
+            "trap-door.m=1e-20",
+        ],
+        &[
+            "simulate",
+            "--controller",
+            "trap-door",
+            "--q1",
+            "5",
+            "--q2",
+            "0",
+            "--set",
+            "trap-door.K=1e16",
+        ],
+    ] {
+        assert_refused_quickly(args, &["trap-door restart period", "restart"]);
+    }
+}
+
+#[test]
+fn work_beyond_the_limit_is_refused_naming_the_estimate_and_the_flag() {
+    let many_values: String = (1..=10_000)
+        .map(|k| format!("{}", 0.5 + k as f64 * 1e-4))
+        .collect::<Vec<_>>()
+        .join(",");
+    for args in [
+        &["nominal", "--dt", "1e-7"][..],
+        &["nominal", "--horizon", "1e6", "--full-horizon"],
+        &["sweep", "mass", "--values", &many_values],
+        &[
+            "tune",
+            "--controller",
+            "pd",
+            "--budget",
+            "18446744073709551615",
+        ],
+        &["reproduce", "--dt", "1e-6", "--out", "never-written"],
+    ] {
+        assert_refused_quickly(args, &["RK4 steps", "--max-steps"]);
+    }
+    assert!(!std::path::Path::new("never-written").exists());
+    // Raising the limit admits the work: the dry run says so and runs nothing.
+    let output = run_within(
+        &[
+            "nominal",
+            "--dt",
+            "1e-7",
+            "--max-steps",
+            "1e12",
+            "--dry-run",
+        ],
+        Duration::from_secs(20),
+    );
+    assert!(output.status.success());
+    assert!(String::from_utf8_lossy(&output.stdout).contains("2.6e11 RK4 steps"));
+}
+
+#[test]
+fn memory_beyond_the_limit_is_refused_before_anything_runs() {
+    // A 100 s delay at dt = 1e-5 holds 1e7 history points (400 MB) per run in flight.
+    assert_refused_quickly(
+        &[
+            "sweep",
+            "delay",
+            "--controllers",
+            "pd",
+            "--values",
+            "100",
+            "--dt",
+            "1e-5",
+            "--max-memory",
+            "0.25",
+        ],
+        &["of memory", "--max-memory"],
+    );
+    // A delay as long as the horizon holds nothing: the line keeps only what a read reaches.
+    let output = run_within(
+        &[
+            "sweep",
+            "delay",
+            "--controllers",
+            "pd",
+            "--values",
+            "200",
+            "--dt",
+            "1e-7",
+            "--dry-run",
+        ],
+        Duration::from_secs(20),
+    );
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(output.status.success(), "{stdout}");
+    assert!(stdout.contains("KiB of memory"), "{stdout}");
+}
+
+#[test]
+fn values_the_step_cannot_resolve_are_refused() {
+    assert_refused_quickly(
+        &[
+            "sweep",
+            "pole-imag",
+            "--controllers",
+            "pd",
+            "--values",
+            "1e308",
+        ],
+        &["omega_n = 1e308", "|λ|·dt"],
+    );
+    assert_refused_quickly(
+        &[
+            "sweep",
+            "pole-real",
+            "--controllers",
+            "pd",
+            "--values",
+            "-1e200",
+        ],
+        &["a = -1e200"],
+    );
+    for frequency in ["1e308", "501"] {
+        assert_refused_quickly(
+            &[
+                "sweep",
+                "disturbance-sine",
+                "--controllers",
+                "pd",
+                "--frequency",
+                frequency,
+            ],
+            &["frequency", "Nyquist"],
+        );
+    }
+}
+
+#[test]
+fn negative_numbers_reach_their_flags_and_are_judged() {
+    assert_refused_quickly(&["sweep", "appendage", "--m0", "-1"], &["m0", "-1"]);
+    assert_refused_quickly(
+        &["tune", "--controller", "pd", "--budget", "-1"],
+        &["--budget", "-1"],
+    );
+    assert_refused_quickly(
+        &[
+            "simulate",
+            "--controller",
+            "pd",
+            "--q1",
+            "1",
+            "--q2",
+            "0",
+            "--every",
+            "-1",
+        ],
+        &["--every", "-1"],
+    );
+    assert_refused_quickly(&["nominal", "--max-steps", "-5"], &["--max-steps"]);
+}
+
+#[test]
+fn lists_flags_and_repeats_are_judged_not_dropped() {
+    let cases: &[(&[&str], &[&str])] = &[
+        (
+            &["nominal", "--controllers", ""],
+            &["--controllers", "empty"],
+        ),
+        (
+            &["sweep", "mass", "--controllers", "pd", "--values", "1,,2"],
+            &["--values '1,,2'", "item 2 of 3 is empty"],
+        ),
+        (
+            &["nominal", "--controllers", "pd,,csmc"],
+            &["--controllers", "empty"],
+        ),
+        (
+            &["sweep", "mass", "--controllers", "pd", "--frequency", "0.2"],
+            &["--frequency", "mass"],
+        ),
+        (
+            &["sweep", "disturbance-step", "--amplitude", "2"],
+            &["--amplitude"],
+        ),
+        (&["sweep", "mass", "--seed", "7"], &["--seed", "noise"]),
+        (
+            &["tune", "--controller", "pd", "--out", "somewhere"],
+            &["--out", "--all"],
+        ),
+        (
+            &[
+                "nominal",
+                "--controllers",
+                "pd",
+                "--set",
+                "pd.k1=1",
+                "--set",
+                "pd.k1=2",
+            ],
+            &["pd.k1=2", "already set"],
+        ),
+        (
+            &["sweep", "relay", "--values", "1"],
+            &["--values '1'", "no grid"],
+        ),
+        (&["nominal", "--horizon", "1e12"], &["horizon = 1e12"]),
+        (
+            &["nominal", "--controllers", "pd", "--set", "pd.k1=-1e300"],
+            &["pd.k1 = -1e300"],
+        ),
+        (
+            &["tune", "--all", "--params", "k1", "--budget", "20"],
+            &["k1"],
+        ),
+    ];
+    for (args, names) in cases {
+        assert_refused_quickly(args, names);
+    }
+}
+
+#[test]
+fn config_files_are_reported_with_their_place() {
+    let dir = tempfile::tempdir().unwrap();
+    let missing = dir.path().join("missing.toml");
+    let missing = missing.to_str().unwrap();
+    assert_refused_quickly(
+        &["nominal", "--config", missing],
+        &["cannot read --config file", "missing.toml"],
+    );
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(&bad, "[pd]\nk1 = 1.0\nk2 = = 3\n").unwrap();
+    assert_refused_quickly(
+        &["nominal", "--config", bad.to_str().unwrap()],
+        &["bad.toml", "line 3"],
+    );
+}
+
+#[test]
+fn io_errors_print_the_os_text_once() {
+    let output = run_within(
+        &[
+            "simulate",
+            "--controller",
+            "pd",
+            "--q1",
+            "1",
+            "--q2",
+            "0",
+            "--svg",
+            "/proc/version/x.svg",
+        ],
+        Duration::from_secs(20),
+    );
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_ne!(output.status.code(), Some(0), "{stderr}");
+    let first = stderr.find("(os error");
+    if let Some(at) = first {
+        assert!(!stderr[at + 1..].contains("(os error"), "{stderr}");
+    }
+}
+
+/// Peak resident memory of a running process, from `/proc`.
+fn peak_rss_kib(child: &Child) -> Option<u64> {
+    let status = std::fs::read_to_string(format!("/proc/{}/status", child.id())).ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    line.split_whitespace().nth(1)?.parse().ok()
+}
+
+#[test]
+fn long_trajectories_stream_instead_of_filling_memory() {
+    // 2 000 001 rows (about 100 MB of CSV): held in memory they would take well over 100 MB.
+    let mut child = binary()
+        .args([
+            "simulate",
+            "--controller",
+            "pd",
+            "--q1",
+            "5",
+            "--q2",
+            "0",
+            "--dt",
+            "1e-4",
+            "--every",
+            "1",
+            "--full-horizon",
+        ])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let mut stdout = child.stdout.take().unwrap();
+    let mut buffer = vec![0u8; 1 << 16];
+    let (mut bytes, mut lines, mut peak) = (0usize, 0usize, 0u64);
+    loop {
+        let n = stdout.read(&mut buffer).unwrap();
+        if n == 0 {
+            break;
+        }
+        bytes += n;
+        lines += buffer[..n].iter().filter(|&&b| b == b'\n').count();
+        // While the writer waits on this pipe it is alive, so its peak can be read.
+        peak = peak.max(peak_rss_kib(&child).unwrap_or(0));
+    }
+    assert!(child.wait().unwrap().success());
+    assert_eq!(lines, 2_000_002, "header and every step");
+    assert!(bytes > 50_000_000);
+    assert!(peak > 0 && peak < 64 * 1024, "peak RSS {peak} KiB");
+}
+
+/// Values to put after a flag: valid, extreme and malformed.
+fn flag_value() -> impl Strategy<Value = String> {
+    prop_oneof![
+        Just("0".to_string()),
+        Just("-1".to_string()),
+        Just("1".to_string()),
+        Just("1e308".to_string()),
+        Just("-1e308".to_string()),
+        Just("1e-320".to_string()),
+        Just("nan".to_string()),
+        Just("inf".to_string()),
+        Just("".to_string()),
+        Just(" ".to_string()),
+        Just("1,,2".to_string()),
+        Just("0.1,0.2".to_string()),
+        Just("pd".to_string()),
+        Just("pd,csmc".to_string()),
+        Just("pd.k1=2".to_string()),
+        Just("trap-door.K=1e16".to_string()),
+        Just("18446744073709551616".to_string()),
+        Just("/nonexistent/dir/x".to_string()),
+        Just("é∞\u{7f}".to_string()),
+        any::<f64>().prop_map(|v| v.to_string()),
+        any::<i64>().prop_map(|v| v.to_string()),
+        "[a-z0-9.,=-]{0,12}",
+    ]
+}
+
+fn flag() -> impl Strategy<Value = &'static str> {
+    prop::sample::select(vec![
+        "--controllers",
+        "--controller",
+        "--set",
+        "--values",
+        "--m0",
+        "--seed",
+        "--frequency",
+        "--amplitude",
+        "--dt",
+        "--horizon",
+        "--budget",
+        "--params",
+        "--every",
+        "--q1",
+        "--q2",
+        "--integrator",
+        "--max-steps",
+        "--max-memory",
+        "--format",
+        "--objective",
+        "--out",
+        "--svg",
+        "--config",
+        "--tune-budget",
+    ])
+}
+
+fn command_line() -> impl Strategy<Value = Vec<String>> {
+    let command = prop::sample::select(vec![
+        vec!["nominal"],
+        vec!["sweep", "mass"],
+        vec!["sweep", "delay"],
+        vec!["sweep", "noise"],
+        vec!["sweep", "appendage"],
+        vec!["sweep", "relay"],
+        vec!["sweep", "disturbance-sine"],
+        vec!["sweep", "command-step"],
+        vec!["sweep", "nope"],
+        vec!["simulate", "--controller", "pd", "--q1", "1", "--q2", "0"],
+        vec!["tune", "--controller", "pd"],
+        vec!["tune", "--all"],
+        vec!["reproduce", "--out", "/nonexistent/report"],
+    ]);
+    let flags = prop::collection::vec((flag(), flag_value(), any::<bool>()), 0..5);
+    (command, flags).prop_map(|(command, flags)| {
+        let mut line: Vec<String> = command.iter().map(|s| s.to_string()).collect();
+        for (flag, value, as_one) in flags {
+            if as_one {
+                line.push(format!("{flag}={value}"));
+            } else {
+                line.push(flag.to_string());
+                line.push(value);
+            }
+        }
+        line.push("--dry-run".to_string());
+        line
+    })
+}
+
+fn fuzz_cases() -> u32 {
+    std::env::var("NAIVE_CONTROL_FUZZ_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(2000)
+}
+
+/// Random command lines never panic or hang: they exit 0 (valid, nothing run) or 2 (bad
+/// input) with one line that says what is wrong.
+#[test]
+fn random_command_lines_exit_cleanly() {
+    let mut runner = TestRunner::new(Config {
+        cases: fuzz_cases(),
+        failure_persistence: None,
+        ..Config::default()
+    });
+    let checked = std::sync::atomic::AtomicU32::new(0);
+    runner
+        .run(&command_line(), |line| {
+            let args: Vec<&str> = line.iter().map(String::as_str).collect();
+            let output = run_within(&args, Duration::from_secs(30));
+            let stderr = String::from_utf8_lossy(&output.stderr);
+            let code = output.status.code();
+            prop_assert!(
+                matches!(code, Some(0) | Some(2)),
+                "{args:?} exited {code:?}: {stderr}"
+            );
+            if code == Some(2) {
+                prop_assert!(!stderr.trim().is_empty(), "{args:?}: silent refusal");
+                prop_assert!(output.stdout.is_empty(), "{args:?}: refused after printing");
+            }
+            checked.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            Ok(())
+        })
+        .unwrap();
+    eprintln!("fuzzed {} command lines", checked.into_inner());
+}
+
+/// Random config files never panic: each is taken or refused naming the file.
+#[test]
+fn random_config_files_are_taken_or_refused_naming_the_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("random.toml");
+    let text = prop_oneof![
+        "[a-z\\[\\]=\\. \n0-9\"-]{0,60}",
+        Just("[pd]\nk1 = 1.5\n".to_string()),
+        Just("[pd]\nk1 = \"x\"\n".to_string()),
+        Just("pd = 3\n".to_string()),
+        Just("[nope]\nk1 = 1\n".to_string()),
+        Just("[pd]\nk9 = 1\n".to_string()),
+        Just("[pd]\nk1 = -1e400\n".to_string()),
+    ];
+    let mut runner = TestRunner::new(Config {
+        cases: fuzz_cases() / 4,
+        failure_persistence: None,
+        ..Config::default()
+    });
+    runner
+        .run(&text, |text| {
+            std::fs::write(&path, &text).unwrap();
+            let args = [
+                "nominal",
+                "--controllers",
+                "pd",
+                "--config",
+                path.to_str().unwrap(),
+                "--dry-run",
+            ];
+            let output = run_within(&args, Duration::from_secs(30));
+            let stderr = String::from_utf8_lossy(&output.stderr);
+            match output.status.code() {
+                Some(0) => {}
+                Some(2) => prop_assert!(
+                    stderr.contains("random.toml")
+                        || stderr.contains("controller")
+                        || stderr.contains("pd."),
+                    "{text:?}: {stderr}"
+                ),
+                other => prop_assert!(false, "{text:?} exited {other:?}: {stderr}"),
+            }
+            Ok(())
+        })
+        .unwrap();
+}
