@@ -420,7 +420,7 @@ fn simulate(
             value: every as f64,
             allowed: format!(
                 "at least {} for up to {} steps (at most {} output rows{})",
-                (work.steps / max_rows).ceil(),
+                format_number((work.steps / max_rows).ceil()),
                 format_number(work.steps),
                 format_number(max_rows),
                 match format {
@@ -438,54 +438,52 @@ fn simulate(
         return Ok(());
     }
     let plot_stride = (rows as u64) / MAX_PLOT_POINTS + 1;
-    let plot = svg.as_ref().map(|_| PlotRows::new(plot_stride));
-    let (result, plot) = match format {
-        TrajectoryFormat::Csv => {
-            let stream = Rc::new(RefCell::new(CsvStream {
-                out: std::io::BufWriter::new(std::io::stdout()),
-                line: String::new(),
-                header_written: false,
-                error: None,
-                plot,
-            }));
-            let sink = Rc::clone(&stream);
-            let mut recorder =
-                TrajectoryRecorder::streaming(every, move |row| sink.borrow_mut().row(row));
-            let result = run_observed(
-                &DoubleIntegrator::nominal(),
-                &law,
-                &config,
-                [q10, q20],
-                &mut recorder,
-            );
-            drop(recorder);
+    let mut plot = svg.as_ref().map(|_| PlotRows::new(plot_stride));
+    // CSV rows go out as the run records them; JSON needs them all before it can print.
+    let stream = (format == TrajectoryFormat::Csv).then(|| {
+        Rc::new(RefCell::new(CsvStream {
+            out: std::io::BufWriter::new(std::io::stdout()),
+            line: String::new(),
+            header_written: false,
+            error: None,
+            plot: None,
+        }))
+    });
+    let mut recorder = match &stream {
+        Some(stream) => {
+            stream.borrow_mut().plot = plot.take();
+            let sink = Rc::clone(stream);
+            TrajectoryRecorder::streaming(every, move |row| sink.borrow_mut().row(row))
+        }
+        None => TrajectoryRecorder::new(every, rows as usize),
+    };
+    let result = run_observed(
+        &DoubleIntegrator::nominal(),
+        &law,
+        &config,
+        [q10, q20],
+        &mut recorder,
+    );
+    let trajectory = recorder.finish();
+    let plot = match stream {
+        Some(stream) => {
             let mut stream = stream.borrow_mut();
             stream.finish()?;
-            (result, stream.plot.take())
+            stream.plot.take()
         }
-        TrajectoryFormat::Json => {
-            let mut recorder = TrajectoryRecorder::new(every, rows as usize);
-            let result = run_observed(
-                &DoubleIntegrator::nominal(),
-                &law,
-                &config,
-                [q10, q20],
-                &mut recorder,
-            );
-            let trajectory = recorder.finish();
-            let plot = plot.map(|mut p| {
-                for i in 0..trajectory.len() {
-                    p.keep(&trajectory.row(i));
-                }
-                p
-            });
+        None => {
             print(&render::trajectory_json(
                 &law,
                 &config,
                 &result,
                 &trajectory,
             )?)?;
-            (result, plot)
+            plot.map(|mut p| {
+                for i in 0..trajectory.len() {
+                    p.keep(&trajectory.row(i));
+                }
+                p
+            })
         }
     };
     if let (Some(path), Some(plot)) = (&svg, plot) {

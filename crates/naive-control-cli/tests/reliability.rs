@@ -489,7 +489,10 @@ fn random_command_lines_exit_cleanly() {
                 prop_assert!(!stderr.trim().is_empty(), "{args:?}: silent refusal");
                 prop_assert!(output.stdout.is_empty(), "{args:?}: refused after printing");
             }
-            checked.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            let done = checked.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+            if done % 10_000 == 0 {
+                eprintln!("fuzzed {done} command lines");
+            }
             Ok(())
         })
         .unwrap();
