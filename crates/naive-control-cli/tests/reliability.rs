@@ -490,7 +490,7 @@ fn random_command_lines_exit_cleanly() {
                 prop_assert!(output.stdout.is_empty(), "{args:?}: refused after printing");
             }
             let done = checked.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
-            if done % 10_000 == 0 {
+            if done.is_multiple_of(10_000) {
                 eprintln!("fuzzed {done} command lines");
             }
             Ok(())
