@@ -1,7 +1,6 @@
 //! End-to-end tests of the `naive-control` binary: output contracts (SPEC §5) and exit codes.
 
 use serde_json::Value;
-use std::path::PathBuf;
 use std::process::{Command, Output};
 
 fn naive_control(args: &[&str]) -> Output {
@@ -20,32 +19,89 @@ fn stdout_json(output: &Output) -> Value {
     serde_json::from_slice(&output.stdout).expect("stdout is one JSON document")
 }
 
-/// The shared SPEC §5 checker, if this checkout sits beside `shared/` (as in CI).
-fn spec_checker() -> Option<PathBuf> {
-    let path =
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/tools/check-study-json.py");
-    path.exists().then_some(path)
-}
-
-/// Pipe a study's JSON through the shared SPEC §5 checker (when `shared/` is beside us).
+/// Check a study's JSON against its contract (the shape scripts rely on): the top-level
+/// fields, every controller's points and runs with their types, the outcome names, and that
+/// `settled` and `nast` agree with the runs.
 fn assert_conforms_to_spec(json: &[u8]) {
-    let Some(checker) = spec_checker() else {
-        return;
+    let doc: Value = serde_json::from_slice(json).expect("one JSON document");
+    let number = |v: &Value, at: &str| {
+        assert!(v.is_number(), "{at}: {v} is not a number");
+        assert!(v.as_f64().unwrap().is_finite(), "{at}: non-finite number");
     };
-    let mut child = Command::new("python3")
-        .arg(&checker)
-        .stdin(std::process::Stdio::piped())
-        .stdout(std::process::Stdio::piped())
-        .spawn()
-        .expect("python3 runs");
-    use std::io::Write;
-    child.stdin.take().unwrap().write_all(json).unwrap();
-    let checked = child.wait_with_output().unwrap();
-    assert!(
-        checked.status.success(),
-        "check-study-json.py: {}",
-        String::from_utf8_lossy(&checked.stdout)
-    );
+    let number_or_null = |v: &Value, at: &str| {
+        if !v.is_null() {
+            number(v, at);
+        }
+    };
+    let field = |obj: &Value, key: &str, at: &str| -> Value {
+        obj.get(key)
+            .cloned()
+            .unwrap_or_else(|| panic!("{at}: missing '{key}'"))
+    };
+    assert!(field(&doc, "test", "$").is_string());
+    assert!(field(&doc, "version", "$").is_string());
+    number(&field(&doc, "dt", "$"), "$.dt");
+    number(&field(&doc, "horizon", "$"), "$.horizon");
+    let controllers = field(&doc, "controllers", "$");
+    for (i, c) in controllers
+        .as_array()
+        .expect("controllers")
+        .iter()
+        .enumerate()
+    {
+        let at = format!("$.controllers[{i}]");
+        assert!(field(c, "id", &at).is_string(), "{at}.id");
+        for (j, p) in field(c, "points", &at)
+            .as_array()
+            .unwrap()
+            .iter()
+            .enumerate()
+        {
+            let at = format!("{at}.points[{j}]");
+            for key in ["value", "nast", "max_energy"] {
+                number_or_null(&field(p, key, &at), &format!("{at}.{key}"));
+            }
+            let settled = field(p, "settled", &at).as_u64().expect("settled count");
+            assert!(field(p, "diverged", &at).is_u64(), "{at}.diverged");
+            let runs = field(p, "runs", &at);
+            let runs = runs.as_array().expect("runs");
+            let mut settled_runs = 0;
+            let mut asts = Vec::new();
+            for (k, r) in runs.iter().enumerate() {
+                let at = format!("{at}.runs[{k}]");
+                number(&field(r, "q10", &at), &at);
+                number(&field(r, "q20", &at), &at);
+                for key in ["ast", "energy", "peak_u", "chattering"] {
+                    number_or_null(&field(r, key, &at), &format!("{at}.{key}"));
+                }
+                let outcome = field(r, "outcome", &at);
+                let outcome = outcome.as_str().expect("outcome is text");
+                assert!(
+                    ["settled", "not_settled", "diverged"].contains(&outcome),
+                    "{at}.outcome: '{outcome}'"
+                );
+                let ast = r["ast"].as_f64();
+                if outcome == "settled" {
+                    settled_runs += 1;
+                    assert!(ast.is_some(), "{at}: settled without an ast");
+                }
+                asts.push(ast);
+            }
+            if !runs.is_empty() {
+                assert_eq!(settled, settled_runs, "{at}.settled");
+                if let Some(nast) = p["nast"].as_f64() {
+                    let worst = asts
+                        .iter()
+                        .map(|a| a.expect("every run settled when nast is given"))
+                        .fold(f64::NEG_INFINITY, f64::max);
+                    assert!(
+                        (worst - nast).abs() <= 1e-9,
+                        "{at}.nast is not the runs' maximum"
+                    );
+                }
+            }
+        }
+    }
 }
 
 /// Every case exits 2 before printing anything, with a message naming what is wrong.

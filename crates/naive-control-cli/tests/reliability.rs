@@ -1,4 +1,4 @@
-//! Hostile input: inputs that once hung, aborted or ran for hours now exit quickly with a clear
+//! Hostile input: inputs that would hang, abort or run for hours exit quickly with a clear
 //! message (or run bounded), every command line is judged before any work, and random command
 //! lines and config files never crash the tool.
 //!
