@@ -133,7 +133,7 @@ impl FolderLock {
 impl Drop for FolderLock {
     fn drop(&mut self) {
         // Deleted while still locked: a run that opened this file meanwhile notices, once it
-        // gets the lock, that the path no longer names it, and starts again on a fresh file.
+        // gets the lock, that the path names another file (or none), and starts again on a fresh one.
         let _ = fs::remove_file(&self.lock_path);
     }
 }
