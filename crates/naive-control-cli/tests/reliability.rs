@@ -29,11 +29,18 @@ fn run_within(args: &[&str], limit: Duration) -> Output {
         if child.try_wait().expect("wait").is_some() {
             return child.wait_with_output().expect("output");
         }
-        if started.elapsed() > limit {
+        let elapsed = started.elapsed();
+        if elapsed > limit {
             let _ = child.kill();
             panic!("{args:?} still running after {limit:?}");
         }
-        std::thread::sleep(Duration::from_millis(20));
+        // Most commands here end within milliseconds: poll finely at first.
+        let pause = if elapsed < Duration::from_millis(200) {
+            1
+        } else {
+            20
+        };
+        std::thread::sleep(Duration::from_millis(pause));
     }
 }
 
