@@ -32,3 +32,34 @@ pub fn one_line(error: &anyhow::Error) -> String {
     }
     line.replace('\n', " ")
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use naive_control::error::OutputError;
+
+    #[test]
+    fn a_cause_already_in_the_message_is_not_repeated() {
+        let io = std::io::Error::new(std::io::ErrorKind::NotFound, "no such folder");
+        let error = anyhow::Error::new(OutputError::Io {
+            path: "report/x.svg".into(),
+            source: io,
+        });
+        assert_eq!(
+            one_line(&error),
+            "cannot write report/x.svg: no such folder"
+        );
+        assert_eq!(exit_status(&error), 1);
+        let wrapped = anyhow::Error::new(ConfigError::Malformed {
+            what: "--values",
+            text: "1,,2".into(),
+            reason: "item 2 of 3 is empty".into(),
+        })
+        .context("cannot start");
+        assert_eq!(
+            one_line(&wrapped),
+            "cannot start: malformed --values '1,,2': item 2 of 3 is empty"
+        );
+        assert_eq!(exit_status(&wrapped), 2);
+    }
+}

@@ -307,25 +307,12 @@ fn config_files_are_reported_with_their_place() {
 #[test]
 fn io_errors_print_the_os_text_once() {
     let output = run_within(
-        &[
-            "simulate",
-            "--controller",
-            "pd",
-            "--q1",
-            "1",
-            "--q2",
-            "0",
-            "--svg",
-            "/proc/version/x.svg",
-        ],
+        &["nominal", "--config", "/nonexistent/naive-control.toml"],
         Duration::from_secs(20),
     );
     let stderr = String::from_utf8_lossy(&output.stderr);
-    assert_ne!(output.status.code(), Some(0), "{stderr}");
-    let first = stderr.find("(os error");
-    if let Some(at) = first {
-        assert!(!stderr[at + 1..].contains("(os error"), "{stderr}");
-    }
+    assert_eq!(output.status.code(), Some(2), "{stderr}");
+    assert_eq!(stderr.matches("(os error 2)").count(), 1, "{stderr}");
 }
 
 /// Peak resident memory of a running process, from `/proc`.
