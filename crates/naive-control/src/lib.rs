@@ -37,6 +37,7 @@
 #![deny(missing_docs)]
 
 pub mod actuator;
+pub mod base;
 pub mod control;
 pub mod error;
 pub mod experiment;

@@ -1,7 +1,7 @@
 //! Memoryless input nonlinearities (SPEC §3), applied at every RK4 stage: the dead zone
 //! (test `dead-zone`) and the relay (test `relay`).
 
-use crate::control::sign;
+use crate::base::sign;
 use crate::error::ConfigError;
 
 /// Dead zone of half-width `d`: `0` inside `±d`, else `u − sign(u)·d` (continuous, as

@@ -4,7 +4,7 @@
 //! study; with `k_I = 0` its command is the wrapped law's, bit for bit.
 
 use super::{Controller, Measurement, Sensing};
-use crate::sim::StateVector;
+use crate::base::StateVector;
 use std::marker::PhantomData;
 
 /// The most states a wrapped law may have (the thirteen laws have at most three).

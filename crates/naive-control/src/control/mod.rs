@@ -36,34 +36,13 @@ pub use sliding_mode::{ContinuousSlidingMode, DiscontinuousSlidingMode};
 pub use trap_door::TrapDoor;
 pub use universal::Universal;
 
+pub(crate) use crate::base::all_within;
+pub use crate::base::{sat, sign, signed_power, Measurement, Sensing, StateVector};
 use crate::error::ConfigError;
 use crate::params::{ParamSpec, Params};
-use crate::sim::StateVector;
 use serde::Serialize;
 use std::fmt;
 use std::str::FromStr;
-
-/// What a controller measures: `C = I` (full state) or `C = [1 0]` (position only), (1)-(2).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Sensing {
-    /// `y = (q1, q2)`
-    FullState,
-    /// `y = q1`
-    Position,
-}
-
-/// A measurement `y` handed to a controller.
-///
-/// For [`Sensing::Position`] the sensor sets `q2` to NaN, so a position-only law that read the
-/// velocity by mistake would poison its run and be caught as a non-finite (diverged) result.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Measurement {
-    /// measured position
-    pub q1: f64,
-    /// measured velocity (NaN when not measured)
-    pub q2: f64,
-}
 
 /// A control law with its own states.
 pub trait Controller: Clone + Send + Sync {
@@ -114,11 +93,6 @@ pub trait Controller: Clone + Send + Sync {
     fn is_odd(&self) -> bool {
         false
     }
-}
-
-/// Whether every component of `x` is within `bound` of zero.
-pub(crate) fn all_within(x: &[f64], bound: f64) -> bool {
-    x.iter().all(|v| v.abs() <= bound)
 }
 
 /// Theoretical settling behaviour (Table 1, "TSB").
@@ -395,34 +369,6 @@ impl FromStr for ControllerId {
     }
 }
 
-/// `sat_ε(u)` of the paper's notation: `u` clipped to `[−ε, ε]`.
-#[inline(always)]
-pub fn sat(eps: f64, u: f64) -> f64 {
-    u.clamp(-eps, eps)
-}
-
-/// `sign(u)` of the paper's notation, with `sign(0) = 0` (unlike `f64::signum`).
-#[inline(always)]
-pub fn sign(u: f64) -> f64 {
-    if u > 0.0 {
-        1.0
-    } else if u < 0.0 {
-        -1.0
-    } else {
-        0.0
-    }
-}
-
-/// `sign(x)·|x|^p`, the signed power used by the finite-time laws.
-#[inline(always)]
-pub fn signed_power(x: f64, p: f64) -> f64 {
-    if x == 0.0 {
-        0.0
-    } else {
-        sign(x) * x.abs().powf(p)
-    }
-}
-
 /// The mass-model parameter shared by the laws that need the mass (SPEC §2).
 pub(crate) const MASS_MODEL: ParamSpec = ParamSpec::real(
     "m",
@@ -469,14 +415,5 @@ mod tests {
         fn visit<C: Controller>(self, _: &C) -> usize {
             <C::State as StateVector>::DIM
         }
-    }
-
-    #[test]
-    fn sign_and_signed_power_follow_the_paper() {
-        assert_eq!(sign(0.0), 0.0);
-        assert_eq!(sign(-2.0), -1.0);
-        assert_eq!(signed_power(-8.0, 1.0 / 3.0), -2.0);
-        assert_eq!(signed_power(0.0, 0.5), 0.0);
-        assert_eq!(sat(0.5, 2.0), 0.5);
     }
 }

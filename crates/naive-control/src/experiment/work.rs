@@ -132,7 +132,7 @@ fn law_shape(controller: &AnyController) -> (Option<f64>, usize) {
     impl LawVisitor for Shape {
         type Output = (Option<f64>, usize);
         fn visit<C: Controller>(self, law: &C) -> (Option<f64>, usize) {
-            use crate::sim::StateVector;
+            use crate::base::StateVector;
             (law.restart_period(), C::State::DIM)
         }
     }

@@ -10,7 +10,7 @@ mod double_integrator;
 pub use appendage::FlexibleAppendage;
 pub use double_integrator::DoubleIntegrator;
 
-use crate::sim::StateVector;
+use crate::base::StateVector;
 
 /// A plant of the closed loop.
 pub trait Plant: Clone + Send + Sync {

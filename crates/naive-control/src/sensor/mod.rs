@@ -10,7 +10,7 @@ mod noise;
 pub use delay::{DelayLine, POINT_BYTES};
 pub use noise::NoiseSource;
 
-use crate::control::{Measurement, Sensing};
+use crate::base::{Measurement, Sensing};
 
 /// The ideal measurement of the body's `(q1, q2)` for a law that senses `sensing`.
 #[inline(always)]

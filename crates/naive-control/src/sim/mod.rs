@@ -13,17 +13,17 @@
 mod environment;
 mod outcome;
 mod signal;
-mod state;
 mod trajectory;
 
+pub use crate::base::StateVector;
 pub use environment::Environment;
 pub use outcome::{Outcome, RunResult};
 pub use signal::Signal;
-pub use state::StateVector;
 pub use trajectory::{Row, Trajectory, TrajectoryRecorder};
 
 use crate::actuator::ActuatorMemory;
-use crate::control::{Controller, Measurement, Sensing};
+use crate::base::{Measurement, Sensing};
+use crate::control::Controller;
 use crate::error::ConfigError;
 use crate::metrics::{ChatterCounter, SettlingTracker};
 use crate::params::format_number;
