@@ -13,7 +13,7 @@ use naive_control::experiment::{
     approximately, gib, run_observed, run_study_with_progress, single_run, Study, Work, WorkLimits,
 };
 use naive_control::params::{format_number, parse_number};
-use naive_control::plant::DoubleIntegrator;
+use naive_control::plant::{DoubleIntegrator, PlantModel};
 use naive_control::report::tuning::{tuning_markdown, write_tuning_report};
 use naive_control::report::{reproduce, reproduce_work, ReproduceOptions};
 use naive_control::setup::{
@@ -296,7 +296,7 @@ fn list(format: Option<ListFormat>) -> Result<()> {
 fn selected_controllers(
     selection: &Selection,
     default: &[ControllerId],
-) -> Result<Vec<naive_control::control::AnyController>> {
+) -> Result<Vec<naive_control::engine::AnyController>> {
     let ids = parse_controller_list_or(selection.controllers.as_deref(), default)?;
     let overrides = overrides(selection.config.as_deref(), &selection.set)?;
     let controllers = build_controllers(&ids, &overrides)?;
@@ -315,7 +315,7 @@ fn selected_controllers(
 fn nominal(selection: &Selection, run: &RunOptions, format: Option<StudyFormat>) -> Result<()> {
     let config = sim_config(run)?;
     let study = Study::nominal(
-        selected_controllers(selection, ControllerId::TABLE1)?,
+        selected_controllers(selection, ControllerId::table1())?,
         config,
     );
     if !admit(&study.work()?, run)? {
@@ -347,7 +347,7 @@ fn sweep(
     let values = values.map(|v| parse_list("--values", v)).transpose()?;
     let m0 = m0.map(|v| parse_list("--m0", v)).transpose()?;
     let study = test.study_with(
-        selected_controllers(selection, ControllerId::SUITE)?,
+        selected_controllers(selection, ControllerId::suite())?,
         config,
         values.as_deref(),
         m0.as_deref(),
@@ -587,7 +587,7 @@ fn reproduce_command(out: std::path::PathBuf, tune_budget: &str, run: &RunOption
             text: tune_budget.to_string(),
             reason: "not a positive integer".into(),
         })?;
-    naive_control::tuning::check_budget(ControllerId::TABLE1, tune_budget, "--tune-budget")?;
+    naive_control::tuning::check_budget(ControllerId::table1(), tune_budget, "--tune-budget")?;
     naive_control::report::check_report_dir("--out", &out)?;
     let options = ReproduceOptions {
         out_dir: out.clone(),
@@ -664,7 +664,8 @@ impl TuneSettings<'_> {
             .transpose()?
             .map(|items| items.into_iter().map(str::to_string).collect());
         Ok(TuneRequest {
-            id,
+            law: id.definition(),
+            plant: PlantModel::default(),
             base,
             free,
             objective: match self.objective {
@@ -751,13 +752,13 @@ fn tune_every(
     let started = std::time::Instant::now();
     let mut results = Vec::new();
     for request in &requests {
-        bar.set_message(format!("tune {}", request.id));
+        bar.set_message(format!("tune {}", request.law.name()));
         let one = std::time::Instant::now();
         let result = tune(request, &|| bar.inc(1))?;
         bar.suspend(|| {
             eprintln!(
                 "tuned {} in {:.1} s ({} evaluations)",
-                request.id,
+                request.law.name(),
                 one.elapsed().as_secs_f64(),
                 result.evaluations
             )

@@ -1,7 +1,8 @@
 //! Text renderings of the library's results: aligned tables, CSV and JSON.
 
 use anyhow::Result;
-use naive_control::control::{AnyController, ControllerId, SettlingBehaviour};
+use naive_control::control::{ControllerId, SettlingBehaviour};
+use naive_control::engine::AnyController;
 use naive_control::experiment::StudyResult;
 use naive_control::report::paper::table1_row;
 use naive_control::sim::{Row, RunResult, SimConfig, Trajectory};
@@ -335,7 +336,7 @@ pub fn trajectory_json(
         .map(|(k, v)| (k.to_string(), json!(v)))
         .collect();
     let doc = json!({
-        "id": law.id().as_str(),
+        "id": law.name(),
         "params": params,
         "q10": run.q10,
         "q20": run.q20,

@@ -56,7 +56,7 @@ fn study_steps(study: &Study) -> u64 {
 
 fn per_controller(c: &mut Criterion) {
     let mut group = c.benchmark_group("nominal");
-    for &id in ControllerId::TABLE1 {
+    for &id in ControllerId::table1() {
         let study = nominal_study(&[id], SimConfig::default());
         let steps = study_steps(&study);
         let runs = study.run_count() as f64;
@@ -175,7 +175,7 @@ fn pd_full_horizon(c: &mut Criterion) {
 }
 
 fn all_thirteen(c: &mut Criterion) {
-    let study = nominal_study(ControllerId::TABLE1, SimConfig::default());
+    let study = nominal_study(ControllerId::table1(), SimConfig::default());
     let steps = study_steps(&study);
     let wall = best_of(3, || run_study(&study)).as_secs_f64();
     let budget = 0.5;

@@ -8,7 +8,8 @@
 //!
 //! `cargo bench -p naive-control --bench suite [-- stabilization | responses]`
 
-use naive_control::control::{AnyController, ControllerId};
+use naive_control::control::ControllerId;
+use naive_control::engine::AnyController;
 use naive_control::experiment::run_study;
 use naive_control::experiment::suite::TestId;
 use naive_control::sim::SimConfig;
@@ -63,7 +64,7 @@ fn main() {
             .collect();
         named.is_empty() || named.iter().any(|a| a == group)
     };
-    let controllers: Vec<_> = ControllerId::SUITE
+    let controllers: Vec<_> = ControllerId::suite()
         .iter()
         .map(|id| id.build_nominal().expect("nominal tunings are valid"))
         .collect();
@@ -77,7 +78,7 @@ fn main() {
     // Issue 5: every suite controller with and without its integral version (its own, or the
     // ad hoc integrator of Fig. 9).
     let mut with_integrals = controllers.clone();
-    for &id in ControllerId::SUITE {
+    for &id in ControllerId::suite() {
         with_integrals.push(
             naive_control::report::table3::integral_version(id).expect("integral versions build"),
         );

@@ -13,12 +13,12 @@ use std::time::Instant;
 
 fn main() {
     let wanted: Vec<String> = std::env::args().skip(1).collect();
-    let mut controllers: Vec<_> = ControllerId::SUITE
+    let mut controllers: Vec<_> = ControllerId::suite()
         .iter()
         .map(|id| id.build_nominal().expect("nominal tunings are valid"))
         .collect();
     // The response tests also run every law's integral version (Table 3's last column).
-    let integral_versions: Vec<_> = ControllerId::SUITE
+    let integral_versions: Vec<_> = ControllerId::suite()
         .iter()
         .map(|&id| integral_version(id).expect("integral versions build"))
         .collect();
@@ -37,17 +37,17 @@ fn main() {
         if tests_named && !test_named {
             continue;
         }
-        if TestId::RESPONSE.contains(&test) && controllers.len() == ControllerId::SUITE.len() {
+        if TestId::RESPONSE.contains(&test) && controllers.len() == ControllerId::suite().len() {
             controllers.extend(integral_versions.iter().cloned());
         }
         let mut totals = [0u64; 4];
         let mut wall = 0.0;
         let controllers_named = controllers
             .iter()
-            .any(|c| wanted.iter().any(|w| w == c.id().as_str()));
+            .any(|c| wanted.iter().any(|w| w == c.name()));
         for controller in controllers
             .iter()
-            .filter(|c| !controllers_named || wanted.iter().any(|w| w == c.id().as_str()))
+            .filter(|c| !controllers_named || wanted.iter().any(|w| w == c.name()))
         {
             let study = test
                 .study(vec![controller.clone()], config, None, None, 0)

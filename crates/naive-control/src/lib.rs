@@ -39,6 +39,7 @@
 pub mod actuator;
 pub mod base;
 pub mod control;
+pub mod engine;
 pub mod error;
 pub mod experiment;
 pub mod metrics;

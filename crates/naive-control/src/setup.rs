@@ -1,7 +1,8 @@
 //! Turning user input (controller lists, `--set ID.PARAM=VALUE` overrides) into validated,
 //! built controllers — before anything runs.
 
-use crate::control::{AnyController, ControllerId};
+use crate::control::ControllerId;
+use crate::engine::AnyController;
 use crate::error::ConfigError;
 use crate::params::parse_number;
 
@@ -53,7 +54,7 @@ impl std::str::FromStr for Override {
 
 /// Parse a comma-separated list of controller ids (`None` or empty: the thirteen of Table 1).
 pub fn parse_controller_list(list: Option<&str>) -> Result<Vec<ControllerId>, ConfigError> {
-    parse_controller_list_or(list, ControllerId::TABLE1)
+    parse_controller_list_or(list, ControllerId::table1())
 }
 
 /// Parse a comma-separated list of controller ids (`None`: `default`). An empty list or an
@@ -146,7 +147,7 @@ pub fn build_controllers(
             for o in overrides.iter().filter(|o| o.controller == id) {
                 params.set(&o.param, o.value)?;
             }
-            AnyController::build(id, &params)
+            id.build(&params)
         })
         .collect()
 }

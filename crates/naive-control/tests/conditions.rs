@@ -2,12 +2,12 @@
 //! the delayed loop, seeded noise, the actuator chain inside the loop.
 
 use naive_control::actuator::{ActuatorChain, RateLimit};
-use naive_control::control::ControllerId;
+use naive_control::control::{ControllerId, TrapDoor};
 use naive_control::experiment::suite::TestId;
 use naive_control::experiment::{run_condition_observed, run_study, run_study_serial, Condition};
 use naive_control::sim::{Environment, SimConfig, TrajectoryRecorder};
 
-fn law(id: ControllerId) -> naive_control::control::AnyController {
+fn law(id: ControllerId) -> naive_control::engine::AnyController {
     id.build_nominal().unwrap()
 }
 
@@ -24,10 +24,7 @@ fn trap_door_restarts_from_the_delayed_measurement() {
         },
         ..Condition::nominal()
     };
-    let trap = match law(ControllerId::TrapDoor).law {
-        naive_control::control::Law::TrapDoor(t) => t,
-        _ => unreachable!(),
-    };
+    let trap = TrapDoor::from_params(&ControllerId::TrapDoor.nominal_params()).unwrap();
     let mut recorder = TrajectoryRecorder::new(1, 10_000);
     run_condition_observed(
         &condition,

@@ -123,7 +123,7 @@ fn halving_the_step_leaves_every_nast_within_the_spec_tolerance() {
 fn chattering_is_flagged_for_the_discontinuous_sliding_mode_only() {
     let (coarse, fine) = studies();
     for study in [coarse, fine] {
-        for &id in ControllerId::TABLE1 {
+        for &id in ControllerId::table1() {
             let point = &study.controller(id.as_str()).unwrap().points[0];
             if point.chattering_runs > 0 {
                 assert!(

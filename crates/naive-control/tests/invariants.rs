@@ -1,7 +1,8 @@
 //! Invariants that hold for every controller, start and tuning: the plant's unit saturation,
 //! the sign and size of the energy, determinism across threads, parameter validation.
 
-use naive_control::control::{AnyController, ControllerId};
+use naive_control::control::ControllerId;
+use naive_control::engine::AnyController;
 use naive_control::error::ConfigError;
 use naive_control::experiment::{run_observed, run_study, run_study_serial, Study};
 use naive_control::plant::DoubleIntegrator;
@@ -36,7 +37,7 @@ fn perturbed(
     if pure_sign && id == ControllerId::MinimumTime {
         params.set("slope", 0.0).unwrap();
     }
-    match AnyController::build(id, &params) {
+    match id.build(&params) {
         Ok(c) => (c, true),
         Err(e) => {
             assert!(
@@ -191,7 +192,7 @@ fn refusal(id: ControllerId, settings: &[(&str, f64)]) -> Option<ConfigError> {
             return Some(e);
         }
     }
-    AnyController::build(id, &params).err()
+    id.build(&params).err()
 }
 
 /// Asserts that the settings are refused as out of range, naming `qualified` with `value`.
@@ -305,6 +306,6 @@ fn unknown_parameter_names_are_refused() {
         for spec in id.param_specs() {
             params.set(spec.name, spec.nominal).unwrap();
         }
-        AnyController::build(id, &params).unwrap();
+        id.build(&params).unwrap();
     }
 }

@@ -2,13 +2,14 @@
 //! run that would have been simulated — for every law (and the ad hoc integrator), under every
 //! stabilization condition that keeps the loop odd, and never where it does not.
 
-use naive_control::control::{AnyController, ControllerId};
+use naive_control::control::ControllerId;
+use naive_control::engine::AnyController;
 use naive_control::experiment::mirror::{is_odd_loop, mirror_plan};
 use naive_control::experiment::suite::TestId;
 use naive_control::experiment::{
-    initial_conditions, run_condition_batch, run_condition_observed, run_study, Condition,
+    initial_conditions, run_condition_batch, run_condition_one, run_study, Condition,
 };
-use naive_control::sim::{NoObserver, RunResult, SimConfig};
+use naive_control::sim::{RunResult, SimConfig};
 use rayon::prelude::*;
 
 fn every_law() -> Vec<AnyController> {
@@ -31,9 +32,7 @@ fn simulated_one_by_one(
     initial_conditions()
         .iter()
         .enumerate()
-        .map(|(i, &x0)| {
-            run_condition_observed(condition, law, config, x0, i as u64, &mut NoObserver)
-        })
+        .map(|(i, &x0)| run_condition_one(condition, law, config, x0, i as u64))
         .collect()
 }
 
@@ -60,7 +59,7 @@ fn mirrored_runs_are_the_runs_simulated() {
         assert!(is_odd_loop(law, &condition.plant, &condition.env));
         let batch = run_condition_batch(condition, law, &config, &initial_conditions(), 0);
         let one_by_one = simulated_one_by_one(condition, law, &config);
-        assert_eq!(batch, one_by_one, "{} under {:?}", law.id(), condition);
+        assert_eq!(batch, one_by_one, "{} under {:?}", law.name(), condition);
     });
 }
 
@@ -112,7 +111,7 @@ fn a_study_puts_mirrored_runs_where_they_belong() {
             assert_eq!(point.runs.len(), 20);
             for (record, run) in point.runs.iter().zip(&one_by_one) {
                 assert_eq!((record.q10, record.q20), (run.q10, run.q20));
-                assert_eq!(record.ast, run.ast(), "{}", law.id());
+                assert_eq!(record.ast, run.ast(), "{}", law.name());
                 assert_eq!(record.energy, run.energy);
                 assert_eq!(record.steps, run.steps);
                 assert_eq!(record.chattering, run.chattering);

@@ -3,7 +3,8 @@
 //! Every expected value here is derived from the equations of motion (the nominal plant
 //! `q1' = q2`, `q2' = sat₁(u)`), never copied from the paper's tables.
 
-use naive_control::control::{AnyController, ControllerId};
+use naive_control::control::ControllerId;
+use naive_control::engine::AnyController;
 use naive_control::experiment::{initial_conditions, run_observed, run_one};
 use naive_control::plant::DoubleIntegrator;
 use naive_control::sim::{Outcome, RunResult, SimConfig, Trajectory, TrajectoryRecorder};
@@ -15,7 +16,7 @@ fn build(id: ControllerId, overrides: &[(&str, f64)]) -> AnyController {
     for &(name, value) in overrides {
         params.set(name, value).expect("a valid override");
     }
-    AnyController::build(id, &params).expect("a valid controller")
+    id.build(&params).expect("a valid controller")
 }
 
 /// Settings with step `dt` and horizon `horizon`.

@@ -1,7 +1,8 @@
 //! Disturbances, references and integral action (issue 5): final values that the loop's
 //! structure dictates, and the ad hoc integrator's neutrality at zero gain.
 
-use naive_control::control::{AnyController, ControllerId};
+use naive_control::control::ControllerId;
+use naive_control::engine::AnyController;
 use naive_control::experiment::suite::TestId;
 use naive_control::experiment::{initial_conditions, run_condition_batch, Condition};
 use naive_control::sim::{Environment, Signal, SimConfig};
@@ -25,7 +26,7 @@ fn pd_under_a_constant_disturbance_rests_at_d_over_k1() {
     let config = SimConfig::new(1e-3, 120.0).unwrap();
     let mut params = ControllerId::Pd.nominal_params();
     params.set("k1", 2.0).unwrap();
-    let pd = AnyController::build(ControllerId::Pd, &params).unwrap();
+    let pd = ControllerId::Pd.build(&params).unwrap();
     for d in [0.25, -0.5] {
         for run in runs(&pd, &disturbed(d), &config) {
             assert!((run.final_body[0] - d / 2.0).abs() < 1e-6, "{run:?}");
@@ -185,7 +186,7 @@ fn the_driven_ideal_loop_matches_the_general_loop() {
             let starts = [[5.0, 0.0], [-1.0, 3.0], [0.0, 0.0]];
             let a = run_condition_batch(&ideal, law, &config, &starts, 0);
             let b = run_condition_batch(&general, law, &config, &starts, 0);
-            assert_eq!(a, b, "{} under {disturbance:?} / {reference:?}", law.id());
+            assert_eq!(a, b, "{} under {disturbance:?} / {reference:?}", law.name());
         }
     }
 }
@@ -218,7 +219,12 @@ fn step_figures_are_those_of_the_recorded_response() {
         let trajectory = recorder.finish();
         let q1: Vec<f64> = trajectory.body.iter().map(|b| b[0]).collect();
         let expected = step_info(&trajectory.t, &q1);
-        assert!(expected.is_some(), "{}", law.id());
-        assert_eq!(result.points[0].runs[0].step_info, expected, "{}", law.id());
+        assert!(expected.is_some(), "{}", law.name());
+        assert_eq!(
+            result.points[0].runs[0].step_info,
+            expected,
+            "{}",
+            law.name()
+        );
     }
 }

@@ -465,12 +465,17 @@ mod tests {
             ControllerId::Saturation3,
             ControllerId::Homogeneous3,
         ] {
-            let law = id.build_nominal().unwrap();
-            let rate = match &law.law {
-                crate::control::Law::Pid(c) => c.evaluate(0.0, &[0.0], &y).1,
-                crate::control::Law::Saturation3(c) => c.evaluate(0.0, &[0.0], &y).1,
-                crate::control::Law::Homogeneous3(c) => c.evaluate(0.0, &[0.0], &y).1,
-                _ => unreachable!(),
+            let p = id.nominal_params();
+            let rate = match id {
+                ControllerId::Pid => Pid::from_params(&p).unwrap().evaluate(0.0, &[0.0], &y).1,
+                ControllerId::Saturation3 => {
+                    let law = TripleSaturation::from_params(&p).unwrap();
+                    law.evaluate(0.0, &[0.0], &y).1
+                }
+                _ => {
+                    let law = TripleHomogeneous::from_params(&p).unwrap();
+                    law.evaluate(0.0, &[0.0], &y).1
+                }
             };
             assert_eq!(rate, [0.3], "{id}");
         }

@@ -5,10 +5,12 @@
 
 use super::{Controller, Measurement, Sensing};
 use crate::base::StateVector;
+use crate::error::ConfigError;
 use std::marker::PhantomData;
 
-/// The most states a wrapped law may have (the thirteen laws have at most three).
-const CAPACITY: usize = 8;
+/// The most states the wrapper holds: the wrapped law's and the integral (the built-in laws
+/// have at most three).
+pub const CAPACITY: usize = 8;
 
 /// The wrapped law's states followed by the integral, packed in one array.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -18,11 +20,9 @@ pub struct Augmented<S> {
 }
 
 impl<S: StateVector> Augmented<S> {
-    const FITS: () = assert!(S::DIM < CAPACITY, "the wrapped law has too many states");
-
-    /// Pack the law's states and the integral `z`.
+    /// Pack the law's states and the integral `z` (`S::DIM < CAPACITY`, which
+    /// [`AdHocIntegrator::new`] checks).
     pub fn new(inner: &S, z: f64) -> Self {
-        let () = Self::FITS;
         let mut packed = [0.0; CAPACITY];
         packed[..S::DIM].copy_from_slice(inner.as_slice());
         packed[S::DIM] = z;
@@ -91,14 +91,48 @@ impl<S: StateVector> StateVector for Augmented<S> {
 
 /// A law with the ad hoc integrator: `u = u_C − k_I z`, `ż = y1`.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct AdHocIntegrator<'a, C> {
-    /// the wrapped law
-    pub law: &'a C,
-    /// the integrator gain `k_I ≥ 0`
-    pub gain: f64,
+pub struct AdHocIntegrator<C> {
+    law: C,
+    gain: f64,
 }
 
-impl<C: Controller> Controller for AdHocIntegrator<'_, C> {
+impl<C: Controller> AdHocIntegrator<C> {
+    /// Wrap `law` with the integrator of gain `gain` (finite, `≥ 0`); the law must have fewer
+    /// than [`CAPACITY`] states.
+    pub fn new(law: C, gain: f64) -> Result<Self, ConfigError> {
+        if !(gain.is_finite() && gain >= 0.0) {
+            return Err(ConfigError::OutOfRange {
+                name: "integrator".into(),
+                value: gain,
+                allowed: "[0, inf): the ad hoc integrator's gain k_I".into(),
+            });
+        }
+        if C::State::DIM >= CAPACITY {
+            return Err(ConfigError::OutOfRange {
+                name: "integrator".into(),
+                value: gain,
+                allowed: format!(
+                    "no ad hoc integrator around a law of {} states (at most {})",
+                    C::State::DIM,
+                    CAPACITY - 1
+                ),
+            });
+        }
+        Ok(AdHocIntegrator { law, gain })
+    }
+
+    /// The wrapped law.
+    pub fn law(&self) -> &C {
+        &self.law
+    }
+
+    /// The integrator gain `k_I`.
+    pub fn gain(&self) -> f64 {
+        self.gain
+    }
+}
+
+impl<C: Controller> Controller for AdHocIntegrator<C> {
     type State = Augmented<C::State>;
 
     fn is_odd(&self) -> bool {

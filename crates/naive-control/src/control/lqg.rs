@@ -224,9 +224,10 @@ mod tests {
     #[test]
     fn lqr_gain_matches_the_closed_form_of_the_double_integrator() {
         for id in [ControllerId::LqgFullState, ControllerId::LqgOutput] {
-            let c = match id.build_nominal().unwrap().law {
-                crate::control::Law::LqgFullState(c) | crate::control::Law::LqgOutput(c) => c,
-                _ => unreachable!(),
+            let p = id.nominal_params();
+            let c = match id {
+                ControllerId::LqgFullState => Lqg::full_state(&p).unwrap(),
+                _ => Lqg::output_feedback(&p).unwrap(),
             };
             let r = id.nominal_params().get("r");
             let expected = [1.0 / r.sqrt(), ((2.0 * r.sqrt() + 1.0) / r).sqrt()];

@@ -184,6 +184,7 @@ impl Controller for LqgIntegral {
 
 #[cfg(test)]
 mod tests {
+    use super::LqgIntegral;
     use crate::control::ControllerId;
     use nalgebra::Matrix5;
 
@@ -194,10 +195,10 @@ mod tests {
             ControllerId::LqgFullStateIntegral,
             ControllerId::LqgOutputIntegral,
         ] {
-            let c = match id.build_nominal().unwrap().law {
-                crate::control::Law::LqgFullStateIntegral(c)
-                | crate::control::Law::LqgOutputIntegral(c) => c,
-                _ => unreachable!(),
+            let p = id.nominal_params();
+            let c = match id {
+                ControllerId::LqgFullStateIntegral => LqgIntegral::full_state(&p).unwrap(),
+                _ => LqgIntegral::output_feedback(&p).unwrap(),
             };
             let mut m = Matrix5::zeros();
             m[(0, 1)] = 1.0;

@@ -6,8 +6,8 @@
 //! norms, squares and sign changes only. Such a run is not simulated but mirrored; the test
 //! `mirrored_runs_are_the_runs_simulated` checks it bit for bit for every law and condition.
 
-use crate::control::{AnyController, Controller, LawVisitor};
-use crate::plant::{Plant, PlantModel};
+use crate::engine::AnyController;
+use crate::plant::PlantSet;
 use crate::sim::{Environment, RunResult};
 
 /// For each initial condition, the earlier one it is the negation of (a mirror pair), when
@@ -36,19 +36,12 @@ pub fn mirrored(run: &RunResult, initial: [f64; 2]) -> RunResult {
 }
 
 /// Whether `controller` on `plant` under `env` is an odd loop.
-pub fn is_odd_loop(controller: &AnyController, plant: &PlantModel, env: &Environment) -> bool {
-    struct Odd;
-    impl LawVisitor for Odd {
-        type Output = bool;
-        fn visit<C: Controller>(self, law: &C) -> bool {
-            law.is_odd()
-        }
-    }
-    let plant_is_odd = match plant {
-        PlantModel::Rigid(p) => p.is_odd(),
-        PlantModel::Appendage(p) => p.is_odd(),
-    };
-    env.keeps_loops_odd() && plant_is_odd && controller.visit(Odd)
+pub fn is_odd_loop<S: PlantSet>(
+    controller: &AnyController<S>,
+    plant: &S,
+    env: &Environment,
+) -> bool {
+    env.keeps_loops_odd() && plant.is_odd() && controller.law().is_odd()
 }
 
 #[cfg(test)]

@@ -14,24 +14,22 @@ pub use work::{
     DEFAULT_MAX_STEPS,
 };
 
-use crate::control::{AnyController, Controller, LawVisitor};
+use crate::engine::{AnyController, Recording};
 use crate::metrics::{step_info, StepInfo};
-use crate::plant::{DoubleIntegrator, Plant, PlantModel};
-use crate::sim::{
-    simulate_in, simulate_lanes, Environment, NoObserver, Observer, Outcome, RunResult, Signal,
-    SimConfig, TrajectoryRecorder,
-};
+use crate::plant::{DoubleIntegrator, PlantModel, PlantSet};
+use crate::sim::{Environment, Outcome, RunResult, Signal, SimConfig, TrajectoryRecorder};
 use rayon::prelude::*;
 
-/// One condition of a study: the plant, sensor and actuator for one grid value.
+/// One condition of a study: the plant, sensor and actuator for one grid value. The plant is
+/// one of the plant set `S` (by default the paper's plants).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Condition {
+pub struct Condition<S = PlantModel> {
     /// the swept value, `None` for the nominal study
     pub value: Option<f64>,
     /// a second, fixed parameter that groups points into families (the appendage's `m0`)
     pub family: Option<(&'static str, f64)>,
     /// the plant under this condition
-    pub plant: PlantModel,
+    pub plant: S,
     /// the sensor and actuator under this condition
     pub env: Environment,
 }
@@ -39,26 +37,34 @@ pub struct Condition {
 impl Condition {
     /// The nominal plant and environment.
     pub fn nominal() -> Self {
+        Condition::on(PlantModel::default())
+    }
+}
+
+impl<S> Condition<S> {
+    /// `plant` in the nominal environment (ideal sensor and actuator, no signals).
+    pub fn on(plant: S) -> Self {
         Condition {
             value: None,
             family: None,
-            plant: PlantModel::default(),
+            plant,
             env: Environment::NOMINAL,
         }
     }
 }
 
-/// A study: which test, its conditions, the controllers and the run settings.
+/// A study: which test, its conditions, the controllers and the run settings, on the plant
+/// set `S` (by default the paper's plants).
 #[derive(Debug, Clone)]
-pub struct Study {
+pub struct Study<S: PlantSet = PlantModel> {
     /// the test id (SPEC §3)
     pub test: String,
     /// the swept parameter's name, `None` for the nominal study
     pub parameter: Option<String>,
     /// one condition per grid value
-    pub conditions: Vec<Condition>,
+    pub conditions: Vec<Condition<S>>,
     /// the controllers, each built and validated
-    pub controllers: Vec<AnyController>,
+    pub controllers: Vec<AnyController<S>>,
     /// the run settings
     pub config: SimConfig,
     /// the initial conditions
@@ -68,10 +74,17 @@ pub struct Study {
 impl Study {
     /// The nominal study of SPEC §3 (row `nominal`): Table 1 and Figs. 1–3.
     pub fn nominal(controllers: Vec<AnyController>, config: SimConfig) -> Self {
+        Study::nominal_on(PlantModel::default(), controllers, config)
+    }
+}
+
+impl<S: PlantSet> Study<S> {
+    /// The nominal study on `plant`: the ideal sensor and actuator, the 20 initial conditions.
+    pub fn nominal_on(plant: S, controllers: Vec<AnyController<S>>, config: SimConfig) -> Self {
         Study {
             test: "nominal".to_string(),
             parameter: None,
-            conditions: vec![Condition::nominal()],
+            conditions: vec![Condition::on(plant)],
             controllers,
             config,
             initial: initial_conditions().to_vec(),
@@ -84,92 +97,81 @@ impl Study {
     }
 }
 
-/// Simulate one run of `controller` on `plant` with an observer.
-pub fn run_observed<O: Observer>(
+/// Simulate one run of `controller` on the rigid `plant`, recording it.
+pub fn run_observed(
     plant: &DoubleIntegrator,
     controller: &AnyController,
     config: &SimConfig,
     initial: [f64; 2],
-    observer: &mut O,
+    recorder: &mut TrajectoryRecorder,
 ) -> RunResult {
-    let condition = Condition {
-        plant: PlantModel::Rigid(*plant),
-        ..Condition::nominal()
-    };
-    run_condition_observed(&condition, controller, config, initial, 0, observer)
+    let condition = Condition::on(PlantModel::Rigid(*plant));
+    run_condition_observed(&condition, controller, config, initial, 0, recorder)
 }
 
-/// Simulate one run of `controller` under `condition` with an observer; `run_index` selects
-/// the run's noise stream.
-pub fn run_condition_observed<O: Observer>(
-    condition: &Condition,
-    controller: &AnyController,
+/// Simulate one run of `controller` under `condition`, recording it; `run_index` selects the
+/// run's noise stream.
+pub fn run_condition_observed<S: PlantSet>(
+    condition: &Condition<S>,
+    controller: &AnyController<S>,
     config: &SimConfig,
     initial: [f64; 2],
     run_index: u64,
-    observer: &mut O,
+    recorder: &mut TrajectoryRecorder,
 ) -> RunResult {
-    match &condition.plant {
-        PlantModel::Rigid(plant) => controller.visit(RunVisitor {
-            plant,
-            env: &condition.env,
-            config,
-            initial,
-            run_index,
-            observer,
-        }),
-        PlantModel::Appendage(plant) => controller.visit(RunVisitor {
-            plant,
-            env: &condition.env,
-            config,
-            initial,
-            run_index,
-            observer,
-        }),
-    }
+    let recording = Recording::Trajectory(recorder);
+    run_recorded(condition, controller, config, initial, run_index, recording)
 }
 
-struct RunVisitor<'a, P, O> {
-    plant: &'a P,
-    env: &'a Environment,
-    config: &'a SimConfig,
+/// Simulate one run of `controller` under `condition` into `recording`; `run_index` selects
+/// the run's noise stream.
+pub fn run_recorded<S: PlantSet>(
+    condition: &Condition<S>,
+    controller: &AnyController<S>,
+    config: &SimConfig,
     initial: [f64; 2],
     run_index: u64,
-    observer: &'a mut O,
+    recording: Recording<'_>,
+) -> RunResult {
+    controller.law().simulate_recorded(
+        &condition.plant,
+        &condition.env,
+        config,
+        initial,
+        run_index,
+        recording,
+    )
 }
 
-impl<P: Plant, O: Observer> LawVisitor for RunVisitor<'_, P, O> {
-    type Output = RunResult;
-    fn visit<C: Controller>(self, law: &C) -> RunResult {
-        simulate_in(
-            self.plant,
-            law,
-            self.config,
-            self.env,
-            self.initial,
-            self.run_index,
-            self.observer,
-        )
-    }
+/// Simulate one run of `controller` under `condition` from `initial` on noise stream
+/// `run_index`, alone (never mirrored).
+pub fn run_condition_one<S: PlantSet>(
+    condition: &Condition<S>,
+    controller: &AnyController<S>,
+    config: &SimConfig,
+    initial: [f64; 2],
+    run_index: u64,
+) -> RunResult {
+    simulate_batch(condition, controller, config, &[initial], run_index).remove(0)
 }
 
-/// Simulate one run of `controller` on `plant`.
+/// Simulate one run of `controller` on the rigid `plant`.
 pub fn run_one(
     plant: &DoubleIntegrator,
     controller: &AnyController,
     config: &SimConfig,
     initial: [f64; 2],
 ) -> RunResult {
-    run_observed(plant, controller, config, initial, &mut NoObserver)
+    let condition = Condition::on(PlantModel::Rigid(*plant));
+    run_condition_one(&condition, controller, config, initial, 0)
 }
 
 /// Run a study in parallel; results come back in the study's order.
-pub fn run_study(study: &Study) -> StudyResult {
+pub fn run_study<S: PlantSet>(study: &Study<S>) -> StudyResult {
     run_study_with_progress(study, &|| {})
 }
 
-/// How many runs are simulated side by side (see [`simulate_lanes`]).
-pub const LANES: usize = 4;
+pub use crate::engine::LANES;
 
 /// Simulate a batch of initial conditions of one controller on the nominal-environment plant
 /// `plant`, [`LANES`] at a time.
@@ -179,19 +181,16 @@ pub fn run_batch(
     config: &SimConfig,
     initial: &[[f64; 2]],
 ) -> Vec<RunResult> {
-    let condition = Condition {
-        plant: PlantModel::Rigid(*plant),
-        ..Condition::nominal()
-    };
+    let condition = Condition::on(PlantModel::Rigid(*plant));
     run_condition_batch(&condition, controller, config, initial, 0)
 }
 
 /// Simulate a batch of initial conditions of one controller under `condition`, [`LANES`] at a
 /// time; run `i` of the batch uses noise stream `first_run + i`. Of a mirror pair of initial
 /// conditions in an odd loop only the first is simulated (see [`mirror`]).
-pub fn run_condition_batch(
-    condition: &Condition,
-    controller: &AnyController,
+pub fn run_condition_batch<S: PlantSet>(
+    condition: &Condition<S>,
+    controller: &AnyController<S>,
     config: &SimConfig,
     initial: &[[f64; 2]],
     first_run: u64,
@@ -208,9 +207,9 @@ pub fn run_condition_batch(
 
 /// The mirror plan of `initial` for `controller` under `condition` (see [`mirror`]) and the
 /// indices of the runs to simulate.
-fn plan_runs(
-    condition: &Condition,
-    controller: &AnyController,
+fn plan_runs<S: PlantSet>(
+    condition: &Condition<S>,
+    controller: &AnyController<S>,
     initial: &[[f64; 2]],
 ) -> (Vec<Option<usize>>, Vec<usize>) {
     let odd = mirror::is_odd_loop(controller, &condition.plant, &condition.env);
@@ -220,9 +219,9 @@ fn plan_runs(
 }
 
 /// [`run_condition_batch`] with its lane groups spread over the thread pool.
-pub fn run_condition_parallel(
-    condition: &Condition,
-    controller: &AnyController,
+pub fn run_condition_parallel<S: PlantSet>(
+    condition: &Condition<S>,
+    controller: &AnyController<S>,
     config: &SimConfig,
     initial: &[[f64; 2]],
     first_run: u64,
@@ -292,77 +291,23 @@ fn with_mirrors(
 }
 
 /// [`run_condition_batch`] without looking for mirror pairs.
-fn simulate_batch(
-    condition: &Condition,
-    controller: &AnyController,
+fn simulate_batch<S: PlantSet>(
+    condition: &Condition<S>,
+    controller: &AnyController<S>,
     config: &SimConfig,
     initial: &[[f64; 2]],
     first_run: u64,
 ) -> Vec<RunResult> {
-    match &condition.plant {
-        PlantModel::Rigid(plant) => controller.visit(BatchVisitor {
-            plant,
-            env: &condition.env,
-            config,
-            initial,
-            first_run,
-        }),
-        PlantModel::Appendage(plant) => controller.visit(BatchVisitor {
-            plant,
-            env: &condition.env,
-            config,
-            initial,
-            first_run,
-        }),
-    }
-}
-
-struct BatchVisitor<'a, P> {
-    plant: &'a P,
-    env: &'a Environment,
-    config: &'a SimConfig,
-    initial: &'a [[f64; 2]],
-    first_run: u64,
-}
-
-impl<P: Plant> LawVisitor for BatchVisitor<'_, P> {
-    type Output = Vec<RunResult>;
-    fn visit<C: Controller>(self, law: &C) -> Vec<RunResult> {
-        let mut out = Vec::with_capacity(self.initial.len());
-        let mut chunks = self.initial.chunks_exact(LANES);
-        let mut run = self.first_run;
-        for chunk in chunks.by_ref() {
-            let initial: [[f64; 2]; LANES] = std::array::from_fn(|l| chunk[l]);
-            let runs: [u64; LANES] = std::array::from_fn(|l| run + l as u64);
-            out.extend(simulate_lanes(
-                self.plant,
-                law,
-                self.config,
-                self.env,
-                initial,
-                runs,
-                &mut NoObserver,
-            ));
-            run += LANES as u64;
-        }
-        for &initial in chunks.remainder() {
-            out.push(simulate_in(
-                self.plant,
-                law,
-                self.config,
-                self.env,
-                initial,
-                run,
-                &mut NoObserver,
-            ));
-            run += 1;
-        }
-        out
-    }
+    controller
+        .law()
+        .simulate_batch(&condition.plant, &condition.env, config, initial, first_run)
 }
 
 /// Run a study in parallel, calling `on_run` after each run (for a progress bar).
-pub fn run_study_with_progress(study: &Study, on_run: &(dyn Fn() + Sync)) -> StudyResult {
+pub fn run_study_with_progress<S: PlantSet>(
+    study: &Study<S>,
+    on_run: &(dyn Fn() + Sync),
+) -> StudyResult {
     let pairs: Vec<(usize, usize)> = (0..study.controllers.len())
         .flat_map(|c| (0..study.conditions.len()).map(move |p| (c, p)))
         .collect();
@@ -414,8 +359,8 @@ pub fn run_study_with_progress(study: &Study, on_run: &(dyn Fn() + Sync)) -> Stu
 /// controller `c` under condition `p` of `study`, each on its own noise stream; under a step
 /// reference each run also records its position and carries python-control's step-response
 /// figures (one pass: the recording changes no result).
-fn run_study_batch(
-    study: &Study,
+fn run_study_batch<S: PlantSet>(
+    study: &Study<S>,
     c: usize,
     p: usize,
     which: &[usize],
@@ -464,7 +409,10 @@ fn run_study_batch(
 }
 
 /// Gather runs in the study's order and attach their step-response figures.
-fn gather_with_step_info(study: &Study, runs: Vec<(RunResult, Option<StepInfo>)>) -> StudyResult {
+fn gather_with_step_info<S: PlantSet>(
+    study: &Study<S>,
+    runs: Vec<(RunResult, Option<StepInfo>)>,
+) -> StudyResult {
     let (runs, infos): (Vec<RunResult>, Vec<Option<StepInfo>>) = runs.into_iter().unzip();
     let mut result = StudyResult::gather(study, &runs);
     let records = result
@@ -479,7 +427,7 @@ fn gather_with_step_info(study: &Study, runs: Vec<(RunResult, Option<StepInfo>)>
 }
 
 /// Run a study on the calling thread only (for determinism checks and profiling).
-pub fn run_study_serial(study: &Study) -> StudyResult {
+pub fn run_study_serial<S: PlantSet>(study: &Study<S>) -> StudyResult {
     let mut runs = Vec::with_capacity(study.run_count());
     for c in 0..study.controllers.len() {
         for p in 0..study.conditions.len() {

@@ -6,6 +6,7 @@
 
 use super::Study;
 use crate::metrics::{StepInfo, CHATTER_FLAG_PER_SECOND};
+use crate::plant::PlantSet;
 use crate::sim::{Outcome, RunResult};
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -184,7 +185,7 @@ pub struct StudyResult {
 
 impl StudyResult {
     /// Gather runs (in the study's order: controller, condition, initial condition).
-    pub fn gather(study: &Study, runs: &[RunResult]) -> Self {
+    pub fn gather<S: PlantSet>(study: &Study<S>, runs: &[RunResult]) -> Self {
         let per_point = study.initial.len();
         let per_controller = per_point * study.conditions.len();
         let controllers = study
@@ -192,7 +193,7 @@ impl StudyResult {
             .iter()
             .enumerate()
             .map(|(ci, controller)| ControllerResult {
-                id: controller.id().as_str(),
+                id: controller.name(),
                 params: controller_params(controller),
                 integrator: controller.integrator(),
                 points: study
@@ -230,6 +231,8 @@ impl StudyResult {
     }
 }
 
-fn controller_params(controller: &crate::control::AnyController) -> BTreeMap<&'static str, f64> {
+fn controller_params<S: PlantSet>(
+    controller: &crate::engine::AnyController<S>,
+) -> BTreeMap<&'static str, f64> {
     controller.params().iter().collect()
 }

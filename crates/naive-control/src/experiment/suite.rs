@@ -1,15 +1,19 @@
 //! The tests of SPEC §3: the off-nominal stabilization tests of the paper's section
 //! "Off-Nominal Stabilization" (rows `mass` through `dead-zone`) and the disturbance-rejection
-//! and command-following tests (rows `disturbance-step` through `command-sine`, Fig. 9): each
-//! turns a grid value into a [`Condition`].
+//! and command-following tests (rows `disturbance-step` through `command-sine`, Fig. 9).
+//!
+//! Every test is one row of [`TESTS`] (a [`TestSpec`]): its id, swept parameter, default
+//! grid, figure, and what a grid value changes — the plant (a [`Perturbation`], which the
+//! study's plant set applies) or the sensor, actuator and signals (an [`Environment`] edit,
+//! which every plant takes). A new test is a new row.
 
 use super::{initial_conditions, Condition, Study};
 use crate::actuator::{ActuatorChain, Backlash, DeadZone, RateLimit};
-use crate::control::AnyController;
+use crate::engine::AnyController;
 use crate::error::ConfigError;
 use crate::params::format_number;
-use crate::plant::{DoubleIntegrator, FlexibleAppendage, PlantModel, MAX_RATE_STEP};
-use crate::sim::{Signal, SimConfig};
+use crate::plant::{Perturbation, PlantModel, PlantSet, MAX_RATE_STEP};
+use crate::sim::{Environment, Signal, SimConfig};
 use std::fmt;
 use std::str::FromStr;
 
@@ -67,6 +71,272 @@ impl Default for SignalOptions {
     }
 }
 
+/// What a grid value of a test changes.
+#[derive(Debug, Clone, Copy)]
+pub enum Change {
+    /// the plant, by the perturbation made from the value and the appendage mass `m0`
+    Plant(fn(f64, f64) -> Perturbation),
+    /// the sensor, the actuator or the signals, from the value (`None` for the tests without a
+    /// grid) and the signals' settings
+    Environment(fn(&mut Environment, Option<f64>, &SignalOptions) -> Result<(), ConfigError>),
+}
+
+/// A test's row: everything a study, a table or a plot needs to know of it.
+#[derive(Debug, Clone, Copy)]
+pub struct TestSpec {
+    /// the test
+    pub id: TestId,
+    /// the id used by the CLI and JSON
+    pub name: &'static str,
+    /// the swept parameter's name (`None` for the tests without a grid)
+    pub parameter: Option<&'static str>,
+    /// what the swept parameter is, with its unit, for axes and tables
+    pub label: &'static str,
+    /// the paper's figure of the test
+    pub figure: Option<&'static str>,
+    /// the default grid (empty for the tests without one)
+    pub grid: &'static [f64],
+    /// whether the test follows a reference from rest at the origin (one run per law) rather
+    /// than stabilising the 20 initial conditions
+    pub follows_a_command: bool,
+    /// the second, fixed parameter whose values group the conditions into families (the
+    /// appendage's mass `m0`)
+    pub families: Option<&'static str>,
+    /// what a grid value changes
+    pub change: Change,
+}
+
+fn with_actuator(env: &mut Environment, actuator: ActuatorChain) {
+    env.actuator = actuator;
+}
+
+fn value_of(test: &'static str, value: Option<f64>) -> Result<f64, ConfigError> {
+    value.ok_or_else(|| ConfigError::Malformed {
+        what: "grid",
+        text: test.to_string(),
+        reason: "this test needs a value".into(),
+    })
+}
+
+/// Every test: the stabilization tests in the paper's order, then the disturbance and command
+/// tests. Indexed by `TestId as usize`.
+pub static TESTS: [TestSpec; 14] = [
+    TestSpec {
+        id: TestId::Mass,
+        name: "mass",
+        parameter: Some("m"),
+        label: "true mass m",
+        figure: Some("Fig. 4"),
+        grid: &[0.05, 0.25, 0.5, 1.0, 1.5, 2.0],
+        follows_a_command: false,
+        families: None,
+        change: Change::Plant(|m, _| Perturbation::Mass(m)),
+    },
+    TestSpec {
+        id: TestId::PoleImag,
+        name: "pole-imag",
+        parameter: Some("omega_n"),
+        label: "ωn (rad/s), plant 1/(s² + ωn²)",
+        figure: Some("Fig. 5"),
+        grid: &[1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 5.0, 5.5, 6.0],
+        follows_a_command: false,
+        families: None,
+        change: Change::Plant(|w, _| Perturbation::ImaginaryPoles(w)),
+    },
+    TestSpec {
+        id: TestId::PoleReal,
+        name: "pole-real",
+        parameter: Some("a"),
+        label: "a (1/s), plant 1/(s + a)²",
+        figure: Some("Fig. 6"),
+        grid: &[-0.2, -0.15, -0.1, -0.05, 0.0, 0.05, 0.1, 0.15, 0.2],
+        follows_a_command: false,
+        families: None,
+        change: Change::Plant(|a, _| Perturbation::RealPoles(a)),
+    },
+    TestSpec {
+        id: TestId::Delay,
+        name: "delay",
+        parameter: Some("tau"),
+        label: "measurement delay τ (s)",
+        figure: Some("Fig. 7"),
+        grid: &[0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8],
+        follows_a_command: false,
+        families: None,
+        change: Change::Environment(|env, v, _| {
+            env.delay = value_of("delay", v)?;
+            env.validate_values()
+        }),
+    },
+    TestSpec {
+        id: TestId::Appendage,
+        name: "appendage",
+        parameter: Some("k"),
+        label: "appendage stiffness k",
+        figure: Some("Fig. 8"),
+        grid: &[0.4, 1.0, 2.0, 4.0, 6.0, 8.0, 10.0, 12.0, 14.0],
+        follows_a_command: false,
+        families: Some("m0"),
+        change: Change::Plant(|k, m0| Perturbation::Appendage {
+            stiffness: k,
+            mass: m0,
+        }),
+    },
+    TestSpec {
+        id: TestId::Noise,
+        name: "noise",
+        parameter: Some("sigma"),
+        label: "noise standard deviation σ",
+        figure: None,
+        grid: &[0.001, 0.003, 0.01],
+        follows_a_command: false,
+        families: None,
+        change: Change::Environment(|env, v, _| {
+            env.noise_sigma = value_of("noise", v)?;
+            env.validate_values()
+        }),
+    },
+    TestSpec {
+        id: TestId::RateLimit,
+        name: "rate-limit",
+        parameter: Some("R"),
+        label: "rate limit R (1/s)",
+        figure: None,
+        grid: &[100.0, 20.0, 10.0, 5.0, 2.0, 1.0, 0.5],
+        follows_a_command: false,
+        families: None,
+        change: Change::Environment(|env, v, _| {
+            let rate_limit = Some(RateLimit::new(value_of("rate-limit", v)?)?);
+            with_actuator(
+                env,
+                ActuatorChain {
+                    rate_limit,
+                    ..ActuatorChain::NONE
+                },
+            );
+            Ok(())
+        }),
+    },
+    TestSpec {
+        id: TestId::Backlash,
+        name: "backlash",
+        parameter: Some("b"),
+        label: "backlash width b",
+        figure: None,
+        grid: &[0.02, 0.05, 0.1, 0.2],
+        follows_a_command: false,
+        families: None,
+        change: Change::Environment(|env, v, _| {
+            let backlash = Some(Backlash::new(value_of("backlash", v)?)?);
+            with_actuator(
+                env,
+                ActuatorChain {
+                    backlash,
+                    ..ActuatorChain::NONE
+                },
+            );
+            Ok(())
+        }),
+    },
+    TestSpec {
+        id: TestId::Relay,
+        name: "relay",
+        parameter: None,
+        label: "relay",
+        figure: None,
+        grid: &[],
+        follows_a_command: false,
+        families: None,
+        change: Change::Environment(|env, _, _| {
+            with_actuator(
+                env,
+                ActuatorChain {
+                    relay: true,
+                    ..ActuatorChain::NONE
+                },
+            );
+            Ok(())
+        }),
+    },
+    TestSpec {
+        id: TestId::DeadZone,
+        name: "dead-zone",
+        parameter: Some("d"),
+        label: "dead-zone half-width d",
+        figure: None,
+        grid: &[0.02, 0.05, 0.1, 0.2],
+        follows_a_command: false,
+        families: None,
+        change: Change::Environment(|env, v, _| {
+            let dead_zone = Some(DeadZone::new(value_of("dead-zone", v)?)?);
+            with_actuator(
+                env,
+                ActuatorChain {
+                    dead_zone,
+                    ..ActuatorChain::NONE
+                },
+            );
+            Ok(())
+        }),
+    },
+    TestSpec {
+        id: TestId::DisturbanceStep,
+        name: "disturbance-step",
+        parameter: Some("d"),
+        label: "step disturbance d",
+        figure: None,
+        grid: &[0.25, 0.5, 0.75],
+        follows_a_command: false,
+        families: None,
+        change: Change::Environment(|env, v, _| {
+            env.disturbance = Signal::step(value_of("disturbance-step", v)?)?;
+            Ok(())
+        }),
+    },
+    TestSpec {
+        id: TestId::DisturbanceSine,
+        name: "disturbance-sine",
+        parameter: Some("amplitude"),
+        label: "sinusoidal disturbance amplitude",
+        figure: None,
+        grid: &[0.25, 0.5],
+        follows_a_command: false,
+        families: None,
+        change: Change::Environment(|env, v, signals| {
+            env.disturbance = Signal::sine(value_of("disturbance-sine", v)?, signals.frequency)?;
+            Ok(())
+        }),
+    },
+    TestSpec {
+        id: TestId::CommandStep,
+        name: "command-step",
+        parameter: None,
+        label: "unit step command",
+        figure: None,
+        grid: &[],
+        follows_a_command: true,
+        families: None,
+        change: Change::Environment(|env, _, signals| {
+            env.reference = Signal::step(signals.amplitude)?;
+            Ok(())
+        }),
+    },
+    TestSpec {
+        id: TestId::CommandSine,
+        name: "command-sine",
+        parameter: None,
+        label: "sinusoidal command",
+        figure: None,
+        grid: &[],
+        follows_a_command: true,
+        families: None,
+        change: Change::Environment(|env, _, signals| {
+            env.reference = Signal::sine(signals.amplitude, signals.frequency)?;
+            Ok(())
+        }),
+    },
+];
+
 impl TestId {
     /// Every stabilization test, in the paper's order.
     pub const ALL: &'static [TestId] = &[
@@ -90,113 +360,46 @@ impl TestId {
         TestId::CommandSine,
     ];
 
+    /// The test's row.
+    pub fn spec(self) -> &'static TestSpec {
+        &TESTS[self as usize]
+    }
+
     /// Whether the test sweeps a grid (the relay and the command tests have a single
     /// condition).
-    pub const fn has_grid(self) -> bool {
-        !matches!(
-            self,
-            TestId::Relay | TestId::CommandStep | TestId::CommandSine
-        )
+    pub fn has_grid(self) -> bool {
+        self.spec().parameter.is_some()
     }
 
     /// Whether the test follows a reference from rest at the origin (one run per controller)
     /// rather than stabilising the 20 initial conditions.
-    pub const fn follows_a_command(self) -> bool {
-        matches!(self, TestId::CommandStep | TestId::CommandSine)
+    pub fn follows_a_command(self) -> bool {
+        self.spec().follows_a_command
     }
 
     /// The id used by the CLI and JSON.
-    pub const fn as_str(self) -> &'static str {
-        match self {
-            TestId::Mass => "mass",
-            TestId::PoleImag => "pole-imag",
-            TestId::PoleReal => "pole-real",
-            TestId::Delay => "delay",
-            TestId::Appendage => "appendage",
-            TestId::Noise => "noise",
-            TestId::RateLimit => "rate-limit",
-            TestId::Backlash => "backlash",
-            TestId::Relay => "relay",
-            TestId::DeadZone => "dead-zone",
-            TestId::DisturbanceStep => "disturbance-step",
-            TestId::DisturbanceSine => "disturbance-sine",
-            TestId::CommandStep => "command-step",
-            TestId::CommandSine => "command-sine",
-        }
+    pub fn as_str(self) -> &'static str {
+        self.spec().name
     }
 
-    /// The swept parameter's name (`None` for the relay, which has no grid).
-    pub const fn parameter(self) -> Option<&'static str> {
-        Some(match self {
-            TestId::Mass => "m",
-            TestId::PoleImag => "omega_n",
-            TestId::PoleReal => "a",
-            TestId::Delay => "tau",
-            TestId::Appendage => "k",
-            TestId::Noise => "sigma",
-            TestId::RateLimit => "R",
-            TestId::Backlash => "b",
-            TestId::Relay | TestId::CommandStep | TestId::CommandSine => return None,
-            TestId::DeadZone => "d",
-            TestId::DisturbanceStep => "d",
-            TestId::DisturbanceSine => "amplitude",
-        })
+    /// The swept parameter's name (`None` for the tests without a grid).
+    pub fn parameter(self) -> Option<&'static str> {
+        self.spec().parameter
     }
 
     /// What the swept parameter is, with its unit, for axes and tables.
-    pub const fn parameter_label(self) -> &'static str {
-        match self {
-            TestId::Mass => "true mass m",
-            TestId::PoleImag => "ωn (rad/s), plant 1/(s² + ωn²)",
-            TestId::PoleReal => "a (1/s), plant 1/(s + a)²",
-            TestId::Delay => "measurement delay τ (s)",
-            TestId::Appendage => "appendage stiffness k",
-            TestId::Noise => "noise standard deviation σ",
-            TestId::RateLimit => "rate limit R (1/s)",
-            TestId::Backlash => "backlash width b",
-            TestId::Relay => "relay",
-            TestId::DeadZone => "dead-zone half-width d",
-            TestId::DisturbanceStep => "step disturbance d",
-            TestId::DisturbanceSine => "sinusoidal disturbance amplitude",
-            TestId::CommandStep => "unit step command",
-            TestId::CommandSine => "sinusoidal command",
-        }
+    pub fn parameter_label(self) -> &'static str {
+        self.spec().label
     }
 
     /// The paper's figure for this test, if it has one.
-    pub const fn paper_figure(self) -> Option<&'static str> {
-        match self {
-            TestId::Mass => Some("Fig. 4"),
-            TestId::PoleImag => Some("Fig. 5"),
-            TestId::PoleReal => Some("Fig. 6"),
-            TestId::Delay => Some("Fig. 7"),
-            TestId::Appendage => Some("Fig. 8"),
-            _ => None,
-        }
+    pub fn paper_figure(self) -> Option<&'static str> {
+        self.spec().figure
     }
 
     /// The default grid (SPEC §3).
     pub fn default_grid(self) -> Vec<f64> {
-        let steps = |start: f64, step: f64, count: usize| -> Vec<f64> {
-            // Built from integers so the values print as written (1.5, not 1.4999999).
-            (0..count)
-                .map(|i| ((start + step * i as f64) * 1e6).round() / 1e6)
-                .collect()
-        };
-        match self {
-            TestId::Mass => vec![0.05, 0.25, 0.5, 1.0, 1.5, 2.0],
-            TestId::PoleImag => steps(1.0, 0.5, 11),
-            TestId::PoleReal => steps(-0.2, 0.05, 9),
-            TestId::Delay => steps(0.1, 0.1, 8),
-            TestId::Appendage => vec![0.4, 1.0, 2.0, 4.0, 6.0, 8.0, 10.0, 12.0, 14.0],
-            TestId::Noise => vec![0.001, 0.003, 0.01],
-            TestId::RateLimit => vec![100.0, 20.0, 10.0, 5.0, 2.0, 1.0, 0.5],
-            TestId::Backlash => vec![0.02, 0.05, 0.1, 0.2],
-            TestId::Relay | TestId::CommandStep | TestId::CommandSine => Vec::new(),
-            TestId::DeadZone => vec![0.02, 0.05, 0.1, 0.2],
-            TestId::DisturbanceStep => vec![0.25, 0.5, 0.75],
-            TestId::DisturbanceSine => vec![0.25, 0.5],
-        }
+        self.spec().grid.to_vec()
     }
 
     /// The appendage masses `m0` of the appendage test's two families (SPEC §3).
@@ -220,78 +423,40 @@ impl TestId {
         seed: u64,
         signals: &SignalOptions,
     ) -> Result<Condition, ConfigError> {
-        let v = || -> Result<f64, ConfigError> {
-            value.ok_or_else(|| ConfigError::Malformed {
-                what: "grid",
-                text: self.as_str().to_string(),
-                reason: "this test needs a value".into(),
-            })
-        };
+        self.condition_on(&PlantModel::default(), value, m0, seed, signals)
+    }
+
+    /// The condition for grid value `value` on the plant set `S`, from its plant `base`.
+    pub fn condition_on<S: PlantSet>(
+        self,
+        base: &S,
+        value: Option<f64>,
+        m0: Option<f64>,
+        seed: u64,
+        signals: &SignalOptions,
+    ) -> Result<Condition<S>, ConfigError> {
+        let spec = self.spec();
         let mut condition = Condition {
-            value,
-            ..Condition::nominal()
+            value: if self.has_grid() { value } else { None },
+            ..Condition::on(base.clone())
         };
         condition.env.seed = seed;
-        match self {
-            TestId::Mass => {
-                condition.plant = PlantModel::Rigid(DoubleIntegrator::with_mass(v()?)?);
-            }
-            TestId::PoleImag => {
-                condition.plant = PlantModel::Rigid(DoubleIntegrator::imaginary_poles(v()?)?);
-            }
-            TestId::PoleReal => {
-                condition.plant = PlantModel::Rigid(DoubleIntegrator::real_poles(v()?)?);
-            }
-            TestId::Delay => {
-                condition.env.delay = v()?;
-                condition.env.validate_values()?;
-            }
-            TestId::Appendage => {
+        match spec.change {
+            Change::Plant(perturbation) => {
                 let m0 = m0.unwrap_or(Self::DEFAULT_APPENDAGE_MASSES[0]);
-                condition.plant = PlantModel::Appendage(FlexibleAppendage::new(m0, v()?)?);
-                condition.family = Some(("m0", m0));
+                let change = perturbation(value_of(spec.name, value)?, m0);
+                condition.plant =
+                    base.perturbed(&change)?
+                        .ok_or_else(|| ConfigError::Malformed {
+                            what: "test",
+                            text: spec.name.to_string(),
+                            reason: format!("the plant has no {}", change.describe()),
+                        })?;
+                if let Some(family) = spec.families {
+                    condition.family = Some((family, m0));
+                }
             }
-            TestId::Noise => {
-                condition.env.noise_sigma = v()?;
-                condition.env.validate_values()?;
-            }
-            TestId::RateLimit => {
-                condition.env.actuator = ActuatorChain {
-                    rate_limit: Some(RateLimit::new(v()?)?),
-                    ..ActuatorChain::NONE
-                };
-            }
-            TestId::Backlash => {
-                condition.env.actuator = ActuatorChain {
-                    backlash: Some(Backlash::new(v()?)?),
-                    ..ActuatorChain::NONE
-                };
-            }
-            TestId::Relay => {
-                condition.value = None;
-                condition.env.actuator = ActuatorChain {
-                    relay: true,
-                    ..ActuatorChain::NONE
-                };
-            }
-            TestId::DeadZone => {
-                condition.env.actuator = ActuatorChain {
-                    dead_zone: Some(DeadZone::new(v()?)?),
-                    ..ActuatorChain::NONE
-                };
-            }
-            TestId::DisturbanceStep => condition.env.disturbance = Signal::step(v()?)?,
-            TestId::DisturbanceSine => {
-                condition.env.disturbance = Signal::sine(v()?, signals.frequency)?;
-            }
-            TestId::CommandStep => {
-                condition.value = None;
-                condition.env.reference = Signal::step(signals.amplitude)?;
-            }
-            TestId::CommandSine => {
-                condition.value = None;
-                condition.env.reference = Signal::sine(signals.amplitude, signals.frequency)?;
-            }
+            Change::Environment(edit) => edit(&mut condition.env, value, signals)?,
         }
         Ok(condition)
     }
@@ -326,6 +491,30 @@ impl TestId {
         seed: u64,
         signals: &SignalOptions,
     ) -> Result<Study, ConfigError> {
+        let grid = Grid { values, m0 };
+        self.study_on(
+            PlantModel::default(),
+            controllers,
+            config,
+            grid,
+            seed,
+            signals,
+        )
+    }
+
+    /// The study of this test on the plant set `S`, from its plant `base`: `grid` replaces the
+    /// default grid and appendage masses; every condition is validated against `config` before
+    /// anything runs.
+    pub fn study_on<S: PlantSet>(
+        self,
+        base: S,
+        controllers: Vec<AnyController<S>>,
+        config: SimConfig,
+        grid: Grid<'_>,
+        seed: u64,
+        signals: &SignalOptions,
+    ) -> Result<Study<S>, ConfigError> {
+        let Grid { values, m0 } = grid;
         let grid: Vec<f64> = values.map_or_else(|| self.default_grid(), <[f64]>::to_vec);
         let listed = |values: Option<&[f64]>| {
             values
@@ -337,24 +526,25 @@ impl TestId {
         };
         if values.is_some() && grid.is_empty() {
             return Err(ConfigError::Malformed {
-                what: "--values",
+                what: "values",
                 text: String::new(),
                 reason: format!("the grid of '{}' is empty", self.as_str()),
             });
         }
         if !self.has_grid() && values.is_some() {
             return Err(ConfigError::Malformed {
-                what: "--values",
+                what: "values",
                 text: listed(values),
                 reason: format!("the {} test has no grid", self.as_str()),
             });
         }
-        if m0.is_some() && self != TestId::Appendage {
+        let is_appendage = self.spec().families.is_some();
+        if m0.is_some() && !is_appendage {
             return Err(ConfigError::Malformed {
-                what: "--m0",
+                what: "m0",
                 text: listed(m0),
                 reason: format!(
-                    "only the appendage test takes --m0, not '{}'",
+                    "only the appendage test has appendage masses, not '{}'",
                     self.as_str()
                 ),
             });
@@ -363,27 +553,29 @@ impl TestId {
             m0.map_or_else(|| Self::DEFAULT_APPENDAGE_MASSES.to_vec(), <[f64]>::to_vec);
         if masses.is_empty() {
             return Err(ConfigError::Malformed {
-                what: "--m0",
+                what: "m0",
                 text: String::new(),
                 reason: "no appendage mass given".into(),
             });
         }
         let mut conditions = Vec::new();
-        match self {
-            TestId::Relay | TestId::CommandStep | TestId::CommandSine => {
-                conditions.push(self.condition_with(None, None, seed, signals)?);
-            }
-            TestId::Appendage => {
-                for &mass in &masses {
-                    for &k in &grid {
-                        conditions.push(self.condition(Some(k), Some(mass), seed)?);
-                    }
+        if !self.has_grid() {
+            conditions.push(self.condition_on(&base, None, None, seed, signals)?);
+        } else if is_appendage {
+            for &mass in &masses {
+                for &k in &grid {
+                    conditions.push(self.condition_on(
+                        &base,
+                        Some(k),
+                        Some(mass),
+                        seed,
+                        signals,
+                    )?);
                 }
             }
-            _ => {
-                for &v in &grid {
-                    conditions.push(self.condition_with(Some(v), None, seed, signals)?);
-                }
+        } else {
+            for &v in &grid {
+                conditions.push(self.condition_on(&base, Some(v), None, seed, signals)?);
             }
         }
         for c in &conditions {
@@ -403,12 +595,14 @@ impl TestId {
             },
         })
     }
-}
 
-impl TestId {
     /// Refuse a condition whose plant moves faster than the step resolves (see
     /// [`MAX_RATE_STEP`]): its numbers would be the integrator's, not the plant's.
-    fn check_resolved(self, condition: &Condition, config: &SimConfig) -> Result<(), ConfigError> {
+    fn check_resolved<S: PlantSet>(
+        self,
+        condition: &Condition<S>,
+        config: &SimConfig,
+    ) -> Result<(), ConfigError> {
         let rate = condition.plant.fastest_rate();
         if rate * config.dt <= MAX_RATE_STEP {
             return Ok(());
@@ -434,6 +628,16 @@ impl TestId {
             ),
         })
     }
+}
+
+/// The grid of a study: values replacing the default grid, masses replacing the appendage's
+/// default masses (`None`: the defaults).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Grid<'a> {
+    /// the swept values
+    pub values: Option<&'a [f64]>,
+    /// the appendage masses `m0`
+    pub m0: Option<&'a [f64]>,
 }
 
 impl fmt::Display for TestId {

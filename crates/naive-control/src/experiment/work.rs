@@ -17,9 +17,10 @@
 //! ```
 
 use super::{plan_runs, Study, LANES};
-use crate::control::{AnyController, Controller, LawVisitor};
+use crate::engine::AnyController;
 use crate::error::ConfigError;
 use crate::params::format_number;
+use crate::plant::PlantSet;
 use crate::sensor::{DelayLine, POINT_BYTES};
 use crate::sim::{Signal, SimConfig, MAX_STEPS};
 
@@ -127,21 +128,14 @@ pub fn gib(bytes: f64) -> String {
 }
 
 /// What the cost of a run depends on in a law: its restart period and its number of states.
-fn law_shape(controller: &AnyController) -> (Option<f64>, usize) {
-    struct Shape;
-    impl LawVisitor for Shape {
-        type Output = (Option<f64>, usize);
-        fn visit<C: Controller>(self, law: &C) -> (Option<f64>, usize) {
-            use crate::base::StateVector;
-            (law.restart_period(), C::State::DIM)
-        }
-    }
-    controller.visit(Shape)
+fn law_shape<S: PlantSet>(controller: &AnyController<S>) -> (Option<f64>, usize) {
+    let law = controller.law();
+    (law.restart_period(), law.state_count())
 }
 
 /// The RK4 steps of one run of `controller` to the horizon: the grid's steps and one more for
 /// each restart instant inside a step.
-pub fn run_steps(controller: &AnyController, config: &SimConfig) -> f64 {
+pub fn run_steps<S: PlantSet>(controller: &AnyController<S>, config: &SimConfig) -> f64 {
     let grid = (config.horizon / config.dt).ceil();
     let restarts = law_shape(controller)
         .0
@@ -152,12 +146,15 @@ pub fn run_steps(controller: &AnyController, config: &SimConfig) -> f64 {
 /// Refuse a controller that would restart more than [`MAX_STEPS`] times in a run: each
 /// restart instant inside a step splits it, so a restart period far below the step (e.g.
 /// `trap-door` with a huge `K`) multiplies the steps. Returns the run's steps.
-pub fn check_run(controller: &AnyController, config: &SimConfig) -> Result<f64, ConfigError> {
+pub fn check_run<S: PlantSet>(
+    controller: &AnyController<S>,
+    config: &SimConfig,
+) -> Result<f64, ConfigError> {
     let (period, _) = law_shape(controller);
     let restarts = period.map_or(0.0, |p| (config.horizon / p).floor());
     if let (Some(period), true) = (period, restarts > MAX_STEPS) {
         return Err(ConfigError::OutOfRange {
-            name: format!("{} restart period", controller.id()),
+            name: format!("{} restart period", controller.name()),
             value: period,
             allowed: format!(
                 "at least horizon/{} = {} s: every restart adds an RK4 step, and this law would \
@@ -174,7 +171,12 @@ pub fn check_run(controller: &AnyController, config: &SimConfig) -> Result<f64, 
 
 /// The bytes one run of `controller` holds under a condition with measurement delay `delay`
 /// whose response is recorded when `recorded` (the step-response figures).
-fn run_bytes(controller: &AnyController, config: &SimConfig, delay: f64, recorded: bool) -> f64 {
+fn run_bytes<S: PlantSet>(
+    controller: &AnyController<S>,
+    config: &SimConfig,
+    delay: f64,
+    recorded: bool,
+) -> f64 {
     let (period, states) = law_shape(controller);
     let line = if delay > 0.0 {
         (DelayLine::capacity_for(delay, config.dt, config.horizon, period) * POINT_BYTES) as f64
@@ -196,7 +198,7 @@ fn runs_in_flight() -> f64 {
     (rayon::current_num_threads() * LANES) as f64
 }
 
-impl Study {
+impl<S: PlantSet> Study<S> {
     /// The study's cost, after checking that no run would take more than [`MAX_STEPS`] steps
     /// ([`check_run`]). Mirror images are not simulated, so they cost nothing.
     pub fn work(&self) -> Result<Work, ConfigError> {
@@ -227,7 +229,10 @@ impl Study {
 }
 
 /// The cost of one trajectory of `controller` (`simulate`), after [`check_run`].
-pub fn single_run(controller: &AnyController, config: &SimConfig) -> Result<Work, ConfigError> {
+pub fn single_run<S: PlantSet>(
+    controller: &AnyController<S>,
+    config: &SimConfig,
+) -> Result<Work, ConfigError> {
     Ok(Work {
         steps: check_run(controller, config)?,
         peak_bytes: 0.0,

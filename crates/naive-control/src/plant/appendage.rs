@@ -45,12 +45,6 @@ impl FlexibleAppendage {
         })
     }
 
-    /// The frequency of the flexible mode with the hub free, `√(k·(1/m + 1/m0))` rad/s: the
-    /// plant's fastest motion.
-    pub fn fastest_rate(&self) -> f64 {
-        (self.stiffness * (self.inverse_mass + self.inverse_appendage_mass)).sqrt()
-    }
-
     /// The appendage's natural frequency relative to a clamped hub, `√(k/m0)` rad/s.
     pub fn appendage_frequency(&self) -> f64 {
         (self.stiffness / self.appendage_mass).sqrt()
@@ -60,6 +54,12 @@ impl FlexibleAppendage {
 impl Plant for FlexibleAppendage {
     /// `(q1, q2, xa, xa')`
     type State = [f64; 4];
+
+    /// The frequency of the flexible mode with the hub free, `√(k·(1/m + 1/m0))` rad/s: the
+    /// plant's fastest motion.
+    fn fastest_rate(&self) -> f64 {
+        (self.stiffness * (self.inverse_mass + self.inverse_appendage_mass)).sqrt()
+    }
 
     /// Linear: see the trait.
     fn is_odd(&self) -> bool {

@@ -1,6 +1,6 @@
 //! The double integrator of (1)-(2), with the off-nominal parameters of the study.
 
-use super::Plant;
+use super::{Perturbation, Plant};
 use crate::error::ConfigError;
 
 /// `q1' = q2`, `q2' = f/m − a1·q2 − a0·q1` — (1)-(2) of the paper with `A` generalised so the
@@ -95,7 +95,7 @@ impl DoubleIntegrator {
 
     /// The magnitude of the fastest pole of `1/(s² + a1·s + a0)`, rad/s (infinite when a
     /// coefficient overflowed).
-    pub fn fastest_rate(&self) -> f64 {
+    fn pole_rate(&self) -> f64 {
         let half = 0.5 * self.a1;
         let discriminant = half * half - self.a0;
         let rate = if discriminant < 0.0 {
@@ -113,6 +113,22 @@ impl DoubleIntegrator {
 
 impl Plant for DoubleIntegrator {
     type State = [f64; 2];
+
+    /// The fastest pole of `1/(s² + a1·s + a0)`.
+    fn fastest_rate(&self) -> f64 {
+        self.pole_rate()
+    }
+
+    /// The mass and the two pole changes, each from the nominal plant (an appendage is a
+    /// different plant: [`super::FlexibleAppendage`]).
+    fn perturbed(&self, change: &Perturbation) -> Result<Option<Self>, ConfigError> {
+        Ok(match *change {
+            Perturbation::Mass(m) => Some(DoubleIntegrator::with_mass(m)?),
+            Perturbation::ImaginaryPoles(w) => Some(DoubleIntegrator::imaginary_poles(w)?),
+            Perturbation::RealPoles(a) => Some(DoubleIntegrator::real_poles(a)?),
+            Perturbation::Appendage { .. } => None,
+        })
+    }
 
     /// Linear: see the trait.
     fn is_odd(&self) -> bool {

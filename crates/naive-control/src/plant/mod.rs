@@ -11,6 +11,7 @@ pub use appendage::FlexibleAppendage;
 pub use double_integrator::DoubleIntegrator;
 
 use crate::base::StateVector;
+use crate::error::ConfigError;
 
 /// A plant of the closed loop.
 pub trait Plant: Clone + Send + Sync {
@@ -34,6 +35,96 @@ pub trait Plant: Clone + Send + Sync {
     /// `−x` under `−force` are the negations (default: `false`; true of every linear plant).
     fn is_odd(&self) -> bool {
         false
+    }
+
+    /// The magnitude of the plant's fastest mode, rad/s, against which a study checks that the
+    /// step resolves it (`|λ|·dt ≤` [`MAX_RATE_STEP`]) and that a delay line samples it
+    /// (default: `0`, which skips both checks).
+    fn fastest_rate(&self) -> f64 {
+        0.0
+    }
+
+    /// The plant under an off-nominal change that a stabilization test asks for, or `None`
+    /// when the plant has no such change (default: none). A parameter out of range is an
+    /// error.
+    fn perturbed(&self, _change: &Perturbation) -> Result<Option<Self>, ConfigError> {
+        Ok(None)
+    }
+}
+
+/// A change of the plant itself asked for by a stabilization test (the other tests change the
+/// sensor, the actuator or the exogenous signals, which every plant takes).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Perturbation {
+    /// the true mass `m`
+    Mass(f64),
+    /// the poles moved to `±j·ωn`: `1/(s² + ωn²)`
+    ImaginaryPoles(f64),
+    /// a double real pole at `−a`: `1/(s + a)²`
+    RealPoles(f64),
+    /// a flexible appendage of mass `m0` on a spring of stiffness `k` at the body
+    Appendage {
+        /// the spring's stiffness `k`
+        stiffness: f64,
+        /// the appendage's mass `m0`
+        mass: f64,
+    },
+}
+
+impl Perturbation {
+    /// What the change is, for messages.
+    pub fn describe(&self) -> &'static str {
+        match self {
+            Perturbation::Mass(_) => "a change of its true mass",
+            Perturbation::ImaginaryPoles(_) => "poles moved onto the imaginary axis",
+            Perturbation::RealPoles(_) => "a double real pole",
+            Perturbation::Appendage { .. } => "a flexible appendage",
+        }
+    }
+}
+
+/// Generic code to run on whichever concrete plant a [`PlantSet`] holds.
+pub trait PlantVisitor {
+    /// What the visit returns.
+    type Output;
+    /// Run on the concrete plant.
+    fn visit<P: Plant + 'static>(self, plant: &P) -> Self::Output;
+}
+
+/// The plants a study's conditions choose from: one type per study, the step loop compiled
+/// for each concrete plant it can hold. Every [`Plant`] is a set of one; [`PlantModel`] is the
+/// set of the paper's plants (the rigid body with its mass and pole changes, and the body with
+/// a flexible appendage).
+pub trait PlantSet: Clone + Send + Sync + std::fmt::Debug + 'static {
+    /// Call `visitor` with the concrete plant: one `match` per run at most, static dispatch
+    /// inside the step loop.
+    fn visit<V: PlantVisitor>(&self, visitor: V) -> V::Output;
+
+    /// See [`Plant::fastest_rate`].
+    fn fastest_rate(&self) -> f64;
+
+    /// See [`Plant::is_odd`].
+    fn is_odd(&self) -> bool;
+
+    /// See [`Plant::perturbed`].
+    fn perturbed(&self, change: &Perturbation) -> Result<Option<Self>, ConfigError>;
+}
+
+impl<P: Plant + std::fmt::Debug + 'static> PlantSet for P {
+    fn visit<V: PlantVisitor>(&self, visitor: V) -> V::Output {
+        visitor.visit(self)
+    }
+
+    fn fastest_rate(&self) -> f64 {
+        Plant::fastest_rate(self)
+    }
+
+    fn is_odd(&self) -> bool {
+        Plant::is_odd(self)
+    }
+
+    fn perturbed(&self, change: &Perturbation) -> Result<Option<Self>, ConfigError> {
+        Plant::perturbed(self, change)
     }
 }
 
@@ -66,13 +157,43 @@ pub enum PlantModel {
 /// more per period of an oscillation).
 pub const MAX_RATE_STEP: f64 = 0.5;
 
-impl PlantModel {
-    /// The magnitude of the plant's fastest mode, rad/s.
-    pub fn fastest_rate(&self) -> f64 {
+impl PlantSet for PlantModel {
+    fn visit<V: PlantVisitor>(&self, visitor: V) -> V::Output {
         match self {
-            PlantModel::Rigid(p) => p.fastest_rate(),
-            PlantModel::Appendage(p) => p.fastest_rate(),
+            PlantModel::Rigid(p) => visitor.visit(p),
+            PlantModel::Appendage(p) => visitor.visit(p),
         }
+    }
+
+    fn fastest_rate(&self) -> f64 {
+        match self {
+            PlantModel::Rigid(p) => Plant::fastest_rate(p),
+            PlantModel::Appendage(p) => Plant::fastest_rate(p),
+        }
+    }
+
+    fn is_odd(&self) -> bool {
+        match self {
+            PlantModel::Rigid(p) => Plant::is_odd(p),
+            PlantModel::Appendage(p) => Plant::is_odd(p),
+        }
+    }
+
+    /// Every change of the paper, applied to the rigid body (an appendage replaces the body by
+    /// the hub of [`FlexibleAppendage`], whose hub mass is the nominal 1).
+    fn perturbed(&self, change: &Perturbation) -> Result<Option<Self>, ConfigError> {
+        Ok(Some(match *change {
+            Perturbation::Appendage { stiffness, mass } => {
+                PlantModel::Appendage(FlexibleAppendage::new(mass, stiffness)?)
+            }
+            _ => match self {
+                PlantModel::Rigid(p) => match Plant::perturbed(p, change)? {
+                    Some(p) => PlantModel::Rigid(p),
+                    None => return Ok(None),
+                },
+                PlantModel::Appendage(_) => return Ok(None),
+            },
+        }))
     }
 }
 

@@ -21,7 +21,8 @@ pub mod table3;
 pub mod trajectory_plot;
 pub mod tuning;
 
-use crate::control::{AnyController, ControllerId};
+use crate::control::ControllerId;
+use crate::engine::AnyController;
 use crate::error::{ConfigError, OutputError};
 use crate::experiment::suite::TestId;
 use crate::experiment::{run_steps, run_study_with_progress, Study, Work, INITIAL_COUNT};
@@ -155,7 +156,7 @@ pub fn reproduce(
     on_run: &(dyn Fn() + Sync),
 ) -> Result<Vec<SectionSummary>, OutputError> {
     check_report_dir("output folder", &options.out_dir)?;
-    crate::tuning::check_budget(ControllerId::TABLE1, options.tune_budget, "tune_budget")?;
+    crate::tuning::check_budget(ControllerId::table1(), options.tune_budget, "tune_budget")?;
     let stage = staged::StagedDir::begin(&options.out_dir)?;
     let staged_options = ReproduceOptions {
         out_dir: stage.path().to_path_buf(),
@@ -226,17 +227,20 @@ fn nominal_controllers() -> Result<Vec<AnyController>, OutputError> {
 }
 
 fn table1_controllers() -> Result<Vec<AnyController>, ConfigError> {
-    ControllerId::TABLE1
+    ControllerId::table1()
         .iter()
         .map(|id| id.build_nominal())
         .collect()
 }
 
-/// The suite's controllers: those of [`ControllerId::SUITE`] among the paper's thirteen.
+/// The suite's controllers: those of [`ControllerId::suite()`] among the paper's thirteen.
 fn suite_controllers() -> Result<Vec<AnyController>, ConfigError> {
     Ok(table1_controllers()?
         .into_iter()
-        .filter(|c| ControllerId::SUITE.contains(&c.id()))
+        .filter(|c| {
+            c.builtin()
+                .is_some_and(|id| ControllerId::suite().contains(&id))
+        })
         .collect())
 }
 
@@ -247,7 +251,7 @@ impl Section for NominalSection {
 
     fn run_count(&self, _options: &ReproduceOptions) -> usize {
         // the study, the same at dt/2, and the portraits
-        3 * ControllerId::TABLE1.len() * crate::experiment::INITIAL_COUNT
+        3 * ControllerId::table1().len() * crate::experiment::INITIAL_COUNT
     }
 
     fn work(&self, options: &ReproduceOptions) -> Result<Work, ConfigError> {
@@ -308,7 +312,7 @@ impl Section for NominalSection {
         for (k, (file, ids)) in PHASE_FIGURES.iter().enumerate() {
             let chosen: Vec<&PhasePortrait> = ids
                 .iter()
-                .filter_map(|id| portraits.iter().find(|p| p.id == *id))
+                .filter_map(|id| portraits.iter().find(|p| p.id == id.as_str()))
                 .collect();
             draw_phase_figure(
                 &dir.join(file),
@@ -378,7 +382,7 @@ impl Section for StabilizationSection {
     }
 
     fn run_count(&self, _options: &ReproduceOptions) -> usize {
-        let per_point = ControllerId::SUITE.len() * crate::experiment::INITIAL_COUNT;
+        let per_point = ControllerId::suite().len() * crate::experiment::INITIAL_COUNT;
         let points: usize = TestId::ALL
             .iter()
             .map(|t| match t {

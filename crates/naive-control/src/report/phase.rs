@@ -2,11 +2,10 @@
 //! `(q1, q2)` plane, with the circle of initial conditions and the settling circle.
 
 use super::font::{ensure_registered, plot_error, FAMILY};
-use crate::control::{AnyController, ControllerId};
+use crate::engine::{AnyController, PhasePathRecorder, Recording};
 use crate::error::OutputError;
-use crate::experiment::{initial_conditions, run_observed};
-use crate::plant::DoubleIntegrator;
-use crate::sim::{Observer, Outcome, Sample, SimConfig};
+use crate::experiment::{initial_conditions, run_recorded, Condition};
+use crate::sim::{Outcome, SimConfig};
 use plotters::prelude::*;
 use rayon::prelude::*;
 use std::path::Path;
@@ -20,46 +19,13 @@ const MAX_Q1: f64 = 25.0;
 /// ...and this in `q2`; trajectories leaving it are clipped.
 const MAX_Q2: f64 = 10.0;
 
-/// Records a thinned phase-plane path.
-#[derive(Debug, Clone, Default)]
-pub struct PhasePathRecorder {
-    /// the kept points `(q1, q2)`
-    pub points: Vec<(f64, f64)>,
-    last_seen: Option<(f64, f64)>,
-}
-
-impl Observer for PhasePathRecorder {
-    const ACTIVE: bool = true;
-
-    fn record(&mut self, s: &Sample<'_>) {
-        let p = (s.body[0], s.body[1]);
-        let keep = match self.points.last() {
-            None => true,
-            Some(&(x, y)) => (p.0 - x).hypot(p.1 - y) >= PATH_RESOLUTION,
-        };
-        if keep {
-            self.points.push(p);
-            self.last_seen = None;
-        } else {
-            self.last_seen = Some(p);
-        }
-    }
-}
-
-impl PhasePathRecorder {
-    fn finish(mut self) -> Vec<(f64, f64)> {
-        if let Some(p) = self.last_seen.take() {
-            self.points.push(p);
-        }
-        self.points
-    }
-}
-
 /// The trajectories of one controller from the 20 initial conditions.
 #[derive(Debug, Clone)]
 pub struct PhasePortrait {
-    /// controller
-    pub id: ControllerId,
+    /// the law's id
+    pub id: &'static str,
+    /// the law's name in the paper (its id for a law not in the paper)
+    pub name: &'static str,
     /// one path per initial condition
     pub paths: Vec<Vec<(f64, f64)>>,
     /// how each run ended
@@ -72,13 +38,14 @@ pub fn record_portraits(controllers: &[AnyController], config: &SimConfig) -> Ve
     let runs: Vec<(Vec<(f64, f64)>, Outcome)> = (0..controllers.len() * initial.len())
         .into_par_iter()
         .map(|i| {
-            let mut recorder = PhasePathRecorder::default();
-            let run = run_observed(
-                &DoubleIntegrator::nominal(),
+            let mut recorder = PhasePathRecorder::new(PATH_RESOLUTION);
+            let run = run_recorded(
+                &Condition::nominal(),
                 &controllers[i / initial.len()],
                 config,
                 initial[i % initial.len()],
-                &mut recorder,
+                0,
+                Recording::PhasePath(&mut recorder),
             );
             (recorder.finish(), run.outcome)
         })
@@ -87,7 +54,8 @@ pub fn record_portraits(controllers: &[AnyController], config: &SimConfig) -> Ve
         .iter()
         .zip(runs.chunks(initial.len()))
         .map(|(c, chunk)| PhasePortrait {
-            id: c.id(),
+            id: c.name(),
+            name: c.definition().properties().map_or(c.name(), |p| p.name),
             paths: chunk.iter().map(|(p, _)| p.clone()).collect(),
             outcomes: chunk.iter().map(|(_, o)| *o).collect(),
         })
@@ -145,7 +113,6 @@ pub fn draw_phase_figure(
             .map_err(|e| plot_error(path, e))?;
         let panels = body.split_evenly((rows, cols));
         for (portrait, panel) in portraits.iter().zip(panels.iter()) {
-            let props = portrait.id.properties();
             let settled = portrait
                 .outcomes
                 .iter()
@@ -158,10 +125,10 @@ pub fn draw_phase_figure(
                 .collect::<Option<Vec<f64>>>()
                 .and_then(|a| a.into_iter().reduce(f64::max));
             let caption = match nast {
-                Some(nast) => format!("{} ({}) — NAST {nast:.2} s", props.name, portrait.id),
+                Some(nast) => format!("{} ({}) — NAST {nast:.2} s", portrait.name, portrait.id),
                 None => format!(
                     "{} ({}) — {settled}/{} settle",
-                    props.name,
+                    portrait.name,
                     portrait.id,
                     portrait.outcomes.len()
                 ),

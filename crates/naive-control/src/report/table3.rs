@@ -24,7 +24,8 @@
 use super::output;
 use super::response_plot::{draw_responses, ResponseLine};
 use super::{ReproduceOptions, Section, SectionSummary};
-use crate::control::{AnyController, ControllerId};
+use crate::control::ControllerId;
+use crate::engine::AnyController;
 use crate::error::{ConfigError, OutputError};
 use crate::experiment::suite::TestId;
 use crate::experiment::{
@@ -202,8 +203,8 @@ pub fn integral_version(id: ControllerId) -> Result<AnyController, ConfigError> 
 
 fn label(c: &AnyController) -> String {
     match c.integrator() {
-        Some(k) => format!("{} + ad hoc integrator (k_I = {k})", c.id()),
-        None => c.id().to_string(),
+        Some(k) => format!("{} + ad hoc integrator (k_I = {k})", c.name()),
+        None => c.name().to_string(),
     }
 }
 
@@ -352,11 +353,11 @@ pub struct ResponseSection;
 impl ResponseSection {
     /// The suite's controllers and their integral versions.
     fn controllers() -> Result<(Vec<AnyController>, Vec<AnyController>), ConfigError> {
-        let base = ControllerId::SUITE
+        let base = ControllerId::suite()
             .iter()
             .map(|id| id.build_nominal())
             .collect::<Result<_, _>>()?;
-        let integral = ControllerId::SUITE
+        let integral = ControllerId::suite()
             .iter()
             .map(|&id| integral_version(id))
             .collect::<Result<_, _>>()?;
@@ -392,7 +393,7 @@ impl Section for ResponseSection {
     }
 
     fn run_count(&self, _options: &ReproduceOptions) -> usize {
-        let n = 2 * ControllerId::SUITE.len();
+        let n = 2 * ControllerId::suite().len();
         n * (5 * INITIAL_COUNT + 2) + n / 2 * INITIAL_COUNT
     }
 
@@ -437,7 +438,7 @@ impl Section for ResponseSection {
         let nominal_integral =
             run_study_with_progress(&Study::nominal(integral.clone(), options.config), on_run);
         let n = base.len();
-        let rows: Vec<Table3Row> = ControllerId::SUITE
+        let rows: Vec<Table3Row> = ControllerId::suite()
             .iter()
             .enumerate()
             .map(|(k, &id)| {
@@ -484,7 +485,7 @@ impl Section for ResponseSection {
         for (file, title, ids) in STEP_FIGURES {
             let mut lines = Vec::new();
             for (colour, &id) in ids.iter().enumerate() {
-                let k = ControllerId::SUITE
+                let k = ControllerId::suite()
                     .iter()
                     .position(|s| *s == id)
                     .unwrap_or(0);
@@ -530,7 +531,7 @@ impl Section for ResponseSection {
             ];
             let mut lines = Vec::new();
             for (colour, id) in picks.iter().enumerate() {
-                let k = ControllerId::SUITE
+                let k = ControllerId::suite()
                     .iter()
                     .position(|s| s == id)
                     .unwrap_or(0);

@@ -252,11 +252,11 @@ impl Section for TuningSection {
     }
 
     fn run_count(&self, options: &ReproduceOptions) -> usize {
-        ControllerId::TABLE1.len() * options.tune_budget * INITIAL_COUNT
+        ControllerId::table1().len() * options.tune_budget * INITIAL_COUNT
     }
 
     fn work(&self, options: &ReproduceOptions) -> Result<Work, ConfigError> {
-        ControllerId::TABLE1
+        ControllerId::table1()
             .iter()
             .try_fold(Work::default(), |sum, &id| {
                 Ok(sum.then(crate::tuning::work(&report_request(id, options))?))
@@ -274,7 +274,7 @@ impl Section for TuningSection {
             }
         };
         let results = tune_all(
-            ControllerId::TABLE1,
+            ControllerId::table1(),
             options.tune_budget,
             0,
             &options.config,

@@ -1,7 +1,7 @@
-//! Nominal tuning (issue 4): the paper's objective — the worst settling time over the 20 initial
-//! conditions under the unit saturation (NAST) — minimised over a controller's tuning
-//! parameters, with the same search and the same budget for every controller, so that the
-//! comparison between controllers no longer depends on how patient a hand tuner was.
+//! Nominal tuning: the paper's objective — the worst settling time over the 20 initial
+//! conditions under the unit saturation (NAST) — minimised over a law's tuning parameters,
+//! with the same search and the same budget for every law (built in or the user's, on any plant
+//! set), so that the comparison between laws does not depend on how patient a hand tuner was.
 //!
 //! - [`space`]: which parameters are free and where each is searched (the ranges are data of
 //!   each controller's parameter table, next to its law);
@@ -16,14 +16,18 @@ pub mod objective;
 pub mod search;
 pub mod space;
 
-pub use objective::{robust_conditions, worst_case, LabelledCondition, Objective, WorstCase};
+pub use objective::{
+    robust_conditions, robust_conditions_on, worst_case, LabelledCondition, Objective, WorstCase,
+};
 pub use search::{minimise, SearchOutcome, SearchSettings};
 pub use space::{FreeParameter, SearchSpace};
 
-use crate::control::{AnyController, ControllerId};
+use crate::control::ControllerId;
+use crate::engine::{AnyController, LawDefinition};
 use crate::error::ConfigError;
 use crate::experiment::{check_run, run_study, Study, Work};
 use crate::params::Params;
+use crate::plant::{PlantModel, PlantSet};
 use crate::sim::SimConfig;
 use serde::ser::SerializeMap;
 use serde::{Serialize, Serializer};
@@ -33,9 +37,11 @@ pub const DEFAULT_BUDGET: usize = 300;
 
 /// What to tune and how.
 #[derive(Debug, Clone)]
-pub struct TuneRequest {
-    /// the controller
-    pub id: ControllerId,
+pub struct TuneRequest<S: PlantSet = PlantModel> {
+    /// the law
+    pub law: LawDefinition<S>,
+    /// the nominal plant of the plant set, which the objective's conditions change
+    pub plant: S,
     /// its starting parameters: the paper's tuning, with any `--set` overrides (fixed
     /// parameters keep these values)
     pub base: Params,
@@ -52,12 +58,21 @@ pub struct TuneRequest {
 }
 
 impl TuneRequest {
-    /// Tune every tunable parameter of `id` from the paper's tuning, nominal objective, default
-    /// budget, seed 0, default run settings.
+    /// Tune every tunable parameter of the built-in law `id` from the paper's tuning on the
+    /// paper's plant, nominal objective, default budget, seed 0, default run settings.
     pub fn new(id: ControllerId) -> Self {
+        TuneRequest::for_law(id.definition(), PlantModel::default())
+    }
+}
+
+impl<S: PlantSet> TuneRequest<S> {
+    /// Tune every tunable parameter of `law` from its nominal parameters on `plant`, nominal
+    /// objective, default budget, seed 0, default run settings.
+    pub fn for_law(law: LawDefinition<S>, plant: S) -> Self {
         TuneRequest {
-            id,
-            base: id.nominal_params(),
+            base: law.nominal_params(),
+            law,
+            plant,
             free: None,
             objective: Objective::Nominal,
             budget: DEFAULT_BUDGET,
@@ -156,12 +171,25 @@ impl TuneResult {
     }
 }
 
-/// The full-simulation figures of `controller`: the nominal study exactly as `nominal` runs it,
-/// and the robust conditions.
+/// The full-simulation figures of `controller` on the paper's plants: the nominal study
+/// exactly as `nominal` runs it, and the robust conditions.
 pub fn measure(controller: &AnyController, config: &SimConfig) -> Figures {
-    let study = run_study(&Study::nominal(vec![controller.clone()], *config));
+    let robust = robust_conditions();
+    measure_on(&PlantModel::default(), controller, &robust, config)
+}
+
+/// [`measure`] on the plant set `S` from its plant `plant`, with the robust conditions
+/// `robust` (empty where the plant takes none).
+fn measure_on<S: PlantSet>(
+    plant: &S,
+    controller: &AnyController<S>,
+    robust: &[LabelledCondition<S>],
+    config: &SimConfig,
+) -> Figures {
+    let nominal = Study::nominal_on(plant.clone(), vec![controller.clone()], *config);
+    let study = run_study(&nominal);
     let point = &study.controllers[0].points[0];
-    let robust = worst_case(controller, &robust_conditions(), config);
+    let robust = worst_case(controller, robust, config);
     Figures {
         nast: point.nast,
         settled: point.settled,
@@ -174,10 +202,10 @@ pub fn measure(controller: &AnyController, config: &SimConfig) -> Figures {
 
 /// Check, before any tuning, that `budget` evaluations are enough to tune every tunable
 /// parameter of each of `ids` from its paper tuning (the check [`tune`] makes per controller).
-/// `name` names the setting in the message (e.g. `--tune-budget`).
+/// `name` names the setting in the message (e.g. `tune-budget`).
 pub fn check_budget(ids: &[ControllerId], budget: usize, name: &str) -> Result<(), ConfigError> {
     for &id in ids {
-        let space = SearchSpace::new(id, id.nominal_params(), None)?;
+        let space = SearchSpace::new(id.nominal_params(), None)?;
         let needed = search::minimum_budget(space.dimension());
         if budget < needed {
             return Err(ConfigError::OutOfRange {
@@ -193,13 +221,19 @@ pub fn check_budget(ids: &[ControllerId], budget: usize, name: &str) -> Result<(
     Ok(())
 }
 
+/// The robust conditions on the request's plant, or none where the plant takes no mass or
+/// appendage change (its figures then report no robust runs).
+fn robust_of<S: PlantSet>(request: &TuneRequest<S>) -> Vec<LabelledCondition<S>> {
+    robust_conditions_on(&request.plant).unwrap_or_default()
+}
+
 /// Check `request` as [`tune`] would and bound its cost: `budget` evaluations and the
 /// starting point's own over the objective's conditions, and the two full measurements
 /// ([`measure`]). Candidates are bounded by the same per-run limit as the start
 /// ([`crate::experiment::check_run`]; a candidate beyond it scores as unusable), and their
 /// restarts are counted at the starting point's rate.
-pub fn work(request: &TuneRequest) -> Result<Work, ConfigError> {
-    let space = SearchSpace::new(request.id, request.base.clone(), request.free.as_deref())?;
+pub fn work<S: PlantSet>(request: &TuneRequest<S>) -> Result<Work, ConfigError> {
+    let space = SearchSpace::new(request.base.clone(), request.free.as_deref())?;
     if request.budget < search::minimum_budget(space.dimension()) {
         return Err(ConfigError::OutOfRange {
             name: "budget".into(),
@@ -211,34 +245,39 @@ pub fn work(request: &TuneRequest) -> Result<Work, ConfigError> {
             ),
         });
     }
-    let baseline = AnyController::build(request.id, &request.base)?;
-    let over = |conditions: Vec<LabelledCondition>| -> Result<Work, ConfigError> {
+    let baseline = request.law.build(&request.base)?;
+    let over = |conditions: Vec<LabelledCondition<S>>| -> Result<Work, ConfigError> {
         for c in &conditions {
             c.condition.env.validate(&request.config)?;
         }
         Study {
             conditions: conditions.into_iter().map(|c| c.condition).collect(),
-            ..Study::nominal(vec![baseline.clone()], request.config)
+            ..Study::nominal_on(
+                request.plant.clone(),
+                vec![baseline.clone()],
+                request.config,
+            )
         }
         .work()
     };
-    let evaluation = over(request.objective.conditions())?;
-    let measurement = over(Objective::Nominal.conditions())?.then(over(robust_conditions())?);
+    let evaluation = over(request.objective.conditions_on(&request.plant)?)?;
+    let measurement =
+        over(Objective::Nominal.conditions_on(&request.plant)?)?.then(over(robust_of(request))?);
     Ok(evaluation
         .repeated(request.budget as f64 + 1.0)
         .then(measurement.repeated(2.0)))
 }
 
-/// Tune one controller. `on_evaluation` is called after each objective evaluation (progress;
-/// at most `request.budget` calls).
-pub fn tune(
-    request: &TuneRequest,
+/// Tune one law. `on_evaluation` is called after each objective evaluation (progress; at
+/// most `request.budget` calls).
+pub fn tune<S: PlantSet>(
+    request: &TuneRequest<S>,
     on_evaluation: &(dyn Fn() + Sync),
 ) -> Result<TuneResult, ConfigError> {
     work(request)?;
-    let space = SearchSpace::new(request.id, request.base.clone(), request.free.as_deref())?;
-    let baseline = AnyController::build(request.id, &request.base)?;
-    let conditions = request.objective.conditions();
+    let space = SearchSpace::new(request.base.clone(), request.free.as_deref())?;
+    let baseline = request.law.build(&request.base)?;
+    let conditions = request.objective.conditions_on(&request.plant)?;
     let late_time = request.config.late_fraction * request.config.horizon;
     // Candidates slower than twice the starting tuning are of no interest: give their runs up.
     let baseline_case = worst_case(&baseline, &conditions, &request.config);
@@ -253,7 +292,7 @@ pub fn tune(
     let objective = |z: &[f64]| -> f64 {
         let Ok(controller) = space
             .params_at(z)
-            .and_then(|p| AnyController::build(request.id, &p))
+            .and_then(|p| request.law.build(&p))
             .and_then(|c| check_run(&c, &search_config).map(|_| c))
         else {
             return unusable;
@@ -269,17 +308,19 @@ pub fn tune(
         on_evaluation,
     );
     let best_params = space.params_at(&outcome.best)?;
-    let tuned = AnyController::build(request.id, &best_params)?;
-    let tuned_figures = measure(&tuned, &request.config);
-    let baseline_figures = measure(&baseline, &request.config);
-    let nominal = request.id.nominal_params();
+    let tuned = request.law.build(&best_params)?;
+    let robust = robust_of(request);
+    let tuned_figures = measure_on(&request.plant, &tuned, &robust, &request.config);
+    let baseline_figures = measure_on(&request.plant, &baseline, &robust, &request.config);
+    let nominal = request.law.nominal_params();
+    let name = request.law.name();
     let set_args = best_params
         .iter()
-        .filter(|(name, value)| nominal.get(name) != *value)
-        .map(|(name, value)| format!("{}.{}={}", request.id.as_str(), name, value))
+        .filter(|(param, value)| nominal.get(param) != *value)
+        .map(|(param, value)| format!("{name}.{param}={value}"))
         .collect();
     Ok(TuneResult {
-        id: request.id.as_str(),
+        id: name,
         objective: request.objective,
         params: ParamValues::of(&best_params),
         nast: tuned_figures.nast,

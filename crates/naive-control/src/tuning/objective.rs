@@ -8,10 +8,12 @@
 //! cutoff ([`SimConfig::give_up_after`]): their AST would be later than the cutoff, so the
 //! candidate is already worse than twice the paper's tuning and how much worse does not matter.
 
-use crate::control::AnyController;
+use crate::engine::AnyController;
 use crate::error::ConfigError;
+use crate::experiment::suite::SignalOptions;
 use crate::experiment::suite::TestId;
 use crate::experiment::{initial_conditions, run_condition_parallel, Condition};
+use crate::plant::{PlantModel, PlantSet};
 use crate::sim::{RunResult, SimConfig};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -37,7 +39,7 @@ impl Objective {
         }
     }
 
-    /// The conditions whose runs the objective takes the worst of.
+    /// The conditions on the paper's plants whose runs the objective takes the worst of.
     pub fn conditions(self) -> Vec<LabelledCondition> {
         match self {
             Objective::Nominal => vec![LabelledCondition {
@@ -45,6 +47,21 @@ impl Objective {
                 condition: Condition::nominal(),
             }],
             Objective::Robust => robust_conditions(),
+        }
+    }
+
+    /// The conditions on the plant set `S`, from its plant `base`; the robust objective needs
+    /// a plant that takes the mass and appendage changes.
+    pub fn conditions_on<S: PlantSet>(
+        self,
+        base: &S,
+    ) -> Result<Vec<LabelledCondition<S>>, ConfigError> {
+        match self {
+            Objective::Nominal => Ok(vec![LabelledCondition {
+                label: "nominal",
+                condition: Condition::on(base.clone()),
+            }]),
+            Objective::Robust => robust_conditions_on(base),
         }
     }
 }
@@ -72,11 +89,11 @@ impl FromStr for Objective {
 
 /// A condition of an objective with a short label for reports.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LabelledCondition {
+pub struct LabelledCondition<S = PlantModel> {
     /// e.g. `mass m = 0.5`
     pub label: &'static str,
     /// the plant and environment
-    pub condition: Condition,
+    pub condition: Condition<S>,
 }
 
 /// The robust objective's conditions: the nominal plant, the true mass halved and doubled
@@ -84,32 +101,36 @@ pub struct LabelledCondition {
 /// a spring k = 4 (test `appendage`, m0 = 0.2) — one mild case of each kind of model error
 /// that a tuning for speed is most likely to be fragile against.
 pub fn robust_conditions() -> Vec<LabelledCondition> {
-    let make = |test: TestId, value: f64, m0: Option<f64>| {
-        test.condition(Some(value), m0, 0)
-            .expect("the robust conditions are valid")
+    robust_conditions_on(&PlantModel::default())
+        .unwrap_or_else(|_| unreachable!("the paper's plants take every change"))
+}
+
+/// [`robust_conditions`] on the plant set `S`, from its plant `base`.
+pub fn robust_conditions_on<S: PlantSet>(
+    base: &S,
+) -> Result<Vec<LabelledCondition<S>>, ConfigError> {
+    let signals = SignalOptions::default();
+    let make = |label, test: TestId, value: f64, m0: Option<f64>| {
+        Ok(LabelledCondition {
+            label,
+            condition: test.condition_on(base, Some(value), m0, 0, &signals)?,
+        })
     };
-    vec![
+    Ok(vec![
         LabelledCondition {
             label: "nominal",
-            condition: Condition::nominal(),
+            condition: Condition::on(base.clone()),
         },
-        LabelledCondition {
-            label: "mass m = 0.5",
-            condition: make(TestId::Mass, 0.5, None),
-        },
-        LabelledCondition {
-            label: "mass m = 2",
-            condition: make(TestId::Mass, 2.0, None),
-        },
-        LabelledCondition {
-            label: "delay 0.1 s",
-            condition: make(TestId::Delay, 0.1, None),
-        },
-        LabelledCondition {
-            label: "appendage m0 = 0.2, k = 4",
-            condition: make(TestId::Appendage, 4.0, Some(0.2)),
-        },
-    ]
+        make("mass m = 0.5", TestId::Mass, 0.5, None)?,
+        make("mass m = 2", TestId::Mass, 2.0, None)?,
+        make("delay 0.1 s", TestId::Delay, 0.1, None)?,
+        make(
+            "appendage m0 = 0.2, k = 4",
+            TestId::Appendage,
+            4.0,
+            Some(0.2),
+        )?,
+    ])
 }
 
 /// The worst case of one controller over some conditions × the 20 initial conditions.
@@ -137,9 +158,9 @@ impl WorstCase {
 }
 
 /// Run `controller` from the 20 initial conditions under every condition, in parallel.
-pub fn worst_case(
-    controller: &AnyController,
-    conditions: &[LabelledCondition],
+pub fn worst_case<S: PlantSet>(
+    controller: &AnyController<S>,
+    conditions: &[LabelledCondition<S>],
     config: &SimConfig,
 ) -> WorstCase {
     let initial = initial_conditions();

@@ -1,7 +1,6 @@
 //! The search space of one controller: which tuning parameters are free, and the map between
 //! the unit box the search works in and the parameters' values.
 
-use crate::control::ControllerId;
 use crate::error::ConfigError;
 use crate::params::{Params, SearchRange};
 
@@ -19,22 +18,18 @@ pub struct FreeParameter {
 /// The free parameters of a controller around fixed base values.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SearchSpace {
-    id: ControllerId,
     base: Params,
     free: Vec<FreeParameter>,
 }
 
 impl SearchSpace {
-    /// The space of `id` around `base` (its nominal or overridden parameters): the parameters
+    /// The space of the law of `base` around `base` (its nominal or overridden parameters): the parameters
     /// named in `names`, or every parameter with a search range when `names` is `None`. A name
     /// the controller lacks, or one that is fixed (the mass model `m`, `u_max`, switches such
     /// as csmc's `printed`), is refused.
-    pub fn new(
-        id: ControllerId,
-        base: Params,
-        names: Option<&[String]>,
-    ) -> Result<Self, ConfigError> {
+    pub fn new(base: Params, names: Option<&[String]>) -> Result<Self, ConfigError> {
         let specs = base.specs();
+        let id = base.controller();
         let tunable: Vec<&str> = specs
             .iter()
             .filter(|s| s.search.is_some())
@@ -56,7 +51,7 @@ impl SearchSpace {
                 for name in names {
                     let spec = specs.iter().find(|s| s.name == name).ok_or_else(|| {
                         ConfigError::UnknownParameter {
-                            controller: id.as_str().to_string(),
+                            controller: id.to_string(),
                             name: name.clone(),
                             known: tunable.join(", "),
                         }
@@ -66,7 +61,7 @@ impl SearchSpace {
                         text: name.clone(),
                         reason: format!(
                             "{}.{} is fixed as in the paper, not tuned (tunable: {})",
-                            id.as_str(),
+                            id,
                             name,
                             tunable.join(", ")
                         ),
@@ -91,15 +86,15 @@ impl SearchSpace {
             return Err(ConfigError::Malformed {
                 what: "--params",
                 text: String::new(),
-                reason: format!("{} has no parameter to tune", id.as_str()),
+                reason: format!("{id} has no parameter to tune"),
             });
         }
-        Ok(SearchSpace { id, base, free })
+        Ok(SearchSpace { base, free })
     }
 
-    /// The controller.
-    pub fn id(&self) -> ControllerId {
-        self.id
+    /// The law's name.
+    pub fn name(&self) -> &'static str {
+        self.base.controller()
     }
 
     /// The free parameters, in search order.
@@ -142,6 +137,7 @@ impl SearchSpace {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::control::ControllerId;
 
     #[test]
     fn every_search_range_lies_inside_its_allowed_range() {
@@ -172,13 +168,12 @@ mod tests {
     #[test]
     fn positions_and_values_round_trip_and_integers_round() {
         let id = ControllerId::TrapDoor;
-        let space = SearchSpace::new(id, id.nominal_params(), None).unwrap();
+        let space = SearchSpace::new(id.nominal_params(), None).unwrap();
         assert_eq!(space.dimension(), 3);
         let params = space.params_at(&[0.6, 0.1, 0.5]).unwrap();
         assert_eq!(params.get("n"), 2.0);
         assert_eq!(params.get("p"), 0.0);
-        let pd =
-            SearchSpace::new(ControllerId::Pd, ControllerId::Pd.nominal_params(), None).unwrap();
+        let pd = SearchSpace::new(ControllerId::Pd.nominal_params(), None).unwrap();
         let z = pd.position_of(&ControllerId::Pd.nominal_params());
         let back = pd.params_at(&z).unwrap();
         assert!((back.get("k1") - 1.0).abs() < 1e-12 && (back.get("k2") - 1.25).abs() < 1e-12);
@@ -188,10 +183,10 @@ mod tests {
     fn fixed_and_unknown_names_are_refused() {
         let id = ControllerId::Saturation;
         let names = |n: &[&str]| n.iter().map(|s| s.to_string()).collect::<Vec<_>>();
-        assert!(SearchSpace::new(id, id.nominal_params(), Some(&names(&["umax"]))).is_err());
-        assert!(SearchSpace::new(id, id.nominal_params(), Some(&names(&["zeta"]))).is_err());
-        assert!(SearchSpace::new(id, id.nominal_params(), Some(&names(&["eps", "eps"]))).is_err());
-        let ok = SearchSpace::new(id, id.nominal_params(), Some(&names(&["eps"]))).unwrap();
+        assert!(SearchSpace::new(id.nominal_params(), Some(&names(&["umax"]))).is_err());
+        assert!(SearchSpace::new(id.nominal_params(), Some(&names(&["zeta"]))).is_err());
+        assert!(SearchSpace::new(id.nominal_params(), Some(&names(&["eps", "eps"]))).is_err());
+        let ok = SearchSpace::new(id.nominal_params(), Some(&names(&["eps"]))).unwrap();
         assert_eq!(ok.dimension(), 1);
     }
 }

@@ -1,0 +1,253 @@
+//! [`LawDefinition`] (a law's name, parameter table and constructor) and [`AnyController`] (a
+//! law built from it at some parameters, as a study holds it).
+
+use super::StudyLaw;
+use crate::control::{AdHocIntegrator, Controller, ControllerId, LawSink, Properties};
+use crate::error::ConfigError;
+use crate::params::{ParamSpec, Params};
+use crate::plant::{PlantModel, PlantSet};
+use std::fmt;
+use std::sync::Arc;
+
+/// Builds the erased law from parameters, wrapped with the ad hoc integrator of that gain if
+/// one is given.
+type Make<S> =
+    dyn Fn(&Params, Option<f64>) -> Result<Arc<dyn StudyLaw<S>>, ConfigError> + Send + Sync;
+
+struct Definition<S> {
+    name: &'static str,
+    params: &'static [ParamSpec],
+    builtin: Option<ControllerId>,
+    properties: Option<Properties>,
+    make: Box<Make<S>>,
+}
+
+/// A law as the tuner and the studies know it: its name (the id in results, tables and
+/// figures), its parameter table (nominal values, allowed ranges, search ranges) and its
+/// constructor. Cheap to clone.
+///
+/// The built-in laws' definitions come from their registry rows
+/// ([`ControllerId::definition`]); a law of one's own needs a name that no other law of the
+/// study has, a `&'static` table of [`ParamSpec`]s and a function from [`Params`] to the law.
+pub struct LawDefinition<S: PlantSet = PlantModel>(Arc<Definition<S>>);
+
+impl<S: PlantSet> Clone for LawDefinition<S> {
+    fn clone(&self) -> Self {
+        LawDefinition(Arc::clone(&self.0))
+    }
+}
+
+impl<S: PlantSet> fmt::Debug for LawDefinition<S> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("LawDefinition")
+            .field("name", &self.0.name)
+            .field("params", &self.0.params.len())
+            .finish()
+    }
+}
+
+/// Erase `law`, wrapped with the ad hoc integrator of gain `integrator` if one is given.
+fn erase<S: PlantSet, C: Controller + 'static>(
+    law: C,
+    integrator: Option<f64>,
+) -> Result<Arc<dyn StudyLaw<S>>, ConfigError> {
+    Ok(match integrator {
+        None => Arc::new(law),
+        Some(gain) => Arc::new(AdHocIntegrator::new(law, gain)?),
+    })
+}
+
+/// A [`LawSink`] erasing the law it receives (see [`erase`]).
+pub(super) struct EraseSink<S> {
+    integrator: Option<f64>,
+    plants: std::marker::PhantomData<fn() -> S>,
+}
+
+/// The sink erasing a built-in law for the plant set `S`.
+pub(super) fn erase_sink<S>(integrator: Option<f64>) -> EraseSink<S> {
+    EraseSink {
+        integrator,
+        plants: std::marker::PhantomData,
+    }
+}
+
+impl<S: PlantSet> LawSink for EraseSink<S> {
+    type Output = Result<Arc<dyn StudyLaw<S>>, ConfigError>;
+
+    fn accept<C: Controller + 'static>(self, law: C) -> Self::Output {
+        erase(law, self.integrator)
+    }
+}
+
+impl<S: PlantSet> LawDefinition<S> {
+    /// The law named `name` with parameter table `params`, built by `build` (which may refuse
+    /// parameters with a [`ConfigError`]; every value is already within its `ParamSpec`'s
+    /// allowed interval when `build` sees it).
+    pub fn new<C: Controller + 'static>(
+        name: &'static str,
+        params: &'static [ParamSpec],
+        build: fn(&Params) -> Result<C, ConfigError>,
+    ) -> Self {
+        LawDefinition(Arc::new(Definition {
+            name,
+            params,
+            builtin: None,
+            properties: None,
+            make: Box::new(move |p, integrator| erase(build(p)?, integrator)),
+        }))
+    }
+
+    /// The same law, with Table 1 properties to show in tables.
+    pub fn with_properties(self, properties: Properties) -> Self {
+        let mut definition = self.into_inner();
+        definition.properties = Some(properties);
+        LawDefinition(Arc::new(definition))
+    }
+
+    fn into_inner(self) -> Definition<S> {
+        match Arc::try_unwrap(self.0) {
+            Ok(definition) => definition,
+            // Shared: a fresh definition with the same constructor.
+            Err(shared) => {
+                let shared = Arc::clone(&shared);
+                Definition {
+                    name: shared.name,
+                    params: shared.params,
+                    builtin: shared.builtin,
+                    properties: shared.properties,
+                    make: Box::new(move |p, integrator| (shared.make)(p, integrator)),
+                }
+            }
+        }
+    }
+
+    /// The definition of the built-in law `id` (see [`ControllerId::definition`]).
+    pub(super) fn for_builtin(id: ControllerId, make: Box<Make<S>>) -> Self {
+        LawDefinition(Arc::new(Definition {
+            name: id.as_str(),
+            params: id.param_specs(),
+            builtin: Some(id),
+            properties: Some(id.properties()),
+            make,
+        }))
+    }
+
+    /// The law's name.
+    pub fn name(&self) -> &'static str {
+        self.0.name
+    }
+
+    /// The parameter table.
+    pub fn param_specs(&self) -> &'static [ParamSpec] {
+        self.0.params
+    }
+
+    /// Which built-in law this is, if it is one.
+    pub fn builtin(&self) -> Option<ControllerId> {
+        self.0.builtin
+    }
+
+    /// The Table 1 properties, if known.
+    pub fn properties(&self) -> Option<Properties> {
+        self.0.properties
+    }
+
+    /// The nominal parameters.
+    pub fn nominal_params(&self) -> Params {
+        Params::nominal(self.0.name, self.0.params)
+    }
+
+    /// Build the law at `params` (whose table must be this law's).
+    pub fn build(&self, params: &Params) -> Result<AnyController<S>, ConfigError> {
+        if params.controller() != self.0.name {
+            return Err(ConfigError::Malformed {
+                what: "parameters",
+                text: params.controller().to_string(),
+                reason: format!("they are not the parameters of '{}'", self.0.name),
+            });
+        }
+        let law = (self.0.make)(params, None)?;
+        Ok(AnyController {
+            definition: self.clone(),
+            params: params.clone(),
+            law,
+            integrator: None,
+        })
+    }
+
+    /// Build the law at its nominal parameters.
+    pub fn build_nominal(&self) -> Result<AnyController<S>, ConfigError> {
+        self.build(&self.nominal_params())
+    }
+}
+
+/// A built, validated law as a study holds it: its definition, the parameters it was built
+/// from, and the law behind [`StudyLaw`] (one dynamic call per batch of runs, a monomorphised
+/// step loop inside). Cheap to clone.
+pub struct AnyController<S: PlantSet = PlantModel> {
+    definition: LawDefinition<S>,
+    params: Params,
+    law: Arc<dyn StudyLaw<S>>,
+    integrator: Option<f64>,
+}
+
+impl<S: PlantSet> Clone for AnyController<S> {
+    fn clone(&self) -> Self {
+        AnyController {
+            definition: self.definition.clone(),
+            params: self.params.clone(),
+            law: Arc::clone(&self.law),
+            integrator: self.integrator,
+        }
+    }
+}
+
+impl<S: PlantSet> fmt::Debug for AnyController<S> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("AnyController")
+            .field("name", &self.name())
+            .field("params", &self.params)
+            .field("integrator", &self.integrator)
+            .finish()
+    }
+}
+
+impl<S: PlantSet> AnyController<S> {
+    /// The law's name: its id in results, tables and figures.
+    pub fn name(&self) -> &'static str {
+        self.definition.name()
+    }
+
+    /// Which built-in law this is, if it is one.
+    pub fn builtin(&self) -> Option<ControllerId> {
+        self.definition.builtin()
+    }
+
+    /// The law's definition (to rebuild it at other parameters).
+    pub fn definition(&self) -> &LawDefinition<S> {
+        &self.definition
+    }
+
+    /// The parameters the law was built from.
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+
+    /// The law, for the driver.
+    pub fn law(&self) -> &dyn StudyLaw<S> {
+        &*self.law
+    }
+
+    /// The same law with the ad hoc integrator of Fig. 9, gain `gain ≥ 0` (finite):
+    /// `u = u_law − gain·∫(q1 − r) dt`.
+    pub fn with_integrator(mut self, gain: f64) -> Result<Self, ConfigError> {
+        self.law = (self.definition.0.make)(&self.params, Some(gain))?;
+        self.integrator = Some(gain);
+        Ok(self)
+    }
+
+    /// The ad hoc integrator's gain, if one is wrapped around the law.
+    pub fn integrator(&self) -> Option<f64> {
+        self.integrator
+    }
+}

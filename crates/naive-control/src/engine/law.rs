@@ -1,0 +1,177 @@
+//! [`StudyLaw`]: the object-safe face of a law, implemented once for every
+//! [`Controller`] by a blanket impl that calls the generic driver.
+
+use super::Recording;
+use crate::base::Sensing;
+use crate::base::StateVector;
+use crate::control::Controller;
+use crate::plant::{Plant, PlantSet, PlantVisitor};
+use crate::sim::{simulate_in, simulate_lanes, Environment, NoObserver, RunResult, SimConfig};
+
+/// How many runs are simulated side by side (see [`simulate_lanes`]).
+pub const LANES: usize = 4;
+
+/// What a study needs of a law, whatever its type: runs on the plant set `S`, and the facts
+/// that plan them. Every [`Controller`] implements it.
+pub trait StudyLaw<S>: Send + Sync {
+    /// Simulate runs from `initial` on `plant` under `env`, [`LANES`] at a time; run `i` uses
+    /// noise stream `first_run + i`.
+    fn simulate_batch(
+        &self,
+        plant: &S,
+        env: &Environment,
+        config: &SimConfig,
+        initial: &[[f64; 2]],
+        first_run: u64,
+    ) -> Vec<RunResult>;
+
+    /// Simulate one run from `initial` on noise stream `run_index`, recording it.
+    fn simulate_recorded(
+        &self,
+        plant: &S,
+        env: &Environment,
+        config: &SimConfig,
+        initial: [f64; 2],
+        run_index: u64,
+        recording: Recording<'_>,
+    ) -> RunResult;
+
+    /// See [`Controller::sensing`].
+    fn sensing(&self) -> Sensing;
+
+    /// See [`Controller::is_odd`].
+    fn is_odd(&self) -> bool;
+
+    /// See [`Controller::restart_period`].
+    fn restart_period(&self) -> Option<f64>;
+
+    /// The number of the law's own states.
+    fn state_count(&self) -> usize;
+}
+
+impl<S: PlantSet, C: Controller + 'static> StudyLaw<S> for C {
+    fn simulate_batch(
+        &self,
+        plant: &S,
+        env: &Environment,
+        config: &SimConfig,
+        initial: &[[f64; 2]],
+        first_run: u64,
+    ) -> Vec<RunResult> {
+        plant.visit(Batch {
+            law: self,
+            env,
+            config,
+            initial,
+            first_run,
+        })
+    }
+
+    fn simulate_recorded(
+        &self,
+        plant: &S,
+        env: &Environment,
+        config: &SimConfig,
+        initial: [f64; 2],
+        run_index: u64,
+        recording: Recording<'_>,
+    ) -> RunResult {
+        plant.visit(Recorded {
+            law: self,
+            env,
+            config,
+            initial,
+            run_index,
+            recording,
+        })
+    }
+
+    fn sensing(&self) -> Sensing {
+        Controller::sensing(self)
+    }
+
+    fn is_odd(&self) -> bool {
+        Controller::is_odd(self)
+    }
+
+    fn restart_period(&self) -> Option<f64> {
+        Controller::restart_period(self)
+    }
+
+    fn state_count(&self) -> usize {
+        C::State::DIM
+    }
+}
+
+/// A batch of runs of the law `C`, handed the concrete plant.
+struct Batch<'a, C> {
+    law: &'a C,
+    env: &'a Environment,
+    config: &'a SimConfig,
+    initial: &'a [[f64; 2]],
+    first_run: u64,
+}
+
+impl<C: Controller> PlantVisitor for Batch<'_, C> {
+    type Output = Vec<RunResult>;
+
+    fn visit<P: Plant + 'static>(self, plant: &P) -> Vec<RunResult> {
+        let mut out = Vec::with_capacity(self.initial.len());
+        let mut chunks = self.initial.chunks_exact(LANES);
+        let mut run = self.first_run;
+        for chunk in chunks.by_ref() {
+            let initial: [[f64; 2]; LANES] = std::array::from_fn(|l| chunk[l]);
+            let runs: [u64; LANES] = std::array::from_fn(|l| run + l as u64);
+            out.extend(simulate_lanes(
+                plant,
+                self.law,
+                self.config,
+                self.env,
+                initial,
+                runs,
+                &mut NoObserver,
+            ));
+            run += LANES as u64;
+        }
+        for &initial in chunks.remainder() {
+            out.push(simulate_in(
+                plant,
+                self.law,
+                self.config,
+                self.env,
+                initial,
+                run,
+                &mut NoObserver,
+            ));
+            run += 1;
+        }
+        out
+    }
+}
+
+/// One recorded run of the law `C`, handed the concrete plant.
+struct Recorded<'a, 'r, C> {
+    law: &'a C,
+    env: &'a Environment,
+    config: &'a SimConfig,
+    initial: [f64; 2],
+    run_index: u64,
+    recording: Recording<'r>,
+}
+
+impl<C: Controller> PlantVisitor for Recorded<'_, '_, C> {
+    type Output = RunResult;
+
+    fn visit<P: Plant + 'static>(self, plant: &P) -> RunResult {
+        let (law, env, config) = (self.law, self.env, self.config);
+        let (initial, run) = (self.initial, self.run_index);
+        match self.recording {
+            Recording::Trajectory(recorder) => {
+                simulate_in(plant, law, config, env, initial, run, recorder)
+            }
+            Recording::PhasePath(recorder) => {
+                simulate_in(plant, law, config, env, initial, run, recorder)
+            }
+        }
+    }
+}

@@ -1,0 +1,60 @@
+//! What a recorded run can record into: the closed set of observers a [`super::StudyLaw`]
+//! runs with, each compiled into its own step loop (an observer behind a trait object would
+//! cost a dynamic call per sample).
+
+use crate::sim::{Observer, Sample, TrajectoryRecorder};
+
+/// The observer of one recorded run.
+#[derive(Debug)]
+pub enum Recording<'a> {
+    /// every `every`-th sample, in memory or streamed (see [`TrajectoryRecorder`])
+    Trajectory(&'a mut TrajectoryRecorder),
+    /// a phase-plane path thinned by distance (see [`PhasePathRecorder`])
+    PhasePath(&'a mut PhasePathRecorder),
+}
+
+/// Records a phase-plane path `(q1, q2)`, keeping a point only once the body has moved
+/// `resolution` from the last kept one (and the run's last point), so a long run that sits
+/// near the origin costs a few points.
+#[derive(Debug, Clone, Default)]
+pub struct PhasePathRecorder {
+    resolution: f64,
+    points: Vec<(f64, f64)>,
+    last_seen: Option<(f64, f64)>,
+}
+
+impl PhasePathRecorder {
+    /// A recorder keeping points at least `resolution` apart.
+    pub fn new(resolution: f64) -> Self {
+        PhasePathRecorder {
+            resolution,
+            ..Self::default()
+        }
+    }
+
+    /// The kept points, the run's last point included.
+    pub fn finish(mut self) -> Vec<(f64, f64)> {
+        if let Some(p) = self.last_seen.take() {
+            self.points.push(p);
+        }
+        self.points
+    }
+}
+
+impl Observer for PhasePathRecorder {
+    const ACTIVE: bool = true;
+
+    fn record(&mut self, s: &Sample<'_>) {
+        let p = (s.body[0], s.body[1]);
+        let keep = match self.points.last() {
+            None => true,
+            Some(&(x, y)) => (p.0 - x).hypot(p.1 - y) >= self.resolution,
+        };
+        if keep {
+            self.points.push(p);
+            self.last_seen = None;
+        } else {
+            self.last_seen = Some(p);
+        }
+    }
+}
