@@ -1,4 +1,5 @@
-//! End-to-end tests of the `naive-control` binary: output contracts (SPEC §5) and exit codes.
+//! End-to-end tests of the `naive-control` binary: output contracts (conventions §6) and exit
+//! codes.
 
 use serde_json::Value;
 use std::process::{Command, Output};
@@ -19,9 +20,9 @@ fn stdout_json(output: &Output) -> Value {
     serde_json::from_slice(&output.stdout).expect("stdout is one JSON document")
 }
 
-/// Check a study's JSON against its contract (the shape scripts rely on): the top-level
-/// fields, every controller's points and runs with their types, the outcome names, and that
-/// `settled` and `nast` agree with the runs.
+/// Check a study's JSON against its contract (conventions §6.3–§6.4, the shape scripts rely
+/// on): the top-level fields, every controller's points and runs with their types, the outcome
+/// names, and that `settled` and `nast` agree with the runs.
 fn assert_conforms_to_spec(json: &[u8]) {
     let doc: Value = serde_json::from_slice(json).expect("one JSON document");
     let number = |v: &Value, at: &str| {

@@ -1,5 +1,5 @@
-//! Wall time of the stabilization suite (issue 3's budget) and of the disturbance and command
-//! tests (issue 5's): every test on its default grid, 20 initial conditions (one run from rest
+//! Wall time of the stabilization suite and of the disturbance and command tests, each against
+//! its time budget: every test on its default grid, 20 initial conditions (one run from rest
 //! for the command tests), default settings. One timed pass per test (a pass takes seconds, so
 //! criterion's ten samples would take many minutes); prints seconds per test, steps, ns per
 //! step and the total. The steps are every run's, those of mirrored runs (see
@@ -74,8 +74,8 @@ fn main() {
         return;
     }
 
-    // Issue 5: every suite controller with and without its integral version (its own, or the
-    // ad hoc integrator of Fig. 9).
+    // Every suite controller with and without its integral version (its own, or the ad hoc
+    // integrator of Fig. 9), as Table 3 runs them.
     let mut with_integrals = controllers.clone();
     for &id in ControllerId::SUITE {
         with_integrals.push(

@@ -1,8 +1,9 @@
 //! Ratings: turning a test's measured degradation into the paper's letters E / G / F / P / VP.
 //!
 //! The paper rates by hand ("qualitative attributes such as the nature of control action and
-//! transient response"). We rate by a rule written before looking at the paper's letters, from
-//! what a control engineer choosing a controller would call good or poor:
+//! transient response"). We rate by a written rule (conventions §5.2), from what a control
+//! engineer choosing a controller would call good or poor; the paper's letters are no input to
+//! it:
 //!
 //! - **Does it still settle?** `settled` is the fraction of all runs (every grid value × the 20
 //!   initial conditions) that settle. A controller that fails from some initial conditions

@@ -59,7 +59,7 @@ fn trap_door_restarts_from_the_delayed_measurement() {
 }
 
 /// The delayed loop reads interpolated history at every RK4 stage, so it converges as dt
-/// shrinks: halving dt moves NAST by less than the SPEC's tolerance.
+/// shrinks: halving dt moves NAST by less than the convergence tolerance (conventions §1.8).
 #[test]
 fn delayed_loops_converge_in_dt() {
     for id in [

@@ -1,25 +1,19 @@
-//! SPEC §1: results must be converged — halving `dt` changes each NAST by less than 0.5 % (or
-//! 0.02 s), except where a discontinuous law chatters.
+//! Convergence in the step (conventions §1.8): halving `dt` changes each NAST by less than the
+//! larger of 0.5 % and 0.02 s; a law whose discontinuous input chatters may be exempted with a
+//! weaker bound, listed below.
 
 use naive_control::control::ControllerId;
 use naive_control::experiment::{run_study, PointResult, Study, StudyResult};
 use naive_control::sim::SimConfig;
 use std::sync::OnceLock;
 
-/// Controllers exempt from the SPEC tolerance because their discontinuous law chatters, with
-/// the weaker bound they must still meet (relative change of NAST).
-///
-/// Measured (nominal study, horizon 200 s, early stop on), NAST at dt = 1e-3 → 5e-4:
-/// `dsmc` chatters on its sliding surface (≈ 140 sign changes per second at 1e-3, ≈ 1550 at
-/// 5e-4: it switches at nearly every step) yet its NAST moves only 61.3858 → 61.3841 s
-/// (1.7 ms, 0.003 %), well inside the SPEC tolerance of 0.31 s; the smoothed
-/// `min-time` (tanh slope 22) does not chatter and moves by < 1e-6 s. Every other NAST moves
-/// by < 1e-5 s except `trap-door` (22.5237 → 22.5178 s, 0.03 %, inside the tolerance; see the
-/// run-by-run test below). So no controller needs the exemption: the list is empty, and the
-/// SPEC tolerance is asserted for all thirteen.
+/// Controllers exempt from the convergence tolerance because their discontinuous law chatters,
+/// with the weaker bound they must still meet (relative change of NAST). The list is empty:
+/// every controller, `dsmc`'s chattering sliding mode included, is held to the tolerance. The
+/// test prints each NAST at both steps.
 const CHATTERING: &[(ControllerId, f64)] = &[];
 
-/// The SPEC tolerance on a NAST change: max(0.5 % of NAST, 0.02 s).
+/// The convergence tolerance on a NAST change (conventions §1.8): max(0.5 % of NAST, 0.02 s).
 fn spec_tolerance(nast: f64) -> f64 {
     (0.005 * nast).max(0.02)
 }
@@ -114,11 +108,11 @@ fn halving_the_step_leaves_every_nast_within_the_spec_tolerance() {
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
-/// Chattering is said in the output (SPEC §1): the runs of a law that switches at nearly every
-/// step are flagged at both steps, and among the paper's tunings only discontinuous laws
-/// (Table 1 type "Disc.") are. (The tuner's integral laws are left out: the tuned
-/// `homogeneous-3`, with gains on the ends of their ranges and α ≈ 0.3, is nearly bang-bang and
-/// does chatter.)
+/// Chattering is said in the output (conventions §1.7): the runs of a law that switches at
+/// nearly every step are flagged at both steps, and among the paper's tunings only
+/// discontinuous laws (Table 1 type "Disc.") are. (The tuner's integral laws are left out: the
+/// tuned `homogeneous-3`, with gains on the ends of their ranges and α ≈ 0.3, is nearly
+/// bang-bang and can chatter.)
 #[test]
 fn chattering_is_flagged_for_the_discontinuous_sliding_mode_only() {
     let (coarse, fine) = studies();
@@ -149,14 +143,14 @@ fn chattering_is_flagged_for_the_discontinuous_sliding_mode_only() {
     }
 }
 
-/// Every run that settles at both steps must be converged on its own, to the SPEC tolerance
-/// of a NAST — a stricter check than on the maximum, and the only one for controllers whose
-/// NAST is undefined (`min-energy-ol`: 16 of 20 settle).
+/// Every run that settles at both steps must be converged on its own, to the convergence
+/// tolerance of a NAST (conventions §1.8) — a stricter check than on the maximum, and the only
+/// one for controllers whose NAST is undefined (`min-energy-ol`, which does not settle from
+/// every initial condition).
 ///
-/// This caught a real bug: the last RK4 stage of a step ending on a restart was evaluated at
-/// `τ = (t − cycle_start) + h`, one ulp past `t_f` in most cycles, so it saw the law's shut-off
-/// branch and restarted laws converged only at first order (a `min-energy-ol` run drifted by
-/// 2.2 s between dt = 1e-3 and 5e-4). The driver now evaluates that stage at `τ = t_f`.
+/// It checks in particular the restarted laws' last RK4 stage of a cycle: that stage must see
+/// the law at `τ = t_f` exactly, its left limit (conventions §1.2). A stage one ulp past `t_f`
+/// would see the shut-off branch, and the restarted laws would converge only at first order.
 #[test]
 fn every_settled_run_is_converged_in_dt() {
     let (coarse, fine) = studies();

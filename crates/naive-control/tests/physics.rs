@@ -222,8 +222,9 @@ fn trap_door_parks_the_unsaturated_plant_at_the_origin_at_tf() {
 /// in every cycle — whether the restart instants fall on the grid (`dt = 1e-3`) or inside a
 /// step (`dt = 7e-4`).
 ///
-/// This caught the restart-stage bug (the last stage of a cycle evaluated one ulp past `t_f`,
-/// i.e. with the law shut off), an error of `h/6 · |u(t_f)|/M` in velocity per cycle.
+/// The last RK4 stage of a cycle must see the active law at `τ = t_f` (conventions §1.2): a
+/// stage evaluated one ulp past `t_f`, with the law shut off, would leave an error of
+/// `h/6 · |u(t_f)|/M` in velocity per cycle, which this comparison detects.
 #[test]
 fn restarted_open_loop_minimum_energy_law_follows_the_cycle_closed_form() {
     let mass = 1.25;

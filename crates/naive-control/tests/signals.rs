@@ -1,5 +1,5 @@
-//! Disturbances, references and integral action (issue 5): final values that the loop's
-//! structure dictates, and the ad hoc integrator's neutrality at zero gain.
+//! Disturbances, references and integral action (conventions §3.8–§3.10, §4): final values
+//! that the loop's structure dictates, and the ad hoc integrator's neutrality at zero gain.
 
 use naive_control::control::{AnyController, ControllerId};
 use naive_control::experiment::suite::TestId;

@@ -1,4 +1,4 @@
-//! Actuator backlash (SPEC §3, test `backlash`): the play operator of total width `b`.
+//! Actuator backlash (conventions §3.7, test `backlash`): the play operator of total width `b`.
 //!
 //! The output `y` stays put while `|u − y| ≤ b/2`; otherwise it is dragged to `u ∓ b/2`.
 //! Updated once per integration step from the command at the step's start, held over the step,

@@ -1,4 +1,4 @@
-//! The actuator chain between the controller's command and the plant (SPEC §3):
+//! The actuator chain between the controller's command and the plant (conventions §3.7):
 //! rate limit → backlash → dead zone → relay → the plant's unit saturation `sat_1` of (1),
 //! which is always on and always last.
 //!

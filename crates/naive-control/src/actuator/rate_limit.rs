@@ -1,4 +1,4 @@
-//! Actuator slew-rate limit (SPEC §3, test `rate-limit`).
+//! Actuator slew-rate limit (conventions §3.7, test `rate-limit`).
 //!
 //! `y ← y + clamp(u − y, −R·h, R·h)`, updated once per integration step from the command at
 //! the step's start and held over the step; `y` starts at the first command `u(0)`.

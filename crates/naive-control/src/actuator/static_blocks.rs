@@ -1,4 +1,4 @@
-//! Memoryless input nonlinearities (SPEC §3), applied at every RK4 stage: the dead zone
+//! Memoryless input nonlinearities (conventions §3.7), applied at every RK4 stage: the dead zone
 //! (test `dead-zone`) and the relay (test `relay`).
 
 use crate::base::sign;

@@ -4,11 +4,11 @@
 //! $$\dot k_1 = \lambda_1 p q_1^2 + (\lambda_1 + p\lambda_{12}) q_1 q_2 + \lambda_{12} q_2^2$$
 //! $$\dot k_2 = \lambda_{12} p q_1^2 + (\lambda_{12} + \lambda_2 p) q_1 q_2 + \lambda_2 q_2^2$$
 //!
-//! SPEC §2: the adaptation law is the Lyapunov-consistent one, i.e. the printed right-hand
-//! sides of (25)-(26) negated — with the printed sign every run diverges. `[[λ1, λ12], [λ12, λ2]]`
-//! must be positive definite and `p > 0` (checked when built). The gains start at 0. Needs no
-//! mass; measures `q1, q2`; second order (the two gains). Nominal tuning `λ1 = 0.25`, `λ2 = 1`,
-//! `λ12 = 0`, `p = 0.3`.
+//! The adaptation law is the Lyapunov-consistent one, i.e. the printed right-hand sides of
+//! (25)-(26) negated — with the printed sign every run diverges (conventions §2.13).
+//! `[[λ1, λ12], [λ12, λ2]]` must be positive definite and `p > 0` (checked when built). The gains
+//! start at 0. Needs no mass; measures `q1, q2`; second order (the two gains). Nominal tuning
+//! `λ1 = 0.25`, `λ2 = 1`, `λ12 = 0`, `p = 0.3`.
 
 use super::{Controller, Measurement, Properties, SettlingBehaviour};
 use crate::error::ConfigError;

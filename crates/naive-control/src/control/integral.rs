@@ -1,6 +1,6 @@
-//! Integral augmentation (the paper's "Integral Control", SPEC §4): laws whose state includes
-//! the integral of the measured position error `z = ∫ y1 dt` (`y1 = q1 − r`), so that a
-//! constant disturbance can be cancelled (final value theorem: an integrator in the loop).
+//! Integral augmentation (the paper's "Integral Control", conventions §4): laws whose state
+//! includes the integral of the measured position error `z = ∫ y1 dt` (`y1 = q1 − r`), so that
+//! a constant disturbance can be cancelled (final value theorem: an integrator in the loop).
 //!
 //! - `pid` — PD (3) plus `−k_i z`: `u = −k1 y1 − k2 y2 − ki z`; stable unsaturated iff
 //!   `k1 k2 > ki` (`s³ + k2 s² + k1 s + ki` Hurwitz), checked.
@@ -15,13 +15,13 @@
 //!   `s³ + k3 s² + k2 s + k1` Hurwitz (`k2 k3 > k1`, checked) and `α ∈ (0, 1)`.
 //! - `direct-adaptive-i` — (32)-(33): `u = −k1 q1 − k2 q2 − φ` with the gains adapted as in
 //!   (25)-(27) and `φ̇ = λ3 (p q1 + q2)`: the printed right-hand side negated, the same
-//!   Lyapunov-consistent sign SPEC §2 adopts for (25)-(27) (with the printed sign the
-//!   "integral" pushes the body further out: `φ` must grow with a positive error for
+//!   Lyapunov-consistent sign as for (25)-(27) (conventions §2.13, §4.6; with the printed sign
+//!   the "integral" pushes the body further out: `φ` must grow with a positive error for
 //!   `u = −φ` to oppose it).
 //!
 //! The paper gives no tunings for these laws: the nominal values below come from the tuner on
 //! the paper's nominal objective (the command is next to each table), starting from the values
-//! said there.
+//! said there (conventions §4.8).
 
 use super::{
     sat, signed_power, Controller, Measurement, Properties, SettlingBehaviour, MASS_MODEL,
@@ -29,9 +29,8 @@ use super::{
 use crate::error::ConfigError;
 use crate::params::{Bound, Interval, ParamSpec, Params};
 
-/// Tuning parameters of `pid`. The nominal values are the tuner's, from
-/// `naive-control tune --controller pid --seed 0 --set pid.k1=1 --set pid.k2=1.25 --set pid.ki=0.1`
-/// (NAST 73.40 s → 42.56 s).
+/// Tuning parameters of `pid`. The nominal values are the tuner's, from `naive-control tune
+/// --controller pid --seed 0 --set pid.k1=1 --set pid.k2=1.25 --set pid.ki=0.1`.
 pub const PARAMS_PID: &[ParamSpec] = &[
     ParamSpec::real(
         "k1",
@@ -246,7 +245,7 @@ impl Controller for TripleSaturation {
 /// Tuning parameters of `homogeneous-3`. The nominal values are the tuner's, from
 /// `naive-control tune --controller homogeneous-3 --seed 0 --set homogeneous-3.k1=0.2
 /// --set homogeneous-3.k2=1 --set homogeneous-3.k3=1.5 --set homogeneous-3.alpha=0.8`
-/// (NAST 79.08 s → 12.23 s; k2, k3 on the ends of their search ranges).
+/// (k2 and k3 are on the upper ends of their search ranges).
 pub const PARAMS_HOMOGENEOUS_3: &[ParamSpec] = &[
     ParamSpec::real(
         "k1",
@@ -338,7 +337,7 @@ impl Controller for TripleHomogeneous {
 /// Tuning parameters of `direct-adaptive-i`. The nominal values are the tuner's, from
 /// `naive-control tune --controller direct-adaptive-i --seed 0 --set direct-adaptive-i.lambda1=0.25
 /// --set direct-adaptive-i.lambda2=1 --set direct-adaptive-i.lambda12=0 --set direct-adaptive-i.p=0.3
-/// --set direct-adaptive-i.lambda3=0.1` (from not settling, 0/20 within 180 s, to NAST 17.97 s).
+/// --set direct-adaptive-i.lambda3=0.1`.
 pub const PARAMS_ADAPTIVE_I: &[ParamSpec] = &[
     ParamSpec::real(
         "lambda1",

@@ -3,7 +3,7 @@
 //! $$u = -k_1 q_1 - k_2 q_2$$
 //!
 //! The paper prints `q̇2` in the derivative term; for the double integrator the derivative of
-//! position is `q2`, which is what a PD law feeds back (SPEC §2). Globally asymptotically
+//! position is `q2`, which is what a PD law feeds back (conventions §2.4). Globally asymptotically
 //! stable under the unit saturation for all `k1, k2 > 0` ([8], [10], [11]). Nominal tuning:
 //! `k1 = 1`, `k2 = 1.25`. Needs no mass; measures `q1, q2`; zeroth order.
 

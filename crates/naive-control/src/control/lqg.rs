@@ -6,8 +6,8 @@
 //! `L = Σ Cᵀ V⁻¹` for process noise entering through `B` (covariance `B w Bᵀ`) and measurement
 //! noise `V = v·I`. Full state: `C = I`, `r = 1.7`, `v = 1`, `w = 15` (6). Output feedback:
 //! `C = [1 0]`, `r = 4.5`, `v = 1`, `w = 15` (7). The compensator is LTI, so its model sees the
-//! unsaturated `u` (SPEC §2). Both are second order and need the mass; unlike a static LQR,
-//! the full-state LQG feeds the measured state through the filter.
+//! unsaturated `u` (conventions §2.5). Both are second order and need the mass; unlike a static
+//! LQR, the full-state LQG feeds the measured state through the filter.
 
 use super::riccati::{kalman_gain, lqr_gain};
 use super::{Controller, Measurement, Properties, Sensing, SettlingBehaviour, MASS_MODEL};

@@ -1,12 +1,12 @@
-//! The LQG compensators with integral action (SPEC §4, the paper's "Integral Control"): the
-//! LQR is designed for the plant augmented with the integral of the position error,
-//! `ż = y1`, `x_a = (z, q1, q2)`, `A_a = [[0, 1, 0], [0, 0, 1], [0, 0, 0]]`,
+//! The LQG compensators with integral action (conventions §4.3, the paper's "Integral
+//! Control"): the LQR is designed for the plant augmented with the integral of the position
+//! error, `ż = y1`, `x_a = (z, q1, q2)`, `A_a = [[0, 1, 0], [0, 0, 1], [0, 0, 0]]`,
 //! `B_a = [0, 0, 1/m]ᵀ`, `Q = I₃`, `R = r`, giving `u = −k_z z − K_x x̂`; the Kalman filter
 //! estimates the plant's `(q1, q2)` exactly as in (4)-(7) (process noise through `B`,
 //! measurement noise `V = v·I`). The compensator's states are `(z, x̂1, x̂2)`:
 //! `ż = y1`, `x̂' = (A − B K_x − L C) x̂ − B k_z z + L y`; LTI, so its model sees the
 //! unsaturated `u`. Third order; needs the mass. The paper gives no tuning: the nominal values
-//! come from the tuner (command next to each table).
+//! come from the tuner (command next to each table; conventions §4.8).
 
 use super::lqg::{design_error, KalmanFilter};
 use super::riccati::lqr_gain;
@@ -17,8 +17,7 @@ use nalgebra::DMatrix;
 
 /// Tuning parameters of `lqg-fsf-i`. The nominal values are the tuner's, from
 /// `naive-control tune --controller lqg-fsf-i --seed 0 --set lqg-fsf-i.r=1.7 --set lqg-fsf-i.w=15
-/// --set lqg-fsf-i.v=1` (the `lqg-fsf` weights, which do not settle every run within 180 s,
-/// to NAST 47.28 s).
+/// --set lqg-fsf-i.v=1` (starting from the `lqg-fsf` weights).
 pub const PARAMS_FULL_STATE: &[ParamSpec] = &[
     ParamSpec::real(
         "r",
@@ -46,8 +45,8 @@ pub const PARAMS_FULL_STATE: &[ParamSpec] = &[
 
 /// Tuning parameters of `lqg-of-i`. The nominal values are the tuner's, from
 /// `naive-control tune --controller lqg-of-i --seed 0 --set lqg-of-i.r=4.5 --set lqg-of-i.w=15
-/// --set lqg-of-i.v=1` (the `lqg-of` weights, which do not settle every run, to NAST 49.99 s;
-/// r on the end of its search range).
+/// --set lqg-of-i.v=1` (starting from the `lqg-of` weights; `r` is on the lower end of its
+/// search range).
 pub const PARAMS_OUTPUT: &[ParamSpec] = &[
     ParamSpec::real("r", 0.01, Interval::POSITIVE, "control weight R (Q = I₃)")
         .tuned_log(0.01, 100.0),

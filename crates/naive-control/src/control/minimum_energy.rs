@@ -5,7 +5,7 @@
 //!            - m\left(\frac{6 q_{10}}{t_f^2} + \frac{4 q_{20}}{t_f}\right)$$
 //! Closed loop:
 //! $$u(\tau) = -\frac{6m}{(t_f-\tau)^2} q_1 - \frac{4m}{t_f-\tau} q_2$$
-//! with the time-to-go `t_f − τ` floored at 0.01 s, where the law is singular (SPEC §2).
+//! with the time-to-go `t_f − τ` floored at 0.01 s, where the law is singular (conventions §2.7).
 //!
 //! Both drive the *unsaturated* nominal plant to the origin exactly at `t_f`, then shut off
 //! ((10), (12)). Under saturation they miss, so — as the paper does — they are restarted every

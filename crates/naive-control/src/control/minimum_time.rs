@@ -4,9 +4,10 @@
 //! and `u = −u_max sign(q1)` on the switching curve itself.
 //!
 //! The paper replaces the sign functions by a hyperbolic tangent of high slope to reduce
-//! chattering; SPEC §2 fixes the slope at 22 for both sign functions (the value that reproduces
-//! Table 1). `slope = 0` selects the pure sign law of (8). Needs the mass; measures `q1, q2`;
-//! zeroth order; `u_max = 1` nominally (the law never exceeds `u_max`).
+//! chattering; here both sign functions become `tanh(22·x)`, the slope chosen to reproduce the
+//! paper's Table 1 row (conventions §2.6). `slope = 0` selects the pure sign law of (8). Needs
+//! the mass; measures `q1, q2`; zeroth order; `u_max = 1` nominally (the law never exceeds
+//! `u_max`).
 
 use super::{sign, Controller, Measurement, Properties, SettlingBehaviour, MASS_MODEL};
 use crate::error::ConfigError;

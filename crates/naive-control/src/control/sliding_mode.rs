@@ -1,6 +1,6 @@
 //! The sliding-mode controllers: discontinuous (21) [14] and continuous (22)-(23) [7].
 //!
-//! Discontinuous, as printed (SPEC §2):
+//! Discontinuous, as printed (conventions §2.10):
 //! $$u = -\lambda m q_2 - k\,\mathrm{sign}(m q_1 + \lambda m q_2)$$
 //! with `k, λ > 0`; infinite settling behaviour; it chatters on the sliding surface. Nominal
 //! tuning `λ = 0.8`, `k = 0.2`.
@@ -10,7 +10,8 @@
 //!       - \mathrm{sat}_\varepsilon\!\left(\mathrm{sign}(\phi)|\phi|^{\beta}\right),\quad
 //!   \phi = m q_1 + \frac{1}{2-\alpha}\mathrm{sign}(m q_2)|m q_2|^{2-\alpha}$$
 //! for `α ∈ (0, 1)`. The paper prints `β = 2 − α`; Bhat & Bernstein's finite-time law has
-//! `β = α/(2 − α)`, which SPEC §2 adopts; `printed = 1` selects the printed exponent.
+//! `β = α/(2 − α)`, which is used here (conventions §2.11); `printed = 1` selects the printed
+//! exponent.
 //! `|u| ≤ 2ε`; finite settling. Nominal tuning `ε = 0.5`, `α = 0.9`. Both need the mass and
 //! measure `q1, q2`; zeroth order.
 

@@ -9,8 +9,8 @@
 //! $$t_f = \frac{\pi}{2}\sqrt{\frac{(4n+1)(4p+3)m}{K}}$$
 //! when the body is exactly at rest at the origin, and the trap door (the shut-off) closes.
 //!
-//! SPEC §2: `B_c = [0, k/m0]ᵀ` — the printed `k/m` gives no finite settling — and
-//! `x_c(0) = (q1(0), 0)` (the virtual mass starts at rest beside the body). Under saturation the
+//! `B_c = [0, k/m0]ᵀ` — the printed `k/m` gives no finite settling — and `x_c(0) = (q1(0), 0)`
+//! (the virtual mass starts at rest beside the body); conventions §2.9. Under saturation the
 //! body misses the origin, so the law restarts every `t_f` with `x_c = (q1, 0)`. The shut-off
 //! branch applies only for `τ > t_f`, so the last RK4 stage of a cycle (at `τ = t_f` exactly)
 //! still sees the active law, its left limit. Nominal tuning `n = p = 0`, `K = 3/7`, giving

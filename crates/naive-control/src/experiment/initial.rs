@@ -1,7 +1,7 @@
-//! The initial conditions of the study (SPEC §1): 20 points on the circle of radius 5 in the
-//! `(q1, q2)` plane at angles `18°·k`, `k = 0..19`; the first is `(5, 0)`. The second half is
-//! the exact negation of the first (angle `18°·k + 180°` to within rounding), so that an odd
-//! loop's runs come in mirror pairs that need simulating once (see
+//! The initial conditions of the study (conventions §1.3): 20 points on the circle of radius 5
+//! in the `(q1, q2)` plane at angles `18°·k`, `k = 0..19`; the first is `(5, 0)`. The second
+//! half is the exact negation of the first (angle `18°·k + 180°` to within rounding), so that an
+//! odd loop's runs come in mirror pairs that need simulating once (see
 //! [`crate::control::Controller::is_odd`]).
 
 /// Radius of the circle of initial conditions.

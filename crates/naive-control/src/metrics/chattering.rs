@@ -1,5 +1,5 @@
-//! Chattering (SPEC §3): the number of sign changes of the applied input per second after the
-//! first second.
+//! Chattering (conventions §1.7): the number of sign changes of the applied input per second
+//! after the first second.
 //!
 //! **Definition.** The applied input is sampled at every integration point (the first RK4
 //! stage). A sign change is counted when the input, having been at least [`CHATTER_DEADBAND`]

@@ -1,4 +1,4 @@
-//! Achieved settling time (SPEC §1).
+//! Achieved settling time (conventions §1.4).
 //!
 //! **Definition.** The AST is the time after which `|(q1, q2)| ≤ r` (r = 0.01) holds until the
 //! horizon: the last inward crossing of that circle. The crossing instant is located by linear

@@ -1,4 +1,4 @@
-//! The double integrator with a flexible appendage (SPEC §3, test `appendage`): unmodelled
+//! The double integrator with a flexible appendage (conventions §3.5, test `appendage`): unmodelled
 //! dynamics that no controller of the study was designed for.
 //!
 //! Hub `m q1'' = f + k (xa − q1)`, appendage `m0 xa'' = −k (xa − q1)`, undamped. The appendage

@@ -1,4 +1,4 @@
-//! Measurement delay `e^{−τs}` (SPEC §3, test `delay`): a history of the body's state with
+//! Measurement delay `e^{−τs}` (conventions §3.4, test `delay`): a history of the body's state with
 //! cubic Hermite interpolation between integration points.
 //!
 //! The driver pushes `(t, q, q̇)` at every integration point (the derivative comes free from

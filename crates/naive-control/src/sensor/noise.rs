@@ -1,4 +1,4 @@
-//! White Gaussian measurement noise (SPEC §3, test `noise`), seeded per run.
+//! White Gaussian measurement noise (conventions §3.6, test `noise`), seeded per run.
 //!
 //! Each run draws from its own `ChaCha8` stream, seeded from the study's seed and the run's
 //! index, so a run's noise does not depend on which thread ran it or in what order: the same

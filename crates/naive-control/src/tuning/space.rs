@@ -8,7 +8,7 @@ use crate::params::{Params, SearchRange};
 /// One free parameter.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FreeParameter {
-    /// its name (SPEC §2)
+    /// its name (conventions §2.1)
     pub name: &'static str,
     /// where it is searched
     pub range: SearchRange,
