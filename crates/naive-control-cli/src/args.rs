@@ -1,6 +1,11 @@
-//! The command line, declared with clap.
+//! The command line, declared with clap. Numbers arrive typed: each is parsed and, where its
+//! range is the command line's own, checked by a value parser below, so a bad value is refused
+//! by clap naming the flag, the value and the reason. Ranges that depend on the physics (a
+//! positive step, a positive mass) are the library's to check.
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
+use naive_control::error::ConfigError;
+use naive_control::setup::list_items;
 use std::path::PathBuf;
 
 /// Naive control of the double integrator: controllers tuned under ideal conditions,
@@ -59,22 +64,23 @@ pub enum Command {
         #[command(flatten)]
         selection: Selection,
         /// grid values replacing the default grid, comma separated
-        #[arg(long, value_name = "V1,V2,...", allow_hyphen_values = true)]
-        values: Option<String>,
+        // `std::vec::Vec`, not `Vec`: one value holding the whole list, not one per occurrence
+        #[arg(long, value_name = "V1,V2,...", allow_hyphen_values = true, value_parser = number_list)]
+        values: Option<std::vec::Vec<f64>>,
         /// appendage masses m0 for the appendage test (default: 0.2,0.5)
-        #[arg(long, value_name = "M1,M2,...", allow_hyphen_values = true)]
-        m0: Option<String>,
+        #[arg(long, value_name = "M1,M2,...", allow_hyphen_values = true, value_parser = number_list)]
+        m0: Option<std::vec::Vec<f64>>,
         /// base seed of the measurement-noise streams, for the noise test (default: 0)
-        #[arg(long, allow_hyphen_values = true)]
-        seed: Option<String>,
+        #[arg(long, allow_hyphen_values = true, value_parser = seed)]
+        seed: Option<u64>,
         /// frequency of the sinusoidal disturbance or reference, Hz, for disturbance-sine and
         /// command-sine (default: 0.1)
-        #[arg(long, allow_hyphen_values = true)]
-        frequency: Option<String>,
+        #[arg(long, allow_hyphen_values = true, value_parser = finite)]
+        frequency: Option<f64>,
         /// amplitude of the command tests' reference, for command-step and command-sine
         /// (default: 1)
-        #[arg(long, allow_hyphen_values = true)]
-        amplitude: Option<String>,
+        #[arg(long, allow_hyphen_values = true, value_parser = finite)]
+        amplitude: Option<f64>,
         /// step and horizon
         #[command(flatten)]
         run: RunOptions,
@@ -91,11 +97,11 @@ pub enum Command {
         #[arg(long)]
         controller: String,
         /// initial position q1(0)
-        #[arg(long, allow_hyphen_values = true)]
-        q1: String,
+        #[arg(long, allow_hyphen_values = true, value_parser = finite)]
+        q1: f64,
         /// initial velocity q2(0)
-        #[arg(long, allow_hyphen_values = true)]
-        q2: String,
+        #[arg(long, allow_hyphen_values = true, value_parser = finite)]
+        q2: f64,
         /// parameter override ID.PARAM=VALUE (repeatable), e.g. pd.k1=1.2
         #[arg(long = "set", value_name = "ID.PARAM=VALUE")]
         set: Vec<String>,
@@ -107,8 +113,8 @@ pub enum Command {
         run: RunOptions,
         /// keep every N-th integration step in the output (CSV rows are written as the run
         /// goes; JSON holds them until the end)
-        #[arg(long, default_value = "10", allow_hyphen_values = true)]
-        every: String,
+        #[arg(long, default_value = "10", allow_hyphen_values = true, value_parser = positive_integer)]
+        every: u64,
         /// output format
         #[arg(long, value_enum, default_value_t = TrajectoryFormat::Csv)]
         format: TrajectoryFormat,
@@ -134,11 +140,11 @@ pub enum Command {
         #[arg(long, value_name = "P1,P2,...")]
         params: Option<String>,
         /// objective evaluations per controller
-        #[arg(long, default_value = "300", allow_hyphen_values = true)]
-        budget: String,
+        #[arg(long, default_value = "300", allow_hyphen_values = true, value_parser = evaluations)]
+        budget: usize,
         /// seed of the search
-        #[arg(long, default_value = "0", allow_hyphen_values = true)]
-        seed: String,
+        #[arg(long, default_value = "0", allow_hyphen_values = true, value_parser = seed)]
+        seed: u64,
         /// nominal: worst AST over the 20 initial conditions (NAST); robust: also under mass
         /// 0.5 and 2, delay 0.1 s and the appendage m0 = 0.2, k = 4
         #[arg(long, value_enum, default_value_t = ObjectiveArg::Nominal)]
@@ -172,8 +178,8 @@ pub enum Command {
         out: PathBuf,
         /// objective evaluations per controller in the tuning section (fewer: a quicker,
         /// rougher tuning report)
-        #[arg(long, default_value = "300", value_name = "N")]
-        tune_budget: String,
+        #[arg(long, default_value = "300", value_name = "N", allow_hyphen_values = true, value_parser = evaluations)]
+        tune_budget: usize,
         /// step and horizon
         #[command(flatten)]
         run: RunOptions,
@@ -195,19 +201,19 @@ pub struct Selection {
     pub config: Option<PathBuf>,
     /// wrap every selected controller in the ad hoc integrator of Fig. 9 with gain KI ≥ 0:
     /// u = u_law − KI·∫(q1 − r) dt
-    #[arg(long, value_name = "KI", allow_hyphen_values = true)]
-    pub integrator: Option<String>,
+    #[arg(long, value_name = "KI", allow_hyphen_values = true, value_parser = finite)]
+    pub integrator: Option<f64>,
 }
 
 /// Integration settings.
 #[derive(Debug, Args)]
 pub struct RunOptions {
     /// RK4 step in seconds
-    #[arg(long, default_value = "0.001", allow_hyphen_values = true)]
-    pub dt: String,
+    #[arg(long, default_value = "0.001", allow_hyphen_values = true, value_parser = finite)]
+    pub dt: f64,
     /// simulated time in seconds
-    #[arg(long, default_value = "200", allow_hyphen_values = true)]
-    pub horizon: String,
+    #[arg(long, default_value = "200", allow_hyphen_values = true, value_parser = finite)]
+    pub horizon: f64,
     /// simulate every run to the horizon (no early stop once settled)
     #[arg(long)]
     pub full_horizon: bool,
@@ -217,17 +223,19 @@ pub struct RunOptions {
         long,
         value_name = "STEPS",
         default_value = "1e11",
-        allow_hyphen_values = true
+        allow_hyphen_values = true,
+        value_parser = positive
     )]
-    pub max_steps: String,
+    pub max_steps: f64,
     /// refuse work whose runs would hold more than this much memory at once, GiB
     #[arg(
         long,
         value_name = "GIB",
         default_value = "8",
-        allow_hyphen_values = true
+        allow_hyphen_values = true,
+        value_parser = positive
     )]
-    pub max_memory: String,
+    pub max_memory: f64,
     /// check every argument and print the work estimate, then stop without running
     #[arg(long)]
     pub dry_run: bool,
@@ -269,4 +277,103 @@ pub enum ObjectiveArg {
     Nominal,
     /// worst AST over the nominal plant and four off-nominal conditions
     Robust,
+}
+
+/// A finite number (surrounding blanks allowed).
+pub fn finite(text: &str) -> Result<f64, String> {
+    let value: f64 = text
+        .trim()
+        .parse()
+        .map_err(|_| "not a number".to_string())?;
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err("not a finite number".into())
+    }
+}
+
+/// A finite number greater than 0.
+pub fn positive(text: &str) -> Result<f64, String> {
+    let value = finite(text)?;
+    if value > 0.0 {
+        Ok(value)
+    } else {
+        Err("not greater than 0".into())
+    }
+}
+
+/// An integer of at least 1.
+pub fn positive_integer(text: &str) -> Result<u64, String> {
+    text.trim()
+        .parse()
+        .ok()
+        .filter(|&n| n >= 1)
+        .ok_or_else(|| "not an integer ≥ 1".into())
+}
+
+/// A number of evaluations: an integer, from 0 (the library judges whether it is enough).
+pub fn evaluations(text: &str) -> Result<usize, String> {
+    text.trim().parse().map_err(|_| "not an integer ≥ 0".into())
+}
+
+/// A seed: any integer that fits in 64 bits, from 0.
+pub fn seed(text: &str) -> Result<u64, String> {
+    text.trim()
+        .parse()
+        .map_err(|_| format!("not an integer in [0, {}]", u64::MAX))
+}
+
+/// A comma-separated list of finite numbers, none of them empty.
+pub fn number_list(text: &str) -> Result<Vec<f64>, String> {
+    let items = list_items("list", text).map_err(|error| match error {
+        ConfigError::Malformed { reason, .. } => reason,
+        other => other.to_string(),
+    })?;
+    let count = items.len();
+    items
+        .into_iter()
+        .enumerate()
+        .map(|(k, item)| {
+            finite(item).map_err(|reason| match count {
+                1 => reason,
+                _ => format!("item {} of {count}, '{item}', is {reason}", k + 1),
+            })
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    #[test]
+    fn the_declarations_hold_together() {
+        Cli::command().debug_assert();
+    }
+
+    #[test]
+    fn values_are_parsed_and_judged() {
+        assert_eq!(finite(" -2.5 "), Ok(-2.5));
+        assert_eq!(finite("inf"), Err("not a finite number".into()));
+        assert_eq!(finite(""), Err("not a number".into()));
+        assert_eq!(positive("1e11"), Ok(1e11));
+        assert!(positive("0").is_err() && positive("-5").is_err());
+        assert_eq!(positive_integer("10"), Ok(10));
+        for bad in ["0", "-1", "1.5", "many"] {
+            assert!(positive_integer(bad).is_err(), "{bad}");
+        }
+        assert_eq!(evaluations("0"), Ok(0));
+        assert!(evaluations("-1").is_err() && evaluations("many").is_err());
+        assert_eq!(seed("18446744073709551615"), Ok(u64::MAX));
+        assert!(seed("18446744073709551616").is_err() && seed("-3").is_err());
+        assert_eq!(number_list("0.5, 2"), Ok(vec![0.5, 2.0]));
+        assert_eq!(number_list("1,,2"), Err("item 2 of 3 is empty".into()));
+        assert_eq!(number_list(""), Err("the list is empty".into()));
+        assert_eq!(
+            number_list("1,abc"),
+            Err("item 2 of 2, 'abc', is not a number".into())
+        );
+        assert_eq!(number_list("nan"), Err("not a finite number".into()));
+    }
 }

@@ -12,7 +12,7 @@ use naive_control::experiment::suite::{SignalOptions, TestId};
 use naive_control::experiment::{
     approximately, gib, run_observed, run_study_with_progress, single_run, Study, Work, WorkLimits,
 };
-use naive_control::params::{format_number, parse_number};
+use naive_control::params::format_number;
 use naive_control::plant::DoubleIntegrator;
 use naive_control::report::tuning::{tuning_markdown, write_tuning_report};
 use naive_control::report::{reproduce, reproduce_work, ReproduceOptions};
@@ -49,17 +49,17 @@ pub fn run(cli: Cli) -> Result<()> {
             format,
         } => {
             let test: TestId = test.parse()?;
-            let signals = signal_options(test, frequency.as_deref(), amplitude.as_deref())?;
+            let signals = signal_options(test, frequency, amplitude)?;
             let seed = match seed {
-                Some(text) if test != TestId::Noise => {
+                Some(seed) if test != TestId::Noise => {
                     return Err(ConfigError::Malformed {
                         what: "--seed",
-                        text,
+                        text: seed.to_string(),
                         reason: format!("only the noise test draws random numbers, not '{test}'"),
                     }
                     .into())
                 }
-                Some(text) => parse_seed(&text)?,
+                Some(seed) => seed,
                 None => 0,
             };
             sweep(
@@ -85,13 +85,13 @@ pub fn run(cli: Cli) -> Result<()> {
             svg,
         } => {
             let overrides = overrides(config.as_deref(), &set)?;
-            simulate(&controller, &q1, &q2, &overrides, &run, &every, format, svg)
+            simulate(&controller, [q1, q2], &overrides, &run, every, format, svg)
         }
         Command::Reproduce {
             out,
             tune_budget,
             run,
-        } => reproduce_command(out, &tune_budget, &run),
+        } => reproduce_command(out, tune_budget, &run),
         Command::Tune {
             controller,
             all,
@@ -108,8 +108,8 @@ pub fn run(cli: Cli) -> Result<()> {
             let overrides = overrides(config.as_deref(), &set)?;
             let settings = TuneSettings {
                 params: params.as_deref(),
-                budget: &budget,
-                seed: &seed,
+                budget,
+                seed,
                 objective,
                 run: &run,
                 format,
@@ -137,57 +137,42 @@ pub fn run(cli: Cli) -> Result<()> {
 /// has no signal they would shape.
 fn signal_options(
     test: TestId,
-    frequency: Option<&str>,
-    amplitude: Option<&str>,
+    frequency: Option<f64>,
+    amplitude: Option<f64>,
 ) -> Result<SignalOptions> {
     let mut signals = SignalOptions::default();
     let sine = matches!(test, TestId::DisturbanceSine | TestId::CommandSine);
-    let unused = |flag: &'static str, text: &str, takes: &str| ConfigError::Malformed {
+    let unused = |flag: &'static str, value: f64, takes: &str| ConfigError::Malformed {
         what: flag,
-        text: text.to_string(),
+        text: format_number(value),
         reason: format!("only {takes} take {flag}, not '{test}'"),
     };
-    if let Some(text) = frequency {
+    if let Some(frequency) = frequency {
         if !sine {
-            return Err(unused("--frequency", text, "disturbance-sine and command-sine").into());
+            return Err(unused(
+                "--frequency",
+                frequency,
+                "disturbance-sine and command-sine",
+            )
+            .into());
         }
-        signals.frequency = parse_number("--frequency", text)?;
+        signals.frequency = frequency;
     }
-    if let Some(text) = amplitude {
+    if let Some(amplitude) = amplitude {
         if !test.follows_a_command() {
-            return Err(unused("--amplitude", text, "command-step and command-sine").into());
+            return Err(unused("--amplitude", amplitude, "command-step and command-sine").into());
         }
-        signals.amplitude = parse_number("--amplitude", text)?;
+        signals.amplitude = amplitude;
     }
     Ok(signals)
 }
 
-fn parse_seed(text: &str) -> Result<u64> {
-    Ok(text.trim().parse().map_err(|_| ConfigError::Malformed {
-        what: "--seed",
-        text: text.to_string(),
-        reason: "not an integer in [0, 18446744073709551615]".into(),
-    })?)
-}
-
 /// The work limits of `--max-steps` and `--max-memory`.
-fn work_limits(run: &RunOptions) -> Result<WorkLimits> {
-    let positive = |what: &'static str, text: &str, unit: &str| -> Result<f64> {
-        let value = parse_number(what, text)?;
-        if value <= 0.0 {
-            return Err(ConfigError::OutOfRange {
-                name: what.into(),
-                value,
-                allowed: format!("(0, inf) {unit}"),
-            }
-            .into());
-        }
-        Ok(value)
-    };
-    Ok(WorkLimits {
-        max_steps: positive("--max-steps", &run.max_steps, "RK4 steps")?,
-        max_bytes: positive("--max-memory", &run.max_memory, "GiB")? * 1024.0 * 1024.0 * 1024.0,
-    })
+fn work_limits(run: &RunOptions) -> WorkLimits {
+    WorkLimits {
+        max_steps: run.max_steps,
+        max_bytes: run.max_memory * 1024.0 * 1024.0 * 1024.0,
+    }
 }
 
 /// Work above this many steps is long enough to say so before it starts.
@@ -197,7 +182,7 @@ const LONG_WORK_STEPS: f64 = 1e9;
 /// shows it (stderr is not a terminal). Whether to go on: not for `--dry-run`, which prints
 /// the estimate instead.
 fn admit(work: &Work, run: &RunOptions) -> Result<bool> {
-    let limits = work_limits(run)?;
+    let limits = work_limits(run);
     limits.check(work)?;
     let estimate = format!(
         "up to {} RK4 steps (every run counted to the horizon; most stop earlier) and {} of memory; limits {} steps (--max-steps), {} (--max-memory)",
@@ -217,9 +202,7 @@ fn admit(work: &Work, run: &RunOptions) -> Result<bool> {
 }
 
 fn sim_config(run: &RunOptions) -> Result<SimConfig> {
-    let dt = parse_number("--dt", &run.dt)?;
-    let horizon = parse_number("--horizon", &run.horizon)?;
-    let mut config = SimConfig::new(dt, horizon)?;
+    let mut config = SimConfig::new(run.dt, run.horizon)?;
     config.early_stop = !run.full_horizon;
     Ok(config)
 }
@@ -273,8 +256,12 @@ fn progress(total: usize, what: &str) -> ProgressBar {
 }
 
 fn print(text: &str) -> Result<()> {
+    print_bytes(text.as_bytes())
+}
+
+fn print_bytes(bytes: &[u8]) -> Result<()> {
     let mut out = std::io::stdout().lock();
-    match out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
+    match out.write_all(bytes).and_then(|_| out.flush()) {
         // A closed pipe (`| head`) is not a failure of ours.
         Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
         other => other.context("cannot write to standard output"),
@@ -300,15 +287,12 @@ fn selected_controllers(
     let ids = parse_controller_list_or(selection.controllers.as_deref(), default)?;
     let overrides = overrides(selection.config.as_deref(), &selection.set)?;
     let controllers = build_controllers(&ids, &overrides)?;
-    match &selection.integrator {
+    match selection.integrator {
         None => Ok(controllers),
-        Some(text) => {
-            let gain = parse_number("--integrator", text)?;
-            Ok(controllers
-                .into_iter()
-                .map(|c| c.with_integrator(gain))
-                .collect::<Result<Vec<_>, _>>()?)
-        }
+        Some(gain) => Ok(controllers
+            .into_iter()
+            .map(|c| c.with_integrator(gain))
+            .collect::<Result<Vec<_>, _>>()?),
     }
 }
 
@@ -324,33 +308,23 @@ fn nominal(selection: &Selection, run: &RunOptions, format: Option<StudyFormat>)
     print_study(&study, "nominal", format)
 }
 
-/// A comma-separated list of numbers, each checked.
-fn parse_list(what: &'static str, text: &str) -> Result<Vec<f64>> {
-    Ok(list_items(what, text)?
-        .into_iter()
-        .map(|item| parse_number(what, item))
-        .collect::<Result<Vec<_>, _>>()?)
-}
-
 #[allow(clippy::too_many_arguments)]
 fn sweep(
     test: TestId,
     selection: &Selection,
-    values: Option<&str>,
-    m0: Option<&str>,
+    values: Option<&[f64]>,
+    m0: Option<&[f64]>,
     seed: u64,
     signals: &SignalOptions,
     run: &RunOptions,
     format: Option<StudyFormat>,
 ) -> Result<()> {
     let config = sim_config(run)?;
-    let values = values.map(|v| parse_list("--values", v)).transpose()?;
-    let m0 = m0.map(|v| parse_list("--m0", v)).transpose()?;
     let study = test.study_with(
         selected_controllers(selection, ControllerId::SUITE)?,
         config,
-        values.as_deref(),
-        m0.as_deref(),
+        values,
+        m0,
         seed,
         signals,
     )?;
@@ -372,7 +346,7 @@ fn print_study(study: &Study, what: &str, format: Option<StudyFormat>) -> Result
     match format {
         StudyFormat::Table => print(&render::study_table(&result)),
         StudyFormat::Json => print(&(serde_json::to_string_pretty(&result)? + "\n")),
-        StudyFormat::Csv => print(&render::study_csv(&result)),
+        StudyFormat::Csv => print_bytes(&render::study_csv(&result)?),
     }
 }
 
@@ -385,28 +359,15 @@ const MAX_PLOT_POINTS: u64 = 100_000;
 #[allow(clippy::too_many_arguments)]
 fn simulate(
     controller: &str,
-    q1: &str,
-    q2: &str,
+    [q10, q20]: [f64; 2],
     overrides: &[Override],
     run: &RunOptions,
-    every: &str,
+    every: u64,
     format: TrajectoryFormat,
     svg: Option<std::path::PathBuf>,
 ) -> Result<()> {
     let config = sim_config(run)?;
     let id: ControllerId = controller.parse()?;
-    let q10 = parse_number("--q1", q1)?;
-    let q20 = parse_number("--q2", q2)?;
-    let every: u64 = every
-        .trim()
-        .parse()
-        .ok()
-        .filter(|&n| n >= 1)
-        .ok_or_else(|| ConfigError::Malformed {
-            what: "--every",
-            text: every.to_string(),
-            reason: "not an integer ≥ 1".into(),
-        })?;
     let law = build_controllers(&[id], overrides)?.remove(0);
     let work = single_run(&law, &config)?;
     let rows = work.steps / every as f64;
@@ -442,9 +403,7 @@ fn simulate(
     // CSV rows go out as the run records them; JSON needs them all before it can print.
     let stream = (format == TrajectoryFormat::Csv).then(|| {
         Rc::new(RefCell::new(CsvStream {
-            out: std::io::BufWriter::new(std::io::stdout()),
-            line: String::new(),
-            header_written: false,
+            out: render::TrajectoryCsv::new(std::io::stdout().lock()),
             error: None,
             plot: None,
         }))
@@ -538,10 +497,8 @@ impl PlotRows {
 /// CSV rows written to stdout as a run records them; the first write error is kept and stops
 /// the writing (a closed pipe ends the output quietly).
 struct CsvStream {
-    out: std::io::BufWriter<std::io::Stdout>,
-    line: String,
-    header_written: bool,
-    error: Option<std::io::Error>,
+    out: render::TrajectoryCsv<std::io::StdoutLock<'static>>,
+    error: Option<csv::Error>,
     plot: Option<PlotRows>,
 }
 
@@ -550,43 +507,28 @@ impl CsvStream {
         if let Some(plot) = self.plot.as_mut() {
             plot.keep(row);
         }
-        if self.error.is_some() {
-            return;
-        }
-        self.line.clear();
-        if !self.header_written {
-            self.line
-                .push_str(&render::trajectory_csv_header(row.controller.len()));
-            self.header_written = true;
-        }
-        render::trajectory_csv_row(&mut self.line, row);
-        if let Err(e) = self.out.write_all(self.line.as_bytes()) {
-            self.error = Some(e);
+        if self.error.is_none() {
+            self.error = self.out.row(row).err();
         }
     }
 
     fn finish(&mut self) -> Result<()> {
-        let flushed = match self.error.take() {
-            Some(e) => Err(e),
-            None => self.out.flush(),
-        };
-        match flushed {
-            Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        let broken_pipe = |e: &std::io::Error| e.kind() == std::io::ErrorKind::BrokenPipe;
+        if let Some(error) = self.error.take() {
+            if matches!(error.kind(), csv::ErrorKind::Io(e) if broken_pipe(e)) {
+                return Ok(());
+            }
+            return Err(error).context("cannot write to standard output");
+        }
+        match self.out.flush() {
+            Err(e) if broken_pipe(&e) => Ok(()),
             other => other.context("cannot write to standard output"),
         }
     }
 }
 
-fn reproduce_command(out: std::path::PathBuf, tune_budget: &str, run: &RunOptions) -> Result<()> {
+fn reproduce_command(out: std::path::PathBuf, tune_budget: usize, run: &RunOptions) -> Result<()> {
     let config = sim_config(run)?;
-    let tune_budget: usize = tune_budget
-        .trim()
-        .parse()
-        .map_err(|_| ConfigError::Malformed {
-            what: "--tune-budget",
-            text: tune_budget.to_string(),
-            reason: "not a positive integer".into(),
-        })?;
     naive_control::tuning::check_budget(ControllerId::TABLE1, tune_budget, "--tune-budget")?;
     naive_control::report::check_report_dir("--out", &out)?;
     let options = ReproduceOptions {
@@ -630,8 +572,8 @@ fn reproduce_command(out: std::path::PathBuf, tune_budget: &str, run: &RunOption
 /// The `tune` options shared by one controller and `--all`.
 struct TuneSettings<'a> {
     params: Option<&'a str>,
-    budget: &'a str,
-    seed: &'a str,
+    budget: usize,
+    seed: u64,
     objective: ObjectiveArg,
     run: &'a RunOptions,
     format: Option<ListFormat>,
@@ -646,21 +588,9 @@ impl TuneSettings<'_> {
             .cloned()
             .collect();
         let base = build_controllers(&[id], &mine)?.remove(0).params().clone();
-        let budget: usize = self
-            .budget
-            .trim()
-            .parse()
-            .ok()
-            .filter(|&b| b > 0)
-            .ok_or_else(|| ConfigError::Malformed {
-                what: "--budget",
-                text: self.budget.to_string(),
-                reason: "not a positive integer".into(),
-            })?;
-        let seed = parse_seed(self.seed)?;
         let free = self
             .params
-            .map(|p| list_items("--params", p))
+            .map(|p| list_items("params", p))
             .transpose()?
             .map(|items| items.into_iter().map(str::to_string).collect());
         Ok(TuneRequest {
@@ -671,8 +601,8 @@ impl TuneSettings<'_> {
                 ObjectiveArg::Nominal => Objective::Nominal,
                 ObjectiveArg::Robust => Objective::Robust,
             },
-            budget,
-            seed,
+            budget: self.budget,
+            seed: self.seed,
             config: sim_config(self.run)?,
         })
     }

@@ -6,31 +6,72 @@
 
 pub mod args;
 pub mod commands;
+mod flags;
 mod render;
 
 use naive_control::error::ConfigError;
 
 /// The exit status of a failed command: 2 for bad input (nothing ran), 1 for anything else.
 pub fn exit_status(error: &anyhow::Error) -> u8 {
-    if error.downcast_ref::<ConfigError>().is_some() {
+    if error.downcast_ref::<ConfigError>().is_some()
+        || error.downcast_ref::<clap::Error>().is_some()
+    {
         2
     } else {
         1
     }
 }
 
+/// Whether clap prints this outcome of parsing itself: help and the version (exit 0), and the
+/// help shown for a missing command (exit 2). Every other clap error is a refused command line,
+/// for [`one_line`] and [`exit_status`].
+pub fn clap_prints_itself(error: &clap::Error) -> bool {
+    use clap::error::ErrorKind;
+    matches!(
+        error.kind(),
+        ErrorKind::DisplayHelp
+            | ErrorKind::DisplayVersion
+            | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+    )
+}
+
 /// The error and its causes on one line, leaving out a cause whose text the message already
-/// holds (an I/O error's OS text would otherwise print twice).
+/// holds (an I/O error's OS text would otherwise print twice). Settings the library names
+/// (`values`, `dt`, …) appear as the flags that set them.
 pub fn one_line(error: &anyhow::Error) -> String {
-    let mut line = error.to_string();
-    for cause in error.chain().skip(1) {
-        let text = cause.to_string();
+    if let Some(clap) = error.downcast_ref::<clap::Error>() {
+        return clap_line(clap);
+    }
+    let mut chain = error.chain();
+    let mut line = chain.next().map(flags::message).unwrap_or_default();
+    for cause in chain {
+        let text = flags::message(cause);
         if !line.contains(&text) {
             line.push_str(": ");
             line.push_str(&text);
         }
     }
     line.replace('\n', " ")
+}
+
+/// A clap error on one line, without its `error:` prefix, usage and help hint: "invalid value
+/// 'x' for '--q1 <Q1>': not a number". Its other lines follow the first, after a space where a
+/// line ends in a colon, else after a semicolon.
+fn clap_line(error: &clap::Error) -> String {
+    let text = error.render().to_string();
+    let mut line = String::new();
+    for part in text.lines().map(str::trim) {
+        if part.is_empty() || part.starts_with("Usage:") || part.starts_with("For more information")
+        {
+            continue;
+        }
+        let part = part.strip_prefix("error:").map_or(part, str::trim_start);
+        if !line.is_empty() {
+            line.push_str(if line.ends_with(':') { " " } else { "; " });
+        }
+        line.push_str(part);
+    }
+    line
 }
 
 #[cfg(test)]
@@ -51,7 +92,7 @@ mod tests {
         );
         assert_eq!(exit_status(&error), 1);
         let wrapped = anyhow::Error::new(ConfigError::Malformed {
-            what: "--values",
+            what: "values",
             text: "1,,2".into(),
             reason: "item 2 of 3 is empty".into(),
         })
@@ -61,5 +102,41 @@ mod tests {
             "cannot start: malformed --values '1,,2': item 2 of 3 is empty"
         );
         assert_eq!(exit_status(&wrapped), 2);
+    }
+
+    #[test]
+    fn clap_errors_are_one_line_and_exit_2() {
+        use clap::Parser;
+        for (line, expected) in [
+            (
+                &[
+                    "naive-control",
+                    "simulate",
+                    "--controller",
+                    "pd",
+                    "--q1",
+                    "x",
+                    "--q2",
+                    "0",
+                ][..],
+                "invalid value 'x' for '--q1 <Q1>': not a number",
+            ),
+            (
+                &["naive-control", "tune"],
+                "the following required arguments were not provided: --controller <CONTROLLER>",
+            ),
+            (
+                &["naive-control", "nominal", "--format", "xml"],
+                "invalid value 'xml' for '--format <FORMAT>'; [possible values: table, json, csv]",
+            ),
+        ] {
+            let error = args::Cli::try_parse_from(line).unwrap_err();
+            assert!(!clap_prints_itself(&error), "{line:?}");
+            let error = anyhow::Error::new(error);
+            assert_eq!(one_line(&error), expected);
+            assert_eq!(exit_status(&error), 2);
+        }
+        let help = args::Cli::try_parse_from(["naive-control", "--help"]).unwrap_err();
+        assert!(clap_prints_itself(&help));
     }
 }

@@ -3,12 +3,16 @@
 //! message naming what is wrong; other failures exit 1.
 
 use clap::Parser;
-use naive_control_cli::{args, commands, exit_status, one_line};
+use naive_control_cli::{args, clap_prints_itself, commands, exit_status, one_line};
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
-    let cli = args::Cli::parse();
-    match commands::run(cli) {
+    let result = match args::Cli::try_parse() {
+        Ok(cli) => commands::run(cli),
+        Err(error) if clap_prints_itself(&error) => error.exit(),
+        Err(error) => Err(error.into()),
+    };
+    match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(error) => {
             eprintln!("error: {}", one_line(&error));

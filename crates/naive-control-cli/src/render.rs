@@ -1,25 +1,66 @@
-//! Text renderings of the library's results: aligned tables, CSV and JSON.
+//! Renderings of the library's results: terminal tables (comfy-table), CSV (csv, one serde row
+//! struct per line) and JSON (serde).
 
 use anyhow::Result;
-use naive_control::control::{AnyController, ControllerId, SettlingBehaviour};
+use comfy_table::{CellAlignment, Table, TableComponent};
+use naive_control::control::{AnyController, ControllerId, Properties, SettlingBehaviour};
 use naive_control::experiment::StudyResult;
+use naive_control::params::{format_number, ParamSpec};
 use naive_control::report::paper::table1_row;
 use naive_control::sim::{Row, RunResult, SimConfig, Trajectory};
 use naive_control::tuning::TuneResult;
-use serde_json::json;
+use serde::{Serialize, Serializer};
+use std::collections::BTreeMap;
 use std::fmt::Write;
+
+/// A table with a rule under its header and no other lines; `right` lists the columns whose
+/// cells (numbers) are aligned right.
+fn table(header: &[&str], right: &[usize]) -> Table {
+    let mut table = Table::new();
+    table
+        .load_preset(comfy_table::presets::NOTHING)
+        .set_style(TableComponent::HeaderLines, '─')
+        .set_style(TableComponent::MiddleHeaderIntersections, '─')
+        .set_header(header.to_vec());
+    for &k in right {
+        if let Some(column) = table.column_mut(k) {
+            column.set_cell_alignment(CellAlignment::Right);
+        }
+    }
+    table
+}
+
+/// A table's lines, each without the blanks that pad its last cell, and a final newline.
+fn lines(table: &Table) -> String {
+    let mut out = String::new();
+    for line in table.lines() {
+        let _ = writeln!(out, "{}", line.trim_end());
+    }
+    out
+}
 
 fn opt(v: Option<f64>, digits: usize) -> String {
     v.map_or_else(|| "—".to_string(), |v| format!("{v:.digits$}"))
 }
 
-/// `list` as aligned text.
+/// `list` as tables: the controllers' Table 1 properties and nominal parameters, then where
+/// the tuner searches each parameter.
 pub fn controller_table() -> String {
-    let mut out = String::new();
-    let _ = writeln!(
-        out,
-        "{:<16} {:<28} {:<10} {:<12} {:<9} {:>5} {:>5} {:<7} {:>4} {:>5}  parameters (nominal)",
-        "id", "name", "eq.", "type", "meas.", "order", "mass", "TSB", "TST", "u_max"
+    let mut properties = table(
+        &[
+            "id",
+            "name",
+            "eq.",
+            "type",
+            "meas.",
+            "order",
+            "mass",
+            "TSB",
+            "TST",
+            "u_max",
+            "parameters (nominal)",
+        ],
+        &[5],
     );
     for &id in ControllerId::ALL {
         let p = id.properties();
@@ -29,29 +70,27 @@ pub fn controller_table() -> String {
             .map(|s| format!("{}={}", s.name, trim(s.nominal)))
             .collect::<Vec<_>>()
             .join(" ");
-        let _ = writeln!(
-            out,
-            "{:<16} {:<28} {:<10} {:<12} {:<9} {:>5} {:>5} {:<7} {:>4} {:>5}  {}",
-            id.as_str(),
-            p.name,
-            p.equations,
-            p.kind,
-            p.measurements,
-            p.order,
-            yn(p.mass_required),
+        properties.add_row(vec![
+            id.as_str().to_string(),
+            p.name.to_string(),
+            p.equations.to_string(),
+            p.kind.to_string(),
+            p.measurements.to_string(),
+            p.order.to_string(),
+            yn(p.mass_required).to_string(),
             match p.settling {
                 SettlingBehaviour::Finite => "finite",
                 SettlingBehaviour::Infinite => "inf",
-            },
-            p.settling_time_choosable.map_or("—", yn),
-            yn(p.umax_choosable),
-            params
-        );
+            }
+            .to_string(),
+            p.settling_time_choosable.map_or("—", yn).to_string(),
+            yn(p.umax_choosable).to_string(),
+            params,
+        ]);
     }
-    out.push_str("\nOverride any parameter with --set ID.PARAM=VALUE; `naive-control list --format json` gives the allowed ranges.\n");
-    out.push_str("\nWhere `naive-control tune` searches (log: uniform in ln; other parameters stay fixed):\n");
+    let mut ranges = table(&["id", "search ranges"], &[]);
     for &id in ControllerId::ALL {
-        let ranges = id
+        let text = id
             .param_specs()
             .iter()
             .filter_map(|s| {
@@ -68,8 +107,12 @@ pub fn controller_table() -> String {
             })
             .collect::<Vec<_>>()
             .join(", ");
-        let _ = writeln!(out, "  {:<16} {}", id.as_str(), ranges);
+        ranges.add_row(vec![id.as_str().to_string(), text]);
     }
+    let mut out = lines(&properties);
+    out.push_str("\nOverride any parameter with --set ID.PARAM=VALUE; `naive-control list --format json` gives the allowed ranges.\n");
+    out.push_str("\nWhere `naive-control tune` searches (log: uniform in ln; other parameters stay fixed):\n");
+    out.push_str(&lines(&ranges));
     out
 }
 
@@ -86,61 +129,82 @@ fn trim(v: f64) -> String {
     s.trim_end_matches('0').trim_end_matches('.').to_string()
 }
 
-/// `list` as JSON.
-pub fn controller_json() -> Result<String> {
-    let controllers: Vec<_> = ControllerId::ALL
-        .iter()
-        .map(|&id| {
-            json!({
-                "id": id.as_str(),
-                "properties": id.properties(),
-                "params": id.param_specs().iter().map(|s| json!({
-                    "name": s.name,
-                    "nominal": s.nominal,
-                    "allowed": s.allowed_text(),
-                    "integer": s.integer,
-                    "doc": s.doc,
-                    "search": s.search.map(|r| json!({"lo": r.lo, "hi": r.hi, "log": r.log})),
-                })).collect::<Vec<_>>(),
-            })
-        })
-        .collect();
-    Ok(serde_json::to_string_pretty(&json!({
-        "version": naive_control::VERSION,
-        "controllers": controllers
-    }))? + "\n")
+/// The `list` document. Its keys are written in alphabetical order: it is printed through
+/// `serde_json::Value`, whose maps keep their keys sorted.
+#[derive(Serialize)]
+struct ControllerList {
+    version: &'static str,
+    controllers: Vec<ControllerEntry>,
 }
 
-/// A study as aligned text: one line per controller and grid point.
+/// One controller of `list`.
+#[derive(Serialize)]
+struct ControllerEntry {
+    id: ControllerId,
+    properties: Properties,
+    params: &'static [ParamSpec],
+}
+
+/// `list` as JSON.
+pub fn controller_json() -> Result<String> {
+    let document = ControllerList {
+        version: naive_control::VERSION,
+        controllers: ControllerId::ALL
+            .iter()
+            .map(|&id| ControllerEntry {
+                id,
+                properties: id.properties(),
+                params: id.param_specs(),
+            })
+            .collect(),
+    };
+    Ok(serde_json::to_string_pretty(&serde_json::to_value(&document)?)? + "\n")
+}
+
+/// A study as text: a table with one row per controller and grid point, its notes, and the
+/// step-response figures of the runs that have them.
 pub fn study_table(result: &StudyResult) -> String {
-    let mut out = String::new();
     let driven = result
         .controllers
         .iter()
         .flat_map(|c| &c.points)
         .any(|p| p.max_steady_state_error.is_some());
-    let _ = writeln!(
-        out,
-        "test {} · dt {} s · horizon {} s · settling circle {}",
-        result.test, result.dt, result.horizon, result.settle_radius
+    let nominal = result.test == "nominal";
+    // the last column holds numbers, or a family's text
+    let numbers: &[usize] = if nominal || driven {
+        &[1, 2, 3, 4, 5, 6, 7]
+    } else {
+        &[1, 2, 3, 4, 5, 6]
+    };
+    let mut rows = table(
+        &[
+            "id",
+            result.parameter.as_deref().unwrap_or("value"),
+            "NAST (s)",
+            "settled",
+            "diverged",
+            "max energy",
+            "chatter /s",
+            if nominal {
+                "paper NAST"
+            } else if driven {
+                "max |e| end"
+            } else {
+                "family"
+            },
+        ],
+        numbers,
     );
-    let _ = writeln!(
-        out,
-        "{:<16} {:>8} {:>9} {:>8} {:>9} {:>10} {:>11} {:>11}",
-        "id",
-        result.parameter.as_deref().unwrap_or("value"),
-        "NAST (s)",
-        "settled",
-        "diverged",
-        "max energy",
-        "chatter /s",
-        if result.test == "nominal" {
-            "paper NAST"
-        } else if driven {
-            "max |e| end"
-        } else {
-            "family"
-        }
+    let mut steps = table(
+        &[
+            "id",
+            "RiseTime (s)",
+            "Overshoot (%)",
+            "PeakTime (s)",
+            "SettlingTime (s)",
+            "SteadyStateValue",
+        ],
+        &[1, 2, 3, 4, 5],
     );
     let mut changed = false;
     for c in &result.controllers {
@@ -164,22 +228,19 @@ pub fn study_table(result: &StudyResult) -> String {
             None => c.id.to_string(),
         };
         for p in &c.points {
-            let _ = writeln!(
-                out,
-                "{:<16} {:>8} {:>9} {:>5}/{:<2} {:>9} {:>10} {:>11} {:>11}",
-                name,
+            rows.add_row(vec![
+                name.clone(),
                 opt(p.value, 3),
                 opt(p.nast, 2),
-                p.settled,
-                p.runs.len(),
-                p.diverged,
+                format!("{}/{}", p.settled, p.runs.len()),
+                p.diverged.to_string(),
                 opt(p.max_energy, 2),
                 format!(
                     "{:.1}{}",
                     p.max_chattering,
                     if p.chattering_runs > 0 { " !" } else { "" }
                 ),
-                if result.test == "nominal" {
+                if nominal {
                     if as_published {
                         opt(paper, 2)
                     } else {
@@ -188,25 +249,34 @@ pub fn study_table(result: &StudyResult) -> String {
                 } else if driven {
                     opt(p.max_steady_state_error, 4)
                 } else {
-                    p.family
-                        .as_ref()
-                        .map(|f| {
-                            f.iter()
-                                .map(|(k, v)| format!("{k}={v}"))
-                                .collect::<Vec<_>>()
-                                .join(" ")
-                        })
-                        .unwrap_or_default()
-                }
-            );
+                    family_text(p.family.as_ref(), " ")
+                },
+            ]);
+            for info in p.runs.iter().filter_map(|r| r.step_info.as_ref()) {
+                steps.add_row(vec![
+                    name.clone(),
+                    format!("{:.3}", info.rise_time),
+                    format!("{:.1}", info.overshoot),
+                    format!("{:.3}", info.peak_time),
+                    format!("{:.3}", info.settling_time),
+                    format!("{:.4}", info.steady_state_value),
+                ]);
+            }
         }
     }
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "test {} · dt {} s · horizon {} s · settling circle {}",
+        result.test, result.dt, result.horizon, result.settle_radius
+    );
+    out.push_str(&lines(&rows));
     let _ = writeln!(
         out,
         "NAST: the largest settling time over the runs, — unless all settle. `!`: chattering above {} sign changes/s.",
         result.chattering_threshold
     );
-    if changed && result.test == "nominal" {
+    if changed && nominal {
         let _ = writeln!(
             out,
             "paper NAST: the paper's figure for its own tuning, not shown for a controller changed with --set or --integrator."
@@ -218,101 +288,199 @@ pub fn study_table(result: &StudyResult) -> String {
             "max |e| end: the largest |q1 − r| over the last 20 % of the horizon (steady-state error)."
         );
     }
-    for c in &result.controllers {
-        for r in c.points.iter().flat_map(|p| &p.runs) {
-            if let Some(info) = &r.step_info {
-                let _ = writeln!(
-                    out,
-                    "{:<16} RiseTime {:.3} s  Overshoot {:.1} %  PeakTime {:.3} s  SettlingTime {:.3} s  SteadyStateValue {:.4}",
-                    c.id, info.rise_time, info.overshoot, info.peak_time, info.settling_time, info.steady_state_value
-                );
-            }
-        }
+    if !steps.is_empty() {
+        out.push('\n');
+        out.push_str(&lines(&steps));
     }
     out
 }
 
-/// A study as CSV: one row per run.
-pub fn study_csv(result: &StudyResult) -> String {
-    let mut out = String::from(
-        "test,id,value,family,q10,q20,outcome,ast,energy,peak_u,peak_command,chattering,end_time,steady_state_error\n",
-    );
-    let cell = |v: Option<f64>| v.map_or(String::new(), csv_number);
+/// A point's family (`m0=0.2`), its entries joined by `separator`; empty when it has none.
+fn family_text(family: Option<&BTreeMap<&'static str, f64>>, separator: &str) -> String {
+    family
+        .map(|f| {
+            f.iter()
+                .map(|(k, v)| format!("{k}={v}"))
+                .collect::<Vec<_>>()
+                .join(separator)
+        })
+        .unwrap_or_default()
+}
+
+/// A number in a CSV field in its shortest round-trip form (see [`format_number`]), or an
+/// empty field when it is not finite (JSON writes `null` for the same values).
+#[derive(Clone, Copy)]
+struct Number(f64);
+
+impl Serialize for Number {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        if self.0.is_finite() {
+            serializer.serialize_str(&format_number(self.0))
+        } else {
+            serializer.serialize_str("")
+        }
+    }
+}
+
+/// A number in a CSV field as Rust displays it: every digit, never an exponent.
+#[derive(Clone, Copy)]
+struct Displayed(f64);
+
+impl Serialize for Displayed {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.collect_str(&self.0)
+    }
+}
+
+/// One run of a study as a CSV row; the field names are the header.
+#[derive(Serialize)]
+struct RunRow<'a> {
+    test: &'a str,
+    id: &'a str,
+    value: Option<Number>,
+    /// the point's family, its entries joined by `;`
+    family: String,
+    q10: Displayed,
+    q20: Displayed,
+    outcome: &'static str,
+    ast: Option<Number>,
+    energy: Option<Number>,
+    peak_u: Number,
+    peak_command: Number,
+    chattering: Number,
+    end_time: Number,
+    steady_state_error: Option<Number>,
+}
+
+/// A study as CSV: a header, then one row per run.
+pub fn study_csv(result: &StudyResult) -> Result<Vec<u8>> {
+    let mut out = csv::Writer::from_writer(Vec::new());
     for c in &result.controllers {
         for p in &c.points {
+            let family = family_text(p.family.as_ref(), ";");
             for r in &p.runs {
-                let family = p
-                    .family
-                    .as_ref()
-                    .map(|f| {
-                        f.iter()
-                            .map(|(k, v)| format!("{k}={v}"))
-                            .collect::<Vec<_>>()
-                            .join(";")
-                    })
-                    .unwrap_or_default();
-                let _ = writeln!(
-                    out,
-                    "{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-                    result.test,
-                    c.id,
-                    cell(p.value),
-                    family,
-                    r.q10,
-                    r.q20,
-                    r.outcome,
-                    cell(r.ast),
-                    cell(r.energy),
-                    csv_number(r.peak_u),
-                    csv_number(r.peak_command),
-                    csv_number(r.chattering),
-                    csv_number(r.end_time),
-                    cell(r.steady_state_error)
-                );
+                out.serialize(RunRow {
+                    test: &result.test,
+                    id: c.id,
+                    value: p.value.map(Number),
+                    family: family.clone(),
+                    q10: Displayed(r.q10),
+                    q20: Displayed(r.q20),
+                    outcome: r.outcome.name(),
+                    ast: r.ast.map(Number),
+                    energy: r.energy.map(Number),
+                    peak_u: Number(r.peak_u),
+                    peak_command: Number(r.peak_command),
+                    chattering: Number(r.chattering),
+                    end_time: Number(r.end_time),
+                    steady_state_error: r.steady_state_error.map(Number),
+                })?;
             }
         }
     }
-    out
+    Ok(out.into_inner().map_err(|e| e.into_error())?)
 }
 
-/// The CSV header of a trajectory whose controller has `states` states.
-pub fn trajectory_csv_header(states: usize) -> String {
-    let mut out = String::from("t,q1,q2");
-    for k in 0..states {
-        let _ = write!(out, ",xc{}", k + 1);
+/// The controller states of one trajectory sample: as many CSV fields as the controller has
+/// states.
+struct States<'a>(&'a [f64]);
+
+impl Serialize for States<'_> {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.collect_seq(self.0.iter().map(|&v| Number(v)))
     }
-    out.push_str(",u,u_applied\n");
-    out
 }
 
-/// Append one trajectory sample to `out` as a CSV line (non-finite values as empty fields).
-pub fn trajectory_csv_row(out: &mut String, row: &Row<'_>) {
-    let _ = write!(
-        out,
-        "{},{},{}",
-        csv_number(row.t),
-        csv_number(row.body[0]),
-        csv_number(row.body[1])
-    );
-    for &v in row.controller {
-        let _ = write!(out, ",{}", csv_number(v));
-    }
-    let _ = writeln!(
-        out,
-        ",{},{}",
-        csv_number(row.command),
-        csv_number(row.applied)
-    );
+/// One trajectory sample as a CSV row.
+#[derive(Serialize)]
+struct SampleRow<'a> {
+    t: Number,
+    q1: Number,
+    q2: Number,
+    /// `xc1`, `xc2`, …
+    controller: States<'a>,
+    u: Number,
+    u_applied: Number,
 }
 
-/// A number in a CSV cell: as written, or an empty field when not finite (JSON writes `null`
-/// for the same values).
-fn csv_number(v: f64) -> String {
-    if v.is_finite() {
-        naive_control::params::format_number(v)
-    } else {
-        String::new()
+/// A trajectory written as CSV one sample at a time, into `W`: the header (`t,q1,q2,xc1,…,u,
+/// u_applied`, its width set by the first sample) and then one row per sample.
+pub struct TrajectoryCsv<W: std::io::Write> {
+    out: csv::Writer<W>,
+    header_written: bool,
+}
+
+impl<W: std::io::Write> TrajectoryCsv<W> {
+    /// A writer into `out`, holding at most 64 KiB before it writes them on.
+    pub fn new(out: W) -> Self {
+        TrajectoryCsv {
+            out: csv::WriterBuilder::new()
+                .has_headers(false)
+                .buffer_capacity(1 << 16)
+                .from_writer(out),
+            header_written: false,
+        }
     }
+
+    /// Write one sample (after the header, when it is the first).
+    pub fn row(&mut self, row: &Row<'_>) -> csv::Result<()> {
+        if !self.header_written {
+            let states = (1..=row.controller.len()).map(|k| format!("xc{k}"));
+            let header: Vec<String> = ["t", "q1", "q2"]
+                .into_iter()
+                .map(String::from)
+                .chain(states)
+                .chain(["u", "u_applied"].into_iter().map(String::from))
+                .collect();
+            self.out.write_record(&header)?;
+            self.header_written = true;
+        }
+        self.out.serialize(SampleRow {
+            t: Number(row.t),
+            q1: Number(row.body[0]),
+            q2: Number(row.body[1]),
+            controller: States(row.controller),
+            u: Number(row.command),
+            u_applied: Number(row.applied),
+        })
+    }
+
+    /// Write out what is held.
+    pub fn flush(&mut self) -> std::io::Result<()> {
+        self.out.flush()
+    }
+}
+
+/// The samples of a trajectory in the JSON: one array per signal.
+#[derive(Serialize)]
+struct Samples<'a> {
+    controller_states: Vec<Vec<f64>>,
+    q1: Vec<f64>,
+    q2: Vec<f64>,
+    t: &'a [f64],
+    u: &'a [f64],
+    u_applied: &'a [f64],
+}
+
+/// A trajectory and its run's metrics in the JSON; the fields are in alphabetical order, the
+/// order of the keys in the document.
+#[derive(Serialize)]
+struct TrajectoryDocument<'a> {
+    ast: Option<f64>,
+    chattering: f64,
+    dt: f64,
+    end_time: f64,
+    energy: Option<f64>,
+    horizon: f64,
+    id: &'static str,
+    outcome: &'static str,
+    params: BTreeMap<&'static str, f64>,
+    peak_command: f64,
+    peak_u: f64,
+    q10: f64,
+    q20: f64,
+    samples: Samples<'a>,
+    version: &'static str,
 }
 
 /// A trajectory and its run's metrics as JSON.
@@ -329,40 +497,35 @@ pub fn trajectory_json(
                 .collect()
         })
         .collect();
-    let params: serde_json::Map<String, serde_json::Value> = law
-        .params()
-        .iter()
-        .map(|(k, v)| (k.to_string(), json!(v)))
-        .collect();
-    let doc = json!({
-        "id": law.id().as_str(),
-        "params": params,
-        "q10": run.q10,
-        "q20": run.q20,
-        "dt": config.dt,
-        "horizon": config.horizon,
-        "version": naive_control::VERSION,
-        "outcome": run.outcome.name(),
-        "ast": run.ast(),
-        "energy": run.energy,
-        "peak_u": run.peak_applied,
-        "peak_command": run.peak_command,
-        "chattering": run.chattering,
-        "end_time": run.end_time,
-        "samples": {
-            "t": trajectory.t,
-            "q1": trajectory.body.iter().map(|b| b[0]).collect::<Vec<_>>(),
-            "q2": trajectory.body.iter().map(|b| b[1]).collect::<Vec<_>>(),
-            "controller_states": states,
-            "u": trajectory.command,
-            "u_applied": trajectory.applied,
-        }
-    });
-    Ok(serde_json::to_string_pretty(&doc)? + "\n")
+    let document = TrajectoryDocument {
+        ast: run.ast(),
+        chattering: run.chattering,
+        dt: config.dt,
+        end_time: run.end_time,
+        energy: run.energy,
+        horizon: config.horizon,
+        id: law.id().as_str(),
+        outcome: run.outcome.name(),
+        params: law.params().iter().collect(),
+        peak_command: run.peak_command,
+        peak_u: run.peak_applied,
+        q10: run.q10,
+        q20: run.q20,
+        samples: Samples {
+            controller_states: states,
+            q1: trajectory.body.iter().map(|b| b[0]).collect(),
+            q2: trajectory.body.iter().map(|b| b[1]).collect(),
+            t: &trajectory.t,
+            u: &trajectory.command,
+            u_applied: &trajectory.applied,
+        },
+        version: naive_control::VERSION,
+    };
+    Ok(serde_json::to_string_pretty(&document)? + "\n")
 }
 
-/// A tuning as aligned text: the paper's tuning and the tuner's side by side, and the command
-/// that reproduces the tuned NAST.
+/// A tuning as text: the paper's tuning and the tuner's side by side, and the command that
+/// reproduces the tuned NAST.
 pub fn tune_table(result: &TuneResult) -> String {
     let mut out = String::new();
     let _ = writeln!(
@@ -375,59 +538,59 @@ pub fn tune_table(result: &TuneResult) -> String {
         result.seed,
         result.free.join(", ")
     );
-    let _ = writeln!(out, "{:<16} {:>20} {:>20}", "", "paper", "tuned");
+    let mut rows = table(&["", "paper", "tuned"], &[1, 2]);
+    let mut at_bounds = false;
     for name in &result.free {
         let value = |v: &naive_control::tuning::ParamValues| {
             v.get(name).map_or("—".to_string(), |x| format!("{x}"))
         };
         let mark = if result.at_bounds.contains(name) {
-            "  (on the end of its search range)"
+            at_bounds = true;
+            " *"
         } else {
             ""
         };
-        let _ = writeln!(
-            out,
-            "{:<16} {:>20} {:>20}{mark}",
-            name,
+        rows.add_row(vec![
+            name.to_string(),
             value(&result.baseline_params),
-            value(&result.params)
-        );
+            format!("{}{mark}", value(&result.params)),
+        ]);
     }
     let cell = |v: Option<f64>| v.map_or("—".to_string(), |x| format!("{x:.3}"));
-    let rows: [(&str, String, String); 4] = [
-        (
-            "NAST (s)",
-            cell(result.baseline.nast),
-            cell(result.tuned.nast),
+    let robust = |nast: Option<f64>, settled: usize, runs: usize| {
+        format!("{} ({settled}/{runs})", cell(nast))
+    };
+    rows.add_row(vec![
+        "NAST (s)".to_string(),
+        cell(result.baseline.nast),
+        cell(result.tuned.nast),
+    ]);
+    rows.add_row(vec![
+        "settled".to_string(),
+        format!("{}/20", result.baseline.settled),
+        format!("{}/20", result.tuned.settled),
+    ]);
+    rows.add_row(vec![
+        "energy".to_string(),
+        cell(result.baseline.energy),
+        cell(result.tuned.energy),
+    ]);
+    rows.add_row(vec![
+        "robust (s)".to_string(),
+        robust(
+            result.baseline.robust_nast,
+            result.baseline.robust_settled,
+            result.baseline.robust_runs,
         ),
-        (
-            "settled",
-            format!("{}/20", result.baseline.settled),
-            format!("{}/20", result.tuned.settled),
+        robust(
+            result.tuned.robust_nast,
+            result.tuned.robust_settled,
+            result.tuned.robust_runs,
         ),
-        (
-            "energy",
-            cell(result.baseline.energy),
-            cell(result.tuned.energy),
-        ),
-        (
-            "robust (s)",
-            format!(
-                "{} ({}/{})",
-                cell(result.baseline.robust_nast),
-                result.baseline.robust_settled,
-                result.baseline.robust_runs
-            ),
-            format!(
-                "{} ({}/{})",
-                cell(result.tuned.robust_nast),
-                result.tuned.robust_settled,
-                result.tuned.robust_runs
-            ),
-        ),
-    ];
-    for (label, paper, tuned) in rows {
-        let _ = writeln!(out, "{label:<16} {paper:>20} {tuned:>20}");
+    ]);
+    out.push_str(&lines(&rows));
+    if at_bounds {
+        out.push_str("*: on the end of its search range\n");
     }
     let _ = writeln!(out, "reproduce: {}", result.nominal_command());
     out

@@ -237,7 +237,7 @@ fn lists_flags_and_repeats_are_judged_not_dropped() {
         ),
         (
             &["sweep", "mass", "--controllers", "pd", "--values", "1,,2"],
-            &["--values '1,,2'", "item 2 of 3 is empty"],
+            &["'1,,2' for '--values", "item 2 of 3 is empty"],
         ),
         (
             &["nominal", "--controllers", "pd,,csmc"],

@@ -27,17 +27,17 @@ pub enum ConfigError {
     /// A value outside the range that keeps the law valid.
     #[error("{name} = {} is out of range: {allowed}", crate::params::format_number(*.value))]
     OutOfRange {
-        /// qualified parameter name, e.g. `pd.k1` or `dt`
+        /// qualified parameter name, e.g. `pd.k1`, or the setting's name, e.g. `dt`
         name: String,
         /// the offending value
         value: f64,
         /// the allowed range, in words
         allowed: String,
     },
-    /// A `--set` item or a number that does not parse.
+    /// An override, a list or a number that does not parse.
     #[error("malformed {what} '{text}': {reason}")]
     Malformed {
-        /// what was being parsed
+        /// what was being parsed, e.g. `override` or `values`
         what: &'static str,
         /// the text given
         text: String,
@@ -45,14 +45,18 @@ pub enum ConfigError {
         reason: String,
     },
     /// Work far beyond the machine: refused before it starts.
-    #[error("this would take up to {estimate}, more than the limit of {limit}: raise it with {flag}, or ask for less (a larger --dt, a shorter --horizon, fewer controllers or values)")]
+    #[error("this would take up to {estimate}, more than the limit of {limit}: raise it with {name}, or ask for less (a larger {step}, a shorter {horizon}, fewer controllers or values)")]
     TooMuchWork {
         /// the estimate, with its unit
         estimate: String,
         /// the limit, with its unit
         limit: String,
-        /// the flag that raises the limit
-        flag: &'static str,
+        /// the setting that raises the limit, e.g. `max_steps`
+        name: &'static str,
+        /// the setting of the integration step, `dt`
+        step: &'static str,
+        /// the setting of the simulated time, `horizon`
+        horizon: &'static str,
     },
     /// A file that cannot be read.
     #[error("cannot read {what} '{path}': {reason}")]
@@ -75,7 +79,7 @@ pub enum ConfigError {
     /// An output path that cannot be written as asked (checked before any work).
     #[error("{what} {path}: {reason}")]
     OutputPath {
-        /// the flag or role of the path, e.g. `--out`
+        /// the role of the path, e.g. `output folder`
         what: &'static str,
         /// the path given
         path: String,

@@ -5,7 +5,8 @@
 //! config file, the tuner) and are checked against the table before any simulation runs.
 
 use crate::error::ConfigError;
-use serde::Serialize;
+use serde::ser::SerializeStruct;
+use serde::{Serialize, Serializer};
 use std::fmt;
 
 /// One end of an allowed interval.
@@ -19,8 +20,8 @@ pub enum Bound {
     Open(f64),
 }
 
-/// An allowed interval for a parameter value.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+/// An allowed interval for a parameter value; serialized as its text, e.g. `"(0, inf)"`.
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Interval {
     /// lower end
     pub lo: Bound,
@@ -86,8 +87,15 @@ impl fmt::Display for Interval {
     }
 }
 
-/// The declaration of one tuning parameter.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+impl Serialize for Interval {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.collect_str(self)
+    }
+}
+
+/// The declaration of one tuning parameter. It serializes with `allowed` as
+/// [`ParamSpec::allowed_text`], e.g. `"an integer in [1, inf)"`.
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ParamSpec {
     /// name used by `--set ID.NAME=VALUE`, configs and JSON
     pub name: &'static str,
@@ -208,6 +216,19 @@ impl ParamSpec {
         } else {
             format!("{}", self.allowed)
         }
+    }
+}
+
+impl Serialize for ParamSpec {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let mut spec = serializer.serialize_struct("ParamSpec", 6)?;
+        spec.serialize_field("name", self.name)?;
+        spec.serialize_field("nominal", &self.nominal)?;
+        spec.serialize_field("allowed", &self.allowed_text())?;
+        spec.serialize_field("integer", &self.integer)?;
+        spec.serialize_field("doc", self.doc)?;
+        spec.serialize_field("search", &self.search)?;
+        spec.end()
     }
 }
 
@@ -370,6 +391,21 @@ mod tests {
             p.set("k9", 1.0),
             Err(ConfigError::UnknownParameter { .. })
         ));
+    }
+
+    #[test]
+    fn specs_serialize_with_the_range_in_words() {
+        let json = serde_json::to_value(SPECS).unwrap();
+        assert_eq!(json[0]["allowed"], "(0, inf)");
+        assert_eq!(json[1]["allowed"], "an integer in [0, inf)");
+        assert_eq!(json[1]["integer"], true);
+        assert!(json[0]["search"].is_null());
+        let tuned = serde_json::to_value(SPECS[0].tuned_log(0.1, 10.0)).unwrap();
+        assert_eq!(
+            tuned["search"],
+            serde_json::json!({"lo": 0.1, "hi": 10.0, "log": true})
+        );
+        assert_eq!(serde_json::to_value(Interval::UNIT_OPEN).unwrap(), "(0, 1)");
     }
 
     #[test]

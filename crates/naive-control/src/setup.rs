@@ -23,7 +23,7 @@ impl std::str::FromStr for Override {
     /// parameter name and range when the controller is built.
     fn from_str(text: &str) -> Result<Self, ConfigError> {
         let malformed = |reason: &str| ConfigError::Malformed {
-            what: "--set item",
+            what: "override",
             text: text.to_string(),
             reason: reason.to_string(),
         };
@@ -66,7 +66,7 @@ pub fn parse_controller_list_or(
         return Ok(default.to_vec());
     };
     let mut ids = Vec::new();
-    for item in list_items("--controllers", list)? {
+    for item in list_items("controllers", list)? {
         let id: ControllerId = item.parse()?;
         if !ids.contains(&id) {
             ids.push(id);
@@ -105,7 +105,7 @@ pub fn check_no_repeats(overrides: &[Override]) -> Result<(), ConfigError> {
             .find(|p| p.controller == o.controller && p.param == o.param)
         {
             return Err(ConfigError::Malformed {
-                what: "--set item",
+                what: "override",
                 text: format!(
                     "{}.{}={}",
                     o.controller,
@@ -132,7 +132,7 @@ pub fn build_controllers(
 ) -> Result<Vec<AnyController>, ConfigError> {
     if let Some(stray) = overrides.iter().find(|o| !ids.contains(&o.controller)) {
         return Err(ConfigError::Malformed {
-            what: "--set item",
+            what: "override",
             text: format!("{}.{}={}", stray.controller, stray.param, stray.value),
             reason: format!(
                 "controller '{}' is not among the selected controllers",

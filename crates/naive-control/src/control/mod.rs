@@ -252,7 +252,7 @@ impl AnyController {
     pub fn with_integrator(mut self, gain: f64) -> Result<Self, ConfigError> {
         if !(gain.is_finite() && gain >= 0.0) {
             return Err(ConfigError::OutOfRange {
-                name: "--integrator".into(),
+                name: "integrator".into(),
                 value: gain,
                 allowed: "[0, inf): the ad hoc integrator's gain k_I".into(),
             });

@@ -9,6 +9,53 @@ use crate::metrics::{StepInfo, CHATTER_FLAG_PER_SECOND};
 use crate::sim::{Outcome, RunResult};
 use serde::Serialize;
 use std::collections::BTreeMap;
+use std::fmt;
+
+/// How a run ended, without its times: the `outcome` of a [`RunRecord`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RunOutcome {
+    /// settled inside the circle early enough to count
+    Settled,
+    /// neither settled nor diverged by the end of the run
+    NotSettled,
+    /// left the divergence ball or became non-finite
+    Diverged,
+}
+
+impl RunOutcome {
+    /// `settled`, `not_settled` or `diverged`: the name in the JSON and CSV.
+    pub fn name(self) -> &'static str {
+        match self {
+            RunOutcome::Settled => "settled",
+            RunOutcome::NotSettled => "not_settled",
+            RunOutcome::Diverged => "diverged",
+        }
+    }
+}
+
+impl From<&Outcome> for RunOutcome {
+    fn from(outcome: &Outcome) -> Self {
+        match outcome {
+            Outcome::Settled { .. } => RunOutcome::Settled,
+            Outcome::NotSettled { .. } => RunOutcome::NotSettled,
+            Outcome::Diverged { .. } => RunOutcome::Diverged,
+        }
+    }
+}
+
+impl fmt::Display for RunOutcome {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Compares with the name (`outcome == "not_settled"`).
+impl PartialEq<&str> for RunOutcome {
+    fn eq(&self, name: &&str) -> bool {
+        self.name() == *name
+    }
+}
 
 /// One run as it appears in the JSON.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -20,7 +67,7 @@ pub struct RunRecord {
     /// achieved settling time, s (null unless settled)
     pub ast: Option<f64>,
     /// `settled`, `not_settled` or `diverged`
-    pub outcome: &'static str,
+    pub outcome: RunOutcome,
     /// time of divergence, s (diverged runs only)
     #[serde(skip_serializing_if = "Option::is_none")]
     pub diverged_at: Option<f64>,
@@ -59,7 +106,7 @@ impl From<&RunResult> for RunRecord {
             q10: r.q10,
             q20: r.q20,
             ast: r.ast(),
-            outcome: r.outcome.name(),
+            outcome: RunOutcome::from(&r.outcome),
             diverged_at: match r.outcome {
                 Outcome::Diverged { at } => Some(at),
                 _ => None,
@@ -232,4 +279,24 @@ impl StudyResult {
 
 fn controller_params(controller: &crate::control::AnyController) -> BTreeMap<&'static str, f64> {
     controller.params().iter().collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn outcomes_serialize_as_their_names() {
+        for (outcome, name) in [
+            (Outcome::Settled { at: 1.0 }, "settled"),
+            (Outcome::NotSettled { late_entry: None }, "not_settled"),
+            (Outcome::Diverged { at: 2.0 }, "diverged"),
+        ] {
+            let kind = RunOutcome::from(&outcome);
+            assert_eq!(kind.name(), outcome.name());
+            assert_eq!(serde_json::to_string(&kind).unwrap(), format!("\"{name}\""));
+            assert_eq!(kind.to_string(), name);
+            assert!(kind == name);
+        }
+    }
 }

@@ -337,21 +337,21 @@ impl TestId {
         };
         if values.is_some() && grid.is_empty() {
             return Err(ConfigError::Malformed {
-                what: "--values",
+                what: "values",
                 text: String::new(),
                 reason: format!("the grid of '{}' is empty", self.as_str()),
             });
         }
         if !self.has_grid() && values.is_some() {
             return Err(ConfigError::Malformed {
-                what: "--values",
+                what: "values",
                 text: listed(values),
                 reason: format!("the {} test has no grid", self.as_str()),
             });
         }
         if m0.is_some() && self != TestId::Appendage {
             return Err(ConfigError::Malformed {
-                what: "--m0",
+                what: "m0",
                 text: listed(m0),
                 reason: format!(
                     "only the appendage test takes --m0, not '{}'",
@@ -363,7 +363,7 @@ impl TestId {
             m0.map_or_else(|| Self::DEFAULT_APPENDAGE_MASSES.to_vec(), <[f64]>::to_vec);
         if masses.is_empty() {
             return Err(ConfigError::Malformed {
-                what: "--m0",
+                what: "m0",
                 text: String::new(),
                 reason: "no appendage mass given".into(),
             });

@@ -85,14 +85,18 @@ impl WorkLimits {
                     "{} steps, about an hour on two cores",
                     format_number(self.max_steps)
                 ),
-                flag: "--max-steps",
+                name: "max_steps",
+                step: "dt",
+                horizon: "horizon",
             });
         }
         if work.peak_bytes > self.max_bytes {
             return Err(ConfigError::TooMuchWork {
                 estimate: format!("{} of memory at once", gib(work.peak_bytes)),
                 limit: gib(self.max_bytes),
-                flag: "--max-memory",
+                name: "max_memory",
+                step: "dt",
+                horizon: "horizon",
             });
         }
         Ok(())
@@ -277,14 +281,14 @@ mod tests {
             ..WorkLimits::default()
         };
         let error = tight.check(&work).unwrap_err().to_string();
-        assert!(error.contains("--max-memory"), "{error}");
+        assert!(error.contains("with max_memory"), "{error}");
         let steps = WorkLimits {
             max_steps: 1e6,
             ..WorkLimits::default()
         };
         let error = steps.check(&work).unwrap_err().to_string();
         assert!(
-            error.contains("2e8 RK4 steps") && error.contains("--max-steps"),
+            error.contains("2e8 RK4 steps") && error.contains("with max_steps"),
             "{error}"
         );
     }

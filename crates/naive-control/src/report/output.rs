@@ -163,8 +163,8 @@ fn check_parent(what: &'static str, path: &Path) -> Result<(), ConfigError> {
 }
 
 /// Check, before any work, that the output file `path` can be written: its folder exists and
-/// accepts new files, and `path` is not a folder. `what` names the flag in the message (e.g.
-/// `--svg`).
+/// accepts new files, and `path` is not a folder. `what` is the caller's name for the path in
+/// the message (e.g. `figure`).
 pub fn check_output_file(what: &'static str, path: &Path) -> Result<(), ConfigError> {
     let Some(file) = normalized(path).filter(|_| !ends_with_separator(path)) else {
         return Err(refuse(what, path, "names a folder, not a file"));
@@ -181,7 +181,8 @@ pub fn check_output_file(what: &'static str, path: &Path) -> Result<(), ConfigEr
 
 /// Check, before any work, that the output folder `path` can be written into: its parent
 /// exists, and `path` is either missing (it will be created) or a folder (not a file, not a
-/// symbolic link) that accepts new files. `what` names the flag in the message (e.g. `--out`).
+/// symbolic link) that accepts new files. `what` is the caller's name for the path in the
+/// message (e.g. `output folder`).
 pub fn check_output_dir(what: &'static str, path: &Path) -> Result<(), ConfigError> {
     let Some(dir) = normalized(path) else {
         return Err(refuse(
@@ -309,26 +310,32 @@ mod tests {
         let missing = dir.path().join("missing");
 
         let message = |r: Result<(), ConfigError>| r.unwrap_err().to_string();
-        assert!(check_output_dir("--out", &missing).is_ok());
-        assert!(check_output_dir("--out", dir.path()).is_ok());
-        assert!(message(check_output_dir("--out", &file)).contains("is a file, not a folder"));
-        let deep = message(check_output_dir("--out", &missing.join("report")));
+        assert!(check_output_dir("output folder", &missing).is_ok());
+        assert!(check_output_dir("output folder", dir.path()).is_ok());
         assert!(
-            deep.starts_with("--out ") && deep.contains("does not exist"),
+            message(check_output_dir("output folder", &file)).contains("is a file, not a folder")
+        );
+        let deep = message(check_output_dir("output folder", &missing.join("report")));
+        assert!(
+            deep.starts_with("output folder ") && deep.contains("does not exist"),
             "{deep}"
         );
-        assert!(message(check_output_dir("--out", Path::new("."))).contains("name the folder"));
-        assert!(message(check_output_dir("--out", &file.join("x"))).contains("not a folder"));
-
-        assert!(check_output_file("--svg", &file).is_ok());
-        assert!(check_output_file("--svg", &missing).is_ok());
-        let svg = message(check_output_file("--svg", &missing.join("x.svg")));
         assert!(
-            svg.starts_with("--svg ") && svg.contains("does not exist"),
+            message(check_output_dir("output folder", Path::new("."))).contains("name the folder")
+        );
+        assert!(
+            message(check_output_dir("output folder", &file.join("x"))).contains("not a folder")
+        );
+
+        assert!(check_output_file("figure", &file).is_ok());
+        assert!(check_output_file("figure", &missing).is_ok());
+        let svg = message(check_output_file("figure", &missing.join("x.svg")));
+        assert!(
+            svg.starts_with("figure ") && svg.contains("does not exist"),
             "{svg}"
         );
-        assert!(message(check_output_file("--svg", dir.path())).contains("is a folder"));
-        assert!(message(check_output_file("--svg", &file.join(""))).contains("names a folder"));
+        assert!(message(check_output_file("figure", dir.path())).contains("is a folder"));
+        assert!(message(check_output_file("figure", &file.join(""))).contains("names a folder"));
         assert!(!missing.exists());
     }
 
@@ -341,7 +348,9 @@ mod tests {
         let link = dir.path().join("link");
         std::os::unix::fs::symlink(&real, &link).unwrap();
         for given in [link.clone(), link.join(""), link.join(".")] {
-            let err = check_output_dir("--out", &given).unwrap_err().to_string();
+            let err = check_output_dir("output folder", &given)
+                .unwrap_err()
+                .to_string();
             assert!(err.contains("symbolic link"), "{given:?}: {err}");
         }
     }

@@ -62,7 +62,7 @@ impl SearchSpace {
                         }
                     })?;
                     let range = spec.search.ok_or_else(|| ConfigError::Malformed {
-                        what: "--params",
+                        what: "params",
                         text: name.clone(),
                         reason: format!(
                             "{}.{} is fixed as in the paper, not tuned (tunable: {})",
@@ -73,7 +73,7 @@ impl SearchSpace {
                     })?;
                     if free.iter().any(|f: &FreeParameter| f.name == spec.name) {
                         return Err(ConfigError::Malformed {
-                            what: "--params",
+                            what: "params",
                             text: name.clone(),
                             reason: "named twice".into(),
                         });
@@ -89,7 +89,7 @@ impl SearchSpace {
         };
         if free.is_empty() {
             return Err(ConfigError::Malformed {
-                what: "--params",
+                what: "params",
                 text: String::new(),
                 reason: format!("{} has no parameter to tune", id.as_str()),
             });
