@@ -59,7 +59,7 @@ fn main() {
             let c = &result.controllers[0];
             let mut sums = [0u64; 4];
             for run in c.points.iter().flat_map(|p| &p.runs) {
-                match (run.outcome, run.ast) {
+                match (run.outcome.name(), run.ast) {
                     ("settled", Some(ast)) => {
                         let before = ((ast * steps_per_second) as u64).min(run.steps);
                         sums[0] += before;
