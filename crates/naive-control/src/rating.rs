@@ -28,9 +28,14 @@
 //! zone) takes the mean of the tests' grade points (E = 4 … VP = 0), rounded to the nearest
 //! grade, halves down. The thresholds are fields of [`RatingRule`], so a user can apply their
 //! own.
+//!
+//! Table 3 (disturbance rejection and command following) has its own rule, written out with its
+//! reasons in `report/table3.rs`; its thresholds are the fields of [`ResponseRule`], and its
+//! Integrator Added column uses the phrases of [`IntegratorEffect`].
 
 use crate::experiment::ControllerResult;
-use serde::{Deserialize, Serialize};
+use crate::metrics::StepInfo;
+use serde::{Deserialize, Serialize, Serializer};
 use std::fmt;
 
 /// A grade of the paper's scale.
@@ -210,6 +215,142 @@ impl RatingRule {
     }
 }
 
+/// The thresholds of Table 3's rule (the rule and its reasons: `report/table3.rs`).
+///
+/// A run's steady-state error `e` is the peak `|q1 − r|` over the last 20 % of the horizon;
+/// `A` is the disturbance's height or amplitude.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ResponseRule {
+    /// `e` at or below which a run cancels the disturbance (default: `0.01`, the settling
+    /// radius)
+    pub cancelled_error: f64,
+    /// `e / A` at or below which a run is bounded (default: `5`)
+    pub bounded_ratio: f64,
+    /// mean `e / A` of the bounded runs allowed for G (default: `1`)
+    pub good_mean_ratio: f64,
+    /// share of bounded runs needed for P (default: `0.5`)
+    pub poor_bounded_share: f64,
+    /// overshoot of the step response allowed for E, % (default: `5`)
+    pub excellent_overshoot: f64,
+    /// 2 % settling time of the step response allowed for E, s (default: `5`)
+    pub excellent_settling_time: f64,
+    /// overshoot allowed for G, % (default: `20`)
+    pub good_overshoot: f64,
+    /// 2 % settling time allowed for G, s (default: `15`)
+    pub good_settling_time: f64,
+    /// `e` of a step response that does not settle at or below which it is P (default: `0.5`)
+    pub poor_step_error: f64,
+}
+
+impl Default for ResponseRule {
+    fn default() -> Self {
+        ResponseRule {
+            cancelled_error: 0.01,
+            bounded_ratio: 5.0,
+            good_mean_ratio: 1.0,
+            poor_bounded_share: 0.5,
+            excellent_overshoot: 5.0,
+            excellent_settling_time: 5.0,
+            good_overshoot: 20.0,
+            good_settling_time: 15.0,
+            poor_step_error: 0.5,
+        }
+    }
+}
+
+impl ResponseRule {
+    /// Whether a steady-state error `e` cancels the disturbance.
+    pub fn cancels(&self, e: f64) -> bool {
+        e <= self.cancelled_error
+    }
+
+    /// Whether a steady-state error `e` under a signal of size `size` is bounded.
+    pub fn bounded(&self, e: f64, size: f64) -> bool {
+        e <= self.bounded_ratio * size
+    }
+
+    /// The grade of a disturbance sweep of `runs` runs, `cancelled` of them cancelling it and
+    /// `bounded` bounded, with `mean_ratio` the mean `e / A` of the bounded runs.
+    pub fn rejection_grade(
+        &self,
+        runs: usize,
+        cancelled: usize,
+        bounded: usize,
+        mean_ratio: Option<f64>,
+    ) -> Grade {
+        if runs > 0 && cancelled == runs {
+            Grade::E
+        } else if bounded == runs && mean_ratio.is_some_and(|m| m <= self.good_mean_ratio) {
+            Grade::G
+        } else if bounded == runs {
+            Grade::F
+        } else if bounded as f64 >= self.poor_bounded_share * runs as f64 {
+            Grade::P
+        } else {
+            Grade::VP
+        }
+    }
+
+    /// The grade of the unit step response: whether it `settled`, its figures and its
+    /// steady-state error.
+    pub fn step_grade(&self, settled: bool, info: Option<StepInfo>, error: Option<f64>) -> Grade {
+        let within = |overshoot: f64, time: f64| {
+            info.is_some_and(|i| i.overshoot <= overshoot && i.settling_time <= time)
+        };
+        if settled && within(self.excellent_overshoot, self.excellent_settling_time) {
+            Grade::E
+        } else if settled && within(self.good_overshoot, self.good_settling_time) {
+            Grade::G
+        } else if settled {
+            Grade::F
+        } else if error.is_some_and(|e| e.is_finite() && e <= self.poor_step_error) {
+            Grade::P
+        } else {
+            Grade::VP
+        }
+    }
+}
+
+/// What adding integral action does (Table 3's Integrator Added column, in the paper's words).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum IntegratorEffect {
+    /// the controller already cancels every step disturbance
+    NotRequired,
+    /// the integral version cancels more, and stays robust
+    Improves,
+    /// the integral version cancels more, at a cost in robustness
+    ImprovesButRobustnessDegrades,
+    /// the integral version cancels no more and winds up
+    GoesUnstable,
+    /// neither better nor unstable
+    NoImprovement,
+}
+
+impl IntegratorEffect {
+    /// The paper's phrase.
+    pub const fn as_str(self) -> &'static str {
+        match self {
+            IntegratorEffect::NotRequired => "Not required",
+            IntegratorEffect::Improves => "Improves",
+            IntegratorEffect::ImprovesButRobustnessDegrades => "Improves but robustness degrades",
+            IntegratorEffect::GoesUnstable => "Goes unstable",
+            IntegratorEffect::NoImprovement => "No improvement",
+        }
+    }
+}
+
+impl fmt::Display for IntegratorEffect {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl Serialize for IntegratorEffect {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_str(self.as_str())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -237,5 +378,33 @@ mod tests {
         assert_eq!(Grade::mean(&[]), None);
         assert_eq!(Grade::VP.lower(), Grade::VP);
         assert_eq!(Grade::parse("VP"), Some(Grade::VP));
+    }
+
+    #[test]
+    fn response_grades_follow_the_written_rule() {
+        let r = ResponseRule::default();
+        assert_eq!(r.rejection_grade(60, 60, 60, Some(0.0)), Grade::E);
+        assert_eq!(r.rejection_grade(60, 10, 60, Some(1.0)), Grade::G);
+        assert_eq!(r.rejection_grade(60, 10, 60, Some(1.5)), Grade::F);
+        assert_eq!(r.rejection_grade(60, 0, 30, Some(0.5)), Grade::P);
+        assert_eq!(r.rejection_grade(60, 0, 29, Some(0.5)), Grade::VP);
+        assert_eq!(r.rejection_grade(0, 0, 0, None), Grade::F);
+        assert!(r.cancels(0.01) && !r.cancels(0.011));
+        assert!(r.bounded(2.5, 0.5) && !r.bounded(2.6, 0.5));
+        assert_eq!(r.step_grade(false, None, Some(0.5)), Grade::P);
+        assert_eq!(r.step_grade(false, None, Some(f64::INFINITY)), Grade::VP);
+        assert_eq!(r.step_grade(true, None, None), Grade::F);
+    }
+
+    #[test]
+    fn integrator_effects_print_the_papers_phrases() {
+        assert_eq!(
+            IntegratorEffect::ImprovesButRobustnessDegrades.to_string(),
+            "Improves but robustness degrades"
+        );
+        assert_eq!(
+            serde_json::to_string(&IntegratorEffect::NotRequired).unwrap(),
+            "\"Not required\""
+        );
     }
 }

@@ -25,11 +25,3 @@ pub fn ensure_registered() -> Result<(), OutputError> {
         })
     }
 }
-
-/// A plotting failure on `path`, as a typed error.
-pub(crate) fn plot_error(path: &std::path::Path, e: impl std::fmt::Display) -> OutputError {
-    OutputError::Plot {
-        path: path.display().to_string(),
-        reason: e.to_string(),
-    }
-}

@@ -1,34 +1,43 @@
-//! Reports: Table 1, phase portraits and the `reproduce` command's output folder.
+//! Reports: the `reproduce` command's output folder, its tables and its figures.
 //!
-//! `reproduce` is a list of [`Section`]s, each running its study and writing its files; the
-//! folder's `index.md` lists what each section wrote. Later studies (Table 2, Table 3, tuning)
-//! add sections without touching the ones that exist.
+//! `reproduce` is a list of [`Section`]s, each a plan of its simulations, a run step that
+//! returns its data and a render step that writes its files from that data ([`section`]); the
+//! folder's `index.md` lists what each section wrote.
 //!
 //! The report is built in a staging folder beside the output folder and swapped in whole at the
 //! end ([`staged`]), so the output folder always holds one complete report, old or new, even if
 //! the run is killed or fails half-way. `index.md` is written last and names every file.
 
 mod font;
+mod frame;
+pub mod measured;
+pub mod nominal;
 pub mod output;
 pub mod paper;
 pub mod phase;
+pub mod response;
+pub mod response_figures;
 pub mod response_plot;
+pub mod section;
+pub mod stabilization;
 pub mod staged;
 pub mod sweep_plot;
 pub mod table1;
 pub mod table2;
 pub mod table3;
+mod text_form;
 pub mod trajectory_plot;
 pub mod tuning;
 
-use crate::control::{AnyController, ControllerId};
+pub use nominal::{NominalSection, PHASE_FIGURES};
+pub use section::{Section, SectionSteps};
+pub use stabilization::StabilizationSection;
+
+use crate::control::ControllerId;
 use crate::error::{ConfigError, OutputError};
-use crate::experiment::suite::TestId;
-use crate::experiment::{run_steps, run_study_with_progress, Study, Work, INITIAL_COUNT};
+use crate::experiment::Work;
 use crate::sim::SimConfig;
-use phase::{draw_phase_figure, record_portraits, PhasePortrait};
 use std::path::{Path, PathBuf};
-use table1::Table1;
 
 /// Settings of a `reproduce` run.
 #[derive(Debug, Clone)]
@@ -65,23 +74,6 @@ pub struct SectionSummary {
     pub summary: String,
     /// what to show on the console (e.g. the regenerated table), if anything
     pub display: Option<String>,
-}
-
-/// A part of the report.
-pub trait Section: Sync {
-    /// The section's title.
-    fn title(&self) -> &'static str;
-    /// How many simulation runs it makes with `options` (for progress).
-    fn run_count(&self, options: &ReproduceOptions) -> usize;
-    /// An upper bound on its cost (see [`crate::experiment::Work`]), checked before anything
-    /// runs.
-    fn work(&self, options: &ReproduceOptions) -> Result<Work, ConfigError>;
-    /// Run its studies and write its files.
-    fn write(
-        &self,
-        options: &ReproduceOptions,
-        on_run: &(dyn Fn() + Sync),
-    ) -> Result<SectionSummary, OutputError>;
 }
 
 /// The sections of the report, in order.
@@ -165,190 +157,28 @@ pub fn reproduce(
     for section in sections() {
         summaries.push(section.write(&staged_options, on_run)?);
     }
+    let index = index_markdown(options, &summaries);
+    output::write_atomic(&stage.path().join("index.md"), index.as_bytes())?;
+    stage.commit()?;
+    Ok(summaries)
+}
+
+/// The report's `index.md`: the run settings, then each section's summary and files.
+fn index_markdown(options: &ReproduceOptions, summaries: &[SectionSummary]) -> String {
     let mut index = format!("{INDEX_HEADING}\n\n");
     index.push_str(&format!(
         "Reproduction of Rao & Bernstein, \"Naive Control of the Double Integrator\" (IEEE Control Systems Magazine, 2001), by naive-control {}. \
          RK4 with dt = {} s, horizon {} s. Every number here comes from a simulation run by this command.\n\n",
         crate::VERSION, options.config.dt, options.config.horizon
     ));
-    for s in &summaries {
+    for s in summaries {
         index.push_str(&format!("## {}\n\n{}\n\n", s.title, s.summary));
         for (file, what) in &s.files {
             index.push_str(&format!("- [`{file}`]({file}) — {what}\n"));
         }
         index.push('\n');
     }
-    output::write_atomic(&stage.path().join("index.md"), index.as_bytes())?;
-    stage.commit()?;
-    Ok(summaries)
-}
-
-/// The grouping of the nominal phase portraits into the report's three figures.
-pub const PHASE_FIGURES: [(&str, &[ControllerId]); 3] = [
-    (
-        "fig1-phase-portraits.svg",
-        &[
-            ControllerId::Pd,
-            ControllerId::LqgFullState,
-            ControllerId::LqgOutput,
-            ControllerId::MinimumTime,
-        ],
-    ),
-    (
-        "fig2-phase-portraits.svg",
-        &[
-            ControllerId::MinimumEnergyOpenLoop,
-            ControllerId::MinimumEnergyClosedLoop,
-            ControllerId::Saturation,
-            ControllerId::TrapDoor,
-        ],
-    ),
-    (
-        "fig3-phase-portraits.svg",
-        &[
-            ControllerId::DiscontinuousSlidingMode,
-            ControllerId::ContinuousSlidingMode,
-            ControllerId::Homogeneous,
-            ControllerId::DirectAdaptive,
-            ControllerId::Universal,
-        ],
-    ),
-];
-
-/// Table 1 and Figs. 1–3: the nominal study.
-pub struct NominalSection;
-
-fn nominal_controllers() -> Result<Vec<AnyController>, OutputError> {
-    table1_controllers().map_err(|e| OutputError::Serialize {
-        what: "the paper's controllers".into(),
-        reason: e.to_string(),
-    })
-}
-
-fn table1_controllers() -> Result<Vec<AnyController>, ConfigError> {
-    ControllerId::TABLE1
-        .iter()
-        .map(|id| id.build_nominal())
-        .collect()
-}
-
-/// The suite's controllers: those of [`ControllerId::SUITE`] among the paper's thirteen.
-fn suite_controllers() -> Result<Vec<AnyController>, ConfigError> {
-    Ok(table1_controllers()?
-        .into_iter()
-        .filter(|c| ControllerId::SUITE.contains(&c.id()))
-        .collect())
-}
-
-impl Section for NominalSection {
-    fn title(&self) -> &'static str {
-        "Nominal performance: Table 1 and Figs. 1–3"
-    }
-
-    fn run_count(&self, _options: &ReproduceOptions) -> usize {
-        // the study, the same at dt/2, and the portraits
-        3 * ControllerId::TABLE1.len() * crate::experiment::INITIAL_COUNT
-    }
-
-    fn work(&self, options: &ReproduceOptions) -> Result<Work, ConfigError> {
-        let controllers = table1_controllers()?;
-        let half_config = SimConfig {
-            dt: options.config.dt / 2.0,
-            ..options.config
-        };
-        let portraits: f64 = controllers
-            .iter()
-            .map(|c| INITIAL_COUNT as f64 * run_steps(c, &options.config))
-            .sum();
-        Ok(Study::nominal(controllers.clone(), options.config)
-            .work()?
-            .then(Study::nominal(controllers, half_config).work()?)
-            .then(Work {
-                steps: portraits,
-                peak_bytes: 0.0,
-            }))
-    }
-
-    fn write(
-        &self,
-        options: &ReproduceOptions,
-        on_run: &(dyn Fn() + Sync),
-    ) -> Result<SectionSummary, OutputError> {
-        let controllers = nominal_controllers()?;
-        let study = Study::nominal(controllers.clone(), options.config);
-        let result = run_study_with_progress(&study, on_run);
-        let half_config = SimConfig {
-            dt: options.config.dt / 2.0,
-            ..options.config
-        };
-        let half =
-            run_study_with_progress(&Study::nominal(controllers.clone(), half_config), on_run);
-        let table = Table1::build(&result, Some(&half));
-        let dir = &options.out_dir;
-        let markdown = table.to_markdown();
-        output::write_atomic(&dir.join("table1.md"), markdown.as_bytes())?;
-        output::write_json(&dir.join("table1.json"), &table)?;
-        output::write_json(&dir.join("nominal.json"), &result)?;
-
-        let portraits = record_portraits(&controllers, &options.config);
-        for _ in 0..portraits.len() * crate::experiment::INITIAL_COUNT {
-            on_run();
-        }
-        let mut files = vec![
-            (
-                "table1.md".to_string(),
-                "Table 1, ours next to the paper's, differences explained".to_string(),
-            ),
-            ("table1.json".to_string(), "the same as data".to_string()),
-            (
-                "nominal.json".to_string(),
-                "the nominal study, every run (SPEC §5)".to_string(),
-            ),
-        ];
-        for (k, (file, ids)) in PHASE_FIGURES.iter().enumerate() {
-            let chosen: Vec<&PhasePortrait> = ids
-                .iter()
-                .filter_map(|id| portraits.iter().find(|p| p.id == *id))
-                .collect();
-            draw_phase_figure(
-                &dir.join(file),
-                &format!(
-                    "Fig. {} — nominal phase portraits (20 initial conditions on |q| = 5)",
-                    k + 1
-                ),
-                &chosen,
-            )?;
-            files.push((
-                file.to_string(),
-                format!(
-                    "phase portraits of {}",
-                    ids.iter()
-                        .map(|i| i.as_str())
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                ),
-            ));
-        }
-        let converged = table
-            .rows
-            .iter()
-            .filter(|r| r.converged == Some(true))
-            .count();
-        let summary = format!(
-            "{} of {} Table 1 values (NAST and maximum energy) agree with the paper within {:.0} %; {} of {} NASTs are converged (dt vs dt/2). See `table1.md` for each difference and its cause.",
-            table.agreements,
-            table.compared,
-            100.0 * table.tolerance,
-            converged,
-            table.rows.len()
-        );
-        Ok(SectionSummary {
-            title: self.title().to_string(),
-            files,
-            summary,
-            display: Some(markdown),
-        })
-    }
+    index
 }
 
 /// The default output folder of `reproduce`.
@@ -356,146 +186,60 @@ pub fn default_out_dir() -> &'static Path {
     Path::new("report")
 }
 
-/// Table 2 and Figs. 4–8: the off-nominal stabilization suite.
-pub struct StabilizationSection;
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use section::Cost;
+    use std::sync::atomic::{AtomicUsize, Ordering};
 
-/// The file name and title of each test's degradation plot.
-fn sweep_figure(test: TestId) -> (String, String) {
-    let stem = match test.paper_figure() {
-        Some(fig) => format!("{}-{}", fig.replace("Fig. ", "fig"), test.as_str()),
-        None => test.as_str().to_string(),
-    };
-    let title = match test.paper_figure() {
-        Some(fig) => format!("{fig} — NAST under {}", test.parameter_label()),
-        None => format!("NAST under {}", test.parameter_label()),
-    };
-    (stem, title)
-}
-
-impl Section for StabilizationSection {
-    fn title(&self) -> &'static str {
-        "Off-nominal stabilization: Table 2 and Figs. 4–8"
-    }
-
-    fn run_count(&self, _options: &ReproduceOptions) -> usize {
-        let per_point = ControllerId::SUITE.len() * crate::experiment::INITIAL_COUNT;
-        let points: usize = TestId::ALL
-            .iter()
-            .map(|t| match t {
-                TestId::Relay => 1,
-                TestId::Appendage => {
-                    t.default_grid().len() * TestId::DEFAULT_APPENDAGE_MASSES.len()
-                }
-                _ => t.default_grid().len(),
-            })
-            .sum();
-        per_point * (points + 1)
-    }
-
-    fn work(&self, options: &ReproduceOptions) -> Result<Work, ConfigError> {
-        let controllers = suite_controllers()?;
-        TestId::ALL.iter().try_fold(
-            Study::nominal(controllers.clone(), options.config).work()?,
-            |sum, test| {
-                let study = test.study(controllers.clone(), options.config, None, None, 0)?;
-                Ok(sum.then(study.work()?))
-            },
-        )
-    }
-
-    fn write(
-        &self,
+    /// The runs `section` counts for `options`, and the runs its run step reports.
+    fn counted_and_made<S: SectionSteps>(
+        section: &S,
         options: &ReproduceOptions,
-        on_run: &(dyn Fn() + Sync),
-    ) -> Result<SectionSummary, OutputError> {
-        let dir = &options.out_dir;
-        let controllers = suite_controllers().map_err(|e| OutputError::Serialize {
-            what: "the suite's controllers".into(),
-            reason: e.to_string(),
-        })?;
-        let nominal =
-            run_study_with_progress(&Study::nominal(controllers.clone(), options.config), on_run);
-        let mut sweeps = std::collections::BTreeMap::new();
-        let mut files = Vec::new();
-        for &test in TestId::ALL {
-            let study = test
-                .study(controllers.clone(), options.config, None, None, 0)
-                .map_err(|e| OutputError::Serialize {
-                    what: test.to_string(),
-                    reason: e.to_string(),
-                })?;
-            let result = run_study_with_progress(&study, on_run);
-            let json = format!("sweep-{}.json", test.as_str());
-            output::write_json(&dir.join(&json), &result)?;
-            files.push((
-                json,
-                format!("the {} sweep, every run (SPEC §5)", test.as_str()),
-            ));
-            if test != TestId::Relay {
-                let (stem, title) = sweep_figure(test);
-                let log_x = test == TestId::RateLimit;
-                if test == TestId::Appendage {
-                    for m0 in TestId::DEFAULT_APPENDAGE_MASSES {
-                        let file = format!("{stem}-m0-{m0}.svg");
-                        sweep_plot::draw_sweep(
-                            &dir.join(&file),
-                            &format!("{title}, appendage mass m0 = {m0}"),
-                            test.parameter_label(),
-                            &result,
-                            Some(("m0", m0)),
-                            false,
-                        )?;
-                        files.push((file, format!("NAST against k for m0 = {m0}")));
-                    }
-                } else {
-                    let file = format!("{stem}.svg");
-                    sweep_plot::draw_sweep(
-                        &dir.join(&file),
-                        &title,
-                        test.parameter_label(),
-                        &result,
-                        None,
-                        log_x,
-                    )?;
-                    files.push((file, format!("NAST against {}", test.parameter_label())));
-                }
-            }
-            sweeps.insert(test, result);
+    ) -> (usize, usize) {
+        let plan = section.plan(options).expect("the plan is valid");
+        let counted = section.parts(&plan).as_slice().run_count();
+        let made = AtomicUsize::new(0);
+        section
+            .run(&plan, &|| {
+                made.fetch_add(1, Ordering::Relaxed);
+            })
+            .expect("the runs succeed");
+        assert_eq!(Section::run_count(section, options), counted);
+        (counted, made.into_inner())
+    }
+
+    fn quick_options() -> ReproduceOptions {
+        ReproduceOptions {
+            config: SimConfig::new(0.01, 2.0).expect("valid settings"),
+            tune_budget: 18,
+            ..ReproduceOptions::new("unused")
         }
-        let table = table2::Table2::build(&nominal, &sweeps, crate::rating::RatingRule::default());
-        let markdown = table.to_markdown();
-        output::write_atomic(&dir.join("table2.md"), markdown.as_bytes())?;
-        output::write_json(&dir.join("table2.json"), &table)?;
-        files.insert(
-            0,
-            (
-                "table2.json".to_string(),
-                "the same as data, with every test's measurements".to_string(),
-            ),
-        );
-        files.insert(
-            0,
-            (
-                "table2.md".to_string(),
-                "Table 2, our ratings next to the paper's, disagreements explained".to_string(),
-            ),
-        );
-        let summary = format!(
-            "{} of {} Table 2 cells agree with the paper's letters ({} within one grade), by the written rule in `table2.md`.",
-            table.agreements, table.compared, table.within_one_grade
-        );
-        Ok(SectionSummary {
-            title: self.title().to_string(),
-            files,
-            summary,
-            display: Some(
-                markdown
-                    .lines()
-                    .take_while(|l| !l.starts_with("## The rule"))
-                    .collect::<Vec<_>>()
-                    .join("\n")
-                    + "\n",
-            ),
-        })
+    }
+
+    #[test]
+    fn each_section_makes_the_runs_it_counts() {
+        let options = quick_options();
+        let (counted, made) = counted_and_made(&NominalSection, &options);
+        assert_eq!((counted, made), (3 * 13 * 20, 3 * 13 * 20));
+        let (counted, made) = counted_and_made(&StabilizationSection, &options);
+        assert_eq!(made, counted);
+        let (counted, made) = counted_and_made(&table3::ResponseSection, &options);
+        assert_eq!(made, counted);
+        // a tuning may stop short of its budget
+        let (counted, made) = counted_and_made(&tuning::TuningSection, &options);
+        assert!(made <= counted && made > 0, "{made} of {counted}");
+    }
+
+    #[test]
+    fn the_report_work_sums_the_sections() {
+        let options = quick_options();
+        let total = reproduce_work(&options).expect("valid");
+        let steps: f64 = sections()
+            .iter()
+            .map(|s| s.work(&options).expect("valid").steps)
+            .sum();
+        assert_eq!(total.steps, steps);
+        assert!(steps > 0.0);
     }
 }

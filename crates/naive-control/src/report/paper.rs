@@ -2,6 +2,10 @@
 //! expected results: the paper has misprints (SPEC §2), and our figures come from our runs.
 
 use crate::control::ControllerId;
+use crate::rating::Grade::{self, E, F, G, P, VP};
+use crate::rating::IntegratorEffect::{
+    self, GoesUnstable, Improves, ImprovesButRobustnessDegrades, NotRequired,
+};
 
 /// A row of the paper's Table 1 numeric columns.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -62,30 +66,77 @@ pub const TABLE2_COLUMNS: [&str; 5] = [
 ];
 
 /// Table 2 as published: the paper's letters per controller, in the column order above.
-pub const TABLE2: &[(ControllerId, [&str; 5])] = &[
-    (ControllerId::Pd, ["G", "G", "G", "G", "F"]),
-    (ControllerId::LqgFullState, ["G", "G", "E", "G", "F"]),
-    (ControllerId::LqgOutput, ["P", "VP", "E", "P", "P"]),
-    (ControllerId::MinimumTime, ["F", "F", "VP", "G", "VP"]),
-    (
-        ControllerId::MinimumEnergyClosedLoop,
-        ["F", "F", "P", "P", "F"],
-    ),
-    (ControllerId::Saturation, ["G", "G", "G", "G", "G"]),
-    (ControllerId::TrapDoor, ["P", "P", "VP", "VP", "P"]),
-    (
-        ControllerId::DiscontinuousSlidingMode,
-        ["F", "G", "VP", "F", "F"],
-    ),
-    (
-        ControllerId::ContinuousSlidingMode,
-        ["G", "G", "F", "F", "G"],
-    ),
-    (ControllerId::Homogeneous, ["G", "G", "G", "F", "G"]),
-    (ControllerId::DirectAdaptive, ["P", "VP", "P", "VP", "F"]),
+pub const TABLE2: &[(ControllerId, [Grade; 5])] = &[
+    (ControllerId::Pd, [G, G, G, G, F]),
+    (ControllerId::LqgFullState, [G, G, E, G, F]),
+    (ControllerId::LqgOutput, [P, VP, E, P, P]),
+    (ControllerId::MinimumTime, [F, F, VP, G, VP]),
+    (ControllerId::MinimumEnergyClosedLoop, [F, F, P, P, F]),
+    (ControllerId::Saturation, [G, G, G, G, G]),
+    (ControllerId::TrapDoor, [P, P, VP, VP, P]),
+    (ControllerId::DiscontinuousSlidingMode, [F, G, VP, F, F]),
+    (ControllerId::ContinuousSlidingMode, [G, G, F, F, G]),
+    (ControllerId::Homogeneous, [G, G, G, F, G]),
+    (ControllerId::DirectAdaptive, [P, VP, P, VP, F]),
 ];
 
 /// The paper's Table 2 letters of a controller.
-pub fn table2_row(id: ControllerId) -> Option<[&'static str; 5]> {
+pub fn table2_row(id: ControllerId) -> Option<[Grade; 5]> {
     TABLE2.iter().find(|(c, _)| *c == id).map(|(_, l)| *l)
+}
+
+/// A row of the paper's Table 3 ("Performance summary for disturbance rejection and command
+/// following").
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PaperTable3Row {
+    /// controller
+    pub id: ControllerId,
+    /// the letters of Reject Step, Reject Sine and Follow Step
+    pub letters: [Grade; 3],
+    /// Integrator Added
+    pub integrator: IntegratorEffect,
+}
+
+/// Table 3 as published.
+pub const TABLE3: &[PaperTable3Row] = &[
+    row3(ControllerId::Pd, [G, F, F], Improves),
+    row3(ControllerId::LqgFullState, [F, F, F], Improves),
+    row3(ControllerId::LqgOutput, [P, P, P], Improves),
+    row3(ControllerId::MinimumTime, [E, E, E], NotRequired),
+    row3(
+        ControllerId::MinimumEnergyClosedLoop,
+        [F, P, G],
+        ImprovesButRobustnessDegrades,
+    ),
+    row3(ControllerId::Saturation, [VP, P, F], Improves),
+    row3(ControllerId::TrapDoor, [P, VP, VP], GoesUnstable),
+    row3(
+        ControllerId::DiscontinuousSlidingMode,
+        [VP, F, F],
+        ImprovesButRobustnessDegrades,
+    ),
+    row3(
+        ControllerId::ContinuousSlidingMode,
+        [P, F, G],
+        ImprovesButRobustnessDegrades,
+    ),
+    row3(ControllerId::Homogeneous, [F, F, F], Improves),
+    row3(ControllerId::DirectAdaptive, [E, E, VP], Improves),
+];
+
+const fn row3(
+    id: ControllerId,
+    letters: [Grade; 3],
+    integrator: IntegratorEffect,
+) -> PaperTable3Row {
+    PaperTable3Row {
+        id,
+        letters,
+        integrator,
+    }
+}
+
+/// The published Table 3 row of a controller.
+pub fn table3_row(id: ControllerId) -> Option<&'static PaperTable3Row> {
+    TABLE3.iter().find(|r| r.id == id)
 }

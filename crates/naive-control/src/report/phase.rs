@@ -1,7 +1,7 @@
 //! Phase portraits (Figs. 1–3): the 20 nominal trajectories of each controller in the
 //! `(q1, q2)` plane, with the circle of initial conditions and the settling circle.
 
-use super::font::{ensure_registered, plot_error, FAMILY};
+use super::frame::{chart, failed, legend, mesh, titled, write_svg, Area, Layout, Legend, Title};
 use crate::control::{AnyController, ControllerId};
 use crate::error::OutputError;
 use crate::experiment::{initial_conditions, run_observed};
@@ -9,6 +9,7 @@ use crate::plant::DoubleIntegrator;
 use crate::sim::{Observer, Outcome, Sample, SimConfig};
 use plotters::prelude::*;
 use rayon::prelude::*;
+use serde::Serialize;
 use std::path::Path;
 
 /// Points closer than this to the last kept one (in phase-plane units) are dropped, which keeps
@@ -56,7 +57,7 @@ impl PhasePathRecorder {
 }
 
 /// The trajectories of one controller from the 20 initial conditions.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PhasePortrait {
     /// controller
     pub id: ControllerId,
@@ -116,7 +117,6 @@ pub fn draw_phase_figure(
     title: &str,
     portraits: &[&PhasePortrait],
 ) -> Result<(), OutputError> {
-    ensure_registered()?;
     let (q1_max, q2_max) = portraits
         .iter()
         .flat_map(|p| p.paths.iter().flatten())
@@ -127,100 +127,97 @@ pub fn draw_phase_figure(
     let cols = if portraits.len() <= 4 { 2 } else { 3 };
     let rows = portraits.len().div_ceil(cols).max(1);
     let (panel_w, panel_h) = (560u32, 420u32);
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(
-            &mut svg,
-            (panel_w * cols as u32, panel_h * rows as u32 + 50),
-        )
-        .into_drawing_area();
-        root.fill(&WHITE).map_err(|e| plot_error(path, e))?;
-        let (header, body) = root.split_vertically(50);
-        header
-            .draw_text(
-                title,
-                &TextStyle::from((FAMILY, 22)).color(&BLACK),
-                (20, 14),
-            )
-            .map_err(|e| plot_error(path, e))?;
+    let size = (panel_w * cols as u32, panel_h * rows as u32 + 50);
+    write_svg(path, size, |root| {
+        let title = Title {
+            text: title,
+            size: 22,
+            at: (20, 14),
+            height: 50,
+        };
+        let body = titled(path, root, title)?;
         let panels = body.split_evenly((rows, cols));
         for (portrait, panel) in portraits.iter().zip(panels.iter()) {
-            let props = portrait.id.properties();
-            let settled = portrait
-                .outcomes
-                .iter()
-                .filter(|o| matches!(o, Outcome::Settled { .. }))
-                .count();
-            let nast = portrait
-                .outcomes
-                .iter()
-                .map(|o| o.ast())
-                .collect::<Option<Vec<f64>>>()
-                .and_then(|a| a.into_iter().reduce(f64::max));
-            let caption = match nast {
-                Some(nast) => format!("{} ({}) — NAST {nast:.2} s", props.name, portrait.id),
-                None => format!(
-                    "{} ({}) — {settled}/{} settle",
-                    props.name,
-                    portrait.id,
-                    portrait.outcomes.len()
-                ),
-            };
-            let mut chart = ChartBuilder::on(panel)
-                .caption(caption, (FAMILY, 16))
-                .margin(10)
-                .x_label_area_size(36)
-                .y_label_area_size(44)
-                .build_cartesian_2d(-xr..xr, -yr..yr)
-                .map_err(|e| plot_error(path, e))?;
-            chart
-                .configure_mesh()
-                .x_desc("q1 (position)")
-                .y_desc("q2 (velocity)")
-                .label_style((FAMILY, 12))
-                .axis_desc_style((FAMILY, 13))
-                .light_line_style(RGBColor(235, 235, 235))
-                .draw()
-                .map_err(|e| plot_error(path, e))?;
-            let circle = |r: f64| {
-                (0..=180).map(move |k| {
-                    let a = k as f64 / 180.0 * std::f64::consts::TAU;
-                    (r * a.cos(), r * a.sin())
-                })
-            };
-            chart
-                .draw_series(LineSeries::new(circle(5.0), RGBColor(170, 170, 170)))
-                .map_err(|e| plot_error(path, e))?;
-            for (k, trajectory) in portrait.paths.iter().enumerate() {
-                let color = HSLColor(k as f64 / portrait.paths.len() as f64, 0.75, 0.42);
-                for piece in clipped(trajectory, xr, yr) {
-                    chart
-                        .draw_series(LineSeries::new(piece, color.stroke_width(1)))
-                        .map_err(|e| plot_error(path, e))?;
-                }
-                if let Some(&start) = trajectory.first() {
-                    chart
-                        .draw_series(std::iter::once(Circle::new(start, 3, color.filled())))
-                        .map_err(|e| plot_error(path, e))?;
-                }
-            }
-            chart
-                .draw_series(LineSeries::new(circle(0.01), RED.stroke_width(2)))
-                .map_err(|e| plot_error(path, e))?
-                .label("settling circle |q| = 0.01")
-                .legend(|(x, y)| Circle::new((x + 8, y), 3, RED.stroke_width(2)));
-            chart
-                .configure_series_labels()
-                .label_font((FAMILY, 11))
-                .background_style(WHITE.mix(0.8))
-                .border_style(RGBColor(200, 200, 200))
-                .position(SeriesLabelPosition::LowerRight)
-                .draw()
-                .map_err(|e| plot_error(path, e))?;
+            draw_panel(path, panel, portrait, (xr, yr))?;
         }
-        root.present().map_err(|e| plot_error(path, e))?;
+        Ok(())
+    })
+}
+
+/// The caption of a portrait's panel: the controller and its NAST, or how many runs settle.
+fn panel_caption(portrait: &PhasePortrait) -> String {
+    let props = portrait.id.properties();
+    let settled = portrait
+        .outcomes
+        .iter()
+        .filter(|o| matches!(o, Outcome::Settled { .. }))
+        .count();
+    let nast = portrait
+        .outcomes
+        .iter()
+        .map(|o| o.ast())
+        .collect::<Option<Vec<f64>>>()
+        .and_then(|a| a.into_iter().reduce(f64::max));
+    match nast {
+        Some(nast) => format!("{} ({}) — NAST {nast:.2} s", props.name, portrait.id),
+        None => format!(
+            "{} ({}) — {settled}/{} settle",
+            props.name,
+            portrait.id,
+            portrait.outcomes.len()
+        ),
     }
-    super::output::write_atomic(path, svg.as_bytes())
+}
+
+/// Draw one portrait into `panel`, over `−xr..xr × −yr..yr`.
+fn draw_panel(
+    path: &Path,
+    panel: &Area<'_>,
+    portrait: &PhasePortrait,
+    (xr, yr): (f64, f64),
+) -> Result<(), OutputError> {
+    let caption = panel_caption(portrait);
+    let layout = Layout {
+        caption: Some((&caption, 16)),
+        margin: 10,
+        x_labels: 36,
+        y_labels: 44,
+    };
+    let mut chart = chart(path, panel, &layout, -xr..xr, -yr..yr)?;
+    mesh(path, &mut chart, "q1 (position)", "q2 (velocity)")?;
+    let circle = |r: f64| {
+        (0..=180).map(move |k| {
+            let a = k as f64 / 180.0 * std::f64::consts::TAU;
+            (r * a.cos(), r * a.sin())
+        })
+    };
+    chart
+        .draw_series(LineSeries::new(circle(5.0), RGBColor(170, 170, 170)))
+        .map_err(failed(path))?;
+    for (k, trajectory) in portrait.paths.iter().enumerate() {
+        let color = HSLColor(k as f64 / portrait.paths.len() as f64, 0.75, 0.42);
+        for piece in clipped(trajectory, xr, yr) {
+            chart
+                .draw_series(LineSeries::new(piece, color.stroke_width(1)))
+                .map_err(failed(path))?;
+        }
+        if let Some(&start) = trajectory.first() {
+            chart
+                .draw_series(std::iter::once(Circle::new(start, 3, color.filled())))
+                .map_err(failed(path))?;
+        }
+    }
+    chart
+        .draw_series(LineSeries::new(circle(0.01), RED.stroke_width(2)))
+        .map_err(failed(path))?
+        .label("settling circle |q| = 0.01")
+        .legend(|(x, y)| Circle::new((x + 8, y), 3, RED.stroke_width(2)));
+    let box_style = Legend {
+        font: 11,
+        opacity: 0.8,
+        ..Legend::at(SeriesLabelPosition::LowerRight)
+    };
+    legend(path, &mut chart, box_style)
 }
 
 #[cfg(test)]

@@ -1,13 +1,14 @@
 //! Time responses (Figs. 11–14 and the disturbance responses): one line per controller, its
 //! integral version dashed beside it (in the legend too), and the reference in black.
 
-use super::font::{ensure_registered, plot_error, FAMILY};
+use super::frame::{chart, failed, legend, mesh, write_svg, Layout, Legend};
 use crate::error::OutputError;
 use plotters::prelude::*;
+use serde::Serialize;
 use std::path::Path;
 
 /// One line of a response figure.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ResponseLine {
     /// legend text
     pub label: String,
@@ -36,7 +37,6 @@ pub fn draw_responses(
     lines: &[ResponseLine],
     reference: Option<&[(f64, f64)]>,
 ) -> Result<(), OutputError> {
-    ensure_registered()?;
     let all = lines
         .iter()
         .flat_map(|l| l.points.iter())
@@ -55,33 +55,22 @@ pub fn draw_responses(
     // keep runaway responses from flattening the others
     let (lo, hi) = (lo.max(-5.0), hi.min(5.0));
     let pad = ((hi - lo) * 0.06).max(1e-3);
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (900, 560)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| plot_error(path, e))?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, (FAMILY, 18))
-            .margin(14)
-            .x_label_area_size(44)
-            .y_label_area_size(56)
-            .build_cartesian_2d(0.0..t_hi, lo - pad..hi + pad)
-            .map_err(|e| plot_error(path, e))?;
-        chart
-            .configure_mesh()
-            .x_desc("t (s)")
-            .y_desc(y_label)
-            .label_style((FAMILY, 12))
-            .axis_desc_style((FAMILY, 13))
-            .light_line_style(RGBColor(235, 235, 235))
-            .draw()
-            .map_err(|e| plot_error(path, e))?;
+    let layout = Layout {
+        caption: Some((title, 18)),
+        margin: 14,
+        x_labels: 44,
+        y_labels: 56,
+    };
+    write_svg(path, (900, 560), |root| {
+        let mut chart = chart(path, root, &layout, 0.0..t_hi, lo - pad..hi + pad)?;
+        mesh(path, &mut chart, "t (s)", y_label)?;
         if let Some(reference) = reference {
             chart
                 .draw_series(LineSeries::new(
                     reference.iter().copied(),
                     BLACK.stroke_width(1),
                 ))
-                .map_err(|e| plot_error(path, e))?
+                .map_err(failed(path))?
                 .label("reference")
                 .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK));
         }
@@ -94,11 +83,11 @@ pub fn draw_responses(
             let series = if line.dashed {
                 chart
                     .draw_series(DashedLineSeries::new(clipped, 6, 4, color.stroke_width(2)))
-                    .map_err(|e| plot_error(path, e))?
+                    .map_err(failed(path))?
             } else {
                 chart
                     .draw_series(LineSeries::new(clipped, color.stroke_width(2)))
-                    .map_err(|e| plot_error(path, e))?
+                    .map_err(failed(path))?
             };
             // The legend's swatch is drawn as the line is: two dashes, or one stroke.
             let dashed = line.dashed;
@@ -110,15 +99,10 @@ pub fn draw_responses(
                     + PathElement::new(vec![(second_start, 0), (18, 0)], style)
             });
         }
-        chart
-            .configure_series_labels()
-            .label_font((FAMILY, 12))
-            .background_style(WHITE.mix(0.85))
-            .border_style(RGBColor(200, 200, 200))
-            .position(SeriesLabelPosition::LowerRight)
-            .draw()
-            .map_err(|e| plot_error(path, e))?;
-        root.present().map_err(|e| plot_error(path, e))?;
-    }
-    super::output::write_atomic(path, svg.as_bytes())
+        legend(
+            path,
+            &mut chart,
+            Legend::at(SeriesLabelPosition::LowerRight),
+        )
+    })
 }

@@ -3,9 +3,10 @@
 //! it settles from every initial condition, so a line ends (or has a gap) where it stops
 //! settling.
 
-use super::font::{ensure_registered, plot_error, FAMILY};
+use super::frame::{chart, failed, legend, mesh, plot_error, write_svg, Chart, Layout, Legend};
 use crate::error::OutputError;
-use crate::experiment::StudyResult;
+use crate::experiment::{PointResult, StudyResult};
+use plotters::coord::ranged1d::{Ranged, ValueFormatter};
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -27,7 +28,7 @@ const PALETTE: [RGBColor; 13] = [
 ];
 
 /// A distinct colour per controller.
-fn colour(k: usize, _n: usize) -> RGBColor {
+fn colour(k: usize) -> RGBColor {
     PALETTE[k % PALETTE.len()]
 }
 
@@ -40,8 +41,7 @@ pub fn draw_sweep(
     family: Option<(&str, f64)>,
     log_x: bool,
 ) -> Result<(), OutputError> {
-    ensure_registered()?;
-    let in_family = |p: &crate::experiment::PointResult| match (family, &p.family) {
+    let in_family = |p: &PointResult| match (family, &p.family) {
         (None, _) => true,
         (Some((k, v)), Some(f)) => f.get(k) == Some(&v),
         (Some(_), None) => false,
@@ -80,95 +80,100 @@ pub fn draw_sweep(
     } else {
         (x_hi - x_lo).max(1e-9) * 0.03
     };
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (900, 600)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| plot_error(path, e))?;
-        let mut builder = ChartBuilder::on(&root);
-        builder
-            .caption(title, (FAMILY, 18))
-            .margin(14)
-            .x_label_area_size(44)
-            .y_label_area_size(56)
-            .right_y_label_area_size(0);
-        let n = study.controllers.len();
-        macro_rules! draw_body {
-            ($chart:expr) => {{
-                let mut chart = $chart;
-                chart
-                    .configure_mesh()
-                    .x_desc(x_label)
-                    .y_desc("NAST (s) — drawn where all 20 runs settle")
-                    .label_style((FAMILY, 12))
-                    .axis_desc_style((FAMILY, 13))
-                    .light_line_style(RGBColor(235, 235, 235))
-                    .draw()
-                    .map_err(|e| plot_error(path, e))?;
-                for (k, c) in study.controllers.iter().enumerate() {
-                    let color = colour(k, n);
-                    let mut pieces: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
-                    let mut points: Vec<(f64, f64)> = c
-                        .points
-                        .iter()
-                        .filter(|p| in_family(p))
-                        .filter_map(|p| Some((p.value?, p.nast)))
-                        .map(|(x, y)| (x, y.unwrap_or(f64::NAN)))
-                        .collect();
-                    points.sort_by(|a, b| a.0.total_cmp(&b.0));
-                    for (x, y) in points {
-                        if y.is_nan() {
-                            pieces.push(Vec::new());
-                        } else if let Some(piece) = pieces.last_mut() {
-                            piece.push((x, y));
-                        }
-                    }
-                    let mut labelled = false;
-                    let pieces: Vec<Vec<(f64, f64)>> =
-                        pieces.into_iter().filter(|p| !p.is_empty()).collect();
-                    if pieces.is_empty() {
-                        // No grid value where every run settles: say so in the legend rather
-                        // than leave the controller out silently.
-                        chart
-                            .draw_series(LineSeries::new(Vec::<(f64, f64)>::new(), color))
-                            .map_err(|e| plot_error(path, e))?
-                            .label(format!("{} — never all 20 settle", c.id))
-                            .legend(move |(x, y)| Cross::new((x + 9, y), 4, color.stroke_width(2)));
-                    }
-                    for piece in pieces {
-                        chart
-                            .draw_series(piece.iter().map(|&p| Circle::new(p, 3, color.filled())))
-                            .map_err(|e| plot_error(path, e))?;
-                        let series = chart
-                            .draw_series(LineSeries::new(piece, color.stroke_width(2)))
-                            .map_err(|e| plot_error(path, e))?;
-                        if !labelled {
-                            series.label(c.id).legend(move |(x, y)| {
-                                PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
-                            });
-                            labelled = true;
-                        }
-                    }
-                }
-                chart
-                    .configure_series_labels()
-                    .label_font((FAMILY, 12))
-                    .background_style(WHITE.mix(0.85))
-                    .border_style(RGBColor(200, 200, 200))
-                    .position(SeriesLabelPosition::UpperLeft)
-                    .draw()
-                    .map_err(|e| plot_error(path, e))?;
-            }};
-        }
+    let layout = Layout {
+        caption: Some((title, 18)),
+        margin: 14,
+        x_labels: 44,
+        y_labels: 56,
+    };
+    let lines = Lines {
+        path,
+        x_label,
+        study,
+        in_family: &in_family,
+    };
+    write_svg(path, (900, 600), |root| {
         if log_x {
-            draw_body!(builder
-                .build_cartesian_2d((x_lo * 0.8..x_hi * 1.25).log_scale(), 0.0..y_hi)
-                .map_err(|e| plot_error(path, e))?);
+            let x = (x_lo * 0.8..x_hi * 1.25).log_scale();
+            lines.draw(&mut chart(path, root, &layout, x, 0.0..y_hi)?)
         } else {
-            draw_body!(builder
-                .build_cartesian_2d(x_lo - pad..x_hi + pad, 0.0..y_hi)
-                .map_err(|e| plot_error(path, e))?);
+            lines.draw(&mut chart(
+                path,
+                root,
+                &layout,
+                x_lo - pad..x_hi + pad,
+                0.0..y_hi,
+            )?)
         }
-        root.present().map_err(|e| plot_error(path, e))?;
+    })
+}
+
+/// The lines of a sweep plot: one per controller, through the points of the family drawn.
+struct Lines<'a> {
+    path: &'a Path,
+    x_label: &'a str,
+    study: &'a StudyResult,
+    in_family: &'a dyn Fn(&PointResult) -> bool,
+}
+
+impl Lines<'_> {
+    /// Draw the mesh, every controller's line and the legend on `chart`.
+    fn draw<'a, 'b: 'a, X>(&self, chart: &mut Chart<'a, 'b, X>) -> Result<(), OutputError>
+    where
+        X: Ranged<ValueType = f64> + ValueFormatter<f64>,
+    {
+        let path = self.path;
+        mesh(
+            path,
+            chart,
+            self.x_label,
+            "NAST (s) — drawn where all 20 runs settle",
+        )?;
+        for (k, c) in self.study.controllers.iter().enumerate() {
+            let color = colour(k);
+            let mut pieces: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
+            let mut points: Vec<(f64, f64)> = c
+                .points
+                .iter()
+                .filter(|p| (self.in_family)(p))
+                .filter_map(|p| Some((p.value?, p.nast)))
+                .map(|(x, y)| (x, y.unwrap_or(f64::NAN)))
+                .collect();
+            points.sort_by(|a, b| a.0.total_cmp(&b.0));
+            for (x, y) in points {
+                if y.is_nan() {
+                    pieces.push(Vec::new());
+                } else if let Some(piece) = pieces.last_mut() {
+                    piece.push((x, y));
+                }
+            }
+            let mut labelled = false;
+            let pieces: Vec<Vec<(f64, f64)>> =
+                pieces.into_iter().filter(|p| !p.is_empty()).collect();
+            if pieces.is_empty() {
+                // No grid value where every run settles: say so in the legend rather than
+                // leave the controller out silently.
+                chart
+                    .draw_series(LineSeries::new(Vec::<(f64, f64)>::new(), color))
+                    .map_err(failed(path))?
+                    .label(format!("{} — never all 20 settle", c.id))
+                    .legend(move |(x, y)| Cross::new((x + 9, y), 4, color.stroke_width(2)));
+            }
+            for piece in pieces {
+                chart
+                    .draw_series(piece.iter().map(|&p| Circle::new(p, 3, color.filled())))
+                    .map_err(failed(path))?;
+                let series = chart
+                    .draw_series(LineSeries::new(piece, color.stroke_width(2)))
+                    .map_err(failed(path))?;
+                if !labelled {
+                    series.label(c.id).legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
+                    });
+                    labelled = true;
+                }
+            }
+        }
+        legend(path, chart, Legend::at(SeriesLabelPosition::UpperLeft))
     }
-    super::output::write_atomic(path, svg.as_bytes())
 }

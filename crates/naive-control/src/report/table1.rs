@@ -7,9 +7,10 @@
 //! (SPEC §1): the study is rerun at `dt/2`; a NAST is converged when the two differ by less
 //! than 0.5 % or 0.02 s.
 
+use super::measured::Measured;
 use super::paper::table1_row;
 use crate::control::{ControllerId, Properties, SettlingBehaviour};
-use crate::experiment::{PointResult, StudyResult};
+use crate::experiment::PointResult;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::fmt::Write;
@@ -26,7 +27,7 @@ pub const CONVERGENCE_ABSOLUTE: f64 = 0.02;
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Table1Row {
     /// controller id
-    pub id: &'static str,
+    pub id: ControllerId,
     /// the property columns
     pub properties: Properties,
     /// the parameters of the run
@@ -160,22 +161,20 @@ fn fmt_percent(v: Option<f64>) -> String {
 
 impl Table1 {
     /// Build from the nominal study and, optionally, the same study at half the step.
-    pub fn build(study: &StudyResult, half_step: Option<&StudyResult>) -> Self {
+    pub fn build(study: &Measured, half_step: Option<&Measured>) -> Self {
         let mut rows: Vec<Table1Row> = study
-            .controllers
-            .iter()
-            .filter_map(|c| {
-                let id: ControllerId = c.id.parse().ok()?;
+            .controllers()
+            .filter_map(|(id, c)| {
                 let point = c.points.first()?;
                 let paper = table1_row(id);
                 let paper_nast = paper.and_then(|p| p.nast);
                 let paper_energy = paper.and_then(|p| p.max_energy);
                 let half = half_step
-                    .and_then(|h| h.controller(c.id))
+                    .and_then(|h| h.controller(id))
                     .and_then(|h| h.points.first())
                     .map(|p| p.nast);
                 Some(Table1Row {
-                    id: c.id,
+                    id,
                     properties: id.properties(),
                     params: c.params.clone(),
                     nast: point.nast,
@@ -206,8 +205,8 @@ impl Table1 {
             .map(|r| r.nast_agrees as usize + r.energy_agrees as usize)
             .sum();
         Table1 {
-            dt: study.dt,
-            horizon: study.horizon,
+            dt: study.result.dt,
+            horizon: study.result.horizon,
             tolerance: AGREEMENT_TOLERANCE,
             compared: 2 * rows.len(),
             rows,
@@ -413,7 +412,7 @@ fn run_notes(point: &PointResult, nast_half_step: Option<f64>) -> Vec<String> {
 
 /// The paper's two LQG NAST entries look swapped: say so when the measurements show it.
 fn explain_lqg_swap(rows: &mut [Table1Row]) {
-    let find = |rows: &[Table1Row], id: ControllerId| rows.iter().position(|r| r.id == id.as_str());
+    let find = |rows: &[Table1Row], id: ControllerId| rows.iter().position(|r| r.id == id);
     let (Some(f), Some(o)) = (
         find(rows, ControllerId::LqgFullState),
         find(rows, ControllerId::LqgOutput),
@@ -475,8 +474,7 @@ fn explain_differences(row: &mut Table1Row) {
         }
         return;
     }
-    let id: Option<ControllerId> = row.id.parse().ok();
-    let convention = id.and_then(convention);
+    let convention = convention(row.id);
     let mut text = format!("Differs from the paper: {}.", differing.join("; "));
     match convention {
         Some(c) => {

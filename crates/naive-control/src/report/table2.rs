@@ -2,13 +2,14 @@
 //! the written rule of [`crate::rating`], next to the paper's hand-given letters, with every
 //! disagreement described by what the measured curve shows.
 
+use super::measured::Measured;
 use super::paper::{table2_row, TABLE2_COLUMNS};
+use super::text_form;
 use crate::control::ControllerId;
 use crate::experiment::suite::TestId;
-use crate::experiment::StudyResult;
+use crate::experiment::{ControllerResult, PointResult};
 use crate::rating::{Grade, RatingRule, TestRating};
 use serde::Serialize;
-use std::collections::BTreeMap;
 use std::fmt::Write;
 
 /// The tests behind each column of Table 2.
@@ -29,7 +30,8 @@ pub const COLUMN_TESTS: [&[TestId]; 5] = [
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct TestCell {
     /// test id
-    pub test: &'static str,
+    #[serde(serialize_with = "text_form::test_id")]
+    pub test: TestId,
     /// what was measured and the grade
     pub rating: TestRating,
     /// what the measured curve shows, in words
@@ -44,7 +46,7 @@ pub struct Table2Cell {
     /// our grade
     pub ours: Grade,
     /// the paper's grade
-    pub paper: Option<Grade>,
+    pub paper: Grade,
     /// whether they agree
     pub agrees: bool,
     /// the tests behind the cell
@@ -55,7 +57,7 @@ pub struct Table2Cell {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Table2Row {
     /// controller id
-    pub id: &'static str,
+    pub id: ControllerId,
     /// controller name
     pub name: &'static str,
     /// nominal NAST the slowdowns are relative to
@@ -84,12 +86,12 @@ pub struct Table2 {
 /// Describe a sweep curve: where the controller stops settling, how far it slows.
 fn describe(
     test: TestId,
-    sweep: &crate::experiment::ControllerResult,
+    sweep: &ControllerResult,
     nominal: Option<f64>,
     rating: &TestRating,
 ) -> String {
     let mut parts = Vec::new();
-    let fmt_v = |p: &crate::experiment::PointResult| -> String {
+    let fmt_v = |p: &PointResult| -> String {
         let mut v = p.value.map_or_else(|| "—".to_string(), |v| format!("{v}"));
         if let Some(f) = &p.family {
             for (k, x) in f {
@@ -152,35 +154,29 @@ fn describe(
 }
 
 impl Table2 {
-    /// Rate every controller of `nominal` on the sweeps in `sweeps` (by test id).
-    pub fn build(
-        nominal: &StudyResult,
-        sweeps: &BTreeMap<TestId, StudyResult>,
-        rule: RatingRule,
-    ) -> Self {
+    /// Rate every controller of `nominal` on the sweeps of `sweeps`, each with its test.
+    pub fn build(nominal: &Measured, sweeps: &[(TestId, Measured)], rule: RatingRule) -> Self {
         let mut rows = Vec::new();
-        for controller in &nominal.controllers {
-            let Ok(id) = controller.id.parse::<ControllerId>() else {
-                continue;
-            };
+        for (id, controller) in nominal.controllers() {
             let Some(paper) = table2_row(id) else {
                 continue;
             };
             let nominal_nast = controller.points.first().and_then(|p| p.nast);
             let mut cells = Vec::new();
-            for (column, (title, tests)) in
-                TABLE2_COLUMNS.iter().zip(COLUMN_TESTS.iter()).enumerate()
-            {
+            for ((title, tests), paper) in TABLE2_COLUMNS.iter().zip(COLUMN_TESTS).zip(paper) {
                 let mut test_cells = Vec::new();
-                for test in tests.iter() {
-                    let Some(sweep) = sweeps.get(test).and_then(|s| s.controller(controller.id))
+                for &test in tests {
+                    let Some(sweep) = sweeps
+                        .iter()
+                        .find(|(t, _)| *t == test)
+                        .and_then(|(_, s)| s.controller(id))
                     else {
                         continue;
                     };
                     let rating = rule.rate(sweep, nominal_nast);
                     test_cells.push(TestCell {
-                        test: test.as_str(),
-                        curve: describe(*test, sweep, nominal_nast, &rating),
+                        test,
+                        curve: describe(test, sweep, nominal_nast, &rating),
                         rating,
                     });
                 }
@@ -188,26 +184,22 @@ impl Table2 {
                 let Some(ours) = Grade::mean(&grades) else {
                     continue;
                 };
-                let paper_grade = Grade::parse(paper[column]);
                 cells.push(Table2Cell {
                     column: title,
                     ours,
-                    paper: paper_grade,
-                    agrees: paper_grade == Some(ours),
+                    paper,
+                    agrees: paper == ours,
                     tests: test_cells,
                 });
             }
             rows.push(Table2Row {
-                id: controller.id,
+                id,
                 name: id.properties().name,
                 nominal_nast,
                 cells,
             });
         }
-        let compared = rows
-            .iter()
-            .map(|r| r.cells.iter().filter(|c| c.paper.is_some()).count())
-            .sum();
+        let compared = rows.iter().map(|r| r.cells.len()).sum();
         let agreements = rows
             .iter()
             .map(|r| r.cells.iter().filter(|c| c.agrees).count())
@@ -215,10 +207,7 @@ impl Table2 {
         let within_one_grade = rows
             .iter()
             .flat_map(|r| &r.cells)
-            .filter(|c| {
-                c.paper
-                    .is_some_and(|p| (p.points() as i32 - c.ours.points() as i32).abs() <= 1)
-            })
+            .filter(|c| c.paper.points().abs_diff(c.ours.points()) <= 1)
             .count();
         Table2 {
             rule,
@@ -248,11 +237,11 @@ impl Table2 {
         for row in &self.rows {
             let _ = write!(md, "| {} |", row.name);
             for cell in &row.cells {
-                let paper = cell.paper.map_or("—".to_string(), |p| p.to_string());
                 let _ = write!(
                     md,
-                    " {} ({paper}){} |",
+                    " {} ({}){} |",
                     cell.ours,
+                    cell.paper,
                     if cell.agrees { "" } else { " **≠**" }
                 );
             }
@@ -281,10 +270,7 @@ impl Table2 {
                 let _ = writeln!(
                     md,
                     "- **{}, {}**: ours {} vs the paper's {}.",
-                    row.name,
-                    cell.column,
-                    cell.ours,
-                    cell.paper.map_or("—".to_string(), |p| p.to_string())
+                    row.name, cell.column, cell.ours, cell.paper
                 );
                 for t in &cell.tests {
                     let _ = writeln!(

@@ -1,7 +1,7 @@
 //! One run's time histories as an SVG: position and velocity, and the command next to the
 //! applied (saturated) input.
 
-use super::font::{ensure_registered, plot_error, FAMILY};
+use super::frame::{chart, failed, legend, mesh, titled, write_svg, Layout, Legend, Title};
 use crate::error::OutputError;
 use crate::sim::Trajectory;
 use plotters::prelude::*;
@@ -29,113 +29,92 @@ pub fn draw_trajectory(
     title: &str,
     trajectory: &Trajectory,
 ) -> Result<(), OutputError> {
-    ensure_registered()?;
     let t_end = trajectory.t.last().copied().unwrap_or(1.0).max(1e-9);
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (900, 700)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| plot_error(path, e))?;
-        let (header, body) = root.split_vertically(40);
-        header
-            .draw_text(
-                title,
-                &TextStyle::from((FAMILY, 18)).color(&BLACK),
-                (16, 10),
-            )
-            .map_err(|e| plot_error(path, e))?;
-        let (top, bottom) = body.split_vertically(330);
-        let state_range = range(trajectory.body.iter().flat_map(|b| [b[0], b[1]]));
-        let input_range = range(
-            trajectory
-                .command
-                .iter()
-                .chain(trajectory.applied.iter())
-                .copied()
-                .map(|u| u.clamp(-10.0, 10.0)),
-        );
-        let panels: [(&DrawingArea<_, _>, &str, (f64, f64)); 2] = [
-            (&top, "state", state_range),
-            (&bottom, "input", input_range),
+    let state_range = range(trajectory.body.iter().flat_map(|b| [b[0], b[1]]));
+    let input_range = range(
+        trajectory
+            .command
+            .iter()
+            .chain(trajectory.applied.iter())
+            .copied()
+            .map(|u| u.clamp(-10.0, 10.0)),
+    );
+    let layout = Layout {
+        caption: None,
+        margin: 12,
+        x_labels: 36,
+        y_labels: 52,
+    };
+    write_svg(path, (900, 700), |root| {
+        let title = Title {
+            text: title,
+            size: 18,
+            at: (16, 10),
+            height: 40,
+        };
+        let (top, bottom) = titled(path, root, title)?.split_vertically(330);
+        let panels = [
+            (&top, "state", state_range, state_series(trajectory)),
+            (&bottom, "input", input_range, input_series(trajectory)),
         ];
-        for (k, (area, y_desc, (lo, hi))) in panels.into_iter().enumerate() {
-            let mut chart = ChartBuilder::on(area)
-                .margin(12)
-                .x_label_area_size(36)
-                .y_label_area_size(52)
-                .build_cartesian_2d(0.0..t_end, lo..hi)
-                .map_err(|e| plot_error(path, e))?;
-            chart
-                .configure_mesh()
-                .x_desc("t (s)")
-                .y_desc(y_desc)
-                .label_style((FAMILY, 12))
-                .axis_desc_style((FAMILY, 13))
-                .light_line_style(RGBColor(235, 235, 235))
-                .draw()
-                .map_err(|e| plot_error(path, e))?;
-            let series: [Series; 2] = if k == 0 {
-                [
-                    (
-                        "q1 (position)",
-                        BLUE,
-                        trajectory
-                            .t
-                            .iter()
-                            .zip(&trajectory.body)
-                            .map(|(&t, b)| (t, b[0]))
-                            .collect(),
-                    ),
-                    (
-                        "q2 (velocity)",
-                        RGBColor(220, 110, 0),
-                        trajectory
-                            .t
-                            .iter()
-                            .zip(&trajectory.body)
-                            .map(|(&t, b)| (t, b[1]))
-                            .collect(),
-                    ),
-                ]
-            } else {
-                [
-                    (
-                        "u (command, clipped to ±10)",
-                        RGBColor(150, 150, 150),
-                        trajectory
-                            .t
-                            .iter()
-                            .zip(&trajectory.command)
-                            .map(|(&t, &u)| (t, u.clamp(-10.0, 10.0)))
-                            .collect(),
-                    ),
-                    (
-                        "sat(u) (applied)",
-                        RGBColor(200, 0, 0),
-                        trajectory
-                            .t
-                            .iter()
-                            .zip(&trajectory.applied)
-                            .map(|(&t, &u)| (t, u))
-                            .collect(),
-                    ),
-                ]
-            };
+        for (area, y_desc, (lo, hi), series) in panels {
+            let mut chart = chart(path, area, &layout, 0.0..t_end, lo..hi)?;
+            mesh(path, &mut chart, "t (s)", y_desc)?;
             for (label, color, points) in series {
                 chart
                     .draw_series(LineSeries::new(points, color.stroke_width(1)))
-                    .map_err(|e| plot_error(path, e))?
+                    .map_err(failed(path))?
                     .label(label)
                     .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], color));
             }
-            chart
-                .configure_series_labels()
-                .label_font((FAMILY, 12))
-                .background_style(WHITE.mix(0.85))
-                .border_style(RGBColor(200, 200, 200))
-                .draw()
-                .map_err(|e| plot_error(path, e))?;
+            legend(
+                path,
+                &mut chart,
+                Legend::at(SeriesLabelPosition::MiddleRight),
+            )?;
         }
-        root.present().map_err(|e| plot_error(path, e))?;
-    }
-    super::output::write_atomic(path, svg.as_bytes())
+        Ok(())
+    })
+}
+
+/// Position and velocity against time.
+fn state_series(trajectory: &Trajectory) -> [Series; 2] {
+    let body = |k: usize| -> Vec<(f64, f64)> {
+        trajectory
+            .t
+            .iter()
+            .zip(&trajectory.body)
+            .map(|(&t, b)| (t, b[k]))
+            .collect()
+    };
+    [
+        ("q1 (position)", BLUE, body(0)),
+        ("q2 (velocity)", RGBColor(220, 110, 0), body(1)),
+    ]
+}
+
+/// The command (clipped to ±10) and the applied input against time.
+fn input_series(trajectory: &Trajectory) -> [Series; 2] {
+    [
+        (
+            "u (command, clipped to ±10)",
+            RGBColor(150, 150, 150),
+            trajectory
+                .t
+                .iter()
+                .zip(&trajectory.command)
+                .map(|(&t, &u)| (t, u.clamp(-10.0, 10.0)))
+                .collect(),
+        ),
+        (
+            "sat(u) (applied)",
+            RGBColor(200, 0, 0),
+            trajectory
+                .t
+                .iter()
+                .zip(&trajectory.applied)
+                .map(|(&t, &u)| (t, u))
+                .collect(),
+        ),
+    ]
 }

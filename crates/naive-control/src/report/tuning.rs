@@ -1,12 +1,13 @@
-//! The tuning report (issue 4): for every controller, the paper's tuning next to the tuner's,
+//! The tuning report: for every controller, the paper's tuning next to the tuner's,
 //! with the nominal NAST and energy and the robust worst case of each, and the command that
 //! reproduces each tuned NAST.
 
 use super::output;
-use super::{ReproduceOptions, Section, SectionSummary};
+use super::section::{Cost, SectionSteps};
+use super::{ReproduceOptions, SectionSummary};
 use crate::control::ControllerId;
 use crate::error::{ConfigError, OutputError};
-use crate::experiment::{Work, INITIAL_COUNT};
+use crate::experiment::{initial_conditions, Work};
 use crate::sim::SimConfig;
 use crate::tuning::{robust_conditions, tune, Figures, ParamValues, TuneRequest, TuneResult};
 use serde::Serialize;
@@ -91,6 +92,14 @@ fn change(result: &TuneResult) -> String {
     }
 }
 
+/// How many of `results` settle faster with the tuner's parameters than with the paper's.
+fn settle_faster(results: &[TuneResult]) -> usize {
+    results
+        .iter()
+        .filter(|r| matches!((r.baseline_nast, r.nast), (Some(b), Some(a)) if a < b))
+        .count()
+}
+
 /// The report as Markdown.
 pub fn tuning_markdown(results: &[TuneResult]) -> String {
     let mut md = String::from("# Tuning: the paper's hand tuning against the tuner's\n\n");
@@ -137,12 +146,9 @@ pub fn tuning_markdown(results: &[TuneResult]) -> String {
             r.evaluations
         ));
     }
-    let faster = results
-        .iter()
-        .filter(|r| matches!((r.baseline_nast, r.nast), (Some(b), Some(a)) if a < b))
-        .count();
     md.push_str(&format!(
-        "\n{faster} of {} controllers settle faster with the tuner's parameters than with the paper's.\n",
+        "\n{} of {} controllers settle faster with the tuner's parameters than with the paper's.\n",
+        settle_faster(results),
         results.len()
     ));
     let bounded: Vec<String> = results
@@ -242,61 +248,100 @@ pub fn write_tuning_report(
 }
 
 /// The tuning report as a section of `reproduce`: the paper's thirteen controllers, the
-/// budget of [`ReproduceOptions::tune_budget`], seed 0, nominal objective. (The integral laws, which have no paper tuning, carry the
-/// tuner's result and its command beside their parameter tables; `tune --all` retunes all.)
+/// budget of [`ReproduceOptions::tune_budget`], seed 0, nominal objective. (The integral laws,
+/// which have no paper tuning, carry the tuner's result and its command beside their parameter
+/// tables; `tune --all` retunes all.)
 pub struct TuningSection;
 
-impl Section for TuningSection {
-    fn title(&self) -> &'static str {
-        "Tuning: a fair optimiser for every controller"
+/// The runs of one objective evaluation of `request`: every initial condition under each of
+/// the objective's conditions.
+fn runs_per_evaluation(request: &TuneRequest) -> usize {
+    request.objective.conditions().len() * initial_conditions().len()
+}
+
+impl Cost for TuneRequest {
+    /// At most `budget` evaluations, as progress counts them.
+    fn run_count(&self) -> usize {
+        self.budget * runs_per_evaluation(self)
     }
 
-    fn run_count(&self, options: &ReproduceOptions) -> usize {
-        ControllerId::TABLE1.len() * options.tune_budget * INITIAL_COUNT
+    fn work(&self) -> Result<Work, ConfigError> {
+        crate::tuning::work(self)
+    }
+}
+
+/// What the tuning section measured.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TuningData {
+    /// evaluations per controller
+    pub budget: usize,
+    /// each controller's tuning, in the order of Table 1
+    pub results: Vec<TuneResult>,
+}
+
+/// The tuning section's tunings.
+#[derive(Debug, Clone)]
+pub struct TuningPlan {
+    /// evaluations per controller
+    budget: usize,
+    /// one request per controller
+    requests: Vec<TuneRequest>,
+}
+
+impl SectionSteps for TuningSection {
+    type Plan = TuningPlan;
+    type Data = TuningData;
+
+    const TITLE: &'static str = "Tuning: a fair optimiser for every controller";
+
+    fn plan(&self, options: &ReproduceOptions) -> Result<TuningPlan, ConfigError> {
+        Ok(TuningPlan {
+            budget: options.tune_budget,
+            requests: ControllerId::TABLE1
+                .iter()
+                .map(|&id| report_request(id, options))
+                .collect(),
+        })
     }
 
-    fn work(&self, options: &ReproduceOptions) -> Result<Work, ConfigError> {
-        ControllerId::TABLE1
+    fn parts<'p>(&self, plan: &'p TuningPlan) -> Vec<&'p dyn Cost> {
+        plan.requests
             .iter()
-            .try_fold(Work::default(), |sum, &id| {
-                Ok(sum.then(crate::tuning::work(&report_request(id, options))?))
-            })
+            .map(|request| request as &dyn Cost)
+            .collect()
     }
 
-    fn write(
+    fn run(
         &self,
-        options: &ReproduceOptions,
+        plan: &TuningPlan,
         on_run: &(dyn Fn() + Sync),
-    ) -> Result<SectionSummary, OutputError> {
-        let on_evaluation = || {
-            for _ in 0..INITIAL_COUNT {
-                on_run();
-            }
-        };
-        let results = tune_all(
-            ControllerId::TABLE1,
-            options.tune_budget,
-            0,
-            &options.config,
-            &on_evaluation,
-        )
-        .map_err(|e| OutputError::Serialize {
-            what: "tuning".into(),
-            reason: e.to_string(),
-        })?;
-        let files = write_tuning(&options.out_dir, &results)?;
-        let faster = results
+    ) -> Result<TuningData, ConfigError> {
+        let results = plan
+            .requests
             .iter()
-            .filter(|r| matches!((r.baseline_nast, r.nast), (Some(b), Some(a)) if a < b))
-            .count();
+            .map(|request| {
+                let runs = runs_per_evaluation(request);
+                let on_evaluation = || (0..runs).for_each(|_| on_run());
+                tune(request, &on_evaluation)
+            })
+            .collect::<Result<_, _>>()?;
+        Ok(TuningData {
+            budget: plan.budget,
+            results,
+        })
+    }
+
+    fn render(&self, data: &TuningData, dir: &Path) -> Result<SectionSummary, OutputError> {
+        let files = write_tuning(dir, &data.results)?;
         let summary = format!(
-            "With the same search and budget ({} evaluations) for every controller, {faster} of {} settle faster \
+            "With the same search and budget ({} evaluations) for every controller, {} of {} settle faster \
              than with the paper's hand tuning.",
-            options.tune_budget,
-            results.len()
+            data.budget,
+            settle_faster(&data.results),
+            data.results.len()
         );
         Ok(SectionSummary {
-            title: self.title().to_string(),
+            title: Self::TITLE.to_string(),
             files,
             summary,
             display: None,

@@ -1,0 +1,185 @@
+//! Table 2 and Figs. 4–8 as a section of `reproduce`: the off-nominal stabilization suite (every
+//! test of [`TestId::ALL`] on its default grid) for the suite's controllers, rated against the
+//! nominal study, with one degradation plot per test.
+
+use super::measured::{Measured, Sweep};
+use super::nominal::table1_controllers;
+use super::output;
+use super::section::{Cost, SectionSteps};
+use super::sweep_plot::draw_sweep;
+use super::table2::Table2;
+use super::{ReproduceOptions, SectionSummary};
+use crate::control::{AnyController, ControllerId};
+use crate::error::{ConfigError, OutputError};
+use crate::experiment::suite::TestId;
+use crate::experiment::Study;
+use crate::rating::RatingRule;
+use serde::Serialize;
+use std::path::Path;
+
+/// Table 2 and Figs. 4–8: the off-nominal stabilization suite.
+pub struct StabilizationSection;
+
+/// The suite's controllers: those of [`ControllerId::SUITE`] among the paper's thirteen.
+fn suite_controllers() -> Result<Vec<AnyController>, ConfigError> {
+    Ok(table1_controllers()?
+        .into_iter()
+        .filter(|c| ControllerId::SUITE.contains(&c.id()))
+        .collect())
+}
+
+/// The file name (without extension) and title of each test's degradation plot.
+fn sweep_figure(test: TestId) -> (String, String) {
+    let stem = match test.paper_figure() {
+        Some(fig) => format!("{}-{}", fig.replace("Fig. ", "fig"), test.as_str()),
+        None => test.as_str().to_string(),
+    };
+    let title = match test.paper_figure() {
+        Some(fig) => format!("{fig} — NAST under {}", test.parameter_label()),
+        None => format!("NAST under {}", test.parameter_label()),
+    };
+    (stem, title)
+}
+
+/// The stabilization section's simulations.
+#[derive(Debug, Clone)]
+pub struct StabilizationPlan {
+    /// the suite's controllers on the nominal plant, which the slowdowns are relative to
+    nominal: Study,
+    /// each test's study
+    sweeps: Vec<(TestId, Study)>,
+}
+
+/// What the stabilization section's runs measured.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StabilizationData {
+    /// Table 2
+    pub table: Table2,
+    /// each test's results
+    pub sweeps: Vec<Sweep>,
+}
+
+/// Draw the degradation plots of `sweep` into `dir` (none for the relay, which has no grid);
+/// returns the files with descriptions.
+fn draw_plots(dir: &Path, sweep: &Sweep) -> Result<Vec<(String, String)>, OutputError> {
+    let test = sweep.test;
+    if test == TestId::Relay {
+        return Ok(Vec::new());
+    }
+    let (stem, title) = sweep_figure(test);
+    let label = test.parameter_label();
+    let mut files = Vec::new();
+    if test == TestId::Appendage {
+        for m0 in TestId::DEFAULT_APPENDAGE_MASSES {
+            let file = format!("{stem}-m0-{m0}.svg");
+            let title = format!("{title}, appendage mass m0 = {m0}");
+            draw_sweep(
+                &dir.join(&file),
+                &title,
+                label,
+                &sweep.result,
+                Some(("m0", m0)),
+                false,
+            )?;
+            files.push((file, format!("NAST against k for m0 = {m0}")));
+        }
+    } else {
+        let file = format!("{stem}.svg");
+        let log_x = test == TestId::RateLimit;
+        draw_sweep(&dir.join(&file), &title, label, &sweep.result, None, log_x)?;
+        files.push((file, format!("NAST against {label}")));
+    }
+    Ok(files)
+}
+
+impl SectionSteps for StabilizationSection {
+    type Plan = StabilizationPlan;
+    type Data = StabilizationData;
+
+    const TITLE: &'static str = "Off-nominal stabilization: Table 2 and Figs. 4–8";
+
+    fn plan(&self, options: &ReproduceOptions) -> Result<StabilizationPlan, ConfigError> {
+        let controllers = suite_controllers()?;
+        let sweeps = TestId::ALL
+            .iter()
+            .map(|&test| {
+                let study = test.study(controllers.clone(), options.config, None, None, 0)?;
+                Ok((test, study))
+            })
+            .collect::<Result<_, ConfigError>>()?;
+        Ok(StabilizationPlan {
+            nominal: Study::nominal(controllers, options.config),
+            sweeps,
+        })
+    }
+
+    fn parts<'p>(&self, plan: &'p StabilizationPlan) -> Vec<&'p dyn Cost> {
+        let mut parts: Vec<&dyn Cost> = vec![&plan.nominal];
+        parts.extend(plan.sweeps.iter().map(|(_, study)| study as &dyn Cost));
+        parts
+    }
+
+    fn run(
+        &self,
+        plan: &StabilizationPlan,
+        on_run: &(dyn Fn() + Sync),
+    ) -> Result<StabilizationData, ConfigError> {
+        let nominal = Measured::run(&plan.nominal, on_run);
+        let measured: Vec<(TestId, Measured)> = plan
+            .sweeps
+            .iter()
+            .map(|(test, study)| (*test, Measured::run(study, on_run)))
+            .collect();
+        let table = Table2::build(&nominal, &measured, RatingRule::default());
+        let sweeps = measured
+            .into_iter()
+            .map(|(test, m)| Sweep {
+                test,
+                result: m.result,
+            })
+            .collect();
+        Ok(StabilizationData { table, sweeps })
+    }
+
+    fn render(&self, data: &StabilizationData, dir: &Path) -> Result<SectionSummary, OutputError> {
+        let table = &data.table;
+        let markdown = table.to_markdown();
+        output::write_atomic(&dir.join("table2.md"), markdown.as_bytes())?;
+        output::write_json(&dir.join("table2.json"), table)?;
+        let mut files = vec![
+            (
+                "table2.md".to_string(),
+                "Table 2, our ratings next to the paper's, disagreements explained".to_string(),
+            ),
+            (
+                "table2.json".to_string(),
+                "the same as data, with every test's measurements".to_string(),
+            ),
+        ];
+        for sweep in &data.sweeps {
+            let json = sweep.file_name();
+            output::write_json(&dir.join(&json), &sweep.result)?;
+            files.push((
+                json,
+                format!("the {} sweep, every run (SPEC §5)", sweep.test),
+            ));
+            files.extend(draw_plots(dir, sweep)?);
+        }
+        let summary = format!(
+            "{} of {} Table 2 cells agree with the paper's letters ({} within one grade), by the written rule in `table2.md`.",
+            table.agreements, table.compared, table.within_one_grade
+        );
+        let display = markdown
+            .lines()
+            .take_while(|l| !l.starts_with("## The rule"))
+            .collect::<Vec<_>>()
+            .join("\n")
+            + "\n";
+        Ok(SectionSummary {
+            title: Self::TITLE.to_string(),
+            files,
+            summary,
+            display: Some(display),
+        })
+    }
+}
