@@ -1,0 +1,224 @@
+//! Laws and plants defined outside the library run through the same studies, tests and tuner
+//! as the built-in ones, mixed with them, with the same results.
+
+use naive_control::base::StateVector;
+use naive_control::control::{Controller, ControllerId, Measurement};
+use naive_control::engine::{AnyController, LawDefinition};
+use naive_control::error::ConfigError;
+use naive_control::experiment::suite::{Grid, SignalOptions, TestId};
+use naive_control::experiment::{run_study, run_study_serial, Study};
+use naive_control::params::{Interval, ParamSpec, Params};
+use naive_control::plant::{Perturbation, Plant};
+use naive_control::sim::SimConfig;
+use naive_control::tuning::{tune, Objective, TuneRequest};
+
+/// `u = −k·(q1 + c·q2)`, saturated by the plant.
+#[derive(Debug, Clone)]
+struct OneGain {
+    k: f64,
+    c: f64,
+}
+
+impl Controller for OneGain {
+    type State = [f64; 0];
+    fn evaluate(&self, _tau: f64, _xc: &[f64; 0], y: &Measurement) -> (f64, [f64; 0]) {
+        (-self.k * (y.q1 + self.c * y.q2), [])
+    }
+}
+
+const ONE_GAIN: &[ParamSpec] = &[
+    ParamSpec::real("k", 0.5, Interval::POSITIVE, "the gain").tuned_log(0.05, 5.0),
+    ParamSpec::real("c", 2.0, Interval::POSITIVE, "the velocity weight"),
+];
+
+fn one_gain() -> LawDefinition {
+    LawDefinition::new("one-gain", ONE_GAIN, |p: &Params| {
+        Ok(OneGain {
+            k: p.get("k"),
+            c: p.get("c"),
+        })
+    })
+}
+
+/// A law with eight states of its own (a chain of filters on the position): too many for the
+/// ad hoc integrator's packing.
+#[derive(Debug, Clone)]
+struct EightStates;
+
+impl Controller for EightStates {
+    type State = [f64; 8];
+    fn evaluate(&self, _tau: f64, xc: &[f64; 8], y: &Measurement) -> (f64, [f64; 8]) {
+        let mut rate = [0.0; 8];
+        rate[0] = y.q1 - xc[0];
+        for i in 1..8 {
+            rate[i] = xc[i - 1] - xc[i];
+        }
+        (-(y.q1 + 2.0 * y.q2), rate)
+    }
+}
+
+/// `m·q2' = f − Fc·tanh(q2/vs)`: a double integrator with smoothed Coulomb friction.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Friction {
+    mass: f64,
+}
+
+impl Plant for Friction {
+    type State = [f64; 2];
+    fn initial_state(&self, q1: f64, q2: f64) -> [f64; 2] {
+        [q1, q2]
+    }
+    fn derivative(&self, x: &[f64; 2], force: f64) -> [f64; 2] {
+        [x[1], (force - 0.2 * (x[1] / 0.05).tanh()) / self.mass]
+    }
+    fn body(&self, x: &[f64; 2]) -> [f64; 2] {
+        *x
+    }
+    fn fastest_rate(&self) -> f64 {
+        0.2 / (0.05 * self.mass)
+    }
+    fn perturbed(&self, change: &Perturbation) -> Result<Option<Self>, ConfigError> {
+        Ok(match *change {
+            Perturbation::Mass(mass) if mass > 0.0 => Some(Friction { mass }),
+            _ => None,
+        })
+    }
+}
+
+fn quick() -> SimConfig {
+    SimConfig::new(1e-2, 60.0).unwrap()
+}
+
+#[test]
+fn a_law_of_ones_own_runs_beside_the_built_in_ones_without_changing_them() {
+    let mine = one_gain().build_nominal().unwrap();
+    let pd = ControllerId::Pd.build_nominal().unwrap();
+    let mixed = run_study(&Study::nominal(vec![mine.clone(), pd.clone()], quick()));
+    let alone = run_study(&Study::nominal(vec![pd], quick()));
+    assert_eq!(mixed.controllers[0].id, "one-gain");
+    assert_eq!(mixed.controllers[0].points[0].settled, 20);
+    assert_eq!(mixed.controllers[1], alone.controllers[0]);
+    let serial = run_study_serial(&Study::nominal(vec![mine], quick()));
+    assert_eq!(serial.controllers[0], mixed.controllers[0]);
+    // The JSON names the law and its parameters like any other.
+    let json = serde_json::to_value(&mixed).unwrap();
+    assert_eq!(json["controllers"][0]["params"]["k"], 0.5);
+}
+
+#[test]
+fn a_law_of_ones_own_goes_through_every_test() {
+    let law = one_gain().build_nominal().unwrap();
+    for &test in TestId::ALL.iter().chain(TestId::RESPONSE) {
+        let study = test
+            .study(vec![law.clone()], quick(), None, None, 0)
+            .unwrap();
+        let result = run_study(&study);
+        assert_eq!(result.test, test.as_str());
+        assert_eq!(result.controllers[0].id, "one-gain");
+        assert_eq!(result.controllers[0].points.len(), study.conditions.len());
+    }
+    let with_integrator = law.clone().with_integrator(0.05).unwrap();
+    let study = TestId::DisturbanceStep
+        .study(vec![with_integrator], quick(), None, None, 0)
+        .unwrap();
+    assert_eq!(run_study(&study).controllers[0].integrator, Some(0.05));
+}
+
+#[test]
+fn the_tuner_tunes_a_law_of_ones_own_and_reports_what_the_nominal_study_gives() {
+    let mut request = TuneRequest::for_law(one_gain(), Default::default());
+    request.budget = 14;
+    request.config = quick();
+    let result = tune(&request, &|| {}).unwrap();
+    assert_eq!(result.id, "one-gain");
+    assert_eq!(result.free, vec!["k"]);
+    let mut params = one_gain().nominal_params();
+    params.set("k", result.params.get("k").unwrap()).unwrap();
+    let tuned = one_gain().build(&params).unwrap();
+    let study = run_study(&Study::nominal(vec![tuned], quick()));
+    assert_eq!(study.controllers[0].points[0].nast, result.nast);
+    assert!(result.set_args.iter().all(|a| a.starts_with("one-gain.k=")));
+}
+
+#[test]
+fn a_plant_of_ones_own_takes_the_built_in_laws_and_the_tests_it_supports() {
+    let plant = Friction { mass: 1.0 };
+    let laws: Vec<AnyController<Friction>> = [ControllerId::Pd, ControllerId::MinimumTime]
+        .iter()
+        .map(|id| id.build_nominal_for().unwrap())
+        .collect();
+    let nominal = run_study(&Study::nominal_on(plant, laws.clone(), quick()));
+    assert_eq!(nominal.controllers.len(), 2);
+    assert!(nominal.controllers[0].points[0].settled > 0);
+    // Friction slows PD down against the frictionless plant.
+    let frictionless = run_study(&Study::nominal(
+        vec![ControllerId::Pd.build_nominal().unwrap()],
+        quick(),
+    ));
+    assert_ne!(
+        nominal.controllers[0].points[0].runs,
+        frictionless.controllers[0].points[0].runs
+    );
+    let signals = SignalOptions::default();
+    let grid = Grid {
+        values: Some(&[0.5, 2.0]),
+        m0: None,
+    };
+    let mass = TestId::Mass
+        .study_on(plant, laws.clone(), quick(), grid, 0, &signals)
+        .unwrap();
+    assert_eq!(mass.conditions[1].plant, Friction { mass: 2.0 });
+    run_study(&mass);
+    let delay = Grid {
+        values: Some(&[0.2]),
+        m0: None,
+    };
+    let delayed = TestId::Delay.study_on(plant, laws.clone(), quick(), delay, 0, &signals);
+    assert_eq!(run_study(&delayed.unwrap()).controllers.len(), 2);
+    // A change the plant does not have is refused, naming the test and what it lacks.
+    let poles = TestId::PoleImag.study_on(plant, laws, quick(), Grid::default(), 0, &signals);
+    let message = poles.unwrap_err().to_string();
+    assert!(
+        message.contains("pole-imag") && message.contains("imaginary"),
+        "{message}"
+    );
+}
+
+#[test]
+fn the_tuner_runs_on_a_plant_of_ones_own() {
+    let plant = Friction { mass: 1.0 };
+    let mut request = TuneRequest::for_law(ControllerId::Pd.definition(), plant);
+    request.budget = 20;
+    request.config = quick();
+    let result = tune(&request, &|| {}).unwrap();
+    assert_eq!(result.id, "pd");
+    // The robust objective needs the appendage change, which this plant lacks.
+    request.objective = Objective::Robust;
+    assert!(tune(&request, &|| {}).is_err());
+}
+
+#[test]
+fn bad_definitions_and_parameters_are_errors_not_panics() {
+    let eight =
+        LawDefinition::<naive_control::plant::PlantModel>::new("eight", &[], |_| Ok(EightStates));
+    let law = eight.build_nominal().unwrap();
+    assert_eq!(law.law().state_count(), <[f64; 8]>::DIM);
+    let error = law.with_integrator(0.1).unwrap_err().to_string();
+    assert!(error.contains("8 states"), "{error}");
+    // Parameters of another law are refused.
+    let pd_params = ControllerId::Pd.nominal_params();
+    assert!(one_gain().build(&pd_params).is_err());
+    // A constructor's refusal comes back as its error.
+    let picky = LawDefinition::<naive_control::plant::PlantModel>::new("picky", ONE_GAIN, |p| {
+        if p.get("k") > 1.0 {
+            return Err(p.relation_error("k", "at most 1".into()));
+        }
+        Ok(OneGain {
+            k: p.get("k"),
+            c: 1.0,
+        })
+    });
+    let mut params = picky.nominal_params();
+    params.set("k", 2.0).unwrap();
+    assert!(picky.build(&params).is_err());
+}
