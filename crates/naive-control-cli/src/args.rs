@@ -47,6 +47,10 @@ pub enum Command {
         /// step and horizon
         #[command(flatten)]
         run: RunOptions,
+        /// simulate both runs of every mirror pair of initial conditions instead of mirroring
+        /// one (same results, twice the runs: to verify the shortcut or to time equal work)
+        #[arg(long)]
+        no_mirror: bool,
         /// output format (default: table on a terminal, json otherwise)
         #[arg(long, value_enum)]
         format: Option<StudyFormat>,
@@ -84,6 +88,10 @@ pub enum Command {
         /// step and horizon
         #[command(flatten)]
         run: RunOptions,
+        /// simulate both runs of every mirror pair of initial conditions instead of mirroring
+        /// one (same results, twice the runs: to verify the shortcut or to time equal work)
+        #[arg(long)]
+        no_mirror: bool,
         /// output format (default: table on a terminal, json otherwise)
         #[arg(long, value_enum)]
         format: Option<StudyFormat>,
@@ -255,7 +263,7 @@ pub enum ListFormat {
 pub enum StudyFormat {
     /// aligned text
     Table,
-    /// one JSON document (SPEC §5)
+    /// one JSON document (conventions §6.3)
     Json,
     /// one row per run
     Csv,

@@ -35,8 +35,9 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Nominal {
             selection,
             run,
+            no_mirror,
             format,
-        } => nominal(&selection, &run, format),
+        } => nominal(&selection, &run, !no_mirror, format),
         Command::Sweep {
             test,
             selection,
@@ -46,6 +47,7 @@ pub fn run(cli: Cli) -> Result<()> {
             frequency,
             amplitude,
             run,
+            no_mirror,
             format,
         } => {
             let test: TestId = test.parse()?;
@@ -70,6 +72,7 @@ pub fn run(cli: Cli) -> Result<()> {
                 seed,
                 &signals,
                 &run,
+                !no_mirror,
                 format,
             )
         }
@@ -296,12 +299,20 @@ fn selected_controllers(
     }
 }
 
-fn nominal(selection: &Selection, run: &RunOptions, format: Option<StudyFormat>) -> Result<()> {
+fn nominal(
+    selection: &Selection,
+    run: &RunOptions,
+    mirror_pairs: bool,
+    format: Option<StudyFormat>,
+) -> Result<()> {
     let config = sim_config(run)?;
-    let study = Study::nominal(
-        selected_controllers(selection, ControllerId::table1())?,
-        config,
-    );
+    let study = Study {
+        mirror_pairs,
+        ..Study::nominal(
+            selected_controllers(selection, ControllerId::table1())?,
+            config,
+        )
+    };
     if !admit(&study.work()?, run)? {
         return Ok(());
     }
@@ -317,17 +328,21 @@ fn sweep(
     seed: u64,
     signals: &SignalOptions,
     run: &RunOptions,
+    mirror_pairs: bool,
     format: Option<StudyFormat>,
 ) -> Result<()> {
     let config = sim_config(run)?;
-    let study = test.study_with(
-        selected_controllers(selection, ControllerId::suite())?,
-        config,
-        values,
-        m0,
-        seed,
-        signals,
-    )?;
+    let study = Study {
+        mirror_pairs,
+        ..test.study_with(
+            selected_controllers(selection, ControllerId::suite())?,
+            config,
+            values,
+            m0,
+            seed,
+            signals,
+        )?
+    };
     if !admit(&study.work()?, run)? {
         return Ok(());
     }

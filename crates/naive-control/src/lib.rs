@@ -13,13 +13,20 @@
 //!     └──────────── measurement y = C x ◄──────────────────┘
 //! ```
 //!
-//! - [`plant`]: the double integrator (1)-(2) with its off-nominal parameters;
-//! - [`control`]: the thirteen laws, each citing its equation, with its Table 1 properties;
+//! - [`base`]: the small shared types (states, measurements, `sat`, `sign`), beneath all;
+//! - [`plant`]: the double integrator (1)-(2) with its off-nominal parameters, the flexible
+//!   appendage, and [`plant::PlantSet`] for plants of one's own;
+//! - [`control`]: the laws, each citing its equation, and their registry (one row per law);
 //! - [`sim`]: the RK4 driver and the typed [`sim::Outcome`] of a run;
+//! - [`engine`]: what a study holds of a law ([`engine::AnyController`]), so that the user's
+//!   own laws and plants run through the same monomorphised step loop as the built-in ones;
 //! - [`metrics`]: settling time, energy, chattering;
 //! - [`experiment`]: the initial conditions and the nominal study, run in parallel;
 //! - [`tuning`]: the tuner, the same search and budget for every controller;
 //! - [`report`]: Table 1, phase portraits, the `reproduce` report.
+//!
+//! A law of one's own is any [`control::Controller`]; see [`engine`] for one defined and run
+//! beside PD, and the examples `custom_controller` and `custom_plant`.
 //!
 //! ```
 //! use naive_control::control::ControllerId;

@@ -224,7 +224,7 @@ mod tests {
 }
 
 /// Parse a TOML configuration of parameter overrides: one table per controller id, one key per
-/// parameter (SPEC §5), e.g.
+/// parameter (conventions §6.2), e.g.
 ///
 /// ```toml
 /// [pd]

@@ -129,7 +129,7 @@ pub struct Properties {
     pub umax_choosable: bool,
 }
 
-/// The mass-model parameter shared by the laws that need the mass (SPEC §2).
+/// The mass-model parameter shared by the laws that need the mass (conventions §2.2).
 pub(crate) const MASS_MODEL: ParamSpec = ParamSpec::real(
     "m",
     1.0,

@@ -57,7 +57,7 @@ impl<S> Condition<S> {
 /// set `S` (by default the paper's plants).
 #[derive(Debug, Clone)]
 pub struct Study<S: PlantSet = PlantModel> {
-    /// the test id (SPEC §3)
+    /// the test id (conventions §3.1)
     pub test: String,
     /// the swept parameter's name, `None` for the nominal study
     pub parameter: Option<String>,
@@ -69,10 +69,15 @@ pub struct Study<S: PlantSet = PlantModel> {
     pub config: SimConfig,
     /// the initial conditions
     pub initial: Vec<[f64; 2]>,
+    /// Of each pair of initial conditions that are negations of each other in an odd loop,
+    /// simulate one run and mirror the other (see [`mirror`]; bit for bit the simulated run,
+    /// tested). `false` simulates both, to verify the shortcut or to time equal work
+    /// (default: `true`).
+    pub mirror_pairs: bool,
 }
 
 impl Study {
-    /// The nominal study of SPEC §3 (row `nominal`): Table 1 and Figs. 1–3.
+    /// The nominal study (conventions §3.1, row `nominal`): Table 1 and Figs. 1–3.
     pub fn nominal(controllers: Vec<AnyController>, config: SimConfig) -> Self {
         Study::nominal_on(PlantModel::default(), controllers, config)
     }
@@ -88,6 +93,7 @@ impl<S: PlantSet> Study<S> {
             controllers,
             config,
             initial: initial_conditions().to_vec(),
+            mirror_pairs: true,
         }
     }
 
@@ -195,7 +201,7 @@ pub fn run_condition_batch<S: PlantSet>(
     initial: &[[f64; 2]],
     first_run: u64,
 ) -> Vec<RunResult> {
-    let (plan, simulated) = plan_runs(condition, controller, initial);
+    let (plan, simulated) = plan_runs(condition, controller, initial, true);
     if simulated.len() == initial.len() {
         return simulate_batch(condition, controller, config, initial, first_run);
     }
@@ -211,8 +217,9 @@ fn plan_runs<S: PlantSet>(
     condition: &Condition<S>,
     controller: &AnyController<S>,
     initial: &[[f64; 2]],
+    mirror_pairs: bool,
 ) -> (Vec<Option<usize>>, Vec<usize>) {
-    let odd = mirror::is_odd_loop(controller, &condition.plant, &condition.env);
+    let odd = mirror_pairs && mirror::is_odd_loop(controller, &condition.plant, &condition.env);
     let plan = mirror::mirror_plan(initial, odd);
     let simulated = (0..initial.len()).filter(|&i| plan[i].is_none()).collect();
     (plan, simulated)
@@ -226,7 +233,7 @@ pub fn run_condition_parallel<S: PlantSet>(
     initial: &[[f64; 2]],
     first_run: u64,
 ) -> Vec<RunResult> {
-    let (plan, simulated) = plan_runs(condition, controller, initial);
+    let (plan, simulated) = plan_runs(condition, controller, initial, true);
     let runs: Vec<RunResult> = simulated
         .par_chunks(LANES)
         .flat_map_iter(|chunk| {
@@ -314,7 +321,10 @@ pub fn run_study_with_progress<S: PlantSet>(
     // Per controller and condition: which runs mirror others, and which to simulate.
     let (plans, simulated): (Vec<Vec<Option<usize>>>, Vec<Vec<usize>>) = pairs
         .iter()
-        .map(|&(c, p)| plan_runs(&study.conditions[p], &study.controllers[c], &study.initial))
+        .map(|&(c, p)| {
+            let (condition, controller) = (&study.conditions[p], &study.controllers[c]);
+            plan_runs(condition, controller, &study.initial, study.mirror_pairs)
+        })
         .unzip();
     // One lane group per task: small enough for rayon to balance laws of very different cost.
     let batches: Vec<(usize, &[usize])> = simulated
@@ -432,7 +442,7 @@ pub fn run_study_serial<S: PlantSet>(study: &Study<S>) -> StudyResult {
     for c in 0..study.controllers.len() {
         for p in 0..study.conditions.len() {
             let (plan, simulated) =
-                plan_runs(&study.conditions[p], &study.controllers[c], &study.initial);
+                plan_runs(&study.conditions[p], &study.controllers[c], &study.initial, study.mirror_pairs);
             let batch = run_study_batch(study, c, p, &simulated);
             runs.extend(with_mirrors(&plan, &simulated, batch, &study.initial));
         }

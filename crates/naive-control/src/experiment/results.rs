@@ -1,4 +1,4 @@
-//! A study's results in the shape of SPEC §5, and the study-level metrics.
+//! A study's results in the shape of conventions §6.3–§6.4, and the study-level metrics (§1.5).
 //!
 //! **NAST** is the maximum AST over the initial conditions, defined only when every run
 //! settled; **max energy** likewise is the maximum of `∫₀^AST sat(u)² dt` over the runs, only
@@ -205,7 +205,7 @@ pub struct ControllerResult {
     pub points: Vec<PointResult>,
 }
 
-/// A study's results (SPEC §5).
+/// A study's results (conventions §6.3).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct StudyResult {
     /// test id

@@ -1,4 +1,4 @@
-//! The tests of SPEC §3: the off-nominal stabilization tests of the paper's section
+//! The tests (conventions §3): the off-nominal stabilization tests of the paper's section
 //! "Off-Nominal Stabilization" (rows `mass` through `dead-zone`) and the disturbance-rejection
 //! and command-following tests (rows `disturbance-step` through `command-sine`, Fig. 9).
 //!
@@ -17,7 +17,7 @@ use crate::sim::{Environment, Signal, SimConfig};
 use std::fmt;
 use std::str::FromStr;
 
-/// A stabilization test (SPEC §3).
+/// A test: the stabilization tests, then the disturbance and command tests (conventions §3.1).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum TestId {
     /// true mass `m` (Fig. 4)
@@ -50,7 +50,7 @@ pub enum TestId {
     CommandSine,
 }
 
-/// The frequency of the sinusoidal disturbance and reference (SPEC §3), Hz.
+/// The frequency of the sinusoidal disturbance and reference (conventions §3.8, §3.9), Hz.
 pub const SINE_FREQUENCY: f64 = 0.1;
 
 /// Settings of the exogenous signals of the disturbance and command tests.
@@ -397,12 +397,12 @@ impl TestId {
         self.spec().figure
     }
 
-    /// The default grid (SPEC §3).
+    /// The default grid (conventions §3.1).
     pub fn default_grid(self) -> Vec<f64> {
         self.spec().grid.to_vec()
     }
 
-    /// The appendage masses `m0` of the appendage test's two families (SPEC §3).
+    /// The appendage masses `m0` of the appendage test's two families (conventions §3.5).
     pub const DEFAULT_APPENDAGE_MASSES: [f64; 2] = [0.2, 0.5];
 
     /// The condition for grid value `value` (`None` for the relay); `m0` for the appendage.
@@ -593,6 +593,7 @@ impl TestId {
             } else {
                 initial_conditions().to_vec()
             },
+            mirror_pairs: true,
         })
     }
 

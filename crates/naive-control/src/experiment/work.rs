@@ -212,7 +212,8 @@ impl<S: PlantSet> Study<S> {
         for controller in &self.controllers {
             let per_run = check_run(controller, &self.config)?;
             for condition in &self.conditions {
-                let (_, simulated) = plan_runs(condition, controller, &self.initial);
+                let (_, simulated) =
+                    plan_runs(condition, controller, &self.initial, self.mirror_pairs);
                 let count = simulated.len() as f64;
                 steps += count * per_run;
                 runs += count;

@@ -273,7 +273,7 @@ mod tests {
         for (figure, ids) in runs.figures.iter().zip(listed) {
             assert_eq!(figure.lines.len(), 2 * ids.len(), "{}", figure.file);
             for (pair, &id) in figure.lines.chunks(2).zip(ids) {
-                assert_eq!(pair[0].controller.id(), id);
+                assert_eq!(pair[0].controller.builtin(), Some(id));
                 assert!(!pair[0].dashed && pair[1].dashed);
                 assert_eq!(pair[0].colour, pair[1].colour);
             }
