@@ -1,0 +1,203 @@
+//! The closed loop's right-hand side: what the controller measures (delay line, noise,
+//! reference), what the actuator chain and the unit saturation make of its command, and the
+//! derivative of the joint state. The driver's stepper calls these at every RK4 stage; nothing
+//! here advances time or keeps state of its own.
+
+use super::joint::Joint;
+use super::lane::Lane;
+use super::Environment;
+use crate::base::{Measurement, Sensing};
+use crate::control::Controller;
+use crate::plant::Plant;
+use crate::sensor::{measure, DelayLine};
+
+/// The closed loop's right-hand side. `IDEAL` compiles a loop with an ideal sensor and
+/// actuator (no delay, noise or input nonlinearity), whose checks for them vanish; an ideal
+/// loop is driven by a disturbance or a reference exactly when `DRIVEN`, so the nominal loop
+/// carries no trace of the signals. A non-ideal loop (`DRIVEN` unused) reads `driven`.
+pub(super) struct ClosedLoop<'a, P, C, const IDEAL: bool, const DRIVEN: bool> {
+    pub(super) plant: &'a P,
+    pub(super) law: &'a C,
+    pub(super) env: &'a Environment,
+    sensing: Sensing,
+    /// whether the actuator chain has a memory (rate limit, backlash), updated once per step
+    pub(super) memory: bool,
+    noisy: bool,
+    /// whether a disturbance or a reference drives a non-ideal loop
+    driven: bool,
+}
+
+/// The disturbance, the reference and its rate at one instant (zero unless the loop is
+/// driven).
+#[derive(Debug, Clone, Copy, Default)]
+pub(super) struct Exogenous {
+    pub(super) disturbance: f64,
+    pub(super) reference: f64,
+    pub(super) reference_rate: f64,
+}
+
+impl<'a, P: Plant, C: Controller, const IDEAL: bool, const DRIVEN: bool>
+    ClosedLoop<'a, P, C, IDEAL, DRIVEN>
+{
+    /// The loop of `law` on `plant` under `env`, compiled for `IDEAL` and `DRIVEN`.
+    #[inline(always)]
+    pub(super) fn new(plant: &'a P, law: &'a C, env: &'a Environment) -> Self {
+        ClosedLoop {
+            plant,
+            law,
+            env,
+            sensing: law.sensing(),
+            memory: !IDEAL && env.actuator.has_memory(),
+            noisy: !IDEAL && env.noise_sigma > 0.0,
+            driven: !IDEAL && !env.has_no_signals(),
+        }
+    }
+
+    /// Whether a disturbance or a reference drives the loop.
+    #[inline(always)]
+    pub(super) fn driven(&self) -> bool {
+        if IDEAL {
+            DRIVEN
+        } else {
+            self.driven
+        }
+    }
+
+    /// What settling is judged on: the body's `(q1, q2)`, or `(q1 − r, q2 − ṙ)` when a
+    /// reference drives the loop (SPEC §3), `exogenous` the signals at the body's instant.
+    #[inline(always)]
+    pub(super) fn tracking_error(&self, body: [f64; 2], exogenous: Exogenous) -> [f64; 2] {
+        if !self.driven() {
+            return body;
+        }
+        [
+            body[0] - exogenous.reference,
+            body[1] - exogenous.reference_rate,
+        ]
+    }
+
+    /// The controller's measurement at time `t` with the plant in state `plant_state`.
+    #[inline(always)]
+    pub(super) fn measure(
+        &self,
+        history: &Option<DelayLine>,
+        held_noise: [f64; 2],
+        t: f64,
+        plant_state: &P::State,
+    ) -> Measurement {
+        let delayed = match history {
+            Some(line) if !IDEAL => line.delayed(t),
+            _ => [0.0; 2],
+        };
+        let exogenous = self.exogenous(t);
+        self.measure_from(
+            history.is_some(),
+            delayed,
+            held_noise,
+            exogenous,
+            plant_state,
+        )
+    }
+
+    /// The disturbance, the reference and its rate at time `t`. The stepper takes them once
+    /// per step for every lane, so that a lane's stages and metrics only read them.
+    #[inline(always)]
+    pub(super) fn exogenous(&self, t: f64) -> Exogenous {
+        if !self.driven() {
+            return Exogenous::default();
+        }
+        Exogenous {
+            disturbance: self.env.disturbance.value(t),
+            reference: self.env.reference.value(t),
+            reference_rate: self.env.reference.rate(t),
+        }
+    }
+
+    /// The controller's measurement given the delay line's read `delayed` at this instant
+    /// (used only when `has_delay`): RK4's second and third stages share one read, and a
+    /// step's last stage shares its read with the next step's first.
+    #[inline(always)]
+    pub(super) fn measure_from(
+        &self,
+        has_delay: bool,
+        delayed: [f64; 2],
+        held_noise: [f64; 2],
+        exogenous: Exogenous,
+        plant_state: &P::State,
+    ) -> Measurement {
+        if IDEAL {
+            let mut body = self.plant.body(plant_state);
+            if DRIVEN {
+                body[0] -= exogenous.reference;
+            }
+            return measure(self.sensing, body);
+        }
+        let mut body = if has_delay {
+            delayed
+        } else {
+            self.plant.body(plant_state)
+        };
+        if self.noisy {
+            body[0] += held_noise[0];
+            body[1] += held_noise[1];
+        }
+        if self.driven() {
+            body[0] -= exogenous.reference;
+        }
+        measure(self.sensing, body)
+    }
+
+    /// `dx/dt` for the command's law-state rate `law_rate` and the force `applied`.
+    #[inline(always)]
+    pub(super) fn derivative(
+        &self,
+        x: &Joint<P::State, C::State>,
+        law_rate: C::State,
+        applied: f64,
+        exogenous: Exogenous,
+    ) -> Joint<P::State, C::State> {
+        let force = if self.driven() {
+            applied + exogenous.disturbance
+        } else {
+            applied
+        };
+        Joint {
+            plant: self.plant.derivative(&x.plant, force),
+            law: law_rate,
+            energy: applied * applied,
+        }
+    }
+
+    /// An RK4 stage after the first, `delayed` the delay line's read for its instant: the
+    /// actuator's memory (if any) is held.
+    #[inline(always)]
+    pub(super) fn stage(
+        &self,
+        lane: &Lane<P::State, C::State>,
+        tau: f64,
+        delayed: [f64; 2],
+        exogenous: Exogenous,
+        x: &Joint<P::State, C::State>,
+    ) -> Joint<P::State, C::State> {
+        let y = self.measure_from(
+            lane.history.is_some(),
+            delayed,
+            lane.held_noise,
+            exogenous,
+            &x.plant,
+        );
+        let (command, law_rate) = self.law.evaluate(tau, &x.law, &y);
+        let signal = if self.memory { lane.held } else { command };
+        self.derivative(x, law_rate, self.force(signal), exogenous)
+    }
+
+    /// The actuator chain and the unit saturation.
+    #[inline(always)]
+    pub(super) fn force(&self, signal: f64) -> f64 {
+        if IDEAL {
+            crate::actuator::unit_saturation(signal)
+        } else {
+            self.env.actuator.apply(signal)
+        }
+    }
+}

@@ -1,0 +1,144 @@
+//! When a run stops before the horizon. Divergence ends a run at once. The other rules end a
+//! run whose outcome is already decided, so that a study does not integrate what it will not
+//! use (see [`SimConfig::early_stop`]):
+//!
+//! - *late*: outside the settling circle after the late fraction of the horizon, a run can only
+//!   settle too late;
+//! - *unreachable*: on a pure double integrator, a run that even the minimum-time law could not
+//!   bring into the circle before the late time cannot settle;
+//! - *quiescent*: for a run at rest deep inside the circle, with a quiet law and actuator,
+//!   nothing later can move the last inward crossing;
+//! - *give up* ([`SimConfig::give_up_after`], for the tuner): a run outside the circle at that
+//!   time counts as not settled, since its AST would be later still.
+//!
+//! Every rule but divergence is checked only on the time grid, never at a restart instant
+//! inside a step.
+
+use super::clock::Step;
+use super::closed_loop::ClosedLoop;
+use super::joint::Joint;
+use super::lane::Lane;
+use super::SimConfig;
+use crate::base::StateVector;
+use crate::control::Controller;
+use crate::plant::{minimum_time_to_origin, Plant};
+
+/// How often (in grid steps) the reachability stop is checked; checking later only stops later.
+const REACH_CHECK_EVERY: u64 = 64;
+
+/// The stopping rules of one batch, with their thresholds worked out once.
+pub(super) struct StopRules {
+    /// the square of the divergence norm
+    divergence2: f64,
+    /// the bound on every plant state (and the law's and the actuator's) of a run at rest
+    quiet: f64,
+    /// whether the quiescence rule applies (the switch, and an environment that allows it)
+    early_stop: bool,
+    /// whether the late and reachability rules apply (the switch, and no exogenous signal:
+    /// a driven run's steady-state error needs the whole horizon)
+    decisive_stops: bool,
+    /// the late fraction of the horizon, s
+    late_time: f64,
+    give_up_after: f64,
+    /// the plant's control authority, when the reachability rule applies
+    authority: Option<f64>,
+    /// an upper bound on the minimum time from any point of the settling circle to the origin
+    reach_slack: f64,
+    /// the measurement delay: how long a run must have been at rest before it stops
+    delay: f64,
+}
+
+impl StopRules {
+    /// The rules for `closed_loop` under `config`.
+    #[inline(always)]
+    pub(super) fn new<P: Plant, C: Controller, const IDEAL: bool, const DRIVEN: bool>(
+        closed_loop: &ClosedLoop<'_, P, C, IDEAL, DRIVEN>,
+        config: &SimConfig,
+    ) -> Self {
+        let env = closed_loop.env;
+        let decisive_stops = config.early_stop && env.has_no_signals();
+        let authority = if decisive_stops {
+            closed_loop.plant.control_authority()
+        } else {
+            None
+        };
+        // The minimum time to the origin obeys the triangle inequality, so reaching the circle
+        // takes at least the time to the origin less this bound: the test is conservative.
+        let reach_slack = authority.map_or(0.0, |a| {
+            let r = config.settle_radius;
+            r / a + 2.0 * (r / a + r * r / (2.0 * a * a)).sqrt()
+        });
+        StopRules {
+            divergence2: config.divergence_norm * config.divergence_norm,
+            quiet: config.quiet_ratio * config.settle_radius,
+            early_stop: config.early_stop && env.allows_early_stop(),
+            decisive_stops,
+            late_time: config.late_fraction * config.horizon,
+            give_up_after: config.give_up_after,
+            authority,
+            reach_slack,
+            delay: env.delay,
+        }
+    }
+
+    /// Whether the state `next` has diverged: non-finite, or the plant's state beyond the
+    /// divergence norm.
+    #[inline(always)]
+    pub(super) fn diverged<PS: StateVector, CS: StateVector>(&self, next: &Joint<PS, CS>) -> bool {
+        let plant_norm2: f64 = next.plant.as_slice().iter().map(|v| v * v).sum();
+        !next.is_finite() || plant_norm2 > self.divergence2
+    }
+
+    /// Whether `lane`, which has just taken `step` without diverging and whose body is now at
+    /// `body`, has an outcome that nothing after `step.t_next` can change. Keeps track of how
+    /// long the lane has been at rest.
+    #[inline(always)]
+    pub(super) fn decided<P: Plant, C: Controller, const IDEAL: bool, const DRIVEN: bool>(
+        &self,
+        closed_loop: &ClosedLoop<'_, P, C, IDEAL, DRIVEN>,
+        lane: &mut Lane<P::State, C::State>,
+        step: &Step,
+        body: [f64; 2],
+    ) -> bool {
+        if !step.lands_on_grid {
+            return false;
+        }
+        let t = step.t_next;
+        let outside = lane.settling.entry().is_none();
+        if outside && ((self.decisive_stops && t >= self.late_time) || t >= self.give_up_after) {
+            return true;
+        }
+        if let Some(a) = self.authority {
+            if step.n.is_multiple_of(REACH_CHECK_EVERY)
+                && outside
+                && t + minimum_time_to_origin(body, a) - self.reach_slack > self.late_time
+            {
+                return true;
+            }
+        }
+        self.early_stop && self.at_rest_long_enough(closed_loop, lane, t)
+    }
+
+    /// The quiescence rule at grid point `t`: whether `lane` has been at rest for at least the
+    /// measurement delay.
+    #[inline(always)]
+    fn at_rest_long_enough<P: Plant, C: Controller, const IDEAL: bool, const DRIVEN: bool>(
+        &self,
+        closed_loop: &ClosedLoop<'_, P, C, IDEAL, DRIVEN>,
+        lane: &mut Lane<P::State, C::State>,
+        t: f64,
+    ) -> bool {
+        let quiet = self.quiet;
+        let at_rest = lane.settling.entry().is_some()
+            && lane.x.plant.as_slice().iter().all(|v| v.abs() <= quiet)
+            && closed_loop.law.is_quiescent(&lane.x.law, quiet)
+            && (!closed_loop.memory
+                || lane.memory.output(&closed_loop.env.actuator).abs() <= quiet);
+        if !at_rest {
+            lane.quiet_since = None;
+            return false;
+        }
+        let since = *lane.quiet_since.get_or_insert(t);
+        t - since >= self.delay
+    }
+}
