@@ -441,8 +441,12 @@ pub fn run_study_serial<S: PlantSet>(study: &Study<S>) -> StudyResult {
     let mut runs = Vec::with_capacity(study.run_count());
     for c in 0..study.controllers.len() {
         for p in 0..study.conditions.len() {
-            let (plan, simulated) =
-                plan_runs(&study.conditions[p], &study.controllers[c], &study.initial, study.mirror_pairs);
+            let (plan, simulated) = plan_runs(
+                &study.conditions[p],
+                &study.controllers[c],
+                &study.initial,
+                study.mirror_pairs,
+            );
             let batch = run_study_batch(study, c, p, &simulated);
             runs.extend(with_mirrors(&plan, &simulated, batch, &study.initial));
         }
