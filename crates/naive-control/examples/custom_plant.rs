@@ -132,7 +132,7 @@ fn main() -> Result<(), ConfigError> {
     }
 
     println!("PD tuned for this plant:");
-    let mut request = TuneRequest::for_law(ControllerId::Pd.definition(), plant);
+    let mut request = TuneRequest::for_law(ControllerId::Pd.definition_for(), plant);
     request.budget = 120;
     let result = tune(&request, &|| {})?;
     print_point(

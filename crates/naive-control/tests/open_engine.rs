@@ -187,7 +187,7 @@ fn a_plant_of_ones_own_takes_the_built_in_laws_and_the_tests_it_supports() {
 #[test]
 fn the_tuner_runs_on_a_plant_of_ones_own() {
     let plant = Friction { mass: 1.0 };
-    let mut request = TuneRequest::for_law(ControllerId::Pd.definition(), plant);
+    let mut request = TuneRequest::for_law(ControllerId::Pd.definition_for(), plant);
     request.budget = 20;
     request.config = quick();
     let result = tune(&request, &|| {}).unwrap();

@@ -6,11 +6,17 @@ use super::{AnyController, LawDefinition};
 use crate::control::ControllerId;
 use crate::error::ConfigError;
 use crate::params::Params;
-use crate::plant::{PlantModel, PlantSet};
+use crate::plant::PlantSet;
 
 impl ControllerId {
+    /// The law's definition for studies on the paper's plants. Not generic, so the law's step
+    /// loops are compiled once, in this crate, whichever crate asks.
+    pub fn definition(self) -> LawDefinition {
+        self.definition_for()
+    }
+
     /// The law's definition for studies on the plant set `S`.
-    pub fn definition<S: PlantSet>(self) -> LawDefinition<S> {
+    pub fn definition_for<S: PlantSet>(self) -> LawDefinition<S> {
         LawDefinition::for_builtin(
             self,
             Box::new(move |p, integrator| self.construct(p, erase_sink(integrator))?),
@@ -19,7 +25,7 @@ impl ControllerId {
 
     /// Build the law from `params` for studies on the paper's plants.
     pub fn build(self, params: &Params) -> Result<AnyController, ConfigError> {
-        self.definition::<PlantModel>().build(params)
+        self.definition().build(params)
     }
 
     /// Build the law with its nominal tuning, for studies on the paper's plants.
@@ -29,6 +35,6 @@ impl ControllerId {
 
     /// Build the law with its nominal tuning for studies on the plant set `S`.
     pub fn build_nominal_for<S: PlantSet>(self) -> Result<AnyController<S>, ConfigError> {
-        self.definition::<S>().build_nominal()
+        self.definition_for::<S>().build_nominal()
     }
 }
