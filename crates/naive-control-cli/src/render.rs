@@ -5,7 +5,7 @@ use anyhow::Result;
 use comfy_table::{CellAlignment, Table, TableComponent};
 use naive_control::control::{ControllerId, Properties, SettlingBehaviour};
 use naive_control::engine::AnyController;
-use naive_control::experiment::StudyResult;
+use naive_control::experiment::{StudyKind, StudyResult};
 use naive_control::params::{format_number, ParamSpec};
 use naive_control::report::paper::table1_row;
 use naive_control::sim::{Row, RunResult, SimConfig, Trajectory};
@@ -170,7 +170,7 @@ pub fn study_table(result: &StudyResult) -> String {
         .iter()
         .flat_map(|c| &c.points)
         .any(|p| p.max_steady_state_error.is_some());
-    let nominal = result.test == "nominal";
+    let nominal = result.test == StudyKind::Nominal;
     // the last column holds numbers, or a family's text
     let numbers: &[usize] = if nominal || driven {
         &[1, 2, 3, 4, 5, 6, 7]
@@ -210,7 +210,7 @@ pub fn study_table(result: &StudyResult) -> String {
     let mut changed = false;
     for c in &result.controllers {
         // The paper's NAST is for its own tuning: beside a changed law it would mislead.
-        let id = c.id.parse::<ControllerId>().ok();
+        let id = c.builtin;
         let as_published = id.is_some_and(|id| {
             c.integrator.is_none()
                 && id
@@ -361,7 +361,7 @@ pub fn study_csv(result: &StudyResult) -> Result<Vec<u8>> {
             let family = family_text(p.family.as_ref(), ";");
             for r in &p.runs {
                 out.serialize(RunRow {
-                    test: &result.test,
+                    test: result.test.as_str(),
                     id: c.id,
                     value: p.value.map(Number),
                     family: family.clone(),

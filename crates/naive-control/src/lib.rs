@@ -48,6 +48,7 @@ pub mod base;
 pub mod control;
 pub mod engine;
 pub mod error;
+pub mod interned;
 pub mod experiment;
 pub mod metrics;
 pub mod params;

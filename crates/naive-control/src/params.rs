@@ -30,6 +30,11 @@ pub struct Interval {
 }
 
 impl Interval {
+    /// `(−∞, ∞)`: any finite number
+    pub const REAL: Interval = Interval {
+        lo: Bound::Unbounded,
+        hi: Bound::Unbounded,
+    };
     /// `(0, ∞)`
     pub const POSITIVE: Interval = Interval {
         lo: Bound::Open(0.0),

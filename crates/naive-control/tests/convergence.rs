@@ -2,7 +2,7 @@
 //! larger of 0.5 % and 0.02 s; a law whose discontinuous input chatters may be exempted with a
 //! weaker bound, listed below.
 
-use naive_control::control::ControllerId;
+use naive_control::control::{Continuity, ControllerId};
 use naive_control::experiment::{run_study, PointResult, Study, StudyResult};
 use naive_control::sim::SimConfig;
 use std::sync::OnceLock;
@@ -121,7 +121,7 @@ fn chattering_is_flagged_for_the_discontinuous_sliding_mode_only() {
             let point = &study.controller(id.as_str()).unwrap().points[0];
             if point.chattering_runs > 0 {
                 assert!(
-                    id.properties().kind.contains("Disc."),
+                    id.properties().kind.continuity == Continuity::Discontinuous,
                     "{id} ({}) flagged as chattering at dt = {}",
                     id.properties().kind,
                     study.dt

@@ -6,7 +6,7 @@ use naive_control::control::{Controller, ControllerId, Measurement};
 use naive_control::engine::{AnyController, LawDefinition};
 use naive_control::error::ConfigError;
 use naive_control::experiment::suite::{Grid, SignalOptions, TestId};
-use naive_control::experiment::{run_study, run_study_serial, Study};
+use naive_control::experiment::{run_study, run_study_serial, Study, StudyKind};
 use naive_control::params::{Interval, ParamSpec, Params};
 use naive_control::plant::{Perturbation, Plant};
 use naive_control::sim::SimConfig;
@@ -113,7 +113,7 @@ fn a_law_of_ones_own_goes_through_every_test() {
             .study(vec![law.clone()], quick(), None, None, 0)
             .unwrap();
         let result = run_study(&study);
-        assert_eq!(result.test, test.as_str());
+        assert_eq!(result.test, StudyKind::Test(test));
         assert_eq!(result.controllers[0].id, "one-gain");
         assert_eq!(result.controllers[0].points.len(), study.conditions.len());
     }

@@ -56,7 +56,9 @@ mod tests {
             let mut y = u[0];
             for &command in &u {
                 let next = limit.step(y, command, h);
-                prop_assert!((next - y).abs() <= rate * h * (1.0 + 1e-12));
+                // `next − y` is rounded at the scale of `y`, not of the step
+                let rounding = 4.0 * f64::EPSILON * y.abs().max(next.abs());
+                prop_assert!((next - y).abs() <= rate * h * (1.0 + 1e-12) + rounding);
                 // it never overshoots the command
                 prop_assert!((next - command).abs() <= (y - command).abs() + 1e-12);
                 y = next;

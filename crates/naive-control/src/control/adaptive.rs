@@ -10,6 +10,7 @@
 //! start at 0. Needs no mass; measures `q1, q2`; second order (the two gains). Nominal tuning
 //! `λ1 = 0.25`, `λ2 = 1`, `λ12 = 0`, `p = 0.3`.
 
+use super::properties::{Continuity, LawKind, Linearity, Measurements};
 use super::{Controller, Measurement, Properties, SettlingBehaviour};
 use crate::error::ConfigError;
 use crate::params::{Bound, Interval, ParamSpec, Params};
@@ -37,8 +38,8 @@ pub const PARAMS: &[ParamSpec] = &[
 pub const PROPERTIES: Properties = Properties {
     name: "Direct Adaptive",
     equations: "(25)-(27)",
-    kind: "NLTI, Cont.",
-    measurements: "q1, q2",
+    kind: LawKind::new(Linearity::Nlti, Continuity::Continuous),
+    measurements: Measurements::FullState,
     order: 2,
     mass_required: false,
     settling: SettlingBehaviour::Infinite,

@@ -5,6 +5,7 @@
 //! variation, as long as the inertia is positive). Finite settling; zeroth order; measures
 //! `q1, q2`. Nominal tuning `k1 = k2 = 0.7`, `α = 0.8`.
 
+use super::properties::{Continuity, LawKind, Linearity, Measurements};
 use super::{signed_power, Controller, Measurement, Properties, SettlingBehaviour};
 use crate::error::ConfigError;
 use crate::params::{Interval, ParamSpec, Params};
@@ -20,8 +21,8 @@ pub const PARAMS: &[ParamSpec] = &[
 pub const PROPERTIES: Properties = Properties {
     name: "Homogeneous",
     equations: "(24)",
-    kind: "NLTI, Cont.",
-    measurements: "q1, q2",
+    kind: LawKind::new(Linearity::Nlti, Continuity::Continuous),
+    measurements: Measurements::FullState,
     order: 0,
     mass_required: false,
     settling: SettlingBehaviour::Finite,

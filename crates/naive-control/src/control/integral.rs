@@ -23,6 +23,7 @@
 //! the paper's nominal objective (the command is next to each table), starting from the values
 //! said there (conventions §4.8).
 
+use super::properties::{Continuity, LawKind, Linearity, Measurements};
 use super::{
     sat, signed_power, Controller, Measurement, Properties, SettlingBehaviour, MASS_MODEL,
 };
@@ -59,8 +60,8 @@ pub const PARAMS_PID: &[ParamSpec] = &[
 pub const PROPERTIES_PID: Properties = Properties {
     name: "PID",
     equations: "(3) + integral",
-    kind: "LTI, Cont.",
-    measurements: "q1, q2",
+    kind: LawKind::new(Linearity::Lti, Continuity::Continuous),
+    measurements: Measurements::FullState,
     order: 1,
     mass_required: false,
     settling: SettlingBehaviour::Infinite,
@@ -159,8 +160,8 @@ pub const PARAMS_SATURATION_3: &[ParamSpec] = &[
 pub const PROPERTIES_SATURATION_3: Properties = Properties {
     name: "Saturation, triple integrator",
     equations: "(31)",
-    kind: "NLTI, Cont.",
-    measurements: "q1, q2",
+    kind: LawKind::new(Linearity::Nlti, Continuity::Continuous),
+    measurements: Measurements::FullState,
     order: 1,
     mass_required: true,
     settling: SettlingBehaviour::Infinite,
@@ -271,8 +272,8 @@ pub const PARAMS_HOMOGENEOUS_3: &[ParamSpec] = &[
 pub const PROPERTIES_HOMOGENEOUS_3: Properties = Properties {
     name: "Homogeneous, triple integrator",
     equations: "(30)",
-    kind: "NLTI, Cont.",
-    measurements: "q1, q2",
+    kind: LawKind::new(Linearity::Nlti, Continuity::Continuous),
+    measurements: Measurements::FullState,
     order: 1,
     mass_required: false,
     settling: SettlingBehaviour::Finite,
@@ -383,8 +384,8 @@ pub const PARAMS_ADAPTIVE_I: &[ParamSpec] = &[
 pub const PROPERTIES_ADAPTIVE_I: Properties = Properties {
     name: "Direct Adaptive, integral",
     equations: "(32)-(33)",
-    kind: "NLTI, Cont.",
-    measurements: "q1, q2",
+    kind: LawKind::new(Linearity::Nlti, Continuity::Continuous),
+    measurements: Measurements::FullState,
     order: 3,
     mass_required: false,
     settling: SettlingBehaviour::Infinite,

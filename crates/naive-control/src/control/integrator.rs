@@ -98,7 +98,7 @@ pub struct AdHocIntegrator<C> {
 
 impl<C: Controller> AdHocIntegrator<C> {
     /// Wrap `law` with the integrator of gain `gain` (finite, `≥ 0`); the law must have fewer
-    /// than [`CAPACITY`] states.
+    /// than `CAPACITY` (8) states.
     pub fn new(law: C, gain: f64) -> Result<Self, ConfigError> {
         if !(gain.is_finite() && gain >= 0.0) {
             return Err(ConfigError::OutOfRange {

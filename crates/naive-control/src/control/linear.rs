@@ -7,6 +7,7 @@
 //! stable under the unit saturation for all `k1, k2 > 0` ([8], [10], [11]). Nominal tuning:
 //! `k1 = 1`, `k2 = 1.25`. Needs no mass; measures `q1, q2`; zeroth order.
 
+use super::properties::{Continuity, LawKind, Linearity, Measurements};
 use super::{Controller, Measurement, Properties, SettlingBehaviour};
 use crate::error::ConfigError;
 use crate::params::{Interval, ParamSpec, Params};
@@ -21,8 +22,8 @@ pub const PARAMS: &[ParamSpec] = &[
 pub const PROPERTIES: Properties = Properties {
     name: "PD",
     equations: "(3)",
-    kind: "LTI, Cont.",
-    measurements: "q1, q2",
+    kind: LawKind::new(Linearity::Lti, Continuity::Continuous),
+    measurements: Measurements::FullState,
     order: 0,
     mass_required: false,
     settling: SettlingBehaviour::Infinite,

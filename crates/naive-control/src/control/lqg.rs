@@ -9,6 +9,7 @@
 //! unsaturated `u` (conventions §2.5). Both are second order and need the mass; unlike a static
 //! LQR, the full-state LQG feeds the measured state through the filter.
 
+use super::properties::{Continuity, LawKind, Linearity, Measurements};
 use super::riccati::{kalman_gain, lqr_gain};
 use super::{Controller, Measurement, Properties, Sensing, SettlingBehaviour, MASS_MODEL};
 use crate::error::ConfigError;
@@ -61,8 +62,8 @@ pub const PARAMS_OUTPUT: &[ParamSpec] = &[
 pub const PROPERTIES_FULL_STATE: Properties = Properties {
     name: "LQG Full State",
     equations: "(4)-(6)",
-    kind: "LTI, Cont.",
-    measurements: "q1, q2",
+    kind: LawKind::new(Linearity::Lti, Continuity::Continuous),
+    measurements: Measurements::FullState,
     order: 2,
     mass_required: true,
     settling: SettlingBehaviour::Infinite,
@@ -74,7 +75,7 @@ pub const PROPERTIES_FULL_STATE: Properties = Properties {
 pub const PROPERTIES_OUTPUT: Properties = Properties {
     name: "LQG Output Feedback",
     equations: "(4), (5), (7)",
-    measurements: "q1",
+    measurements: Measurements::Position,
     ..PROPERTIES_FULL_STATE
 };
 

@@ -9,6 +9,7 @@
 //! come from the tuner (command next to each table; conventions §4.8).
 
 use super::lqg::{design_error, KalmanFilter};
+use super::properties::{Continuity, LawKind, Linearity, Measurements};
 use super::riccati::lqr_gain;
 use super::{Controller, Measurement, Properties, Sensing, SettlingBehaviour, MASS_MODEL};
 use crate::error::ConfigError;
@@ -71,8 +72,8 @@ pub const PARAMS_OUTPUT: &[ParamSpec] = &[
 pub const PROPERTIES_FULL_STATE: Properties = Properties {
     name: "LQG Full State, integral",
     equations: "(4)-(6) + integral",
-    kind: "LTI, Cont.",
-    measurements: "q1, q2",
+    kind: LawKind::new(Linearity::Lti, Continuity::Continuous),
+    measurements: Measurements::FullState,
     order: 3,
     mass_required: true,
     settling: SettlingBehaviour::Infinite,
@@ -84,7 +85,7 @@ pub const PROPERTIES_FULL_STATE: Properties = Properties {
 pub const PROPERTIES_OUTPUT: Properties = Properties {
     name: "LQG Output Feedback, integral",
     equations: "(4), (5), (7) + integral",
-    measurements: "q1",
+    measurements: Measurements::Position,
     ..PROPERTIES_FULL_STATE
 };
 

@@ -13,6 +13,7 @@
 //! branch is therefore never reached. Nominal tuning `t_f = 4.17`. Both need the mass; both are
 //! zeroth order (the open-loop law only holds the sample `(q10, q20)` it was started from).
 
+use super::properties::{Continuity, LawKind, Linearity, Measurements};
 use super::{Controller, Measurement, Properties, SettlingBehaviour, MASS_MODEL};
 use crate::error::ConfigError;
 use crate::params::{Interval, ParamSpec, Params};
@@ -39,8 +40,8 @@ pub const TIME_TO_GO_FLOOR: f64 = 0.01;
 pub const PROPERTIES_OPEN_LOOP: Properties = Properties {
     name: "Minimum Energy Open Loop",
     equations: "(9)-(10)",
-    kind: "NLTV, Disc.",
-    measurements: "q10, q20",
+    kind: LawKind::new(Linearity::Nltv, Continuity::Discontinuous),
+    measurements: Measurements::InitialState,
     order: 0,
     mass_required: true,
     settling: SettlingBehaviour::Finite,
@@ -52,8 +53,8 @@ pub const PROPERTIES_OPEN_LOOP: Properties = Properties {
 pub const PROPERTIES_CLOSED_LOOP: Properties = Properties {
     name: "Minimum Energy Closed Loop",
     equations: "(11)-(12)",
-    kind: "NLTV, Disc.",
-    measurements: "q1, q2",
+    kind: LawKind::new(Linearity::Nltv, Continuity::Discontinuous),
+    measurements: Measurements::FullState,
     ..PROPERTIES_OPEN_LOOP
 };
 

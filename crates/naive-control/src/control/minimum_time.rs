@@ -9,6 +9,7 @@
 //! the mass; measures `q1, q2`; zeroth order; `u_max = 1` nominally (the law never exceeds
 //! `u_max`).
 
+use super::properties::{Continuity, LawKind, Linearity, Measurements};
 use super::{sign, Controller, Measurement, Properties, SettlingBehaviour, MASS_MODEL};
 use crate::error::ConfigError;
 use crate::params::{Interval, ParamSpec, Params};
@@ -30,8 +31,8 @@ pub const PARAMS: &[ParamSpec] = &[
 pub const PROPERTIES: Properties = Properties {
     name: "Minimum Time",
     equations: "(8)",
-    kind: "NLTI, Disc.",
-    measurements: "q1, q2",
+    kind: LawKind::new(Linearity::Nlti, Continuity::Discontinuous),
+    measurements: Measurements::FullState,
     order: 0,
     mass_required: true,
     settling: SettlingBehaviour::Finite,

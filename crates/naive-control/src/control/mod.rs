@@ -17,10 +17,12 @@ mod lqg;
 mod lqg_integral;
 mod minimum_energy;
 mod minimum_time;
+mod properties;
 pub mod registry;
 pub mod riccati;
 mod saturation;
 mod sliding_mode;
+mod state_space;
 mod trap_door;
 mod universal;
 
@@ -35,15 +37,16 @@ pub use minimum_energy::{MinimumEnergyClosedLoop, MinimumEnergyOpenLoop};
 pub use minimum_time::MinimumTime;
 pub use saturation::NestedSaturation;
 pub use sliding_mode::{ContinuousSlidingMode, DiscontinuousSlidingMode};
+pub use state_space::{StateSpace, StateSpaceMatrices, MAX_ORDER as MAX_STATE_SPACE_ORDER};
 pub use trap_door::TrapDoor;
 pub use universal::Universal;
 
+pub use properties::{Continuity, LawKind, Linearity, Measurements, Properties, SettlingBehaviour};
 pub use registry::{ControllerId, Group, LawInfo, LawSink};
 
 pub(crate) use crate::base::all_within;
 pub use crate::base::{sat, sign, signed_power, Measurement, Sensing, StateVector};
 use crate::params::ParamSpec;
-use serde::Serialize;
 
 /// A control law with its own states.
 pub trait Controller: Clone + Send + Sync {
@@ -94,39 +97,6 @@ pub trait Controller: Clone + Send + Sync {
     fn is_odd(&self) -> bool {
         false
     }
-}
-
-/// Theoretical settling behaviour (Table 1, "TSB").
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum SettlingBehaviour {
-    /// reaches the origin in finite time under nominal conditions
-    Finite,
-    /// approaches the origin asymptotically
-    Infinite,
-}
-
-/// The property columns of Table 1, as data of each controller.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Properties {
-    /// the paper's name of the controller
-    pub name: &'static str,
-    /// the paper's equation numbers for the law
-    pub equations: &'static str,
-    /// "Type": LTI/LTV/NLTI/NLTV and continuous/discontinuous control signal
-    pub kind: &'static str,
-    /// "Meas. Reqd."
-    pub measurements: &'static str,
-    /// "Order": number of controller states
-    pub order: u8,
-    /// "Mass Reqd.?"
-    pub mass_required: bool,
-    /// "TSB"
-    pub settling: SettlingBehaviour,
-    /// "TST Choose?" (`None` where the theoretical settling time is infinite)
-    pub settling_time_choosable: Option<bool>,
-    /// "u_max Choose?"
-    pub umax_choosable: bool,
 }
 
 /// The mass-model parameter shared by the laws that need the mass (conventions §2.2).

@@ -7,6 +7,7 @@
 //! `ε = 0.49`, `u_max = 1`, `a = b = 1`, `m = 1`, which is Teel's original law. Needs the mass;
 //! measures `q1, q2`; zeroth order; `|u| ≤ u_max` by construction.
 
+use super::properties::{Continuity, LawKind, Linearity, Measurements};
 use super::{sat, Controller, Measurement, Properties, SettlingBehaviour, MASS_MODEL};
 use crate::error::ConfigError;
 use crate::params::{Interval, ParamSpec, Params};
@@ -35,8 +36,8 @@ pub const PARAMS: &[ParamSpec] = &[
 pub const PROPERTIES: Properties = Properties {
     name: "Saturation",
     equations: "(13)",
-    kind: "NLTI, Cont.",
-    measurements: "q1, q2",
+    kind: LawKind::new(Linearity::Nlti, Continuity::Continuous),
+    measurements: Measurements::FullState,
     order: 0,
     mass_required: true,
     settling: SettlingBehaviour::Infinite,

@@ -15,6 +15,7 @@
 //! `|u| ≤ 2ε`; finite settling. Nominal tuning `ε = 0.5`, `α = 0.9`. Both need the mass and
 //! measure `q1, q2`; zeroth order.
 
+use super::properties::{Continuity, LawKind, Linearity, Measurements};
 use super::{
     sat, sign, signed_power, Controller, Measurement, Properties, SettlingBehaviour, MASS_MODEL,
 };
@@ -33,8 +34,8 @@ pub const PARAMS_DISCONTINUOUS: &[ParamSpec] = &[
 pub const PROPERTIES_DISCONTINUOUS: Properties = Properties {
     name: "Discontinuous Sliding Mode",
     equations: "(21)",
-    kind: "NLTI, Disc.",
-    measurements: "q1, q2",
+    kind: LawKind::new(Linearity::Nlti, Continuity::Discontinuous),
+    measurements: Measurements::FullState,
     order: 0,
     mass_required: true,
     settling: SettlingBehaviour::Infinite,
@@ -65,8 +66,8 @@ pub const PARAMS_CONTINUOUS: &[ParamSpec] = &[
 pub const PROPERTIES_CONTINUOUS: Properties = Properties {
     name: "Continuous Sliding Mode",
     equations: "(22)-(23)",
-    kind: "NLTI, Cont.",
-    measurements: "q1, q2",
+    kind: LawKind::new(Linearity::Nlti, Continuity::Continuous),
+    measurements: Measurements::FullState,
     order: 0,
     mass_required: true,
     settling: SettlingBehaviour::Finite,

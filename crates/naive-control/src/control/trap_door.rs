@@ -17,6 +17,7 @@
 //! `k = 4/7`, `m0 = 4/3`, `t_f = (π/2)√7 ≈ 4.156`. Needs the mass; measures `q1` only; second
 //! order.
 
+use super::properties::{Continuity, LawKind, Linearity, Measurements};
 use super::{Controller, Measurement, Properties, Sensing, SettlingBehaviour, MASS_MODEL};
 use crate::error::ConfigError;
 use crate::params::{Interval, ParamSpec, Params};
@@ -40,8 +41,8 @@ pub const PARAMS: &[ParamSpec] = &[
 pub const PROPERTIES: Properties = Properties {
     name: "Trap Door",
     equations: "(14)-(19)",
-    kind: "LTV, Cont.",
-    measurements: "q1",
+    kind: LawKind::new(Linearity::Ltv, Continuity::Continuous),
+    measurements: Measurements::Position,
     order: 2,
     mass_required: true,
     settling: SettlingBehaviour::Finite,

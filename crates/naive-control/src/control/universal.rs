@@ -6,6 +6,7 @@
 //! from the circle of radius 5 and dropped it; we simulate it and report what happens. Needs no
 //! mass; measures `q1, q2`; first order (the gain `k`). Nominal tuning `c1 = c2 = 1`, `k(0) = 1`.
 
+use super::properties::{Continuity, LawKind, Linearity, Measurements};
 use super::{Controller, Measurement, Properties, SettlingBehaviour};
 use crate::error::ConfigError;
 use crate::params::{Bound, Interval, ParamSpec, Params};
@@ -30,8 +31,8 @@ pub const PARAMS: &[ParamSpec] = &[
 pub const PROPERTIES: Properties = Properties {
     name: "Universal Stabilizing",
     equations: "(28)-(29)",
-    kind: "NLTI, Cont.",
-    measurements: "q1, q2",
+    kind: LawKind::new(Linearity::Nlti, Continuity::Continuous),
+    measurements: Measurements::FullState,
     order: 1,
     mass_required: false,
     settling: SettlingBehaviour::Infinite,

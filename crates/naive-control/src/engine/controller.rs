@@ -2,9 +2,12 @@
 //! law built from it at some parameters, as a study holds it).
 
 use super::StudyLaw;
-use crate::control::{AdHocIntegrator, Controller, ControllerId, LawSink, Properties};
+use crate::control::{
+    AdHocIntegrator, Controller, ControllerId, LawSink, Properties, StateSpaceMatrices,
+};
+use crate::interned;
 use crate::error::ConfigError;
-use crate::params::{ParamSpec, Params};
+use crate::params::{ParamSpec, Params, SearchRange};
 use crate::plant::{PlantModel, PlantSet};
 use std::fmt;
 use std::sync::Arc;
@@ -119,6 +122,35 @@ impl<S: PlantSet> LawDefinition<S> {
                 }
             }
         }
+    }
+
+    /// The state-space law `matrices` (see [`StateSpaceMatrices`]) named `name`: its
+    /// parameters are the matrices' entries, `search` gives the tuner's range of an entry by
+    /// its name (`a[0][1]`, `d[0][0]`, …; `None`: fixed). The name and table are interned
+    /// ([`crate::interned`]).
+    ///
+    /// ```
+    /// use naive_control::control::{Sensing, StateSpaceMatrices};
+    /// use naive_control::engine::LawDefinition;
+    /// let pd = StateSpaceMatrices::new(Sensing::FullState, vec![], vec![], vec![], vec![vec![-1.0, -1.25]])?;
+    /// let law: LawDefinition = LawDefinition::state_space("pd-matrices", &pd, |_| None);
+    /// assert_eq!(law.nominal_params().get("d[0][1]"), -1.25);
+    /// # Ok::<(), naive_control::error::ConfigError>(())
+    /// ```
+    pub fn state_space(
+        name: &str,
+        matrices: &StateSpaceMatrices,
+        search: impl Fn(&str) -> Option<SearchRange>,
+    ) -> Self {
+        LawDefinition(Arc::new(Definition {
+            name: interned::name(name),
+            params: matrices.param_table(search),
+            builtin: None,
+            properties: Some(matrices.properties()),
+            make: Box::new(|p, integrator| {
+                StateSpaceMatrices::from_params(p)?.build(erase_sink(integrator))
+            }),
+        }))
     }
 
     /// The definition of the built-in law `id` (see [`ControllerId::definition`]).

@@ -1,5 +1,5 @@
-//! Mirror pairs of runs. An odd law ([`Controller::is_odd`]) on an odd plant
-//! ([`Plant::is_odd`]) with a sensor and actuator that keep the loop odd
+//! Mirror pairs of runs. An odd law ([`Controller::is_odd`](crate::control::Controller::is_odd)) on an odd plant
+//! ([`Plant::is_odd`](crate::plant::Plant::is_odd)) with a sensor and actuator that keep the loop odd
 //! ([`Environment::keeps_loops_odd`]) gives, from `−x0`, exactly the negation of the run from
 //! `x0`: round-to-nearest is symmetric, so every operation of the step loop on negated values
 //! gives the negated result, and the metrics (settling, energy, peaks, chattering) depend on

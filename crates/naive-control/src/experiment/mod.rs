@@ -2,13 +2,15 @@
 //! parallel and gathered in a fixed order, so one thread and many give the same bits.
 
 mod initial;
+mod kind;
 pub mod mirror;
 mod results;
 pub mod suite;
 mod work;
 
 pub use initial::{initial_conditions, INITIAL_COUNT, INITIAL_RADIUS};
-pub use results::{ControllerResult, PointResult, RunRecord, StudyResult};
+pub use kind::StudyKind;
+pub use results::{ControllerResult, PointResult, RunOutcome, RunRecord, StudyResult};
 pub use work::{
     approximately, check_run, gib, run_steps, single_run, Work, WorkLimits, DEFAULT_MAX_BYTES,
     DEFAULT_MAX_STEPS,
@@ -57,8 +59,8 @@ impl<S> Condition<S> {
 /// set `S` (by default the paper's plants).
 #[derive(Debug, Clone)]
 pub struct Study<S: PlantSet = PlantModel> {
-    /// the test id (conventions §3.1)
-    pub test: String,
+    /// the experiment: nominal or a test (conventions §3.1)
+    pub test: StudyKind,
     /// the swept parameter's name, `None` for the nominal study
     pub parameter: Option<String>,
     /// one condition per grid value
@@ -87,7 +89,7 @@ impl<S: PlantSet> Study<S> {
     /// The nominal study on `plant`: the ideal sensor and actuator, the 20 initial conditions.
     pub fn nominal_on(plant: S, controllers: Vec<AnyController<S>>, config: SimConfig) -> Self {
         Study {
-            test: "nominal".to_string(),
+            test: StudyKind::Nominal,
             parameter: None,
             conditions: vec![Condition::on(plant)],
             controllers,

@@ -4,7 +4,8 @@
 //! settled; **max energy** likewise is the maximum of `∫₀^AST sat(u)² dt` over the runs, only
 //! when all settled (Table 1).
 
-use super::Study;
+use super::{Study, StudyKind};
+use crate::control::ControllerId;
 use crate::metrics::{StepInfo, CHATTER_FLAG_PER_SECOND};
 use crate::plant::PlantSet;
 use crate::sim::{Outcome, RunResult};
@@ -48,13 +49,6 @@ impl From<&Outcome> for RunOutcome {
 impl fmt::Display for RunOutcome {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(self.name())
-    }
-}
-
-/// Compares with the name (`outcome == "not_settled"`).
-impl PartialEq<&str> for RunOutcome {
-    fn eq(&self, name: &&str) -> bool {
-        self.name() == *name
     }
 }
 
@@ -196,6 +190,10 @@ impl PointResult {
 pub struct ControllerResult {
     /// controller id
     pub id: &'static str,
+    /// the built-in law it is, `None` for a law of the user's own (not in the JSON: `id`
+    /// names it there)
+    #[serde(skip)]
+    pub builtin: Option<ControllerId>,
     /// the parameters it ran with
     pub params: BTreeMap<&'static str, f64>,
     /// the gain of the ad hoc integrator wrapped around it (Fig. 9), if any
@@ -208,8 +206,8 @@ pub struct ControllerResult {
 /// A study's results (conventions §6.3).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct StudyResult {
-    /// test id
-    pub test: String,
+    /// `nominal` or the test id
+    pub test: StudyKind,
     /// the swept parameter (null for the nominal study)
     pub parameter: Option<String>,
     /// the grid values
@@ -241,6 +239,7 @@ impl StudyResult {
             .enumerate()
             .map(|(ci, controller)| ControllerResult {
                 id: controller.name(),
+                builtin: controller.builtin(),
                 params: controller_params(controller),
                 integrator: controller.integrator(),
                 points: study
@@ -259,7 +258,7 @@ impl StudyResult {
             })
             .collect();
         StudyResult {
-            test: study.test.clone(),
+            test: study.test,
             parameter: study.parameter.clone(),
             values: study.conditions.iter().map(|c| c.value).collect(),
             dt: study.config.dt,
@@ -299,7 +298,6 @@ mod tests {
             assert_eq!(kind.name(), outcome.name());
             assert_eq!(serde_json::to_string(&kind).unwrap(), format!("\"{name}\""));
             assert_eq!(kind.to_string(), name);
-            assert!(kind == name);
         }
     }
 }

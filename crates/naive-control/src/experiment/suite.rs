@@ -7,7 +7,7 @@
 //! study's plant set applies) or the sensor, actuator and signals (an [`Environment`] edit,
 //! which every plant takes). A new test is a new row.
 
-use super::{initial_conditions, Condition, Study};
+use super::{initial_conditions, Condition, Study, StudyKind};
 use crate::actuator::{ActuatorChain, Backlash, DeadZone, RateLimit};
 use crate::engine::AnyController;
 use crate::error::ConfigError;
@@ -583,7 +583,7 @@ impl TestId {
             self.check_resolved(c, &config)?;
         }
         Ok(Study {
-            test: self.as_str().to_string(),
+            test: StudyKind::Test(self),
             parameter: self.parameter().map(str::to_string),
             conditions,
             controllers,

@@ -6,13 +6,10 @@ use crate::experiment::suite::TestId;
 use crate::experiment::{run_study_with_progress, ControllerResult, Study, StudyResult};
 use serde::Serialize;
 
-/// A study's results and its controllers' ids, in the study's order.
+/// A study's results, looked up by the controllers' built-in ids.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Measured {
-    /// the built-in id of each controller of the study, in its order (`None` for a law of
-    /// the user's own, which the paper's tables leave out)
-    pub ids: Vec<Option<ControllerId>>,
-    /// the results (SPEC §5)
+    /// the results (conventions §6.3)
     pub result: StudyResult,
 }
 
@@ -20,17 +17,17 @@ impl Measured {
     /// Run `study`, calling `on_run` after each run.
     pub fn run(study: &Study, on_run: &(dyn Fn() + Sync)) -> Self {
         Measured {
-            ids: study.controllers.iter().map(|c| c.builtin()).collect(),
             result: run_study_with_progress(study, on_run),
         }
     }
 
-    /// Each controller's results with its id, in the study's order.
+    /// Each built-in controller's results with its id, in the study's order (a law of the
+    /// user's own, which the paper's tables leave out, is skipped).
     pub fn controllers(&self) -> impl Iterator<Item = (ControllerId, &ControllerResult)> {
-        self.ids
+        self.result
+            .controllers
             .iter()
-            .zip(&self.result.controllers)
-            .filter_map(|(id, result)| id.map(|id| (id, result)))
+            .filter_map(|result| result.builtin.map(|id| (id, result)))
     }
 
     /// The results of the first controller `id`.
@@ -45,7 +42,7 @@ pub struct Sweep {
     /// the test
     #[serde(serialize_with = "super::text_form::test_id")]
     pub test: TestId,
-    /// its results (SPEC §5)
+    /// its results (conventions §6.3)
     pub result: StudyResult,
 }
 

@@ -140,7 +140,7 @@ impl SectionSteps for NominalSection {
             ("table1.json".to_string(), "the same as data".to_string()),
             (
                 "nominal.json".to_string(),
-                "the nominal study, every run (SPEC §5)".to_string(),
+                "the nominal study, every run (docs/conventions.md §6.3)".to_string(),
             ),
         ];
         for (k, (file, ids)) in PHASE_FIGURES.iter().enumerate() {

@@ -1,5 +1,5 @@
 //! The paper's published numbers, kept as reference data to compare against — never as
-//! expected results: the paper has misprints (SPEC §2), and our figures come from our runs.
+//! expected results: the paper has misprints (conventions, Appendix B), and our figures come from our runs.
 
 use crate::control::ControllerId;
 use crate::rating::Grade::{self, E, F, G, P, VP};

@@ -211,7 +211,10 @@ impl SectionSteps for ResponseSection {
             output::write_json(&dir.join(&file), &sweep.result)?;
             files.push((
                 file,
-                format!("the {} test, every run (SPEC §5)", sweep.test),
+                format!(
+                    "the {} test, every run (docs/conventions.md §6.3)",
+                    sweep.test
+                ),
             ));
         }
         for figure in &data.figures {

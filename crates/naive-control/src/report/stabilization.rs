@@ -165,7 +165,10 @@ impl SectionSteps for StabilizationSection {
             output::write_json(&dir.join(&json), &sweep.result)?;
             files.push((
                 json,
-                format!("the {} sweep, every run (SPEC §5)", sweep.test),
+                format!(
+                    "the {} sweep, every run (docs/conventions.md §6.3)",
+                    sweep.test
+                ),
             ));
             files.extend(draw_plots(dir, sweep)?);
         }

@@ -4,13 +4,13 @@
 //!
 //! **Agreement rule.** A measured value agrees with the paper's when both are undefined ("—")
 //! or both are defined and differ by at most [`AGREEMENT_TOLERANCE`] relative. **Convergence**
-//! (SPEC §1): the study is rerun at `dt/2`; a NAST is converged when the two differ by less
+//! (conventions §1.8): the study is rerun at `dt/2`; a NAST is converged when the two differ by less
 //! than 0.5 % or 0.02 s.
 
 use super::measured::Measured;
 use super::paper::table1_row;
 use crate::control::{ControllerId, Properties, SettlingBehaviour};
-use crate::experiment::PointResult;
+use crate::experiment::{PointResult, RunOutcome};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::fmt::Write;
@@ -18,7 +18,7 @@ use std::fmt::Write;
 /// Relative difference within which a measured value agrees with the published one.
 pub const AGREEMENT_TOLERANCE: f64 = 0.02;
 
-/// Relative NAST change at `dt/2` within which a result is converged (SPEC §1)...
+/// Relative NAST change at `dt/2` within which a result is converged (conventions §1.8)...
 pub const CONVERGENCE_RELATIVE: f64 = 0.005;
 /// ...or this absolute change, in seconds, whichever is larger.
 pub const CONVERGENCE_ABSOLUTE: f64 = 0.02;
@@ -100,7 +100,7 @@ fn agrees(ours: Option<f64>, paper: Option<f64>) -> bool {
     }
 }
 
-/// Whether two NASTs agree within the SPEC's convergence tolerance.
+/// Whether two NASTs agree within the convergence tolerance (conventions §1.8).
 pub fn is_converged(a: Option<f64>, b: Option<f64>) -> bool {
     match (a, b) {
         (Some(a), Some(b)) => {
@@ -112,7 +112,7 @@ pub fn is_converged(a: Option<f64>, b: Option<f64>) -> bool {
 }
 
 /// The resolved convention behind a controller's implementation, where the paper is silent or
-/// misprinted (SPEC §2) — the first place to look when a number differs.
+/// misprinted (conventions, Appendix B) — the first place to look when a number differs.
 pub fn convention(id: ControllerId) -> Option<&'static str> {
     Some(match id {
         ControllerId::Pd => "the printed q̇2 in (3) is read as q2",
@@ -322,7 +322,7 @@ impl Table1 {
         }
         let _ = writeln!(
             md,
-            "\nConventions where the paper is silent or misprinted are those of SPEC §2; each is named above where it bears on a difference. \
+            "\nConventions where the paper is silent or misprinted are those of docs/conventions.md; each is named above where it bears on a difference. \
              Chattering is the number of sign changes of the applied input per second after the first second (dead band ±1e-3), flagged above 10 /s."
         );
         md
@@ -360,7 +360,7 @@ fn run_notes(point: &PointResult, nast_half_step: Option<f64>) -> Vec<String> {
         let unsettled: Vec<&crate::experiment::RunRecord> = point
             .runs
             .iter()
-            .filter(|r| r.outcome == "not_settled")
+            .filter(|r| r.outcome == RunOutcome::NotSettled)
             .collect();
         let mut text = format!(
             "{} of {} runs settle, so NAST is undefined.",
@@ -398,7 +398,7 @@ fn run_notes(point: &PointResult, nast_half_step: Option<f64>) -> Vec<String> {
                 "its NAST is nevertheless converged ({a:.2} s at dt, {b:.2} s at dt/2)"
             ),
             (Some(a), Some(b)) => format!(
-                "its NAST depends on the step ({a:.2} s at dt, {b:.2} s at dt/2), which SPEC §1 allows for a chattering law"
+                "its NAST depends on the step ({a:.2} s at dt, {b:.2} s at dt/2), which docs/conventions.md §1.8 allows for a chattering law"
             ),
             _ => "so its results may depend on the step".to_string(),
         };

@@ -12,7 +12,7 @@
 //! - Follow Step (the unit step from rest): **E** settles (`|q1 − r| ≤ 0.01` from then on) with
 //!   at most 5 % overshoot and a 2 % settling time of at most 5 s; **G** settles with at most
 //!   20 % overshoot within 15 s; **F** settles; **P** bounded (`e ≤ 0.5`); **VP** otherwise.
-//! - Integrator Added compares the controller with its integral version (SPEC §4; for a law
+//! - Integrator Added compares the controller with its integral version (conventions §4.5–4.7; for a law
 //!   without one, the ad hoc integrator of Fig. 9 with gain [`AD_HOC_GAIN`]) on the step
 //!   disturbances, by what integral action is for — cancelling them: "not required" if the
 //!   controller already cancels every step (E); "improves" if the integral version cancels more
@@ -116,7 +116,7 @@ pub fn integrator_added(
     }
 }
 
-/// The integral version of a suite controller: its own (SPEC §4) or the ad hoc integrator.
+/// The integral version of a suite controller: its own (conventions §4) or the ad hoc integrator.
 pub fn integral_version(id: ControllerId) -> Result<AnyController, ConfigError> {
     match id.integral_version() {
         Some(own) => own.build_nominal(),

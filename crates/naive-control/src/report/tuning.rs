@@ -8,31 +8,9 @@ use super::{ReproduceOptions, SectionSummary};
 use crate::control::ControllerId;
 use crate::error::{ConfigError, OutputError};
 use crate::experiment::{initial_conditions, Work};
-use crate::sim::SimConfig;
 use crate::tuning::{robust_conditions, tune, Figures, ParamValues, TuneRequest, TuneResult};
 use serde::Serialize;
 use std::path::Path;
-
-/// The tuning of each of `ids`, in order, each with the same budget and seed.
-pub fn tune_all(
-    ids: &[ControllerId],
-    budget: usize,
-    seed: u64,
-    config: &SimConfig,
-    on_evaluation: &(dyn Fn() + Sync),
-) -> Result<Vec<TuneResult>, ConfigError> {
-    ids.iter()
-        .map(|&id| {
-            let request = TuneRequest {
-                budget,
-                seed,
-                config: *config,
-                ..TuneRequest::new(id)
-            };
-            tune(&request, on_evaluation)
-        })
-        .collect()
-}
 
 /// The request `reproduce` tunes `id` with: its budget, seed 0.
 fn report_request(id: ControllerId, options: &ReproduceOptions) -> TuneRequest {

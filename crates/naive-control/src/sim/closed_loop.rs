@@ -64,7 +64,7 @@ impl<'a, P: Plant, C: Controller, const IDEAL: bool, const DRIVEN: bool>
     }
 
     /// What settling is judged on: the body's `(q1, q2)`, or `(q1 − r, q2 − ṙ)` when a
-    /// reference drives the loop (SPEC §3), `exogenous` the signals at the body's instant.
+    /// reference drives the loop (conventions §3.9), `exogenous` the signals at the body's instant.
     #[inline(always)]
     pub(super) fn tracking_error(&self, body: [f64; 2], exogenous: Exogenous) -> [f64; 2] {
         if !self.driven() {

@@ -6,7 +6,7 @@ use crate::actuator::ActuatorChain;
 use crate::error::ConfigError;
 use crate::sim::{Signal, SimConfig};
 
-/// Sensor and actuator conditions of a run (SPEC §3).
+/// Sensor and actuator conditions of a run (conventions §3.4–3.7).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Environment {
     /// measurement delay `τ` on `y`, s; before `t = τ` the controller sees 0 (default: `0`)

@@ -3,7 +3,7 @@
 //! passed in, and the loop is generic over plant and controller so every combination is
 //! compiled to its own allocation-free step loop.
 //!
-//! **Integration** (SPEC §1). Classical RK4 on the joint state `(plant, controller, energy)`
+//! **Integration** (conventions §1.2). Classical RK4 on the joint state `(plant, controller, energy)`
 //! with a fixed step `dt` on the grid `t_n = n·dt`; the plant's state and the controller's own
 //! states advance together, and the energy `∫ sat(u)² dt` is a quadrature state of the same
 //! order. A restart instant of a time-varying law that falls inside a step splits that step in

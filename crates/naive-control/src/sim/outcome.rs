@@ -2,7 +2,7 @@
 
 use serde::Serialize;
 
-/// Why a run stopped (SPEC §1).
+/// Why a run stopped (conventions §1.6).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 #[serde(tag = "outcome", rename_all = "snake_case")]
 pub enum Outcome {

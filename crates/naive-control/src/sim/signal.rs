@@ -1,4 +1,4 @@
-//! Exogenous signals of a run (SPEC §3, Fig. 9): an input disturbance `d(t)`, added to the
+//! Exogenous signals of a run (conventions §3.8–3.9, Fig. 9): an input disturbance `d(t)`, added to the
 //! plant's input after the unit saturation, and a position reference `r(t)`, subtracted from
 //! the measured position (unity feedback on the output). Both start at `t = 0`.
 
