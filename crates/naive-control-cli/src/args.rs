@@ -96,6 +96,47 @@ pub enum Command {
         #[arg(long, value_enum)]
         format: Option<StudyFormat>,
     },
+    /// Run a study file: the run settings, initial conditions, controllers (built-in, or
+    /// linear ones given as matrices or a transfer function), a condition and a sweep, in one
+    /// TOML file (see studies/README.md).
+    #[command(
+        after_help = "Example:\n  naive-control run studies/example.toml\n  naive-control run studies/paper/mass.toml --format csv\n  naive-control run studies/mass-delay.toml --set pd.k1=2 --dry-run"
+    )]
+    Run {
+        /// the study file
+        file: PathBuf,
+        /// parameter override ID.PARAM=VALUE of a built-in controller of the file (repeatable)
+        #[arg(long = "set", value_name = "ID.PARAM=VALUE")]
+        set: Vec<String>,
+        /// refuse work estimated above this many RK4 steps (every run counted to the horizon)
+        #[arg(
+            long,
+            value_name = "STEPS",
+            default_value = "1e11",
+            allow_hyphen_values = true,
+            value_parser = positive
+        )]
+        max_steps: f64,
+        /// refuse work whose runs would hold more than this much memory at once, GiB
+        #[arg(
+            long,
+            value_name = "GIB",
+            default_value = "8",
+            allow_hyphen_values = true,
+            value_parser = positive
+        )]
+        max_memory: f64,
+        /// check the file and print the work estimate, then stop without running
+        #[arg(long)]
+        dry_run: bool,
+        /// simulate both runs of every mirror pair of initial conditions
+        #[arg(long)]
+        no_mirror: bool,
+        /// output format, overriding the file's [output] format (default: the file's, else
+        /// table on a terminal and json otherwise)
+        #[arg(long, value_enum)]
+        format: Option<StudyFormat>,
+    },
     /// Simulate one trajectory and print t, q1, q2, controller states, u and the applied u.
     #[command(
         after_help = "Example:\n  naive-control simulate --controller trap-door --q1 5 --q2 0 --svg trap-door.svg > run.csv"

@@ -22,6 +22,7 @@ use naive_control::setup::{
 };
 use naive_control::sim::{Row, Trajectory};
 use naive_control::sim::{SimConfig, TrajectoryRecorder};
+use naive_control::study_file::{OutputFormat, StudyFile, MAX_FILE_BYTES};
 use naive_control::tuning::{tune, Objective, TuneRequest};
 use std::cell::RefCell;
 use std::io::{IsTerminal, Write};
@@ -75,6 +76,27 @@ pub fn run(cli: Cli) -> Result<()> {
                 !no_mirror,
                 format,
             )
+        }
+        Command::Run {
+            file,
+            set,
+            max_steps,
+            max_memory,
+            dry_run,
+            no_mirror,
+            format,
+        } => {
+            let given: Vec<Override> = set
+                .iter()
+                .map(|item| item.parse::<Override>())
+                .collect::<Result<_, _>>()?;
+            check_no_repeats(&given)?;
+            let limits = Limits {
+                max_steps,
+                max_memory,
+                dry_run,
+            };
+            run_file(&file, &given, limits, !no_mirror, format)
         }
         Command::Simulate {
             controller,
@@ -362,6 +384,69 @@ fn print_study(study: &Study, what: &str, format: Option<StudyFormat>) -> Result
         StudyFormat::Table => print(&render::study_table(&result)),
         StudyFormat::Json => print(&(serde_json::to_string_pretty(&result)? + "\n")),
         StudyFormat::Csv => print_bytes(&render::study_csv(&result)?),
+    }
+}
+
+/// The work limits of `run`, whose step and horizon come from the file.
+struct Limits {
+    max_steps: f64,
+    max_memory: f64,
+    dry_run: bool,
+}
+
+fn run_file(
+    path: &std::path::Path,
+    overrides: &[Override],
+    limits: Limits,
+    mirror_pairs: bool,
+    format: Option<StudyFormat>,
+) -> Result<()> {
+    let name = path.display().to_string();
+    let unreadable = |reason: String| ConfigError::Unreadable {
+        what: "study file",
+        path: name.clone(),
+        reason,
+    };
+    let size = std::fs::metadata(path)
+        .map_err(|e| unreadable(e.to_string()))?
+        .len();
+    if size > MAX_FILE_BYTES as u64 {
+        return Err(unreadable(format!(
+            "{size} bytes is more than the limit of {MAX_FILE_BYTES}"
+        ))
+        .into());
+    }
+    let text = std::fs::read_to_string(path).map_err(|e| unreadable(e.to_string()))?;
+    let mut file = StudyFile::parse(&name, &text, overrides)?;
+    file.study.mirror_pairs = mirror_pairs;
+    let run = RunOptions {
+        dt: file.study.config.dt,
+        horizon: file.study.config.horizon,
+        full_horizon: !file.study.config.early_stop,
+        max_steps: limits.max_steps,
+        max_memory: limits.max_memory,
+        dry_run: limits.dry_run,
+    };
+    if !admit(&file.study.work()?, &run)? {
+        return Ok(());
+    }
+    let bar = progress(file.study.run_count(), &name);
+    let result = run_study_with_progress(&file.study, &|| bar.inc(1));
+    bar.finish_and_clear();
+    let format = format.unwrap_or(match file.format {
+        Some(OutputFormat::Json) => StudyFormat::Json,
+        Some(OutputFormat::Csv) => StudyFormat::Csv,
+        Some(OutputFormat::Table) => StudyFormat::Table,
+        None if stdout_is_terminal() => StudyFormat::Table,
+        None => StudyFormat::Json,
+    });
+    match format {
+        StudyFormat::Table => print(&render::study_table(&result)),
+        StudyFormat::Csv => print_bytes(&render::study_csv(&result)?),
+        StudyFormat::Json => {
+            let result = file.result(result);
+            print(&(serde_json::to_string_pretty(&result)? + "\n"))
+        }
     }
 }
 

@@ -58,7 +58,8 @@ pub fn with_flags(error: &ConfigError) -> ConfigError {
         }
         ConfigError::UnknownController { .. }
         | ConfigError::UnknownParameter { .. }
-        | ConfigError::Design { .. } => {}
+        | ConfigError::Design { .. }
+        | ConfigError::StudyFile { .. } => {}
     }
     error
 }

@@ -58,6 +58,18 @@ pub enum ConfigError {
         /// the setting of the simulated time, `horizon`
         horizon: &'static str,
     },
+    /// A study file's key that is wrong: its full path, its line and why.
+    #[error("{file}:{line}: {key}: {reason}")]
+    StudyFile {
+        /// the file's name as given
+        file: String,
+        /// the 1-based line of the key or value at fault
+        line: usize,
+        /// the key's full path, e.g. `controller[1].state_space.b`
+        key: String,
+        /// what is wrong
+        reason: String,
+    },
     /// A file that cannot be read.
     #[error("cannot read {what} '{path}': {reason}")]
     Unreadable {

@@ -48,8 +48,8 @@ pub mod base;
 pub mod control;
 pub mod engine;
 pub mod error;
-pub mod interned;
 pub mod experiment;
+pub mod interned;
 pub mod metrics;
 pub mod params;
 pub mod plant;
@@ -58,6 +58,7 @@ pub mod report;
 pub mod sensor;
 pub mod setup;
 pub mod sim;
+pub mod study_file;
 pub mod tuning;
 
 /// The library's version, reported in every study's JSON.

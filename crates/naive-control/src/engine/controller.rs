@@ -5,8 +5,8 @@ use super::StudyLaw;
 use crate::control::{
     AdHocIntegrator, Controller, ControllerId, LawSink, Properties, StateSpaceMatrices,
 };
-use crate::interned;
 use crate::error::ConfigError;
+use crate::interned;
 use crate::params::{ParamSpec, Params, SearchRange};
 use crate::plant::{PlantModel, PlantSet};
 use std::fmt;

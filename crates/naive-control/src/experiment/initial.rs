@@ -27,9 +27,42 @@ pub fn initial_conditions() -> [[f64; 2]; INITIAL_COUNT] {
     })
 }
 
+/// `count` points on the circle of radius `radius` at angles `360°·k/count`, the first on the
+/// positive `q1` axis. For an even count the second half is the exact negation of the first
+/// (mirror pairs, as in [`initial_conditions`], which is `circle(5, 20)`).
+pub fn circle(radius: f64, count: usize) -> Vec<[f64; 2]> {
+    let step = 360.0 / count as f64;
+    let point = |k: usize| {
+        let angle = (step * k as f64).to_radians();
+        [radius * angle.cos(), radius * angle.sin()]
+    };
+    let half = count / 2;
+    (0..count)
+        .map(|k| {
+            if count % 2 == 0 && k >= half {
+                let [q1, q2] = point(k - half);
+                [-q1 + 0.0, -q2 + 0.0]
+            } else {
+                point(k)
+            }
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_circle_of_twenty_is_the_studys_initial_conditions() {
+        assert_eq!(
+            circle(INITIAL_RADIUS, INITIAL_COUNT),
+            initial_conditions().to_vec()
+        );
+        let odd = circle(2.0, 3);
+        assert_eq!(odd[0], [2.0, 0.0]);
+        assert!((odd[1][0] + 1.0).abs() < 1e-12);
+    }
 
     #[test]
     fn twenty_points_on_the_circle_starting_at_5_0() {

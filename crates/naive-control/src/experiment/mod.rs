@@ -8,7 +8,7 @@ mod results;
 pub mod suite;
 mod work;
 
-pub use initial::{initial_conditions, INITIAL_COUNT, INITIAL_RADIUS};
+pub use initial::{circle, initial_conditions, INITIAL_COUNT, INITIAL_RADIUS};
 pub use kind::StudyKind;
 pub use results::{ControllerResult, PointResult, RunOutcome, RunRecord, StudyResult};
 pub use work::{

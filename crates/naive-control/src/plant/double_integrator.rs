@@ -55,6 +55,17 @@ impl DoubleIntegrator {
         })
     }
 
+    /// The same plant with true mass `m > 0`: `m·q̈ = u − m·(a1·q̇ + a0·q)`, so the mass
+    /// composes with a pole change (a study file's condition may set both).
+    pub fn and_mass(self, mass: f64) -> Result<Self, ConfigError> {
+        let with = Self::with_mass(mass)?;
+        Ok(DoubleIntegrator {
+            mass: with.mass,
+            inverse_mass: with.inverse_mass,
+            ..self
+        })
+    }
+
     /// `1/(s² + ωn²)`: the poles moved apart on the imaginary axis.
     pub fn imaginary_poles(omega_n: f64) -> Result<Self, ConfigError> {
         if !(omega_n.is_finite() && omega_n >= 0.0) {

@@ -1,0 +1,670 @@
+//! A linear time-invariant controller given by its matrices (conventions §2.16):
+//!
+//! ```text
+//! xc' = A xc + B y,    u = C xc + D y,
+//! ```
+//!
+//! with `y = (q1, q2)` for a full-state design or `y = q1` for a position-only one, of any
+//! order from 0 (`D` alone: a static gain) to [`MAX_ORDER`]. A transfer function `u/y =
+//! num(s)/den(s)` of a position-only design is turned into the same form
+//! ([`StateSpaceMatrices::from_transfer_function`]).
+//!
+//! The matrices are the law's parameters: every entry is a named parameter (`a[0][1]`,
+//! `d[0][0]`, …), so the tuner searches entries like any other gain and the results name the
+//! law's exact matrices. [`StateSpaceMatrices::param_table`] makes that table and
+//! [`StateSpaceMatrices::from_params`] reads it back.
+//!
+//! The law's state array has a fixed size (the step loop is compiled for it), so the law comes
+//! in four sizes — orders 0, up to 2, up to 4 and up to 8 — and [`StateSpaceMatrices::build`]
+//! hands the smallest that holds the order to a [`LawSink`]. Sums run over the law's own
+//! order only: the unused components stay zero and take no part in the arithmetic, so the law
+//! is odd bit for bit.
+
+use super::properties::{Continuity, LawKind, Linearity, Measurements};
+use super::{Controller, LawSink, Measurement, Properties, Sensing, SettlingBehaviour};
+use crate::error::ConfigError;
+use crate::interned;
+use crate::params::{Interval, ParamSpec, Params, SearchRange};
+use nalgebra::DMatrix;
+
+/// The largest order of a state-space law.
+pub const MAX_ORDER: usize = 8;
+
+/// The matrices of a state-space law, checked: `A` is `n × n`, `B` is `n × m`, `C` is `1 × n`,
+/// `D` is `1 × m`, with `m` = 2 for a full-state design and 1 for a position-only one, and
+/// every entry finite.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StateSpaceMatrices {
+    sensing: Sensing,
+    a: Vec<Vec<f64>>,
+    b: Vec<Vec<f64>>,
+    c: Vec<f64>,
+    d: Vec<f64>,
+}
+
+/// A malformed matrix, named with what was expected.
+fn shape_error(matrix: &str, expected: String, found: String) -> ConfigError {
+    ConfigError::Malformed {
+        what: "state-space matrix",
+        text: matrix.to_string(),
+        reason: format!("expected {expected}, found {found}"),
+    }
+}
+
+fn shape_of(rows: &[Vec<f64>]) -> String {
+    match rows.first() {
+        None => "no rows".to_string(),
+        Some(first) if rows.iter().all(|r| r.len() == first.len()) => {
+            format!("{} × {}", rows.len(), first.len())
+        }
+        Some(_) => format!("{} rows of unequal lengths", rows.len()),
+    }
+}
+
+/// The number of measured signals of `sensing`: the columns of `B` and `D`.
+pub fn measured_count(sensing: Sensing) -> usize {
+    match sensing {
+        Sensing::FullState => 2,
+        Sensing::Position => 1,
+    }
+}
+
+fn sensing_words(sensing: Sensing) -> &'static str {
+    match sensing {
+        Sensing::FullState => "full-state (y = q1, q2)",
+        Sensing::Position => "position (y = q1)",
+    }
+}
+
+impl StateSpaceMatrices {
+    /// Check the shapes of `a` (`n × n`), `b` (`n × m`), `c` (`1 × n`) and `d` (`1 × m`) for
+    /// `sensing`, with `n ≤ MAX_ORDER`; an empty `a`, `b` and `c` give a static gain. The
+    /// error names the matrix and the shape it must have.
+    ///
+    /// ```
+    /// use naive_control::control::{Sensing, StateSpaceMatrices};
+    /// // PD with k1 = 1, k2 = 1.25 as a static gain
+    /// let pd = StateSpaceMatrices::new(Sensing::FullState, vec![], vec![], vec![], vec![vec![-1.0, -1.25]])?;
+    /// assert_eq!(pd.order(), 0);
+    /// let wrong = StateSpaceMatrices::new(Sensing::Position, vec![], vec![], vec![], vec![vec![-1.0, -1.25]]);
+    /// assert!(wrong.unwrap_err().to_string().contains("1 × 1"));
+    /// # Ok::<(), naive_control::error::ConfigError>(())
+    /// ```
+    pub fn new(
+        sensing: Sensing,
+        a: Vec<Vec<f64>>,
+        b: Vec<Vec<f64>>,
+        c: Vec<Vec<f64>>,
+        d: Vec<Vec<f64>>,
+    ) -> Result<Self, ConfigError> {
+        let m = measured_count(sensing);
+        let n = a.len();
+        if n > MAX_ORDER {
+            return Err(shape_error(
+                "a",
+                format!("at most {MAX_ORDER} rows (the largest order)"),
+                format!("{n}"),
+            ));
+        }
+        let square = |rows: &[Vec<f64>]| rows.iter().all(|r| r.len() == n);
+        if !square(&a) {
+            return Err(shape_error("a", format!("{n} × {n}"), shape_of(&a)));
+        }
+        let words = sensing_words(sensing);
+        if b.len() != n || b.iter().any(|r| r.len() != m) {
+            return Err(shape_error(
+                "b",
+                format!("{n} × {m} (order {n}, {words})"),
+                shape_of(&b),
+            ));
+        }
+        let row = |name: &str, rows: Vec<Vec<f64>>, len: usize, why: String| {
+            match <[Vec<f64>; 1]>::try_from(rows) {
+                Ok([only]) if only.len() == len => Ok(only),
+                Ok([only]) => Err(shape_error(name, format!("1 × {len} ({why})"), {
+                    format!("1 × {}", only.len())
+                })),
+                Err(rows) if rows.is_empty() && len == 0 => Ok(Vec::new()),
+                Err(rows) => Err(shape_error(
+                    name,
+                    format!("1 × {len} ({why})"),
+                    shape_of(&rows),
+                )),
+            }
+        };
+        let c = row("c", c, n, format!("order {n}"))?;
+        let d = row("d", d, m, words.to_string())?;
+        let named = [("a", &a), ("b", &b)];
+        for (name, rows) in named {
+            for (i, r) in rows.iter().enumerate() {
+                for (j, v) in r.iter().enumerate() {
+                    if !v.is_finite() {
+                        return Err(ConfigError::OutOfRange {
+                            name: format!("{name}[{i}][{j}]"),
+                            value: *v,
+                            allowed: "a finite number".to_string(),
+                        });
+                    }
+                }
+            }
+        }
+        for (name, r) in [("c", &c), ("d", &d)] {
+            for (j, v) in r.iter().enumerate() {
+                if !v.is_finite() {
+                    return Err(ConfigError::OutOfRange {
+                        name: format!("{name}[0][{j}]"),
+                        value: *v,
+                        allowed: "a finite number".to_string(),
+                    });
+                }
+            }
+        }
+        Ok(StateSpaceMatrices {
+            sensing,
+            a,
+            b,
+            c,
+            d,
+        })
+    }
+
+    /// A realisation of the proper transfer function `u/q1 = num(s)/den(s)` of a
+    /// position-only design, coefficients from the highest power of `s` down: the controllable
+    /// canonical form, with `den` scaled to be monic.
+    ///
+    /// ```
+    /// use naive_control::control::StateSpaceMatrices;
+    /// // u = −(s + 2)/(s + 10) · q1: a lead compensator of order 1
+    /// let lead = StateSpaceMatrices::from_transfer_function(&[-1.0, -2.0], &[1.0, 10.0])?;
+    /// assert_eq!(lead.order(), 1);
+    /// # Ok::<(), naive_control::error::ConfigError>(())
+    /// ```
+    pub fn from_transfer_function(num: &[f64], den: &[f64]) -> Result<Self, ConfigError> {
+        let malformed = |what: &'static str, text: &[f64], reason: &str| ConfigError::Malformed {
+            what,
+            text: format!("{text:?}"),
+            reason: reason.to_string(),
+        };
+        if let Some(v) = num.iter().chain(den).find(|v| !v.is_finite()) {
+            return Err(ConfigError::OutOfRange {
+                name: "tf".to_string(),
+                value: *v,
+                allowed: "finite coefficients".to_string(),
+            });
+        }
+        let lead = den
+            .iter()
+            .position(|&v| v != 0.0)
+            .ok_or_else(|| malformed("denominator", den, "it must have a nonzero coefficient"))?;
+        let den = &den[lead..];
+        let num = match num.iter().position(|&v| v != 0.0) {
+            Some(first) => &num[first..],
+            None => &num[num.len().saturating_sub(1)..],
+        };
+        if num.is_empty() {
+            return Err(malformed("numerator", num, "it has no coefficients"));
+        }
+        let n = den.len() - 1;
+        if num.len() > den.len() {
+            return Err(malformed(
+                "numerator",
+                num,
+                &format!(
+                    "the transfer function must be proper: numerator degree {} is above the \
+                     denominator's {n}",
+                    num.len() - 1
+                ),
+            ));
+        }
+        if n > MAX_ORDER {
+            return Err(malformed(
+                "denominator",
+                den,
+                &format!("degree {n} is above the largest order, {MAX_ORDER}"),
+            ));
+        }
+        // den = s^n + α1 s^(n−1) + … + αn,  num = β0 s^n + … + βn (after scaling)
+        let alpha: Vec<f64> = den[1..].iter().map(|v| v / den[0]).collect();
+        let mut beta = vec![0.0; n + 1 - num.len()];
+        beta.extend(num.iter().map(|v| v / den[0]));
+        let d = beta[0];
+        let mut a = vec![vec![0.0; n]; n];
+        for (i, row) in a.iter_mut().enumerate().take(n.saturating_sub(1)) {
+            row[i + 1] = 1.0;
+        }
+        if let Some(last) = a.last_mut() {
+            for (j, entry) in last.iter_mut().enumerate() {
+                *entry = -alpha[n - 1 - j];
+            }
+        }
+        let b = (0..n)
+            .map(|i| vec![if i + 1 == n { 1.0 } else { 0.0 }])
+            .collect();
+        let c = (0..n)
+            .map(|j| beta[n - j] - d * alpha[n - 1 - j])
+            .collect::<Vec<_>>();
+        let c = if n == 0 { vec![] } else { vec![c] };
+        StateSpaceMatrices::new(Sensing::Position, a, b, c, vec![vec![d]])
+    }
+
+    /// The order `n`: the number of controller states.
+    pub fn order(&self) -> usize {
+        self.a.len()
+    }
+
+    /// What the law measures.
+    pub fn sensing(&self) -> Sensing {
+        self.sensing
+    }
+
+    /// The Table 1 properties: an LTI law with a continuous signal, of order `n`.
+    pub fn properties(&self) -> Properties {
+        Properties {
+            name: "state-space controller",
+            equations: "xc' = A xc + B y, u = C xc + D y",
+            kind: LawKind::new(Linearity::Lti, Continuity::Continuous),
+            measurements: match self.sensing {
+                Sensing::FullState => Measurements::FullState,
+                Sensing::Position => Measurements::Position,
+            },
+            order: self.order() as u8,
+            mass_required: false,
+            settling: SettlingBehaviour::Infinite,
+            settling_time_choosable: None,
+            umax_choosable: false,
+        }
+    }
+
+    /// Whether the unsaturated loop with the nominal double integrator `q1'' = u` is
+    /// asymptotically stable: every eigenvalue of the closed-loop matrix
+    ///
+    /// ```text
+    /// [ Ap + Bp D Cy   Bp C ]      Ap = [0 1; 0 0], Bp = [0; 1],
+    /// [ B Cy           A    ]      Cy = I (full state) or [1 0] (position)
+    /// ```
+    ///
+    /// has a negative real part.
+    pub fn stabilises_the_double_integrator(&self) -> bool {
+        let n = self.order();
+        let m = measured_count(self.sensing);
+        let size = n + 2;
+        let mut closed = DMatrix::<f64>::zeros(size, size);
+        closed[(0, 1)] = 1.0;
+        // Cy picks q1 (and q2): measured signal k is plant state k
+        for k in 0..m {
+            closed[(1, k)] += self.d[k];
+            for i in 0..n {
+                closed[(2 + i, k)] += self.b[i][k];
+            }
+        }
+        for i in 0..n {
+            closed[(1, 2 + i)] = self.c[i];
+            for j in 0..n {
+                closed[(2 + i, 2 + j)] = self.a[i][j];
+            }
+        }
+        closed.complex_eigenvalues().iter().all(|e| e.re < 0.0)
+    }
+
+    /// Every entry with its parameter name (`a[i][j]`, `b[i][j]`, `c[0][j]`, `d[0][j]`),
+    /// row by row: `A`, then `B`, `C` and `D`.
+    pub fn entries(&self) -> Vec<(String, f64)> {
+        let mut out = Vec::new();
+        let mut matrix = |name: &str, rows: &[Vec<f64>]| {
+            for (i, r) in rows.iter().enumerate() {
+                for (j, v) in r.iter().enumerate() {
+                    out.push((format!("{name}[{i}][{j}]"), *v));
+                }
+            }
+        };
+        matrix("a", &self.a);
+        matrix("b", &self.b);
+        matrix("c", std::slice::from_ref(&self.c));
+        matrix("d", std::slice::from_ref(&self.d));
+        out
+    }
+
+    /// The parameter table of the law: one real parameter per entry (any finite value), its
+    /// nominal value the entry's, in the order of [`entries`](Self::entries); `search` gives
+    /// the tuner's range of an entry, by name (`None`: fixed). The table is interned (see
+    /// [`crate::interned`]) and is what [`from_params`](Self::from_params) reads back.
+    pub fn param_table(
+        &self,
+        search: impl Fn(&str) -> Option<SearchRange>,
+    ) -> &'static [ParamSpec] {
+        let specs = self
+            .entries()
+            .into_iter()
+            .map(|(name, value)| {
+                let doc = interned::name(&format!("entry {name} of the state-space law"));
+                let spec = ParamSpec::real(interned::name(&name), value, ENTRY_RANGE, doc);
+                ParamSpec {
+                    search: search(&name),
+                    ..spec
+                }
+            })
+            .collect();
+        interned::param_table(specs)
+    }
+
+    /// The matrices a parameter table of [`param_table`](Self::param_table) describes,
+    /// with the values of `p`: the order is the length of `c`, the measurement the length of
+    /// `d`.
+    pub fn from_params(p: &Params) -> Result<Self, ConfigError> {
+        let count = |prefix: &str| p.iter().filter(|(n, _)| n.starts_with(prefix)).count();
+        let n = count("c[");
+        let sensing = match count("d[") {
+            1 => Sensing::Position,
+            2 => Sensing::FullState,
+            other => {
+                return Err(ConfigError::Malformed {
+                    what: "state-space parameters",
+                    text: p.controller().to_string(),
+                    reason: format!("d must have 1 or 2 entries, found {other}"),
+                })
+            }
+        };
+        let m = measured_count(sensing);
+        let mut values = p.iter();
+        let mut take = |name: &str, rows: usize, cols: usize| -> Result<_, ConfigError> {
+            let mut out = vec![vec![0.0; cols]; rows];
+            for (i, row) in out.iter_mut().enumerate() {
+                for (j, entry) in row.iter_mut().enumerate() {
+                    let expected = format!("{name}[{i}][{j}]");
+                    match values.next() {
+                        Some((found, v)) if found == expected => *entry = v,
+                        found => {
+                            return Err(ConfigError::Malformed {
+                                what: "state-space parameters",
+                                text: p.controller().to_string(),
+                                reason: format!(
+                                    "expected the entry {expected}, found {}",
+                                    found.map_or("the end of the table", |(n, _)| n)
+                                ),
+                            })
+                        }
+                    }
+                }
+            }
+            Ok(out)
+        };
+        let a = take("a", n, n)?;
+        let b = take("b", n, m)?;
+        let c = take("c", 1, n)?;
+        let d = take("d", 1, m)?;
+        let c = if n == 0 { vec![] } else { c };
+        StateSpaceMatrices::new(sensing, a, b, c, d)
+    }
+
+    /// Hand the law, in the smallest state size that holds its order, to `sink`.
+    pub fn build<K: LawSink>(&self, sink: K) -> K::Output {
+        match self.order() {
+            0 => sink.accept(StateSpace::<0>::from_matrices(self)),
+            1..=2 => sink.accept(StateSpace::<2>::from_matrices(self)),
+            3..=4 => sink.accept(StateSpace::<4>::from_matrices(self)),
+            _ => sink.accept(StateSpace::<MAX_ORDER>::from_matrices(self)),
+        }
+    }
+}
+
+/// The parameters of a state-space law allow any finite value.
+pub const ENTRY_RANGE: Interval = Interval::REAL;
+
+/// The state-space law with room for `N` states (its order `≤ N`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StateSpace<const N: usize> {
+    order: usize,
+    sensing: Sensing,
+    /// whether the loop with the nominal double integrator is asymptotically stable
+    stabilising: bool,
+    a: [[f64; N]; N],
+    b: [[f64; 2]; N],
+    c: [f64; N],
+    d: [f64; 2],
+}
+
+impl<const N: usize> StateSpace<N> {
+    /// The law of `m` (whose order must be at most `N`; the unused entries are zero).
+    fn from_matrices(m: &StateSpaceMatrices) -> Self {
+        let mut law = StateSpace {
+            order: m.order().min(N),
+            sensing: m.sensing,
+            stabilising: m.stabilises_the_double_integrator(),
+            a: [[0.0; N]; N],
+            b: [[0.0; 2]; N],
+            c: [0.0; N],
+            d: [0.0; 2],
+        };
+        for i in 0..law.order {
+            for j in 0..law.order {
+                law.a[i][j] = m.a[i][j];
+            }
+            law.b[i][..m.b[i].len()].copy_from_slice(&m.b[i]);
+            law.c[i] = m.c[i];
+        }
+        law.d[..m.d.len()].copy_from_slice(&m.d);
+        law
+    }
+}
+
+impl<const N: usize> Controller for StateSpace<N> {
+    type State = [f64; N];
+
+    fn sensing(&self) -> Sensing {
+        self.sensing
+    }
+
+    /// Linear in its inputs: see the trait.
+    fn is_odd(&self) -> bool {
+        true
+    }
+
+    #[inline(always)]
+    fn evaluate(&self, _tau: f64, xc: &[f64; N], y: &Measurement) -> (f64, [f64; N]) {
+        // A position-only design has no velocity column, and its q2 is NaN by contract: never
+        // multiply it in. `D y` comes first, so a static gain computes `d0 q1 + d1 q2`, the
+        // same operations as the laws written out by hand.
+        let full = matches!(self.sensing, Sensing::FullState);
+        let mut u = self.d[0] * y.q1;
+        if full {
+            u += self.d[1] * y.q2;
+        }
+        let mut rates = [0.0; N];
+        for i in 0..self.order {
+            u += self.c[i] * xc[i];
+            let mut rate = self.b[i][0] * y.q1;
+            if full {
+                rate += self.b[i][1] * y.q2;
+            }
+            for j in 0..self.order {
+                rate += self.a[i][j] * xc[j];
+            }
+            rates[i] = rate;
+        }
+        (u, rates)
+    }
+
+    /// At rest when its states are small and its loop with the double integrator is stable:
+    /// a loop that is not would carry a small state away again.
+    fn is_quiescent(&self, xc: &[f64; N], bound: f64) -> bool {
+        self.stabilising && super::all_within(&xc[..self.order], bound)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    struct Evaluate(f64, f64, [f64; 8]);
+
+    impl LawSink for Evaluate {
+        type Output = (f64, Vec<f64>);
+        fn accept<C: Controller + 'static>(self, law: C) -> Self::Output {
+            let xc = C::State::from_slice(&self.2);
+            let (u, rates) = law.evaluate(
+                0.0,
+                &xc,
+                &Measurement {
+                    q1: self.0,
+                    q2: self.1,
+                },
+            );
+            (u, rates.as_slice().to_vec())
+        }
+    }
+    use super::super::StateVector;
+
+    /// `C (sI − A)⁻¹ B + D` at the real point `s`, first input.
+    fn transfer_at(m: &StateSpaceMatrices, s: f64) -> f64 {
+        let n = m.order();
+        if n == 0 {
+            return m.d[0];
+        }
+        let a = DMatrix::from_fn(n, n, |i, j| m.a[i][j]);
+        let b = DMatrix::from_fn(n, 1, |i, _| m.b[i][0]);
+        let c = DMatrix::from_fn(1, n, |_, j| m.c[j]);
+        let resolvent = (DMatrix::identity(n, n) * s - a).try_inverse().unwrap();
+        (c * resolvent * b)[(0, 0)] + m.d[0]
+    }
+
+    fn polynomial(coefficients: &[f64], s: f64) -> f64 {
+        coefficients.iter().fold(0.0, |acc, c| acc * s + c)
+    }
+
+    #[test]
+    fn transfer_functions_are_realised_exactly() {
+        let cases: &[(&[f64], &[f64])] = &[
+            (&[-3.0], &[1.0]),
+            (&[-1.0, -2.0], &[1.0, 10.0]),
+            (&[2.0, -1.0, -4.0], &[2.0, 3.0, 5.0]),
+            (&[-7.0], &[1.0, 4.0, 6.0, 4.0]),
+            (
+                &[1.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                &[1.0, 1.0, 1.0, 1.0, 1.0, 1.0],
+            ),
+            (&[0.0, 0.0, -5.0, 1.0], &[3.0, 0.5, 2.0]),
+        ];
+        for &(num, den) in cases {
+            let m = StateSpaceMatrices::from_transfer_function(num, den).unwrap();
+            for s in [0.7, 1.9, 3.3, 11.0] {
+                let expected = polynomial(num, s) / polynomial(den, s);
+                let got = transfer_at(&m, s);
+                assert!(
+                    (got - expected).abs() <= 1e-9 * expected.abs().max(1.0),
+                    "{num:?}/{den:?} at {s}: {got} vs {expected}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn improper_or_empty_transfer_functions_are_refused() {
+        for (num, den) in [
+            (&[1.0, 0.0, 0.0][..], &[1.0, 1.0][..]),
+            (&[1.0], &[0.0, 0.0]),
+            (&[], &[1.0]),
+            (&[1.0], &[1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]),
+            (&[f64::NAN], &[1.0]),
+        ] {
+            assert!(StateSpaceMatrices::from_transfer_function(num, den).is_err());
+        }
+    }
+
+    #[test]
+    fn shapes_are_checked_with_the_expected_shape_in_the_message() {
+        let full = Sensing::FullState;
+        let bad = [
+            (
+                vec![vec![1.0, 0.0]],
+                vec![vec![0.0, 1.0]],
+                vec![vec![1.0]],
+                "a",
+            ),
+            (vec![vec![1.0]], vec![vec![0.0]], vec![vec![1.0]], "b"),
+            (
+                vec![vec![1.0]],
+                vec![vec![0.0, 1.0]],
+                vec![vec![1.0, 2.0]],
+                "c",
+            ),
+        ];
+        for (a, b, c, name) in bad {
+            let error = StateSpaceMatrices::new(full, a, b, c, vec![vec![0.0, 0.0]]).unwrap_err();
+            assert!(error.to_string().contains(&format!("'{name}'")), "{error}");
+            assert!(error.to_string().contains("expected"), "{error}");
+        }
+        let nine = vec![vec![0.0; 9]; 9];
+        assert!(StateSpaceMatrices::new(full, nine, vec![], vec![], vec![]).is_err());
+        let infinite =
+            StateSpaceMatrices::new(full, vec![], vec![], vec![], vec![vec![f64::INFINITY, 0.0]]);
+        assert!(infinite.unwrap_err().to_string().contains("d[0][0]"));
+    }
+
+    #[test]
+    fn evaluation_is_the_matrices_and_never_reads_a_missing_velocity() {
+        let m = StateSpaceMatrices::new(
+            Sensing::Position,
+            vec![vec![-1.0, 2.0], vec![0.5, -3.0]],
+            vec![vec![1.0], vec![-2.0]],
+            vec![vec![0.25, -0.75]],
+            vec![vec![-1.5]],
+        )
+        .unwrap();
+        let mut xc = [0.0; 8];
+        xc[..2].copy_from_slice(&[0.3, -0.2]);
+        let (u, rates) = m.build(Evaluate(0.8, f64::NAN, xc));
+        assert_eq!(u, -1.5 * 0.8 + 0.25 * 0.3 + -0.75 * -0.2);
+        assert_eq!(rates[0], 1.0 * 0.8 + -1.0 * 0.3 + 2.0 * -0.2);
+        assert_eq!(rates[1], -2.0 * 0.8 + 0.5 * 0.3 + -3.0 * -0.2);
+        assert!(rates.iter().all(|r| r.is_finite()));
+    }
+
+    #[test]
+    fn stability_of_the_loop_with_the_double_integrator() {
+        let static_gain = |k1: f64, k2: f64| {
+            StateSpaceMatrices::new(
+                Sensing::FullState,
+                vec![],
+                vec![],
+                vec![],
+                vec![vec![-k1, -k2]],
+            )
+            .unwrap()
+        };
+        assert!(static_gain(1.0, 1.25).stabilises_the_double_integrator());
+        assert!(!static_gain(1.0, -0.1).stabilises_the_double_integrator());
+        assert!(!static_gain(0.0, 1.0).stabilises_the_double_integrator());
+        // position-only lead: u = −(10 s + 1)/(s + 10)·q1 stabilises, its negation does not
+        let lead =
+            StateSpaceMatrices::from_transfer_function(&[-10.0, -1.0], &[1.0, 10.0]).unwrap();
+        assert!(lead.stabilises_the_double_integrator());
+        let wrong = StateSpaceMatrices::from_transfer_function(&[10.0, 1.0], &[1.0, 10.0]).unwrap();
+        assert!(!wrong.stabilises_the_double_integrator());
+    }
+
+    #[test]
+    fn every_order_round_trips_through_its_parameter_table() {
+        for n in 0..=MAX_ORDER {
+            for sensing in [Sensing::FullState, Sensing::Position] {
+                let k = measured_count(sensing);
+                let value = |i: usize, j: usize| (i * 10 + j) as f64 * 0.1 - 1.0;
+                let a = (0..n)
+                    .map(|i| (0..n).map(|j| value(i, j)).collect())
+                    .collect();
+                let b = (0..n)
+                    .map(|i| (0..k).map(|j| value(i, j + 3)).collect())
+                    .collect();
+                let c = if n == 0 {
+                    vec![]
+                } else {
+                    vec![(0..n).map(|j| value(7, j)).collect()]
+                };
+                let d = vec![(0..k).map(|j| value(8, j)).collect()];
+                let m = StateSpaceMatrices::new(sensing, a, b, c, d).unwrap();
+                let specs = m.param_table(|_| None);
+                let back = StateSpaceMatrices::from_params(&Params::nominal("ss", specs)).unwrap();
+                assert_eq!(back, m, "order {n}, {sensing:?}");
+            }
+        }
+    }
+}

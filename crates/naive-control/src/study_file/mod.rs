@@ -1,0 +1,739 @@
+//! Study files: one TOML file describes a whole experiment — run settings, initial
+//! conditions, controllers (built-in ones, or linear ones given as matrices or a transfer
+//! function), an off-nominal condition and an optional full-factorial sweep — and
+//! `naive-control run FILE` runs it (conventions §6.6).
+//!
+//! ```toml
+//! [simulation]
+//! dt = 0.001
+//! horizon = 200.0
+//!
+//! [initial_conditions]
+//! circle = { radius = 5.0, count = 20 }
+//!
+//! [[controller]]
+//! id = "pd"
+//!
+//! [[controller]]
+//! name = "filtered-pd"
+//! measure = "full-state"
+//! state_space = { a = [[-5.0]], b = [[0.0, 5.0]], c = [[-1.2]], d = [[-1.0, 0.0]] }
+//!
+//! [condition]
+//! delay = 0.1
+//!
+//! [sweep]
+//! mass = [0.5, 1.0, 2.0]
+//! ```
+//!
+//! Every key is checked before anything runs; an error names the key's full path and its
+//! line ([`ConfigError::StudyFile`]). A condition is built with the same constructors as the
+//! paper's tests, so a file that asks for one of them gives exactly the runs of that test.
+
+mod condition;
+pub mod node;
+mod walk;
+
+pub use condition::{ConditionSpec, Knob};
+
+use crate::control::{ControllerId, Sensing, StateSpaceMatrices};
+use crate::engine::{AnyController, LawDefinition};
+use crate::error::ConfigError;
+use crate::experiment::{circle, initial_conditions, Study, StudyKind, StudyResult};
+use crate::params::SearchRange;
+use crate::setup::Override;
+use crate::sim::SimConfig;
+use serde::Serialize;
+use walk::{Field, Located, Walked};
+
+/// The largest study file read, bytes.
+pub const MAX_FILE_BYTES: usize = 1 << 20;
+/// The most controllers of a study file.
+pub const MAX_CONTROLLERS: usize = 64;
+/// The most initial conditions of a study file.
+pub const MAX_INITIAL_CONDITIONS: usize = 10_000;
+/// The most points of a sweep (the product of its lists' lengths).
+pub const MAX_SWEEP_POINTS: usize = 10_000;
+
+/// How `run` prints a study file's results.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum OutputFormat {
+    /// the study JSON with the sweep's points and the file
+    Json,
+    /// one row per run
+    Csv,
+    /// a table per controller and point
+    Table,
+}
+
+/// A parsed, validated study file, ready to run.
+#[derive(Debug, Clone)]
+pub struct StudyFile {
+    /// the file's name as given (for messages and the echo)
+    pub file: String,
+    /// the file's text, echoed in the results
+    pub text: String,
+    /// the study: one condition per sweep point
+    pub study: Study,
+    /// the swept keys, in the file's order (the first varies slowest)
+    pub swept: Vec<&'static str>,
+    /// each condition's values of the swept keys
+    pub points: Vec<SweepPoint>,
+    /// the output format the file asks for
+    pub format: Option<OutputFormat>,
+}
+
+/// What a sweep point was: the values of the swept keys.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SweepEcho {
+    /// the swept keys, the first varying slowest
+    pub parameters: Vec<&'static str>,
+    /// each point's values, in the order of the results' points
+    pub points: Vec<SweepPoint>,
+}
+
+/// The values of the swept keys at one point, in the file's order; a JSON object.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SweepPoint(pub Vec<(&'static str, f64)>);
+
+impl Serialize for SweepPoint {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let mut map = serializer.serialize_map(Some(self.0.len()))?;
+        for (key, value) in &self.0 {
+            map.serialize_entry(key, value)?;
+        }
+        map.end()
+    }
+}
+
+impl std::fmt::Display for SweepPoint {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let text: Vec<String> = self
+            .0
+            .iter()
+            .map(|(k, v)| format!("{k} = {}", crate::params::format_number(*v)))
+            .collect();
+        f.write_str(&text.join(", "))
+    }
+}
+
+/// The file that produced a result.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FileEcho {
+    /// its name as given
+    pub path: String,
+    /// its whole text
+    pub text: String,
+}
+
+/// A study file's results: the study JSON of the other commands, the sweep's points and the
+/// file itself (so a result says what produced it).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StudyFileResult {
+    /// the study's results
+    #[serde(flatten)]
+    pub result: StudyResult,
+    /// the sweep's keys and each point's values
+    pub sweep: SweepEcho,
+    /// the file
+    pub study_file: FileEcho,
+}
+
+impl StudyFile {
+    /// Parse and check `text` (the file named `file`), applying `overrides` to its built-in
+    /// controllers; nothing runs.
+    pub fn parse(file: &str, text: &str, overrides: &[Override]) -> Result<Self, ConfigError> {
+        let located = |e: Located| {
+            let (line, _) = node::line_and_column(text, e.span.start);
+            ConfigError::StudyFile {
+                file: file.to_string(),
+                line,
+                key: if e.key.is_empty() {
+                    "(file)".to_string()
+                } else {
+                    e.key
+                },
+                reason: e.reason,
+            }
+        };
+        if text.len() > MAX_FILE_BYTES {
+            return Err(ConfigError::StudyFile {
+                file: file.to_string(),
+                line: 1,
+                key: "(file)".to_string(),
+                reason: format!(
+                    "{} bytes is more than the limit of {MAX_FILE_BYTES}",
+                    text.len()
+                ),
+            });
+        }
+        let root = node::parse(text).map_err(|e| {
+            let (line, _) = node::line_and_column(text, e.span.map_or(0, |s| s.start));
+            ConfigError::StudyFile {
+                file: file.to_string(),
+                line,
+                key: "(syntax)".to_string(),
+                reason: e.message,
+            }
+        })?;
+        let parts = read(&Field::root(&root), overrides).map_err(located)?;
+        Ok(StudyFile {
+            file: file.to_string(),
+            text: text.to_string(),
+            study: parts.study,
+            swept: parts.swept,
+            points: parts.points,
+            format: parts.format,
+        })
+    }
+
+    /// Attach the sweep's points and the file to the study's results.
+    pub fn result(&self, result: StudyResult) -> StudyFileResult {
+        StudyFileResult {
+            result,
+            sweep: SweepEcho {
+                parameters: self.swept.clone(),
+                points: self.points.clone(),
+            },
+            study_file: FileEcho {
+                path: self.file.clone(),
+                text: self.text.clone(),
+            },
+        }
+    }
+}
+
+struct Parts {
+    study: Study,
+    swept: Vec<&'static str>,
+    points: Vec<SweepPoint>,
+    format: Option<OutputFormat>,
+}
+
+const TOP: &[&str] = &[
+    "simulation",
+    "initial_conditions",
+    "controller",
+    "condition",
+    "sweep",
+    "output",
+];
+
+fn read(root: &Field<'_>, overrides: &[Override]) -> Walked<Parts> {
+    let top = root.table(TOP)?;
+    let config = match top.get("simulation") {
+        Some(field) => simulation(&field)?,
+        None => SimConfig::default(),
+    };
+    let initial = match top.get("initial_conditions") {
+        Some(field) => initial_conditions_of(&field)?,
+        None => initial_conditions().to_vec(),
+    };
+    let controllers = controllers(&top.require("controller")?, overrides)?;
+    let (base, condition_field) = match top.get("condition") {
+        Some(field) => (condition(&field)?, Some(field)),
+        None => (ConditionSpec::default(), None),
+    };
+    let sweep = match top.get("sweep") {
+        Some(field) => sweep(&field)?,
+        None => Vec::new(),
+    };
+    let format = match top.get("output") {
+        Some(field) => output(&field)?,
+        None => None,
+    };
+    let swept: Vec<&'static str> = sweep.iter().map(|(knob, _, _)| knob.key()).collect();
+    let mut conditions = Vec::new();
+    let mut points = Vec::new();
+    for index in 0..sweep.iter().map(|(_, v, _)| v.len()).product::<usize>() {
+        let mut spec = base.clone();
+        let mut point = SweepPoint::default();
+        let mut rest = index;
+        let mut chosen = vec![0.0; sweep.len()];
+        for (i, (_, values, _)) in sweep.iter().enumerate().rev() {
+            chosen[i] = values[rest % values.len()];
+            rest /= values.len();
+        }
+        for ((knob, _, _), &value) in sweep.iter().zip(&chosen) {
+            spec.set(*knob, value);
+            point.0.push((knob.key(), value));
+        }
+        // an error at a sweep point names the swept key, else the condition's
+        let blame = |knob: Knob, reason: String| -> Located {
+            match sweep.iter().find(|(k, _, _)| *k == knob) {
+                Some((_, _, field)) => field.error(format!("at {point}: {reason}")),
+                None => match &condition_field {
+                    Some(field) => Located {
+                        key: format!("condition.{}", knob.key()),
+                        ..field.error(reason)
+                    },
+                    None => root.error(reason),
+                },
+            }
+        };
+        if let Err((knob, reason)) = spec.check_combination() {
+            return Err(blame(knob, reason));
+        }
+        let mut condition = spec
+            .condition(&config)
+            .map_err(|(knob, e)| blame(knob, e.to_string()))?;
+        // a point's value is its first swept key's, the appendage's mass being the family
+        condition.value = sweep
+            .iter()
+            .zip(&chosen)
+            .find(|((knob, _, _), _)| *knob != Knob::AppendageMass)
+            .or_else(|| sweep.iter().zip(&chosen).next())
+            .map(|(_, &value)| value);
+        conditions.push(condition);
+        points.push(point);
+    }
+    let parameter = (!swept.is_empty()).then(|| swept.join(" × "));
+    Ok(Parts {
+        study: Study {
+            test: StudyKind::File,
+            parameter,
+            conditions,
+            controllers,
+            config,
+            initial,
+            mirror_pairs: true,
+        },
+        swept,
+        points,
+        format,
+    })
+}
+
+fn simulation(field: &Field<'_>) -> Walked<SimConfig> {
+    let table = field.table(&["dt", "horizon", "settle_radius", "early_stop"])?;
+    let defaults = SimConfig::default();
+    let dt_field = table.get("dt");
+    let dt = dt_field.as_ref().map_or(Ok(defaults.dt), Field::positive)?;
+    let horizon_field = table.get("horizon");
+    let horizon = horizon_field
+        .as_ref()
+        .map_or(Ok(defaults.horizon), Field::positive)?;
+    let mut config = SimConfig::new(dt, horizon).map_err(|e| {
+        let at = match &e {
+            ConfigError::OutOfRange { name, .. } if name == "horizon" => horizon_field.as_ref(),
+            _ => dt_field.as_ref(),
+        };
+        at.unwrap_or(field).error(e.to_string())
+    })?;
+    if let Some(radius) = table.get("settle_radius") {
+        let value = radius.positive()?;
+        if value >= crate::experiment::INITIAL_RADIUS {
+            return Err(radius.error(format!(
+                "{value} is out of range: the settling circle must be smaller than the circle \
+                 of initial conditions (radius {})",
+                crate::experiment::INITIAL_RADIUS
+            )));
+        }
+        config.settle_radius = value;
+    }
+    if let Some(early) = table.get("early_stop") {
+        config.early_stop = early.boolean()?;
+    }
+    Ok(config)
+}
+
+fn initial_conditions_of(field: &Field<'_>) -> Walked<Vec<[f64; 2]>> {
+    let table = field.table(&["circle", "points", "grid"])?;
+    let given: Vec<_> = table.entries().to_vec();
+    let [(kind, shape)] = given.as_slice() else {
+        return Err(field.error(
+            "give exactly one of circle = { radius, count }, points = [[q1, q2], …] or \
+             grid = { q1 = [lo, hi, n], q2 = [lo, hi, n] }",
+        ));
+    };
+    let points = match *kind {
+        "circle" => {
+            let circle_table = shape.table(&["radius", "count"])?;
+            let radius = circle_table.require("radius")?.positive()?;
+            let count = circle_table
+                .require("count")?
+                .integer_in(1, MAX_INITIAL_CONDITIONS as i64)? as usize;
+            circle(radius, count)
+        }
+        "points" => {
+            let items = shape.items()?;
+            if items.is_empty() || items.len() > MAX_INITIAL_CONDITIONS {
+                return Err(shape.error(format!(
+                    "expected 1 to {MAX_INITIAL_CONDITIONS} points, found {}",
+                    items.len()
+                )));
+            }
+            items
+                .iter()
+                .map(|p| p.numbers_of(2).map(|v| [v[0] + 0.0, v[1] + 0.0]))
+                .collect::<Walked<Vec<_>>>()?
+        }
+        _ => {
+            let grid = shape.table(&["q1", "q2"])?;
+            let axis = |key: &str| -> Walked<Vec<f64>> {
+                let field = grid.require(key)?;
+                let v = field.numbers_of(3)?;
+                let n = v[2];
+                if !(n >= 1.0 && n.fract() == 0.0 && n <= MAX_INITIAL_CONDITIONS as f64) {
+                    return Err(field.error(format!(
+                        "the count {n} must be an integer from 1 to {MAX_INITIAL_CONDITIONS}"
+                    )));
+                }
+                let n = n as usize;
+                if n == 1 && v[0] != v[1] {
+                    return Err(field.error("one point needs lo = hi"));
+                }
+                Ok((0..n)
+                    .map(|i| {
+                        if n == 1 {
+                            v[0]
+                        } else {
+                            v[0] + (v[1] - v[0]) * i as f64 / (n - 1) as f64
+                        }
+                    })
+                    .collect())
+            };
+            let (q1, q2) = (axis("q1")?, axis("q2")?);
+            if q1.len() * q2.len() > MAX_INITIAL_CONDITIONS {
+                return Err(shape.error(format!(
+                    "{} × {} points is more than {MAX_INITIAL_CONDITIONS}",
+                    q1.len(),
+                    q2.len()
+                )));
+            }
+            q1.iter()
+                .flat_map(|&a| q2.iter().map(move |&b| [a + 0.0, b + 0.0]))
+                .collect()
+        }
+    };
+    Ok(points)
+}
+
+fn controllers(field: &Field<'_>, overrides: &[Override]) -> Walked<Vec<AnyController>> {
+    let items = field.items()?;
+    if items.is_empty() || items.len() > MAX_CONTROLLERS {
+        return Err(field.error(format!(
+            "expected 1 to {MAX_CONTROLLERS} [[controller]] tables, found {}",
+            items.len()
+        )));
+    }
+    let mut built: Vec<(AnyController, Field<'_>)> = Vec::new();
+    for item in &items {
+        let law = controller(item, overrides)?;
+        if let Some((_, first)) = built.iter().find(|(c, _)| c.name() == law.name()) {
+            return Err(item.error(format!(
+                "a second controller named '{}' (the first is {}): give each a name of its own",
+                law.name(),
+                first.path()
+            )));
+        }
+        built.push((law, item.clone()));
+    }
+    if let Some(stray) = overrides
+        .iter()
+        .find(|o| !built.iter().any(|(c, _)| c.builtin() == Some(o.controller)))
+    {
+        return Err(field.error(format!(
+            "the override {}.{}={} names a controller the file does not have",
+            stray.controller, stray.param, stray.value
+        )));
+    }
+    Ok(built.into_iter().map(|(c, _)| c).collect())
+}
+
+const BUILTIN_KEYS: &[&str] = &["id", "set", "integrator"];
+const LINEAR_KEYS: &[&str] = &["name", "measure", "state_space", "tf", "tune", "integrator"];
+
+fn controller(item: &Field<'_>, overrides: &[Override]) -> Walked<AnyController> {
+    let probe = item.open_table()?;
+    let law = match (probe.get("id"), probe.get("name")) {
+        (Some(id_field), None) => {
+            let table = item.table(BUILTIN_KEYS)?;
+            let id: ControllerId = id_field
+                .string()?
+                .parse()
+                .map_err(|e: ConfigError| id_field.error(e.to_string()))?;
+            let mut params = id.nominal_params();
+            if let Some(set) = table.get("set") {
+                for (name, value) in set.open_table()?.entries() {
+                    params
+                        .set(name, value.number()?)
+                        .map_err(|e| value.error(e.to_string()))?;
+                }
+            }
+            for o in overrides.iter().filter(|o| o.controller == id) {
+                params
+                    .set(&o.param, o.value)
+                    .map_err(|e| item.error(format!("--set: {e}")))?;
+            }
+            id.build(&params).map_err(|e| item.error(e.to_string()))?
+        }
+        (None, Some(name_field)) => {
+            let table = item.table(LINEAR_KEYS)?;
+            linear(&table, &name_field)?
+        }
+        (Some(_), Some(name_field)) => {
+            return Err(name_field.error(
+                "a controller has an id (a built-in law) or a name (a law given by its \
+                 matrices), not both",
+            ))
+        }
+        (None, None) => {
+            return Err(item.error(
+                "missing key 'id' (a built-in law, e.g. id = \"pd\") or 'name' (a law given \
+                 by state_space or tf)",
+            ))
+        }
+    };
+    match item.open_table()?.get("integrator") {
+        Some(gain) => {
+            let value = gain.non_negative()?;
+            law.with_integrator(value)
+                .map_err(|e| gain.error(e.to_string()))
+        }
+        None => Ok(law),
+    }
+}
+
+/// A name of one's own: letters, digits, `-` and `_`, and not a built-in id.
+fn law_name(field: &Field<'_>) -> Walked<String> {
+    let name = field.string()?;
+    let valid = !name.is_empty()
+        && name.len() <= 64
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_');
+    if !valid {
+        return Err(field.error(format!(
+            "'{name}' is not a name: use 1 to 64 letters, digits, '-' or '_'"
+        )));
+    }
+    if name.parse::<ControllerId>().is_ok() {
+        return Err(field.error(format!(
+            "'{name}' is a built-in controller's id: write id = \"{name}\" to use it, or \
+             choose another name"
+        )));
+    }
+    Ok(name.to_string())
+}
+
+fn linear(table: &walk::Table<'_>, name_field: &Field<'_>) -> Walked<AnyController> {
+    let name = law_name(name_field)?;
+    let measure = table
+        .get("measure")
+        .map(|m| {
+            m.choice(&["full-state", "position"]).map(|i| {
+                if i == 0 {
+                    Sensing::FullState
+                } else {
+                    Sensing::Position
+                }
+            })
+        })
+        .transpose()?;
+    let matrices = match (table.get("state_space"), table.get("tf")) {
+        (Some(ss), None) => {
+            let sensing = measure.ok_or_else(|| {
+                table
+                    .require("measure")
+                    .err()
+                    .unwrap_or_else(|| ss.error("missing key 'measure'"))
+            })?;
+            let parts = ss.table(&["a", "b", "c", "d"])?;
+            let matrix = |key: &str| -> Walked<Vec<Vec<f64>>> {
+                parts.get(key).map_or(Ok(Vec::new()), |f| f.matrix())
+            };
+            let d_field = parts.require("d")?;
+            let (a, b, c, d) = (matrix("a")?, matrix("b")?, matrix("c")?, d_field.matrix()?);
+            StateSpaceMatrices::new(sensing, a, b, c, d).map_err(|e| {
+                let which = match &e {
+                    ConfigError::Malformed { text, .. } => text.clone(),
+                    ConfigError::OutOfRange { name, .. } => {
+                        name.chars().take(1).collect::<String>()
+                    }
+                    _ => "d".to_string(),
+                };
+                let at = parts.get(&which).unwrap_or_else(|| ss.clone());
+                Located {
+                    key: format!("{}.{which}", ss.path()),
+                    ..at.error(e.to_string())
+                }
+            })?
+        }
+        (None, Some(tf)) => {
+            if let (Some(Sensing::FullState), Some(m)) = (measure, table.get("measure")) {
+                return Err(m.error(
+                    "a transfer function is of a position-only design: measure = \"position\"",
+                ));
+            }
+            let parts = tf.table(&["num", "den"])?;
+            let num_field = parts.require("num")?;
+            let den_field = parts.require("den")?;
+            let (num, den) = (num_field.numbers()?, den_field.numbers()?);
+            StateSpaceMatrices::from_transfer_function(&num, &den).map_err(|e| {
+                let at = match &e {
+                    ConfigError::Malformed { what, .. } if *what == "numerator" => &num_field,
+                    _ => &den_field,
+                };
+                at.error(e.to_string())
+            })?
+        }
+        (Some(_), Some(tf)) => {
+            return Err(tf.error("give the law as state_space or as tf, not both"));
+        }
+        (None, None) => {
+            return Err(table.field().error(
+                "missing key 'state_space' (matrices a, b, c, d) or 'tf' (num, den) for a law \
+                 given by name",
+            ))
+        }
+    };
+    let entries = matrices.entries();
+    let mut search: Vec<(String, SearchRange)> = Vec::new();
+    if let Some(tune) = table.get("tune") {
+        for (entry, range) in tune.open_table()?.entries() {
+            if !entries.iter().any(|(name, _)| name == entry) {
+                return Err(range.error(format!(
+                    "'{entry}' is not an entry of the law's matrices (they are {})",
+                    entries
+                        .iter()
+                        .map(|(n, _)| n.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )));
+            }
+            let bounds = range.numbers_of(2)?;
+            if bounds[0] >= bounds[1] {
+                return Err(range.error(format!(
+                    "the range [{}, {}] must have lo < hi",
+                    bounds[0], bounds[1]
+                )));
+            }
+            search.push((
+                entry.to_string(),
+                SearchRange {
+                    lo: bounds[0],
+                    hi: bounds[1],
+                    log: false,
+                },
+            ));
+        }
+    }
+    let definition: LawDefinition = LawDefinition::state_space(&name, &matrices, |entry| {
+        search.iter().find(|(n, _)| n == entry).map(|(_, r)| *r)
+    });
+    definition
+        .build_nominal()
+        .map_err(|e| name_field.error(e.to_string()))
+}
+
+fn condition(field: &Field<'_>) -> Walked<ConditionSpec> {
+    let table = field.table(&[
+        "mass",
+        "pole_imag",
+        "pole_real",
+        "appendage",
+        "delay",
+        "noise",
+        "rate_limit",
+        "backlash",
+        "dead_zone",
+        "relay",
+        "disturbance",
+        "reference",
+    ])?;
+    let mut spec = ConditionSpec::default();
+    for (key, value) in table.entries() {
+        match *key {
+            "relay" => spec.relay = value.boolean()?,
+            "appendage" => {
+                let parts = value.table(&["m0", "k"])?;
+                spec.set(Knob::AppendageMass, parts.require("m0")?.number()?);
+                spec.set(Knob::AppendageStiffness, parts.require("k")?.number()?);
+            }
+            "noise" => {
+                let parts = value.table(&["sigma", "seed"])?;
+                spec.set(Knob::NoiseSigma, parts.require("sigma")?.number()?);
+                if let Some(seed) = parts.get("seed") {
+                    spec.seed = seed.integer_in(0, i64::MAX)? as u64;
+                }
+            }
+            "disturbance" | "reference" => {
+                let parts = value.table(&["step", "sine", "frequency"])?;
+                for (part, v) in parts.entries() {
+                    let knob = Knob::from_key(&format!("{key}.{part}"))
+                        .ok_or_else(|| v.error("unknown signal key"))?;
+                    spec.set(knob, v.number()?);
+                }
+                if parts.get("step").is_none() && parts.get("sine").is_none() {
+                    return Err(value.error(format!(
+                        "{key} needs step = amplitude or sine = amplitude (with frequency, Hz)"
+                    )));
+                }
+            }
+            scalar => {
+                let knob = Knob::from_key(scalar).ok_or_else(|| value.error("unknown key"))?;
+                spec.set(knob, value.number()?);
+            }
+        }
+    }
+    Ok(spec)
+}
+
+/// The swept keys and their values; a swept key replaces the condition's value of it.
+fn sweep<'n>(field: &Field<'n>) -> Walked<Vec<(Knob, Vec<f64>, Field<'n>)>> {
+    let mut lists = Vec::new();
+    let mut flat: Vec<(String, Field<'n>)> = Vec::new();
+    for (key, value) in field.open_table()?.entries() {
+        match &value.node().value {
+            node::Value::Table(_) => {
+                for (inner, v) in value.open_table()?.entries() {
+                    flat.push((format!("{key}.{inner}"), v.clone()));
+                }
+            }
+            _ => flat.push((key.to_string(), value.clone())),
+        }
+    }
+    if flat.is_empty() {
+        return Err(field.error("a [sweep] needs at least one key = [values]"));
+    }
+    let mut points = 1usize;
+    for (key, value) in flat {
+        let knob = Knob::from_key(&key).ok_or_else(|| {
+            value.error(format!(
+                "the condition has no parameter '{key}' to sweep (it has: {})",
+                Knob::ALL
+                    .iter()
+                    .map(|(_, k)| *k)
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ))
+        })?;
+        let values = value.numbers()?;
+        if values.is_empty() {
+            return Err(value.error("a swept key needs at least one value"));
+        }
+        points = points.saturating_mul(values.len());
+        if points > MAX_SWEEP_POINTS {
+            return Err(value.error(format!("the sweep has more than {MAX_SWEEP_POINTS} points")));
+        }
+        lists.push((knob, values, value));
+    }
+    Ok(lists)
+}
+
+fn output(field: &Field<'_>) -> Walked<Option<OutputFormat>> {
+    let table = field.table(&["format"])?;
+    table
+        .get("format")
+        .map(|f| {
+            f.choice(&["json", "csv", "table"]).map(|i| match i {
+                0 => OutputFormat::Json,
+                1 => OutputFormat::Csv,
+                _ => OutputFormat::Table,
+            })
+        })
+        .transpose()
+}
