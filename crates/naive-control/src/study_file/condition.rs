@@ -257,16 +257,22 @@ impl ConditionSpec {
             Knob::ReferenceSine,
             Knob::ReferenceFrequency,
         )?;
-        let blame = if env.delay > 0.0 {
-            Knob::Delay
-        } else if env.noise_sigma > 0.0 {
-            Knob::NoiseSigma
-        } else if self.has(Knob::ReferenceFrequency) {
-            Knob::ReferenceFrequency
-        } else {
-            Knob::DisturbanceFrequency
+        let blame = |e: &ConfigError| {
+            let name = match e {
+                ConfigError::OutOfRange { name, .. } => name.as_str(),
+                _ => "",
+            };
+            if name.contains("delay") {
+                Knob::Delay
+            } else if name.contains("noise") || name.contains("sigma") {
+                Knob::NoiseSigma
+            } else if self.has(Knob::ReferenceFrequency) || self.has(Knob::ReferenceSine) {
+                Knob::ReferenceFrequency
+            } else {
+                Knob::DisturbanceFrequency
+            }
         };
-        env.validate(config).map_err(|e| (blame, e))?;
+        env.validate(config).map_err(|e| (blame(&e), e))?;
         Ok(env)
     }
 

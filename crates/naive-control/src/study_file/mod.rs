@@ -232,9 +232,9 @@ fn read(root: &Field<'_>, overrides: &[Override]) -> Walked<Parts> {
         None => initial_conditions().to_vec(),
     };
     let controllers = controllers(&top.require("controller")?, overrides)?;
-    let (base, condition_field) = match top.get("condition") {
-        Some(field) => (condition(&field)?, Some(field)),
-        None => (ConditionSpec::default(), None),
+    let (base, condition_fields) = match top.get("condition") {
+        Some(field) => condition(&field)?,
+        None => (ConditionSpec::default(), Vec::new()),
     };
     let sweep = match top.get("sweep") {
         Some(field) => sweep(&field)?,
@@ -264,11 +264,8 @@ fn read(root: &Field<'_>, overrides: &[Override]) -> Walked<Parts> {
         let blame = |knob: Knob, reason: String| -> Located {
             match sweep.iter().find(|(k, _, _)| *k == knob) {
                 Some((_, _, field)) => field.error(format!("at {point}: {reason}")),
-                None => match &condition_field {
-                    Some(field) => Located {
-                        key: format!("condition.{}", knob.key()),
-                        ..field.error(reason)
-                    },
+                None => match condition_fields.iter().find(|(k, _)| *k == knob) {
+                    Some((_, field)) => field.error(reason),
                     None => root.error(reason),
                 },
             }
@@ -629,7 +626,8 @@ fn linear(table: &walk::Table<'_>, name_field: &Field<'_>) -> Walked<AnyControll
         .map_err(|e| name_field.error(e.to_string()))
 }
 
-fn condition(field: &Field<'_>) -> Walked<ConditionSpec> {
+/// The condition and, for each knob it sets, where (so a later error can point there).
+fn condition<'n>(field: &Field<'n>) -> Walked<(ConditionSpec, Vec<(Knob, Field<'n>)>)> {
     let table = field.table(&[
         "mass",
         "pole_imag",
@@ -645,19 +643,27 @@ fn condition(field: &Field<'_>) -> Walked<ConditionSpec> {
         "reference",
     ])?;
     let mut spec = ConditionSpec::default();
+    let mut fields = Vec::new();
+    let mut set = |knob: Knob, value: &Field<'n>| -> Walked<()> {
+        spec.set(knob, value.number()?);
+        fields.push((knob, value.clone()));
+        Ok(())
+    };
+    let mut relay = false;
+    let mut seed = 0;
     for (key, value) in table.entries() {
         match *key {
-            "relay" => spec.relay = value.boolean()?,
+            "relay" => relay = value.boolean()?,
             "appendage" => {
                 let parts = value.table(&["m0", "k"])?;
-                spec.set(Knob::AppendageMass, parts.require("m0")?.number()?);
-                spec.set(Knob::AppendageStiffness, parts.require("k")?.number()?);
+                set(Knob::AppendageMass, &parts.require("m0")?)?;
+                set(Knob::AppendageStiffness, &parts.require("k")?)?;
             }
             "noise" => {
                 let parts = value.table(&["sigma", "seed"])?;
-                spec.set(Knob::NoiseSigma, parts.require("sigma")?.number()?);
-                if let Some(seed) = parts.get("seed") {
-                    spec.seed = seed.integer_in(0, i64::MAX)? as u64;
+                set(Knob::NoiseSigma, &parts.require("sigma")?)?;
+                if let Some(given) = parts.get("seed") {
+                    seed = given.integer_in(0, i64::MAX)? as u64;
                 }
             }
             "disturbance" | "reference" => {
@@ -665,7 +671,7 @@ fn condition(field: &Field<'_>) -> Walked<ConditionSpec> {
                 for (part, v) in parts.entries() {
                     let knob = Knob::from_key(&format!("{key}.{part}"))
                         .ok_or_else(|| v.error("unknown signal key"))?;
-                    spec.set(knob, v.number()?);
+                    set(knob, v)?;
                 }
                 if parts.get("step").is_none() && parts.get("sine").is_none() {
                     return Err(value.error(format!(
@@ -675,11 +681,13 @@ fn condition(field: &Field<'_>) -> Walked<ConditionSpec> {
             }
             scalar => {
                 let knob = Knob::from_key(scalar).ok_or_else(|| value.error("unknown key"))?;
-                spec.set(knob, value.number()?);
+                set(knob, value)?;
             }
         }
     }
-    Ok(spec)
+    spec.relay = relay;
+    spec.seed = seed;
+    Ok((spec, fields))
 }
 
 /// The swept keys and their values; a swept key replaces the condition's value of it.
