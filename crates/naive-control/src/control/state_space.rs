@@ -303,7 +303,7 @@ impl StateSpaceMatrices {
                 closed[(2 + i, 2 + j)] = self.a[i][j];
             }
         }
-        closed.complex_eigenvalues().iter().all(|e| e.re < 0.0)
+        is_hurwitz(&characteristic_polynomial(&closed))
     }
 
     /// Every entry with its parameter name (`a[i][j]`, `b[i][j]`, `c[0][j]`, `d[0][j]`),
@@ -405,6 +405,61 @@ impl StateSpaceMatrices {
             _ => sink.accept(StateSpace::<MAX_ORDER>::from_matrices(self)),
         }
     }
+}
+
+/// The coefficients `[1, c1, …, cn]` of `det(sI − M)`, highest power first, by the
+/// Faddeev–LeVerrier recursion: exact in exact arithmetic and accurate enough for the closed
+/// loops here (at most 10 × 10). No iteration, so no input can make it run long, unlike an
+/// eigenvalue solver's.
+fn characteristic_polynomial(m: &DMatrix<f64>) -> Vec<f64> {
+    let n = m.nrows();
+    let mut coefficients = vec![1.0];
+    let mut power = DMatrix::<f64>::zeros(n, n);
+    for k in 1..=n {
+        let last = coefficients[k - 1];
+        for i in 0..n {
+            power[(i, i)] += last;
+        }
+        power = m * &power;
+        coefficients.push(-power.trace() / k as f64);
+    }
+    coefficients
+}
+
+/// Whether every root of `polynomial` (highest power first, leading coefficient positive) has
+/// a negative real part: the first column of its Routh array is positive. A zero in that
+/// column (a root on the axis, or a degenerate array) counts as not stable.
+fn is_hurwitz(polynomial: &[f64]) -> bool {
+    if polynomial.iter().any(|c| !c.is_finite()) {
+        return false;
+    }
+    let mut upper: Vec<f64> = polynomial.iter().step_by(2).copied().collect();
+    let mut lower: Vec<f64> = polynomial.iter().skip(1).step_by(2).copied().collect();
+    for _ in 1..polynomial.len() {
+        let pivot = upper[0];
+        if !(pivot > 0.0) {
+            return false;
+        }
+        let next: Vec<f64> = (0..upper
+            .len()
+            .saturating_sub(1)
+            .max(lower.len().saturating_sub(1)))
+            .map(|j| {
+                let l0 = lower.first().copied().unwrap_or(0.0);
+                let u = upper.get(j + 1).copied().unwrap_or(0.0);
+                let l = lower.get(j + 1).copied().unwrap_or(0.0);
+                (l0 * u - pivot * l) / l0
+            })
+            .collect();
+        if lower.is_empty() {
+            break;
+        }
+        upper = std::mem::replace(&mut lower, next);
+        if upper.first().copied().unwrap_or(0.0) == 0.0 {
+            return false;
+        }
+    }
+    upper.first().is_some_and(|&c| c > 0.0)
 }
 
 /// The parameters of a state-space law allow any finite value.
@@ -620,6 +675,21 @@ mod tests {
     }
 
     #[test]
+    fn the_routh_test_agrees_with_the_roots() {
+        // (s + 1)(s + 2)(s + 3), (s + 1)(s² + 1), (s − 1)(s + 2), s² + 2s + 5, (s + 1)^4
+        assert!(is_hurwitz(&[1.0, 6.0, 11.0, 6.0]));
+        assert!(!is_hurwitz(&[1.0, 1.0, 1.0, 1.0]));
+        assert!(!is_hurwitz(&[1.0, 1.0, -2.0]));
+        assert!(is_hurwitz(&[1.0, 2.0, 5.0]));
+        assert!(is_hurwitz(&[1.0, 4.0, 6.0, 4.0, 1.0]));
+        assert!(!is_hurwitz(&[1.0, 0.0, 1.0]));
+        assert!(is_hurwitz(&[1.0, 3.0]));
+        assert!(!is_hurwitz(&[1.0, -3.0]));
+        let m = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -2.0, -3.0]);
+        assert_eq!(characteristic_polynomial(&m), vec![1.0, 3.0, 2.0]);
+    }
+
+    #[test]
     fn stability_of_the_loop_with_the_double_integrator() {
         let static_gain = |k1: f64, k2: f64| {
             StateSpaceMatrices::new(
@@ -640,6 +710,19 @@ mod tests {
         assert!(lead.stabilises_the_double_integrator());
         let wrong = StateSpaceMatrices::from_transfer_function(&[10.0, 1.0], &[1.0, 10.0]).unwrap();
         assert!(!wrong.stabilises_the_double_integrator());
+        // a bank of eight equal filters: repeated eigenvalues, on which an unbounded Schur
+        // iteration never ends; the answer must come, whichever it is
+        let bank = StateSpaceMatrices::new(
+            Sensing::FullState,
+            (0..8)
+                .map(|i| (0..8).map(|j| if i == j { -2.0 } else { 0.0 }).collect())
+                .collect(),
+            vec![vec![0.0, 1.0]; 8],
+            vec![vec![-0.1; 8]],
+            vec![vec![-1.0, -1.25]],
+        )
+        .unwrap();
+        let _ = bank.stabilises_the_double_integrator();
     }
 
     #[test]
