@@ -437,7 +437,7 @@ fn is_hurwitz(polynomial: &[f64]) -> bool {
     let mut lower: Vec<f64> = polynomial.iter().skip(1).step_by(2).copied().collect();
     for _ in 1..polynomial.len() {
         let pivot = upper[0];
-        if !(pivot > 0.0) {
+        if !pivot.is_finite() || pivot <= 0.0 {
             return false;
         }
         let next: Vec<f64> = (0..upper
@@ -531,8 +531,8 @@ impl<const N: usize> Controller for StateSpace<N> {
             if full {
                 rate += self.b[i][1] * y.q2;
             }
-            for j in 0..self.order {
-                rate += self.a[i][j] * xc[j];
+            for (a, x) in self.a[i].iter().zip(xc).take(self.order) {
+                rate += a * x;
             }
             rates[i] = rate;
         }
@@ -669,7 +669,7 @@ mod tests {
         xc[..2].copy_from_slice(&[0.3, -0.2]);
         let (u, rates) = m.build(Evaluate(0.8, f64::NAN, xc));
         assert_eq!(u, -1.5 * 0.8 + 0.25 * 0.3 + -0.75 * -0.2);
-        assert_eq!(rates[0], 1.0 * 0.8 + -1.0 * 0.3 + 2.0 * -0.2);
+        assert_eq!(rates[0], 1.0 * 0.8 - 0.3 + 2.0 * -0.2);
         assert_eq!(rates[1], -2.0 * 0.8 + 0.5 * 0.3 + -3.0 * -0.2);
         assert!(rates.iter().all(|r| r.is_finite()));
     }

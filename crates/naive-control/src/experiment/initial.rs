@@ -39,7 +39,7 @@ pub fn circle(radius: f64, count: usize) -> Vec<[f64; 2]> {
     let half = count / 2;
     (0..count)
         .map(|k| {
-            if count % 2 == 0 && k >= half {
+            if count.is_multiple_of(2) && k >= half {
                 let [q1, q2] = point(k - half);
                 [-q1 + 0.0, -q2 + 0.0]
             } else {
