@@ -136,6 +136,9 @@ fn builtin(ids: &[ControllerId]) -> Vec<AnyController> {
     ids.iter().map(|id| id.build_nominal().unwrap()).collect()
 }
 
+/// A condition key, and the test, value, appendage mass and seed of the library's condition.
+type KeyCase = (&'static str, TestId, Option<f64>, Option<f64>, u64);
+
 #[test]
 fn each_condition_key_is_the_library_condition() {
     let laws = [
@@ -145,7 +148,7 @@ fn each_condition_key_is_the_library_condition() {
     ];
     let controllers = "[[controller]]\nid = \"pd\"\n[[controller]]\nid = \"lqg-of\"\n[[controller]]\nid = \"trap-door\"\n";
     let sine = SignalOptions::default();
-    let cases: Vec<(&str, TestId, Option<f64>, Option<f64>, u64)> = vec![
+    let cases: Vec<KeyCase> = vec![
         ("mass = 1.5", TestId::Mass, Some(1.5), None, 0),
         ("pole_imag = 2.0", TestId::PoleImag, Some(2.0), None, 0),
         ("pole_real = -0.1", TestId::PoleReal, Some(-0.1), None, 0),
