@@ -108,27 +108,9 @@ pub enum Command {
         /// parameter override ID.PARAM=VALUE of a built-in controller of the file (repeatable)
         #[arg(long = "set", value_name = "ID.PARAM=VALUE")]
         set: Vec<String>,
-        /// refuse work estimated above this many RK4 steps (every run counted to the horizon)
-        #[arg(
-            long,
-            value_name = "STEPS",
-            default_value = "1e11",
-            allow_hyphen_values = true,
-            value_parser = positive
-        )]
-        max_steps: f64,
-        /// refuse work whose runs would hold more than this much memory at once, GiB
-        #[arg(
-            long,
-            value_name = "GIB",
-            default_value = "8",
-            allow_hyphen_values = true,
-            value_parser = positive
-        )]
-        max_memory: f64,
-        /// check the file and print the work estimate, then stop without running
-        #[arg(long)]
-        dry_run: bool,
+        /// the work limits
+        #[command(flatten)]
+        limits: LimitOptions,
         /// simulate both runs of every mirror pair of initial conditions
         #[arg(long)]
         no_mirror: bool,
@@ -266,6 +248,14 @@ pub struct RunOptions {
     /// simulate every run to the horizon (no early stop once settled)
     #[arg(long)]
     pub full_horizon: bool,
+    /// the work limits
+    #[command(flatten)]
+    pub limits: LimitOptions,
+}
+
+/// Bounds on the work a command may start.
+#[derive(Debug, Clone, Copy, Args)]
+pub struct LimitOptions {
     /// refuse work estimated above this many RK4 steps (every run counted to the horizon;
     /// the default is about an hour on two cores)
     #[arg(

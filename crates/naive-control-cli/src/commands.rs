@@ -1,7 +1,8 @@
 //! The commands: each turns validated arguments into a library call and prints the result.
 
 use crate::args::{
-    Cli, Command, ListFormat, ObjectiveArg, RunOptions, Selection, StudyFormat, TrajectoryFormat,
+    Cli, Command, LimitOptions, ListFormat, ObjectiveArg, RunOptions, Selection, StudyFormat,
+    TrajectoryFormat,
 };
 use crate::render;
 use anyhow::{Context, Result};
@@ -80,9 +81,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Run {
             file,
             set,
-            max_steps,
-            max_memory,
-            dry_run,
+            limits,
             no_mirror,
             format,
         } => {
@@ -91,11 +90,6 @@ pub fn run(cli: Cli) -> Result<()> {
                 .map(|item| item.parse::<Override>())
                 .collect::<Result<_, _>>()?;
             check_no_repeats(&given)?;
-            let limits = Limits {
-                max_steps,
-                max_memory,
-                dry_run,
-            };
             run_file(&file, &given, limits, !no_mirror, format)
         }
         Command::Simulate {
@@ -195,8 +189,8 @@ fn signal_options(
 /// The work limits of `--max-steps` and `--max-memory`.
 fn work_limits(run: &RunOptions) -> WorkLimits {
     WorkLimits {
-        max_steps: run.max_steps,
-        max_bytes: run.max_memory * 1024.0 * 1024.0 * 1024.0,
+        max_steps: run.limits.max_steps,
+        max_bytes: run.limits.max_memory * 1024.0 * 1024.0 * 1024.0,
     }
 }
 
@@ -216,7 +210,7 @@ fn admit(work: &Work, run: &RunOptions) -> Result<bool> {
         format_number(limits.max_steps),
         gib(limits.max_bytes)
     );
-    if run.dry_run {
+    if run.limits.dry_run {
         print(&format!("valid; {estimate}\n"))?;
         return Ok(false);
     }
@@ -387,17 +381,10 @@ fn print_study(study: &Study, what: &str, format: Option<StudyFormat>) -> Result
     }
 }
 
-/// The work limits of `run`, whose step and horizon come from the file.
-struct Limits {
-    max_steps: f64,
-    max_memory: f64,
-    dry_run: bool,
-}
-
 fn run_file(
     path: &std::path::Path,
     overrides: &[Override],
-    limits: Limits,
+    limits: LimitOptions,
     mirror_pairs: bool,
     format: Option<StudyFormat>,
 ) -> Result<()> {
@@ -423,9 +410,7 @@ fn run_file(
         dt: file.study.config.dt,
         horizon: file.study.config.horizon,
         full_horizon: !file.study.config.early_stop,
-        max_steps: limits.max_steps,
-        max_memory: limits.max_memory,
-        dry_run: limits.dry_run,
+        limits,
     };
     if !admit(&file.study.work()?, &run)? {
         return Ok(());

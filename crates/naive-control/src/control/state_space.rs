@@ -134,38 +134,21 @@ impl StateSpaceMatrices {
         };
         let c = row("c", c, n, format!("order {n}"))?;
         let d = row("d", d, m, words.to_string())?;
-        let named = [("a", &a), ("b", &b)];
-        for (name, rows) in named {
-            for (i, r) in rows.iter().enumerate() {
-                for (j, v) in r.iter().enumerate() {
-                    if !v.is_finite() {
-                        return Err(ConfigError::OutOfRange {
-                            name: format!("{name}[{i}][{j}]"),
-                            value: *v,
-                            allowed: "a finite number".to_string(),
-                        });
-                    }
-                }
-            }
-        }
-        for (name, r) in [("c", &c), ("d", &d)] {
-            for (j, v) in r.iter().enumerate() {
-                if !v.is_finite() {
-                    return Err(ConfigError::OutOfRange {
-                        name: format!("{name}[0][{j}]"),
-                        value: *v,
-                        allowed: "a finite number".to_string(),
-                    });
-                }
-            }
-        }
-        Ok(StateSpaceMatrices {
+        let matrices = StateSpaceMatrices {
             sensing,
             a,
             b,
             c,
             d,
-        })
+        };
+        match matrices.entries().into_iter().find(|(_, v)| !v.is_finite()) {
+            Some((name, value)) => Err(ConfigError::OutOfRange {
+                name,
+                value,
+                allowed: "a finite number".to_string(),
+            }),
+            None => Ok(matrices),
+        }
     }
 
     /// A realisation of the proper transfer function `u/q1 = num(s)/den(s)` of a
