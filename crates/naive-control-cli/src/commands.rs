@@ -11,7 +11,8 @@ use naive_control::control::ControllerId;
 use naive_control::error::ConfigError;
 use naive_control::experiment::suite::{SignalOptions, TestId};
 use naive_control::experiment::{
-    approximately, gib, run_observed, run_study_with_progress, single_run, Study, Work, WorkLimits,
+    approximately, gib, run_observed, run_study_with_progress, single_run, Study, StudyResult,
+    Work, WorkLimits,
 };
 use naive_control::params::format_number;
 use naive_control::plant::{DoubleIntegrator, PlantModel};
@@ -366,6 +367,19 @@ fn sweep(
 }
 
 fn print_study(study: &Study, what: &str, format: Option<StudyFormat>) -> Result<()> {
+    print_study_as(study, what, format, |result| {
+        Ok(serde_json::to_string_pretty(&result)?)
+    })
+}
+
+/// Run `study` with a progress bar and print its results in `format` (default: table on a
+/// terminal, json otherwise); `json` makes the JSON document from the results.
+fn print_study_as(
+    study: &Study,
+    what: &str,
+    format: Option<StudyFormat>,
+    json: impl FnOnce(StudyResult) -> Result<String>,
+) -> Result<()> {
     let bar = progress(study.run_count(), what);
     let result = run_study_with_progress(study, &|| bar.inc(1));
     bar.finish_and_clear();
@@ -376,7 +390,7 @@ fn print_study(study: &Study, what: &str, format: Option<StudyFormat>) -> Result
     });
     match format {
         StudyFormat::Table => print(&render::study_table(&result)),
-        StudyFormat::Json => print(&(serde_json::to_string_pretty(&result)? + "\n")),
+        StudyFormat::Json => print(&(json(result)? + "\n")),
         StudyFormat::Csv => print_bytes(&render::study_csv(&result)?),
     }
 }
@@ -415,24 +429,14 @@ fn run_file(
     if !admit(&file.study.work()?, &run)? {
         return Ok(());
     }
-    let bar = progress(file.study.run_count(), &name);
-    let result = run_study_with_progress(&file.study, &|| bar.inc(1));
-    bar.finish_and_clear();
-    let format = format.unwrap_or(match file.format {
-        Some(OutputFormat::Json) => StudyFormat::Json,
-        Some(OutputFormat::Csv) => StudyFormat::Csv,
-        Some(OutputFormat::Table) => StudyFormat::Table,
-        None if stdout_is_terminal() => StudyFormat::Table,
-        None => StudyFormat::Json,
-    });
-    match format {
-        StudyFormat::Table => print(&render::study_table(&result)),
-        StudyFormat::Csv => print_bytes(&render::study_csv(&result)?),
-        StudyFormat::Json => {
-            let result = file.result(result);
-            print(&(serde_json::to_string_pretty(&result)? + "\n"))
-        }
-    }
+    let format = format.or(file.format.map(|f| match f {
+        OutputFormat::Json => StudyFormat::Json,
+        OutputFormat::Csv => StudyFormat::Csv,
+        OutputFormat::Table => StudyFormat::Table,
+    }));
+    print_study_as(&file.study, &name, format, |result| {
+        Ok(serde_json::to_string_pretty(&file.result(result))?)
+    })
 }
 
 /// The most rows `simulate` writes as CSV (about 4 GB) or holds for JSON.
