@@ -100,14 +100,22 @@ pub enum Command {
     /// linear ones given as matrices or a transfer function), a condition and a sweep, in one
     /// TOML file (see studies/README.md).
     #[command(
-        after_help = "Example:\n  naive-control run studies/example.toml\n  naive-control run studies/paper/mass.toml --format csv\n  naive-control run studies/mass-delay.toml --set pd.k1=2 --dry-run"
+        after_help = "Example:\n  naive-control run studies/example.toml\n  naive-control run studies/paper/mass.toml --format csv\n  naive-control run studies/mass-delay.toml --set pd.k1=2 --dry-run\n  naive-control run studies/lead-vs-pd.toml --set 'lead.d[0][0]=-2' --figures lead-figures"
     )]
     Run {
         /// the study file
         file: PathBuf,
-        /// parameter override ID.PARAM=VALUE of a built-in controller of the file (repeatable)
-        #[arg(long = "set", value_name = "ID.PARAM=VALUE")]
+        /// parameter override NAME.PARAM=VALUE of a controller of the file: a built-in one by
+        /// its id (pd.k1=2), a law given by matrices by its name and an entry
+        /// (filtered-pd.d[0][1]=-1.5) (repeatable)
+        #[arg(long = "set", value_name = "NAME.PARAM=VALUE")]
         set: Vec<String>,
+        /// draw the figures into this folder (created if missing; its parent must exist; files
+        /// in it are replaced one by one, whole): phase portraits without a sweep, NAST against
+        /// a swept key, a heat map of NAST over two (default with [output] figures = true:
+        /// FILE's name without .toml, followed by -figures, in the current folder)
+        #[arg(long, value_name = "DIR")]
+        figures: Option<PathBuf>,
         /// the work limits
         #[command(flatten)]
         limits: LimitOptions,
@@ -157,12 +165,21 @@ pub enum Command {
     /// Tune a controller for the fastest worst-case settling (the paper's objective, NAST),
     /// with the same search and budget for every controller.
     #[command(
-        after_help = "The search: a particle swarm over each parameter's search range (see `list`), then a\nNelder–Mead polish from the best point; runs that do not settle score as bad values.\nThe reported NAST is re-simulated by exactly what `nominal --set …` runs.\n\nExample:\n  naive-control tune --controller pd --seed 1 --format json\n  naive-control tune --controller homogeneous --params k1,k2 --budget 150\n  naive-control tune --controller pd --objective robust\n  naive-control tune --all --out report"
+        after_help = "The search: a particle swarm over each parameter's search range (see `list`), then a\nNelder–Mead polish from the best point; runs that do not settle score as bad values.\nThe reported NAST is re-simulated by exactly what `nominal --set …` runs.\n\nA controller of a study file (--study) is tuned the same way, from its parameters in the\nfile and with the file's [simulation] settings; a law given by matrices over the entries\nits tune table names.\n\nExample:\n  naive-control tune --controller pd --seed 1 --format json\n  naive-control tune --controller homogeneous --params k1,k2 --budget 150\n  naive-control tune --controller pd --objective robust\n  naive-control tune --all --out report\n  naive-control tune --study studies/lead-vs-pd.toml --controller lead --budget 100"
     )]
     Tune {
-        /// controller id (see `naive-control list`)
+        /// controller id (see `naive-control list`), or with --study the id or name of a
+        /// controller of the file
         #[arg(long, required_unless_present = "all", conflicts_with = "all")]
         controller: Option<String>,
+        /// tune a controller of this study file, with the file's run settings; --set items are
+        /// then NAME.PARAM=VALUE of the file's controllers
+        #[arg(
+            long,
+            value_name = "FILE",
+            conflicts_with_all = ["all", "config", "out", "dt", "horizon", "full_horizon"]
+        )]
+        study: Option<PathBuf>,
         /// tune every controller and write tuning.md / tuning.json into --out
         #[arg(long)]
         all: bool,

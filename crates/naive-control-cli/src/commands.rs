@@ -16,6 +16,7 @@ use naive_control::experiment::{
 };
 use naive_control::params::format_number;
 use naive_control::plant::{DoubleIntegrator, PlantModel};
+use naive_control::report::output::check_output_dir;
 use naive_control::report::tuning::{tuning_markdown, write_tuning_report};
 use naive_control::report::{reproduce, reproduce_work, ReproduceOptions};
 use naive_control::setup::{
@@ -82,16 +83,18 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Run {
             file,
             set,
+            figures,
             limits,
             no_mirror,
             format,
         } => {
-            let given: Vec<Override> = set
-                .iter()
-                .map(|item| item.parse::<Override>())
-                .collect::<Result<_, _>>()?;
-            check_no_repeats(&given)?;
-            run_file(&file, &given, limits, !no_mirror, format)
+            let given = file_overrides(&set)?;
+            let output = FileOutput {
+                format,
+                figures,
+                mirror_pairs: !no_mirror,
+            };
+            run_file(&file, &given, limits, output)
         }
         Command::Simulate {
             controller,
@@ -114,6 +117,7 @@ pub fn run(cli: Cli) -> Result<()> {
         } => reproduce_command(out, tune_budget, &run),
         Command::Tune {
             controller,
+            study,
             all,
             params,
             budget,
@@ -125,7 +129,6 @@ pub fn run(cli: Cli) -> Result<()> {
             run,
             format,
         } => {
-            let overrides = overrides(config.as_deref(), &set)?;
             let settings = TuneSettings {
                 params: params.as_deref(),
                 budget,
@@ -134,6 +137,11 @@ pub fn run(cli: Cli) -> Result<()> {
                 run: &run,
                 format,
             };
+            if let Some(path) = study {
+                let name = controller.unwrap_or_default();
+                return tune_file(&path, &name, &file_overrides(&set)?, &settings);
+            }
+            let overrides = overrides(config.as_deref(), &set)?;
             match (controller, all) {
                 (Some(_), false) if out.is_some() => Err(ConfigError::Malformed {
                     what: "--out",
@@ -368,18 +376,20 @@ fn sweep(
 
 fn print_study(study: &Study, what: &str, format: Option<StudyFormat>) -> Result<()> {
     print_study_as(study, what, format, |result| {
-        Ok(serde_json::to_string_pretty(&result)?)
+        Ok(serde_json::to_string_pretty(result)?)
     })
+    .map(|_| ())
 }
 
 /// Run `study` with a progress bar and print its results in `format` (default: table on a
-/// terminal, json otherwise); `json` makes the JSON document from the results.
+/// terminal, json otherwise); `json` makes the JSON document from the results. Returns the
+/// results.
 fn print_study_as(
     study: &Study,
     what: &str,
     format: Option<StudyFormat>,
-    json: impl FnOnce(StudyResult) -> Result<String>,
-) -> Result<()> {
+    json: impl FnOnce(&StudyResult) -> Result<String>,
+) -> Result<StudyResult> {
     let bar = progress(study.run_count(), what);
     let result = run_study_with_progress(study, &|| bar.inc(1));
     bar.finish_and_clear();
@@ -389,19 +399,25 @@ fn print_study_as(
         StudyFormat::Json
     });
     match format {
-        StudyFormat::Table => print(&render::study_table(&result)),
-        StudyFormat::Json => print(&(json(result)? + "\n")),
-        StudyFormat::Csv => print_bytes(&render::study_csv(&result)?),
+        StudyFormat::Table => print(&render::study_table(&result))?,
+        StudyFormat::Json => print(&(json(&result)? + "\n"))?,
+        StudyFormat::Csv => print_bytes(&render::study_csv(&result)?)?,
     }
+    Ok(result)
 }
 
-fn run_file(
-    path: &std::path::Path,
-    overrides: &[Override],
-    limits: LimitOptions,
-    mirror_pairs: bool,
-    format: Option<StudyFormat>,
-) -> Result<()> {
+/// The `--set NAME.PARAM=VALUE` items of a study file's controllers.
+fn file_overrides(set: &[String]) -> Result<Vec<Override<String>>> {
+    let given: Vec<Override<String>> = set
+        .iter()
+        .map(|item| item.parse::<Override<String>>())
+        .collect::<Result<_, _>>()?;
+    check_no_repeats(&given)?;
+    Ok(given)
+}
+
+/// Read and check the study file at `path`, with `overrides` applied; nothing runs.
+fn read_study_file(path: &std::path::Path, overrides: &[Override<String>]) -> Result<StudyFile> {
     let name = path.display().to_string();
     let unreadable = |reason: String| ConfigError::Unreadable {
         what: "study file",
@@ -418,25 +434,108 @@ fn run_file(
         .into());
     }
     let text = std::fs::read_to_string(path).map_err(|e| unreadable(e.to_string()))?;
-    let mut file = StudyFile::parse(&name, &text, overrides)?;
-    file.study.mirror_pairs = mirror_pairs;
-    let run = RunOptions {
+    Ok(StudyFile::parse(&name, &text, overrides)?)
+}
+
+/// The run options of a study file's settings, with the command line's work `limits`.
+fn file_run_options(file: &StudyFile, limits: LimitOptions) -> RunOptions {
+    RunOptions {
         dt: file.study.config.dt,
         horizon: file.study.config.horizon,
         full_horizon: !file.study.config.early_stop,
         limits,
-    };
-    if !admit(&file.study.work()?, &run)? {
+    }
+}
+
+/// [`admit`] for a study file: too much work is blamed on the file's settings, not on flags.
+fn admit_file(work: &Work, run: &RunOptions) -> Result<bool> {
+    admit(work, run).map_err(|error| match error.downcast::<ConfigError>() {
+        Ok(ConfigError::TooMuchWork {
+            estimate,
+            limit,
+            name,
+            ..
+        }) => ConfigError::TooMuchWork {
+            estimate,
+            limit,
+            name,
+            step: "simulation.dt",
+            horizon: "simulation.horizon",
+        }
+        .into(),
+        Ok(other) => other.into(),
+        Err(other) => other,
+    })
+}
+
+/// How `run` writes a study file's results.
+struct FileOutput {
+    /// the format asked for on the command line (else the file's)
+    format: Option<StudyFormat>,
+    /// the folder of the figures asked for on the command line (else the file's default)
+    figures: Option<std::path::PathBuf>,
+    /// whether to mirror runs of mirror pairs
+    mirror_pairs: bool,
+}
+
+/// The figures folder of `file` by default: its name without `.toml`, then `-figures`.
+fn default_figure_dir(path: &std::path::Path) -> std::path::PathBuf {
+    let stem = path
+        .file_stem()
+        .map_or("study".into(), |s| s.to_string_lossy().into_owned());
+    std::path::PathBuf::from(format!("{stem}-figures"))
+}
+
+fn run_file(
+    path: &std::path::Path,
+    overrides: &[Override<String>],
+    limits: LimitOptions,
+    output: FileOutput,
+) -> Result<()> {
+    let mut file = read_study_file(path, overrides)?;
+    file.study.mirror_pairs = output.mirror_pairs;
+    let figures = output
+        .figures
+        .or_else(|| file.figures.then(|| default_figure_dir(path)));
+    let mut work = file.study.work()?;
+    if let Some(dir) = &figures {
+        check_output_dir("--figures", dir)?;
+        if file.swept.len() > naive_control::study_file::MAX_FIGURE_KEYS {
+            return Err(ConfigError::Malformed {
+                what: "--figures",
+                text: dir.display().to_string(),
+                reason: format!(
+                    "figures show a sweep of up to {} keys, and {} sweeps {}",
+                    naive_control::study_file::MAX_FIGURE_KEYS,
+                    file.file,
+                    file.swept.len()
+                ),
+            }
+            .into());
+        }
+        work = work.then(file.figure_work()?);
+    }
+    if !admit_file(&work, &file_run_options(&file, limits))? {
         return Ok(());
     }
-    let format = format.or(file.format.map(|f| match f {
+    let format = output.format.or(file.format.map(|f| match f {
         OutputFormat::Json => StudyFormat::Json,
         OutputFormat::Csv => StudyFormat::Csv,
         OutputFormat::Table => StudyFormat::Table,
     }));
-    print_study_as(&file.study, &name, format, |result| {
+    let result = print_study_as(&file.study, &file.file, format, |result| {
         Ok(serde_json::to_string_pretty(&file.result(result))?)
-    })
+    })?;
+    if let Some(dir) = figures {
+        for figure in file.write_figures(&dir, &result)? {
+            eprintln!(
+                "wrote {} ({})",
+                dir.join(&figure.file).display(),
+                figure.what
+            );
+        }
+    }
+    Ok(())
 }
 
 /// The most rows `simulate` writes as CSV (about 4 GB) or holds for JSON.
@@ -687,14 +786,18 @@ impl TuneSettings<'_> {
             plant: PlantModel::default(),
             base,
             free,
-            objective: match self.objective {
-                ObjectiveArg::Nominal => Objective::Nominal,
-                ObjectiveArg::Robust => Objective::Robust,
-            },
+            objective: self.objective(),
             budget: self.budget,
             seed: self.seed,
             config: sim_config(self.run)?,
         })
+    }
+
+    fn objective(&self) -> Objective {
+        match self.objective {
+            ObjectiveArg::Nominal => Objective::Nominal,
+            ObjectiveArg::Robust => Objective::Robust,
+        }
     }
 
     fn format(&self) -> ListFormat {
@@ -745,8 +848,70 @@ fn tune_one(id: &str, overrides: &[Override], settings: &TuneSettings<'_>) -> Re
         result.evaluations
     );
     match settings.format() {
-        ListFormat::Table => print(&render::tune_table(&result)),
+        ListFormat::Table => print(&render::tune_table(
+            &result,
+            "paper",
+            &result.nominal_command(),
+        )),
         ListFormat::Json => print(&(serde_json::to_string_pretty(&result)? + "\n")),
+    }
+}
+
+/// Tune the controller `name` of the study file at `path` (with `overrides` applied).
+fn tune_file(
+    path: &std::path::Path,
+    name: &str,
+    overrides: &[Override<String>],
+    settings: &TuneSettings<'_>,
+) -> Result<()> {
+    let file = read_study_file(path, overrides)?;
+    let mut request = file.tune_request(name)?;
+    request.free = settings
+        .params
+        .map(|p| list_items("params", p))
+        .transpose()?
+        .map(|items| items.into_iter().map(str::to_string).collect());
+    request.objective = settings.objective();
+    request.budget = settings.budget;
+    request.seed = settings.seed;
+    let run = file_run_options(&file, settings.run.limits);
+    if !admit_file(&naive_control::tuning::work(&request)?, &run)? {
+        return Ok(());
+    }
+    let bar = evaluation_progress(request.budget, &format!("tune {name}"));
+    let started = std::time::Instant::now();
+    let result = tune(&request, &|| bar.inc(1))?;
+    bar.finish_and_clear();
+    eprintln!(
+        "tuned {name} of {} in {:.1} s ({} evaluations)",
+        file.file,
+        started.elapsed().as_secs_f64(),
+        result.evaluations
+    );
+    match settings.format() {
+        ListFormat::Table => {
+            let mut command = format!("naive-control run {}", shell_word(&file.file));
+            for arg in &result.set_args {
+                command.push_str(&format!(" --set {}", shell_word(arg)));
+            }
+            command.push_str("   (the file's study, with the tuned values)");
+            print(&render::tune_table(&result, "file", &command))
+        }
+        ListFormat::Json => print(&(serde_json::to_string_pretty(&result)? + "\n")),
+    }
+}
+
+/// `text` as one word of a POSIX shell command: quoted when it holds anything but letters,
+/// digits and `-_./=:,+`.
+fn shell_word(text: &str) -> String {
+    let plain = !text.is_empty()
+        && text
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || "-_./=:,+".contains(c));
+    if plain {
+        text.to_string()
+    } else {
+        format!("'{}'", text.replace('\'', "'\\''"))
     }
 }
 

@@ -268,8 +268,14 @@ pub fn study_table(result: &StudyResult) -> String {
     let mut out = String::new();
     let _ = writeln!(
         out,
-        "test {} · dt {} s · horizon {} s · settling circle {}",
-        result.test, result.dt, result.horizon, result.settle_radius
+        "{} · dt {} s · horizon {} s · settling circle {}",
+        match result.test {
+            naive_control::experiment::StudyKind::File => "study file".to_string(),
+            other => format!("test {other}"),
+        },
+        result.dt,
+        result.horizon,
+        result.settle_radius
     );
     out.push_str(&lines(&rows));
     let _ = writeln!(
@@ -525,9 +531,9 @@ pub fn trajectory_json(
     Ok(serde_json::to_string_pretty(&document)? + "\n")
 }
 
-/// A tuning as text: the paper's tuning and the tuner's side by side, and the command that
-/// reproduces the tuned NAST.
-pub fn tune_table(result: &TuneResult) -> String {
+/// A tuning as text: the starting tuning (headed `start`: the paper's, or the study file's) and
+/// the tuner's side by side, and the command `reproduce` that checks the tuned values.
+pub fn tune_table(result: &TuneResult, start: &str, reproduce: &str) -> String {
     let mut out = String::new();
     let _ = writeln!(
         out,
@@ -539,7 +545,7 @@ pub fn tune_table(result: &TuneResult) -> String {
         result.seed,
         result.free.join(", ")
     );
-    let mut rows = table(&["", "paper", "tuned"], &[1, 2]);
+    let mut rows = table(&["", start, "tuned"], &[1, 2]);
     let mut at_bounds = false;
     for name in &result.free {
         let value = |v: &naive_control::tuning::ParamValues| {
@@ -593,6 +599,6 @@ pub fn tune_table(result: &TuneResult) -> String {
     if at_bounds {
         out.push_str("*: on the end of its search range\n");
     }
-    let _ = writeln!(out, "reproduce: {}", result.nominal_command());
+    let _ = writeln!(out, "reproduce: {reproduce}");
     out
 }

@@ -711,3 +711,88 @@ fn a_bad_file_exits_2_with_the_key_and_the_line() {
     assert_eq!(unknown.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&unknown.stderr).contains("pid.ki"));
 }
+
+#[test]
+fn run_draws_the_figures_and_tune_tunes_a_law_of_the_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("grid.toml");
+    std::fs::write(
+        &file,
+        "[simulation]\ndt = 0.01\nhorizon = 60.0\n\
+         [initial_conditions]\ncircle = { radius = 5.0, count = 6 }\n\
+         [[controller]]\nid = \"pd\"\n\
+         [[controller]]\nname = \"mine\"\nmeasure = \"full-state\"\n\
+         state_space = { d = [[-1.0, -1.25]] }\n\
+         tune = { \"d[0][0]\" = [-4.0, -0.1], \"d[0][1]\" = [-4.0, -0.1] }\n\
+         [sweep]\nmass = [0.5, 1.0]\ndelay = [0.0, 0.1]\n",
+    )
+    .unwrap();
+    let file = file.to_str().unwrap();
+    let figures = dir.path().join("figs");
+    let out = naive_control(&["run", file, "--figures", figures.to_str().unwrap()]);
+    let doc = stdout_json(&out);
+    assert_eq!(doc["sweep"]["points"].as_array().unwrap().len(), 4);
+    let svg = std::fs::read_to_string(figures.join("nast-heat-map.svg")).unwrap();
+    let nast = doc["controllers"][1]["points"][3]["nast"].as_f64().unwrap();
+    assert!(
+        svg.contains(&format!("\n{nast:.1}\n")),
+        "the heat map lacks {nast:.1}"
+    );
+    assert!(String::from_utf8_lossy(&out.stderr).contains("nast-heat-map.svg"));
+
+    let tuned = stdout_json(&naive_control(&[
+        "tune",
+        "--study",
+        file,
+        "--controller",
+        "mine",
+        "--budget",
+        "40",
+        "--format",
+        "json",
+    ]));
+    assert_eq!(tuned["id"], "mine");
+    assert_eq!(tuned["free"], serde_json::json!(["d[0][0]", "d[0][1]"]));
+    let set_args: Vec<String> = tuned["set_args"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|a| a.as_str().unwrap().to_string())
+        .collect();
+    assert!(!set_args.is_empty() && set_args.iter().all(|a| a.starts_with("mine.d[0][")));
+    // the tuned values go back into the file's study with --set
+    let mut args = vec!["run", file];
+    for arg in &set_args {
+        args.extend(["--set", arg.as_str()]);
+    }
+    let again = stdout_json(&naive_control(&args));
+    assert_eq!(
+        again["controllers"][1]["params"]["d[0][0]"],
+        tuned["params"]["d[0][0]"]
+    );
+
+    assert_refused(&[
+        (
+            &["tune", "--study", file, "--controller", "nobody"],
+            "nobody",
+        ),
+        (
+            &[
+                "tune",
+                "--study",
+                file,
+                "--controller",
+                "mine",
+                "--dt",
+                "0.1",
+            ],
+            "--dt",
+        ),
+        (
+            &["run", file, "--figures", "no-such-folder/figs"],
+            "--figures",
+        ),
+        (&["run", file, "--set", "mine.e[0][0]=1"], "e[0][0]"),
+        (&["run", file, "--max-steps", "10"], "simulation.dt"),
+    ]);
+}

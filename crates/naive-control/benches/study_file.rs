@@ -1,8 +1,17 @@
-//! Benchmark of reading a study file: parsing and checking a file of 1 000 lines (60
-//! controllers, most of them state-space laws of order 8 written one matrix row per line, a
-//! condition and a two-key sweep), against its budget of 10 ms. Nothing is simulated.
+//! Benchmarks of study files:
+//!
+//! - reading: parsing and checking a file of 1 000 lines (60 controllers, most of them
+//!   state-space laws of order 8 written one matrix row per line, a condition and a two-key
+//!   sweep), against its budget of 10 ms; nothing is simulated;
+//! - running: `studies/paper/mass.toml` read and run next to the same study built as `sweep
+//!   mass` builds it (at dt = 0.01 s, so that a sample takes a fraction of a second): a study
+//!   file runs as fast as the sweep, its reading included.
 
 use criterion::{criterion_group, criterion_main, Criterion};
+use naive_control::control::ControllerId;
+use naive_control::experiment::run_study;
+use naive_control::experiment::suite::{SignalOptions, TestId};
+use naive_control::sim::SimConfig;
 use naive_control::study_file::StudyFile;
 use std::hint::black_box;
 use std::time::Instant;
@@ -66,5 +75,38 @@ fn reading(c: &mut Criterion) {
     );
 }
 
-criterion_group!(benches, reading);
+const MASS_FILE: &str = include_str!("../../../studies/paper/mass.toml");
+
+fn running(c: &mut Criterion) {
+    let text = MASS_FILE.replace("dt = 0.001", "dt = 0.01");
+    let config = SimConfig::new(0.01, 200.0).expect("valid settings");
+    let controllers = ControllerId::suite()
+        .iter()
+        .map(|id| id.build_nominal().expect("the paper's tuning builds"))
+        .collect();
+    let sweep = TestId::Mass
+        .study_with(
+            controllers,
+            config,
+            None,
+            None,
+            0,
+            &SignalOptions::default(),
+        )
+        .expect("the mass test builds");
+    let file = StudyFile::parse("mass.toml", &text, &[]).expect("the mass file is valid");
+    assert_eq!(file.study.run_count(), sweep.run_count());
+    let mut group = c.benchmark_group("study_file/mass");
+    group.sample_size(10);
+    group.bench_function("run_file", |b| {
+        b.iter(|| {
+            let file = StudyFile::parse("mass.toml", black_box(&text), &[]).unwrap();
+            run_study(&file.study)
+        })
+    });
+    group.bench_function("sweep", |b| b.iter(|| run_study(black_box(&sweep))));
+    group.finish();
+}
+
+criterion_group!(benches, reading, running);
 criterion_main!(benches);

@@ -100,6 +100,14 @@ pub enum ConfigError {
     },
 }
 
+/// Parsing into a `String` cannot fail; this lets a parse generic over its target's error
+/// (an override of a study file's controller, named by a `String`) return a `ConfigError`.
+impl From<std::convert::Infallible> for ConfigError {
+    fn from(never: std::convert::Infallible) -> Self {
+        match never {}
+    }
+}
+
 /// A failure while writing results (reports, plots).
 #[derive(Debug, Error)]
 pub enum OutputError {

@@ -6,18 +6,23 @@ use crate::engine::AnyController;
 use crate::error::ConfigError;
 use crate::params::parse_number;
 
-/// One `ID.PARAM=VALUE` override.
+/// One `ID.PARAM=VALUE` override: of a built-in controller (`C` = [`ControllerId`]), or of a
+/// study file's controller by its name (`C` = `String`, see [`crate::study_file`]).
 #[derive(Debug, Clone, PartialEq)]
-pub struct Override {
+pub struct Override<C = ControllerId> {
     /// the controller
-    pub controller: ControllerId,
+    pub controller: C,
     /// the parameter name
     pub param: String,
     /// the value
     pub value: f64,
 }
 
-impl std::str::FromStr for Override {
+impl<C> std::str::FromStr for Override<C>
+where
+    C: std::str::FromStr,
+    ConfigError: From<C::Err>,
+{
     type Err = ConfigError;
 
     /// Parse `ID.PARAM=VALUE` (e.g. `pd.k1=1.2`). The id and the number are checked here; the
@@ -35,6 +40,9 @@ impl std::str::FromStr for Override {
             .trim()
             .split_once('.')
             .ok_or_else(|| malformed("expected ID.PARAM before '=', e.g. pd.k1"))?;
+        if id.is_empty() {
+            return Err(malformed("the controller before '.' is empty"));
+        }
         if param.is_empty() {
             return Err(malformed("the parameter name is empty"));
         }
@@ -99,7 +107,9 @@ pub fn list_items<'a>(what: &'static str, text: &'a str) -> Result<Vec<&'a str>,
 }
 
 /// Refuse two overrides of the same parameter of the same controller: which one should win?
-pub fn check_no_repeats(overrides: &[Override]) -> Result<(), ConfigError> {
+pub fn check_no_repeats<C: PartialEq + std::fmt::Display>(
+    overrides: &[Override<C>],
+) -> Result<(), ConfigError> {
     for (k, o) in overrides.iter().enumerate() {
         if let Some(first) = overrides[..k]
             .iter()

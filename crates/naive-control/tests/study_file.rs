@@ -41,7 +41,8 @@ fn the_example_reads_as_written() {
     let law = &file.study.controllers[1];
     assert_eq!(law.params().get("b[0][1]"), 5.0);
     assert_eq!(law.params().get("c[0][0]"), -1.2);
-    let result = file.result(run_study(&file.study));
+    let ran = run_study(&file.study);
+    let result = file.result(&ran);
     let json = serde_json::to_value(&result).unwrap();
     assert_eq!(json["test"], "study");
     assert_eq!(json["sweep"]["points"][4]["mass"], 1.0);
@@ -416,6 +417,7 @@ fn bad_files_name_the_key_and_the_line() {
         (format!("{pd}[sweep]\nmass = [{}]\ndelay = [{}]\n", vec!["1.0"; 200].join(","), vec!["0.1"; 100].join(",")), "sweep.delay", 5),
         (format!("{pd}[output]\nformat = \"xml\"\n"), "output.format", 4),
         (format!("{pd}[output]\nfigures = \"yes\"\n"), "output.figures", 4),
+        (format!("{pd}[sweep]\nmass = [1.0]\ndelay = [0.1]\nbacklash = [0.1]\n[output]\nfigures = true\n"), "output.figures", 8),
     ];
     assert!(cases.len() >= 30);
     for (text, key, line) in &cases {
@@ -430,12 +432,156 @@ fn bad_files_name_the_key_and_the_line() {
 }
 
 #[test]
-fn overrides_reach_the_files_built_in_laws_only() {
-    let text = "[[controller]]\nid = \"pd\"\nset = { k1 = 2.0 }\n";
+fn overrides_reach_built_in_laws_and_the_entries_of_matrix_laws() {
+    let text = "[[controller]]\nid = \"pd\"\nset = { k1 = 2.0 }\n\
+                [[controller]]\nname = \"mine\"\nmeasure = \"full-state\"\n\
+                state_space = { d = [[-1.0, -1.25]] }\n";
     let set = |s: &str| s.parse().unwrap();
-    let file = StudyFile::parse("t.toml", text, &[set("pd.k2=3")]).unwrap();
+    let file = StudyFile::parse("t.toml", text, &[set("pd.k2=3"), set("mine.d[0][1]=-2")]).unwrap();
     assert_eq!(file.study.controllers[0].params().get("k1"), 2.0);
     assert_eq!(file.study.controllers[0].params().get("k2"), 3.0);
-    assert!(StudyFile::parse("t.toml", text, &[set("lqg-of.r=3")]).is_err());
-    assert!(StudyFile::parse("t.toml", text, &[set("pd.k1=-3")]).is_err());
+    assert_eq!(file.study.controllers[1].params().get("d[0][0]"), -1.0);
+    assert_eq!(file.study.controllers[1].params().get("d[0][1]"), -2.0);
+    for bad in [
+        "lqg-of.r=3",
+        "pd.k1=-3",
+        "mine.d[0][2]=1",
+        "yours.d[0][0]=1",
+    ] {
+        assert!(
+            StudyFile::parse("t.toml", text, &[set(bad)]).is_err(),
+            "{bad}"
+        );
+    }
+}
+
+/// A file of the PD and a static-gain law `mine` whose two gains are tunable.
+const TUNABLE: &str = "[simulation]\ndt = 0.01\nhorizon = 60.0\n\
+    [[controller]]\nid = \"pd\"\n\
+    [[controller]]\nname = \"mine\"\nmeasure = \"full-state\"\n\
+    state_space = { d = [[-1.0, -1.25]] }\n\
+    tune = { \"d[0][0]\" = [-4.0, -0.1], \"d[0][1]\" = [-4.0, -0.1] }\n";
+
+#[test]
+fn a_matrix_law_is_tuned_over_its_named_entries_and_its_figures_hold() {
+    let file = parse(TUNABLE);
+    let mut request = file.tune_request("mine").unwrap();
+    request.budget = 40;
+    assert_eq!(request.config.dt, 0.01);
+    let result = naive_control::tuning::tune(&request, &|| {}).unwrap();
+    assert_eq!(result.free, ["d[0][0]", "d[0][1]"]);
+    assert!(result.nast.unwrap() <= result.baseline_nast.unwrap());
+    // The reported NAST is the nominal study of the tuned law, simulated again.
+    let tuned = file.study.controllers[1]
+        .definition()
+        .build(&{
+            let mut p = file.study.controllers[1].params().clone();
+            for (name, value) in &result.params.0 {
+                p.set(name, *value).unwrap();
+            }
+            p
+        })
+        .unwrap();
+    let nominal = run_study(&Study::nominal(vec![tuned], request.config));
+    assert_eq!(nominal.controllers[0].points[0].nast, result.nast);
+    // --set NAME.PARAM=VALUE of its set_args gives the file the tuned law.
+    let overrides: Vec<_> = result.set_args.iter().map(|a| a.parse().unwrap()).collect();
+    let again = StudyFile::parse("t.toml", TUNABLE, &overrides).unwrap();
+    for (name, value) in &result.params.0 {
+        assert_eq!(again.study.controllers[1].params().get(name), *value);
+    }
+}
+
+#[test]
+fn tuning_a_file_law_is_refused_where_it_cannot_be_done() {
+    let file = parse(TUNABLE);
+    assert!(file.tune_request("pd").is_ok());
+    let refused = |file: &StudyFile, name: &str, says: &str| match file.tune_request(name) {
+        Err(e) => assert!(e.to_string().contains(says), "{e}"),
+        Ok(_) => panic!("{name} was accepted"),
+    };
+    refused(&file, "nobody", "no such controller");
+    let untunable = parse(&TUNABLE.replace("tune = ", "# tune = "));
+    refused(&untunable, "mine", "no entry of its matrices is tunable");
+    let integral = parse(&TUNABLE.replace("tune = ", "integrator = 0.1\n# tune = "));
+    refused(&integral, "mine", "integrator");
+}
+
+/// The NAST labels a heat map writes: one per cell, one decimal.
+fn cell_labels(result: &StudyResult, controller: usize) -> Vec<String> {
+    result.controllers[controller]
+        .points
+        .iter()
+        .map(|p| match p.nast {
+            Some(nast) => format!("{nast:.1}"),
+            None => format!("{}/{}", p.settled, p.runs.len()),
+        })
+        .collect()
+}
+
+/// The text of every `<text>` element of an SVG, trimmed.
+fn svg_texts(svg: &str) -> Vec<String> {
+    svg.split("<text")
+        .skip(1)
+        .filter_map(|element| {
+            let (_, rest) = element.split_once('>')?;
+            let (content, _) = rest.split_once("</text>")?;
+            Some(content.trim().to_string())
+        })
+        .collect()
+}
+
+#[test]
+fn figures_follow_the_sweep_shape_and_show_the_results() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = "[simulation]\ndt = 0.01\nhorizon = 60.0\n\
+                [initial_conditions]\ncircle = { radius = 5.0, count = 6 }\n\
+                [[controller]]\nid = \"pd\"\n[[controller]]\nid = \"homogeneous\"\n";
+    // two keys: a heat map whose cells carry every point's NAST (or its settled count)
+    let two = parse(&format!(
+        "{base}[sweep]\nmass = [0.5, 1.0, 2.0]\ndelay = [0.0, 0.3]\n[output]\nfigures = true\n"
+    ));
+    assert!(two.figures);
+    assert_eq!(two.swept_values, [vec![0.5, 1.0, 2.0], vec![0.0, 0.3]]);
+    let result = run_study(&two.study);
+    assert_eq!(
+        result.controllers[0].points[1].family.as_ref().unwrap()["delay"],
+        0.3
+    );
+    let out = dir.path().join("two");
+    let written = two.write_figures(&out, &result).unwrap();
+    assert_eq!(written[0].file, "nast-heat-map.svg");
+    let texts = svg_texts(&std::fs::read_to_string(out.join("nast-heat-map.svg")).unwrap());
+    for c in 0..2 {
+        // the cells of a panel are written in the order of the points
+        let labels = cell_labels(&result, c);
+        let panel = texts
+            .iter()
+            .position(|t| t == result.controllers[c].id)
+            .unwrap();
+        assert_eq!(texts[panel + 1..panel + 1 + labels.len()], labels[..]);
+    }
+    assert!(texts.iter().any(|t| t == "mass") && texts.iter().any(|t| t == "delay"));
+    // one key: NAST against it
+    let one = parse(&format!("{base}[sweep]\nbacklash = [0.0, 0.1]\n"));
+    let written = one.write_figures(&out, &run_study(&one.study)).unwrap();
+    assert_eq!(written[0].file, "nast.svg");
+    assert!(out.join("nast.svg").is_file() && out.join("nast-heat-map.svg").is_file());
+    // no sweep: the phase portraits under the file's condition
+    let none = parse(&format!("{base}[condition]\ndelay = 0.05\n"));
+    assert_eq!(none.figure_work().unwrap().steps, {
+        let portraits = Study {
+            mirror_pairs: false,
+            ..none.study.clone()
+        };
+        portraits.work().unwrap().steps
+    });
+    let written = none.write_figures(&out, &run_study(&none.study)).unwrap();
+    assert_eq!(written[0].file, "phase-portraits.svg");
+    let svg = std::fs::read_to_string(out.join("phase-portraits.svg")).unwrap();
+    assert!(svg.contains("delay = 0.05") && svg.contains("6 initial conditions"));
+    // a missing parent is an error, not a panic
+    assert!(none
+        .write_figures(&dir.path().join("no/such"), &run_study(&none.study))
+        .is_err());
 }

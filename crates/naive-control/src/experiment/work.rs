@@ -82,10 +82,14 @@ impl WorkLimits {
         if work.steps > self.max_steps {
             return Err(ConfigError::TooMuchWork {
                 estimate: format!("{} RK4 steps", format_number(round3(work.steps))),
-                limit: format!(
-                    "{} steps, about an hour on two cores",
-                    format_number(self.max_steps)
-                ),
+                limit: if self.max_steps == DEFAULT_MAX_STEPS {
+                    format!(
+                        "{} steps, about an hour on two cores",
+                        format_number(self.max_steps)
+                    )
+                } else {
+                    format!("{} steps", format_number(self.max_steps))
+                },
                 name: "max_steps",
                 step: "dt",
                 horizon: "horizon",

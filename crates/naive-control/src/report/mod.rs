@@ -10,6 +10,7 @@
 
 mod font;
 mod frame;
+pub mod heat_map;
 pub mod measured;
 pub mod nominal;
 pub mod output;

@@ -31,21 +31,42 @@ pub struct PhasePortrait {
     pub paths: Vec<Vec<(f64, f64)>>,
     /// how each run ended
     pub outcomes: Vec<Outcome>,
+    /// the radius of the settling circle the runs were judged by
+    pub settle_radius: f64,
 }
 
-/// Simulate and record the portraits of `controllers` on the nominal plant (in parallel).
+/// Simulate and record the portraits of `controllers` on the nominal plant from the paper's
+/// 20 initial conditions (in parallel).
 pub fn record_portraits(controllers: &[AnyController], config: &SimConfig) -> Vec<PhasePortrait> {
-    let initial = initial_conditions();
+    record_portraits_under(
+        &Condition::nominal(),
+        controllers,
+        config,
+        &initial_conditions(),
+    )
+}
+
+/// Simulate and record the portraits of `controllers` under `condition` from `initial` (in
+/// parallel); run `i` draws noise stream `i`, as in a study of that one condition.
+pub fn record_portraits_under(
+    condition: &Condition,
+    controllers: &[AnyController],
+    config: &SimConfig,
+    initial: &[[f64; 2]],
+) -> Vec<PhasePortrait> {
+    if initial.is_empty() {
+        return Vec::new();
+    }
     let runs: Vec<(Vec<(f64, f64)>, Outcome)> = (0..controllers.len() * initial.len())
         .into_par_iter()
         .map(|i| {
             let mut recorder = PhasePathRecorder::new(PATH_RESOLUTION);
             let run = run_recorded(
-                &Condition::nominal(),
+                condition,
                 &controllers[i / initial.len()],
                 config,
                 initial[i % initial.len()],
-                0,
+                (i % initial.len()) as u64,
                 Recording::PhasePath(&mut recorder),
             );
             (recorder.finish(), run.outcome)
@@ -59,8 +80,24 @@ pub fn record_portraits(controllers: &[AnyController], config: &SimConfig) -> Ve
             name: c.definition().properties().map_or(c.name(), |p| p.name),
             paths: chunk.iter().map(|(p, _)| p.clone()).collect(),
             outcomes: chunk.iter().map(|(_, o)| *o).collect(),
+            settle_radius: config.settle_radius,
         })
         .collect()
+}
+
+/// The radius of the circle every path starts on, if they share one.
+fn start_circle(portrait: &PhasePortrait) -> Option<f64> {
+    let radii: Vec<f64> = portrait
+        .paths
+        .iter()
+        .filter_map(|p| p.first())
+        .map(|&(a, b)| a.hypot(b))
+        .collect();
+    let first = *radii.first()?;
+    radii
+        .iter()
+        .all(|r| (r - first).abs() <= 1e-9 * first.max(1.0))
+        .then_some(first)
 }
 
 /// Split a path into the pieces that lie inside the window.
@@ -158,9 +195,11 @@ fn draw_panel(
             (r * a.cos(), r * a.sin())
         })
     };
-    chart
-        .draw_series(LineSeries::new(circle(5.0), RGBColor(170, 170, 170)))
-        .map_err(failed(path))?;
+    if let Some(radius) = start_circle(portrait) {
+        chart
+            .draw_series(LineSeries::new(circle(radius), RGBColor(170, 170, 170)))
+            .map_err(failed(path))?;
+    }
     for (k, trajectory) in portrait.paths.iter().enumerate() {
         let color = HSLColor(k as f64 / portrait.paths.len() as f64, 0.75, 0.42);
         for piece in clipped(trajectory, xr, yr) {
@@ -175,9 +214,15 @@ fn draw_panel(
         }
     }
     chart
-        .draw_series(LineSeries::new(circle(0.01), RED.stroke_width(2)))
+        .draw_series(LineSeries::new(
+            circle(portrait.settle_radius),
+            RED.stroke_width(2),
+        ))
         .map_err(failed(path))?
-        .label("settling circle |q| = 0.01")
+        .label(format!(
+            "settling circle |q| = {}",
+            crate::params::format_number(portrait.settle_radius)
+        ))
         .legend(|(x, y)| Circle::new((x + 8, y), 3, RED.stroke_width(2)));
     let box_style = Legend {
         font: 11,

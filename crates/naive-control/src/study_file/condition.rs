@@ -111,6 +111,21 @@ impl ConditionSpec {
         }
     }
 
+    /// The condition in words, leaving out the keys `except` (e.g. the swept ones):
+    /// `delay = 0.1, relay`; `None` when nothing else is set.
+    pub fn describe(&self, except: &[&str]) -> Option<String> {
+        let mut parts: Vec<String> = self
+            .values
+            .iter()
+            .filter(|(knob, _)| !except.contains(&knob.key()))
+            .map(|(knob, v)| format!("{} = {}", knob.key(), crate::params::format_number(*v)))
+            .collect();
+        if self.relay {
+            parts.push("relay".into());
+        }
+        (!parts.is_empty()).then(|| parts.join(", "))
+    }
+
     /// Whether `knob` is set.
     pub fn has(&self, knob: Knob) -> bool {
         self.get(knob).is_some()

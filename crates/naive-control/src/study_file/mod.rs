@@ -31,18 +31,22 @@
 //! paper's tests, so a file that asks for one of them gives exactly the runs of that test.
 
 mod condition;
+mod figures;
 pub mod node;
 mod walk;
 
 pub use condition::{ConditionSpec, Knob};
+pub use figures::{Figure, MAX_PORTRAIT_PATHS};
 
 use crate::control::{ControllerId, Sensing, StateSpaceMatrices};
 use crate::engine::{AnyController, LawDefinition};
 use crate::error::ConfigError;
 use crate::experiment::{circle, initial_conditions, Study, StudyKind, StudyResult};
 use crate::params::SearchRange;
+use crate::plant::PlantModel;
 use crate::setup::Override;
 use crate::sim::SimConfig;
+use crate::tuning::TuneRequest;
 use serde::Serialize;
 use walk::{Field, Located, Walked};
 
@@ -76,12 +80,18 @@ pub struct StudyFile {
     pub text: String,
     /// the study: one condition per sweep point
     pub study: Study,
+    /// the condition the sweep starts from (the `[condition]` table)
+    pub condition: ConditionSpec,
     /// the swept keys, in the file's order (the first varies slowest)
     pub swept: Vec<&'static str>,
+    /// each swept key's values, in the file's order
+    pub swept_values: Vec<Vec<f64>>,
     /// each condition's values of the swept keys
     pub points: Vec<SweepPoint>,
     /// the output format the file asks for
     pub format: Option<OutputFormat>,
+    /// whether the file asks for figures (`[output] figures = true`)
+    pub figures: bool,
 }
 
 /// What a sweep point was: the values of the swept keys.
@@ -131,10 +141,10 @@ pub struct FileEcho {
 /// A study file's results: the study JSON of the other commands, the sweep's points and the
 /// file itself (so a result says what produced it).
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct StudyFileResult {
+pub struct StudyFileResult<'a> {
     /// the study's results
     #[serde(flatten)]
-    pub result: StudyResult,
+    pub result: &'a StudyResult,
     /// the sweep's keys and each point's values
     pub sweep: SweepEcho,
     /// the file
@@ -142,9 +152,14 @@ pub struct StudyFileResult {
 }
 
 impl StudyFile {
-    /// Parse and check `text` (the file named `file`), applying `overrides` to its built-in
-    /// controllers; nothing runs.
-    pub fn parse(file: &str, text: &str, overrides: &[Override]) -> Result<Self, ConfigError> {
+    /// Parse and check `text` (the file named `file`), applying `overrides` (`NAME.PARAM=VALUE`,
+    /// `NAME` a controller of the file: a built-in id, or the name of a law given by matrices,
+    /// whose parameters are its matrices' entries such as `d[0][1]`); nothing runs.
+    pub fn parse(
+        file: &str,
+        text: &str,
+        overrides: &[Override<String>],
+    ) -> Result<Self, ConfigError> {
         let located = |e: Located| {
             let (line, _) = node::line_and_column(text, e.span.start);
             ConfigError::StudyFile {
@@ -183,14 +198,70 @@ impl StudyFile {
             file: file.to_string(),
             text: text.to_string(),
             study: parts.study,
+            condition: parts.condition,
             swept: parts.swept,
+            swept_values: parts.swept_values,
             points: parts.points,
-            format: parts.format,
+            format: parts.format.format,
+            figures: parts.format.figures,
+        })
+    }
+
+    /// The tuning of the file's controller `name` under the paper's objective (the worst
+    /// settling time from the 20 initial conditions of the paper on the nominal plant,
+    /// conventions §5), from its parameters in the file, with the file's run settings. A law
+    /// given by matrices is tuned over the entries its `tune` table names.
+    pub fn tune_request(&self, name: &str) -> Result<TuneRequest, ConfigError> {
+        let names = || {
+            self.study
+                .controllers
+                .iter()
+                .map(|c| c.name())
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let controller = self
+            .study
+            .controllers
+            .iter()
+            .find(|c| c.name() == name)
+            .ok_or_else(|| ConfigError::Malformed {
+                what: "controller",
+                text: name.to_string(),
+                reason: format!(
+                    "the study file {} has no such controller (it has: {})",
+                    self.file,
+                    names()
+                ),
+            })?;
+        if controller.integrator().is_some() {
+            return Err(ConfigError::Malformed {
+                what: "controller",
+                text: name.to_string(),
+                reason: "the tuner tunes a law without the ad hoc integrator: remove its \
+                         integrator key to tune it"
+                    .into(),
+            });
+        }
+        let params = controller.params().clone();
+        if controller.builtin().is_none() && params.specs().iter().all(|s| s.search.is_none()) {
+            return Err(ConfigError::Malformed {
+                what: "controller",
+                text: name.to_string(),
+                reason: "no entry of its matrices is tunable: name the entries to tune and \
+                         their ranges, e.g. tune = { \"d[0][1]\" = [0.1, 10.0] }"
+                    .into(),
+            });
+        }
+        Ok(TuneRequest {
+            base: params,
+            config: self.study.config,
+            ..TuneRequest::for_law(controller.definition().clone(), PlantModel::default())
         })
     }
 
     /// Attach the sweep's points and the file to the study's results.
-    pub fn result(&self, result: StudyResult) -> StudyFileResult {
+    pub fn result<'a>(&self, result: &'a StudyResult) -> StudyFileResult<'a> {
         StudyFileResult {
             result,
             sweep: SweepEcho {
@@ -207,10 +278,22 @@ impl StudyFile {
 
 struct Parts {
     study: Study,
+    condition: ConditionSpec,
     swept: Vec<&'static str>,
+    swept_values: Vec<Vec<f64>>,
     points: Vec<SweepPoint>,
-    format: Option<OutputFormat>,
+    format: Output,
 }
+
+/// The `[output]` table.
+#[derive(Debug, Default)]
+struct Output {
+    format: Option<OutputFormat>,
+    figures: bool,
+}
+
+/// The most swept keys a figure shows: a line plot for one, a heat map for two.
+pub const MAX_FIGURE_KEYS: usize = 2;
 
 const TOP: &[&str] = &[
     "simulation",
@@ -221,7 +304,7 @@ const TOP: &[&str] = &[
     "output",
 ];
 
-fn read(root: &Field<'_>, overrides: &[Override]) -> Walked<Parts> {
+fn read(root: &Field<'_>, overrides: &[Override<String>]) -> Walked<Parts> {
     let top = root.table(TOP)?;
     let config = match top.get("simulation") {
         Some(field) => simulation(&field)?,
@@ -242,8 +325,19 @@ fn read(root: &Field<'_>, overrides: &[Override]) -> Walked<Parts> {
     };
     let format = match top.get("output") {
         Some(field) => output(&field)?,
-        None => None,
+        None => Output::default(),
     };
+    if format.figures && sweep.len() > MAX_FIGURE_KEYS {
+        let figures = top
+            .get("output")
+            .and_then(|o| o.open_table().ok()?.get("figures"))
+            .unwrap_or_else(|| root.clone());
+        return Err(figures.error(format!(
+            "figures show a sweep of up to {MAX_FIGURE_KEYS} keys (a line plot for one, a heat \
+             map for two), and this one has {}",
+            sweep.len()
+        )));
+    }
     let swept: Vec<&'static str> = sweep.iter().map(|(knob, _, _)| knob.key()).collect();
     let mut conditions = Vec::new();
     let mut points = Vec::new();
@@ -276,13 +370,19 @@ fn read(root: &Field<'_>, overrides: &[Override]) -> Walked<Parts> {
         let mut condition = spec
             .condition(&config)
             .map_err(|(knob, e)| blame(knob, e.to_string()))?;
-        // a point's value is its first swept key's, the appendage's mass being the family
-        condition.value = sweep
+        // A point's value is its first swept key's, the appendage's mass being a family;
+        // its family is the next swept key, so a two-key sweep is told apart in every format.
+        let value_at = sweep
             .iter()
-            .zip(&chosen)
-            .find(|((knob, _, _), _)| *knob != Knob::AppendageMass)
-            .or_else(|| sweep.iter().zip(&chosen).next())
-            .map(|(_, &value)| value);
+            .position(|(knob, _, _)| *knob != Knob::AppendageMass)
+            .or(if sweep.is_empty() { None } else { Some(0) });
+        condition.value = value_at.map(|k| chosen[k]);
+        // (The appendage's mass keeps the family the paper's test gives it, `m0`.)
+        if let Some(k) = (0..sweep.len()).find(|&k| Some(k) != value_at) {
+            if sweep[k].0 != Knob::AppendageMass {
+                condition.family = Some((sweep[k].0.key(), chosen[k]));
+            }
+        }
         conditions.push(condition);
         points.push(point);
     }
@@ -297,7 +397,9 @@ fn read(root: &Field<'_>, overrides: &[Override]) -> Walked<Parts> {
             initial,
             mirror_pairs: true,
         },
+        condition: base,
         swept,
+        swept_values: sweep.iter().map(|(_, values, _)| values.clone()).collect(),
         points,
         format,
     })
@@ -408,7 +510,7 @@ fn initial_conditions_of(field: &Field<'_>) -> Walked<Vec<[f64; 2]>> {
     Ok(points)
 }
 
-fn controllers(field: &Field<'_>, overrides: &[Override]) -> Walked<Vec<AnyController>> {
+fn controllers(field: &Field<'_>, overrides: &[Override<String>]) -> Walked<Vec<AnyController>> {
     let items = field.items()?;
     if items.is_empty() || items.len() > MAX_CONTROLLERS {
         return Err(field.error(format!(
@@ -430,7 +532,7 @@ fn controllers(field: &Field<'_>, overrides: &[Override]) -> Walked<Vec<AnyContr
     }
     if let Some(stray) = overrides
         .iter()
-        .find(|o| !built.iter().any(|(c, _)| c.builtin() == Some(o.controller)))
+        .find(|o| !built.iter().any(|(c, _)| c.name() == o.controller))
     {
         return Err(field.error(format!(
             "the override {}.{}={} names a controller the file does not have",
@@ -443,7 +545,7 @@ fn controllers(field: &Field<'_>, overrides: &[Override]) -> Walked<Vec<AnyContr
 const BUILTIN_KEYS: &[&str] = &["id", "set", "integrator"];
 const LINEAR_KEYS: &[&str] = &["name", "measure", "state_space", "tf", "tune", "integrator"];
 
-fn controller(item: &Field<'_>, overrides: &[Override]) -> Walked<AnyController> {
+fn controller(item: &Field<'_>, overrides: &[Override<String>]) -> Walked<AnyController> {
     let probe = item.open_table()?;
     let law = match (probe.get("id"), probe.get("name")) {
         (Some(id_field), None) => {
@@ -460,7 +562,7 @@ fn controller(item: &Field<'_>, overrides: &[Override]) -> Walked<AnyController>
                         .map_err(|e| value.error(e.to_string()))?;
                 }
             }
-            for o in overrides.iter().filter(|o| o.controller == id) {
+            for o in overrides.iter().filter(|o| o.controller == id.as_str()) {
                 params
                     .set(&o.param, o.value)
                     .map_err(|e| item.error(format!("--set: {e}")))?;
@@ -469,7 +571,7 @@ fn controller(item: &Field<'_>, overrides: &[Override]) -> Walked<AnyController>
         }
         (None, Some(name_field)) => {
             let table = item.table(LINEAR_KEYS)?;
-            linear(&table, &name_field)?
+            linear(&table, &name_field, overrides)?
         }
         (Some(_), Some(name_field)) => {
             return Err(name_field.error(
@@ -516,7 +618,11 @@ fn law_name(field: &Field<'_>) -> Walked<String> {
     Ok(name.to_string())
 }
 
-fn linear(table: &walk::Table<'_>, name_field: &Field<'_>) -> Walked<AnyController> {
+fn linear(
+    table: &walk::Table<'_>,
+    name_field: &Field<'_>,
+    overrides: &[Override<String>],
+) -> Walked<AnyController> {
     let name = law_name(name_field)?;
     let measure = table
         .get("measure")
@@ -621,8 +727,14 @@ fn linear(table: &walk::Table<'_>, name_field: &Field<'_>) -> Walked<AnyControll
     let definition: LawDefinition = LawDefinition::state_space(&name, &matrices, |entry| {
         search.iter().find(|(n, _)| n == entry).map(|(_, r)| *r)
     });
+    let mut params = definition.nominal_params();
+    for o in overrides.iter().filter(|o| o.controller == name) {
+        params
+            .set(&o.param, o.value)
+            .map_err(|e| name_field.error(format!("--set: {e}")))?;
+    }
     definition
-        .build_nominal()
+        .build(&params)
         .map_err(|e| name_field.error(e.to_string()))
 }
 
@@ -732,9 +844,9 @@ fn sweep<'n>(field: &Field<'n>) -> Walked<Vec<(Knob, Vec<f64>, Field<'n>)>> {
     Ok(lists)
 }
 
-fn output(field: &Field<'_>) -> Walked<Option<OutputFormat>> {
-    let table = field.table(&["format"])?;
-    table
+fn output(field: &Field<'_>) -> Walked<Output> {
+    let table = field.table(&["format", "figures"])?;
+    let format = table
         .get("format")
         .map(|f| {
             f.choice(&["json", "csv", "table"]).map(|i| match i {
@@ -743,5 +855,11 @@ fn output(field: &Field<'_>) -> Walked<Option<OutputFormat>> {
                 _ => OutputFormat::Table,
             })
         })
-        .transpose()
+        .transpose()?;
+    let figures = table
+        .get("figures")
+        .map(|f| f.boolean())
+        .transpose()?
+        .unwrap_or(false);
+    Ok(Output { format, figures })
 }

@@ -111,7 +111,7 @@ pub fn robust_conditions_on<S: PlantSet>(
 ) -> Result<Vec<LabelledCondition<S>>, ConfigError> {
     let signals = SignalOptions::default();
     let make = |label, test: TestId, value: f64, m0: Option<f64>| {
-        Ok(LabelledCondition {
+        Ok::<_, ConfigError>(LabelledCondition {
             label,
             condition: test.condition_on(base, Some(value), m0, 0, &signals)?,
         })

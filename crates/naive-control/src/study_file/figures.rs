@@ -1,0 +1,174 @@
+//! The figures of a study file (`[output] figures = true`), chosen by the sweep's shape:
+//!
+//! - no sweep: the phase portraits of every controller under the file's condition, from its
+//!   initial conditions (`phase-portraits.svg`);
+//! - one swept key: NAST against it, one line per controller (`nast.svg`);
+//! - two swept keys: a heat map of NAST per controller over the grid (`nast-heat-map.svg`).
+//!
+//! Each file is written whole (a temporary file renamed over its path) into a folder that is
+//! created if missing; other files in the folder are left alone.
+
+use super::StudyFile;
+use crate::error::{ConfigError, OutputError};
+use crate::experiment::{Study, StudyResult, Work};
+use crate::report::heat_map::{draw_nast_heat_map, Axis};
+use crate::report::phase::{draw_phase_figure, record_portraits_under, PhasePortrait};
+use crate::report::sweep_plot::draw_sweep;
+use std::path::Path;
+
+/// A phase-portrait figure draws at most this many of a file's initial conditions (evenly
+/// spaced through its list): more paths than this hide one another.
+pub const MAX_PORTRAIT_PATHS: usize = 40;
+
+/// One figure written: its file name in the folder and what it shows.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Figure {
+    /// the file name
+    pub file: String,
+    /// what it shows
+    pub what: String,
+}
+
+/// The initial conditions a phase-portrait figure draws: all of them, or
+/// [`MAX_PORTRAIT_PATHS`] evenly spaced.
+fn portrait_starts(initial: &[[f64; 2]]) -> Vec<[f64; 2]> {
+    if initial.len() <= MAX_PORTRAIT_PATHS {
+        return initial.to_vec();
+    }
+    (0..MAX_PORTRAIT_PATHS)
+        .map(|k| initial[k * initial.len() / MAX_PORTRAIT_PATHS])
+        .collect()
+}
+
+impl StudyFile {
+    /// The simulations the figures add to the study's own: the recorded runs of the phase
+    /// portraits (a sweep's figures are drawn from its results).
+    pub fn figure_work(&self) -> Result<Work, ConfigError> {
+        match (self.swept.len(), self.study.conditions.first()) {
+            (0, Some(condition)) => Study {
+                conditions: vec![*condition],
+                initial: portrait_starts(&self.study.initial),
+                mirror_pairs: false,
+                ..self.study.clone()
+            }
+            .work(),
+            _ => Ok(Work::default()),
+        }
+    }
+
+    /// Draw the figures of `result` (this file's results) into `dir`, created if missing.
+    pub fn write_figures(
+        &self,
+        dir: &Path,
+        result: &StudyResult,
+    ) -> Result<Vec<Figure>, OutputError> {
+        match std::fs::create_dir(dir) {
+            Err(e) if e.kind() != std::io::ErrorKind::AlreadyExists => {
+                return Err(OutputError::Io {
+                    path: dir.display().to_string(),
+                    source: e,
+                })
+            }
+            _ => {}
+        }
+        let subject = match (self.condition.describe(&self.swept), self.swept.is_empty()) {
+            (Some(fixed), _) => format!("{} ({fixed})", self.file),
+            (None, true) => format!("{} (nominal)", self.file),
+            (None, false) => self.file.clone(),
+        };
+        match self.swept.as_slice() {
+            [] => {
+                let starts = portrait_starts(&self.study.initial);
+                let condition = self.study.conditions.first().ok_or_else(|| {
+                    OutputError::Config(ConfigError::Malformed {
+                        what: "study file",
+                        text: self.file.clone(),
+                        reason: "has no condition to draw".into(),
+                    })
+                })?;
+                let portraits = record_portraits_under(
+                    condition,
+                    &self.study.controllers,
+                    &self.study.config,
+                    &starts,
+                );
+                let chosen: Vec<&PhasePortrait> = portraits.iter().collect();
+                let file = "phase-portraits.svg";
+                let shown = if starts.len() < self.study.initial.len() {
+                    format!("{} of {}", starts.len(), self.study.initial.len())
+                } else {
+                    starts.len().to_string()
+                };
+                draw_phase_figure(
+                    &dir.join(file),
+                    &format!("Phase portraits — {subject}, {shown} initial conditions"),
+                    &chosen,
+                )?;
+                Ok(vec![Figure {
+                    file: file.into(),
+                    what: format!(
+                        "the phase portraits of every controller from {shown} initial conditions"
+                    ),
+                }])
+            }
+            [key] => {
+                let file = "nast.svg";
+                draw_sweep(
+                    &dir.join(file),
+                    &format!("NAST against {key} — {subject}"),
+                    key,
+                    result,
+                    None,
+                    false,
+                )?;
+                Ok(vec![Figure {
+                    file: file.into(),
+                    what: format!("NAST against {key}, one line per controller"),
+                }])
+            }
+            [x, y] => {
+                let file = "nast-heat-map.svg";
+                draw_nast_heat_map(
+                    &dir.join(file),
+                    &format!("NAST over {x} × {y} — {subject}"),
+                    result,
+                    Axis {
+                        key: x,
+                        values: &self.swept_values[0],
+                    },
+                    Axis {
+                        key: y,
+                        values: &self.swept_values[1],
+                    },
+                )?;
+                Ok(vec![Figure {
+                    file: file.into(),
+                    what: format!("a heat map of NAST over {x} × {y} per controller"),
+                }])
+            }
+            more => Err(OutputError::Config(ConfigError::Malformed {
+                what: "study file",
+                text: self.file.clone(),
+                reason: format!(
+                    "figures show a sweep of up to two keys, and this one has {}",
+                    more.len()
+                ),
+            })),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_long_list_of_starts_is_thinned_evenly() {
+        let many: Vec<[f64; 2]> = (0..400).map(|k| [k as f64, 0.0]).collect();
+        let chosen = portrait_starts(&many);
+        assert_eq!(chosen.len(), MAX_PORTRAIT_PATHS);
+        assert_eq!(chosen[0], [0.0, 0.0]);
+        assert_eq!(chosen[1], [10.0, 0.0]);
+        assert_eq!(portrait_starts(&many[..5]).len(), 5);
+    }
+}
