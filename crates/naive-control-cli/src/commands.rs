@@ -723,6 +723,11 @@ fn reproduce_command(out: std::path::PathBuf, tune_budget: usize, run: &RunOptio
         out_dir: out.clone(),
         config,
         tune_budget,
+        command: std::iter::once("naive-control".to_string())
+            .chain(std::env::args().skip(1))
+            .map(|a| shell_word(&a))
+            .collect::<Vec<_>>()
+            .join(" "),
     };
     if !admit(&reproduce_work(&options)?, run)? {
         return Ok(());

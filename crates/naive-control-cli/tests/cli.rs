@@ -346,6 +346,7 @@ fn reproduce_writes_table1_and_the_phase_portraits() {
         "table1.json",
         "nominal.json",
         "index.md",
+        "index.html",
         "fig1-phase-portraits.svg",
         "fig2-phase-portraits.svg",
         "fig3-phase-portraits.svg",
@@ -359,6 +360,22 @@ fn reproduce_writes_table1_and_the_phase_portraits() {
     assert_eq!(table["rows"].as_array().unwrap().len(), 13);
     let md = std::fs::read_to_string(out.join("table1.md")).unwrap();
     assert!(md.contains("NAST ours") && md.contains("NAST paper"));
+    // the web page shows the numbers of the Markdown: one source
+    let page = std::fs::read_to_string(out.join("index.html")).unwrap();
+    for row in table["rows"].as_array().unwrap().iter().take(4) {
+        let nast = format!("{:.2}", row["nast"].as_f64().unwrap());
+        let energy = format!("{:.2}", row["max_energy"].as_f64().unwrap());
+        for shown in [&nast, &energy] {
+            assert!(
+                md.contains(&format!("| {shown}")),
+                "table1.md lacks {shown}"
+            );
+            assert!(
+                page.contains(&format!(">{shown}")),
+                "index.html lacks {shown}"
+            );
+        }
+    }
     assert!(String::from_utf8_lossy(&output.stdout).contains("Table 1"));
     let leftovers: Vec<_> = std::fs::read_dir(&out)
         .unwrap()

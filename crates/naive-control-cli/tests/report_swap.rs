@@ -38,19 +38,33 @@ fn run(command: &mut Command) -> Output {
     output
 }
 
-/// Every file of a folder (not recursing: a report is flat), by name.
+/// Every file of a folder (not recursing: a report is flat), by name. The web page's
+/// provenance (how long the run took, its command line with the output folder) differs from run
+/// to run of the same report, so it is left out; everything else must match.
 fn snapshot(dir: &Path) -> BTreeMap<String, Vec<u8>> {
     std::fs::read_dir(dir)
         .unwrap()
         .map(|e| {
             let e = e.unwrap();
             assert!(e.file_type().unwrap().is_file(), "{:?}", e.path());
-            (
-                e.file_name().to_string_lossy().into_owned(),
-                std::fs::read(e.path()).unwrap(),
-            )
+            let name = e.file_name().to_string_lossy().into_owned();
+            let mut bytes = std::fs::read(e.path()).unwrap();
+            if name == "index.html" {
+                bytes = without_provenance(&String::from_utf8(bytes).unwrap()).into_bytes();
+            }
+            (name, bytes)
         })
         .collect()
+}
+
+/// The page with its provenance paragraph emptied.
+fn without_provenance(page: &str) -> String {
+    let open = r#"<p class="provenance">"#;
+    let Some(start) = page.find(open) else {
+        panic!("the page has no provenance");
+    };
+    let end = start + page[start..].find("</p>").expect("the provenance ends");
+    format!("{}{}", &page[..start + open.len()], &page[end..])
 }
 
 /// A complete report: `index.md` names every other file in the folder, and nothing else.

@@ -11,6 +11,7 @@
 mod font;
 mod frame;
 pub mod heat_map;
+pub mod html;
 pub mod measured;
 pub mod nominal;
 pub mod output;
@@ -51,6 +52,8 @@ pub struct ReproduceOptions {
     /// objective evaluations per controller in the tuning section
     /// (default [`crate::tuning::DEFAULT_BUDGET`]; fewer give a quicker, rougher tuning report)
     pub tune_budget: usize,
+    /// the command line that asked for the report, shown in its provenance
+    pub command: String,
 }
 
 impl ReproduceOptions {
@@ -60,6 +63,7 @@ impl ReproduceOptions {
             out_dir: out_dir.into(),
             config: SimConfig::default(),
             tune_budget: crate::tuning::DEFAULT_BUDGET,
+            command: "naive-control reproduce".into(),
         }
     }
 }
@@ -75,6 +79,8 @@ pub struct SectionSummary {
     pub summary: String,
     /// what to show on the console (e.g. the regenerated table), if anything
     pub display: Option<String>,
+    /// its tables as the web page shows them
+    pub tables: Vec<html::HtmlTable>,
 }
 
 /// The sections of the report, in order.
@@ -149,6 +155,7 @@ pub fn reproduce(
 ) -> Result<Vec<SectionSummary>, OutputError> {
     check_report_dir("output folder", &options.out_dir)?;
     crate::tuning::check_budget(ControllerId::table1(), options.tune_budget, "tune_budget")?;
+    let started = std::time::Instant::now();
     let stage = staged::StagedDir::begin(&options.out_dir)?;
     let staged_options = ReproduceOptions {
         out_dir: stage.path().to_path_buf(),
@@ -158,10 +165,66 @@ pub fn reproduce(
     for section in sections() {
         summaries.push(section.write(&staged_options, on_run)?);
     }
+    let page = index_html(options, &summaries, started.elapsed().as_secs_f64());
+    output::write_atomic(&stage.path().join(INDEX_HTML), page.as_bytes())?;
     let index = index_markdown(options, &summaries);
     output::write_atomic(&stage.path().join("index.md"), index.as_bytes())?;
     stage.commit()?;
     Ok(summaries)
+}
+
+/// The report's web page (see [`html`]).
+pub const INDEX_HTML: &str = "index.html";
+
+/// An anchor for `title`: its letters and digits, lower case, words joined by `-`.
+fn anchor(title: &str) -> String {
+    title
+        .split(|c: char| !c.is_ascii_alphanumeric())
+        .filter(|w| !w.is_empty())
+        .map(str::to_ascii_lowercase)
+        .collect::<Vec<_>>()
+        .join("-")
+}
+
+/// The report's `index.html`: each section's summary, tables and figures, from the summaries
+/// the sections returned (the same data their Markdown was written from).
+fn index_html(options: &ReproduceOptions, summaries: &[SectionSummary], seconds: f64) -> String {
+    let sections: Vec<html::HtmlSection> = summaries
+        .iter()
+        .map(|s| {
+            let (figures, files): (Vec<_>, Vec<_>) =
+                s.files.iter().partition(|(file, _)| file.ends_with(".svg"));
+            html::HtmlSection {
+                id: anchor(&s.title),
+                title: s.title.clone(),
+                summary: s.summary.clone(),
+                tables: s.tables.clone(),
+                figures: figures
+                    .into_iter()
+                    .map(|(file, what)| html::HtmlFigure {
+                        file: file.clone(),
+                        caption: what.clone(),
+                    })
+                    .collect(),
+                files: files.into_iter().cloned().collect(),
+            }
+        })
+        .collect();
+    html::page(
+        "Naive Control of the Double Integrator — reproduced",
+        "Rao & Bernstein, \"Naive Control of the Double Integrator\" (IEEE Control Systems \
+         Magazine, 2001), reproduced by simulation: every number on this page comes from a run \
+         of this report. The same tables are in the Markdown and JSON files beside this page \
+         (index.md lists them).",
+        &html::Provenance {
+            version: crate::VERSION,
+            dt: options.config.dt,
+            horizon: options.config.horizon,
+            command: options.command.clone(),
+            seconds,
+        },
+        &sections,
+    )
 }
 
 /// The report's `index.md`: the run settings, then each section's summary and files.
@@ -171,6 +234,9 @@ fn index_markdown(options: &ReproduceOptions, summaries: &[SectionSummary]) -> S
         "Reproduction of Rao & Bernstein, \"Naive Control of the Double Integrator\" (IEEE Control Systems Magazine, 2001), by naive-control {}. \
          RK4 with dt = {} s, horizon {} s. Every number here comes from a simulation run by this command.\n\n",
         crate::VERSION, options.config.dt, options.config.horizon
+    ));
+    index.push_str(&format!(
+        "- [`{INDEX_HTML}`]({INDEX_HTML}) — this report as one web page: the tables and figures together\n\n"
     ));
     for s in summaries {
         index.push_str(&format!("## {}\n\n{}\n\n", s.title, s.summary));

@@ -180,6 +180,7 @@ impl SectionSteps for NominalSection {
             files,
             summary,
             display: Some(markdown),
+            tables: table.to_html(),
         })
     }
 }

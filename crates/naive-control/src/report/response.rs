@@ -228,6 +228,7 @@ impl SectionSteps for ResponseSection {
                 data.table.agreements, data.table.compared
             ),
             display: Some(markdown),
+            tables: vec![data.table.to_html()],
         })
     }
 }

@@ -187,6 +187,7 @@ impl SectionSteps for StabilizationSection {
             files,
             summary,
             display: Some(display),
+            tables: vec![table.to_html()],
         })
     }
 }

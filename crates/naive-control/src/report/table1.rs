@@ -7,6 +7,7 @@
 //! (conventions §1.8): the study is rerun at `dt/2`; a NAST is converged when the two differ by less
 //! than 0.5 % or 0.02 s.
 
+use super::html::{Cell, HtmlTable};
 use super::measured::Measured;
 use super::paper::table1_row;
 use crate::control::{ControllerId, Properties, SettlingBehaviour};
@@ -326,6 +327,114 @@ impl Table1 {
              Chattering is the number of sign changes of the applied input per second after the first second (dead band ±1e-3), flagged above 10 /s."
         );
         md
+    }
+}
+
+impl Table1 {
+    /// The table on the report's web page: the measured values next to the paper's (with each
+    /// row's explanations on demand), then the properties. The same numbers and formats as
+    /// [`Table1::to_markdown`].
+    pub fn to_html(&self) -> Vec<HtmlTable> {
+        let measured = self
+            .rows
+            .iter()
+            .map(|r| {
+                vec![
+                    Cell::text(r.properties.name).with_details(r.notes.clone()),
+                    Cell::code(r.id.as_str()),
+                    Cell::number(fmt_opt(r.nast, 2), r.nast).differing(!r.nast_agrees),
+                    Cell::number(fmt_opt(r.paper_nast, 2), r.paper_nast),
+                    Cell::number(fmt_percent(r.nast_difference), r.nast_difference),
+                    Cell::number(fmt_opt(r.max_energy, 2), r.max_energy)
+                        .differing(!r.energy_agrees),
+                    Cell::number(fmt_opt(r.paper_max_energy, 2), r.paper_max_energy),
+                    Cell::number(fmt_percent(r.energy_difference), r.energy_difference),
+                    Cell::number(format!("{}/{}", r.settled, r.runs), Some(r.settled as f64)),
+                    Cell::number(fmt_opt(r.nast_half_step, 2), r.nast_half_step),
+                    Cell::text(match r.converged {
+                        Some(true) => "yes",
+                        Some(false) => "no",
+                        None => "",
+                    })
+                    .differing(r.converged == Some(false)),
+                    Cell::number(format!("{:.2}", r.max_chattering), Some(r.max_chattering)),
+                ]
+            })
+            .collect();
+        let properties = self
+            .rows
+            .iter()
+            .map(|r| {
+                let p = &r.properties;
+                let params = r
+                    .params
+                    .iter()
+                    .map(|(k, v)| format!("{k} = {}", trim_number(*v)))
+                    .collect::<Vec<_>>()
+                    .join(", ");
+                vec![
+                    Cell::text(p.name),
+                    Cell::text(p.equations),
+                    Cell::text(p.kind.to_string()),
+                    Cell::text(p.measurements.to_string()),
+                    Cell::number(p.order.to_string(), Some(p.order as f64)),
+                    Cell::text(yes_no(p.mass_required)),
+                    Cell::text(match p.settling {
+                        SettlingBehaviour::Finite => "Finite",
+                        SettlingBehaviour::Infinite => "∞",
+                    }),
+                    Cell::text(p.settling_time_choosable.map_or("—", yes_no)),
+                    Cell::text(yes_no(p.umax_choosable)),
+                    Cell::text(params),
+                ]
+            })
+            .collect();
+        let strings = |h: &[&str]| h.iter().map(|s| s.to_string()).collect();
+        vec![
+            HtmlTable {
+                id: "table1".into(),
+                caption: format!(
+                    "Table 1 — nominal performance, ours next to the paper's: {} of {} values \
+                     agree within {:.0} % (≠: they differ; \"why\" under a controller's name \
+                     gives the causes)",
+                    self.agreements,
+                    self.compared,
+                    100.0 * self.tolerance
+                ),
+                headers: strings(&[
+                    "Controller",
+                    "id",
+                    "NAST ours (s)",
+                    "NAST paper",
+                    "Δ",
+                    "Max. energy ours",
+                    "paper",
+                    "Δ",
+                    "settled",
+                    "NAST at dt/2",
+                    "converged",
+                    "chattering (max /s)",
+                ]),
+                rows: measured,
+            },
+            HtmlTable {
+                id: "table1-properties".into(),
+                caption: "Table 1 (properties) — the data of each law".into(),
+                headers: strings(&[
+                    "Controller",
+                    "Eq.",
+                    "Type",
+                    "Meas. Reqd.",
+                    "Order",
+                    "Mass Reqd.?",
+                    "TSB",
+                    "TST Choose?",
+                    "u_max Choose?",
+                    "parameters",
+                ]),
+                rows: properties,
+            },
+        ]
     }
 }
 

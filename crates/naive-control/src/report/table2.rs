@@ -2,6 +2,7 @@
 //! the written rule of [`crate::rating`], next to the paper's hand-given letters, with every
 //! disagreement described by what the measured curve shows.
 
+use super::html::{Cell, HtmlTable};
 use super::measured::Measured;
 use super::paper::{table2_row, TABLE2_COLUMNS};
 use super::text_form;
@@ -216,6 +217,55 @@ impl Table2 {
             compared,
             within_one_grade,
             version: crate::VERSION,
+        }
+    }
+
+    /// The table on the report's web page, from the same cells as [`Table2::to_markdown`]:
+    /// each disagreement carries what the measured curves show.
+    pub fn to_html(&self) -> HtmlTable {
+        let mut headers = vec!["Controller".to_string()];
+        headers.extend(TABLE2_COLUMNS.iter().map(|c| c.to_string()));
+        let rows = self
+            .rows
+            .iter()
+            .map(|row| {
+                let mut cells = vec![Cell::text(row.name)];
+                cells.extend(row.cells.iter().map(|cell| {
+                    let details = cell
+                        .tests
+                        .iter()
+                        .map(|t| {
+                            format!(
+                                "{} — settled {:.0} %, grade {}.",
+                                t.curve,
+                                100.0 * t.rating.settled,
+                                t.rating.grade
+                            )
+                        })
+                        .collect();
+                    Cell::number(
+                        format!("{} ({})", cell.ours, cell.paper),
+                        Some(f64::from(cell.ours.points())),
+                    )
+                    .differing(!cell.agrees)
+                    .with_details(if cell.agrees {
+                        Vec::new()
+                    } else {
+                        details
+                    })
+                }));
+                cells
+            })
+            .collect();
+        HtmlTable {
+            id: "table2".into(),
+            caption: format!(
+                "Table 2 — stabilization: ours (the paper's in brackets); {} of {} cells agree, \
+                 {} within one grade (≠: they differ; \"why\" gives what the measured curves show)",
+                self.agreements, self.compared, self.within_one_grade
+            ),
+            headers,
+            rows,
         }
     }
 

@@ -24,6 +24,7 @@
 //! The thresholds above are the defaults of [`ResponseRule`]; the runs, and Figs. 11–14 (unit
 //! step responses), are made by [`ResponseSection`].
 
+use super::html::{Cell, HtmlTable};
 use super::paper::table3_row;
 use super::text_form;
 use crate::control::ControllerId;
@@ -249,6 +250,63 @@ impl Table3 {
             rows,
             agreements,
             compared,
+        }
+    }
+
+    /// The table on the report's web page, from the same rows as [`Table3::to_markdown`]: a
+    /// row's measured responses are one click away under its id.
+    pub fn to_html(&self) -> HtmlTable {
+        let rows = self
+            .rows
+            .iter()
+            .map(|r| {
+                let same = r.agreement();
+                let mut cells =
+                    vec![Cell::code(r.id.as_str()).with_details(vec![measured_line(r)
+                        .trim_start_matches("- ")
+                        .trim()
+                        .replace('`', "")])];
+                for (k, g) in r.grades().iter().enumerate() {
+                    cells.push(
+                        Cell::number(
+                            format!("{g} ({})", text_form::shown(r.paper[k])),
+                            Some(f64::from(g.points())),
+                        )
+                        .differing(!same[k]),
+                    );
+                }
+                cells.push(
+                    Cell::text(format!(
+                        "{} ({})",
+                        r.integrator_added,
+                        text_form::shown(r.paper_integrator)
+                    ))
+                    .differing(!same[3]),
+                );
+                cells.push(Cell::text(r.integral.clone()));
+                cells
+            })
+            .collect();
+        HtmlTable {
+            id: "table3".into(),
+            caption: format!(
+                "Table 3 — disturbance rejection and command following: ours (the paper's in \
+                 brackets); {} of {} cells agree (≠: they differ; \"why\" under an id gives the \
+                 measured responses)",
+                self.agreements, self.compared
+            ),
+            headers: [
+                "controller",
+                "Reject Step",
+                "Reject Sine",
+                "Follow Step",
+                "Integrator Added",
+                "integral version",
+            ]
+            .iter()
+            .map(|h| h.to_string())
+            .collect(),
+            rows,
         }
     }
 

@@ -2,6 +2,7 @@
 //! with the nominal NAST and energy and the robust worst case of each, and the command that
 //! reproduces each tuned NAST.
 
+use super::html::{Cell, HtmlTable};
 use super::output;
 use super::section::{Cost, SectionSteps};
 use super::{ReproduceOptions, SectionSummary};
@@ -76,6 +77,59 @@ fn settle_faster(results: &[TuneResult]) -> usize {
         .iter()
         .filter(|r| matches!((r.baseline_nast, r.nast), (Some(b), Some(a)) if a < b))
         .count()
+}
+
+/// The tuning table on the report's web page, from the same results and formats as
+/// [`tuning_markdown`]; a parameter on an end of its search range is marked ‡.
+pub fn tuning_html(results: &[TuneResult]) -> HtmlTable {
+    let rows = results
+        .iter()
+        .map(|r| {
+            let change_value = match (r.baseline_nast, r.nast) {
+                (Some(before), Some(after)) => Some((after - before) / before),
+                _ => None,
+            };
+            vec![
+                Cell::code(r.id),
+                Cell::text(params_text(&r.baseline_params, &r.free, &[])),
+                Cell::number(nast_cell(&r.baseline), r.baseline.nast),
+                Cell::number(seconds(r.baseline.energy), r.baseline.energy),
+                Cell::number(robust_cell(&r.baseline), r.baseline.robust_nast),
+                Cell::text(params_text(&r.params, &r.free, &r.at_bounds)),
+                Cell::number(nast_cell(&r.tuned), r.tuned.nast),
+                Cell::number(seconds(r.tuned.energy), r.tuned.energy),
+                Cell::number(robust_cell(&r.tuned), r.tuned.robust_nast),
+                Cell::number(change(r), change_value),
+                Cell::number(r.evaluations.to_string(), Some(r.evaluations as f64)),
+            ]
+        })
+        .collect();
+    HtmlTable {
+        id: "tuning".into(),
+        caption: format!(
+            "Tuning — the paper's hand tuning against the tuner's: {} of {} controllers settle \
+             faster with the tuner's parameters (‡: on an end of its search range)",
+            settle_faster(results),
+            results.len()
+        ),
+        headers: [
+            "controller",
+            "paper's tuning",
+            "NAST (s)",
+            "energy",
+            "robust (s)",
+            "tuned",
+            "NAST (s)",
+            "energy",
+            "robust (s)",
+            "NAST change",
+            "evaluations",
+        ]
+        .iter()
+        .map(|h| h.to_string())
+        .collect(),
+        rows,
+    }
 }
 
 /// The report as Markdown.
@@ -323,6 +377,7 @@ impl SectionSteps for TuningSection {
             files,
             summary,
             display: None,
+            tables: vec![tuning_html(&data.results)],
         })
     }
 }

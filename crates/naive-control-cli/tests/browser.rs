@@ -1,0 +1,271 @@
+//! The report's web page in a real browser: `reproduce` writes a quick report, headless
+//! Chromium opens its `index.html` from disk at 1280 × 800, and the test fails on any console
+//! error or failed resource, a figure of zero size, an anchor or a file link that does not
+//! resolve, a missing table, a page wider than the window, or a column that does not sort.
+//! Screenshots of the top of the page and of each table are saved under
+//! `target/tmp/report-screenshots/`.
+//!
+//! The browser is `$NAIVE_CONTROL_CHROMIUM`, or `chromium` (or `chromium-browser`,
+//! `google-chrome`) on the PATH; when none is found, `scripts/install-chromium.sh` installs the
+//! Debian package and the search is made again. No browser is a failure, never a skip.
+
+use headless_chrome::protocol::cdp::Log::LogEntryLevel;
+use headless_chrome::protocol::cdp::Page::{CaptureScreenshotFormatOption, Viewport};
+use headless_chrome::protocol::cdp::Runtime::ConsoleAPICalledEventTypeOption;
+use headless_chrome::{Browser, LaunchOptions};
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+const BROWSERS: &[&str] = &["chromium", "chromium-browser", "google-chrome"];
+
+fn on_path(name: &str) -> Option<PathBuf> {
+    std::env::var_os("PATH").and_then(|paths| {
+        std::env::split_paths(&paths)
+            .map(|dir| dir.join(name))
+            .find(|candidate| candidate.is_file())
+    })
+}
+
+fn find_browser() -> Option<PathBuf> {
+    if let Some(path) = std::env::var_os("NAIVE_CONTROL_CHROMIUM") {
+        return Some(PathBuf::from(path));
+    }
+    BROWSERS.iter().find_map(|name| on_path(name))
+}
+
+/// The browser, installed by the project's script if it is missing.
+fn browser_path() -> PathBuf {
+    if let Some(path) = find_browser() {
+        return path;
+    }
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scripts/install-chromium.sh");
+    let status = Command::new("bash").arg(&script).status();
+    find_browser().unwrap_or_else(|| {
+        panic!(
+            "no Chromium for the browser test: {} ran with {status:?}; install it \
+             (apt-get install chromium) or set NAIVE_CONTROL_CHROMIUM",
+            script.display()
+        )
+    })
+}
+
+/// A quick report (seconds, not minutes): the same sections and files as the full one.
+fn quick_report(dir: &Path) -> PathBuf {
+    let out = dir.join("report");
+    let output = Command::new(env!("CARGO_BIN_EXE_naive-control"))
+        .args(["reproduce", "--out"])
+        .arg(&out)
+        .args(["--dt", "0.01", "--horizon", "60", "--tune-budget", "30"])
+        .output()
+        .expect("the binary runs");
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    out
+}
+
+/// What the page holds, measured in the page once every image has loaded.
+const INSPECT: &str = r##"
+Promise.all(Array.from(document.images).map(function (i) {
+  return i.complete ? null : new Promise(function (done) { i.onload = i.onerror = done; });
+})).then(function () {
+  var box = function (e) { var r = e.getBoundingClientRect(); return [r.width, r.height]; };
+  return JSON.stringify({
+    width: document.documentElement.scrollWidth,
+    window: window.innerWidth,
+    tables: Array.from(document.querySelectorAll("table")).map(function (t) {
+      return { id: t.id, rows: t.tBodies[0].rows.length, box: box(t) };
+    }),
+    images: Array.from(document.images).map(function (i) {
+      return { src: i.getAttribute("src"), loaded: i.complete && i.naturalWidth > 0,
+               alt: i.alt, box: box(i) };
+    }),
+    anchors: Array.from(document.querySelectorAll('a[href^="#"]')).map(function (a) {
+      return a.getAttribute("href").slice(1);
+    }).filter(function (id) { return !document.getElementById(id); }),
+    links: Array.from(document.querySelectorAll('a[href]:not([href^="#"])')).map(function (a) {
+      return a.getAttribute("href");
+    })
+  });
+})
+"##;
+
+/// Sort Table 1 by its NAST column and return the column's sort keys, top to bottom.
+const SORT_NAST: &str = r#"
+(function () {
+  var table = document.getElementById("table1");
+  table.tHead.rows[0].cells[2].click();
+  return JSON.stringify(Array.from(table.tBodies[0].rows).map(function (r) {
+    var key = parseFloat(r.cells[2].getAttribute("data-sort"));
+    return isFinite(key) ? key : 1e300;
+  }));
+})()
+"#;
+
+fn evaluate(tab: &headless_chrome::Tab, script: &str, promise: bool) -> Value {
+    let result = tab.evaluate(script, promise).expect("the script runs");
+    let text = result
+        .value
+        .and_then(|v| v.as_str().map(str::to_string))
+        .expect("the script returns JSON text");
+    serde_json::from_str(&text).expect("valid JSON")
+}
+
+#[test]
+fn the_report_page_loads_whole_in_chromium() {
+    let dir = tempfile::tempdir().unwrap();
+    let report = quick_report(dir.path());
+    let page = report.join("index.html");
+    assert!(page.is_file(), "reproduce wrote no index.html");
+
+    let options = LaunchOptions {
+        path: Some(browser_path()),
+        window_size: Some((1280, 800)),
+        sandbox: false,
+        idle_browser_timeout: Duration::from_secs(120),
+        ..LaunchOptions::default()
+    };
+    let browser = Browser::new(options).expect("Chromium starts");
+    let tab = browser.new_tab().expect("a tab");
+    tab.set_default_timeout(Duration::from_secs(60));
+    let problems: Arc<Mutex<Vec<String>>> = Arc::default();
+    let seen = Arc::clone(&problems);
+    tab.add_event_listener(Arc::new(
+        move |event: &headless_chrome::protocol::cdp::types::Event| {
+            use headless_chrome::protocol::cdp::types::Event;
+            let problem = match event {
+                Event::RuntimeConsoleAPICalled(call)
+                    if call.params.Type == ConsoleAPICalledEventTypeOption::Error =>
+                {
+                    Some(format!("console error: {:?}", call.params.args))
+                }
+                Event::RuntimeExceptionThrown(thrown) => Some(format!(
+                    "exception: {}",
+                    thrown.params.exception_details.text
+                )),
+                Event::LogEntryAdded(entry) if entry.params.entry.level == LogEntryLevel::Error => {
+                    Some(format!(
+                        "log {:?}: {} {}",
+                        entry.params.entry.level,
+                        entry.params.entry.text,
+                        entry.params.entry.url.clone().unwrap_or_default()
+                    ))
+                }
+                _ => None,
+            };
+            if let Some(problem) = problem {
+                seen.lock().unwrap().push(problem);
+            }
+        },
+    ))
+    .unwrap();
+    tab.enable_runtime().unwrap();
+    tab.enable_log().unwrap();
+    let url = format!("file://{}", page.canonicalize().unwrap().display());
+    tab.navigate_to(&url)
+        .unwrap()
+        .wait_until_navigated()
+        .unwrap();
+
+    let facts = evaluate(&tab, INSPECT, true);
+    let shots = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("report-screenshots");
+    std::fs::create_dir_all(&shots).unwrap();
+    let top = tab
+        .capture_screenshot(CaptureScreenshotFormatOption::Png, None, None, true)
+        .unwrap();
+    std::fs::write(shots.join("top.png"), top).unwrap();
+
+    // every table of the report, with rows, none of zero size; each photographed without the
+    // navigation bar over its top
+    tab.evaluate(
+        "document.querySelector('nav').style.position = 'static'",
+        false,
+    )
+    .unwrap();
+    let tables = facts["tables"].as_array().unwrap();
+    for id in ["table1", "table1-properties", "table2", "table3", "tuning"] {
+        let table = tables
+            .iter()
+            .find(|t| t["id"] == id)
+            .unwrap_or_else(|| panic!("no table {id}"));
+        assert!(table["rows"].as_u64().unwrap() > 0, "{id} has no rows");
+        assert!(table["box"][0].as_f64().unwrap() > 0.0, "{id} has no width");
+        let clip = tab
+            .evaluate(
+                &format!(
+                    "(function () {{ var t = document.getElementById('{id}'); \
+                     t.scrollIntoView(); var r = t.getBoundingClientRect(); \
+                     return JSON.stringify([r.left + scrollX, r.top + scrollY, \
+                     Math.min(r.width, 1280), Math.min(r.height, 2400)]); }})()"
+                ),
+                false,
+            )
+            .unwrap()
+            .value
+            .and_then(|v| v.as_str().map(str::to_string))
+            .unwrap();
+        let [x, y, width, height]: [f64; 4] = serde_json::from_str(&clip).unwrap();
+        let shot = tab
+            .capture_screenshot(
+                CaptureScreenshotFormatOption::Png,
+                None,
+                Some(Viewport {
+                    x,
+                    y,
+                    width,
+                    height,
+                    scale: 1.0,
+                }),
+                true,
+            )
+            .unwrap();
+        std::fs::write(shots.join(format!("{id}.png")), shot).unwrap();
+    }
+    // every figure loaded, with a size and a description
+    let images = facts["images"].as_array().unwrap();
+    assert!(images.len() >= 14, "only {} figures", images.len());
+    for image in images {
+        assert_eq!(image["loaded"], true, "{image} did not load");
+        assert!(
+            image["box"][0].as_f64().unwrap() > 0.0 && image["box"][1].as_f64().unwrap() > 0.0,
+            "{image} has zero size"
+        );
+        assert!(
+            !image["alt"].as_str().unwrap().is_empty(),
+            "{image} has no alt text"
+        );
+    }
+    // every anchor resolves, and every link names a file of the report
+    assert_eq!(
+        facts["anchors"],
+        serde_json::json!([]),
+        "anchors without targets"
+    );
+    for link in facts["links"].as_array().unwrap() {
+        let file = link.as_str().unwrap();
+        assert!(report.join(file).is_file(), "the link {file} names no file");
+    }
+    // no wider than the window
+    let (width, window) = (
+        facts["width"].as_f64().unwrap(),
+        facts["window"].as_f64().unwrap(),
+    );
+    assert!(
+        width <= window,
+        "the page is {width} px wide in a {window} px window"
+    );
+    // a click on a header sorts the column
+    let keys: Vec<f64> = serde_json::from_value(evaluate(&tab, SORT_NAST, false)).unwrap();
+    assert!(
+        keys.len() == 13 && keys.windows(2).all(|w| w[0] <= w[1]),
+        "{keys:?}"
+    );
+    // nothing went wrong on the way
+    let problems = problems.lock().unwrap();
+    assert!(problems.is_empty(), "{problems:#?}");
+}

@@ -1,0 +1,317 @@
+//! The report as one web page, `index.html`: every section's tables (ours next to the paper's,
+//! each disagreement marked `≠` and its explanation one click away in a `<details>`), its
+//! figures beside them, a navigation bar and the run's provenance. The page is self-contained
+//! and works opened straight from disk: the style sheet and the sorting script are inline, the
+//! figures are the report's own SVG files linked relatively, and nothing is fetched from
+//! anywhere else. Without JavaScript everything is still shown; with it, a click on a column
+//! header sorts the table.
+//!
+//! The tables are built by each table's own module from the same data as its Markdown
+//! ([`HtmlTable`]), so the numbers have one source. The page is written with `maud`, whose
+//! `html!` templates are checked at compile time and escape every interpolated string.
+
+use maud::{html, Markup, PreEscaped, DOCTYPE};
+
+/// One cell of a table.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Cell {
+    /// the text shown
+    pub text: String,
+    /// the number a column is sorted by (`None`: sorted by the text; a missing number sorts
+    /// last)
+    pub sort: Option<f64>,
+    /// whether the value disagrees with the paper's (marked `≠`, not by colour alone)
+    pub differs: bool,
+    /// an explanation shown on demand (a `<details>` in the cell)
+    pub details: Vec<String>,
+    /// whether the text is code (an id)
+    pub code: bool,
+}
+
+impl Cell {
+    /// A cell of text.
+    pub fn text(text: impl Into<String>) -> Self {
+        Cell {
+            text: text.into(),
+            ..Cell::default()
+        }
+    }
+
+    /// A cell of code, such as an id.
+    pub fn code(text: impl Into<String>) -> Self {
+        Cell {
+            code: true,
+            ..Cell::text(text)
+        }
+    }
+
+    /// A numeric cell: `text` shows `value`, and the column sorts by it (a missing value sorts
+    /// last).
+    pub fn number(text: impl Into<String>, value: Option<f64>) -> Self {
+        Cell {
+            sort: Some(value.unwrap_or(f64::INFINITY)),
+            ..Cell::text(text)
+        }
+    }
+
+    /// This cell, marked as differing from the paper when `differs`.
+    pub fn differing(mut self, differs: bool) -> Self {
+        self.differs = differs;
+        self
+    }
+
+    /// This cell with `details` shown on demand.
+    pub fn with_details(mut self, details: Vec<String>) -> Self {
+        self.details = details;
+        self
+    }
+}
+
+/// A table of the report, as the page shows it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HtmlTable {
+    /// its anchor on the page (`table1`, `table2`, …)
+    pub id: String,
+    /// its caption
+    pub caption: String,
+    /// the column headers
+    pub headers: Vec<String>,
+    /// the rows
+    pub rows: Vec<Vec<Cell>>,
+}
+
+/// A figure of the report: an SVG file of the folder and what it shows.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HtmlFigure {
+    /// the file, relative to the report folder
+    pub file: String,
+    /// what it shows (its caption and alternative text)
+    pub caption: String,
+}
+
+/// One section of the page.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HtmlSection {
+    /// its anchor
+    pub id: String,
+    /// its title
+    pub title: String,
+    /// its summary paragraph
+    pub summary: String,
+    /// its tables
+    pub tables: Vec<HtmlTable>,
+    /// its figures, shown after its tables
+    pub figures: Vec<HtmlFigure>,
+    /// the other files it wrote, linked
+    pub files: Vec<(String, String)>,
+}
+
+/// Where the page came from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Provenance {
+    /// the library's version
+    pub version: &'static str,
+    /// the integration step, s
+    pub dt: f64,
+    /// the horizon, s
+    pub horizon: f64,
+    /// the command line that made it
+    pub command: String,
+    /// how long it took, s
+    pub seconds: f64,
+}
+
+/// The page's style: readable at 1280 px, wide tables scrolled inside their own box so the
+/// page never is wider than the window, and a print layout without the navigation.
+const STYLE: &str = r#"
+:root { color-scheme: light; --ink: #1d1d1f; --muted: #5b5b66; --rule: #d8d8de; --differs: #fde8e8; }
+* { box-sizing: border-box; }
+body { margin: 0; font: 15px/1.5 system-ui, -apple-system, "Segoe UI", Roboto, "DejaVu Sans", sans-serif; color: var(--ink); }
+nav { position: sticky; top: 0; z-index: 1; background: #f6f6f8; border-bottom: 1px solid var(--rule); padding: 0.3rem 1rem; display: flex; flex-wrap: wrap; gap: 0.2rem 1.2rem; font-size: 0.9rem; }
+nav a { color: #0b57d0; text-decoration: none; }
+nav a:hover, nav a:focus { text-decoration: underline; }
+main { max-width: 1240px; margin: 0 auto; padding: 0 1rem 3rem; }
+h1 { font-size: 1.6rem; margin: 1.2rem 0 0.4rem; }
+[id] { scroll-margin-top: 5.5rem; }
+h2 { font-size: 1.3rem; margin: 2.2rem 0 0.4rem; border-bottom: 1px solid var(--rule); padding-bottom: 0.2rem; }
+.provenance { color: var(--muted); font-size: 0.9rem; }
+.provenance code { white-space: pre-wrap; word-break: break-all; }
+.scroll { overflow-x: auto; max-width: 100%; margin: 0.6rem 0 1rem; }
+table { border-collapse: collapse; font-size: 0.85rem; font-variant-numeric: tabular-nums; }
+caption { text-align: left; font-weight: 600; padding: 0.3rem 0; }
+th, td { border-bottom: 1px solid var(--rule); padding: 0.25rem 0.5rem; vertical-align: top; text-align: left; }
+td.num { text-align: right; white-space: nowrap; }
+th { background: #f0f0f4; position: relative; }
+th.sortable { cursor: pointer; }
+th[aria-sort="ascending"]::after { content: " ▲"; }
+th[aria-sort="descending"]::after { content: " ▼"; }
+td.differs { background: var(--differs); }
+.mark { font-weight: 700; color: #a50e0e; }
+details summary { cursor: pointer; color: #0b57d0; }
+details ul { margin: 0.3rem 0; padding-left: 1.1rem; max-width: 40rem; }
+figure { margin: 1rem 0; }
+figure img { max-width: 100%; height: auto; border: 1px solid var(--rule); }
+figcaption { color: var(--muted); font-size: 0.9rem; }
+.files { font-size: 0.9rem; }
+@media print {
+  nav { display: none; }
+  main { max-width: none; }
+  .scroll { overflow: visible; }
+  h2 { break-before: page; }
+  figure { break-inside: avoid; }
+}
+"#;
+
+/// Sorting by a column header: numbers by their `data-sort`, text by its letters; a second
+/// click reverses. Rows keep their order among equal keys (the sort is stable).
+const SCRIPT: &str = r#"
+document.querySelectorAll("table.sortable").forEach(function (table) {
+  var heads = table.tHead.rows[0].cells;
+  Array.prototype.forEach.call(heads, function (th, column) {
+    th.classList.add("sortable");
+    th.tabIndex = 0;
+    th.title = "sort by this column";
+    function sort() {
+      var up = th.getAttribute("aria-sort") !== "ascending";
+      var body = table.tBodies[0];
+      var rows = Array.prototype.slice.call(body.rows);
+      rows.sort(function (a, b) {
+        var x = a.cells[column], y = b.cells[column];
+        var kx = x.getAttribute("data-sort"), ky = y.getAttribute("data-sort");
+        var order = (kx !== null && ky !== null)
+          ? (parseFloat(kx) - parseFloat(ky)) || 0
+          : x.textContent.localeCompare(y.textContent);
+        return up ? order : -order;
+      });
+      rows.forEach(function (row) { body.appendChild(row); });
+      Array.prototype.forEach.call(heads, function (h) { h.removeAttribute("aria-sort"); });
+      th.setAttribute("aria-sort", up ? "ascending" : "descending");
+    }
+    th.addEventListener("click", sort);
+    th.addEventListener("keydown", function (e) {
+      if (e.key === "Enter" || e.key === " ") { e.preventDefault(); sort(); }
+    });
+  });
+});
+"#;
+
+fn cell(cell: &Cell) -> Markup {
+    let numeric = cell.sort.is_some();
+    let class = match (numeric, cell.differs) {
+        (true, true) => Some("num differs"),
+        (true, false) => Some("num"),
+        (false, true) => Some("differs"),
+        (false, false) => None,
+    };
+    let sort = cell.sort.map(|v| {
+        if v.is_finite() {
+            format!("{v}")
+        } else {
+            "Infinity".to_string()
+        }
+    });
+    html! {
+        td class=[class] data-sort=[sort] {
+            @if cell.code { code { (cell.text) } } @else { (cell.text) }
+            @if cell.differs { " " span.mark title="differs from the paper" { "≠" } }
+            @if !cell.details.is_empty() {
+                details {
+                    summary { "why" }
+                    ul { @for line in &cell.details { li { (line) } } }
+                }
+            }
+        }
+    }
+}
+
+/// The markup of one table.
+pub fn table(table: &HtmlTable) -> Markup {
+    html! {
+        div.scroll {
+            table.sortable id=(table.id) {
+                caption { (table.caption) }
+                thead { tr { @for h in &table.headers { th scope="col" { (h) } } } }
+                tbody { @for row in &table.rows { tr { @for c in row { (cell(c)) } } } }
+            }
+        }
+    }
+}
+
+/// The whole page.
+pub fn page(title: &str, intro: &str, provenance: &Provenance, sections: &[HtmlSection]) -> String {
+    let markup = html! {
+        (DOCTYPE)
+        html lang="en" {
+            head {
+                meta charset="utf-8";
+                meta name="viewport" content="width=device-width, initial-scale=1";
+                title { (title) }
+                style { (PreEscaped(STYLE)) }
+            }
+            body {
+                nav aria-label="sections" {
+                    a href="#top" { "Top" }
+                    @for s in sections { a href={ "#" (s.id) } { (s.title) } }
+                }
+                main {
+                    h1 id="top" { (title) }
+                    p { (intro) }
+                    p.provenance {
+                        "naive-control " (provenance.version) " · RK4, dt = " (provenance.dt)
+                        " s, horizon " (provenance.horizon) " s · made in "
+                        (format!("{:.1}", provenance.seconds)) " s by "
+                        code { (provenance.command) }
+                    }
+                    @for s in sections {
+                        section aria-labelledby=(s.id) {
+                            h2 id=(s.id) { (s.title) }
+                            p { (s.summary) }
+                            @for t in &s.tables { (table(t)) }
+                            @for f in &s.figures {
+                                figure {
+                                    a href=(f.file) { img src=(f.file) alt=(f.caption) title=(f.caption); }
+                                    figcaption { (f.caption) " (" a href=(f.file) { (f.file) } ")" }
+                                }
+                            }
+                            @if !s.files.is_empty() {
+                                ul.files { @for (file, what) in &s.files { li { a href=(file) { (file) } " — " (what) } } }
+                            }
+                        }
+                    }
+                }
+                script { (PreEscaped(SCRIPT)) }
+            }
+        }
+    };
+    markup.into_string()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cells_escape_their_text_and_mark_differences() {
+        let t = HtmlTable {
+            id: "t".into(),
+            caption: "T — a table".into(),
+            headers: vec!["a<b".into()],
+            rows: vec![vec![Cell::number("1.5", Some(1.5))
+                .differing(true)
+                .with_details(vec!["because <x>".into()])]],
+        };
+        let text = table(&t).into_string();
+        assert!(text.contains("a&lt;b") && text.contains("because &lt;x&gt;"));
+        assert!(
+            text.contains(r#"class="num differs" data-sort="1.5""#),
+            "{text}"
+        );
+        assert!(text.contains("≠") && text.contains("<details>"));
+        let missing = table(&HtmlTable {
+            rows: vec![vec![Cell::number("—", None)]],
+            ..t
+        })
+        .into_string();
+        assert!(missing.contains(r#"data-sort="Infinity""#));
+    }
+}
