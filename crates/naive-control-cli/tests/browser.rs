@@ -2,8 +2,8 @@
 //! Chromium opens its `index.html` from disk at 1280 × 800, and the test fails on any console
 //! error or failed resource, a figure of zero size, an anchor or a file link that does not
 //! resolve, a missing table, a page wider than the window, or a column that does not sort.
-//! Screenshots of the top of the page and of each table are saved under
-//! `target/tmp/report-screenshots/`.
+//! Screenshots of the top of the page, of each table and of the first interactive chart are
+//! saved under `target/tmp/report-screenshots/`.
 //!
 //! The browser is `$NAIVE_CONTROL_CHROMIUM`, or `chromium` (or `chromium-browser`,
 //! `google-chrome`) on the PATH; when none is found, `scripts/install-chromium.sh` installs the
@@ -85,6 +85,12 @@ Promise.all(Array.from(document.images).map(function (i) {
       return { src: i.getAttribute("src"), loaded: i.complete && i.naturalWidth > 0,
                alt: i.alt, box: box(i) };
     }),
+    charts: Array.from(document.querySelectorAll("svg.chart")).map(function (c) {
+      return { id: c.id, box: box(c), series: c.querySelectorAll("g.series").length,
+               legend: c.querySelectorAll("g.legend-item").length,
+               notes: c.querySelectorAll("g.point title").length,
+               points: c.querySelectorAll("g.point").length };
+    }),
     anchors: Array.from(document.querySelectorAll('a[href^="#"]')).map(function (a) {
       return a.getAttribute("href").slice(1);
     }).filter(function (id) { return !document.getElementById(id); }),
@@ -106,6 +112,52 @@ const SORT_NAST: &str = r#"
   }));
 })()
 "#;
+
+/// Click the first legend entry of the first chart twice; whether its series shows before,
+/// between and after.
+const TOGGLE: &str = r#"
+(function () {
+  var chart = document.querySelector("svg.chart");
+  var item = chart.querySelector("g.legend-item");
+  var series = chart.querySelector('g.series[data-series="' + item.getAttribute("data-series") + '"]');
+  var shown = function () { return getComputedStyle(series).display !== "none"; };
+  var before = shown();
+  item.dispatchEvent(new MouseEvent("click", { bubbles: true }));
+  var hidden = shown();
+  item.dispatchEvent(new MouseEvent("click", { bubbles: true }));
+  return JSON.stringify([before, hidden, shown()]);
+})()
+"#;
+
+/// Save a screenshot of the element `id` (at most 1280 × 2400 px of it) to `path`.
+fn photograph(tab: &headless_chrome::Tab, id: &str, path: &Path) {
+    let clip = evaluate(
+        tab,
+        &format!(
+            "(function () {{ var t = document.getElementById('{id}'); \
+             t.scrollIntoView(); var r = t.getBoundingClientRect(); \
+             return JSON.stringify([r.left + scrollX, r.top + scrollY, \
+             Math.min(r.width, 1280), Math.min(r.height, 2400)]); }})()"
+        ),
+        false,
+    );
+    let [x, y, width, height]: [f64; 4] = serde_json::from_value(clip).unwrap();
+    let shot = tab
+        .capture_screenshot(
+            CaptureScreenshotFormatOption::Png,
+            None,
+            Some(Viewport {
+                x,
+                y,
+                width,
+                height,
+                scale: 1.0,
+            }),
+            true,
+        )
+        .unwrap();
+    std::fs::write(path, shot).unwrap();
+}
 
 fn evaluate(tab: &headless_chrome::Tab, script: &str, promise: bool) -> Value {
     let result = tab.evaluate(script, promise).expect("the script runs");
@@ -195,40 +247,46 @@ fn the_report_page_loads_whole_in_chromium() {
             .unwrap_or_else(|| panic!("no table {id}"));
         assert!(table["rows"].as_u64().unwrap() > 0, "{id} has no rows");
         assert!(table["box"][0].as_f64().unwrap() > 0.0, "{id} has no width");
-        let clip = tab
-            .evaluate(
-                &format!(
-                    "(function () {{ var t = document.getElementById('{id}'); \
-                     t.scrollIntoView(); var r = t.getBoundingClientRect(); \
-                     return JSON.stringify([r.left + scrollX, r.top + scrollY, \
-                     Math.min(r.width, 1280), Math.min(r.height, 2400)]); }})()"
-                ),
-                false,
-            )
-            .unwrap()
-            .value
-            .and_then(|v| v.as_str().map(str::to_string))
-            .unwrap();
-        let [x, y, width, height]: [f64; 4] = serde_json::from_str(&clip).unwrap();
-        let shot = tab
-            .capture_screenshot(
-                CaptureScreenshotFormatOption::Png,
-                None,
-                Some(Viewport {
-                    x,
-                    y,
-                    width,
-                    height,
-                    scale: 1.0,
-                }),
-                true,
-            )
-            .unwrap();
-        std::fs::write(shots.join(format!("{id}.png")), shot).unwrap();
+        photograph(&tab, id, &shots.join(format!("{id}.png")));
     }
-    // every figure loaded, with a size and a description
+    // every figure loaded (a file or an interactive chart), with a size and a description
     let images = facts["images"].as_array().unwrap();
-    assert!(images.len() >= 14, "only {} figures", images.len());
+    let charts = facts["charts"].as_array().unwrap();
+    assert!(
+        images.len() + charts.len() >= 14,
+        "only {} figures",
+        images.len() + charts.len()
+    );
+    assert!(
+        charts.len() >= 5,
+        "only {} interactive charts",
+        charts.len()
+    );
+    for chart in charts {
+        assert!(
+            chart["box"][0].as_f64().unwrap() > 0.0 && chart["box"][1].as_f64().unwrap() > 0.0,
+            "{chart} has zero size"
+        );
+        assert!(
+            chart["series"].as_u64().unwrap() > 0,
+            "{chart} has no series"
+        );
+        assert_eq!(
+            chart["series"], chart["legend"],
+            "{chart}: a legend entry per series"
+        );
+        assert_eq!(
+            chart["notes"], chart["points"],
+            "{chart}: every point says its value"
+        );
+    }
+    photograph(&tab, "chart-1", &shots.join("chart-1.png"));
+    let toggled: Vec<bool> = serde_json::from_value(evaluate(&tab, TOGGLE, false)).unwrap();
+    assert_eq!(
+        toggled,
+        [true, false, true],
+        "a legend click shows and hides its series"
+    );
     for image in images {
         assert_eq!(image["loaded"], true, "{image} did not load");
         assert!(

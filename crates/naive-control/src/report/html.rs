@@ -87,6 +87,8 @@ pub struct HtmlFigure {
     pub file: String,
     /// what it shows (its caption and alternative text)
     pub caption: String,
+    /// the same figure as an interactive chart, shown instead of the file where there is one
+    pub chart: Option<super::chart::Chart>,
 }
 
 /// One section of the page.
@@ -152,6 +154,11 @@ details ul { margin: 0.3rem 0; padding-left: 1.1rem; max-width: 40rem; }
 figure { margin: 1rem 0; }
 figure img { max-width: 100%; height: auto; border: 1px solid var(--rule); }
 figcaption { color: var(--muted); font-size: 0.9rem; }
+svg.chart { width: 100%; max-width: 900px; height: auto; border: 1px solid var(--rule); font-family: inherit; }
+svg.chart .legend-item { cursor: pointer; }
+svg.chart .legend-item.off { opacity: 0.35; }
+svg.chart .legend-item:focus { outline: 2px solid #0b57d0; }
+svg.chart g.series.off { display: none; }
 .files { font-size: 0.9rem; }
 @media print {
   nav { display: none; }
@@ -239,6 +246,7 @@ pub fn table(table: &HtmlTable) -> Markup {
 
 /// The whole page.
 pub fn page(title: &str, intro: &str, provenance: &Provenance, sections: &[HtmlSection]) -> String {
+    let mut charts = 0;
     let markup = html! {
         (DOCTYPE)
         html lang="en" {
@@ -269,8 +277,16 @@ pub fn page(title: &str, intro: &str, provenance: &Provenance, sections: &[HtmlS
                             @for t in &s.tables { (table(t)) }
                             @for f in &s.figures {
                                 figure {
-                                    a href=(f.file) { img src=(f.file) alt=(f.caption) title=(f.caption); }
-                                    figcaption { (f.caption) " (" a href=(f.file) { (f.file) } ")" }
+                                    @match &f.chart {
+                                        Some(c) => {
+                                            (super::chart::chart(c, { charts += 1; charts }))
+                                            figcaption { (c.title) ": " (f.caption) " — click a legend entry to show or hide it, hover a point for its value (the figure file: " a href=(f.file) { (f.file) } ")" }
+                                        }
+                                        None => {
+                                            a href=(f.file) { img src=(f.file) alt=(f.caption) title=(f.caption); }
+                                            figcaption { (f.caption) " (" a href=(f.file) { (f.file) } ")" }
+                                        }
+                                    }
                                 }
                             }
                             @if !s.files.is_empty() {
@@ -279,7 +295,7 @@ pub fn page(title: &str, intro: &str, provenance: &Provenance, sections: &[HtmlS
                         }
                     }
                 }
-                script { (PreEscaped(SCRIPT)) }
+                script { (PreEscaped(SCRIPT)) (super::chart::SCRIPT) }
             }
         }
     };

@@ -8,6 +8,7 @@
 //! end ([`staged`]), so the output folder always holds one complete report, old or new, even if
 //! the run is killed or fails half-way. `index.md` is written last and names every file.
 
+pub mod chart;
 mod font;
 mod frame;
 pub mod heat_map;
@@ -81,6 +82,8 @@ pub struct SectionSummary {
     pub display: Option<String>,
     /// its tables as the web page shows them
     pub tables: Vec<html::HtmlTable>,
+    /// the web page's interactive charts, each standing for the figure file it names
+    pub charts: Vec<chart::Chart>,
 }
 
 /// The sections of the report, in order.
@@ -204,6 +207,7 @@ fn index_html(options: &ReproduceOptions, summaries: &[SectionSummary], seconds:
                     .map(|(file, what)| html::HtmlFigure {
                         file: file.clone(),
                         caption: what.clone(),
+                        chart: s.charts.iter().find(|c| &c.file == file).cloned(),
                     })
                     .collect(),
                 files: files.into_iter().cloned().collect(),

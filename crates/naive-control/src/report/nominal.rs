@@ -181,6 +181,7 @@ impl SectionSteps for NominalSection {
             summary,
             display: Some(markdown),
             tables: table.to_html(),
+            charts: Vec::new(),
         })
     }
 }

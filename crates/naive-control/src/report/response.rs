@@ -229,6 +229,7 @@ impl SectionSteps for ResponseSection {
             ),
             display: Some(markdown),
             tables: vec![data.table.to_html()],
+            charts: Vec::new(),
         })
     }
 }

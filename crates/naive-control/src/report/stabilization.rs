@@ -2,11 +2,12 @@
 //! test of [`TestId::ALL`] on its default grid) for the suite's controllers, rated against the
 //! nominal study, with one degradation plot per test.
 
+use super::chart::Chart;
 use super::measured::{Measured, Sweep};
 use super::nominal::table1_controllers;
 use super::output;
 use super::section::{Cost, SectionSteps};
-use super::sweep_plot::draw_sweep;
+use super::sweep_plot::{draw_sweep, sweep_lines};
 use super::table2::Table2;
 use super::{ReproduceOptions, SectionSummary};
 use crate::control::ControllerId;
@@ -63,13 +64,17 @@ pub struct StabilizationData {
     pub sweeps: Vec<Sweep>,
 }
 
+/// Files written, each with a one-line description.
+type Files = Vec<(String, String)>;
+
 /// Draw the degradation plots of `sweep` into `dir` (none for the relay, which has no grid);
-/// returns the files with descriptions.
-fn draw_plots(dir: &Path, sweep: &Sweep) -> Result<Vec<(String, String)>, OutputError> {
+/// returns the files with descriptions, and the web page's charts of the same lines.
+fn draw_plots(dir: &Path, sweep: &Sweep) -> Result<(Files, Vec<Chart>), OutputError> {
     let test = sweep.test;
     if test == TestId::Relay {
-        return Ok(Vec::new());
+        return Ok((Vec::new(), Vec::new()));
     }
+    let mut charts = Vec::new();
     let (stem, title) = sweep_figure(test);
     let label = test.parameter_label();
     let mut files = Vec::new();
@@ -85,15 +90,19 @@ fn draw_plots(dir: &Path, sweep: &Sweep) -> Result<Vec<(String, String)>, Output
                 Some(("m0", m0)),
                 false,
             )?;
+            let lines = sweep_lines(&sweep.result, Some(("m0", m0)));
+            charts.push(Chart::of_sweep(&file, &title, label, &lines, false));
             files.push((file, format!("NAST against k for m0 = {m0}")));
         }
     } else {
         let file = format!("{stem}.svg");
         let log_x = test == TestId::RateLimit;
         draw_sweep(&dir.join(&file), &title, label, &sweep.result, None, log_x)?;
+        let lines = sweep_lines(&sweep.result, None);
+        charts.push(Chart::of_sweep(&file, &title, label, &lines, log_x));
         files.push((file, format!("NAST against {label}")));
     }
-    Ok(files)
+    Ok((files, charts))
 }
 
 impl SectionSteps for StabilizationSection {
@@ -150,6 +159,7 @@ impl SectionSteps for StabilizationSection {
         let markdown = table.to_markdown();
         output::write_atomic(&dir.join("table2.md"), markdown.as_bytes())?;
         output::write_json(&dir.join("table2.json"), table)?;
+        let mut charts = Vec::new();
         let mut files = vec![
             (
                 "table2.md".to_string(),
@@ -170,7 +180,9 @@ impl SectionSteps for StabilizationSection {
                     sweep.test
                 ),
             ));
-            files.extend(draw_plots(dir, sweep)?);
+            let (plots, sweep_charts) = draw_plots(dir, sweep)?;
+            files.extend(plots);
+            charts.extend(sweep_charts);
         }
         let summary = format!(
             "{} of {} Table 2 cells agree with the paper's letters ({} within one grade), by the written rule in `table2.md`.",
@@ -188,6 +200,7 @@ impl SectionSteps for StabilizationSection {
             summary,
             display: Some(display),
             tables: vec![table.to_html()],
+            charts,
         })
     }
 }

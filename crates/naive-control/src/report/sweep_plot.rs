@@ -28,8 +28,56 @@ const PALETTE: [RGBColor; 13] = [
 ];
 
 /// A distinct colour per controller.
-fn colour(k: usize) -> RGBColor {
+pub fn colour(k: usize) -> RGBColor {
     PALETTE[k % PALETTE.len()]
+}
+
+/// One point of a controller's line: the swept value, the NAST where every run settles, and
+/// how many of how many runs settled.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LinePoint {
+    /// the swept value
+    pub value: f64,
+    /// NAST, s (`None` unless every run settles)
+    pub nast: Option<f64>,
+    /// runs that settled
+    pub settled: usize,
+    /// runs
+    pub runs: usize,
+}
+
+/// Each controller's points of `study` (only those of `family`, if given), sorted by value:
+/// what a sweep plot draws, for the SVG file and the web page alike.
+pub fn sweep_lines(
+    study: &StudyResult,
+    family: Option<(&str, f64)>,
+) -> Vec<(&'static str, Vec<LinePoint>)> {
+    let in_family = |p: &PointResult| match (family, &p.family) {
+        (None, _) => true,
+        (Some((k, v)), Some(f)) => f.get(k) == Some(&v),
+        (Some(_), None) => false,
+    };
+    study
+        .controllers
+        .iter()
+        .map(|c| {
+            let mut points: Vec<LinePoint> = c
+                .points
+                .iter()
+                .filter(|p| in_family(p))
+                .filter_map(|p| {
+                    Some(LinePoint {
+                        value: p.value?,
+                        nast: p.nast,
+                        settled: p.settled,
+                        runs: p.runs.len(),
+                    })
+                })
+                .collect();
+            points.sort_by(|a, b| a.value.total_cmp(&b.value));
+            (c.id, points)
+        })
+        .collect()
 }
 
 /// Draw `study` (only its points of `family`, if given) to `path`.
@@ -41,20 +89,10 @@ pub fn draw_sweep(
     family: Option<(&str, f64)>,
     log_x: bool,
 ) -> Result<(), OutputError> {
-    let in_family = |p: &PointResult| match (family, &p.family) {
-        (None, _) => true,
-        (Some((k, v)), Some(f)) => f.get(k) == Some(&v),
-        (Some(_), None) => false,
-    };
-    let xs: Vec<f64> = study
-        .controllers
+    let lines = sweep_lines(study, family);
+    let xs: Vec<f64> = lines
         .iter()
-        .flat_map(|c| {
-            c.points
-                .iter()
-                .filter(|p| in_family(p))
-                .filter_map(|p| p.value)
-        })
+        .flat_map(|(_, points)| points.iter().map(|p| p.value))
         .collect();
     let (x_lo, x_hi) = xs
         .iter()
@@ -64,15 +102,9 @@ pub fn draw_sweep(
     if !x_lo.is_finite() {
         return Err(plot_error(path, "no grid values to plot"));
     }
-    let y_hi = study
-        .controllers
+    let y_hi = lines
         .iter()
-        .flat_map(|c| {
-            c.points
-                .iter()
-                .filter(|p| in_family(p))
-                .filter_map(|p| p.nast)
-        })
+        .flat_map(|(_, points)| points.iter().filter_map(|p| p.nast))
         .fold(10.0_f64, f64::max)
         * 1.08;
     let pad = if log_x {
@@ -89,8 +121,7 @@ pub fn draw_sweep(
     let lines = Lines {
         path,
         x_label,
-        study,
-        in_family: &in_family,
+        lines: &lines,
     };
     write_svg(path, (900, 600), |root| {
         if log_x {
@@ -112,8 +143,7 @@ pub fn draw_sweep(
 struct Lines<'a> {
     path: &'a Path,
     x_label: &'a str,
-    study: &'a StudyResult,
-    in_family: &'a dyn Fn(&PointResult) -> bool,
+    lines: &'a [(&'static str, Vec<LinePoint>)],
 }
 
 impl Lines<'_> {
@@ -129,22 +159,18 @@ impl Lines<'_> {
             self.x_label,
             "NAST (s) — drawn where all 20 runs settle",
         )?;
-        for (k, c) in self.study.controllers.iter().enumerate() {
+        for (k, (id, points)) in self.lines.iter().enumerate() {
+            let id = *id;
             let color = colour(k);
             let mut pieces: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
-            let mut points: Vec<(f64, f64)> = c
-                .points
-                .iter()
-                .filter(|p| (self.in_family)(p))
-                .filter_map(|p| Some((p.value?, p.nast)))
-                .map(|(x, y)| (x, y.unwrap_or(f64::NAN)))
-                .collect();
-            points.sort_by(|a, b| a.0.total_cmp(&b.0));
-            for (x, y) in points {
-                if y.is_nan() {
-                    pieces.push(Vec::new());
-                } else if let Some(piece) = pieces.last_mut() {
-                    piece.push((x, y));
+            for p in points {
+                match p.nast {
+                    None => pieces.push(Vec::new()),
+                    Some(y) => {
+                        if let Some(piece) = pieces.last_mut() {
+                            piece.push((p.value, y));
+                        }
+                    }
                 }
             }
             let mut labelled = false;
@@ -156,7 +182,7 @@ impl Lines<'_> {
                 chart
                     .draw_series(LineSeries::new(Vec::<(f64, f64)>::new(), color))
                     .map_err(failed(path))?
-                    .label(format!("{} — never all 20 settle", c.id))
+                    .label(format!("{id} — never all 20 settle"))
                     .legend(move |(x, y)| Cross::new((x + 9, y), 4, color.stroke_width(2)));
             }
             for piece in pieces {
@@ -167,7 +193,7 @@ impl Lines<'_> {
                     .draw_series(LineSeries::new(piece, color.stroke_width(2)))
                     .map_err(failed(path))?;
                 if !labelled {
-                    series.label(c.id).legend(move |(x, y)| {
+                    series.label(id).legend(move |(x, y)| {
                         PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
                     });
                     labelled = true;

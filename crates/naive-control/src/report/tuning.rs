@@ -378,6 +378,7 @@ impl SectionSteps for TuningSection {
             summary,
             display: None,
             tables: vec![tuning_html(&data.results)],
+            charts: Vec::new(),
         })
     }
 }

@@ -1,0 +1,311 @@
+//! Line charts for the report's web page, drawn as inline SVG from the same data as the
+//! figure files, so that a reader can show or hide a controller by clicking its legend entry
+//! and read a point's value by hovering it (an SVG `<title>`, which needs no script). Each
+//! series differs from its neighbours by colour and also by marker and dash, so the lines stay
+//! apart in grey print and for colour-blind readers. Without JavaScript every series is shown.
+//!
+//! Written by hand, not with plotters: the page needs elements it can address (a group per
+//! series, a button per legend entry), which plotters' SVG output does not give.
+
+use super::sweep_plot::LinePoint;
+use crate::params::format_number;
+use maud::{html, Markup, PreEscaped};
+
+/// One series of a chart.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Series {
+    /// its name in the legend
+    pub label: String,
+    /// its points; `None` breaks the line (a value where it has no y)
+    pub points: Vec<(f64, Option<f64>)>,
+    /// what hovering each point says, one per point
+    pub notes: Vec<String>,
+    /// drawn dashed (e.g. an integral version beside its law)
+    pub dashed: bool,
+}
+
+/// A chart: series over a linear or logarithmic x axis.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Chart {
+    /// the figure file it stands for (linked below it)
+    pub file: String,
+    /// its title
+    pub title: String,
+    /// the x axis
+    pub x_label: String,
+    /// the y axis
+    pub y_label: String,
+    /// a logarithmic x axis
+    pub log_x: bool,
+    /// the series
+    pub series: Vec<Series>,
+}
+
+impl Chart {
+    /// The chart of a sweep plot's lines (see [`super::sweep_plot::sweep_lines`]): NAST
+    /// against the swept value, drawn where every run settles; a value where not all settle
+    /// breaks the line, and hovering it says how many did.
+    pub fn of_sweep(
+        file: &str,
+        title: &str,
+        x_label: &str,
+        lines: &[(&'static str, Vec<LinePoint>)],
+        log_x: bool,
+    ) -> Self {
+        let series = lines
+            .iter()
+            .map(|(id, points)| Series {
+                label: id.to_string(),
+                points: points.iter().map(|p| (p.value, p.nast)).collect(),
+                notes: points
+                    .iter()
+                    .map(|p| match p.nast {
+                        Some(nast) => format!(
+                            "{id}: {x_label} = {}, NAST {nast:.2} s",
+                            format_number(p.value)
+                        ),
+                        None => format!(
+                            "{id}: {x_label} = {}, {}/{} runs settle (no NAST)",
+                            format_number(p.value),
+                            p.settled,
+                            p.runs
+                        ),
+                    })
+                    .collect(),
+                dashed: false,
+            })
+            .collect();
+        Chart {
+            file: file.to_string(),
+            title: title.to_string(),
+            x_label: x_label.to_string(),
+            y_label: "NAST (s) — drawn where all runs settle".into(),
+            log_x,
+            series,
+        }
+    }
+}
+
+/// The colours of the series (those of the figure files).
+const COLOURS: [&str; 13] = [
+    "#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#5a5a5a",
+    "#bcbd22", "#17becf", "#000080", "#800000", "#006400",
+];
+/// Dash patterns, cycled with the markers so neighbours differ in more than colour.
+const DASHES: [&str; 3] = ["none", "7 4", "2 3"];
+
+const WIDTH: f64 = 900.0;
+const HEIGHT: f64 = 480.0;
+const LEFT: f64 = 64.0;
+const RIGHT: f64 = 230.0;
+const TOP: f64 = 16.0;
+const BOTTOM: f64 = 52.0;
+
+/// About five round steps over `lo..hi`.
+fn ticks(lo: f64, hi: f64) -> Vec<f64> {
+    let span = hi - lo;
+    if !(span > 0.0 && span.is_finite()) {
+        return vec![lo];
+    }
+    let raw = span / 5.0;
+    let magnitude = 10f64.powf(raw.log10().floor());
+    let step = [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .map(|m| m * magnitude)
+        .find(|s| span / s <= 6.0)
+        .unwrap_or(10.0 * magnitude);
+    let first = (lo / step).ceil() as i64;
+    let last = (hi / step).floor() as i64;
+    (first..=last).map(|k| k as f64 * step).collect()
+}
+
+/// Powers of ten over `lo..hi` (a logarithmic axis), or its ends when there are fewer than two.
+fn log_ticks(lo: f64, hi: f64) -> Vec<f64> {
+    let powers: Vec<f64> = (lo.log10().ceil() as i32..=hi.log10().floor() as i32)
+        .map(|k| 10f64.powi(k))
+        .collect();
+    if powers.len() >= 2 {
+        powers
+    } else {
+        vec![lo, hi]
+    }
+}
+
+/// A marker of kind `k` at `(x, y)`: circle, square, triangle, diamond.
+fn marker(k: usize, x: f64, y: f64, colour: &str) -> Markup {
+    let r = 4.0;
+    match k % 4 {
+        0 => html! { circle cx=(x) cy=(y) r=(r) fill=(colour) {} },
+        1 => html! { rect x=(x - r) y=(y - r) width=(2.0 * r) height=(2.0 * r) fill=(colour) {} },
+        2 => html! {
+            polygon points=(format!("{},{} {},{} {},{}", x, y - r - 1.0, x - r - 1.0, y + r, x + r + 1.0, y + r)) fill=(colour) {}
+        },
+        _ => html! {
+            polygon points=(format!("{},{} {},{} {},{} {},{}", x, y - r - 1.0, x + r + 1.0, y, x, y + r + 1.0, x - r - 1.0, y)) fill=(colour) {}
+        },
+    }
+}
+
+/// The chart as inline SVG with its legend (`n` numbers it on the page, for unique ids).
+pub fn chart(chart: &Chart, n: usize) -> Markup {
+    let xs: Vec<f64> = chart
+        .series
+        .iter()
+        .flat_map(|s| s.points.iter().map(|p| p.0))
+        .filter(|x| x.is_finite() && (!chart.log_x || *x > 0.0))
+        .collect();
+    let (x_lo, x_hi) = xs
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+            (a.min(x), b.max(x))
+        });
+    let (x_lo, x_hi) = match (x_lo.is_finite(), chart.log_x) {
+        (false, _) => (0.0, 1.0),
+        (true, true) => (x_lo / 1.25, x_hi * 1.25),
+        (true, false) => {
+            let pad = ((x_hi - x_lo) * 0.03).max(1e-9);
+            (x_lo - pad, x_hi + pad)
+        }
+    };
+    let y_hi = chart
+        .series
+        .iter()
+        .flat_map(|s| s.points.iter().filter_map(|p| p.1))
+        .filter(|y| y.is_finite())
+        .fold(1.0_f64, f64::max)
+        * 1.08;
+    let (plot_w, plot_h) = (WIDTH - LEFT - RIGHT, HEIGHT - TOP - BOTTOM);
+    let to_x = |x: f64| {
+        let t = if chart.log_x {
+            (x.log10() - x_lo.log10()) / (x_hi.log10() - x_lo.log10())
+        } else {
+            (x - x_lo) / (x_hi - x_lo)
+        };
+        LEFT + t * plot_w
+    };
+    let to_y = |y: f64| TOP + plot_h * (1.0 - y / y_hi);
+    let x_ticks = if chart.log_x {
+        log_ticks(x_lo, x_hi)
+    } else {
+        ticks(x_lo, x_hi)
+    };
+    let y_ticks = ticks(0.0, y_hi);
+    let id = format!("chart-{n}");
+    html! {
+        svg.chart id=(id) viewBox=(format!("0 0 {WIDTH} {HEIGHT}")) role="img"
+            aria-labelledby={ (id) "-title" } xmlns="http://www.w3.org/2000/svg" {
+            title id={ (id) "-title" } { (chart.title) }
+            rect x=(LEFT) y=(TOP) width=(plot_w) height=(plot_h) fill="white" stroke="#999" {}
+            @for t in &x_ticks {
+                line x1=(to_x(*t)) x2=(to_x(*t)) y1=(TOP) y2=(TOP + plot_h) stroke="#eee" {}
+                text x=(to_x(*t)) y=(TOP + plot_h + 16.0) text-anchor="middle" font-size="11" { (format_number(*t)) }
+            }
+            @for t in &y_ticks {
+                line x1=(LEFT) x2=(LEFT + plot_w) y1=(to_y(*t)) y2=(to_y(*t)) stroke="#eee" {}
+                text x=(LEFT - 6.0) y=(to_y(*t) + 4.0) text-anchor="end" font-size="11" { (format_number(*t)) }
+            }
+            text x=(LEFT + plot_w / 2.0) y=(HEIGHT - 12.0) text-anchor="middle" font-size="13" { (chart.x_label) }
+            text x="14" y=(TOP + plot_h / 2.0) text-anchor="middle" font-size="13"
+                transform=(format!("rotate(-90 14 {})", TOP + plot_h / 2.0)) { (chart.y_label) }
+            @for (k, s) in chart.series.iter().enumerate() {
+                @let colour = COLOURS[k % COLOURS.len()];
+                @let dash = if s.dashed { "7 4" } else { DASHES[k % DASHES.len()] };
+                g.series data-series=(k) {
+                    @for piece in pieces(&s.points) {
+                        polyline fill="none" stroke=(colour) stroke-width="2" stroke-dasharray=(dash)
+                            points=(piece.iter().map(|&(x, y)| format!("{:.1},{:.1}", to_x(x), to_y(y))).collect::<Vec<_>>().join(" ")) {}
+                    }
+                    @for (i, &(x, y)) in s.points.iter().enumerate() {
+                        @if x.is_finite() && (!chart.log_x || x > 0.0) {
+                            @let note = s.notes.get(i).cloned().unwrap_or_default();
+                            @match y {
+                                Some(y) => g.point { title { (note) } (marker(k, to_x(x), to_y(y), colour)) },
+                                None => g.point {
+                                    title { (note) }
+                                    text x=(to_x(x)) y=(TOP + plot_h - 4.0) text-anchor="middle" font-size="12" fill=(colour) { "×" }
+                                },
+                            }
+                        }
+                    }
+                }
+            }
+            @for (k, s) in chart.series.iter().enumerate() {
+                @let colour = COLOURS[k % COLOURS.len()];
+                @let dash = if s.dashed { "7 4" } else { DASHES[k % DASHES.len()] };
+                @let y = TOP + 8.0 + 18.0 * k as f64;
+                g.legend-item data-series=(k) role="button" tabindex="0" aria-pressed="true" {
+                    title { "show or hide " (s.label) }
+                    rect x=(WIDTH - RIGHT + 12.0) y=(y - 9.0) width=(RIGHT - 16.0) height="17" fill="white" {}
+                    line x1=(WIDTH - RIGHT + 16.0) x2=(WIDTH - RIGHT + 40.0) y1=(y) y2=(y) stroke=(colour) stroke-width="2" stroke-dasharray=(dash) {}
+                    (marker(k, WIDTH - RIGHT + 28.0, y, colour))
+                    text x=(WIDTH - RIGHT + 46.0) y=(y + 4.0) font-size="12" { (s.label) }
+                }
+            }
+        }
+    }
+}
+
+/// The unbroken runs of points with a y value.
+fn pieces(points: &[(f64, Option<f64>)]) -> Vec<Vec<(f64, f64)>> {
+    let mut pieces = vec![Vec::new()];
+    for &(x, y) in points {
+        match y {
+            Some(y) if x.is_finite() && y.is_finite() => {
+                if let Some(piece) = pieces.last_mut() {
+                    piece.push((x, y));
+                }
+            }
+            _ => pieces.push(Vec::new()),
+        }
+    }
+    pieces.retain(|p| !p.is_empty());
+    pieces
+}
+
+/// The legend's script: a click (or Enter, Space) on an entry shows or hides its series.
+pub const SCRIPT: PreEscaped<&str> = PreEscaped(
+    r#"
+document.querySelectorAll("svg.chart").forEach(function (svg) {
+  svg.querySelectorAll("g.legend-item").forEach(function (item) {
+    function toggle() {
+      var on = item.getAttribute("aria-pressed") !== "true";
+      item.setAttribute("aria-pressed", on ? "true" : "false");
+      item.classList.toggle("off", !on);
+      svg.querySelectorAll('g.series[data-series="' + item.getAttribute("data-series") + '"]')
+        .forEach(function (g) { g.classList.toggle("off", !on); });
+    }
+    item.addEventListener("click", toggle);
+    item.addEventListener("keydown", function (e) {
+      if (e.key === "Enter" || e.key === " ") { e.preventDefault(); toggle(); }
+    });
+  });
+});
+"#,
+);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ticks_are_round_and_inside() {
+        assert_eq!(ticks(0.0, 10.0), [0.0, 2.0, 4.0, 6.0, 8.0, 10.0]);
+        let t = ticks(0.37, 2.9);
+        assert!(
+            t.iter().all(|&v| (0.37..=2.9).contains(&v)) && t.len() >= 3,
+            "{t:?}"
+        );
+        assert_eq!(log_ticks(0.5, 200.0), [1.0, 10.0, 100.0]);
+    }
+
+    #[test]
+    fn a_missing_value_breaks_the_line() {
+        let p = pieces(&[
+            (0.0, Some(1.0)),
+            (1.0, None),
+            (2.0, Some(2.0)),
+            (3.0, Some(3.0)),
+        ]);
+        assert_eq!(p, vec![vec![(0.0, 1.0)], vec![(2.0, 2.0), (3.0, 3.0)]]);
+    }
+}
