@@ -161,6 +161,10 @@ pub enum Command {
         /// replaced whole, and a link at its path is replaced, not followed)
         #[arg(long, value_name = "FILE")]
         svg: Option<PathBuf>,
+        /// also write one web page of the run to this file: what ran, how it ended, and its
+        /// state, input and phase portrait as charts (its folder must exist; replaced whole)
+        #[arg(long, value_name = "FILE")]
+        html: Option<PathBuf>,
     },
     /// Tune a controller for the fastest worst-case settling (the paper's objective, NAST),
     /// with the same search and budget for every controller.

@@ -106,9 +106,19 @@ pub fn run(cli: Cli) -> Result<()> {
             every,
             format,
             svg,
+            html,
         } => {
             let overrides = overrides(config.as_deref(), &set)?;
-            simulate(&controller, [q1, q2], &overrides, &run, every, format, svg)
+            let pictures = Pictures { svg, html };
+            simulate(
+                &controller,
+                [q1, q2],
+                &overrides,
+                &run,
+                every,
+                format,
+                pictures,
+            )
         }
         Command::Reproduce {
             out,
@@ -544,7 +554,14 @@ const MAX_JSON_ROWS: f64 = 2e6;
 /// The most points a `--svg` plot keeps: a longer run is thinned further for the figure.
 const MAX_PLOT_POINTS: u64 = 100_000;
 
-#[allow(clippy::too_many_arguments)]
+/// The pictures `simulate` draws of its run besides its rows.
+struct Pictures {
+    /// the time histories as an SVG file
+    svg: Option<std::path::PathBuf>,
+    /// one web page of the run
+    html: Option<std::path::PathBuf>,
+}
+
 fn simulate(
     controller: &str,
     [q10, q20]: [f64; 2],
@@ -552,8 +569,9 @@ fn simulate(
     run: &RunOptions,
     every: u64,
     format: TrajectoryFormat,
-    svg: Option<std::path::PathBuf>,
+    pictures: Pictures,
 ) -> Result<()> {
+    let Pictures { svg, html } = pictures;
     let config = sim_config(run)?;
     let id: ControllerId = controller.parse()?;
     let law = build_controllers(&[id], overrides)?.remove(0);
@@ -583,11 +601,14 @@ fn simulate(
     if let Some(path) = &svg {
         naive_control::report::output::check_output_file("--svg", path)?;
     }
+    if let Some(path) = &html {
+        naive_control::report::output::check_output_file("--html", path)?;
+    }
     if !admit(&work, run)? {
         return Ok(());
     }
     let plot_stride = (rows as u64) / MAX_PLOT_POINTS + 1;
-    let mut plot = svg.as_ref().map(|_| PlotRows::new(plot_stride));
+    let mut plot = (svg.is_some() || html.is_some()).then(|| PlotRows::new(plot_stride));
     // CSV rows go out as the run records them; JSON needs them all before it can print.
     let stream = (format == TrajectoryFormat::Csv).then(|| {
         Rc::new(RefCell::new(CsvStream {
@@ -633,13 +654,48 @@ fn simulate(
             })
         }
     };
-    if let (Some(path), Some(plot)) = (&svg, plot) {
-        let title = format!(
-            "{} ({id}) from ({q10}, {q20}): {}",
-            id.properties().name,
-            result.outcome
+    let title = format!(
+        "{} ({id}) from ({q10}, {q20}): {}",
+        id.properties().name,
+        result.outcome
+    );
+    let plotted = plot.map(PlotRows::finish);
+    if let (Some(path), Some(plotted)) = (&svg, &plotted) {
+        naive_control::report::trajectory_plot::draw_trajectory(path, &title, plotted)?;
+    }
+    if let (Some(path), Some(plotted)) = (&html, &plotted) {
+        let params = law
+            .params()
+            .iter()
+            .map(|(name, value)| format!("{name} = {}", format_number(value)))
+            .collect::<Vec<_>>()
+            .join(", ");
+        let facts = [
+            ("controller", format!("{} ({id})", id.properties().name)),
+            ("parameters", params),
+            ("initial condition", format!("q1 = {q10}, q2 = {q20}")),
+            ("outcome", result.outcome.to_string()),
+            (
+                "settling time (AST)",
+                result
+                    .ast()
+                    .map_or("—".to_string(), |ast| format!("{ast:.3} s")),
+            ),
+            (
+                "integration",
+                format!("RK4, dt = {} s, horizon {} s", config.dt, config.horizon),
+            ),
+            (
+                "version",
+                format!("naive-control {}", naive_control::VERSION),
+            ),
+        ];
+        let page = naive_control::report::html::run_page(
+            &title,
+            &facts,
+            &naive_control::report::trajectory_plot::trajectory_charts(plotted),
         );
-        naive_control::report::trajectory_plot::draw_trajectory(path, &title, &plot.finish())?;
+        naive_control::report::output::write_atomic(path, page.as_bytes())?;
     }
     eprintln!("{id} from ({q10}, {q20}): {}", result.outcome);
     Ok(())

@@ -168,13 +168,11 @@ fn evaluate(tab: &headless_chrome::Tab, script: &str, promise: bool) -> Value {
     serde_json::from_str(&text).expect("valid JSON")
 }
 
-#[test]
-fn the_report_page_loads_whole_in_chromium() {
-    let dir = tempfile::tempdir().unwrap();
-    let report = quick_report(dir.path());
-    let page = report.join("index.html");
-    assert!(page.is_file(), "reproduce wrote no index.html");
+/// Problems the page reported: console errors, exceptions, failed loads.
+type Problems = Arc<Mutex<Vec<String>>>;
 
+/// Open `page` in headless Chromium at 1280 × 800, recording every problem it reports.
+fn open(page: &Path) -> (Browser, Arc<headless_chrome::Tab>, Problems) {
     let options = LaunchOptions {
         path: Some(browser_path()),
         window_size: Some((1280, 800)),
@@ -185,7 +183,7 @@ fn the_report_page_loads_whole_in_chromium() {
     let browser = Browser::new(options).expect("Chromium starts");
     let tab = browser.new_tab().expect("a tab");
     tab.set_default_timeout(Duration::from_secs(60));
-    let problems: Arc<Mutex<Vec<String>>> = Arc::default();
+    let problems: Problems = Arc::default();
     let seen = Arc::clone(&problems);
     tab.add_event_listener(Arc::new(
         move |event: &headless_chrome::protocol::cdp::types::Event| {
@@ -223,7 +221,17 @@ fn the_report_page_loads_whole_in_chromium() {
         .unwrap()
         .wait_until_navigated()
         .unwrap();
+    (browser, tab, problems)
+}
 
+#[test]
+fn the_report_page_loads_whole_in_chromium() {
+    let dir = tempfile::tempdir().unwrap();
+    let report = quick_report(dir.path());
+    let page = report.join("index.html");
+    assert!(page.is_file(), "reproduce wrote no index.html");
+
+    let (_browser, tab, problems) = open(&page);
     let facts = evaluate(&tab, INSPECT, true);
     let shots = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("report-screenshots");
     std::fs::create_dir_all(&shots).unwrap();
@@ -324,6 +332,62 @@ fn the_report_page_loads_whole_in_chromium() {
         "{keys:?}"
     );
     // nothing went wrong on the way
+    let problems = problems.lock().unwrap();
+    assert!(problems.is_empty(), "{problems:#?}");
+}
+
+#[test]
+fn the_page_of_one_run_shows_its_charts() {
+    let dir = tempfile::tempdir().unwrap();
+    let page = dir.path().join("run.html");
+    let output = Command::new(env!("CARGO_BIN_EXE_naive-control"))
+        .args([
+            "simulate",
+            "--controller",
+            "trap-door",
+            "--q1",
+            "5",
+            "--q2",
+            "0",
+            "--html",
+        ])
+        .arg(&page)
+        .output()
+        .expect("the binary runs");
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let (_browser, tab, problems) = open(&page);
+    let facts = evaluate(&tab, INSPECT, true);
+    let charts = facts["charts"].as_array().unwrap();
+    assert_eq!(charts.len(), 3, "state, input and phase portrait");
+    for chart in charts {
+        assert!(
+            chart["box"][0].as_f64().unwrap() > 0.0,
+            "{chart} has zero size"
+        );
+        assert!(chart["series"].as_u64().unwrap() > 0);
+    }
+    let (width, window) = (
+        facts["width"].as_f64().unwrap(),
+        facts["window"].as_f64().unwrap(),
+    );
+    assert!(
+        width <= window,
+        "the page is {width} px wide in a {window} px window"
+    );
+    let toggled: Vec<bool> = serde_json::from_value(evaluate(&tab, TOGGLE, false)).unwrap();
+    assert_eq!(toggled, [true, false, true]);
+    let shots = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("report-screenshots");
+    std::fs::create_dir_all(&shots).unwrap();
+    let top = tab
+        .capture_screenshot(CaptureScreenshotFormatOption::Png, None, None, true)
+        .unwrap();
+    std::fs::write(shots.join("simulate-top.png"), top).unwrap();
+    let text = std::fs::read_to_string(&page).unwrap();
+    assert!(text.contains("settled") && text.contains("Trap Door"));
     let problems = problems.lock().unwrap();
     assert!(problems.is_empty(), "{problems:#?}");
 }

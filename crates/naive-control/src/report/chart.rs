@@ -37,6 +37,8 @@ pub struct Chart {
     pub y_label: String,
     /// a logarithmic x axis
     pub log_x: bool,
+    /// a marker (with its hover note) on every point; off for long time histories
+    pub markers: bool,
     /// the series
     pub series: Vec<Series>,
 }
@@ -81,10 +83,56 @@ impl Chart {
             x_label: x_label.to_string(),
             y_label: "NAST (s) — drawn where all runs settle".into(),
             log_x,
+            markers: true,
+            series,
+        }
+    }
+
+    /// A chart of curves `(label, points)` without markers, each thinned to at most
+    /// [`MAX_CURVE_POINTS`] points (evenly, keeping the last).
+    pub fn of_curves(
+        file: &str,
+        title: &str,
+        (x_label, y_label): (&str, &str),
+        curves: Vec<(String, Vec<(f64, f64)>, bool)>,
+    ) -> Self {
+        let series = curves
+            .into_iter()
+            .map(|(label, points, dashed)| {
+                let stride = points.len().div_ceil(MAX_CURVE_POINTS).max(1);
+                let mut kept: Vec<(f64, Option<f64>)> = points
+                    .iter()
+                    .step_by(stride)
+                    .map(|&(x, y)| (x, Some(y)))
+                    .collect();
+                if let Some(&(x, y)) = points.last() {
+                    if points.len() > 1 && (points.len() - 1) % stride != 0 {
+                        kept.push((x, Some(y)));
+                    }
+                }
+                Series {
+                    label,
+                    points: kept,
+                    notes: Vec::new(),
+                    dashed,
+                }
+            })
+            .collect();
+        Chart {
+            file: file.to_string(),
+            title: title.to_string(),
+            x_label: x_label.to_string(),
+            y_label: y_label.to_string(),
+            log_x: false,
+            markers: false,
             series,
         }
     }
 }
+
+/// The most points a curve of [`Chart::of_curves`] keeps: enough for a smooth line across the
+/// chart's width, few enough to keep the page light.
+pub const MAX_CURVE_POINTS: usize = 2000;
 
 /// The colours of the series (those of the figure files).
 const COLOURS: [&str; 13] = [
@@ -167,13 +215,16 @@ pub fn chart(chart: &Chart, n: usize) -> Markup {
             (x_lo - pad, x_hi + pad)
         }
     };
-    let y_hi = chart
+    // the y axis holds 0 and every value, with a margin
+    let (y_min, y_max) = chart
         .series
         .iter()
         .flat_map(|s| s.points.iter().filter_map(|p| p.1))
         .filter(|y| y.is_finite())
-        .fold(1.0_f64, f64::max)
-        * 1.08;
+        .fold((0.0_f64, 0.0_f64), |(a, b), y| (a.min(y), b.max(y)));
+    let y_pad = 0.08 * (y_max - y_min).max(1.0);
+    let y_lo = if y_min < 0.0 { y_min - y_pad } else { 0.0 };
+    let y_hi = y_max + y_pad;
     let (plot_w, plot_h) = (WIDTH - LEFT - RIGHT, HEIGHT - TOP - BOTTOM);
     let to_x = |x: f64| {
         let t = if chart.log_x {
@@ -183,13 +234,13 @@ pub fn chart(chart: &Chart, n: usize) -> Markup {
         };
         LEFT + t * plot_w
     };
-    let to_y = |y: f64| TOP + plot_h * (1.0 - y / y_hi);
+    let to_y = |y: f64| TOP + plot_h * (1.0 - (y - y_lo) / (y_hi - y_lo));
     let x_ticks = if chart.log_x {
         log_ticks(x_lo, x_hi)
     } else {
         ticks(x_lo, x_hi)
     };
-    let y_ticks = ticks(0.0, y_hi);
+    let y_ticks = ticks(y_lo, y_hi);
     let id = format!("chart-{n}");
     html! {
         svg.chart id=(id) viewBox=(format!("0 0 {WIDTH} {HEIGHT}")) role="img"
@@ -216,7 +267,7 @@ pub fn chart(chart: &Chart, n: usize) -> Markup {
                             points=(piece.iter().map(|&(x, y)| format!("{:.1},{:.1}", to_x(x), to_y(y))).collect::<Vec<_>>().join(" ")) {}
                     }
                     @for (i, &(x, y)) in s.points.iter().enumerate() {
-                        @if x.is_finite() && (!chart.log_x || x > 0.0) {
+                        @if chart.markers && x.is_finite() && (!chart.log_x || x > 0.0) {
                             @let note = s.notes.get(i).cloned().unwrap_or_default();
                             @match y {
                                 Some(y) => g.point { title { (note) } (marker(k, to_x(x), to_y(y), colour)) },

@@ -302,6 +302,41 @@ pub fn page(title: &str, intro: &str, provenance: &Provenance, sections: &[HtmlS
     markup.into_string()
 }
 
+/// The page of one run (`simulate --html`): what ran and how it ended, then its charts (the
+/// position and velocity, the input, the phase portrait), on the report's style.
+pub fn run_page(title: &str, facts: &[(&str, String)], charts: &[super::chart::Chart]) -> String {
+    html! {
+        (DOCTYPE)
+        html lang="en" {
+            head {
+                meta charset="utf-8";
+                meta name="viewport" content="width=device-width, initial-scale=1";
+                title { (title) }
+                style { (PreEscaped(STYLE)) }
+            }
+            body {
+                main {
+                    h1 id="top" { (title) }
+                    div.scroll {
+                        table id="run" {
+                            caption { "The run" }
+                            tbody { @for (what, value) in facts { tr { th scope="row" { (what) } td { (value) } } } }
+                        }
+                    }
+                    @for (n, c) in charts.iter().enumerate() {
+                        figure {
+                            (super::chart::chart(c, n + 1))
+                            figcaption { (c.title) " — click a legend entry to show or hide it" }
+                        }
+                    }
+                }
+                script { (super::chart::SCRIPT) }
+            }
+        }
+    }
+    .into_string()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -23,6 +23,62 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
+/// The web page's charts of `trajectory` (`simulate --html`): the state against time, the
+/// input against time (the command clipped to ±10 as in the figure file), and the phase
+/// portrait.
+pub fn trajectory_charts(trajectory: &Trajectory) -> Vec<super::chart::Chart> {
+    use super::chart::Chart;
+    let over_time = |values: &mut dyn Iterator<Item = f64>| -> Vec<(f64, f64)> {
+        trajectory.t.iter().copied().zip(values).collect()
+    };
+    vec![
+        Chart::of_curves(
+            "",
+            "The state: position q1 and velocity q2",
+            ("t (s)", "state"),
+            vec![
+                (
+                    "q1".into(),
+                    over_time(&mut trajectory.body.iter().map(|b| b[0])),
+                    false,
+                ),
+                (
+                    "q2".into(),
+                    over_time(&mut trajectory.body.iter().map(|b| b[1])),
+                    false,
+                ),
+            ],
+        ),
+        Chart::of_curves(
+            "",
+            "The input: the command u (clipped to ±10) and the applied sat(u)",
+            ("t (s)", "input"),
+            vec![
+                (
+                    "u".into(),
+                    over_time(&mut trajectory.command.iter().map(|u| u.clamp(-10.0, 10.0))),
+                    true,
+                ),
+                (
+                    "sat(u)".into(),
+                    over_time(&mut trajectory.applied.iter().copied()),
+                    false,
+                ),
+            ],
+        ),
+        Chart::of_curves(
+            "",
+            "The phase portrait (q1, q2)",
+            ("q1 (position)", "q2 (velocity)"),
+            vec![(
+                "trajectory".into(),
+                trajectory.body.iter().map(|b| (b[0], b[1])).collect(),
+                false,
+            )],
+        ),
+    ]
+}
+
 /// Draw `trajectory` (titled `title`) to `path`, written atomically.
 pub fn draw_trajectory(
     path: &Path,
