@@ -266,7 +266,7 @@ fn the_report_page_loads_whole_in_chromium() {
         images.len() + charts.len()
     );
     assert!(
-        charts.len() >= 5,
+        charts.len() >= 10,
         "only {} interactive charts",
         charts.len()
     );
@@ -289,6 +289,8 @@ fn the_report_page_loads_whole_in_chromium() {
         );
     }
     photograph(&tab, "chart-1", &shots.join("chart-1.png"));
+    let last = charts.last().unwrap()["id"].as_str().unwrap();
+    photograph(&tab, last, &shots.join("chart-last.png"));
     let toggled: Vec<bool> = serde_json::from_value(evaluate(&tab, TOGGLE, false)).unwrap();
     assert_eq!(
         toggled,

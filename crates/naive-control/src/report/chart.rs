@@ -22,6 +22,31 @@ pub struct Series {
     pub notes: Vec<String>,
     /// drawn dashed (e.g. an integral version beside its law)
     pub dashed: bool,
+    /// its colour (`#rrggbb`), where it is not the series' own (e.g. a law and its integral
+    /// version share one)
+    pub colour: Option<&'static str>,
+}
+
+/// A curve of [`Chart::of_curves`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Curve {
+    /// its name in the legend
+    pub label: String,
+    /// its points
+    pub points: Vec<(f64, f64)>,
+    /// drawn dashed
+    pub dashed: bool,
+}
+
+impl Curve {
+    /// The curve `label` through `points`, solid or `dashed`.
+    pub fn new(label: &str, points: Vec<(f64, f64)>, dashed: bool) -> Self {
+        Curve {
+            label: label.to_string(),
+            points,
+            dashed,
+        }
+    }
 }
 
 /// A chart: series over a linear or logarithmic x axis.
@@ -75,6 +100,7 @@ impl Chart {
                     })
                     .collect(),
                 dashed: false,
+                colour: None,
             })
             .collect();
         Chart {
@@ -88,34 +114,22 @@ impl Chart {
         }
     }
 
-    /// A chart of curves `(label, points)` without markers, each thinned to at most
+    /// A chart of `curves` without markers, each thinned to at most
     /// [`MAX_CURVE_POINTS`] points (evenly, keeping the last).
     pub fn of_curves(
         file: &str,
         title: &str,
         (x_label, y_label): (&str, &str),
-        curves: Vec<(String, Vec<(f64, f64)>, bool)>,
+        curves: Vec<Curve>,
     ) -> Self {
         let series = curves
             .into_iter()
-            .map(|(label, points, dashed)| {
-                let stride = points.len().div_ceil(MAX_CURVE_POINTS).max(1);
-                let mut kept: Vec<(f64, Option<f64>)> = points
-                    .iter()
-                    .step_by(stride)
-                    .map(|&(x, y)| (x, Some(y)))
-                    .collect();
-                if let Some(&(x, y)) = points.last() {
-                    if points.len() > 1 && (points.len() - 1) % stride != 0 {
-                        kept.push((x, Some(y)));
-                    }
-                }
-                Series {
-                    label,
-                    points: kept,
-                    notes: Vec::new(),
-                    dashed,
-                }
+            .map(|curve| Series {
+                label: curve.label,
+                points: thinned(&curve.points),
+                notes: Vec::new(),
+                dashed: curve.dashed,
+                colour: None,
             })
             .collect();
         Chart {
@@ -133,6 +147,22 @@ impl Chart {
 /// The most points a curve of [`Chart::of_curves`] keeps: enough for a smooth line across the
 /// chart's width, few enough to keep the page light.
 pub const MAX_CURVE_POINTS: usize = 2000;
+
+/// `points` thinned evenly to at most [`MAX_CURVE_POINTS`], the last one kept.
+pub fn thinned(points: &[(f64, f64)]) -> Vec<(f64, Option<f64>)> {
+    let stride = points.len().div_ceil(MAX_CURVE_POINTS).max(1);
+    let mut kept: Vec<(f64, Option<f64>)> = points
+        .iter()
+        .step_by(stride)
+        .map(|&(x, y)| (x, Some(y)))
+        .collect();
+    if let Some(&(x, y)) = points.last() {
+        if points.len() > 1 && !(points.len() - 1).is_multiple_of(stride) {
+            kept.push((x, Some(y)));
+        }
+    }
+    kept
+}
 
 /// The colours of the series (those of the figure files).
 const COLOURS: [&str; 13] = [
@@ -259,8 +289,8 @@ pub fn chart(chart: &Chart, n: usize) -> Markup {
             text x="14" y=(TOP + plot_h / 2.0) text-anchor="middle" font-size="13"
                 transform=(format!("rotate(-90 14 {})", TOP + plot_h / 2.0)) { (chart.y_label) }
             @for (k, s) in chart.series.iter().enumerate() {
-                @let colour = COLOURS[k % COLOURS.len()];
-                @let dash = if s.dashed { "7 4" } else { DASHES[k % DASHES.len()] };
+                @let colour = s.colour.unwrap_or(COLOURS[k % COLOURS.len()]);
+                @let dash = if s.dashed { "7 4" } else if s.colour.is_some() { "none" } else { DASHES[k % DASHES.len()] };
                 g.series data-series=(k) {
                     @for piece in pieces(&s.points) {
                         polyline fill="none" stroke=(colour) stroke-width="2" stroke-dasharray=(dash)
@@ -281,18 +311,31 @@ pub fn chart(chart: &Chart, n: usize) -> Markup {
                 }
             }
             @for (k, s) in chart.series.iter().enumerate() {
-                @let colour = COLOURS[k % COLOURS.len()];
-                @let dash = if s.dashed { "7 4" } else { DASHES[k % DASHES.len()] };
+                @let colour = s.colour.unwrap_or(COLOURS[k % COLOURS.len()]);
+                @let dash = if s.dashed { "7 4" } else if s.colour.is_some() { "none" } else { DASHES[k % DASHES.len()] };
                 @let y = TOP + 8.0 + 18.0 * k as f64;
                 g.legend-item data-series=(k) role="button" tabindex="0" aria-pressed="true" {
                     title { "show or hide " (s.label) }
                     rect x=(WIDTH - RIGHT + 12.0) y=(y - 9.0) width=(RIGHT - 16.0) height="17" fill="white" {}
                     line x1=(WIDTH - RIGHT + 16.0) x2=(WIDTH - RIGHT + 40.0) y1=(y) y2=(y) stroke=(colour) stroke-width="2" stroke-dasharray=(dash) {}
                     (marker(k, WIDTH - RIGHT + 28.0, y, colour))
-                    text x=(WIDTH - RIGHT + 46.0) y=(y + 4.0) font-size="12" { (s.label) }
+                    text x=(WIDTH - RIGHT + 46.0) y=(y + 4.0) font-size="12" { (legend_text(&s.label)) }
                 }
             }
         }
+    }
+}
+
+/// The most characters of a legend entry that fit beside the chart; a longer label is cut
+/// with an ellipsis (its entry's title holds it whole).
+const MAX_LEGEND_CHARS: usize = 28;
+
+fn legend_text(label: &str) -> String {
+    if label.chars().count() <= MAX_LEGEND_CHARS {
+        label.to_string()
+    } else {
+        let cut: String = label.chars().take(MAX_LEGEND_CHARS - 1).collect();
+        format!("{cut}…")
     }
 }
 
@@ -347,6 +390,14 @@ mod tests {
             "{t:?}"
         );
         assert_eq!(log_ticks(0.5, 200.0), [1.0, 10.0, 100.0]);
+    }
+
+    #[test]
+    fn long_legend_labels_are_cut() {
+        assert_eq!(legend_text("pd"), "pd");
+        let long = legend_text("min-time + ad hoc integrator (k_I = 0.05)");
+        assert_eq!(long.chars().count(), MAX_LEGEND_CHARS);
+        assert!(long.ends_with('…'));
     }
 
     #[test]

@@ -5,7 +5,9 @@
 
 use super::measured::Sweep;
 use super::output;
-use super::response_figures::{draw_figure, figure_data, plan_figures, FigureRuns, ResponseFigure};
+use super::response_figures::{
+    draw_figure, figure_chart, figure_data, plan_figures, FigureRuns, ResponseFigure,
+};
 use super::section::{Cost, SectionSteps};
 use super::table3::{integral_version, label, Measurements, Table3, Table3Row};
 use super::{ReproduceOptions, SectionSummary};
@@ -229,7 +231,7 @@ impl SectionSteps for ResponseSection {
             ),
             display: Some(markdown),
             tables: vec![data.table.to_html()],
-            charts: Vec::new(),
+            charts: data.figures.iter().map(figure_chart).collect(),
         })
     }
 }

@@ -2,6 +2,7 @@
 //! responses) and two disturbance responses, each controller's line beside its integral
 //! version's, dashed. Planned before anything runs, so their runs are counted with the rest.
 
+use super::chart::{thinned, Chart, Series};
 use super::response_plot::{draw_responses, ResponseLine};
 use super::section::Cost;
 use super::table3::label;
@@ -233,6 +234,51 @@ pub fn figure_data(runs: &FigureRuns, on_run: &(dyn Fn() + Sync)) -> Vec<Respons
                 .collect(),
         })
         .collect()
+}
+
+/// The colours of the figure files' lines, as the web page's charts write them.
+const CHART_COLOURS: [&str; 6] = [
+    "#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b",
+];
+
+/// The web page's chart of `figure`: the same lines (a law and its integral version in one
+/// colour, the version dashed), the reference in black, values clipped to ±5 as in the file.
+pub fn figure_chart(figure: &ResponseFigure) -> Chart {
+    let clipped = |points: &[(f64, f64)]| -> Vec<(f64, f64)> {
+        points
+            .iter()
+            .map(|&(t, y)| (t, y.clamp(-5.0, 5.0)))
+            .collect()
+    };
+    let mut series: Vec<Series> = figure
+        .lines
+        .iter()
+        .map(|line| Series {
+            label: line.label.clone(),
+            points: thinned(&clipped(&line.points)),
+            notes: Vec::new(),
+            dashed: line.dashed,
+            colour: Some(CHART_COLOURS[line.colour % CHART_COLOURS.len()]),
+        })
+        .collect();
+    if let Some(reference) = &figure.reference {
+        series.push(Series {
+            label: "reference r".into(),
+            points: thinned(reference),
+            notes: Vec::new(),
+            dashed: false,
+            colour: Some("#000000"),
+        });
+    }
+    Chart {
+        file: figure.file.to_string(),
+        title: figure.title.clone(),
+        x_label: "t (s)".into(),
+        y_label: "q1 (clipped to ±5)".into(),
+        log_x: false,
+        markers: false,
+        series,
+    }
 }
 
 /// Draw `figure` into `dir`; returns its file with a description.

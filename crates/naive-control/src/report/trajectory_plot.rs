@@ -27,7 +27,7 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
 /// input against time (the command clipped to ±10 as in the figure file), and the phase
 /// portrait.
 pub fn trajectory_charts(trajectory: &Trajectory) -> Vec<super::chart::Chart> {
-    use super::chart::Chart;
+    use super::chart::{Chart, Curve};
     let over_time = |values: &mut dyn Iterator<Item = f64>| -> Vec<(f64, f64)> {
         trajectory.t.iter().copied().zip(values).collect()
     };
@@ -37,13 +37,13 @@ pub fn trajectory_charts(trajectory: &Trajectory) -> Vec<super::chart::Chart> {
             "The state: position q1 and velocity q2",
             ("t (s)", "state"),
             vec![
-                (
-                    "q1".into(),
+                Curve::new(
+                    "q1",
                     over_time(&mut trajectory.body.iter().map(|b| b[0])),
                     false,
                 ),
-                (
-                    "q2".into(),
+                Curve::new(
+                    "q2",
                     over_time(&mut trajectory.body.iter().map(|b| b[1])),
                     false,
                 ),
@@ -54,13 +54,13 @@ pub fn trajectory_charts(trajectory: &Trajectory) -> Vec<super::chart::Chart> {
             "The input: the command u (clipped to ±10) and the applied sat(u)",
             ("t (s)", "input"),
             vec![
-                (
-                    "u".into(),
+                Curve::new(
+                    "u",
                     over_time(&mut trajectory.command.iter().map(|u| u.clamp(-10.0, 10.0))),
                     true,
                 ),
-                (
-                    "sat(u)".into(),
+                Curve::new(
+                    "sat(u)",
                     over_time(&mut trajectory.applied.iter().copied()),
                     false,
                 ),
@@ -70,8 +70,8 @@ pub fn trajectory_charts(trajectory: &Trajectory) -> Vec<super::chart::Chart> {
             "",
             "The phase portrait (q1, q2)",
             ("q1 (position)", "q2 (velocity)"),
-            vec![(
-                "trajectory".into(),
+            vec![Curve::new(
+                "trajectory",
                 trajectory.body.iter().map(|b| (b[0], b[1])).collect(),
                 false,
             )],
