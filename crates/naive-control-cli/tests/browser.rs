@@ -89,7 +89,8 @@ Promise.all(Array.from(document.images).map(function (i) {
       return { id: c.id, box: box(c), series: c.querySelectorAll("g.series").length,
                legend: c.querySelectorAll("g.legend-item").length,
                notes: c.querySelectorAll("g.point title").length,
-               points: c.querySelectorAll("g.point").length };
+               points: c.querySelectorAll("g.point").length,
+               hovers: c.querySelectorAll("circle.hover title").length };
     }),
     anchors: Array.from(document.querySelectorAll('a[href^="#"]')).map(function (a) {
       return a.getAttribute("href").slice(1);
@@ -371,6 +372,10 @@ fn the_page_of_one_run_shows_its_charts() {
             "{chart} has zero size"
         );
         assert!(chart["series"].as_u64().unwrap() > 0);
+        assert!(
+            chart["hovers"].as_u64().unwrap() > 0,
+            "{chart}: no values on hover"
+        );
     }
     let (width, window) = (
         facts["width"].as_f64().unwrap(),

@@ -296,6 +296,16 @@ pub fn chart(chart: &Chart, n: usize) -> Markup {
                         polyline fill="none" stroke=(colour) stroke-width="2" stroke-dasharray=(dash)
                             points=(piece.iter().map(|&(x, y)| format!("{:.1},{:.1}", to_x(x), to_y(y))).collect::<Vec<_>>().join(" ")) {}
                     }
+                    @if !chart.markers {
+                        // a curve has no markers; a few invisible ones carry its values
+                        @for &(x, y) in s.points.iter().step_by(s.points.len().div_ceil(HOVER_POINTS).max(1)) {
+                            @if let Some(y) = y.filter(|y| x.is_finite() && y.is_finite()) {
+                                circle.hover cx=(format!("{:.1}", to_x(x))) cy=(format!("{:.1}", to_y(y))) r="6" fill="transparent" {
+                                    title { (s.label) ": " (chart.x_label) " = " (format_number(round4(x))) ", " (chart.y_label) " = " (format_number(round4(y))) }
+                                }
+                            }
+                        }
+                    }
                     @for (i, &(x, y)) in s.points.iter().enumerate() {
                         @if chart.markers && x.is_finite() && (!chart.log_x || x > 0.0) {
                             @let note = s.notes.get(i).cloned().unwrap_or_default();
@@ -337,6 +347,18 @@ fn legend_text(label: &str) -> String {
         let cut: String = label.chars().take(MAX_LEGEND_CHARS - 1).collect();
         format!("{cut}…")
     }
+}
+
+/// How many points of a curve carry a hover note.
+const HOVER_POINTS: usize = 60;
+
+/// `v` to four significant digits, for a hover note.
+fn round4(v: f64) -> f64 {
+    if v == 0.0 || !v.is_finite() {
+        return v;
+    }
+    let scale = 10f64.powi(3 - v.abs().log10().floor() as i32);
+    (v * scale).round() / scale
 }
 
 /// The unbroken runs of points with a y value.
