@@ -225,6 +225,45 @@ fn open(page: &Path) -> (Browser, Arc<headless_chrome::Tab>, Problems) {
     (browser, tab, problems)
 }
 
+/// The page is no wider than the window.
+fn assert_fits(facts: &Value) {
+    let (width, window) = (
+        facts["width"].as_f64().unwrap(),
+        facts["window"].as_f64().unwrap(),
+    );
+    assert!(
+        width <= window,
+        "the page is {width} px wide in a {window} px window"
+    );
+}
+
+/// A click on the first legend entry hides its series, a second shows it again.
+fn assert_legend_toggles(tab: &headless_chrome::Tab) {
+    let toggled: Vec<bool> = serde_json::from_value(evaluate(tab, TOGGLE, false)).unwrap();
+    assert_eq!(
+        toggled,
+        [true, false, true],
+        "a legend click shows and hides its series"
+    );
+}
+
+/// Nothing went wrong while the page loaded and ran.
+fn assert_quiet(problems: &Problems) {
+    let problems = problems.lock().unwrap();
+    assert!(problems.is_empty(), "{problems:#?}");
+}
+
+/// Save a screenshot of the window as `name` in the screenshot folder; returns the folder.
+fn save_top(tab: &headless_chrome::Tab, name: &str) -> PathBuf {
+    let shots = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("report-screenshots");
+    std::fs::create_dir_all(&shots).unwrap();
+    let top = tab
+        .capture_screenshot(CaptureScreenshotFormatOption::Png, None, None, true)
+        .unwrap();
+    std::fs::write(shots.join(name), top).unwrap();
+    shots
+}
+
 #[test]
 fn the_report_page_loads_whole_in_chromium() {
     let dir = tempfile::tempdir().unwrap();
@@ -234,12 +273,7 @@ fn the_report_page_loads_whole_in_chromium() {
 
     let (_browser, tab, problems) = open(&page);
     let facts = evaluate(&tab, INSPECT, true);
-    let shots = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("report-screenshots");
-    std::fs::create_dir_all(&shots).unwrap();
-    let top = tab
-        .capture_screenshot(CaptureScreenshotFormatOption::Png, None, None, true)
-        .unwrap();
-    std::fs::write(shots.join("top.png"), top).unwrap();
+    let shots = save_top(&tab, "top.png");
 
     // every table of the report, with rows, none of zero size; each photographed without the
     // navigation bar over its top
@@ -292,12 +326,7 @@ fn the_report_page_loads_whole_in_chromium() {
     photograph(&tab, "chart-1", &shots.join("chart-1.png"));
     let last = charts.last().unwrap()["id"].as_str().unwrap();
     photograph(&tab, last, &shots.join("chart-last.png"));
-    let toggled: Vec<bool> = serde_json::from_value(evaluate(&tab, TOGGLE, false)).unwrap();
-    assert_eq!(
-        toggled,
-        [true, false, true],
-        "a legend click shows and hides its series"
-    );
+    assert_legend_toggles(&tab);
     for image in images {
         assert_eq!(image["loaded"], true, "{image} did not load");
         assert!(
@@ -319,15 +348,7 @@ fn the_report_page_loads_whole_in_chromium() {
         let file = link.as_str().unwrap();
         assert!(report.join(file).is_file(), "the link {file} names no file");
     }
-    // no wider than the window
-    let (width, window) = (
-        facts["width"].as_f64().unwrap(),
-        facts["window"].as_f64().unwrap(),
-    );
-    assert!(
-        width <= window,
-        "the page is {width} px wide in a {window} px window"
-    );
+    assert_fits(&facts);
     // a click on a header sorts the column
     let keys: Vec<f64> = serde_json::from_value(evaluate(&tab, SORT_NAST, false)).unwrap();
     assert!(
@@ -335,8 +356,7 @@ fn the_report_page_loads_whole_in_chromium() {
         "{keys:?}"
     );
     // nothing went wrong on the way
-    let problems = problems.lock().unwrap();
-    assert!(problems.is_empty(), "{problems:#?}");
+    assert_quiet(&problems);
 }
 
 #[test]
@@ -377,24 +397,10 @@ fn the_page_of_one_run_shows_its_charts() {
             "{chart}: no values on hover"
         );
     }
-    let (width, window) = (
-        facts["width"].as_f64().unwrap(),
-        facts["window"].as_f64().unwrap(),
-    );
-    assert!(
-        width <= window,
-        "the page is {width} px wide in a {window} px window"
-    );
-    let toggled: Vec<bool> = serde_json::from_value(evaluate(&tab, TOGGLE, false)).unwrap();
-    assert_eq!(toggled, [true, false, true]);
-    let shots = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("report-screenshots");
-    std::fs::create_dir_all(&shots).unwrap();
-    let top = tab
-        .capture_screenshot(CaptureScreenshotFormatOption::Png, None, None, true)
-        .unwrap();
-    std::fs::write(shots.join("simulate-top.png"), top).unwrap();
+    assert_fits(&facts);
+    assert_legend_toggles(&tab);
+    save_top(&tab, "simulate-top.png");
     let text = std::fs::read_to_string(&page).unwrap();
     assert!(text.contains("settled") && text.contains("Trap Door"));
-    let problems = problems.lock().unwrap();
-    assert!(problems.is_empty(), "{problems:#?}");
+    assert_quiet(&problems);
 }

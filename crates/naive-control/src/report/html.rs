@@ -244,18 +244,25 @@ pub fn table(table: &HtmlTable) -> Markup {
     }
 }
 
+/// The `<head>` of a page: its title and the inline style sheet.
+fn head(title: &str) -> Markup {
+    html! {
+        head {
+            meta charset="utf-8";
+            meta name="viewport" content="width=device-width, initial-scale=1";
+            title { (title) }
+            style { (PreEscaped(STYLE)) }
+        }
+    }
+}
+
 /// The whole page.
 pub fn page(title: &str, intro: &str, provenance: &Provenance, sections: &[HtmlSection]) -> String {
     let mut charts = 0;
     let markup = html! {
         (DOCTYPE)
         html lang="en" {
-            head {
-                meta charset="utf-8";
-                meta name="viewport" content="width=device-width, initial-scale=1";
-                title { (title) }
-                style { (PreEscaped(STYLE)) }
-            }
+            (head(title))
             body {
                 nav aria-label="sections" {
                     a href="#top" { "Top" }
@@ -308,12 +315,7 @@ pub fn run_page(title: &str, facts: &[(&str, String)], charts: &[super::chart::C
     html! {
         (DOCTYPE)
         html lang="en" {
-            head {
-                meta charset="utf-8";
-                meta name="viewport" content="width=device-width, initial-scale=1";
-                title { (title) }
-                style { (PreEscaped(STYLE)) }
-            }
+            (head(title))
             body {
                 main {
                     h1 id="top" { (title) }

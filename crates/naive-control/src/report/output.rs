@@ -162,6 +162,18 @@ fn check_parent(what: &'static str, path: &Path) -> Result<(), ConfigError> {
     }
 }
 
+/// Create the output folder `dir` if it is missing (its parent must exist: nothing is created
+/// on the way to it); an existing folder is used as it is.
+pub fn create_folder(dir: &Path) -> Result<(), OutputError> {
+    match std::fs::create_dir(dir) {
+        Err(e) if e.kind() != std::io::ErrorKind::AlreadyExists => Err(OutputError::Io {
+            path: dir.display().to_string(),
+            source: e,
+        }),
+        _ => Ok(()),
+    }
+}
+
 /// Check, before any work, that the output file `path` can be written: its folder exists and
 /// accepts new files, and `path` is not a folder. `what` is the caller's name for the path in
 /// the message (e.g. `figure`).

@@ -287,12 +287,7 @@ impl Table1 {
         let _ = writeln!(md, "|---|---|---|---|---:|:-:|---|:-:|:-:|---|");
         for r in &self.rows {
             let p = &r.properties;
-            let params = r
-                .params
-                .iter()
-                .map(|(k, v)| format!("{k} = {}", trim_number(*v)))
-                .collect::<Vec<_>>()
-                .join(", ");
+            let params = params_text(&r.params);
             let _ = writeln!(
                 md,
                 "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
@@ -366,12 +361,7 @@ impl Table1 {
             .iter()
             .map(|r| {
                 let p = &r.properties;
-                let params = r
-                    .params
-                    .iter()
-                    .map(|(k, v)| format!("{k} = {}", trim_number(*v)))
-                    .collect::<Vec<_>>()
-                    .join(", ");
+                let params = params_text(&r.params);
                 vec![
                     Cell::text(p.name),
                     Cell::text(p.equations),
@@ -444,6 +434,15 @@ fn yes_no(b: bool) -> &'static str {
     } else {
         "N"
     }
+}
+
+/// A row's parameters as `k1 = 1, k2 = 1.25`.
+fn params_text(params: &BTreeMap<&'static str, f64>) -> String {
+    params
+        .iter()
+        .map(|(k, v)| format!("{k} = {}", trim_number(*v)))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// A parameter value printed without trailing noise (`0.42857142857142855` → `0.428571`).

@@ -267,15 +267,7 @@ pub fn write_tuning_report(
     results: &[TuneResult],
 ) -> Result<Vec<(String, String)>, OutputError> {
     let _lock = super::staged::lock_folder(dir)?;
-    match std::fs::create_dir(dir) {
-        Err(e) if e.kind() != std::io::ErrorKind::AlreadyExists => {
-            return Err(OutputError::Io {
-                path: dir.display().to_string(),
-                source: e,
-            })
-        }
-        _ => {}
-    }
+    output::create_folder(dir)?;
     write_tuning(dir, results)
 }
 

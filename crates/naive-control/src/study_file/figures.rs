@@ -12,6 +12,7 @@ use super::StudyFile;
 use crate::error::{ConfigError, OutputError};
 use crate::experiment::{Study, StudyResult, Work};
 use crate::report::heat_map::{draw_nast_heat_map, Axis};
+use crate::report::output::create_folder;
 use crate::report::phase::{draw_phase_figure, record_portraits_under, PhasePortrait};
 use crate::report::sweep_plot::draw_sweep;
 use std::path::Path;
@@ -62,15 +63,7 @@ impl StudyFile {
         dir: &Path,
         result: &StudyResult,
     ) -> Result<Vec<Figure>, OutputError> {
-        match std::fs::create_dir(dir) {
-            Err(e) if e.kind() != std::io::ErrorKind::AlreadyExists => {
-                return Err(OutputError::Io {
-                    path: dir.display().to_string(),
-                    source: e,
-                })
-            }
-            _ => {}
-        }
+        create_folder(dir)?;
         let subject = match (self.condition.describe(&self.swept), self.swept.is_empty()) {
             (Some(fixed), _) => format!("{} ({fixed})", self.file),
             (None, true) => format!("{} (nominal)", self.file),
