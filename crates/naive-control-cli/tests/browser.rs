@@ -55,18 +55,32 @@ fn browser_path() -> PathBuf {
 /// A quick report (seconds, not minutes): the same sections and files as the full one.
 fn quick_report(dir: &Path) -> PathBuf {
     let out = dir.join("report");
+    let out_arg = out.to_str().expect("a UTF-8 path");
+    succeed(&[
+        "reproduce",
+        "--out",
+        out_arg,
+        "--dt",
+        "0.01",
+        "--horizon",
+        "60",
+        "--tune-budget",
+        "30",
+    ]);
+    out
+}
+
+/// Run the binary with `args`; it must succeed.
+fn succeed(args: &[&str]) {
     let output = Command::new(env!("CARGO_BIN_EXE_naive-control"))
-        .args(["reproduce", "--out"])
-        .arg(&out)
-        .args(["--dt", "0.01", "--horizon", "60", "--tune-budget", "30"])
+        .args(args)
         .output()
         .expect("the binary runs");
     assert!(
         output.status.success(),
-        "{}",
+        "{args:?}: {}",
         String::from_utf8_lossy(&output.stderr)
     );
-    out
 }
 
 /// What the page holds, measured in the page once every image has loaded.
@@ -363,25 +377,17 @@ fn the_report_page_loads_whole_in_chromium() {
 fn the_page_of_one_run_shows_its_charts() {
     let dir = tempfile::tempdir().unwrap();
     let page = dir.path().join("run.html");
-    let output = Command::new(env!("CARGO_BIN_EXE_naive-control"))
-        .args([
-            "simulate",
-            "--controller",
-            "trap-door",
-            "--q1",
-            "5",
-            "--q2",
-            "0",
-            "--html",
-        ])
-        .arg(&page)
-        .output()
-        .expect("the binary runs");
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
+    succeed(&[
+        "simulate",
+        "--controller",
+        "trap-door",
+        "--q1",
+        "5",
+        "--q2",
+        "0",
+        "--html",
+        page.to_str().expect("a UTF-8 path"),
+    ]);
     let (_browser, tab, problems) = open(&page);
     let facts = evaluate(&tab, INSPECT, true);
     let charts = facts["charts"].as_array().unwrap();
