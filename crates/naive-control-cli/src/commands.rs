@@ -88,7 +88,7 @@ pub fn run(cli: Cli) -> Result<()> {
             no_mirror,
             format,
         } => {
-            let given = file_overrides(&set)?;
+            let given = set_items::<String>(&set)?;
             let output = FileOutput {
                 format,
                 figures,
@@ -149,7 +149,7 @@ pub fn run(cli: Cli) -> Result<()> {
             };
             if let Some(path) = study {
                 let name = controller.unwrap_or_default();
-                return tune_file(&path, &name, &file_overrides(&set)?, &settings);
+                return tune_file(&path, &name, &set_items::<String>(&set)?, &settings);
             }
             let overrides = overrides(config.as_deref(), &set)?;
             match (controller, all) {
@@ -265,12 +265,7 @@ fn overrides(config: Option<&std::path::Path>, set: &[String]) -> Result<Vec<Ove
         }
         None => Vec::new(),
     };
-    let given: Vec<Override> = set
-        .iter()
-        .map(|item| item.parse::<Override>())
-        .collect::<Result<_, _>>()?;
-    check_no_repeats(&given)?;
-    all.extend(given);
+    all.extend(set_items::<ControllerId>(set)?);
     Ok(all)
 }
 
@@ -416,11 +411,16 @@ fn print_study_as(
     Ok(result)
 }
 
-/// The `--set NAME.PARAM=VALUE` items of a study file's controllers.
-fn file_overrides(set: &[String]) -> Result<Vec<Override<String>>> {
-    let given: Vec<Override<String>> = set
+/// The `--set` items, each parsed with its controller named as `C` (a built-in id or a study
+/// file's name); a parameter set twice is refused.
+fn set_items<C>(set: &[String]) -> Result<Vec<Override<C>>>
+where
+    C: std::str::FromStr + PartialEq + std::fmt::Display,
+    ConfigError: From<C::Err>,
+{
+    let given: Vec<Override<C>> = set
         .iter()
-        .map(|item| item.parse::<Override<String>>())
+        .map(|item| item.parse::<Override<C>>())
         .collect::<Result<_, _>>()?;
     check_no_repeats(&given)?;
     Ok(given)
