@@ -127,6 +127,48 @@ pub enum Command {
         #[arg(long, value_enum)]
         format: Option<StudyFormat>,
     },
+    /// Find each controller's margins: how far the parameter of each one-parameter
+    /// stabilization test may move from its nominal value before some initial condition stops
+    /// settling (bracketing from the nominal, then bisection; a coarse grid checks that the
+    /// region is one interval).
+    #[command(
+        after_help = "Example:\n  naive-control margins --controllers pd,homogeneous --format markdown\n  naive-control margins --tests mass,delay --tol 0.005 --format json\n  naive-control margins --study studies/lead-vs-pd.toml --tests delay"
+    )]
+    Margins {
+        /// which controllers and how
+        #[command(flatten)]
+        selection: Selection,
+        /// the tests, comma separated (default: mass, pole-imag, pole-real, delay, appendage,
+        /// noise, rate-limit, backlash, dead-zone)
+        #[arg(long, value_name = "T1,T2,...")]
+        tests: Option<String>,
+        /// appendage masses m0 of the appendage test's margins (default: 0.2,0.5)
+        #[arg(long, value_name = "M1,M2,...", allow_hyphen_values = true, value_parser = number_list)]
+        m0: Option<std::vec::Vec<f64>>,
+        /// bisection tolerance, relative to the margin (the absolute floor is 1e-3, or a tenth
+        /// of the first probe's distance from the nominal where that is smaller)
+        #[arg(long, default_value = "0.01", allow_hyphen_values = true, value_parser = finite)]
+        tol: f64,
+        /// base seed of the noise test's streams (run i of the initial conditions draws
+        /// stream i)
+        #[arg(long, default_value = "0", allow_hyphen_values = true, value_parser = seed)]
+        seed: u64,
+        /// the controllers, initial conditions and [simulation] settings of this study file
+        /// (which must have no [condition] or [sweep]: margins start from the nominal plant);
+        /// --set items are then NAME.PARAM=VALUE of the file's controllers
+        #[arg(
+            long,
+            value_name = "FILE",
+            conflicts_with_all = ["controllers", "config", "integrator", "dt", "horizon", "full_horizon"]
+        )]
+        study: Option<PathBuf>,
+        /// step and horizon
+        #[command(flatten)]
+        run: RunOptions,
+        /// output format (default: table on a terminal, json otherwise)
+        #[arg(long, value_enum)]
+        format: Option<MarginsFormat>,
+    },
     /// Simulate one trajectory and print t, q1, q2, controller states, u and the applied u.
     #[command(
         after_help = "Example:\n  naive-control simulate --controller trap-door --q1 5 --q2 0 --svg trap-door.svg > run.csv"
@@ -319,6 +361,17 @@ pub enum StudyFormat {
     Json,
     /// one row per run
     Csv,
+}
+
+/// Formats of `margins`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum MarginsFormat {
+    /// aligned text: the margins
+    Table,
+    /// one JSON document (conventions §8.1)
+    Json,
+    /// the margins with the NAST at 90 % of each, as in margins.md
+    Markdown,
 }
 
 /// Formats of a trajectory.

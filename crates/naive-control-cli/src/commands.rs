@@ -1,8 +1,8 @@
 //! The commands: each turns validated arguments into a library call and prints the result.
 
 use crate::args::{
-    Cli, Command, LimitOptions, ListFormat, ObjectiveArg, RunOptions, Selection, StudyFormat,
-    TrajectoryFormat,
+    Cli, Command, LimitOptions, ListFormat, MarginsFormat, ObjectiveArg, RunOptions, Selection,
+    StudyFormat, TrajectoryFormat,
 };
 use crate::render;
 use anyhow::{Context, Result};
@@ -11,14 +11,17 @@ use naive_control::control::ControllerId;
 use naive_control::error::ConfigError;
 use naive_control::experiment::suite::{SignalOptions, TestId};
 use naive_control::experiment::{
-    approximately, gib, run_observed, run_study_with_progress, single_run, Study, StudyResult,
-    Work, WorkLimits,
+    approximately, gib, initial_conditions, run_observed, run_study_with_progress, single_run,
+    Study, StudyResult, Work, WorkLimits,
 };
 use naive_control::params::format_number;
 use naive_control::plant::{DoubleIntegrator, PlantModel};
 use naive_control::report::output::check_output_dir;
 use naive_control::report::tuning::{tuning_markdown, write_tuning_report};
 use naive_control::report::{reproduce, reproduce_work, ReproduceOptions};
+use naive_control::robustness::{
+    margins_work, sides_of, MarginSetting, MarginSide, MarginsResult, Tolerance,
+};
 use naive_control::setup::{
     build_controllers, check_no_repeats, list_items, overrides_from_toml, parse_controller_list_or,
     Override,
@@ -119,6 +122,28 @@ pub fn run(cli: Cli) -> Result<()> {
                 format,
                 pictures,
             )
+        }
+        Command::Margins {
+            selection,
+            tests,
+            m0,
+            tol,
+            seed,
+            study,
+            run,
+            format,
+        } => {
+            let request = MarginsRequest {
+                tests: tests.as_deref(),
+                m0: m0.as_deref(),
+                tol,
+                seed,
+                format,
+            };
+            match study {
+                Some(path) => margins_of_file(&path, &selection.set, &request, run.limits),
+                None => margins(&selection, &request, &run),
+            }
         }
         Command::Reproduce {
             out,
@@ -273,14 +298,20 @@ fn stdout_is_terminal() -> bool {
     std::io::stdout().is_terminal()
 }
 
-/// A progress bar on a terminal; hidden when stderr is piped.
+/// A progress bar of runs on a terminal; hidden when stderr is piped.
 fn progress(total: usize, what: &str) -> ProgressBar {
+    progress_of(total, what, "runs")
+}
+
+/// A progress bar counting `unit` on a terminal; hidden when stderr is piped.
+fn progress_of(total: usize, what: &str, unit: &str) -> ProgressBar {
     if !std::io::stderr().is_terminal() {
         return ProgressBar::hidden();
     }
     let bar = ProgressBar::new(total as u64);
+    let template = format!("{{msg}} [{{bar:40}}] {{pos}}/{{len}} {unit} ({{elapsed}})");
     bar.set_style(
-        ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} runs ({elapsed})")
+        ProgressStyle::with_template(&template)
             .unwrap_or_else(|_| ProgressStyle::default_bar())
             .progress_chars("=> "),
     );
@@ -377,6 +408,142 @@ fn sweep(
         return Ok(());
     }
     print_study(&study, test.as_str(), format)
+}
+
+/// What `margins` was asked for, besides the controllers and the run settings.
+struct MarginsRequest<'a> {
+    tests: Option<&'a str>,
+    m0: Option<&'a [f64]>,
+    tol: f64,
+    seed: u64,
+    format: Option<MarginsFormat>,
+}
+
+impl MarginsRequest<'_> {
+    /// The sides to search, every test and mass checked.
+    fn sides(&self, horizon: f64) -> Result<Vec<MarginSide>> {
+        let tests: Vec<TestId> = match self.tests {
+            Some(list) => list_items("tests", list)?
+                .into_iter()
+                .map(str::parse)
+                .collect::<Result<_, _>>()?,
+            None => TestId::ALL
+                .iter()
+                .copied()
+                .filter(|t| t.has_grid())
+                .collect(),
+        };
+        if self.m0.is_some() && !tests.contains(&TestId::Appendage) {
+            return Err(ConfigError::Malformed {
+                what: "m0",
+                text: self
+                    .m0
+                    .unwrap_or_default()
+                    .iter()
+                    .map(|&m| format_number(m))
+                    .collect::<Vec<_>>()
+                    .join(","),
+                reason: "only the appendage test has appendage masses".into(),
+            }
+            .into());
+        }
+        let m0 = self.m0.unwrap_or(&TestId::DEFAULT_APPENDAGE_MASSES);
+        Ok(sides_of(&tests, m0, horizon)?)
+    }
+}
+
+fn margins(selection: &Selection, request: &MarginsRequest<'_>, run: &RunOptions) -> Result<()> {
+    let config = sim_config(run)?;
+    let controllers = selected_controllers(selection, ControllerId::suite())?;
+    let sides = request.sides(config.horizon)?;
+    let tolerance = Tolerance::relative(request.tol)?;
+    let initial = initial_conditions();
+    let work = margins_work(&controllers, &sides, &config, &initial)?;
+    if !admit(&work, run)? {
+        return Ok(());
+    }
+    let base = PlantModel::default();
+    let setting = MarginSetting {
+        base: &base,
+        config: &config,
+        initial: &initial,
+        seed: request.seed,
+        tolerance,
+    };
+    print_margins(&controllers, &sides, &setting, request.format)
+}
+
+/// `margins --study FILE`: the file's controllers, initial conditions and run settings.
+fn margins_of_file(
+    path: &std::path::Path,
+    set: &[String],
+    request: &MarginsRequest<'_>,
+    limits: LimitOptions,
+) -> Result<()> {
+    let file = read_study_file(path, &set_items::<String>(set)?)?;
+    if let Some(condition) = file.condition.describe(&[]) {
+        return Err(ConfigError::Malformed {
+            what: "--study",
+            text: path.display().to_string(),
+            reason: format!(
+                "its [condition] sets {condition}: margins start from the nominal plant, so the \
+                 file must have no [condition]"
+            ),
+        }
+        .into());
+    }
+    if !file.swept.is_empty() {
+        return Err(ConfigError::Malformed {
+            what: "--study",
+            text: path.display().to_string(),
+            reason: format!(
+                "it sweeps {}: margins search each test's parameter themselves, so the file \
+                 must have no [sweep]",
+                file.swept.join(", ")
+            ),
+        }
+        .into());
+    }
+    let run = file_run_options(&file, limits);
+    let config = file.study.config;
+    let sides = request.sides(config.horizon)?;
+    let tolerance = Tolerance::relative(request.tol)?;
+    let controllers = &file.study.controllers;
+    let work = margins_work(controllers, &sides, &config, &file.study.initial)?;
+    if !admit_file(&work, &run)? {
+        return Ok(());
+    }
+    let base = PlantModel::default();
+    let setting = MarginSetting {
+        base: &base,
+        config: &config,
+        initial: &file.study.initial,
+        seed: request.seed,
+        tolerance,
+    };
+    print_margins(controllers, &sides, &setting, request.format)
+}
+
+/// Find the margins with a progress bar (one tick per search) and print them.
+fn print_margins(
+    controllers: &[naive_control::engine::AnyController],
+    sides: &[MarginSide],
+    setting: &MarginSetting<'_, PlantModel>,
+    format: Option<MarginsFormat>,
+) -> Result<()> {
+    let bar = progress_of(controllers.len() * sides.len(), "margins", "searches");
+    let result = MarginsResult::find(controllers, sides, setting, &|| bar.inc(1));
+    bar.finish_and_clear();
+    let format = format.unwrap_or(if stdout_is_terminal() {
+        MarginsFormat::Table
+    } else {
+        MarginsFormat::Json
+    });
+    match format {
+        MarginsFormat::Table => print(&render::margins_table(&result)),
+        MarginsFormat::Json => print(&(serde_json::to_string_pretty(&result)? + "\n")),
+        MarginsFormat::Markdown => print(&result.to_markdown()),
+    }
 }
 
 fn print_study(study: &Study, what: &str, format: Option<StudyFormat>) -> Result<()> {

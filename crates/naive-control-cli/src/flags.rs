@@ -13,6 +13,8 @@ const FLAGS: &[(&str, &str)] = &[
     ("controllers", "--controllers"),
     ("override", "--set item"),
     ("params", "--params"),
+    ("tests", "--tests"),
+    ("tol", "--tol"),
     ("budget", "--budget"),
     ("tune_budget", "--tune-budget"),
     ("dt", "--dt"),

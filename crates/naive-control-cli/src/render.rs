@@ -602,3 +602,28 @@ pub fn tune_table(result: &TuneResult, start: &str, reproduce: &str) -> String {
     let _ = writeln!(out, "reproduce: {reproduce}");
     out
 }
+
+/// `margins` as a table: one row per controller, one column per margin (the NAST at 90 % of
+/// each is in the JSON and the Markdown).
+pub fn margins_table(result: &naive_control::robustness::MarginsResult) -> String {
+    use naive_control::report::margins::{margin_text, side_heading};
+    let Some(first) = result.controllers.first() else {
+        return String::new();
+    };
+    let mut header = vec!["controller".to_string()];
+    header.extend(first.margins.iter().map(side_heading));
+    let header: Vec<&str> = header.iter().map(String::as_str).collect();
+    let right: Vec<usize> = (1..header.len()).collect();
+    let mut out = table(&header, &right);
+    for c in &result.controllers {
+        let mut row = vec![c.id.to_string()];
+        row.extend(c.margins.iter().map(margin_text));
+        out.add_row(row);
+    }
+    let mut text = lines(&out);
+    text.push_str(
+        "≥ / ≤: settles up to the farthest value searched; —: the start does not settle; †: not \
+         one interval (--format markdown lists the pieces and the NAST at 90 % of each margin)\n",
+    );
+    text
+}

@@ -813,3 +813,82 @@ fn run_draws_the_figures_and_tune_tunes_a_law_of_the_file() {
         (&["run", file, "--max-steps", "10"], "simulation.dt"),
     ]);
 }
+
+#[test]
+fn margins_are_bracketed_and_printed_as_json_and_markdown() {
+    let quick = ["--dt", "0.01", "--horizon", "60"];
+    let mut args = vec![
+        "margins",
+        "--controllers",
+        "pd",
+        "--tests",
+        "delay,rate-limit",
+    ];
+    args.extend(quick);
+    args.extend(["--format", "json"]);
+    let doc = stdout_json(&naive_control(&args));
+    assert_eq!(doc["dt"], 0.01);
+    let margins = doc["controllers"][0]["margins"].as_array().unwrap();
+    let labels: Vec<&str> = margins
+        .iter()
+        .map(|m| m["side"]["label"].as_str().unwrap())
+        .collect();
+    assert_eq!(labels, ["τ*", "R*"]);
+    for m in margins {
+        assert_eq!(m["bound"], "found", "{m}");
+        let (margin, failure) = (
+            m["margin"].as_f64().unwrap(),
+            m["first_failure"].as_f64().unwrap(),
+        );
+        assert!(margin > 0.0 && failure > 0.0 && margin != failure, "{m}");
+        assert!(m["witness"].as_array().is_some_and(|w| w.len() == 2), "{m}");
+        assert!(m["at_90"]["nast"].as_f64().is_some(), "{m}");
+    }
+    // the delay margin is a sweep's boundary: all settle at it, not all at the first failure
+    let sweep = |tau: f64| {
+        let value = tau.to_string();
+        let mut args = vec!["sweep", "delay", "--controllers", "pd", "--values", &value];
+        args.extend(quick);
+        args.extend(["--format", "json"]);
+        stdout_json(&naive_control(&args))["controllers"][0]["points"][0]["settled"]
+            .as_u64()
+            .unwrap()
+    };
+    assert_eq!(sweep(margins[0]["margin"].as_f64().unwrap()), 20);
+    assert!(sweep(margins[0]["first_failure"].as_f64().unwrap()) < 20);
+    let mut args = vec!["margins", "--controllers", "pd", "--tests", "backlash"];
+    args.extend(quick);
+    args.extend(["--format", "markdown"]);
+    let output = naive_control(&args);
+    assert!(output.status.success());
+    let text = String::from_utf8(output.stdout).unwrap();
+    assert!(
+        text.starts_with("# Margins") && text.contains("| `pd` |"),
+        "{text}"
+    );
+}
+
+#[test]
+fn margins_bad_input_exits_2_naming_it() {
+    let file = tempfile::NamedTempFile::new().unwrap();
+    std::fs::write(
+        file.path(),
+        "[[controller]]\nid = \"pd\"\n[condition]\ndelay = 0.1\n",
+    )
+    .unwrap();
+    let path = file.path().to_str().unwrap().to_string();
+    let cases: &[(&[&str], &str)] = &[
+        (&["margins", "--tests", "relay"], "--tests"),
+        (&["margins", "--tests", "command-step"], "--tests"),
+        (&["margins", "--tests", "mass,mass"], "--tests"),
+        (&["margins", "--tests", "wobble"], "wobble"),
+        (&["margins", "--tol", "0"], "--tol"),
+        (&["margins", "--tol", "nan"], "--tol"),
+        (&["margins", "--m0", "0.2", "--tests", "mass"], "--m0"),
+        (&["margins", "--m0", "-1"], "--m0"),
+        (&["margins", "--controllers", "nope"], "nope"),
+        (&["margins", "--study", &path], "[condition]"),
+        (&["margins", "--study", &path, "--dt", "0.01"], "--dt"),
+    ];
+    assert_refused(cases);
+}

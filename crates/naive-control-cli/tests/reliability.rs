@@ -417,6 +417,8 @@ fn flag() -> impl Strategy<Value = &'static str> {
         "--svg",
         "--config",
         "--tune-budget",
+        "--tests",
+        "--tol",
     ])
 }
 
@@ -434,6 +436,8 @@ fn command_line() -> impl Strategy<Value = Vec<String>> {
         vec!["simulate", "--controller", "pd", "--q1", "1", "--q2", "0"],
         vec!["tune", "--controller", "pd"],
         vec!["tune", "--all"],
+        vec!["margins"],
+        vec!["margins", "--tests", "delay,mass"],
         vec!["reproduce", "--out", "/nonexistent/report"],
     ]);
     let flags = prop::collection::vec((flag(), flag_value(), any::<bool>()), 0..5);

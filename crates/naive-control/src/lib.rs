@@ -23,6 +23,7 @@
 //! - [`metrics`]: settling time, energy, chattering;
 //! - [`experiment`]: the initial conditions and the nominal study, run in parallel;
 //! - [`tuning`]: the tuner, the same search and budget for every controller;
+//! - [`robustness`]: margins of the settling region, beyond the paper's grids;
 //! - [`report`]: Table 1, phase portraits, the `reproduce` report.
 //!
 //! A law of one's own is any [`control::Controller`]; see [`engine`] for one defined and run
@@ -55,6 +56,7 @@ pub mod params;
 pub mod plant;
 pub mod rating;
 pub mod report;
+pub mod robustness;
 pub mod sensor;
 pub mod setup;
 pub mod sim;

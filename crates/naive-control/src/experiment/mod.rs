@@ -5,12 +5,14 @@ mod initial;
 mod kind;
 pub mod mirror;
 mod results;
+mod screen;
 pub mod suite;
 mod work;
 
 pub use initial::{circle, initial_conditions, INITIAL_COUNT, INITIAL_RADIUS};
 pub use kind::StudyKind;
 pub use results::{ControllerResult, PointResult, RunOutcome, RunRecord, StudyResult};
+pub use screen::{screen, Screening};
 pub use work::{
     approximately, check_run, gib, run_steps, single_run, Work, WorkLimits, DEFAULT_MAX_BYTES,
     DEFAULT_MAX_STEPS,

@@ -461,6 +461,23 @@ impl TestId {
         Ok(condition)
     }
 
+    /// [`TestId::condition_on`], checked against `config` as a study checks each of its
+    /// conditions: the environment's values, and a plant whose fastest mode the step resolves.
+    pub fn checked_condition_on<S: PlantSet>(
+        self,
+        base: &S,
+        value: Option<f64>,
+        m0: Option<f64>,
+        seed: u64,
+        signals: &SignalOptions,
+        config: &SimConfig,
+    ) -> Result<Condition<S>, ConfigError> {
+        let condition = self.condition_on(base, value, m0, seed, signals)?;
+        condition.env.validate(config)?;
+        self.check_resolved(&condition, config)?;
+        Ok(condition)
+    }
+
     /// The study of this test for `controllers`: `values` replaces the default grid, `m0` the
     /// appendage masses; every condition is validated against `config` before anything runs.
     pub fn study(
@@ -558,29 +575,22 @@ impl TestId {
                 reason: "no appendage mass given".into(),
             });
         }
+        let condition = |value: Option<f64>, m0: Option<f64>| {
+            self.checked_condition_on(&base, value, m0, seed, signals, &config)
+        };
         let mut conditions = Vec::new();
         if !self.has_grid() {
-            conditions.push(self.condition_on(&base, None, None, seed, signals)?);
+            conditions.push(condition(None, None)?);
         } else if is_appendage {
             for &mass in &masses {
                 for &k in &grid {
-                    conditions.push(self.condition_on(
-                        &base,
-                        Some(k),
-                        Some(mass),
-                        seed,
-                        signals,
-                    )?);
+                    conditions.push(condition(Some(k), Some(mass))?);
                 }
             }
         } else {
             for &v in &grid {
-                conditions.push(self.condition_on(&base, Some(v), None, seed, signals)?);
+                conditions.push(condition(Some(v), None)?);
             }
-        }
-        for c in &conditions {
-            c.env.validate(&config)?;
-            self.check_resolved(c, &config)?;
         }
         Ok(Study {
             test: StudyKind::Test(self),

@@ -118,8 +118,16 @@ fn round3(x: f64) -> f64 {
     if x == 0.0 || !x.is_finite() {
         return x;
     }
-    let scale = 10f64.powi(x.abs().log10().floor() as i32 - 2);
-    (x / scale).round() * scale
+    // Dividing by an exact power of ten, not multiplying by an inexact one (0.01), keeps
+    // 3.05 from coming out as 3.0500000000000003.
+    let digits = 2 - x.abs().log10().floor() as i32;
+    if digits >= 0 {
+        let scale = 10f64.powi(digits);
+        (x * scale).round() / scale
+    } else {
+        let scale = 10f64.powi(-digits);
+        (x / scale).round() * scale
+    }
 }
 
 /// Bytes in the largest binary unit that keeps the figure at least 1, to three significant

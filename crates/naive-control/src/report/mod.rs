@@ -13,6 +13,7 @@ mod font;
 mod frame;
 pub mod heat_map;
 pub mod html;
+pub mod margins;
 pub mod measured;
 pub mod nominal;
 pub mod output;
@@ -91,6 +92,7 @@ pub fn sections() -> Vec<Box<dyn Section>> {
     vec![
         Box::new(NominalSection),
         Box::new(StabilizationSection),
+        Box::new(margins::MarginsSection),
         Box::new(table3::ResponseSection),
         Box::new(tuning::TuningSection),
     ]
@@ -294,6 +296,8 @@ mod tests {
         let (counted, made) = counted_and_made(&NominalSection, &options);
         assert_eq!((counted, made), (3 * 13 * 20, 3 * 13 * 20));
         let (counted, made) = counted_and_made(&StabilizationSection, &options);
+        assert_eq!(made, counted);
+        let (counted, made) = counted_and_made(&margins::MarginsSection, &options);
         assert_eq!(made, counted);
         let (counted, made) = counted_and_made(&table3::ResponseSection, &options);
         assert_eq!(made, counted);

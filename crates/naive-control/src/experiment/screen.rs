@@ -1,0 +1,147 @@
+//! Whether every initial condition settles under one condition, answered with as little
+//! simulation as the answer needs: the run most likely to fail goes first, alone, and the
+//! rest follow in lane groups until one of them fails. The margin and worst-case searches ask
+//! this question hundreds of times per controller, and most of the answers near a boundary
+//! are "no", decided by one run.
+//!
+//! Each run keeps the noise stream it has in a study (`first_run + i` for initial condition
+//! `i`), so a screened run is bit for bit the run of the study with the same condition.
+
+use super::{plan_runs, simulate_batch, Condition, LANES};
+use crate::engine::AnyController;
+use crate::plant::PlantSet;
+use crate::sim::SimConfig;
+
+/// What screening one condition found.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Screening {
+    /// the first initial condition found not to settle (`None`: every one settled)
+    pub failure: Option<usize>,
+    /// the runs simulated (mirror images not counted)
+    pub simulated: usize,
+    /// NAST, the largest AST, when every initial condition settled (a mirror image settles
+    /// when its run does)
+    pub nast: Option<f64>,
+}
+
+impl Screening {
+    /// Whether every initial condition settled.
+    pub fn all_settled(&self) -> bool {
+        self.failure.is_none()
+    }
+}
+
+/// Screen `initial` for `controller` under `condition`: stop at the first run that does not
+/// settle. `suspect` (an index into `initial`, typically the run that failed at a nearby
+/// condition) is simulated first, alone.
+pub fn screen<S: PlantSet>(
+    condition: &Condition<S>,
+    controller: &AnyController<S>,
+    config: &SimConfig,
+    initial: &[[f64; 2]],
+    first_run: u64,
+    suspect: Option<usize>,
+) -> Screening {
+    let (plan, simulated) = plan_runs(condition, controller, initial, true);
+    // A mirrored run settles exactly when its image does.
+    let suspect = suspect
+        .filter(|&i| i < initial.len())
+        .map(|i| plan[i].unwrap_or(i));
+    let mut groups: Vec<Vec<usize>> = suspect.map(|s| vec![s]).into_iter().collect();
+    // Lane groups of consecutive indices, so that each run keeps its noise stream.
+    let mut group: Vec<usize> = Vec::new();
+    for &i in simulated.iter().filter(|&&i| Some(i) != suspect) {
+        if group.len() == LANES || group.last().is_some_and(|&last| last + 1 != i) {
+            groups.push(std::mem::take(&mut group));
+        }
+        group.push(i);
+    }
+    if !group.is_empty() {
+        groups.push(group);
+    }
+    let mut count = 0;
+    let mut nast: f64 = 0.0;
+    for group in groups {
+        let starts: Vec<[f64; 2]> = group.iter().map(|&i| initial[i]).collect();
+        let runs = simulate_batch(
+            condition,
+            controller,
+            config,
+            &starts,
+            first_run + group[0] as u64,
+        );
+        count += runs.len();
+        for (k, run) in runs.iter().enumerate() {
+            match run.ast() {
+                Some(ast) => nast = nast.max(ast),
+                None => {
+                    return Screening {
+                        failure: Some(group[k]),
+                        simulated: count,
+                        nast: None,
+                    }
+                }
+            }
+        }
+    }
+    Screening {
+        failure: None,
+        simulated: count,
+        nast: Some(nast),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::control::ControllerId;
+    use crate::experiment::initial_conditions;
+    use crate::experiment::suite::TestId;
+    use crate::experiment::{run_condition_batch, Condition};
+
+    fn verdict_of_the_study(
+        condition: &Condition,
+        law: &AnyController,
+        config: &SimConfig,
+    ) -> bool {
+        run_condition_batch(condition, law, config, &initial_conditions(), 0)
+            .iter()
+            .all(|r| r.ast().is_some())
+    }
+
+    /// The screen's verdict is the full batch's, whatever run goes first, under conditions
+    /// that settle, that fail, and that draw noise (where each run's stream matters).
+    #[test]
+    fn the_verdict_is_the_full_batch_verdict() {
+        let config = SimConfig::new(0.01, 60.0).unwrap();
+        let pd = ControllerId::Pd.build_nominal().unwrap();
+        let cases = [
+            (TestId::Mass, 1.5),
+            (TestId::Delay, 0.3),
+            (TestId::Delay, 1.5),
+            (TestId::Noise, 0.05),
+        ];
+        for (test, value) in cases {
+            let condition = test.condition(Some(value), None, 3).unwrap();
+            let expected = verdict_of_the_study(&condition, &pd, &config);
+            for suspect in [None, Some(0), Some(13), Some(19)] {
+                let found = screen(&condition, &pd, &config, &initial_conditions(), 0, suspect);
+                assert_eq!(found.all_settled(), expected, "{test} {value} {suspect:?}");
+                assert_eq!(found.nast.is_some(), expected);
+                if let Some(i) = found.failure {
+                    let alone = crate::experiment::run_condition_one(
+                        &condition,
+                        &pd,
+                        &config,
+                        initial_conditions()[i],
+                        i as u64,
+                    );
+                    assert!(
+                        alone.ast().is_none(),
+                        "{test} {value}: run {i} settles alone"
+                    );
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,901 @@
+//! Stability margins of the saturated loops (conventions §8.1): for each one-parameter
+//! stabilization test, how far the parameter can move from its nominal value before some
+//! initial condition stops settling.
+//!
+//! Each margin is one [`MarginSide`] — a test, a direction and a search coordinate `s ≥ 0`
+//! that is `0` at the nominal plant — searched on its own:
+//!
+//! 1. the *anchor* (the nominal condition, or the first probe where the nominal is not a
+//!    condition of the test: the appendage's infinite stiffness) must settle;
+//! 2. *bracketing*: probes double `s` from the first probe until one fails or the farthest
+//!    value is reached;
+//! 3. *bisection* between the last probe that settled and the first that failed, until the
+//!    two are within the tolerance in the parameter's own units;
+//! 4. a *coarse grid* inside the bracket and beyond it checks that the settling region is an
+//!    interval; where it is not, every boundary the grid found is bisected too, and every
+//!    piece is reported.
+//!
+//! Every probe [`screen`]s the initial conditions (the run that failed last goes first), so a
+//! failing probe usually costs one run. Searches run in parallel, one per controller and side,
+//! each sequential, so the results are the same bits at any thread count.
+
+use crate::engine::AnyController;
+use crate::error::ConfigError;
+use crate::experiment::suite::{SignalOptions, TestId};
+use crate::experiment::{screen, Condition, Work, LANES};
+use crate::plant::PlantSet;
+use crate::sim::SimConfig;
+use rayon::prelude::*;
+use serde::Serialize;
+
+/// How a side's search coordinate `s ≥ 0` maps to the parameter (`s = 0` is the nominal).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Coordinate {
+    /// the parameter is `±s` (nominal 0: delay, noise, backlash, dead zone, poles)
+    Linear,
+    /// the parameter is `exp(±s)` (nominal 1: the mass)
+    Log,
+    /// the parameter is `1/s` (nominal infinite: the rate limit, the appendage's stiffness)
+    Inverse,
+}
+
+/// Which way a side moves the parameter from its nominal value.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Direction {
+    /// towards smaller values
+    Down,
+    /// towards larger values
+    Up,
+}
+
+/// One margin to find: a test, a direction, and where to look.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct MarginSide {
+    /// the test
+    #[serde(serialize_with = "serialize_test")]
+    pub test: TestId,
+    /// the margin's short name in tables (`m_lo`, `τ*`, …)
+    pub label: &'static str,
+    /// which way the parameter moves
+    pub direction: Direction,
+    /// how the search coordinate maps to the parameter
+    pub coordinate: Coordinate,
+    /// the first value probed
+    pub first: f64,
+    /// the farthest value probed
+    pub farthest: f64,
+    /// the appendage's mass `m0` (the appendage only)
+    pub m0: Option<f64>,
+}
+
+fn serialize_test<Se: serde::Serializer>(test: &TestId, s: Se) -> Result<Se::Ok, Se::Error> {
+    s.serialize_str(test.as_str())
+}
+
+impl MarginSide {
+    /// The parameter at search coordinate `s`.
+    pub fn value_at(&self, s: f64) -> f64 {
+        let sign = match self.direction {
+            Direction::Down => -1.0,
+            Direction::Up => 1.0,
+        };
+        match self.coordinate {
+            Coordinate::Linear => sign * s,
+            Coordinate::Log => (sign * s).exp(),
+            Coordinate::Inverse => 1.0 / s,
+        }
+    }
+
+    /// The search coordinate of parameter value `value`.
+    pub fn coordinate_of(&self, value: f64) -> f64 {
+        match self.coordinate {
+            Coordinate::Linear => value.abs(),
+            Coordinate::Log => value.ln().abs(),
+            Coordinate::Inverse => 1.0 / value,
+        }
+    }
+
+    /// The nominal value of the parameter (`s = 0`; infinite for the inverse coordinates).
+    pub fn nominal(&self) -> f64 {
+        self.value_at(0.0)
+    }
+
+    /// Whether `s = 0` is a condition of the test (the nominal plant and environment); the
+    /// appendage's infinite stiffness is not one, so its search starts at the first probe.
+    pub fn nominal_is_a_condition(&self) -> bool {
+        self.test != TestId::Appendage
+    }
+}
+
+/// The margins the paper's stabilization tests have, for appendage masses `m0` and horizon
+/// `horizon` (the farthest delay probed is a quarter of it, at most 10 s).
+pub fn margin_sides(m0: &[f64], horizon: f64) -> Vec<MarginSide> {
+    use Coordinate::{Inverse, Linear, Log};
+    use Direction::{Down, Up};
+    let side = |test, label, direction, coordinate, first, farthest| MarginSide {
+        test,
+        label,
+        direction,
+        coordinate,
+        first,
+        farthest,
+        m0: None,
+    };
+    let mut sides = vec![
+        side(TestId::Mass, "m_lo", Down, Log, 0.8, 1e-3),
+        side(TestId::Mass, "m_hi", Up, Log, 1.25, 1e3),
+        side(TestId::PoleImag, "ωn*", Up, Linear, 0.25, 50.0),
+        side(TestId::PoleReal, "a_lo", Down, Linear, -0.05, -10.0),
+        side(TestId::PoleReal, "a_hi", Up, Linear, 0.05, 10.0),
+        side(
+            TestId::Delay,
+            "τ*",
+            Up,
+            Linear,
+            0.02,
+            (horizon / 4.0).min(10.0),
+        ),
+    ];
+    for &mass in m0 {
+        sides.push(MarginSide {
+            m0: Some(mass),
+            ..side(TestId::Appendage, "k*", Down, Inverse, 100.0, 1e-3)
+        });
+    }
+    sides.extend([
+        side(TestId::Noise, "σ*", Up, Linear, 1e-3, 10.0),
+        side(TestId::RateLimit, "R*", Down, Inverse, 100.0, 1e-3),
+        side(TestId::Backlash, "b*", Up, Linear, 0.01, 10.0),
+        side(TestId::DeadZone, "d*", Up, Linear, 0.01, 1.0),
+    ]);
+    sides
+}
+
+/// The margins of `tests` (each a stabilization test with a parameter), in the order given,
+/// for appendage masses `m0` (checked here, before anything runs) and horizon `horizon`.
+pub fn sides_of(
+    tests: &[TestId],
+    m0: &[f64],
+    horizon: f64,
+) -> Result<Vec<MarginSide>, ConfigError> {
+    for (k, test) in tests.iter().enumerate() {
+        let reason = if !TestId::ALL.contains(test) {
+            Some("it is not a stabilization test: its runs follow a signal, not a margin")
+        } else if !test.has_grid() {
+            Some("it has no parameter to move")
+        } else if tests[..k].contains(test) {
+            Some("it is listed twice")
+        } else {
+            None
+        };
+        if let Some(reason) = reason {
+            return Err(ConfigError::Malformed {
+                what: "tests",
+                text: test.as_str().to_string(),
+                reason: format!("no margin for this test: {reason}"),
+            });
+        }
+    }
+    if m0.is_empty() {
+        return Err(ConfigError::Malformed {
+            what: "m0",
+            text: String::new(),
+            reason: "no appendage mass given".into(),
+        });
+    }
+    for &mass in m0 {
+        if !(mass.is_finite() && mass > 0.0) {
+            return Err(ConfigError::OutOfRange {
+                name: "m0".into(),
+                value: mass,
+                allowed: "(0, inf): the appendage's mass".into(),
+            });
+        }
+    }
+    Ok(margin_sides(m0, horizon)
+        .into_iter()
+        .filter(|side| tests.contains(&side.test))
+        .collect())
+}
+
+/// The tolerance of the bisection: stop when the bracket is within `relative` of the value
+/// or `absolute`, whichever is larger (default 1 % or 1e-3, the absolute part never more than
+/// a tenth of the first probe's distance from the nominal, so small margins such as the
+/// noise's are still resolved).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Tolerance {
+    /// relative to the value
+    pub relative: f64,
+    /// in the parameter's units
+    pub absolute: f64,
+}
+
+impl Default for Tolerance {
+    fn default() -> Self {
+        Tolerance {
+            relative: 0.01,
+            absolute: 1e-3,
+        }
+    }
+}
+
+impl Tolerance {
+    /// A tolerance of `relative` (of the value), refused outside `(0, 0.5]`.
+    pub fn relative(relative: f64) -> Result<Self, ConfigError> {
+        if !(relative > 0.0 && relative <= 0.5) {
+            return Err(ConfigError::OutOfRange {
+                name: "tol".into(),
+                value: relative,
+                allowed: "(0, 0.5]: a fraction of the margin".into(),
+            });
+        }
+        Ok(Tolerance {
+            relative,
+            ..Tolerance::default()
+        })
+    }
+}
+
+/// The most probes one side may take; the estimate of the work counts every one.
+pub const MAX_PROBES: usize = 72;
+
+/// Points of each coarse grid (inside the bracket, and beyond it).
+const GRID_POINTS: usize = 4;
+
+/// How a side's search ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Bound {
+    /// a probe failed: the margin lies between the last value that settled and it
+    Found,
+    /// every probe settled, up to the farthest value
+    BeyondSearch,
+    /// the search reached a value the step cannot simulate (see `note`)
+    Refused,
+    /// the anchor itself does not settle: there is no margin to speak of
+    FailsAtStart,
+}
+
+/// A value of the parameter and the NAST there.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ValueNast {
+    /// the parameter's value
+    pub value: f64,
+    /// NAST there, s (null unless every initial condition settles)
+    pub nast: Option<f64>,
+}
+
+/// One margin of one controller.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Margin {
+    /// the side searched
+    pub side: MarginSide,
+    /// the parameter's name
+    pub parameter: &'static str,
+    /// how the search ended
+    pub bound: Bound,
+    /// the margin: the farthest value from the nominal, in the anchor's piece, at which every
+    /// initial condition settled (null when the anchor fails)
+    pub margin: Option<f64>,
+    /// the nearest value beyond the margin at which some initial condition did not settle
+    pub first_failure: Option<f64>,
+    /// the initial condition that failed there, `[q1(0), q2(0)]`
+    pub witness: Option<[f64; 2]>,
+    /// the values searched: the anchor and the farthest value reached
+    pub searched: [f64; 2],
+    /// every piece of the searched range where all initial conditions settle, as
+    /// `[lower, upper]` in the parameter's units, in order of distance from the nominal
+    pub pieces: Vec<[f64; 2]>,
+    /// whether the settling region found is one interval
+    pub interval: bool,
+    /// the point 90 % of the way from the nominal to the margin, in the search coordinate,
+    /// and the NAST there (null when there is no bounded margin)
+    pub at_90: Option<ValueNast>,
+    /// conditions simulated
+    pub probes: usize,
+    /// why the search stopped early, if it did
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub note: Option<String>,
+}
+
+/// A margin search's fixed inputs: the controller, the plant set's base plant, the run
+/// settings and the initial conditions.
+pub struct MarginSetting<'a, S: PlantSet> {
+    /// the base plant the tests perturb
+    pub base: &'a S,
+    /// the run settings
+    pub config: &'a SimConfig,
+    /// the initial conditions
+    pub initial: &'a [[f64; 2]],
+    /// the noise seed (the noise test)
+    pub seed: u64,
+    /// the bisection's tolerance
+    pub tolerance: Tolerance,
+}
+
+/// The margins of every controller on every side, in the order given: `result[c][k]` is
+/// controller `c` on side `k`. `on_done` is called as each search ends (a progress bar).
+pub fn find_margins<S: PlantSet>(
+    controllers: &[AnyController<S>],
+    sides: &[MarginSide],
+    setting: &MarginSetting<'_, S>,
+    on_done: &(dyn Fn() + Sync),
+) -> Vec<Vec<Margin>> {
+    let tasks: Vec<(usize, usize)> = (0..controllers.len())
+        .flat_map(|c| (0..sides.len()).map(move |k| (c, k)))
+        .collect();
+    let found: Vec<Margin> = tasks
+        .par_iter()
+        .map(|&(c, k)| {
+            let margin = find_margin(&controllers[c], &sides[k], setting);
+            on_done();
+            margin
+        })
+        .collect();
+    let mut found = found.into_iter();
+    controllers
+        .iter()
+        .map(|_| found.by_ref().take(sides.len()).collect())
+        .collect()
+}
+
+/// An upper bound on the work of [`find_margins`]: every side's [`MAX_PROBES`] probes, each
+/// simulating every initial condition to the horizon.
+pub fn margins_work<S: PlantSet>(
+    controllers: &[AnyController<S>],
+    sides: &[MarginSide],
+    config: &SimConfig,
+    initial: &[[f64; 2]],
+) -> Result<Work, ConfigError> {
+    let mut steps = 0.0;
+    for controller in controllers {
+        let per_run = crate::experiment::check_run(controller, config)?;
+        steps += per_run * (initial.len() * sides.len() * MAX_PROBES) as f64;
+    }
+    let longest_delay = sides
+        .iter()
+        .filter(|s| s.test == TestId::Delay)
+        .map(|s| s.farthest)
+        .fold(0.0, f64::max);
+    let line =
+        crate::sensor::DelayLine::capacity_for(longest_delay, config.dt, config.horizon, None)
+            * crate::sensor::POINT_BYTES;
+    let in_flight = (rayon::current_num_threads() * LANES) as f64;
+    Ok(Work {
+        steps,
+        peak_bytes: line as f64 * in_flight,
+    })
+}
+
+/// What one probe found.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Verdict {
+    /// every initial condition settled
+    Settles,
+    /// this initial condition did not
+    Fails(usize),
+}
+
+/// One side's search state: the probes made so far.
+struct Search<'a, S: PlantSet> {
+    controller: &'a AnyController<S>,
+    side: &'a MarginSide,
+    setting: &'a MarginSetting<'a, S>,
+    /// `(s, verdict)` of every probe
+    probes: Vec<(f64, Verdict)>,
+    /// the initial condition that failed last: screened first at the next probe
+    suspect: Option<usize>,
+    /// `(s, NAST)` of every probe at which all settled
+    nasts: Vec<(f64, f64)>,
+}
+
+impl<'a, S: PlantSet> Search<'a, S> {
+    fn condition(&self, s: f64) -> Result<Condition<S>, ConfigError> {
+        let setting = self.setting;
+        if s == 0.0 {
+            let mut nominal = Condition::on(setting.base.clone());
+            nominal.env.seed = setting.seed;
+            return Ok(nominal);
+        }
+        self.side.test.checked_condition_on(
+            setting.base,
+            Some(self.side.value_at(s)),
+            self.side.m0,
+            setting.seed,
+            &SignalOptions::default(),
+            setting.config,
+        )
+    }
+
+    /// Probe coordinate `s`; `Err` for a value the step cannot simulate.
+    fn probe(&mut self, s: f64) -> Result<Verdict, ConfigError> {
+        let condition = self.condition(s)?;
+        let setting = self.setting;
+        let found = screen(
+            &condition,
+            self.controller,
+            setting.config,
+            setting.initial,
+            0,
+            self.suspect,
+        );
+        if let Some(nast) = found.nast {
+            self.nasts.push((s, nast));
+        }
+        let verdict = match found.failure {
+            None => Verdict::Settles,
+            Some(i) => {
+                self.suspect = Some(i);
+                Verdict::Fails(i)
+            }
+        };
+        self.probes.push((s, verdict));
+        Ok(verdict)
+    }
+
+    fn budget_left(&self) -> bool {
+        self.probes.len() < MAX_PROBES
+    }
+
+    /// Whether `good` and `bad` are within the tolerance, in the parameter's units.
+    fn close(&self, good: f64, bad: f64) -> bool {
+        let (g, b) = (self.side.value_at(good), self.side.value_at(bad));
+        if !g.is_finite() {
+            // Towards an infinite nominal (no rate limit, a rigid appendage) the tolerance has
+            // no scale: a failure a thousand times beyond the first probe is as far as we look.
+            return b.abs() >= 1e3 * self.side.first.abs();
+        }
+        let tolerance = self.setting.tolerance;
+        let first = (self.side.first - self.side.nominal()).abs();
+        let absolute = if first.is_finite() {
+            tolerance.absolute.min(first / 10.0)
+        } else {
+            tolerance.absolute
+        };
+        (g - b).abs() <= (tolerance.relative * g.abs()).max(absolute)
+    }
+
+    /// Bisect between `good` (settles) and `bad` (fails) to the tolerance; returns the final
+    /// pair, or the reason a midpoint could not be simulated.
+    fn bisect(&mut self, mut good: f64, mut bad: f64) -> ((f64, f64), Option<String>) {
+        while !self.close(good, bad) && self.budget_left() {
+            let mid = 0.5 * (good + bad);
+            match self.probe(mid) {
+                Ok(Verdict::Settles) => good = mid,
+                Ok(Verdict::Fails(_)) => bad = mid,
+                Err(e) => return ((good, bad), Some(e.to_string())),
+            }
+        }
+        ((good, bad), None)
+    }
+
+    fn verdict_at(&self, s: f64) -> Option<Verdict> {
+        self.probes.iter().find(|(p, _)| *p == s).map(|(_, v)| *v)
+    }
+}
+
+/// The margin of `controller` on `side`.
+pub fn find_margin<S: PlantSet>(
+    controller: &AnyController<S>,
+    side: &MarginSide,
+    setting: &MarginSetting<'_, S>,
+) -> Margin {
+    let mut search = Search {
+        controller,
+        side,
+        setting,
+        probes: Vec::new(),
+        suspect: None,
+        nasts: Vec::new(),
+    };
+    let first = side.coordinate_of(side.first);
+    let farthest = side.coordinate_of(side.farthest);
+    let anchor = if side.nominal_is_a_condition() {
+        0.0
+    } else {
+        first
+    };
+    let parameter = side.test.parameter().unwrap_or("value");
+    let margin = |bound, margin, note| Margin {
+        side: *side,
+        parameter,
+        bound,
+        margin,
+        first_failure: None,
+        witness: None,
+        searched: [side.value_at(anchor), side.value_at(anchor)],
+        pieces: Vec::new(),
+        interval: true,
+        at_90: None,
+        probes: 0,
+        note,
+    };
+    match search.probe(anchor) {
+        Ok(Verdict::Settles) => {}
+        Ok(Verdict::Fails(_)) => {
+            let mut result = margin(Bound::FailsAtStart, None, None);
+            result.witness = search.suspect.map(|i| setting.initial[i]);
+            result.probes = search.probes.len();
+            return result;
+        }
+        Err(e) => return margin(Bound::Refused, None, Some(e.to_string())),
+    }
+    // Bracketing: double s until a probe fails or the farthest value settles.
+    let mut good = anchor;
+    let mut bad = None;
+    let mut note = None;
+    let mut s = if anchor == first { 2.0 * first } else { first };
+    while search.budget_left() {
+        let at = s.min(farthest);
+        match search.probe(at) {
+            Ok(Verdict::Settles) => good = at,
+            Ok(Verdict::Fails(_)) => {
+                bad = Some(at);
+                break;
+            }
+            Err(e) => {
+                note = Some(e.to_string());
+                break;
+            }
+        }
+        if at >= farthest {
+            break;
+        }
+        s *= 2.0;
+    }
+    let mut reached = search.probes.iter().map(|p| p.0).fold(anchor, f64::max);
+    if let (Some(b), None) = (bad, &note) {
+        let ((g, b), stopped) = search.bisect(good, b);
+        good = g;
+        bad = Some(b);
+        note = stopped;
+    }
+    // The point 90 % of the way to the margin, whose NAST the tables show, is probed first,
+    // so that the grid does not look there again.
+    let ninety = |edge: f64| anchor + 0.9 * (edge - anchor);
+    if bad.is_some() && note.is_none() {
+        let _ = search.probe(ninety(good));
+    }
+    // The coarse grids: inside the bracket (where the bracketing and bisection probes have
+    // not already looked: a grid point within half a spacing of a probe is skipped), and
+    // beyond it up to the farthest value.
+    let spacing = (good - anchor) / (GRID_POINTS + 1) as f64;
+    let mut grid: Vec<f64> = (1..=GRID_POINTS)
+        .map(|k| anchor + spacing * k as f64)
+        .filter(|&g| {
+            search
+                .probes
+                .iter()
+                .all(|&(p, _)| (p - g).abs() > 0.5 * spacing)
+        })
+        .collect();
+    if let (Some(b), None) = (bad, &note) {
+        let ratio = farthest / b;
+        grid.extend((1..=GRID_POINTS).map(|k| b * ratio.powf(k as f64 / GRID_POINTS as f64)));
+    }
+    for s in grid {
+        if !search.budget_left() {
+            break;
+        }
+        if search.verdict_at(s).is_none() {
+            match search.probe(s) {
+                Ok(_) => reached = reached.max(s),
+                Err(_) => break,
+            }
+        }
+    }
+    // Every change of verdict between neighbouring probes is a boundary: bisect the ones the
+    // main bracket has not. Then the point 90 % of the way to the margin must have been
+    // probed; if it fails, the margin moves in and the loop goes round again.
+    let mut boundaries: Vec<(f64, f64)> = Vec::new();
+    let (pieces, edge) = loop {
+        let mut sorted = search.probes.clone();
+        sorted.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let open = sorted.windows(2).find_map(|w| {
+            let ((s0, v0), (s1, v1)) = (w[0], w[1]);
+            let settles = |v: Verdict| v == Verdict::Settles;
+            if settles(v0) == settles(v1) || boundaries.contains(&(s0, s1)) {
+                return None;
+            }
+            let (g, b) = if settles(v0) { (s0, s1) } else { (s1, s0) };
+            (!search.close(g, b)).then_some((g, b))
+        });
+        if let Some((g, b)) = open.filter(|_| search.budget_left()) {
+            let ((g2, b2), _) = search.bisect(g, b);
+            boundaries.push((g2.min(b2), g2.max(b2)));
+            continue;
+        }
+        let pieces = pieces_of(&search.probes, anchor);
+        // The margin is the far end of the anchor's piece, whatever lies beyond it.
+        let edge = pieces.first().map_or(anchor, |p| p.1);
+        let s90 = ninety(edge);
+        let bounded = search
+            .probes
+            .iter()
+            .any(|(s, v)| *s > edge && *v != Verdict::Settles);
+        let unprobed = search.verdict_at(s90).is_none();
+        if bounded && unprobed && search.budget_left() && search.probe(s90).is_ok() {
+            continue;
+        }
+        break (pieces, edge);
+    };
+    let failure = search
+        .probes
+        .iter()
+        .filter(|(s, v)| *s > edge && *v != Verdict::Settles)
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+        .copied();
+    let bound = match (failure, &note) {
+        (Some(_), _) => Bound::Found,
+        (None, Some(_)) => Bound::Refused,
+        (None, None) => Bound::BeyondSearch,
+    };
+    let at_90 = failure.map(|_| {
+        let s90 = ninety(edge);
+        ValueNast {
+            value: side.value_at(s90),
+            nast: search.nasts.iter().find(|(s, _)| *s == s90).map(|p| p.1),
+        }
+    });
+    if note.is_none() && !search.budget_left() {
+        note = Some(format!("stopped at the limit of {MAX_PROBES} probes"));
+    }
+    Margin {
+        side: *side,
+        parameter,
+        bound,
+        margin: Some(side.value_at(edge)),
+        first_failure: failure.map(|(s, _)| side.value_at(s)),
+        witness: failure.and_then(|(_, v)| match v {
+            Verdict::Fails(i) => Some(setting.initial[i]),
+            Verdict::Settles => None,
+        }),
+        searched: [side.value_at(anchor), side.value_at(reached)],
+        interval: pieces.len() <= 1,
+        pieces: pieces
+            .iter()
+            .map(|&(a, b)| {
+                let (va, vb) = (side.value_at(a), side.value_at(b));
+                [va.min(vb), va.max(vb)]
+            })
+            .collect(),
+        at_90,
+        probes: search.probes.len(),
+        note,
+    }
+}
+
+/// The settling pieces among `probes`: runs of neighbouring probes that all settle, as
+/// `(from, to)` in the search coordinate, nearest the nominal first.
+fn pieces_of(probes: &[(f64, Verdict)], anchor: f64) -> Vec<(f64, f64)> {
+    let mut sorted = probes.to_vec();
+    sorted.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut pieces = Vec::new();
+    let mut start: Option<f64> = None;
+    let mut last = anchor;
+    for &(s, verdict) in &sorted {
+        match (verdict, start) {
+            (Verdict::Settles, None) => start = Some(s),
+            (Verdict::Fails(_), Some(from)) => {
+                pieces.push((from, last));
+                start = None;
+            }
+            _ => {}
+        }
+        last = s;
+    }
+    if let Some(from) = start {
+        pieces.push((from, last));
+    }
+    pieces
+}
+
+/// The margins of some controllers: the JSON of `naive-control margins` (conventions §8.1).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MarginsResult {
+    /// integration step, s
+    pub dt: f64,
+    /// horizon, s
+    pub horizon: f64,
+    /// settling-circle radius
+    pub settle_radius: f64,
+    /// the initial conditions each probe screens
+    pub initial_conditions: usize,
+    /// base seed of the noise test's streams (run `i` draws stream `i`, as in
+    /// `sweep noise --values σ --seed S`)
+    pub seed: u64,
+    /// the bisection's tolerance
+    pub tolerance: Tolerance,
+    /// library version
+    pub version: &'static str,
+    /// per controller, in the order asked
+    pub controllers: Vec<ControllerMargins>,
+}
+
+/// One controller's margins.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ControllerMargins {
+    /// controller id or name
+    pub id: &'static str,
+    /// the parameters it ran with
+    pub params: std::collections::BTreeMap<&'static str, f64>,
+    /// the gain of the ad hoc integrator wrapped around it, if any
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub integrator: Option<f64>,
+    /// one margin per side, in the order of the sides
+    pub margins: Vec<Margin>,
+}
+
+impl MarginsResult {
+    /// Find the margins of `controllers` on `sides` (see [`find_margins`]) and gather them.
+    pub fn find<S: PlantSet>(
+        controllers: &[AnyController<S>],
+        sides: &[MarginSide],
+        setting: &MarginSetting<'_, S>,
+        on_done: &(dyn Fn() + Sync),
+    ) -> Self {
+        let found = find_margins(controllers, sides, setting, on_done);
+        MarginsResult {
+            dt: setting.config.dt,
+            horizon: setting.config.horizon,
+            settle_radius: setting.config.settle_radius,
+            initial_conditions: setting.initial.len(),
+            seed: setting.seed,
+            tolerance: setting.tolerance,
+            version: crate::VERSION,
+            controllers: controllers
+                .iter()
+                .zip(found)
+                .map(|(c, margins)| ControllerMargins {
+                    id: c.name(),
+                    params: c.params().iter().collect(),
+                    integrator: c.integrator(),
+                    margins,
+                })
+                .collect(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn coordinates_map_back_and_forth() {
+        for side in margin_sides(&[0.2], 200.0) {
+            for value in [side.first, side.farthest] {
+                let s = side.coordinate_of(value);
+                assert!(s > 0.0, "{}", side.label);
+                let back = side.value_at(s);
+                assert!(
+                    (back - value).abs() <= 1e-12 * value.abs(),
+                    "{}",
+                    side.label
+                );
+            }
+            assert!(side.coordinate_of(side.farthest) > side.coordinate_of(side.first));
+        }
+        assert!(Tolerance::relative(0.0).is_err() && Tolerance::relative(0.6).is_err());
+        assert!(Tolerance::relative(f64::NAN).is_err());
+    }
+
+    use crate::control::ControllerId;
+    use crate::experiment::initial_conditions;
+    use crate::plant::PlantModel;
+
+    fn quick() -> SimConfig {
+        SimConfig::new(0.01, 60.0).unwrap()
+    }
+
+    /// Whether every initial condition settles at `value` of `side` (`None`: a value the
+    /// step cannot simulate, such as a delay below it).
+    fn settles(
+        law: &AnyController,
+        side: &MarginSide,
+        value: f64,
+        config: &SimConfig,
+    ) -> Option<bool> {
+        let base = PlantModel::default();
+        let signals = SignalOptions::default();
+        let condition = side
+            .test
+            .checked_condition_on(&base, Some(value), side.m0, 0, &signals, config)
+            .ok()?;
+        Some(screen(&condition, law, config, &initial_conditions(), 0, None).all_settled())
+    }
+
+    /// The bisected margin agrees with a fine grid walked out from the nominal: the last grid
+    /// value before the first failure is within a grid spacing and the tolerance of it.
+    #[test]
+    fn bisection_agrees_with_a_fine_grid() {
+        let config = quick();
+        let base = PlantModel::default();
+        let initial = initial_conditions();
+        let setting = MarginSetting {
+            base: &base,
+            config: &config,
+            initial: &initial,
+            seed: 0,
+            tolerance: Tolerance::default(),
+        };
+        let sides = margin_sides(&[0.2], config.horizon);
+        let side = |label: &str| *sides.iter().find(|s| s.label == label).unwrap();
+        for (id, labels) in [
+            (ControllerId::Pd, ["τ*", "m_hi", "R*"]),
+            (ControllerId::Homogeneous, ["τ*", "b*", "m_hi"]),
+        ] {
+            let law = id.build_nominal().unwrap();
+            for label in labels {
+                let side = side(label);
+                let found = find_margin(&law, &side, &setting);
+                assert_eq!(found.bound, Bound::Found, "{id} {label}");
+                assert!(found.interval, "{id} {label}: {:?}", found.pieces);
+                let margin = found.margin.unwrap();
+                let failure = found.first_failure.unwrap();
+                assert_eq!(settles(&law, &side, failure, &config), Some(false));
+                assert_eq!(settles(&law, &side, margin, &config), Some(true));
+                // 200 grid values from the nominal to twice the margin, in the side's coordinate
+                let s_margin = side.coordinate_of(margin);
+                let spacing = 2.0 * s_margin / 200.0;
+                let first_bad = (1..=200)
+                    .map(|k| k as f64 * spacing)
+                    .find(|&s| settles(&law, &side, side.value_at(s), &config) == Some(false))
+                    .unwrap_or_else(|| panic!("{id} {label}: the grid never fails"));
+                let last_good = first_bad - spacing;
+                assert!(
+                    (last_good - s_margin).abs()
+                        <= spacing + side.coordinate_of(failure) - s_margin,
+                    "{id} {label}: grid {} vs bisection {margin}",
+                    side.value_at(last_good)
+                );
+            }
+        }
+    }
+
+    /// The same margins on one thread and on several.
+    #[test]
+    fn margins_are_the_same_at_any_thread_count() {
+        let config = quick();
+        let base = PlantModel::default();
+        let initial = initial_conditions();
+        let setting = MarginSetting {
+            base: &base,
+            config: &config,
+            initial: &initial,
+            seed: 4,
+            tolerance: Tolerance::default(),
+        };
+        let laws = vec![ControllerId::Pd.build_nominal().unwrap()];
+        let sides: Vec<MarginSide> = margin_sides(&[0.5], config.horizon)
+            .into_iter()
+            .filter(|s| matches!(s.test, TestId::Noise | TestId::Appendage | TestId::Mass))
+            .collect();
+        let run = |threads: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| MarginsResult::find(&laws, &sides, &setting, &|| {}))
+        };
+        assert_eq!(run(1), run(3));
+    }
+
+    #[test]
+    fn tests_without_a_margin_are_refused() {
+        for (tests, m0) in [
+            (&[TestId::Relay][..], &[0.2][..]),
+            (&[TestId::DisturbanceStep], &[0.2]),
+            (&[TestId::Mass, TestId::Mass], &[0.2]),
+            (&[TestId::Appendage], &[]),
+            (&[TestId::Appendage], &[-1.0]),
+        ] {
+            assert!(sides_of(tests, m0, 200.0).is_err(), "{tests:?} {m0:?}");
+        }
+        let sides = sides_of(&[TestId::Appendage, TestId::Mass], &[0.2, 0.5], 200.0).unwrap();
+        let labels: Vec<&str> = sides.iter().map(|s| s.label).collect();
+        assert_eq!(labels, ["m_lo", "m_hi", "k*", "k*"]);
+    }
+}
