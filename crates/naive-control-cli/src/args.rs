@@ -169,6 +169,55 @@ pub enum Command {
         #[arg(long, value_enum)]
         format: Option<MarginsFormat>,
     },
+    /// Monte Carlo: several uncertainties at once, sampled by Latin hypercube; per controller
+    /// the probability that every initial condition settles (95 % Wilson interval), NAST
+    /// quantiles and the worst sample. Prints JSON lines: a header, one line per sample as it
+    /// finishes, and the summary.
+    #[command(
+        after_help = "Distributions: uniform:LO:HI, log-uniform:LO:HI, normal:MEAN:SD:LO:HI (truncated to [LO, HI]);\nkeys: those of a study file's [condition] (mass, delay, noise.sigma, appendage.k, rate_limit, …).\nA study file gives them in an [uncertain] table (see studies/README.md).\n\nExample:\n  naive-control montecarlo --samples 1000 --controllers pd,homogeneous --uncertain mass=uniform:0.5:2 --uncertain delay=uniform:0.01:0.3\n  naive-control montecarlo studies/uncertain-mass-delay.toml --samples 100000 --shard 3/8 > part-3.jsonl\n  naive-control merge all.jsonl part-*.jsonl\n  naive-control montecarlo --samples 1000 --uncertain mass=uniform:0.5:2 --sample 17"
+    )]
+    Montecarlo {
+        /// a study file with an [uncertain] table: its controllers, initial conditions,
+        /// [simulation] and [condition] (then --set items are NAME.PARAM=VALUE of its
+        /// controllers)
+        #[arg(conflicts_with_all = ["controllers", "config", "integrator", "uncertain", "dt", "horizon", "full_horizon"])]
+        file: Option<PathBuf>,
+        /// how many samples
+        #[arg(long, allow_hyphen_values = true, value_parser = positive_integer)]
+        samples: u64,
+        /// the seed of the hypercube and of the samples' noise
+        #[arg(long, default_value = "0", allow_hyphen_values = true, value_parser = seed)]
+        seed: u64,
+        /// an uncertain key and its distribution, KEY=DISTRIBUTION (repeatable), e.g.
+        /// mass=uniform:0.5:2 or noise.sigma=normal:0.01:0.005:0:0.05
+        #[arg(long = "uncertain", value_name = "KEY=DIST")]
+        uncertain: Vec<String>,
+        /// which controllers and how
+        #[command(flatten)]
+        selection: Selection,
+        /// step and horizon
+        #[command(flatten)]
+        run: RunOptions,
+        /// run only shard I of N (samples split into N consecutive blocks); `merge` puts the
+        /// parts together, bit for bit the unsharded output
+        #[arg(long, value_name = "I/N", value_parser = shard, conflicts_with = "sample")]
+        shard: Option<(u64, u64)>,
+        /// run only sample K (the summary's command for the worst sample) and print its line
+        #[arg(long, value_name = "K", allow_hyphen_values = true, value_parser = seed)]
+        sample: Option<u64>,
+    },
+    /// Put the parts of a sharded Monte Carlo (`--shard I/N`) together into OUT: the same bytes
+    /// as the unsharded run.
+    #[command(
+        after_help = "Example:\n  naive-control merge all.jsonl part-0.jsonl part-1.jsonl part-2.jsonl"
+    )]
+    Merge {
+        /// the merged output (its folder must exist; replaced whole)
+        out: PathBuf,
+        /// the parts, in any order
+        #[arg(required = true)]
+        parts: Vec<PathBuf>,
+    },
     /// Simulate one trajectory and print t, q1, q2, controller states, u and the applied u.
     #[command(
         after_help = "Example:\n  naive-control simulate --controller trap-door --q1 5 --q2 0 --svg trap-door.svg > run.csv"
@@ -436,6 +485,23 @@ pub fn seed(text: &str) -> Result<u64, String> {
         .map_err(|_| format!("not an integer in [0, {}]", u64::MAX))
 }
 
+/// The most shards a run may be split into.
+pub const MAX_SHARDS: u64 = 1_000_000;
+
+/// A shard `I/N`: 0 ≤ I < N ≤ [`MAX_SHARDS`].
+pub fn shard(text: &str) -> Result<(u64, u64), String> {
+    let wrong = || format!("not I/N with 0 ≤ I < N ≤ {MAX_SHARDS} (e.g. 0/8)");
+    let (i, n) = text.trim().split_once('/').ok_or_else(wrong)?;
+    let (i, n): (u64, u64) = (
+        i.trim().parse().map_err(|_| wrong())?,
+        n.trim().parse().map_err(|_| wrong())?,
+    );
+    if n == 0 || i >= n || n > MAX_SHARDS {
+        return Err(wrong());
+    }
+    Ok((i, n))
+}
+
 /// A comma-separated list of finite numbers, none of them empty.
 pub fn number_list(text: &str) -> Result<Vec<f64>, String> {
     let items = list_items("list", text).map_err(|error| match error {
@@ -488,5 +554,9 @@ mod tests {
             Err("item 2 of 2, 'abc', is not a number".into())
         );
         assert_eq!(number_list("nan"), Err("not a finite number".into()));
+        assert_eq!(shard("3/8"), Ok((3, 8)));
+        for bad in ["8/8", "0/0", "-1/3", "1", "a/b", "0/2000000"] {
+            assert!(shard(bad).is_err(), "{bad}");
+        }
     }
 }

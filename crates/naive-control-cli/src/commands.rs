@@ -19,6 +19,9 @@ use naive_control::plant::{DoubleIntegrator, PlantModel};
 use naive_control::report::output::check_output_dir;
 use naive_control::report::tuning::{tuning_markdown, write_tuning_report};
 use naive_control::report::{reproduce, reproduce_work, ReproduceOptions};
+use naive_control::robustness::montecarlo::{
+    Distribution, MonteCarlo, SummaryBuilder, Uncertainty,
+};
 use naive_control::robustness::{
     margins_work, sides_of, MarginSetting, MarginSide, MarginsResult, Tolerance,
 };
@@ -28,7 +31,7 @@ use naive_control::setup::{
 };
 use naive_control::sim::{Row, Trajectory};
 use naive_control::sim::{SimConfig, TrajectoryRecorder};
-use naive_control::study_file::{OutputFormat, StudyFile, MAX_FILE_BYTES};
+use naive_control::study_file::{ConditionSpec, Knob, OutputFormat, StudyFile, MAX_FILE_BYTES};
 use naive_control::tuning::{tune, Objective, TuneRequest};
 use std::cell::RefCell;
 use std::io::{IsTerminal, Write};
@@ -145,6 +148,25 @@ pub fn run(cli: Cli) -> Result<()> {
                 None => margins(&selection, &request, &run),
             }
         }
+        Command::Montecarlo {
+            file,
+            samples,
+            seed,
+            uncertain,
+            selection,
+            run,
+            shard,
+            sample,
+        } => {
+            let request = MonteCarloRequest {
+                samples,
+                seed,
+                shard,
+                sample,
+            };
+            montecarlo(file.as_deref(), &uncertain, &selection, &run, &request)
+        }
+        Command::Merge { out, parts } => merge(&out, &parts),
         Command::Reproduce {
             out,
             tune_budget,
@@ -546,6 +568,352 @@ fn print_margins(
     }
 }
 
+/// What `montecarlo` was asked to run, besides the study.
+struct MonteCarloRequest {
+    samples: u64,
+    seed: u64,
+    shard: Option<(u64, u64)>,
+    sample: Option<u64>,
+}
+
+/// An uncertain key from `--uncertain KEY=DISTRIBUTION`.
+fn uncertain_item(text: &str) -> Result<Uncertainty> {
+    let malformed = |reason: String| ConfigError::Malformed {
+        what: "--uncertain",
+        text: text.to_string(),
+        reason,
+    };
+    let (key, distribution) = text
+        .split_once('=')
+        .ok_or_else(|| malformed("not KEY=DISTRIBUTION (e.g. mass=uniform:0.5:2)".into()))?;
+    let knob = Knob::from_key(key.trim()).ok_or_else(|| {
+        malformed(format!(
+            "no condition key '{}' (keys: {})",
+            key.trim(),
+            Knob::ALL
+                .iter()
+                .map(|(_, k)| *k)
+                .collect::<Vec<_>>()
+                .join(", ")
+        ))
+    })?;
+    let distribution = Distribution::parse(distribution).map_err(malformed)?;
+    Ok(Uncertainty { knob, distribution })
+}
+
+/// This command line without its `--shard`: what the merged output says ran it.
+fn unsharded_command() -> String {
+    let mut words = vec!["naive-control".to_string()];
+    let mut args = std::env::args().skip(1);
+    while let Some(arg) = args.next() {
+        if arg == "--shard" {
+            args.next();
+        } else if !arg.starts_with("--shard=") {
+            words.push(shell_word(&arg));
+        }
+    }
+    words.join(" ")
+}
+
+fn montecarlo(
+    file: Option<&std::path::Path>,
+    uncertain: &[String],
+    selection: &Selection,
+    run: &RunOptions,
+    request: &MonteCarloRequest,
+) -> Result<()> {
+    let (study, run) = match file {
+        Some(path) => {
+            let file = read_study_file(path, &set_items::<String>(&selection.set)?)?;
+            if file.uncertain.is_empty() {
+                return Err(ConfigError::Malformed {
+                    what: "study file",
+                    text: path.display().to_string(),
+                    reason: "it has no [uncertain] table, whose keys montecarlo samples".into(),
+                }
+                .into());
+            }
+            let options = file_run_options(&file, run.limits);
+            let study = MonteCarlo::new(
+                file.condition.clone(),
+                file.uncertain.clone(),
+                file.study.controllers.clone(),
+                file.study.config,
+                file.study.initial.clone(),
+                request.samples,
+                request.seed,
+            )?;
+            (study, options)
+        }
+        None => {
+            let config = sim_config(run)?;
+            let uncertain = uncertain
+                .iter()
+                .map(|u| uncertain_item(u))
+                .collect::<Result<Vec<_>>>()?;
+            let study = MonteCarlo::new(
+                ConditionSpec::default(),
+                uncertain,
+                selected_controllers(selection, ControllerId::suite())?,
+                config,
+                initial_conditions().to_vec(),
+                request.samples,
+                request.seed,
+            )?;
+            (study, RunOptions { ..*run })
+        }
+    };
+    let range = match (request.sample, request.shard) {
+        (Some(k), _) if k >= request.samples => {
+            return Err(ConfigError::OutOfRange {
+                name: "--sample".into(),
+                value: k as f64,
+                allowed: format!(
+                    "0 to {}: the samples are numbered from 0",
+                    request.samples - 1
+                ),
+            }
+            .into())
+        }
+        (Some(k), _) => k..k + 1,
+        (None, Some((index, count))) => study.shard(index, count),
+        (None, None) => 0..request.samples,
+    };
+    let work = study.work(range.end - range.start)?;
+    let go_on = if file.is_some() {
+        admit_file(&work, &run)?
+    } else {
+        admit(&work, &run)?
+    };
+    if !go_on {
+        return Ok(());
+    }
+    if request.sample.is_some() {
+        let record = study.run_sample(range.start);
+        return print(&(serde_json::to_string(&record)? + "\n"));
+    }
+    let command = unsharded_command();
+    let bar = progress_of((range.end - range.start) as usize, "montecarlo", "samples");
+    let mut out = std::io::BufWriter::new(std::io::stdout().lock());
+    let mut failed: Option<std::io::Error> = None;
+    let write_line = |out: &mut dyn Write, text: String, failed: &mut Option<std::io::Error>| {
+        if failed.is_none() {
+            if let Err(e) = writeln!(out, "{text}") {
+                *failed = Some(e);
+            }
+        }
+    };
+    let header = serde_json::json!({ "montecarlo": study.header(&command) });
+    write_line(&mut out, serde_json::to_string(&header)?, &mut failed);
+    let ids = study
+        .controllers
+        .iter()
+        .map(|c| c.name().to_string())
+        .collect();
+    let mut summary = SummaryBuilder::new(ids);
+    study.run_range(range, &mut |record| {
+        summary.add_record(&record);
+        bar.inc(1);
+        match serde_json::to_string(&record) {
+            Ok(line) => write_line(&mut out, line, &mut failed),
+            Err(e) => failed = failed.take().or(Some(std::io::Error::other(e))),
+        }
+    });
+    bar.finish_and_clear();
+    let last = match request.shard {
+        Some((index, count)) => serde_json::json!({
+            "part": { "index": index, "count": count, "samples": request.samples }
+        }),
+        None => serde_json::json!({ "summary": summary.finish(&command) }),
+    };
+    write_line(&mut out, serde_json::to_string(&last)?, &mut failed);
+    let flushed = out.flush();
+    match failed.map_or(flushed, Err) {
+        // A closed pipe (`| head`) is not a failure of ours.
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        other => other.context("cannot write to standard output"),
+    }
+}
+
+/// One part of a sharded Monte Carlo: its header line, its shard and its samples.
+struct Part {
+    path: std::path::PathBuf,
+    header: String,
+    index: u64,
+    count: u64,
+    samples: u64,
+    first: Option<u64>,
+    lines: u64,
+}
+
+/// Read a part through once, checking its shape: a header, consecutive samples, a trailer.
+fn read_part(path: &std::path::Path) -> Result<Part> {
+    use std::io::BufRead;
+    let bad = |reason: String| ConfigError::Malformed {
+        what: "merge part",
+        text: path.display().to_string(),
+        reason,
+    };
+    let file = std::fs::File::open(path).map_err(|e| ConfigError::Unreadable {
+        what: "merge part",
+        path: path.display().to_string(),
+        reason: e.to_string(),
+    })?;
+    let mut lines = std::io::BufReader::new(file).lines();
+    let header = match lines.next() {
+        Some(Ok(line)) => line,
+        _ => return Err(bad("it is empty, or not text".into()).into()),
+    };
+    let parsed: serde_json::Value =
+        serde_json::from_str(&header).map_err(|e| bad(format!("line 1: {e}")))?;
+    if parsed.get("montecarlo").is_none() {
+        return Err(bad(
+            "line 1 is not a Monte Carlo header: not the output of montecarlo --shard".into(),
+        )
+        .into());
+    }
+    let mut trailer: Option<serde_json::Value> = None;
+    let mut first = None;
+    let mut count = 0u64;
+    for (n, line) in lines.enumerate() {
+        let line = line.map_err(|e| bad(e.to_string()))?;
+        let value: serde_json::Value =
+            serde_json::from_str(&line).map_err(|e| bad(format!("line {}: {e}", n + 2)))?;
+        if trailer.is_some() {
+            return Err(bad(format!("line {}: lines after the part's last line", n + 2)).into());
+        }
+        if value.get("part").is_some() {
+            trailer = Some(value);
+            continue;
+        }
+        let sample = value["sample"]
+            .as_u64()
+            .ok_or_else(|| bad(format!("line {}: not a sample", n + 2)))?;
+        match first {
+            None => first = Some(sample),
+            Some(f) if sample != f + count => {
+                return Err(bad(format!("line {}: sample {sample} out of order", n + 2)).into())
+            }
+            Some(_) => {}
+        }
+        count += 1;
+    }
+    let trailer = trailer.ok_or_else(|| {
+        bad("it has no last line {\"part\": …}: a shard cut short, or an unsharded run".into())
+    })?;
+    let number = |key: &str| {
+        trailer["part"][key]
+            .as_u64()
+            .ok_or_else(|| bad(format!("its last line has no '{key}'")))
+    };
+    Ok(Part {
+        path: path.to_path_buf(),
+        header,
+        index: number("index")?,
+        count: number("count")?,
+        samples: number("samples")?,
+        first,
+        lines: count,
+    })
+}
+
+/// `merge OUT PARTS…`: the parts of a sharded Monte Carlo back into the unsharded output.
+fn merge(out: &std::path::Path, paths: &[std::path::PathBuf]) -> Result<()> {
+    use std::io::BufRead;
+    naive_control::report::output::check_output_file("OUT", out)?;
+    let mut parts = paths
+        .iter()
+        .map(|p| read_part(p))
+        .collect::<Result<Vec<_>>>()?;
+    parts.sort_by_key(|p| p.index);
+    let refuse = |part: &Part, reason: String| -> anyhow::Error {
+        ConfigError::Malformed {
+            what: "merge part",
+            text: part.path.display().to_string(),
+            reason,
+        }
+        .into()
+    };
+    let count = parts[0].count;
+    for (k, part) in parts.iter().enumerate() {
+        if part.header != parts[0].header || part.samples != parts[0].samples {
+            return Err(refuse(
+                part,
+                format!(
+                    "it is a part of another run than {}",
+                    parts[0].path.display()
+                ),
+            ));
+        }
+        if part.count != count || part.index != k as u64 {
+            return Err(refuse(
+                part,
+                format!(
+                    "the parts must be shards 0 to {} of {count}, each once; {} parts given",
+                    count.saturating_sub(1),
+                    parts.len()
+                ),
+            ));
+        }
+        let expected =
+            naive_control::robustness::montecarlo::shard_range(part.samples, part.index, count);
+        let got =
+            part.first.unwrap_or(expected.start)..part.first.unwrap_or(expected.start) + part.lines;
+        if got != expected {
+            return Err(refuse(
+                part,
+                format!(
+                    "it holds samples {got:?}, not shard {}'s {expected:?}",
+                    part.index
+                ),
+            ));
+        }
+    }
+    if parts.len() as u64 != count {
+        return Err(refuse(
+            &parts[parts.len() - 1],
+            format!("{} of {count} parts given", parts.len()),
+        ));
+    }
+    let header: serde_json::Value = serde_json::from_str(&parts[0].header)?;
+    let command = header["montecarlo"]["command"]
+        .as_str()
+        .unwrap_or_default()
+        .to_string();
+    let ids: Vec<String> = header["montecarlo"]["controllers"]
+        .as_array()
+        .map(|a| {
+            a.iter()
+                .map(|c| c["id"].as_str().unwrap_or_default().to_string())
+                .collect()
+        })
+        .unwrap_or_default();
+    let mut summary = SummaryBuilder::new(ids.clone());
+    naive_control::report::output::write_atomic_with(out, &mut |w| {
+        writeln!(w, "{}", parts[0].header)?;
+        for part in &parts {
+            let file = std::fs::File::open(&part.path)?;
+            for line in std::io::BufReader::new(file)
+                .lines()
+                .skip(1)
+                .take(part.lines as usize)
+            {
+                let line = line?;
+                let value: serde_json::Value =
+                    serde_json::from_str(&line).map_err(std::io::Error::other)?;
+                let sample = value["sample"].as_u64().unwrap_or_default();
+                for c in 0..ids.len() {
+                    summary.add(sample, c, value["controllers"][c]["nast"].as_f64());
+                }
+                writeln!(w, "{line}")?;
+            }
+        }
+        let last = serde_json::json!({ "summary": std::mem::take(&mut summary).finish(&command) });
+        writeln!(w, "{last}")
+    })?;
+    Ok(())
+}
+
 fn print_study(study: &Study, what: &str, format: Option<StudyFormat>) -> Result<()> {
     print_study_as(study, what, format, |result| {
         Ok(serde_json::to_string_pretty(result)?)
@@ -670,6 +1038,16 @@ fn run_file(
     output: FileOutput,
 ) -> Result<()> {
     let mut file = read_study_file(path, overrides)?;
+    if !file.uncertain.is_empty() {
+        return Err(ConfigError::Malformed {
+            what: "study file",
+            text: path.display().to_string(),
+            reason: "it has an [uncertain] table: sample it with `naive-control montecarlo FILE \
+                     --samples N`"
+                .into(),
+        }
+        .into());
+    }
     file.study.mirror_pairs = output.mirror_pairs;
     let figures = output
         .figures

@@ -892,3 +892,257 @@ fn margins_bad_input_exits_2_naming_it() {
     ];
     assert_refused(cases);
 }
+
+fn as_str(v: &[String]) -> Vec<&str> {
+    v.iter().map(String::as_str).collect()
+}
+
+/// The arguments of a quick Monte Carlo of `samples` samples.
+fn quick_montecarlo(samples: &str) -> Vec<String> {
+    [
+        "montecarlo",
+        "--samples",
+        samples,
+        "--seed",
+        "11",
+        "--controllers",
+        "pd,homogeneous",
+        "--uncertain",
+        "mass=log-uniform:0.5:2",
+        "--uncertain",
+        "delay=uniform:0.01:0.4",
+        "--uncertain",
+        "noise.sigma=normal:0.01:0.01:0:0.05",
+        "--dt",
+        "0.01",
+        "--horizon",
+        "60",
+    ]
+    .map(String::from)
+    .to_vec()
+}
+
+#[test]
+fn montecarlo_shards_merge_into_the_unsharded_output_byte_for_byte() {
+    let dir = tempfile::tempdir().unwrap();
+    let args = quick_montecarlo("40");
+    let whole = naive_control(&as_str(&args));
+    assert!(
+        whole.status.success(),
+        "{}",
+        String::from_utf8_lossy(&whole.stderr)
+    );
+    let lines: Vec<&str> = std::str::from_utf8(&whole.stdout)
+        .unwrap()
+        .lines()
+        .collect();
+    assert_eq!(lines.len(), 42, "header, 40 samples, summary");
+    let summary: Value = serde_json::from_str(lines[41]).unwrap();
+    for c in summary["summary"].as_array().unwrap() {
+        let (settled, samples) = (
+            c["settled"].as_u64().unwrap(),
+            c["samples"].as_u64().unwrap(),
+        );
+        assert_eq!(samples, 40);
+        let [lo, hi] = [0, 1].map(|k| c["wilson_95"][k].as_f64().unwrap());
+        let p = settled as f64 / 40.0;
+        assert!(lo <= p && p <= hi, "{c}");
+        // the worst sample, re-run alone, is the line the study printed
+        let k = c["worst_sample"].as_u64().unwrap();
+        let rerun: Vec<String> = c["rerun"]
+            .as_str()
+            .unwrap()
+            .split(' ')
+            .skip(1)
+            .map(String::from)
+            .collect();
+        let again = naive_control(&as_str(&rerun));
+        assert!(again.status.success());
+        assert_eq!(
+            std::str::from_utf8(&again.stdout).unwrap().trim_end(),
+            lines[1 + k as usize]
+        );
+    }
+    for n in [1, 3, 7] {
+        let mut parts = Vec::new();
+        for i in (0..n).rev() {
+            let mut sharded = args.clone();
+            sharded.extend(["--shard".to_string(), format!("{i}/{n}")]);
+            let part = naive_control(&as_str(&sharded));
+            assert!(part.status.success());
+            let path = dir.path().join(format!("part-{i}-of-{n}.jsonl"));
+            std::fs::write(&path, &part.stdout).unwrap();
+            parts.push(path.to_str().unwrap().to_string());
+        }
+        let out = dir.path().join(format!("merged-{n}.jsonl"));
+        let mut merge = vec!["merge".to_string(), out.to_str().unwrap().to_string()];
+        merge.extend(parts.iter().cloned());
+        let merged = naive_control(&as_str(&merge));
+        assert!(
+            merged.status.success(),
+            "{}",
+            String::from_utf8_lossy(&merged.stderr)
+        );
+        assert!(std::fs::read(&out).unwrap() == whole.stdout, "{n} shards");
+        if n == 7 {
+            // the same shards, one process each, two at a time, by the repository's script
+            let script = concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/../../deploy/montecarlo-local.sh"
+            );
+            let out = dir.path().join("local.jsonl");
+            let status = Command::new("bash")
+                .arg(script)
+                .arg(&out)
+                .args(["7", "2", "--"])
+                .args(&args[1..])
+                .env("NAIVE_CONTROL", env!("CARGO_BIN_EXE_naive-control"))
+                .status()
+                .unwrap();
+            assert!(status.success());
+            assert!(std::fs::read(&out).unwrap() == whole.stdout, "xargs -P");
+        }
+        if n == 3 {
+            // a part missing, or given twice, is refused
+            let short = vec!["merge", out.to_str().unwrap(), &parts[0], &parts[1]];
+            let refused = naive_control(&short);
+            assert_eq!(refused.status.code(), Some(2));
+            let twice = vec![
+                "merge",
+                out.to_str().unwrap(),
+                &parts[0],
+                &parts[0],
+                &parts[1],
+            ];
+            assert_eq!(naive_control(&twice).status.code(), Some(2));
+        }
+    }
+}
+
+#[test]
+fn montecarlo_bad_distributions_and_boxes_exit_2() {
+    let cases: &[(&[&str], &str)] = &[
+        (
+            &[
+                "montecarlo",
+                "--samples",
+                "10",
+                "--uncertain",
+                "mass=uniform:2:1",
+            ],
+            "--uncertain",
+        ),
+        (
+            &[
+                "montecarlo",
+                "--samples",
+                "10",
+                "--uncertain",
+                "mass=uniform:0:1",
+            ],
+            "mass",
+        ),
+        (
+            &[
+                "montecarlo",
+                "--samples",
+                "10",
+                "--uncertain",
+                "mass=beta:1:2",
+            ],
+            "--uncertain",
+        ),
+        (
+            &[
+                "montecarlo",
+                "--samples",
+                "10",
+                "--uncertain",
+                "wobble=uniform:1:2",
+            ],
+            "wobble",
+        ),
+        (
+            &[
+                "montecarlo",
+                "--samples",
+                "10",
+                "--uncertain",
+                "delay=uniform:0:0.2",
+            ],
+            "delay",
+        ),
+        (
+            &[
+                "montecarlo",
+                "--samples",
+                "10",
+                "--uncertain",
+                "delay=log-uniform:-1:0.2",
+            ],
+            "--uncertain",
+        ),
+        (
+            &[
+                "montecarlo",
+                "--samples",
+                "10",
+                "--uncertain",
+                "noise.sigma=normal:0:0:0:1",
+            ],
+            "--uncertain",
+        ),
+        (
+            &[
+                "montecarlo",
+                "--samples",
+                "10",
+                "--uncertain",
+                "mass=uniform:1:2",
+                "--uncertain",
+                "mass=uniform:1:3",
+            ],
+            "twice",
+        ),
+        (&["montecarlo", "--samples", "10"], "uncertain"),
+        (
+            &[
+                "montecarlo",
+                "--samples",
+                "0",
+                "--uncertain",
+                "mass=uniform:1:2",
+            ],
+            "--samples",
+        ),
+        (
+            &[
+                "montecarlo",
+                "--samples",
+                "10",
+                "--uncertain",
+                "mass=uniform:1:2",
+                "--shard",
+                "3/3",
+            ],
+            "--shard",
+        ),
+        (
+            &[
+                "montecarlo",
+                "--samples",
+                "10",
+                "--uncertain",
+                "mass=uniform:1:2",
+                "--sample",
+                "10",
+            ],
+            "--sample",
+        ),
+        (
+            &["merge", "/tmp/out.jsonl", "/nonexistent/part"],
+            "/nonexistent/part",
+        ),
+    ];
+    assert_refused(cases);
+}

@@ -419,6 +419,10 @@ fn flag() -> impl Strategy<Value = &'static str> {
         "--tune-budget",
         "--tests",
         "--tol",
+        "--samples",
+        "--uncertain",
+        "--shard",
+        "--sample",
     ])
 }
 
@@ -438,6 +442,20 @@ fn command_line() -> impl Strategy<Value = Vec<String>> {
         vec!["tune", "--all"],
         vec!["margins"],
         vec!["margins", "--tests", "delay,mass"],
+        vec![
+            "montecarlo",
+            "--samples",
+            "10",
+            "--uncertain",
+            "mass=uniform:0.5:2",
+        ],
+        vec![
+            "montecarlo",
+            "--samples",
+            "1000",
+            "--uncertain",
+            "delay=uniform:0.01:0.3",
+        ],
         vec!["reproduce", "--out", "/nonexistent/report"],
     ]);
     let flags = prop::collection::vec((flag(), flag_value(), any::<bool>()), 0..5);

@@ -3,14 +3,20 @@
 //! per controller (a pass takes seconds, so criterion's ten samples would take many minutes),
 //! then the total. Prints the conditions each controller's searches simulated.
 //!
+//! First, the Monte Carlo throughput for PD (budget: at least 50 samples/s on 2 cores): 2000
+//! samples of the true mass (log-uniform on [0.5, 2]) and the delay (uniform on [0.01, 0.3]),
+//! 20 initial conditions each, early stop on.
+//!
 //! `cargo bench -p naive-control --bench robustness`
 
 use naive_control::control::ControllerId;
 use naive_control::experiment::initial_conditions;
 use naive_control::experiment::suite::TestId;
 use naive_control::plant::PlantModel;
+use naive_control::robustness::montecarlo::{Distribution, MonteCarlo, Uncertainty};
 use naive_control::robustness::{margin_sides, MarginSetting, MarginsResult, Tolerance};
 use naive_control::sim::SimConfig;
+use naive_control::study_file::{ConditionSpec, Knob};
 use std::time::Instant;
 
 fn main() {
@@ -19,6 +25,7 @@ fn main() {
     if !std::env::args().any(|a| a == "--bench") {
         return;
     }
+    montecarlo_throughput();
     let config = SimConfig::default();
     let base = PlantModel::default();
     let initial = initial_conditions();
@@ -45,5 +52,41 @@ fn main() {
         "{:<16} {total:>8.2}          (budget 60 s on 2 cores; {} sides each)",
         "all",
         sides.len()
+    );
+}
+
+/// Samples per second of a mass × delay Monte Carlo of PD.
+fn montecarlo_throughput() {
+    let uncertain = vec![
+        Uncertainty {
+            knob: Knob::Mass,
+            distribution: Distribution::LogUniform { lo: 0.5, hi: 2.0 },
+        },
+        Uncertainty {
+            knob: Knob::Delay,
+            distribution: Distribution::Uniform { lo: 0.01, hi: 0.3 },
+        },
+    ];
+    let pd = vec![ControllerId::Pd.build_nominal().expect("nominal PD")];
+    let samples = 2000;
+    let study = MonteCarlo::new(
+        ConditionSpec::default(),
+        uncertain,
+        pd,
+        SimConfig::default(),
+        initial_conditions().to_vec(),
+        samples,
+        0,
+    )
+    .expect("a valid study");
+    let start = Instant::now();
+    let mut settled = 0;
+    study.run_range(0..samples, &mut |record| {
+        settled += usize::from(record.controllers[0].settled);
+    });
+    let seconds = start.elapsed().as_secs_f64();
+    println!(
+        "montecarlo pd: {samples} samples in {seconds:.2} s, {:.0} samples/s (budget ≥ 50), {settled} settled",
+        samples as f64 / seconds
     );
 }

@@ -71,6 +71,15 @@ pub(crate) fn is_random_part(text: &str) -> bool {
 /// link at `path` is replaced by the file rather than written through. The folder `path` is in
 /// must exist.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
+    write_atomic_with(path, &mut |out| out.write_all(bytes))
+}
+
+/// [`write_atomic`] for output made a piece at a time: `write` streams it into the temporary,
+/// which replaces `path` only once `write` has succeeded.
+pub fn write_atomic_with(
+    path: &Path,
+    write: &mut dyn FnMut(&mut dyn Write) -> std::io::Result<()>,
+) -> Result<(), OutputError> {
     let io_error = |source| OutputError::Io {
         path: path.display().to_string(),
         source,
@@ -95,7 +104,11 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
     }
     // An error from here on drops the temporary, which deletes it.
     let mut file = builder.tempfile_in(dir).map_err(io_error)?;
-    file.write_all(bytes).map_err(io_error)?;
+    {
+        let mut buffered = std::io::BufWriter::new(file.as_file_mut());
+        write(&mut buffered).map_err(io_error)?;
+        buffered.flush().map_err(io_error)?;
+    }
     file.as_file().sync_all().map_err(io_error)?;
     // rename(2) replaces the directory entry at `path`, whatever it is (a file or a link).
     file.persist(path).map_err(|e| io_error(e.error))?;

@@ -3,9 +3,12 @@
 //!
 //! - [`margins`]: the boundary of the settling region of each one-parameter stabilization
 //!   test, by bracketing from the nominal and bisecting, with a grid check that the region is
-//!   an interval.
+//!   an interval;
+//! - [`montecarlo`]: several uncertainties at once, sampled by Latin hypercube, with the
+//!   probability that every initial condition settles and the NAST's quantiles.
 
 pub mod margins;
+pub mod montecarlo;
 
 pub use margins::{
     find_margin, find_margins, margin_sides, margins_work, sides_of, Bound, ControllerMargins,

@@ -33,10 +33,12 @@
 mod condition;
 mod figures;
 pub mod node;
+mod uncertain;
 mod walk;
 
 pub use condition::{ConditionSpec, Knob};
 pub use figures::{Figure, MAX_PORTRAIT_PATHS};
+pub use uncertain::{Distribution, Uncertainty};
 
 use crate::control::{ControllerId, Sensing, StateSpaceMatrices};
 use crate::engine::{AnyController, LawDefinition};
@@ -92,6 +94,8 @@ pub struct StudyFile {
     pub format: Option<OutputFormat>,
     /// whether the file asks for figures (`[output] figures = true`)
     pub figures: bool,
+    /// the `[uncertain]` keys and their distributions, for `montecarlo` (empty without one)
+    pub uncertain: Vec<Uncertainty>,
 }
 
 /// What a sweep point was: the values of the swept keys.
@@ -204,6 +208,7 @@ impl StudyFile {
             points: parts.points,
             format: parts.format.format,
             figures: parts.format.figures,
+            uncertain: parts.uncertain,
         })
     }
 
@@ -283,6 +288,7 @@ struct Parts {
     swept_values: Vec<Vec<f64>>,
     points: Vec<SweepPoint>,
     format: Output,
+    uncertain: Vec<Uncertainty>,
 }
 
 /// The `[output]` table.
@@ -301,6 +307,7 @@ const TOP: &[&str] = &[
     "controller",
     "condition",
     "sweep",
+    "uncertain",
     "output",
 ];
 
@@ -326,6 +333,16 @@ fn read(root: &Field<'_>, overrides: &[Override<String>]) -> Walked<Parts> {
     let format = match top.get("output") {
         Some(field) => output(&field)?,
         None => Output::default(),
+    };
+    let uncertain = match top.get("uncertain") {
+        Some(field) if !sweep.is_empty() => {
+            return Err(field.error(
+                "a study samples its [uncertain] keys (montecarlo) or sweeps its [sweep] keys \
+                 (run), not both",
+            ))
+        }
+        Some(field) => uncertain::read(&field)?,
+        None => Vec::new(),
     };
     if format.figures && sweep.len() > MAX_FIGURE_KEYS {
         let figures = top
@@ -402,6 +419,7 @@ fn read(root: &Field<'_>, overrides: &[Override<String>]) -> Walked<Parts> {
         swept_values: sweep.iter().map(|(_, values, _)| values.clone()).collect(),
         points,
         format,
+        uncertain,
     })
 }
 
