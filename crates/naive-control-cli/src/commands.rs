@@ -590,11 +590,7 @@ fn uncertain_item(text: &str) -> Result<Uncertainty> {
         malformed(format!(
             "no condition key '{}' (keys: {})",
             key.trim(),
-            Knob::ALL
-                .iter()
-                .map(|(_, k)| *k)
-                .collect::<Vec<_>>()
-                .join(", ")
+            Knob::known_keys()
         ))
     })?;
     let distribution = Distribution::parse(distribution).map_err(malformed)?;

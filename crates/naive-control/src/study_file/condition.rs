@@ -75,6 +75,15 @@ impl Knob {
             .map(|(knob, _)| *knob)
     }
 
+    /// Every key, comma separated: what an unknown key's message lists.
+    pub fn known_keys() -> String {
+        Knob::ALL
+            .iter()
+            .map(|(_, key)| *key)
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+
     /// The key in the file.
     pub fn key(self) -> &'static str {
         Knob::ALL

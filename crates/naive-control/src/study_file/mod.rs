@@ -820,35 +820,48 @@ fn condition<'n>(field: &Field<'n>) -> Walked<(ConditionSpec, Vec<(Knob, Field<'
     Ok((spec, fields))
 }
 
+/// The condition keys of a table such as `[sweep]`, each with its field: a key is written
+/// `key = …` or, for a dotted key, as a table (`appendage = { k = … }` for `appendage.k`);
+/// `is_leaf` tells a value of a key from such a table. `purpose` ends the message for an
+/// unknown key ("to sweep").
+fn condition_keys<'n>(
+    field: &Field<'n>,
+    is_leaf: &dyn Fn(&Field<'n>) -> bool,
+    purpose: &str,
+) -> Walked<Vec<(Knob, Field<'n>)>> {
+    let mut keys = Vec::new();
+    let mut push = |key: String, value: Field<'n>| -> Walked<()> {
+        let knob = Knob::from_key(&key).ok_or_else(|| {
+            value.error(format!(
+                "the condition has no parameter '{key}' {purpose} (it has: {})",
+                Knob::known_keys()
+            ))
+        })?;
+        keys.push((knob, value));
+        Ok(())
+    };
+    for (key, value) in field.open_table()?.entries() {
+        if is_leaf(value) {
+            push(key.to_string(), value.clone())?;
+        } else {
+            for (inner, v) in value.open_table()?.entries() {
+                push(format!("{key}.{inner}"), v.clone())?;
+            }
+        }
+    }
+    Ok(keys)
+}
+
 /// The swept keys and their values; a swept key replaces the condition's value of it.
 fn sweep<'n>(field: &Field<'n>) -> Walked<Vec<(Knob, Vec<f64>, Field<'n>)>> {
     let mut lists = Vec::new();
-    let mut flat: Vec<(String, Field<'n>)> = Vec::new();
-    for (key, value) in field.open_table()?.entries() {
-        match &value.node().value {
-            node::Value::Table(_) => {
-                for (inner, v) in value.open_table()?.entries() {
-                    flat.push((format!("{key}.{inner}"), v.clone()));
-                }
-            }
-            _ => flat.push((key.to_string(), value.clone())),
-        }
-    }
+    let is_leaf = |value: &Field<'n>| !matches!(value.node().value, node::Value::Table(_));
+    let flat = condition_keys(field, &is_leaf, "to sweep")?;
     if flat.is_empty() {
         return Err(field.error("a [sweep] needs at least one key = [values]"));
     }
     let mut points = 1usize;
-    for (key, value) in flat {
-        let knob = Knob::from_key(&key).ok_or_else(|| {
-            value.error(format!(
-                "the condition has no parameter '{key}' to sweep (it has: {})",
-                Knob::ALL
-                    .iter()
-                    .map(|(_, k)| *k)
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            ))
-        })?;
+    for (knob, value) in flat {
         let values = value.numbers()?;
         if values.is_empty() {
             return Err(value.error("a swept key needs at least one value"));

@@ -198,32 +198,18 @@ impl Serialize for Uncertainty {
 /// `appendage.k`).
 pub(super) fn read(field: &Field<'_>) -> Walked<Vec<Uncertainty>> {
     const KINDS: [&str; 3] = ["uniform", "log_uniform", "normal"];
-    let mut flat = Vec::new();
-    for (key, value) in field.open_table()?.entries() {
-        let table = value.open_table()?;
-        if table.entries().iter().any(|(k, _)| KINDS.contains(k)) {
-            flat.push((key.to_string(), value.clone()));
-        } else {
-            for (inner, v) in table.entries() {
-                flat.push((format!("{key}.{inner}"), v.clone()));
-            }
-        }
-    }
+    let is_leaf = |value: &Field<'_>| {
+        value
+            .open_table()
+            .is_ok_and(|t| t.entries().iter().any(|(k, _)| KINDS.contains(k)))
+    };
+    let flat = super::condition_keys(field, &is_leaf, "to sample")?;
     if flat.is_empty() {
         return Err(field.error("an [uncertain] table needs at least one key = { distribution }"));
     }
     let mut found: Vec<Uncertainty> = Vec::new();
-    for (key, value) in flat {
-        let knob = Knob::from_key(&key).ok_or_else(|| {
-            value.error(format!(
-                "the condition has no parameter '{key}' (it has: {})",
-                Knob::ALL
-                    .iter()
-                    .map(|(_, k)| *k)
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            ))
-        })?;
+    for (knob, value) in flat {
+        let key = knob.key();
         let table = value.table(&["uniform", "log_uniform", "normal", "range"])?;
         let pair = |name: &str| -> Walked<Option<(f64, f64)>> {
             table
