@@ -790,6 +790,22 @@ mod tests {
         SimConfig::new(0.01, 60.0).unwrap()
     }
 
+    /// The setting of a search on `base` from `initial`, noise seed `seed`, default tolerance.
+    fn setting_of<'a>(
+        config: &'a SimConfig,
+        base: &'a PlantModel,
+        initial: &'a [[f64; 2]],
+        seed: u64,
+    ) -> MarginSetting<'a, PlantModel> {
+        MarginSetting {
+            base,
+            config,
+            initial,
+            seed,
+            tolerance: Tolerance::default(),
+        }
+    }
+
     /// Whether every initial condition settles at `value` of `side` (`None`: a value the
     /// step cannot simulate, such as a delay below it).
     fn settles(
@@ -811,16 +827,8 @@ mod tests {
     /// value before the first failure is within a grid spacing and the tolerance of it.
     #[test]
     fn bisection_agrees_with_a_fine_grid() {
-        let config = quick();
-        let base = PlantModel::default();
-        let initial = initial_conditions();
-        let setting = MarginSetting {
-            base: &base,
-            config: &config,
-            initial: &initial,
-            seed: 0,
-            tolerance: Tolerance::default(),
-        };
+        let (config, base, initial) = (quick(), PlantModel::default(), initial_conditions());
+        let setting = setting_of(&config, &base, &initial, 0);
         let sides = margin_sides(&[0.2], config.horizon);
         let side = |label: &str| *sides.iter().find(|s| s.label == label).unwrap();
         for (id, labels) in [
@@ -858,16 +866,8 @@ mod tests {
     /// The same margins on one thread and on several.
     #[test]
     fn margins_are_the_same_at_any_thread_count() {
-        let config = quick();
-        let base = PlantModel::default();
-        let initial = initial_conditions();
-        let setting = MarginSetting {
-            base: &base,
-            config: &config,
-            initial: &initial,
-            seed: 4,
-            tolerance: Tolerance::default(),
-        };
+        let (config, base, initial) = (quick(), PlantModel::default(), initial_conditions());
+        let setting = setting_of(&config, &base, &initial, 4);
         let laws = vec![ControllerId::Pd.build_nominal().unwrap()];
         let sides: Vec<MarginSide> = margin_sides(&[0.5], config.horizon)
             .into_iter()
