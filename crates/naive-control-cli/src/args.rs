@@ -88,6 +88,11 @@ pub enum Command {
         /// step and horizon
         #[command(flatten)]
         run: RunOptions,
+        /// run only shard I of N: the points (controller × condition) split into N consecutive
+        /// blocks; the part is printed as JSON, and `merge` puts the parts together, byte for
+        /// byte the unsharded JSON
+        #[arg(long, value_name = "I/N", value_parser = shard)]
+        shard: Option<(u64, u64)>,
         /// simulate both runs of every mirror pair of initial conditions instead of mirroring
         /// one (same results, twice the runs: to verify the shortcut or to time equal work)
         #[arg(long)]
@@ -116,6 +121,11 @@ pub enum Command {
         /// FILE's name without .toml, followed by -figures, in the current folder)
         #[arg(long, value_name = "DIR")]
         figures: Option<PathBuf>,
+        /// run only shard I of N: the points (controller × condition) split into N consecutive
+        /// blocks; the part is printed as JSON, and `merge` puts the parts together, byte for
+        /// byte the unsharded JSON
+        #[arg(long, value_name = "I/N", value_parser = shard, conflicts_with = "figures")]
+        shard: Option<(u64, u64)>,
         /// the work limits
         #[command(flatten)]
         limits: LimitOptions,
@@ -206,8 +216,8 @@ pub enum Command {
         #[arg(long, value_name = "K", allow_hyphen_values = true, value_parser = seed)]
         sample: Option<u64>,
     },
-    /// Put the parts of a sharded Monte Carlo (`--shard I/N`) together into OUT: the same bytes
-    /// as the unsharded run.
+    /// Put the parts of a sharded sweep, study file or Monte Carlo (`--shard I/N`) together into
+    /// OUT: the same bytes as the unsharded run.
     #[command(
         after_help = "Example:\n  naive-control merge all.jsonl part-0.jsonl part-1.jsonl part-2.jsonl"
     )]

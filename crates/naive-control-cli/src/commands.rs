@@ -11,8 +11,8 @@ use naive_control::control::ControllerId;
 use naive_control::error::ConfigError;
 use naive_control::experiment::suite::{SignalOptions, TestId};
 use naive_control::experiment::{
-    approximately, gib, initial_conditions, run_observed, run_study_with_progress, single_run,
-    Study, StudyResult, Work, WorkLimits,
+    approximately, gib, initial_conditions, run_observed, run_study_points,
+    run_study_with_progress, single_run, Study, StudyResult, Work, WorkLimits,
 };
 use naive_control::params::format_number;
 use naive_control::plant::{DoubleIntegrator, PlantModel};
@@ -20,7 +20,7 @@ use naive_control::report::output::check_output_dir;
 use naive_control::report::tuning::{tuning_markdown, write_tuning_report};
 use naive_control::report::{reproduce, reproduce_work, ReproduceOptions};
 use naive_control::robustness::montecarlo::{
-    Distribution, MonteCarlo, SummaryBuilder, Uncertainty,
+    shard_range, Distribution, MonteCarlo, SummaryBuilder, Uncertainty,
 };
 use naive_control::robustness::{
     margins_work, sides_of, MarginSetting, MarginSide, MarginsResult, Tolerance,
@@ -57,6 +57,7 @@ pub fn run(cli: Cli) -> Result<()> {
             frequency,
             amplitude,
             run,
+            shard,
             no_mirror,
             format,
         } => {
@@ -84,12 +85,14 @@ pub fn run(cli: Cli) -> Result<()> {
                 &run,
                 !no_mirror,
                 format,
+                shard,
             )
         }
         Command::Run {
             file,
             set,
             figures,
+            shard,
             limits,
             no_mirror,
             format,
@@ -99,6 +102,7 @@ pub fn run(cli: Cli) -> Result<()> {
                 format,
                 figures,
                 mirror_pairs: !no_mirror,
+                shard,
             };
             run_file(&file, &given, limits, output)
         }
@@ -399,7 +403,7 @@ fn nominal(
     if !admit(&study.work()?, run)? {
         return Ok(());
     }
-    print_study(&study, "nominal", format)
+    print_study(&study, "nominal", format, None)
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -413,6 +417,7 @@ fn sweep(
     run: &RunOptions,
     mirror_pairs: bool,
     format: Option<StudyFormat>,
+    shard: Option<(u64, u64)>,
 ) -> Result<()> {
     let config = sim_config(run)?;
     let study = Study {
@@ -429,7 +434,7 @@ fn sweep(
     if !admit(&study.work()?, run)? {
         return Ok(());
     }
-    print_study(&study, test.as_str(), format)
+    print_study(&study, test.as_str(), format, shard)
 }
 
 /// What `margins` was asked for, besides the controllers and the run settings.
@@ -813,10 +818,120 @@ fn read_part(path: &std::path::Path) -> Result<Part> {
     })
 }
 
+/// The most bytes of one study part `merge` reads (a study's JSON is held whole).
+const MAX_PART_BYTES: u64 = 1 << 30;
+
+/// `merge OUT PARTS…` for the parts of a sharded sweep or study file: the JSON of the
+/// unsharded run, each controller's points put back in order.
+fn merge_studies(out: &std::path::Path, paths: &[std::path::PathBuf]) -> Result<()> {
+    let refuse = |path: &std::path::Path, reason: String| -> anyhow::Error {
+        ConfigError::Malformed {
+            what: "merge part",
+            text: path.display().to_string(),
+            reason,
+        }
+        .into()
+    };
+    let mut parts = Vec::new();
+    for path in paths {
+        let unreadable = |reason: String| ConfigError::Unreadable {
+            what: "merge part",
+            path: path.display().to_string(),
+            reason,
+        };
+        let size = std::fs::metadata(path)
+            .map_err(|e| unreadable(e.to_string()))?
+            .len();
+        if size > MAX_PART_BYTES {
+            return Err(unreadable(format!(
+                "{size} bytes is more than the limit of {MAX_PART_BYTES}"
+            ))
+            .into());
+        }
+        let text = std::fs::read_to_string(path).map_err(|e| unreadable(e.to_string()))?;
+        let mut doc: serde_json::Value =
+            serde_json::from_str(&text).map_err(|e| refuse(path, e.to_string()))?;
+        let shard = doc
+            .as_object_mut()
+            .and_then(|o| o.remove("shard"))
+            .ok_or_else(|| {
+                refuse(
+                    path,
+                    "it has no \"shard\": not the output of --shard".into(),
+                )
+            })?;
+        let number = |key: &str| {
+            shard[key]
+                .as_u64()
+                .ok_or_else(|| refuse(path, format!("its shard has no '{key}'")))
+        };
+        let (index, count, total) = (number("index")?, number("count")?, number("points")?);
+        let mut points = Vec::new();
+        for controller in doc["controllers"].as_array_mut().into_iter().flatten() {
+            points.push(std::mem::take(&mut controller["points"]));
+        }
+        parts.push((path, index, count, total, doc, points));
+    }
+    parts.sort_by_key(|p| p.1);
+    let (count, total) = (parts[0].2, parts[0].3);
+    for (k, (path, index, c, t, doc, points)) in parts.iter().enumerate() {
+        if *c != count || *index != k as u64 || parts.len() as u64 != count {
+            return Err(refuse(
+                path,
+                format!(
+                    "the parts must be shards 0 to {} of {count}, each once; {} given",
+                    count.saturating_sub(1),
+                    parts.len()
+                ),
+            ));
+        }
+        if *t != total || *doc != parts[0].4 {
+            return Err(refuse(
+                path,
+                format!("it is a part of another run than {}", parts[0].0.display()),
+            ));
+        }
+        let expected = shard_range(total, *index, count);
+        let held: usize = points
+            .iter()
+            .map(|p| p.as_array().map_or(0, Vec::len))
+            .sum();
+        if held as u64 != expected.end - expected.start {
+            return Err(refuse(
+                path,
+                format!(
+                    "it holds {held} points, not shard {index}'s {}",
+                    expected.end - expected.start
+                ),
+            ));
+        }
+    }
+    let mut merged = parts[0].4.clone();
+    if let Some(controllers) = merged["controllers"].as_array_mut() {
+        for (c, controller) in controllers.iter_mut().enumerate() {
+            let all: Vec<serde_json::Value> = parts
+                .iter()
+                .flat_map(|p| p.5[c].as_array().cloned().unwrap_or_default())
+                .collect();
+            controller["points"] = serde_json::Value::Array(all);
+        }
+    }
+    let text = serde_json::to_string_pretty(&merged)? + "\n";
+    naive_control::report::output::write_atomic(out, text.as_bytes())?;
+    Ok(())
+}
+
 /// `merge OUT PARTS…`: the parts of a sharded Monte Carlo back into the unsharded output.
 fn merge(out: &std::path::Path, paths: &[std::path::PathBuf]) -> Result<()> {
     use std::io::BufRead;
     naive_control::report::output::check_output_file("OUT", out)?;
+    let first_line = std::fs::File::open(&paths[0])
+        .ok()
+        .and_then(|f| std::io::BufReader::new(f).lines().next()?.ok())
+        .unwrap_or_default();
+    if first_line.trim() == "{" {
+        return merge_studies(out, paths);
+    }
     let mut parts = paths
         .iter()
         .map(|p| read_part(p))
@@ -851,8 +966,7 @@ fn merge(out: &std::path::Path, paths: &[std::path::PathBuf]) -> Result<()> {
                 ),
             ));
         }
-        let expected =
-            naive_control::robustness::montecarlo::shard_range(part.samples, part.index, count);
+        let expected = shard_range(part.samples, part.index, count);
         let got =
             part.first.unwrap_or(expected.start)..part.first.unwrap_or(expected.start) + part.lines;
         if got != expected {
@@ -910,8 +1024,13 @@ fn merge(out: &std::path::Path, paths: &[std::path::PathBuf]) -> Result<()> {
     Ok(())
 }
 
-fn print_study(study: &Study, what: &str, format: Option<StudyFormat>) -> Result<()> {
-    print_study_as(study, what, format, |result| {
+fn print_study(
+    study: &Study,
+    what: &str,
+    format: Option<StudyFormat>,
+    shard: Option<(u64, u64)>,
+) -> Result<()> {
+    print_study_as(study, what, format, shard, |result| {
         Ok(serde_json::to_string_pretty(result)?)
     })
     .map(|_| ())
@@ -924,8 +1043,29 @@ fn print_study_as(
     study: &Study,
     what: &str,
     format: Option<StudyFormat>,
+    shard: Option<(u64, u64)>,
     json: impl FnOnce(&StudyResult) -> Result<String>,
 ) -> Result<StudyResult> {
+    if let Some((index, count)) = shard {
+        if let Some(other) = format.filter(|f| *f != StudyFormat::Json) {
+            return Err(ConfigError::Malformed {
+                what: "--format",
+                text: format!("{other:?}").to_lowercase(),
+                reason: "a shard prints its part as JSON, for merge".into(),
+            }
+            .into());
+        }
+        let total = study.controllers.len() * study.conditions.len();
+        let range = shard_range(total as u64, index, count);
+        let points = range.start as usize..range.end as usize;
+        let bar = progress(points.len() * study.initial.len(), what);
+        let result = run_study_points(study, points, &|| bar.inc(1));
+        bar.finish_and_clear();
+        let mut part: serde_json::Value = serde_json::from_str(&json(&result)?)?;
+        part["shard"] = serde_json::json!({ "index": index, "count": count, "points": total });
+        print(&(serde_json::to_string_pretty(&part)? + "\n"))?;
+        return Ok(result);
+    }
     let bar = progress(study.run_count(), what);
     let result = run_study_with_progress(study, &|| bar.inc(1));
     bar.finish_and_clear();
@@ -1017,6 +1157,8 @@ struct FileOutput {
     figures: Option<std::path::PathBuf>,
     /// whether to mirror runs of mirror pairs
     mirror_pairs: bool,
+    /// the shard to run, if any (then no figures are drawn: they need every point)
+    shard: Option<(u64, u64)>,
 }
 
 /// The figures folder of `file` by default: its name without `.toml`, then `-figures`.
@@ -1047,7 +1189,8 @@ fn run_file(
     file.study.mirror_pairs = output.mirror_pairs;
     let figures = output
         .figures
-        .or_else(|| file.figures.then(|| default_figure_dir(path)));
+        .or_else(|| file.figures.then(|| default_figure_dir(path)))
+        .filter(|_| output.shard.is_none());
     let mut work = file.study.work()?;
     if let Some(dir) = &figures {
         check_output_dir("--figures", dir)?;
@@ -1074,7 +1217,7 @@ fn run_file(
         OutputFormat::Csv => StudyFormat::Csv,
         OutputFormat::Table => StudyFormat::Table,
     }));
-    let result = print_study_as(&file.study, &file.file, format, |result| {
+    let result = print_study_as(&file.study, &file.file, format, output.shard, |result| {
         Ok(serde_json::to_string_pretty(&file.result(result))?)
     })?;
     if let Some(dir) = figures {

@@ -1146,3 +1146,92 @@ fn montecarlo_bad_distributions_and_boxes_exit_2() {
     ];
     assert_refused(cases);
 }
+
+/// Run `args` as `n` shards and merge them; the merged file's bytes.
+fn sharded_and_merged(args: &[String], n: usize, dir: &std::path::Path) -> Vec<u8> {
+    let mut merge = vec!["merge".to_string()];
+    let out = dir.join(format!("merged-{n}.json"));
+    merge.push(out.to_str().unwrap().to_string());
+    for i in 0..n {
+        let mut sharded = args.to_vec();
+        sharded.extend(["--shard".to_string(), format!("{i}/{n}")]);
+        let part = naive_control(&as_str(&sharded));
+        assert!(
+            part.status.success(),
+            "{}",
+            String::from_utf8_lossy(&part.stderr)
+        );
+        let path = dir.join(format!("part-{i}-of-{n}.json"));
+        std::fs::write(&path, &part.stdout).unwrap();
+        merge.push(path.to_str().unwrap().to_string());
+    }
+    merge[2..].reverse();
+    let merged = naive_control(&as_str(&merge));
+    assert!(
+        merged.status.success(),
+        "{}",
+        String::from_utf8_lossy(&merged.stderr)
+    );
+    std::fs::read(&out).unwrap()
+}
+
+#[test]
+fn sweep_and_study_file_shards_merge_into_the_unsharded_json_byte_for_byte() {
+    let dir = tempfile::tempdir().unwrap();
+    let sweep: Vec<String> = [
+        "sweep",
+        "noise",
+        "--controllers",
+        "pd,homogeneous,csmc",
+        "--values",
+        "0.001,0.01,0.03",
+        "--seed",
+        "5",
+        "--dt",
+        "0.01",
+        "--horizon",
+        "60",
+        "--format",
+        "json",
+    ]
+    .map(String::from)
+    .to_vec();
+    let whole = naive_control(&as_str(&sweep));
+    assert!(whole.status.success());
+    for n in [1, 3, 7] {
+        assert!(
+            sharded_and_merged(&sweep, n, dir.path()) == whole.stdout,
+            "sweep, {n} shards"
+        );
+    }
+    let file: Vec<String> = ["run", &studies("mass-delay.toml"), "--format", "json"]
+        .map(String::from)
+        .to_vec();
+    let whole = naive_control(&as_str(&file));
+    assert!(whole.status.success());
+    assert!(
+        sharded_and_merged(&file, 3, dir.path()) == whole.stdout,
+        "study file"
+    );
+    // a part alone, or parts of two runs, are refused
+    let mut other = sweep.clone();
+    other[5] = "0.001,0.02,0.03".into();
+    other.extend(["--shard".to_string(), "1/2".to_string()]);
+    let part = naive_control(&as_str(&other));
+    let foreign = dir.path().join("foreign.json");
+    std::fs::write(&foreign, &part.stdout).unwrap();
+    let out = dir.path().join("refused.json");
+    let mine = dir.path().join("part-0-of-3.json");
+    for parts in [vec![&mine], vec![&mine, &foreign]] {
+        let mut args = vec!["merge".to_string(), out.to_str().unwrap().to_string()];
+        args.extend(parts.iter().map(|p| p.to_str().unwrap().to_string()));
+        assert_eq!(
+            naive_control(&as_str(&args)).status.code(),
+            Some(2),
+            "{parts:?}"
+        );
+    }
+    assert!(!out.exists());
+    let table = naive_control(&["sweep", "mass", "--shard", "0/2", "--format", "table"]);
+    assert_eq!(table.status.code(), Some(2));
+}

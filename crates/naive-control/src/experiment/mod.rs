@@ -319,8 +319,26 @@ pub fn run_study_with_progress<S: PlantSet>(
     study: &Study<S>,
     on_run: &(dyn Fn() + Sync),
 ) -> StudyResult {
-    let pairs: Vec<(usize, usize)> = (0..study.controllers.len())
-        .flat_map(|c| (0..study.conditions.len()).map(move |p| (c, p)))
+    run_study_points(
+        study,
+        0..study.controllers.len() * study.conditions.len(),
+        on_run,
+    )
+}
+
+/// Run the points `points` of a study (point `c·P + p` is controller `c` under condition `p`,
+/// `P` conditions): its results hold every controller, each with only those of its points.
+/// Each point's runs are bit for bit the whole study's (they keep their noise streams), so the
+/// parts of a study split into consecutive ranges, put back in order, are the whole study.
+pub fn run_study_points<S: PlantSet>(
+    study: &Study<S>,
+    points: std::ops::Range<usize>,
+    on_run: &(dyn Fn() + Sync),
+) -> StudyResult {
+    let per_controller = study.conditions.len().max(1);
+    let pairs: Vec<(usize, usize)> = points
+        .filter(|&k| k / per_controller < study.controllers.len())
+        .map(|k| (k / per_controller, k % per_controller))
         .collect();
     // Per controller and condition: which runs mirror others, and which to simulate.
     let (plans, simulated): (Vec<Vec<Option<usize>>>, Vec<Vec<usize>>) = pairs
@@ -366,7 +384,7 @@ pub fn run_study_with_progress<S: PlantSet>(
             &study.initial,
         ));
     }
-    gather_with_step_info(study, runs)
+    gather_with_step_info(study, &pairs, runs)
 }
 
 /// Runs initial conditions `which` (consecutive, unless the loop is odd and so noiseless) of
@@ -422,13 +440,15 @@ fn run_study_batch<S: PlantSet>(
         .collect()
 }
 
-/// Gather runs in the study's order and attach their step-response figures.
+/// Gather the runs of the points `pairs` (controller, condition), in order, and attach their
+/// step-response figures.
 fn gather_with_step_info<S: PlantSet>(
     study: &Study<S>,
+    pairs: &[(usize, usize)],
     runs: Vec<(RunResult, Option<StepInfo>)>,
 ) -> StudyResult {
     let (runs, infos): (Vec<RunResult>, Vec<Option<StepInfo>>) = runs.into_iter().unzip();
-    let mut result = StudyResult::gather(study, &runs);
+    let mut result = StudyResult::gather_points(study, pairs, &runs);
     let records = result
         .controllers
         .iter_mut()
@@ -455,7 +475,10 @@ pub fn run_study_serial<S: PlantSet>(study: &Study<S>) -> StudyResult {
             runs.extend(with_mirrors(&plan, &simulated, batch, &study.initial));
         }
     }
-    gather_with_step_info(study, runs)
+    let pairs: Vec<(usize, usize)> = (0..study.controllers.len())
+        .flat_map(|c| (0..study.conditions.len()).map(move |p| (c, p)))
+        .collect();
+    gather_with_step_info(study, &pairs, runs)
 }
 
 #[cfg(test)]

@@ -231,32 +231,41 @@ pub struct StudyResult {
 impl StudyResult {
     /// Gather runs (in the study's order: controller, condition, initial condition).
     pub fn gather<S: PlantSet>(study: &Study<S>, runs: &[RunResult]) -> Self {
+        let pairs: Vec<(usize, usize)> = (0..study.controllers.len())
+            .flat_map(|c| (0..study.conditions.len()).map(move |p| (c, p)))
+            .collect();
+        StudyResult::gather_points(study, &pairs, runs)
+    }
+
+    /// Gather the runs of the points `pairs` (controller, condition; in the study's order, the
+    /// runs of each point in the order of the initial conditions): every controller, each with
+    /// only those of its points.
+    pub fn gather_points<S: PlantSet>(
+        study: &Study<S>,
+        pairs: &[(usize, usize)],
+        runs: &[RunResult],
+    ) -> Self {
         let per_point = study.initial.len();
-        let per_controller = per_point * study.conditions.len();
-        let controllers = study
+        let mut controllers: Vec<ControllerResult> = study
             .controllers
             .iter()
-            .enumerate()
-            .map(|(ci, controller)| ControllerResult {
+            .map(|controller| ControllerResult {
                 id: controller.name(),
                 builtin: controller.builtin(),
                 params: controller_params(controller),
                 integrator: controller.integrator(),
-                points: study
-                    .conditions
-                    .iter()
-                    .enumerate()
-                    .map(|(pi, condition)| {
-                        let start = ci * per_controller + pi * per_point;
-                        PointResult::gather(
-                            condition.value,
-                            condition.family,
-                            &runs[start..start + per_point],
-                        )
-                    })
-                    .collect(),
+                points: Vec::new(),
             })
             .collect();
+        for (k, &(c, p)) in pairs.iter().enumerate() {
+            let condition = &study.conditions[p];
+            let start = k * per_point;
+            controllers[c].points.push(PointResult::gather(
+                condition.value,
+                condition.family,
+                &runs[start..start + per_point],
+            ));
+        }
         StudyResult {
             test: study.test,
             parameter: study.parameter.clone(),
