@@ -14,8 +14,8 @@ pub use kind::StudyKind;
 pub use results::{ControllerResult, PointResult, RunOutcome, RunRecord, StudyResult};
 pub use screen::{screen, Screening};
 pub use work::{
-    approximately, check_run, gib, run_steps, single_run, Work, WorkLimits, DEFAULT_MAX_BYTES,
-    DEFAULT_MAX_STEPS,
+    approximately, check_run, delay_lines_in_flight, gib, run_steps, single_run, Work, WorkLimits,
+    DEFAULT_MAX_BYTES, DEFAULT_MAX_STEPS,
 };
 
 use crate::engine::{AnyController, Recording};

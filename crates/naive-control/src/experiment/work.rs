@@ -214,6 +214,13 @@ fn runs_in_flight() -> f64 {
     (rayon::current_num_threads() * LANES) as f64
 }
 
+/// The bytes the delay lines of the runs in flight hold at once, each run delayed by at most
+/// `delay` (a law without restarts: the searches' and samples' conditions).
+pub fn delay_lines_in_flight(delay: f64, config: &SimConfig) -> f64 {
+    let line = DelayLine::capacity_for(delay, config.dt, config.horizon, None) * POINT_BYTES;
+    line as f64 * runs_in_flight()
+}
+
 impl<S: PlantSet> Study<S> {
     /// The study's cost, after checking that no run would take more than [`MAX_STEPS`] steps
     /// ([`check_run`]). Mirror images are not simulated, so they cost nothing.

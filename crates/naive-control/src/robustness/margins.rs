@@ -22,7 +22,7 @@
 use crate::engine::AnyController;
 use crate::error::ConfigError;
 use crate::experiment::suite::{SignalOptions, TestId};
-use crate::experiment::{screen, Condition, Work, LANES};
+use crate::experiment::{screen, Condition, Work};
 use crate::plant::PlantSet;
 use crate::sim::SimConfig;
 use rayon::prelude::*;
@@ -359,13 +359,9 @@ pub fn margins_work<S: PlantSet>(
         .filter(|s| s.test == TestId::Delay)
         .map(|s| s.farthest)
         .fold(0.0, f64::max);
-    let line =
-        crate::sensor::DelayLine::capacity_for(longest_delay, config.dt, config.horizon, None)
-            * crate::sensor::POINT_BYTES;
-    let in_flight = (rayon::current_num_threads() * LANES) as f64;
     Ok(Work {
         steps,
-        peak_bytes: line as f64 * in_flight,
+        peak_bytes: crate::experiment::delay_lines_in_flight(longest_delay, config),
     })
 }
 

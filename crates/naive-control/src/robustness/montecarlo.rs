@@ -13,7 +13,7 @@
 
 use crate::engine::AnyController;
 use crate::error::ConfigError;
-use crate::experiment::{screen, Work, LANES};
+use crate::experiment::{screen, Work};
 use crate::params::format_number;
 use crate::sim::SimConfig;
 use crate::study_file::{ConditionSpec, Knob};
@@ -301,8 +301,7 @@ impl MonteCarlo {
             values: KeyValues(
                 self.uncertain
                     .iter()
-                    .map(|u| u.knob.key())
-                    .zip(self.values(k))
+                    .map(|u| (u.knob.key(), spec.get(u.knob).unwrap_or(f64::NAN)))
                     .collect(),
             ),
             seed: spec.seed,
@@ -342,18 +341,12 @@ impl MonteCarlo {
             .map(|u| u.distribution.range().1)
             .chain(self.base.get(Knob::Delay))
             .fold(0.0, f64::max);
-        let line = crate::sensor::DelayLine::capacity_for(
-            longest_delay,
-            self.config.dt,
-            self.config.horizon,
-            None,
-        ) * crate::sensor::POINT_BYTES;
-        let in_flight = (rayon::current_num_threads() * LANES) as f64;
         let held = self.samples() as f64
             * (4.0 * self.uncertain.len() as f64 + 8.0 * self.controllers.len() as f64);
         Ok(Work {
             steps: per_sample * samples as f64,
-            peak_bytes: line as f64 * in_flight + held,
+            peak_bytes: crate::experiment::delay_lines_in_flight(longest_delay, &self.config)
+                + held,
         })
     }
 }
