@@ -216,6 +216,44 @@ pub enum Command {
         #[arg(long, value_name = "K", allow_hyphen_values = true, value_parser = seed)]
         sample: Option<u64>,
     },
+    /// Worst case: search the box of the uncertain keys' ranges for the point where each
+    /// controller settles slowest or some initial condition fails (the tuner's search turned
+    /// around), then simulate that point again in full. Prints the point, its NAST, the runs
+    /// that fail there and the command that simulates it again.
+    #[command(
+        name = "worst-case",
+        after_help = "The box is each uncertain key's range (uniform:LO:HI, log-uniform:LO:HI searched in log, normal:MEAN:SD:LO:HI by its range).\n\nExample:\n  naive-control worst-case --controllers pd,homogeneous --uncertain mass=uniform:0.5:2 --uncertain delay=uniform:0.01:0.3\n  naive-control worst-case studies/uncertain-mass-delay.toml --budget 500 --format json\n  naive-control worst-case --controllers pd --uncertain mass=uniform:0.5:2 --at mass=2"
+    )]
+    WorstCase {
+        /// a study file with an [uncertain] table: its controllers, initial conditions,
+        /// [simulation] and [condition] (then --set items are NAME.PARAM=VALUE of its
+        /// controllers)
+        #[arg(conflicts_with_all = ["controllers", "config", "integrator", "uncertain", "dt", "horizon", "full_horizon"])]
+        file: Option<PathBuf>,
+        /// an uncertain key and its range, KEY=DISTRIBUTION (repeatable), e.g.
+        /// mass=uniform:0.5:2
+        #[arg(long = "uncertain", value_name = "KEY=DIST")]
+        uncertain: Vec<String>,
+        /// points evaluated per controller
+        #[arg(long, default_value = "300", allow_hyphen_values = true, value_parser = evaluations)]
+        budget: usize,
+        /// seed of the search
+        #[arg(long, default_value = "0", allow_hyphen_values = true, value_parser = seed)]
+        seed: u64,
+        /// simulate this point instead of searching, KEY=VALUE for every uncertain key
+        /// (repeatable; the command printed for each worst point)
+        #[arg(long = "at", value_name = "KEY=VALUE")]
+        at: Vec<String>,
+        /// which controllers and how
+        #[command(flatten)]
+        selection: Selection,
+        /// step and horizon
+        #[command(flatten)]
+        run: RunOptions,
+        /// output format (default: table on a terminal, json otherwise)
+        #[arg(long, value_enum)]
+        format: Option<WorstCaseFormat>,
+    },
     /// Put the parts of a sharded sweep, study file or Monte Carlo (`--shard I/N`) together into
     /// OUT: the same bytes as the unsharded run.
     #[command(
@@ -431,6 +469,15 @@ pub enum MarginsFormat {
     Json,
     /// the margins with the NAST at 90 % of each, as in margins.md
     Markdown,
+}
+
+/// Formats of `worst-case`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum WorstCaseFormat {
+    /// aligned text: each controller's worst point and the command that simulates it again
+    Table,
+    /// one JSON document (conventions §8.4)
+    Json,
 }
 
 /// Formats of a trajectory.

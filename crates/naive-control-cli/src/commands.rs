@@ -2,7 +2,7 @@
 
 use crate::args::{
     Cli, Command, LimitOptions, ListFormat, MarginsFormat, ObjectiveArg, RunOptions, Selection,
-    StudyFormat, TrajectoryFormat,
+    StudyFormat, TrajectoryFormat, WorstCaseFormat,
 };
 use crate::render;
 use anyhow::{Context, Result};
@@ -23,7 +23,7 @@ use naive_control::robustness::montecarlo::{
     shard_range, Distribution, MonteCarlo, SummaryBuilder, Uncertainty,
 };
 use naive_control::robustness::{
-    margins_work, sides_of, MarginSetting, MarginSide, MarginsResult, Tolerance,
+    margins_work, sides_of, MarginSetting, MarginSide, MarginsResult, Tolerance, WorstCaseSearch,
 };
 use naive_control::setup::{
     build_controllers, check_no_repeats, list_items, overrides_from_toml, parse_controller_list_or,
@@ -169,6 +169,24 @@ pub fn run(cli: Cli) -> Result<()> {
                 sample,
             };
             montecarlo(file.as_deref(), &uncertain, &selection, &run, &request)
+        }
+        Command::WorstCase {
+            file,
+            uncertain,
+            budget,
+            seed,
+            at,
+            selection,
+            run,
+            format,
+        } => {
+            let request = WorstCaseRequest {
+                budget,
+                seed,
+                at: &at,
+                format,
+            };
+            worst_case(file.as_deref(), &uncertain, &selection, &run, &request)
         }
         Command::Merge { out, parts } => merge(&out, &parts),
         Command::Reproduce {
@@ -616,6 +634,81 @@ fn unsharded_command() -> String {
     words.join(" ")
 }
 
+/// What a Monte Carlo or a worst-case search runs: a study file's `[uncertain]` table,
+/// controllers, initial conditions, run settings and `[condition]`, or the flags'.
+struct UncertainSource {
+    base: ConditionSpec,
+    uncertain: Vec<Uncertainty>,
+    controllers: Vec<naive_control::engine::AnyController>,
+    config: SimConfig,
+    initial: Vec<[f64; 2]>,
+    /// the run settings and limits the work is admitted by
+    run: RunOptions,
+    /// whether the study file gave it (its limits' messages name its keys)
+    from_file: bool,
+}
+
+impl UncertainSource {
+    fn read(
+        file: Option<&std::path::Path>,
+        uncertain: &[String],
+        selection: &Selection,
+        run: &RunOptions,
+    ) -> Result<Self> {
+        match file {
+            Some(path) => {
+                let file = read_study_file(path, &set_items::<String>(&selection.set)?)?;
+                if file.uncertain.is_empty() {
+                    return Err(ConfigError::Malformed {
+                        what: "study file",
+                        text: path.display().to_string(),
+                        reason: "it has no [uncertain] table of keys and their ranges".into(),
+                    }
+                    .into());
+                }
+                Ok(UncertainSource {
+                    run: file_run_options(&file, run.limits),
+                    base: file.condition.clone(),
+                    uncertain: file.uncertain.clone(),
+                    controllers: file.study.controllers.clone(),
+                    config: file.study.config,
+                    initial: file.study.initial.clone(),
+                    from_file: true,
+                })
+            }
+            None if uncertain.is_empty() => Err(ConfigError::Malformed {
+                what: "--uncertain",
+                text: String::new(),
+                reason: "give at least one KEY=DISTRIBUTION (e.g. mass=uniform:0.5:2) or a \
+                         study file with an [uncertain] table"
+                    .into(),
+            }
+            .into()),
+            None => Ok(UncertainSource {
+                config: sim_config(run)?,
+                uncertain: uncertain
+                    .iter()
+                    .map(|u| uncertain_item(u))
+                    .collect::<Result<Vec<_>>>()?,
+                controllers: selected_controllers(selection, ControllerId::suite())?,
+                base: ConditionSpec::default(),
+                initial: initial_conditions().to_vec(),
+                run: RunOptions { ..*run },
+                from_file: false,
+            }),
+        }
+    }
+}
+
+/// Admit `work` by a study file's limits (`from_file`) or the flags'.
+fn admit_source(work: &Work, run: &RunOptions, from_file: bool) -> Result<bool> {
+    if from_file {
+        admit_file(work, run)
+    } else {
+        admit(work, run)
+    }
+}
+
 fn montecarlo(
     file: Option<&std::path::Path>,
     uncertain: &[String],
@@ -623,47 +716,17 @@ fn montecarlo(
     run: &RunOptions,
     request: &MonteCarloRequest,
 ) -> Result<()> {
-    let (study, run) = match file {
-        Some(path) => {
-            let file = read_study_file(path, &set_items::<String>(&selection.set)?)?;
-            if file.uncertain.is_empty() {
-                return Err(ConfigError::Malformed {
-                    what: "study file",
-                    text: path.display().to_string(),
-                    reason: "it has no [uncertain] table, whose keys montecarlo samples".into(),
-                }
-                .into());
-            }
-            let options = file_run_options(&file, run.limits);
-            let study = MonteCarlo::new(
-                file.condition.clone(),
-                file.uncertain.clone(),
-                file.study.controllers.clone(),
-                file.study.config,
-                file.study.initial.clone(),
-                request.samples,
-                request.seed,
-            )?;
-            (study, options)
-        }
-        None => {
-            let config = sim_config(run)?;
-            let uncertain = uncertain
-                .iter()
-                .map(|u| uncertain_item(u))
-                .collect::<Result<Vec<_>>>()?;
-            let study = MonteCarlo::new(
-                ConditionSpec::default(),
-                uncertain,
-                selected_controllers(selection, ControllerId::suite())?,
-                config,
-                initial_conditions().to_vec(),
-                request.samples,
-                request.seed,
-            )?;
-            (study, RunOptions { ..*run })
-        }
-    };
+    let source = UncertainSource::read(file, uncertain, selection, run)?;
+    let (run, from_file) = (source.run, source.from_file);
+    let study = MonteCarlo::new(
+        source.base,
+        source.uncertain,
+        source.controllers,
+        source.config,
+        source.initial,
+        request.samples,
+        request.seed,
+    )?;
     let range = match (request.sample, request.shard) {
         (Some(k), _) if k >= request.samples => {
             return Err(ConfigError::OutOfRange {
@@ -681,12 +744,7 @@ fn montecarlo(
         (None, None) => 0..request.samples,
     };
     let work = study.work(range.end - range.start)?;
-    let go_on = if file.is_some() {
-        admit_file(&work, &run)?
-    } else {
-        admit(&work, &run)?
-    };
-    if !go_on {
+    if !admit_source(&work, &run, from_file)? {
         return Ok(());
     }
     if request.sample.is_some() {
@@ -733,6 +791,107 @@ fn montecarlo(
         // A closed pipe (`| head`) is not a failure of ours.
         Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
         other => other.context("cannot write to standard output"),
+    }
+}
+
+/// What `worst-case` was asked to run, besides the box.
+struct WorstCaseRequest<'a> {
+    budget: usize,
+    seed: u64,
+    at: &'a [String],
+    format: Option<WorstCaseFormat>,
+}
+
+/// A point's key from `--at KEY=VALUE`.
+fn at_item(text: &str) -> Result<(Knob, f64)> {
+    let malformed = |reason: String| ConfigError::Malformed {
+        what: "--at",
+        text: text.to_string(),
+        reason,
+    };
+    let (key, value) = text
+        .split_once('=')
+        .ok_or_else(|| malformed("not KEY=VALUE (e.g. mass=1.5)".into()))?;
+    let knob = Knob::from_key(key.trim()).ok_or_else(|| {
+        malformed(format!(
+            "no condition key '{}' (keys: {})",
+            key.trim(),
+            Knob::known_keys()
+        ))
+    })?;
+    let value = crate::args::finite(value).map_err(malformed)?;
+    Ok((knob, value))
+}
+
+/// This command line without its `--at` items: the search whose points `--at` simulates.
+fn command_without_points() -> String {
+    let mut words = vec!["naive-control".to_string()];
+    let mut args = std::env::args().skip(1);
+    while let Some(arg) = args.next() {
+        if arg == "--at" {
+            args.next();
+        } else if !arg.starts_with("--at=") {
+            words.push(shell_word(&arg));
+        }
+    }
+    words.join(" ")
+}
+
+fn worst_case(
+    file: Option<&std::path::Path>,
+    uncertain: &[String],
+    selection: &Selection,
+    run: &RunOptions,
+    request: &WorstCaseRequest<'_>,
+) -> Result<()> {
+    let source = UncertainSource::read(file, uncertain, selection, run)?;
+    let (run, from_file) = (source.run, source.from_file);
+    let search = WorstCaseSearch::new(
+        source.base,
+        source.uncertain,
+        source.controllers,
+        source.config,
+        source.initial,
+        request.budget,
+        request.seed,
+    )?;
+    let point = if request.at.is_empty() {
+        None
+    } else {
+        let items = request
+            .at
+            .iter()
+            .map(|a| at_item(a))
+            .collect::<Result<Vec<_>>>()?;
+        Some(search.point_of(&items)?)
+    };
+    let points = if point.is_some() { 0 } else { search.budget };
+    if !admit_source(&search.work(points)?, &run, from_file)? {
+        return Ok(());
+    }
+    let command = command_without_points();
+    let found = match &point {
+        Some(values) => search.run_at(values),
+        None => {
+            let bar = progress_of(
+                search.budget * search.controllers.len(),
+                "worst case",
+                "points",
+            );
+            let found = search.run(&|| bar.inc(1));
+            bar.finish_and_clear();
+            found
+        }
+    };
+    let result = search.result(&command, found);
+    let format = request.format.unwrap_or(if stdout_is_terminal() {
+        WorstCaseFormat::Table
+    } else {
+        WorstCaseFormat::Json
+    });
+    match format {
+        WorstCaseFormat::Table => print(&render::worst_case_table(&result)),
+        WorstCaseFormat::Json => print(&(serde_json::to_string_pretty(&result)? + "\n")),
     }
 }
 

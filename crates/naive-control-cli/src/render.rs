@@ -627,3 +627,70 @@ pub fn margins_table(result: &naive_control::robustness::MarginsResult) -> Strin
     );
     text
 }
+
+/// The worst-case search as text: each controller's worst point, its NAST (or the runs that
+/// fail there), and the command that simulates the point again.
+pub fn worst_case_table(result: &naive_control::robustness::WorstCaseResult) -> String {
+    let mut out = table(
+        &[
+            "controller",
+            "worst NAST (s)",
+            "settled",
+            "point",
+            "evaluations",
+        ],
+        &[1, 2, 4],
+    );
+    for c in &result.controllers {
+        let point = c
+            .point
+            .0
+            .iter()
+            .map(|(key, value)| {
+                let edge = if c.at_edge.contains(key) {
+                    " (edge)"
+                } else {
+                    ""
+                };
+                format!("{key} = {}{edge}", format_number(*value))
+            })
+            .collect::<Vec<_>>()
+            .join(", ");
+        out.add_row(vec![
+            c.id.to_string(),
+            c.nast
+                .map_or_else(|| "fails".to_string(), |n| format!("{n:.2}")),
+            format!("{}/{}", c.settled, c.runs),
+            point,
+            c.evaluations.to_string(),
+        ]);
+    }
+    let mut text = lines(&out);
+    text.push_str(
+        "(edge): the value is an end of its range, so the worst may lie beyond the box\n",
+    );
+    for c in &result.controllers {
+        if c.failures.len() == c.runs && c.runs > 0 {
+            text.push_str(&format!(
+                "{} settles from no initial condition at its point\n",
+                c.id
+            ));
+        } else if !c.failures.is_empty() {
+            let starts: Vec<String> = c
+                .failures
+                .iter()
+                .map(|[q1, q2]| format!("({q1:.3}, {q2:.3})"))
+                .collect();
+            text.push_str(&format!(
+                "{} does not settle at its point from {}\n",
+                c.id,
+                starts.join(", ")
+            ));
+        }
+    }
+    text.push_str("simulate a point again (every controller at it):\n");
+    for c in &result.controllers {
+        text.push_str(&format!("  {}\n", c.rerun));
+    }
+    text
+}

@@ -1235,3 +1235,111 @@ fn sweep_and_study_file_shards_merge_into_the_unsharded_json_byte_for_byte() {
     let table = naive_control(&["sweep", "mass", "--shard", "0/2", "--format", "table"]);
     assert_eq!(table.status.code(), Some(2));
 }
+
+/// The arguments of a quick worst-case search over mass × delay.
+fn quick_worst_case() -> Vec<String> {
+    [
+        "worst-case",
+        "--controllers",
+        "pd,homogeneous",
+        "--uncertain",
+        "mass=log-uniform:0.5:2",
+        "--uncertain",
+        "delay=uniform:0.01:0.4",
+        "--budget",
+        "40",
+        "--seed",
+        "5",
+        "--dt",
+        "0.01",
+        "--horizon",
+        "60",
+        "--format",
+        "json",
+    ]
+    .map(String::from)
+    .to_vec()
+}
+
+#[test]
+fn worst_case_points_simulate_again_to_the_same_figures_and_beat_the_corners() {
+    let args = quick_worst_case();
+    let found = stdout_json(&naive_control(&as_str(&args)));
+    let controllers = found["controllers"].as_array().unwrap();
+    assert_eq!(controllers.len(), 2);
+    for c in controllers {
+        assert!(c["evaluations"].as_u64().unwrap() <= 40, "{c}");
+        let rerun: Vec<String> = c["rerun"]
+            .as_str()
+            .unwrap()
+            .split(' ')
+            .skip(1)
+            .map(String::from)
+            .collect();
+        let again = stdout_json(&naive_control(&as_str(&rerun)));
+        let same = again["controllers"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|a| a["id"] == c["id"])
+            .unwrap();
+        for key in ["point", "nast", "settled", "failures"] {
+            assert_eq!(same[key], c[key], "{key} of {}", c["id"]);
+        }
+        assert_eq!(same["evaluations"], 0);
+        // The corners were evaluated first: none of them is worse than the point found.
+        let worst = c["nast"].as_f64().unwrap_or(f64::INFINITY);
+        for (mass, delay) in [("0.5", "0.01"), ("0.5", "0.4"), ("2", "0.01"), ("2", "0.4")] {
+            let mut at = args.clone();
+            at.extend(["--at".into(), format!("mass={mass}")]);
+            at.extend(["--at".into(), format!("delay={delay}")]);
+            let corner = stdout_json(&naive_control(&as_str(&at)));
+            let corner = corner["controllers"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .find(|a| a["id"] == c["id"])
+                .unwrap()["nast"]
+                .as_f64()
+                .unwrap_or(f64::INFINITY);
+            assert!(corner <= worst, "{}: corner {mass}, {delay}", c["id"]);
+        }
+    }
+}
+
+#[test]
+fn worst_case_bad_points_budgets_and_boxes_exit_2() {
+    let base = quick_worst_case();
+    let with = |extra: &[&str]| {
+        let mut args = base.clone();
+        args.extend(extra.iter().map(|s| s.to_string()));
+        args
+    };
+    let cases = [
+        (with(&["--at", "mass=3", "--at", "delay=0.1"]), "--at"),
+        (with(&["--at", "mass=1"]), "--at"),
+        (
+            with(&[
+                "--at",
+                "mass=1",
+                "--at",
+                "delay=0.1",
+                "--at",
+                "backlash=0.1",
+            ]),
+            "--at",
+        ),
+        (with(&["--at", "weight=1"]), "--at"),
+        (with(&["--budget", "4"]), "budget"),
+        (with(&["--uncertain", "mass=uniform:1:2"]), "twice"),
+        (vec!["worst-case".to_string()], "--uncertain"),
+    ];
+    for (args, needle) in cases {
+        let out = naive_control(&as_str(&args));
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+        assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
+        assert!(out.stdout.is_empty());
+    }
+}

@@ -5,12 +5,16 @@
 //!   test, by bracketing from the nominal and bisecting, with a grid check that the region is
 //!   an interval;
 //! - [`montecarlo`]: several uncertainties at once, sampled by Latin hypercube, with the
-//!   probability that every initial condition settles and the NAST's quantiles.
+//!   probability that every initial condition settles and the NAST's quantiles;
+//! - [`worst_case`]: the point of an uncertainty box where a controller settles slowest or
+//!   fails, by the tuner's search turned around, simulated again.
 
 pub mod margins;
 pub mod montecarlo;
+pub mod worst_case;
 
 pub use margins::{
     find_margin, find_margins, margin_sides, margins_work, sides_of, Bound, ControllerMargins,
     Margin, MarginSetting, MarginSide, MarginsResult, Tolerance,
 };
+pub use worst_case::{ControllerWorst, WorstCaseResult, WorstCaseSearch};

@@ -174,55 +174,7 @@ impl MonteCarlo {
                 allowed: format!("1 to {MAX_SAMPLES}"),
             });
         }
-        if uncertain.is_empty() {
-            return Err(ConfigError::Malformed {
-                what: "uncertain",
-                text: String::new(),
-                reason: "no uncertain key: give at least one KEY=DISTRIBUTION".into(),
-            });
-        }
-        let bad = |u: &Uncertainty, reason: String| ConfigError::Malformed {
-            what: "uncertain",
-            text: format!("{} = {}", u.knob.key(), u.distribution),
-            reason,
-        };
-        for (k, u) in uncertain.iter().enumerate() {
-            if uncertain[..k].iter().any(|v| v.knob == u.knob) {
-                return Err(bad(u, "the key is uncertain twice".into()));
-            }
-            u.distribution.checked().map_err(|reason| bad(u, reason))?;
-        }
-        // Each end of each range, the other keys at their lower ends, must be a condition.
-        for (k, u) in uncertain.iter().enumerate() {
-            let (lo, hi) = u.distribution.range();
-            for end in [lo, hi] {
-                let mut spec = base.clone();
-                for (j, v) in uncertain.iter().enumerate() {
-                    spec.set(
-                        v.knob,
-                        if j == k {
-                            end
-                        } else {
-                            v.distribution.range().0
-                        },
-                    );
-                }
-                spec.check_combination()
-                    .map_err(|(_, reason)| bad(u, reason))?;
-                spec.condition(&config)
-                    .map_err(|(_, e)| bad(u, format!("at {}: {e}", format_number(end))))?;
-            }
-            if u.knob == Knob::Delay && lo < config.dt && hi > 0.0 {
-                return Err(bad(
-                    u,
-                    format!(
-                        "a delay is 0 or at least the step dt = {} s, so its range must start \
-                         there",
-                        format_number(config.dt)
-                    ),
-                ));
-            }
-        }
+        check_uncertain(&base, &uncertain, &config)?;
         Ok(MonteCarlo {
             samples,
             hypercube: std::sync::OnceLock::new(),
@@ -351,6 +303,66 @@ impl MonteCarlo {
     }
 }
 
+/// Check the uncertain keys before anything runs: at least one, each key once, each
+/// distribution well formed, and the condition valid at each end of each key's range (the
+/// other keys at their lower ends); a delay's range starts at 0 or at least at the step.
+pub fn check_uncertain(
+    base: &ConditionSpec,
+    uncertain: &[Uncertainty],
+    config: &SimConfig,
+) -> Result<(), ConfigError> {
+    if uncertain.is_empty() {
+        return Err(ConfigError::Malformed {
+            what: "uncertain",
+            text: String::new(),
+            reason: "no uncertain key: give at least one KEY=DISTRIBUTION".into(),
+        });
+    }
+    let bad = |u: &Uncertainty, reason: String| ConfigError::Malformed {
+        what: "uncertain",
+        text: format!("{} = {}", u.knob.key(), u.distribution),
+        reason,
+    };
+    for (k, u) in uncertain.iter().enumerate() {
+        if uncertain[..k].iter().any(|v| v.knob == u.knob) {
+            return Err(bad(u, "the key is uncertain twice".into()));
+        }
+        u.distribution.checked().map_err(|reason| bad(u, reason))?;
+    }
+    // Each end of each range, the other keys at their lower ends, must be a condition.
+    for (k, u) in uncertain.iter().enumerate() {
+        let (lo, hi) = u.distribution.range();
+        for end in [lo, hi] {
+            let mut spec = base.clone();
+            for (j, v) in uncertain.iter().enumerate() {
+                spec.set(
+                    v.knob,
+                    if j == k {
+                        end
+                    } else {
+                        v.distribution.range().0
+                    },
+                );
+            }
+            spec.check_combination()
+                .map_err(|(_, reason)| bad(u, reason))?;
+            spec.condition(config)
+                .map_err(|(_, e)| bad(u, format!("at {}: {e}", format_number(end))))?;
+        }
+        if u.knob == Knob::Delay && lo < config.dt && hi > 0.0 {
+            return Err(bad(
+                u,
+                format!(
+                    "a delay is 0 or at least the step dt = {} s, so its range must start \
+                     there",
+                    format_number(config.dt)
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// A controller as the Monte Carlo header names it.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ControllerEcho {
@@ -361,6 +373,17 @@ pub struct ControllerEcho {
     /// the gain of the ad hoc integrator wrapped around it, if any
     #[serde(skip_serializing_if = "Option::is_none")]
     pub integrator: Option<f64>,
+}
+
+impl ControllerEcho {
+    /// How `controller` is named and tuned.
+    pub fn of(controller: &AnyController) -> Self {
+        ControllerEcho {
+            id: controller.name(),
+            params: controller.params().iter().collect(),
+            integrator: controller.integrator(),
+        }
+    }
 }
 
 /// The first line of a Monte Carlo's output: what was sampled and how.
@@ -400,15 +423,7 @@ impl MonteCarlo {
             seed: self.seed,
             uncertain: self.uncertain.clone(),
             condition: self.base.describe(&[]),
-            controllers: self
-                .controllers
-                .iter()
-                .map(|c| ControllerEcho {
-                    id: c.name(),
-                    params: c.params().iter().collect(),
-                    integrator: c.integrator(),
-                })
-                .collect(),
+            controllers: self.controllers.iter().map(ControllerEcho::of).collect(),
             dt: self.config.dt,
             horizon: self.config.horizon,
             settle_radius: self.config.settle_radius,

@@ -113,6 +113,19 @@ impl Distribution {
         x.clamp(lo, hi)
     }
 
+    /// The value at `z` in `[0, 1]` across the range, whatever the distribution: linear in
+    /// the value, or in its logarithm for the log-uniform (the worst-case search's
+    /// coordinates, where every part of the range is as easy to reach).
+    pub fn across_range(&self, z: f64) -> f64 {
+        let (lo, hi) = self.range();
+        let z = z.clamp(0.0, 1.0);
+        let x = match *self {
+            Distribution::LogUniform { lo, hi } => (lo.ln() + z * (hi.ln() - lo.ln())).exp(),
+            _ => lo + z * (hi - lo),
+        };
+        x.clamp(lo, hi)
+    }
+
     /// Parse `uniform:LO:HI`, `log-uniform:LO:HI` or `normal:MEAN:SD:LO:HI`.
     pub fn parse(text: &str) -> Result<Self, String> {
         let parts: Vec<&str> = text.trim().split(':').collect();

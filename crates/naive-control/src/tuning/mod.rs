@@ -19,7 +19,7 @@ pub mod space;
 pub use objective::{
     robust_conditions, robust_conditions_on, worst_case, LabelledCondition, Objective, WorstCase,
 };
-pub use search::{minimise, SearchOutcome, SearchSettings};
+pub use search::{minimise, minimise_from, SearchOutcome, SearchSettings};
 pub use space::{FreeParameter, SearchSpace};
 
 use crate::control::ControllerId;

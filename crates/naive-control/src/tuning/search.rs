@@ -114,6 +114,21 @@ pub fn minimise(
     settings: &SearchSettings,
     on_evaluation: &(dyn Fn() + Sync),
 ) -> SearchOutcome {
+    let starts: Vec<Vec<f64>> = start.map(<[f64]>::to_vec).into_iter().collect();
+    minimise_from(objective, dimension, &starts, settings, on_evaluation)
+}
+
+/// [`minimise`] with several starting points, evaluated first (in parallel) and counted in
+/// the budget: the polish starts from the best of them and the swarm's. The swarm's share is
+/// of the whole budget, capped by what the starts leave.
+pub fn minimise_from(
+    objective: &(dyn Fn(&[f64]) -> f64 + Sync),
+    dimension: usize,
+    starts: &[Vec<f64>],
+    settings: &SearchSettings,
+    on_evaluation: &(dyn Fn() + Sync),
+) -> SearchOutcome {
+    use rayon::prelude::*;
     let mut tracked = Tracked {
         objective,
         on_evaluation,
@@ -122,13 +137,16 @@ pub fn minimise(
         evaluations: AtomicUsize::new(0),
         best: Mutex::new(None),
     };
-    if let Some(start) = start {
+    let starts = &starts[..starts.len().min(settings.budget)];
+    starts.par_iter().for_each(|start| {
         tracked.evaluate(start);
-    }
+    });
 
     // Global phase: `particles · (generations + 1)` evaluations, fixed in advance so that the
     // parallel swarm never races the budget.
-    let global_budget = ((settings.budget as f64 * settings.global_share) as usize).max(8);
+    let global_budget = ((settings.budget as f64 * settings.global_share) as usize)
+        .min(settings.budget.saturating_sub(starts.len()))
+        .max(8);
     let particles = (8 + 4 * dimension).min(global_budget / 2).max(4);
     let generations = (global_budget / particles).saturating_sub(1).max(1);
     let swarm = ParticleSwarm::new((vec![0.0; dimension], vec![1.0; dimension]), particles)
