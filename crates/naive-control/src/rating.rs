@@ -11,20 +11,26 @@
 //! - **How much slower?** `slowdown` is the mean, over the grid values where every run settles,
 //!   of NAST at that value ÷ nominal NAST. Up to a quarter slower is a graceful degradation; twice
 //!   as slow is a real loss; three times is poor.
+//! - **How long does it take?** `worst_share` is the worst NAST over the fully settled grid
+//!   values ÷ the horizon. The slowdown alone flatters a controller that is slow to begin
+//!   with: twice as slow as 5 s is still fast, 1.1 times as slow as 120 s is not. A settling
+//!   that takes a quarter of the time the runs are allowed is prompt; half of it, slow; three
+//!   quarters, barely within it.
 //! - **Does it chatter?** When more than a quarter of the runs chatter (see
 //!   [`crate::metrics::CHATTER_FLAG_PER_SECOND`]) the grade drops one step: an actuator that
 //!   switches at the integration rate is a defect in most applications, even if the body settles.
 //!
-//! | grade | settled | slowdown |
-//! |---|---|---|
-//! | E | 100 % | ≤ 1.25 |
-//! | G | ≥ 90 % | ≤ 2 |
-//! | F | ≥ 60 % | ≤ 3 |
-//! | P | ≥ 30 % | any |
-//! | VP | below | any |
+//! | grade | settled | slowdown | worst NAST ÷ horizon |
+//! |---|---|---|---|
+//! | E | 100 % | ≤ 1.25 | ≤ 0.25 |
+//! | G | ≥ 90 % | ≤ 2 | ≤ 0.5 |
+//! | F | ≥ 60 % | ≤ 3 | ≤ 0.75 |
+//! | P | ≥ 30 % | any | any |
+//! | VP | below | any | any |
 //!
-//! A grade needs both its settled fraction and its slowdown; a controller that settles
-//! everywhere but is four times slower is P. A table column that groups several tests (pole
+//! A grade needs its settled fraction, its slowdown and its time share; a controller that
+//! settles everywhere but is four times slower is P. [`RatingRule::without_time_term`] is the
+//! rule without the time share, so the report can say what the term changes. A table column that groups several tests (pole
 //! perturbation: imaginary and real axis; input nonlinearity: rate limit, backlash, relay, dead
 //! zone) takes the mean of the tests' grade points (E = 4 … VP = 0), rounded to the nearest
 //! grade, halves down. The thresholds are fields of [`RatingRule`], so a user can apply their
@@ -129,6 +135,12 @@ pub struct RatingRule {
     pub poor_settled: f64,
     /// share of chattering runs above which the grade drops one step (default: `0.25`)
     pub chattering_share: f64,
+    /// worst NAST ÷ horizon allowed for E (default: `0.25`)
+    pub excellent_time_share: f64,
+    /// worst NAST ÷ horizon allowed for G (default: `0.5`)
+    pub good_time_share: f64,
+    /// worst NAST ÷ horizon allowed for F (default: `0.75`)
+    pub fair_time_share: f64,
 }
 
 impl Default for RatingRule {
@@ -141,6 +153,9 @@ impl Default for RatingRule {
             fair_slowdown: 3.0,
             poor_settled: 0.3,
             chattering_share: 0.25,
+            excellent_time_share: 0.25,
+            good_time_share: 0.5,
+            fair_time_share: 0.75,
         }
     }
 }
@@ -152,6 +167,8 @@ pub struct TestRating {
     pub settled: f64,
     /// mean NAST ÷ nominal NAST over the fully settled grid values (`None` if there are none)
     pub slowdown: Option<f64>,
+    /// worst NAST over the fully settled grid values ÷ the horizon (`None` if there are none)
+    pub worst_share: Option<f64>,
     /// fraction of runs flagged as chattering
     pub chattering: f64,
     /// grid values where every run settled, of all grid values
@@ -162,9 +179,42 @@ pub struct TestRating {
     pub grade: Grade,
 }
 
+/// The thresholds a sensitivity analysis moves, by name, with a way to move each.
+type Threshold = (&'static str, fn(&mut RatingRule) -> &mut f64);
+
 impl RatingRule {
-    /// Rate one controller's sweep against its nominal NAST.
-    pub fn rate(&self, sweep: &ControllerResult, nominal_nast: Option<f64>) -> TestRating {
+    /// Every threshold with its field's name: what a sensitivity analysis moves.
+    pub const THRESHOLDS: [Threshold; 10] = [
+        ("excellent_slowdown", |r| &mut r.excellent_slowdown),
+        ("good_settled", |r| &mut r.good_settled),
+        ("good_slowdown", |r| &mut r.good_slowdown),
+        ("fair_settled", |r| &mut r.fair_settled),
+        ("fair_slowdown", |r| &mut r.fair_slowdown),
+        ("poor_settled", |r| &mut r.poor_settled),
+        ("chattering_share", |r| &mut r.chattering_share),
+        ("excellent_time_share", |r| &mut r.excellent_time_share),
+        ("good_time_share", |r| &mut r.good_time_share),
+        ("fair_time_share", |r| &mut r.fair_time_share),
+    ];
+
+    /// The rule with no limit on the time share: slowdown and settled fraction only.
+    pub fn without_time_term(self) -> Self {
+        RatingRule {
+            excellent_time_share: f64::INFINITY,
+            good_time_share: f64::INFINITY,
+            fair_time_share: f64::INFINITY,
+            ..self
+        }
+    }
+
+    /// Rate one controller's sweep against its nominal NAST, the runs having had `horizon`
+    /// seconds to settle.
+    pub fn rate(
+        &self,
+        sweep: &ControllerResult,
+        nominal_nast: Option<f64>,
+        horizon: f64,
+    ) -> TestRating {
         let runs: usize = sweep.points.iter().map(|p| p.runs.len()).sum();
         let settled_runs: usize = sweep.points.iter().map(|p| p.settled).sum();
         let chattering_runs: usize = sweep.points.iter().map(|p| p.chattering_runs).sum();
@@ -185,13 +235,20 @@ impl RatingRule {
         };
         let slowdown =
             (!ratios.is_empty()).then(|| ratios.iter().sum::<f64>() / ratios.len() as f64);
-        let mut grade = self.grade(settled, slowdown);
+        let worst_share = sweep
+            .points
+            .iter()
+            .filter_map(|p| p.nast)
+            .reduce(f64::max)
+            .map(|worst| worst / horizon);
+        let mut grade = self.grade(settled, slowdown, worst_share);
         if chattering > self.chattering_share {
             grade = grade.lower();
         }
         TestRating {
             settled,
             slowdown,
+            worst_share,
             chattering,
             settled_points: ratios.len(),
             points: sweep.points.len(),
@@ -199,14 +256,22 @@ impl RatingRule {
         }
     }
 
-    /// The grade of a settled fraction and a slowdown, before the chattering penalty.
-    pub fn grade(&self, settled: f64, slowdown: Option<f64>) -> Grade {
+    /// The grade of a settled fraction, a slowdown and a worst time share, before the
+    /// chattering penalty.
+    pub fn grade(&self, settled: f64, slowdown: Option<f64>, worst_share: Option<f64>) -> Grade {
         let slow = slowdown.unwrap_or(f64::INFINITY);
-        if settled >= 1.0 && slow <= self.excellent_slowdown {
+        let share = worst_share.unwrap_or(f64::INFINITY);
+        if settled >= 1.0 && slow <= self.excellent_slowdown && share <= self.excellent_time_share {
             Grade::E
-        } else if settled >= self.good_settled && slow <= self.good_slowdown {
+        } else if settled >= self.good_settled
+            && slow <= self.good_slowdown
+            && share <= self.good_time_share
+        {
             Grade::G
-        } else if settled >= self.fair_settled && slow <= self.fair_slowdown {
+        } else if settled >= self.fair_settled
+            && slow <= self.fair_slowdown
+            && share <= self.fair_time_share
+        {
             Grade::F
         } else if settled >= self.poor_settled {
             Grade::P
@@ -359,13 +424,37 @@ mod tests {
     #[test]
     fn grades_follow_the_table() {
         let r = RatingRule::default();
-        assert_eq!(r.grade(1.0, Some(1.1)), Grade::E);
-        assert_eq!(r.grade(1.0, Some(1.5)), Grade::G);
-        assert_eq!(r.grade(0.95, Some(1.1)), Grade::G);
-        assert_eq!(r.grade(0.7, Some(2.5)), Grade::F);
-        assert_eq!(r.grade(1.0, Some(4.0)), Grade::P);
-        assert_eq!(r.grade(0.2, Some(1.0)), Grade::VP);
-        assert_eq!(r.grade(0.5, None), Grade::P);
+        let fast = Some(0.1);
+        assert_eq!(r.grade(1.0, Some(1.1), fast), Grade::E);
+        assert_eq!(r.grade(1.0, Some(1.5), fast), Grade::G);
+        assert_eq!(r.grade(0.95, Some(1.1), fast), Grade::G);
+        assert_eq!(r.grade(0.7, Some(2.5), fast), Grade::F);
+        assert_eq!(r.grade(1.0, Some(4.0), fast), Grade::P);
+        assert_eq!(r.grade(0.2, Some(1.0), fast), Grade::VP);
+        assert_eq!(r.grade(0.5, None, None), Grade::P);
+        // A graceful slowdown of a slow controller: the time share decides.
+        assert_eq!(r.grade(1.0, Some(1.1), Some(0.3)), Grade::G);
+        assert_eq!(r.grade(1.0, Some(1.1), Some(0.66)), Grade::F);
+        assert_eq!(r.grade(1.0, Some(1.1), Some(0.8)), Grade::P);
+        let before = r.without_time_term();
+        assert_eq!(before.grade(1.0, Some(1.1), Some(0.66)), Grade::E);
+    }
+
+    #[test]
+    fn every_threshold_is_moved_by_its_field_name_and_no_other() {
+        let r = RatingRule::default();
+        let fields = serde_json::to_value(r).unwrap();
+        let fields = fields.as_object().unwrap();
+        assert_eq!(fields.len(), RatingRule::THRESHOLDS.len());
+        for (name, field) in RatingRule::THRESHOLDS {
+            let mut moved = r;
+            *field(&mut moved) *= 1.2;
+            let moved = serde_json::to_value(moved).unwrap();
+            for (key, value) in fields {
+                let expected = value.as_f64().unwrap() * if key == name { 1.2 } else { 1.0 };
+                assert_eq!(moved[key].as_f64().unwrap(), expected, "{name}: {key}");
+            }
+        }
     }
 
     #[test]

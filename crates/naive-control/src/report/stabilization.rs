@@ -199,7 +199,7 @@ impl SectionSteps for StabilizationSection {
             files,
             summary,
             display: Some(display),
-            tables: vec![table.to_html()],
+            tables: vec![table.to_html(), table.sensitivity_html()],
             charts,
         })
     }
