@@ -68,6 +68,27 @@ pub trait Controller: Clone + Send + Sync {
     /// actuator's output.
     fn evaluate(&self, tau: f64, xc: &Self::State, y: &Measurement) -> (f64, Self::State);
 
+    /// [`Controller::evaluate`] for `L` runs side by side at the same cycle time: the stepper
+    /// calls this once per RK4 stage for a batch, so that a law in straight-line code is
+    /// evaluated for every lane by the same vector instructions. A stopped run's lane is
+    /// evaluated too (on whatever it holds) and its result ignored. Each lane must get exactly
+    /// what `evaluate` gives it alone.
+    #[inline(always)]
+    fn evaluate_lanes<const L: usize>(
+        &self,
+        tau: f64,
+        xc: &[Self::State; L],
+        y: &[Measurement; L],
+    ) -> [(f64, Self::State); L] {
+        // A plain loop, not `array::from_fn`, whose closure is not always inlined (and so not
+        // vectorised, nor compiled for the caller's instruction set).
+        let mut out = [(0.0, Self::State::zero()); L];
+        for l in 0..L {
+            out[l] = self.evaluate(tau, &xc[l], &y[l]);
+        }
+        out
+    }
+
     /// The period of the restarts, for the laws with a chosen settling time.
     fn restart_period(&self) -> Option<f64> {
         None

@@ -4,7 +4,6 @@
 //! here advances time or keeps state of its own.
 
 use super::joint::Joint;
-use super::lane::Lane;
 use super::Environment;
 use crate::base::{Measurement, Sensing};
 use crate::control::Controller;
@@ -166,29 +165,6 @@ impl<'a, P: Plant, C: Controller, const IDEAL: bool, const DRIVEN: bool>
             law: law_rate,
             energy: applied * applied,
         }
-    }
-
-    /// An RK4 stage after the first, `delayed` the delay line's read for its instant: the
-    /// actuator's memory (if any) is held.
-    #[inline(always)]
-    pub(super) fn stage(
-        &self,
-        lane: &Lane<P::State, C::State>,
-        tau: f64,
-        delayed: [f64; 2],
-        exogenous: Exogenous,
-        x: &Joint<P::State, C::State>,
-    ) -> Joint<P::State, C::State> {
-        let y = self.measure_from(
-            lane.history.is_some(),
-            delayed,
-            lane.held_noise,
-            exogenous,
-            &x.plant,
-        );
-        let (command, law_rate) = self.law.evaluate(tau, &x.law, &y);
-        let signal = if self.memory { lane.held } else { command };
-        self.derivative(x, law_rate, self.force(signal), exogenous)
     }
 
     /// The actuator chain and the unit saturation.

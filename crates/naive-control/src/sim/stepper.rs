@@ -12,7 +12,7 @@ use super::joint::Joint;
 use super::lane::Lane;
 use super::stopping::StopRules;
 use super::{Observer, Sample, SimConfig, STEADY_STATE_SHARE};
-use crate::base::StateVector;
+use crate::base::{Measurement, StateVector};
 use crate::control::Controller;
 use crate::plant::Plant;
 
@@ -57,7 +57,9 @@ where
         let exogenous_end = closed_loop.exogenous(step.t_next);
 
         // The first stage, after drawing the noise held over this step (the first step's was
-        // drawn at set-up).
+        // drawn at set-up): every lane's measurement, the law for all lanes at once, then each
+        // lane's actuator, metrics and derivative.
+        let mut measured = [Measurement { q1: 0.0, q2: 0.0 }; L];
         for (l, lane) in lanes.iter_mut().enumerate() {
             if lane.active {
                 if !IDEAL && !first_step {
@@ -65,7 +67,27 @@ where
                         lane.held_noise = noise.sample();
                     }
                 }
-                k1[l] = first_stage(closed_loop, lane, l, &step, exogenous_start, observer);
+                measured[l] = first_measurement(closed_loop, lane, &step, exogenous_start);
+            }
+        }
+        let mut law_states = [C::State::zero(); L];
+        for (state, lane) in law_states.iter_mut().zip(lanes.iter()) {
+            *state = lane.x.law;
+        }
+        let evaluated = closed_loop
+            .law
+            .evaluate_lanes(step.tau, &law_states, &measured);
+        for (l, lane) in lanes.iter_mut().enumerate() {
+            if lane.active {
+                k1[l] = first_stage(
+                    closed_loop,
+                    lane,
+                    l,
+                    &step,
+                    exogenous_start,
+                    evaluated[l],
+                    observer,
+                );
             }
         }
         first_step = false;
@@ -129,9 +151,33 @@ where
     clock.end()
 }
 
-/// RK4's first stage of `lane` (number `l` of the batch), at the step's start: the command
-/// drives the actuator's memory, the metrics and the observer sample it, and the delay line
-/// records the body.
+/// What `lane`'s controller measures at the step's start (the delay line read there first,
+/// unless the last step's end already did).
+#[inline(always)]
+fn first_measurement<P: Plant, C: Controller, const IDEAL: bool, const DRIVEN: bool>(
+    closed_loop: &ClosedLoop<'_, P, C, IDEAL, DRIVEN>,
+    lane: &mut Lane<P::State, C::State>,
+    step: &Step,
+    exogenous: Exogenous,
+) -> Measurement {
+    let t = step.t;
+    if let (false, Some(line)) = (IDEAL, lane.history.as_ref()) {
+        if lane.delayed_at != Some(t) {
+            lane.delayed = line.delayed(t);
+        }
+    }
+    closed_loop.measure_from(
+        lane.history.is_some(),
+        lane.delayed,
+        lane.held_noise,
+        exogenous,
+        &lane.x.plant,
+    )
+}
+
+/// RK4's first stage of `lane` (number `l` of the batch), at the step's start, given the law's
+/// `(command, law_rate)` there: the command drives the actuator's memory, the metrics and the
+/// observer sample it, and the delay line records the body.
 #[inline(always)]
 fn first_stage<P: Plant, C: Controller, O: Observer, const IDEAL: bool, const DRIVEN: bool>(
     closed_loop: &ClosedLoop<'_, P, C, IDEAL, DRIVEN>,
@@ -139,22 +185,10 @@ fn first_stage<P: Plant, C: Controller, O: Observer, const IDEAL: bool, const DR
     l: usize,
     step: &Step,
     exogenous: Exogenous,
+    (command, law_rate): (f64, C::State),
     observer: &mut O,
 ) -> Joint<P::State, C::State> {
     let (plant, t) = (closed_loop.plant, step.t);
-    if let (false, Some(line)) = (IDEAL, lane.history.as_ref()) {
-        if lane.delayed_at != Some(t) {
-            lane.delayed = line.delayed(t);
-        }
-    }
-    let y = closed_loop.measure_from(
-        lane.history.is_some(),
-        lane.delayed,
-        lane.held_noise,
-        exogenous,
-        &lane.x.plant,
-    );
-    let (command, law_rate) = closed_loop.law.evaluate(step.tau, &lane.x.law, &y);
     let signal = if closed_loop.memory {
         let elapsed = t - lane.last_update;
         lane.held = closed_loop
@@ -188,7 +222,8 @@ fn first_stage<P: Plant, C: Controller, O: Observer, const IDEAL: bool, const DR
     k1
 }
 
-/// One RK4 stage after the first, for every active lane: `k_out = f(at, x + h·k_in)`.
+/// One RK4 stage after the first, for every active lane: `k_out = f(at, x + h·k_in)`, the law
+/// evaluated for all lanes at once (the actuator's memory, if any, is held).
 #[inline(always)]
 fn stage<P: Plant, C: Controller, const L: usize, const IDEAL: bool, const DRIVEN: bool>(
     closed_loop: &ClosedLoop<'_, P, C, IDEAL, DRIVEN>,
@@ -198,15 +233,34 @@ fn stage<P: Plant, C: Controller, const L: usize, const IDEAL: bool, const DRIVE
     k_in: &[Joint<P::State, C::State>; L],
     k_out: &mut [Joint<P::State, C::State>; L],
 ) {
+    // Plain loops, not `array::from_fn`, whose closures are not always inlined.
+    let mut x = [Joint::<P::State, C::State>::zero(); L];
+    let mut measured = [Measurement { q1: 0.0, q2: 0.0 }; L];
+    let mut law_states = [C::State::zero(); L];
+    for l in 0..L {
+        x[l] = lanes[l].x.add_scaled(h, &k_in[l]);
+        measured[l] = closed_loop.measure_from(
+            lanes[l].history.is_some(),
+            at.delayed[l],
+            lanes[l].held_noise,
+            at.exogenous,
+            &x[l].plant,
+        );
+        law_states[l] = x[l].law;
+    }
+    let evaluated = closed_loop
+        .law
+        .evaluate_lanes(at.tau, &law_states, &measured);
     for (l, lane) in lanes.iter().enumerate() {
         if lane.active {
-            k_out[l] = closed_loop.stage(
-                lane,
-                at.tau,
-                at.delayed[l],
-                at.exogenous,
-                &lane.x.add_scaled(h, &k_in[l]),
-            );
+            let (command, law_rate) = evaluated[l];
+            let signal = if closed_loop.memory {
+                lane.held
+            } else {
+                command
+            };
+            k_out[l] =
+                closed_loop.derivative(&x[l], law_rate, closed_loop.force(signal), at.exogenous);
         }
     }
 }
