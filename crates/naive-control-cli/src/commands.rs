@@ -599,16 +599,21 @@ struct MonteCarloRequest {
     sample: Option<u64>,
 }
 
-/// An uncertain key from `--uncertain KEY=DISTRIBUTION`.
-fn uncertain_item(text: &str) -> Result<Uncertainty> {
+/// `KEY=REST` of flag `flag` (`example` shows its form): the condition key and the rest, or
+/// the one-line error that names the flag.
+fn condition_key_item<'t>(
+    flag: &'static str,
+    text: &'t str,
+    example: &str,
+) -> Result<(Knob, &'t str), ConfigError> {
     let malformed = |reason: String| ConfigError::Malformed {
-        what: "--uncertain",
+        what: flag,
         text: text.to_string(),
         reason,
     };
-    let (key, distribution) = text
+    let (key, rest) = text
         .split_once('=')
-        .ok_or_else(|| malformed("not KEY=DISTRIBUTION (e.g. mass=uniform:0.5:2)".into()))?;
+        .ok_or_else(|| malformed(format!("not {example}")))?;
     let knob = Knob::from_key(key.trim()).ok_or_else(|| {
         malformed(format!(
             "no condition key '{}' (keys: {})",
@@ -616,18 +621,35 @@ fn uncertain_item(text: &str) -> Result<Uncertainty> {
             Knob::known_keys()
         ))
     })?;
-    let distribution = Distribution::parse(distribution).map_err(malformed)?;
+    Ok((knob, rest))
+}
+
+/// An uncertain key from `--uncertain KEY=DISTRIBUTION`.
+fn uncertain_item(text: &str) -> Result<Uncertainty> {
+    let (knob, distribution) = condition_key_item(
+        "--uncertain",
+        text,
+        "KEY=DISTRIBUTION (e.g. mass=uniform:0.5:2)",
+    )?;
+    let distribution =
+        Distribution::parse(distribution).map_err(|reason| ConfigError::Malformed {
+            what: "--uncertain",
+            text: text.to_string(),
+            reason,
+        })?;
     Ok(Uncertainty { knob, distribution })
 }
 
-/// This command line without its `--shard`: what the merged output says ran it.
-fn unsharded_command() -> String {
+/// This command line without flag `flag` and its value: what the merged output says ran it
+/// (without `--shard`), or the search whose points `--at` simulates (without `--at`).
+fn command_without(flag: &str) -> String {
     let mut words = vec!["naive-control".to_string()];
     let mut args = std::env::args().skip(1);
+    let joined = format!("{flag}=");
     while let Some(arg) = args.next() {
-        if arg == "--shard" {
+        if arg == flag {
             args.next();
-        } else if !arg.starts_with("--shard=") {
+        } else if !arg.starts_with(&joined) {
             words.push(shell_word(&arg));
         }
     }
@@ -751,7 +773,7 @@ fn montecarlo(
         let record = study.run_sample(range.start);
         return print(&(serde_json::to_string(&record)? + "\n"));
     }
-    let command = unsharded_command();
+    let command = command_without("--shard");
     let bar = progress_of((range.end - range.start) as usize, "montecarlo", "samples");
     let mut out = std::io::BufWriter::new(std::io::stdout().lock());
     let mut failed: Option<std::io::Error> = None;
@@ -804,37 +826,13 @@ struct WorstCaseRequest<'a> {
 
 /// A point's key from `--at KEY=VALUE`.
 fn at_item(text: &str) -> Result<(Knob, f64)> {
-    let malformed = |reason: String| ConfigError::Malformed {
+    let (knob, value) = condition_key_item("--at", text, "KEY=VALUE (e.g. mass=1.5)")?;
+    let value = crate::args::finite(value).map_err(|reason| ConfigError::Malformed {
         what: "--at",
         text: text.to_string(),
         reason,
-    };
-    let (key, value) = text
-        .split_once('=')
-        .ok_or_else(|| malformed("not KEY=VALUE (e.g. mass=1.5)".into()))?;
-    let knob = Knob::from_key(key.trim()).ok_or_else(|| {
-        malformed(format!(
-            "no condition key '{}' (keys: {})",
-            key.trim(),
-            Knob::known_keys()
-        ))
     })?;
-    let value = crate::args::finite(value).map_err(malformed)?;
     Ok((knob, value))
-}
-
-/// This command line without its `--at` items: the search whose points `--at` simulates.
-fn command_without_points() -> String {
-    let mut words = vec!["naive-control".to_string()];
-    let mut args = std::env::args().skip(1);
-    while let Some(arg) = args.next() {
-        if arg == "--at" {
-            args.next();
-        } else if !arg.starts_with("--at=") {
-            words.push(shell_word(&arg));
-        }
-    }
-    words.join(" ")
 }
 
 fn worst_case(
@@ -869,7 +867,7 @@ fn worst_case(
     if !admit_source(&search.work(points)?, &run, from_file)? {
         return Ok(());
     }
-    let command = command_without_points();
+    let command = command_without("--at");
     let found = match &point {
         Some(values) => search.run_at(values),
         None => {

@@ -1343,32 +1343,3 @@ fn worst_case_bad_points_budgets_and_boxes_exit_2() {
         assert!(out.stdout.is_empty());
     }
 }
-
-/// The step loop compiled with AVX2 (where the CPU has it) and for the baseline instruction set
-/// give the same bits, for laws of every kind and under noise, delay and an actuator chain.
-#[test]
-fn the_avx2_and_baseline_step_loops_give_the_same_bits() {
-    let run = |args: &[&str], baseline: bool| {
-        let mut command = Command::new(env!("CARGO_BIN_EXE_naive-control"));
-        command.args(args);
-        if baseline {
-            command.env("NAIVE_CONTROL_NO_AVX2", "1");
-        }
-        let out = command.output().expect("the binary runs");
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        out.stdout
-    };
-    let quick = ["--dt", "0.01", "--horizon", "60", "--format", "json"];
-    let cases: [Vec<&str>; 3] = [
-        [&["nominal"][..], &quick].concat(),
-        [&["sweep", "noise", "--values", "0.01,0.05"][..], &quick].concat(),
-        [&["sweep", "backlash", "--values", "0.1"][..], &quick].concat(),
-    ];
-    for args in cases {
-        assert_eq!(run(&args, false), run(&args, true), "{args:?}");
-    }
-}

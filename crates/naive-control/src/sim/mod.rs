@@ -138,55 +138,6 @@ fn simulate_lanes_in<
     let closed_loop = ClosedLoop::<P, C, IDEAL, DRIVEN>::new(plant, law, env);
     let mut lanes: [Lane<P::State, C::State>; L] =
         std::array::from_fn(|l| Lane::new(&closed_loop, config, initial[l], run_index[l]));
-    let end = integrate_on_this_cpu(&closed_loop, config, &mut lanes, observer);
+    let end = stepper::integrate(&closed_loop, config, &mut lanes, observer);
     std::array::from_fn(|l| lanes[l].finish(&closed_loop, config, end, l, observer))
-}
-
-/// Whether the step loop may use AVX2: the CPU has it, and `NAIVE_CONTROL_NO_AVX2` is not set
-/// (to compare the two paths, which give the same bits).
-#[cfg(target_arch = "x86_64")]
-fn avx2_enabled() -> bool {
-    static ENABLED: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
-    *ENABLED.get_or_init(|| {
-        std::arch::is_x86_feature_detected!("avx2")
-            && std::env::var_os("NAIVE_CONTROL_NO_AVX2").is_none()
-    })
-}
-
-/// [`stepper::integrate`], compiled twice on x86-64: for the baseline instruction set, and with
-/// AVX2 (four lanes of `f64` per instruction where the law's code vectorises), chosen at run
-/// time. AVX2 brings no fused multiply-add and Rust forms none, so both give the same bits.
-fn integrate_on_this_cpu<P, C, O, const L: usize, const IDEAL: bool, const DRIVEN: bool>(
-    closed_loop: &ClosedLoop<'_, P, C, IDEAL, DRIVEN>,
-    config: &SimConfig,
-    lanes: &mut [Lane<P::State, C::State>; L],
-    observer: &mut O,
-) -> clock::End
-where
-    P: Plant,
-    C: Controller,
-    O: Observer,
-{
-    #[cfg(target_arch = "x86_64")]
-    if avx2_enabled() {
-        /// # Safety
-        /// Only on a CPU with AVX2.
-        #[target_feature(enable = "avx2")]
-        unsafe fn with_avx2<P, C, O, const L: usize, const IDEAL: bool, const DRIVEN: bool>(
-            closed_loop: &ClosedLoop<'_, P, C, IDEAL, DRIVEN>,
-            config: &SimConfig,
-            lanes: &mut [Lane<P::State, C::State>; L],
-            observer: &mut O,
-        ) -> clock::End
-        where
-            P: Plant,
-            C: Controller,
-            O: Observer,
-        {
-            stepper::integrate(closed_loop, config, lanes, observer)
-        }
-        // SAFETY: avx2_enabled() checked that the CPU has AVX2.
-        return unsafe { with_avx2(closed_loop, config, lanes, observer) };
-    }
-    stepper::integrate(closed_loop, config, lanes, observer)
 }
