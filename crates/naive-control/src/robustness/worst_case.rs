@@ -24,7 +24,7 @@ use crate::engine::AnyController;
 use crate::error::ConfigError;
 use crate::experiment::{run_condition_parallel, screen, Work};
 use crate::params::format_number;
-use crate::sim::SimConfig;
+use crate::sim::{Outcome, SimConfig};
 use crate::study_file::{ConditionSpec, Knob, Uncertainty};
 use crate::tuning::search::minimum_budget;
 use crate::tuning::{minimise_from, SearchSettings};
@@ -268,7 +268,7 @@ impl WorstCaseSearch {
             runs: runs.len(),
             diverged: runs
                 .iter()
-                .filter(|r| r.outcome.name() == "diverged")
+                .filter(|r| matches!(r.outcome, Outcome::Diverged { .. }))
                 .count(),
             failures: runs
                 .iter()
