@@ -6,6 +6,9 @@
 //!   plain hand-written RK4 loop for the same law on the same saturated plant (one run after
 //!   the other), and against the same hand loop advancing four runs side by side as the
 //!   library does (`experiment::LANES`);
+//! - `per_step`: ns per RK4 step of the library for PD and the homogeneous law (serial, full
+//!   horizon, every run simulated) against simple Rust loops and the hand-written C lane
+//!   figures the engine is measured against (`C_LANES_NS_PER_STEP`);
 //! - `all_thirteen`: the nominal study of all thirteen controllers (budget: 0.5 s wall on two
 //!   cores).
 //!
@@ -124,6 +127,126 @@ fn hand_rk4_pd<const L: usize>(
     total
 }
 
+/// The homogeneous law (24) `u = −k1 sign(q1)|q1|^(α/(2−α)) − k2 sign(q2)|q2|^α` on the nominal
+/// saturated plant, hand-integrated as [`hand_rk4_pd`], with libm's `powf` (the simple way).
+fn hand_rk4_homogeneous<const L: usize>(
+    initial: &[[f64; 2]],
+    gains: (f64, f64, f64),
+    dt: f64,
+    steps: u64,
+) -> [f64; 3] {
+    let (k1, k2, alpha) = gains;
+    let position_exponent = alpha / (2.0 - alpha);
+    let signed_power = |x: f64, p: f64| {
+        if x == 0.0 {
+            0.0
+        } else {
+            x.abs().powf(p).copysign(x)
+        }
+    };
+    let rhs = |x: [f64; 3]| -> [f64; 3] {
+        let u = (-k1 * signed_power(x[0], position_exponent) - k2 * signed_power(x[1], alpha))
+            .clamp(-1.0, 1.0);
+        [x[1], u, u * u]
+    };
+    let axpy = |x: [f64; 3], h: f64, k: [f64; 3]| -> [f64; 3] {
+        [x[0] + h * k[0], x[1] + h * k[1], x[2] + h * k[2]]
+    };
+    let mut total = [0.0; 3];
+    for chunk in initial.chunks(L) {
+        let mut xs = [[0.0; 3]; L];
+        for (x, &[q1, q2]) in xs.iter_mut().zip(chunk) {
+            *x = [q1, q2, 0.0];
+        }
+        for _ in 0..steps {
+            for x in xs.iter_mut().take(chunk.len()) {
+                let a = rhs(*x);
+                let b = rhs(axpy(*x, 0.5 * dt, a));
+                let c = rhs(axpy(*x, 0.5 * dt, b));
+                let d = rhs(axpy(*x, dt, c));
+                for (i, xi) in x.iter_mut().enumerate() {
+                    *xi += dt / 6.0 * (a[i] + 2.0 * (b[i] + c[i]) + d[i]);
+                }
+            }
+        }
+        for x in xs.iter().take(chunk.len()) {
+            for (t, xi) in total.iter_mut().zip(x) {
+                *t += xi;
+            }
+        }
+    }
+    total
+}
+
+/// Hand-written C (gcc -O3 -march=native) advancing the same 20 runs × 200 000 RK4 steps as
+/// SIMD lanes, measured on this machine, one thread, in ns per step: PD, and homogeneous with
+/// glibc's vector `pow`. The engine's target is at most 1.5 times these.
+const C_LANES_NS_PER_STEP: [(&str, f64); 2] = [("pd", 3.4), ("homogeneous", 47.0)];
+
+/// ns per RK4 step of the library (serial, full horizon, every run simulated) for PD and the
+/// homogeneous law, against the simple Rust loops and the C lane figures.
+fn per_step_against_c(c: &mut Criterion) {
+    let config = SimConfig {
+        early_stop: false,
+        ..SimConfig::default()
+    };
+    // The first eight initial conditions hold no mirror pair (see `experiment::mirror`).
+    const RUNS: usize = 8;
+    let initial = &initial_conditions()[..RUNS];
+    let per_run = (config.horizon / config.dt).round() as u64;
+    let mut group = c.benchmark_group("per_step");
+    for (id, c_ns) in C_LANES_NS_PER_STEP {
+        let id: ControllerId = id.parse().expect("a built-in id");
+        let mut study = nominal_study(&[id], config);
+        study.initial.truncate(RUNS);
+        let steps = study_steps(&study);
+        assert_eq!(steps, RUNS as u64 * per_run, "full-horizon runs");
+        let params = id.nominal_params();
+        let hand = |lanes_side_by_side: bool| {
+            let dt = config.dt;
+            match (id, lanes_side_by_side) {
+                (ControllerId::Pd, false) => {
+                    hand_rk4_pd::<1>(initial, params.get("k1"), params.get("k2"), dt, per_run)
+                }
+                (ControllerId::Pd, true) => {
+                    hand_rk4_pd::<4>(initial, params.get("k1"), params.get("k2"), dt, per_run)
+                }
+                (_, side) => {
+                    let gains = (params.get("k1"), params.get("k2"), params.get("alpha"));
+                    if side {
+                        hand_rk4_homogeneous::<4>(initial, gains, dt, per_run)
+                    } else {
+                        hand_rk4_homogeneous::<1>(initial, gains, dt, per_run)
+                    }
+                }
+            }
+        };
+        let ns = |seconds: f64| seconds * 1e9 / steps as f64;
+        let library = ns(best_of(3, || run_study_serial(&study)).as_secs_f64());
+        let simple = ns(best_of(3, || hand(false)).as_secs_f64());
+        let simple4 = ns(best_of(3, || hand(true)).as_secs_f64());
+        eprintln!(
+            "per_step/{:<12} library {library:6.2} ns/step; simple Rust loop {simple:6.2} \
+             (library/simple {:.2}), 4 side by side {simple4:6.2} ({:.2}); C lanes {c_ns} \
+             ns/step: library/C = {:.2} (target 1.5: {})",
+            id.as_str(),
+            library / simple,
+            library / simple4,
+            library / c_ns,
+            if library <= 1.5 * c_ns {
+                "met"
+            } else {
+                "not met"
+            }
+        );
+        group.throughput(Throughput::Elements(steps));
+        group.bench_function(BenchmarkId::new("library_serial", id.as_str()), |b| {
+            b.iter(|| run_study_serial(black_box(&study)))
+        });
+    }
+    group.finish();
+}
+
 fn pd_full_horizon(c: &mut Criterion) {
     let config = SimConfig {
         early_stop: false,
@@ -199,6 +322,6 @@ criterion_group! {
         .sample_size(10)
         .warm_up_time(Duration::from_millis(500))
         .measurement_time(Duration::from_secs(2));
-    targets = per_controller, pd_full_horizon, all_thirteen
+    targets = per_controller, pd_full_horizon, per_step_against_c, all_thirteen
 }
 criterion_main!(benches);
