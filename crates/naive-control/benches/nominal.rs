@@ -82,19 +82,18 @@ fn per_controller(c: &mut Criterion) {
     group.finish();
 }
 
-/// The PD law `u = −k1 q1 − k2 q2` on the nominal saturated plant, hand-integrated with RK4:
-/// state `[q1, q2, energy]`, no metrics, `L` initial conditions advanced side by side (`L = 1`
-/// is the plain loop, one run after the other). Returns the final states, summed, so nothing
-/// is optimised away.
-fn hand_rk4_pd<const L: usize>(
+/// The law `u = law(q1, q2)` on the nominal saturated plant, hand-integrated with RK4: state
+/// `[q1, q2, energy]`, no metrics, `L` initial conditions advanced side by side (`L = 1` is the
+/// plain loop, one run after the other). Returns the final states, summed, so nothing is
+/// optimised away.
+fn hand_rk4<const L: usize>(
     initial: &[[f64; 2]],
-    k1: f64,
-    k2: f64,
+    law: impl Fn(f64, f64) -> f64,
     dt: f64,
     steps: u64,
 ) -> [f64; 3] {
     let rhs = |x: [f64; 3]| -> [f64; 3] {
-        let u = (-k1 * x[0] - k2 * x[1]).clamp(-1.0, 1.0);
+        let u = law(x[0], x[1]).clamp(-1.0, 1.0);
         [x[1], u, u * u]
     };
     let axpy = |x: [f64; 3], h: f64, k: [f64; 3]| -> [f64; 3] {
@@ -127,8 +126,19 @@ fn hand_rk4_pd<const L: usize>(
     total
 }
 
-/// The homogeneous law (24) `u = −k1 sign(q1)|q1|^(α/(2−α)) − k2 sign(q2)|q2|^α` on the nominal
-/// saturated plant, hand-integrated as [`hand_rk4_pd`], with libm's `powf` (the simple way).
+/// The PD law `u = −k1 q1 − k2 q2`, hand-integrated by [`hand_rk4`].
+fn hand_rk4_pd<const L: usize>(
+    initial: &[[f64; 2]],
+    k1: f64,
+    k2: f64,
+    dt: f64,
+    steps: u64,
+) -> [f64; 3] {
+    hand_rk4::<L>(initial, |q1, q2| -k1 * q1 - k2 * q2, dt, steps)
+}
+
+/// The homogeneous law (24) `u = −k1 sign(q1)|q1|^(α/(2−α)) − k2 sign(q2)|q2|^α`,
+/// hand-integrated by [`hand_rk4`], with libm's `powf` (the simple way).
 fn hand_rk4_homogeneous<const L: usize>(
     initial: &[[f64; 2]],
     gains: (f64, f64, f64),
@@ -144,38 +154,8 @@ fn hand_rk4_homogeneous<const L: usize>(
             x.abs().powf(p).copysign(x)
         }
     };
-    let rhs = |x: [f64; 3]| -> [f64; 3] {
-        let u = (-k1 * signed_power(x[0], position_exponent) - k2 * signed_power(x[1], alpha))
-            .clamp(-1.0, 1.0);
-        [x[1], u, u * u]
-    };
-    let axpy = |x: [f64; 3], h: f64, k: [f64; 3]| -> [f64; 3] {
-        [x[0] + h * k[0], x[1] + h * k[1], x[2] + h * k[2]]
-    };
-    let mut total = [0.0; 3];
-    for chunk in initial.chunks(L) {
-        let mut xs = [[0.0; 3]; L];
-        for (x, &[q1, q2]) in xs.iter_mut().zip(chunk) {
-            *x = [q1, q2, 0.0];
-        }
-        for _ in 0..steps {
-            for x in xs.iter_mut().take(chunk.len()) {
-                let a = rhs(*x);
-                let b = rhs(axpy(*x, 0.5 * dt, a));
-                let c = rhs(axpy(*x, 0.5 * dt, b));
-                let d = rhs(axpy(*x, dt, c));
-                for (i, xi) in x.iter_mut().enumerate() {
-                    *xi += dt / 6.0 * (a[i] + 2.0 * (b[i] + c[i]) + d[i]);
-                }
-            }
-        }
-        for x in xs.iter().take(chunk.len()) {
-            for (t, xi) in total.iter_mut().zip(x) {
-                *t += xi;
-            }
-        }
-    }
-    total
+    let law = |q1, q2| -k1 * signed_power(q1, position_exponent) - k2 * signed_power(q2, alpha);
+    hand_rk4::<L>(initial, law, dt, steps)
 }
 
 /// Hand-written C (gcc -O3 -march=native) advancing the same 20 runs × 200 000 RK4 steps as
