@@ -6,7 +6,11 @@
 //! - [`Measurement`] and [`Sensing`]: what a sensor hands a controller;
 //! - [`sat`], [`sign`], [`signed_power`]: the paper's functions.
 
+mod lanes;
 mod state;
+pub mod transcendental;
+
+pub use lanes::{Lanes, Real, Word, Words};
 
 pub use state::StateVector;
 
@@ -39,32 +43,67 @@ pub(crate) fn all_within(x: &[f64], bound: f64) -> bool {
     x.iter().all(|v| v.abs() <= bound)
 }
 
-/// `sat_ε(u)` of the paper's notation: `u` clipped to `[−ε, ε]`.
+/// `sat_ε(u)` of the paper's notation: `u` clipped to `[−ε, ε]` (NaN stays NaN), for one
+/// value or for lanes.
 #[inline(always)]
-pub fn sat(eps: f64, u: f64) -> f64 {
-    u.clamp(-eps, eps)
+pub fn sat<V: Real>(eps: V, u: V) -> V {
+    let u = V::select(u.lt(-eps), -eps, u);
+    V::select(u.gt(eps), eps, u)
 }
 
 /// `sign(u)` of the paper's notation, with `sign(0) = 0` (unlike `f64::signum`).
 #[inline(always)]
-pub fn sign(u: f64) -> f64 {
-    if u > 0.0 {
-        1.0
-    } else if u < 0.0 {
-        -1.0
-    } else {
-        0.0
-    }
+pub fn sign<V: Real>(u: V) -> V {
+    let zero = V::splat(0.0);
+    let negative = V::select(u.lt(zero), V::splat(-1.0), zero);
+    V::select(u.gt(zero), V::splat(1.0), negative)
 }
 
-/// `sign(x)·|x|^p`, the signed power used by the finite-time laws.
+/// `sign(x)·|x|^p` (`p > 0`), the signed power used by the finite-time laws.
 #[inline(always)]
-pub fn signed_power(x: f64, p: f64) -> f64 {
-    if x == 0.0 {
-        0.0
-    } else {
-        sign(x) * x.abs().powf(p)
+pub fn signed_power<V: Real>(x: V, p: V) -> V {
+    let magnitude = transcendental::powf(x.abs(), p);
+    V::select(x.eq(V::splat(0.0)), V::splat(0.0), magnitude.copysign(x))
+}
+
+/// The states of `L` lanes as `N` lanes of values, one per component.
+#[inline(always)]
+pub fn state_lanes<const N: usize, const L: usize>(xc: &[[f64; N]; L]) -> [Lanes<L>; N] {
+    let mut out = [Lanes([0.0; L]); N];
+    for (l, state) in xc.iter().enumerate() {
+        for (lanes, &value) in out.iter_mut().zip(state) {
+            lanes.0[l] = value;
+        }
     }
+    out
+}
+
+/// A law's `(command, state rates)` given as lanes, one pair per lane.
+#[inline(always)]
+pub fn per_lane_output<const N: usize, const L: usize>(
+    command: Lanes<L>,
+    rates: [Lanes<L>; N],
+) -> [(f64, [f64; N]); L] {
+    let mut out = [(0.0, [0.0; N]); L];
+    for (l, (u, state)) in out.iter_mut().enumerate() {
+        *u = command.0[l];
+        for (value, lanes) in state.iter_mut().zip(&rates) {
+            *value = lanes.0[l];
+        }
+    }
+    out
+}
+
+/// The measurements of `L` lanes as two lanes of values, `(q1, q2)`.
+#[inline(always)]
+pub fn measurement_lanes<const L: usize>(y: &[Measurement; L]) -> (Lanes<L>, Lanes<L>) {
+    let mut q1 = [0.0; L];
+    let mut q2 = [0.0; L];
+    for l in 0..L {
+        q1[l] = y[l].q1;
+        q2[l] = y[l].q2;
+    }
+    (Lanes(q1), Lanes(q2))
 }
 
 #[cfg(test)]

@@ -7,6 +7,7 @@
 
 use super::properties::{Continuity, LawKind, Linearity, Measurements};
 use super::{signed_power, Controller, Measurement, Properties, SettlingBehaviour};
+use crate::base::Real;
 use crate::error::ConfigError;
 use crate::params::{Interval, ParamSpec, Params};
 
@@ -56,6 +57,16 @@ impl Homogeneous {
     }
 }
 
+impl Homogeneous {
+    /// (24) for one measurement or for lanes of them.
+    #[inline(always)]
+    pub(crate) fn command<V: Real>(&self, _xc: [V; 0], q1: V, q2: V) -> (V, [V; 0]) {
+        let u = V::splat(-self.k1) * signed_power(q1, V::splat(self.position_exponent))
+            - V::splat(self.k2) * signed_power(q2, V::splat(self.alpha));
+        (u, [])
+    }
+}
+
 impl Controller for Homogeneous {
     type State = [f64; 0];
 
@@ -64,10 +75,78 @@ impl Controller for Homogeneous {
         true
     }
 
-    #[inline(always)]
-    fn evaluate(&self, _tau: f64, _xc: &[f64; 0], y: &Measurement) -> (f64, [f64; 0]) {
-        let u = -self.k1 * signed_power(y.q1, self.position_exponent)
-            - self.k2 * signed_power(y.q2, self.alpha);
-        (u, [])
+    law_on_lanes!(Homogeneous, 0);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::base::Lanes;
+    use crate::control::{ContinuousSlidingMode, ControllerId, TripleHomogeneous};
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// Four measurements spread over the laws' range, zeros and signs included.
+    fn measurements(rng: &mut ChaCha8Rng) -> [Measurement; 4] {
+        let mut value = || match rng.random_range(0..8) {
+            0 => 0.0,
+            _ => {
+                let magnitude = 10f64.powf(rng.random_range(-12.0..3.0));
+                if rng.random_bool(0.5) {
+                    magnitude
+                } else {
+                    -magnitude
+                }
+            }
+        };
+        std::array::from_fn(|_| Measurement {
+            q1: value(),
+            q2: value(),
+        })
+    }
+
+    /// The batch path (on this CPU possibly the copy compiled for AVX2 and FMA) gives the bits
+    /// of the generic command compiled for the baseline, lane by lane, and one run alone gives
+    /// the bits of its lane.
+    #[test]
+    fn lanes_give_the_baseline_bits() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let homogeneous = Homogeneous::from_params(&ControllerId::Homogeneous.nominal_params());
+        let csmc = ContinuousSlidingMode::from_params(
+            &ControllerId::ContinuousSlidingMode.nominal_params(),
+        );
+        let triple = TripleHomogeneous::from_params(&ControllerId::Homogeneous3.nominal_params());
+        let (homogeneous, csmc, triple) = (homogeneous.unwrap(), csmc.unwrap(), triple.unwrap());
+        for _ in 0..20_000 {
+            let y = measurements(&mut rng);
+            let (q1, q2) = (Lanes(y.map(|m| m.q1)), Lanes(y.map(|m| m.q2)));
+            let xc = [rng.random_range(-5.0..5.0); 4];
+            let batch = [
+                homogeneous
+                    .evaluate_lanes(0.0, &[[]; 4], &y)
+                    .map(|(u, _)| u),
+                csmc.evaluate_lanes(0.0, &[[]; 4], &y).map(|(u, _)| u),
+                triple
+                    .evaluate_lanes(0.0, &xc.map(|x| [x]), &y)
+                    .map(|(u, _)| u),
+            ];
+            let baseline = [
+                homogeneous.command([], q1, q2).0,
+                csmc.command([], q1, q2).0,
+                triple.command([Lanes(xc)], q1, q2).0,
+            ];
+            for (law, (batch, baseline)) in batch.iter().zip(&baseline).enumerate() {
+                for l in 0..4 {
+                    assert_eq!(
+                        batch[l].to_bits(),
+                        baseline.0[l].to_bits(),
+                        "law {law}, {:?}",
+                        y[l]
+                    );
+                }
+            }
+            let alone = homogeneous.evaluate(0.0, &[], &y[0]).0;
+            assert_eq!(alone.to_bits(), batch[0][0].to_bits(), "{:?}", y[0]);
+        }
     }
 }

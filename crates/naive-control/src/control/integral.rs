@@ -27,6 +27,7 @@ use super::properties::{Continuity, LawKind, Linearity, Measurements};
 use super::{
     sat, signed_power, Controller, Measurement, Properties, SettlingBehaviour, MASS_MODEL,
 };
+use crate::base::Real;
 use crate::error::ConfigError;
 use crate::params::{Bound, Interval, ParamSpec, Params};
 
@@ -311,6 +312,18 @@ impl TripleHomogeneous {
     }
 }
 
+impl TripleHomogeneous {
+    /// (24) with the integral state, for one run or for lanes of them.
+    #[inline(always)]
+    pub(crate) fn command<V: Real>(&self, xc: [V; 1], q1: V, q2: V) -> (V, [V; 1]) {
+        let [k1, k2, k3] = self.gains.map(V::splat);
+        let [e1, e2, e3] = self.exponents.map(V::splat);
+        let u =
+            -k1 * signed_power(xc[0], e1) - k2 * signed_power(q1, e2) - k3 * signed_power(q2, e3);
+        (u, [q1])
+    }
+}
+
 impl Controller for TripleHomogeneous {
     /// The integral of the position error.
     type State = [f64; 1];
@@ -320,15 +333,7 @@ impl Controller for TripleHomogeneous {
         true
     }
 
-    #[inline(always)]
-    fn evaluate(&self, _tau: f64, xc: &[f64; 1], y: &Measurement) -> (f64, [f64; 1]) {
-        let [k1, k2, k3] = self.gains;
-        let [e1, e2, e3] = self.exponents;
-        let u = -k1 * signed_power(xc[0], e1)
-            - k2 * signed_power(y.q1, e2)
-            - k3 * signed_power(y.q2, e3);
-        (u, [y.q1])
-    }
+    law_on_lanes!(TripleHomogeneous, 1);
 
     fn is_quiescent(&self, xc: &[f64; 1], bound: f64) -> bool {
         super::all_within(xc, bound)

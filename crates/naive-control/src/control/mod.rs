@@ -8,6 +8,53 @@
 //! user's own is any type implementing [`Controller`]; `engine::AnyController` holds either
 //! kind for a study.
 
+/// `evaluate` and `evaluate_lanes` of a law with `N` states written once on
+/// [`Real`](crate::base::Real), as `fn command<V: Real>(&self, xc: [V; N], q1: V, q2: V) ->
+/// (V, [V; N])`: every call, one run or a batch's lanes, goes through `command` on lanes, and
+/// on an x86-64 CPU with AVX2 and FMA through a copy of it compiled for them. Both copies give
+/// the same bits: every operation is one IEEE operation per lane, fused multiply-adds
+/// included (an instruction in one copy, the C library's exact `fma` in the other).
+macro_rules! law_on_lanes {
+    ($law:ty, $n:literal) => {
+        #[inline(always)]
+        fn evaluate(&self, tau: f64, xc: &[f64; $n], y: &Measurement) -> (f64, [f64; $n]) {
+            self.evaluate_lanes(tau, &[*xc], &[*y])[0]
+        }
+
+        #[inline(always)]
+        fn evaluate_lanes<const L: usize>(
+            &self,
+            _tau: f64,
+            xc: &[[f64; $n]; L],
+            y: &[Measurement; L],
+        ) -> [(f64, [f64; $n]); L] {
+            use $crate::base::{measurement_lanes, per_lane_output, state_lanes, Lanes};
+            #[cfg(target_arch = "x86_64")]
+            #[target_feature(enable = "avx2,fma")]
+            fn with_fma<const L: usize>(
+                law: &$law,
+                xc: [Lanes<L>; $n],
+                q1: Lanes<L>,
+                q2: Lanes<L>,
+            ) -> (Lanes<L>, [Lanes<L>; $n]) {
+                law.command(xc, q1, q2)
+            }
+            let (q1, q2) = measurement_lanes(y);
+            let states = state_lanes(xc);
+            #[cfg(target_arch = "x86_64")]
+            if std::arch::is_x86_feature_detected!("avx2")
+                && std::arch::is_x86_feature_detected!("fma")
+            {
+                // SAFETY: the CPU has both features the copy is compiled for.
+                let (u, rates) = unsafe { with_fma(self, states, q1, q2) };
+                return per_lane_output(u, rates);
+            }
+            let (u, rates) = self.command(states, q1, q2);
+            per_lane_output(u, rates)
+        }
+    };
+}
+
 mod adaptive;
 mod homogeneous;
 mod integral;

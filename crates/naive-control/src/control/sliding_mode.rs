@@ -19,6 +19,8 @@ use super::properties::{Continuity, LawKind, Linearity, Measurements};
 use super::{
     sat, sign, signed_power, Controller, Measurement, Properties, SettlingBehaviour, MASS_MODEL,
 };
+use crate::base::transcendental::powf;
+use crate::base::Real;
 use crate::error::ConfigError;
 use crate::params::{Interval, ParamSpec, Params};
 
@@ -144,7 +146,7 @@ impl ContinuousSlidingMode {
             alpha,
             phi_exponent,
             inverse_two_minus_alpha: 1.0 / (2.0 - alpha),
-            phi_saturates_at: p.get("eps").powf(1.0 / phi_exponent),
+            phi_saturates_at: powf(p.get("eps"), 1.0 / phi_exponent),
             mass: p.get("m"),
         })
     }
@@ -158,25 +160,32 @@ impl Controller for ContinuousSlidingMode {
         true
     }
 
+    law_on_lanes!(ContinuousSlidingMode, 0);
+}
+
+impl ContinuousSlidingMode {
+    /// (22)-(23) for one measurement or for lanes of them, in straight-line code: the powers
+    /// are computed whatever the values, then selected.
     #[inline(always)]
-    fn evaluate(&self, _tau: f64, _xc: &[f64; 0], y: &Measurement) -> (f64, [f64; 0]) {
-        let mv = self.mass * y.q2;
+    pub(crate) fn command<V: Real>(&self, _xc: [V; 0], q1: V, q2: V) -> (V, [V; 0]) {
+        let splat = V::splat;
+        let (eps, zero) = (splat(self.eps), splat(0.0));
+        let mv = splat(self.mass) * q2;
         let speed = mv.abs();
         // One power serves both velocity terms: |mv|^(2−α) = |mv| · (|mv| / |mv|^α).
-        let (velocity_term, curve) = if speed == 0.0 {
-            (0.0, 0.0)
-        } else {
-            let power = speed.powf(self.alpha);
-            (sign(mv) * power, sign(mv) * speed * (speed / power))
-        };
-        let phi = self.mass * y.q1 + curve * self.inverse_two_minus_alpha;
+        let power = powf(speed, splat(self.alpha));
+        let at_rest = speed.eq(zero);
+        let velocity_term = V::select(at_rest, zero, sign(mv) * power);
+        let curve = V::select(at_rest, zero, sign(mv) * speed * (speed / power));
+        let phi = splat(self.mass) * q1 + curve * splat(self.inverse_two_minus_alpha);
         // Beyond `phi_saturates_at` the outer saturation clips whatever the power gives.
-        let surface_term = if phi.abs() >= self.phi_saturates_at {
-            self.eps * sign(phi)
-        } else {
-            sat(self.eps, signed_power(phi, self.phi_exponent))
-        };
-        (-sat(self.eps, velocity_term) - surface_term, [])
+        let surface_power = sat(eps, signed_power(phi, splat(self.phi_exponent)));
+        let surface_term = V::select(
+            phi.abs().ge(splat(self.phi_saturates_at)),
+            eps * sign(phi),
+            surface_power,
+        );
+        (-sat(eps, velocity_term) - surface_term, [])
     }
 }
 

@@ -1,0 +1,317 @@
+//! `exp` and `x^y` written out, for the laws that spend most of their step in powers (the
+//! homogeneous laws and the continuous sliding mode).
+//!
+//! **Why by hand.** The system's libm gives stable Rust no vector versions, and what it returns
+//! may differ between libm builds and CPUs (glibc picks FMA code at run time). These functions
+//! are straight-line code on [`Real`]: no branch on the argument (only selects), lookups in two
+//! 128-entry tables, exponents moved through the bits with 64-bit integer adds and shifts, and
+//! fused multiply-adds only where written (`mul_add`, exact by IEEE on every path). So the same
+//! source is the one-run path and, on [`Lanes`](super::Lanes), the vector one, with the same
+//! bits on every x86-64 CPU. No crate offers that: `libm` ports fdlibm's branches, and SLEEF
+//! bindings need a C library whose results differ by instruction set.
+//!
+//! **Method.** `e^z`: `z = (128·k' + j)·ln 2/128 + r` with `|r| ≤ ln 2/256`, `e^z =
+//! 2^k'·2^(j/128)·e^r`, the table entry kept as a double-double and `e^r − 1` by its Taylor
+//! polynomial of degree 5 (truncation below 2⁻⁶⁰). `ln x`: `x = 2^e·m`, `m ∈ [1, 2)` in one of
+//! 128 intervals, `d ≈ 1/c` for the interval's centre `c`, `ln x = e·ln 2 − ln d + ln(1 + r)`
+//! with `r = m·d − 1` (one rounding, `|r| ≤ 2⁻⁸`) and `ln(1 + r)` by Taylor to degree 6, as a
+//! double-double so that `y·ln x` loses nothing when it is large: `x^y = e^(y·ln x)`.
+//!
+//! **Accuracy**, tested on 10⁷ arguments each against the system libm: `exp` and `x^y` within
+//! 1 ulp (see the tests).
+
+mod tables;
+
+use super::lanes::{Real, Word};
+use tables::{EXP2_BY_128, LN_BY_128};
+
+/// `1.5·2⁵²`: adding it rounds a float below `2⁵¹` in magnitude to an integer, kept in the
+/// low bits of the sum.
+const SHIFTER: f64 = 6_755_399_441_055_744.0;
+/// `128 / ln 2`.
+const TABLE_STEPS_PER_UNIT: f64 = 184.664_965_233_787_3;
+/// `ln 2 / 128`'s high part (32 significant bits, so its product with `|k| < 2²¹` is exact).
+const STEP_HI: f64 = LN2_HI / 128.0;
+/// `ln 2 / 128 − STEP_HI`.
+const STEP_LO: f64 = LN2_LO / 128.0;
+/// `ln 2`'s high part, 32 significant bits: `e·LN2_HI` is exact for every exponent `e`.
+const LN2_HI: f64 = f64::from_bits(0x3FE6_2E42_FEE0_0000);
+/// `ln 2 − LN2_HI`.
+const LN2_LO: f64 = f64::from_bits(0x3DEA_39EF_3579_3C76);
+/// The bits of 1.0, and the mask of a double's 52 mantissa bits.
+const ONE_BITS: u64 = 0x3FF0_0000_0000_0000;
+const MANTISSA: u64 = 0x000F_FFFF_FFFF_FFFF;
+/// `2⁵²`, to read a biased exponent placed in a mantissa back as a float.
+const TWO_52: f64 = 4_503_599_627_370_496.0;
+
+/// `e^z` for `z = z_hi + z_lo` (`|z_lo|` below 0.01), taken apart: `e^z = s_hi + (s_hi·p +
+/// s_lo)` with `s_hi + s_lo = 2^(k/128)` and `p = e^r − 1`. `bias` is added to the bits of `s`
+/// (an integer shifted to the exponent field, in two's complement); `s` must stay a normal
+/// number.
+#[inline(always)]
+fn exp_parts<V: Real>(z_hi: V, z_lo: V, bias: V::Word) -> (V, V, V) {
+    let splat = V::splat;
+    let z = z_hi + z_lo;
+    let shifted = z.mul_add(splat(TABLE_STEPS_PER_UNIT), splat(SHIFTER));
+    let k = shifted - splat(SHIFTER);
+    // The low bits of `shifted` hold k in two's complement: j = k mod 128, and k − j shifted
+    // to the exponent field is k' = (k − j)/128 there.
+    let k_bits = shifted.to_bits();
+    let j = k_bits.and(V::Word::splat(127));
+    let exponent = k_bits.wrapping_sub(j).shl(45).wrapping_add(bias);
+    // Exact, or off by less than 2⁻⁶⁰ where z is small: k·STEP_HI has at most 50 bits and
+    // lies close to z_hi.
+    let r = (-k).mul_add(splat(STEP_HI), z_hi) + (-k).mul_add(splat(STEP_LO), z_lo);
+    // e^r − 1 by Taylor to degree 5 for |r| ≤ ln 2/256 (truncation below 2⁻⁶⁰), in Estrin's
+    // order (shorter chains than Horner's).
+    let r2 = r * r;
+    let low = r.mul_add(splat(1.0 / 6.0), splat(0.5));
+    let mid = r.mul_add(splat(1.0 / 120.0), splat(1.0 / 24.0));
+    let tail = r2.mul_add(mid, low);
+    let p = r2.mul_add(tail, r);
+    let (t_hi, t_lo) = V::lookup2(&EXP2_BY_128, j);
+    let s_hi = V::from_bits(t_hi.to_bits().wrapping_add(exponent));
+    let s_lo = t_lo * V::from_bits(V::Word::splat(ONE_BITS).wrapping_add(exponent));
+    (s_hi, s_lo, p)
+}
+
+/// `e^(z_hi + z_lo)`, 0 below −746 and ∞ above 710.
+#[inline(always)]
+fn exp_double_double<V: Real>(z_hi: V, z_lo: V) -> V {
+    let splat = V::splat;
+    let z_hi = V::select(z_hi.gt(splat(710.0)), splat(710.0), z_hi);
+    let z_hi = V::select(z_hi.lt(splat(-746.0)), splat(-746.0), z_hi);
+    // Near the ends of the range, 2^k' alone would leave the normal numbers: carry 2^±512
+    // apart and multiply it in last (one rounding, into the subnormals or to ∞).
+    let low = z_hi.lt(splat(-704.0));
+    let high = z_hi.gt(splat(704.0));
+    let up = splat(f64::from_bits(ONE_BITS + (512 << 52)));
+    let down = splat(f64::from_bits(ONE_BITS - (512 << 52)));
+    let restore = V::select(low, down, V::select(high, up, splat(1.0)));
+    // The bias is the exponent of 1/restore, as bits: restore's exponent field negated.
+    let bias = V::splat(1.0).to_bits().wrapping_sub(restore.to_bits());
+    let (s_hi, s_lo, p) = exp_parts(z_hi, z_lo, bias);
+    (s_hi + s_hi.mul_add(p, s_lo)) * restore
+}
+
+/// `e^x`, within 1 ulp of libm.
+///
+/// ```
+/// use naive_control::base::transcendental::exp;
+/// assert_eq!(exp(0.0), 1.0);
+/// assert!((exp(1.0) - std::f64::consts::E).abs() <= f64::EPSILON * 2.0);
+/// assert_eq!(exp(-800.0), 0.0);
+/// ```
+#[inline(always)]
+pub fn exp<V: Real>(x: V) -> V {
+    exp_double_double(x, V::splat(0.0))
+}
+
+/// `ln x` for a positive finite `x` (subnormals included), as a double-double `hi + lo`
+/// accurate to about 2⁻⁶⁰ in absolute terms.
+#[inline(always)]
+fn ln_double_double<V: Real>(x: V) -> (V, V) {
+    let splat = V::splat;
+    let word = V::Word::splat;
+    let subnormal = x.lt(splat(f64::MIN_POSITIVE));
+    let x = V::select(subnormal, x * splat(TWO_52 * 4.0), x);
+    let bits = x.to_bits();
+    // The biased exponent as a float, through the bits: 2⁵² + e_biased, minus 2⁵².
+    let biased = V::from_bits(bits.shr(52).or(word(0x4330_0000_0000_0000))) - splat(TWO_52);
+    let e = biased - V::select(subnormal, splat(1023.0 + 54.0), splat(1023.0));
+    let j = bits.shr(45).and(word(127));
+    let m = V::from_bits(bits.and(word(MANTISSA)).or(word(ONE_BITS)));
+    // ln m = −ln d + ln(1 + r), r = m·d − 1 rounded once, |r| ≤ 2⁻⁸ (d ≈ 1/c, c the centre of
+    // m's interval).
+    let (inverse, ln_hi, ln_lo) = V::lookup3(&LN_BY_128, j);
+    let r = m.mul_add(inverse, splat(-1.0));
+    // ln(1 + r) by Taylor to degree 6 (truncation below 2⁻⁵⁸ for |r| ≤ 2⁻⁸), in Estrin's order.
+    let r2 = r * r;
+    let low = r.mul_add(splat(1.0 / 3.0), splat(-0.5));
+    let mid = r.mul_add(splat(0.2), splat(-0.25));
+    let log1p = r2.mul_add(r2.mul_add(r2.mul_add(splat(-1.0 / 6.0), mid), low), r);
+    let (hi, hi_err) = two_sum(e * splat(LN2_HI), ln_hi);
+    (hi, hi_err + (e.mul_add(splat(LN2_LO), ln_lo) + log1p))
+}
+
+/// `(a + b)` as a rounded sum and its exact error.
+#[inline(always)]
+fn two_sum<V: Real>(a: V, b: V) -> (V, V) {
+    let s = a + b;
+    let bb = s - a;
+    (s, (a - (s - bb)) + (b - bb))
+}
+
+/// `a·b` as a rounded product and its exact error.
+#[inline(always)]
+fn two_product<V: Real>(a: V, b: V) -> (V, V) {
+    let p = a * b;
+    (p, a.mul_add(b, -p))
+}
+
+/// `x^y` for `x ≥ 0` and `y > 0` (0 for `x = 0`, ∞ for `x = ∞`, NaN for NaN), within 1 ulp
+/// of libm.
+///
+/// ```
+/// use naive_control::base::transcendental::powf;
+/// assert_eq!(powf(4.0, 0.5), 2.0);
+/// assert_eq!(powf(0.0, 0.8), 0.0);
+/// assert!((powf(10.0, 0.3) - 10f64.powf(0.3)).abs() <= 2.0 * f64::EPSILON);
+/// ```
+#[inline(always)]
+pub fn powf<V: Real>(x: V, y: V) -> V {
+    let splat = V::splat;
+    let finite_positive = V::and(x.gt(splat(0.0)), x.le(splat(f64::MAX)));
+    let (l_hi, l_lo) = ln_double_double(V::select(finite_positive, x, splat(1.0)));
+    let (z_hi, z_err) = two_product(y, l_hi);
+    let power = exp_double_double(z_hi, y.mul_add(l_lo, z_err));
+    // 0 for 0, and x itself for ∞ and NaN.
+    let special = V::select(x.eq(splat(0.0)), splat(0.0), x);
+    V::select(finite_positive, power, special)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::base::Lanes;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// The distance in units in the last place between two floats of the same sign.
+    fn ulps(a: f64, b: f64) -> u64 {
+        if a == b || (a.is_nan() && b.is_nan()) {
+            return 0;
+        }
+        assert_eq!(a.is_sign_negative(), b.is_sign_negative(), "{a} vs {b}");
+        a.to_bits().abs_diff(b.to_bits())
+    }
+
+    /// The worst distance of `ours` from `theirs` over `n` arguments drawn by `draw`, and
+    /// where it was.
+    fn worst_ulps(
+        n: usize,
+        draw: impl Fn(&mut ChaCha8Rng) -> (f64, f64),
+        ours: impl Fn(f64, f64) -> f64,
+        theirs: impl Fn(f64, f64) -> f64,
+    ) -> (u64, f64, f64) {
+        let mut rng = ChaCha8Rng::seed_from_u64(42);
+        let mut worst = (0, f64::NAN, f64::NAN);
+        for _ in 0..n {
+            let (x, y) = draw(&mut rng);
+            let d = ulps(ours(x, y), theirs(x, y));
+            if d > worst.0 {
+                worst = (d, x, y);
+            }
+        }
+        worst
+    }
+
+    const ARGUMENTS: usize = 10_000_000;
+
+    #[test]
+    fn tables_hold_their_values() {
+        for (j, &(hi, lo)) in EXP2_BY_128.iter().enumerate() {
+            let libm = (j as f64 / 128.0).exp2();
+            assert!(ulps(hi, libm) <= 1, "2^({j}/128)");
+            assert!(
+                lo.abs() <= 0.5 * f64::EPSILON * hi,
+                "2^({j}/128)'s low part"
+            );
+        }
+        for (j, &(inverse, hi, lo)) in LN_BY_128.iter().enumerate() {
+            let centre = 1.0 + (j as f64 + 0.5) / 128.0;
+            assert_eq!(inverse, 1.0 / centre, "1/c_{j}");
+            assert!(ulps(hi, -inverse.ln()) <= 1, "−ln d_{j}");
+            assert!(lo.abs() <= 0.5 * f64::EPSILON * hi, "−ln d_{j}'s low part");
+        }
+    }
+
+    #[test]
+    fn exp_is_within_one_ulp_of_libm() {
+        let worst = worst_ulps(
+            ARGUMENTS,
+            |rng| (rng.random_range(-708.0..709.7), 0.0),
+            |x, _| exp(x),
+            |x, _| x.exp(),
+        );
+        assert!(worst.0 <= 1, "{worst:?}");
+        let small = worst_ulps(
+            ARGUMENTS / 10,
+            |rng| (rng.random_range(-1e-3..1e-3), 0.0),
+            |x, _| exp(x),
+            |x, _| x.exp(),
+        );
+        assert!(small.0 <= 1, "{small:?}");
+    }
+
+    #[test]
+    fn powers_are_within_one_ulp_of_libm() {
+        let worst = worst_ulps(
+            ARGUMENTS,
+            |rng| {
+                let x = 10f64.powf(rng.random_range(-300.0..300.0));
+                (x, rng.random_range(0.0..2.0))
+            },
+            powf,
+            f64::powf,
+        );
+        assert!(worst.0 <= 1, "{worst:?}");
+        // The laws' own range: |s| near the settling radius and below, exponents in (0, 1).
+        let laws = worst_ulps(
+            ARGUMENTS,
+            |rng| {
+                let x = 10f64.powf(rng.random_range(-12.0..4.0));
+                (x, rng.random_range(0.05..0.95))
+            },
+            powf,
+            f64::powf,
+        );
+        assert!(laws.0 <= 1, "{laws:?}");
+    }
+
+    #[test]
+    fn lanes_give_the_bits_of_one_lane_at_a_time() {
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        for _ in 0..100_000 {
+            let x: [f64; 4] = std::array::from_fn(|_| 10f64.powf(rng.random_range(-320.0..308.0)));
+            let t: [f64; 4] = std::array::from_fn(|_| rng.random_range(-30.0..30.0));
+            let y = rng.random_range(0.01..2.0);
+            let (xs, ts) = (Lanes(x), Lanes(t));
+            let (powers, exps) = (powf(xs, Lanes::splat(y)), exp(ts * Lanes::splat(25.0)));
+            for l in 0..4 {
+                assert_eq!(
+                    powers.0[l].to_bits(),
+                    powf(x[l], y).to_bits(),
+                    "{}^{y}",
+                    x[l]
+                );
+                assert_eq!(
+                    exps.0[l].to_bits(),
+                    exp(t[l] * 25.0).to_bits(),
+                    "exp {}",
+                    t[l]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn edge_values() {
+        assert_eq!(exp(-800.0), 0.0);
+        assert_eq!(exp(800.0), f64::INFINITY);
+        assert!(exp(f64::NAN).is_nan());
+        for x in [-709.0, -720.0, -740.0, -745.0, 709.5, 709.78] {
+            assert!(ulps(exp(x), x.exp()) <= 1, "exp({x})");
+        }
+        assert_eq!(powf(0.0, 0.5), 0.0);
+        assert_eq!(powf(f64::INFINITY, 0.5), f64::INFINITY);
+        assert!(powf(f64::NAN, 0.5).is_nan());
+        for x in [5e-324, 1e-310, f64::MIN_POSITIVE, f64::MAX] {
+            for y in [0.05, 0.5, 0.95, 1.0, 1.5] {
+                assert!(ulps(powf(x, y), x.powf(y)) <= 1, "{x}^{y}");
+            }
+        }
+        assert_eq!(powf(1.0, 0.7), 1.0);
+        assert_eq!(powf(7.0, 1.0), 7.0);
+    }
+}
