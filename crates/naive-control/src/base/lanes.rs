@@ -6,9 +6,10 @@
 //! compiler turns into one vector instruction (two on SSE2 for four lanes, one on AVX2), while
 //! one loop around a whole law is vectorised only in part or not at all. The crates that offer
 //! vector types either choose the instruction set when the crate is compiled (`wide`), so a
-//! function compiled for AVX2 at run time would still get SSE2 code, or tie their vector
-//! levels to fused multiply-adds (`pulp`), which would change the bits between CPUs. Each
-//! operation here is one IEEE operation per lane, so every instruction set gives the same bits.
+//! copy compiled for AVX2 and FMA at run time would still get SSE2 code, or bring their own
+//! dispatch and a far larger interface than the dozen operations needed here (`pulp`). Each
+//! operation here is one IEEE operation per lane (a fused multiply-add only where `mul_add`
+//! is written), so every instruction set gives the same bits.
 
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
