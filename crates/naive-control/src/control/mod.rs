@@ -29,8 +29,20 @@ macro_rules! law_on_lanes {
             y: &[Measurement; L],
         ) -> [(f64, [f64; $n]); L] {
             use $crate::base::{measurement_lanes, per_lane_output, state_lanes, Lanes};
+            // Both copies stay out of line: inlined, each would be compiled again into every
+            // monomorphised step loop, which multiplies the release build's time.
+            #[inline(never)]
+            fn baseline<const L: usize>(
+                law: &$law,
+                xc: [Lanes<L>; $n],
+                q1: Lanes<L>,
+                q2: Lanes<L>,
+            ) -> (Lanes<L>, [Lanes<L>; $n]) {
+                law.command(xc, q1, q2)
+            }
             #[cfg(target_arch = "x86_64")]
             #[target_feature(enable = "avx2,fma")]
+            #[inline(never)]
             fn with_fma<const L: usize>(
                 law: &$law,
                 xc: [Lanes<L>; $n],
@@ -49,7 +61,7 @@ macro_rules! law_on_lanes {
                 let (u, rates) = unsafe { with_fma(self, states, q1, q2) };
                 return per_lane_output(u, rates);
             }
-            let (u, rates) = self.command(states, q1, q2);
+            let (u, rates) = baseline(self, states, q1, q2);
             per_lane_output(u, rates)
         }
     };
