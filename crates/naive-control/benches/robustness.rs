@@ -1,7 +1,8 @@
 //! Wall time of the margins (conventions §8.1) of the eleven controllers of Table 2 over every
 //! one-parameter stabilization test, against the budget of 60 s on two cores: one timed pass
 //! per controller (a pass takes seconds, so criterion's ten samples would take many minutes),
-//! then the total. Prints the conditions each controller's searches simulated.
+//! their sum, then every controller at once, as the command runs them: the budgeted figure.
+//! Prints the probes each controller's searches took.
 //!
 //! First, the Monte Carlo throughput for PD (budget: at least 50 samples/s on 2 cores): 2000
 //! samples of the true mass (log-uniform on [0.5, 2]) and the delay (uniform on [0.01, 0.3]),
@@ -49,8 +50,26 @@ fn main() {
         println!("{:<16} {seconds:>8.2} {probes:>8}", id.as_str());
     }
     println!(
-        "{:<16} {total:>8.2}          (budget 60 s on 2 cores; {} sides each)",
-        "all",
+        "{:<16} {total:>8.2}          (the passes above, one after the other)",
+        "sum"
+    );
+    // The budget is for what a user runs: every controller's searches in one pool, as
+    // `naive-control margins` does, so that no core waits for one controller's longest search.
+    let laws: Vec<_> = ControllerId::suite()
+        .iter()
+        .map(|id| id.build_nominal().expect("nominal tunings are valid"))
+        .collect();
+    let start = Instant::now();
+    let result = MarginsResult::find(&laws, &sides, &setting, &|| {});
+    let seconds = start.elapsed().as_secs_f64();
+    let probes: usize = result
+        .controllers
+        .iter()
+        .flat_map(|c| c.margins.iter().map(|m| m.probes))
+        .sum();
+    println!(
+        "{:<16} {seconds:>8.2} {probes:>8} (budget 60 s on 2 cores; {} sides each)",
+        "all at once",
         sides.len()
     );
 }
