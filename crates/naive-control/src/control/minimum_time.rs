@@ -11,6 +11,8 @@
 
 use super::properties::{Continuity, LawKind, Linearity, Measurements};
 use super::{sign, Controller, Measurement, Properties, SettlingBehaviour, MASS_MODEL};
+use crate::base::transcendental::tanh;
+use crate::base::Real;
 use crate::error::ConfigError;
 use crate::params::{Interval, ParamSpec, Params};
 
@@ -64,13 +66,30 @@ impl MinimumTime {
         })
     }
 
+    /// The switching function: `tanh(slope·x)`, or `sign(x)` for `slope = 0`.
     #[inline(always)]
-    fn switch(&self, x: f64) -> f64 {
+    fn switch<V: Real>(&self, x: V) -> V {
         if self.slope > 0.0 {
-            (self.slope * x).tanh()
+            tanh(V::splat(self.slope) * x)
         } else {
             sign(x)
         }
+    }
+
+    /// (8) for one measurement or for lanes of them, in straight-line code.
+    #[inline(always)]
+    pub(crate) fn command<V: Real>(&self, _xc: [V; 0], q1: V, q2: V) -> (V, [V; 0]) {
+        let curve = self.switch(q1) * (q1.abs() * V::splat(self.curve_gain)).sqrt();
+        let s = q2 + curve;
+        let umax = V::splat(-self.umax);
+        let switched = umax * self.switch(s);
+        let u = if self.slope == 0.0 {
+            // On the switching curve itself the pure sign law pushes along it.
+            V::select(s.eq(V::splat(0.0)), umax * sign(q1), switched)
+        } else {
+            switched
+        };
+        (u, [])
     }
 }
 
@@ -82,15 +101,5 @@ impl Controller for MinimumTime {
         true
     }
 
-    #[inline(always)]
-    fn evaluate(&self, _tau: f64, _xc: &[f64; 0], y: &Measurement) -> (f64, [f64; 0]) {
-        let curve = self.switch(y.q1) * (y.q1.abs() * self.curve_gain).sqrt();
-        let s = y.q2 + curve;
-        let u = if self.slope == 0.0 && s == 0.0 {
-            -self.umax * sign(y.q1)
-        } else {
-            -self.umax * self.switch(s)
-        };
-        (u, [])
-    }
+    law_on_lanes!(MinimumTime, 0);
 }

@@ -1,5 +1,5 @@
-//! `exp` and `x^y` written out, for the laws that spend most of their step in powers (the
-//! homogeneous laws and the continuous sliding mode).
+//! `exp`, `tanh` and `x^y` written out, for the laws that spend most of their step in them
+//! (the minimum-time law's two `tanh`, the homogeneous and sliding-mode laws' powers).
 //!
 //! **Why by hand.** The system's libm gives stable Rust no vector versions, and what it returns
 //! may differ between libm builds and CPUs (glibc picks FMA code at run time). These functions
@@ -16,9 +16,12 @@
 //! 128 intervals, `d ≈ 1/c` for the interval's centre `c`, `ln x = e·ln 2 − ln d + ln(1 + r)`
 //! with `r = m·d − 1` (one rounding, `|r| ≤ 2⁻⁸`) and `ln(1 + r)` by Taylor to degree 6, as a
 //! double-double so that `y·ln x` loses nothing when it is large: `x^y = e^(y·ln x)`.
+//! `tanh` follows fdlibm's formulas with `expm1` from the same reduction (`k = 0` near zero
+//! and degree 7 there, so that `e^z − 1` has no cancellation): `−t/(t + 2)`, `t =
+//! expm1(−2|x|)`, below 1, and `1 − 2/(expm1(2|x|) + 2)` above.
 //!
 //! **Accuracy**, tested on 10⁷ arguments each against the system libm: `exp` and `x^y` within
-//! 1 ulp (see the tests).
+//! 1 ulp, `tanh` within 2 (see the tests).
 
 mod tables;
 
@@ -47,12 +50,18 @@ const TWO_52: f64 = 4_503_599_627_370_496.0;
 /// `e^z` for `z = z_hi + z_lo` (`|z_lo|` below 0.01), taken apart: `e^z = s_hi + (s_hi·p +
 /// s_lo)` with `s_hi + s_lo = 2^(k/128)` and `p = e^r − 1`. `bias` is added to the bits of `s`
 /// (an integer shifted to the exponent field, in two's complement); `s` must stay a normal
-/// number.
+/// number. With `NEAR_ZERO`, `k = 0` for `|z| < 3·ln 2/256` (so `r = z`), so that `e^z − 1`
+/// comes without cancellation there.
 #[inline(always)]
-fn exp_parts<V: Real>(z_hi: V, z_lo: V, bias: V::Word) -> (V, V, V) {
+fn exp_parts<V: Real, const NEAR_ZERO: bool>(z_hi: V, z_lo: V, bias: V::Word) -> (V, V, V) {
     let splat = V::splat;
     let z = z_hi + z_lo;
     let shifted = z.mul_add(splat(TABLE_STEPS_PER_UNIT), splat(SHIFTER));
+    let shifted = if NEAR_ZERO {
+        V::select(z.abs().lt(splat(1.5 * STEP_HI)), splat(SHIFTER), shifted)
+    } else {
+        shifted
+    };
     let k = shifted - splat(SHIFTER);
     // The low bits of `shifted` hold k in two's complement: j = k mod 128, and k − j shifted
     // to the exponent field is k' = (k − j)/128 there.
@@ -62,12 +71,17 @@ fn exp_parts<V: Real>(z_hi: V, z_lo: V, bias: V::Word) -> (V, V, V) {
     // Exact, or off by less than 2⁻⁶⁰ where z is small: k·STEP_HI has at most 50 bits and
     // lies close to z_hi.
     let r = (-k).mul_add(splat(STEP_HI), z_hi) + (-k).mul_add(splat(STEP_LO), z_lo);
-    // e^r − 1 by Taylor to degree 5 for |r| ≤ ln 2/256 (truncation below 2⁻⁶⁰), in Estrin's
-    // order (shorter chains than Horner's).
+    // e^r − 1 by Taylor, in Estrin's order (shorter chains than Horner's): degree 5 for
+    // |r| ≤ ln 2/256 (truncation below 2⁻⁶⁰), degree 7 for the wider interval near zero.
     let r2 = r * r;
     let low = r.mul_add(splat(1.0 / 6.0), splat(0.5));
     let mid = r.mul_add(splat(1.0 / 120.0), splat(1.0 / 24.0));
-    let tail = r2.mul_add(mid, low);
+    let tail = if NEAR_ZERO {
+        let high = r.mul_add(splat(1.0 / 5040.0), splat(1.0 / 720.0));
+        r2.mul_add(r2.mul_add(high, mid), low)
+    } else {
+        r2.mul_add(mid, low)
+    };
     let p = r2.mul_add(tail, r);
     let (t_hi, t_lo) = V::lookup2(&EXP2_BY_128, j);
     let s_hi = V::from_bits(t_hi.to_bits().wrapping_add(exponent));
@@ -90,7 +104,7 @@ fn exp_double_double<V: Real>(z_hi: V, z_lo: V) -> V {
     let restore = V::select(low, down, V::select(high, up, splat(1.0)));
     // The bias is the exponent of 1/restore, as bits: restore's exponent field negated.
     let bias = V::splat(1.0).to_bits().wrapping_sub(restore.to_bits());
-    let (s_hi, s_lo, p) = exp_parts(z_hi, z_lo, bias);
+    let (s_hi, s_lo, p) = exp_parts::<V, false>(z_hi, z_lo, bias);
     (s_hi + s_hi.mul_add(p, s_lo)) * restore
 }
 
@@ -105,6 +119,47 @@ fn exp_double_double<V: Real>(z_hi: V, z_lo: V) -> V {
 #[inline(always)]
 pub fn exp<V: Real>(x: V) -> V {
     exp_double_double(x, V::splat(0.0))
+}
+
+/// `e^z − 1` for `|z| ≤ 50`, as a double-double `hi + lo`.
+#[inline(always)]
+fn expm1_double_double<V: Real>(z: V) -> (V, V) {
+    let (s_hi, s_lo, p) = exp_parts::<V, true>(z, V::splat(0.0), V::Word::splat(0));
+    // s_hi − 1 with its rounding error kept (exact while s_hi ∈ [½, 2]).
+    let (d, d_err) = two_sum(s_hi, V::splat(-1.0));
+    two_sum(d, d_err + s_hi.mul_add(p, s_lo))
+}
+
+/// `tanh(x)`, within 2 ulp of libm.
+///
+/// ```
+/// use naive_control::base::transcendental::tanh;
+/// assert_eq!(tanh(0.0), 0.0);
+/// assert_eq!(tanh(30.0), 1.0);
+/// assert_eq!(tanh(-30.0), -1.0);
+/// assert!((tanh(0.5) - 0.5f64.tanh()).abs() <= 2.0 * f64::EPSILON);
+/// ```
+#[inline(always)]
+pub fn tanh<V: Real>(x: V) -> V {
+    let splat = V::splat;
+    // From |x| = 22 on, tanh rounds to ±1; the clamp lets NaN through.
+    let a = x.abs();
+    let a = V::select(a.gt(splat(22.0)), splat(22.0), a);
+    let below_one = a.lt(splat(1.0));
+    let two_a = splat(2.0) * a;
+    let (t_hi, t_lo) = expm1_double_double(V::select(below_one, -two_a, two_a));
+    // fdlibm's forms: −t/(t + 2) with t = expm1(−2|x|) below one, 1 − 2/(t + 2) with t =
+    // expm1(2|x|) above. The quotient n/d is corrected by its exact residual n − q·d (one
+    // fused multiply-add), since each rounding on the way would cost up to an ulp.
+    let n_hi = V::select(below_one, -t_hi, splat(2.0));
+    let n_lo = V::select(below_one, -t_lo, splat(0.0));
+    let (d_hi, d_err) = two_sum(t_hi, splat(2.0));
+    let d_lo = d_err + t_lo;
+    let q0 = n_hi / d_hi;
+    let inverse = splat(1.0) / d_hi;
+    let residual = (-q0).mul_add(d_hi, n_hi) + (-q0).mul_add(d_lo, n_lo);
+    let q = residual.mul_add(inverse, q0);
+    V::select(below_one, q, splat(1.0) - q).copysign(x)
 }
 
 /// `ln x` for a positive finite `x` (subnormals included), as a double-double `hi + lo`
@@ -270,6 +325,22 @@ mod tests {
     }
 
     #[test]
+    fn tanh_is_within_two_ulp_of_libm() {
+        // Uniform where the minimum-time law's slope puts its arguments, and log-uniform down
+        // to the subnormals.
+        let draw = |rng: &mut ChaCha8Rng| {
+            let x = if rng.random_bool(0.5) {
+                rng.random_range(0.0..25.0)
+            } else {
+                10f64.powf(rng.random_range(-310.0..1.5))
+            };
+            (if rng.random_bool(0.5) { x } else { -x }, 0.0)
+        };
+        let worst = worst_ulps(ARGUMENTS, draw, |x, _| tanh(x), |x, _| x.tanh());
+        assert!(worst.0 <= 2, "{worst:?}");
+    }
+
+    #[test]
     fn lanes_give_the_bits_of_one_lane_at_a_time() {
         let mut rng = ChaCha8Rng::seed_from_u64(7);
         for _ in 0..100_000 {
@@ -278,7 +349,9 @@ mod tests {
             let y = rng.random_range(0.01..2.0);
             let (xs, ts) = (Lanes(x), Lanes(t));
             let (powers, exps) = (powf(xs, Lanes::splat(y)), exp(ts * Lanes::splat(25.0)));
+            let tanhs = tanh(ts);
             for l in 0..4 {
+                assert_eq!(tanhs.0[l].to_bits(), tanh(t[l]).to_bits(), "tanh {}", t[l]);
                 assert_eq!(
                     powers.0[l].to_bits(),
                     powf(x[l], y).to_bits(),
@@ -313,5 +386,14 @@ mod tests {
         }
         assert_eq!(powf(1.0, 0.7), 1.0);
         assert_eq!(powf(7.0, 1.0), 7.0);
+        assert!(tanh(f64::NAN).is_nan());
+        assert_eq!(tanh(-0.0).to_bits(), (-0.0f64).to_bits());
+        assert_eq!(tanh(1e-310), 1e-310);
+        assert_eq!(tanh(-5e-324), -5e-324);
+        assert_eq!(tanh(f64::INFINITY), 1.0);
+        assert_eq!(tanh(f64::NEG_INFINITY), -1.0);
+        for x in [1.0, -1.0, 1.0 - f64::EPSILON, 0.5, 1e-8, 19.0, 21.9, 22.0] {
+            assert!(ulps(tanh(x), x.tanh()) <= 2, "tanh({x})");
+        }
     }
 }
