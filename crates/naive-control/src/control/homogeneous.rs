@@ -82,7 +82,7 @@ impl Controller for Homogeneous {
 mod tests {
     use super::*;
     use crate::base::Lanes;
-    use crate::control::{ContinuousSlidingMode, ControllerId, TripleHomogeneous};
+    use crate::control::{ContinuousSlidingMode, ControllerId, MinimumTime, TripleHomogeneous};
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
@@ -117,6 +117,8 @@ mod tests {
         );
         let triple = TripleHomogeneous::from_params(&ControllerId::Homogeneous3.nominal_params());
         let (homogeneous, csmc, triple) = (homogeneous.unwrap(), csmc.unwrap(), triple.unwrap());
+        let minimum_time =
+            MinimumTime::from_params(&ControllerId::MinimumTime.nominal_params()).unwrap();
         for _ in 0..20_000 {
             let y = measurements(&mut rng);
             let (q1, q2) = (Lanes(y.map(|m| m.q1)), Lanes(y.map(|m| m.q2)));
@@ -129,11 +131,15 @@ mod tests {
                 triple
                     .evaluate_lanes(0.0, &xc.map(|x| [x]), &y)
                     .map(|(u, _)| u),
+                minimum_time
+                    .evaluate_lanes(0.0, &[[]; 4], &y)
+                    .map(|(u, _)| u),
             ];
             let baseline = [
                 homogeneous.command([], q1, q2).0,
                 csmc.command([], q1, q2).0,
                 triple.command([Lanes(xc)], q1, q2).0,
+                minimum_time.command([], q1, q2).0,
             ];
             for (law, (batch, baseline)) in batch.iter().zip(&baseline).enumerate() {
                 for l in 0..4 {
