@@ -51,6 +51,8 @@ pub trait Real:
     fn eq(self, other: Self) -> Self::Mask;
     /// Both masks.
     fn and(a: Self::Mask, b: Self::Mask) -> Self::Mask;
+    /// Whether every lane's mask is set: for a branch that all lanes take alike.
+    fn all(mask: Self::Mask) -> bool;
     /// `if mask { a } else { b }`, lane by lane.
     fn select(mask: Self::Mask, a: Self, b: Self) -> Self;
     /// The bits of each lane.
@@ -159,6 +161,10 @@ impl Real for f64 {
     #[inline(always)]
     fn and(a: bool, b: bool) -> bool {
         a & b
+    }
+    #[inline(always)]
+    fn all(mask: bool) -> bool {
+        mask
     }
     #[inline(always)]
     fn select(mask: bool, a: Self, b: Self) -> Self {
@@ -315,6 +321,10 @@ impl<const L: usize> Real for Lanes<L> {
     #[inline(always)]
     fn and(a: [bool; L], b: [bool; L]) -> [bool; L] {
         per_lane!(false, l => a[l] & b[l])
+    }
+    #[inline(always)]
+    fn all(mask: [bool; L]) -> bool {
+        mask.iter().all(|&set| set)
     }
     #[inline(always)]
     fn select(mask: [bool; L], a: Self, b: Self) -> Self {

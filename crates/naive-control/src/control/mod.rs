@@ -8,6 +8,24 @@
 //! user's own is any type implementing [`Controller`]; `engine::AnyController` holds either
 //! kind for a study.
 
+/// One copy of a law's lane kernel, `command` on `Lanes<L>`, under the attributes given. Every
+/// copy stays out of line: inlined, it would be compiled again into every monomorphised step
+/// loop, which multiplies the release build's time.
+macro_rules! lane_kernel {
+    ($(#[$attribute:meta])* fn $name:ident for $law:ty, $n:literal) => {
+        $(#[$attribute])*
+        #[inline(never)]
+        fn $name<const L: usize>(
+            law: &$law,
+            xc: [$crate::base::Lanes<L>; $n],
+            q1: $crate::base::Lanes<L>,
+            q2: $crate::base::Lanes<L>,
+        ) -> ($crate::base::Lanes<L>, [$crate::base::Lanes<L>; $n]) {
+            law.command(xc, q1, q2)
+        }
+    };
+}
+
 /// `evaluate` and `evaluate_lanes` of a law with `N` states written once on
 /// [`Real`](crate::base::Real), as `fn command<V: Real>(&self, xc: [V; N], q1: V, q2: V) ->
 /// (V, [V; N])`: every call, one run or a batch's lanes, goes through `command` on lanes, and
@@ -28,29 +46,13 @@ macro_rules! law_on_lanes {
             xc: &[[f64; $n]; L],
             y: &[Measurement; L],
         ) -> [(f64, [f64; $n]); L] {
-            use $crate::base::{measurement_lanes, per_lane_output, state_lanes, Lanes};
-            // Both copies stay out of line: inlined, each would be compiled again into every
-            // monomorphised step loop, which multiplies the release build's time.
-            #[inline(never)]
-            fn baseline<const L: usize>(
-                law: &$law,
-                xc: [Lanes<L>; $n],
-                q1: Lanes<L>,
-                q2: Lanes<L>,
-            ) -> (Lanes<L>, [Lanes<L>; $n]) {
-                law.command(xc, q1, q2)
-            }
-            #[cfg(target_arch = "x86_64")]
-            #[target_feature(enable = "avx2,fma")]
-            #[inline(never)]
-            fn with_fma<const L: usize>(
-                law: &$law,
-                xc: [Lanes<L>; $n],
-                q1: Lanes<L>,
-                q2: Lanes<L>,
-            ) -> (Lanes<L>, [Lanes<L>; $n]) {
-                law.command(xc, q1, q2)
-            }
+            use $crate::base::{measurement_lanes, per_lane_output, state_lanes};
+            lane_kernel!(fn baseline for $law, $n);
+            lane_kernel!(
+                #[cfg(target_arch = "x86_64")]
+                #[target_feature(enable = "avx2,fma")]
+                fn with_fma for $law, $n
+            );
             let (q1, q2) = measurement_lanes(y);
             let states = state_lanes(xc);
             #[cfg(target_arch = "x86_64")]

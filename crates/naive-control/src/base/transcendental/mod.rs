@@ -142,9 +142,15 @@ fn expm1_double_double<V: Real>(z: V) -> (V, V) {
 #[inline(always)]
 pub fn tanh<V: Real>(x: V) -> V {
     let splat = V::splat;
-    // From |x| = 22 on, tanh rounds to ±1; the clamp lets NaN through.
+    // From |x| = 22 on, tanh rounds to ±1, which is also what the formulas below give there:
+    // when every lane is that far out (a bang-bang law away from its switching curve), skip
+    // them. The clamp lets NaN through.
     let a = x.abs();
-    let a = V::select(a.gt(splat(22.0)), splat(22.0), a);
+    let saturated = a.ge(splat(22.0));
+    if V::all(saturated) {
+        return splat(1.0).copysign(x);
+    }
+    let a = V::select(saturated, splat(22.0), a);
     let below_one = a.lt(splat(1.0));
     let two_a = splat(2.0) * a;
     let (t_hi, t_lo) = expm1_double_double(V::select(below_one, -two_a, two_a));
