@@ -55,9 +55,7 @@ impl Homogeneous {
             position_exponent: alpha / (2.0 - alpha),
         })
     }
-}
 
-impl Homogeneous {
     /// (24) for one measurement or for lanes of them.
     #[inline(always)]
     pub(crate) fn command<V: Real>(&self, _xc: [V; 0], q1: V, q2: V) -> (V, [V; 0]) {

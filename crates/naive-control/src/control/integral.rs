@@ -310,9 +310,7 @@ impl TripleHomogeneous {
         }
         Ok(c)
     }
-}
 
-impl TripleHomogeneous {
     /// (24) with the integral state, for one run or for lanes of them.
     #[inline(always)]
     pub(crate) fn command<V: Real>(&self, xc: [V; 1], q1: V, q2: V) -> (V, [V; 1]) {

@@ -81,11 +81,11 @@ impl MinimumTime {
     pub(crate) fn command<V: Real>(&self, _xc: [V; 0], q1: V, q2: V) -> (V, [V; 0]) {
         let curve = self.switch(q1) * (q1.abs() * V::splat(self.curve_gain)).sqrt();
         let s = q2 + curve;
-        let umax = V::splat(-self.umax);
-        let switched = umax * self.switch(s);
+        let minus_umax = V::splat(-self.umax);
+        let switched = minus_umax * self.switch(s);
         let u = if self.slope == 0.0 {
             // On the switching curve itself the pure sign law pushes along it.
-            V::select(s.eq(V::splat(0.0)), umax * sign(q1), switched)
+            V::select(s.eq(V::splat(0.0)), minus_umax * sign(q1), switched)
         } else {
             switched
         };

@@ -150,20 +150,7 @@ impl ContinuousSlidingMode {
             mass: p.get("m"),
         })
     }
-}
 
-impl Controller for ContinuousSlidingMode {
-    type State = [f64; 0];
-
-    /// Linear in its inputs, or built from odd pieces: see the trait.
-    fn is_odd(&self) -> bool {
-        true
-    }
-
-    law_on_lanes!(ContinuousSlidingMode, 0);
-}
-
-impl ContinuousSlidingMode {
     /// (22)-(23) for one measurement or for lanes of them, in straight-line code: the powers
     /// are computed whatever the values, then selected.
     #[inline(always)]
@@ -187,6 +174,17 @@ impl ContinuousSlidingMode {
         );
         (-sat(eps, velocity_term) - surface_term, [])
     }
+}
+
+impl Controller for ContinuousSlidingMode {
+    type State = [f64; 0];
+
+    /// Linear in its inputs, or built from odd pieces: see the trait.
+    fn is_odd(&self) -> bool {
+        true
+    }
+
+    law_on_lanes!(ContinuousSlidingMode, 0);
 }
 
 #[cfg(test)]
