@@ -50,12 +50,13 @@ const TWO_52: f64 = 4_503_599_627_370_496.0;
 /// `e^z` for `z = z_hi + z_lo` (`|z_lo|` below 0.01), taken apart: `e^z = s_hi + (s_hi·p +
 /// s_lo)` with `s_hi + s_lo = 2^(k/128)` and `p = e^r − 1`. `bias` is added to the bits of `s`
 /// (an integer shifted to the exponent field, in two's complement); `s` must stay a normal
-/// number. With `NEAR_ZERO`, `k = 0` for `|z| < 3·ln 2/256` (so `r = z`), so that `e^z − 1`
-/// comes without cancellation there.
+/// number. With `NEAR_ZERO` (for which `z_lo` must be 0), `k = 0` for `|z| < 3·ln 2/256` (so
+/// `r = z`), so that `e^z − 1` comes without cancellation there.
 #[inline(always)]
 fn exp_parts<V: Real, const NEAR_ZERO: bool>(z_hi: V, z_lo: V, bias: V::Word) -> (V, V, V) {
     let splat = V::splat;
-    let z = z_hi + z_lo;
+    // z only places the reduction, where +0 and −0 act alike: without a low part, skip the add.
+    let z = if NEAR_ZERO { z_hi } else { z_hi + z_lo };
     let shifted = z.mul_add(splat(TABLE_STEPS_PER_UNIT), splat(SHIFTER));
     let shifted = if NEAR_ZERO {
         V::select(z.abs().lt(splat(1.5 * STEP_HI)), splat(SHIFTER), shifted)
@@ -121,13 +122,22 @@ pub fn exp<V: Real>(x: V) -> V {
     exp_double_double(x, V::splat(0.0))
 }
 
-/// `e^z − 1` for `|z| ≤ 50`, as a double-double `hi + lo`.
+/// `e^z − 1` for `|z| ≤ 50`, as a double-double `hi + lo`; `negative` says where `z ≤ 0` (the
+/// caller knows it before `z`, which keeps the test off the dependency chain).
 #[inline(always)]
-fn expm1_double_double<V: Real>(z: V) -> (V, V) {
-    let (s_hi, s_lo, p) = exp_parts::<V, true>(z, V::splat(0.0), V::Word::splat(0));
-    // s_hi − 1 with its rounding error kept (exact while s_hi ∈ [½, 2]).
-    let (d, d_err) = two_sum(s_hi, V::splat(-1.0));
-    two_sum(d, d_err + s_hi.mul_add(p, s_lo))
+fn expm1_double_double<V: Real>(z: V, negative: V::Mask) -> (V, V) {
+    let splat = V::splat;
+    let (s_hi, s_lo, p) = exp_parts::<V, true>(z, splat(0.0), V::Word::splat(0));
+    // s_hi − 1 with its rounding error kept: s_hi = 2^(k/128) is at most 1 where z ≤ 0 and at
+    // least 1 elsewhere, which orders the operands.
+    let (big, small) = (
+        V::select(negative, splat(-1.0), s_hi),
+        V::select(negative, s_hi, splat(-1.0)),
+    );
+    let (d, d_err) = fast_two_sum(big, small);
+    // |d| ≥ 2^(2/128) − 1 > 0.01 unless k = 0 (then d = 0), against |s_hi·p + s_lo| ≤
+    // 0.003·s_hi: d is the larger.
+    fast_two_sum(d, d_err + s_hi.mul_add(p, s_lo))
 }
 
 /// `tanh(x)`, within 2 ulp of libm.
@@ -153,13 +163,17 @@ pub fn tanh<V: Real>(x: V) -> V {
     let a = V::select(saturated, splat(22.0), a);
     let below_one = a.lt(splat(1.0));
     let two_a = splat(2.0) * a;
-    let (t_hi, t_lo) = expm1_double_double(V::select(below_one, -two_a, two_a));
+    let (t_hi, t_lo) = expm1_double_double(V::select(below_one, -two_a, two_a), below_one);
     // fdlibm's forms: −t/(t + 2) with t = expm1(−2|x|) below one, 1 − 2/(t + 2) with t =
     // expm1(2|x|) above. The quotient n/d is corrected by its exact residual n − q·d (one
     // fused multiply-add), since each rounding on the way would cost up to an ulp.
     let n_hi = V::select(below_one, -t_hi, splat(2.0));
     let n_lo = V::select(below_one, -t_lo, splat(0.0));
-    let (d_hi, d_err) = two_sum(t_hi, splat(2.0));
+    // t + 2, the larger operand first: |t| < 1 below one, t > e² − 1 above.
+    let (d_hi, d_err) = fast_two_sum(
+        V::select(below_one, splat(2.0), t_hi),
+        V::select(below_one, t_hi, splat(2.0)),
+    );
     let d_lo = d_err + t_lo;
     let q0 = n_hi / d_hi;
     let inverse = splat(1.0) / d_hi;
@@ -201,6 +215,14 @@ fn two_sum<V: Real>(a: V, b: V) -> (V, V) {
     let s = a + b;
     let bb = s - a;
     (s, (a - (s - bb)) + (b - bb))
+}
+
+/// `(a + b)` as a rounded sum and its exact error when `|a| ≥ |b|` or `a = 0` (Dekker's
+/// order condition): half of [`two_sum`]'s operations, and a shorter chain.
+#[inline(always)]
+fn fast_two_sum<V: Real>(a: V, b: V) -> (V, V) {
+    let s = a + b;
+    (s, b - (s - a))
 }
 
 /// `a·b` as a rounded product and its exact error.
