@@ -4,8 +4,8 @@
 //!   criterion's throughput in RK4 steps per second;
 //! - `pd_full_horizon`: the PD study without early stop, serial (8 × 200 000 steps), against a
 //!   plain hand-written RK4 loop for the same law on the same saturated plant (one run after
-//!   the other), and against the same hand loop advancing four runs side by side as the
-//!   library does (`experiment::LANES`);
+//!   the other), and against the same hand loop advancing four runs side by side (the
+//!   library advances up to `experiment::LANES`);
 //! - `per_step`: ns per RK4 step of the library for PD and the homogeneous law (serial, full
 //!   horizon, every run simulated) against simple Rust loops and the hand-written C lane
 //!   figures the engine is measured against (`C_LANES_NS_PER_STEP`);
@@ -170,8 +170,9 @@ fn per_step_against_c(c: &mut Criterion) {
         early_stop: false,
         ..SimConfig::default()
     };
-    // The first eight initial conditions hold no mirror pair (see `experiment::mirror`).
-    const RUNS: usize = 8;
+    // The first ten initial conditions hold no mirror pair (see `experiment::mirror`): one
+    // full batch of `experiment::LANES`.
+    const RUNS: usize = 10;
     let initial = &initial_conditions()[..RUNS];
     let per_run = (config.horizon / config.dt).round() as u64;
     let mut group = c.benchmark_group("per_step");

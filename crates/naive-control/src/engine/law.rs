@@ -6,10 +6,22 @@ use crate::base::Sensing;
 use crate::base::StateVector;
 use crate::control::Controller;
 use crate::plant::{Plant, PlantSet, PlantVisitor};
-use crate::sim::{simulate_in, simulate_lanes, Environment, NoObserver, RunResult, SimConfig};
+use crate::sim::{
+    simulate_in, simulate_live_lanes, BatchRuns, Environment, NoObserver, RunResult, SimConfig,
+};
 
-/// How many runs are simulated side by side (see [`simulate_lanes`]).
-pub const LANES: usize = 4;
+/// How many runs are simulated side by side (see [`simulate_lanes`](crate::sim::simulate_lanes)).
+///
+/// Ten: the laws that spend their step in `tanh` or powers are bound by those functions'
+/// latency, and ten lanes (two and a half AVX2 vectors) keep enough independent work in flight
+/// to hide it; and the paper's twenty initial conditions are ten mirror pairs, so an odd loop
+/// simulates exactly one full batch per condition.
+pub const LANES: usize = 10;
+
+/// The smallest group of runs simulated as a (partly filled) batch of [`LANES`]; smaller
+/// groups run one at a time, where the law's evaluation on idle lanes would cost more than it
+/// saves.
+pub(crate) const PADDED_FROM: usize = 3;
 
 /// What a study needs of a law, whatever its type: runs on the plant set `S`, and the facts
 /// that plan them. Every [`Controller`] implements it.
@@ -117,33 +129,40 @@ impl<C: Controller> PlantVisitor for Batch<'_, C> {
 
     fn visit<P: Plant + 'static>(self, plant: &P) -> Vec<RunResult> {
         let mut out = Vec::with_capacity(self.initial.len());
-        let mut chunks = self.initial.chunks_exact(LANES);
         let mut run = self.first_run;
-        for chunk in chunks.by_ref() {
-            let initial: [[f64; 2]; LANES] = std::array::from_fn(|l| chunk[l]);
-            let runs: [u64; LANES] = std::array::from_fn(|l| run + l as u64);
-            out.extend(simulate_lanes(
+        for chunk in self.initial.chunks(LANES) {
+            let live = chunk.len();
+            if live < PADDED_FROM {
+                for &initial in chunk {
+                    out.push(simulate_in(
+                        plant,
+                        self.law,
+                        self.config,
+                        self.env,
+                        initial,
+                        run,
+                        &mut NoObserver,
+                    ));
+                    run += 1;
+                }
+                continue;
+            }
+            // A short last group fills the batch with copies of its last run, never simulated.
+            let runs = BatchRuns::<LANES> {
+                initial: std::array::from_fn(|l| chunk[l.min(live - 1)]),
+                run_index: std::array::from_fn(|l| run + l.min(live - 1) as u64),
+                live,
+            };
+            let results = simulate_live_lanes(
                 plant,
                 self.law,
                 self.config,
                 self.env,
-                initial,
                 runs,
                 &mut NoObserver,
-            ));
-            run += LANES as u64;
-        }
-        for &initial in chunks.remainder() {
-            out.push(simulate_in(
-                plant,
-                self.law,
-                self.config,
-                self.env,
-                initial,
-                run,
-                &mut NoObserver,
-            ));
-            run += 1;
+            );
+            out.extend_from_slice(&results[..live]);
+            run += live as u64;
         }
         out
     }

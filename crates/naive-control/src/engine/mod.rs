@@ -50,5 +50,7 @@ mod law;
 mod recording;
 
 pub use controller::{AnyController, LawDefinition};
+#[cfg(test)]
+pub(crate) use law::PADDED_FROM;
 pub use law::{StudyLaw, LANES};
 pub use recording::{PhasePathRecorder, Recording};

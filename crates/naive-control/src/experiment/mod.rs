@@ -485,18 +485,33 @@ pub fn run_study_serial<S: PlantSet>(study: &Study<S>) -> StudyResult {
 mod tests {
     use super::*;
     use crate::control::ControllerId;
+    use crate::engine::PADDED_FROM;
 
-    /// Side-by-side runs must be bit-for-bit the runs made alone, for every law.
+    /// Side-by-side runs must be bit-for-bit the runs made alone, for every law, in full
+    /// batches, in partly filled ones and in groups too small for a batch.
     #[test]
     fn batched_runs_equal_single_runs() {
         let config = SimConfig::new(2e-3, 60.0).unwrap();
-        let initial: Vec<[f64; 2]> = initial_conditions().iter().copied().take(7).collect();
-        for &id in ControllerId::ALL {
-            let law = id.build_nominal().unwrap();
-            let batch = run_batch(&DoubleIntegrator::nominal(), &law, &config, &initial);
-            for (run, &ic) in batch.iter().zip(&initial) {
-                let alone = run_one(&DoubleIntegrator::nominal(), &law, &config, ic);
-                assert_eq!(*run, alone, "{id} from {ic:?}");
+        // Seven angles of the circle, at three radii: no two points mirror each other, so
+        // every run is simulated.
+        let circle = || initial_conditions().into_iter().take(7);
+        let points = circle()
+            .chain(circle().map(|[q1, q2]| [0.5 * q1, 0.5 * q2]))
+            .chain(circle().map(|[q1, q2]| [0.8 * q1, 0.8 * q2]));
+        let all: Vec<[f64; 2]> = points.collect();
+        // A full batch, then a group one short of a partly filled batch, then the smallest
+        // partly filled batch.
+        let counts = [LANES + PADDED_FROM - 1, LANES + PADDED_FROM];
+        assert!(counts[1] <= all.len());
+        for count in counts {
+            let initial = &all[..count];
+            for &id in ControllerId::ALL {
+                let law = id.build_nominal().unwrap();
+                let batch = run_batch(&DoubleIntegrator::nominal(), &law, &config, initial);
+                for (run, &ic) in batch.iter().zip(initial) {
+                    let alone = run_one(&DoubleIntegrator::nominal(), &law, &config, ic);
+                    assert_eq!(*run, alone, "{id} from {ic:?} in a study of {count}");
+                }
             }
         }
     }

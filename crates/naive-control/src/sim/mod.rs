@@ -102,18 +102,45 @@ pub fn simulate_lanes<P: Plant, C: Controller, O: Observer, const L: usize>(
     run_index: [u64; L],
     observer: &mut O,
 ) -> [RunResult; L] {
+    let runs = BatchRuns {
+        initial,
+        run_index,
+        live: L,
+    };
+    simulate_live_lanes(plant, law, config, env, runs, observer)
+}
+
+/// The runs of a batch: each lane's initial condition and noise stream, and how many of the
+/// lanes, the first ones, are simulated.
+pub(crate) struct BatchRuns<const L: usize> {
+    pub initial: [[f64; 2]; L],
+    pub run_index: [u64; L],
+    pub live: usize,
+}
+
+/// [`simulate_lanes`] with only the first `runs.live` lanes simulated: the others (whatever
+/// their initial conditions, typically copies of a live lane's) are stopped before the first
+/// step and their results mean nothing. A batch of fewer than `L` runs so costs the law's
+/// evaluation on all `L` lanes but the step's bookkeeping only on the live ones, through the
+/// same compiled loop as a full batch.
+pub(crate) fn simulate_live_lanes<P: Plant, C: Controller, O: Observer, const L: usize>(
+    plant: &P,
+    law: &C,
+    config: &SimConfig,
+    env: &Environment,
+    runs: BatchRuns<L>,
+    observer: &mut O,
+) -> [RunResult; L] {
     // Recorded runs (figures) take the general path when driven, so that the driven loop is
     // compiled only for studies; its results are the same (tested).
     match (env.is_ideal(), env.has_no_signals()) {
-        (true, true) => simulate_lanes_in::<P, C, O, L, true, false>(
-            plant, law, config, env, initial, run_index, observer,
-        ),
-        (true, false) if !O::ACTIVE => simulate_lanes_in::<P, C, O, L, true, true>(
-            plant, law, config, env, initial, run_index, observer,
-        ),
-        _ => simulate_lanes_in::<P, C, O, L, false, false>(
-            plant, law, config, env, initial, run_index, observer,
-        ),
+        (true, true) => {
+            simulate_lanes_in::<P, C, O, L, true, false>(plant, law, config, env, runs, observer)
+        }
+        (true, false) if !O::ACTIVE => {
+            simulate_lanes_in::<P, C, O, L, true, true>(plant, law, config, env, runs, observer)
+        }
+        _ => simulate_lanes_in::<P, C, O, L, false, false>(plant, law, config, env, runs, observer),
     }
 }
 
@@ -131,13 +158,17 @@ fn simulate_lanes_in<
     law: &C,
     config: &SimConfig,
     env: &Environment,
-    initial: [[f64; 2]; L],
-    run_index: [u64; L],
+    runs: BatchRuns<L>,
     observer: &mut O,
 ) -> [RunResult; L] {
     let closed_loop = ClosedLoop::<P, C, IDEAL, DRIVEN>::new(plant, law, env);
-    let mut lanes: [Lane<P::State, C::State>; L] =
-        std::array::from_fn(|l| Lane::new(&closed_loop, config, initial[l], run_index[l]));
+    let mut lanes: [Lane<P::State, C::State>; L] = std::array::from_fn(|l| {
+        let mut lane = Lane::new(&closed_loop, config, runs.initial[l], runs.run_index[l]);
+        if l >= runs.live {
+            lane.stop(0.0);
+        }
+        lane
+    });
     let end = stepper::integrate(&closed_loop, config, &mut lanes, observer);
     std::array::from_fn(|l| lanes[l].finish(&closed_loop, config, end, l, observer))
 }
