@@ -1639,7 +1639,10 @@ fn reproduce_command(out: std::path::PathBuf, tune_budget: usize, run: &RunOptio
     bar.finish_and_clear();
     let mut text = String::new();
     for s in &summaries {
-        text.push_str(&format!("{}\n  {}\n", s.title, s.summary));
+        text.push_str(&format!(
+            "{} ({:.1} s)\n  {}\n",
+            s.title, s.seconds, s.summary
+        ));
         for (file, _) in &s.files {
             text.push_str(&format!("  wrote {}\n", out.join(file).display()));
         }

@@ -314,6 +314,7 @@ impl SectionSteps for MarginsSection {
             display: None,
             tables: vec![data.to_html()],
             charts: Vec::new(),
+            seconds: 0.0,
         })
     }
 }

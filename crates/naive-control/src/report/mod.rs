@@ -85,6 +85,8 @@ pub struct SectionSummary {
     pub tables: Vec<html::HtmlTable>,
     /// the web page's interactive charts, each standing for the figure file it names
     pub charts: Vec<chart::Chart>,
+    /// the section's wall time in seconds, as [`reproduce`] measures it (0 before)
+    pub seconds: f64,
 }
 
 /// The sections of the report, in order.
@@ -168,7 +170,10 @@ pub fn reproduce(
     };
     let mut summaries = Vec::new();
     for section in sections() {
-        summaries.push(section.write(&staged_options, on_run)?);
+        let section_started = std::time::Instant::now();
+        let mut summary = section.write(&staged_options, on_run)?;
+        summary.seconds = section_started.elapsed().as_secs_f64();
+        summaries.push(summary);
     }
     let page = index_html(options, &summaries, started.elapsed().as_secs_f64());
     output::write_atomic(&stage.path().join(INDEX_HTML), page.as_bytes())?;

@@ -182,6 +182,7 @@ impl SectionSteps for NominalSection {
             display: Some(markdown),
             tables: table.to_html(),
             charts: Vec::new(),
+            seconds: 0.0,
         })
     }
 }

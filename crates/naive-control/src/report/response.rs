@@ -232,6 +232,7 @@ impl SectionSteps for ResponseSection {
             display: Some(markdown),
             tables: vec![data.table.to_html()],
             charts: data.figures.iter().map(figure_chart).collect(),
+            seconds: 0.0,
         })
     }
 }

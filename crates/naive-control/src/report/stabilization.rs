@@ -201,6 +201,7 @@ impl SectionSteps for StabilizationSection {
             display: Some(display),
             tables: vec![table.to_html(), table.sensitivity_html()],
             charts,
+            seconds: 0.0,
         })
     }
 }

@@ -371,6 +371,7 @@ impl SectionSteps for TuningSection {
             display: None,
             tables: vec![tuning_html(&data.results)],
             charts: Vec::new(),
+            seconds: 0.0,
         })
     }
 }
