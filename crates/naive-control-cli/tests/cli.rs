@@ -1207,7 +1207,15 @@ fn sweep_and_study_file_shards_merge_into_the_unsharded_json_byte_for_byte() {
     let file: Vec<String> = ["run", &studies("mass-delay.toml"), "--format", "json"]
         .map(String::from)
         .to_vec();
-    let whole = naive_control(&as_str(&file));
+    // The file asks for figures (a sharded part draws none): into the temporary folder, not
+    // the current one.
+    let figures = dir.path().join("figures");
+    let mut whole_file = file.clone();
+    whole_file.extend([
+        "--figures".to_string(),
+        figures.to_str().unwrap().to_string(),
+    ]);
+    let whole = naive_control(&as_str(&whole_file));
     assert!(whole.status.success());
     assert!(
         sharded_and_merged(&file, 3, dir.path()) == whole.stdout,
