@@ -80,7 +80,9 @@ impl Controller for Homogeneous {
 mod tests {
     use super::*;
     use crate::base::Lanes;
-    use crate::control::{ContinuousSlidingMode, ControllerId, MinimumTime, TripleHomogeneous};
+    use crate::control::{
+        ContinuousSlidingMode, ControllerId, MinimumTime, TripleHomogeneous, Universal,
+    };
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
@@ -117,10 +119,13 @@ mod tests {
         let (homogeneous, csmc, triple) = (homogeneous.unwrap(), csmc.unwrap(), triple.unwrap());
         let minimum_time =
             MinimumTime::from_params(&ControllerId::MinimumTime.nominal_params()).unwrap();
+        let universal = Universal::from_params(&ControllerId::Universal.nominal_params()).unwrap();
         for _ in 0..20_000 {
             let y = measurements(&mut rng);
             let (q1, q2) = (Lanes(y.map(|m| m.q1)), Lanes(y.map(|m| m.q2)));
             let xc = [rng.random_range(-5.0..5.0); 4];
+            // the universal law's gain, k ≥ 1 up to where cos(√ln k) has turned many times
+            let gain: [f64; 4] = std::array::from_fn(|_| 10f64.powf(rng.random_range(0.0..300.0)));
             let batch = [
                 homogeneous
                     .evaluate_lanes(0.0, &[[]; 4], &y)
@@ -132,12 +137,16 @@ mod tests {
                 minimum_time
                     .evaluate_lanes(0.0, &[[]; 4], &y)
                     .map(|(u, _)| u),
+                universal
+                    .evaluate_lanes(0.0, &gain.map(|k| [k]), &y)
+                    .map(|(u, _)| u),
             ];
             let baseline = [
                 homogeneous.command([], q1, q2).0,
                 csmc.command([], q1, q2).0,
                 triple.command([Lanes(xc)], q1, q2).0,
                 minimum_time.command([], q1, q2).0,
+                universal.command([Lanes(gain)], q1, q2).0,
             ];
             for (law, (batch, baseline)) in batch.iter().zip(&baseline).enumerate() {
                 for l in 0..4 {

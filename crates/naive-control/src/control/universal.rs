@@ -8,6 +8,8 @@
 
 use super::properties::{Continuity, LawKind, Linearity, Measurements};
 use super::{Controller, Measurement, Properties, SettlingBehaviour};
+use crate::base::transcendental::{cos, ln};
+use crate::base::Real;
 use crate::error::ConfigError;
 use crate::params::{Bound, Interval, ParamSpec, Params};
 
@@ -60,6 +62,22 @@ impl Universal {
             k0: p.get("k0"),
         })
     }
+
+    /// `log k`, floored at 0: k never falls below k(0) ≥ 1 (k' ≥ 0), and the floor guards
+    /// RK4's stage values against rounding below 1 (and a NaN gain, which gives 0).
+    #[inline(always)]
+    fn log_gain<V: Real>(k: V) -> V {
+        let log_k = ln(k);
+        V::select(log_k.gt(V::splat(0.0)), log_k, V::splat(0.0))
+    }
+
+    /// (29) for one measurement or for lanes of them, in straight-line code.
+    #[inline(always)]
+    pub(crate) fn command<V: Real>(&self, xc: [V; 1], q1: V, q2: V) -> (V, [V; 1]) {
+        let s = V::splat(self.c1) * q1 + V::splat(self.c2) * q2;
+        let log_k = Self::log_gain(xc[0]);
+        (-log_k * cos(log_k.sqrt()) * s, [s * s])
+    }
 }
 
 impl Controller for Universal {
@@ -75,19 +93,12 @@ impl Controller for Universal {
         [self.k0]
     }
 
-    #[inline(always)]
-    fn evaluate(&self, _tau: f64, xc: &[f64; 1], y: &Measurement) -> (f64, [f64; 1]) {
-        let s = self.c1 * y.q1 + self.c2 * y.q2;
-        // k never falls below k(0) ≥ 1 (k' ≥ 0), so log k ≥ 0; the max guards RK4's stage
-        // values against rounding below 1.
-        let log_k = xc[0].ln().max(0.0);
-        (-log_k * log_k.sqrt().cos() * s, [s * s])
-    }
+    law_on_lanes!(Universal, 1);
 
     /// With the gain frozen the law is a PD of gain `log k · cos(√log k)`: it holds the body at
     /// the origin only while that gain is positive.
     fn is_quiescent(&self, xc: &[f64; 1], _bound: f64) -> bool {
-        let log_k = xc[0].ln().max(0.0);
-        log_k * log_k.sqrt().cos() > 0.0
+        let log_k = Self::log_gain(xc[0]);
+        log_k * cos(log_k.sqrt()) > 0.0
     }
 }

@@ -1,5 +1,6 @@
-//! `exp`, `tanh` and `x^y` written out, for the laws that spend most of their step in them
-//! (the minimum-time law's two `tanh`, the homogeneous and sliding-mode laws' powers).
+//! `exp`, `ln`, `cos`, `tanh` and `x^y` written out, for the laws that spend most of their step
+//! in them (the minimum-time law's two `tanh`, the homogeneous and sliding-mode laws' powers,
+//! the universal law's `ln` and `cos`).
 //!
 //! **Why by hand.** The system's libm gives stable Rust no vector versions, and what it returns
 //! may differ between libm builds and CPUs (glibc picks FMA code at run time). These functions
@@ -15,13 +16,15 @@
 //! polynomial of degree 5 (truncation below 2⁻⁶⁰). `ln x`: `x = 2^e·m`, `m ∈ [1, 2)` in one of
 //! 128 intervals, `d ≈ 1/c` for the interval's centre `c`, `ln x = e·ln 2 − ln d + ln(1 + r)`
 //! with `r = m·d − 1` (one rounding, `|r| ≤ 2⁻⁸`) and `ln(1 + r)` by Taylor to degree 6, as a
-//! double-double so that `y·ln x` loses nothing when it is large: `x^y = e^(y·ln x)`.
+//! double-double so that `y·ln x` loses nothing when it is large: `x^y = e^(y·ln x)`; `ln`
+//! alone rounds that, except within 1/128 of 1, where it sums the series of `ln(1 + f)`.
+//! `cos`: see [`cos`].
 //! `tanh` follows fdlibm's formulas with `expm1` from the same reduction (`k = 0` near zero
 //! and degree 7 there, so that `e^z − 1` has no cancellation): `−t/(t + 2)`, `t =
 //! expm1(−2|x|)`, below 1, and `1 − 2/(expm1(2|x|) + 2)` above.
 //!
-//! **Accuracy**, tested on 10⁷ arguments each against the system libm: `exp` and `x^y` within
-//! 1 ulp, `tanh` within 2 (see the tests).
+//! **Accuracy**, tested on 10⁷ arguments each against the system libm: `exp`, `ln`, `cos` and
+//! `x^y` within 1 ulp, `tanh` within 2 (see the tests).
 
 mod tables;
 
@@ -183,9 +186,10 @@ pub fn tanh<V: Real>(x: V) -> V {
 }
 
 /// `ln x` for a positive finite `x` (subnormals included), as a double-double `hi + lo`
-/// accurate to about 2⁻⁶⁰ in absolute terms.
+/// accurate to about 2⁻⁵⁸ in absolute terms, or 2⁻⁶² with `PRECISE` (for `ln` itself, whose
+/// result may be as small as 2⁻⁷ here).
 #[inline(always)]
-fn ln_double_double<V: Real>(x: V) -> (V, V) {
+fn ln_double_double<V: Real, const PRECISE: bool>(x: V) -> (V, V) {
     let splat = V::splat;
     let word = V::Word::splat;
     let subnormal = x.lt(splat(f64::MIN_POSITIVE));
@@ -200,11 +204,20 @@ fn ln_double_double<V: Real>(x: V) -> (V, V) {
     // m's interval).
     let (inverse, ln_hi, ln_lo) = V::lookup3(&LN_BY_128, j);
     let r = m.mul_add(inverse, splat(-1.0));
-    // ln(1 + r) by Taylor to degree 6 (truncation below 2⁻⁵⁸ for |r| ≤ 2⁻⁸), in Estrin's order.
+    // ln(1 + r) by Taylor to degree 6, or 8 with PRECISE (truncation below 2⁻⁵⁸ or 2⁻⁷⁰ for
+    // |r| ≤ 2⁻⁸), in Estrin's order.
     let r2 = r * r;
     let low = r.mul_add(splat(1.0 / 3.0), splat(-0.5));
     let mid = r.mul_add(splat(0.2), splat(-0.25));
-    let log1p = r2.mul_add(r2.mul_add(r2.mul_add(splat(-1.0 / 6.0), mid), low), r);
+    let top = if PRECISE {
+        r2.mul_add(
+            splat(-1.0 / 8.0),
+            r.mul_add(splat(1.0 / 7.0), splat(-1.0 / 6.0)),
+        )
+    } else {
+        splat(-1.0 / 6.0)
+    };
+    let log1p = r2.mul_add(r2.mul_add(r2.mul_add(top, mid), low), r);
     let (hi, hi_err) = two_sum(e * splat(LN2_HI), ln_hi);
     (hi, hi_err + (e.mul_add(splat(LN2_LO), ln_lo) + log1p))
 }
@@ -245,12 +258,130 @@ fn two_product<V: Real>(a: V, b: V) -> (V, V) {
 pub fn powf<V: Real>(x: V, y: V) -> V {
     let splat = V::splat;
     let finite_positive = V::and(x.gt(splat(0.0)), x.le(splat(f64::MAX)));
-    let (l_hi, l_lo) = ln_double_double(V::select(finite_positive, x, splat(1.0)));
+    let (l_hi, l_lo) = ln_double_double::<V, false>(V::select(finite_positive, x, splat(1.0)));
     let (z_hi, z_err) = two_product(y, l_hi);
     let power = exp_double_double(z_hi, y.mul_add(l_lo, z_err));
     // 0 for 0, and x itself for ∞ and NaN.
     let special = V::select(x.eq(splat(0.0)), splat(0.0), x);
     V::select(finite_positive, power, special)
+}
+
+/// `ln x`, within 1 ulp of libm: −∞ for 0, NaN below 0 and for NaN, ∞ for ∞.
+///
+/// ```
+/// use naive_control::base::transcendental::ln;
+/// assert_eq!(ln(1.0), 0.0);
+/// assert!((ln(std::f64::consts::E) - 1.0).abs() <= f64::EPSILON);
+/// assert_eq!(ln(0.0), f64::NEG_INFINITY);
+/// assert!(ln(-1.0).is_nan());
+/// ```
+#[inline(always)]
+pub fn ln<V: Real>(x: V) -> V {
+    let splat = V::splat;
+    let finite_positive = V::and(x.gt(splat(0.0)), x.le(splat(f64::MAX)));
+    let (hi, lo) = ln_double_double::<V, true>(V::select(finite_positive, x, splat(1.0)));
+    // Within 1/128 of 1 the table's form cancels (−ln d against ln(1 + r)): there, the series
+    // of ln(1 + f) in f = x − 1 (exact for x ∈ [½, 2]) to degree 9, truncated below 2⁻⁶⁶·|f|.
+    let f = x - splat(1.0);
+    let mut p = f.mul_add(splat(1.0 / 9.0), splat(-1.0 / 8.0));
+    for c in [
+        1.0 / 7.0,
+        -1.0 / 6.0,
+        1.0 / 5.0,
+        -1.0 / 4.0,
+        1.0 / 3.0,
+        -1.0 / 2.0,
+    ] {
+        p = f.mul_add(p, splat(c));
+    }
+    let series = (f * f).mul_add(p, f);
+    let value = V::select(f.abs().lt(splat(1.0 / 128.0)), series, hi + lo);
+    let special = V::select(
+        x.eq(splat(0.0)),
+        splat(f64::NEG_INFINITY),
+        V::select(x.eq(splat(f64::INFINITY)), x, splat(f64::NAN)),
+    );
+    V::select(finite_positive, value, special)
+}
+
+/// `π/2` in three parts: the first two of 33 significant bits, so that `n` times either is
+/// exact for `|n| < 2²⁰`, the third the rest rounded.
+const HALF_PI_1: f64 = 1.570_796_326_734_125_6;
+const HALF_PI_2: f64 = 6.077_100_506_303_966e-11;
+const HALF_PI_3: f64 = 2.022_266_248_795_950_6e-21;
+/// The largest `|x|` [`cos`] reduces exactly.
+const COS_LIMIT: f64 = 1.0e6;
+
+/// `cos x` for `|x| ≤ 10⁶`, within 1 ulp of libm (NaN beyond, and for ∞ and NaN).
+///
+/// `x = n·π/2 + r`, `|r| ≤ π/4`, by the three-part `π/2` (exact but for the last part's
+/// rounding, `r` kept as a double-double), then the Taylor polynomials of `cos r` (degree 16)
+/// or `sin r` (degree 17) by the quadrant `n mod 4`, both truncated below 2⁻⁵⁸ relative.
+///
+/// ```
+/// use naive_control::base::transcendental::cos;
+/// assert_eq!(cos(0.0), 1.0);
+/// assert!((cos(1.0) - 1f64.cos()).abs() <= f64::EPSILON);
+/// assert!((cos(std::f64::consts::PI) + 1.0).abs() <= f64::EPSILON);
+/// assert!(cos(2e6).is_nan());
+/// ```
+#[inline(always)]
+pub fn cos<V: Real>(x: V) -> V {
+    let splat = V::splat;
+    let word = V::Word::splat;
+    let shifted = x.mul_add(splat(std::f64::consts::FRAC_2_PI), splat(SHIFTER));
+    let n = shifted - splat(SHIFTER);
+    // x − n·π/2: the first part's difference is exact (x and n·HALF_PI_1 are close), the
+    // second part's product too, and their sum is kept with its error.
+    let t = (-n).mul_add(splat(HALF_PI_1), x);
+    let (r, r_err) = two_sum(t, -(n * splat(HALF_PI_2)));
+    // The third part's product reaches 2⁻⁴⁹ for large n: fold it in, so that the low part is
+    // below half an ulp of `r` and first-order terms in it suffice.
+    let (r, r_lo) = two_sum(r, (-n).mul_add(splat(HALF_PI_3), r_err));
+    let z = r * r;
+    let half_z = splat(0.5) * z;
+    // cos r = 1 − z/2 + z²·(1/4! − z/6! + …), the leading difference with its rounding
+    // error kept, and −sin r·r_lo for the low part.
+    let mut pc = z.mul_add(
+        splat(1.0 / 20_922_789_888_000.0),
+        splat(-1.0 / 87_178_291_200.0),
+    );
+    for c in [
+        1.0 / 479_001_600.0,
+        -1.0 / 3_628_800.0,
+        1.0 / 40_320.0,
+        -1.0 / 720.0,
+        1.0 / 24.0,
+    ] {
+        pc = z.mul_add(pc, splat(c));
+    }
+    let w = splat(1.0) - half_z;
+    let cos_tail = ((splat(1.0) - w) - half_z) + (z * z).mul_add(pc, -(r * r_lo));
+    let cos_r = w + cos_tail;
+    // sin r = r + r·z·(−1/3! + z/5! − …), and cos r·r_lo for the low part.
+    let mut ps = z.mul_add(
+        splat(1.0 / 355_687_428_096_000.0),
+        splat(-1.0 / 1_307_674_368_000.0),
+    );
+    for c in [
+        1.0 / 6_227_020_800.0,
+        -1.0 / 39_916_800.0,
+        1.0 / 362_880.0,
+        -1.0 / 5_040.0,
+        1.0 / 120.0,
+        -1.0 / 6.0,
+    ] {
+        ps = z.mul_add(ps, splat(c));
+    }
+    let sin_r = r + r_lo.mul_add(w, (r * z) * ps);
+    // The quadrant from the low bits of `shifted`: sin r in the odd ones, negated in the
+    // second and third.
+    let bits = shifted.to_bits();
+    let as_float = |w: V::Word| V::from_bits(w.or(word(0x4330_0000_0000_0000))) - splat(TWO_52);
+    let odd = as_float(bits.and(word(1))).gt(splat(0.5));
+    let sign = splat(1.0) - as_float(bits.wrapping_add(word(1)).and(word(2)));
+    let value = V::select(odd, sin_r, cos_r) * sign;
+    V::select(x.abs().le(splat(COS_LIMIT)), value, splat(f64::NAN))
 }
 
 #[cfg(test)]
@@ -369,6 +500,57 @@ mod tests {
     }
 
     #[test]
+    fn ln_is_within_one_ulp_of_libm() {
+        let worst = worst_ulps(
+            ARGUMENTS,
+            |rng| (10f64.powf(rng.random_range(-320.0..308.0)), 0.0),
+            |x, _| ln(x),
+            |x, _| x.ln(),
+        );
+        assert!(worst.0 <= 1, "{worst:?}");
+        // Around 1, where the universal law's gain starts, on both sides of the series' edge.
+        let near_one = worst_ulps(
+            ARGUMENTS,
+            |rng| {
+                (
+                    1.0 + rng.random_range(-0.02..0.02) * 10f64.powf(rng.random_range(-12.0..0.0)),
+                    0.0,
+                )
+            },
+            |x, _| ln(x),
+            |x, _| x.ln(),
+        );
+        assert!(near_one.0 <= 1, "{near_one:?}");
+    }
+
+    #[test]
+    fn half_pi_parts_are_exact_in_products_and_add_up() {
+        for part in [HALF_PI_1, HALF_PI_2] {
+            assert_eq!(
+                part.to_bits() & ((1 << 20) - 1),
+                0,
+                "{part}: 33 significant bits"
+            );
+        }
+        assert_eq!(HALF_PI_1 + HALF_PI_2, std::f64::consts::FRAC_PI_2);
+        assert!(HALF_PI_3 < HALF_PI_2 * 2f64.powi(-32));
+    }
+
+    #[test]
+    fn cos_is_within_one_ulp_of_libm() {
+        // The universal law's arguments, √ln k ≤ √710, then the whole domain.
+        for range in [0.0..30.0, -1.0e6..1.0e6] {
+            let worst = worst_ulps(
+                ARGUMENTS,
+                |rng| (rng.random_range(range.clone()), 0.0),
+                |x, _| cos(x),
+                |x, _| x.cos(),
+            );
+            assert!(worst.0 <= 1, "{range:?}: {worst:?}");
+        }
+    }
+
+    #[test]
     fn lanes_give_the_bits_of_one_lane_at_a_time() {
         let mut rng = ChaCha8Rng::seed_from_u64(7);
         for _ in 0..100_000 {
@@ -378,7 +560,15 @@ mod tests {
             let (xs, ts) = (Lanes(x), Lanes(t));
             let (powers, exps) = (powf(xs, Lanes::splat(y)), exp(ts * Lanes::splat(25.0)));
             let tanhs = tanh(ts);
+            let (logs, cosines) = (ln(xs), cos(ts * Lanes::splat(1000.0)));
             for l in 0..4 {
+                assert_eq!(logs.0[l].to_bits(), ln(x[l]).to_bits(), "ln {}", x[l]);
+                assert_eq!(
+                    cosines.0[l].to_bits(),
+                    cos(t[l] * 1000.0).to_bits(),
+                    "cos {}",
+                    t[l] * 1000.0
+                );
                 assert_eq!(tanhs.0[l].to_bits(), tanh(t[l]).to_bits(), "tanh {}", t[l]);
                 assert_eq!(
                     powers.0[l].to_bits(),
@@ -414,6 +604,35 @@ mod tests {
         }
         assert_eq!(powf(1.0, 0.7), 1.0);
         assert_eq!(powf(7.0, 1.0), 7.0);
+        assert_eq!(ln(f64::INFINITY), f64::INFINITY);
+        assert!(ln(f64::NAN).is_nan());
+        assert!(ln(f64::NEG_INFINITY).is_nan());
+        assert_eq!(ln(1.0).to_bits(), 0);
+        for x in [
+            5e-324,
+            1e-310,
+            f64::MIN_POSITIVE,
+            f64::MAX,
+            0.5,
+            2.0,
+            1.0 - 1.0 / 128.0,
+        ] {
+            assert!(ulps(ln(x), x.ln()) <= 1, "ln({x})");
+        }
+        assert!(cos(f64::INFINITY).is_nan() && cos(f64::NAN).is_nan());
+        assert_eq!(cos(-0.0), 1.0);
+        for x in [
+            1e-300,
+            1e-8,
+            0.785,
+            std::f64::consts::FRAC_PI_2,
+            std::f64::consts::PI,
+            1e6,
+            -1e6,
+        ] {
+            let (ours, theirs) = (cos(x), x.cos());
+            assert!(ours == theirs || ulps(ours, theirs) <= 1, "cos({x})");
+        }
         assert!(tanh(f64::NAN).is_nan());
         assert_eq!(tanh(-0.0).to_bits(), (-0.0f64).to_bits());
         assert_eq!(tanh(1e-310), 1e-310);
