@@ -222,6 +222,17 @@ fn ln_double_double<V: Real, const PRECISE: bool>(x: V) -> (V, V) {
     (hi, hi_err + (e.mul_add(splat(LN2_LO), ln_lo) + log1p))
 }
 
+/// The polynomial with `coefficients` (highest degree first) at `z`, by Horner's rule in fused
+/// multiply-adds.
+#[inline(always)]
+fn horner<V: Real, const N: usize>(z: V, coefficients: [f64; N]) -> V {
+    let mut p = V::splat(coefficients[0]);
+    for &c in &coefficients[1..] {
+        p = z.mul_add(p, V::splat(c));
+    }
+    p
+}
+
 /// `(a + b)` as a rounded sum and its exact error.
 #[inline(always)]
 fn two_sum<V: Real>(a: V, b: V) -> (V, V) {
@@ -283,17 +294,19 @@ pub fn ln<V: Real>(x: V) -> V {
     // Within 1/128 of 1 the table's form cancels (−ln d against ln(1 + r)): there, the series
     // of ln(1 + f) in f = x − 1 (exact for x ∈ [½, 2]) to degree 9, truncated below 2⁻⁶⁶·|f|.
     let f = x - splat(1.0);
-    let mut p = f.mul_add(splat(1.0 / 9.0), splat(-1.0 / 8.0));
-    for c in [
-        1.0 / 7.0,
-        -1.0 / 6.0,
-        1.0 / 5.0,
-        -1.0 / 4.0,
-        1.0 / 3.0,
-        -1.0 / 2.0,
-    ] {
-        p = f.mul_add(p, splat(c));
-    }
+    let p = horner(
+        f,
+        [
+            1.0 / 9.0,
+            -1.0 / 8.0,
+            1.0 / 7.0,
+            -1.0 / 6.0,
+            1.0 / 5.0,
+            -1.0 / 4.0,
+            1.0 / 3.0,
+            -1.0 / 2.0,
+        ],
+    );
     let series = (f * f).mul_add(p, f);
     let value = V::select(f.abs().lt(splat(1.0 / 128.0)), series, hi + lo);
     let special = V::select(
@@ -342,37 +355,35 @@ pub fn cos<V: Real>(x: V) -> V {
     let half_z = splat(0.5) * z;
     // cos r = 1 − z/2 + z²·(1/4! − z/6! + …), the leading difference with its rounding
     // error kept, and −sin r·r_lo for the low part.
-    let mut pc = z.mul_add(
-        splat(1.0 / 20_922_789_888_000.0),
-        splat(-1.0 / 87_178_291_200.0),
+    let pc = horner(
+        z,
+        [
+            1.0 / 20_922_789_888_000.0,
+            -1.0 / 87_178_291_200.0,
+            1.0 / 479_001_600.0,
+            -1.0 / 3_628_800.0,
+            1.0 / 40_320.0,
+            -1.0 / 720.0,
+            1.0 / 24.0,
+        ],
     );
-    for c in [
-        1.0 / 479_001_600.0,
-        -1.0 / 3_628_800.0,
-        1.0 / 40_320.0,
-        -1.0 / 720.0,
-        1.0 / 24.0,
-    ] {
-        pc = z.mul_add(pc, splat(c));
-    }
     let w = splat(1.0) - half_z;
     let cos_tail = ((splat(1.0) - w) - half_z) + (z * z).mul_add(pc, -(r * r_lo));
     let cos_r = w + cos_tail;
     // sin r = r + r·z·(−1/3! + z/5! − …), and cos r·r_lo for the low part.
-    let mut ps = z.mul_add(
-        splat(1.0 / 355_687_428_096_000.0),
-        splat(-1.0 / 1_307_674_368_000.0),
+    let ps = horner(
+        z,
+        [
+            1.0 / 355_687_428_096_000.0,
+            -1.0 / 1_307_674_368_000.0,
+            1.0 / 6_227_020_800.0,
+            -1.0 / 39_916_800.0,
+            1.0 / 362_880.0,
+            -1.0 / 5_040.0,
+            1.0 / 120.0,
+            -1.0 / 6.0,
+        ],
     );
-    for c in [
-        1.0 / 6_227_020_800.0,
-        -1.0 / 39_916_800.0,
-        1.0 / 362_880.0,
-        -1.0 / 5_040.0,
-        1.0 / 120.0,
-        -1.0 / 6.0,
-    ] {
-        ps = z.mul_add(ps, splat(c));
-    }
     let sin_r = r + r_lo.mul_add(w, (r * z) * ps);
     // The quadrant from the low bits of `shifted`: sin r in the odd ones, negated in the
     // second and third.
