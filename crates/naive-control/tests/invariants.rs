@@ -309,3 +309,56 @@ fn unknown_parameter_names_are_refused() {
         id.build(&params).unwrap();
     }
 }
+
+/// A recorded run (a figure's) takes the general step loop, a study's run the loop compiled
+/// for its environment: for every law, under the nominal environment, a driven one and a
+/// non-ideal one, the two give the same result to the bit, with either recorder.
+#[test]
+fn recorded_runs_are_the_runs_of_a_study() {
+    use naive_control::engine::{PhasePathRecorder, Recording};
+    use naive_control::experiment::suite::TestId;
+    use naive_control::experiment::{run_condition_one, run_recorded, Condition};
+    let config = SimConfig::new(1e-3, 20.0).unwrap();
+    let conditions = [
+        (Condition::nominal(), [1.5, -0.5]),
+        (
+            TestId::Mass.condition(Some(1.6), None, 0).unwrap(),
+            [-2.0, 1.0],
+        ),
+        (
+            TestId::CommandStep.condition(None, None, 0).unwrap(),
+            [0.0, 0.0],
+        ),
+        (
+            TestId::Delay.condition(Some(0.05), None, 0).unwrap(),
+            [1.0, 1.0],
+        ),
+    ];
+    for &id in ControllerId::ALL {
+        let law = id.build_nominal().unwrap();
+        for (condition, initial) in &conditions {
+            let study_run = run_condition_one(condition, &law, &config, *initial, 3);
+            let mut trajectory = TrajectoryRecorder::new(100, 1_000);
+            let traced = run_recorded(
+                condition,
+                &law,
+                &config,
+                *initial,
+                3,
+                Recording::Trajectory(&mut trajectory),
+            );
+            let mut path = PhasePathRecorder::new(0.05);
+            let pathed = run_recorded(
+                condition,
+                &law,
+                &config,
+                *initial,
+                3,
+                Recording::PhasePath(&mut path),
+            );
+            assert_eq!(traced, study_run, "{id} {:?}", condition.env);
+            assert_eq!(pathed, study_run, "{id} {:?}", condition.env);
+            assert!(!trajectory.finish().t.is_empty() && !path.finish().is_empty());
+        }
+    }
+}

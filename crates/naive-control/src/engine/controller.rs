@@ -82,6 +82,27 @@ impl<S: PlantSet> LawSink for EraseSink<S> {
     }
 }
 
+impl LawDefinition {
+    /// [`LawDefinition::state_space_on`] on the paper's plants ([`PlantModel`]). It is not
+    /// generic, so the law's step loops are compiled once, here, whichever crate calls it.
+    ///
+    /// ```
+    /// use naive_control::control::{Sensing, StateSpaceMatrices};
+    /// use naive_control::engine::LawDefinition;
+    /// let pd = StateSpaceMatrices::new(Sensing::FullState, vec![], vec![], vec![], vec![vec![-1.0, -1.25]])?;
+    /// let law = LawDefinition::state_space("pd-matrices", &pd, &|_| None);
+    /// assert_eq!(law.nominal_params().get("d[0][1]"), -1.25);
+    /// # Ok::<(), naive_control::error::ConfigError>(())
+    /// ```
+    pub fn state_space(
+        name: &str,
+        matrices: &StateSpaceMatrices,
+        search: &dyn Fn(&str) -> Option<SearchRange>,
+    ) -> Self {
+        Self::state_space_on(name, matrices, search)
+    }
+}
+
 impl<S: PlantSet> LawDefinition<S> {
     /// The law named `name` with parameter table `params`, built by `build` (which may refuse
     /// parameters with a [`ConfigError`]; every value is already within its `ParamSpec`'s
@@ -124,23 +145,14 @@ impl<S: PlantSet> LawDefinition<S> {
         }
     }
 
-    /// The state-space law `matrices` (see [`StateSpaceMatrices`]) named `name`: its
-    /// parameters are the matrices' entries, `search` gives the tuner's range of an entry by
-    /// its name (`a[0][1]`, `d[0][0]`, …; `None`: fixed). The name and table are interned
-    /// ([`crate::interned`]).
-    ///
-    /// ```
-    /// use naive_control::control::{Sensing, StateSpaceMatrices};
-    /// use naive_control::engine::LawDefinition;
-    /// let pd = StateSpaceMatrices::new(Sensing::FullState, vec![], vec![], vec![], vec![vec![-1.0, -1.25]])?;
-    /// let law: LawDefinition = LawDefinition::state_space("pd-matrices", &pd, |_| None);
-    /// assert_eq!(law.nominal_params().get("d[0][1]"), -1.25);
-    /// # Ok::<(), naive_control::error::ConfigError>(())
-    /// ```
-    pub fn state_space(
+    /// The state-space law `matrices` (see [`StateSpaceMatrices`]) named `name`, on the plant
+    /// set `S`: its parameters are the matrices' entries, `search` gives the tuner's range of
+    /// an entry by its name (`a[0][1]`, `d[0][0]`, …; `None`: fixed). The name and table are
+    /// interned ([`crate::interned`]). On the paper's plants, [`LawDefinition::state_space`].
+    pub fn state_space_on(
         name: &str,
         matrices: &StateSpaceMatrices,
-        search: impl Fn(&str) -> Option<SearchRange>,
+        search: &dyn Fn(&str) -> Option<SearchRange>,
     ) -> Self {
         LawDefinition(Arc::new(Definition {
             name: interned::name(name),

@@ -27,14 +27,14 @@ pub(crate) const PADDED_FROM: usize = 3;
 /// that plan them. Every [`Controller`] implements it.
 pub trait StudyLaw<S>: Send + Sync {
     /// Simulate runs from `initial` on `plant` under `env`, [`LANES`] at a time; run `i` uses
-    /// noise stream `first_run + i`.
+    /// noise stream `run_index[i]` (the two slices have the same length).
     fn simulate_batch(
         &self,
         plant: &S,
         env: &Environment,
         config: &SimConfig,
         initial: &[[f64; 2]],
-        first_run: u64,
+        run_index: &[u64],
     ) -> Vec<RunResult>;
 
     /// Simulate one run from `initial` on noise stream `run_index`, recording it.
@@ -68,14 +68,14 @@ impl<S: PlantSet, C: Controller + 'static> StudyLaw<S> for C {
         env: &Environment,
         config: &SimConfig,
         initial: &[[f64; 2]],
-        first_run: u64,
+        run_index: &[u64],
     ) -> Vec<RunResult> {
         plant.visit(Batch {
             law: self,
             env,
             config,
             initial,
-            first_run,
+            run_index,
         })
     }
 
@@ -121,7 +121,7 @@ struct Batch<'a, C> {
     env: &'a Environment,
     config: &'a SimConfig,
     initial: &'a [[f64; 2]],
-    first_run: u64,
+    run_index: &'a [u64],
 }
 
 impl<C: Controller> PlantVisitor for Batch<'_, C> {
@@ -129,11 +129,10 @@ impl<C: Controller> PlantVisitor for Batch<'_, C> {
 
     fn visit<P: Plant + 'static>(self, plant: &P) -> Vec<RunResult> {
         let mut out = Vec::with_capacity(self.initial.len());
-        let mut run = self.first_run;
-        for chunk in self.initial.chunks(LANES) {
-            let live = chunk.len();
+        for (chunk, runs) in self.initial.chunks(LANES).zip(self.run_index.chunks(LANES)) {
+            let live = chunk.len().min(runs.len());
             if live < PADDED_FROM {
-                for &initial in chunk {
+                for (&initial, &run) in chunk.iter().zip(runs) {
                     out.push(simulate_in(
                         plant,
                         self.law,
@@ -143,14 +142,13 @@ impl<C: Controller> PlantVisitor for Batch<'_, C> {
                         run,
                         &mut NoObserver,
                     ));
-                    run += 1;
                 }
                 continue;
             }
             // A short last group fills the batch with copies of its last run, never simulated.
             let runs = BatchRuns::<LANES> {
                 initial: std::array::from_fn(|l| chunk[l.min(live - 1)]),
-                run_index: std::array::from_fn(|l| run + l.min(live - 1) as u64),
+                run_index: std::array::from_fn(|l| runs[l.min(live - 1)]),
                 live,
             };
             let results = simulate_live_lanes(
@@ -162,7 +160,6 @@ impl<C: Controller> PlantVisitor for Batch<'_, C> {
                 &mut NoObserver,
             );
             out.extend_from_slice(&results[..live]);
-            run += live as u64;
         }
         out
     }
@@ -181,16 +178,15 @@ struct Recorded<'a, 'r, C> {
 impl<C: Controller> PlantVisitor for Recorded<'_, '_, C> {
     type Output = RunResult;
 
-    fn visit<P: Plant + 'static>(self, plant: &P) -> RunResult {
-        let (law, env, config) = (self.law, self.env, self.config);
-        let (initial, run) = (self.initial, self.run_index);
-        match self.recording {
-            Recording::Trajectory(recorder) => {
-                simulate_in(plant, law, config, env, initial, run, recorder)
-            }
-            Recording::PhasePath(recorder) => {
-                simulate_in(plant, law, config, env, initial, run, recorder)
-            }
-        }
+    fn visit<P: Plant + 'static>(mut self, plant: &P) -> RunResult {
+        simulate_in(
+            plant,
+            self.law,
+            self.config,
+            self.env,
+            self.initial,
+            self.run_index,
+            &mut self.recording,
+        )
     }
 }

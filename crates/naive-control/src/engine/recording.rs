@@ -1,6 +1,8 @@
 //! What a recorded run can record into: the closed set of observers a [`super::StudyLaw`]
-//! runs with, each compiled into its own step loop (an observer behind a trait object would
-//! cost a dynamic call per sample).
+//! runs with. The set is itself one observer, which picks its recorder once per sample: every
+//! recorded run of a law goes through one compiled step loop (a recorded run is one of a few
+//! per figure, and each further loop would cost every plant and law pair its build time),
+//! and a match per sample costs far less than the step it samples.
 
 use crate::sim::{Observer, Sample, TrajectoryRecorder};
 
@@ -11,6 +13,17 @@ pub enum Recording<'a> {
     Trajectory(&'a mut TrajectoryRecorder),
     /// a phase-plane path thinned by distance (see [`PhasePathRecorder`])
     PhasePath(&'a mut PhasePathRecorder),
+}
+
+impl Observer for Recording<'_> {
+    const ACTIVE: bool = true;
+
+    fn record(&mut self, sample: &Sample<'_>) {
+        match self {
+            Recording::Trajectory(recorder) => recorder.record(sample),
+            Recording::PhasePath(recorder) => recorder.record(sample),
+        }
+    }
 }
 
 /// Records a phase-plane path `(q1, q2)`, keeping a point only once the body has moved

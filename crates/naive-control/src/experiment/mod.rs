@@ -12,7 +12,7 @@ mod work;
 pub use initial::{circle, initial_conditions, INITIAL_COUNT, INITIAL_RADIUS};
 pub use kind::StudyKind;
 pub use results::{ControllerResult, PointResult, RunOutcome, RunRecord, StudyResult};
-pub use screen::{screen, Screening};
+pub use screen::{screen, Screening, Suspect};
 pub use work::{
     approximately, check_run, delay_lines_in_flight, gib, run_steps, single_run, Work, WorkLimits,
     DEFAULT_MAX_BYTES, DEFAULT_MAX_STEPS,
@@ -162,7 +162,7 @@ pub fn run_condition_one<S: PlantSet>(
     initial: [f64; 2],
     run_index: u64,
 ) -> RunResult {
-    simulate_batch(condition, controller, config, &[initial], run_index).remove(0)
+    simulate_batch(condition, controller, config, &[initial], &[run_index]).remove(0)
 }
 
 /// Simulate one run of `controller` on the rigid `plant`.
@@ -206,12 +206,9 @@ pub fn run_condition_batch<S: PlantSet>(
     first_run: u64,
 ) -> Vec<RunResult> {
     let (plan, simulated) = plan_runs(condition, controller, initial, true);
-    if simulated.len() == initial.len() {
-        return simulate_batch(condition, controller, config, initial, first_run);
-    }
     let starts: Vec<[f64; 2]> = simulated.iter().map(|&i| initial[i]).collect();
-    // No noise in an odd loop, so the runs' stream numbers do not matter.
-    let runs = simulate_batch(condition, controller, config, &starts, first_run);
+    let streams = streams_of(&simulated, first_run);
+    let runs = simulate_batch(condition, controller, config, &starts, &streams);
     expand_mirrors(&plan, &simulated, &runs, initial)
 }
 
@@ -242,15 +239,8 @@ pub fn run_condition_parallel<S: PlantSet>(
         .par_chunks(LANES)
         .flat_map_iter(|chunk| {
             let starts: Vec<[f64; 2]> = chunk.iter().map(|&i| initial[i]).collect();
-            // Consecutive indices unless the loop is odd (and so noiseless): run `i` of
-            // `initial` keeps noise stream `first_run + i`.
-            simulate_batch(
-                condition,
-                controller,
-                config,
-                &starts,
-                first_run + chunk[0] as u64,
-            )
+            let streams = streams_of(chunk, first_run);
+            simulate_batch(condition, controller, config, &starts, &streams)
         })
         .collect();
     expand_mirrors(&plan, &simulated, &runs, initial)
@@ -307,11 +297,17 @@ fn simulate_batch<S: PlantSet>(
     controller: &AnyController<S>,
     config: &SimConfig,
     initial: &[[f64; 2]],
-    first_run: u64,
+    run_index: &[u64],
 ) -> Vec<RunResult> {
     controller
         .law()
-        .simulate_batch(&condition.plant, &condition.env, config, initial, first_run)
+        .simulate_batch(&condition.plant, &condition.env, config, initial, run_index)
+}
+
+/// The noise streams of initial conditions `which` of a condition whose run `i` draws stream
+/// `first_run + i`.
+fn streams_of(which: &[usize], first_run: u64) -> Vec<u64> {
+    which.iter().map(|&i| first_run + i as u64).collect()
 }
 
 /// Run a study in parallel, calling `on_run` after each run (for a progress bar).
@@ -387,8 +383,8 @@ pub fn run_study_points<S: PlantSet>(
     gather_with_step_info(study, &pairs, runs)
 }
 
-/// Runs initial conditions `which` (consecutive, unless the loop is odd and so noiseless) of
-/// controller `c` under condition `p` of `study`, each on its own noise stream; under a step
+/// Runs initial conditions `which` of controller `c` under condition `p` of `study`, each on
+/// its own noise stream; under a step
 /// reference each run also records its position and carries python-control's step-response
 /// figures (one pass: the recording changes no result).
 fn run_study_batch<S: PlantSet>(
@@ -402,16 +398,11 @@ fn run_study_batch<S: PlantSet>(
     let first_run = p * study.initial.len();
     if !matches!(condition.env.reference, Signal::Step { .. }) {
         let starts: Vec<[f64; 2]> = which.iter().map(|&i| study.initial[i]).collect();
-        return simulate_batch(
-            condition,
-            controller,
-            &study.config,
-            &starts,
-            (first_run + which.first().copied().unwrap_or(0)) as u64,
-        )
-        .into_iter()
-        .map(|run| (run, None))
-        .collect();
+        let streams = streams_of(which, first_run as u64);
+        return simulate_batch(condition, controller, &study.config, &starts, &streams)
+            .into_iter()
+            .map(|run| (run, None))
+            .collect();
     }
     let expected = (study.config.horizon / study.config.dt) as usize + 2;
     which

@@ -1,16 +1,29 @@
 //! Whether every initial condition settles under one condition, answered with as little
 //! simulation as the answer needs: the run most likely to fail goes first, alone, and the
-//! rest follow in lane groups until one of them fails. The margin and worst-case searches ask
+//! rest follow in full lane groups until one of them fails. The margin and worst-case searches ask
 //! this question hundreds of times per controller, and most of the answers near a boundary
 //! are "no", decided by one run.
 //!
 //! Each run keeps the noise stream it has in a study (`first_run + i` for initial condition
 //! `i`), so a screened run is bit for bit the run of the study with the same condition.
 
-use super::{plan_runs, simulate_batch, Condition, LANES};
+use super::{plan_runs, simulate_batch, streams_of, Condition, LANES};
 use crate::engine::AnyController;
 use crate::plant::PlantSet;
 use crate::sim::SimConfig;
+
+/// The run most likely to fail under a condition (typically the run that failed at a nearby
+/// one), screened before the others.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Suspect {
+    /// its index into the initial conditions
+    pub index: usize,
+    /// whether it runs alone, before the others (when the verdict is open: a failure then
+    /// costs one run), or leads the first lane group (when every run is expected to settle:
+    /// the answer then costs full lane groups only). The verdict, the failure reported and
+    /// the NAST are the same either way.
+    pub alone: bool,
+}
 
 /// What screening one condition found.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -32,33 +45,35 @@ impl Screening {
 }
 
 /// Screen `initial` for `controller` under `condition`: stop at the first run that does not
-/// settle. `suspect` (an index into `initial`, typically the run that failed at a nearby
-/// condition) is simulated first, alone.
+/// settle, in the order `suspect` first, then the rest by index; the failure reported is the
+/// first in that order, whatever the lane groups.
 pub fn screen<S: PlantSet>(
     condition: &Condition<S>,
     controller: &AnyController<S>,
     config: &SimConfig,
     initial: &[[f64; 2]],
     first_run: u64,
-    suspect: Option<usize>,
+    suspect: Option<Suspect>,
 ) -> Screening {
     let (plan, simulated) = plan_runs(condition, controller, initial, true);
     // A mirrored run settles exactly when its image does.
-    let suspect = suspect
-        .filter(|&i| i < initial.len())
-        .map(|i| plan[i].unwrap_or(i));
-    let mut groups: Vec<Vec<usize>> = suspect.map(|s| vec![s]).into_iter().collect();
-    // Lane groups of consecutive indices, so that each run keeps its noise stream.
-    let mut group: Vec<usize> = Vec::new();
-    for &i in simulated.iter().filter(|&&i| Some(i) != suspect) {
-        if group.len() == LANES || group.last().is_some_and(|&last| last + 1 != i) {
-            groups.push(std::mem::take(&mut group));
-        }
-        group.push(i);
-    }
-    if !group.is_empty() {
-        groups.push(group);
-    }
+    let lead = suspect
+        .filter(|s| s.index < initial.len())
+        .map(|s| (plan[s.index].unwrap_or(s.index), s.alone));
+    let order: Vec<usize> = lead
+        .map(|(i, _)| i)
+        .into_iter()
+        .chain(
+            simulated
+                .into_iter()
+                .filter(|&i| lead.map(|l| l.0) != Some(i)),
+        )
+        .collect();
+    let (alone, grouped) = order.split_at(usize::from(lead.is_some_and(|(_, alone)| alone)));
+    let groups = (!alone.is_empty())
+        .then_some(alone)
+        .into_iter()
+        .chain(grouped.chunks(LANES));
     let mut count = 0;
     let mut nast: f64 = 0.0;
     for group in groups {
@@ -68,7 +83,7 @@ pub fn screen<S: PlantSet>(
             controller,
             config,
             &starts,
-            first_run + group[0] as u64,
+            &streams_of(group, first_run),
         );
         count += runs.len();
         for (k, run) in runs.iter().enumerate() {
@@ -109,8 +124,9 @@ mod tests {
             .all(|r| r.ast().is_some())
     }
 
-    /// The screen's verdict is the full batch's, whatever run goes first, under conditions
-    /// that settle, that fail, and that draw noise (where each run's stream matters).
+    /// The screen's verdict is the full batch's, whatever run goes first and whether it runs
+    /// alone, under conditions that settle, that fail, and that draw noise (where each run's
+    /// stream matters).
     #[test]
     fn the_verdict_is_the_full_batch_verdict() {
         let config = SimConfig::new(0.01, 60.0).unwrap();
@@ -124,8 +140,15 @@ mod tests {
         for (test, value) in cases {
             let condition = test.condition(Some(value), None, 3).unwrap();
             let expected = verdict_of_the_study(&condition, &pd, &config);
-            for suspect in [None, Some(0), Some(13), Some(19)] {
+            let suspects = [None, Some(0), Some(13), Some(19)]
+                .into_iter()
+                .flat_map(|i| [true, false].map(|alone| i.map(|index| Suspect { index, alone })));
+            let mut answers = Vec::new();
+            for suspect in suspects {
                 let found = screen(&condition, &pd, &config, &initial_conditions(), 0, suspect);
+                if let Some(s) = suspect {
+                    answers.push((s.index, found.failure, found.nast));
+                }
                 assert_eq!(found.all_settled(), expected, "{test} {value} {suspect:?}");
                 assert_eq!(found.nast.is_some(), expected);
                 if let Some(i) = found.failure {
@@ -141,6 +164,10 @@ mod tests {
                         "{test} {value}: run {i} settles alone"
                     );
                 }
+            }
+            // Alone or leading the first lane group, a suspect gets the same answer.
+            for pair in answers.chunks(2) {
+                assert_eq!(pair[0], pair[1], "{test} {value}");
             }
         }
     }

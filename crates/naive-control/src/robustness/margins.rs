@@ -15,14 +15,15 @@
 //!    interval; where it is not, every boundary the grid found is bisected too, and every
 //!    piece is reported.
 //!
-//! Every probe [`screen`]s the initial conditions (the run that failed last goes first), so a
-//! failing probe usually costs one run. Searches run in parallel, one per controller and side,
+//! Every probe [`screen`]s the initial conditions (the run that failed last goes first: alone
+//! where the verdict is open, so that a failing probe usually costs one run; at the head of
+//! the first lane group inside the settling region, where the probe is expected to settle). Searches run in parallel, one per controller and side,
 //! each sequential, so the results are the same bits at any thread count.
 
 use crate::engine::AnyController;
 use crate::error::ConfigError;
 use crate::experiment::suite::{SignalOptions, TestId};
-use crate::experiment::{screen, Condition, Work};
+use crate::experiment::{screen, Condition, Suspect, Work};
 use crate::plant::PlantSet;
 use crate::sim::SimConfig;
 use rayon::prelude::*;
@@ -405,8 +406,9 @@ impl<'a, S: PlantSet> Search<'a, S> {
         )
     }
 
-    /// Probe coordinate `s`; `Err` for a value the step cannot simulate.
-    fn probe(&mut self, s: f64) -> Result<Verdict, ConfigError> {
+    /// Probe coordinate `s`, `inside` when it lies inside the settling region found so far;
+    /// `Err` for a value the step cannot simulate.
+    fn probe(&mut self, s: f64, inside: bool) -> Result<Verdict, ConfigError> {
         let condition = self.condition(s)?;
         let setting = self.setting;
         let found = screen(
@@ -415,7 +417,10 @@ impl<'a, S: PlantSet> Search<'a, S> {
             setting.config,
             setting.initial,
             0,
-            self.suspect,
+            self.suspect.map(|index| Suspect {
+                index,
+                alone: !inside,
+            }),
         );
         if let Some(nast) = found.nast {
             self.nasts.push((s, nast));
@@ -458,7 +463,7 @@ impl<'a, S: PlantSet> Search<'a, S> {
     fn bisect(&mut self, mut good: f64, mut bad: f64) -> ((f64, f64), Option<String>) {
         while !self.close(good, bad) && self.budget_left() {
             let mid = 0.5 * (good + bad);
-            match self.probe(mid) {
+            match self.probe(mid, false) {
                 Ok(Verdict::Settles) => good = mid,
                 Ok(Verdict::Fails(_)) => bad = mid,
                 Err(e) => return ((good, bad), Some(e.to_string())),
@@ -508,7 +513,7 @@ pub fn find_margin<S: PlantSet>(
         probes: 0,
         note,
     };
-    match search.probe(anchor) {
+    match search.probe(anchor, false) {
         Ok(Verdict::Settles) => {}
         Ok(Verdict::Fails(_)) => {
             let mut result = margin(Bound::FailsAtStart, None, None);
@@ -525,7 +530,7 @@ pub fn find_margin<S: PlantSet>(
     let mut s = if anchor == first { 2.0 * first } else { first };
     while search.budget_left() {
         let at = s.min(farthest);
-        match search.probe(at) {
+        match search.probe(at, false) {
             Ok(Verdict::Settles) => good = at,
             Ok(Verdict::Fails(_)) => {
                 bad = Some(at);
@@ -552,7 +557,7 @@ pub fn find_margin<S: PlantSet>(
     // so that the grid does not look there again.
     let ninety = |edge: f64| anchor + 0.9 * (edge - anchor);
     if bad.is_some() && note.is_none() {
-        let _ = search.probe(ninety(good));
+        let _ = search.probe(ninety(good), true);
     }
     // The coarse grids: inside the bracket (where the bracketing and bisection probes have
     // not already looked: a grid point within half a spacing of a probe is skipped), and
@@ -576,7 +581,7 @@ pub fn find_margin<S: PlantSet>(
             break;
         }
         if search.verdict_at(s).is_none() {
-            match search.probe(s) {
+            match search.probe(s, s < good) {
                 Ok(_) => reached = reached.max(s),
                 Err(_) => break,
             }
@@ -612,7 +617,7 @@ pub fn find_margin<S: PlantSet>(
             .iter()
             .any(|(s, v)| *s > edge && *v != Verdict::Settles);
         let unprobed = search.verdict_at(s90).is_none();
-        if bounded && unprobed && search.budget_left() && search.probe(s90).is_ok() {
+        if bounded && unprobed && search.budget_left() && search.probe(s90, true).is_ok() {
             continue;
         }
         break (pieces, edge);

@@ -131,13 +131,13 @@ pub(crate) fn simulate_live_lanes<P: Plant, C: Controller, O: Observer, const L:
     runs: BatchRuns<L>,
     observer: &mut O,
 ) -> [RunResult; L] {
-    // Recorded runs (figures) take the general path when driven, so that the driven loop is
-    // compiled only for studies; its results are the same (tested).
-    match (env.is_ideal(), env.has_no_signals()) {
-        (true, true) => {
+    // Recorded runs (figures, a few per figure) take the general path, so that the ideal loops
+    // are compiled only for studies; their results are the same (tested).
+    match (O::ACTIVE, env.is_ideal(), env.has_no_signals()) {
+        (false, true, true) => {
             simulate_lanes_in::<P, C, O, L, true, false>(plant, law, config, env, runs, observer)
         }
-        (true, false) if !O::ACTIVE => {
+        (false, true, false) => {
             simulate_lanes_in::<P, C, O, L, true, true>(plant, law, config, env, runs, observer)
         }
         _ => simulate_lanes_in::<P, C, O, L, false, false>(plant, law, config, env, runs, observer),

@@ -742,7 +742,7 @@ fn linear(
             ));
         }
     }
-    let definition: LawDefinition = LawDefinition::state_space(&name, &matrices, |entry| {
+    let definition = LawDefinition::state_space(&name, &matrices, &|entry| {
         search.iter().find(|(n, _)| n == entry).map(|(_, r)| *r)
     });
     let mut params = definition.nominal_params();
