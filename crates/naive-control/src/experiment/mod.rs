@@ -384,9 +384,8 @@ pub fn run_study_points<S: PlantSet>(
 }
 
 /// Runs initial conditions `which` of controller `c` under condition `p` of `study`, each on
-/// its own noise stream; under a step
-/// reference each run also records its position and carries python-control's step-response
-/// figures (one pass: the recording changes no result).
+/// its own noise stream; under a step reference each run also records its position and carries
+/// python-control's step-response figures (one pass: the recording changes no result).
 fn run_study_batch<S: PlantSet>(
     study: &Study<S>,
     c: usize,
