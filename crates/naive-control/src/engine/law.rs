@@ -27,7 +27,8 @@ pub(crate) const PADDED_FROM: usize = 3;
 /// that plan them. Every [`Controller`] implements it.
 pub trait StudyLaw<S>: Send + Sync {
     /// Simulate runs from `initial` on `plant` under `env`, [`LANES`] at a time; run `i` uses
-    /// noise stream `run_index[i]` (the two slices have the same length).
+    /// noise stream `run_index[i]`. One result per pair of the two slices: where one is
+    /// longer, its extra entries are not simulated.
     fn simulate_batch(
         &self,
         plant: &S,
