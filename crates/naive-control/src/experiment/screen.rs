@@ -60,14 +60,10 @@ pub fn screen<S: PlantSet>(
     let lead = suspect
         .filter(|s| s.index < initial.len())
         .map(|s| (plan[s.index].unwrap_or(s.index), s.alone));
-    let order: Vec<usize> = lead
-        .map(|(i, _)| i)
+    let first = lead.map(|(i, _)| i);
+    let order: Vec<usize> = first
         .into_iter()
-        .chain(
-            simulated
-                .into_iter()
-                .filter(|&i| lead.map(|l| l.0) != Some(i)),
-        )
+        .chain(simulated.into_iter().filter(|&i| Some(i) != first))
         .collect();
     let (alone, grouped) = order.split_at(usize::from(lead.is_some_and(|(_, alone)| alone)));
     let groups = (!alone.is_empty())

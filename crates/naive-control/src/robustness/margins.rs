@@ -17,8 +17,9 @@
 //!
 //! Every probe [`screen`]s the initial conditions (the run that failed last goes first: alone
 //! where the verdict is open, so that a failing probe usually costs one run; at the head of
-//! the first lane group inside the settling region, where the probe is expected to settle). Searches run in parallel, one per controller and side,
-//! each sequential, so the results are the same bits at any thread count.
+//! the first lane group inside the settling region, where the probe is expected to settle).
+//! Searches run in parallel, one per controller and side, each sequential, so the results are
+//! the same bits at any thread count.
 
 use crate::engine::AnyController;
 use crate::error::ConfigError;
