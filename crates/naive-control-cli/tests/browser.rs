@@ -3,21 +3,19 @@
 //! error or failed resource, a figure of zero size, an anchor or a file link that does not
 //! resolve, a missing table, a page wider than the window, or a column that does not sort.
 //! Screenshots of the top of the page, of each table and of the first interactive chart are
-//! saved under `target/tmp/report-screenshots/`.
+//! saved under `target/tmp/report-screenshots/`. A page broken on purpose shows that such
+//! problems are seen.
 //!
 //! The browser is `$NAIVE_CONTROL_CHROMIUM`, or `chromium` (or `chromium-browser`,
 //! `google-chrome`) on the PATH; when none is found, `scripts/install-chromium.sh` installs the
 //! Debian package and the search is made again. No browser is a failure, never a skip.
 
-use headless_chrome::protocol::cdp::Log::LogEntryLevel;
-use headless_chrome::protocol::cdp::Page::{CaptureScreenshotFormatOption, Viewport};
-use headless_chrome::protocol::cdp::Runtime::ConsoleAPICalledEventTypeOption;
-use headless_chrome::{Browser, LaunchOptions};
+mod cdp;
+
+use cdp::Page;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use std::sync::{Arc, Mutex};
-use std::time::Duration;
 
 const BROWSERS: &[&str] = &["chromium", "chromium-browser", "google-chrome"];
 
@@ -145,9 +143,9 @@ const TOGGLE: &str = r#"
 "#;
 
 /// Save a screenshot of the element `id` (at most 1280 × 2400 px of it) to `path`.
-fn photograph(tab: &headless_chrome::Tab, id: &str, path: &Path) {
+fn photograph(page: &mut Page, id: &str, path: &Path) {
     let clip = evaluate(
-        tab,
+        page,
         &format!(
             "(function () {{ var t = document.getElementById('{id}'); \
              t.scrollIntoView(); var r = t.getBoundingClientRect(); \
@@ -156,87 +154,25 @@ fn photograph(tab: &headless_chrome::Tab, id: &str, path: &Path) {
         ),
         false,
     );
-    let [x, y, width, height]: [f64; 4] = serde_json::from_value(clip).unwrap();
-    let shot = tab
-        .capture_screenshot(
-            CaptureScreenshotFormatOption::Png,
-            None,
-            Some(Viewport {
-                x,
-                y,
-                width,
-                height,
-                scale: 1.0,
-            }),
-            true,
-        )
-        .unwrap();
-    std::fs::write(path, shot).unwrap();
+    let clip: [f64; 4] = serde_json::from_value(clip).unwrap();
+    std::fs::write(path, page.screenshot(Some(clip))).unwrap();
 }
 
-fn evaluate(tab: &headless_chrome::Tab, script: &str, promise: bool) -> Value {
-    let result = tab.evaluate(script, promise).expect("the script runs");
-    let text = result
-        .value
-        .and_then(|v| v.as_str().map(str::to_string))
-        .expect("the script returns JSON text");
-    serde_json::from_str(&text).expect("valid JSON")
+/// Evaluate `script`, which returns JSON text, and parse what it returns.
+fn evaluate(page: &mut Page, script: &str, promise: bool) -> Value {
+    let text = page.evaluate(script, promise);
+    let text = text.as_str().expect("the script returns JSON text");
+    serde_json::from_str(text).expect("valid JSON")
 }
 
-/// Problems the page reported: console errors, exceptions, failed loads.
-type Problems = Arc<Mutex<Vec<String>>>;
-
-/// Open `page` in headless Chromium at 1280 × 800, recording every problem it reports.
-fn open(page: &Path) -> (Browser, Arc<headless_chrome::Tab>, Problems) {
-    let options = LaunchOptions {
-        path: Some(browser_path()),
-        window_size: Some((1280, 800)),
-        sandbox: false,
-        idle_browser_timeout: Duration::from_secs(120),
-        ..LaunchOptions::default()
-    };
-    let browser = Browser::new(options).expect("Chromium starts");
-    let tab = browser.new_tab().expect("a tab");
-    tab.set_default_timeout(Duration::from_secs(60));
-    let problems: Problems = Arc::default();
-    let seen = Arc::clone(&problems);
-    tab.add_event_listener(Arc::new(
-        move |event: &headless_chrome::protocol::cdp::types::Event| {
-            use headless_chrome::protocol::cdp::types::Event;
-            let problem = match event {
-                Event::RuntimeConsoleAPICalled(call)
-                    if call.params.Type == ConsoleAPICalledEventTypeOption::Error =>
-                {
-                    Some(format!("console error: {:?}", call.params.args))
-                }
-                Event::RuntimeExceptionThrown(thrown) => Some(format!(
-                    "exception: {}",
-                    thrown.params.exception_details.text
-                )),
-                Event::LogEntryAdded(entry) if entry.params.entry.level == LogEntryLevel::Error => {
-                    Some(format!(
-                        "log {:?}: {} {}",
-                        entry.params.entry.level,
-                        entry.params.entry.text,
-                        entry.params.entry.url.clone().unwrap_or_default()
-                    ))
-                }
-                _ => None,
-            };
-            if let Some(problem) = problem {
-                seen.lock().unwrap().push(problem);
-            }
-        },
-    ))
-    .unwrap();
-    tab.enable_runtime().unwrap();
-    tab.enable_log().unwrap();
-    let url = format!("file://{}", page.canonicalize().unwrap().display());
-    tab.navigate_to(&url)
-        .unwrap()
-        .wait_until_navigated()
-        .unwrap();
-    (browser, tab, problems)
+/// Open `file` in headless Chromium at 1280 × 800, recording every problem it reports.
+fn open(file: &Path) -> Page {
+    let mut page = Page::launch(&browser_path(), 1280, 800);
+    page.navigate(&format!(
+        "file://{}",
+        file.canonicalize().unwrap().display()
+    ));
+    page
 }
 
 /// The page is no wider than the window.
@@ -252,8 +188,8 @@ fn assert_fits(facts: &Value) {
 }
 
 /// A click on the first legend entry hides its series, a second shows it again.
-fn assert_legend_toggles(tab: &headless_chrome::Tab) {
-    let toggled: Vec<bool> = serde_json::from_value(evaluate(tab, TOGGLE, false)).unwrap();
+fn assert_legend_toggles(page: &mut Page) {
+    let toggled: Vec<bool> = serde_json::from_value(evaluate(page, TOGGLE, false)).unwrap();
     assert_eq!(
         toggled,
         [true, false, true],
@@ -262,19 +198,16 @@ fn assert_legend_toggles(tab: &headless_chrome::Tab) {
 }
 
 /// Nothing went wrong while the page loaded and ran.
-fn assert_quiet(problems: &Problems) {
-    let problems = problems.lock().unwrap();
+fn assert_quiet(page: &Page) {
+    let problems = page.problems();
     assert!(problems.is_empty(), "{problems:#?}");
 }
 
 /// Save a screenshot of the window as `name` in the screenshot folder; returns the folder.
-fn save_top(tab: &headless_chrome::Tab, name: &str) -> PathBuf {
+fn save_top(page: &mut Page, name: &str) -> PathBuf {
     let shots = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("report-screenshots");
     std::fs::create_dir_all(&shots).unwrap();
-    let top = tab
-        .capture_screenshot(CaptureScreenshotFormatOption::Png, None, None, true)
-        .unwrap();
-    std::fs::write(shots.join(name), top).unwrap();
+    std::fs::write(shots.join(name), page.screenshot(None)).unwrap();
     shots
 }
 
@@ -282,20 +215,19 @@ fn save_top(tab: &headless_chrome::Tab, name: &str) -> PathBuf {
 fn the_report_page_loads_whole_in_chromium() {
     let dir = tempfile::tempdir().unwrap();
     let report = quick_report(dir.path());
-    let page = report.join("index.html");
-    assert!(page.is_file(), "reproduce wrote no index.html");
+    let index = report.join("index.html");
+    assert!(index.is_file(), "reproduce wrote no index.html");
 
-    let (_browser, tab, problems) = open(&page);
-    let facts = evaluate(&tab, INSPECT, true);
-    let shots = save_top(&tab, "top.png");
+    let mut page = open(&index);
+    let facts = evaluate(&mut page, INSPECT, true);
+    let shots = save_top(&mut page, "top.png");
 
     // every table of the report, with rows, none of zero size; each photographed without the
     // navigation bar over its top
-    tab.evaluate(
+    page.evaluate(
         "document.querySelector('nav').style.position = 'static'",
         false,
-    )
-    .unwrap();
+    );
     let tables = facts["tables"].as_array().unwrap();
     for id in ["table1", "table1-properties", "table2", "table3", "tuning"] {
         let table = tables
@@ -304,7 +236,7 @@ fn the_report_page_loads_whole_in_chromium() {
             .unwrap_or_else(|| panic!("no table {id}"));
         assert!(table["rows"].as_u64().unwrap() > 0, "{id} has no rows");
         assert!(table["box"][0].as_f64().unwrap() > 0.0, "{id} has no width");
-        photograph(&tab, id, &shots.join(format!("{id}.png")));
+        photograph(&mut page, id, &shots.join(format!("{id}.png")));
     }
     // every figure loaded (a file or an interactive chart), with a size and a description
     let images = facts["images"].as_array().unwrap();
@@ -337,10 +269,10 @@ fn the_report_page_loads_whole_in_chromium() {
             "{chart}: every point says its value"
         );
     }
-    photograph(&tab, "chart-1", &shots.join("chart-1.png"));
+    photograph(&mut page, "chart-1", &shots.join("chart-1.png"));
     let last = charts.last().unwrap()["id"].as_str().unwrap();
-    photograph(&tab, last, &shots.join("chart-last.png"));
-    assert_legend_toggles(&tab);
+    photograph(&mut page, last, &shots.join("chart-last.png"));
+    assert_legend_toggles(&mut page);
     for image in images {
         assert_eq!(image["loaded"], true, "{image} did not load");
         assert!(
@@ -364,13 +296,13 @@ fn the_report_page_loads_whole_in_chromium() {
     }
     assert_fits(&facts);
     // a click on a header sorts the column
-    let keys: Vec<f64> = serde_json::from_value(evaluate(&tab, SORT_NAST, false)).unwrap();
+    let keys: Vec<f64> = serde_json::from_value(evaluate(&mut page, SORT_NAST, false)).unwrap();
     assert!(
         keys.len() == 13 && keys.windows(2).all(|w| w[0] <= w[1]),
         "{keys:?}"
     );
     // nothing went wrong on the way
-    assert_quiet(&problems);
+    assert_quiet(&page);
 }
 
 #[test]
@@ -388,8 +320,8 @@ fn the_page_of_one_run_shows_its_charts() {
         "--html",
         page.to_str().expect("a UTF-8 path"),
     ]);
-    let (_browser, tab, problems) = open(&page);
-    let facts = evaluate(&tab, INSPECT, true);
+    let mut browser = open(&page);
+    let facts = evaluate(&mut browser, INSPECT, true);
     let charts = facts["charts"].as_array().unwrap();
     assert_eq!(charts.len(), 3, "state, input and phase portrait");
     for chart in charts {
@@ -404,9 +336,29 @@ fn the_page_of_one_run_shows_its_charts() {
         );
     }
     assert_fits(&facts);
-    assert_legend_toggles(&tab);
-    save_top(&tab, "simulate-top.png");
+    assert_legend_toggles(&mut browser);
+    save_top(&mut browser, "simulate-top.png");
     let text = std::fs::read_to_string(&page).unwrap();
     assert!(text.contains("settled") && text.contains("Trap Door"));
-    assert_quiet(&problems);
+    assert_quiet(&browser);
+}
+
+#[test]
+fn a_broken_page_is_caught() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("broken.html");
+    std::fs::write(
+        &file,
+        "<!doctype html><title>broken</title><img src=\"missing.png\" alt=\"none\">\
+         <script>console.error(\"by design\"); undefined_function();</script>",
+    )
+    .unwrap();
+    let page = open(&file);
+    let problems = page.problems().join("\n");
+    for expected in ["console error", "by design", "exception", "missing.png"] {
+        assert!(
+            problems.contains(expected),
+            "{expected:?} not among the problems: {problems}"
+        );
+    }
 }
