@@ -20,7 +20,8 @@ pub const LANES: usize = 10;
 
 /// The smallest group of runs simulated as a (partly filled) batch of [`LANES`]; smaller
 /// groups run one at a time, where the law's evaluation on idle lanes would cost more than it
-/// saves.
+/// saves, through the loop of recorded runs (recording nothing), so that lone runs add no
+/// compiled loop of their own.
 pub(crate) const PADDED_FROM: usize = 3;
 
 /// What a study needs of a law, whatever its type: runs on the plant set `S`, and the facts
@@ -141,7 +142,7 @@ impl<C: Controller> PlantVisitor for Batch<'_, C> {
                         self.env,
                         initial,
                         run,
-                        &mut NoObserver,
+                        &mut Recording::Nothing,
                     ));
                 }
                 continue;

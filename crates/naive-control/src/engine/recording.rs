@@ -1,8 +1,9 @@
 //! What a recorded run can record into: the closed set of observers a [`super::StudyLaw`]
 //! runs with. The set is itself one observer, which picks its recorder once per sample: every
-//! recorded run of a law goes through one compiled step loop (a recorded run is one of a few
-//! per figure, and each further loop would cost every plant and law pair its build time),
-//! and a match per sample costs far less than the step it samples.
+//! run of a law simulated alone, recorded or not, goes through one compiled step loop (a
+//! recorded run is one of a few per figure, a lone run one or two left over from a batch, and
+//! each further loop would cost every plant and law pair its build time), and a match per
+//! sample costs far less than the step it samples.
 
 use crate::sim::{Observer, Sample, TrajectoryRecorder};
 
@@ -13,6 +14,8 @@ pub enum Recording<'a> {
     Trajectory(&'a mut TrajectoryRecorder),
     /// a phase-plane path thinned by distance (see [`PhasePathRecorder`])
     PhasePath(&'a mut PhasePathRecorder),
+    /// nothing: a study's lone runs, which share the recorded runs' loop
+    Nothing,
 }
 
 impl Observer for Recording<'_> {
@@ -22,6 +25,7 @@ impl Observer for Recording<'_> {
         match self {
             Recording::Trajectory(recorder) => recorder.record(sample),
             Recording::PhasePath(recorder) => recorder.record(sample),
+            Recording::Nothing => {}
         }
     }
 }

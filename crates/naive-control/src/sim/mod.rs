@@ -131,16 +131,25 @@ pub(crate) fn simulate_live_lanes<P: Plant, C: Controller, O: Observer, const L:
     runs: BatchRuns<L>,
     observer: &mut O,
 ) -> [RunResult; L] {
-    // Recorded runs (figures, a few per figure) take the general path, so that the ideal loops
-    // are compiled only for studies; their results are the same (tested).
-    match (O::ACTIVE, env.is_ideal(), env.has_no_signals()) {
-        (false, true, true) => {
+    // Runs with an active observer (recorded runs, and a study's lone runs through
+    // `engine::Recording`) take the general path, so that the ideal loops are compiled only
+    // for batches; their results are the same (tested). The test is an `if` on the constant
+    // alone, which the compiler resolves before it instantiates the loops in the other branch.
+    if O::ACTIVE {
+        return simulate_lanes_in::<P, C, O, L, false, false>(
+            plant, law, config, env, runs, observer,
+        );
+    }
+    match (env.is_ideal(), env.has_no_signals()) {
+        (true, true) => {
             simulate_lanes_in::<P, C, O, L, true, false>(plant, law, config, env, runs, observer)
         }
-        (false, true, false) => {
+        (true, false) => {
             simulate_lanes_in::<P, C, O, L, true, true>(plant, law, config, env, runs, observer)
         }
-        _ => simulate_lanes_in::<P, C, O, L, false, false>(plant, law, config, env, runs, observer),
+        (false, _) => {
+            simulate_lanes_in::<P, C, O, L, false, false>(plant, law, config, env, runs, observer)
+        }
     }
 }
 
