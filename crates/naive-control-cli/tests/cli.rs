@@ -335,6 +335,8 @@ fn reproduce_writes_table1_and_the_phase_portraits() {
         "0.005",
         "--horizon",
         "120",
+        "--tune-budget",
+        "30",
     ]);
     assert!(
         output.status.success(),
