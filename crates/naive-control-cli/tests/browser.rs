@@ -198,7 +198,7 @@ fn assert_legend_toggles(page: &mut Page) {
 }
 
 /// Nothing went wrong while the page loaded and ran.
-fn assert_quiet(page: &Page) {
+fn assert_quiet(page: &mut Page) {
     let problems = page.problems();
     assert!(problems.is_empty(), "{problems:#?}");
 }
@@ -302,7 +302,7 @@ fn the_report_page_loads_whole_in_chromium() {
         "{keys:?}"
     );
     // nothing went wrong on the way
-    assert_quiet(&page);
+    assert_quiet(&mut page);
 }
 
 #[test]
@@ -340,7 +340,7 @@ fn the_page_of_one_run_shows_its_charts() {
     save_top(&mut browser, "simulate-top.png");
     let text = std::fs::read_to_string(&page).unwrap();
     assert!(text.contains("settled") && text.contains("Trap Door"));
-    assert_quiet(&browser);
+    assert_quiet(&mut browser);
 }
 
 #[test]
@@ -353,7 +353,7 @@ fn a_broken_page_is_caught() {
          <script>console.error(\"by design\"); undefined_function();</script>",
     )
     .unwrap();
-    let page = open(&file);
+    let mut page = open(&file);
     let problems = page.problems().join("\n");
     for expected in ["console error", "by design", "exception", "missing.png"] {
         assert!(

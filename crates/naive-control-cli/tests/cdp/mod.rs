@@ -170,8 +170,12 @@ impl Page {
             .expect("base64 PNG data")
     }
 
-    /// What the page reported as going wrong so far.
-    pub fn problems(&self) -> &[String] {
+    /// What the page reported as going wrong so far, the events that arrived after the last
+    /// call included.
+    pub fn problems(&mut self) -> &[String] {
+        while let Ok(message) = self.messages.try_recv() {
+            self.note_event(&message);
+        }
         &self.problems
     }
 
