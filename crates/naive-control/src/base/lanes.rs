@@ -218,6 +218,20 @@ macro_rules! per_lane {
     }};
 }
 
+impl<const L: usize> Lanes<L> {
+    /// Whether each lane is finite.
+    #[inline(always)]
+    pub fn is_finite_mask(self) -> [bool; L] {
+        per_lane!(false, l => self.0[l].is_finite())
+    }
+
+    /// [`f64::max`] lane by lane.
+    #[inline(always)]
+    pub fn max(self, other: Self) -> Self {
+        Lanes(per_lane!(0.0, l => self.0[l].max(other.0[l])))
+    }
+}
+
 impl<const L: usize> Word for Words<L> {
     #[inline(always)]
     fn splat(value: u64) -> Self {

@@ -4,7 +4,7 @@
 //! study; with `k_I = 0` its command is the wrapped law's, bit for bit.
 
 use super::{Controller, Measurement, Sensing};
-use crate::base::StateVector;
+use crate::base::{Lanes, StateVector};
 use crate::error::ConfigError;
 use std::marker::PhantomData;
 
@@ -85,6 +85,32 @@ impl<S: StateVector> StateVector for Augmented<S> {
     fn from_slice(values: &[f64]) -> Self {
         let mut out = Self::zero();
         out.packed[..Self::DIM].copy_from_slice(&values[..Self::DIM]);
+        out
+    }
+
+    type Wide<const L: usize> = [Lanes<L>; CAPACITY];
+
+    #[inline(always)]
+    fn wide_zero<const L: usize>() -> Self::Wide<L> {
+        [Lanes([0.0; L]); CAPACITY]
+    }
+
+    #[inline(always)]
+    fn components<const L: usize>(wide: &Self::Wide<L>) -> &[Lanes<L>] {
+        &wide[..Self::DIM]
+    }
+
+    #[inline(always)]
+    fn components_mut<const L: usize>(wide: &mut Self::Wide<L>) -> &mut [Lanes<L>] {
+        &mut wide[..Self::DIM]
+    }
+
+    #[inline(always)]
+    fn lane<const L: usize>(wide: &Self::Wide<L>, l: usize) -> Self {
+        let mut out = Self::zero();
+        for (value, component) in out.packed[..Self::DIM].iter_mut().zip(wide) {
+            *value = component.0[l];
+        }
         out
     }
 }

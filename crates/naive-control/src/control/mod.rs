@@ -42,29 +42,38 @@ macro_rules! law_on_lanes {
         #[inline(always)]
         fn evaluate_lanes<const L: usize>(
             &self,
-            _tau: f64,
+            tau: f64,
             xc: &[[f64; $n]; L],
             y: &[Measurement; L],
         ) -> [(f64, [f64; $n]); L] {
             use $crate::base::{measurement_lanes, per_lane_output, state_lanes};
+            let (q1, q2) = measurement_lanes(y);
+            let (u, rates) = self.evaluate_wide(tau, &state_lanes(xc), q1, q2);
+            per_lane_output(u, rates)
+        }
+
+        #[inline(always)]
+        fn evaluate_wide<const L: usize>(
+            &self,
+            _tau: f64,
+            xc: &[$crate::base::Lanes<L>; $n],
+            q1: $crate::base::Lanes<L>,
+            q2: $crate::base::Lanes<L>,
+        ) -> ($crate::base::Lanes<L>, [$crate::base::Lanes<L>; $n]) {
             lane_kernel!(fn baseline for $law, $n);
             lane_kernel!(
                 #[cfg(target_arch = "x86_64")]
                 #[target_feature(enable = "avx2,fma")]
                 fn with_fma for $law, $n
             );
-            let (q1, q2) = measurement_lanes(y);
-            let states = state_lanes(xc);
             #[cfg(target_arch = "x86_64")]
             if std::arch::is_x86_feature_detected!("avx2")
                 && std::arch::is_x86_feature_detected!("fma")
             {
                 // SAFETY: the CPU has both features the copy is compiled for.
-                let (u, rates) = unsafe { with_fma(self, states, q1, q2) };
-                return per_lane_output(u, rates);
+                return unsafe { with_fma(self, *xc, q1, q2) };
             }
-            let (u, rates) = baseline(self, states, q1, q2);
-            per_lane_output(u, rates)
+            baseline(self, *xc, q1, q2)
         }
     };
 }
@@ -106,6 +115,7 @@ pub use properties::{Continuity, LawKind, Linearity, Measurements, Properties, S
 pub use registry::{ControllerId, Group, LawInfo, LawSink};
 
 pub(crate) use crate::base::all_within;
+use crate::base::Lanes;
 pub use crate::base::{sat, sign, signed_power, Measurement, Sensing, StateVector};
 use crate::params::ParamSpec;
 
@@ -148,6 +158,37 @@ pub trait Controller: Clone + Send + Sync {
             out[l] = self.evaluate(tau, &xc[l], &y[l]);
         }
         out
+    }
+
+    /// [`Controller::evaluate_lanes`] with the lanes' states held component by component, as the
+    /// stepper keeps them, and the measurement as two lanes `(q1, q2)`: returns the commands and
+    /// the states' rates, the same way round. The default goes through `evaluate_lanes`; a law
+    /// written on lanes takes its states as they are.
+    #[inline(always)]
+    fn evaluate_wide<const L: usize>(
+        &self,
+        tau: f64,
+        xc: &<Self::State as StateVector>::Wide<L>,
+        q1: Lanes<L>,
+        q2: Lanes<L>,
+    ) -> (Lanes<L>, <Self::State as StateVector>::Wide<L>) {
+        let mut states = [Self::State::zero(); L];
+        let mut y = [Measurement { q1: 0.0, q2: 0.0 }; L];
+        for l in 0..L {
+            states[l] = Self::State::lane(xc, l);
+            y[l] = Measurement {
+                q1: q1.0[l],
+                q2: q2.0[l],
+            };
+        }
+        let out = self.evaluate_lanes(tau, &states, &y);
+        let mut command = Lanes([0.0; L]);
+        let mut rates = Self::State::wide_zero::<L>();
+        for (l, (u, rate)) in out.iter().enumerate() {
+            command.0[l] = *u;
+            Self::State::set_lane(&mut rates, l, rate);
+        }
+        (command, rates)
     }
 
     /// The period of the restarts, for the laws with a chosen settling time.

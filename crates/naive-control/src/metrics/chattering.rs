@@ -63,6 +63,53 @@ impl ChatterCounter {
     }
 }
 
+/// [`ChatterCounter`]s of `L` lanes side by side, fed the lanes' samples at one instant at a
+/// time, each lane only while it is active: lane `l` counts exactly what a [`ChatterCounter`]
+/// fed the same samples counts.
+#[derive(Debug, Clone, Copy)]
+pub struct ChatterLanes<const L: usize> {
+    from: f64,
+    last_sign: [f64; L],
+    changes: [u64; L],
+}
+
+impl<const L: usize> ChatterLanes<L> {
+    /// Count from time `from` (s) in every lane.
+    pub fn new(from: f64) -> Self {
+        ChatterLanes {
+            from,
+            last_sign: [0.0; L],
+            changes: [0; L],
+        }
+    }
+
+    /// Feed the samples `u` at time `t` to the lanes where `active` is set.
+    #[inline(always)]
+    pub fn sample(&mut self, t: f64, u: &[f64; L], active: &[bool; L]) {
+        if t < self.from {
+            return;
+        }
+        for l in 0..L {
+            // Not `|u| ≥ band`: the single counter skips `|u| < band`, so NaN is counted.
+            let in_band = u[l].abs() < CHATTER_DEADBAND;
+            let counted = active[l] && !in_band;
+            let s = if u[l] > 0.0 { 1.0 } else { -1.0 };
+            let last = self.last_sign[l];
+            self.changes[l] += u64::from(counted && last != 0.0 && s != last);
+            self.last_sign[l] = if counted { s } else { last };
+        }
+    }
+
+    /// Lane `l`'s counter.
+    pub fn lane(&self, l: usize) -> ChatterCounter {
+        ChatterCounter {
+            from: self.from,
+            last_sign: self.last_sign[l],
+            changes: self.changes[l],
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -80,5 +127,32 @@ mod tests {
         c.sample(3.0, 0.5);
         assert_eq!(c.rate(3.0), 1.0);
         assert_eq!(ChatterCounter::new(1.0).rate(0.5), 0.0);
+    }
+
+    #[test]
+    fn lanes_count_as_single_counters_while_active() {
+        let samples = [
+            (0.5, [1.0, -1.0, 1.0]),
+            (1.0, [1.0, f64::NAN, -1.0]),
+            (1.5, [-1.0, 1.0, 1e-9]),
+            (2.0, [1.0, -0.5, 1.0]),
+            (2.5, [-1.0, 0.5, -1.0]),
+        ];
+        let mut lanes = ChatterLanes::<3>::new(1.0);
+        let mut single = [ChatterCounter::new(1.0); 3];
+        for (t, u) in samples {
+            // the last lane stops after t = 2
+            let active = [true, true, t <= 2.0];
+            lanes.sample(t, &u, &active);
+            for l in 0..3 {
+                if active[l] {
+                    single[l].sample(t, u[l]);
+                }
+            }
+        }
+        for (l, counter) in single.iter().enumerate() {
+            assert_eq!(lanes.lane(l), *counter, "lane {l}");
+        }
+        assert_eq!(lanes.lane(0).rate(2.5), 3.0 / 1.5);
     }
 }

@@ -9,6 +9,6 @@ mod chattering;
 mod settling;
 mod step_info;
 
-pub use chattering::{ChatterCounter, CHATTER_DEADBAND, CHATTER_FLAG_PER_SECOND};
+pub use chattering::{ChatterCounter, ChatterLanes, CHATTER_DEADBAND, CHATTER_FLAG_PER_SECOND};
 pub use settling::SettlingTracker;
 pub use step_info::{step_info, StepInfo};

@@ -41,6 +41,13 @@ impl SettlingTracker {
         self.inside = inside;
     }
 
+    /// Whether the last state fed was inside the circle (then [`SettlingTracker::entry`] is
+    /// set).
+    #[inline(always)]
+    pub fn is_inside(&self) -> bool {
+        self.inside
+    }
+
     /// `(time, energy)` of the last inward crossing, if the state is inside now.
     pub fn entry(&self) -> Option<(f64, f64)> {
         self.entry

@@ -6,6 +6,7 @@
 //! sensor) and settling is judged on the hub's `(q1, q2)`.
 
 use super::Plant;
+use crate::base::{Lanes, Real};
 use crate::error::ConfigError;
 
 /// Hub of mass `m` carrying an appendage of mass `m0` on a spring of stiffness `k`.
@@ -83,6 +84,26 @@ impl Plant for FlexibleAppendage {
 
     #[inline(always)]
     fn body(&self, x: &[f64; 4]) -> [f64; 2] {
+        [x[0], x[1]]
+    }
+
+    #[inline(always)]
+    fn derivative_lanes<const L: usize>(
+        &self,
+        x: &[Lanes<L>; 4],
+        force: Lanes<L>,
+    ) -> [Lanes<L>; 4] {
+        let spring = Lanes::splat(self.stiffness) * (x[2] - x[0]);
+        [
+            x[1],
+            (force + spring) * Lanes::splat(self.inverse_mass),
+            x[3],
+            -spring * Lanes::splat(self.inverse_appendage_mass),
+        ]
+    }
+
+    #[inline(always)]
+    fn body_lanes<const L: usize>(&self, x: &[Lanes<L>; 4]) -> [Lanes<L>; 2] {
         [x[0], x[1]]
     }
 }

@@ -1,6 +1,7 @@
 //! The double integrator of (1)-(2), with the off-nominal parameters of the study.
 
 use super::{Perturbation, Plant};
+use crate::base::{Lanes, Real};
 use crate::error::ConfigError;
 
 /// `q1' = q2`, `q2' = f/m − a1·q2 − a0·q1` — (1)-(2) of the paper with `A` generalised so the
@@ -163,6 +164,26 @@ impl Plant for DoubleIntegrator {
 
     #[inline(always)]
     fn body(&self, x: &[f64; 2]) -> [f64; 2] {
+        *x
+    }
+
+    #[inline(always)]
+    fn derivative_lanes<const L: usize>(
+        &self,
+        x: &[Lanes<L>; 2],
+        force: Lanes<L>,
+    ) -> [Lanes<L>; 2] {
+        let acceleration = force * Lanes::splat(self.inverse_mass);
+        if self.perturbed {
+            let damping = Lanes::splat(self.a1) * x[1];
+            [x[1], acceleration - damping - Lanes::splat(self.a0) * x[0]]
+        } else {
+            [x[1], acceleration]
+        }
+    }
+
+    #[inline(always)]
+    fn body_lanes<const L: usize>(&self, x: &[Lanes<L>; 2]) -> [Lanes<L>; 2] {
         *x
     }
 

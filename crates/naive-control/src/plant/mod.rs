@@ -10,7 +10,7 @@ mod double_integrator;
 pub use appendage::FlexibleAppendage;
 pub use double_integrator::DoubleIntegrator;
 
-use crate::base::StateVector;
+use crate::base::{Lanes, StateVector};
 use crate::error::ConfigError;
 
 /// A plant of the closed loop.
@@ -23,6 +23,38 @@ pub trait Plant: Clone + Send + Sync {
     fn derivative(&self, x: &Self::State, force: f64) -> Self::State;
     /// The controlled body's `(q1, q2)`.
     fn body(&self, x: &Self::State) -> [f64; 2];
+
+    /// [`Plant::derivative`] for `L` states side by side under the forces `force`; each lane
+    /// must get exactly what `derivative` gives it alone. The default takes the lanes one at a
+    /// time; a plant written on lanes gives the stepper vector instructions.
+    #[inline(always)]
+    fn derivative_lanes<const L: usize>(
+        &self,
+        x: &<Self::State as StateVector>::Wide<L>,
+        force: Lanes<L>,
+    ) -> <Self::State as StateVector>::Wide<L> {
+        let mut out = Self::State::wide_zero::<L>();
+        for l in 0..L {
+            let rate = self.derivative(&Self::State::lane(x, l), force.0[l]);
+            Self::State::set_lane(&mut out, l, &rate);
+        }
+        out
+    }
+
+    /// [`Plant::body`] for `L` states side by side, as lanes of `q1` and of `q2`.
+    #[inline(always)]
+    fn body_lanes<const L: usize>(
+        &self,
+        x: &<Self::State as StateVector>::Wide<L>,
+    ) -> [Lanes<L>; 2] {
+        let mut out = [Lanes([0.0; L]); 2];
+        for l in 0..L {
+            let [q1, q2] = self.body(&Self::State::lane(x, l));
+            out[0].0[l] = q1;
+            out[1].0[l] = q2;
+        }
+        out
+    }
 
     /// The largest acceleration any input `|f| ≤ 1` can give the body, if the body is a pure
     /// double integrator (`q1'' = f/m`); `None` when other forces act on it (pole

@@ -3,9 +3,9 @@
 //! derivative of the joint state. The driver's stepper calls these at every RK4 stage; nothing
 //! here advances time or keeps state of its own.
 
-use super::joint::Joint;
+use super::joint::JointLanes;
 use super::Environment;
-use crate::base::{Measurement, Sensing};
+use crate::base::{Lanes, Measurement, Real, Sensing, StateVector};
 use crate::control::Controller;
 use crate::plant::Plant;
 use crate::sensor::{measure, DelayLine};
@@ -22,6 +22,8 @@ pub(super) struct ClosedLoop<'a, P, C, const IDEAL: bool, const DRIVEN: bool> {
     /// whether the actuator chain has a memory (rate limit, backlash), updated once per step
     pub(super) memory: bool,
     noisy: bool,
+    /// whether the controller measures through a delay line
+    pub(super) delayed: bool,
     /// whether a disturbance or a reference drives a non-ideal loop
     driven: bool,
 }
@@ -48,6 +50,7 @@ impl<'a, P: Plant, C: Controller, const IDEAL: bool, const DRIVEN: bool>
             sensing: law.sensing(),
             memory: !IDEAL && env.actuator.has_memory(),
             noisy: !IDEAL && env.noise_sigma > 0.0,
+            delayed: !IDEAL && env.delay > 0.0,
             driven: !IDEAL && !env.has_no_signals(),
         }
     }
@@ -146,27 +149,6 @@ impl<'a, P: Plant, C: Controller, const IDEAL: bool, const DRIVEN: bool>
         measure(self.sensing, body)
     }
 
-    /// `dx/dt` for the command's law-state rate `law_rate` and the force `applied`.
-    #[inline(always)]
-    pub(super) fn derivative(
-        &self,
-        x: &Joint<P::State, C::State>,
-        law_rate: C::State,
-        applied: f64,
-        exogenous: Exogenous,
-    ) -> Joint<P::State, C::State> {
-        let force = if self.driven() {
-            applied + exogenous.disturbance
-        } else {
-            applied
-        };
-        Joint {
-            plant: self.plant.derivative(&x.plant, force),
-            law: law_rate,
-            energy: applied * applied,
-        }
-    }
-
     /// The actuator chain and the unit saturation.
     #[inline(always)]
     pub(super) fn force(&self, signal: f64) -> f64 {
@@ -175,5 +157,88 @@ impl<'a, P: Plant, C: Controller, const IDEAL: bool, const DRIVEN: bool>
         } else {
             self.env.actuator.apply(signal)
         }
+    }
+
+    /// [`ClosedLoop::tracking_error`] for `L` lanes.
+    #[inline(always)]
+    pub(super) fn tracking_error_lanes<const L: usize>(
+        &self,
+        body: [Lanes<L>; 2],
+        exogenous: Exogenous,
+    ) -> [Lanes<L>; 2] {
+        if !self.driven() {
+            return body;
+        }
+        [
+            body[0] - Lanes::splat(exogenous.reference),
+            body[1] - Lanes::splat(exogenous.reference_rate),
+        ]
+    }
+
+    /// [`ClosedLoop::measure_from`] for `L` lanes whose bodies are at `body`: the lanes'
+    /// delay-line reads `delayed` (used when the loop measures through a delay line) and held
+    /// noise `noise`. Returns the measured `(q1, q2)`.
+    #[inline(always)]
+    pub(super) fn measure_lanes<const L: usize>(
+        &self,
+        body: [Lanes<L>; 2],
+        delayed: &[[f64; 2]; L],
+        noise: &[[f64; 2]; L],
+        exogenous: Exogenous,
+    ) -> (Lanes<L>, Lanes<L>) {
+        let [mut q1, mut q2] = body;
+        if !IDEAL {
+            if self.delayed {
+                for (l, read) in delayed.iter().enumerate() {
+                    q1.0[l] = read[0];
+                    q2.0[l] = read[1];
+                }
+            }
+            if self.noisy {
+                for (l, held) in noise.iter().enumerate() {
+                    q1.0[l] += held[0];
+                    q2.0[l] += held[1];
+                }
+            }
+        }
+        if self.driven() {
+            q1 = q1 - Lanes::splat(exogenous.reference);
+        }
+        match self.sensing {
+            Sensing::FullState => (q1, q2),
+            Sensing::Position => (q1, Lanes::splat(f64::NAN)),
+        }
+    }
+
+    /// `dx/dt` of `L` lanes for the commands' law-state rates `law_rate` and the forces
+    /// `applied`.
+    #[inline(always)]
+    pub(super) fn derivative_lanes<const L: usize>(
+        &self,
+        x: &JointLanes<P::State, C::State, L>,
+        law_rate: <C::State as StateVector>::Wide<L>,
+        applied: Lanes<L>,
+        exogenous: Exogenous,
+    ) -> JointLanes<P::State, C::State, L> {
+        let force = if self.driven() {
+            applied + Lanes::splat(exogenous.disturbance)
+        } else {
+            applied
+        };
+        JointLanes {
+            plant: self.plant.derivative_lanes(&x.plant, force),
+            law: law_rate,
+            energy: applied * applied,
+        }
+    }
+
+    /// [`ClosedLoop::force`] for `L` lanes.
+    #[inline(always)]
+    pub(super) fn force_lanes<const L: usize>(&self, signal: Lanes<L>) -> Lanes<L> {
+        let mut out = signal;
+        for value in out.0.iter_mut() {
+            *value = self.force(*value);
+        }
+        out
     }
 }

@@ -37,8 +37,6 @@ pub(super) struct Lane<PS, CS> {
     pub(super) delayed_at: Option<f64>,
     pub(super) noise: Option<NoiseSource>,
     pub(super) held_noise: [f64; 2],
-    /// since when the run has been at rest (see [`SimConfig::early_stop`])
-    pub(super) quiet_since: Option<f64>,
     /// peak `|q1 − r|` over the last 20 % of the horizon
     pub(super) steady_error: f64,
 }
@@ -91,7 +89,6 @@ impl<PS: StateVector, CS: StateVector> Lane<PS, CS> {
             delayed_at: None,
             noise,
             held_noise: [0.0, 0.0],
-            quiet_since: None,
         };
         if let Some(noise) = lane.noise.as_mut() {
             lane.held_noise = noise.sample();

@@ -1,19 +1,28 @@
 //! The stepper: classical RK4 for `L` lanes side by side (a single run is one lane), on the
 //! steps the [`Clock`] lays out (exact landing on restart instants, a shortened last step).
 //!
-//! [`integrate`] takes each step one RK4 stage at a time across all lanes, and every stage
-//! after the first is the same loop, [`stage`]. The lanes share the instants and the
-//! exogenous signals, never values, so every lane gets exactly the operations it would get
-//! alone.
+//! The lanes' joint states are held component by component ([`JointLanes`]), so each RK4
+//! stage is one pass of vector operations over every lane: the state at the stage, the
+//! measurement, the law ([`Controller::evaluate_wide`]), the actuator and the plant's
+//! derivative ([`Plant::derivative_lanes`]). The end of a step tests every lane at once for
+//! divergence and for a crossing of the settling circle; what only some lanes need at a step
+//! (a crossing, a restart, the stopping rules) is then done for those lanes alone, and the
+//! blocks with a memory of their own (delay line, noise, actuator memory) run lane by lane. A
+//! stopped lane is computed with the others and its state and metrics kept as they were when
+//! it stopped.
+//!
+//! The lanes share the instants and the exogenous signals, never values, so every lane gets
+//! exactly the operations it would get alone.
 
 use super::clock::{Clock, End, Step};
 use super::closed_loop::{ClosedLoop, Exogenous};
-use super::joint::Joint;
+use super::joint::JointLanes;
 use super::lane::Lane;
 use super::stopping::StopRules;
 use super::{Observer, Sample, SimConfig, STEADY_STATE_SHARE};
-use crate::base::{Measurement, StateVector};
+use crate::base::{Lanes, Real, StateVector};
 use crate::control::Controller;
+use crate::metrics::ChatterLanes;
 use crate::plant::Plant;
 
 /// Where an RK4 stage after the first is evaluated, for every lane.
@@ -23,6 +32,71 @@ struct StageAt<'a, const L: usize> {
     /// each lane's delay-line read at the stage's instant
     delayed: &'a [[f64; 2]; L],
     exogenous: Exogenous,
+}
+
+/// What the stepper tracks for each lane besides its state, side by side; the lanes get
+/// their metrics back when the integration ends.
+struct Tally<const L: usize> {
+    /// whether the lane still takes steps
+    active: [bool; L],
+    /// whether the lane's tracking error was inside the settling circle at the last step
+    inside: [bool; L],
+    steps: [u64; L],
+    peak_applied: Lanes<L>,
+    peak_command: Lanes<L>,
+    steady_error: Lanes<L>,
+    chatter: ChatterLanes<L>,
+    /// since when the lane has been at rest (see [`SimConfig::early_stop`])
+    quiet_since: [Option<f64>; L],
+    /// the measurement noise held over the current step
+    noise: [[f64; 2]; L],
+}
+
+impl<const L: usize> Tally<L> {
+    /// The tally of `lanes` as set up.
+    fn new<PS: StateVector, CS: StateVector>(
+        config: &SimConfig,
+        lanes: &[Lane<PS, CS>; L],
+    ) -> Self {
+        let mut tally = Tally {
+            active: [false; L],
+            inside: [false; L],
+            steps: [0; L],
+            peak_applied: Lanes([0.0; L]),
+            peak_command: Lanes([0.0; L]),
+            steady_error: Lanes([0.0; L]),
+            chatter: ChatterLanes::new(config.chatter_from),
+            quiet_since: [None; L],
+            noise: [[0.0; 2]; L],
+        };
+        for (l, lane) in lanes.iter().enumerate() {
+            tally.active[l] = lane.active;
+            tally.inside[l] = lane.settling.is_inside();
+            tally.noise[l] = lane.held_noise;
+        }
+        tally
+    }
+
+    /// Stop lane `l` at `t`.
+    #[inline(always)]
+    fn stop<PS: StateVector, CS: StateVector>(
+        &mut self,
+        lane: &mut Lane<PS, CS>,
+        l: usize,
+        t: f64,
+    ) {
+        self.active[l] = false;
+        lane.stop(t);
+    }
+
+    /// Hand lane `l` its metrics.
+    fn hand_back<PS: StateVector, CS: StateVector>(&self, lane: &mut Lane<PS, CS>, l: usize) {
+        lane.steps = self.steps[l];
+        lane.peak_applied = self.peak_applied.0[l];
+        lane.peak_command = self.peak_command.0[l];
+        lane.steady_error = self.steady_error.0[l];
+        lane.chatter = self.chatter.lane(l);
+    }
 }
 
 /// Integrate `lanes` from `t = 0` until the horizon or until every lane has stopped, and
@@ -39,16 +113,19 @@ where
     C: Controller,
     O: Observer,
 {
+    let plant = closed_loop.plant;
     let stops = StopRules::new(closed_loop, config);
     let steady_from = (1.0 - STEADY_STATE_SHARE) * config.horizon;
+    let settle2 = Lanes::splat(config.settle_radius * config.settle_radius);
     let mut clock = Clock::new(config, closed_loop.law.restart_period());
-    let mut k1 = [Joint::<P::State, C::State>::zero(); L];
-    let mut k2 = k1;
-    let mut k3 = k1;
-    let mut k4 = k1;
+    let mut tally = Tally::new(config, lanes);
+    let mut x = JointLanes::<P::State, C::State, L>::zero();
+    for (l, lane) in lanes.iter().enumerate() {
+        x.set_lane(l, &lane.x);
+    }
     let mut first_step = true;
     let mut exogenous_start = closed_loop.exogenous(0.0);
-    while !clock.at_horizon() && lanes.iter().any(|lane| lane.active) {
+    while !clock.at_horizon() && tally.active.iter().any(|&active| active) {
         let step = clock.step();
         let half = 0.5 * step.h;
         // The exogenous signals at the stages' instants, once per step for every lane (the
@@ -57,40 +134,77 @@ where
         let exogenous_end = closed_loop.exogenous(step.t_next);
 
         // The first stage, after drawing the noise held over this step (the first step's was
-        // drawn at set-up): every lane's measurement, the law for all lanes at once, then each
-        // lane's actuator, metrics and derivative.
-        let mut measured = [Measurement { q1: 0.0, q2: 0.0 }; L];
-        for (l, lane) in lanes.iter_mut().enumerate() {
-            if lane.active {
-                if !IDEAL && !first_step {
-                    if let Some(noise) = lane.noise.as_mut() {
-                        lane.held_noise = noise.sample();
-                    }
+        // drawn at set-up) and reading the delay line at the step's start (unless the last
+        // step's end already did).
+        let mut delayed_start = [[0.0; 2]; L];
+        if !IDEAL {
+            for (l, lane) in lanes.iter_mut().enumerate() {
+                if !tally.active[l] {
+                    continue;
                 }
-                measured[l] = first_measurement(closed_loop, lane, &step, exogenous_start);
-            }
-        }
-        let mut law_states = [C::State::zero(); L];
-        for (state, lane) in law_states.iter_mut().zip(lanes.iter()) {
-            *state = lane.x.law;
-        }
-        let evaluated = closed_loop
-            .law
-            .evaluate_lanes(step.tau, &law_states, &measured);
-        for (l, lane) in lanes.iter_mut().enumerate() {
-            if lane.active {
-                k1[l] = first_stage(
-                    closed_loop,
-                    lane,
-                    l,
-                    &step,
-                    exogenous_start,
-                    evaluated[l],
-                    observer,
-                );
+                if let (false, Some(noise)) = (first_step, lane.noise.as_mut()) {
+                    lane.held_noise = noise.sample();
+                    tally.noise[l] = lane.held_noise;
+                }
+                if let Some(line) = lane.history.as_ref() {
+                    if lane.delayed_at != Some(step.t) {
+                        lane.delayed = line.delayed(step.t);
+                    }
+                    delayed_start[l] = lane.delayed;
+                }
             }
         }
         first_step = false;
+        let body = plant.body_lanes(&x.plant);
+        let (q1, q2) =
+            closed_loop.measure_lanes(body, &delayed_start, &tally.noise, exogenous_start);
+        let (command, law_rate) = closed_loop.law.evaluate_wide(step.tau, &x.law, q1, q2);
+        // The actuator's memory, if any, takes the command once per step and holds its output
+        // over the step.
+        let signal = if closed_loop.memory {
+            let mut held = Lanes([0.0; L]);
+            for (l, lane) in lanes.iter_mut().enumerate() {
+                if tally.active[l] {
+                    let elapsed = step.t - lane.last_update;
+                    lane.held =
+                        closed_loop
+                            .env
+                            .actuator
+                            .update(&mut lane.memory, command.0[l], elapsed);
+                    lane.last_update = step.t;
+                }
+                held.0[l] = lane.held;
+            }
+            held
+        } else {
+            command
+        };
+        let applied = closed_loop.force_lanes(signal);
+        let k1 = closed_loop.derivative_lanes(&x, law_rate, applied, exogenous_start);
+        first_stage_records(
+            closed_loop,
+            lanes,
+            &tally,
+            &x,
+            &step,
+            body,
+            &k1,
+            command,
+            applied,
+            observer,
+        );
+        tally.chatter.sample(step.t, &applied.0, &tally.active);
+        let active = tally.active;
+        tally.peak_applied = Lanes::select(
+            active,
+            tally.peak_applied.max(applied.abs()),
+            tally.peak_applied,
+        );
+        tally.peak_command = Lanes::select(
+            active,
+            tally.peak_command.max(command.abs()),
+            tally.peak_command,
+        );
 
         // The delay line's reads at mid-step and at the step's end, once per step, after the
         // first stage has recorded the step's start.
@@ -98,7 +212,7 @@ where
         let mut delayed_end = [[0.0; 2]; L];
         if !IDEAL {
             for (l, lane) in lanes.iter().enumerate() {
-                if let (true, Some(line)) = (lane.active, lane.history.as_ref()) {
+                if let (true, Some(line)) = (tally.active[l], lane.history.as_ref()) {
                     delayed_mid[l] = line.delayed(step.t + half);
                     delayed_end[l] = line.delayed(step.t_next);
                 }
@@ -114,195 +228,180 @@ where
             delayed: &delayed_end,
             exogenous: exogenous_end,
         };
-        stage(closed_loop, lanes, &mid, half, &k1, &mut k2);
-        stage(closed_loop, lanes, &mid, half, &k2, &mut k3);
-        stage(closed_loop, lanes, &end, step.h, &k3, &mut k4);
+        let k2 = stage(closed_loop, &x, &mid, half, &k1, signal, &tally.noise);
+        let k3 = stage(closed_loop, &x, &mid, half, &k2, signal, &tally.noise);
+        let k4 = stage(closed_loop, &x, &end, step.h, &k3, signal, &tally.noise);
 
-        let sixth = step.h / 6.0;
-        for (l, lane) in lanes.iter_mut().enumerate() {
-            if lane.active {
-                let next = lane.x.rk4_update(sixth, &k1[l], &k2[l], &k3[l], &k4[l]);
-                lane.steps += 1;
-                lane.delayed = delayed_end[l];
-                lane.delayed_at = Some(step.t_next);
-                if stops.diverged(&next) {
-                    lane.diverged_at = Some(step.t_next);
-                    lane.stop(step.t_next);
-                    lane.x = next;
-                    continue;
+        // The step's end: every lane's new state, divergence and side of the settling circle
+        // at once, then what only some lanes need.
+        let next = x.rk4_update(step.h / 6.0, &k1, &k2, &k3, &k4);
+        let diverged = Lanes::<L>::and(stops.diverged_lanes(&next), active);
+        let mut live = active;
+        for l in 0..L {
+            tally.steps[l] += u64::from(active[l]);
+            live[l] &= !diverged[l];
+        }
+        if !IDEAL {
+            for (l, lane) in lanes.iter_mut().enumerate() {
+                if active[l] {
+                    lane.delayed = delayed_end[l];
+                    lane.delayed_at = Some(step.t_next);
                 }
-                let body = accept(
+            }
+        }
+        let body_next = plant.body_lanes(&next.plant);
+        let error_end = closed_loop.tracking_error_lanes(body_next, exogenous_end);
+        let inside_end = (error_end[0] * error_end[0] + error_end[1] * error_end[1]).le(settle2);
+        for (l, lane) in lanes.iter_mut().enumerate() {
+            // A step that stays on one side of the circle changes nothing in the tracker.
+            if live[l] && inside_end[l] != tally.inside[l] {
+                let body_start = plant.body(&<P::State as StateVector>::lane(&x.plant, l));
+                lane.settling.step(
+                    step.t,
+                    closed_loop.tracking_error(body_start, exogenous_start),
+                    x.energy.0[l],
+                    step.t_next,
+                    [error_end[0].0[l], error_end[1].0[l]],
+                    next.energy.0[l],
+                );
+                tally.inside[l] = inside_end[l];
+            }
+        }
+        if closed_loop.driven() && step.lands_on_grid && step.t_next >= steady_from {
+            let error = (body_next[0] - Lanes::splat(exogenous_end.reference)).abs();
+            tally.steady_error =
+                Lanes::select(live, tally.steady_error.max(error), tally.steady_error);
+        }
+        x = x.replaced_where(active, &next);
+        if step.restarts_after {
+            restart(closed_loop, lanes, &live, &mut x, exogenous_end);
+        }
+        for (l, lane) in lanes.iter_mut().enumerate() {
+            if diverged[l] {
+                lane.diverged_at = Some(step.t_next);
+                tally.stop(lane, l, step.t_next);
+            } else if live[l] && step.lands_on_grid {
+                let body = [body_next[0].0[l], body_next[1].0[l]];
+                let inside = tally.inside[l];
+                let decided = stops.decided(
                     closed_loop,
                     lane,
+                    &mut tally.quiet_since[l],
+                    inside,
+                    (&x, l),
                     &step,
-                    next,
-                    exogenous_start,
-                    exogenous_end,
-                    steady_from,
+                    body,
                 );
-                if stops.decided(closed_loop, lane, &step, body) {
-                    lane.stop(step.t_next);
+                if decided {
+                    tally.stop(lane, l, step.t_next);
                 }
             }
         }
         exogenous_start = exogenous_end;
         clock.advance(&step);
     }
+    for (l, lane) in lanes.iter_mut().enumerate() {
+        lane.x = x.lane(l);
+        tally.hand_back(lane, l);
+    }
     clock.end()
 }
 
-/// What `lane`'s controller measures at the step's start (the delay line read there first,
-/// unless the last step's end already did).
+/// What the first stage leaves for later, for every active lane: the delay line records the
+/// body and its rate at the step's start, and an active observer gets the sample.
 #[inline(always)]
-fn first_measurement<P: Plant, C: Controller, const IDEAL: bool, const DRIVEN: bool>(
+#[allow(clippy::too_many_arguments)]
+fn first_stage_records<
+    P: Plant,
+    C: Controller,
+    O: Observer,
+    const L: usize,
+    const IDEAL: bool,
+    const DRIVEN: bool,
+>(
     closed_loop: &ClosedLoop<'_, P, C, IDEAL, DRIVEN>,
-    lane: &mut Lane<P::State, C::State>,
+    lanes: &mut [Lane<P::State, C::State>; L],
+    tally: &Tally<L>,
+    x: &JointLanes<P::State, C::State, L>,
     step: &Step,
-    exogenous: Exogenous,
-) -> Measurement {
-    let t = step.t;
-    if let (false, Some(line)) = (IDEAL, lane.history.as_ref()) {
-        if lane.delayed_at != Some(t) {
-            lane.delayed = line.delayed(t);
+    body: [Lanes<L>; 2],
+    k1: &JointLanes<P::State, C::State, L>,
+    command: Lanes<L>,
+    applied: Lanes<L>,
+    observer: &mut O,
+) {
+    if !IDEAL && closed_loop.delayed {
+        let rate = closed_loop.plant.body_lanes(&k1.plant);
+        for (l, lane) in lanes.iter_mut().enumerate() {
+            if let (true, Some(line)) = (tally.active[l], lane.history.as_mut()) {
+                line.push(
+                    step.t,
+                    [body[0].0[l], body[1].0[l]],
+                    [rate[0].0[l], rate[1].0[l]],
+                );
+            }
         }
     }
-    closed_loop.measure_from(
-        lane.history.is_some(),
-        lane.delayed,
-        lane.held_noise,
-        exogenous,
-        &lane.x.plant,
-    )
-}
-
-/// RK4's first stage of `lane` (number `l` of the batch), at the step's start, given the law's
-/// `(command, law_rate)` there: the command drives the actuator's memory, the metrics and the
-/// observer sample it, and the delay line records the body.
-#[inline(always)]
-fn first_stage<P: Plant, C: Controller, O: Observer, const IDEAL: bool, const DRIVEN: bool>(
-    closed_loop: &ClosedLoop<'_, P, C, IDEAL, DRIVEN>,
-    lane: &mut Lane<P::State, C::State>,
-    l: usize,
-    step: &Step,
-    exogenous: Exogenous,
-    (command, law_rate): (f64, C::State),
-    observer: &mut O,
-) -> Joint<P::State, C::State> {
-    let (plant, t) = (closed_loop.plant, step.t);
-    let signal = if closed_loop.memory {
-        let elapsed = t - lane.last_update;
-        lane.held = closed_loop
-            .env
-            .actuator
-            .update(&mut lane.memory, command, elapsed);
-        lane.last_update = t;
-        lane.held
-    } else {
-        command
-    };
-    let applied = closed_loop.force(signal);
-    let k1 = closed_loop.derivative(&lane.x, law_rate, applied, exogenous);
-    if let (false, Some(line)) = (IDEAL, lane.history.as_mut()) {
-        line.push(t, plant.body(&lane.x.plant), plant.body(&k1.plant));
-    }
     if O::ACTIVE {
-        observer.record(&Sample {
-            lane: l,
-            t,
-            body: plant.body(&lane.x.plant),
-            plant: lane.x.plant.as_slice(),
-            controller: lane.x.law.as_slice(),
-            command,
-            applied,
-        });
+        for l in 0..L {
+            if tally.active[l] {
+                let state = x.lane(l);
+                observer.record(&Sample {
+                    lane: l,
+                    t: step.t,
+                    body: [body[0].0[l], body[1].0[l]],
+                    plant: state.plant.as_slice(),
+                    controller: state.law.as_slice(),
+                    command: command.0[l],
+                    applied: applied.0[l],
+                });
+            }
+        }
     }
-    lane.chatter.sample(t, applied);
-    lane.peak_applied = lane.peak_applied.max(applied.abs());
-    lane.peak_command = lane.peak_command.max(command.abs());
-    k1
 }
 
-/// One RK4 stage after the first, for every active lane: `k_out = f(at, x + h·k_in)`, the law
-/// evaluated for all lanes at once (the actuator's memory, if any, is held).
+/// One RK4 stage after the first, for every lane: `f(at, x + h·k_in)`, with the actuator's
+/// output `held` over the step if it has a memory, and the lanes' held measurement `noise`.
 #[inline(always)]
 fn stage<P: Plant, C: Controller, const L: usize, const IDEAL: bool, const DRIVEN: bool>(
     closed_loop: &ClosedLoop<'_, P, C, IDEAL, DRIVEN>,
-    lanes: &[Lane<P::State, C::State>; L],
+    x: &JointLanes<P::State, C::State, L>,
     at: &StageAt<'_, L>,
     h: f64,
-    k_in: &[Joint<P::State, C::State>; L],
-    k_out: &mut [Joint<P::State, C::State>; L],
-) {
-    // Plain loops, not `array::from_fn`, whose closures are not always inlined.
-    let mut x = [Joint::<P::State, C::State>::zero(); L];
-    let mut measured = [Measurement { q1: 0.0, q2: 0.0 }; L];
-    let mut law_states = [C::State::zero(); L];
-    for l in 0..L {
-        x[l] = lanes[l].x.add_scaled(h, &k_in[l]);
-        measured[l] = closed_loop.measure_from(
-            lanes[l].history.is_some(),
-            at.delayed[l],
-            lanes[l].held_noise,
-            at.exogenous,
-            &x[l].plant,
-        );
-        law_states[l] = x[l].law;
-    }
-    let evaluated = closed_loop
-        .law
-        .evaluate_lanes(at.tau, &law_states, &measured);
-    for (l, lane) in lanes.iter().enumerate() {
-        if lane.active {
-            let (command, law_rate) = evaluated[l];
-            let signal = if closed_loop.memory {
-                lane.held
-            } else {
-                command
-            };
-            k_out[l] =
-                closed_loop.derivative(&x[l], law_rate, closed_loop.force(signal), at.exogenous);
-        }
-    }
+    k_in: &JointLanes<P::State, C::State, L>,
+    held: Lanes<L>,
+    noise: &[[f64; 2]; L],
+) -> JointLanes<P::State, C::State, L> {
+    let x = x.add_scaled(h, k_in);
+    let body = closed_loop.plant.body_lanes(&x.plant);
+    let (q1, q2) = closed_loop.measure_lanes(body, at.delayed, noise, at.exogenous);
+    let (command, law_rate) = closed_loop.law.evaluate_wide(at.tau, &x.law, q1, q2);
+    let signal = if closed_loop.memory { held } else { command };
+    closed_loop.derivative_lanes(&x, law_rate, closed_loop.force_lanes(signal), at.exogenous)
 }
 
-/// Take the step's end state `next` of `lane`, `exogenous_start` and `exogenous_end` the
-/// signals at the step's ends: the settling tracker and the steady-state error (from
-/// `steady_from` on) see it, and the law restarts if the step ends on a restart.
-/// Returns the body's `(q1, q2)` at the step's end.
+/// The law's restart at the step's end, in the `live` lanes (those that took the step and did
+/// not diverge), from what each lane measures there.
 #[inline(always)]
-fn accept<P: Plant, C: Controller, const IDEAL: bool, const DRIVEN: bool>(
+fn restart<P: Plant, C: Controller, const L: usize, const IDEAL: bool, const DRIVEN: bool>(
     closed_loop: &ClosedLoop<'_, P, C, IDEAL, DRIVEN>,
-    lane: &mut Lane<P::State, C::State>,
-    step: &Step,
-    next: Joint<P::State, C::State>,
-    exogenous_start: Exogenous,
-    exogenous_end: Exogenous,
-    steady_from: f64,
-) -> [f64; 2] {
-    let plant = closed_loop.plant;
-    let body_next = plant.body(&next.plant);
-    lane.settling.step(
-        step.t,
-        closed_loop.tracking_error(plant.body(&lane.x.plant), exogenous_start),
-        lane.x.energy,
-        step.t_next,
-        closed_loop.tracking_error(body_next, exogenous_end),
-        next.energy,
-    );
-    if closed_loop.driven() && step.lands_on_grid && step.t_next >= steady_from {
-        let error = (body_next[0] - exogenous_end.reference).abs();
-        lane.steady_error = lane.steady_error.max(error);
+    lanes: &[Lane<P::State, C::State>; L],
+    live: &[bool; L],
+    x: &mut JointLanes<P::State, C::State, L>,
+    exogenous: Exogenous,
+) {
+    for (l, lane) in lanes.iter().enumerate() {
+        if live[l] {
+            let y = closed_loop.measure_from(
+                lane.history.is_some(),
+                lane.delayed,
+                lane.held_noise,
+                exogenous,
+                &<P::State as StateVector>::lane(&x.plant, l),
+            );
+            let law_state = <C::State as StateVector>::lane(&x.law, l);
+            let restarted = closed_loop.law.restart(&law_state, &y);
+            <C::State as StateVector>::set_lane(&mut x.law, l, &restarted);
+        }
     }
-    lane.x = next;
-    if step.restarts_after {
-        let y = closed_loop.measure_from(
-            lane.history.is_some(),
-            lane.delayed,
-            lane.held_noise,
-            exogenous_end,
-            &lane.x.plant,
-        );
-        lane.x.law = closed_loop.law.restart(&lane.x.law, &y);
-    }
-    body_next
 }

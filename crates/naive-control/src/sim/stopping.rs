@@ -16,7 +16,7 @@
 
 use super::clock::Step;
 use super::closed_loop::ClosedLoop;
-use super::joint::Joint;
+use super::joint::JointLanes;
 use super::lane::Lane;
 use super::SimConfig;
 use crate::base::StateVector;
@@ -81,22 +81,35 @@ impl StopRules {
         }
     }
 
-    /// Whether the state `next` has diverged: non-finite, or the plant's state beyond the
-    /// divergence norm.
+    /// The lanes of `next` whose state has diverged: non-finite, or the plant's state beyond
+    /// the divergence norm.
     #[inline(always)]
-    pub(super) fn diverged<PS: StateVector, CS: StateVector>(&self, next: &Joint<PS, CS>) -> bool {
-        let plant_norm2: f64 = next.plant.as_slice().iter().map(|v| v * v).sum();
-        !next.is_finite() || plant_norm2 > self.divergence2
+    pub(super) fn diverged_lanes<PS: StateVector, CS: StateVector, const L: usize>(
+        &self,
+        next: &JointLanes<PS, CS, L>,
+    ) -> [bool; L] {
+        next.diverged(self.divergence2)
     }
 
-    /// Whether `lane`, which has just taken `step` without diverging and whose body is now at
-    /// `body`, has an outcome that nothing after `step.t_next` can change. Keeps track of how
-    /// long the lane has been at rest.
+    /// Whether `lane`, lane `l` of `x`, which has just taken `step` without diverging and
+    /// whose body is now at `body`, has an outcome that nothing after `step.t_next` can
+    /// change; `inside` is whether its tracking error is inside the settling circle, and
+    /// `quiet_since` since when it has been at rest (kept up to date here).
     #[inline(always)]
-    pub(super) fn decided<P: Plant, C: Controller, const IDEAL: bool, const DRIVEN: bool>(
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn decided<
+        P: Plant,
+        C: Controller,
+        const L: usize,
+        const IDEAL: bool,
+        const DRIVEN: bool,
+    >(
         &self,
         closed_loop: &ClosedLoop<'_, P, C, IDEAL, DRIVEN>,
-        lane: &mut Lane<P::State, C::State>,
+        lane: &Lane<P::State, C::State>,
+        quiet_since: &mut Option<f64>,
+        inside: bool,
+        (x, l): (&JointLanes<P::State, C::State, L>, usize),
         step: &Step,
         body: [f64; 2],
     ) -> bool {
@@ -104,7 +117,7 @@ impl StopRules {
             return false;
         }
         let t = step.t_next;
-        let outside = lane.settling.entry().is_none();
+        let outside = !inside;
         if outside && ((self.decisive_stops && t >= self.late_time) || t >= self.give_up_after) {
             return true;
         }
@@ -116,29 +129,25 @@ impl StopRules {
                 return true;
             }
         }
-        self.early_stop && self.at_rest_long_enough(closed_loop, lane, t)
-    }
-
-    /// The quiescence rule at grid point `t`: whether `lane` has been at rest for at least the
-    /// measurement delay.
-    #[inline(always)]
-    fn at_rest_long_enough<P: Plant, C: Controller, const IDEAL: bool, const DRIVEN: bool>(
-        &self,
-        closed_loop: &ClosedLoop<'_, P, C, IDEAL, DRIVEN>,
-        lane: &mut Lane<P::State, C::State>,
-        t: f64,
-    ) -> bool {
+        if !self.early_stop {
+            return false;
+        }
+        // The quiescence rule: at rest for at least the measurement delay.
         let quiet = self.quiet;
-        let at_rest = lane.settling.entry().is_some()
-            && lane.x.plant.as_slice().iter().all(|v| v.abs() <= quiet)
-            && closed_loop.law.is_quiescent(&lane.x.law, quiet)
+        let at_rest = inside
+            && P::State::components(&x.plant)
+                .iter()
+                .all(|v| v.0[l].abs() <= quiet)
+            && closed_loop
+                .law
+                .is_quiescent(&<C::State as StateVector>::lane(&x.law, l), quiet)
             && (!closed_loop.memory
                 || lane.memory.output(&closed_loop.env.actuator).abs() <= quiet);
         if !at_rest {
-            lane.quiet_since = None;
+            *quiet_since = None;
             return false;
         }
-        let since = *lane.quiet_since.get_or_insert(t);
+        let since = *quiet_since.get_or_insert(t);
         t - since >= self.delay
     }
 }
