@@ -645,3 +645,67 @@ fn outcome_bits(outcome: &Outcome) -> (u8, Option<u64>) {
         Outcome::Diverged { at } => (2, Some(at.to_bits())),
     }
 }
+
+/// Ten saturated PD runs advanced side by side end on the bits of a plain RK4 loop written
+/// here, one run at a time with the same operations in the same order (the grid `t_n = n·dt`,
+/// `x + (h/2)·k`, `x + (h/6)·(k1 + 2(k2 + k3) + k4)`): holding a batch's states component by
+/// component changes no value.
+#[test]
+fn a_batch_ends_on_the_bits_of_a_plain_rk4_loop() {
+    use naive_control::control::Pd;
+    use naive_control::sim::{simulate_lanes, Environment, NoObserver};
+    let (k1, k2) = (1.0, 1.6);
+    let law = Pd { k1, k2 };
+    let cfg = SimConfig {
+        early_stop: false,
+        ..config(0.01, 25.0)
+    };
+    let initial: [[f64; 2]; 10] = std::array::from_fn(|i| initial_conditions()[i]);
+    let runs = simulate_lanes(
+        &DoubleIntegrator::nominal(),
+        &law,
+        &cfg,
+        &Environment::NOMINAL,
+        initial,
+        std::array::from_fn(|i| i as u64),
+        &mut NoObserver,
+    );
+    let rate = |x: [f64; 2]| {
+        let u = (-k1 * x[0] - k2 * x[1]).clamp(-1.0, 1.0);
+        [x[1], u * 1.0]
+    };
+    let steps = (cfg.horizon / cfg.dt).round() as u64;
+    for (run, start) in runs.iter().zip(initial) {
+        let mut x = start;
+        for n in 0..steps {
+            let t = n as f64 * cfg.dt;
+            let t_next = if n + 1 == steps {
+                cfg.horizon
+            } else {
+                (n + 1) as f64 * cfg.dt
+            };
+            let h = t_next - t;
+            let half = 0.5 * h;
+            let at = |k: [f64; 2], h: f64| [x[0] + h * k[0], x[1] + h * k[1]];
+            let r1 = rate(x);
+            let r2 = rate(at(r1, half));
+            let r3 = rate(at(r2, half));
+            let r4 = rate(at(r3, h));
+            let sixth = h / 6.0;
+            for i in 0..2 {
+                x[i] += sixth * (r1[i] + 2.0 * (r2[i] + r3[i]) + r4[i]);
+            }
+        }
+        assert_eq!(run.steps, steps, "from {start:?}");
+        assert_eq!(
+            run.final_body.map(f64::to_bits),
+            x.map(f64::to_bits),
+            "from {start:?}: {:?} against {x:?}",
+            run.final_body
+        );
+        assert!(
+            run.peak_command > 1.0,
+            "from {start:?}: the input never saturates"
+        );
+    }
+}

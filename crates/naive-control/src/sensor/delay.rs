@@ -8,46 +8,54 @@
 //! controller sees 0. The buffer is sized once per run; the step loop never allocates. It
 //! holds only what a read can still ask for: the last delay window, and nothing recorded after
 //! `horizon − τ`, which no read before the horizon reaches (see [`DelayLine::capacity_for`]).
+//!
+//! The runs of a batch share their instants, so [`DelayLanes`] keeps one history for all of
+//! them: one time axis, and each point's values for every lane side by side. A read finds its
+//! interval and the Hermite weights once and applies them to every lane with the same
+//! operations a single run's line ([`DelayLine`], one lane) does.
 
+use crate::base::{Lanes, Real};
 use std::collections::VecDeque;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct Point {
+struct Point<const L: usize> {
     t: f64,
-    value: [f64; 2],
-    rate: [f64; 2],
+    value: [Lanes<L>; 2],
+    rate: [Lanes<L>; 2],
 }
 
-/// The recent history of a two-component signal, for delayed reads.
+/// The recent history of a two-component signal of `L` runs that share their instants, for
+/// delayed reads.
 #[derive(Debug, Clone, PartialEq)]
-pub struct DelayLine {
+pub struct DelayLanes<const L: usize> {
     delay: f64,
     /// the latest time whose point a read before the horizon can need
     last_needed: f64,
-    points: VecDeque<Point>,
+    points: VecDeque<Point<L>>,
 }
 
-/// The bytes one stored point takes.
-pub const POINT_BYTES: usize = std::mem::size_of::<Point>();
+/// The recent history of one run's two-component signal, for delayed reads.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DelayLine(DelayLanes<1>);
 
-impl DelayLine {
-    /// A delay `τ > 0` for a run with step `dt` to `horizon`, of a law restarting every
+/// The bytes one stored point takes for one run (a batch's lanes share the point's time, so
+/// each of them takes less).
+pub const POINT_BYTES: usize = std::mem::size_of::<Point<1>>();
+
+impl<const L: usize> DelayLanes<L> {
+    /// A delay `τ > 0` for runs with step `dt` to `horizon`, of a law restarting every
     /// `restart_period` (each restart splits a step, adding a point).
     pub fn new(delay: f64, dt: f64, horizon: f64, restart_period: Option<f64>) -> Self {
-        DelayLine {
+        DelayLanes {
             delay,
             last_needed: horizon - delay + dt,
-            points: VecDeque::with_capacity(Self::capacity_for(delay, dt, horizon, restart_period)),
+            points: VecDeque::with_capacity(DelayLine::capacity_for(
+                delay,
+                dt,
+                horizon,
+                restart_period,
+            )),
         }
-    }
-
-    /// The points a run holds at most: one delay window of steps and restart instants (or,
-    /// when the delay is more than half the horizon, those up to `horizon − τ`, after which
-    /// nothing is recorded), and a small margin.
-    pub fn capacity_for(delay: f64, dt: f64, horizon: f64, restart_period: Option<f64>) -> usize {
-        let window = delay.min(horizon - delay).max(0.0);
-        let restarts = restart_period.map_or(0.0, |p| (window / p).ceil() + 1.0);
-        ((window / dt).ceil() + restarts) as usize + 8
     }
 
     /// The delay `τ`, s.
@@ -55,9 +63,9 @@ impl DelayLine {
         self.delay
     }
 
-    /// Record the signal and its rate at time `t` (times must increase).
+    /// Record the lanes' signal and rate at time `t` (times must increase).
     #[inline]
-    pub fn push(&mut self, t: f64, value: [f64; 2], rate: [f64; 2]) {
+    pub fn push(&mut self, t: f64, value: [Lanes<L>; 2], rate: [Lanes<L>; 2]) {
         // Keep one point at or before the oldest time still to be read (t − τ minus a step).
         while self.points.len() >= 2 && self.points[1].t <= t - self.delay - 1e-12 {
             self.points.pop_front();
@@ -69,15 +77,16 @@ impl DelayLine {
         }
     }
 
-    /// The signal at `t − τ` (zero before the signal's first point).
+    /// The lanes' signal at `t − τ` (zero before the signal's first point).
     #[inline]
-    pub fn delayed(&self, t: f64) -> [f64; 2] {
+    pub fn delayed(&self, t: f64) -> [Lanes<L>; 2] {
+        let zero = [Lanes([0.0; L]); 2];
         let s = t - self.delay;
         let Some(first) = self.points.front() else {
-            return [0.0, 0.0];
+            return zero;
         };
         if s < first.t {
-            return [0.0, 0.0];
+            return zero;
         }
         // The read time is close to the front: walk forward from it.
         let mut i = 0;
@@ -94,12 +103,12 @@ impl DelayLine {
         }
         let x = ((s - a.t) / h).clamp(0.0, 1.0);
         let (x2, x3) = (x * x, x * x * x);
-        let h00 = 2.0 * x3 - 3.0 * x2 + 1.0;
-        let h10 = x3 - 2.0 * x2 + x;
-        let h01 = -2.0 * x3 + 3.0 * x2;
-        let h11 = x3 - x2;
+        let h00 = Lanes::splat(2.0 * x3 - 3.0 * x2 + 1.0);
+        let h10 = Lanes::splat((x3 - 2.0 * x2 + x) * h);
+        let h01 = Lanes::splat(-2.0 * x3 + 3.0 * x2);
+        let h11 = Lanes::splat((x3 - x2) * h);
         std::array::from_fn(|k| {
-            h00 * a.value[k] + h10 * h * a.rate[k] + h01 * b.value[k] + h11 * h * b.rate[k]
+            h00 * a.value[k] + h10 * a.rate[k] + h01 * b.value[k] + h11 * b.rate[k]
         })
     }
 
@@ -116,6 +125,61 @@ impl DelayLine {
     /// The buffer's capacity (fixed for the run).
     pub fn capacity(&self) -> usize {
         self.points.capacity()
+    }
+}
+
+/// One value as one lane.
+fn one_lane(value: [f64; 2]) -> [Lanes<1>; 2] {
+    [Lanes([value[0]]), Lanes([value[1]])]
+}
+
+impl DelayLine {
+    /// A delay `τ > 0` for a run with step `dt` to `horizon`, of a law restarting every
+    /// `restart_period` (each restart splits a step, adding a point).
+    pub fn new(delay: f64, dt: f64, horizon: f64, restart_period: Option<f64>) -> Self {
+        DelayLine(DelayLanes::new(delay, dt, horizon, restart_period))
+    }
+
+    /// The points a run holds at most: one delay window of steps and restart instants (or,
+    /// when the delay is more than half the horizon, those up to `horizon − τ`, after which
+    /// nothing is recorded), and a small margin.
+    pub fn capacity_for(delay: f64, dt: f64, horizon: f64, restart_period: Option<f64>) -> usize {
+        let window = delay.min(horizon - delay).max(0.0);
+        let restarts = restart_period.map_or(0.0, |p| (window / p).ceil() + 1.0);
+        ((window / dt).ceil() + restarts) as usize + 8
+    }
+
+    /// The delay `τ`, s.
+    pub fn delay(&self) -> f64 {
+        self.0.delay()
+    }
+
+    /// Record the signal and its rate at time `t` (times must increase).
+    #[inline]
+    pub fn push(&mut self, t: f64, value: [f64; 2], rate: [f64; 2]) {
+        self.0.push(t, one_lane(value), one_lane(rate));
+    }
+
+    /// The signal at `t − τ` (zero before the signal's first point).
+    #[inline]
+    pub fn delayed(&self, t: f64) -> [f64; 2] {
+        let [q1, q2] = self.0.delayed(t);
+        [q1.0[0], q2.0[0]]
+    }
+
+    /// Number of stored points (for tests of the no-growth property).
+    pub fn len(&self) -> usize {
+        self.0.len()
+    }
+
+    /// Whether nothing is stored yet.
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+
+    /// The buffer's capacity (fixed for the run).
+    pub fn capacity(&self) -> usize {
+        self.0.capacity()
     }
 }
 
@@ -176,5 +240,44 @@ mod tests {
             8,
             "a delay as long as the horizon reads nothing"
         );
+    }
+
+    /// Lanes pushed side by side read, lane by lane, the bits of one line per run.
+    #[test]
+    fn lanes_read_what_one_line_per_run_reads() {
+        let (tau, dt) = (0.13, 0.01);
+        let mut lanes = DelayLanes::<3>::new(tau, dt, 5.0, Some(0.7));
+        let mut single: Vec<DelayLine> = (0..3)
+            .map(|_| DelayLine::new(tau, dt, 5.0, Some(0.7)))
+            .collect();
+        let f = |l: usize, t: f64| [(t * (l as f64 + 1.0)).sin(), t.cos() - l as f64];
+        let df = |l: usize, t: f64| [(l as f64 + 1.0) * (t * (l as f64 + 1.0)).cos(), -t.sin()];
+        for n in 0..500 {
+            // a restart instant inside every seventieth interval, as the driver's steps have
+            let t = if n % 70 == 35 {
+                (n as f64 - 0.4) * dt
+            } else {
+                n as f64 * dt
+            };
+            let value: [Lanes<3>; 2] =
+                std::array::from_fn(|k| Lanes(std::array::from_fn(|l| f(l, t)[k])));
+            let rate: [Lanes<3>; 2] =
+                std::array::from_fn(|k| Lanes(std::array::from_fn(|l| df(l, t)[k])));
+            lanes.push(t, value, rate);
+            for (l, line) in single.iter_mut().enumerate() {
+                line.push(t, f(l, t), df(l, t));
+            }
+            for read in [t, t + 0.5 * dt, t + dt] {
+                let together = lanes.delayed(read);
+                for (l, line) in single.iter().enumerate() {
+                    let alone = line.delayed(read);
+                    assert_eq!(
+                        [together[0].0[l].to_bits(), together[1].0[l].to_bits()],
+                        [alone[0].to_bits(), alone[1].to_bits()],
+                        "lane {l} at {read}"
+                    );
+                }
+            }
+        }
     }
 }

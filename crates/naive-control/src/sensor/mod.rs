@@ -7,7 +7,7 @@
 mod delay;
 mod noise;
 
-pub use delay::{DelayLine, POINT_BYTES};
+pub use delay::{DelayLanes, DelayLine, POINT_BYTES};
 pub use noise::NoiseSource;
 
 use crate::base::{Measurement, Sensing};

@@ -8,7 +8,7 @@ use super::Environment;
 use crate::base::{Lanes, Measurement, Real, Sensing, StateVector};
 use crate::control::Controller;
 use crate::plant::Plant;
-use crate::sensor::{measure, DelayLine};
+use crate::sensor::measure;
 
 /// The closed loop's right-hand side. `IDEAL` compiles a loop with an ideal sensor and
 /// actuator (no delay, noise or input nonlinearity), whose checks for them vanish; an ideal
@@ -78,27 +78,18 @@ impl<'a, P: Plant, C: Controller, const IDEAL: bool, const DRIVEN: bool>
         ]
     }
 
-    /// The controller's measurement at time `t` with the plant in state `plant_state`.
+    /// The controller's measurement at time `t` with the plant in state `plant_state`, the
+    /// delay line reading `delayed` there (used when the loop measures through a delay line).
     #[inline(always)]
     pub(super) fn measure(
         &self,
-        history: &Option<DelayLine>,
+        delayed: [f64; 2],
         held_noise: [f64; 2],
         t: f64,
         plant_state: &P::State,
     ) -> Measurement {
-        let delayed = match history {
-            Some(line) if !IDEAL => line.delayed(t),
-            _ => [0.0; 2],
-        };
         let exogenous = self.exogenous(t);
-        self.measure_from(
-            history.is_some(),
-            delayed,
-            held_noise,
-            exogenous,
-            plant_state,
-        )
+        self.measure_from(delayed, held_noise, exogenous, plant_state)
     }
 
     /// The disturbance, the reference and its rate at time `t`. The stepper takes them once
@@ -116,12 +107,10 @@ impl<'a, P: Plant, C: Controller, const IDEAL: bool, const DRIVEN: bool>
     }
 
     /// The controller's measurement given the delay line's read `delayed` at this instant
-    /// (used only when `has_delay`): RK4's second and third stages share one read, and a
-    /// step's last stage shares its read with the next step's first.
+    /// (used when the loop measures through a delay line).
     #[inline(always)]
     pub(super) fn measure_from(
         &self,
-        has_delay: bool,
         delayed: [f64; 2],
         held_noise: [f64; 2],
         exogenous: Exogenous,
@@ -134,7 +123,7 @@ impl<'a, P: Plant, C: Controller, const IDEAL: bool, const DRIVEN: bool>
             }
             return measure(self.sensing, body);
         }
-        let mut body = if has_delay {
+        let mut body = if self.delayed {
             delayed
         } else {
             self.plant.body(plant_state)
@@ -182,17 +171,14 @@ impl<'a, P: Plant, C: Controller, const IDEAL: bool, const DRIVEN: bool>
     pub(super) fn measure_lanes<const L: usize>(
         &self,
         body: [Lanes<L>; 2],
-        delayed: &[[f64; 2]; L],
+        delayed: [Lanes<L>; 2],
         noise: &[[f64; 2]; L],
         exogenous: Exogenous,
     ) -> (Lanes<L>, Lanes<L>) {
         let [mut q1, mut q2] = body;
         if !IDEAL {
             if self.delayed {
-                for (l, read) in delayed.iter().enumerate() {
-                    q1.0[l] = read[0];
-                    q2.0[l] = read[1];
-                }
+                [q1, q2] = delayed;
             }
             if self.noisy {
                 for (l, held) in noise.iter().enumerate() {
@@ -210,26 +196,25 @@ impl<'a, P: Plant, C: Controller, const IDEAL: bool, const DRIVEN: bool>
         }
     }
 
-    /// `dx/dt` of `L` lanes for the commands' law-state rates `law_rate` and the forces
+    /// `out = dx/dt` of `L` lanes for the commands' law-state rates `law_rate` and the forces
     /// `applied`.
     #[inline(always)]
     pub(super) fn derivative_lanes<const L: usize>(
         &self,
         x: &JointLanes<P::State, C::State, L>,
-        law_rate: <C::State as StateVector>::Wide<L>,
+        law_rate: &<C::State as StateVector>::Wide<L>,
         applied: Lanes<L>,
         exogenous: Exogenous,
-    ) -> JointLanes<P::State, C::State, L> {
+        out: &mut JointLanes<P::State, C::State, L>,
+    ) {
         let force = if self.driven() {
             applied + Lanes::splat(exogenous.disturbance)
         } else {
             applied
         };
-        JointLanes {
-            plant: self.plant.derivative_lanes(&x.plant, force),
-            law: law_rate,
-            energy: applied * applied,
-        }
+        out.plant = self.plant.derivative_lanes(&x.plant, force);
+        out.law = *law_rate;
+        out.energy = applied * applied;
     }
 
     /// [`ClosedLoop::force`] for `L` lanes.

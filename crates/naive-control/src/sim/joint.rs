@@ -28,18 +28,6 @@ impl<PS: StateVector, CS: StateVector, const L: usize> Clone for JointLanes<PS, 
 
 impl<PS: StateVector, CS: StateVector, const L: usize> Copy for JointLanes<PS, CS, L> {}
 
-/// `out[i] = f(out[i], k[i])` for every component `i` of two wide states.
-#[inline(always)]
-fn zip_components<S: StateVector, const L: usize>(
-    out: &mut S::Wide<L>,
-    k: &S::Wide<L>,
-    f: impl Fn(Lanes<L>, Lanes<L>) -> Lanes<L>,
-) {
-    for (x, &k) in S::components_mut(out).iter_mut().zip(S::components(k)) {
-        *x = f(*x, k);
-    }
-}
-
 impl<PS: StateVector, CS: StateVector, const L: usize> JointLanes<PS, CS, L> {
     /// All components zero.
     #[inline(always)]
@@ -69,85 +57,152 @@ impl<PS: StateVector, CS: StateVector, const L: usize> JointLanes<PS, CS, L> {
         self.energy.0[l] = x.energy;
     }
 
-    /// `self + h · k`, the state at which an RK4 stage after the first is evaluated.
+    /// `out = self + h · k`, the state at which an RK4 stage after the first is evaluated.
+    /// Written in place, as every operation here, so that the step loop copies no state.
     #[inline(always)]
-    pub(super) fn add_scaled(&self, h: f64, k: &Self) -> Self {
+    pub(super) fn add_scaled_into(&self, h: f64, k: &Self, out: &mut Self) {
         let h = Lanes::splat(h);
-        let mut out = *self;
-        zip_components::<PS, L>(&mut out.plant, &k.plant, |x, k| x + h * k);
-        zip_components::<CS, L>(&mut out.law, &k.law, |x, k| x + h * k);
+        let combine = |out: &mut [Lanes<L>], x: &[Lanes<L>], k: &[Lanes<L>]| {
+            for ((out, &x), &k) in out.iter_mut().zip(x).zip(k) {
+                *out = x + h * k;
+            }
+        };
+        combine(
+            PS::components_mut(&mut out.plant),
+            PS::components(&self.plant),
+            PS::components(&k.plant),
+        );
+        combine(
+            CS::components_mut(&mut out.law),
+            CS::components(&self.law),
+            CS::components(&k.law),
+        );
         out.energy = self.energy + h * k.energy;
-        out
     }
 
-    /// The RK4 update `self + sixth · (k1 + 2 (k2 + k3) + k4)`, `sixth = h/6` computed once per
-    /// step.
+    /// `out = self + sixth · (k1 + 2 (k2 + k3) + k4)`, the RK4 update, `sixth = h/6` computed
+    /// once per step.
     #[inline(always)]
-    pub(super) fn rk4_update(
-        &self,
-        sixth: f64,
-        k1: &Self,
-        k2: &Self,
-        k3: &Self,
-        k4: &Self,
-    ) -> Self {
+    pub(super) fn rk4_update_into(&self, sixth: f64, k: [&Self; 4], out: &mut Self) {
         let (sixth, two) = (Lanes::splat(sixth), Lanes::splat(2.0));
-        let increment = |k1: Lanes<L>, k2: Lanes<L>, k3: Lanes<L>, k4: Lanes<L>| {
-            sixth * (k1 + two * (k2 + k3) + k4)
+        let update = |x: Lanes<L>, k1: Lanes<L>, k2: Lanes<L>, k3: Lanes<L>, k4: Lanes<L>| {
+            x + sixth * (k1 + two * (k2 + k3) + k4)
         };
-        let mut out = *self;
-        let plant = (
+        let [k1, k2, k3, k4] = k;
+        let (x, k1p, k2p, k3p, k4p) = (
+            PS::components(&self.plant),
             PS::components(&k1.plant),
             PS::components(&k2.plant),
             PS::components(&k3.plant),
             PS::components(&k4.plant),
         );
-        for (i, x) in PS::components_mut(&mut out.plant).iter_mut().enumerate() {
-            *x = *x + increment(plant.0[i], plant.1[i], plant.2[i], plant.3[i]);
+        for (i, out) in PS::components_mut(&mut out.plant).iter_mut().enumerate() {
+            *out = update(x[i], k1p[i], k2p[i], k3p[i], k4p[i]);
         }
-        let law = (
+        let (x, k1c, k2c, k3c, k4c) = (
+            CS::components(&self.law),
             CS::components(&k1.law),
             CS::components(&k2.law),
             CS::components(&k3.law),
             CS::components(&k4.law),
         );
-        for (i, x) in CS::components_mut(&mut out.law).iter_mut().enumerate() {
-            *x = *x + increment(law.0[i], law.1[i], law.2[i], law.3[i]);
+        for (i, out) in CS::components_mut(&mut out.law).iter_mut().enumerate() {
+            *out = update(x[i], k1c[i], k2c[i], k3c[i], k4c[i]);
         }
-        out.energy = self.energy + increment(k1.energy, k2.energy, k3.energy, k4.energy);
-        out
+        out.energy = update(self.energy, k1.energy, k2.energy, k3.energy, k4.energy);
     }
 
-    /// `other` in the lanes where `mask` is set, `self` elsewhere.
+    /// Take `other`'s values in the lanes where `mask` is set.
     #[inline(always)]
-    pub(super) fn replaced_where(&self, mask: [bool; L], other: &Self) -> Self {
-        let mut out = *self;
-        zip_components::<PS, L>(&mut out.plant, &other.plant, |x, y| {
-            Lanes::select(mask, y, x)
-        });
-        zip_components::<CS, L>(&mut out.law, &other.law, |x, y| Lanes::select(mask, y, x));
-        out.energy = Lanes::select(mask, other.energy, self.energy);
-        out
+    pub(super) fn replace_where(&mut self, mask: [bool; L], other: &Self) {
+        let take = |x: &mut [Lanes<L>], y: &[Lanes<L>]| {
+            for (x, &y) in x.iter_mut().zip(y) {
+                *x = Lanes::select(mask, y, *x);
+            }
+        };
+        take(
+            PS::components_mut(&mut self.plant),
+            PS::components(&other.plant),
+        );
+        take(
+            CS::components_mut(&mut self.law),
+            CS::components(&other.law),
+        );
+        self.energy = Lanes::select(mask, other.energy, self.energy);
     }
 
     /// The lanes whose state has diverged: a component not finite, or the plant's state
-    /// beyond `norm2`, the square of the divergence norm.
+    /// beyond `norm2`, the square of the divergence norm. One comparison per lane tests both:
+    /// `|x_plant|² + Σ (x − x)` over every component is NaN exactly when some component is not
+    /// finite (`∞ − ∞` and `NaN − NaN` are NaN, and `x − x` is zero otherwise), and NaN fails
+    /// every comparison.
     #[inline(always)]
+    #[allow(clippy::eq_op, reason = "x − x is the finiteness test")]
     pub(super) fn diverged(&self, norm2: f64) -> [bool; L] {
-        let mut plant_norm2 = Lanes([0.0; L]);
-        let mut finite = self.energy.is_finite_mask();
+        let mut check = self.energy - self.energy;
         for &x in PS::components(&self.plant) {
-            plant_norm2 = plant_norm2 + x * x;
-            finite = <Lanes<L>>::and(finite, x.is_finite_mask());
+            check = check + x * x + (x - x);
         }
         for &x in CS::components(&self.law) {
-            finite = <Lanes<L>>::and(finite, x.is_finite_mask());
+            check = check + (x - x);
         }
-        let beyond = plant_norm2.gt(Lanes::splat(norm2));
+        let within = check.le(Lanes::splat(norm2));
         let mut out = [false; L];
         for l in 0..L {
-            out[l] = !finite[l] || beyond[l];
+            out[l] = !within[l];
         }
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// One lane of a two-state plant and a one-state law set to `(plant, law, energy)`.
+    fn one_lane(plant: [f64; 2], law: f64, energy: f64) -> JointLanes<[f64; 2], [f64; 1], 1> {
+        let mut x = JointLanes::zero();
+        x.set_lane(
+            0,
+            &Joint {
+                plant,
+                law: [law],
+                energy,
+            },
+        );
+        x
+    }
+
+    /// The single comparison gives what "some component is not finite, or the plant's norm
+    /// is beyond the bound" gives, for every kind of value and bound.
+    #[test]
+    fn divergence_is_a_non_finite_component_or_a_norm_beyond_the_bound() {
+        let values = [
+            0.0,
+            -0.0,
+            1.0,
+            -3.0,
+            1e200,
+            -1e300,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ];
+        for bound in [1e6, 1.0, f64::INFINITY] {
+            for &a in &values {
+                for &b in &values {
+                    for (law, energy) in [(0.0, 0.0), (b, 1.0), (1.0, b)] {
+                        let x = one_lane([a, 0.5], law, energy);
+                        let finite = [a, 0.5, law, energy].iter().all(|v| v.is_finite());
+                        let expected = !finite || a * a + 0.25 > bound * bound;
+                        assert_eq!(
+                            x.diverged(bound * bound),
+                            [expected],
+                            "plant ({a}, 0.5), law {law}, energy {energy}, bound {bound}"
+                        );
+                    }
+                }
+            }
+        }
     }
 }

@@ -11,7 +11,7 @@ use crate::base::StateVector;
 use crate::control::Controller;
 use crate::metrics::{ChatterCounter, SettlingTracker};
 use crate::plant::Plant;
-use crate::sensor::{DelayLine, NoiseSource};
+use crate::sensor::NoiseSource;
 
 /// Everything one run of a batch carries through the step loop.
 pub(super) struct Lane<PS, CS> {
@@ -31,10 +31,8 @@ pub(super) struct Lane<PS, CS> {
     pub(super) memory: ActuatorMemory,
     pub(super) held: f64,
     pub(super) last_update: f64,
-    pub(super) history: Option<DelayLine>,
-    /// the delay line's read at `delayed_at` (the current instant once a step has been taken)
+    /// the delay line's read at the run's current instant (at its end once it has stopped)
     pub(super) delayed: [f64; 2],
-    pub(super) delayed_at: Option<f64>,
     pub(super) noise: Option<NoiseSource>,
     pub(super) held_noise: [f64; 2],
     /// peak `|q1 − r|` over the last 20 % of the horizon
@@ -57,8 +55,6 @@ impl<PS: StateVector, CS: StateVector> Lane<PS, CS> {
     {
         let (plant, law, env) = (closed_loop.plant, closed_loop.law, closed_loop.env);
         let plant0 = plant.initial_state(initial[0], initial[1]);
-        let history = (!IDEAL && env.delay > 0.0)
-            .then(|| DelayLine::new(env.delay, config.dt, config.horizon, law.restart_period()));
         let noise = (!IDEAL && env.noise_sigma > 0.0)
             .then(|| NoiseSource::new(env.noise_sigma, env.seed, run_index).ok())
             .flatten();
@@ -84,16 +80,14 @@ impl<PS: StateVector, CS: StateVector> Lane<PS, CS> {
             memory: ActuatorMemory::default(),
             held: 0.0,
             last_update: 0.0,
-            history,
             delayed: [0.0; 2],
-            delayed_at: None,
             noise,
             held_noise: [0.0, 0.0],
         };
         if let Some(noise) = lane.noise.as_mut() {
             lane.held_noise = noise.sample();
         }
-        let y0 = closed_loop.measure(&lane.history, lane.held_noise, 0.0, &plant0);
+        let y0 = closed_loop.measure(lane.delayed, lane.held_noise, 0.0, &plant0);
         lane.x.law = law.initial_state(&y0);
         lane
     }
@@ -127,7 +121,7 @@ impl<PS: StateVector, CS: StateVector> Lane<PS, CS> {
         }
         if O::ACTIVE && self.diverged_at.is_none() {
             let y =
-                closed_loop.measure(&self.history, self.held_noise, self.end_time, &self.x.plant);
+                closed_loop.measure(self.delayed, self.held_noise, self.end_time, &self.x.plant);
             let tau = self.end_time - end.cycle_start;
             let (command, _) = closed_loop.law.evaluate(tau, &self.x.law, &y);
             let signal = if closed_loop.memory {

@@ -24,13 +24,14 @@ use crate::base::{Lanes, Real, StateVector};
 use crate::control::Controller;
 use crate::metrics::ChatterLanes;
 use crate::plant::Plant;
+use crate::sensor::DelayLanes;
 
 /// Where an RK4 stage after the first is evaluated, for every lane.
 struct StageAt<'a, const L: usize> {
     /// time since the restart cycle's start
     tau: f64,
-    /// each lane's delay-line read at the stage's instant
-    delayed: &'a [[f64; 2]; L],
+    /// the lanes' delay-line reads at the stage's instant
+    delayed: &'a [Lanes<L>; 2],
     exogenous: Exogenous,
 }
 
@@ -123,6 +124,22 @@ where
     for (l, lane) in lanes.iter().enumerate() {
         x.set_lane(l, &lane.x);
     }
+    // The stages' derivatives, the state a stage is evaluated at, and the step's end state,
+    // written in place at every step.
+    let mut k = [JointLanes::<P::State, C::State, L>::zero(); 4];
+    let mut at_stage = JointLanes::<P::State, C::State, L>::zero();
+    let mut next = JointLanes::<P::State, C::State, L>::zero();
+    // One delay line for the batch (the lanes share their instants), and its read at the
+    // current instant in every lane (kept, in a stopped lane, from when it stopped).
+    let mut history = closed_loop.delayed.then(|| {
+        DelayLanes::<L>::new(
+            closed_loop.env.delay,
+            config.dt,
+            config.horizon,
+            closed_loop.law.restart_period(),
+        )
+    });
+    let mut delayed_now = [Lanes([0.0; L]); 2];
     let mut first_step = true;
     let mut exogenous_start = closed_loop.exogenous(0.0);
     while !clock.at_horizon() && tally.active.iter().any(|&active| active) {
@@ -134,30 +151,18 @@ where
         let exogenous_end = closed_loop.exogenous(step.t_next);
 
         // The first stage, after drawing the noise held over this step (the first step's was
-        // drawn at set-up) and reading the delay line at the step's start (unless the last
-        // step's end already did).
-        let mut delayed_start = [[0.0; 2]; L];
-        if !IDEAL {
+        // drawn at set-up); the delay line's read at the step's start is the last step's end's.
+        if !IDEAL && !first_step {
             for (l, lane) in lanes.iter_mut().enumerate() {
-                if !tally.active[l] {
-                    continue;
-                }
-                if let (false, Some(noise)) = (first_step, lane.noise.as_mut()) {
+                if let (true, Some(noise)) = (tally.active[l], lane.noise.as_mut()) {
                     lane.held_noise = noise.sample();
                     tally.noise[l] = lane.held_noise;
-                }
-                if let Some(line) = lane.history.as_ref() {
-                    if lane.delayed_at != Some(step.t) {
-                        lane.delayed = line.delayed(step.t);
-                    }
-                    delayed_start[l] = lane.delayed;
                 }
             }
         }
         first_step = false;
         let body = plant.body_lanes(&x.plant);
-        let (q1, q2) =
-            closed_loop.measure_lanes(body, &delayed_start, &tally.noise, exogenous_start);
+        let (q1, q2) = closed_loop.measure_lanes(body, delayed_now, &tally.noise, exogenous_start);
         let (command, law_rate) = closed_loop.law.evaluate_wide(step.tau, &x.law, q1, q2);
         // The actuator's memory, if any, takes the command once per step and holds its output
         // over the step.
@@ -180,15 +185,15 @@ where
             command
         };
         let applied = closed_loop.force_lanes(signal);
-        let k1 = closed_loop.derivative_lanes(&x, law_rate, applied, exogenous_start);
+        closed_loop.derivative_lanes(&x, &law_rate, applied, exogenous_start, &mut k[0]);
         first_stage_records(
             closed_loop,
-            lanes,
+            &mut history,
             &tally,
             &x,
             &step,
             body,
-            &k1,
+            &k[0],
             command,
             applied,
             observer,
@@ -208,16 +213,10 @@ where
 
         // The delay line's reads at mid-step and at the step's end, once per step, after the
         // first stage has recorded the step's start.
-        let mut delayed_mid = [[0.0; 2]; L];
-        let mut delayed_end = [[0.0; 2]; L];
-        if !IDEAL {
-            for (l, lane) in lanes.iter().enumerate() {
-                if let (true, Some(line)) = (tally.active[l], lane.history.as_ref()) {
-                    delayed_mid[l] = line.delayed(step.t + half);
-                    delayed_end[l] = line.delayed(step.t_next);
-                }
-            }
-        }
+        let (delayed_mid, delayed_end) = match history.as_ref() {
+            Some(line) => (line.delayed(step.t + half), line.delayed(step.t_next)),
+            None => (delayed_now, delayed_now),
+        };
         let mid = StageAt {
             tau: step.tau + half,
             delayed: &delayed_mid,
@@ -228,25 +227,54 @@ where
             delayed: &delayed_end,
             exogenous: exogenous_end,
         };
-        let k2 = stage(closed_loop, &x, &mid, half, &k1, signal, &tally.noise);
-        let k3 = stage(closed_loop, &x, &mid, half, &k2, signal, &tally.noise);
-        let k4 = stage(closed_loop, &x, &end, step.h, &k3, signal, &tally.noise);
+        let [k1, k2, k3, k4] = &mut k;
+        let scratch = &mut at_stage;
+        stage(
+            closed_loop,
+            &x,
+            &mid,
+            half,
+            k1,
+            k2,
+            signal,
+            &tally.noise,
+            scratch,
+        );
+        stage(
+            closed_loop,
+            &x,
+            &mid,
+            half,
+            k2,
+            k3,
+            signal,
+            &tally.noise,
+            scratch,
+        );
+        stage(
+            closed_loop,
+            &x,
+            &end,
+            step.h,
+            k3,
+            k4,
+            signal,
+            &tally.noise,
+            scratch,
+        );
 
         // The step's end: every lane's new state, divergence and side of the settling circle
         // at once, then what only some lanes need.
-        let next = x.rk4_update(step.h / 6.0, &k1, &k2, &k3, &k4);
+        x.rk4_update_into(step.h / 6.0, [k1, k2, k3, k4], &mut next);
         let diverged = Lanes::<L>::and(stops.diverged_lanes(&next), active);
         let mut live = active;
         for l in 0..L {
             tally.steps[l] += u64::from(active[l]);
             live[l] &= !diverged[l];
         }
-        if !IDEAL {
-            for (l, lane) in lanes.iter_mut().enumerate() {
-                if active[l] {
-                    lane.delayed = delayed_end[l];
-                    lane.delayed_at = Some(step.t_next);
-                }
+        if history.is_some() {
+            for (now, end) in delayed_now.iter_mut().zip(delayed_end) {
+                *now = Lanes::select(active, end, *now);
             }
         }
         let body_next = plant.body_lanes(&next.plant);
@@ -272,29 +300,33 @@ where
             tally.steady_error =
                 Lanes::select(live, tally.steady_error.max(error), tally.steady_error);
         }
-        x = x.replaced_where(active, &next);
+        x.replace_where(active, &next);
         if step.restarts_after {
-            restart(closed_loop, lanes, &live, &mut x, exogenous_end);
+            restart(
+                closed_loop,
+                &tally,
+                &delayed_now,
+                &live,
+                &mut x,
+                exogenous_end,
+            );
         }
+        let decided = stops.decided(
+            closed_loop,
+            lanes,
+            &mut tally.quiet_since,
+            &tally.inside,
+            &x,
+            &live,
+            &step,
+            body_next,
+        );
         for (l, lane) in lanes.iter_mut().enumerate() {
             if diverged[l] {
                 lane.diverged_at = Some(step.t_next);
                 tally.stop(lane, l, step.t_next);
-            } else if live[l] && step.lands_on_grid {
-                let body = [body_next[0].0[l], body_next[1].0[l]];
-                let inside = tally.inside[l];
-                let decided = stops.decided(
-                    closed_loop,
-                    lane,
-                    &mut tally.quiet_since[l],
-                    inside,
-                    (&x, l),
-                    &step,
-                    body,
-                );
-                if decided {
-                    tally.stop(lane, l, step.t_next);
-                }
+            } else if decided[l] {
+                tally.stop(lane, l, step.t_next);
             }
         }
         exogenous_start = exogenous_end;
@@ -302,13 +334,14 @@ where
     }
     for (l, lane) in lanes.iter_mut().enumerate() {
         lane.x = x.lane(l);
+        lane.delayed = [delayed_now[0].0[l], delayed_now[1].0[l]];
         tally.hand_back(lane, l);
     }
     clock.end()
 }
 
-/// What the first stage leaves for later, for every active lane: the delay line records the
-/// body and its rate at the step's start, and an active observer gets the sample.
+/// What the first stage leaves for later: the delay line records the bodies and their rates
+/// at the step's start, and an active observer gets every active lane's sample.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn first_stage_records<
@@ -320,7 +353,7 @@ fn first_stage_records<
     const DRIVEN: bool,
 >(
     closed_loop: &ClosedLoop<'_, P, C, IDEAL, DRIVEN>,
-    lanes: &mut [Lane<P::State, C::State>; L],
+    history: &mut Option<DelayLanes<L>>,
     tally: &Tally<L>,
     x: &JointLanes<P::State, C::State, L>,
     step: &Step,
@@ -330,17 +363,8 @@ fn first_stage_records<
     applied: Lanes<L>,
     observer: &mut O,
 ) {
-    if !IDEAL && closed_loop.delayed {
-        let rate = closed_loop.plant.body_lanes(&k1.plant);
-        for (l, lane) in lanes.iter_mut().enumerate() {
-            if let (true, Some(line)) = (tally.active[l], lane.history.as_mut()) {
-                line.push(
-                    step.t,
-                    [body[0].0[l], body[1].0[l]],
-                    [rate[0].0[l], rate[1].0[l]],
-                );
-            }
-        }
+    if let Some(line) = history.as_mut() {
+        line.push(step.t, body, closed_loop.plant.body_lanes(&k1.plant));
     }
     if O::ACTIVE {
         for l in 0..L {
@@ -360,42 +384,48 @@ fn first_stage_records<
     }
 }
 
-/// One RK4 stage after the first, for every lane: `f(at, x + h·k_in)`, with the actuator's
-/// output `held` over the step if it has a memory, and the lanes' held measurement `noise`.
+/// One RK4 stage after the first, for every lane: `k_out = f(at, x + h·k_in)`, with the
+/// actuator's output `held` over the step if it has a memory, and the lanes' held measurement
+/// `noise`; `at_stage` takes the state the stage is evaluated at.
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 fn stage<P: Plant, C: Controller, const L: usize, const IDEAL: bool, const DRIVEN: bool>(
     closed_loop: &ClosedLoop<'_, P, C, IDEAL, DRIVEN>,
     x: &JointLanes<P::State, C::State, L>,
     at: &StageAt<'_, L>,
     h: f64,
     k_in: &JointLanes<P::State, C::State, L>,
+    k_out: &mut JointLanes<P::State, C::State, L>,
     held: Lanes<L>,
     noise: &[[f64; 2]; L],
-) -> JointLanes<P::State, C::State, L> {
-    let x = x.add_scaled(h, k_in);
-    let body = closed_loop.plant.body_lanes(&x.plant);
-    let (q1, q2) = closed_loop.measure_lanes(body, at.delayed, noise, at.exogenous);
-    let (command, law_rate) = closed_loop.law.evaluate_wide(at.tau, &x.law, q1, q2);
+    at_stage: &mut JointLanes<P::State, C::State, L>,
+) {
+    x.add_scaled_into(h, k_in, at_stage);
+    let body = closed_loop.plant.body_lanes(&at_stage.plant);
+    let (q1, q2) = closed_loop.measure_lanes(body, *at.delayed, noise, at.exogenous);
+    let (command, law_rate) = closed_loop.law.evaluate_wide(at.tau, &at_stage.law, q1, q2);
     let signal = if closed_loop.memory { held } else { command };
-    closed_loop.derivative_lanes(&x, law_rate, closed_loop.force_lanes(signal), at.exogenous)
+    let applied = closed_loop.force_lanes(signal);
+    closed_loop.derivative_lanes(at_stage, &law_rate, applied, at.exogenous, k_out);
 }
 
 /// The law's restart at the step's end, in the `live` lanes (those that took the step and did
-/// not diverge), from what each lane measures there.
+/// not diverge), from what each lane measures there: through the delay line's reads
+/// `delayed` and the held noise.
 #[inline(always)]
 fn restart<P: Plant, C: Controller, const L: usize, const IDEAL: bool, const DRIVEN: bool>(
     closed_loop: &ClosedLoop<'_, P, C, IDEAL, DRIVEN>,
-    lanes: &[Lane<P::State, C::State>; L],
+    tally: &Tally<L>,
+    delayed: &[Lanes<L>; 2],
     live: &[bool; L],
     x: &mut JointLanes<P::State, C::State, L>,
     exogenous: Exogenous,
 ) {
-    for (l, lane) in lanes.iter().enumerate() {
+    for (l, noise) in tally.noise.iter().enumerate() {
         if live[l] {
             let y = closed_loop.measure_from(
-                lane.history.is_some(),
-                lane.delayed,
-                lane.held_noise,
+                [delayed[0].0[l], delayed[1].0[l]],
+                *noise,
                 exogenous,
                 &<P::State as StateVector>::lane(&x.plant, l),
             );

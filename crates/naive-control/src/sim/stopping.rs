@@ -19,7 +19,7 @@ use super::closed_loop::ClosedLoop;
 use super::joint::JointLanes;
 use super::lane::Lane;
 use super::SimConfig;
-use crate::base::StateVector;
+use crate::base::{Lanes, Real, StateVector};
 use crate::control::Controller;
 use crate::plant::{minimum_time_to_origin, Plant};
 
@@ -91,10 +91,10 @@ impl StopRules {
         next.diverged(self.divergence2)
     }
 
-    /// Whether `lane`, lane `l` of `x`, which has just taken `step` without diverging and
-    /// whose body is now at `body`, has an outcome that nothing after `step.t_next` can
-    /// change; `inside` is whether its tracking error is inside the settling circle, and
-    /// `quiet_since` since when it has been at rest (kept up to date here).
+    /// Which of the `live` lanes of `x` (those that have just taken `step` without diverging)
+    /// have an outcome that nothing after `step.t_next` can change; `body` is their bodies'
+    /// `(q1, q2)` now, `inside` whether their tracking errors are inside the settling circle,
+    /// and `quiet_since` since when each has been at rest (kept up to date here).
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     pub(super) fn decided<
@@ -106,48 +106,63 @@ impl StopRules {
     >(
         &self,
         closed_loop: &ClosedLoop<'_, P, C, IDEAL, DRIVEN>,
-        lane: &Lane<P::State, C::State>,
-        quiet_since: &mut Option<f64>,
-        inside: bool,
-        (x, l): (&JointLanes<P::State, C::State, L>, usize),
+        lanes: &[Lane<P::State, C::State>; L],
+        quiet_since: &mut [Option<f64>; L],
+        inside: &[bool; L],
+        x: &JointLanes<P::State, C::State, L>,
+        live: &[bool; L],
         step: &Step,
-        body: [f64; 2],
-    ) -> bool {
+        body: [Lanes<L>; 2],
+    ) -> [bool; L] {
+        let mut decided = [false; L];
         if !step.lands_on_grid {
-            return false;
+            return decided;
         }
         let t = step.t_next;
-        let outside = !inside;
-        if outside && ((self.decisive_stops && t >= self.late_time) || t >= self.give_up_after) {
-            return true;
-        }
-        if let Some(a) = self.authority {
-            if step.n.is_multiple_of(REACH_CHECK_EVERY)
-                && outside
-                && t + minimum_time_to_origin(body, a) - self.reach_slack > self.late_time
-            {
-                return true;
+        // The rules for a run outside the circle: too late to settle, or out of reach.
+        let late = (self.decisive_stops && t >= self.late_time) || t >= self.give_up_after;
+        let reach = self
+            .authority
+            .filter(|_| step.n.is_multiple_of(REACH_CHECK_EVERY));
+        if late || reach.is_some() {
+            for l in 0..L {
+                if live[l] && !inside[l] {
+                    decided[l] = late
+                        || reach.is_some_and(|a| {
+                            let body = [body[0].0[l], body[1].0[l]];
+                            t + minimum_time_to_origin(body, a) - self.reach_slack > self.late_time
+                        });
+                }
             }
         }
         if !self.early_stop {
-            return false;
+            return decided;
         }
-        // The quiescence rule: at rest for at least the measurement delay.
-        let quiet = self.quiet;
-        let at_rest = inside
-            && P::State::components(&x.plant)
-                .iter()
-                .all(|v| v.0[l].abs() <= quiet)
-            && closed_loop
-                .law
-                .is_quiescent(&<C::State as StateVector>::lane(&x.law, l), quiet)
-            && (!closed_loop.memory
-                || lane.memory.output(&closed_loop.env.actuator).abs() <= quiet);
-        if !at_rest {
-            *quiet_since = None;
-            return false;
+        // The quiescence rule: at rest (inside, the plant's state within the quiet bound, the
+        // law and the actuator quiet) for at least the measurement delay.
+        let quiet = Lanes::<L>::splat(self.quiet);
+        let mut calm = *inside;
+        for &component in P::State::components(&x.plant) {
+            let within = component.abs().le(quiet);
+            calm = Lanes::<L>::and(calm, within);
         }
-        let since = *quiet_since.get_or_insert(t);
-        t - since >= self.delay
+        for (l, lane) in lanes.iter().enumerate() {
+            if !live[l] || decided[l] {
+                continue;
+            }
+            let at_rest = calm[l]
+                && closed_loop
+                    .law
+                    .is_quiescent(&<C::State as StateVector>::lane(&x.law, l), self.quiet)
+                && (!closed_loop.memory
+                    || lane.memory.output(&closed_loop.env.actuator).abs() <= self.quiet);
+            if at_rest {
+                let since = *quiet_since[l].get_or_insert(t);
+                decided[l] = t - since >= self.delay;
+            } else {
+                quiet_since[l] = None;
+            }
+        }
+        decided
     }
 }
