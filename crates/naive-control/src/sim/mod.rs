@@ -153,71 +153,9 @@ pub(crate) fn simulate_live_lanes<P: Plant, C: Controller, O: Observer, const L:
     }
 }
 
-/// [`simulate_lanes`], compiled for an ideal environment (undriven or driven) or a non-ideal one.
-/// An ideal environment's loop, where the vector operations over the lanes are nearly all of
-/// the work, has a second copy compiled for AVX2 and FMA, taken on a CPU that has them; both
-/// copies give the same bits, since every operation is one IEEE operation per lane and a
-/// fused multiply-add is used only where `mul_add` is written.
+/// [`simulate_lanes`], compiled for an ideal environment (undriven or driven) or a non-ideal one:
+/// set up the lanes, integrate them, and collect their results.
 fn simulate_lanes_in<
-    P: Plant,
-    C: Controller,
-    O: Observer,
-    const L: usize,
-    const IDEAL: bool,
-    const DRIVEN: bool,
->(
-    plant: &P,
-    law: &C,
-    config: &SimConfig,
-    env: &Environment,
-    runs: BatchRuns<L>,
-    observer: &mut O,
-) -> [RunResult; L] {
-    // The test is an `if` on the constant alone, which the compiler resolves before it
-    // instantiates the copy, so that the non-ideal loops get none.
-    #[cfg(target_arch = "x86_64")]
-    #[allow(
-        clippy::collapsible_if,
-        reason = "the constant's test must stand alone"
-    )]
-    if IDEAL {
-        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
-        {
-            // SAFETY: the CPU has both features the copy is compiled for.
-            return unsafe {
-                simulate_lanes_with_avx2::<P, C, O, L, IDEAL, DRIVEN>(
-                    plant, law, config, env, runs, observer,
-                )
-            };
-        }
-    }
-    simulate_lanes_body::<P, C, O, L, IDEAL, DRIVEN>(plant, law, config, env, runs, observer)
-}
-
-/// [`simulate_lanes_body`] compiled for AVX2 and FMA.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-fn simulate_lanes_with_avx2<
-    P: Plant,
-    C: Controller,
-    O: Observer,
-    const L: usize,
-    const IDEAL: bool,
-    const DRIVEN: bool,
->(
-    plant: &P,
-    law: &C,
-    config: &SimConfig,
-    env: &Environment,
-    runs: BatchRuns<L>,
-    observer: &mut O,
-) -> [RunResult; L] {
-    simulate_lanes_body::<P, C, O, L, IDEAL, DRIVEN>(plant, law, config, env, runs, observer)
-}
-
-/// Set up the lanes, integrate them, and collect their results.
-#[inline(always)]
-fn simulate_lanes_body<
     P: Plant,
     C: Controller,
     O: Observer,
