@@ -33,6 +33,10 @@ struct StageAt<'a, const L: usize> {
     /// the lanes' delay-line reads at the stage's instant
     delayed: &'a [Lanes<L>; 2],
     exogenous: Exogenous,
+    /// the actuator's output held over the step, if it has a memory
+    held: Lanes<L>,
+    /// the measurement noise held over the step
+    noise: &'a [[f64; 2]; L],
 }
 
 /// What the stepper tracks for each lane besides its state, side by side; the lanes get
@@ -221,47 +225,21 @@ where
             tau: step.tau + half,
             delayed: &delayed_mid,
             exogenous: exogenous_mid,
+            held: signal,
+            noise: &tally.noise,
         };
         let end = StageAt {
             tau: step.tau_end,
             delayed: &delayed_end,
             exogenous: exogenous_end,
+            held: signal,
+            noise: &tally.noise,
         };
         let [k1, k2, k3, k4] = &mut k;
         let scratch = &mut at_stage;
-        stage(
-            closed_loop,
-            &x,
-            &mid,
-            half,
-            k1,
-            k2,
-            signal,
-            &tally.noise,
-            scratch,
-        );
-        stage(
-            closed_loop,
-            &x,
-            &mid,
-            half,
-            k2,
-            k3,
-            signal,
-            &tally.noise,
-            scratch,
-        );
-        stage(
-            closed_loop,
-            &x,
-            &end,
-            step.h,
-            k3,
-            k4,
-            signal,
-            &tally.noise,
-            scratch,
-        );
+        stage(closed_loop, &x, &mid, half, k1, k2, scratch);
+        stage(closed_loop, &x, &mid, half, k2, k3, scratch);
+        stage(closed_loop, &x, &end, step.h, k3, k4, scratch);
 
         // The step's end: every lane's new state, divergence and side of the settling circle
         // at once, then what only some lanes need.
@@ -384,11 +362,11 @@ fn first_stage_records<
     }
 }
 
-/// One RK4 stage after the first, for every lane: `k_out = f(at, x + h·k_in)`, with the
-/// actuator's output `held` over the step if it has a memory, and the lanes' held measurement
-/// `noise`; `at_stage` takes the state the stage is evaluated at.
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
+/// One RK4 stage after the first, for every lane: `k_out = f(at, x + h·k_in)`; `at_stage`
+/// takes the state the stage is evaluated at. Out of line: a step's three calls share one
+/// copy, which keeps every step loop a third shorter to compile, for the cost of a call per
+/// stage of ten lanes.
+#[inline(never)]
 fn stage<P: Plant, C: Controller, const L: usize, const IDEAL: bool, const DRIVEN: bool>(
     closed_loop: &ClosedLoop<'_, P, C, IDEAL, DRIVEN>,
     x: &JointLanes<P::State, C::State, L>,
@@ -396,15 +374,13 @@ fn stage<P: Plant, C: Controller, const L: usize, const IDEAL: bool, const DRIVE
     h: f64,
     k_in: &JointLanes<P::State, C::State, L>,
     k_out: &mut JointLanes<P::State, C::State, L>,
-    held: Lanes<L>,
-    noise: &[[f64; 2]; L],
     at_stage: &mut JointLanes<P::State, C::State, L>,
 ) {
     x.add_scaled_into(h, k_in, at_stage);
     let body = closed_loop.plant.body_lanes(&at_stage.plant);
-    let (q1, q2) = closed_loop.measure_lanes(body, *at.delayed, noise, at.exogenous);
+    let (q1, q2) = closed_loop.measure_lanes(body, *at.delayed, at.noise, at.exogenous);
     let (command, law_rate) = closed_loop.law.evaluate_wide(at.tau, &at_stage.law, q1, q2);
-    let signal = if closed_loop.memory { held } else { command };
+    let signal = if closed_loop.memory { at.held } else { command };
     let applied = closed_loop.force_lanes(signal);
     closed_loop.derivative_lanes(at_stage, &law_rate, applied, at.exogenous, k_out);
 }
