@@ -219,12 +219,6 @@ macro_rules! per_lane {
 }
 
 impl<const L: usize> Lanes<L> {
-    /// Whether each lane is finite.
-    #[inline(always)]
-    pub fn is_finite_mask(self) -> [bool; L] {
-        per_lane!(false, l => self.0[l].is_finite())
-    }
-
     /// [`f64::max`] lane by lane.
     #[inline(always)]
     pub fn max(self, other: Self) -> Self {
