@@ -3,13 +3,15 @@
 
 use naive_control::base::StateVector;
 use naive_control::control::{Controller, ControllerId, Measurement};
-use naive_control::engine::{AnyController, LawDefinition};
+use naive_control::engine::{AnyController, LawDefinition, Recording};
 use naive_control::error::ConfigError;
 use naive_control::experiment::suite::{Grid, SignalOptions, TestId};
-use naive_control::experiment::{run_study, run_study_serial, Study, StudyKind};
+use naive_control::experiment::{
+    run_condition_batch, run_recorded, run_study, run_study_serial, Study, StudyKind,
+};
 use naive_control::params::{Interval, ParamSpec, Params};
 use naive_control::plant::{Perturbation, Plant};
-use naive_control::sim::SimConfig;
+use naive_control::sim::{SimConfig, TrajectoryRecorder};
 use naive_control::tuning::{tune, Objective, TuneRequest};
 
 /// `u = −k·(q1 + c·q2)`, saturated by the plant.
@@ -40,8 +42,7 @@ fn one_gain() -> LawDefinition {
     })
 }
 
-/// A law with eight states of its own (a chain of filters on the position): too many for the
-/// ad hoc integrator's packing.
+/// A law with eight states of its own (a chain of filters on the position) and a PD command.
 #[derive(Debug, Clone)]
 struct EightStates;
 
@@ -197,14 +198,52 @@ fn the_tuner_runs_on_a_plant_of_ones_own() {
     assert!(tune(&request, &|| {}).is_err());
 }
 
+/// The ad hoc integrator is the loop's, so a law of any size takes it: a recorded run carries
+/// the law's eight states and then the integral, and the integral cancels a step
+/// disturbance that leaves the law alone at `d`.
+#[test]
+fn a_law_of_eight_states_takes_the_ad_hoc_integrator() {
+    let eight =
+        LawDefinition::<naive_control::plant::PlantModel>::new("eight", &[], |_| Ok(EightStates));
+    let law = eight.build_nominal().unwrap();
+    let with_integrator = law.clone().with_integrator(0.1).unwrap();
+    let disturbed = TestId::DisturbanceStep
+        .condition(Some(0.25), None, 0)
+        .unwrap();
+    let config = SimConfig::new(1e-2, 120.0).unwrap();
+    let alone = run_condition_batch(&disturbed, &law, &config, &[[0.0, 0.0]], 0).remove(0);
+    assert!(
+        (alone.steady_state_error.unwrap() - 0.25).abs() < 1e-6,
+        "{alone:?}"
+    );
+    let mut recorder = TrajectoryRecorder::new(100, 0);
+    let integrated = run_recorded(
+        &disturbed,
+        &with_integrator,
+        &config,
+        [0.0, 0.0],
+        0,
+        Recording::Trajectory(&mut recorder),
+    );
+    assert!(
+        integrated.steady_state_error.unwrap() < 1e-4,
+        "{integrated:?}"
+    );
+    let trajectory = recorder.finish();
+    assert_eq!(trajectory.controller_dim, 9);
+    // At rest, the integral holds the disturbance against the gain: k_I·z = d.
+    let last = trajectory.controller_state(trajectory.len() - 1);
+    assert!((0.1 * last[8] - 0.25).abs() < 1e-4, "{last:?}");
+}
+
 #[test]
 fn bad_definitions_and_parameters_are_errors_not_panics() {
     let eight =
         LawDefinition::<naive_control::plant::PlantModel>::new("eight", &[], |_| Ok(EightStates));
     let law = eight.build_nominal().unwrap();
     assert_eq!(law.law().state_count(), <[f64; 8]>::DIM);
-    let error = law.with_integrator(0.1).unwrap_err().to_string();
-    assert!(error.contains("8 states"), "{error}");
+    let error = law.with_integrator(-0.1).unwrap_err().to_string();
+    assert!(error.contains("integrator"), "{error}");
     // Parameters of another law are refused.
     let pd_params = ControllerId::Pd.nominal_params();
     assert!(one_gain().build(&pd_params).is_err());

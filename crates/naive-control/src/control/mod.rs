@@ -81,7 +81,6 @@ macro_rules! law_on_lanes {
 mod adaptive;
 mod homogeneous;
 mod integral;
-mod integrator;
 mod linear;
 mod lqg;
 mod lqg_integral;
@@ -99,7 +98,6 @@ mod universal;
 pub use adaptive::DirectAdaptive;
 pub use homogeneous::Homogeneous;
 pub use integral::{DirectAdaptiveIntegral, Pid, TripleHomogeneous, TripleSaturation};
-pub use integrator::{AdHocIntegrator, Augmented};
 pub use linear::Pd;
 pub use lqg::Lqg;
 pub use lqg_integral::LqgIntegral;

@@ -17,10 +17,7 @@ impl ControllerId {
 
     /// The law's definition for studies on the plant set `S`.
     pub fn definition_for<S: PlantSet>(self) -> LawDefinition<S> {
-        LawDefinition::for_builtin(
-            self,
-            Box::new(move |p, integrator| self.construct(p, erase_sink(integrator))?),
-        )
+        LawDefinition::for_builtin(self, Box::new(move |p| self.construct(p, erase_sink())))
     }
 
     /// Build the law from `params` for studies on the paper's plants.

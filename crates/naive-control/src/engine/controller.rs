@@ -2,9 +2,7 @@
 //! law built from it at some parameters, as a study holds it).
 
 use super::StudyLaw;
-use crate::control::{
-    AdHocIntegrator, Controller, ControllerId, LawSink, Properties, StateSpaceMatrices,
-};
+use crate::control::{Controller, ControllerId, LawSink, Properties, StateSpaceMatrices};
 use crate::error::ConfigError;
 use crate::interned;
 use crate::params::{ParamSpec, Params, SearchRange};
@@ -12,10 +10,8 @@ use crate::plant::{PlantModel, PlantSet};
 use std::fmt;
 use std::sync::Arc;
 
-/// Builds the erased law from parameters, wrapped with the ad hoc integrator of that gain if
-/// one is given.
-type Make<S> =
-    dyn Fn(&Params, Option<f64>) -> Result<Arc<dyn StudyLaw<S>>, ConfigError> + Send + Sync;
+/// Builds the erased law from parameters.
+type Make<S> = dyn Fn(&Params) -> Result<Arc<dyn StudyLaw<S>>, ConfigError> + Send + Sync;
 
 struct Definition<S> {
     name: &'static str,
@@ -49,36 +45,23 @@ impl<S: PlantSet> fmt::Debug for LawDefinition<S> {
     }
 }
 
-/// Erase `law`, wrapped with the ad hoc integrator of gain `integrator` if one is given.
-fn erase<S: PlantSet, C: Controller + 'static>(
-    law: C,
-    integrator: Option<f64>,
-) -> Result<Arc<dyn StudyLaw<S>>, ConfigError> {
-    Ok(match integrator {
-        None => Arc::new(law),
-        Some(gain) => Arc::new(AdHocIntegrator::new(law, gain)?),
-    })
-}
-
-/// A [`LawSink`] erasing the law it receives (see [`erase`]).
+/// A [`LawSink`] erasing the law it receives for the plant set `S`.
 pub(super) struct EraseSink<S> {
-    integrator: Option<f64>,
     plants: std::marker::PhantomData<fn() -> S>,
 }
 
 /// The sink erasing a built-in law for the plant set `S`.
-pub(super) fn erase_sink<S>(integrator: Option<f64>) -> EraseSink<S> {
+pub(super) fn erase_sink<S>() -> EraseSink<S> {
     EraseSink {
-        integrator,
         plants: std::marker::PhantomData,
     }
 }
 
 impl<S: PlantSet> LawSink for EraseSink<S> {
-    type Output = Result<Arc<dyn StudyLaw<S>>, ConfigError>;
+    type Output = Arc<dyn StudyLaw<S>>;
 
     fn accept<C: Controller + 'static>(self, law: C) -> Self::Output {
-        erase(law, self.integrator)
+        Arc::new(law)
     }
 }
 
@@ -117,7 +100,7 @@ impl<S: PlantSet> LawDefinition<S> {
             params,
             builtin: None,
             properties: None,
-            make: Box::new(move |p, integrator| erase(build(p)?, integrator)),
+            make: Box::new(move |p| Ok(Arc::new(build(p)?))),
         }))
     }
 
@@ -139,7 +122,7 @@ impl<S: PlantSet> LawDefinition<S> {
                     params: shared.params,
                     builtin: shared.builtin,
                     properties: shared.properties,
-                    make: Box::new(move |p, integrator| (shared.make)(p, integrator)),
+                    make: Box::new(move |p| (shared.make)(p)),
                 }
             }
         }
@@ -159,9 +142,7 @@ impl<S: PlantSet> LawDefinition<S> {
             params: matrices.param_table(search),
             builtin: None,
             properties: Some(matrices.properties()),
-            make: Box::new(|p, integrator| {
-                StateSpaceMatrices::from_params(p)?.build(erase_sink(integrator))
-            }),
+            make: Box::new(|p| Ok(StateSpaceMatrices::from_params(p)?.build(erase_sink()))),
         }))
     }
 
@@ -210,7 +191,7 @@ impl<S: PlantSet> LawDefinition<S> {
                 reason: format!("they are not the parameters of '{}'", self.0.name),
             });
         }
-        let law = (self.0.make)(params, None)?;
+        let law = (self.0.make)(params)?;
         Ok(AnyController {
             definition: self.clone(),
             params: params.clone(),
@@ -283,9 +264,17 @@ impl<S: PlantSet> AnyController<S> {
     }
 
     /// The same law with the ad hoc integrator of Fig. 9, gain `gain ≥ 0` (finite):
-    /// `u = u_law − gain·∫(q1 − r) dt`.
+    /// `u = u_law − gain·z`, `ż = y1`, the measured position error `q1 − r`. The integrator
+    /// is a state of the closed loop, not of the law (see [`crate::sim`]): the law restarts
+    /// without it, and with `gain = 0` the command is the law's, bit for bit.
     pub fn with_integrator(mut self, gain: f64) -> Result<Self, ConfigError> {
-        self.law = (self.definition.0.make)(&self.params, Some(gain))?;
+        if !(gain.is_finite() && gain >= 0.0) {
+            return Err(ConfigError::OutOfRange {
+                name: "integrator".into(),
+                value: gain,
+                allowed: "[0, inf): the ad hoc integrator's gain k_I".into(),
+            });
+        }
         self.integrator = Some(gain);
         Ok(self)
     }

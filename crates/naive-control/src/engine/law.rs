@@ -6,9 +6,7 @@ use crate::base::Sensing;
 use crate::base::StateVector;
 use crate::control::Controller;
 use crate::plant::{Plant, PlantSet, PlantVisitor};
-use crate::sim::{
-    simulate_in, simulate_live_lanes, BatchRuns, Environment, NoObserver, RunResult, SimConfig,
-};
+use crate::sim::{simulate_live_lanes, BatchRuns, Environment, NoObserver, RunResult, SimConfig};
 
 /// How many runs are simulated side by side (see [`simulate_lanes`](crate::sim::simulate_lanes)).
 ///
@@ -27,11 +25,13 @@ pub(crate) const PADDED_FROM: usize = 3;
 /// What a study needs of a law, whatever its type: runs on the plant set `S`, and the facts
 /// that plan them. Every [`Controller`] implements it.
 pub trait StudyLaw<S>: Send + Sync {
-    /// Simulate runs from `initial` on `plant` under `env`, [`LANES`] at a time; run `i` uses
-    /// noise stream `run_index[i]`. One result per pair of the two slices: where one is
-    /// longer, its extra entries are not simulated.
+    /// Simulate runs from `initial` on `plant` under `env`, [`LANES`] at a time, with the ad
+    /// hoc integrator of gain `integrator` (Fig. 9) if one is given; run `i` uses noise stream
+    /// `run_index[i]`. One result per pair of the two slices: where one is longer, its extra
+    /// entries are not simulated.
     fn simulate_batch(
         &self,
+        integrator: Option<f64>,
         plant: &S,
         env: &Environment,
         config: &SimConfig,
@@ -40,8 +40,10 @@ pub trait StudyLaw<S>: Send + Sync {
     ) -> Vec<RunResult>;
 
     /// Simulate one run from `initial` on noise stream `run_index`, recording it.
+    #[allow(clippy::too_many_arguments)]
     fn simulate_recorded(
         &self,
+        integrator: Option<f64>,
         plant: &S,
         env: &Environment,
         config: &SimConfig,
@@ -66,6 +68,7 @@ pub trait StudyLaw<S>: Send + Sync {
 impl<S: PlantSet, C: Controller + 'static> StudyLaw<S> for C {
     fn simulate_batch(
         &self,
+        integrator: Option<f64>,
         plant: &S,
         env: &Environment,
         config: &SimConfig,
@@ -74,6 +77,7 @@ impl<S: PlantSet, C: Controller + 'static> StudyLaw<S> for C {
     ) -> Vec<RunResult> {
         plant.visit(Batch {
             law: self,
+            integrator,
             env,
             config,
             initial,
@@ -83,6 +87,7 @@ impl<S: PlantSet, C: Controller + 'static> StudyLaw<S> for C {
 
     fn simulate_recorded(
         &self,
+        integrator: Option<f64>,
         plant: &S,
         env: &Environment,
         config: &SimConfig,
@@ -92,6 +97,7 @@ impl<S: PlantSet, C: Controller + 'static> StudyLaw<S> for C {
     ) -> RunResult {
         plant.visit(Recorded {
             law: self,
+            integrator,
             env,
             config,
             initial,
@@ -120,6 +126,7 @@ impl<S: PlantSet, C: Controller + 'static> StudyLaw<S> for C {
 /// A batch of runs of the law `C`, handed the concrete plant.
 struct Batch<'a, C> {
     law: &'a C,
+    integrator: Option<f64>,
     env: &'a Environment,
     config: &'a SimConfig,
     initial: &'a [[f64; 2]],
@@ -135,9 +142,10 @@ impl<C: Controller> PlantVisitor for Batch<'_, C> {
             let live = chunk.len().min(runs.len());
             if live < PADDED_FROM {
                 for (&initial, &run) in chunk.iter().zip(runs) {
-                    out.push(simulate_in(
+                    out.push(simulate_alone(
                         plant,
                         self.law,
+                        self.integrator,
                         self.config,
                         self.env,
                         initial,
@@ -156,6 +164,7 @@ impl<C: Controller> PlantVisitor for Batch<'_, C> {
             let results = simulate_live_lanes(
                 plant,
                 self.law,
+                self.integrator,
                 self.config,
                 self.env,
                 runs,
@@ -170,6 +179,7 @@ impl<C: Controller> PlantVisitor for Batch<'_, C> {
 /// One recorded run of the law `C`, handed the concrete plant.
 struct Recorded<'a, 'r, C> {
     law: &'a C,
+    integrator: Option<f64>,
     env: &'a Environment,
     config: &'a SimConfig,
     initial: [f64; 2],
@@ -181,9 +191,10 @@ impl<C: Controller> PlantVisitor for Recorded<'_, '_, C> {
     type Output = RunResult;
 
     fn visit<P: Plant + 'static>(mut self, plant: &P) -> RunResult {
-        simulate_in(
+        simulate_alone(
             plant,
             self.law,
+            self.integrator,
             self.config,
             self.env,
             self.initial,
@@ -191,4 +202,25 @@ impl<C: Controller> PlantVisitor for Recorded<'_, '_, C> {
             &mut self.recording,
         )
     }
+}
+
+/// One run of `law` on `plant` through the loop of recorded runs.
+#[allow(clippy::too_many_arguments)]
+fn simulate_alone<P: Plant, C: Controller>(
+    plant: &P,
+    law: &C,
+    integrator: Option<f64>,
+    config: &SimConfig,
+    env: &Environment,
+    initial: [f64; 2],
+    run_index: u64,
+    recording: &mut Recording<'_>,
+) -> RunResult {
+    let runs = BatchRuns::<1> {
+        initial: [initial],
+        run_index: [run_index],
+        live: 1,
+    };
+    let [result] = simulate_live_lanes(plant, law, integrator, config, env, runs, recording);
+    result
 }

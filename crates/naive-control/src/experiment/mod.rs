@@ -144,6 +144,7 @@ pub fn run_recorded<S: PlantSet>(
     recording: Recording<'_>,
 ) -> RunResult {
     controller.law().simulate_recorded(
+        controller.integrator(),
         &condition.plant,
         &condition.env,
         config,
@@ -299,9 +300,14 @@ fn simulate_batch<S: PlantSet>(
     initial: &[[f64; 2]],
     run_index: &[u64],
 ) -> Vec<RunResult> {
-    controller
-        .law()
-        .simulate_batch(&condition.plant, &condition.env, config, initial, run_index)
+    controller.law().simulate_batch(
+        controller.integrator(),
+        &condition.plant,
+        &condition.env,
+        config,
+        initial,
+        run_index,
+    )
 }
 
 /// The noise streams of initial conditions `which` of a condition whose run `i` draws stream

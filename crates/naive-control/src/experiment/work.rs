@@ -143,10 +143,12 @@ pub fn gib(bytes: f64) -> String {
     format!("{} {}", format_number(round3(value)), UNITS[unit])
 }
 
-/// What the cost of a run depends on in a law: its restart period and its number of states.
+/// What the cost of a run depends on in a law: its restart period and its number of states
+/// (the ad hoc integrator's included).
 fn law_shape<S: PlantSet>(controller: &AnyController<S>) -> (Option<f64>, usize) {
     let law = controller.law();
-    (law.restart_period(), law.state_count())
+    let integrator = usize::from(controller.integrator().is_some());
+    (law.restart_period(), law.state_count() + integrator)
 }
 
 /// The RK4 steps of one run of `controller` to the horizon: the grid's steps and one more for

@@ -1,6 +1,12 @@
 //! The closed loop's right-hand side: what the controller measures (delay line, noise,
-//! reference), what the actuator chain and the unit saturation make of its command, and the
-//! derivative of the joint state. The driver's stepper calls these at every RK4 stage; nothing
+//! reference), what the ad hoc integrator adds to its command, what the actuator chain and the
+//! unit saturation make of it, and the derivative of the joint state.
+//!
+//! **The ad hoc integrator** (Fig. 9: "for the remaining controllers, an ad hoc integrator was
+//! added") is a state of the loop rather than of the law: `ż = y1`, the measured position
+//! error, and the command is `u = u_law − k_I z`. So any law runs with it through the same
+//! compiled loop as without it; with `k_I = 0` the command is the law's, bit for bit. The law's
+//! restarts leave `z` as it is. The driver's stepper calls these at every RK4 stage; nothing
 //! here advances time or keeps state of its own.
 
 use super::joint::JointLanes;
@@ -18,6 +24,10 @@ pub(super) struct ClosedLoop<'a, P, C, const IDEAL: bool, const DRIVEN: bool> {
     pub(super) plant: &'a P,
     pub(super) law: &'a C,
     pub(super) env: &'a Environment,
+    /// the ad hoc integrator's gain `k_I` (zero without the integrator)
+    integral_gain: f64,
+    /// whether the loop integrates `y1` into `z`
+    integrating: bool,
     sensing: Sensing,
     /// whether the actuator chain has a memory (rate limit, backlash), updated once per step
     pub(super) memory: bool,
@@ -40,19 +50,76 @@ pub(super) struct Exogenous {
 impl<'a, P: Plant, C: Controller, const IDEAL: bool, const DRIVEN: bool>
     ClosedLoop<'a, P, C, IDEAL, DRIVEN>
 {
-    /// The loop of `law` on `plant` under `env`, compiled for `IDEAL` and `DRIVEN`.
+    /// The loop of `law` on `plant` under `env`, with the ad hoc integrator of gain
+    /// `integrator` if one is given, compiled for `IDEAL` and `DRIVEN`.
     #[inline(always)]
-    pub(super) fn new(plant: &'a P, law: &'a C, env: &'a Environment) -> Self {
+    pub(super) fn new(
+        plant: &'a P,
+        law: &'a C,
+        integrator: Option<f64>,
+        env: &'a Environment,
+    ) -> Self {
         ClosedLoop {
             plant,
             law,
             env,
+            integral_gain: integrator.unwrap_or(0.0),
+            integrating: integrator.is_some(),
             sensing: law.sensing(),
             memory: !IDEAL && env.actuator.has_memory(),
             noisy: !IDEAL && env.noise_sigma > 0.0,
             delayed: !IDEAL && env.delay > 0.0,
             driven: !IDEAL && !env.has_no_signals(),
         }
+    }
+
+    /// The law's command and the rates of its states at `tau` for the measurement `y`, with
+    /// the ad hoc integrator's term for its state `integral`.
+    #[inline(always)]
+    pub(super) fn evaluate(
+        &self,
+        tau: f64,
+        law_state: &C::State,
+        integral: f64,
+        y: &Measurement,
+    ) -> (f64, C::State) {
+        let (u, rate) = self.law.evaluate(tau, law_state, y);
+        if self.integral_gain == 0.0 {
+            (u, rate)
+        } else {
+            (u - self.integral_gain * integral, rate)
+        }
+    }
+
+    /// [`ClosedLoop::evaluate`] for `L` lanes, the law at its states `x.law`, the integrator
+    /// at `x.integral`, for the measured `(q1, q2)`.
+    #[inline(always)]
+    pub(super) fn evaluate_lanes<const L: usize>(
+        &self,
+        tau: f64,
+        x: &JointLanes<P::State, C::State, L>,
+        q1: Lanes<L>,
+        q2: Lanes<L>,
+    ) -> (Lanes<L>, <C::State as StateVector>::Wide<L>) {
+        let (u, rate) = self.law.evaluate_wide(tau, &x.law, q1, q2);
+        if self.integral_gain == 0.0 {
+            (u, rate)
+        } else {
+            (u - Lanes::splat(self.integral_gain) * x.integral, rate)
+        }
+    }
+
+    /// Whether the ad hoc integrator's state `integral` is at rest: within `bound`, or
+    /// without effect on the command.
+    #[inline(always)]
+    pub(super) fn integral_is_quiet(&self, integral: f64, bound: f64) -> bool {
+        self.integral_gain == 0.0 || integral.abs() <= bound
+    }
+
+    /// The ad hoc integrator's state, if the loop has one.
+    #[inline(always)]
+    pub(super) fn integral(&self, integral: f64) -> Option<f64> {
+        self.integrating.then_some(integral)
     }
 
     /// Whether a disturbance or a reference drives the loop.
@@ -196,14 +263,15 @@ impl<'a, P: Plant, C: Controller, const IDEAL: bool, const DRIVEN: bool>
         }
     }
 
-    /// `out = dx/dt` of `L` lanes for the commands' law-state rates `law_rate` and the forces
-    /// `applied`.
+    /// `out = dx/dt` of `L` lanes for the commands' law-state rates `law_rate`, the forces
+    /// `applied` and the measured position errors `q1`.
     #[inline(always)]
     pub(super) fn derivative_lanes<const L: usize>(
         &self,
         x: &JointLanes<P::State, C::State, L>,
         law_rate: &<C::State as StateVector>::Wide<L>,
         applied: Lanes<L>,
+        q1: Lanes<L>,
         exogenous: Exogenous,
         out: &mut JointLanes<P::State, C::State, L>,
     ) {
@@ -215,6 +283,11 @@ impl<'a, P: Plant, C: Controller, const IDEAL: bool, const DRIVEN: bool>
         out.plant = self.plant.derivative_lanes(&x.plant, force);
         out.law = *law_rate;
         out.energy = applied * applied;
+        out.integral = if self.integrating {
+            q1
+        } else {
+            Lanes::splat(0.0)
+        };
     }
 
     /// [`ClosedLoop::force`] for `L` lanes.

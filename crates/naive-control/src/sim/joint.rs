@@ -1,14 +1,19 @@
-//! The state RK4 integrates: the plant's state, the controller's own states and the energy
-//! `∫ sat(u)² dt`, advanced together so the energy is a quadrature of the same order.
+//! The state RK4 integrates: the plant's state, the controller's own states, the energy
+//! `∫ sat(u)² dt` and the ad hoc integrator's state `z = ∫ y1 dt` (Fig. 9), advanced together
+//! so the two quadratures are of the same order as the rest. A loop without the integrator
+//! keeps `z` at zero.
 
 use crate::base::{Lanes, Real, StateVector};
 
-/// The joint state `(plant, controller, energy)` of one run, as a lane is set up and ends.
+/// The joint state `(plant, controller, energy, integral)` of one run, as a lane is set up
+/// and ends.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Joint<PS, CS> {
     pub(super) plant: PS,
     pub(super) law: CS,
     pub(super) energy: f64,
+    /// the ad hoc integrator's state `z`
+    pub(super) integral: f64,
 }
 
 /// The joint states of `L` lanes side by side, component by component (also the type of their
@@ -18,6 +23,7 @@ pub(super) struct JointLanes<PS: StateVector, CS: StateVector, const L: usize> {
     pub(super) plant: PS::Wide<L>,
     pub(super) law: CS::Wide<L>,
     pub(super) energy: Lanes<L>,
+    pub(super) integral: Lanes<L>,
 }
 
 impl<PS: StateVector, CS: StateVector, const L: usize> Clone for JointLanes<PS, CS, L> {
@@ -36,6 +42,7 @@ impl<PS: StateVector, CS: StateVector, const L: usize> JointLanes<PS, CS, L> {
             plant: PS::wide_zero(),
             law: CS::wide_zero(),
             energy: Lanes([0.0; L]),
+            integral: Lanes([0.0; L]),
         }
     }
 
@@ -46,6 +53,7 @@ impl<PS: StateVector, CS: StateVector, const L: usize> JointLanes<PS, CS, L> {
             plant: PS::lane(&self.plant, l),
             law: CS::lane(&self.law, l),
             energy: self.energy.0[l],
+            integral: self.integral.0[l],
         }
     }
 
@@ -55,6 +63,7 @@ impl<PS: StateVector, CS: StateVector, const L: usize> JointLanes<PS, CS, L> {
         PS::set_lane(&mut self.plant, l, &x.plant);
         CS::set_lane(&mut self.law, l, &x.law);
         self.energy.0[l] = x.energy;
+        self.integral.0[l] = x.integral;
     }
 
     /// `out = self + h · k`, the state at which an RK4 stage after the first is evaluated.
@@ -78,6 +87,7 @@ impl<PS: StateVector, CS: StateVector, const L: usize> JointLanes<PS, CS, L> {
             CS::components(&k.law),
         );
         out.energy = self.energy + h * k.energy;
+        out.integral = self.integral + h * k.integral;
     }
 
     /// `out = self + sixth · (k1 + 2 (k2 + k3) + k4)`, the RK4 update, `sixth = h/6` computed
@@ -110,6 +120,13 @@ impl<PS: StateVector, CS: StateVector, const L: usize> JointLanes<PS, CS, L> {
             *out = update(x[i], k1c[i], k2c[i], k3c[i], k4c[i]);
         }
         out.energy = update(self.energy, k1.energy, k2.energy, k3.energy, k4.energy);
+        out.integral = update(
+            self.integral,
+            k1.integral,
+            k2.integral,
+            k3.integral,
+            k4.integral,
+        );
     }
 
     /// Take `other`'s values in the lanes where `mask` is set.
@@ -129,6 +146,7 @@ impl<PS: StateVector, CS: StateVector, const L: usize> JointLanes<PS, CS, L> {
             CS::components(&other.law),
         );
         self.energy = Lanes::select(mask, other.energy, self.energy);
+        self.integral = Lanes::select(mask, other.integral, self.integral);
     }
 
     /// The lanes whose state has diverged: a component not finite, or the plant's state
@@ -139,7 +157,7 @@ impl<PS: StateVector, CS: StateVector, const L: usize> JointLanes<PS, CS, L> {
     #[inline(always)]
     #[allow(clippy::eq_op, reason = "x − x is the finiteness test")]
     pub(super) fn diverged(&self, norm2: f64) -> [bool; L] {
-        let mut check = self.energy - self.energy;
+        let mut check = (self.energy - self.energy) + (self.integral - self.integral);
         for &x in PS::components(&self.plant) {
             check = check + x * x + (x - x);
         }
@@ -159,8 +177,14 @@ impl<PS: StateVector, CS: StateVector, const L: usize> JointLanes<PS, CS, L> {
 mod tests {
     use super::*;
 
-    /// One lane of a two-state plant and a one-state law set to `(plant, law, energy)`.
-    fn one_lane(plant: [f64; 2], law: f64, energy: f64) -> JointLanes<[f64; 2], [f64; 1], 1> {
+    /// One lane of a two-state plant and a one-state law set to `(plant, law, energy,
+    /// integral)`.
+    fn one_lane(
+        plant: [f64; 2],
+        law: f64,
+        energy: f64,
+        integral: f64,
+    ) -> JointLanes<[f64; 2], [f64; 1], 1> {
         let mut x = JointLanes::zero();
         x.set_lane(
             0,
@@ -168,6 +192,7 @@ mod tests {
                 plant,
                 law: [law],
                 energy,
+                integral,
             },
         );
         x
@@ -191,14 +216,19 @@ mod tests {
         for bound in [1e6, 1.0, f64::INFINITY] {
             for &a in &values {
                 for &b in &values {
-                    for (law, energy) in [(0.0, 0.0), (b, 1.0), (1.0, b)] {
-                        let x = one_lane([a, 0.5], law, energy);
-                        let finite = [a, 0.5, law, energy].iter().all(|v| v.is_finite());
+                    for (law, energy, integral) in
+                        [(0.0, 0.0, 0.0), (b, 1.0, 0.0), (1.0, b, 0.0), (1.0, 0.0, b)]
+                    {
+                        let x = one_lane([a, 0.5], law, energy, integral);
+                        let finite = [a, 0.5, law, energy, integral]
+                            .iter()
+                            .all(|v| v.is_finite());
                         let expected = !finite || a * a + 0.25 > bound * bound;
                         assert_eq!(
                             x.diverged(bound * bound),
                             [expected],
-                            "plant ({a}, 0.5), law {law}, energy {energy}, bound {bound}"
+                            "plant ({a}, 0.5), law {law}, energy {energy}, \
+                             integral {integral}, bound {bound}"
                         );
                     }
                 }

@@ -64,6 +64,7 @@ impl<PS: StateVector, CS: StateVector> Lane<PS, CS> {
                 plant: plant0,
                 law: CS::zero(),
                 energy: 0.0,
+                integral: 0.0,
             },
             active: true,
             settling: SettlingTracker::new(
@@ -123,7 +124,7 @@ impl<PS: StateVector, CS: StateVector> Lane<PS, CS> {
             let y =
                 closed_loop.measure(self.delayed, self.held_noise, self.end_time, &self.x.plant);
             let tau = self.end_time - end.cycle_start;
-            let (command, _) = closed_loop.law.evaluate(tau, &self.x.law, &y);
+            let (command, _) = closed_loop.evaluate(tau, &self.x.law, self.x.integral, &y);
             let signal = if closed_loop.memory {
                 self.held
             } else {
@@ -135,6 +136,7 @@ impl<PS: StateVector, CS: StateVector> Lane<PS, CS> {
                 body: plant.body(&self.x.plant),
                 plant: self.x.plant.as_slice(),
                 controller: self.x.law.as_slice(),
+                integral: closed_loop.integral(self.x.integral),
                 command,
                 applied: closed_loop.force(signal),
             });

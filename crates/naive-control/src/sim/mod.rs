@@ -3,12 +3,13 @@
 //! passed in, and the loop is generic over plant and controller so every combination is
 //! compiled to its own allocation-free step loop.
 //!
-//! **Integration** (conventions §1.2). Classical RK4 on the joint state `(plant, controller, energy)`
-//! with a fixed step `dt` on the grid `t_n = n·dt`; the plant's state and the controller's own
-//! states advance together, and the energy `∫ sat(u)² dt` is a quadrature state of the same
-//! order. A restart instant of a time-varying law that falls inside a step splits that step in
-//! two, so the integrator lands exactly on it; the grid itself is unchanged. The last step is
-//! shortened to land on the horizon.
+//! **Integration** (conventions §1.2). Classical RK4 on the joint state `(plant, controller,
+//! energy, integral)` with a fixed step `dt` on the grid `t_n = n·dt`; the plant's state and
+//! the controller's own states advance together, and the energy `∫ sat(u)² dt` and the ad hoc
+//! integrator's state `∫ y1 dt` (Fig. 9) are quadrature states of the same order. A restart
+//! instant of a time-varying law that falls inside a step splits that step in two, so the
+//! integrator lands exactly on it; the grid itself is unchanged. The last step is shortened to
+//! land on the horizon.
 //!
 //! **Files.** `config` holds the settings ([`SimConfig`]), `observer` what a run hands out
 //! while it integrates ([`Observer`], [`Sample`]). The driver itself is `closed_loop` (the
@@ -107,7 +108,7 @@ pub fn simulate_lanes<P: Plant, C: Controller, O: Observer, const L: usize>(
         run_index,
         live: L,
     };
-    simulate_live_lanes(plant, law, config, env, runs, observer)
+    simulate_live_lanes(plant, law, None, config, env, runs, observer)
 }
 
 /// The runs of a batch: each lane's initial condition and noise stream, and how many of the
@@ -118,14 +119,16 @@ pub(crate) struct BatchRuns<const L: usize> {
     pub live: usize,
 }
 
-/// [`simulate_lanes`] with only the first `runs.live` lanes simulated: the others (whatever
-/// their initial conditions, typically copies of a live lane's) are stopped before the first
-/// step and their results mean nothing. A batch of fewer than `L` runs so costs the law's
-/// evaluation on all `L` lanes but the step's bookkeeping only on the live ones, through the
-/// same compiled loop as a full batch.
+/// [`simulate_lanes`] with only the first `runs.live` lanes simulated, and the ad hoc
+/// integrator of gain `integrator` (Fig. 9) if one is given. The lanes beyond `runs.live`
+/// (whatever their initial conditions, typically copies of a live lane's) are stopped before
+/// the first step and their results mean nothing. A batch of fewer than `L` runs so costs the
+/// law's evaluation on all `L` lanes but the step's bookkeeping only on the live ones, through
+/// the same compiled loop as a full batch.
 pub(crate) fn simulate_live_lanes<P: Plant, C: Controller, O: Observer, const L: usize>(
     plant: &P,
     law: &C,
+    integrator: Option<f64>,
     config: &SimConfig,
     env: &Environment,
     runs: BatchRuns<L>,
@@ -137,19 +140,19 @@ pub(crate) fn simulate_live_lanes<P: Plant, C: Controller, O: Observer, const L:
     // alone, which the compiler resolves before it instantiates the loops in the other branch.
     if O::ACTIVE {
         return simulate_lanes_in::<P, C, O, L, false, false>(
-            plant, law, config, env, runs, observer,
+            plant, law, integrator, config, env, runs, observer,
         );
     }
     match (env.is_ideal(), env.has_no_signals()) {
-        (true, true) => {
-            simulate_lanes_in::<P, C, O, L, true, false>(plant, law, config, env, runs, observer)
-        }
-        (true, false) => {
-            simulate_lanes_in::<P, C, O, L, true, true>(plant, law, config, env, runs, observer)
-        }
-        (false, _) => {
-            simulate_lanes_in::<P, C, O, L, false, false>(plant, law, config, env, runs, observer)
-        }
+        (true, true) => simulate_lanes_in::<P, C, O, L, true, false>(
+            plant, law, integrator, config, env, runs, observer,
+        ),
+        (true, false) => simulate_lanes_in::<P, C, O, L, true, true>(
+            plant, law, integrator, config, env, runs, observer,
+        ),
+        (false, _) => simulate_lanes_in::<P, C, O, L, false, false>(
+            plant, law, integrator, config, env, runs, observer,
+        ),
     }
 }
 
@@ -165,12 +168,13 @@ fn simulate_lanes_in<
 >(
     plant: &P,
     law: &C,
+    integrator: Option<f64>,
     config: &SimConfig,
     env: &Environment,
     runs: BatchRuns<L>,
     observer: &mut O,
 ) -> [RunResult; L] {
-    let closed_loop = ClosedLoop::<P, C, IDEAL, DRIVEN>::new(plant, law, env);
+    let closed_loop = ClosedLoop::<P, C, IDEAL, DRIVEN>::new(plant, law, integrator, env);
     let mut lanes: [Lane<P::State, C::State>; L] = std::array::from_fn(|l| {
         let mut lane = Lane::new(&closed_loop, config, runs.initial[l], runs.run_index[l]);
         if l >= runs.live {

@@ -13,8 +13,10 @@ pub struct Sample<'a> {
     pub body: [f64; 2],
     /// the full plant state
     pub plant: &'a [f64],
-    /// the controller's states
+    /// the law's own states
     pub controller: &'a [f64],
+    /// the ad hoc integrator's state `z`, if the loop has one (Fig. 9)
+    pub integral: Option<f64>,
     /// the command `u`
     pub command: f64,
     /// the applied input `sat(u)`

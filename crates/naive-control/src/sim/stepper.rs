@@ -167,7 +167,7 @@ where
         first_step = false;
         let body = plant.body_lanes(&x.plant);
         let (q1, q2) = closed_loop.measure_lanes(body, delayed_now, &tally.noise, exogenous_start);
-        let (command, law_rate) = closed_loop.law.evaluate_wide(step.tau, &x.law, q1, q2);
+        let (command, law_rate) = closed_loop.evaluate_lanes(step.tau, &x, q1, q2);
         // The actuator's memory, if any, takes the command once per step and holds its output
         // over the step.
         let signal = if closed_loop.memory {
@@ -189,7 +189,7 @@ where
             command
         };
         let applied = closed_loop.force_lanes(signal);
-        closed_loop.derivative_lanes(&x, &law_rate, applied, exogenous_start, &mut k[0]);
+        closed_loop.derivative_lanes(&x, &law_rate, applied, q1, exogenous_start, &mut k[0]);
         first_stage_records(
             closed_loop,
             &mut history,
@@ -354,6 +354,7 @@ fn first_stage_records<
                     body: [body[0].0[l], body[1].0[l]],
                     plant: state.plant.as_slice(),
                     controller: state.law.as_slice(),
+                    integral: closed_loop.integral(state.integral),
                     command: command.0[l],
                     applied: applied.0[l],
                 });
@@ -379,10 +380,10 @@ fn stage<P: Plant, C: Controller, const L: usize, const IDEAL: bool, const DRIVE
     x.add_scaled_into(h, k_in, at_stage);
     let body = closed_loop.plant.body_lanes(&at_stage.plant);
     let (q1, q2) = closed_loop.measure_lanes(body, *at.delayed, at.noise, at.exogenous);
-    let (command, law_rate) = closed_loop.law.evaluate_wide(at.tau, &at_stage.law, q1, q2);
+    let (command, law_rate) = closed_loop.evaluate_lanes(at.tau, at_stage, q1, q2);
     let signal = if closed_loop.memory { at.held } else { command };
     let applied = closed_loop.force_lanes(signal);
-    closed_loop.derivative_lanes(at_stage, &law_rate, applied, at.exogenous, k_out);
+    closed_loop.derivative_lanes(at_stage, &law_rate, applied, q1, at.exogenous, k_out);
 }
 
 /// The law's restart at the step's end, in the `live` lanes (those that took the step and did

@@ -139,7 +139,8 @@ impl StopRules {
             return decided;
         }
         // The quiescence rule: at rest (inside, the plant's state within the quiet bound, the
-        // law and the actuator quiet) for at least the measurement delay.
+        // law, the ad hoc integrator and the actuator quiet) for at least the measurement
+        // delay.
         let quiet = Lanes::<L>::splat(self.quiet);
         let mut calm = *inside;
         for &component in P::State::components(&x.plant) {
@@ -154,6 +155,7 @@ impl StopRules {
                 && closed_loop
                     .law
                     .is_quiescent(&<C::State as StateVector>::lane(&x.law, l), self.quiet)
+                && closed_loop.integral_is_quiet(x.integral.0[l], self.quiet)
                 && (!closed_loop.memory
                     || lane.memory.output(&closed_loop.env.actuator).abs() <= self.quiet);
             if at_rest {

@@ -98,6 +98,8 @@ pub struct TrajectoryRecorder {
     /// the latest sample not kept (reused buffer, so recording does not allocate per step)
     pending: Option<(f64, [f64; 2], f64, f64)>,
     pending_controller: Vec<f64>,
+    /// a kept sample's law and integrator states side by side (reused buffer)
+    joined: Vec<f64>,
     /// what has been kept so far (nothing when streaming)
     pub trajectory: Trajectory,
     destination: Destination,
@@ -128,6 +130,7 @@ impl TrajectoryRecorder {
             seen: 0,
             pending: None,
             pending_controller: Vec::new(),
+            joined: Vec::new(),
             trajectory: Trajectory {
                 t: Vec::with_capacity(rows),
                 body: Vec::with_capacity(rows),
@@ -175,14 +178,27 @@ impl TrajectoryRecorder {
 impl Observer for TrajectoryRecorder {
     const ACTIVE: bool = true;
 
+    /// The controller's states of a row are the law's, then the ad hoc integrator's if the
+    /// loop has one.
     fn record(&mut self, s: &Sample<'_>) {
         if self.seen.is_multiple_of(self.every) {
-            self.push(s.t, s.body, s.controller, s.command, s.applied);
+            match s.integral {
+                None => self.push(s.t, s.body, s.controller, s.command, s.applied),
+                Some(z) => {
+                    let mut joined = std::mem::take(&mut self.joined);
+                    joined.clear();
+                    joined.extend_from_slice(s.controller);
+                    joined.push(z);
+                    self.push(s.t, s.body, &joined, s.command, s.applied);
+                    self.joined = joined;
+                }
+            }
             self.pending = None;
         } else {
             self.pending = Some((s.t, s.body, s.command, s.applied));
             self.pending_controller.clear();
             self.pending_controller.extend_from_slice(s.controller);
+            self.pending_controller.extend(s.integral);
         }
         self.seen += 1;
     }
