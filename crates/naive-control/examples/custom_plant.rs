@@ -10,7 +10,7 @@
 //! cargo run --release --example custom_plant
 //! ```
 
-use naive_control::control::ControllerId;
+use naive_control::control::{ControllerId, Homogeneous, Lqg, MinimumTime, NestedSaturation, Pd};
 use naive_control::engine::AnyController;
 use naive_control::error::ConfigError;
 use naive_control::experiment::suite::{Grid, SignalOptions, TestId};
@@ -92,16 +92,16 @@ fn print_point(label: &str, nast: Option<f64>, settled: usize, runs: usize) {
 fn main() -> Result<(), ConfigError> {
     let plant = CoulombFriction::new(1.0, 0.2, 0.01)?;
     let config = SimConfig::default();
-    let laws: Vec<AnyController<CoulombFriction>> = [
-        ControllerId::Pd,
-        ControllerId::LqgFullState,
-        ControllerId::MinimumTime,
-        ControllerId::Saturation,
-        ControllerId::Homogeneous,
-    ]
-    .iter()
-    .map(|id| id.build_nominal_for())
-    .collect::<Result<_, _>>()?;
+    // Each law named with its type, so that only these five laws' step loops are compiled
+    // for the plant (`ControllerId::build_nominal_for` takes the law at run time and compiles
+    // every built-in law's).
+    let laws: Vec<AnyController<CoulombFriction>> = vec![
+        ControllerId::Pd.build_nominal_as::<Pd, _>()?,
+        ControllerId::LqgFullState.build_nominal_as::<Lqg, _>()?,
+        ControllerId::MinimumTime.build_nominal_as::<MinimumTime, _>()?,
+        ControllerId::Saturation.build_nominal_as::<NestedSaturation, _>()?,
+        ControllerId::Homogeneous.build_nominal_as::<Homogeneous, _>()?,
+    ];
 
     println!("Nominal study on the plant with Coulomb friction Fc = 0.2:");
     let nominal = run_study(&Study::nominal_on(plant, laws.clone(), config));
@@ -132,7 +132,7 @@ fn main() -> Result<(), ConfigError> {
     }
 
     println!("PD tuned for this plant:");
-    let mut request = TuneRequest::for_law(ControllerId::Pd.definition_for(), plant);
+    let mut request = TuneRequest::for_law(ControllerId::Pd.definition_as::<Pd, _>()?, plant);
     request.budget = 120;
     let result = tune(&request, &|| {})?;
     print_point(

@@ -2,7 +2,7 @@
 //! as the built-in ones, mixed with them, with the same results.
 
 use naive_control::base::StateVector;
-use naive_control::control::{Controller, ControllerId, Measurement};
+use naive_control::control::{Controller, ControllerId, Measurement, MinimumTime, Pd};
 use naive_control::engine::{AnyController, LawDefinition, Recording};
 use naive_control::error::ConfigError;
 use naive_control::experiment::suite::{Grid, SignalOptions, TestId};
@@ -144,10 +144,12 @@ fn the_tuner_tunes_a_law_of_ones_own_and_reports_what_the_nominal_study_gives() 
 #[test]
 fn a_plant_of_ones_own_takes_the_built_in_laws_and_the_tests_it_supports() {
     let plant = Friction { mass: 1.0 };
-    let laws: Vec<AnyController<Friction>> = [ControllerId::Pd, ControllerId::MinimumTime]
-        .iter()
-        .map(|id| id.build_nominal_for().unwrap())
-        .collect();
+    let laws: Vec<AnyController<Friction>> = vec![
+        ControllerId::Pd.build_nominal_as::<Pd, _>().unwrap(),
+        ControllerId::MinimumTime
+            .build_nominal_as::<MinimumTime, _>()
+            .unwrap(),
+    ];
     let nominal = run_study(&Study::nominal_on(plant, laws.clone(), quick()));
     assert_eq!(nominal.controllers.len(), 2);
     assert!(nominal.controllers[0].points[0].settled > 0);
@@ -185,10 +187,34 @@ fn a_plant_of_ones_own_takes_the_built_in_laws_and_the_tests_it_supports() {
     );
 }
 
+/// A built-in law named with its type is the law the registry builds, and a wrong type is
+/// refused.
+#[test]
+fn a_built_in_law_named_with_its_type_is_the_registry_s() {
+    let typed = ControllerId::Pd
+        .build_nominal_as::<Pd, naive_control::plant::PlantModel>()
+        .unwrap();
+    let registry = ControllerId::Pd.build_nominal().unwrap();
+    assert_eq!(typed.builtin(), Some(ControllerId::Pd));
+    assert_eq!(
+        run_study(&Study::nominal(vec![typed], quick())).controllers,
+        run_study(&Study::nominal(vec![registry], quick())).controllers
+    );
+    let error = ControllerId::MinimumTime
+        .definition_as::<Pd, Friction>()
+        .unwrap_err()
+        .to_string();
+    assert!(
+        error.contains("min-time") && error.contains("Pd"),
+        "{error}"
+    );
+}
+
 #[test]
 fn the_tuner_runs_on_a_plant_of_ones_own() {
     let plant = Friction { mass: 1.0 };
-    let mut request = TuneRequest::for_law(ControllerId::Pd.definition_for(), plant);
+    let mut request =
+        TuneRequest::for_law(ControllerId::Pd.definition_as::<Pd, _>().unwrap(), plant);
     request.budget = 20;
     request.config = quick();
     let result = tune(&request, &|| {}).unwrap();
