@@ -237,9 +237,18 @@ where
         };
         let [k1, k2, k3, k4] = &mut k;
         let scratch = &mut at_stage;
-        stage(closed_loop, &x, &mid, half, k1, k2, scratch);
-        stage(closed_loop, &x, &mid, half, k2, k3, scratch);
-        stage(closed_loop, &x, &end, step.h, k3, k4, scratch);
+        // The ideal loops, where the stages are nearly all of the work, take them in place;
+        // the others call one out-of-line copy three times, which keeps them a third shorter
+        // to compile.
+        if IDEAL {
+            stage(closed_loop, &x, &mid, half, k1, k2, scratch);
+            stage(closed_loop, &x, &mid, half, k2, k3, scratch);
+            stage(closed_loop, &x, &end, step.h, k3, k4, scratch);
+        } else {
+            stage_out_of_line(closed_loop, &x, &mid, half, k1, k2, scratch);
+            stage_out_of_line(closed_loop, &x, &mid, half, k2, k3, scratch);
+            stage_out_of_line(closed_loop, &x, &end, step.h, k3, k4, scratch);
+        }
 
         // The step's end: every lane's new state, divergence and side of the settling circle
         // at once, then what only some lanes need.
@@ -363,11 +372,30 @@ fn first_stage_records<
     }
 }
 
-/// One RK4 stage after the first, for every lane: `k_out = f(at, x + h·k_in)`; `at_stage`
-/// takes the state the stage is evaluated at. Out of line: a step's three calls share one
-/// copy, which keeps every step loop a third shorter to compile, for the cost of a call per
-/// stage of ten lanes.
+/// [`stage`] out of line, for the loops whose step is not mostly its stages: a step's three
+/// calls share one copy, for the cost of a call per stage of ten lanes.
 #[inline(never)]
+fn stage_out_of_line<
+    P: Plant,
+    C: Controller,
+    const L: usize,
+    const IDEAL: bool,
+    const DRIVEN: bool,
+>(
+    closed_loop: &ClosedLoop<'_, P, C, IDEAL, DRIVEN>,
+    x: &JointLanes<P::State, C::State, L>,
+    at: &StageAt<'_, L>,
+    h: f64,
+    k_in: &JointLanes<P::State, C::State, L>,
+    k_out: &mut JointLanes<P::State, C::State, L>,
+    at_stage: &mut JointLanes<P::State, C::State, L>,
+) {
+    stage(closed_loop, x, at, h, k_in, k_out, at_stage);
+}
+
+/// One RK4 stage after the first, for every lane: `k_out = f(at, x + h·k_in)`; `at_stage`
+/// takes the state the stage is evaluated at.
+#[inline(always)]
 fn stage<P: Plant, C: Controller, const L: usize, const IDEAL: bool, const DRIVEN: bool>(
     closed_loop: &ClosedLoop<'_, P, C, IDEAL, DRIVEN>,
     x: &JointLanes<P::State, C::State, L>,
