@@ -237,13 +237,16 @@ where
         };
         let [k1, k2, k3, k4] = &mut k;
         let scratch = &mut at_stage;
-        // The ideal loops, where the stages are nearly all of the work, take them in place;
-        // the others call one out-of-line copy three times, which keeps them a third shorter
-        // to compile.
+        // Each loop calls one out-of-line copy of the stage three times, which keeps it a
+        // third shorter to compile; the ideal loops' copy is compiled for their features.
         if IDEAL {
-            stage(closed_loop, &x, &mid, half, k1, k2, scratch);
-            stage(closed_loop, &x, &mid, half, k2, k3, scratch);
-            stage(closed_loop, &x, &end, step.h, k3, k4, scratch);
+            // SAFETY: the ideal loops run only on a CPU with the features the ideal stage is
+            // compiled for (see `sim::simulate_batch_in`).
+            unsafe {
+                ideal_stage(closed_loop, &x, &mid, half, k1, k2, scratch);
+                ideal_stage(closed_loop, &x, &mid, half, k2, k3, scratch);
+                ideal_stage(closed_loop, &x, &end, step.h, k3, k4, scratch);
+            }
         } else {
             stage_out_of_line(closed_loop, &x, &mid, half, k1, k2, scratch);
             stage_out_of_line(closed_loop, &x, &mid, half, k2, k3, scratch);
@@ -372,10 +375,61 @@ fn first_stage_records<
     }
 }
 
-/// [`stage`] out of line, for the loops whose step is not mostly its stages: a step's three
-/// calls share one copy, for the cost of a call per stage of ten lanes.
+/// [`stage`] out of line for the general loops: a step's three calls share one copy, for the
+/// cost of a call per stage of ten lanes.
 #[inline(never)]
 fn stage_out_of_line<
+    P: Plant,
+    C: Controller,
+    const L: usize,
+    const IDEAL: bool,
+    const DRIVEN: bool,
+>(
+    closed_loop: &ClosedLoop<'_, P, C, IDEAL, DRIVEN>,
+    x: &JointLanes<P::State, C::State, L>,
+    at: &StageAt<'_, L>,
+    h: f64,
+    k_in: &JointLanes<P::State, C::State, L>,
+    k_out: &mut JointLanes<P::State, C::State, L>,
+    at_stage: &mut JointLanes<P::State, C::State, L>,
+) {
+    stage(closed_loop, x, at, h, k_in, k_out, at_stage);
+}
+
+/// [`stage`] out of line for the ideal loops, compiled on x86-64 for AVX2 and FMA like them.
+///
+/// # Safety
+///
+/// On x86-64, the CPU must have AVX2 and FMA.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[inline(never)]
+unsafe fn ideal_stage<
+    P: Plant,
+    C: Controller,
+    const L: usize,
+    const IDEAL: bool,
+    const DRIVEN: bool,
+>(
+    closed_loop: &ClosedLoop<'_, P, C, IDEAL, DRIVEN>,
+    x: &JointLanes<P::State, C::State, L>,
+    at: &StageAt<'_, L>,
+    h: f64,
+    k_in: &JointLanes<P::State, C::State, L>,
+    k_out: &mut JointLanes<P::State, C::State, L>,
+    at_stage: &mut JointLanes<P::State, C::State, L>,
+) {
+    stage(closed_loop, x, at, h, k_in, k_out, at_stage);
+}
+
+/// [`stage`] out of line for the ideal loops.
+///
+/// # Safety
+///
+/// None needed: only the x86-64 copy has target features.
+#[cfg(not(target_arch = "x86_64"))]
+#[inline(never)]
+unsafe fn ideal_stage<
     P: Plant,
     C: Controller,
     const L: usize,
