@@ -360,7 +360,7 @@ pub enum Command {
     /// Reproduce the paper into a folder: Tables 1–3 (ours next to the paper's), Figs. 1–14
     /// and the tuning report.
     #[command(
-        after_help = "The report is built in a staging folder beside DIR and swapped in whole at the end: DIR\nholds the complete old report or the complete new one, even after a failure or a kill.\n\nExample:\n  naive-control reproduce --out report\n  naive-control reproduce --out quick --horizon 20 --dt 0.01 --tune-budget 30   # a rough report in seconds"
+        after_help = "The report is built in a staging folder beside DIR and swapped in whole at the end: DIR\nholds the complete old report or the complete new one, even after a failure or a kill.\n\nExample:\n  naive-control reproduce --out report\n  naive-control reproduce --out quick --horizon 20 --dt 0.01 --tune-budget 30 --margin-tol 0.1   # a rough report in seconds"
     )]
     Reproduce {
         /// output folder, replaced whole at the end (created if missing; its parent must exist);
@@ -371,6 +371,10 @@ pub enum Command {
         /// rougher tuning report)
         #[arg(long, default_value = "300", value_name = "N", allow_hyphen_values = true, value_parser = evaluations)]
         tune_budget: usize,
+        /// bisection tolerance of the margins section, relative to the margin (larger: a
+        /// quicker, rougher margins table)
+        #[arg(long, default_value = "0.01", value_name = "TOL", allow_hyphen_values = true, value_parser = finite)]
+        margin_tol: f64,
         /// step and horizon
         #[command(flatten)]
         run: RunOptions,

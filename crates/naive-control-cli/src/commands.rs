@@ -192,8 +192,9 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Reproduce {
             out,
             tune_budget,
+            margin_tol,
             run,
-        } => reproduce_command(out, tune_budget, &run),
+        } => reproduce_command(out, tune_budget, margin_tol, &run),
         Command::Tune {
             controller,
             study,
@@ -1612,14 +1613,28 @@ impl CsvStream {
     }
 }
 
-fn reproduce_command(out: std::path::PathBuf, tune_budget: usize, run: &RunOptions) -> Result<()> {
+fn reproduce_command(
+    out: std::path::PathBuf,
+    tune_budget: usize,
+    margin_tol: f64,
+    run: &RunOptions,
+) -> Result<()> {
     let config = sim_config(run)?;
     naive_control::tuning::check_budget(ControllerId::table1(), tune_budget, "--tune-budget")?;
+    let margin_tolerance = Tolerance::relative(margin_tol).map_err(|error| match error {
+        ConfigError::OutOfRange { value, allowed, .. } => ConfigError::OutOfRange {
+            name: "--margin-tol".into(),
+            value,
+            allowed,
+        },
+        other => other,
+    })?;
     naive_control::report::check_report_dir("--out", &out)?;
     let options = ReproduceOptions {
         out_dir: out.clone(),
         config,
         tune_budget,
+        margin_tolerance,
         command: std::iter::once("naive-control".to_string())
             .chain(std::env::args().skip(1))
             .map(|a| shell_word(&a))

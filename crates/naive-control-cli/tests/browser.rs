@@ -64,6 +64,8 @@ fn quick_report(dir: &Path) -> PathBuf {
         "60",
         "--tune-budget",
         "30",
+        "--margin-tol",
+        "0.1",
     ]);
     out
 }

@@ -337,6 +337,8 @@ fn reproduce_writes_table1_and_the_phase_portraits() {
         "120",
         "--tune-budget",
         "30",
+        "--margin-tol",
+        "0.1",
     ]);
     assert!(
         output.status.success(),
@@ -379,6 +381,15 @@ fn reproduce_writes_table1_and_the_phase_portraits() {
         }
     }
     assert!(String::from_utf8_lossy(&output.stdout).contains("Table 1"));
+    let margins = std::fs::read_to_string(out.join("margins.md")).unwrap();
+    assert!(margins.contains("10 %"), "the tolerance used is stated");
+    let refused = naive_control(&["reproduce", "--margin-tol", "0.7", "--out", "unused"]);
+    assert_eq!(refused.status.code(), Some(2));
+    let message = String::from_utf8_lossy(&refused.stderr);
+    assert!(
+        message.contains("--margin-tol") && message.contains("0.7"),
+        "{message}"
+    );
     let leftovers: Vec<_> = std::fs::read_dir(&out)
         .unwrap()
         .filter_map(|e| e.ok())

@@ -417,6 +417,7 @@ fn flag() -> impl Strategy<Value = &'static str> {
         "--svg",
         "--config",
         "--tune-budget",
+        "--margin-tol",
         "--tests",
         "--tol",
         "--samples",

@@ -13,8 +13,26 @@ use std::time::{Duration, Instant};
 const BIN: &str = env!("CARGO_BIN_EXE_naive-control");
 
 /// The old report's settings, and the new one's (different, so the two can be told apart).
-const OLD: &[&str] = &["--horizon", "5", "--dt", "0.01", "--tune-budget", "20"];
-const NEW: &[&str] = &["--horizon", "20", "--dt", "0.01", "--tune-budget", "30"];
+const OLD: &[&str] = &[
+    "--horizon",
+    "5",
+    "--dt",
+    "0.01",
+    "--tune-budget",
+    "20",
+    "--margin-tol",
+    "0.1",
+];
+const NEW: &[&str] = &[
+    "--horizon",
+    "20",
+    "--dt",
+    "0.01",
+    "--tune-budget",
+    "30",
+    "--margin-tol",
+    "0.1",
+];
 
 fn reproduce(out: &Path, settings: &[&str]) -> Command {
     let mut command = Command::new(BIN);

@@ -215,6 +215,7 @@ pub struct MarginsPlan {
     controllers: Vec<AnyController>,
     sides: Vec<MarginSide>,
     config: SimConfig,
+    tolerance: Tolerance,
 }
 
 /// Each search counts as one run of the progress bar: how many runs a search makes is known
@@ -249,6 +250,7 @@ impl SectionSteps for MarginsSection {
             controllers,
             sides: margin_sides(&TestId::DEFAULT_APPENDAGE_MASSES, options.config.horizon),
             config: options.config,
+            tolerance: options.margin_tolerance,
         })
     }
 
@@ -268,7 +270,7 @@ impl SectionSteps for MarginsSection {
             config: &plan.config,
             initial: &initial,
             seed: 0,
-            tolerance: Tolerance::default(),
+            tolerance: plan.tolerance,
         };
         Ok(MarginsResult::find(
             &plan.controllers,

@@ -54,6 +54,10 @@ pub struct ReproduceOptions {
     /// objective evaluations per controller in the tuning section
     /// (default [`crate::tuning::DEFAULT_BUDGET`]; fewer give a quicker, rougher tuning report)
     pub tune_budget: usize,
+    /// the bisection tolerance of the margins section (default
+    /// [`Tolerance::default`](crate::robustness::margins::Tolerance); a larger one gives a
+    /// quicker, rougher margins table)
+    pub margin_tolerance: crate::robustness::margins::Tolerance,
     /// the command line that asked for the report, shown in its provenance
     pub command: String,
 }
@@ -65,6 +69,7 @@ impl ReproduceOptions {
             out_dir: out_dir.into(),
             config: SimConfig::default(),
             tune_budget: crate::tuning::DEFAULT_BUDGET,
+            margin_tolerance: Default::default(),
             command: "naive-control reproduce".into(),
         }
     }
