@@ -27,7 +27,7 @@ pub(super) struct ClosedLoop<'a, P, C, const IDEAL: bool, const DRIVEN: bool> {
     /// the ad hoc integrator's gain `k_I` (zero without the integrator)
     integral_gain: f64,
     /// whether the loop integrates `y1` into `z`
-    integrating: bool,
+    pub(super) integrating: bool,
     sensing: Sensing,
     /// whether the actuator chain has a memory (rate limit, backlash), updated once per step
     pub(super) memory: bool,
@@ -283,11 +283,10 @@ impl<'a, P: Plant, C: Controller, const IDEAL: bool, const DRIVEN: bool>
         out.plant = self.plant.derivative_lanes(&x.plant, force);
         out.law = *law_rate;
         out.energy = applied * applied;
-        out.integral = if self.integrating {
-            q1
-        } else {
-            Lanes::splat(0.0)
-        };
+        // Without the integrator, `out.integral` keeps the zero it was made with.
+        if self.integrating {
+            out.integral = q1;
+        }
     }
 
     /// [`ClosedLoop::force`] for `L` lanes.

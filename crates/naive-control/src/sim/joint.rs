@@ -1,7 +1,8 @@
 //! The state RK4 integrates: the plant's state, the controller's own states, the energy
 //! `∫ sat(u)² dt` and the ad hoc integrator's state `z = ∫ y1 dt` (Fig. 9), advanced together
 //! so the two quadratures are of the same order as the rest. A loop without the integrator
-//! keeps `z` at zero.
+//! keeps `z` at zero and skips it: each operation that advances the state takes whether the
+//! loop integrates (`integrating`, the same for every step of a batch).
 
 use crate::base::{Lanes, Real, StateVector};
 
@@ -69,7 +70,7 @@ impl<PS: StateVector, CS: StateVector, const L: usize> JointLanes<PS, CS, L> {
     /// `out = self + h · k`, the state at which an RK4 stage after the first is evaluated.
     /// Written in place, as every operation here, so that the step loop copies no state.
     #[inline(always)]
-    pub(super) fn add_scaled_into(&self, h: f64, k: &Self, out: &mut Self) {
+    pub(super) fn add_scaled_into(&self, h: f64, k: &Self, out: &mut Self, integrating: bool) {
         let h = Lanes::splat(h);
         let combine = |out: &mut [Lanes<L>], x: &[Lanes<L>], k: &[Lanes<L>]| {
             for ((out, &x), &k) in out.iter_mut().zip(x).zip(k) {
@@ -87,13 +88,21 @@ impl<PS: StateVector, CS: StateVector, const L: usize> JointLanes<PS, CS, L> {
             CS::components(&k.law),
         );
         out.energy = self.energy + h * k.energy;
-        out.integral = self.integral + h * k.integral;
+        if integrating {
+            out.integral = self.integral + h * k.integral;
+        }
     }
 
     /// `out = self + sixth · (k1 + 2 (k2 + k3) + k4)`, the RK4 update, `sixth = h/6` computed
     /// once per step.
     #[inline(always)]
-    pub(super) fn rk4_update_into(&self, sixth: f64, k: [&Self; 4], out: &mut Self) {
+    pub(super) fn rk4_update_into(
+        &self,
+        sixth: f64,
+        k: [&Self; 4],
+        out: &mut Self,
+        integrating: bool,
+    ) {
         let (sixth, two) = (Lanes::splat(sixth), Lanes::splat(2.0));
         let update = |x: Lanes<L>, k1: Lanes<L>, k2: Lanes<L>, k3: Lanes<L>, k4: Lanes<L>| {
             x + sixth * (k1 + two * (k2 + k3) + k4)
@@ -120,18 +129,20 @@ impl<PS: StateVector, CS: StateVector, const L: usize> JointLanes<PS, CS, L> {
             *out = update(x[i], k1c[i], k2c[i], k3c[i], k4c[i]);
         }
         out.energy = update(self.energy, k1.energy, k2.energy, k3.energy, k4.energy);
-        out.integral = update(
-            self.integral,
-            k1.integral,
-            k2.integral,
-            k3.integral,
-            k4.integral,
-        );
+        if integrating {
+            out.integral = update(
+                self.integral,
+                k1.integral,
+                k2.integral,
+                k3.integral,
+                k4.integral,
+            );
+        }
     }
 
     /// Take `other`'s values in the lanes where `mask` is set.
     #[inline(always)]
-    pub(super) fn replace_where(&mut self, mask: [bool; L], other: &Self) {
+    pub(super) fn replace_where(&mut self, mask: [bool; L], other: &Self, integrating: bool) {
         let take = |x: &mut [Lanes<L>], y: &[Lanes<L>]| {
             for (x, &y) in x.iter_mut().zip(y) {
                 *x = Lanes::select(mask, y, *x);
@@ -146,7 +157,9 @@ impl<PS: StateVector, CS: StateVector, const L: usize> JointLanes<PS, CS, L> {
             CS::components(&other.law),
         );
         self.energy = Lanes::select(mask, other.energy, self.energy);
-        self.integral = Lanes::select(mask, other.integral, self.integral);
+        if integrating {
+            self.integral = Lanes::select(mask, other.integral, self.integral);
+        }
     }
 
     /// The lanes whose state has diverged: a component not finite, or the plant's state
@@ -156,8 +169,11 @@ impl<PS: StateVector, CS: StateVector, const L: usize> JointLanes<PS, CS, L> {
     /// every comparison.
     #[inline(always)]
     #[allow(clippy::eq_op, reason = "x − x is the finiteness test")]
-    pub(super) fn diverged(&self, norm2: f64) -> [bool; L] {
-        let mut check = (self.energy - self.energy) + (self.integral - self.integral);
+    pub(super) fn diverged(&self, norm2: f64, integrating: bool) -> [bool; L] {
+        let mut check = self.energy - self.energy;
+        if integrating {
+            check = check + (self.integral - self.integral);
+        }
         for &x in PS::components(&self.plant) {
             check = check + x * x + (x - x);
         }
@@ -225,7 +241,7 @@ mod tests {
                             .all(|v| v.is_finite());
                         let expected = !finite || a * a + 0.25 > bound * bound;
                         assert_eq!(
-                            x.diverged(bound * bound),
+                            x.diverged(bound * bound, true),
                             [expected],
                             "plant ({a}, 0.5), law {law}, energy {energy}, \
                              integral {integral}, bound {bound}"

@@ -147,12 +147,6 @@ pub(crate) fn simulate_live_lanes<P: Plant, C: Controller, O: Observer, const L:
 }
 
 /// A batch through the loop compiled for its environment: ideal (undriven or driven) or not.
-///
-/// The ideal loops, where the vector operations over the lanes are nearly all of the work, are
-/// compiled on x86-64 for AVX2 and FMA, and a CPU without them runs ideal batches through the
-/// general loop. Every path gives the same bits: each operation is one IEEE operation per
-/// lane, a fused multiply-add is used only where `mul_add` is written, and the ideal loops
-/// compute what the general loop computes for an ideal environment (tested).
 #[cfg(not(test))]
 fn simulate_batch_in<P: Plant, C: Controller, O: Observer, const L: usize>(
     plant: &P,
@@ -163,87 +157,17 @@ fn simulate_batch_in<P: Plant, C: Controller, O: Observer, const L: usize>(
     runs: BatchRuns<L>,
     observer: &mut O,
 ) -> [RunResult; L] {
-    if env.is_ideal() && ideal_loops_run_here() {
-        // SAFETY: `ideal_loops_run_here` checked the features the ideal loops are compiled for.
-        return unsafe {
-            if env.has_no_signals() {
-                simulate_ideal_lanes::<P, C, O, L, false>(
-                    plant, law, integrator, config, env, runs, observer,
-                )
-            } else {
-                simulate_ideal_lanes::<P, C, O, L, true>(
-                    plant, law, integrator, config, env, runs, observer,
-                )
-            }
-        };
+    match (env.is_ideal(), env.has_no_signals()) {
+        (true, true) => simulate_lanes_in::<P, C, O, L, true, false>(
+            plant, law, integrator, config, env, runs, observer,
+        ),
+        (true, false) => simulate_lanes_in::<P, C, O, L, true, true>(
+            plant, law, integrator, config, env, runs, observer,
+        ),
+        (false, _) => simulate_lanes_in::<P, C, O, L, false, false>(
+            plant, law, integrator, config, env, runs, observer,
+        ),
     }
-    simulate_lanes_in::<P, C, O, L, false, false>(
-        plant, law, integrator, config, env, runs, observer,
-    )
-}
-
-/// Whether this CPU has what the ideal loops are compiled for (AVX2 and FMA on x86-64).
-#[cfg(not(test))]
-fn ideal_loops_run_here() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    let available =
-        std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma");
-    #[cfg(not(target_arch = "x86_64"))]
-    let available = true;
-    available
-}
-
-/// [`simulate_lanes_in`] for an ideal environment, compiled for AVX2 and FMA.
-///
-/// # Safety
-///
-/// The CPU must have AVX2 and FMA ([`ideal_loops_run_here`]).
-#[cfg(all(not(test), target_arch = "x86_64"))]
-#[target_feature(enable = "avx2,fma")]
-unsafe fn simulate_ideal_lanes<
-    P: Plant,
-    C: Controller,
-    O: Observer,
-    const L: usize,
-    const DRIVEN: bool,
->(
-    plant: &P,
-    law: &C,
-    integrator: Option<f64>,
-    config: &SimConfig,
-    env: &Environment,
-    runs: BatchRuns<L>,
-    observer: &mut O,
-) -> [RunResult; L] {
-    simulate_lanes_in::<P, C, O, L, true, DRIVEN>(
-        plant, law, integrator, config, env, runs, observer,
-    )
-}
-
-/// [`simulate_lanes_in`] for an ideal environment.
-///
-/// # Safety
-///
-/// None needed: only the x86-64 copy has target features.
-#[cfg(all(not(test), not(target_arch = "x86_64")))]
-unsafe fn simulate_ideal_lanes<
-    P: Plant,
-    C: Controller,
-    O: Observer,
-    const L: usize,
-    const DRIVEN: bool,
->(
-    plant: &P,
-    law: &C,
-    integrator: Option<f64>,
-    config: &SimConfig,
-    env: &Environment,
-    runs: BatchRuns<L>,
-    observer: &mut O,
-) -> [RunResult; L] {
-    simulate_lanes_in::<P, C, O, L, true, DRIVEN>(
-        plant, law, integrator, config, env, runs, observer,
-    )
 }
 
 /// A batch through the general loop, whatever its environment: the library's own unit tests
@@ -266,9 +190,7 @@ fn simulate_batch_in<P: Plant, C: Controller, O: Observer, const L: usize>(
 }
 
 /// [`simulate_lanes`], compiled for an ideal environment (undriven or driven) or a non-ideal one:
-/// set up the lanes, integrate them, and collect their results. Inlined into its callers, so
-/// that the ideal loops take their callers' target features.
-#[inline(always)]
+/// set up the lanes, integrate them, and collect their results.
 fn simulate_lanes_in<
     P: Plant,
     C: Controller,

@@ -119,6 +119,7 @@ where
     O: Observer,
 {
     let plant = closed_loop.plant;
+    let integrating = closed_loop.integrating;
     let stops = StopRules::new(closed_loop, config);
     let steady_from = (1.0 - STEADY_STATE_SHARE) * config.horizon;
     let settle2 = Lanes::splat(config.settle_radius * config.settle_radius);
@@ -237,26 +238,14 @@ where
         };
         let [k1, k2, k3, k4] = &mut k;
         let scratch = &mut at_stage;
-        // Each loop calls one out-of-line copy of the stage three times, which keeps it a
-        // third shorter to compile; the ideal loops' copy is compiled for their features.
-        if IDEAL {
-            // SAFETY: the ideal loops run only on a CPU with the features the ideal stage is
-            // compiled for (see `sim::simulate_batch_in`).
-            unsafe {
-                ideal_stage(closed_loop, &x, &mid, half, k1, k2, scratch);
-                ideal_stage(closed_loop, &x, &mid, half, k2, k3, scratch);
-                ideal_stage(closed_loop, &x, &end, step.h, k3, k4, scratch);
-            }
-        } else {
-            stage_out_of_line(closed_loop, &x, &mid, half, k1, k2, scratch);
-            stage_out_of_line(closed_loop, &x, &mid, half, k2, k3, scratch);
-            stage_out_of_line(closed_loop, &x, &end, step.h, k3, k4, scratch);
-        }
+        stage(closed_loop, &x, &mid, half, k1, k2, scratch);
+        stage(closed_loop, &x, &mid, half, k2, k3, scratch);
+        stage(closed_loop, &x, &end, step.h, k3, k4, scratch);
 
         // The step's end: every lane's new state, divergence and side of the settling circle
         // at once, then what only some lanes need.
-        x.rk4_update_into(step.h / 6.0, [k1, k2, k3, k4], &mut next);
-        let diverged = Lanes::<L>::and(stops.diverged_lanes(&next), active);
+        x.rk4_update_into(step.h / 6.0, [k1, k2, k3, k4], &mut next, integrating);
+        let diverged = Lanes::<L>::and(stops.diverged_lanes(&next, integrating), active);
         let mut live = active;
         for l in 0..L {
             tally.steps[l] += u64::from(active[l]);
@@ -290,7 +279,7 @@ where
             tally.steady_error =
                 Lanes::select(live, tally.steady_error.max(error), tally.steady_error);
         }
-        x.replace_where(active, &next);
+        x.replace_where(active, &next, integrating);
         if step.restarts_after {
             restart(
                 closed_loop,
@@ -375,81 +364,11 @@ fn first_stage_records<
     }
 }
 
-/// [`stage`] out of line for the general loops: a step's three calls share one copy, for the
-/// cost of a call per stage of ten lanes.
-#[inline(never)]
-fn stage_out_of_line<
-    P: Plant,
-    C: Controller,
-    const L: usize,
-    const IDEAL: bool,
-    const DRIVEN: bool,
->(
-    closed_loop: &ClosedLoop<'_, P, C, IDEAL, DRIVEN>,
-    x: &JointLanes<P::State, C::State, L>,
-    at: &StageAt<'_, L>,
-    h: f64,
-    k_in: &JointLanes<P::State, C::State, L>,
-    k_out: &mut JointLanes<P::State, C::State, L>,
-    at_stage: &mut JointLanes<P::State, C::State, L>,
-) {
-    stage(closed_loop, x, at, h, k_in, k_out, at_stage);
-}
-
-/// [`stage`] out of line for the ideal loops, compiled on x86-64 for AVX2 and FMA like them.
-///
-/// # Safety
-///
-/// On x86-64, the CPU must have AVX2 and FMA.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-#[inline(never)]
-unsafe fn ideal_stage<
-    P: Plant,
-    C: Controller,
-    const L: usize,
-    const IDEAL: bool,
-    const DRIVEN: bool,
->(
-    closed_loop: &ClosedLoop<'_, P, C, IDEAL, DRIVEN>,
-    x: &JointLanes<P::State, C::State, L>,
-    at: &StageAt<'_, L>,
-    h: f64,
-    k_in: &JointLanes<P::State, C::State, L>,
-    k_out: &mut JointLanes<P::State, C::State, L>,
-    at_stage: &mut JointLanes<P::State, C::State, L>,
-) {
-    stage(closed_loop, x, at, h, k_in, k_out, at_stage);
-}
-
-/// [`stage`] out of line for the ideal loops.
-///
-/// # Safety
-///
-/// None needed: only the x86-64 copy has target features.
-#[cfg(not(target_arch = "x86_64"))]
-#[inline(never)]
-unsafe fn ideal_stage<
-    P: Plant,
-    C: Controller,
-    const L: usize,
-    const IDEAL: bool,
-    const DRIVEN: bool,
->(
-    closed_loop: &ClosedLoop<'_, P, C, IDEAL, DRIVEN>,
-    x: &JointLanes<P::State, C::State, L>,
-    at: &StageAt<'_, L>,
-    h: f64,
-    k_in: &JointLanes<P::State, C::State, L>,
-    k_out: &mut JointLanes<P::State, C::State, L>,
-    at_stage: &mut JointLanes<P::State, C::State, L>,
-) {
-    stage(closed_loop, x, at, h, k_in, k_out, at_stage);
-}
-
 /// One RK4 stage after the first, for every lane: `k_out = f(at, x + h·k_in)`; `at_stage`
-/// takes the state the stage is evaluated at.
-#[inline(always)]
+/// takes the state the stage is evaluated at. Out of line: a step's three calls share one
+/// copy, which keeps every step loop a third shorter to compile, for the cost of a call per
+/// stage of ten lanes.
+#[inline(never)]
 fn stage<P: Plant, C: Controller, const L: usize, const IDEAL: bool, const DRIVEN: bool>(
     closed_loop: &ClosedLoop<'_, P, C, IDEAL, DRIVEN>,
     x: &JointLanes<P::State, C::State, L>,
@@ -459,7 +378,7 @@ fn stage<P: Plant, C: Controller, const L: usize, const IDEAL: bool, const DRIVE
     k_out: &mut JointLanes<P::State, C::State, L>,
     at_stage: &mut JointLanes<P::State, C::State, L>,
 ) {
-    x.add_scaled_into(h, k_in, at_stage);
+    x.add_scaled_into(h, k_in, at_stage, closed_loop.integrating);
     let body = closed_loop.plant.body_lanes(&at_stage.plant);
     let (q1, q2) = closed_loop.measure_lanes(body, *at.delayed, at.noise, at.exogenous);
     let (command, law_rate) = closed_loop.evaluate_lanes(at.tau, at_stage, q1, q2);

@@ -87,8 +87,9 @@ impl StopRules {
     pub(super) fn diverged_lanes<PS: StateVector, CS: StateVector, const L: usize>(
         &self,
         next: &JointLanes<PS, CS, L>,
+        integrating: bool,
     ) -> [bool; L] {
-        next.diverged(self.divergence2)
+        next.diverged(self.divergence2, integrating)
     }
 
     /// Which of the `live` lanes of `x` (those that have just taken `step` without diverging)
