@@ -143,47 +143,22 @@ pub(crate) fn simulate_live_lanes<P: Plant, C: Controller, O: Observer, const L:
             plant, law, integrator, config, env, runs, observer,
         );
     }
-    simulate_batch_in(plant, law, integrator, config, env, runs, observer)
-}
-
-/// A batch through the loop compiled for its environment: ideal (undriven or driven) or not.
-#[cfg(not(test))]
-fn simulate_batch_in<P: Plant, C: Controller, O: Observer, const L: usize>(
-    plant: &P,
-    law: &C,
-    integrator: Option<f64>,
-    config: &SimConfig,
-    env: &Environment,
-    runs: BatchRuns<L>,
-    observer: &mut O,
-) -> [RunResult; L] {
-    match (env.is_ideal(), env.has_no_signals()) {
-        (true, true) => simulate_lanes_in::<P, C, O, L, true, false>(
-            plant, law, integrator, config, env, runs, observer,
-        ),
-        (true, false) => simulate_lanes_in::<P, C, O, L, true, true>(
-            plant, law, integrator, config, env, runs, observer,
-        ),
-        (false, _) => simulate_lanes_in::<P, C, O, L, false, false>(
-            plant, law, integrator, config, env, runs, observer,
-        ),
+    // The library's own unit tests compile only the general loop: it gives the ideal loops'
+    // results bit for bit (the integration tests, built against the library as released,
+    // check it), and the unit tests' build, which compiles every plant and law pair's loops a
+    // second time, so compiles half as many.
+    #[cfg(not(test))]
+    if env.is_ideal() {
+        return if env.has_no_signals() {
+            simulate_lanes_in::<P, C, O, L, true, false>(
+                plant, law, integrator, config, env, runs, observer,
+            )
+        } else {
+            simulate_lanes_in::<P, C, O, L, true, true>(
+                plant, law, integrator, config, env, runs, observer,
+            )
+        };
     }
-}
-
-/// A batch through the general loop, whatever its environment: the library's own unit tests
-/// compile only that one. It gives the ideal loops' results bit for bit (the integration
-/// tests, built against the library as released, check it), and the unit tests' build, which
-/// compiles every plant and law pair's loops a second time, so compiles half as many.
-#[cfg(test)]
-fn simulate_batch_in<P: Plant, C: Controller, O: Observer, const L: usize>(
-    plant: &P,
-    law: &C,
-    integrator: Option<f64>,
-    config: &SimConfig,
-    env: &Environment,
-    runs: BatchRuns<L>,
-    observer: &mut O,
-) -> [RunResult; L] {
     simulate_lanes_in::<P, C, O, L, false, false>(
         plant, law, integrator, config, env, runs, observer,
     )
