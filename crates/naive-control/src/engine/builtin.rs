@@ -58,11 +58,7 @@ impl ControllerId {
         self,
     ) -> Result<LawDefinition<S>, ConfigError> {
         if !self.construct(&self.nominal_params(), IsType::<C>(PhantomData))? {
-            return Err(ConfigError::Malformed {
-                what: "law type",
-                text: std::any::type_name::<C>().to_string(),
-                reason: format!("it is not the type of the built-in law '{self}'"),
-            });
+            return Err(self.not_of_type::<C>());
         }
         Ok(LawDefinition::for_builtin(
             self,
@@ -70,14 +66,19 @@ impl ControllerId {
                 let law = self.construct(p, AsType::<C>(PhantomData))?;
                 // The type was checked above, and a law's type does not depend on its
                 // parameters.
-                let law = law.ok_or_else(|| ConfigError::Malformed {
-                    what: "law type",
-                    text: std::any::type_name::<C>().to_string(),
-                    reason: format!("it is not the type of the built-in law '{self}'"),
-                })?;
+                let law = law.ok_or_else(|| self.not_of_type::<C>())?;
                 Ok(Arc::new(law) as Arc<dyn StudyLaw<S>>)
             }),
         ))
+    }
+
+    /// The error of [`ControllerId::definition_as`] given a type `C` that is not the law's.
+    fn not_of_type<C>(self) -> ConfigError {
+        ConfigError::Malformed {
+            what: "law type",
+            text: std::any::type_name::<C>().to_string(),
+            reason: format!("it is not the type of the built-in law '{self}'"),
+        }
     }
 
     /// [`ControllerId::build_nominal_for`] through [`ControllerId::definition_as`].
