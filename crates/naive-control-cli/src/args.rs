@@ -308,7 +308,7 @@ pub enum Command {
     /// Tune a controller for the fastest worst-case settling (the paper's objective, NAST),
     /// with the same search and budget for every controller.
     #[command(
-        after_help = "The search: a particle swarm over each parameter's search range (see `list`), then a\nNelder–Mead polish from the best point; runs that do not settle score as bad values.\nThe reported NAST is re-simulated by exactly what `nominal --set …` runs.\n\nA controller of a study file (--study) is tuned the same way, from its parameters in the\nfile and with the file's [simulation] settings; a law given by matrices over the entries\nits tune table names.\n\nExample:\n  naive-control tune --controller pd --seed 1 --format json\n  naive-control tune --controller homogeneous --params k1,k2 --budget 150\n  naive-control tune --controller pd --objective robust\n  naive-control tune --all --out report\n  naive-control tune --study studies/lead-vs-pd.toml --controller lead --budget 100"
+        after_help = "The search: a particle swarm over each parameter's search range (see `list`), then a\nNelder–Mead polish from the best point; runs that do not settle score as bad values.\nThe reported NAST is re-simulated by exactly what `nominal --set …` runs.\n\nA controller of a study file (--study) is tuned the same way, from its parameters in the\nfile and with the file's [simulation] settings; a law given by matrices over the entries\nits tune table names.\n\nExample:\n  naive-control tune --controller pd --seed 1 --format json\n  naive-control tune --controller homogeneous --params k1,k2 --budget 150\n  naive-control tune --controller pd --objective robust\n  naive-control tune --controller csmc --objective integrator   # k_I for Table 3\n  naive-control tune --all --out report\n  naive-control tune --study studies/lead-vs-pd.toml --controller lead --budget 100"
     )]
     Tune {
         /// controller id (see `naive-control list`), or with --study the id or name of a
@@ -330,16 +330,21 @@ pub enum Command {
         /// model m and u_max stay fixed)
         #[arg(long, value_name = "P1,P2,...")]
         params: Option<String>,
-        /// objective evaluations per controller
-        #[arg(long, default_value = "300", allow_hyphen_values = true, value_parser = evaluations)]
-        budget: usize,
+        /// objective evaluations per controller (default 300; 40 with --objective integrator)
+        #[arg(long, allow_hyphen_values = true, value_parser = evaluations)]
+        budget: Option<usize>,
         /// seed of the search
         #[arg(long, default_value = "0", allow_hyphen_values = true, value_parser = seed)]
         seed: u64,
         /// nominal: worst AST over the 20 initial conditions (NAST); robust: also under mass
-        /// 0.5 and 2, delay 0.1 s and the appendage m0 = 0.2, k = 4
+        /// 0.5 and 2, delay 0.1 s and the appendage m0 = 0.2, k = 4; integrator: the gain k_I
+        /// of the ad hoc integrator (Fig. 9), for the disturbance steps, from --integrator
         #[arg(long, value_enum, default_value_t = ObjectiveArg::Nominal)]
         objective: ObjectiveArg,
+        /// the starting gain k_I of --objective integrator (default 0.05, the gain Table 3 once
+        /// gave every law)
+        #[arg(long, value_name = "KI", allow_hyphen_values = true, value_parser = finite)]
+        integrator: Option<f64>,
         /// starting-point override ID.PARAM=VALUE (repeatable); fixed parameters keep it
         #[arg(long = "set", value_name = "ID.PARAM=VALUE")]
         set: Vec<String>,
@@ -500,6 +505,9 @@ pub enum ObjectiveArg {
     Nominal,
     /// worst AST over the nominal plant and four off-nominal conditions
     Robust,
+    /// the ad hoc integrator's gain k_I (Fig. 9) alone, not the law's parameters: the worst
+    /// steady-state error over the disturbance steps, every nominal run still settling
+    Integrator,
 }
 
 /// A finite number (surrounding blanks allowed).

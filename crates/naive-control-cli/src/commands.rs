@@ -203,15 +203,48 @@ pub fn run(cli: Cli) -> Result<()> {
             budget,
             seed,
             objective,
+            integrator,
             set,
             config,
             out,
             run,
             format,
         } => {
+            let objective = match objective {
+                ObjectiveArg::Nominal => Objective::Nominal,
+                ObjectiveArg::Robust => Objective::Robust,
+                ObjectiveArg::Integrator => {
+                    let gain = GainOptions {
+                        controller: controller.as_deref(),
+                        elsewhere: [
+                            ("--all", all),
+                            ("--study", study.is_some()),
+                            ("--params", params.is_some()),
+                            ("--out", out.is_some()),
+                        ],
+                        start: integrator,
+                        budget,
+                        seed,
+                    };
+                    return tune_integrator_gain(
+                        &gain,
+                        &overrides(config.as_deref(), &set)?,
+                        &run,
+                        format,
+                    );
+                }
+            };
+            if let Some(k) = integrator {
+                return Err(ConfigError::Malformed {
+                    what: "--integrator",
+                    text: k.to_string(),
+                    reason: "only --objective integrator starts from a gain".into(),
+                }
+                .into());
+            }
             let settings = TuneSettings {
                 params: params.as_deref(),
-                budget,
+                budget: budget.unwrap_or(naive_control::tuning::DEFAULT_BUDGET),
                 seed,
                 objective,
                 run: &run,
@@ -1682,7 +1715,7 @@ struct TuneSettings<'a> {
     params: Option<&'a str>,
     budget: usize,
     seed: u64,
-    objective: ObjectiveArg,
+    objective: Objective,
     run: &'a RunOptions,
     format: Option<ListFormat>,
 }
@@ -1706,18 +1739,11 @@ impl TuneSettings<'_> {
             plant: PlantModel::default(),
             base,
             free,
-            objective: self.objective(),
+            objective: self.objective,
             budget: self.budget,
             seed: self.seed,
             config: sim_config(self.run)?,
         })
-    }
-
-    fn objective(&self) -> Objective {
-        match self.objective {
-            ObjectiveArg::Nominal => Objective::Nominal,
-            ObjectiveArg::Robust => Objective::Robust,
-        }
     }
 
     fn format(&self) -> ListFormat {
@@ -1777,6 +1803,75 @@ fn tune_one(id: &str, overrides: &[Override], settings: &TuneSettings<'_>) -> Re
     }
 }
 
+/// What `tune --objective integrator` was given.
+struct GainOptions<'a> {
+    controller: Option<&'a str>,
+    /// the options that do not go with it, and whether each was given
+    elsewhere: [(&'static str, bool); 4],
+    start: Option<f64>,
+    budget: Option<usize>,
+    seed: u64,
+}
+
+/// Tune the ad hoc integrator's gain of one built-in law (with `overrides` applied).
+fn tune_integrator_gain(
+    options: &GainOptions<'_>,
+    overrides: &[Override],
+    run: &RunOptions,
+    format: Option<ListFormat>,
+) -> Result<()> {
+    use naive_control::tuning::integrator::{gain_work, tune_gain, GainRequest};
+    if let Some((flag, _)) = options.elsewhere.iter().find(|(_, given)| *given) {
+        return Err(ConfigError::Malformed {
+            what: "--objective",
+            text: "integrator".into(),
+            reason: format!("it tunes one built-in controller's k_I, without {flag}"),
+        }
+        .into());
+    }
+    let id: ControllerId = options.controller.unwrap_or_default().parse()?;
+    if let Some(stray) = overrides.iter().find(|o| o.controller != id) {
+        return Err(ConfigError::Malformed {
+            what: "--set item",
+            text: format!("{}.{}={}", stray.controller, stray.param, stray.value),
+            reason: format!("only {id} is being tuned"),
+        }
+        .into());
+    }
+    let request = GainRequest {
+        law: build_controllers(&[id], overrides)?.remove(0),
+        start: options
+            .start
+            .unwrap_or(naive_control::report::table3::AD_HOC_GAIN),
+        budget: options
+            .budget
+            .unwrap_or(naive_control::tuning::integrator::DEFAULT_GAIN_BUDGET),
+        seed: options.seed,
+        config: sim_config(run)?,
+    };
+    if !admit(&gain_work(&request)?, run)? {
+        return Ok(());
+    }
+    let bar = evaluation_progress(request.budget, &format!("tune k_I of {id}"));
+    let started = std::time::Instant::now();
+    let result = tune_gain(&request, &|| bar.inc(1))?;
+    bar.finish_and_clear();
+    eprintln!(
+        "tuned the ad hoc integrator of {id} in {:.1} s ({} evaluations)",
+        started.elapsed().as_secs_f64(),
+        result.evaluations
+    );
+    let format = format.unwrap_or(if stdout_is_terminal() {
+        ListFormat::Table
+    } else {
+        ListFormat::Json
+    });
+    match format {
+        ListFormat::Table => print(&render::gain_table(&result)),
+        ListFormat::Json => print(&(serde_json::to_string_pretty(&result)? + "\n")),
+    }
+}
+
 /// Tune the controller `name` of the study file at `path` (with `overrides` applied).
 fn tune_file(
     path: &std::path::Path,
@@ -1791,7 +1886,7 @@ fn tune_file(
         .map(|p| list_items("params", p))
         .transpose()?
         .map(|items| items.into_iter().map(str::to_string).collect());
-    request.objective = settings.objective();
+    request.objective = settings.objective;
     request.budget = settings.budget;
     request.seed = settings.seed;
     let run = file_run_options(&file, settings.run.limits);

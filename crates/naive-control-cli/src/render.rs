@@ -603,6 +603,52 @@ pub fn tune_table(result: &TuneResult, start: &str, reproduce: &str) -> String {
     out
 }
 
+/// `tune --objective integrator` as a table: the starting and the tuned gain, and what each
+/// does to the nominal study and the disturbance steps.
+pub fn gain_table(result: &naive_control::tuning::integrator::GainTuning) -> String {
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "{} — ad hoc integrator k_I in [{}, {}], {} evaluations (budget {}, seed {})",
+        result.id, result.range[0], result.range[1], result.evaluations, result.budget, result.seed
+    );
+    let _ = writeln!(out, "objective: {}", result.objective);
+    let mut rows = table(&["", "start", "tuned"], &[1, 2]);
+    let (start, tuned) = (&result.baseline, &result.tuned);
+    let cell = |v: Option<f64>| v.map_or("—".to_string(), |x| format!("{x:.4}"));
+    rows.add_row(vec![
+        "k_I".to_string(),
+        format!("{}", start.gain),
+        format!("{}", tuned.gain),
+    ]);
+    rows.add_row(vec![
+        "nominal settled".to_string(),
+        format!("{}/20", start.nominal_settled),
+        format!("{}/20", tuned.nominal_settled),
+    ]);
+    rows.add_row(vec![
+        "nominal NAST (s)".to_string(),
+        cell(start.nominal_nast),
+        cell(tuned.nominal_nast),
+    ]);
+    rows.add_row(vec![
+        "worst |q1 - r|".to_string(),
+        cell(start.worst_error),
+        cell(tuned.worst_error),
+    ]);
+    rows.add_row(vec![
+        "diverged".to_string(),
+        format!("{}/{}", start.diverged, start.runs),
+        format!("{}/{}", tuned.diverged, tuned.runs),
+    ]);
+    out.push_str(&lines(&rows));
+    if !result.feasible {
+        out.push_str("no gain the search tried keeps every nominal run settling\n");
+    }
+    let _ = writeln!(out, "reproduce: {}", result.sweep_command());
+    out
+}
+
 /// `margins` as a table: one row per controller, one column per margin (the NAST at 90 % of
 /// each is in the JSON and the Markdown).
 pub fn margins_table(result: &naive_control::robustness::MarginsResult) -> String {

@@ -611,6 +611,71 @@ fn tune_bad_input_exits_2_naming_it() {
             "fast",
         ),
         (&["tune"], "--controller"),
+        (
+            &["tune", "--controller", "pd", "--integrator", "0.1"],
+            "--integrator",
+        ),
+        (&["tune", "--all", "--objective", "integrator"], "--all"),
+        (
+            &[
+                "tune",
+                "--controller",
+                "pd",
+                "--objective",
+                "integrator",
+                "--params",
+                "k1",
+            ],
+            "--params",
+        ),
+        (
+            &[
+                "tune",
+                "--controller",
+                "pd",
+                "--objective",
+                "integrator",
+                "--integrator",
+                "0",
+            ],
+            "integrator",
+        ),
+        (
+            &[
+                "tune",
+                "--controller",
+                "pd",
+                "--objective",
+                "integrator",
+                "--integrator",
+                "-1",
+            ],
+            "integrator",
+        ),
+        (
+            &[
+                "tune",
+                "--controller",
+                "pd",
+                "--objective",
+                "integrator",
+                "--budget",
+                "5",
+            ],
+            "budget",
+        ),
+        (
+            &[
+                "tune",
+                "--controller",
+                "pd",
+                "--objective",
+                "integrator",
+                "--set",
+                "csmc.eps=0.3",
+            ],
+            "csmc",
+        ),
     ];
     assert_refused(cases);
 }

@@ -58,3 +58,36 @@ fn robust_tuning_never_loses_to_its_starting_point_on_its_objective() {
 fn a_budget_too_small_for_the_space_is_refused() {
     assert!(tune(&request(ControllerId::Pd, 5, 0), &|| {}).is_err());
 }
+
+/// Table 3's ad hoc integrator gain of the discontinuous sliding mode (the cheapest of the five
+/// laws to tune) is what its recorded command finds, bit for bit, and does what the objective
+/// asks: every nominal run settles, and the worst steady-state error over the disturbance steps
+/// is smaller than with the uniform gain the search starts from.
+#[test]
+fn a_tuned_ad_hoc_gain_is_what_its_command_finds() {
+    use naive_control::report::table3::{ad_hoc_gain, AD_HOC_GAIN};
+    use naive_control::sim::SimConfig;
+    use naive_control::tuning::integrator::{tune_gain, GainRequest, DEFAULT_GAIN_BUDGET};
+    let id = ControllerId::DiscontinuousSlidingMode;
+    let request = GainRequest {
+        law: id.build_nominal().unwrap(),
+        start: AD_HOC_GAIN,
+        budget: DEFAULT_GAIN_BUDGET,
+        seed: 0,
+        config: SimConfig::default(),
+    };
+    let result = tune_gain(&request, &|| {}).unwrap();
+    assert_eq!(result.gain, ad_hoc_gain(id));
+    assert!(result.feasible);
+    assert_eq!(result.tuned.nominal_settled, 20);
+    assert_eq!((result.tuned.runs, result.tuned.diverged), (60, 0));
+    let (tuned, start) = (
+        result.tuned.worst_error.unwrap(),
+        result.baseline.worst_error.unwrap(),
+    );
+    assert!(
+        tuned < start,
+        "worst error {tuned} against {start} at k_I = {AD_HOC_GAIN}"
+    );
+    assert!(result.evaluations <= DEFAULT_GAIN_BUDGET);
+}

@@ -115,41 +115,7 @@ pub fn is_converged(a: Option<f64>, b: Option<f64>) -> bool {
 /// The resolved convention behind a controller's implementation, where the paper is silent or
 /// misprinted (conventions, Appendix B) — the first place to look when a number differs.
 pub fn convention(id: ControllerId) -> Option<&'static str> {
-    Some(match id {
-        ControllerId::Pd => "the printed q̇2 in (3) is read as q2",
-        ControllerId::LqgFullState | ControllerId::LqgOutput => {
-            "process noise enters through B (covariance B·W·Bᵀ); compensator started at 0"
-        }
-        ControllerId::MinimumTime => "both sign functions of (8) replaced by tanh(22·x)",
-        ControllerId::MinimumEnergyOpenLoop => "restarted every t_f from the state measured then",
-        ControllerId::MinimumEnergyClosedLoop => {
-            "time-to-go floored at 0.01 s; restarted every t_f"
-        }
-        ControllerId::TrapDoor => {
-            "B_c = [0, k/m0]ᵀ instead of the printed k/m; x_c(0) = (q1(0), 0); restarted every t_f = (π/2)√7 with x_c = (q1, 0)"
-        }
-        ControllerId::DiscontinuousSlidingMode => "surface s = m q1 + λ m q2 as printed",
-        ControllerId::ContinuousSlidingMode => {
-            "exponent on φ is α/(2−α) (Bhat & Bernstein 1998), not the printed 2−α"
-        }
-        ControllerId::DirectAdaptive => {
-            "adaptation law (25)-(26) with the printed right-hand sides negated (Lyapunov-consistent); gains start at 0"
-        }
-        ControllerId::Saturation | ControllerId::Homogeneous | ControllerId::Universal => {
-            return None
-        }
-        ControllerId::Pid => "PD (3) plus −ki·∫(q1 − r) dt; tuning from the tuner",
-        ControllerId::LqgFullStateIntegral | ControllerId::LqgOutputIntegral => {
-            "LQR for the plant augmented with ∫(q1 − r) dt (Q = I₃); Kalman filter as in (4)-(7); tuning from the tuner"
-        }
-        ControllerId::Saturation3 => {
-            "(31) with gains k_z, k_p, k_v on its three levels: with the printed unit gains its linearisation is (s+1)(s²+1), only marginally stable; tuning from the tuner"
-        }
-        ControllerId::Homogeneous3 => "(30) on (∫(q1 − r) dt, q1, q2); tuning from the tuner",
-        ControllerId::DirectAdaptiveIntegral => {
-            "(32)-(33) with the printed sign of (33) negated, as for (25)-(27); tuning from the tuner"
-        }
-    })
+    id.convention()
 }
 
 fn fmt_opt(v: Option<f64>, digits: usize) -> String {

@@ -13,7 +13,7 @@
 //!   at most 5 % overshoot and a 2 % settling time of at most 5 s; **G** settles with at most
 //!   20 % overshoot within 15 s; **F** settles; **P** bounded (`e ≤ 0.5`); **VP** otherwise.
 //! - Integrator Added compares the controller with its integral version (conventions §4.5–4.7; for a law
-//!   without one, the ad hoc integrator of Fig. 9 with gain [`AD_HOC_GAIN`]) on the step
+//!   without one, the ad hoc integrator of Fig. 9 with the law's tuned gain, [`ad_hoc_gain`]) on the step
 //!   disturbances, by what integral action is for — cancelling them: "not required" if the
 //!   controller already cancels every step (E); "improves" if the integral version cancels more
 //!   runs, keeps every run bounded and still settles every nominal run; "improves but
@@ -38,9 +38,46 @@ use std::fmt::Write;
 
 pub use super::response::ResponseSection;
 
-/// The ad hoc integrator's gain for the laws without an integral version (Fig. 9). One small
-/// gain for all: the paper says only that it must be "carefully chosen".
+/// The ad hoc integrator's gain (Fig. 9) that Table 3 once gave every law without an integral
+/// version, and where `naive-control tune --objective integrator` starts: the paper says only
+/// that it must be "carefully chosen".
 pub const AD_HOC_GAIN: f64 = 0.05;
+
+/// The ad hoc integrator's gain of each suite law without an integral version of its own, as
+/// `naive-control tune --controller ID --objective integrator` finds it (seed 0, budget 40,
+/// from [`AD_HOC_GAIN`]; [`crate::tuning::integrator`]): the smallest worst steady-state error
+/// over the disturbance steps with all 20 nominal runs still settling.
+pub const TUNED_AD_HOC_GAINS: [(ControllerId, f64); 5] = [
+    (ControllerId::MinimumTime, MIN_TIME_GAIN),
+    (ControllerId::MinimumEnergyClosedLoop, MIN_ENERGY_CL_GAIN),
+    (ControllerId::TrapDoor, TRAP_DOOR_GAIN),
+    (ControllerId::DiscontinuousSlidingMode, DSMC_GAIN),
+    (ControllerId::ContinuousSlidingMode, CSMC_GAIN),
+];
+
+/// `min-time`'s tuned gain (see [`TUNED_AD_HOC_GAINS`]).
+const MIN_TIME_GAIN: f64 = 0.0010424580039838048;
+
+/// `min-energy-cl`'s tuned gain (see [`TUNED_AD_HOC_GAINS`]).
+const MIN_ENERGY_CL_GAIN: f64 = 0.0001248694995548525;
+
+/// `trap-door`'s tuned gain (see [`TUNED_AD_HOC_GAINS`]).
+const TRAP_DOOR_GAIN: f64 = 5.9938569135958327e-05;
+
+/// `dsmc`'s tuned gain (see [`TUNED_AD_HOC_GAINS`]).
+const DSMC_GAIN: f64 = 0.0007633664827928667;
+
+/// `csmc`'s tuned gain (see [`TUNED_AD_HOC_GAINS`]).
+const CSMC_GAIN: f64 = 0.00010506459026511974;
+
+/// The ad hoc integrator's gain of `id` in Table 3: its tuned gain ([`TUNED_AD_HOC_GAINS`]), or
+/// [`AD_HOC_GAIN`] for a law the tuning has not covered.
+pub fn ad_hoc_gain(id: ControllerId) -> f64 {
+    TUNED_AD_HOC_GAINS
+        .iter()
+        .find(|(law, _)| *law == id)
+        .map_or(AD_HOC_GAIN, |&(_, gain)| gain)
+}
 
 /// How the runs of a disturbance sweep fared.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -121,15 +158,23 @@ pub fn integrator_added(
 pub fn integral_version(id: ControllerId) -> Result<AnyController, ConfigError> {
     match id.integral_version() {
         Some(own) => own.build_nominal(),
-        None => id.build_nominal()?.with_integrator(AD_HOC_GAIN),
+        None => id.build_nominal()?.with_integrator(ad_hoc_gain(id)),
     }
 }
 
 /// A controller's name in the table and the figures: its id, with the ad hoc integrator's
-/// gain if it has one.
+/// gain, to four significant digits, if it has one.
 pub fn label(c: &AnyController) -> String {
     match c.integrator() {
-        Some(k) => format!("{} + ad hoc integrator (k_I = {k})", c.name()),
+        Some(k) => {
+            let shown: f64 = format!("{k:.3e}").parse().unwrap_or(k);
+            let relation = if shown == k { "=" } else { "≈" };
+            format!(
+                "{} + ad hoc integrator (k_I {relation} {})",
+                c.name(),
+                crate::params::format_number(shown)
+            )
+        }
         None => c.name().to_string(),
     }
 }

@@ -7,11 +7,13 @@
 //!   each controller's parameter table, next to its law);
 //! - [`objective`]: nominal or robust worst case, and the score of a candidate that does not
 //!   settle;
+//! - [`integrator`]: the ad hoc integrator's gain of one law, for the disturbance steps;
 //! - [`search`]: particle swarm, then Nelder–Mead (argmin), deterministic for a seed.
 //!
 //! The reported NAST is never the search's own number: the best point is simulated again by
 //! exactly the study `naive-control nominal --set …` runs, and that result is reported.
 
+pub mod integrator;
 pub mod objective;
 pub mod search;
 pub mod space;
