@@ -308,7 +308,7 @@ pub enum Command {
     /// Tune a controller for the fastest worst-case settling (the paper's objective, NAST),
     /// with the same search and budget for every controller.
     #[command(
-        after_help = "The search: a particle swarm over each parameter's search range (see `list`), then a\nNelder–Mead polish from the best point; runs that do not settle score as bad values.\nThe reported NAST is re-simulated by exactly what `nominal --set …` runs.\n\nA controller of a study file (--study) is tuned the same way, from its parameters in the\nfile and with the file's [simulation] settings; a law given by matrices over the entries\nits tune table names.\n\nExample:\n  naive-control tune --controller pd --seed 1 --format json\n  naive-control tune --controller homogeneous --params k1,k2 --budget 150\n  naive-control tune --controller pd --objective robust\n  naive-control tune --controller csmc --objective integrator   # k_I for Table 3\n  naive-control tune --all --out report\n  naive-control tune --study studies/lead-vs-pd.toml --controller lead --budget 100"
+        after_help = "The search: a particle swarm over each parameter's search range (see `list`), then a\nNelder–Mead polish from the best point; runs that do not settle score as bad values.\nThe reported NAST is re-simulated by exactly what `nominal --set …` runs.\n\nA controller of a study file (--study) is tuned the same way, from its parameters in the\nfile and with the file's [simulation] settings; a law given by matrices over the entries\nits tune table names.\n\nExample:\n  naive-control tune --controller pd --seed 1 --format json\n  naive-control tune --controller homogeneous --params k1,k2 --budget 150\n  naive-control tune --controller pd --objective robust\n  naive-control tune --controller csmc --objective integrator   # k_I for Table 3\n  naive-control tune --controller homogeneous-3 --max-chattering 10\n  naive-control tune --all --out report\n  naive-control tune --study studies/lead-vs-pd.toml --controller lead --budget 100"
     )]
     Tune {
         /// controller id (see `naive-control list`), or with --study the id or name of a
@@ -341,6 +341,11 @@ pub enum Command {
         /// of the ad hoc integrator (Fig. 9), for the disturbance steps, from --integrator
         #[arg(long, value_enum, default_value_t = ObjectiveArg::Nominal)]
         objective: ObjectiveArg,
+        /// the largest chattering rate a candidate may have (sign changes of the applied
+        /// command per second over the nominal runs, as `nominal` reports it); faster ones
+        /// score worse than any within it
+        #[arg(long, value_name = "RATE", allow_hyphen_values = true, value_parser = finite)]
+        max_chattering: Option<f64>,
         /// the starting gain k_I of --objective integrator (default 0.05, the gain Table 3 once
         /// gave every law)
         #[arg(long, value_name = "KI", allow_hyphen_values = true, value_parser = finite)]

@@ -203,6 +203,7 @@ pub fn run(cli: Cli) -> Result<()> {
             budget,
             seed,
             objective,
+            max_chattering,
             integrator,
             set,
             config,
@@ -221,6 +222,7 @@ pub fn run(cli: Cli) -> Result<()> {
                             ("--study", study.is_some()),
                             ("--params", params.is_some()),
                             ("--out", out.is_some()),
+                            ("--max-chattering", max_chattering.is_some()),
                         ],
                         start: integrator,
                         budget,
@@ -247,6 +249,7 @@ pub fn run(cli: Cli) -> Result<()> {
                 budget: budget.unwrap_or(naive_control::tuning::DEFAULT_BUDGET),
                 seed,
                 objective,
+                max_chattering,
                 run: &run,
                 format,
             };
@@ -1716,6 +1719,7 @@ struct TuneSettings<'a> {
     budget: usize,
     seed: u64,
     objective: Objective,
+    max_chattering: Option<f64>,
     run: &'a RunOptions,
     format: Option<ListFormat>,
 }
@@ -1743,6 +1747,7 @@ impl TuneSettings<'_> {
             budget: self.budget,
             seed: self.seed,
             config: sim_config(self.run)?,
+            max_chattering: self.max_chattering,
         })
     }
 
@@ -1807,7 +1812,7 @@ fn tune_one(id: &str, overrides: &[Override], settings: &TuneSettings<'_>) -> Re
 struct GainOptions<'a> {
     controller: Option<&'a str>,
     /// the options that do not go with it, and whether each was given
-    elsewhere: [(&'static str, bool); 4],
+    elsewhere: [(&'static str, bool); 5],
     start: Option<f64>,
     budget: Option<usize>,
     seed: u64,
@@ -1887,6 +1892,7 @@ fn tune_file(
         .transpose()?
         .map(|items| items.into_iter().map(str::to_string).collect());
     request.objective = settings.objective;
+    request.max_chattering = settings.max_chattering;
     request.budget = settings.budget;
     request.seed = settings.seed;
     let run = file_run_options(&file, settings.run.limits);

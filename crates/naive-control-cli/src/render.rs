@@ -583,6 +583,11 @@ pub fn tune_table(result: &TuneResult, start: &str, reproduce: &str) -> String {
         cell(result.tuned.energy),
     ]);
     rows.add_row(vec![
+        "chattering (1/s)".to_string(),
+        format!("{:.3}", result.baseline.chattering),
+        format!("{:.3}", result.tuned.chattering),
+    ]);
+    rows.add_row(vec![
         "robust (s)".to_string(),
         robust(
             result.baseline.robust_nast,
@@ -598,6 +603,17 @@ pub fn tune_table(result: &TuneResult, start: &str, reproduce: &str) -> String {
     out.push_str(&lines(&rows));
     if at_bounds {
         out.push_str("*: on the end of its search range\n");
+    }
+    if let Some(bound) = result.max_chattering {
+        let _ = writeln!(
+            out,
+            "chattering bounded by {bound} sign changes/s during the search{}",
+            if result.tuned.chattering <= bound {
+                ""
+            } else {
+                ": the tuned controller is over it"
+            }
+        );
     }
     let _ = writeln!(out, "reproduce: {reproduce}");
     out

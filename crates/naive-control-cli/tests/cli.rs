@@ -612,6 +612,26 @@ fn tune_bad_input_exits_2_naming_it() {
         ),
         (&["tune"], "--controller"),
         (
+            &["tune", "--controller", "pd", "--max-chattering", "-1"],
+            "max-chattering",
+        ),
+        (
+            &["tune", "--controller", "pd", "--max-chattering", "lots"],
+            "--max-chattering",
+        ),
+        (
+            &[
+                "tune",
+                "--controller",
+                "pd",
+                "--objective",
+                "integrator",
+                "--max-chattering",
+                "5",
+            ],
+            "--max-chattering",
+        ),
+        (
             &["tune", "--controller", "pd", "--integrator", "0.1"],
             "--integrator",
         ),

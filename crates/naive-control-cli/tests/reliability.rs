@@ -413,6 +413,7 @@ fn flag() -> impl Strategy<Value = &'static str> {
         "--max-memory",
         "--format",
         "--objective",
+        "--max-chattering",
         "--out",
         "--svg",
         "--config",

@@ -91,3 +91,40 @@ fn a_tuned_ad_hoc_gain_is_what_its_command_finds() {
     );
     assert!(result.evaluations <= DEFAULT_GAIN_BUDGET);
 }
+
+/// `homogeneous-3` as tuned for NAST alone chatters; tuned from the same start with a bound on
+/// the chattering rate, the search keeps within it and still settles faster than the start.
+#[test]
+fn a_chattering_bound_is_kept_by_the_tuning() {
+    use naive_control::experiment::{run_study, Study};
+    use naive_control::sim::SimConfig;
+    let id = ControllerId::Homogeneous3;
+    let nominal = Study::nominal(vec![id.build_nominal().unwrap()], SimConfig::default());
+    let unbounded = run_study(&nominal).controllers[0].points[0].max_chattering;
+    let bound = 10.0;
+    assert!(
+        unbounded > bound,
+        "the NAST-only tuning chatters at {unbounded}/s"
+    );
+    let mut base = id.nominal_params();
+    for (name, value) in [("k1", 0.2), ("k2", 1.0), ("k3", 1.5), ("alpha", 0.8)] {
+        base.set(name, value).unwrap();
+    }
+    let result = tune(
+        &TuneRequest {
+            base,
+            max_chattering: Some(bound),
+            ..request(id, 30, 0)
+        },
+        &|| {},
+    )
+    .unwrap();
+    assert!(
+        result.tuned.chattering <= bound,
+        "{}",
+        result.tuned.chattering
+    );
+    assert_eq!(result.tuned.settled, 20);
+    assert!(result.nast.unwrap() <= result.baseline_nast.unwrap());
+    assert_eq!(result.max_chattering, Some(bound));
+}

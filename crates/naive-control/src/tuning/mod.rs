@@ -57,6 +57,9 @@ pub struct TuneRequest<S: PlantSet = PlantModel> {
     pub seed: u64,
     /// run settings (dt, horizon)
     pub config: SimConfig,
+    /// the largest chattering rate a candidate's runs may have (sign changes of the applied
+    /// command per second), if bounded
+    pub max_chattering: Option<f64>,
 }
 
 impl TuneRequest {
@@ -80,6 +83,7 @@ impl<S: PlantSet> TuneRequest<S> {
             budget: DEFAULT_BUDGET,
             seed: 0,
             config: SimConfig::default(),
+            max_chattering: None,
         }
     }
 }
@@ -124,6 +128,9 @@ pub struct Figures {
     pub robust_settled: usize,
     /// runs over the robust conditions
     pub robust_runs: usize,
+    /// the largest chattering rate over the nominal runs (sign changes of the applied command
+    /// per second)
+    pub chattering: f64,
 }
 
 /// The result of a tuning (the JSON of `naive-control tune`).
@@ -160,6 +167,9 @@ pub struct TuneResult {
     pub seed: u64,
     /// the search's best score (equals the objective's worst AST when every run settled)
     pub search_value: f64,
+    /// the bound on the chattering rate the search kept to, if any
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_chattering: Option<f64>,
 }
 
 impl TuneResult {
@@ -199,6 +209,7 @@ fn measure_on<S: PlantSet>(
         robust_nast: robust.worst_ast,
         robust_settled: robust.settled,
         robust_runs: robust.runs,
+        chattering: point.max_chattering,
     }
 }
 
@@ -246,6 +257,15 @@ pub fn work<S: PlantSet>(request: &TuneRequest<S>) -> Result<Work, ConfigError> 
                 space.dimension()
             ),
         });
+    }
+    if let Some(bound) = request.max_chattering {
+        if !(bound.is_finite() && bound >= 0.0) {
+            return Err(ConfigError::OutOfRange {
+                name: "max-chattering".into(),
+                value: bound,
+                allowed: "[0, inf): sign changes of the command per second".into(),
+            });
+        }
     }
     let baseline = request.law.build(&request.base)?;
     let over = |conditions: Vec<LabelledCondition<S>>| -> Result<Work, ConfigError> {
@@ -299,7 +319,8 @@ pub fn tune<S: PlantSet>(
         else {
             return unusable;
         };
-        worst_case(&controller, &conditions, &search_config).score(cutoff)
+        worst_case(&controller, &conditions, &search_config)
+            .score_within(cutoff, request.max_chattering)
     };
     let start = space.position_of(&request.base);
     let outcome = minimise(
@@ -342,5 +363,6 @@ pub fn tune<S: PlantSet>(
         budget: request.budget,
         seed: request.seed,
         search_value: outcome.value,
+        max_chattering: request.max_chattering,
     })
 }

@@ -144,6 +144,9 @@ pub struct WorstCase {
     pub settled: usize,
     /// runs made
     pub runs: usize,
+    /// the largest chattering rate over the runs (sign changes of the applied command per
+    /// second, from the chattering window's start)
+    pub max_chattering: f64,
 }
 
 impl WorstCase {
@@ -153,6 +156,18 @@ impl WorstCase {
         match self.worst_ast {
             Some(ast) => ast,
             None => cutoff + 10.0 * (self.runs - self.settled) as f64,
+        }
+    }
+
+    /// [`WorstCase::score`] under a bound on the chattering rate: a worst case over the bound
+    /// scores `cutoff + 10 s × runs + 10 s +` its excess in sign changes per second, worse than
+    /// every worst case within it and less bad the less it chatters.
+    pub fn score_within(&self, cutoff: f64, max_chattering: Option<f64>) -> f64 {
+        match max_chattering {
+            Some(bound) if self.max_chattering > bound => {
+                cutoff + 10.0 * self.runs as f64 + 10.0 + (self.max_chattering - bound)
+            }
+            _ => self.score(cutoff),
         }
     }
 }
@@ -182,5 +197,34 @@ pub fn worst_case<S: PlantSet>(
         max_energy: max(&|r| r.energy),
         settled,
         runs: runs.len(),
+        max_chattering: runs.iter().map(|r| r.chattering).fold(0.0, f64::max),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn case(worst_ast: Option<f64>, settled: usize, max_chattering: f64) -> WorstCase {
+        WorstCase {
+            worst_ast,
+            max_energy: None,
+            settled,
+            runs: 20,
+            max_chattering,
+        }
+    }
+
+    #[test]
+    fn a_candidate_over_the_chattering_bound_scores_worse_than_any_within_it() {
+        let cutoff = 30.0;
+        let bound = Some(10.0);
+        let fast_but_chattering = case(Some(2.0), 20, 10.5).score_within(cutoff, bound);
+        let nothing_settles = case(None, 0, 0.0).score_within(cutoff, bound);
+        let slow = case(Some(29.0), 20, 10.0).score_within(cutoff, bound);
+        assert!(slow < nothing_settles && nothing_settles < fast_but_chattering);
+        // less chattering is less bad, and without a bound chattering does not count
+        assert!(case(Some(2.0), 20, 40.0).score_within(cutoff, bound) > fast_but_chattering);
+        assert_eq!(case(Some(2.0), 20, 40.0).score_within(cutoff, None), 2.0);
     }
 }
