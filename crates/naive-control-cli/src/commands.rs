@@ -1760,6 +1760,37 @@ impl TuneSettings<'_> {
     }
 }
 
+/// Refuse `--set` items for any controller but `id`, the one being tuned.
+fn only_overrides_of(id: ControllerId, overrides: &[Override]) -> Result<()> {
+    match overrides.iter().find(|o| o.controller != id) {
+        Some(stray) => Err(ConfigError::Malformed {
+            what: "--set item",
+            text: format!("{}.{}={}", stray.controller, stray.param, stray.value),
+            reason: format!("only {id} is being tuned"),
+        }
+        .into()),
+        None => Ok(()),
+    }
+}
+
+/// Run one search of `budget` evaluations behind a progress bar, then say on stderr how long
+/// `what` ("tune pd") took; `search` returns its evaluation count with its result.
+fn searched<T>(
+    budget: usize,
+    what: &str,
+    search: impl FnOnce(&(dyn Fn() + Sync)) -> std::result::Result<(usize, T), ConfigError>,
+) -> Result<T> {
+    let bar = evaluation_progress(budget, what);
+    let started = std::time::Instant::now();
+    let (evaluations, result) = search(&|| bar.inc(1))?;
+    bar.finish_and_clear();
+    eprintln!(
+        "{what}: done in {:.1} s ({evaluations} evaluations)",
+        started.elapsed().as_secs_f64()
+    );
+    Ok(result)
+}
+
 /// A progress bar counting evaluations; hidden when stderr is piped.
 fn evaluation_progress(total: usize, what: &str) -> ProgressBar {
     if !std::io::stderr().is_terminal() {
@@ -1777,27 +1808,15 @@ fn evaluation_progress(total: usize, what: &str) -> ProgressBar {
 
 fn tune_one(id: &str, overrides: &[Override], settings: &TuneSettings<'_>) -> Result<()> {
     let id: ControllerId = id.parse()?;
-    if let Some(stray) = overrides.iter().find(|o| o.controller != id) {
-        return Err(ConfigError::Malformed {
-            what: "--set item",
-            text: format!("{}.{}={}", stray.controller, stray.param, stray.value),
-            reason: format!("only {id} is being tuned"),
-        }
-        .into());
-    }
+    only_overrides_of(id, overrides)?;
     let request = settings.request(id, overrides)?;
     if !admit(&naive_control::tuning::work(&request)?, settings.run)? {
         return Ok(());
     }
-    let bar = evaluation_progress(request.budget, &format!("tune {id}"));
-    let started = std::time::Instant::now();
-    let result = tune(&request, &|| bar.inc(1))?;
-    bar.finish_and_clear();
-    eprintln!(
-        "tuned {id} in {:.1} s ({} evaluations)",
-        started.elapsed().as_secs_f64(),
-        result.evaluations
-    );
+    let result = searched(request.budget, &format!("tune {id}"), |on_evaluation| {
+        let result = tune(&request, on_evaluation)?;
+        Ok((result.evaluations, result))
+    })?;
     match settings.format() {
         ListFormat::Table => print(&render::tune_table(
             &result,
@@ -1835,14 +1854,7 @@ fn tune_integrator_gain(
         .into());
     }
     let id: ControllerId = options.controller.unwrap_or_default().parse()?;
-    if let Some(stray) = overrides.iter().find(|o| o.controller != id) {
-        return Err(ConfigError::Malformed {
-            what: "--set item",
-            text: format!("{}.{}={}", stray.controller, stray.param, stray.value),
-            reason: format!("only {id} is being tuned"),
-        }
-        .into());
-    }
+    only_overrides_of(id, overrides)?;
     let request = GainRequest {
         law: build_controllers(&[id], overrides)?.remove(0),
         start: options
@@ -1857,15 +1869,11 @@ fn tune_integrator_gain(
     if !admit(&gain_work(&request)?, run)? {
         return Ok(());
     }
-    let bar = evaluation_progress(request.budget, &format!("tune k_I of {id}"));
-    let started = std::time::Instant::now();
-    let result = tune_gain(&request, &|| bar.inc(1))?;
-    bar.finish_and_clear();
-    eprintln!(
-        "tuned the ad hoc integrator of {id} in {:.1} s ({} evaluations)",
-        started.elapsed().as_secs_f64(),
-        result.evaluations
-    );
+    let what = format!("tune the ad hoc integrator of {id}");
+    let result = searched(request.budget, &what, |on_evaluation| {
+        let result = tune_gain(&request, on_evaluation)?;
+        Ok((result.evaluations, result))
+    })?;
     let format = format.unwrap_or(if stdout_is_terminal() {
         ListFormat::Table
     } else {
@@ -1899,16 +1907,11 @@ fn tune_file(
     if !admit_file(&naive_control::tuning::work(&request)?, &run)? {
         return Ok(());
     }
-    let bar = evaluation_progress(request.budget, &format!("tune {name}"));
-    let started = std::time::Instant::now();
-    let result = tune(&request, &|| bar.inc(1))?;
-    bar.finish_and_clear();
-    eprintln!(
-        "tuned {name} of {} in {:.1} s ({} evaluations)",
-        file.file,
-        started.elapsed().as_secs_f64(),
-        result.evaluations
-    );
+    let what = format!("tune {name} of {}", file.file);
+    let result = searched(request.budget, &what, |on_evaluation| {
+        let result = tune(&request, on_evaluation)?;
+        Ok((result.evaluations, result))
+    })?;
     match settings.format() {
         ListFormat::Table => {
             let mut command = format!("naive-control run {}", shell_word(&file.file));
