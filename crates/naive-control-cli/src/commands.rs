@@ -413,13 +413,17 @@ fn print_bytes(bytes: &[u8]) -> Result<()> {
     }
 }
 
-fn list(format: Option<ListFormat>) -> Result<()> {
-    let format = format.unwrap_or(if stdout_is_terminal() {
+/// `format`, or by default a table on a terminal and JSON otherwise.
+fn list_format_or_default(format: Option<ListFormat>) -> ListFormat {
+    format.unwrap_or(if stdout_is_terminal() {
         ListFormat::Table
     } else {
         ListFormat::Json
-    });
-    match format {
+    })
+}
+
+fn list(format: Option<ListFormat>) -> Result<()> {
+    match list_format_or_default(format) {
         ListFormat::Table => print(&render::controller_table()),
         ListFormat::Json => print(&render::controller_json()?),
     }
@@ -1752,11 +1756,7 @@ impl TuneSettings<'_> {
     }
 
     fn format(&self) -> ListFormat {
-        self.format.unwrap_or(if stdout_is_terminal() {
-            ListFormat::Table
-        } else {
-            ListFormat::Json
-        })
+        list_format_or_default(self.format)
     }
 }
 
@@ -1874,12 +1874,7 @@ fn tune_integrator_gain(
         let result = tune_gain(&request, on_evaluation)?;
         Ok((result.evaluations, result))
     })?;
-    let format = format.unwrap_or(if stdout_is_terminal() {
-        ListFormat::Table
-    } else {
-        ListFormat::Json
-    });
-    match format {
+    match list_format_or_default(format) {
         ListFormat::Table => print(&render::gain_table(&result)),
         ListFormat::Json => print(&(serde_json::to_string_pretty(&result)? + "\n")),
     }
