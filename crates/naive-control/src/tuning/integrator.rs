@@ -164,22 +164,21 @@ fn score(figures: &GainFigures) -> f64 {
     }
 }
 
-/// The figures of `law` with the ad hoc integrator of gain `gain`. With `serial`, the runs are
-/// made on the calling thread (inside the search's parallel evaluations); the disturbance
-/// steps are skipped when `skip_infeasible` and a nominal run does not settle.
+/// The figures of `law` with the ad hoc integrator of gain `gain`. `searching` (an evaluation
+/// of the search, itself one of several in parallel) makes the runs on the calling thread and
+/// skips the disturbance steps once a nominal run does not settle (the score needs no more).
 fn figures_of(
     law: &AnyController,
     gain: f64,
     config: &SimConfig,
     steps: &[Condition],
-    serial: bool,
-    skip_infeasible: bool,
+    searching: bool,
 ) -> Result<GainFigures, ConfigError> {
     let controller = law.clone().with_integrator(gain)?;
     check_run(&controller, config)?;
     let initial = initial_conditions();
     let run = |condition: &Condition| -> Vec<RunResult> {
-        if serial {
+        if searching {
             run_condition_batch(condition, &controller, config, &initial, 0)
         } else {
             run_condition_parallel(condition, &controller, config, &initial, 0)
@@ -193,9 +192,9 @@ fn figures_of(
             .filter_map(RunResult::ast)
             .fold(0.0, f64::max)
     });
-    let disturbed: Vec<RunResult> = if skip_infeasible && settled < nominal.len() {
+    let disturbed: Vec<RunResult> = if searching && settled < nominal.len() {
         Vec::new()
-    } else if serial {
+    } else if searching {
         steps.iter().flat_map(run).collect()
     } else {
         steps.par_iter().flat_map_iter(run).collect()
@@ -249,7 +248,7 @@ pub fn tune_gain(
     let steps = disturbance_steps()?;
     let config = request.config;
     let objective = |z: &[f64]| -> f64 {
-        match figures_of(&request.law, gain_at(z[0]), &config, &steps, true, true) {
+        match figures_of(&request.law, gain_at(z[0]), &config, &steps, true) {
             Ok(figures) => score(&figures),
             Err(_) => INFEASIBLE + 21.0,
         }
@@ -263,8 +262,8 @@ pub fn tune_gain(
         on_evaluation,
     );
     let gain = gain_at(outcome.best[0]);
-    let tuned = figures_of(&request.law, gain, &config, &steps, false, false)?;
-    let baseline = figures_of(&request.law, request.start, &config, &steps, false, false)?;
+    let tuned = figures_of(&request.law, gain, &config, &steps, false)?;
+    let baseline = figures_of(&request.law, request.start, &config, &steps, false)?;
     Ok(GainTuning {
         id: request.law.name().to_string(),
         objective: GAIN_OBJECTIVE,
