@@ -18,5 +18,8 @@ if [ "$(id -u)" -ne 0 ]; then
 fi
 echo "install-chromium: installing the Debian package chromium" >&2
 export DEBIAN_FRONTEND=noninteractive
-$sudo apt-get install -y chromium >/dev/null 2>&1 || { $sudo apt-get update >/dev/null && $sudo apt-get install -y chromium >/dev/null; }
+# wait for another package install (a second test run, an unattended upgrade) instead of failing
+wait_lock="-o DPkg::Lock::Timeout=600"
+$sudo apt-get $wait_lock install -y chromium >/dev/null 2>&1 \
+    || { $sudo apt-get $wait_lock update >/dev/null && $sudo apt-get $wait_lock install -y chromium >/dev/null; }
 command -v chromium >/dev/null

@@ -16,6 +16,7 @@ use cdp::Page;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::Command;
+use std::sync::OnceLock;
 
 const BROWSERS: &[&str] = &["chromium", "chromium-browser", "google-chrome"];
 
@@ -34,20 +35,30 @@ fn find_browser() -> Option<PathBuf> {
     BROWSERS.iter().find_map(|name| on_path(name))
 }
 
-/// The browser, installed by the project's script if it is missing.
+/// The browser, installed by the project's script if it is missing. The tests of this file
+/// run side by side: the first to get here installs it, the others wait for that install
+/// rather than start one of their own.
 fn browser_path() -> PathBuf {
-    if let Some(path) = find_browser() {
-        return path;
+    static BROWSER: OnceLock<Result<PathBuf, String>> = OnceLock::new();
+    let found = BROWSER.get_or_init(|| {
+        if let Some(path) = find_browser() {
+            return Ok(path);
+        }
+        let script =
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scripts/install-chromium.sh");
+        let status = Command::new("bash").arg(&script).status();
+        find_browser().ok_or_else(|| {
+            format!(
+                "no Chromium for the browser test: {} ran with {status:?}; install it \
+                 (apt-get install chromium) or set NAIVE_CONTROL_CHROMIUM",
+                script.display()
+            )
+        })
+    });
+    match found {
+        Ok(path) => path.clone(),
+        Err(why) => panic!("{why}"),
     }
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scripts/install-chromium.sh");
-    let status = Command::new("bash").arg(&script).status();
-    find_browser().unwrap_or_else(|| {
-        panic!(
-            "no Chromium for the browser test: {} ran with {status:?}; install it \
-             (apt-get install chromium) or set NAIVE_CONTROL_CHROMIUM",
-            script.display()
-        )
-    })
 }
 
 /// A quick report (seconds, not minutes): the same sections and files as the full one.
