@@ -241,11 +241,11 @@ fn bad_input_exits_2_with_one_message_naming_it() {
 }
 
 #[test]
-fn list_names_all_nineteen_with_their_ranges() {
+fn list_names_all_twenty_with_their_ranges() {
     let doc = stdout_json(&naive_control(&["list", "--format", "json"]));
     let controllers = doc["controllers"].as_array().unwrap();
-    // the paper's thirteen and the six integral-augmented laws
-    assert_eq!(controllers.len(), 19);
+    // the paper's thirteen and the seven integral-augmented laws
+    assert_eq!(controllers.len(), 20);
     assert!(controllers.iter().any(|c| c["id"] == "homogeneous-3"));
     let saturation = controllers
         .iter()
@@ -574,10 +574,10 @@ fn tune_all_writes_the_tuning_report() {
         "json",
     ]);
     let all = stdout_json(&output);
-    assert_eq!(all.as_array().unwrap().len(), 19);
+    assert_eq!(all.as_array().unwrap().len(), 20);
     let report: Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("tuning.json")).unwrap()).unwrap();
-    assert_eq!(report["controllers"].as_array().unwrap().len(), 19);
+    assert_eq!(report["controllers"].as_array().unwrap().len(), 20);
     let md = std::fs::read_to_string(out.join("tuning.md")).unwrap();
     assert!(md.contains("| `pd` |") && md.contains("naive-control nominal --controllers pd"));
 }

@@ -228,3 +228,33 @@ fn step_figures_are_those_of_the_recorded_response() {
         );
     }
 }
+
+/// (31) read with anti-windup (`saturation-3-aw`, conventions §4.9): from the circle, where the
+/// literal law winds its integral up and settles no run, it settles every run without
+/// diverging, with a NAST converged in `dt` (§1.8); from rest it still cancels a step.
+#[test]
+fn the_anti_windup_reading_of_31_settles_the_circle_the_literal_law_winds_up_from() {
+    let nominal = Condition::nominal();
+    let variant = ControllerId::Saturation3AntiWindup.build_nominal().unwrap();
+    let nast_at = |dt: f64| {
+        let config = SimConfig::new(dt, 200.0).unwrap();
+        let results = runs(&variant, &nominal, &config);
+        for run in &results {
+            assert!(run.ast().is_some(), "dt {dt}: {run:?}");
+        }
+        results.iter().filter_map(|r| r.ast()).fold(0.0, f64::max)
+    };
+    let (coarse, fine) = (nast_at(1e-3), nast_at(5e-4));
+    assert!(
+        (coarse - fine).abs() < (0.005 * fine).max(0.02),
+        "NAST {coarse} at dt 1e-3, {fine} at 5e-4"
+    );
+    let config = SimConfig::new(1e-3, 200.0).unwrap();
+    let literal = ControllerId::Saturation3.build_nominal().unwrap();
+    for run in runs(&literal, &nominal, &config) {
+        assert!(run.ast().is_none(), "the literal law settles: {run:?}");
+    }
+    let from_rest = run_condition_batch(&disturbed(0.25), &variant, &config, &[[0.0, 0.0]], 0);
+    let error = from_rest[0].steady_state_error.unwrap();
+    assert!(error <= 0.01, "steady-state error {error}");
+}

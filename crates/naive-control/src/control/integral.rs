@@ -10,6 +10,15 @@
 //!   (s + 1)(s² + 1)` is only marginally stable; the gains `k_z, k_p, k_v` (with
 //!   `k_p k_v > k_z`) make it Hurwitz. The printed nesting, which leaves the integral the full
 //!   authority `u_max`, is kept.
+//! - `saturation-3-aw` — (31) read with anti-windup by conditional integration: the integral is
+//!   held (`ż = 0`) while the outer or the middle saturation is active (`|k_z m z + sat_ε2(·)| >
+//!   u_max` or `|k_p m q1 + sat_ε1(k_v m q2)| > ε2`), and integrates the position error
+//!   otherwise. The literal law winds its integral up from the circle and never settles; held
+//!   only while the outer saturation is active, the integral still winds to where the outer
+//!   saturation is just inactive. Held as here, the law far from the origin is
+//!   `−sat_ε2(k_p m q1 + sat_ε1(k_v m q2))`, whose damping has authority `ε1 < u_max/4` only: it
+//!   settles every initial condition of the circle, but slowly, and with gains of its own
+//!   (conventions §4.9).
 //! - `homogeneous-3` — the triple-integrator homogeneous law (30) on `(z, q1, q2)`:
 //!   `u = −k1 sign(z)|z|^{α/(3−2α)} − k2 sign(q1)|q1|^{α/(2−α)} − k3 sign(q2)|q2|^α`, with
 //!   `s³ + k3 s² + k2 s + k1` Hurwitz (`k2 k3 > k1`, checked) and `α ∈ (0, 1)`.
@@ -157,6 +166,63 @@ pub const PARAMS_SATURATION_3: &[ParamSpec] = &[
     MASS_MODEL,
 ];
 
+/// Tuning parameters of `saturation-3-aw`. The nominal values are the tuner's, from
+/// `naive-control tune --controller saturation-3-aw --seed 0 --set saturation-3-aw.eps1=0.242
+/// --set saturation-3-aw.eps2=0.49 --set saturation-3-aw.kz=0.0046 --set saturation-3-aw.kp=0.073
+/// --set saturation-3-aw.kv=0.42` (a start found by a coarse search of the five levels and gains;
+/// ε2 is on the upper end of its range). Its gains are searched lower than `saturation-3`'s:
+/// the held integral's law settles only with small ones.
+pub const PARAMS_SATURATION_3_AW: &[ParamSpec] = &[
+    ParamSpec::real(
+        "eps1",
+        0.24494706753222587,
+        Interval::POSITIVE,
+        "innermost saturation level ε1 (ε1 < ε2/2)",
+    )
+    .tuned(0.01, 0.245),
+    ParamSpec::real(
+        "eps2",
+        0.49,
+        Interval::POSITIVE,
+        "middle saturation level ε2 (ε2 < u_max/2)",
+    )
+    .tuned(0.05, 0.49),
+    ParamSpec::real(
+        "umax",
+        1.0,
+        Interval::POSITIVE,
+        "outer saturation level u_max",
+    ),
+    ParamSpec::real(
+        "kz",
+        0.004644879850929235,
+        Interval::POSITIVE,
+        "gain on the integral k_z",
+    )
+    .tuned_log(0.0005, 1.0),
+    ParamSpec::real(
+        "kp",
+        0.0720596931568361,
+        Interval::POSITIVE,
+        "gain on the position k_p",
+    )
+    .tuned_log(0.01, 5.0),
+    ParamSpec::real(
+        "kv",
+        0.3836576403427899,
+        Interval::POSITIVE,
+        "gain on the velocity k_v (k_p k_v > k_z)",
+    )
+    .tuned_log(0.05, 10.0),
+    MASS_MODEL,
+];
+
+/// Table 1 row of `saturation-3-aw`.
+pub const PROPERTIES_SATURATION_3_AW: Properties = Properties {
+    name: "Saturation, triple integrator, anti-windup",
+    ..PROPERTIES_SATURATION_3
+};
+
 /// Table 1 row of `saturation-3`.
 pub const PROPERTIES_SATURATION_3: Properties = Properties {
     name: "Saturation, triple integrator",
@@ -183,18 +249,32 @@ pub struct TripleSaturation {
     pub gains: [f64; 3],
     /// the controller's mass model
     pub mass: f64,
+    /// whether the integral is held while the outer or middle saturation is active
+    /// (`saturation-3-aw`)
+    pub anti_windup: bool,
 }
 
 impl TripleSaturation {
-    /// Build from validated parameters; refuses `ε1 ≥ ε2/2`, `ε2 ≥ u_max/2` and
+    /// Build `saturation-3` from validated parameters; refuses `ε1 ≥ ε2/2`, `ε2 ≥ u_max/2` and
     /// `k_p k_v ≤ k_z`.
     pub fn from_params(p: &Params) -> Result<Self, ConfigError> {
+        Self::build(p, false)
+    }
+
+    /// Build `saturation-3-aw` (conditional integration), with the checks of
+    /// [`TripleSaturation::from_params`].
+    pub fn with_anti_windup(p: &Params) -> Result<Self, ConfigError> {
+        Self::build(p, true)
+    }
+
+    fn build(p: &Params, anti_windup: bool) -> Result<Self, ConfigError> {
         let c = TripleSaturation {
             eps1: p.get("eps1"),
             eps2: p.get("eps2"),
             umax: p.get("umax"),
             gains: [p.get("kz"), p.get("kp"), p.get("kv")],
             mass: p.get("m"),
+            anti_windup,
         };
         if c.eps1 >= c.eps2 / 2.0 {
             return Err(p.relation_error(
@@ -235,8 +315,12 @@ impl Controller for TripleSaturation {
         let m = self.mass;
         let [kz, kp, kv] = self.gains;
         let inner = sat(self.eps1, kv * m * y.q2);
-        let middle = sat(self.eps2, kp * m * y.q1 + inner);
-        (-sat(self.umax, kz * m * xc[0] + middle), [y.q1])
+        let middle_input = kp * m * y.q1 + inner;
+        let outer_input = kz * m * xc[0] + sat(self.eps2, middle_input);
+        let held =
+            self.anti_windup && (middle_input.abs() > self.eps2 || outer_input.abs() > self.umax);
+        let rate = if held { 0.0 } else { y.q1 };
+        (-sat(self.umax, outer_input), [rate])
     }
 
     fn is_quiescent(&self, xc: &[f64; 1], bound: f64) -> bool {
@@ -482,5 +566,35 @@ mod tests {
             };
             assert_eq!(rate, [0.3], "{id}");
         }
+    }
+
+    #[test]
+    fn the_anti_windup_reading_holds_the_integral_only_while_a_saturation_is_active() {
+        let p = ControllerId::Saturation3AntiWindup.nominal_params();
+        let law = TripleSaturation::with_anti_windup(&p).unwrap();
+        let literal = TripleSaturation {
+            anti_windup: false,
+            ..law
+        };
+        let near = Measurement { q1: 0.3, q2: -0.2 };
+        assert_eq!(
+            law.evaluate(0.0, &[0.0], &near),
+            literal.evaluate(0.0, &[0.0], &near)
+        );
+        // middle saturated: k_p m q1 > ε2
+        let far = Measurement {
+            q1: 2.0 * law.eps2 / (law.gains[1] * law.mass),
+            q2: 0.0,
+        };
+        assert_eq!(law.evaluate(0.0, &[0.0], &far).1, [0.0]);
+        assert_eq!(literal.evaluate(0.0, &[0.0], &far).1, [far.q1]);
+        // outer saturated by the integral alone, the middle not
+        let wound = [2.0 / (law.gains[0] * law.mass)];
+        assert_eq!(law.evaluate(0.0, &wound, &near).1, [0.0]);
+        assert_eq!(
+            law.evaluate(0.0, &wound, &near).0,
+            literal.evaluate(0.0, &wound, &near).0,
+            "the command is the literal law's"
+        );
     }
 }

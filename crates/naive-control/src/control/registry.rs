@@ -163,6 +163,10 @@ registry! {
         integral::PARAMS_SATURATION_3, integral::PROPERTIES_SATURATION_3,
         groups: [Integral], integral: None,
         convention: Some("(31) with gains k_z, k_p, k_v on its three levels: with the printed unit gains its linearisation is (s+1)(s²+1), only marginally stable; tuning from the tuner");
+    Saturation3AntiWindup => "saturation-3-aw", TripleSaturation, TripleSaturation::with_anti_windup,
+        integral::PARAMS_SATURATION_3_AW, integral::PROPERTIES_SATURATION_3_AW,
+        groups: [Integral], integral: None,
+        convention: Some("(31) as saturation-3, with the integral held (ż = 0) while the outer or middle saturation is active: an anti-windup reading (conditional integration); tuning from the tuner");
     Homogeneous3 => "homogeneous-3", TripleHomogeneous, TripleHomogeneous::from_params,
         integral::PARAMS_HOMOGENEOUS_3, integral::PROPERTIES_HOMOGENEOUS_3,
         groups: [Integral], integral: None,

@@ -9,7 +9,9 @@ use super::response_figures::{
     draw_figure, figure_chart, figure_data, plan_figures, FigureRuns, ResponseFigure,
 };
 use super::section::{Cost, SectionSteps};
-use super::table3::{integral_version, label, Measurements, Table3, Table3Row};
+use super::table3::{
+    integral_variant, integral_version, label, IntegralRuns, Measurements, Table3, Table3Row,
+};
 use super::{ReproduceOptions, SectionSummary};
 use crate::control::ControllerId;
 use crate::engine::AnyController;
@@ -19,6 +21,13 @@ use crate::experiment::{run_study_with_progress, Study, StudyResult};
 use crate::rating::ResponseRule;
 use serde::Serialize;
 use std::path::Path;
+
+/// The body at rest at the origin: where Integrator Added's second verdict starts the
+/// disturbance steps.
+const AT_REST: [f64; 2] = [0.0, 0.0];
+
+/// The file of the disturbance steps from rest.
+const STEP_FROM_REST_FILE: &str = "sweep-disturbance-step-from-rest.json";
 
 /// The four tests of the section, one value of `T` each.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -82,10 +91,15 @@ pub struct ResponsePlan {
     ids: Vec<ControllerId>,
     /// the name of each one's integral version
     integral_labels: Vec<String>,
-    /// each test for the suite's controllers followed by their integral versions
+    /// the documented variants of integral versions: the suite index of the law each belongs
+    /// to, and its name
+    variants: Vec<(usize, String)>,
+    /// each test for the suite's controllers, then their integral versions, then the variants
     tests: ResponseTests<Study>,
-    /// the integral versions on the nominal plant
+    /// the integral versions, then the variants, on the nominal plant
     nominal_integral: Study,
+    /// the disturbance steps from rest at the origin, controllers as in `tests`
+    step_from_rest: Study,
     figures: FigureRuns,
 }
 
@@ -96,6 +110,8 @@ pub struct ResponseData {
     pub table: Table3,
     /// each test's results
     pub sweeps: Vec<Sweep>,
+    /// the disturbance steps from rest at the origin
+    pub step_from_rest: StudyResult,
     /// the response figures
     pub figures: Vec<ResponseFigure>,
 }
@@ -103,46 +119,73 @@ pub struct ResponseData {
 /// Table 3 and Figs. 11–14 as a section of `reproduce`.
 pub struct ResponseSection;
 
+/// The suite's controllers, their integral versions, and the documented variants with the
+/// suite index of the law each belongs to.
+type SectionControllers = (
+    Vec<AnyController>,
+    Vec<AnyController>,
+    Vec<(usize, AnyController)>,
+);
+
 impl ResponseSection {
-    /// The suite's controllers and their integral versions.
-    fn controllers() -> Result<(Vec<AnyController>, Vec<AnyController>), ConfigError> {
-        let base = ControllerId::suite()
+    /// The suite's controllers, their integral versions and the variants.
+    fn controllers() -> Result<SectionControllers, ConfigError> {
+        let suite = ControllerId::suite();
+        let base = suite
             .iter()
             .map(|id| id.build_nominal())
             .collect::<Result<_, _>>()?;
-        let integral = ControllerId::suite()
+        let integral = suite
             .iter()
             .map(|&id| integral_version(id))
             .collect::<Result<_, _>>()?;
-        Ok((base, integral))
+        let variants = suite
+            .iter()
+            .enumerate()
+            .filter_map(|(k, &id)| integral_variant(id).map(|v| (k, v)))
+            .map(|(k, v)| Ok((k, v.build_nominal()?)))
+            .collect::<Result<_, ConfigError>>()?;
+        Ok((base, integral, variants))
     }
 }
 
 /// Table 3 from the tests' results: for the `n` suite controllers `ids`, the first `n`
-/// controllers of each study, their integral versions the next `n`.
+/// controllers of each study, their integral versions the next `n`, then the variants (of
+/// the nominal study: the integral versions, then the variants).
 fn table(
-    ids: &[ControllerId],
-    integral_labels: &[String],
+    plan: &ResponsePlan,
     tests: &ResponseTests<StudyResult>,
     nominal_integral: &StudyResult,
+    step_from_rest: &StudyResult,
 ) -> Table3 {
-    let n = ids.len();
-    let (step, step_integral) = tests.disturbance_step.controllers.split_at(n);
+    let n = plan.ids.len();
+    let step = &tests.disturbance_step.controllers;
+    let rest = &step_from_rest.controllers;
+    let nominal = &nominal_integral.controllers;
+    let integral_runs = |k: usize| IntegralRuns {
+        reject_step: &step[n + k].points,
+        nominal: &nominal[k].points[0],
+        reject_step_from_rest: &rest[n + k].points,
+    };
     let rule = ResponseRule::default();
-    let rows = ids
+    let rows = plan
+        .ids
         .iter()
-        .zip(integral_labels)
+        .zip(&plan.integral_labels)
         .enumerate()
         .map(|(k, (&id, integral))| {
+            let variant = plan.variants.iter().position(|(law, _)| *law == k);
             let measured = Measurements {
                 id,
                 reject_step: &step[k].points,
                 reject_sine: &tests.disturbance_sine.controllers[k].points,
                 follow_step: &tests.command_step.controllers[k].points[0],
-                integral_reject_step: &step_integral[k].points,
-                integral_nominal: &nominal_integral.controllers[k].points[0],
+                reject_step_from_rest: &rest[k].points,
+                integral: integral_runs(k),
+                variant: variant.map(|j| integral_runs(n + j)),
             };
-            Table3Row::rate(&measured, integral.clone(), &rule)
+            let variant_label = variant.map(|j| plan.variants[j].1.clone());
+            Table3Row::rate(&measured, integral.clone(), variant_label, &rule)
         })
         .collect();
     Table3::new(rows)
@@ -156,21 +199,28 @@ impl SectionSteps for ResponseSection {
         "Disturbance rejection and command following: Table 3 and Figs. 11–14";
 
     fn plan(&self, options: &ReproduceOptions) -> Result<ResponsePlan, ConfigError> {
-        let (base, integral) = Self::controllers()?;
+        let (base, integral, variants) = Self::controllers()?;
+        let mut integral_and_variants = integral.clone();
+        integral_and_variants.extend(variants.iter().map(|(_, c)| c.clone()));
         let mut all = base.clone();
-        all.extend(integral.iter().cloned());
+        all.extend(integral_and_variants.iter().cloned());
         let config = options.config;
+        let mut step_from_rest =
+            TestId::DisturbanceStep.study(all.clone(), config, None, None, 0)?;
+        step_from_rest.initial = vec![AT_REST];
         Ok(ResponsePlan {
             ids: base.iter().filter_map(|c| c.builtin()).collect(),
             integral_labels: integral.iter().map(label).collect(),
+            variants: variants.iter().map(|(k, c)| (*k, label(c))).collect(),
             tests: ResponseTests::try_new(|test| test.study(all.clone(), config, None, None, 0))?,
-            nominal_integral: Study::nominal(integral.clone(), config),
+            nominal_integral: Study::nominal(integral_and_variants, config),
+            step_from_rest,
             figures: plan_figures(&base, &integral, &config)?,
         })
     }
 
     fn parts<'p>(&self, plan: &'p ResponsePlan) -> Vec<&'p dyn Cost> {
-        let mut parts: Vec<&dyn Cost> = vec![&plan.nominal_integral];
+        let mut parts: Vec<&dyn Cost> = vec![&plan.nominal_integral, &plan.step_from_rest];
         parts.extend(plan.tests.each().map(|(_, study)| study as &dyn Cost));
         parts.push(&plan.figures);
         parts
@@ -185,9 +235,11 @@ impl SectionSteps for ResponseSection {
             .tests
             .map(|study| run_study_with_progress(study, on_run));
         let nominal_integral = run_study_with_progress(&plan.nominal_integral, on_run);
+        let step_from_rest = run_study_with_progress(&plan.step_from_rest, on_run);
         let figures = figure_data(&plan.figures, on_run);
         Ok(ResponseData {
-            table: table(&plan.ids, &plan.integral_labels, &tests, &nominal_integral),
+            table: table(plan, &tests, &nominal_integral, &step_from_rest),
+            step_from_rest,
             sweeps: tests
                 .into_each()
                 .into_iter()
@@ -219,6 +271,11 @@ impl SectionSteps for ResponseSection {
                 ),
             ));
         }
+        output::write_json(&dir.join(STEP_FROM_REST_FILE), &data.step_from_rest)?;
+        files.push((
+            STEP_FROM_REST_FILE.to_string(),
+            "the disturbance-step test from rest at the origin, every run".to_string(),
+        ));
         for figure in &data.figures {
             files.push(draw_figure(dir, figure)?);
         }

@@ -14,12 +14,21 @@
 //!   20 % overshoot within 15 s; **F** settles; **P** bounded (`e ≤ 0.5`); **VP** otherwise.
 //! - Integrator Added compares the controller with its integral version (conventions §4.5–4.7; for a law
 //!   without one, the ad hoc integrator of Fig. 9 with the law's tuned gain, [`ad_hoc_gain`]) on the step
-//!   disturbances, by what integral action is for — cancelling them: "not required" if the
-//!   controller already cancels every step (E); "improves" if the integral version cancels more
-//!   runs, keeps every run bounded and still settles every nominal run; "improves but
-//!   robustness degrades" if it cancels more runs but some run winds up (unbounded) or a
-//!   nominal run no longer settles; "goes unstable" if it cancels no more runs and some wind
-//!   up; otherwise "no improvement".
+//!   disturbances, by what integral action is for — cancelling them. It is judged twice, by one
+//!   rule on two sets of runs:
+//!   - **from the circle** (the column compared with the paper): the 3 steps × 20 initial
+//!     conditions, and the integral version's nominal study. "Not required" if the controller
+//!     already cancels every step (E); "improves" if the integral version cancels more runs,
+//!     keeps every run bounded and still settles every nominal run; "improves but robustness
+//!     degrades" if it cancels more runs but some run winds up (unbounded) or a nominal run no
+//!     longer settles; "goes unstable" if it cancels no more runs and some wind up; otherwise
+//!     "no improvement".
+//!   - **from rest**: the 3 steps applied to the body at rest at the origin, where a
+//!     disturbance-rejection test on a real machine starts. The same words on those 3 runs
+//!     each; the nominal condition is left out (no run starts on the circle).
+//!
+//!   An integral version can cancel every step from rest and still wind up from far away:
+//!   the two verdicts differ exactly when the circle's large initial errors are what breaks it.
 //!
 //! The thresholds above are the defaults of [`ResponseRule`]; the runs, and Figs. 11–14 (unit
 //! step responses), are made by [`ResponseSection`].
@@ -56,19 +65,19 @@ pub const TUNED_AD_HOC_GAINS: [(ControllerId, f64); 5] = [
 ];
 
 /// `min-time`'s tuned gain (see [`TUNED_AD_HOC_GAINS`]).
-const MIN_TIME_GAIN: f64 = 0.0010424580039838048;
+const MIN_TIME_GAIN: f64 = 0.0010424580039838042;
 
 /// `min-energy-cl`'s tuned gain (see [`TUNED_AD_HOC_GAINS`]).
-const MIN_ENERGY_CL_GAIN: f64 = 0.0001248694995548525;
+const MIN_ENERGY_CL_GAIN: f64 = 0.00012486949955485235;
 
 /// `trap-door`'s tuned gain (see [`TUNED_AD_HOC_GAINS`]).
 const TRAP_DOOR_GAIN: f64 = 5.9938569135958327e-05;
 
 /// `dsmc`'s tuned gain (see [`TUNED_AD_HOC_GAINS`]).
-const DSMC_GAIN: f64 = 0.0007633664827928667;
+const DSMC_GAIN: f64 = 0.0007633664827928665;
 
 /// `csmc`'s tuned gain (see [`TUNED_AD_HOC_GAINS`]).
-const CSMC_GAIN: f64 = 0.00010506459026511974;
+const CSMC_GAIN: f64 = 0.0001050645902651197;
 
 /// The ad hoc integrator's gain of `id` in Table 3: its tuned gain ([`TUNED_AD_HOC_GAINS`]), or
 /// [`AD_HOC_GAIN`] for a law the tuning has not covered.
@@ -132,18 +141,19 @@ pub fn rate_step(point: &PointResult, rule: &ResponseRule) -> Grade {
 }
 
 /// Integrator Added, by the rule: the controller's Reject Step against its integral
-/// version's, and how many of the integral version's `nominal_runs` nominal runs settle.
+/// version's, and, from the circle, how many of the integral version's nominal runs settle
+/// (`nominal`: settled and made; `None` from rest, where the rule leaves it out).
 pub fn integrator_added(
     base: &Rejection,
     integral: &Rejection,
-    nominal_settled: usize,
-    nominal_runs: usize,
+    nominal: Option<(usize, usize)>,
 ) -> IntegratorEffect {
     let cancels_more = integral.cancelled > base.cancelled;
     let winds_up = integral.bounded < integral.runs;
+    let nominal_kept = nominal.is_none_or(|(settled, runs)| settled == runs);
     if base.grade == Grade::E {
         IntegratorEffect::NotRequired
-    } else if cancels_more && !winds_up && nominal_settled == nominal_runs {
+    } else if cancels_more && !winds_up && nominal_kept {
         IntegratorEffect::Improves
     } else if cancels_more {
         IntegratorEffect::ImprovesButRobustnessDegrades
@@ -179,7 +189,34 @@ pub fn label(c: &AnyController) -> String {
     }
 }
 
-/// What one suite controller's runs measured for Table 3, and its integral version's.
+/// The integral version of a suite law shown beside its own in Table 3, not counted in the
+/// agreement: `saturation-3-aw`, the anti-windup reading of (31) next to the literal
+/// `saturation-3` (conventions §4.9).
+pub const INTEGRAL_VARIANTS: [(ControllerId, ControllerId); 1] = [(
+    ControllerId::Saturation,
+    ControllerId::Saturation3AntiWindup,
+)];
+
+/// The documented variant of `id`'s integral version, if it has one ([`INTEGRAL_VARIANTS`]).
+pub fn integral_variant(id: ControllerId) -> Option<ControllerId> {
+    INTEGRAL_VARIANTS
+        .iter()
+        .find(|(law, _)| *law == id)
+        .map(|&(_, variant)| variant)
+}
+
+/// What an integral version's runs measured for Table 3.
+#[derive(Debug, Clone, Copy)]
+pub struct IntegralRuns<'a> {
+    /// its disturbance-step sweep from the circle
+    pub reject_step: &'a [PointResult],
+    /// it on the nominal plant
+    pub nominal: &'a PointResult,
+    /// its disturbance steps from rest at the origin
+    pub reject_step_from_rest: &'a [PointResult],
+}
+
+/// What one suite controller's runs measured for Table 3, and its integral versions'.
 #[derive(Debug, Clone, Copy)]
 pub struct Measurements<'a> {
     /// the controller
@@ -190,10 +227,61 @@ pub struct Measurements<'a> {
     pub reject_sine: &'a [PointResult],
     /// the command step
     pub follow_step: &'a PointResult,
-    /// the integral version's disturbance-step sweep
-    pub integral_reject_step: &'a [PointResult],
-    /// the integral version on the nominal plant
-    pub integral_nominal: &'a PointResult,
+    /// the disturbance steps from rest at the origin
+    pub reject_step_from_rest: &'a [PointResult],
+    /// the integral version's runs
+    pub integral: IntegralRuns<'a>,
+    /// the documented variant's runs, if it has one
+    pub variant: Option<IntegralRuns<'a>>,
+}
+
+/// A suite controller against one integral version, from the circle and from rest.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct IntegralComparison {
+    /// the integral version (or the law with the ad hoc integrator)
+    pub integral: String,
+    /// its Reject Step from the circle
+    pub reject_step: Rejection,
+    /// its nominal runs that settle, of 20
+    pub nominal_settled: usize,
+    /// Integrator Added from the circle, by the rule
+    pub integrator_added: IntegratorEffect,
+    /// its Reject Step from rest at the origin
+    pub reject_step_from_rest: Rejection,
+    /// Integrator Added from rest, by the rule
+    pub integrator_added_from_rest: IntegratorEffect,
+}
+
+impl IntegralComparison {
+    /// Rate `runs` (the integral version `integral`'s) against the law's own Reject Step from
+    /// the circle and from rest.
+    fn rate(
+        integral: String,
+        runs: &IntegralRuns<'_>,
+        base: &Rejection,
+        base_from_rest: &Rejection,
+        rule: &ResponseRule,
+    ) -> Self {
+        let reject_step = rate_rejection(runs.reject_step, rule);
+        let reject_step_from_rest = rate_rejection(runs.reject_step_from_rest, rule);
+        let nominal = runs.nominal;
+        IntegralComparison {
+            integral,
+            integrator_added: integrator_added(
+                base,
+                &reject_step,
+                Some((nominal.settled, nominal.runs.len())),
+            ),
+            integrator_added_from_rest: integrator_added(
+                base_from_rest,
+                &reject_step_from_rest,
+                None,
+            ),
+            reject_step,
+            nominal_settled: nominal.settled,
+            reject_step_from_rest,
+        }
+    }
 }
 
 /// One row of our Table 3.
@@ -201,8 +289,6 @@ pub struct Measurements<'a> {
 pub struct Table3Row {
     /// controller id
     pub id: ControllerId,
-    /// its integral version (or `id` with the ad hoc integrator)
-    pub integral: String,
     /// Reject Step
     pub reject_step: Rejection,
     /// Reject Sine
@@ -211,12 +297,14 @@ pub struct Table3Row {
     pub follow_step: Grade,
     /// the step response's figures
     pub step_info: Option<StepInfo>,
-    /// Reject Step of the integral version
-    pub integral_reject_step: Rejection,
-    /// nominal runs of the integral version that settle, of 20
-    pub integral_nominal_settled: usize,
-    /// Integrator Added, by the rule
-    pub integrator_added: IntegratorEffect,
+    /// Reject Step from rest at the origin
+    pub reject_step_from_rest: Rejection,
+    /// against its integral version (its Integrator Added from the circle is the cell compared
+    /// with the paper)
+    pub integral: IntegralComparison,
+    /// against the documented variant of its integral version, if it has one (shown, not
+    /// compared)
+    pub variant: Option<IntegralComparison>,
     /// the paper's letters: Reject Step, Reject Sine, Follow Step
     #[serde(serialize_with = "text_form::each_or_missing")]
     pub paper: [Option<Grade>; 3],
@@ -226,27 +314,31 @@ pub struct Table3Row {
 }
 
 impl Table3Row {
-    /// Rate `measured` by `rule`; `integral` names the integral version.
-    pub fn rate(measured: &Measurements<'_>, integral: String, rule: &ResponseRule) -> Self {
+    /// Rate `measured` by `rule`; `integral` names the integral version, `variant` its
+    /// documented variant (with `measured.variant`).
+    pub fn rate(
+        measured: &Measurements<'_>,
+        integral: String,
+        variant: Option<String>,
+        rule: &ResponseRule,
+    ) -> Self {
         let reject_step = rate_rejection(measured.reject_step, rule);
-        let integral_reject_step = rate_rejection(measured.integral_reject_step, rule);
-        let nominal = measured.integral_nominal;
+        let reject_step_from_rest = rate_rejection(measured.reject_step_from_rest, rule);
+        let compare = |name: String, runs: &IntegralRuns<'_>| {
+            IntegralComparison::rate(name, runs, &reject_step, &reject_step_from_rest, rule)
+        };
         let paper = table3_row(measured.id);
         Table3Row {
             id: measured.id,
-            integral,
-            reject_step,
+            integral: compare(integral, &measured.integral),
+            variant: variant
+                .zip(measured.variant.as_ref())
+                .map(|(name, runs)| compare(name, runs)),
             reject_sine: rate_rejection(measured.reject_sine, rule),
             follow_step: rate_step(measured.follow_step, rule),
             step_info: measured.follow_step.runs.first().and_then(|r| r.step_info),
-            integral_reject_step,
-            integral_nominal_settled: nominal.settled,
-            integrator_added: integrator_added(
-                &reject_step,
-                &integral_reject_step,
-                nominal.settled,
-                nominal.runs.len(),
-            ),
+            reject_step,
+            reject_step_from_rest,
             paper: paper.map_or([None; 3], |p| p.letters.map(Some)),
             paper_integrator: paper.map(|p| p.integrator),
         }
@@ -261,16 +353,21 @@ impl Table3Row {
         ]
     }
 
-    /// Whether each of the four cells (the three grades, Integrator Added) agrees with the
-    /// paper.
+    /// Whether each of the four cells (the three grades, Integrator Added from the circle)
+    /// agrees with the paper.
     pub fn agreement(&self) -> [bool; 4] {
         let [a, b, c] = self.grades();
         [
             Some(a) == self.paper[0],
             Some(b) == self.paper[1],
             Some(c) == self.paper[2],
-            Some(self.integrator_added) == self.paper_integrator,
+            Some(self.integral.integrator_added) == self.paper_integrator,
         ]
+    }
+
+    /// Whether Integrator Added from rest agrees with the paper's.
+    pub fn agrees_from_rest(&self) -> bool {
+        Some(self.integral.integrator_added_from_rest) == self.paper_integrator
     }
 }
 
@@ -283,6 +380,8 @@ pub struct Table3 {
     pub agreements: usize,
     /// cells compared
     pub compared: usize,
+    /// rows whose Integrator Added from rest agrees with the paper's (not among the cells)
+    pub agreements_from_rest: usize,
 }
 
 impl Table3 {
@@ -291,10 +390,12 @@ impl Table3 {
         let cells = rows.iter().flat_map(|r| r.agreement());
         let agreements = cells.clone().filter(|&same| same).count();
         let compared = cells.count();
+        let agreements_from_rest = rows.iter().filter(|r| r.agrees_from_rest()).count();
         Table3 {
             rows,
             agreements,
             compared,
+            agreements_from_rest,
         }
     }
 
@@ -320,15 +421,10 @@ impl Table3 {
                         .differing(!same[k]),
                     );
                 }
-                cells.push(
-                    Cell::text(format!(
-                        "{} ({})",
-                        r.integrator_added,
-                        text_form::shown(r.paper_integrator)
-                    ))
-                    .differing(!same[3]),
-                );
-                cells.push(Cell::text(r.integral.clone()));
+                let [circle, rest] = verdicts(r, ["", ""]);
+                cells.push(Cell::text(circle).differing(!same[3]));
+                cells.push(Cell::text(rest).differing(!r.agrees_from_rest()));
+                cells.push(Cell::text(integral_versions(r)));
                 cells
             })
             .collect();
@@ -337,15 +433,20 @@ impl Table3 {
             caption: format!(
                 "Table 3 — disturbance rejection and command following: ours (the paper's in \
                  brackets); {} of {} cells agree (≠: they differ; \"why\" under an id gives the \
-                 measured responses)",
-                self.agreements, self.compared
+                 measured responses). Integrator Added from rest, not among the cells: {} of {} \
+                 agree. {VARIANT_NOTE}",
+                self.agreements,
+                self.compared,
+                self.agreements_from_rest,
+                self.rows.len()
             ),
             headers: [
                 "controller",
                 "Reject Step",
                 "Reject Sine",
                 "Follow Step",
-                "Integrator Added",
+                "Integrator Added (from the circle)",
+                "Integrator Added (from rest)",
                 "integral version",
             ]
             .iter()
@@ -357,14 +458,16 @@ impl Table3 {
 
     /// The table as Markdown.
     pub fn to_markdown(&self) -> String {
-        let mut md = String::from(
+        let mut md = format!(
             "# Table 3: disturbance rejection and command following\n\n\
              Ours by the rule in `crates/naive-control/src/report/table3.rs` (written before looking at the letters), \
-             the paper's in brackets. Steps d ∈ {0.25, 0.5, 0.75} and sinusoids of amplitude {0.25, 0.5} at 0.1 Hz at the \
+             the paper's in brackets. Steps d ∈ {{0.25, 0.5, 0.75}} and sinusoids of amplitude {{0.25, 0.5}} at 0.1 Hz at the \
              plant input, 20 initial conditions each; the unit step command from rest at the origin. e: the steady-state \
-             error, peak |q1 − r| over the last 20 % of the 200 s horizon.\n\n\
-             | controller | Reject Step | Reject Sine | Follow Step | Integrator Added | integral version |\n\
-             |---|---|---|---|---|---|\n",
+             error, peak |q1 − r| over the last 20 % of the 200 s horizon. Integrator Added is judged from the circle \
+             (the steps' 60 runs and the integral version's nominal study; the column compared with the paper) and from \
+             rest (the 3 steps applied to the body at rest at the origin; no nominal condition). {VARIANT_NOTE}\n\n\
+             | controller | Reject Step | Reject Sine | Follow Step | Integrator Added (from the circle) | Integrator Added (from rest) | integral version |\n\
+             |---|---|---|---|---|---|---|\n",
         );
         let mark = |same: bool| if same { "" } else { " ≠" };
         for r in &self.rows {
@@ -374,19 +477,17 @@ impl Table3 {
                 let paper = text_form::shown(r.paper[k]);
                 let _ = write!(md, " {g} ({paper}){} |", mark(same[k]));
             }
-            let _ = writeln!(
-                md,
-                " {} ({}){} | {} |",
-                r.integrator_added,
-                text_form::shown(r.paper_integrator),
-                mark(same[3]),
-                r.integral
-            );
+            let [circle, rest] = verdicts(r, [mark(same[3]), mark(r.agrees_from_rest())]);
+            let _ = writeln!(md, " {circle} | {rest} | {} |", integral_versions(r));
         }
         let _ = write!(
             md,
-            "\n**Agreement: {} of {} cells.**\n\n## What the measured responses show\n\n",
-            self.agreements, self.compared
+            "\n**Agreement: {} of {} cells.** Integrator Added from rest (not among the cells): {} of {} agree.\n\n\
+             ## What the measured responses show\n\n",
+            self.agreements,
+            self.compared,
+            self.agreements_from_rest,
+            self.rows.len()
         );
         for r in &self.rows {
             md.push_str(&measured_line(r));
@@ -395,18 +496,81 @@ impl Table3 {
     }
 }
 
+/// What the table says of a documented variant.
+const VARIANT_NOTE: &str =
+    "After \"·\": the same verdicts for a documented variant of the integral \
+     version (saturation-3-aw, the anti-windup reading of (31); conventions §4.9), not compared.";
+
+/// A row's two Integrator Added cells, from the circle and from rest: the verdict, the
+/// paper's in brackets, `marks` (where it differs from the paper's), and the variant's after
+/// a "·".
+fn verdicts(r: &Table3Row, marks: [&str; 2]) -> [String; 2] {
+    let paper = text_form::shown(r.paper_integrator);
+    let variant = r.variant.as_ref();
+    let cell = |own: IntegratorEffect, mark: &str, variant: Option<IntegratorEffect>| {
+        let own = format!("{own} ({paper}){mark}");
+        match variant {
+            Some(v) => format!("{own} · {v}"),
+            None => own,
+        }
+    };
+    [
+        cell(
+            r.integral.integrator_added,
+            marks[0],
+            variant.map(|v| v.integrator_added),
+        ),
+        cell(
+            r.integral.integrator_added_from_rest,
+            marks[1],
+            variant.map(|v| v.integrator_added_from_rest),
+        ),
+    ]
+}
+
+/// A row's integral versions: its own, and its documented variant after a "·".
+fn integral_versions(r: &Table3Row) -> String {
+    match &r.variant {
+        Some(v) => format!("{} · {}", r.integral.integral, v.integral),
+        None => r.integral.integral.clone(),
+    }
+}
+
+/// What one integral version's runs measured, as a clause of [`measured_line`].
+fn comparison_clause(c: &IntegralComparison) -> String {
+    format!(
+        "with {}: steps {}/{} cancelled, {}/{} bounded, nominal {}/20 settle; from rest {}/{} cancelled, {}/{} bounded",
+        c.integral,
+        c.reject_step.cancelled,
+        c.reject_step.runs,
+        c.reject_step.bounded,
+        c.reject_step.runs,
+        c.nominal_settled,
+        c.reject_step_from_rest.cancelled,
+        c.reject_step_from_rest.runs,
+        c.reject_step_from_rest.bounded,
+        c.reject_step_from_rest.runs,
+    )
+}
+
 /// A row's measured responses, as a Markdown list item.
 fn measured_line(r: &Table3Row) -> String {
     let ratio = |x: &Rejection| x.mean_ratio.map_or("—".to_string(), |m| format!("{m:.2}"));
+    let mut clauses = vec![comparison_clause(&r.integral)];
+    clauses.extend(r.variant.as_ref().map(comparison_clause));
     format!(
-        "- `{}`: steps — {}/{} runs cancelled, {}/{} bounded, mean e/d {}; sinusoids — {}/{} bounded, mean e/A {}; \
-         step command — {}; with the integral version ({}): steps {}/{} cancelled, {}/{} bounded, nominal {}/20 settle.\n",
+        "- `{}`: steps — {}/{} runs cancelled, {}/{} bounded, mean e/d {}, from rest {}/{} cancelled, {}/{} bounded; \
+         sinusoids — {}/{} bounded, mean e/A {}; step command — {}; {}.\n",
         r.id,
         r.reject_step.cancelled,
         r.reject_step.runs,
         r.reject_step.bounded,
         r.reject_step.runs,
         ratio(&r.reject_step),
+        r.reject_step_from_rest.cancelled,
+        r.reject_step_from_rest.runs,
+        r.reject_step_from_rest.bounded,
+        r.reject_step_from_rest.runs,
         r.reject_sine.bounded,
         r.reject_sine.runs,
         ratio(&r.reject_sine),
@@ -414,12 +578,7 @@ fn measured_line(r: &Table3Row) -> String {
             "rise {:.2} s, overshoot {:.1} %, 2 % settling {:.2} s",
             i.rise_time, i.overshoot, i.settling_time
         )),
-        r.integral,
-        r.integral_reject_step.cancelled,
-        r.integral_reject_step.runs,
-        r.integral_reject_step.bounded,
-        r.integral_reject_step.runs,
-        r.integral_nominal_settled
+        clauses.join("; "),
     )
 }
 
@@ -440,8 +599,9 @@ mod tests {
     #[test]
     fn integral_action_is_judged_by_what_it_cancels() {
         let base = rejection(60, 10, 60, Grade::G);
-        let judge =
-            |integral: Rejection, settled: usize| integrator_added(&base, &integral, settled, 20);
+        let judge = |integral: Rejection, settled: usize| {
+            integrator_added(&base, &integral, Some((settled, 20)))
+        };
         let cancelling = rejection(60, 20, 60, Grade::G);
         let winding_up = rejection(60, 20, 50, Grade::P);
         assert_eq!(judge(cancelling, 20), IntegratorEffect::Improves);
@@ -460,9 +620,58 @@ mod tests {
         assert_eq!(judge(base, 20), IntegratorEffect::NoImprovement);
         let cancels_all = rejection(60, 60, 60, Grade::E);
         assert_eq!(
-            integrator_added(&cancels_all, &winding_up, 0, 20),
+            integrator_added(&cancels_all, &winding_up, Some((0, 20))),
             IntegratorEffect::NotRequired
         );
+        assert_eq!(
+            integrator_added(&base, &cancelling, None),
+            IntegratorEffect::Improves,
+            "from rest, no nominal condition"
+        );
+    }
+
+    #[test]
+    fn a_variant_is_shown_after_the_compared_verdict_and_not_counted() {
+        let comparison = |name: &str, circle, rest| IntegralComparison {
+            integral: name.into(),
+            reject_step: rejection(60, 0, 0, Grade::VP),
+            nominal_settled: 20,
+            integrator_added: circle,
+            reject_step_from_rest: rejection(3, 2, 2, Grade::P),
+            integrator_added_from_rest: rest,
+        };
+        let row = Table3Row {
+            id: ControllerId::Saturation,
+            reject_step: rejection(60, 0, 30, Grade::P),
+            reject_sine: rejection(40, 0, 40, Grade::G),
+            follow_step: Grade::G,
+            step_info: None,
+            reject_step_from_rest: rejection(3, 0, 2, Grade::P),
+            integral: comparison(
+                "saturation-3",
+                IntegratorEffect::GoesUnstable,
+                IntegratorEffect::Improves,
+            ),
+            variant: Some(comparison(
+                "saturation-3-aw",
+                IntegratorEffect::Improves,
+                IntegratorEffect::NoImprovement,
+            )),
+            paper: [None; 3],
+            paper_integrator: Some(IntegratorEffect::Improves),
+        };
+        let table = Table3::new(vec![row]);
+        assert_eq!((table.agreements, table.compared), (0, 4));
+        assert_eq!(table.agreements_from_rest, 1);
+        let md = table.to_markdown();
+        assert!(
+            md.contains(
+                "| Goes unstable (Improves) ≠ · Improves | Improves (Improves) · No improvement \
+                 | saturation-3 · saturation-3-aw |"
+            ),
+            "{md}"
+        );
+        assert!(md.contains("with saturation-3-aw: steps 0/60 cancelled, 0/60 bounded"));
     }
 
     #[test]

@@ -23,13 +23,18 @@ use crate::experiment::{
     check_run, initial_conditions, run_condition_batch, run_condition_parallel, Condition, Study,
     Work,
 };
+use crate::params::SearchRange;
 use crate::sim::{Outcome, RunResult, SimConfig};
 use rayon::prelude::*;
 use serde::Serialize;
 
 /// Where `k_I` is searched: `[1e-5, 1]`, on a log scale. Below, the integral acts too slowly
 /// to matter within the horizon; above, it winds up every law the study has.
-pub const GAIN_RANGE: (f64, f64) = (1e-5, 1.0);
+pub const GAIN_RANGE: SearchRange = SearchRange {
+    lo: 1e-5,
+    hi: 1.0,
+    log: true,
+};
 
 /// The default number of objective evaluations: a one-dimensional search.
 pub const DEFAULT_GAIN_BUDGET: usize = 40;
@@ -108,18 +113,6 @@ fn disturbance_steps() -> Result<Vec<Condition>, ConfigError> {
         .into_iter()
         .map(|value| TestId::DisturbanceStep.condition(Some(value), None, 0))
         .collect()
-}
-
-/// The gain at search coordinate `z ∈ [0, 1]`.
-fn gain_at(z: f64) -> f64 {
-    let (lo, hi) = GAIN_RANGE;
-    lo * (hi / lo).powf(z.clamp(0.0, 1.0))
-}
-
-/// The search coordinate of `gain` (clamped to the range).
-fn position_of(gain: f64) -> f64 {
-    let (lo, hi) = GAIN_RANGE;
-    ((gain.clamp(lo, hi) / lo).ln() / (hi / lo).ln()).clamp(0.0, 1.0)
 }
 
 /// Check `request` as [`tune_gain`] would and bound its cost: `budget` evaluations and the two
@@ -248,12 +241,18 @@ pub fn tune_gain(
     let steps = disturbance_steps()?;
     let config = request.config;
     let objective = |z: &[f64]| -> f64 {
-        match figures_of(&request.law, gain_at(z[0]), &config, &steps, true) {
+        match figures_of(
+            &request.law,
+            GAIN_RANGE.value_at(z[0]),
+            &config,
+            &steps,
+            true,
+        ) {
             Ok(figures) => score(&figures),
             Err(_) => INFEASIBLE + 21.0,
         }
     };
-    let start = [position_of(request.start)];
+    let start = [GAIN_RANGE.position_of(request.start)];
     let outcome = minimise(
         &objective,
         1,
@@ -261,13 +260,13 @@ pub fn tune_gain(
         &SearchSettings::new(request.budget, request.seed),
         on_evaluation,
     );
-    let gain = gain_at(outcome.best[0]);
+    let gain = GAIN_RANGE.value_at(outcome.best[0]);
     let tuned = figures_of(&request.law, gain, &config, &steps, false)?;
     let baseline = figures_of(&request.law, request.start, &config, &steps, false)?;
     Ok(GainTuning {
         id: request.law.name().to_string(),
         objective: GAIN_OBJECTIVE,
-        range: [GAIN_RANGE.0, GAIN_RANGE.1],
+        range: [GAIN_RANGE.lo, GAIN_RANGE.hi],
         gain,
         feasible: tuned.nominal_settled == 20,
         tuned,
@@ -291,18 +290,6 @@ impl GainTuning {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn the_coordinate_maps_the_range_on_a_log_scale_both_ways() {
-        assert_eq!(gain_at(0.0), GAIN_RANGE.0);
-        assert!((gain_at(1.0) - GAIN_RANGE.1).abs() < 1e-12);
-        assert!((gain_at(0.5) - (GAIN_RANGE.0 * GAIN_RANGE.1).sqrt()).abs() < 1e-12);
-        for gain in [1e-4, 0.003, 0.05, 0.7] {
-            assert!((gain_at(position_of(gain)) / gain - 1.0).abs() < 1e-12);
-        }
-        assert_eq!(position_of(1e-9), 0.0);
-        assert_eq!(position_of(50.0), 1.0);
-    }
 
     #[test]
     fn infeasible_gains_score_above_diverging_ones_above_feasible_ones() {
