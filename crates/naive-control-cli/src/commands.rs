@@ -31,7 +31,7 @@ use naive_control::setup::{
 };
 use naive_control::sim::{Row, Trajectory};
 use naive_control::sim::{SimConfig, TrajectoryRecorder};
-use naive_control::study_file::{ConditionSpec, Knob, OutputFormat, StudyFile, MAX_FILE_BYTES};
+use naive_control::study_file::{ConditionSpec, Knob, OutputFormat, StudyFile};
 use naive_control::tuning::{tune, Objective, TuneRequest};
 use std::cell::RefCell;
 use std::io::{IsTerminal, Write};
@@ -1297,23 +1297,7 @@ where
 
 /// Read and check the study file at `path`, with `overrides` applied; nothing runs.
 fn read_study_file(path: &std::path::Path, overrides: &[Override<String>]) -> Result<StudyFile> {
-    let name = path.display().to_string();
-    let unreadable = |reason: String| ConfigError::Unreadable {
-        what: "study file",
-        path: name.clone(),
-        reason,
-    };
-    let size = std::fs::metadata(path)
-        .map_err(|e| unreadable(e.to_string()))?
-        .len();
-    if size > MAX_FILE_BYTES as u64 {
-        return Err(unreadable(format!(
-            "{size} bytes is more than the limit of {MAX_FILE_BYTES}"
-        ))
-        .into());
-    }
-    let text = std::fs::read_to_string(path).map_err(|e| unreadable(e.to_string()))?;
-    Ok(StudyFile::parse(&name, &text, overrides)?)
+    Ok(StudyFile::read(path, overrides)?)
 }
 
 /// The run options of a study file's settings, with the command line's work `limits`.

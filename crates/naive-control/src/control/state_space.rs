@@ -330,6 +330,26 @@ impl StateSpaceMatrices {
         interned::param_table(specs)
     }
 
+    /// `A`, row by row.
+    pub fn a(&self) -> &[Vec<f64>] {
+        &self.a
+    }
+
+    /// `B`, row by row.
+    pub fn b(&self) -> &[Vec<f64>] {
+        &self.b
+    }
+
+    /// `C`'s one row.
+    pub fn c(&self) -> &[f64] {
+        &self.c
+    }
+
+    /// `D`'s one row.
+    pub fn d(&self) -> &[f64] {
+        &self.d
+    }
+
     /// The matrices a parameter table of [`param_table`](Self::param_table) describes,
     /// with the values of `p`: the order is the length of `c`, the measurement the length of
     /// `d`.

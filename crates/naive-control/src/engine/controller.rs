@@ -65,6 +65,31 @@ impl<S: PlantSet> LawSink for EraseSink<S> {
     }
 }
 
+/// What is wrong with `name` as the name of a law of one's own, if anything: it must be 1 to
+/// 64 letters, digits, `-` or `_`, and not a built-in id (results name laws by it).
+///
+/// ```
+/// use naive_control::engine::law_name_problem;
+/// assert_eq!(law_name_problem("filtered-pd"), None);
+/// assert!(law_name_problem("pd").unwrap().contains("built-in"));
+/// assert!(law_name_problem("a b").is_some());
+/// ```
+pub fn law_name_problem(name: &str) -> Option<String> {
+    let valid = !name.is_empty()
+        && name.len() <= 64
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_');
+    if !valid {
+        return Some(format!(
+            "'{name}' is not a name: use 1 to 64 letters, digits, '-' or '_'"
+        ));
+    }
+    name.parse::<ControllerId>()
+        .is_ok()
+        .then(|| format!("'{name}' is a built-in controller's id"))
+}
+
 impl LawDefinition {
     /// [`LawDefinition::state_space_on`] on the paper's plants ([`PlantModel`]). It is not
     /// generic, so the law's step loops are compiled once, here, whichever crate calls it.

@@ -49,7 +49,7 @@ mod controller;
 mod law;
 mod recording;
 
-pub use controller::{AnyController, LawDefinition};
+pub use controller::{law_name_problem, AnyController, LawDefinition};
 #[cfg(test)]
 pub(crate) use law::PADDED_FROM;
 pub use law::{StudyLaw, LANES};

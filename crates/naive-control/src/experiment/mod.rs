@@ -23,6 +23,7 @@ use crate::metrics::{step_info, StepInfo};
 use crate::plant::{DoubleIntegrator, PlantModel, PlantSet};
 use crate::sim::{Environment, Outcome, RunResult, Signal, SimConfig, TrajectoryRecorder};
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// One condition of a study: the plant, sensor and actuator for one grid value. The plant is
 /// one of the plant set `S` (by default the paper's plants).
@@ -337,6 +338,43 @@ pub fn run_study_points<S: PlantSet>(
     points: std::ops::Range<usize>,
     on_run: &(dyn Fn() + Sync),
 ) -> StudyResult {
+    match run_study_points_until(study, points, on_run, &|| false) {
+        Ok(result) => result,
+        Err(Interrupted) => unreachable!("a stop that never says yes cannot interrupt"),
+    }
+}
+
+/// A study stopped before its end by the caller's `stop` (see [`run_study_until`]): its
+/// results are dropped, none is returned in part.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[error("interrupted before the end of the study")]
+pub struct Interrupted;
+
+/// [`run_study_with_progress`], asking `stop` before each group of runs (at most
+/// [`LANES`] side by side): once it says yes, no further group starts, the groups under way
+/// finish, and the study returns [`Interrupted`] instead of its results. For an interrupt
+/// from a front end (Ctrl-C), `stop` reads a flag the front end sets.
+pub fn run_study_until<S: PlantSet>(
+    study: &Study<S>,
+    on_run: &(dyn Fn() + Sync),
+    stop: &(dyn Fn() -> bool + Sync),
+) -> Result<StudyResult, Interrupted> {
+    run_study_points_until(
+        study,
+        0..study.controllers.len() * study.conditions.len(),
+        on_run,
+        stop,
+    )
+}
+
+/// [`run_study_points`], asking `stop` before each group of runs (see [`run_study_until`]).
+pub fn run_study_points_until<S: PlantSet>(
+    study: &Study<S>,
+    points: std::ops::Range<usize>,
+    on_run: &(dyn Fn() + Sync),
+    stop: &(dyn Fn() -> bool + Sync),
+) -> Result<StudyResult, Interrupted> {
+    let stopped = AtomicBool::new(false);
     let per_controller = study.conditions.len().max(1);
     let pairs: Vec<(usize, usize)> = points
         .filter(|&k| k / per_controller < study.controllers.len())
@@ -359,6 +397,10 @@ pub fn run_study_points<S: PlantSet>(
     let results: Vec<Vec<(RunResult, Option<StepInfo>)>> = batches
         .into_par_iter()
         .map(|(k, chunk)| {
+            if stopped.load(Ordering::Relaxed) || stop() {
+                stopped.store(true, Ordering::Relaxed);
+                return Vec::new();
+            }
             let (c, p) = pairs[k];
             let runs = run_study_batch(study, c, p, chunk);
             let mirrors = plans[k]
@@ -371,6 +413,9 @@ pub fn run_study_points<S: PlantSet>(
             runs
         })
         .collect();
+    if stopped.into_inner() {
+        return Err(Interrupted);
+    }
     // Back in the study's order, the mirror images filled in.
     let mut batch_results = results.into_iter();
     let mut runs = Vec::with_capacity(study.run_count());
@@ -386,7 +431,7 @@ pub fn run_study_points<S: PlantSet>(
             &study.initial,
         ));
     }
-    gather_with_step_info(study, &pairs, runs)
+    Ok(gather_with_step_info(study, &pairs, runs))
 }
 
 /// Runs initial conditions `which` of controller `c` under condition `p` of `study`, each on
@@ -482,6 +527,25 @@ mod tests {
     use super::*;
     use crate::control::ControllerId;
     use crate::engine::PADDED_FROM;
+
+    #[test]
+    fn a_stop_ends_a_study_without_results_and_no_stop_changes_none() {
+        let config = SimConfig::new(1e-2, 40.0).unwrap();
+        let laws = [ControllerId::Pd, ControllerId::Homogeneous]
+            .iter()
+            .map(|id| id.build_nominal().unwrap())
+            .collect();
+        let study = Study::nominal(laws, config);
+        let asked = std::sync::atomic::AtomicUsize::new(0);
+        let whole = run_study_until(&study, &|| {}, &|| {
+            asked.fetch_add(1, Ordering::Relaxed);
+            false
+        });
+        assert_eq!(whole, Ok(run_study(&study)));
+        assert!(asked.into_inner() >= 2, "asked before each group of runs");
+        let stopped = run_study_until(&study, &|| {}, &|| true);
+        assert_eq!(stopped, Err(Interrupted));
+    }
 
     /// Side-by-side runs must be bit-for-bit the runs made alone, for every law, in full
     /// batches, in partly filled ones and in groups too small for a batch.

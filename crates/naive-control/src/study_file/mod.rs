@@ -156,6 +156,30 @@ pub struct StudyFileResult<'a> {
 }
 
 impl StudyFile {
+    /// Read the study file at `path` (at most [`MAX_FILE_BYTES`], refused before it is read
+    /// whole) and [`StudyFile::parse`] it, named by the path as given.
+    pub fn read(
+        path: &std::path::Path,
+        overrides: &[Override<String>],
+    ) -> Result<Self, ConfigError> {
+        let name = path.display().to_string();
+        let unreadable = |reason: String| ConfigError::Unreadable {
+            what: "study file",
+            path: name.clone(),
+            reason,
+        };
+        let size = std::fs::metadata(path)
+            .map_err(|e| unreadable(e.to_string()))?
+            .len();
+        if size > MAX_FILE_BYTES as u64 {
+            return Err(unreadable(format!(
+                "{size} bytes is more than the limit of {MAX_FILE_BYTES}"
+            )));
+        }
+        let text = std::fs::read_to_string(path).map_err(|e| unreadable(e.to_string()))?;
+        Self::parse(&name, &text, overrides)
+    }
+
     /// Parse and check `text` (the file named `file`), applying `overrides` (`NAME.PARAM=VALUE`,
     /// `NAME` a controller of the file: a built-in id, or the name of a law given by matrices,
     /// whose parameters are its matrices' entries such as `d[0][1]`); nothing runs.
@@ -614,24 +638,14 @@ fn controller(item: &Field<'_>, overrides: &[Override<String>]) -> Walked<AnyCon
     }
 }
 
-/// A name of one's own: letters, digits, `-` and `_`, and not a built-in id.
+/// A name of one's own ([`crate::engine::law_name_problem`]).
 fn law_name(field: &Field<'_>) -> Walked<String> {
     let name = field.string()?;
-    let valid = !name.is_empty()
-        && name.len() <= 64
-        && name
-            .chars()
-            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_');
-    if !valid {
-        return Err(field.error(format!(
-            "'{name}' is not a name: use 1 to 64 letters, digits, '-' or '_'"
-        )));
-    }
-    if name.parse::<ControllerId>().is_ok() {
-        return Err(field.error(format!(
-            "'{name}' is a built-in controller's id: write id = \"{name}\" to use it, or \
-             choose another name"
-        )));
+    if let Some(problem) = crate::engine::law_name_problem(name) {
+        return Err(field.error(match name.parse::<ControllerId>() {
+            Ok(_) => format!("{problem}: write id = \"{name}\" to use it, or choose another name"),
+            Err(_) => problem,
+        }));
     }
     Ok(name.to_string())
 }

@@ -27,7 +27,7 @@ pub use space::{FreeParameter, SearchSpace};
 use crate::control::ControllerId;
 use crate::engine::{AnyController, LawDefinition};
 use crate::error::ConfigError;
-use crate::experiment::{check_run, run_study, Study, Work};
+use crate::experiment::{check_run, run_study, Interrupted, Study, Work};
 use crate::params::Params;
 use crate::plant::{PlantModel, PlantSet};
 use crate::sim::SimConfig;
@@ -296,6 +296,21 @@ pub fn tune<S: PlantSet>(
     request: &TuneRequest<S>,
     on_evaluation: &(dyn Fn() + Sync),
 ) -> Result<TuneResult, ConfigError> {
+    match tune_until(request, on_evaluation, &|| false)? {
+        Ok(result) => Ok(result),
+        Err(Interrupted) => unreachable!("a stop that never says yes cannot interrupt"),
+    }
+}
+
+/// [`tune`], asking `stop` before each objective evaluation: once it says yes, the remaining
+/// evaluations return at once without simulating, and the tuning returns [`Interrupted`]
+/// instead of a result (for an interrupt from a front end, as
+/// [`crate::experiment::run_study_until`]).
+pub fn tune_until<S: PlantSet>(
+    request: &TuneRequest<S>,
+    on_evaluation: &(dyn Fn() + Sync),
+    stop: &(dyn Fn() -> bool + Sync),
+) -> Result<Result<TuneResult, Interrupted>, ConfigError> {
     work(request)?;
     let space = SearchSpace::new(request.base.clone(), request.free.as_deref())?;
     let baseline = request.law.build(&request.base)?;
@@ -312,6 +327,9 @@ pub fn tune<S: PlantSet>(
     };
     let unusable = cutoff + 10.0 * (baseline_case.runs as f64) + 100.0;
     let objective = |z: &[f64]| -> f64 {
+        if stop() {
+            return unusable;
+        }
         let Ok(controller) = space
             .params_at(z)
             .and_then(|p| request.law.build(&p))
@@ -330,6 +348,9 @@ pub fn tune<S: PlantSet>(
         &SearchSettings::new(request.budget, request.seed),
         on_evaluation,
     );
+    if stop() {
+        return Ok(Err(Interrupted));
+    }
     let best_params = space.params_at(&outcome.best)?;
     let tuned = request.law.build(&best_params)?;
     let robust = robust_of(request);
@@ -342,7 +363,7 @@ pub fn tune<S: PlantSet>(
         .filter(|(param, value)| nominal.get(param) != *value)
         .map(|(param, value)| format!("{name}.{param}={value}"))
         .collect();
-    Ok(TuneResult {
+    Ok(Ok(TuneResult {
         id: name,
         objective: request.objective,
         params: ParamValues::of(&best_params),
@@ -364,5 +385,5 @@ pub fn tune<S: PlantSet>(
         seed: request.seed,
         search_value: outcome.value,
         max_chattering: request.max_chattering,
-    })
+    }))
 }

@@ -1,0 +1,316 @@
+"""naive-control from Python: controllers tuned under ideal conditions, simulated under
+non-ideal ones (Rao & Bernstein, "Naive Control of the Double Integrator", 2001).
+
+The studies run in the Rust engine, off the GIL, and can be interrupted with Ctrl-C. Results
+carry the fields of the command line's JSON (``docs/conventions.md`` §6), bit for bit::
+
+    import naive_control as nc
+    pd = nc.controller("pd", k1=1.2)
+    mine = nc.state_space([[0.0]], [[1.0, 0.0]], [[-0.1]], [[-1.0, -1.5]], name="mine")
+    study = nc.nominal([pd, mine])
+    study.nast("pd"), study.nast("mine")
+    traj = nc.simulate(mine, q0=(5.0, 0.0), horizon=60.0)   # numpy arrays traj.t, traj.q1, ...
+    nc.tune("homogeneous", objective="robust", seed=1)
+
+Bad input raises ``ValueError`` with the command line's message, before anything runs.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Iterable, Mapping, Sequence, Union
+
+import numpy as np
+
+from . import _native
+from ._native import Controller, controller_ids, suite_ids, table1_ids, test_ids
+
+__version__ = _native.VERSION
+
+__all__ = [
+    "Controller",
+    "Study",
+    "Trajectory",
+    "Tuning",
+    "controller",
+    "controller_ids",
+    "nominal",
+    "run",
+    "simulate",
+    "state_space",
+    "suite_ids",
+    "sweep",
+    "table1_ids",
+    "test_ids",
+    "transfer_function",
+    "tune",
+]
+
+ControllerLike = Union[Controller, str]
+
+
+def controller(id: str, integrator: float | None = None, **params: float) -> Controller:
+    """The built-in law ``id`` at its nominal parameters with ``params`` set (the names
+    ``naive-control list`` gives), with the ad hoc integrator of gain ``integrator`` if given.
+
+    >>> controller("pd", k1=1.2).params["k1"]
+    1.2
+    """
+    return _native.controller(id, {k: float(v) for k, v in params.items()}, integrator)
+
+
+def _matrix(value: Any) -> list[list[float]]:
+    array = np.asarray(value, dtype=float)
+    if array.ndim == 0:
+        array = array.reshape(1, 1)
+    if array.ndim == 1:
+        array = array.reshape(1, -1)
+    if array.ndim != 2:
+        raise ValueError(f"a matrix has two dimensions, not {array.ndim}")
+    return array.tolist()
+
+
+def _is_transfer_function(system: Any) -> bool:
+    return hasattr(system, "num") and hasattr(system, "den") and not hasattr(system, "A")
+
+
+def state_space(
+    A: Any,
+    B: Any = None,
+    C: Any = None,
+    D: Any = None,
+    *,
+    measure: str | None = None,
+    name: str = "mine",
+    integrator: float | None = None,
+) -> Controller:
+    """A linear law of your own, ``xc' = A xc + B y``, ``u = C xc + D y`` (the law's own
+    sign: a PD is ``D = [[-k1, -k2]]``), measuring ``measure``: "full-state" (``y = (q1,
+    q2)``) or "position" (``y = q1``); by default what ``D``'s columns say.
+
+    ``A`` may instead be a python-control ``StateSpace`` or ``TransferFunction`` (SISO, from
+    ``q1``), used as it is: for a ``K`` designed for ``u = -K y``, pass ``-K``.
+    """
+    if B is None and C is None and D is None:
+        if _is_transfer_function(A):
+            num, den = A.num[0][0], A.den[0][0]
+            return transfer_function(num, den, name=name, integrator=integrator)
+        if all(hasattr(A, m) for m in "ABCD"):
+            A, B, C, D = A.A, A.B, A.C, A.D
+        else:
+            raise ValueError(
+                "state_space takes the matrices A, B, C, D, or a python-control StateSpace "
+                "or TransferFunction"
+            )
+    if B is None or C is None or D is None:
+        raise ValueError("state_space needs all four matrices A, B, C, D")
+    a, b, c, d = (_matrix(m) for m in (A, B, C, D))
+    if len(a) == 1 and len(a[0]) == 0:
+        a = []
+    if measure is None:
+        inputs = len(d[0]) if d else 0
+        measure = {2: "full-state", 1: "position"}.get(inputs)
+        if measure is None:
+            raise ValueError(
+                f"D has {inputs} columns: 2 for a full-state law, 1 for a position-only one"
+            )
+    if not a:
+        b = []
+        c = [[] for _ in c] if c else []
+    return _native.state_space(name, measure, a, b, c, d, integrator)
+
+
+def transfer_function(
+    num: Sequence[float],
+    den: Sequence[float],
+    *,
+    name: str = "mine",
+    integrator: float | None = None,
+) -> Controller:
+    """A position-only linear law of your own, ``u/q1 = num(s)/den(s)`` (coefficients from
+    the highest power of ``s`` down; proper)."""
+    num = np.asarray(num, dtype=float).ravel().tolist()
+    den = np.asarray(den, dtype=float).ravel().tolist()
+    return _native.transfer_function(name, num, den, integrator)
+
+
+def _controllers(controllers: Iterable[ControllerLike] | ControllerLike | None,
+                 default: Sequence[str]) -> list[Controller]:
+    if controllers is None:
+        controllers = default
+    if isinstance(controllers, (str, Controller)):
+        controllers = [controllers]
+    return [c if isinstance(c, Controller) else controller(c) for c in controllers]
+
+
+class Study:
+    """A study's results: ``data`` is the command line's JSON document as Python objects
+    (``docs/conventions.md`` §6.3), with shortcuts to its figures."""
+
+    def __init__(self, data: dict[str, Any]):
+        self.data = data
+
+    def __getitem__(self, key: str) -> Any:
+        return self.data[key]
+
+    def __repr__(self) -> str:
+        ids = ", ".join(c["id"] for c in self.data["controllers"])
+        points = len(self.data["controllers"][0]["points"]) if self.data["controllers"] else 0
+        return f"Study({self.data['test']!r}, controllers=[{ids}], points={points})"
+
+    @property
+    def test(self) -> str:
+        """The experiment's id ("nominal" or a test's)."""
+        return self.data["test"]
+
+    @property
+    def controllers(self) -> list[str]:
+        """The controllers' ids (or names), in the study's order."""
+        return [c["id"] for c in self.data["controllers"]]
+
+    def point(self, controller: str, value: float | None = None) -> dict[str, Any]:
+        """The results of ``controller`` at the grid point ``value`` (the only point of a
+        study without a grid when ``value`` is None)."""
+        for c in self.data["controllers"]:
+            if c["id"] != controller:
+                continue
+            points = c["points"]
+            if value is None:
+                if len(points) != 1:
+                    raise ValueError(
+                        f"{controller} has {len(points)} points: name one with value="
+                    )
+                return points[0]
+            for p in points:
+                if p["value"] == value:
+                    return p
+            values = ", ".join(str(p["value"]) for p in points)
+            raise ValueError(f"{controller} has no point {value} (its points: {values})")
+        raise ValueError(f"no controller {controller!r} in the study: {', '.join(self.controllers)}")
+
+    def nast(self, controller: str, value: float | None = None) -> float | None:
+        """The NAST (largest settling time over the runs; None unless every run settles) of
+        ``controller`` at ``value``."""
+        return self.point(controller, value)["nast"]
+
+    def runs(self) -> list[dict[str, Any]]:
+        """One row per run: the controller, the grid value and the run's fields."""
+        rows = []
+        for c in self.data["controllers"]:
+            for p in c["points"]:
+                for r in p["runs"]:
+                    row = {"controller": c["id"], "value": p["value"]}
+                    row.update(r)
+                    rows.append(row)
+        return rows
+
+    def to_pandas(self) -> Any:
+        """``runs()`` as a pandas DataFrame (pandas must be installed)."""
+        try:
+            import pandas
+        except ImportError as error:
+            raise ImportError("to_pandas needs pandas: pip install pandas") from error
+        return pandas.DataFrame(self.runs())
+
+
+class Trajectory:
+    """One recorded run: numpy arrays ``t``, ``q1``, ``q2``, ``u`` (the command), ``u_applied``
+    (after the unit saturation) and ``xc`` (the controller's states, one row per sample), and
+    ``run``, the run's figures as a study's runs have them."""
+
+    def __init__(self, data: dict[str, Any]):
+        self.t: np.ndarray = data["t"]
+        self.q1: np.ndarray = data["q1"]
+        self.q2: np.ndarray = data["q2"]
+        self.u: np.ndarray = data["u"]
+        self.u_applied: np.ndarray = data["u_applied"]
+        self.xc: np.ndarray = data["xc"]
+        self.run: dict[str, Any] = data["run"]
+
+    def __len__(self) -> int:
+        return len(self.t)
+
+    def __repr__(self) -> str:
+        return f"Trajectory({len(self)} samples, outcome={self.run['outcome']!r})"
+
+    def to_pandas(self) -> Any:
+        """The samples as a pandas DataFrame: ``t, q1, q2, xc1, …, u, u_applied``."""
+        try:
+            import pandas
+        except ImportError as error:
+            raise ImportError("to_pandas needs pandas: pip install pandas") from error
+        columns = {"t": self.t, "q1": self.q1, "q2": self.q2}
+        for k in range(self.xc.shape[1]):
+            columns[f"xc{k + 1}"] = self.xc[:, k]
+        columns["u"] = self.u
+        columns["u_applied"] = self.u_applied
+        return pandas.DataFrame(columns)
+
+
+class Tuning(dict):
+    """A tuning's result: the command line's ``tune`` JSON as a dict, with the tuned
+    controller one call away."""
+
+    def controller(self) -> Controller:
+        """The tuned law, built at its tuned parameters."""
+        return controller(self["id"], **self["params"])
+
+
+def nominal(controllers: Iterable[ControllerLike] | ControllerLike | None = None,
+            **settings: Any) -> Study:
+    """The nominal study (the 20 initial conditions on the circle of radius 5, the nominal
+    plant) of ``controllers`` (Controllers or ids; default the paper's thirteen). Settings:
+    ``dt``, ``horizon``, ``full_horizon``, ``mirror_pairs``, ``max_steps``, ``max_memory``
+    (GiB), as the command line's flags."""
+    return Study(_native.nominal(_controllers(controllers, table1_ids()), **settings))
+
+
+def sweep(test: str, controllers: Iterable[ControllerLike] | ControllerLike | None = None,
+          values: Sequence[float] | None = None, **settings: Any) -> Study:
+    """The test ``test`` (one of ``test_ids()``) over its grid or ``values``, for
+    ``controllers`` (default the off-nominal suite). Settings as ``nominal``, and ``m0``
+    (appendage masses) and ``seed`` (noise)."""
+    values = None if values is None else [float(v) for v in values]
+    return Study(
+        _native.sweep(test, _controllers(controllers, suite_ids()), values=values, **settings)
+    )
+
+
+def run(path: str, set: Mapping[str, float] | Sequence[str] | None = None,
+        **limits: Any) -> Study:
+    """The study file at ``path`` (TOML, as ``naive-control run`` reads it), with ``set``
+    overrides (``{"NAME.PARAM": VALUE}`` or ``["NAME.PARAM=VALUE", ...]``). Limits:
+    ``max_steps``, ``max_memory``."""
+    if set is None:
+        items: list[str] = []
+    elif isinstance(set, Mapping):
+        items = [f"{key}={float(value)!r}" for key, value in set.items()]
+    else:
+        items = list(set)
+    return Study(_native.run_file(str(path), set=items, **limits))
+
+
+def simulate(controller: ControllerLike, q0: tuple[float, float] = (5.0, 0.0), *,
+             horizon: float = 200.0, dt: float = 1e-3, every: int = 1,
+             full_horizon: bool = False, **limits: Any) -> Trajectory:
+    """One run of ``controller`` from ``q0`` on the nominal plant, recorded every ``every``
+    steps, as ``naive-control simulate`` makes it: it stops once settled and quiet, unless
+    ``full_horizon=True``."""
+    law = _controllers(controller, [])[0]
+    return Trajectory(
+        _native.simulate(law, (float(q0[0]), float(q0[1])), dt=dt, horizon=horizon,
+                         full_horizon=full_horizon, every=every, **limits)
+    )
+
+
+def tune(id: str, *, objective: str = "nominal", seed: int = 0, budget: int = 300,
+         params: Sequence[str] | None = None, max_chattering: float | None = None,
+         dt: float = 1e-3, horizon: float = 200.0, **start: float) -> Tuning:
+    """Tune the built-in law ``id`` as ``naive-control tune`` does: ``objective`` "nominal"
+    (NAST) or "robust", the parameters ``params`` (default every tunable one), from its
+    nominal parameters with ``start`` set (e.g. ``k1=0.5``)."""
+    return Tuning(
+        _native.tune(id, objective=objective, seed=seed, budget=budget,
+                     params=None if params is None else list(params),
+                     set={k: float(v) for k, v in start.items()},
+                     max_chattering=max_chattering, dt=dt, horizon=horizon)
+    )

@@ -1,0 +1,89 @@
+"""Type hints of the extension module `naive_control._native` (the Rust engine). Use the
+package `naive_control`, which wraps it."""
+
+from typing import Any
+
+VERSION: str
+
+class Controller:
+    """A law built at its parameters (built-in or of one's own); immutable."""
+
+    @property
+    def name(self) -> str: ...
+    @property
+    def params(self) -> dict[str, float]: ...
+    @property
+    def integrator(self) -> float | None: ...
+    def matrices(
+        self,
+    ) -> tuple[list[list[float]], list[list[float]], list[list[float]], list[list[float]]]: ...
+
+def controller(
+    id: str, params: dict[str, float] | None = None, integrator: float | None = None
+) -> Controller: ...
+def state_space(
+    name: str,
+    measure: str,
+    a: list[list[float]],
+    b: list[list[float]],
+    c: list[list[float]],
+    d: list[list[float]],
+    integrator: float | None = None,
+) -> Controller: ...
+def transfer_function(
+    name: str, num: list[float], den: list[float], integrator: float | None = None
+) -> Controller: ...
+def controller_ids() -> list[str]: ...
+def table1_ids() -> list[str]: ...
+def suite_ids() -> list[str]: ...
+def test_ids() -> list[str]: ...
+def nominal(
+    controllers: list[Controller],
+    *,
+    dt: float = 1e-3,
+    horizon: float = 200.0,
+    full_horizon: bool = False,
+    mirror_pairs: bool = True,
+    max_steps: float = 1e11,
+    max_memory: float = 8.0,
+) -> dict[str, Any]: ...
+def sweep(
+    test: str,
+    controllers: list[Controller],
+    *,
+    values: list[float] | None = None,
+    m0: list[float] | None = None,
+    seed: int = 0,
+    dt: float = 1e-3,
+    horizon: float = 200.0,
+    full_horizon: bool = False,
+    mirror_pairs: bool = True,
+    max_steps: float = 1e11,
+    max_memory: float = 8.0,
+) -> dict[str, Any]: ...
+def run_file(
+    path: str, *, set: list[str] = ..., max_steps: float = 1e11, max_memory: float = 8.0
+) -> dict[str, Any]: ...
+def simulate(
+    controller: Controller,
+    q0: tuple[float, float] = (5.0, 0.0),
+    *,
+    dt: float = 1e-3,
+    horizon: float = 200.0,
+    full_horizon: bool = False,
+    every: int = 1,
+    max_steps: float = 1e11,
+) -> dict[str, Any]: ...
+def tune(
+    id: str,
+    *,
+    objective: str = "nominal",
+    seed: int = 0,
+    budget: int = 300,
+    params: list[str] | None = None,
+    set: dict[str, float] = ...,
+    max_chattering: float | None = None,
+    dt: float = 1e-3,
+    horizon: float = 200.0,
+    max_steps: float = 1e11,
+) -> dict[str, Any]: ...

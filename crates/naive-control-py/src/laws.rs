@@ -1,0 +1,196 @@
+//! Laws from Python: a built-in law by its id and parameters, or a user's linear law as
+//! state-space matrices or a transfer function.
+
+use crate::convert::bad_input;
+use naive_control::control::{ControllerId, Sensing, StateSpaceMatrices};
+use naive_control::engine::{law_name_problem, AnyController, LawDefinition};
+use naive_control::error::ConfigError;
+use naive_control::experiment::suite::TestId;
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use std::collections::BTreeMap;
+
+/// A law built at its parameters, ready for the studies. Made by `controller`,
+/// `state_space` or `transfer_function`; immutable.
+#[pyclass(frozen, module = "naive_control._native")]
+pub struct Controller {
+    pub(crate) law: AnyController,
+}
+
+#[pymethods]
+impl Controller {
+    /// The law's name: the id in results (a built-in id, or the name given).
+    #[getter]
+    fn name(&self) -> &'static str {
+        self.law.name()
+    }
+
+    /// The parameters the law was built with, by name.
+    #[getter]
+    fn params(&self) -> BTreeMap<&'static str, f64> {
+        self.law.params().iter().collect()
+    }
+
+    /// The gain of the ad hoc integrator of Fig. 9 around the law, if it has one.
+    #[getter]
+    fn integrator(&self) -> Option<f64> {
+        self.law.integrator()
+    }
+
+    /// A linear law of one's own as its matrices `(A, B, C, D)` (nested lists, `C` and `D`
+    /// of one row), as python-control's `ss` takes them; `ValueError` for a built-in law.
+    #[allow(clippy::type_complexity)]
+    fn matrices(&self) -> PyResult<(Vec<Vec<f64>>, Vec<Vec<f64>>, Vec<Vec<f64>>, Vec<Vec<f64>>)> {
+        if let Some(id) = self.law.builtin() {
+            return Err(PyValueError::new_err(format!(
+                "{id} is a built-in law, not one given by matrices"
+            )));
+        }
+        let matrices = StateSpaceMatrices::from_params(self.law.params()).map_err(bad_input)?;
+        Ok((
+            matrices.a().to_vec(),
+            matrices.b().to_vec(),
+            vec![matrices.c().to_vec()],
+            vec![matrices.d().to_vec()],
+        ))
+    }
+
+    fn __repr__(&self) -> String {
+        let params: Vec<String> = self
+            .law
+            .params()
+            .iter()
+            .map(|(name, value)| format!("{name}={value}"))
+            .collect();
+        let integrator = self
+            .law
+            .integrator()
+            .map_or(String::new(), |k| format!(", integrator={k}"));
+        format!(
+            "Controller({:?}, {}{integrator})",
+            self.law.name(),
+            params.join(", ")
+        )
+    }
+}
+
+/// Wrap `law`, with the ad hoc integrator of gain `integrator` if given.
+fn wrap(law: AnyController, integrator: Option<f64>) -> PyResult<Controller> {
+    let law = match integrator {
+        Some(gain) => law.with_integrator(gain).map_err(bad_input)?,
+        None => law,
+    };
+    Ok(Controller { law })
+}
+
+/// The built-in law `id` at its nominal parameters with `params` set (names as
+/// `naive-control list` gives them), and the ad hoc integrator of gain `integrator` if given.
+#[pyfunction]
+#[pyo3(signature = (id, params = None, integrator = None))]
+pub fn controller(
+    id: &str,
+    params: Option<BTreeMap<String, f64>>,
+    integrator: Option<f64>,
+) -> PyResult<Controller> {
+    let id: ControllerId = id.parse().map_err(bad_input)?;
+    let mut values = id.nominal_params();
+    for (name, value) in params.unwrap_or_default() {
+        values.set(&name, value).map_err(bad_input)?;
+    }
+    wrap(id.build(&values).map_err(bad_input)?, integrator)
+}
+
+/// What the law measures, from its Python name.
+fn sensing(measure: &str) -> Result<Sensing, ConfigError> {
+    match measure {
+        "full-state" => Ok(Sensing::FullState),
+        "position" => Ok(Sensing::Position),
+        other => Err(ConfigError::Malformed {
+            what: "measure",
+            text: other.to_string(),
+            reason: "expected \"full-state\" (y = (q1, q2)) or \"position\" (y = q1)".into(),
+        }),
+    }
+}
+
+/// A user's linear law `xc' = A xc + B y`, `u = C xc + D y` (the law's own sign: a PD is
+/// `D = [[-k1, -k2]]`), measuring `measure` ("full-state" or "position"), named `name`.
+#[pyfunction]
+#[pyo3(signature = (name, measure, a, b, c, d, integrator = None))]
+pub fn state_space(
+    name: &str,
+    measure: &str,
+    a: Vec<Vec<f64>>,
+    b: Vec<Vec<f64>>,
+    c: Vec<Vec<f64>>,
+    d: Vec<Vec<f64>>,
+    integrator: Option<f64>,
+) -> PyResult<Controller> {
+    let matrices = StateSpaceMatrices::new(sensing(measure).map_err(bad_input)?, a, b, c, d)
+        .map_err(bad_input)?;
+    user_law(name, &matrices, integrator)
+}
+
+/// A user's position-only linear law `u/q1 = num(s)/den(s)`, coefficients from the highest
+/// power of `s` down, named `name`.
+#[pyfunction]
+#[pyo3(signature = (name, num, den, integrator = None))]
+pub fn transfer_function(
+    name: &str,
+    num: Vec<f64>,
+    den: Vec<f64>,
+    integrator: Option<f64>,
+) -> PyResult<Controller> {
+    let matrices = StateSpaceMatrices::from_transfer_function(&num, &den).map_err(bad_input)?;
+    user_law(name, &matrices, integrator)
+}
+
+/// The law `matrices` named `name`; a name of a built-in law is refused, as in a study file.
+fn user_law(
+    name: &str,
+    matrices: &StateSpaceMatrices,
+    integrator: Option<f64>,
+) -> PyResult<Controller> {
+    check_name(name).map_err(bad_input)?;
+    let definition = LawDefinition::state_space(name, matrices, &|_| None);
+    wrap(definition.build_nominal().map_err(bad_input)?, integrator)
+}
+
+/// A user's law needs a name of its own (as in a study file).
+fn check_name(name: &str) -> Result<(), ConfigError> {
+    match law_name_problem(name) {
+        Some(reason) => Err(ConfigError::Malformed {
+            what: "name",
+            text: name.to_string(),
+            reason,
+        }),
+        None => Ok(()),
+    }
+}
+
+/// The built-in laws' ids, in the registry's order.
+#[pyfunction]
+pub fn controller_ids() -> Vec<&'static str> {
+    ControllerId::ALL.iter().map(|id| id.as_str()).collect()
+}
+
+/// The laws of the paper's Table 1 (what `nominal` runs by default), in its order.
+#[pyfunction]
+pub fn table1_ids() -> Vec<&'static str> {
+    ControllerId::table1()
+        .iter()
+        .map(|id| id.as_str())
+        .collect()
+}
+
+/// The laws of the off-nominal suites (what `sweep` runs by default).
+#[pyfunction]
+pub fn suite_ids() -> Vec<&'static str> {
+    ControllerId::suite().iter().map(|id| id.as_str()).collect()
+}
+
+/// The tests' ids (`sweep`'s first argument).
+#[pyfunction]
+pub fn test_ids() -> Vec<&'static str> {
+    TestId::ALL.iter().map(|t| t.as_str()).collect()
+}

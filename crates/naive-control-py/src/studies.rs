@@ -1,0 +1,326 @@
+//! Studies, simulations and tunings from Python, checked before they run and bounded as the
+//! command line bounds them, run off the GIL and interruptible ([`crate::interrupt`]).
+
+use crate::convert::{bad_input, to_python};
+use crate::interrupt::run_interruptible;
+use crate::laws::Controller;
+use naive_control::control::ControllerId;
+use naive_control::engine::AnyController;
+use naive_control::error::ConfigError;
+use naive_control::experiment::suite::{SignalOptions, TestId};
+use naive_control::experiment::{
+    run_observed, run_study_until, single_run, Interrupted, Study, Work, WorkLimits,
+    DEFAULT_MAX_STEPS,
+};
+use naive_control::plant::{DoubleIntegrator, PlantModel};
+use naive_control::setup::Override;
+use naive_control::sim::{SimConfig, TrajectoryRecorder};
+use naive_control::study_file::StudyFile;
+use naive_control::tuning::{tune_until, Objective, TuneRequest};
+use numpy::{PyArray1, PyArrayMethods};
+use pyo3::exceptions::PyKeyboardInterrupt;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::collections::BTreeMap;
+
+/// The most samples `simulate` returns (about 1 GB of arrays at the largest).
+const MAX_SAMPLES: f64 = 2e7;
+
+/// The run settings and work limits every call takes.
+struct RunSettings {
+    config: SimConfig,
+    limits: WorkLimits,
+}
+
+impl RunSettings {
+    fn new(
+        dt: f64,
+        horizon: f64,
+        full_horizon: bool,
+        max_steps: f64,
+        max_memory: f64,
+    ) -> Result<Self, ConfigError> {
+        let mut config = SimConfig::new(dt, horizon)?;
+        config.early_stop = !full_horizon;
+        if !(max_memory.is_finite() && max_memory > 0.0) {
+            return Err(ConfigError::OutOfRange {
+                name: "max_memory".into(),
+                value: max_memory,
+                allowed: "(0, inf): GiB".into(),
+            });
+        }
+        Ok(RunSettings {
+            config,
+            limits: WorkLimits {
+                max_steps,
+                max_bytes: max_memory * 1024.0 * 1024.0 * 1024.0,
+            },
+        })
+    }
+
+    /// Refuse `work` beyond the limits, before anything runs.
+    fn admit(&self, work: &Work) -> Result<(), ConfigError> {
+        self.limits.check(work)
+    }
+}
+
+/// The laws of a Python list of `Controller`s.
+fn laws(controllers: &[Bound<'_, Controller>]) -> Vec<AnyController> {
+    controllers.iter().map(|c| c.get().law.clone()).collect()
+}
+
+/// The exception of an interrupted study: Python's own, had the work seen the signal first.
+fn interrupted(_: Interrupted) -> PyErr {
+    PyKeyboardInterrupt::new_err("naive-control: interrupted")
+}
+
+/// Run `study` off the GIL and return its results as the command line's JSON has them.
+fn run_study_py(py: Python<'_>, study: &Study) -> PyResult<Py<PyAny>> {
+    let result = run_interruptible(py, |stop| {
+        run_study_until(study, &|| {}, &|| stop.requested())
+    })?
+    .map_err(interrupted)?;
+    to_python(py, &result)
+}
+
+/// The nominal study (the 20 initial conditions on the nominal plant) of `controllers`.
+#[pyfunction]
+#[pyo3(signature = (controllers, *, dt = 1e-3, horizon = 200.0, full_horizon = false,
+    mirror_pairs = true, max_steps = DEFAULT_MAX_STEPS, max_memory = 8.0))]
+#[allow(clippy::too_many_arguments)]
+pub fn nominal(
+    py: Python<'_>,
+    controllers: Vec<Bound<'_, Controller>>,
+    dt: f64,
+    horizon: f64,
+    full_horizon: bool,
+    mirror_pairs: bool,
+    max_steps: f64,
+    max_memory: f64,
+) -> PyResult<Py<PyAny>> {
+    let settings =
+        RunSettings::new(dt, horizon, full_horizon, max_steps, max_memory).map_err(bad_input)?;
+    let study = Study {
+        mirror_pairs,
+        ..Study::nominal(laws(&controllers), settings.config)
+    };
+    settings
+        .admit(&study.work().map_err(bad_input)?)
+        .map_err(bad_input)?;
+    run_study_py(py, &study)
+}
+
+/// The test `test` (an id of `test_ids()`) of `controllers` over its grid, or over `values`.
+#[pyfunction]
+#[pyo3(signature = (test, controllers, *, values = None, m0 = None, seed = 0, dt = 1e-3,
+    horizon = 200.0, full_horizon = false, mirror_pairs = true, max_steps = DEFAULT_MAX_STEPS,
+    max_memory = 8.0))]
+#[allow(clippy::too_many_arguments)]
+pub fn sweep(
+    py: Python<'_>,
+    test: &str,
+    controllers: Vec<Bound<'_, Controller>>,
+    values: Option<Vec<f64>>,
+    m0: Option<Vec<f64>>,
+    seed: u64,
+    dt: f64,
+    horizon: f64,
+    full_horizon: bool,
+    mirror_pairs: bool,
+    max_steps: f64,
+    max_memory: f64,
+) -> PyResult<Py<PyAny>> {
+    let test: TestId = test.parse().map_err(bad_input)?;
+    let settings =
+        RunSettings::new(dt, horizon, full_horizon, max_steps, max_memory).map_err(bad_input)?;
+    let study = Study {
+        mirror_pairs,
+        ..test
+            .study_with(
+                laws(&controllers),
+                settings.config,
+                values.as_deref(),
+                m0.as_deref(),
+                seed,
+                &SignalOptions::default(),
+            )
+            .map_err(bad_input)?
+    };
+    settings
+        .admit(&study.work().map_err(bad_input)?)
+        .map_err(bad_input)?;
+    run_study_py(py, &study)
+}
+
+/// The study file at `path` (TOML, as `naive-control run` reads it), with `set` overrides
+/// (`NAME.PARAM=VALUE`, NAME a controller of the file).
+#[pyfunction]
+#[pyo3(signature = (path, *, set = Vec::new(), max_steps = DEFAULT_MAX_STEPS, max_memory = 8.0))]
+pub fn run_file(
+    py: Python<'_>,
+    path: std::path::PathBuf,
+    set: Vec<String>,
+    max_steps: f64,
+    max_memory: f64,
+) -> PyResult<Py<PyAny>> {
+    let file = read_study_file(&path, &set).map_err(bad_input)?;
+    if !file.uncertain.is_empty() {
+        return Err(bad_input(ConfigError::Malformed {
+            what: "study file",
+            text: path.display().to_string(),
+            reason: "it has an [uncertain] table: sample it with `naive-control montecarlo FILE \
+                     --samples N`"
+                .into(),
+        }));
+    }
+    let limits = WorkLimits {
+        max_steps,
+        max_bytes: max_memory * 1024.0 * 1024.0 * 1024.0,
+    };
+    limits
+        .check(&file.study.work().map_err(bad_input)?)
+        .map_err(bad_input)?;
+    let study = &file.study;
+    let result = run_interruptible(py, |stop| {
+        run_study_until(study, &|| {}, &|| stop.requested())
+    })?
+    .map_err(interrupted)?;
+    to_python(py, &file.result(&result))
+}
+
+/// Read and check the study file at `path` with the overrides `set`; nothing runs.
+fn read_study_file(path: &std::path::Path, set: &[String]) -> Result<StudyFile, ConfigError> {
+    let overrides = set
+        .iter()
+        .map(|item| item.parse::<Override<String>>())
+        .collect::<Result<Vec<_>, _>>()?;
+    naive_control::setup::check_no_repeats(&overrides)?;
+    StudyFile::read(path, &overrides)
+}
+
+/// One run of `controller` from `q0` on the nominal plant, recorded every `every` steps: a
+/// dict of numpy arrays `t`, `q1`, `q2`, `u` (the command), `u_applied` (after the unit
+/// saturation), `xc` (the controller's states, one row per sample) and `run` (the run's
+/// figures, as a study's runs have them).
+#[pyfunction]
+#[pyo3(signature = (controller, q0 = (5.0, 0.0), *, dt = 1e-3, horizon = 200.0,
+    full_horizon = false, every = 1, max_steps = DEFAULT_MAX_STEPS))]
+#[allow(clippy::too_many_arguments)]
+pub fn simulate<'py>(
+    py: Python<'py>,
+    controller: Bound<'py, Controller>,
+    q0: (f64, f64),
+    dt: f64,
+    horizon: f64,
+    full_horizon: bool,
+    every: u64,
+    max_steps: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let settings =
+        RunSettings::new(dt, horizon, full_horizon, max_steps, 8.0).map_err(bad_input)?;
+    let law = controller.get().law.clone();
+    if every == 0 {
+        return Err(bad_input(ConfigError::OutOfRange {
+            name: "every".into(),
+            value: 0.0,
+            allowed: "at least 1 (record every step)".into(),
+        }));
+    }
+    if !(q0.0.is_finite() && q0.1.is_finite()) {
+        return Err(bad_input(ConfigError::OutOfRange {
+            name: "q0".into(),
+            value: if q0.0.is_finite() { q0.1 } else { q0.0 },
+            allowed: "finite numbers".into(),
+        }));
+    }
+    let work = single_run(&law, &settings.config).map_err(bad_input)?;
+    let samples = work.steps / every as f64;
+    if samples > MAX_SAMPLES {
+        return Err(bad_input(ConfigError::OutOfRange {
+            name: "every".into(),
+            value: every as f64,
+            allowed: format!(
+                "at least {} for up to {} steps (at most {MAX_SAMPLES:e} samples)",
+                (work.steps / MAX_SAMPLES).ceil(),
+                work.steps
+            ),
+        }));
+    }
+    settings.admit(&work).map_err(bad_input)?;
+    let config = settings.config;
+    let (result, trajectory) = py.detach(|| {
+        let mut recorder = TrajectoryRecorder::new(every, samples as usize + 2);
+        let result = run_observed(
+            &DoubleIntegrator::nominal(),
+            &law,
+            &config,
+            [q0.0, q0.1],
+            &mut recorder,
+        );
+        (result, recorder.finish())
+    });
+    let out = PyDict::new(py);
+    let column = |k: usize| trajectory.body.iter().map(|b| b[k]).collect::<Vec<f64>>();
+    out.set_item("t", PyArray1::from_vec(py, trajectory.t.clone()))?;
+    out.set_item("q1", PyArray1::from_vec(py, column(0)))?;
+    out.set_item("q2", PyArray1::from_vec(py, column(1)))?;
+    out.set_item("u", PyArray1::from_vec(py, trajectory.command.clone()))?;
+    out.set_item(
+        "u_applied",
+        PyArray1::from_vec(py, trajectory.applied.clone()),
+    )?;
+    let states = PyArray1::from_vec(py, trajectory.controller.clone())
+        .reshape([trajectory.len(), trajectory.controller_dim])?;
+    out.set_item("xc", states)?;
+    let record = naive_control::experiment::RunRecord::from(&result);
+    out.set_item("run", to_python(py, &record)?)?;
+    Ok(out)
+}
+
+/// Tune the built-in law `id` (its parameters `params`, or every tunable one) from its
+/// nominal parameters with `set` applied, on `objective` ("nominal" or "robust").
+#[pyfunction]
+#[pyo3(signature = (id, *, objective = "nominal", seed = 0, budget = 300, params = None,
+    set = BTreeMap::new(), max_chattering = None, dt = 1e-3, horizon = 200.0,
+    max_steps = DEFAULT_MAX_STEPS))]
+#[allow(clippy::too_many_arguments)]
+pub fn tune(
+    py: Python<'_>,
+    id: &str,
+    objective: &str,
+    seed: u64,
+    budget: usize,
+    params: Option<Vec<String>>,
+    set: BTreeMap<String, f64>,
+    max_chattering: Option<f64>,
+    dt: f64,
+    horizon: f64,
+    max_steps: f64,
+) -> PyResult<Py<PyAny>> {
+    let id: ControllerId = id.parse().map_err(bad_input)?;
+    let objective: Objective = objective.parse().map_err(bad_input)?;
+    let settings = RunSettings::new(dt, horizon, false, max_steps, 8.0).map_err(bad_input)?;
+    let mut base = id.nominal_params();
+    for (name, value) in &set {
+        base.set(name, *value).map_err(bad_input)?;
+    }
+    let request = TuneRequest {
+        law: id.definition(),
+        plant: PlantModel::default(),
+        base,
+        free: params,
+        objective,
+        budget,
+        seed,
+        config: settings.config,
+        max_chattering,
+    };
+    let work = naive_control::tuning::work(&request).map_err(bad_input)?;
+    settings.admit(&work).map_err(bad_input)?;
+    let result = run_interruptible(py, |stop| {
+        tune_until(&request, &|| {}, &|| stop.requested())
+    })?
+    .map_err(bad_input)?
+    .map_err(interrupted)?;
+    to_python(py, &result)
+}

@@ -1,0 +1,61 @@
+"""The same numbers as the command line, bit for bit, and the same refusals."""
+
+import re
+
+import naive_control as nc
+import pytest
+
+from conftest import REPOSITORY
+
+
+def test_nominal_is_the_command_lines_bit_for_bit(cli_json):
+    ours = nc.nominal(["pd", "homogeneous", "lqg-of"]).data
+    theirs = cli_json("nominal", "--controllers", "pd,homogeneous,lqg-of")
+    assert ours == theirs
+
+
+def test_a_sweep_is_the_command_lines_bit_for_bit(cli_json):
+    ours = nc.sweep("delay", ["pd", "csmc"], values=[0.1, 0.3]).data
+    theirs = cli_json("sweep", "delay", "--controllers", "pd,csmc", "--values", "0.1,0.3")
+    assert ours == theirs
+    assert nc.Study(ours).nast("pd", 0.3) == theirs["controllers"][0]["points"][1]["nast"]
+
+
+def test_a_noise_sweep_keeps_its_seed(cli_json):
+    settings = {"values": [0.01], "seed": 7, "horizon": 40.0, "dt": 2e-3}
+    ours = nc.sweep("noise", "pd", **settings).data
+    theirs = cli_json(
+        "sweep", "noise", "--controllers", "pd", "--values", "0.01", "--seed", "7",
+        "--horizon", "40", "--dt", "0.002",
+    )
+    assert ours == theirs
+
+
+def test_a_study_file_is_the_command_lines_bit_for_bit(cli_json):
+    path = REPOSITORY / "studies" / "example.toml"
+    overrides = {"filtered-pd.d[0][0]": -1.1}
+    ours = nc.run(path, set=overrides).data
+    theirs = cli_json("run", str(path), "--set", "filtered-pd.d[0][0]=-1.1")
+    # the file's name is echoed as given
+    assert ours == theirs
+
+
+@pytest.mark.parametrize(
+    "call, args",
+    [
+        (lambda: nc.controller("pd", k1=-1), ["nominal", "--controllers", "pd", "--set", "pd.k1=-1"]),
+        (lambda: nc.controller("pdx"), ["nominal", "--controllers", "pdx"]),
+        (lambda: nc.nominal("pd", dt=0.0), ["nominal", "--controllers", "pd", "--dt", "0"]),
+        (lambda: nc.sweep("delay", "pd", values=[-1.0]), ["sweep", "delay", "--controllers", "pd", "--values", "-1"]),
+        (lambda: nc.sweep("dlay", "pd"), ["sweep", "dlay", "--controllers", "pd"]),
+        (lambda: nc.nominal("pd", max_steps=1e3), ["nominal", "--controllers", "pd", "--max-steps", "1e3"]),
+    ],
+)
+def test_bad_input_raises_value_error_with_the_command_lines_message(cli, call, args):
+    code, _, err = cli(*args)
+    assert code == 2
+    with pytest.raises(ValueError) as raised:
+        call()
+    # the same message, naming the keyword (max_steps) where the command line names its flag
+    keywords = re.sub(r"--([a-z][a-z-]*)", lambda m: m.group(1).replace("-", "_"), err.strip())
+    assert keywords == f"error: {raised.value}"

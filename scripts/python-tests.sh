@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# The Python package's tests (crates/naive-control-py/tests, pytest): builds the abi3 wheel with
+# maturin into a virtual environment under target/, installs what the tests import (numpy,
+# pandas, python-control, pytest) from PyPI, builds the command line the tests compare with,
+# and runs them. Run from anywhere; .ci/run runs it after the Rust tests.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+venv=target/python-venv
+if [ ! -x "$venv/bin/python" ]; then
+    python3 -m venv "$venv"
+fi
+"$venv/bin/pip" install --quiet --disable-pip-version-check "maturin>=1.7,<2" pytest numpy pandas control
+cargo build --release --quiet -p naive-control-cli
+# the wheel, built as `pip install ./crates/naive-control-py` builds it, into the environment
+rm -rf target/python-wheels
+"$venv/bin/maturin" build --release --quiet -m crates/naive-control-py/Cargo.toml -o target/python-wheels
+"$venv/bin/pip" install --quiet --disable-pip-version-check --force-reinstall --no-deps target/python-wheels/*.whl
+NAIVE_CONTROL_BIN="$PWD/target/release/naive-control" "$venv/bin/python" -m pytest -q crates/naive-control-py/tests
