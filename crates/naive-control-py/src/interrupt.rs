@@ -16,13 +16,22 @@ use std::time::Duration;
 /// How long the calling thread waits between two looks for a signal.
 const SIGNAL_POLL: Duration = Duration::from_millis(50);
 
-/// The flag the work reads: raised once Python has a pending interrupt.
-pub struct Stop(AtomicBool);
+/// Raised while an interrupted call waits for its work to stop. One flag for the process:
+/// Ctrl-C interrupts whatever work is running, and a law written in Python reads it too.
+static INTERRUPT: AtomicBool = AtomicBool::new(false);
+
+/// Whether Ctrl-C has asked the running work to stop.
+pub fn interrupt_requested() -> bool {
+    INTERRUPT.load(Ordering::Relaxed)
+}
+
+/// What the work reads to know it should stop ([`interrupt_requested`]).
+pub struct Stop(());
 
 impl Stop {
     /// Whether the work should stop.
     pub fn requested(&self) -> bool {
-        self.0.load(Ordering::Relaxed)
+        interrupt_requested()
     }
 }
 
@@ -68,7 +77,7 @@ where
     T: Send,
     F: FnOnce(&Stop) -> T + Send,
 {
-    let stop = Stop(AtomicBool::new(false));
+    let stop = Stop(());
     let ended = Ended::default();
     std::thread::scope(|scope| {
         let (stop, ended) = (&stop, &ended);
@@ -79,12 +88,15 @@ where
         let mut signal = None;
         while !py.detach(|| ended.wait(SIGNAL_POLL)) {
             if let Err(error) = py.check_signals() {
-                stop.0.store(true, Ordering::Relaxed);
+                INTERRUPT.store(true, Ordering::Relaxed);
                 signal = Some(error);
                 break;
             }
         }
         let joined = py.detach(|| worker.join());
+        if signal.is_some() {
+            INTERRUPT.store(false, Ordering::Relaxed);
+        }
         match (signal, joined) {
             (Some(error), _) => Err(error),
             (None, Ok(result)) => Ok(result),

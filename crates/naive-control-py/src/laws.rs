@@ -2,6 +2,7 @@
 //! state-space matrices or a transfer function.
 
 use crate::convert::bad_input;
+use crate::python_law::{self, FailureSlot, MAX_PYTHON_STATES};
 use naive_control::control::{ControllerId, Sensing, StateSpaceMatrices};
 use naive_control::engine::{law_name_problem, AnyController, LawDefinition};
 use naive_control::error::ConfigError;
@@ -9,12 +10,17 @@ use naive_control::experiment::suite::TestId;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use std::collections::BTreeMap;
+use std::sync::Arc;
 
 /// A law built at its parameters, ready for the studies. Made by `controller`,
 /// `state_space` or `transfer_function`; immutable.
 #[pyclass(frozen, module = "naive_control._native")]
 pub struct Controller {
     pub(crate) law: AnyController,
+    /// the states a trajectory shows: all of a built-in law's, a law of one's own's order
+    pub(crate) shown_states: Option<usize>,
+    /// where a law written in Python keeps its first exception
+    pub(crate) failures: Option<Arc<FailureSlot>>,
 }
 
 #[pymethods]
@@ -80,7 +86,11 @@ fn wrap(law: AnyController, integrator: Option<f64>) -> PyResult<Controller> {
         Some(gain) => law.with_integrator(gain).map_err(bad_input)?,
         None => law,
     };
-    Ok(Controller { law })
+    Ok(Controller {
+        law,
+        shown_states: None,
+        failures: None,
+    })
 }
 
 /// The built-in law `id` at its nominal parameters with `params` set (names as
@@ -153,7 +163,44 @@ fn user_law(
 ) -> PyResult<Controller> {
     check_name(name).map_err(bad_input)?;
     let definition = LawDefinition::state_space(name, matrices, &|_| None);
-    wrap(definition.build_nominal().map_err(bad_input)?, integrator)
+    let mut law = wrap(definition.build_nominal().map_err(bad_input)?, integrator)?;
+    // with the integrator, the trajectory's states are the engine's, the integral last
+    law.shown_states = integrator.is_none().then(|| matrices.order());
+    Ok(law)
+}
+
+/// A law written in Python: `object.evaluate(tau, xc, y)` returns `(u, dxc)`, with `xc` and
+/// `dxc` sequences of `states` numbers and `y` the measurement, `(q1, q2)` or `(q1,)` as
+/// `measure` says; its states start at 0. Named `name`.
+#[pyfunction]
+#[pyo3(signature = (object, name, states, measure = "full-state", integrator = None))]
+pub fn python_controller(
+    object: Bound<'_, PyAny>,
+    name: &str,
+    states: usize,
+    measure: &str,
+    integrator: Option<f64>,
+) -> PyResult<Controller> {
+    check_name(name).map_err(bad_input)?;
+    if states > MAX_PYTHON_STATES {
+        return Err(bad_input(ConfigError::OutOfRange {
+            name: "states".into(),
+            value: states as f64,
+            allowed: format!("0 to {MAX_PYTHON_STATES}"),
+        }));
+    }
+    if !object.hasattr("evaluate")? {
+        return Err(PyValueError::new_err(format!(
+            "a Python controller needs a method evaluate(tau, xc, y) -> (u, dxc); {} has none",
+            object.repr()?
+        )));
+    }
+    let sensing = sensing(measure).map_err(bad_input)?;
+    let (definition, failures) = python_law::definition(name, object.unbind(), states, sensing);
+    let mut law = wrap(definition.build_nominal().map_err(bad_input)?, integrator)?;
+    law.shown_states = integrator.is_none().then_some(states);
+    law.failures = Some(failures);
+    Ok(law)
 }
 
 /// A user's law needs a name of its own (as in a study file).

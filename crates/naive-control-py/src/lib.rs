@@ -10,6 +10,7 @@
 mod convert;
 mod interrupt;
 mod laws;
+mod python_law;
 mod studies;
 
 use pyo3::prelude::*;
@@ -19,8 +20,8 @@ use pyo3::prelude::*;
 mod _native {
     #[pymodule_export]
     use super::laws::{
-        controller, controller_ids, state_space, suite_ids, table1_ids, test_ids,
-        transfer_function, Controller,
+        controller, controller_ids, python_controller, state_space, suite_ids, table1_ids,
+        test_ids, transfer_function, Controller,
     };
     #[pymodule_export]
     use super::studies::{nominal, run_file, simulate, sweep, tune};

@@ -12,16 +12,18 @@ use naive_control::experiment::{
     run_observed, run_study_until, single_run, Interrupted, Study, Work, WorkLimits,
     DEFAULT_MAX_STEPS,
 };
+use naive_control::params::format_number;
 use naive_control::plant::{DoubleIntegrator, PlantModel};
 use naive_control::setup::Override;
 use naive_control::sim::{SimConfig, TrajectoryRecorder};
 use naive_control::study_file::StudyFile;
 use naive_control::tuning::{tune_until, Objective, TuneRequest};
 use numpy::{PyArray1, PyArrayMethods};
-use pyo3::exceptions::PyKeyboardInterrupt;
+use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::collections::BTreeMap;
+use std::time::Instant;
 
 /// The most samples `simulate` returns (about 1 GB of arrays at the largest).
 const MAX_SAMPLES: f64 = 2e7;
@@ -74,16 +76,77 @@ fn interrupted(_: Interrupted) -> PyErr {
     PyKeyboardInterrupt::new_err("naive-control: interrupted")
 }
 
-/// Run `study` off the GIL and return its results as the command line's JSON has them.
-fn run_study_py(py: Python<'_>, study: &Study) -> PyResult<Py<PyAny>> {
+/// Run `study` (of `controllers`) off the GIL and return its results as the command line's
+/// JSON has them, with the seconds the engine took; the first exception a law written in
+/// Python raised is raised instead.
+fn run_study_py(
+    py: Python<'_>,
+    study: &Study,
+    controllers: &[Bound<'_, Controller>],
+    what: &str,
+) -> PyResult<(Py<PyAny>, f64)> {
+    clear_failures(controllers);
     let result = run_interruptible(py, |stop| {
-        run_study_until(study, &|| {}, &|| stop.requested())
-    })?
-    .map_err(interrupted)?;
-    to_python(py, &result)
+        let started = Instant::now();
+        let result = run_study_until(study, &|| {}, &|| stop.requested());
+        (result, started.elapsed().as_secs_f64())
+    });
+    raise_python_failure(py, controllers, what)?;
+    let (result, seconds) = result?;
+    let data = to_python(py, &result.map_err(interrupted)?)?;
+    Ok((data, seconds))
 }
 
-/// The nominal study (the 20 initial conditions on the nominal plant) of `controllers`.
+/// Forget what the laws written in Python among `controllers` raised before.
+fn clear_failures(controllers: &[Bound<'_, Controller>]) {
+    for c in controllers {
+        if let Some(slot) = &c.get().failures {
+            slot.take();
+        }
+    }
+}
+
+/// The first exception a law written in Python among `controllers` raised during `what`,
+/// raised, with a note naming the controller, the time and the run.
+fn raise_python_failure(
+    py: Python<'_>,
+    controllers: &[Bound<'_, Controller>],
+    what: &str,
+) -> PyResult<()> {
+    for c in controllers {
+        let c = c.get();
+        let Some(failure) = c.failures.as_ref().and_then(|slot| slot.take()) else {
+            continue;
+        };
+        let [q1, q2] = failure.first_measurement.map(format_number);
+        let note = format!(
+            "naive-control: raised by the controller '{}' in evaluate(tau = {} s), in the run \
+             whose first measurement was ({q1}, {q2}), during {what}; the study was stopped \
+             and returns nothing",
+            c.law.name(),
+            format_number(failure.tau),
+        );
+        return Err(with_note(py, failure.error, note));
+    }
+    Ok(())
+}
+
+/// `error` with `note` added (`add_note`, Python 3.11 and later), or, where exceptions have no
+/// notes, a `RuntimeError` saying `note` caused by `error`.
+fn with_note(py: Python<'_>, error: PyErr, note: String) -> PyErr {
+    let value = error.value(py);
+    if value.hasattr("add_note").unwrap_or(false)
+        && value.call_method1("add_note", (note.clone(),)).is_ok()
+    {
+        return error;
+    }
+    let wrapped = PyRuntimeError::new_err(note);
+    wrapped.set_cause(py, Some(error));
+    wrapped
+}
+
+/// The nominal study (the 20 initial conditions on the nominal plant) of `controllers`: its
+/// results and the seconds the engine took.
 #[pyfunction]
 #[pyo3(signature = (controllers, *, dt = 1e-3, horizon = 200.0, full_horizon = false,
     mirror_pairs = true, max_steps = DEFAULT_MAX_STEPS, max_memory = 8.0))]
@@ -97,7 +160,7 @@ pub fn nominal(
     mirror_pairs: bool,
     max_steps: f64,
     max_memory: f64,
-) -> PyResult<Py<PyAny>> {
+) -> PyResult<(Py<PyAny>, f64)> {
     let settings =
         RunSettings::new(dt, horizon, full_horizon, max_steps, max_memory).map_err(bad_input)?;
     let study = Study {
@@ -107,10 +170,11 @@ pub fn nominal(
     settings
         .admit(&study.work().map_err(bad_input)?)
         .map_err(bad_input)?;
-    run_study_py(py, &study)
+    run_study_py(py, &study, &controllers, "the nominal study")
 }
 
-/// The test `test` (an id of `test_ids()`) of `controllers` over its grid, or over `values`.
+/// The test `test` (an id of `test_ids()`) of `controllers` over its grid, or over `values`:
+/// its results and the seconds the engine took.
 #[pyfunction]
 #[pyo3(signature = (test, controllers, *, values = None, m0 = None, seed = 0, dt = 1e-3,
     horizon = 200.0, full_horizon = false, mirror_pairs = true, max_steps = DEFAULT_MAX_STEPS,
@@ -129,7 +193,7 @@ pub fn sweep(
     mirror_pairs: bool,
     max_steps: f64,
     max_memory: f64,
-) -> PyResult<Py<PyAny>> {
+) -> PyResult<(Py<PyAny>, f64)> {
     let test: TestId = test.parse().map_err(bad_input)?;
     let settings =
         RunSettings::new(dt, horizon, full_horizon, max_steps, max_memory).map_err(bad_input)?;
@@ -149,7 +213,7 @@ pub fn sweep(
     settings
         .admit(&study.work().map_err(bad_input)?)
         .map_err(bad_input)?;
-    run_study_py(py, &study)
+    run_study_py(py, &study, &controllers, &format!("the {test} sweep"))
 }
 
 /// The study file at `path` (TOML, as `naive-control run` reads it), with `set` overrides
@@ -248,6 +312,8 @@ pub fn simulate<'py>(
     }
     settings.admit(&work).map_err(bad_input)?;
     let config = settings.config;
+    let shown_states = controller.get().shown_states;
+    clear_failures(std::slice::from_ref(&controller));
     let (result, trajectory) = py.detach(|| {
         let mut recorder = TrajectoryRecorder::new(every, samples as usize + 2);
         let result = run_observed(
@@ -259,6 +325,7 @@ pub fn simulate<'py>(
         );
         (result, recorder.finish())
     });
+    raise_python_failure(py, std::slice::from_ref(&controller), "simulate")?;
     let out = PyDict::new(py);
     let column = |k: usize| trajectory.body.iter().map(|b| b[k]).collect::<Vec<f64>>();
     out.set_item("t", PyArray1::from_vec(py, trajectory.t.clone()))?;
@@ -269,8 +336,12 @@ pub fn simulate<'py>(
         "u_applied",
         PyArray1::from_vec(py, trajectory.applied.clone()),
     )?;
-    let states = PyArray1::from_vec(py, trajectory.controller.clone())
-        .reshape([trajectory.len(), trajectory.controller_dim])?;
+    let dim = trajectory.controller_dim;
+    let shown = shown_states.map_or(dim, |n| n.min(dim));
+    let kept: Vec<f64> = (0..trajectory.len())
+        .flat_map(|i| trajectory.controller_state(i)[..shown].iter().copied())
+        .collect();
+    let states = PyArray1::from_vec(py, kept).reshape([trajectory.len(), shown])?;
     out.set_item("xc", states)?;
     let record = naive_control::experiment::RunRecord::from(&result);
     out.set_item("run", to_python(py, &record)?)?;

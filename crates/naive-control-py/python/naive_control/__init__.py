@@ -34,6 +34,7 @@ __all__ = [
     "controller",
     "controller_ids",
     "nominal",
+    "python_controller",
     "run",
     "simulate",
     "state_space",
@@ -45,7 +46,7 @@ __all__ = [
     "tune",
 ]
 
-ControllerLike = Union[Controller, str]
+ControllerLike = Union[Controller, str, Any]
 
 
 def controller(id: str, integrator: float | None = None, **params: float) -> Controller:
@@ -133,21 +134,82 @@ def transfer_function(
     return _native.transfer_function(name, num, den, integrator)
 
 
+def python_controller(law: Any, *, name: str | None = None, states: int | None = None,
+                      measure: str | None = None,
+                      integrator: float | None = None) -> Controller:
+    """A law written in Python: ``law.evaluate(tau, xc, y)`` returns ``(u, dxc)``, where
+    ``xc`` and ``dxc`` are sequences of the law's ``states`` numbers (its states start at 0)
+    and ``y`` is the measurement: ``(q1, q2)``, or ``(q1,)`` when ``measure`` is "position".
+    ``states``, ``measure`` and ``name`` default to the object's attributes of those names
+    (then 0, "full-state" and the class's name).
+
+    It runs through every study like a built-in law, one Python call per run and RK4 stage
+    (slower: the GIL is held for each). An exception it raises stops the study and is raised
+    again, with a note naming the run.
+
+    >>> class PD:
+    ...     states = 0
+    ...     def evaluate(self, tau, xc, y):
+    ...         return -y[0] - 1.25 * y[1], ()
+    >>> nominal(PD()).nast("PD") > 0
+    True
+    """
+    if name is None:
+        name = getattr(law, "name", None) or type(law).__name__
+    if states is None:
+        states = int(getattr(law, "states", 0))
+    if measure is None:
+        measure = getattr(law, "measure", "full-state")
+    return _native.python_controller(law, name, states, measure, integrator)
+
+
+def _evaluate_lanes(evaluate: Any, tau: float, states: list, measurements: list) -> list:
+    """The engine's call for the runs side by side: each run's ``evaluate(tau, xc, y)``. An
+    exception goes on to the engine with the index of the run that raised it."""
+    lane = 0
+    try:
+        answers = []
+        for lane, (xc, y) in enumerate(zip(states, measurements)):
+            answers.append(evaluate(tau, xc, y))
+        return answers
+    except BaseException as error:
+        try:
+            error._naive_control_lane = lane
+        except AttributeError:
+            pass
+        raise
+
+
 def _controllers(controllers: Iterable[ControllerLike] | ControllerLike | None,
                  default: Sequence[str]) -> list[Controller]:
     if controllers is None:
         controllers = default
-    if isinstance(controllers, (str, Controller)):
+    if isinstance(controllers, (str, Controller)) or hasattr(controllers, "evaluate"):
         controllers = [controllers]
-    return [c if isinstance(c, Controller) else controller(c) for c in controllers]
+
+    def one(c: Any) -> Controller:
+        if isinstance(c, Controller):
+            return c
+        if isinstance(c, str):
+            return controller(c)
+        if hasattr(c, "evaluate"):
+            return python_controller(c)
+        raise ValueError(
+            f"{c!r} is not a controller: give an id, a Controller, or an object with "
+            "evaluate(tau, xc, y)"
+        )
+
+    return [one(c) for c in controllers]
 
 
 class Study:
     """A study's results: ``data`` is the command line's JSON document as Python objects
     (``docs/conventions.md`` §6.3), with shortcuts to its figures."""
 
-    def __init__(self, data: dict[str, Any]):
+    def __init__(self, data: dict[str, Any], engine_seconds: float | None = None):
         self.data = data
+        #: the seconds the engine took to run the study (not counting Python's side)
+        self.engine_seconds = engine_seconds
 
     def __getitem__(self, key: str) -> Any:
         return self.data[key]
@@ -261,7 +323,7 @@ def nominal(controllers: Iterable[ControllerLike] | ControllerLike | None = None
     plant) of ``controllers`` (Controllers or ids; default the paper's thirteen). Settings:
     ``dt``, ``horizon``, ``full_horizon``, ``mirror_pairs``, ``max_steps``, ``max_memory``
     (GiB), as the command line's flags."""
-    return Study(_native.nominal(_controllers(controllers, table1_ids()), **settings))
+    return Study(*_native.nominal(_controllers(controllers, table1_ids()), **settings))
 
 
 def sweep(test: str, controllers: Iterable[ControllerLike] | ControllerLike | None = None,
@@ -271,7 +333,7 @@ def sweep(test: str, controllers: Iterable[ControllerLike] | ControllerLike | No
     (appendage masses) and ``seed`` (noise)."""
     values = None if values is None else [float(v) for v in values]
     return Study(
-        _native.sweep(test, _controllers(controllers, suite_ids()), values=values, **settings)
+        *_native.sweep(test, _controllers(controllers, suite_ids()), values=values, **settings)
     )
 
 

@@ -129,6 +129,19 @@ impl<S: PlantSet> LawDefinition<S> {
         }))
     }
 
+    /// A law already built, without parameters, named `name` (interned, see
+    /// [`crate::interned`]): every build is a copy of `law`. For a law the tuner cannot vary,
+    /// such as one written in another language and called through a handle.
+    pub fn fixed<C: Controller + 'static>(name: &str, law: C) -> Self {
+        LawDefinition(Arc::new(Definition {
+            name: interned::name(name),
+            params: &[],
+            builtin: None,
+            properties: None,
+            make: Box::new(move |_| Ok(Arc::new(law.clone()))),
+        }))
+    }
+
     /// The same law, with Table 1 properties to show in tables.
     pub fn with_properties(self, properties: Properties) -> Self {
         let mut definition = self.into_inner();

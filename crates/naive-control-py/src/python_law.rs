@@ -1,0 +1,339 @@
+//! Controllers written in Python: an object with `evaluate(tau, xc, y) -> (u, dxc)` and a
+//! state count, run through the same studies as the built-in laws.
+//!
+//! The law is a [`Controller`] whose `evaluate` takes the GIL and calls the object (once per
+//! RK4 stage for all the runs side by side, so the GIL is taken once per stage, not once per
+//! run). Its states are the object's, plus two hidden ones that hold the run's first
+//! measurement, with zero rate: an exception can then name its run. The first exception is
+//! kept, every later evaluation returns NaN (so every run of the study diverges at once and it
+//! ends quickly), and the study's caller raises it ([`PythonLaw::take_failure`]). An interrupt
+//! ([`crate::interrupt::interrupt_requested`]) also returns NaN, so Ctrl-C needs no batch of
+//! runs to finish.
+
+use crate::interrupt::interrupt_requested;
+use naive_control::control::{Controller, Measurement, Sensing};
+use naive_control::engine::LawDefinition;
+use pyo3::exceptions::PyValueError;
+use pyo3::intern;
+use pyo3::prelude::*;
+use pyo3::sync::PyOnceLock;
+use pyo3::types::{PyList, PyTuple};
+use std::cell::Cell;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex, PoisonError};
+
+/// The most states a Python law may have.
+pub const MAX_PYTHON_STATES: usize = 6;
+
+/// The hidden states: the run's first measurement `(q1, q2)`.
+const HIDDEN: usize = 2;
+
+/// An exception, and the lane (of the runs side by side) whose evaluation raised it.
+type LaneError = (PyErr, usize);
+
+/// The first exception a Python law raised, and where.
+pub struct Failure {
+    /// the exception
+    pub error: PyErr,
+    /// the cycle time of the evaluation that raised it, s
+    pub tau: f64,
+    /// the first measurement of its run
+    pub first_measurement: [f64; 2],
+}
+
+/// The failure slot a law's copies share.
+#[derive(Default)]
+pub struct FailureSlot {
+    failed: AtomicBool,
+    failure: Mutex<Option<Failure>>,
+}
+
+impl FailureSlot {
+    fn record(&self, failure: Failure) {
+        let mut slot = self.failure.lock().unwrap_or_else(PoisonError::into_inner);
+        if slot.is_none() {
+            *slot = Some(failure);
+        }
+        self.failed.store(true, Ordering::Relaxed);
+    }
+
+    fn has_failed(&self) -> bool {
+        self.failed.load(Ordering::Relaxed)
+    }
+
+    /// The failure, if any, leaving the slot empty for the next study.
+    pub fn take(&self) -> Option<Failure> {
+        self.failed.store(false, Ordering::Relaxed);
+        self.failure
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner)
+            .take()
+    }
+}
+
+/// A Python object as a law with `N − 2` states of its own (`N` one of the sizes the engine
+/// is compiled for).
+#[derive(Clone)]
+pub struct PythonLaw<const N: usize> {
+    object: Arc<Py<PyAny>>,
+    states: usize,
+    sensing: Sensing,
+    failures: Arc<FailureSlot>,
+}
+
+impl<const N: usize> PythonLaw<N> {
+    /// The evaluation of one run, with the GIL held.
+    fn call(&self, py: Python<'_>, tau: f64, xc: &[f64; N], y: &Measurement) -> (f64, [f64; N]) {
+        let failed = (f64::NAN, [f64::NAN; N]);
+        if self.failures.has_failed() || interrupt_requested() {
+            return failed;
+        }
+        match self.call_object(py, tau, xc, y) {
+            Ok(answer) => answer,
+            Err(error) => {
+                self.failures.record(Failure {
+                    error,
+                    tau,
+                    first_measurement: [xc[N - 2], xc[N - 1]],
+                });
+                failed
+            }
+        }
+    }
+
+    /// Every lane's `(u, dxc)` from one call into Python; an error says which lane raised it.
+    fn call_lanes<const L: usize>(
+        &self,
+        py: Python<'_>,
+        tau: f64,
+        xc: &[[f64; N]; L],
+        y: &[Measurement; L],
+    ) -> Result<[(f64, [f64; N]); L], LaneError> {
+        let whole = |error: PyErr| (error, 0);
+        let helper = lanes_helper(py).map_err(whole)?;
+        let states = PyList::empty(py);
+        let measured = PyList::empty(py);
+        for l in 0..L {
+            states
+                .append(PyTuple::new(py, &xc[l][..self.states]).map_err(whole)?)
+                .map_err(whole)?;
+            let lane = match self.sensing {
+                Sensing::FullState => PyTuple::new(py, [y[l].q1, y[l].q2]),
+                Sensing::Position => PyTuple::new(py, [y[l].q1]),
+            };
+            measured.append(lane.map_err(whole)?).map_err(whole)?;
+        }
+        let evaluate = self
+            .object
+            .bind(py)
+            .getattr(intern!(py, "evaluate"))
+            .map_err(whole)?;
+        let answers = helper
+            .call1((evaluate, tau, states, measured))
+            .map_err(|error| {
+                let lane = error
+                    .value(py)
+                    .getattr(intern!(py, "_naive_control_lane"))
+                    .and_then(|lane| lane.extract::<usize>())
+                    .unwrap_or(0);
+                (error, lane.min(L.saturating_sub(1)))
+            })?;
+        let answers = answers.cast_into::<PyList>().map_err(|e| whole(e.into()))?;
+        let mut out = [(0.0, [0.0; N]); L];
+        for (l, answer) in answers.iter().enumerate().take(L) {
+            out[l] = self.answer(&answer).map_err(|e| (e, l))?;
+        }
+        Ok(out)
+    }
+
+    /// `(u, dxc)` from what `evaluate` returned.
+    fn answer(&self, answer: &Bound<'_, PyAny>) -> PyResult<(f64, [f64; N])> {
+        let (u, rates): (f64, Bound<'_, PyAny>) = answer.extract().map_err(|_| {
+            PyValueError::new_err(format!(
+                "evaluate must return (u, dxc): a number and {} rates, not {}",
+                self.states,
+                answer
+                    .repr()
+                    .map_or_else(|_| "this".to_string(), |r| r.to_string())
+            ))
+        })?;
+        let mut rate_of = [0.0; N];
+        let mut count = 0;
+        for rate in rates.try_iter()? {
+            if count < self.states {
+                rate_of[count] = rate?.extract::<f64>()?;
+            }
+            count += 1;
+        }
+        if count != self.states {
+            return Err(PyValueError::new_err(format!(
+                "evaluate returned {count} state rates; the controller has {} states",
+                self.states
+            )));
+        }
+        let mut rates = [0.0; N];
+        rates[..self.states].copy_from_slice(&rate_of[..self.states]);
+        Ok((u, rates))
+    }
+
+    fn call_object(
+        &self,
+        py: Python<'_>,
+        tau: f64,
+        xc: &[f64; N],
+        y: &Measurement,
+    ) -> PyResult<(f64, [f64; N])> {
+        let states = PyTuple::new(py, &xc[..self.states])?;
+        let measured = match self.sensing {
+            Sensing::FullState => PyTuple::new(py, [y.q1, y.q2])?,
+            Sensing::Position => PyTuple::new(py, [y.q1])?,
+        };
+        let answer = self
+            .object
+            .bind(py)
+            .call_method1(intern!(py, "evaluate"), (tau, states, measured))?;
+        self.answer(&answer)
+    }
+}
+
+impl<const N: usize> Controller for PythonLaw<N> {
+    /// The object's states, then the run's first measurement.
+    type State = [f64; N];
+
+    fn sensing(&self) -> Sensing {
+        self.sensing
+    }
+
+    /// Zero states of its own; the first measurement kept in the hidden ones (a position-only
+    /// law's velocity, which it does not see, as 0).
+    fn initial_state(&self, y: &Measurement) -> [f64; N] {
+        let mut state = [0.0; N];
+        state[N - 2] = y.q1;
+        state[N - 1] = if y.q2.is_finite() { y.q2 } else { 0.0 };
+        state
+    }
+
+    fn evaluate(&self, tau: f64, xc: &[f64; N], y: &Measurement) -> (f64, [f64; N]) {
+        keep_thread_state();
+        Python::attach(|py| self.call(py, tau, xc, y))
+    }
+
+    /// All the lanes under one hold of the GIL, in one call of Python's
+    /// `naive_control._evaluate_lanes`: a thread with no Python frame of its own allocates and
+    /// frees the interpreter's frame stack on every call into Python, once per stage this way
+    /// rather than once per run.
+    fn evaluate_lanes<const L: usize>(
+        &self,
+        tau: f64,
+        xc: &[[f64; N]; L],
+        y: &[Measurement; L],
+    ) -> [(f64, [f64; N]); L] {
+        keep_thread_state();
+        Python::attach(|py| {
+            let failed = [(f64::NAN, [f64::NAN; N]); L];
+            if self.failures.has_failed() || interrupt_requested() {
+                return failed;
+            }
+            match self.call_lanes(py, tau, xc, y) {
+                Ok(out) => out,
+                Err((error, lane)) => {
+                    self.failures.record(Failure {
+                        error,
+                        tau,
+                        first_measurement: [xc[lane][N - 2], xc[lane][N - 1]],
+                    });
+                    failed
+                }
+            }
+        })
+    }
+
+    /// Its own states within `bound` (the hidden ones are constants).
+    fn is_quiescent(&self, xc: &[f64; N], bound: f64) -> bool {
+        xc[..self.states].iter().all(|x| x.abs() <= bound)
+    }
+}
+
+thread_local! {
+    /// Whether this thread's Python thread state is kept (see [`keep_thread_state`]).
+    static KEPT: Cell<bool> = const { Cell::new(false) };
+}
+
+/// Give a thread that Python did not start (a worker of the engine's pool) a Python thread
+/// state that lives as long as the thread. Without it, each hold of the GIL creates a thread
+/// state and destroys it on release, and with it the interpreter's frame stack, mapped and
+/// unmapped for every call into Python: that, not Python, was most of a Python law's cost.
+fn keep_thread_state() {
+    KEPT.with(|kept| {
+        if kept.get() {
+            return;
+        }
+        // SAFETY: the interpreter is running (a law exists only inside a Python call), and a
+        // thread without a thread state holds no GIL: `PyGILState_Ensure` creates the state
+        // and takes the GIL, `PyEval_SaveThread` releases the GIL and keeps the state, whose
+        // count of holds stays at one, so later releases never destroy it.
+        unsafe {
+            if pyo3::ffi::PyGILState_GetThisThreadState().is_null() {
+                let _ = pyo3::ffi::PyGILState_Ensure();
+                pyo3::ffi::PyEval_SaveThread();
+            }
+        }
+        kept.set(true);
+    });
+}
+
+/// `naive_control._evaluate_lanes`, looked up once.
+fn lanes_helper(py: Python<'_>) -> PyResult<&Bound<'_, PyAny>> {
+    static HELPER: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
+    HELPER
+        .get_or_try_init(py, || {
+            Ok(py
+                .import(intern!(py, "naive_control"))?
+                .getattr(intern!(py, "_evaluate_lanes"))?
+                .unbind())
+        })
+        .map(|helper| helper.bind(py))
+}
+
+/// The law `object` named `name`, with `states` states, measuring `sensing`: its definition
+/// and the failure slot its copies share.
+pub fn definition(
+    name: &str,
+    object: Py<PyAny>,
+    states: usize,
+    sensing: Sensing,
+) -> (LawDefinition, Arc<FailureSlot>) {
+    let failures = Arc::new(FailureSlot::default());
+    let object = Arc::new(object);
+    let shared = Arc::clone(&failures);
+    let definition = match states + HIDDEN {
+        0..=2 => LawDefinition::fixed(
+            name,
+            PythonLaw::<2> {
+                object,
+                states,
+                sensing,
+                failures: shared,
+            },
+        ),
+        3..=4 => LawDefinition::fixed(
+            name,
+            PythonLaw::<4> {
+                object,
+                states,
+                sensing,
+                failures: shared,
+            },
+        ),
+        _ => LawDefinition::fixed(
+            name,
+            PythonLaw::<{ MAX_PYTHON_STATES + HIDDEN }> {
+                object,
+                states,
+                sensing,
+                failures: shared,
+            },
+        ),
+    };
+    (definition, failures)
+}

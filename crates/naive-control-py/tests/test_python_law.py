@@ -1,0 +1,99 @@
+"""Controllers written in Python: the same results as the engine's laws, and their
+exceptions raised again, naming the run. A coarse step keeps these runs short: a Python law is
+called once per run and RK4 stage."""
+
+import naive_control as nc
+import pytest
+
+COARSE = {"dt": 1e-2}
+
+
+class PD:
+    """The paper's PD (3), written as the built-in law computes it."""
+
+    states = 0
+
+    def __init__(self, k1=1.0, k2=1.25):
+        self.k1, self.k2 = k1, k2
+
+    def evaluate(self, tau, xc, y):
+        return -self.k1 * y[0] - self.k2 * y[1], ()
+
+
+class FilteredPD:
+    """A PD whose velocity passes a first-order lag: xc' = -5 xc + 5 q2, u = -q1 - 1.2 xc,
+    in the order the state-space law computes it."""
+
+    states = 1
+
+    def evaluate(self, tau, xc, y):
+        u = -1.0 * y[0] + 0.0 * y[1] + -1.2 * xc[0]
+        rate = 0.0 * y[0] + 5.0 * y[1] + -5.0 * xc[0]
+        return u, (rate,)
+
+
+def test_a_python_pd_is_the_built_in_pd_bit_for_bit():
+    study = nc.nominal(["pd", nc.python_controller(PD(), name="python-pd")], **COARSE)
+    builtin, python = study.data["controllers"]
+    assert python["id"] == "python-pd"
+    assert builtin["points"] == python["points"]
+
+
+def test_a_python_pd_in_a_sweep_is_the_built_in_one():
+    study = nc.sweep("mass", ["pd", nc.python_controller(PD(), name="python-pd")],
+                     values=[0.5, 2.0], horizon=80.0, **COARSE)
+    builtin, python = study.data["controllers"]
+    assert builtin["points"] == python["points"]
+
+
+def test_a_python_law_with_states_settles_as_its_matrices():
+    matrices = nc.state_space([[-5.0]], [[0.0, 5.0]], [[-1.2]], [[-1.0, 0.0]], name="filtered")
+    study = nc.nominal([matrices, nc.python_controller(FilteredPD(), name="python-filtered")],
+                       **COARSE)
+    ours, theirs = (c["points"][0] for c in study.data["controllers"])
+    assert [r["ast"] for r in ours["runs"]] == [r["ast"] for r in theirs["runs"]]
+    assert ours["nast"] == theirs["nast"] is not None
+    traj = nc.simulate(nc.python_controller(FilteredPD()), horizon=30.0, full_horizon=True,
+                       **COARSE)
+    assert traj.xc.shape == (len(traj.t), 1)
+
+
+def test_an_object_with_evaluate_is_taken_as_it_is():
+    study = nc.nominal(PD(), horizon=5.0, **COARSE)
+    assert study.controllers == ["PD"]
+
+
+class Failing:
+    states = 0
+
+    def evaluate(self, tau, xc, y):
+        if tau > 1.0 and y[0] > 3.0:
+            raise ZeroDivisionError("a deliberate failure")
+        return -y[0] - 1.25 * y[1], ()
+
+
+def test_an_exception_in_evaluate_is_raised_naming_the_run():
+    law = nc.python_controller(Failing(), name="failing")
+    with pytest.raises(ZeroDivisionError, match="a deliberate failure") as raised:
+        nc.nominal(law, **COARSE)
+    notes = " ".join(getattr(raised.value, "__notes__", [])) or str(raised.value.__cause__)
+    assert "'failing'" in notes and "first measurement was (5, 0)" in notes
+    assert "nominal study" in notes
+    # the law is usable again: a study where it does not fail
+    assert nc.nominal(law, horizon=0.5, dt=1e-2).nast("failing") is None
+
+
+class WrongShape:
+    states = 1
+
+    def evaluate(self, tau, xc, y):
+        return 0.0, (1.0, 2.0)
+
+
+def test_a_wrong_answer_raises_value_error():
+    with pytest.raises(ValueError, match="2 state rates; the controller has 1"):
+        nc.nominal(nc.python_controller(WrongShape()), horizon=1.0)
+    with pytest.raises(ValueError, match="evaluate"):
+        nc.python_controller(object(), name="nothing", states=0)
+    with pytest.raises(ValueError, match="states"):
+        nc.python_controller(PD(), states=99)
