@@ -11,6 +11,7 @@ mod convert;
 mod interrupt;
 mod laws;
 mod python_law;
+mod robustness;
 mod studies;
 
 use pyo3::prelude::*;
@@ -23,6 +24,8 @@ mod _native {
         controller, controller_ids, python_controller, state_space, suite_ids, table1_ids,
         test_ids, transfer_function, Controller,
     };
+    #[pymodule_export]
+    use super::robustness::{margins, montecarlo};
     #[pymodule_export]
     use super::studies::{nominal, run_file, simulate, sweep, tune};
 

@@ -44,19 +44,9 @@ impl RunSettings {
     ) -> Result<Self, ConfigError> {
         let mut config = SimConfig::new(dt, horizon)?;
         config.early_stop = !full_horizon;
-        if !(max_memory.is_finite() && max_memory > 0.0) {
-            return Err(ConfigError::OutOfRange {
-                name: "max_memory".into(),
-                value: max_memory,
-                allowed: "(0, inf): GiB".into(),
-            });
-        }
         Ok(RunSettings {
             config,
-            limits: WorkLimits {
-                max_steps,
-                max_bytes: max_memory * 1024.0 * 1024.0 * 1024.0,
-            },
+            limits: work_limits(max_steps, max_memory)?,
         })
     }
 
@@ -66,25 +56,44 @@ impl RunSettings {
     }
 }
 
+/// The limits `max_steps` (RK4 steps) and `max_memory` (GiB) of a call's work.
+pub(crate) fn work_limits(max_steps: f64, max_memory: f64) -> Result<WorkLimits, ConfigError> {
+    if !(max_memory.is_finite() && max_memory > 0.0) {
+        return Err(ConfigError::OutOfRange {
+            name: "max_memory".into(),
+            value: max_memory,
+            allowed: "(0, inf): GiB".into(),
+        });
+    }
+    Ok(WorkLimits {
+        max_steps,
+        max_bytes: max_memory * 1024.0 * 1024.0 * 1024.0,
+    })
+}
+
 /// The laws of a Python list of `Controller`s.
 fn laws(controllers: &[Bound<'_, Controller>]) -> Vec<AnyController> {
     controllers.iter().map(|c| c.get().law.clone()).collect()
 }
 
 /// The exception of an interrupted study: Python's own, had the work seen the signal first.
-fn interrupted(_: Interrupted) -> PyErr {
+pub(crate) fn interrupted(_: Interrupted) -> PyErr {
     PyKeyboardInterrupt::new_err("naive-control: interrupted")
 }
 
-/// Run `study` (of `controllers`) off the GIL and return its results as the command line's
-/// JSON has them, with the seconds the engine took; the first exception a law written in
+/// Admit `study` (of `controllers`) within the limits of `settings`, run it off the GIL and
+/// return its results as the command line's JSON has them, with the seconds the engine took; the first exception a law written in
 /// Python raised is raised instead.
 fn run_study_py(
     py: Python<'_>,
+    settings: &RunSettings,
     study: &Study,
     controllers: &[Bound<'_, Controller>],
     what: &str,
 ) -> PyResult<(Py<PyAny>, f64)> {
+    settings
+        .admit(&study.work().map_err(bad_input)?)
+        .map_err(bad_input)?;
     clear_failures(controllers);
     let result = run_interruptible(py, |stop| {
         let started = Instant::now();
@@ -167,10 +176,7 @@ pub fn nominal(
         mirror_pairs,
         ..Study::nominal(laws(&controllers), settings.config)
     };
-    settings
-        .admit(&study.work().map_err(bad_input)?)
-        .map_err(bad_input)?;
-    run_study_py(py, &study, &controllers, "the nominal study")
+    run_study_py(py, &settings, &study, &controllers, "the nominal study")
 }
 
 /// The test `test` (an id of `test_ids()`) of `controllers` over its grid, or over `values`:
@@ -210,10 +216,13 @@ pub fn sweep(
             )
             .map_err(bad_input)?
     };
-    settings
-        .admit(&study.work().map_err(bad_input)?)
-        .map_err(bad_input)?;
-    run_study_py(py, &study, &controllers, &format!("the {test} sweep"))
+    run_study_py(
+        py,
+        &settings,
+        &study,
+        &controllers,
+        &format!("the {test} sweep"),
+    )
 }
 
 /// The study file at `path` (TOML, as `naive-control run` reads it), with `set` overrides
@@ -237,11 +246,8 @@ pub fn run_file(
                 .into(),
         }));
     }
-    let limits = WorkLimits {
-        max_steps,
-        max_bytes: max_memory * 1024.0 * 1024.0 * 1024.0,
-    };
-    limits
+    work_limits(max_steps, max_memory)
+        .map_err(bad_input)?
         .check(&file.study.work().map_err(bad_input)?)
         .map_err(bad_input)?;
     let study = &file.study;
@@ -253,7 +259,10 @@ pub fn run_file(
 }
 
 /// Read and check the study file at `path` with the overrides `set`; nothing runs.
-fn read_study_file(path: &std::path::Path, set: &[String]) -> Result<StudyFile, ConfigError> {
+pub(crate) fn read_study_file(
+    path: &std::path::Path,
+    set: &[String],
+) -> Result<StudyFile, ConfigError> {
     let overrides = set
         .iter()
         .map(|item| item.parse::<Override<String>>())

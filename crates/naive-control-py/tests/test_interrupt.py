@@ -1,4 +1,5 @@
-"""Ctrl-C during long work: KeyboardInterrupt within a second, nothing returned."""
+"""Ctrl-C during long work (a sweep of built-in laws or of a Python law, margins, a Monte
+Carlo): KeyboardInterrupt within a second, nothing returned."""
 
 import os
 import signal
@@ -8,6 +9,8 @@ import textwrap
 import time
 
 import pytest
+
+from conftest import REPOSITORY
 
 CHILD = textwrap.dedent(
     """
@@ -19,13 +22,18 @@ CHILD = textwrap.dedent(
         def evaluate(self, tau, xc, y):
             return -y[0] - 1.25 * y[1], ()
 
-    laws = {{
-        "built-in": ["homogeneous", "csmc", "lqg-of"],
-        "python": [nc.python_controller(PD(), name="python-pd")],
-    }}["{laws}"]
+    masses = [0.5 + 0.05 * k for k in range(40)]
+    work = {{
+        "built-in": lambda: nc.sweep("mass", ["homogeneous", "csmc", "lqg-of"], values=masses,
+                                     full_horizon=True),
+        "python": lambda: nc.sweep("mass", [nc.python_controller(PD(), name="python-pd")],
+                                   values=masses, full_horizon=True),
+        "margins": lambda: nc.margins(["homogeneous", "csmc", "min-time"]),
+        "montecarlo": lambda: nc.montecarlo("{study}", 2000),
+    }}["{work}"]
     print("ready", flush=True)
     try:
-        nc.sweep("mass", laws, values=[0.5 + 0.05 * k for k in range(40)], full_horizon=True)
+        work()
     except KeyboardInterrupt:
         print("interrupted", time.monotonic(), flush=True)
         sys.exit(0)
@@ -35,14 +43,15 @@ CHILD = textwrap.dedent(
 )
 
 
-@pytest.mark.parametrize("laws", ["built-in", "python"])
-def test_ctrl_c_interrupts_a_long_sweep_within_a_second(laws):
+@pytest.mark.parametrize("work", ["built-in", "python", "margins", "montecarlo"])
+def test_ctrl_c_interrupts_long_work_within_a_second(work):
+    study = REPOSITORY / "studies" / "uncertain-mass-delay.toml"
     child = subprocess.Popen(
-        [sys.executable, "-c", CHILD.format(laws=laws)],
+        [sys.executable, "-c", CHILD.format(work=work, study=study)],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )
     assert child.stdout.readline().strip() == "ready"
-    time.sleep(1.5)  # well into the sweep (about a minute of work)
+    time.sleep(1.5)  # well into the work (a minute or more of it)
     sent = time.monotonic()
     child.send_signal(signal.SIGINT)
     out, err = child.communicate(timeout=30)

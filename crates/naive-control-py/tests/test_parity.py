@@ -1,5 +1,6 @@
 """The same numbers as the command line, bit for bit, and the same refusals."""
 
+import json
 import re
 
 import naive_control as nc
@@ -59,3 +60,25 @@ def test_bad_input_raises_value_error_with_the_command_lines_message(cli, call, 
     # the same message, naming the keyword (max_steps) where the command line names its flag
     keywords = re.sub(r"--([a-z][a-z-]*)", lambda m: m.group(1).replace("-", "_"), err.strip())
     assert keywords == f"error: {raised.value}"
+
+
+def test_margins_are_the_command_lines_bit_for_bit(cli_json):
+    settings = ["--tests", "mass,delay", "--tol", "0.05", "--horizon", "60", "--dt", "0.002"]
+    theirs = cli_json("margins", "--controllers", "pd,saturation", *settings)
+    ours = nc.margins(["pd", "saturation"], tests=["mass", "delay"], tol=0.05, horizon=60.0,
+                      dt=2e-3)
+    assert dict(ours) == theirs
+    delay = next(m for m in theirs["controllers"][0]["margins"] if m["side"]["test"] == "delay")
+    assert ours.margin("pd", "delay") == delay
+
+
+def test_a_monte_carlo_is_the_command_lines_bit_for_bit(cli):
+    path = REPOSITORY / "studies" / "uncertain-mass-delay.toml"
+    code, out, err = cli("montecarlo", str(path), "--samples", "6", "--seed", "3")
+    assert code == 0, err
+    lines = [json.loads(line) for line in out.splitlines()]
+    ours = nc.montecarlo(path, 6, seed=3)
+    assert ours["montecarlo"] == lines[0]["montecarlo"]
+    assert ours["samples"] == lines[1:-1]
+    assert ours["summary"] == lines[-1]["summary"]
+    assert len(ours.to_pandas()) == 6 * 3

@@ -64,23 +64,29 @@ def test_an_object_with_evaluate_is_taken_as_it_is():
 
 
 class Failing:
+    """Fails in one run only, the one from (5, 0), wherever the runs are scheduled."""
+
     states = 0
+    active = True
 
     def evaluate(self, tau, xc, y):
-        if tau > 1.0 and y[0] > 3.0:
+        if self.active and tau == 0.0 and y == (5.0, 0.0):
             raise ZeroDivisionError("a deliberate failure")
         return -y[0] - 1.25 * y[1], ()
 
 
 def test_an_exception_in_evaluate_is_raised_naming_the_run():
-    law = nc.python_controller(Failing(), name="failing")
+    failing = Failing()
+    law = nc.python_controller(failing, name="failing")
     with pytest.raises(ZeroDivisionError, match="a deliberate failure") as raised:
         nc.nominal(law, **COARSE)
     notes = " ".join(getattr(raised.value, "__notes__", [])) or str(raised.value.__cause__)
     assert "'failing'" in notes and "first measurement was (5, 0)" in notes
     assert "nominal study" in notes
-    # the law is usable again: a study where it does not fail
-    assert nc.nominal(law, horizon=0.5, dt=1e-2).nast("failing") is None
+    # the next study starts clean: the law, no longer failing, settles as the built-in PD
+    failing.active = False
+    study = nc.nominal(["pd", law], **COARSE)
+    assert study.nast("failing") == study.nast("pd") is not None
 
 
 class WrongShape:

@@ -32,7 +32,11 @@ __all__ = [
     "Trajectory",
     "Tuning",
     "controller",
+    "Margins",
+    "MonteCarlo",
     "controller_ids",
+    "margins",
+    "montecarlo",
     "nominal",
     "python_controller",
     "run",
@@ -342,13 +346,15 @@ def run(path: str, set: Mapping[str, float] | Sequence[str] | None = None,
     """The study file at ``path`` (TOML, as ``naive-control run`` reads it), with ``set``
     overrides (``{"NAME.PARAM": VALUE}`` or ``["NAME.PARAM=VALUE", ...]``). Limits:
     ``max_steps``, ``max_memory``."""
+    return Study(_native.run_file(str(path), set=_set_items(set), **limits))
+
+
+def _set_items(set: Mapping[str, float] | Sequence[str] | None) -> list[str]:
     if set is None:
-        items: list[str] = []
-    elif isinstance(set, Mapping):
-        items = [f"{key}={float(value)!r}" for key, value in set.items()]
-    else:
-        items = list(set)
-    return Study(_native.run_file(str(path), set=items, **limits))
+        return []
+    if isinstance(set, Mapping):
+        return [f"{key}={float(value)!r}" for key, value in set.items()]
+    return list(set)
 
 
 def simulate(controller: ControllerLike, q0: tuple[float, float] = (5.0, 0.0), *,
@@ -361,6 +367,68 @@ def simulate(controller: ControllerLike, q0: tuple[float, float] = (5.0, 0.0), *
     return Trajectory(
         _native.simulate(law, (float(q0[0]), float(q0[1])), dt=dt, horizon=horizon,
                          full_horizon=full_horizon, every=every, **limits)
+    )
+
+
+class Margins(dict):
+    """The margins: the command line's ``margins`` JSON as a dict, with shortcuts."""
+
+    def margin(self, controller: str, test: str, m0: float | None = None) -> dict[str, Any]:
+        """The margin record of ``controller`` on ``test`` (and appendage mass ``m0``)."""
+        for c in self["controllers"]:
+            if c["id"] != controller:
+                continue
+            for m in c["margins"]:
+                side = m["side"]
+                if side["test"] == test and (m0 is None or side.get("m0") == m0):
+                    return m
+            raise ValueError(f"{controller} has no margin on {test}")
+        raise ValueError(f"no controller {controller!r} among the margins")
+
+
+def margins(controllers: Iterable[ControllerLike] | ControllerLike | None = None, *,
+            tests: Sequence[str] | None = None, tol: float = 0.01, seed: int = 0,
+            m0: Sequence[float] | None = None, **settings: Any) -> Margins:
+    """Each controller's margin on each one-parameter test (default all of them and the
+    off-nominal suite), as ``naive-control margins``: how far the parameter may go before some
+    initial condition stops settling, bisected to the relative tolerance ``tol``. Settings:
+    ``dt``, ``horizon``, ``max_steps``, ``max_memory``."""
+    return Margins(
+        _native.margins(_controllers(controllers, suite_ids()),
+                        tests=None if tests is None else list(tests),
+                        m0=None if m0 is None else [float(m) for m in m0],
+                        tol=tol, seed=seed, **settings)
+    )
+
+
+class MonteCarlo(dict):
+    """A Monte Carlo study: the command line's three parts as a dict: ``montecarlo`` (the
+    header), ``samples`` (one record per sample) and ``summary``."""
+
+    def to_pandas(self) -> Any:
+        """One row per sample and controller: the sample's values and the controller's
+        outcome (pandas must be installed)."""
+        try:
+            import pandas
+        except ImportError as error:
+            raise ImportError("to_pandas needs pandas: pip install pandas") from error
+        rows = []
+        for record in self["samples"]:
+            base = {k: v for k, v in record.items() if k != "controllers"}
+            for outcome in record["controllers"]:
+                row = dict(base)
+                row.update(outcome)
+                rows.append(row)
+        return pandas.DataFrame(rows)
+
+
+def montecarlo(path: str, samples: int, *, seed: int = 0,
+               set: Mapping[str, float] | Sequence[str] | None = None,
+               **limits: Any) -> MonteCarlo:
+    """``samples`` samples of the study file ``path``'s ``[uncertain]`` table, as
+    ``naive-control montecarlo FILE --samples N --seed S`` runs them."""
+    return MonteCarlo(
+        _native.montecarlo(str(path), int(samples), seed=seed, set=_set_items(set), **limits)
     )
 
 

@@ -94,3 +94,24 @@ def tune(
     horizon: float = 200.0,
     max_steps: float = 1e11,
 ) -> dict[str, Any]: ...
+def margins(
+    controllers: list[Controller],
+    *,
+    tests: list[str] | None = None,
+    m0: list[float] | None = None,
+    tol: float = 0.01,
+    seed: int = 0,
+    dt: float = 1e-3,
+    horizon: float = 200.0,
+    max_steps: float = 1e11,
+    max_memory: float = 8.0,
+) -> dict[str, Any]: ...
+def montecarlo(
+    path: str,
+    samples: int,
+    *,
+    seed: int = 0,
+    set: list[str] = ...,
+    max_steps: float = 1e11,
+    max_memory: float = 8.0,
+) -> dict[str, Any]: ...

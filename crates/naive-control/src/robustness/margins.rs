@@ -24,7 +24,7 @@
 use crate::engine::AnyController;
 use crate::error::ConfigError;
 use crate::experiment::suite::{SignalOptions, TestId};
-use crate::experiment::{screen, Condition, Suspect, Work};
+use crate::experiment::{screen, Condition, Interrupted, Suspect, Work};
 use crate::plant::PlantSet;
 use crate::sim::SimConfig;
 use rayon::prelude::*;
@@ -325,13 +325,24 @@ pub fn find_margins<S: PlantSet>(
     setting: &MarginSetting<'_, S>,
     on_done: &(dyn Fn() + Sync),
 ) -> Vec<Vec<Margin>> {
+    find_margins_until(controllers, sides, setting, on_done, &never)
+}
+
+/// [`find_margins`], asking `stop` before each probe of each search.
+fn find_margins_until<S: PlantSet>(
+    controllers: &[AnyController<S>],
+    sides: &[MarginSide],
+    setting: &MarginSetting<'_, S>,
+    on_done: &(dyn Fn() + Sync),
+    stop: &(dyn Fn() -> bool + Sync),
+) -> Vec<Vec<Margin>> {
     let tasks: Vec<(usize, usize)> = (0..controllers.len())
         .flat_map(|c| (0..sides.len()).map(move |k| (c, k)))
         .collect();
     let found: Vec<Margin> = tasks
         .par_iter()
         .map(|&(c, k)| {
-            let margin = find_margin(&controllers[c], &sides[k], setting);
+            let margin = find_margin_until(&controllers[c], &sides[k], setting, stop);
             on_done();
             margin
         })
@@ -387,6 +398,23 @@ struct Search<'a, S: PlantSet> {
     suspect: Option<usize>,
     /// `(s, NAST)` of every probe at which all settled
     nasts: Vec<(f64, f64)>,
+    /// asked before each probe: once it says yes, no probe runs (see [`MarginsResult::find_until`])
+    stop: &'a (dyn Fn() -> bool + Sync),
+}
+
+/// What a probe returns once the search is asked to stop. Never shown: a stopped search's
+/// margins are dropped ([`MarginsResult::find_until`]).
+fn stopped() -> ConfigError {
+    ConfigError::Malformed {
+        what: "margin search",
+        text: "stopped".into(),
+        reason: "asked to stop before the end".into(),
+    }
+}
+
+/// A stop that never says yes.
+fn never() -> bool {
+    false
 }
 
 impl<'a, S: PlantSet> Search<'a, S> {
@@ -410,6 +438,9 @@ impl<'a, S: PlantSet> Search<'a, S> {
     /// Probe coordinate `s`, `inside` when it lies inside the settling region found so far;
     /// `Err` for a value the step cannot simulate.
     fn probe(&mut self, s: f64, inside: bool) -> Result<Verdict, ConfigError> {
+        if (self.stop)() {
+            return Err(stopped());
+        }
         let condition = self.condition(s)?;
         let setting = self.setting;
         let found = screen(
@@ -484,6 +515,16 @@ pub fn find_margin<S: PlantSet>(
     side: &MarginSide,
     setting: &MarginSetting<'_, S>,
 ) -> Margin {
+    find_margin_until(controller, side, setting, &never)
+}
+
+/// [`find_margin`], asking `stop` before each probe.
+fn find_margin_until<S: PlantSet>(
+    controller: &AnyController<S>,
+    side: &MarginSide,
+    setting: &MarginSetting<'_, S>,
+    stop: &(dyn Fn() -> bool + Sync),
+) -> Margin {
     let mut search = Search {
         controller,
         side,
@@ -491,6 +532,7 @@ pub fn find_margin<S: PlantSet>(
         probes: Vec::new(),
         suspect: None,
         nasts: Vec::new(),
+        stop,
     };
     let first = side.coordinate_of(side.first);
     let farthest = side.coordinate_of(side.farthest);
@@ -738,8 +780,27 @@ impl MarginsResult {
         setting: &MarginSetting<'_, S>,
         on_done: &(dyn Fn() + Sync),
     ) -> Self {
-        let found = find_margins(controllers, sides, setting, on_done);
-        MarginsResult {
+        match Self::find_until(controllers, sides, setting, on_done, &never) {
+            Ok(result) => result,
+            Err(Interrupted) => unreachable!("a stop that never says yes cannot interrupt"),
+        }
+    }
+
+    /// [`MarginsResult::find`], asking `stop` before each probe (one screening of the initial
+    /// conditions): once it says yes, no probe starts, and the searches return
+    /// [`Interrupted`] instead of margins (as [`crate::experiment::run_study_until`]).
+    pub fn find_until<S: PlantSet>(
+        controllers: &[AnyController<S>],
+        sides: &[MarginSide],
+        setting: &MarginSetting<'_, S>,
+        on_done: &(dyn Fn() + Sync),
+        stop: &(dyn Fn() -> bool + Sync),
+    ) -> Result<Self, Interrupted> {
+        let found = find_margins_until(controllers, sides, setting, on_done, stop);
+        if stop() {
+            return Err(Interrupted);
+        }
+        Ok(MarginsResult {
             dt: setting.config.dt,
             horizon: setting.config.horizon,
             settle_radius: setting.config.settle_radius,
@@ -757,7 +818,7 @@ impl MarginsResult {
                     margins,
                 })
                 .collect(),
-        }
+        })
     }
 }
 

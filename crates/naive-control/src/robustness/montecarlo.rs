@@ -13,7 +13,7 @@
 
 use crate::engine::AnyController;
 use crate::error::ConfigError;
-use crate::experiment::{screen, Work};
+use crate::experiment::{screen, Interrupted, Work};
 use crate::params::format_number;
 use crate::sim::SimConfig;
 use crate::study_file::{ConditionSpec, Knob};
@@ -264,17 +264,36 @@ impl MonteCarlo {
     /// Run samples `range` in parallel, handing each record to `on_sample` in order of index,
     /// a chunk of samples at a time (so memory does not grow with the samples).
     pub fn run_range(&self, range: std::ops::Range<u64>, on_sample: &mut dyn FnMut(SampleRecord)) {
+        match self.run_range_until(range, on_sample, &|| false) {
+            Ok(()) => {}
+            Err(Interrupted) => unreachable!("a stop that never says yes cannot interrupt"),
+        }
+    }
+
+    /// [`MonteCarlo::run_range`], asking `stop` before each sample: once it says yes, no
+    /// sample starts, the samples of the chunk under way are not handed on, and the run
+    /// returns [`Interrupted`] (the samples handed on before stay handed on).
+    pub fn run_range_until(
+        &self,
+        range: std::ops::Range<u64>,
+        on_sample: &mut dyn FnMut(SampleRecord),
+        stop: &(dyn Fn() -> bool + Sync),
+    ) -> Result<(), Interrupted> {
         let chunk = (rayon::current_num_threads() as u64 * 64).max(64);
         let mut start = range.start;
         while start < range.end {
             let end = (start + chunk).min(range.end);
-            let records: Vec<SampleRecord> = (start..end)
+            let records: Vec<Option<SampleRecord>> = (start..end)
                 .into_par_iter()
-                .map(|k| self.run_sample(k))
+                .map(|k| (!stop()).then(|| self.run_sample(k)))
                 .collect();
-            records.into_iter().for_each(&mut *on_sample);
+            if stop() {
+                return Err(Interrupted);
+            }
+            records.into_iter().flatten().for_each(&mut *on_sample);
             start = end;
         }
+        Ok(())
     }
 
     /// An upper bound on the work of samples `range`: every initial condition of every
