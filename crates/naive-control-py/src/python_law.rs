@@ -262,7 +262,7 @@ thread_local! {
 /// Give a thread that Python did not start (a worker of the engine's pool) a Python thread
 /// state that lives as long as the thread. Without it, each hold of the GIL creates a thread
 /// state and destroys it on release, and with it the interpreter's frame stack, mapped and
-/// unmapped for every call into Python: that, not Python, was most of a Python law's cost.
+/// unmapped for every call into Python, which costs more than the call itself.
 fn keep_thread_state() {
     KEPT.with(|kept| {
         if kept.get() {
