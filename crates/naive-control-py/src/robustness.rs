@@ -4,7 +4,9 @@
 use crate::convert::{bad_input, to_python};
 use crate::interrupt::run_interruptible;
 use crate::laws::Controller;
-use crate::studies::{interrupted, read_study_file, work_limits};
+use crate::studies::{
+    clear_failures, interrupted, raise_python_failure, read_study_file, work_limits,
+};
 use naive_control::error::ConfigError;
 use naive_control::experiment::suite::TestId;
 use naive_control::experiment::{initial_conditions, DEFAULT_MAX_STEPS};
@@ -72,11 +74,12 @@ pub fn margins(
         seed,
         tolerance,
     };
+    clear_failures(&controllers);
     let result = run_interruptible(py, |stop| {
         MarginsResult::find_until(&laws, &sides, &setting, &|| {}, &|| stop.requested())
-    })?
-    .map_err(interrupted)?;
-    to_python(py, &result)
+    });
+    raise_python_failure(py, &controllers, "the margins")?;
+    to_python(py, &result?.map_err(interrupted)?)
 }
 
 /// `samples` samples of the study file at `path`'s `[uncertain]` table (Latin hypercube, seed

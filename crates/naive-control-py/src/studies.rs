@@ -107,7 +107,7 @@ fn run_study_py(
 }
 
 /// Forget what the laws written in Python among `controllers` raised before.
-fn clear_failures(controllers: &[Bound<'_, Controller>]) {
+pub(crate) fn clear_failures(controllers: &[Bound<'_, Controller>]) {
     for c in controllers {
         if let Some(slot) = &c.get().failures {
             slot.take();
@@ -117,7 +117,7 @@ fn clear_failures(controllers: &[Bound<'_, Controller>]) {
 
 /// The first exception a law written in Python among `controllers` raised during `what`,
 /// raised, with a note naming the controller, the time and the run.
-fn raise_python_failure(
+pub(crate) fn raise_python_failure(
     py: Python<'_>,
     controllers: &[Bound<'_, Controller>],
     what: &str,

@@ -103,3 +103,12 @@ def test_a_wrong_answer_raises_value_error():
         nc.python_controller(object(), name="nothing", states=0)
     with pytest.raises(ValueError, match="states"):
         nc.python_controller(PD(), states=99)
+
+
+def test_an_exception_in_a_margin_search_is_raised():
+    failing = Failing()
+    with pytest.raises(ZeroDivisionError) as raised:
+        nc.margins(nc.python_controller(failing, name="failing"), tests=["mass"], tol=0.2,
+                   **COARSE)
+    notes = " ".join(getattr(raised.value, "__notes__", [])) or str(raised.value.__cause__)
+    assert "during the margins" in notes
