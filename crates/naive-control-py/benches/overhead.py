@@ -19,6 +19,7 @@ import naive_control as nc
 
 class PD:
     states = 0
+    odd = True  # as the built-in PD: one run of each mirror pair is simulated
 
     def __init__(self, k1=1.0, k2=1.25):
         self.k1, self.k2 = k1, k2

@@ -171,15 +171,19 @@ fn user_law(
 
 /// A law written in Python: `object.evaluate(tau, xc, y)` returns `(u, dxc)`, with `xc` and
 /// `dxc` sequences of `states` numbers and `y` the measurement, `(q1, q2)` or `(q1,)` as
-/// `measure` says; its states start at 0. Named `name`.
+/// `measure` says; its states start at 0. Named `name`. `odd`: the object's word that
+/// negating `xc` and `y` negates `u` and `dxc` exactly, so that mirror-image runs need not be
+/// simulated.
 #[pyfunction]
-#[pyo3(signature = (object, name, states, measure = "full-state", integrator = None))]
+#[pyo3(signature = (object, name, states, measure = "full-state", integrator = None,
+    odd = false))]
 pub fn python_controller(
     object: Bound<'_, PyAny>,
     name: &str,
     states: usize,
     measure: &str,
     integrator: Option<f64>,
+    odd: bool,
 ) -> PyResult<Controller> {
     check_name(name).map_err(bad_input)?;
     if states > MAX_PYTHON_STATES {
@@ -196,7 +200,8 @@ pub fn python_controller(
         )));
     }
     let sensing = sensing(measure).map_err(bad_input)?;
-    let (definition, failures) = python_law::definition(name, object.unbind(), states, sensing);
+    let (definition, failures) =
+        python_law::definition(name, object.unbind(), states, sensing, odd);
     let mut law = wrap(definition.build_nominal().map_err(bad_input)?, integrator)?;
     law.shown_states = integrator.is_none().then_some(states);
     law.failures = Some(failures);

@@ -78,6 +78,8 @@ pub struct PythonLaw<const N: usize> {
     object: Arc<Py<PyAny>>,
     states: usize,
     sensing: Sensing,
+    /// declared by the object: `evaluate(τ, −xc, −y) = −evaluate(τ, xc, y)` exactly
+    odd: bool,
     failures: Arc<FailureSlot>,
 }
 
@@ -204,6 +206,12 @@ impl<const N: usize> Controller for PythonLaw<N> {
         self.sensing
     }
 
+    /// As the object declares: an odd law's mirror-image runs are not simulated (see the
+    /// trait). The hidden states, the first measurement, are odd with it.
+    fn is_odd(&self) -> bool {
+        self.odd
+    }
+
     /// Zero states of its own; the first measurement kept in the hidden ones (a position-only
     /// law's velocity, which it does not see, as 0).
     fn initial_state(&self, y: &Measurement) -> [f64; N] {
@@ -295,13 +303,14 @@ fn lanes_helper(py: Python<'_>) -> PyResult<&Bound<'_, PyAny>> {
         .map(|helper| helper.bind(py))
 }
 
-/// The law `object` named `name`, with `states` states, measuring `sensing`: its definition
-/// and the failure slot its copies share.
+/// The law `object` named `name`, with `states` states, measuring `sensing`, odd if `odd`: its
+/// definition and the failure slot its copies share.
 pub fn definition(
     name: &str,
     object: Py<PyAny>,
     states: usize,
     sensing: Sensing,
+    odd: bool,
 ) -> (LawDefinition, Arc<FailureSlot>) {
     let failures = Arc::new(FailureSlot::default());
     let object = Arc::new(object);
@@ -313,6 +322,7 @@ pub fn definition(
                 object,
                 states,
                 sensing,
+                odd,
                 failures: shared,
             },
         ),
@@ -322,6 +332,7 @@ pub fn definition(
                 object,
                 states,
                 sensing,
+                odd,
                 failures: shared,
             },
         ),
@@ -331,6 +342,7 @@ pub fn definition(
                 object,
                 states,
                 sensing,
+                odd,
                 failures: shared,
             },
         ),

@@ -39,6 +39,16 @@ def test_a_python_pd_is_the_built_in_pd_bit_for_bit():
     assert builtin["points"] == python["points"]
 
 
+class OddPD(PD):
+    odd = True
+
+
+def test_an_odd_python_pd_is_mirrored_as_the_built_in_pd():
+    study = nc.nominal(["pd", nc.python_controller(OddPD(), name="odd-pd")], **COARSE)
+    builtin, python = study.data["controllers"]
+    assert builtin["points"] == python["points"]
+
+
 def test_a_python_pd_in_a_sweep_is_the_built_in_one():
     study = nc.sweep("mass", ["pd", nc.python_controller(PD(), name="python-pd")],
                      values=[0.5, 2.0], horizon=80.0, **COARSE)

@@ -139,13 +139,16 @@ def transfer_function(
 
 
 def python_controller(law: Any, *, name: str | None = None, states: int | None = None,
-                      measure: str | None = None,
-                      integrator: float | None = None) -> Controller:
+                      measure: str | None = None, integrator: float | None = None,
+                      odd: bool | None = None) -> Controller:
     """A law written in Python: ``law.evaluate(tau, xc, y)`` returns ``(u, dxc)``, where
     ``xc`` and ``dxc`` are sequences of the law's ``states`` numbers (its states start at 0)
     and ``y`` is the measurement: ``(q1, q2)``, or ``(q1,)`` when ``measure`` is "position".
-    ``states``, ``measure`` and ``name`` default to the object's attributes of those names
-    (then 0, "full-state" and the class's name).
+    ``states``, ``measure``, ``odd`` and ``name`` default to the object's attributes of those
+    names (then 0, "full-state", False and the class's name). ``odd`` declares that negating
+    ``xc`` and ``y`` negates ``u`` and ``dxc`` exactly (a law of sums and products of them, as a
+    PD): the studies then simulate one run of each mirror pair of initial conditions and mirror
+    the other, half the calls. A wrong declaration gives wrong mirrored runs.
 
     It runs through every study like a built-in law, one Python call per run and RK4 stage
     (slower: the GIL is held for each). An exception it raises stops the study and is raised
@@ -164,7 +167,9 @@ def python_controller(law: Any, *, name: str | None = None, states: int | None =
         states = int(getattr(law, "states", 0))
     if measure is None:
         measure = getattr(law, "measure", "full-state")
-    return _native.python_controller(law, name, states, measure, integrator)
+    if odd is None:
+        odd = bool(getattr(law, "odd", False))
+    return _native.python_controller(law, name, states, measure, integrator, odd)
 
 
 def _evaluate_lanes(evaluate: Any, tau: float, states: list, measurements: list) -> list:
