@@ -84,25 +84,6 @@ pub struct PythonLaw<const N: usize> {
 }
 
 impl<const N: usize> PythonLaw<N> {
-    /// The evaluation of one run, with the GIL held.
-    fn call(&self, py: Python<'_>, tau: f64, xc: &[f64; N], y: &Measurement) -> (f64, [f64; N]) {
-        let failed = (f64::NAN, [f64::NAN; N]);
-        if self.failures.has_failed() || interrupt_requested() {
-            return failed;
-        }
-        match self.call_object(py, tau, xc, y) {
-            Ok(answer) => answer,
-            Err(error) => {
-                self.failures.record(Failure {
-                    error,
-                    tau,
-                    first_measurement: [xc[N - 2], xc[N - 1]],
-                });
-                failed
-            }
-        }
-    }
-
     /// Every lane's `(u, dxc)` from one call into Python; an error says which lane raised it.
     fn call_lanes<const L: usize>(
         &self,
@@ -177,25 +158,6 @@ impl<const N: usize> PythonLaw<N> {
         rates[..self.states].copy_from_slice(&rate_of[..self.states]);
         Ok((u, rates))
     }
-
-    fn call_object(
-        &self,
-        py: Python<'_>,
-        tau: f64,
-        xc: &[f64; N],
-        y: &Measurement,
-    ) -> PyResult<(f64, [f64; N])> {
-        let states = PyTuple::new(py, &xc[..self.states])?;
-        let measured = match self.sensing {
-            Sensing::FullState => PyTuple::new(py, [y.q1, y.q2])?,
-            Sensing::Position => PyTuple::new(py, [y.q1])?,
-        };
-        let answer = self
-            .object
-            .bind(py)
-            .call_method1(intern!(py, "evaluate"), (tau, states, measured))?;
-        self.answer(&answer)
-    }
 }
 
 impl<const N: usize> Controller for PythonLaw<N> {
@@ -221,9 +183,10 @@ impl<const N: usize> Controller for PythonLaw<N> {
         state
     }
 
+    /// One run: the runs side by side, one of them.
     fn evaluate(&self, tau: f64, xc: &[f64; N], y: &Measurement) -> (f64, [f64; N]) {
-        keep_thread_state();
-        Python::attach(|py| self.call(py, tau, xc, y))
+        let [one] = self.evaluate_lanes(tau, &[*xc], &[*y]);
+        one
     }
 
     /// All the lanes under one hold of the GIL, in one call of Python's
