@@ -14,8 +14,12 @@ from conftest import REPOSITORY
 
 CHILD = textwrap.dedent(
     """
-    import sys, time
+    import signal, sys, time
     import naive_control as nc
+
+    # Python raises KeyboardInterrupt on SIGINT unless it started with SIGINT ignored, as a
+    # shell's background job does; a terminal's Ctrl-C is what is tested here.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
     class PD:
         states = 0
@@ -50,11 +54,16 @@ def test_ctrl_c_interrupts_long_work_within_a_second(work):
         [sys.executable, "-c", CHILD.format(work=work, study=study)],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )
-    assert child.stdout.readline().strip() == "ready"
-    time.sleep(1.5)  # well into the work (a minute or more of it)
-    sent = time.monotonic()
-    child.send_signal(signal.SIGINT)
-    out, err = child.communicate(timeout=30)
+    try:
+        assert child.stdout.readline().strip() == "ready"
+        time.sleep(1.5)  # well into the work (a minute or more of it)
+        sent = time.monotonic()
+        child.send_signal(signal.SIGINT)
+        out, err = child.communicate(timeout=30)
+    finally:
+        if child.poll() is None:
+            child.kill()
+            child.wait()
     assert child.returncode == 0, (out, err)
     word, at = out.split()
     assert word == "interrupted"
