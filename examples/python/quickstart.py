@@ -65,6 +65,27 @@ except ImportError:
     print("pip install control for python-control systems")
 
 # %% [markdown]
+# ## A law written in Python
+# Any object with `states` and `evaluate(tau, xc, y) -> (u, dxc)`. The engine calls it once per
+# run and RK4 stage, which is slow (the GIL is held for each call). `record=True` records its
+# arithmetic once (+ - * /, abs, `nc.sat`, `nc.sign`) and runs the record at about a built-in
+# law's speed: the same runs, bit for bit.
+
+# %%
+class SaturatedPD:
+    states = 0
+    odd = True  # negating y negates u: mirror-image runs are mirrored, not simulated
+
+    def evaluate(self, tau, xc, y):
+        return -nc.sat(0.6 * y[0] + 1.5 * y[1], 0.8), ()
+
+
+called = nc.python_controller(SaturatedPD(), name="sat-pd")
+recorded = nc.python_controller(SaturatedPD(), name="sat-pd-recorded", record=True)
+both = nc.nominal([called, recorded])
+print("saturated PD in Python: NAST", both.nast("sat-pd"), "s; recorded:", both.nast("sat-pd-recorded"), "s")
+
+# %% [markdown]
 # ## The tuner (a short budget here: the default is 300 evaluations)
 
 # %%

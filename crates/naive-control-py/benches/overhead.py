@@ -5,7 +5,8 @@ the package installed: `target/python-venv/bin/python crates/naive-control-py/be
    the engine, converting the results to Python objects) against the engine's own time for the
    same study (`Study.engine_seconds`). Budget: under 5 %.
 2. A PD written in Python against the built-in PD, the same nominal study (bit-for-bit the same
-   runs). Budget: within 30 times.
+   runs), called once per run and RK4 stage, and recorded (``record=True``). Budget: within 30
+   times.
 
 Each figure is the median of several repetitions, printed with its spread.
 """
@@ -56,13 +57,17 @@ def main():
 
     builtin = [nc.controller("pd")]
     python = [nc.python_controller(PD(), name="python-pd")]
+    record = [nc.python_controller(PD(), name="recorded-pd", record=True)]
     b_walls, _ = timed(lambda: nc.nominal(builtin), repeat)
+    r_walls, _ = timed(lambda: nc.nominal(record), repeat)
     p_walls, _ = timed(lambda: nc.nominal(python), max(3, repeat // 2))
-    ratio = statistics.median(p_walls) / statistics.median(b_walls)
     print("nominal study of one PD:")
     print(f"  built-in {spread(b_walls)}")
+    print(f"  recorded {spread(r_walls)}")
     print(f"  Python   {spread(p_walls)}")
-    print(f"  Python PD / built-in PD: {ratio:.1f}x (budget 30x)")
+    for what, walls in (("recorded", r_walls), ("called", p_walls)):
+        ratio = statistics.median(walls) / statistics.median(b_walls)
+        print(f"  Python PD {what} / built-in PD: {ratio:.1f}x (budget 30x)")
 
 
 if __name__ == "__main__":

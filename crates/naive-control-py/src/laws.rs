@@ -3,6 +3,7 @@
 
 use crate::convert::bad_input;
 use crate::python_law::{self, FailureSlot, MAX_PYTHON_STATES};
+use crate::record::{RawNode, Record};
 use naive_control::control::{ControllerId, Sensing, StateSpaceMatrices};
 use naive_control::engine::{law_name_problem, AnyController, LawDefinition};
 use naive_control::error::ConfigError;
@@ -173,17 +174,22 @@ fn user_law(
 /// `dxc` sequences of `states` numbers and `y` the measurement, `(q1, q2)` or `(q1,)` as
 /// `measure` says; its states start at 0. Named `name`. `odd`: the object's word that
 /// negating `xc` and `y` negates `u` and `dxc` exactly, so that mirror-image runs need not be
-/// simulated.
+/// simulated. `record`, the nodes and outputs of a [`Record`] of `evaluate` (made by the
+/// package's `python_controller(..., record=True)`), is checked against `evaluate` and then
+/// evaluated in its place.
 #[pyfunction]
 #[pyo3(signature = (object, name, states, measure = "full-state", integrator = None,
-    odd = false))]
+    odd = false, record = None))]
+#[allow(clippy::too_many_arguments)]
 pub fn python_controller(
+    py: Python<'_>,
     object: Bound<'_, PyAny>,
     name: &str,
     states: usize,
     measure: &str,
     integrator: Option<f64>,
     odd: bool,
+    record: Option<(Vec<RawNode>, Vec<usize>)>,
 ) -> PyResult<Controller> {
     check_name(name).map_err(bad_input)?;
     if states > MAX_PYTHON_STATES {
@@ -200,8 +206,20 @@ pub fn python_controller(
         )));
     }
     let sensing = sensing(measure).map_err(bad_input)?;
+    let measured = match sensing {
+        Sensing::FullState => 2,
+        Sensing::Position => 1,
+    };
+    let record = record
+        .map(|(nodes, outputs)| Record::new(&nodes, &outputs, states, measured))
+        .transpose()
+        .map_err(|reason| {
+            PyValueError::new_err(format!(
+                "the controller '{name}' cannot be recorded: {reason}"
+            ))
+        })?;
     let (definition, failures) =
-        python_law::definition(name, object.unbind(), states, sensing, odd);
+        python_law::definition(py, name, object.unbind(), states, sensing, odd, record)?;
     let mut law = wrap(definition.build_nominal().map_err(bad_input)?, integrator)?;
     law.shown_states = integrator.is_none().then_some(states);
     law.failures = Some(failures);

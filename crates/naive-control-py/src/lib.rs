@@ -11,6 +11,7 @@ mod convert;
 mod interrupt;
 mod laws;
 mod python_law;
+mod record;
 mod robustness;
 mod studies;
 

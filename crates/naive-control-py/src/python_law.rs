@@ -6,11 +6,15 @@
 //! run). Its states are the object's, plus two hidden ones that hold the run's first
 //! measurement, with zero rate: an exception can then name its run. The first exception is
 //! kept, every later evaluation returns NaN (so every run of the study diverges at once and it
-//! ends quickly), and the study's caller raises it ([`PythonLaw::take_failure`]). An interrupt
+//! ends quickly), and the study's caller raises it ([`FailureSlot::take`]). An interrupt
 //! ([`crate::interrupt::interrupt_requested`]) also returns NaN, so Ctrl-C needs no batch of
 //! runs to finish.
+//!
+//! A law with a [`Record`] is evaluated from it, without Python, once the record has given the
+//! bits `evaluate` gives at the points of [`check_points`].
 
 use crate::interrupt::interrupt_requested;
+use crate::record::Record;
 use naive_control::control::{Controller, Measurement, Sensing};
 use naive_control::engine::LawDefinition;
 use pyo3::exceptions::PyValueError;
@@ -81,6 +85,8 @@ pub struct PythonLaw<const N: usize> {
     /// declared by the object: `evaluate(τ, −xc, −y) = −evaluate(τ, xc, y)` exactly
     odd: bool,
     failures: Arc<FailureSlot>,
+    /// what `evaluate` computes, recorded: evaluated instead of calling Python
+    record: Option<Arc<Record>>,
 }
 
 impl<const N: usize> PythonLaw<N> {
@@ -199,9 +205,15 @@ impl<const N: usize> Controller for PythonLaw<N> {
         xc: &[[f64; N]; L],
         y: &[Measurement; L],
     ) -> [(f64, [f64; N]); L] {
+        let failed = [(f64::NAN, [f64::NAN; N]); L];
+        if let Some(record) = &self.record {
+            if interrupt_requested() {
+                return failed;
+            }
+            return record.evaluate_lanes(tau, xc, y);
+        }
         keep_thread_state();
         Python::attach(|py| {
-            let failed = [(f64::NAN, [f64::NAN; N]); L];
             if self.failures.has_failed() || interrupt_requested() {
                 return failed;
             }
@@ -266,20 +278,33 @@ fn lanes_helper(py: Python<'_>) -> PyResult<&Bound<'_, PyAny>> {
         .map(|helper| helper.bind(py))
 }
 
-/// The law `object` named `name`, with `states` states, measuring `sensing`, odd if `odd`: its
-/// definition and the failure slot its copies share.
+/// The law `object` named `name`, with `states` states, measuring `sensing`, odd if `odd`,
+/// evaluated from `record` if one is given: its definition and the failure slot its copies
+/// share. A record is first checked against `evaluate` ([`check_points`]).
 pub fn definition(
+    py: Python<'_>,
     name: &str,
     object: Py<PyAny>,
     states: usize,
     sensing: Sensing,
     odd: bool,
-) -> (LawDefinition, Arc<FailureSlot>) {
+    record: Option<Record>,
+) -> PyResult<(LawDefinition, Arc<FailureSlot>)> {
+    fn checked<const N: usize>(
+        py: Python<'_>,
+        name: &str,
+        law: PythonLaw<N>,
+    ) -> PyResult<LawDefinition> {
+        law.check_record(py, name)?;
+        Ok(LawDefinition::fixed(name, law))
+    }
     let failures = Arc::new(FailureSlot::default());
     let object = Arc::new(object);
     let shared = Arc::clone(&failures);
+    let record = record.map(Arc::new);
     let definition = match states + HIDDEN {
-        0..=2 => LawDefinition::fixed(
+        0..=2 => checked(
+            py,
             name,
             PythonLaw::<2> {
                 object,
@@ -287,9 +312,11 @@ pub fn definition(
                 sensing,
                 odd,
                 failures: shared,
+                record,
             },
         ),
-        3..=4 => LawDefinition::fixed(
+        3..=4 => checked(
+            py,
             name,
             PythonLaw::<4> {
                 object,
@@ -297,9 +324,11 @@ pub fn definition(
                 sensing,
                 odd,
                 failures: shared,
+                record,
             },
         ),
-        _ => LawDefinition::fixed(
+        _ => checked(
+            py,
             name,
             PythonLaw::<{ MAX_PYTHON_STATES + HIDDEN }> {
                 object,
@@ -307,8 +336,91 @@ pub fn definition(
                 sensing,
                 odd,
                 failures: shared,
+                record,
             },
         ),
-    };
-    (definition, failures)
+    }?;
+    Ok((definition, failures))
+}
+
+/// How many points a record is checked at.
+const CHECKS: usize = 40;
+
+/// The points a record is checked at, `(tau, xc, (q1, q2))`: cycle times from 0 to 20 s, states
+/// 0 and then from −3 to 3, measurements from the paper's circle of radius 5 and within it.
+pub fn check_points() -> impl Iterator<Item = (f64, [f64; MAX_PYTHON_STATES], Measurement)> {
+    (0..CHECKS).map(|i| {
+        let i_f = i as f64;
+        let angle = std::f64::consts::TAU * i_f / 20.0;
+        let radius = if i < 20 { 5.0 } else { 0.05 * i_f };
+        let mut xc = [0.0; MAX_PYTHON_STATES];
+        if i >= 10 {
+            for (k, x) in xc.iter_mut().enumerate() {
+                *x = 3.0 * (0.7 * i_f + 1.3 * k as f64).sin();
+            }
+        }
+        let y = Measurement {
+            q1: radius * angle.cos(),
+            q2: radius * angle.sin(),
+        };
+        (0.5 * i_f, xc, y)
+    })
+}
+
+impl<const N: usize> PythonLaw<N> {
+    /// Whether the record (if any) gives what `evaluate` gives, bit for bit, at every
+    /// [`check_points`] point; a `ValueError` names the first point where it does not.
+    fn check_record(&self, py: Python<'_>, name: &str) -> PyResult<()> {
+        let Some(record) = &self.record else {
+            return Ok(());
+        };
+        for (tau, states, y) in check_points() {
+            let y = match self.sensing {
+                Sensing::FullState => y,
+                Sensing::Position => Measurement { q1: y.q1, q2: 0.0 },
+            };
+            let mut xc = [0.0; N];
+            xc[..self.states].copy_from_slice(&states[..self.states]);
+            let [(u, rates)] = self
+                .call_lanes(py, tau, &[xc], &[y])
+                .map_err(|(error, _)| {
+                    let refused = PyValueError::new_err(format!(
+                        "the controller '{name}' cannot be recorded: its evaluate raised at \
+                         tau = {tau}, xc = {:?}, y = {:?}",
+                        &states[..self.states],
+                        self.shown(&y)
+                    ));
+                    refused.set_cause(py, Some(error));
+                    refused
+                })?;
+            let (recorded_u, recorded_rates) = record.evaluate_at(tau, &states[..self.states], &y);
+            let same = |a: f64, b: f64| a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan());
+            let agrees = same(u, recorded_u)
+                && recorded_rates
+                    .iter()
+                    .zip(&rates[..self.states])
+                    .all(|(a, b)| same(*a, *b));
+            if !agrees {
+                return Err(PyValueError::new_err(format!(
+                    "the controller '{name}' cannot be recorded: at tau = {tau}, xc = {:?}, \
+                     y = {:?} its evaluate gives u = {u:?}, dxc = {:?} and its record u = \
+                     {recorded_u:?}, dxc = {recorded_rates:?}; evaluate depends on more than its \
+                     arguments, or computes outside the record (a numpy array, a math function): \
+                     leave record off",
+                    &states[..self.states],
+                    self.shown(&y),
+                    &rates[..self.states],
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    /// The measurement as the law sees it.
+    fn shown(&self, y: &Measurement) -> Vec<f64> {
+        match self.sensing {
+            Sensing::FullState => vec![y.q1, y.q2],
+            Sensing::Position => vec![y.q1],
+        }
+    }
 }

@@ -1,7 +1,6 @@
 """Ctrl-C during long work (a sweep of built-in laws or of a Python law, margins, a Monte
 Carlo): KeyboardInterrupt within a second, nothing returned."""
 
-import os
 import signal
 import subprocess
 import sys

@@ -21,7 +21,8 @@ from typing import Any, Iterable, Mapping, Sequence, Union
 
 import numpy as np
 
-from . import _native
+from . import _native, _record
+from ._record import sat, sign
 from ._native import Controller, controller_ids, suite_ids, table1_ids, test_ids
 
 __version__ = _native.VERSION
@@ -40,6 +41,8 @@ __all__ = [
     "nominal",
     "python_controller",
     "run",
+    "sat",
+    "sign",
     "simulate",
     "state_space",
     "suite_ids",
@@ -140,7 +143,7 @@ def transfer_function(
 
 def python_controller(law: Any, *, name: str | None = None, states: int | None = None,
                       measure: str | None = None, integrator: float | None = None,
-                      odd: bool | None = None) -> Controller:
+                      odd: bool | None = None, record: bool = False) -> Controller:
     """A law written in Python: ``law.evaluate(tau, xc, y)`` returns ``(u, dxc)``, where
     ``xc`` and ``dxc`` are sequences of the law's ``states`` numbers (its states start at 0)
     and ``y`` is the measurement: ``(q1, q2)``, or ``(q1,)`` when ``measure`` is "position".
@@ -154,11 +157,21 @@ def python_controller(law: Any, *, name: str | None = None, states: int | None =
     (slower: the GIL is held for each). An exception it raises stops the study and is raised
     again, with a note naming the run.
 
+    ``record=True`` calls ``evaluate`` once on symbolic inputs and keeps the arithmetic it
+    does (``+ - * /``, unary minus, ``abs``, :func:`sat`, :func:`sign`); the engine then
+    evaluates that record, at about a built-in law's speed, without Python. The record must
+    give the bits ``evaluate`` gives at 40 check points, or ``ValueError`` says where it does
+    not. Record only a law whose ``evaluate`` depends on nothing but its arguments; one that
+    branches on them, or calls ``math`` or numpy, raises ``ValueError`` naming what it did.
+    In a record, a division by zero gives an infinity (the run diverges) rather than raising.
+
     >>> class PD:
     ...     states = 0
     ...     def evaluate(self, tau, xc, y):
     ...         return -y[0] - 1.25 * y[1], ()
     >>> nominal(PD()).nast("PD") > 0
+    True
+    >>> nominal(python_controller(PD(), record=True)).nast("PD") == nominal(PD()).nast("PD")
     True
     """
     if name is None:
@@ -169,7 +182,16 @@ def python_controller(law: Any, *, name: str | None = None, states: int | None =
         measure = getattr(law, "measure", "full-state")
     if odd is None:
         odd = bool(getattr(law, "odd", False))
-    return _native.python_controller(law, name, states, measure, integrator, odd)
+    recorded = None
+    if record:
+        if not hasattr(law, "evaluate"):
+            raise ValueError(f"a Python controller needs a method evaluate(tau, xc, y) -> "
+                             f"(u, dxc); {law!r} has none")
+        try:
+            recorded = _record.record(law, states, 1 if measure == "position" else 2)
+        except Exception as error:
+            raise ValueError(f"the controller '{name}' cannot be recorded: {error}") from error
+    return _native.python_controller(law, name, states, measure, integrator, odd, recorded)
 
 
 def _evaluate_lanes(evaluate: Any, tau: float, states: list, measurements: list) -> list:
