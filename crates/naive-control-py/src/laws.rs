@@ -44,6 +44,16 @@ impl Controller {
         self.law.integrator()
     }
 
+    /// The law with the ad hoc integrator of Fig. 9 of gain `gain` around it, in place of any
+    /// it has.
+    fn with_integrator(&self, gain: f64) -> PyResult<Controller> {
+        Ok(Controller {
+            law: self.law.clone().with_integrator(gain).map_err(bad_input)?,
+            shown_states: None,
+            failures: self.failures.clone(),
+        })
+    }
+
     /// A linear law of one's own as its matrices `(A, B, C, D)` (nested lists, `C` and `D`
     /// of one row), as python-control's `ss` takes them; `ValueError` for a built-in law.
     #[allow(clippy::type_complexity)]

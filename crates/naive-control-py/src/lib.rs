@@ -26,9 +26,9 @@ mod _native {
         test_ids, transfer_function, Controller,
     };
     #[pymodule_export]
-    use super::robustness::{margins, montecarlo};
+    use super::robustness::{margins, montecarlo, worst_case};
     #[pymodule_export]
-    use super::studies::{nominal, run_file, simulate, sweep, tune};
+    use super::studies::{nominal, run_file, simulate, sweep, tune, tune_file, tune_integrator};
 
     /// The library's version, as the results' `version` field gives it.
     #[pymodule_export]

@@ -1,5 +1,6 @@
-//! Margins and Monte Carlo from Python, as `naive-control margins` and `naive-control
-//! montecarlo FILE` run them, checked and admitted first, off the GIL and interruptible.
+//! Margins, Monte Carlo and the worst case from Python, as `naive-control margins`,
+//! `montecarlo` and `worst-case` run them, checked and admitted first, off the GIL and
+//! interruptible.
 
 use crate::convert::{bad_input, to_python};
 use crate::interrupt::run_interruptible;
@@ -7,15 +8,22 @@ use crate::laws::Controller;
 use crate::studies::{
     clear_failures, interrupted, raise_python_failure, read_study_file, work_limits,
 };
+use naive_control::engine::AnyController;
 use naive_control::error::ConfigError;
 use naive_control::experiment::suite::TestId;
 use naive_control::experiment::{initial_conditions, DEFAULT_MAX_STEPS};
+use naive_control::params::format_number;
 use naive_control::plant::PlantModel;
 use naive_control::robustness::montecarlo::{MonteCarlo, SummaryBuilder};
-use naive_control::robustness::{margins_work, sides_of, MarginSetting, MarginsResult, Tolerance};
+use naive_control::robustness::worst_case::DEFAULT_BUDGET as WORST_CASE_BUDGET;
+use naive_control::robustness::{
+    margins_work, sides_of, MarginSetting, MarginsResult, Tolerance, WorstCaseSearch,
+};
 use naive_control::sim::SimConfig;
+use naive_control::study_file::{ConditionSpec, Distribution, Knob, Uncertainty};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use std::path::PathBuf;
 
 /// Each controller's margin on each one-parameter test (`tests`: ids of `test_ids()` that have
 /// a grid; default all of them): how far the parameter may go before some initial condition
@@ -82,35 +90,191 @@ pub fn margins(
     to_python(py, &result?.map_err(interrupted)?)
 }
 
-/// `samples` samples of the study file at `path`'s `[uncertain]` table (Latin hypercube, seed
-/// `seed`), with `set` overrides: a dict with the command line's three parts, `montecarlo`
-/// (the header), `samples` (one record per sample) and `summary`.
+/// A Monte Carlo's or a worst case's box and controllers: a study file with an `[uncertain]`
+/// table (its controllers, initial conditions, settings and condition, with `set` overrides of
+/// its controllers), or `uncertain` keys and `controllers` on the paper's circle, as the command
+/// line takes `FILE` or `--controllers … --uncertain …`.
+struct UncertainSource<'py> {
+    base: ConditionSpec,
+    uncertain: Vec<Uncertainty>,
+    laws: Vec<AnyController>,
+    config: SimConfig,
+    initial: Vec<[f64; 2]>,
+    /// the Controllers given, whose Python laws' exceptions are raised
+    given: Vec<Bound<'py, Controller>>,
+    /// the command line's words for the source (`FILE` or `--controllers … --uncertain …`)
+    source_words: String,
+    /// and for the overrides (`--set …`)
+    set_words: String,
+}
+
+/// The source's inputs, as the Python functions take them.
+struct SourceArgs<'py> {
+    path: Option<PathBuf>,
+    set: Vec<String>,
+    uncertain: Vec<String>,
+    controllers: Option<Vec<Bound<'py, Controller>>>,
+    dt: Option<f64>,
+    horizon: Option<f64>,
+}
+
+impl<'py> SourceArgs<'py> {
+    /// The source, checked: a file's or the keyword arguments', never both.
+    fn read(self) -> Result<UncertainSource<'py>, ConfigError> {
+        let set_words: String = self.set.iter().map(|i| format!(" --set {i}")).collect();
+        let Some(path) = self.path else {
+            return self.read_arguments(set_words);
+        };
+        let conflict = [
+            ("uncertain", !self.uncertain.is_empty()),
+            ("controllers", self.controllers.is_some()),
+            ("dt", self.dt.is_some()),
+            ("horizon", self.horizon.is_some()),
+        ];
+        if let Some((name, _)) = conflict.iter().find(|(_, given)| *given) {
+            return Err(ConfigError::Malformed {
+                what: "study file",
+                text: path.display().to_string(),
+                reason: format!(
+                    "it gives the controllers, the box and the run settings: {name} is not \
+                     taken with it"
+                ),
+            });
+        }
+        let file = read_study_file(&path, &self.set)?;
+        if file.uncertain.is_empty() {
+            return Err(ConfigError::Malformed {
+                what: "study file",
+                text: path.display().to_string(),
+                reason: "it has no [uncertain] table to sample".into(),
+            });
+        }
+        Ok(UncertainSource {
+            base: file.condition.clone(),
+            uncertain: file.uncertain.clone(),
+            laws: file.study.controllers.clone(),
+            config: file.study.config,
+            initial: file.study.initial.clone(),
+            given: Vec::new(),
+            source_words: path.display().to_string(),
+            set_words,
+        })
+    }
+
+    fn read_arguments(self, set_words: String) -> Result<UncertainSource<'py>, ConfigError> {
+        if let Some(item) = self.set.first() {
+            return Err(ConfigError::Malformed {
+                what: "set",
+                text: item.clone(),
+                reason: "it overrides a study file's controllers; build the controllers with \
+                         their parameters instead"
+                    .into(),
+            });
+        }
+        if self.uncertain.is_empty() {
+            return Err(ConfigError::Malformed {
+                what: "uncertain",
+                text: String::new(),
+                reason: "give at least one KEY=DISTRIBUTION (e.g. mass=\"uniform:0.5:2\") or a \
+                         study file with an [uncertain] table"
+                    .into(),
+            });
+        }
+        let uncertain = self
+            .uncertain
+            .iter()
+            .map(|item| uncertain_item(item))
+            .collect::<Result<Vec<_>, _>>()?;
+        let given = self.controllers.unwrap_or_default();
+        let laws: Vec<AnyController> = given.iter().map(|c| c.get().law.clone()).collect();
+        let mut source_words = format!(
+            "--controllers {}",
+            laws.iter().map(|l| l.name()).collect::<Vec<_>>().join(",")
+        );
+        for item in &self.uncertain {
+            source_words.push_str(&format!(" --uncertain {item}"));
+        }
+        for (flag, value) in [("--dt", self.dt), ("--horizon", self.horizon)] {
+            if let Some(value) = value {
+                source_words.push_str(&format!(" {flag} {}", format_number(value)));
+            }
+        }
+        let defaults = SimConfig::default();
+        Ok(UncertainSource {
+            base: ConditionSpec::default(),
+            uncertain,
+            laws,
+            config: SimConfig::new(
+                self.dt.unwrap_or(defaults.dt),
+                self.horizon.unwrap_or(defaults.horizon),
+            )?,
+            initial: initial_conditions().to_vec(),
+            given,
+            source_words,
+            set_words,
+        })
+    }
+}
+
+/// An uncertain key from `KEY=DISTRIBUTION`.
+fn uncertain_item(text: &str) -> Result<Uncertainty, ConfigError> {
+    let malformed = |reason: String| ConfigError::Malformed {
+        what: "uncertain",
+        text: text.to_string(),
+        reason,
+    };
+    let (key, distribution) = text
+        .split_once('=')
+        .ok_or_else(|| malformed("not KEY=DISTRIBUTION (e.g. mass=uniform:0.5:2)".into()))?;
+    let knob = Knob::from_key(key.trim()).ok_or_else(|| {
+        malformed(format!(
+            "no condition key '{}' (keys: {})",
+            key.trim(),
+            Knob::known_keys()
+        ))
+    })?;
+    let distribution = Distribution::parse(distribution).map_err(malformed)?;
+    Ok(Uncertainty { knob, distribution })
+}
+
+/// `samples` samples (Latin hypercube, seed `seed`) of the box of a study file's `[uncertain]`
+/// table at `path` (with `set` overrides), or of `uncertain` keys for `controllers`: a dict
+/// with the command line's three parts, `montecarlo` (the header), `samples` (one record per
+/// sample) and `summary`.
 #[pyfunction]
-#[pyo3(signature = (path, samples, *, seed = 0, set = Vec::new(), max_steps = DEFAULT_MAX_STEPS,
+#[pyo3(signature = (path, samples, *, seed = 0, set = Vec::new(), uncertain = Vec::new(),
+    controllers = None, dt = None, horizon = None, max_steps = DEFAULT_MAX_STEPS,
     max_memory = 8.0))]
+#[allow(clippy::too_many_arguments)]
 pub fn montecarlo<'py>(
     py: Python<'py>,
-    path: std::path::PathBuf,
+    path: Option<PathBuf>,
     samples: u64,
     seed: u64,
     set: Vec<String>,
+    uncertain: Vec<String>,
+    controllers: Option<Vec<Bound<'py, Controller>>>,
+    dt: Option<f64>,
+    horizon: Option<f64>,
     max_steps: f64,
     max_memory: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let file = read_study_file(&path, &set).map_err(bad_input)?;
-    if file.uncertain.is_empty() {
-        return Err(bad_input(ConfigError::Malformed {
-            what: "study file",
-            text: path.display().to_string(),
-            reason: "it has no [uncertain] table to sample".into(),
-        }));
+    let source = SourceArgs {
+        path,
+        set,
+        uncertain,
+        controllers,
+        dt,
+        horizon,
     }
+    .read()
+    .map_err(bad_input)?;
     let study = MonteCarlo::new(
-        file.condition.clone(),
-        file.uncertain.clone(),
-        file.study.controllers.clone(),
-        file.study.config,
-        file.study.initial.clone(),
+        source.base.clone(),
+        source.uncertain.clone(),
+        source.laws.clone(),
+        source.config,
+        source.initial.clone(),
         samples,
         seed,
     )
@@ -122,20 +286,19 @@ pub fn montecarlo<'py>(
     // The command the header and the summary give: the command line's for the same run.
     let mut command = format!(
         "naive-control montecarlo {} --samples {samples}",
-        path.display()
+        source.source_words
     );
     if seed != 0 {
         command.push_str(&format!(" --seed {seed}"));
     }
-    for item in &set {
-        command.push_str(&format!(" --set {item}"));
-    }
+    command.push_str(&source.set_words);
     let ids = study
         .controllers
         .iter()
         .map(|c| c.name().to_string())
         .collect();
-    let (records, summary) = run_interruptible(py, |stop| {
+    clear_failures(&source.given);
+    let done = run_interruptible(py, |stop| {
         let mut records = Vec::new();
         let mut summary = SummaryBuilder::new(ids);
         let done = study.run_range_until(
@@ -147,11 +310,104 @@ pub fn montecarlo<'py>(
             &|| stop.requested(),
         );
         done.map(|()| (records, summary.finish(&command)))
-    })?
-    .map_err(interrupted)?;
+    });
+    raise_python_failure(py, &source.given, "the Monte Carlo")?;
+    let (records, summary) = done?.map_err(interrupted)?;
     let out = PyDict::new(py);
     out.set_item("montecarlo", to_python(py, &study.header(&command))?)?;
     out.set_item("samples", to_python(py, &records)?)?;
     out.set_item("summary", to_python(py, &summary)?)?;
     Ok(out)
+}
+
+/// The worst case over the box of a study file's `[uncertain]` table at `path` (with `set`
+/// overrides), or of `uncertain` keys for `controllers`: each controller's worst point found
+/// in `budget` points (seed `seed`) and simulated again, or, with `at` (every key's value),
+/// that point simulated; the command line's `worst-case` JSON.
+#[pyfunction]
+#[pyo3(signature = (path, *, budget = WORST_CASE_BUDGET, seed = 0, at = None, set = Vec::new(),
+    uncertain = Vec::new(), controllers = None, dt = None, horizon = None,
+    max_steps = DEFAULT_MAX_STEPS, max_memory = 8.0))]
+#[allow(clippy::too_many_arguments)]
+pub fn worst_case<'py>(
+    py: Python<'py>,
+    path: Option<PathBuf>,
+    budget: usize,
+    seed: u64,
+    at: Option<Vec<(String, f64)>>,
+    set: Vec<String>,
+    uncertain: Vec<String>,
+    controllers: Option<Vec<Bound<'py, Controller>>>,
+    dt: Option<f64>,
+    horizon: Option<f64>,
+    max_steps: f64,
+    max_memory: f64,
+) -> PyResult<Py<PyAny>> {
+    let source = SourceArgs {
+        path,
+        set,
+        uncertain,
+        controllers,
+        dt,
+        horizon,
+    }
+    .read()
+    .map_err(bad_input)?;
+    let search = WorstCaseSearch::new(
+        source.base.clone(),
+        source.uncertain.clone(),
+        source.laws.clone(),
+        source.config,
+        source.initial.clone(),
+        budget,
+        seed,
+    )
+    .map_err(bad_input)?;
+    let point = at
+        .map(|items| {
+            let items = items
+                .iter()
+                .map(|(key, value)| at_item(key, *value))
+                .collect::<Result<Vec<_>, _>>()?;
+            search.point_of(&items)
+        })
+        .transpose()
+        .map_err(bad_input)?;
+    let points = if point.is_some() { 0 } else { search.budget };
+    work_limits(max_steps, max_memory)
+        .map_err(bad_input)?
+        .check(&search.work(points).map_err(bad_input)?)
+        .map_err(bad_input)?;
+    let mut command = format!("naive-control worst-case {}", source.source_words);
+    if budget != WORST_CASE_BUDGET {
+        command.push_str(&format!(" --budget {budget}"));
+    }
+    if seed != 0 {
+        command.push_str(&format!(" --seed {seed}"));
+    }
+    command.push_str(&source.set_words);
+    clear_failures(&source.given);
+    let found = run_interruptible(py, |stop| match &point {
+        Some(values) => Ok(search.run_at(values)),
+        None => search.run_until(&|| {}, &|| stop.requested()),
+    });
+    raise_python_failure(py, &source.given, "the worst-case search")?;
+    to_python(py, &search.result(&command, found?.map_err(interrupted)?))
+}
+
+/// A point's key and value from `at`.
+fn at_item(key: &str, value: f64) -> Result<(Knob, f64), ConfigError> {
+    let knob = Knob::from_key(key.trim()).ok_or_else(|| ConfigError::Malformed {
+        what: "at",
+        text: key.to_string(),
+        reason: format!("no condition key '{key}' (keys: {})", Knob::known_keys()),
+    })?;
+    if !value.is_finite() {
+        return Err(ConfigError::OutOfRange {
+            name: format!("at {key}"),
+            value,
+            allowed: "finite numbers".into(),
+        });
+    }
+    Ok((knob, value))
 }

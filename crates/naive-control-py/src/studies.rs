@@ -14,9 +14,13 @@ use naive_control::experiment::{
 };
 use naive_control::params::format_number;
 use naive_control::plant::{DoubleIntegrator, PlantModel};
+use naive_control::report::table3::AD_HOC_GAIN;
 use naive_control::setup::Override;
 use naive_control::sim::{SimConfig, TrajectoryRecorder};
 use naive_control::study_file::StudyFile;
+use naive_control::tuning::integrator::{
+    gain_work, tune_gain_until, GainRequest, DEFAULT_GAIN_BUDGET,
+};
 use naive_control::tuning::{tune_until, Objective, TuneRequest};
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError};
@@ -403,4 +407,89 @@ pub fn tune(
     .map_err(bad_input)?
     .map_err(interrupted)?;
     to_python(py, &result)
+}
+
+/// Tune the controller `name` of the study file at `path` (with `set` overrides,
+/// `NAME.PARAM=VALUE`) from its parameters in the file, with the file's run settings, as
+/// `naive-control tune --study FILE --controller NAME` does.
+#[pyfunction]
+#[pyo3(signature = (path, name, *, objective = "nominal", seed = 0, budget = 300, params = None,
+    set = Vec::new(), max_chattering = None, max_steps = DEFAULT_MAX_STEPS))]
+#[allow(clippy::too_many_arguments)]
+pub fn tune_file(
+    py: Python<'_>,
+    path: std::path::PathBuf,
+    name: &str,
+    objective: &str,
+    seed: u64,
+    budget: usize,
+    params: Option<Vec<String>>,
+    set: Vec<String>,
+    max_chattering: Option<f64>,
+    max_steps: f64,
+) -> PyResult<Py<PyAny>> {
+    let objective: Objective = objective.parse().map_err(bad_input)?;
+    let file = read_study_file(&path, &set).map_err(bad_input)?;
+    let mut request = file.tune_request(name).map_err(bad_input)?;
+    request.free = params;
+    request.objective = objective;
+    request.max_chattering = max_chattering;
+    request.budget = budget;
+    request.seed = seed;
+    let work = naive_control::tuning::work(&request).map_err(bad_input)?;
+    work_limits(max_steps, 8.0)
+        .map_err(bad_input)?
+        .check(&work)
+        .map_err(bad_input)?;
+    let result = run_interruptible(py, |stop| {
+        tune_until(&request, &|| {}, &|| stop.requested())
+    })?
+    .map_err(bad_input)?
+    .map_err(interrupted)?;
+    to_python(py, &result)
+}
+
+/// Tune the gain `k_I` of the ad hoc integrator (Fig. 9) around `controller` (any law: a
+/// built-in one, a law of one's own, a law written in Python), from `start`, for the smallest
+/// worst steady-state error over the disturbance steps with all 20 nominal runs settling, as
+/// `naive-control tune --objective integrator` does for a built-in law.
+#[pyfunction]
+#[pyo3(signature = (controller, *, start = AD_HOC_GAIN, budget = DEFAULT_GAIN_BUDGET, seed = 0,
+    dt = 1e-3, horizon = 200.0, max_steps = DEFAULT_MAX_STEPS))]
+#[allow(clippy::too_many_arguments)]
+pub fn tune_integrator(
+    py: Python<'_>,
+    controller: Bound<'_, Controller>,
+    start: f64,
+    budget: usize,
+    seed: u64,
+    dt: f64,
+    horizon: f64,
+    max_steps: f64,
+) -> PyResult<Py<PyAny>> {
+    let settings = RunSettings::new(dt, horizon, false, max_steps, 8.0).map_err(bad_input)?;
+    if controller.get().law.integrator().is_some() {
+        return Err(bad_input(ConfigError::Malformed {
+            what: "controller",
+            text: controller.get().law.name().to_string(),
+            reason: "it has an ad hoc integrator already: give the law without it".into(),
+        }));
+    }
+    let request = GainRequest {
+        law: controller.get().law.clone(),
+        start,
+        budget,
+        seed,
+        config: settings.config,
+    };
+    settings
+        .admit(&gain_work(&request).map_err(bad_input)?)
+        .map_err(bad_input)?;
+    let controllers = std::slice::from_ref(&controller);
+    clear_failures(controllers);
+    let result = run_interruptible(py, |stop| {
+        tune_gain_until(&request, &|| {}, &|| stop.requested())
+    });
+    raise_python_failure(py, controllers, "the integrator's tuning")?;
+    to_python(py, &result?.map_err(bad_input)?.map_err(interrupted)?)
 }

@@ -82,3 +82,64 @@ def test_a_monte_carlo_is_the_command_lines_bit_for_bit(cli):
     assert ours["samples"] == lines[1:-1]
     assert ours["summary"] == lines[-1]["summary"]
     assert len(ours.to_pandas()) == 6 * 3
+
+
+def printed(cli, *args):
+    """The JSON document `naive-control ARGS...` prints to a pipe (its default format there),
+    whose `command` field is then these arguments alone."""
+    code, out, err = cli(*args)
+    assert code == 0, err
+    return json.loads(out)
+
+
+def test_a_worst_case_is_the_command_lines_bit_for_bit(cli):
+    path = REPOSITORY / "studies" / "uncertain-mass-delay.toml"
+    ours = nc.worst_case(path, budget=16, seed=2)
+    theirs = printed(cli, "worst-case", str(path), "--budget", "16", "--seed", "2")
+    assert ours == theirs
+    worst = ours.point("pd")
+    at = dict(worst["point"])
+    again = nc.worst_case(path, budget=16, seed=2, at=at)
+    theirs = printed(cli, "worst-case", str(path), "--budget", "16", "--seed", "2",
+                      *[arg for a in worst["at_args"] for arg in ("--at", a.split(" ")[-1])])
+    assert again == theirs
+    assert again.point("pd")["nast"] == worst["nast"]
+    assert list(ours.to_pandas()["controller"]) == ["pd", "homogeneous", "filtered-pd"]
+
+
+def test_a_box_given_by_keys_is_the_command_lines_bit_for_bit(cli):
+    box = {"mass": "uniform:0.5:2", "delay": "uniform:0.01:0.2"}
+    ours = nc.worst_case(uncertain=box, controllers=["pd", "csmc"], budget=14, horizon=60.0)
+    theirs = printed(cli, "worst-case", "--controllers", "pd,csmc", "--uncertain",
+                      "mass=uniform:0.5:2", "--uncertain", "delay=uniform:0.01:0.2",
+                      "--horizon", "60", "--budget", "14")
+    assert ours == theirs
+    code, out, err = cli("montecarlo", "--controllers", "pd,csmc", "--uncertain",
+                         "mass=uniform:0.5:2", "--uncertain", "delay=uniform:0.01:0.2",
+                         "--horizon", "60", "--samples", "5", "--seed", "4")
+    assert code == 0, err
+    lines = [json.loads(line) for line in out.splitlines()]
+    ours = nc.montecarlo(uncertain=box, controllers=["pd", "csmc"], samples=5, seed=4,
+                         horizon=60.0)
+    assert ours["montecarlo"] == lines[0]["montecarlo"]
+    assert ours["samples"] == lines[1:-1]
+    assert ours["summary"] == lines[-1]["summary"]
+
+
+def test_the_integrators_tuning_is_the_command_lines_bit_for_bit(cli):
+    ours = nc.tune("pd", objective="integrator", budget=12, seed=1)
+    theirs = printed(cli, "tune", "--controller", "pd", "--objective", "integrator",
+                     "--budget", "12", "--seed", "1")
+    assert ours == theirs
+    tuned = ours.controller()
+    assert (tuned.name, tuned.integrator) == ("pd", ours["gain"])
+
+
+def test_a_study_files_controller_is_tuned_as_the_command_line_tunes_it(cli):
+    path = REPOSITORY / "studies" / "mass-delay.toml"
+    ours = nc.tune("filtered-pd", study=path, budget=14, seed=3)
+    theirs = printed(cli, "tune", "--study", str(path), "--controller", "filtered-pd",
+                     "--budget", "14", "--seed", "3")
+    assert ours == theirs
+    with pytest.raises(ValueError, match="study file's controller"):
+        ours.controller()

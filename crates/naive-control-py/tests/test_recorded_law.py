@@ -173,3 +173,53 @@ def test_the_helpers_compute_on_numbers_as_the_record_does():
     assert nc.sat(3.0) == 1.0 and nc.sat(-3.0, 0.5) == -0.5 and nc.sat(0.25) == 0.25
     assert math.isnan(nc.sat(math.nan))
     assert (nc.sign(2.0), nc.sign(-0.1), nc.sign(0.0), nc.sign(math.nan)) == (1.0, -1.0, 0.0, 0.0)
+
+
+BOX = {"mass": "uniform:0.5:2", "delay": "uniform:0.01:0.2"}
+
+
+def test_a_recorded_law_runs_through_the_robustness_tools_as_the_built_in_law():
+    mine = recorded(PD(), name="mine")
+    ours = nc.worst_case(uncertain=BOX, controllers=[mine, "pd"], budget=14, horizon=60.0)
+    assert ours.point("mine")["point"] == ours.point("pd")["point"]
+    assert ours.point("mine")["nast"] == ours.point("pd")["nast"]
+    sampled = nc.montecarlo(uncertain=BOX, controllers=[mine, "pd"], samples=4, horizon=60.0)
+    for record in sampled["samples"]:
+        a, b = record["controllers"]
+        assert {**a, "id": None} == {**b, "id": None}
+    gain = nc.tune(mine, objective="integrator", budget=12)
+    assert gain["gain"] == nc.tune("pd", objective="integrator", budget=12)["gain"]
+    assert gain.controller().integrator == gain["gain"]
+
+
+def test_a_python_laws_exception_in_a_monte_carlo_is_raised_naming_it():
+    class Failing:
+        states = 0
+
+        def evaluate(self, tau, xc, y):
+            if tau > 1.0:
+                raise ArithmeticError("out of range")
+            return -y[0] - 1.25 * y[1], ()
+
+    with pytest.raises(ArithmeticError, match="out of range") as caught:
+        nc.montecarlo(uncertain=BOX, controllers=[Failing()], samples=2, horizon=20.0, dt=1e-2)
+    assert "during the Monte Carlo" in " ".join(getattr(caught.value, "__notes__", []))
+
+
+@pytest.mark.parametrize("call, words", [
+    (lambda: nc.worst_case(), "give at least one KEY=DISTRIBUTION"),
+    (lambda: nc.worst_case("studies/uncertain-mass-delay.toml", uncertain=BOX),
+     "uncertain is not taken with it"),
+    (lambda: nc.worst_case(uncertain={"mas": "uniform:1:2"}), "no condition key 'mas'"),
+    (lambda: nc.worst_case(uncertain=BOX, set={"pd.k1": 2.0}), "overrides a study file's"),
+    (lambda: nc.worst_case(uncertain=BOX, at={"mass": math.nan, "delay": 0.1}), "finite"),
+    (lambda: nc.worst_case(uncertain=BOX, budget=3), "budget"),
+    (lambda: nc.montecarlo(uncertain={"mass": "uniform:2:1"}, samples=3), "mass"),
+    (lambda: nc.tune("pd", objective="integrator", params=["k1"]), "without params"),
+    (lambda: nc.tune("pd", integrator=0.1), "objective 'integrator' only"),
+    (lambda: nc.tune(recorded(PD()), objective="robust"), "by its id"),
+])
+def test_bad_robustness_input_is_refused(call, words):
+    with pytest.raises(ValueError) as caught:
+        call()
+    assert words in str(caught.value)

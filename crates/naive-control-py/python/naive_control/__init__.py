@@ -32,6 +32,7 @@ __all__ = [
     "Study",
     "Trajectory",
     "Tuning",
+    "WorstCase",
     "controller",
     "Margins",
     "MonteCarlo",
@@ -51,6 +52,7 @@ __all__ = [
     "test_ids",
     "transfer_function",
     "tune",
+    "worst_case",
 ]
 
 ControllerLike = Union[Controller, str, Any]
@@ -343,8 +345,19 @@ class Tuning(dict):
     """A tuning's result: the command line's ``tune`` JSON as a dict, with the tuned
     controller one call away."""
 
+    def __init__(self, data: dict[str, Any], law: Controller | None = None):
+        super().__init__(data)
+        self._law = law
+
     def controller(self) -> Controller:
-        """The tuned law, built at its tuned parameters."""
+        """The tuned law: a built-in law at its tuned parameters, or for an integrator's tuning
+        the law with the tuned gain. A study file's controller is the file's to build: run
+        the file with ``self["set_args"]``."""
+        if "gain" in self and self._law is not None:
+            return self._law.with_integrator(self["gain"])
+        if self["id"] not in controller_ids():
+            raise ValueError(f"{self['id']!r} is a study file's controller: run the file with "
+                             f"set={self.get('set_args')}")
         return controller(self["id"], **self["params"])
 
 
@@ -449,25 +462,137 @@ class MonteCarlo(dict):
         return pandas.DataFrame(rows)
 
 
-def montecarlo(path: str, samples: int, *, seed: int = 0,
+def _uncertain_items(uncertain: Mapping[str, str] | Sequence[str] | None) -> list[str]:
+    if uncertain is None:
+        return []
+    if isinstance(uncertain, Mapping):
+        return [f"{key}={value}" for key, value in uncertain.items()]
+    return [str(item) for item in uncertain]
+
+
+def _box(path: str | None, set: Any, uncertain: Any, controllers: Any) -> dict[str, Any]:
+    """The keywords naming a Monte Carlo's or a worst case's box and controllers: a study
+    file, or the uncertain keys and the controllers (default the off-nominal suite)."""
+    box: dict[str, Any] = {"set": _set_items(set), "uncertain": _uncertain_items(uncertain)}
+    if path is None:
+        box["controllers"] = _controllers(controllers, suite_ids())
+    elif controllers is not None:
+        box["controllers"] = _controllers(controllers, [])
+    return box
+
+
+def montecarlo(path: str | None = None, samples: int = 100, *, seed: int = 0,
                set: Mapping[str, float] | Sequence[str] | None = None,
-               **limits: Any) -> MonteCarlo:
-    """``samples`` samples of the study file ``path``'s ``[uncertain]`` table, as
-    ``naive-control montecarlo FILE --samples N --seed S`` runs them."""
+               uncertain: Mapping[str, str] | Sequence[str] | None = None,
+               controllers: Iterable[ControllerLike] | ControllerLike | None = None,
+               **settings: Any) -> MonteCarlo:
+    """``samples`` samples (Latin hypercube, ``seed``) of a box of uncertain keys, as
+    ``naive-control montecarlo`` runs them: the study file ``path``'s ``[uncertain]`` table,
+    its controllers and settings (``set``: overrides of its controllers), or ``uncertain``
+    keys (``{"mass": "uniform:0.5:2", "delay": "uniform:0.01:0.3"}``) for ``controllers``
+    (Controllers, ids or Python laws; default the off-nominal suite) on the paper's circle,
+    with ``dt`` and ``horizon``. Limits: ``max_steps``, ``max_memory`` (GiB)."""
     return MonteCarlo(
-        _native.montecarlo(str(path), int(samples), seed=seed, set=_set_items(set), **limits)
+        _native.montecarlo(None if path is None else str(path), int(samples), seed=seed,
+                           **_box(path, set, uncertain, controllers), **settings)
     )
 
 
-def tune(id: str, *, objective: str = "nominal", seed: int = 0, budget: int = 300,
-         params: Sequence[str] | None = None, max_chattering: float | None = None,
-         dt: float = 1e-3, horizon: float = 200.0, **start: float) -> Tuning:
-    """Tune the built-in law ``id`` as ``naive-control tune`` does: ``objective`` "nominal"
-    (NAST) or "robust", the parameters ``params`` (default every tunable one), from its
-    nominal parameters with ``start`` set (e.g. ``k1=0.5``)."""
+class WorstCase(dict):
+    """A worst-case search: the command line's ``worst-case`` JSON as a dict; per controller
+    (``["controllers"]``) the worst point found, re-simulated, and the command that simulates
+    it again."""
+
+    def point(self, controller: str) -> dict[str, Any]:
+        """The worst point found for ``controller``, with its NAST and failures."""
+        for c in self["controllers"]:
+            if c["id"] == controller:
+                return c
+        raise KeyError(f"no controller {controller!r} in this search "
+                       f"(it has: {', '.join(c['id'] for c in self['controllers'])})")
+
+    def to_pandas(self) -> Any:
+        """One row per controller: its worst point's values, NAST and counts (pandas must be
+        installed)."""
+        try:
+            import pandas
+        except ImportError as error:
+            raise ImportError("to_pandas needs pandas: pip install pandas") from error
+        rows = []
+        for c in self["controllers"]:
+            row = {"controller": c["id"]}
+            row.update(c["point"])
+            row.update({k: c[k] for k in ("nast", "settled", "runs", "diverged", "evaluations")})
+            rows.append(row)
+        return pandas.DataFrame(rows)
+
+
+def worst_case(path: str | None = None, *, budget: int = 300, seed: int = 0,
+               at: Mapping[str, float] | None = None,
+               set: Mapping[str, float] | Sequence[str] | None = None,
+               uncertain: Mapping[str, str] | Sequence[str] | None = None,
+               controllers: Iterable[ControllerLike] | ControllerLike | None = None,
+               **settings: Any) -> WorstCase:
+    """The worst case over a box of uncertain keys (given as for :func:`montecarlo`), as
+    ``naive-control worst-case`` finds it: per controller the point where it settles slowest
+    or some initial condition fails, in ``budget`` points (the tuner's search, ``seed``),
+    simulated again in full. ``at`` (every key's value) simulates that point instead."""
+    return WorstCase(
+        _native.worst_case(None if path is None else str(path), budget=budget, seed=seed,
+                           at=None if at is None else [(k, float(v)) for k, v in at.items()],
+                           **_box(path, set, uncertain, controllers), **settings)
+    )
+
+
+def tune(id: str | ControllerLike, *, objective: str = "nominal", seed: int = 0,
+         budget: int | None = None, params: Sequence[str] | None = None,
+         max_chattering: float | None = None, integrator: float | None = None,
+         study: str | None = None, dt: float = 1e-3, horizon: float = 200.0,
+         **start: float) -> Tuning:
+    """Tune as ``naive-control tune`` does.
+
+    - ``objective`` "nominal" (NAST) or "robust": the built-in law ``id``'s parameters
+      ``params`` (default every tunable one), from its nominal parameters with ``start`` set
+      (e.g. ``k1=0.5``); budget 300. With ``study``, the controller named ``id`` of that study
+      file, from its parameters there (``start``: overrides of them), with the file's run
+      settings.
+    - ``objective`` "integrator": the gain ``k_I`` of the ad hoc integrator (Fig. 9) around
+      ``id`` (a built-in id with ``start`` set, or any Controller, a Python law included), from
+      the gain ``integrator`` (default 0.05), for the smallest worst steady-state error over the
+      disturbance steps with every nominal run settling; budget 40.
+    """
+    if objective == "integrator":
+        if study is not None or params is not None or max_chattering is not None:
+            given = [name for name, value in (("study", study), ("params", params),
+                                              ("max_chattering", max_chattering))
+                     if value is not None]
+            raise ValueError(f"objective 'integrator' tunes one law's k_I, without {given[0]}")
+        law = controller(id, **start) if isinstance(id, str) else _controllers(id, [])[0]
+        if not isinstance(id, str) and start:
+            raise ValueError(f"parameters {sorted(start)} are set on a built-in id; "
+                             "this controller is built already")
+        settings: dict[str, Any] = {"seed": seed, "dt": dt, "horizon": horizon}
+        if budget is not None:
+            settings["budget"] = budget
+        if integrator is not None:
+            settings["start"] = float(integrator)
+        return Tuning(_native.tune_integrator(law, **settings), law)
+    if integrator is not None:
+        raise ValueError("integrator is the starting gain of objective 'integrator' only")
+    if not isinstance(id, str):
+        raise ValueError(f"objective {objective!r} tunes a built-in law by its id (or a study "
+                         f"file's controller by its name), not {id!r}")
+    budget = 300 if budget is None else budget
+    free = None if params is None else list(params)
+    if study is not None:
+        return Tuning(
+            _native.tune_file(str(study), id, objective=objective, seed=seed, budget=budget,
+                              params=free,
+                              set=[f"{id}.{k}={float(v)!r}" for k, v in start.items()],
+                              max_chattering=max_chattering)
+        )
     return Tuning(
-        _native.tune(id, objective=objective, seed=seed, budget=budget,
-                     params=None if params is None else list(params),
+        _native.tune(id, objective=objective, seed=seed, budget=budget, params=free,
                      set={k: float(v) for k, v in start.items()},
                      max_chattering=max_chattering, dt=dt, horizon=horizon)
     )

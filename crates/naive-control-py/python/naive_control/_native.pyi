@@ -14,6 +14,7 @@ class Controller:
     def params(self) -> dict[str, float]: ...
     @property
     def integrator(self) -> float | None: ...
+    def with_integrator(self, gain: float) -> Controller: ...
     def matrices(
         self,
     ) -> tuple[list[list[float]], list[list[float]], list[list[float]], list[list[float]]]: ...
@@ -96,6 +97,28 @@ def tune(
     horizon: float = 200.0,
     max_steps: float = 1e11,
 ) -> dict[str, Any]: ...
+def tune_file(
+    path: str,
+    name: str,
+    *,
+    objective: str = "nominal",
+    seed: int = 0,
+    budget: int = 300,
+    params: list[str] | None = None,
+    set: list[str] = ...,
+    max_chattering: float | None = None,
+    max_steps: float = 1e11,
+) -> dict[str, Any]: ...
+def tune_integrator(
+    controller: Controller,
+    *,
+    start: float = 0.05,
+    budget: int = 40,
+    seed: int = 0,
+    dt: float = 1e-3,
+    horizon: float = 200.0,
+    max_steps: float = 1e11,
+) -> dict[str, Any]: ...
 def margins(
     controllers: list[Controller],
     *,
@@ -109,11 +132,29 @@ def margins(
     max_memory: float = 8.0,
 ) -> dict[str, Any]: ...
 def montecarlo(
-    path: str,
+    path: str | None,
     samples: int,
     *,
     seed: int = 0,
     set: list[str] = ...,
+    uncertain: list[str] = ...,
+    controllers: list[Controller] | None = None,
+    dt: float | None = None,
+    horizon: float | None = None,
+    max_steps: float = 1e11,
+    max_memory: float = 8.0,
+) -> dict[str, Any]: ...
+def worst_case(
+    path: str | None,
+    *,
+    budget: int = 300,
+    seed: int = 0,
+    at: list[tuple[str, float]] | None = None,
+    set: list[str] = ...,
+    uncertain: list[str] = ...,
+    controllers: list[Controller] | None = None,
+    dt: float | None = None,
+    horizon: float | None = None,
     max_steps: float = 1e11,
     max_memory: float = 8.0,
 ) -> dict[str, Any]: ...

@@ -22,7 +22,7 @@
 use super::montecarlo::{check_uncertain, ControllerEcho, KeyValues};
 use crate::engine::AnyController;
 use crate::error::ConfigError;
-use crate::experiment::{run_condition_parallel, screen, Work};
+use crate::experiment::{run_condition_parallel, screen, Interrupted, Work};
 use crate::params::format_number;
 use crate::sim::{Outcome, SimConfig};
 use crate::study_file::{ConditionSpec, Knob, Uncertainty};
@@ -200,8 +200,28 @@ impl WorstCaseSearch {
     /// Search the box for controller `index`'s worst point and simulate it again.
     /// `on_evaluation` is called after each point (progress).
     pub fn search(&self, index: usize, on_evaluation: &(dyn Fn() + Sync)) -> ControllerWorst {
+        match self.search_until(index, on_evaluation, &|| false) {
+            Ok(worst) => worst,
+            Err(Interrupted) => unreachable!("a search that is never stopped is not interrupted"),
+        }
+    }
+
+    /// [`WorstCaseSearch::search`], asking `stop` before each point: once it says yes, the
+    /// remaining points return at once without simulating, the worst point is not simulated
+    /// again, and the search returns [`Interrupted`].
+    pub fn search_until(
+        &self,
+        index: usize,
+        on_evaluation: &(dyn Fn() + Sync),
+        stop: &(dyn Fn() -> bool + Sync),
+    ) -> Result<ControllerWorst, Interrupted> {
         let controller = &self.controllers[index];
-        let objective = |z: &[f64]| -> f64 { -self.badness(controller, &self.values_at(z)) };
+        let objective = |z: &[f64]| -> f64 {
+            if stop() {
+                return 0.0;
+            }
+            -self.badness(controller, &self.values_at(z))
+        };
         let outcome = minimise_from(
             &objective,
             self.uncertain.len(),
@@ -209,9 +229,12 @@ impl WorstCaseSearch {
             &SearchSettings::new(self.budget, self.seed),
             on_evaluation,
         );
+        if stop() {
+            return Err(Interrupted);
+        }
         let mut worst = self.simulate_at(controller, &self.values_at(&outcome.best));
         worst.evaluations = outcome.evaluations;
-        worst
+        Ok(worst)
     }
 
     /// Search every controller (in parallel; each search is deterministic on its own).
@@ -219,6 +242,19 @@ impl WorstCaseSearch {
         (0..self.controllers.len())
             .into_par_iter()
             .map(|i| self.search(i, on_evaluation))
+            .collect()
+    }
+
+    /// [`WorstCaseSearch::run`], every search asking `stop` before each point
+    /// ([`WorstCaseSearch::search_until`]).
+    pub fn run_until(
+        &self,
+        on_evaluation: &(dyn Fn() + Sync),
+        stop: &(dyn Fn() -> bool + Sync),
+    ) -> Result<Vec<ControllerWorst>, Interrupted> {
+        (0..self.controllers.len())
+            .into_par_iter()
+            .map(|i| self.search_until(i, on_evaluation, stop))
             .collect()
     }
 

@@ -20,8 +20,8 @@ use crate::engine::AnyController;
 use crate::error::ConfigError;
 use crate::experiment::suite::TestId;
 use crate::experiment::{
-    check_run, initial_conditions, run_condition_batch, run_condition_parallel, Condition, Study,
-    Work,
+    check_run, initial_conditions, run_condition_batch, run_condition_parallel, Condition,
+    Interrupted, Study, Work,
 };
 use crate::params::SearchRange;
 use crate::sim::{Outcome, RunResult, SimConfig};
@@ -237,10 +237,27 @@ pub fn tune_gain(
     request: &GainRequest,
     on_evaluation: &(dyn Fn() + Sync),
 ) -> Result<GainTuning, ConfigError> {
+    match tune_gain_until(request, on_evaluation, &|| false)? {
+        Ok(tuning) => Ok(tuning),
+        Err(Interrupted) => unreachable!("a tuning that is never stopped is not interrupted"),
+    }
+}
+
+/// [`tune_gain`], asking `stop` before each evaluation: once it says yes, the remaining
+/// evaluations return at once without simulating, and the tuning returns [`Interrupted`]
+/// instead of a result (as [`crate::tuning::tune_until`]).
+pub fn tune_gain_until(
+    request: &GainRequest,
+    on_evaluation: &(dyn Fn() + Sync),
+    stop: &(dyn Fn() -> bool + Sync),
+) -> Result<Result<GainTuning, Interrupted>, ConfigError> {
     gain_work(request)?;
     let steps = disturbance_steps()?;
     let config = request.config;
     let objective = |z: &[f64]| -> f64 {
+        if stop() {
+            return INFEASIBLE + 21.0;
+        }
         match figures_of(
             &request.law,
             GAIN_RANGE.value_at(z[0]),
@@ -260,10 +277,13 @@ pub fn tune_gain(
         &SearchSettings::new(request.budget, request.seed),
         on_evaluation,
     );
+    if stop() {
+        return Ok(Err(Interrupted));
+    }
     let gain = GAIN_RANGE.value_at(outcome.best[0]);
     let tuned = figures_of(&request.law, gain, &config, &steps, false)?;
     let baseline = figures_of(&request.law, request.start, &config, &steps, false)?;
-    Ok(GainTuning {
+    Ok(Ok(GainTuning {
         id: request.law.name().to_string(),
         objective: GAIN_OBJECTIVE,
         range: [GAIN_RANGE.lo, GAIN_RANGE.hi],
@@ -274,7 +294,7 @@ pub fn tune_gain(
         evaluations: outcome.evaluations,
         budget: request.budget,
         seed: request.seed,
-    })
+    }))
 }
 
 impl GainTuning {
