@@ -1,5 +1,6 @@
 """Ctrl-C during long work (a sweep of built-in laws or of a Python law, margins, a Monte
-Carlo): KeyboardInterrupt within a second, nothing returned."""
+Carlo, a worst-case search, an integrator's tuning): KeyboardInterrupt within a second,
+nothing returned."""
 
 import signal
 import subprocess
@@ -33,6 +34,9 @@ CHILD = textwrap.dedent(
                                    values=masses, full_horizon=True),
         "margins": lambda: nc.margins(["homogeneous", "csmc", "min-time"]),
         "montecarlo": lambda: nc.montecarlo("{study}", 2000),
+        "worst-case": lambda: nc.worst_case(uncertain={{"mass": "uniform:0.5:2"}},
+                                            controllers=["homogeneous", "csmc"], budget=5000),
+        "integrator": lambda: nc.tune("csmc", objective="integrator", budget=500),
     }}["{work}"]
     print("ready", flush=True)
     try:
@@ -46,7 +50,9 @@ CHILD = textwrap.dedent(
 )
 
 
-@pytest.mark.parametrize("work", ["built-in", "python", "margins", "montecarlo"])
+@pytest.mark.parametrize(
+    "work", ["built-in", "python", "margins", "montecarlo", "worst-case", "integrator"]
+)
 def test_ctrl_c_interrupts_long_work_within_a_second(work):
     study = REPOSITORY / "studies" / "uncertain-mass-delay.toml"
     child = subprocess.Popen(

@@ -166,12 +166,17 @@ fn figures_of(
     config: &SimConfig,
     steps: &[Condition],
     searching: bool,
+    stop: &(dyn Fn() -> bool + Sync),
 ) -> Result<GainFigures, ConfigError> {
     let controller = law.clone().with_integrator(gain)?;
     check_run(&controller, config)?;
     let initial = initial_conditions();
+    // Stopped, a condition's runs are skipped: the figures are then meaningless, and the
+    // caller, asking `stop` again, discards them.
     let run = |condition: &Condition| -> Vec<RunResult> {
-        if searching {
+        if stop() {
+            Vec::new()
+        } else if searching {
             run_condition_batch(condition, &controller, config, &initial, 0)
         } else {
             run_condition_parallel(condition, &controller, config, &initial, 0)
@@ -264,6 +269,7 @@ pub fn tune_gain_until(
             &config,
             &steps,
             true,
+            stop,
         ) {
             Ok(figures) => score(&figures),
             Err(_) => INFEASIBLE + 21.0,
@@ -277,12 +283,12 @@ pub fn tune_gain_until(
         &SearchSettings::new(request.budget, request.seed),
         on_evaluation,
     );
+    let gain = GAIN_RANGE.value_at(outcome.best[0]);
+    let tuned = figures_of(&request.law, gain, &config, &steps, false, stop)?;
+    let baseline = figures_of(&request.law, request.start, &config, &steps, false, stop)?;
     if stop() {
         return Ok(Err(Interrupted));
     }
-    let gain = GAIN_RANGE.value_at(outcome.best[0]);
-    let tuned = figures_of(&request.law, gain, &config, &steps, false)?;
-    let baseline = figures_of(&request.law, request.start, &config, &steps, false)?;
     Ok(Ok(GainTuning {
         id: request.law.name().to_string(),
         objective: GAIN_OBJECTIVE,
