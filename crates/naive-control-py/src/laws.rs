@@ -8,6 +8,7 @@ use naive_control::control::{ControllerId, Sensing, StateSpaceMatrices};
 use naive_control::engine::{law_name_problem, AnyController, LawDefinition};
 use naive_control::error::ConfigError;
 use naive_control::experiment::suite::TestId;
+use naive_control::params::SearchRange;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use std::collections::BTreeMap;
@@ -42,6 +43,24 @@ impl Controller {
     #[getter]
     fn integrator(&self) -> Option<f64> {
         self.law.integrator()
+    }
+
+    /// The same law at other parameters (`params`, by name; the rest as they are), with the
+    /// same integrator.
+    fn with_params(&self, params: BTreeMap<String, f64>) -> PyResult<Controller> {
+        let mut values = self.law.params().clone();
+        for (name, value) in &params {
+            values.set(name, *value).map_err(bad_input)?;
+        }
+        let mut law = self.law.definition().build(&values).map_err(bad_input)?;
+        if let Some(gain) = self.law.integrator() {
+            law = law.with_integrator(gain).map_err(bad_input)?;
+        }
+        Ok(Controller {
+            law,
+            shown_states: self.shown_states,
+            failures: self.failures.clone(),
+        })
     }
 
     /// The law with the ad hoc integrator of Fig. 9 of gain `gain` around it, in place of any
@@ -136,8 +155,10 @@ fn sensing(measure: &str) -> Result<Sensing, ConfigError> {
 
 /// A user's linear law `xc' = A xc + B y`, `u = C xc + D y` (the law's own sign: a PD is
 /// `D = [[-k1, -k2]]`), measuring `measure` ("full-state" or "position"), named `name`.
+/// `tune`: the entries the tuner may vary (`"d[0][1]"`, …) and their ranges `(lo, hi)`.
 #[pyfunction]
-#[pyo3(signature = (name, measure, a, b, c, d, integrator = None))]
+#[pyo3(signature = (name, measure, a, b, c, d, integrator = None, tune = Vec::new()))]
+#[allow(clippy::too_many_arguments)]
 pub fn state_space(
     name: &str,
     measure: &str,
@@ -146,34 +167,85 @@ pub fn state_space(
     c: Vec<Vec<f64>>,
     d: Vec<Vec<f64>>,
     integrator: Option<f64>,
+    tune: Vec<TunedEntry>,
 ) -> PyResult<Controller> {
     let matrices = StateSpaceMatrices::new(sensing(measure).map_err(bad_input)?, a, b, c, d)
         .map_err(bad_input)?;
-    user_law(name, &matrices, integrator)
+    user_law(name, &matrices, integrator, &tune)
+}
+
+/// An entry of a law's matrices the tuner may vary, and its range `(lo, hi)`.
+pub type TunedEntry = (String, (f64, f64));
+
+/// The tuner's ranges `tune` of entries of `matrices`, checked.
+fn search_ranges(
+    matrices: &StateSpaceMatrices,
+    tune: &[TunedEntry],
+) -> Result<Vec<(String, SearchRange)>, ConfigError> {
+    let entries = matrices.entries();
+    tune.iter()
+        .map(|(entry, (lo, hi))| {
+            if !entries.iter().any(|(name, _)| name == entry) {
+                return Err(ConfigError::Malformed {
+                    what: "tune",
+                    text: entry.clone(),
+                    reason: format!(
+                        "not an entry of the law's matrices (they are {})",
+                        entries
+                            .iter()
+                            .map(|(n, _)| n.as_str())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ),
+                });
+            }
+            if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+                return Err(ConfigError::Malformed {
+                    what: "tune",
+                    text: format!("{entry} = ({lo}, {hi})"),
+                    reason: "a range is two finite numbers, lo < hi".into(),
+                });
+            }
+            Ok((
+                entry.clone(),
+                SearchRange {
+                    lo: *lo,
+                    hi: *hi,
+                    log: false,
+                },
+            ))
+        })
+        .collect()
 }
 
 /// A user's position-only linear law `u/q1 = num(s)/den(s)`, coefficients from the highest
 /// power of `s` down, named `name`.
 #[pyfunction]
-#[pyo3(signature = (name, num, den, integrator = None))]
+#[pyo3(signature = (name, num, den, integrator = None, tune = Vec::new()))]
 pub fn transfer_function(
     name: &str,
     num: Vec<f64>,
     den: Vec<f64>,
     integrator: Option<f64>,
+    tune: Vec<TunedEntry>,
 ) -> PyResult<Controller> {
     let matrices = StateSpaceMatrices::from_transfer_function(&num, &den).map_err(bad_input)?;
-    user_law(name, &matrices, integrator)
+    user_law(name, &matrices, integrator, &tune)
 }
 
-/// The law `matrices` named `name`; a name of a built-in law is refused, as in a study file.
+/// The law `matrices` named `name`, the tuner free to vary the entries of `tune`; a name of a
+/// built-in law is refused, as in a study file.
 fn user_law(
     name: &str,
     matrices: &StateSpaceMatrices,
     integrator: Option<f64>,
+    tune: &[TunedEntry],
 ) -> PyResult<Controller> {
     check_name(name).map_err(bad_input)?;
-    let definition = LawDefinition::state_space(name, matrices, &|_| None);
+    let search = search_ranges(matrices, tune).map_err(bad_input)?;
+    let definition = LawDefinition::state_space(name, matrices, &|entry| {
+        search.iter().find(|(n, _)| n == entry).map(|(_, r)| *r)
+    });
     let mut law = wrap(definition.build_nominal().map_err(bad_input)?, integrator)?;
     // with the integrator, the trajectory's states are the engine's, the integral last
     law.shown_states = integrator.is_none().then(|| matrices.order());

@@ -409,6 +409,78 @@ pub fn tune(
     to_python(py, &result)
 }
 
+/// Tune `controller` (a built-in law, or a law of one's own given by matrices with entries to
+/// tune) from its parameters, on `objective` ("nominal" or "robust"), over `params` (default
+/// every tunable one).
+#[pyfunction]
+#[pyo3(signature = (controller, *, objective = "nominal", seed = 0, budget = 300, params = None,
+    max_chattering = None, dt = 1e-3, horizon = 200.0, max_steps = DEFAULT_MAX_STEPS))]
+#[allow(clippy::too_many_arguments)]
+pub fn tune_controller(
+    py: Python<'_>,
+    controller: Bound<'_, Controller>,
+    objective: &str,
+    seed: u64,
+    budget: usize,
+    params: Option<Vec<String>>,
+    max_chattering: Option<f64>,
+    dt: f64,
+    horizon: f64,
+    max_steps: f64,
+) -> PyResult<Py<PyAny>> {
+    let objective: Objective = objective.parse().map_err(bad_input)?;
+    let settings = RunSettings::new(dt, horizon, false, max_steps, 8.0).map_err(bad_input)?;
+    let law = &controller.get().law;
+    if law.integrator().is_some() {
+        return Err(bad_input(ConfigError::Malformed {
+            what: "controller",
+            text: law.name().to_string(),
+            reason: "the tuner tunes a law without the ad hoc integrator: give the law without \
+                     it (its gain is tuned by objective \"integrator\")"
+                .into(),
+        }));
+    }
+    if law.builtin().is_none()
+        && law
+            .definition()
+            .param_specs()
+            .iter()
+            .all(|p| p.search.is_none())
+    {
+        let how = if controller.get().failures.is_some() {
+            "a law written in Python has no parameters the tuner can set (its integrator's gain \
+             is tuned by objective \"integrator\")"
+        } else {
+            "name the entries of its matrices to tune and their ranges, \
+             state_space(..., tune={\"d[0][0]\": (lo, hi)})"
+        };
+        return Err(bad_input(ConfigError::Malformed {
+            what: "controller",
+            text: law.name().to_string(),
+            reason: format!("it has no parameter to tune: {how}"),
+        }));
+    }
+    let request = TuneRequest {
+        law: law.definition().clone(),
+        plant: PlantModel::default(),
+        base: law.params().clone(),
+        free: params,
+        objective,
+        budget,
+        seed,
+        config: settings.config,
+        max_chattering,
+    };
+    let work = naive_control::tuning::work(&request).map_err(bad_input)?;
+    settings.admit(&work).map_err(bad_input)?;
+    let result = run_interruptible(py, |stop| {
+        tune_until(&request, &|| {}, &|| stop.requested())
+    })?
+    .map_err(bad_input)?
+    .map_err(interrupted)?;
+    to_python(py, &result)
+}
+
 /// Tune the controller `name` of the study file at `path` (with `set` overrides,
 /// `NAME.PARAM=VALUE`) from its parameters in the file, with the file's run settings, as
 /// `naive-control tune --study FILE --controller NAME` does.

@@ -143,3 +143,38 @@ def test_a_study_files_controller_is_tuned_as_the_command_line_tunes_it(cli):
     assert ours == theirs
     with pytest.raises(ValueError, match="study file's controller"):
         ours.controller()
+
+
+def test_a_law_given_by_matrices_in_python_tunes_as_in_a_study_file(cli):
+    mine = nc.state_space([[-5.0]], [[0.0, 5.0]], [[-1.2]], [[-1.0, 0.0]], name="filtered-pd",
+                          tune={"c[0][0]": (-5.0, -0.1), "d[0][0]": (-5.0, -0.1)})
+    ours = nc.tune(mine, budget=14, seed=3)
+    path = REPOSITORY / "studies" / "mass-delay.toml"
+    theirs = printed(cli, "tune", "--study", str(path), "--controller", "filtered-pd",
+                     "--budget", "14", "--seed", "3")
+    assert {k: v for k, v in ours.items() if k != "set_args"} == {
+        k: v for k, v in theirs.items() if k != "set_args"}
+    tuned = ours.controller()
+    assert tuned.params["d[0][0]"] == ours["params"]["d[0][0]"]
+    assert nc.nominal(tuned).nast("filtered-pd") == ours["nast"]
+
+
+def test_a_built_in_controller_object_tunes_as_its_id():
+    start = nc.controller("pd", k1=2.0)
+    assert nc.tune(start, budget=14, seed=1) == nc.tune("pd", budget=14, seed=1, k1=2.0)
+
+
+@pytest.mark.parametrize("call, words", [
+    (lambda: nc.state_space([[-5.0]], [[0.0, 5.0]], [[-1.2]], [[-1.0, 0.0]],
+                            tune={"e[0][0]": (0.0, 1.0)}), "not an entry of the law's matrices"),
+    (lambda: nc.state_space([[-5.0]], [[0.0, 5.0]], [[-1.2]], [[-1.0, 0.0]],
+                            tune={"d[0][0]": (1.0, -1.0)}), "lo < hi"),
+    (lambda: nc.tune(nc.state_space([[-5.0]], [[0.0, 5.0]], [[-1.2]], [[-1.0, 0.0]])),
+     "no parameter to tune: name the entries"),
+    (lambda: nc.tune(nc.controller("pd", integrator=0.1)), "without the ad hoc integrator"),
+    (lambda: nc.tune(nc.controller("pd"), k1=2.0), "with_params"),
+])
+def test_bad_tunings_are_refused(call, words):
+    with pytest.raises(ValueError) as caught:
+        call()
+    assert words in str(caught.value)

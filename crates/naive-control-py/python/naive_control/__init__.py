@@ -92,10 +92,13 @@ def state_space(
     measure: str | None = None,
     name: str = "mine",
     integrator: float | None = None,
+    tune: Mapping[str, tuple[float, float]] | None = None,
 ) -> Controller:
     """A linear law of your own, ``xc' = A xc + B y``, ``u = C xc + D y`` (the law's own
     sign: a PD is ``D = [[-k1, -k2]]``), measuring ``measure``: "full-state" (``y = (q1,
-    q2)``) or "position" (``y = q1``); by default what ``D``'s columns say.
+    q2)``) or "position" (``y = q1``); by default what ``D``'s columns say. ``tune`` names the
+    entries :func:`tune` may vary and their ranges: ``{"d[0][0]": (-5.0, -0.1)}`` (the entries
+    are ``Controller.params``'s names).
 
     ``A`` may instead be a python-control ``StateSpace`` or ``TransferFunction`` (SISO, from
     ``q1``), used as it is: for a ``K`` designed for ``u = -K y``, pass ``-K``.
@@ -103,7 +106,7 @@ def state_space(
     if B is None and C is None and D is None:
         if _is_transfer_function(A):
             num, den = A.num[0][0], A.den[0][0]
-            return transfer_function(num, den, name=name, integrator=integrator)
+            return transfer_function(num, den, name=name, integrator=integrator, tune=tune)
         if all(hasattr(A, m) for m in "ABCD"):
             A, B, C, D = A.A, A.B, A.C, A.D
         else:
@@ -126,7 +129,17 @@ def state_space(
     if not a:
         b = []
         c = [[] for _ in c] if c else []
-    return _native.state_space(name, measure, a, b, c, d, integrator)
+    return _native.state_space(name, measure, a, b, c, d, integrator, _ranges(tune))
+
+
+def _ranges(tune: Mapping[str, tuple[float, float]] | None) -> list[tuple[str, tuple[float, float]]]:
+    if tune is None:
+        return []
+    ranges = []
+    for entry, bounds in tune.items():
+        lo, hi = bounds
+        ranges.append((str(entry), (float(lo), float(hi))))
+    return ranges
 
 
 def transfer_function(
@@ -135,12 +148,14 @@ def transfer_function(
     *,
     name: str = "mine",
     integrator: float | None = None,
+    tune: Mapping[str, tuple[float, float]] | None = None,
 ) -> Controller:
     """A position-only linear law of your own, ``u/q1 = num(s)/den(s)`` (coefficients from
-    the highest power of ``s`` down; proper)."""
+    the highest power of ``s`` down; proper), realised as matrices whose entries ``tune`` may
+    name, as for :func:`state_space`."""
     num = np.asarray(num, dtype=float).ravel().tolist()
     den = np.asarray(den, dtype=float).ravel().tolist()
-    return _native.transfer_function(name, num, den, integrator)
+    return _native.transfer_function(name, num, den, integrator, _ranges(tune))
 
 
 def python_controller(law: Any, *, name: str | None = None, states: int | None = None,
@@ -355,6 +370,8 @@ class Tuning(dict):
         the file with ``self["set_args"]``."""
         if "gain" in self and self._law is not None:
             return self._law.with_integrator(self["gain"])
+        if self._law is not None:
+            return self._law.with_params(self["params"])
         if self["id"] not in controller_ids():
             raise ValueError(f"{self['id']!r} is a study file's controller: run the file with "
                              f"set={self.get('set_args')}")
@@ -553,9 +570,10 @@ def tune(id: str | ControllerLike, *, objective: str = "nominal", seed: int = 0,
 
     - ``objective`` "nominal" (NAST) or "robust": the built-in law ``id``'s parameters
       ``params`` (default every tunable one), from its nominal parameters with ``start`` set
-      (e.g. ``k1=0.5``); budget 300. With ``study``, the controller named ``id`` of that study
-      file, from its parameters there (``start``: overrides of them), with the file's run
-      settings.
+      (e.g. ``k1=0.5``); budget 300. ``id`` may be a Controller: a built-in law from its
+      parameters, or a law of one's own from :func:`state_space` over the entries its ``tune``
+      names. With ``study``, the controller named ``id`` of that study file, from its
+      parameters there (``start``: overrides of them), with the file's run settings.
     - ``objective`` "integrator": the gain ``k_I`` of the ad hoc integrator (Fig. 9) around
       ``id`` (a built-in id with ``start`` set, or any Controller, a Python law included), from
       the gain ``integrator`` (default 0.05), for the smallest worst steady-state error over the
@@ -579,11 +597,21 @@ def tune(id: str | ControllerLike, *, objective: str = "nominal", seed: int = 0,
         return Tuning(_native.tune_integrator(law, **settings), law)
     if integrator is not None:
         raise ValueError("integrator is the starting gain of objective 'integrator' only")
-    if not isinstance(id, str):
-        raise ValueError(f"objective {objective!r} tunes a built-in law by its id (or a study "
-                         f"file's controller by its name), not {id!r}")
     budget = 300 if budget is None else budget
     free = None if params is None else list(params)
+    if not isinstance(id, str):
+        if not isinstance(id, Controller):
+            raise ValueError(f"objective {objective!r} tunes a law with parameters (an id, a "
+                             f"Controller or a study file's controller), not {id!r}")
+        if start or study is not None:
+            raise ValueError("a Controller is tuned from its own parameters: set them with "
+                             "controller.with_params(...), without study")
+        return Tuning(
+            _native.tune_controller(id, objective=objective, seed=seed, budget=budget,
+                                    params=free, max_chattering=max_chattering, dt=dt,
+                                    horizon=horizon),
+            id,
+        )
     if study is not None:
         return Tuning(
             _native.tune_file(str(study), id, objective=objective, seed=seed, budget=budget,

@@ -15,6 +15,7 @@ class Controller:
     @property
     def integrator(self) -> float | None: ...
     def with_integrator(self, gain: float) -> Controller: ...
+    def with_params(self, params: dict[str, float]) -> Controller: ...
     def matrices(
         self,
     ) -> tuple[list[list[float]], list[list[float]], list[list[float]], list[list[float]]]: ...
@@ -30,9 +31,14 @@ def state_space(
     c: list[list[float]],
     d: list[list[float]],
     integrator: float | None = None,
+    tune: list[tuple[str, tuple[float, float]]] = ...,
 ) -> Controller: ...
 def transfer_function(
-    name: str, num: list[float], den: list[float], integrator: float | None = None
+    name: str,
+    num: list[float],
+    den: list[float],
+    integrator: float | None = None,
+    tune: list[tuple[str, tuple[float, float]]] = ...,
 ) -> Controller: ...
 def python_controller(
     object: Any,
@@ -92,6 +98,18 @@ def tune(
     budget: int = 300,
     params: list[str] | None = None,
     set: dict[str, float] = ...,
+    max_chattering: float | None = None,
+    dt: float = 1e-3,
+    horizon: float = 200.0,
+    max_steps: float = 1e11,
+) -> dict[str, Any]: ...
+def tune_controller(
+    controller: Controller,
+    *,
+    objective: str = "nominal",
+    seed: int = 0,
+    budget: int = 300,
+    params: list[str] | None = None,
     max_chattering: float | None = None,
     dt: float = 1e-3,
     horizon: float = 200.0,
