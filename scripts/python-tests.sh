@@ -1,6 +1,5 @@
 #!/usr/bin/env bash
-# The Python package's tests (crates/naive-control-py/tests, pytest, and the extension's own Rust
-# unit tests): builds the abi3 wheel with
+# The Python package's tests (crates/naive-control-py/tests, pytest): builds the abi3 wheel with
 # maturin into a virtual environment under target/, installs what the tests import (numpy,
 # pandas, python-control, pytest) from PyPI, builds the command line the tests compare with,
 # and runs them. Run from anywhere; .ci/run runs it after the Rust tests.
@@ -16,6 +15,4 @@ cargo build --release --quiet -p naive-control-cli
 rm -rf target/python-wheels
 "$venv/bin/maturin" build --release --quiet -m crates/naive-control-py/Cargo.toml -o target/python-wheels
 "$venv/bin/pip" install --quiet --disable-pip-version-check --force-reinstall --no-deps target/python-wheels/*.whl
-# the extension's unit tests, on the wheel's build of the library
-cargo test --release --quiet -p naive-control-py --lib
 NAIVE_CONTROL_BIN="$PWD/target/release/naive-control" "$venv/bin/python" -m pytest -q crates/naive-control-py/tests

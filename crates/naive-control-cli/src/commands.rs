@@ -19,9 +19,7 @@ use naive_control::plant::{DoubleIntegrator, PlantModel};
 use naive_control::report::output::check_output_dir;
 use naive_control::report::tuning::{tuning_markdown, write_tuning_report};
 use naive_control::report::{reproduce, reproduce_work, ReproduceOptions};
-use naive_control::robustness::montecarlo::{
-    shard_range, Distribution, MonteCarlo, SummaryBuilder, Uncertainty,
-};
+use naive_control::robustness::montecarlo::{shard_range, MonteCarlo, SummaryBuilder, Uncertainty};
 use naive_control::robustness::{
     margins_work, sides_of, MarginSetting, MarginSide, MarginsResult, Tolerance, WorstCaseSearch,
 };
@@ -640,47 +638,6 @@ struct MonteCarloRequest {
     sample: Option<u64>,
 }
 
-/// `KEY=REST` of flag `flag` (`example` shows its form): the condition key and the rest, or
-/// the one-line error that names the flag.
-fn condition_key_item<'t>(
-    flag: &'static str,
-    text: &'t str,
-    example: &str,
-) -> Result<(Knob, &'t str), ConfigError> {
-    let malformed = |reason: String| ConfigError::Malformed {
-        what: flag,
-        text: text.to_string(),
-        reason,
-    };
-    let (key, rest) = text
-        .split_once('=')
-        .ok_or_else(|| malformed(format!("not {example}")))?;
-    let knob = Knob::from_key(key.trim()).ok_or_else(|| {
-        malformed(format!(
-            "no condition key '{}' (keys: {})",
-            key.trim(),
-            Knob::known_keys()
-        ))
-    })?;
-    Ok((knob, rest))
-}
-
-/// An uncertain key from `--uncertain KEY=DISTRIBUTION`.
-fn uncertain_item(text: &str) -> Result<Uncertainty> {
-    let (knob, distribution) = condition_key_item(
-        "--uncertain",
-        text,
-        "KEY=DISTRIBUTION (e.g. mass=uniform:0.5:2)",
-    )?;
-    let distribution =
-        Distribution::parse(distribution).map_err(|reason| ConfigError::Malformed {
-            what: "--uncertain",
-            text: text.to_string(),
-            reason,
-        })?;
-    Ok(Uncertainty { knob, distribution })
-}
-
 /// This command line without flag `flag` and its value: what the merged output says ran it
 /// (without `--shard`), or the search whose points `--at` simulates (without `--at`).
 fn command_without(flag: &str) -> String {
@@ -751,8 +708,8 @@ impl UncertainSource {
                 config: sim_config(run)?,
                 uncertain: uncertain
                     .iter()
-                    .map(|u| uncertain_item(u))
-                    .collect::<Result<Vec<_>>>()?,
+                    .map(|u| Uncertainty::from_item("--uncertain", u))
+                    .collect::<Result<Vec<_>, _>>()?,
                 controllers: selected_controllers(selection, ControllerId::suite())?,
                 base: ConditionSpec::default(),
                 initial: initial_conditions().to_vec(),
@@ -867,7 +824,7 @@ struct WorstCaseRequest<'a> {
 
 /// A point's key from `--at KEY=VALUE`.
 fn at_item(text: &str) -> Result<(Knob, f64)> {
-    let (knob, value) = condition_key_item("--at", text, "KEY=VALUE (e.g. mass=1.5)")?;
+    let (knob, value) = Knob::split_item("--at", text, "KEY=VALUE (e.g. mass=1.5)")?;
     let value = crate::args::finite(value).map_err(|reason| ConfigError::Malformed {
         what: "--at",
         text: text.to_string(),

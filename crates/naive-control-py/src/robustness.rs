@@ -11,7 +11,7 @@ use crate::studies::{
 use naive_control::engine::AnyController;
 use naive_control::error::ConfigError;
 use naive_control::experiment::suite::TestId;
-use naive_control::experiment::{initial_conditions, DEFAULT_MAX_STEPS};
+use naive_control::experiment::{initial_conditions, Work, DEFAULT_MAX_STEPS};
 use naive_control::params::format_number;
 use naive_control::plant::PlantModel;
 use naive_control::robustness::montecarlo::{MonteCarlo, SummaryBuilder};
@@ -20,7 +20,7 @@ use naive_control::robustness::{
     margins_work, sides_of, MarginSetting, MarginsResult, Tolerance, WorstCaseSearch,
 };
 use naive_control::sim::SimConfig;
-use naive_control::study_file::{ConditionSpec, Distribution, Knob, Uncertainty};
+use naive_control::study_file::{ConditionSpec, Knob, Uncertainty};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::path::PathBuf;
@@ -69,11 +69,11 @@ pub fn margins(
     let tolerance = Tolerance::relative(tol).map_err(bad_input)?;
     let laws: Vec<_> = controllers.iter().map(|c| c.get().law.clone()).collect();
     let initial = initial_conditions();
-    let work = margins_work(&laws, &sides, &config, &initial).map_err(bad_input)?;
-    work_limits(max_steps, max_memory)
-        .map_err(bad_input)?
-        .check(&work)
-        .map_err(bad_input)?;
+    admit(
+        margins_work(&laws, &sides, &config, &initial),
+        max_steps,
+        max_memory,
+    )?;
     let base = PlantModel::default();
     let setting = MarginSetting {
         base: &base,
@@ -88,6 +88,14 @@ pub fn margins(
     });
     raise_python_failure(py, &controllers, "the margins")?;
     to_python(py, &result?.map_err(interrupted)?)
+}
+
+/// Refuse `work` (or the error of bounding it) beyond `max_steps` RK4 steps and `max_memory`
+/// GiB, before anything runs.
+fn admit(work: Result<Work, ConfigError>, max_steps: f64, max_memory: f64) -> PyResult<()> {
+    work_limits(max_steps, max_memory)
+        .and_then(|limits| limits.check(&work?))
+        .map_err(bad_input)
 }
 
 /// A Monte Carlo's or a worst case's box and controllers: a study file with an `[uncertain]`
@@ -183,7 +191,7 @@ impl<'py> SourceArgs<'py> {
         let uncertain = self
             .uncertain
             .iter()
-            .map(|item| uncertain_item(item))
+            .map(|item| Uncertainty::from_item("uncertain", item))
             .collect::<Result<Vec<_>, _>>()?;
         let given = self.controllers.unwrap_or_default();
         let laws: Vec<AnyController> = given.iter().map(|c| c.get().law.clone()).collect();
@@ -214,27 +222,6 @@ impl<'py> SourceArgs<'py> {
             set_words,
         })
     }
-}
-
-/// An uncertain key from `KEY=DISTRIBUTION`.
-fn uncertain_item(text: &str) -> Result<Uncertainty, ConfigError> {
-    let malformed = |reason: String| ConfigError::Malformed {
-        what: "uncertain",
-        text: text.to_string(),
-        reason,
-    };
-    let (key, distribution) = text
-        .split_once('=')
-        .ok_or_else(|| malformed("not KEY=DISTRIBUTION (e.g. mass=uniform:0.5:2)".into()))?;
-    let knob = Knob::from_key(key.trim()).ok_or_else(|| {
-        malformed(format!(
-            "no condition key '{}' (keys: {})",
-            key.trim(),
-            Knob::known_keys()
-        ))
-    })?;
-    let distribution = Distribution::parse(distribution).map_err(malformed)?;
-    Ok(Uncertainty { knob, distribution })
 }
 
 /// `samples` samples (Latin hypercube, seed `seed`) of the box of a study file's `[uncertain]`
@@ -279,10 +266,7 @@ pub fn montecarlo<'py>(
         seed,
     )
     .map_err(bad_input)?;
-    work_limits(max_steps, max_memory)
-        .map_err(bad_input)?
-        .check(&study.work(samples).map_err(bad_input)?)
-        .map_err(bad_input)?;
+    admit(study.work(samples), max_steps, max_memory)?;
     // The command the header and the summary give: the command line's for the same run.
     let mut command = format!(
         "naive-control montecarlo {} --samples {samples}",
@@ -374,10 +358,7 @@ pub fn worst_case<'py>(
         .transpose()
         .map_err(bad_input)?;
     let points = if point.is_some() { 0 } else { search.budget };
-    work_limits(max_steps, max_memory)
-        .map_err(bad_input)?
-        .check(&search.work(points).map_err(bad_input)?)
-        .map_err(bad_input)?;
+    admit(search.work(points), max_steps, max_memory)?;
     let mut command = format!("naive-control worst-case {}", source.source_words);
     if budget != WORST_CASE_BUDGET {
         command.push_str(&format!(" --budget {budget}"));

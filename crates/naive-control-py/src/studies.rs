@@ -4,7 +4,6 @@
 use crate::convert::{bad_input, to_python};
 use crate::interrupt::run_interruptible;
 use crate::laws::Controller;
-use naive_control::control::ControllerId;
 use naive_control::engine::AnyController;
 use naive_control::error::ConfigError;
 use naive_control::experiment::suite::{SignalOptions, TestId};
@@ -26,7 +25,6 @@ use numpy::{PyArray1, PyArrayMethods};
 use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use std::collections::BTreeMap;
 use std::time::Instant;
 
 /// The most samples `simulate` returns (about 1 GB of arrays at the largest).
@@ -361,54 +359,6 @@ pub fn simulate<'py>(
     Ok(out)
 }
 
-/// Tune the built-in law `id` (its parameters `params`, or every tunable one) from its
-/// nominal parameters with `set` applied, on `objective` ("nominal" or "robust").
-#[pyfunction]
-#[pyo3(signature = (id, *, objective = "nominal", seed = 0, budget = 300, params = None,
-    set = BTreeMap::new(), max_chattering = None, dt = 1e-3, horizon = 200.0,
-    max_steps = DEFAULT_MAX_STEPS))]
-#[allow(clippy::too_many_arguments)]
-pub fn tune(
-    py: Python<'_>,
-    id: &str,
-    objective: &str,
-    seed: u64,
-    budget: usize,
-    params: Option<Vec<String>>,
-    set: BTreeMap<String, f64>,
-    max_chattering: Option<f64>,
-    dt: f64,
-    horizon: f64,
-    max_steps: f64,
-) -> PyResult<Py<PyAny>> {
-    let id: ControllerId = id.parse().map_err(bad_input)?;
-    let objective: Objective = objective.parse().map_err(bad_input)?;
-    let settings = RunSettings::new(dt, horizon, false, max_steps, 8.0).map_err(bad_input)?;
-    let mut base = id.nominal_params();
-    for (name, value) in &set {
-        base.set(name, *value).map_err(bad_input)?;
-    }
-    let request = TuneRequest {
-        law: id.definition(),
-        plant: PlantModel::default(),
-        base,
-        free: params,
-        objective,
-        budget,
-        seed,
-        config: settings.config,
-        max_chattering,
-    };
-    let work = naive_control::tuning::work(&request).map_err(bad_input)?;
-    settings.admit(&work).map_err(bad_input)?;
-    let result = run_interruptible(py, |stop| {
-        tune_until(&request, &|| {}, &|| stop.requested())
-    })?
-    .map_err(bad_input)?
-    .map_err(interrupted)?;
-    to_python(py, &result)
-}
-
 /// Tune `controller` (a built-in law, or a law of one's own given by matrices with entries to
 /// tune) from its parameters, on `objective` ("nominal" or "robust"), over `params` (default
 /// every tunable one).
@@ -416,7 +366,7 @@ pub fn tune(
 #[pyo3(signature = (controller, *, objective = "nominal", seed = 0, budget = 300, params = None,
     max_chattering = None, dt = 1e-3, horizon = 200.0, max_steps = DEFAULT_MAX_STEPS))]
 #[allow(clippy::too_many_arguments)]
-pub fn tune_controller(
+pub fn tune(
     py: Python<'_>,
     controller: Bound<'_, Controller>,
     objective: &str,
@@ -471,13 +421,17 @@ pub fn tune_controller(
         config: settings.config,
         max_chattering,
     };
-    let work = naive_control::tuning::work(&request).map_err(bad_input)?;
-    settings.admit(&work).map_err(bad_input)?;
-    let result = run_interruptible(py, |stop| {
-        tune_until(&request, &|| {}, &|| stop.requested())
-    })?
-    .map_err(bad_input)?
-    .map_err(interrupted)?;
+    run_tuning(py, &settings.limits, &request)
+}
+
+/// Admit `request` within `limits`, tune off the GIL, interruptibly, and return the result as
+/// the command line's JSON has it.
+fn run_tuning(py: Python<'_>, limits: &WorkLimits, request: &TuneRequest) -> PyResult<Py<PyAny>> {
+    let work = naive_control::tuning::work(request).map_err(bad_input)?;
+    limits.check(&work).map_err(bad_input)?;
+    let result = run_interruptible(py, |stop| tune_until(request, &|| {}, &|| stop.requested()))?
+        .map_err(bad_input)?
+        .map_err(interrupted)?;
     to_python(py, &result)
 }
 
@@ -508,17 +462,11 @@ pub fn tune_file(
     request.max_chattering = max_chattering;
     request.budget = budget;
     request.seed = seed;
-    let work = naive_control::tuning::work(&request).map_err(bad_input)?;
-    work_limits(max_steps, 8.0)
-        .map_err(bad_input)?
-        .check(&work)
-        .map_err(bad_input)?;
-    let result = run_interruptible(py, |stop| {
-        tune_until(&request, &|| {}, &|| stop.requested())
-    })?
-    .map_err(bad_input)?
-    .map_err(interrupted)?;
-    to_python(py, &result)
+    run_tuning(
+        py,
+        &work_limits(max_steps, 8.0).map_err(bad_input)?,
+        &request,
+    )
 }
 
 /// Tune the gain `k_I` of the ad hoc integrator (Fig. 9) around `controller` (any law: a

@@ -187,8 +187,8 @@ def test_a_recorded_law_runs_through_the_robustness_tools_as_the_built_in_law():
     for record in sampled["samples"]:
         a, b = record["controllers"]
         assert {**a, "id": None} == {**b, "id": None}
-    gain = nc.tune(mine, objective="integrator", budget=12)
-    assert gain["gain"] == nc.tune("pd", objective="integrator", budget=12)["gain"]
+    gain = nc.tune(mine, objective="integrator", budget=12, **COARSE)
+    assert gain["gain"] == nc.tune("pd", objective="integrator", budget=12, **COARSE)["gain"]
     assert gain.controller().integrator == gain["gain"]
 
 

@@ -599,6 +599,9 @@ def tune(id: str | ControllerLike, *, objective: str = "nominal", seed: int = 0,
         raise ValueError("integrator is the starting gain of objective 'integrator' only")
     budget = 300 if budget is None else budget
     free = None if params is None else list(params)
+    if isinstance(id, str) and study is None:
+        id = controller(id, **start)
+        start = {}
     if not isinstance(id, str):
         if not isinstance(id, Controller):
             raise ValueError(f"objective {objective!r} tunes a law with parameters (an id, a "
@@ -607,9 +610,8 @@ def tune(id: str | ControllerLike, *, objective: str = "nominal", seed: int = 0,
             raise ValueError("a Controller is tuned from its own parameters: set them with "
                              "controller.with_params(...), without study")
         return Tuning(
-            _native.tune_controller(id, objective=objective, seed=seed, budget=budget,
-                                    params=free, max_chattering=max_chattering, dt=dt,
-                                    horizon=horizon),
+            _native.tune(id, objective=objective, seed=seed, budget=budget, params=free,
+                         max_chattering=max_chattering, dt=dt, horizon=horizon),
             id,
         )
     if study is not None:
@@ -619,8 +621,3 @@ def tune(id: str | ControllerLike, *, objective: str = "nominal", seed: int = 0,
                               set=[f"{id}.{k}={float(v)!r}" for k, v in start.items()],
                               max_chattering=max_chattering)
         )
-    return Tuning(
-        _native.tune(id, objective=objective, seed=seed, budget=budget, params=free,
-                     set={k: float(v) for k, v in start.items()},
-                     max_chattering=max_chattering, dt=dt, horizon=horizon)
-    )

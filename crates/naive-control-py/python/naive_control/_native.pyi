@@ -91,19 +91,6 @@ def simulate(
     max_steps: float = 1e11,
 ) -> dict[str, Any]: ...
 def tune(
-    id: str,
-    *,
-    objective: str = "nominal",
-    seed: int = 0,
-    budget: int = 300,
-    params: list[str] | None = None,
-    set: dict[str, float] = ...,
-    max_chattering: float | None = None,
-    dt: float = 1e-3,
-    horizon: float = 200.0,
-    max_steps: float = 1e11,
-) -> dict[str, Any]: ...
-def tune_controller(
     controller: Controller,
     *,
     objective: str = "nominal",

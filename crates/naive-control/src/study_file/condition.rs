@@ -75,6 +75,39 @@ impl Knob {
             .map(|(knob, _)| *knob)
     }
 
+    /// `KEY=REST` given as `what` (a flag or keyword; `example` shows the form): the key's
+    /// knob and the rest, or the error naming `what`.
+    ///
+    /// ```
+    /// use naive_control::study_file::Knob;
+    /// let (knob, rest) = Knob::split_item("--at", "mass=1.5", "KEY=VALUE")?;
+    /// assert_eq!((knob, rest), (Knob::Mass, "1.5"));
+    /// assert!(Knob::split_item("--at", "mas=1", "KEY=VALUE").is_err());
+    /// # Ok::<(), naive_control::error::ConfigError>(())
+    /// ```
+    pub fn split_item<'t>(
+        what: &'static str,
+        text: &'t str,
+        example: &str,
+    ) -> Result<(Knob, &'t str), ConfigError> {
+        let malformed = |reason: String| ConfigError::Malformed {
+            what,
+            text: text.to_string(),
+            reason,
+        };
+        let (key, rest) = text
+            .split_once('=')
+            .ok_or_else(|| malformed(format!("not {example}")))?;
+        let knob = Knob::from_key(key.trim()).ok_or_else(|| {
+            malformed(format!(
+                "no condition key '{}' (keys: {})",
+                key.trim(),
+                Knob::known_keys()
+            ))
+        })?;
+        Ok((knob, rest))
+    }
+
     /// Every key, comma separated: what an unknown key's message lists.
     pub fn known_keys() -> String {
         Knob::ALL

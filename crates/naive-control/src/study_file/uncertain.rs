@@ -3,6 +3,7 @@
 
 use super::walk::{Field, Walked};
 use super::Knob;
+use crate::error::ConfigError;
 use crate::params::format_number;
 use serde::Serialize;
 use statrs::function::erf::{erfc, erfc_inv};
@@ -193,6 +194,22 @@ pub struct Uncertainty {
     pub knob: Knob,
     /// how its value is distributed
     pub distribution: Distribution,
+}
+
+impl Uncertainty {
+    /// An uncertain key from `KEY=DISTRIBUTION` given as `what` (a flag or keyword), as
+    /// `--uncertain` takes it: `mass=uniform:0.5:2`, `delay=normal:0.1:0.05:0.01:0.3`.
+    pub fn from_item(what: &'static str, text: &str) -> Result<Uncertainty, ConfigError> {
+        let (knob, distribution) =
+            Knob::split_item(what, text, "KEY=DISTRIBUTION (e.g. mass=uniform:0.5:2)")?;
+        let distribution =
+            Distribution::parse(distribution).map_err(|reason| ConfigError::Malformed {
+                what,
+                text: text.to_string(),
+                reason,
+            })?;
+        Ok(Uncertainty { knob, distribution })
+    }
 }
 
 impl Serialize for Uncertainty {
