@@ -15,7 +15,8 @@
 
 use crate::interrupt::interrupt_requested;
 use crate::record::Record;
-use naive_control::control::{Controller, Measurement, Sensing};
+use naive_control::base::Lanes;
+use naive_control::control::{through_lanes, Controller, Measurement, Sensing};
 use naive_control::engine::LawDefinition;
 use pyo3::exceptions::PyValueError;
 use pyo3::intern;
@@ -90,19 +91,26 @@ pub struct PythonLaw<const N: usize> {
 }
 
 impl<const N: usize> PythonLaw<N> {
-    /// Every lane's `(u, dxc)` from one call into Python; an error says which lane raised it.
+    /// The `running` lanes' `(u, dxc)` from one call into Python (the others get zeros); an
+    /// error says which lane raised it.
     fn call_lanes<const L: usize>(
         &self,
         py: Python<'_>,
         tau: f64,
         xc: &[[f64; N]; L],
         y: &[Measurement; L],
+        running: &[bool; L],
     ) -> Result<[(f64, [f64; N]); L], LaneError> {
         let whole = |error: PyErr| (error, 0);
         let helper = lanes_helper(py).map_err(whole)?;
         let states = PyList::empty(py);
         let measured = PyList::empty(py);
-        for l in 0..L {
+        // the lanes passed, in order: the helper's answers and errors count among them
+        let mut passed = [0; L];
+        let mut count = 0;
+        for l in (0..L).filter(|&l| running[l]) {
+            passed[count] = l;
+            count += 1;
             states
                 .append(PyTuple::new(py, &xc[l][..self.states]).map_err(whole)?)
                 .map_err(whole)?;
@@ -112,6 +120,10 @@ impl<const N: usize> PythonLaw<N> {
             };
             measured.append(lane.map_err(whole)?).map_err(whole)?;
         }
+        let mut out = [(0.0, [0.0; N]); L];
+        if count == 0 {
+            return Ok(out);
+        }
         let evaluate = self
             .object
             .bind(py)
@@ -120,16 +132,16 @@ impl<const N: usize> PythonLaw<N> {
         let answers = helper
             .call1((evaluate, tau, states, measured))
             .map_err(|error| {
-                let lane = error
+                let index = error
                     .value(py)
                     .getattr(intern!(py, "_naive_control_lane"))
                     .and_then(|lane| lane.extract::<usize>())
                     .unwrap_or(0);
-                (error, lane.min(L.saturating_sub(1)))
+                (error, passed[index.min(count - 1)])
             })?;
         let answers = answers.cast_into::<PyList>().map_err(|e| whole(e.into()))?;
-        let mut out = [(0.0, [0.0; N]); L];
-        for (l, answer) in answers.iter().enumerate().take(L) {
+        for (k, answer) in answers.iter().enumerate().take(count) {
+            let l = passed[k];
             out[l] = self.answer(&answer).map_err(|e| (e, l))?;
         }
         Ok(out)
@@ -195,15 +207,48 @@ impl<const N: usize> Controller for PythonLaw<N> {
         one
     }
 
-    /// All the lanes under one hold of the GIL, in one call of Python's
-    /// `naive_control._evaluate_lanes`: a thread with no Python frame of its own allocates and
-    /// frees the interpreter's frame stack on every call into Python, once per stage this way
-    /// rather than once per run.
+    /// Every lane, as [`PythonLaw::evaluate_where`] evaluates the running ones.
     fn evaluate_lanes<const L: usize>(
         &self,
         tau: f64,
         xc: &[[f64; N]; L],
         y: &[Measurement; L],
+    ) -> [(f64, [f64; N]); L] {
+        self.evaluate_where(tau, xc, y, &[true; L])
+    }
+
+    /// The running lanes only: the others' results are ignored, and each costs a call into
+    /// Python.
+    fn evaluate_running<const L: usize>(
+        &self,
+        tau: f64,
+        xc: &[Lanes<L>; N],
+        q1: Lanes<L>,
+        q2: Lanes<L>,
+        running: &[bool; L],
+    ) -> (Lanes<L>, [Lanes<L>; N]) {
+        through_lanes::<[f64; N], L>(xc, q1, q2, |states, y| {
+            self.evaluate_where(tau, states, y, running)
+        })
+    }
+
+    /// Its own states within `bound` (the hidden ones are constants).
+    fn is_quiescent(&self, xc: &[f64; N], bound: f64) -> bool {
+        xc[..self.states].iter().all(|x| x.abs() <= bound)
+    }
+}
+
+impl<const N: usize> PythonLaw<N> {
+    /// The `running` lanes (the others get zeros) from the record, or under one hold of the
+    /// GIL in one call of Python's `naive_control._evaluate_lanes`: a thread with no Python
+    /// frame of its own allocates and frees the interpreter's frame stack on every call into
+    /// Python, once per stage this way rather than once per run.
+    fn evaluate_where<const L: usize>(
+        &self,
+        tau: f64,
+        xc: &[[f64; N]; L],
+        y: &[Measurement; L],
+        running: &[bool; L],
     ) -> [(f64, [f64; N]); L] {
         let failed = [(f64::NAN, [f64::NAN; N]); L];
         if let Some(record) = &self.record {
@@ -217,7 +262,7 @@ impl<const N: usize> Controller for PythonLaw<N> {
             if self.failures.has_failed() || interrupt_requested() {
                 return failed;
             }
-            match self.call_lanes(py, tau, xc, y) {
+            match self.call_lanes(py, tau, xc, y, running) {
                 Ok(out) => out,
                 Err((error, lane)) => {
                     self.failures.record(Failure {
@@ -229,11 +274,6 @@ impl<const N: usize> Controller for PythonLaw<N> {
                 }
             }
         })
-    }
-
-    /// Its own states within `bound` (the hidden ones are constants).
-    fn is_quiescent(&self, xc: &[f64; N], bound: f64) -> bool {
-        xc[..self.states].iter().all(|x| x.abs() <= bound)
     }
 }
 
@@ -381,18 +421,18 @@ impl<const N: usize> PythonLaw<N> {
             };
             let mut xc = [0.0; N];
             xc[..self.states].copy_from_slice(&states[..self.states]);
-            let [(u, rates)] = self
-                .call_lanes(py, tau, &[xc], &[y])
-                .map_err(|(error, _)| {
-                    let refused = PyValueError::new_err(format!(
-                        "the controller '{name}' cannot be recorded: its evaluate raised at \
+            let [(u, rates)] =
+                self.call_lanes(py, tau, &[xc], &[y], &[true])
+                    .map_err(|(error, _)| {
+                        let refused = PyValueError::new_err(format!(
+                            "the controller '{name}' cannot be recorded: its evaluate raised at \
                          tau = {tau}, xc = {:?}, y = {:?}",
-                        &states[..self.states],
-                        self.shown(&y)
-                    ));
-                    refused.set_cause(py, Some(error));
-                    refused
-                })?;
+                            &states[..self.states],
+                            self.shown(&y)
+                        ));
+                        refused.set_cause(py, Some(error));
+                        refused
+                    })?;
             let (recorded_u, recorded_rates) = record.evaluate_at(tau, &states[..self.states], &y);
             let same = |a: f64, b: f64| a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan());
             let agrees = same(u, recorded_u)

@@ -122,3 +122,17 @@ def test_an_exception_in_a_margin_search_is_raised():
                    **COARSE)
     notes = " ".join(getattr(raised.value, "__notes__", [])) or str(raised.value.__cause__)
     assert "during the margins" in notes
+
+
+def test_a_python_law_is_called_only_for_the_runs_still_going():
+    class CountingPD(PD):
+        calls = 0
+
+        def evaluate(self, tau, xc, y):
+            CountingPD.calls += 1
+            return super().evaluate(tau, xc, y)
+
+    study = nc.nominal(nc.python_controller(CountingPD(), name="counted"), **COARSE)
+    steps = [run["steps"] for run in study.runs()]
+    assert len(set(steps)) > 1, "the runs end at different times"
+    assert CountingPD.calls == 4 * sum(steps)  # one call per run and RK4 stage

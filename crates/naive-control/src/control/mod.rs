@@ -117,6 +117,35 @@ use crate::base::Lanes;
 pub use crate::base::{sat, sign, signed_power, Measurement, Sensing, StateVector};
 use crate::params::ParamSpec;
 
+/// A law's evaluation `per_lane` on lanes held one by one, given the lanes held component by
+/// component (`xc`, and the measurement as `(q1, q2)`), as the stepper keeps them: the lanes
+/// split out, evaluated, and the commands and rates put back side by side.
+#[inline(always)]
+pub fn through_lanes<S: StateVector, const L: usize>(
+    xc: &S::Wide<L>,
+    q1: Lanes<L>,
+    q2: Lanes<L>,
+    per_lane: impl FnOnce(&[S; L], &[Measurement; L]) -> [(f64, S); L],
+) -> (Lanes<L>, S::Wide<L>) {
+    let mut states = [S::zero(); L];
+    let mut y = [Measurement { q1: 0.0, q2: 0.0 }; L];
+    for l in 0..L {
+        states[l] = S::lane(xc, l);
+        y[l] = Measurement {
+            q1: q1.0[l],
+            q2: q2.0[l],
+        };
+    }
+    let out = per_lane(&states, &y);
+    let mut command = Lanes([0.0; L]);
+    let mut rates = S::wide_zero::<L>();
+    for (l, (u, rate)) in out.iter().enumerate() {
+        command.0[l] = *u;
+        S::set_lane(&mut rates, l, rate);
+    }
+    (command, rates)
+}
+
 /// A control law with its own states.
 pub trait Controller: Clone + Send + Sync {
     /// The controller's continuous states (`[f64; 0]` for static laws).
@@ -170,6 +199,8 @@ pub trait Controller: Clone + Send + Sync {
         q1: Lanes<L>,
         q2: Lanes<L>,
     ) -> (Lanes<L>, <Self::State as StateVector>::Wide<L>) {
+        // What `through_lanes` does, written out: through its closure the laws' evaluation is
+        // not always inlined into the step loop, which makes their sweeps a quarter slower.
         let mut states = [Self::State::zero(); L];
         let mut y = [Measurement { q1: 0.0, q2: 0.0 }; L];
         for l in 0..L {
@@ -187,6 +218,22 @@ pub trait Controller: Clone + Send + Sync {
             Self::State::set_lane(&mut rates, l, rate);
         }
         (command, rates)
+    }
+
+    /// [`Controller::evaluate_wide`] told which lanes' runs are still going (`running`): a
+    /// stopped run's results are ignored, so a law whose evaluation is costly (one that calls
+    /// into another language) may skip its lane. The default evaluates every lane.
+    #[inline(always)]
+    fn evaluate_running<const L: usize>(
+        &self,
+        tau: f64,
+        xc: &<Self::State as StateVector>::Wide<L>,
+        q1: Lanes<L>,
+        q2: Lanes<L>,
+        running: &[bool; L],
+    ) -> (Lanes<L>, <Self::State as StateVector>::Wide<L>) {
+        let _ = running;
+        self.evaluate_wide(tau, xc, q1, q2)
     }
 
     /// The period of the restarts, for the laws with a chosen settling time.

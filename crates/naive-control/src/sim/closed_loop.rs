@@ -92,7 +92,8 @@ impl<'a, P: Plant, C: Controller, const IDEAL: bool, const DRIVEN: bool>
     }
 
     /// [`ClosedLoop::evaluate`] for `L` lanes, the law at its states `x.law`, the integrator
-    /// at `x.integral`, for the measured `(q1, q2)`.
+    /// at `x.integral`, for the measured `(q1, q2)`; only the `running` lanes' results are
+    /// used ([`Controller::evaluate_running`]).
     #[inline(always)]
     pub(super) fn evaluate_lanes<const L: usize>(
         &self,
@@ -100,8 +101,9 @@ impl<'a, P: Plant, C: Controller, const IDEAL: bool, const DRIVEN: bool>
         x: &JointLanes<P::State, C::State, L>,
         q1: Lanes<L>,
         q2: Lanes<L>,
+        running: &[bool; L],
     ) -> (Lanes<L>, <C::State as StateVector>::Wide<L>) {
-        let (u, rate) = self.law.evaluate_wide(tau, &x.law, q1, q2);
+        let (u, rate) = self.law.evaluate_running(tau, &x.law, q1, q2, running);
         if self.integral_gain == 0.0 {
             (u, rate)
         } else {

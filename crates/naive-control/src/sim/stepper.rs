@@ -37,6 +37,8 @@ struct StageAt<'a, const L: usize> {
     held: Lanes<L>,
     /// the measurement noise held over the step
     noise: &'a [[f64; 2]; L],
+    /// the lanes whose runs take this step
+    running: &'a [bool; L],
 }
 
 /// What the stepper tracks for each lane besides its state, side by side; the lanes get
@@ -168,7 +170,7 @@ where
         first_step = false;
         let body = plant.body_lanes(&x.plant);
         let (q1, q2) = closed_loop.measure_lanes(body, delayed_now, &tally.noise, exogenous_start);
-        let (command, law_rate) = closed_loop.evaluate_lanes(step.tau, &x, q1, q2);
+        let (command, law_rate) = closed_loop.evaluate_lanes(step.tau, &x, q1, q2, &tally.active);
         // The actuator's memory, if any, takes the command once per step and holds its output
         // over the step.
         let signal = if closed_loop.memory {
@@ -228,6 +230,7 @@ where
             exogenous: exogenous_mid,
             held: signal,
             noise: &tally.noise,
+            running: &active,
         };
         let end = StageAt {
             tau: step.tau_end,
@@ -235,6 +238,7 @@ where
             exogenous: exogenous_end,
             held: signal,
             noise: &tally.noise,
+            running: &active,
         };
         let [k1, k2, k3, k4] = &mut k;
         let scratch = &mut at_stage;
@@ -381,7 +385,7 @@ fn stage<P: Plant, C: Controller, const L: usize, const IDEAL: bool, const DRIVE
     x.add_scaled_into(h, k_in, at_stage, closed_loop.integrating);
     let body = closed_loop.plant.body_lanes(&at_stage.plant);
     let (q1, q2) = closed_loop.measure_lanes(body, *at.delayed, at.noise, at.exogenous);
-    let (command, law_rate) = closed_loop.evaluate_lanes(at.tau, at_stage, q1, q2);
+    let (command, law_rate) = closed_loop.evaluate_lanes(at.tau, at_stage, q1, q2, at.running);
     let signal = if closed_loop.memory { at.held } else { command };
     let applied = closed_loop.force_lanes(signal);
     closed_loop.derivative_lanes(at_stage, &law_rate, applied, q1, at.exogenous, k_out);
