@@ -163,16 +163,6 @@ impl Record {
             let (done, rest) = registers.split_at_mut(i * L);
             let out = &mut rest[..L];
             let lanes = |k: usize| &done[k * L..k * L + L];
-            let binary = |out: &mut [f64], a: usize, b: usize, f: fn(f64, f64) -> f64| {
-                for ((o, x), z) in out.iter_mut().zip(lanes(a)).zip(lanes(b)) {
-                    *o = f(*x, *z);
-                }
-            };
-            let unary = |out: &mut [f64], a: usize, f: fn(f64) -> f64| {
-                for (o, x) in out.iter_mut().zip(lanes(a)) {
-                    *o = f(*x);
-                }
-            };
             match *node {
                 Node::Tau => out.fill(tau),
                 Node::State(k) => {
@@ -186,14 +176,14 @@ impl Record {
                     }
                 }
                 Node::Constant(value) => out.fill(value),
-                Node::Add(a, b) => binary(out, a, b, |x, z| x + z),
-                Node::Subtract(a, b) => binary(out, a, b, |x, z| x - z),
-                Node::Multiply(a, b) => binary(out, a, b, |x, z| x * z),
-                Node::Divide(a, b) => binary(out, a, b, |x, z| x / z),
-                Node::Negate(a) => unary(out, a, |x| -x),
-                Node::Absolute(a) => unary(out, a, f64::abs),
-                Node::Saturate(a, b) => binary(out, a, b, saturate),
-                Node::Sign(a) => unary(out, a, sign),
+                Node::Add(a, b) => binary(out, lanes(a), lanes(b), |x, z| x + z),
+                Node::Subtract(a, b) => binary(out, lanes(a), lanes(b), |x, z| x - z),
+                Node::Multiply(a, b) => binary(out, lanes(a), lanes(b), |x, z| x * z),
+                Node::Divide(a, b) => binary(out, lanes(a), lanes(b), |x, z| x / z),
+                Node::Negate(a) => unary(out, lanes(a), |x| -x),
+                Node::Absolute(a) => unary(out, lanes(a), f64::abs),
+                Node::Saturate(a, b) => binary(out, lanes(a), lanes(b), saturate),
+                Node::Sign(a) => unary(out, lanes(a), sign),
             }
         }
     }
@@ -204,6 +194,22 @@ impl Record {
         self.fill::<1>(&mut registers, tau, &[xc], &[*y]);
         let rates = self.outputs[1..].iter().map(|&n| registers[n]).collect();
         (registers[self.outputs[0]], rates)
+    }
+}
+
+/// `out = f(x, z)` lane by lane (generic, so each operation's loop is compiled with it inlined).
+#[inline(always)]
+fn binary(out: &mut [f64], x: &[f64], z: &[f64], f: impl Fn(f64, f64) -> f64) {
+    for ((o, x), z) in out.iter_mut().zip(x).zip(z) {
+        *o = f(*x, *z);
+    }
+}
+
+/// `out = f(x)` lane by lane.
+#[inline(always)]
+fn unary(out: &mut [f64], x: &[f64], f: impl Fn(f64) -> f64) {
+    for (o, x) in out.iter_mut().zip(x) {
+        *o = f(*x);
     }
 }
 
