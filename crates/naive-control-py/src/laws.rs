@@ -182,38 +182,16 @@ fn search_ranges(
     matrices: &StateSpaceMatrices,
     tune: &[TunedEntry],
 ) -> Result<Vec<(String, SearchRange)>, ConfigError> {
-    let entries = matrices.entries();
     tune.iter()
         .map(|(entry, (lo, hi))| {
-            if !entries.iter().any(|(name, _)| name == entry) {
-                return Err(ConfigError::Malformed {
+            let range = matrices.search_range(entry, *lo, *hi).map_err(|reason| {
+                ConfigError::Malformed {
                     what: "tune",
                     text: entry.clone(),
-                    reason: format!(
-                        "not an entry of the law's matrices (they are {})",
-                        entries
-                            .iter()
-                            .map(|(n, _)| n.as_str())
-                            .collect::<Vec<_>>()
-                            .join(", ")
-                    ),
-                });
-            }
-            if !(lo.is_finite() && hi.is_finite() && lo < hi) {
-                return Err(ConfigError::Malformed {
-                    what: "tune",
-                    text: format!("{entry} = ({lo}, {hi})"),
-                    reason: "a range is two finite numbers, lo < hi".into(),
-                });
-            }
-            Ok((
-                entry.clone(),
-                SearchRange {
-                    lo: *lo,
-                    hi: *hi,
-                    log: false,
-                },
-            ))
+                    reason,
+                }
+            })?;
+            Ok((entry.clone(), range))
         })
         .collect()
 }

@@ -289,6 +289,28 @@ impl StateSpaceMatrices {
         is_hurwitz(&characteristic_polynomial(&closed))
     }
 
+    /// The tuner's range `[lo, hi]` (searched linearly) of the entry named `entry`, checked:
+    /// the entry exists and `lo < hi`, both finite; the reason otherwise.
+    pub fn search_range(&self, entry: &str, lo: f64, hi: f64) -> Result<SearchRange, String> {
+        let entries = self.entries();
+        if !entries.iter().any(|(name, _)| name == entry) {
+            return Err(format!(
+                "'{entry}' is not an entry of the law's matrices (they are {})",
+                entries
+                    .iter()
+                    .map(|(n, _)| n.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ));
+        }
+        if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+            return Err(format!(
+                "the range [{lo}, {hi}] of '{entry}' must be two finite numbers, lo < hi"
+            ));
+        }
+        Ok(SearchRange { lo, hi, log: false })
+    }
+
     /// Every entry with its parameter name (`a[i][j]`, `b[i][j]`, `c[0][j]`, `d[0][j]`),
     /// row by row: `A`, then `B`, `C` and `D`.
     pub fn entries(&self) -> Vec<(String, f64)> {

@@ -725,35 +725,14 @@ fn linear(
             ))
         }
     };
-    let entries = matrices.entries();
     let mut search: Vec<(String, SearchRange)> = Vec::new();
     if let Some(tune) = table.get("tune") {
         for (entry, range) in tune.open_table()?.entries() {
-            if !entries.iter().any(|(name, _)| name == entry) {
-                return Err(range.error(format!(
-                    "'{entry}' is not an entry of the law's matrices (they are {})",
-                    entries
-                        .iter()
-                        .map(|(n, _)| n.as_str())
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                )));
-            }
             let bounds = range.numbers_of(2)?;
-            if bounds[0] >= bounds[1] {
-                return Err(range.error(format!(
-                    "the range [{}, {}] must have lo < hi",
-                    bounds[0], bounds[1]
-                )));
-            }
-            search.push((
-                entry.to_string(),
-                SearchRange {
-                    lo: bounds[0],
-                    hi: bounds[1],
-                    log: false,
-                },
-            ));
+            let searched = matrices
+                .search_range(entry, bounds[0], bounds[1])
+                .map_err(|reason| range.error(reason))?;
+            search.push((entry.to_string(), searched));
         }
     }
     let definition = LawDefinition::state_space(&name, &matrices, &|entry| {
