@@ -10,7 +10,9 @@ if [ ! -x "$venv/bin/python" ]; then
     python3 -m venv "$venv"
 fi
 "$venv/bin/pip" install --quiet --disable-pip-version-check "maturin>=1.7,<2" pytest numpy pandas control
-cargo build --release --quiet -p naive-control-cli
+# the command line as `cargo test --release` builds it (dev-dependencies' features included), so
+# that after the Rust tests nothing is compiled again
+cargo test --release --quiet --no-run
 # the wheel, built as `pip install ./crates/naive-control-py` builds it, into the environment
 rm -rf target/python-wheels
 "$venv/bin/maturin" build --release --quiet -m crates/naive-control-py/Cargo.toml -o target/python-wheels
