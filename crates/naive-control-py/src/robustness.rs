@@ -257,11 +257,11 @@ pub fn montecarlo<'py>(
     .read()
     .map_err(bad_input)?;
     let study = MonteCarlo::new(
-        source.base.clone(),
-        source.uncertain.clone(),
-        source.laws.clone(),
+        source.base,
+        source.uncertain,
+        source.laws,
         source.config,
-        source.initial.clone(),
+        source.initial,
         samples,
         seed,
     )
@@ -338,11 +338,11 @@ pub fn worst_case<'py>(
     .read()
     .map_err(bad_input)?;
     let search = WorstCaseSearch::new(
-        source.base.clone(),
-        source.uncertain.clone(),
-        source.laws.clone(),
+        source.base,
+        source.uncertain,
+        source.laws,
         source.config,
-        source.initial.clone(),
+        source.initial,
         budget,
         seed,
     )

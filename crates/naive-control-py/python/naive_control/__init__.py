@@ -599,25 +599,23 @@ def tune(id: str | ControllerLike, *, objective: str = "nominal", seed: int = 0,
         raise ValueError("integrator is the starting gain of objective 'integrator' only")
     budget = 300 if budget is None else budget
     free = None if params is None else list(params)
-    if isinstance(id, str) and study is None:
-        id = controller(id, **start)
-        start = {}
-    if not isinstance(id, str):
-        if not isinstance(id, Controller):
-            raise ValueError(f"objective {objective!r} tunes a law with parameters (an id, a "
-                             f"Controller or a study file's controller), not {id!r}")
-        if start or study is not None:
-            raise ValueError("a Controller is tuned from its own parameters: set them with "
-                             "controller.with_params(...), without study")
-        return Tuning(
-            _native.tune(id, objective=objective, seed=seed, budget=budget, params=free,
-                         max_chattering=max_chattering, dt=dt, horizon=horizon),
-            id,
-        )
-    if study is not None:
-        return Tuning(
-            _native.tune_file(str(study), id, objective=objective, seed=seed, budget=budget,
-                              params=free,
-                              set=[f"{id}.{k}={float(v)!r}" for k, v in start.items()],
-                              max_chattering=max_chattering)
-        )
+    if isinstance(id, str):
+        if study is not None:
+            return Tuning(
+                _native.tune_file(str(study), id, objective=objective, seed=seed,
+                                  budget=budget, params=free,
+                                  set=[f"{id}.{k}={float(v)!r}" for k, v in start.items()],
+                                  max_chattering=max_chattering)
+            )
+        id, start = controller(id, **start), {}
+    if not isinstance(id, Controller):
+        raise ValueError(f"objective {objective!r} tunes a law with parameters (an id, a "
+                         f"Controller or a study file's controller), not {id!r}")
+    if start or study is not None:
+        raise ValueError("a Controller is tuned from its own parameters: set them with "
+                         "controller.with_params(...), without study")
+    return Tuning(
+        _native.tune(id, objective=objective, seed=seed, budget=budget, params=free,
+                     max_chattering=max_chattering, dt=dt, horizon=horizon),
+        id,
+    )
