@@ -44,9 +44,16 @@ pub(crate) fn all_within(x: &[f64], bound: f64) -> bool {
 }
 
 /// `sat_ε(u)` of the paper's notation: `u` clipped to `[−ε, ε]` (NaN stays NaN), for one
-/// value or for lanes.
+/// value or for lanes. The value comes first and the limit second, as in numpy's `clip` and the
+/// Python package's `sat(x, limit)`.
+///
+/// ```
+/// use naive_control::base::sat;
+/// assert_eq!(sat(-2.0, 0.5), -0.5);
+/// assert_eq!(sat(0.25, 0.5), 0.25);
+/// ```
 #[inline(always)]
-pub fn sat<V: Real>(eps: V, u: V) -> V {
+pub fn sat<V: Real>(u: V, eps: V) -> V {
     let u = V::select(u.lt(-eps), -eps, u);
     V::select(u.gt(eps), eps, u)
 }
@@ -116,7 +123,9 @@ mod tests {
         assert_eq!(sign(-2.0), -1.0);
         assert_eq!(signed_power(-8.0, 1.0 / 3.0), -2.0);
         assert_eq!(signed_power(0.0, 0.5), 0.0);
-        assert_eq!(sat(0.5, 2.0), 0.5);
+        assert_eq!(sat(2.0, 0.5), 0.5);
+        assert_eq!(sat(-2.0, 0.5), -0.5);
+        assert_eq!(sat(-0.25, 0.5), -0.25);
         assert!(all_within(&[0.1, -0.1], 0.1));
         assert!(!all_within(&[0.2], 0.1));
     }

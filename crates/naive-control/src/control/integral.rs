@@ -314,13 +314,13 @@ impl Controller for TripleSaturation {
     fn evaluate(&self, _tau: f64, xc: &[f64; 1], y: &Measurement) -> (f64, [f64; 1]) {
         let m = self.mass;
         let [kz, kp, kv] = self.gains;
-        let inner = sat(self.eps1, kv * m * y.q2);
+        let inner = sat(kv * m * y.q2, self.eps1);
         let middle_input = kp * m * y.q1 + inner;
-        let outer_input = kz * m * xc[0] + sat(self.eps2, middle_input);
+        let outer_input = kz * m * xc[0] + sat(middle_input, self.eps2);
         let held =
             self.anti_windup && (middle_input.abs() > self.eps2 || outer_input.abs() > self.umax);
         let rate = if held { 0.0 } else { y.q1 };
-        (-sat(self.umax, outer_input), [rate])
+        (-sat(outer_input, self.umax), [rate])
     }
 
     fn is_quiescent(&self, xc: &[f64; 1], bound: f64) -> bool {

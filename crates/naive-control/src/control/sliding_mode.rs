@@ -166,13 +166,13 @@ impl ContinuousSlidingMode {
         let curve = V::select(at_rest, zero, sign(mv) * speed * (speed / power));
         let phi = splat(self.mass) * q1 + curve * splat(self.inverse_two_minus_alpha);
         // Beyond `phi_saturates_at` the outer saturation clips whatever the power gives.
-        let surface_power = sat(eps, signed_power(phi, splat(self.phi_exponent)));
+        let surface_power = sat(signed_power(phi, splat(self.phi_exponent)), eps);
         let surface_term = V::select(
             phi.abs().ge(splat(self.phi_saturates_at)),
             eps * sign(phi),
             surface_power,
         );
-        (-sat(eps, velocity_term) - surface_term, [])
+        (-sat(velocity_term, eps) - surface_term, [])
     }
 }
 
@@ -196,7 +196,7 @@ mod tests {
     fn continuous_law_as_written(c: &ContinuousSlidingMode, q1: f64, q2: f64) -> f64 {
         let mv = c.mass * q2;
         let phi = c.mass * q1 + signed_power(mv, 2.0 - c.alpha) / (2.0 - c.alpha);
-        -sat(c.eps, signed_power(mv, c.alpha)) - sat(c.eps, signed_power(phi, c.phi_exponent))
+        -sat(signed_power(mv, c.alpha), c.eps) - sat(signed_power(phi, c.phi_exponent), c.eps)
     }
 
     #[test]
