@@ -20,6 +20,7 @@ use naive_control::report::output::check_output_dir;
 use naive_control::report::tuning::{tuning_markdown, write_tuning_report};
 use naive_control::report::{reproduce, reproduce_work, ReproduceOptions};
 use naive_control::robustness::montecarlo::{shard_range, MonteCarlo, SummaryBuilder, Uncertainty};
+use naive_control::robustness::parts;
 use naive_control::robustness::{
     margins_work, sides_of, MarginSetting, MarginSide, MarginsResult, Tolerance, WorstCaseSearch,
 };
@@ -782,8 +783,11 @@ fn montecarlo(
             }
         }
     };
-    let header = serde_json::json!({ "montecarlo": study.header(&command) });
-    write_line(&mut out, serde_json::to_string(&header)?, &mut failed);
+    let header =
+        serde_json::to_string(&serde_json::json!({ "montecarlo": study.header(&command) }))?;
+    let header_digest = parts::digest_of_line(&header);
+    write_line(&mut out, header, &mut failed);
+    let mut lines_digest = parts::LinesDigest::new();
     let ids = study
         .controllers
         .iter()
@@ -794,14 +798,23 @@ fn montecarlo(
         summary.add_record(&record);
         bar.inc(1);
         match serde_json::to_string(&record) {
-            Ok(line) => write_line(&mut out, line, &mut failed),
+            Ok(line) => {
+                lines_digest.line(&line);
+                write_line(&mut out, line, &mut failed)
+            }
             Err(e) => failed = failed.take().or(Some(std::io::Error::other(e))),
         }
     });
     bar.finish_and_clear();
     let last = match request.shard {
         Some((index, count)) => serde_json::json!({
-            "part": { "index": index, "count": count, "samples": request.samples }
+            "part": {
+                "index": index,
+                "count": count,
+                "samples": request.samples,
+                "header_sha256": header_digest,
+                "lines_sha256": lines_digest.hex(),
+            }
         }),
         None => serde_json::json!({ "summary": summary.finish(&command) }),
     };
@@ -894,15 +907,21 @@ fn worst_case(
 /// One part of a sharded Monte Carlo: its header line, its shard and its samples.
 struct Part {
     path: std::path::PathBuf,
+    /// the header line, in its canonical text
     header: String,
+    /// what the header says each sample line must be
+    rules: parts::SampleRules,
     index: u64,
     count: u64,
     samples: u64,
     first: Option<u64>,
     lines: u64,
+    /// the digest of its sample lines as read, in their canonical text
+    lines_digest: String,
 }
 
-/// Read a part through once, checking its shape: a header, consecutive samples, a trailer.
+/// Read a part through once, checking its shape (a header, consecutive samples, a trailer),
+/// each sample line against the header, and the digests its trailer carries.
 fn read_part(path: &std::path::Path) -> Result<Part> {
     use std::io::BufRead;
     let bad = |reason: String| ConfigError::Malformed {
@@ -928,6 +947,9 @@ fn read_part(path: &std::path::Path) -> Result<Part> {
         )
         .into());
     }
+    let rules = parts::SampleRules::from_header(&parsed).map_err(bad)?;
+    let header = parts::canonical(&parsed);
+    let mut digest = parts::LinesDigest::new();
     let mut trailer: Option<serde_json::Value> = None;
     let mut first = None;
     let mut count = 0u64;
@@ -942,16 +964,11 @@ fn read_part(path: &std::path::Path) -> Result<Part> {
             trailer = Some(value);
             continue;
         }
-        let sample = value["sample"]
-            .as_u64()
-            .ok_or_else(|| bad(format!("line {}: not a sample", n + 2)))?;
-        match first {
-            None => first = Some(sample),
-            Some(f) if sample != f + count => {
-                return Err(bad(format!("line {}: sample {sample} out of order", n + 2)).into())
-            }
-            Some(_) => {}
-        }
+        let expected = *first.get_or_insert(value["sample"].as_u64().unwrap_or_default()) + count;
+        rules
+            .check(expected, &value)
+            .map_err(|reason| bad(format!("line {}: {reason}", n + 2)))?;
+        digest.line(&parts::canonical(&value));
         count += 1;
     }
     let trailer = trailer.ok_or_else(|| {
@@ -962,22 +979,97 @@ fn read_part(path: &std::path::Path) -> Result<Part> {
             .as_u64()
             .ok_or_else(|| bad(format!("its last line has no '{key}'")))
     };
+    let recorded = |key: &str| {
+        trailer["part"][key].as_str().ok_or_else(|| {
+            bad(format!(
+                "its last line has no digest '{key}': not the output of this version's \
+                 montecarlo --shard"
+            ))
+        })
+    };
+    if parts::digest_of_line(&header) != recorded("header_sha256")? {
+        return Err(bad(
+            "altered: its header line does not match the digest its last line records \
+             (header_sha256)"
+                .into(),
+        )
+        .into());
+    }
+    let lines_digest = digest.hex();
+    if lines_digest != recorded("lines_sha256")? {
+        return Err(bad(
+            "altered: its sample lines do not match the digest its last line records \
+             (lines_sha256): a line edited, added or removed"
+                .into(),
+        )
+        .into());
+    }
+    let samples = number("samples")?;
+    if samples != rules.samples {
+        return Err(bad(format!(
+            "its last line says the run has {samples} samples, its header {}",
+            rules.samples
+        ))
+        .into());
+    }
     Ok(Part {
         path: path.to_path_buf(),
         header,
+        rules,
         index: number("index")?,
         count: number("count")?,
-        samples: number("samples")?,
+        samples,
         first,
         lines: count,
+        lines_digest,
     })
+}
+
+/// The digests a study part carries in its `"shard"`: of its document without the points
+/// (`header`: the document with each controller's `points` taken out and `"shard"` removed)
+/// and of each controller's points, one canonical line per controller, in order.
+fn study_part_digests(
+    header: &serde_json::Value,
+    points: &[serde_json::Value],
+) -> (String, String) {
+    let mut lines = parts::LinesDigest::new();
+    for list in points {
+        lines.line(&parts::canonical(list));
+    }
+    (
+        parts::digest_of_line(&parts::canonical(header)),
+        lines.hex(),
+    )
+}
+
+/// Each controller's points taken out of a study's document, in order (`null` left in their
+/// place).
+fn take_points(doc: &mut serde_json::Value) -> Vec<serde_json::Value> {
+    doc["controllers"]
+        .as_array_mut()
+        .into_iter()
+        .flatten()
+        .map(|controller| std::mem::take(&mut controller["points"]))
+        .collect()
+}
+
+/// One part of a sharded study: its path, its shard, its document without the points and
+/// each controller's points.
+struct StudyPart<'a> {
+    path: &'a std::path::Path,
+    index: u64,
+    count: u64,
+    total: u64,
+    doc: serde_json::Value,
+    points: Vec<serde_json::Value>,
 }
 
 /// The most bytes of one study part `merge` reads (a study's JSON is held whole).
 const MAX_PART_BYTES: u64 = 1 << 30;
 
 /// `merge OUT PARTS…` for the parts of a sharded sweep or study file: the JSON of the
-/// unsharded run, each controller's points put back in order.
+/// unsharded run, each controller's points put back in order, once every part's digests, its
+/// points and the coverage of the points by the parts have been checked.
 fn merge_studies(out: &std::path::Path, paths: &[std::path::PathBuf]) -> Result<()> {
     let refuse = |path: &std::path::Path, reason: String| -> anyhow::Error {
         ConfigError::Malformed {
@@ -987,7 +1079,7 @@ fn merge_studies(out: &std::path::Path, paths: &[std::path::PathBuf]) -> Result<
         }
         .into()
     };
-    let mut parts = Vec::new();
+    let mut read = Vec::new();
     for path in paths {
         let unreadable = |reason: String| ConfigError::Unreadable {
             what: "merge part",
@@ -1020,53 +1112,115 @@ fn merge_studies(out: &std::path::Path, paths: &[std::path::PathBuf]) -> Result<
                 .as_u64()
                 .ok_or_else(|| refuse(path, format!("its shard has no '{key}'")))
         };
+        let recorded = |key: &str| {
+            shard[key].as_str().ok_or_else(|| {
+                refuse(
+                    path,
+                    format!(
+                        "its shard has no digest '{key}': not the output of this version's \
+                         --shard"
+                    ),
+                )
+            })
+        };
         let (index, count, total) = (number("index")?, number("count")?, number("points")?);
-        let mut points = Vec::new();
-        for controller in doc["controllers"].as_array_mut().into_iter().flatten() {
-            points.push(std::mem::take(&mut controller["points"]));
+        let points = take_points(&mut doc);
+        let (header_digest, points_digest) = study_part_digests(&doc, &points);
+        if header_digest != recorded("header_sha256")? {
+            return Err(refuse(
+                path,
+                "altered: its document (all but the points) does not match the digest its \
+                 shard records (header_sha256)"
+                    .into(),
+            ));
         }
-        parts.push((path, index, count, total, doc, points));
+        if points_digest != recorded("points_sha256")? {
+            return Err(refuse(
+                path,
+                "altered: its points do not match the digest its shard records \
+                 (points_sha256): a point edited, added or removed"
+                    .into(),
+            ));
+        }
+        read.push(StudyPart {
+            path,
+            index,
+            count,
+            total,
+            doc,
+            points,
+        });
     }
-    parts.sort_by_key(|p| p.1);
-    let (count, total) = (parts[0].2, parts[0].3);
-    for (k, (path, index, c, t, doc, points)) in parts.iter().enumerate() {
-        if *c != count || *index != k as u64 || parts.len() as u64 != count {
+    for part in &read {
+        if part.total != read[0].total || part.doc != read[0].doc {
             return Err(refuse(
-                path,
+                part.path,
                 format!(
-                    "the parts must be shards 0 to {} of {count}, each once; {} given",
-                    count.saturating_sub(1),
-                    parts.len()
-                ),
-            ));
-        }
-        if *t != total || *doc != parts[0].4 {
-            return Err(refuse(
-                path,
-                format!("it is a part of another run than {}", parts[0].0.display()),
-            ));
-        }
-        let expected = shard_range(total, *index, count);
-        let held: usize = points
-            .iter()
-            .map(|p| p.as_array().map_or(0, Vec::len))
-            .sum();
-        if held as u64 != expected.end - expected.start {
-            return Err(refuse(
-                path,
-                format!(
-                    "it holds {held} points, not shard {index}'s {}",
-                    expected.end - expected.start
+                    "it is a part of another run than {}",
+                    read[0].path.display()
                 ),
             ));
         }
     }
-    let mut merged = parts[0].4.clone();
+    let claims: Vec<parts::ShardClaim> = read
+        .iter()
+        .map(|p| parts::ShardClaim {
+            name: p.path.display().to_string(),
+            index: p.index,
+            count: p.count,
+        })
+        .collect();
+    let order = parts::check_coverage(&claims, read[0].total, "points")
+        .map_err(|reason| ConfigError::Unmergeable { reason })?;
+    let rules =
+        parts::PointRules::from_document(&read[0].doc).map_err(|r| refuse(read[0].path, r))?;
+    let per_controller = rules.points_per_controller() as u64;
+    if per_controller * read[0].points.len() as u64 != read[0].total {
+        return Err(refuse(
+            read[0].path,
+            format!(
+                "its shard counts {} points, and its {} controllers × {per_controller} values \
+                 make {}",
+                read[0].total,
+                read[0].points.len(),
+                per_controller * read[0].points.len() as u64
+            ),
+        ));
+    }
+    for &k in &order {
+        let part = &read[k];
+        let range = shard_range(part.total, part.index, part.count);
+        for (c, points) in part.points.iter().enumerate() {
+            let id = part.doc["controllers"][c]["id"]
+                .as_str()
+                .unwrap_or_default();
+            let own = c as u64 * per_controller..(c as u64 + 1) * per_controller;
+            let (start, end) = (range.start.max(own.start), range.end.min(own.end));
+            let expected = end.saturating_sub(start);
+            let list = points.as_array().map_or(&[][..], Vec::as_slice);
+            if list.len() as u64 != expected {
+                return Err(refuse(
+                    part.path,
+                    format!(
+                        "it holds {} points of controller {id}, not shard {}'s {expected}",
+                        list.len(),
+                        part.index
+                    ),
+                ));
+            }
+            for (j, point) in list.iter().enumerate() {
+                rules
+                    .check(id, (start - own.start) as usize + j, point)
+                    .map_err(|reason| refuse(part.path, reason))?;
+            }
+        }
+    }
+    let mut merged = read[0].doc.clone();
     if let Some(controllers) = merged["controllers"].as_array_mut() {
         for (c, controller) in controllers.iter_mut().enumerate() {
-            let all: Vec<serde_json::Value> = parts
+            let all: Vec<serde_json::Value> = order
                 .iter()
-                .flat_map(|p| p.5[c].as_array().cloned().unwrap_or_default())
+                .flat_map(|&k| read[k].points[c].as_array().cloned().unwrap_or_default())
                 .collect();
             controller["points"] = serde_json::Value::Array(all);
         }
@@ -1076,7 +1230,9 @@ fn merge_studies(out: &std::path::Path, paths: &[std::path::PathBuf]) -> Result<
     Ok(())
 }
 
-/// `merge OUT PARTS…`: the parts of a sharded Monte Carlo back into the unsharded output.
+/// `merge OUT PARTS…`: the parts of a sharded Monte Carlo back into the unsharded output, once
+/// every part's digests and lines and the coverage of the samples by the parts have been
+/// checked.
 fn merge(out: &std::path::Path, paths: &[std::path::PathBuf]) -> Result<()> {
     use std::io::BufRead;
     naive_control::report::output::check_output_file("OUT", out)?;
@@ -1084,14 +1240,17 @@ fn merge(out: &std::path::Path, paths: &[std::path::PathBuf]) -> Result<()> {
         .ok()
         .and_then(|f| std::io::BufReader::new(f).lines().next()?.ok())
         .unwrap_or_default();
-    if first_line.trim() == "{" {
+    // A Monte Carlo part is JSON lines, its first line the header; anything else is taken
+    // for a study's JSON document (pretty or not) and checked as one.
+    let monte_carlo = serde_json::from_str::<serde_json::Value>(&first_line)
+        .is_ok_and(|line| line.get("montecarlo").is_some());
+    if !monte_carlo {
         return merge_studies(out, paths);
     }
-    let mut parts = paths
+    let read = paths
         .iter()
         .map(|p| read_part(p))
         .collect::<Result<Vec<_>>>()?;
-    parts.sort_by_key(|p| p.index);
     let refuse = |part: &Part, reason: String| -> anyhow::Error {
         ConfigError::Malformed {
             what: "merge part",
@@ -1100,28 +1259,30 @@ fn merge(out: &std::path::Path, paths: &[std::path::PathBuf]) -> Result<()> {
         }
         .into()
     };
-    let count = parts[0].count;
-    for (k, part) in parts.iter().enumerate() {
-        if part.header != parts[0].header || part.samples != parts[0].samples {
+    for part in &read {
+        if part.header != read[0].header {
             return Err(refuse(
                 part,
                 format!(
                     "it is a part of another run than {}",
-                    parts[0].path.display()
+                    read[0].path.display()
                 ),
             ));
         }
-        if part.count != count || part.index != k as u64 {
-            return Err(refuse(
-                part,
-                format!(
-                    "the parts must be shards 0 to {} of {count}, each once; {} parts given",
-                    count.saturating_sub(1),
-                    parts.len()
-                ),
-            ));
-        }
-        let expected = shard_range(part.samples, part.index, count);
+    }
+    let claims: Vec<parts::ShardClaim> = read
+        .iter()
+        .map(|p| parts::ShardClaim {
+            name: p.path.display().to_string(),
+            index: p.index,
+            count: p.count,
+        })
+        .collect();
+    let order = parts::check_coverage(&claims, read[0].samples, "samples")
+        .map_err(|reason| ConfigError::Unmergeable { reason })?;
+    let ordered: Vec<&Part> = order.iter().map(|&k| &read[k]).collect();
+    for part in &ordered {
+        let expected = shard_range(part.samples, part.index, part.count);
         let got =
             part.first.unwrap_or(expected.start)..part.first.unwrap_or(expected.start) + part.lines;
         if got != expected {
@@ -1134,43 +1295,46 @@ fn merge(out: &std::path::Path, paths: &[std::path::PathBuf]) -> Result<()> {
             ));
         }
     }
-    if parts.len() as u64 != count {
-        return Err(refuse(
-            &parts[parts.len() - 1],
-            format!("{} of {count} parts given", parts.len()),
-        ));
-    }
-    let header: serde_json::Value = serde_json::from_str(&parts[0].header)?;
+    let header: serde_json::Value = serde_json::from_str(&ordered[0].header)?;
     let command = header["montecarlo"]["command"]
         .as_str()
         .unwrap_or_default()
         .to_string();
-    let ids: Vec<String> = header["montecarlo"]["controllers"]
-        .as_array()
-        .map(|a| {
-            a.iter()
-                .map(|c| c["id"].as_str().unwrap_or_default().to_string())
-                .collect()
-        })
-        .unwrap_or_default();
-    let mut summary = SummaryBuilder::new(ids.clone());
+    let mut summary = SummaryBuilder::new(ordered[0].rules.ids.clone());
     naive_control::report::output::write_atomic_with(out, &mut |w| {
-        writeln!(w, "{}", parts[0].header)?;
-        for part in &parts {
+        writeln!(w, "{}", ordered[0].header)?;
+        for part in &ordered {
             let file = std::fs::File::open(&part.path)?;
-            for line in std::io::BufReader::new(file)
+            let mut digest = parts::LinesDigest::new();
+            let start = part.first.unwrap_or_default();
+            for (k, line) in std::io::BufReader::new(file)
                 .lines()
                 .skip(1)
                 .take(part.lines as usize)
+                .enumerate()
             {
                 let line = line?;
                 let value: serde_json::Value =
                     serde_json::from_str(&line).map_err(std::io::Error::other)?;
-                let sample = value["sample"].as_u64().unwrap_or_default();
-                for c in 0..ids.len() {
-                    summary.add(sample, c, value["controllers"][c]["nast"].as_f64());
+                let sample = start + k as u64;
+                let nasts = part
+                    .rules
+                    .check(sample, &value)
+                    .map_err(std::io::Error::other)?;
+                for (c, nast) in nasts.into_iter().enumerate() {
+                    summary.add(sample, c, nast);
                 }
-                writeln!(w, "{line}")?;
+                let text = parts::canonical(&value);
+                digest.line(&text);
+                writeln!(w, "{text}")?;
+            }
+            // The part was checked whole before this pass; one that changed since is not
+            // merged.
+            if digest.hex() != part.lines_digest {
+                return Err(std::io::Error::other(format!(
+                    "{} changed while it was merged",
+                    part.path.display()
+                )));
             }
         }
         let last = serde_json::json!({ "summary": std::mem::take(&mut summary).finish(&command) });
@@ -1217,7 +1381,16 @@ fn print_study_as(
         let result = run_study_points(study, points, &|| bar.inc(1));
         bar.finish_and_clear();
         let mut part: serde_json::Value = serde_json::from_str(&json(&result)?)?;
-        part["shard"] = serde_json::json!({ "index": index, "count": count, "points": total });
+        let mut header = part.clone();
+        let points = take_points(&mut header);
+        let (header_digest, points_digest) = study_part_digests(&header, &points);
+        part["shard"] = serde_json::json!({
+            "index": index,
+            "count": count,
+            "points": total,
+            "header_sha256": header_digest,
+            "points_sha256": points_digest,
+        });
         print(&(serde_json::to_string_pretty(&part)? + "\n"))?;
         return Ok(result);
     }

@@ -61,7 +61,8 @@ pub fn with_flags(error: &ConfigError) -> ConfigError {
         ConfigError::UnknownController { .. }
         | ConfigError::UnknownParameter { .. }
         | ConfigError::Design { .. }
-        | ConfigError::StudyFile { .. } => {}
+        | ConfigError::StudyFile { .. }
+        | ConfigError::Unmergeable { .. } => {}
     }
     error
 }

@@ -88,6 +88,13 @@ pub enum ConfigError {
         /// the reason
         reason: String,
     },
+    /// Parts given to `merge` that are not the whole of one sharded run (a shard missing,
+    /// given twice, or of another split).
+    #[error("cannot merge: {reason}")]
+    Unmergeable {
+        /// what is missing or repeated, naming the shards and parts
+        reason: String,
+    },
     /// An output path that cannot be written as asked (checked before any work).
     #[error("{what} {path}: {reason}")]
     OutputPath {

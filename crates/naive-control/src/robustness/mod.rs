@@ -6,11 +6,13 @@
 //!   an interval;
 //! - [`montecarlo`]: several uncertainties at once, sampled by Latin hypercube, with the
 //!   probability that every initial condition settles and the NAST's quantiles;
+//! - [`parts`]: what `merge` checks of a sharded run's parts (digests, coverage, each line);
 //! - [`worst_case`]: the point of an uncertainty box where a controller settles slowest or
 //!   fails, by the tuner's search turned around, simulated again.
 
 pub mod margins;
 pub mod montecarlo;
+pub mod parts;
 pub mod worst_case;
 
 pub use margins::{

@@ -90,8 +90,13 @@ impl LatinHypercube {
 
     /// The seed of sample `k`: its place in the strata and its noise streams.
     pub fn sample_seed(&self, k: u64) -> u64 {
-        mix(self.seed ^ mix(k.wrapping_add(0x5EED)))
+        sample_seed(self.seed, k)
     }
+}
+
+/// The seed of sample `k` of a run seeded `seed` (what `merge` checks a sample line's against).
+pub fn sample_seed(seed: u64, k: u64) -> u64 {
+    mix(seed ^ mix(k.wrapping_add(0x5EED)))
 }
 
 /// A Monte Carlo study: the condition it starts from, the uncertain keys, the controllers and
@@ -236,7 +241,8 @@ impl MonteCarlo {
                 })
                 .collect(),
             // The ranges were checked at their ends; a value inside that is refused (none of
-            // the keys has a hole in its range) would count as a failure, not a crash.
+            // the keys has a hole in its range) would count as a failure, not a crash: no
+            // initial condition can run, so the first is the first found not to settle.
             Err(_) => self
                 .controllers
                 .iter()
@@ -244,7 +250,7 @@ impl MonteCarlo {
                     id: c.name(),
                     settled: false,
                     nast: None,
-                    failure: None,
+                    failure: self.initial.first().copied(),
                 })
                 .collect(),
         };
