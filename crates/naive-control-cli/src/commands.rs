@@ -11,8 +11,8 @@ use naive_control::control::ControllerId;
 use naive_control::error::ConfigError;
 use naive_control::experiment::suite::{SignalOptions, TestId};
 use naive_control::experiment::{
-    approximately, gib, initial_conditions, run_observed, run_study_points,
-    run_study_with_progress, single_run, Study, StudyResult, Work, WorkLimits,
+    approximately, gib, initial_conditions, recorded_rows, recorded_run, run_observed,
+    run_study_points, run_study_with_progress, single_run, Study, StudyResult, Work, WorkLimits,
 };
 use naive_control::params::format_number;
 use naive_control::plant::{DoubleIntegrator, PlantModel};
@@ -1549,6 +1549,11 @@ const MAX_CSV_ROWS: f64 = 2e7;
 const MAX_JSON_ROWS: f64 = 2e6;
 /// The most points a `--svg` plot keeps: a longer run is thinned further for the figure.
 const MAX_PLOT_POINTS: u64 = 100_000;
+/// What drawing one figure of `simulate` holds besides its rows: the figure's text, built
+/// whole before it is written, and the drawing's paths, per row plotted (measured at about 110
+/// bytes for an SVG of 100 000 rows), and its fonts and page (about 1 MiB).
+const DRAWING_BYTES_PER_ROW: f64 = 160.0;
+const DRAWING_BYTES: f64 = 2.0 * 1024.0 * 1024.0;
 
 /// The pictures `simulate` draws of its run besides its rows.
 struct Pictures {
@@ -1571,8 +1576,8 @@ fn simulate(
     let config = sim_config(run)?;
     let id: ControllerId = controller.parse()?;
     let law = build_controllers(&[id], overrides)?.remove(0);
-    let work = single_run(&law, &config)?;
-    let rows = work.steps / every as f64;
+    let steps = single_run(&law, &config)?.steps;
+    let rows = steps / every as f64;
     let max_rows = match format {
         TrajectoryFormat::Csv => MAX_CSV_ROWS,
         TrajectoryFormat::Json => MAX_JSON_ROWS,
@@ -1583,8 +1588,8 @@ fn simulate(
             value: every as f64,
             allowed: format!(
                 "at least {} for up to {} steps (at most {} output rows{})",
-                format_number((work.steps / max_rows).ceil()),
-                format_number(work.steps),
+                format_number((steps / max_rows).ceil()),
+                format_number(steps),
                 format_number(max_rows),
                 match format {
                     TrajectoryFormat::Json => "; CSV streams up to ten times more",
@@ -1600,10 +1605,25 @@ fn simulate(
     if let Some(path) = &html {
         naive_control::report::output::check_output_file("--html", path)?;
     }
+    let plot_stride = (rows as u64) / MAX_PLOT_POINTS + 1;
+    // JSON holds every kept row until it is written; the figures hold one row in a stride
+    // (and the latest other one); CSV rows go out as they are kept.
+    let held = match format {
+        TrajectoryFormat::Json => recorded_rows(steps, every),
+        TrajectoryFormat::Csv => 0.0,
+    } + if svg.is_some() || html.is_some() {
+        recorded_rows(steps, every * plot_stride) + 1.0
+    } else {
+        0.0
+    };
+    let figures = f64::from(u8::from(svg.is_some()) + u8::from(html.is_some()));
+    let drawing = figures
+        * (recorded_rows(steps, every * plot_stride) * DRAWING_BYTES_PER_ROW + DRAWING_BYTES);
+    let mut work = recorded_run(&law, &config, held)?;
+    work.peak_bytes += drawing;
     if !admit(&work, run)? {
         return Ok(());
     }
-    let plot_stride = (rows as u64) / MAX_PLOT_POINTS + 1;
     let mut plot = (svg.is_some() || html.is_some()).then(|| PlotRows::new(plot_stride));
     // CSV rows go out as the run records them; JSON needs them all before it can print.
     let stream = (format == TrajectoryFormat::Csv).then(|| {
@@ -1636,12 +1656,14 @@ fn simulate(
             stream.plot.take()
         }
         None => {
-            print(&render::trajectory_json(
-                &law,
-                &config,
-                &result,
-                &trajectory,
-            )?)?;
+            let mut out = std::io::BufWriter::new(std::io::stdout().lock());
+            match render::write_trajectory_json(&mut out, &law, &config, &result, &trajectory)
+                .and_then(|()| out.flush())
+            {
+                // A closed pipe (`| head`) is not a failure of ours.
+                Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => {}
+                other => other.context("cannot write to standard output")?,
+            }
             plot.map(|mut p| {
                 for i in 0..trajectory.len() {
                     p.keep(&trajectory.row(i));

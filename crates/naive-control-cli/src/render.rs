@@ -458,12 +458,32 @@ impl<W: std::io::Write> TrajectoryCsv<W> {
     }
 }
 
+/// One signal of a trajectory written as a JSON array straight from the recording, so that
+/// the document is written without copying the columns out.
+struct Column<'a> {
+    trajectory: &'a Trajectory,
+    value: fn(&Trajectory, usize, usize) -> f64,
+    /// which controller state, for the controller's columns
+    state: usize,
+}
+
+impl Serialize for Column<'_> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeSeq;
+        let mut seq = s.serialize_seq(Some(self.trajectory.len()))?;
+        for i in 0..self.trajectory.len() {
+            seq.serialize_element(&(self.value)(self.trajectory, i, self.state))?;
+        }
+        seq.end()
+    }
+}
+
 /// The samples of a trajectory in the JSON: one array per signal.
 #[derive(Serialize)]
 struct Samples<'a> {
-    controller_states: Vec<Vec<f64>>,
-    q1: Vec<f64>,
-    q2: Vec<f64>,
+    controller_states: Vec<Column<'a>>,
+    q1: Column<'a>,
+    q2: Column<'a>,
     t: &'a [f64],
     u: &'a [f64],
     u_applied: &'a [f64],
@@ -490,20 +510,20 @@ struct TrajectoryDocument<'a> {
     version: &'static str,
 }
 
-/// A trajectory and its run's metrics as JSON.
-pub fn trajectory_json(
+/// Write a trajectory and its run's metrics as JSON to `out`, column by column from the
+/// recording: nothing but the recording is held.
+pub fn write_trajectory_json(
+    out: &mut dyn std::io::Write,
     law: &AnyController,
     config: &SimConfig,
     run: &RunResult,
     trajectory: &Trajectory,
-) -> Result<String> {
-    let states: Vec<Vec<f64>> = (0..trajectory.controller_dim)
-        .map(|k| {
-            (0..trajectory.len())
-                .map(|i| trajectory.controller_state(i)[k])
-                .collect()
-        })
-        .collect();
+) -> std::io::Result<()> {
+    let column = |value: fn(&Trajectory, usize, usize) -> f64, state: usize| Column {
+        trajectory,
+        value,
+        state,
+    };
     let document = TrajectoryDocument {
         ast: run.ast(),
         chattering: run.chattering,
@@ -519,16 +539,19 @@ pub fn trajectory_json(
         q10: run.q10,
         q20: run.q20,
         samples: Samples {
-            controller_states: states,
-            q1: trajectory.body.iter().map(|b| b[0]).collect(),
-            q2: trajectory.body.iter().map(|b| b[1]).collect(),
+            controller_states: (0..trajectory.controller_dim)
+                .map(|k| column(|t, i, k| t.controller_state(i)[k], k))
+                .collect(),
+            q1: column(|t, i, _| t.body[i][0], 0),
+            q2: column(|t, i, _| t.body[i][1], 0),
             t: &trajectory.t,
             u: &trajectory.command,
             u_applied: &trajectory.applied,
         },
         version: naive_control::VERSION,
     };
-    Ok(serde_json::to_string_pretty(&document)? + "\n")
+    serde_json::to_writer_pretty(&mut *out, &document)?;
+    out.write_all(b"\n")
 }
 
 /// A tuning as text: the starting tuning (headed `start`: the paper's, or the study file's) and

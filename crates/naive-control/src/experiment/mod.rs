@@ -14,8 +14,9 @@ pub use kind::StudyKind;
 pub use results::{ControllerResult, PointResult, RunOutcome, RunRecord, StudyResult};
 pub use screen::{screen, Screening, Suspect};
 pub use work::{
-    approximately, check_run, delay_lines_in_flight, gib, run_steps, single_run, Work, WorkLimits,
-    DEFAULT_MAX_BYTES, DEFAULT_MAX_STEPS,
+    approximately, check_run, delay_lines_in_flight, gib, recorded_rows, recorded_run,
+    result_bytes_per_run, run_steps, sample_bytes, single_run, Work, WorkLimits, DEFAULT_MAX_BYTES,
+    DEFAULT_MAX_STEPS,
 };
 
 use crate::engine::{AnyController, Recording};
@@ -23,6 +24,8 @@ use crate::metrics::{step_info, StepInfo};
 use crate::plant::{DoubleIntegrator, PlantModel, PlantSet};
 use crate::sim::{Environment, Outcome, RunResult, Signal, SimConfig, TrajectoryRecorder};
 use rayon::prelude::*;
+use std::cell::RefCell;
+use std::rc::Rc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// One condition of a study: the plant, sensor and actuator for one grid value. The plant is
@@ -458,8 +461,19 @@ fn run_study_batch<S: PlantSet>(
     which
         .iter()
         .map(|&r| {
+            // The figures need the time and the position alone: the recorder hands each row
+            // to them as it is kept, so a run holds two numbers a step (conventions §6.7).
+            let response = Rc::new(RefCell::new(StepResponse {
+                t: Vec::with_capacity(expected),
+                q1: Vec::with_capacity(expected),
+            }));
+            let sink = Rc::clone(&response);
             // The figures' recorder type: no further instance of the step loop to compile.
-            let mut recorder = TrajectoryRecorder::new(1, expected);
+            let mut recorder = TrajectoryRecorder::streaming(1, move |row| {
+                let mut response = sink.borrow_mut();
+                response.t.push(row.t);
+                response.q1.push(row.body[0]);
+            });
             let run = run_condition_observed(
                 condition,
                 controller,
@@ -468,17 +482,23 @@ fn run_study_batch<S: PlantSet>(
                 (first_run + r) as u64,
                 &mut recorder,
             );
+            // Finishing hands on the last row, then lets go of the sink.
+            recorder.finish();
+            let response = response.take();
             let info = match run.outcome {
                 Outcome::Diverged { .. } => None,
-                _ => {
-                    let trajectory = recorder.finish();
-                    let q1: Vec<f64> = trajectory.body.iter().map(|b| b[0]).collect();
-                    step_info(&trajectory.t, &q1)
-                }
+                _ => step_info(&response.t, &response.q1),
             };
             (run, info)
         })
         .collect()
+}
+
+/// A recorded step response: the sample times and the position at each.
+#[derive(Default)]
+struct StepResponse {
+    t: Vec<f64>,
+    q1: Vec<f64>,
 }
 
 /// Gather the runs of the points `pairs` (controller, condition), in order, and attach their

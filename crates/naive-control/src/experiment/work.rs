@@ -1,7 +1,8 @@
 //! What a piece of work costs before it runs: an upper bound on its RK4 steps (every grid step
-//! and every restart landing, as if no run stopped early) and on the memory its runs hold at
-//! once (delay lines, recorded responses), so that work far beyond the machine is refused
-//! before it starts instead of running for hours or running out of memory.
+//! and every restart landing, as if no run stopped early) and on the memory it holds at once
+//! (the delay lines and recorded responses of the runs in flight, the recorded trajectories,
+//! and the results and their JSON until they are written), so that work far beyond the machine
+//! is refused before it starts instead of running for hours or running out of memory.
 //!
 //! ```
 //! use naive_control::control::ControllerId;
@@ -16,13 +17,13 @@
 //! assert!(WorkLimits::default().check(&work).is_ok());
 //! ```
 
-use super::{plan_runs, Study, LANES};
+use super::{plan_runs, RunRecord, Study, LANES};
 use crate::engine::AnyController;
 use crate::error::ConfigError;
 use crate::params::format_number;
 use crate::plant::PlantSet;
 use crate::sensor::{DelayLine, POINT_BYTES};
-use crate::sim::{Signal, SimConfig, MAX_STEPS};
+use crate::sim::{RunResult, Signal, SimConfig, MAX_STEPS};
 
 /// An upper bound on the cost of some work.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -195,20 +196,51 @@ fn run_bytes<S: PlantSet>(
     delay: f64,
     recorded: bool,
 ) -> f64 {
-    let (period, states) = law_shape(controller);
+    let period = law_shape(controller).0;
     let line = if delay > 0.0 {
         (DelayLine::capacity_for(delay, config.dt, config.horizon, period) * POINT_BYTES) as f64
     } else {
         0.0
     };
-    // time, (q1, q2), command, applied input and the law's states, per sample
-    let sample = (5 + states) * std::mem::size_of::<f64>();
+    // a step response keeps the time and the position of every step
     let recording = if recorded {
-        run_steps(controller, config) * sample as f64
+        recorded_rows(run_steps(controller, config), 1)
+            * 2.0
+            * std::mem::size_of::<f64>() as f64
+            * RECORDING_MARGIN
     } else {
         0.0
     };
     line + recording
+}
+
+/// The margin on a recording's bytes: the slack of the allocator and of the vectors' growth
+/// beyond the rows reserved for them, measured at under 3 % of a long recording.
+pub const RECORDING_MARGIN: f64 = 1.0625;
+
+/// The bytes one kept sample of a recording holds (a [`crate::sim::Trajectory`] row): the
+/// time, `(q1, q2)`, the command, the applied input and the law's `states`.
+pub fn sample_bytes(states: usize) -> f64 {
+    ((5 + states) * std::mem::size_of::<f64>()) as f64
+}
+
+/// The samples a recording of a run of `steps` steps keeps at every `every`-th step: those, the
+/// initial one and the last.
+pub fn recorded_rows(steps: f64, every: u64) -> f64 {
+    (steps / every.max(1) as f64).ceil() + 2.0
+}
+
+/// The most bytes one run's record holds from its end until the study's output is written:
+/// the run's result, its JSON record, and that record as text and as a tree of values (a
+/// shard parses its JSON once more). The text of a record is at most 24 keys of at most
+/// 24-character numbers, each on a line indented at most 12 spaces (about 1.5 KiB, the
+/// step-response figures' 9 keys included), and a parsed key and value take about 100
+/// bytes: 2 KiB for the text, twice over (written, then written again by a shard), and
+/// 3 KiB for the tree.
+pub fn result_bytes_per_run() -> f64 {
+    (std::mem::size_of::<RunResult>() + std::mem::size_of::<RunRecord>()) as f64
+        + 2.0 * 2048.0
+        + 3072.0
 }
 
 /// How many runs are in flight at once: a lane group per worker thread.
@@ -249,19 +281,32 @@ impl<S: PlantSet> Study<S> {
         }
         Ok(Work {
             steps,
-            peak_bytes: largest_run * runs.min(runs_in_flight()),
+            peak_bytes: largest_run * runs.min(runs_in_flight())
+                + self.run_count() as f64 * result_bytes_per_run(),
         })
     }
 }
 
-/// The cost of one trajectory of `controller` (`simulate`), after [`check_run`].
+/// The cost of one trajectory of `controller` (`simulate`), after [`check_run`], keeping
+/// nothing of it.
 pub fn single_run<S: PlantSet>(
     controller: &AnyController<S>,
     config: &SimConfig,
 ) -> Result<Work, ConfigError> {
+    recorded_run(controller, config, 0.0)
+}
+
+/// The cost of one trajectory of `controller`, after [`check_run`], that holds `rows` samples
+/// at once ([`recorded_rows`]; `simulate`'s JSON holds every kept sample until it is written,
+/// its figures one in a stride).
+pub fn recorded_run<S: PlantSet>(
+    controller: &AnyController<S>,
+    config: &SimConfig,
+    rows: f64,
+) -> Result<Work, ConfigError> {
     Ok(Work {
         steps: check_run(controller, config)?,
-        peak_bytes: 0.0,
+        peak_bytes: rows * sample_bytes(law_shape(controller).1) * RECORDING_MARGIN,
     })
 }
 
@@ -302,7 +347,11 @@ mod tests {
         let work = study.work().unwrap();
         // a 100 s window of 1e-5 s steps, 40-byte points, ten runs at most in flight
         let per_run = (1e7 + 8.0) * POINT_BYTES as f64;
-        assert_eq!(work.peak_bytes, per_run * 10f64.min(runs_in_flight()));
+        // and every one of the 20 runs' results until the JSON is written
+        assert_eq!(
+            work.peak_bytes,
+            per_run * 10f64.min(runs_in_flight()) + 20.0 * result_bytes_per_run()
+        );
         let tight = WorkLimits {
             max_bytes: per_run,
             ..WorkLimits::default()
