@@ -18,6 +18,8 @@ struct Ended {
 
 /// Run the binary with a wall-clock bound, its output into files (so that no pipe can fill and
 /// block it), and reap it with `wait4` for its peak memory.
+// The child is reaped by `wait4`, which `Child::wait` cannot do: it gives no resource usage.
+#[allow(clippy::zombie_processes)]
 fn run_within(args: &[&str], limit: Duration) -> Ended {
     let dir = tempfile::tempdir().unwrap();
     let (out, err) = (dir.path().join("stdout"), dir.path().join("stderr"));

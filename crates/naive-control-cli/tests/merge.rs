@@ -294,6 +294,9 @@ fn forged_study_part(text: &str, edit: impl Fn(&mut Value)) -> String {
     serde_json::to_string_pretty(&doc).unwrap() + "\n"
 }
 
+/// An edit of a part's JSON.
+type Edit = Box<dyn Fn(&mut Value)>;
+
 #[test]
 fn sweep_parts_that_do_not_fit_are_refused_naming_the_part() {
     let dir = tempfile::tempdir().unwrap();
@@ -350,7 +353,7 @@ fn sweep_parts_that_do_not_fit_are_refused_naming_the_part() {
     let settled = doc["controllers"][c]["points"][0]["settled"]
         .as_u64()
         .unwrap();
-    let edits: [(&str, Box<dyn Fn(&mut Value)>, &str); 4] = [
+    let edits: [(&str, Edit, &str); 4] = [
         (
             "nast",
             Box::new(move |d| {
