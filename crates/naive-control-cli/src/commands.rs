@@ -14,6 +14,7 @@ use naive_control::experiment::{
     approximately, gib, initial_conditions, run_observed, run_study_points,
     run_study_with_progress, single_run, Study, StudyResult, Work, WorkLimits,
 };
+use naive_control::input::InputFile;
 use naive_control::params::format_number;
 use naive_control::plant::{DoubleIntegrator, PlantModel};
 use naive_control::report::output::check_output_dir;
@@ -353,11 +354,11 @@ fn sim_config(run: &RunOptions) -> Result<SimConfig> {
 fn overrides(config: Option<&std::path::Path>, set: &[String]) -> Result<Vec<Override>> {
     let mut all = match config {
         Some(path) => {
-            let text = std::fs::read_to_string(path).map_err(|e| ConfigError::Unreadable {
-                what: "--config file",
-                path: path.display().to_string(),
-                reason: e.to_string(),
-            })?;
+            let text = naive_control::input::read_text(
+                "--config file",
+                path,
+                naive_control::setup::MAX_CONFIG_BYTES,
+            )?;
             overrides_from_toml(&text).map_err(|e| ConfigError::Malformed {
                 what: "--config file",
                 text: path.display().to_string(),
@@ -403,12 +404,7 @@ fn print(text: &str) -> Result<()> {
 }
 
 fn print_bytes(bytes: &[u8]) -> Result<()> {
-    let mut out = std::io::stdout().lock();
-    match out.write_all(bytes).and_then(|_| out.flush()) {
-        // A closed pipe (`| head`) is not a failure of ours.
-        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
-        other => other.context("cannot write to standard output"),
-    }
+    crate::write_stdout(bytes)
 }
 
 /// `format`, or by default a table on a terminal and JSON otherwise.
@@ -807,11 +803,8 @@ fn montecarlo(
     };
     write_line(&mut out, serde_json::to_string(&last)?, &mut failed);
     let flushed = out.flush();
-    match failed.map_or(flushed, Err) {
-        // A closed pipe (`| head`) is not a failure of ours.
-        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
-        other => other.context("cannot write to standard output"),
-    }
+    crate::check_stdout_open()?;
+    failed.map_or(flushed, Err).map_err(crate::stdout_error)
 }
 
 /// What `worst-case` was asked to run, besides the box.
@@ -894,6 +887,8 @@ fn worst_case(
 /// One part of a sharded Monte Carlo: its header line, its shard and its samples.
 struct Part {
     path: std::path::PathBuf,
+    /// the part, opened once, read through again to write the merge
+    file: InputFile,
     header: String,
     index: u64,
     count: u64,
@@ -903,19 +898,14 @@ struct Part {
 }
 
 /// Read a part through once, checking its shape: a header, consecutive samples, a trailer.
-fn read_part(path: &std::path::Path) -> Result<Part> {
+fn read_part(path: &std::path::Path, mut file: InputFile) -> Result<Part> {
     use std::io::BufRead;
     let bad = |reason: String| ConfigError::Malformed {
         what: "merge part",
         text: path.display().to_string(),
         reason,
     };
-    let file = std::fs::File::open(path).map_err(|e| ConfigError::Unreadable {
-        what: "merge part",
-        path: path.display().to_string(),
-        reason: e.to_string(),
-    })?;
-    let mut lines = std::io::BufReader::new(file).lines();
+    let mut lines = std::io::BufReader::new(&mut file).lines();
     let header = match lines.next() {
         Some(Ok(line)) => line,
         _ => return Err(bad("it is empty, or not text".into()).into()),
@@ -964,6 +954,7 @@ fn read_part(path: &std::path::Path) -> Result<Part> {
     };
     Ok(Part {
         path: path.to_path_buf(),
+        file,
         header,
         index: number("index")?,
         count: number("count")?,
@@ -976,9 +967,17 @@ fn read_part(path: &std::path::Path) -> Result<Part> {
 /// The most bytes of one study part `merge` reads (a study's JSON is held whole).
 const MAX_PART_BYTES: u64 = 1 << 30;
 
+/// The most bytes of one Monte Carlo part `merge` reads (read a line at a time).
+const MAX_SAMPLE_PART_BYTES: u64 = 1 << 36;
+
 /// `merge OUT PARTS…` for the parts of a sharded sweep or study file: the JSON of the
 /// unsharded run, each controller's points put back in order.
-fn merge_studies(out: &std::path::Path, paths: &[std::path::PathBuf]) -> Result<()> {
+fn merge_studies(
+    out: &std::path::Path,
+    paths: &[std::path::PathBuf],
+    files: Vec<InputFile>,
+) -> Result<()> {
+    use std::io::Read;
     let refuse = |path: &std::path::Path, reason: String| -> anyhow::Error {
         ConfigError::Malformed {
             what: "merge part",
@@ -988,22 +987,22 @@ fn merge_studies(out: &std::path::Path, paths: &[std::path::PathBuf]) -> Result<
         .into()
     };
     let mut parts = Vec::new();
-    for path in paths {
+    for (path, file) in paths.iter().zip(files) {
         let unreadable = |reason: String| ConfigError::Unreadable {
             what: "merge part",
             path: path.display().to_string(),
             reason,
         };
-        let size = std::fs::metadata(path)
-            .map_err(|e| unreadable(e.to_string()))?
-            .len();
-        if size > MAX_PART_BYTES {
+        let mut text = String::new();
+        file.take(MAX_PART_BYTES + 1)
+            .read_to_string(&mut text)
+            .map_err(|e| unreadable(e.to_string()))?;
+        if text.len() as u64 > MAX_PART_BYTES {
             return Err(unreadable(format!(
-                "{size} bytes is more than the limit of {MAX_PART_BYTES}"
+                "it holds more than the limit of {MAX_PART_BYTES} bytes of a study's part"
             ))
             .into());
         }
-        let text = std::fs::read_to_string(path).map_err(|e| unreadable(e.to_string()))?;
         let mut doc: serde_json::Value =
             serde_json::from_str(&text).map_err(|e| refuse(path, e.to_string()))?;
         let shard = doc
@@ -1079,17 +1078,25 @@ fn merge_studies(out: &std::path::Path, paths: &[std::path::PathBuf]) -> Result<
 /// `merge OUT PARTS…`: the parts of a sharded Monte Carlo back into the unsharded output.
 fn merge(out: &std::path::Path, paths: &[std::path::PathBuf]) -> Result<()> {
     use std::io::BufRead;
+    use std::io::Read;
     naive_control::report::output::check_output_file("OUT", out)?;
-    let first_line = std::fs::File::open(&paths[0])
-        .ok()
-        .and_then(|f| std::io::BufReader::new(f).lines().next()?.ok())
-        .unwrap_or_default();
+    naive_control::report::output::check_output_is_no_input("OUT", out, paths)?;
+    let mut files = paths
+        .iter()
+        .map(|p| InputFile::open("merge part", p, MAX_SAMPLE_PART_BYTES))
+        .collect::<Result<Vec<_>, _>>()?;
+    // Held from here to the end: any temporary of OUT found now is a killed run's, and removed.
+    let _lock = naive_control::report::staged::lock_folder(out)?;
+    let mut first_line = String::new();
+    let _ = std::io::BufReader::new((&mut files[0]).take(1 << 16)).read_line(&mut first_line);
+    files[0].rewind()?;
     if first_line.trim() == "{" {
-        return merge_studies(out, paths);
+        return merge_studies(out, paths, files);
     }
     let mut parts = paths
         .iter()
-        .map(|p| read_part(p))
+        .zip(files)
+        .map(|(p, file)| read_part(p, file))
         .collect::<Result<Vec<_>>>()?;
     parts.sort_by_key(|p| p.index);
     let refuse = |part: &Part, reason: String| -> anyhow::Error {
@@ -1156,9 +1163,9 @@ fn merge(out: &std::path::Path, paths: &[std::path::PathBuf]) -> Result<()> {
     let mut summary = SummaryBuilder::new(ids.clone());
     naive_control::report::output::write_atomic_with(out, &mut |w| {
         writeln!(w, "{}", parts[0].header)?;
-        for part in &parts {
-            let file = std::fs::File::open(&part.path)?;
-            for line in std::io::BufReader::new(file)
+        for part in parts.iter_mut() {
+            part.file.rewind()?;
+            for line in std::io::BufReader::new(&mut part.file)
                 .lines()
                 .skip(1)
                 .take(part.lines as usize)
@@ -1333,6 +1340,11 @@ fn run_file(
     let mut work = file.study.work()?;
     if let Some(dir) = &figures {
         check_output_dir("--figures", dir)?;
+        naive_control::report::output::check_output_files_in(
+            "--figures",
+            dir,
+            &naive_control::study_file::FIGURE_FILES,
+        )?;
         if file.swept.len() > naive_control::study_file::MAX_FIGURE_KEYS {
             return Err(ConfigError::Malformed {
                 what: "--figures",
@@ -1427,6 +1439,11 @@ fn simulate(
     if let Some(path) = &html {
         naive_control::report::output::check_output_file("--html", path)?;
     }
+    let outputs: Vec<(&'static str, &std::path::Path)> = [("--svg", &svg), ("--html", &html)]
+        .into_iter()
+        .filter_map(|(flag, path)| Some((flag, path.as_deref()?)))
+        .collect();
+    naive_control::report::output::check_distinct_outputs(&outputs)?;
     if !admit(&work, run)? {
         return Ok(());
     }
@@ -1484,6 +1501,8 @@ fn simulate(
     );
     let plotted = plot.map(PlotRows::finish);
     if let (Some(path), Some(plotted)) = (&svg, &plotted) {
+        // Under the lock of its name, which also removes the temporaries of killed runs.
+        let _lock = naive_control::report::staged::lock_folder(path)?;
         naive_control::report::trajectory_plot::draw_trajectory(path, &title, plotted)?;
     }
     if let (Some(path), Some(plotted)) = (&html, &plotted) {
@@ -1518,6 +1537,7 @@ fn simulate(
             &facts,
             &naive_control::report::trajectory_plot::trajectory_charts(plotted),
         );
+        let _lock = naive_control::report::staged::lock_folder(path)?;
         naive_control::report::output::write_atomic(path, page.as_bytes())?;
     }
     eprintln!("{id} from ({q10}, {q20}): {}", result.outcome);
@@ -1562,7 +1582,7 @@ impl PlotRows {
 }
 
 /// CSV rows written to stdout as a run records them; the first write error is kept and stops
-/// the writing (a closed pipe ends the output quietly).
+/// the writing (a closed pipe ends the command quietly, see [`crate::ClosedPipe`]).
 struct CsvStream {
     out: render::TrajectoryCsv<std::io::StdoutLock<'static>>,
     error: Option<csv::Error>,
@@ -1580,17 +1600,16 @@ impl CsvStream {
     }
 
     fn finish(&mut self) -> Result<()> {
-        let broken_pipe = |e: &std::io::Error| e.kind() == std::io::ErrorKind::BrokenPipe;
+        crate::check_stdout_open()?;
         if let Some(error) = self.error.take() {
-            if matches!(error.kind(), csv::ErrorKind::Io(e) if broken_pipe(e)) {
-                return Ok(());
+            if !matches!(error.kind(), csv::ErrorKind::Io(_)) {
+                return Err(error).context("cannot write to standard output");
             }
-            return Err(error).context("cannot write to standard output");
+            if let csv::ErrorKind::Io(e) = error.into_kind() {
+                return Err(crate::stdout_error(e));
+            }
         }
-        match self.out.flush() {
-            Err(e) if broken_pipe(&e) => Ok(()),
-            other => other.context("cannot write to standard output"),
-        }
+        self.out.flush().map_err(crate::stdout_error)
     }
 }
 
@@ -1880,7 +1899,7 @@ fn tune_every(
     settings: &TuneSettings<'_>,
     out: &std::path::Path,
 ) -> Result<()> {
-    naive_control::report::output::check_output_dir("--out", out)?;
+    naive_control::report::tuning::check_tuning_dir("--out", out)?;
     let requests = ControllerId::ALL
         .iter()
         .map(|&id| settings.request(id, overrides))

@@ -11,8 +11,75 @@ mod render;
 
 use naive_control::error::ConfigError;
 
-/// The exit status of a failed command: 2 for bad input (nothing ran), 1 for anything else.
+/// Standard output's reader went away (a closed pipe, as `| head` closes it): the output was
+/// cut short, which is not a success, but nothing is wrong to say either.
+#[derive(Debug)]
+pub struct ClosedPipe;
+
+impl std::fmt::Display for ClosedPipe {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("standard output was closed by its reader")
+    }
+}
+
+impl std::error::Error for ClosedPipe {}
+
+/// The exit status after a [`ClosedPipe`]: 141 (128 + SIGPIPE), what a shell reports for a
+/// command that a closed pipe stopped.
+pub const CLOSED_PIPE_STATUS: u8 = 141;
+
+/// The error of a failed write to standard output: a [`ClosedPipe`] for a broken pipe, else the
+/// I/O error with its context.
+pub fn stdout_error(error: std::io::Error) -> anyhow::Error {
+    if error.kind() == std::io::ErrorKind::BrokenPipe {
+        ClosedPipe.into()
+    } else {
+        anyhow::Error::new(error).context("cannot write to standard output")
+    }
+}
+
+/// Refuse to write to a standard output that was closed when the program started (`>&-`).
+/// The Rust runtime puts `/dev/null`, opened read-write, in place of a closed standard output
+/// before `main`, where writes succeed and vanish; a shell's `> /dev/null` opens it write-only.
+/// So `/dev/null` opened read-write at standard output is taken for a closed one.
+pub fn check_stdout_open() -> anyhow::Result<()> {
+    #[cfg(target_os = "linux")]
+    {
+        use rustix::fs::{fcntl_getfl, fstat, major, minor, FileType, OFlags};
+        let stdout = std::io::stdout();
+        let Ok(stat) = fstat(&stdout) else {
+            return Ok(());
+        };
+        let is_dev_null = FileType::from_raw_mode(stat.st_mode) == FileType::CharacterDevice
+            && (major(stat.st_rdev), minor(stat.st_rdev)) == (1, 3);
+        let read_write =
+            fcntl_getfl(&stdout).is_ok_and(|flags| flags & OFlags::RWMODE == OFlags::RDWR);
+        if is_dev_null && read_write {
+            return Err(anyhow::anyhow!(
+                "cannot write to standard output: it was closed when naive-control started"
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Write `bytes` to standard output and flush it; see [`stdout_error`] and
+/// [`check_stdout_open`] for how it fails.
+pub fn write_stdout(bytes: &[u8]) -> anyhow::Result<()> {
+    use std::io::Write;
+    check_stdout_open()?;
+    let mut out = std::io::stdout().lock();
+    out.write_all(bytes)
+        .and_then(|_| out.flush())
+        .map_err(stdout_error)
+}
+
+/// The exit status of a failed command: 2 for bad input (nothing ran), [`CLOSED_PIPE_STATUS`]
+/// after a closed pipe, 1 for anything else.
 pub fn exit_status(error: &anyhow::Error) -> u8 {
+    if error.downcast_ref::<ClosedPipe>().is_some() {
+        return CLOSED_PIPE_STATUS;
+    }
     if error.downcast_ref::<ConfigError>().is_some()
         || error.downcast_ref::<clap::Error>().is_some()
     {

@@ -85,7 +85,8 @@ fn without_provenance(page: &str) -> String {
     format!("{}{}", &page[..start + open.len()], &page[end..])
 }
 
-/// A complete report: `index.md` names every other file in the folder, and nothing else.
+/// A complete report: `index.md` names every other file in the folder but the manifest, and
+/// nothing else; the manifest lists every file but itself.
 fn assert_complete(report: &BTreeMap<String, Vec<u8>>) {
     let index = String::from_utf8(report["index.md"].clone()).unwrap();
     assert!(index.starts_with("# naive-control report\n"));
@@ -96,8 +97,19 @@ fn assert_complete(report: &BTreeMap<String, Vec<u8>>) {
         .collect();
     named.push("index.md");
     named.sort();
-    let present: Vec<&str> = report.keys().map(String::as_str).collect();
+    let present: Vec<&str> = report
+        .keys()
+        .map(String::as_str)
+        .filter(|&name| name != "manifest.sha256")
+        .collect();
     assert_eq!(named, present);
+    let manifest = String::from_utf8(report["manifest.sha256"].clone()).unwrap();
+    let listed: Vec<&str> = manifest
+        .lines()
+        .skip(1)
+        .filter_map(|l| l.split_once("  ").map(|(_, name)| name))
+        .collect();
+    assert_eq!(listed, present);
 }
 
 /// The entries of `dir` other than `keep`.
@@ -314,7 +326,7 @@ fn bad_output_paths_are_refused_before_any_work() {
         &["reproduce", "--out", notes.to_str().unwrap()],
         "--out",
         &notes,
-        "not a naive-control report",
+        "holds files but no manifest.sha256",
     );
     assert_eq!(std::fs::read(notes.join("todo.md")).unwrap(), b"mine");
     assert_eq!(std::fs::read(&file).unwrap(), b"mine");
@@ -347,8 +359,9 @@ fn links_planted_in_an_output_folder_are_not_written_through() {
     let dir = root.path().join("report");
     run(&mut reproduce(&dir, OLD));
 
-    // tune --all writes into the folder itself: links at its files' paths, and one named like a
-    // temporary of ours
+    // tune --all writes into the folder itself: links at its files' paths are not what it wrote
+    // there, so they are refused; once they are gone, a link named like a temporary of ours
+    // is removed, not followed
     for file in ["tuning.md", "tuning.json"] {
         std::fs::remove_file(dir.join(file)).unwrap();
         symlink(&victim, dir.join(file)).unwrap();
@@ -359,6 +372,10 @@ fn links_planted_in_an_output_folder_are_not_written_through() {
         .args(["--horizon", "5", "--format", "json", "--out"])
         .arg(&dir)
         .stdout(Stdio::null());
+    assert_eq!(tune.output().unwrap().status.code(), Some(2));
+    for file in ["tuning.md", "tuning.json"] {
+        std::fs::remove_file(dir.join(file)).unwrap();
+    }
     run(&mut tune);
     assert_eq!(std::fs::read(&victim).unwrap(), b"precious");
     for file in ["tuning.md", "tuning.json"] {
@@ -367,7 +384,8 @@ fn links_planted_in_an_output_folder_are_not_written_through() {
     }
     assert!(std::fs::symlink_metadata(dir.join(".tuning.md.naive-control-aaaaaa.tmp")).is_err());
 
-    // reproduce: a link at a report file's path, and one named like a staging folder of ours
+    // reproduce: a link at a report file's path is refused as tune's were; one named like a
+    // staging folder of ours is removed, not followed
     std::fs::remove_file(dir.join("table1.md")).unwrap();
     symlink(&victim, dir.join("table1.md")).unwrap();
     symlink(
@@ -375,10 +393,14 @@ fn links_planted_in_an_output_folder_are_not_written_through() {
         root.path().join(".report.naive-control-staging-aaaaaa"),
     )
     .unwrap();
+    assert_eq!(
+        reproduce(&dir, NEW).output().unwrap().status.code(),
+        Some(2)
+    );
+    std::fs::remove_file(dir.join("table1.md")).unwrap();
     run(&mut reproduce(&dir, NEW));
     assert_complete(&snapshot(&dir));
-    // a link at index.md: the folder is not taken for a report (the link's target is read,
-    // never written), so it is not replaced
+    // a link at index.md: not the file the manifest lists, so the folder is not replaced
     std::fs::remove_file(dir.join("index.md")).unwrap();
     symlink(&victim, dir.join("index.md")).unwrap();
     assert_eq!(

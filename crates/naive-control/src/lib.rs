@@ -50,6 +50,7 @@ pub mod control;
 pub mod engine;
 pub mod error;
 pub mod experiment;
+pub mod input;
 pub mod interned;
 pub mod metrics;
 pub mod params;

@@ -233,6 +233,9 @@ mod tests {
     }
 }
 
+/// The largest `--config` file read, bytes (a file of every parameter of every law is a few KB).
+pub const MAX_CONFIG_BYTES: u64 = 1 << 20;
+
 /// Parse a TOML configuration of parameter overrides: one table per controller id, one key per
 /// parameter (conventions §6.2), e.g.
 ///

@@ -6,13 +6,16 @@
 //!
 //! The report is built in a staging folder beside the output folder and swapped in whole at the
 //! end ([`staged`]), so the output folder always holds one complete report, old or new, even if
-//! the run is killed or fails half-way. `index.md` is written last and names every file.
+//! the run is killed or fails half-way. `index.md` names every file the sections wrote, and
+//! `manifest.sha256` ([`manifest`]) lists them all with their digests: only a folder whose files
+//! it lists, unchanged, is replaced.
 
 pub mod chart;
 mod font;
 mod frame;
 pub mod heat_map;
 pub mod html;
+pub mod manifest;
 pub mod margins;
 pub mod measured;
 pub mod nominal;
@@ -115,47 +118,15 @@ pub fn reproduce_work(options: &ReproduceOptions) -> Result<Work, ConfigError> {
 /// The first line of a report's `index.md`, by which a folder is recognised as a report.
 pub const INDEX_HEADING: &str = "# naive-control report";
 
-/// The files `tune --all` writes into an output folder.
-const TUNING_FILES: [&str; 2] = ["tuning.md", "tuning.json"];
-
-/// Whether `reproduce` may replace the folder `dir` whole: it is empty, or a report (its
-/// `index.md` starts with [`INDEX_HEADING`]), or holds only what `tune --all` writes (and
-/// temporaries of ours). Anything else may be someone's files, which replacing would delete.
-fn replaceable(dir: &Path) -> std::io::Result<bool> {
-    let index = std::fs::read_to_string(dir.join("index.md"));
-    if index.is_ok_and(|text| text.lines().next() == Some(INDEX_HEADING)) {
-        return Ok(true);
-    }
-    for entry in std::fs::read_dir(dir)? {
-        let name = entry?.file_name();
-        let name = name.to_string_lossy();
-        if !TUNING_FILES.contains(&name.as_ref()) && !output::is_temporary_file_name(&name) {
-            return Ok(false);
-        }
-    }
-    Ok(true)
-}
-
 /// Check, before any work, that [`reproduce`] can write the report folder `dir`: as
 /// [`output::check_output_dir`], and its parent accepts new folders (the report is staged
-/// there), and `dir`, if it exists, is empty or a previous report (it is replaced whole).
-/// `what` names the flag in the message (e.g. `--out`).
+/// there), and `dir`, if it exists, holds only files of a previous report or of `tune --all`,
+/// unchanged (it is replaced whole; see [`manifest`]). `what` names the flag in the message
+/// (e.g. `--out`).
 pub fn check_report_dir(what: &'static str, dir: &Path) -> Result<(), ConfigError> {
     output::check_output_dir(what, dir)?;
-    let refuse = |reason: String| ConfigError::OutputPath {
-        what,
-        path: dir.display().to_string(),
-        reason,
-    };
     output::check_writable(what, dir, output::parent_of(dir))?;
-    if dir.is_dir() && !replaceable(dir).map_err(|e| refuse(e.to_string()))? {
-        return Err(refuse(
-            "holds files that are not a naive-control report, and the report replaces the \
-             folder whole: give a new or empty folder, or a previous report"
-                .into(),
-        ));
-    }
-    Ok(())
+    manifest::check_ours(what, dir, manifest::Replacing::Whole)
 }
 
 /// Run every section and write the report, ending with `index.md`. Everything is written to a
@@ -184,6 +155,14 @@ pub fn reproduce(
     output::write_atomic(&stage.path().join(INDEX_HTML), page.as_bytes())?;
     let index = index_markdown(options, &summaries);
     output::write_atomic(&stage.path().join("index.md"), index.as_bytes())?;
+    manifest::Manifest::of_folder(stage.path())?.write(stage.path())?;
+    // Checked again under the lock, just before the old folder is swapped out and deleted:
+    // files may have been added to it while the report ran.
+    manifest::check_ours(
+        "output folder",
+        &options.out_dir,
+        manifest::Replacing::Whole,
+    )?;
     stage.commit()?;
     Ok(summaries)
 }

@@ -10,7 +10,11 @@
 //!   renamed over the path: a reader sees the old file or the new one, and a symbolic link at the
 //!   path is replaced, not written through;
 //! - an output folder given as a symbolic link is refused rather than followed, so a link planted
-//!   in a shared folder cannot send the files elsewhere.
+//!   in a shared folder cannot send the files elsewhere;
+//! - an existing output path must be a regular file or a symbolic link: a device, a FIFO or a
+//!   socket there is refused, never replaced (renaming over `/dev/null` would destroy it);
+//! - a regular file replaced keeps its permissions (a private file stays private);
+//! - two outputs of one command may not land on one file, nor an output on one of its inputs.
 //!
 //! Every temporary name of ours carries [`TEMP_TAG`], so the leftovers of a killed run can be
 //! told from anyone else's files (see [`super::staged`] for who removes them and when).
@@ -109,6 +113,25 @@ pub fn write_atomic_with(
         write(&mut buffered).map_err(io_error)?;
         buffered.flush().map_err(io_error)?;
     }
+    // Looked at once more just before the rename, since the path may have changed while the
+    // output was made.
+    match std::fs::symlink_metadata(path) {
+        Ok(m) if m.is_file() => {
+            // Set on the open file, so the umask does not narrow the permissions kept.
+            #[cfg(unix)]
+            {
+                use std::os::unix::fs::PermissionsExt;
+                let mode = m.permissions().mode() & 0o777;
+                file.as_file()
+                    .set_permissions(std::fs::Permissions::from_mode(mode))
+                    .map_err(io_error)?;
+            }
+        }
+        Ok(m) if m.file_type().is_symlink() => {}
+        Ok(m) => return Err(io_error(std::io::Error::other(not_replaceable(&m)))),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+        Err(e) => return Err(io_error(e)),
+    }
     file.as_file().sync_all().map_err(io_error)?;
     // rename(2) replaces the directory entry at `path`, whatever it is (a file or a link).
     file.persist(path).map_err(|e| io_error(e.error))?;
@@ -187,21 +210,146 @@ pub fn create_folder(dir: &Path) -> Result<(), OutputError> {
     }
 }
 
+/// Why the existing entry `m` at an output path is not replaced (it is neither a regular file
+/// nor a symbolic link).
+fn not_replaceable(m: &std::fs::Metadata) -> String {
+    format!(
+        "is {}, not a regular file; an output replaces only a regular file or a symbolic link",
+        crate::input::kind_of(m.file_type())
+    )
+}
+
+/// Check that the existing entry at `file` (if any) may be replaced by an output file: a regular
+/// file or a symbolic link; `path` and `what` are for the message.
+fn check_replaceable_entry(
+    what: &'static str,
+    path: &Path,
+    file: &Path,
+) -> Result<(), ConfigError> {
+    match std::fs::symlink_metadata(file) {
+        Ok(m) if m.is_dir() => Err(refuse(what, path, "is a folder, not a file")),
+        Ok(m) if m.is_file() || m.file_type().is_symlink() => Ok(()),
+        Ok(m) => Err(refuse(what, path, not_replaceable(&m))),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
+        Err(e) => Err(refuse(what, path, e.to_string())),
+    }
+}
+
 /// Check, before any work, that the output file `path` can be written: its folder exists and
-/// accepts new files, and `path` is not a folder. `what` is the caller's name for the path in
-/// the message (e.g. `figure`).
+/// accepts new files, and `path`, if it exists, is a regular file or a symbolic link (not a
+/// folder, a device, a FIFO or a socket). `what` is the caller's name for the path in the
+/// message (e.g. `--svg`).
 pub fn check_output_file(what: &'static str, path: &Path) -> Result<(), ConfigError> {
     let Some(file) = normalized(path).filter(|_| !ends_with_separator(path)) else {
         return Err(refuse(what, path, "names a folder, not a file"));
     };
     check_parent(what, path)?;
-    match std::fs::symlink_metadata(file) {
-        Ok(m) if m.is_dir() => return Err(refuse(what, path, "is a folder, not a file")),
-        Ok(_) => {}
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
-        Err(e) => return Err(refuse(what, path, e.to_string())),
-    }
+    check_replaceable_entry(what, path, &file)?;
     check_writable(what, path, parent_of(path))
+}
+
+/// Check, before any work, that the files `names` an output folder `dir` receives can be
+/// written there: each, if it exists already, is a regular file or a symbolic link. A missing
+/// `dir` passes (it is created empty). `what` names the flag in the message, which gives the
+/// file's path.
+pub fn check_output_files_in(
+    what: &'static str,
+    dir: &Path,
+    names: &[&str],
+) -> Result<(), ConfigError> {
+    if !std::fs::symlink_metadata(dir).is_ok_and(|m| m.is_dir()) {
+        return Ok(());
+    }
+    for name in names {
+        let file = dir.join(name);
+        check_replaceable_entry(what, &file, &file)?;
+    }
+    Ok(())
+}
+
+/// Where an output file at `path` lands: its folder with every link and `..` resolved, joined
+/// with its name (the name itself is not resolved: a link there is replaced, not followed).
+/// `None` if the folder cannot be resolved.
+fn landing(path: &Path) -> Option<std::path::PathBuf> {
+    let name = normalized(path)?.file_name()?.to_owned();
+    Some(std::fs::canonicalize(parent_of(path)).ok()?.join(name))
+}
+
+/// The device and inode of `metadata`, where the system has them.
+#[cfg(unix)]
+fn identity(metadata: &std::fs::Metadata) -> Option<(u64, u64)> {
+    use std::os::unix::fs::MetadataExt;
+    Some((metadata.dev(), metadata.ino()))
+}
+
+#[cfg(not(unix))]
+fn identity(_metadata: &std::fs::Metadata) -> Option<(u64, u64)> {
+    None
+}
+
+/// Whether the output paths `a` and `b` name one file: the same place once their folders are
+/// resolved, or two names (hard links) of one existing file.
+fn same_output(a: &Path, b: &Path) -> bool {
+    if landing(a).is_some_and(|la| landing(b).is_some_and(|lb| la == lb)) {
+        return true;
+    }
+    let entry = |p: &Path| {
+        std::fs::symlink_metadata(p)
+            .ok()
+            .as_ref()
+            .and_then(identity)
+    };
+    entry(a).is_some_and(|ia| entry(b) == Some(ia))
+}
+
+/// Check, before any work, that no two of a command's output files (each named by its flag)
+/// are one file (see [`check_output_file`] for each alone): the later would replace the earlier.
+pub fn check_distinct_outputs(outputs: &[(&'static str, &Path)]) -> Result<(), ConfigError> {
+    for (k, (what, path)) in outputs.iter().enumerate() {
+        if let Some((first, earlier)) = outputs[..k].iter().find(|(_, e)| same_output(e, path)) {
+            return Err(refuse(
+                what,
+                path,
+                format!(
+                    "is the same file as {first} {}; each output needs a path of its own",
+                    earlier.display()
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Check, before any work, that the output file `out` (named `what`) is none of the files
+/// `inputs` the command reads: the same place, the file an input's link leads to, or another
+/// name of it.
+pub fn check_output_is_no_input(
+    what: &'static str,
+    out: &Path,
+    inputs: &[std::path::PathBuf],
+) -> Result<(), ConfigError> {
+    let out_entry = std::fs::symlink_metadata(out)
+        .ok()
+        .as_ref()
+        .and_then(identity);
+    for input in inputs {
+        let same_place = same_output(out, input)
+            || std::fs::canonicalize(input)
+                .is_ok_and(|real| landing(out).is_some_and(|o| o == real));
+        let same_file = out_entry.is_some()
+            && std::fs::metadata(input).ok().as_ref().and_then(identity) == out_entry;
+        if same_place || same_file {
+            return Err(refuse(
+                what,
+                out,
+                format!(
+                    "is the input {}; the output needs a path of its own",
+                    input.display()
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Check, before any work, that the output folder `path` can be written into: its parent

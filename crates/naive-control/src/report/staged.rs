@@ -185,6 +185,10 @@ fn open_locked(path: &Path, _busy: &Path) -> Result<fs::File, OutputError> {
 /// killed runs: put back a report a killed swap left under the backup name while `dir` is
 /// missing, delete our other staging folders and backups of `dir`, and delete our temporary
 /// files inside `dir`. Fails at once with [`OutputError::Busy`] if another run holds the lock.
+///
+/// An output *file* is locked the same way (its lock is named after it, in its folder): then
+/// the temporaries [`super::output::write_atomic`] left beside it,
+/// `.NAME.naive-control-XXXXXX.tmp`, are deleted.
 pub fn lock_folder(dir: &Path) -> Result<FolderLock, OutputError> {
     let (dir, parent, name) = split(dir)?;
     let lock_path = parent.join(lock_name(&name));
@@ -204,6 +208,13 @@ pub fn lock_folder(dir: &Path) -> Result<FolderLock, OutputError> {
 fn recover(lock: &FolderLock) -> io::Result<()> {
     let staging = staging_prefix(&lock.name);
     let backup = backup_prefix(&lock.name);
+    let temporary = format!(".{}{TEMP_TAG}", lock.name);
+    let is_temporary = |file_name: &str| {
+        file_name
+            .strip_prefix(&temporary)
+            .and_then(|rest| rest.strip_suffix(".tmp"))
+            .is_some_and(is_random_part)
+    };
     let mut backups = Vec::new();
     let mut leftovers = Vec::new();
     for entry in fs::read_dir(&lock.parent)? {
@@ -214,7 +225,9 @@ fn recover(lock: &FolderLock) -> io::Result<()> {
         };
         if file_name.strip_prefix(&backup).is_some_and(is_random_part) {
             backups.push(entry.path());
-        } else if file_name.strip_prefix(&staging).is_some_and(is_random_part) {
+        } else if file_name.strip_prefix(&staging).is_some_and(is_random_part)
+            || (is_temporary(file_name) && !entry.file_type()?.is_dir())
+        {
             leftovers.push(entry.path());
         }
     }
@@ -556,5 +569,30 @@ mod tests {
             .unwrap();
         assert!(lock_folder(&dir).is_err());
         assert!(!target.exists());
+    }
+
+    #[test]
+    fn locking_an_output_file_removes_its_leftover_temporaries_only() {
+        let root = tempfile::tempdir().unwrap();
+        let out = root.path().join("all.jsonl");
+        fs::write(&out, "merged").unwrap();
+        let ours = ".all.jsonl.naive-control-aB3dE9.tmp";
+        let others = [
+            ".all.jsonl.naive-control-aB3dE.tmp",
+            ".other.jsonl.naive-control-aB3dE9.tmp",
+            "all.jsonl.naive-control-aB3dE9.tmp",
+            "part-0.jsonl",
+        ];
+        for name in others.iter().chain([&ours]) {
+            fs::write(root.path().join(name), "x").unwrap();
+        }
+        let lock = lock_folder(&out).unwrap();
+        assert!(matches!(lock_folder(&out), Err(OutputError::Busy { .. })));
+        drop(lock);
+        let mut expected: Vec<String> = others.iter().map(|s| s.to_string()).collect();
+        expected.push("all.jsonl".into());
+        expected.sort();
+        assert_eq!(entries(root.path()), expected);
+        assert_eq!(fs::read_to_string(&out).unwrap(), "merged");
     }
 }

@@ -3,6 +3,7 @@
 //! reproduces each tuned NAST.
 
 use super::html::{Cell, HtmlTable};
+use super::manifest;
 use super::output;
 use super::section::{Cost, SectionSteps};
 use super::{ReproduceOptions, SectionSummary};
@@ -233,42 +234,77 @@ struct TuningReport<'a> {
     controllers: &'a [TuneResult],
 }
 
+/// The files of the tuning report, as `tune --all` writes them into its folder.
+pub const TUNING_FILES: [&str; 2] = ["tuning.md", "tuning.json"];
+
+/// The tuning report's files (named as in [`TUNING_FILES`]) with their content.
+fn tuning_files(results: &[TuneResult]) -> Result<Vec<(&'static str, Vec<u8>)>, OutputError> {
+    let mut json = serde_json::to_string_pretty(&TuningReport {
+        version: crate::VERSION,
+        robust_conditions: robust_conditions().iter().map(|c| c.label).collect(),
+        controllers: results,
+    })
+    .map_err(|e| OutputError::Serialize {
+        what: "tuning.json".to_string(),
+        reason: e.to_string(),
+    })?;
+    json.push('\n');
+    Ok(vec![
+        (TUNING_FILES[0], tuning_markdown(results).into_bytes()),
+        (TUNING_FILES[1], json.into_bytes()),
+    ])
+}
+
+/// The tuning report's files with their descriptions.
+fn tuning_descriptions() -> Vec<(String, String)> {
+    vec![
+        (
+            TUNING_FILES[0].to_string(),
+            "the paper's tuning against the tuner's, nominal and robust".to_string(),
+        ),
+        (TUNING_FILES[1].to_string(), "the same as data".to_string()),
+    ]
+}
+
 /// Write `tuning.md` and `tuning.json` into `dir`; returns the files with descriptions.
 pub fn write_tuning(
     dir: &Path,
     results: &[TuneResult],
 ) -> Result<Vec<(String, String)>, OutputError> {
-    output::write_atomic(&dir.join("tuning.md"), tuning_markdown(results).as_bytes())?;
-    output::write_json(
-        &dir.join("tuning.json"),
-        &TuningReport {
-            version: crate::VERSION,
-            robust_conditions: robust_conditions().iter().map(|c| c.label).collect(),
-            controllers: results,
-        },
-    )?;
-    Ok(vec![
-        (
-            "tuning.md".to_string(),
-            "the paper's tuning against the tuner's, nominal and robust".to_string(),
-        ),
-        ("tuning.json".to_string(), "the same as data".to_string()),
-    ])
+    for (name, bytes) in tuning_files(results)? {
+        output::write_atomic(&dir.join(name), &bytes)?;
+    }
+    Ok(tuning_descriptions())
+}
+
+/// Check, before any work, that `tune --all` can write its files into the output folder `dir`:
+/// as [`output::check_output_dir`], each of [`TUNING_FILES`] already there may be replaced (a
+/// regular file or a link), and is one the tool wrote, unchanged (see [`manifest`]). `what`
+/// names the flag in the message.
+pub fn check_tuning_dir(what: &'static str, dir: &Path) -> Result<(), ConfigError> {
+    output::check_output_dir(what, dir)?;
+    output::check_output_files_in(what, dir, &TUNING_FILES)?;
+    output::check_output_files_in(what, dir, &[manifest::MANIFEST_FILE])?;
+    manifest::check_ours(what, dir, manifest::Replacing::Files(&TUNING_FILES))
 }
 
 /// Write `tuning.md` and `tuning.json` into the output folder `dir` (created if missing; its
-/// parent must exist), as `tune --all` does. The folder is locked while writing (see
-/// [`super::staged::lock_folder`]), so the files never land in a report being swapped, and any
-/// report a killed swap left aside is put back first. Each file is written whole; they are two
-/// files, one after the other, so a kill between them leaves the new `tuning.md` beside the old
-/// `tuning.json`.
+/// parent must exist), as `tune --all` does, and record them in the folder's manifest. The
+/// folder is locked while writing (see [`super::staged::lock_folder`]), so the files never land
+/// in a report being swapped, and any report a killed swap left aside is put back first; under
+/// the lock the folder is checked again ([`check_tuning_dir`]: only files of ours, unchanged,
+/// are replaced). Each file is written whole; they are two files, one after the other, so a
+/// kill between them leaves the new `tuning.md` beside the old `tuning.json`, both listed in
+/// the manifest.
 pub fn write_tuning_report(
     dir: &Path,
     results: &[TuneResult],
 ) -> Result<Vec<(String, String)>, OutputError> {
     let _lock = super::staged::lock_folder(dir)?;
+    check_tuning_dir("output folder", dir)?;
     output::create_folder(dir)?;
-    write_tuning(dir, results)
+    manifest::replace_files(dir, &tuning_files(results)?)?;
+    Ok(tuning_descriptions())
 }
 
 /// The tuning report as a section of `reproduce`: the paper's thirteen controllers, the

@@ -17,6 +17,9 @@ use crate::report::phase::{draw_phase_figure, record_portraits_under, PhasePortr
 use crate::report::sweep_plot::draw_sweep;
 use std::path::Path;
 
+/// The files the figures may be written to, whichever the sweep's shape.
+pub const FIGURE_FILES: [&str; 3] = ["phase-portraits.svg", "nast.svg", "nast-heat-map.svg"];
+
 /// A phase-portrait figure draws at most this many of a file's initial conditions (evenly
 /// spaced through its list): more paths than this hide one another.
 pub const MAX_PORTRAIT_PATHS: usize = 40;
@@ -63,6 +66,8 @@ impl StudyFile {
         dir: &Path,
         result: &StudyResult,
     ) -> Result<Vec<Figure>, OutputError> {
+        // Under the folder's lock, so that the figures never land in a report being swapped.
+        let _lock = crate::report::staged::lock_folder(dir)?;
         create_folder(dir)?;
         let subject = match (self.condition.describe(&self.swept), self.swept.is_empty()) {
             (Some(fixed), _) => format!("{} ({fixed})", self.file),
@@ -86,7 +91,7 @@ impl StudyFile {
                     &starts,
                 );
                 let chosen: Vec<&PhasePortrait> = portraits.iter().collect();
-                let file = "phase-portraits.svg";
+                let file = FIGURE_FILES[0];
                 let shown = if starts.len() < self.study.initial.len() {
                     format!("{} of {}", starts.len(), self.study.initial.len())
                 } else {
@@ -105,7 +110,7 @@ impl StudyFile {
                 }])
             }
             [key] => {
-                let file = "nast.svg";
+                let file = FIGURE_FILES[1];
                 draw_sweep(
                     &dir.join(file),
                     &format!("NAST against {key} — {subject}"),
@@ -120,7 +125,7 @@ impl StudyFile {
                 }])
             }
             [x, y] => {
-                let file = "nast-heat-map.svg";
+                let file = FIGURE_FILES[2];
                 draw_nast_heat_map(
                     &dir.join(file),
                     &format!("NAST over {x} × {y} — {subject}"),

@@ -37,7 +37,7 @@ mod uncertain;
 mod walk;
 
 pub use condition::{ConditionSpec, Knob};
-pub use figures::{Figure, MAX_PORTRAIT_PATHS};
+pub use figures::{Figure, FIGURE_FILES, MAX_PORTRAIT_PATHS};
 pub use uncertain::{Distribution, Uncertainty};
 
 use crate::control::{ControllerId, Sensing, StateSpaceMatrices};
@@ -156,28 +156,14 @@ pub struct StudyFileResult<'a> {
 }
 
 impl StudyFile {
-    /// Read the study file at `path` (at most [`MAX_FILE_BYTES`], refused before it is read
-    /// whole) and [`StudyFile::parse`] it, named by the path as given.
+    /// Read the study file at `path` (a regular file of at most [`MAX_FILE_BYTES`], see
+    /// [`crate::input`]) and [`StudyFile::parse`] it, named by the path as given.
     pub fn read(
         path: &std::path::Path,
         overrides: &[Override<String>],
     ) -> Result<Self, ConfigError> {
-        let name = path.display().to_string();
-        let unreadable = |reason: String| ConfigError::Unreadable {
-            what: "study file",
-            path: name.clone(),
-            reason,
-        };
-        let size = std::fs::metadata(path)
-            .map_err(|e| unreadable(e.to_string()))?
-            .len();
-        if size > MAX_FILE_BYTES as u64 {
-            return Err(unreadable(format!(
-                "{size} bytes is more than the limit of {MAX_FILE_BYTES}"
-            )));
-        }
-        let text = std::fs::read_to_string(path).map_err(|e| unreadable(e.to_string()))?;
-        Self::parse(&name, &text, overrides)
+        let text = crate::input::read_text("study file", path, MAX_FILE_BYTES as u64)?;
+        Self::parse(&path.display().to_string(), &text, overrides)
     }
 
     /// Parse and check `text` (the file named `file`), applying `overrides` (`NAME.PARAM=VALUE`,
