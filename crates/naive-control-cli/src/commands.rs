@@ -993,6 +993,13 @@ fn merge_studies(
             path: path.display().to_string(),
             reason,
         };
+        let size = file.reported_len();
+        if size > MAX_PART_BYTES {
+            return Err(unreadable(format!(
+                "{size} bytes is more than the limit of {MAX_PART_BYTES}"
+            ))
+            .into());
+        }
         let mut text = String::new();
         file.take(MAX_PART_BYTES + 1)
             .read_to_string(&mut text)

@@ -49,6 +49,7 @@ pub struct InputFile {
     file: File,
     limit: u64,
     read: u64,
+    reported: u64,
 }
 
 /// The reason given for a file longer than `limit` bytes.
@@ -89,7 +90,14 @@ impl InputFile {
             file,
             limit,
             read: 0,
+            reported: opened.len(),
         })
+    }
+
+    /// The size the file reported when it was opened: a hint only (see the module
+    /// documentation), by which a file known to be too long is refused without reading it.
+    pub fn reported_len(&self) -> u64 {
+        self.reported
     }
 
     /// Go back to the start of the file, to read it through again (the limit counts afresh).
