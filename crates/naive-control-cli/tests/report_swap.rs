@@ -58,7 +58,8 @@ fn run(command: &mut Command) -> Output {
 
 /// Every file of a folder (not recursing: a report is flat), by name. The web page's
 /// provenance (how long the run took, its command line with the output folder) differs from run
-/// to run of the same report, so it is left out; everything else must match.
+/// to run of the same report, so it is left out, and so is the manifest's digest of the page;
+/// everything else must match.
 fn snapshot(dir: &Path) -> BTreeMap<String, Vec<u8>> {
     std::fs::read_dir(dir)
         .unwrap()
@@ -69,6 +70,19 @@ fn snapshot(dir: &Path) -> BTreeMap<String, Vec<u8>> {
             let mut bytes = std::fs::read(e.path()).unwrap();
             if name == "index.html" {
                 bytes = without_provenance(&String::from_utf8(bytes).unwrap()).into_bytes();
+            }
+            if name == "manifest.sha256" {
+                // the digest of index.html covers its provenance too
+                let text = String::from_utf8(bytes).unwrap();
+                bytes = text
+                    .lines()
+                    .map(|line| match line.split_once("  ") {
+                        Some((_, "index.html")) => "(digest left out)  index.html",
+                        _ => line,
+                    })
+                    .flat_map(|line| [line, "\n"])
+                    .collect::<String>()
+                    .into_bytes();
             }
             (name, bytes)
         })
