@@ -423,6 +423,59 @@ mod tests {
 
     #[cfg(unix)]
     #[test]
+    fn a_fifo_at_the_target_is_never_replaced_and_a_private_file_stays_private() {
+        use std::os::unix::fs::{FileTypeExt, PermissionsExt};
+        let dir = tempfile::tempdir().unwrap();
+        let fifo = dir.path().join("fifo");
+        rustix::fs::mkfifoat(
+            rustix::fs::CWD,
+            &fifo,
+            rustix::fs::Mode::from_raw_mode(0o600),
+        )
+        .unwrap();
+        // the check before any work, and the write itself (the path may change in between)
+        let refused = check_output_file("--svg", &fifo).unwrap_err().to_string();
+        assert!(
+            refused.contains("is a FIFO (named pipe), not a regular file"),
+            "{refused}"
+        );
+        let failed = write_atomic(&fifo, b"x").unwrap_err().to_string();
+        assert!(failed.contains("is a FIFO (named pipe)"), "{failed}");
+        assert!(std::fs::symlink_metadata(&fifo)
+            .unwrap()
+            .file_type()
+            .is_fifo());
+        assert_eq!(entries(dir.path()), ["fifo"]);
+        let private = dir.path().join("private.txt");
+        std::fs::write(&private, b"old").unwrap();
+        std::fs::set_permissions(&private, std::fs::Permissions::from_mode(0o600)).unwrap();
+        write_atomic(&private, b"new").unwrap();
+        let mode = std::fs::metadata(&private).unwrap().permissions().mode();
+        assert_eq!(mode & 0o777, 0o600);
+        assert_eq!(std::fs::read(&private).unwrap(), b"new");
+    }
+
+    #[test]
+    fn two_outputs_at_one_file_are_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let a = dir.path().join("a.svg");
+        let same = dir.path().join(".").join("a.svg");
+        let b = dir.path().join("b.svg");
+        assert!(check_distinct_outputs(&[("--svg", &a), ("--html", &b)]).is_ok());
+        let refused = check_distinct_outputs(&[("--svg", &a), ("--html", &same)])
+            .unwrap_err()
+            .to_string();
+        assert!(refused.starts_with("--html ") && refused.contains("same file as --svg"));
+        std::fs::write(&a, b"x").unwrap();
+        std::fs::hard_link(&a, &b).unwrap();
+        assert!(check_distinct_outputs(&[("--svg", &a), ("--html", &b)]).is_err());
+        assert!(check_output_is_no_input("OUT", &a, std::slice::from_ref(&b)).is_err());
+        let c = dir.path().join("c.json");
+        assert!(check_output_is_no_input("OUT", &c, &[a, b]).is_ok());
+    }
+
+    #[cfg(unix)]
+    #[test]
     fn a_symlink_at_the_target_is_replaced_not_written_through() {
         let dir = tempfile::tempdir().unwrap();
         let victim = dir.path().join("victim.txt");
