@@ -14,6 +14,7 @@ use naive_control::experiment::{
     approximately, gib, initial_conditions, recorded_rows, recorded_run, run_observed,
     run_study_points, run_study_with_progress, single_run, Study, StudyResult, Work, WorkLimits,
 };
+use naive_control::input::InputFile;
 use naive_control::params::format_number;
 use naive_control::plant::{DoubleIntegrator, PlantModel};
 use naive_control::report::output::check_output_dir;
@@ -354,11 +355,11 @@ fn sim_config(run: &RunOptions) -> Result<SimConfig> {
 fn overrides(config: Option<&std::path::Path>, set: &[String]) -> Result<Vec<Override>> {
     let mut all = match config {
         Some(path) => {
-            let text = std::fs::read_to_string(path).map_err(|e| ConfigError::Unreadable {
-                what: "--config file",
-                path: path.display().to_string(),
-                reason: e.to_string(),
-            })?;
+            let text = naive_control::input::read_text(
+                "--config file",
+                path,
+                naive_control::setup::MAX_CONFIG_BYTES,
+            )?;
             overrides_from_toml(&text).map_err(|e| ConfigError::Malformed {
                 what: "--config file",
                 text: path.display().to_string(),
@@ -404,12 +405,7 @@ fn print(text: &str) -> Result<()> {
 }
 
 fn print_bytes(bytes: &[u8]) -> Result<()> {
-    let mut out = std::io::stdout().lock();
-    match out.write_all(bytes).and_then(|_| out.flush()) {
-        // A closed pipe (`| head`) is not a failure of ours.
-        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
-        other => other.context("cannot write to standard output"),
-    }
+    crate::write_stdout(bytes)
 }
 
 /// `format`, or by default a table on a terminal and JSON otherwise.
@@ -820,11 +816,8 @@ fn montecarlo(
     };
     write_line(&mut out, serde_json::to_string(&last)?, &mut failed);
     let flushed = out.flush();
-    match failed.map_or(flushed, Err) {
-        // A closed pipe (`| head`) is not a failure of ours.
-        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
-        other => other.context("cannot write to standard output"),
-    }
+    crate::check_stdout_open()?;
+    failed.map_or(flushed, Err).map_err(crate::stdout_error)
 }
 
 /// What `worst-case` was asked to run, besides the box.
@@ -907,6 +900,8 @@ fn worst_case(
 /// One part of a sharded Monte Carlo: its header line, its shard and its samples.
 struct Part {
     path: std::path::PathBuf,
+    /// the part, opened once, read through again to write the merge
+    file: InputFile,
     /// the header line, in its canonical text
     header: String,
     /// what the header says each sample line must be
@@ -922,19 +917,14 @@ struct Part {
 
 /// Read a part through once, checking its shape (a header, consecutive samples, a trailer),
 /// each sample line against the header, and the digests its trailer carries.
-fn read_part(path: &std::path::Path) -> Result<Part> {
+fn read_part(path: &std::path::Path, mut file: InputFile) -> Result<Part> {
     use std::io::BufRead;
     let bad = |reason: String| ConfigError::Malformed {
         what: "merge part",
         text: path.display().to_string(),
         reason,
     };
-    let file = std::fs::File::open(path).map_err(|e| ConfigError::Unreadable {
-        what: "merge part",
-        path: path.display().to_string(),
-        reason: e.to_string(),
-    })?;
-    let mut lines = std::io::BufReader::new(file).lines();
+    let mut lines = std::io::BufReader::new(&mut file).lines();
     let header = match lines.next() {
         Some(Ok(line)) => line,
         _ => return Err(bad("it is empty, or not text".into()).into()),
@@ -1014,6 +1004,7 @@ fn read_part(path: &std::path::Path) -> Result<Part> {
     }
     Ok(Part {
         path: path.to_path_buf(),
+        file,
         header,
         rules,
         index: number("index")?,
@@ -1067,10 +1058,18 @@ struct StudyPart<'a> {
 /// The most bytes of one study part `merge` reads (a study's JSON is held whole).
 const MAX_PART_BYTES: u64 = 1 << 30;
 
+/// The most bytes of one Monte Carlo part `merge` reads (read a line at a time).
+const MAX_SAMPLE_PART_BYTES: u64 = 1 << 36;
+
 /// `merge OUT PARTS…` for the parts of a sharded sweep or study file: the JSON of the
 /// unsharded run, each controller's points put back in order, once every part's digests, its
 /// points and the coverage of the points by the parts have been checked.
-fn merge_studies(out: &std::path::Path, paths: &[std::path::PathBuf]) -> Result<()> {
+fn merge_studies(
+    out: &std::path::Path,
+    paths: &[std::path::PathBuf],
+    files: Vec<InputFile>,
+) -> Result<()> {
+    use std::io::Read;
     let refuse = |path: &std::path::Path, reason: String| -> anyhow::Error {
         ConfigError::Malformed {
             what: "merge part",
@@ -1080,22 +1079,29 @@ fn merge_studies(out: &std::path::Path, paths: &[std::path::PathBuf]) -> Result<
         .into()
     };
     let mut read = Vec::new();
-    for path in paths {
+    for (path, file) in paths.iter().zip(files) {
         let unreadable = |reason: String| ConfigError::Unreadable {
             what: "merge part",
             path: path.display().to_string(),
             reason,
         };
-        let size = std::fs::metadata(path)
-            .map_err(|e| unreadable(e.to_string()))?
-            .len();
+        let size = file.reported_len();
         if size > MAX_PART_BYTES {
             return Err(unreadable(format!(
                 "{size} bytes is more than the limit of {MAX_PART_BYTES}"
             ))
             .into());
         }
-        let text = std::fs::read_to_string(path).map_err(|e| unreadable(e.to_string()))?;
+        let mut text = String::new();
+        file.take(MAX_PART_BYTES + 1)
+            .read_to_string(&mut text)
+            .map_err(|e| unreadable(e.to_string()))?;
+        if text.len() as u64 > MAX_PART_BYTES {
+            return Err(unreadable(format!(
+                "it holds more than the limit of {MAX_PART_BYTES} bytes of a study's part"
+            ))
+            .into());
+        }
         let mut doc: serde_json::Value =
             serde_json::from_str(&text).map_err(|e| refuse(path, e.to_string()))?;
         let shard = doc
@@ -1235,21 +1241,29 @@ fn merge_studies(out: &std::path::Path, paths: &[std::path::PathBuf]) -> Result<
 /// checked.
 fn merge(out: &std::path::Path, paths: &[std::path::PathBuf]) -> Result<()> {
     use std::io::BufRead;
+    use std::io::Read;
     naive_control::report::output::check_output_file("OUT", out)?;
-    let first_line = std::fs::File::open(&paths[0])
-        .ok()
-        .and_then(|f| std::io::BufReader::new(f).lines().next()?.ok())
-        .unwrap_or_default();
+    naive_control::report::output::check_output_is_no_input("OUT", out, paths)?;
+    let mut files = paths
+        .iter()
+        .map(|p| InputFile::open("merge part", p, MAX_SAMPLE_PART_BYTES))
+        .collect::<Result<Vec<_>, _>>()?;
+    // Held from here to the end: any temporary of OUT found now is a killed run's, and removed.
+    let _lock = naive_control::report::staged::lock_folder(out)?;
+    let mut first_line = String::new();
+    let _ = std::io::BufReader::new((&mut files[0]).take(1 << 16)).read_line(&mut first_line);
+    files[0].rewind()?;
     // A Monte Carlo part is JSON lines, its first line the header; anything else is taken
     // for a study's JSON document (pretty or not) and checked as one.
     let monte_carlo = serde_json::from_str::<serde_json::Value>(&first_line)
         .is_ok_and(|line| line.get("montecarlo").is_some());
     if !monte_carlo {
-        return merge_studies(out, paths);
+        return merge_studies(out, paths, files);
     }
-    let read = paths
+    let mut read = paths
         .iter()
-        .map(|p| read_part(p))
+        .zip(files)
+        .map(|(p, file)| read_part(p, file))
         .collect::<Result<Vec<_>>>()?;
     let refuse = |part: &Part, reason: String| -> anyhow::Error {
         ConfigError::Malformed {
@@ -1302,12 +1316,13 @@ fn merge(out: &std::path::Path, paths: &[std::path::PathBuf]) -> Result<()> {
         .to_string();
     let mut summary = SummaryBuilder::new(ordered[0].rules.ids.clone());
     naive_control::report::output::write_atomic_with(out, &mut |w| {
-        writeln!(w, "{}", ordered[0].header)?;
-        for part in &ordered {
-            let file = std::fs::File::open(&part.path)?;
+        writeln!(w, "{}", read[order[0]].header)?;
+        for &k in &order {
+            let part = &mut read[k];
+            part.file.rewind()?;
             let mut digest = parts::LinesDigest::new();
             let start = part.first.unwrap_or_default();
-            for (k, line) in std::io::BufReader::new(file)
+            for (k, line) in std::io::BufReader::new(&mut part.file)
                 .lines()
                 .skip(1)
                 .take(part.lines as usize)
@@ -1506,6 +1521,11 @@ fn run_file(
     let mut work = file.study.work()?;
     if let Some(dir) = &figures {
         check_output_dir("--figures", dir)?;
+        naive_control::report::output::check_output_files_in(
+            "--figures",
+            dir,
+            &naive_control::study_file::FIGURE_FILES,
+        )?;
         if file.swept.len() > naive_control::study_file::MAX_FIGURE_KEYS {
             return Err(ConfigError::Malformed {
                 what: "--figures",
@@ -1605,6 +1625,11 @@ fn simulate(
     if let Some(path) = &html {
         naive_control::report::output::check_output_file("--html", path)?;
     }
+    let outputs: Vec<(&'static str, &std::path::Path)> = [("--svg", &svg), ("--html", &html)]
+        .into_iter()
+        .filter_map(|(flag, path)| Some((flag, path.as_deref()?)))
+        .collect();
+    naive_control::report::output::check_distinct_outputs(&outputs)?;
     let plot_stride = (rows as u64) / MAX_PLOT_POINTS + 1;
     // JSON holds every kept row until it is written; the figures hold one row in a stride
     // (and the latest other one); CSV rows go out as they are kept.
@@ -1679,6 +1704,8 @@ fn simulate(
     );
     let plotted = plot.map(PlotRows::finish);
     if let (Some(path), Some(plotted)) = (&svg, &plotted) {
+        // Under the lock of its name, which also removes the temporaries of killed runs.
+        let _lock = naive_control::report::staged::lock_folder(path)?;
         naive_control::report::trajectory_plot::draw_trajectory(path, &title, plotted)?;
     }
     if let (Some(path), Some(plotted)) = (&html, &plotted) {
@@ -1713,6 +1740,7 @@ fn simulate(
             &facts,
             &naive_control::report::trajectory_plot::trajectory_charts(plotted),
         );
+        let _lock = naive_control::report::staged::lock_folder(path)?;
         naive_control::report::output::write_atomic(path, page.as_bytes())?;
     }
     eprintln!("{id} from ({q10}, {q20}): {}", result.outcome);
@@ -1757,7 +1785,7 @@ impl PlotRows {
 }
 
 /// CSV rows written to stdout as a run records them; the first write error is kept and stops
-/// the writing (a closed pipe ends the output quietly).
+/// the writing (a closed pipe ends the command quietly, see [`crate::ClosedPipe`]).
 struct CsvStream {
     out: render::TrajectoryCsv<std::io::StdoutLock<'static>>,
     error: Option<csv::Error>,
@@ -1775,17 +1803,16 @@ impl CsvStream {
     }
 
     fn finish(&mut self) -> Result<()> {
-        let broken_pipe = |e: &std::io::Error| e.kind() == std::io::ErrorKind::BrokenPipe;
+        crate::check_stdout_open()?;
         if let Some(error) = self.error.take() {
-            if matches!(error.kind(), csv::ErrorKind::Io(e) if broken_pipe(e)) {
-                return Ok(());
+            if !matches!(error.kind(), csv::ErrorKind::Io(_)) {
+                return Err(error).context("cannot write to standard output");
             }
-            return Err(error).context("cannot write to standard output");
+            if let csv::ErrorKind::Io(e) = error.into_kind() {
+                return Err(crate::stdout_error(e));
+            }
         }
-        match self.out.flush() {
-            Err(e) if broken_pipe(&e) => Ok(()),
-            other => other.context("cannot write to standard output"),
-        }
+        self.out.flush().map_err(crate::stdout_error)
     }
 }
 
@@ -2075,7 +2102,7 @@ fn tune_every(
     settings: &TuneSettings<'_>,
     out: &std::path::Path,
 ) -> Result<()> {
-    naive_control::report::output::check_output_dir("--out", out)?;
+    naive_control::report::tuning::check_tuning_dir("--out", out)?;
     let requests = ControllerId::ALL
         .iter()
         .map(|&id| settings.request(id, overrides))
