@@ -11,12 +11,29 @@
 //! stops it. Each step solves a Lyapunov equation by Kronecker vectorisation, which is fine
 //! for the sizes supported here (n ≤ 8, so at most a 64 × 64 solve).
 //!
+//! The residual that drives the steps, stops them and judges between candidate solutions is
+//! summed in compensated arithmetic (the Dot2 dot product of Ogita, Rump & Oishi, SIAM J.
+//! Sci. Comput. 26, 2005: as accurate as twice the working precision). The terms of
+//! AᵀX + XA − XGX + Q are much larger than the residual of an accurate X when ‖X‖ is large,
+//! and summed in plain doubles their rounding alone would be a residual of about 1e-10
+//! relative at ‖X‖ ≈ 1e6: it would hide errors of X below that and stop the steps there.
+//! The quadratic term is formed from B and R as (XB)(R⁻¹BᵀX), not from the rounded
+//! G = BR⁻¹Bᵀ, whose rounding would move X by its condition times ε. With the residual exact
+//! to rounding, the correction is accurate to working precision (iterative refinement with
+//! an extra-precise residual), whatever the rounding of the G, A − GX and Lyapunov solve
+//! that the correction itself is computed with. Only sums of products are needed,
+//! so the few lines of error-free transformations are written here rather than taken from a
+//! double-double crate such as `twofloat`, a whole arithmetic whose operations would be
+//! more to trust than the two transformations Dot2 is proved with.
+//!
 //! All of this happens in scaled state coordinates x = D x̃, with D diagonal and made of
 //! powers of two so that scaling and unscaling are exact. D first minimises the Frobenius
 //! norm of the Hamiltonian (a diagonal balancing that keeps its structure), which undoes
 //! badly scaled states and weak couplings to a mode; then D makes the diagonal of the
 //! solution found about one and the refinement is repeated there, so that a solution whose
-//! entries span many orders of magnitude is accurate in its small entries too.
+//! entries span many orders of magnitude is accurate in its small entries too. Neither of the
+//! two results is always the more accurate, so the one with the smaller residual in the
+//! given coordinates is refined once more in those and returned when it passes there.
 //!
 //! When no accurate stabilizing solution comes out, PBH rank tests on the modes of A decide
 //! the message: "not stabilizable" or "not detectable" only when a test establishes it
@@ -24,7 +41,7 @@
 //!
 //! Bad input gives a typed [`RiccatiError`], never a panic.
 
-use nalgebra::{Complex, DMatrix, DVector, Schur, SymmetricEigen, SVD};
+use nalgebra::{Cholesky, Complex, DMatrix, DVector, Dyn, Schur, SymmetricEigen, SVD};
 use thiserror::Error;
 
 type Mat = DMatrix<f64>;
@@ -240,13 +257,16 @@ struct Failure {
     condition: f64,
 }
 
-/// The equation AᵀX + XA − XGX + Q = 0, G = B R⁻¹ Bᵀ, in some state coordinates; B is kept
-/// for the rank tests.
+/// The equation AᵀX + XA − XGX + Q = 0, G = B R⁻¹ Bᵀ, in some state coordinates; B and R
+/// are kept for the rank tests and the compensated residual, in which G's own rounding
+/// would count as an error of X.
 struct Equation {
     a: Mat,
     b: Mat,
     g: Mat,
     q: Mat,
+    r: Mat,
+    r_chol: Cholesky<f64, Dyn>,
 }
 
 impl Equation {
@@ -259,6 +279,8 @@ impl Equation {
             b: Mat::from_fn(n, self.b.ncols(), |i, j| self.b[(i, j)] * pow2(-e[i])),
             g: Mat::from_fn(n, n, |i, j| self.g[(i, j)] * pow2(-e[i] - e[j])),
             q: Mat::from_fn(n, n, |i, j| self.q[(i, j)] * pow2(e[i] + e[j])),
+            r: self.r.clone(),
+            r_chol: self.r_chol.clone(),
         }
     }
 
@@ -273,10 +295,59 @@ impl Equation {
         })
     }
 
-    /// The symmetric part of the residual matrix and the relative residual.
+    /// The symmetric part of the residual matrix, summed in compensated arithmetic, and the
+    /// relative residual (the measure of [`care_residual`]).
     fn residual(&self, x: &Mat) -> (Mat, f64) {
-        let (res, rel) = residual_parts(&self.a, &self.g, &self.q, x);
-        (symmetric_part(&res), rel)
+        let res = symmetric_part(&self.compensated_residual(x));
+        let xgx = x * &self.g * x;
+        let scale = self.q.norm() + 2.0 * self.a.norm() * x.norm() + xgx.norm();
+        let rel = res.norm() / scale.max(f64::MIN_POSITIVE);
+        (res, rel)
+    }
+
+    /// The residual matrix AᵀX + XA − XB R⁻¹ BᵀX + Q with every entry summed in compensated
+    /// arithmetic, so that it is accurate to rounding of the residual itself rather than of
+    /// its terms (at ‖X‖ ≈ 1e6 these are some 1e5 times the residual of an accurate X).
+    /// XB is kept as pairs, and Y = R⁻¹BᵀX is solved with one step of refinement, also kept
+    /// as pairs: with G rounded to doubles, X G X would carry G's rounding, which moves X by
+    /// its condition times ε.
+    fn compensated_residual(&self, x: &Mat) -> Mat {
+        let (n, m) = self.b.shape();
+        let xb: Vec<(f64, f64)> = (0..n * m)
+            .map(|ij| {
+                let (i, j) = (ij / m, ij % m);
+                let mut s = CompensatedSum::default();
+                for k in 0..n {
+                    s.add_product(x[(i, k)], self.b[(k, j)]);
+                }
+                s.pair()
+            })
+            .collect();
+        // BᵀX = (XB)ᵀ as X is symmetric.
+        let bt_x = Mat::from_fn(m, n, |k, j| xb[j * m + k].0);
+        let y_hi = self.r_chol.solve(&bt_x);
+        let correction = Mat::from_fn(m, n, |k, j| {
+            let mut s = CompensatedSum::default();
+            s.add_pair(xb[j * m + k]);
+            for l in 0..m {
+                s.add_product(-self.r[(k, l)], y_hi[(l, j)]);
+            }
+            s.value()
+        });
+        let y_lo = self.r_chol.solve(&correction);
+        Mat::from_fn(n, n, |i, j| {
+            let mut s = CompensatedSum::default();
+            s.add(self.q[(i, j)]);
+            for k in 0..n {
+                s.add_product(self.a[(k, i)], x[(k, j)]);
+                s.add_product(x[(i, k)], self.a[(k, j)]);
+            }
+            for k in 0..m {
+                let (hi, lo) = xb[i * m + k];
+                s.add_pair_product((-hi, -lo), (y_hi[(k, j)], y_lo[(k, j)]));
+            }
+            s.value()
+        })
     }
 
     /// Newton steps in correction form, X ← X + Δ with AₖᵀΔ + ΔAₖ = −res(X), Aₖ = A − GX (the
@@ -440,7 +511,7 @@ impl Care {
             other => other?,
         }
         let (q, r) = (symmetrised(q_name, q)?, symmetrised(r_name, r)?);
-        let chol = r.cholesky().ok_or(not_pd(r_name))?;
+        let chol = r.clone().cholesky().ok_or(not_pd(r_name))?;
         let eig = SymmetricEigen::try_new(q.clone(), f64::EPSILON, EIG_MAX_ITER);
         if eig.is_none_or(|e| e.eigenvalues.min() < -SYM_TOL * q.norm()) {
             return Err(not_pd(q_name));
@@ -449,7 +520,14 @@ impl Care {
         let g = symmetric_part(&(b * &rinv_bt));
         let (a, b) = (a.clone(), b.clone());
         Ok(Self {
-            eq: Equation { a, b, g, q },
+            eq: Equation {
+                a,
+                b,
+                g,
+                q,
+                r,
+                r_chol: chol,
+            },
             rinv_bt,
             role,
         })
@@ -485,8 +563,11 @@ impl Care {
     }
 
     /// Sign function, least squares and refinement in the coordinates `e`, then refinement
-    /// again in the coordinates that equilibrate the solution's diagonal. Returns the
-    /// solution in the given coordinates, preferring the equilibrated one.
+    /// again in the coordinates that equilibrate the solution's diagonal. Of the two results,
+    /// the one with the smaller relative residual in the given coordinates (both computed in
+    /// compensated arithmetic, so that the comparison sees their errors rather than rounding)
+    /// is refined there too and returned if it passes there; otherwise the equilibrated one
+    /// if it passes in its coordinates, then the one of `e`.
     fn attempt(&self, e: &[i32]) -> Result<Mat, Failure> {
         let given = vec![0; e.len()];
         let eq = self.eq.scaled(e);
@@ -498,11 +579,31 @@ impl Care {
         let (start, basis) = graph_solution(&sign)?;
         let (p, rel) = eq.refine(start);
         let equilibrated = equilibrated(e, &p);
-        if equilibrated != e {
+        let second = (equilibrated != e).then(|| {
             let eq2 = self.eq.scaled(&equilibrated);
             let (p2, rel2) = eq2.refine(rescaled(&p, e, &equilibrated));
-            if eq2.accept(&p2, rel2, basis).is_ok() {
-                return Ok(rescaled(&p2, &equilibrated, &given));
+            (eq2, p2, rel2)
+        });
+        let candidates = std::iter::once(rescaled(&p, e, &given)).chain(
+            second
+                .iter()
+                .map(|(_, p2, _)| rescaled(p2, &equilibrated, &given)),
+        );
+        // A NaN residual ranks last.
+        let judged = candidates.map(|x| (self.eq.residual(&x).1, x));
+        let best = judged.min_by(|(r1, _), (r2, _)| {
+            let key = |r: &f64| if r.is_nan() { f64::INFINITY } else { *r };
+            key(r1).total_cmp(&key(r2))
+        });
+        if let Some((_, best)) = best {
+            let (x, rel_given) = self.eq.refine(best);
+            if self.eq.accept(&x, rel_given, basis).is_ok() {
+                return Ok(x);
+            }
+        }
+        if let Some((eq2, p2, rel2)) = &second {
+            if eq2.accept(p2, *rel2, basis).is_ok() {
+                return Ok(rescaled(p2, &equilibrated, &given));
             }
         }
         eq.accept(&p, rel, basis).map(|()| rescaled(&p, e, &given))
@@ -655,6 +756,59 @@ fn solve_lyapunov(ak: &Mat, rhs: &Mat) -> Option<Mat> {
     x.iter().all(|e| e.is_finite()).then(|| symmetric_part(&x))
 }
 
+/// A sum of terms and products kept as an unevaluated pair `sum + error` by error-free
+/// transformations (Knuth's TwoSum, and TwoProduct by a fused multiply-add): the compensated
+/// dot product Dot2 of Ogita, Rump & Oishi (SIAM J. Sci. Comput. 26, 2005), whose result is
+/// as accurate as if computed in twice the working precision and then rounded.
+#[derive(Clone, Copy, Default)]
+struct CompensatedSum {
+    sum: f64,
+    error: f64,
+}
+
+impl CompensatedSum {
+    /// Adds `x`, keeping the rounding error of the addition.
+    fn add(&mut self, x: f64) {
+        let sum = self.sum + x;
+        let x_part = sum - self.sum;
+        self.error += (self.sum - (sum - x_part)) + (x - x_part);
+        self.sum = sum;
+    }
+
+    /// Adds `a·b`, keeping the rounding errors of the product and of the addition.
+    /// `mul_add` is the correctly rounded fused multiply-add on every target (in software
+    /// where the CPU has none), so the result is the same everywhere.
+    fn add_product(&mut self, a: f64, b: f64) {
+        let product = a * b;
+        self.add(product);
+        self.error += a.mul_add(b, -product);
+    }
+
+    /// Adds the pair `hi + lo`.
+    fn add_pair(&mut self, (hi, lo): (f64, f64)) {
+        self.add(hi);
+        self.error += lo;
+    }
+
+    /// Adds the product of the pairs `a` and `b`: the cross terms with a `lo` are at rounding
+    /// level of the result already, so their own rounding is negligible.
+    fn add_pair_product(&mut self, a: (f64, f64), b: (f64, f64)) {
+        self.add_product(a.0, b.0);
+        self.error += a.0 * b.1 + a.1 * b.0;
+    }
+
+    /// The sum rounded to the nearest double (to within an ulp).
+    fn value(self) -> f64 {
+        self.sum + self.error
+    }
+
+    /// The sum as the pair `hi + lo`, `hi` its rounded value.
+    fn pair(self) -> (f64, f64) {
+        let hi = self.sum + self.error;
+        (hi, self.error - (hi - self.sum))
+    }
+}
+
 /// The residual matrix AᵀP + PA − PGP + Q and its relative size as in [`care_residual`].
 fn residual_parts(a: &Mat, g: &Mat, q: &Mat, p: &Mat) -> (Mat, f64) {
     let pgp = p * g * p;
@@ -805,6 +959,33 @@ mod tests {
             assert!(care_residual(&a, &b, &q, &s(r), &wrong) > 1e-8);
         }
         assert_eq!(care_residual(&a, &b, &q, &s(1.0), &s(1.0)), f64::INFINITY);
+    }
+
+    #[test]
+    fn compensated_sums_keep_what_plain_doubles_round_away() {
+        // 1e16 + 1 − 1e16 is 0 in doubles (1e16 + 1 rounds to 1e16); exactly 1.
+        let mut s = CompensatedSum::default();
+        for x in [1e16, 1.0, -1e16] {
+            s.add(x);
+        }
+        assert_eq!(s.value(), 1.0);
+        // (1 + 2⁻³⁰)(1 − 2⁻³⁰) − 1 = −2⁻⁶⁰, where the rounded product is exactly 1.
+        let (a, b) = (1.0 + pow2(-30), 1.0 - pow2(-30));
+        assert_eq!(a * b, 1.0);
+        let mut s = CompensatedSum::default();
+        s.add_product(a, b);
+        s.add(-1.0);
+        assert_eq!(s.value(), -pow2(-60));
+        // As a pair, 1 + 2⁻⁶⁰ keeps its low part; the product of two such pairs, less 1,
+        // is 2⁻⁵⁹ to within the dropped 2⁻¹²⁰.
+        let mut s = CompensatedSum::default();
+        s.add(1.0);
+        s.add(pow2(-60));
+        assert_eq!(s.pair(), (1.0, pow2(-60)));
+        let mut t = CompensatedSum::default();
+        t.add_pair_product(s.pair(), s.pair());
+        t.add(-1.0);
+        assert_eq!(t.value(), pow2(-59));
     }
 
     #[test]
