@@ -11,9 +11,13 @@
 //! stops it. Each step solves a Lyapunov equation by Kronecker vectorisation, which is fine
 //! for the sizes supported here (n ≤ 8, so at most a 64 × 64 solve).
 //!
-//! The residual that drives the steps, stops them and judges between candidate solutions is
-//! summed in compensated arithmetic (the Dot2 dot product of Ogita, Rump & Oishi, SIAM J.
-//! Sci. Comput. 26, 2005: as accurate as twice the working precision). The terms of
+//! Whether a solution is found is decided by that refinement with the residual summed in
+//! doubles: at an equation so ill-conditioned that no double-precision X is accurate, its
+//! rounding keeps the steps from reaching the tolerance, and the equation is refused. A
+//! solution found is then polished by more steps whose residual, which also judges between
+//! candidate solutions, is summed in compensated arithmetic (the Dot2 dot product of Ogita,
+//! Rump & Oishi, SIAM J. Sci. Comput. 26, 2005: as accurate as twice the working
+//! precision). The terms of
 //! AᵀX + XA − XGX + Q are much larger than the residual of an accurate X when ‖X‖ is large,
 //! and summed in plain doubles their rounding alone would be a residual of about 1e-10
 //! relative at ‖X‖ ≈ 1e6: it would hide errors of X below that and stop the steps there.
@@ -251,6 +255,17 @@ fn max_real_part(m: &Mat) -> Option<f64> {
     Some(eigs.iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max))
 }
 
+/// How the residual of the Riccati equation is summed.
+#[derive(Debug, Clone, Copy)]
+enum Summation {
+    /// In doubles, with G: the measure whose refinement decides whether a solution is found
+    /// (its rounding at ill-conditioned equations keeps their inaccurate solutions out).
+    Plain,
+    /// In compensated arithmetic, from B and R: the measure that polishes a solution found
+    /// and judges between candidates.
+    Compensated,
+}
+
 /// Why one attempt at a solution failed, with the figure for [`RiccatiError::IllConditioned`].
 struct Failure {
     reason: String,
@@ -295,10 +310,14 @@ impl Equation {
         })
     }
 
-    /// The symmetric part of the residual matrix, summed in compensated arithmetic, and the
-    /// relative residual (the measure of [`care_residual`]).
-    fn residual(&self, x: &Mat) -> (Mat, f64) {
-        let res = symmetric_part(&self.compensated_residual(x));
+    /// The symmetric part of the residual matrix, summed as `sum` says, and the relative
+    /// residual (the measure of [`care_residual`]).
+    fn residual(&self, x: &Mat, sum: Summation) -> (Mat, f64) {
+        let res = match sum {
+            Summation::Plain => residual_parts(&self.a, &self.g, &self.q, x).0,
+            Summation::Compensated => self.compensated_residual(x),
+        };
+        let res = symmetric_part(&res);
         let xgx = x * &self.g * x;
         let scale = self.q.norm() + 2.0 * self.a.norm() * x.norm() + xgx.norm();
         let rel = res.norm() / scale.max(f64::MIN_POSITIVE);
@@ -353,16 +372,17 @@ impl Equation {
     /// Newton steps in correction form, X ← X + Δ with AₖᵀΔ + ΔAₖ = −res(X), Aₖ = A − GX (the
     /// Newton–Kleinman step, written for the small correction rather than the whole new X,
     /// so that the step's own rounding is relative to the residual), kept while each
-    /// strictly lowers the relative residual. Returns the last X kept and its residual.
-    fn refine(&self, start: Mat) -> (Mat, f64) {
-        let (mut res, mut rel) = self.residual(&start);
+    /// strictly lowers the relative residual, summed as `sum` says. Returns the last X kept
+    /// and its residual.
+    fn refine(&self, start: Mat, sum: Summation) -> (Mat, f64) {
+        let (mut res, mut rel) = self.residual(&start, sum);
         let mut x = start;
         for _ in 0..REFINE_MAX_STEPS {
             let Some(delta) = solve_lyapunov(&(&self.a - &self.g * &x), &res) else {
                 break;
             };
             let next = symmetric_part(&(&x + delta));
-            let (next_res, next_rel) = self.residual(&next);
+            let (next_res, next_rel) = self.residual(&next, sum);
             // Stops on a rise, a tie and NaN alike.
             if next_rel.partial_cmp(&rel) != Some(std::cmp::Ordering::Less) {
                 break;
@@ -563,12 +583,14 @@ impl Care {
     }
 
     /// Sign function, least squares and refinement in the coordinates `e`, then refinement
-    /// again in the coordinates that equilibrate the solution's diagonal. Of the two results,
-    /// the one with the smaller relative residual in the given coordinates (both computed in
-    /// compensated arithmetic, so that the comparison sees their errors rather than rounding)
-    /// is refined there too and returned if it passes there; otherwise the equilibrated one
-    /// if it passes in its coordinates, then the one of `e`.
+    /// again in the coordinates that equilibrate the solution's diagonal, both with the
+    /// residual in doubles. The attempt succeeds if the equilibrated result passes in its
+    /// coordinates or the result of `e` in its. Both results are then refined with the
+    /// compensated residual, the one with the smaller compensated residual in the given
+    /// coordinates is refined there too and returned if it passes there; otherwise the
+    /// result that passed.
     fn attempt(&self, e: &[i32]) -> Result<Mat, Failure> {
+        use Summation::{Compensated, Plain};
         let given = vec![0; e.len()];
         let eq = self.eq.scaled(e);
         let h = eq.hamiltonian();
@@ -577,36 +599,37 @@ impl Care {
             condition: hamiltonian_condition(&h),
         })?;
         let (start, basis) = graph_solution(&sign)?;
-        let (p, rel) = eq.refine(start);
+        let (p, rel) = eq.refine(start, Plain);
         let equilibrated = equilibrated(e, &p);
         let second = (equilibrated != e).then(|| {
             let eq2 = self.eq.scaled(&equilibrated);
-            let (p2, rel2) = eq2.refine(rescaled(&p, e, &equilibrated));
-            (eq2, p2, rel2)
+            let (p2, rel2) = eq2.refine(rescaled(&p, e, &equilibrated), Plain);
+            let passed = eq2.accept(&p2, rel2, basis).is_ok();
+            (eq2, p2, passed)
         });
-        let candidates = std::iter::once(rescaled(&p, e, &given)).chain(
-            second
-                .iter()
-                .map(|(_, p2, _)| rescaled(p2, &equilibrated, &given)),
-        );
+        let passed = match &second {
+            Some((_, p2, true)) => rescaled(p2, &equilibrated, &given),
+            _ => {
+                eq.accept(&p, rel, basis)?;
+                rescaled(&p, e, &given)
+            }
+        };
+        let polished =
+            std::iter::once(rescaled(&eq.refine(p, Compensated).0, e, &given)).chain(second.map(
+                |(eq2, p2, _)| rescaled(&eq2.refine(p2, Compensated).0, &equilibrated, &given),
+            ));
         // A NaN residual ranks last.
-        let judged = candidates.map(|x| (self.eq.residual(&x).1, x));
-        let best = judged.min_by(|(r1, _), (r2, _)| {
-            let key = |r: &f64| if r.is_nan() { f64::INFINITY } else { *r };
-            key(r1).total_cmp(&key(r2))
-        });
+        let key = |r: f64| if r.is_nan() { f64::INFINITY } else { r };
+        let best = polished
+            .map(|x| (self.eq.residual(&x, Compensated).1, x))
+            .min_by(|(r1, _), (r2, _)| key(*r1).total_cmp(&key(*r2)));
         if let Some((_, best)) = best {
-            let (x, rel_given) = self.eq.refine(best);
+            let (x, rel_given) = self.eq.refine(best, Compensated);
             if self.eq.accept(&x, rel_given, basis).is_ok() {
                 return Ok(x);
             }
         }
-        if let Some((eq2, p2, rel2)) = &second {
-            if eq2.accept(p2, *rel2, basis).is_ok() {
-                return Ok(rescaled(p2, &equilibrated, &given));
-            }
-        }
-        eq.accept(&p, rel, basis).map(|()| rescaled(&p, e, &given))
+        Ok(passed)
     }
 }
 
@@ -994,10 +1017,10 @@ mod tests {
         let care = Care::new(&a, &b, &Mat::identity(2, 2), &s(1.0), Role::Regulator).unwrap();
         let exact = dmatrix![3f64.sqrt(), 1.0; 1.0, 3f64.sqrt()];
         let start = &exact * (1.0 + 1e-5);
-        let (p, res) = care.eq.refine(start.clone());
+        let (p, res) = care.eq.refine(start.clone(), Summation::Plain);
         println!(
             "refinement: residual {:.1e} -> {res:.1e}",
-            care.eq.residual(&start).1
+            care.eq.residual(&start, Summation::Plain).1
         );
         assert!(res < 1e-14);
         assert_relative_eq!(p, exact, max_relative = 1e-12);
