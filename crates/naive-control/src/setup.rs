@@ -65,8 +65,9 @@ pub fn parse_controller_list(list: Option<&str>) -> Result<Vec<ControllerId>, Co
     parse_controller_list_or(list, ControllerId::table1())
 }
 
-/// Parse a comma-separated list of controller ids (`None`: `default`). An empty list or an
-/// empty item is refused: it would otherwise silently mean "the default" or be skipped.
+/// Parse a comma-separated list of controller ids (`None`: `default`). An empty list, an
+/// empty item and a repeated id are refused: they would otherwise silently mean "the default",
+/// be skipped, or be dropped.
 pub fn parse_controller_list_or(
     list: Option<&str>,
     default: &[ControllerId],
@@ -74,12 +75,23 @@ pub fn parse_controller_list_or(
     let Some(list) = list else {
         return Ok(default.to_vec());
     };
-    let mut ids = Vec::new();
-    for item in list_items("controllers", list)? {
+    let items = list_items("controllers", list)?;
+    let mut ids: Vec<ControllerId> = Vec::with_capacity(items.len());
+    for (k, item) in items.iter().enumerate() {
         let id: ControllerId = item.parse()?;
-        if !ids.contains(&id) {
-            ids.push(id);
+        if let Some(first) = ids.iter().position(|&seen| seen == id) {
+            return Err(ConfigError::Malformed {
+                what: "controllers",
+                text: list.to_string(),
+                reason: format!(
+                    "item {} of {}, '{id}', repeats item {}: give each controller once",
+                    k + 1,
+                    items.len(),
+                    first + 1
+                ),
+            });
         }
+        ids.push(id);
     }
     Ok(ids)
 }
@@ -144,7 +156,12 @@ pub fn build_controllers(
     if let Some(stray) = overrides.iter().find(|o| !ids.contains(&o.controller)) {
         return Err(ConfigError::Malformed {
             what: "override",
-            text: format!("{}.{}={}", stray.controller, stray.param, stray.value),
+            text: format!(
+                "{}.{}={}",
+                stray.controller,
+                stray.param,
+                crate::params::format_number(stray.value)
+            ),
             reason: format!(
                 "controller '{}' is not among the selected controllers",
                 stray.controller
@@ -208,8 +225,15 @@ mod tests {
     fn controller_lists() {
         assert_eq!(parse_controller_list(None).unwrap().len(), 13);
         assert_eq!(
-            parse_controller_list(Some("pd, csmc,pd")).unwrap(),
+            parse_controller_list(Some("pd, csmc")).unwrap(),
             vec![ControllerId::Pd, ControllerId::ContinuousSlidingMode]
+        );
+        assert_eq!(
+            parse_controller_list(Some("pd, csmc,pd"))
+                .unwrap_err()
+                .to_string(),
+            "malformed controllers 'pd, csmc,pd': item 3 of 3, 'pd', repeats item 1: give \
+             each controller once"
         );
         assert!(parse_controller_list(Some("pd,nope")).is_err());
         for bad in ["", " ", "pd,,csmc", "pd,"] {
