@@ -49,7 +49,10 @@ impl Environment {
             return Err(ConfigError::OutOfRange {
                 name: "delay tau".into(),
                 value: self.delay,
-                allowed: format!("at most the horizon ({} s)", config.horizon),
+                allowed: format!(
+                    "at most the horizon ({} s)",
+                    crate::params::format_number(config.horizon)
+                ),
             });
         }
         for signal in [&self.disturbance, &self.reference] {
@@ -72,7 +75,10 @@ impl Environment {
             return Err(ConfigError::OutOfRange {
                 name: "delay tau".into(),
                 value: self.delay,
-                allowed: format!("0, or at least the step dt = {} s", config.dt),
+                allowed: format!(
+                    "0, or at least the step dt = {} s",
+                    crate::params::format_number(config.dt)
+                ),
             });
         }
         Ok(())
@@ -111,9 +117,10 @@ impl Environment {
         self.noise_sigma == 0.0 && self.has_no_signals()
     }
 
-    /// Whether neither a disturbance nor a reference drives the loop.
+    /// Whether neither a disturbance nor a reference drives the loop. One of amplitude 0 does
+    /// (see [`Signal::is_absent`]).
     pub fn has_no_signals(&self) -> bool {
-        self.disturbance.is_zero() && self.reference.is_zero()
+        self.disturbance.is_absent() && self.reference.is_absent()
     }
 
     /// Whether a settled run may stop early under these conditions (see

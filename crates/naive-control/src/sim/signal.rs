@@ -48,12 +48,12 @@ impl Signal {
         })
     }
 
-    /// Whether the signal is identically zero.
-    pub fn is_zero(&self) -> bool {
-        match *self {
-            Signal::Zero => true,
-            Signal::Step { amplitude } | Signal::Sine { amplitude, .. } => amplitude == 0.0,
-        }
+    /// Whether there is no signal ([`Signal::Zero`]). A step or a sinusoid of amplitude 0 is
+    /// a signal like any other: the runs it drives follow the rules of driven runs (no early
+    /// stop, a steady-state error; conventions §1.6, §3.10), so that a sweep's figures mean
+    /// the same at every value, zero included.
+    pub fn is_absent(&self) -> bool {
+        matches!(self, Signal::Zero)
     }
 
     /// The value at time `t ≥ 0`.
@@ -109,6 +109,8 @@ mod tests {
         assert!(Signal::sine(1.0, -1.0).is_err());
         assert!(Signal::sine(f64::NAN, 1.0).is_err());
         assert!(Signal::step(f64::INFINITY).is_err());
-        assert!(Signal::Zero.is_zero() && Signal::step(0.0).unwrap().is_zero());
+        assert!(Signal::Zero.is_absent());
+        assert!(!Signal::step(0.0).unwrap().is_absent());
+        assert!(!Signal::sine(0.0, 0.1).unwrap().is_absent());
     }
 }
