@@ -4,6 +4,10 @@
 //! odd loop's runs come in mirror pairs that need simulating once (see
 //! [`crate::control::Controller::is_odd`]).
 
+use crate::error::ConfigError;
+use crate::params::format_number;
+use crate::sim::SimConfig;
+
 /// Radius of the circle of initial conditions.
 pub const INITIAL_RADIUS: f64 = 5.0;
 /// Number of initial conditions.
@@ -49,9 +53,67 @@ pub fn circle(radius: f64, count: usize) -> Vec<[f64; 2]> {
         .collect()
 }
 
+/// Why the initial state `x0 = (q1, q2)` cannot start a run under `config`, if it cannot: a
+/// state beyond the divergence bound (conventions §1.6) would be reported as diverged at the
+/// first step, an answer about the input rather than about the loop.
+pub fn initial_state_problem([q1, q2]: [f64; 2], config: &SimConfig) -> Option<String> {
+    let norm = q1.hypot(q2);
+    (!(norm <= config.divergence_norm)).then(|| {
+        format!(
+            "|(q1, q2)| = |({}, {})| = {} is beyond the divergence bound {} (conventions §1.6): \
+             a run from there diverges at its first step",
+            format_number(q1),
+            format_number(q2),
+            format_number(norm),
+            format_number(config.divergence_norm)
+        )
+    })
+}
+
+/// Refuse the first of `initial` that cannot start a run under `config`
+/// ([`initial_state_problem`]), naming it and its place.
+pub fn check_initial_conditions(
+    initial: &[[f64; 2]],
+    config: &SimConfig,
+) -> Result<(), ConfigError> {
+    for (k, &[q1, q2]) in initial.iter().enumerate() {
+        if let Some(problem) = initial_state_problem([q1, q2], config) {
+            return Err(ConfigError::Malformed {
+                what: "initial condition",
+                text: format!("({}, {})", format_number(q1), format_number(q2)),
+                reason: format!("point {} of {}: {problem}", k + 1, initial.len()),
+            });
+        }
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn initial_states_beyond_the_divergence_bound_are_refused() {
+        let config = SimConfig::default();
+        let bound = config.divergence_norm;
+        assert_eq!(initial_state_problem([bound, 0.0], &config), None);
+        assert_eq!(initial_state_problem([0.6 * bound, -0.8 * bound], &config), None);
+        let beyond = initial_state_problem([0.0, -1e20], &config).unwrap();
+        assert_eq!(
+            beyond,
+            "|(q1, q2)| = |(0, -1e20)| = 1e20 is beyond the divergence bound 1e6 (conventions \
+             §1.6): a run from there diverges at its first step"
+        );
+        assert!(initial_state_problem([1e308, 1e308], &config).is_some());
+        assert!(check_initial_conditions(&initial_conditions(), &config).is_ok());
+        let error = check_initial_conditions(&[[5.0, 0.0], [1e300, 0.0]], &config)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            error.starts_with("malformed initial condition '(1e300, 0)': point 2 of 2: "),
+            "{error}"
+        );
+    }
 
     #[test]
     fn the_circle_of_twenty_is_the_studys_initial_conditions() {

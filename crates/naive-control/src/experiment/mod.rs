@@ -9,7 +9,10 @@ mod screen;
 pub mod suite;
 mod work;
 
-pub use initial::{circle, initial_conditions, INITIAL_COUNT, INITIAL_RADIUS};
+pub use initial::{
+    check_initial_conditions, circle, initial_conditions, initial_state_problem, INITIAL_COUNT,
+    INITIAL_RADIUS,
+};
 pub use kind::StudyKind;
 pub use results::{ControllerResult, PointResult, RunOutcome, RunRecord, StudyResult};
 pub use screen::{screen, Screening, Suspect};

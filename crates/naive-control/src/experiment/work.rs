@@ -227,6 +227,7 @@ impl<S: PlantSet> Study<S> {
     /// The study's cost, after checking that no run would take more than [`MAX_STEPS`] steps
     /// ([`check_run`]). Mirror images are not simulated, so they cost nothing.
     pub fn work(&self) -> Result<Work, ConfigError> {
+        super::check_initial_conditions(&self.initial, &self.config)?;
         let mut steps = 0.0;
         let mut largest_run: f64 = 0.0;
         let mut runs = 0.0;

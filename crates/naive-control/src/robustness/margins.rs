@@ -362,6 +362,7 @@ pub fn margins_work<S: PlantSet>(
     config: &SimConfig,
     initial: &[[f64; 2]],
 ) -> Result<Work, ConfigError> {
+    crate::experiment::check_initial_conditions(initial, config)?;
     let mut steps = 0.0;
     for controller in controllers {
         let per_run = crate::experiment::check_run(controller, config)?;

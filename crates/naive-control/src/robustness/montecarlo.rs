@@ -174,6 +174,7 @@ impl MonteCarlo {
                 allowed: format!("1 to {MAX_SAMPLES}"),
             });
         }
+        crate::experiment::check_initial_conditions(&initial, &config)?;
         check_uncertain(&base, &uncertain, &config)?;
         Ok(MonteCarlo {
             samples,

@@ -342,7 +342,7 @@ fn read(root: &Field<'_>, overrides: &[Override<String>]) -> Walked<Parts> {
         None => SimConfig::default(),
     };
     let initial = match top.get("initial_conditions") {
-        Some(field) => initial_conditions_of(&field)?,
+        Some(field) => initial_conditions_of(&field, &config)?,
         None => initial_conditions().to_vec(),
     };
     let controllers = controllers(&top.require("controller")?, overrides)?;
@@ -467,8 +467,9 @@ fn simulation(field: &Field<'_>) -> Walked<SimConfig> {
         let value = radius.positive()?;
         if value >= crate::experiment::INITIAL_RADIUS {
             return Err(radius.error(format!(
-                "{value} is out of range: the settling circle must be smaller than the circle \
-                 of initial conditions (radius {})",
+                "{} is out of range: the settling circle must be smaller than the circle of \
+                 initial conditions (radius {})",
+                crate::params::format_number(value),
                 crate::experiment::INITIAL_RADIUS
             )));
         }
@@ -480,7 +481,7 @@ fn simulation(field: &Field<'_>) -> Walked<SimConfig> {
     Ok(config)
 }
 
-fn initial_conditions_of(field: &Field<'_>) -> Walked<Vec<[f64; 2]>> {
+fn initial_conditions_of(field: &Field<'_>, config: &SimConfig) -> Walked<Vec<[f64; 2]>> {
     let table = field.table(&["circle", "points", "grid"])?;
     let given: Vec<_> = table.entries().to_vec();
     let [(kind, shape)] = given.as_slice() else {
@@ -492,11 +493,14 @@ fn initial_conditions_of(field: &Field<'_>) -> Walked<Vec<[f64; 2]>> {
     let points = match *kind {
         "circle" => {
             let circle_table = shape.table(&["radius", "count"])?;
-            let radius = circle_table.require("radius")?.positive()?;
+            let radius_field = circle_table.require("radius")?;
+            let radius = radius_field.positive()?;
             let count = circle_table
                 .require("count")?
                 .integer_in(1, MAX_INITIAL_CONDITIONS as i64)? as usize;
-            circle(radius, count)
+            let points = circle(radius, count);
+            beyond_divergence(&points, config, |_| &radius_field)?;
+            points
         }
         "points" => {
             let items = shape.items()?;
@@ -506,10 +510,12 @@ fn initial_conditions_of(field: &Field<'_>) -> Walked<Vec<[f64; 2]>> {
                     items.len()
                 )));
             }
-            items
+            let points = items
                 .iter()
                 .map(|p| p.numbers_of(2).map(|v| [v[0] + 0.0, v[1] + 0.0]))
-                .collect::<Walked<Vec<_>>>()?
+                .collect::<Walked<Vec<_>>>()?;
+            beyond_divergence(&points, config, |k| &items[k])?;
+            points
         }
         _ => {
             let grid = shape.table(&["q1", "q2"])?;
@@ -519,7 +525,8 @@ fn initial_conditions_of(field: &Field<'_>) -> Walked<Vec<[f64; 2]>> {
                 let n = v[2];
                 if !(n >= 1.0 && n.fract() == 0.0 && n <= MAX_INITIAL_CONDITIONS as f64) {
                     return Err(field.error(format!(
-                        "the count {n} must be an integer from 1 to {MAX_INITIAL_CONDITIONS}"
+                        "the count {} must be an integer from 1 to {MAX_INITIAL_CONDITIONS}",
+                        crate::params::format_number(n)
                     )));
                 }
                 let n = n as usize;
@@ -544,12 +551,30 @@ fn initial_conditions_of(field: &Field<'_>) -> Walked<Vec<[f64; 2]>> {
                     q2.len()
                 )));
             }
-            q1.iter()
+            let points: Vec<[f64; 2]> = q1
+                .iter()
                 .flat_map(|&a| q2.iter().map(move |&b| [a + 0.0, b + 0.0]))
-                .collect()
+                .collect();
+            beyond_divergence(&points, config, |_| shape)?;
+            points
         }
     };
     Ok(points)
+}
+
+/// Refuse the first of `points` beyond the divergence bound, at the field `field_of(k)` that
+/// gave point `k`.
+fn beyond_divergence<'f, 'n: 'f>(
+    points: &[[f64; 2]],
+    config: &SimConfig,
+    field_of: impl Fn(usize) -> &'f Field<'n>,
+) -> Walked<()> {
+    for (k, &point) in points.iter().enumerate() {
+        if let Some(problem) = crate::experiment::initial_state_problem(point, config) {
+            return Err(field_of(k).error(problem));
+        }
+    }
+    Ok(())
 }
 
 fn controllers(field: &Field<'_>, overrides: &[Override<String>]) -> Walked<Vec<AnyController>> {
