@@ -131,10 +131,30 @@ pub struct SyntaxError {
 /// Parse `text` into a tree of [`Node`]s (the whole file is a table).
 pub fn parse(text: &str) -> Result<Node, SyntaxError> {
     let document = ImDocument::parse(text).map_err(|e| SyntaxError {
+        message: reason_of(text, e.span(), e.message().trim()),
         span: e.span(),
-        message: e.message().trim().to_string(),
     })?;
     table(document.as_table(), Some(0..text.len()), 0..text.len())
+}
+
+/// The parser's `message`, or, where it gives none (as for a control character), what stands
+/// at the start of `span`: every refusal says why.
+fn reason_of(text: &str, span: Option<Range<usize>>, message: &str) -> String {
+    if !message.is_empty() {
+        return message.to_string();
+    }
+    let found = span
+        .and_then(|span| text.get(span.start..))
+        .and_then(|rest| rest.chars().next());
+    match found {
+        Some(c) if c.is_control() => format!(
+            "the control character U+{:04X} is not allowed in TOML (inside a string, write \
+             it as the escape \\u{:04X})",
+            c as u32, c as u32
+        ),
+        Some(c) => format!("unexpected '{c}'"),
+        None => "unexpected end of file".to_string(),
+    }
 }
 
 /// The 1-based line and column of byte `offset` of `text`.
@@ -199,6 +219,21 @@ mod tests {
         };
         assert_eq!(appendage[0].0, "m0");
         assert_eq!(appendage[1].0, "k");
+    }
+
+    #[test]
+    fn every_syntax_error_has_a_reason() {
+        for text in ["a = 1\nb = \"x\0y\"\n", "a = 1\n\0\n", "x = \0", "[t]\nk = 1\u{7}\n"] {
+            let error = parse(text).unwrap_err();
+            assert!(!error.message.is_empty(), "{text:?}");
+        }
+        assert_eq!(
+            reason_of("a = 1\n\0\n", Some(6..7), ""),
+            "the control character U+0000 is not allowed in TOML (inside a string, write it \
+             as the escape \\u0000)"
+        );
+        assert_eq!(reason_of("a = ", Some(4..4), ""), "unexpected end of file");
+        assert_eq!(reason_of("a = ]", Some(4..5), ""), "unexpected ']'");
     }
 
     #[test]
