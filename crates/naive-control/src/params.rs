@@ -81,13 +81,13 @@ impl fmt::Display for Interval {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self.lo {
             Bound::Unbounded => write!(f, "(-inf")?,
-            Bound::Closed(v) => write!(f, "[{v}")?,
-            Bound::Open(v) => write!(f, "({v}")?,
+            Bound::Closed(v) => write!(f, "[{}", format_number(v))?,
+            Bound::Open(v) => write!(f, "({}", format_number(v))?,
         }
         match self.hi {
             Bound::Unbounded => write!(f, ", inf)"),
-            Bound::Closed(v) => write!(f, ", {v}]"),
-            Bound::Open(v) => write!(f, ", {v})"),
+            Bound::Closed(v) => write!(f, ", {}]", format_number(v)),
+            Bound::Open(v) => write!(f, ", {})", format_number(v)),
         }
     }
 }

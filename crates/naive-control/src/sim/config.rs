@@ -89,7 +89,7 @@ impl SimConfig {
             return Err(ConfigError::OutOfRange {
                 name: "dt".into(),
                 value: dt,
-                allowed: format!("at most the horizon ({horizon} s)"),
+                allowed: format!("at most the horizon ({} s)", format_number(horizon)),
             });
         }
         if horizon / dt > MAX_STEPS {

@@ -46,13 +46,23 @@ impl Outcome {
 impl std::fmt::Display for Outcome {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match *self {
-            Outcome::Settled { at } => write!(f, "settled at t = {at:.3} s"),
+            Outcome::Settled { at } => write!(f, "settled at t = {} s", instant(at)),
             Outcome::NotSettled { late_entry: None } => write!(f, "not settled"),
             Outcome::NotSettled {
                 late_entry: Some(t),
-            } => write!(f, "not settled (entered only at t = {t:.3} s)"),
-            Outcome::Diverged { at } => write!(f, "diverged at t = {at:.3} s"),
+            } => write!(f, "not settled (entered only at t = {} s)", instant(t)),
+            Outcome::Diverged { at } => write!(f, "diverged at t = {} s", instant(at)),
         }
+    }
+}
+
+/// An instant in words: to the millisecond, as a reader compares settling times, or in
+/// exponent notation from 10⁶ s on, where a fixed decimal form would run to hundreds of digits.
+fn instant(t: f64) -> String {
+    if t.abs() < 1e6 {
+        format!("{t:.3}")
+    } else {
+        crate::params::format_number(t)
     }
 }
 

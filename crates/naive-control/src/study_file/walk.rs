@@ -2,6 +2,7 @@
 //! wrong type, an unknown key or a missing one with the path and the place.
 
 use super::node::{Node, Value};
+use crate::params::format_number;
 use std::ops::Range;
 
 /// An error at a place of the file: the key's full path, its byte range, and why.
@@ -76,7 +77,10 @@ impl<'n> Field<'n> {
         if v > 0.0 {
             Ok(v)
         } else {
-            Err(self.error(format!("{v} is out of range: it must be > 0")))
+            Err(self.error(format!(
+                "{} is out of range: it must be > 0",
+                format_number(v)
+            )))
         }
     }
 
@@ -86,7 +90,10 @@ impl<'n> Field<'n> {
         if v >= 0.0 {
             Ok(v)
         } else {
-            Err(self.error(format!("{v} is out of range: it must be ≥ 0")))
+            Err(self.error(format!(
+                "{} is out of range: it must be ≥ 0",
+                format_number(v)
+            )))
         }
     }
 
