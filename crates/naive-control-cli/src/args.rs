@@ -160,9 +160,9 @@ pub enum Command {
         #[arg(long, default_value = "0.01", allow_hyphen_values = true, value_parser = finite)]
         tol: f64,
         /// base seed of the noise test's streams (run i of the initial conditions draws
-        /// stream i)
-        #[arg(long, default_value = "0", allow_hyphen_values = true, value_parser = seed)]
-        seed: u64,
+        /// stream i; default: 0); only the noise test takes it
+        #[arg(long, allow_hyphen_values = true, value_parser = seed)]
+        seed: Option<u64>,
         /// the controllers, initial conditions and [simulation] settings of this study file
         /// (which must have no [condition] or [sweep]: margins start from the nominal plant);
         /// --set items are then NAME.PARAM=VALUE of the file's controllers
@@ -234,12 +234,13 @@ pub enum Command {
         /// mass=uniform:0.5:2
         #[arg(long = "uncertain", value_name = "KEY=DIST")]
         uncertain: Vec<String>,
-        /// points evaluated per controller
-        #[arg(long, default_value = "300", allow_hyphen_values = true, value_parser = evaluations)]
-        budget: usize,
-        /// seed of the search
-        #[arg(long, default_value = "0", allow_hyphen_values = true, value_parser = seed)]
-        seed: u64,
+        /// points evaluated per controller (default: 300); not with --at, which searches
+        /// nothing
+        #[arg(long, allow_hyphen_values = true, value_parser = evaluations)]
+        budget: Option<usize>,
+        /// seed of the search (default: 0); not with --at, which searches nothing
+        #[arg(long, allow_hyphen_values = true, value_parser = seed)]
+        seed: Option<u64>,
         /// simulate this point instead of searching, KEY=VALUE for every uncertain key
         /// (repeatable; the command printed for each worst point)
         #[arg(long = "at", value_name = "KEY=VALUE")]

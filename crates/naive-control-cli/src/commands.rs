@@ -237,7 +237,7 @@ pub fn run(cli: Cli) -> Result<()> {
             if let Some(k) = integrator {
                 return Err(ConfigError::Malformed {
                     what: "--integrator",
-                    text: k.to_string(),
+                    text: format_number(k),
                     reason: "only --objective integrator starts from a gain".into(),
                 }
                 .into());
@@ -322,10 +322,21 @@ const LONG_WORK_STEPS: f64 = 1e9;
 
 /// Refuse `work` beyond the limits of `run`; announce long work on stderr when no progress bar
 /// shows it (stderr is not a terminal). Whether to go on: not for `--dry-run`, which prints
-/// the estimate instead.
-fn admit(work: &Work, run: &RunOptions) -> Result<bool> {
+/// the estimate instead, as a JSON document when the command was asked for JSON (`json`).
+fn admit(work: &Work, run: &RunOptions, json: bool) -> Result<bool> {
     let limits = work_limits(run);
     limits.check(work)?;
+    if run.limits.dry_run && json {
+        let verdict = serde_json::json!({
+            "valid": true,
+            "steps": work.steps,
+            "memory_bytes": work.peak_bytes,
+            "max_steps": limits.max_steps,
+            "max_memory_bytes": limits.max_bytes,
+        });
+        print(&(serde_json::to_string_pretty(&verdict)? + "\n"))?;
+        return Ok(false);
+    }
     let estimate = format!(
         "up to {} RK4 steps (every run counted to the horizon; most stop earlier) and {} of memory; limits {} steps (--max-steps), {} (--max-memory)",
         approximately(work.steps),
@@ -457,7 +468,7 @@ fn nominal(
             config,
         )
     };
-    if !admit(&study.work()?, run)? {
+    if !admit(&study.work()?, run, format == Some(StudyFormat::Json))? {
         return Ok(());
     }
     print_study(&study, "nominal", format, None)
@@ -488,7 +499,7 @@ fn sweep(
             signals,
         )?
     };
-    if !admit(&study.work()?, run)? {
+    if !admit(&study.work()?, run, format == Some(StudyFormat::Json))? {
         return Ok(());
     }
     print_study(&study, test.as_str(), format, shard)
@@ -499,7 +510,8 @@ struct MarginsRequest<'a> {
     tests: Option<&'a str>,
     m0: Option<&'a [f64]>,
     tol: f64,
-    seed: u64,
+    /// the noise test's base seed, if given (the default is 0)
+    seed: Option<u64>,
     format: Option<MarginsFormat>,
 }
 
@@ -531,6 +543,16 @@ impl MarginsRequest<'_> {
             }
             .into());
         }
+        if let Some(seed) = self.seed.filter(|_| !tests.contains(&TestId::Noise)) {
+            return Err(ConfigError::Malformed {
+                what: "--seed",
+                text: seed.to_string(),
+                reason: "only the noise test draws random numbers, and the tests searched do not \
+                         include it"
+                    .into(),
+            }
+            .into());
+        }
         let m0 = self.m0.unwrap_or(&TestId::DEFAULT_APPENDAGE_MASSES);
         Ok(sides_of(&tests, m0, horizon)?)
     }
@@ -543,7 +565,7 @@ fn margins(selection: &Selection, request: &MarginsRequest<'_>, run: &RunOptions
     let tolerance = Tolerance::relative(request.tol)?;
     let initial = initial_conditions();
     let work = margins_work(&controllers, &sides, &config, &initial)?;
-    if !admit(&work, run)? {
+    if !admit(&work, run, request.format == Some(MarginsFormat::Json))? {
         return Ok(());
     }
     let base = PlantModel::default();
@@ -551,7 +573,7 @@ fn margins(selection: &Selection, request: &MarginsRequest<'_>, run: &RunOptions
         base: &base,
         config: &config,
         initial: &initial,
-        seed: request.seed,
+        seed: request.seed.unwrap_or(0),
         tolerance,
     };
     print_margins(&controllers, &sides, &setting, request.format)
@@ -594,7 +616,7 @@ fn margins_of_file(
     let tolerance = Tolerance::relative(request.tol)?;
     let controllers = &file.study.controllers;
     let work = margins_work(controllers, &sides, &config, &file.study.initial)?;
-    if !admit_file(&work, &run)? {
+    if !admit_file(&work, &run, request.format == Some(MarginsFormat::Json))? {
         return Ok(());
     }
     let base = PlantModel::default();
@@ -602,7 +624,7 @@ fn margins_of_file(
         base: &base,
         config: &config,
         initial: &file.study.initial,
-        seed: request.seed,
+        seed: request.seed.unwrap_or(0),
         tolerance,
     };
     print_margins(controllers, &sides, &setting, request.format)
@@ -638,16 +660,19 @@ struct MonteCarloRequest {
     sample: Option<u64>,
 }
 
-/// This command line without flag `flag` and its value: what the merged output says ran it
-/// (without `--shard`), or the search whose points `--at` simulates (without `--at`).
-fn command_without(flag: &str) -> String {
+/// This command line without the flags `flags` and their values: what the merged output says
+/// ran it (without `--shard`), or the command a worst point is simulated again by (without
+/// `--at`, `--budget` and `--seed`).
+fn command_without(flags: &[&str]) -> String {
     let mut words = vec!["naive-control".to_string()];
     let mut args = std::env::args().skip(1);
-    let joined = format!("{flag}=");
     while let Some(arg) = args.next() {
-        if arg == flag {
+        if flags.contains(&arg.as_str()) {
             args.next();
-        } else if !arg.starts_with(&joined) {
+        } else if !flags
+            .iter()
+            .any(|flag| arg.strip_prefix(flag).is_some_and(|rest| rest.starts_with('=')))
+        {
             words.push(shell_word(&arg));
         }
     }
@@ -721,11 +746,11 @@ impl UncertainSource {
 }
 
 /// Admit `work` by a study file's limits (`from_file`) or the flags'.
-fn admit_source(work: &Work, run: &RunOptions, from_file: bool) -> Result<bool> {
+fn admit_source(work: &Work, run: &RunOptions, from_file: bool, json: bool) -> Result<bool> {
     if from_file {
-        admit_file(work, run)
+        admit_file(work, run, json)
     } else {
-        admit(work, run)
+        admit(work, run, json)
     }
 }
 
@@ -764,14 +789,14 @@ fn montecarlo(
         (None, None) => 0..request.samples,
     };
     let work = study.work(range.end - range.start)?;
-    if !admit_source(&work, &run, from_file)? {
+    if !admit_source(&work, &run, from_file, false)? {
         return Ok(());
     }
     if request.sample.is_some() {
         let record = study.run_sample(range.start);
         return print(&(serde_json::to_string(&record)? + "\n"));
     }
-    let command = command_without("--shard");
+    let command = command_without(&["--shard"]);
     let bar = progress_of((range.end - range.start) as usize, "montecarlo", "samples");
     let mut out = std::io::BufWriter::new(std::io::stdout().lock());
     let mut failed: Option<std::io::Error> = None;
@@ -816,8 +841,8 @@ fn montecarlo(
 
 /// What `worst-case` was asked to run, besides the box.
 struct WorstCaseRequest<'a> {
-    budget: usize,
-    seed: u64,
+    budget: Option<usize>,
+    seed: Option<u64>,
     at: &'a [String],
     format: Option<WorstCaseFormat>,
 }
@@ -840,6 +865,23 @@ fn worst_case(
     run: &RunOptions,
     request: &WorstCaseRequest<'_>,
 ) -> Result<()> {
+    if !request.at.is_empty() {
+        let searched = [
+            ("--budget", request.budget.map(|b| b.to_string())),
+            ("--seed", request.seed.map(|s| s.to_string())),
+        ];
+        if let Some((flag, Some(value))) = searched.into_iter().find(|(_, v)| v.is_some()) {
+            return Err(ConfigError::Malformed {
+                what: flag,
+                text: value,
+                reason: format!(
+                    "--at simulates the point it is given and searches nothing, so it takes no \
+                     {flag}"
+                ),
+            }
+            .into());
+        }
+    }
     let source = UncertainSource::read(file, uncertain, selection, run)?;
     let (run, from_file) = (source.run, source.from_file);
     let search = WorstCaseSearch::new(
@@ -848,8 +890,10 @@ fn worst_case(
         source.controllers,
         source.config,
         source.initial,
-        request.budget,
-        request.seed,
+        request
+            .budget
+            .unwrap_or(naive_control::robustness::worst_case::DEFAULT_BUDGET),
+        request.seed.unwrap_or(0),
     )?;
     let point = if request.at.is_empty() {
         None
@@ -862,10 +906,14 @@ fn worst_case(
         Some(search.point_of(&items)?)
     };
     let points = if point.is_some() { 0 } else { search.budget };
-    if !admit_source(&search.work(points)?, &run, from_file)? {
+    let json = request.format == Some(WorstCaseFormat::Json);
+    if !admit_source(&search.work(points)?, &run, from_file, json)? {
         return Ok(());
     }
-    let command = command_without("--at");
+    // The output names the command that ran it, `--at` included; a worst point's command
+    // simulates that point alone, without the search's flags.
+    let command = command_without(&[]);
+    let rerun_base = command_without(&["--at", "--budget", "--seed"]);
     let found = match &point {
         Some(values) => search.run_at(values),
         None => {
@@ -879,7 +927,7 @@ fn worst_case(
             found
         }
     };
-    let result = search.result(&command, found);
+    let result = search.result(&command, &rerun_base, found);
     let format = request.format.unwrap_or(if stdout_is_terminal() {
         WorstCaseFormat::Table
     } else {
@@ -1268,8 +1316,8 @@ fn file_run_options(file: &StudyFile, limits: LimitOptions) -> RunOptions {
 }
 
 /// [`admit`] for a study file: too much work is blamed on the file's settings, not on flags.
-fn admit_file(work: &Work, run: &RunOptions) -> Result<bool> {
-    admit(work, run).map_err(|error| match error.downcast::<ConfigError>() {
+fn admit_file(work: &Work, run: &RunOptions, json: bool) -> Result<bool> {
+    admit(work, run, json).map_err(|error| match error.downcast::<ConfigError>() {
         Ok(ConfigError::TooMuchWork {
             estimate,
             limit,
@@ -1348,14 +1396,15 @@ fn run_file(
         }
         work = work.then(file.figure_work()?);
     }
-    if !admit_file(&work, &file_run_options(&file, limits))? {
-        return Ok(());
-    }
     let format = output.format.or(file.format.map(|f| match f {
         OutputFormat::Json => StudyFormat::Json,
         OutputFormat::Csv => StudyFormat::Csv,
         OutputFormat::Table => StudyFormat::Table,
     }));
+    let json = format == Some(StudyFormat::Json);
+    if !admit_file(&work, &file_run_options(&file, limits), json)? {
+        return Ok(());
+    }
     let result = print_study_as(&file.study, &file.file, format, output.shard, |result| {
         Ok(serde_json::to_string_pretty(&file.result(result))?)
     })?;
@@ -1396,6 +1445,20 @@ fn simulate(
 ) -> Result<()> {
     let Pictures { svg, html } = pictures;
     let config = sim_config(run)?;
+    if let Some(problem) = naive_control::experiment::initial_state_problem([q10, q20], &config) {
+        // The flag of the larger component: the one that puts the state beyond the bound.
+        let (flag, value) = if q10.abs() >= q20.abs() {
+            ("--q1", q10)
+        } else {
+            ("--q2", q20)
+        };
+        return Err(ConfigError::OutOfRange {
+            name: flag.into(),
+            value,
+            allowed: problem,
+        }
+        .into());
+    }
     let id: ControllerId = controller.parse()?;
     let law = build_controllers(&[id], overrides)?.remove(0);
     let work = single_run(&law, &config)?;
@@ -1427,7 +1490,7 @@ fn simulate(
     if let Some(path) = &html {
         naive_control::report::output::check_output_file("--html", path)?;
     }
-    if !admit(&work, run)? {
+    if !admit(&work, run, format == TrajectoryFormat::Json)? {
         return Ok(());
     }
     let plot_stride = (rows as u64) / MAX_PLOT_POINTS + 1;
@@ -1520,7 +1583,12 @@ fn simulate(
         );
         naive_control::report::output::write_atomic(path, page.as_bytes())?;
     }
-    eprintln!("{id} from ({q10}, {q20}): {}", result.outcome);
+    eprintln!(
+        "{id} from ({}, {}): {}",
+        format_number(q10),
+        format_number(q20),
+        result.outcome
+    );
     Ok(())
 }
 
@@ -1622,7 +1690,7 @@ fn reproduce_command(
             .collect::<Vec<_>>()
             .join(" "),
     };
-    if !admit(&reproduce_work(&options)?, run)? {
+    if !admit(&reproduce_work(&options)?, run, false)? {
         return Ok(());
     }
     let total: usize = naive_control::report::sections()
@@ -1751,7 +1819,8 @@ fn tune_one(id: &str, overrides: &[Override], settings: &TuneSettings<'_>) -> Re
     let id: ControllerId = id.parse()?;
     only_overrides_of(id, overrides)?;
     let request = settings.request(id, overrides)?;
-    if !admit(&naive_control::tuning::work(&request)?, settings.run)? {
+    let json = settings.format == Some(ListFormat::Json);
+    if !admit(&naive_control::tuning::work(&request)?, settings.run, json)? {
         return Ok(());
     }
     let result = searched(request.budget, &format!("tune {id}"), |on_evaluation| {
@@ -1807,7 +1876,7 @@ fn tune_integrator_gain(
         seed: options.seed,
         config: sim_config(run)?,
     };
-    if !admit(&gain_work(&request)?, run)? {
+    if !admit(&gain_work(&request)?, run, format == Some(ListFormat::Json))? {
         return Ok(());
     }
     let what = format!("tune the ad hoc integrator of {id}");
@@ -1840,7 +1909,8 @@ fn tune_file(
     request.budget = settings.budget;
     request.seed = settings.seed;
     let run = file_run_options(&file, settings.run.limits);
-    if !admit_file(&naive_control::tuning::work(&request)?, &run)? {
+    let json = settings.format == Some(ListFormat::Json);
+    if !admit_file(&naive_control::tuning::work(&request)?, &run, json)? {
         return Ok(());
     }
     let what = format!("tune {name} of {}", file.file);
@@ -1888,7 +1958,7 @@ fn tune_every(
     let work = requests.iter().try_fold(Work::default(), |sum, r| {
         naive_control::tuning::work(r).map(|w| sum.then(w))
     })?;
-    if !admit(&work, settings.run)? {
+    if !admit(&work, settings.run, settings.format == Some(ListFormat::Json))? {
         return Ok(());
     }
     let total = requests.iter().map(|r| r.budget).sum();

@@ -127,6 +127,7 @@ impl WorstCaseSearch {
         budget: usize,
         seed: u64,
     ) -> Result<Self, ConfigError> {
+        crate::experiment::check_initial_conditions(&initial, &config)?;
         check_uncertain(&base, &uncertain, &config)?;
         let needed = minimum_budget(uncertain.len());
         if !(needed..=MAX_BUDGET).contains(&budget) {
@@ -401,9 +402,16 @@ impl WorstCaseSearch {
         })
     }
 
-    /// The output of `controllers`, found (or simulated) by `command` (without `--at`), each
-    /// with the command that simulates its point again.
-    pub fn result(&self, command: &str, controllers: Vec<ControllerWorst>) -> WorstCaseResult {
+    /// The output of `controllers`, found (or simulated) by `command`, each with the command
+    /// that simulates its point again: `rerun_base` (the command without the search's own
+    /// `--budget` and `--seed`, which simulating a point does not take, and without `--at`)
+    /// followed by the point's `--at` arguments.
+    pub fn result(
+        &self,
+        command: &str,
+        rerun_base: &str,
+        controllers: Vec<ControllerWorst>,
+    ) -> WorstCaseResult {
         WorstCaseResult {
             version: crate::VERSION,
             command: command.to_string(),
@@ -419,7 +427,7 @@ impl WorstCaseSearch {
             controllers: controllers
                 .into_iter()
                 .map(|c| ControllerWorst {
-                    rerun: format!("{command} {}", c.at_args.join(" ")),
+                    rerun: format!("{rerun_base} {}", c.at_args.join(" ")),
                     ..c
                 })
                 .collect(),
