@@ -790,8 +790,10 @@ fn flags_override_the_file() {
     assert_eq!(text.lines().count(), 1 + 2 * 9 * 20);
     let set = stdout_json(&naive_control(&["run", &example, "--set", "pd.k1=2"]));
     assert_eq!(set["controllers"][0]["params"]["k1"], 2.0);
-    let dry = naive_control(&["run", &example, "--dry-run"]);
-    assert!(dry.status.success());
+    // The file asks for JSON ([output] format = "json"): so does its dry run's verdict.
+    let dry = stdout_json(&naive_control(&["run", &example, "--dry-run"]));
+    assert_eq!(dry["valid"], true);
+    let dry = naive_control(&["run", &example, "--dry-run", "--format", "table"]);
     assert!(String::from_utf8_lossy(&dry.stdout).starts_with("valid;"));
 }
 

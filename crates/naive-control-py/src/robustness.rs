@@ -347,6 +347,23 @@ pub fn worst_case<'py>(
         seed,
     )
     .map_err(bad_input)?;
+    if at.is_some() {
+        // As the command line: a point given is simulated, not searched for.
+        let searched = [
+            ("budget", budget != WORST_CASE_BUDGET, budget.to_string()),
+            ("seed", seed != 0, seed.to_string()),
+        ];
+        if let Some((what, _, text)) = searched.into_iter().find(|(_, given, _)| *given) {
+            return Err(bad_input(ConfigError::Malformed {
+                what,
+                text,
+                reason: format!(
+                    "at simulates the point it is given and searches nothing, so it takes no \
+                     {what}"
+                ),
+            }));
+        }
+    }
     let point = at
         .map(|items| {
             let items = items
@@ -359,6 +376,10 @@ pub fn worst_case<'py>(
         .map_err(bad_input)?;
     let points = if point.is_some() { 0 } else { search.budget };
     admit(search.work(points), max_steps, max_memory)?;
+    let rerun_base = format!(
+        "naive-control worst-case {}{}",
+        source.source_words, source.set_words
+    );
     let mut command = format!("naive-control worst-case {}", source.source_words);
     if budget != WORST_CASE_BUDGET {
         command.push_str(&format!(" --budget {budget}"));
@@ -373,7 +394,13 @@ pub fn worst_case<'py>(
         None => search.run_until(&|| {}, &|| stop.requested()),
     });
     raise_python_failure(py, &source.given, "the worst-case search")?;
-    to_python(py, &search.result(&command, found?.map_err(interrupted)?))
+    let found = found?.map_err(interrupted)?;
+    // Simulating a point given: the command names it, as the command line's does.
+    if let Some(worst) = found.first().filter(|_| point.is_some()) {
+        command.push(' ');
+        command.push_str(&worst.at_args.join(" "));
+    }
+    to_python(py, &search.result(&command, &rerun_base, found))
 }
 
 /// A point's key and value from `at`.

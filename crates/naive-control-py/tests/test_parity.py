@@ -99,10 +99,11 @@ def test_a_worst_case_is_the_command_lines_bit_for_bit(cli):
     assert ours == theirs
     worst = ours.point("pd")
     at = dict(worst["point"])
-    again = nc.worst_case(path, budget=16, seed=2, at=at)
-    theirs = printed(cli, "worst-case", str(path), "--budget", "16", "--seed", "2",
+    again = nc.worst_case(path, at=at)
+    theirs = printed(cli, "worst-case", str(path),
                       *[arg for a in worst["at_args"] for arg in ("--at", a.split(" ")[-1])])
     assert again == theirs
+    assert again["command"] == worst["rerun"]
     assert again.point("pd")["nast"] == worst["nast"]
     assert list(ours.to_pandas()["controller"]) == ["pd", "homogeneous", "filtered-pd"]
 
