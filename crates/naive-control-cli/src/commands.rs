@@ -669,10 +669,10 @@ fn command_without(flags: &[&str]) -> String {
     while let Some(arg) = args.next() {
         if flags.contains(&arg.as_str()) {
             args.next();
-        } else if !flags
-            .iter()
-            .any(|flag| arg.strip_prefix(flag).is_some_and(|rest| rest.starts_with('=')))
-        {
+        } else if !flags.iter().any(|flag| {
+            arg.strip_prefix(flag)
+                .is_some_and(|rest| rest.starts_with('='))
+        }) {
             words.push(shell_word(&arg));
         }
     }
@@ -1958,7 +1958,11 @@ fn tune_every(
     let work = requests.iter().try_fold(Work::default(), |sum, r| {
         naive_control::tuning::work(r).map(|w| sum.then(w))
     })?;
-    if !admit(&work, settings.run, settings.format == Some(ListFormat::Json))? {
+    if !admit(
+        &work,
+        settings.run,
+        settings.format == Some(ListFormat::Json),
+    )? {
         return Ok(());
     }
     let total = requests.iter().map(|r| r.budget).sum();

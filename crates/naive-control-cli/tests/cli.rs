@@ -1369,6 +1369,20 @@ fn quick_worst_case() -> Vec<String> {
     .to_vec()
 }
 
+/// `args` without the search's `--budget` and `--seed`, which a point given by `--at` refuses.
+fn without_search(args: &[String]) -> Vec<String> {
+    let mut kept = Vec::new();
+    let mut words = args.iter();
+    while let Some(word) = words.next() {
+        if word == "--budget" || word == "--seed" {
+            words.next();
+        } else {
+            kept.push(word.clone());
+        }
+    }
+    kept
+}
+
 #[test]
 fn worst_case_points_simulate_again_to_the_same_figures_and_beat_the_corners() {
     let args = quick_worst_case();
@@ -1398,7 +1412,7 @@ fn worst_case_points_simulate_again_to_the_same_figures_and_beat_the_corners() {
         // The corners were evaluated first: none of them is worse than the point found.
         let worst = c["nast"].as_f64().unwrap_or(f64::INFINITY);
         for (mass, delay) in [("0.5", "0.01"), ("0.5", "0.4"), ("2", "0.01"), ("2", "0.4")] {
-            let mut at = args.clone();
+            let mut at = without_search(&args);
             at.extend(["--at".into(), format!("mass={mass}")]);
             at.extend(["--at".into(), format!("delay={delay}")]);
             let corner = stdout_json(&naive_control(&as_str(&at)));
@@ -1419,7 +1433,11 @@ fn worst_case_points_simulate_again_to_the_same_figures_and_beat_the_corners() {
 fn worst_case_bad_points_budgets_and_boxes_exit_2() {
     let base = quick_worst_case();
     let with = |extra: &[&str]| {
-        let mut args = base.clone();
+        let mut args = if extra.contains(&"--at") {
+            without_search(&base)
+        } else {
+            base.clone()
+        };
         args.extend(extra.iter().map(|s| s.to_string()));
         args
     };

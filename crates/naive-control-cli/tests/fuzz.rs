@@ -4,7 +4,7 @@
 //! line that says why, and every case is bounded in time.
 //!
 //! `PROPTEST_CASES` sets how many command lines and how many study files are tried (by default
-//! 4000 and 1000, a few seconds); the documented long run sets 100000.
+//! 10000 and 2500, a few seconds); the documented long run sets 100000.
 
 use clap::Parser;
 use naive_control::error::ConfigError;
@@ -13,6 +13,7 @@ use naive_control_cli::args::Cli;
 use naive_control_cli::{clap_prints_itself, exit_status, one_line};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, TestRunner};
+use std::sync::atomic::{AtomicU32, Ordering};
 use std::time::{Duration, Instant};
 
 /// The longest one case may take: parsing and estimating run no simulation, so anything near
@@ -133,13 +134,17 @@ fn word() -> impl Strategy<Value = String> {
 /// and exit status 2 (help and the version print themselves).
 #[test]
 fn the_argument_parser_takes_any_command_line() {
-    let mut runner = runner(cases(4000));
+    let mut runner = runner(cases(10_000));
     let lines = prop::collection::vec(word(), 0..8);
+    let [parsed, refused] = [AtomicU32::new(0), AtomicU32::new(0)];
     runner
         .run(&lines, |words| {
             let started = Instant::now();
             let line = std::iter::once("naive-control".to_string()).chain(words.iter().cloned());
-            if let Err(error) = Cli::try_parse_from(line) {
+            let outcome = Cli::try_parse_from(line);
+            let count = if outcome.is_ok() { &parsed } else { &refused };
+            count.fetch_add(1, Ordering::Relaxed);
+            if let Err(error) = outcome {
                 if !clap_prints_itself(&error) {
                     let error = anyhow::Error::new(error);
                     let message = one_line(&error);
@@ -152,6 +157,11 @@ fn the_argument_parser_takes_any_command_line() {
             Ok(())
         })
         .unwrap();
+    eprintln!(
+        "command lines: {} parsed, {} refused",
+        parsed.into_inner(),
+        refused.into_inner()
+    );
 }
 
 /// Study files whole, from which the mutations start.
@@ -169,12 +179,62 @@ const SEEDS: &[&str] = &[
 /// What a mutation puts into a file: TOML's punctuation, control characters, keys and values
 /// at the edges of their ranges.
 const PIECES: &[&str] = &[
-    "\0", "\u{1}", "\u{7f}", "\u{feff}", "é", "\"", "'", "[", "]", "[[", "]]", "{", "}", "=", ",",
-    ".", "\n", "\r\n", "#", " ", "\t", "0", "-1", "1e300", "-1e300", "5e-324", "1e-9", "nan",
-    "inf", "-inf", "true", "1979-05-27", "[]", "[[1e300, 0.0]]", "[[0.0, -1e20]]", "{}",
-    "dt", "horizon", "points", "circle", "grid", "radius", "count", "mass", "delay", "id",
-    "name", "integrator", "state_space", "tf", "measure", "sweep", "uncertain", "output",
-    "\"pd\"", "\"pd\"\n[[controller]]\nid = \"pd\"",
+    "\0",
+    "\u{1}",
+    "\u{7f}",
+    "\u{feff}",
+    "é",
+    "\"",
+    "'",
+    "[",
+    "]",
+    "[[",
+    "]]",
+    "{",
+    "}",
+    "=",
+    ",",
+    ".",
+    "\n",
+    "\r\n",
+    "#",
+    " ",
+    "\t",
+    "0",
+    "-1",
+    "1e300",
+    "-1e300",
+    "5e-324",
+    "1e-9",
+    "nan",
+    "inf",
+    "-inf",
+    "true",
+    "1979-05-27",
+    "[]",
+    "[[1e300, 0.0]]",
+    "[[0.0, -1e20]]",
+    "{}",
+    "dt",
+    "horizon",
+    "points",
+    "circle",
+    "grid",
+    "radius",
+    "count",
+    "mass",
+    "delay",
+    "id",
+    "name",
+    "integrator",
+    "state_space",
+    "tf",
+    "measure",
+    "sweep",
+    "uncertain",
+    "output",
+    "\"pd\"",
+    "\"pd\"\n[[controller]]\nid = \"pd\"",
 ];
 
 /// One edit of a file: where (a fraction of its length), what, and how.
@@ -249,11 +309,15 @@ fn study_text() -> impl Strategy<Value = String> {
 /// every command does before it runs, without a panic.
 #[test]
 fn the_study_file_reader_takes_any_text() {
-    let mut runner = runner(cases(1000));
+    let mut runner = runner(cases(2500));
+    let [read, refused] = [AtomicU32::new(0), AtomicU32::new(0)];
     runner
         .run(&study_text(), |text| {
             let started = Instant::now();
-            match StudyFile::parse("fuzz.toml", &text, &[]) {
+            let outcome = StudyFile::parse("fuzz.toml", &text, &[]);
+            let count = if outcome.is_ok() { &read } else { &refused };
+            count.fetch_add(1, Ordering::Relaxed);
+            match outcome {
                 Ok(file) => {
                     let _ = file.study.work();
                 }
@@ -276,4 +340,9 @@ fn the_study_file_reader_takes_any_text() {
             Ok(())
         })
         .unwrap();
+    eprintln!(
+        "study files: {} read, {} refused",
+        read.into_inner(),
+        refused.into_inner()
+    );
 }

@@ -68,7 +68,13 @@ fn a_controller_named_twice_is_refused_by_every_command() {
         &["nominal"],
         &["sweep", "mass"],
         &["margins"],
-        &["montecarlo", "--samples", "4", "--uncertain", "mass=uniform:0.5:2"],
+        &[
+            "montecarlo",
+            "--samples",
+            "4",
+            "--uncertain",
+            "mass=uniform:0.5:2",
+        ],
         &["worst-case", "--uncertain", "mass=uniform:0.5:2"],
         &["sweep", "delay", "--controllers", "csmc, pd ,csmc"],
     ];
@@ -129,7 +135,10 @@ fn a_worst_point_is_simulated_again_by_the_command_it_prints() {
         "json",
     ];
     let found = json_of(&search, limit);
-    assert_eq!(found["command"], format!("naive-control {}", search.join(" ")));
+    assert_eq!(
+        found["command"],
+        format!("naive-control {}", search.join(" "))
+    );
     let worst = &found["controllers"][0];
     let rerun = worst["rerun"].as_str().unwrap().to_string();
     assert!(
@@ -217,12 +226,26 @@ fn a_dry_run_asked_for_json_prints_json() {
     }
     // Ten runs (the other ten are mirror images) of horizon/dt = 200 000 steps each.
     let nominal = json_of(
-        &["nominal", "--controllers", "pd", "--dry-run", "--format", "json"],
+        &[
+            "nominal",
+            "--controllers",
+            "pd",
+            "--dry-run",
+            "--format",
+            "json",
+        ],
         limit,
     );
     assert_eq!(nominal["steps"].as_f64(), Some(10.0 * 200.0 / 0.001));
     let text = run_within(
-        &["nominal", "--controllers", "pd", "--dry-run", "--format", "table"],
+        &[
+            "nominal",
+            "--controllers",
+            "pd",
+            "--dry-run",
+            "--format",
+            "table",
+        ],
         limit,
     );
     assert!(String::from_utf8_lossy(&text.stdout).starts_with("valid; "));
@@ -241,7 +264,15 @@ fn numbers_in_messages_are_in_shortest_form() {
     );
     assert!(stderr.len() < 120, "{stderr}");
     let stderr = refused(
-        &["simulate", "--controller", "pd", "--q1", "1e308", "--q2", "0"],
+        &[
+            "simulate",
+            "--controller",
+            "pd",
+            "--q1",
+            "1e308",
+            "--q2",
+            "0",
+        ],
         &["--q1 = 1e308", "|(1e308, 0)|"],
     );
     assert!(stderr.len() < 220, "{stderr}");
@@ -271,11 +302,27 @@ fn numbers_in_messages_are_in_shortest_form() {
 fn initial_conditions_beyond_the_divergence_bound_are_refused() {
     let bound = "beyond the divergence bound 1e6";
     refused(
-        &["simulate", "--controller", "pd", "--q1", "1e20", "--q2", "0"],
+        &[
+            "simulate",
+            "--controller",
+            "pd",
+            "--q1",
+            "1e20",
+            "--q2",
+            "0",
+        ],
         &["--q1 = 1e20 is out of range", bound],
     );
     refused(
-        &["simulate", "--controller", "pd", "--q1", "3", "--q2", "-2e6"],
+        &[
+            "simulate",
+            "--controller",
+            "pd",
+            "--q1",
+            "3",
+            "--q2",
+            "-2e6",
+        ],
         &["--q2 = -2e6 is out of range", bound],
     );
     let dir = tempfile::tempdir().unwrap();

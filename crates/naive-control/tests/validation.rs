@@ -64,7 +64,10 @@ fn initial_conditions_beyond_the_divergence_bound_are_refused_as_input() {
             let text = format!("{PD}\n[initial_conditions]\n{initial}\n");
             let (got_key, got_line, reason) = refusal(&text);
             assert_eq!((got_key.as_str(), got_line), (key, line), "{reason}");
-            assert!(reason.contains("beyond the divergence bound 1e6"), "{reason}");
+            assert!(
+                reason.contains("beyond the divergence bound 1e6"),
+                "{reason}"
+            );
         }
         // On the bound itself a run starts (divergence is beyond it).
         let text = format!("{PD}\n[initial_conditions]\npoints = [[{bound:?}, 0.0]]\n");
@@ -126,8 +129,15 @@ fn a_zero_size_signal_follows_the_rules_of_every_size() {
         assert_eq!(runs.len(), 2 * nominal.len());
         for run in &runs {
             // No early stop under a signal, of any size, and a steady-state error for each.
-            assert_eq!((run.end_time, run.steps), (config.horizon, steps), "{run:?}");
-            assert!(run.steady_state_error.is_some_and(f64::is_finite), "{run:?}");
+            assert_eq!(
+                (run.end_time, run.steps),
+                (config.horizon, steps),
+                "{run:?}"
+            );
+            assert!(
+                run.steady_state_error.is_some_and(f64::is_finite),
+                "{run:?}"
+            );
         }
         // d = 0 is the nominal loop: the same outcomes, settling times and energies, and a
         // settled run stays inside the circle, so its error at the end is within the radius.
@@ -149,7 +159,11 @@ fn a_zero_size_signal_follows_the_rules_of_every_size() {
             let runs = driven_runs(test, None, signals);
             assert_eq!(runs.len(), 1);
             let run = &runs[0];
-            assert_eq!((run.end_time, run.steps), (config.horizon, steps), "{run:?}");
+            assert_eq!(
+                (run.end_time, run.steps),
+                (config.horizon, steps),
+                "{run:?}"
+            );
             // From rest at the origin with r = 0 nothing moves: the error is exactly 0.
             assert_eq!(run.steady_state_error, Some(0.0), "{test}");
         }
@@ -187,11 +201,11 @@ fn a_state_space_law_of_order_8_takes_the_ad_hoc_integrator() {
         // PD's gains in D, and eight decoupled states that the input never reaches (b = 0)
         // and the command never reads (c = 0): the law is PD, with the largest state array.
         let n = 8;
-        let rows = |row: &dyn Fn(usize) -> String| {
-            (0..n).map(row).collect::<Vec<_>>().join(", ")
-        };
+        let rows = |row: &dyn Fn(usize) -> String| (0..n).map(row).collect::<Vec<_>>().join(", ");
         let a = rows(&|i| {
-            let entries: Vec<&str> = (0..n).map(|j| if i == j { "-1.0" } else { "0.0" }).collect();
+            let entries: Vec<&str> = (0..n)
+                .map(|j| if i == j { "-1.0" } else { "0.0" })
+                .collect();
             format!("[{}]", entries.join(", "))
         });
         let b = rows(&|_| "[0.0, 0.0]".to_string());
@@ -210,7 +224,10 @@ fn a_state_space_law_of_order_8_takes_the_ad_hoc_integrator() {
             panic!("two controllers")
         };
         assert_eq!(order_8.integrator, Some(0.05));
-        assert!(pd.points[0].runs.iter().all(|r| r.steady_state_error.is_some()));
+        assert!(pd.points[0]
+            .runs
+            .iter()
+            .all(|r| r.steady_state_error.is_some()));
         assert_eq!(
             serde_json::to_string(&pd.points).unwrap(),
             serde_json::to_string(&order_8.points).unwrap()

@@ -58,7 +58,9 @@ pub fn circle(radius: f64, count: usize) -> Vec<[f64; 2]> {
 /// first step, an answer about the input rather than about the loop.
 pub fn initial_state_problem([q1, q2]: [f64; 2], config: &SimConfig) -> Option<String> {
     let norm = q1.hypot(q2);
-    (!(norm <= config.divergence_norm)).then(|| {
+    // A NaN component gives a NaN norm, which is not within the bound either.
+    let within = norm <= config.divergence_norm;
+    (!within).then(|| {
         format!(
             "|(q1, q2)| = |({}, {})| = {} is beyond the divergence bound {} (conventions §1.6): \
              a run from there diverges at its first step",
@@ -97,7 +99,10 @@ mod tests {
         let config = SimConfig::default();
         let bound = config.divergence_norm;
         assert_eq!(initial_state_problem([bound, 0.0], &config), None);
-        assert_eq!(initial_state_problem([0.6 * bound, -0.8 * bound], &config), None);
+        assert_eq!(
+            initial_state_problem([0.6 * bound, -0.8 * bound], &config),
+            None
+        );
         let beyond = initial_state_problem([0.0, -1e20], &config).unwrap();
         assert_eq!(
             beyond,

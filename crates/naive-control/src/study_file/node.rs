@@ -223,7 +223,12 @@ mod tests {
 
     #[test]
     fn every_syntax_error_has_a_reason() {
-        for text in ["a = 1\nb = \"x\0y\"\n", "a = 1\n\0\n", "x = \0", "[t]\nk = 1\u{7}\n"] {
+        for text in [
+            "a = 1\nb = \"x\0y\"\n",
+            "a = 1\n\0\n",
+            "x = \0",
+            "[t]\nk = 1\u{7}\n",
+        ] {
             let error = parse(text).unwrap_err();
             assert!(!error.message.is_empty(), "{text:?}");
         }
