@@ -130,12 +130,65 @@ fn word() -> impl Strategy<Value = String> {
     ]
 }
 
+/// A command and its positional words, for lines made mostly of flags and their values.
+fn command() -> impl Strategy<Value = Vec<&'static str>> {
+    prop::sample::select(vec![
+        vec!["nominal"],
+        vec!["sweep", "mass"],
+        vec!["sweep", "disturbance-step"],
+        vec!["sweep", "command-sine"],
+        vec!["run", "studies/example.toml"],
+        vec!["simulate", "--controller", "pd", "--q1", "1", "--q2", "0"],
+        vec!["tune", "--controller", "pd"],
+        vec!["margins"],
+        vec![
+            "montecarlo",
+            "--samples",
+            "8",
+            "--uncertain",
+            "mass=uniform:0.5:2",
+        ],
+        vec!["worst-case", "--uncertain", "mass=uniform:0.5:2"],
+        vec!["reproduce"],
+        vec!["list"],
+    ])
+}
+
+/// A command followed by flags, each with a value (as one word `--flag=value` or two), or
+/// random words.
+fn command_line() -> impl Strategy<Value = Vec<String>> {
+    let flagged = (
+        command(),
+        prop::collection::vec((word(), word(), any::<bool>()), 0..5),
+    )
+        .prop_map(|(command, flags)| {
+            let mut line: Vec<String> = command.iter().map(|w| w.to_string()).collect();
+            for (flag, value, as_one) in flags {
+                let flag = if flag.starts_with("--") {
+                    flag
+                } else {
+                    format!("--{flag}")
+                };
+                if as_one {
+                    line.push(format!("{flag}={value}"));
+                } else {
+                    line.extend([flag, value]);
+                }
+            }
+            line
+        });
+    prop_oneof![
+        3 => flagged,
+        1 => prop::collection::vec(word(), 0..8),
+    ]
+}
+
 /// Random command lines are parsed or refused, never a panic: a refusal is one non-empty line
 /// and exit status 2 (help and the version print themselves).
 #[test]
 fn the_argument_parser_takes_any_command_line() {
     let mut runner = runner(cases(10_000));
-    let lines = prop::collection::vec(word(), 0..8);
+    let lines = command_line();
     let [parsed, refused] = [AtomicU32::new(0), AtomicU32::new(0)];
     runner
         .run(&lines, |words| {
