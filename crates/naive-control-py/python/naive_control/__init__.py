@@ -553,7 +553,8 @@ def worst_case(path: str | None = None, *, budget: int = 300, seed: int = 0,
     """The worst case over a box of uncertain keys (given as for :func:`montecarlo`), as
     ``naive-control worst-case`` finds it: per controller the point where it settles slowest
     or some initial condition fails, in ``budget`` points (the tuner's search, ``seed``),
-    simulated again in full. ``at`` (every key's value) simulates that point instead."""
+    simulated again in full. ``at`` (every key's value) simulates that point instead; it
+    searches nothing, so it takes no ``budget`` or ``seed`` of its own."""
     return WorstCase(
         _native.worst_case(None if path is None else str(path), budget=budget, seed=seed,
                            at=None if at is None else [(k, float(v)) for k, v in at.items()],
