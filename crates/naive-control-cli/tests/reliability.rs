@@ -563,3 +563,38 @@ fn random_config_files_are_taken_or_refused_naming_the_file() {
         })
         .unwrap();
 }
+
+#[test]
+fn a_study_file_with_two_laws_of_one_name_is_refused_by_every_command() {
+    let dir = tempfile::tempdir().unwrap();
+    let mine = "[[controller]]\nname = \"mine\"\nmeasure = \"full-state\"\n\
+                state_space = { d = [[-1.0, -1.25]] }\n";
+    let write = |name: &str, text: &str| {
+        let path = dir.path().join(name);
+        std::fs::write(&path, text).unwrap();
+        path.to_str().unwrap().to_string()
+    };
+    let twice = write("twice.toml", &format!("{mine}{mine}"));
+    let sampled = write(
+        "sampled.toml",
+        &format!("{mine}{mine}[uncertain]\nmass = {{ uniform = [0.5, 2.0] }}\n"),
+    );
+    let builtin = write(
+        "builtin.toml",
+        "[[controller]]\nname = \"pd\"\nmeasure = \"full-state\"\n\
+         state_space = { d = [[-1.0, -1.25]] }\n",
+    );
+    let second = ["controller[1]", "a second controller named 'mine'"];
+    assert_refused_quickly(&["run", &twice], &second);
+    assert_refused_quickly(&["margins", "--study", &twice], &second);
+    assert_refused_quickly(&["montecarlo", &sampled, "--samples", "4"], &second);
+    assert_refused_quickly(&["worst-case", &sampled], &second);
+    assert_refused_quickly(
+        &["tune", "--study", &twice, "--controller", "mine"],
+        &second,
+    );
+    assert_refused_quickly(
+        &["run", &builtin],
+        &["controller[0].name", "'pd' is a built-in controller's id"],
+    );
+}

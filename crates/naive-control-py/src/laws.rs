@@ -5,7 +5,7 @@ use crate::convert::bad_input;
 use crate::python_law::{self, FailureSlot, MAX_PYTHON_STATES};
 use crate::record::{RawNode, Record};
 use naive_control::control::{ControllerId, Sensing, StateSpaceMatrices};
-use naive_control::engine::{law_name_problem, AnyController, LawDefinition};
+use naive_control::engine::{check_law_name, AnyController, LawDefinition};
 use naive_control::error::ConfigError;
 use naive_control::experiment::suite::TestId;
 use naive_control::params::SearchRange;
@@ -219,11 +219,11 @@ fn user_law(
     integrator: Option<f64>,
     tune: &[TunedEntry],
 ) -> PyResult<Controller> {
-    check_name(name).map_err(bad_input)?;
     let search = search_ranges(matrices, tune).map_err(bad_input)?;
     let definition = LawDefinition::state_space(name, matrices, &|entry| {
         search.iter().find(|(n, _)| n == entry).map(|(_, r)| *r)
-    });
+    })
+    .map_err(bad_input)?;
     let mut law = wrap(definition.build_nominal().map_err(bad_input)?, integrator)?;
     // with the integrator, the trajectory's states are the engine's, the integral last
     law.shown_states = integrator.is_none().then(|| matrices.order());
@@ -251,7 +251,7 @@ pub fn python_controller(
     odd: bool,
     record: Option<(Vec<RawNode>, Vec<usize>)>,
 ) -> PyResult<Controller> {
-    check_name(name).map_err(bad_input)?;
+    check_law_name(name).map_err(bad_input)?;
     if states > MAX_PYTHON_STATES {
         return Err(bad_input(ConfigError::OutOfRange {
             name: "states".into(),
@@ -284,18 +284,6 @@ pub fn python_controller(
     law.shown_states = integrator.is_none().then_some(states);
     law.failures = Some(failures);
     Ok(law)
-}
-
-/// A user's law needs a name of its own (as in a study file).
-fn check_name(name: &str) -> Result<(), ConfigError> {
-    match law_name_problem(name) {
-        Some(reason) => Err(ConfigError::Malformed {
-            what: "name",
-            text: name.to_string(),
-            reason,
-        }),
-        None => Ok(()),
-    }
 }
 
 /// The built-in laws' ids, in the registry's order.

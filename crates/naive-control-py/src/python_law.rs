@@ -13,6 +13,7 @@
 //! A law with a [`Record`] is evaluated from it, without Python, once the record has given the
 //! bits `evaluate` gives at the points of [`check_points`].
 
+use crate::convert::bad_input;
 use crate::interrupt::interrupt_requested;
 use crate::record::Record;
 use naive_control::base::Lanes;
@@ -336,7 +337,7 @@ pub fn definition(
         law: PythonLaw<N>,
     ) -> PyResult<LawDefinition> {
         law.check_record(py, name)?;
-        Ok(LawDefinition::fixed(name, law))
+        LawDefinition::fixed(name, law).map_err(bad_input)
     }
     let failures = Arc::new(FailureSlot::default());
     let object = Arc::new(object);

@@ -52,3 +52,94 @@ def test_bad_laws_raise_value_error():
         nc.state_space([[0.0]], [[0.0, 1.0]], [[1.0]], [[-1.0, -1.0]], measure="velocity")
     with pytest.raises(ValueError):
         nc.controller("pd", k9=1.0)
+
+
+BOUND = pytest.mark.timeout(60, method="thread")
+"""Refusals come before any work: a hang fails the test instead of stalling the run."""
+
+LAGGED = ([[-5.0]], [[0.0, 5.0]], [[-1.2]], [[-1.0, 0.0]])
+
+
+@BOUND
+def test_a_python_control_systems_own_name_names_the_law():
+    named = control.ss(*LAGGED, name="lagged")
+    assert nc.state_space(named).name == "lagged"
+    assert nc.state_space(control.tf([-2.0, -1.0], [0.2, 1.0], name="lead")).name == "lead"
+    assert nc.state_space(named, name="chosen").name == "chosen"
+    # python-control's generic names, and those it derives from them, are not the maker's
+    generic = control.ss(*LAGGED)
+    assert generic.name.startswith("sys[")
+    assert nc.state_space(generic).name == "mine"
+    assert nc.state_space(generic.copy()).name == "mine"
+    assert nc.state_space(control.tf([-2.0, -1.0], [0.2, 1.0])).name == "mine"
+    # the name is judged as any law's
+    with pytest.raises(ValueError, match="'pd' is a built-in"):
+        nc.state_space(control.ss(*LAGGED, name="pd"))
+
+
+class _PD:
+    states = 0
+
+    def evaluate(self, tau, xc, y):
+        return -y[0] - 1.25 * y[1], ()
+
+
+@BOUND
+def test_two_laws_of_one_name_are_refused_by_every_study():
+    first = nc.state_space(control.ss(*LAGGED))
+    second = nc.transfer_function([-2.0, -1.0], [0.2, 1.0])
+    assert first.name == second.name == "mine"
+    twice = [first, "pd", second]
+    mass = {"mass": "uniform:0.5:2"}
+    calls = {
+        "nominal": lambda laws: nc.nominal(laws),
+        "sweep": lambda laws: nc.sweep("mass", laws, values=[1.0]),
+        "margins": lambda laws: nc.margins(laws, tests=["mass"]),
+        "montecarlo": lambda laws: nc.montecarlo(samples=4, uncertain=mass, controllers=laws),
+        "worst_case": lambda laws: nc.worst_case(uncertain=mass, controllers=laws),
+    }
+    for what, call in calls.items():
+        with pytest.raises(ValueError, match=r"controllers 1 and 3 are both named 'mine'.*name="):
+            call(twice)
+        with pytest.raises(ValueError, match="both the built-in 'pd'.*study of its own"):
+            call(["pd", nc.controller("pd", k1=2.0)])
+    with pytest.raises(ValueError, match="both named '_PD'"):
+        nc.nominal([_PD(), _PD()])
+    # the engine refuses them too, when the package's own check is passed by
+    laws = [first, second]
+    engine = {
+        "nominal": lambda: nc._native.nominal(laws),
+        "sweep": lambda: nc._native.sweep("mass", laws, values=[1.0]),
+        "margins": lambda: nc._native.margins(laws, tests=["mass"]),
+        "montecarlo": lambda: nc._native.montecarlo(None, 4, uncertain=["mass=uniform:0.5:2"],
+                                                    controllers=laws),
+        "worst_case": lambda: nc._native.worst_case(None, uncertain=["mass=uniform:0.5:2"],
+                                                    controllers=laws),
+    }
+    for what, call in engine.items():
+        with pytest.raises(ValueError, match="controllers 1 and 2 are both named 'mine'"):
+            call()
+    # one of each name runs
+    named = nc.state_space(control.ss(*LAGGED), name="lagged")
+    assert nc.nominal([named, second], horizon=60.0).controllers == ["lagged", "mine"]
+
+
+@BOUND
+@pytest.mark.parametrize("system", [
+    control.tf([1.0], [1.0, -0.5], 0.1),
+    control.ss([[0.5]], [[0.0, 1.0]], [[1.0]], [[-1.0, -1.0]], 0.01),
+    control.tf([1.0], [1.0, -0.5], True),
+    control.sample_system(control.tf([-2.0, -1.0], [0.2, 1.0]), 0.05),
+], ids=["tf", "ss", "unspecified-step", "sampled"])
+def test_a_discrete_time_system_is_refused(system):
+    with pytest.raises(ValueError, match="discrete-time.*continuous-time"):
+        nc.state_space(system)
+
+
+@BOUND
+def test_a_system_of_unspecified_timebase_is_taken_as_continuous():
+    open_timebase = control.ss(*LAGGED, dt=None)
+    assert open_timebase.dt is None
+    law = nc.state_space(open_timebase, name="open")
+    continuous = nc.state_space(*LAGGED, name="continuous")
+    assert law.params == continuous.params

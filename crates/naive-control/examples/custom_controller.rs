@@ -89,7 +89,7 @@ fn print_nast(label: &str, nast: Option<f64>, settled: usize) {
 }
 
 fn main() -> Result<(), ConfigError> {
-    let ptos = LawDefinition::new("ptos", PARAMS, Ptos::from_params);
+    let ptos = LawDefinition::new("ptos", PARAMS, Ptos::from_params)?;
     let config = SimConfig::default();
 
     println!("Nominal study (20 initial conditions on the circle of radius 10):");

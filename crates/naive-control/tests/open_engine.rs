@@ -7,11 +7,15 @@ use naive_control::engine::{AnyController, LawDefinition, Recording};
 use naive_control::error::ConfigError;
 use naive_control::experiment::suite::{Grid, SignalOptions, TestId};
 use naive_control::experiment::{
-    run_condition_batch, run_recorded, run_study, run_study_serial, Study, StudyKind,
+    initial_conditions, run_condition_batch, run_recorded, run_study, run_study_serial, Study,
+    StudyKind,
 };
 use naive_control::params::{Interval, ParamSpec, Params};
 use naive_control::plant::{Perturbation, Plant};
+use naive_control::robustness::montecarlo::MonteCarlo;
+use naive_control::robustness::{margins_work, sides_of, WorstCaseSearch};
 use naive_control::sim::{SimConfig, TrajectoryRecorder};
+use naive_control::study_file::{ConditionSpec, Uncertainty};
 use naive_control::tuning::{tune, Objective, TuneRequest};
 
 /// `u = −k·(q1 + c·q2)`, saturated by the plant.
@@ -40,6 +44,7 @@ fn one_gain() -> LawDefinition {
             c: p.get("c"),
         })
     })
+    .expect("a name of its own")
 }
 
 /// A law with eight states of its own (a chain of filters on the position) and a PD command.
@@ -230,7 +235,8 @@ fn the_tuner_runs_on_a_plant_of_ones_own() {
 #[test]
 fn a_law_of_eight_states_takes_the_ad_hoc_integrator() {
     let eight =
-        LawDefinition::<naive_control::plant::PlantModel>::new("eight", &[], |_| Ok(EightStates));
+        LawDefinition::<naive_control::plant::PlantModel>::new("eight", &[], |_| Ok(EightStates))
+            .unwrap();
     let law = eight.build_nominal().unwrap();
     let with_integrator = law.clone().with_integrator(0.1).unwrap();
     let disturbed = TestId::DisturbanceStep
@@ -265,7 +271,8 @@ fn a_law_of_eight_states_takes_the_ad_hoc_integrator() {
 #[test]
 fn bad_definitions_and_parameters_are_errors_not_panics() {
     let eight =
-        LawDefinition::<naive_control::plant::PlantModel>::new("eight", &[], |_| Ok(EightStates));
+        LawDefinition::<naive_control::plant::PlantModel>::new("eight", &[], |_| Ok(EightStates))
+            .unwrap();
     let law = eight.build_nominal().unwrap();
     assert_eq!(law.law().state_count(), <[f64; 8]>::DIM);
     let error = law.with_integrator(-0.1).unwrap_err().to_string();
@@ -282,8 +289,89 @@ fn bad_definitions_and_parameters_are_errors_not_panics() {
             k: p.get("k"),
             c: 1.0,
         })
-    });
+    })
+    .unwrap();
     let mut params = picky.nominal_params();
     params.set("k", 2.0).unwrap();
     assert!(picky.build(&params).is_err());
+}
+
+#[test]
+fn a_law_needs_a_name_of_its_own_and_a_study_one_law_of_each_name() {
+    let started = std::time::Instant::now();
+    for (name, says) in [
+        ("pd", "'pd' is a built-in controller's id"),
+        ("lqg-of-i", "built-in"),
+        ("a b", "is not a name"),
+        ("", "is not a name"),
+    ] {
+        let new =
+            LawDefinition::<naive_control::plant::PlantModel>::new(name, &[], |_| Ok(EightStates));
+        let error = new.unwrap_err().to_string();
+        assert!(error.contains(says), "{name:?}: {error}");
+        let fixed = LawDefinition::<naive_control::plant::PlantModel>::fixed(name, EightStates);
+        assert!(fixed.unwrap_err().to_string().contains(says), "{name:?}");
+    }
+    // Two laws of one name, or one built-in law twice, would share their results' id.
+    let mine = one_gain().build_nominal().unwrap();
+    let pd = ControllerId::Pd.build_nominal().unwrap();
+    let mut stiffer = one_gain().nominal_params();
+    stiffer.set("k", 2.0).unwrap();
+    let also_mine = one_gain().build(&stiffer).unwrap();
+    let twice = vec![mine.clone(), pd.clone(), also_mine];
+    let mass = || vec![Uncertainty::from_item("uncertain", "mass=uniform:0.5:2").unwrap()];
+    let refusals = [
+        Study::nominal(twice.clone(), quick()).work().unwrap_err(),
+        TestId::Mass
+            .study(twice.clone(), quick(), Some(&[1.0]), None, 0)
+            .unwrap_err(),
+        margins_work(
+            &twice,
+            &sides_of(&[TestId::Mass], &TestId::DEFAULT_APPENDAGE_MASSES, 20.0).unwrap(),
+            &quick(),
+            &initial_conditions(),
+        )
+        .unwrap_err(),
+        MonteCarlo::new(
+            ConditionSpec::default(),
+            mass(),
+            twice.clone(),
+            quick(),
+            initial_conditions().to_vec(),
+            10,
+            0,
+        )
+        .err()
+        .unwrap(),
+        WorstCaseSearch::new(
+            ConditionSpec::default(),
+            mass(),
+            twice.clone(),
+            quick(),
+            initial_conditions().to_vec(),
+            40,
+            0,
+        )
+        .err()
+        .unwrap(),
+    ];
+    for error in refusals {
+        let error = error.to_string();
+        assert!(
+            error.contains("controllers 1 and 3 are both named 'one-gain'"),
+            "{error}"
+        );
+        assert!(error.contains("a name of its own"), "{error}");
+    }
+    let builtin_twice = vec![pd.clone(), mine, pd];
+    let error = Study::nominal(builtin_twice, quick())
+        .work()
+        .unwrap_err()
+        .to_string();
+    assert!(
+        error.contains("controllers 1 and 3 are both the built-in 'pd'"),
+        "{error}"
+    );
+    // Refused before anything runs.
+    assert!(started.elapsed() < std::time::Duration::from_secs(5));
 }

@@ -307,7 +307,7 @@ fn a_dynamic_state_space_law_follows_the_closed_form_when_unsaturated() {
         ("filtered", &filtered, filtered_loop, 0.2),
         ("lead", &lead, lead_loop, 0.02),
     ] {
-        let law = LawDefinition::state_space(name, matrices, &|_| None);
+        let law = LawDefinition::state_space(name, matrices, &|_| None).unwrap();
         let law = law.build_nominal().unwrap();
         let mut recorder = TrajectoryRecorder::new(100, 0);
         run_observed(

@@ -17,6 +17,7 @@ Bad input raises ``ValueError`` with the command line's message, before anything
 
 from __future__ import annotations
 
+import re
 from typing import Any, Iterable, Mapping, Sequence, Union
 
 import numpy as np
@@ -83,6 +84,38 @@ def _is_transfer_function(system: Any) -> bool:
     return hasattr(system, "num") and hasattr(system, "den") and not hasattr(system, "A")
 
 
+DEFAULT_NAME = "mine"
+"""The name of a law of one's own given none (:func:`state_space`, :func:`transfer_function`)."""
+
+_GENERIC_SYSTEM_NAME = re.compile(r"^sys\[\d*\](\$\w+)*$")
+"""python-control's names of systems not named by their maker: ``sys[3]``, and the names it
+derives from those for copies and conversions (``sys[3]$copy``, ``sys[3]$converted``)."""
+
+
+def _system_name(system: Any) -> str | None:
+    """The name a python-control system was given by its maker, if any: python-control names
+    every system, and a generic name says nothing about the law."""
+    name = getattr(system, "name", None)
+    if not isinstance(name, str) or _GENERIC_SYSTEM_NAME.match(name):
+        return None
+    return name
+
+
+def _check_continuous(system: Any) -> None:
+    """Refuse a discrete-time python-control system: the laws run in continuous time (RK4 on
+    their rates), so a difference equation read as a differential one would give another law.
+    python-control's ``dt`` is 0 for continuous time, ``None`` for a timebase left open (which
+    it treats as continuous), and ``True`` or a positive step for discrete time."""
+    dt = getattr(system, "dt", 0)
+    if dt is None or (dt is not True and dt == 0):
+        return
+    step = "an unspecified step" if dt is True else f"step dt = {dt!r}"
+    raise ValueError(
+        f"the system is discrete-time ({step}): naive-control runs continuous-time laws "
+        "only; give the law's continuous-time form (the design before it was sampled)"
+    )
+
+
 def state_space(
     A: Any,
     B: Any = None,
@@ -90,7 +123,7 @@ def state_space(
     D: Any = None,
     *,
     measure: str | None = None,
-    name: str = "mine",
+    name: str | None = None,
     integrator: float | None = None,
     tune: Mapping[str, tuple[float, float]] | None = None,
 ) -> Controller:
@@ -101,9 +134,18 @@ def state_space(
     are ``Controller.params``'s names).
 
     ``A`` may instead be a python-control ``StateSpace`` or ``TransferFunction`` (SISO, from
-    ``q1``), used as it is: for a ``K`` designed for ``u = -K y``, pass ``-K``.
+    ``q1``, continuous-time: a discrete-time one raises ``ValueError``), used as it is: for a
+    ``K`` designed for ``u = -K y``, pass ``-K``.
+
+    ``name`` is the law's id in results: by default the python-control system's own name when
+    its maker gave it one (``control.ss(..., name="lead")``; not python-control's generic
+    ``sys[3]``), else "mine". A study refuses two laws of one name.
     """
     if B is None and C is None and D is None:
+        if _is_transfer_function(A) or all(hasattr(A, m) for m in "ABCD"):
+            _check_continuous(A)
+            if name is None:
+                name = _system_name(A)
         if _is_transfer_function(A):
             num, den = A.num[0][0], A.den[0][0]
             return transfer_function(num, den, name=name, integrator=integrator, tune=tune)
@@ -129,6 +171,7 @@ def state_space(
     if not a:
         b = []
         c = [[] for _ in c] if c else []
+    name = DEFAULT_NAME if name is None else name
     return _native.state_space(name, measure, a, b, c, d, integrator, _ranges(tune))
 
 
@@ -146,15 +189,16 @@ def transfer_function(
     num: Sequence[float],
     den: Sequence[float],
     *,
-    name: str = "mine",
+    name: str | None = None,
     integrator: float | None = None,
     tune: Mapping[str, tuple[float, float]] | None = None,
 ) -> Controller:
     """A position-only linear law of your own, ``u/q1 = num(s)/den(s)`` (coefficients from
     the highest power of ``s`` down; proper), realised as matrices whose entries ``tune`` may
-    name, as for :func:`state_space`."""
+    name, as for :func:`state_space`; named ``name`` (default "mine")."""
     num = np.asarray(num, dtype=float).ravel().tolist()
     den = np.asarray(den, dtype=float).ravel().tolist()
+    name = DEFAULT_NAME if name is None else name
     return _native.transfer_function(name, num, den, integrator, _ranges(tune))
 
 
@@ -247,7 +291,30 @@ def _controllers(controllers: Iterable[ControllerLike] | ControllerLike | None,
             "evaluate(tau, xc, y)"
         )
 
-    return [one(c) for c in controllers]
+    laws = [one(c) for c in controllers]
+    _check_distinct_names(laws)
+    return laws
+
+
+def _check_distinct_names(laws: Sequence[Controller]) -> None:
+    """Refuse two laws of one name: results name each law by it, so the second would be read
+    as the first (the engine refuses them too; this says how to name them from Python)."""
+    first: dict[str, int] = {}
+    for k, law in enumerate(laws):
+        if law.name not in first:
+            first[law.name] = k
+            continue
+        which = f"controllers {first[law.name] + 1} and {k + 1}"
+        if law.name in controller_ids():
+            raise ValueError(
+                f"{which} are both the built-in {law.name!r}: results name each controller by "
+                "its name, so run each setting of a built-in law in a study of its own"
+            )
+        raise ValueError(
+            f"{which} are both named {law.name!r}: results name each controller by its name, "
+            "so give each law a name of its own with name=... (state_space, "
+            "transfer_function, python_controller)"
+        )
 
 
 class Study:

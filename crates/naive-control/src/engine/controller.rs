@@ -90,6 +90,76 @@ pub fn law_name_problem(name: &str) -> Option<String> {
         .then(|| format!("'{name}' is a built-in controller's id"))
 }
 
+/// Refuse `name` as the name of a law of one's own, with [`law_name_problem`]'s reason.
+///
+/// ```
+/// use naive_control::engine::check_law_name;
+/// assert!(check_law_name("filtered-pd").is_ok());
+/// let error = check_law_name("pd").unwrap_err().to_string();
+/// assert_eq!(error, "malformed name 'pd': 'pd' is a built-in controller's id");
+/// ```
+pub fn check_law_name(name: &str) -> Result<(), ConfigError> {
+    match law_name_problem(name) {
+        Some(reason) => Err(ConfigError::Malformed {
+            what: "name",
+            text: name.to_string(),
+            reason,
+        }),
+        None => Ok(()),
+    }
+}
+
+/// Refuse two of `controllers` with one name: results, tables, figures and overrides name
+/// each controller by it, so a second one would be read as the first. Every study, margin
+/// search, Monte Carlo and worst-case search checks its controllers with it before anything
+/// runs.
+///
+/// ```
+/// use naive_control::control::ControllerId;
+/// use naive_control::engine::check_distinct_names;
+/// let pd = ControllerId::Pd.build_nominal()?;
+/// let lqg = ControllerId::LqgFsf.build_nominal()?;
+/// assert!(check_distinct_names(&[pd.clone(), lqg.clone()]).is_ok());
+/// let error = check_distinct_names(&[pd.clone(), lqg, pd]).unwrap_err().to_string();
+/// assert!(error.contains("controllers 1 and 3 are both the built-in 'pd'"), "{error}");
+/// # Ok::<(), naive_control::error::ConfigError>(())
+/// ```
+pub fn check_distinct_names<S: PlantSet>(
+    controllers: &[AnyController<S>],
+) -> Result<(), ConfigError> {
+    for (second, law) in controllers.iter().enumerate() {
+        let Some(first) = controllers[..second]
+            .iter()
+            .position(|c| c.name() == law.name())
+        else {
+            continue;
+        };
+        let both = match law.builtin() {
+            Some(_) => format!("both the built-in '{}'", law.name()),
+            None => format!("both named '{}'", law.name()),
+        };
+        let advice = match law.builtin() {
+            Some(_) => "run each setting of a built-in law in a study of its own",
+            None => "give each law a name of its own",
+        };
+        return Err(ConfigError::Malformed {
+            what: "controllers",
+            text: controllers
+                .iter()
+                .map(|c| c.name())
+                .collect::<Vec<_>>()
+                .join(","),
+            reason: format!(
+                "controllers {} and {} are {both}: results name each controller by its name, \
+                 so {advice}",
+                first + 1,
+                second + 1
+            ),
+        });
+    }
+    Ok(())
+}
+
 impl LawDefinition {
     /// [`LawDefinition::state_space_on`] on the paper's plants ([`PlantModel`]). It is not
     /// generic, so the law's step loops are compiled once, here, whichever crate calls it.
@@ -98,7 +168,7 @@ impl LawDefinition {
     /// use naive_control::control::{Sensing, StateSpaceMatrices};
     /// use naive_control::engine::LawDefinition;
     /// let pd = StateSpaceMatrices::new(Sensing::FullState, vec![], vec![], vec![], vec![vec![-1.0, -1.25]])?;
-    /// let law = LawDefinition::state_space("pd-matrices", &pd, &|_| None);
+    /// let law = LawDefinition::state_space("pd-matrices", &pd, &|_| None)?;
     /// assert_eq!(law.nominal_params().get("d[0][1]"), -1.25);
     /// # Ok::<(), naive_control::error::ConfigError>(())
     /// ```
@@ -106,7 +176,7 @@ impl LawDefinition {
         name: &str,
         matrices: &StateSpaceMatrices,
         search: &dyn Fn(&str) -> Option<SearchRange>,
-    ) -> Self {
+    ) -> Result<Self, ConfigError> {
         Self::state_space_on(name, matrices, search)
     }
 }
@@ -114,32 +184,36 @@ impl LawDefinition {
 impl<S: PlantSet> LawDefinition<S> {
     /// The law named `name` with parameter table `params`, built by `build` (which may refuse
     /// parameters with a [`ConfigError`]; every value is already within its `ParamSpec`'s
-    /// allowed interval when `build` sees it).
+    /// allowed interval when `build` sees it). A name [`law_name_problem`] finds wrong, a
+    /// built-in id among them, is refused.
     pub fn new<C: Controller + 'static>(
         name: &'static str,
         params: &'static [ParamSpec],
         build: fn(&Params) -> Result<C, ConfigError>,
-    ) -> Self {
-        LawDefinition(Arc::new(Definition {
+    ) -> Result<Self, ConfigError> {
+        check_law_name(name)?;
+        Ok(LawDefinition(Arc::new(Definition {
             name,
             params,
             builtin: None,
             properties: None,
             make: Box::new(move |p| Ok(Arc::new(build(p)?))),
-        }))
+        })))
     }
 
     /// A law already built, without parameters, named `name` (interned, see
     /// [`crate::interned`]): every build is a copy of `law`. For a law the tuner cannot vary,
-    /// such as one written in another language and called through a handle.
-    pub fn fixed<C: Controller + 'static>(name: &str, law: C) -> Self {
-        LawDefinition(Arc::new(Definition {
+    /// such as one written in another language and called through a handle. A name
+    /// [`law_name_problem`] finds wrong is refused.
+    pub fn fixed<C: Controller + 'static>(name: &str, law: C) -> Result<Self, ConfigError> {
+        check_law_name(name)?;
+        Ok(LawDefinition(Arc::new(Definition {
             name: interned::name(name),
             params: &[],
             builtin: None,
             properties: None,
             make: Box::new(move |_| Ok(Arc::new(law.clone()))),
-        }))
+        })))
     }
 
     /// The same law, with Table 1 properties to show in tables.
@@ -169,19 +243,21 @@ impl<S: PlantSet> LawDefinition<S> {
     /// The state-space law `matrices` (see [`StateSpaceMatrices`]) named `name`, on the plant
     /// set `S`: its parameters are the matrices' entries, `search` gives the tuner's range of
     /// an entry by its name (`a[0][1]`, `d[0][0]`, …; `None`: fixed). The name and table are
-    /// interned ([`crate::interned`]). On the paper's plants, [`LawDefinition::state_space`].
+    /// interned ([`crate::interned`]); a name [`law_name_problem`] finds wrong is refused. On
+    /// the paper's plants, [`LawDefinition::state_space`].
     pub fn state_space_on(
         name: &str,
         matrices: &StateSpaceMatrices,
         search: &dyn Fn(&str) -> Option<SearchRange>,
-    ) -> Self {
-        LawDefinition(Arc::new(Definition {
+    ) -> Result<Self, ConfigError> {
+        check_law_name(name)?;
+        Ok(LawDefinition(Arc::new(Definition {
             name: interned::name(name),
             params: matrices.param_table(search),
             builtin: None,
             properties: Some(matrices.properties()),
             make: Box::new(|p| Ok(StateSpaceMatrices::from_params(p)?.build(erase_sink()))),
-        }))
+        })))
     }
 
     /// The definition of the built-in law `id` (see [`ControllerId::definition`]).

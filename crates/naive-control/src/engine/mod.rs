@@ -36,7 +36,7 @@
 //!
 //! let one_gain = LawDefinition::new("one-gain", PARAMS, |p: &Params| {
 //!     Ok(OneGain { k: p.get("k") })
-//! });
+//! })?;
 //! let laws = vec![one_gain.build_nominal()?, ControllerId::Pd.build_nominal()?];
 //! let study = run_study(&Study::nominal(laws, SimConfig::new(1e-2, 60.0)?));
 //! assert_eq!(study.controllers[0].id, "one-gain");
@@ -49,7 +49,9 @@ mod controller;
 mod law;
 mod recording;
 
-pub use controller::{law_name_problem, AnyController, LawDefinition};
+pub use controller::{
+    check_distinct_names, check_law_name, law_name_problem, AnyController, LawDefinition,
+};
 #[cfg(test)]
 pub(crate) use law::PADDED_FROM;
 pub use law::{StudyLaw, LANES};

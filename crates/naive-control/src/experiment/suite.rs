@@ -9,7 +9,7 @@
 
 use super::{initial_conditions, Condition, Study, StudyKind};
 use crate::actuator::{ActuatorChain, Backlash, DeadZone, RateLimit};
-use crate::engine::AnyController;
+use crate::engine::{check_distinct_names, AnyController};
 use crate::error::ConfigError;
 use crate::params::format_number;
 use crate::plant::{Perturbation, PlantModel, PlantSet, MAX_RATE_STEP};
@@ -520,8 +520,8 @@ impl TestId {
     }
 
     /// The study of this test on the plant set `S`, from its plant `base`: `grid` replaces the
-    /// default grid and appendage masses; every condition is validated against `config` before
-    /// anything runs.
+    /// default grid and appendage masses; every condition is validated against `config`, and two
+    /// controllers of one name refused ([`check_distinct_names`]), before anything runs.
     pub fn study_on<S: PlantSet>(
         self,
         base: S,
@@ -531,6 +531,7 @@ impl TestId {
         seed: u64,
         signals: &SignalOptions,
     ) -> Result<Study<S>, ConfigError> {
+        check_distinct_names(&controllers)?;
         let Grid { values, m0 } = grid;
         let grid: Vec<f64> = values.map_or_else(|| self.default_grid(), <[f64]>::to_vec);
         let listed = |values: Option<&[f64]>| {

@@ -17,7 +17,7 @@
 //! ```
 
 use super::{plan_runs, Study, LANES};
-use crate::engine::AnyController;
+use crate::engine::{check_distinct_names, AnyController};
 use crate::error::ConfigError;
 use crate::params::format_number;
 use crate::plant::PlantSet;
@@ -224,9 +224,11 @@ pub fn delay_lines_in_flight(delay: f64, config: &SimConfig) -> f64 {
 }
 
 impl<S: PlantSet> Study<S> {
-    /// The study's cost, after checking that no run would take more than [`MAX_STEPS`] steps
+    /// The study's cost, after checking that it can run: no two controllers share a name
+    /// ([`check_distinct_names`]) and no run would take more than [`MAX_STEPS`] steps
     /// ([`check_run`]). Mirror images are not simulated, so they cost nothing.
     pub fn work(&self) -> Result<Work, ConfigError> {
+        check_distinct_names(&self.controllers)?;
         let mut steps = 0.0;
         let mut largest_run: f64 = 0.0;
         let mut runs = 0.0;

@@ -21,7 +21,7 @@
 //! Searches run in parallel, one per controller and side, each sequential, so the results are
 //! the same bits at any thread count.
 
-use crate::engine::AnyController;
+use crate::engine::{check_distinct_names, AnyController};
 use crate::error::ConfigError;
 use crate::experiment::suite::{SignalOptions, TestId};
 use crate::experiment::{screen, Condition, Interrupted, Suspect, Work};
@@ -355,13 +355,15 @@ fn find_margins_until<S: PlantSet>(
 }
 
 /// An upper bound on the work of [`find_margins`]: every side's [`MAX_PROBES`] probes, each
-/// simulating every initial condition to the horizon.
+/// simulating every initial condition to the horizon; controllers of one name are refused
+/// ([`check_distinct_names`]), since the margins name each by it.
 pub fn margins_work<S: PlantSet>(
     controllers: &[AnyController<S>],
     sides: &[MarginSide],
     config: &SimConfig,
     initial: &[[f64; 2]],
 ) -> Result<Work, ConfigError> {
+    check_distinct_names(controllers)?;
     let mut steps = 0.0;
     for controller in controllers {
         let per_run = crate::experiment::check_run(controller, config)?;

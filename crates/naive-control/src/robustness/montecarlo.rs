@@ -11,7 +11,7 @@
 //! **Memory.** Samples stream out as they finish, in order, a chunk at a time; the summary
 //! keeps one number per sample and controller (its NAST, for the quantiles).
 
-use crate::engine::AnyController;
+use crate::engine::{check_distinct_names, AnyController};
 use crate::error::ConfigError;
 use crate::experiment::{screen, Interrupted, Work};
 use crate::params::format_number;
@@ -157,7 +157,8 @@ impl Serialize for KeyValues {
 
 impl MonteCarlo {
     /// A study of `samples` samples, every key and range checked before anything runs: the
-    /// keys distinct and compatible, and the condition valid at each end of each key's range.
+    /// keys distinct and compatible, the condition valid at each end of each key's range, and
+    /// the controllers' names distinct ([`check_distinct_names`]).
     pub fn new(
         base: ConditionSpec,
         uncertain: Vec<Uncertainty>,
@@ -175,6 +176,7 @@ impl MonteCarlo {
             });
         }
         check_uncertain(&base, &uncertain, &config)?;
+        check_distinct_names(&controllers)?;
         Ok(MonteCarlo {
             samples,
             hypercube: std::sync::OnceLock::new(),

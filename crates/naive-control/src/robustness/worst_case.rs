@@ -20,7 +20,7 @@
 //! noise streams are the base condition's seed's, the same at every point.
 
 use super::montecarlo::{check_uncertain, ControllerEcho, KeyValues};
-use crate::engine::AnyController;
+use crate::engine::{check_distinct_names, AnyController};
 use crate::error::ConfigError;
 use crate::experiment::{run_condition_parallel, screen, Interrupted, Work};
 use crate::params::format_number;
@@ -116,8 +116,9 @@ pub struct WorstCaseResult {
 }
 
 impl WorstCaseSearch {
-    /// A search of `budget` points per controller, the box and the budget checked before
-    /// anything runs (the box as [`check_uncertain`] checks a Monte Carlo's ranges).
+    /// A search of `budget` points per controller, the box, the budget and the controllers'
+    /// names ([`check_distinct_names`]) checked before anything runs (the box as
+    /// [`check_uncertain`] checks a Monte Carlo's ranges).
     pub fn new(
         base: ConditionSpec,
         uncertain: Vec<Uncertainty>,
@@ -128,6 +129,7 @@ impl WorstCaseSearch {
         seed: u64,
     ) -> Result<Self, ConfigError> {
         check_uncertain(&base, &uncertain, &config)?;
+        check_distinct_names(&controllers)?;
         let needed = minimum_budget(uncertain.len());
         if !(needed..=MAX_BUDGET).contains(&budget) {
             return Err(ConfigError::OutOfRange {

@@ -737,7 +737,8 @@ fn linear(
     }
     let definition = LawDefinition::state_space(&name, &matrices, &|entry| {
         search.iter().find(|(n, _)| n == entry).map(|(_, r)| *r)
-    });
+    })
+    .map_err(|e| name_field.error(e.to_string()))?;
     let mut params = definition.nominal_params();
     for o in overrides.iter().filter(|o| o.controller == name) {
         params
