@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The Python package's tests (crates/naive-control-py/tests, pytest): builds the abi3 wheel with
 # maturin into a virtual environment under target/, installs what the tests import (numpy,
-# pandas, python-control, pytest) from PyPI, builds the command line the tests compare with,
+# pandas, python-control, scipy, pytest and pytest-timeout, which bounds the tests that could
+# hang) from PyPI, builds the command line the tests compare with,
 # and runs them. Run from anywhere; .ci/run runs it after the Rust tests.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -9,7 +10,7 @@ venv=target/python-venv
 if [ ! -x "$venv/bin/python" ]; then
     python3 -m venv "$venv"
 fi
-"$venv/bin/pip" install --quiet --disable-pip-version-check "maturin>=1.7,<2" pytest numpy pandas control
+"$venv/bin/pip" install --quiet --disable-pip-version-check "maturin>=1.7,<2" pytest pytest-timeout numpy pandas control scipy
 # the command line as `cargo test --release` builds it (dev-dependencies' features included), so
 # that after the Rust tests nothing is compiled again
 cargo test --release --quiet --no-run
