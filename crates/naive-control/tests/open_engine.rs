@@ -372,6 +372,21 @@ fn a_law_needs_a_name_of_its_own_and_a_study_one_law_of_each_name() {
         error.contains("controllers 1 and 3 are both the built-in 'pd'"),
         "{error}"
     );
+    // A law and the same law inside the ad hoc integrator are told apart by the results; the
+    // same law inside two integrators is not.
+    let pd = ControllerId::Pd.build_nominal().unwrap();
+    let integral = pd.clone().with_integrator(0.1).unwrap();
+    let beside = vec![pd, integral.clone()];
+    assert!(Study::nominal(beside, quick()).work().is_ok());
+    let gains = vec![integral.clone(), integral.with_integrator(0.2).unwrap()];
+    let error = Study::nominal(gains, quick())
+        .work()
+        .unwrap_err()
+        .to_string();
+    assert!(
+        error.contains("both the built-in 'pd' inside the ad hoc integrator"),
+        "{error}"
+    );
     // Refused before anything runs.
     assert!(started.elapsed() < std::time::Duration::from_secs(5));
 }

@@ -110,33 +110,41 @@ pub fn check_law_name(name: &str) -> Result<(), ConfigError> {
 }
 
 /// Refuse two of `controllers` with one name: results, tables, figures and overrides name
-/// each controller by it, so a second one would be read as the first. Every study, margin
-/// search, Monte Carlo and worst-case search checks its controllers with it before anything
-/// runs.
+/// each controller by it, so a second one would be read as the first. A law and the same law
+/// inside the ad hoc integrator are two (the results tell them apart by their `integrator`,
+/// and Table 3 runs them side by side); the same law inside two integrators is not. Every
+/// study, margin search, Monte Carlo and worst-case search checks its controllers with it
+/// before anything runs.
 ///
 /// ```
 /// use naive_control::control::ControllerId;
 /// use naive_control::engine::check_distinct_names;
 /// let pd = ControllerId::Pd.build_nominal()?;
 /// let lqg = ControllerId::LqgFsf.build_nominal()?;
-/// assert!(check_distinct_names(&[pd.clone(), lqg.clone()]).is_ok());
+/// let integral = pd.clone().with_integrator(0.1)?;
+/// assert!(check_distinct_names(&[pd.clone(), lqg.clone(), integral.clone()]).is_ok());
 /// let error = check_distinct_names(&[pd.clone(), lqg, pd]).unwrap_err().to_string();
 /// assert!(error.contains("controllers 1 and 3 are both the built-in 'pd'"), "{error}");
+/// let other_gain = integral.clone().with_integrator(0.2)?;
+/// assert!(check_distinct_names(&[integral, other_gain]).is_err());
 /// # Ok::<(), naive_control::error::ConfigError>(())
 /// ```
 pub fn check_distinct_names<S: PlantSet>(
     controllers: &[AnyController<S>],
 ) -> Result<(), ConfigError> {
     for (second, law) in controllers.iter().enumerate() {
-        let Some(first) = controllers[..second]
-            .iter()
-            .position(|c| c.name() == law.name())
-        else {
+        let Some(first) = controllers[..second].iter().position(|c| {
+            c.name() == law.name() && c.integrator().is_some() == law.integrator().is_some()
+        }) else {
             continue;
         };
+        let inside = match law.integrator() {
+            Some(_) => " inside the ad hoc integrator",
+            None => "",
+        };
         let both = match law.builtin() {
-            Some(_) => format!("both the built-in '{}'", law.name()),
-            None => format!("both named '{}'", law.name()),
+            Some(_) => format!("both the built-in '{}'{inside}", law.name()),
+            None => format!("both named '{}'{inside}", law.name()),
         };
         let advice = match law.builtin() {
             Some(_) => "run each setting of a built-in law in a study of its own",
