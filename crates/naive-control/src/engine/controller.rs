@@ -112,15 +112,16 @@ pub fn check_law_name(name: &str) -> Result<(), ConfigError> {
 /// Refuse two of `controllers` with one name: results, tables, figures and overrides name
 /// each controller by it, so a second one would be read as the first. A law and the same law
 /// inside the ad hoc integrator are two (the results tell them apart by their `integrator`,
-/// and Table 3 runs them side by side); the same law inside two integrators is not. Every
-/// study, margin search, Monte Carlo and worst-case search checks its controllers with it
-/// before anything runs.
+/// and Table 3 runs them side by side); the same law inside two integrators is not.
+/// [`Study::work`](crate::experiment::Study::work), `TestId::study_on`, `MonteCarlo::new`,
+/// `WorstCaseSearch::new` and `margins_work` check their controllers with it, so every front
+/// end refuses them before anything runs.
 ///
 /// ```
 /// use naive_control::control::ControllerId;
 /// use naive_control::engine::check_distinct_names;
 /// let pd = ControllerId::Pd.build_nominal()?;
-/// let lqg = ControllerId::LqgFsf.build_nominal()?;
+/// let lqg = ControllerId::LqgFullState.build_nominal()?;
 /// let integral = pd.clone().with_integrator(0.1)?;
 /// assert!(check_distinct_names(&[pd.clone(), lqg.clone(), integral.clone()]).is_ok());
 /// let error = check_distinct_names(&[pd.clone(), lqg, pd]).unwrap_err().to_string();
