@@ -61,6 +61,7 @@ pub fn with_flags(error: &ConfigError) -> ConfigError {
         ConfigError::UnknownController { .. }
         | ConfigError::UnknownParameter { .. }
         | ConfigError::Design { .. }
+        | ConfigError::NotOdd { .. }
         | ConfigError::StudyFile { .. } => {}
     }
     error

@@ -88,6 +88,15 @@ pub enum ConfigError {
         /// the reason
         reason: String,
     },
+    /// A law that says it is odd (so that studies mirror its runs) but is not at a point
+    /// checked.
+    #[error("controller '{controller}' claims to be odd, but is not: {point}")]
+    NotOdd {
+        /// the law's name
+        controller: String,
+        /// the point where it fails, and what differs there
+        point: String,
+    },
     /// An output path that cannot be written as asked (checked before any work).
     #[error("{what} {path}: {reason}")]
     OutputPath {

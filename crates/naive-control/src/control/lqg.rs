@@ -198,6 +198,25 @@ impl Controller for Lqg {
     fn is_quiescent(&self, xc: &[f64; 2], bound: f64) -> bool {
         super::all_within(xc, bound)
     }
+
+    /// See [`observer_rate`]: the compensator's own matrix `A − BK − LC` and the observer's
+    /// poles `A − LC`.
+    fn fastest_rate(&self) -> Option<f64> {
+        observer_rate(&self.a_c, &self.b_c)
+    }
+}
+
+/// The fastest mode an LQG compensator with own matrix `a_c` and Kalman gain `l` (columns:
+/// position, velocity) puts in its loop, rad/s: the larger `|λ|` of `a_c`, by which its states
+/// move while the plant's input is saturated (the compensator is driven by its own command,
+/// conventions §2.5), and of the observer's error dynamics `A − LC`, which the loop shows
+/// while it is linear (separation principle). `LC` is `l` as a 2 × 2 matrix for both
+/// sensings, since an output-feedback gain has a zero velocity column.
+pub(super) fn observer_rate(a_c: &[[f64; 2]; 2], l: &[[f64; 2]; 2]) -> Option<f64> {
+    let own = DMatrix::from_fn(2, 2, |i, j| a_c[i][j]);
+    let plant = [[0.0, 1.0], [0.0, 0.0]];
+    let observer = DMatrix::from_fn(2, 2, |i, j| plant[i][j] - l[i][j]);
+    Some(super::fastest_mode(&own)?.max(super::fastest_mode(&observer)?))
 }
 
 #[cfg(test)]

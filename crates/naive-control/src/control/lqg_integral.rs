@@ -180,6 +180,13 @@ impl Controller for LqgIntegral {
     fn is_quiescent(&self, xc: &[f64; 3], bound: f64) -> bool {
         super::all_within(xc, bound)
     }
+
+    /// The integral's rate is the measured position, so the own matrix's eigenvalues are 0
+    /// and those of the estimate's `A − B K_x − LC`; with the observer's poles, see
+    /// [`observer_rate`](super::lqg::observer_rate).
+    fn fastest_rate(&self) -> Option<f64> {
+        super::lqg::observer_rate(&self.a_c, &self.l)
+    }
 }
 
 #[cfg(test)]

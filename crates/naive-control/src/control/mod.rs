@@ -86,6 +86,7 @@ mod lqg;
 mod lqg_integral;
 mod minimum_energy;
 mod minimum_time;
+mod oddness;
 mod properties;
 pub mod registry;
 pub mod riccati;
@@ -103,6 +104,7 @@ pub use lqg::Lqg;
 pub use lqg_integral::LqgIntegral;
 pub use minimum_energy::{MinimumEnergyClosedLoop, MinimumEnergyOpenLoop};
 pub use minimum_time::MinimumTime;
+pub use oddness::{check_oddness, oddness_points, ODDNESS_POINTS};
 pub use saturation::NestedSaturation;
 pub use sliding_mode::{ContinuousSlidingMode, DiscontinuousSlidingMode};
 pub use state_space::{StateSpace, StateSpaceMatrices, MAX_ORDER as MAX_STATE_SPACE_ORDER};
@@ -265,6 +267,77 @@ pub trait Controller: Clone + Send + Sync {
     fn is_odd(&self) -> bool {
         false
     }
+
+    /// The magnitude of the fastest mode of the law's own dynamics, rad/s: the largest
+    /// `|λ|` of the matrices its states move by (default: `None`, not known in advance). A
+    /// study refuses a step that does not resolve it, `|λ|·dt >`
+    /// [`MAX_RATE_STEP`](crate::plant::MAX_RATE_STEP), as it refuses a plant's (conventions
+    /// §1.9): RK4 beyond it reports the integrator's instability as the law's. A law with no
+    /// states has none (`Some(0.0)` or `None` alike).
+    fn fastest_rate(&self) -> Option<f64> {
+        None
+    }
+}
+
+/// The largest `|λ|` of the Jacobian of `law`'s state rates in its own states, rad/s, at its
+/// initial state for a run starting from the body state `initial` (`0` for a law without
+/// states; `None` where it cannot be computed). Central differences of relative size 1e-6:
+/// the rate at which the law's states move at the start of a run, for a law whose
+/// [`Controller::fastest_rate`] is not known in advance.
+pub fn starting_rate<C: Controller>(law: &C, initial: [f64; 2]) -> Option<f64> {
+    let n = C::State::DIM;
+    if n == 0 {
+        return Some(0.0);
+    }
+    let y = Measurement {
+        q1: initial[0],
+        q2: match law.sensing() {
+            Sensing::FullState => initial[1],
+            Sensing::Position => f64::NAN,
+        },
+    };
+    let start = law.initial_state(&y);
+    let mut jacobian = nalgebra::DMatrix::<f64>::zeros(n, n);
+    for j in 0..n {
+        let h = 1e-6 * start.as_slice()[j].abs().max(1.0);
+        let moved = |delta: f64| {
+            let mut x = start.as_slice().to_vec();
+            x[j] += delta;
+            law.evaluate(0.0, &C::State::from_slice(&x), &y).1
+        };
+        let (up, down) = (moved(h), moved(-h));
+        for i in 0..n {
+            jacobian[(i, j)] = (up.as_slice()[i] - down.as_slice()[i]) / (2.0 * h);
+        }
+    }
+    fastest_mode(&jacobian)
+}
+
+/// The largest `|λ|` over the eigenvalues of the square matrix `m`: the fastest mode of
+/// `x' = m x`, rad/s (`0` for an empty matrix; infinite beyond the largest float). `None`
+/// when an entry is not finite or the eigenvalue iteration does not converge in a bounded
+/// number of sweeps, so that no input makes it run long. The matrix is scaled by a power of two first (exact), so that entries
+/// near the ends of the floating-point range neither overflow nor underflow on the way.
+pub fn fastest_mode(m: &nalgebra::DMatrix<f64>) -> Option<f64> {
+    if m.is_empty() {
+        return Some(0.0);
+    }
+    if m.iter().any(|x| !x.is_finite()) {
+        return None;
+    }
+    let largest = m.iter().fold(0.0_f64, |a, x| a.max(x.abs()));
+    if largest == 0.0 {
+        return Some(0.0);
+    }
+    let scale = 2.0_f64.powi((largest.log2().ceil() as i32).clamp(-1022, 1023));
+    let schur = nalgebra::linalg::Schur::try_new(m / scale, f64::EPSILON, 10_000)?;
+    let radius = schur
+        .complex_eigenvalues()
+        .iter()
+        .fold(0.0_f64, |a, e| a.max(e.re.hypot(e.im)));
+    // beyond the largest float, the mode is faster than any step resolves: infinite
+    let rate = radius * scale;
+    (!rate.is_nan()).then_some(rate)
 }
 
 /// The mass-model parameter shared by the laws that need the mass (conventions §2.2).

@@ -21,7 +21,9 @@
 //! is odd bit for bit.
 
 use super::properties::{Continuity, LawKind, Linearity, Measurements};
-use super::{Controller, LawSink, Measurement, Properties, Sensing, SettlingBehaviour};
+use super::{
+    fastest_mode, Controller, LawSink, Measurement, Properties, Sensing, SettlingBehaviour,
+};
 use crate::error::ConfigError;
 use crate::interned;
 use crate::params::{Interval, ParamSpec, Params, SearchRange};
@@ -289,6 +291,13 @@ impl StateSpaceMatrices {
         is_hurwitz(&characteristic_polynomial(&closed))
     }
 
+    /// The largest `|λ|` of `A`, rad/s: the fastest mode of the law's own states (see
+    /// [`crate::control::fastest_mode`]; `Some(0.0)` for a static gain).
+    pub fn fastest_rate(&self) -> Option<f64> {
+        let n = self.order();
+        fastest_mode(&DMatrix::from_fn(n, n, |i, j| self.a[i][j]))
+    }
+
     /// The tuner's range `[lo, hi]` (searched linearly) of the entry named `entry`, checked:
     /// the entry exists and `lo < hi`, both finite; the reason otherwise.
     pub fn search_range(&self, entry: &str, lo: f64, hi: f64) -> Result<SearchRange, String> {
@@ -497,6 +506,8 @@ pub struct StateSpace<const N: usize> {
     sensing: Sensing,
     /// whether the loop with the nominal double integrator is asymptotically stable
     stabilising: bool,
+    /// the largest `|λ|` of `A` (see [`Controller::fastest_rate`])
+    fastest: Option<f64>,
     a: [[f64; N]; N],
     b: [[f64; 2]; N],
     c: [f64; N],
@@ -510,6 +521,7 @@ impl<const N: usize> StateSpace<N> {
             order: m.order().min(N),
             sensing: m.sensing,
             stabilising: m.stabilises_the_double_integrator(),
+            fastest: m.fastest_rate(),
             a: [[0.0; N]; N],
             b: [[0.0; 2]; N],
             c: [0.0; N],
@@ -562,6 +574,11 @@ impl<const N: usize> Controller for StateSpace<N> {
             rates[i] = rate;
         }
         (u, rates)
+    }
+
+    /// The eigenvalues of `A`: the law's states move by `xc' = A xc + B y`.
+    fn fastest_rate(&self) -> Option<f64> {
+        self.fastest
     }
 
     /// At rest when its states are small and its loop with the double integrator is stable:

@@ -2,7 +2,9 @@
 //! law built from it at some parameters, as a study holds it).
 
 use super::StudyLaw;
-use crate::control::{Controller, ControllerId, LawSink, Properties, StateSpaceMatrices};
+use crate::control::{
+    check_oddness, Controller, ControllerId, LawSink, Properties, StateSpaceMatrices,
+};
 use crate::error::ConfigError;
 use crate::interned;
 use crate::params::{ParamSpec, Params, SearchRange};
@@ -114,7 +116,9 @@ impl LawDefinition {
 impl<S: PlantSet> LawDefinition<S> {
     /// The law named `name` with parameter table `params`, built by `build` (which may refuse
     /// parameters with a [`ConfigError`]; every value is already within its `ParamSpec`'s
-    /// allowed interval when `build` sees it).
+    /// allowed interval when `build` sees it). A law that says it is odd is checked at every
+    /// build ([`check_oddness`]; a few dozen evaluations), since its parameters may change
+    /// what it computes.
     pub fn new<C: Controller + 'static>(
         name: &'static str,
         params: &'static [ParamSpec],
@@ -125,20 +129,31 @@ impl<S: PlantSet> LawDefinition<S> {
             params,
             builtin: None,
             properties: None,
-            make: Box::new(move |p| Ok(Arc::new(build(p)?))),
+            make: Box::new(move |p| {
+                let law = build(p)?;
+                check_oddness(name, &law)?;
+                Ok(Arc::new(law))
+            }),
         }))
     }
 
     /// A law already built, without parameters, named `name` (interned, see
     /// [`crate::interned`]): every build is a copy of `law`. For a law the tuner cannot vary,
-    /// such as one written in another language and called through a handle.
+    /// such as one written in another language and called through a handle. A law that says
+    /// it is odd is checked once, here ([`check_oddness`]), and every build of a law that
+    /// fails the check is refused with the point where it failed.
     pub fn fixed<C: Controller + 'static>(name: &str, law: C) -> Self {
+        let name = interned::name(name);
+        let oddness = check_oddness(name, &law);
         LawDefinition(Arc::new(Definition {
-            name: interned::name(name),
+            name,
             params: &[],
             builtin: None,
             properties: None,
-            make: Box::new(move |_| Ok(Arc::new(law.clone()))),
+            make: Box::new(move |_| {
+                oddness.clone()?;
+                Ok(Arc::new(law.clone()))
+            }),
         }))
     }
 

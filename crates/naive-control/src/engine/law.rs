@@ -61,6 +61,12 @@ pub trait StudyLaw<S>: Send + Sync {
     /// See [`Controller::restart_period`].
     fn restart_period(&self) -> Option<f64>;
 
+    /// See [`Controller::fastest_rate`].
+    fn fastest_rate(&self) -> Option<f64>;
+
+    /// See [`starting_rate`](crate::control::starting_rate).
+    fn starting_rate(&self, initial: [f64; 2]) -> Option<f64>;
+
     /// The number of the law's own states.
     fn state_count(&self) -> usize;
 }
@@ -116,6 +122,14 @@ impl<S: PlantSet, C: Controller + 'static> StudyLaw<S> for C {
 
     fn restart_period(&self) -> Option<f64> {
         Controller::restart_period(self)
+    }
+
+    fn fastest_rate(&self) -> Option<f64> {
+        Controller::fastest_rate(self)
+    }
+
+    fn starting_rate(&self, initial: [f64; 2]) -> Option<f64> {
+        crate::control::starting_rate(self, initial)
     }
 
     fn state_count(&self) -> usize {

@@ -16,13 +16,13 @@
 //! assert!(WorkLimits::default().check(&work).is_ok());
 //! ```
 
-use super::{plan_runs, Study, LANES};
+use super::{plan_runs, Condition, Study, LANES};
 use crate::engine::AnyController;
 use crate::error::ConfigError;
 use crate::params::format_number;
-use crate::plant::PlantSet;
+use crate::plant::{PlantSet, MAX_RATE_STEP};
 use crate::sensor::{DelayLine, POINT_BYTES};
-use crate::sim::{Signal, SimConfig, MAX_STEPS};
+use crate::sim::{Outcome, Signal, SimConfig, MAX_STEPS};
 
 /// An upper bound on the cost of some work.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -184,7 +184,115 @@ pub fn check_run<S: PlantSet>(
             ),
         });
     }
+    check_law_resolved(controller, config)?;
     Ok(run_steps(controller, config))
+}
+
+/// Refuse a law whose own fastest mode ([`Controller::fastest_rate`](crate::control::Controller::fastest_rate))
+/// the step does not resolve, `|λ|·dt >` [`MAX_RATE_STEP`] (conventions §1.9): its runs would
+/// diverge by the integrator's instability, not the law's. A rate that is not known passes.
+fn check_law_resolved<S: PlantSet>(
+    controller: &AnyController<S>,
+    config: &SimConfig,
+) -> Result<(), ConfigError> {
+    let Some(rate) = controller.law().fastest_rate() else {
+        return Ok(());
+    };
+    if rate * config.dt <= MAX_RATE_STEP {
+        return Ok(());
+    }
+    Err(ConfigError::OutOfRange {
+        name: format!("{} fastest mode", controller.name()),
+        value: rate,
+        allowed: format!(
+            "the step does not resolve this law: its own dynamics must move at most \
+             |λ| = {} rad/s for dt = {} s (|λ|·dt ≤ {MAX_RATE_STEP}): try dt ≤ {} s, or change \
+             its parameters",
+            format_number(MAX_RATE_STEP / config.dt),
+            format_number(config.dt),
+            format_number(largest_step(rate)),
+        ),
+    })
+}
+
+/// How many steps of a run's start [`check_start_resolved`] simulates.
+pub const START_STEPS: f64 = 1000.0;
+
+/// Refuse a law whose rate is not known in advance ([`Controller::fastest_rate`] `None`) and
+/// whose run from `initial` under `condition` diverges within its first [`START_STEPS`] steps
+/// while its own states move faster at the start than the step resolves
+/// ([`starting_rate`](crate::control::starting_rate), `|λ|·dt >` [`MAX_RATE_STEP`]): from the
+/// circle of radius 5 and with the plant's input bounded by the saturation, only an
+/// integrator made unstable by too long a step diverges that fast, and its runs would
+/// describe the step, not the law (conventions §1.9). A law without states, or one that
+/// diverges while its start is resolved, is left to its runs.
+///
+/// [`Controller::fastest_rate`]: crate::control::Controller::fastest_rate
+pub fn check_start_resolved<S: PlantSet>(
+    controller: &AnyController<S>,
+    condition: &Condition<S>,
+    initial: [f64; 2],
+    config: &SimConfig,
+) -> Result<(), ConfigError> {
+    let law = controller.law();
+    if law.fastest_rate().is_some() || law.state_count() == 0 {
+        return Ok(());
+    }
+    let start = SimConfig {
+        horizon: config.horizon.min(START_STEPS * config.dt),
+        early_stop: false,
+        give_up_after: f64::INFINITY,
+        ..*config
+    };
+    let run = law.simulate_batch(
+        controller.integrator(),
+        &condition.plant,
+        &condition.env,
+        &start,
+        &[initial],
+        &[0],
+    );
+    let Some(Outcome::Diverged { at }) = run.first().map(|r| r.outcome) else {
+        return Ok(());
+    };
+    let Some(rate) = law.starting_rate(initial) else {
+        return Ok(());
+    };
+    if rate * config.dt <= MAX_RATE_STEP {
+        return Ok(());
+    }
+    Err(ConfigError::OutOfRange {
+        name: format!("{} fastest mode", controller.name()),
+        value: rate,
+        allowed: format!(
+            "the step does not resolve this loop: its run from ({}, {}) diverges at t = {} s, \
+             and the law's own states move at |λ| = {} rad/s at its start, more than {} for \
+             dt = {} s (|λ|·dt ≤ {MAX_RATE_STEP}): try dt ≤ {} s",
+            format_number(initial[0]),
+            format_number(initial[1]),
+            format_number(at),
+            format_number(rate),
+            format_number(MAX_RATE_STEP / config.dt),
+            format_number(config.dt),
+            format_number(largest_step(rate)),
+        ),
+    })
+}
+
+/// The largest step that resolves a mode of rate `rate`, rounded down to three significant
+/// digits, so that the step suggested passes the check.
+fn largest_step(rate: f64) -> f64 {
+    let exact = MAX_RATE_STEP / rate;
+    if !(exact.is_finite() && exact > 0.0) {
+        return 0.0;
+    }
+    let unit = 10f64.powi(exact.log10().floor() as i32 - 2);
+    let rounded = (exact / unit).floor() * unit;
+    if rounded * rate <= MAX_RATE_STEP && rounded > 0.0 {
+        rounded
+    } else {
+        exact
+    }
 }
 
 /// The bytes one run of `controller` holds under a condition with measurement delay `delay`
@@ -225,13 +333,19 @@ pub fn delay_lines_in_flight(delay: f64, config: &SimConfig) -> f64 {
 
 impl<S: PlantSet> Study<S> {
     /// The study's cost, after checking that no run would take more than [`MAX_STEPS`] steps
-    /// ([`check_run`]). Mirror images are not simulated, so they cost nothing.
+    /// and that the step resolves every law ([`check_run`]; for a law whose rate is not known
+    /// in advance, the first steps of its first run, [`check_start_resolved`]). Mirror images
+    /// are not simulated, so they cost nothing.
     pub fn work(&self) -> Result<Work, ConfigError> {
         let mut steps = 0.0;
         let mut largest_run: f64 = 0.0;
         let mut runs = 0.0;
         for controller in &self.controllers {
             let per_run = check_run(controller, &self.config)?;
+            if let (Some(condition), Some(&initial)) = (self.conditions.first(), self.initial.first())
+            {
+                check_start_resolved(controller, condition, initial, &self.config)?;
+            }
             for condition in &self.conditions {
                 let (_, simulated) =
                     plan_runs(condition, controller, &self.initial, self.mirror_pairs);
