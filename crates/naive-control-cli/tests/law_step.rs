@@ -54,7 +54,10 @@ fn filtered_pd_file(dir: &std::path::Path, pole: f64, dt: f64) -> std::path::Pat
 }
 
 fn scratch(name: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("naive-control-law-step-{}-{name}", std::process::id()));
+    let dir = std::env::temp_dir().join(format!(
+        "naive-control-law-step-{}-{name}",
+        std::process::id()
+    ));
     std::fs::create_dir_all(&dir).unwrap();
     dir
 }
@@ -65,7 +68,11 @@ fn a_state_space_law_faster_than_the_step_is_refused() {
     let fast = filtered_pd_file(&dir, 1000.0, 0.01);
     assert_refused(
         &["run", fast.to_str().unwrap()],
-        &["fast-filter fastest mode = 1000", "dt = 0.01", "try dt ≤ 0.0005 s"],
+        &[
+            "fast-filter fastest mode = 1000",
+            "dt = 0.01",
+            "try dt ≤ 0.0005 s",
+        ],
     );
     // the same law with its pole at −20 runs
     let slow = filtered_pd_file(&dir, 20.0, 0.01);
@@ -82,21 +89,27 @@ fn a_state_space_law_faster_than_the_step_is_refused() {
 #[test]
 fn an_lqg_observer_faster_than_the_step_is_refused() {
     assert_refused(
-        &["nominal", "--controllers", "lqg-of", "--set", "lqg-of.v=1e-300"],
+        &[
+            "nominal",
+            "--controllers",
+            "lqg-of",
+            "--set",
+            "lqg-of.v=1e-300",
+        ],
         &["lqg-of fastest mode", "the step does not resolve this law"],
     );
     assert_refused(
         &[
             "simulate",
             "--controller",
-            "lqg-fsf",
+            "lqg-of",
             "--set",
-            "lqg-fsf.v=1e-300",
+            "lqg-of.v=1e-300",
             "--q1",
             "1",
             "--q2",
             "0",
         ],
-        &["lqg-fsf fastest mode"],
+        &["lqg-of fastest mode"],
     );
 }

@@ -28,12 +28,10 @@ fn fastest_mode_matches_closed_forms() {
     for (omega, zeta) in [(1.0, 0.5), (1e75, 0.7), (1e-150, 0.1), (3.0, 0.999)] {
         let m = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -omega * omega, -2.0 * zeta * omega]);
         let rate = fastest_mode(&m).unwrap();
-        assert!(
-            (rate - omega).abs() <= 1e-12 * omega,
-            "ω = {omega}: {rate}"
-        );
+        assert!((rate - omega).abs() <= 1e-12 * omega, "ω = {omega}: {rate}");
     }
-    let triangular = DMatrix::from_row_slice(3, 3, &[-2.0, 5.0, 1.0, 0.0, -1000.0, 7.0, 0.0, 0.0, 3.0]);
+    let triangular =
+        DMatrix::from_row_slice(3, 3, &[-2.0, 5.0, 1.0, 0.0, -1000.0, 7.0, 0.0, 0.0, 3.0]);
     assert!((fastest_mode(&triangular).unwrap() - 1000.0).abs() < 1e-9);
     assert_eq!(fastest_mode(&DMatrix::zeros(0, 0)), Some(0.0));
     assert_eq!(
@@ -49,7 +47,7 @@ fn filtered_pd(pole: f64) -> LawDefinition {
         Sensing::FullState,
         vec![vec![-pole]],
         vec![vec![0.0, pole]],
-        vec![-1.0],
+        vec![vec![-1.0]],
         vec![vec![-1.0, 0.0]],
     )
     .unwrap();
@@ -92,21 +90,28 @@ fn an_lqg_observer_faster_than_the_step_is_refused() {
     }
 }
 
-/// The corners of the LQG laws' search ranges (the fastest designs the tuner can propose)
-/// pass at the default step.
+/// The corners of the LQG laws' search ranges: the output-feedback designs stay within the
+/// default step everywhere; the full-state designs, whose observer measures the velocity too,
+/// reach about `√(w/v)` = 1000 rad/s at `w = 1000`, `v = 0.001`, which the tuner's search
+/// scores as unusable at the default step.
 #[test]
-fn the_tuners_search_ranges_stay_within_the_default_step() {
+fn the_tuners_search_ranges_against_the_default_step() {
     for id in [
         ControllerId::LqgFullState,
         ControllerId::LqgOutput,
         ControllerId::LqgFullStateIntegral,
         ControllerId::LqgOutputIntegral,
     ] {
+        let full_state = matches!(
+            id,
+            ControllerId::LqgFullState | ControllerId::LqgFullStateIntegral
+        );
         let specs: Vec<&ParamSpec> = id
             .param_specs()
             .iter()
             .filter(|s| s.search.is_some())
             .collect();
+        let mut refused = 0;
         for corner in 0..(1_u32 << specs.len()) {
             let mut params = id.nominal_params();
             for (k, spec) in specs.iter().enumerate() {
@@ -121,8 +126,19 @@ fn the_tuners_search_ranges_stay_within_the_default_step() {
             let Ok(law) = id.build(&params) else {
                 continue;
             };
-            check_run(&law, &SimConfig::default())
-                .unwrap_or_else(|e| panic!("{id} at {params:?}: {e}"));
+            let fast = params.get("w") / params.get("v") >= 1e6;
+            match check_run(&law, &SimConfig::default()) {
+                Ok(_) => assert!(!(full_state && fast), "{id} at {params:?}"),
+                Err(e) => {
+                    assert!(full_state && fast, "{id} at {params:?}: {e}");
+                    let rate = law.law().fastest_rate().unwrap();
+                    assert!(rate >= 1000.0 * (1.0 - 1e-9), "{id}: {rate}");
+                    refused += 1;
+                }
+            }
+        }
+        if full_state {
+            assert!(refused > 0, "{id}");
         }
     }
 }
@@ -179,8 +195,8 @@ fn a_law_of_unknown_rate_that_diverges_at_once_is_refused_naming_the_step() {
         .to_string();
     for part in [
         "the step does not resolve this loop",
-        "|λ| = 1000 rad/s",
-        "try dt ≤ 0.0005 s",
+        "at its start, more than 50 for dt = 0.01 s",
+        "try dt ≤ 0.000499 s",
     ] {
         assert!(error.contains(part), "no '{part}' in: {error}");
     }

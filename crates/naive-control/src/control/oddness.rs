@@ -63,7 +63,10 @@ fn state_signs<C: Controller>(law: &C, points: &[(f64, Vec<f64>, Measurement)]) 
         q1: -y.q1,
         q2: -y.q2,
     };
-    for (tau, xc, y) in points.iter().filter(|(_, xc, _)| xc.iter().all(|&x| x == 0.0)) {
+    for (tau, xc, y) in points
+        .iter()
+        .filter(|(_, xc, _)| xc.iter().all(|&x| x == 0.0))
+    {
         let zero = C::State::from_slice(xc);
         let rates = law.evaluate(*tau, &zero, y).1;
         let rates_negated = law.evaluate(*tau, &zero, &negated(y)).1;
@@ -226,7 +229,9 @@ mod tests {
 
     #[test]
     fn a_false_claim_is_refused_with_its_point() {
-        let error = check_oddness("biased", &Biased(0.25)).unwrap_err().to_string();
+        let error = check_oddness("biased", &Biased(0.25))
+            .unwrap_err()
+            .to_string();
         // the first point: τ = 0, y on the circle at 9°
         let angle = std::f64::consts::TAU * 0.5 / 20.0;
         let (q1, q2) = (5.0 * angle.cos(), 5.0 * angle.sin());
@@ -277,7 +282,9 @@ mod tests {
 
     #[test]
     fn a_state_that_stays_under_the_mirror_is_checked_as_a_gain() {
-        let error = check_oddness("even-rate", &EvenRate).unwrap_err().to_string();
+        let error = check_oddness("even-rate", &EvenRate)
+            .unwrap_err()
+            .to_string();
         // the first point with a state: the eleventh, xc = 3 sin 7
         let xc = format_number(3.0 * 7.0_f64.sin());
         assert!(

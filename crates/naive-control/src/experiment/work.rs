@@ -342,7 +342,8 @@ impl<S: PlantSet> Study<S> {
         let mut runs = 0.0;
         for controller in &self.controllers {
             let per_run = check_run(controller, &self.config)?;
-            if let (Some(condition), Some(&initial)) = (self.conditions.first(), self.initial.first())
+            if let (Some(condition), Some(&initial)) =
+                (self.conditions.first(), self.initial.first())
             {
                 check_start_resolved(controller, condition, initial, &self.config)?;
             }

@@ -437,9 +437,7 @@ mod tests {
     }
 
     fn normal(mean: f64, sd: f64, lo: f64, hi: f64) -> Distribution {
-        Distribution::Normal { mean, sd, lo, hi }
-            .checked()
-            .unwrap()
+        Distribution::Normal { mean, sd, lo, hi }.checked().unwrap()
     }
 
     /// Quantiles at u = 0.05, 0.5, 0.95 against the inverse distribution function computed
@@ -454,7 +452,11 @@ mod tests {
         // chosen keeps every digit, 1e-9 where it is `Φ⁻¹` by `erfc⁻¹` (see `truncated_normal`)
         let (exact, plain) = (8.0 * f64::EPSILON, 1e-9);
         let cases: [((f64, f64, f64, f64), [f64; 3], f64); 9] = [
-            ((1.0, 1e16, 0.5, 2.0), [0.575, 1.25, 1.9249999999999998], exact),
+            (
+                (1.0, 1e16, 0.5, 2.0),
+                [0.575, 1.25, 1.9249999999999998],
+                exact,
+            ),
             (
                 (0.0, 1.0, 30.0, 31.0),
                 [30.00170783452132, 30.02307046782731, 30.099582245009422],
@@ -492,7 +494,11 @@ mod tests {
             ),
             (
                 (0.0, 1.0, 0.1, 0.1000001),
-                [0.10000000499999998, 0.10000004999999987, 0.10000009499999997],
+                [
+                    0.10000000499999998,
+                    0.10000004999999987,
+                    0.10000009499999997,
+                ],
                 exact,
             ),
         ];
@@ -542,7 +548,10 @@ mod tests {
             for k in 0..N {
                 assert!(edges[k] < samples[k], "{name}: stratum {k}");
                 // the last edge, u = 1, is the range's end (a stratum is half open)
-                assert!(samples[k] < edges[k + 1] || k + 1 == N, "{name}: stratum {k}");
+                assert!(
+                    samples[k] < edges[k + 1] || k + 1 == N,
+                    "{name}: stratum {k}"
+                );
                 assert!((lo..=hi).contains(&samples[k]), "{name}: sample {k}");
             }
             assert!(samples.windows(2).all(|w| w[0] < w[1]), "{name}");
