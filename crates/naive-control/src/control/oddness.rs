@@ -294,6 +294,25 @@ mod tests {
         assert!(check_oddness("gain", &Gain).is_ok());
     }
 
+    /// A law handed over already built (as a Python law is) is checked once, and every
+    /// build of it refused.
+    #[test]
+    fn a_fixed_law_with_a_false_claim_cannot_be_built() {
+        let definition = crate::engine::LawDefinition::fixed("biased-fixed", Biased(0.25));
+        for _ in 0..2 {
+            let error = definition.build_nominal().unwrap_err();
+            assert!(
+                matches!(&error, ConfigError::NotOdd { controller, .. } if controller == "biased-fixed"),
+                "{error}"
+            );
+        }
+        assert!(
+            crate::engine::LawDefinition::fixed("unbiased-fixed", Biased(0.0))
+                .build_nominal()
+                .is_ok()
+        );
+    }
+
     #[test]
     fn a_law_that_makes_no_claim_is_not_checked() {
         #[derive(Clone)]
