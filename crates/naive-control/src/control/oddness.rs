@@ -298,7 +298,8 @@ mod tests {
     /// build of it refused.
     #[test]
     fn a_fixed_law_with_a_false_claim_cannot_be_built() {
-        let definition = crate::engine::LawDefinition::fixed("biased-fixed", Biased(0.25));
+        let definition: crate::engine::LawDefinition =
+            crate::engine::LawDefinition::fixed("biased-fixed", Biased(0.25));
         for _ in 0..2 {
             let error = definition.build_nominal().unwrap_err();
             assert!(
@@ -306,11 +307,9 @@ mod tests {
                 "{error}"
             );
         }
-        assert!(
-            crate::engine::LawDefinition::fixed("unbiased-fixed", Biased(0.0))
-                .build_nominal()
-                .is_ok()
-        );
+        let unbiased: crate::engine::LawDefinition =
+            crate::engine::LawDefinition::fixed("unbiased-fixed", Biased(0.0));
+        assert!(unbiased.build_nominal().is_ok());
     }
 
     #[test]

@@ -451,7 +451,9 @@ mod tests {
         // the last number: the relative tolerance, a few units in the last place where the form
         // chosen keeps every digit, 1e-9 where it is `Φ⁻¹` by `erfc⁻¹` (see `truncated_normal`)
         let (exact, plain) = (8.0 * f64::EPSILON, 1e-9);
-        let cases: [((f64, f64, f64, f64), [f64; 3], f64); 9] = [
+        // (mean, sd, lo, hi), the quantiles, the tolerance
+        type Case = ((f64, f64, f64, f64), [f64; 3], f64);
+        let cases: [Case; 9] = [
             (
                 (1.0, 1e16, 0.5, 2.0),
                 [0.575, 1.25, 1.9249999999999998],
