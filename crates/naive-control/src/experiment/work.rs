@@ -279,17 +279,23 @@ pub fn check_start_resolved<S: PlantSet>(
     })
 }
 
-/// The largest step that resolves a mode of rate `rate`, rounded down to three significant
-/// digits, so that the step suggested passes the check.
+/// The largest step that resolves a mode of rate `rate`, to three significant digits and
+/// rounded down where rounding to nearest would not pass the check (`0` for a rate that no
+/// step resolves).
 fn largest_step(rate: f64) -> f64 {
     let exact = MAX_RATE_STEP / rate;
     if !(exact.is_finite() && exact > 0.0) {
         return 0.0;
     }
-    let unit = 10f64.powi(exact.log10().floor() as i32 - 2);
-    let rounded = (exact / unit).floor() * unit;
-    if rounded * rate <= MAX_RATE_STEP && rounded > 0.0 {
-        rounded
+    let three_digits = |x: f64| format!("{x:.2e}").parse::<f64>().unwrap_or(x);
+    let nearest = three_digits(exact);
+    if nearest * rate <= MAX_RATE_STEP {
+        return nearest;
+    }
+    let unit = 10f64.powi(nearest.log10().floor() as i32 - 2);
+    let below = three_digits(nearest - unit);
+    if below > 0.0 && below * rate <= MAX_RATE_STEP {
+        below
     } else {
         exact
     }
