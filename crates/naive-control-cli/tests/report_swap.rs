@@ -111,18 +111,43 @@ fn others(dir: &Path, keep: &[&str]) -> Vec<String> {
     names
 }
 
-/// Wait until `ready()` holds or the child has exited.
-fn wait_for(child: &mut std::process::Child, ready: impl Fn() -> bool) {
+/// How waiting for a moment ended.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Waited {
+    /// the moment came while the child was running
+    Ready,
+    /// the child exited before the moment was seen
+    Exited,
+}
+
+/// Wait until `ready()` holds or the child has exited; a child that runs a minute without
+/// reaching the moment fails the test.
+fn wait_for(child: &mut std::process::Child, ready: impl Fn() -> bool) -> Waited {
     let give_up = Instant::now() + Duration::from_secs(60);
-    while !ready() && child.try_wait().unwrap().is_none() && Instant::now() < give_up {
+    loop {
+        if ready() {
+            return Waited::Ready;
+        }
+        if child.try_wait().unwrap().is_some() {
+            return Waited::Exited;
+        }
+        assert!(
+            Instant::now() < give_up,
+            "still running after a minute without reaching the moment"
+        );
         std::thread::yield_now();
     }
 }
 
-/// Kill the child with SIGKILL (if it still runs) and reap it.
-fn kill(child: &mut std::process::Child) {
+/// Kill the child with SIGKILL and reap it: whether it was still running and died by the
+/// signal, i.e. whether the kill landed where the test meant it to.
+fn kill(child: &mut std::process::Child) -> bool {
+    use std::os::unix::process::ExitStatusExt;
+    let running = child.try_wait().unwrap().is_none();
     let _ = child.kill();
-    child.wait().unwrap();
+    let status = child.wait().unwrap();
+    // A child that ended on its own between the check and the signal exits with a code.
+    running && status.signal() == Some(libc::SIGKILL)
 }
 
 fn staged_index(parent: &Path) -> bool {
@@ -172,40 +197,59 @@ fn reproduce_killed_at_any_moment_leaves_the_old_report_or_the_new_one() {
         Moment::Staged,
         Moment::Swapped,
     ];
+    // A moment can pass before the test sees it (the child finishes first): such a try says
+    // nothing of that moment, so it is made again, a few times at most.
+    const TRIES: usize = 10;
     for moment in moments {
-        let mut child = reproduce(&dir, NEW).spawn().unwrap();
-        let started = Instant::now();
-        wait_for(&mut child, || match moment {
-            Moment::After(at) => started.elapsed() >= at,
-            Moment::Staged => staged_index(&parent),
-            Moment::Swapped => {
-                std::fs::read(dir.join("index.md")).is_ok_and(|index| index == new["index.md"])
+        let mut hit = false;
+        for attempt in 1..=TRIES {
+            let mut child = reproduce(&dir, NEW).spawn().unwrap();
+            let started = Instant::now();
+            let waited = wait_for(&mut child, || match moment {
+                Moment::After(at) => started.elapsed() >= at,
+                Moment::Staged => staged_index(&parent),
+                Moment::Swapped => {
+                    std::fs::read(dir.join("index.md")).is_ok_and(|index| index == new["index.md"])
+                }
+            });
+            let killed_at = started.elapsed();
+            if waited == Waited::Ready && matches!(moment, Moment::After(at) if at == duration / 2)
+            {
+                // meanwhile, a second run writing the same folder is refused at once
+                let second = reproduce(&dir, OLD).output().unwrap();
+                assert_eq!(second.status.code(), Some(1));
+                let stderr = String::from_utf8_lossy(&second.stderr);
+                assert!(stderr.contains("another naive-control run"), "{stderr}");
             }
-        });
-        let killed_at = started.elapsed();
-        if matches!(moment, Moment::After(at) if at == duration / 2) {
-            // meanwhile, a second run writing the same folder is refused at once
-            let second = reproduce(&dir, OLD).output().unwrap();
-            assert_eq!(second.status.code(), Some(1));
-            let stderr = String::from_utf8_lossy(&second.stderr);
-            assert!(stderr.contains("another naive-control run"), "{stderr}");
+            hit = waited == Waited::Ready && kill(&mut child);
+            if !hit {
+                // a child that exited is reaped by `kill`; make sure it is
+                let _ = child.wait();
+            }
+            let after = snapshot(&dir);
+            assert!(
+                after == old || after == new,
+                "killed {moment:?}: neither the old report nor the new one"
+            );
+            eprintln!(
+                "try {attempt} at {moment:?}: {} after {:.3} s, the {} report",
+                if hit { "killed" } else { "finished first" },
+                killed_at.as_secs_f64(),
+                if after == new { "new" } else { "old" }
+            );
+            if after == new {
+                // back to the old report for the next try
+                run(&mut reproduce(&dir, OLD));
+                assert_eq!(snapshot(&dir), old);
+            }
+            if hit {
+                break;
+            }
         }
-        kill(&mut child);
-        let after = snapshot(&dir);
         assert!(
-            after == old || after == new,
-            "killed {moment:?}: neither the old report nor the new one"
+            hit,
+            "{moment:?}: the child finished before the moment in all {TRIES} tries"
         );
-        eprintln!(
-            "killed {moment:?} after {:.3} s: the {} report",
-            killed_at.as_secs_f64(),
-            if after == new { "new" } else { "old" }
-        );
-        if after == new {
-            // back to the old report for the next moment
-            run(&mut reproduce(&dir, OLD));
-            assert_eq!(snapshot(&dir), old);
-        }
     }
 
     run(&mut reproduce(&dir, NEW));
