@@ -506,7 +506,7 @@ fn sweep_bad_input_exits_2_naming_it() {
 }
 
 #[test]
-fn tune_pd_beats_the_paper_and_nominal_set_reproduces_its_nast_exactly() {
+fn tune_pd_beats_its_baseline_and_nominal_set_reproduces_its_nast_exactly() {
     let output = naive_control(&[
         "tune",
         "--controller",
@@ -531,8 +531,9 @@ fn tune_pd_beats_the_paper_and_nominal_set_reproduces_its_nast_exactly() {
     assert_eq!(tuned["id"], "pd");
     assert_eq!(tuned["objective"], "nominal");
     let nast = tuned["nast"].as_f64().unwrap();
-    let paper = tuned["baseline_nast"].as_f64().unwrap();
-    assert!(nast < paper, "tuned {nast} vs paper {paper}");
+    // the baseline is our run of the nominal gains, not the paper's Table 1
+    let baseline = tuned["baseline_nast"].as_f64().unwrap();
+    assert!(nast < baseline, "tuned {nast} vs baseline {baseline}");
     assert_eq!(tuned["baseline_params"]["k1"], 1.0);
     assert!(tuned["evaluations"].as_u64().unwrap() <= 300);
 
@@ -1036,15 +1037,34 @@ fn montecarlo_shards_merge_into_the_unsharded_output_byte_for_byte() {
         .collect();
     assert_eq!(lines.len(), 42, "header, 40 samples, summary");
     let summary: Value = serde_json::from_str(lines[41]).unwrap();
-    for c in summary["summary"].as_array().unwrap() {
-        let (settled, samples) = (
+    let samples: Vec<Value> = lines[1..41]
+        .iter()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    for (j, c) in summary["summary"].as_array().unwrap().iter().enumerate() {
+        let (settled, count) = (
             c["settled"].as_u64().unwrap(),
             c["samples"].as_u64().unwrap(),
         );
-        assert_eq!(samples, 40);
-        let [lo, hi] = [0, 1].map(|k| c["wilson_95"][k].as_f64().unwrap());
-        let p = settled as f64 / 40.0;
-        assert!(lo <= p && p <= hi, "{c}");
+        assert_eq!(count, 40);
+        // the count is the samples' own
+        let counted = samples
+            .iter()
+            .filter(|s| {
+                assert_eq!(s["controllers"][j]["id"], c["id"]);
+                s["controllers"][j]["settled"].as_bool().unwrap()
+            })
+            .count();
+        assert_eq!(settled, counted as u64, "{c}");
+        // The 95 % Wilson score interval in closed form, z the normal's 0.975 quantile:
+        // (k + z²/2 ± z·√(k(n − k)/n + z²/4)) / (n + z²).
+        let (k, n, z) = (settled as f64, 40.0, 1.959_963_984_540_054_f64);
+        let centre = (k + z * z / 2.0) / (n + z * z);
+        let half = z * (k * (n - k) / n + z * z / 4.0).sqrt() / (n + z * z);
+        let [lo, hi] = [0, 1].map(|i| c["wilson_95"][i].as_f64().unwrap());
+        assert!((lo - (centre - half)).abs() < 1e-12, "{c}: lo {lo}");
+        assert!((hi - (centre + half)).abs() < 1e-12, "{c}: hi {hi}");
+        assert_eq!(c["probability"].as_f64().unwrap(), k / n);
         // the worst sample, re-run alone, is the line the study printed
         let k = c["worst_sample"].as_u64().unwrap();
         let rerun: Vec<String> = c["rerun"]

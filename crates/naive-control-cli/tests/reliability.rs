@@ -517,20 +517,77 @@ fn random_command_lines_exit_cleanly() {
     eprintln!("fuzzed {} command lines", checked.into_inner());
 }
 
-/// Random config files never panic: each is taken or refused naming the file.
+/// Random config files never panic: each is taken, or refused on one line that gives its exact
+/// reason. A file that does not parse, or whose tables are not laws' parameters, is refused
+/// naming the file; a parameter of a law that the file names is refused like a `--set` of it.
 #[test]
 fn random_config_files_are_taken_or_refused_naming_the_file() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("random.toml");
-    let text = prop_oneof![
-        "[a-z\\[\\]=\\. \n0-9\"-]{0,60}",
-        Just("[pd]\nk1 = 1.5\n".to_string()),
-        Just("[pd]\nk1 = \"x\"\n".to_string()),
-        Just("pd = 3\n".to_string()),
-        Just("[nope]\nk1 = 1\n".to_string()),
-        Just("[pd]\nk9 = 1\n".to_string()),
-        Just("[pd]\nk1 = -1e400\n".to_string()),
+    let in_file = format!("error: malformed --config file '{}': ", path.display());
+    let known = "pd, lqg-fsf, lqg-of, min-time, min-energy-ol, min-energy-cl, saturation, \
+                 trap-door, dsmc, csmc, homogeneous, direct-adaptive, universal, pid, lqg-fsf-i, \
+                 lqg-of-i, saturation-3, saturation-3-aw, homogeneous-3, direct-adaptive-i";
+    let run = |text: &str| {
+        std::fs::write(&path, text).unwrap();
+        let args = [
+            "nominal",
+            "--controllers",
+            "pd",
+            "--config",
+            path.to_str().unwrap(),
+            "--dry-run",
+        ];
+        let output = run_within(&args, Duration::from_secs(30));
+        let stderr = String::from_utf8_lossy(&output.stderr).into_owned();
+        (output.status.code(), stderr)
+    };
+    // Files whose reason is known, each with the exact message.
+    let cases: [(&str, Option<String>); 7] = [
+        ("[pd]\nk1 = 1.5\n", None),
+        (
+            "[pd]\nk1 = \"x\"\n",
+            Some(format!("{in_file}pd.k1 must be a number, not string")),
+        ),
+        (
+            "pd = 3\n",
+            Some(format!(
+                "{in_file}'pd' must be a table of parameters, e.g. [pd]"
+            )),
+        ),
+        (
+            "[nope]\nk1 = 1\n",
+            Some(format!(
+                "{in_file}unknown controller 'nope' (known: {known})"
+            )),
+        ),
+        (
+            "[pd]\nk9 = 1\n",
+            Some("error: controller 'pd' has no parameter 'k9' (its parameters: k1, k2)".into()),
+        ),
+        (
+            "[pd]\nk1 = -1e400\n",
+            Some("error: pd.k1 = -inf is out of range: (0, inf)".into()),
+        ),
+        (
+            "[a\n",
+            Some(format!(
+                "{in_file}line 1, column 3: invalid table header expected `.`, `]`"
+            )),
+        ),
     ];
+    for (text, reason) in &cases {
+        let (code, stderr) = run(text);
+        match reason {
+            None => assert_eq!((code, stderr.as_str()), (Some(0), ""), "{text:?}"),
+            Some(reason) => {
+                assert_eq!(code, Some(2), "{text:?}: {stderr}");
+                assert_eq!(stderr, format!("{reason}\n"), "{text:?}");
+            }
+        }
+    }
+    // Random files: a refusal is one line, in one of the forms above.
+    let text = "[a-z\\[\\]=\\. \n0-9\"-]{0,60}";
     let mut runner = TestRunner::new(Config {
         cases: fuzz_cases() / 4,
         failure_persistence: None,
@@ -538,25 +595,25 @@ fn random_config_files_are_taken_or_refused_naming_the_file() {
     });
     runner
         .run(&text, |text| {
-            std::fs::write(&path, &text).unwrap();
-            let args = [
-                "nominal",
-                "--controllers",
-                "pd",
-                "--config",
-                path.to_str().unwrap(),
-                "--dry-run",
-            ];
-            let output = run_within(&args, Duration::from_secs(30));
-            let stderr = String::from_utf8_lossy(&output.stderr);
-            match output.status.code() {
-                Some(0) => {}
-                Some(2) => prop_assert!(
-                    stderr.contains("random.toml")
-                        || stderr.contains("controller")
-                        || stderr.contains("pd."),
-                    "{text:?}: {stderr}"
-                ),
+            let (code, stderr) = run(&text);
+            match code {
+                Some(0) => prop_assert!(stderr.is_empty(), "{text:?}: {stderr}"),
+                Some(2) => {
+                    prop_assert_eq!(stderr.lines().count(), 1, "{:?}: {}", text, stderr);
+                    let line = stderr.trim_end();
+                    let of_a_parameter = line
+                        .strip_prefix("error: controller 'pd' has no parameter '")
+                        .is_some_and(|rest| rest.ends_with("' (its parameters: k1, k2)"))
+                        || ["error: pd.k1 = ", "error: pd.k2 = "].iter().any(|start| {
+                            line.starts_with(start) && line.ends_with(" is out of range: (0, inf)")
+                        });
+                    prop_assert!(
+                        line.len() > in_file.len() && line.starts_with(&in_file) || of_a_parameter,
+                        "{:?}: {}",
+                        text,
+                        stderr
+                    );
+                }
                 other => prop_assert!(false, "{text:?} exited {other:?}: {stderr}"),
             }
             Ok(())

@@ -152,16 +152,34 @@ fn a_plant_of_ones_own_takes_the_built_in_laws_and_the_tests_it_supports() {
     ];
     let nominal = run_study(&Study::nominal_on(plant, laws.clone(), quick()));
     assert_eq!(nominal.controllers.len(), 2);
-    assert!(nominal.controllers[0].points[0].settled > 0);
-    // Friction slows PD down against the frictionless plant.
+    // Friction slows PD down against the frictionless plant, from every start: near rest it
+    // acts as a damping of Fc/vs = 4, which makes the loop overdamped with a slow pole near
+    // −0.2, against the real part −0.625 of the frictionless loop's poles.
     let frictionless = run_study(&Study::nominal(
         vec![ControllerId::Pd.build_nominal().unwrap()],
         quick(),
     ));
-    assert_ne!(
-        nominal.controllers[0].points[0].runs,
-        frictionless.controllers[0].points[0].runs
+    let (with, without) = (
+        &nominal.controllers[0].points[0],
+        &frictionless.controllers[0].points[0],
     );
+    assert_eq!((with.settled, without.settled), (20, 20));
+    for (slowed, free) in with.runs.iter().zip(&without.runs) {
+        let (slowed, free) = (slowed.ast.unwrap(), free.ast.unwrap());
+        assert!(slowed > free, "AST {slowed} with friction, {free} without");
+    }
+    // The NASTs of a reference RK4 written apart from the library (Python, offline: the same
+    // plant, PD k1 = 1, k2 = 1.25, dt = 0.01, the 20 starts of the circle, the last inward
+    // crossing of the settling circle by linear interpolation of the norm).
+    let reference = |ours: Option<f64>, theirs: f64| {
+        let ours = ours.expect("every run settles");
+        assert!(
+            (ours - theirs).abs() < 1e-9 * theirs,
+            "NAST {ours} vs {theirs}"
+        );
+    };
+    reference(with.nast, 28.281633469260658);
+    reference(without.nast, 23.212784850476194);
     let signals = SignalOptions::default();
     let grid = Grid {
         values: Some(&[0.5, 2.0]),
@@ -171,7 +189,28 @@ fn a_plant_of_ones_own_takes_the_built_in_laws_and_the_tests_it_supports() {
         .study_on(plant, laws.clone(), quick(), grid, 0, &signals)
         .unwrap();
     assert_eq!(mass.conditions[1].plant, Friction { mass: 2.0 });
-    run_study(&mass);
+    let swept = run_study(&mass);
+    // Each mass gives the nominal study of the plant of that mass, and the reference's NAST.
+    for (point, (mass, nast)) in swept.controllers[0]
+        .points
+        .iter()
+        .zip([(0.5, 22.08395136264451), (2.0, 44.60497083050559)])
+    {
+        let alone = run_study(&Study::nominal_on(
+            Friction { mass },
+            laws[..1].to_vec(),
+            quick(),
+        ));
+        let ast = |runs: &[naive_control::experiment::RunRecord]| -> Vec<Option<f64>> {
+            runs.iter().map(|r| r.ast).collect()
+        };
+        assert_eq!(
+            ast(&point.runs),
+            ast(&alone.controllers[0].points[0].runs),
+            "m = {mass}"
+        );
+        reference(point.nast, nast);
+    }
     let delay = Grid {
         values: Some(&[0.2]),
         m0: None,

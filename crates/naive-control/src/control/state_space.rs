@@ -735,19 +735,35 @@ mod tests {
         assert!(lead.stabilises_the_double_integrator());
         let wrong = StateSpaceMatrices::from_transfer_function(&[10.0, 1.0], &[1.0, 10.0]).unwrap();
         assert!(!wrong.stabilises_the_double_integrator());
-        // a bank of eight equal filters: repeated eigenvalues, on which an unbounded Schur
-        // iteration never ends; the answer must come, whichever it is
-        let bank = StateSpaceMatrices::new(
-            Sensing::FullState,
-            (0..8)
-                .map(|i| (0..8).map(|j| if i == j { -2.0 } else { 0.0 }).collect())
-                .collect(),
-            vec![vec![0.0, 1.0]; 8],
-            vec![vec![-0.1; 8]],
-            vec![vec![-1.0, -1.25]],
-        )
-        .unwrap();
-        let _ = bank.stabilises_the_double_integrator();
+        // A bank of eight equal filters `xc_i' = −2 xc_i + q2`, `u = c·Σ xc_i − q1 − 1.25 q2`:
+        // repeated eigenvalues, on which an unbounded Schur iteration never ends. The filters'
+        // differences decay at −2 on their own; their sum `s' = −2 s + 8 q2` closes the loop
+        // `λ³ + 3.25 λ² + (3.5 − 8c) λ + 2`, Hurwitz exactly when `3.25 (3.5 − 8c) > 2`
+        // (Routh). So the whole characteristic polynomial is
+        // `(λ + 2)⁷ (λ³ + 3.25 λ² + (3.5 − 8c) λ + 2)`: stable at c = −0.1 (4.3), not at c = 1.
+        let bank = |c: f64| {
+            StateSpaceMatrices::new(
+                Sensing::FullState,
+                (0..8)
+                    .map(|i| (0..8).map(|j| if i == j { -2.0 } else { 0.0 }).collect())
+                    .collect(),
+                vec![vec![0.0, 1.0]; 8],
+                vec![vec![c; 8]],
+                vec![vec![-1.0, -1.25]],
+            )
+            .unwrap()
+        };
+        // The answer must come, and quickly: a hang fails the test instead of stalling it.
+        let verdict = |c: f64| {
+            let (sender, receiver) = std::sync::mpsc::channel();
+            let law = bank(c);
+            std::thread::spawn(move || sender.send(law.stabilises_the_double_integrator()));
+            receiver
+                .recv_timeout(std::time::Duration::from_secs(10))
+                .unwrap_or_else(|_| panic!("no verdict on the bank at c = {c} within 10 s"))
+        };
+        assert!(verdict(-0.1));
+        assert!(!verdict(1.0));
     }
 
     #[test]

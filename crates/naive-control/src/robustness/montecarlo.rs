@@ -617,17 +617,35 @@ mod tests {
 
     #[test]
     fn the_wilson_interval_matches_known_cases() {
-        // 5 of 10: 0.5 ± 0.2634 (Wilson 1927; e.g. Agresti & Coull 1998, Table 1 style)
-        let (lo, hi) = wilson_interval(5, 10);
-        assert!(
-            (lo - 0.236_593).abs() < 1e-6 && (hi - 0.763_407).abs() < 1e-6,
-            "{lo} {hi}"
-        );
-        // none of 20: [0, 0.1611]
-        let (lo, hi) = wilson_interval(0, 20);
-        assert!(lo == 0.0 && (hi - 0.161_125).abs() < 1e-6, "{hi}");
-        let (lo, hi) = wilson_interval(20, 20);
-        assert!(hi == 1.0 && (lo - 0.838_875).abs() < 1e-6, "{lo}");
+        // statsmodels 0.15, offline: proportion_confint(k, n, alpha=0.05, method="wilson")
+        let cases = [
+            (5, 10, 0.23659309051256394, 0.7634069094874361),
+            (0, 20, 0.0, 0.1611251580528194),
+            (20, 20, 0.8388748419471804, 0.9999999999999999),
+            (37, 40, 0.8013576647568946, 0.9741639742254119),
+            (1, 3, 0.06149194472039626, 0.7923403991979523),
+            (3, 40, 0.025836025774588184, 0.1986423352431055),
+            (999, 1000, 0.9943574414020421, 0.9998234536293739),
+            (0, 1, 0.0, 0.7934506856227627),
+            (1, 1, 0.2065493143772374, 1.0),
+            (17, 100, 0.1089356611405993, 0.2554800476760113),
+        ];
+        for (k, n, lo_expected, hi_expected) in cases {
+            let (lo, hi) = wilson_interval(k, n);
+            assert!(
+                (lo - lo_expected).abs() < 1e-14,
+                "{k}/{n}: lo {lo} vs {lo_expected}"
+            );
+            assert!(
+                (hi - hi_expected).abs() < 1e-14,
+                "{k}/{n}: hi {hi} vs {hi_expected}"
+            );
+        }
+        // the ends are clamped to [0, 1] exactly
+        assert_eq!(wilson_interval(0, 20).0, 0.0);
+        assert_eq!(wilson_interval(20, 20).1, 1.0);
+        // no trials: nothing is known
+        assert_eq!(wilson_interval(0, 0), (0.0, 1.0));
     }
 
     #[test]
