@@ -109,11 +109,23 @@ fn noise_is_seeded_and_deterministic() {
     );
 }
 
-/// A rate limit inside the loop: the applied input never moves faster than R.
+/// A rate limit that binds inside the loop. Nominal PD from `(q10, 0)` starts with the command
+/// `u0 = −k1·q10`, which then rises faster than `R = 0.25`/s, so the applied input is the ramp
+/// `u0 + R·t` until the command comes down to meet it. Under that ramp the body moves in closed
+/// form (`q2 = u0·t + R·t²/2`, `q1 = q10 + u0·t²/2 + R·t³/6`), and the command
+/// `−k1·q1 − k2·q2` meets the ramp at the positive root of
+/// `(k1·R/6)·t² + ((k1·u0 + k2·R)/2)·t + (k2·u0 + R) = 0`. At every step after that the applied
+/// input either lands on the command or moves by exactly `R·h` towards it (conventions §3.7).
 #[test]
-fn rate_limited_input_never_moves_faster_than_the_limit() {
-    let rate = 2.0;
-    let config = SimConfig::new(1e-3, 30.0).unwrap();
+fn a_binding_rate_limit_ramps_the_applied_input_at_its_slope_until_it_meets_the_command() {
+    let rate = 0.25;
+    let dt = 1e-3;
+    let horizon = 10.0;
+    // every step recorded, the run not stopped once at rest
+    let config = SimConfig {
+        early_stop: false,
+        ..SimConfig::new(dt, horizon).unwrap()
+    };
     let condition = Condition {
         env: Environment {
             actuator: ActuatorChain {
@@ -124,20 +136,87 @@ fn rate_limited_input_never_moves_faster_than_the_limit() {
         },
         ..Condition::nominal()
     };
-    let mut recorder = TrajectoryRecorder::new(1, 30_000);
-    run_condition_observed(
-        &condition,
-        &law(ControllerId::Pd),
-        &config,
-        [0.3, 0.0],
-        0,
-        &mut recorder,
-    );
+    let pd = law(ControllerId::Pd);
+    let (k1, k2) = (pd.params().get("k1"), pd.params().get("k2"));
+    let q10 = 0.3;
+    let mut recorder = TrajectoryRecorder::new(1, 20_000);
+    run_condition_observed(&condition, &pd, &config, [q10, 0.0], 0, &mut recorder);
     let tr = recorder.finish();
-    for w in tr.applied.windows(2).zip(tr.t.windows(2)) {
-        let (u, t) = w;
-        assert!((u[1] - u[0]).abs() <= rate * (t[1] - t[0]) * (1.0 + 1e-9) + 1e-15);
+    assert_eq!(tr.len(), 10_001, "a sample at every step of the horizon");
+
+    let u0 = -k1 * q10;
+    let (a, b, c) = (k1 * rate / 6.0, (k1 * u0 + k2 * rate) / 2.0, k2 * u0 + rate);
+    let meets = (-b + (b * b - 4.0 * a * c).sqrt()) / (2.0 * a);
+    // The input is held over each step, so the body's trajectory, and with it the meeting,
+    // depart from the continuous ramp's by O(dt).
+    let margin = 20.0 * dt;
+    assert!(meets > 1.0 && meets + margin < horizon, "meets at {meets}");
+
+    assert_eq!(tr.applied[0], u0, "the limiter starts at the first command");
+    let mut ramp_steps = 0;
+    for (i, (&t, (&applied, &command))) in
+        tr.t.iter()
+            .zip(tr.applied.iter().zip(&tr.command))
+            .enumerate()
+    {
+        assert!(applied.abs() < 1.0, "the saturation stays out of the way");
+        if t >= meets - margin {
+            break;
+        }
+        let ramp = u0 + rate * t;
+        assert!(
+            (applied - ramp).abs() < 1e-11,
+            "t = {t}: applied {applied}, ramp {ramp}"
+        );
+        if i > 0 {
+            let before = tr.applied[i - 1];
+            assert!(
+                command > before + rate * dt,
+                "t = {t}: the command {command} is within reach of {before}"
+            );
+        }
+        ramp_steps += 1;
     }
+    assert!(ramp_steps as f64 >= (meets - margin) / dt - 1.0);
+
+    let met = (1..tr.len())
+        .find(|&i| (tr.applied[i] - tr.command[i]).abs() < 1e-12)
+        .expect("the applied input meets the command");
+    assert!(
+        (tr.t[met] - meets).abs() < margin,
+        "met at {} instead of {meets}",
+        tr.t[met]
+    );
+
+    // Every sample but the last is a step's start, after the limiter's update; the last is the
+    // horizon's end, where no step begins, so it shows the last step's output.
+    let last = tr.len() - 1;
+    assert_eq!(tr.applied[last], tr.applied[last - 1]);
+    let mut at_the_limit = 0;
+    for i in 1..last {
+        let (before, applied, command) = (tr.applied[i - 1], tr.applied[i], tr.command[i]);
+        let slew = rate * (tr.t[i] - tr.t[i - 1]);
+        let rounding = 1e-14;
+        if (command - before).abs() <= slew {
+            assert!(
+                (applied - command).abs() < rounding,
+                "t = {}: {applied} vs the command {command}",
+                tr.t[i]
+            );
+        } else {
+            let expected = before + slew * (command - before).signum();
+            assert!(
+                (applied - expected).abs() < rounding,
+                "t = {}: {applied} vs {expected} at the limit",
+                tr.t[i]
+            );
+            at_the_limit += 1;
+        }
+    }
+    assert!(
+        at_the_limit >= ramp_steps - 1,
+        "{at_the_limit} steps at the limit"
+    );
 }
 
 /// The appendage test reports its two families and a stiff appendage behaves like a rigid

@@ -49,19 +49,49 @@ mod tests {
         assert!(RateLimit::new(f64::INFINITY).is_err());
     }
 
+    /// Rounding of `y + (u − y)` and of `y ± R·h`: a few units in the last place at the scale
+    /// of the values added.
+    fn rounding(values: &[f64]) -> f64 {
+        4.0 * f64::EPSILON * values.iter().fold(0.0f64, |m, v| m.max(v.abs()))
+    }
+
     proptest! {
+        /// A command within `R·h` of the output is met in one step.
         #[test]
-        fn never_moves_faster_than_the_limit(rate in 0.01f64..100.0, u in prop::collection::vec(-5.0f64..5.0, 1..200), h in 1e-4f64..1e-1) {
+        fn a_command_within_reach_is_met(rate in 0.01f64..100.0, h in 1e-4f64..1e-1, y in -5.0f64..5.0, reach in -1.0f64..=1.0) {
             let limit = RateLimit::new(rate).unwrap();
-            let mut y = u[0];
-            for &command in &u {
-                let next = limit.step(y, command, h);
-                // `next − y` is rounded at the scale of `y`, not of the step
-                let rounding = 4.0 * f64::EPSILON * y.abs().max(next.abs());
-                prop_assert!((next - y).abs() <= rate * h * (1.0 + 1e-12) + rounding);
-                // it never overshoots the command
-                prop_assert!((next - command).abs() <= (y - command).abs() + 1e-12);
-                y = next;
+            let command = y + reach * rate * h;
+            let next = limit.step(y, command, h);
+            prop_assert!((next - command).abs() <= rounding(&[y, command]), "{next} vs {command}");
+        }
+
+        /// A command beyond `R·h` is approached by exactly `R·h`, towards it.
+        #[test]
+        fn a_command_beyond_reach_is_approached_at_the_limit(rate in 0.01f64..100.0, h in 1e-4f64..1e-1, y in -5.0f64..5.0, beyond in 1.001f64..1e3, up in any::<bool>()) {
+            let limit = RateLimit::new(rate).unwrap();
+            let direction = if up { 1.0 } else { -1.0 };
+            let command = y + direction * beyond * rate * h;
+            let next = limit.step(y, command, h);
+            let expected = y + direction * rate * h;
+            prop_assert!((next - expected).abs() <= rounding(&[y, command, expected]), "{next} vs {expected}");
+        }
+
+        /// Held at a constant command `steps − 1 + fraction` slews `R·h` away, the output is the
+        /// ramp `y0 ± k·R·h` for `k < steps`, meets the command at step `steps` and stays there.
+        #[test]
+        fn a_constant_command_is_reached_by_a_ramp_of_slope_r(rate in 0.01f64..100.0, h in 1e-4f64..1e-1, y0 in -5.0f64..5.0, steps in 1usize..2000, fraction in 0.01f64..0.99, up in any::<bool>()) {
+            let limit = RateLimit::new(rate).unwrap();
+            let slew = rate * h;
+            let direction = if up { 1.0 } else { -1.0 };
+            let command = y0 + direction * ((steps - 1) as f64 + fraction) * slew;
+            let mut y = y0;
+            for k in 1..=steps + 3 {
+                y = limit.step(y, command, h);
+                let ramp = y0 + direction * k as f64 * slew;
+                let expected = if k < steps { ramp } else { command };
+                // each step adds its own rounding
+                let tolerance = k as f64 * rounding(&[y0, command, ramp]);
+                prop_assert!((y - expected).abs() <= tolerance, "step {k} of {steps}: {y} vs {expected}");
             }
         }
     }
