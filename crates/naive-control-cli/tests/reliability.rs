@@ -608,7 +608,8 @@ fn random_config_files_are_taken_or_refused_naming_the_file() {
                             line.starts_with(start) && line.ends_with(" is out of range: (0, inf)")
                         });
                     prop_assert!(
-                        line.len() > in_file.len() && line.starts_with(&in_file) || of_a_parameter,
+                        (line.len() > in_file.len() && line.starts_with(&in_file))
+                            || of_a_parameter,
                         "{:?}: {}",
                         text,
                         stderr
