@@ -63,6 +63,11 @@ fn estimate_and_idle(args: &[&str]) -> (f64, f64) {
     dry.push("--dry-run");
     let ended = run_within(&dry, Duration::from_secs(30));
     assert_eq!(ended.code, Some(0), "{dry:?}: {}", ended.stderr);
+    // A command asked for JSON prints its dry run as JSON.
+    if let Ok(report) = serde_json::from_str::<serde_json::Value>(&ended.stdout) {
+        let bytes = report["memory_bytes"].as_f64().expect("memory_bytes");
+        return (bytes, ended.peak_bytes);
+    }
     let text = ended.stdout.split(" and ").nth(1).expect("an estimate");
     let mut words = text.split_whitespace();
     let value: f64 = words.next().unwrap().parse().unwrap();
