@@ -193,6 +193,13 @@ impl<const N: usize> Controller for PythonLaw<N> {
         self.odd
     }
 
+    /// None to resolve for a law without states of its own: the hidden states do not move.
+    /// How fast an object's own states move is not known in advance (`None`), so the start of
+    /// its first run is checked instead.
+    fn fastest_rate(&self) -> Option<f64> {
+        (self.states == 0).then_some(0.0)
+    }
+
     /// Zero states of its own; the first measurement kept in the hidden ones (a position-only
     /// law's velocity, which it does not see, as 0).
     fn initial_state(&self, y: &Measurement) -> [f64; N] {
