@@ -1103,6 +1103,24 @@ struct StudyPart<'a> {
     points: Vec<serde_json::Value>,
 }
 
+/// The order in which the parts (path, shard index, shard count) cover `total` items named
+/// `what`, once [`parts::check_coverage`] has found each shard given exactly once.
+fn shard_order<'a>(
+    parts: impl Iterator<Item = (&'a std::path::Path, u64, u64)>,
+    total: u64,
+    what: &str,
+) -> Result<Vec<usize>> {
+    let claims: Vec<parts::ShardClaim> = parts
+        .map(|(path, index, count)| parts::ShardClaim {
+            name: path.display().to_string(),
+            index,
+            count,
+        })
+        .collect();
+    Ok(parts::check_coverage(&claims, total, what)
+        .map_err(|reason| ConfigError::Unmergeable { reason })?)
+}
+
 /// The most bytes of one study part `merge` reads (a study's JSON is held whole).
 const MAX_PART_BYTES: u64 = 1 << 30;
 
@@ -1216,16 +1234,11 @@ fn merge_studies(
             ));
         }
     }
-    let claims: Vec<parts::ShardClaim> = read
-        .iter()
-        .map(|p| parts::ShardClaim {
-            name: p.path.display().to_string(),
-            index: p.index,
-            count: p.count,
-        })
-        .collect();
-    let order = parts::check_coverage(&claims, read[0].total, "points")
-        .map_err(|reason| ConfigError::Unmergeable { reason })?;
+    let order = shard_order(
+        read.iter().map(|p| (p.path, p.index, p.count)),
+        read[0].total,
+        "points",
+    )?;
     let rules =
         parts::PointRules::from_document(&read[0].doc).map_err(|r| refuse(read[0].path, r))?;
     let per_controller = rules.points_per_controller() as u64;
@@ -1332,16 +1345,11 @@ fn merge(out: &std::path::Path, paths: &[std::path::PathBuf]) -> Result<()> {
             ));
         }
     }
-    let claims: Vec<parts::ShardClaim> = read
-        .iter()
-        .map(|p| parts::ShardClaim {
-            name: p.path.display().to_string(),
-            index: p.index,
-            count: p.count,
-        })
-        .collect();
-    let order = parts::check_coverage(&claims, read[0].samples, "samples")
-        .map_err(|reason| ConfigError::Unmergeable { reason })?;
+    let order = shard_order(
+        read.iter().map(|p| (p.path.as_path(), p.index, p.count)),
+        read[0].samples,
+        "samples",
+    )?;
     let ordered: Vec<&Part> = order.iter().map(|&k| &read[k]).collect();
     for part in &ordered {
         let expected = shard_range(part.samples, part.index, part.count);

@@ -9,7 +9,7 @@
 //! parts' JSON in its canonical text ([`canonical`]), so a part reformatted without changing
 //! its JSON (spaces, line breaks inside a study part, escapes) keeps them and merges byte for
 //! byte as it was written, while one whose keys were reordered or whose numbers were rewritten
-//! (`1.0` as `1`) no longer matches and is refused as altered.
+//! (`1.0` as `1`) does not match and is refused as altered.
 //!
 //! A digest is no signature: whoever edits a part can write its digests again. So `merge` also
 //! checks what it can of each line against the header (a sample's values inside their box and
