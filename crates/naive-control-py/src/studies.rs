@@ -301,11 +301,18 @@ pub fn simulate<'py>(
             allowed: "at least 1 (record every step)".into(),
         }));
     }
-    if !(q0.0.is_finite() && q0.1.is_finite()) {
+    if let Some(problem) =
+        naive_control::experiment::initial_state_problem([q0.0, q0.1], &settings.config)
+    {
         return Err(bad_input(ConfigError::OutOfRange {
             name: "q0".into(),
-            value: if q0.0.is_finite() { q0.1 } else { q0.0 },
-            allowed: "finite numbers".into(),
+            // the component that puts the state beyond the bound (a NaN first)
+            value: if q0.0.is_nan() || q0.0.abs() >= q0.1.abs() {
+                q0.0
+            } else {
+                q0.1
+            },
+            allowed: problem,
         }));
     }
     let work = single_run(&law, &settings.config).map_err(bad_input)?;

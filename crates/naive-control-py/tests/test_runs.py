@@ -2,6 +2,7 @@
 
 import naive_control as nc
 import numpy as np
+import pytest
 
 
 def test_a_simulated_run_is_the_studys_run():
@@ -38,3 +39,12 @@ def test_a_tuning_is_the_command_lines(cli_json):
     assert dict(ours) == theirs
     tuned = nc.nominal(ours.controller(), horizon=60.0, dt=2e-3)
     assert tuned.nast("pd") == ours["nast"]
+
+
+def test_a_start_beyond_the_divergence_bound_is_refused_as_input():
+    for q0, named in [((1e20, 0.0), "1e20"), ((0.0, -3e6), "-3e6"), ((float("nan"), 0.0), "NaN")]:
+        with pytest.raises(ValueError, match="divergence bound") as refused:
+            nc.simulate("pd", q0=q0)
+        assert str(refused.value).startswith(f"q0 = {named} is out of range"), refused.value
+    # on the bound itself a run is simulated
+    assert nc.simulate("pd", q0=(1e6, 0.0), horizon=1.0).q1[0] == 1e6
