@@ -25,7 +25,7 @@ pub enum ConfigError {
         known: String,
     },
     /// A value outside the range that keeps the law valid.
-    #[error("{name} = {} is out of range: {allowed}", crate::params::format_number(*.value))]
+    #[error("{name} = {} is out of range: {allowed}", crate::base::format_number(*.value))]
     OutOfRange {
         /// qualified parameter name, e.g. `pd.k1`, or the setting's name, e.g. `dt`
         name: String,

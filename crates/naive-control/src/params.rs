@@ -340,24 +340,8 @@ pub fn parse_number(what: &'static str, text: &str) -> Result<f64, ConfigError> 
     Ok(value)
 }
 
-/// `value` in its shortest round-trip form, in exponent notation when very large or small
-/// (`1e308`, not 309 digits; `2.5e-7`, not `0.00000025`).
-///
-/// ```
-/// use naive_control::params::format_number;
-/// assert_eq!(format_number(1e308), "1e308");
-/// assert_eq!(format_number(0.001), "0.001");
-/// assert_eq!(format_number(-2.5e-7), "-2.5e-7");
-/// assert_eq!(format_number(200000.0), "200000");
-/// ```
-pub fn format_number(value: f64) -> String {
-    let magnitude = value.abs();
-    if value.is_finite() && magnitude != 0.0 && !(1e-4..1e6).contains(&magnitude) {
-        format!("{value:e}")
-    } else {
-        format!("{value}")
-    }
-}
+/// The parameters' ranges and messages write numbers the one way the base layer defines.
+pub use crate::base::format_number;
 
 #[cfg(test)]
 mod tests {

@@ -4,7 +4,8 @@
 //!
 //! - [`StateVector`]: the fixed-size states the integrator advances;
 //! - [`Measurement`] and [`Sensing`]: what a sensor hands a controller;
-//! - [`sat`], [`sign`], [`signed_power`]: the paper's functions.
+//! - [`sat`], [`sign`], [`signed_power`]: the paper's functions;
+//! - [`format_number`]: how every message and table writes a number.
 
 mod lanes;
 mod state;
@@ -111,6 +112,25 @@ pub fn measurement_lanes<const L: usize>(y: &[Measurement; L]) -> (Lanes<L>, Lan
         q2[l] = y[l].q2;
     }
     (Lanes(q1), Lanes(q2))
+}
+
+/// `value` in its shortest round-trip form, in exponent notation when very large or small
+/// (`1e308`, not 309 digits; `2.5e-7`, not `0.00000025`).
+///
+/// ```
+/// use naive_control::base::format_number;
+/// assert_eq!(format_number(1e308), "1e308");
+/// assert_eq!(format_number(0.001), "0.001");
+/// assert_eq!(format_number(-2.5e-7), "-2.5e-7");
+/// assert_eq!(format_number(200000.0), "200000");
+/// ```
+pub fn format_number(value: f64) -> String {
+    let magnitude = value.abs();
+    if value.is_finite() && magnitude != 0.0 && !(1e-4..1e6).contains(&magnitude) {
+        format!("{value:e}")
+    } else {
+        format!("{value}")
+    }
 }
 
 #[cfg(test)]
