@@ -25,13 +25,14 @@ use naive_control::robustness::parts;
 use naive_control::robustness::{
     margins_work, sides_of, MarginSetting, MarginSide, MarginsResult, Tolerance, WorstCaseSearch,
 };
+use naive_control::scenario::{ConditionSpec, Knob};
 use naive_control::setup::{
     build_controllers, check_no_repeats, list_items, overrides_from_toml, parse_controller_list_or,
     Override,
 };
 use naive_control::sim::{Row, Trajectory};
 use naive_control::sim::{SimConfig, TrajectoryRecorder};
-use naive_control::study_file::{ConditionSpec, Knob, OutputFormat, StudyFile};
+use naive_control::study_file::{OutputFormat, StudyFile};
 use naive_control::tuning::{tune, Objective, TuneRequest};
 use std::cell::RefCell;
 use std::io::{IsTerminal, Write};

@@ -19,8 +19,8 @@ use naive_control::robustness::worst_case::DEFAULT_BUDGET as WORST_CASE_BUDGET;
 use naive_control::robustness::{
     margins_work, sides_of, MarginSetting, MarginsResult, Tolerance, WorstCaseSearch,
 };
+use naive_control::scenario::{ConditionSpec, Knob, Uncertainty};
 use naive_control::sim::SimConfig;
-use naive_control::study_file::{ConditionSpec, Knob, Uncertainty};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::path::PathBuf;

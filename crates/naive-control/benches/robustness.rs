@@ -16,8 +16,8 @@ use naive_control::experiment::suite::TestId;
 use naive_control::plant::PlantModel;
 use naive_control::robustness::montecarlo::{Distribution, MonteCarlo, Uncertainty};
 use naive_control::robustness::{margin_sides, MarginSetting, MarginsResult, Tolerance};
+use naive_control::scenario::{ConditionSpec, Knob};
 use naive_control::sim::SimConfig;
-use naive_control::study_file::{ConditionSpec, Knob};
 use std::time::Instant;
 
 fn main() {

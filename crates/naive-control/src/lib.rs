@@ -58,6 +58,7 @@ pub mod plant;
 pub mod rating;
 pub mod report;
 pub mod robustness;
+pub mod scenario;
 pub mod sensor;
 pub mod setup;
 pub mod sim;

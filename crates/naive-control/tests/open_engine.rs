@@ -14,8 +14,8 @@ use naive_control::params::{Interval, ParamSpec, Params};
 use naive_control::plant::{Perturbation, Plant};
 use naive_control::robustness::montecarlo::MonteCarlo;
 use naive_control::robustness::{margins_work, sides_of, WorstCaseSearch};
+use naive_control::scenario::{ConditionSpec, Uncertainty};
 use naive_control::sim::{SimConfig, TrajectoryRecorder};
-use naive_control::study_file::{ConditionSpec, Uncertainty};
 use naive_control::tuning::{tune, Objective, TuneRequest};
 
 /// `u = −k·(q1 + c·q2)`, saturated by the plant.

@@ -9,6 +9,7 @@ mod screen;
 pub mod suite;
 mod work;
 
+pub use crate::scenario::Condition;
 pub use initial::{
     check_initial_conditions, circle, initial_conditions, initial_state_problem, INITIAL_COUNT,
     INITIAL_RADIUS,
@@ -25,44 +26,11 @@ pub use work::{
 use crate::engine::{AnyController, Recording};
 use crate::metrics::{step_info, StepInfo};
 use crate::plant::{DoubleIntegrator, PlantModel, PlantSet};
-use crate::sim::{Environment, Outcome, RunResult, Signal, SimConfig, TrajectoryRecorder};
+use crate::sim::{Outcome, RunResult, Signal, SimConfig, TrajectoryRecorder};
 use rayon::prelude::*;
 use std::cell::RefCell;
 use std::rc::Rc;
 use std::sync::atomic::{AtomicBool, Ordering};
-
-/// One condition of a study: the plant, sensor and actuator for one grid value. The plant is
-/// one of the plant set `S` (by default the paper's plants).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Condition<S = PlantModel> {
-    /// the swept value, `None` for the nominal study
-    pub value: Option<f64>,
-    /// a second, fixed parameter that groups points into families (the appendage's `m0`)
-    pub family: Option<(&'static str, f64)>,
-    /// the plant under this condition
-    pub plant: S,
-    /// the sensor and actuator under this condition
-    pub env: Environment,
-}
-
-impl Condition {
-    /// The nominal plant and environment.
-    pub fn nominal() -> Self {
-        Condition::on(PlantModel::default())
-    }
-}
-
-impl<S> Condition<S> {
-    /// `plant` in the nominal environment (ideal sensor and actuator, no signals).
-    pub fn on(plant: S) -> Self {
-        Condition {
-            value: None,
-            family: None,
-            plant,
-            env: Environment::NOMINAL,
-        }
-    }
-}
 
 /// A study: which test, its conditions, the controllers and the run settings, on the plant
 /// set `S` (by default the paper's plants).

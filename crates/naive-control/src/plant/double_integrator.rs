@@ -131,13 +131,21 @@ impl Plant for DoubleIntegrator {
         self.pole_rate()
     }
 
-    /// The mass and the two pole changes, each from the nominal plant (an appendage is a
-    /// different plant: [`super::FlexibleAppendage`]).
+    /// The mass and the two pole changes, each of this body: a new mass keeps its poles and
+    /// new poles keep its mass, so that a condition changing both applies one after the other
+    /// (an appendage is a different plant: [`super::FlexibleAppendage`]).
     fn perturbed(&self, change: &Perturbation) -> Result<Option<Self>, ConfigError> {
+        let with_poles_of = |poles: DoubleIntegrator| DoubleIntegrator {
+            mass: self.mass,
+            inverse_mass: self.inverse_mass,
+            ..poles
+        };
         Ok(match *change {
-            Perturbation::Mass(m) => Some(DoubleIntegrator::with_mass(m)?),
-            Perturbation::ImaginaryPoles(w) => Some(DoubleIntegrator::imaginary_poles(w)?),
-            Perturbation::RealPoles(a) => Some(DoubleIntegrator::real_poles(a)?),
+            Perturbation::Mass(m) => Some(self.and_mass(m)?),
+            Perturbation::ImaginaryPoles(w) => {
+                Some(with_poles_of(DoubleIntegrator::imaginary_poles(w)?))
+            }
+            Perturbation::RealPoles(a) => Some(with_poles_of(DoubleIntegrator::real_poles(a)?)),
             Perturbation::Appendage { .. } => None,
         })
     }

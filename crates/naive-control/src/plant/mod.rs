@@ -78,7 +78,8 @@ pub trait Plant: Clone + Send + Sync {
 
     /// The plant under an off-nominal change that a stabilization test asks for, or `None`
     /// when the plant has no such change (default: none). A parameter out of range is an
-    /// error.
+    /// error. A condition changing several things (the poles and the mass) applies them one
+    /// after the other, each to the plant the previous gave.
     fn perturbed(&self, _change: &Perturbation) -> Result<Option<Self>, ConfigError> {
         Ok(None)
     }

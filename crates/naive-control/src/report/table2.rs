@@ -11,22 +11,9 @@ use crate::experiment::suite::TestId;
 use crate::experiment::{ControllerResult, PointResult};
 use crate::params::format_number;
 use crate::rating::{Grade, RatingRule, TestRating};
+use crate::scenario::Table2Column;
 use serde::Serialize;
 use std::fmt::Write;
-
-/// The tests behind each column of Table 2.
-pub const COLUMN_TESTS: [&[TestId]; 5] = [
-    &[TestId::Mass],
-    &[TestId::PoleImag, TestId::PoleReal],
-    &[TestId::Delay],
-    &[TestId::Appendage],
-    &[
-        TestId::RateLimit,
-        TestId::Backlash,
-        TestId::Relay,
-        TestId::DeadZone,
-    ],
-];
 
 /// One test's rating inside a cell.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -227,9 +214,9 @@ fn rate_rows(
         };
         let nominal_nast = controller.points.first().and_then(|p| p.nast);
         let mut cells = Vec::new();
-        for ((title, tests), paper) in TABLE2_COLUMNS.iter().zip(COLUMN_TESTS).zip(paper) {
+        for ((title, column), paper) in TABLE2_COLUMNS.iter().zip(Table2Column::ALL).zip(paper) {
             let mut test_cells = Vec::new();
-            for &test in tests {
+            for test in column.tests() {
                 let Some((sweep, horizon)) = sweeps
                     .iter()
                     .find(|(t, _)| *t == test)

@@ -26,31 +26,11 @@ use crate::error::ConfigError;
 use crate::experiment::suite::{SignalOptions, TestId};
 use crate::experiment::{screen, Condition, Interrupted, Suspect, Work};
 use crate::plant::PlantSet;
+use crate::scenario::MarginRule;
+pub use crate::scenario::{Coordinate, Direction};
 use crate::sim::SimConfig;
 use rayon::prelude::*;
 use serde::Serialize;
-
-/// How a side's search coordinate `s ≥ 0` maps to the parameter (`s = 0` is the nominal).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Coordinate {
-    /// the parameter is `±s` (nominal 0: delay, noise, backlash, dead zone, poles)
-    Linear,
-    /// the parameter is `exp(±s)` (nominal 1: the mass)
-    Log,
-    /// the parameter is `1/s` (nominal infinite: the rate limit, the appendage's stiffness)
-    Inverse,
-}
-
-/// Which way a side moves the parameter from its nominal value.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Direction {
-    /// towards smaller values
-    Down,
-    /// towards larger values
-    Up,
-}
 
 /// One margin to find: a test, a direction, and where to look.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -77,6 +57,20 @@ fn serialize_test<Se: serde::Serializer>(test: &TestId, s: Se) -> Result<Se::Ok,
 }
 
 impl MarginSide {
+    /// The side of `test` its row's `rule` describes, for runs of horizon `horizon` (and, for
+    /// the appendage, the mass `m0`).
+    pub fn of(test: TestId, rule: &MarginRule, horizon: f64, m0: Option<f64>) -> Self {
+        MarginSide {
+            test,
+            label: rule.label,
+            direction: rule.direction,
+            coordinate: rule.coordinate,
+            first: rule.first,
+            farthest: rule.farthest.at(horizon),
+            m0,
+        }
+    }
+
     /// The parameter at search coordinate `s`.
     pub fn value_at(&self, s: f64) -> f64 {
         let sign = match self.direction {
@@ -114,44 +108,17 @@ impl MarginSide {
 /// The margins the paper's stabilization tests have, for appendage masses `m0` and horizon
 /// `horizon` (the farthest delay probed is a quarter of it, at most 10 s).
 pub fn margin_sides(m0: &[f64], horizon: f64) -> Vec<MarginSide> {
-    use Coordinate::{Inverse, Linear, Log};
-    use Direction::{Down, Up};
-    let side = |test, label, direction, coordinate, first, farthest| MarginSide {
-        test,
-        label,
-        direction,
-        coordinate,
-        first,
-        farthest,
-        m0: None,
-    };
-    let mut sides = vec![
-        side(TestId::Mass, "m_lo", Down, Log, 0.8, 1e-3),
-        side(TestId::Mass, "m_hi", Up, Log, 1.25, 1e3),
-        side(TestId::PoleImag, "ωn*", Up, Linear, 0.25, 50.0),
-        side(TestId::PoleReal, "a_lo", Down, Linear, -0.05, -10.0),
-        side(TestId::PoleReal, "a_hi", Up, Linear, 0.05, 10.0),
-        side(
-            TestId::Delay,
-            "τ*",
-            Up,
-            Linear,
-            0.02,
-            (horizon / 4.0).min(10.0),
-        ),
-    ];
-    for &mass in m0 {
-        sides.push(MarginSide {
-            m0: Some(mass),
-            ..side(TestId::Appendage, "k*", Down, Inverse, 100.0, 1e-3)
-        });
+    let mut sides = Vec::new();
+    for &test in TestId::ALL {
+        for rule in test.margins() {
+            let side = |m0| MarginSide::of(test, rule, horizon, m0);
+            if test.spec().families.is_some() {
+                sides.extend(m0.iter().map(|&mass| side(Some(mass))));
+            } else {
+                sides.push(side(None));
+            }
+        }
     }
-    sides.extend([
-        side(TestId::Noise, "σ*", Up, Linear, 1e-3, 10.0),
-        side(TestId::RateLimit, "R*", Down, Inverse, 100.0, 1e-3),
-        side(TestId::Backlash, "b*", Up, Linear, 0.01, 10.0),
-        side(TestId::DeadZone, "d*", Up, Linear, 0.01, 1.0),
-    ]);
     sides
 }
 

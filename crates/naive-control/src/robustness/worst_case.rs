@@ -10,7 +10,7 @@
 //!
 //! **Coordinates.** The box is each distribution's range, whatever its shape; the search
 //! moves in `[0, 1]` per key, linear in the value or, for a log-uniform key, in its logarithm
-//! ([`crate::study_file::Distribution::across_range`]). When the budget allows, the box's
+//! ([`crate::scenario::Distribution::across_range`]). When the budget allows, the box's
 //! corners and centre are evaluated first (a saturated loop's worst case is often at a corner,
 //! where the swarm rarely lands); they count in the budget.
 //!
@@ -24,8 +24,8 @@ use crate::engine::{check_distinct_names, AnyController};
 use crate::error::ConfigError;
 use crate::experiment::{run_condition_parallel, screen, Interrupted, Work};
 use crate::params::format_number;
+use crate::scenario::{ConditionSpec, Knob, Uncertainty};
 use crate::sim::{Outcome, SimConfig};
-use crate::study_file::{ConditionSpec, Knob, Uncertainty};
 use crate::tuning::search::minimum_budget;
 use crate::tuning::{minimise_from, SearchSettings};
 use rayon::prelude::*;
@@ -442,7 +442,7 @@ mod tests {
     use super::*;
     use crate::control::ControllerId;
     use crate::experiment::initial_conditions;
-    use crate::study_file::Distribution;
+    use crate::scenario::Distribution;
 
     fn search(keys: &[(Knob, Distribution)], budget: usize) -> WorstCaseSearch {
         WorstCaseSearch::new(

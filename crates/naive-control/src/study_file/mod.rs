@@ -30,15 +30,12 @@
 //! line ([`ConfigError::StudyFile`]). A condition is built with the same constructors as the
 //! paper's tests, so a file that asks for one of them gives exactly the runs of that test.
 
-mod condition;
 mod figures;
 pub mod node;
 mod uncertain;
 mod walk;
 
-pub use condition::{ConditionSpec, Knob};
 pub use figures::{Figure, FIGURE_FILES, MAX_PORTRAIT_PATHS};
-pub use uncertain::{Distribution, Uncertainty};
 
 use crate::control::{ControllerId, Sensing, StateSpaceMatrices};
 use crate::engine::{AnyController, LawDefinition};
@@ -46,6 +43,7 @@ use crate::error::ConfigError;
 use crate::experiment::{circle, initial_conditions, Study, StudyKind, StudyResult};
 use crate::params::SearchRange;
 use crate::plant::PlantModel;
+use crate::scenario::{ConditionSpec, Knob, Uncertainty};
 use crate::setup::Override;
 use crate::sim::SimConfig;
 use crate::tuning::TuneRequest;

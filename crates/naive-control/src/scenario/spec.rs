@@ -1,130 +1,14 @@
-//! The `[condition]` of a study file and the keys a `[sweep]` may vary: every off-nominal
-//! change of the paper's tests, composable, turned into the plant and environment of a run
-//! with the same constructors the tests use (conventions §3).
+//! The condition model: a value for some of the [`Knob`]s — every off-nominal change of the
+//! paper's tests, composable — turned into the plant and environment of a run with the same
+//! constructors the tests use (conventions §3), on the paper's plants or a plant set of one's
+//! own.
 
+use super::{Condition, Knob, SINE_FREQUENCY};
 use crate::actuator::{ActuatorChain, Backlash, DeadZone, RateLimit};
+use crate::base::format_number;
 use crate::error::ConfigError;
-use crate::experiment::suite::SINE_FREQUENCY;
-use crate::experiment::Condition;
-use crate::plant::{DoubleIntegrator, FlexibleAppendage, PlantModel, PlantSet, MAX_RATE_STEP};
+use crate::plant::{Perturbation, PlantModel, PlantSet, MAX_RATE_STEP};
 use crate::sim::{Environment, Signal, SimConfig};
-
-/// A numeric key of a condition: what a `[condition]` sets and a `[sweep]` may vary.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum Knob {
-    /// true mass `m` (test `mass`)
-    Mass,
-    /// `ωn` of the plant `1/(s² + ωn²)` (test `pole-imag`)
-    PoleImag,
-    /// `a` of the plant `1/(s + a)²` (test `pole-real`)
-    PoleReal,
-    /// the appendage's stiffness `k` (test `appendage`)
-    AppendageStiffness,
-    /// the appendage's mass `m0`
-    AppendageMass,
-    /// measurement delay `τ`, s (test `delay`)
-    Delay,
-    /// noise standard deviation `σ` (test `noise`)
-    NoiseSigma,
-    /// slew limit `R`, 1/s (test `rate-limit`)
-    RateLimit,
-    /// backlash width `b` (test `backlash`)
-    Backlash,
-    /// dead-zone half-width `d` (test `dead-zone`)
-    DeadZone,
-    /// constant input disturbance `d` (test `disturbance-step`)
-    DisturbanceStep,
-    /// amplitude of the sinusoidal disturbance (test `disturbance-sine`)
-    DisturbanceSine,
-    /// frequency of the sinusoidal disturbance, Hz
-    DisturbanceFrequency,
-    /// amplitude of the reference step (test `command-step`)
-    ReferenceStep,
-    /// amplitude of the sinusoidal reference (test `command-sine`)
-    ReferenceSine,
-    /// frequency of the sinusoidal reference, Hz
-    ReferenceFrequency,
-}
-
-impl Knob {
-    /// Every knob with its key in the file (`appendage.k` is key `k` of table `appendage`).
-    pub const ALL: &'static [(Knob, &'static str)] = &[
-        (Knob::Mass, "mass"),
-        (Knob::PoleImag, "pole_imag"),
-        (Knob::PoleReal, "pole_real"),
-        (Knob::AppendageStiffness, "appendage.k"),
-        (Knob::AppendageMass, "appendage.m0"),
-        (Knob::Delay, "delay"),
-        (Knob::NoiseSigma, "noise.sigma"),
-        (Knob::RateLimit, "rate_limit"),
-        (Knob::Backlash, "backlash"),
-        (Knob::DeadZone, "dead_zone"),
-        (Knob::DisturbanceStep, "disturbance.step"),
-        (Knob::DisturbanceSine, "disturbance.sine"),
-        (Knob::DisturbanceFrequency, "disturbance.frequency"),
-        (Knob::ReferenceStep, "reference.step"),
-        (Knob::ReferenceSine, "reference.sine"),
-        (Knob::ReferenceFrequency, "reference.frequency"),
-    ];
-
-    /// The knob of key `key` (`appendage.k`, `delay`, …).
-    pub fn from_key(key: &str) -> Option<Knob> {
-        Knob::ALL
-            .iter()
-            .find(|(_, k)| *k == key)
-            .map(|(knob, _)| *knob)
-    }
-
-    /// `KEY=REST` given as `what` (a flag or keyword; `example` shows the form): the key's
-    /// knob and the rest, or the error naming `what`.
-    ///
-    /// ```
-    /// use naive_control::study_file::Knob;
-    /// let (knob, rest) = Knob::split_item("--at", "mass=1.5", "KEY=VALUE")?;
-    /// assert_eq!((knob, rest), (Knob::Mass, "1.5"));
-    /// assert!(Knob::split_item("--at", "mas=1", "KEY=VALUE").is_err());
-    /// # Ok::<(), naive_control::error::ConfigError>(())
-    /// ```
-    pub fn split_item<'t>(
-        what: &'static str,
-        text: &'t str,
-        example: &str,
-    ) -> Result<(Knob, &'t str), ConfigError> {
-        let malformed = |reason: String| ConfigError::Malformed {
-            what,
-            text: text.to_string(),
-            reason,
-        };
-        let (key, rest) = text
-            .split_once('=')
-            .ok_or_else(|| malformed(format!("not {example}")))?;
-        let knob = Knob::from_key(key.trim()).ok_or_else(|| {
-            malformed(format!(
-                "no condition key '{}' (keys: {})",
-                key.trim(),
-                Knob::known_keys()
-            ))
-        })?;
-        Ok((knob, rest))
-    }
-
-    /// Every key, comma separated: what an unknown key's message lists.
-    pub fn known_keys() -> String {
-        Knob::ALL
-            .iter()
-            .map(|(_, key)| *key)
-            .collect::<Vec<_>>()
-            .join(", ")
-    }
-
-    /// The key in the file.
-    pub fn key(self) -> &'static str {
-        Knob::ALL
-            .iter()
-            .find(|(knob, _)| *knob == self)
-            .map_or("", |(_, key)| key)
-    }
-}
 
 /// A condition: the value of every knob that is set, the relay, and the noise seed.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -160,7 +44,7 @@ impl ConditionSpec {
             .values
             .iter()
             .filter(|(knob, _)| !except.contains(&knob.key()))
-            .map(|(knob, v)| format!("{} = {}", knob.key(), crate::params::format_number(*v)))
+            .map(|(knob, v)| format!("{} = {}", knob.key(), format_number(*v)))
             .collect();
         if self.relay {
             parts.push("relay".into());
@@ -245,29 +129,58 @@ impl ConditionSpec {
         Ok(())
     }
 
-    /// The plant of the condition: the rigid body with its mass and poles, or the hub with
-    /// the appendage. The error names the knob at fault.
-    pub fn plant(&self) -> Result<PlantModel, (Knob, ConfigError)> {
-        if let (Some(k), Some(m0)) = (
+    /// The changes of the plant the condition asks for, each with its key, in the order they
+    /// apply: the appendage (which replaces the rigid body, so nothing else applies), or the
+    /// poles and then the mass.
+    fn plant_changes(&self) -> Vec<(Knob, Perturbation)> {
+        if let (Some(stiffness), Some(mass)) = (
             self.get(Knob::AppendageStiffness),
             self.get(Knob::AppendageMass),
         ) {
-            return FlexibleAppendage::new(m0, k)
-                .map(PlantModel::Appendage)
-                .map_err(|e| (Knob::AppendageStiffness, e));
+            return vec![(
+                Knob::AppendageStiffness,
+                Perturbation::Appendage { stiffness, mass },
+            )];
         }
-        let body = match (self.get(Knob::PoleImag), self.get(Knob::PoleReal)) {
-            (Some(w), _) => {
-                DoubleIntegrator::imaginary_poles(w).map_err(|e| (Knob::PoleImag, e))?
-            }
-            (None, Some(a)) => DoubleIntegrator::real_poles(a).map_err(|e| (Knob::PoleReal, e))?,
-            (None, None) => DoubleIntegrator::nominal(),
+        let poles = match (self.get(Knob::PoleImag), self.get(Knob::PoleReal)) {
+            (Some(w), _) => Some((Knob::PoleImag, Perturbation::ImaginaryPoles(w))),
+            (None, Some(a)) => Some((Knob::PoleReal, Perturbation::RealPoles(a))),
+            (None, None) => None,
         };
-        let body = match self.get(Knob::Mass) {
-            Some(m) => body.and_mass(m).map_err(|e| (Knob::Mass, e))?,
-            None => body,
-        };
-        Ok(PlantModel::Rigid(body))
+        let mass = self
+            .get(Knob::Mass)
+            .map(|m| (Knob::Mass, Perturbation::Mass(m)));
+        poles.into_iter().chain(mass).collect()
+    }
+
+    /// The plant of the condition on the paper's plants: the rigid body with its mass and
+    /// poles, or the hub with the appendage. The error names the knob at fault.
+    pub fn plant(&self) -> Result<PlantModel, (Knob, ConfigError)> {
+        self.plant_on(&PlantModel::default())
+    }
+
+    /// The plant of the condition on the plant set `S`, from its plant `base`: each change of
+    /// the plant the condition asks for applied in turn by the set's own
+    /// [`PlantSet::perturbed`]. A change the set does not have is refused; the error names the
+    /// knob at fault.
+    pub fn plant_on<S: PlantSet>(&self, base: &S) -> Result<S, (Knob, ConfigError)> {
+        let mut plant = base.clone();
+        for (knob, change) in self.plant_changes() {
+            plant = plant
+                .perturbed(&change)
+                .map_err(|e| (knob, e))?
+                .ok_or_else(|| {
+                    (
+                        knob,
+                        ConfigError::Malformed {
+                            what: "condition",
+                            text: knob.key().to_string(),
+                            reason: format!("the plant has no {}", change.describe()),
+                        },
+                    )
+                })?;
+        }
+        Ok(plant)
     }
 
     /// The sensor, actuator and signals of the condition, checked against `config`.
@@ -333,10 +246,21 @@ impl ConditionSpec {
         Ok(env)
     }
 
-    /// The condition: its plant and environment, with the plant's fastest mode resolved by
-    /// the step (see [`MAX_RATE_STEP`]).
+    /// The condition on the paper's plants: its plant and environment, with the plant's
+    /// fastest mode resolved by the step (see [`MAX_RATE_STEP`]).
     pub fn condition(&self, config: &SimConfig) -> Result<Condition, (Knob, ConfigError)> {
-        let plant = self.plant()?;
+        self.condition_on(&PlantModel::default(), config)
+    }
+
+    /// The condition on the plant set `S`, from its plant `base` (see
+    /// [`ConditionSpec::plant_on`]): its plant and environment, with the plant's fastest mode
+    /// resolved by the step.
+    pub fn condition_on<S: PlantSet>(
+        &self,
+        base: &S,
+        config: &SimConfig,
+    ) -> Result<Condition<S>, (Knob, ConfigError)> {
+        let plant = self.plant_on(base)?;
         let rate = plant.fastest_rate();
         if rate * config.dt > MAX_RATE_STEP {
             let knob = [Knob::AppendageStiffness, Knob::PoleImag, Knob::PoleReal]
@@ -351,9 +275,9 @@ impl ConditionSpec {
                     allowed: format!(
                         "a plant whose fastest mode the step resolves, |λ|·dt ≤ {MAX_RATE_STEP}: \
                          here |λ| = {} rad/s, at most {} for dt = {} s",
-                        crate::params::format_number(rate),
-                        crate::params::format_number(MAX_RATE_STEP / config.dt),
-                        crate::params::format_number(config.dt)
+                        format_number(rate),
+                        format_number(MAX_RATE_STEP / config.dt),
+                        format_number(config.dt)
                     ),
                 },
             ));
