@@ -28,6 +28,7 @@ pub mod response_plot;
 pub mod section;
 pub mod stabilization;
 pub mod staged;
+pub mod study_figures;
 pub mod sweep_plot;
 pub mod table1;
 pub mod table2;

@@ -30,17 +30,17 @@
 //! line ([`ConfigError::StudyFile`]). A condition is built with the same constructors as the
 //! paper's tests, so a file that asks for one of them gives exactly the runs of that test.
 
-mod figures;
 pub mod node;
 mod uncertain;
 mod walk;
 
-pub use figures::{Figure, FIGURE_FILES, MAX_PORTRAIT_PATHS};
+use crate::report::study_figures::StudyFigures;
+pub use crate::report::study_figures::{Figure, FIGURE_FILES, MAX_PORTRAIT_PATHS};
 
 use crate::control::{ControllerId, Sensing, StateSpaceMatrices};
 use crate::engine::{AnyController, LawDefinition};
-use crate::error::ConfigError;
-use crate::experiment::{circle, initial_conditions, Study, StudyKind, StudyResult};
+use crate::error::{ConfigError, OutputError};
+use crate::experiment::{circle, initial_conditions, Study, StudyKind, StudyResult, Work};
 use crate::params::SearchRange;
 use crate::plant::PlantModel;
 use crate::scenario::{ConditionSpec, Knob, Uncertainty};
@@ -154,6 +154,34 @@ pub struct StudyFileResult<'a> {
 }
 
 impl StudyFile {
+    /// The study as its figures see it: the file's name, what it holds fixed and what it
+    /// sweeps.
+    fn figures_of<'a>(&'a self, fixed: Option<&'a str>) -> StudyFigures<'a> {
+        StudyFigures {
+            file: &self.file,
+            study: &self.study,
+            fixed,
+            swept: &self.swept,
+            swept_values: &self.swept_values,
+        }
+    }
+
+    /// The simulations the figures add to the study's own (see [`StudyFigures::work`]).
+    pub fn figure_work(&self) -> Result<Work, ConfigError> {
+        self.figures_of(None).work()
+    }
+
+    /// Draw the figures of `result` (this file's results) into `dir`, created if missing (see
+    /// [`StudyFigures::write`]).
+    pub fn write_figures(
+        &self,
+        dir: &std::path::Path,
+        result: &StudyResult,
+    ) -> Result<Vec<Figure>, OutputError> {
+        let fixed = self.condition.describe(&self.swept);
+        self.figures_of(fixed.as_deref()).write(dir, result)
+    }
+
     /// Read the study file at `path` (a regular file of at most [`MAX_FILE_BYTES`], see
     /// [`crate::input`]) and [`StudyFile::parse`] it, named by the path as given.
     pub fn read(

@@ -1,4 +1,5 @@
-//! The figures of a study file (`[output] figures = true`), chosen by the sweep's shape:
+//! The figures of a study of one's own (a study file's `[output] figures = true`), chosen by
+//! the sweep's shape:
 //!
 //! - no sweep: the phase portraits of every controller under the file's condition, from its
 //!   initial conditions (`phase-portraits.svg`);
@@ -8,13 +9,12 @@
 //! Each file is written whole (a temporary file renamed over its path) into a folder that is
 //! created if missing; other files in the folder are left alone.
 
-use super::StudyFile;
+use super::heat_map::{draw_nast_heat_map, Axis};
+use super::output::create_folder;
+use super::phase::{draw_phase_figure, record_portraits_under, PhasePortrait};
+use super::sweep_plot::draw_sweep;
 use crate::error::{ConfigError, OutputError};
 use crate::experiment::{Study, StudyResult, Work};
-use crate::report::heat_map::{draw_nast_heat_map, Axis};
-use crate::report::output::create_folder;
-use crate::report::phase::{draw_phase_figure, record_portraits_under, PhasePortrait};
-use crate::report::sweep_plot::draw_sweep;
 use std::path::Path;
 
 /// The files the figures may be written to, whichever the sweep's shape.
@@ -44,10 +44,26 @@ fn portrait_starts(initial: &[[f64; 2]]) -> Vec<[f64; 2]> {
         .collect()
 }
 
-impl StudyFile {
+/// A study whose figures are drawn: the study, its name in titles and messages, what it
+/// holds fixed, and the keys it sweeps with their values.
+#[derive(Debug, Clone, Copy)]
+pub struct StudyFigures<'a> {
+    /// the study's name as given (a study file's path)
+    pub file: &'a str,
+    /// the study: one condition per sweep point
+    pub study: &'a Study,
+    /// the condition it holds fixed, in words, leaving out the swept keys (`None`: nothing)
+    pub fixed: Option<&'a str>,
+    /// the swept keys, the first varying slowest
+    pub swept: &'a [&'static str],
+    /// each swept key's values
+    pub swept_values: &'a [Vec<f64>],
+}
+
+impl StudyFigures<'_> {
     /// The simulations the figures add to the study's own: the recorded runs of the phase
     /// portraits (a sweep's figures are drawn from its results).
-    pub fn figure_work(&self) -> Result<Work, ConfigError> {
+    pub fn work(&self) -> Result<Work, ConfigError> {
         match (self.swept.len(), self.study.conditions.first()) {
             (0, Some(condition)) => Study {
                 conditions: vec![*condition],
@@ -60,27 +76,23 @@ impl StudyFile {
         }
     }
 
-    /// Draw the figures of `result` (this file's results) into `dir`, created if missing.
-    pub fn write_figures(
-        &self,
-        dir: &Path,
-        result: &StudyResult,
-    ) -> Result<Vec<Figure>, OutputError> {
+    /// Draw the figures of `result` (this study's results) into `dir`, created if missing.
+    pub fn write(&self, dir: &Path, result: &StudyResult) -> Result<Vec<Figure>, OutputError> {
         // Under the folder's lock, so that the figures never land in a report being swapped.
-        let _lock = crate::report::staged::lock_folder(dir)?;
+        let _lock = super::staged::lock_folder(dir)?;
         create_folder(dir)?;
-        let subject = match (self.condition.describe(&self.swept), self.swept.is_empty()) {
+        let subject = match (self.fixed, self.swept.is_empty()) {
             (Some(fixed), _) => format!("{} ({fixed})", self.file),
             (None, true) => format!("{} (nominal)", self.file),
-            (None, false) => self.file.clone(),
+            (None, false) => self.file.to_string(),
         };
-        match self.swept.as_slice() {
+        match self.swept {
             [] => {
                 let starts = portrait_starts(&self.study.initial);
                 let condition = self.study.conditions.first().ok_or_else(|| {
                     OutputError::Config(ConfigError::Malformed {
                         what: "study file",
-                        text: self.file.clone(),
+                        text: self.file.to_string(),
                         reason: "has no condition to draw".into(),
                     })
                 })?;
@@ -146,7 +158,7 @@ impl StudyFile {
             }
             more => Err(OutputError::Config(ConfigError::Malformed {
                 what: "study file",
-                text: self.file.clone(),
+                text: self.file.to_string(),
                 reason: format!(
                     "figures show a sweep of up to two keys, and this one has {}",
                     more.len()
