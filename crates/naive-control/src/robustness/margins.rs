@@ -488,7 +488,170 @@ pub fn find_margin<S: PlantSet>(
     find_margin_until(controller, side, setting, &never)
 }
 
-/// [`find_margin`], asking `stop` before each probe.
+/// The bracket of a side's margin: the farthest probe known to settle, the nearest known to
+/// fail (`None`: none failed), and why the search could not go on, if it could not.
+struct Bracket {
+    good: f64,
+    bad: Option<f64>,
+    note: Option<String>,
+}
+
+impl Bracket {
+    /// Whether a failure was found and every probe towards it could be simulated.
+    fn found(&self) -> bool {
+        self.bad.is_some() && self.note.is_none()
+    }
+}
+
+/// The point 90 % of the way from `anchor` to `edge`, whose NAST the tables show.
+fn ninety(anchor: f64, edge: f64) -> f64 {
+    anchor + 0.9 * (edge - anchor)
+}
+
+impl<S: PlantSet> Search<'_, S> {
+    /// The anchor: the side's margin when it does not settle (or cannot be simulated), so
+    /// that there is nothing to search; `None` when it settles.
+    fn anchor(
+        &mut self,
+        anchor: f64,
+        margin: impl Fn(Bound, Option<String>) -> Margin,
+    ) -> Option<Margin> {
+        match self.probe(anchor, false) {
+            Ok(Verdict::Settles) => None,
+            Ok(Verdict::Fails(_)) => {
+                let mut result = margin(Bound::FailsAtStart, None);
+                result.witness = self.suspect.map(|i| self.setting.initial[i]);
+                result.probes = self.probes.len();
+                Some(result)
+            }
+            Err(e) => Some(margin(Bound::Refused, Some(e.to_string()))),
+        }
+    }
+
+    /// Bracketing: `s` doubled from the first probe until a probe fails or the farthest
+    /// value settles.
+    fn bracket(&mut self, anchor: f64, first: f64, farthest: f64) -> Bracket {
+        let mut bracket = Bracket {
+            good: anchor,
+            bad: None,
+            note: None,
+        };
+        let mut s = if anchor == first { 2.0 * first } else { first };
+        while self.budget_left() {
+            let at = s.min(farthest);
+            match self.probe(at, false) {
+                Ok(Verdict::Settles) => bracket.good = at,
+                Ok(Verdict::Fails(_)) => {
+                    bracket.bad = Some(at);
+                    break;
+                }
+                Err(e) => {
+                    bracket.note = Some(e.to_string());
+                    break;
+                }
+            }
+            if at >= farthest {
+                break;
+            }
+            s *= 2.0;
+        }
+        bracket
+    }
+
+    /// The bracket bisected to the tolerance, when a failure was found.
+    fn narrow(&mut self, bracket: Bracket) -> Bracket {
+        match (bracket.bad, &bracket.note) {
+            (Some(bad), None) => {
+                let ((good, bad), note) = self.bisect(bracket.good, bad);
+                Bracket {
+                    good,
+                    bad: Some(bad),
+                    note,
+                }
+            }
+            _ => bracket,
+        }
+    }
+
+    /// The grid check, after the 90 % point of the bracket (probed first, so that the grid
+    /// does not look there again): a coarse grid inside the bracket, where the bracketing and
+    /// bisection probes have not already looked (a grid point within half a spacing of a
+    /// probe is skipped), and beyond it up to the farthest value. Returns the farthest
+    /// coordinate probed, from `reached`.
+    fn grid(&mut self, anchor: f64, farthest: f64, bracket: &Bracket, mut reached: f64) -> f64 {
+        if bracket.found() {
+            let _ = self.probe(ninety(anchor, bracket.good), true);
+        }
+        let good = bracket.good;
+        let spacing = (good - anchor) / (GRID_POINTS + 1) as f64;
+        let mut grid: Vec<f64> = (1..=GRID_POINTS)
+            .map(|k| anchor + spacing * k as f64)
+            .filter(|&g| {
+                self.probes
+                    .iter()
+                    .all(|&(p, _)| (p - g).abs() > 0.5 * spacing)
+            })
+            .collect();
+        if let (Some(b), true) = (bracket.bad, bracket.found()) {
+            let ratio = farthest / b;
+            grid.extend((1..=GRID_POINTS).map(|k| b * ratio.powf(k as f64 / GRID_POINTS as f64)));
+        }
+        for s in grid {
+            if !self.budget_left() {
+                break;
+            }
+            if self.verdict_at(s).is_none() {
+                match self.probe(s, s < good) {
+                    Ok(_) => reached = reached.max(s),
+                    Err(_) => break,
+                }
+            }
+        }
+        reached
+    }
+
+    /// Refinement: every change of verdict between neighbouring probes is a boundary,
+    /// bisected unless the main bracket was; then the point 90 % of the way to the margin
+    /// must have been probed, and if it fails the margin moves in and the refinement goes
+    /// round again. Returns the settling pieces and the margin's coordinate, the far end of
+    /// the anchor's piece whatever lies beyond it.
+    fn refine(&mut self, anchor: f64) -> (Vec<(f64, f64)>, f64) {
+        let mut boundaries: Vec<(f64, f64)> = Vec::new();
+        loop {
+            let mut sorted = self.probes.clone();
+            sorted.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let open = sorted.windows(2).find_map(|w| {
+                let ((s0, v0), (s1, v1)) = (w[0], w[1]);
+                let settles = |v: Verdict| v == Verdict::Settles;
+                if settles(v0) == settles(v1) || boundaries.contains(&(s0, s1)) {
+                    return None;
+                }
+                let (g, b) = if settles(v0) { (s0, s1) } else { (s1, s0) };
+                (!self.close(g, b)).then_some((g, b))
+            });
+            if let Some((g, b)) = open.filter(|_| self.budget_left()) {
+                let ((g2, b2), _) = self.bisect(g, b);
+                boundaries.push((g2.min(b2), g2.max(b2)));
+                continue;
+            }
+            let pieces = pieces_of(&self.probes, anchor);
+            let edge = pieces.first().map_or(anchor, |p| p.1);
+            let s90 = ninety(anchor, edge);
+            let bounded = self
+                .probes
+                .iter()
+                .any(|(s, v)| *s > edge && *v != Verdict::Settles);
+            let unprobed = self.verdict_at(s90).is_none();
+            if bounded && unprobed && self.budget_left() && self.probe(s90, true).is_ok() {
+                continue;
+            }
+            return (pieces, edge);
+        }
+    }
+}
+
+/// [`find_margin`], asking `stop` before each probe: the anchor, then the phases of
+/// [`Search`] in turn — bracket, narrow, grid, refine.
 fn find_margin_until<S: PlantSet>(
     controller: &AnyController<S>,
     side: &MarginSide,
@@ -512,11 +675,11 @@ fn find_margin_until<S: PlantSet>(
         first
     };
     let parameter = side.test.parameter().unwrap_or("value");
-    let margin = |bound, margin, note| Margin {
+    let unsearched = |bound, note| Margin {
         side: *side,
         parameter,
         bound,
-        margin,
+        margin: None,
         first_failure: None,
         witness: None,
         searched: [side.value_at(anchor), side.value_at(anchor)],
@@ -526,115 +689,15 @@ fn find_margin_until<S: PlantSet>(
         probes: 0,
         note,
     };
-    match search.probe(anchor, false) {
-        Ok(Verdict::Settles) => {}
-        Ok(Verdict::Fails(_)) => {
-            let mut result = margin(Bound::FailsAtStart, None, None);
-            result.witness = search.suspect.map(|i| setting.initial[i]);
-            result.probes = search.probes.len();
-            return result;
-        }
-        Err(e) => return margin(Bound::Refused, None, Some(e.to_string())),
+    if let Some(result) = search.anchor(anchor, unsearched) {
+        return result;
     }
-    // Bracketing: double s until a probe fails or the farthest value settles.
-    let mut good = anchor;
-    let mut bad = None;
-    let mut note = None;
-    let mut s = if anchor == first { 2.0 * first } else { first };
-    while search.budget_left() {
-        let at = s.min(farthest);
-        match search.probe(at, false) {
-            Ok(Verdict::Settles) => good = at,
-            Ok(Verdict::Fails(_)) => {
-                bad = Some(at);
-                break;
-            }
-            Err(e) => {
-                note = Some(e.to_string());
-                break;
-            }
-        }
-        if at >= farthest {
-            break;
-        }
-        s *= 2.0;
-    }
-    let mut reached = search.probes.iter().map(|p| p.0).fold(anchor, f64::max);
-    if let (Some(b), None) = (bad, &note) {
-        let ((g, b), stopped) = search.bisect(good, b);
-        good = g;
-        bad = Some(b);
-        note = stopped;
-    }
-    // The point 90 % of the way to the margin, whose NAST the tables show, is probed first,
-    // so that the grid does not look there again.
-    let ninety = |edge: f64| anchor + 0.9 * (edge - anchor);
-    if bad.is_some() && note.is_none() {
-        let _ = search.probe(ninety(good), true);
-    }
-    // The coarse grids: inside the bracket (where the bracketing and bisection probes have
-    // not already looked: a grid point within half a spacing of a probe is skipped), and
-    // beyond it up to the farthest value.
-    let spacing = (good - anchor) / (GRID_POINTS + 1) as f64;
-    let mut grid: Vec<f64> = (1..=GRID_POINTS)
-        .map(|k| anchor + spacing * k as f64)
-        .filter(|&g| {
-            search
-                .probes
-                .iter()
-                .all(|&(p, _)| (p - g).abs() > 0.5 * spacing)
-        })
-        .collect();
-    if let (Some(b), None) = (bad, &note) {
-        let ratio = farthest / b;
-        grid.extend((1..=GRID_POINTS).map(|k| b * ratio.powf(k as f64 / GRID_POINTS as f64)));
-    }
-    for s in grid {
-        if !search.budget_left() {
-            break;
-        }
-        if search.verdict_at(s).is_none() {
-            match search.probe(s, s < good) {
-                Ok(_) => reached = reached.max(s),
-                Err(_) => break,
-            }
-        }
-    }
-    // Every change of verdict between neighbouring probes is a boundary: bisect the ones the
-    // main bracket has not. Then the point 90 % of the way to the margin must have been
-    // probed; if it fails, the margin moves in and the loop goes round again.
-    let mut boundaries: Vec<(f64, f64)> = Vec::new();
-    let (pieces, edge) = loop {
-        let mut sorted = search.probes.clone();
-        sorted.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let open = sorted.windows(2).find_map(|w| {
-            let ((s0, v0), (s1, v1)) = (w[0], w[1]);
-            let settles = |v: Verdict| v == Verdict::Settles;
-            if settles(v0) == settles(v1) || boundaries.contains(&(s0, s1)) {
-                return None;
-            }
-            let (g, b) = if settles(v0) { (s0, s1) } else { (s1, s0) };
-            (!search.close(g, b)).then_some((g, b))
-        });
-        if let Some((g, b)) = open.filter(|_| search.budget_left()) {
-            let ((g2, b2), _) = search.bisect(g, b);
-            boundaries.push((g2.min(b2), g2.max(b2)));
-            continue;
-        }
-        let pieces = pieces_of(&search.probes, anchor);
-        // The margin is the far end of the anchor's piece, whatever lies beyond it.
-        let edge = pieces.first().map_or(anchor, |p| p.1);
-        let s90 = ninety(edge);
-        let bounded = search
-            .probes
-            .iter()
-            .any(|(s, v)| *s > edge && *v != Verdict::Settles);
-        let unprobed = search.verdict_at(s90).is_none();
-        if bounded && unprobed && search.budget_left() && search.probe(s90, true).is_ok() {
-            continue;
-        }
-        break (pieces, edge);
-    };
+    let bracket = search.bracket(anchor, first, farthest);
+    let reached = search.probes.iter().map(|p| p.0).fold(anchor, f64::max);
+    let bracket = search.narrow(bracket);
+    let reached = search.grid(anchor, farthest, &bracket, reached);
+    let (pieces, edge) = search.refine(anchor);
+    let mut note = bracket.note;
     let failure = search
         .probes
         .iter()
@@ -647,7 +710,7 @@ fn find_margin_until<S: PlantSet>(
         (None, None) => Bound::BeyondSearch,
     };
     let at_90 = failure.map(|_| {
-        let s90 = ninety(edge);
+        let s90 = ninety(anchor, edge);
         ValueNast {
             value: side.value_at(s90),
             nast: search.nasts.iter().find(|(s, _)| *s == s90).map(|p| p.1),
