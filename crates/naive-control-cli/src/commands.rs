@@ -20,10 +20,13 @@ use naive_control::plant::{DoubleIntegrator, PlantModel};
 use naive_control::report::output::check_output_dir;
 use naive_control::report::tuning::{tuning_markdown, write_tuning_report};
 use naive_control::report::{reproduce, reproduce_work, ReproduceOptions};
-use naive_control::robustness::montecarlo::{shard_range, MonteCarlo, SummaryBuilder, Uncertainty};
+use naive_control::robustness::montecarlo::{
+    shard_range, MonteCarlo, MonteCarloSettings, SummaryBuilder, Uncertainty,
+};
 use naive_control::robustness::parts;
 use naive_control::robustness::{
     margins_work, sides_of, MarginSetting, MarginSide, MarginsResult, Tolerance, WorstCaseSearch,
+    WorstCaseSettings,
 };
 use naive_control::scenario::{ConditionSpec, Knob};
 use naive_control::setup::{
@@ -761,15 +764,16 @@ fn montecarlo(
 ) -> Result<()> {
     let source = UncertainSource::read(file, uncertain, selection, run)?;
     let (run, from_file) = (source.run, source.from_file);
-    let study = MonteCarlo::new(
-        source.base,
-        source.uncertain,
-        source.controllers,
-        source.config,
-        source.initial,
-        request.samples,
-        request.seed,
-    )?;
+    let study = MonteCarlo::new(MonteCarloSettings {
+        plant: PlantModel::default(),
+        base: source.base,
+        uncertain: source.uncertain,
+        controllers: source.controllers,
+        config: source.config,
+        initial: source.initial,
+        samples: request.samples,
+        seed: request.seed,
+    })?;
     let range = match (request.sample, request.shard) {
         (Some(k), _) if k >= request.samples => {
             return Err(ConfigError::OutOfRange {
@@ -891,17 +895,18 @@ fn worst_case(
     }
     let source = UncertainSource::read(file, uncertain, selection, run)?;
     let (run, from_file) = (source.run, source.from_file);
-    let search = WorstCaseSearch::new(
-        source.base,
-        source.uncertain,
-        source.controllers,
-        source.config,
-        source.initial,
-        request
+    let search = WorstCaseSearch::new(WorstCaseSettings {
+        plant: PlantModel::default(),
+        base: source.base,
+        uncertain: source.uncertain,
+        controllers: source.controllers,
+        config: source.config,
+        initial: source.initial,
+        budget: request
             .budget
             .unwrap_or(naive_control::robustness::worst_case::DEFAULT_BUDGET),
-        request.seed.unwrap_or(0),
-    )?;
+        seed: request.seed.unwrap_or(0),
+    })?;
     let point = if request.at.is_empty() {
         None
     } else {

@@ -14,10 +14,11 @@ use naive_control::experiment::suite::TestId;
 use naive_control::experiment::{initial_conditions, Work, DEFAULT_MAX_STEPS};
 use naive_control::params::format_number;
 use naive_control::plant::PlantModel;
-use naive_control::robustness::montecarlo::{MonteCarlo, SummaryBuilder};
+use naive_control::robustness::montecarlo::{MonteCarlo, MonteCarloSettings, SummaryBuilder};
 use naive_control::robustness::worst_case::DEFAULT_BUDGET as WORST_CASE_BUDGET;
 use naive_control::robustness::{
     margins_work, sides_of, MarginSetting, MarginsResult, Tolerance, WorstCaseSearch,
+    WorstCaseSettings,
 };
 use naive_control::scenario::{ConditionSpec, Knob, Uncertainty};
 use naive_control::sim::SimConfig;
@@ -256,15 +257,16 @@ pub fn montecarlo<'py>(
     }
     .read()
     .map_err(bad_input)?;
-    let study = MonteCarlo::new(
-        source.base,
-        source.uncertain,
-        source.laws,
-        source.config,
-        source.initial,
+    let study = MonteCarlo::new(MonteCarloSettings {
+        plant: PlantModel::default(),
+        base: source.base,
+        uncertain: source.uncertain,
+        controllers: source.laws,
+        config: source.config,
+        initial: source.initial,
         samples,
         seed,
-    )
+    })
     .map_err(bad_input)?;
     admit(study.work(samples), max_steps, max_memory)?;
     // The command the header and the summary give: the command line's for the same run.
@@ -337,15 +339,16 @@ pub fn worst_case<'py>(
     }
     .read()
     .map_err(bad_input)?;
-    let search = WorstCaseSearch::new(
-        source.base,
-        source.uncertain,
-        source.laws,
-        source.config,
-        source.initial,
+    let search = WorstCaseSearch::new(WorstCaseSettings {
+        plant: PlantModel::default(),
+        base: source.base,
+        uncertain: source.uncertain,
+        controllers: source.laws,
+        config: source.config,
+        initial: source.initial,
         budget,
         seed,
-    )
+    })
     .map_err(bad_input)?;
     if at.is_some() {
         // As the command line: a point given is simulated, not searched for.

@@ -14,7 +14,9 @@ use naive_control::control::ControllerId;
 use naive_control::experiment::initial_conditions;
 use naive_control::experiment::suite::TestId;
 use naive_control::plant::PlantModel;
-use naive_control::robustness::montecarlo::{Distribution, MonteCarlo, Uncertainty};
+use naive_control::robustness::montecarlo::{
+    Distribution, MonteCarlo, MonteCarloSettings, Uncertainty,
+};
 use naive_control::robustness::{margin_sides, MarginSetting, MarginsResult, Tolerance};
 use naive_control::scenario::{ConditionSpec, Knob};
 use naive_control::sim::SimConfig;
@@ -88,15 +90,16 @@ fn montecarlo_throughput() {
     ];
     let pd = vec![ControllerId::Pd.build_nominal().expect("nominal PD")];
     let samples = 2000;
-    let study = MonteCarlo::new(
-        ConditionSpec::default(),
+    let study = MonteCarlo::new(MonteCarloSettings {
+        plant: PlantModel::default(),
+        base: ConditionSpec::default(),
         uncertain,
-        pd,
-        SimConfig::default(),
-        initial_conditions().to_vec(),
+        controllers: pd,
+        config: SimConfig::default(),
+        initial: initial_conditions().to_vec(),
         samples,
-        0,
-    )
+        seed: 0,
+    })
     .expect("a valid study");
     let start = Instant::now();
     let mut settled = 0;

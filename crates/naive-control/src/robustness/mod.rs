@@ -19,4 +19,4 @@ pub use margins::{
     find_margin, find_margins, margin_sides, margins_work, sides_of, Bound, ControllerMargins,
     Margin, MarginSetting, MarginSide, MarginsResult, Tolerance,
 };
-pub use worst_case::{ControllerWorst, WorstCaseResult, WorstCaseSearch};
+pub use worst_case::{ControllerWorst, WorstCaseResult, WorstCaseSearch, WorstCaseSettings};

@@ -15,6 +15,7 @@ use crate::engine::{check_distinct_names, AnyController};
 use crate::error::ConfigError;
 use crate::experiment::{screen, Interrupted, Work};
 use crate::params::format_number;
+use crate::plant::{PlantModel, PlantSet};
 use crate::scenario::{ConditionSpec, Knob};
 pub use crate::scenario::{Distribution, Uncertainty};
 use crate::sim::SimConfig;
@@ -99,15 +100,65 @@ pub fn sample_seed(seed: u64, k: u64) -> u64 {
     mix(seed ^ mix(k.wrapping_add(0x5EED)))
 }
 
-/// A Monte Carlo study: the condition it starts from, the uncertain keys, the controllers and
-/// how many samples.
-pub struct MonteCarlo {
+/// What a Monte Carlo samples, on the plant set `S` (by default the paper's plants): given to
+/// [`MonteCarlo::new`], which checks it.
+#[derive(Debug, Clone)]
+pub struct MonteCarloSettings<S: PlantSet = PlantModel> {
+    /// the plant every sample's condition changes (for the paper's plants, the nominal)
+    pub plant: S,
     /// the condition every sample starts from (a study file's `[condition]`)
     pub base: ConditionSpec,
     /// the uncertain keys, in order
     pub uncertain: Vec<Uncertainty>,
     /// the controllers
-    pub controllers: Vec<AnyController>,
+    pub controllers: Vec<AnyController<S>>,
+    /// the run settings
+    pub config: SimConfig,
+    /// the initial conditions each sample screens
+    pub initial: Vec<[f64; 2]>,
+    /// how many samples, 1 to [`MAX_SAMPLES`]
+    pub samples: u64,
+    /// the seed of the hypercube and of the samples' noise streams
+    pub seed: u64,
+}
+
+/// A Monte Carlo study on the plant set `S` (by default the paper's plants): the condition it
+/// starts from, the uncertain keys, the controllers and how many samples.
+///
+/// ```
+/// use naive_control::control::ControllerId;
+/// use naive_control::experiment::initial_conditions;
+/// use naive_control::plant::PlantModel;
+/// use naive_control::robustness::montecarlo::{MonteCarlo, MonteCarloSettings};
+/// use naive_control::scenario::{ConditionSpec, Uncertainty};
+/// use naive_control::sim::SimConfig;
+///
+/// let study = MonteCarlo::new(MonteCarloSettings {
+///     plant: PlantModel::default(),
+///     base: ConditionSpec::default(),
+///     uncertain: vec![Uncertainty::from_item("uncertain", "mass=uniform:0.8:1.25")?],
+///     controllers: vec![ControllerId::Pd.build_nominal()?],
+///     config: SimConfig { horizon: 40.0, ..SimConfig::default() },
+///     initial: initial_conditions()[..2].to_vec(),
+///     samples: 4,
+///     seed: 1,
+/// })?;
+/// let mut settled = 0;
+/// study.run_range(0..study.samples(), &mut |record| {
+///     settled += record.controllers.iter().filter(|c| c.settled).count()
+/// });
+/// assert_eq!(settled, 4); // PD settles from radius 5 at every mass in [0.8, 1.25]
+/// # Ok::<(), naive_control::error::ConfigError>(())
+/// ```
+pub struct MonteCarlo<S: PlantSet = PlantModel> {
+    /// the plant every sample's condition changes
+    pub plant: S,
+    /// the condition every sample starts from (a study file's `[condition]`)
+    pub base: ConditionSpec,
+    /// the uncertain keys, in order
+    pub uncertain: Vec<Uncertainty>,
+    /// the controllers
+    pub controllers: Vec<AnyController<S>>,
     /// the run settings
     pub config: SimConfig,
     /// the initial conditions each sample screens
@@ -160,19 +211,22 @@ impl Serialize for KeyValues {
     }
 }
 
-impl MonteCarlo {
-    /// A study of `samples` samples, every key and range checked before anything runs: the
-    /// keys distinct and compatible, the condition valid at each end of each key's range, and
-    /// the controllers' names distinct ([`check_distinct_names`]).
-    pub fn new(
-        base: ConditionSpec,
-        uncertain: Vec<Uncertainty>,
-        controllers: Vec<AnyController>,
-        config: SimConfig,
-        initial: Vec<[f64; 2]>,
-        samples: u64,
-        seed: u64,
-    ) -> Result<Self, ConfigError> {
+impl<S: PlantSet> MonteCarlo<S> {
+    /// The study of `settings`, every key and range checked before anything runs: the number
+    /// of samples, the initial conditions, the keys distinct and compatible, the condition
+    /// valid at each end of each key's range, and the controllers' names distinct
+    /// ([`check_distinct_names`]).
+    pub fn new(settings: MonteCarloSettings<S>) -> Result<Self, ConfigError> {
+        let MonteCarloSettings {
+            plant,
+            base,
+            uncertain,
+            controllers,
+            config,
+            initial,
+            samples,
+            seed,
+        } = settings;
         if !(1..=MAX_SAMPLES).contains(&samples) {
             return Err(ConfigError::OutOfRange {
                 name: "samples".into(),
@@ -181,9 +235,10 @@ impl MonteCarlo {
             });
         }
         crate::experiment::check_initial_conditions(&initial, &config)?;
-        check_uncertain(&base, &uncertain, &config)?;
+        check_uncertain(&plant, &base, &uncertain, &config)?;
         check_distinct_names(&controllers)?;
         Ok(MonteCarlo {
+            plant,
             samples,
             hypercube: std::sync::OnceLock::new(),
             base,
@@ -229,7 +284,7 @@ impl MonteCarlo {
     /// that does not settle.
     pub fn run_sample(&self, k: u64) -> SampleRecord {
         let spec = self.condition_spec(k);
-        let controllers = match spec.condition(&self.config) {
+        let controllers = match spec.condition_on(&self.plant, &self.config) {
             Ok(condition) => self
                 .controllers
                 .iter()
@@ -332,9 +387,10 @@ impl MonteCarlo {
 }
 
 /// Check the uncertain keys before anything runs: at least one, each key once, each
-/// distribution well formed, and the condition valid at each end of each key's range (the
+/// distribution well formed, and the condition on `plant` valid at each end of each key's range (the
 /// other keys at their lower ends); a delay's range starts at 0 or at least at the step.
-pub fn check_uncertain(
+pub fn check_uncertain<S: PlantSet>(
+    plant: &S,
     base: &ConditionSpec,
     uncertain: &[Uncertainty],
     config: &SimConfig,
@@ -374,7 +430,7 @@ pub fn check_uncertain(
             }
             spec.check_combination()
                 .map_err(|(_, reason)| bad(u, reason))?;
-            spec.condition(config)
+            spec.condition_on(plant, config)
                 .map_err(|(_, e)| bad(u, format!("at {}: {e}", format_number(end))))?;
         }
         if u.knob == Knob::Delay && lo < config.dt && hi > 0.0 {
@@ -405,7 +461,7 @@ pub struct ControllerEcho {
 
 impl ControllerEcho {
     /// How `controller` is named and tuned.
-    pub fn of(controller: &AnyController) -> Self {
+    pub fn of<S: PlantSet>(controller: &AnyController<S>) -> Self {
         ControllerEcho {
             id: controller.name(),
             params: controller.params().iter().collect(),
@@ -441,7 +497,7 @@ pub struct MonteCarloHeader {
     pub initial_conditions: usize,
 }
 
-impl MonteCarlo {
+impl<S: PlantSet> MonteCarlo<S> {
     /// The header of this study, run by `command`.
     pub fn header(&self, command: &str) -> MonteCarloHeader {
         MonteCarloHeader {

@@ -24,6 +24,7 @@ use crate::engine::{check_distinct_names, AnyController};
 use crate::error::ConfigError;
 use crate::experiment::{run_condition_parallel, screen, Interrupted, Work};
 use crate::params::format_number;
+use crate::plant::{PlantModel, PlantSet};
 use crate::scenario::{ConditionSpec, Knob, Uncertainty};
 use crate::sim::{Outcome, SimConfig};
 use crate::tuning::search::minimum_budget;
@@ -37,16 +38,40 @@ pub const DEFAULT_BUDGET: usize = crate::tuning::DEFAULT_BUDGET;
 /// The most points one search may evaluate per controller.
 pub const MAX_BUDGET: usize = 1_000_000;
 
-/// A worst-case search: the condition it starts from, the uncertain keys whose ranges make
-/// the box, the controllers, and the budget.
+/// What a worst-case search explores, on the plant set `S` (by default the paper's plants):
+/// given to [`WorstCaseSearch::new`], which checks it.
 #[derive(Debug, Clone)]
-pub struct WorstCaseSearch {
+pub struct WorstCaseSettings<S: PlantSet = PlantModel> {
+    /// the plant every point's condition changes (for the paper's plants, the nominal)
+    pub plant: S,
     /// the condition every point starts from (a study file's `[condition]`)
     pub base: ConditionSpec,
     /// the uncertain keys, in order; their ranges make the box
     pub uncertain: Vec<Uncertainty>,
     /// the controllers, each searched on its own
-    pub controllers: Vec<AnyController>,
+    pub controllers: Vec<AnyController<S>>,
+    /// the run settings
+    pub config: SimConfig,
+    /// the initial conditions each point screens
+    pub initial: Vec<[f64; 2]>,
+    /// points evaluated per controller
+    pub budget: usize,
+    /// seed of the swarm
+    pub seed: u64,
+}
+
+/// A worst-case search on the plant set `S` (by default the paper's plants): the condition it
+/// starts from, the uncertain keys whose ranges make the box, the controllers, and the budget.
+#[derive(Debug, Clone)]
+pub struct WorstCaseSearch<S: PlantSet = PlantModel> {
+    /// the plant every point's condition changes
+    pub plant: S,
+    /// the condition every point starts from (a study file's `[condition]`)
+    pub base: ConditionSpec,
+    /// the uncertain keys, in order; their ranges make the box
+    pub uncertain: Vec<Uncertainty>,
+    /// the controllers, each searched on its own
+    pub controllers: Vec<AnyController<S>>,
     /// the run settings
     pub config: SimConfig,
     /// the initial conditions each point screens
@@ -115,21 +140,23 @@ pub struct WorstCaseResult {
     pub controllers: Vec<ControllerWorst>,
 }
 
-impl WorstCaseSearch {
-    /// A search of `budget` points per controller, the box, the budget and the controllers'
-    /// names ([`check_distinct_names`]) checked before anything runs (the box as
+impl<S: PlantSet> WorstCaseSearch<S> {
+    /// The search of `settings`, the initial conditions, the box, the budget and the
+    /// controllers' names ([`check_distinct_names`]) checked before anything runs (the box as
     /// [`check_uncertain`] checks a Monte Carlo's ranges).
-    pub fn new(
-        base: ConditionSpec,
-        uncertain: Vec<Uncertainty>,
-        controllers: Vec<AnyController>,
-        config: SimConfig,
-        initial: Vec<[f64; 2]>,
-        budget: usize,
-        seed: u64,
-    ) -> Result<Self, ConfigError> {
+    pub fn new(settings: WorstCaseSettings<S>) -> Result<Self, ConfigError> {
+        let WorstCaseSettings {
+            plant,
+            base,
+            uncertain,
+            controllers,
+            config,
+            initial,
+            budget,
+            seed,
+        } = settings;
         crate::experiment::check_initial_conditions(&initial, &config)?;
-        check_uncertain(&base, &uncertain, &config)?;
+        check_uncertain(&plant, &base, &uncertain, &config)?;
         check_distinct_names(&controllers)?;
         let needed = minimum_budget(uncertain.len());
         if !(needed..=MAX_BUDGET).contains(&budget) {
@@ -144,6 +171,7 @@ impl WorstCaseSearch {
             });
         }
         Ok(WorstCaseSearch {
+            plant,
             base,
             uncertain,
             controllers,
@@ -192,8 +220,8 @@ impl WorstCaseSearch {
 
     /// The badness of `controller` at `values`: its NAST, or twice the horizon when some
     /// initial condition does not settle, or 0 when the condition is refused.
-    fn badness(&self, controller: &AnyController, values: &[f64]) -> f64 {
-        let Ok(condition) = self.spec_at(values).condition(&self.config) else {
+    fn badness(&self, controller: &AnyController<S>, values: &[f64]) -> f64 {
+        let Ok(condition) = self.spec_at(values).condition_on(&self.plant, &self.config) else {
             return 0.0;
         };
         let found = screen(&condition, controller, &self.config, &self.initial, 0, None);
@@ -270,8 +298,8 @@ impl WorstCaseSearch {
     }
 
     /// `controller` simulated at `values`, every initial condition in full.
-    fn simulate_at(&self, controller: &AnyController, values: &[f64]) -> ControllerWorst {
-        let runs = match self.spec_at(values).condition(&self.config) {
+    fn simulate_at(&self, controller: &AnyController<S>, values: &[f64]) -> ControllerWorst {
+        let runs = match self.spec_at(values).condition_on(&self.plant, &self.config) {
             Ok(condition) => {
                 run_condition_parallel(&condition, controller, &self.config, &self.initial, 0)
             }
@@ -445,17 +473,19 @@ mod tests {
     use crate::scenario::Distribution;
 
     fn search(keys: &[(Knob, Distribution)], budget: usize) -> WorstCaseSearch {
-        WorstCaseSearch::new(
-            ConditionSpec::default(),
-            keys.iter()
+        WorstCaseSearch::new(WorstCaseSettings {
+            plant: PlantModel::default(),
+            base: ConditionSpec::default(),
+            uncertain: keys
+                .iter()
                 .map(|&(knob, distribution)| Uncertainty { knob, distribution })
                 .collect(),
-            vec![ControllerId::Pd.build_nominal().unwrap()],
-            SimConfig::new(0.01, 100.0).unwrap(),
-            initial_conditions().to_vec(),
+            controllers: vec![ControllerId::Pd.build_nominal().unwrap()],
+            config: SimConfig::new(0.01, 100.0).unwrap(),
+            initial: initial_conditions().to_vec(),
             budget,
-            1,
-        )
+            seed: 1,
+        })
         .unwrap()
     }
 
@@ -521,15 +551,16 @@ mod tests {
         assert!(s.point_of(&[(Knob::Delay, 0.1)]).is_err());
         assert!(s.point_of(&[]).is_err());
         assert!(s.point_of(&[(Knob::Mass, 1.0), (Knob::Mass, 1.1)]).is_err());
-        let too_small = WorstCaseSearch::new(
-            s.base.clone(),
-            s.uncertain.clone(),
-            s.controllers.clone(),
-            s.config,
-            s.initial.clone(),
-            3,
-            0,
-        );
+        let too_small = WorstCaseSearch::new(WorstCaseSettings {
+            plant: PlantModel::default(),
+            base: s.base.clone(),
+            uncertain: s.uncertain.clone(),
+            controllers: s.controllers.clone(),
+            config: s.config,
+            initial: s.initial.clone(),
+            budget: 3,
+            seed: 0,
+        });
         assert!(matches!(too_small, Err(ConfigError::OutOfRange { .. })));
     }
 }
