@@ -9,7 +9,7 @@ use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use naive_control::control::ControllerId;
 use naive_control::error::ConfigError;
-use naive_control::experiment::suite::{SignalOptions, TestId};
+use naive_control::experiment::suite::{Grid, SignalOptions, TestId};
 use naive_control::experiment::{
     approximately, gib, initial_conditions, recorded_rows, recorded_run, run_observed,
     run_study_points, run_study_with_progress, single_run, Study, StudyResult, Work, WorkLimits,
@@ -491,14 +491,13 @@ fn sweep(
     let config = sim_config(run)?;
     let study = Study {
         mirror_pairs,
-        ..test.study_with(
-            selected_controllers(selection, ControllerId::suite())?,
-            config,
-            values,
-            m0,
-            seed,
-            signals,
-        )?
+        ..test
+            .study(selected_controllers(selection, ControllerId::suite())?)
+            .config(config)
+            .grid(Grid { values, m0 })
+            .seed(seed)
+            .signals(signals)
+            .build()?
     };
     if !admit(&study.work()?, run, format == Some(StudyFormat::Json))? {
         return Ok(());

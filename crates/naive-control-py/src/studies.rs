@@ -6,7 +6,7 @@ use crate::interrupt::run_interruptible;
 use crate::laws::Controller;
 use naive_control::engine::AnyController;
 use naive_control::error::ConfigError;
-use naive_control::experiment::suite::{SignalOptions, TestId};
+use naive_control::experiment::suite::{Grid, TestId};
 use naive_control::experiment::{
     run_observed, run_study_until, single_run, Interrupted, Study, Work, WorkLimits,
     DEFAULT_MAX_STEPS,
@@ -208,14 +208,14 @@ pub fn sweep(
     let study = Study {
         mirror_pairs,
         ..test
-            .study_with(
-                laws(&controllers),
-                settings.config,
-                values.as_deref(),
-                m0.as_deref(),
-                seed,
-                &SignalOptions::default(),
-            )
+            .study(laws(&controllers))
+            .config(settings.config)
+            .grid(Grid {
+                values: values.as_deref(),
+                m0: m0.as_deref(),
+            })
+            .seed(seed)
+            .build()
             .map_err(bad_input)?
     };
     run_study_py(

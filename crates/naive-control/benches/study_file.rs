@@ -10,7 +10,7 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use naive_control::control::ControllerId;
 use naive_control::experiment::run_study;
-use naive_control::experiment::suite::{SignalOptions, TestId};
+use naive_control::experiment::suite::TestId;
 use naive_control::sim::SimConfig;
 use naive_control::study_file::StudyFile;
 use std::hint::black_box;
@@ -85,14 +85,9 @@ fn running(c: &mut Criterion) {
         .map(|id| id.build_nominal().expect("the paper's tuning builds"))
         .collect();
     let sweep = TestId::Mass
-        .study_with(
-            controllers,
-            config,
-            None,
-            None,
-            0,
-            &SignalOptions::default(),
-        )
+        .study(controllers)
+        .config(config)
+        .build()
         .expect("the mass test builds");
     let file = StudyFile::parse("mass.toml", &text, &[]).expect("the mass file is valid");
     assert_eq!(file.study.run_count(), sweep.run_count());

@@ -26,7 +26,9 @@ fn time_tests(tests: &[TestId], controllers: &[AnyController], label: &str, budg
     );
     for &test in tests {
         let study = test
-            .study(controllers.to_vec(), config, None, None, 0)
+            .study(controllers.to_vec())
+            .config(config)
+            .build()
             .expect("default grids are valid");
         let start = Instant::now();
         let result = run_study(&study);

@@ -100,7 +100,7 @@ fn main() -> Result<(), ConfigError> {
     }
 
     println!("Mass sweep (Fig. 4): NAST against the true mass m");
-    let sweep = run_study(&TestId::Mass.study(laws, config, None, None, 0)?);
+    let sweep = run_study(&TestId::Mass.study(laws).config(config).build()?);
     for c in &sweep.controllers {
         for point in &c.points {
             let label = format!("{} at m = {}", c.id, point.value.unwrap_or(f64::NAN));

@@ -117,7 +117,13 @@ fn main() -> Result<(), ConfigError> {
             values: Some(values),
             m0: None,
         };
-        let study = test.study_on(plant, laws.clone(), config, grid, 0, &signals)?;
+        let study = test
+            .study(laws.clone())
+            .on(plant)
+            .config(config)
+            .grid(grid)
+            .signals(&signals)
+            .build()?;
         for c in &run_study(&study).controllers {
             for point in &c.points {
                 let label = format!(

@@ -50,7 +50,9 @@ fn main() {
             .filter(|c| !controllers_named || wanted.iter().any(|w| w == c.name()))
         {
             let study = test
-                .study(vec![controller.clone()], config, None, None, 0)
+                .study(vec![controller.clone()])
+                .config(config)
+                .build()
                 .expect("default grids are valid");
             let start = Instant::now();
             let result = run_study(&study);

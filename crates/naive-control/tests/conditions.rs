@@ -66,13 +66,10 @@ fn delayed_loops_converge_in_dt() {
     ] {
         let nast = |dt: f64| {
             let study = TestId::Delay
-                .study(
-                    vec![law(id)],
-                    SimConfig::new(dt, 200.0).unwrap(),
-                    Some(&[0.3]),
-                    None,
-                    0,
-                )
+                .study(vec![law(id)])
+                .config(SimConfig::new(dt, 200.0).unwrap())
+                .values(&[0.3])
+                .build()
                 .unwrap();
             run_study(&study).controllers[0].points[0]
                 .nast
@@ -90,13 +87,11 @@ fn noise_is_seeded_and_deterministic() {
     let config = SimConfig::new(1e-3, 60.0).unwrap();
     let study = |seed| {
         TestId::Noise
-            .study(
-                vec![law(ControllerId::Pd)],
-                config,
-                Some(&[0.01]),
-                None,
-                seed,
-            )
+            .study(vec![law(ControllerId::Pd)])
+            .config(config)
+            .values(&[0.01])
+            .seed(seed)
+            .build()
             .unwrap()
     };
     let a = run_study(&study(7));
@@ -225,19 +220,20 @@ fn a_binding_rate_limit_ramps_the_applied_input_at_its_slope_until_it_meets_the_
 fn appendage_families_and_the_stiff_limit() {
     let config = SimConfig::new(1e-3, 200.0).unwrap();
     let study = TestId::Appendage
-        .study(
-            vec![law(ControllerId::Pd)],
-            config,
-            Some(&[400.0]),
-            Some(&[0.2, 0.5]),
-            0,
-        )
+        .study(vec![law(ControllerId::Pd)])
+        .config(config)
+        .values(&[400.0])
+        .m0(&[0.2, 0.5])
+        .build()
         .unwrap();
     let result = run_study(&study);
     let points = &result.controllers[0].points;
     assert_eq!(points.len(), 2);
     let mass = TestId::Mass
-        .study(vec![law(ControllerId::Pd)], config, Some(&[1.2]), None, 0)
+        .study(vec![law(ControllerId::Pd)])
+        .config(config)
+        .values(&[1.2])
+        .build()
         .unwrap();
     let rigid = run_study(&mass).controllers[0].points[0].nast.unwrap();
     let stiff = points[0].nast.unwrap();
@@ -269,13 +265,10 @@ fn stopping_rules_agree_with_the_full_horizon_off_nominal() {
                 ..SimConfig::default()
             };
             let study = test
-                .study(
-                    ids.iter().map(|&id| law(id)).collect(),
-                    config,
-                    Some(values),
-                    None,
-                    0,
-                )
+                .study(ids.iter().map(|&id| law(id)).collect())
+                .config(config)
+                .values(values)
+                .build()
                 .unwrap();
             run_study(&study)
         };

@@ -102,7 +102,10 @@ fn a_study_puts_mirrored_runs_where_they_belong() {
         .map(|id| id.build_nominal().unwrap())
         .collect();
     let study = TestId::Mass
-        .study(laws.clone(), config, Some(&[0.5, 2.0]), None, 0)
+        .study(laws.clone())
+        .config(config)
+        .values(&[0.5, 2.0])
+        .build()
         .unwrap();
     let result = run_study(&study);
     for (law, controller) in laws.iter().zip(&result.controllers) {

@@ -116,7 +116,9 @@ fn a_law_of_ones_own_goes_through_every_test() {
     let law = one_gain().build_nominal().unwrap();
     for &test in TestId::ALL.iter().chain(TestId::RESPONSE) {
         let study = test
-            .study(vec![law.clone()], quick(), None, None, 0)
+            .study(vec![law.clone()])
+            .config(quick())
+            .build()
             .unwrap();
         let result = run_study(&study);
         assert_eq!(result.test, StudyKind::Test(test));
@@ -125,7 +127,9 @@ fn a_law_of_ones_own_goes_through_every_test() {
     }
     let with_integrator = law.clone().with_integrator(0.05).unwrap();
     let study = TestId::DisturbanceStep
-        .study(vec![with_integrator], quick(), None, None, 0)
+        .study(vec![with_integrator])
+        .config(quick())
+        .build()
         .unwrap();
     assert_eq!(run_study(&study).controllers[0].integrator, Some(0.05));
 }
@@ -191,7 +195,12 @@ fn a_plant_of_ones_own_takes_the_built_in_laws_and_the_tests_it_supports() {
         m0: None,
     };
     let mass = TestId::Mass
-        .study_on(plant, laws.clone(), quick(), grid, 0, &signals)
+        .study(laws.clone())
+        .on(plant)
+        .config(quick())
+        .grid(grid)
+        .signals(&signals)
+        .build()
         .unwrap();
     assert_eq!(mass.conditions[1].plant, Friction { mass: 2.0 });
     let swept = run_study(&mass);
@@ -220,10 +229,21 @@ fn a_plant_of_ones_own_takes_the_built_in_laws_and_the_tests_it_supports() {
         values: Some(&[0.2]),
         m0: None,
     };
-    let delayed = TestId::Delay.study_on(plant, laws.clone(), quick(), delay, 0, &signals);
+    let delayed = TestId::Delay
+        .study(laws.clone())
+        .on(plant)
+        .config(quick())
+        .grid(delay)
+        .signals(&signals)
+        .build();
     assert_eq!(run_study(&delayed.unwrap()).controllers.len(), 2);
     // A change the plant does not have is refused, naming the test and what it lacks.
-    let poles = TestId::PoleImag.study_on(plant, laws, quick(), Grid::default(), 0, &signals);
+    let poles = TestId::PoleImag
+        .study(laws)
+        .on(plant)
+        .config(quick())
+        .signals(&signals)
+        .build();
     let message = poles.unwrap_err().to_string();
     assert!(
         message.contains("pole-imag") && message.contains("imaginary"),
@@ -362,7 +382,10 @@ fn a_law_needs_a_name_of_its_own_and_a_study_one_law_of_each_name() {
     let refusals = [
         Study::nominal(twice.clone(), quick()).work().unwrap_err(),
         TestId::Mass
-            .study(twice.clone(), quick(), Some(&[1.0]), None, 0)
+            .study(twice.clone())
+            .config(quick())
+            .values(&[1.0])
+            .build()
             .unwrap_err(),
         margins_work(
             &twice,

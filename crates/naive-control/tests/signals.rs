@@ -208,7 +208,9 @@ fn step_figures_are_those_of_the_recorded_response() {
     .map(|id| id.build_nominal().unwrap())
     .collect();
     let study = TestId::CommandStep
-        .study(laws.clone(), config, None, None, 0)
+        .study(laws.clone())
+        .config(config)
+        .build()
         .unwrap();
     let parallel = run_study(&study);
     assert_eq!(parallel, run_study_serial(&study));

@@ -62,7 +62,9 @@ fn sweep_of(test: TestId) -> StudyResult {
         .collect();
     run_study(
         &test
-            .study(controllers, SimConfig::default(), None, None, 0)
+            .study(controllers)
+            .config(SimConfig::default())
+            .build()
             .unwrap(),
     )
 }
@@ -108,7 +110,9 @@ fn every_paper_test_has_a_file_that_reads() {
         let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path:?}: {e}"));
         let file = parse(&text);
         let expected = test
-            .study(vec![], SimConfig::default(), None, None, 0)
+            .study(Vec::<AnyController>::new())
+            .config(SimConfig::default())
+            .build()
             .unwrap();
         assert_eq!(
             file.study.conditions.len(),

@@ -123,7 +123,9 @@ fn a_tuned_ad_hoc_gain_keeps_the_nominal_runs_and_lowers_the_worst_error() {
     let point = &nominal.controllers[0].points[0];
     assert_eq!((point.settled, point.nast), (20, result.tuned.nominal_nast));
     let steps = TestId::DisturbanceStep
-        .study(vec![with_gain], config, None, None, 0)
+        .study(vec![with_gain])
+        .config(config)
+        .build()
         .unwrap();
     let swept = run_study(&steps);
     let points = &swept.controllers[0].points;

@@ -5,7 +5,7 @@
 
 use naive_control::control::ControllerId;
 use naive_control::error::ConfigError;
-use naive_control::experiment::suite::{SignalOptions, TestId};
+use naive_control::experiment::suite::{Grid, SignalOptions, TestId};
 use naive_control::experiment::{initial_conditions, run_study, RunRecord, Study};
 use naive_control::robustness::margins_work;
 use naive_control::sim::SimConfig;
@@ -103,7 +103,11 @@ fn driven_runs(test: TestId, values: Option<&[f64]>, signals: SignalOptions) -> 
     let pd = ControllerId::Pd.build_nominal().unwrap();
     let config = SimConfig::new(0.01, 40.0).unwrap();
     let study = test
-        .study_with(vec![pd], config, values, None, 0, &signals)
+        .study(vec![pd])
+        .config(config)
+        .grid(Grid { values, m0: None })
+        .signals(&signals)
+        .build()
         .unwrap();
     run_study(&study).controllers[0]
         .points

@@ -10,62 +10,138 @@ pub use crate::scenario::{Change, SignalOptions, TestId, TestSpec, SINE_FREQUENC
 use crate::sim::SimConfig;
 
 impl TestId {
-    /// The study of this test for `controllers`: `values` replaces the default grid, `m0` the
-    /// appendage masses; every condition is validated against `config` before anything runs.
-    pub fn study(
-        self,
-        controllers: Vec<AnyController>,
-        config: SimConfig,
-        values: Option<&[f64]>,
-        m0: Option<&[f64]>,
-        seed: u64,
-    ) -> Result<Study, ConfigError> {
-        self.study_with(
+    /// The study of this test for `controllers`, to set up and [build](TestStudy::build): on
+    /// the paper's plants unless [`TestStudy::on`] gives a plant of another set, over the
+    /// default grid, seed 0, the default signals and run settings unless set.
+    ///
+    /// ```
+    /// use naive_control::control::ControllerId;
+    /// use naive_control::experiment::suite::TestId;
+    /// use naive_control::sim::SimConfig;
+    ///
+    /// let pd = vec![ControllerId::Pd.build_nominal()?];
+    /// let study = TestId::Mass
+    ///     .study(pd)
+    ///     .config(SimConfig::new(0.01, 60.0)?)
+    ///     .values(&[0.5, 2.0])
+    ///     .build()?;
+    /// assert_eq!(study.conditions.len(), 2);
+    /// assert!(TestId::Relay.study(pd).values(&[1.0]).build().is_err()); // the relay has no grid
+    /// # Ok::<(), naive_control::error::ConfigError>(())
+    /// ```
+    pub fn study<'a, S: PlantSet>(self, controllers: Vec<AnyController<S>>) -> TestStudy<'a, S> {
+        TestStudy {
+            test: self,
             controllers,
-            config,
-            values,
-            m0,
-            seed,
-            &SignalOptions::default(),
-        )
+            plant: None,
+            config: SimConfig::default(),
+            grid: Grid::default(),
+            seed: 0,
+            signals: SignalOptions::default(),
+        }
+    }
+}
+
+/// A study of one test being set up (see [`TestId::study`]): each method sets one choice,
+/// [`TestStudy::build`] checks them all and builds the study.
+#[derive(Clone)]
+#[must_use = "a test study is only set up: build it"]
+pub struct TestStudy<'a, S: PlantSet = PlantModel> {
+    test: TestId,
+    controllers: Vec<AnyController<S>>,
+    plant: Option<S>,
+    config: SimConfig,
+    grid: Grid<'a>,
+    seed: u64,
+    signals: SignalOptions,
+}
+
+impl<'a, S: PlantSet> TestStudy<'a, S> {
+    /// The plant the test changes (default: the paper's nominal plant, which a study on
+    /// another plant set must replace).
+    pub fn on(self, plant: S) -> Self {
+        TestStudy {
+            plant: Some(plant),
+            ..self
+        }
     }
 
-    /// [`TestId::study`] with the signals of `signals` (the disturbance and command tests).
-    pub fn study_with(
-        self,
-        controllers: Vec<AnyController>,
-        config: SimConfig,
-        values: Option<&[f64]>,
-        m0: Option<&[f64]>,
-        seed: u64,
-        signals: &SignalOptions,
-    ) -> Result<Study, ConfigError> {
-        let grid = Grid { values, m0 };
-        self.study_on(
-            PlantModel::default(),
+    /// The run settings every condition is checked against (default: [`SimConfig::default`]).
+    pub fn config(self, config: SimConfig) -> Self {
+        TestStudy { config, ..self }
+    }
+
+    /// The swept values, in place of the test's default grid.
+    pub fn values(self, values: &'a [f64]) -> Self {
+        let grid = Grid {
+            values: Some(values),
+            ..self.grid
+        };
+        self.grid(grid)
+    }
+
+    /// The appendage masses `m0`, in place of [`TestId::DEFAULT_APPENDAGE_MASSES`].
+    pub fn m0(self, m0: &'a [f64]) -> Self {
+        let grid = Grid {
+            m0: Some(m0),
+            ..self.grid
+        };
+        self.grid(grid)
+    }
+
+    /// The values and masses of `grid`, each `None` leaving the test's default.
+    pub fn grid(self, grid: Grid<'a>) -> Self {
+        TestStudy { grid, ..self }
+    }
+
+    /// The base seed of the noise streams (default: 0).
+    pub fn seed(self, seed: u64) -> Self {
+        TestStudy { seed, ..self }
+    }
+
+    /// The frequency and amplitude of the disturbance and command tests' signals.
+    pub fn signals(self, signals: &SignalOptions) -> Self {
+        TestStudy {
+            signals: *signals,
+            ..self
+        }
+    }
+
+    /// The plant given, or the paper's nominal plant when the set is the paper's.
+    fn base(&mut self) -> Result<S, ConfigError> {
+        if let Some(plant) = self.plant.take() {
+            return Ok(plant);
+        }
+        let paper: Box<dyn std::any::Any> = Box::new(PlantModel::default());
+        paper
+            .downcast::<S>()
+            .map(|plant| *plant)
+            .map_err(|_| ConfigError::Malformed {
+                what: "plant",
+                text: std::any::type_name::<S>().to_string(),
+                reason: "a study on a plant set of one's own starts from a plant of it: give \
+                         it with `on`"
+                    .into(),
+            })
+    }
+
+    /// The study: every condition validated against the run settings, and two controllers
+    /// of one name refused ([`check_distinct_names`]), before anything runs.
+    pub fn build(mut self) -> Result<Study<S>, ConfigError> {
+        let base = self.base()?;
+        let TestStudy {
+            test,
             controllers,
             config,
             grid,
             seed,
             signals,
-        )
-    }
-
-    /// The study of this test on the plant set `S`, from its plant `base`: `grid` replaces the
-    /// default grid and appendage masses; every condition is validated against `config`, and two
-    /// controllers of one name refused ([`check_distinct_names`]), before anything runs.
-    pub fn study_on<S: PlantSet>(
-        self,
-        base: S,
-        controllers: Vec<AnyController<S>>,
-        config: SimConfig,
-        grid: Grid<'_>,
-        seed: u64,
-        signals: &SignalOptions,
-    ) -> Result<Study<S>, ConfigError> {
+            ..
+        } = self;
+        let signals = &signals;
         check_distinct_names(&controllers)?;
         let Grid { values, m0 } = grid;
-        let grid: Vec<f64> = values.map_or_else(|| self.default_grid(), <[f64]>::to_vec);
+        let grid: Vec<f64> = values.map_or_else(|| test.default_grid(), <[f64]>::to_vec);
         let listed = |values: Option<&[f64]>| {
             values
                 .unwrap_or_default()
@@ -78,29 +154,31 @@ impl TestId {
             return Err(ConfigError::Malformed {
                 what: "values",
                 text: String::new(),
-                reason: format!("the grid of '{}' is empty", self.as_str()),
+                reason: format!("the grid of '{}' is empty", test.as_str()),
             });
         }
-        if !self.has_grid() && values.is_some() {
+        if !test.has_grid() && values.is_some() {
             return Err(ConfigError::Malformed {
                 what: "values",
                 text: listed(values),
-                reason: format!("the {} test has no grid", self.as_str()),
+                reason: format!("the {} test has no grid", test.as_str()),
             });
         }
-        let is_appendage = self.spec().families.is_some();
+        let is_appendage = test.spec().families.is_some();
         if m0.is_some() && !is_appendage {
             return Err(ConfigError::Malformed {
                 what: "m0",
                 text: listed(m0),
                 reason: format!(
                     "only the appendage test has appendage masses, not '{}'",
-                    self.as_str()
+                    test.as_str()
                 ),
             });
         }
-        let masses: Vec<f64> =
-            m0.map_or_else(|| Self::DEFAULT_APPENDAGE_MASSES.to_vec(), <[f64]>::to_vec);
+        let masses: Vec<f64> = m0.map_or_else(
+            || TestId::DEFAULT_APPENDAGE_MASSES.to_vec(),
+            <[f64]>::to_vec,
+        );
         if masses.is_empty() {
             return Err(ConfigError::Malformed {
                 what: "m0",
@@ -109,10 +187,10 @@ impl TestId {
             });
         }
         let condition = |value: Option<f64>, m0: Option<f64>| {
-            self.checked_condition_on(&base, value, m0, seed, signals, &config)
+            test.checked_condition_on(&base, value, m0, seed, signals, &config)
         };
         let mut conditions = Vec::new();
-        if !self.has_grid() {
+        if !test.has_grid() {
             conditions.push(condition(None, None)?);
         } else if is_appendage {
             for &mass in &masses {
@@ -126,12 +204,12 @@ impl TestId {
             }
         }
         Ok(Study {
-            test: StudyKind::Test(self),
-            parameter: self.parameter().map(str::to_string),
+            test: StudyKind::Test(test),
+            parameter: test.parameter().map(str::to_string),
             conditions,
             controllers,
             config,
-            initial: if self.follows_a_command() {
+            initial: if test.follows_a_command() {
                 vec![[0.0, 0.0]]
             } else {
                 initial_conditions().to_vec()
@@ -155,6 +233,7 @@ pub struct Grid<'a> {
 mod tests {
     use super::*;
     use crate::control::ControllerId;
+    use crate::plant::DoubleIntegrator;
 
     #[test]
     fn default_grids_match_the_spec() {
@@ -172,7 +251,7 @@ mod tests {
     fn bad_grids_are_refused_before_anything_runs() {
         let pd = vec![ControllerId::Pd.build_nominal().unwrap()];
         let config = SimConfig::default();
-        let study = |t: TestId, v: &[f64]| t.study(pd.clone(), config, Some(v), None, 0);
+        let study = |t: TestId, v: &[f64]| t.study(pd.clone()).config(config).values(v).build();
         assert!(study(TestId::Mass, &[0.0]).is_err());
         assert!(study(TestId::Delay, &[-0.1]).is_err());
         assert!(study(TestId::Delay, &[1e-4]).is_err()); // below dt
@@ -183,10 +262,33 @@ mod tests {
         assert!(study(TestId::Mass, &[]).is_err());
         assert!(study(TestId::Relay, &[1.0]).is_err());
         assert!(TestId::Mass
-            .study(pd.clone(), config, None, Some(&[0.2]), 0)
+            .study(pd.clone())
+            .config(config)
+            .m0(&[0.2])
+            .build()
             .is_err());
         assert!("nope".parse::<TestId>().is_err());
-        let appendage = TestId::Appendage.study(pd, config, None, None, 0).unwrap();
+        let appendage = TestId::Appendage.study(pd).config(config).build().unwrap();
         assert_eq!(appendage.conditions.len(), 18);
+        // a plant set of one's own has no default plant: the study must be given one
+        let on_own_set = TestId::Mass
+            .study(Vec::<AnyController<DoubleIntegrator>>::new())
+            .build()
+            .unwrap_err()
+            .to_string();
+        assert!(
+            on_own_set.contains("plant") && on_own_set.contains("`on`"),
+            "{on_own_set}"
+        );
+        let given = TestId::Mass
+            .study(Vec::<AnyController<DoubleIntegrator>>::new())
+            .on(DoubleIntegrator::nominal())
+            .values(&[2.0])
+            .build()
+            .unwrap();
+        assert_eq!(
+            given.conditions[0].plant,
+            DoubleIntegrator::with_mass(2.0).unwrap()
+        );
     }
 }

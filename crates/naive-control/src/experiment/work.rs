@@ -466,7 +466,10 @@ mod tests {
         let pd = vec![ControllerId::Pd.build_nominal().unwrap()];
         let config = SimConfig::new(1e-5, 200.0).unwrap();
         let study = TestId::Delay
-            .study(pd, config, Some(&[100.0]), None, 0)
+            .study(pd)
+            .config(config)
+            .values(&[100.0])
+            .build()
             .unwrap();
         let work = study.work().unwrap();
         // a 100 s window of 1e-5 s steps, 40-byte points, ten runs at most in flight

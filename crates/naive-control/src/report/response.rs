@@ -205,14 +205,16 @@ impl SectionSteps for ResponseSection {
         let mut all = base.clone();
         all.extend(integral_and_variants.iter().cloned());
         let config = options.config;
-        let mut step_from_rest =
-            TestId::DisturbanceStep.study(all.clone(), config, None, None, 0)?;
+        let mut step_from_rest = TestId::DisturbanceStep
+            .study(all.clone())
+            .config(config)
+            .build()?;
         step_from_rest.initial = vec![AT_REST];
         Ok(ResponsePlan {
             ids: base.iter().filter_map(|c| c.builtin()).collect(),
             integral_labels: integral.iter().map(label).collect(),
             variants: variants.iter().map(|(k, c)| (*k, label(c))).collect(),
-            tests: ResponseTests::try_new(|test| test.study(all.clone(), config, None, None, 0))?,
+            tests: ResponseTests::try_new(|test| test.study(all.clone()).config(config).build())?,
             nominal_integral: Study::nominal(integral_and_variants, config),
             step_from_rest,
             figures: plan_figures(&base, &integral, &config)?,

@@ -116,7 +116,10 @@ impl SectionSteps for StabilizationSection {
         let sweeps = TestId::ALL
             .iter()
             .map(|&test| {
-                let study = test.study(controllers.clone(), options.config, None, None, 0)?;
+                let study = test
+                    .study(controllers.clone())
+                    .config(options.config)
+                    .build()?;
                 Ok((test, study))
             })
             .collect::<Result<_, ConfigError>>()?;

@@ -571,7 +571,9 @@ mod tests {
             .into_iter()
             .map(|test| {
                 let study = test
-                    .study(controllers.clone(), config, None, None, 0)
+                    .study(controllers.clone())
+                    .config(config)
+                    .build()
                     .unwrap();
                 (test, Measured::run(&study, &|| {}))
             })
