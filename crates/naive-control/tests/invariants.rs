@@ -322,15 +322,15 @@ fn recorded_runs_are_the_runs_of_a_study() {
     let conditions = [
         (Condition::nominal(), [1.5, -0.5]),
         (
-            TestId::Mass.condition(Some(1.6), None, 0).unwrap(),
+            TestId::Mass.condition(Some(1.6)).build().unwrap(),
             [-2.0, 1.0],
         ),
         (
-            TestId::CommandStep.condition(None, None, 0).unwrap(),
+            TestId::CommandStep.condition(None).build().unwrap(),
             [0.0, 0.0],
         ),
         (
-            TestId::Delay.condition(Some(0.05), None, 0).unwrap(),
+            TestId::Delay.condition(Some(0.05)).build().unwrap(),
             [1.0, 1.0],
         ),
     ];

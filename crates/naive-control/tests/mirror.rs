@@ -48,7 +48,7 @@ fn mirrored_runs_are_the_runs_simulated() {
         }
         let grid = test.default_grid();
         let value = grid.last().copied();
-        conditions.push(test.condition(value, None, 0).unwrap());
+        conditions.push(test.condition(value).build().unwrap());
     }
     let laws = every_law();
     let cases: Vec<(usize, usize)> = (0..laws.len())
@@ -73,7 +73,7 @@ fn noise_disturbances_and_references_are_never_mirrored() {
         TestId::CommandSine,
     ] {
         let value = test.default_grid().first().copied();
-        let condition = test.condition(value, None, 0).unwrap();
+        let condition = test.condition(value).build().unwrap();
         assert!(
             !is_odd_loop(&law, &condition.plant, &condition.env),
             "{test}"

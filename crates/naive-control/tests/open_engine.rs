@@ -299,7 +299,8 @@ fn a_law_of_eight_states_takes_the_ad_hoc_integrator() {
     let law = eight.build_nominal().unwrap();
     let with_integrator = law.clone().with_integrator(0.1).unwrap();
     let disturbed = TestId::DisturbanceStep
-        .condition(Some(0.25), None, 0)
+        .condition(Some(0.25))
+        .build()
         .unwrap();
     let config = SimConfig::new(1e-2, 120.0).unwrap();
     let alone = run_condition_batch(&disturbed, &law, &config, &[[0.0, 0.0]], 0).remove(0);

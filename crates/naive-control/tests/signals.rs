@@ -8,7 +8,7 @@ use naive_control::experiment::{initial_conditions, run_condition_batch, Conditi
 use naive_control::sim::{Environment, Signal, SimConfig};
 
 fn disturbed(d: f64) -> Condition {
-    TestId::DisturbanceStep.condition(Some(d), None, 0).unwrap()
+    TestId::DisturbanceStep.condition(Some(d)).build().unwrap()
 }
 
 fn runs(
@@ -72,7 +72,7 @@ fn pid_and_integral_lqg_drive_the_steady_state_error_to_zero() {
 #[test]
 fn every_lti_controller_follows_a_step_with_zero_steady_state_error() {
     let config = SimConfig::default();
-    let step = TestId::CommandStep.condition(None, None, 0).unwrap();
+    let step = TestId::CommandStep.condition(None).build().unwrap();
     for id in [
         ControllerId::Pd,
         ControllerId::LqgFullState,

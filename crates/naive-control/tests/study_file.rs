@@ -207,7 +207,13 @@ fn each_condition_key_is_the_library_condition() {
     ];
     for (key, test, value, m0, seed) in cases {
         let file = parse(&quick_file(controllers, key));
-        let condition: Condition = test.condition_with(value, m0, seed, &sine).unwrap();
+        let condition: Condition = test
+            .condition(value)
+            .m0(m0)
+            .seed(seed)
+            .signals(&sine)
+            .build()
+            .unwrap();
         let theirs = Study {
             conditions: vec![condition],
             initial: file.study.initial.clone(),

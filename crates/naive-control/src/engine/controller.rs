@@ -115,7 +115,7 @@ pub fn check_law_name(name: &str) -> Result<(), ConfigError> {
 /// each controller by it, so a second one would be read as the first. A law and the same law
 /// inside the ad hoc integrator are two (the results tell them apart by their `integrator`,
 /// and Table 3 runs them side by side); the same law inside two integrators is not.
-/// [`Study::work`](crate::experiment::Study::work), `TestId::study_on`, `MonteCarlo::new`,
+/// [`Study::work`](crate::experiment::Study::work), `TestStudy::build`, `MonteCarlo::new`,
 /// `WorstCaseSearch::new` and `margins_work` check their controllers with it, so every front
 /// end refuses them before anything runs.
 ///

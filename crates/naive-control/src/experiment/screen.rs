@@ -134,7 +134,7 @@ mod tests {
             (TestId::Noise, 0.05),
         ];
         for (test, value) in cases {
-            let condition = test.condition(Some(value), None, 3).unwrap();
+            let condition = test.condition(Some(value)).seed(3).build().unwrap();
             let expected = verdict_of_the_study(&condition, &pd, &config);
             let suspects = [None, Some(0), Some(13), Some(19)]
                 .into_iter()

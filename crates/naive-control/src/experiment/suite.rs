@@ -6,7 +6,9 @@ use crate::engine::{check_distinct_names, AnyController};
 use crate::error::ConfigError;
 use crate::params::format_number;
 use crate::plant::{PlantModel, PlantSet};
-pub use crate::scenario::{Change, SignalOptions, TestId, TestSpec, SINE_FREQUENCY, TESTS};
+pub use crate::scenario::{
+    Change, SignalOptions, TestCondition, TestId, TestSpec, SINE_FREQUENCY, TESTS,
+};
 use crate::sim::SimConfig;
 
 impl TestId {
@@ -107,28 +109,13 @@ impl<'a, S: PlantSet> TestStudy<'a, S> {
         }
     }
 
-    /// The plant given, or the paper's nominal plant when the set is the paper's.
-    fn base(&mut self) -> Result<S, ConfigError> {
-        if let Some(plant) = self.plant.take() {
-            return Ok(plant);
-        }
-        let paper: Box<dyn std::any::Any> = Box::new(PlantModel::default());
-        paper
-            .downcast::<S>()
-            .map(|plant| *plant)
-            .map_err(|_| ConfigError::Malformed {
-                what: "plant",
-                text: std::any::type_name::<S>().to_string(),
-                reason: "a study on a plant set of one's own starts from a plant of it: give \
-                         it with `on`"
-                    .into(),
-            })
-    }
-
     /// The study: every condition validated against the run settings, and two controllers
     /// of one name refused ([`check_distinct_names`]), before anything runs.
     pub fn build(mut self) -> Result<Study<S>, ConfigError> {
-        let base = self.base()?;
+        let base = match self.plant.take() {
+            Some(plant) => plant,
+            None => paper_plant()?,
+        };
         let TestStudy {
             test,
             controllers,
@@ -187,7 +174,13 @@ impl<'a, S: PlantSet> TestStudy<'a, S> {
             });
         }
         let condition = |value: Option<f64>, m0: Option<f64>| {
-            test.checked_condition_on(&base, value, m0, seed, signals, &config)
+            test.condition(value)
+                .m0(m0)
+                .seed(seed)
+                .signals(signals)
+                .on(base.clone())
+                .checked_against(&config)
+                .build()
         };
         let mut conditions = Vec::new();
         if !test.has_grid() {
@@ -217,6 +210,23 @@ impl<'a, S: PlantSet> TestStudy<'a, S> {
             mirror_pairs: true,
         })
     }
+}
+
+/// The paper's nominal plant as a plant of the set `S`, when `S` is the paper's set: what a
+/// test changes unless given a plant of its own. A set of one's own has no plant to start
+/// from, so the error asks for one (given with `on`).
+fn paper_plant<S: PlantSet>() -> Result<S, ConfigError> {
+    let paper: Box<dyn std::any::Any> = Box::new(PlantModel::default());
+    paper
+        .downcast::<S>()
+        .map(|plant| *plant)
+        .map_err(|_| ConfigError::Malformed {
+            what: "plant",
+            text: std::any::type_name::<S>().to_string(),
+            reason: "a study on a plant set of one's own starts from a plant of it: give it \
+                     with `on`"
+                .into(),
+        })
 }
 
 /// The grid of a study: values replacing the default grid, masses replacing the appendage's

@@ -167,7 +167,7 @@ pub fn plan_figures(
             .collect()
     };
     let mut figures = Vec::new();
-    let step = TestId::CommandStep.condition(None, None, 0)?;
+    let step = TestId::CommandStep.condition(None).build()?;
     for (file, title, ids) in STEP_FIGURES {
         figures.push(PlannedFigure {
             file,
@@ -181,7 +181,7 @@ pub fn plan_figures(
             file,
             title: format!("{title}; integral versions dashed"),
             reference: false,
-            lines: lines(&DISTURBANCE_PICKS, test.condition(Some(value), None, 0)?),
+            lines: lines(&DISTURBANCE_PICKS, test.condition(Some(value)).build()?),
         });
     }
     Ok(FigureRuns {

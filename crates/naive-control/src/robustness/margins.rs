@@ -23,7 +23,7 @@
 
 use crate::engine::{check_distinct_names, AnyController};
 use crate::error::ConfigError;
-use crate::experiment::suite::{SignalOptions, TestId};
+use crate::experiment::suite::TestId;
 use crate::experiment::{screen, Condition, Interrupted, Suspect, Work};
 use crate::plant::PlantSet;
 use crate::scenario::MarginRule;
@@ -395,14 +395,14 @@ impl<'a, S: PlantSet> Search<'a, S> {
             nominal.env.seed = setting.seed;
             return Ok(nominal);
         }
-        self.side.test.checked_condition_on(
-            setting.base,
-            Some(self.side.value_at(s)),
-            self.side.m0,
-            setting.seed,
-            &SignalOptions::default(),
-            setting.config,
-        )
+        self.side
+            .test
+            .condition(Some(self.side.value_at(s)))
+            .m0(self.side.m0)
+            .seed(setting.seed)
+            .on(setting.base.clone())
+            .checked_against(setting.config)
+            .build()
     }
 
     /// Probe coordinate `s`, `inside` when it lies inside the settling region found so far;
@@ -911,10 +911,13 @@ mod tests {
         config: &SimConfig,
     ) -> Option<bool> {
         let base = PlantModel::default();
-        let signals = SignalOptions::default();
         let condition = side
             .test
-            .checked_condition_on(&base, Some(value), side.m0, 0, &signals, config)
+            .condition(Some(value))
+            .m0(side.m0)
+            .on(base)
+            .checked_against(config)
+            .build()
             .ok()?;
         Some(screen(&condition, law, config, &initial_conditions(), 0, None).all_settled())
     }

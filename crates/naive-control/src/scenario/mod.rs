@@ -13,6 +13,7 @@ mod condition;
 mod key;
 mod margin;
 mod spec;
+mod test_condition;
 mod test_rows;
 mod uncertain;
 
@@ -20,5 +21,6 @@ pub use condition::Condition;
 pub use key::Knob;
 pub use margin::{Coordinate, Direction, MarginRule, Reach};
 pub use spec::ConditionSpec;
+pub use test_condition::TestCondition;
 pub use test_rows::{Change, SignalOptions, Table2Column, TestId, TestSpec, SINE_FREQUENCY, TESTS};
 pub use uncertain::{Distribution, Uncertainty};

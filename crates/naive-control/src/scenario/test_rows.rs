@@ -14,12 +14,11 @@ use super::margin::{
     Direction::{Down, Up},
     MarginRule, Reach,
 };
-use super::{Condition, Knob};
+use super::Knob;
 use crate::actuator::{ActuatorChain, Backlash, DeadZone, RateLimit};
-use crate::base::format_number;
 use crate::error::ConfigError;
-use crate::plant::{Perturbation, PlantModel, PlantSet, MAX_RATE_STEP};
-use crate::sim::{Environment, Signal, SimConfig};
+use crate::plant::Perturbation;
+use crate::sim::{Environment, Signal};
 use std::fmt;
 use std::str::FromStr;
 
@@ -159,7 +158,7 @@ fn with_actuator(env: &mut Environment, actuator: ActuatorChain) {
     env.actuator = actuator;
 }
 
-fn value_of(test: &'static str, value: Option<f64>) -> Result<f64, ConfigError> {
+pub(super) fn value_of(test: &'static str, value: Option<f64>) -> Result<f64, ConfigError> {
     value.ok_or_else(|| ConfigError::Malformed {
         what: "grid",
         text: test.to_string(),
@@ -582,112 +581,6 @@ impl TestId {
 
     /// The appendage masses `m0` of the appendage test's two families (conventions §3.5).
     pub const DEFAULT_APPENDAGE_MASSES: [f64; 2] = [0.2, 0.5];
-
-    /// The condition for grid value `value` (`None` for the relay); `m0` for the appendage.
-    pub fn condition(
-        self,
-        value: Option<f64>,
-        m0: Option<f64>,
-        seed: u64,
-    ) -> Result<Condition, ConfigError> {
-        self.condition_with(value, m0, seed, &SignalOptions::default())
-    }
-
-    /// [`TestId::condition`] with the signals' frequency and amplitude of `signals`.
-    pub fn condition_with(
-        self,
-        value: Option<f64>,
-        m0: Option<f64>,
-        seed: u64,
-        signals: &SignalOptions,
-    ) -> Result<Condition, ConfigError> {
-        self.condition_on(&PlantModel::default(), value, m0, seed, signals)
-    }
-
-    /// The condition for grid value `value` on the plant set `S`, from its plant `base`.
-    pub fn condition_on<S: PlantSet>(
-        self,
-        base: &S,
-        value: Option<f64>,
-        m0: Option<f64>,
-        seed: u64,
-        signals: &SignalOptions,
-    ) -> Result<Condition<S>, ConfigError> {
-        let spec = self.spec();
-        let mut condition = Condition {
-            value: if self.has_grid() { value } else { None },
-            ..Condition::on(base.clone())
-        };
-        condition.env.seed = seed;
-        match spec.change {
-            Change::Plant(perturbation) => {
-                let m0 = m0.unwrap_or(Self::DEFAULT_APPENDAGE_MASSES[0]);
-                let change = perturbation(value_of(spec.name, value)?, m0);
-                condition.plant =
-                    base.perturbed(&change)?
-                        .ok_or_else(|| ConfigError::Malformed {
-                            what: "test",
-                            text: spec.name.to_string(),
-                            reason: format!("the plant has no {}", change.describe()),
-                        })?;
-                if let Some(family) = spec.families {
-                    condition.family = Some((family, m0));
-                }
-            }
-            Change::Environment(edit) => edit(&mut condition.env, value, signals)?,
-        }
-        Ok(condition)
-    }
-
-    /// [`TestId::condition_on`], checked against `config` as a study checks each of its
-    /// conditions: the environment's values, and a plant whose fastest mode the step resolves.
-    pub fn checked_condition_on<S: PlantSet>(
-        self,
-        base: &S,
-        value: Option<f64>,
-        m0: Option<f64>,
-        seed: u64,
-        signals: &SignalOptions,
-        config: &SimConfig,
-    ) -> Result<Condition<S>, ConfigError> {
-        let condition = self.condition_on(base, value, m0, seed, signals)?;
-        condition.env.validate(config)?;
-        self.check_resolved(&condition, config)?;
-        Ok(condition)
-    }
-
-    /// Refuse a condition whose plant moves faster than the step resolves (see
-    /// [`MAX_RATE_STEP`]): its numbers would be the integrator's, not the plant's.
-    fn check_resolved<S: PlantSet>(
-        self,
-        condition: &Condition<S>,
-        config: &SimConfig,
-    ) -> Result<(), ConfigError> {
-        let rate = condition.plant.fastest_rate();
-        if rate * config.dt <= MAX_RATE_STEP {
-            return Ok(());
-        }
-        let name = match condition.family {
-            Some((family, value)) => format!(
-                "{} {} (with {family} = {})",
-                self.as_str(),
-                self.parameter().unwrap_or("value"),
-                format_number(value)
-            ),
-            None => format!("{} {}", self.as_str(), self.parameter().unwrap_or("value")),
-        };
-        Err(ConfigError::OutOfRange {
-            name,
-            value: condition.value.unwrap_or(f64::NAN),
-            allowed: format!(
-                "a plant whose fastest mode the step resolves, |λ|·dt ≤ {MAX_RATE_STEP}: here \
-                 |λ| = {} rad/s, at most {} for dt = {} s",
-                format_number(rate),
-                format_number(MAX_RATE_STEP / config.dt),
-                format_number(config.dt)
-            ),
-        })
-    }
 }
 
 impl fmt::Display for TestId {

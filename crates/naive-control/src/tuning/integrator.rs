@@ -111,7 +111,7 @@ fn disturbance_steps() -> Result<Vec<Condition>, ConfigError> {
     TestId::DisturbanceStep
         .default_grid()
         .into_iter()
-        .map(|value| TestId::DisturbanceStep.condition(Some(value), None, 0))
+        .map(|value| TestId::DisturbanceStep.condition(Some(value)).build())
         .collect()
 }
 

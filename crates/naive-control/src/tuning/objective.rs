@@ -113,7 +113,12 @@ pub fn robust_conditions_on<S: PlantSet>(
     let make = |label, test: TestId, value: f64, m0: Option<f64>| {
         Ok::<_, ConfigError>(LabelledCondition {
             label,
-            condition: test.condition_on(base, Some(value), m0, 0, &signals)?,
+            condition: test
+                .condition(Some(value))
+                .m0(m0)
+                .signals(&signals)
+                .on(base.clone())
+                .build()?,
         })
     };
     Ok(vec![
