@@ -387,8 +387,9 @@ impl<S: PlantSet> MonteCarlo<S> {
 }
 
 /// Check the uncertain keys before anything runs: at least one, each key once, each
-/// distribution well formed, and the condition on `plant` valid at each end of each key's range (the
-/// other keys at their lower ends); a delay's range starts at 0 or at least at the step.
+/// distribution well formed, and the condition on `plant` valid at each end of each key's
+/// range (the other keys at their lower ends); a delay's range starts at 0 or at least at the
+/// step.
 pub fn check_uncertain<S: PlantSet>(
     plant: &S,
     base: &ConditionSpec,

@@ -11,9 +11,9 @@ use crate::sim::SimConfig;
 
 impl TestId {
     /// The condition of this test at grid value `value` (`None` for the tests without a
-    /// grid), to set up and [build](TestCondition::build): on the paper's nominal plant
-    /// unless [`TestCondition::on`] gives a plant of any set, the first appendage mass, seed 0 and the
-    /// default signals unless set, and not checked against run settings unless asked.
+    /// grid), to set up and [build](TestCondition::build): on the paper's nominal plant unless
+    /// [`TestCondition::on`] gives a plant of any set, with the first appendage mass, seed 0
+    /// and the default signals unless set, and checked against run settings only if asked.
     ///
     /// ```
     /// use naive_control::experiment::suite::TestId;
