@@ -171,3 +171,35 @@ fn check_resolved<S: PlantSet>(
         ),
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::{ConditionSpec, Knob};
+
+    /// A condition that sets a test's key to a value of its grid is the test's condition at
+    /// that value: the row's key names what the row's change does.
+    #[test]
+    fn each_tests_key_sets_what_its_grid_value_changes() {
+        let config = SimConfig::default();
+        let mut checked = 0;
+        for &test in TestId::ALL.iter().chain(TestId::RESPONSE) {
+            let Some(key) = test.key().filter(|_| test.has_grid()) else {
+                continue;
+            };
+            for &value in test.spec().grid {
+                let by_test = test.condition(Some(value)).build().unwrap();
+                let mut spec = ConditionSpec::default();
+                spec.set(key, value);
+                if test.spec().families.is_some() {
+                    spec.set(Knob::AppendageMass, TestId::DEFAULT_APPENDAGE_MASSES[0]);
+                }
+                let by_key = spec.condition(&config).unwrap();
+                assert_eq!(by_key.plant, by_test.plant, "{test} = {value}");
+                assert_eq!(by_key.env, by_test.env, "{test} = {value}");
+                checked += 1;
+            }
+        }
+        assert!(checked > 60, "{checked} values checked");
+    }
+}
