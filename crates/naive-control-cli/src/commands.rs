@@ -11,12 +11,12 @@ use naive_control::control::ControllerId;
 use naive_control::error::ConfigError;
 use naive_control::experiment::suite::{Grid, SignalOptions, TestId};
 use naive_control::experiment::{
-    approximately, gib, initial_conditions, recorded_rows, recorded_run, run_observed,
-    run_study_points, run_study_with_progress, single_run, Study, StudyResult, Work, WorkLimits,
+    approximately, gib, initial_conditions, recorded_rows, recorded_run, single_run, Condition,
+    Runner, Study, StudyResult, Work, WorkLimits,
 };
 use naive_control::input::InputFile;
 use naive_control::params::format_number;
-use naive_control::plant::{DoubleIntegrator, PlantModel};
+use naive_control::plant::PlantModel;
 use naive_control::report::output::check_output_dir;
 use naive_control::report::tuning::{tuning_markdown, write_tuning_report};
 use naive_control::report::{reproduce, reproduce_work, ReproduceOptions};
@@ -1454,7 +1454,10 @@ fn print_study_as(
         let range = shard_range(total as u64, index, count);
         let points = range.start as usize..range.end as usize;
         let bar = progress(points.len() * study.initial.len(), what);
-        let result = run_study_points(study, points, &|| bar.inc(1));
+        let result = Runner::new(study)
+            .points(points)
+            .on_run(&|| bar.inc(1))
+            .run();
         bar.finish_and_clear();
         let mut part: serde_json::Value = serde_json::from_str(&json(&result)?)?;
         let mut header = part.clone();
@@ -1471,7 +1474,7 @@ fn print_study_as(
         return Ok(result);
     }
     let bar = progress(study.run_count(), what);
-    let result = run_study_with_progress(study, &|| bar.inc(1));
+    let result = Runner::new(study).on_run(&|| bar.inc(1)).run();
     bar.finish_and_clear();
     let format = format.unwrap_or(if stdout_is_terminal() {
         StudyFormat::Table
@@ -1742,13 +1745,8 @@ fn simulate(
         }
         None => TrajectoryRecorder::new(every, rows as usize),
     };
-    let result = run_observed(
-        &DoubleIntegrator::nominal(),
-        &law,
-        &config,
-        [q10, q20],
-        &mut recorder,
-    );
+    let result =
+        Runner::condition(&Condition::nominal(), &law, &config).record([q10, q20], &mut recorder);
     let trajectory = recorder.finish();
     let plot = match stream {
         Some(stream) => {

@@ -8,11 +8,10 @@ use naive_control::engine::AnyController;
 use naive_control::error::ConfigError;
 use naive_control::experiment::suite::{Grid, TestId};
 use naive_control::experiment::{
-    run_observed, run_study_until, single_run, Interrupted, Study, Work, WorkLimits,
-    DEFAULT_MAX_STEPS,
+    single_run, Condition, Interrupted, Runner, Study, Work, WorkLimits, DEFAULT_MAX_STEPS,
 };
 use naive_control::params::format_number;
-use naive_control::plant::{DoubleIntegrator, PlantModel};
+use naive_control::plant::PlantModel;
 use naive_control::report::table3::AD_HOC_GAIN;
 use naive_control::setup::Override;
 use naive_control::sim::{SimConfig, TrajectoryRecorder};
@@ -99,7 +98,7 @@ fn run_study_py(
     clear_failures(controllers);
     let result = run_interruptible(py, |stop| {
         let started = Instant::now();
-        let result = run_study_until(study, &|| {}, &|| stop.requested());
+        let result = Runner::new(study).stop(&|| stop.requested()).run();
         (result, started.elapsed().as_secs_f64())
     });
     raise_python_failure(py, controllers, what)?;
@@ -254,7 +253,7 @@ pub fn run_file(
         .map_err(bad_input)?;
     let study = &file.study;
     let result = run_interruptible(py, |stop| {
-        run_study_until(study, &|| {}, &|| stop.requested())
+        Runner::new(study).stop(&|| stop.requested()).run()
     })?
     .map_err(interrupted)?;
     to_python(py, &file.result(&result))
@@ -334,13 +333,8 @@ pub fn simulate<'py>(
     clear_failures(std::slice::from_ref(&controller));
     let (result, trajectory) = py.detach(|| {
         let mut recorder = TrajectoryRecorder::new(every, samples as usize + 2);
-        let result = run_observed(
-            &DoubleIntegrator::nominal(),
-            &law,
-            &config,
-            [q0.0, q0.1],
-            &mut recorder,
-        );
+        let result = Runner::condition(&Condition::nominal(), &law, &config)
+            .record([q0.0, q0.1], &mut recorder);
         (result, recorder.finish())
     });
     raise_python_failure(py, std::slice::from_ref(&controller), "simulate")?;

@@ -1,6 +1,6 @@
 //! Benchmarks of the nominal study.
 //!
-//! - `nominal/<id>`: the nominal study (20 runs) of one controller with `run_study`, with
+//! - `nominal/<id>`: the nominal study (20 runs) of one controller with the `Runner`, with
 //!   criterion's throughput in RK4 steps per second;
 //! - `pd_full_horizon`: the PD study without early stop, serial (8 × 200 000 steps), against a
 //!   plain hand-written RK4 loop for the same law on the same saturated plant (one run after
@@ -20,7 +20,7 @@
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use naive_control::control::ControllerId;
-use naive_control::experiment::{initial_conditions, run_study, run_study_serial, Study};
+use naive_control::experiment::{initial_conditions, Runner, Study};
 use naive_control::sim::SimConfig;
 use std::hint::black_box;
 use std::time::{Duration, Instant};
@@ -48,7 +48,9 @@ fn nominal_study(ids: &[ControllerId], config: SimConfig) -> Study {
 
 /// RK4 steps taken by all runs of a study.
 fn study_steps(study: &Study) -> u64 {
-    run_study_serial(study)
+    Runner::new(study)
+        .serial()
+        .run()
         .controllers
         .iter()
         .flat_map(|c| &c.points)
@@ -63,9 +65,9 @@ fn per_controller(c: &mut Criterion) {
         let study = nominal_study(&[id], SimConfig::default());
         let steps = study_steps(&study);
         let runs = study.run_count() as f64;
-        let wall = best_of(3, || run_study(&study)).as_secs_f64();
+        let wall = best_of(3, || Runner::new(&study).run()).as_secs_f64();
         eprintln!(
-            "nominal/{:<16} {:>9} steps  {:>6.2} ns/step (wall, run_study on all cores)  \
+            "nominal/{:<16} {:>9} steps  {:>6.2} ns/step (wall, the runner on all cores)  \
              {:>8.0} runs/s",
             id.as_str(),
             steps,
@@ -76,7 +78,7 @@ fn per_controller(c: &mut Criterion) {
         group.bench_with_input(
             BenchmarkId::from_parameter(id.as_str()),
             &study,
-            |b, study| b.iter(|| run_study(black_box(study))),
+            |b, study| b.iter(|| Runner::new(black_box(study)).run()),
         );
     }
     group.finish();
@@ -203,7 +205,7 @@ fn per_step_against_c(c: &mut Criterion) {
             }
         };
         let ns = |seconds: f64| seconds * 1e9 / steps as f64;
-        let library = ns(best_of(3, || run_study_serial(&study)).as_secs_f64());
+        let library = ns(best_of(3, || Runner::new(&study).serial().run()).as_secs_f64());
         let simple = ns(best_of(3, || hand(false)).as_secs_f64());
         let simple4 = ns(best_of(3, || hand(true)).as_secs_f64());
         eprintln!(
@@ -222,7 +224,7 @@ fn per_step_against_c(c: &mut Criterion) {
         );
         group.throughput(Throughput::Elements(steps));
         group.bench_function(BenchmarkId::new("library_serial", id.as_str()), |b| {
-            b.iter(|| run_study_serial(black_box(&study)))
+            b.iter(|| Runner::new(black_box(&study)).serial().run())
         });
     }
     group.finish();
@@ -246,7 +248,7 @@ fn pd_full_horizon(c: &mut Criterion) {
     let initial = &initial_conditions()[..RUNS];
     let dt = config.dt;
 
-    let library = best_of(3, || run_study_serial(&study)).as_secs_f64();
+    let library = best_of(3, || Runner::new(&study).serial().run()).as_secs_f64();
     let hand = best_of(3, || hand_rk4_pd::<1>(initial, k1, k2, dt, per_run)).as_secs_f64();
     let hand4 = best_of(3, || hand_rk4_pd::<4>(initial, k1, k2, dt, per_run)).as_secs_f64();
     let ns = |seconds: f64| seconds * 1e9 / steps as f64;
@@ -267,7 +269,7 @@ fn pd_full_horizon(c: &mut Criterion) {
     let mut group = c.benchmark_group("pd_full_horizon");
     group.throughput(Throughput::Elements(steps));
     group.bench_function("library_serial", |b| {
-        b.iter(|| run_study_serial(black_box(&study)))
+        b.iter(|| Runner::new(black_box(&study)).serial().run())
     });
     group.bench_function("hand_rk4_loop", |b| {
         b.iter(|| hand_rk4_pd::<1>(black_box(initial), k1, k2, dt, per_run))
@@ -281,7 +283,7 @@ fn pd_full_horizon(c: &mut Criterion) {
 fn all_thirteen(c: &mut Criterion) {
     let study = nominal_study(ControllerId::table1(), SimConfig::default());
     let steps = study_steps(&study);
-    let wall = best_of(3, || run_study(&study)).as_secs_f64();
+    let wall = best_of(3, || Runner::new(&study).run()).as_secs_f64();
     let budget = 0.5;
     eprintln!(
         "all_thirteen: {} runs, {} steps, {:.3} s wall on {} threads (budget {budget} s: {})",
@@ -293,7 +295,9 @@ fn all_thirteen(c: &mut Criterion) {
     );
     let mut group = c.benchmark_group("all_thirteen");
     group.throughput(Throughput::Elements(steps));
-    group.bench_function("run_study", |b| b.iter(|| run_study(black_box(&study))));
+    group.bench_function("runner", |b| {
+        b.iter(|| Runner::new(black_box(&study)).run())
+    });
     group.finish();
 }
 

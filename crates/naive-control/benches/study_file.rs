@@ -9,8 +9,8 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use naive_control::control::ControllerId;
-use naive_control::experiment::run_study;
 use naive_control::experiment::suite::TestId;
+use naive_control::experiment::Runner;
 use naive_control::sim::SimConfig;
 use naive_control::study_file::StudyFile;
 use std::hint::black_box;
@@ -96,10 +96,10 @@ fn running(c: &mut Criterion) {
     group.bench_function("run_file", |b| {
         b.iter(|| {
             let file = StudyFile::parse("mass.toml", black_box(&text), &[]).unwrap();
-            run_study(&file.study)
+            Runner::new(&file.study).run()
         })
     });
-    group.bench_function("sweep", |b| b.iter(|| run_study(black_box(&sweep))));
+    group.bench_function("sweep", |b| b.iter(|| Runner::new(black_box(&sweep)).run()));
     group.finish();
 }
 

@@ -10,8 +10,8 @@
 
 use naive_control::control::ControllerId;
 use naive_control::engine::AnyController;
-use naive_control::experiment::run_study;
 use naive_control::experiment::suite::TestId;
+use naive_control::experiment::Runner;
 use naive_control::sim::SimConfig;
 use std::time::Instant;
 
@@ -31,7 +31,7 @@ fn time_tests(tests: &[TestId], controllers: &[AnyController], label: &str, budg
             .build()
             .expect("default grids are valid");
         let start = Instant::now();
-        let result = run_study(&study);
+        let result = Runner::new(&study).run();
         let seconds = start.elapsed().as_secs_f64();
         let steps: u64 = result
             .controllers

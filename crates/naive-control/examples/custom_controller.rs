@@ -23,7 +23,7 @@ use naive_control::control::{Controller, ControllerId, Measurement};
 use naive_control::engine::LawDefinition;
 use naive_control::error::ConfigError;
 use naive_control::experiment::suite::TestId;
-use naive_control::experiment::{run_study, Study};
+use naive_control::experiment::{Runner, Study};
 use naive_control::params::{Interval, ParamSpec, Params};
 use naive_control::sim::SimConfig;
 use naive_control::tuning::{tune, TuneRequest};
@@ -94,13 +94,13 @@ fn main() -> Result<(), ConfigError> {
 
     println!("Nominal study (20 initial conditions on the circle of radius 10):");
     let laws = vec![ptos.build_nominal()?, ControllerId::Pd.build_nominal()?];
-    let nominal = run_study(&Study::nominal(laws.clone(), config));
+    let nominal = Runner::new(&Study::nominal(laws.clone(), config)).run();
     for c in &nominal.controllers {
         print_nast(c.id, c.points[0].nast, c.points[0].settled);
     }
 
     println!("Mass sweep (Fig. 4): NAST against the true mass m");
-    let sweep = run_study(&TestId::Mass.study(laws).config(config).build()?);
+    let sweep = Runner::new(&TestId::Mass.study(laws).config(config).build()?).run();
     for c in &sweep.controllers {
         for point in &c.points {
             let label = format!("{} at m = {}", c.id, point.value.unwrap_or(f64::NAN));

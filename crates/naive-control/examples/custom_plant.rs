@@ -14,7 +14,7 @@ use naive_control::control::{ControllerId, Homogeneous, Lqg, MinimumTime, Nested
 use naive_control::engine::AnyController;
 use naive_control::error::ConfigError;
 use naive_control::experiment::suite::{Grid, SignalOptions, TestId};
-use naive_control::experiment::{run_study, Study};
+use naive_control::experiment::{Runner, Study};
 use naive_control::plant::{Perturbation, Plant};
 use naive_control::sim::SimConfig;
 use naive_control::tuning::{tune, TuneRequest};
@@ -104,7 +104,7 @@ fn main() -> Result<(), ConfigError> {
     ];
 
     println!("Nominal study on the plant with Coulomb friction Fc = 0.2:");
-    let nominal = run_study(&Study::nominal_on(plant, laws.clone(), config));
+    let nominal = Runner::new(&Study::nominal_on(plant, laws.clone(), config)).run();
     for c in &nominal.controllers {
         let point = &c.points[0];
         print_point(c.id, point.nast, point.settled, point.runs.len());
@@ -124,7 +124,7 @@ fn main() -> Result<(), ConfigError> {
             .grid(grid)
             .signals(&signals)
             .build()?;
-        for c in &run_study(&study).controllers {
+        for c in &Runner::new(&study).run().controllers {
             for point in &c.points {
                 let label = format!(
                     "{} at {} = {}",

@@ -4,7 +4,7 @@
 //! controller's serial time as well)
 
 use naive_control::control::ControllerId;
-use naive_control::experiment::{run_study, Study};
+use naive_control::experiment::{Runner, Study};
 use naive_control::report::paper::table1_row;
 use naive_control::sim::SimConfig;
 
@@ -19,7 +19,7 @@ fn main() {
         .collect();
     let config = SimConfig::new(dt, 200.0).expect("valid settings");
     let start = std::time::Instant::now();
-    let result = run_study(&Study::nominal(controllers, config));
+    let result = Runner::new(&Study::nominal(controllers, config)).run();
     let elapsed = start.elapsed();
     println!(
         "{:<16} {:>8} {:>8} {:>8} {:>8} {:>7} {:>8}",
@@ -45,7 +45,7 @@ fn main() {
         for id in ControllerId::ALL {
             let c = vec![id.build_nominal().unwrap()];
             let t0 = std::time::Instant::now();
-            let _ = naive_control::experiment::run_study_serial(&Study::nominal(c, config));
+            let _ = Runner::new(&Study::nominal(c, config)).serial().run();
             let s = t0.elapsed().as_secs_f64();
             eprintln!("{id:<16} {:.3} s serial, {:.1} ns/step", s, s / 4e6 * 1e9);
         }

@@ -4,7 +4,7 @@
 //! early stop)
 
 use naive_control::control::ControllerId;
-use naive_control::experiment::{run_study_serial, Study};
+use naive_control::experiment::{Runner, Study};
 use naive_control::sim::SimConfig;
 
 fn main() {
@@ -19,7 +19,7 @@ fn main() {
     };
     let study = Study::nominal(vec![id.build_nominal().expect("nominal tuning")], config);
     let start = std::time::Instant::now();
-    let result = run_study_serial(&study);
+    let result = Runner::new(&study).serial().run();
     let seconds = start.elapsed().as_secs_f64();
     let steps: u64 = result.controllers[0].points[0]
         .runs

@@ -5,8 +5,8 @@
 //! `cargo run --release -p naive-control --example suite_profile [test ...] [controller ...]`
 
 use naive_control::control::ControllerId;
-use naive_control::experiment::run_study;
 use naive_control::experiment::suite::TestId;
+use naive_control::experiment::Runner;
 use naive_control::report::table3::integral_version;
 use naive_control::sim::SimConfig;
 use std::time::Instant;
@@ -55,7 +55,7 @@ fn main() {
                 .build()
                 .expect("default grids are valid");
             let start = Instant::now();
-            let result = run_study(&study);
+            let result = Runner::new(&study).run();
             let seconds = start.elapsed().as_secs_f64();
             wall += seconds;
             let c = &result.controllers[0];

@@ -3,8 +3,7 @@
 //! `cargo run --release --example trace -- universal 5 0 [every]`
 
 use naive_control::control::ControllerId;
-use naive_control::experiment::run_observed;
-use naive_control::plant::DoubleIntegrator;
+use naive_control::experiment::{Condition, Runner};
 use naive_control::sim::{SimConfig, TrajectoryRecorder};
 
 fn main() {
@@ -20,13 +19,8 @@ fn main() {
     let law = id.build_nominal().expect("nominal tuning");
     let config = SimConfig::default();
     let mut recorder = TrajectoryRecorder::new(every, 200_000);
-    let run = run_observed(
-        &DoubleIntegrator::nominal(),
-        &law,
-        &config,
-        [q10, q20],
-        &mut recorder,
-    );
+    let run =
+        Runner::condition(&Condition::nominal(), &law, &config).record([q10, q20], &mut recorder);
     let tr = recorder.finish();
     for i in 0..tr.len() {
         println!(

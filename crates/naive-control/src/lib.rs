@@ -31,12 +31,12 @@
 //!
 //! ```
 //! use naive_control::control::ControllerId;
-//! use naive_control::experiment::{run_study, Study};
+//! use naive_control::experiment::{Runner, Study};
 //! use naive_control::sim::SimConfig;
 //!
 //! let pd = ControllerId::Pd.build_nominal().unwrap();
 //! let config = SimConfig::new(1e-2, 60.0).unwrap();
-//! let study = run_study(&Study::nominal(vec![pd], config));
+//! let study = Runner::new(&Study::nominal(vec![pd], config)).run();
 //! let point = &study.controllers[0].points[0];
 //! assert_eq!(point.settled, 20);
 //! assert!(point.nast.unwrap() > 10.0);

@@ -4,7 +4,7 @@
 use naive_control::actuator::{ActuatorChain, RateLimit};
 use naive_control::control::{ControllerId, TrapDoor};
 use naive_control::experiment::suite::TestId;
-use naive_control::experiment::{run_condition_observed, run_study, run_study_serial, Condition};
+use naive_control::experiment::{Condition, Runner};
 use naive_control::sim::{Environment, SimConfig, TrajectoryRecorder};
 
 fn law(id: ControllerId) -> naive_control::engine::AnyController {
@@ -26,14 +26,8 @@ fn trap_door_restarts_from_the_delayed_measurement() {
     };
     let trap = TrapDoor::from_params(&ControllerId::TrapDoor.nominal_params()).unwrap();
     let mut recorder = TrajectoryRecorder::new(1, 10_000);
-    run_condition_observed(
-        &condition,
-        &law(ControllerId::TrapDoor),
-        &config,
-        [3.0, -1.0],
-        0,
-        &mut recorder,
-    );
+    Runner::condition(&condition, &law(ControllerId::TrapDoor), &config)
+        .record([3.0, -1.0], &mut recorder);
     let tr = recorder.finish();
     let restart =
         tr.t.iter()
@@ -71,7 +65,7 @@ fn delayed_loops_converge_in_dt() {
                 .values(&[0.3])
                 .build()
                 .unwrap();
-            run_study(&study).controllers[0].points[0]
+            Runner::new(&study).run().controllers[0].points[0]
                 .nast
                 .expect("settles")
         };
@@ -94,9 +88,9 @@ fn noise_is_seeded_and_deterministic() {
             .build()
             .unwrap()
     };
-    let a = run_study(&study(7));
-    let b = run_study_serial(&study(7));
-    let c = run_study(&study(8));
+    let a = Runner::new(&study(7)).run();
+    let b = Runner::new(&study(7)).serial().run();
+    let c = Runner::new(&study(8)).run();
     assert_eq!(a, b);
     assert_ne!(
         a.controllers[0].points[0].runs,
@@ -135,7 +129,7 @@ fn a_binding_rate_limit_ramps_the_applied_input_at_its_slope_until_it_meets_the_
     let (k1, k2) = (pd.params().get("k1"), pd.params().get("k2"));
     let q10 = 0.3;
     let mut recorder = TrajectoryRecorder::new(1, 20_000);
-    run_condition_observed(&condition, &pd, &config, [q10, 0.0], 0, &mut recorder);
+    Runner::condition(&condition, &pd, &config).record([q10, 0.0], &mut recorder);
     let tr = recorder.finish();
     assert_eq!(tr.len(), 10_001, "a sample at every step of the horizon");
 
@@ -226,7 +220,7 @@ fn appendage_families_and_the_stiff_limit() {
         .m0(&[0.2, 0.5])
         .build()
         .unwrap();
-    let result = run_study(&study);
+    let result = Runner::new(&study).run();
     let points = &result.controllers[0].points;
     assert_eq!(points.len(), 2);
     let mass = TestId::Mass
@@ -235,7 +229,9 @@ fn appendage_families_and_the_stiff_limit() {
         .values(&[1.2])
         .build()
         .unwrap();
-    let rigid = run_study(&mass).controllers[0].points[0].nast.unwrap();
+    let rigid = Runner::new(&mass).run().controllers[0].points[0]
+        .nast
+        .unwrap();
     let stiff = points[0].nast.unwrap();
     assert_eq!(points[0].family.as_ref().unwrap()["m0"], 0.2);
     assert!(
@@ -270,7 +266,7 @@ fn stopping_rules_agree_with_the_full_horizon_off_nominal() {
                 .values(values)
                 .build()
                 .unwrap();
-            run_study(&study)
+            Runner::new(&study).run()
         };
         let (stopped, full) = (run(true), run(false));
         for (a, b) in stopped.controllers.iter().zip(&full.controllers) {

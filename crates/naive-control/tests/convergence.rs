@@ -3,7 +3,7 @@
 //! weaker bound, listed below.
 
 use naive_control::control::{Continuity, ControllerId};
-use naive_control::experiment::{run_study, PointResult, Study, StudyResult};
+use naive_control::experiment::{PointResult, Runner, Study, StudyResult};
 use naive_control::sim::SimConfig;
 use std::sync::OnceLock;
 
@@ -23,10 +23,11 @@ fn nominal_study(dt: f64) -> StudyResult {
         .iter()
         .map(|id| id.build_nominal().unwrap())
         .collect();
-    run_study(&Study::nominal(
+    Runner::new(&Study::nominal(
         controllers,
         SimConfig::new(dt, 200.0).unwrap(),
     ))
+    .run()
 }
 
 fn show(v: Option<f64>) -> String {

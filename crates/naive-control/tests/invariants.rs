@@ -4,8 +4,8 @@
 use naive_control::control::ControllerId;
 use naive_control::engine::AnyController;
 use naive_control::error::ConfigError;
-use naive_control::experiment::{run_observed, run_study, run_study_serial, Study};
-use naive_control::plant::DoubleIntegrator;
+use naive_control::experiment::{Condition, Runner, Study};
+use naive_control::plant::{DoubleIntegrator, PlantModel};
 use naive_control::sim::{Outcome, SimConfig, TrajectoryRecorder};
 use proptest::prelude::*;
 
@@ -87,7 +87,8 @@ proptest! {
             let (law, was_perturbed) = perturbed(id, &factors, &integers, pure_sign);
             perturbed_count += usize::from(was_perturbed);
             let mut recorder = TrajectoryRecorder::new(1, 20_002);
-            let run = run_observed(&plant, &law, &config, [q1, q2], &mut recorder);
+            let condition = Condition::on(PlantModel::Rigid(plant));
+            let run = Runner::condition(&condition, &law, &config).record([q1, q2], &mut recorder);
             let tr = recorder.finish();
 
             let diverged = matches!(run.outcome, Outcome::Diverged { .. });
@@ -154,8 +155,8 @@ fn short_study() -> Study {
 #[test]
 fn parallel_and_serial_studies_agree() {
     let study = short_study();
-    let parallel = run_study(&study);
-    let serial = run_study_serial(&study);
+    let parallel = Runner::new(&study).run();
+    let serial = Runner::new(&study).serial().run();
     assert_eq!(parallel, serial);
     // Something was measured: the comparison is not between two empty results.
     assert_eq!(parallel.controllers.len(), 7);
@@ -175,7 +176,7 @@ fn one_thread_and_two_threads_agree() {
             .num_threads(threads)
             .build()
             .unwrap()
-            .install(|| run_study(&study))
+            .install(|| Runner::new(&study).run())
     };
     let one = on(1);
     let two = on(2);
@@ -315,9 +316,9 @@ fn unknown_parameter_names_are_refused() {
 /// non-ideal one, the two give the same result to the bit, with either recorder.
 #[test]
 fn recorded_runs_are_the_runs_of_a_study() {
-    use naive_control::engine::{PhasePathRecorder, Recording};
+    use naive_control::engine::PhasePathRecorder;
     use naive_control::experiment::suite::TestId;
-    use naive_control::experiment::{run_condition_one, run_recorded, Condition};
+    use naive_control::experiment::{Condition, Runner};
     let config = SimConfig::new(1e-3, 20.0).unwrap();
     let conditions = [
         (Condition::nominal(), [1.5, -0.5]),
@@ -337,25 +338,17 @@ fn recorded_runs_are_the_runs_of_a_study() {
     for &id in ControllerId::ALL {
         let law = id.build_nominal().unwrap();
         for (condition, initial) in &conditions {
-            let study_run = run_condition_one(condition, &law, &config, *initial, 3);
+            let study_run = Runner::condition(condition, &law, &config)
+                .stream(3)
+                .run(*initial);
             let mut trajectory = TrajectoryRecorder::new(100, 1_000);
-            let traced = run_recorded(
-                condition,
-                &law,
-                &config,
-                *initial,
-                3,
-                Recording::Trajectory(&mut trajectory),
-            );
+            let traced = Runner::condition(condition, &law, &config)
+                .stream(3)
+                .record(*initial, &mut trajectory);
             let mut path = PhasePathRecorder::new(0.05);
-            let pathed = run_recorded(
-                condition,
-                &law,
-                &config,
-                *initial,
-                3,
-                Recording::PhasePath(&mut path),
-            );
+            let pathed = Runner::condition(condition, &law, &config)
+                .stream(3)
+                .record(*initial, &mut path);
             assert_eq!(traced, study_run, "{id} {:?}", condition.env);
             assert_eq!(pathed, study_run, "{id} {:?}", condition.env);
             assert!(!trajectory.finish().t.is_empty() && !path.finish().is_empty());

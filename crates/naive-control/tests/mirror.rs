@@ -6,9 +6,7 @@ use naive_control::control::ControllerId;
 use naive_control::engine::AnyController;
 use naive_control::experiment::mirror::{is_odd_loop, mirror_plan};
 use naive_control::experiment::suite::TestId;
-use naive_control::experiment::{
-    initial_conditions, run_condition_batch, run_condition_one, run_study, Condition,
-};
+use naive_control::experiment::{initial_conditions, Condition, Runner};
 use naive_control::sim::{RunResult, SimConfig};
 use rayon::prelude::*;
 
@@ -32,7 +30,11 @@ fn simulated_one_by_one(
     initial_conditions()
         .iter()
         .enumerate()
-        .map(|(i, &x0)| run_condition_one(condition, law, config, x0, i as u64))
+        .map(|(i, &x0)| {
+            Runner::condition(condition, law, config)
+                .stream(i as u64)
+                .run(x0)
+        })
         .collect()
 }
 
@@ -57,7 +59,9 @@ fn mirrored_runs_are_the_runs_simulated() {
     cases.par_iter().for_each(|&(l, c)| {
         let (law, condition) = (&laws[l], &conditions[c]);
         assert!(is_odd_loop(law, &condition.plant, &condition.env));
-        let batch = run_condition_batch(condition, law, &config, &initial_conditions(), 0);
+        let batch = Runner::condition(condition, law, &config)
+            .serial()
+            .batch(&initial_conditions());
         let one_by_one = simulated_one_by_one(condition, law, &config);
         assert_eq!(batch, one_by_one, "{} under {:?}", law.name(), condition);
     });
@@ -79,7 +83,9 @@ fn noise_disturbances_and_references_are_never_mirrored() {
             "{test}"
         );
         let config = SimConfig::new(1e-3, 20.0).unwrap();
-        let batch = run_condition_batch(&condition, &law, &config, &initial_conditions(), 0);
+        let batch = Runner::condition(&condition, &law, &config)
+            .serial()
+            .batch(&initial_conditions());
         assert_eq!(
             batch,
             simulated_one_by_one(&condition, &law, &config),
@@ -107,7 +113,7 @@ fn a_study_puts_mirrored_runs_where_they_belong() {
         .values(&[0.5, 2.0])
         .build()
         .unwrap();
-    let result = run_study(&study);
+    let result = Runner::new(&study).run();
     for (law, controller) in laws.iter().zip(&result.controllers) {
         for (condition, point) in study.conditions.iter().zip(&controller.points) {
             let one_by_one = simulated_one_by_one(condition, law, &config);

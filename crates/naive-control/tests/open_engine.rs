@@ -3,13 +3,10 @@
 
 use naive_control::base::StateVector;
 use naive_control::control::{Controller, ControllerId, Measurement, MinimumTime, Pd};
-use naive_control::engine::{AnyController, LawDefinition, Recording};
+use naive_control::engine::{AnyController, LawDefinition};
 use naive_control::error::ConfigError;
 use naive_control::experiment::suite::{Grid, SignalOptions, TestId};
-use naive_control::experiment::{
-    initial_conditions, run_condition_batch, run_recorded, run_study, run_study_serial, Study,
-    StudyKind,
-};
+use naive_control::experiment::{initial_conditions, Runner, Study, StudyKind};
 use naive_control::params::{Interval, ParamSpec, Params};
 use naive_control::plant::{Perturbation, Plant, PlantModel};
 use naive_control::robustness::montecarlo::{MonteCarlo, MonteCarloSettings};
@@ -99,12 +96,14 @@ fn quick() -> SimConfig {
 fn a_law_of_ones_own_runs_beside_the_built_in_ones_without_changing_them() {
     let mine = one_gain().build_nominal().unwrap();
     let pd = ControllerId::Pd.build_nominal().unwrap();
-    let mixed = run_study(&Study::nominal(vec![mine.clone(), pd.clone()], quick()));
-    let alone = run_study(&Study::nominal(vec![pd], quick()));
+    let mixed = Runner::new(&Study::nominal(vec![mine.clone(), pd.clone()], quick())).run();
+    let alone = Runner::new(&Study::nominal(vec![pd], quick())).run();
     assert_eq!(mixed.controllers[0].id, "one-gain");
     assert_eq!(mixed.controllers[0].points[0].settled, 20);
     assert_eq!(mixed.controllers[1], alone.controllers[0]);
-    let serial = run_study_serial(&Study::nominal(vec![mine], quick()));
+    let serial = Runner::new(&Study::nominal(vec![mine], quick()))
+        .serial()
+        .run();
     assert_eq!(serial.controllers[0], mixed.controllers[0]);
     // The JSON names the law and its parameters like any other.
     let json = serde_json::to_value(&mixed).unwrap();
@@ -120,7 +119,7 @@ fn a_law_of_ones_own_goes_through_every_test() {
             .config(quick())
             .build()
             .unwrap();
-        let result = run_study(&study);
+        let result = Runner::new(&study).run();
         assert_eq!(result.test, StudyKind::Test(test));
         assert_eq!(result.controllers[0].id, "one-gain");
         assert_eq!(result.controllers[0].points.len(), study.conditions.len());
@@ -131,7 +130,10 @@ fn a_law_of_ones_own_goes_through_every_test() {
         .config(quick())
         .build()
         .unwrap();
-    assert_eq!(run_study(&study).controllers[0].integrator, Some(0.05));
+    assert_eq!(
+        Runner::new(&study).run().controllers[0].integrator,
+        Some(0.05)
+    );
 }
 
 #[test]
@@ -145,7 +147,7 @@ fn the_tuner_tunes_a_law_of_ones_own_and_reports_what_the_nominal_study_gives() 
     let mut params = one_gain().nominal_params();
     params.set("k", result.params.get("k").unwrap()).unwrap();
     let tuned = one_gain().build(&params).unwrap();
-    let study = run_study(&Study::nominal(vec![tuned], quick()));
+    let study = Runner::new(&Study::nominal(vec![tuned], quick())).run();
     assert_eq!(study.controllers[0].points[0].nast, result.nast);
     assert!(result.set_args.iter().all(|a| a.starts_with("one-gain.k=")));
 }
@@ -159,15 +161,16 @@ fn a_plant_of_ones_own_takes_the_built_in_laws_and_the_tests_it_supports() {
             .build_nominal_as::<MinimumTime, _>()
             .unwrap(),
     ];
-    let nominal = run_study(&Study::nominal_on(plant, laws.clone(), quick()));
+    let nominal = Runner::new(&Study::nominal_on(plant, laws.clone(), quick())).run();
     assert_eq!(nominal.controllers.len(), 2);
     // Friction slows PD down against the frictionless plant, from every start: near rest it
     // acts as a damping of Fc/vs = 4, which makes the loop overdamped with a slow pole near
     // −0.2, against the real part −0.625 of the frictionless loop's poles.
-    let frictionless = run_study(&Study::nominal(
+    let frictionless = Runner::new(&Study::nominal(
         vec![ControllerId::Pd.build_nominal().unwrap()],
         quick(),
-    ));
+    ))
+    .run();
     let (with, without) = (
         &nominal.controllers[0].points[0],
         &frictionless.controllers[0].points[0],
@@ -203,18 +206,19 @@ fn a_plant_of_ones_own_takes_the_built_in_laws_and_the_tests_it_supports() {
         .build()
         .unwrap();
     assert_eq!(mass.conditions[1].plant, Friction { mass: 2.0 });
-    let swept = run_study(&mass);
+    let swept = Runner::new(&mass).run();
     // Each mass gives the nominal study of the plant of that mass, and the reference's NAST.
     for (point, (mass, nast)) in swept.controllers[0]
         .points
         .iter()
         .zip([(0.5, 22.08395136264451), (2.0, 44.60497083050559)])
     {
-        let alone = run_study(&Study::nominal_on(
+        let alone = Runner::new(&Study::nominal_on(
             Friction { mass },
             laws[..1].to_vec(),
             quick(),
-        ));
+        ))
+        .run();
         let ast = |runs: &[naive_control::experiment::RunRecord]| -> Vec<Option<f64>> {
             runs.iter().map(|r| r.ast).collect()
         };
@@ -236,7 +240,7 @@ fn a_plant_of_ones_own_takes_the_built_in_laws_and_the_tests_it_supports() {
         .grid(delay)
         .signals(&signals)
         .build();
-    assert_eq!(run_study(&delayed.unwrap()).controllers.len(), 2);
+    assert_eq!(Runner::new(&delayed.unwrap()).run().controllers.len(), 2);
     // A change the plant does not have is refused, naming the test and what it lacks.
     let poles = TestId::PoleImag
         .study(laws)
@@ -261,8 +265,12 @@ fn a_built_in_law_named_with_its_type_is_the_registry_s() {
     let registry = ControllerId::Pd.build_nominal().unwrap();
     assert_eq!(typed.builtin(), Some(ControllerId::Pd));
     assert_eq!(
-        run_study(&Study::nominal(vec![typed], quick())).controllers,
-        run_study(&Study::nominal(vec![registry], quick())).controllers
+        Runner::new(&Study::nominal(vec![typed], quick()))
+            .run()
+            .controllers,
+        Runner::new(&Study::nominal(vec![registry], quick()))
+            .run()
+            .controllers
     );
     let error = ControllerId::MinimumTime
         .definition_as::<Pd, Friction>()
@@ -303,20 +311,17 @@ fn a_law_of_eight_states_takes_the_ad_hoc_integrator() {
         .build()
         .unwrap();
     let config = SimConfig::new(1e-2, 120.0).unwrap();
-    let alone = run_condition_batch(&disturbed, &law, &config, &[[0.0, 0.0]], 0).remove(0);
+    let alone = Runner::condition(&disturbed, &law, &config)
+        .serial()
+        .batch(&[[0.0, 0.0]])
+        .remove(0);
     assert!(
         (alone.steady_state_error.unwrap() - 0.25).abs() < 1e-6,
         "{alone:?}"
     );
     let mut recorder = TrajectoryRecorder::new(100, 0);
-    let integrated = run_recorded(
-        &disturbed,
-        &with_integrator,
-        &config,
-        [0.0, 0.0],
-        0,
-        Recording::Trajectory(&mut recorder),
-    );
+    let integrated =
+        Runner::condition(&disturbed, &with_integrator, &config).record([0.0, 0.0], &mut recorder);
     assert!(
         integrated.steady_state_error.unwrap() < 1e-4,
         "{integrated:?}"

@@ -5,8 +5,8 @@
 
 use naive_control::control::ControllerId;
 use naive_control::engine::AnyController;
-use naive_control::experiment::{initial_conditions, run_observed, run_one};
-use naive_control::plant::DoubleIntegrator;
+use naive_control::experiment::{initial_conditions, Condition, Runner};
+use naive_control::plant::{DoubleIntegrator, PlantModel};
 use naive_control::sim::{Outcome, RunResult, SimConfig, Trajectory, TrajectoryRecorder};
 use std::f64::consts::FRAC_PI_2;
 
@@ -33,7 +33,12 @@ fn recorded(
 ) -> (RunResult, Trajectory) {
     let expected = (config.horizon / config.dt) as usize + 2;
     let mut recorder = TrajectoryRecorder::new(1, expected);
-    let run = run_observed(plant, controller, config, initial, &mut recorder);
+    let run = Runner::condition(
+        &Condition::on(PlantModel::Rigid(*plant)),
+        controller,
+        config,
+    )
+    .record(initial, &mut recorder);
     (run, recorder.finish())
 }
 
@@ -385,13 +390,7 @@ fn pd_error_at_5s(k1: f64, k2: f64, start: [f64; 2], dt: f64) -> f64 {
         ..config(dt, 5.0)
     };
     let mut recorder = TrajectoryRecorder::new(u64::MAX, 2);
-    let run = run_observed(
-        &DoubleIntegrator::nominal(),
-        &law,
-        &cfg,
-        start,
-        &mut recorder,
-    );
+    let run = Runner::condition(&Condition::nominal(), &law, &cfg).record(start, &mut recorder);
     assert!(
         run.peak_command < 1.0,
         "|u| = {} saturates: the loop is not linear",
@@ -459,7 +458,7 @@ fn settling_time_matches_the_analytic_last_crossing() {
             settle_radius: radius,
             ..config(1e-3, 60.0)
         };
-        let run = run_one(&DoubleIntegrator::nominal(), &law, &cfg, start);
+        let run = Runner::condition(&Condition::nominal(), &law, &cfg).run(start);
         assert!(run.peak_command < 1.0, "saturated: {}", run.peak_command);
         let ast = run.ast().expect("settles");
         eprintln!(
@@ -498,12 +497,7 @@ fn pd_energy_matches_the_closed_form_integral() {
     ] {
         let exact = LinearPd::new(k1, k2, start);
         let law = build(ControllerId::Pd, &[("k1", k1), ("k2", k2)]);
-        let run = run_one(
-            &DoubleIntegrator::nominal(),
-            &law,
-            &config(1e-3, 60.0),
-            start,
-        );
+        let run = Runner::condition(&Condition::nominal(), &law, &config(1e-3, 60.0)).run(start);
         assert!(run.peak_command < 1.0, "saturated: {}", run.peak_command);
         let ast = run.ast().expect("settles");
         let energy = run.energy.expect("a settled run has an energy");
@@ -539,7 +533,8 @@ fn runaway_plant_is_reported_as_diverged() {
             let z0 = start[1] - 2.0 * start[0];
             assert!(z0.abs() > 1.5);
             let bound = 0.5 * ((5f64.sqrt() * cfg.divergence_norm + 0.5) / (z0.abs() - 0.5)).ln();
-            let run = run_one(&plant, &law, &cfg, start);
+            let run =
+                Runner::condition(&Condition::on(PlantModel::Rigid(plant)), &law, &cfg).run(start);
             match run.outcome {
                 Outcome::Diverged { at } => {
                     assert!(at.is_finite() && at > 0.0, "{id} {start:?}: at {at}");
@@ -553,12 +548,12 @@ fn runaway_plant_is_reported_as_diverged() {
         }
     }
     // PD in particular: the run stops near where the analysis says.
-    let run = run_one(
-        &plant,
+    let run = Runner::condition(
+        &Condition::on(PlantModel::Rigid(plant)),
         &ControllerId::Pd.build_nominal().unwrap(),
         &cfg,
-        [5.0, 0.0],
-    );
+    )
+    .run([5.0, 0.0]);
     eprintln!("PD on 1/(s-2)^2 from (5, 0): {}", run.outcome);
 }
 
@@ -592,8 +587,9 @@ fn early_stop_gives_the_full_horizon_ast() {
                         .iter()
                         .map(|&(id, ic)| {
                             let law = id.build_nominal().unwrap();
-                            let a = run_one(&plant, &law, &early, ic);
-                            let b = run_one(&plant, &law, &full, ic);
+                            let condition = Condition::on(PlantModel::Rigid(plant));
+                            let a = Runner::condition(&condition, &law, &early).run(ic);
+                            let b = Runner::condition(&condition, &law, &full).run(ic);
                             (id, ic, a, b)
                         })
                         .collect::<Vec<_>>()

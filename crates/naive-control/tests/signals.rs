@@ -4,7 +4,7 @@
 use naive_control::control::ControllerId;
 use naive_control::engine::AnyController;
 use naive_control::experiment::suite::TestId;
-use naive_control::experiment::{initial_conditions, run_condition_batch, Condition};
+use naive_control::experiment::{initial_conditions, Condition, Runner};
 use naive_control::sim::{Environment, Signal, SimConfig};
 
 fn disturbed(d: f64) -> Condition {
@@ -16,7 +16,9 @@ fn runs(
     condition: &Condition,
     config: &SimConfig,
 ) -> Vec<naive_control::sim::RunResult> {
-    run_condition_batch(condition, controller, config, &initial_conditions(), 0)
+    Runner::condition(condition, controller, config)
+        .serial()
+        .batch(&initial_conditions())
 }
 
 /// PD under a constant disturbance `d` comes to rest where the spring balances it:
@@ -44,7 +46,10 @@ fn pd_under_a_constant_disturbance_rests_at_d_over_k1() {
 fn pid_and_integral_lqg_drive_the_steady_state_error_to_zero() {
     let config = SimConfig::default();
     let from_rest = |law: &AnyController, d: f64| {
-        run_condition_batch(&disturbed(d), law, &config, &[[0.0, 0.0]], 0).remove(0)
+        Runner::condition(&disturbed(d), law, &config)
+            .serial()
+            .batch(&[[0.0, 0.0]])
+            .remove(0)
     };
     for (id, plain) in [
         (ControllerId::Pid, ControllerId::Pd),
@@ -82,7 +87,10 @@ fn every_lti_controller_follows_a_step_with_zero_steady_state_error() {
         ControllerId::LqgOutputIntegral,
     ] {
         let law = id.build_nominal().unwrap();
-        let run = run_condition_batch(&step, &law, &config, &[[0.0, 0.0]], 0).remove(0);
+        let run = Runner::condition(&step, &law, &config)
+            .serial()
+            .batch(&[[0.0, 0.0]])
+            .remove(0);
         let sse = run.steady_state_error.unwrap();
         assert!(sse < 1e-6, "{id}: {sse}");
         assert!((run.final_body[0] - 1.0).abs() < 1e-6, "{id}: {run:?}");
@@ -98,8 +106,12 @@ fn the_ad_hoc_integrator_with_zero_gain_is_the_wrapped_law() {
         let law = id.build_nominal().unwrap();
         let wrapped = law.clone().with_integrator(0.0).unwrap();
         for condition in [Condition::nominal(), disturbed(0.25)] {
-            let a = run_condition_batch(&condition, &law, &config, &initial, 0);
-            let b = run_condition_batch(&condition, &wrapped, &config, &initial, 0);
+            let a = Runner::condition(&condition, &law, &config)
+                .serial()
+                .batch(&initial);
+            let b = Runner::condition(&condition, &wrapped, &config)
+                .serial()
+                .batch(&initial);
             assert_eq!(a, b, "{id}");
         }
     }
@@ -119,7 +131,10 @@ fn the_ad_hoc_integrator_cancels_a_step_disturbance_for_pd() {
         .unwrap()
         .with_integrator(0.1)
         .unwrap();
-    let run = run_condition_batch(&disturbed(0.25), &law, &config, &[[0.0, 0.0]], 0).remove(0);
+    let run = Runner::condition(&disturbed(0.25), &law, &config)
+        .serial()
+        .batch(&[[0.0, 0.0]])
+        .remove(0);
     assert!(run.steady_state_error.unwrap() < 1e-6, "{run:?}");
 }
 
@@ -184,8 +199,12 @@ fn the_driven_ideal_loop_matches_the_general_loop() {
             general.env.actuator.dead_zone =
                 Some(naive_control::actuator::DeadZone::new(0.0).unwrap());
             let starts = [[5.0, 0.0], [-1.0, 3.0], [0.0, 0.0]];
-            let a = run_condition_batch(&ideal, law, &config, &starts, 0);
-            let b = run_condition_batch(&general, law, &config, &starts, 0);
+            let a = Runner::condition(&ideal, law, &config)
+                .serial()
+                .batch(&starts);
+            let b = Runner::condition(&general, law, &config)
+                .serial()
+                .batch(&starts);
             assert_eq!(a, b, "{} under {disturbance:?} / {reference:?}", law.name());
         }
     }
@@ -195,7 +214,7 @@ fn the_driven_ideal_loop_matches_the_general_loop() {
 /// must be those of the recorded response, and the same in parallel and serial.
 #[test]
 fn step_figures_are_those_of_the_recorded_response() {
-    use naive_control::experiment::{run_condition_observed, run_study, run_study_serial};
+    use naive_control::experiment::Runner;
     use naive_control::metrics::step_info;
     use naive_control::sim::TrajectoryRecorder;
     let config = SimConfig::new(1e-3, 60.0).unwrap();
@@ -212,12 +231,12 @@ fn step_figures_are_those_of_the_recorded_response() {
         .config(config)
         .build()
         .unwrap();
-    let parallel = run_study(&study);
-    assert_eq!(parallel, run_study_serial(&study));
+    let parallel = Runner::new(&study).run();
+    assert_eq!(parallel, Runner::new(&study).serial().run());
     let condition = study.conditions[0];
     for (law, result) in laws.iter().zip(&parallel.controllers) {
         let mut recorder = TrajectoryRecorder::new(1, 60_002);
-        run_condition_observed(&condition, law, &config, [0.0, 0.0], 0, &mut recorder);
+        Runner::condition(&condition, law, &config).record([0.0, 0.0], &mut recorder);
         let trajectory = recorder.finish();
         let q1: Vec<f64> = trajectory.body.iter().map(|b| b[0]).collect();
         let expected = step_info(&trajectory.t, &q1);
@@ -256,7 +275,9 @@ fn the_anti_windup_reading_of_31_settles_the_circle_the_literal_law_winds_up_fro
     for run in runs(&literal, &nominal, &config) {
         assert!(run.ast().is_none(), "the literal law settles: {run:?}");
     }
-    let from_rest = run_condition_batch(&disturbed(0.25), &variant, &config, &[[0.0, 0.0]], 0);
+    let from_rest = Runner::condition(&disturbed(0.25), &variant, &config)
+        .serial()
+        .batch(&[[0.0, 0.0]]);
     let error = from_rest[0].steady_state_error.unwrap();
     assert!(error <= 0.01, "steady-state error {error}");
 }

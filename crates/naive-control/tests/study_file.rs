@@ -6,7 +6,7 @@ use naive_control::control::{ControllerId, Sensing, StateSpaceMatrices};
 use naive_control::engine::{AnyController, LawDefinition};
 use naive_control::error::ConfigError;
 use naive_control::experiment::suite::{SignalOptions, TestId};
-use naive_control::experiment::{run_observed, run_study, Condition, Study, StudyResult};
+use naive_control::experiment::{Condition, Runner, Study, StudyResult};
 use naive_control::plant::DoubleIntegrator;
 use naive_control::sim::{SimConfig, TrajectoryRecorder};
 use naive_control::study_file::StudyFile;
@@ -41,7 +41,7 @@ fn the_example_reads_as_written() {
     let law = &file.study.controllers[1];
     assert_eq!(law.params().get("b[0][1]"), 5.0);
     assert_eq!(law.params().get("c[0][0]"), -1.2);
-    let ran = run_study(&file.study);
+    let ran = Runner::new(&file.study).run();
     let result = file.result(&ran);
     let json = serde_json::to_value(&result).unwrap();
     assert_eq!(json["test"], "study");
@@ -60,13 +60,14 @@ fn sweep_of(test: TestId) -> StudyResult {
         .iter()
         .map(|id| id.build_nominal().unwrap())
         .collect();
-    run_study(
+    Runner::new(
         &test
             .study(controllers)
             .config(SimConfig::default())
             .build()
             .unwrap(),
     )
+    .run()
 }
 
 #[test]
@@ -87,7 +88,7 @@ fn the_papers_test_files_give_the_tests_runs() {
     ];
     for (test, text) in files {
         let file = parse(text);
-        let ours = run_study(&file.study);
+        let ours = Runner::new(&file.study).run();
         let theirs = sweep_of(test);
         assert_eq!(runs_of(&ours), runs_of(&theirs), "{test}");
         let values = |r: &StudyResult| {
@@ -220,8 +221,8 @@ fn each_condition_key_is_the_library_condition() {
             ..Study::nominal(builtin(&laws), quick())
         };
         assert_eq!(
-            runs_of(&run_study(&file.study)),
-            runs_of(&run_study(&theirs)),
+            runs_of(&Runner::new(&file.study).run()),
+            runs_of(&Runner::new(&theirs).run()),
             "{key}"
         );
     }
@@ -256,7 +257,7 @@ fn a_state_space_pd_is_pd_bit_for_bit() {
         state_space = { d = [[-1.0, -1.25]] }\n\n\
         [sweep]\nmass = [0.5, 1.0, 2.0]\ndelay = [0.0, 0.2]\n";
     let file = parse(text);
-    let result = run_study(&file.study);
+    let result = Runner::new(&file.study).run();
     let [pd, matrices] = &result.controllers[..] else {
         panic!("two controllers")
     };
@@ -277,7 +278,7 @@ fn a_state_space_pd_is_pd_bit_for_bit() {
              [[controller]]\nname = \"pd-matrices\"\nmeasure = \"full-state\"\n\
              state_space = {{ d = [[-1.0, -1.25]] }}\n[condition]\n{condition}\n"
         );
-        let result = run_study(&parse(&text).study);
+        let result = Runner::new(&parse(&text).study).run();
         assert_eq!(
             serde_json::to_string(&result.controllers[0].points).unwrap(),
             serde_json::to_string(&result.controllers[1].points).unwrap(),
@@ -320,13 +321,7 @@ fn a_dynamic_state_space_law_follows_the_closed_form_when_unsaturated() {
         let law = LawDefinition::state_space(name, matrices, &|_| None).unwrap();
         let law = law.build_nominal().unwrap();
         let mut recorder = TrajectoryRecorder::new(100, 0);
-        run_observed(
-            &DoubleIntegrator::nominal(),
-            &law,
-            &config,
-            [q10, 0.0],
-            &mut recorder,
-        );
+        Runner::condition(&Condition::nominal(), &law, &config).record([q10, 0.0], &mut recorder);
         let trajectory = recorder.finish();
         assert!(
             trajectory.applied.iter().all(|u| u.abs() < 1.0),
@@ -492,7 +487,7 @@ fn a_matrix_law_is_tuned_over_its_named_entries_and_its_figures_hold() {
             p
         })
         .unwrap();
-    let nominal = run_study(&Study::nominal(vec![tuned], request.config));
+    let nominal = Runner::new(&Study::nominal(vec![tuned], request.config)).run();
     assert_eq!(nominal.controllers[0].points[0].nast, result.nast);
     // --set NAME.PARAM=VALUE of its set_args gives the file the tuned law.
     let overrides: Vec<_> = result.set_args.iter().map(|a| a.parse().unwrap()).collect();
@@ -553,7 +548,7 @@ fn figures_follow_the_sweep_shape_and_show_the_results() {
     ));
     assert!(two.figures);
     assert_eq!(two.swept_values, [vec![0.5, 1.0, 2.0], vec![0.0, 0.3]]);
-    let result = run_study(&two.study);
+    let result = Runner::new(&two.study).run();
     assert_eq!(
         result.controllers[0].points[1].family.as_ref().unwrap()["delay"],
         0.3
@@ -574,7 +569,9 @@ fn figures_follow_the_sweep_shape_and_show_the_results() {
     assert!(texts.iter().any(|t| t == "mass") && texts.iter().any(|t| t == "delay"));
     // one key: NAST against it
     let one = parse(&format!("{base}[sweep]\nbacklash = [0.0, 0.1]\n"));
-    let written = one.write_figures(&out, &run_study(&one.study)).unwrap();
+    let written = one
+        .write_figures(&out, &Runner::new(&one.study).run())
+        .unwrap();
     assert_eq!(written[0].file, "nast.svg");
     assert!(out.join("nast.svg").is_file() && out.join("nast-heat-map.svg").is_file());
     // no sweep: the phase portraits under the file's condition
@@ -586,12 +583,14 @@ fn figures_follow_the_sweep_shape_and_show_the_results() {
         };
         portraits.work().unwrap().steps
     });
-    let written = none.write_figures(&out, &run_study(&none.study)).unwrap();
+    let written = none
+        .write_figures(&out, &Runner::new(&none.study).run())
+        .unwrap();
     assert_eq!(written[0].file, "phase-portraits.svg");
     let svg = std::fs::read_to_string(out.join("phase-portraits.svg")).unwrap();
     assert!(svg.contains("delay = 0.05") && svg.contains("6 initial conditions"));
     // a missing parent is an error, not a panic
     assert!(none
-        .write_figures(&dir.path().join("no/such"), &run_study(&none.study))
+        .write_figures(&dir.path().join("no/such"), &Runner::new(&none.study).run())
         .is_err());
 }

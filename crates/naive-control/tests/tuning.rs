@@ -86,7 +86,7 @@ fn a_budget_too_small_for_the_space_is_refused() {
 /// --integrator K` run them.
 #[test]
 fn a_tuned_ad_hoc_gain_keeps_the_nominal_runs_and_lowers_the_worst_error() {
-    use naive_control::experiment::{run_study, Study};
+    use naive_control::experiment::{Runner, Study};
     use naive_control::report::table3::AD_HOC_GAIN;
     use naive_control::sim::SimConfig;
     use naive_control::tuning::integrator::{tune_gain, GainRequest, DEFAULT_GAIN_BUDGET};
@@ -119,7 +119,7 @@ fn a_tuned_ad_hoc_gain_keeps_the_nominal_runs_and_lowers_the_worst_error() {
         .unwrap()
         .with_integrator(result.gain)
         .unwrap();
-    let nominal = run_study(&Study::nominal(vec![with_gain.clone()], config));
+    let nominal = Runner::new(&Study::nominal(vec![with_gain.clone()], config)).run();
     let point = &nominal.controllers[0].points[0];
     assert_eq!((point.settled, point.nast), (20, result.tuned.nominal_nast));
     let steps = TestId::DisturbanceStep
@@ -127,7 +127,7 @@ fn a_tuned_ad_hoc_gain_keeps_the_nominal_runs_and_lowers_the_worst_error() {
         .config(config)
         .build()
         .unwrap();
-    let swept = run_study(&steps);
+    let swept = Runner::new(&steps).run();
     let points = &swept.controllers[0].points;
     assert_eq!(points.iter().map(|p| p.runs.len()).sum::<usize>(), 60);
     assert_eq!(points.iter().map(|p| p.diverged).sum::<usize>(), 0);
@@ -142,11 +142,11 @@ fn a_tuned_ad_hoc_gain_keeps_the_nominal_runs_and_lowers_the_worst_error() {
 /// the chattering rate, the search keeps within it and still settles faster than the start.
 #[test]
 fn a_chattering_bound_is_kept_by_the_tuning() {
-    use naive_control::experiment::{run_study, Study};
+    use naive_control::experiment::{Runner, Study};
     use naive_control::sim::SimConfig;
     let id = ControllerId::Homogeneous3;
     let nominal = Study::nominal(vec![id.build_nominal().unwrap()], SimConfig::default());
-    let unbounded = run_study(&nominal).controllers[0].points[0].max_chattering;
+    let unbounded = Runner::new(&nominal).run().controllers[0].points[0].max_chattering;
     let bound = 10.0;
     assert!(
         unbounded > bound,

@@ -6,7 +6,7 @@
 use naive_control::control::ControllerId;
 use naive_control::error::ConfigError;
 use naive_control::experiment::suite::{Grid, SignalOptions, TestId};
-use naive_control::experiment::{initial_conditions, run_study, RunRecord, Study};
+use naive_control::experiment::{initial_conditions, RunRecord, Runner, Study};
 use naive_control::robustness::margins_work;
 use naive_control::sim::SimConfig;
 use naive_control::study_file::StudyFile;
@@ -109,7 +109,7 @@ fn driven_runs(test: TestId, values: Option<&[f64]>, signals: SignalOptions) -> 
         .signals(&signals)
         .build()
         .unwrap();
-    run_study(&study).controllers[0]
+    Runner::new(&study).run().controllers[0]
         .points
         .iter()
         .flat_map(|p| p.runs.clone())
@@ -122,7 +122,10 @@ fn a_zero_size_signal_follows_the_rules_of_every_size() {
         let config = SimConfig::new(0.01, 40.0).unwrap();
         let steps = (config.horizon / config.dt).round() as u64;
         let pd = ControllerId::Pd.build_nominal().unwrap();
-        let nominal = run_study(&Study::nominal(vec![pd], config)).controllers[0].points[0]
+        let nominal = Runner::new(&Study::nominal(vec![pd], config))
+            .run()
+            .controllers[0]
+            .points[0]
             .runs
             .clone();
         let runs = driven_runs(
@@ -223,7 +226,7 @@ fn a_state_space_law_of_order_8_takes_the_ad_hoc_integrator() {
              [condition]\ndisturbance = {{ step = 0.5 }}\n"
         );
         let file = StudyFile::parse("order-8.toml", &text, &[]).unwrap_or_else(|e| panic!("{e}"));
-        let result = run_study(&file.study);
+        let result = Runner::new(&file.study).run();
         let [pd, order_8] = &result.controllers[..] else {
             panic!("two controllers")
         };

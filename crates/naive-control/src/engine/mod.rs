@@ -14,7 +14,7 @@
 //! ```
 //! use naive_control::control::{Controller, ControllerId, Measurement};
 //! use naive_control::engine::LawDefinition;
-//! use naive_control::experiment::{run_study, Study};
+//! use naive_control::experiment::{Runner, Study};
 //! use naive_control::params::{Interval, ParamSpec, Params};
 //! use naive_control::sim::SimConfig;
 //!
@@ -38,7 +38,7 @@
 //!     Ok(OneGain { k: p.get("k") })
 //! })?;
 //! let laws = vec![one_gain.build_nominal()?, ControllerId::Pd.build_nominal()?];
-//! let study = run_study(&Study::nominal(laws, SimConfig::new(1e-2, 60.0)?));
+//! let study = Runner::new(&Study::nominal(laws, SimConfig::new(1e-2, 60.0)?)).run();
 //! assert_eq!(study.controllers[0].id, "one-gain");
 //! assert_eq!(study.controllers[0].points[0].settled, 20);
 //! # Ok::<(), naive_control::error::ConfigError>(())

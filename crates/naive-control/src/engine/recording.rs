@@ -18,6 +18,18 @@ pub enum Recording<'a> {
     Nothing,
 }
 
+impl<'a> From<&'a mut TrajectoryRecorder> for Recording<'a> {
+    fn from(recorder: &'a mut TrajectoryRecorder) -> Self {
+        Recording::Trajectory(recorder)
+    }
+}
+
+impl<'a> From<&'a mut PhasePathRecorder> for Recording<'a> {
+    fn from(recorder: &'a mut PhasePathRecorder) -> Self {
+        Recording::PhasePath(recorder)
+    }
+}
+
 impl Observer for Recording<'_> {
     const ACTIVE: bool = true;
 

@@ -108,14 +108,16 @@ mod tests {
     use crate::control::ControllerId;
     use crate::experiment::initial_conditions;
     use crate::experiment::suite::TestId;
-    use crate::experiment::{run_condition_batch, Condition};
+    use crate::experiment::{Condition, Runner};
 
     fn verdict_of_the_study(
         condition: &Condition,
         law: &AnyController,
         config: &SimConfig,
     ) -> bool {
-        run_condition_batch(condition, law, config, &initial_conditions(), 0)
+        Runner::condition(condition, law, config)
+            .serial()
+            .batch(&initial_conditions())
             .iter()
             .all(|r| r.ast().is_some())
     }
@@ -148,13 +150,9 @@ mod tests {
                 assert_eq!(found.all_settled(), expected, "{test} {value} {suspect:?}");
                 assert_eq!(found.nast.is_some(), expected);
                 if let Some(i) = found.failure {
-                    let alone = crate::experiment::run_condition_one(
-                        &condition,
-                        &pd,
-                        &config,
-                        initial_conditions()[i],
-                        i as u64,
-                    );
+                    let alone = Runner::condition(&condition, &pd, &config)
+                        .stream(i as u64)
+                        .run(initial_conditions()[i]);
                     assert!(
                         alone.ast().is_none(),
                         "{test} {value}: run {i} settles alone"

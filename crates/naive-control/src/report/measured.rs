@@ -3,7 +3,7 @@
 
 use crate::control::ControllerId;
 use crate::experiment::suite::TestId;
-use crate::experiment::{run_study_with_progress, ControllerResult, Study, StudyResult};
+use crate::experiment::{ControllerResult, Runner, Study, StudyResult};
 use serde::Serialize;
 
 /// A study's results, looked up by the controllers' built-in ids.
@@ -17,7 +17,7 @@ impl Measured {
     /// Run `study`, calling `on_run` after each run.
     pub fn run(study: &Study, on_run: &(dyn Fn() + Sync)) -> Self {
         Measured {
-            result: run_study_with_progress(study, on_run),
+            result: Runner::new(study).on_run(on_run).run(),
         }
     }
 

@@ -2,9 +2,9 @@
 //! `(q1, q2)` plane, with the circle of initial conditions and the settling circle.
 
 use super::frame::{chart, failed, legend, mesh, titled, write_svg, Area, Layout, Legend, Title};
-use crate::engine::{AnyController, PhasePathRecorder, Recording};
+use crate::engine::{AnyController, PhasePathRecorder};
 use crate::error::OutputError;
-use crate::experiment::{initial_conditions, run_recorded, Condition};
+use crate::experiment::{initial_conditions, Condition, Runner};
 use crate::sim::{Outcome, SimConfig};
 use plotters::prelude::*;
 use rayon::prelude::*;
@@ -61,14 +61,9 @@ pub fn record_portraits_under(
         .into_par_iter()
         .map(|i| {
             let mut recorder = PhasePathRecorder::new(PATH_RESOLUTION);
-            let run = run_recorded(
-                condition,
-                &controllers[i / initial.len()],
-                config,
-                initial[i % initial.len()],
-                (i % initial.len()) as u64,
-                Recording::PhasePath(&mut recorder),
-            );
+            let run = Runner::condition(condition, &controllers[i / initial.len()], config)
+                .stream((i % initial.len()) as u64)
+                .record(initial[i % initial.len()], &mut recorder);
             (recorder.finish(), run.outcome)
         })
         .collect();

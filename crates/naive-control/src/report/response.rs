@@ -17,7 +17,7 @@ use crate::control::ControllerId;
 use crate::engine::AnyController;
 use crate::error::{ConfigError, OutputError};
 use crate::experiment::suite::TestId;
-use crate::experiment::{run_study_with_progress, Study, StudyResult};
+use crate::experiment::{Runner, Study, StudyResult};
 use crate::rating::ResponseRule;
 use serde::Serialize;
 use std::path::Path;
@@ -233,11 +233,10 @@ impl SectionSteps for ResponseSection {
         plan: &ResponsePlan,
         on_run: &(dyn Fn() + Sync),
     ) -> Result<ResponseData, ConfigError> {
-        let tests = plan
-            .tests
-            .map(|study| run_study_with_progress(study, on_run));
-        let nominal_integral = run_study_with_progress(&plan.nominal_integral, on_run);
-        let step_from_rest = run_study_with_progress(&plan.step_from_rest, on_run);
+        let run = |study: &Study| Runner::new(study).on_run(on_run).run();
+        let tests = plan.tests.map(|study| run(study));
+        let nominal_integral = run(&plan.nominal_integral);
+        let step_from_rest = run(&plan.step_from_rest);
         let figures = figure_data(&plan.figures, on_run);
         Ok(ResponseData {
             table: table(plan, &tests, &nominal_integral, &step_from_rest),

@@ -10,7 +10,7 @@ use crate::control::ControllerId;
 use crate::engine::AnyController;
 use crate::error::{ConfigError, OutputError};
 use crate::experiment::suite::TestId;
-use crate::experiment::{run_condition_observed, single_run, Condition, Work};
+use crate::experiment::{single_run, Condition, Runner, Work};
 use crate::sim::{SimConfig, TrajectoryRecorder};
 use serde::Serialize;
 use std::path::Path;
@@ -196,14 +196,7 @@ pub fn plan_figures(
 /// The position against time of `line`'s run from rest.
 fn record(line: &PlannedLine, config: &SimConfig) -> Vec<(f64, f64)> {
     let mut recorder = TrajectoryRecorder::new(20, (config.horizon / config.dt) as usize / 20);
-    run_condition_observed(
-        &line.condition,
-        &line.controller,
-        config,
-        [0.0, 0.0],
-        0,
-        &mut recorder,
-    );
+    Runner::condition(&line.condition, &line.controller, config).record([0.0, 0.0], &mut recorder);
     let tr = recorder.finish();
     tr.t.iter().zip(&tr.body).map(|(&t, b)| (t, b[0])).collect()
 }

@@ -821,7 +821,7 @@ impl MarginsResult {
 
     /// [`MarginsResult::find`], asking `stop` before each probe (one screening of the initial
     /// conditions): once it says yes, no probe starts, and the searches return
-    /// [`Interrupted`] instead of margins (as [`crate::experiment::run_study_until`]).
+    /// [`Interrupted`] instead of margins (as [`crate::experiment::Runner::stop`]).
     pub fn find_until<S: PlantSet>(
         controllers: &[AnyController<S>],
         sides: &[MarginSide],

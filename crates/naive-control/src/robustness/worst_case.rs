@@ -22,7 +22,7 @@
 use super::montecarlo::{check_uncertain, ControllerEcho, KeyValues};
 use crate::engine::{check_distinct_names, AnyController};
 use crate::error::ConfigError;
-use crate::experiment::{run_condition_parallel, screen, Interrupted, Work};
+use crate::experiment::{screen, Interrupted, Runner, Work};
 use crate::params::format_number;
 use crate::plant::{PlantModel, PlantSet};
 use crate::scenario::{ConditionSpec, Knob, Uncertainty};
@@ -301,7 +301,7 @@ impl<S: PlantSet> WorstCaseSearch<S> {
     fn simulate_at(&self, controller: &AnyController<S>, values: &[f64]) -> ControllerWorst {
         let runs = match self.spec_at(values).condition_on(&self.plant, &self.config) {
             Ok(condition) => {
-                run_condition_parallel(&condition, controller, &self.config, &self.initial, 0)
+                Runner::condition(&condition, controller, &self.config).batch(&self.initial)
             }
             Err(_) => Vec::new(),
         };

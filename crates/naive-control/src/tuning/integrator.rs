@@ -20,8 +20,7 @@ use crate::engine::AnyController;
 use crate::error::ConfigError;
 use crate::experiment::suite::TestId;
 use crate::experiment::{
-    check_run, initial_conditions, run_condition_batch, run_condition_parallel, Condition,
-    Interrupted, Study, Work,
+    check_run, initial_conditions, Condition, Interrupted, Runner, Study, Work,
 };
 use crate::params::SearchRange;
 use crate::sim::{Outcome, RunResult, SimConfig};
@@ -177,9 +176,11 @@ fn figures_of(
         if stop() {
             Vec::new()
         } else if searching {
-            run_condition_batch(condition, &controller, config, &initial, 0)
+            Runner::condition(condition, &controller, config)
+                .serial()
+                .batch(&initial)
         } else {
-            run_condition_parallel(condition, &controller, config, &initial, 0)
+            Runner::condition(condition, &controller, config).batch(&initial)
         }
     };
     let nominal = run(&Condition::nominal());

@@ -27,7 +27,7 @@ pub use space::{FreeParameter, SearchSpace};
 use crate::control::ControllerId;
 use crate::engine::{AnyController, LawDefinition};
 use crate::error::ConfigError;
-use crate::experiment::{check_run, run_study, Interrupted, Study, Work};
+use crate::experiment::{check_run, Interrupted, Runner, Study, Work};
 use crate::params::Params;
 use crate::plant::{PlantModel, PlantSet};
 use crate::sim::SimConfig;
@@ -199,7 +199,7 @@ fn measure_on<S: PlantSet>(
     config: &SimConfig,
 ) -> Figures {
     let nominal = Study::nominal_on(plant.clone(), vec![controller.clone()], *config);
-    let study = run_study(&nominal);
+    let study = Runner::new(&nominal).run();
     let point = &study.controllers[0].points[0];
     let robust = worst_case(controller, robust, config);
     Figures {
@@ -305,7 +305,7 @@ pub fn tune<S: PlantSet>(
 /// [`tune`], asking `stop` before each objective evaluation: once it says yes, the remaining
 /// evaluations return at once without simulating, and the tuning returns [`Interrupted`]
 /// instead of a result (for an interrupt from a front end, as
-/// [`crate::experiment::run_study_until`]).
+/// [`crate::experiment::Runner::stop`]).
 pub fn tune_until<S: PlantSet>(
     request: &TuneRequest<S>,
     on_evaluation: &(dyn Fn() + Sync),

@@ -12,7 +12,7 @@ use crate::engine::AnyController;
 use crate::error::ConfigError;
 use crate::experiment::suite::SignalOptions;
 use crate::experiment::suite::TestId;
-use crate::experiment::{initial_conditions, run_condition_parallel, Condition};
+use crate::experiment::{initial_conditions, Condition, Runner};
 use crate::plant::{PlantModel, PlantSet};
 use crate::sim::{RunResult, SimConfig};
 use rayon::prelude::*;
@@ -186,7 +186,7 @@ pub fn worst_case<S: PlantSet>(
     let initial = initial_conditions();
     let runs: Vec<RunResult> = conditions
         .par_iter()
-        .flat_map_iter(|c| run_condition_parallel(&c.condition, controller, config, &initial, 0))
+        .flat_map_iter(|c| Runner::condition(&c.condition, controller, config).batch(&initial))
         .collect();
     let settled = runs.iter().filter(|r| r.ast().is_some()).count();
     let all = settled == runs.len();
