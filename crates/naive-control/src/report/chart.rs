@@ -27,6 +27,24 @@ pub struct Series {
     pub colour: Option<&'static str>,
 }
 
+/// How a [`Curve`] is drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Stroke {
+    /// a solid line
+    Solid,
+    /// a dashed line
+    Dashed,
+}
+
+/// The scale of a chart's x axis.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum XScale {
+    /// evenly spaced values
+    Linear,
+    /// evenly spaced powers of ten (for a grid that spans decades)
+    Logarithmic,
+}
+
 /// A curve of [`Chart::of_curves`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct Curve {
@@ -34,17 +52,17 @@ pub struct Curve {
     pub label: String,
     /// its points
     pub points: Vec<(f64, f64)>,
-    /// drawn dashed
-    pub dashed: bool,
+    /// how it is drawn
+    pub stroke: Stroke,
 }
 
 impl Curve {
-    /// The curve `label` through `points`, solid or `dashed`.
-    pub fn new(label: &str, points: Vec<(f64, f64)>, dashed: bool) -> Self {
+    /// The curve `label` through `points`, drawn with `stroke`.
+    pub fn new(label: &str, points: Vec<(f64, f64)>, stroke: Stroke) -> Self {
         Curve {
             label: label.to_string(),
             points,
-            dashed,
+            stroke,
         }
     }
 }
@@ -77,7 +95,7 @@ impl Chart {
         title: &str,
         x_label: &str,
         lines: &[(&'static str, Vec<LinePoint>)],
-        log_x: bool,
+        scale: XScale,
     ) -> Self {
         let series = lines
             .iter()
@@ -108,7 +126,7 @@ impl Chart {
             title: title.to_string(),
             x_label: x_label.to_string(),
             y_label: "NAST (s) — drawn where all runs settle".into(),
-            log_x,
+            log_x: scale == XScale::Logarithmic,
             markers: true,
             series,
         }
@@ -128,7 +146,7 @@ impl Chart {
                 label: curve.label,
                 points: thinned(&curve.points),
                 notes: Vec::new(),
-                dashed: curve.dashed,
+                dashed: curve.stroke == Stroke::Dashed,
                 colour: None,
             })
             .collect();

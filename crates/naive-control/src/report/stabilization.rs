@@ -2,7 +2,7 @@
 //! test of [`TestId::ALL`] on its default grid) for the suite's controllers, rated against the
 //! nominal study, with one degradation plot per test.
 
-use super::chart::Chart;
+use super::chart::{Chart, XScale};
 use super::measured::{Measured, Sweep};
 use super::nominal::table1_controllers;
 use super::output;
@@ -88,18 +88,28 @@ fn draw_plots(dir: &Path, sweep: &Sweep) -> Result<(Files, Vec<Chart>), OutputEr
                 label,
                 &sweep.result,
                 Some(("m0", m0)),
-                false,
+                XScale::Linear,
             )?;
             let lines = sweep_lines(&sweep.result, Some(("m0", m0)));
-            charts.push(Chart::of_sweep(&file, &title, label, &lines, false));
+            charts.push(Chart::of_sweep(
+                &file,
+                &title,
+                label,
+                &lines,
+                XScale::Linear,
+            ));
             files.push((file, format!("NAST against k for m0 = {m0}")));
         }
     } else {
         let file = format!("{stem}.svg");
-        let log_x = test == TestId::RateLimit;
-        draw_sweep(&dir.join(&file), &title, label, &sweep.result, None, log_x)?;
+        let scale = if test == TestId::RateLimit {
+            XScale::Logarithmic
+        } else {
+            XScale::Linear
+        };
+        draw_sweep(&dir.join(&file), &title, label, &sweep.result, None, scale)?;
         let lines = sweep_lines(&sweep.result, None);
-        charts.push(Chart::of_sweep(&file, &title, label, &lines, log_x));
+        charts.push(Chart::of_sweep(&file, &title, label, &lines, scale));
         files.push((file, format!("NAST against {label}")));
     }
     Ok((files, charts))

@@ -15,6 +15,7 @@ use super::phase::{draw_phase_figure, record_portraits_under, PhasePortrait};
 use super::sweep_plot::draw_sweep;
 use crate::error::{ConfigError, OutputError};
 use crate::experiment::{Study, StudyResult, Work};
+use super::chart::XScale;
 use std::path::Path;
 
 /// The files the figures may be written to, whichever the sweep's shape.
@@ -129,7 +130,7 @@ impl StudyFigures<'_> {
                     key,
                     result,
                     None,
-                    false,
+                    XScale::Linear,
                 )?;
                 Ok(vec![Figure {
                     file: file.into(),

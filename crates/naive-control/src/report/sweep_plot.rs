@@ -3,6 +3,7 @@
 //! it settles from every initial condition, so a line ends (or has a gap) where it stops
 //! settling.
 
+use super::chart::XScale;
 use super::frame::{chart, failed, legend, mesh, plot_error, write_svg, Chart, Layout, Legend};
 use crate::error::OutputError;
 use crate::experiment::{PointResult, StudyResult};
@@ -87,8 +88,9 @@ pub fn draw_sweep(
     x_label: &str,
     study: &StudyResult,
     family: Option<(&str, f64)>,
-    log_x: bool,
+    scale: XScale,
 ) -> Result<(), OutputError> {
+    let log_x = scale == XScale::Logarithmic;
     let lines = sweep_lines(study, family);
     let xs: Vec<f64> = lines
         .iter()

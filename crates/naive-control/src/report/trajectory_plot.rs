@@ -27,7 +27,7 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
 /// input against time (the command clipped to ±10 as in the figure file), and the phase
 /// portrait.
 pub fn trajectory_charts(trajectory: &Trajectory) -> Vec<super::chart::Chart> {
-    use super::chart::{Chart, Curve};
+    use super::chart::{Chart, Curve, Stroke};
     let over_time = |values: &mut dyn Iterator<Item = f64>| -> Vec<(f64, f64)> {
         trajectory.t.iter().copied().zip(values).collect()
     };
@@ -40,12 +40,12 @@ pub fn trajectory_charts(trajectory: &Trajectory) -> Vec<super::chart::Chart> {
                 Curve::new(
                     "q1",
                     over_time(&mut trajectory.body.iter().map(|b| b[0])),
-                    false,
+                    Stroke::Solid,
                 ),
                 Curve::new(
                     "q2",
                     over_time(&mut trajectory.body.iter().map(|b| b[1])),
-                    false,
+                    Stroke::Solid,
                 ),
             ],
         ),
@@ -57,12 +57,12 @@ pub fn trajectory_charts(trajectory: &Trajectory) -> Vec<super::chart::Chart> {
                 Curve::new(
                     "u",
                     over_time(&mut trajectory.command.iter().map(|u| u.clamp(-10.0, 10.0))),
-                    true,
+                    Stroke::Dashed,
                 ),
                 Curve::new(
                     "sat(u)",
                     over_time(&mut trajectory.applied.iter().copied()),
-                    false,
+                    Stroke::Solid,
                 ),
             ],
         ),
@@ -73,7 +73,7 @@ pub fn trajectory_charts(trajectory: &Trajectory) -> Vec<super::chart::Chart> {
             vec![Curve::new(
                 "trajectory",
                 trajectory.body.iter().map(|b| (b[0], b[1])).collect(),
-                false,
+                Stroke::Solid,
             )],
         ),
     ]
