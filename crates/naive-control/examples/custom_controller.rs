@@ -92,7 +92,7 @@ fn main() -> Result<(), ConfigError> {
     let ptos = LawDefinition::new("ptos", PARAMS, Ptos::from_params)?;
     let config = SimConfig::default();
 
-    println!("Nominal study (20 initial conditions on the circle of radius 10):");
+    println!("Nominal study (20 initial conditions on the circle of radius 5):");
     let laws = vec![ptos.build_nominal()?, ControllerId::Pd.build_nominal()?];
     let nominal = Runner::new(&Study::nominal(laws.clone(), config)).run();
     for c in &nominal.controllers {

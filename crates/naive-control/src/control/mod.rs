@@ -149,6 +149,34 @@ pub fn through_lanes<S: StateVector, const L: usize>(
 }
 
 /// A control law with its own states.
+///
+/// A law states what it measures, its states at the start, and its command with the states'
+/// rates; everything else has a default. Wrapped in a [`LawDefinition`](crate::engine::LawDefinition),
+/// it runs in every study, on any plant.
+///
+/// ```
+/// use naive_control::control::{Controller, Measurement};
+/// use naive_control::engine::LawDefinition;
+/// use naive_control::experiment::{Condition, Runner};
+/// use naive_control::sim::SimConfig;
+///
+/// /// `u = −(q1 + 2·q2) − z/10`, `z' = q1`: a PD law with an integral state.
+/// #[derive(Debug, Clone)]
+/// struct PdIntegral;
+///
+/// impl Controller for PdIntegral {
+///     type State = [f64; 1];
+///     fn evaluate(&self, _tau: f64, z: &[f64; 1], y: &Measurement) -> (f64, [f64; 1]) {
+///         (-(y.q1 + 2.0 * y.q2) - 0.1 * z[0], [y.q1])
+///     }
+/// }
+///
+/// let law = LawDefinition::fixed("pd-integral", PdIntegral)?.build_nominal()?;
+/// let config = SimConfig::new(1e-2, 120.0)?;
+/// let run = Runner::condition(&Condition::nominal(), &law, &config).run([5.0, 0.0]);
+/// assert!(run.ast().is_some(), "settles from (5, 0)");
+/// # Ok::<(), naive_control::error::ConfigError>(())
+/// ```
 pub trait Controller: Clone + Send + Sync {
     /// The controller's continuous states (`[f64; 0]` for static laws).
     type State: StateVector;

@@ -14,6 +14,46 @@ use crate::base::{Lanes, StateVector};
 use crate::error::ConfigError;
 
 /// A plant of the closed loop.
+///
+/// A plant states its state at a start, its derivative under a force, and where the body
+/// is; every law runs on it, and so does every test that changes the sensor, the actuator or
+/// the signals (the tests that change the plant ask [`Plant::perturbed`]).
+///
+/// ```
+/// use naive_control::control::{ControllerId, Pd};
+/// use naive_control::experiment::{Runner, Study};
+/// use naive_control::plant::Plant;
+/// use naive_control::sim::SimConfig;
+///
+/// /// `q1' = q2`, `q2' = f − c·q2`: the double integrator with viscous damping `c`.
+/// #[derive(Debug, Clone, Copy)]
+/// struct Damped {
+///     c: f64,
+/// }
+///
+/// impl Plant for Damped {
+///     type State = [f64; 2];
+///     fn initial_state(&self, q1: f64, q2: f64) -> [f64; 2] {
+///         [q1, q2]
+///     }
+///     fn derivative(&self, x: &[f64; 2], force: f64) -> [f64; 2] {
+///         [x[1], force - self.c * x[1]]
+///     }
+///     fn body(&self, x: &[f64; 2]) -> [f64; 2] {
+///         *x
+///     }
+///     fn is_odd(&self) -> bool {
+///         true
+///     }
+/// }
+///
+/// // The PD law's step loops compiled for this plant alone.
+/// let pd = ControllerId::Pd.build_nominal_as::<Pd, Damped>()?;
+/// let study = Study::nominal_on(Damped { c: 0.5 }, vec![pd], SimConfig::new(1e-2, 60.0)?);
+/// let result = Runner::new(&study).run();
+/// assert_eq!(result.controllers[0].points[0].settled, 20);
+/// # Ok::<(), naive_control::error::ConfigError>(())
+/// ```
 pub trait Plant: Clone + Send + Sync {
     /// The plant's state.
     type State: StateVector;

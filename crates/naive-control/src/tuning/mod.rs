@@ -292,6 +292,26 @@ pub fn work<S: PlantSet>(request: &TuneRequest<S>) -> Result<Work, ConfigError> 
 
 /// Tune one law. `on_evaluation` is called after each objective evaluation (progress; at
 /// most `request.budget` calls).
+///
+/// ```
+/// use naive_control::control::ControllerId;
+/// use naive_control::sim::SimConfig;
+/// use naive_control::tuning::{tune, TuneRequest};
+///
+/// // The PD law's position gain alone, in the smallest budget a one-parameter search takes.
+/// let request = TuneRequest {
+///     free: Some(vec!["k1".into()]),
+///     budget: 12,
+///     config: SimConfig::new(1e-2, 60.0)?,
+///     ..TuneRequest::new(ControllerId::Pd)
+/// };
+/// let result = tune(&request, &|| {})?;
+/// assert_eq!(result.free, ["k1"]);
+/// assert!(result.evaluations <= 12);
+/// // The velocity gain keeps the paper's value.
+/// assert_eq!(result.params.0[1], ("k2", 1.25));
+/// # Ok::<(), naive_control::error::ConfigError>(())
+/// ```
 pub fn tune<S: PlantSet>(
     request: &TuneRequest<S>,
     on_evaluation: &(dyn Fn() + Sync),
