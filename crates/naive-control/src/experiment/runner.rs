@@ -19,6 +19,9 @@ use std::ops::Range;
 use std::rc::Rc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
+/// Runs with their step-response figures (`None` but under a step reference), in order.
+type RunsWithSteps = Vec<(RunResult, Option<StepInfo>)>;
+
 /// A study stopped before its end by the caller's stop (see [`Runner::stop`]): its results
 /// are dropped, none is returned in part.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
@@ -200,7 +203,7 @@ impl<'a, S: PlantSet, T> Runner<'a, S, T> {
             }
             Ok(runs)
         };
-        let groups: Vec<Result<Vec<(RunResult, Option<StepInfo>)>, E>> = if self.serial {
+        let groups: Vec<Result<RunsWithSteps, E>> = if self.serial {
             batches.into_iter().map(group).collect()
         } else {
             batches.into_par_iter().map(group).collect()
@@ -242,7 +245,7 @@ impl<'a, S: PlantSet, T> Runner<'a, S, T> {
 /// let config = SimConfig::new(1e-2, 60.0)?;
 /// let nominal = Condition::nominal();
 /// let runner = Runner::condition(&nominal, &pd, &config);
-/// // The 20 initial conditions, [`LANES`](naive_control::engine::LANES) side by side.
+/// // The 20 initial conditions, ten side by side.
 /// let batch = runner.batch(&initial_conditions());
 /// assert_eq!(batch.len(), 20);
 /// // The first alone, then recorded: the same run.
@@ -377,9 +380,9 @@ fn expand_mirrors(
 fn with_mirrors(
     plan: &[Option<usize>],
     simulated: &[usize],
-    runs: Vec<(RunResult, Option<StepInfo>)>,
+    runs: RunsWithSteps,
     initial: &[[f64; 2]],
-) -> Vec<(RunResult, Option<StepInfo>)> {
+) -> RunsWithSteps {
     let (runs, infos): (Vec<RunResult>, Vec<Option<StepInfo>>) = runs.into_iter().unzip();
     let mut infos = infos.into_iter();
     expand_mirrors(plan, simulated, &runs, initial)
@@ -429,7 +432,7 @@ fn run_study_batch<S: PlantSet>(
     c: usize,
     p: usize,
     which: &[usize],
-) -> Vec<(RunResult, Option<StepInfo>)> {
+) -> RunsWithSteps {
     let condition = &study.conditions[p];
     let controller = &study.controllers[c];
     let first_run = p * study.initial.len();
@@ -486,7 +489,7 @@ struct StepResponse {
 fn gather_with_step_info<S: PlantSet>(
     study: &Study<S>,
     pairs: &[(usize, usize)],
-    runs: Vec<(RunResult, Option<StepInfo>)>,
+    runs: RunsWithSteps,
 ) -> StudyResult {
     let (runs, infos): (Vec<RunResult>, Vec<Option<StepInfo>>) = runs.into_iter().unzip();
     let mut result = StudyResult::gather_points(study, pairs, &runs);
