@@ -4,7 +4,7 @@
 use naive_control::control::{ControllerId, Pd};
 use naive_control::engine::AnyController;
 use naive_control::error::ConfigError;
-use naive_control::experiment::{initial_conditions, run_study, Study};
+use naive_control::experiment::{initial_conditions, Runner, Study};
 use naive_control::plant::{Perturbation, Plant};
 use naive_control::robustness::montecarlo::{MonteCarlo, MonteCarloSettings};
 use naive_control::robustness::{WorstCaseSearch, WorstCaseSettings};
@@ -58,7 +58,7 @@ fn pd() -> Vec<AnyController<Damped>> {
 /// does not settle).
 fn study_nast(mass: f64) -> Option<f64> {
     let plant = Damped { mass, ..PLANT };
-    let result = run_study(&Study::nominal_on(plant, pd(), config()));
+    let result = Runner::new(&Study::nominal_on(plant, pd(), config())).run();
     let point = &result.controllers[0].points[0];
     point
         .nast
