@@ -6,79 +6,12 @@
 //! anywhere else. Without JavaScript everything is still shown; with it, a click on a column
 //! header sorts the table.
 //!
-//! The tables are built by each table's own module from the same data as its Markdown
-//! ([`HtmlTable`]), so the numbers have one source. The page is written with `maud`, whose
+//! The tables are each table's [`Table`], the values its Markdown is written from, so the
+//! numbers have one source. The page is written with `maud`, whose
 //! `html!` templates are checked at compile time and escape every interpolated string.
 
+use super::table::{Cell, Table};
 use maud::{html, Markup, PreEscaped, DOCTYPE};
-
-/// One cell of a table.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct Cell {
-    /// the text shown
-    pub text: String,
-    /// the number a column is sorted by (`None`: sorted by the text; a missing number sorts
-    /// last)
-    pub sort: Option<f64>,
-    /// whether the value disagrees with the paper's (marked `≠`, not by colour alone)
-    pub differs: bool,
-    /// an explanation shown on demand (a `<details>` in the cell)
-    pub details: Vec<String>,
-    /// whether the text is code (an id)
-    pub code: bool,
-}
-
-impl Cell {
-    /// A cell of text.
-    pub fn text(text: impl Into<String>) -> Self {
-        Cell {
-            text: text.into(),
-            ..Cell::default()
-        }
-    }
-
-    /// A cell of code, such as an id.
-    pub fn code(text: impl Into<String>) -> Self {
-        Cell {
-            code: true,
-            ..Cell::text(text)
-        }
-    }
-
-    /// A numeric cell: `text` shows `value`, and the column sorts by it (a missing value sorts
-    /// last).
-    pub fn number(text: impl Into<String>, value: Option<f64>) -> Self {
-        Cell {
-            sort: Some(value.unwrap_or(f64::INFINITY)),
-            ..Cell::text(text)
-        }
-    }
-
-    /// This cell, marked as differing from the paper when `differs`.
-    pub fn differing(mut self, differs: bool) -> Self {
-        self.differs = differs;
-        self
-    }
-
-    /// This cell with `details` shown on demand.
-    pub fn with_details(mut self, details: Vec<String>) -> Self {
-        self.details = details;
-        self
-    }
-}
-
-/// A table of the report, as the page shows it.
-#[derive(Debug, Clone, PartialEq)]
-pub struct HtmlTable {
-    /// its anchor on the page (`table1`, `table2`, …)
-    pub id: String,
-    /// its caption
-    pub caption: String,
-    /// the column headers
-    pub headers: Vec<String>,
-    /// the rows
-    pub rows: Vec<Vec<Cell>>,
-}
 
 /// A figure of the report: an SVG file of the folder and what it shows.
 #[derive(Debug, Clone, PartialEq)]
@@ -101,7 +34,7 @@ pub struct HtmlSection {
     /// its summary paragraph
     pub summary: String,
     /// its tables
-    pub tables: Vec<HtmlTable>,
+    pub tables: Vec<Table>,
     /// its figures, shown after its tables
     pub figures: Vec<HtmlFigure>,
     /// the other files it wrote, linked
@@ -232,12 +165,12 @@ fn cell(cell: &Cell) -> Markup {
 }
 
 /// The markup of one table.
-pub fn table(table: &HtmlTable) -> Markup {
+pub fn table(table: &Table) -> Markup {
     html! {
         div.scroll {
             table.sortable id=(table.id) {
                 caption { (table.caption) }
-                thead { tr { @for h in &table.headers { th scope="col" { (h) } } } }
+                thead { tr { @for c in &table.columns { th scope="col" { (c.heading) } } } }
                 tbody { @for row in &table.rows { tr { @for c in row { (cell(c)) } } } }
             }
         }
@@ -342,17 +275,18 @@ pub fn run_page(title: &str, facts: &[(&str, String)], charts: &[super::chart::C
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::report::table::Column;
 
     #[test]
     fn cells_escape_their_text_and_mark_differences() {
-        let t = HtmlTable {
-            id: "t".into(),
-            caption: "T — a table".into(),
-            headers: vec!["a<b".into()],
-            rows: vec![vec![Cell::number("1.5", Some(1.5))
+        let t = Table::new(
+            "t",
+            "T — a table",
+            vec![Column::right("a<b")],
+            vec![vec![Cell::number("1.5", Some(1.5))
                 .differing(true)
                 .with_details(vec!["because <x>".into()])]],
-        };
+        );
         let text = table(&t).into_string();
         assert!(text.contains("a&lt;b") && text.contains("because &lt;x&gt;"));
         assert!(
@@ -360,7 +294,7 @@ mod tests {
             "{text}"
         );
         assert!(text.contains("≠") && text.contains("<details>"));
-        let missing = table(&HtmlTable {
+        let missing = table(&Table {
             rows: vec![vec![Cell::number("—", None)]],
             ..t
         })

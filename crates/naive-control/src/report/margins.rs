@@ -1,8 +1,8 @@
 //! "Table 2 in numbers" (`margins.md`, conventions §8.1): each controller's margin on each
 //! one-parameter stabilization test, with the NAST 90 % of the way to it.
 
-use super::html::{Cell, HtmlTable};
 use super::section::{Cost, SectionSteps};
+use super::table::{Cell, Column, Table};
 use super::{output, ReproduceOptions, SectionSummary};
 use crate::control::ControllerId;
 use crate::engine::AnyController;
@@ -120,7 +120,6 @@ impl MarginsResult {
 
     /// The table as Markdown.
     pub fn to_markdown(&self) -> String {
-        let headings = self.headings();
         let mut md = String::from("# Margins: Table 2 in numbers\n\n");
         md.push_str(&format!(
             "For each controller and each one-parameter stabilization test, the boundary of the \
@@ -138,20 +137,7 @@ impl MarginsResult {
             format_number(self.horizon),
             self.seed,
         ));
-        md.push_str("| controller |");
-        for h in &headings {
-            md.push_str(&format!(" {h} |"));
-        }
-        md.push_str("\n|---|");
-        md.push_str(&"---|".repeat(headings.len()));
-        md.push('\n');
-        for c in &self.controllers {
-            md.push_str(&format!("| `{}` |", c.id));
-            for m in &c.margins {
-                md.push_str(&format!(" {} |", margin_cell(m)));
-            }
-            md.push('\n');
-        }
+        md.push_str(&self.table().to_markdown());
         let notes = self.notes();
         if !notes.is_empty() {
             md.push_str("\n## Notes\n\n");
@@ -162,11 +148,12 @@ impl MarginsResult {
         md
     }
 
-    /// The table for the report page: each cell sorts by its margin, and its details give the
-    /// first failure, the initial condition that failed and the probes made.
-    pub fn to_html(&self) -> HtmlTable {
-        let mut headers = vec!["controller".to_string()];
-        headers.extend(self.headings());
+    /// The table, on the report page and in [`MarginsResult::to_markdown`]: each cell sorts by
+    /// its margin, and its details give the first failure, the initial condition that failed
+    /// and the probes made.
+    pub fn table(&self) -> Table {
+        let mut columns = vec![Column::left("controller")];
+        columns.extend(self.headings().into_iter().map(Column::left));
         let rows = self
             .controllers
             .iter()
@@ -195,15 +182,13 @@ impl MarginsResult {
                 cells
             })
             .collect();
-        HtmlTable {
-            id: "margins".into(),
-            caption: "Margins — Table 2 in numbers: the boundary of the region where every \
-                      initial condition settles, and (in brackets) the NAST 90 % of the way to \
-                      it"
-            .into(),
-            headers,
+        Table::new(
+            "margins",
+            "Margins — Table 2 in numbers: the boundary of the region where every initial \
+             condition settles, and (in brackets) the NAST 90 % of the way to it",
+            columns,
             rows,
-        }
+        )
     }
 }
 
@@ -314,7 +299,7 @@ impl SectionSteps for MarginsSection {
                 "Of {searches} margins searched, {bounded} are bounded within the range searched, and {split} settling regions are not one interval."
             ),
             display: None,
-            tables: vec![data.to_html()],
+            tables: vec![data.table()],
             charts: Vec::new(),
             seconds: 0.0,
         })

@@ -29,6 +29,7 @@ pub mod section;
 pub mod stabilization;
 pub mod staged;
 pub mod sweep_plot;
+pub mod table;
 pub mod table1;
 pub mod table2;
 pub mod table3;
@@ -90,7 +91,7 @@ pub struct SectionSummary {
     /// what to show on the console (e.g. the regenerated table), if anything
     pub display: Option<String>,
     /// its tables as the web page shows them
-    pub tables: Vec<html::HtmlTable>,
+    pub tables: Vec<table::Table>,
     /// the web page's interactive charts, each standing for the figure file it names
     pub charts: Vec<chart::Chart>,
     /// the section's wall time in seconds, as [`reproduce`] measures it (0 before)

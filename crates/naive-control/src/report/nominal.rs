@@ -180,7 +180,7 @@ impl SectionSteps for NominalSection {
             files,
             summary,
             display: Some(markdown),
-            tables: table.to_html(),
+            tables: table.tables(),
             charts: Vec::new(),
             seconds: 0.0,
         })

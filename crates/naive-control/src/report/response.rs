@@ -287,7 +287,7 @@ impl SectionSteps for ResponseSection {
                 data.table.agreements, data.table.compared
             ),
             display: Some(markdown),
-            tables: vec![data.table.to_html()],
+            tables: vec![data.table.table()],
             charts: data.figures.iter().map(figure_chart).collect(),
             seconds: 0.0,
         })

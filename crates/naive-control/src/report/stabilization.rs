@@ -199,7 +199,7 @@ impl SectionSteps for StabilizationSection {
             files,
             summary,
             display: Some(display),
-            tables: vec![table.to_html(), table.sensitivity_html()],
+            tables: vec![table.table(), table.sensitivity_table()],
             charts,
             seconds: 0.0,
         })

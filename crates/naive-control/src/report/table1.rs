@@ -7,9 +7,9 @@
 //! (conventions §1.8): the study is rerun at `dt/2`; a NAST is converged when the two differ by less
 //! than 0.5 % or 0.02 s.
 
-use super::html::{Cell, HtmlTable};
 use super::measured::Measured;
 use super::paper::table1_row;
+use super::table::{Cell, Column, Table};
 use crate::control::{ControllerId, Properties, SettlingBehaviour};
 use crate::experiment::{PointResult, RunOutcome};
 use serde::Serialize;
@@ -206,72 +206,9 @@ impl Table1 {
             md,
             "## Measured (NAST in s; energy ∫₀^AST sat(u)² dt, maximum over the runs)\n"
         );
-        let _ = writeln!(
-            md,
-            "| Controller | id | NAST ours | NAST paper | Δ | Max. energy ours | paper | Δ | settled | NAST at dt/2 | converged | chattering (max /s) |"
-        );
-        let _ = writeln!(
-            md,
-            "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|:-:|---:|"
-        );
-        for r in &self.rows {
-            let mark = |ok: bool| if ok { "" } else { " **≠**" };
-            let _ = writeln!(
-                md,
-                "| {} | `{}` | {}{} | {} | {} | {}{} | {} | {} | {}/{} | {} | {} | {:.2}{} |",
-                r.properties.name,
-                r.id,
-                fmt_opt(r.nast, 2),
-                mark(r.nast_agrees),
-                fmt_opt(r.paper_nast, 2),
-                fmt_percent(r.nast_difference),
-                fmt_opt(r.max_energy, 2),
-                mark(r.energy_agrees),
-                fmt_opt(r.paper_max_energy, 2),
-                fmt_percent(r.energy_difference),
-                r.settled,
-                r.runs,
-                fmt_opt(r.nast_half_step, 2),
-                match r.converged {
-                    Some(true) => "yes",
-                    Some(false) => "**no**",
-                    None => "",
-                },
-                r.max_chattering,
-                if r.chattering_runs > 0 {
-                    format!(" ({} runs flagged)", r.chattering_runs)
-                } else {
-                    String::new()
-                }
-            );
-        }
+        md.push_str(&self.measured_table().to_markdown());
         let _ = writeln!(md, "\n## Properties (data of each law)\n");
-        let _ = writeln!(
-            md,
-            "| Controller | Eq. | Type | Meas. Reqd. | Order | Mass Reqd.? | TSB | TST Choose? | u_max Choose? | parameters |"
-        );
-        let _ = writeln!(md, "|---|---|---|---|---:|:-:|---|:-:|:-:|---|");
-        for r in &self.rows {
-            let p = &r.properties;
-            let params = params_text(&r.params);
-            let _ = writeln!(
-                md,
-                "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
-                p.name,
-                p.equations,
-                p.kind,
-                p.measurements,
-                p.order,
-                yes_no(p.mass_required),
-                match p.settling {
-                    SettlingBehaviour::Finite => "Finite",
-                    SettlingBehaviour::Infinite => "∞",
-                },
-                p.settling_time_choosable.map_or("—", yes_no),
-                yes_no(p.umax_choosable),
-                params
-            );
-        }
+        md.push_str(&self.properties_table().to_markdown());
         let _ = writeln!(md, "\n## Differences, causes and observations\n");
         for r in &self.rows {
             if r.notes.is_empty() {
@@ -289,17 +226,31 @@ impl Table1 {
         );
         md
     }
-}
 
-impl Table1 {
-    /// The table on the report's web page: the measured values next to the paper's (with each
-    /// row's explanations on demand), then the properties. The same numbers and formats as
-    /// [`Table1::to_markdown`].
-    pub fn to_html(&self) -> Vec<HtmlTable> {
-        let measured = self
+    /// The tables on the report's web page: the measured values next to the paper's (with each
+    /// row's explanations on demand), then the properties; the same tables as
+    /// [`Table1::to_markdown`]'s.
+    pub fn tables(&self) -> Vec<Table> {
+        vec![self.measured_table(), self.properties_table()]
+    }
+
+    /// The measured values next to the paper's, a row's explanations in its name's details.
+    fn measured_table(&self) -> Table {
+        let rows = self
             .rows
             .iter()
             .map(|r| {
+                let chattering = format!("{:.2}", r.max_chattering);
+                let flagged = if r.chattering_runs > 0 {
+                    format!("{chattering} ({} runs flagged)", r.chattering_runs)
+                } else {
+                    chattering.clone()
+                };
+                let converged = match r.converged {
+                    Some(true) => Cell::text("yes"),
+                    Some(false) => Cell::text("no").differing(true).in_markdown("**no**"),
+                    None => Cell::text(""),
+                };
                 vec![
                     Cell::text(r.properties.name).with_details(r.notes.clone()),
                     Cell::code(r.id.as_str()),
@@ -312,22 +263,46 @@ impl Table1 {
                     Cell::number(fmt_percent(r.energy_difference), r.energy_difference),
                     Cell::number(format!("{}/{}", r.settled, r.runs), Some(r.settled as f64)),
                     Cell::number(fmt_opt(r.nast_half_step, 2), r.nast_half_step),
-                    Cell::text(match r.converged {
-                        Some(true) => "yes",
-                        Some(false) => "no",
-                        None => "",
-                    })
-                    .differing(r.converged == Some(false)),
-                    Cell::number(format!("{:.2}", r.max_chattering), Some(r.max_chattering)),
+                    converged,
+                    Cell::number(chattering, Some(r.max_chattering)).in_markdown(flagged),
                 ]
             })
             .collect();
-        let properties = self
+        Table::new(
+            "table1",
+            format!(
+                "Table 1 — nominal performance, ours next to the paper's: {} of {} values \
+                 agree within {:.0} % (≠: they differ; \"why\" under a controller's name \
+                 gives the causes)",
+                self.agreements,
+                self.compared,
+                100.0 * self.tolerance
+            ),
+            vec![
+                Column::left("Controller"),
+                Column::left("id"),
+                Column::right("NAST ours (s)").in_markdown("NAST ours"),
+                Column::right("NAST paper"),
+                Column::right("Δ"),
+                Column::right("Max. energy ours"),
+                Column::right("paper"),
+                Column::right("Δ"),
+                Column::right("settled"),
+                Column::right("NAST at dt/2"),
+                Column::center("converged"),
+                Column::right("chattering (max /s)"),
+            ],
+            rows,
+        )
+    }
+
+    /// The properties of each law.
+    fn properties_table(&self) -> Table {
+        let rows = self
             .rows
             .iter()
             .map(|r| {
                 let p = &r.properties;
-                let params = params_text(&r.params);
                 vec![
                     Cell::text(p.name),
                     Cell::text(p.equations),
@@ -341,56 +316,27 @@ impl Table1 {
                     }),
                     Cell::text(p.settling_time_choosable.map_or("—", yes_no)),
                     Cell::text(yes_no(p.umax_choosable)),
-                    Cell::text(params),
+                    Cell::text(params_text(&r.params)),
                 ]
             })
             .collect();
-        let strings = |h: &[&str]| h.iter().map(|s| s.to_string()).collect();
-        vec![
-            HtmlTable {
-                id: "table1".into(),
-                caption: format!(
-                    "Table 1 — nominal performance, ours next to the paper's: {} of {} values \
-                     agree within {:.0} % (≠: they differ; \"why\" under a controller's name \
-                     gives the causes)",
-                    self.agreements,
-                    self.compared,
-                    100.0 * self.tolerance
-                ),
-                headers: strings(&[
-                    "Controller",
-                    "id",
-                    "NAST ours (s)",
-                    "NAST paper",
-                    "Δ",
-                    "Max. energy ours",
-                    "paper",
-                    "Δ",
-                    "settled",
-                    "NAST at dt/2",
-                    "converged",
-                    "chattering (max /s)",
-                ]),
-                rows: measured,
-            },
-            HtmlTable {
-                id: "table1-properties".into(),
-                caption: "Table 1 (properties) — the data of each law".into(),
-                headers: strings(&[
-                    "Controller",
-                    "Eq.",
-                    "Type",
-                    "Meas. Reqd.",
-                    "Order",
-                    "Mass Reqd.?",
-                    "TSB",
-                    "TST Choose?",
-                    "u_max Choose?",
-                    "parameters",
-                ]),
-                rows: properties,
-            },
-        ]
+        Table::new(
+            "table1-properties",
+            "Table 1 (properties) — the data of each law",
+            vec![
+                Column::left("Controller"),
+                Column::left("Eq."),
+                Column::left("Type"),
+                Column::left("Meas. Reqd."),
+                Column::right("Order"),
+                Column::center("Mass Reqd.?"),
+                Column::left("TSB"),
+                Column::center("TST Choose?"),
+                Column::center("u_max Choose?"),
+                Column::left("parameters"),
+            ],
+            rows,
+        )
     }
 }
 

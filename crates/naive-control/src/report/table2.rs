@@ -2,9 +2,9 @@
 //! the written rule of [`crate::rating`], next to the paper's hand-given letters, with every
 //! disagreement described by what the measured curve shows.
 
-use super::html::{Cell, HtmlTable};
 use super::measured::Measured;
 use super::paper::{table2_row, TABLE2_COLUMNS};
+use super::table::{Cell, Column, Table};
 use super::text_form;
 use crate::control::ControllerId;
 use crate::experiment::suite::TestId;
@@ -337,11 +337,11 @@ impl Table2 {
         }
     }
 
-    /// The table on the report's web page, from the same cells as [`Table2::to_markdown`]:
-    /// each disagreement carries what the measured curves show.
-    pub fn to_html(&self) -> HtmlTable {
-        let mut headers = vec!["Controller".to_string()];
-        headers.extend(TABLE2_COLUMNS.iter().map(|c| c.to_string()));
+    /// The table, on the report's web page and in [`Table2::to_markdown`]: each disagreement
+    /// carries what the measured curves show.
+    pub fn table(&self) -> Table {
+        let mut columns = vec![Column::left("Controller")];
+        columns.extend(TABLE2_COLUMNS.iter().map(|c| Column::left(*c)));
         let rows = self
             .rows
             .iter()
@@ -374,39 +374,39 @@ impl Table2 {
                 cells
             })
             .collect();
-        HtmlTable {
-            id: "table2".into(),
-            caption: format!(
+        Table::new(
+            "table2",
+            format!(
                 "Table 2 — stabilization: ours (the paper's in brackets); {} of {} cells agree, \
                  {} within one grade (≠: they differ; \"why\" gives what the measured curves show)",
                 self.agreements, self.compared, self.within_one_grade
             ),
-            headers,
+            columns,
             rows,
-        }
+        )
     }
 
-    /// The sensitivity analysis on the report's web page: each threshold moved ±20 %.
-    pub fn sensitivity_html(&self) -> HtmlTable {
+    /// The sensitivity analysis, on the report's web page and in [`Table2::to_markdown`]: each
+    /// threshold moved ±20 %.
+    pub fn sensitivity_table(&self) -> Table {
         let step = 100.0 * SENSITIVITY_STEP;
         let count = |n: usize| Cell::number(n.to_string(), Some(n as f64));
-        HtmlTable {
-            id: "table2-sensitivity".into(),
-            caption: format!(
+        Table::new(
+            "table2-sensitivity",
+            format!(
                 "Table 2's rule — cells that change when one threshold moves by ±{step:.0} %, and \
                  cells that then agree with the paper ({} of {} now; {} without the time term)",
                 self.agreements, self.compared, self.without_time_term.agreements
             ),
-            headers: vec![
-                "threshold".into(),
-                "value".into(),
-                format!("−{step:.0} %: changed"),
-                "agree".into(),
-                format!("+{step:.0} %: changed"),
-                "agree".into(),
+            vec![
+                Column::left("threshold"),
+                Column::right("value"),
+                Column::right(format!("−{step:.0} %: changed")),
+                Column::right("agree"),
+                Column::right(format!("+{step:.0} %: changed")),
+                Column::right("agree"),
             ],
-            rows: self
-                .sensitivity
+            self.sensitivity
                 .iter()
                 .map(|t| {
                     vec![
@@ -419,7 +419,64 @@ impl Table2 {
                     ]
                 })
                 .collect(),
-        }
+        )
+    }
+
+    /// Every test of every controller, as [`Table2::to_markdown`] ends.
+    fn tests_table(&self) -> Table {
+        let rows = self
+            .rows
+            .iter()
+            .flat_map(|row| {
+                row.cells.iter().flat_map(|cell| &cell.tests).map(|t| {
+                    let rating = &t.rating;
+                    vec![
+                        Cell::text(row.name),
+                        Cell::text(t.test.to_string()),
+                        Cell::number(
+                            format!("{:.0} %", 100.0 * rating.settled),
+                            Some(rating.settled),
+                        ),
+                        Cell::number(
+                            format!("{}/{}", rating.settled_points, rating.points),
+                            Some(rating.settled_points as f64),
+                        ),
+                        Cell::number(
+                            rating
+                                .slowdown
+                                .map_or("—".to_string(), |s| format!("{s:.2}×")),
+                            rating.slowdown,
+                        ),
+                        Cell::number(
+                            rating
+                                .worst_share
+                                .map_or("—".to_string(), |s| format!("{s:.2}")),
+                            rating.worst_share,
+                        ),
+                        Cell::number(
+                            format!("{:.0} %", 100.0 * rating.chattering),
+                            Some(rating.chattering),
+                        ),
+                        Cell::text(rating.grade.to_string()),
+                    ]
+                })
+            })
+            .collect();
+        Table::new(
+            "table2-tests",
+            "Table 2's tests — every test of every controller, rated",
+            vec![
+                Column::left("Controller"),
+                Column::left("test"),
+                Column::right("settled"),
+                Column::right("fully settled values"),
+                Column::right("slowdown"),
+                Column::right("time share"),
+                Column::right("chattering"),
+                Column::center("grade"),
+            ],
+            rows,
+        )
     }
 
     /// The table as Markdown.
@@ -432,24 +489,7 @@ impl Table2 {
              {} of {} cells agree; {} are within one grade.\n",
             self.version, self.agreements, self.compared, self.within_one_grade
         );
-        let _ = write!(md, "| Controller |");
-        for c in TABLE2_COLUMNS {
-            let _ = write!(md, " {c} |");
-        }
-        let _ = writeln!(md, "\n|---|---|---|---|---|---|");
-        for row in &self.rows {
-            let _ = write!(md, "| {} |", row.name);
-            for cell in &row.cells {
-                let _ = write!(
-                    md,
-                    " {} ({}){} |",
-                    cell.ours,
-                    cell.paper,
-                    if cell.agrees { "" } else { " **≠**" }
-                );
-            }
-            let _ = writeln!(md);
-        }
+        md.push_str(&self.table().to_markdown());
         let r = &self.rule;
         let _ = writeln!(
             md,
@@ -498,24 +538,7 @@ impl Table2 {
             100.0 * SENSITIVITY_STEP,
             self.agreements
         );
-        let _ = writeln!(
-            md,
-            "| threshold | value | −{0:.0} %: changed | agree | +{0:.0} %: changed | agree |",
-            100.0 * SENSITIVITY_STEP
-        );
-        let _ = writeln!(md, "|---|---:|---:|---:|---:|---:|");
-        for t in &self.sensitivity {
-            let _ = writeln!(
-                md,
-                "| `{}` | {} | {} | {} | {} | {} |",
-                t.threshold,
-                format_number(t.value),
-                t.lower.changed,
-                t.lower.agreements,
-                t.higher.changed,
-                t.higher.agreements
-            );
-        }
+        md.push_str(&self.sensitivity_table().to_markdown());
         let _ = writeln!(md);
         let _ = writeln!(md, "## What the measured curves show where we disagree\n");
         for row in &self.rows {
@@ -537,31 +560,7 @@ impl Table2 {
             }
         }
         let _ = writeln!(md, "\n## Every test, every controller\n");
-        let _ = writeln!(md, "| Controller | test | settled | fully settled values | slowdown | time share | chattering | grade |");
-        let _ = writeln!(md, "|---|---|---:|---:|---:|---:|---:|:-:|");
-        for row in &self.rows {
-            for cell in &row.cells {
-                for t in &cell.tests {
-                    let _ = writeln!(
-                        md,
-                        "| {} | {} | {:.0} % | {}/{} | {} | {} | {:.0} % | {} |",
-                        row.name,
-                        t.test,
-                        100.0 * t.rating.settled,
-                        t.rating.settled_points,
-                        t.rating.points,
-                        t.rating
-                            .slowdown
-                            .map_or("—".to_string(), |s| format!("{s:.2}×")),
-                        t.rating
-                            .worst_share
-                            .map_or("—".to_string(), |s| format!("{s:.2}")),
-                        100.0 * t.rating.chattering,
-                        t.rating.grade
-                    );
-                }
-            }
-        }
+        md.push_str(&self.tests_table().to_markdown());
         md
     }
 }

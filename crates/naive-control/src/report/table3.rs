@@ -33,8 +33,8 @@
 //! The thresholds above are the defaults of [`ResponseRule`]; the runs, and Figs. 11–14 (unit
 //! step responses), are made by [`ResponseSection`].
 
-use super::html::{Cell, HtmlTable};
 use super::paper::table3_row;
+use super::table::{Cell, Column, Mark, Table};
 use super::text_form;
 use crate::control::ControllerId;
 use crate::engine::AnyController;
@@ -399,9 +399,10 @@ impl Table3 {
         }
     }
 
-    /// The table on the report's web page, from the same rows as [`Table3::to_markdown`]: a
-    /// row's measured responses are one click away under its id.
-    pub fn to_html(&self) -> HtmlTable {
+    /// The table, on the report's web page and in [`Table3::to_markdown`]: a row's measured
+    /// responses are one click away under its id.
+    pub fn table(&self) -> Table {
+        let mark = |same: bool| if same { "" } else { " ≠" };
         let rows = self
             .rows
             .iter()
@@ -421,16 +422,26 @@ impl Table3 {
                         .differing(!same[k]),
                     );
                 }
+                // The page marks a whole cell; Markdown marks the verdict, before the variant's.
                 let [circle, rest] = verdicts(r, ["", ""]);
-                cells.push(Cell::text(circle).differing(!same[3]));
-                cells.push(Cell::text(rest).differing(!r.agrees_from_rest()));
+                let [circle_md, rest_md] = verdicts(r, [mark(same[3]), mark(r.agrees_from_rest())]);
+                cells.push(
+                    Cell::text(circle)
+                        .differing(!same[3])
+                        .in_markdown(circle_md),
+                );
+                cells.push(
+                    Cell::text(rest)
+                        .differing(!r.agrees_from_rest())
+                        .in_markdown(rest_md),
+                );
                 cells.push(Cell::text(integral_versions(r)));
                 cells
             })
             .collect();
-        HtmlTable {
-            id: "table3".into(),
-            caption: format!(
+        Table::new(
+            "table3",
+            format!(
                 "Table 3 — disturbance rejection and command following: ours (the paper's in \
                  brackets); {} of {} cells agree (≠: they differ; \"why\" under an id gives the \
                  measured responses). Integrator Added from rest, not among the cells: {} of {} \
@@ -440,7 +451,7 @@ impl Table3 {
                 self.agreements_from_rest,
                 self.rows.len()
             ),
-            headers: [
+            [
                 "controller",
                 "Reject Step",
                 "Reject Sine",
@@ -449,11 +460,12 @@ impl Table3 {
                 "Integrator Added (from rest)",
                 "integral version",
             ]
-            .iter()
-            .map(|h| h.to_string())
+            .into_iter()
+            .map(Column::left)
             .collect(),
             rows,
-        }
+        )
+        .marked(Mark::Plain)
     }
 
     /// The table as Markdown.
@@ -465,21 +477,9 @@ impl Table3 {
              plant input, 20 initial conditions each; the unit step command from rest at the origin. e: the steady-state \
              error, peak |q1 − r| over the last 20 % of the 200 s horizon. Integrator Added is judged from the circle \
              (the steps' 60 runs and the integral version's nominal study; the column compared with the paper) and from \
-             rest (the 3 steps applied to the body at rest at the origin; no nominal condition). {VARIANT_NOTE}\n\n\
-             | controller | Reject Step | Reject Sine | Follow Step | Integrator Added (from the circle) | Integrator Added (from rest) | integral version |\n\
-             |---|---|---|---|---|---|---|\n",
+             rest (the 3 steps applied to the body at rest at the origin; no nominal condition). {VARIANT_NOTE}\n\n",
         );
-        let mark = |same: bool| if same { "" } else { " ≠" };
-        for r in &self.rows {
-            let same = r.agreement();
-            let _ = write!(md, "| `{}` |", r.id);
-            for (k, g) in r.grades().iter().enumerate() {
-                let paper = text_form::shown(r.paper[k]);
-                let _ = write!(md, " {g} ({paper}){} |", mark(same[k]));
-            }
-            let [circle, rest] = verdicts(r, [mark(same[3]), mark(r.agrees_from_rest())]);
-            let _ = writeln!(md, " {circle} | {rest} | {} |", integral_versions(r));
-        }
+        md.push_str(&self.table().to_markdown());
         let _ = write!(
             md,
             "\n**Agreement: {} of {} cells.** Integrator Added from rest (not among the cells): {} of {} agree.\n\n\

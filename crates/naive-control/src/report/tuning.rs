@@ -2,10 +2,10 @@
 //! with the nominal NAST and energy and the robust worst case of each, and the command that
 //! reproduces each tuned NAST.
 
-use super::html::{Cell, HtmlTable};
 use super::manifest;
 use super::output;
 use super::section::{Cost, SectionSteps};
+use super::table::{Cell, Column, Table};
 use super::{ReproduceOptions, SectionSummary};
 use crate::control::ControllerId;
 use crate::error::{ConfigError, OutputError};
@@ -80,9 +80,9 @@ fn settle_faster(results: &[TuneResult]) -> usize {
         .count()
 }
 
-/// The tuning table on the report's web page, from the same results and formats as
-/// [`tuning_markdown`]; a parameter on an end of its search range is marked ‡.
-pub fn tuning_html(results: &[TuneResult]) -> HtmlTable {
+/// The tuning table, on the report's web page and in [`tuning_markdown`]; a parameter on an
+/// end of its search range is marked ‡.
+pub fn tuning_table(results: &[TuneResult]) -> Table {
     let rows = results
         .iter()
         .map(|r| {
@@ -105,15 +105,15 @@ pub fn tuning_html(results: &[TuneResult]) -> HtmlTable {
             ]
         })
         .collect();
-    HtmlTable {
-        id: "tuning".into(),
-        caption: format!(
+    Table::new(
+        "tuning",
+        format!(
             "Tuning — the paper's hand tuning against the tuner's: {} of {} controllers settle \
              faster with the tuner's parameters (‡: on an end of its search range)",
             settle_faster(results),
             results.len()
         ),
-        headers: [
+        [
             "controller",
             "paper's tuning",
             "NAST (s)",
@@ -126,11 +126,11 @@ pub fn tuning_html(results: &[TuneResult]) -> HtmlTable {
             "NAST change",
             "evaluations",
         ]
-        .iter()
-        .map(|h| h.to_string())
+        .into_iter()
+        .map(Column::left)
         .collect(),
         rows,
-    }
+    )
 }
 
 /// The report as Markdown.
@@ -159,26 +159,7 @@ pub fn tuning_markdown(results: &[TuneResult]) -> String {
                 .join(", ")
         ));
     }
-    md.push_str(
-        "| controller | paper's tuning | NAST (s) | energy | robust (s) | tuned | NAST (s) | energy | robust (s) | NAST change | evaluations |\n\
-         |---|---|---|---|---|---|---|---|---|---|---|\n",
-    );
-    for r in results {
-        md.push_str(&format!(
-            "| `{}` | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
-            r.id,
-            params_text(&r.baseline_params, &r.free, &[]),
-            nast_cell(&r.baseline),
-            seconds(r.baseline.energy),
-            robust_cell(&r.baseline),
-            params_text(&r.params, &r.free, &r.at_bounds),
-            nast_cell(&r.tuned),
-            seconds(r.tuned.energy),
-            robust_cell(&r.tuned),
-            change(r),
-            r.evaluations
-        ));
-    }
+    md.push_str(&tuning_table(results).to_markdown());
     md.push_str(&format!(
         "\n{} of {} controllers settle faster with the tuner's parameters than with the paper's.\n",
         settle_faster(results),
@@ -405,7 +386,7 @@ impl SectionSteps for TuningSection {
             files,
             summary,
             display: None,
-            tables: vec![tuning_html(&data.results)],
+            tables: vec![tuning_table(&data.results)],
             charts: Vec::new(),
             seconds: 0.0,
         })
