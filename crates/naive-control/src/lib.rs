@@ -24,7 +24,8 @@
 //! - [`experiment`]: the initial conditions and the nominal study, run in parallel;
 //! - [`tuning`]: the tuner, the same search and budget for every controller;
 //! - [`robustness`]: margins of the settling region, beyond the paper's grids;
-//! - [`report`]: Table 1, phase portraits, the `reproduce` report.
+//! - [`report`]: Table 1, phase portraits, the `reproduce` report;
+//! - [`merge`]: the parts of a sharded run back into the unsharded run's output.
 //!
 //! A law of one's own is any [`control::Controller`]; see [`engine`] for one defined and run
 //! beside PD, and the examples `custom_controller` and `custom_plant`.
@@ -52,6 +53,7 @@ pub mod error;
 pub mod experiment;
 pub mod input;
 pub mod interned;
+pub mod merge;
 pub mod metrics;
 pub mod params;
 pub mod plant;

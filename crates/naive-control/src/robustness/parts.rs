@@ -316,17 +316,10 @@ pub struct PointRules {
 }
 
 impl PointRules {
-    /// The rules of a study part's document (its `values` and `chattering_threshold`).
-    pub fn from_document(document: &Value) -> Result<Self, String> {
-        Ok(PointRules {
-            values: document["values"]
-                .as_array()
-                .ok_or("it has no 'values' list")?
-                .clone(),
-            threshold: document["chattering_threshold"]
-                .as_f64()
-                .ok_or("it has no 'chattering_threshold'")?,
-        })
+    /// The rules of a study whose grid is `values` (as its JSON writes them) and whose
+    /// chattering flag is raised above `threshold`.
+    pub fn new(values: Vec<Value>, threshold: f64) -> Self {
+        PointRules { values, threshold }
     }
 
     /// The number of grid values: each controller's points.
