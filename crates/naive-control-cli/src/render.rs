@@ -273,9 +273,9 @@ pub fn study_table(result: &StudyResult) -> String {
             naive_control::experiment::StudyKind::File => "study file".to_string(),
             other => format!("test {other}"),
         },
-        result.dt,
-        result.horizon,
-        result.settle_radius
+        result.settings.dt,
+        result.settings.horizon,
+        result.settings.settle_radius
     );
     out.push_str(&lines(&rows));
     let _ = writeln!(

@@ -124,7 +124,7 @@ fn chattering_is_flagged_for_the_discontinuous_sliding_mode_only() {
                     id.properties().kind.continuity == Continuity::Discontinuous,
                     "{id} ({}) flagged as chattering at dt = {}",
                     id.properties().kind,
-                    study.dt
+                    study.settings.dt
                 );
             }
             for run in &point.runs {
@@ -138,7 +138,7 @@ fn chattering_is_flagged_for_the_discontinuous_sliding_mode_only() {
         assert!(
             dsmc.chattering_runs > 0,
             "dsmc not flagged at dt = {}",
-            study.dt
+            study.settings.dt
         );
     }
 }

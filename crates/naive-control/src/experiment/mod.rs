@@ -1,6 +1,7 @@
 //! Experiments: a grid of conditions × the 20 initial conditions × controllers, run in
 //! parallel and gathered in a fixed order, so one thread and many give the same bits.
 
+mod header;
 mod initial;
 mod kind;
 pub mod mirror;
@@ -9,6 +10,7 @@ mod screen;
 pub mod suite;
 mod work;
 
+pub use header::{Provenance, RunSettings};
 pub use initial::{
     check_initial_conditions, circle, initial_conditions, initial_state_problem, INITIAL_COUNT,
     INITIAL_RADIUS,

@@ -4,7 +4,7 @@
 //! settled; **max energy** likewise is the maximum of `∫₀^AST sat(u)² dt` over the runs, only
 //! when all settled (Table 1).
 
-use super::{Study, StudyKind};
+use super::{RunSettings, Study, StudyKind};
 use crate::control::ControllerId;
 use crate::metrics::{StepInfo, CHATTER_FLAG_PER_SECOND};
 use crate::plant::PlantSet;
@@ -212,12 +212,9 @@ pub struct StudyResult {
     pub parameter: Option<String>,
     /// the grid values
     pub values: Vec<Option<f64>>,
-    /// integration step, s
-    pub dt: f64,
-    /// horizon, s
-    pub horizon: f64,
-    /// settling-circle radius
-    pub settle_radius: f64,
+    /// the step, horizon and settling circle of its runs
+    #[serde(flatten)]
+    pub settings: RunSettings,
     /// the chattering flag threshold, sign changes per second
     pub chattering_threshold: f64,
     /// base seed of the measurement-noise streams
@@ -270,9 +267,7 @@ impl StudyResult {
             test: study.test,
             parameter: study.parameter.clone(),
             values: study.conditions.iter().map(|c| c.value).collect(),
-            dt: study.config.dt,
-            horizon: study.config.horizon,
-            settle_radius: study.config.settle_radius,
+            settings: RunSettings::of(&study.config),
             chattering_threshold: CHATTER_FLAG_PER_SECOND,
             seed: study.conditions.first().map_or(0, |c| c.env.seed),
             version: crate::VERSION,

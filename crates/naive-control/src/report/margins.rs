@@ -133,8 +133,8 @@ impl MarginsResult {
             self.initial_conditions,
             format_number(self.tolerance.relative * 100.0),
             format_number(self.tolerance.absolute),
-            format_number(self.dt),
-            format_number(self.horizon),
+            format_number(self.settings.dt),
+            format_number(self.settings.horizon),
             self.seed,
         ));
         md.push_str(&self.table().to_markdown());

@@ -172,8 +172,8 @@ impl Table1 {
             .map(|r| r.nast_agrees as usize + r.energy_agrees as usize)
             .sum();
         Table1 {
-            dt: study.result.dt,
-            horizon: study.result.horizon,
+            dt: study.result.settings.dt,
+            horizon: study.result.settings.horizon,
             tolerance: AGREEMENT_TOLERANCE,
             compared: 2 * rows.len(),
             rows,

@@ -233,7 +233,7 @@ fn rate_rows(
                 let Some((sweep, horizon)) = sweeps
                     .iter()
                     .find(|(t, _)| *t == test)
-                    .and_then(|(_, s)| Some((s.controller(id)?, s.result.horizon)))
+                    .and_then(|(_, s)| Some((s.controller(id)?, s.result.settings.horizon)))
                 else {
                     continue;
                 };

@@ -24,7 +24,7 @@
 use crate::engine::{check_distinct_names, AnyController};
 use crate::error::ConfigError;
 use crate::experiment::suite::{SignalOptions, TestId};
-use crate::experiment::{screen, Condition, Interrupted, Suspect, Work};
+use crate::experiment::{screen, Condition, Interrupted, RunSettings, Suspect, Work};
 use crate::plant::PlantSet;
 use crate::sim::SimConfig;
 use rayon::prelude::*;
@@ -742,12 +742,9 @@ fn pieces_of(probes: &[(f64, Verdict)], anchor: f64) -> Vec<(f64, f64)> {
 /// The margins of some controllers: the JSON of `naive-control margins` (conventions §8.1).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct MarginsResult {
-    /// integration step, s
-    pub dt: f64,
-    /// horizon, s
-    pub horizon: f64,
-    /// settling-circle radius
-    pub settle_radius: f64,
+    /// the step, horizon and settling circle of its probes
+    #[serde(flatten)]
+    pub settings: RunSettings,
     /// the initial conditions each probe screens
     pub initial_conditions: usize,
     /// base seed of the noise test's streams (run `i` draws stream `i`, as in
@@ -804,9 +801,7 @@ impl MarginsResult {
             return Err(Interrupted);
         }
         Ok(MarginsResult {
-            dt: setting.config.dt,
-            horizon: setting.config.horizon,
-            settle_radius: setting.config.settle_radius,
+            settings: RunSettings::of(setting.config),
             initial_conditions: setting.initial.len(),
             seed: setting.seed,
             tolerance: setting.tolerance,

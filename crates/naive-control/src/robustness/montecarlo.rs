@@ -13,7 +13,7 @@
 
 use crate::engine::{check_distinct_names, AnyController};
 use crate::error::ConfigError;
-use crate::experiment::{screen, Interrupted, Work};
+use crate::experiment::{screen, Interrupted, Provenance, RunSettings, Work};
 use crate::params::format_number;
 use crate::sim::SimConfig;
 use crate::study_file::{ConditionSpec, Knob};
@@ -417,10 +417,9 @@ impl ControllerEcho {
 /// The first line of a Monte Carlo's output: what was sampled and how.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct MonteCarloHeader {
-    /// library version
-    pub version: &'static str,
-    /// the command line (without `--shard`)
-    pub command: String,
+    /// the library's version and the command line (without `--shard`)
+    #[serde(flatten)]
+    pub provenance: Provenance,
     /// the number of samples
     pub samples: u64,
     /// the seed
@@ -431,12 +430,9 @@ pub struct MonteCarloHeader {
     pub condition: Option<String>,
     /// the controllers
     pub controllers: Vec<ControllerEcho>,
-    /// integration step, s
-    pub dt: f64,
-    /// horizon, s
-    pub horizon: f64,
-    /// settling-circle radius
-    pub settle_radius: f64,
+    /// the step, horizon and settling circle of its runs
+    #[serde(flatten)]
+    pub settings: RunSettings,
     /// the initial conditions each sample screens
     pub initial_conditions: usize,
 }
@@ -445,16 +441,13 @@ impl MonteCarlo {
     /// The header of this study, run by `command`.
     pub fn header(&self, command: &str) -> MonteCarloHeader {
         MonteCarloHeader {
-            version: crate::VERSION,
-            command: command.to_string(),
+            provenance: Provenance::of(command),
             samples: self.samples(),
             seed: self.seed,
             uncertain: self.uncertain.clone(),
             condition: self.base.describe(&[]),
             controllers: self.controllers.iter().map(ControllerEcho::of).collect(),
-            dt: self.config.dt,
-            horizon: self.config.horizon,
-            settle_radius: self.config.settle_radius,
+            settings: RunSettings::of(&self.config),
             initial_conditions: self.initial.len(),
         }
     }

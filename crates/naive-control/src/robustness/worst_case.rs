@@ -22,7 +22,7 @@
 use super::montecarlo::{check_uncertain, ControllerEcho, KeyValues};
 use crate::engine::{check_distinct_names, AnyController};
 use crate::error::ConfigError;
-use crate::experiment::{run_condition_parallel, screen, Interrupted, Work};
+use crate::experiment::{run_condition_parallel, screen, Interrupted, Provenance, Work};
 use crate::params::format_number;
 use crate::sim::{Outcome, SimConfig};
 use crate::study_file::{ConditionSpec, Knob, Uncertainty};
@@ -89,10 +89,9 @@ pub struct ControllerWorst {
 /// A worst-case search's output: what was searched and how, and each controller's worst point.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct WorstCaseResult {
-    /// library version
-    pub version: &'static str,
-    /// the command line
-    pub command: String,
+    /// the library's version and the command line
+    #[serde(flatten)]
+    pub provenance: Provenance,
     /// points evaluated per controller
     pub budget: usize,
     /// seed of the swarm
@@ -415,8 +414,7 @@ impl WorstCaseSearch {
         controllers: Vec<ControllerWorst>,
     ) -> WorstCaseResult {
         WorstCaseResult {
-            version: crate::VERSION,
-            command: command.to_string(),
+            provenance: Provenance::of(command),
             budget: self.budget,
             seed: self.seed,
             uncertain: self.uncertain.clone(),
