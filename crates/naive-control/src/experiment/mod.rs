@@ -1,6 +1,7 @@
 //! Experiments: a grid of conditions × the 20 initial conditions × controllers, run in
 //! parallel and gathered in a fixed order, so one thread and many give the same bits.
 
+mod header;
 mod initial;
 mod kind;
 pub mod mirror;
@@ -11,6 +12,7 @@ pub mod suite;
 mod work;
 
 pub use crate::scenario::Condition;
+pub use header::{Provenance, RunSettings};
 pub use initial::{
     check_initial_conditions, circle, initial_conditions, initial_state_problem, INITIAL_COUNT,
     INITIAL_RADIUS,

@@ -9,13 +9,13 @@
 //! Each file is written whole (a temporary file renamed over its path) into a folder that is
 //! created if missing; other files in the folder are left alone.
 
+use super::chart::XScale;
 use super::heat_map::{draw_nast_heat_map, Axis};
 use super::output::create_folder;
 use super::phase::{draw_phase_figure, record_portraits_under, PhasePortrait};
 use super::sweep_plot::draw_sweep;
 use crate::error::{ConfigError, OutputError};
 use crate::experiment::{Study, StudyResult, Work};
-use super::chart::XScale;
 use std::path::Path;
 
 /// The files the figures may be written to, whichever the sweep's shape.
