@@ -57,6 +57,7 @@ pub mod params;
 pub mod plant;
 pub mod rating;
 pub mod report;
+pub mod request;
 pub mod robustness;
 pub mod sensor;
 pub mod setup;

@@ -1,0 +1,89 @@
+//! `run FILE`: a study file's study, with its figures.
+
+use super::{set_items, Names, Setting};
+use crate::error::ConfigError;
+use crate::experiment::Work;
+use crate::report::output::{check_output_dir, check_output_files_in};
+use crate::study_file::{StudyFile, FIGURE_FILES, MAX_FIGURE_KEYS};
+use std::path::{Path, PathBuf};
+
+/// A study file to run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FileRequest {
+    /// the file
+    pub path: PathBuf,
+    /// `NAME.PARAM=VALUE` overrides of the file's controllers
+    pub set: Vec<String>,
+    /// the folder of the figures, else the file's default when it asks for figures
+    pub figures: Option<PathBuf>,
+    /// the shard to run, if any (then no figures are drawn: they need every point)
+    pub shard: Option<(u64, u64)>,
+    /// whether one run of each mirror pair is mirrored instead of simulated
+    pub mirror_pairs: bool,
+}
+
+/// A study file read and checked, with the work of its study and its figures.
+#[derive(Debug)]
+pub struct PreparedFile {
+    /// the file, its study set up as asked
+    pub file: StudyFile,
+    /// where its figures go, if it draws them
+    pub figures: Option<PathBuf>,
+    /// the work of the study and of its figures
+    pub work: Work,
+}
+
+/// The figures folder of the study file at `path` by default: its name without `.toml`, then
+/// `-figures`.
+pub fn default_figure_dir(path: &Path) -> PathBuf {
+    let stem = path
+        .file_stem()
+        .map_or("study".into(), |s| s.to_string_lossy().into_owned());
+    PathBuf::from(format!("{stem}-figures"))
+}
+
+impl FileRequest {
+    /// Read and check the file, its figures' folder and their work; nothing runs.
+    pub fn prepare(&self, names: Names) -> Result<PreparedFile, ConfigError> {
+        let overrides = set_items::<String>(&self.set)?;
+        let mut file = StudyFile::read(&self.path, &overrides)?;
+        if !file.uncertain.is_empty() {
+            return Err(ConfigError::Malformed {
+                what: "study file",
+                text: self.path.display().to_string(),
+                reason: "it has an [uncertain] table: sample it with `naive-control montecarlo \
+                         FILE --samples N`"
+                    .into(),
+            });
+        }
+        file.study.mirror_pairs = self.mirror_pairs;
+        let figures = self
+            .figures
+            .clone()
+            .or_else(|| file.figures.then(|| default_figure_dir(&self.path)))
+            .filter(|_| self.shard.is_none());
+        let mut work = file.study.work()?;
+        if let Some(dir) = &figures {
+            let what = names(Setting::Figures);
+            check_output_dir(what, dir)?;
+            check_output_files_in(what, dir, &FIGURE_FILES)?;
+            if file.swept.len() > MAX_FIGURE_KEYS {
+                return Err(ConfigError::Malformed {
+                    what,
+                    text: dir.display().to_string(),
+                    reason: format!(
+                        "figures show a sweep of up to {MAX_FIGURE_KEYS} keys, and {} sweeps {}",
+                        file.file,
+                        file.swept.len()
+                    ),
+                });
+            }
+            work = work.then(file.figure_work()?);
+        }
+        Ok(PreparedFile {
+            file,
+            figures,
+            work,
+        })
+    }
+}

@@ -1,0 +1,197 @@
+//! `margins`: each controller's margin on each one-parameter test, for built-in controllers
+//! or a study file's.
+
+use super::{set_items, ControllerSelection, Names, RunSettings, Setting, SettingsFrom};
+use crate::control::ControllerId;
+use crate::engine::AnyController;
+use crate::error::ConfigError;
+use crate::experiment::suite::TestId;
+use crate::experiment::{initial_conditions, Work};
+use crate::params::format_number;
+use crate::plant::PlantModel;
+use crate::robustness::{
+    margins_work, sides_of, MarginSetting, MarginSide, MarginsResult, Tolerance,
+};
+use crate::setup::list_items;
+use crate::sim::SimConfig;
+use crate::study_file::StudyFile;
+use std::path::PathBuf;
+
+/// Whose margins are searched.
+#[derive(Debug, Clone, PartialEq)]
+pub enum MarginsSource {
+    /// built-in controllers from the paper's initial conditions
+    Arguments {
+        /// the controllers
+        selection: ControllerSelection,
+        /// the integration settings
+        run: RunSettings,
+    },
+    /// a study file's controllers, initial conditions and run settings (a file without
+    /// `[condition]` or `[sweep]`: margins start from the nominal plant)
+    StudyFile {
+        /// the file
+        path: PathBuf,
+        /// `NAME.PARAM=VALUE` overrides of its controllers
+        set: Vec<String>,
+    },
+}
+
+/// A margins job.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MarginsRequest {
+    /// the controllers and settings
+    pub source: MarginsSource,
+    /// the tests, comma separated (`None`: every test with a grid)
+    pub tests: Option<String>,
+    /// the appendage masses of the appendage test
+    pub m0: Option<Vec<f64>>,
+    /// the bisection's relative tolerance
+    pub tol: f64,
+    /// the noise test's base seed (the default is 0)
+    pub seed: Option<u64>,
+}
+
+/// A margins job checked, with its work.
+#[derive(Debug, Clone)]
+pub struct PreparedMargins {
+    /// the controllers
+    pub controllers: Vec<AnyController>,
+    /// the sides searched, for every controller
+    pub sides: Vec<MarginSide>,
+    /// the simulation settings
+    pub config: SimConfig,
+    /// the initial conditions
+    pub initial: Vec<[f64; 2]>,
+    /// the noise test's base seed
+    pub seed: u64,
+    /// the bisection's tolerance
+    pub tolerance: Tolerance,
+    /// the work of every search
+    pub work: Work,
+    /// where the run settings came from
+    pub from: SettingsFrom,
+}
+
+impl MarginsRequest {
+    /// The sides to search, every test and mass checked.
+    fn sides(&self, horizon: f64, names: Names) -> Result<Vec<MarginSide>, ConfigError> {
+        let tests: Vec<TestId> = match &self.tests {
+            Some(list) => list_items("tests", list)?
+                .into_iter()
+                .map(str::parse)
+                .collect::<Result<_, _>>()?,
+            None => TestId::ALL
+                .iter()
+                .copied()
+                .filter(|t| t.has_grid())
+                .collect(),
+        };
+        if let Some(m0) = self
+            .m0
+            .as_ref()
+            .filter(|_| !tests.contains(&TestId::Appendage))
+        {
+            return Err(ConfigError::Malformed {
+                what: "m0",
+                text: m0
+                    .iter()
+                    .map(|&m| format_number(m))
+                    .collect::<Vec<_>>()
+                    .join(","),
+                reason: "only the appendage test has appendage masses".into(),
+            });
+        }
+        if let Some(seed) = self.seed.filter(|_| !tests.contains(&TestId::Noise)) {
+            return Err(ConfigError::Malformed {
+                what: names(Setting::Seed),
+                text: seed.to_string(),
+                reason: "only the noise test draws random numbers, and the tests searched do not \
+                         include it"
+                    .into(),
+            });
+        }
+        let m0 = self
+            .m0
+            .as_deref()
+            .unwrap_or(&TestId::DEFAULT_APPENDAGE_MASSES);
+        sides_of(&tests, m0, horizon)
+    }
+
+    /// The checked searches and their work; nothing runs.
+    pub fn prepare(&self, names: Names) -> Result<PreparedMargins, ConfigError> {
+        let (controllers, config, initial, from) = match &self.source {
+            MarginsSource::Arguments { selection, run } => {
+                let config = run.sim_config()?;
+                let controllers = selection.controllers(ControllerId::suite(), names)?;
+                (
+                    controllers,
+                    config,
+                    initial_conditions().to_vec(),
+                    SettingsFrom::Arguments,
+                )
+            }
+            MarginsSource::StudyFile { path, set } => {
+                let file = StudyFile::read(path, &set_items::<String>(set)?)?;
+                let refuse = |reason: String| ConfigError::Malformed {
+                    what: names(Setting::Study),
+                    text: path.display().to_string(),
+                    reason,
+                };
+                if let Some(condition) = file.condition.describe(&[]) {
+                    return Err(refuse(format!(
+                        "its [condition] sets {condition}: margins start from the nominal plant, \
+                         so the file must have no [condition]"
+                    )));
+                }
+                if !file.swept.is_empty() {
+                    return Err(refuse(format!(
+                        "it sweeps {}: margins search each test's parameter themselves, so the \
+                         file must have no [sweep]",
+                        file.swept.join(", ")
+                    )));
+                }
+                let study = file.study;
+                (
+                    study.controllers,
+                    study.config,
+                    study.initial,
+                    SettingsFrom::StudyFile,
+                )
+            }
+        };
+        let sides = self.sides(config.horizon, names)?;
+        let tolerance = Tolerance::relative(self.tol)?;
+        let work = margins_work(&controllers, &sides, &config, &initial)?;
+        Ok(PreparedMargins {
+            controllers,
+            sides,
+            config,
+            initial,
+            seed: self.seed.unwrap_or(0),
+            tolerance,
+            work,
+            from,
+        })
+    }
+}
+
+impl PreparedMargins {
+    /// The number of searches: one per controller and side.
+    pub fn searches(&self) -> usize {
+        self.controllers.len() * self.sides.len()
+    }
+
+    /// Find every margin, calling `on_search` as each search ends.
+    pub fn run(&self, on_search: &(dyn Fn() + Sync)) -> MarginsResult {
+        let base = PlantModel::default();
+        let setting = MarginSetting {
+            base: &base,
+            config: &self.config,
+            initial: &self.initial,
+            seed: self.seed,
+            tolerance: self.tolerance,
+        };
+        MarginsResult::find(&self.controllers, &self.sides, &setting, on_search)
+    }
+}

@@ -1,0 +1,70 @@
+//! `montecarlo`: samples of the box of uncertain keys, all of them, a shard or one.
+
+use super::uncertain::UncertainFrom;
+use super::{Names, Setting, SettingsFrom};
+use crate::error::ConfigError;
+use crate::experiment::Work;
+use crate::robustness::montecarlo::MonteCarlo;
+use std::ops::Range;
+
+/// A Monte Carlo job.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MonteCarloRequest {
+    /// the uncertain keys and the study they change
+    pub source: UncertainFrom,
+    /// how many samples the hypercube has
+    pub samples: u64,
+    /// the seed of the hypercube and of the samples' noise
+    pub seed: u64,
+    /// run only this shard `(index, count)` of the samples
+    pub shard: Option<(u64, u64)>,
+    /// run only this sample
+    pub sample: Option<u64>,
+}
+
+/// A Monte Carlo checked, with the samples it runs and their work.
+pub struct PreparedMonteCarlo {
+    /// the study
+    pub study: MonteCarlo,
+    /// the samples run
+    pub range: Range<u64>,
+    /// their work
+    pub work: Work,
+    /// where the run settings came from
+    pub from: SettingsFrom,
+}
+
+impl MonteCarloRequest {
+    /// The checked study, the samples it runs and their work; nothing runs.
+    pub fn prepare(&self, names: Names) -> Result<PreparedMonteCarlo, ConfigError> {
+        let source = self.source.read(names)?;
+        let study = MonteCarlo::new(
+            source.base,
+            source.uncertain,
+            source.controllers,
+            source.config,
+            source.initial,
+            self.samples,
+            self.seed,
+        )?;
+        let range = match (self.sample, self.shard) {
+            (Some(k), _) if k >= self.samples => {
+                return Err(ConfigError::OutOfRange {
+                    name: names(Setting::Sample).into(),
+                    value: k as f64,
+                    allowed: format!("0 to {}: the samples are numbered from 0", self.samples - 1),
+                })
+            }
+            (Some(k), _) => k..k + 1,
+            (None, Some((index, count))) => study.shard(index, count),
+            (None, None) => 0..self.samples,
+        };
+        let work = study.work(range.end - range.start)?;
+        Ok(PreparedMonteCarlo {
+            study,
+            range,
+            work,
+            from: source.from,
+        })
+    }
+}

@@ -1,0 +1,55 @@
+//! `reproduce`: the paper's report into a folder.
+
+use super::{Names, RunSettings, Setting};
+use crate::control::ControllerId;
+use crate::error::ConfigError;
+use crate::experiment::Work;
+use crate::report::{check_report_dir, reproduce_work, ReproduceOptions};
+use crate::robustness::Tolerance;
+use std::path::PathBuf;
+
+/// A report job.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReproduceRequest {
+    /// the report's folder
+    pub out: PathBuf,
+    /// evaluations per controller of the tuning section
+    pub tune_budget: usize,
+    /// the relative tolerance of the margins section
+    pub margin_tol: f64,
+    /// the integration settings
+    pub run: RunSettings,
+    /// the command that made the report, as its front end writes it (the report names it)
+    pub command: String,
+}
+
+impl ReproduceRequest {
+    /// The checked options of the report and its work; nothing runs.
+    pub fn prepare(&self, names: Names) -> Result<(ReproduceOptions, Work), ConfigError> {
+        let config = self.run.sim_config()?;
+        crate::tuning::check_budget(
+            ControllerId::table1(),
+            self.tune_budget,
+            names(Setting::TuneBudget),
+        )?;
+        let margin_tolerance =
+            Tolerance::relative(self.margin_tol).map_err(|error| match error {
+                ConfigError::OutOfRange { value, allowed, .. } => ConfigError::OutOfRange {
+                    name: names(Setting::MarginTol).into(),
+                    value,
+                    allowed,
+                },
+                other => other,
+            })?;
+        check_report_dir(names(Setting::Out), &self.out)?;
+        let options = ReproduceOptions {
+            out_dir: self.out.clone(),
+            config,
+            tune_budget: self.tune_budget,
+            margin_tolerance,
+            command: self.command.clone(),
+        };
+        let work = reproduce_work(&options)?;
+        Ok((options, work))
+    }
+}

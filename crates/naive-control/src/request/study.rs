@@ -1,0 +1,174 @@
+//! `nominal` and `sweep`: the study of built-in controllers on the nominal plant or over a
+//! test's grid.
+
+use super::{ControllerSelection, Names, RunSettings, Setting};
+use crate::control::ControllerId;
+use crate::error::ConfigError;
+use crate::experiment::suite::{SignalOptions, TestId};
+use crate::experiment::Study;
+use crate::params::format_number;
+use crate::robustness::montecarlo::shard_range;
+
+/// What a study is of.
+#[derive(Debug, Clone, PartialEq)]
+pub enum StudyJob {
+    /// the nominal plant (Table 1)
+    Nominal,
+    /// a test over its grid
+    Sweep(Sweep),
+}
+
+/// A test swept over its grid, with what shapes the grid and the test's signals.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sweep {
+    /// the test
+    pub test: TestId,
+    /// grid values replacing the test's default grid
+    pub values: Option<Vec<f64>>,
+    /// the appendage masses of the appendage test
+    pub m0: Option<Vec<f64>>,
+    /// the base seed of the noise test's streams (the default is 0)
+    pub seed: Option<u64>,
+    /// the frequency of the sine tests' signal, Hz
+    pub frequency: Option<f64>,
+    /// the amplitude of the command tests' reference
+    pub amplitude: Option<f64>,
+}
+
+impl Sweep {
+    /// A sweep of `test` over its default grid.
+    pub fn of(test: TestId) -> Self {
+        Sweep {
+            test,
+            values: None,
+            m0: None,
+            seed: None,
+            frequency: None,
+            amplitude: None,
+        }
+    }
+
+    /// The test's signals; a frequency or an amplitude is refused where the test has no
+    /// signal it would shape.
+    pub fn signals(&self, names: Names) -> Result<SignalOptions, ConfigError> {
+        let test = self.test;
+        let mut signals = SignalOptions::default();
+        let sine = matches!(test, TestId::DisturbanceSine | TestId::CommandSine);
+        let unused = |setting: Setting, value: f64, takes: &str| {
+            let what = names(setting);
+            ConfigError::Malformed {
+                what,
+                text: format_number(value),
+                reason: format!("only {takes} take {what}, not '{test}'"),
+            }
+        };
+        if let Some(frequency) = self.frequency {
+            if !sine {
+                return Err(unused(
+                    Setting::Frequency,
+                    frequency,
+                    "disturbance-sine and command-sine",
+                ));
+            }
+            signals.frequency = frequency;
+        }
+        if let Some(amplitude) = self.amplitude {
+            if !test.follows_a_command() {
+                return Err(unused(
+                    Setting::Amplitude,
+                    amplitude,
+                    "command-step and command-sine",
+                ));
+            }
+            signals.amplitude = amplitude;
+        }
+        Ok(signals)
+    }
+
+    /// The noise streams' base seed; a seed is refused for any other test.
+    pub fn seed(&self, names: Names) -> Result<u64, ConfigError> {
+        match self.seed {
+            Some(seed) if self.test != TestId::Noise => Err(ConfigError::Malformed {
+                what: names(Setting::Seed),
+                text: seed.to_string(),
+                reason: format!(
+                    "only the noise test draws random numbers, not '{}'",
+                    self.test
+                ),
+            }),
+            Some(seed) => Ok(seed),
+            None => Ok(0),
+        }
+    }
+}
+
+/// A study of built-in controllers: nominal or swept.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StudyRequest {
+    /// what the study is of
+    pub job: StudyJob,
+    /// the controllers
+    pub selection: ControllerSelection,
+    /// the integration settings
+    pub run: RunSettings,
+    /// whether one run of each mirror pair is mirrored instead of simulated
+    pub mirror_pairs: bool,
+}
+
+impl StudyRequest {
+    /// The study's name in its output and progress: `nominal` or the test's id.
+    pub fn name(&self) -> &'static str {
+        match &self.job {
+            StudyJob::Nominal => "nominal",
+            StudyJob::Sweep(sweep) => sweep.test.as_str(),
+        }
+    }
+
+    /// The controllers a study runs when none are selected: every Table 1 law on the nominal
+    /// plant, the eleven that stabilise it for a sweep.
+    pub fn default_controllers(&self) -> &'static [ControllerId] {
+        match self.job {
+            StudyJob::Nominal => ControllerId::table1(),
+            StudyJob::Sweep(_) => ControllerId::suite(),
+        }
+    }
+
+    /// The checked study, nothing run; `default` is the controllers run when none are
+    /// selected (see [`StudyRequest::default_controllers`]).
+    pub fn study(&self, default: &[ControllerId], names: Names) -> Result<Study, ConfigError> {
+        let study = match &self.job {
+            StudyJob::Nominal => {
+                let config = self.run.sim_config()?;
+                Study::nominal(self.selection.controllers(default, names)?, config)
+            }
+            StudyJob::Sweep(sweep) => {
+                let signals = sweep.signals(names)?;
+                let seed = sweep.seed(names)?;
+                let config = self.run.sim_config()?;
+                sweep.test.study_with(
+                    self.selection.controllers(default, names)?,
+                    config,
+                    sweep.values.as_deref(),
+                    sweep.m0.as_deref(),
+                    seed,
+                    &signals,
+                )?
+            }
+        };
+        Ok(Study {
+            mirror_pairs: self.mirror_pairs,
+            ..study
+        })
+    }
+}
+
+/// The points of `study`: one per controller and condition.
+pub fn point_total(study: &Study) -> usize {
+    study.controllers.len() * study.conditions.len()
+}
+
+/// The points (controller × condition, in order) of shard `index` of `count` of `study`.
+pub fn shard_points(study: &Study, (index, count): (u64, u64)) -> std::ops::Range<usize> {
+    let range = shard_range(point_total(study) as u64, index, count);
+    range.start as usize..range.end as usize
+}

@@ -1,0 +1,220 @@
+//! `tune`: one built-in law, every built-in law, a law of a study file, or the ad hoc
+//! integrator's gain of one law.
+
+use super::{Limits, Names, RunSettings, Setting, SettingsFrom};
+use crate::control::ControllerId;
+use crate::error::ConfigError;
+use crate::experiment::Work;
+use crate::plant::PlantModel;
+use crate::setup::{build_controllers, list_items, Override};
+use crate::study_file::StudyFile;
+use crate::tuning::integrator::{gain_work, GainRequest, DEFAULT_GAIN_BUDGET};
+use crate::tuning::{Objective, TuneRequest};
+use std::path::PathBuf;
+
+/// How every law of a tuning job is searched.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TuneSettings {
+    /// the parameters to tune, comma separated (`None`: every tunable one)
+    pub params: Option<String>,
+    /// evaluations per law
+    pub budget: usize,
+    /// seed of the search
+    pub seed: u64,
+    /// what to minimise
+    pub objective: Objective,
+    /// the largest chattering rate a candidate may have, if bounded
+    pub max_chattering: Option<f64>,
+    /// the integration settings (a study file's law has the file's)
+    pub run: RunSettings,
+}
+
+/// Which laws a tuning job tunes.
+#[derive(Debug, Clone, PartialEq)]
+pub enum TuneJob {
+    /// one built-in law by its id, from its paper tuning with the overrides (of it alone)
+    One {
+        /// the law's id
+        controller: String,
+        /// overrides of its starting point
+        overrides: Vec<Override>,
+    },
+    /// every built-in law, its report written into `out`
+    All {
+        /// overrides of the starting points
+        overrides: Vec<Override>,
+        /// the folder of `tuning.md` and `tuning.json`
+        out: PathBuf,
+    },
+    /// a law of a study file, by its id or name, with the file's run settings
+    File {
+        /// the study file
+        path: PathBuf,
+        /// the law's id or name in the file
+        name: String,
+        /// overrides of the file's laws
+        set: Vec<Override<String>>,
+    },
+}
+
+/// The searches of a tuning job, checked, with their work.
+#[derive(Debug)]
+pub struct PreparedTuning {
+    /// one search per law, in order
+    pub requests: Vec<TuneRequest>,
+    /// the study file of a [`TuneJob::File`]
+    pub file: Option<StudyFile>,
+    /// the work of every search
+    pub work: Work,
+    /// where the run settings came from
+    pub from: SettingsFrom,
+}
+
+impl TuneSettings {
+    fn free(&self) -> Result<Option<Vec<String>>, ConfigError> {
+        Ok(self
+            .params
+            .as_deref()
+            .map(|p| list_items("params", p))
+            .transpose()?
+            .map(|items| items.into_iter().map(str::to_string).collect()))
+    }
+
+    /// The search of `id`, its starting point the paper's tuning with `overrides` applied.
+    pub fn request(
+        &self,
+        id: ControllerId,
+        overrides: &[Override],
+    ) -> Result<TuneRequest, ConfigError> {
+        let mine: Vec<Override> = overrides
+            .iter()
+            .filter(|o| o.controller == id)
+            .cloned()
+            .collect();
+        let base = build_controllers(&[id], &mine)?.remove(0).params().clone();
+        Ok(TuneRequest {
+            law: id.definition(),
+            plant: PlantModel::default(),
+            base,
+            free: self.free()?,
+            objective: self.objective,
+            budget: self.budget,
+            seed: self.seed,
+            config: self.run.sim_config()?,
+            max_chattering: self.max_chattering,
+        })
+    }
+}
+
+/// Refuse overrides of any law but `id`, the one being tuned.
+pub fn only_overrides_of(id: ControllerId, overrides: &[Override]) -> Result<(), ConfigError> {
+    match overrides.iter().find(|o| o.controller != id) {
+        Some(stray) => Err(ConfigError::Malformed {
+            what: "override",
+            text: format!("{}.{}={}", stray.controller, stray.param, stray.value),
+            reason: format!("only {id} is being tuned"),
+        }),
+        None => Ok(()),
+    }
+}
+
+/// The sum of the work of `requests`.
+fn work_of(requests: &[TuneRequest]) -> Result<Work, ConfigError> {
+    requests.iter().try_fold(Work::default(), |sum, r| {
+        crate::tuning::work(r).map(|w| sum.then(w))
+    })
+}
+
+impl TuneJob {
+    /// The checked searches and their work; nothing runs.
+    pub fn prepare(
+        &self,
+        settings: &TuneSettings,
+        names: Names,
+    ) -> Result<PreparedTuning, ConfigError> {
+        match self {
+            TuneJob::One {
+                controller,
+                overrides,
+            } => {
+                let id: ControllerId = controller.parse()?;
+                only_overrides_of(id, overrides)?;
+                let requests = vec![settings.request(id, overrides)?];
+                Ok(PreparedTuning {
+                    work: work_of(&requests)?,
+                    requests,
+                    file: None,
+                    from: SettingsFrom::Arguments,
+                })
+            }
+            TuneJob::All { overrides, out } => {
+                crate::report::tuning::check_tuning_dir(names(Setting::Out), out)?;
+                let requests = ControllerId::ALL
+                    .iter()
+                    .map(|&id| settings.request(id, overrides))
+                    .collect::<Result<Vec<_>, _>>()?;
+                Ok(PreparedTuning {
+                    work: work_of(&requests)?,
+                    requests,
+                    file: None,
+                    from: SettingsFrom::Arguments,
+                })
+            }
+            TuneJob::File { path, name, set } => {
+                let file = StudyFile::read(path, set)?;
+                let mut request = file.tune_request(name)?;
+                request.free = settings.free()?;
+                request.objective = settings.objective;
+                request.max_chattering = settings.max_chattering;
+                request.budget = settings.budget;
+                request.seed = settings.seed;
+                let requests = vec![request];
+                Ok(PreparedTuning {
+                    work: work_of(&requests)?,
+                    requests,
+                    file: Some(file),
+                    from: SettingsFrom::StudyFile,
+                })
+            }
+        }
+    }
+}
+
+/// A tuning of the ad hoc integrator's gain of one built-in law.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GainJob {
+    /// the law's id
+    pub controller: String,
+    /// overrides of its parameters (of it alone)
+    pub overrides: Vec<Override>,
+    /// the starting gain (default: Table 3's uniform gain)
+    pub start: Option<f64>,
+    /// evaluations (default: [`DEFAULT_GAIN_BUDGET`])
+    pub budget: Option<usize>,
+    /// seed of the search
+    pub seed: u64,
+    /// the integration settings
+    pub run: RunSettings,
+}
+
+impl GainJob {
+    /// The checked search and its work; nothing runs.
+    pub fn prepare(&self) -> Result<(GainRequest, Work), ConfigError> {
+        let id: ControllerId = self.controller.parse()?;
+        only_overrides_of(id, &self.overrides)?;
+        let request = GainRequest {
+            law: build_controllers(&[id], &self.overrides)?.remove(0),
+            start: self.start.unwrap_or(crate::report::table3::AD_HOC_GAIN),
+            budget: self.budget.unwrap_or(DEFAULT_GAIN_BUDGET),
+            seed: self.seed,
+            config: self.run.sim_config()?,
+        };
+        let work = gain_work(&request)?;
+        Ok((request, work))
+    }
+}
+
+/// Admit a prepared tuning's work by `limits`, blamed on where its settings came from.
+pub fn admit(prepared: &PreparedTuning, limits: &Limits) -> Result<super::Admitted, ConfigError> {
+    limits.admit(&prepared.work, prepared.from)
+}

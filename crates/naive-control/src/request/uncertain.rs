@@ -1,0 +1,106 @@
+//! What a Monte Carlo or a worst-case search runs: a study file's `[uncertain]` table and its
+//! study, or uncertain keys given one by one for built-in controllers.
+
+use super::{set_items, ControllerSelection, Names, RunSettings, Setting, SettingsFrom};
+use crate::control::ControllerId;
+use crate::engine::AnyController;
+use crate::error::ConfigError;
+use crate::experiment::initial_conditions;
+use crate::sim::SimConfig;
+use crate::study_file::{ConditionSpec, StudyFile, Uncertainty};
+use std::path::PathBuf;
+
+/// Where the uncertain keys, the controllers and the settings come from.
+#[derive(Debug, Clone, PartialEq)]
+pub enum UncertainFrom {
+    /// a study file with an `[uncertain]` table: its controllers, initial conditions,
+    /// `[simulation]` and `[condition]`
+    StudyFile {
+        /// the file
+        path: PathBuf,
+        /// `NAME.PARAM=VALUE` overrides of its controllers
+        set: Vec<String>,
+    },
+    /// uncertain keys given as `KEY=DISTRIBUTION` items, for built-in controllers on the
+    /// nominal plant from the paper's initial conditions
+    Arguments {
+        /// the `KEY=DISTRIBUTION` items
+        uncertain: Vec<String>,
+        /// the controllers
+        selection: ControllerSelection,
+        /// the integration settings
+        run: RunSettings,
+    },
+}
+
+/// The uncertain keys and the study they change, checked.
+#[derive(Debug, Clone)]
+pub struct UncertainSource {
+    /// the condition the uncertain keys change
+    pub base: ConditionSpec,
+    /// the uncertain keys and their distributions
+    pub uncertain: Vec<Uncertainty>,
+    /// the controllers
+    pub controllers: Vec<AnyController>,
+    /// the simulation settings
+    pub config: SimConfig,
+    /// the initial conditions
+    pub initial: Vec<[f64; 2]>,
+    /// where the run settings came from
+    pub from: SettingsFrom,
+}
+
+impl UncertainFrom {
+    /// The source, read and checked; nothing runs.
+    pub fn read(&self, names: Names) -> Result<UncertainSource, ConfigError> {
+        match self {
+            UncertainFrom::StudyFile { path, set } => {
+                let file = StudyFile::read(path, &set_items::<String>(set)?)?;
+                if file.uncertain.is_empty() {
+                    return Err(ConfigError::Malformed {
+                        what: "study file",
+                        text: path.display().to_string(),
+                        reason: "it has no [uncertain] table of keys and their ranges".into(),
+                    });
+                }
+                Ok(UncertainSource {
+                    base: file.condition,
+                    uncertain: file.uncertain,
+                    controllers: file.study.controllers,
+                    config: file.study.config,
+                    initial: file.study.initial,
+                    from: SettingsFrom::StudyFile,
+                })
+            }
+            UncertainFrom::Arguments { uncertain, .. } if uncertain.is_empty() => {
+                Err(ConfigError::Malformed {
+                    what: names(Setting::Uncertain),
+                    text: String::new(),
+                    reason: "give at least one KEY=DISTRIBUTION (e.g. mass=uniform:0.5:2) or a \
+                             study file with an [uncertain] table"
+                        .into(),
+                })
+            }
+            UncertainFrom::Arguments {
+                uncertain,
+                selection,
+                run,
+            } => {
+                let config = run.sim_config()?;
+                let what = names(Setting::Uncertain);
+                let uncertain = uncertain
+                    .iter()
+                    .map(|u| Uncertainty::from_item(what, u))
+                    .collect::<Result<Vec<_>, _>>()?;
+                Ok(UncertainSource {
+                    config,
+                    uncertain,
+                    controllers: selection.controllers(ControllerId::suite(), names)?,
+                    base: ConditionSpec::default(),
+                    initial: initial_conditions().to_vec(),
+                    from: SettingsFrom::Arguments,
+                })
+            }
+        }
+    }
+}

@@ -1,0 +1,131 @@
+//! `worst-case`: the point of the box of uncertain keys where each controller does worst,
+//! searched for or given.
+
+use super::uncertain::UncertainFrom;
+use super::{Names, Setting, SettingsFrom};
+use crate::error::ConfigError;
+use crate::experiment::Work;
+use crate::robustness::worst_case::DEFAULT_BUDGET;
+use crate::robustness::{ControllerWorst, WorstCaseSearch};
+use crate::study_file::Knob;
+
+/// A worst-case job.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WorstCaseRequest {
+    /// the box and the study it changes
+    pub source: UncertainFrom,
+    /// points evaluated per controller (default: [`DEFAULT_BUDGET`]); not with a point given
+    pub budget: Option<usize>,
+    /// the search's seed (default: 0); not with a point given
+    pub seed: Option<u64>,
+    /// the point to simulate instead of searching: `KEY=VALUE` for every uncertain key
+    pub at: Vec<String>,
+}
+
+/// A worst-case job checked, with its work.
+#[derive(Debug, Clone)]
+pub struct PreparedWorstCase {
+    /// the search
+    pub search: WorstCaseSearch,
+    /// the point given, in the order of the uncertain keys (`None`: search)
+    pub point: Option<Vec<f64>>,
+    /// the work of the search or of the point
+    pub work: Work,
+    /// where the run settings came from
+    pub from: SettingsFrom,
+}
+
+/// A finite number (surrounding blanks allowed), or why the text is not one.
+fn finite(text: &str) -> Result<f64, String> {
+    let value: f64 = text
+        .trim()
+        .parse()
+        .map_err(|_| "not a number".to_string())?;
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err("not a finite number".into())
+    }
+}
+
+/// A point's key and value from a `KEY=VALUE` item.
+fn at_item(what: &'static str, text: &str) -> Result<(Knob, f64), ConfigError> {
+    let (knob, value) = Knob::split_item(what, text, "KEY=VALUE (e.g. mass=1.5)")?;
+    let value = finite(value).map_err(|reason| ConfigError::Malformed {
+        what,
+        text: text.to_string(),
+        reason,
+    })?;
+    Ok((knob, value))
+}
+
+impl WorstCaseRequest {
+    /// The checked search (or point) and its work; nothing runs.
+    pub fn prepare(&self, names: Names) -> Result<PreparedWorstCase, ConfigError> {
+        if !self.at.is_empty() {
+            let searched = [
+                (Setting::Budget, self.budget.map(|b| b.to_string())),
+                (Setting::Seed, self.seed.map(|s| s.to_string())),
+            ];
+            if let Some((setting, Some(value))) = searched.into_iter().find(|(_, v)| v.is_some()) {
+                let what = names(setting);
+                return Err(ConfigError::Malformed {
+                    what,
+                    text: value,
+                    reason: format!(
+                        "{} simulates the point it is given and searches nothing, so it takes \
+                         no {what}",
+                        names(Setting::At)
+                    ),
+                });
+            }
+        }
+        let source = self.source.read(names)?;
+        let search = WorstCaseSearch::new(
+            source.base,
+            source.uncertain,
+            source.controllers,
+            source.config,
+            source.initial,
+            self.budget.unwrap_or(DEFAULT_BUDGET),
+            self.seed.unwrap_or(0),
+        )?;
+        let point = if self.at.is_empty() {
+            None
+        } else {
+            let what = names(Setting::At);
+            let items = self
+                .at
+                .iter()
+                .map(|a| at_item(what, a))
+                .collect::<Result<Vec<_>, _>>()?;
+            Some(search.point_of(what, &items)?)
+        };
+        let points = if point.is_some() { 0 } else { search.budget };
+        let work = search.work(points)?;
+        Ok(PreparedWorstCase {
+            search,
+            point,
+            work,
+            from: source.from,
+        })
+    }
+}
+
+impl PreparedWorstCase {
+    /// The points evaluated in all: the budget for every controller, none for a point given.
+    pub fn evaluations(&self) -> usize {
+        match self.point {
+            Some(_) => 0,
+            None => self.search.budget * self.search.controllers.len(),
+        }
+    }
+
+    /// Search (calling `on_evaluation` after each point) or simulate the point given.
+    pub fn run(&self, on_evaluation: &(dyn Fn() + Sync)) -> Vec<ControllerWorst> {
+        match &self.point {
+            Some(values) => self.search.run_at(values),
+            None => self.search.run(on_evaluation),
+        }
+    }
+}
