@@ -2,6 +2,31 @@
 //! maps one to the other for the error messages.
 
 use naive_control::error::{ConfigError, OutputError};
+use naive_control::request::Setting;
+
+/// The flag that sets `setting`, for the library's requests to name it by.
+pub fn flag(setting: Setting) -> &'static str {
+    match setting {
+        Setting::Seed => "--seed",
+        Setting::Frequency => "--frequency",
+        Setting::Amplitude => "--amplitude",
+        Setting::At => "--at",
+        Setting::Budget => "--budget",
+        Setting::Sample => "--sample",
+        Setting::Study => "--study",
+        Setting::Uncertain => "--uncertain",
+        Setting::Figures => "--figures",
+        Setting::Out => "--out",
+        Setting::Svg => "--svg",
+        Setting::Html => "--html",
+        Setting::Q1 => "--q1",
+        Setting::Q2 => "--q2",
+        Setting::Every => "--every",
+        Setting::ConfigFile => "--config file",
+        Setting::MarginTol => "--margin-tol",
+        Setting::TuneBudget => "--tune-budget",
+    }
+}
 
 /// A library setting and the flag that sets it. `amplitude` is not here: the library also names
 /// a disturbance test's `--values` so.

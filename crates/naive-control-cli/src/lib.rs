@@ -89,6 +89,19 @@ pub fn exit_status(error: &anyhow::Error) -> u8 {
     }
 }
 
+/// A refused command line as an error: a value that a value parser refused with the library's
+/// typed error (a wrong test id) is that error, with the library's message; any other refusal
+/// is clap's.
+pub fn refusal(error: clap::Error) -> anyhow::Error {
+    use std::error::Error;
+    if error.kind() == clap::error::ErrorKind::ValueValidation {
+        if let Some(config) = error.source().and_then(|s| s.downcast_ref::<ConfigError>()) {
+            return config.clone().into();
+        }
+    }
+    error.into()
+}
+
 /// Whether clap prints this outcome of parsing itself: help and the version (exit 0), and the
 /// help shown for a missing command (exit 2). Every other clap error is a refused command line,
 /// for [`one_line`] and [`exit_status`].

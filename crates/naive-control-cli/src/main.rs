@@ -3,7 +3,9 @@
 //! message naming what is wrong; other failures exit 1.
 
 use clap::Parser;
-use naive_control_cli::{args, clap_prints_itself, commands, exit_status, one_line, ClosedPipe};
+use naive_control_cli::{
+    args, clap_prints_itself, commands, exit_status, one_line, refusal, ClosedPipe,
+};
 use std::io::Write;
 use std::process::ExitCode;
 
@@ -11,7 +13,7 @@ fn main() -> ExitCode {
     let result = match args::Cli::try_parse() {
         Ok(cli) => commands::run(cli),
         Err(error) if clap_prints_itself(&error) => return print_clap(&error),
-        Err(error) => Err(error.into()),
+        Err(error) => Err(refusal(error)),
     };
     finish(result)
 }

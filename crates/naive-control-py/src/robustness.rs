@@ -370,7 +370,7 @@ pub fn worst_case<'py>(
                 .iter()
                 .map(|(key, value)| at_item(key, *value))
                 .collect::<Result<Vec<_>, _>>()?;
-            search.point_of(&items)
+            search.point_of("--at", &items)
         })
         .transpose()
         .map_err(bad_input)?;
@@ -394,13 +394,23 @@ pub fn worst_case<'py>(
         None => search.run_until(&|| {}, &|| stop.requested()),
     });
     raise_python_failure(py, &source.given, "the worst-case search")?;
-    let found = found?.map_err(interrupted)?;
+    let mut found = found?.map_err(interrupted)?;
+    // Each worst point with the command line's words that simulate it again.
+    for worst in &mut found {
+        worst.at_args = worst
+            .point
+            .0
+            .iter()
+            .map(|(key, value)| format!("--at {key}={value:?}"))
+            .collect();
+        worst.rerun = format!("{rerun_base} {}", worst.at_args.join(" "));
+    }
     // Simulating a point given: the command names it, as the command line's does.
     if let Some(worst) = found.first().filter(|_| point.is_some()) {
         command.push(' ');
         command.push_str(&worst.at_args.join(" "));
     }
-    to_python(py, &search.result(&command, &rerun_base, found))
+    to_python(py, &search.result(&command, found))
 }
 
 /// A point's key and value from `at`.

@@ -79,10 +79,11 @@ pub struct ControllerWorst {
     pub failures: Vec<[f64; 2]>,
     /// points evaluated (0: the point was given by `--at`)
     pub evaluations: usize,
-    /// the arguments that simulate exactly this point again (`--at KEY=VALUE …`)
+    /// the front end's arguments that simulate exactly this point again (empty as the search
+    /// returns it: each front end words the point, from [`ControllerWorst::point`])
     pub at_args: Vec<String>,
-    /// the command that simulates this point again, every controller of the search at it
-    /// (set by [`WorstCaseSearch::result`])
+    /// the front end's command that simulates this point again, every controller of the
+    /// search at it (empty as the search returns it)
     pub rerun: String,
 }
 
@@ -315,24 +316,19 @@ impl WorstCaseSearch {
                 .map(|r| [r.q10, r.q20])
                 .collect(),
             evaluations: 0,
-            at_args: self
-                .uncertain
-                .iter()
-                .zip(values)
-                .map(|(u, v)| format!("--at {}={v:?}", u.knob.key()))
-                .collect(),
+            at_args: Vec::new(),
             rerun: String::new(),
         }
     }
 
-    /// The values of `--at KEY=VALUE` items, in the order of the keys: every uncertain key
-    /// given once, inside its range.
-    pub fn point_of(&self, items: &[(Knob, f64)]) -> Result<Vec<f64>, ConfigError> {
-        let bad = |text: String, reason: String| ConfigError::Malformed {
-            what: "--at",
-            text,
-            reason,
-        };
+    /// The values of a point's `KEY=VALUE` items (named `what` in a refusal), in the order of
+    /// the keys: every uncertain key given once, inside its range.
+    pub fn point_of(
+        &self,
+        what: &'static str,
+        items: &[(Knob, f64)],
+    ) -> Result<Vec<f64>, ConfigError> {
+        let bad = |text: String, reason: String| ConfigError::Malformed { what, text, reason };
         for (k, (knob, value)) in items.iter().enumerate() {
             let text = format!("{}={}", knob.key(), format_number(*value));
             if items[..k].iter().any(|(other, _)| other == knob) {
@@ -404,16 +400,8 @@ impl WorstCaseSearch {
         })
     }
 
-    /// The output of `controllers`, found (or simulated) by `command`, each with the command
-    /// that simulates its point again: `rerun_base` (the command without the search's own
-    /// `--budget` and `--seed`, which simulating a point does not take, and without `--at`)
-    /// followed by the point's `--at` arguments.
-    pub fn result(
-        &self,
-        command: &str,
-        rerun_base: &str,
-        controllers: Vec<ControllerWorst>,
-    ) -> WorstCaseResult {
+    /// The output of `controllers`, found (or simulated) by `command`.
+    pub fn result(&self, command: &str, controllers: Vec<ControllerWorst>) -> WorstCaseResult {
         WorstCaseResult {
             version: crate::VERSION,
             command: command.to_string(),
@@ -426,13 +414,7 @@ impl WorstCaseSearch {
             horizon: self.config.horizon,
             initial_conditions: self.initial.len(),
             controller_params: self.controllers.iter().map(ControllerEcho::of).collect(),
-            controllers: controllers
-                .into_iter()
-                .map(|c| ControllerWorst {
-                    rerun: format!("{rerun_base} {}", c.at_args.join(" ")),
-                    ..c
-                })
-                .collect(),
+            controllers,
         }
     }
 }
@@ -516,11 +498,13 @@ mod tests {
             (s.values_at(&[0.5])[0] - 1.0).abs() < 1e-12,
             "log coordinates"
         );
-        assert_eq!(s.point_of(&[(Knob::Mass, 1.5)]).unwrap(), vec![1.5]);
-        assert!(s.point_of(&[(Knob::Mass, 3.0)]).is_err());
-        assert!(s.point_of(&[(Knob::Delay, 0.1)]).is_err());
-        assert!(s.point_of(&[]).is_err());
-        assert!(s.point_of(&[(Knob::Mass, 1.0), (Knob::Mass, 1.1)]).is_err());
+        assert_eq!(s.point_of("at", &[(Knob::Mass, 1.5)]).unwrap(), vec![1.5]);
+        assert!(s.point_of("at", &[(Knob::Mass, 3.0)]).is_err());
+        assert!(s.point_of("at", &[(Knob::Delay, 0.1)]).is_err());
+        assert!(s.point_of("at", &[]).is_err());
+        assert!(s
+            .point_of("at", &[(Knob::Mass, 1.0), (Knob::Mass, 1.1)])
+            .is_err());
         let too_small = WorstCaseSearch::new(
             s.base.clone(),
             s.uncertain.clone(),
