@@ -23,6 +23,7 @@ pub fn flag(setting: Setting) -> &'static str {
         Setting::Q2 => "--q2",
         Setting::Every => "--every",
         Setting::ConfigFile => "--config file",
+        Setting::Set => "--set",
         Setting::MarginTol => "--margin-tol",
         Setting::TuneBudget => "--tune-budget",
     }

@@ -219,4 +219,20 @@ mod tests {
         let help = args::Cli::try_parse_from(["naive-control", "--help"]).unwrap_err();
         assert!(clap_prints_itself(&help));
     }
+
+    #[test]
+    fn a_wrong_test_id_is_refused_with_the_librarys_message() {
+        use clap::Parser;
+        let error = args::Cli::try_parse_from(["naive-control", "sweep", "nonesuch"]).unwrap_err();
+        let error = refusal(error);
+        assert!(
+            one_line(&error)
+                .starts_with("malformed test id 'nonesuch': unknown test (known: mass,"),
+            "{}",
+            one_line(&error)
+        );
+        assert_eq!(exit_status(&error), 2);
+        let other = args::Cli::try_parse_from(["naive-control", "sweep"]).unwrap_err();
+        assert!(refusal(other).downcast_ref::<clap::Error>().is_some());
+    }
 }

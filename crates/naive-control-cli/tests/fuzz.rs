@@ -10,7 +10,7 @@ use clap::Parser;
 use naive_control::error::ConfigError;
 use naive_control::study_file::StudyFile;
 use naive_control_cli::args::Cli;
-use naive_control_cli::{clap_prints_itself, exit_status, one_line};
+use naive_control_cli::{clap_prints_itself, exit_status, one_line, refusal};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, TestRunner};
 use std::sync::atomic::{AtomicU32, Ordering};
@@ -199,7 +199,7 @@ fn the_argument_parser_takes_any_command_line() {
             count.fetch_add(1, Ordering::Relaxed);
             if let Err(error) = outcome {
                 if !clap_prints_itself(&error) {
-                    let error = anyhow::Error::new(error);
+                    let error = refusal(error);
                     let message = one_line(&error);
                     prop_assert!(!message.trim().is_empty(), "{words:?}: an empty message");
                     prop_assert!(!message.contains('\n'), "{words:?}: {message}");

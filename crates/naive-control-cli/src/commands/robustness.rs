@@ -12,7 +12,8 @@ use anyhow::Result;
 use naive_control::request::margins::{MarginsRequest, MarginsSource};
 use naive_control::request::montecarlo::MonteCarloRequest;
 use naive_control::request::uncertain::UncertainFrom;
-use naive_control::request::worst_case::WorstCaseRequest;
+use naive_control::request::worst_case::{AtItem, WorstCaseRequest};
+use naive_control::request::Controllers;
 use naive_control::robustness::montecarlo::SummaryBuilder;
 use naive_control::robustness::parts;
 use naive_control::robustness::ControllerWorst;
@@ -26,7 +27,7 @@ pub(super) fn margins(args: MarginsArgs) -> Result<()> {
             set: args.selection.set.clone(),
         },
         None => MarginsSource::Arguments {
-            selection: selection(&args.selection),
+            controllers: Controllers::Selected(selection(&args.selection)),
             run: run_settings(&args.run),
         },
     };
@@ -67,7 +68,7 @@ fn uncertain_from(
         },
         None => UncertainFrom::Arguments {
             uncertain,
-            selection: super::selection(selection),
+            controllers: Controllers::Selected(super::selection(selection)),
             run: run_settings(run),
         },
     }
@@ -157,7 +158,7 @@ pub(super) fn worst_case(args: WorstCaseArgs) -> Result<()> {
         source: uncertain_from(args.file, args.uncertain, &args.selection, &args.run),
         budget: args.budget,
         seed: args.seed,
-        at: args.at,
+        at: args.at.into_iter().map(AtItem::Text).collect(),
     };
     let prepared = request.prepare(names())?;
     let json = args.format == Some(WorstCaseFormat::Json);

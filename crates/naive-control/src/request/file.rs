@@ -46,7 +46,7 @@ impl FileRequest {
     /// Read and check the file, its figures' folder and their work; nothing runs.
     pub fn prepare(&self, names: Names) -> Result<PreparedFile, ConfigError> {
         let overrides = set_items::<String>(&self.set)?;
-        let mut file = StudyFile::read(&self.path, &overrides)?;
+        let mut file = StudyFile::read_named(&self.path, &overrides, names(Setting::Set))?;
         if !file.uncertain.is_empty() {
             return Err(ConfigError::Malformed {
                 what: "study file",

@@ -72,18 +72,26 @@ pub struct Admitted {
 }
 
 impl Limits {
-    /// The limits in the engine's units (bytes, not GiB).
-    pub fn work_limits(&self) -> WorkLimits {
-        WorkLimits {
-            max_steps: self.max_steps,
-            max_bytes: self.max_memory_gib * 1024.0 * 1024.0 * 1024.0,
+    /// The limits in the engine's units (bytes, not GiB); a memory limit must be positive.
+    pub fn work_limits(&self) -> Result<WorkLimits, ConfigError> {
+        let gib = self.max_memory_gib;
+        if !(gib.is_finite() && gib > 0.0) {
+            return Err(ConfigError::OutOfRange {
+                name: "max_memory".into(),
+                value: gib,
+                allowed: "(0, inf): GiB".into(),
+            });
         }
+        Ok(WorkLimits {
+            max_steps: self.max_steps,
+            max_bytes: gib * 1024.0 * 1024.0 * 1024.0,
+        })
     }
 
     /// Refuse `work` beyond the limits; a refusal of work whose settings a study file gave
     /// names the file's keys for a larger step or a shorter horizon.
     pub fn admit(&self, work: &Work, from: SettingsFrom) -> Result<Admitted, ConfigError> {
-        let limits = self.work_limits();
+        let limits = self.work_limits()?;
         limits.check(work).map_err(|error| match (error, from) {
             (
                 ConfigError::TooMuchWork {
@@ -106,5 +114,51 @@ impl Limits {
             work: *work,
             limits,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn too_much_work_is_blamed_where_the_settings_came_from() {
+        let limits = Limits {
+            max_steps: 10.0,
+            max_memory_gib: 1.0,
+        };
+        let work = Work {
+            steps: 1e6,
+            peak_bytes: 0.0,
+        };
+        let blamed = |from| match limits.admit(&work, from) {
+            Err(ConfigError::TooMuchWork { step, horizon, .. }) => (step, horizon),
+            other => panic!("{other:?}"),
+        };
+        assert_eq!(blamed(SettingsFrom::Arguments), ("dt", "horizon"));
+        assert_eq!(
+            blamed(SettingsFrom::StudyFile),
+            ("simulation.dt", "simulation.horizon")
+        );
+        let small = Work {
+            steps: 5.0,
+            peak_bytes: 0.0,
+        };
+        let admitted = limits.admit(&small, SettingsFrom::Arguments).unwrap();
+        assert_eq!(admitted.limits.max_bytes, 1024.0 * 1024.0 * 1024.0);
+    }
+
+    #[test]
+    fn a_memory_limit_must_be_positive() {
+        for gib in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            let limits = Limits {
+                max_memory_gib: gib,
+                ..Limits::default()
+            };
+            assert!(
+                matches!(limits.work_limits(), Err(ConfigError::OutOfRange { name, .. }) if name == "max_memory"),
+                "{gib}"
+            );
+        }
     }
 }

@@ -1,7 +1,7 @@
 //! `margins`: each controller's margin on each one-parameter test, for built-in controllers
 //! or a study file's.
 
-use super::{set_items, ControllerSelection, Names, RunSettings, Setting, SettingsFrom};
+use super::{set_items, Controllers, Names, RunSettings, Setting, SettingsFrom};
 use crate::control::ControllerId;
 use crate::engine::AnyController;
 use crate::error::ConfigError;
@@ -18,12 +18,12 @@ use crate::study_file::StudyFile;
 use std::path::PathBuf;
 
 /// Whose margins are searched.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub enum MarginsSource {
-    /// built-in controllers from the paper's initial conditions
+    /// controllers from the paper's initial conditions
     Arguments {
-        /// the controllers
-        selection: ControllerSelection,
+        /// the controllers (built-in ones by default: the eleven of the suite)
+        controllers: Controllers,
         /// the integration settings
         run: RunSettings,
     },
@@ -38,7 +38,7 @@ pub enum MarginsSource {
 }
 
 /// A margins job.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct MarginsRequest {
     /// the controllers and settings
     pub source: MarginsSource,
@@ -121,9 +121,9 @@ impl MarginsRequest {
     /// The checked searches and their work; nothing runs.
     pub fn prepare(&self, names: Names) -> Result<PreparedMargins, ConfigError> {
         let (controllers, config, initial, from) = match &self.source {
-            MarginsSource::Arguments { selection, run } => {
+            MarginsSource::Arguments { controllers, run } => {
                 let config = run.sim_config()?;
-                let controllers = selection.controllers(ControllerId::suite(), names)?;
+                let controllers = controllers.controllers(ControllerId::suite(), names)?;
                 (
                     controllers,
                     config,
@@ -132,7 +132,8 @@ impl MarginsRequest {
                 )
             }
             MarginsSource::StudyFile { path, set } => {
-                let file = StudyFile::read(path, &set_items::<String>(set)?)?;
+                let file =
+                    StudyFile::read_named(path, &set_items::<String>(set)?, names(Setting::Set))?;
                 let refuse = |reason: String| ConfigError::Malformed {
                     what: names(Setting::Study),
                     text: path.display().to_string(),

@@ -36,5 +36,5 @@ pub mod uncertain;
 pub mod worst_case;
 
 pub use limits::{Admitted, Limits, RunSettings, SettingsFrom};
-pub use selection::{overrides, set_items, ControllerSelection};
+pub use selection::{overrides, set_items, ControllerSelection, Controllers};
 pub use setting::{keys, Names, Setting};

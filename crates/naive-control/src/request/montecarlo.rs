@@ -8,7 +8,7 @@ use crate::robustness::montecarlo::MonteCarlo;
 use std::ops::Range;
 
 /// A Monte Carlo job.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct MonteCarloRequest {
     /// the uncertain keys and the study they change
     pub source: UncertainFrom,

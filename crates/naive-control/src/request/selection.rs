@@ -54,6 +54,30 @@ impl ControllerSelection {
     }
 }
 
+/// The controllers of a job: built-in ones selected by id, or laws a front end built itself
+/// (Python's `Controller` objects).
+#[derive(Debug, Clone)]
+pub enum Controllers {
+    /// built-in controllers by id
+    Selected(ControllerSelection),
+    /// laws given built
+    Given(Vec<AnyController>),
+}
+
+impl Controllers {
+    /// The checked controllers (see [`ControllerSelection::controllers`]).
+    pub fn controllers(
+        &self,
+        default: &[ControllerId],
+        names: Names,
+    ) -> Result<Vec<AnyController>, ConfigError> {
+        match self {
+            Controllers::Selected(selection) => selection.controllers(default, names),
+            Controllers::Given(laws) => Ok(laws.clone()),
+        }
+    }
+}
+
 /// The overrides of a config file (if any) followed by the `set` items, which win.
 pub fn overrides(
     config: Option<&Path>,

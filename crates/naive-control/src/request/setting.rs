@@ -37,6 +37,8 @@ pub enum Setting {
     Every,
     /// a TOML file of parameter overrides
     ConfigFile,
+    /// the parameter overrides of a study file's controllers
+    Set,
     /// the tolerance of the report's margins
     MarginTol,
     /// the evaluations per controller of the report's tuning
@@ -63,6 +65,7 @@ impl Setting {
             Setting::Q2 => "q2",
             Setting::Every => "every",
             Setting::ConfigFile => "config",
+            Setting::Set => "set",
             Setting::MarginTol => "margin_tol",
             Setting::TuneBudget => "tune_budget",
         }

@@ -172,3 +172,64 @@ pub fn shard_points(study: &Study, (index, count): (u64, u64)) -> std::ops::Rang
     let range = shard_range(point_total(study) as u64, index, count);
     range.start as usize..range.end as usize
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::request::keys;
+
+    fn flags(setting: Setting) -> &'static str {
+        match setting {
+            Setting::Seed => "--seed",
+            Setting::Frequency => "--frequency",
+            other => other.key(),
+        }
+    }
+
+    #[test]
+    fn a_refusal_names_the_setting_in_the_front_ends_words() {
+        let sweep = Sweep {
+            seed: Some(3),
+            ..Sweep::of(TestId::Mass)
+        };
+        let message = |names| sweep.seed(names).unwrap_err().to_string();
+        assert_eq!(
+            message(flags),
+            "malformed --seed '3': only the noise test draws random numbers, not 'mass'"
+        );
+        assert!(message(keys).starts_with("malformed seed '3'"));
+        let sine = Sweep {
+            frequency: Some(2.0),
+            ..Sweep::of(TestId::Noise)
+        };
+        assert_eq!(
+            sine.signals(flags).unwrap_err().to_string(),
+            "malformed --frequency '2': only disturbance-sine and command-sine take \
+             --frequency, not 'noise'"
+        );
+        let noise = Sweep {
+            seed: Some(3),
+            ..Sweep::of(TestId::Noise)
+        };
+        assert_eq!(noise.seed(keys), Ok(3));
+    }
+
+    #[test]
+    fn a_request_builds_the_study_it_names() {
+        let request = StudyRequest {
+            job: StudyJob::Sweep(Sweep {
+                values: Some(vec![0.5, 2.0]),
+                ..Sweep::of(TestId::Mass)
+            }),
+            selection: ControllerSelection::of_ids("pd,csmc"),
+            run: RunSettings::default(),
+            mirror_pairs: false,
+        };
+        let study = request.study(request.default_controllers(), keys).unwrap();
+        assert_eq!(request.name(), "mass");
+        assert_eq!((study.controllers.len(), study.conditions.len()), (2, 2));
+        assert!(!study.mirror_pairs);
+        assert_eq!(point_total(&study), 4);
+        assert_eq!(shard_points(&study, (1, 2)), 2..4);
+    }
+}

@@ -161,7 +161,7 @@ impl TuneJob {
                 })
             }
             TuneJob::File { path, name, set } => {
-                let file = StudyFile::read(path, set)?;
+                let file = StudyFile::read_named(path, set, names(Setting::Set))?;
                 let mut request = file.tune_request(name)?;
                 request.free = settings.free()?;
                 request.objective = settings.objective;

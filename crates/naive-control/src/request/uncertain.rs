@@ -1,7 +1,7 @@
 //! What a Monte Carlo or a worst-case search runs: a study file's `[uncertain]` table and its
 //! study, or uncertain keys given one by one for built-in controllers.
 
-use super::{set_items, ControllerSelection, Names, RunSettings, Setting, SettingsFrom};
+use super::{set_items, Controllers, Names, RunSettings, Setting, SettingsFrom};
 use crate::control::ControllerId;
 use crate::engine::AnyController;
 use crate::error::ConfigError;
@@ -11,7 +11,7 @@ use crate::study_file::{ConditionSpec, StudyFile, Uncertainty};
 use std::path::PathBuf;
 
 /// Where the uncertain keys, the controllers and the settings come from.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub enum UncertainFrom {
     /// a study file with an `[uncertain]` table: its controllers, initial conditions,
     /// `[simulation]` and `[condition]`
@@ -21,13 +21,13 @@ pub enum UncertainFrom {
         /// `NAME.PARAM=VALUE` overrides of its controllers
         set: Vec<String>,
     },
-    /// uncertain keys given as `KEY=DISTRIBUTION` items, for built-in controllers on the
-    /// nominal plant from the paper's initial conditions
+    /// uncertain keys given as `KEY=DISTRIBUTION` items, for controllers on the nominal plant
+    /// from the paper's initial conditions
     Arguments {
         /// the `KEY=DISTRIBUTION` items
         uncertain: Vec<String>,
-        /// the controllers
-        selection: ControllerSelection,
+        /// the controllers (built-in ones by default: the eleven of the suite)
+        controllers: Controllers,
         /// the integration settings
         run: RunSettings,
     },
@@ -55,7 +55,8 @@ impl UncertainFrom {
     pub fn read(&self, names: Names) -> Result<UncertainSource, ConfigError> {
         match self {
             UncertainFrom::StudyFile { path, set } => {
-                let file = StudyFile::read(path, &set_items::<String>(set)?)?;
+                let file =
+                    StudyFile::read_named(path, &set_items::<String>(set)?, names(Setting::Set))?;
                 if file.uncertain.is_empty() {
                     return Err(ConfigError::Malformed {
                         what: "study file",
@@ -83,7 +84,7 @@ impl UncertainFrom {
             }
             UncertainFrom::Arguments {
                 uncertain,
-                selection,
+                controllers,
                 run,
             } => {
                 let config = run.sim_config()?;
@@ -95,7 +96,7 @@ impl UncertainFrom {
                 Ok(UncertainSource {
                     config,
                     uncertain,
-                    controllers: selection.controllers(ControllerId::suite(), names)?,
+                    controllers: controllers.controllers(ControllerId::suite(), names)?,
                     base: ConditionSpec::default(),
                     initial: initial_conditions().to_vec(),
                     from: SettingsFrom::Arguments,

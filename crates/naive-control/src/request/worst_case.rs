@@ -10,7 +10,7 @@ use crate::robustness::{ControllerWorst, WorstCaseSearch};
 use crate::study_file::Knob;
 
 /// A worst-case job.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct WorstCaseRequest {
     /// the box and the study it changes
     pub source: UncertainFrom,
@@ -18,8 +18,18 @@ pub struct WorstCaseRequest {
     pub budget: Option<usize>,
     /// the search's seed (default: 0); not with a point given
     pub seed: Option<u64>,
-    /// the point to simulate instead of searching: `KEY=VALUE` for every uncertain key
-    pub at: Vec<String>,
+    /// the point to simulate instead of searching: a value for every uncertain key (none:
+    /// search)
+    pub at: Vec<AtItem>,
+}
+
+/// One key's value of the point a worst case simulates.
+#[derive(Debug, Clone, PartialEq)]
+pub enum AtItem {
+    /// `KEY=VALUE` as text, parsed and checked by the request
+    Text(String),
+    /// the key and its value, parsed by the front end
+    Value(Knob, f64),
 }
 
 /// A worst-case job checked, with its work.
@@ -97,7 +107,10 @@ impl WorstCaseRequest {
             let items = self
                 .at
                 .iter()
-                .map(|a| at_item(what, a))
+                .map(|item| match item {
+                    AtItem::Text(text) => at_item(what, text),
+                    AtItem::Value(knob, value) => Ok((*knob, *value)),
+                })
                 .collect::<Result<Vec<_>, _>>()?;
             Some(search.point_of(what, &items)?)
         };
@@ -127,5 +140,61 @@ impl PreparedWorstCase {
             Some(values) => self.search.run_at(values),
             None => self.search.run(on_evaluation),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::request::{keys, ControllerSelection, Controllers, RunSettings};
+
+    fn request(at: Vec<AtItem>, budget: Option<usize>) -> WorstCaseRequest {
+        WorstCaseRequest {
+            source: UncertainFrom::Arguments {
+                uncertain: vec!["mass=uniform:0.5:2".into()],
+                controllers: Controllers::Selected(ControllerSelection::of_ids("pd")),
+                run: RunSettings {
+                    dt: 0.01,
+                    ..RunSettings::default()
+                },
+            },
+            budget,
+            seed: None,
+            at,
+        }
+    }
+
+    #[test]
+    fn a_point_given_takes_no_search_setting_and_is_checked() {
+        let refused = request(vec![AtItem::Text("mass=1".into())], Some(3))
+            .prepare(keys)
+            .unwrap_err();
+        assert_eq!(
+            refused.to_string(),
+            "malformed budget '3': at simulates the point it is given and searches nothing, so \
+             it takes no budget"
+        );
+        for item in [
+            AtItem::Text("mass=x".into()),
+            AtItem::Text("mass=3".into()),
+            AtItem::Value(Knob::Delay, 0.1),
+        ] {
+            assert!(
+                request(vec![item.clone()], None).prepare(keys).is_err(),
+                "{item:?}"
+            );
+        }
+        let text = request(vec![AtItem::Text("mass=1.5".into())], None)
+            .prepare(keys)
+            .unwrap();
+        let value = request(vec![AtItem::Value(Knob::Mass, 1.5)], None)
+            .prepare(keys)
+            .unwrap();
+        assert_eq!(text.point, Some(vec![1.5]));
+        assert_eq!(value.point, text.point);
+        assert_eq!((text.evaluations(), text.work), (0, value.work));
+        let search = request(Vec::new(), None).prepare(keys).unwrap();
+        assert_eq!(search.point, None);
+        assert_eq!(search.evaluations(), DEFAULT_BUDGET);
     }
 }

@@ -162,8 +162,18 @@ impl StudyFile {
         path: &std::path::Path,
         overrides: &[Override<String>],
     ) -> Result<Self, ConfigError> {
+        Self::read_named(path, overrides, "set")
+    }
+
+    /// [`StudyFile::read`], an override the file refuses named `named` (the front end's word
+    /// for the overrides, such as the command line's `--set`) in the message.
+    pub fn read_named(
+        path: &std::path::Path,
+        overrides: &[Override<String>],
+        named: &str,
+    ) -> Result<Self, ConfigError> {
         let text = crate::input::read_text("study file", path, MAX_FILE_BYTES as u64)?;
-        Self::parse(&path.display().to_string(), &text, overrides)
+        Self::parse_named(&path.display().to_string(), &text, overrides, named)
     }
 
     /// Parse and check `text` (the file named `file`), applying `overrides` (`NAME.PARAM=VALUE`,
@@ -174,6 +184,20 @@ impl StudyFile {
         text: &str,
         overrides: &[Override<String>],
     ) -> Result<Self, ConfigError> {
+        Self::parse_named(file, text, overrides, "set")
+    }
+
+    /// [`StudyFile::parse`], an override the file refuses named `named` in the message.
+    pub fn parse_named(
+        file: &str,
+        text: &str,
+        overrides: &[Override<String>],
+        named: &str,
+    ) -> Result<Self, ConfigError> {
+        let overrides = Overrides {
+            items: overrides,
+            named,
+        };
         let located = |e: Located| {
             let (line, _) = node::line_and_column(text, e.span.start);
             ConfigError::StudyFile {
@@ -321,7 +345,14 @@ const TOP: &[&str] = &[
     "output",
 ];
 
-fn read(root: &Field<'_>, overrides: &[Override<String>]) -> Walked<Parts> {
+/// The overrides a file is read with, and the front end's word for them.
+#[derive(Debug, Clone, Copy)]
+struct Overrides<'a> {
+    items: &'a [Override<String>],
+    named: &'a str,
+}
+
+fn read(root: &Field<'_>, overrides: Overrides<'_>) -> Walked<Parts> {
     let top = root.table(TOP)?;
     let config = match top.get("simulation") {
         Some(field) => simulation(&field)?,
@@ -563,7 +594,7 @@ fn beyond_divergence<'f, 'n: 'f>(
     Ok(())
 }
 
-fn controllers(field: &Field<'_>, overrides: &[Override<String>]) -> Walked<Vec<AnyController>> {
+fn controllers(field: &Field<'_>, overrides: Overrides<'_>) -> Walked<Vec<AnyController>> {
     let items = field.items()?;
     if items.is_empty() || items.len() > MAX_CONTROLLERS {
         return Err(field.error(format!(
@@ -584,6 +615,7 @@ fn controllers(field: &Field<'_>, overrides: &[Override<String>]) -> Walked<Vec<
         built.push((law, item.clone()));
     }
     if let Some(stray) = overrides
+        .items
         .iter()
         .find(|o| !built.iter().any(|(c, _)| c.name() == o.controller))
     {
@@ -598,7 +630,7 @@ fn controllers(field: &Field<'_>, overrides: &[Override<String>]) -> Walked<Vec<
 const BUILTIN_KEYS: &[&str] = &["id", "set", "integrator"];
 const LINEAR_KEYS: &[&str] = &["name", "measure", "state_space", "tf", "tune", "integrator"];
 
-fn controller(item: &Field<'_>, overrides: &[Override<String>]) -> Walked<AnyController> {
+fn controller(item: &Field<'_>, overrides: Overrides<'_>) -> Walked<AnyController> {
     let probe = item.open_table()?;
     let law = match (probe.get("id"), probe.get("name")) {
         (Some(id_field), None) => {
@@ -615,10 +647,14 @@ fn controller(item: &Field<'_>, overrides: &[Override<String>]) -> Walked<AnyCon
                         .map_err(|e| value.error(e.to_string()))?;
                 }
             }
-            for o in overrides.iter().filter(|o| o.controller == id.as_str()) {
+            for o in overrides
+                .items
+                .iter()
+                .filter(|o| o.controller == id.as_str())
+            {
                 params
                     .set(&o.param, o.value)
-                    .map_err(|e| item.error(format!("--set: {e}")))?;
+                    .map_err(|e| item.error(format!("{}: {e}", overrides.named)))?;
             }
             id.build(&params).map_err(|e| item.error(e.to_string()))?
         }
@@ -664,7 +700,7 @@ fn law_name(field: &Field<'_>) -> Walked<String> {
 fn linear(
     table: &walk::Table<'_>,
     name_field: &Field<'_>,
-    overrides: &[Override<String>],
+    overrides: Overrides<'_>,
 ) -> Walked<AnyController> {
     let name = law_name(name_field)?;
     let measure = table
@@ -751,10 +787,10 @@ fn linear(
     })
     .map_err(|e| name_field.error(e.to_string()))?;
     let mut params = definition.nominal_params();
-    for o in overrides.iter().filter(|o| o.controller == name) {
+    for o in overrides.items.iter().filter(|o| o.controller == name) {
         params
             .set(&o.param, o.value)
-            .map_err(|e| name_field.error(format!("--set: {e}")))?;
+            .map_err(|e| name_field.error(format!("{}: {e}", overrides.named)))?;
     }
     definition
         .build(&params)
