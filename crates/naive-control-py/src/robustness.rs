@@ -5,22 +5,22 @@
 use crate::convert::{bad_input, to_python};
 use crate::interrupt::run_interruptible;
 use crate::laws::Controller;
-use crate::studies::{
-    clear_failures, interrupted, raise_python_failure, read_study_file, work_limits,
-};
+use crate::studies::{clear_failures, interrupted, raise_python_failure};
 use naive_control::engine::AnyController;
 use naive_control::error::ConfigError;
 use naive_control::experiment::suite::TestId;
 use naive_control::experiment::{initial_conditions, Work, DEFAULT_MAX_STEPS};
 use naive_control::params::format_number;
 use naive_control::plant::PlantModel;
-use naive_control::robustness::montecarlo::{MonteCarlo, SummaryBuilder};
+use naive_control::request::montecarlo::MonteCarloRequest;
+use naive_control::request::uncertain::UncertainFrom;
+use naive_control::request::worst_case::{AtItem, WorstCaseRequest};
+use naive_control::request::{keys, Controllers, Limits, RunSettings, SettingsFrom};
+use naive_control::robustness::montecarlo::SummaryBuilder;
 use naive_control::robustness::worst_case::DEFAULT_BUDGET as WORST_CASE_BUDGET;
-use naive_control::robustness::{
-    margins_work, sides_of, MarginSetting, MarginsResult, Tolerance, WorstCaseSearch,
-};
+use naive_control::robustness::{margins_work, sides_of, MarginSetting, MarginsResult, Tolerance};
 use naive_control::sim::SimConfig;
-use naive_control::study_file::{ConditionSpec, Knob, Uncertainty};
+use naive_control::study_file::Knob;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::path::PathBuf;
@@ -73,6 +73,7 @@ pub fn margins(
         margins_work(&laws, &sides, &config, &initial),
         max_steps,
         max_memory,
+        SettingsFrom::Arguments,
     )?;
     let base = PlantModel::default();
     let setting = MarginSetting {
@@ -91,23 +92,31 @@ pub fn margins(
 }
 
 /// Refuse `work` (or the error of bounding it) beyond `max_steps` RK4 steps and `max_memory`
-/// GiB, before anything runs.
-fn admit(work: Result<Work, ConfigError>, max_steps: f64, max_memory: f64) -> PyResult<()> {
-    work_limits(max_steps, max_memory)
-        .and_then(|limits| limits.check(&work?))
+/// GiB, before anything runs; a study file's settings are blamed as the command line blames
+/// them.
+fn admit(
+    work: Result<Work, ConfigError>,
+    max_steps: f64,
+    max_memory: f64,
+    from: SettingsFrom,
+) -> PyResult<()> {
+    let limits = Limits {
+        max_steps,
+        max_memory_gib: max_memory,
+    };
+    limits
+        .work_limits()
+        .and_then(|_| limits.admit(&work?, from))
+        .map(|_| ())
         .map_err(bad_input)
 }
 
-/// A Monte Carlo's or a worst case's box and controllers: a study file with an `[uncertain]`
-/// table (its controllers, initial conditions, settings and condition, with `set` overrides of
-/// its controllers), or `uncertain` keys and `controllers` on the paper's circle, as the command
-/// line takes `FILE` or `--controllers … --uncertain …`.
+/// A Monte Carlo's or a worst case's box and controllers, as the library's request takes them
+/// (a study file with an `[uncertain]` table, with `set` overrides of its controllers, or
+/// `uncertain` keys and `controllers` on the paper's circle, as the command line takes `FILE`
+/// or `--controllers … --uncertain …`), with the command line's words for it.
 struct UncertainSource<'py> {
-    base: ConditionSpec,
-    uncertain: Vec<Uncertainty>,
-    laws: Vec<AnyController>,
-    config: SimConfig,
-    initial: Vec<[f64; 2]>,
+    from: UncertainFrom,
     /// the Controllers given, whose Python laws' exceptions are raised
     given: Vec<Bound<'py, Controller>>,
     /// the command line's words for the source (`FILE` or `--controllers … --uncertain …`)
@@ -149,22 +158,13 @@ impl<'py> SourceArgs<'py> {
                 ),
             });
         }
-        let file = read_study_file(&path, &self.set)?;
-        if file.uncertain.is_empty() {
-            return Err(ConfigError::Malformed {
-                what: "study file",
-                text: path.display().to_string(),
-                reason: "it has no [uncertain] table to sample".into(),
-            });
-        }
         Ok(UncertainSource {
-            base: file.condition.clone(),
-            uncertain: file.uncertain.clone(),
-            laws: file.study.controllers.clone(),
-            config: file.study.config,
-            initial: file.study.initial.clone(),
-            given: Vec::new(),
             source_words: path.display().to_string(),
+            from: UncertainFrom::StudyFile {
+                path,
+                set: self.set,
+            },
+            given: Vec::new(),
             set_words,
         })
     }
@@ -188,11 +188,6 @@ impl<'py> SourceArgs<'py> {
                     .into(),
             });
         }
-        let uncertain = self
-            .uncertain
-            .iter()
-            .map(|item| Uncertainty::from_item("uncertain", item))
-            .collect::<Result<Vec<_>, _>>()?;
         let given = self.controllers.unwrap_or_default();
         let laws: Vec<AnyController> = given.iter().map(|c| c.get().law.clone()).collect();
         let mut source_words = format!(
@@ -207,16 +202,17 @@ impl<'py> SourceArgs<'py> {
                 source_words.push_str(&format!(" {flag} {}", format_number(value)));
             }
         }
-        let defaults = SimConfig::default();
+        let defaults = RunSettings::default();
         Ok(UncertainSource {
-            base: ConditionSpec::default(),
-            uncertain,
-            laws,
-            config: SimConfig::new(
-                self.dt.unwrap_or(defaults.dt),
-                self.horizon.unwrap_or(defaults.horizon),
-            )?,
-            initial: initial_conditions().to_vec(),
+            from: UncertainFrom::Arguments {
+                uncertain: self.uncertain,
+                controllers: Controllers::Given(laws),
+                run: RunSettings {
+                    dt: self.dt.unwrap_or(defaults.dt),
+                    horizon: self.horizon.unwrap_or(defaults.horizon),
+                    full_horizon: false,
+                },
+            },
             given,
             source_words,
             set_words,
@@ -256,17 +252,16 @@ pub fn montecarlo<'py>(
     }
     .read()
     .map_err(bad_input)?;
-    let study = MonteCarlo::new(
-        source.base,
-        source.uncertain,
-        source.laws,
-        source.config,
-        source.initial,
+    let request = MonteCarloRequest {
+        source: source.from,
         samples,
         seed,
-    )
-    .map_err(bad_input)?;
-    admit(study.work(samples), max_steps, max_memory)?;
+        shard: None,
+        sample: None,
+    };
+    let prepared = request.prepare(keys).map_err(bad_input)?;
+    admit(Ok(prepared.work), max_steps, max_memory, prepared.from)?;
+    let study = &prepared.study;
     // The command the header and the summary give: the command line's for the same run.
     let mut command = format!(
         "naive-control montecarlo {} --samples {samples}",
@@ -337,45 +332,22 @@ pub fn worst_case<'py>(
     }
     .read()
     .map_err(bad_input)?;
-    let search = WorstCaseSearch::new(
-        source.base,
-        source.uncertain,
-        source.laws,
-        source.config,
-        source.initial,
-        budget,
-        seed,
-    )
-    .map_err(bad_input)?;
-    if at.is_some() {
-        // As the command line: a point given is simulated, not searched for.
-        let searched = [
-            ("budget", budget != WORST_CASE_BUDGET, budget.to_string()),
-            ("seed", seed != 0, seed.to_string()),
-        ];
-        if let Some((what, _, text)) = searched.into_iter().find(|(_, given, _)| *given) {
-            return Err(bad_input(ConfigError::Malformed {
-                what,
-                text,
-                reason: format!(
-                    "at simulates the point it is given and searches nothing, so it takes no \
-                     {what}"
-                ),
-            }));
-        }
-    }
-    let point = at
-        .map(|items| {
-            let items = items
-                .iter()
-                .map(|(key, value)| at_item(key, *value))
-                .collect::<Result<Vec<_>, _>>()?;
-            search.point_of("--at", &items)
-        })
-        .transpose()
-        .map_err(bad_input)?;
-    let points = if point.is_some() { 0 } else { search.budget };
-    admit(search.work(points), max_steps, max_memory)?;
+    let request = WorstCaseRequest {
+        source: source.from,
+        // As the command line: a point given is simulated, not searched for, so it takes no
+        // budget or seed of a search.
+        budget: Some(budget).filter(|&b| b != WORST_CASE_BUDGET),
+        seed: Some(seed).filter(|&s| s != 0),
+        at: at
+            .unwrap_or_default()
+            .iter()
+            .map(|(key, value)| at_item(key, *value))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(bad_input)?,
+    };
+    let prepared = request.prepare(keys).map_err(bad_input)?;
+    admit(Ok(prepared.work), max_steps, max_memory, prepared.from)?;
+    let (search, point) = (&prepared.search, &prepared.point);
     let rerun_base = format!(
         "naive-control worst-case {}{}",
         source.source_words, source.set_words
@@ -389,7 +361,7 @@ pub fn worst_case<'py>(
     }
     command.push_str(&source.set_words);
     clear_failures(&source.given);
-    let found = run_interruptible(py, |stop| match &point {
+    let found = run_interruptible(py, |stop| match point {
         Some(values) => Ok(search.run_at(values)),
         None => search.run_until(&|| {}, &|| stop.requested()),
     });
@@ -414,7 +386,7 @@ pub fn worst_case<'py>(
 }
 
 /// A point's key and value from `at`.
-fn at_item(key: &str, value: f64) -> Result<(Knob, f64), ConfigError> {
+fn at_item(key: &str, value: f64) -> Result<AtItem, ConfigError> {
     let knob = Knob::from_key(key.trim()).ok_or_else(|| ConfigError::Malformed {
         what: "at",
         text: key.to_string(),
@@ -427,5 +399,5 @@ fn at_item(key: &str, value: f64) -> Result<(Knob, f64), ConfigError> {
             allowed: "finite numbers".into(),
         });
     }
-    Ok((knob, value))
+    Ok(AtItem::Value(knob, value))
 }

@@ -14,7 +14,8 @@ use naive_control::experiment::{
 use naive_control::params::format_number;
 use naive_control::plant::{DoubleIntegrator, PlantModel};
 use naive_control::report::table3::AD_HOC_GAIN;
-use naive_control::setup::Override;
+use naive_control::request::file::FileRequest;
+use naive_control::request::{keys, set_items, Limits, SettingsFrom};
 use naive_control::sim::{SimConfig, TrajectoryRecorder};
 use naive_control::study_file::StudyFile;
 use naive_control::tuning::integrator::{
@@ -44,10 +45,13 @@ impl RunSettings {
         max_steps: f64,
         max_memory: f64,
     ) -> Result<Self, ConfigError> {
-        let mut config = SimConfig::new(dt, horizon)?;
-        config.early_stop = !full_horizon;
+        let run = naive_control::request::RunSettings {
+            dt,
+            horizon,
+            full_horizon,
+        };
         Ok(RunSettings {
-            config,
+            config: run.sim_config()?,
             limits: work_limits(max_steps, max_memory)?,
         })
     }
@@ -60,17 +64,11 @@ impl RunSettings {
 
 /// The limits `max_steps` (RK4 steps) and `max_memory` (GiB) of a call's work.
 pub(crate) fn work_limits(max_steps: f64, max_memory: f64) -> Result<WorkLimits, ConfigError> {
-    if !(max_memory.is_finite() && max_memory > 0.0) {
-        return Err(ConfigError::OutOfRange {
-            name: "max_memory".into(),
-            value: max_memory,
-            allowed: "(0, inf): GiB".into(),
-        });
-    }
-    Ok(WorkLimits {
+    Limits {
         max_steps,
-        max_bytes: max_memory * 1024.0 * 1024.0 * 1024.0,
-    })
+        max_memory_gib: max_memory,
+    }
+    .work_limits()
 }
 
 /// The laws of a Python list of `Controller`s.
@@ -238,20 +236,22 @@ pub fn run_file(
     max_steps: f64,
     max_memory: f64,
 ) -> PyResult<Py<PyAny>> {
-    let file = read_study_file(&path, &set).map_err(bad_input)?;
-    if !file.uncertain.is_empty() {
-        return Err(bad_input(ConfigError::Malformed {
-            what: "study file",
-            text: path.display().to_string(),
-            reason: "it has an [uncertain] table: sample it with `naive-control montecarlo FILE \
-                     --samples N`"
-                .into(),
-        }));
+    let request = FileRequest {
+        path,
+        set,
+        figures: None,
+        shard: None,
+        mirror_pairs: true,
+    };
+    let prepared = request.prepare(keys).map_err(bad_input)?;
+    // Too much work is blamed on the file's settings, as the command line blames it.
+    Limits {
+        max_steps,
+        max_memory_gib: max_memory,
     }
-    work_limits(max_steps, max_memory)
-        .map_err(bad_input)?
-        .check(&file.study.work().map_err(bad_input)?)
-        .map_err(bad_input)?;
+    .admit(&prepared.work, SettingsFrom::StudyFile)
+    .map_err(bad_input)?;
+    let file = &prepared.file;
     let study = &file.study;
     let result = run_interruptible(py, |stop| {
         run_study_until(study, &|| {}, &|| stop.requested())
@@ -261,16 +261,8 @@ pub fn run_file(
 }
 
 /// Read and check the study file at `path` with the overrides `set`; nothing runs.
-pub(crate) fn read_study_file(
-    path: &std::path::Path,
-    set: &[String],
-) -> Result<StudyFile, ConfigError> {
-    let overrides = set
-        .iter()
-        .map(|item| item.parse::<Override<String>>())
-        .collect::<Result<Vec<_>, _>>()?;
-    naive_control::setup::check_no_repeats(&overrides)?;
-    StudyFile::read(path, &overrides)
+fn read_study_file(path: &std::path::Path, set: &[String]) -> Result<StudyFile, ConfigError> {
+    StudyFile::read(path, &set_items::<String>(set)?)
 }
 
 /// One run of `controller` from `q0` on the nominal plant, recorded every `every` steps: a
