@@ -1,7 +1,7 @@
 //! `tune`: one built-in law, every built-in law, a law of a study file, or the ad hoc
 //! integrator's gain of one law.
 
-use super::{Limits, Names, RunSettings, Setting, SettingsFrom};
+use super::{Names, RunSettings, Setting, SettingsFrom};
 use crate::control::ControllerId;
 use crate::error::ConfigError;
 use crate::experiment::Work;
@@ -212,9 +212,4 @@ impl GainJob {
         let work = gain_work(&request)?;
         Ok((request, work))
     }
-}
-
-/// Admit a prepared tuning's work by `limits`, blamed on where its settings came from.
-pub fn admit(prepared: &PreparedTuning, limits: &Limits) -> Result<super::Admitted, ConfigError> {
-    limits.admit(&prepared.work, prepared.from)
 }
