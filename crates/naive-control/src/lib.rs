@@ -59,6 +59,7 @@ pub mod params;
 pub mod plant;
 pub mod rating;
 pub mod report;
+pub mod request;
 pub mod robustness;
 pub mod scenario;
 pub mod sensor;
