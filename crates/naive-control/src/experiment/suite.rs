@@ -23,7 +23,7 @@ impl TestId {
     ///
     /// let pd = vec![ControllerId::Pd.build_nominal()?];
     /// let study = TestId::Mass
-    ///     .study(pd)
+    ///     .study(pd.clone())
     ///     .config(SimConfig::new(0.01, 60.0)?)
     ///     .values(&[0.5, 2.0])
     ///     .build()?;
