@@ -10,6 +10,7 @@
 mod convert;
 mod interrupt;
 mod laws;
+mod merge;
 mod python_law;
 mod record;
 mod robustness;
@@ -25,6 +26,8 @@ mod _native {
         controller, controller_ids, python_controller, state_space, suite_ids, table1_ids,
         test_ids, transfer_function, Controller,
     };
+    #[pymodule_export]
+    use super::merge::merge;
     #[pymodule_export]
     use super::robustness::{margins, montecarlo, worst_case};
     #[pymodule_export]

@@ -17,6 +17,7 @@ Bad input raises ``ValueError`` with the command line's message, before anything
 
 from __future__ import annotations
 
+import os
 import re
 from typing import Any, Iterable, Mapping, Sequence, Union
 
@@ -39,6 +40,7 @@ __all__ = [
     "MonteCarlo",
     "controller_ids",
     "margins",
+    "merge",
     "montecarlo",
     "nominal",
     "python_controller",
@@ -580,6 +582,17 @@ def montecarlo(path: str | None = None, samples: int = 100, *, seed: int = 0,
         _native.montecarlo(None if path is None else str(path), int(samples), seed=seed,
                            **_box(path, set, uncertain, controllers), **settings)
     )
+
+
+def merge(out: str | os.PathLike[str],
+          parts: Iterable[str | os.PathLike[str]]) -> None:
+    """Put the parts of a sharded sweep, study file or Monte Carlo (each the output of
+    ``naive-control ... --shard I/N``, given in any order) together into the file ``out``,
+    byte for byte the output of the unsharded run, as ``naive-control merge OUT PARTS...``
+    does. Every part's digests, its points or samples and the coverage of the run by the
+    parts are checked first: a part that does not fit raises ``ValueError`` naming it and
+    why, and nothing is written; a failure to read or write raises ``OSError``."""
+    _native.merge(os.fspath(out), [os.fspath(p) for p in parts])
 
 
 class WorstCase(dict):

@@ -149,6 +149,7 @@ def montecarlo(
     max_steps: float = 1e11,
     max_memory: float = 8.0,
 ) -> dict[str, Any]: ...
+def merge(out: str, parts: list[str]) -> None: ...
 def worst_case(
     path: str | None,
     *,
