@@ -24,20 +24,21 @@ impl Provenance {
     }
 }
 
-/// How a result's runs were simulated: the step, the horizon and the settling circle.
+/// How a result's runs were simulated, echoed from their `SimConfig`: the step, the horizon and
+/// the settling circle.
 ///
 /// ```
-/// use naive_control::experiment::RunSettings;
+/// use naive_control::experiment::ConfigEcho;
 /// use naive_control::sim::SimConfig;
 ///
-/// let settings = RunSettings::of(&SimConfig::new(0.01, 30.0).unwrap());
+/// let settings = ConfigEcho::of(&SimConfig::new(0.01, 30.0).unwrap());
 /// assert_eq!(
 ///     serde_json::to_string(&settings).unwrap(),
 ///     r#"{"dt":0.01,"horizon":30.0,"settle_radius":0.01}"#
 /// );
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct RunSettings {
+pub struct ConfigEcho {
     /// integration step, s
     pub dt: f64,
     /// horizon, s
@@ -46,10 +47,10 @@ pub struct RunSettings {
     pub settle_radius: f64,
 }
 
-impl RunSettings {
+impl ConfigEcho {
     /// The settings of runs made with `config`.
     pub fn of(config: &SimConfig) -> Self {
-        RunSettings {
+        ConfigEcho {
             dt: config.dt,
             horizon: config.horizon,
             settle_radius: config.settle_radius,

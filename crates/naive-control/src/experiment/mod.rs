@@ -12,7 +12,7 @@ pub mod suite;
 mod work;
 
 pub use crate::scenario::Condition;
-pub use header::{Provenance, RunSettings};
+pub use header::{ConfigEcho, Provenance};
 pub use initial::{
     check_initial_conditions, circle, initial_conditions, initial_state_problem, INITIAL_COUNT,
     INITIAL_RADIUS,

@@ -4,7 +4,7 @@
 //! settled; **max energy** likewise is the maximum of `∫₀^AST sat(u)² dt` over the runs, only
 //! when all settled (Table 1).
 
-use super::{RunSettings, Study, StudyKind};
+use super::{ConfigEcho, Study, StudyKind};
 use crate::control::ControllerId;
 use crate::metrics::{StepInfo, CHATTER_FLAG_PER_SECOND};
 use crate::plant::PlantSet;
@@ -214,7 +214,7 @@ pub struct StudyResult {
     pub values: Vec<Option<f64>>,
     /// the step, horizon and settling circle of its runs
     #[serde(flatten)]
-    pub settings: RunSettings,
+    pub settings: ConfigEcho,
     /// the chattering flag threshold, sign changes per second
     pub chattering_threshold: f64,
     /// base seed of the measurement-noise streams
@@ -267,7 +267,7 @@ impl StudyResult {
             test: study.test,
             parameter: study.parameter.clone(),
             values: study.conditions.iter().map(|c| c.value).collect(),
-            settings: RunSettings::of(&study.config),
+            settings: ConfigEcho::of(&study.config),
             chattering_threshold: CHATTER_FLAG_PER_SECOND,
             seed: study.conditions.first().map_or(0, |c| c.env.seed),
             version: crate::VERSION,

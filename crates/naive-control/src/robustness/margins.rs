@@ -24,7 +24,7 @@
 use crate::engine::{check_distinct_names, AnyController};
 use crate::error::ConfigError;
 use crate::experiment::suite::TestId;
-use crate::experiment::{screen, Condition, Interrupted, RunSettings, Suspect, Work};
+use crate::experiment::{screen, Condition, ConfigEcho, Interrupted, Suspect, Work};
 use crate::plant::PlantSet;
 use crate::scenario::MarginRule;
 pub use crate::scenario::{Coordinate, Direction};
@@ -774,7 +774,7 @@ fn pieces_of(probes: &[(f64, Verdict)], anchor: f64) -> Vec<(f64, f64)> {
 pub struct MarginsResult {
     /// the step, horizon and settling circle of its probes
     #[serde(flatten)]
-    pub settings: RunSettings,
+    pub settings: ConfigEcho,
     /// the initial conditions each probe screens
     pub initial_conditions: usize,
     /// base seed of the noise test's streams (run `i` draws stream `i`, as in
@@ -831,7 +831,7 @@ impl MarginsResult {
             return Err(Interrupted);
         }
         Ok(MarginsResult {
-            settings: RunSettings::of(setting.config),
+            settings: ConfigEcho::of(setting.config),
             initial_conditions: setting.initial.len(),
             seed: setting.seed,
             tolerance: setting.tolerance,

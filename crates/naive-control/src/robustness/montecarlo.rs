@@ -13,7 +13,7 @@
 
 use crate::engine::{check_distinct_names, AnyController};
 use crate::error::ConfigError;
-use crate::experiment::{screen, Interrupted, Provenance, RunSettings, Work};
+use crate::experiment::{screen, ConfigEcho, Interrupted, Provenance, Work};
 use crate::params::format_number;
 use crate::plant::{PlantModel, PlantSet};
 use crate::scenario::{ConditionSpec, Knob};
@@ -489,7 +489,7 @@ pub struct MonteCarloHeader {
     pub controllers: Vec<ControllerEcho>,
     /// the step, horizon and settling circle of its runs
     #[serde(flatten)]
-    pub settings: RunSettings,
+    pub settings: ConfigEcho,
     /// the initial conditions each sample screens
     pub initial_conditions: usize,
 }
@@ -504,7 +504,7 @@ impl<S: PlantSet> MonteCarlo<S> {
             uncertain: self.uncertain.clone(),
             condition: self.base.describe(&[]),
             controllers: self.controllers.iter().map(ControllerEcho::of).collect(),
-            settings: RunSettings::of(&self.config),
+            settings: ConfigEcho::of(&self.config),
             initial_conditions: self.initial.len(),
         }
     }
