@@ -416,15 +416,20 @@ fn a_failed_write_to_standard_output_is_never_success() {
         let discarded = through_shell(args, "> /dev/null");
         assert_eq!(discarded.status.code(), Some(0), "{args:?} > /dev/null");
     }
-    // a pipe closed by its reader: quietly, with the status of a command a pipe stopped
+    // a pipe closed by its reader: quietly, with the status of a command a pipe stopped. The
+    // read end is closed before the child starts, so its first write finds no reader however
+    // small the output and however the two processes are scheduled.
     let csv = simulate(&[]);
     for args in [nominal.clone(), args_of(&csv)] {
-        let mut child = naive_control(&args)
-            .stdout(Stdio::piped())
+        let (reader, writer) = std::io::pipe().unwrap();
+        drop(reader);
+        let mut command = naive_control(&args);
+        let mut child = command
+            .stdout(writer)
             .stderr(Stdio::piped())
             .spawn()
             .unwrap();
-        drop(child.stdout.take());
+        drop(command);
         let started = Instant::now();
         while child.try_wait().unwrap().is_none() {
             assert!(
