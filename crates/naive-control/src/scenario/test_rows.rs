@@ -22,39 +22,6 @@ use crate::sim::{Environment, Signal};
 use std::fmt;
 use std::str::FromStr;
 
-/// A test: the stabilization tests, then the disturbance and command tests (conventions §3.1).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum TestId {
-    /// true mass `m` (Fig. 4)
-    Mass,
-    /// plant `1/(s² + ωn²)` (Fig. 5)
-    PoleImag,
-    /// plant `1/(s + a)²` (Fig. 6)
-    PoleReal,
-    /// measurement delay `τ` (Fig. 7)
-    Delay,
-    /// flexible appendage, stiffness `k`, mass `m0` (Fig. 8)
-    Appendage,
-    /// white measurement noise `σ`
-    Noise,
-    /// actuator slew limit `R`
-    RateLimit,
-    /// actuator backlash of width `b`
-    Backlash,
-    /// on/off actuator
-    Relay,
-    /// actuator dead zone of half-width `d`
-    DeadZone,
-    /// constant input disturbance `d` (Fig. 9)
-    DisturbanceStep,
-    /// sinusoidal input disturbance of amplitude `A`, 0.1 Hz
-    DisturbanceSine,
-    /// unit step of the position reference, from rest at the origin (Figs. 11–14)
-    CommandStep,
-    /// sinusoidal position reference, amplitude 1, 0.1 Hz, from rest at the origin
-    CommandSine,
-}
-
 /// A column of Table 2 ("Performance summary for stabilization"), in the paper's order: the
 /// tests whose ratings it averages are those whose row names it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -166,362 +133,377 @@ pub(super) fn value_of(test: &'static str, value: Option<f64>) -> Result<f64, Co
     })
 }
 
-/// Every test: the stabilization tests in the paper's order, then the disturbance and command
-/// tests. Indexed by `TestId as usize`.
-pub static TESTS: [TestSpec; 14] = [
-    TestSpec {
-        id: TestId::Mass,
-        name: "mass",
-        parameter: Some("m"),
-        label: "true mass m",
-        figure: Some("Fig. 4"),
-        grid: &[0.05, 0.25, 0.5, 1.0, 1.5, 2.0],
-        follows_a_command: false,
-        families: None,
-        key: Some(Knob::Mass),
-        margins: &[
-            MarginRule {
-                label: "m_lo",
+/// Makes [`TestId`], its lists [`TestId::ALL`] and [`TestId::RESPONSE`], [`TestId::as_str`]
+/// and [`TESTS`] from the rows, so that a test's id, name, doc and row are written once.
+macro_rules! test_rows {
+    (
+        stabilization { $( $(#[$s_doc:meta])* $s_variant:ident => $s_name:literal {
+            $($s_field:ident: $s_value:expr),* $(,)?
+        } )* }
+        response { $( $(#[$r_doc:meta])* $r_variant:ident => $r_name:literal {
+            $($r_field:ident: $r_value:expr),* $(,)?
+        } )* }
+    ) => {
+        /// A test: the stabilization tests, then the disturbance and command tests (conventions
+        /// §3.1).
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+        pub enum TestId {
+            $( $(#[$s_doc])* $s_variant, )*
+            $( $(#[$r_doc])* $r_variant, )*
+        }
+
+        /// How many tests there are.
+        const COUNT: usize = [$($s_name,)* $($r_name,)*].len();
+
+        /// Every test: the stabilization tests in the paper's order, then the disturbance and
+        /// command tests. Indexed by `TestId as usize`.
+        pub static TESTS: [TestSpec; COUNT] = [
+            $( TestSpec { id: TestId::$s_variant, name: $s_name, $($s_field: $s_value),* }, )*
+            $( TestSpec { id: TestId::$r_variant, name: $r_name, $($r_field: $r_value),* }, )*
+        ];
+
+        impl TestId {
+            /// Every stabilization test, in the paper's order.
+            pub const ALL: &'static [TestId] = &[$(TestId::$s_variant),*];
+
+            /// The disturbance-rejection and command-following tests.
+            pub const RESPONSE: &'static [TestId] = &[$(TestId::$r_variant),*];
+
+            /// The id used by the CLI and JSON.
+            pub const fn as_str(self) -> &'static str {
+                match self {
+                    $(TestId::$s_variant => $s_name,)*
+                    $(TestId::$r_variant => $r_name,)*
+                }
+            }
+        }
+    };
+}
+
+// The rows: each test's doc, id and name, then the rest of its `TestSpec`.
+test_rows! {
+    stabilization {
+        /// true mass `m` (Fig. 4)
+        Mass => "mass" {
+            parameter: Some("m"),
+            label: "true mass m",
+            figure: Some("Fig. 4"),
+            grid: &[0.05, 0.25, 0.5, 1.0, 1.5, 2.0],
+            follows_a_command: false,
+            families: None,
+            key: Some(Knob::Mass),
+            margins: &[
+                MarginRule {
+                    label: "m_lo",
+                    direction: Down,
+                    coordinate: Log,
+                    first: 0.8,
+                    farthest: Reach::Fixed(1e-3),
+                },
+                MarginRule {
+                    label: "m_hi",
+                    direction: Up,
+                    coordinate: Log,
+                    first: 1.25,
+                    farthest: Reach::Fixed(1e3),
+                },
+            ],
+            table2: Some(Table2Column::MassVariation),
+            change: Change::Plant(|m, _| Perturbation::Mass(m)),
+        }
+        /// plant `1/(s² + ωn²)` (Fig. 5)
+        PoleImag => "pole-imag" {
+            parameter: Some("omega_n"),
+            label: "ωn (rad/s), plant 1/(s² + ωn²)",
+            figure: Some("Fig. 5"),
+            grid: &[1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 5.0, 5.5, 6.0],
+            follows_a_command: false,
+            families: None,
+            key: Some(Knob::PoleImag),
+            margins: &[MarginRule {
+                label: "ωn*",
+                direction: Up,
+                coordinate: Linear,
+                first: 0.25,
+                farthest: Reach::Fixed(50.0),
+            }],
+            table2: Some(Table2Column::PolePerturbation),
+            change: Change::Plant(|w, _| Perturbation::ImaginaryPoles(w)),
+        }
+        /// plant `1/(s + a)²` (Fig. 6)
+        PoleReal => "pole-real" {
+            parameter: Some("a"),
+            label: "a (1/s), plant 1/(s + a)²",
+            figure: Some("Fig. 6"),
+            grid: &[-0.2, -0.15, -0.1, -0.05, 0.0, 0.05, 0.1, 0.15, 0.2],
+            follows_a_command: false,
+            families: None,
+            key: Some(Knob::PoleReal),
+            margins: &[
+                MarginRule {
+                    label: "a_lo",
+                    direction: Down,
+                    coordinate: Linear,
+                    first: -0.05,
+                    farthest: Reach::Fixed(-10.0),
+                },
+                MarginRule {
+                    label: "a_hi",
+                    direction: Up,
+                    coordinate: Linear,
+                    first: 0.05,
+                    farthest: Reach::Fixed(10.0),
+                },
+            ],
+            table2: Some(Table2Column::PolePerturbation),
+            change: Change::Plant(|a, _| Perturbation::RealPoles(a)),
+        }
+        /// measurement delay `τ` (Fig. 7)
+        Delay => "delay" {
+            parameter: Some("tau"),
+            label: "measurement delay τ (s)",
+            figure: Some("Fig. 7"),
+            grid: &[0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8],
+            follows_a_command: false,
+            families: None,
+            key: Some(Knob::Delay),
+            margins: &[MarginRule {
+                label: "τ*",
+                direction: Up,
+                coordinate: Linear,
+                first: 0.02,
+                farthest: Reach::QuarterHorizon { at_most: 10.0 },
+            }],
+            table2: Some(Table2Column::MeasurementDelay),
+            change: Change::Environment(|env, v, _| {
+                env.delay = value_of("delay", v)?;
+                env.validate_values()
+            }),
+        }
+        /// flexible appendage, stiffness `k`, mass `m0` (Fig. 8)
+        Appendage => "appendage" {
+            parameter: Some("k"),
+            label: "appendage stiffness k",
+            figure: Some("Fig. 8"),
+            grid: &[0.4, 1.0, 2.0, 4.0, 6.0, 8.0, 10.0, 12.0, 14.0],
+            follows_a_command: false,
+            families: Some("m0"),
+            key: Some(Knob::AppendageStiffness),
+            margins: &[MarginRule {
+                label: "k*",
                 direction: Down,
-                coordinate: Log,
-                first: 0.8,
+                coordinate: Inverse,
+                first: 100.0,
                 farthest: Reach::Fixed(1e-3),
-            },
-            MarginRule {
-                label: "m_hi",
-                direction: Up,
-                coordinate: Log,
-                first: 1.25,
-                farthest: Reach::Fixed(1e3),
-            },
-        ],
-        table2: Some(Table2Column::MassVariation),
-        change: Change::Plant(|m, _| Perturbation::Mass(m)),
-    },
-    TestSpec {
-        id: TestId::PoleImag,
-        name: "pole-imag",
-        parameter: Some("omega_n"),
-        label: "ωn (rad/s), plant 1/(s² + ωn²)",
-        figure: Some("Fig. 5"),
-        grid: &[1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 5.0, 5.5, 6.0],
-        follows_a_command: false,
-        families: None,
-        key: Some(Knob::PoleImag),
-        margins: &[MarginRule {
-            label: "ωn*",
-            direction: Up,
-            coordinate: Linear,
-            first: 0.25,
-            farthest: Reach::Fixed(50.0),
-        }],
-        table2: Some(Table2Column::PolePerturbation),
-        change: Change::Plant(|w, _| Perturbation::ImaginaryPoles(w)),
-    },
-    TestSpec {
-        id: TestId::PoleReal,
-        name: "pole-real",
-        parameter: Some("a"),
-        label: "a (1/s), plant 1/(s + a)²",
-        figure: Some("Fig. 6"),
-        grid: &[-0.2, -0.15, -0.1, -0.05, 0.0, 0.05, 0.1, 0.15, 0.2],
-        follows_a_command: false,
-        families: None,
-        key: Some(Knob::PoleReal),
-        margins: &[
-            MarginRule {
-                label: "a_lo",
-                direction: Down,
-                coordinate: Linear,
-                first: -0.05,
-                farthest: Reach::Fixed(-10.0),
-            },
-            MarginRule {
-                label: "a_hi",
+            }],
+            table2: Some(Table2Column::UnmodeledDynamics),
+            change: Change::Plant(|k, m0| Perturbation::Appendage {
+                stiffness: k,
+                mass: m0,
+            }),
+        }
+        /// white measurement noise `σ`
+        Noise => "noise" {
+            parameter: Some("sigma"),
+            label: "noise standard deviation σ",
+            figure: None,
+            grid: &[0.001, 0.003, 0.01],
+            follows_a_command: false,
+            families: None,
+            key: Some(Knob::NoiseSigma),
+            margins: &[MarginRule {
+                label: "σ*",
                 direction: Up,
                 coordinate: Linear,
-                first: 0.05,
+                first: 1e-3,
                 farthest: Reach::Fixed(10.0),
-            },
-        ],
-        table2: Some(Table2Column::PolePerturbation),
-        change: Change::Plant(|a, _| Perturbation::RealPoles(a)),
-    },
-    TestSpec {
-        id: TestId::Delay,
-        name: "delay",
-        parameter: Some("tau"),
-        label: "measurement delay τ (s)",
-        figure: Some("Fig. 7"),
-        grid: &[0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8],
-        follows_a_command: false,
-        families: None,
-        key: Some(Knob::Delay),
-        margins: &[MarginRule {
-            label: "τ*",
-            direction: Up,
-            coordinate: Linear,
-            first: 0.02,
-            farthest: Reach::QuarterHorizon { at_most: 10.0 },
-        }],
-        table2: Some(Table2Column::MeasurementDelay),
-        change: Change::Environment(|env, v, _| {
-            env.delay = value_of("delay", v)?;
-            env.validate_values()
-        }),
-    },
-    TestSpec {
-        id: TestId::Appendage,
-        name: "appendage",
-        parameter: Some("k"),
-        label: "appendage stiffness k",
-        figure: Some("Fig. 8"),
-        grid: &[0.4, 1.0, 2.0, 4.0, 6.0, 8.0, 10.0, 12.0, 14.0],
-        follows_a_command: false,
-        families: Some("m0"),
-        key: Some(Knob::AppendageStiffness),
-        margins: &[MarginRule {
-            label: "k*",
-            direction: Down,
-            coordinate: Inverse,
-            first: 100.0,
-            farthest: Reach::Fixed(1e-3),
-        }],
-        table2: Some(Table2Column::UnmodeledDynamics),
-        change: Change::Plant(|k, m0| Perturbation::Appendage {
-            stiffness: k,
-            mass: m0,
-        }),
-    },
-    TestSpec {
-        id: TestId::Noise,
-        name: "noise",
-        parameter: Some("sigma"),
-        label: "noise standard deviation σ",
-        figure: None,
-        grid: &[0.001, 0.003, 0.01],
-        follows_a_command: false,
-        families: None,
-        key: Some(Knob::NoiseSigma),
-        margins: &[MarginRule {
-            label: "σ*",
-            direction: Up,
-            coordinate: Linear,
-            first: 1e-3,
-            farthest: Reach::Fixed(10.0),
-        }],
-        table2: None,
-        change: Change::Environment(|env, v, _| {
-            env.noise_sigma = value_of("noise", v)?;
-            env.validate_values()
-        }),
-    },
-    TestSpec {
-        id: TestId::RateLimit,
-        name: "rate-limit",
-        parameter: Some("R"),
-        label: "rate limit R (1/s)",
-        figure: None,
-        grid: &[100.0, 20.0, 10.0, 5.0, 2.0, 1.0, 0.5],
-        follows_a_command: false,
-        families: None,
-        key: Some(Knob::RateLimit),
-        margins: &[MarginRule {
-            label: "R*",
-            direction: Down,
-            coordinate: Inverse,
-            first: 100.0,
-            farthest: Reach::Fixed(1e-3),
-        }],
-        table2: Some(Table2Column::InputNonlinear),
-        change: Change::Environment(|env, v, _| {
-            let rate_limit = Some(RateLimit::new(value_of("rate-limit", v)?)?);
-            with_actuator(
-                env,
-                ActuatorChain {
-                    rate_limit,
-                    ..ActuatorChain::NONE
-                },
-            );
-            Ok(())
-        }),
-    },
-    TestSpec {
-        id: TestId::Backlash,
-        name: "backlash",
-        parameter: Some("b"),
-        label: "backlash width b",
-        figure: None,
-        grid: &[0.02, 0.05, 0.1, 0.2],
-        follows_a_command: false,
-        families: None,
-        key: Some(Knob::Backlash),
-        margins: &[MarginRule {
-            label: "b*",
-            direction: Up,
-            coordinate: Linear,
-            first: 0.01,
-            farthest: Reach::Fixed(10.0),
-        }],
-        table2: Some(Table2Column::InputNonlinear),
-        change: Change::Environment(|env, v, _| {
-            let backlash = Some(Backlash::new(value_of("backlash", v)?)?);
-            with_actuator(
-                env,
-                ActuatorChain {
-                    backlash,
-                    ..ActuatorChain::NONE
-                },
-            );
-            Ok(())
-        }),
-    },
-    TestSpec {
-        id: TestId::Relay,
-        name: "relay",
-        parameter: None,
-        label: "relay",
-        figure: None,
-        grid: &[],
-        follows_a_command: false,
-        families: None,
-        key: None,
-        margins: &[],
-        table2: Some(Table2Column::InputNonlinear),
-        change: Change::Environment(|env, _, _| {
-            with_actuator(
-                env,
-                ActuatorChain {
-                    relay: true,
-                    ..ActuatorChain::NONE
-                },
-            );
-            Ok(())
-        }),
-    },
-    TestSpec {
-        id: TestId::DeadZone,
-        name: "dead-zone",
-        parameter: Some("d"),
-        label: "dead-zone half-width d",
-        figure: None,
-        grid: &[0.02, 0.05, 0.1, 0.2],
-        follows_a_command: false,
-        families: None,
-        key: Some(Knob::DeadZone),
-        margins: &[MarginRule {
-            label: "d*",
-            direction: Up,
-            coordinate: Linear,
-            first: 0.01,
-            farthest: Reach::Fixed(1.0),
-        }],
-        table2: Some(Table2Column::InputNonlinear),
-        change: Change::Environment(|env, v, _| {
-            let dead_zone = Some(DeadZone::new(value_of("dead-zone", v)?)?);
-            with_actuator(
-                env,
-                ActuatorChain {
-                    dead_zone,
-                    ..ActuatorChain::NONE
-                },
-            );
-            Ok(())
-        }),
-    },
-    TestSpec {
-        id: TestId::DisturbanceStep,
-        name: "disturbance-step",
-        parameter: Some("d"),
-        label: "step disturbance d",
-        figure: None,
-        grid: &[0.25, 0.5, 0.75],
-        follows_a_command: false,
-        families: None,
-        key: Some(Knob::DisturbanceStep),
-        margins: &[],
-        table2: None,
-        change: Change::Environment(|env, v, _| {
-            env.disturbance = Signal::step(value_of("disturbance-step", v)?)?;
-            Ok(())
-        }),
-    },
-    TestSpec {
-        id: TestId::DisturbanceSine,
-        name: "disturbance-sine",
-        parameter: Some("amplitude"),
-        label: "sinusoidal disturbance amplitude",
-        figure: None,
-        grid: &[0.25, 0.5],
-        follows_a_command: false,
-        families: None,
-        key: Some(Knob::DisturbanceSine),
-        margins: &[],
-        table2: None,
-        change: Change::Environment(|env, v, signals| {
-            env.disturbance = Signal::sine(value_of("disturbance-sine", v)?, signals.frequency)?;
-            Ok(())
-        }),
-    },
-    TestSpec {
-        id: TestId::CommandStep,
-        name: "command-step",
-        parameter: None,
-        label: "unit step command",
-        figure: None,
-        grid: &[],
-        follows_a_command: true,
-        families: None,
-        key: Some(Knob::ReferenceStep),
-        margins: &[],
-        table2: None,
-        change: Change::Environment(|env, _, signals| {
-            env.reference = Signal::step(signals.amplitude)?;
-            Ok(())
-        }),
-    },
-    TestSpec {
-        id: TestId::CommandSine,
-        name: "command-sine",
-        parameter: None,
-        label: "sinusoidal command",
-        figure: None,
-        grid: &[],
-        follows_a_command: true,
-        families: None,
-        key: Some(Knob::ReferenceSine),
-        margins: &[],
-        table2: None,
-        change: Change::Environment(|env, _, signals| {
-            env.reference = Signal::sine(signals.amplitude, signals.frequency)?;
-            Ok(())
-        }),
-    },
-];
+            }],
+            table2: None,
+            change: Change::Environment(|env, v, _| {
+                env.noise_sigma = value_of("noise", v)?;
+                env.validate_values()
+            }),
+        }
+        /// actuator slew limit `R`
+        RateLimit => "rate-limit" {
+            parameter: Some("R"),
+            label: "rate limit R (1/s)",
+            figure: None,
+            grid: &[100.0, 20.0, 10.0, 5.0, 2.0, 1.0, 0.5],
+            follows_a_command: false,
+            families: None,
+            key: Some(Knob::RateLimit),
+            margins: &[MarginRule {
+                label: "R*",
+                direction: Down,
+                coordinate: Inverse,
+                first: 100.0,
+                farthest: Reach::Fixed(1e-3),
+            }],
+            table2: Some(Table2Column::InputNonlinear),
+            change: Change::Environment(|env, v, _| {
+                let rate_limit = Some(RateLimit::new(value_of("rate-limit", v)?)?);
+                with_actuator(
+                    env,
+                    ActuatorChain {
+                        rate_limit,
+                        ..ActuatorChain::NONE
+                    },
+                );
+                Ok(())
+            }),
+        }
+        /// actuator backlash of width `b`
+        Backlash => "backlash" {
+            parameter: Some("b"),
+            label: "backlash width b",
+            figure: None,
+            grid: &[0.02, 0.05, 0.1, 0.2],
+            follows_a_command: false,
+            families: None,
+            key: Some(Knob::Backlash),
+            margins: &[MarginRule {
+                label: "b*",
+                direction: Up,
+                coordinate: Linear,
+                first: 0.01,
+                farthest: Reach::Fixed(10.0),
+            }],
+            table2: Some(Table2Column::InputNonlinear),
+            change: Change::Environment(|env, v, _| {
+                let backlash = Some(Backlash::new(value_of("backlash", v)?)?);
+                with_actuator(
+                    env,
+                    ActuatorChain {
+                        backlash,
+                        ..ActuatorChain::NONE
+                    },
+                );
+                Ok(())
+            }),
+        }
+        /// on/off actuator
+        Relay => "relay" {
+            parameter: None,
+            label: "relay",
+            figure: None,
+            grid: &[],
+            follows_a_command: false,
+            families: None,
+            key: None,
+            margins: &[],
+            table2: Some(Table2Column::InputNonlinear),
+            change: Change::Environment(|env, _, _| {
+                with_actuator(
+                    env,
+                    ActuatorChain {
+                        relay: true,
+                        ..ActuatorChain::NONE
+                    },
+                );
+                Ok(())
+            }),
+        }
+        /// actuator dead zone of half-width `d`
+        DeadZone => "dead-zone" {
+            parameter: Some("d"),
+            label: "dead-zone half-width d",
+            figure: None,
+            grid: &[0.02, 0.05, 0.1, 0.2],
+            follows_a_command: false,
+            families: None,
+            key: Some(Knob::DeadZone),
+            margins: &[MarginRule {
+                label: "d*",
+                direction: Up,
+                coordinate: Linear,
+                first: 0.01,
+                farthest: Reach::Fixed(1.0),
+            }],
+            table2: Some(Table2Column::InputNonlinear),
+            change: Change::Environment(|env, v, _| {
+                let dead_zone = Some(DeadZone::new(value_of("dead-zone", v)?)?);
+                with_actuator(
+                    env,
+                    ActuatorChain {
+                        dead_zone,
+                        ..ActuatorChain::NONE
+                    },
+                );
+                Ok(())
+            }),
+        }
+    }
+    response {
+        /// constant input disturbance `d` (Fig. 9)
+        DisturbanceStep => "disturbance-step" {
+            parameter: Some("d"),
+            label: "step disturbance d",
+            figure: None,
+            grid: &[0.25, 0.5, 0.75],
+            follows_a_command: false,
+            families: None,
+            key: Some(Knob::DisturbanceStep),
+            margins: &[],
+            table2: None,
+            change: Change::Environment(|env, v, _| {
+                env.disturbance = Signal::step(value_of("disturbance-step", v)?)?;
+                Ok(())
+            }),
+        }
+        /// sinusoidal input disturbance of amplitude `A`, 0.1 Hz
+        DisturbanceSine => "disturbance-sine" {
+            parameter: Some("amplitude"),
+            label: "sinusoidal disturbance amplitude",
+            figure: None,
+            grid: &[0.25, 0.5],
+            follows_a_command: false,
+            families: None,
+            key: Some(Knob::DisturbanceSine),
+            margins: &[],
+            table2: None,
+            change: Change::Environment(|env, v, signals| {
+                let amplitude = value_of("disturbance-sine", v)?;
+                env.disturbance = Signal::sine(amplitude, signals.frequency)?;
+                Ok(())
+            }),
+        }
+        /// unit step of the position reference, from rest at the origin (Figs. 11–14)
+        CommandStep => "command-step" {
+            parameter: None,
+            label: "unit step command",
+            figure: None,
+            grid: &[],
+            follows_a_command: true,
+            families: None,
+            key: Some(Knob::ReferenceStep),
+            margins: &[],
+            table2: None,
+            change: Change::Environment(|env, _, signals| {
+                env.reference = Signal::step(signals.amplitude)?;
+                Ok(())
+            }),
+        }
+        /// sinusoidal position reference, amplitude 1, 0.1 Hz, from rest at the origin
+        CommandSine => "command-sine" {
+            parameter: None,
+            label: "sinusoidal command",
+            figure: None,
+            grid: &[],
+            follows_a_command: true,
+            families: None,
+            key: Some(Knob::ReferenceSine),
+            margins: &[],
+            table2: None,
+            change: Change::Environment(|env, _, signals| {
+                env.reference = Signal::sine(signals.amplitude, signals.frequency)?;
+                Ok(())
+            }),
+        }
+    }
+}
 
 impl TestId {
-    /// Every stabilization test, in the paper's order.
-    pub const ALL: &'static [TestId] = &[
-        TestId::Mass,
-        TestId::PoleImag,
-        TestId::PoleReal,
-        TestId::Delay,
-        TestId::Appendage,
-        TestId::Noise,
-        TestId::RateLimit,
-        TestId::Backlash,
-        TestId::Relay,
-        TestId::DeadZone,
-    ];
-
-    /// The disturbance-rejection and command-following tests.
-    pub const RESPONSE: &'static [TestId] = &[
-        TestId::DisturbanceStep,
-        TestId::DisturbanceSine,
-        TestId::CommandStep,
-        TestId::CommandSine,
-    ];
-
     /// The test's row.
     pub fn spec(self) -> &'static TestSpec {
         &TESTS[self as usize]
@@ -537,11 +519,6 @@ impl TestId {
     /// rather than stabilising the 20 initial conditions.
     pub fn follows_a_command(self) -> bool {
         self.spec().follows_a_command
-    }
-
-    /// The id used by the CLI and JSON.
-    pub fn as_str(self) -> &'static str {
-        self.spec().name
     }
 
     /// The swept parameter's name (`None` for the tests without a grid).
