@@ -12,7 +12,7 @@ use std::path::PathBuf;
 /// why; a failure to read or write raises `OSError`. Nothing is written unless every part fits.
 #[pyfunction]
 pub fn merge(py: Python<'_>, out: PathBuf, parts: Vec<PathBuf>) -> PyResult<()> {
-    py.detach(|| naive_control::merge::merge(&out, &parts))
+    py.detach(|| naive_control::merge::merge(&out, &parts, crate::robustness::rerun_sample))
         .map_err(|error| match error {
             MergeError::Refused(error) => bad_input(error),
             MergeError::Output(error) => PyOSError::new_err(error.to_string()),

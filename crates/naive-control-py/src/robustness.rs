@@ -220,6 +220,13 @@ impl<'py> SourceArgs<'py> {
     }
 }
 
+/// The command that re-runs sample `sample` of the Monte Carlo run by `command`. The results
+/// name the command line that gives the same run (see `montecarlo`), so the re-run is that
+/// command line's, with its sample flag.
+pub(crate) fn rerun_sample(command: &str, sample: u64) -> String {
+    format!("{command} --sample {sample}")
+}
+
 /// `samples` samples (Latin hypercube, seed `seed`) of the box of a study file's `[uncertain]`
 /// table at `path` (with `set` overrides), or of `uncertain` keys for `controllers`: a dict
 /// with the command line's three parts, `montecarlo` (the header), `samples` (one record per
@@ -288,7 +295,7 @@ pub fn montecarlo<'py>(
             },
             &|| stop.requested(),
         );
-        done.map(|()| (records, summary.finish(&command)))
+        done.map(|()| (records, summary.finish(&command, rerun_sample)))
     });
     raise_python_failure(py, &source.given, "the Monte Carlo")?;
     let (records, summary) = done?.map_err(interrupted)?;

@@ -13,12 +13,18 @@ use naive_control::request::margins::{MarginsRequest, MarginsSource};
 use naive_control::request::montecarlo::MonteCarloRequest;
 use naive_control::request::uncertain::UncertainFrom;
 use naive_control::request::worst_case::{AtItem, WorstCaseRequest};
-use naive_control::request::Controllers;
+use naive_control::request::{Controllers, Setting};
 use naive_control::robustness::montecarlo::SummaryBuilder;
 use naive_control::robustness::parts;
 use naive_control::robustness::ControllerWorst;
 use std::io::Write;
 use std::path::PathBuf;
+
+/// The command that re-runs sample `sample` of the Monte Carlo run by `command`: the same
+/// command line with the sample's flag.
+pub(super) fn rerun_sample(command: &str, sample: u64) -> String {
+    format!("{command} {} {sample}", names()(Setting::Sample))
+}
 
 pub(super) fn margins(args: MarginsArgs) -> Result<()> {
     let source = match args.study {
@@ -135,7 +141,7 @@ pub(super) fn montecarlo(args: MonteCarloArgs) -> Result<()> {
                 "lines_sha256": lines_digest.hex(),
             }
         }),
-        None => serde_json::json!({ "summary": summary.finish(&command) }),
+        None => serde_json::json!({ "summary": summary.finish(&command, rerun_sample) }),
     };
     write_line(&mut out, serde_json::to_string(&last)?, &mut failed);
     let flushed = out.flush();

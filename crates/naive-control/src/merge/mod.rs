@@ -21,6 +21,7 @@ pub use study::{study_part_digests, take_points, StudyShard};
 
 use crate::error::{ConfigError, OutputError};
 use crate::input::InputFile;
+use crate::robustness::montecarlo::RerunCommand;
 use crate::robustness::parts;
 use serde::{Deserialize, Deserializer};
 use std::io::{BufRead, Read};
@@ -49,8 +50,10 @@ pub const MAX_SAMPLE_PART_BYTES: u64 = 1 << 36;
 /// Merge the parts at `paths` into `out`: the parts of a sharded Monte Carlo into its JSON
 /// lines, or those of a sharded sweep or study file into its JSON document, each as the
 /// unsharded run writes it. `out` is checked first (a file that is none of the parts), and
-/// held locked against another merge into it until it is written.
-pub fn merge(out: &Path, paths: &[PathBuf]) -> Result<(), MergeError> {
+/// held locked against another merge into it until it is written. A Monte Carlo's summary
+/// words the command that re-runs each controller's worst sample by `rerun`, from the command
+/// the parts' header names.
+pub fn merge(out: &Path, paths: &[PathBuf], rerun: RerunCommand) -> Result<(), MergeError> {
     if paths.is_empty() {
         return Err(ConfigError::Unmergeable {
             reason: "no part given".into(),
@@ -71,7 +74,7 @@ pub fn merge(out: &Path, paths: &[PathBuf]) -> Result<(), MergeError> {
     // A Monte Carlo part is JSON lines, its first line the header; anything else is taken
     // for a study's JSON document (pretty or not) and checked as one.
     if samples::is_header(&first_line) {
-        samples::merge_samples(out, paths, files)
+        samples::merge_samples(out, paths, files, rerun)
     } else {
         study::merge_studies(out, paths, files)
     }
@@ -134,6 +137,9 @@ mod tests {
         SimConfig::new(0.01, 30.0).unwrap()
     }
 
+    /// The re-run of a sample as the command line words it.
+    const RERUN: RerunCommand = |command, sample| format!("{command} --sample {sample}");
+
     /// A sweep's JSON as `sweep --shard INDEX/COUNT` prints it: the points of its shard and
     /// the record of where they belong.
     fn study_part(index: u64, count: u64) -> String {
@@ -171,7 +177,7 @@ mod tests {
     }
 
     fn refusal(out: &Path, parts: &[PathBuf]) -> String {
-        match merge(out, parts) {
+        match merge(out, parts, RERUN) {
             Err(MergeError::Refused(error)) => error.to_string(),
             other => panic!("not refused: {other:?}"),
         }
@@ -193,7 +199,7 @@ mod tests {
             write(dir.path(), "p0.json", &study_part(0, 2)),
         ];
         let out = dir.path().join("merged.json");
-        merge(&out, &parts).unwrap();
+        merge(&out, &parts, RERUN).unwrap();
         assert_eq!(std::fs::read_to_string(&out).unwrap(), whole);
 
         // The shard record read into its type: a field absent or of another type is named.
@@ -264,7 +270,7 @@ mod tests {
                 header_sha256: Some(parts::digest_of_line(&header)),
                 lines_sha256: Some(digest.hex()),
             }}),
-            None => json!({ "summary": summary.finish(command) }),
+            None => json!({ "summary": summary.finish(command, RERUN) }),
         };
         text + &last.to_string() + "\n"
     }
@@ -283,7 +289,7 @@ mod tests {
             })
             .collect();
         let out = dir.path().join("merged.jsonl");
-        merge(&out, &parts).unwrap();
+        merge(&out, &parts, RERUN).unwrap();
         assert_eq!(
             std::fs::read_to_string(&out).unwrap(),
             montecarlo_lines(None)

@@ -5,7 +5,7 @@
 use super::{lenient, refuse, shard_order, MergeError};
 use crate::error::ConfigError;
 use crate::input::InputFile;
-use crate::robustness::montecarlo::{shard_range, SummaryBuilder};
+use crate::robustness::montecarlo::{shard_range, RerunCommand, SummaryBuilder};
 use crate::robustness::parts;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
@@ -188,6 +188,7 @@ pub(super) fn merge_samples(
     out: &Path,
     paths: &[PathBuf],
     files: Vec<InputFile>,
+    rerun: RerunCommand,
 ) -> Result<(), MergeError> {
     let mut read = paths
         .iter()
@@ -266,7 +267,8 @@ pub(super) fn merge_samples(
                 )));
             }
         }
-        let last = serde_json::json!({ "summary": std::mem::take(&mut summary).finish(&command) });
+        let last =
+            serde_json::json!({ "summary": std::mem::take(&mut summary).finish(&command, rerun) });
         writeln!(w, "{last}")
     })?;
     Ok(())

@@ -566,9 +566,24 @@ pub struct ControllerSummary {
     pub worst_sample: u64,
     /// its NAST (null: it does not settle)
     pub worst_nast: Option<f64>,
-    /// the command that re-runs the worst sample alone
+    /// the command that re-runs the worst sample alone, in the front end's words (see
+    /// [`RerunCommand`])
     pub rerun: String,
 }
+
+/// How a front end words the command that re-runs one sample of a Monte Carlo alone, from the
+/// command the study was run by and the sample's index: the library knows the sample, the front
+/// end the words that select it.
+///
+/// ```
+/// use naive_control::robustness::montecarlo::{RerunCommand, SummaryBuilder};
+/// let rerun: RerunCommand = |command, sample| format!("{command} --sample {sample}");
+/// let mut summary = SummaryBuilder::new(vec!["pd".into()]);
+/// summary.add(0, 0, Some(3.0));
+/// summary.add(1, 0, None);
+/// assert_eq!(summary.finish("montecarlo", rerun)[0].rerun, "montecarlo --sample 1");
+/// ```
+pub type RerunCommand = fn(&str, u64) -> String;
 
 /// The summary, built one sample at a time (by a run, or by `merge` from the parts' lines).
 #[derive(Debug, Clone, Default)]
@@ -609,9 +624,9 @@ impl SummaryBuilder {
         }
     }
 
-    /// The summaries; `command` is the study's command line, to which `--sample K` re-runs
-    /// sample `K`.
-    pub fn finish(self, command: &str) -> Vec<ControllerSummary> {
+    /// The summaries; `command` is the command the study was run by (its header's), from
+    /// which `rerun` words the command that re-runs the worst sample alone.
+    pub fn finish(self, command: &str, rerun: RerunCommand) -> Vec<ControllerSummary> {
         let finite = |v: f64| v.is_finite().then_some(v);
         self.ids
             .into_iter()
@@ -636,7 +651,7 @@ impl SummaryBuilder {
                     nast_quantiles: [0.5, 0.9, 0.99].map(|p| finite(nearest_rank(&nasts, p))),
                     worst_sample,
                     worst_nast: finite(worst_nast),
-                    rerun: format!("{command} --sample {worst_sample}"),
+                    rerun: rerun(command, worst_sample),
                 }
             })
             .collect()
@@ -720,7 +735,9 @@ mod tests {
         {
             summary.add(k as u64, 0, nast);
         }
-        let s = &summary.finish("naive-control montecarlo")[0];
+        let s = &summary.finish("naive-control montecarlo", |command, sample| {
+            format!("{command} --sample {sample}")
+        })[0];
         assert_eq!(s.rerun, "naive-control montecarlo --sample 1");
         assert_eq!((s.samples, s.settled, s.worst_sample), (4, 3, 1));
         assert_eq!(s.nast_quantiles, [Some(20.0), None, None]);
