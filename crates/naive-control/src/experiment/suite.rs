@@ -7,7 +7,8 @@ use crate::error::ConfigError;
 use crate::params::format_number;
 use crate::plant::{PlantModel, PlantSet};
 pub use crate::scenario::{
-    Change, SignalOptions, TestCondition, TestId, TestSpec, SINE_FREQUENCY, TESTS,
+    Change, GridScale, SignalOptions, TestCondition, TestId, TestSetting, TestSpec, SINE_FREQUENCY,
+    TESTS,
 };
 use crate::sim::SimConfig;
 

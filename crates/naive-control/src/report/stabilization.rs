@@ -13,7 +13,7 @@ use super::{ReproduceOptions, SectionSummary};
 use crate::control::ControllerId;
 use crate::engine::AnyController;
 use crate::error::{ConfigError, OutputError};
-use crate::experiment::suite::TestId;
+use crate::experiment::suite::{GridScale, TestId};
 use crate::experiment::Study;
 use crate::rating::RatingRule;
 use serde::Serialize;
@@ -67,18 +67,23 @@ pub struct StabilizationData {
 /// Files written, each with a one-line description.
 type Files = Vec<(String, String)>;
 
-/// Draw the degradation plots of `sweep` into `dir` (none for the relay, which has no grid);
+/// Draw the degradation plots of `sweep` into `dir` (none for a test without a grid, the relay);
 /// returns the files with descriptions, and the web page's charts of the same lines.
 fn draw_plots(dir: &Path, sweep: &Sweep) -> Result<(Files, Vec<Chart>), OutputError> {
     let test = sweep.test;
-    if test == TestId::Relay {
+    if !test.has_grid() {
         return Ok((Vec::new(), Vec::new()));
     }
     let mut charts = Vec::new();
     let (stem, title) = sweep_figure(test);
     let label = test.parameter_label();
+    let scale = match test.scale() {
+        GridScale::Linear => XScale::Linear,
+        GridScale::Logarithmic => XScale::Logarithmic,
+    };
     let mut files = Vec::new();
-    if test == TestId::Appendage {
+    if test.has_families() {
+        let parameter = test.parameter().unwrap_or(label);
         for m0 in TestId::DEFAULT_APPENDAGE_MASSES {
             let file = format!("{stem}-m0-{m0}.svg");
             let title = format!("{title}, appendage mass m0 = {m0}");
@@ -88,25 +93,14 @@ fn draw_plots(dir: &Path, sweep: &Sweep) -> Result<(Files, Vec<Chart>), OutputEr
                 label,
                 &sweep.result,
                 Some(("m0", m0)),
-                XScale::Linear,
+                scale,
             )?;
             let lines = sweep_lines(&sweep.result, Some(("m0", m0)));
-            charts.push(Chart::of_sweep(
-                &file,
-                &title,
-                label,
-                &lines,
-                XScale::Linear,
-            ));
-            files.push((file, format!("NAST against k for m0 = {m0}")));
+            charts.push(Chart::of_sweep(&file, &title, label, &lines, scale));
+            files.push((file, format!("NAST against {parameter} for m0 = {m0}")));
         }
     } else {
         let file = format!("{stem}.svg");
-        let scale = if test == TestId::RateLimit {
-            XScale::Logarithmic
-        } else {
-            XScale::Linear
-        };
         draw_sweep(&dir.join(&file), &title, label, &sweep.result, None, scale)?;
         let lines = sweep_lines(&sweep.result, None);
         charts.push(Chart::of_sweep(&file, &title, label, &lines, scale));

@@ -5,7 +5,7 @@ use super::{set_items, Controllers, Names, RunSettings, Setting, SettingsFrom};
 use crate::control::ControllerId;
 use crate::engine::AnyController;
 use crate::error::ConfigError;
-use crate::experiment::suite::TestId;
+use crate::experiment::suite::{TestId, TestSetting};
 use crate::experiment::{initial_conditions, Work};
 use crate::params::format_number;
 use crate::plant::PlantModel;
@@ -90,7 +90,7 @@ impl MarginsRequest {
         if let Some(m0) = self
             .m0
             .as_ref()
-            .filter(|_| !tests.contains(&TestId::Appendage))
+            .filter(|_| !tests.iter().any(|test| test.has_families()))
         {
             return Err(ConfigError::Malformed {
                 what: "m0",
@@ -99,16 +99,21 @@ impl MarginsRequest {
                     .map(|&m| format_number(m))
                     .collect::<Vec<_>>()
                     .join(","),
-                reason: "only the appendage test has appendage masses".into(),
+                reason: format!(
+                    "only the {} test has appendage masses",
+                    TestId::in_words(&TestId::with_families())
+                ),
             });
         }
-        if let Some(seed) = self.seed.filter(|_| !tests.contains(&TestId::Noise)) {
+        let seeded = |test: &TestId| test.takes(TestSetting::Seed);
+        if let Some(seed) = self.seed.filter(|_| !tests.iter().any(seeded)) {
             return Err(ConfigError::Malformed {
                 what: names(Setting::Seed),
                 text: seed.to_string(),
-                reason: "only the noise test draws random numbers, and the tests searched do not \
-                         include it"
-                    .into(),
+                reason: format!(
+                    "only {} random numbers, and the tests searched do not include it",
+                    super::study::seeded_tests()
+                ),
             });
         }
         let m0 = self

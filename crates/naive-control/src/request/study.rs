@@ -4,10 +4,21 @@
 use super::{ControllerSelection, Names, RunSettings, Setting};
 use crate::control::ControllerId;
 use crate::error::ConfigError;
-use crate::experiment::suite::{Grid, SignalOptions, TestId};
+use crate::experiment::suite::{Grid, SignalOptions, TestId, TestSetting};
 use crate::experiment::Study;
 use crate::params::format_number;
 use crate::robustness::montecarlo::shard_range;
+
+/// The tests that draw random numbers, with their verb, for a message: "the noise test draws".
+pub(super) fn seeded_tests() -> String {
+    let seeded = TestId::taking(TestSetting::Seed);
+    let (tests, draw) = if seeded.len() == 1 {
+        ("test", "draws")
+    } else {
+        ("tests", "draw")
+    };
+    format!("the {} {tests} {draw}", TestId::in_words(&seeded))
+}
 
 /// What a study is of.
 #[derive(Debug, Clone, PartialEq)]
@@ -53,31 +64,35 @@ impl Sweep {
     pub fn signals(&self, names: Names) -> Result<SignalOptions, ConfigError> {
         let test = self.test;
         let mut signals = SignalOptions::default();
-        let sine = matches!(test, TestId::DisturbanceSine | TestId::CommandSine);
-        let unused = |setting: Setting, value: f64, takes: &str| {
+        let unused = |setting: Setting, value: f64, of: TestSetting| {
             let what = names(setting);
+            let takers = TestId::taking(of);
+            let take = if takers.len() == 1 { "takes" } else { "take" };
             ConfigError::Malformed {
                 what,
                 text: format_number(value),
-                reason: format!("only {takes} take {what}, not '{test}'"),
+                reason: format!(
+                    "only {} {take} {what}, not '{test}'",
+                    TestId::in_words(&takers)
+                ),
             }
         };
         if let Some(frequency) = self.frequency {
-            if !sine {
+            if !test.takes(TestSetting::Frequency) {
                 return Err(unused(
                     Setting::Frequency,
                     frequency,
-                    "disturbance-sine and command-sine",
+                    TestSetting::Frequency,
                 ));
             }
             signals.frequency = frequency;
         }
         if let Some(amplitude) = self.amplitude {
-            if !test.follows_a_command() {
+            if !test.takes(TestSetting::Amplitude) {
                 return Err(unused(
                     Setting::Amplitude,
                     amplitude,
-                    "command-step and command-sine",
+                    TestSetting::Amplitude,
                 ));
             }
             signals.amplitude = amplitude;
@@ -88,11 +103,12 @@ impl Sweep {
     /// The noise streams' base seed; a seed is refused for any other test.
     pub fn seed(&self, names: Names) -> Result<u64, ConfigError> {
         match self.seed {
-            Some(seed) if self.test != TestId::Noise => Err(ConfigError::Malformed {
+            Some(seed) if !self.test.takes(TestSetting::Seed) => Err(ConfigError::Malformed {
                 what: names(Setting::Seed),
                 text: seed.to_string(),
                 reason: format!(
-                    "only the noise test draws random numbers, not '{}'",
+                    "only {} random numbers, not '{}'",
+                    seeded_tests(),
                     self.test
                 ),
             }),

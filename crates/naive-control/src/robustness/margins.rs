@@ -26,8 +26,8 @@ use crate::error::ConfigError;
 use crate::experiment::suite::TestId;
 use crate::experiment::{screen, Condition, Interrupted, RunSettings, Suspect, Work};
 use crate::plant::PlantSet;
-use crate::scenario::MarginRule;
 pub use crate::scenario::{Coordinate, Direction};
+use crate::scenario::{Knob, MarginRule};
 use crate::sim::SimConfig;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -98,10 +98,12 @@ impl MarginSide {
         self.value_at(0.0)
     }
 
-    /// Whether `s = 0` is a condition of the test (the nominal plant and environment); the
-    /// appendage's infinite stiffness is not one, so its search starts at the first probe.
+    /// Whether `s = 0` is a condition of the test (the nominal plant and environment). A test
+    /// in families holds its second parameter off the nominal at every value (the appendage's
+    /// mass, on a spring of infinite stiffness at `s = 0`), so its search starts at the first
+    /// probe.
     pub fn nominal_is_a_condition(&self) -> bool {
-        self.test != TestId::Appendage
+        !self.test.has_families()
     }
 }
 
@@ -339,7 +341,7 @@ pub fn margins_work<S: PlantSet>(
     }
     let longest_delay = sides
         .iter()
-        .filter(|s| s.test == TestId::Delay)
+        .filter(|s| s.test.key() == Some(Knob::Delay))
         .map(|s| s.farthest)
         .fold(0.0, f64::max);
     Ok(Work {

@@ -22,5 +22,8 @@ pub use key::Knob;
 pub use margin::{Coordinate, Direction, MarginRule, Reach};
 pub use spec::ConditionSpec;
 pub use test_condition::TestCondition;
-pub use test_rows::{Change, SignalOptions, Table2Column, TestId, TestSpec, SINE_FREQUENCY, TESTS};
+pub use test_rows::{
+    Change, GridScale, SignalOptions, Table2Column, TestId, TestSetting, TestSpec, SINE_FREQUENCY,
+    TESTS,
+};
 pub use uncertain::{Distribution, Uncertainty};

@@ -78,6 +78,27 @@ impl Default for SignalOptions {
     }
 }
 
+/// How a test's grid is spaced, and so the axis its values are drawn on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GridScale {
+    /// evenly spaced values, on a linear axis
+    Linear,
+    /// values that span decades, on a logarithmic axis
+    Logarithmic,
+}
+
+/// A setting of a test's conditions besides its grid value, which a request refuses for the
+/// tests that would ignore it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TestSetting {
+    /// the frequency of a sinusoidal disturbance or reference
+    Frequency,
+    /// the amplitude of the reference a command test follows
+    Amplitude,
+    /// the base seed of random streams
+    Seed,
+}
+
 /// What a grid value of a test changes.
 #[derive(Debug, Clone, Copy)]
 pub enum Change {
@@ -103,12 +124,16 @@ pub struct TestSpec {
     pub figure: Option<&'static str>,
     /// the default grid (empty for the tests without one)
     pub grid: &'static [f64],
+    /// how the grid is spaced
+    pub scale: GridScale,
     /// whether the test follows a reference from rest at the origin (one run per law) rather
     /// than stabilising the 20 initial conditions
     pub follows_a_command: bool,
     /// the second, fixed parameter whose values group the conditions into families (the
     /// appendage's mass `m0`)
     pub families: Option<&'static str>,
+    /// the settings besides the grid value its conditions take
+    pub settings: &'static [TestSetting],
     /// the condition key a grid value sets (for the command tests, the reference's
     /// amplitude; `None` for the relay, which is a switch, not a value)
     pub key: Option<Knob>,
@@ -189,8 +214,10 @@ test_rows! {
             label: "true mass m",
             figure: Some("Fig. 4"),
             grid: &[0.05, 0.25, 0.5, 1.0, 1.5, 2.0],
+            scale: GridScale::Linear,
             follows_a_command: false,
             families: None,
+            settings: &[],
             key: Some(Knob::Mass),
             margins: &[
                 MarginRule {
@@ -217,8 +244,10 @@ test_rows! {
             label: "ωn (rad/s), plant 1/(s² + ωn²)",
             figure: Some("Fig. 5"),
             grid: &[1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 5.0, 5.5, 6.0],
+            scale: GridScale::Linear,
             follows_a_command: false,
             families: None,
+            settings: &[],
             key: Some(Knob::PoleImag),
             margins: &[MarginRule {
                 label: "ωn*",
@@ -236,8 +265,10 @@ test_rows! {
             label: "a (1/s), plant 1/(s + a)²",
             figure: Some("Fig. 6"),
             grid: &[-0.2, -0.15, -0.1, -0.05, 0.0, 0.05, 0.1, 0.15, 0.2],
+            scale: GridScale::Linear,
             follows_a_command: false,
             families: None,
+            settings: &[],
             key: Some(Knob::PoleReal),
             margins: &[
                 MarginRule {
@@ -264,8 +295,10 @@ test_rows! {
             label: "measurement delay τ (s)",
             figure: Some("Fig. 7"),
             grid: &[0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8],
+            scale: GridScale::Linear,
             follows_a_command: false,
             families: None,
+            settings: &[],
             key: Some(Knob::Delay),
             margins: &[MarginRule {
                 label: "τ*",
@@ -286,8 +319,10 @@ test_rows! {
             label: "appendage stiffness k",
             figure: Some("Fig. 8"),
             grid: &[0.4, 1.0, 2.0, 4.0, 6.0, 8.0, 10.0, 12.0, 14.0],
+            scale: GridScale::Linear,
             follows_a_command: false,
             families: Some("m0"),
+            settings: &[],
             key: Some(Knob::AppendageStiffness),
             margins: &[MarginRule {
                 label: "k*",
@@ -308,8 +343,10 @@ test_rows! {
             label: "noise standard deviation σ",
             figure: None,
             grid: &[0.001, 0.003, 0.01],
+            scale: GridScale::Linear,
             follows_a_command: false,
             families: None,
+            settings: &[TestSetting::Seed],
             key: Some(Knob::NoiseSigma),
             margins: &[MarginRule {
                 label: "σ*",
@@ -330,8 +367,10 @@ test_rows! {
             label: "rate limit R (1/s)",
             figure: None,
             grid: &[100.0, 20.0, 10.0, 5.0, 2.0, 1.0, 0.5],
+            scale: GridScale::Logarithmic,
             follows_a_command: false,
             families: None,
+            settings: &[],
             key: Some(Knob::RateLimit),
             margins: &[MarginRule {
                 label: "R*",
@@ -359,8 +398,10 @@ test_rows! {
             label: "backlash width b",
             figure: None,
             grid: &[0.02, 0.05, 0.1, 0.2],
+            scale: GridScale::Linear,
             follows_a_command: false,
             families: None,
+            settings: &[],
             key: Some(Knob::Backlash),
             margins: &[MarginRule {
                 label: "b*",
@@ -388,8 +429,10 @@ test_rows! {
             label: "relay",
             figure: None,
             grid: &[],
+            scale: GridScale::Linear,
             follows_a_command: false,
             families: None,
+            settings: &[],
             key: None,
             margins: &[],
             table2: Some(Table2Column::InputNonlinear),
@@ -410,8 +453,10 @@ test_rows! {
             label: "dead-zone half-width d",
             figure: None,
             grid: &[0.02, 0.05, 0.1, 0.2],
+            scale: GridScale::Linear,
             follows_a_command: false,
             families: None,
+            settings: &[],
             key: Some(Knob::DeadZone),
             margins: &[MarginRule {
                 label: "d*",
@@ -441,8 +486,10 @@ test_rows! {
             label: "step disturbance d",
             figure: None,
             grid: &[0.25, 0.5, 0.75],
+            scale: GridScale::Linear,
             follows_a_command: false,
             families: None,
+            settings: &[],
             key: Some(Knob::DisturbanceStep),
             margins: &[],
             table2: None,
@@ -457,8 +504,10 @@ test_rows! {
             label: "sinusoidal disturbance amplitude",
             figure: None,
             grid: &[0.25, 0.5],
+            scale: GridScale::Linear,
             follows_a_command: false,
             families: None,
+            settings: &[TestSetting::Frequency],
             key: Some(Knob::DisturbanceSine),
             margins: &[],
             table2: None,
@@ -474,8 +523,10 @@ test_rows! {
             label: "unit step command",
             figure: None,
             grid: &[],
+            scale: GridScale::Linear,
             follows_a_command: true,
             families: None,
+            settings: &[TestSetting::Amplitude],
             key: Some(Knob::ReferenceStep),
             margins: &[],
             table2: None,
@@ -490,8 +541,10 @@ test_rows! {
             label: "sinusoidal command",
             figure: None,
             grid: &[],
+            scale: GridScale::Linear,
             follows_a_command: true,
             families: None,
+            settings: &[TestSetting::Frequency, TestSetting::Amplitude],
             key: Some(Knob::ReferenceSine),
             margins: &[],
             table2: None,
@@ -549,6 +602,56 @@ impl TestId {
     /// The column of Table 2 the test is rated in.
     pub fn table2_column(self) -> Option<Table2Column> {
         self.spec().table2
+    }
+
+    /// How the test's grid is spaced (see [`TestSpec::scale`]).
+    pub fn scale(self) -> GridScale {
+        self.spec().scale
+    }
+
+    /// Whether the test's conditions take `setting` (see [`TestSpec::settings`]).
+    pub fn takes(self, setting: TestSetting) -> bool {
+        self.spec().settings.contains(&setting)
+    }
+
+    /// Whether the test's conditions come in families of a second, fixed parameter (see
+    /// [`TestSpec::families`]).
+    pub fn has_families(self) -> bool {
+        self.spec().families.is_some()
+    }
+
+    /// Every test whose conditions take `setting`, in the rows' order.
+    pub fn taking(setting: TestSetting) -> Vec<TestId> {
+        TESTS
+            .iter()
+            .map(|row| row.id)
+            .filter(|test| test.takes(setting))
+            .collect()
+    }
+
+    /// Every test whose conditions come in families, in the rows' order.
+    pub fn with_families() -> Vec<TestId> {
+        TESTS
+            .iter()
+            .map(|row| row.id)
+            .filter(|test| test.has_families())
+            .collect()
+    }
+
+    /// The ids of `tests` in words for a message: `a`, `a and b`, `a, b and c`.
+    ///
+    /// ```
+    /// use naive_control::scenario::{TestId, TestSetting};
+    /// let sines = TestId::taking(TestSetting::Frequency);
+    /// assert_eq!(TestId::in_words(&sines), "disturbance-sine and command-sine");
+    /// ```
+    pub fn in_words(tests: &[TestId]) -> String {
+        let ids: Vec<&str> = tests.iter().map(|test| test.as_str()).collect();
+        match ids.split_last() {
+            None => String::new(),
+            Some((last, [])) => last.to_string(),
+            Some((last, rest)) => format!("{} and {last}", rest.join(", ")),
+        }
     }
 
     /// The default grid (conventions §3.1).
