@@ -693,3 +693,70 @@ impl FromStr for TestId {
             })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rows_are_in_id_order_and_ids_round_trip() {
+        for (k, row) in TESTS.iter().enumerate() {
+            assert_eq!(row.id as usize, k);
+            assert_eq!(row.id.as_str(), row.name);
+            assert_eq!(row.name.parse::<TestId>().unwrap(), row.id);
+        }
+        assert_eq!(TestId::ALL.len() + TestId::RESPONSE.len(), TESTS.len());
+        assert!("nominal".parse::<TestId>().is_err());
+    }
+
+    #[test]
+    fn a_rows_settings_agree_with_what_its_conditions_are() {
+        for row in &TESTS {
+            // the amplitude is the reference's, which only the command tests follow
+            assert_eq!(
+                row.id.takes(TestSetting::Amplitude),
+                row.follows_a_command,
+                "{}",
+                row.name
+            );
+            // a grid has a parameter, and only a grid is spaced otherwise than evenly
+            assert_eq!(
+                row.parameter.is_some(),
+                !row.grid.is_empty(),
+                "{}",
+                row.name
+            );
+            if row.grid.is_empty() {
+                assert_eq!(row.scale, GridScale::Linear, "{}", row.name);
+            }
+        }
+    }
+
+    #[test]
+    fn ids_in_words_join_the_last_two_by_and() {
+        assert_eq!(TestId::in_words(&[]), "");
+        assert_eq!(TestId::in_words(&[TestId::Noise]), "noise");
+        let three = [TestId::Mass, TestId::Delay, TestId::Noise];
+        assert_eq!(TestId::in_words(&three), "mass, delay and noise");
+        assert_eq!(TestId::taking(TestSetting::Seed), [TestId::Noise]);
+        assert_eq!(TestId::with_families(), [TestId::Appendage]);
+    }
+
+    #[test]
+    fn the_conventions_list_every_test_and_no_other() {
+        let conventions = include_str!("../../../../docs/conventions.md");
+        let start = conventions
+            .find("### 3.1 ")
+            .expect("conventions §3.1 lists the tests");
+        let section = &conventions[start..];
+        let section = &section[..section[4..].find("\n### ").map_or(section.len(), |e| e + 4)];
+        let listed: Vec<&str> = section
+            .lines()
+            .filter_map(|line| line.strip_prefix("| `"))
+            .filter_map(|line| line.split('`').next())
+            .filter(|id| *id != "nominal")
+            .collect();
+        let rows: Vec<&str> = TESTS.iter().map(|row| row.name).collect();
+        assert_eq!(listed, rows, "conventions §3.1 against the rows");
+    }
+}
