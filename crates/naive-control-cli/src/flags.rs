@@ -26,6 +26,7 @@ pub fn flag(setting: Setting) -> &'static str {
         Setting::Set => "--set",
         Setting::MarginTol => "--margin-tol",
         Setting::TuneBudget => "--tune-budget",
+        Setting::MonteCarlo => "`naive-control montecarlo FILE --samples N`",
     }
 }
 

@@ -51,9 +51,10 @@ impl FileRequest {
             return Err(ConfigError::Malformed {
                 what: "study file",
                 text: self.path.display().to_string(),
-                reason: "it has an [uncertain] table: sample it with `naive-control montecarlo \
-                         FILE --samples N`"
-                    .into(),
+                reason: format!(
+                    "it has an [uncertain] table: sample it with {}",
+                    names(Setting::MonteCarlo)
+                ),
             });
         }
         file.study.mirror_pairs = self.mirror_pairs;
@@ -85,5 +86,30 @@ impl FileRequest {
             figures,
             work,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::request::keys;
+
+    #[test]
+    fn a_file_with_uncertain_keys_is_sent_to_the_monte_carlo_in_the_callers_words() {
+        let request = FileRequest {
+            path: Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("../../studies/uncertain-mass-delay.toml"),
+            set: Vec::new(),
+            figures: None,
+            shard: None,
+            mirror_pairs: true,
+        };
+        let refusal = |names| request.prepare(names).unwrap_err().to_string();
+        assert!(refusal(keys).ends_with("sample it with montecarlo(path, samples)"));
+        let words = |setting| match setting {
+            Setting::MonteCarlo => "the sampler",
+            other => other.key(),
+        };
+        assert!(refusal(words).ends_with("sample it with the sampler"));
     }
 }

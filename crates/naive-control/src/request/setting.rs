@@ -43,6 +43,8 @@ pub enum Setting {
     MarginTol,
     /// the evaluations per controller of the report's tuning
     TuneBudget,
+    /// the Monte Carlo of a study file's `[uncertain]` table: the job that runs such a file
+    MonteCarlo,
 }
 
 impl Setting {
@@ -68,6 +70,7 @@ impl Setting {
             Setting::Set => "set",
             Setting::MarginTol => "margin_tol",
             Setting::TuneBudget => "tune_budget",
+            Setting::MonteCarlo => "montecarlo(path, samples)",
         }
     }
 }
