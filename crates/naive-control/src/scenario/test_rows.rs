@@ -22,39 +22,6 @@ use crate::sim::{Environment, Signal};
 use std::fmt;
 use std::str::FromStr;
 
-/// A test: the stabilization tests, then the disturbance and command tests (conventions §3.1).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum TestId {
-    /// true mass `m` (Fig. 4)
-    Mass,
-    /// plant `1/(s² + ωn²)` (Fig. 5)
-    PoleImag,
-    /// plant `1/(s + a)²` (Fig. 6)
-    PoleReal,
-    /// measurement delay `τ` (Fig. 7)
-    Delay,
-    /// flexible appendage, stiffness `k`, mass `m0` (Fig. 8)
-    Appendage,
-    /// white measurement noise `σ`
-    Noise,
-    /// actuator slew limit `R`
-    RateLimit,
-    /// actuator backlash of width `b`
-    Backlash,
-    /// on/off actuator
-    Relay,
-    /// actuator dead zone of half-width `d`
-    DeadZone,
-    /// constant input disturbance `d` (Fig. 9)
-    DisturbanceStep,
-    /// sinusoidal input disturbance of amplitude `A`, 0.1 Hz
-    DisturbanceSine,
-    /// unit step of the position reference, from rest at the origin (Figs. 11–14)
-    CommandStep,
-    /// sinusoidal position reference, amplitude 1, 0.1 Hz, from rest at the origin
-    CommandSine,
-}
-
 /// A column of Table 2 ("Performance summary for stabilization"), in the paper's order: the
 /// tests whose ratings it averages are those whose row names it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -111,6 +78,27 @@ impl Default for SignalOptions {
     }
 }
 
+/// How a test's grid is spaced, and so the axis its values are drawn on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GridScale {
+    /// evenly spaced values, on a linear axis
+    Linear,
+    /// values that span decades, on a logarithmic axis
+    Logarithmic,
+}
+
+/// A setting of a test's conditions besides its grid value, which a request refuses for the
+/// tests that would ignore it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TestSetting {
+    /// the frequency of a sinusoidal disturbance or reference
+    Frequency,
+    /// the amplitude of the reference a command test follows
+    Amplitude,
+    /// the base seed of random streams
+    Seed,
+}
+
 /// What a grid value of a test changes.
 #[derive(Debug, Clone, Copy)]
 pub enum Change {
@@ -136,12 +124,16 @@ pub struct TestSpec {
     pub figure: Option<&'static str>,
     /// the default grid (empty for the tests without one)
     pub grid: &'static [f64],
+    /// how the grid is spaced
+    pub scale: GridScale,
     /// whether the test follows a reference from rest at the origin (one run per law) rather
     /// than stabilising the 20 initial conditions
     pub follows_a_command: bool,
     /// the second, fixed parameter whose values group the conditions into families (the
     /// appendage's mass `m0`)
     pub families: Option<&'static str>,
+    /// the settings besides the grid value its conditions take
+    pub settings: &'static [TestSetting],
     /// the condition key a grid value sets (for the command tests, the reference's
     /// amplitude; `None` for the relay, which is a switch, not a value)
     pub key: Option<Knob>,
@@ -166,362 +158,405 @@ pub(super) fn value_of(test: &'static str, value: Option<f64>) -> Result<f64, Co
     })
 }
 
-/// Every test: the stabilization tests in the paper's order, then the disturbance and command
-/// tests. Indexed by `TestId as usize`.
-pub static TESTS: [TestSpec; 14] = [
-    TestSpec {
-        id: TestId::Mass,
-        name: "mass",
-        parameter: Some("m"),
-        label: "true mass m",
-        figure: Some("Fig. 4"),
-        grid: &[0.05, 0.25, 0.5, 1.0, 1.5, 2.0],
-        follows_a_command: false,
-        families: None,
-        key: Some(Knob::Mass),
-        margins: &[
-            MarginRule {
-                label: "m_lo",
+/// Makes [`TestId`], its lists [`TestId::ALL`] and [`TestId::RESPONSE`], [`TestId::as_str`]
+/// and [`TESTS`] from the rows, so that a test's id, name, doc and row are written once.
+macro_rules! test_rows {
+    (
+        stabilization { $( $(#[$s_doc:meta])* $s_variant:ident => $s_name:literal {
+            $($s_field:ident: $s_value:expr),* $(,)?
+        } )* }
+        response { $( $(#[$r_doc:meta])* $r_variant:ident => $r_name:literal {
+            $($r_field:ident: $r_value:expr),* $(,)?
+        } )* }
+    ) => {
+        /// A test: the stabilization tests, then the disturbance and command tests (conventions
+        /// §3.1).
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+        pub enum TestId {
+            $( $(#[$s_doc])* $s_variant, )*
+            $( $(#[$r_doc])* $r_variant, )*
+        }
+
+        /// How many tests there are.
+        const COUNT: usize = [$($s_name,)* $($r_name,)*].len();
+
+        /// Every test: the stabilization tests in the paper's order, then the disturbance and
+        /// command tests. Indexed by `TestId as usize`.
+        pub static TESTS: [TestSpec; COUNT] = [
+            $( TestSpec { id: TestId::$s_variant, name: $s_name, $($s_field: $s_value),* }, )*
+            $( TestSpec { id: TestId::$r_variant, name: $r_name, $($r_field: $r_value),* }, )*
+        ];
+
+        impl TestId {
+            /// Every stabilization test, in the paper's order.
+            pub const ALL: &'static [TestId] = &[$(TestId::$s_variant),*];
+
+            /// The disturbance-rejection and command-following tests.
+            pub const RESPONSE: &'static [TestId] = &[$(TestId::$r_variant),*];
+
+            /// The id used by the CLI and JSON.
+            pub const fn as_str(self) -> &'static str {
+                match self {
+                    $(TestId::$s_variant => $s_name,)*
+                    $(TestId::$r_variant => $r_name,)*
+                }
+            }
+        }
+    };
+}
+
+// The rows: each test's doc, id and name, then the rest of its `TestSpec`.
+test_rows! {
+    stabilization {
+        /// true mass `m` (Fig. 4)
+        Mass => "mass" {
+            parameter: Some("m"),
+            label: "true mass m",
+            figure: Some("Fig. 4"),
+            grid: &[0.05, 0.25, 0.5, 1.0, 1.5, 2.0],
+            scale: GridScale::Linear,
+            follows_a_command: false,
+            families: None,
+            settings: &[],
+            key: Some(Knob::Mass),
+            margins: &[
+                MarginRule {
+                    label: "m_lo",
+                    direction: Down,
+                    coordinate: Log,
+                    first: 0.8,
+                    farthest: Reach::Fixed(1e-3),
+                },
+                MarginRule {
+                    label: "m_hi",
+                    direction: Up,
+                    coordinate: Log,
+                    first: 1.25,
+                    farthest: Reach::Fixed(1e3),
+                },
+            ],
+            table2: Some(Table2Column::MassVariation),
+            change: Change::Plant(|m, _| Perturbation::Mass(m)),
+        }
+        /// plant `1/(s² + ωn²)` (Fig. 5)
+        PoleImag => "pole-imag" {
+            parameter: Some("omega_n"),
+            label: "ωn (rad/s), plant 1/(s² + ωn²)",
+            figure: Some("Fig. 5"),
+            grid: &[1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 5.0, 5.5, 6.0],
+            scale: GridScale::Linear,
+            follows_a_command: false,
+            families: None,
+            settings: &[],
+            key: Some(Knob::PoleImag),
+            margins: &[MarginRule {
+                label: "ωn*",
+                direction: Up,
+                coordinate: Linear,
+                first: 0.25,
+                farthest: Reach::Fixed(50.0),
+            }],
+            table2: Some(Table2Column::PolePerturbation),
+            change: Change::Plant(|w, _| Perturbation::ImaginaryPoles(w)),
+        }
+        /// plant `1/(s + a)²` (Fig. 6)
+        PoleReal => "pole-real" {
+            parameter: Some("a"),
+            label: "a (1/s), plant 1/(s + a)²",
+            figure: Some("Fig. 6"),
+            grid: &[-0.2, -0.15, -0.1, -0.05, 0.0, 0.05, 0.1, 0.15, 0.2],
+            scale: GridScale::Linear,
+            follows_a_command: false,
+            families: None,
+            settings: &[],
+            key: Some(Knob::PoleReal),
+            margins: &[
+                MarginRule {
+                    label: "a_lo",
+                    direction: Down,
+                    coordinate: Linear,
+                    first: -0.05,
+                    farthest: Reach::Fixed(-10.0),
+                },
+                MarginRule {
+                    label: "a_hi",
+                    direction: Up,
+                    coordinate: Linear,
+                    first: 0.05,
+                    farthest: Reach::Fixed(10.0),
+                },
+            ],
+            table2: Some(Table2Column::PolePerturbation),
+            change: Change::Plant(|a, _| Perturbation::RealPoles(a)),
+        }
+        /// measurement delay `τ` (Fig. 7)
+        Delay => "delay" {
+            parameter: Some("tau"),
+            label: "measurement delay τ (s)",
+            figure: Some("Fig. 7"),
+            grid: &[0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8],
+            scale: GridScale::Linear,
+            follows_a_command: false,
+            families: None,
+            settings: &[],
+            key: Some(Knob::Delay),
+            margins: &[MarginRule {
+                label: "τ*",
+                direction: Up,
+                coordinate: Linear,
+                first: 0.02,
+                farthest: Reach::QuarterHorizon { at_most: 10.0 },
+            }],
+            table2: Some(Table2Column::MeasurementDelay),
+            change: Change::Environment(|env, v, _| {
+                env.delay = value_of("delay", v)?;
+                env.validate_values()
+            }),
+        }
+        /// flexible appendage, stiffness `k`, mass `m0` (Fig. 8)
+        Appendage => "appendage" {
+            parameter: Some("k"),
+            label: "appendage stiffness k",
+            figure: Some("Fig. 8"),
+            grid: &[0.4, 1.0, 2.0, 4.0, 6.0, 8.0, 10.0, 12.0, 14.0],
+            scale: GridScale::Linear,
+            follows_a_command: false,
+            families: Some("m0"),
+            settings: &[],
+            key: Some(Knob::AppendageStiffness),
+            margins: &[MarginRule {
+                label: "k*",
                 direction: Down,
-                coordinate: Log,
-                first: 0.8,
+                coordinate: Inverse,
+                first: 100.0,
                 farthest: Reach::Fixed(1e-3),
-            },
-            MarginRule {
-                label: "m_hi",
-                direction: Up,
-                coordinate: Log,
-                first: 1.25,
-                farthest: Reach::Fixed(1e3),
-            },
-        ],
-        table2: Some(Table2Column::MassVariation),
-        change: Change::Plant(|m, _| Perturbation::Mass(m)),
-    },
-    TestSpec {
-        id: TestId::PoleImag,
-        name: "pole-imag",
-        parameter: Some("omega_n"),
-        label: "ωn (rad/s), plant 1/(s² + ωn²)",
-        figure: Some("Fig. 5"),
-        grid: &[1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 5.0, 5.5, 6.0],
-        follows_a_command: false,
-        families: None,
-        key: Some(Knob::PoleImag),
-        margins: &[MarginRule {
-            label: "ωn*",
-            direction: Up,
-            coordinate: Linear,
-            first: 0.25,
-            farthest: Reach::Fixed(50.0),
-        }],
-        table2: Some(Table2Column::PolePerturbation),
-        change: Change::Plant(|w, _| Perturbation::ImaginaryPoles(w)),
-    },
-    TestSpec {
-        id: TestId::PoleReal,
-        name: "pole-real",
-        parameter: Some("a"),
-        label: "a (1/s), plant 1/(s + a)²",
-        figure: Some("Fig. 6"),
-        grid: &[-0.2, -0.15, -0.1, -0.05, 0.0, 0.05, 0.1, 0.15, 0.2],
-        follows_a_command: false,
-        families: None,
-        key: Some(Knob::PoleReal),
-        margins: &[
-            MarginRule {
-                label: "a_lo",
-                direction: Down,
-                coordinate: Linear,
-                first: -0.05,
-                farthest: Reach::Fixed(-10.0),
-            },
-            MarginRule {
-                label: "a_hi",
+            }],
+            table2: Some(Table2Column::UnmodeledDynamics),
+            change: Change::Plant(|k, m0| Perturbation::Appendage {
+                stiffness: k,
+                mass: m0,
+            }),
+        }
+        /// white measurement noise `σ`
+        Noise => "noise" {
+            parameter: Some("sigma"),
+            label: "noise standard deviation σ",
+            figure: None,
+            grid: &[0.001, 0.003, 0.01],
+            scale: GridScale::Linear,
+            follows_a_command: false,
+            families: None,
+            settings: &[TestSetting::Seed],
+            key: Some(Knob::NoiseSigma),
+            margins: &[MarginRule {
+                label: "σ*",
                 direction: Up,
                 coordinate: Linear,
-                first: 0.05,
+                first: 1e-3,
                 farthest: Reach::Fixed(10.0),
-            },
-        ],
-        table2: Some(Table2Column::PolePerturbation),
-        change: Change::Plant(|a, _| Perturbation::RealPoles(a)),
-    },
-    TestSpec {
-        id: TestId::Delay,
-        name: "delay",
-        parameter: Some("tau"),
-        label: "measurement delay τ (s)",
-        figure: Some("Fig. 7"),
-        grid: &[0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8],
-        follows_a_command: false,
-        families: None,
-        key: Some(Knob::Delay),
-        margins: &[MarginRule {
-            label: "τ*",
-            direction: Up,
-            coordinate: Linear,
-            first: 0.02,
-            farthest: Reach::QuarterHorizon { at_most: 10.0 },
-        }],
-        table2: Some(Table2Column::MeasurementDelay),
-        change: Change::Environment(|env, v, _| {
-            env.delay = value_of("delay", v)?;
-            env.validate_values()
-        }),
-    },
-    TestSpec {
-        id: TestId::Appendage,
-        name: "appendage",
-        parameter: Some("k"),
-        label: "appendage stiffness k",
-        figure: Some("Fig. 8"),
-        grid: &[0.4, 1.0, 2.0, 4.0, 6.0, 8.0, 10.0, 12.0, 14.0],
-        follows_a_command: false,
-        families: Some("m0"),
-        key: Some(Knob::AppendageStiffness),
-        margins: &[MarginRule {
-            label: "k*",
-            direction: Down,
-            coordinate: Inverse,
-            first: 100.0,
-            farthest: Reach::Fixed(1e-3),
-        }],
-        table2: Some(Table2Column::UnmodeledDynamics),
-        change: Change::Plant(|k, m0| Perturbation::Appendage {
-            stiffness: k,
-            mass: m0,
-        }),
-    },
-    TestSpec {
-        id: TestId::Noise,
-        name: "noise",
-        parameter: Some("sigma"),
-        label: "noise standard deviation σ",
-        figure: None,
-        grid: &[0.001, 0.003, 0.01],
-        follows_a_command: false,
-        families: None,
-        key: Some(Knob::NoiseSigma),
-        margins: &[MarginRule {
-            label: "σ*",
-            direction: Up,
-            coordinate: Linear,
-            first: 1e-3,
-            farthest: Reach::Fixed(10.0),
-        }],
-        table2: None,
-        change: Change::Environment(|env, v, _| {
-            env.noise_sigma = value_of("noise", v)?;
-            env.validate_values()
-        }),
-    },
-    TestSpec {
-        id: TestId::RateLimit,
-        name: "rate-limit",
-        parameter: Some("R"),
-        label: "rate limit R (1/s)",
-        figure: None,
-        grid: &[100.0, 20.0, 10.0, 5.0, 2.0, 1.0, 0.5],
-        follows_a_command: false,
-        families: None,
-        key: Some(Knob::RateLimit),
-        margins: &[MarginRule {
-            label: "R*",
-            direction: Down,
-            coordinate: Inverse,
-            first: 100.0,
-            farthest: Reach::Fixed(1e-3),
-        }],
-        table2: Some(Table2Column::InputNonlinear),
-        change: Change::Environment(|env, v, _| {
-            let rate_limit = Some(RateLimit::new(value_of("rate-limit", v)?)?);
-            with_actuator(
-                env,
-                ActuatorChain {
-                    rate_limit,
-                    ..ActuatorChain::NONE
-                },
-            );
-            Ok(())
-        }),
-    },
-    TestSpec {
-        id: TestId::Backlash,
-        name: "backlash",
-        parameter: Some("b"),
-        label: "backlash width b",
-        figure: None,
-        grid: &[0.02, 0.05, 0.1, 0.2],
-        follows_a_command: false,
-        families: None,
-        key: Some(Knob::Backlash),
-        margins: &[MarginRule {
-            label: "b*",
-            direction: Up,
-            coordinate: Linear,
-            first: 0.01,
-            farthest: Reach::Fixed(10.0),
-        }],
-        table2: Some(Table2Column::InputNonlinear),
-        change: Change::Environment(|env, v, _| {
-            let backlash = Some(Backlash::new(value_of("backlash", v)?)?);
-            with_actuator(
-                env,
-                ActuatorChain {
-                    backlash,
-                    ..ActuatorChain::NONE
-                },
-            );
-            Ok(())
-        }),
-    },
-    TestSpec {
-        id: TestId::Relay,
-        name: "relay",
-        parameter: None,
-        label: "relay",
-        figure: None,
-        grid: &[],
-        follows_a_command: false,
-        families: None,
-        key: None,
-        margins: &[],
-        table2: Some(Table2Column::InputNonlinear),
-        change: Change::Environment(|env, _, _| {
-            with_actuator(
-                env,
-                ActuatorChain {
-                    relay: true,
-                    ..ActuatorChain::NONE
-                },
-            );
-            Ok(())
-        }),
-    },
-    TestSpec {
-        id: TestId::DeadZone,
-        name: "dead-zone",
-        parameter: Some("d"),
-        label: "dead-zone half-width d",
-        figure: None,
-        grid: &[0.02, 0.05, 0.1, 0.2],
-        follows_a_command: false,
-        families: None,
-        key: Some(Knob::DeadZone),
-        margins: &[MarginRule {
-            label: "d*",
-            direction: Up,
-            coordinate: Linear,
-            first: 0.01,
-            farthest: Reach::Fixed(1.0),
-        }],
-        table2: Some(Table2Column::InputNonlinear),
-        change: Change::Environment(|env, v, _| {
-            let dead_zone = Some(DeadZone::new(value_of("dead-zone", v)?)?);
-            with_actuator(
-                env,
-                ActuatorChain {
-                    dead_zone,
-                    ..ActuatorChain::NONE
-                },
-            );
-            Ok(())
-        }),
-    },
-    TestSpec {
-        id: TestId::DisturbanceStep,
-        name: "disturbance-step",
-        parameter: Some("d"),
-        label: "step disturbance d",
-        figure: None,
-        grid: &[0.25, 0.5, 0.75],
-        follows_a_command: false,
-        families: None,
-        key: Some(Knob::DisturbanceStep),
-        margins: &[],
-        table2: None,
-        change: Change::Environment(|env, v, _| {
-            env.disturbance = Signal::step(value_of("disturbance-step", v)?)?;
-            Ok(())
-        }),
-    },
-    TestSpec {
-        id: TestId::DisturbanceSine,
-        name: "disturbance-sine",
-        parameter: Some("amplitude"),
-        label: "sinusoidal disturbance amplitude",
-        figure: None,
-        grid: &[0.25, 0.5],
-        follows_a_command: false,
-        families: None,
-        key: Some(Knob::DisturbanceSine),
-        margins: &[],
-        table2: None,
-        change: Change::Environment(|env, v, signals| {
-            env.disturbance = Signal::sine(value_of("disturbance-sine", v)?, signals.frequency)?;
-            Ok(())
-        }),
-    },
-    TestSpec {
-        id: TestId::CommandStep,
-        name: "command-step",
-        parameter: None,
-        label: "unit step command",
-        figure: None,
-        grid: &[],
-        follows_a_command: true,
-        families: None,
-        key: Some(Knob::ReferenceStep),
-        margins: &[],
-        table2: None,
-        change: Change::Environment(|env, _, signals| {
-            env.reference = Signal::step(signals.amplitude)?;
-            Ok(())
-        }),
-    },
-    TestSpec {
-        id: TestId::CommandSine,
-        name: "command-sine",
-        parameter: None,
-        label: "sinusoidal command",
-        figure: None,
-        grid: &[],
-        follows_a_command: true,
-        families: None,
-        key: Some(Knob::ReferenceSine),
-        margins: &[],
-        table2: None,
-        change: Change::Environment(|env, _, signals| {
-            env.reference = Signal::sine(signals.amplitude, signals.frequency)?;
-            Ok(())
-        }),
-    },
-];
+            }],
+            table2: None,
+            change: Change::Environment(|env, v, _| {
+                env.noise_sigma = value_of("noise", v)?;
+                env.validate_values()
+            }),
+        }
+        /// actuator slew limit `R`
+        RateLimit => "rate-limit" {
+            parameter: Some("R"),
+            label: "rate limit R (1/s)",
+            figure: None,
+            grid: &[100.0, 20.0, 10.0, 5.0, 2.0, 1.0, 0.5],
+            scale: GridScale::Logarithmic,
+            follows_a_command: false,
+            families: None,
+            settings: &[],
+            key: Some(Knob::RateLimit),
+            margins: &[MarginRule {
+                label: "R*",
+                direction: Down,
+                coordinate: Inverse,
+                first: 100.0,
+                farthest: Reach::Fixed(1e-3),
+            }],
+            table2: Some(Table2Column::InputNonlinear),
+            change: Change::Environment(|env, v, _| {
+                let rate_limit = Some(RateLimit::new(value_of("rate-limit", v)?)?);
+                with_actuator(
+                    env,
+                    ActuatorChain {
+                        rate_limit,
+                        ..ActuatorChain::NONE
+                    },
+                );
+                Ok(())
+            }),
+        }
+        /// actuator backlash of width `b`
+        Backlash => "backlash" {
+            parameter: Some("b"),
+            label: "backlash width b",
+            figure: None,
+            grid: &[0.02, 0.05, 0.1, 0.2],
+            scale: GridScale::Linear,
+            follows_a_command: false,
+            families: None,
+            settings: &[],
+            key: Some(Knob::Backlash),
+            margins: &[MarginRule {
+                label: "b*",
+                direction: Up,
+                coordinate: Linear,
+                first: 0.01,
+                farthest: Reach::Fixed(10.0),
+            }],
+            table2: Some(Table2Column::InputNonlinear),
+            change: Change::Environment(|env, v, _| {
+                let backlash = Some(Backlash::new(value_of("backlash", v)?)?);
+                with_actuator(
+                    env,
+                    ActuatorChain {
+                        backlash,
+                        ..ActuatorChain::NONE
+                    },
+                );
+                Ok(())
+            }),
+        }
+        /// on/off actuator
+        Relay => "relay" {
+            parameter: None,
+            label: "relay",
+            figure: None,
+            grid: &[],
+            scale: GridScale::Linear,
+            follows_a_command: false,
+            families: None,
+            settings: &[],
+            key: None,
+            margins: &[],
+            table2: Some(Table2Column::InputNonlinear),
+            change: Change::Environment(|env, _, _| {
+                with_actuator(
+                    env,
+                    ActuatorChain {
+                        relay: true,
+                        ..ActuatorChain::NONE
+                    },
+                );
+                Ok(())
+            }),
+        }
+        /// actuator dead zone of half-width `d`
+        DeadZone => "dead-zone" {
+            parameter: Some("d"),
+            label: "dead-zone half-width d",
+            figure: None,
+            grid: &[0.02, 0.05, 0.1, 0.2],
+            scale: GridScale::Linear,
+            follows_a_command: false,
+            families: None,
+            settings: &[],
+            key: Some(Knob::DeadZone),
+            margins: &[MarginRule {
+                label: "d*",
+                direction: Up,
+                coordinate: Linear,
+                first: 0.01,
+                farthest: Reach::Fixed(1.0),
+            }],
+            table2: Some(Table2Column::InputNonlinear),
+            change: Change::Environment(|env, v, _| {
+                let dead_zone = Some(DeadZone::new(value_of("dead-zone", v)?)?);
+                with_actuator(
+                    env,
+                    ActuatorChain {
+                        dead_zone,
+                        ..ActuatorChain::NONE
+                    },
+                );
+                Ok(())
+            }),
+        }
+    }
+    response {
+        /// constant input disturbance `d` (Fig. 9)
+        DisturbanceStep => "disturbance-step" {
+            parameter: Some("d"),
+            label: "step disturbance d",
+            figure: None,
+            grid: &[0.25, 0.5, 0.75],
+            scale: GridScale::Linear,
+            follows_a_command: false,
+            families: None,
+            settings: &[],
+            key: Some(Knob::DisturbanceStep),
+            margins: &[],
+            table2: None,
+            change: Change::Environment(|env, v, _| {
+                env.disturbance = Signal::step(value_of("disturbance-step", v)?)?;
+                Ok(())
+            }),
+        }
+        /// sinusoidal input disturbance of amplitude `A`, 0.1 Hz
+        DisturbanceSine => "disturbance-sine" {
+            parameter: Some("amplitude"),
+            label: "sinusoidal disturbance amplitude",
+            figure: None,
+            grid: &[0.25, 0.5],
+            scale: GridScale::Linear,
+            follows_a_command: false,
+            families: None,
+            settings: &[TestSetting::Frequency],
+            key: Some(Knob::DisturbanceSine),
+            margins: &[],
+            table2: None,
+            change: Change::Environment(|env, v, signals| {
+                let amplitude = value_of("disturbance-sine", v)?;
+                env.disturbance = Signal::sine(amplitude, signals.frequency)?;
+                Ok(())
+            }),
+        }
+        /// unit step of the position reference, from rest at the origin (Figs. 11–14)
+        CommandStep => "command-step" {
+            parameter: None,
+            label: "unit step command",
+            figure: None,
+            grid: &[],
+            scale: GridScale::Linear,
+            follows_a_command: true,
+            families: None,
+            settings: &[TestSetting::Amplitude],
+            key: Some(Knob::ReferenceStep),
+            margins: &[],
+            table2: None,
+            change: Change::Environment(|env, _, signals| {
+                env.reference = Signal::step(signals.amplitude)?;
+                Ok(())
+            }),
+        }
+        /// sinusoidal position reference, amplitude 1, 0.1 Hz, from rest at the origin
+        CommandSine => "command-sine" {
+            parameter: None,
+            label: "sinusoidal command",
+            figure: None,
+            grid: &[],
+            scale: GridScale::Linear,
+            follows_a_command: true,
+            families: None,
+            settings: &[TestSetting::Frequency, TestSetting::Amplitude],
+            key: Some(Knob::ReferenceSine),
+            margins: &[],
+            table2: None,
+            change: Change::Environment(|env, _, signals| {
+                env.reference = Signal::sine(signals.amplitude, signals.frequency)?;
+                Ok(())
+            }),
+        }
+    }
+}
 
 impl TestId {
-    /// Every stabilization test, in the paper's order.
-    pub const ALL: &'static [TestId] = &[
-        TestId::Mass,
-        TestId::PoleImag,
-        TestId::PoleReal,
-        TestId::Delay,
-        TestId::Appendage,
-        TestId::Noise,
-        TestId::RateLimit,
-        TestId::Backlash,
-        TestId::Relay,
-        TestId::DeadZone,
-    ];
-
-    /// The disturbance-rejection and command-following tests.
-    pub const RESPONSE: &'static [TestId] = &[
-        TestId::DisturbanceStep,
-        TestId::DisturbanceSine,
-        TestId::CommandStep,
-        TestId::CommandSine,
-    ];
-
     /// The test's row.
     pub fn spec(self) -> &'static TestSpec {
         &TESTS[self as usize]
@@ -537,11 +572,6 @@ impl TestId {
     /// rather than stabilising the 20 initial conditions.
     pub fn follows_a_command(self) -> bool {
         self.spec().follows_a_command
-    }
-
-    /// The id used by the CLI and JSON.
-    pub fn as_str(self) -> &'static str {
-        self.spec().name
     }
 
     /// The swept parameter's name (`None` for the tests without a grid).
@@ -572,6 +602,56 @@ impl TestId {
     /// The column of Table 2 the test is rated in.
     pub fn table2_column(self) -> Option<Table2Column> {
         self.spec().table2
+    }
+
+    /// How the test's grid is spaced (see [`TestSpec::scale`]).
+    pub fn scale(self) -> GridScale {
+        self.spec().scale
+    }
+
+    /// Whether the test's conditions take `setting` (see [`TestSpec::settings`]).
+    pub fn takes(self, setting: TestSetting) -> bool {
+        self.spec().settings.contains(&setting)
+    }
+
+    /// Whether the test's conditions come in families of a second, fixed parameter (see
+    /// [`TestSpec::families`]).
+    pub fn has_families(self) -> bool {
+        self.spec().families.is_some()
+    }
+
+    /// Every test whose conditions take `setting`, in the rows' order.
+    pub fn taking(setting: TestSetting) -> Vec<TestId> {
+        TESTS
+            .iter()
+            .map(|row| row.id)
+            .filter(|test| test.takes(setting))
+            .collect()
+    }
+
+    /// Every test whose conditions come in families, in the rows' order.
+    pub fn with_families() -> Vec<TestId> {
+        TESTS
+            .iter()
+            .map(|row| row.id)
+            .filter(|test| test.has_families())
+            .collect()
+    }
+
+    /// The ids of `tests` in words for a message: `a`, `a and b`, `a, b and c`.
+    ///
+    /// ```
+    /// use naive_control::scenario::{TestId, TestSetting};
+    /// let sines = TestId::taking(TestSetting::Frequency);
+    /// assert_eq!(TestId::in_words(&sines), "disturbance-sine and command-sine");
+    /// ```
+    pub fn in_words(tests: &[TestId]) -> String {
+        let ids: Vec<&str> = tests.iter().map(|test| test.as_str()).collect();
+        match ids.split_last() {
+            None => String::new(),
+            Some((last, [])) => last.to_string(),
+            Some((last, rest)) => format!("{} and {last}", rest.join(", ")),
+        }
     }
 
     /// The default grid (conventions §3.1).
@@ -611,5 +691,72 @@ impl FromStr for TestId {
                         .join(", ")
                 ),
             })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rows_are_in_id_order_and_ids_round_trip() {
+        for (k, row) in TESTS.iter().enumerate() {
+            assert_eq!(row.id as usize, k);
+            assert_eq!(row.id.as_str(), row.name);
+            assert_eq!(row.name.parse::<TestId>().unwrap(), row.id);
+        }
+        assert_eq!(TestId::ALL.len() + TestId::RESPONSE.len(), TESTS.len());
+        assert!("nominal".parse::<TestId>().is_err());
+    }
+
+    #[test]
+    fn a_rows_settings_agree_with_what_its_conditions_are() {
+        for row in &TESTS {
+            // the amplitude is the reference's, which only the command tests follow
+            assert_eq!(
+                row.id.takes(TestSetting::Amplitude),
+                row.follows_a_command,
+                "{}",
+                row.name
+            );
+            // a grid has a parameter, and only a grid is spaced otherwise than evenly
+            assert_eq!(
+                row.parameter.is_some(),
+                !row.grid.is_empty(),
+                "{}",
+                row.name
+            );
+            if row.grid.is_empty() {
+                assert_eq!(row.scale, GridScale::Linear, "{}", row.name);
+            }
+        }
+    }
+
+    #[test]
+    fn ids_in_words_join_the_last_two_by_and() {
+        assert_eq!(TestId::in_words(&[]), "");
+        assert_eq!(TestId::in_words(&[TestId::Noise]), "noise");
+        let three = [TestId::Mass, TestId::Delay, TestId::Noise];
+        assert_eq!(TestId::in_words(&three), "mass, delay and noise");
+        assert_eq!(TestId::taking(TestSetting::Seed), [TestId::Noise]);
+        assert_eq!(TestId::with_families(), [TestId::Appendage]);
+    }
+
+    #[test]
+    fn the_conventions_list_every_test_and_no_other() {
+        let conventions = include_str!("../../../../docs/conventions.md");
+        let start = conventions
+            .find("### 3.1 ")
+            .expect("conventions §3.1 lists the tests");
+        let section = &conventions[start..];
+        let section = &section[..section[4..].find("\n### ").map_or(section.len(), |e| e + 4)];
+        let listed: Vec<&str> = section
+            .lines()
+            .filter_map(|line| line.strip_prefix("| `"))
+            .filter_map(|line| line.split('`').next())
+            .filter(|id| *id != "nominal")
+            .collect();
+        let rows: Vec<&str> = TESTS.iter().map(|row| row.name).collect();
+        assert_eq!(listed, rows, "conventions §3.1 against the rows");
     }
 }
