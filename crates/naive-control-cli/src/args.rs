@@ -4,7 +4,7 @@
 //! positive step, a positive mass) are the library's to check.
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use naive_control::error::ConfigError;
+use naive_control::error::{ConfigError, Field};
 use naive_control::experiment::suite::TestId;
 use naive_control::setup::list_items;
 use std::path::PathBuf;
@@ -631,7 +631,7 @@ pub fn shard(text: &str) -> Result<(u64, u64), String> {
 
 /// A comma-separated list of finite numbers, none of them empty.
 pub fn number_list(text: &str) -> Result<Vec<f64>, String> {
-    let items = list_items("list", text).map_err(|error| match error {
+    let items = list_items(Field::named("list"), text).map_err(|error| match error {
         ConfigError::Malformed { reason, .. } => reason,
         other => other.to_string(),
     })?;

@@ -157,7 +157,7 @@ fn clap_line(error: &clap::Error) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use naive_control::error::OutputError;
+    use naive_control::error::{OutputError, Setting};
 
     #[test]
     fn a_cause_already_in_the_message_is_not_repeated() {
@@ -172,7 +172,7 @@ mod tests {
         );
         assert_eq!(exit_status(&error), 1);
         let wrapped = anyhow::Error::new(ConfigError::Malformed {
-            what: "values",
+            what: Setting::Values.into(),
             text: "1,,2".into(),
             reason: "item 2 of 3 is empty".into(),
         })

@@ -6,7 +6,7 @@ use crate::python_law::{self, FailureSlot, MAX_PYTHON_STATES};
 use crate::record::{RawNode, Record};
 use naive_control::control::{ControllerId, Sensing, StateSpaceMatrices};
 use naive_control::engine::{check_law_name, AnyController, LawDefinition};
-use naive_control::error::ConfigError;
+use naive_control::error::{ConfigError, Field};
 use naive_control::experiment::suite::TestId;
 use naive_control::params::SearchRange;
 use pyo3::exceptions::PyValueError;
@@ -146,7 +146,7 @@ fn sensing(measure: &str) -> Result<Sensing, ConfigError> {
         "full-state" => Ok(Sensing::FullState),
         "position" => Ok(Sensing::Position),
         other => Err(ConfigError::Malformed {
-            what: "measure",
+            what: Field::named("measure"),
             text: other.to_string(),
             reason: "expected \"full-state\" (y = (q1, q2)) or \"position\" (y = q1)".into(),
         }),
@@ -186,7 +186,7 @@ fn search_ranges(
         .map(|(entry, (lo, hi))| {
             let range = matrices.search_range(entry, *lo, *hi).map_err(|reason| {
                 ConfigError::Malformed {
-                    what: "tune",
+                    what: Field::named("tune"),
                     text: entry.clone(),
                     reason,
                 }
@@ -254,7 +254,7 @@ pub fn python_controller(
     check_law_name(name).map_err(bad_input)?;
     if states > MAX_PYTHON_STATES {
         return Err(bad_input(ConfigError::OutOfRange {
-            name: "states".into(),
+            name: Field::named("states"),
             value: states as f64,
             allowed: format!("0 to {MAX_PYTHON_STATES}"),
         }));

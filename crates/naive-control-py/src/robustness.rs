@@ -7,7 +7,7 @@ use crate::interrupt::run_interruptible;
 use crate::laws::Controller;
 use crate::studies::{clear_failures, interrupted, raise_python_failure};
 use naive_control::engine::AnyController;
-use naive_control::error::ConfigError;
+use naive_control::error::{ConfigError, Field, Setting};
 use naive_control::experiment::suite::TestId;
 use naive_control::experiment::{initial_conditions, Work, DEFAULT_MAX_STEPS};
 use naive_control::params::format_number;
@@ -59,7 +59,7 @@ pub fn margins(
     };
     if m0.is_some() && !tests.contains(&TestId::Appendage) {
         return Err(bad_input(ConfigError::Malformed {
-            what: "m0",
+            what: Setting::M0.into(),
             text: format!("{m0:?}"),
             reason: "only the appendage test has appendage masses".into(),
         }));
@@ -150,7 +150,7 @@ impl<'py> SourceArgs<'py> {
         ];
         if let Some((name, _)) = conflict.iter().find(|(_, given)| *given) {
             return Err(ConfigError::Malformed {
-                what: "study file",
+                what: Field::named("study file"),
                 text: path.display().to_string(),
                 reason: format!(
                     "it gives the controllers, the box and the run settings: {name} is not \
@@ -172,7 +172,7 @@ impl<'py> SourceArgs<'py> {
     fn read_arguments(self, set_words: String) -> Result<UncertainSource<'py>, ConfigError> {
         if let Some(item) = self.set.first() {
             return Err(ConfigError::Malformed {
-                what: "set",
+                what: Setting::Set.into(),
                 text: item.clone(),
                 reason: "it overrides a study file's controllers; build the controllers with \
                          their parameters instead"
@@ -181,7 +181,7 @@ impl<'py> SourceArgs<'py> {
         }
         if self.uncertain.is_empty() {
             return Err(ConfigError::Malformed {
-                what: "uncertain",
+                what: Setting::Uncertain.into(),
                 text: String::new(),
                 reason: "give at least one KEY=DISTRIBUTION (e.g. mass=\"uniform:0.5:2\") or a \
                          study file with an [uncertain] table"
@@ -388,13 +388,13 @@ pub fn worst_case<'py>(
 /// A point's key and value from `at`.
 fn at_item(key: &str, value: f64) -> Result<AtItem, ConfigError> {
     let knob = Knob::from_key(key.trim()).ok_or_else(|| ConfigError::Malformed {
-        what: "at",
+        what: Setting::At.into(),
         text: key.to_string(),
         reason: format!("no condition key '{key}' (keys: {})", Knob::known_keys()),
     })?;
     if !value.is_finite() {
         return Err(ConfigError::OutOfRange {
-            name: format!("at {key}"),
+            name: Field::named(format!("at {key}")),
             value,
             allowed: "finite numbers".into(),
         });

@@ -5,7 +5,7 @@ use crate::convert::{bad_input, to_python};
 use crate::interrupt::run_interruptible;
 use crate::laws::Controller;
 use naive_control::engine::AnyController;
-use naive_control::error::ConfigError;
+use naive_control::error::{ConfigError, Field, Setting};
 use naive_control::experiment::suite::{Grid, TestId};
 use naive_control::experiment::{
     single_run, Condition, Interrupted, Runner, Study, Work, WorkLimits, DEFAULT_MAX_STEPS,
@@ -287,7 +287,7 @@ pub fn simulate<'py>(
     let law = controller.get().law.clone();
     if every == 0 {
         return Err(bad_input(ConfigError::OutOfRange {
-            name: "every".into(),
+            name: Setting::Every.into(),
             value: 0.0,
             allowed: "at least 1 (record every step)".into(),
         }));
@@ -296,7 +296,7 @@ pub fn simulate<'py>(
         naive_control::experiment::initial_state_problem([q0.0, q0.1], &settings.config)
     {
         return Err(bad_input(ConfigError::OutOfRange {
-            name: "q0".into(),
+            name: Field::named("q0"),
             // the component that puts the state beyond the bound (a NaN first)
             value: if q0.0.is_nan() || q0.0.abs() >= q0.1.abs() {
                 q0.0
@@ -310,7 +310,7 @@ pub fn simulate<'py>(
     let samples = work.steps / every as f64;
     if samples > MAX_SAMPLES {
         return Err(bad_input(ConfigError::OutOfRange {
-            name: "every".into(),
+            name: Setting::Every.into(),
             value: every as f64,
             allowed: format!(
                 "at least {} for up to {} steps (at most {MAX_SAMPLES:e} samples)",
@@ -376,7 +376,7 @@ pub fn tune(
     let law = &controller.get().law;
     if law.integrator().is_some() {
         return Err(bad_input(ConfigError::Malformed {
-            what: "controller",
+            what: Field::named("controller"),
             text: law.name().to_string(),
             reason: "the tuner tunes a law without the ad hoc integrator: give the law without \
                      it (its gain is tuned by objective \"integrator\")"
@@ -398,7 +398,7 @@ pub fn tune(
              state_space(..., tune={\"d[0][0]\": (lo, hi)})"
         };
         return Err(bad_input(ConfigError::Malformed {
-            what: "controller",
+            what: Field::named("controller"),
             text: law.name().to_string(),
             reason: format!("it has no parameter to tune: {how}"),
         }));
@@ -483,7 +483,7 @@ pub fn tune_integrator(
     let settings = RunSettings::new(dt, horizon, false, max_steps, 8.0).map_err(bad_input)?;
     if controller.get().law.integrator().is_some() {
         return Err(bad_input(ConfigError::Malformed {
-            what: "controller",
+            what: Field::named("controller"),
             text: controller.get().law.name().to_string(),
             reason: "it has an ad hoc integrator already: give the law without it".into(),
         }));

@@ -12,7 +12,7 @@
 
 use naive_control::control::{ControllerId, Homogeneous, Lqg, MinimumTime, NestedSaturation, Pd};
 use naive_control::engine::AnyController;
-use naive_control::error::ConfigError;
+use naive_control::error::{ConfigError, Field};
 use naive_control::experiment::suite::{Grid, SignalOptions, TestId};
 use naive_control::experiment::{Runner, Study};
 use naive_control::plant::{Perturbation, Plant};
@@ -38,7 +38,7 @@ impl CoulombFriction {
         ] {
             if !(value.is_finite() && value > 0.0) {
                 return Err(ConfigError::OutOfRange {
-                    name: name.into(),
+                    name: Field::named(name),
                     value,
                     allowed: "(0, inf)".into(),
                 });

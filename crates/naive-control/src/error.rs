@@ -1,7 +1,164 @@
 //! Typed errors of the library. Variants carry the physics: the parameter, its value and the
 //! range it must lie in, so the CLI can print one message that names what is wrong.
 
+use std::borrow::Cow;
+use std::fmt;
+
 use thiserror::Error;
+
+/// A setting that a request checks and names when it refuses a value. Each front end words
+/// it its own way (the command line as a flag, `--seed`; Python as a keyword, `seed`), through
+/// the names it hands the request (`request::Names`) or [`ConfigError::naming`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Setting {
+    /// the noise test's base seed, or a search's seed
+    Seed,
+    /// the frequency of a sinusoidal disturbance or reference
+    Frequency,
+    /// the amplitude of a command test's reference
+    Amplitude,
+    /// the point a worst case simulates instead of searching
+    At,
+    /// the evaluations of a search
+    Budget,
+    /// the one Monte Carlo sample to run
+    Sample,
+    /// a study file whose controllers and settings a job takes
+    Study,
+    /// an uncertain key and its distribution
+    Uncertain,
+    /// the folder of a study file's figures
+    Figures,
+    /// an output folder
+    Out,
+    /// the SVG file of a run's time histories
+    Svg,
+    /// the web page of a run
+    Html,
+    /// the initial position of a run
+    Q1,
+    /// the initial velocity of a run
+    Q2,
+    /// the stride of the steps a run's output keeps
+    Every,
+    /// a TOML file of parameter overrides
+    ConfigFile,
+    /// the parameter overrides of a study file's controllers
+    Set,
+    /// the tolerance of the report's margins
+    MarginTol,
+    /// the evaluations per controller of the report's tuning
+    TuneBudget,
+    /// the values a sweep or a margin search runs
+    Values,
+    /// the appendage masses of a sweep of the flexible plant
+    M0,
+    /// the integrator a run or a tuning uses
+    Integrator,
+    /// the controllers a job runs
+    Controllers,
+    /// one parameter override, `id.param=value`
+    Override,
+    /// the parameters a tuning searches
+    Params,
+    /// the tests a margin search runs
+    Tests,
+    /// the tolerance of a margin search
+    Tol,
+    /// the integration step
+    Dt,
+    /// the simulated time
+    Horizon,
+    /// the limit on the integration steps of a job
+    MaxSteps,
+    /// the limit on the memory of a job, in GiB
+    MaxMemory,
+}
+
+impl Setting {
+    /// The setting's name as the library and Python call it.
+    pub fn key(self) -> &'static str {
+        match self {
+            Setting::Seed => "seed",
+            Setting::Frequency => "frequency",
+            Setting::Amplitude => "amplitude",
+            Setting::At => "at",
+            Setting::Budget => "budget",
+            Setting::Sample => "sample",
+            Setting::Study => "study",
+            Setting::Uncertain => "uncertain",
+            Setting::Figures => "figures",
+            Setting::Out => "out",
+            Setting::Svg => "svg",
+            Setting::Html => "html",
+            Setting::Q1 => "q1",
+            Setting::Q2 => "q2",
+            Setting::Every => "every",
+            Setting::ConfigFile => "config",
+            Setting::Set => "set",
+            Setting::MarginTol => "margin_tol",
+            Setting::TuneBudget => "tune_budget",
+            Setting::Values => "values",
+            Setting::M0 => "m0",
+            Setting::Integrator => "integrator",
+            Setting::Controllers => "controllers",
+            Setting::Override => "override",
+            Setting::Params => "params",
+            Setting::Tests => "tests",
+            Setting::Tol => "tol",
+            Setting::Dt => "dt",
+            Setting::Horizon => "horizon",
+            Setting::MaxSteps => "max_steps",
+            Setting::MaxMemory => "max_memory",
+        }
+    }
+}
+
+/// What an error blames: each front end words it its own way (the command line a setting as
+/// its flag, Python as its keyword), so no message is mapped back from a string.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Field {
+    /// a setting of a job
+    Setting(Setting),
+    /// a study file's key, by its full path, e.g. `simulation.dt`
+    Key(String),
+    /// a quantity or a part that no setting names on its own, printed as is: a controller's
+    /// parameter (`pd.k1`), a plant's constant (`omega_n`), a part of a parse (`override`)
+    Named(Cow<'static, str>),
+}
+
+impl Field {
+    /// A field named as is.
+    pub fn named(name: impl Into<Cow<'static, str>>) -> Field {
+        Field::Named(name.into())
+    }
+
+    /// This field as worded by `names` where it is a setting, else unchanged.
+    pub fn worded(&self, names: fn(Setting) -> &'static str) -> Field {
+        match self {
+            Field::Setting(setting) => Field::Named(Cow::Borrowed(names(*setting))),
+            other => other.clone(),
+        }
+    }
+}
+
+impl From<Setting> for Field {
+    fn from(setting: Setting) -> Field {
+        Field::Setting(setting)
+    }
+}
+
+/// A setting by its library name, [`Setting::key`]; a key or a name as is.
+impl fmt::Display for Field {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Field::Setting(setting) => f.write_str(setting.key()),
+            Field::Key(key) => f.write_str(key),
+            Field::Named(name) => f.write_str(name),
+        }
+    }
+}
+
 
 /// A configuration that cannot be simulated: refused before anything runs.
 #[derive(Debug, Clone, PartialEq, Error)]
@@ -27,8 +184,8 @@ pub enum ConfigError {
     /// A value outside the range that keeps the law valid.
     #[error("{name} = {} is out of range: {allowed}", crate::base::format_number(*.value))]
     OutOfRange {
-        /// qualified parameter name, e.g. `pd.k1`, or the setting's name, e.g. `dt`
-        name: String,
+        /// what is out of range: a qualified parameter, e.g. `pd.k1`, or a setting, e.g. `dt`
+        name: Field,
         /// the offending value
         value: f64,
         /// the allowed range, in words
@@ -37,8 +194,8 @@ pub enum ConfigError {
     /// An override, a list or a number that does not parse.
     #[error("malformed {what} '{text}': {reason}")]
     Malformed {
-        /// what was being parsed, e.g. `override` or `values`
-        what: &'static str,
+        /// what was being parsed, e.g. an override or the setting `values`
+        what: Field,
         /// the text given
         text: String,
         /// why it does not parse
@@ -52,11 +209,11 @@ pub enum ConfigError {
         /// the limit, with its unit
         limit: String,
         /// the setting that raises the limit, e.g. `max_steps`
-        name: &'static str,
-        /// the setting of the integration step, `dt`
-        step: &'static str,
-        /// the setting of the simulated time, `horizon`
-        horizon: &'static str,
+        name: Field,
+        /// the setting or key of the integration step, `dt`
+        step: Field,
+        /// the setting or key of the simulated time, `horizon`
+        horizon: Field,
     },
     /// A study file's key that is wrong: its full path, its line and why.
     #[error("{file}:{line}: {key}: {reason}")]
@@ -114,6 +271,37 @@ pub enum ConfigError {
         /// why it cannot be written
         reason: String,
     },
+}
+
+impl ConfigError {
+    /// This error with each setting it blames worded by `names` (a flag, a keyword), for a
+    /// front end to print.
+    pub fn naming(&self, names: fn(Setting) -> &'static str) -> ConfigError {
+        let mut error = self.clone();
+        match &mut error {
+            ConfigError::OutOfRange { name, .. } => *name = name.worded(names),
+            ConfigError::Malformed { what, .. } => *what = what.worded(names),
+            ConfigError::TooMuchWork {
+                name,
+                step,
+                horizon,
+                ..
+            } => {
+                *name = name.worded(names);
+                *step = step.worded(names);
+                *horizon = horizon.worded(names);
+            }
+            ConfigError::UnknownController { .. }
+            | ConfigError::UnknownParameter { .. }
+            | ConfigError::StudyFile { .. }
+            | ConfigError::Unreadable { .. }
+            | ConfigError::Design { .. }
+            | ConfigError::Unmergeable { .. }
+            | ConfigError::NotOdd { .. }
+            | ConfigError::OutputPath { .. } => {}
+        }
+        error
+    }
 }
 
 /// Parsing into a `String` cannot fail; this lets a parse generic over its target's error

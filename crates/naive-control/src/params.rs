@@ -4,7 +4,7 @@
 //! nominal value, allowed range, meaning). Overrides arrive by name (`--set pd.k1=1.2`, a
 //! config file, the tuner) and are checked against the table before any simulation runs.
 
-use crate::error::ConfigError;
+use crate::error::{ConfigError, Field};
 use serde::ser::SerializeStruct;
 use serde::{Serialize, Serializer};
 use std::fmt;
@@ -274,7 +274,7 @@ impl Params {
         let spec = &self.specs[index];
         if !spec.allowed.contains(value) || (spec.integer && value.fract() != 0.0) {
             return Err(ConfigError::OutOfRange {
-                name: format!("{}.{}", self.controller, name),
+                name: Field::named(format!("{}.{}", self.controller, name)),
                 value,
                 allowed: spec.allowed_text(),
             });
@@ -315,7 +315,7 @@ impl Params {
     /// An error naming a parameter whose value breaks a relation between parameters.
     pub fn relation_error(&self, name: &str, allowed: String) -> ConfigError {
         ConfigError::OutOfRange {
-            name: format!("{}.{}", self.controller, name),
+            name: Field::named(format!("{}.{}", self.controller, name)),
             value: self.get(name),
             allowed,
         }
@@ -323,10 +323,10 @@ impl Params {
 }
 
 /// Parse a number the way the CLI and configs accept it, naming it in the error.
-pub fn parse_number(what: &'static str, text: &str) -> Result<f64, ConfigError> {
+pub fn parse_number(what: Field, text: &str) -> Result<f64, ConfigError> {
     let trimmed = text.trim();
     let value: f64 = trimmed.parse().map_err(|_| ConfigError::Malformed {
-        what,
+        what: what.clone(),
         text: text.to_string(),
         reason: "not a number".to_string(),
     })?;
@@ -399,8 +399,8 @@ mod tests {
 
     #[test]
     fn numbers_must_be_finite() {
-        assert_eq!(parse_number("x", " 1e-3 ").unwrap(), 1e-3);
-        assert!(parse_number("x", "inf").is_err());
-        assert!(parse_number("x", "1,2").is_err());
+        assert_eq!(parse_number(Field::named("x"), " 1e-3 ").unwrap(), 1e-3);
+        assert!(parse_number(Field::named("x"), "inf").is_err());
+        assert!(parse_number(Field::named("x"), "1,2").is_err());
     }
 }

@@ -3,7 +3,7 @@
 
 use crate::control::ControllerId;
 use crate::engine::AnyController;
-use crate::error::ConfigError;
+use crate::error::{ConfigError, Field, Setting};
 use crate::params::parse_number;
 
 /// One `ID.PARAM=VALUE` override: of a built-in controller (`C` = [`ControllerId`]), or of a
@@ -29,7 +29,7 @@ where
     /// parameter name and range when the controller is built.
     fn from_str(text: &str) -> Result<Self, ConfigError> {
         let malformed = |reason: &str| ConfigError::Malformed {
-            what: "override",
+            what: Setting::Override.into(),
             text: text.to_string(),
             reason: reason.to_string(),
         };
@@ -46,7 +46,7 @@ where
         if param.is_empty() {
             return Err(malformed("the parameter name is empty"));
         }
-        let value = parse_number("value", value).map_err(|_| {
+        let value = parse_number(Field::named("value"), value).map_err(|_| {
             malformed(&format!(
                 "the value '{}' is not a finite number",
                 value.trim()
@@ -75,13 +75,13 @@ pub fn parse_controller_list_or(
     let Some(list) = list else {
         return Ok(default.to_vec());
     };
-    let items = list_items("controllers", list)?;
+    let items = list_items(Setting::Controllers.into(), list)?;
     let mut ids: Vec<ControllerId> = Vec::with_capacity(items.len());
     for (k, item) in items.iter().enumerate() {
         let id: ControllerId = item.parse()?;
         if let Some(first) = ids.iter().position(|&seen| seen == id) {
             return Err(ConfigError::Malformed {
-                what: "controllers",
+                what: Setting::Controllers.into(),
                 text: list.to_string(),
                 reason: format!(
                     "item {} of {}, '{id}', repeats item {}: give each controller once",
@@ -98,9 +98,9 @@ pub fn parse_controller_list_or(
 
 /// The trimmed items of a comma-separated list given for `what`; refuses an empty list and an
 /// empty item (`1,,2`), naming its position.
-pub fn list_items<'a>(what: &'static str, text: &'a str) -> Result<Vec<&'a str>, ConfigError> {
+pub fn list_items<'a>(what: Field, text: &'a str) -> Result<Vec<&'a str>, ConfigError> {
     let malformed = |reason: String| ConfigError::Malformed {
-        what,
+        what: what.clone(),
         text: text.to_string(),
         reason,
     };
@@ -128,7 +128,7 @@ pub fn check_no_repeats<C: PartialEq + std::fmt::Display>(
             .find(|p| p.controller == o.controller && p.param == o.param)
         {
             return Err(ConfigError::Malformed {
-                what: "override",
+                what: Setting::Override.into(),
                 text: format!(
                     "{}.{}={}",
                     o.controller,
@@ -155,7 +155,7 @@ pub fn build_controllers(
 ) -> Result<Vec<AnyController>, ConfigError> {
     if let Some(stray) = overrides.iter().find(|o| !ids.contains(&o.controller)) {
         return Err(ConfigError::Malformed {
-            what: "override",
+            what: Setting::Override.into(),
             text: format!(
                 "{}.{}={}",
                 stray.controller,
@@ -271,7 +271,7 @@ pub const MAX_CONFIG_BYTES: u64 = 1 << 20;
 /// ```
 pub fn overrides_from_toml(text: &str) -> Result<Vec<Override>, ConfigError> {
     let malformed = |reason: String| ConfigError::Malformed {
-        what: "config",
+        what: Field::named("config"),
         text: String::new(),
         reason,
     };

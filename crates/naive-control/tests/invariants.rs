@@ -202,7 +202,7 @@ fn assert_out_of_range(id: ControllerId, settings: &[(&str, f64)], qualified: &s
         Some(ConfigError::OutOfRange {
             name, value: got, ..
         }) => {
-            assert_eq!(name, qualified, "{settings:?}");
+            assert_eq!(name.to_string(), qualified, "{settings:?}");
             assert_eq!(got, value, "{settings:?}");
         }
         other => panic!("{id} {settings:?}: expected OutOfRange for {qualified}, got {other:?}"),

@@ -3,7 +3,7 @@
 
 use naive_control::control::{ControllerId, Pd};
 use naive_control::engine::AnyController;
-use naive_control::error::ConfigError;
+use naive_control::error::{ConfigError, Setting};
 use naive_control::experiment::{initial_conditions, Runner, Study};
 use naive_control::plant::{Perturbation, Plant};
 use naive_control::robustness::montecarlo::{MonteCarlo, MonteCarloSettings};
@@ -67,7 +67,7 @@ fn study_nast(mass: f64) -> Option<f64> {
 
 fn mass_between(lo: f64, hi: f64) -> Vec<Uncertainty> {
     let item = format!("mass=uniform:{lo}:{hi}");
-    vec![Uncertainty::from_item("uncertain", &item).unwrap()]
+    vec![Uncertainty::from_item(Setting::Uncertain.into(), &item).unwrap()]
 }
 
 #[test]
@@ -140,7 +140,7 @@ fn a_key_the_plant_does_not_have_is_refused_before_anything_runs() {
     let error = MonteCarlo::new(MonteCarloSettings {
         plant: PLANT,
         base: ConditionSpec::default(),
-        uncertain: vec![Uncertainty::from_item("uncertain", "pole_imag=uniform:0:1").unwrap()],
+        uncertain: vec![Uncertainty::from_item(Setting::Uncertain.into(), "pole_imag=uniform:0:1").unwrap()],
         controllers: pd(),
         config: config(),
         initial: initial_conditions().to_vec(),

@@ -69,7 +69,7 @@ fn a_budget_too_small_for_the_space_is_refused() {
         assert_eq!(
             refused,
             ConfigError::OutOfRange {
-                name: "budget".into(),
+                name: naive_control::error::Setting::Budget.into(),
                 value: budget as f64,
                 allowed: format!("at least {smallest} evaluations for {free} free parameters"),
             }

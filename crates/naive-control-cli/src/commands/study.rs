@@ -8,7 +8,7 @@ use super::{
 use crate::args::{ListArgs, ListFormat, NominalArgs, RunArgs, StudyFormat, SweepArgs};
 use crate::render;
 use anyhow::Result;
-use naive_control::error::ConfigError;
+use naive_control::error::{ConfigError, Field};
 use naive_control::experiment::{Runner, Study, StudyResult};
 use naive_control::merge::{study_part_digests, take_points};
 use naive_control::request::file::FileRequest;
@@ -115,7 +115,7 @@ fn print_study_as(
     if let Some((index, count)) = shard {
         if let Some(other) = format.filter(|f| *f != StudyFormat::Json) {
             return Err(ConfigError::Malformed {
-                what: "--format",
+                what: Field::named("--format"),
                 text: format!("{other:?}").to_lowercase(),
                 reason: "a shard prints its part as JSON, for merge".into(),
             }

@@ -6,7 +6,7 @@ use crate::args::{ListFormat, ObjectiveArg, TuneArgs};
 use crate::render;
 use anyhow::Result;
 use indicatif::{ProgressBar, ProgressStyle};
-use naive_control::error::ConfigError;
+use naive_control::error::{ConfigError, Field, Setting};
 use naive_control::params::format_number;
 use naive_control::report::tuning::{tuning_markdown, write_tuning_report};
 use naive_control::request::tune::{GainJob, TuneJob, TuneSettings};
@@ -23,7 +23,7 @@ pub(super) fn tune(args: TuneArgs) -> Result<()> {
     };
     if let Some(k) = args.integrator {
         return Err(ConfigError::Malformed {
-            what: "--integrator",
+            what: Setting::Integrator.into(),
             text: format_number(k),
             reason: "only --objective integrator starts from a gain".into(),
         }
@@ -48,7 +48,7 @@ pub(super) fn tune(args: TuneArgs) -> Result<()> {
         match (args.controller.clone(), args.all) {
             (Some(_), false) if args.out.is_some() => {
                 return Err(ConfigError::Malformed {
-                    what: "--out",
+                    what: Setting::Out.into(),
                     text: args.out.unwrap_or_default().display().to_string(),
                     reason: "only tune --all writes files; one tuning prints to stdout".into(),
                 }
@@ -157,7 +157,7 @@ fn tune_integrator_gain(args: TuneArgs) -> Result<()> {
     ];
     if let Some((flag, _)) = elsewhere.iter().find(|(_, given)| *given) {
         return Err(ConfigError::Malformed {
-            what: "--objective",
+            what: Field::named("--objective"),
             text: "integrator".into(),
             reason: format!("it tunes one built-in controller's k_I, without {flag}"),
         }

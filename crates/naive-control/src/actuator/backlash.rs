@@ -4,7 +4,7 @@
 //! Updated once per integration step from the command at the step's start, held over the step,
 //! starting at `y = u(0)`.
 
-use crate::error::ConfigError;
+use crate::error::{ConfigError, Field};
 
 /// Backlash of total width `b` (the gap is `±b/2` around the output).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -17,7 +17,7 @@ impl Backlash {
     pub fn new(width: f64) -> Result<Self, ConfigError> {
         if !(width.is_finite() && width >= 0.0) {
             return Err(ConfigError::OutOfRange {
-                name: "backlash width b".into(),
+                name: Field::named("backlash width b"),
                 value: width,
                 allowed: "[0, inf)".into(),
             });

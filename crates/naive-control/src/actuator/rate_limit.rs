@@ -3,7 +3,7 @@
 //! `y ← y + clamp(u − y, −R·h, R·h)`, updated once per integration step from the command at
 //! the step's start and held over the step; `y` starts at the first command `u(0)`.
 
-use crate::error::ConfigError;
+use crate::error::{ConfigError, Field};
 
 /// A rate limit of `R` per second.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -16,7 +16,7 @@ impl RateLimit {
     pub fn new(rate: f64) -> Result<Self, ConfigError> {
         if !(rate.is_finite() && rate > 0.0) {
             return Err(ConfigError::OutOfRange {
-                name: "rate limit R".into(),
+                name: Field::named("rate limit R"),
                 value: rate,
                 allowed: "(0, inf) per second".into(),
             });

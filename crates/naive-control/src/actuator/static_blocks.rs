@@ -2,7 +2,7 @@
 //! (test `dead-zone`) and the relay (test `relay`).
 
 use crate::base::sign;
-use crate::error::ConfigError;
+use crate::error::{ConfigError, Field};
 
 /// Dead zone of half-width `d`: `0` inside `±d`, else `u − sign(u)·d` (continuous, as
 /// Simulink's Dead Zone block).
@@ -16,7 +16,7 @@ impl DeadZone {
     pub fn new(half_width: f64) -> Result<Self, ConfigError> {
         if !(half_width.is_finite() && half_width >= 0.0) {
             return Err(ConfigError::OutOfRange {
-                name: "dead-zone half-width d".into(),
+                name: Field::named("dead-zone half-width d"),
                 value: half_width,
                 allowed: "[0, inf)".into(),
             });

@@ -24,7 +24,7 @@ use super::properties::{Continuity, LawKind, Linearity, Measurements};
 use super::{
     fastest_mode, Controller, LawSink, Measurement, Properties, Sensing, SettlingBehaviour,
 };
-use crate::error::ConfigError;
+use crate::error::{ConfigError, Field};
 use crate::interned;
 use crate::params::{Interval, ParamSpec, Params, SearchRange};
 use nalgebra::DMatrix;
@@ -47,7 +47,7 @@ pub struct StateSpaceMatrices {
 /// A malformed matrix, named with what was expected.
 fn shape_error(matrix: &str, expected: String, found: String) -> ConfigError {
     ConfigError::Malformed {
-        what: "state-space matrix",
+        what: Field::named("state-space matrix"),
         text: matrix.to_string(),
         reason: format!("expected {expected}, found {found}"),
     }
@@ -145,7 +145,7 @@ impl StateSpaceMatrices {
         };
         match matrices.entries().into_iter().find(|(_, v)| !v.is_finite()) {
             Some((name, value)) => Err(ConfigError::OutOfRange {
-                name,
+                name: Field::named(name),
                 value,
                 allowed: "a finite number".to_string(),
             }),
@@ -166,13 +166,13 @@ impl StateSpaceMatrices {
     /// ```
     pub fn from_transfer_function(num: &[f64], den: &[f64]) -> Result<Self, ConfigError> {
         let malformed = |what: &'static str, text: &[f64], reason: &str| ConfigError::Malformed {
-            what,
+            what: Field::named(what),
             text: format!("{text:?}"),
             reason: reason.to_string(),
         };
         if let Some(v) = num.iter().chain(den).find(|v| !v.is_finite()) {
             return Err(ConfigError::OutOfRange {
-                name: "tf".to_string(),
+                name: Field::named("tf"),
                 value: *v,
                 allowed: "finite coefficients".to_string(),
             });
@@ -392,7 +392,7 @@ impl StateSpaceMatrices {
             2 => Sensing::FullState,
             other => {
                 return Err(ConfigError::Malformed {
-                    what: "state-space parameters",
+                    what: Field::named("state-space parameters"),
                     text: p.controller().to_string(),
                     reason: format!("d must have 1 or 2 entries, found {other}"),
                 })
@@ -409,7 +409,7 @@ impl StateSpaceMatrices {
                         Some((found, v)) if found == expected => *entry = v,
                         found => {
                             return Err(ConfigError::Malformed {
-                                what: "state-space parameters",
+                                what: Field::named("state-space parameters"),
                                 text: p.controller().to_string(),
                                 reason: format!(
                                     "expected the entry {expected}, found {}",

@@ -4,7 +4,7 @@
 use super::controller::erase_sink;
 use super::{AnyController, LawDefinition, StudyLaw};
 use crate::control::{Controller, ControllerId, LawSink};
-use crate::error::ConfigError;
+use crate::error::{ConfigError, Field};
 use crate::params::Params;
 use crate::plant::PlantSet;
 use std::any::Any;
@@ -75,7 +75,7 @@ impl ControllerId {
     /// The error of [`ControllerId::definition_as`] given a type `C` that is not the law's.
     fn not_of_type<C>(self) -> ConfigError {
         ConfigError::Malformed {
-            what: "law type",
+            what: Field::named("law type"),
             text: std::any::type_name::<C>().to_string(),
             reason: format!("it is not the type of the built-in law '{self}'"),
         }

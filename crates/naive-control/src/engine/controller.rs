@@ -5,7 +5,7 @@ use super::StudyLaw;
 use crate::control::{
     check_oddness, Controller, ControllerId, LawSink, Properties, StateSpaceMatrices,
 };
-use crate::error::ConfigError;
+use crate::error::{ConfigError, Field, Setting};
 use crate::interned;
 use crate::params::{ParamSpec, Params, SearchRange};
 use crate::plant::{PlantModel, PlantSet};
@@ -103,7 +103,7 @@ pub fn law_name_problem(name: &str) -> Option<String> {
 pub fn check_law_name(name: &str) -> Result<(), ConfigError> {
     match law_name_problem(name) {
         Some(reason) => Err(ConfigError::Malformed {
-            what: "name",
+            what: Field::named("name"),
             text: name.to_string(),
             reason,
         }),
@@ -154,7 +154,7 @@ pub fn check_distinct_names<S: PlantSet>(
             None => "give each law a name of its own",
         };
         return Err(ConfigError::Malformed {
-            what: "controllers",
+            what: Setting::Controllers.into(),
             text: controllers
                 .iter()
                 .map(|c| c.name())
@@ -324,7 +324,7 @@ impl<S: PlantSet> LawDefinition<S> {
     pub fn build(&self, params: &Params) -> Result<AnyController<S>, ConfigError> {
         if params.controller() != self.0.name {
             return Err(ConfigError::Malformed {
-                what: "parameters",
+                what: Field::named("parameters"),
                 text: params.controller().to_string(),
                 reason: format!("they are not the parameters of '{}'", self.0.name),
             });
@@ -408,7 +408,7 @@ impl<S: PlantSet> AnyController<S> {
     pub fn with_integrator(mut self, gain: f64) -> Result<Self, ConfigError> {
         if !(gain.is_finite() && gain >= 0.0) {
             return Err(ConfigError::OutOfRange {
-                name: "integrator".into(),
+                name: Setting::Integrator.into(),
                 value: gain,
                 allowed: "[0, inf): the ad hoc integrator's gain k_I".into(),
             });

@@ -4,7 +4,7 @@
 //! odd loop's runs come in mirror pairs that need simulating once (see
 //! [`crate::control::Controller::is_odd`]).
 
-use crate::error::ConfigError;
+use crate::error::{ConfigError, Field};
 use crate::params::format_number;
 use crate::sim::SimConfig;
 
@@ -81,7 +81,7 @@ pub fn check_initial_conditions(
     for (k, &[q1, q2]) in initial.iter().enumerate() {
         if let Some(problem) = initial_state_problem([q1, q2], config) {
             return Err(ConfigError::Malformed {
-                what: "initial condition",
+                what: Field::named("initial condition"),
                 text: format!("({}, {})", format_number(q1), format_number(q2)),
                 reason: format!("point {} of {}: {problem}", k + 1, initial.len()),
             });

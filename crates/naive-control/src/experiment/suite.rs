@@ -3,7 +3,7 @@
 
 use super::{initial_conditions, Study, StudyKind};
 use crate::engine::{check_distinct_names, AnyController};
-use crate::error::ConfigError;
+use crate::error::{ConfigError, Field, Setting};
 use crate::params::format_number;
 use crate::plant::{PlantModel, PlantSet};
 pub use crate::scenario::{
@@ -139,14 +139,14 @@ impl<'a, S: PlantSet> TestStudy<'a, S> {
         };
         if values.is_some() && grid.is_empty() {
             return Err(ConfigError::Malformed {
-                what: "values",
+                what: Setting::Values.into(),
                 text: String::new(),
                 reason: format!("the grid of '{}' is empty", test.as_str()),
             });
         }
         if !test.has_grid() && values.is_some() {
             return Err(ConfigError::Malformed {
-                what: "values",
+                what: Setting::Values.into(),
                 text: listed(values),
                 reason: format!("the {} test has no grid", test.as_str()),
             });
@@ -154,7 +154,7 @@ impl<'a, S: PlantSet> TestStudy<'a, S> {
         let is_appendage = test.spec().families.is_some();
         if m0.is_some() && !is_appendage {
             return Err(ConfigError::Malformed {
-                what: "m0",
+                what: Setting::M0.into(),
                 text: listed(m0),
                 reason: format!(
                     "only the appendage test has appendage masses, not '{}'",
@@ -168,7 +168,7 @@ impl<'a, S: PlantSet> TestStudy<'a, S> {
         );
         if masses.is_empty() {
             return Err(ConfigError::Malformed {
-                what: "m0",
+                what: Setting::M0.into(),
                 text: String::new(),
                 reason: "no appendage mass given".into(),
             });
@@ -221,7 +221,7 @@ fn paper_plant<S: PlantSet>() -> Result<S, ConfigError> {
         .downcast::<S>()
         .map(|plant| *plant)
         .map_err(|_| ConfigError::Malformed {
-            what: "plant",
+            what: Field::named("plant"),
             text: std::any::type_name::<S>().to_string(),
             reason: "a study on a plant set of one's own starts from a plant of it: give it \
                      with `on`"

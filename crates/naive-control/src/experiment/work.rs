@@ -19,7 +19,7 @@
 
 use super::{plan_runs, Condition, RunRecord, Study, LANES};
 use crate::engine::{check_distinct_names, AnyController};
-use crate::error::ConfigError;
+use crate::error::{ConfigError, Field, Setting};
 use crate::params::format_number;
 use crate::plant::{PlantSet, MAX_RATE_STEP};
 use crate::sensor::{DelayLine, POINT_BYTES};
@@ -91,18 +91,18 @@ impl WorkLimits {
                 } else {
                     format!("{} steps", format_number(self.max_steps))
                 },
-                name: "max_steps",
-                step: "dt",
-                horizon: "horizon",
+                name: Setting::MaxSteps.into(),
+                step: Setting::Dt.into(),
+                horizon: Setting::Horizon.into(),
             });
         }
         if work.peak_bytes > self.max_bytes {
             return Err(ConfigError::TooMuchWork {
                 estimate: format!("{} of memory at once", gib(work.peak_bytes)),
                 limit: gib(self.max_bytes),
-                name: "max_memory",
-                step: "dt",
-                horizon: "horizon",
+                name: Setting::MaxMemory.into(),
+                step: Setting::Dt.into(),
+                horizon: Setting::Horizon.into(),
             });
         }
         Ok(())
@@ -173,7 +173,7 @@ pub fn check_run<S: PlantSet>(
     let restarts = period.map_or(0.0, |p| (config.horizon / p).floor());
     if let (Some(period), true) = (period, restarts > MAX_STEPS) {
         return Err(ConfigError::OutOfRange {
-            name: format!("{} restart period", controller.name()),
+            name: Field::named(format!("{} restart period", controller.name())),
             value: period,
             allowed: format!(
                 "at least horizon/{} = {} s: every restart adds an RK4 step, and this law would \
@@ -203,7 +203,7 @@ fn check_law_resolved<S: PlantSet>(
         return Ok(());
     }
     Err(ConfigError::OutOfRange {
-        name: format!("{} fastest mode", controller.name()),
+        name: Field::named(format!("{} fastest mode", controller.name())),
         value: rate,
         allowed: format!(
             "the step does not resolve this law: its own dynamics must move at most \
@@ -263,7 +263,7 @@ pub fn check_start_resolved<S: PlantSet>(
         return Ok(());
     }
     Err(ConfigError::OutOfRange {
-        name: format!("{} fastest mode", controller.name()),
+        name: Field::named(format!("{} fastest mode", controller.name())),
         value: rate,
         allowed: format!(
             "the step does not resolve this loop: its run from ({}, {}) diverges at t = {} s, \

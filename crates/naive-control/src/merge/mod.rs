@@ -19,7 +19,7 @@ pub mod study;
 
 pub use study::{study_part_digests, take_points, StudyShard};
 
-use crate::error::{ConfigError, OutputError};
+use crate::error::{ConfigError, Field, OutputError};
 use crate::input::InputFile;
 use crate::robustness::parts;
 use serde::{Deserialize, Deserializer};
@@ -80,7 +80,7 @@ pub fn merge(out: &Path, paths: &[PathBuf]) -> Result<(), MergeError> {
 /// A refusal of the part at `path`.
 fn refuse(path: &Path, reason: String) -> ConfigError {
     ConfigError::Malformed {
-        what: "merge part",
+        what: Field::named("merge part"),
         text: path.display().to_string(),
         reason,
     }

@@ -7,7 +7,7 @@
 
 use super::Plant;
 use crate::base::{Lanes, Real};
-use crate::error::ConfigError;
+use crate::error::{ConfigError, Field};
 
 /// Hub of mass `m` carrying an appendage of mass `m0` on a spring of stiffness `k`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -25,14 +25,14 @@ impl FlexibleAppendage {
     pub fn new(appendage_mass: f64, stiffness: f64) -> Result<Self, ConfigError> {
         if !(appendage_mass.is_finite() && appendage_mass > 0.0) {
             return Err(ConfigError::OutOfRange {
-                name: "appendage mass m0".into(),
+                name: Field::named("appendage mass m0"),
                 value: appendage_mass,
                 allowed: "(0, inf)".into(),
             });
         }
         if !(stiffness.is_finite() && stiffness > 0.0) {
             return Err(ConfigError::OutOfRange {
-                name: "appendage stiffness k".into(),
+                name: Field::named("appendage stiffness k"),
                 value: stiffness,
                 allowed: "(0, inf)".into(),
             });

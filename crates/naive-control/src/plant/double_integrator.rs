@@ -2,7 +2,7 @@
 
 use super::{Perturbation, Plant};
 use crate::base::{Lanes, Real};
-use crate::error::ConfigError;
+use crate::error::{ConfigError, Field};
 
 /// `q1' = q2`, `q2' = f/m − a1·q2 − a0·q1` — (1)-(2) of the paper with `A` generalised so the
 /// pole-perturbation tests fit: `a0 = ωn²`, `a1 = 0` gives `1/(s² + ωn²)`; `a0 = a²`, `a1 = 2a`
@@ -44,7 +44,7 @@ impl DoubleIntegrator {
     pub fn with_mass(mass: f64) -> Result<Self, ConfigError> {
         if !(mass.is_finite() && mass > 0.0) {
             return Err(ConfigError::OutOfRange {
-                name: "mass".into(),
+                name: Field::named("mass"),
                 value: mass,
                 allowed: "(0, inf): the true mass must be positive".into(),
             });
@@ -71,7 +71,7 @@ impl DoubleIntegrator {
     pub fn imaginary_poles(omega_n: f64) -> Result<Self, ConfigError> {
         if !(omega_n.is_finite() && omega_n >= 0.0) {
             return Err(ConfigError::OutOfRange {
-                name: "omega_n".into(),
+                name: Field::named("omega_n"),
                 value: omega_n,
                 allowed: "[0, inf)".into(),
             });
@@ -87,7 +87,7 @@ impl DoubleIntegrator {
     pub fn real_poles(a: f64) -> Result<Self, ConfigError> {
         if !a.is_finite() {
             return Err(ConfigError::OutOfRange {
-                name: "a".into(),
+                name: Field::named("a"),
                 value: a,
                 allowed: "a finite number".into(),
             });

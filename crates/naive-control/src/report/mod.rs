@@ -43,7 +43,7 @@ pub use section::{Section, SectionSteps};
 pub use stabilization::StabilizationSection;
 
 use crate::control::ControllerId;
-use crate::error::{ConfigError, OutputError};
+use crate::error::{ConfigError, OutputError, Setting};
 use crate::experiment::Work;
 use crate::sim::SimConfig;
 use std::path::{Path, PathBuf};
@@ -139,7 +139,7 @@ pub fn reproduce(
     on_run: &(dyn Fn() + Sync),
 ) -> Result<Vec<SectionSummary>, OutputError> {
     check_report_dir("output folder", &options.out_dir)?;
-    crate::tuning::check_budget(ControllerId::table1(), options.tune_budget, "tune_budget")?;
+    crate::tuning::check_budget(ControllerId::table1(), options.tune_budget, Setting::TuneBudget)?;
     let started = std::time::Instant::now();
     let stage = staged::StagedDir::begin(&options.out_dir)?;
     let staged_options = ReproduceOptions {

@@ -1,7 +1,7 @@
 //! `run FILE`: a study file's study, with its figures.
 
 use super::{set_items, Names, Setting};
-use crate::error::ConfigError;
+use crate::error::{ConfigError, Field};
 use crate::experiment::Work;
 use crate::report::output::{check_output_dir, check_output_files_in};
 use crate::study_file::{StudyFile, FIGURE_FILES, MAX_FIGURE_KEYS};
@@ -49,7 +49,7 @@ impl FileRequest {
         let mut file = StudyFile::read_named(&self.path, &overrides, names(Setting::Set))?;
         if !file.uncertain.is_empty() {
             return Err(ConfigError::Malformed {
-                what: "study file",
+                what: Field::named("study file"),
                 text: self.path.display().to_string(),
                 reason: "it has an [uncertain] table: sample it with `naive-control montecarlo \
                          FILE --samples N`"
@@ -69,7 +69,7 @@ impl FileRequest {
             check_output_files_in(what, dir, &FIGURE_FILES)?;
             if file.swept.len() > MAX_FIGURE_KEYS {
                 return Err(ConfigError::Malformed {
-                    what,
+                    what: Setting::Figures.into(),
                     text: dir.display().to_string(),
                     reason: format!(
                         "figures show a sweep of up to {MAX_FIGURE_KEYS} keys, and {} sweeps {}",

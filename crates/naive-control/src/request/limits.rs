@@ -1,6 +1,6 @@
 //! The run settings and work limits every request shares, and the admission of a job's work.
 
-use crate::error::ConfigError;
+use crate::error::{ConfigError, Field, Setting};
 use crate::experiment::{Work, WorkLimits, DEFAULT_MAX_STEPS};
 use crate::sim::SimConfig;
 
@@ -77,7 +77,7 @@ impl Limits {
         let gib = self.max_memory_gib;
         if !(gib.is_finite() && gib > 0.0) {
             return Err(ConfigError::OutOfRange {
-                name: "max_memory".into(),
+                name: Setting::MaxMemory.into(),
                 value: gib,
                 allowed: "(0, inf): GiB".into(),
             });
@@ -105,8 +105,8 @@ impl Limits {
                 estimate,
                 limit,
                 name,
-                step: "simulation.dt",
-                horizon: "simulation.horizon",
+                step: Field::Key("simulation.dt".into()),
+                horizon: Field::Key("simulation.horizon".into()),
             },
             (other, _) => other,
         })?;
@@ -135,10 +135,16 @@ mod tests {
             Err(ConfigError::TooMuchWork { step, horizon, .. }) => (step, horizon),
             other => panic!("{other:?}"),
         };
-        assert_eq!(blamed(SettingsFrom::Arguments), ("dt", "horizon"));
+        assert_eq!(
+            blamed(SettingsFrom::Arguments),
+            (Setting::Dt.into(), Setting::Horizon.into())
+        );
         assert_eq!(
             blamed(SettingsFrom::StudyFile),
-            ("simulation.dt", "simulation.horizon")
+            (
+                Field::Key("simulation.dt".into()),
+                Field::Key("simulation.horizon".into())
+            )
         );
         let small = Work {
             steps: 5.0,
@@ -156,7 +162,7 @@ mod tests {
                 ..Limits::default()
             };
             assert!(
-                matches!(limits.work_limits(), Err(ConfigError::OutOfRange { name, .. }) if name == "max_memory"),
+                matches!(limits.work_limits(), Err(ConfigError::OutOfRange { name, .. }) if name == Setting::MaxMemory.into()),
                 "{gib}"
             );
         }

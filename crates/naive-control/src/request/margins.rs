@@ -4,7 +4,7 @@
 use super::{set_items, Controllers, Names, RunSettings, Setting, SettingsFrom};
 use crate::control::ControllerId;
 use crate::engine::AnyController;
-use crate::error::ConfigError;
+use crate::error::{ConfigError, Field};
 use crate::experiment::suite::TestId;
 use crate::experiment::{initial_conditions, Work};
 use crate::params::format_number;
@@ -75,9 +75,9 @@ pub struct PreparedMargins {
 
 impl MarginsRequest {
     /// The sides to search, every test and mass checked.
-    fn sides(&self, horizon: f64, names: Names) -> Result<Vec<MarginSide>, ConfigError> {
+    fn sides(&self, horizon: f64) -> Result<Vec<MarginSide>, ConfigError> {
         let tests: Vec<TestId> = match &self.tests {
-            Some(list) => list_items("tests", list)?
+            Some(list) => list_items(Setting::Tests.into(), list)?
                 .into_iter()
                 .map(str::parse)
                 .collect::<Result<_, _>>()?,
@@ -93,7 +93,7 @@ impl MarginsRequest {
             .filter(|_| !tests.contains(&TestId::Appendage))
         {
             return Err(ConfigError::Malformed {
-                what: "m0",
+                what: Setting::M0.into(),
                 text: m0
                     .iter()
                     .map(|&m| format_number(m))
@@ -104,7 +104,7 @@ impl MarginsRequest {
         }
         if let Some(seed) = self.seed.filter(|_| !tests.contains(&TestId::Noise)) {
             return Err(ConfigError::Malformed {
-                what: names(Setting::Seed),
+                what: Field::from(Setting::Seed),
                 text: seed.to_string(),
                 reason: "only the noise test draws random numbers, and the tests searched do not \
                          include it"
@@ -135,7 +135,7 @@ impl MarginsRequest {
                 let file =
                     StudyFile::read_named(path, &set_items::<String>(set)?, names(Setting::Set))?;
                 let refuse = |reason: String| ConfigError::Malformed {
-                    what: names(Setting::Study),
+                    what: Field::from(Setting::Study),
                     text: path.display().to_string(),
                     reason,
                 };
@@ -161,7 +161,7 @@ impl MarginsRequest {
                 )
             }
         };
-        let sides = self.sides(config.horizon, names)?;
+        let sides = self.sides(config.horizon)?;
         let tolerance = Tolerance::relative(self.tol)?;
         let work = margins_work(&controllers, &sides, &config, &initial)?;
         Ok(PreparedMargins {

@@ -2,7 +2,7 @@
 
 use super::uncertain::UncertainFrom;
 use super::{Names, Setting, SettingsFrom};
-use crate::error::ConfigError;
+use crate::error::{ConfigError, Field};
 use crate::experiment::Work;
 use crate::plant::PlantModel;
 use crate::robustness::montecarlo::{MonteCarlo, MonteCarloSettings};
@@ -52,7 +52,7 @@ impl MonteCarloRequest {
         let range = match (self.sample, self.shard) {
             (Some(k), _) if k >= self.samples => {
                 return Err(ConfigError::OutOfRange {
-                    name: names(Setting::Sample).into(),
+                    name: Field::from(Setting::Sample),
                     value: k as f64,
                     allowed: format!("0 to {}: the samples are numbered from 0", self.samples - 1),
                 })

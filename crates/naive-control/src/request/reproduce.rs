@@ -2,7 +2,7 @@
 
 use super::{Names, RunSettings, Setting};
 use crate::control::ControllerId;
-use crate::error::ConfigError;
+use crate::error::{ConfigError, Field};
 use crate::experiment::Work;
 use crate::report::{check_report_dir, reproduce_work, ReproduceOptions};
 use crate::robustness::Tolerance;
@@ -30,12 +30,12 @@ impl ReproduceRequest {
         crate::tuning::check_budget(
             ControllerId::table1(),
             self.tune_budget,
-            names(Setting::TuneBudget),
+            Setting::TuneBudget,
         )?;
         let margin_tolerance =
             Tolerance::relative(self.margin_tol).map_err(|error| match error {
                 ConfigError::OutOfRange { value, allowed, .. } => ConfigError::OutOfRange {
-                    name: names(Setting::MarginTol).into(),
+                    name: Field::from(Setting::MarginTol),
                     value,
                     allowed,
                 },

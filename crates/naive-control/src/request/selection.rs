@@ -89,7 +89,7 @@ pub fn overrides(
             let what = names(Setting::ConfigFile);
             let text = crate::input::read_text(what, path, MAX_CONFIG_BYTES)?;
             overrides_from_toml(&text).map_err(|e| ConfigError::Malformed {
-                what,
+                what: Setting::ConfigFile.into(),
                 text: path.display().to_string(),
                 reason: match e {
                     ConfigError::Malformed { reason, .. } => reason,

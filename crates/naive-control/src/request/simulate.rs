@@ -3,7 +3,7 @@
 use super::{overrides, Names, RunSettings, Setting};
 use crate::control::ControllerId;
 use crate::engine::AnyController;
-use crate::error::ConfigError;
+use crate::error::{ConfigError, Field};
 use crate::experiment::{initial_state_problem, recorded_rows, recorded_run, single_run, Work};
 use crate::params::format_number;
 use crate::report::output::{check_distinct_outputs, check_output_file};
@@ -90,7 +90,7 @@ impl SimulateRequest {
                 (Setting::Q2, q20)
             };
             return Err(ConfigError::OutOfRange {
-                name: names(setting).into(),
+                name: Field::from(setting),
                 value,
                 allowed: problem,
             });
@@ -106,7 +106,7 @@ impl SimulateRequest {
         };
         if rows > max_rows {
             return Err(ConfigError::OutOfRange {
-                name: names(Setting::Every).into(),
+                name: Field::from(Setting::Every),
                 value: every as f64,
                 allowed: format!(
                     "at least {} for up to {} steps (at most {} output rows{})",

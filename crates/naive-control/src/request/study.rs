@@ -3,7 +3,7 @@
 
 use super::{ControllerSelection, Names, RunSettings, Setting};
 use crate::control::ControllerId;
-use crate::error::ConfigError;
+use crate::error::{ConfigError, Field};
 use crate::experiment::suite::{Grid, SignalOptions, TestId};
 use crate::experiment::Study;
 use crate::params::format_number;
@@ -57,7 +57,7 @@ impl Sweep {
         let unused = |setting: Setting, value: f64, takes: &str| {
             let what = names(setting);
             ConfigError::Malformed {
-                what,
+                what: setting.into(),
                 text: format_number(value),
                 reason: format!("only {takes} take {what}, not '{test}'"),
             }
@@ -86,10 +86,10 @@ impl Sweep {
     }
 
     /// The noise streams' base seed; a seed is refused for any other test.
-    pub fn seed(&self, names: Names) -> Result<u64, ConfigError> {
+    pub fn seed(&self) -> Result<u64, ConfigError> {
         match self.seed {
             Some(seed) if self.test != TestId::Noise => Err(ConfigError::Malformed {
-                what: names(Setting::Seed),
+                what: Field::from(Setting::Seed),
                 text: seed.to_string(),
                 reason: format!(
                     "only the noise test draws random numbers, not '{}'",
@@ -143,7 +143,7 @@ impl StudyRequest {
             }
             StudyJob::Sweep(sweep) => {
                 let signals = sweep.signals(names)?;
-                let seed = sweep.seed(names)?;
+                let seed = sweep.seed()?;
                 let config = self.run.sim_config()?;
                 sweep
                     .test
@@ -195,7 +195,7 @@ mod tests {
             seed: Some(3),
             ..Sweep::of(TestId::Mass)
         };
-        let message = |names| sweep.seed(names).unwrap_err().to_string();
+        let message = |names| sweep.seed().unwrap_err().naming(names).to_string();
         assert_eq!(
             message(flags),
             "malformed --seed '3': only the noise test draws random numbers, not 'mass'"
@@ -206,7 +206,7 @@ mod tests {
             ..Sweep::of(TestId::Noise)
         };
         assert_eq!(
-            sine.signals(flags).unwrap_err().to_string(),
+            sine.signals(flags).unwrap_err().naming(flags).to_string(),
             "malformed --frequency '2': only disturbance-sine and command-sine take \
              --frequency, not 'noise'"
         );
@@ -214,7 +214,7 @@ mod tests {
             seed: Some(3),
             ..Sweep::of(TestId::Noise)
         };
-        assert_eq!(noise.seed(keys), Ok(3));
+        assert_eq!(noise.seed(), Ok(3));
     }
 
     #[test]

@@ -3,7 +3,7 @@
 
 use super::{Names, RunSettings, Setting, SettingsFrom};
 use crate::control::ControllerId;
-use crate::error::ConfigError;
+use crate::error::{ConfigError};
 use crate::experiment::Work;
 use crate::plant::PlantModel;
 use crate::setup::{build_controllers, list_items, Override};
@@ -75,7 +75,7 @@ impl TuneSettings {
         Ok(self
             .params
             .as_deref()
-            .map(|p| list_items("params", p))
+            .map(|p| list_items(Setting::Params.into(), p))
             .transpose()?
             .map(|items| items.into_iter().map(str::to_string).collect()))
     }
@@ -110,7 +110,7 @@ impl TuneSettings {
 pub fn only_overrides_of(id: ControllerId, overrides: &[Override]) -> Result<(), ConfigError> {
     match overrides.iter().find(|o| o.controller != id) {
         Some(stray) => Err(ConfigError::Malformed {
-            what: "override",
+            what: Setting::Override.into(),
             text: format!("{}.{}={}", stray.controller, stray.param, stray.value),
             reason: format!("only {id} is being tuned"),
         }),

@@ -4,7 +4,7 @@
 use super::{set_items, Controllers, Names, RunSettings, Setting, SettingsFrom};
 use crate::control::ControllerId;
 use crate::engine::AnyController;
-use crate::error::ConfigError;
+use crate::error::{ConfigError, Field};
 use crate::experiment::initial_conditions;
 use crate::scenario::{ConditionSpec, Uncertainty};
 use crate::sim::SimConfig;
@@ -60,7 +60,7 @@ impl UncertainFrom {
                     StudyFile::read_named(path, &set_items::<String>(set)?, names(Setting::Set))?;
                 if file.uncertain.is_empty() {
                     return Err(ConfigError::Malformed {
-                        what: "study file",
+                        what: Field::named("study file"),
                         text: path.display().to_string(),
                         reason: "it has no [uncertain] table of keys and their ranges".into(),
                     });
@@ -76,7 +76,7 @@ impl UncertainFrom {
             }
             UncertainFrom::Arguments { uncertain, .. } if uncertain.is_empty() => {
                 Err(ConfigError::Malformed {
-                    what: names(Setting::Uncertain),
+                    what: Field::from(Setting::Uncertain),
                     text: String::new(),
                     reason: "give at least one KEY=DISTRIBUTION (e.g. mass=uniform:0.5:2) or a \
                              study file with an [uncertain] table"
@@ -89,10 +89,9 @@ impl UncertainFrom {
                 run,
             } => {
                 let config = run.sim_config()?;
-                let what = names(Setting::Uncertain);
                 let uncertain = uncertain
                     .iter()
-                    .map(|u| Uncertainty::from_item(what, u))
+                    .map(|u| Uncertainty::from_item(Setting::Uncertain.into(), u))
                     .collect::<Result<Vec<_>, _>>()?;
                 Ok(UncertainSource {
                     config,

@@ -3,7 +3,7 @@
 
 use super::uncertain::UncertainFrom;
 use super::{Names, Setting, SettingsFrom};
-use crate::error::ConfigError;
+use crate::error::{ConfigError, Field};
 use crate::experiment::Work;
 use crate::plant::PlantModel;
 use crate::robustness::worst_case::DEFAULT_BUDGET;
@@ -60,8 +60,8 @@ fn finite(text: &str) -> Result<f64, String> {
 }
 
 /// A point's key and value from a `KEY=VALUE` item.
-fn at_item(what: &'static str, text: &str) -> Result<(Knob, f64), ConfigError> {
-    let (knob, value) = Knob::split_item(what, text, "KEY=VALUE (e.g. mass=1.5)")?;
+fn at_item(what: Field, text: &str) -> Result<(Knob, f64), ConfigError> {
+    let (knob, value) = Knob::split_item(what.clone(), text, "KEY=VALUE (e.g. mass=1.5)")?;
     let value = finite(value).map_err(|reason| ConfigError::Malformed {
         what,
         text: text.to_string(),
@@ -81,7 +81,7 @@ impl WorstCaseRequest {
             if let Some((setting, Some(value))) = searched.into_iter().find(|(_, v)| v.is_some()) {
                 let what = names(setting);
                 return Err(ConfigError::Malformed {
-                    what,
+                    what: setting.into(),
                     text: value,
                     reason: format!(
                         "{} simulates the point it is given and searches nothing, so it takes \
@@ -105,16 +105,15 @@ impl WorstCaseRequest {
         let point = if self.at.is_empty() {
             None
         } else {
-            let what = names(Setting::At);
             let items = self
                 .at
                 .iter()
                 .map(|item| match item {
-                    AtItem::Text(text) => at_item(what, text),
+                    AtItem::Text(text) => at_item(Setting::At.into(), text),
                     AtItem::Value(knob, value) => Ok((*knob, *value)),
                 })
                 .collect::<Result<Vec<_>, _>>()?;
-            Some(search.point_of(what, &items)?)
+            Some(search.point_of(Setting::At.into(), &items)?)
         };
         let points = if point.is_some() { 0 } else { search.budget };
         let work = search.work(points)?;

@@ -22,7 +22,7 @@
 //! the same bits at any thread count.
 
 use crate::engine::{check_distinct_names, AnyController};
-use crate::error::ConfigError;
+use crate::error::{ConfigError, Field, Setting};
 use crate::experiment::suite::TestId;
 use crate::experiment::{screen, Condition, Interrupted, RunSettings, Suspect, Work};
 use crate::plant::PlantSet;
@@ -141,7 +141,7 @@ pub fn sides_of(
         };
         if let Some(reason) = reason {
             return Err(ConfigError::Malformed {
-                what: "tests",
+                what: Setting::Tests.into(),
                 text: test.as_str().to_string(),
                 reason: format!("no margin for this test: {reason}"),
             });
@@ -149,7 +149,7 @@ pub fn sides_of(
     }
     if m0.is_empty() {
         return Err(ConfigError::Malformed {
-            what: "m0",
+            what: Setting::M0.into(),
             text: String::new(),
             reason: "no appendage mass given".into(),
         });
@@ -157,7 +157,7 @@ pub fn sides_of(
     for &mass in m0 {
         if !(mass.is_finite() && mass > 0.0) {
             return Err(ConfigError::OutOfRange {
-                name: "m0".into(),
+                name: Setting::M0.into(),
                 value: mass,
                 allowed: "(0, inf): the appendage's mass".into(),
             });
@@ -195,7 +195,7 @@ impl Tolerance {
     pub fn relative(relative: f64) -> Result<Self, ConfigError> {
         if !(relative > 0.0 && relative <= 0.5) {
             return Err(ConfigError::OutOfRange {
-                name: "tol".into(),
+                name: Setting::Tol.into(),
                 value: relative,
                 allowed: "(0, 0.5]: a fraction of the margin".into(),
             });
@@ -376,7 +376,7 @@ struct Search<'a, S: PlantSet> {
 /// margins are dropped ([`MarginsResult::find_until`]).
 fn stopped() -> ConfigError {
     ConfigError::Malformed {
-        what: "margin search",
+        what: Field::named("margin search"),
         text: "stopped".into(),
         reason: "asked to stop before the end".into(),
     }

@@ -12,7 +12,7 @@
 //! keeps one number per sample and controller (its NAST, for the quantiles).
 
 use crate::engine::{check_distinct_names, AnyController};
-use crate::error::ConfigError;
+use crate::error::{ConfigError, Field};
 use crate::experiment::{screen, Interrupted, Provenance, RunSettings, Work};
 use crate::params::format_number;
 use crate::plant::{PlantModel, PlantSet};
@@ -229,7 +229,7 @@ impl<S: PlantSet> MonteCarlo<S> {
         } = settings;
         if !(1..=MAX_SAMPLES).contains(&samples) {
             return Err(ConfigError::OutOfRange {
-                name: "samples".into(),
+                name: Field::named("samples"),
                 value: samples as f64,
                 allowed: format!("1 to {MAX_SAMPLES}"),
             });
@@ -398,13 +398,13 @@ pub fn check_uncertain<S: PlantSet>(
 ) -> Result<(), ConfigError> {
     if uncertain.is_empty() {
         return Err(ConfigError::Malformed {
-            what: "uncertain",
+            what: Field::named("uncertain"),
             text: String::new(),
             reason: "no uncertain key: give at least one KEY=DISTRIBUTION".into(),
         });
     }
     let bad = |u: &Uncertainty, reason: String| ConfigError::Malformed {
-        what: "uncertain",
+        what: Field::named("uncertain"),
         text: format!("{} = {}", u.knob.key(), u.distribution),
         reason,
     };

@@ -21,7 +21,7 @@
 
 use super::montecarlo::{check_uncertain, ControllerEcho, KeyValues};
 use crate::engine::{check_distinct_names, AnyController};
-use crate::error::ConfigError;
+use crate::error::{ConfigError, Field, Setting};
 use crate::experiment::{screen, Interrupted, Provenance, Runner, Work};
 use crate::params::format_number;
 use crate::plant::{PlantModel, PlantSet};
@@ -161,7 +161,7 @@ impl<S: PlantSet> WorstCaseSearch<S> {
         let needed = minimum_budget(uncertain.len());
         if !(needed..=MAX_BUDGET).contains(&budget) {
             return Err(ConfigError::OutOfRange {
-                name: "budget".into(),
+                name: Setting::Budget.into(),
                 value: budget as f64,
                 allowed: format!(
                     "{needed} to {MAX_BUDGET} points for {} uncertain key{}",
@@ -352,10 +352,14 @@ impl<S: PlantSet> WorstCaseSearch<S> {
     /// the keys: every uncertain key given once, inside its range.
     pub fn point_of(
         &self,
-        what: &'static str,
+        what: Field,
         items: &[(Knob, f64)],
     ) -> Result<Vec<f64>, ConfigError> {
-        let bad = |text: String, reason: String| ConfigError::Malformed { what, text, reason };
+        let bad = |text: String, reason: String| ConfigError::Malformed {
+            what: what.clone(),
+            text,
+            reason,
+        };
         for (k, (knob, value)) in items.iter().enumerate() {
             let text = format!("{}={}", knob.key(), format_number(*value));
             if items[..k].iter().any(|(other, _)| other == knob) {
@@ -526,12 +530,12 @@ mod tests {
             (s.values_at(&[0.5])[0] - 1.0).abs() < 1e-12,
             "log coordinates"
         );
-        assert_eq!(s.point_of("at", &[(Knob::Mass, 1.5)]).unwrap(), vec![1.5]);
-        assert!(s.point_of("at", &[(Knob::Mass, 3.0)]).is_err());
-        assert!(s.point_of("at", &[(Knob::Delay, 0.1)]).is_err());
-        assert!(s.point_of("at", &[]).is_err());
+        assert_eq!(s.point_of(Setting::At.into(), &[(Knob::Mass, 1.5)]).unwrap(), vec![1.5]);
+        assert!(s.point_of(Setting::At.into(), &[(Knob::Mass, 3.0)]).is_err());
+        assert!(s.point_of(Setting::At.into(), &[(Knob::Delay, 0.1)]).is_err());
+        assert!(s.point_of(Setting::At.into(), &[]).is_err());
         assert!(s
-            .point_of("at", &[(Knob::Mass, 1.0), (Knob::Mass, 1.1)])
+            .point_of(Setting::At.into(), &[(Knob::Mass, 1.0), (Knob::Mass, 1.1)])
             .is_err());
         let too_small = WorstCaseSearch::new(WorstCaseSettings {
             plant: PlantModel::default(),

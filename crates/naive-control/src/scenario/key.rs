@@ -1,7 +1,7 @@
 //! The keys of a condition: what a study file's `[condition]` sets, a `[sweep]` varies, an
 //! `[uncertain]` table or `--uncertain` draws and `--at` fixes, by one name each.
 
-use crate::error::ConfigError;
+use crate::error::{ConfigError, Field};
 
 /// A numeric key of a condition: what a `[condition]` sets and a `[sweep]` may vary.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -80,12 +80,12 @@ impl Knob {
     /// # Ok::<(), naive_control::error::ConfigError>(())
     /// ```
     pub fn split_item<'t>(
-        what: &'static str,
+        what: Field,
         text: &'t str,
         example: &str,
     ) -> Result<(Knob, &'t str), ConfigError> {
         let malformed = |reason: String| ConfigError::Malformed {
-            what,
+            what: what.clone(),
             text: text.to_string(),
             reason,
         };

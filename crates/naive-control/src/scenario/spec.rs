@@ -6,7 +6,7 @@
 use super::{Condition, Knob, SINE_FREQUENCY};
 use crate::actuator::{ActuatorChain, Backlash, DeadZone, RateLimit};
 use crate::base::format_number;
-use crate::error::ConfigError;
+use crate::error::{ConfigError, Field};
 use crate::plant::{Perturbation, PlantModel, PlantSet, MAX_RATE_STEP};
 use crate::sim::{Environment, Signal, SimConfig};
 
@@ -173,7 +173,7 @@ impl ConditionSpec {
                     (
                         knob,
                         ConfigError::Malformed {
-                            what: "condition",
+                            what: Field::named("condition"),
                             text: knob.key().to_string(),
                             reason: format!("the plant has no {}", change.describe()),
                         },
@@ -229,8 +229,8 @@ impl ConditionSpec {
         )?;
         let blame = |e: &ConfigError| {
             let name = match e {
-                ConfigError::OutOfRange { name, .. } => name.as_str(),
-                _ => "",
+                ConfigError::OutOfRange { name, .. } => name.to_string(),
+                _ => String::new(),
             };
             if name.contains("delay") {
                 Knob::Delay
@@ -270,7 +270,7 @@ impl ConditionSpec {
             return Err((
                 knob,
                 ConfigError::OutOfRange {
-                    name: knob.key().to_string(),
+                    name: Field::named(knob.key()),
                     value: self.get(knob).unwrap_or(f64::NAN),
                     allowed: format!(
                         "a plant whose fastest mode the step resolves, |λ|·dt ≤ {MAX_RATE_STEP}: \

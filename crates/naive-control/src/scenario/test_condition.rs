@@ -5,7 +5,7 @@
 use super::test_rows::value_of;
 use super::{Change, Condition, SignalOptions, TestId};
 use crate::base::format_number;
-use crate::error::ConfigError;
+use crate::error::{ConfigError, Field};
 use crate::plant::{PlantModel, PlantSet, MAX_RATE_STEP};
 use crate::sim::SimConfig;
 
@@ -121,7 +121,7 @@ impl<S: PlantSet> TestCondition<S> {
                 condition.plant =
                     base.perturbed(&change)?
                         .ok_or_else(|| ConfigError::Malformed {
-                            what: "test",
+                            what: Field::named("test"),
                             text: spec.name.to_string(),
                             reason: format!("the plant has no {}", change.describe()),
                         })?;
@@ -160,7 +160,7 @@ fn check_resolved<S: PlantSet>(
         None => format!("{} {}", test.as_str(), test.parameter().unwrap_or("value")),
     };
     Err(ConfigError::OutOfRange {
-        name,
+        name: Field::named(name),
         value: condition.value.unwrap_or(f64::NAN),
         allowed: format!(
             "a plant whose fastest mode the step resolves, |λ|·dt ≤ {MAX_RATE_STEP}: here \

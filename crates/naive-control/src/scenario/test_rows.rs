@@ -16,7 +16,7 @@ use super::margin::{
 };
 use super::Knob;
 use crate::actuator::{ActuatorChain, Backlash, DeadZone, RateLimit};
-use crate::error::ConfigError;
+use crate::error::{ConfigError, Field};
 use crate::plant::Perturbation;
 use crate::sim::{Environment, Signal};
 use std::fmt;
@@ -160,7 +160,7 @@ fn with_actuator(env: &mut Environment, actuator: ActuatorChain) {
 
 pub(super) fn value_of(test: &'static str, value: Option<f64>) -> Result<f64, ConfigError> {
     value.ok_or_else(|| ConfigError::Malformed {
-        what: "grid",
+        what: Field::named("grid"),
         text: test.to_string(),
         reason: "this test needs a value".into(),
     })
@@ -599,7 +599,7 @@ impl FromStr for TestId {
             .copied()
             .find(|t| t.as_str() == s.trim())
             .ok_or_else(|| ConfigError::Malformed {
-                what: "test id",
+                what: Field::named("test id"),
                 text: s.to_string(),
                 reason: format!(
                     "unknown test (known: {})",

@@ -3,7 +3,7 @@
 
 use super::Knob;
 use crate::base::format_number;
-use crate::error::ConfigError;
+use crate::error::{ConfigError, Field};
 use serde::Serialize;
 use statrs::function::erf::{erfc, erfc_inv};
 use std::fmt;
@@ -319,9 +319,9 @@ pub struct Uncertainty {
 impl Uncertainty {
     /// An uncertain key from `KEY=DISTRIBUTION` given as `what` (a flag or keyword), as
     /// `--uncertain` takes it: `mass=uniform:0.5:2`, `delay=normal:0.1:0.05:0.01:0.3`.
-    pub fn from_item(what: &'static str, text: &str) -> Result<Uncertainty, ConfigError> {
+    pub fn from_item(what: Field, text: &str) -> Result<Uncertainty, ConfigError> {
         let (knob, distribution) =
-            Knob::split_item(what, text, "KEY=DISTRIBUTION (e.g. mass=uniform:0.5:2)")?;
+            Knob::split_item(what.clone(), text, "KEY=DISTRIBUTION (e.g. mass=uniform:0.5:2)")?;
         let distribution =
             Distribution::parse(distribution).map_err(|reason| ConfigError::Malformed {
                 what,

@@ -1,7 +1,7 @@
 //! The settings of a run ([`SimConfig`]) and their validation: the step, the horizon, the
 //! settling circle and the switches of the stopping rules.
 
-use crate::error::ConfigError;
+use crate::error::{ConfigError, Setting};
 use crate::params::format_number;
 
 /// Settings of a run.
@@ -73,21 +73,21 @@ impl SimConfig {
     pub fn new(dt: f64, horizon: f64) -> Result<Self, ConfigError> {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(ConfigError::OutOfRange {
-                name: "dt".into(),
+                name: Setting::Dt.into(),
                 value: dt,
                 allowed: "(0, inf) seconds".into(),
             });
         }
         if !(horizon.is_finite() && horizon > 0.0) {
             return Err(ConfigError::OutOfRange {
-                name: "horizon".into(),
+                name: Setting::Horizon.into(),
                 value: horizon,
                 allowed: "(0, inf) seconds".into(),
             });
         }
         if dt > horizon {
             return Err(ConfigError::OutOfRange {
-                name: "dt".into(),
+                name: Setting::Dt.into(),
                 value: dt,
                 allowed: format!("at most the horizon ({} s)", format_number(horizon)),
             });
@@ -97,7 +97,7 @@ impl SimConfig {
             // steps: a long horizon, or else a short step.
             let err = if horizon > SimConfig::default().horizon {
                 ConfigError::OutOfRange {
-                    name: "horizon".into(),
+                    name: Setting::Horizon.into(),
                     value: horizon,
                     allowed: format!(
                         "at most {} steps of dt = {} s per run, i.e. at most {} s",
@@ -108,7 +108,7 @@ impl SimConfig {
                 }
             } else {
                 ConfigError::OutOfRange {
-                    name: "dt".into(),
+                    name: Setting::Dt.into(),
                     value: dt,
                     allowed: format!(
                         "at least horizon/{} = {} s (at most {} steps per run)",

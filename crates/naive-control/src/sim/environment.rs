@@ -3,7 +3,7 @@
 //! perturbations (mass, poles, appendage) are the plant's.
 
 use crate::actuator::ActuatorChain;
-use crate::error::ConfigError;
+use crate::error::{ConfigError, Field, Setting};
 use crate::sim::{Signal, SimConfig};
 
 /// Sensor and actuator conditions of a run (conventions §3.4–3.7).
@@ -47,7 +47,7 @@ impl Environment {
         self.validate_values()?;
         if self.delay > config.horizon {
             return Err(ConfigError::OutOfRange {
-                name: "delay tau".into(),
+                name: Field::named("delay tau"),
                 value: self.delay,
                 allowed: format!(
                     "at most the horizon ({} s)",
@@ -60,7 +60,7 @@ impl Environment {
                 let nyquist = 0.5 / config.dt;
                 if frequency > nyquist {
                     return Err(ConfigError::OutOfRange {
-                        name: "frequency".into(),
+                        name: Setting::Frequency.into(),
                         value: frequency,
                         allowed: format!(
                             "(0, {}] Hz: at most the Nyquist frequency 1/(2·dt) of dt = {} s",
@@ -73,7 +73,7 @@ impl Environment {
         }
         if self.delay > 0.0 && self.delay < config.dt {
             return Err(ConfigError::OutOfRange {
-                name: "delay tau".into(),
+                name: Field::named("delay tau"),
                 value: self.delay,
                 allowed: format!(
                     "0, or at least the step dt = {} s",
@@ -89,14 +89,14 @@ impl Environment {
     pub fn validate_values(&self) -> Result<(), ConfigError> {
         if !(self.delay.is_finite() && self.delay >= 0.0) {
             return Err(ConfigError::OutOfRange {
-                name: "delay tau".into(),
+                name: Field::named("delay tau"),
                 value: self.delay,
                 allowed: "[0, inf) seconds".into(),
             });
         }
         if !(self.noise_sigma.is_finite() && self.noise_sigma >= 0.0) {
             return Err(ConfigError::OutOfRange {
-                name: "noise sigma".into(),
+                name: Field::named("noise sigma"),
                 value: self.noise_sigma,
                 allowed: "[0, inf)".into(),
             });

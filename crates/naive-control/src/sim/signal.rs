@@ -2,7 +2,7 @@
 //! plant's input after the unit saturation, and a position reference `r(t)`, subtracted from
 //! the measured position (unity feedback on the output). Both start at `t = 0`.
 
-use crate::error::ConfigError;
+use crate::error::{ConfigError, Field, Setting};
 use std::f64::consts::TAU;
 
 /// A scalar signal of time.
@@ -37,7 +37,7 @@ impl Signal {
         check_amplitude(amplitude)?;
         if !(frequency.is_finite() && frequency > 0.0) {
             return Err(ConfigError::OutOfRange {
-                name: "frequency".into(),
+                name: Setting::Frequency.into(),
                 value: frequency,
                 allowed: "(0, inf) Hz".into(),
             });
@@ -87,7 +87,7 @@ fn check_amplitude(amplitude: f64) -> Result<(), ConfigError> {
         Ok(())
     } else {
         Err(ConfigError::OutOfRange {
-            name: "amplitude".into(),
+            name: Field::named("amplitude"),
             value: amplitude,
             allowed: "a finite number".into(),
         })

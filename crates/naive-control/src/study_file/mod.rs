@@ -291,7 +291,7 @@ impl StudyFile {
             .iter()
             .find(|c| c.name() == name)
             .ok_or_else(|| ConfigError::Malformed {
-                what: "controller",
+                what: crate::error::Field::named("controller"),
                 text: name.to_string(),
                 reason: format!(
                     "the study file {} has no such controller (it has: {})",
@@ -301,7 +301,7 @@ impl StudyFile {
             })?;
         if controller.integrator().is_some() {
             return Err(ConfigError::Malformed {
-                what: "controller",
+                what: crate::error::Field::named("controller"),
                 text: name.to_string(),
                 reason: "the tuner tunes a law without the ad hoc integrator: remove its \
                          integrator key to tune it"
@@ -311,7 +311,7 @@ impl StudyFile {
         let params = controller.params().clone();
         if controller.builtin().is_none() && params.specs().iter().all(|s| s.search.is_none()) {
             return Err(ConfigError::Malformed {
-                what: "controller",
+                what: crate::error::Field::named("controller"),
                 text: name.to_string(),
                 reason: "no entry of its matrices is tunable: name the entries to tune and \
                          their ranges, e.g. tune = { \"d[0][1]\" = [0.1, 10.0] }"
@@ -501,7 +501,7 @@ fn simulation(field: &Field<'_>) -> Walked<SimConfig> {
         .map_or(Ok(defaults.horizon), Field::positive)?;
     let mut config = SimConfig::new(dt, horizon).map_err(|e| {
         let at = match &e {
-            ConfigError::OutOfRange { name, .. } if name == "horizon" => horizon_field.as_ref(),
+            ConfigError::OutOfRange { name, .. } if *name == crate::error::Field::Setting(crate::error::Setting::Horizon) => horizon_field.as_ref(),
             _ => dt_field.as_ref(),
         };
         at.unwrap_or(field).error(e.to_string())
@@ -759,7 +759,7 @@ fn linear(
                 let which = match &e {
                     ConfigError::Malformed { text, .. } => text.clone(),
                     ConfigError::OutOfRange { name, .. } => {
-                        name.chars().take(1).collect::<String>()
+                        name.to_string().chars().take(1).collect::<String>()
                     }
                     _ => "d".to_string(),
                 };
@@ -782,7 +782,7 @@ fn linear(
             let (num, den) = (num_field.numbers()?, den_field.numbers()?);
             StateSpaceMatrices::from_transfer_function(&num, &den).map_err(|e| {
                 let at = match &e {
-                    ConfigError::Malformed { what, .. } if *what == "numerator" => &num_field,
+                    ConfigError::Malformed { what, .. } if *what == crate::error::Field::named("numerator") => &num_field,
                     _ => &den_field,
                 };
                 at.error(e.to_string())

@@ -17,7 +17,7 @@
 
 use super::search::{minimise, SearchSettings};
 use crate::engine::AnyController;
-use crate::error::ConfigError;
+use crate::error::{ConfigError, Setting};
 use crate::experiment::suite::TestId;
 use crate::experiment::{
     check_run, initial_conditions, Condition, Interrupted, Runner, Study, Work,
@@ -120,14 +120,14 @@ pub fn gain_work(request: &GainRequest) -> Result<Work, ConfigError> {
     let minimum = super::search::minimum_budget(1);
     if request.budget < minimum {
         return Err(ConfigError::OutOfRange {
-            name: "budget".into(),
+            name: Setting::Budget.into(),
             value: request.budget as f64,
             allowed: format!("at least {minimum} evaluations for the one gain"),
         });
     }
     if !(request.start.is_finite() && request.start > 0.0) {
         return Err(ConfigError::OutOfRange {
-            name: "integrator".into(),
+            name: Setting::Integrator.into(),
             value: request.start,
             allowed: "(0, inf): the starting gain k_I".into(),
         });

@@ -26,7 +26,7 @@ pub use space::{FreeParameter, SearchSpace};
 
 use crate::control::ControllerId;
 use crate::engine::{AnyController, LawDefinition};
-use crate::error::ConfigError;
+use crate::error::{ConfigError, Field, Setting};
 use crate::experiment::{check_run, Interrupted, Runner, Study, Work};
 use crate::params::Params;
 use crate::plant::{PlantModel, PlantSet};
@@ -216,7 +216,11 @@ fn measure_on<S: PlantSet>(
 /// Check, before any tuning, that `budget` evaluations are enough to tune every tunable
 /// parameter of each of `ids` from its paper tuning (the check [`tune`] makes per controller).
 /// `name` names the setting in the message (e.g. `tune-budget`).
-pub fn check_budget(ids: &[ControllerId], budget: usize, name: &str) -> Result<(), ConfigError> {
+pub fn check_budget(
+    ids: &[ControllerId],
+    budget: usize,
+    name: Setting,
+) -> Result<(), ConfigError> {
     for &id in ids {
         let space = SearchSpace::new(id.nominal_params(), None)?;
         let needed = search::minimum_budget(space.dimension());
@@ -249,7 +253,7 @@ pub fn work<S: PlantSet>(request: &TuneRequest<S>) -> Result<Work, ConfigError> 
     let space = SearchSpace::new(request.base.clone(), request.free.as_deref())?;
     if request.budget < search::minimum_budget(space.dimension()) {
         return Err(ConfigError::OutOfRange {
-            name: "budget".into(),
+            name: Setting::Budget.into(),
             value: request.budget as f64,
             allowed: format!(
                 "at least {} evaluations for {} free parameters",
@@ -261,7 +265,7 @@ pub fn work<S: PlantSet>(request: &TuneRequest<S>) -> Result<Work, ConfigError> 
     if let Some(bound) = request.max_chattering {
         if !(bound.is_finite() && bound >= 0.0) {
             return Err(ConfigError::OutOfRange {
-                name: "max-chattering".into(),
+                name: Field::named("max-chattering"),
                 value: bound,
                 allowed: "[0, inf): sign changes of the command per second".into(),
             });

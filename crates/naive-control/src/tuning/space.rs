@@ -1,7 +1,7 @@
 //! The search space of one controller: which tuning parameters are free, and the map between
 //! the unit box the search works in and the parameters' values.
 
-use crate::error::ConfigError;
+use crate::error::{ConfigError, Setting};
 use crate::params::{Params, SearchRange};
 
 /// One free parameter.
@@ -57,7 +57,7 @@ impl SearchSpace {
                         }
                     })?;
                     let range = spec.search.ok_or_else(|| ConfigError::Malformed {
-                        what: "params",
+                        what: Setting::Params.into(),
                         text: name.clone(),
                         reason: format!(
                             "{}.{} is fixed as in the paper, not tuned (tunable: {})",
@@ -68,7 +68,7 @@ impl SearchSpace {
                     })?;
                     if free.iter().any(|f: &FreeParameter| f.name == spec.name) {
                         return Err(ConfigError::Malformed {
-                            what: "params",
+                            what: Setting::Params.into(),
                             text: name.clone(),
                             reason: "named twice".into(),
                         });
@@ -84,7 +84,7 @@ impl SearchSpace {
         };
         if free.is_empty() {
             return Err(ConfigError::Malformed {
-                what: "params",
+                what: Setting::Params.into(),
                 text: String::new(),
                 reason: format!("{id} has no parameter to tune"),
             });
