@@ -6,9 +6,10 @@ use std::fmt;
 
 use thiserror::Error;
 
-/// A setting that a request checks and names when it refuses a value. Each front end words
-/// it its own way (the command line as a flag, `--seed`; Python as a keyword, `seed`), through
-/// the names it hands the request (`request::Names`) or [`ConfigError::naming`].
+/// A setting of a job, which a request checks and an error blames. Each front end words it its
+/// own way (the command line as a flag, `--seed`; Python as a keyword, `seed`): in an error
+/// through [`ConfigError::naming`], in a request's reasons through the names it hands the
+/// request (`request::Names`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Setting {
     /// the noise test's base seed, or a search's seed
@@ -120,10 +121,13 @@ impl Setting {
 pub enum Field {
     /// a setting of a job
     Setting(Setting),
-    /// a study file's key, by its full path, e.g. `simulation.dt`
-    Key(String),
+    /// a study file's key, by its full path, e.g. `simulation.dt` (boxed, to keep errors small)
+    Key(Box<str>),
+    /// a quantity of a run's sensor, which a condition sets through its own key
+    Quantity(Quantity),
     /// a quantity or a part that no setting names on its own, printed as is: a controller's
-    /// parameter (`pd.k1`), a plant's constant (`omega_n`), a part of a parse (`override`)
+    /// parameter (`pd.k1`), a plant's constant (`omega_n`), a part of a parse
+    /// (`state-space matrix`)
     Named(Cow<'static, str>),
 }
 
@@ -148,17 +152,43 @@ impl From<Setting> for Field {
     }
 }
 
-/// A setting by its library name, [`Setting::key`]; a key or a name as is.
+/// A quantity of a run's sensor that an error blames, so that a condition can tell which of its
+/// keys set the value refused.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Quantity {
+    /// the measurement delay τ
+    Delay,
+    /// the standard deviation σ of the measurement noise
+    NoiseSigma,
+}
+
+impl Quantity {
+    /// The quantity in words, as messages name it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Quantity::Delay => "delay tau",
+            Quantity::NoiseSigma => "noise sigma",
+        }
+    }
+}
+
+impl From<Quantity> for Field {
+    fn from(quantity: Quantity) -> Field {
+        Field::Quantity(quantity)
+    }
+}
+
+/// A setting by its library name, [`Setting::key`]; a quantity in words; a key or a name as is.
 impl fmt::Display for Field {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Field::Setting(setting) => f.write_str(setting.key()),
             Field::Key(key) => f.write_str(key),
+            Field::Quantity(quantity) => f.write_str(quantity.name()),
             Field::Named(name) => f.write_str(name),
         }
     }
 }
-
 
 /// A configuration that cannot be simulated: refused before anything runs.
 #[derive(Debug, Clone, PartialEq, Error)]
@@ -204,10 +234,10 @@ pub enum ConfigError {
     /// Work far beyond the machine: refused before it starts.
     #[error("this would take up to {estimate}, more than the limit of {limit}: raise it with {name}, or ask for less (a larger {step}, a shorter {horizon}, fewer controllers or values)")]
     TooMuchWork {
-        /// the estimate, with its unit
-        estimate: String,
+        /// the estimate, with its unit (boxed, as `limit`, to keep errors small)
+        estimate: Box<str>,
         /// the limit, with its unit
-        limit: String,
+        limit: Box<str>,
         /// the setting that raises the limit, e.g. `max_steps`
         name: Field,
         /// the setting or key of the integration step, `dt`
@@ -275,7 +305,22 @@ pub enum ConfigError {
 
 impl ConfigError {
     /// This error with each setting it blames worded by `names` (a flag, a keyword), for a
-    /// front end to print.
+    /// front end to print; its other fields are unchanged.
+    ///
+    /// ```
+    /// use naive_control::error::{ConfigError, Setting};
+    /// let error = ConfigError::Malformed {
+    ///     what: Setting::Values.into(),
+    ///     text: "1,,2".into(),
+    ///     reason: "item 2 of 3 is empty".into(),
+    /// };
+    /// assert_eq!(error.to_string(), "malformed values '1,,2': item 2 of 3 is empty");
+    /// let flag = |setting| if setting == Setting::Values { "--values" } else { "?" };
+    /// assert_eq!(
+    ///     error.naming(flag).to_string(),
+    ///     "malformed --values '1,,2': item 2 of 3 is empty"
+    /// );
+    /// ```
     pub fn naming(&self, names: fn(Setting) -> &'static str) -> ConfigError {
         let mut error = self.clone();
         match &mut error {

@@ -98,7 +98,7 @@ pub fn parse_controller_list_or(
 
 /// The trimmed items of a comma-separated list given for `what`; refuses an empty list and an
 /// empty item (`1,,2`), naming its position.
-pub fn list_items<'a>(what: Field, text: &'a str) -> Result<Vec<&'a str>, ConfigError> {
+pub fn list_items(what: Field, text: &str) -> Result<Vec<&str>, ConfigError> {
     let malformed = |reason: String| ConfigError::Malformed {
         what: what.clone(),
         text: text.to_string(),

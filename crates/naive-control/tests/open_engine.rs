@@ -384,7 +384,8 @@ fn a_law_needs_a_name_of_its_own_and_a_study_one_law_of_each_name() {
     stiffer.set("k", 2.0).unwrap();
     let also_mine = one_gain().build(&stiffer).unwrap();
     let twice = vec![mine.clone(), pd.clone(), also_mine];
-    let mass = || vec![Uncertainty::from_item(Setting::Uncertain.into(), "mass=uniform:0.5:2").unwrap()];
+    let mass =
+        || vec![Uncertainty::from_item(Setting::Uncertain.into(), "mass=uniform:0.5:2").unwrap()];
     let refusals = [
         Study::nominal(twice.clone(), quick()).work().unwrap_err(),
         TestId::Mass

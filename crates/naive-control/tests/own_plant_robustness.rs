@@ -140,7 +140,9 @@ fn a_key_the_plant_does_not_have_is_refused_before_anything_runs() {
     let error = MonteCarlo::new(MonteCarloSettings {
         plant: PLANT,
         base: ConditionSpec::default(),
-        uncertain: vec![Uncertainty::from_item(Setting::Uncertain.into(), "pole_imag=uniform:0:1").unwrap()],
+        uncertain: vec![
+            Uncertainty::from_item(Setting::Uncertain.into(), "pole_imag=uniform:0:1").unwrap(),
+        ],
         controllers: pd(),
         config: config(),
         initial: initial_conditions().to_vec(),

@@ -82,7 +82,7 @@ impl WorkLimits {
     pub fn check(&self, work: &Work) -> Result<(), ConfigError> {
         if work.steps > self.max_steps {
             return Err(ConfigError::TooMuchWork {
-                estimate: format!("{} RK4 steps", format_number(round3(work.steps))),
+                estimate: format!("{} RK4 steps", format_number(round3(work.steps))).into(),
                 limit: if self.max_steps == DEFAULT_MAX_STEPS {
                     format!(
                         "{} steps, about an hour on two cores",
@@ -90,7 +90,8 @@ impl WorkLimits {
                     )
                 } else {
                     format!("{} steps", format_number(self.max_steps))
-                },
+                }
+                .into(),
                 name: Setting::MaxSteps.into(),
                 step: Setting::Dt.into(),
                 horizon: Setting::Horizon.into(),
@@ -98,8 +99,8 @@ impl WorkLimits {
         }
         if work.peak_bytes > self.max_bytes {
             return Err(ConfigError::TooMuchWork {
-                estimate: format!("{} of memory at once", gib(work.peak_bytes)),
-                limit: gib(self.max_bytes),
+                estimate: format!("{} of memory at once", gib(work.peak_bytes)).into(),
+                limit: gib(self.max_bytes).into(),
                 name: Setting::MaxMemory.into(),
                 step: Setting::Dt.into(),
                 horizon: Setting::Horizon.into(),

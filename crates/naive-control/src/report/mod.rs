@@ -139,7 +139,11 @@ pub fn reproduce(
     on_run: &(dyn Fn() + Sync),
 ) -> Result<Vec<SectionSummary>, OutputError> {
     check_report_dir("output folder", &options.out_dir)?;
-    crate::tuning::check_budget(ControllerId::table1(), options.tune_budget, Setting::TuneBudget)?;
+    crate::tuning::check_budget(
+        ControllerId::table1(),
+        options.tune_budget,
+        Setting::TuneBudget,
+    )?;
     let started = std::time::Instant::now();
     let stage = staged::StagedDir::begin(&options.out_dir)?;
     let staged_options = ReproduceOptions {

@@ -3,7 +3,7 @@
 
 use super::{Names, RunSettings, Setting, SettingsFrom};
 use crate::control::ControllerId;
-use crate::error::{ConfigError};
+use crate::error::ConfigError;
 use crate::experiment::Work;
 use crate::plant::PlantModel;
 use crate::setup::{build_controllers, list_items, Override};

@@ -350,11 +350,7 @@ impl<S: PlantSet> WorstCaseSearch<S> {
 
     /// The values of a point's `KEY=VALUE` items (named `what` in a refusal), in the order of
     /// the keys: every uncertain key given once, inside its range.
-    pub fn point_of(
-        &self,
-        what: Field,
-        items: &[(Knob, f64)],
-    ) -> Result<Vec<f64>, ConfigError> {
+    pub fn point_of(&self, what: Field, items: &[(Knob, f64)]) -> Result<Vec<f64>, ConfigError> {
         let bad = |text: String, reason: String| ConfigError::Malformed {
             what: what.clone(),
             text,
@@ -530,9 +526,17 @@ mod tests {
             (s.values_at(&[0.5])[0] - 1.0).abs() < 1e-12,
             "log coordinates"
         );
-        assert_eq!(s.point_of(Setting::At.into(), &[(Knob::Mass, 1.5)]).unwrap(), vec![1.5]);
-        assert!(s.point_of(Setting::At.into(), &[(Knob::Mass, 3.0)]).is_err());
-        assert!(s.point_of(Setting::At.into(), &[(Knob::Delay, 0.1)]).is_err());
+        assert_eq!(
+            s.point_of(Setting::At.into(), &[(Knob::Mass, 1.5)])
+                .unwrap(),
+            vec![1.5]
+        );
+        assert!(s
+            .point_of(Setting::At.into(), &[(Knob::Mass, 3.0)])
+            .is_err());
+        assert!(s
+            .point_of(Setting::At.into(), &[(Knob::Delay, 0.1)])
+            .is_err());
         assert!(s.point_of(Setting::At.into(), &[]).is_err());
         assert!(s
             .point_of(Setting::At.into(), &[(Knob::Mass, 1.0), (Knob::Mass, 1.1)])

@@ -6,7 +6,7 @@
 use super::{Condition, Knob, SINE_FREQUENCY};
 use crate::actuator::{ActuatorChain, Backlash, DeadZone, RateLimit};
 use crate::base::format_number;
-use crate::error::{ConfigError, Field};
+use crate::error::{ConfigError, Field, Quantity};
 use crate::plant::{Perturbation, PlantModel, PlantSet, MAX_RATE_STEP};
 use crate::sim::{Environment, Signal, SimConfig};
 
@@ -227,20 +227,19 @@ impl ConditionSpec {
             Knob::ReferenceSine,
             Knob::ReferenceFrequency,
         )?;
-        let blame = |e: &ConfigError| {
-            let name = match e {
-                ConfigError::OutOfRange { name, .. } => name.to_string(),
-                _ => String::new(),
-            };
-            if name.contains("delay") {
-                Knob::Delay
-            } else if name.contains("noise") || name.contains("sigma") {
-                Knob::NoiseSigma
-            } else if self.has(Knob::ReferenceFrequency) || self.has(Knob::ReferenceSine) {
+        let blame = |e: &ConfigError| match e {
+            ConfigError::OutOfRange {
+                name: Field::Quantity(Quantity::Delay),
+                ..
+            } => Knob::Delay,
+            ConfigError::OutOfRange {
+                name: Field::Quantity(Quantity::NoiseSigma),
+                ..
+            } => Knob::NoiseSigma,
+            _ if self.has(Knob::ReferenceFrequency) || self.has(Knob::ReferenceSine) => {
                 Knob::ReferenceFrequency
-            } else {
-                Knob::DisturbanceFrequency
             }
+            _ => Knob::DisturbanceFrequency,
         };
         env.validate(config).map_err(|e| (blame(&e), e))?;
         Ok(env)

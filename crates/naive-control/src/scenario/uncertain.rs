@@ -320,8 +320,11 @@ impl Uncertainty {
     /// An uncertain key from `KEY=DISTRIBUTION` given as `what` (a flag or keyword), as
     /// `--uncertain` takes it: `mass=uniform:0.5:2`, `delay=normal:0.1:0.05:0.01:0.3`.
     pub fn from_item(what: Field, text: &str) -> Result<Uncertainty, ConfigError> {
-        let (knob, distribution) =
-            Knob::split_item(what.clone(), text, "KEY=DISTRIBUTION (e.g. mass=uniform:0.5:2)")?;
+        let (knob, distribution) = Knob::split_item(
+            what.clone(),
+            text,
+            "KEY=DISTRIBUTION (e.g. mass=uniform:0.5:2)",
+        )?;
         let distribution =
             Distribution::parse(distribution).map_err(|reason| ConfigError::Malformed {
                 what,

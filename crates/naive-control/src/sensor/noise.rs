@@ -5,7 +5,7 @@
 //! seed gives the same bits at any thread count. A sample is drawn at every integration point
 //! and held over the step (all four RK4 stages see the same noise).
 
-use crate::error::{ConfigError, Field};
+use crate::error::{ConfigError, Quantity};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
@@ -22,13 +22,13 @@ impl NoiseSource {
     pub fn new(sigma: f64, seed: u64, run_index: u64) -> Result<Self, ConfigError> {
         if !(sigma.is_finite() && sigma >= 0.0) {
             return Err(ConfigError::OutOfRange {
-                name: Field::named("noise sigma"),
+                name: Quantity::NoiseSigma.into(),
                 value: sigma,
                 allowed: "[0, inf)".into(),
             });
         }
         let normal = Normal::new(0.0, sigma).map_err(|_| ConfigError::OutOfRange {
-            name: Field::named("noise sigma"),
+            name: Quantity::NoiseSigma.into(),
             value: sigma,
             allowed: "[0, inf)".into(),
         })?;

@@ -3,7 +3,7 @@
 //! perturbations (mass, poles, appendage) are the plant's.
 
 use crate::actuator::ActuatorChain;
-use crate::error::{ConfigError, Field, Setting};
+use crate::error::{ConfigError, Quantity, Setting};
 use crate::sim::{Signal, SimConfig};
 
 /// Sensor and actuator conditions of a run (conventions §3.4–3.7).
@@ -47,7 +47,7 @@ impl Environment {
         self.validate_values()?;
         if self.delay > config.horizon {
             return Err(ConfigError::OutOfRange {
-                name: Field::named("delay tau"),
+                name: Quantity::Delay.into(),
                 value: self.delay,
                 allowed: format!(
                     "at most the horizon ({} s)",
@@ -73,7 +73,7 @@ impl Environment {
         }
         if self.delay > 0.0 && self.delay < config.dt {
             return Err(ConfigError::OutOfRange {
-                name: Field::named("delay tau"),
+                name: Quantity::Delay.into(),
                 value: self.delay,
                 allowed: format!(
                     "0, or at least the step dt = {} s",
@@ -89,14 +89,14 @@ impl Environment {
     pub fn validate_values(&self) -> Result<(), ConfigError> {
         if !(self.delay.is_finite() && self.delay >= 0.0) {
             return Err(ConfigError::OutOfRange {
-                name: Field::named("delay tau"),
+                name: Quantity::Delay.into(),
                 value: self.delay,
                 allowed: "[0, inf) seconds".into(),
             });
         }
         if !(self.noise_sigma.is_finite() && self.noise_sigma >= 0.0) {
             return Err(ConfigError::OutOfRange {
-                name: Field::named("noise sigma"),
+                name: Quantity::NoiseSigma.into(),
                 value: self.noise_sigma,
                 allowed: "[0, inf)".into(),
             });

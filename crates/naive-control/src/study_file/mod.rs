@@ -501,7 +501,11 @@ fn simulation(field: &Field<'_>) -> Walked<SimConfig> {
         .map_or(Ok(defaults.horizon), Field::positive)?;
     let mut config = SimConfig::new(dt, horizon).map_err(|e| {
         let at = match &e {
-            ConfigError::OutOfRange { name, .. } if *name == crate::error::Field::Setting(crate::error::Setting::Horizon) => horizon_field.as_ref(),
+            ConfigError::OutOfRange { name, .. }
+                if *name == crate::error::Field::Setting(crate::error::Setting::Horizon) =>
+            {
+                horizon_field.as_ref()
+            }
             _ => dt_field.as_ref(),
         };
         at.unwrap_or(field).error(e.to_string())
@@ -782,7 +786,11 @@ fn linear(
             let (num, den) = (num_field.numbers()?, den_field.numbers()?);
             StateSpaceMatrices::from_transfer_function(&num, &den).map_err(|e| {
                 let at = match &e {
-                    ConfigError::Malformed { what, .. } if *what == crate::error::Field::named("numerator") => &num_field,
+                    ConfigError::Malformed { what, .. }
+                        if *what == crate::error::Field::named("numerator") =>
+                    {
+                        &num_field
+                    }
                     _ => &den_field,
                 };
                 at.error(e.to_string())

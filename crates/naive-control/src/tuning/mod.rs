@@ -216,11 +216,7 @@ fn measure_on<S: PlantSet>(
 /// Check, before any tuning, that `budget` evaluations are enough to tune every tunable
 /// parameter of each of `ids` from its paper tuning (the check [`tune`] makes per controller).
 /// `name` names the setting in the message (e.g. `tune-budget`).
-pub fn check_budget(
-    ids: &[ControllerId],
-    budget: usize,
-    name: Setting,
-) -> Result<(), ConfigError> {
+pub fn check_budget(ids: &[ControllerId], budget: usize, name: Setting) -> Result<(), ConfigError> {
     for &id in ids {
         let space = SearchSpace::new(id.nominal_params(), None)?;
         let needed = search::minimum_budget(space.dimension());
