@@ -3,7 +3,7 @@
 
 use super::{ControllerSelection, Names, RunSettings, Setting};
 use crate::control::ControllerId;
-use crate::error::ConfigError;
+use crate::error::{ConfigError, Field};
 use crate::experiment::suite::{Grid, SignalOptions, TestId, TestSetting};
 use crate::experiment::Study;
 use crate::params::format_number;
@@ -69,7 +69,7 @@ impl Sweep {
             let takers = TestId::taking(of);
             let take = if takers.len() == 1 { "takes" } else { "take" };
             ConfigError::Malformed {
-                what,
+                what: setting.into(),
                 text: format_number(value),
                 reason: format!(
                     "only {} {take} {what}, not '{test}'",
@@ -101,10 +101,10 @@ impl Sweep {
     }
 
     /// The noise streams' base seed; a seed is refused for any other test.
-    pub fn seed(&self, names: Names) -> Result<u64, ConfigError> {
+    pub fn seed(&self) -> Result<u64, ConfigError> {
         match self.seed {
             Some(seed) if !self.test.takes(TestSetting::Seed) => Err(ConfigError::Malformed {
-                what: names(Setting::Seed),
+                what: Field::from(Setting::Seed),
                 text: seed.to_string(),
                 reason: format!(
                     "only {} random numbers, not '{}'",
@@ -159,7 +159,7 @@ impl StudyRequest {
             }
             StudyJob::Sweep(sweep) => {
                 let signals = sweep.signals(names)?;
-                let seed = sweep.seed(names)?;
+                let seed = sweep.seed()?;
                 let config = self.run.sim_config()?;
                 sweep
                     .test
@@ -211,7 +211,7 @@ mod tests {
             seed: Some(3),
             ..Sweep::of(TestId::Mass)
         };
-        let message = |names| sweep.seed(names).unwrap_err().to_string();
+        let message = |names| sweep.seed().unwrap_err().naming(names).to_string();
         assert_eq!(
             message(flags),
             "malformed --seed '3': only the noise test draws random numbers, not 'mass'"
@@ -222,7 +222,7 @@ mod tests {
             ..Sweep::of(TestId::Noise)
         };
         assert_eq!(
-            sine.signals(flags).unwrap_err().to_string(),
+            sine.signals(flags).unwrap_err().naming(flags).to_string(),
             "malformed --frequency '2': only disturbance-sine and command-sine take \
              --frequency, not 'noise'"
         );
@@ -230,7 +230,7 @@ mod tests {
             seed: Some(3),
             ..Sweep::of(TestId::Noise)
         };
-        assert_eq!(noise.seed(keys), Ok(3));
+        assert_eq!(noise.seed(), Ok(3));
     }
 
     #[test]
