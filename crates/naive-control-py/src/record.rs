@@ -12,6 +12,7 @@
 //! Written by hand: an expression-evaluation crate parses text under its own precedence and
 //! functions; what is needed is the exact sequence of operations Python performed.
 
+use naive_control::base::{sat, sign};
 use naive_control::control::Measurement;
 use std::cell::RefCell;
 
@@ -182,8 +183,8 @@ impl Record {
                 Node::Divide(a, b) => binary(out, lanes(a), lanes(b), |x, z| x / z),
                 Node::Negate(a) => unary(out, lanes(a), |x| -x),
                 Node::Absolute(a) => unary(out, lanes(a), f64::abs),
-                Node::Saturate(a, b) => binary(out, lanes(a), lanes(b), saturate),
-                Node::Sign(a) => unary(out, lanes(a), sign),
+                Node::Saturate(a, b) => binary(out, lanes(a), lanes(b), sat::<f64>),
+                Node::Sign(a) => unary(out, lanes(a), sign::<f64>),
             }
         }
     }
@@ -210,27 +211,5 @@ fn binary(out: &mut [f64], x: &[f64], z: &[f64], f: impl Fn(f64, f64) -> f64) {
 fn unary(out: &mut [f64], x: &[f64], f: impl Fn(f64) -> f64) {
     for (o, x) in out.iter_mut().zip(x) {
         *o = f(*x);
-    }
-}
-
-/// The package's `sat(x, limit)`, operation for operation.
-fn saturate(x: f64, limit: f64) -> f64 {
-    if x < -limit {
-        -limit
-    } else if x > limit {
-        limit
-    } else {
-        x
-    }
-}
-
-/// The package's `sign(x)`, operation for operation.
-fn sign(x: f64) -> f64 {
-    if x > 0.0 {
-        1.0
-    } else if x < 0.0 {
-        -1.0
-    } else {
-        0.0
     }
 }

@@ -46,17 +46,19 @@ pub(crate) fn all_within(x: &[f64], bound: f64) -> bool {
 
 /// `sat_ε(u)` of the paper's notation: `u` clipped to `[−ε, ε]` (NaN stays NaN), for one
 /// value or for lanes. The value comes first and the limit second, as in numpy's `clip` and the
-/// Python package's `sat(x, limit)`.
+/// Python package's `sat(x, limit)`, and the comparisons are that function's, in its order
+/// (`−ε` below it, else `ε` above it, else `u`), so a recorded Python law gets its bits even
+/// for a negative limit.
 ///
 /// ```
 /// use naive_control::base::sat;
 /// assert_eq!(sat(-2.0, 0.5), -0.5);
 /// assert_eq!(sat(0.25, 0.5), 0.25);
+/// assert_eq!(sat(0.0, -1.0), 1.0);
 /// ```
 #[inline(always)]
 pub fn sat<V: Real>(u: V, eps: V) -> V {
-    let u = V::select(u.lt(-eps), -eps, u);
-    V::select(u.gt(eps), eps, u)
+    V::select(u.lt(-eps), -eps, V::select(u.gt(eps), eps, u))
 }
 
 /// `sign(u)` of the paper's notation, with `sign(0) = 0` (unlike `f64::signum`).
