@@ -7,6 +7,7 @@
 //! command line's message; long work runs off the GIL on a thread of its own and answers Ctrl-C
 //! ([`interrupt`]).
 
+mod command_line;
 mod convert;
 mod interrupt;
 mod laws;

@@ -2,25 +2,22 @@
 //! `montecarlo` and `worst-case` run them, checked and admitted first, off the GIL and
 //! interruptible.
 
+use crate::command_line;
 use crate::convert::{bad_input, to_python};
 use crate::interrupt::run_interruptible;
 use crate::laws::Controller;
 use crate::studies::{clear_failures, interrupted, raise_python_failure};
 use naive_control::engine::AnyController;
 use naive_control::error::ConfigError;
-use naive_control::experiment::suite::TestId;
-use naive_control::experiment::{initial_conditions, Work, DEFAULT_MAX_STEPS};
-use naive_control::params::format_number;
-use naive_control::plant::PlantModel;
+use naive_control::experiment::{Work, DEFAULT_MAX_STEPS};
+use naive_control::request::margins::{MarginsRequest, MarginsSource};
 use naive_control::request::montecarlo::MonteCarloRequest;
 use naive_control::request::uncertain::UncertainFrom;
 use naive_control::request::worst_case::{AtItem, WorstCaseRequest};
 use naive_control::request::{keys, Controllers, Limits, RunSettings, SettingsFrom};
 use naive_control::robustness::montecarlo::SummaryBuilder;
 use naive_control::robustness::worst_case::DEFAULT_BUDGET as WORST_CASE_BUDGET;
-use naive_control::robustness::{margins_work, sides_of, MarginSetting, MarginsResult, Tolerance};
 use naive_control::scenario::Knob;
-use naive_control::sim::SimConfig;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::path::PathBuf;
@@ -44,48 +41,27 @@ pub fn margins(
     max_steps: f64,
     max_memory: f64,
 ) -> PyResult<Py<PyAny>> {
-    let config = SimConfig::new(dt, horizon).map_err(bad_input)?;
-    let tests: Vec<TestId> = match tests {
-        Some(ids) => ids
-            .iter()
-            .map(|id| id.parse())
-            .collect::<Result<_, _>>()
-            .map_err(bad_input)?,
-        None => TestId::ALL
-            .iter()
-            .copied()
-            .filter(|t| t.has_grid())
-            .collect(),
+    let laws: Vec<AnyController> = controllers.iter().map(|c| c.get().law.clone()).collect();
+    let request = MarginsRequest {
+        source: MarginsSource::Arguments {
+            controllers: Controllers::Given(laws),
+            run: RunSettings {
+                dt,
+                horizon,
+                full_horizon: false,
+            },
+        },
+        tests: tests.map(|ids| ids.join(",")),
+        m0,
+        tol,
+        // Python's seed is 0 unless given, and 0 is every test's stream without noise too.
+        seed: Some(seed).filter(|&s| s != 0),
     };
-    if m0.is_some() && !tests.contains(&TestId::Appendage) {
-        return Err(bad_input(ConfigError::Malformed {
-            what: "m0",
-            text: format!("{m0:?}"),
-            reason: "only the appendage test has appendage masses".into(),
-        }));
-    }
-    let m0 = m0.unwrap_or_else(|| TestId::DEFAULT_APPENDAGE_MASSES.to_vec());
-    let sides = sides_of(&tests, &m0, config.horizon).map_err(bad_input)?;
-    let tolerance = Tolerance::relative(tol).map_err(bad_input)?;
-    let laws: Vec<_> = controllers.iter().map(|c| c.get().law.clone()).collect();
-    let initial = initial_conditions();
-    admit(
-        margins_work(&laws, &sides, &config, &initial),
-        max_steps,
-        max_memory,
-        SettingsFrom::Arguments,
-    )?;
-    let base = PlantModel::default();
-    let setting = MarginSetting {
-        base: &base,
-        config: &config,
-        initial: &initial,
-        seed,
-        tolerance,
-    };
+    let prepared = request.prepare(keys).map_err(bad_input)?;
+    admit(Ok(prepared.work), max_steps, max_memory, prepared.from)?;
     clear_failures(&controllers);
     let result = run_interruptible(py, |stop| {
-        MarginsResult::find_until(&laws, &sides, &setting, &|| {}, &|| stop.requested())
+        prepared.run_until(&|| {}, &|| stop.requested())
     });
     raise_python_failure(py, &controllers, "the margins")?;
     to_python(py, &result?.map_err(interrupted)?)
@@ -114,15 +90,11 @@ fn admit(
 /// A Monte Carlo's or a worst case's box and controllers, as the library's request takes them
 /// (a study file with an `[uncertain]` table, with `set` overrides of its controllers, or
 /// `uncertain` keys and `controllers` on the paper's circle, as the command line takes `FILE`
-/// or `--controllers … --uncertain …`), with the command line's words for it.
+/// or `--controllers … --uncertain …`).
 struct UncertainSource<'py> {
     from: UncertainFrom,
     /// the Controllers given, whose Python laws' exceptions are raised
     given: Vec<Bound<'py, Controller>>,
-    /// the command line's words for the source (`FILE` or `--controllers … --uncertain …`)
-    source_words: String,
-    /// and for the overrides (`--set …`)
-    set_words: String,
 }
 
 /// The source's inputs, as the Python functions take them.
@@ -138,9 +110,8 @@ struct SourceArgs<'py> {
 impl<'py> SourceArgs<'py> {
     /// The source, checked: a file's or the keyword arguments', never both.
     fn read(self) -> Result<UncertainSource<'py>, ConfigError> {
-        let set_words: String = self.set.iter().map(|i| format!(" --set {i}")).collect();
         let Some(path) = self.path else {
-            return self.read_arguments(set_words);
+            return self.read_arguments();
         };
         let conflict = [
             ("uncertain", !self.uncertain.is_empty()),
@@ -159,17 +130,15 @@ impl<'py> SourceArgs<'py> {
             });
         }
         Ok(UncertainSource {
-            source_words: path.display().to_string(),
             from: UncertainFrom::StudyFile {
                 path,
                 set: self.set,
             },
             given: Vec::new(),
-            set_words,
         })
     }
 
-    fn read_arguments(self, set_words: String) -> Result<UncertainSource<'py>, ConfigError> {
+    fn read_arguments(self) -> Result<UncertainSource<'py>, ConfigError> {
         if let Some(item) = self.set.first() {
             return Err(ConfigError::Malformed {
                 what: "set",
@@ -190,18 +159,6 @@ impl<'py> SourceArgs<'py> {
         }
         let given = self.controllers.unwrap_or_default();
         let laws: Vec<AnyController> = given.iter().map(|c| c.get().law.clone()).collect();
-        let mut source_words = format!(
-            "--controllers {}",
-            laws.iter().map(|l| l.name()).collect::<Vec<_>>().join(",")
-        );
-        for item in &self.uncertain {
-            source_words.push_str(&format!(" --uncertain {item}"));
-        }
-        for (flag, value) in [("--dt", self.dt), ("--horizon", self.horizon)] {
-            if let Some(value) = value {
-                source_words.push_str(&format!(" {flag} {}", format_number(value)));
-            }
-        }
         let defaults = RunSettings::default();
         Ok(UncertainSource {
             from: UncertainFrom::Arguments {
@@ -214,8 +171,6 @@ impl<'py> SourceArgs<'py> {
                 },
             },
             given,
-            source_words,
-            set_words,
         })
     }
 }
@@ -263,14 +218,7 @@ pub fn montecarlo<'py>(
     admit(Ok(prepared.work), max_steps, max_memory, prepared.from)?;
     let study = &prepared.study;
     // The command the header and the summary give: the command line's for the same run.
-    let mut command = format!(
-        "naive-control montecarlo {} --samples {samples}",
-        source.source_words
-    );
-    if seed != 0 {
-        command.push_str(&format!(" --seed {seed}"));
-    }
-    command.push_str(&source.set_words);
+    let command = command_line::montecarlo(&request);
     let ids = study
         .controllers
         .iter()
@@ -348,18 +296,6 @@ pub fn worst_case<'py>(
     let prepared = request.prepare(keys).map_err(bad_input)?;
     admit(Ok(prepared.work), max_steps, max_memory, prepared.from)?;
     let (search, point) = (&prepared.search, &prepared.point);
-    let rerun_base = format!(
-        "naive-control worst-case {}{}",
-        source.source_words, source.set_words
-    );
-    let mut command = format!("naive-control worst-case {}", source.source_words);
-    if budget != WORST_CASE_BUDGET {
-        command.push_str(&format!(" --budget {budget}"));
-    }
-    if seed != 0 {
-        command.push_str(&format!(" --seed {seed}"));
-    }
-    command.push_str(&source.set_words);
     clear_failures(&source.given);
     let found = run_interruptible(py, |stop| match point {
         Some(values) => Ok(search.run_at(values)),
@@ -369,19 +305,12 @@ pub fn worst_case<'py>(
     let mut found = found?.map_err(interrupted)?;
     // Each worst point with the command line's words that simulate it again.
     for worst in &mut found {
-        worst.at_args = worst
-            .point
-            .0
-            .iter()
-            .map(|(key, value)| format!("--at {key}={value:?}"))
-            .collect();
-        worst.rerun = format!("{rerun_base} {}", worst.at_args.join(" "));
+        worst.at_args = command_line::at_args(worst);
+        worst.rerun = command_line::worst_case_rerun(&request, worst);
     }
     // Simulating a point given: the command names it, as the command line's does.
-    if let Some(worst) = found.first().filter(|_| point.is_some()) {
-        command.push(' ');
-        command.push_str(&worst.at_args.join(" "));
-    }
+    let simulated = found.first().filter(|_| point.is_some());
+    let command = command_line::worst_case(&request, simulated);
     to_python(py, &search.result(&command, found))
 }
 

@@ -6,7 +6,7 @@ use crate::control::ControllerId;
 use crate::engine::AnyController;
 use crate::error::ConfigError;
 use crate::experiment::suite::TestId;
-use crate::experiment::{initial_conditions, Work};
+use crate::experiment::{initial_conditions, Interrupted, Work};
 use crate::params::format_number;
 use crate::plant::PlantModel;
 use crate::robustness::{
@@ -185,6 +185,19 @@ impl PreparedMargins {
 
     /// Find every margin, calling `on_search` as each search ends.
     pub fn run(&self, on_search: &(dyn Fn() + Sync)) -> MarginsResult {
+        match self.run_until(on_search, &|| false) {
+            Ok(result) => result,
+            Err(Interrupted) => unreachable!("a stop that never says yes cannot interrupt"),
+        }
+    }
+
+    /// [`PreparedMargins::run`], asking `stop` before each probe: once it says yes, the
+    /// searches end and nothing is returned.
+    pub fn run_until(
+        &self,
+        on_search: &(dyn Fn() + Sync),
+        stop: &(dyn Fn() -> bool + Sync),
+    ) -> Result<MarginsResult, Interrupted> {
         let base = PlantModel::default();
         let setting = MarginSetting {
             base: &base,
@@ -193,6 +206,6 @@ impl PreparedMargins {
             seed: self.seed,
             tolerance: self.tolerance,
         };
-        MarginsResult::find(&self.controllers, &self.sides, &setting, on_search)
+        MarginsResult::find_until(&self.controllers, &self.sides, &setting, on_search, stop)
     }
 }
