@@ -72,7 +72,10 @@ pub(crate) fn montecarlo(request: &MonteCarloRequest) -> String {
 
 /// `naive-control worst-case …` of `request`, naming the point simulated (`simulated`: the
 /// worst point of a request that gives one) after the search's settings.
-pub(crate) fn worst_case(request: &WorstCaseRequest, simulated: Option<&ControllerWorst>) -> String {
+pub(crate) fn worst_case(
+    request: &WorstCaseRequest,
+    simulated: Option<&ControllerWorst>,
+) -> String {
     let mut command = format!("naive-control worst-case {}", source(&request.source));
     if let Some(budget) = request.budget {
         command.push_str(&format!(" --budget {budget}"));

@@ -2,6 +2,7 @@
 //! line's message, results become Python dicts and lists with the JSON's fields.
 
 use naive_control::error::ConfigError;
+use naive_control::request::Setting;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use serde::Serialize;
@@ -20,4 +21,13 @@ pub fn to_python<T: Serialize>(py: Python<'_>, value: &T) -> PyResult<Py<PyAny>>
     let object = pythonize::pythonize(py, &json)
         .map_err(|e| PyRuntimeError::new_err(format!("cannot convert the results: {e}")))?;
     Ok(object.unbind())
+}
+
+/// The [`naive_control::request::Names`] of Python: each setting by its keyword argument (the start of a run is the
+/// one tuple `q0`).
+pub fn keywords(setting: Setting) -> &'static str {
+    match setting {
+        Setting::Q1 | Setting::Q2 => "q0",
+        other => other.key(),
+    }
 }

@@ -3,10 +3,10 @@
 //! interruptible.
 
 use crate::command_line;
-use crate::convert::{bad_input, to_python};
+use crate::convert::{bad_input, keywords, to_python};
 use crate::interrupt::run_interruptible;
 use crate::laws::Controller;
-use crate::studies::{clear_failures, interrupted, raise_python_failure};
+use crate::studies::{clear_failures, interrupted, limits, raise_python_failure};
 use naive_control::engine::AnyController;
 use naive_control::error::ConfigError;
 use naive_control::experiment::{Work, DEFAULT_MAX_STEPS};
@@ -14,7 +14,7 @@ use naive_control::request::margins::{MarginsRequest, MarginsSource};
 use naive_control::request::montecarlo::MonteCarloRequest;
 use naive_control::request::uncertain::UncertainFrom;
 use naive_control::request::worst_case::{AtItem, WorstCaseRequest};
-use naive_control::request::{keys, Controllers, Limits, RunSettings, SettingsFrom};
+use naive_control::request::{Controllers, RunSettings, SettingsFrom};
 use naive_control::robustness::montecarlo::SummaryBuilder;
 use naive_control::robustness::worst_case::DEFAULT_BUDGET as WORST_CASE_BUDGET;
 use naive_control::scenario::Knob;
@@ -57,12 +57,10 @@ pub fn margins(
         // Python's seed is 0 unless given, and 0 is every test's stream without noise too.
         seed: Some(seed).filter(|&s| s != 0),
     };
-    let prepared = request.prepare(keys).map_err(bad_input)?;
+    let prepared = request.prepare(keywords).map_err(bad_input)?;
     admit(Ok(prepared.work), max_steps, max_memory, prepared.from)?;
     clear_failures(&controllers);
-    let result = run_interruptible(py, |stop| {
-        prepared.run_until(&|| {}, &|| stop.requested())
-    });
+    let result = run_interruptible(py, |stop| prepared.run_until(&|| {}, &|| stop.requested()));
     raise_python_failure(py, &controllers, "the margins")?;
     to_python(py, &result?.map_err(interrupted)?)
 }
@@ -76,10 +74,7 @@ fn admit(
     max_memory: f64,
     from: SettingsFrom,
 ) -> PyResult<()> {
-    let limits = Limits {
-        max_steps,
-        max_memory_gib: max_memory,
-    };
+    let limits = limits(max_steps, max_memory);
     limits
         .work_limits()
         .and_then(|_| limits.admit(&work?, from))
@@ -214,7 +209,7 @@ pub fn montecarlo<'py>(
         shard: None,
         sample: None,
     };
-    let prepared = request.prepare(keys).map_err(bad_input)?;
+    let prepared = request.prepare(keywords).map_err(bad_input)?;
     admit(Ok(prepared.work), max_steps, max_memory, prepared.from)?;
     let study = &prepared.study;
     // The command the header and the summary give: the command line's for the same run.
@@ -293,7 +288,7 @@ pub fn worst_case<'py>(
             .collect::<Result<Vec<_>, _>>()
             .map_err(bad_input)?,
     };
-    let prepared = request.prepare(keys).map_err(bad_input)?;
+    let prepared = request.prepare(keywords).map_err(bad_input)?;
     admit(Ok(prepared.work), max_steps, max_memory, prepared.from)?;
     let (search, point) = (&prepared.search, &prepared.point);
     clear_failures(&source.given);

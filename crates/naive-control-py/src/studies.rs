@@ -1,26 +1,25 @@
 //! Studies, simulations and tunings from Python, checked before they run and bounded as the
 //! command line bounds them, run off the GIL and interruptible ([`crate::interrupt`]).
 
-use crate::convert::{bad_input, to_python};
+use crate::convert::{bad_input, keywords, to_python};
 use crate::interrupt::run_interruptible;
 use crate::laws::Controller;
 use naive_control::engine::AnyController;
 use naive_control::error::ConfigError;
-use naive_control::experiment::suite::{Grid, TestId};
+use naive_control::experiment::suite::TestId;
 use naive_control::experiment::{
-    single_run, Condition, Interrupted, Runner, Study, Work, WorkLimits, DEFAULT_MAX_STEPS,
+    single_run, Condition, Interrupted, Runner, Study, WorkLimits, DEFAULT_MAX_STEPS,
 };
 use naive_control::params::format_number;
-use naive_control::plant::PlantModel;
 use naive_control::report::table3::AD_HOC_GAIN;
 use naive_control::request::file::FileRequest;
-use naive_control::request::{keys, set_items, Limits, SettingsFrom};
-use naive_control::sim::{SimConfig, TrajectoryRecorder};
-use naive_control::study_file::StudyFile;
-use naive_control::tuning::integrator::{
-    gain_work, tune_gain_until, GainRequest, DEFAULT_GAIN_BUDGET,
-};
-use naive_control::tuning::{tune_until, Objective, TuneRequest};
+use naive_control::request::simulate::check_start;
+use naive_control::request::study::{StudyJob, StudyRequest, Sweep};
+use naive_control::request::tune::{GainJob, PreparedTuning, TuneJob, TuneSettings};
+use naive_control::request::{set_items, ControllerSelection, Limits, RunSettings, SettingsFrom};
+use naive_control::sim::TrajectoryRecorder;
+use naive_control::tuning::integrator::{tune_gain_until, DEFAULT_GAIN_BUDGET};
+use naive_control::tuning::{tune_until, Objective};
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError};
 use pyo3::prelude::*;
@@ -30,44 +29,42 @@ use std::time::Instant;
 /// The most samples `simulate` returns (about 1 GB of arrays at the largest).
 const MAX_SAMPLES: f64 = 2e7;
 
-/// The run settings and work limits every call takes.
-struct RunSettings {
-    config: SimConfig,
-    limits: WorkLimits,
-}
-
-impl RunSettings {
-    fn new(
-        dt: f64,
-        horizon: f64,
-        full_horizon: bool,
-        max_steps: f64,
-        max_memory: f64,
-    ) -> Result<Self, ConfigError> {
-        let run = naive_control::request::RunSettings {
-            dt,
-            horizon,
-            full_horizon,
-        };
-        Ok(RunSettings {
-            config: run.sim_config()?,
-            limits: work_limits(max_steps, max_memory)?,
-        })
-    }
-
-    /// Refuse `work` beyond the limits, before anything runs.
-    fn admit(&self, work: &Work) -> Result<(), ConfigError> {
-        self.limits.check(work)
+/// The run settings of a call.
+pub(crate) fn run_settings(dt: f64, horizon: f64, full_horizon: bool) -> RunSettings {
+    RunSettings {
+        dt,
+        horizon,
+        full_horizon,
     }
 }
 
-/// The limits `max_steps` (RK4 steps) and `max_memory` (GiB) of a call's work.
-pub(crate) fn work_limits(max_steps: f64, max_memory: f64) -> Result<WorkLimits, ConfigError> {
+/// The limits `max_steps` (RK4 steps) and `max_memory` (GiB) of a call's work, unchecked.
+pub(crate) fn limits(max_steps: f64, max_memory: f64) -> Limits {
     Limits {
         max_steps,
         max_memory_gib: max_memory,
     }
-    .work_limits()
+}
+
+/// The limits `max_steps` (RK4 steps) and `max_memory` (GiB) of a call's work, checked.
+pub(crate) fn work_limits(max_steps: f64, max_memory: f64) -> Result<WorkLimits, ConfigError> {
+    limits(max_steps, max_memory).work_limits()
+}
+
+/// The request of a study `job` of laws given by Python, with its run settings.
+fn study_request(
+    job: StudyJob,
+    dt: f64,
+    horizon: f64,
+    full_horizon: bool,
+    mirror_pairs: bool,
+) -> StudyRequest {
+    StudyRequest {
+        job,
+        selection: ControllerSelection::default(),
+        run: run_settings(dt, horizon, full_horizon),
+        mirror_pairs,
+    }
 }
 
 /// The laws of a Python list of `Controller`s.
@@ -85,13 +82,13 @@ pub(crate) fn interrupted(_: Interrupted) -> PyErr {
 /// Python raised is raised instead.
 fn run_study_py(
     py: Python<'_>,
-    settings: &RunSettings,
+    limits: &WorkLimits,
     study: &Study,
     controllers: &[Bound<'_, Controller>],
     what: &str,
 ) -> PyResult<(Py<PyAny>, f64)> {
-    settings
-        .admit(&study.work().map_err(bad_input)?)
+    limits
+        .check(&study.work().map_err(bad_input)?)
         .map_err(bad_input)?;
     clear_failures(controllers);
     let result = run_interruptible(py, |stop| {
@@ -169,13 +166,12 @@ pub fn nominal(
     max_steps: f64,
     max_memory: f64,
 ) -> PyResult<(Py<PyAny>, f64)> {
-    let settings =
-        RunSettings::new(dt, horizon, full_horizon, max_steps, max_memory).map_err(bad_input)?;
-    let study = Study {
-        mirror_pairs,
-        ..Study::nominal(laws(&controllers), settings.config)
-    };
-    run_study_py(py, &settings, &study, &controllers, "the nominal study")
+    let request = study_request(StudyJob::Nominal, dt, horizon, full_horizon, mirror_pairs);
+    let study = request
+        .study_of(laws(&controllers), keywords)
+        .map_err(bad_input)?;
+    let limits = work_limits(max_steps, max_memory).map_err(bad_input)?;
+    run_study_py(py, &limits, &study, &controllers, "the nominal study")
 }
 
 /// The test `test` (an id of `test_ids()`) of `controllers` over its grid, or over `values`:
@@ -200,24 +196,21 @@ pub fn sweep(
     max_memory: f64,
 ) -> PyResult<(Py<PyAny>, f64)> {
     let test: TestId = test.parse().map_err(bad_input)?;
-    let settings =
-        RunSettings::new(dt, horizon, full_horizon, max_steps, max_memory).map_err(bad_input)?;
-    let study = Study {
-        mirror_pairs,
-        ..test
-            .study(laws(&controllers))
-            .config(settings.config)
-            .grid(Grid {
-                values: values.as_deref(),
-                m0: m0.as_deref(),
-            })
-            .seed(seed)
-            .build()
-            .map_err(bad_input)?
-    };
+    let job = StudyJob::Sweep(Sweep {
+        values,
+        m0,
+        // Python's seed is 0 unless given, and 0 is every test's stream without noise too.
+        seed: Some(seed).filter(|&s| s != 0),
+        ..Sweep::of(test)
+    });
+    let request = study_request(job, dt, horizon, full_horizon, mirror_pairs);
+    let study = request
+        .study_of(laws(&controllers), keywords)
+        .map_err(bad_input)?;
+    let limits = work_limits(max_steps, max_memory).map_err(bad_input)?;
     run_study_py(
         py,
-        &settings,
+        &limits,
         &study,
         &controllers,
         &format!("the {test} sweep"),
@@ -242,14 +235,11 @@ pub fn run_file(
         shard: None,
         mirror_pairs: true,
     };
-    let prepared = request.prepare(keys).map_err(bad_input)?;
+    let prepared = request.prepare(keywords).map_err(bad_input)?;
     // Too much work is blamed on the file's settings, as the command line blames it.
-    Limits {
-        max_steps,
-        max_memory_gib: max_memory,
-    }
-    .admit(&prepared.work, SettingsFrom::StudyFile)
-    .map_err(bad_input)?;
+    limits(max_steps, max_memory)
+        .admit(&prepared.work, SettingsFrom::StudyFile)
+        .map_err(bad_input)?;
     let file = &prepared.file;
     let study = &file.study;
     let result = run_interruptible(py, |stop| {
@@ -257,11 +247,6 @@ pub fn run_file(
     })?
     .map_err(interrupted)?;
     to_python(py, &file.result(&result))
-}
-
-/// Read and check the study file at `path` with the overrides `set`; nothing runs.
-fn read_study_file(path: &std::path::Path, set: &[String]) -> Result<StudyFile, ConfigError> {
-    StudyFile::read(path, &set_items::<String>(set)?)
 }
 
 /// One run of `controller` from `q0` on the nominal plant, recorded every `every` steps: a
@@ -282,8 +267,10 @@ pub fn simulate<'py>(
     every: u64,
     max_steps: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let settings =
-        RunSettings::new(dt, horizon, full_horizon, max_steps, 8.0).map_err(bad_input)?;
+    let config = run_settings(dt, horizon, full_horizon)
+        .sim_config()
+        .map_err(bad_input)?;
+    let limits = work_limits(max_steps, 8.0).map_err(bad_input)?;
     let law = controller.get().law.clone();
     if every == 0 {
         return Err(bad_input(ConfigError::OutOfRange {
@@ -292,21 +279,8 @@ pub fn simulate<'py>(
             allowed: "at least 1 (record every step)".into(),
         }));
     }
-    if let Some(problem) =
-        naive_control::experiment::initial_state_problem([q0.0, q0.1], &settings.config)
-    {
-        return Err(bad_input(ConfigError::OutOfRange {
-            name: "q0".into(),
-            // the component that puts the state beyond the bound (a NaN first)
-            value: if q0.0.is_nan() || q0.0.abs() >= q0.1.abs() {
-                q0.0
-            } else {
-                q0.1
-            },
-            allowed: problem,
-        }));
-    }
-    let work = single_run(&law, &settings.config).map_err(bad_input)?;
+    check_start([q0.0, q0.1], &config, keywords).map_err(bad_input)?;
+    let work = single_run(&law, &config).map_err(bad_input)?;
     let samples = work.steps / every as f64;
     if samples > MAX_SAMPLES {
         return Err(bad_input(ConfigError::OutOfRange {
@@ -319,8 +293,7 @@ pub fn simulate<'py>(
             ),
         }));
     }
-    settings.admit(&work).map_err(bad_input)?;
-    let config = settings.config;
+    limits.check(&work).map_err(bad_input)?;
     let shown_states = controller.get().shown_states;
     clear_failures(std::slice::from_ref(&controller));
     let (result, trajectory) = py.detach(|| {
@@ -372,7 +345,6 @@ pub fn tune(
     max_steps: f64,
 ) -> PyResult<Py<PyAny>> {
     let objective: Objective = objective.parse().map_err(bad_input)?;
-    let settings = RunSettings::new(dt, horizon, false, max_steps, 8.0).map_err(bad_input)?;
     let law = &controller.get().law;
     if law.integrator().is_some() {
         return Err(bad_input(ConfigError::Malformed {
@@ -403,25 +375,26 @@ pub fn tune(
             reason: format!("it has no parameter to tune: {how}"),
         }));
     }
-    let request = TuneRequest {
-        law: law.definition().clone(),
-        plant: PlantModel::default(),
-        base: law.params().clone(),
-        free: params,
-        objective,
+    let prepared = TuneSettings {
+        params: params.map(|names| names.join(",")),
         budget,
         seed,
-        config: settings.config,
+        objective,
         max_chattering,
-    };
-    run_tuning(py, &settings.limits, &request)
+        run: run_settings(dt, horizon, false),
+    }
+    .prepare_of(law)
+    .map_err(bad_input)?;
+    run_tuning(py, max_steps, prepared)
 }
 
-/// Admit `request` within `limits`, tune off the GIL, interruptibly, and return the result as
-/// the command line's JSON has it.
-fn run_tuning(py: Python<'_>, limits: &WorkLimits, request: &TuneRequest) -> PyResult<Py<PyAny>> {
-    let work = naive_control::tuning::work(request).map_err(bad_input)?;
-    limits.check(&work).map_err(bad_input)?;
+/// Admit the one search of `prepared` within `max_steps` RK4 steps, tune off the GIL,
+/// interruptibly, and return the result as the command line's JSON has it.
+fn run_tuning(py: Python<'_>, max_steps: f64, prepared: PreparedTuning) -> PyResult<Py<PyAny>> {
+    limits(max_steps, 8.0)
+        .admit(&prepared.work, prepared.from)
+        .map_err(bad_input)?;
+    let request = &prepared.requests[0];
     let result = run_interruptible(py, |stop| tune_until(request, &|| {}, &|| stop.requested()))?
         .map_err(bad_input)?
         .map_err(interrupted)?;
@@ -448,18 +421,22 @@ pub fn tune_file(
     max_steps: f64,
 ) -> PyResult<Py<PyAny>> {
     let objective: Objective = objective.parse().map_err(bad_input)?;
-    let file = read_study_file(&path, &set).map_err(bad_input)?;
-    let mut request = file.tune_request(name).map_err(bad_input)?;
-    request.free = params;
-    request.objective = objective;
-    request.max_chattering = max_chattering;
-    request.budget = budget;
-    request.seed = seed;
-    run_tuning(
-        py,
-        &work_limits(max_steps, 8.0).map_err(bad_input)?,
-        &request,
-    )
+    let settings = TuneSettings {
+        params: params.map(|names| names.join(",")),
+        budget,
+        seed,
+        objective,
+        max_chattering,
+        // the file's run settings are the law's: these are not read
+        run: naive_control::request::RunSettings::default(),
+    };
+    let job = TuneJob::File {
+        path,
+        name: name.to_string(),
+        set: set_items::<String>(&set).map_err(bad_input)?,
+    };
+    let prepared = job.prepare(&settings, keywords).map_err(bad_input)?;
+    run_tuning(py, max_steps, prepared)
 }
 
 /// Tune the gain `k_I` of the ad hoc integrator (Fig. 9) around `controller` (any law: a
@@ -480,24 +457,19 @@ pub fn tune_integrator(
     horizon: f64,
     max_steps: f64,
 ) -> PyResult<Py<PyAny>> {
-    let settings = RunSettings::new(dt, horizon, false, max_steps, 8.0).map_err(bad_input)?;
-    if controller.get().law.integrator().is_some() {
-        return Err(bad_input(ConfigError::Malformed {
-            what: "controller",
-            text: controller.get().law.name().to_string(),
-            reason: "it has an ad hoc integrator already: give the law without it".into(),
-        }));
-    }
-    let request = GainRequest {
-        law: controller.get().law.clone(),
-        start,
-        budget,
+    let limits = work_limits(max_steps, 8.0).map_err(bad_input)?;
+    let job = GainJob {
+        controller: String::new(),
+        overrides: Vec::new(),
+        start: Some(start),
+        budget: Some(budget),
         seed,
-        config: settings.config,
+        run: run_settings(dt, horizon, false),
     };
-    settings
-        .admit(&gain_work(&request).map_err(bad_input)?)
+    let (request, work) = job
+        .prepare_of(controller.get().law.clone())
         .map_err(bad_input)?;
+    limits.check(&work).map_err(bad_input)?;
     let controllers = std::slice::from_ref(&controller);
     clear_failures(controllers);
     let result = run_interruptible(py, |stop| {

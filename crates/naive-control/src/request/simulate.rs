@@ -71,6 +71,25 @@ pub struct PreparedSimulation {
     pub work: Work,
 }
 
+/// Refuse a run's initial state `(q1(0), q2(0))` beyond what `config`'s step can integrate,
+/// blamed on the component that puts it there: a NaN, else the larger one.
+pub fn check_start(start: [f64; 2], config: &SimConfig, names: Names) -> Result<(), ConfigError> {
+    let Some(problem) = initial_state_problem(start, config) else {
+        return Ok(());
+    };
+    let [q10, q20] = start;
+    let (setting, value) = if q10.is_nan() || q10.abs() >= q20.abs() {
+        (Setting::Q1, q10)
+    } else {
+        (Setting::Q2, q20)
+    };
+    Err(ConfigError::OutOfRange {
+        name: names(setting).into(),
+        value,
+        allowed: problem,
+    })
+}
+
 impl SimulateRequest {
     /// Whether the run draws a figure (an SVG file or a web page).
     pub fn draws(&self) -> bool {
@@ -81,20 +100,7 @@ impl SimulateRequest {
     pub fn prepare(&self, names: Names) -> Result<PreparedSimulation, ConfigError> {
         let overrides = overrides(self.config.as_deref(), &self.set, names)?;
         let config = self.run.sim_config()?;
-        let [q10, q20] = self.start;
-        if let Some(problem) = initial_state_problem(self.start, &config) {
-            // The larger component is the one that puts the state beyond the bound.
-            let (setting, value) = if q10.abs() >= q20.abs() {
-                (Setting::Q1, q10)
-            } else {
-                (Setting::Q2, q20)
-            };
-            return Err(ConfigError::OutOfRange {
-                name: names(setting).into(),
-                value,
-                allowed: problem,
-            });
-        }
+        check_start(self.start, &config, names)?;
         let id: ControllerId = self.controller.parse()?;
         let law = crate::setup::build_controllers(&[id], &overrides)?.remove(0);
         let steps = single_run(&law, &config)?.steps;

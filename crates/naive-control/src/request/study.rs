@@ -3,6 +3,7 @@
 
 use super::{ControllerSelection, Names, RunSettings, Setting};
 use crate::control::ControllerId;
+use crate::engine::AnyController;
 use crate::error::ConfigError;
 use crate::experiment::suite::{Grid, SignalOptions, TestId};
 use crate::experiment::Study;
@@ -136,10 +137,27 @@ impl StudyRequest {
     /// The checked study, nothing run; `default` is the controllers run when none are
     /// selected (see [`StudyRequest::default_controllers`]).
     pub fn study(&self, default: &[ControllerId], names: Names) -> Result<Study, ConfigError> {
+        self.study_with(|| self.selection.controllers(default, names), names)
+    }
+
+    /// The checked study of `laws`, built by a front end itself, in place of the selection's
+    /// (Python's `Controller` objects); nothing run.
+    pub fn study_of(&self, laws: Vec<AnyController>, names: Names) -> Result<Study, ConfigError> {
+        self.study_with(|| Ok(laws), names)
+    }
+
+    /// The checked study, its controllers made by `controllers` once the settings are
+    /// checked, so that a refusal names the first bad setting in the same order whoever
+    /// chose the laws.
+    fn study_with(
+        &self,
+        controllers: impl FnOnce() -> Result<Vec<AnyController>, ConfigError>,
+        names: Names,
+    ) -> Result<Study, ConfigError> {
         let study = match &self.job {
             StudyJob::Nominal => {
                 let config = self.run.sim_config()?;
-                Study::nominal(self.selection.controllers(default, names)?, config)
+                Study::nominal(controllers()?, config)
             }
             StudyJob::Sweep(sweep) => {
                 let signals = sweep.signals(names)?;
@@ -147,7 +165,7 @@ impl StudyRequest {
                 let config = self.run.sim_config()?;
                 sweep
                     .test
-                    .study(self.selection.controllers(default, names)?)
+                    .study(controllers()?)
                     .config(config)
                     .grid(Grid {
                         values: sweep.values.as_deref(),

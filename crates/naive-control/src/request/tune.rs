@@ -3,6 +3,7 @@
 
 use super::{Names, RunSettings, Setting, SettingsFrom};
 use crate::control::ControllerId;
+use crate::engine::AnyController;
 use crate::error::ConfigError;
 use crate::experiment::Work;
 use crate::plant::PlantModel;
@@ -91,11 +92,17 @@ impl TuneSettings {
             .filter(|o| o.controller == id)
             .cloned()
             .collect();
-        let base = build_controllers(&[id], &mine)?.remove(0).params().clone();
+        let law = build_controllers(&[id], &mine)?.remove(0);
+        self.request_of(&law)
+    }
+
+    /// The search of `law`, a law a front end built itself (Python's `Controller`), its
+    /// starting point the parameters it was built at.
+    pub fn request_of(&self, law: &AnyController) -> Result<TuneRequest, ConfigError> {
         Ok(TuneRequest {
-            law: id.definition(),
+            law: law.definition().clone(),
             plant: PlantModel::default(),
-            base,
+            base: law.params().clone(),
             free: self.free()?,
             objective: self.objective,
             budget: self.budget,
@@ -123,6 +130,20 @@ fn work_of(requests: &[TuneRequest]) -> Result<Work, ConfigError> {
     requests.iter().try_fold(Work::default(), |sum, r| {
         crate::tuning::work(r).map(|w| sum.then(w))
     })
+}
+
+impl TuneSettings {
+    /// The checked search of `law` (see [`TuneSettings::request_of`]) and its work; nothing
+    /// runs.
+    pub fn prepare_of(&self, law: &AnyController) -> Result<PreparedTuning, ConfigError> {
+        let requests = vec![self.request_of(law)?];
+        Ok(PreparedTuning {
+            work: work_of(&requests)?,
+            requests,
+            file: None,
+            from: SettingsFrom::Arguments,
+        })
+    }
 }
 
 impl TuneJob {
@@ -202,8 +223,23 @@ impl GainJob {
     pub fn prepare(&self) -> Result<(GainRequest, Work), ConfigError> {
         let id: ControllerId = self.controller.parse()?;
         only_overrides_of(id, &self.overrides)?;
+        let law = build_controllers(&[id], &self.overrides)?.remove(0);
+        self.prepare_of(law)
+    }
+
+    /// The checked search of the gain of `law`, a law a front end built itself (Python's
+    /// `Controller`), in place of the job's controller and overrides, and its work; nothing
+    /// runs. The law is refused if it has an integrator already: the search wraps it in one.
+    pub fn prepare_of(&self, law: AnyController) -> Result<(GainRequest, Work), ConfigError> {
+        if law.integrator().is_some() {
+            return Err(ConfigError::Malformed {
+                what: "controller",
+                text: law.name().to_string(),
+                reason: "it has an ad hoc integrator already: give the law without it".into(),
+            });
+        }
         let request = GainRequest {
-            law: build_controllers(&[id], &self.overrides)?.remove(0),
+            law,
             start: self.start.unwrap_or(crate::report::table3::AD_HOC_GAIN),
             budget: self.budget.unwrap_or(DEFAULT_GAIN_BUDGET),
             seed: self.seed,
