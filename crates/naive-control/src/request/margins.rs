@@ -209,3 +209,26 @@ impl PreparedMargins {
         MarginsResult::find_until(&self.controllers, &self.sides, &setting, on_search, stop)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::request::{keys, ControllerSelection};
+
+    #[test]
+    fn a_stop_that_says_yes_ends_the_searches_with_nothing() {
+        let request = MarginsRequest {
+            source: MarginsSource::Arguments {
+                controllers: Controllers::Selected(ControllerSelection::of_ids("pd")),
+                run: RunSettings::default(),
+            },
+            tests: Some("mass".into()),
+            m0: None,
+            tol: 0.1,
+            seed: None,
+        };
+        let prepared = request.prepare(keys).unwrap();
+        assert_eq!(prepared.searches(), prepared.sides.len());
+        assert_eq!(prepared.run_until(&|| {}, &|| true), Err(Interrupted));
+    }
+}

@@ -163,3 +163,29 @@ impl SimulateRequest {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::request::keys;
+
+    #[test]
+    fn a_start_beyond_the_bound_is_blamed_on_its_nan_or_larger_component() {
+        let config = SimConfig::default();
+        let blamed = |start| match check_start(start, &config, keys) {
+            Err(ConfigError::OutOfRange { name, value, .. }) => (name, value.to_string()),
+            other => panic!("{start:?}: {other:?}"),
+        };
+        assert_eq!(
+            blamed([1e20, 0.0]),
+            ("q1".to_string(), "100000000000000000000".into())
+        );
+        assert_eq!(
+            blamed([3.0, -3e20]),
+            ("q2".to_string(), "-300000000000000000000".into())
+        );
+        assert_eq!(blamed([f64::NAN, 0.0]), ("q1".to_string(), "NaN".into()));
+        assert_eq!(blamed([0.0, f64::NAN]), ("q2".to_string(), "NaN".into()));
+        assert_eq!(check_start([5.0, -1.0], &config, keys), Ok(()));
+    }
+}

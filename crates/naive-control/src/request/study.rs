@@ -236,6 +236,38 @@ mod tests {
     }
 
     #[test]
+    fn laws_given_built_make_the_study_their_ids_make() {
+        let request = StudyRequest {
+            job: StudyJob::Sweep(Sweep {
+                values: Some(vec![0.5, 2.0]),
+                ..Sweep::of(TestId::Mass)
+            }),
+            selection: ControllerSelection::of_ids("pd,csmc"),
+            run: RunSettings::default(),
+            mirror_pairs: false,
+        };
+        let by_ids = request.study(request.default_controllers(), keys).unwrap();
+        let laws = request
+            .selection
+            .controllers(request.default_controllers(), keys)
+            .unwrap();
+        let given = request.study_of(laws, keys).unwrap();
+        let names = |s: &Study| s.controllers.iter().map(|c| c.name()).collect::<Vec<_>>();
+        assert_eq!(names(&given), names(&by_ids));
+        assert_eq!(given.conditions.len(), by_ids.conditions.len());
+        assert_eq!(given.work().unwrap(), by_ids.work().unwrap());
+        assert!(!given.mirror_pairs);
+        let seeded = StudyRequest {
+            job: StudyJob::Sweep(Sweep {
+                seed: Some(3),
+                ..Sweep::of(TestId::Mass)
+            }),
+            ..request
+        };
+        assert!(seeded.study_of(Vec::new(), keys).is_err());
+    }
+
+    #[test]
     fn a_request_builds_the_study_it_names() {
         let request = StudyRequest {
             job: StudyJob::Sweep(Sweep {

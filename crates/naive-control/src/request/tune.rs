@@ -249,3 +249,60 @@ impl GainJob {
         Ok((request, work))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn settings() -> TuneSettings {
+        TuneSettings {
+            params: Some("k1".into()),
+            budget: 5,
+            seed: 0,
+            objective: Objective::Nominal,
+            max_chattering: None,
+            run: RunSettings::default(),
+        }
+    }
+
+    #[test]
+    fn a_law_given_built_is_searched_from_the_parameters_it_was_built_at() {
+        let id = ControllerId::Pd;
+        let set = vec![Override {
+            controller: id,
+            param: "k1".into(),
+            value: 0.5,
+        }];
+        let law = build_controllers(&[id], &set).unwrap().remove(0);
+        let given = settings().prepare_of(&law).unwrap();
+        let by_id = settings().request(id, &set).unwrap();
+        assert_eq!(given.requests.len(), 1);
+        assert_eq!(given.requests[0].base, by_id.base);
+        assert_eq!(given.requests[0].free, Some(vec!["k1".to_string()]));
+        assert_eq!(given.from, SettingsFrom::Arguments);
+        assert_eq!(given.work, crate::tuning::work(&by_id).unwrap());
+    }
+
+    #[test]
+    fn the_gain_search_refuses_a_law_with_an_integrator_already() {
+        let job = GainJob {
+            controller: String::new(),
+            overrides: Vec::new(),
+            start: None,
+            budget: None,
+            seed: 0,
+            run: RunSettings::default(),
+        };
+        let law = build_controllers(&[ControllerId::Pd], &[])
+            .unwrap()
+            .remove(0);
+        let wrapped = law.clone().with_integrator(0.05).unwrap();
+        let refused = job.prepare_of(wrapped).unwrap_err().to_string();
+        assert!(
+            refused.contains("has an ad hoc integrator already"),
+            "{refused}"
+        );
+        let (request, _) = job.prepare_of(law).unwrap();
+        assert_eq!(request.budget, DEFAULT_GAIN_BUDGET);
+    }
+}
