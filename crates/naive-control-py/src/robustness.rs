@@ -6,7 +6,7 @@ use crate::command_line;
 use crate::convert::{bad_input, keywords, to_python};
 use crate::interrupt::run_interruptible;
 use crate::laws::Controller;
-use crate::studies::{clear_failures, interrupted, limits, raise_python_failure};
+use crate::studies::{clear_failures, interrupted, limits, raise_python_failure, run_settings};
 use naive_control::engine::AnyController;
 use naive_control::error::ConfigError;
 use naive_control::experiment::{Work, DEFAULT_MAX_STEPS};
@@ -17,7 +17,6 @@ use naive_control::request::worst_case::{AtItem, WorstCaseRequest};
 use naive_control::request::{Controllers, RunSettings, SettingsFrom};
 use naive_control::robustness::montecarlo::SummaryBuilder;
 use naive_control::robustness::worst_case::DEFAULT_BUDGET as WORST_CASE_BUDGET;
-use naive_control::scenario::Knob;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::path::PathBuf;
@@ -45,11 +44,7 @@ pub fn margins(
     let request = MarginsRequest {
         source: MarginsSource::Arguments {
             controllers: Controllers::Given(laws),
-            run: RunSettings {
-                dt,
-                horizon,
-                full_horizon: false,
-            },
+            run: run_settings(dt, horizon, false),
         },
         tests: tests.map(|ids| ids.join(",")),
         m0,
@@ -281,12 +276,12 @@ pub fn worst_case<'py>(
         // budget or seed of a search.
         budget: Some(budget).filter(|&b| b != WORST_CASE_BUDGET),
         seed: Some(seed).filter(|&s| s != 0),
+        // Each value written to round-trip, so the request reads back the very number.
         at: at
             .unwrap_or_default()
             .iter()
-            .map(|(key, value)| at_item(key, *value))
-            .collect::<Result<Vec<_>, _>>()
-            .map_err(bad_input)?,
+            .map(|(key, value)| AtItem::Text(format!("{key}={value:?}")))
+            .collect(),
     };
     let prepared = request.prepare(keywords).map_err(bad_input)?;
     admit(Ok(prepared.work), max_steps, max_memory, prepared.from)?;
@@ -307,21 +302,4 @@ pub fn worst_case<'py>(
     let simulated = found.first().filter(|_| point.is_some());
     let command = command_line::worst_case(&request, simulated);
     to_python(py, &search.result(&command, found))
-}
-
-/// A point's key and value from `at`.
-fn at_item(key: &str, value: f64) -> Result<AtItem, ConfigError> {
-    let knob = Knob::from_key(key.trim()).ok_or_else(|| ConfigError::Malformed {
-        what: "at",
-        text: key.to_string(),
-        reason: format!("no condition key '{key}' (keys: {})", Knob::known_keys()),
-    })?;
-    if !value.is_finite() {
-        return Err(ConfigError::OutOfRange {
-            name: format!("at {key}"),
-            value,
-            allowed: "finite numbers".into(),
-        });
-    }
-    Ok(AtItem::Value(knob, value))
 }
