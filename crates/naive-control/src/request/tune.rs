@@ -257,7 +257,7 @@ mod tests {
     fn settings() -> TuneSettings {
         TuneSettings {
             params: Some("k1".into()),
-            budget: 5,
+            budget: 20,
             seed: 0,
             objective: Objective::Nominal,
             max_chattering: None,
