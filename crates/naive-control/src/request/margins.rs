@@ -6,7 +6,7 @@ use crate::control::ControllerId;
 use crate::engine::AnyController;
 use crate::error::{ConfigError, Field};
 use crate::experiment::suite::{TestId, TestSetting};
-use crate::experiment::{initial_conditions, Work};
+use crate::experiment::{initial_conditions, Interrupted, Work};
 use crate::params::format_number;
 use crate::plant::PlantModel;
 use crate::robustness::{
@@ -190,6 +190,19 @@ impl PreparedMargins {
 
     /// Find every margin, calling `on_search` as each search ends.
     pub fn run(&self, on_search: &(dyn Fn() + Sync)) -> MarginsResult {
+        match self.run_until(on_search, &|| false) {
+            Ok(result) => result,
+            Err(Interrupted) => unreachable!("a stop that never says yes cannot interrupt"),
+        }
+    }
+
+    /// [`PreparedMargins::run`], asking `stop` before each probe: once it says yes, the
+    /// searches end and nothing is returned.
+    pub fn run_until(
+        &self,
+        on_search: &(dyn Fn() + Sync),
+        stop: &(dyn Fn() -> bool + Sync),
+    ) -> Result<MarginsResult, Interrupted> {
         let base = PlantModel::default();
         let setting = MarginSetting {
             base: &base,
@@ -198,6 +211,29 @@ impl PreparedMargins {
             seed: self.seed,
             tolerance: self.tolerance,
         };
-        MarginsResult::find(&self.controllers, &self.sides, &setting, on_search)
+        MarginsResult::find_until(&self.controllers, &self.sides, &setting, on_search, stop)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::request::{keys, ControllerSelection};
+
+    #[test]
+    fn a_stop_that_says_yes_ends_the_searches_with_nothing() {
+        let request = MarginsRequest {
+            source: MarginsSource::Arguments {
+                controllers: Controllers::Selected(ControllerSelection::of_ids("pd")),
+                run: RunSettings::default(),
+            },
+            tests: Some("mass".into()),
+            m0: None,
+            tol: 0.1,
+            seed: None,
+        };
+        let prepared = request.prepare(keys).unwrap();
+        assert_eq!(prepared.searches(), prepared.sides.len());
+        assert_eq!(prepared.run_until(&|| {}, &|| true), Err(Interrupted));
     }
 }

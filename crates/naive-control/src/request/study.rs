@@ -3,6 +3,7 @@
 
 use super::{ControllerSelection, Names, RunSettings, Setting};
 use crate::control::ControllerId;
+use crate::engine::AnyController;
 use crate::error::{ConfigError, Field};
 use crate::experiment::suite::{Grid, SignalOptions, TestId, TestSetting};
 use crate::experiment::Study;
@@ -152,10 +153,27 @@ impl StudyRequest {
     /// The checked study, nothing run; `default` is the controllers run when none are
     /// selected (see [`StudyRequest::default_controllers`]).
     pub fn study(&self, default: &[ControllerId], names: Names) -> Result<Study, ConfigError> {
+        self.study_with(|| self.selection.controllers(default, names), names)
+    }
+
+    /// The checked study of `laws`, built by a front end itself, in place of the selection's
+    /// (Python's `Controller` objects); nothing run.
+    pub fn study_of(&self, laws: Vec<AnyController>, names: Names) -> Result<Study, ConfigError> {
+        self.study_with(|| Ok(laws), names)
+    }
+
+    /// The checked study, its controllers made by `controllers` once the settings are
+    /// checked, so that a refusal names the first bad setting in the same order whoever
+    /// chose the laws.
+    fn study_with(
+        &self,
+        controllers: impl FnOnce() -> Result<Vec<AnyController>, ConfigError>,
+        names: Names,
+    ) -> Result<Study, ConfigError> {
         let study = match &self.job {
             StudyJob::Nominal => {
                 let config = self.run.sim_config()?;
-                Study::nominal(self.selection.controllers(default, names)?, config)
+                Study::nominal(controllers()?, config)
             }
             StudyJob::Sweep(sweep) => {
                 let signals = sweep.signals(names)?;
@@ -163,7 +181,7 @@ impl StudyRequest {
                 let config = self.run.sim_config()?;
                 sweep
                     .test
-                    .study(self.selection.controllers(default, names)?)
+                    .study(controllers()?)
                     .config(config)
                     .grid(Grid {
                         values: sweep.values.as_deref(),
@@ -231,6 +249,38 @@ mod tests {
             ..Sweep::of(TestId::Noise)
         };
         assert_eq!(noise.seed(), Ok(3));
+    }
+
+    #[test]
+    fn laws_given_built_make_the_study_their_ids_make() {
+        let request = StudyRequest {
+            job: StudyJob::Sweep(Sweep {
+                values: Some(vec![0.5, 2.0]),
+                ..Sweep::of(TestId::Mass)
+            }),
+            selection: ControllerSelection::of_ids("pd,csmc"),
+            run: RunSettings::default(),
+            mirror_pairs: false,
+        };
+        let by_ids = request.study(request.default_controllers(), keys).unwrap();
+        let laws = request
+            .selection
+            .controllers(request.default_controllers(), keys)
+            .unwrap();
+        let given = request.study_of(laws, keys).unwrap();
+        let names = |s: &Study| s.controllers.iter().map(|c| c.name()).collect::<Vec<_>>();
+        assert_eq!(names(&given), names(&by_ids));
+        assert_eq!(given.conditions.len(), by_ids.conditions.len());
+        assert_eq!(given.work().unwrap(), by_ids.work().unwrap());
+        assert!(!given.mirror_pairs);
+        let seeded = StudyRequest {
+            job: StudyJob::Sweep(Sweep {
+                seed: Some(3),
+                ..Sweep::of(TestId::Mass)
+            }),
+            ..request
+        };
+        assert!(seeded.study_of(Vec::new(), keys).is_err());
     }
 
     #[test]

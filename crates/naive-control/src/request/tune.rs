@@ -3,7 +3,8 @@
 
 use super::{Names, RunSettings, Setting, SettingsFrom};
 use crate::control::ControllerId;
-use crate::error::ConfigError;
+use crate::engine::AnyController;
+use crate::error::{ConfigError, Field};
 use crate::experiment::Work;
 use crate::plant::PlantModel;
 use crate::setup::{build_controllers, list_items, Override};
@@ -91,11 +92,17 @@ impl TuneSettings {
             .filter(|o| o.controller == id)
             .cloned()
             .collect();
-        let base = build_controllers(&[id], &mine)?.remove(0).params().clone();
+        let law = build_controllers(&[id], &mine)?.remove(0);
+        self.request_of(&law)
+    }
+
+    /// The search of `law`, a law a front end built itself (Python's `Controller`), its
+    /// starting point the parameters it was built at.
+    pub fn request_of(&self, law: &AnyController) -> Result<TuneRequest, ConfigError> {
         Ok(TuneRequest {
-            law: id.definition(),
+            law: law.definition().clone(),
             plant: PlantModel::default(),
-            base,
+            base: law.params().clone(),
             free: self.free()?,
             objective: self.objective,
             budget: self.budget,
@@ -123,6 +130,20 @@ fn work_of(requests: &[TuneRequest]) -> Result<Work, ConfigError> {
     requests.iter().try_fold(Work::default(), |sum, r| {
         crate::tuning::work(r).map(|w| sum.then(w))
     })
+}
+
+impl TuneSettings {
+    /// The checked search of `law` (see [`TuneSettings::request_of`]) and its work; nothing
+    /// runs.
+    pub fn prepare_of(&self, law: &AnyController) -> Result<PreparedTuning, ConfigError> {
+        let requests = vec![self.request_of(law)?];
+        Ok(PreparedTuning {
+            work: work_of(&requests)?,
+            requests,
+            file: None,
+            from: SettingsFrom::Arguments,
+        })
+    }
 }
 
 impl TuneJob {
@@ -202,8 +223,23 @@ impl GainJob {
     pub fn prepare(&self) -> Result<(GainRequest, Work), ConfigError> {
         let id: ControllerId = self.controller.parse()?;
         only_overrides_of(id, &self.overrides)?;
+        let law = build_controllers(&[id], &self.overrides)?.remove(0);
+        self.prepare_of(law)
+    }
+
+    /// The checked search of the gain of `law`, a law a front end built itself (Python's
+    /// `Controller`), in place of the job's controller and overrides, and its work; nothing
+    /// runs. The law is refused if it has an integrator already: the search wraps it in one.
+    pub fn prepare_of(&self, law: AnyController) -> Result<(GainRequest, Work), ConfigError> {
+        if law.integrator().is_some() {
+            return Err(ConfigError::Malformed {
+                what: Field::named("controller"),
+                text: law.name().to_string(),
+                reason: "it has an ad hoc integrator already: give the law without it".into(),
+            });
+        }
         let request = GainRequest {
-            law: build_controllers(&[id], &self.overrides)?.remove(0),
+            law,
             start: self.start.unwrap_or(crate::report::table3::AD_HOC_GAIN),
             budget: self.budget.unwrap_or(DEFAULT_GAIN_BUDGET),
             seed: self.seed,
@@ -211,5 +247,62 @@ impl GainJob {
         };
         let work = gain_work(&request)?;
         Ok((request, work))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn settings() -> TuneSettings {
+        TuneSettings {
+            params: Some("k1".into()),
+            budget: 20,
+            seed: 0,
+            objective: Objective::Nominal,
+            max_chattering: None,
+            run: RunSettings::default(),
+        }
+    }
+
+    #[test]
+    fn a_law_given_built_is_searched_from_the_parameters_it_was_built_at() {
+        let id = ControllerId::Pd;
+        let set = vec![Override {
+            controller: id,
+            param: "k1".into(),
+            value: 0.5,
+        }];
+        let law = build_controllers(&[id], &set).unwrap().remove(0);
+        let given = settings().prepare_of(&law).unwrap();
+        let by_id = settings().request(id, &set).unwrap();
+        assert_eq!(given.requests.len(), 1);
+        assert_eq!(given.requests[0].base, by_id.base);
+        assert_eq!(given.requests[0].free, Some(vec!["k1".to_string()]));
+        assert_eq!(given.from, SettingsFrom::Arguments);
+        assert_eq!(given.work, crate::tuning::work(&by_id).unwrap());
+    }
+
+    #[test]
+    fn the_gain_search_refuses_a_law_with_an_integrator_already() {
+        let job = GainJob {
+            controller: String::new(),
+            overrides: Vec::new(),
+            start: None,
+            budget: None,
+            seed: 0,
+            run: RunSettings::default(),
+        };
+        let law = build_controllers(&[ControllerId::Pd], &[])
+            .unwrap()
+            .remove(0);
+        let wrapped = law.clone().with_integrator(0.05).unwrap();
+        let refused = job.prepare_of(wrapped).unwrap_err().to_string();
+        assert!(
+            refused.contains("has an ad hoc integrator already"),
+            "{refused}"
+        );
+        let (request, _) = job.prepare_of(law).unwrap();
+        assert_eq!(request.budget, DEFAULT_GAIN_BUDGET);
     }
 }
