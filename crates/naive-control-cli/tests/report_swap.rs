@@ -226,7 +226,10 @@ fn reproduce_killed_at_any_moment_leaves_the_old_report_or_the_new_one() {
     // A moment can pass before the test sees it (the child finishes first): such a try says
     // nothing of that moment, so it is made again, a few times at most.
     const TRIES: usize = 10;
-    for moment in moments {
+    for planned in moments {
+        // the moment a second run is tried beside the first, whatever the tries make of it
+        let beside = matches!(planned, Moment::After(at) if at == duration / 2);
+        let mut moment = planned;
         let mut hit = false;
         for attempt in 1..=TRIES {
             let mut child = reproduce(&dir, NEW).spawn().unwrap();
@@ -239,8 +242,7 @@ fn reproduce_killed_at_any_moment_leaves_the_old_report_or_the_new_one() {
                 }
             });
             let killed_at = started.elapsed();
-            if waited == Waited::Ready && matches!(moment, Moment::After(at) if at == duration / 2)
-            {
+            if waited == Waited::Ready && beside {
                 // meanwhile, a second run writing the same folder is refused at once
                 let second = reproduce(&dir, OLD).output().unwrap();
                 assert_eq!(second.status.code(), Some(1));
@@ -271,10 +273,15 @@ fn reproduce_killed_at_any_moment_leaves_the_old_report_or_the_new_one() {
             if hit {
                 break;
             }
+            // The machine's load changes: a run that finished before its moment moves the
+            // moment to the same fraction of the time it took.
+            if let Moment::After(at) = &mut moment {
+                *at = (*at).min(killed_at.mul_f64(at.as_secs_f64() / duration.as_secs_f64()));
+            }
         }
         assert!(
             hit,
-            "{moment:?}: the child finished before the moment in all {TRIES} tries"
+            "{planned:?}: the child finished before the moment in all {TRIES} tries"
         );
     }
 
