@@ -127,6 +127,7 @@ pub struct MonteCarloSettings<S: PlantSet = PlantModel> {
 ///
 /// ```
 /// use naive_control::control::ControllerId;
+/// use naive_control::error::Setting;
 /// use naive_control::experiment::initial_conditions;
 /// use naive_control::plant::PlantModel;
 /// use naive_control::robustness::montecarlo::{MonteCarlo, MonteCarloSettings};
@@ -136,7 +137,7 @@ pub struct MonteCarloSettings<S: PlantSet = PlantModel> {
 /// let study = MonteCarlo::new(MonteCarloSettings {
 ///     plant: PlantModel::default(),
 ///     base: ConditionSpec::default(),
-///     uncertain: vec![Uncertainty::from_item("uncertain", "mass=uniform:0.8:1.25")?],
+///     uncertain: vec![Uncertainty::from_item(Setting::Uncertain.into(), "mass=uniform:0.8:1.25")?],
 ///     controllers: vec![ControllerId::Pd.build_nominal()?],
 ///     config: SimConfig { horizon: 40.0, ..SimConfig::default() },
 ///     initial: initial_conditions()[..2].to_vec(),

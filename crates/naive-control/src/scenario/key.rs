@@ -73,10 +73,11 @@ impl Knob {
     /// knob and the rest, or the error naming `what`.
     ///
     /// ```
+    /// use naive_control::error::Setting;
     /// use naive_control::scenario::Knob;
-    /// let (knob, rest) = Knob::split_item("--at", "mass=1.5", "KEY=VALUE")?;
+    /// let (knob, rest) = Knob::split_item(Setting::At.into(), "mass=1.5", "KEY=VALUE")?;
     /// assert_eq!((knob, rest), (Knob::Mass, "1.5"));
-    /// assert!(Knob::split_item("--at", "mas=1", "KEY=VALUE").is_err());
+    /// assert!(Knob::split_item(Setting::At.into(), "mas=1", "KEY=VALUE").is_err());
     /// # Ok::<(), naive_control::error::ConfigError>(())
     /// ```
     pub fn split_item<'t>(
