@@ -4,7 +4,7 @@
 
 use naive_control::control::ControllerId;
 use naive_control::engine::AnyController;
-use naive_control::experiment::mirror::{is_odd_loop, mirror_plan};
+use naive_control::experiment::mirror::{is_odd_loop, mirror_plan, Oddness};
 use naive_control::experiment::suite::TestId;
 use naive_control::experiment::{initial_conditions, Condition, Runner};
 use naive_control::sim::{RunResult, SimConfig};
@@ -93,7 +93,7 @@ fn noise_disturbances_and_references_are_never_mirrored() {
         );
     }
     // The plan itself pairs the study's circle: the second half mirrors the first.
-    let plan = mirror_plan(&initial_conditions(), true);
+    let plan = mirror_plan(&initial_conditions(), Oddness::Odd);
     assert!(plan[..10].iter().all(Option::is_none));
     assert!((10..20).all(|k| plan[k] == Some(k - 10)));
 }

@@ -10,11 +10,20 @@ use crate::engine::AnyController;
 use crate::plant::PlantSet;
 use crate::sim::{Environment, RunResult};
 
-/// For each initial condition, the earlier one it is the negation of (a mirror pair), when
-/// `odd`; `None` for the runs to simulate.
-pub fn mirror_plan(initial: &[[f64; 2]], odd: bool) -> Vec<Option<usize>> {
+/// Whether a loop's runs from negated initial conditions are known to mirror each other.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Oddness {
+    /// an odd loop ([`is_odd_loop`]) whose mirror pairs are mirrored
+    Odd,
+    /// a loop not known to be odd, or one whose every run is simulated
+    NotOdd,
+}
+
+/// For each initial condition, the earlier one it is the negation of (a mirror pair), for an
+/// odd loop; `None` for the runs to simulate.
+pub fn mirror_plan(initial: &[[f64; 2]], oddness: Oddness) -> Vec<Option<usize>> {
     let mut plan: Vec<Option<usize>> = vec![None; initial.len()];
-    if !odd {
+    if oddness == Oddness::NotOdd {
         return plan;
     }
     for i in 0..initial.len() {
@@ -59,9 +68,9 @@ mod tests {
             [3.0, 1.0],
         ];
         assert_eq!(
-            mirror_plan(&initial, true),
+            mirror_plan(&initial, Oddness::Odd),
             vec![None, None, Some(0), Some(1), Some(0), None]
         );
-        assert_eq!(mirror_plan(&initial, false), vec![None; 6]);
+        assert_eq!(mirror_plan(&initial, Oddness::NotOdd), vec![None; 6]);
     }
 }

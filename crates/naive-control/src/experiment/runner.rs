@@ -348,8 +348,13 @@ pub(super) fn plan_runs<S: PlantSet>(
     initial: &[[f64; 2]],
     mirror_pairs: bool,
 ) -> (Vec<Option<usize>>, Vec<usize>) {
-    let odd = mirror_pairs && mirror::is_odd_loop(controller, &condition.plant, &condition.env);
-    let plan = mirror::mirror_plan(initial, odd);
+    let oddness =
+        if mirror_pairs && mirror::is_odd_loop(controller, &condition.plant, &condition.env) {
+            mirror::Oddness::Odd
+        } else {
+            mirror::Oddness::NotOdd
+        };
+    let plan = mirror::mirror_plan(initial, oddness);
     let simulated = (0..initial.len()).filter(|&i| plan[i].is_none()).collect();
     (plan, simulated)
 }
