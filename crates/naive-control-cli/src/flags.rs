@@ -39,6 +39,7 @@ pub fn flag(setting: Setting) -> &'static str {
         Setting::Horizon => "--horizon",
         Setting::MaxSteps => "--max-steps",
         Setting::MaxMemory => "--max-memory",
+        Setting::Merged => "OUT",
     }
 }
 

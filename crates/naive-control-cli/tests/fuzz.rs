@@ -381,7 +381,10 @@ fn the_study_file_reader_takes_any_text() {
                     reason,
                 }) => {
                     prop_assert_eq!(file.as_str(), "fuzz.toml");
-                    prop_assert!(!reason.trim().is_empty(), "{text:?}: {key}: no reason");
+                    prop_assert!(
+                        !reason.to_string().trim().is_empty(),
+                        "{text:?}: {key}: no reason"
+                    );
                     let lines = text.split('\n').count();
                     prop_assert!((1..=lines).contains(&line), "{text:?}: line {line}");
                 }

@@ -7,9 +7,10 @@ use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use serde::Serialize;
 
-/// Bad input: `ValueError` with the message the command line prints after `error: `.
+/// Bad input: `ValueError` with the message the command line prints after `error: `, each
+/// setting it names worded by its keyword.
 pub fn bad_input(error: ConfigError) -> PyErr {
-    PyValueError::new_err(error.to_string())
+    PyValueError::new_err(error.naming(keywords).to_string())
 }
 
 /// `value` as Python objects (dicts, lists, floats, `None` for a non-finite number), with the
@@ -23,8 +24,8 @@ pub fn to_python<T: Serialize>(py: Python<'_>, value: &T) -> PyResult<Py<PyAny>>
     Ok(object.unbind())
 }
 
-/// The [`naive_control::request::Names`] of Python: each setting by its keyword argument (the start of a run is the
-/// one tuple `q0`).
+/// The [`naive_control::request::Names`] of Python: each setting by its keyword argument (the
+/// start of a run is the one tuple `q0`).
 pub fn keywords(setting: Setting) -> &'static str {
     match setting {
         Setting::Q1 | Setting::Q2 => "q0",

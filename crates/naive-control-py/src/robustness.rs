@@ -3,7 +3,7 @@
 //! interruptible.
 
 use crate::command_line;
-use crate::convert::{bad_input, keywords, to_python};
+use crate::convert::{bad_input, to_python};
 use crate::interrupt::run_interruptible;
 use crate::laws::Controller;
 use crate::studies::{clear_failures, interrupted, limits, raise_python_failure, run_settings};
@@ -52,7 +52,7 @@ pub fn margins(
         // Python's seed is 0 unless given, and 0 is every test's stream without noise too.
         seed: Some(seed).filter(|&s| s != 0),
     };
-    let prepared = request.prepare(keywords).map_err(bad_input)?;
+    let prepared = request.prepare().map_err(bad_input)?;
     admit(Ok(prepared.work), max_steps, max_memory, prepared.from)?;
     clear_failures(&controllers);
     let result = run_interruptible(py, |stop| prepared.run_until(&|| {}, &|| stop.requested()));
@@ -211,7 +211,7 @@ pub fn montecarlo<'py>(
         shard: None,
         sample: None,
     };
-    let prepared = request.prepare(keywords).map_err(bad_input)?;
+    let prepared = request.prepare().map_err(bad_input)?;
     admit(Ok(prepared.work), max_steps, max_memory, prepared.from)?;
     let study = &prepared.study;
     // The command the header and the summary give: the command line's for the same run.
@@ -290,7 +290,7 @@ pub fn worst_case<'py>(
             .map(|(key, value)| AtItem::Text(format!("{key}={value:?}")))
             .collect(),
     };
-    let prepared = request.prepare(keywords).map_err(bad_input)?;
+    let prepared = request.prepare().map_err(bad_input)?;
     admit(Ok(prepared.work), max_steps, max_memory, prepared.from)?;
     let (search, point) = (&prepared.search, &prepared.point);
     clear_failures(&source.given);

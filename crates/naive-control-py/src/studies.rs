@@ -1,7 +1,7 @@
 //! Studies, simulations and tunings from Python, checked before they run and bounded as the
 //! command line bounds them, run off the GIL and interruptible ([`crate::interrupt`]).
 
-use crate::convert::{bad_input, keywords, to_python};
+use crate::convert::{bad_input, to_python};
 use crate::interrupt::run_interruptible;
 use crate::laws::Controller;
 use naive_control::engine::AnyController;
@@ -167,9 +167,7 @@ pub fn nominal(
     max_memory: f64,
 ) -> PyResult<(Py<PyAny>, f64)> {
     let request = study_request(StudyJob::Nominal, dt, horizon, full_horizon, mirror_pairs);
-    let study = request
-        .study_of(laws(&controllers), keywords)
-        .map_err(bad_input)?;
+    let study = request.study_of(laws(&controllers)).map_err(bad_input)?;
     let limits = work_limits(max_steps, max_memory).map_err(bad_input)?;
     run_study_py(py, &limits, &study, &controllers, "the nominal study")
 }
@@ -204,9 +202,7 @@ pub fn sweep(
         ..Sweep::of(test)
     });
     let request = study_request(job, dt, horizon, full_horizon, mirror_pairs);
-    let study = request
-        .study_of(laws(&controllers), keywords)
-        .map_err(bad_input)?;
+    let study = request.study_of(laws(&controllers)).map_err(bad_input)?;
     let limits = work_limits(max_steps, max_memory).map_err(bad_input)?;
     run_study_py(
         py,
@@ -235,7 +231,7 @@ pub fn run_file(
         shard: None,
         mirror_pairs: true,
     };
-    let prepared = request.prepare(keywords).map_err(bad_input)?;
+    let prepared = request.prepare().map_err(bad_input)?;
     // Too much work is blamed on the file's settings, as the command line blames it.
     limits(max_steps, max_memory)
         .admit(&prepared.work, SettingsFrom::StudyFile)
@@ -279,7 +275,7 @@ pub fn simulate<'py>(
             allowed: "at least 1 (record every step)".into(),
         }));
     }
-    check_start([q0.0, q0.1], &config, keywords).map_err(bad_input)?;
+    check_start([q0.0, q0.1], &config).map_err(bad_input)?;
     let work = single_run(&law, &config).map_err(bad_input)?;
     let samples = work.steps / every as f64;
     if samples > MAX_SAMPLES {
@@ -435,7 +431,7 @@ pub fn tune_file(
         name: name.to_string(),
         set: set_items::<String>(&set).map_err(bad_input)?,
     };
-    let prepared = job.prepare(&settings, keywords).map_err(bad_input)?;
+    let prepared = job.prepare(&settings).map_err(bad_input)?;
     run_tuning(py, max_steps, prepared)
 }
 

@@ -7,9 +7,8 @@ use std::fmt;
 use thiserror::Error;
 
 /// A setting of a job, which a request checks and an error blames. Each front end words it its
-/// own way (the command line as a flag, `--seed`; Python as a keyword, `seed`): in an error
-/// through [`ConfigError::naming`], in a request's reasons through the names it hands the
-/// request (`request::Names`).
+/// own way (the command line as a flag, `--seed`; Python as a keyword, `seed`) through
+/// [`ConfigError::naming`], wherever the error names it: the field blamed or its reason.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Setting {
     /// the noise test's base seed, or a search's seed
@@ -76,6 +75,8 @@ pub enum Setting {
     MaxSteps,
     /// the limit on the memory of a job, in GiB
     MaxMemory,
+    /// the file a merge writes
+    Merged,
 }
 
 impl Setting {
@@ -114,6 +115,7 @@ impl Setting {
             Setting::Horizon => "horizon",
             Setting::MaxSteps => "max_steps",
             Setting::MaxMemory => "max_memory",
+            Setting::Merged => "out",
         }
     }
 }
@@ -128,6 +130,10 @@ pub enum Field {
     Key(Box<str>),
     /// a quantity of a run's sensor, which a condition sets through its own key
     Quantity(Quantity),
+    /// a file or folder that no setting names on its own
+    Role(Role),
+    /// a part of a law given by its matrices or its transfer function
+    LawPart(LawPart),
     /// a quantity or a part that no setting names on its own, printed as is: a controller's
     /// parameter (`pd.k1`), a plant's constant (`omega_n`), a part of a parse
     /// (`state-space matrix`)
@@ -152,6 +158,189 @@ impl Field {
 impl From<Setting> for Field {
     fn from(setting: Setting) -> Field {
         Field::Setting(setting)
+    }
+}
+
+impl From<Role> for Field {
+    fn from(role: Role) -> Field {
+        Field::Role(role)
+    }
+}
+
+impl From<LawPart> for Field {
+    fn from(part: LawPart) -> Field {
+        Field::LawPart(part)
+    }
+}
+
+/// A file or folder a job reads or writes whose name no front end chooses: each is called the
+/// same by all of them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Role {
+    /// a study file, however it was given
+    StudyFile,
+    /// one of the parts a merge reads
+    MergePart,
+    /// a file of a report folder, read to list it in the folder's manifest
+    ReportFile,
+    /// the manifest of an output folder
+    Manifest,
+    /// an output folder, checked again once it is locked
+    OutputFolder,
+}
+
+impl Role {
+    /// The role in words, as messages name it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Role::StudyFile => "study file",
+            Role::MergePart => "merge part",
+            Role::ReportFile => "report file",
+            Role::Manifest => "manifest",
+            Role::OutputFolder => "output folder",
+        }
+    }
+}
+
+/// One of the matrices `xc' = A xc + B y, u = C xc + D y` of a state-space law.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Matrix {
+    /// `A`, the law's own dynamics
+    A,
+    /// `B`, from the measurement to the law's states
+    B,
+    /// `C`, from the law's states to the command
+    C,
+    /// `D`, from the measurement straight to the command
+    D,
+}
+
+impl Matrix {
+    /// The matrix's key, as a study file and a parameter name write it (`a`, …, `d`).
+    pub fn key(self) -> &'static str {
+        match self {
+            Matrix::A => "a",
+            Matrix::B => "b",
+            Matrix::C => "c",
+            Matrix::D => "d",
+        }
+    }
+}
+
+/// A part of a law given by its matrices or its transfer function, which an error blames so
+/// that a study file can point at the key that gave it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LawPart {
+    /// a matrix whose shape is wrong
+    Shape(Matrix),
+    /// an entry of a matrix, by row and column
+    Entry(Matrix, usize, usize),
+    /// the numerator of a transfer function
+    Numerator,
+    /// the denominator of a transfer function
+    Denominator,
+    /// the coefficients of a transfer function, numerator and denominator alike
+    TransferFunction,
+}
+
+impl LawPart {
+    /// The matrix this part is of, if it is of one.
+    pub fn matrix(self) -> Option<Matrix> {
+        match self {
+            LawPart::Shape(matrix) | LawPart::Entry(matrix, _, _) => Some(matrix),
+            LawPart::Numerator | LawPart::Denominator | LawPart::TransferFunction => None,
+        }
+    }
+}
+
+/// A matrix's shape as `state-space matrix` (the message names the matrix), an entry as its
+/// parameter name (`b[0][1]`), a transfer function's parts in words.
+impl fmt::Display for LawPart {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            LawPart::Shape(_) => f.write_str("state-space matrix"),
+            LawPart::Entry(matrix, row, column) => {
+                write!(f, "{}[{row}][{column}]", matrix.key())
+            }
+            LawPart::Numerator => f.write_str("numerator"),
+            LawPart::Denominator => f.write_str("denominator"),
+            LawPart::TransferFunction => f.write_str("tf"),
+        }
+    }
+}
+
+/// The words of a reason that names settings, each worded by a front end as it words the
+/// field an error blames, so that the reason says the same for every front end but the names.
+///
+/// ```
+/// use naive_control::error::{Setting, Words};
+/// let reason = Words::new().text("only the noise test takes ").field(Setting::Seed);
+/// assert_eq!(reason.to_string(), "only the noise test takes seed");
+/// assert_eq!(reason.worded(|_| "--seed").to_string(), "only the noise test takes --seed");
+/// ```
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Words(Vec<Word>);
+
+/// A piece of [`Words`].
+#[derive(Debug, Clone, PartialEq)]
+enum Word {
+    Text(Cow<'static, str>),
+    Field(Field),
+}
+
+impl Words {
+    /// No words yet.
+    pub fn new() -> Words {
+        Words::default()
+    }
+
+    /// These words, then `text`.
+    pub fn text(mut self, text: impl Into<Cow<'static, str>>) -> Words {
+        self.0.push(Word::Text(text.into()));
+        self
+    }
+
+    /// These words, then the name of `field`.
+    pub fn field(mut self, field: impl Into<Field>) -> Words {
+        self.0.push(Word::Field(field.into()));
+        self
+    }
+
+    /// These words with each setting worded by `names`.
+    pub fn worded(&self, names: fn(Setting) -> &'static str) -> Words {
+        Words(
+            self.0
+                .iter()
+                .map(|word| match word {
+                    Word::Field(field) => Word::Field(field.worded(names)),
+                    text => text.clone(),
+                })
+                .collect(),
+        )
+    }
+}
+
+impl From<String> for Words {
+    fn from(text: String) -> Words {
+        Words::new().text(text)
+    }
+}
+
+impl From<&'static str> for Words {
+    fn from(text: &'static str) -> Words {
+        Words::new().text(text)
+    }
+}
+
+impl fmt::Display for Words {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for word in &self.0 {
+            match word {
+                Word::Text(text) => f.write_str(text)?,
+                Word::Field(field) => write!(f, "{field}")?,
+            }
+        }
+        Ok(())
     }
 }
 
@@ -188,6 +377,8 @@ impl fmt::Display for Field {
             Field::Setting(setting) => f.write_str(setting.key()),
             Field::Key(key) => f.write_str(key),
             Field::Quantity(quantity) => f.write_str(quantity.name()),
+            Field::Role(role) => f.write_str(role.name()),
+            Field::LawPart(part) => write!(f, "{part}"),
             Field::Named(name) => f.write_str(name),
         }
     }
@@ -234,6 +425,17 @@ pub enum ConfigError {
         /// why it does not parse
         reason: String,
     },
+    /// A setting or a file given where it does not apply, for a reason that names other
+    /// settings (such as the job that takes it).
+    #[error("malformed {what} '{text}': {reason}")]
+    NotApplicable {
+        /// what was given, e.g. the setting `frequency`
+        what: Field,
+        /// the text given
+        text: String,
+        /// why it does not apply here, and where it does
+        reason: Words,
+    },
     /// Work far beyond the machine: refused before it starts.
     #[error("this would take up to {estimate}, more than the limit of {limit}: raise it with {name}, or ask for less (a larger {step}, a shorter {horizon}, fewer controllers or values)")]
     TooMuchWork {
@@ -257,14 +459,14 @@ pub enum ConfigError {
         line: usize,
         /// the key's full path, e.g. `controller[1].state_space.b`
         key: String,
-        /// what is wrong
-        reason: String,
+        /// what is wrong (which may name a setting, such as the overrides given with the file)
+        reason: Words,
     },
     /// A file that cannot be read.
     #[error("cannot read {what} '{path}': {reason}")]
     Unreadable {
-        /// what was being read
-        what: &'static str,
+        /// what was being read: a setting (`config`) or a role (`study file`)
+        what: Field,
         /// the path given
         path: String,
         /// why
@@ -297,12 +499,13 @@ pub enum ConfigError {
     /// An output path that cannot be written as asked (checked before any work).
     #[error("{what} {path}: {reason}")]
     OutputPath {
-        /// the role of the path, e.g. `output folder`
-        what: &'static str,
+        /// the setting that gave the path (`out`) or its role (`output folder`)
+        what: Field,
         /// the path given
         path: String,
-        /// why it cannot be written
-        reason: String,
+        /// why it cannot be written (which may name another setting, such as the output it
+        /// would overwrite)
+        reason: Words,
     },
 }
 
@@ -328,7 +531,15 @@ impl ConfigError {
         let mut error = self.clone();
         match &mut error {
             ConfigError::OutOfRange { name, .. } => *name = name.worded(names),
-            ConfigError::Malformed { what, .. } => *what = what.worded(names),
+            ConfigError::Malformed { what, .. } | ConfigError::Unreadable { what, .. } => {
+                *what = what.worded(names)
+            }
+            ConfigError::NotApplicable { what, reason, .. }
+            | ConfigError::OutputPath { what, reason, .. } => {
+                *what = what.worded(names);
+                *reason = reason.worded(names);
+            }
+            ConfigError::StudyFile { reason, .. } => *reason = reason.worded(names),
             ConfigError::TooMuchWork {
                 name,
                 step,
@@ -341,12 +552,9 @@ impl ConfigError {
             }
             ConfigError::UnknownController { .. }
             | ConfigError::UnknownParameter { .. }
-            | ConfigError::StudyFile { .. }
-            | ConfigError::Unreadable { .. }
             | ConfigError::Design { .. }
             | ConfigError::Unmergeable { .. }
-            | ConfigError::NotOdd { .. }
-            | ConfigError::OutputPath { .. } => {}
+            | ConfigError::NotOdd { .. } => {}
         }
         error
     }

@@ -8,7 +8,7 @@
 //! (a file in `/proc` reports 0, a growing file grows), at most `limit + 1` bytes are read, and
 //! one byte beyond the limit refuses the file.
 
-use crate::error::ConfigError;
+use crate::error::{ConfigError, Field};
 use std::fs::{File, FileType};
 use std::io::{self, Read, Seek};
 use std::path::Path;
@@ -61,9 +61,9 @@ impl InputFile {
     /// Open `path` for reading at most `limit` bytes: refused, naming `what` and the path, if it
     /// is not a regular file (a symbolic link to one is followed) or reports more than `limit`
     /// bytes.
-    pub fn open(what: &'static str, path: &Path, limit: u64) -> Result<InputFile, ConfigError> {
+    pub fn open(what: &Field, path: &Path, limit: u64) -> Result<InputFile, ConfigError> {
         let refuse = |reason: String| ConfigError::Unreadable {
-            what,
+            what: what.clone(),
             path: path.display().to_string(),
             reason,
         };
@@ -148,12 +148,12 @@ impl Read for InputFile {
 
 /// Read the regular file at `path` whole, at most `limit` bytes (see the module documentation);
 /// a refusal names `what` and the path.
-pub fn read_bytes(what: &'static str, path: &Path, limit: u64) -> Result<Vec<u8>, ConfigError> {
+pub fn read_bytes(what: &Field, path: &Path, limit: u64) -> Result<Vec<u8>, ConfigError> {
     let mut file = InputFile::open(what, path, limit)?;
     let mut bytes = Vec::new();
     file.read_to_end(&mut bytes)
         .map_err(|e| ConfigError::Unreadable {
-            what,
+            what: what.clone(),
             path: path.display().to_string(),
             reason: e.to_string(),
         })?;
@@ -161,9 +161,9 @@ pub fn read_bytes(what: &'static str, path: &Path, limit: u64) -> Result<Vec<u8>
 }
 
 /// [`read_bytes`] for a text file: refused unless it is UTF-8.
-pub fn read_text(what: &'static str, path: &Path, limit: u64) -> Result<String, ConfigError> {
+pub fn read_text(what: &Field, path: &Path, limit: u64) -> Result<String, ConfigError> {
     String::from_utf8(read_bytes(what, path, limit)?).map_err(|e| ConfigError::Unreadable {
-        what,
+        what: what.clone(),
         path: path.display().to_string(),
         reason: format!(
             "it is not UTF-8 text (byte {})",
@@ -175,6 +175,10 @@ pub fn read_text(what: &'static str, path: &Path, limit: u64) -> Result<String, 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::error::{Role, Setting};
+
+    const STUDY_FILE: Field = Field::Role(Role::StudyFile);
+    const MERGE_PART: Field = Field::Role(Role::MergePart);
 
     fn reason(result: Result<impl std::fmt::Debug, ConfigError>) -> String {
         result.unwrap_err().to_string()
@@ -185,13 +189,13 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("a.toml");
         std::fs::write(&path, b"12345").unwrap();
-        assert_eq!(read_bytes("study file", &path, 5).unwrap(), b"12345");
-        let refused = reason(read_bytes("study file", &path, 4));
+        assert_eq!(read_bytes(&STUDY_FILE, &path, 5).unwrap(), b"12345");
+        let refused = reason(read_bytes(&STUDY_FILE, &path, 4));
         assert!(
             refused.contains("5 bytes is more than the limit of 4"),
             "{refused}"
         );
-        assert!(refused.contains("study file") && refused.contains("a.toml"));
+        assert!(refused.starts_with("cannot read study file ") && refused.contains("a.toml"));
     }
 
     #[test]
@@ -203,7 +207,7 @@ mod tests {
             return;
         }
         assert_eq!(std::fs::metadata(path).unwrap().len(), 0);
-        let refused = reason(read_bytes("--config file", path, 8));
+        let refused = reason(read_bytes(&Setting::ConfigFile.into(), path, 8));
         assert!(
             refused.contains("more than the limit of 8 bytes"),
             "{refused}"
@@ -213,7 +217,7 @@ mod tests {
     #[test]
     fn a_folder_is_refused_by_its_kind() {
         let dir = tempfile::tempdir().unwrap();
-        let refused = reason(read_bytes("merge part", dir.path(), 10));
+        let refused = reason(read_bytes(&MERGE_PART, dir.path(), 10));
         assert!(
             refused.contains("it is a folder, not a regular file"),
             "{refused}"
@@ -224,7 +228,7 @@ mod tests {
     #[test]
     fn devices_and_fifos_are_refused_without_reading_or_blocking() {
         let started = std::time::Instant::now();
-        let refused = reason(read_bytes("study file", Path::new("/dev/zero"), 1 << 20));
+        let refused = reason(read_bytes(&STUDY_FILE, Path::new("/dev/zero"), 1 << 20));
         assert!(
             refused.contains("it is a character device, not a regular file"),
             "{refused}"
@@ -237,7 +241,7 @@ mod tests {
             rustix::fs::Mode::from_raw_mode(0o600),
         )
         .unwrap();
-        let refused = reason(read_bytes("study file", &fifo, 1 << 20));
+        let refused = reason(read_bytes(&STUDY_FILE, &fifo, 1 << 20));
         assert!(
             refused.contains("it is a FIFO (named pipe), not a regular file"),
             "{refused}"
@@ -250,8 +254,8 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("a.txt");
         std::fs::write(&path, b"ab\xffcd").unwrap();
-        assert!(reason(read_text("study file", &path, 100)).contains("not UTF-8 text (byte 3)"));
-        let mut file = InputFile::open("merge part", &path, 100).unwrap();
+        assert!(reason(read_text(&STUDY_FILE, &path, 100)).contains("not UTF-8 text (byte 3)"));
+        let mut file = InputFile::open(&MERGE_PART, &path, 100).unwrap();
         let mut all = Vec::new();
         file.read_to_end(&mut all).unwrap();
         assert_eq!(all, b"ab\xffcd");

@@ -353,7 +353,7 @@ fn refusal(text: &str) -> (String, usize, String) {
             reason,
         }) => {
             assert_eq!(file, "bad.toml");
-            (key, line, reason)
+            (key, line, reason.to_string())
         }
         Err(other) => panic!("not a study-file error: {other}\n{text}"),
         Ok(_) => panic!("accepted:\n{text}"),

@@ -31,7 +31,7 @@ fn refusal(text: &str) -> (String, usize, String) {
     match StudyFile::parse("bad.toml", text, &[]) {
         Err(ConfigError::StudyFile {
             line, key, reason, ..
-        }) => (key, line, reason),
+        }) => (key, line, reason.to_string()),
         Err(other) => panic!("not a study-file error: {other}\n{text}"),
         Ok(_) => panic!("accepted:\n{text}"),
     }

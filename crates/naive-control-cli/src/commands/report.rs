@@ -1,6 +1,6 @@
 //! `reproduce`: the paper's report into a folder.
 
-use super::{admit, names, print, progress, run_settings, shell_word};
+use super::{admit, print, progress, run_settings, shell_word};
 use crate::args::ReproduceArgs;
 use anyhow::Result;
 use naive_control::report::reproduce as reproduce_report;
@@ -21,7 +21,7 @@ pub(super) fn reproduce(args: ReproduceArgs) -> Result<()> {
             .collect::<Vec<_>>()
             .join(" "),
     };
-    let (options, work) = request.prepare(names())?;
+    let (options, work) = request.prepare()?;
     if !admit(&work, &args.run.limits, SettingsFrom::Arguments, false)? {
         return Ok(());
     }

@@ -44,7 +44,7 @@ pub(super) fn margins(args: MarginsArgs) -> Result<()> {
         tol: args.tol,
         seed: args.seed,
     };
-    let prepared = request.prepare(names())?;
+    let prepared = request.prepare()?;
     let json = args.format == Some(MarginsFormat::Json);
     if !admit(&prepared.work, &args.run.limits, prepared.from, json)? {
         return Ok(());
@@ -88,7 +88,7 @@ pub(super) fn montecarlo(args: MonteCarloArgs) -> Result<()> {
         shard: args.shard,
         sample: args.sample,
     };
-    let prepared = request.prepare(names())?;
+    let prepared = request.prepare()?;
     if !admit(&prepared.work, &args.run.limits, prepared.from, false)? {
         return Ok(());
     }
@@ -166,7 +166,7 @@ pub(super) fn worst_case(args: WorstCaseArgs) -> Result<()> {
         seed: args.seed,
         at: args.at.into_iter().map(AtItem::Text).collect(),
     };
-    let prepared = request.prepare(names())?;
+    let prepared = request.prepare()?;
     let json = args.format == Some(WorstCaseFormat::Json);
     if !admit(&prepared.work, &args.run.limits, prepared.from, json)? {
         return Ok(());

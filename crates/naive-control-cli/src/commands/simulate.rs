@@ -1,6 +1,6 @@
 //! `simulate`: one run, its rows streamed as CSV or held for JSON, and its pictures.
 
-use super::{admit, names, run_settings};
+use super::{admit, run_settings};
 use crate::args::{SimulateArgs, TrajectoryFormat};
 use crate::render;
 use anyhow::{Context, Result};
@@ -29,7 +29,7 @@ pub(super) fn simulate(args: SimulateArgs) -> Result<()> {
         svg: args.svg,
         html: args.html,
     };
-    let prepared = request.prepare(names())?;
+    let prepared = request.prepare()?;
     let json = format == TrajectoryFormat::Json;
     if !admit(
         &prepared.work,

@@ -2,8 +2,8 @@
 //! JSON.
 
 use super::{
-    admit, format_or_default, list_format_or_default, names, print, print_bytes, progress,
-    run_settings, selection,
+    admit, format_or_default, list_format_or_default, print, print_bytes, progress, run_settings,
+    selection,
 };
 use crate::args::{ListArgs, ListFormat, NominalArgs, RunArgs, StudyFormat, SweepArgs};
 use crate::render;
@@ -57,7 +57,7 @@ fn run_study(
     format: Option<StudyFormat>,
     shard: Option<(u64, u64)>,
 ) -> Result<()> {
-    let study = request.study(request.default_controllers(), names())?;
+    let study = request.study(request.default_controllers())?;
     let json = format == Some(StudyFormat::Json);
     if !admit(&study.work()?, limits, SettingsFrom::Arguments, json)? {
         return Ok(());
@@ -76,7 +76,7 @@ pub(super) fn run_file(args: RunArgs) -> Result<()> {
         shard: args.shard,
         mirror_pairs: !args.no_mirror,
     };
-    let prepared = request.prepare(names())?;
+    let prepared = request.prepare()?;
     let file = &prepared.file;
     let format = args.format.or(file.format.map(|f| match f {
         OutputFormat::Json => StudyFormat::Json,

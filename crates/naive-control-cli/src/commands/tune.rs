@@ -1,7 +1,7 @@
 //! `tune`: one built-in law, every one (`--all`), a study file's law (`--study`), or the ad
 //! hoc integrator's gain of one law (`--objective integrator`).
 
-use super::{admit, list_format_or_default, names, print, run_settings, shell_word};
+use super::{admit, list_format_or_default, print, run_settings, shell_word};
 use crate::args::{ListFormat, ObjectiveArg, TuneArgs};
 use crate::render;
 use anyhow::Result;
@@ -44,7 +44,7 @@ pub(super) fn tune(args: TuneArgs) -> Result<()> {
             set: set_items::<String>(&args.set)?,
         }
     } else {
-        let overrides = overrides(args.config.as_deref(), &args.set, names())?;
+        let overrides = overrides(args.config.as_deref(), &args.set)?;
         match (args.controller.clone(), args.all) {
             (Some(_), false) if args.out.is_some() => {
                 return Err(ConfigError::Malformed {
@@ -67,7 +67,7 @@ pub(super) fn tune(args: TuneArgs) -> Result<()> {
             },
         }
     };
-    let prepared = job.prepare(&settings, names())?;
+    let prepared = job.prepare(&settings)?;
     let json = args.format == Some(ListFormat::Json);
     if !admit(&prepared.work, &args.run.limits, prepared.from, json)? {
         return Ok(());
@@ -147,7 +147,7 @@ pub(super) fn tune(args: TuneArgs) -> Result<()> {
 /// `tune --objective integrator`: the ad hoc integrator's gain of one built-in law, which
 /// takes none of the options that shape a tuning of the law's own parameters.
 fn tune_integrator_gain(args: TuneArgs) -> Result<()> {
-    let overrides = overrides(args.config.as_deref(), &args.set, names())?;
+    let overrides = overrides(args.config.as_deref(), &args.set)?;
     let elsewhere = [
         ("--all", args.all),
         ("--study", args.study.is_some()),

@@ -24,7 +24,7 @@ use super::properties::{Continuity, LawKind, Linearity, Measurements};
 use super::{
     fastest_mode, Controller, LawSink, Measurement, Properties, Sensing, SettlingBehaviour,
 };
-use crate::error::{ConfigError, Field};
+use crate::error::{ConfigError, Field, LawPart, Matrix};
 use crate::interned;
 use crate::params::{Interval, ParamSpec, Params, SearchRange};
 use nalgebra::DMatrix;
@@ -45,10 +45,10 @@ pub struct StateSpaceMatrices {
 }
 
 /// A malformed matrix, named with what was expected.
-fn shape_error(matrix: &str, expected: String, found: String) -> ConfigError {
+fn shape_error(matrix: Matrix, expected: String, found: String) -> ConfigError {
     ConfigError::Malformed {
-        what: Field::named("state-space matrix"),
-        text: matrix.to_string(),
+        what: LawPart::Shape(matrix).into(),
+        text: matrix.key().to_string(),
         reason: format!("expected {expected}, found {found}"),
     }
 }
@@ -103,24 +103,24 @@ impl StateSpaceMatrices {
         let n = a.len();
         if n > MAX_ORDER {
             return Err(shape_error(
-                "a",
+                Matrix::A,
                 format!("at most {MAX_ORDER} rows (the largest order)"),
                 format!("{n}"),
             ));
         }
         let square = |rows: &[Vec<f64>]| rows.iter().all(|r| r.len() == n);
         if !square(&a) {
-            return Err(shape_error("a", format!("{n} × {n}"), shape_of(&a)));
+            return Err(shape_error(Matrix::A, format!("{n} × {n}"), shape_of(&a)));
         }
         let words = sensing_words(sensing);
         if b.len() != n || b.iter().any(|r| r.len() != m) {
             return Err(shape_error(
-                "b",
+                Matrix::B,
                 format!("{n} × {m} (order {n}, {words})"),
                 shape_of(&b),
             ));
         }
-        let row = |name: &str, rows: Vec<Vec<f64>>, len: usize, why: String| {
+        let row = |name: Matrix, rows: Vec<Vec<f64>>, len: usize, why: String| {
             match <[Vec<f64>; 1]>::try_from(rows) {
                 Ok([only]) if only.len() == len => Ok(only),
                 Ok([only]) => Err(shape_error(name, format!("1 × {len} ({why})"), {
@@ -134,8 +134,8 @@ impl StateSpaceMatrices {
                 )),
             }
         };
-        let c = row("c", c, n, format!("order {n}"))?;
-        let d = row("d", d, m, words.to_string())?;
+        let c = row(Matrix::C, c, n, format!("order {n}"))?;
+        let d = row(Matrix::D, d, m, words.to_string())?;
         let matrices = StateSpaceMatrices {
             sensing,
             a,
@@ -143,9 +143,9 @@ impl StateSpaceMatrices {
             c,
             d,
         };
-        match matrices.entries().into_iter().find(|(_, v)| !v.is_finite()) {
-            Some((name, value)) => Err(ConfigError::OutOfRange {
-                name: Field::named(name),
+        match matrices.first_non_finite() {
+            Some((part, value)) => Err(ConfigError::OutOfRange {
+                name: part.into(),
                 value,
                 allowed: "a finite number".to_string(),
             }),
@@ -165,34 +165,37 @@ impl StateSpaceMatrices {
     /// # Ok::<(), naive_control::error::ConfigError>(())
     /// ```
     pub fn from_transfer_function(num: &[f64], den: &[f64]) -> Result<Self, ConfigError> {
-        let malformed = |what: &'static str, text: &[f64], reason: &str| ConfigError::Malformed {
-            what: Field::named(what),
+        let malformed = |what: LawPart, text: &[f64], reason: &str| ConfigError::Malformed {
+            what: what.into(),
             text: format!("{text:?}"),
             reason: reason.to_string(),
         };
         if let Some(v) = num.iter().chain(den).find(|v| !v.is_finite()) {
             return Err(ConfigError::OutOfRange {
-                name: Field::named("tf"),
+                name: LawPart::TransferFunction.into(),
                 value: *v,
                 allowed: "finite coefficients".to_string(),
             });
         }
-        let lead = den
-            .iter()
-            .position(|&v| v != 0.0)
-            .ok_or_else(|| malformed("denominator", den, "it must have a nonzero coefficient"))?;
+        let lead = den.iter().position(|&v| v != 0.0).ok_or_else(|| {
+            malformed(
+                LawPart::Denominator,
+                den,
+                "it must have a nonzero coefficient",
+            )
+        })?;
         let den = &den[lead..];
         let num = match num.iter().position(|&v| v != 0.0) {
             Some(first) => &num[first..],
             None => &num[num.len().saturating_sub(1)..],
         };
         if num.is_empty() {
-            return Err(malformed("numerator", num, "it has no coefficients"));
+            return Err(malformed(LawPart::Numerator, num, "it has no coefficients"));
         }
         let n = den.len() - 1;
         if num.len() > den.len() {
             return Err(malformed(
-                "numerator",
+                LawPart::Numerator,
                 num,
                 &format!(
                     "the transfer function must be proper: numerator degree {} is above the \
@@ -203,7 +206,7 @@ impl StateSpaceMatrices {
         }
         if n > MAX_ORDER {
             return Err(malformed(
-                "denominator",
+                LawPart::Denominator,
                 den,
                 &format!("degree {n} is above the largest order, {MAX_ORDER}"),
             ));
@@ -230,6 +233,32 @@ impl StateSpaceMatrices {
             .collect::<Vec<_>>();
         let c = if n == 0 { vec![] } else { vec![c] };
         StateSpaceMatrices::new(Sensing::Position, a, b, c, vec![vec![d]])
+    }
+
+    /// The first entry that is not finite, row by row of `A`, `B`, `C` and `D`, with its value.
+    fn first_non_finite(&self) -> Option<(LawPart, f64)> {
+        let rows = |matrix: Matrix, rows: &[Vec<f64>]| {
+            rows.iter()
+                .enumerate()
+                .flat_map(move |(i, row)| {
+                    row.iter()
+                        .enumerate()
+                        .map(move |(j, v)| (LawPart::Entry(matrix, i, j), *v))
+                })
+                .collect::<Vec<_>>()
+        };
+        let one_row = |matrix: Matrix, row: &[f64]| {
+            row.iter()
+                .enumerate()
+                .map(|(j, v)| (LawPart::Entry(matrix, 0, j), *v))
+                .collect::<Vec<_>>()
+        };
+        rows(Matrix::A, &self.a)
+            .into_iter()
+            .chain(rows(Matrix::B, &self.b))
+            .chain(one_row(Matrix::C, &self.c))
+            .chain(one_row(Matrix::D, &self.d))
+            .find(|(_, v)| !v.is_finite())
     }
 
     /// The order `n`: the number of controller states.

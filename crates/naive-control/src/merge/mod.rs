@@ -19,7 +19,7 @@ pub mod study;
 
 pub use study::{study_part_digests, take_points, StudyShard};
 
-use crate::error::{ConfigError, Field, OutputError};
+use crate::error::{ConfigError, Field, OutputError, Role, Setting};
 use crate::input::InputFile;
 use crate::robustness::montecarlo::RerunCommand;
 use crate::robustness::parts;
@@ -60,11 +60,12 @@ pub fn merge(out: &Path, paths: &[PathBuf], rerun: RerunCommand) -> Result<(), M
         }
         .into());
     }
-    crate::report::output::check_output_file("OUT", out)?;
-    crate::report::output::check_output_is_no_input("OUT", out, paths)?;
+    let merged = Field::from(Setting::Merged);
+    crate::report::output::check_output_file(&merged, out)?;
+    crate::report::output::check_output_is_no_input(&merged, out, paths)?;
     let mut files = paths
         .iter()
-        .map(|p| InputFile::open("merge part", p, MAX_SAMPLE_PART_BYTES))
+        .map(|p| InputFile::open(&Role::MergePart.into(), p, MAX_SAMPLE_PART_BYTES))
         .collect::<Result<Vec<_>, _>>()?;
     // Held from here to the end: any temporary of OUT found now is a killed run's, and removed.
     let _lock = crate::report::staged::lock_folder(out)?;
@@ -83,7 +84,7 @@ pub fn merge(out: &Path, paths: &[PathBuf], rerun: RerunCommand) -> Result<(), M
 /// A refusal of the part at `path`.
 fn refuse(path: &Path, reason: String) -> ConfigError {
     ConfigError::Malformed {
-        what: Field::named("merge part"),
+        what: Role::MergePart.into(),
         text: path.display().to_string(),
         reason,
     }

@@ -3,7 +3,7 @@
 //! unsharded run, each controller's points put back in order.
 
 use super::{lenient, refuse, shard_order, MergeError, MAX_PART_BYTES};
-use crate::error::ConfigError;
+use crate::error::{ConfigError, Role};
 use crate::input::InputFile;
 use crate::robustness::montecarlo::shard_range;
 use crate::robustness::parts;
@@ -108,7 +108,7 @@ struct StudyPart<'a> {
 /// digests.
 fn read_study_part(path: &Path, file: InputFile) -> Result<StudyPart<'_>, ConfigError> {
     let unreadable = |reason: String| ConfigError::Unreadable {
-        what: "merge part",
+        what: Role::MergePart.into(),
         path: path.display().to_string(),
         reason,
     };

@@ -9,7 +9,7 @@
 //! (named with [`TEMP_TAG`]) are not listed: their names tell them apart.
 
 use super::output::{self, TEMP_TAG};
-use crate::error::{ConfigError, OutputError};
+use crate::error::{ConfigError, Field, OutputError, Role};
 use sha2::{Digest, Sha256};
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
@@ -48,10 +48,11 @@ fn digest_of_file(path: &Path) -> Result<Option<String>, ConfigError> {
     if !std::fs::symlink_metadata(path).is_ok_and(|m| m.is_file()) {
         return Ok(None);
     }
-    let mut file = crate::input::InputFile::open("report file", path, MAX_LISTED_FILE_BYTES)?;
+    let what = Field::Role(Role::ReportFile);
+    let mut file = crate::input::InputFile::open(&what, path, MAX_LISTED_FILE_BYTES)?;
     let mut hasher = Sha256::new();
     std::io::copy(&mut file, &mut hasher).map_err(|e| ConfigError::Unreadable {
-        what: "report file",
+        what,
         path: path.display().to_string(),
         reason: e.to_string(),
     })?;
@@ -154,15 +155,16 @@ impl Manifest {
 
     /// The manifest of the folder `dir`: `None` if it has none; refused (naming `what`, the
     /// folder and why) if the manifest is not a regular file or not one the tool wrote.
-    pub fn read(what: &'static str, dir: &Path) -> Result<Option<Manifest>, ConfigError> {
+    pub fn read(what: &Field, dir: &Path) -> Result<Option<Manifest>, ConfigError> {
         let path = dir.join(MANIFEST_FILE);
         let refuse = |reason: String| ConfigError::OutputPath {
-            what,
+            what: what.clone(),
             path: dir.display().to_string(),
             reason: format!(
                 "its {MANIFEST_FILE} is not one naive-control wrote ({reason}), so nothing shows \
                  which files are the tool's: move them away, or give a new or empty folder"
-            ),
+            )
+            .into(),
         };
         match std::fs::symlink_metadata(&path) {
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
@@ -175,7 +177,7 @@ impl Manifest {
             }
             Ok(_) => {}
         }
-        let text = crate::input::read_text("manifest", &path, MAX_MANIFEST_BYTES)?;
+        let text = crate::input::read_text(&Role::Manifest.into(), &path, MAX_MANIFEST_BYTES)?;
         Manifest::parse(&text).map(Some).map_err(refuse)
     }
 }
@@ -207,11 +209,11 @@ fn some_names(names: &[String]) -> String {
 /// unchanged: every such file is listed in the folder's manifest, with its content's digest.
 /// A missing or empty folder passes. Refused, naming `what` (the flag), the folder and the
 /// files at fault, otherwise: nothing of someone else's is deleted or replaced.
-pub fn check_ours(what: &'static str, dir: &Path, replacing: Replacing) -> Result<(), ConfigError> {
+pub fn check_ours(what: &Field, dir: &Path, replacing: Replacing) -> Result<(), ConfigError> {
     let refuse = |reason: String| ConfigError::OutputPath {
-        what,
+        what: what.clone(),
         path: dir.display().to_string(),
-        reason,
+        reason: reason.into(),
     };
     if !std::fs::symlink_metadata(dir).is_ok_and(|m| m.is_dir()) {
         return Ok(());
@@ -286,7 +288,7 @@ pub fn check_ours(what: &'static str, dir: &Path, replacing: Replacing) -> Resul
 /// content, then the files are written, then it keeps only the new: a kill at any moment leaves
 /// each file matching the manifest.
 pub fn replace_files(dir: &Path, files: &[(&str, Vec<u8>)]) -> Result<(), OutputError> {
-    let mut manifest = Manifest::read("output folder", dir)?.unwrap_or_default();
+    let mut manifest = Manifest::read(&Role::OutputFolder.into(), dir)?.unwrap_or_default();
     for (name, bytes) in files {
         manifest.allow(name, bytes);
     }
@@ -303,22 +305,25 @@ pub fn replace_files(dir: &Path, files: &[(&str, Vec<u8>)]) -> Result<(), Output
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::error::Setting;
+
+    const OUT: Field = Field::Setting(Setting::Out);
 
     fn refusal(dir: &Path, replacing: Replacing) -> String {
-        check_ours("--out", dir, replacing).unwrap_err().to_string()
+        check_ours(&OUT, dir, replacing).unwrap_err().to_string()
     }
 
     #[test]
     fn a_folder_is_ours_only_by_its_manifest() {
         let root = tempfile::tempdir().unwrap();
         let dir = root.path().join("e1");
-        assert!(check_ours("--out", &dir, Replacing::Whole).is_ok());
+        assert!(check_ours(&OUT, &dir, Replacing::Whole).is_ok());
         std::fs::create_dir(&dir).unwrap();
-        assert!(check_ours("--out", &dir, Replacing::Whole).is_ok());
+        assert!(check_ours(&OUT, &dir, Replacing::Whole).is_ok());
         std::fs::write(dir.join("tuning.md"), "# my notes\n").unwrap();
         let message = refusal(&dir, Replacing::Whole);
         assert!(
-            message.starts_with("--out ")
+            message.starts_with("out ")
                 && message.contains("holds files but no manifest.sha256")
                 && message.contains("there): tuning.md; the report replaces the folder whole"),
             "{message}"
@@ -329,7 +334,7 @@ mod tests {
             "{message}"
         );
         // a folder without the files replaced is left alone
-        assert!(check_ours("--out", &dir, Replacing::Files(&["other.md"])).is_ok());
+        assert!(check_ours(&OUT, &dir, Replacing::Files(&["other.md"])).is_ok());
     }
 
     #[test]
@@ -340,11 +345,11 @@ mod tests {
         std::fs::write(dir.join("index.md"), "# report\n").unwrap();
         std::fs::write(dir.join("table1.md"), "| a |\n").unwrap();
         Manifest::of_folder(&dir).unwrap().write(&dir).unwrap();
-        assert!(check_ours("--out", &dir, Replacing::Whole).is_ok());
+        assert!(check_ours(&OUT, &dir, Replacing::Whole).is_ok());
         // our leftovers are told apart by name
         std::fs::write(dir.join(".index.md.naive-control-aB3dE9.tmp"), "x").unwrap();
         std::fs::write(dir.join(".x.svg.naive-control-lock"), "").unwrap();
-        assert!(check_ours("--out", &dir, Replacing::Whole).is_ok());
+        assert!(check_ours(&OUT, &dir, Replacing::Whole).is_ok());
         for name in ["notes.txt", ".gitignore"] {
             std::fs::write(dir.join(name), "mine").unwrap();
         }
@@ -395,7 +400,7 @@ mod tests {
         std::fs::write(dir.join("index.md"), "# report\n").unwrap();
         Manifest::of_folder(&dir).unwrap().write(&dir).unwrap();
         replace_files(&dir, &[("tuning.md", b"new".to_vec())]).unwrap();
-        let manifest = Manifest::read("--out", &dir).unwrap().unwrap();
+        let manifest = Manifest::read(&OUT, &dir).unwrap().unwrap();
         let expected = format!(
             "{HEADING}\n{}  index.md\n{}  tuning.md\n",
             digest(b"# report\n"),
@@ -406,14 +411,14 @@ mod tests {
             std::fs::read_to_string(dir.join(MANIFEST_FILE)).unwrap(),
             expected
         );
-        assert!(check_ours("--out", &dir, Replacing::Whole).is_ok());
+        assert!(check_ours(&OUT, &dir, Replacing::Whole).is_ok());
         // while a file is being replaced, its old and new contents are both accepted
         let mut both = manifest.clone();
         both.allow("tuning.md", b"newer");
         assert_eq!(Manifest::parse(&both.text()).unwrap(), both);
         both.write(&dir).unwrap();
-        assert!(check_ours("--out", &dir, Replacing::Whole).is_ok());
+        assert!(check_ours(&OUT, &dir, Replacing::Whole).is_ok());
         std::fs::write(dir.join("tuning.md"), b"newer").unwrap();
-        assert!(check_ours("--out", &dir, Replacing::Whole).is_ok());
+        assert!(check_ours(&OUT, &dir, Replacing::Whole).is_ok());
     }
 }

@@ -43,7 +43,7 @@ pub use section::{Section, SectionSteps};
 pub use stabilization::StabilizationSection;
 
 use crate::control::ControllerId;
-use crate::error::{ConfigError, OutputError, Setting};
+use crate::error::{ConfigError, Field, OutputError, Role, Setting};
 use crate::experiment::Work;
 use crate::sim::SimConfig;
 use std::path::{Path, PathBuf};
@@ -125,7 +125,7 @@ pub const INDEX_HEADING: &str = "# naive-control report";
 /// there), and `dir`, if it exists, holds only files of a previous report or of `tune --all`,
 /// unchanged (it is replaced whole; see [`manifest`]). `what` names the flag in the message
 /// (e.g. `--out`).
-pub fn check_report_dir(what: &'static str, dir: &Path) -> Result<(), ConfigError> {
+pub fn check_report_dir(what: &Field, dir: &Path) -> Result<(), ConfigError> {
     output::check_output_dir(what, dir)?;
     output::check_writable(what, dir, output::parent_of(dir))?;
     manifest::check_ours(what, dir, manifest::Replacing::Whole)
@@ -138,7 +138,7 @@ pub fn reproduce(
     options: &ReproduceOptions,
     on_run: &(dyn Fn() + Sync),
 ) -> Result<Vec<SectionSummary>, OutputError> {
-    check_report_dir("output folder", &options.out_dir)?;
+    check_report_dir(&Role::OutputFolder.into(), &options.out_dir)?;
     crate::tuning::check_budget(
         ControllerId::table1(),
         options.tune_budget,
@@ -165,7 +165,7 @@ pub fn reproduce(
     // Checked again under the lock, just before the old folder is swapped out and deleted:
     // files may have been added to it while the report ran.
     manifest::check_ours(
-        "output folder",
+        &Role::OutputFolder.into(),
         &options.out_dir,
         manifest::Replacing::Whole,
     )?;

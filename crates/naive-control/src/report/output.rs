@@ -19,7 +19,7 @@
 //! Every temporary name of ours carries [`TEMP_TAG`], so the leftovers of a killed run can be
 //! told from anyone else's files (see [`super::staged`] for who removes them and when).
 
-use crate::error::{ConfigError, OutputError};
+use crate::error::{ConfigError, Field, OutputError, Words};
 use std::io::Write;
 use std::path::Path;
 
@@ -148,9 +148,9 @@ pub fn write_json<T: serde::Serialize>(path: &Path, value: &T) -> Result<(), Out
     write_atomic(path, text.as_bytes())
 }
 
-fn refuse(what: &'static str, path: &Path, reason: impl Into<String>) -> ConfigError {
+fn refuse(what: &Field, path: &Path, reason: impl Into<Words>) -> ConfigError {
     ConfigError::OutputPath {
-        what,
+        what: what.clone(),
         path: path.display().to_string(),
         reason: reason.into(),
     }
@@ -158,11 +158,7 @@ fn refuse(what: &'static str, path: &Path, reason: impl Into<String>) -> ConfigE
 
 /// Check that files can be created in the existing folder `dir` (by making and dropping an
 /// anonymous temporary there).
-pub(crate) fn check_writable(
-    what: &'static str,
-    path: &Path,
-    dir: &Path,
-) -> Result<(), ConfigError> {
+pub(crate) fn check_writable(what: &Field, path: &Path, dir: &Path) -> Result<(), ConfigError> {
     tempfile::tempfile_in(dir).map(drop).map_err(|e| {
         refuse(
             what,
@@ -173,7 +169,7 @@ pub(crate) fn check_writable(
 }
 
 /// Check that the folder `path` goes into exists and is a folder.
-fn check_parent(what: &'static str, path: &Path) -> Result<(), ConfigError> {
+fn check_parent(what: &Field, path: &Path) -> Result<(), ConfigError> {
     let parent = parent_of(path);
     match std::fs::metadata(parent) {
         Ok(m) if m.is_dir() => Ok(()),
@@ -221,11 +217,7 @@ fn not_replaceable(m: &std::fs::Metadata) -> String {
 
 /// Check that the existing entry at `file` (if any) may be replaced by an output file: a regular
 /// file or a symbolic link; `path` and `what` are for the message.
-fn check_replaceable_entry(
-    what: &'static str,
-    path: &Path,
-    file: &Path,
-) -> Result<(), ConfigError> {
+fn check_replaceable_entry(what: &Field, path: &Path, file: &Path) -> Result<(), ConfigError> {
     match std::fs::symlink_metadata(file) {
         Ok(m) if m.is_dir() => Err(refuse(what, path, "is a folder, not a file")),
         Ok(m) if m.is_file() || m.file_type().is_symlink() => Ok(()),
@@ -239,7 +231,7 @@ fn check_replaceable_entry(
 /// accepts new files, and `path`, if it exists, is a regular file or a symbolic link (not a
 /// folder, a device, a FIFO or a socket). `what` is the caller's name for the path in the
 /// message (e.g. `--svg`).
-pub fn check_output_file(what: &'static str, path: &Path) -> Result<(), ConfigError> {
+pub fn check_output_file(what: &Field, path: &Path) -> Result<(), ConfigError> {
     let Some(file) = normalized(path).filter(|_| !ends_with_separator(path)) else {
         return Err(refuse(what, path, "names a folder, not a file"));
     };
@@ -252,11 +244,7 @@ pub fn check_output_file(what: &'static str, path: &Path) -> Result<(), ConfigEr
 /// written there: each, if it exists already, is a regular file or a symbolic link. A missing
 /// `dir` passes (it is created empty). `what` names the flag in the message, which gives the
 /// file's path.
-pub fn check_output_files_in(
-    what: &'static str,
-    dir: &Path,
-    names: &[&str],
-) -> Result<(), ConfigError> {
+pub fn check_output_files_in(what: &Field, dir: &Path, names: &[&str]) -> Result<(), ConfigError> {
     if !std::fs::symlink_metadata(dir).is_ok_and(|m| m.is_dir()) {
         return Ok(());
     }
@@ -304,16 +292,19 @@ fn same_output(a: &Path, b: &Path) -> bool {
 
 /// Check, before any work, that no two of a command's output files (each named by its flag)
 /// are one file (see [`check_output_file`] for each alone): the later would replace the earlier.
-pub fn check_distinct_outputs(outputs: &[(&'static str, &Path)]) -> Result<(), ConfigError> {
+pub fn check_distinct_outputs(outputs: &[(Field, &Path)]) -> Result<(), ConfigError> {
     for (k, (what, path)) in outputs.iter().enumerate() {
         if let Some((first, earlier)) = outputs[..k].iter().find(|(_, e)| same_output(e, path)) {
             return Err(refuse(
                 what,
                 path,
-                format!(
-                    "is the same file as {first} {}; each output needs a path of its own",
-                    earlier.display()
-                ),
+                Words::new()
+                    .text("is the same file as ")
+                    .field(first.clone())
+                    .text(format!(
+                        " {}; each output needs a path of its own",
+                        earlier.display()
+                    )),
             ));
         }
     }
@@ -324,7 +315,7 @@ pub fn check_distinct_outputs(outputs: &[(&'static str, &Path)]) -> Result<(), C
 /// `inputs` the command reads: the same place, the file an input's link leads to, or another
 /// name of it.
 pub fn check_output_is_no_input(
-    what: &'static str,
+    what: &Field,
     out: &Path,
     inputs: &[std::path::PathBuf],
 ) -> Result<(), ConfigError> {
@@ -356,7 +347,7 @@ pub fn check_output_is_no_input(
 /// exists, and `path` is either missing (it will be created) or a folder (not a file, not a
 /// symbolic link) that accepts new files. `what` is the caller's name for the path in the
 /// message (e.g. `output folder`).
-pub fn check_output_dir(what: &'static str, path: &Path) -> Result<(), ConfigError> {
+pub fn check_output_dir(what: &Field, path: &Path) -> Result<(), ConfigError> {
     let Some(dir) = normalized(path) else {
         return Err(refuse(
             what,
@@ -383,6 +374,12 @@ pub fn check_output_dir(what: &'static str, path: &Path) -> Result<(), ConfigErr
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::error::{Role, Setting};
+
+    const SVG: Field = Field::Setting(Setting::Svg);
+    const HTML: Field = Field::Setting(Setting::Html);
+    const MERGED: Field = Field::Setting(Setting::Merged);
+    const FOLDER: Field = Field::Role(Role::OutputFolder);
 
     fn entries(dir: &Path) -> Vec<String> {
         let mut names: Vec<String> = std::fs::read_dir(dir)
@@ -434,7 +431,7 @@ mod tests {
         )
         .unwrap();
         // the check before any work, and the write itself (the path may change in between)
-        let refused = check_output_file("--svg", &fifo).unwrap_err().to_string();
+        let refused = check_output_file(&SVG, &fifo).unwrap_err().to_string();
         assert!(
             refused.contains("is a FIFO (named pipe), not a regular file"),
             "{refused}"
@@ -461,17 +458,23 @@ mod tests {
         let a = dir.path().join("a.svg");
         let same = dir.path().join(".").join("a.svg");
         let b = dir.path().join("b.svg");
-        assert!(check_distinct_outputs(&[("--svg", &a), ("--html", &b)]).is_ok());
-        let refused = check_distinct_outputs(&[("--svg", &a), ("--html", &same)])
-            .unwrap_err()
-            .to_string();
-        assert!(refused.starts_with("--html ") && refused.contains("same file as --svg"));
+        assert!(check_distinct_outputs(&[(SVG, &a), (HTML, &b)]).is_ok());
+        let refused = check_distinct_outputs(&[(SVG, &a), (HTML, &same)]).unwrap_err();
+        let flags = |setting| match setting {
+            Setting::Svg => "--svg",
+            Setting::Html => "--html",
+            _ => "?",
+        };
+        let worded = refused.naming(flags).to_string();
+        assert!(worded.starts_with("--html ") && worded.contains("same file as --svg "));
+        let keyed = refused.to_string();
+        assert!(keyed.starts_with("html ") && keyed.contains("same file as svg "));
         std::fs::write(&a, b"x").unwrap();
         std::fs::hard_link(&a, &b).unwrap();
-        assert!(check_distinct_outputs(&[("--svg", &a), ("--html", &b)]).is_err());
-        assert!(check_output_is_no_input("OUT", &a, std::slice::from_ref(&b)).is_err());
+        assert!(check_distinct_outputs(&[(SVG, &a), (HTML, &b)]).is_err());
+        assert!(check_output_is_no_input(&MERGED, &a, std::slice::from_ref(&b)).is_err());
         let c = dir.path().join("c.json");
-        assert!(check_output_is_no_input("OUT", &c, &[a, b]).is_ok());
+        assert!(check_output_is_no_input(&MERGED, &c, &[a, b]).is_ok());
     }
 
     #[cfg(unix)]
@@ -536,32 +539,26 @@ mod tests {
         let missing = dir.path().join("missing");
 
         let message = |r: Result<(), ConfigError>| r.unwrap_err().to_string();
-        assert!(check_output_dir("output folder", &missing).is_ok());
-        assert!(check_output_dir("output folder", dir.path()).is_ok());
-        assert!(
-            message(check_output_dir("output folder", &file)).contains("is a file, not a folder")
-        );
-        let deep = message(check_output_dir("output folder", &missing.join("report")));
+        assert!(check_output_dir(&FOLDER, &missing).is_ok());
+        assert!(check_output_dir(&FOLDER, dir.path()).is_ok());
+        assert!(message(check_output_dir(&FOLDER, &file)).contains("is a file, not a folder"));
+        let deep = message(check_output_dir(&FOLDER, &missing.join("report")));
         assert!(
             deep.starts_with("output folder ") && deep.contains("does not exist"),
             "{deep}"
         );
-        assert!(
-            message(check_output_dir("output folder", Path::new("."))).contains("name the folder")
-        );
-        assert!(
-            message(check_output_dir("output folder", &file.join("x"))).contains("not a folder")
-        );
+        assert!(message(check_output_dir(&FOLDER, Path::new("."))).contains("name the folder"));
+        assert!(message(check_output_dir(&FOLDER, &file.join("x"))).contains("not a folder"));
 
-        assert!(check_output_file("figure", &file).is_ok());
-        assert!(check_output_file("figure", &missing).is_ok());
-        let svg = message(check_output_file("figure", &missing.join("x.svg")));
+        assert!(check_output_file(&SVG, &file).is_ok());
+        assert!(check_output_file(&SVG, &missing).is_ok());
+        let svg = message(check_output_file(&SVG, &missing.join("x.svg")));
         assert!(
-            svg.starts_with("figure ") && svg.contains("does not exist"),
+            svg.starts_with("svg ") && svg.contains("does not exist"),
             "{svg}"
         );
-        assert!(message(check_output_file("figure", dir.path())).contains("is a folder"));
-        assert!(message(check_output_file("figure", &file.join(""))).contains("names a folder"));
+        assert!(message(check_output_file(&SVG, dir.path())).contains("is a folder"));
+        assert!(message(check_output_file(&SVG, &file.join(""))).contains("names a folder"));
         assert!(!missing.exists());
     }
 
@@ -574,9 +571,7 @@ mod tests {
         let link = dir.path().join("link");
         std::os::unix::fs::symlink(&real, &link).unwrap();
         for given in [link.clone(), link.join(""), link.join(".")] {
-            let err = check_output_dir("output folder", &given)
-                .unwrap_err()
-                .to_string();
+            let err = check_output_dir(&FOLDER, &given).unwrap_err().to_string();
             assert!(err.contains("symbolic link"), "{given:?}: {err}");
         }
     }

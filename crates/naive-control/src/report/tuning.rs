@@ -8,7 +8,7 @@ use super::section::{Cost, SectionSteps};
 use super::table::{Cell, Column, Table};
 use super::{ReproduceOptions, SectionSummary};
 use crate::control::ControllerId;
-use crate::error::{ConfigError, OutputError};
+use crate::error::{ConfigError, Field, OutputError, Role};
 use crate::experiment::{initial_conditions, Work};
 use crate::tuning::{robust_conditions, tune, Figures, ParamValues, TuneRequest, TuneResult};
 use serde::Serialize;
@@ -262,7 +262,7 @@ pub fn write_tuning(
 /// as [`output::check_output_dir`], each of [`TUNING_FILES`] already there may be replaced (a
 /// regular file or a link), and is one the tool wrote, unchanged (see [`manifest`]). `what`
 /// names the flag in the message.
-pub fn check_tuning_dir(what: &'static str, dir: &Path) -> Result<(), ConfigError> {
+pub fn check_tuning_dir(what: &Field, dir: &Path) -> Result<(), ConfigError> {
     output::check_output_dir(what, dir)?;
     output::check_output_files_in(what, dir, &TUNING_FILES)?;
     output::check_output_files_in(what, dir, &[manifest::MANIFEST_FILE])?;
@@ -282,7 +282,7 @@ pub fn write_tuning_report(
     results: &[TuneResult],
 ) -> Result<Vec<(String, String)>, OutputError> {
     let _lock = super::staged::lock_folder(dir)?;
-    check_tuning_dir("output folder", dir)?;
+    check_tuning_dir(&Role::OutputFolder.into(), dir)?;
     output::create_folder(dir)?;
     manifest::replace_files(dir, &tuning_files(results)?)?;
     Ok(tuning_descriptions())

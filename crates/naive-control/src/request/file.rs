@@ -1,7 +1,7 @@
 //! `run FILE`: a study file's study, with its figures.
 
-use super::{set_items, Names, Setting};
-use crate::error::{ConfigError, Field};
+use super::{set_items, Setting};
+use crate::error::{ConfigError, Field, Role, Words};
 use crate::experiment::Work;
 use crate::report::output::{check_output_dir, check_output_files_in};
 use crate::study_file::{StudyFile, FIGURE_FILES, MAX_FIGURE_KEYS};
@@ -44,17 +44,16 @@ pub fn default_figure_dir(path: &Path) -> PathBuf {
 
 impl FileRequest {
     /// Read and check the file, its figures' folder and their work; nothing runs.
-    pub fn prepare(&self, names: Names) -> Result<PreparedFile, ConfigError> {
+    pub fn prepare(&self) -> Result<PreparedFile, ConfigError> {
         let overrides = set_items::<String>(&self.set)?;
-        let mut file = StudyFile::read_named(&self.path, &overrides, names(Setting::Set))?;
+        let mut file = StudyFile::read(&self.path, &overrides)?;
         if !file.uncertain.is_empty() {
-            return Err(ConfigError::Malformed {
-                what: Field::named("study file"),
+            return Err(ConfigError::NotApplicable {
+                what: Role::StudyFile.into(),
                 text: self.path.display().to_string(),
-                reason: format!(
-                    "it has an [uncertain] table: sample it with {}",
-                    names(Setting::MonteCarlo)
-                ),
+                reason: Words::new()
+                    .text("it has an [uncertain] table: sample it with ")
+                    .field(Setting::MonteCarlo),
             });
         }
         file.study.mirror_pairs = self.mirror_pairs;
@@ -65,9 +64,9 @@ impl FileRequest {
             .filter(|_| self.shard.is_none());
         let mut work = file.study.work()?;
         if let Some(dir) = &figures {
-            let what = names(Setting::Figures);
-            check_output_dir(what, dir)?;
-            check_output_files_in(what, dir, &FIGURE_FILES)?;
+            let what = Field::from(Setting::Figures);
+            check_output_dir(&what, dir)?;
+            check_output_files_in(&what, dir, &FIGURE_FILES)?;
             if file.swept.len() > MAX_FIGURE_KEYS {
                 return Err(ConfigError::Malformed {
                     what: Setting::Figures.into(),
@@ -104,7 +103,7 @@ mod tests {
             shard: None,
             mirror_pairs: true,
         };
-        let refusal = |names| request.prepare(names).unwrap_err().to_string();
+        let refusal = |names| request.prepare().unwrap_err().naming(names).to_string();
         assert!(refusal(keys).ends_with("sample it with montecarlo(path, samples)"));
         let words = |setting| match setting {
             Setting::MonteCarlo => "the sampler",

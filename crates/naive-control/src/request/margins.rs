@@ -1,7 +1,7 @@
 //! `margins`: each controller's margin on each one-parameter test, for built-in controllers
 //! or a study file's.
 
-use super::{set_items, Controllers, Names, RunSettings, Setting, SettingsFrom};
+use super::{set_items, Controllers, RunSettings, Setting, SettingsFrom};
 use crate::control::ControllerId;
 use crate::engine::AnyController;
 use crate::error::{ConfigError, Field};
@@ -124,11 +124,11 @@ impl MarginsRequest {
     }
 
     /// The checked searches and their work; nothing runs.
-    pub fn prepare(&self, names: Names) -> Result<PreparedMargins, ConfigError> {
+    pub fn prepare(&self) -> Result<PreparedMargins, ConfigError> {
         let (controllers, config, initial, from) = match &self.source {
             MarginsSource::Arguments { controllers, run } => {
                 let config = run.sim_config()?;
-                let controllers = controllers.controllers(ControllerId::suite(), names)?;
+                let controllers = controllers.controllers(ControllerId::suite())?;
                 (
                     controllers,
                     config,
@@ -137,8 +137,7 @@ impl MarginsRequest {
                 )
             }
             MarginsSource::StudyFile { path, set } => {
-                let file =
-                    StudyFile::read_named(path, &set_items::<String>(set)?, names(Setting::Set))?;
+                let file = StudyFile::read(path, &set_items::<String>(set)?)?;
                 let refuse = |reason: String| ConfigError::Malformed {
                     what: Field::from(Setting::Study),
                     text: path.display().to_string(),
@@ -218,7 +217,7 @@ impl PreparedMargins {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::request::{keys, ControllerSelection};
+    use crate::request::ControllerSelection;
 
     #[test]
     fn a_stop_that_says_yes_ends_the_searches_with_nothing() {
@@ -232,7 +231,7 @@ mod tests {
             tol: 0.1,
             seed: None,
         };
-        let prepared = request.prepare(keys).unwrap();
+        let prepared = request.prepare().unwrap();
         assert_eq!(prepared.searches(), prepared.sides.len());
         assert_eq!(prepared.run_until(&|| {}, &|| true), Err(Interrupted));
     }

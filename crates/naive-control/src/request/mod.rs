@@ -2,8 +2,9 @@
 //! estimates its work and is admitted against the limits before anything runs, then runs; the
 //! command line and the Python extension build requests from their arguments and render what
 //! comes back. What a user typed for a setting (a flag, a keyword argument) is the front end's
-//! word: a request's messages name a [`Setting`] through the front end's [`Names`], so one
-//! check serves every front end in its own words.
+//! word: a request's errors blame a [`Setting`], which the front end words by
+//! [`ConfigError::naming`](crate::error::ConfigError::naming) with its [`Names`], so one check
+//! serves every front end in its own words.
 //!
 //! ```
 //! use naive_control::request::{ControllerSelection, Limits, RunSettings, SettingsFrom};
@@ -16,7 +17,7 @@
 //!     run: RunSettings::default(),
 //!     mirror_pairs: true,
 //! };
-//! let study = request.study(ControllerId::table1(), naive_control::request::keys).unwrap();
+//! let study = request.study(ControllerId::table1()).unwrap();
 //! let admitted = Limits::default().admit(&study.work().unwrap(), SettingsFrom::Arguments);
 //! assert!(admitted.is_ok());
 //! ```

@@ -1,7 +1,7 @@
 //! `montecarlo`: samples of the box of uncertain keys, all of them, a shard or one.
 
 use super::uncertain::UncertainFrom;
-use super::{Names, Setting, SettingsFrom};
+use super::{Setting, SettingsFrom};
 use crate::error::{ConfigError, Field};
 use crate::experiment::Work;
 use crate::plant::PlantModel;
@@ -37,8 +37,8 @@ pub struct PreparedMonteCarlo {
 
 impl MonteCarloRequest {
     /// The checked study, the samples it runs and their work; nothing runs.
-    pub fn prepare(&self, names: Names) -> Result<PreparedMonteCarlo, ConfigError> {
-        let source = self.source.read(names)?;
+    pub fn prepare(&self) -> Result<PreparedMonteCarlo, ConfigError> {
+        let source = self.source.read()?;
         let study = MonteCarlo::new(MonteCarloSettings {
             plant: PlantModel::default(),
             base: source.base,

@@ -1,6 +1,6 @@
 //! `reproduce`: the paper's report into a folder.
 
-use super::{Names, RunSettings, Setting};
+use super::{RunSettings, Setting};
 use crate::control::ControllerId;
 use crate::error::{ConfigError, Field};
 use crate::experiment::Work;
@@ -25,7 +25,7 @@ pub struct ReproduceRequest {
 
 impl ReproduceRequest {
     /// The checked options of the report and its work; nothing runs.
-    pub fn prepare(&self, names: Names) -> Result<(ReproduceOptions, Work), ConfigError> {
+    pub fn prepare(&self) -> Result<(ReproduceOptions, Work), ConfigError> {
         let config = self.run.sim_config()?;
         crate::tuning::check_budget(
             ControllerId::table1(),
@@ -41,7 +41,7 @@ impl ReproduceRequest {
                 },
                 other => other,
             })?;
-        check_report_dir(names(Setting::Out), &self.out)?;
+        check_report_dir(&Setting::Out.into(), &self.out)?;
         let options = ReproduceOptions {
             out_dir: self.out.clone(),
             config,

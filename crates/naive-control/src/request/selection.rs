@@ -1,7 +1,7 @@
 //! Which built-in controllers a job runs, with which parameters: the shared piece of every
 //! request that selects laws by id.
 
-use super::{Names, Setting};
+use super::Setting;
 use crate::control::ControllerId;
 use crate::engine::AnyController;
 use crate::error::ConfigError;
@@ -36,13 +36,9 @@ impl ControllerSelection {
 
     /// The checked controllers: the ids (else `default`), the overrides applied, each wrapped
     /// in the integrator when one is asked for.
-    pub fn controllers(
-        &self,
-        default: &[ControllerId],
-        names: Names,
-    ) -> Result<Vec<AnyController>, ConfigError> {
+    pub fn controllers(&self, default: &[ControllerId]) -> Result<Vec<AnyController>, ConfigError> {
         let ids = parse_controller_list_or(self.ids.as_deref(), default)?;
-        let overrides = overrides(self.config.as_deref(), &self.set, names)?;
+        let overrides = overrides(self.config.as_deref(), &self.set)?;
         let controllers = build_controllers(&ids, &overrides)?;
         match self.integrator {
             None => Ok(controllers),
@@ -66,28 +62,20 @@ pub enum Controllers {
 
 impl Controllers {
     /// The checked controllers (see [`ControllerSelection::controllers`]).
-    pub fn controllers(
-        &self,
-        default: &[ControllerId],
-        names: Names,
-    ) -> Result<Vec<AnyController>, ConfigError> {
+    pub fn controllers(&self, default: &[ControllerId]) -> Result<Vec<AnyController>, ConfigError> {
         match self {
-            Controllers::Selected(selection) => selection.controllers(default, names),
+            Controllers::Selected(selection) => selection.controllers(default),
             Controllers::Given(laws) => Ok(laws.clone()),
         }
     }
 }
 
 /// The overrides of a config file (if any) followed by the `set` items, which win.
-pub fn overrides(
-    config: Option<&Path>,
-    set: &[String],
-    names: Names,
-) -> Result<Vec<Override>, ConfigError> {
+pub fn overrides(config: Option<&Path>, set: &[String]) -> Result<Vec<Override>, ConfigError> {
     let mut all = match config {
         Some(path) => {
-            let what = names(Setting::ConfigFile);
-            let text = crate::input::read_text(what, path, MAX_CONFIG_BYTES)?;
+            let text =
+                crate::input::read_text(&Setting::ConfigFile.into(), path, MAX_CONFIG_BYTES)?;
             overrides_from_toml(&text).map_err(|e| ConfigError::Malformed {
                 what: Setting::ConfigFile.into(),
                 text: path.display().to_string(),

@@ -2,7 +2,8 @@
 
 pub use crate::error::Setting;
 
-/// How a front end words a [`Setting`] in a message.
+/// How a front end words a [`Setting`] in a message (see
+/// [`ConfigError::naming`](crate::error::ConfigError::naming)).
 pub type Names = fn(Setting) -> &'static str;
 
 /// The [`Names`] of the library itself: each setting by its [`Setting::key`].

@@ -1,6 +1,6 @@
 //! `simulate`: one built-in law's run from one initial condition, its rows and pictures.
 
-use super::{overrides, Names, RunSettings, Setting};
+use super::{overrides, RunSettings, Setting};
 use crate::control::ControllerId;
 use crate::engine::AnyController;
 use crate::error::{ConfigError, Field};
@@ -73,7 +73,7 @@ pub struct PreparedSimulation {
 
 /// Refuse a run's initial state `(q1(0), q2(0))` beyond what `config`'s step can integrate,
 /// blamed on the component that puts it there: a NaN, else the larger one.
-pub fn check_start(start: [f64; 2], config: &SimConfig, names: Names) -> Result<(), ConfigError> {
+pub fn check_start(start: [f64; 2], config: &SimConfig) -> Result<(), ConfigError> {
     let Some(problem) = initial_state_problem(start, config) else {
         return Ok(());
     };
@@ -84,7 +84,7 @@ pub fn check_start(start: [f64; 2], config: &SimConfig, names: Names) -> Result<
         (Setting::Q2, q20)
     };
     Err(ConfigError::OutOfRange {
-        name: Field::named(names(setting)),
+        name: setting.into(),
         value,
         allowed: problem,
     })
@@ -97,10 +97,10 @@ impl SimulateRequest {
     }
 
     /// The checked run and its work; nothing runs.
-    pub fn prepare(&self, names: Names) -> Result<PreparedSimulation, ConfigError> {
-        let overrides = overrides(self.config.as_deref(), &self.set, names)?;
+    pub fn prepare(&self) -> Result<PreparedSimulation, ConfigError> {
+        let overrides = overrides(self.config.as_deref(), &self.set)?;
         let config = self.run.sim_config()?;
-        check_start(self.start, &config, names)?;
+        check_start(self.start, &config)?;
         let id: ControllerId = self.controller.parse()?;
         let law = crate::setup::build_controllers(&[id], &overrides)?.remove(0);
         let steps = single_run(&law, &config)?.steps;
@@ -126,14 +126,14 @@ impl SimulateRequest {
                 ),
             });
         }
-        let outputs: Vec<(&'static str, &Path)> = [
-            (names(Setting::Svg), &self.svg),
-            (names(Setting::Html), &self.html),
+        let outputs: Vec<(Field, &Path)> = [
+            (Field::from(Setting::Svg), &self.svg),
+            (Field::from(Setting::Html), &self.html),
         ]
         .into_iter()
         .filter_map(|(what, path)| Some((what, path.as_deref()?)))
         .collect();
-        for &(what, path) in &outputs {
+        for (what, path) in &outputs {
             check_output_file(what, path)?;
         }
         check_distinct_outputs(&outputs)?;
@@ -167,12 +167,11 @@ impl SimulateRequest {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::request::keys;
 
     #[test]
     fn a_start_beyond_the_bound_is_blamed_on_its_nan_or_larger_component() {
         let config = SimConfig::default();
-        let blamed = |start| match check_start(start, &config, keys) {
+        let blamed = |start| match check_start(start, &config) {
             Err(ConfigError::OutOfRange { name, value, .. }) => {
                 (name.to_string(), value.to_string())
             }
@@ -188,6 +187,6 @@ mod tests {
         );
         assert_eq!(blamed([f64::NAN, 0.0]), ("q1".to_string(), "NaN".into()));
         assert_eq!(blamed([0.0, f64::NAN]), ("q2".to_string(), "NaN".into()));
-        assert_eq!(check_start([5.0, -1.0], &config, keys), Ok(()));
+        assert_eq!(check_start([5.0, -1.0], &config), Ok(()));
     }
 }

@@ -1,10 +1,10 @@
 //! `nominal` and `sweep`: the study of built-in controllers on the nominal plant or over a
 //! test's grid.
 
-use super::{ControllerSelection, Names, RunSettings, Setting};
+use super::{ControllerSelection, RunSettings, Setting};
 use crate::control::ControllerId;
 use crate::engine::AnyController;
-use crate::error::{ConfigError, Field};
+use crate::error::{ConfigError, Field, Words};
 use crate::experiment::suite::{Grid, SignalOptions, TestId, TestSetting};
 use crate::experiment::Study;
 use crate::params::format_number;
@@ -62,20 +62,19 @@ impl Sweep {
 
     /// The test's signals; a frequency or an amplitude is refused where the test has no
     /// signal it would shape.
-    pub fn signals(&self, names: Names) -> Result<SignalOptions, ConfigError> {
+    pub fn signals(&self) -> Result<SignalOptions, ConfigError> {
         let test = self.test;
         let mut signals = SignalOptions::default();
         let unused = |setting: Setting, value: f64, of: TestSetting| {
-            let what = names(setting);
             let takers = TestId::taking(of);
             let take = if takers.len() == 1 { "takes" } else { "take" };
-            ConfigError::Malformed {
+            ConfigError::NotApplicable {
                 what: setting.into(),
                 text: format_number(value),
-                reason: format!(
-                    "only {} {take} {what}, not '{test}'",
-                    TestId::in_words(&takers)
-                ),
+                reason: Words::new()
+                    .text(format!("only {} {take} ", TestId::in_words(&takers)))
+                    .field(setting)
+                    .text(format!(", not '{test}'")),
             }
         };
         if let Some(frequency) = self.frequency {
@@ -152,14 +151,14 @@ impl StudyRequest {
 
     /// The checked study, nothing run; `default` is the controllers run when none are
     /// selected (see [`StudyRequest::default_controllers`]).
-    pub fn study(&self, default: &[ControllerId], names: Names) -> Result<Study, ConfigError> {
-        self.study_with(|| self.selection.controllers(default, names), names)
+    pub fn study(&self, default: &[ControllerId]) -> Result<Study, ConfigError> {
+        self.study_with(|| self.selection.controllers(default))
     }
 
     /// The checked study of `laws`, built by a front end itself, in place of the selection's
     /// (Python's `Controller` objects); nothing run.
-    pub fn study_of(&self, laws: Vec<AnyController>, names: Names) -> Result<Study, ConfigError> {
-        self.study_with(|| Ok(laws), names)
+    pub fn study_of(&self, laws: Vec<AnyController>) -> Result<Study, ConfigError> {
+        self.study_with(|| Ok(laws))
     }
 
     /// The checked study, its controllers made by `controllers` once the settings are
@@ -168,7 +167,6 @@ impl StudyRequest {
     fn study_with(
         &self,
         controllers: impl FnOnce() -> Result<Vec<AnyController>, ConfigError>,
-        names: Names,
     ) -> Result<Study, ConfigError> {
         let study = match &self.job {
             StudyJob::Nominal => {
@@ -176,7 +174,7 @@ impl StudyRequest {
                 Study::nominal(controllers()?, config)
             }
             StudyJob::Sweep(sweep) => {
-                let signals = sweep.signals(names)?;
+                let signals = sweep.signals()?;
                 let seed = sweep.seed()?;
                 let config = self.run.sim_config()?;
                 sweep
@@ -240,9 +238,14 @@ mod tests {
             ..Sweep::of(TestId::Noise)
         };
         assert_eq!(
-            sine.signals(flags).unwrap_err().naming(flags).to_string(),
+            sine.signals().unwrap_err().naming(flags).to_string(),
             "malformed --frequency '2': only disturbance-sine and command-sine take \
              --frequency, not 'noise'"
+        );
+        assert_eq!(
+            sine.signals().unwrap_err().to_string(),
+            "malformed frequency '2': only disturbance-sine and command-sine take frequency, \
+             not 'noise'"
         );
         let noise = Sweep {
             seed: Some(3),
@@ -262,12 +265,12 @@ mod tests {
             run: RunSettings::default(),
             mirror_pairs: false,
         };
-        let by_ids = request.study(request.default_controllers(), keys).unwrap();
+        let by_ids = request.study(request.default_controllers()).unwrap();
         let laws = request
             .selection
-            .controllers(request.default_controllers(), keys)
+            .controllers(request.default_controllers())
             .unwrap();
-        let given = request.study_of(laws, keys).unwrap();
+        let given = request.study_of(laws).unwrap();
         let names = |s: &Study| s.controllers.iter().map(|c| c.name()).collect::<Vec<_>>();
         assert_eq!(names(&given), names(&by_ids));
         assert_eq!(given.conditions.len(), by_ids.conditions.len());
@@ -280,7 +283,7 @@ mod tests {
             }),
             ..request
         };
-        assert!(seeded.study_of(Vec::new(), keys).is_err());
+        assert!(seeded.study_of(Vec::new()).is_err());
     }
 
     #[test]
@@ -294,7 +297,7 @@ mod tests {
             run: RunSettings::default(),
             mirror_pairs: false,
         };
-        let study = request.study(request.default_controllers(), keys).unwrap();
+        let study = request.study(request.default_controllers()).unwrap();
         assert_eq!(request.name(), "mass");
         assert_eq!((study.controllers.len(), study.conditions.len()), (2, 2));
         assert!(!study.mirror_pairs);

@@ -1,7 +1,7 @@
 //! `tune`: one built-in law, every built-in law, a law of a study file, or the ad hoc
 //! integrator's gain of one law.
 
-use super::{Names, RunSettings, Setting, SettingsFrom};
+use super::{RunSettings, Setting, SettingsFrom};
 use crate::control::ControllerId;
 use crate::engine::AnyController;
 use crate::error::{ConfigError, Field};
@@ -148,11 +148,7 @@ impl TuneSettings {
 
 impl TuneJob {
     /// The checked searches and their work; nothing runs.
-    pub fn prepare(
-        &self,
-        settings: &TuneSettings,
-        names: Names,
-    ) -> Result<PreparedTuning, ConfigError> {
+    pub fn prepare(&self, settings: &TuneSettings) -> Result<PreparedTuning, ConfigError> {
         match self {
             TuneJob::One {
                 controller,
@@ -169,7 +165,7 @@ impl TuneJob {
                 })
             }
             TuneJob::All { overrides, out } => {
-                crate::report::tuning::check_tuning_dir(names(Setting::Out), out)?;
+                crate::report::tuning::check_tuning_dir(&Setting::Out.into(), out)?;
                 let requests = ControllerId::ALL
                     .iter()
                     .map(|&id| settings.request(id, overrides))
@@ -182,7 +178,7 @@ impl TuneJob {
                 })
             }
             TuneJob::File { path, name, set } => {
-                let file = StudyFile::read_named(path, set, names(Setting::Set))?;
+                let file = StudyFile::read(path, set)?;
                 let mut request = file.tune_request(name)?;
                 request.free = settings.free()?;
                 request.objective = settings.objective;

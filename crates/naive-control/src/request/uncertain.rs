@@ -1,10 +1,10 @@
 //! What a Monte Carlo or a worst-case search runs: a study file's `[uncertain]` table and its
 //! study, or uncertain keys given one by one for built-in controllers.
 
-use super::{set_items, Controllers, Names, RunSettings, Setting, SettingsFrom};
+use super::{set_items, Controllers, RunSettings, Setting, SettingsFrom};
 use crate::control::ControllerId;
 use crate::engine::AnyController;
-use crate::error::{ConfigError, Field};
+use crate::error::{ConfigError, Field, Role};
 use crate::experiment::initial_conditions;
 use crate::scenario::{ConditionSpec, Uncertainty};
 use crate::sim::SimConfig;
@@ -53,14 +53,13 @@ pub struct UncertainSource {
 
 impl UncertainFrom {
     /// The source, read and checked; nothing runs.
-    pub fn read(&self, names: Names) -> Result<UncertainSource, ConfigError> {
+    pub fn read(&self) -> Result<UncertainSource, ConfigError> {
         match self {
             UncertainFrom::StudyFile { path, set } => {
-                let file =
-                    StudyFile::read_named(path, &set_items::<String>(set)?, names(Setting::Set))?;
+                let file = StudyFile::read(path, &set_items::<String>(set)?)?;
                 if file.uncertain.is_empty() {
                     return Err(ConfigError::Malformed {
-                        what: Field::named("study file"),
+                        what: Role::StudyFile.into(),
                         text: path.display().to_string(),
                         reason: "it has no [uncertain] table of keys and their ranges".into(),
                     });
@@ -96,7 +95,7 @@ impl UncertainFrom {
                 Ok(UncertainSource {
                     config,
                     uncertain,
-                    controllers: controllers.controllers(ControllerId::suite(), names)?,
+                    controllers: controllers.controllers(ControllerId::suite())?,
                     base: ConditionSpec::default(),
                     initial: initial_conditions().to_vec(),
                     from: SettingsFrom::Arguments,

@@ -2,8 +2,8 @@
 //! searched for or given.
 
 use super::uncertain::UncertainFrom;
-use super::{Names, Setting, SettingsFrom};
-use crate::error::{ConfigError, Field};
+use super::{Setting, SettingsFrom};
+use crate::error::{ConfigError, Field, Words};
 use crate::experiment::Work;
 use crate::plant::PlantModel;
 use crate::robustness::worst_case::DEFAULT_BUDGET;
@@ -72,26 +72,27 @@ fn at_item(what: Field, text: &str) -> Result<(Knob, f64), ConfigError> {
 
 impl WorstCaseRequest {
     /// The checked search (or point) and its work; nothing runs.
-    pub fn prepare(&self, names: Names) -> Result<PreparedWorstCase, ConfigError> {
+    pub fn prepare(&self) -> Result<PreparedWorstCase, ConfigError> {
         if !self.at.is_empty() {
             let searched = [
                 (Setting::Budget, self.budget.map(|b| b.to_string())),
                 (Setting::Seed, self.seed.map(|s| s.to_string())),
             ];
             if let Some((setting, Some(value))) = searched.into_iter().find(|(_, v)| v.is_some()) {
-                let what = names(setting);
-                return Err(ConfigError::Malformed {
+                return Err(ConfigError::NotApplicable {
                     what: setting.into(),
                     text: value,
-                    reason: format!(
-                        "{} simulates the point it is given and searches nothing, so it takes \
-                         no {what}",
-                        names(Setting::At)
-                    ),
+                    reason: Words::new()
+                        .field(Setting::At)
+                        .text(
+                            " simulates the point it is given and searches nothing, so it takes \
+                             no ",
+                        )
+                        .field(setting),
                 });
             }
         }
-        let source = self.source.read(names)?;
+        let source = self.source.read()?;
         let search = WorstCaseSearch::new(WorstCaseSettings {
             plant: PlantModel::default(),
             base: source.base,
@@ -147,7 +148,7 @@ impl PreparedWorstCase {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::request::{keys, ControllerSelection, Controllers, RunSettings};
+    use crate::request::{ControllerSelection, Controllers, RunSettings};
 
     fn request(at: Vec<AtItem>, budget: Option<usize>) -> WorstCaseRequest {
         WorstCaseRequest {
@@ -168,7 +169,7 @@ mod tests {
     #[test]
     fn a_point_given_takes_no_search_setting_and_is_checked() {
         let refused = request(vec![AtItem::Text("mass=1".into())], Some(3))
-            .prepare(keys)
+            .prepare()
             .unwrap_err();
         assert_eq!(
             refused.to_string(),
@@ -181,20 +182,20 @@ mod tests {
             AtItem::Value(Knob::Delay, 0.1),
         ] {
             assert!(
-                request(vec![item.clone()], None).prepare(keys).is_err(),
+                request(vec![item.clone()], None).prepare().is_err(),
                 "{item:?}"
             );
         }
         let text = request(vec![AtItem::Text("mass=1.5".into())], None)
-            .prepare(keys)
+            .prepare()
             .unwrap();
         let value = request(vec![AtItem::Value(Knob::Mass, 1.5)], None)
-            .prepare(keys)
+            .prepare()
             .unwrap();
         assert_eq!(text.point, Some(vec![1.5]));
         assert_eq!(value.point, text.point);
         assert_eq!((text.evaluations(), text.work), (0, value.work));
-        let search = request(Vec::new(), None).prepare(keys).unwrap();
+        let search = request(Vec::new(), None).prepare().unwrap();
         assert_eq!(search.point, None);
         assert_eq!(search.evaluations(), DEFAULT_BUDGET);
     }

@@ -39,7 +39,7 @@ pub use crate::report::study_figures::{Figure, FIGURE_FILES, MAX_PORTRAIT_PATHS}
 
 use crate::control::{ControllerId, Sensing, StateSpaceMatrices};
 use crate::engine::{AnyController, LawDefinition};
-use crate::error::{ConfigError, OutputError};
+use crate::error::{ConfigError, Field as Blamed, LawPart, Matrix, OutputError, Setting, Words};
 use crate::experiment::{circle, initial_conditions, Study, StudyKind, StudyResult, Work};
 use crate::params::SearchRange;
 use crate::plant::PlantModel;
@@ -188,42 +188,25 @@ impl StudyFile {
         path: &std::path::Path,
         overrides: &[Override<String>],
     ) -> Result<Self, ConfigError> {
-        Self::read_named(path, overrides, "set")
-    }
-
-    /// [`StudyFile::read`], an override the file refuses named `named` (the front end's word
-    /// for the overrides, such as the command line's `--set`) in the message.
-    pub fn read_named(
-        path: &std::path::Path,
-        overrides: &[Override<String>],
-        named: &str,
-    ) -> Result<Self, ConfigError> {
-        let text = crate::input::read_text("study file", path, MAX_FILE_BYTES as u64)?;
-        Self::parse_named(&path.display().to_string(), &text, overrides, named)
+        let text = crate::input::read_text(
+            &crate::error::Role::StudyFile.into(),
+            path,
+            MAX_FILE_BYTES as u64,
+        )?;
+        Self::parse(&path.display().to_string(), &text, overrides)
     }
 
     /// Parse and check `text` (the file named `file`), applying `overrides` (`NAME.PARAM=VALUE`,
     /// `NAME` a controller of the file: a built-in id, or the name of a law given by matrices,
     /// whose parameters are its matrices' entries such as `d[0][1]`); nothing runs.
+    ///
+    /// An override the file refuses is blamed on [`Setting::Set`], which each front end words.
     pub fn parse(
         file: &str,
         text: &str,
         overrides: &[Override<String>],
     ) -> Result<Self, ConfigError> {
-        Self::parse_named(file, text, overrides, "set")
-    }
-
-    /// [`StudyFile::parse`], an override the file refuses named `named` in the message.
-    pub fn parse_named(
-        file: &str,
-        text: &str,
-        overrides: &[Override<String>],
-        named: &str,
-    ) -> Result<Self, ConfigError> {
-        let overrides = Overrides {
-            items: overrides,
-            named,
-        };
+        let overrides = Overrides { items: overrides };
         let located = |e: Located| {
             let (line, _) = node::line_and_column(text, e.span.start);
             ConfigError::StudyFile {
@@ -245,7 +228,8 @@ impl StudyFile {
                 reason: format!(
                     "{} bytes is more than the limit of {MAX_FILE_BYTES}",
                     text.len()
-                ),
+                )
+                .into(),
             });
         }
         let root = node::parse(text).map_err(|e| {
@@ -254,7 +238,7 @@ impl StudyFile {
                 file: file.to_string(),
                 line,
                 key: "(syntax)".to_string(),
-                reason: e.message,
+                reason: e.message.into(),
             }
         })?;
         let parts = read(&Field::root(&root), overrides).map_err(located)?;
@@ -371,11 +355,15 @@ const TOP: &[&str] = &[
     "output",
 ];
 
-/// The overrides a file is read with, and the front end's word for them.
+/// The overrides a file is read with.
 #[derive(Debug, Clone, Copy)]
 struct Overrides<'a> {
     items: &'a [Override<String>],
-    named: &'a str,
+}
+
+/// The reason an override given with the file is refused: blamed on the setting that gave it.
+fn refused_override(error: ConfigError) -> Words {
+    Words::new().field(Setting::Set).text(format!(": {error}"))
 }
 
 fn read(root: &Field<'_>, overrides: Overrides<'_>) -> Walked<Parts> {
@@ -501,9 +489,7 @@ fn simulation(field: &Field<'_>) -> Walked<SimConfig> {
         .map_or(Ok(defaults.horizon), Field::positive)?;
     let mut config = SimConfig::new(dt, horizon).map_err(|e| {
         let at = match &e {
-            ConfigError::OutOfRange { name, .. }
-                if *name == crate::error::Field::Setting(crate::error::Setting::Horizon) =>
-            {
+            ConfigError::OutOfRange { name, .. } if *name == Blamed::Setting(Setting::Horizon) => {
                 horizon_field.as_ref()
             }
             _ => dt_field.as_ref(),
@@ -684,7 +670,7 @@ fn controller(item: &Field<'_>, overrides: Overrides<'_>) -> Walked<AnyControlle
             {
                 params
                     .set(&o.param, o.value)
-                    .map_err(|e| item.error(format!("{}: {e}", overrides.named)))?;
+                    .map_err(|e| item.error(refused_override(e)))?;
             }
             id.build(&params).map_err(|e| item.error(e.to_string()))?
         }
@@ -761,13 +747,19 @@ fn linear(
             let (a, b, c, d) = (matrix("a")?, matrix("b")?, matrix("c")?, d_field.matrix()?);
             StateSpaceMatrices::new(sensing, a, b, c, d).map_err(|e| {
                 let which = match &e {
-                    ConfigError::Malformed { text, .. } => text.clone(),
-                    ConfigError::OutOfRange { name, .. } => {
-                        name.to_string().chars().take(1).collect::<String>()
+                    ConfigError::Malformed {
+                        what: Blamed::LawPart(part),
+                        ..
                     }
-                    _ => "d".to_string(),
-                };
-                let at = parts.get(&which).unwrap_or_else(|| ss.clone());
+                    | ConfigError::OutOfRange {
+                        name: Blamed::LawPart(part),
+                        ..
+                    } => part.matrix(),
+                    _ => None,
+                }
+                .unwrap_or(Matrix::D)
+                .key();
+                let at = parts.get(which).unwrap_or_else(|| ss.clone());
                 Located {
                     key: format!("{}.{which}", ss.path()),
                     ..at.error(e.to_string())
@@ -786,11 +778,10 @@ fn linear(
             let (num, den) = (num_field.numbers()?, den_field.numbers()?);
             StateSpaceMatrices::from_transfer_function(&num, &den).map_err(|e| {
                 let at = match &e {
-                    ConfigError::Malformed { what, .. }
-                        if *what == crate::error::Field::named("numerator") =>
-                    {
-                        &num_field
-                    }
+                    ConfigError::Malformed {
+                        what: Blamed::LawPart(LawPart::Numerator),
+                        ..
+                    } => &num_field,
                     _ => &den_field,
                 };
                 at.error(e.to_string())
@@ -824,7 +815,7 @@ fn linear(
     for o in overrides.items.iter().filter(|o| o.controller == name) {
         params
             .set(&o.param, o.value)
-            .map_err(|e| name_field.error(format!("{}: {e}", overrides.named)))?;
+            .map_err(|e| name_field.error(refused_override(e)))?;
     }
     definition
         .build(&params)

@@ -2,6 +2,7 @@
 //! wrong type, an unknown key or a missing one with the path and the place.
 
 use super::node::{Node, Value};
+use crate::error::Words;
 use crate::params::format_number;
 use std::ops::Range;
 
@@ -13,7 +14,7 @@ pub struct Located {
     /// where in the file
     pub span: Range<usize>,
     /// what is wrong
-    pub reason: String,
+    pub reason: Words,
 }
 
 /// A result whose error has a place.
@@ -46,7 +47,7 @@ impl<'n> Field<'n> {
     }
 
     /// An error at this value.
-    pub fn error(&self, reason: impl Into<String>) -> Located {
+    pub fn error(&self, reason: impl Into<Words>) -> Located {
         Located {
             key: self.path.clone(),
             span: self.node.span.clone(),
@@ -206,7 +207,8 @@ impl<'n> Field<'n> {
                         } else {
                             format!(" (expected one of: {})", allowed.join(", "))
                         }
-                    ),
+                    )
+                    .into(),
                 });
             }
             fields.push((key.as_str(), Field { path, node }));
@@ -266,7 +268,8 @@ impl<'n> Table<'n> {
                     } else {
                         format!("[{}]", self.field.path)
                     }
-                ),
+                )
+                .into(),
             }
         })
     }
