@@ -830,6 +830,61 @@ fn a_bad_file_exits_2_with_the_key_and_the_line() {
     assert!(String::from_utf8_lossy(&unknown.stderr).contains("pid.ki"));
 }
 
+/// The one line `args` print on stderr, refused with exit 2 before any output.
+fn refusal_line(args: &[&str]) -> String {
+    let out = naive_control(args);
+    let stderr = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+    assert!(out.stdout.is_empty(), "{args:?} printed results");
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    stderr.trim_end().to_string()
+}
+
+#[test]
+fn a_files_uncertain_key_is_blamed_by_file_line_and_key_and_arguments_by_flag() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("box.toml");
+    std::fs::write(
+        &file,
+        "[simulation]\ndt = 0.01\n\n[[controller]]\nid = \"pd\"\n\n[uncertain]\n\
+         mass = { uniform = [0.5, 2.0] }\ndelay = { uniform = [0.001, 0.3] }\n",
+    )
+    .unwrap();
+    let path = file.to_str().unwrap();
+    let expected = format!(
+        "error: {path}:9: uncertain.delay: at 0.001: delay tau = 0.001 is out of range: 0, or \
+         at least the step dt = 0.01 s"
+    );
+    for job in ["montecarlo", "worst-case"] {
+        let mut args = vec![job, path];
+        if job == "montecarlo" {
+            args.extend(["--samples", "3"]);
+        }
+        assert_eq!(refusal_line(&args), expected);
+    }
+    assert_eq!(
+        refusal_line(&[
+            "montecarlo",
+            "--samples",
+            "3",
+            "--uncertain",
+            "mass=uniform:-1:2",
+        ]),
+        "error: malformed --uncertain 'mass = uniform [-1, 2]': at -1: mass = -1 is out of \
+         range: (0, inf): the true mass must be positive"
+    );
+    assert_eq!(
+        refusal_line(&[
+            "montecarlo",
+            "--samples",
+            "3000000000",
+            "--uncertain",
+            "mass=uniform:1:2",
+        ]),
+        "error: --samples = 3e9 is out of range: 1 to 100000000"
+    );
+}
+
 #[test]
 fn run_draws_the_figures_and_tune_tunes_a_law_of_the_file() {
     let dir = tempfile::tempdir().unwrap();

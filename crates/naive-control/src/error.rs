@@ -23,6 +23,8 @@ pub enum Setting {
     Budget,
     /// the one Monte Carlo sample to run
     Sample,
+    /// the samples of a Monte Carlo
+    Samples,
     /// a study file whose controllers and settings a job takes
     Study,
     /// an uncertain key and its distribution
@@ -63,6 +65,10 @@ pub enum Setting {
     Override,
     /// the parameters a tuning searches
     Params,
+    /// what a tuning minimises
+    Objective,
+    /// the most chattering a tuning accepts, in sign changes per second
+    MaxChattering,
     /// the tests a margin search runs
     Tests,
     /// the tolerance of a margin search
@@ -89,6 +95,7 @@ impl Setting {
             Setting::At => "at",
             Setting::Budget => "budget",
             Setting::Sample => "sample",
+            Setting::Samples => "samples",
             Setting::Study => "study",
             Setting::Uncertain => "uncertain",
             Setting::Figures => "figures",
@@ -109,6 +116,8 @@ impl Setting {
             Setting::Controllers => "controllers",
             Setting::Override => "override",
             Setting::Params => "params",
+            Setting::Objective => "objective",
+            Setting::MaxChattering => "max_chattering",
             Setting::Tests => "tests",
             Setting::Tol => "tol",
             Setting::Dt => "dt",

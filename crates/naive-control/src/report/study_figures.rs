@@ -14,7 +14,7 @@ use super::heat_map::{draw_nast_heat_map, Axis};
 use super::output::create_folder;
 use super::phase::{draw_phase_figure, record_portraits_under, PhasePortrait};
 use super::sweep_plot::draw_sweep;
-use crate::error::{ConfigError, Field, OutputError};
+use crate::error::{ConfigError, OutputError, Role};
 use crate::experiment::{Study, StudyResult, Work};
 use std::path::Path;
 
@@ -92,7 +92,7 @@ impl StudyFigures<'_> {
                 let starts = portrait_starts(&self.study.initial);
                 let condition = self.study.conditions.first().ok_or_else(|| {
                     OutputError::Config(ConfigError::Malformed {
-                        what: Field::named("study file"),
+                        what: Role::StudyFile.into(),
                         text: self.file.to_string(),
                         reason: "has no condition to draw".into(),
                     })
@@ -158,7 +158,7 @@ impl StudyFigures<'_> {
                 }])
             }
             more => Err(OutputError::Config(ConfigError::Malformed {
-                what: Field::named("study file"),
+                what: Role::StudyFile.into(),
                 text: self.file.to_string(),
                 reason: format!(
                     "figures show a sweep of up to two keys, and this one has {}",

@@ -12,7 +12,7 @@
 //! keeps one number per sample and controller (its NAST, for the quantiles).
 
 use crate::engine::{check_distinct_names, AnyController};
-use crate::error::{ConfigError, Field};
+use crate::error::{ConfigError, Setting};
 use crate::experiment::{screen, ConfigEcho, Interrupted, Provenance, Work};
 use crate::params::format_number;
 use crate::plant::{PlantModel, PlantSet};
@@ -230,7 +230,7 @@ impl<S: PlantSet> MonteCarlo<S> {
         } = settings;
         if !(1..=MAX_SAMPLES).contains(&samples) {
             return Err(ConfigError::OutOfRange {
-                name: Field::named("samples"),
+                name: Setting::Samples.into(),
                 value: samples as f64,
                 allowed: format!("1 to {MAX_SAMPLES}"),
             });
@@ -390,7 +390,7 @@ impl<S: PlantSet> MonteCarlo<S> {
 /// Check the uncertain keys before anything runs: at least one, each key once, each
 /// distribution well formed, and the condition on `plant` valid at each end of each key's
 /// range (the other keys at their lower ends); a delay's range starts at 0 or at least at the
-/// step.
+/// step. A refusal blames [`Setting::Uncertain`], naming the key and its distribution.
 pub fn check_uncertain<S: PlantSet>(
     plant: &S,
     base: &ConditionSpec,
@@ -399,21 +399,40 @@ pub fn check_uncertain<S: PlantSet>(
 ) -> Result<(), ConfigError> {
     if uncertain.is_empty() {
         return Err(ConfigError::Malformed {
-            what: Field::named("uncertain"),
+            what: Setting::Uncertain.into(),
             text: String::new(),
             reason: "no uncertain key: give at least one KEY=DISTRIBUTION".into(),
         });
     }
-    let bad = |u: &Uncertainty, reason: String| ConfigError::Malformed {
-        what: Field::named("uncertain"),
-        text: format!("{} = {}", u.knob.key(), u.distribution),
-        reason,
-    };
+    match uncertain_problem(plant, base, uncertain, config) {
+        None => Ok(()),
+        Some((k, reason)) => Err(ConfigError::Malformed {
+            what: Setting::Uncertain.into(),
+            text: format!(
+                "{} = {}",
+                uncertain[k].knob.key(),
+                uncertain[k].distribution
+            ),
+            reason,
+        }),
+    }
+}
+
+/// The first uncertain key that [`check_uncertain`] refuses, by its index in `uncertain`, and
+/// why: so that a study file can blame the key's own line.
+pub fn uncertain_problem<S: PlantSet>(
+    plant: &S,
+    base: &ConditionSpec,
+    uncertain: &[Uncertainty],
+    config: &SimConfig,
+) -> Option<(usize, String)> {
     for (k, u) in uncertain.iter().enumerate() {
         if uncertain[..k].iter().any(|v| v.knob == u.knob) {
-            return Err(bad(u, "the key is uncertain twice".into()));
+            return Some((k, "the key is uncertain twice".into()));
         }
-        u.distribution.checked().map_err(|reason| bad(u, reason))?;
+        if let Err(reason) = u.distribution.checked() {
+            return Some((k, reason));
+        }
     }
     // Each end of each range, the other keys at their lower ends, must be a condition.
     for (k, u) in uncertain.iter().enumerate() {
@@ -430,14 +449,16 @@ pub fn check_uncertain<S: PlantSet>(
                     },
                 );
             }
-            spec.check_combination()
-                .map_err(|(_, reason)| bad(u, reason))?;
-            spec.condition_on(plant, config)
-                .map_err(|(_, e)| bad(u, format!("at {}: {e}", format_number(end))))?;
+            if let Err((_, reason)) = spec.check_combination() {
+                return Some((k, reason));
+            }
+            if let Err((_, e)) = spec.condition_on(plant, config) {
+                return Some((k, format!("at {}: {e}", format_number(end))));
+            }
         }
         if u.knob == Knob::Delay && lo < config.dt && hi > 0.0 {
-            return Err(bad(
-                u,
+            return Some((
+                k,
                 format!(
                     "a delay is 0 or at least the step dt = {} s, so its range must start \
                      there",
@@ -446,7 +467,7 @@ pub fn check_uncertain<S: PlantSet>(
             ));
         }
     }
-    Ok(())
+    None
 }
 
 /// A controller as the Monte Carlo header names it.

@@ -396,7 +396,21 @@ fn read(root: &Field<'_>, overrides: Overrides<'_>) -> Walked<Parts> {
                  (run), not both",
             ))
         }
-        Some(field) => uncertain::read(&field)?,
+        Some(field) => {
+            let keys = uncertain::read(&field)?;
+            let uncertain: Vec<Uncertainty> = keys.iter().map(|(u, _)| u.clone()).collect();
+            // Checked here, where each key's line is known, rather than by the Monte Carlo.
+            let problem = crate::robustness::montecarlo::uncertain_problem(
+                &PlantModel::default(),
+                &base,
+                &uncertain,
+                &config,
+            );
+            if let Some((k, reason)) = problem {
+                return Err(keys[k].1.error(reason));
+            }
+            uncertain
+        }
         None => Vec::new(),
     };
     if format.figures && sweep.len() > MAX_FIGURE_KEYS {

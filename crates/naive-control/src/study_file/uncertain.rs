@@ -7,8 +7,8 @@ use crate::scenario::{Distribution, Uncertainty};
 /// The distributions of a table `[uncertain]`: `key = { uniform = [lo, hi] }`,
 /// `{ log_uniform = [lo, hi] }` or `{ normal = [mean, sd], range = [lo, hi] }`, a key of a
 /// condition written as in `[sweep]` (`appendage = { k = { uniform = [1, 10] } }` for
-/// `appendage.k`).
-pub(super) fn read(field: &Field<'_>) -> Walked<Vec<Uncertainty>> {
+/// `appendage.k`). Each key comes with its value in the file, for a later check to blame.
+pub(super) fn read<'n>(field: &Field<'n>) -> Walked<Vec<(Uncertainty, Field<'n>)>> {
     const KINDS: [&str; 3] = ["uniform", "log_uniform", "normal"];
     let is_leaf = |value: &Field<'_>| {
         value
@@ -19,7 +19,7 @@ pub(super) fn read(field: &Field<'_>) -> Walked<Vec<Uncertainty>> {
     if flat.is_empty() {
         return Err(field.error("an [uncertain] table needs at least one key = { distribution }"));
     }
-    let mut found: Vec<Uncertainty> = Vec::new();
+    let mut found: Vec<(Uncertainty, Field<'n>)> = Vec::new();
     for (knob, value) in flat {
         let key = knob.key();
         let table = value.table(&["uniform", "log_uniform", "normal", "range"])?;
@@ -48,10 +48,10 @@ pub(super) fn read(field: &Field<'_>) -> Walked<Vec<Uncertainty>> {
         let distribution = distribution
             .checked()
             .map_err(|reason| value.error(reason))?;
-        if found.iter().any(|u| u.knob == knob) {
+        if found.iter().any(|(u, _)| u.knob == knob) {
             return Err(value.error(format!("'{key}' is uncertain twice")));
         }
-        found.push(Uncertainty { knob, distribution });
+        found.push((Uncertainty { knob, distribution }, value));
     }
     Ok(found)
 }

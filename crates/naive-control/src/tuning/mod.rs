@@ -26,7 +26,7 @@ pub use space::{FreeParameter, SearchSpace};
 
 use crate::control::ControllerId;
 use crate::engine::{AnyController, LawDefinition};
-use crate::error::{ConfigError, Field, Setting};
+use crate::error::{ConfigError, Setting};
 use crate::experiment::{check_run, Interrupted, Runner, Study, Work};
 use crate::params::Params;
 use crate::plant::{PlantModel, PlantSet};
@@ -261,7 +261,7 @@ pub fn work<S: PlantSet>(request: &TuneRequest<S>) -> Result<Work, ConfigError> 
     if let Some(bound) = request.max_chattering {
         if !(bound.is_finite() && bound >= 0.0) {
             return Err(ConfigError::OutOfRange {
-                name: Field::named("max-chattering"),
+                name: Setting::MaxChattering.into(),
                 value: bound,
                 allowed: "[0, inf): sign changes of the command per second".into(),
             });

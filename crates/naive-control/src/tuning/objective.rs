@@ -9,7 +9,7 @@
 //! candidate is already worse than twice the paper's tuning and how much worse does not matter.
 
 use crate::engine::AnyController;
-use crate::error::{ConfigError, Field};
+use crate::error::{ConfigError, Setting};
 use crate::experiment::suite::SignalOptions;
 use crate::experiment::suite::TestId;
 use crate::experiment::{initial_conditions, Condition, Runner};
@@ -79,7 +79,7 @@ impl FromStr for Objective {
             "nominal" => Ok(Objective::Nominal),
             "robust" => Ok(Objective::Robust),
             _ => Err(ConfigError::Malformed {
-                what: Field::named("objective"),
+                what: Setting::Objective.into(),
                 text: s.to_string(),
                 reason: "expected nominal or robust".into(),
             }),
