@@ -357,9 +357,15 @@ impl ResponseRule {
         }
     }
 
-    /// The grade of the unit step response: whether it `settled`, its figures and its
-    /// steady-state error.
-    pub fn step_grade(&self, settled: bool, info: Option<StepInfo>, error: Option<f64>) -> Grade {
+    /// The grade of the unit step response: its settling time (`None`: it never settled), its
+    /// figures and its steady-state error.
+    pub fn step_grade(
+        &self,
+        settled_at: Option<f64>,
+        info: Option<StepInfo>,
+        error: Option<f64>,
+    ) -> Grade {
+        let settled = settled_at.is_some();
         let within = |overshoot: f64, time: f64| {
             info.is_some_and(|i| i.overshoot <= overshoot && i.settling_time <= time)
         };
@@ -481,9 +487,9 @@ mod tests {
         assert_eq!(r.rejection_grade(0, 0, 0, None), Grade::F);
         assert!(r.cancels(0.01) && !r.cancels(0.011));
         assert!(r.bounded(2.5, 0.5) && !r.bounded(2.6, 0.5));
-        assert_eq!(r.step_grade(false, None, Some(0.5)), Grade::P);
-        assert_eq!(r.step_grade(false, None, Some(f64::INFINITY)), Grade::VP);
-        assert_eq!(r.step_grade(true, None, None), Grade::F);
+        assert_eq!(r.step_grade(None, None, Some(0.5)), Grade::P);
+        assert_eq!(r.step_grade(None, None, Some(f64::INFINITY)), Grade::VP);
+        assert_eq!(r.step_grade(Some(12.0), None, None), Grade::F);
     }
 
     #[test]

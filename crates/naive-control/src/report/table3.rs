@@ -135,7 +135,7 @@ pub fn rate_rejection(points: &[PointResult], rule: &ResponseRule) -> Rejection 
 /// Rate the unit step response (the command-step study's single point) by `rule`.
 pub fn rate_step(point: &PointResult, rule: &ResponseRule) -> Grade {
     match point.runs.first() {
-        Some(run) => rule.step_grade(run.ast.is_some(), run.step_info, run.steady_state_error),
+        Some(run) => rule.step_grade(run.ast, run.step_info, run.steady_state_error),
         None => Grade::VP,
     }
 }
