@@ -32,6 +32,7 @@ pub fn flag(setting: Setting) -> &'static str {
         Setting::M0 => "--m0",
         Setting::Integrator => "--integrator",
         Setting::Controllers => "--controllers",
+        Setting::Controller => "--controller",
         Setting::Override => "--set item",
         Setting::Params => "--params",
         Setting::Objective => "--objective",

@@ -614,7 +614,7 @@ fn tune_bad_input_exits_2_naming_it() {
         (&["tune"], "--controller"),
         (
             &["tune", "--controller", "pd", "--max-chattering", "-1"],
-            "max-chattering",
+            "--max-chattering = -1 is out of range",
         ),
         (
             &["tune", "--controller", "pd", "--max-chattering", "lots"],
@@ -882,6 +882,12 @@ fn a_files_uncertain_key_is_blamed_by_file_line_and_key_and_arguments_by_flag() 
             "mass=uniform:1:2",
         ]),
         "error: --samples = 3e9 is out of range: 1 to 100000000"
+    );
+    let example = studies("example.toml");
+    let tuned = refusal_line(&["tune", "--study", &example, "--controller", "nope"]);
+    assert!(
+        tuned.starts_with("error: malformed --controller 'nope': the study file "),
+        "{tuned}"
     );
 }
 

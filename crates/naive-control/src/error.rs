@@ -61,6 +61,8 @@ pub enum Setting {
     Integrator,
     /// the controllers a job runs
     Controllers,
+    /// the one controller a run or a tuning takes
+    Controller,
     /// one parameter override, `id.param=value`
     Override,
     /// the parameters a tuning searches
@@ -114,6 +116,7 @@ impl Setting {
             Setting::M0 => "m0",
             Setting::Integrator => "integrator",
             Setting::Controllers => "controllers",
+            Setting::Controller => "controller",
             Setting::Override => "override",
             Setting::Params => "params",
             Setting::Objective => "objective",

@@ -4,7 +4,7 @@
 use super::{RunSettings, Setting, SettingsFrom};
 use crate::control::ControllerId;
 use crate::engine::AnyController;
-use crate::error::{ConfigError, Field};
+use crate::error::ConfigError;
 use crate::experiment::Work;
 use crate::plant::PlantModel;
 use crate::setup::{build_controllers, list_items, Override};
@@ -229,7 +229,7 @@ impl GainJob {
     pub fn prepare_of(&self, law: AnyController) -> Result<(GainRequest, Work), ConfigError> {
         if law.integrator().is_some() {
             return Err(ConfigError::Malformed {
-                what: Field::named("controller"),
+                what: Setting::Controller.into(),
                 text: law.name().to_string(),
                 reason: "it has an ad hoc integrator already: give the law without it".into(),
             });

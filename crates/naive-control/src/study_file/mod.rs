@@ -275,7 +275,7 @@ impl StudyFile {
             .iter()
             .find(|c| c.name() == name)
             .ok_or_else(|| ConfigError::Malformed {
-                what: crate::error::Field::named("controller"),
+                what: Setting::Controller.into(),
                 text: name.to_string(),
                 reason: format!(
                     "the study file {} has no such controller (it has: {})",
@@ -285,7 +285,7 @@ impl StudyFile {
             })?;
         if controller.integrator().is_some() {
             return Err(ConfigError::Malformed {
-                what: crate::error::Field::named("controller"),
+                what: Setting::Controller.into(),
                 text: name.to_string(),
                 reason: "the tuner tunes a law without the ad hoc integrator: remove its \
                          integrator key to tune it"
@@ -295,7 +295,7 @@ impl StudyFile {
         let params = controller.params().clone();
         if controller.builtin().is_none() && params.specs().iter().all(|s| s.search.is_none()) {
             return Err(ConfigError::Malformed {
-                what: crate::error::Field::named("controller"),
+                what: Setting::Controller.into(),
                 text: name.to_string(),
                 reason: "no entry of its matrices is tunable: name the entries to tune and \
                          their ranges, e.g. tune = { \"d[0][1]\" = [0.1, 10.0] }"
