@@ -245,8 +245,9 @@ impl Matrix {
 pub enum LawPart {
     /// a matrix whose shape is wrong
     Shape(Matrix),
-    /// an entry of a matrix, by row and column
-    Entry(Matrix, usize, usize),
+    /// an entry of a matrix, by row and column (each at most a law's largest order, so a byte
+    /// holds it and keeps errors small)
+    Entry(Matrix, u8, u8),
     /// the numerator of a transfer function
     Numerator,
     /// the denominator of a transfer function

@@ -235,7 +235,8 @@ impl StateSpaceMatrices {
         StateSpaceMatrices::new(Sensing::Position, a, b, c, vec![vec![d]])
     }
 
-    /// The first entry that is not finite, row by row of `A`, `B`, `C` and `D`, with its value.
+    /// The first entry that is not finite, row by row of `A`, `B`, `C` and `D`, with its value
+    /// (called once the shapes are checked, so each index is at most `MAX_ORDER`).
     fn first_non_finite(&self) -> Option<(LawPart, f64)> {
         let rows = |matrix: Matrix, rows: &[Vec<f64>]| {
             rows.iter()
@@ -243,14 +244,14 @@ impl StateSpaceMatrices {
                 .flat_map(move |(i, row)| {
                     row.iter()
                         .enumerate()
-                        .map(move |(j, v)| (LawPart::Entry(matrix, i, j), *v))
+                        .map(move |(j, v)| (LawPart::Entry(matrix, i as u8, j as u8), *v))
                 })
                 .collect::<Vec<_>>()
         };
         let one_row = |matrix: Matrix, row: &[f64]| {
             row.iter()
                 .enumerate()
-                .map(|(j, v)| (LawPart::Entry(matrix, 0, j), *v))
+                .map(|(j, v)| (LawPart::Entry(matrix, 0, j as u8), *v))
                 .collect::<Vec<_>>()
         };
         rows(Matrix::A, &self.a)

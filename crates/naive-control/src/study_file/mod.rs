@@ -398,7 +398,7 @@ fn read(root: &Field<'_>, overrides: Overrides<'_>) -> Walked<Parts> {
         }
         Some(field) => {
             let keys = uncertain::read(&field)?;
-            let uncertain: Vec<Uncertainty> = keys.iter().map(|(u, _)| u.clone()).collect();
+            let uncertain: Vec<Uncertainty> = keys.iter().map(|(u, _)| *u).collect();
             // Checked here, where each key's line is known, rather than by the Monte Carlo.
             let problem = crate::robustness::montecarlo::uncertain_problem(
                 &PlantModel::default(),
