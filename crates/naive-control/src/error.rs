@@ -148,7 +148,7 @@ pub enum Field {
     LawPart(LawPart),
     /// a quantity or a part that no setting names on its own, printed as is: a controller's
     /// parameter (`pd.k1`), a plant's constant (`omega_n`), a part of a parse
-    /// (`state-space matrix`)
+    /// (`state-space parameters`)
     Named(Cow<'static, str>),
 }
 
