@@ -207,7 +207,7 @@ fn some_names(names: &[String]) -> String {
 
 /// Check that what `replacing` says may be replaced in the folder `dir` is the tool's own,
 /// unchanged: every such file is listed in the folder's manifest, with its content's digest.
-/// A missing or empty folder passes. Refused, naming `what` (the flag), the folder and the
+/// A missing or empty folder passes. Refused, blaming `what` (the setting), the folder and the
 /// files at fault, otherwise: nothing of someone else's is deleted or replaced.
 pub fn check_ours(what: &Field, dir: &Path, replacing: Replacing) -> Result<(), ConfigError> {
     let refuse = |reason: String| ConfigError::OutputPath {

@@ -123,8 +123,8 @@ pub const INDEX_HEADING: &str = "# naive-control report";
 /// Check, before any work, that [`reproduce`] can write the report folder `dir`: as
 /// [`output::check_output_dir`], and its parent accepts new folders (the report is staged
 /// there), and `dir`, if it exists, holds only files of a previous report or of `tune --all`,
-/// unchanged (it is replaced whole; see [`manifest`]). `what` names the flag in the message
-/// (e.g. `--out`).
+/// unchanged (it is replaced whole; see [`manifest`]). `what` is what the message blames (e.g.
+/// the setting `out`).
 pub fn check_report_dir(what: &Field, dir: &Path) -> Result<(), ConfigError> {
     output::check_output_dir(what, dir)?;
     output::check_writable(what, dir, output::parent_of(dir))?;

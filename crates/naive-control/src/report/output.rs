@@ -229,8 +229,8 @@ fn check_replaceable_entry(what: &Field, path: &Path, file: &Path) -> Result<(),
 
 /// Check, before any work, that the output file `path` can be written: its folder exists and
 /// accepts new files, and `path`, if it exists, is a regular file or a symbolic link (not a
-/// folder, a device, a FIFO or a socket). `what` is the caller's name for the path in the
-/// message (e.g. `--svg`).
+/// folder, a device, a FIFO or a socket). `what` is what the message blames (e.g. the setting
+/// `svg`, which the front end words).
 pub fn check_output_file(what: &Field, path: &Path) -> Result<(), ConfigError> {
     let Some(file) = normalized(path).filter(|_| !ends_with_separator(path)) else {
         return Err(refuse(what, path, "names a folder, not a file"));
@@ -242,8 +242,8 @@ pub fn check_output_file(what: &Field, path: &Path) -> Result<(), ConfigError> {
 
 /// Check, before any work, that the files `names` an output folder `dir` receives can be
 /// written there: each, if it exists already, is a regular file or a symbolic link. A missing
-/// `dir` passes (it is created empty). `what` names the flag in the message, which gives the
-/// file's path.
+/// `dir` passes (it is created empty). `what` is the setting the message blames, which gives
+/// the file's path.
 pub fn check_output_files_in(what: &Field, dir: &Path, names: &[&str]) -> Result<(), ConfigError> {
     if !std::fs::symlink_metadata(dir).is_ok_and(|m| m.is_dir()) {
         return Ok(());
@@ -345,8 +345,8 @@ pub fn check_output_is_no_input(
 
 /// Check, before any work, that the output folder `path` can be written into: its parent
 /// exists, and `path` is either missing (it will be created) or a folder (not a file, not a
-/// symbolic link) that accepts new files. `what` is the caller's name for the path in the
-/// message (e.g. `output folder`).
+/// symbolic link) that accepts new files. `what` is what the message blames (e.g. the setting
+/// `out`, or the role `output folder`).
 pub fn check_output_dir(what: &Field, path: &Path) -> Result<(), ConfigError> {
     let Some(dir) = normalized(path) else {
         return Err(refuse(

@@ -260,8 +260,8 @@ pub fn write_tuning(
 
 /// Check, before any work, that `tune --all` can write its files into the output folder `dir`:
 /// as [`output::check_output_dir`], each of [`TUNING_FILES`] already there may be replaced (a
-/// regular file or a link), and is one the tool wrote, unchanged (see [`manifest`]). `what`
-/// names the flag in the message.
+/// regular file or a link), and is one the tool wrote, unchanged (see [`manifest`]). `what` is
+/// what the message blames.
 pub fn check_tuning_dir(what: &Field, dir: &Path) -> Result<(), ConfigError> {
     output::check_output_dir(what, dir)?;
     output::check_output_files_in(what, dir, &TUNING_FILES)?;
