@@ -449,11 +449,20 @@ pub fn uncertain_problem<S: PlantSet>(
                     },
                 );
             }
-            if let Err((_, reason)) = spec.check_combination() {
-                return Some((k, reason));
+            // The key the condition refuses is blamed, which may be another than the one at
+            // its end: a delay at its lower end refuses every other key's condition.
+            let blamed = |knob: Knob| uncertain.iter().position(|v| v.knob == knob).unwrap_or(k);
+            if let Err((knob, reason)) = spec.check_combination() {
+                return Some((blamed(knob), reason));
             }
-            if let Err((_, e)) = spec.condition_on(plant, config) {
-                return Some((k, format!("at {}: {e}", format_number(end))));
+            if let Err((knob, e)) = spec.condition_on(plant, config) {
+                let at = blamed(knob);
+                let value = if at == k {
+                    end
+                } else {
+                    uncertain[at].distribution.range().0
+                };
+                return Some((at, format!("at {}: {e}", format_number(value))));
             }
         }
         if u.knob == Knob::Delay && lo < config.dt && hi > 0.0 {
