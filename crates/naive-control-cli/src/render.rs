@@ -303,7 +303,7 @@ pub fn study_table(result: &StudyResult) -> String {
 }
 
 /// A point's family (`m0=0.2`), its entries joined by `separator`; empty when it has none.
-fn family_text(family: Option<&BTreeMap<&'static str, f64>>, separator: &str) -> String {
+fn family_text(family: Option<&BTreeMap<std::borrow::Cow<'static, str>, f64>>, separator: &str) -> String {
     family
         .map(|f| {
             f.iter()
@@ -368,7 +368,7 @@ pub fn study_csv(result: &StudyResult) -> Result<Vec<u8>> {
             for r in &p.runs {
                 out.serialize(RunRow {
                     test: result.test.as_str(),
-                    id: c.id,
+                    id: &c.id,
                     value: p.value.map(Number),
                     family: family.clone(),
                     q10: Displayed(r.q10),

@@ -35,7 +35,10 @@ fn the_example_reads_as_written() {
     assert_eq!(names, ["pd", "filtered-pd"]);
     assert_eq!(file.study.conditions.len(), 9);
     assert_eq!(file.swept, ["mass", "delay"]);
-    assert_eq!(file.points[1].0, [("mass", 0.5), ("delay", 0.1)]);
+    assert_eq!(
+        file.points[1].0,
+        [("mass".into(), 0.5), ("delay".into(), 0.1)]
+    );
     assert_eq!(file.study.initial.len(), 20);
     assert_eq!(file.study.config.dt, 0.001);
     let law = &file.study.controllers[1];
@@ -562,7 +565,7 @@ fn figures_follow_the_sweep_shape_and_show_the_results() {
         let labels = cell_labels(&result, c);
         let panel = texts
             .iter()
-            .position(|t| t == result.controllers[c].id)
+            .position(|t| *t == result.controllers[c].id)
             .unwrap();
         assert_eq!(texts[panel + 1..panel + 1 + labels.len()], labels[..]);
     }

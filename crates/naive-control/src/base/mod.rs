@@ -5,8 +5,10 @@
 //! - [`StateVector`]: the fixed-size states the integrator advances;
 //! - [`Measurement`] and [`Sensing`]: what a sensor hands a controller;
 //! - [`sat`], [`sign`], [`signed_power`]: the paper's functions;
-//! - [`format_number`]: how every message and table writes a number.
+//! - [`format_number`]: how every message and table writes a number;
+//! - [`json_number`]: a result's numbers read back from its JSON, `null` as NaN.
 
+pub mod json_number;
 mod lanes;
 mod state;
 pub mod transcendental;

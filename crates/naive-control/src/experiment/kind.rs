@@ -2,7 +2,7 @@
 //! [`TESTS`](super::suite::TESTS), or a study file's.
 
 use super::suite::TestId;
-use serde::{Serialize, Serializer};
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use std::fmt;
 
 /// The experiment of a study; the `test` of its JSON (`nominal`, a test id (conventions §3.1)
@@ -45,5 +45,21 @@ impl fmt::Display for StudyKind {
 impl Serialize for StudyKind {
     fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
         serializer.serialize_str(self.as_str())
+    }
+}
+
+impl<'de> Deserialize<'de> for StudyKind {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let name = String::deserialize(deserializer)?;
+        match name.as_str() {
+            "nominal" => Ok(StudyKind::Nominal),
+            "study" => Ok(StudyKind::File),
+            test => TestId::ALL
+                .iter()
+                .chain(TestId::RESPONSE)
+                .find(|t| t.as_str() == test)
+                .map(|&t| StudyKind::Test(t))
+                .ok_or_else(|| serde::de::Error::custom(format!("'{test}' is no study's test"))),
+        }
     }
 }

@@ -4,17 +4,19 @@
 //! settled; **max energy** likewise is the maximum of `∫₀^AST sat(u)² dt` over the runs, only
 //! when all settled (Table 1).
 
-use super::{ConfigEcho, Study, StudyKind};
+use super::{ConfigEcho, Provenance, Study, StudyKind};
+use crate::base::json_number;
 use crate::control::ControllerId;
 use crate::metrics::{StepInfo, CHATTER_FLAG_PER_SECOND};
 use crate::plant::PlantSet;
 use crate::sim::{Outcome, RunResult};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
+use std::borrow::Cow;
 use std::collections::BTreeMap;
 use std::fmt;
 
 /// How a run ended, without its times: the `outcome` of a [`RunRecord`].
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum RunOutcome {
     /// settled inside the circle early enough to count
@@ -52,46 +54,55 @@ impl fmt::Display for RunOutcome {
     }
 }
 
-/// One run as it appears in the JSON.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// One run as it appears in the JSON. Its numbers that may not be finite (a diverged run's
+/// end) are written `null`, and read back as NaN ([`json_number`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunRecord {
     /// initial position
+    #[serde(deserialize_with = "json_number::number")]
     pub q10: f64,
     /// initial velocity
+    #[serde(deserialize_with = "json_number::number")]
     pub q20: f64,
     /// achieved settling time, s (null unless settled)
     pub ast: Option<f64>,
     /// `settled`, `not_settled` or `diverged`
     pub outcome: RunOutcome,
     /// time of divergence, s (diverged runs only)
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub diverged_at: Option<f64>,
     /// the last inward crossing of a run that entered too late to count as settled
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub late_entry: Option<f64>,
     /// `∫₀^AST sat(u)² dt` (null unless settled)
     pub energy: Option<f64>,
     /// peak applied input `|sat(u)|`
+    #[serde(deserialize_with = "json_number::number")]
     pub peak_u: f64,
     /// peak command `|u|` before saturation
+    #[serde(deserialize_with = "json_number::number")]
     pub peak_command: f64,
     /// sign changes of the applied input per second after 1 s
+    #[serde(deserialize_with = "json_number::number")]
     pub chattering: f64,
     /// whether `chattering` exceeds the flag threshold
     pub chattering_flag: bool,
     /// RK4 steps taken
     pub steps: u64,
     /// when the run ended (horizon, divergence or early stop), s
+    #[serde(deserialize_with = "json_number::number")]
     pub end_time: f64,
     /// position when the run ended
+    #[serde(deserialize_with = "json_number::number")]
     pub q1_end: f64,
     /// velocity when the run ended
+    #[serde(deserialize_with = "json_number::number")]
     pub q2_end: f64,
     /// peak `|q1 − r|` over the last 20 % of the horizon (disturbance and command tests)
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub steady_state_error: Option<f64>,
     /// rise time, overshoot, peak time, settling time… of the response (command-step test)
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub step_info: Option<StepInfo>,
 }
 
@@ -126,13 +137,13 @@ impl From<&RunResult> for RunRecord {
 }
 
 /// One grid point of one controller.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PointResult {
     /// the swept value (null for the nominal study)
     pub value: Option<f64>,
     /// the family this point belongs to, e.g. `{"m0": 0.2}` for the appendage test
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub family: Option<BTreeMap<&'static str, f64>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub family: Option<BTreeMap<Cow<'static, str>, f64>>,
     /// maximum AST over the runs (null unless every run settled)
     pub nast: Option<f64>,
     /// runs that settled
@@ -142,12 +153,13 @@ pub struct PointResult {
     /// maximum energy over the runs (null unless every run settled)
     pub max_energy: Option<f64>,
     /// largest chattering rate over the runs
+    #[serde(deserialize_with = "json_number::number")]
     pub max_chattering: f64,
     /// runs flagged as chattering
     pub chattering_runs: usize,
     /// largest steady-state error `|q1 − r|` over the runs that did not diverge (disturbance
     /// and command tests only)
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_steady_state_error: Option<f64>,
     /// the runs, in the order of the initial conditions
     pub runs: Vec<RunRecord>,
@@ -166,7 +178,7 @@ impl PointResult {
         };
         PointResult {
             value,
-            family: family.map(|(name, v)| BTreeMap::from([(name, v)])),
+            family: family.map(|(name, v)| BTreeMap::from([(Cow::Borrowed(name), v)])),
             nast: max_of(&|r| r.ast()),
             settled,
             diverged: runs
@@ -185,17 +197,19 @@ impl PointResult {
     }
 }
 
-/// One controller's results over the grid.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// One controller's results over the grid. Read back from JSON, `builtin` is the built-in
+/// law its `id` names (a law of one's own never takes a built-in id).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(from = "ControllerFields")]
 pub struct ControllerResult {
     /// controller id
-    pub id: &'static str,
+    pub id: Cow<'static, str>,
     /// the built-in law it is, `None` for a law of the user's own (not in the JSON: `id`
     /// names it there)
     #[serde(skip)]
     pub builtin: Option<ControllerId>,
     /// the parameters it ran with
-    pub params: BTreeMap<&'static str, f64>,
+    pub params: BTreeMap<Cow<'static, str>, f64>,
     /// the gain of the ad hoc integrator wrapped around it (Fig. 9), if any
     #[serde(skip_serializing_if = "Option::is_none")]
     pub integrator: Option<f64>,
@@ -203,8 +217,46 @@ pub struct ControllerResult {
     pub points: Vec<PointResult>,
 }
 
-/// A study's results (conventions §6.3).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// What the JSON of a [`ControllerResult`] holds, read before its `builtin` is found from
+/// its `id`.
+#[derive(Deserialize)]
+struct ControllerFields {
+    id: String,
+    #[serde(deserialize_with = "json_number::number_map")]
+    params: BTreeMap<Cow<'static, str>, f64>,
+    #[serde(default)]
+    integrator: Option<f64>,
+    points: Vec<PointResult>,
+}
+
+impl From<ControllerFields> for ControllerResult {
+    fn from(fields: ControllerFields) -> Self {
+        ControllerResult {
+            builtin: fields.id.parse().ok(),
+            id: Cow::Owned(fields.id),
+            params: fields.params,
+            integrator: fields.integrator,
+            points: fields.points,
+        }
+    }
+}
+
+/// A study's results (conventions §6.3), read back from its JSON as it was written: written
+/// again, the same bytes.
+///
+/// ```
+/// use naive_control::control::ControllerId;
+/// use naive_control::experiment::{suite::TestId, Runner, StudyResult};
+///
+/// let pd = vec![ControllerId::Pd.build_nominal().unwrap()];
+/// let study = TestId::Mass.study(pd).values(&[0.5, 2.0]).build().unwrap();
+/// let result = Runner::new(&study).run();
+/// let text = serde_json::to_string_pretty(&result).unwrap();
+/// let read: StudyResult = serde_json::from_str(&text).unwrap();
+/// assert_eq!(read.controller("pd").unwrap().builtin, Some(ControllerId::Pd));
+/// assert_eq!(serde_json::to_string_pretty(&read).unwrap(), text);
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct StudyResult {
     /// `nominal` or the test id
     pub test: StudyKind,
@@ -216,11 +268,13 @@ pub struct StudyResult {
     #[serde(flatten)]
     pub settings: ConfigEcho,
     /// the chattering flag threshold, sign changes per second
+    #[serde(deserialize_with = "json_number::number")]
     pub chattering_threshold: f64,
     /// base seed of the measurement-noise streams
     pub seed: u64,
-    /// library version
-    pub version: &'static str,
+    /// what made it: the library's version (a study records no command line)
+    #[serde(flatten)]
+    pub provenance: Provenance,
     /// per controller, in the order asked
     pub controllers: Vec<ControllerResult>,
 }
@@ -247,7 +301,7 @@ impl StudyResult {
             .controllers
             .iter()
             .map(|controller| ControllerResult {
-                id: controller.name(),
+                id: Cow::Borrowed(controller.name()),
                 builtin: controller.builtin(),
                 params: controller_params(controller),
                 integrator: controller.integrator(),
@@ -270,7 +324,7 @@ impl StudyResult {
             settings: ConfigEcho::of(&study.config),
             chattering_threshold: CHATTER_FLAG_PER_SECOND,
             seed: study.conditions.first().map_or(0, |c| c.env.seed),
-            version: crate::VERSION,
+            provenance: Provenance::library(),
             controllers,
         }
     }
@@ -283,8 +337,12 @@ impl StudyResult {
 
 fn controller_params<S: PlantSet>(
     controller: &crate::engine::AnyController<S>,
-) -> BTreeMap<&'static str, f64> {
-    controller.params().iter().collect()
+) -> BTreeMap<Cow<'static, str>, f64> {
+    controller
+        .params()
+        .iter()
+        .map(|(name, value)| (Cow::Borrowed(name), value))
+        .collect()
 }
 
 #[cfg(test)]

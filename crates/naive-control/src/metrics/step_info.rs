@@ -25,33 +25,43 @@
 //! overshoot and undershoot are 0; peak and peak time are as usual. A final value that is not
 //! finite gives no figures (`None`), where python-control returns NaN figures.
 
-use serde::Serialize;
+use crate::base::json_number;
+use serde::{Deserialize, Serialize};
 
 /// The figures of one step response (see the module documentation for the definitions).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "PascalCase")]
 pub struct StepInfo {
     /// time from first reaching 10 % of the final value to first reaching 90 % (0 when the
     /// final value is 0), s
+    #[serde(deserialize_with = "json_number::number")]
     pub rise_time: f64,
     /// time from which on the response stays within 2 % of the final value (for a final value
     /// of 0: from which on it is exactly 0), s
+    #[serde(deserialize_with = "json_number::number")]
     pub settling_time: f64,
     /// smallest of the final value and the samples from the end of the rise on
+    #[serde(deserialize_with = "json_number::number")]
     pub settling_min: f64,
     /// largest of the final value and the samples from the end of the rise on
+    #[serde(deserialize_with = "json_number::number")]
     pub settling_max: f64,
     /// how far the response goes beyond its final value, percent of `|final|` (0 if it never
     /// does, and when the final value is 0)
+    #[serde(deserialize_with = "json_number::number")]
     pub overshoot: f64,
     /// the deepest excursion to the side of zero opposite the final value, percent of
     /// `|final|` (0 if there is none, and when the final value is 0)
+    #[serde(deserialize_with = "json_number::number")]
     pub undershoot: f64,
     /// largest `|y|`
+    #[serde(deserialize_with = "json_number::number")]
     pub peak: f64,
     /// when the peak first occurs, s
+    #[serde(deserialize_with = "json_number::number")]
     pub peak_time: f64,
     /// the final value (last sample)
+    #[serde(deserialize_with = "json_number::number")]
     pub steady_state_value: f64,
 }
 

@@ -94,7 +94,7 @@ impl Chart {
         file: &str,
         title: &str,
         x_label: &str,
-        lines: &[(&'static str, Vec<LinePoint>)],
+        lines: &[(&str, Vec<LinePoint>)],
         scale: XScale,
     ) -> Self {
         let series = lines

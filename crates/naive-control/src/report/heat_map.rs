@@ -143,7 +143,7 @@ fn draw_panel(
     };
     panel
         .draw_text(
-            controller.id,
+            &controller.id,
             &text(16, HPos::Center, VPos::Center),
             (left + grid_w / 2, top / 2),
         )

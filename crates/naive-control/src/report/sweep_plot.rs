@@ -49,10 +49,10 @@ pub struct LinePoint {
 
 /// Each controller's points of `study` (only those of `family`, if given), sorted by value:
 /// what a sweep plot draws, for the SVG file and the web page alike.
-pub fn sweep_lines(
-    study: &StudyResult,
+pub fn sweep_lines<'a>(
+    study: &'a StudyResult,
     family: Option<(&str, f64)>,
-) -> Vec<(&'static str, Vec<LinePoint>)> {
+) -> Vec<(&'a str, Vec<LinePoint>)> {
     let in_family = |p: &PointResult| match (family, &p.family) {
         (None, _) => true,
         (Some((k, v)), Some(f)) => f.get(k) == Some(&v),
@@ -76,7 +76,7 @@ pub fn sweep_lines(
                 })
                 .collect();
             points.sort_by(|a, b| a.value.total_cmp(&b.value));
-            (c.id, points)
+            (&*c.id, points)
         })
         .collect()
 }
@@ -145,7 +145,7 @@ pub fn draw_sweep(
 struct Lines<'a> {
     path: &'a Path,
     x_label: &'a str,
-    lines: &'a [(&'static str, Vec<LinePoint>)],
+    lines: &'a [(&'a str, Vec<LinePoint>)],
 }
 
 impl Lines<'_> {

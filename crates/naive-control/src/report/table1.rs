@@ -32,7 +32,7 @@ pub struct Table1Row {
     /// the property columns
     pub properties: Properties,
     /// the parameters of the run
-    pub params: BTreeMap<&'static str, f64>,
+    pub params: BTreeMap<std::borrow::Cow<'static, str>, f64>,
     /// our NAST, s
     pub nast: Option<f64>,
     /// the paper's NAST, s
@@ -349,7 +349,7 @@ fn yes_no(b: bool) -> &'static str {
 }
 
 /// A row's parameters as `k1 = 1, k2 = 1.25`.
-fn params_text(params: &BTreeMap<&'static str, f64>) -> String {
+fn params_text(params: &BTreeMap<std::borrow::Cow<'static, str>, f64>) -> String {
     params
         .iter()
         .map(|(k, v)| format!("{k} = {}", trim_number(*v)))

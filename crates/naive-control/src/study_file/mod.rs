@@ -47,7 +47,9 @@ use crate::scenario::{ConditionSpec, Knob, Uncertainty};
 use crate::setup::Override;
 use crate::sim::SimConfig;
 use crate::tuning::TuneRequest;
-use serde::Serialize;
+use crate::base::json_number;
+use serde::{Deserialize, Deserializer, Serialize};
+use std::borrow::Cow;
 use walk::{Field, Located, Walked};
 
 /// The largest study file read, bytes.
@@ -97,17 +99,26 @@ pub struct StudyFile {
 }
 
 /// What a sweep point was: the values of the swept keys.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SweepEcho {
     /// the swept keys, the first varying slowest
-    pub parameters: Vec<&'static str>,
+    pub parameters: Vec<Cow<'static, str>>,
     /// each point's values, in the order of the results' points
     pub points: Vec<SweepPoint>,
 }
 
 /// The values of the swept keys at one point, in the file's order; a JSON object.
 #[derive(Debug, Clone, Default, PartialEq)]
-pub struct SweepPoint(pub Vec<(&'static str, f64)>);
+pub struct SweepPoint(pub Vec<(Cow<'static, str>, f64)>);
+
+impl<'de> Deserialize<'de> for SweepPoint {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let pairs = json_number::number_pairs(deserializer)?;
+        Ok(SweepPoint(
+            pairs.into_iter().map(|(k, v)| (Cow::Owned(k), v)).collect(),
+        ))
+    }
+}
 
 impl Serialize for SweepPoint {
     fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
@@ -132,7 +143,7 @@ impl std::fmt::Display for SweepPoint {
 }
 
 /// The file that produced a result.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FileEcho {
     /// its name as given
     pub path: String,
@@ -141,12 +152,13 @@ pub struct FileEcho {
 }
 
 /// A study file's results: the study JSON of the other commands, the sweep's points and the
-/// file itself (so a result says what produced it).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// file itself (so a result says what produced it). Made by [`StudyFile::result`], it borrows
+/// the study's result; read back from its JSON, it owns one.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct StudyFileResult<'a> {
     /// the study's results
     #[serde(flatten)]
-    pub result: &'a StudyResult,
+    pub result: Cow<'a, StudyResult>,
     /// the sweep's keys and each point's values
     pub sweep: SweepEcho,
     /// the file
@@ -328,9 +340,9 @@ impl StudyFile {
     /// Attach the sweep's points and the file to the study's results.
     pub fn result<'a>(&self, result: &'a StudyResult) -> StudyFileResult<'a> {
         StudyFileResult {
-            result,
+            result: Cow::Borrowed(result),
             sweep: SweepEcho {
-                parameters: self.swept.clone(),
+                parameters: self.swept.iter().map(|&key| Cow::Borrowed(key)).collect(),
                 points: self.points.clone(),
             },
             study_file: FileEcho {
@@ -436,7 +448,7 @@ fn read(root: &Field<'_>, overrides: Overrides<'_>) -> Walked<Parts> {
         }
         for ((knob, _, _), &value) in sweep.iter().zip(&chosen) {
             spec.set(*knob, value);
-            point.0.push((knob.key(), value));
+            point.0.push((Cow::Borrowed(knob.key()), value));
         }
         // an error at a sweep point names the swept key, else the condition's
         let blame = |knob: Knob, reason: String| -> Located {
