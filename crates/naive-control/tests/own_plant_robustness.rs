@@ -86,7 +86,7 @@ fn a_monte_carlo_on_a_plant_of_ones_own_gives_each_samples_plain_study() {
     .unwrap();
     let mut seen = 0;
     study.run_range(0..samples, &mut |record| {
-        let (key, mass) = record.values.0[0];
+        let (key, mass) = record.values.0[0].clone();
         assert_eq!(key, "mass");
         assert!((0.5..=2.0).contains(&mass), "{mass}");
         let outcome = &record.controllers[0];

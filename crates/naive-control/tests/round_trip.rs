@@ -6,9 +6,16 @@
 
 use naive_control::control::ControllerId;
 use naive_control::experiment::suite::TestId;
-use naive_control::experiment::{Runner, Study, StudyResult};
+use naive_control::experiment::{initial_conditions, Runner, Study, StudyResult};
+use naive_control::plant::PlantModel;
+use naive_control::robustness::margins::{sides_of, MarginSetting, MarginsResult, Tolerance};
+use naive_control::robustness::montecarlo::{MonteCarlo, MonteCarloSettings, SummaryBuilder};
+use naive_control::robustness::worst_case::{WorstCaseSearch, WorstCaseSettings};
+use naive_control::scenario::{ConditionSpec, Distribution, Knob, Uncertainty};
 use naive_control::sim::SimConfig;
 use naive_control::study_file::{StudyFile, StudyFileResult};
+use naive_control::tuning::integrator::{tune_gain, GainRequest};
+use naive_control::tuning::{tune, TuneRequest, TuneResult};
 use serde::de::DeserializeOwned;
 use serde::Serialize;
 
@@ -125,4 +132,125 @@ delay = [0.0, 0.3]
     assert_eq!(read, result);
     assert_eq!(read.result.controllers[1].builtin, None);
     round_trip(&file.result(&with_non_finite(ran)));
+}
+
+#[test]
+fn margins_read_back_as_they_were_written() {
+    let controllers = laws(&[ControllerId::Pd, ControllerId::Homogeneous]);
+    // the mass's two sides, and the rate limit's (its nominal is infinite: written null)
+    let sides = sides_of(&[TestId::Mass, TestId::RateLimit], &[], 30.0).unwrap();
+    let initial = initial_conditions().to_vec();
+    let setting = MarginSetting {
+        base: &PlantModel::default(),
+        config: &config(),
+        initial: &initial,
+        seed: 0,
+        tolerance: Tolerance::relative(0.2).unwrap(),
+    };
+    let result = MarginsResult::find(&controllers, &sides, &setting, &|| {});
+    let text = round_trip(&result);
+    assert!(text.contains("null"), "{text}");
+    let read: MarginsResult = serde_json::from_str(&text).unwrap();
+    assert_eq!(read.controllers[0].margins[0].side, sides[0]);
+}
+
+/// The uncertain mass and delay, as a Monte Carlo and a worst case take them.
+fn uncertain() -> Vec<Uncertainty> {
+    vec![
+        Uncertainty {
+            knob: Knob::Mass,
+            distribution: Distribution::LogUniform { lo: 0.1, hi: 10.0 },
+        },
+        Uncertainty {
+            knob: Knob::Delay,
+            distribution: Distribution::Normal {
+                mean: 0.1,
+                sd: 0.05,
+                lo: 0.0,
+                hi: 0.3,
+            },
+        },
+    ]
+}
+
+#[test]
+fn a_monte_carlos_lines_read_back_as_they_were_written() {
+    let study = MonteCarlo::new(MonteCarloSettings {
+        plant: PlantModel::default(),
+        base: ConditionSpec::default(),
+        uncertain: uncertain(),
+        controllers: laws(&[ControllerId::Pd, ControllerId::Homogeneous]),
+        config: config(),
+        initial: initial_conditions().to_vec(),
+        samples: 8,
+        seed: 2,
+    })
+    .unwrap();
+    round_trip(&study.header("naive-control montecarlo --samples 8"));
+    let mut summary = SummaryBuilder::new(vec!["pd".into(), "homogeneous".into()]);
+    let mut unsettled = 0;
+    study.run_range(0..8, &mut |record| {
+        summary.add_record(&record);
+        unsettled += record.controllers.iter().filter(|c| !c.settled).count();
+        round_trip(&record);
+    });
+    // some sample does not settle: its NAST null, a quantile null
+    assert!(unsettled > 0);
+    let text = round_trip(&summary.finish("naive-control montecarlo", |c, k| {
+        format!("{c} --sample {k}")
+    }));
+    assert!(text.contains("null"), "{text}");
+    // a summary of no samples: its probability not a number
+    let empty = SummaryBuilder::new(vec!["pd".into()]).finish("m", |c, _| c.into());
+    assert!(round_trip(&empty).contains("\"probability\": null"));
+}
+
+#[test]
+fn a_worst_case_reads_back_as_it_was_written() {
+    let search = WorstCaseSearch::new(WorstCaseSettings {
+        plant: PlantModel::default(),
+        base: ConditionSpec::default(),
+        uncertain: uncertain(),
+        controllers: laws(&[ControllerId::Pd]),
+        config: config(),
+        initial: initial_conditions().to_vec(),
+        budget: 12,
+        seed: 1,
+    })
+    .unwrap();
+    let found = search.run(&|| {});
+    let text = round_trip(&search.result("naive-control worst-case --budget 12", found));
+    assert!(text.contains("\"at_edge\""), "{text}");
+    round_trip(&search.result("naive-control worst-case", search.run_at(&[8.0, 0.3])));
+}
+
+#[test]
+fn a_tuning_reads_back_as_it_was_written() {
+    let request = TuneRequest {
+        free: Some(vec!["k1".into()]),
+        budget: 12,
+        config: config(),
+        max_chattering: Some(5.0),
+        ..TuneRequest::new(ControllerId::Pd)
+    };
+    let tuned = tune(&request, &|| {}).unwrap();
+    let text = round_trip(&tuned);
+    let read: TuneResult = serde_json::from_str(&text).unwrap();
+    assert_eq!(read, tuned);
+    let mut infinite = tuned;
+    infinite.search_value = f64::INFINITY;
+    assert!(round_trip(&infinite).contains("\"search_value\": null"));
+
+    let gain = tune_gain(
+        &GainRequest {
+            law: ControllerId::Pd.build_nominal().unwrap(),
+            start: 0.05,
+            budget: 6,
+            seed: 0,
+            config: config(),
+        },
+        &|| {},
+    )
+    .unwrap();
+    round_trip(&gain);
 }

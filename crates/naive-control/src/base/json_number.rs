@@ -46,6 +46,20 @@ pub fn numbers<'de, D: Deserializer<'de>>(deserializer: D) -> Result<Vec<f64>, D
         .collect())
 }
 
+/// A pair of `f64` (a range, an initial condition): each a number, or `null` read as NaN.
+pub fn pair<'de, D: Deserializer<'de>>(deserializer: D) -> Result<[f64; 2], D::Error> {
+    let [a, b] = <[Nullable; 2]>::deserialize(deserializer)?;
+    Ok([a.0, b.0])
+}
+
+/// A list of pairs of `f64` (ranges): each a number, or `null` read as NaN.
+pub fn pairs<'de, D: Deserializer<'de>>(deserializer: D) -> Result<Vec<[f64; 2]>, D::Error> {
+    Ok(Vec::<[Nullable; 2]>::deserialize(deserializer)?
+        .into_iter()
+        .map(|[a, b]| [a.0, b.0])
+        .collect())
+}
+
 /// A map of names to `f64` (a law's parameters): each value a number, or `null` read as NaN.
 pub fn number_map<'de, D, K>(deserializer: D) -> Result<BTreeMap<K, f64>, D::Error>
 where

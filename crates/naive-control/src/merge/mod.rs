@@ -5,11 +5,18 @@
 //! file's ([`study`]).
 //!
 //! The records the shards add (a study part's `"shard"`, a Monte Carlo part's last line
-//! `{"part": …}`, its header's `"montecarlo"`) are read into types. The rest of a part is kept
-//! as the JSON it was written in: the digests are of that text ([`crate::robustness::parts`]),
-//! so a number written otherwise (`5` for `5.0`) is an alteration, which reading it into an
-//! `f64` would hide; the checks of each sample and each point read it as written for the same
-//! reason.
+//! `{"part": …}`, its header's `"montecarlo"`) are read into types. A study part is read into
+//! the result it is ([`crate::experiment::StudyResult`] or
+//! [`crate::study_file::StudyFileResult`]); its digests are of that typed result's canonical
+//! text ([`crate::robustness::parts::canonical`] of what the result's serializer writes), its
+//! points are checked as typed values, and the merge is written by the serializer of the
+//! unsharded run. So what a digest protects is the result, not its spelling: a number written
+//! otherwise that reads back to the same `f64` (`5` for `5.0`), or keys in another order, is
+//! the same result and merges byte for byte as the part that was written, while a value that
+//! changed, a key no study's result has, or a field of another type is refused. A Monte Carlo
+//! part's sample lines are checked and digested as the JSON they were written in
+//! ([`samples`]): a line's own text is what its digest covers, so a number written otherwise
+//! there is an alteration.
 //!
 //! Every refusal is a [`ConfigError`] naming the part and the reason, found before `OUT` is
 //! written; `OUT` is replaced only once the whole merge is written.

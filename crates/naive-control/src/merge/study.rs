@@ -4,9 +4,11 @@
 
 use super::{lenient, refuse, shard_order, MergeError, MAX_PART_BYTES};
 use crate::error::ConfigError;
+use crate::experiment::StudyResult;
 use crate::input::InputFile;
 use crate::robustness::montecarlo::shard_range;
 use crate::robustness::parts;
+use crate::study_file::StudyFileResult;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 use std::io::Read;
@@ -77,35 +79,96 @@ fn controllers(doc: &mut Value) -> impl Iterator<Item = &mut serde_json::Map<Str
         .filter_map(Value::as_object_mut)
 }
 
-/// What a part's document says of its controllers and grid, read into types.
-#[derive(Debug, Deserialize)]
-struct StudyOutline {
-    #[serde(default, deserialize_with = "lenient")]
-    values: Option<Vec<Value>>,
-    #[serde(default, deserialize_with = "lenient")]
-    chattering_threshold: Option<f64>,
+/// The document of a study part, read into its type: a sweep's result, or a study file's
+/// (the study's result with the sweep's points and the file).
+#[derive(Debug, Clone, PartialEq)]
+enum StudyDocument {
+    /// `sweep --shard`'s part
+    Sweep(StudyResult),
+    /// `run FILE --shard`'s part
+    File(StudyFileResult<'static>),
 }
 
-/// A controller of a part's document: its name (a built-in id or a law's own name).
-#[derive(Debug, Deserialize)]
-struct ControllerOutline {
-    #[serde(default, deserialize_with = "lenient")]
-    id: Option<String>,
+impl StudyDocument {
+    /// The document `doc` read into its type: a study file's when it holds the file.
+    fn read(doc: &Value) -> Result<Self, serde_json::Error> {
+        if doc.get("study_file").is_some() {
+            StudyFileResult::deserialize(doc).map(StudyDocument::File)
+        } else {
+            StudyResult::deserialize(doc).map(StudyDocument::Sweep)
+        }
+    }
+
+    fn result(&self) -> &StudyResult {
+        match self {
+            StudyDocument::Sweep(result) => result,
+            StudyDocument::File(file) => &file.result,
+        }
+    }
+
+    fn result_mut(&mut self) -> &mut StudyResult {
+        match self {
+            StudyDocument::Sweep(result) => result,
+            StudyDocument::File(file) => file.result.to_mut(),
+        }
+    }
+
+    /// The document as JSON: the unsharded run's serializer, so its canonical text is what
+    /// that run writes.
+    fn to_value(&self) -> Result<Value, serde_json::Error> {
+        match self {
+            StudyDocument::Sweep(result) => serde_json::to_value(result),
+            StudyDocument::File(file) => serde_json::to_value(file),
+        }
+    }
+
+    /// The document as the unsharded run prints it.
+    fn to_text(&self) -> Result<String, serde_json::Error> {
+        Ok(match self {
+            StudyDocument::Sweep(result) => serde_json::to_string_pretty(result)?,
+            StudyDocument::File(file) => serde_json::to_string_pretty(file)?,
+        } + "\n")
+    }
 }
 
-/// One part of a sharded study: its path, its shard, its document without the points and
-/// each controller's points.
+/// The first key of `read` (a path such as `controllers[0].points[1].colour`) that `typed`,
+/// the same document read into its type and written again, does not hold: a key that no
+/// study's result has.
+fn unknown_key(read: &Value, typed: &Value, at: &str) -> Option<String> {
+    match (read, typed) {
+        (Value::Object(read), Value::Object(typed)) => read.iter().find_map(|(key, value)| {
+            let path = if at.is_empty() {
+                key.clone()
+            } else {
+                format!("{at}.{key}")
+            };
+            match typed.get(key) {
+                None => Some(path),
+                Some(known) => unknown_key(value, known, &path),
+            }
+        }),
+        (Value::Array(read), Value::Array(typed)) => read
+            .iter()
+            .zip(typed)
+            .enumerate()
+            .find_map(|(k, (value, known))| unknown_key(value, known, &format!("{at}[{k}]"))),
+        _ => None,
+    }
+}
+
+/// One part of a sharded study: its path, its shard, its document read into its type (each
+/// controller holding the shard's points) and the digest of its document without the points.
 struct StudyPart<'a> {
     path: &'a Path,
     index: u64,
     count: u64,
     total: u64,
-    doc: Value,
-    points: Vec<Value>,
+    doc: StudyDocument,
+    header_digest: String,
 }
 
-/// Read the part at `path` whole, take out its shard record and its points, and check its
-/// digests.
+/// Read the part at `path` whole, take out its shard record, read the rest into its type and
+/// check its digests, which are of the typed document's canonical text.
 fn read_study_part(path: &Path, file: InputFile) -> Result<StudyPart<'_>, ConfigError> {
     let unreadable = |reason: String| ConfigError::Unreadable {
         what: "merge part",
@@ -127,8 +190,8 @@ fn read_study_part(path: &Path, file: InputFile) -> Result<StudyPart<'_>, Config
             "it holds more than the limit of {MAX_PART_BYTES} bytes of a study's part"
         )));
     }
-    let mut doc: Value = serde_json::from_str(&text).map_err(|e| refuse(path, e.to_string()))?;
-    let shard = doc
+    let mut read: Value = serde_json::from_str(&text).map_err(|e| refuse(path, e.to_string()))?;
+    let shard = read
         .as_object_mut()
         .and_then(|o| o.remove("shard"))
         .ok_or_else(|| {
@@ -154,8 +217,17 @@ fn read_study_part(path: &Path, file: InputFile) -> Result<StudyPart<'_>, Config
     let index = number(shard.index, "index")?;
     let count = number(shard.count, "count")?;
     let total = number(shard.points, "points")?;
-    let points = take_points(&mut doc);
-    let (header_digest, points_digest) = study_part_digests(&doc, &points);
+    let not_a_study = |e: serde_json::Error| refuse(path, format!("not a study's result: {e}"));
+    let doc = StudyDocument::read(&read).map_err(not_a_study)?;
+    let mut header = doc.to_value().map_err(not_a_study)?;
+    if let Some(key) = unknown_key(&read, &header, "") {
+        return Err(refuse(
+            path,
+            format!("altered: it holds '{key}', which no study's result has"),
+        ));
+    }
+    let points = take_points(&mut header);
+    let (header_digest, points_digest) = study_part_digests(&header, &points);
     if header_digest != recorded(shard.header_sha256, "header_sha256")? {
         return Err(refuse(
             path,
@@ -178,7 +250,7 @@ fn read_study_part(path: &Path, file: InputFile) -> Result<StudyPart<'_>, Config
         count,
         total,
         doc,
-        points,
+        header_digest,
     })
 }
 
@@ -196,8 +268,10 @@ pub(super) fn merge_studies(
         .map(|(path, file)| read_study_part(path, file))
         .collect::<Result<Vec<_>, _>>()?;
     let first = &read[0];
+    // Equal digests of the documents without their points: the same run (as text, so that a
+    // NaN read back from `null` agrees with itself).
     for part in &read {
-        if part.total != first.total || part.doc != first.doc {
+        if part.total != first.total || part.header_digest != first.header_digest {
             return Err(refuse(
                 part.path,
                 format!("it is a part of another run than {}", first.path.display()),
@@ -210,34 +284,18 @@ pub(super) fn merge_studies(
         first.total,
         "points",
     )?;
-    let outline =
-        StudyOutline::deserialize(&first.doc).map_err(|e| refuse(first.path, e.to_string()))?;
-    let rules = parts::PointRules::new(
-        outline
-            .values
-            .ok_or_else(|| refuse(first.path, "it has no 'values' list".into()))?,
-        outline
-            .chattering_threshold
-            .ok_or_else(|| refuse(first.path, "it has no 'chattering_threshold'".into()))?,
-    );
-    let ids: Vec<String> = controllers(&mut first.doc.clone())
-        .map(|c| {
-            ControllerOutline::deserialize(Value::Object(c.clone()))
-                .ok()
-                .and_then(|c| c.id)
-                .unwrap_or_default()
-        })
-        .collect();
+    let head = first.doc.result();
+    let rules = parts::PointRules::new(head.values.clone(), head.chattering_threshold);
     let per_controller = rules.points_per_controller() as u64;
-    if per_controller * first.points.len() as u64 != first.total {
+    let controllers = head.controllers.len() as u64;
+    if per_controller * controllers != first.total {
         return Err(refuse(
             first.path,
             format!(
-                "its shard counts {} points, and its {} controllers × {per_controller} values \
-                 make {}",
+                "its shard counts {} points, and its {controllers} controllers × \
+                 {per_controller} values make {}",
                 first.total,
-                first.points.len(),
-                per_controller * first.points.len() as u64
+                per_controller * controllers
             ),
         )
         .into());
@@ -245,24 +303,23 @@ pub(super) fn merge_studies(
     for &k in &order {
         let part = &read[k];
         let range = shard_range(part.total, part.index, part.count);
-        for (c, points) in part.points.iter().enumerate() {
-            let id = ids.get(c).map_or("", String::as_str);
+        for (c, controller) in part.doc.result().controllers.iter().enumerate() {
+            let id = &controller.id;
             let own = c as u64 * per_controller..(c as u64 + 1) * per_controller;
             let (start, end) = (range.start.max(own.start), range.end.min(own.end));
             let expected = end.saturating_sub(start);
-            let list = points.as_array().map_or(&[][..], Vec::as_slice);
-            if list.len() as u64 != expected {
+            if controller.points.len() as u64 != expected {
                 return Err(refuse(
                     part.path,
                     format!(
                         "it holds {} points of controller {id}, not shard {}'s {expected}",
-                        list.len(),
+                        controller.points.len(),
                         part.index
                     ),
                 )
                 .into());
             }
-            for (j, point) in list.iter().enumerate() {
+            for (j, point) in controller.points.iter().enumerate() {
                 rules
                     .check(id, (start - own.start) as usize + j, point)
                     .map_err(|reason| refuse(part.path, reason))?;
@@ -270,15 +327,15 @@ pub(super) fn merge_studies(
         }
     }
     let mut merged = first.doc.clone();
-    for (c, controller) in controllers(&mut merged).enumerate() {
-        let all: Vec<Value> = order
+    for (c, controller) in merged.result_mut().controllers.iter_mut().enumerate() {
+        controller.points = order
             .iter()
-            .flat_map(|&k| read[k].points[c].as_array().cloned().unwrap_or_default())
+            .flat_map(|&k| read[k].doc.result().controllers[c].points.iter().cloned())
             .collect();
-        controller.insert("points".to_string(), Value::Array(all));
     }
-    // A `Value`'s keys are strings, so writing it cannot fail.
-    let text = serde_json::to_string_pretty(&merged).unwrap_or_default() + "\n";
+    let text = merged
+        .to_text()
+        .map_err(|e| refuse(first.path, e.to_string()))?;
     crate::report::output::write_atomic(out, text.as_bytes())?;
     Ok(())
 }

@@ -158,7 +158,7 @@ impl MarginsResult {
             .controllers
             .iter()
             .map(|c| {
-                let mut cells = vec![Cell::code(c.id)];
+                let mut cells = vec![Cell::code(&*c.id)];
                 for m in &c.margins {
                     let mut details = Vec::new();
                     if let (Some(f), Some([q1, q2])) = (m.first_failure, m.witness) {

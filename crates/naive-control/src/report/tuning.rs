@@ -2,6 +2,7 @@
 //! with the nominal NAST and energy and the robust worst case of each, and the command that
 //! reproduces each tuned NAST.
 
+use std::borrow::Cow;
 use super::manifest;
 use super::output;
 use super::section::{Cost, SectionSteps};
@@ -27,7 +28,7 @@ fn seconds(value: Option<f64>) -> String {
     value.map_or("—".to_string(), |v| format!("{v:.2}"))
 }
 
-fn params_text(values: &ParamValues, free: &[&str], at_bounds: &[&str]) -> String {
+fn params_text(values: &ParamValues, free: &[Cow<str>], at_bounds: &[Cow<str>]) -> String {
     values
         .0
         .iter()
@@ -91,7 +92,7 @@ pub fn tuning_table(results: &[TuneResult]) -> Table {
                 _ => None,
             };
             vec![
-                Cell::code(r.id),
+                Cell::code(&*r.id),
                 Cell::text(params_text(&r.baseline_params, &r.free, &[])),
                 Cell::number(nast_cell(&r.baseline), r.baseline.nast),
                 Cell::number(seconds(r.baseline.energy), r.baseline.energy),
@@ -185,7 +186,7 @@ pub fn tuning_markdown(results: &[TuneResult]) -> String {
             (Some(_), None) => true,
             _ => false,
         })
-        .map(|r| r.id)
+        .map(|r| &*r.id)
         .collect();
     if !robust_worse.is_empty() {
         md.push_str(&format!(

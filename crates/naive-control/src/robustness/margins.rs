@@ -30,9 +30,13 @@ pub use crate::scenario::{Coordinate, Direction};
 use crate::scenario::{Knob, MarginRule};
 use crate::sim::SimConfig;
 use rayon::prelude::*;
-use serde::Serialize;
+use crate::base::json_number;
+use crate::experiment::Provenance;
+use serde::{Deserialize, Serialize};
+use std::borrow::Cow;
 
-/// One margin to find: a test, a direction, and where to look.
+/// One margin to find: a test, a direction, and where to look. Read back from JSON, a side
+/// is one of its test's sides (its `label` one of the test's margin rules').
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct MarginSide {
     /// the test
@@ -54,6 +58,52 @@ pub struct MarginSide {
 
 fn serialize_test<Se: serde::Serializer>(test: &TestId, s: Se) -> Result<Se::Ok, Se::Error> {
     s.serialize_str(test.as_str())
+}
+
+/// What the JSON of a [`MarginSide`] holds, read before its label is found among its test's.
+#[derive(Deserialize)]
+struct SideFields {
+    test: String,
+    label: String,
+    direction: Direction,
+    coordinate: Coordinate,
+    #[serde(deserialize_with = "json_number::number")]
+    first: f64,
+    #[serde(deserialize_with = "json_number::number")]
+    farthest: f64,
+    m0: Option<f64>,
+}
+
+impl<'de> Deserialize<'de> for MarginSide {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let fields = SideFields::deserialize(deserializer)?;
+        MarginSide::from_fields(fields).map_err(serde::de::Error::custom)
+    }
+}
+
+impl MarginSide {
+    /// The side `fields` describe, its label the test's own.
+    fn from_fields(fields: SideFields) -> Result<Self, String> {
+        let test = TestId::ALL
+            .iter()
+            .copied()
+            .find(|t| t.as_str() == fields.test)
+            .ok_or_else(|| format!("'{}' is no stabilization test", fields.test))?;
+        let rule = test
+            .margins()
+            .iter()
+            .find(|rule| rule.label == fields.label)
+            .ok_or_else(|| format!("'{}' is no margin of {}", fields.label, fields.test))?;
+        Ok(MarginSide {
+            test,
+            label: rule.label,
+            direction: fields.direction,
+            coordinate: fields.coordinate,
+            first: fields.first,
+            farthest: fields.farthest,
+            m0: fields.m0,
+        })
+    }
 }
 
 impl MarginSide {
@@ -175,11 +225,13 @@ pub fn sides_of(
 /// or `absolute`, whichever is larger (default 1 % or 1e-3, the absolute part never more than
 /// a tenth of the first probe's distance from the nominal, so small margins such as the
 /// noise's are still resolved).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Tolerance {
     /// relative to the value
+    #[serde(deserialize_with = "json_number::number")]
     pub relative: f64,
     /// in the parameter's units
+    #[serde(deserialize_with = "json_number::number")]
     pub absolute: f64,
 }
 
@@ -216,7 +268,7 @@ pub const MAX_PROBES: usize = 72;
 const GRID_POINTS: usize = 4;
 
 /// How a side's search ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Bound {
     /// a probe failed: the margin lies between the last value that settled and it
@@ -230,21 +282,23 @@ pub enum Bound {
 }
 
 /// A value of the parameter and the NAST there.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ValueNast {
     /// the parameter's value
+    #[serde(deserialize_with = "json_number::number")]
     pub value: f64,
     /// NAST there, s (null unless every initial condition settles)
     pub nast: Option<f64>,
 }
 
-/// One margin of one controller.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// One margin of one controller. Its numbers that are not finite (an infinite nominal: the
+/// rate limit's, the stiffness') are written `null`, and read back as NaN.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Margin {
     /// the side searched
     pub side: MarginSide,
     /// the parameter's name
-    pub parameter: &'static str,
+    pub parameter: Cow<'static, str>,
     /// how the search ended
     pub bound: Bound,
     /// the margin: the farthest value from the nominal, in the anchor's piece, at which every
@@ -255,9 +309,11 @@ pub struct Margin {
     /// the initial condition that failed there, `[q1(0), q2(0)]`
     pub witness: Option<[f64; 2]>,
     /// the values searched: the anchor and the farthest value reached
+    #[serde(deserialize_with = "json_number::pair")]
     pub searched: [f64; 2],
     /// every piece of the searched range where all initial conditions settle, as
     /// `[lower, upper]` in the parameter's units, in order of distance from the nominal
+    #[serde(deserialize_with = "json_number::pairs")]
     pub pieces: Vec<[f64; 2]>,
     /// whether the settling region found is one interval
     pub interval: bool,
@@ -267,7 +323,7 @@ pub struct Margin {
     /// conditions simulated
     pub probes: usize,
     /// why the search stopped early, if it did
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub note: Option<String>,
 }
 
@@ -679,7 +735,7 @@ fn find_margin_until<S: PlantSet>(
     let parameter = side.test.parameter().unwrap_or("value");
     let unsearched = |bound, note| Margin {
         side: *side,
-        parameter,
+        parameter: Cow::Borrowed(parameter),
         bound,
         margin: None,
         first_failure: None,
@@ -723,7 +779,7 @@ fn find_margin_until<S: PlantSet>(
     }
     Margin {
         side: *side,
-        parameter,
+        parameter: Cow::Borrowed(parameter),
         bound,
         margin: Some(side.value_at(edge)),
         first_failure: failure.map(|(s, _)| side.value_at(s)),
@@ -772,7 +828,7 @@ fn pieces_of(probes: &[(f64, Verdict)], anchor: f64) -> Vec<(f64, f64)> {
 }
 
 /// The margins of some controllers: the JSON of `naive-control margins` (conventions §8.1).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MarginsResult {
     /// the step, horizon and settling circle of its probes
     #[serde(flatten)]
@@ -784,21 +840,23 @@ pub struct MarginsResult {
     pub seed: u64,
     /// the bisection's tolerance
     pub tolerance: Tolerance,
-    /// library version
-    pub version: &'static str,
+    /// what made it: the library's version (margins record no command line)
+    #[serde(flatten)]
+    pub provenance: Provenance,
     /// per controller, in the order asked
     pub controllers: Vec<ControllerMargins>,
 }
 
 /// One controller's margins.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ControllerMargins {
     /// controller id or name
-    pub id: &'static str,
+    pub id: Cow<'static, str>,
     /// the parameters it ran with
-    pub params: std::collections::BTreeMap<&'static str, f64>,
+    #[serde(deserialize_with = "json_number::number_map")]
+    pub params: std::collections::BTreeMap<Cow<'static, str>, f64>,
     /// the gain of the ad hoc integrator wrapped around it, if any
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub integrator: Option<f64>,
     /// one margin per side, in the order of the sides
     pub margins: Vec<Margin>,
@@ -837,13 +895,17 @@ impl MarginsResult {
             initial_conditions: setting.initial.len(),
             seed: setting.seed,
             tolerance: setting.tolerance,
-            version: crate::VERSION,
+            provenance: Provenance::library(),
             controllers: controllers
                 .iter()
                 .zip(found)
                 .map(|(c, margins)| ControllerMargins {
-                    id: c.name(),
-                    params: c.params().iter().collect(),
+                    id: Cow::Borrowed(c.name()),
+                    params: c
+                        .params()
+                        .iter()
+                        .map(|(name, value)| (Cow::Borrowed(name), value))
+                        .collect(),
                     integrator: c.integrator(),
                     margins,
                 })

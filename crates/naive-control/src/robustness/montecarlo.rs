@@ -11,6 +11,7 @@
 //! **Memory.** Samples stream out as they finish, in order, a chunk at a time; the summary
 //! keeps one number per sample and controller (its NAST, for the quantiles).
 
+use crate::base::json_number;
 use crate::engine::{check_distinct_names, AnyController};
 use crate::error::{ConfigError, Field};
 use crate::experiment::{screen, ConfigEcho, Interrupted, Provenance, Work};
@@ -22,7 +23,8 @@ use crate::sim::SimConfig;
 use rand::{RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
+use std::borrow::Cow;
 
 /// The most samples one run may draw (the Latin hypercube holds a permutation of them per key).
 pub const MAX_SAMPLES: u64 = 100_000_000;
@@ -172,10 +174,10 @@ pub struct MonteCarlo<S: PlantSet = PlantModel> {
 }
 
 /// One controller under one sample.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SampleOutcome {
     /// controller id or name
-    pub id: &'static str,
+    pub id: Cow<'static, str>,
     /// whether every initial condition settled
     pub settled: bool,
     /// NAST, s (null unless all settled)
@@ -185,7 +187,7 @@ pub struct SampleOutcome {
 }
 
 /// One sample: its values, its noise seed and each controller's outcome (one JSON line).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SampleRecord {
     /// the sample's index
     pub sample: u64,
@@ -199,7 +201,16 @@ pub struct SampleRecord {
 
 /// `(key, value)` pairs written as one JSON object, in order: a sample's uncertain values.
 #[derive(Debug, Clone, PartialEq)]
-pub struct KeyValues(pub Vec<(&'static str, f64)>);
+pub struct KeyValues(pub Vec<(Cow<'static, str>, f64)>);
+
+impl<'de> Deserialize<'de> for KeyValues {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let pairs = json_number::number_pairs(deserializer)?;
+        Ok(KeyValues(
+            pairs.into_iter().map(|(k, v)| (Cow::Owned(k), v)).collect(),
+        ))
+    }
+}
 
 impl Serialize for KeyValues {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
@@ -292,7 +303,7 @@ impl<S: PlantSet> MonteCarlo<S> {
                 .map(|c| {
                     let found = screen(&condition, c, &self.config, &self.initial, 0, None);
                     SampleOutcome {
-                        id: c.name(),
+                        id: Cow::Borrowed(c.name()),
                         settled: found.all_settled(),
                         nast: found.nast,
                         failure: found.failure.map(|i| self.initial[i]),
@@ -306,7 +317,7 @@ impl<S: PlantSet> MonteCarlo<S> {
                 .controllers
                 .iter()
                 .map(|c| SampleOutcome {
-                    id: c.name(),
+                    id: Cow::Borrowed(c.name()),
                     settled: false,
                     nast: None,
                     failure: self.initial.first().copied(),
@@ -318,7 +329,10 @@ impl<S: PlantSet> MonteCarlo<S> {
             values: KeyValues(
                 self.uncertain
                     .iter()
-                    .map(|u| (u.knob.key(), spec.get(u.knob).unwrap_or(f64::NAN)))
+                    .map(|u| {
+                        let value = spec.get(u.knob).unwrap_or(f64::NAN);
+                        (Cow::Borrowed(u.knob.key()), value)
+                    })
                     .collect(),
             ),
             seed: spec.seed,
@@ -450,14 +464,15 @@ pub fn check_uncertain<S: PlantSet>(
 }
 
 /// A controller as the Monte Carlo header names it.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ControllerEcho {
     /// controller id or name
-    pub id: &'static str,
+    pub id: Cow<'static, str>,
     /// the parameters it runs with
-    pub params: std::collections::BTreeMap<&'static str, f64>,
+    #[serde(deserialize_with = "json_number::number_map")]
+    pub params: std::collections::BTreeMap<Cow<'static, str>, f64>,
     /// the gain of the ad hoc integrator wrapped around it, if any
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub integrator: Option<f64>,
 }
 
@@ -465,15 +480,19 @@ impl ControllerEcho {
     /// How `controller` is named and tuned.
     pub fn of<S: PlantSet>(controller: &AnyController<S>) -> Self {
         ControllerEcho {
-            id: controller.name(),
-            params: controller.params().iter().collect(),
+            id: Cow::Borrowed(controller.name()),
+            params: controller
+                .params()
+                .iter()
+                .map(|(name, value)| (Cow::Borrowed(name), value))
+                .collect(),
             integrator: controller.integrator(),
         }
     }
 }
 
 /// The first line of a Monte Carlo's output: what was sampled and how.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MonteCarloHeader {
     /// the library's version and the command line (without `--shard`)
     #[serde(flatten)]
@@ -548,7 +567,7 @@ pub fn nearest_rank(sorted: &[f64], p: f64) -> f64 {
 }
 
 /// One controller's summary over the samples.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ControllerSummary {
     /// controller id or name
     pub id: String,
@@ -556,9 +575,11 @@ pub struct ControllerSummary {
     pub samples: u64,
     /// samples under which every initial condition settled
     pub settled: u64,
-    /// the fraction that settled
+    /// the fraction that settled (NaN, written `null`, of no samples)
+    #[serde(deserialize_with = "json_number::number")]
     pub probability: f64,
     /// its 95 % Wilson interval
+    #[serde(deserialize_with = "json_number::pair")]
     pub wilson_95: [f64; 2],
     /// NAST quantiles 50, 90 and 99 % over the samples, by the nearest rank, a sample that
     /// does not settle counting as infinitely slow (null: beyond every settling sample)

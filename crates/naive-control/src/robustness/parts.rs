@@ -17,6 +17,7 @@
 //! agreeing with its runs).
 
 use super::montecarlo::sample_seed;
+use crate::experiment::{PointResult, RunOutcome};
 use crate::params::format_number;
 use serde_json::Value;
 use sha2::{Digest, Sha256};
@@ -307,18 +308,23 @@ impl SampleRules {
     }
 }
 
-/// What a study's JSON (a sweep's or a study file's, conventions §6.3) says each of its points
-/// must be: its grid value, and counts and maxima that agree with its runs.
+/// What a study's result (a sweep's or a study file's, conventions §6.3) says each of its
+/// points must be: its grid value, and counts and maxima that agree with its runs.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PointRules {
-    values: Vec<Value>,
+    values: Vec<Option<f64>>,
     threshold: f64,
 }
 
+/// A number as the JSON writes it (`null` for none and for a non-finite one), for messages.
+fn json(value: Option<f64>) -> Value {
+    value.map_or(Value::Null, Value::from)
+}
+
 impl PointRules {
-    /// The rules of a study whose grid is `values` (as its JSON writes them) and whose
-    /// chattering flag is raised above `threshold`.
-    pub fn new(values: Vec<Value>, threshold: f64) -> Self {
+    /// The rules of a study whose grid is `values` and whose chattering flag is raised above
+    /// `threshold`.
+    pub fn new(values: Vec<Option<f64>>, threshold: f64) -> Self {
         PointRules { values, threshold }
     }
 
@@ -330,96 +336,91 @@ impl PointRules {
     /// Check the point of controller `id` at grid value `p`: its value, and `settled`,
     /// `diverged`, `nast`, `max_energy`, `max_chattering`, `chattering_runs` and
     /// `max_steady_state_error` computed again from its runs (conventions §1.5, §6.3).
-    pub fn check(&self, id: &str, p: usize, point: &Value) -> Result<(), String> {
+    pub fn check(&self, id: &str, p: usize, point: &PointResult) -> Result<(), String> {
         let at = format!("controller {id}'s point {p}");
-        if self.values.get(p) != point.get("value") {
+        let grid = self.values.get(p).copied().flatten();
+        // Compared as the JSON writes them, so that a grid value and a point's agree exactly
+        // when their text does.
+        if self.values.len() <= p || json(grid) != json(point.value) {
             return Err(format!(
                 "{at} has value {}, the grid {}",
-                point["value"],
-                self.values.get(p).unwrap_or(&Value::Null)
+                json(point.value),
+                json(grid)
             ));
         }
-        let runs = point["runs"]
-            .as_array()
-            .ok_or(format!("{at} has no 'runs' list"))?;
-        let mut settled = 0u64;
-        let mut diverged = 0u64;
-        let mut flagged = 0u64;
+        let mut settled = 0usize;
+        let mut diverged = 0usize;
+        let mut flagged = 0usize;
         let mut asts = Vec::new();
         let mut energies = Vec::new();
         let mut max_chattering: f64 = 0.0;
         let mut steady: Option<f64> = None;
-        for (k, run) in runs.iter().enumerate() {
+        for (k, run) in point.runs.iter().enumerate() {
             let at = format!("{at}, run {k}");
-            let outcome = run["outcome"].as_str().unwrap_or_default();
-            match (outcome, run["ast"].as_f64()) {
-                ("settled", Some(ast)) => {
+            match (run.outcome, run.ast) {
+                (RunOutcome::Settled, Some(ast)) => {
                     settled += 1;
                     asts.push(ast);
                 }
-                ("not_settled" | "diverged", None) if run["ast"].is_null() => {
-                    diverged += u64::from(outcome == "diverged");
+                (RunOutcome::NotSettled | RunOutcome::Diverged, None) => {
+                    diverged += usize::from(run.outcome == RunOutcome::Diverged);
                 }
                 _ => {
                     return Err(format!(
-                        "{at}: outcome {} with ast {} (an AST is a settled run's alone)",
-                        run["outcome"], run["ast"]
+                        "{at}: outcome \"{}\" with ast {} (an AST is a settled run's alone)",
+                        run.outcome,
+                        json(run.ast)
                     ))
                 }
             }
-            if let Some(energy) = run["energy"].as_f64() {
+            if let Some(energy) = run.energy {
                 energies.push(energy);
             }
-            let chattering = run["chattering"]
-                .as_f64()
-                .ok_or(format!("{at}: 'chattering' is not a number"))?;
-            let flag = run["chattering_flag"]
-                .as_bool()
-                .ok_or(format!("{at}: 'chattering_flag' is not true or false"))?;
+            let chattering = run.chattering;
+            if chattering.is_nan() {
+                return Err(format!("{at}: 'chattering' is not a number"));
+            }
+            let flag = run.chattering_flag;
             if flag != (chattering > self.threshold) {
                 return Err(format!(
-                    "{at}: chattering_flag {flag} with chattering {chattering} and threshold {}",
+                    "{at}: chattering_flag {flag} with chattering {} and threshold {}",
+                    json(Some(chattering)),
                     format_number(self.threshold)
                 ));
             }
-            flagged += u64::from(flag);
+            flagged += usize::from(flag);
             max_chattering = max_chattering.max(chattering);
-            if let Some(e) = run.get("steady_state_error") {
-                let e = e
-                    .as_f64()
-                    .ok_or(format!("{at}: 'steady_state_error' is not a number"))?;
+            if let Some(e) = run.steady_state_error {
                 steady = Some(steady.map_or(e, |s: f64| s.max(e)));
             }
         }
-        let all_settled = !runs.is_empty() && settled == runs.len() as u64;
+        let all_settled = !point.runs.is_empty() && settled == point.runs.len();
         let largest = |v: &[f64]| {
             all_settled
                 .then(|| v.iter().copied().reduce(f64::max))
                 .flatten()
         };
-        let number = |v: Option<f64>| v.map_or(Value::Null, Value::from);
-        let expected: [(&str, Value); 6] = [
-            ("settled", settled.into()),
-            ("diverged", diverged.into()),
-            ("nast", number(largest(&asts))),
-            ("max_energy", number(largest(&energies))),
-            ("max_chattering", max_chattering.into()),
-            ("chattering_runs", flagged.into()),
+        let checks: [(&str, Value, Value); 7] = [
+            ("settled", point.settled.into(), settled.into()),
+            ("diverged", point.diverged.into(), diverged.into()),
+            ("nast", json(point.nast), json(largest(&asts))),
+            ("max_energy", json(point.max_energy), json(largest(&energies))),
+            (
+                "max_chattering",
+                json(Some(point.max_chattering)),
+                json(Some(max_chattering)),
+            ),
+            ("chattering_runs", point.chattering_runs.into(), flagged.into()),
+            (
+                "max_steady_state_error",
+                json(point.max_steady_state_error),
+                json(steady),
+            ),
         ];
-        for (key, value) in expected {
-            if point.get(key) != Some(&value) {
-                return Err(format!(
-                    "{at} has {key} {}, and its runs give {value}",
-                    point.get(key).unwrap_or(&Value::Null)
-                ));
+        for (key, have, want) in checks {
+            if have != want {
+                return Err(format!("{at} has {key} {have}, and its runs give {want}"));
             }
-        }
-        if point.get("max_steady_state_error") != steady.map(Value::from).as_ref() {
-            return Err(format!(
-                "{at} has max_steady_state_error {}, and its runs give {}",
-                point.get("max_steady_state_error").unwrap_or(&Value::Null),
-                number(steady)
-            ));
         }
         Ok(())
     }

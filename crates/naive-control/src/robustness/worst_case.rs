@@ -30,7 +30,9 @@ use crate::sim::{Outcome, SimConfig};
 use crate::tuning::search::minimum_budget;
 use crate::tuning::{minimise_from, SearchSettings};
 use rayon::prelude::*;
-use serde::Serialize;
+use crate::base::json_number;
+use serde::{Deserialize, Serialize};
+use std::borrow::Cow;
 
 /// The default number of points searched per controller (the tuner's default budget).
 pub const DEFAULT_BUDGET: usize = crate::tuning::DEFAULT_BUDGET;
@@ -83,14 +85,14 @@ pub struct WorstCaseSearch<S: PlantSet = PlantModel> {
 }
 
 /// What the search found for one controller, re-simulated.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ControllerWorst {
     /// controller id or name
-    pub id: &'static str,
+    pub id: Cow<'static, str>,
     /// the worst point: the uncertain keys' values, in order
     pub point: KeyValues,
     /// the keys whose value sits on an end of its range (the worst may lie beyond the box)
-    pub at_edge: Vec<&'static str>,
+    pub at_edge: Vec<Cow<'static, str>>,
     /// NAST at the point, re-simulated with every initial condition (null: some run does not
     /// settle)
     pub nast: Option<f64>,
@@ -101,6 +103,7 @@ pub struct ControllerWorst {
     /// runs that diverged at the point
     pub diverged: usize,
     /// the initial conditions that do not settle at the point, `[q1(0), q2(0)]`
+    #[serde(deserialize_with = "json_number::pairs")]
     pub failures: Vec<[f64; 2]>,
     /// points evaluated (0: the point was given by `--at`)
     pub evaluations: usize,
@@ -113,7 +116,9 @@ pub struct ControllerWorst {
 }
 
 /// A worst-case search's output: what was searched and how, and each controller's worst point.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// (Its step and horizon are two fields of their own: it echoes no settling circle, so it has
+/// no [`crate::experiment::ConfigEcho`].)
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct WorstCaseResult {
     /// the library's version and the command line
     #[serde(flatten)]
@@ -129,8 +134,10 @@ pub struct WorstCaseResult {
     /// base seed of the noise streams, the same at every point
     pub noise_seed: u64,
     /// integration step, s
+    #[serde(deserialize_with = "json_number::number")]
     pub dt: f64,
     /// horizon, s
+    #[serde(deserialize_with = "json_number::number")]
     pub horizon: f64,
     /// the initial conditions each point runs
     pub initial_conditions: usize,
@@ -308,12 +315,12 @@ impl<S: PlantSet> WorstCaseSearch<S> {
         let settled = runs.iter().filter(|r| r.ast().is_some()).count();
         let all_settled = !runs.is_empty() && settled == runs.len();
         ControllerWorst {
-            id: controller.name(),
+            id: Cow::Borrowed(controller.name()),
             point: KeyValues(
                 self.uncertain
                     .iter()
                     .zip(values)
-                    .map(|(u, &v)| (u.knob.key(), v))
+                    .map(|(u, &v)| (Cow::Borrowed(u.knob.key()), v))
                     .collect(),
             ),
             at_edge: self
@@ -324,7 +331,7 @@ impl<S: PlantSet> WorstCaseSearch<S> {
                     let (lo, hi) = u.distribution.range();
                     v == lo || v == hi
                 })
-                .map(|(u, _)| u.knob.key())
+                .map(|(u, _)| Cow::Borrowed(u.knob.key()))
                 .collect(),
             nast: if all_settled {
                 runs.iter().filter_map(|r| r.ast()).reduce(f64::max)

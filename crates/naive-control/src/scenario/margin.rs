@@ -1,10 +1,10 @@
 //! What a stabilization test's margin is (conventions §8.1): the side searched, the search
 //! coordinate and where the search looks. The search itself is the robustness module's.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// How a side's search coordinate `s ≥ 0` maps to the parameter (`s = 0` is the nominal).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Coordinate {
     /// the parameter is `±s` (nominal 0: delay, noise, backlash, dead zone, poles)
@@ -16,7 +16,7 @@ pub enum Coordinate {
 }
 
 /// Which way a side moves the parameter from its nominal value.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Direction {
     /// towards smaller values

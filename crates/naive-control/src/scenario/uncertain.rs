@@ -4,12 +4,12 @@
 use super::Knob;
 use crate::base::format_number;
 use crate::error::{ConfigError, Field};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use statrs::function::erf::{erfc, erfc_inv};
 use std::fmt;
 
 /// How an uncertain value is distributed.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum Distribution {
     /// uniform on `[lo, hi]`
@@ -342,6 +342,26 @@ impl Serialize for Uncertainty {
         out.serialize_field("key", self.knob.key())?;
         out.serialize_field("distribution", &self.distribution)?;
         out.end()
+    }
+}
+
+/// An uncertainty as its JSON names it: the key by name.
+#[derive(Deserialize)]
+struct UncertaintyFields {
+    key: String,
+    distribution: Distribution,
+}
+
+impl<'de> Deserialize<'de> for Uncertainty {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let fields = UncertaintyFields::deserialize(deserializer)?;
+        let knob = Knob::from_key(&fields.key).ok_or_else(|| {
+            serde::de::Error::custom(format!("'{}' is no condition key", fields.key))
+        })?;
+        Ok(Uncertainty {
+            knob,
+            distribution: fields.distribution,
+        })
     }
 }
 

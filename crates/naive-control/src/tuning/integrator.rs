@@ -25,7 +25,9 @@ use crate::experiment::{
 use crate::params::SearchRange;
 use crate::sim::{Outcome, RunResult, SimConfig};
 use rayon::prelude::*;
-use serde::Serialize;
+use crate::base::json_number;
+use serde::{Deserialize, Serialize};
+use std::borrow::Cow;
 
 /// Where `k_I` is searched: `[1e-5, 1]`, on a log scale. Below, the integral acts too slowly
 /// to matter within the horizon; above, it winds up every law the study has.
@@ -59,9 +61,10 @@ pub struct GainRequest {
 }
 
 /// What one gain does, measured by full simulations.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct GainFigures {
     /// the gain `k_I`
+    #[serde(deserialize_with = "json_number::number")]
     pub gain: f64,
     /// nominal runs that settle, of 20
     pub nominal_settled: usize,
@@ -76,15 +79,17 @@ pub struct GainFigures {
 }
 
 /// The result of a gain tuning (the JSON of `naive-control tune --objective integrator`).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct GainTuning {
     /// controller id or name
     pub id: String,
     /// what was minimised, in words
-    pub objective: &'static str,
+    pub objective: Cow<'static, str>,
     /// the search range of `k_I`
+    #[serde(deserialize_with = "json_number::pair")]
     pub range: [f64; 2],
     /// the tuned gain
+    #[serde(deserialize_with = "json_number::number")]
     pub gain: f64,
     /// whether the tuned gain keeps every nominal run settling (if not, no gain the search
     /// tried does)
@@ -292,7 +297,7 @@ pub fn tune_gain_until(
     }
     Ok(Ok(GainTuning {
         id: request.law.name().to_string(),
-        objective: GAIN_OBJECTIVE,
+        objective: Cow::Borrowed(GAIN_OBJECTIVE),
         range: [GAIN_RANGE.lo, GAIN_RANGE.hi],
         gain,
         feasible: tuned.nominal_settled == 20,

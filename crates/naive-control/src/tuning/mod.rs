@@ -31,8 +31,10 @@ use crate::experiment::{check_run, Interrupted, Runner, Study, Work};
 use crate::params::Params;
 use crate::plant::{PlantModel, PlantSet};
 use crate::sim::SimConfig;
+use crate::base::json_number;
 use serde::ser::SerializeMap;
-use serde::{Serialize, Serializer};
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
+use std::borrow::Cow;
 
 /// The default number of objective evaluations per controller.
 pub const DEFAULT_BUDGET: usize = 300;
@@ -90,16 +92,30 @@ impl<S: PlantSet> TuneRequest<S> {
 
 /// Parameter values in declaration order, serialised as a JSON object.
 #[derive(Debug, Clone, PartialEq)]
-pub struct ParamValues(pub Vec<(&'static str, f64)>);
+pub struct ParamValues(pub Vec<(Cow<'static, str>, f64)>);
 
 impl ParamValues {
     fn of(params: &Params) -> Self {
-        ParamValues(params.iter().collect())
+        ParamValues(
+            params
+                .iter()
+                .map(|(name, value)| (Cow::Borrowed(name), value))
+                .collect(),
+        )
     }
 
     /// The value of `name`, if present.
     pub fn get(&self, name: &str) -> Option<f64> {
         self.0.iter().find(|(n, _)| *n == name).map(|(_, v)| *v)
+    }
+}
+
+impl<'de> Deserialize<'de> for ParamValues {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let pairs = json_number::number_pairs(deserializer)?;
+        Ok(ParamValues(
+            pairs.into_iter().map(|(k, v)| (Cow::Owned(k), v)).collect(),
+        ))
     }
 }
 
@@ -114,7 +130,7 @@ impl Serialize for ParamValues {
 }
 
 /// The figures of one tuning, measured by full simulations.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Figures {
     /// NAST on the nominal plant (null unless all 20 runs settle), s
     pub nast: Option<f64>,
@@ -130,14 +146,15 @@ pub struct Figures {
     pub robust_runs: usize,
     /// the largest chattering rate over the nominal runs (sign changes of the applied command
     /// per second)
+    #[serde(deserialize_with = "json_number::number")]
     pub chattering: f64,
 }
 
 /// The result of a tuning (the JSON of `naive-control tune`).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TuneResult {
     /// controller id
-    pub id: &'static str,
+    pub id: Cow<'static, str>,
     /// what was minimised
     pub objective: Objective,
     /// every parameter of the tuned controller
@@ -151,10 +168,10 @@ pub struct TuneResult {
     /// objective evaluations made
     pub evaluations: usize,
     /// the parameters that were free
-    pub free: Vec<&'static str>,
+    pub free: Vec<Cow<'static, str>>,
     /// free parameters whose tuned value sits on an end of its search range (the optimum may
     /// lie beyond it: more aggressive than the range allows)
-    pub at_bounds: Vec<&'static str>,
+    pub at_bounds: Vec<Cow<'static, str>>,
     /// the figures of the tuned controller
     pub tuned: Figures,
     /// the figures of the paper's tuning
@@ -166,9 +183,10 @@ pub struct TuneResult {
     /// seed of the search
     pub seed: u64,
     /// the search's best score (equals the objective's worst AST when every run settled)
+    #[serde(deserialize_with = "json_number::number")]
     pub search_value: f64,
     /// the bound on the chattering rate the search kept to, if any
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_chattering: Option<f64>,
 }
 
@@ -309,7 +327,7 @@ pub fn work<S: PlantSet>(request: &TuneRequest<S>) -> Result<Work, ConfigError> 
 /// assert_eq!(result.free, ["k1"]);
 /// assert!(result.evaluations <= 12);
 /// // The velocity gain keeps the paper's value.
-/// assert_eq!(result.params.0[1], ("k2", 1.25));
+/// assert_eq!(result.params.0[1], ("k2".into(), 1.25));
 /// # Ok::<(), naive_control::error::ConfigError>(())
 /// ```
 pub fn tune<S: PlantSet>(
@@ -384,19 +402,19 @@ pub fn tune_until<S: PlantSet>(
         .map(|(param, value)| format!("{name}.{param}={value}"))
         .collect();
     Ok(Ok(TuneResult {
-        id: name,
+        id: Cow::Borrowed(name),
         objective: request.objective,
         params: ParamValues::of(&best_params),
         nast: tuned_figures.nast,
         baseline_nast: baseline_figures.nast,
         baseline_params: ParamValues::of(&request.base),
         evaluations: outcome.evaluations,
-        free: space.free().iter().map(|f| f.name).collect(),
+        free: space.free().iter().map(|f| Cow::Borrowed(f.name)).collect(),
         at_bounds: space
             .free()
             .iter()
             .filter(|f| !f.integer && f.range.at_bound(best_params.get(f.name)))
-            .map(|f| f.name)
+            .map(|f| Cow::Borrowed(f.name))
             .collect(),
         tuned: tuned_figures,
         baseline: baseline_figures,

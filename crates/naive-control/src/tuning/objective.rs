@@ -21,7 +21,7 @@ use std::fmt;
 use std::str::FromStr;
 
 /// Which worst case the tuner minimises.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Objective {
     /// the paper's: worst AST over the 20 initial conditions on the nominal plant (NAST)
