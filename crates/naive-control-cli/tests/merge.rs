@@ -416,6 +416,30 @@ fn sweep_parts_that_do_not_fit_are_refused_naming_the_part() {
         &["dt-edited.json", "altered", "header_sha256"],
     );
 
+    // A study part is read into its result: a number written otherwise that reads back to
+    // the same value is the same result, and merges byte for byte...
+    assert!(texts[1].contains("\"horizon\": 60.0,"));
+    let integer = write(
+        dir,
+        "integer.json",
+        &texts[1].replacen("\"horizon\": 60.0,", "\"horizon\": 60,", 1),
+    );
+    let out = dir.join("integer-merged.json");
+    let (code, stderr) = merge(&out, &[p0, &integer, p2]);
+    assert_eq!(code, Some(0), "{stderr}");
+    assert!(std::fs::read(&out).unwrap() == whole);
+    // ...while a key that no study's result has is refused, its digests written again or not.
+    let extra = write(
+        dir,
+        "extra-forged.json",
+        &forged_study_part(&texts[1], |d| d["controllers"][0]["colour"] = "red".into()),
+    );
+    assert_refused(
+        dir,
+        &[p0, &extra, p2],
+        &["extra-forged.json", "altered", "'controllers[0].colour'"],
+    );
+
     // Reformatted but equal JSON merges byte for byte: one compact line, or spaced, as the
     // first part too (which decides how the parts are read).
     let compact = write(dir, "compact.json", &doc.to_string());

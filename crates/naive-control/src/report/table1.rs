@@ -7,6 +7,7 @@
 //! (conventions §1.8): the study is rerun at `dt/2`; a NAST is converged when the two differ by less
 //! than 0.5 % or 0.02 s.
 
+use crate::experiment::Provenance;
 use super::measured::Measured;
 use super::paper::table1_row;
 use super::table::{Cell, Column, Table};
@@ -82,8 +83,9 @@ pub struct Table1 {
     pub agreements: usize,
     /// values compared
     pub compared: usize,
-    /// library version
-    pub version: &'static str,
+    /// what made it: the library's version
+    #[serde(flatten)]
+    pub provenance: Provenance,
 }
 
 fn relative(ours: Option<f64>, paper: Option<f64>) -> Option<f64> {
@@ -178,7 +180,7 @@ impl Table1 {
             compared: 2 * rows.len(),
             rows,
             agreements,
-            version: crate::VERSION,
+            provenance: Provenance::library(),
         }
     }
 
@@ -195,7 +197,7 @@ impl Table1 {
              *Ours* comes from our simulation; *paper* is Rao & Bernstein (2001), Table 1. \
              A value is marked **≠** when it differs from the paper's by more than {:.0} %. \
              {} of {} values agree.\n",
-            self.version,
+            self.provenance.version,
             self.dt,
             self.horizon,
             100.0 * self.tolerance,

@@ -2,6 +2,7 @@
 //! with the nominal NAST and energy and the robust worst case of each, and the command that
 //! reproduces each tuned NAST.
 
+use crate::experiment::Provenance;
 use std::borrow::Cow;
 use super::manifest;
 use super::output;
@@ -211,7 +212,8 @@ pub fn tuning_markdown(results: &[TuneResult]) -> String {
 /// The report as data.
 #[derive(Debug, Serialize)]
 struct TuningReport<'a> {
-    version: &'static str,
+    #[serde(flatten)]
+    provenance: Provenance,
     robust_conditions: Vec<&'static str>,
     controllers: &'a [TuneResult],
 }
@@ -222,7 +224,7 @@ pub const TUNING_FILES: [&str; 2] = ["tuning.md", "tuning.json"];
 /// The tuning report's files (named as in [`TUNING_FILES`]) with their content.
 fn tuning_files(results: &[TuneResult]) -> Result<Vec<(&'static str, Vec<u8>)>, OutputError> {
     let mut json = serde_json::to_string_pretty(&TuningReport {
-        version: crate::VERSION,
+        provenance: Provenance::library(),
         robust_conditions: robust_conditions().iter().map(|c| c.label).collect(),
         controllers: results,
     })

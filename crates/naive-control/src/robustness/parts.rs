@@ -1,15 +1,16 @@
-//! What makes the parts of a sharded run one whole (conventions §8.3), checked by `merge` on
-//! the parsed lines before it writes anything: each part's digests of its header and of its own
-//! lines, the coverage of the index range by the parts, and the consistency of every Monte
-//! Carlo sample and every study point with the header it comes under.
+//! What makes the parts of a sharded run one whole (conventions §8.3), checked by `merge`
+//! before it writes anything: each part's digests of its header and of its own lines, the
+//! coverage of the index range by the parts, and the consistency of every Monte Carlo sample
+//! (a parsed line) and every study point (a typed [`PointResult`]) with the header it comes
+//! under.
 //!
 //! **Digests.** SHA-256 (the `sha2` crate): a part travels between machines and through
 //! people's hands, and the digest must catch an edit made on purpose as well as a cut or a
-//! flipped bit, which a fast non-cryptographic hash does not promise. The digests are of the
-//! parts' JSON in its canonical text ([`canonical`]), so a part reformatted without changing
-//! its JSON (spaces, line breaks inside a study part, escapes) keeps them and merges byte for
-//! byte as it was written, while one whose keys were reordered or whose numbers were rewritten
-//! (`1.0` as `1`) does not match and is refused as altered.
+//! flipped bit, which a fast non-cryptographic hash does not promise. The digests are of JSON
+//! in its canonical text ([`canonical`]): a Monte Carlo line as it reads, so a line
+//! reformatted without changing its JSON (spaces, escapes) keeps them, while one whose keys
+//! were reordered or whose numbers were rewritten (`1.0` as `1`) does not match and is refused
+//! as altered; a study part as its typed result writes itself (`merge::study`).
 //!
 //! A digest is no signature: whoever edits a part can write its digests again. So `merge` also
 //! checks what it can of each line against the header (a sample's values inside their box and
