@@ -303,7 +303,10 @@ pub fn study_table(result: &StudyResult) -> String {
 }
 
 /// A point's family (`m0=0.2`), its entries joined by `separator`; empty when it has none.
-fn family_text(family: Option<&BTreeMap<std::borrow::Cow<'static, str>, f64>>, separator: &str) -> String {
+fn family_text(
+    family: Option<&BTreeMap<std::borrow::Cow<'static, str>, f64>>,
+    separator: &str,
+) -> String {
     family
         .map(|f| {
             f.iter()

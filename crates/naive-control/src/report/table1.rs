@@ -7,11 +7,11 @@
 //! (conventions §1.8): the study is rerun at `dt/2`; a NAST is converged when the two differ by less
 //! than 0.5 % or 0.02 s.
 
-use crate::experiment::Provenance;
 use super::measured::Measured;
 use super::paper::table1_row;
 use super::table::{Cell, Column, Table};
 use crate::control::{ControllerId, Properties, SettlingBehaviour};
+use crate::experiment::Provenance;
 use crate::experiment::{PointResult, RunOutcome};
 use serde::Serialize;
 use std::collections::BTreeMap;

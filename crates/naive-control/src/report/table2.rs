@@ -2,13 +2,13 @@
 //! the written rule of [`crate::rating`], next to the paper's hand-given letters, with every
 //! disagreement described by what the measured curve shows.
 
-use crate::experiment::Provenance;
 use super::measured::Measured;
 use super::paper::{table2_row, TABLE2_COLUMNS};
 use super::table::{Cell, Column, Table};
 use super::text_form;
 use crate::control::ControllerId;
 use crate::experiment::suite::TestId;
+use crate::experiment::Provenance;
 use crate::experiment::{ControllerResult, PointResult};
 use crate::params::format_number;
 use crate::rating::{Grade, RatingRule, TestRating};

@@ -2,8 +2,6 @@
 //! with the nominal NAST and energy and the robust worst case of each, and the command that
 //! reproduces each tuned NAST.
 
-use crate::experiment::Provenance;
-use std::borrow::Cow;
 use super::manifest;
 use super::output;
 use super::section::{Cost, SectionSteps};
@@ -11,9 +9,11 @@ use super::table::{Cell, Column, Table};
 use super::{ReproduceOptions, SectionSummary};
 use crate::control::ControllerId;
 use crate::error::{ConfigError, OutputError};
+use crate::experiment::Provenance;
 use crate::experiment::{initial_conditions, Work};
 use crate::tuning::{robust_conditions, tune, Figures, ParamValues, TuneRequest, TuneResult};
 use serde::Serialize;
+use std::borrow::Cow;
 use std::path::Path;
 
 /// The request `reproduce` tunes `id` with: its budget, seed 0.

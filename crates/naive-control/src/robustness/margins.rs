@@ -21,17 +21,17 @@
 //! Searches run in parallel, one per controller and side, each sequential, so the results are
 //! the same bits at any thread count.
 
+use crate::base::json_number;
 use crate::engine::{check_distinct_names, AnyController};
 use crate::error::{ConfigError, Field, Setting};
 use crate::experiment::suite::TestId;
+use crate::experiment::Provenance;
 use crate::experiment::{screen, Condition, ConfigEcho, Interrupted, Suspect, Work};
 use crate::plant::PlantSet;
 pub use crate::scenario::{Coordinate, Direction};
 use crate::scenario::{Knob, MarginRule};
 use crate::sim::SimConfig;
 use rayon::prelude::*;
-use crate::base::json_number;
-use crate::experiment::Provenance;
 use serde::{Deserialize, Serialize};
 use std::borrow::Cow;
 

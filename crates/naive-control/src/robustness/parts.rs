@@ -405,13 +405,21 @@ impl PointRules {
             ("settled", point.settled.into(), settled.into()),
             ("diverged", point.diverged.into(), diverged.into()),
             ("nast", json(point.nast), json(largest(&asts))),
-            ("max_energy", json(point.max_energy), json(largest(&energies))),
+            (
+                "max_energy",
+                json(point.max_energy),
+                json(largest(&energies)),
+            ),
             (
                 "max_chattering",
                 json(Some(point.max_chattering)),
                 json(Some(max_chattering)),
             ),
-            ("chattering_runs", point.chattering_runs.into(), flagged.into()),
+            (
+                "chattering_runs",
+                point.chattering_runs.into(),
+                flagged.into(),
+            ),
             (
                 "max_steady_state_error",
                 json(point.max_steady_state_error),

@@ -20,6 +20,7 @@
 //! noise streams are the base condition's seed's, the same at every point.
 
 use super::montecarlo::{check_uncertain, ControllerEcho, KeyValues};
+use crate::base::json_number;
 use crate::engine::{check_distinct_names, AnyController};
 use crate::error::{ConfigError, Field, Setting};
 use crate::experiment::{screen, Interrupted, Provenance, Runner, Work};
@@ -30,7 +31,6 @@ use crate::sim::{Outcome, SimConfig};
 use crate::tuning::search::minimum_budget;
 use crate::tuning::{minimise_from, SearchSettings};
 use rayon::prelude::*;
-use crate::base::json_number;
 use serde::{Deserialize, Serialize};
 use std::borrow::Cow;
 

@@ -37,6 +37,7 @@ mod walk;
 use crate::report::study_figures::StudyFigures;
 pub use crate::report::study_figures::{Figure, FIGURE_FILES, MAX_PORTRAIT_PATHS};
 
+use crate::base::json_number;
 use crate::control::{ControllerId, Sensing, StateSpaceMatrices};
 use crate::engine::{AnyController, LawDefinition};
 use crate::error::{ConfigError, OutputError};
@@ -47,7 +48,6 @@ use crate::scenario::{ConditionSpec, Knob, Uncertainty};
 use crate::setup::Override;
 use crate::sim::SimConfig;
 use crate::tuning::TuneRequest;
-use crate::base::json_number;
 use serde::{Deserialize, Deserializer, Serialize};
 use std::borrow::Cow;
 use walk::{Field, Located, Walked};

@@ -16,6 +16,7 @@
 //! disturbance-step --integrator K` run them.
 
 use super::search::{minimise, SearchSettings};
+use crate::base::json_number;
 use crate::engine::AnyController;
 use crate::error::{ConfigError, Setting};
 use crate::experiment::suite::TestId;
@@ -25,7 +26,6 @@ use crate::experiment::{
 use crate::params::SearchRange;
 use crate::sim::{Outcome, RunResult, SimConfig};
 use rayon::prelude::*;
-use crate::base::json_number;
 use serde::{Deserialize, Serialize};
 use std::borrow::Cow;
 

@@ -24,6 +24,7 @@ pub use objective::{
 pub use search::{minimise, minimise_from, SearchOutcome, SearchSettings};
 pub use space::{FreeParameter, SearchSpace};
 
+use crate::base::json_number;
 use crate::control::ControllerId;
 use crate::engine::{AnyController, LawDefinition};
 use crate::error::{ConfigError, Field, Setting};
@@ -31,7 +32,6 @@ use crate::experiment::{check_run, Interrupted, Runner, Study, Work};
 use crate::params::Params;
 use crate::plant::{PlantModel, PlantSet};
 use crate::sim::SimConfig;
-use crate::base::json_number;
 use serde::ser::SerializeMap;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use std::borrow::Cow;
