@@ -96,7 +96,7 @@ fn main() -> Result<(), ConfigError> {
     let laws = vec![ptos.build_nominal()?, ControllerId::Pd.build_nominal()?];
     let nominal = Runner::new(&Study::nominal(laws.clone(), config)).run();
     for c in &nominal.controllers {
-        print_nast(c.id, c.points[0].nast, c.points[0].settled);
+        print_nast(&c.id, c.points[0].nast, c.points[0].settled);
     }
 
     println!("Mass sweep (Fig. 4): NAST against the true mass m");
@@ -119,7 +119,7 @@ fn main() -> Result<(), ConfigError> {
             .iter()
             .map(|(name, value)| format!("{name} = {value:.4}"))
             .collect();
-        print_nast(result.id, result.nast, result.tuned.settled);
+        print_nast(&result.id, result.nast, result.tuned.settled);
         println!("  {:<28} at {}", "", params.join(", "));
     }
     Ok(())

@@ -107,7 +107,7 @@ fn main() -> Result<(), ConfigError> {
     let nominal = Runner::new(&Study::nominal_on(plant, laws.clone(), config)).run();
     for c in &nominal.controllers {
         let point = &c.points[0];
-        print_point(c.id, point.nast, point.settled, point.runs.len());
+        print_point(&c.id, point.nast, point.settled, point.runs.len());
     }
 
     let signals = SignalOptions::default();
