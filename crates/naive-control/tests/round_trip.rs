@@ -138,7 +138,7 @@ delay = [0.0, 0.3]
 fn margins_read_back_as_they_were_written() {
     let controllers = laws(&[ControllerId::Pd, ControllerId::Homogeneous]);
     // the mass's two sides, and the rate limit's (its nominal is infinite: written null)
-    let sides = sides_of(&[TestId::Mass, TestId::RateLimit], &[], 30.0).unwrap();
+    let sides = sides_of(&[TestId::Mass, TestId::RateLimit], &[0.2], 30.0).unwrap();
     let initial = initial_conditions().to_vec();
     let setting = MarginSetting {
         base: &PlantModel::default(),
@@ -166,7 +166,7 @@ fn uncertain() -> Vec<Uncertainty> {
             distribution: Distribution::Normal {
                 mean: 0.1,
                 sd: 0.05,
-                lo: 0.0,
+                lo: 0.02,
                 hi: 0.3,
             },
         },
@@ -196,13 +196,16 @@ fn a_monte_carlos_lines_read_back_as_they_were_written() {
     });
     // some sample does not settle: its NAST null, a quantile null
     assert!(unsettled > 0);
-    let text = round_trip(&summary.finish("naive-control montecarlo", |c, k| {
+    let mut finished = summary.finish("naive-control montecarlo", |c, k| {
         format!("{c} --sample {k}")
-    }));
+    });
+    let text = round_trip(&finished);
     assert!(text.contains("null"), "{text}");
-    // a summary of no samples: its probability not a number
-    let empty = SummaryBuilder::new(vec!["pd".into()]).finish("m", |c, _| c.into());
-    assert!(round_trip(&empty).contains("\"probability\": null"));
+    // a summary of no samples, and numbers that are not finite
+    round_trip(&SummaryBuilder::new(vec!["pd".into()]).finish("m", |c, _| c.into()));
+    finished[0].probability = f64::NAN;
+    finished[0].wilson_95 = [f64::NEG_INFINITY, f64::INFINITY];
+    assert!(round_trip(&finished).contains("\"probability\": null"));
 }
 
 #[test]
@@ -214,12 +217,12 @@ fn a_worst_case_reads_back_as_it_was_written() {
         controllers: laws(&[ControllerId::Pd]),
         config: config(),
         initial: initial_conditions().to_vec(),
-        budget: 12,
+        budget: 16,
         seed: 1,
     })
     .unwrap();
     let found = search.run(&|| {});
-    let text = round_trip(&search.result("naive-control worst-case --budget 12", found));
+    let text = round_trip(&search.result("naive-control worst-case --budget 16", found));
     assert!(text.contains("\"at_edge\""), "{text}");
     round_trip(&search.result("naive-control worst-case", search.run_at(&[8.0, 0.3])));
 }
@@ -245,7 +248,7 @@ fn a_tuning_reads_back_as_it_was_written() {
         &GainRequest {
             law: ControllerId::Pd.build_nominal().unwrap(),
             start: 0.05,
-            budget: 6,
+            budget: 12,
             seed: 0,
             config: config(),
         },
