@@ -11,6 +11,7 @@ use super::measured::Measured;
 use super::paper::table1_row;
 use super::table::{Cell, Column, Table};
 use crate::control::{ControllerId, Properties, SettlingBehaviour};
+use crate::experiment::Provenance;
 use crate::experiment::{PointResult, RunOutcome};
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -32,7 +33,7 @@ pub struct Table1Row {
     /// the property columns
     pub properties: Properties,
     /// the parameters of the run
-    pub params: BTreeMap<&'static str, f64>,
+    pub params: BTreeMap<std::borrow::Cow<'static, str>, f64>,
     /// our NAST, s
     pub nast: Option<f64>,
     /// the paper's NAST, s
@@ -82,8 +83,9 @@ pub struct Table1 {
     pub agreements: usize,
     /// values compared
     pub compared: usize,
-    /// library version
-    pub version: &'static str,
+    /// what made it: the library's version
+    #[serde(flatten)]
+    pub provenance: Provenance,
 }
 
 fn relative(ours: Option<f64>, paper: Option<f64>) -> Option<f64> {
@@ -178,7 +180,7 @@ impl Table1 {
             compared: 2 * rows.len(),
             rows,
             agreements,
-            version: crate::VERSION,
+            provenance: Provenance::library(),
         }
     }
 
@@ -195,7 +197,7 @@ impl Table1 {
              *Ours* comes from our simulation; *paper* is Rao & Bernstein (2001), Table 1. \
              A value is marked **≠** when it differs from the paper's by more than {:.0} %. \
              {} of {} values agree.\n",
-            self.version,
+            self.provenance.version,
             self.dt,
             self.horizon,
             100.0 * self.tolerance,
@@ -349,7 +351,7 @@ fn yes_no(b: bool) -> &'static str {
 }
 
 /// A row's parameters as `k1 = 1, k2 = 1.25`.
-fn params_text(params: &BTreeMap<&'static str, f64>) -> String {
+fn params_text(params: &BTreeMap<std::borrow::Cow<'static, str>, f64>) -> String {
     params
         .iter()
         .map(|(k, v)| format!("{k} = {}", trim_number(*v)))

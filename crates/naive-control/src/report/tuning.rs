@@ -9,9 +9,11 @@ use super::table::{Cell, Column, Table};
 use super::{ReproduceOptions, SectionSummary};
 use crate::control::ControllerId;
 use crate::error::{ConfigError, Field, OutputError, Role};
+use crate::experiment::Provenance;
 use crate::experiment::{initial_conditions, Work};
 use crate::tuning::{robust_conditions, tune, Figures, ParamValues, TuneRequest, TuneResult};
 use serde::Serialize;
+use std::borrow::Cow;
 use std::path::Path;
 
 /// The request `reproduce` tunes `id` with: its budget, seed 0.
@@ -27,7 +29,7 @@ fn seconds(value: Option<f64>) -> String {
     value.map_or("—".to_string(), |v| format!("{v:.2}"))
 }
 
-fn params_text(values: &ParamValues, free: &[&str], at_bounds: &[&str]) -> String {
+fn params_text(values: &ParamValues, free: &[Cow<str>], at_bounds: &[Cow<str>]) -> String {
     values
         .0
         .iter()
@@ -91,7 +93,7 @@ pub fn tuning_table(results: &[TuneResult]) -> Table {
                 _ => None,
             };
             vec![
-                Cell::code(r.id),
+                Cell::code(&*r.id),
                 Cell::text(params_text(&r.baseline_params, &r.free, &[])),
                 Cell::number(nast_cell(&r.baseline), r.baseline.nast),
                 Cell::number(seconds(r.baseline.energy), r.baseline.energy),
@@ -185,7 +187,7 @@ pub fn tuning_markdown(results: &[TuneResult]) -> String {
             (Some(_), None) => true,
             _ => false,
         })
-        .map(|r| r.id)
+        .map(|r| &*r.id)
         .collect();
     if !robust_worse.is_empty() {
         md.push_str(&format!(
@@ -210,7 +212,8 @@ pub fn tuning_markdown(results: &[TuneResult]) -> String {
 /// The report as data.
 #[derive(Debug, Serialize)]
 struct TuningReport<'a> {
-    version: &'static str,
+    #[serde(flatten)]
+    provenance: Provenance,
     robust_conditions: Vec<&'static str>,
     controllers: &'a [TuneResult],
 }
@@ -221,7 +224,7 @@ pub const TUNING_FILES: [&str; 2] = ["tuning.md", "tuning.json"];
 /// The tuning report's files (named as in [`TUNING_FILES`]) with their content.
 fn tuning_files(results: &[TuneResult]) -> Result<Vec<(&'static str, Vec<u8>)>, OutputError> {
     let mut json = serde_json::to_string_pretty(&TuningReport {
-        version: crate::VERSION,
+        provenance: Provenance::library(),
         robust_conditions: robust_conditions().iter().map(|c| c.label).collect(),
         controllers: results,
     })
