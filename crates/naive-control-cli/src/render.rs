@@ -643,8 +643,12 @@ pub fn tune_table(result: &TuneResult, start: &str, reproduce: &str) -> String {
 }
 
 /// `tune --objective integrator` as a table: the starting and the tuned gain, and what each
-/// does to the nominal study and the disturbance steps.
-pub fn gain_table(result: &naive_control::tuning::integrator::GainTuning) -> String {
+/// does to the nominal study and the disturbance steps, then `reproduce`, the command that
+/// simulates the tuned gain's disturbance steps again.
+pub fn gain_table(
+    result: &naive_control::tuning::integrator::GainTuning,
+    reproduce: &str,
+) -> String {
     let mut out = String::new();
     let _ = writeln!(
         out,
@@ -684,7 +688,7 @@ pub fn gain_table(result: &naive_control::tuning::integrator::GainTuning) -> Str
     if !result.feasible {
         out.push_str("no gain the search tried keeps every nominal run settling\n");
     }
-    let _ = writeln!(out, "reproduce: {}", result.sweep_command());
+    let _ = writeln!(out, "reproduce: {reproduce}");
     out
 }
 

@@ -13,7 +13,10 @@ fn main() {
         eprintln!("error: cannot create {out}: {e}");
         std::process::exit(1);
     }
-    let options = ReproduceOptions::new(out);
+    // Table 3 names no tuned NAST; the command words are the command line's.
+    let options = ReproduceOptions::new(out, "naive-control reproduce", |result| {
+        format!("naive-control nominal --controllers {}", result.id)
+    });
     let start = Instant::now();
     match ResponseSection.write(&options, &|| {}) {
         Ok(summary) => {

@@ -20,6 +20,7 @@ pub(super) fn reproduce(args: ReproduceArgs) -> Result<()> {
             .map(|a| shell_word(&a))
             .collect::<Vec<_>>()
             .join(" "),
+        tuned_command: super::tune::nominal_command,
     };
     let (options, work) = request.prepare(names())?;
     if !admit(&work, &args.run.limits, SettingsFrom::Arguments, false)? {

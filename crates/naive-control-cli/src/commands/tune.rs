@@ -11,8 +11,8 @@ use naive_control::params::format_number;
 use naive_control::report::tuning::{tuning_markdown, write_tuning_report};
 use naive_control::request::tune::{GainJob, TuneJob, TuneSettings};
 use naive_control::request::{overrides, set_items, SettingsFrom};
-use naive_control::tuning::integrator::tune_gain;
-use naive_control::tuning::{tune as tune_law, Objective};
+use naive_control::tuning::integrator::{tune_gain, GainTuning};
+use naive_control::tuning::{tune as tune_law, Objective, TuneResult};
 use std::io::IsTerminal;
 
 pub(super) fn tune(args: TuneArgs) -> Result<()> {
@@ -85,7 +85,7 @@ pub(super) fn tune(args: TuneArgs) -> Result<()> {
                 ListFormat::Table => print(&render::tune_table(
                     &result,
                     "paper",
-                    &result.nominal_command(),
+                    &nominal_command(&result),
                 )),
                 ListFormat::Json => print(&(serde_json::to_string_pretty(&result)? + "\n")),
             }
@@ -131,13 +131,13 @@ pub(super) fn tune(args: TuneArgs) -> Result<()> {
                 results.push(result);
             }
             bar.finish_and_clear();
-            let files = write_tuning_report(out, &results)?;
+            let files = write_tuning_report(out, &results, nominal_command)?;
             for (file, _) in &files {
                 eprintln!("wrote {}", out.join(file).display());
             }
             eprintln!("tuned all in {:.1} s", started.elapsed().as_secs_f64());
             match format {
-                ListFormat::Table => print(&tuning_markdown(&results)),
+                ListFormat::Table => print(&tuning_markdown(&results, nominal_command)),
                 ListFormat::Json => print(&(serde_json::to_string_pretty(&results)? + "\n")),
             }
         }
@@ -182,9 +182,27 @@ fn tune_integrator_gain(args: TuneArgs) -> Result<()> {
         Ok((result.evaluations, result))
     })?;
     match list_format_or_default(args.format) {
-        ListFormat::Table => print(&render::gain_table(&result)),
+        ListFormat::Table => print(&render::gain_table(&result, &sweep_command(&result))),
         ListFormat::Json => print(&(serde_json::to_string_pretty(&result)? + "\n")),
     }
+}
+
+/// The command line that reproduces `result`'s tuned NAST: the nominal study of the law with
+/// its tuned values.
+pub(super) fn nominal_command(result: &TuneResult) -> String {
+    let mut line = format!("naive-control nominal --controllers {}", result.id);
+    for arg in &result.set_args {
+        line.push_str(&format!(" --set {arg}"));
+    }
+    line
+}
+
+/// The command line that simulates the disturbance steps of `result`'s tuned gain again.
+fn sweep_command(result: &GainTuning) -> String {
+    format!(
+        "naive-control sweep disturbance-step --controllers {} --integrator {}",
+        result.id, result.gain
+    )
 }
 
 /// Run one search of `budget` evaluations behind a progress bar, then say on stderr how long

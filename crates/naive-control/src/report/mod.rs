@@ -46,6 +46,7 @@ use crate::control::ControllerId;
 use crate::error::{ConfigError, OutputError, Setting};
 use crate::experiment::Work;
 use crate::sim::SimConfig;
+use crate::tuning::TunedCommand;
 use std::path::{Path, PathBuf};
 
 /// Settings of a `reproduce` run.
@@ -65,17 +66,27 @@ pub struct ReproduceOptions {
     pub margin_tolerance: crate::robustness::margins::Tolerance,
     /// the command line that asked for the report, shown in its provenance
     pub command: String,
+    /// how the front end words the command that reproduces a tuned NAST, in the tuning
+    /// section's Markdown
+    pub tuned_command: TunedCommand,
 }
 
 impl ReproduceOptions {
-    /// The defaults into `out_dir`: default run settings and tuning budget.
-    pub fn new(out_dir: impl Into<PathBuf>) -> Self {
+    /// The defaults into `out_dir`: default run settings and tuning budget; `command` is the
+    /// front end's command that asked for the report and `tuned_command` its words for the
+    /// command that reproduces a tuned NAST.
+    pub fn new(
+        out_dir: impl Into<PathBuf>,
+        command: impl Into<String>,
+        tuned_command: TunedCommand,
+    ) -> Self {
         ReproduceOptions {
             out_dir: out_dir.into(),
             config: SimConfig::default(),
             tune_budget: crate::tuning::DEFAULT_BUDGET,
             margin_tolerance: Default::default(),
-            command: "naive-control reproduce".into(),
+            command: command.into(),
+            tuned_command,
         }
     }
 }
@@ -281,7 +292,7 @@ mod tests {
         ReproduceOptions {
             config: SimConfig::new(0.01, 2.0).expect("valid settings"),
             tune_budget: 18,
-            ..ReproduceOptions::new("unused")
+            ..ReproduceOptions::new("unused", "reproduce", |r| r.id.to_string())
         }
     }
 

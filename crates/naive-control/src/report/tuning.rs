@@ -10,7 +10,9 @@ use super::{ReproduceOptions, SectionSummary};
 use crate::control::ControllerId;
 use crate::error::{ConfigError, OutputError};
 use crate::experiment::{initial_conditions, Work};
-use crate::tuning::{robust_conditions, tune, Figures, ParamValues, TuneRequest, TuneResult};
+use crate::tuning::{
+    robust_conditions, tune, Figures, ParamValues, TuneRequest, TuneResult, TunedCommand,
+};
 use serde::Serialize;
 use std::path::Path;
 
@@ -133,8 +135,8 @@ pub fn tuning_table(results: &[TuneResult]) -> Table {
     )
 }
 
-/// The report as Markdown.
-pub fn tuning_markdown(results: &[TuneResult]) -> String {
+/// The report as Markdown, each tuned NAST's command worded by `command`.
+pub fn tuning_markdown(results: &[TuneResult], command: TunedCommand) -> String {
     let mut md = String::from("# Tuning: the paper's hand tuning against the tuner's\n\n");
     if let Some(first) = results.first() {
         md.push_str(&format!(
@@ -200,7 +202,7 @@ pub fn tuning_markdown(results: &[TuneResult]) -> String {
     }
     md.push_str("\n## Reproduce each tuned NAST\n\n```sh\n");
     for r in results {
-        md.push_str(&r.nominal_command());
+        md.push_str(&command(r));
         md.push('\n');
     }
     md.push_str("```\n");
@@ -218,8 +220,12 @@ struct TuningReport<'a> {
 /// The files of the tuning report, as `tune --all` writes them into its folder.
 pub const TUNING_FILES: [&str; 2] = ["tuning.md", "tuning.json"];
 
-/// The tuning report's files (named as in [`TUNING_FILES`]) with their content.
-fn tuning_files(results: &[TuneResult]) -> Result<Vec<(&'static str, Vec<u8>)>, OutputError> {
+/// The tuning report's files (named as in [`TUNING_FILES`]) with their content, each tuned
+/// NAST's command worded by `command`.
+fn tuning_files(
+    results: &[TuneResult],
+    command: TunedCommand,
+) -> Result<Vec<(&'static str, Vec<u8>)>, OutputError> {
     let mut json = serde_json::to_string_pretty(&TuningReport {
         version: crate::VERSION,
         robust_conditions: robust_conditions().iter().map(|c| c.label).collect(),
@@ -231,7 +237,10 @@ fn tuning_files(results: &[TuneResult]) -> Result<Vec<(&'static str, Vec<u8>)>, 
     })?;
     json.push('\n');
     Ok(vec![
-        (TUNING_FILES[0], tuning_markdown(results).into_bytes()),
+        (
+            TUNING_FILES[0],
+            tuning_markdown(results, command).into_bytes(),
+        ),
         (TUNING_FILES[1], json.into_bytes()),
     ])
 }
@@ -247,12 +256,14 @@ fn tuning_descriptions() -> Vec<(String, String)> {
     ]
 }
 
-/// Write `tuning.md` and `tuning.json` into `dir`; returns the files with descriptions.
+/// Write `tuning.md` and `tuning.json` into `dir`, each tuned NAST's command worded by
+/// `command`; returns the files with descriptions.
 pub fn write_tuning(
     dir: &Path,
     results: &[TuneResult],
+    command: TunedCommand,
 ) -> Result<Vec<(String, String)>, OutputError> {
-    for (name, bytes) in tuning_files(results)? {
+    for (name, bytes) in tuning_files(results, command)? {
         output::write_atomic(&dir.join(name), &bytes)?;
     }
     Ok(tuning_descriptions())
@@ -276,15 +287,16 @@ pub fn check_tuning_dir(what: &'static str, dir: &Path) -> Result<(), ConfigErro
 /// the lock the folder is checked again ([`check_tuning_dir`]: only files of ours, unchanged,
 /// are replaced). Each file is written whole; they are two files, one after the other, so a
 /// kill between them leaves the new `tuning.md` beside the old `tuning.json`, both listed in
-/// the manifest.
+/// the manifest. Each tuned NAST's command is worded by `command`, the front end's.
 pub fn write_tuning_report(
     dir: &Path,
     results: &[TuneResult],
+    command: TunedCommand,
 ) -> Result<Vec<(String, String)>, OutputError> {
     let _lock = super::staged::lock_folder(dir)?;
     check_tuning_dir("output folder", dir)?;
     output::create_folder(dir)?;
-    manifest::replace_files(dir, &tuning_files(results)?)?;
+    manifest::replace_files(dir, &tuning_files(results, command)?)?;
     Ok(tuning_descriptions())
 }
 
@@ -312,12 +324,15 @@ impl Cost for TuneRequest {
 }
 
 /// What the tuning section measured.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, Serialize)]
 pub struct TuningData {
     /// evaluations per controller
     pub budget: usize,
     /// each controller's tuning, in the order of Table 1
     pub results: Vec<TuneResult>,
+    /// how the front end words the command that reproduces a tuned NAST
+    #[serde(skip)]
+    pub command: TunedCommand,
 }
 
 /// The tuning section's tunings.
@@ -327,6 +342,8 @@ pub struct TuningPlan {
     budget: usize,
     /// one request per controller
     requests: Vec<TuneRequest>,
+    /// how the front end words the command that reproduces a tuned NAST
+    command: TunedCommand,
 }
 
 impl SectionSteps for TuningSection {
@@ -342,6 +359,7 @@ impl SectionSteps for TuningSection {
                 .iter()
                 .map(|&id| report_request(id, options))
                 .collect(),
+            command: options.tuned_command,
         })
     }
 
@@ -369,11 +387,12 @@ impl SectionSteps for TuningSection {
         Ok(TuningData {
             budget: plan.budget,
             results,
+            command: plan.command,
         })
     }
 
     fn render(&self, data: &TuningData, dir: &Path) -> Result<SectionSummary, OutputError> {
-        let files = write_tuning(dir, &data.results)?;
+        let files = write_tuning(dir, &data.results, data.command)?;
         let summary = format!(
             "With the same search and budget ({} evaluations) for every controller, {} of {} settle faster \
              than with the paper's hand tuning.",

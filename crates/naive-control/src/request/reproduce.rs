@@ -6,10 +6,11 @@ use crate::error::{ConfigError, Field};
 use crate::experiment::Work;
 use crate::report::{check_report_dir, reproduce_work, ReproduceOptions};
 use crate::robustness::Tolerance;
+use crate::tuning::TunedCommand;
 use std::path::PathBuf;
 
 /// A report job.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct ReproduceRequest {
     /// the report's folder
     pub out: PathBuf,
@@ -21,6 +22,9 @@ pub struct ReproduceRequest {
     pub run: RunSettings,
     /// the command that made the report, as its front end writes it (the report names it)
     pub command: String,
+    /// how the front end words the command that reproduces a tuned NAST (the tuning section
+    /// names one per controller)
+    pub tuned_command: TunedCommand,
 }
 
 impl ReproduceRequest {
@@ -48,6 +52,7 @@ impl ReproduceRequest {
             tune_budget: self.tune_budget,
             margin_tolerance,
             command: self.command.clone(),
+            tuned_command: self.tuned_command,
         };
         let work = reproduce_work(&options)?;
         Ok((options, work))

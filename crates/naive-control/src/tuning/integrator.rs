@@ -304,16 +304,6 @@ pub fn tune_gain_until(
     }))
 }
 
-impl GainTuning {
-    /// The command that simulates the tuned gain's disturbance steps again.
-    pub fn sweep_command(&self) -> String {
-        format!(
-            "naive-control sweep disturbance-step --controllers {} --integrator {}",
-            self.id, self.gain
-        )
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

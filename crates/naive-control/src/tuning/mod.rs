@@ -172,16 +172,18 @@ pub struct TuneResult {
     pub max_chattering: Option<f64>,
 }
 
-impl TuneResult {
-    /// The command line that reproduces the tuned NAST.
-    pub fn nominal_command(&self) -> String {
-        let mut line = format!("naive-control nominal --controllers {}", self.id);
-        for arg in &self.set_args {
-            line.push_str(&format!(" --set {arg}"));
-        }
-        line
-    }
-}
+/// How a front end words the command that reproduces a tuning's NAST, from the result's `id`
+/// and `set_args`: the library knows the law and its values, the front end the words that run
+/// them.
+///
+/// ```
+/// use naive_control::tuning::{TuneResult, TunedCommand};
+/// let command: TunedCommand = |result: &TuneResult| {
+///     format!("nominal({}, {})", result.id, result.set_args.join(", "))
+/// };
+/// # let _ = command;
+/// ```
+pub type TunedCommand = fn(&TuneResult) -> String;
 
 /// The full-simulation figures of `controller` on the paper's plants: the nominal study
 /// exactly as `nominal` runs it, and the robust conditions.
