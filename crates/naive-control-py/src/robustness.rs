@@ -15,7 +15,6 @@ use naive_control::request::montecarlo::MonteCarloRequest;
 use naive_control::request::uncertain::UncertainFrom;
 use naive_control::request::worst_case::{AtItem, WorstCaseRequest};
 use naive_control::request::{Controllers, RunSettings, SettingsFrom};
-use naive_control::robustness::montecarlo::SummaryBuilder;
 use naive_control::robustness::worst_case::DEFAULT_BUDGET as WORST_CASE_BUDGET;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -216,24 +215,17 @@ pub fn montecarlo<'py>(
     let study = &prepared.study;
     // The command the header and the summary give: the command line's for the same run.
     let command = command_line::montecarlo(&request);
-    let ids = study
-        .controllers
-        .iter()
-        .map(|c| c.name().to_string())
-        .collect();
     clear_failures(&source.given);
     let done = run_interruptible(py, |stop| {
         let mut records = Vec::new();
-        let mut summary = SummaryBuilder::new(ids);
-        let done = study.run_range_until(
-            0..samples,
-            &mut |record| {
-                summary.add_record(&record);
-                records.push(record);
-            },
-            &|| stop.requested(),
-        );
-        done.map(|()| (records, summary.finish(&command, rerun_sample)))
+        prepared
+            .run(
+                &command,
+                rerun_sample,
+                &mut |record| records.push(record),
+                &|| stop.requested(),
+            )
+            .map(|summary| (records, summary))
     });
     raise_python_failure(py, &source.given, "the Monte Carlo")?;
     let (records, summary) = done?.map_err(interrupted)?;

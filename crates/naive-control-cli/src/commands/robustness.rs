@@ -14,7 +14,6 @@ use naive_control::request::montecarlo::MonteCarloRequest;
 use naive_control::request::uncertain::UncertainFrom;
 use naive_control::request::worst_case::{AtItem, WorstCaseRequest};
 use naive_control::request::{Controllers, Setting};
-use naive_control::robustness::montecarlo::SummaryBuilder;
 use naive_control::robustness::parts;
 use naive_control::robustness::ControllerWorst;
 use std::io::Write;
@@ -113,23 +112,22 @@ pub(super) fn montecarlo(args: MonteCarloArgs) -> Result<()> {
     let header_digest = parts::digest_of_line(&header);
     write_line(&mut out, header, &mut failed);
     let mut lines_digest = parts::LinesDigest::new();
-    let ids = study
-        .controllers
-        .iter()
-        .map(|c| c.name().to_string())
-        .collect();
-    let mut summary = SummaryBuilder::new(ids);
-    study.run_range(range, &mut |record| {
-        summary.add_record(&record);
-        bar.inc(1);
-        match serde_json::to_string(&record) {
-            Ok(line) => {
-                lines_digest.line(&line);
-                write_line(&mut out, line, &mut failed)
+    let summary = prepared.run(
+        &command,
+        rerun_sample,
+        &mut |record| {
+            bar.inc(1);
+            match serde_json::to_string(&record) {
+                Ok(line) => {
+                    lines_digest.line(&line);
+                    write_line(&mut out, line, &mut failed)
+                }
+                Err(e) => failed = failed.take().or(Some(std::io::Error::other(e))),
             }
-            Err(e) => failed = failed.take().or(Some(std::io::Error::other(e))),
-        }
-    });
+        },
+        // Nothing stops the command line's run but the process's end.
+        &|| false,
+    )?;
     bar.finish_and_clear();
     let last = match request.shard {
         Some((index, count)) => serde_json::json!({
@@ -141,7 +139,7 @@ pub(super) fn montecarlo(args: MonteCarloArgs) -> Result<()> {
                 "lines_sha256": lines_digest.hex(),
             }
         }),
-        None => serde_json::json!({ "summary": summary.finish(&command, rerun_sample) }),
+        None => serde_json::json!({ "summary": summary }),
     };
     write_line(&mut out, serde_json::to_string(&last)?, &mut failed);
     let flushed = out.flush();

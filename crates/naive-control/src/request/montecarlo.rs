@@ -3,9 +3,11 @@
 use super::uncertain::UncertainFrom;
 use super::{Names, Setting, SettingsFrom};
 use crate::error::{ConfigError, Field};
-use crate::experiment::Work;
+use crate::experiment::{Interrupted, Work};
 use crate::plant::PlantModel;
-use crate::robustness::montecarlo::{MonteCarlo, MonteCarloSettings};
+use crate::robustness::montecarlo::{
+    ControllerSummary, MonteCarlo, MonteCarloSettings, RerunCommand, SampleRecord, SummaryBuilder,
+};
 use std::ops::Range;
 
 /// A Monte Carlo job.
@@ -68,5 +70,36 @@ impl MonteCarloRequest {
             work,
             from: source.from,
         })
+    }
+}
+
+impl PreparedMonteCarlo {
+    /// Run the samples of the range, handing each record to `on_sample` in order of index, and
+    /// summarise them; each worst sample's re-run command is worded by `rerun` from `command`,
+    /// the command the study was run by. `stop` is asked before each sample: once it says yes,
+    /// the run returns [`Interrupted`] (see [`MonteCarlo::run_range_until`]).
+    pub fn run(
+        &self,
+        command: &str,
+        rerun: RerunCommand,
+        on_sample: &mut dyn FnMut(SampleRecord),
+        stop: &(dyn Fn() -> bool + Sync),
+    ) -> Result<Vec<ControllerSummary>, Interrupted> {
+        let ids = self
+            .study
+            .controllers
+            .iter()
+            .map(|c| c.name().to_string())
+            .collect();
+        let mut summary = SummaryBuilder::new(ids);
+        self.study.run_range_until(
+            self.range.clone(),
+            &mut |record| {
+                summary.add_record(&record);
+                on_sample(record);
+            },
+            stop,
+        )?;
+        Ok(summary.finish(command, rerun))
     }
 }
