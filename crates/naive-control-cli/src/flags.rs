@@ -39,6 +39,9 @@ pub fn flag(setting: Setting) -> &'static str {
         Setting::Horizon => "--horizon",
         Setting::MaxSteps => "--max-steps",
         Setting::MaxMemory => "--max-memory",
+        Setting::Objective => "--objective",
+        Setting::All => "--all",
+        Setting::MaxChattering => "--max-chattering",
     }
 }
 

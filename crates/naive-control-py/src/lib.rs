@@ -32,7 +32,7 @@ mod _native {
     #[pymodule_export]
     use super::robustness::{margins, montecarlo, worst_case};
     #[pymodule_export]
-    use super::studies::{nominal, run_file, simulate, sweep, tune, tune_file, tune_integrator};
+    use super::studies::{nominal, run_file, simulate, sweep, tune};
 
     /// The library's version, as the results' `version` field gives it.
     #[pymodule_export]

@@ -11,15 +11,14 @@ use naive_control::experiment::{
     single_run, Condition, Interrupted, Runner, Study, WorkLimits, DEFAULT_MAX_STEPS,
 };
 use naive_control::params::format_number;
-use naive_control::report::table3::AD_HOC_GAIN;
 use naive_control::request::file::FileRequest;
 use naive_control::request::simulate::check_start;
 use naive_control::request::study::{StudyJob, StudyRequest, Sweep};
-use naive_control::request::tune::{GainJob, PreparedTuning, TuneJob, TuneSettings};
-use naive_control::request::{set_items, ControllerSelection, Limits, RunSettings, SettingsFrom};
+use naive_control::request::tune::{PreparedTune, TuneObjective, TuneSpec, TuneTarget};
+use naive_control::request::{ControllerSelection, Limits, RunSettings, SettingsFrom};
 use naive_control::sim::TrajectoryRecorder;
-use naive_control::tuning::integrator::{tune_gain_until, DEFAULT_GAIN_BUDGET};
-use naive_control::tuning::{tune_until, Objective};
+use naive_control::tuning::integrator::tune_gain_until;
+use naive_control::tuning::tune_until;
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError};
 use pyo3::prelude::*;
@@ -325,156 +324,116 @@ pub fn simulate<'py>(
     Ok(out)
 }
 
-/// Tune `controller` (a built-in law, or a law of one's own given by matrices with entries to
-/// tune) from its parameters, on `objective` ("nominal" or "robust"), over `params` (default
-/// every tunable one).
+/// What Python's `tune` tunes: a Controller, or the name of a law of a study file.
+#[derive(FromPyObject)]
+pub enum TuneTargetArg<'py> {
+    /// a law built in Python
+    Built(Bound<'py, Controller>),
+    /// a study file's law, by its id or name
+    Named(String),
+}
+
+/// Tune as `naive-control tune` does, the options checked together by the library's
+/// [`TuneSpec`]: `target`'s own parameters on `objective` ("nominal" or "robust") over `params`
+/// (default every tunable one), a Controller from its parameters or with `study` the law of
+/// that name of the study file (with `set` overrides, `NAME.PARAM=VALUE`, and the file's run
+/// settings); or with objective "integrator" the gain `k_I` of the ad hoc integrator (Fig. 9)
+/// around the Controller (any law: a built-in one, a law of one's own, a law written in
+/// Python), from `integrator`, for the smallest worst steady-state error over the disturbance
+/// steps with all 20 nominal runs settling.
 #[pyfunction]
-#[pyo3(signature = (controller, *, objective = "nominal", seed = 0, budget = 300, params = None,
-    max_chattering = None, dt = 1e-3, horizon = 200.0, max_steps = DEFAULT_MAX_STEPS))]
+#[pyo3(signature = (target, *, objective = "nominal", seed = 0, budget = None, params = None,
+    max_chattering = None, integrator = None, study = None, set = Vec::new(), dt = 1e-3,
+    horizon = 200.0, max_steps = DEFAULT_MAX_STEPS))]
 #[allow(clippy::too_many_arguments)]
 pub fn tune(
     py: Python<'_>,
-    controller: Bound<'_, Controller>,
+    target: TuneTargetArg<'_>,
     objective: &str,
     seed: u64,
-    budget: usize,
+    budget: Option<usize>,
     params: Option<Vec<String>>,
     max_chattering: Option<f64>,
-    dt: f64,
-    horizon: f64,
-    max_steps: f64,
-) -> PyResult<Py<PyAny>> {
-    let objective: Objective = objective.parse().map_err(bad_input)?;
-    let law = &controller.get().law;
-    if law.integrator().is_some() {
-        return Err(bad_input(ConfigError::Malformed {
-            what: Field::named("controller"),
-            text: law.name().to_string(),
-            reason: "the tuner tunes a law without the ad hoc integrator: give the law without \
-                     it (its gain is tuned by objective \"integrator\")"
-                .into(),
-        }));
-    }
-    if law.builtin().is_none()
-        && law
-            .definition()
-            .param_specs()
-            .iter()
-            .all(|p| p.search.is_none())
-    {
-        let how = if controller.get().failures.is_some() {
-            "a law written in Python has no parameters the tuner can set (its integrator's gain \
-             is tuned by objective \"integrator\")"
-        } else {
-            "name the entries of its matrices to tune and their ranges, \
-             state_space(..., tune={\"d[0][0]\": (lo, hi)})"
-        };
-        return Err(bad_input(ConfigError::Malformed {
-            what: Field::named("controller"),
-            text: law.name().to_string(),
-            reason: format!("it has no parameter to tune: {how}"),
-        }));
-    }
-    let prepared = TuneSettings {
-        params: params.map(|names| names.join(",")),
-        budget,
-        seed,
-        objective,
-        max_chattering,
-        run: run_settings(dt, horizon, false),
-    }
-    .prepare_of(law)
-    .map_err(bad_input)?;
-    run_tuning(py, max_steps, prepared)
-}
-
-/// Admit the one search of `prepared` within `max_steps` RK4 steps, tune off the GIL,
-/// interruptibly, and return the result as the command line's JSON has it.
-fn run_tuning(py: Python<'_>, max_steps: f64, prepared: PreparedTuning) -> PyResult<Py<PyAny>> {
-    limits(max_steps, 8.0)
-        .admit(&prepared.work, prepared.from)
-        .map_err(bad_input)?;
-    let request = &prepared.requests[0];
-    let result = run_interruptible(py, |stop| tune_until(request, &|| {}, &|| stop.requested()))?
-        .map_err(bad_input)?
-        .map_err(interrupted)?;
-    to_python(py, &result)
-}
-
-/// Tune the controller `name` of the study file at `path` (with `set` overrides,
-/// `NAME.PARAM=VALUE`) from its parameters in the file, with the file's run settings, as
-/// `naive-control tune --study FILE --controller NAME` does.
-#[pyfunction]
-#[pyo3(signature = (path, name, *, objective = "nominal", seed = 0, budget = 300, params = None,
-    set = Vec::new(), max_chattering = None, max_steps = DEFAULT_MAX_STEPS))]
-#[allow(clippy::too_many_arguments)]
-pub fn tune_file(
-    py: Python<'_>,
-    path: std::path::PathBuf,
-    name: &str,
-    objective: &str,
-    seed: u64,
-    budget: usize,
-    params: Option<Vec<String>>,
+    integrator: Option<f64>,
+    study: Option<std::path::PathBuf>,
     set: Vec<String>,
-    max_chattering: Option<f64>,
-    max_steps: f64,
-) -> PyResult<Py<PyAny>> {
-    let objective: Objective = objective.parse().map_err(bad_input)?;
-    let settings = TuneSettings {
-        params: params.map(|names| names.join(",")),
-        budget,
-        seed,
-        objective,
-        max_chattering,
-        // the file's run settings are the law's: these are not read
-        run: naive_control::request::RunSettings::default(),
-    };
-    let job = TuneJob::File {
-        path,
-        name: name.to_string(),
-        set: set_items::<String>(&set).map_err(bad_input)?,
-    };
-    let prepared = job.prepare(&settings, keywords).map_err(bad_input)?;
-    run_tuning(py, max_steps, prepared)
-}
-
-/// Tune the gain `k_I` of the ad hoc integrator (Fig. 9) around `controller` (any law: a
-/// built-in one, a law of one's own, a law written in Python), from `start`, for the smallest
-/// worst steady-state error over the disturbance steps with all 20 nominal runs settling, as
-/// `naive-control tune --objective integrator` does for a built-in law.
-#[pyfunction]
-#[pyo3(signature = (controller, *, start = AD_HOC_GAIN, budget = DEFAULT_GAIN_BUDGET, seed = 0,
-    dt = 1e-3, horizon = 200.0, max_steps = DEFAULT_MAX_STEPS))]
-#[allow(clippy::too_many_arguments)]
-pub fn tune_integrator(
-    py: Python<'_>,
-    controller: Bound<'_, Controller>,
-    start: f64,
-    budget: usize,
-    seed: u64,
     dt: f64,
     horizon: f64,
     max_steps: f64,
 ) -> PyResult<Py<PyAny>> {
-    let limits = work_limits(max_steps, 8.0).map_err(bad_input)?;
-    let job = GainJob {
-        controller: String::new(),
-        overrides: Vec::new(),
-        start: Some(start),
-        budget: Some(budget),
-        seed,
-        run: run_settings(dt, horizon, false),
+    let objective: TuneObjective = objective.parse().map_err(bad_input)?;
+    let given: Vec<Bound<'_, Controller>> = match &target {
+        TuneTargetArg::Built(controller) => vec![controller.clone()],
+        TuneTargetArg::Named(_) => Vec::new(),
     };
-    let (request, work) = job
-        .prepare_of(controller.get().law.clone())
-        .map_err(bad_input)?;
-    limits.check(&work).map_err(bad_input)?;
-    let controllers = std::slice::from_ref(&controller);
-    clear_failures(controllers);
-    let result = run_interruptible(py, |stop| {
-        tune_gain_until(&request, &|| {}, &|| stop.requested())
-    });
-    raise_python_failure(py, controllers, "the integrator's tuning")?;
-    to_python(py, &result?.map_err(bad_input)?.map_err(interrupted)?)
+    let target = match target {
+        TuneTargetArg::Built(controller) => {
+            if objective != TuneObjective::Integrator {
+                check_tunable(controller.get()).map_err(bad_input)?;
+            }
+            TuneTarget::Given(controller.get().law.clone())
+        }
+        TuneTargetArg::Named(name) => TuneTarget::Named(name),
+    };
+    let spec = TuneSpec {
+        study,
+        set,
+        params: params.map(|names| names.join(",")),
+        budget,
+        seed,
+        max_chattering,
+        integrator,
+        run: run_settings(dt, horizon, false),
+        ..TuneSpec::new(objective, target)
+    };
+    let prepared = spec.prepare(keywords).map_err(bad_input)?;
+    match prepared {
+        PreparedTune::Laws(prepared) => {
+            limits(max_steps, 8.0)
+                .admit(&prepared.work, prepared.from)
+                .map_err(bad_input)?;
+            let request = &prepared.requests[0];
+            let result =
+                run_interruptible(py, |stop| tune_until(request, &|| {}, &|| stop.requested()))?
+                    .map_err(bad_input)?
+                    .map_err(interrupted)?;
+            to_python(py, &result)
+        }
+        PreparedTune::Gain { request, work } => {
+            let limits = work_limits(max_steps, 8.0).map_err(bad_input)?;
+            limits.check(&work).map_err(bad_input)?;
+            clear_failures(&given);
+            let result = run_interruptible(py, |stop| {
+                tune_gain_until(&request, &|| {}, &|| stop.requested())
+            });
+            raise_python_failure(py, &given, "the integrator's tuning")?;
+            to_python(py, &result?.map_err(bad_input)?.map_err(interrupted)?)
+        }
+    }
+}
+
+/// Refuse a law of one's own with no parameter the tuner can set, saying how a Python law
+/// gets one.
+fn check_tunable(controller: &Controller) -> Result<(), ConfigError> {
+    let law = &controller.law;
+    let tunable = law
+        .definition()
+        .param_specs()
+        .iter()
+        .any(|p| p.search.is_some());
+    if law.builtin().is_some() || law.integrator().is_some() || tunable {
+        return Ok(());
+    }
+    let how = if controller.failures.is_some() {
+        "a law written in Python has no parameters the tuner can set (its integrator's gain \
+         is tuned by objective \"integrator\")"
+    } else {
+        "name the entries of its matrices to tune and their ranges, \
+         state_space(..., tune={\"d[0][0]\": (lo, hi)})"
+    };
+    Err(ConfigError::Malformed {
+        what: Field::named("controller"),
+        text: law.name().to_string(),
+        reason: format!("it has no parameter to tune: {how}"),
+    })
 }

@@ -195,7 +195,7 @@ def test_a_python_laws_exception_in_a_monte_carlo_is_raised_naming_it():
     (lambda: nc.worst_case(uncertain=BOX, budget=3), "budget"),
     (lambda: nc.montecarlo(uncertain={"mass": "uniform:2:1"}, samples=3), "mass"),
     (lambda: nc.tune("pd", objective="integrator", params=["k1"]), "without params"),
-    (lambda: nc.tune("pd", integrator=0.1), "objective 'integrator' only"),
+    (lambda: nc.tune("pd", integrator=0.1), "only objective integrator starts from a gain"),
     (lambda: nc.tune(recorded(PD()), objective="robust"), "a law written in Python has no"),
 ])
 def test_bad_robustness_input_is_refused(call, words):

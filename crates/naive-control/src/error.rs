@@ -76,6 +76,12 @@ pub enum Setting {
     MaxSteps,
     /// the limit on the memory of a job, in GiB
     MaxMemory,
+    /// what a tuning minimises
+    Objective,
+    /// a tuning of every built-in law
+    All,
+    /// the largest chattering rate a tuning's candidate may have
+    MaxChattering,
 }
 
 impl Setting {
@@ -114,6 +120,9 @@ impl Setting {
             Setting::Horizon => "horizon",
             Setting::MaxSteps => "max_steps",
             Setting::MaxMemory => "max_memory",
+            Setting::Objective => "objective",
+            Setting::All => "all",
+            Setting::MaxChattering => "max_chattering",
         }
     }
 }

@@ -660,43 +660,28 @@ def tune(id: str | ControllerLike, *, objective: str = "nominal", seed: int = 0,
       the gain ``integrator`` (default 0.05), for the smallest worst steady-state error over the
       disturbance steps with every nominal run settling; budget 40.
     """
-    if objective == "integrator":
-        if study is not None or params is not None or max_chattering is not None:
-            given = [name for name, value in (("study", study), ("params", params),
-                                              ("max_chattering", max_chattering))
-                     if value is not None]
-            raise ValueError(f"objective 'integrator' tunes one law's k_I, without {given[0]}")
-        law = controller(id, **start) if isinstance(id, str) else _controllers(id, [])[0]
-        if not isinstance(id, str) and start:
-            raise ValueError(f"parameters {sorted(start)} are set on a built-in id; "
-                             "this controller is built already")
-        settings: dict[str, Any] = {"seed": seed, "dt": dt, "horizon": horizon}
-        if budget is not None:
-            settings["budget"] = budget
-        if integrator is not None:
-            settings["start"] = float(integrator)
-        return Tuning(_native.tune_integrator(law, **settings), law)
-    if integrator is not None:
-        raise ValueError("integrator is the starting gain of objective 'integrator' only")
-    budget = 300 if budget is None else budget
-    free = None if params is None else list(params)
+    # Which options go with which objective and law is the library's to say (the command
+    # line's rules); here only Python's own ways of giving a law are read: an id with its
+    # parameters as keywords, or a Controller already built.
     if isinstance(id, str):
         if study is not None:
-            return Tuning(
-                _native.tune_file(str(study), id, objective=objective, seed=seed,
-                                  budget=budget, params=free,
-                                  set=[f"{id}.{k}={float(v)!r}" for k, v in start.items()],
-                                  max_chattering=max_chattering)
-            )
-        id, start = controller(id, **start), {}
-    if not isinstance(id, Controller):
-        raise ValueError(f"objective {objective!r} tunes a law with parameters (an id, a "
-                         f"Controller or a study file's controller), not {id!r}")
-    if start or study is not None:
-        raise ValueError("a Controller is tuned from its own parameters: set them with "
-                         "controller.with_params(...), without study")
+            return Tuning(_native.tune(id, objective=objective, seed=seed, budget=budget,
+                                       params=None if params is None else list(params),
+                                       max_chattering=max_chattering, integrator=integrator,
+                                       study=str(study),
+                                       set=[f"{id}.{k}={float(v)!r}" for k, v in start.items()],
+                                       dt=dt, horizon=horizon))
+        law = controller(id, **start)
+    elif start:
+        raise ValueError(f"parameters {sorted(start)} are set on a built-in id; a Controller is "
+                         "tuned from its own parameters: set them with "
+                         "controller.with_params(...)")
+    else:
+        law = _controllers(id, [])[0]
     return Tuning(
-        _native.tune(id, objective=objective, seed=seed, budget=budget, params=free,
-                     max_chattering=max_chattering, dt=dt, horizon=horizon),
-        id,
+        _native.tune(law, objective=objective, seed=seed, budget=budget,
+                     params=None if params is None else list(params),
+                     max_chattering=max_chattering, integrator=integrator,
+                     study=None if study is None else str(study), dt=dt, horizon=horizon),
+        law,
     )

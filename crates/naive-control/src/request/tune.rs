@@ -1,11 +1,12 @@
 //! `tune`: one built-in law, every built-in law, a law of a study file, or the ad hoc
 //! integrator's gain of one law.
 
-use super::{Names, RunSettings, Setting, SettingsFrom};
+use super::{overrides, set_items, Names, RunSettings, Setting, SettingsFrom};
 use crate::control::ControllerId;
 use crate::engine::AnyController;
 use crate::error::{ConfigError, Field};
 use crate::experiment::Work;
+use crate::params::format_number;
 use crate::plant::PlantModel;
 use crate::setup::{build_controllers, list_items, Override};
 use crate::study_file::StudyFile;
@@ -201,6 +202,257 @@ impl TuneJob {
     }
 }
 
+/// What a tuning minimises, as a front end names it: a law's own parameters by an
+/// [`Objective`], or the ad hoc integrator's gain.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum TuneObjective {
+    /// the law's own parameters, for this objective
+    Law(Objective),
+    /// the gain `k_I` of the ad hoc integrator around the law (Fig. 9)
+    Integrator,
+}
+
+impl std::str::FromStr for TuneObjective {
+    type Err = ConfigError;
+    fn from_str(s: &str) -> Result<Self, ConfigError> {
+        match s {
+            "integrator" => Ok(TuneObjective::Integrator),
+            _ => s.parse().map(TuneObjective::Law),
+        }
+    }
+}
+
+/// Which law a tuning tunes, as a front end was given it.
+#[derive(Debug, Clone)]
+pub enum TuneTarget {
+    /// a law by its name: a built-in id, or with a study file the id or name of one of its
+    /// laws (empty: none given)
+    Named(String),
+    /// every built-in law
+    All,
+    /// a law a front end built itself (Python's `Controller`), tuned from the parameters it
+    /// was built at
+    Given(AnyController),
+}
+
+/// A tuning as a front end was asked for it: the objective, the law, and every option that
+/// shapes a search as given (`None`: not given). [`TuneSpec::prepare`] decides which options
+/// go with which objective and law, refusing a combination that does not go together by
+/// the setting it blames, then prepares the searches; so the command line and Python hold
+/// one set of rules.
+#[derive(Debug, Clone)]
+pub struct TuneSpec {
+    /// what is minimised
+    pub objective: TuneObjective,
+    /// which law
+    pub target: TuneTarget,
+    /// a study file whose law [`TuneTarget::Named`] names, with the file's run settings
+    pub study: Option<PathBuf>,
+    /// overrides `ID.PARAM=VALUE` of the built-in laws' starting points, or with a study file
+    /// `NAME.PARAM=VALUE` of its laws
+    pub set: Vec<String>,
+    /// a TOML file of overrides of the built-in laws (`set` wins over it)
+    pub config: Option<PathBuf>,
+    /// the parameters to tune, comma separated (`None`: every tunable one)
+    pub params: Option<String>,
+    /// evaluations per law (`None`: the objective's default)
+    pub budget: Option<usize>,
+    /// seed of the search
+    pub seed: u64,
+    /// the largest chattering rate a candidate may have, if bounded
+    pub max_chattering: Option<f64>,
+    /// the starting gain of the integrator's tuning
+    pub integrator: Option<f64>,
+    /// the folder of the report of every law's tuning (`None`: the default report folder)
+    pub out: Option<PathBuf>,
+    /// the integration settings (a study file's law has the file's)
+    pub run: RunSettings,
+}
+
+/// The searches a [`TuneSpec`] stands for, checked, with their work.
+#[derive(Debug)]
+pub enum PreparedTune {
+    /// searches of laws' own parameters
+    Laws(PreparedTuning),
+    /// the search of the ad hoc integrator's gain of one law
+    Gain {
+        /// the search
+        request: GainRequest,
+        /// its work
+        work: Work,
+    },
+}
+
+impl TuneSpec {
+    /// A tuning of `target` by `objective` with no option given: the default budget, seed 0,
+    /// the default run settings.
+    pub fn new(objective: TuneObjective, target: TuneTarget) -> Self {
+        TuneSpec {
+            objective,
+            target,
+            study: None,
+            set: Vec::new(),
+            config: None,
+            params: None,
+            budget: None,
+            seed: 0,
+            max_chattering: None,
+            integrator: None,
+            out: None,
+            run: RunSettings::default(),
+        }
+    }
+
+    /// The checked searches and their work; nothing runs. A setting that does not go with the
+    /// objective or the law is refused by name, worded by `names`: the integrator's gain is
+    /// searched for one law and takes neither every law, a study file, parameters, an output
+    /// folder nor a chattering bound; a starting gain goes with the integrator's tuning only;
+    /// an output folder with every law's tuning only; a study file with a law named in it.
+    pub fn prepare(&self, names: Names) -> Result<PreparedTune, ConfigError> {
+        match self.objective {
+            TuneObjective::Integrator => self.prepare_gain(names),
+            TuneObjective::Law(objective) => self.prepare_laws(objective, names),
+        }
+    }
+
+    fn prepare_gain(&self, names: Names) -> Result<PreparedTune, ConfigError> {
+        let overrides = overrides(self.config.as_deref(), &self.set, names)?;
+        let elsewhere = [
+            (Setting::All, matches!(self.target, TuneTarget::All)),
+            (Setting::Study, self.study.is_some()),
+            (Setting::Params, self.params.is_some()),
+            (Setting::Out, self.out.is_some()),
+            (Setting::MaxChattering, self.max_chattering.is_some()),
+        ];
+        if let Some((setting, _)) = elsewhere.iter().find(|(_, given)| *given) {
+            return Err(ConfigError::Malformed {
+                what: Setting::Objective.into(),
+                text: "integrator".into(),
+                reason: format!(
+                    "it tunes one built-in controller's k_I, without {}",
+                    names(*setting)
+                ),
+            });
+        }
+        let job = GainJob {
+            controller: match &self.target {
+                TuneTarget::Named(name) => name.clone(),
+                _ => String::new(),
+            },
+            overrides,
+            start: self.integrator,
+            budget: self.budget,
+            seed: self.seed,
+            run: self.run,
+        };
+        let (request, work) = match &self.target {
+            TuneTarget::Given(law) => {
+                no_overrides_of_a_built_law(&job.overrides)?;
+                job.prepare_of(law.clone())?
+            }
+            _ => job.prepare()?,
+        };
+        Ok(PreparedTune::Gain { request, work })
+    }
+
+    fn prepare_laws(
+        &self,
+        objective: Objective,
+        names: Names,
+    ) -> Result<PreparedTune, ConfigError> {
+        if let Some(k) = self.integrator {
+            return Err(ConfigError::Malformed {
+                what: Setting::Integrator.into(),
+                text: format_number(k),
+                reason: format!(
+                    "only {} integrator starts from a gain",
+                    names(Setting::Objective)
+                ),
+            });
+        }
+        let settings = TuneSettings {
+            params: self.params.clone(),
+            budget: self.budget.unwrap_or(crate::tuning::DEFAULT_BUDGET),
+            seed: self.seed,
+            objective,
+            max_chattering: self.max_chattering,
+            run: self.run,
+        };
+        if let Some(path) = &self.study {
+            let name = match &self.target {
+                TuneTarget::Named(name) => name.clone(),
+                _ => {
+                    return Err(ConfigError::Malformed {
+                        what: Setting::Study.into(),
+                        text: path.display().to_string(),
+                        reason: "it tunes a law the file names; a law given built, or every \
+                                 built-in law, is tuned without it"
+                            .into(),
+                    })
+                }
+            };
+            let job = TuneJob::File {
+                path: path.clone(),
+                name,
+                set: set_items::<String>(&self.set)?,
+            };
+            return job.prepare(&settings, names).map(PreparedTune::Laws);
+        }
+        let overrides = overrides(self.config.as_deref(), &self.set, names)?;
+        let job = match &self.target {
+            TuneTarget::Named(_) | TuneTarget::Given(_) if self.out.is_some() => {
+                return Err(ConfigError::Malformed {
+                    what: Setting::Out.into(),
+                    text: self.out.clone().unwrap_or_default().display().to_string(),
+                    reason: format!(
+                        "only tune {} writes files; one tuning prints to stdout",
+                        names(Setting::All)
+                    ),
+                })
+            }
+            TuneTarget::Named(controller) => TuneJob::One {
+                controller: controller.clone(),
+                overrides,
+            },
+            TuneTarget::All => TuneJob::All {
+                overrides,
+                out: self
+                    .out
+                    .clone()
+                    .unwrap_or_else(|| crate::report::default_out_dir().to_path_buf()),
+            },
+            TuneTarget::Given(law) => {
+                no_overrides_of_a_built_law(&overrides)?;
+                if law.integrator().is_some() {
+                    return Err(ConfigError::Malformed {
+                        what: Setting::Controllers.into(),
+                        text: law.name().to_string(),
+                        reason: format!(
+                            "the tuner tunes a law without the ad hoc integrator: give the law \
+                             without it (its gain is tuned by {} integrator)",
+                            names(Setting::Objective)
+                        ),
+                    });
+                }
+                return settings.prepare_of(law).map(PreparedTune::Laws);
+            }
+        };
+        job.prepare(&settings, names).map(PreparedTune::Laws)
+    }
+}
+
+/// Refuse overrides of a law given built: it is tuned from the parameters it was built at.
+fn no_overrides_of_a_built_law(overrides: &[Override]) -> Result<(), ConfigError> {
+    match overrides.first() {
+        Some(first) => Err(ConfigError::Malformed {
+            what: Setting::Override.into(),
+            text: format!("{}.{}={}", first.controller, first.param, first.value),
+            reason: "a law given built is tuned from the parameters it was built at".into(),
+        }),
+        None => Ok(()),
+    }
+}
+
 /// A tuning of the ad hoc integrator's gain of one built-in law.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GainJob {
@@ -281,6 +533,111 @@ mod tests {
         assert_eq!(given.requests[0].free, Some(vec!["k1".to_string()]));
         assert_eq!(given.from, SettingsFrom::Arguments);
         assert_eq!(given.work, crate::tuning::work(&by_id).unwrap());
+    }
+
+    fn refusal(spec: &TuneSpec) -> String {
+        spec.prepare(crate::request::keys).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn options_that_do_not_go_with_the_objective_or_the_law_are_refused_by_name() {
+        let gain = |target| TuneSpec::new(TuneObjective::Integrator, target);
+        let law = |target| TuneSpec::new(TuneObjective::Law(Objective::Nominal), target);
+        let pd = || TuneTarget::Named("pd".into());
+        assert_eq!(
+            refusal(&gain(TuneTarget::All)),
+            "malformed objective 'integrator': it tunes one built-in controller's k_I, without all"
+        );
+        for (spec, without) in [
+            (
+                TuneSpec {
+                    study: Some("s.toml".into()),
+                    ..gain(pd())
+                },
+                "study",
+            ),
+            (
+                TuneSpec {
+                    params: Some("k1".into()),
+                    ..gain(pd())
+                },
+                "params",
+            ),
+            (
+                TuneSpec {
+                    out: Some("dir".into()),
+                    ..gain(pd())
+                },
+                "out",
+            ),
+            (
+                TuneSpec {
+                    max_chattering: Some(1.0),
+                    ..gain(pd())
+                },
+                "max_chattering",
+            ),
+        ] {
+            assert!(
+                refusal(&spec).ends_with(&format!("without {without}")),
+                "{without}"
+            );
+        }
+        let started = TuneSpec {
+            integrator: Some(0.1),
+            ..law(pd())
+        };
+        assert_eq!(
+            refusal(&started),
+            "malformed integrator '0.1': only objective integrator starts from a gain"
+        );
+        let written = TuneSpec {
+            out: Some("dir".into()),
+            ..law(pd())
+        };
+        assert!(refusal(&written).starts_with("malformed out 'dir': only tune all writes files"));
+        let built = build_controllers(&[ControllerId::Pd], &[])
+            .unwrap()
+            .remove(0);
+        let filed = TuneSpec {
+            study: Some("s.toml".into()),
+            ..law(TuneTarget::Given(built.clone()))
+        };
+        assert!(refusal(&filed).starts_with("malformed study 's.toml'"));
+        let wrapped = law(TuneTarget::Given(built.with_integrator(0.05).unwrap()));
+        assert!(refusal(&wrapped).contains("without the ad hoc integrator"));
+    }
+
+    #[test]
+    fn a_spec_prepares_the_job_its_objective_and_law_stand_for() {
+        let one = TuneSpec {
+            budget: Some(20),
+            params: Some("k1".into()),
+            ..TuneSpec::new(
+                TuneObjective::Law(Objective::Nominal),
+                TuneTarget::Named("pd".into()),
+            )
+        };
+        match one.prepare(crate::request::keys).unwrap() {
+            PreparedTune::Laws(prepared) => {
+                assert_eq!(prepared.requests.len(), 1);
+                assert_eq!(prepared.requests[0].budget, 20);
+            }
+            PreparedTune::Gain { .. } => panic!("a law's own parameters are searched"),
+        }
+        let gain = TuneSpec::new(TuneObjective::Integrator, TuneTarget::Named("pd".into()));
+        match gain.prepare(crate::request::keys).unwrap() {
+            PreparedTune::Gain { request, .. } => assert_eq!(request.budget, DEFAULT_GAIN_BUDGET),
+            PreparedTune::Laws(_) => panic!("the integrator's gain is searched"),
+        }
+        assert_eq!(
+            "integrator".parse::<TuneObjective>().unwrap(),
+            TuneObjective::Integrator
+        );
+        assert_eq!(
+            "robust".parse::<TuneObjective>().unwrap(),
+            TuneObjective::Law(Objective::Robust)
+        );
     }
 
     #[test]
