@@ -38,10 +38,9 @@ pub enum Command {
         after_help = "Example:\n  naive-control nominal --controllers pd,lqg-fsf --set pd.k1=1.2 --format json"
     )]
     Nominal(NominalArgs),
-    /// Sweep a test over its grid: stabilization (mass, pole-imag, pole-real, delay,
-    /// appendage, noise, rate-limit, backlash, relay, dead-zone), disturbance rejection
-    /// (disturbance-step, disturbance-sine) or command following (command-step, command-sine).
+    /// Sweep a test over its grid (the tests are named from the library's rows).
     #[command(
+        about = sweep_about(),
         after_help = "Example:\n  naive-control sweep mass --format json\n  naive-control sweep delay --controllers pd,homogeneous --values 0.1,0.3\n  naive-control sweep appendage --m0 0.2 --values 1,4,8\n  naive-control sweep disturbance-step --controllers pd,pid --values 0.5\n  naive-control sweep command-sine --frequency 0.05 --amplitude 2"
     )]
     Sweep(SweepArgs),
@@ -211,9 +210,9 @@ pub struct MarginsArgs {
     /// which controllers and how
     #[command(flatten)]
     pub selection: Selection,
-    /// the tests, comma separated (default: mass, pole-imag, pole-real, delay, appendage,
-    /// noise, rate-limit, backlash, dead-zone)
-    #[arg(long, value_name = "T1,T2,...")]
+    /// the tests, comma separated (the default, every test with a margin, is named from the
+    /// library's rows)
+    #[arg(long, value_name = "T1,T2,...", help = margins_tests_help())]
     pub tests: Option<String>,
     /// appendage masses m0 of the appendage test's margins (default: 0.2,0.5)
     #[arg(long, value_name = "M1,M2,...", allow_hyphen_values = true, value_parser = number_list)]
@@ -686,4 +685,36 @@ mod tests {
             assert!(shard(bad).is_err(), "{bad}");
         }
     }
+}
+
+/// The ids of `tests`, comma separated.
+fn test_names<'a>(tests: impl IntoIterator<Item = &'a TestId>) -> String {
+    tests
+        .into_iter()
+        .map(|t| t.as_str())
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// `sweep`'s summary: every test by its kind, from the test rows, so a new row is listed.
+fn sweep_about() -> String {
+    let (command, disturbance): (Vec<&TestId>, Vec<&TestId>) = TestId::RESPONSE
+        .iter()
+        .partition(|t| t.spec().follows_a_command);
+    format!(
+        "Sweep a test over its grid: stabilization ({}), disturbance rejection ({}) or command \
+         following ({})",
+        test_names(TestId::ALL),
+        test_names(disturbance),
+        test_names(command)
+    )
+}
+
+/// The help of `margins --tests`: the default is every test whose row has a margin.
+fn margins_tests_help() -> String {
+    let with_margins = TestId::ALL.iter().filter(|t| !t.margins().is_empty());
+    format!(
+        "the tests, comma separated (default: {})",
+        test_names(with_margins)
+    )
 }
