@@ -647,6 +647,38 @@ pub fn number_list(text: &str) -> Result<Vec<f64>, String> {
         .collect()
 }
 
+/// The ids of `tests`, comma separated.
+fn test_names<'a>(tests: impl IntoIterator<Item = &'a TestId>) -> String {
+    tests
+        .into_iter()
+        .map(|t| t.as_str())
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// `sweep`'s summary: every test by its kind, from the test rows, so a new row is listed.
+fn sweep_about() -> String {
+    let (command, disturbance): (Vec<&TestId>, Vec<&TestId>) = TestId::RESPONSE
+        .iter()
+        .partition(|t| t.spec().follows_a_command);
+    format!(
+        "Sweep a test over its grid: stabilization ({}), disturbance rejection ({}) or command \
+         following ({})",
+        test_names(TestId::ALL),
+        test_names(disturbance),
+        test_names(command)
+    )
+}
+
+/// The help of `margins --tests`: the default is every test whose row has a margin.
+fn margins_tests_help() -> String {
+    let with_margins = TestId::ALL.iter().filter(|t| !t.margins().is_empty());
+    format!(
+        "the tests, comma separated (default: {})",
+        test_names(with_margins)
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -685,36 +717,4 @@ mod tests {
             assert!(shard(bad).is_err(), "{bad}");
         }
     }
-}
-
-/// The ids of `tests`, comma separated.
-fn test_names<'a>(tests: impl IntoIterator<Item = &'a TestId>) -> String {
-    tests
-        .into_iter()
-        .map(|t| t.as_str())
-        .collect::<Vec<_>>()
-        .join(", ")
-}
-
-/// `sweep`'s summary: every test by its kind, from the test rows, so a new row is listed.
-fn sweep_about() -> String {
-    let (command, disturbance): (Vec<&TestId>, Vec<&TestId>) = TestId::RESPONSE
-        .iter()
-        .partition(|t| t.spec().follows_a_command);
-    format!(
-        "Sweep a test over its grid: stabilization ({}), disturbance rejection ({}) or command \
-         following ({})",
-        test_names(TestId::ALL),
-        test_names(disturbance),
-        test_names(command)
-    )
-}
-
-/// The help of `margins --tests`: the default is every test whose row has a margin.
-fn margins_tests_help() -> String {
-    let with_margins = TestId::ALL.iter().filter(|t| !t.margins().is_empty());
-    format!(
-        "the tests, comma separated (default: {})",
-        test_names(with_margins)
-    )
 }

@@ -42,7 +42,7 @@ pub(super) fn tune(args: TuneArgs) -> Result<()> {
     let json = args.format == Some(ListFormat::Json);
     let format = list_format_or_default(args.format);
     let prepared = match spec.prepare(names())? {
-        PreparedTune::Laws(prepared) => prepared,
+        PreparedTune::Laws(prepared) => *prepared,
         PreparedTune::Gain { request, work } => {
             if !admit(&work, &args.run.limits, SettingsFrom::Arguments, json)? {
                 return Ok(());

@@ -272,8 +272,8 @@ pub struct TuneSpec {
 /// The searches a [`TuneSpec`] stands for, checked, with their work.
 #[derive(Debug)]
 pub enum PreparedTune {
-    /// searches of laws' own parameters
-    Laws(PreparedTuning),
+    /// searches of laws' own parameters (boxed: they hold a study file)
+    Laws(Box<PreparedTuning>),
     /// the search of the ad hoc integrator's gain of one law
     Gain {
         /// the search
@@ -396,7 +396,9 @@ impl TuneSpec {
                 name,
                 set: set_items::<String>(&self.set)?,
             };
-            return job.prepare(&settings, names).map(PreparedTune::Laws);
+            return job
+                .prepare(&settings, names)
+                .map(|prepared| PreparedTune::Laws(Box::new(prepared)));
         }
         let overrides = overrides(self.config.as_deref(), &self.set, names)?;
         let job = match &self.target {
@@ -434,10 +436,13 @@ impl TuneSpec {
                         ),
                     });
                 }
-                return settings.prepare_of(law).map(PreparedTune::Laws);
+                return settings
+                    .prepare_of(law)
+                    .map(|prepared| PreparedTune::Laws(Box::new(prepared)));
             }
         };
-        job.prepare(&settings, names).map(PreparedTune::Laws)
+        job.prepare(&settings, names)
+            .map(|prepared| PreparedTune::Laws(Box::new(prepared)))
     }
 }
 
