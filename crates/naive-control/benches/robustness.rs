@@ -17,7 +17,9 @@ use naive_control::plant::PlantModel;
 use naive_control::robustness::montecarlo::{
     Distribution, MonteCarlo, MonteCarloSettings, Uncertainty,
 };
-use naive_control::robustness::{margin_sides, MarginSetting, MarginsResult, Tolerance};
+use naive_control::robustness::{
+    margin_sides, MarginSetting, MarginsResult, Tolerance, UncertainStudy,
+};
 use naive_control::scenario::{ConditionSpec, Knob};
 use naive_control::sim::SimConfig;
 use std::time::Instant;
@@ -91,12 +93,14 @@ fn montecarlo_throughput() {
     let pd = vec![ControllerId::Pd.build_nominal().expect("nominal PD")];
     let samples = 2000;
     let study = MonteCarlo::new(MonteCarloSettings {
-        plant: PlantModel::default(),
-        base: ConditionSpec::default(),
-        uncertain,
-        controllers: pd,
-        config: SimConfig::default(),
-        initial: initial_conditions().to_vec(),
+        study: UncertainStudy {
+            plant: PlantModel::default(),
+            base: ConditionSpec::default(),
+            uncertain,
+            controllers: pd,
+            config: SimConfig::default(),
+            initial: initial_conditions().to_vec(),
+        },
         samples,
         seed: 0,
     })

@@ -10,7 +10,9 @@ use naive_control::experiment::{initial_conditions, Runner, Study, StudyKind};
 use naive_control::params::{Interval, ParamSpec, Params};
 use naive_control::plant::{Perturbation, Plant, PlantModel};
 use naive_control::robustness::montecarlo::{MonteCarlo, MonteCarloSettings};
-use naive_control::robustness::{margins_work, sides_of, WorstCaseSearch, WorstCaseSettings};
+use naive_control::robustness::{
+    margins_work, sides_of, UncertainStudy, WorstCaseSearch, WorstCaseSettings,
+};
 use naive_control::scenario::{ConditionSpec, Uncertainty};
 use naive_control::sim::{SimConfig, TrajectoryRecorder};
 use naive_control::tuning::{tune, Objective, TuneRequest};
@@ -402,24 +404,28 @@ fn a_law_needs_a_name_of_its_own_and_a_study_one_law_of_each_name() {
         )
         .unwrap_err(),
         MonteCarlo::new(MonteCarloSettings {
-            plant: PlantModel::default(),
-            base: ConditionSpec::default(),
-            uncertain: mass(),
-            controllers: twice.clone(),
-            config: quick(),
-            initial: initial_conditions().to_vec(),
+            study: UncertainStudy {
+                plant: PlantModel::default(),
+                base: ConditionSpec::default(),
+                uncertain: mass(),
+                controllers: twice.clone(),
+                config: quick(),
+                initial: initial_conditions().to_vec(),
+            },
             samples: 10,
             seed: 0,
         })
         .err()
         .unwrap(),
         WorstCaseSearch::new(WorstCaseSettings {
-            plant: PlantModel::default(),
-            base: ConditionSpec::default(),
-            uncertain: mass(),
-            controllers: twice.clone(),
-            config: quick(),
-            initial: initial_conditions().to_vec(),
+            study: UncertainStudy {
+                plant: PlantModel::default(),
+                base: ConditionSpec::default(),
+                uncertain: mass(),
+                controllers: twice.clone(),
+                config: quick(),
+                initial: initial_conditions().to_vec(),
+            },
             budget: 40,
             seed: 0,
         })

@@ -7,7 +7,7 @@ use naive_control::error::{ConfigError, Setting};
 use naive_control::experiment::{initial_conditions, Runner, Study};
 use naive_control::plant::{Perturbation, Plant};
 use naive_control::robustness::montecarlo::{MonteCarlo, MonteCarloSettings};
-use naive_control::robustness::{WorstCaseSearch, WorstCaseSettings};
+use naive_control::robustness::{UncertainStudy, WorstCaseSearch, WorstCaseSettings};
 use naive_control::scenario::{ConditionSpec, Uncertainty};
 use naive_control::sim::SimConfig;
 
@@ -74,12 +74,14 @@ fn mass_between(lo: f64, hi: f64) -> Vec<Uncertainty> {
 fn a_monte_carlo_on_a_plant_of_ones_own_gives_each_samples_plain_study() {
     let samples = 5;
     let study = MonteCarlo::new(MonteCarloSettings {
-        plant: PLANT,
-        base: ConditionSpec::default(),
-        uncertain: mass_between(0.5, 2.0),
-        controllers: pd(),
-        config: config(),
-        initial: initial_conditions().to_vec(),
+        study: UncertainStudy {
+            plant: PLANT,
+            base: ConditionSpec::default(),
+            uncertain: mass_between(0.5, 2.0),
+            controllers: pd(),
+            config: config(),
+            initial: initial_conditions().to_vec(),
+        },
         samples,
         seed: 3,
     })
@@ -105,12 +107,14 @@ fn a_monte_carlo_on_a_plant_of_ones_own_gives_each_samples_plain_study() {
 #[test]
 fn a_worst_case_on_a_plant_of_ones_own_is_its_plain_study_and_no_better_than_the_ends() {
     let search = WorstCaseSearch::new(WorstCaseSettings {
-        plant: PLANT,
-        base: ConditionSpec::default(),
-        uncertain: mass_between(0.5, 2.0),
-        controllers: pd(),
-        config: config(),
-        initial: initial_conditions().to_vec(),
+        study: UncertainStudy {
+            plant: PLANT,
+            base: ConditionSpec::default(),
+            uncertain: mass_between(0.5, 2.0),
+            controllers: pd(),
+            config: config(),
+            initial: initial_conditions().to_vec(),
+        },
         budget: 16,
         seed: 1,
     })
@@ -138,14 +142,18 @@ fn a_worst_case_on_a_plant_of_ones_own_is_its_plain_study_and_no_better_than_the
 #[test]
 fn a_key_the_plant_does_not_have_is_refused_before_anything_runs() {
     let error = MonteCarlo::new(MonteCarloSettings {
-        plant: PLANT,
-        base: ConditionSpec::default(),
-        uncertain: vec![
-            Uncertainty::from_item(Setting::Uncertain.into(), "pole_imag=uniform:0:1").unwrap(),
-        ],
-        controllers: pd(),
-        config: config(),
-        initial: initial_conditions().to_vec(),
+        study: UncertainStudy {
+            plant: PLANT,
+            base: ConditionSpec::default(),
+            uncertain: vec![Uncertainty::from_item(
+                Setting::Uncertain.into(),
+                "pole_imag=uniform:0:1",
+            )
+            .unwrap()],
+            controllers: pd(),
+            config: config(),
+            initial: initial_conditions().to_vec(),
+        },
         samples: 4,
         seed: 0,
     })

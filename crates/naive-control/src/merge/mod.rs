@@ -129,6 +129,7 @@ mod tests {
     use crate::robustness::montecarlo::{
         shard_range, MonteCarlo, MonteCarloSettings, SummaryBuilder,
     };
+    use crate::robustness::UncertainStudy;
     use crate::scenario::{ConditionSpec, Distribution, Knob, Uncertainty};
     use crate::sim::SimConfig;
     use serde_json::{json, Value};
@@ -238,12 +239,14 @@ mod tests {
         }];
         let samples = 6;
         let study = MonteCarlo::new(MonteCarloSettings {
-            plant: PlantModel::default(),
-            base: ConditionSpec::default(),
-            uncertain,
-            controllers,
-            config: config(),
-            initial: initial_conditions().to_vec(),
+            study: UncertainStudy {
+                plant: PlantModel::default(),
+                base: ConditionSpec::default(),
+                uncertain,
+                controllers,
+                config: config(),
+                initial: initial_conditions().to_vec(),
+            },
             samples,
             seed: 3,
         })

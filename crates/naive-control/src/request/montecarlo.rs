@@ -8,6 +8,7 @@ use crate::plant::PlantModel;
 use crate::robustness::montecarlo::{
     ControllerSummary, MonteCarlo, MonteCarloSettings, RerunCommand, SampleRecord, SummaryBuilder,
 };
+use crate::robustness::UncertainStudy;
 use std::ops::Range;
 
 /// A Monte Carlo job.
@@ -42,12 +43,14 @@ impl MonteCarloRequest {
     pub fn prepare(&self, names: Names) -> Result<PreparedMonteCarlo, ConfigError> {
         let source = self.source.read(names)?;
         let study = MonteCarlo::new(MonteCarloSettings {
-            plant: PlantModel::default(),
-            base: source.base,
-            uncertain: source.uncertain,
-            controllers: source.controllers,
-            config: source.config,
-            initial: source.initial,
+            study: UncertainStudy {
+                plant: PlantModel::default(),
+                base: source.base,
+                uncertain: source.uncertain,
+                controllers: source.controllers,
+                config: source.config,
+                initial: source.initial,
+            },
             samples: self.samples,
             seed: self.seed,
         })?;

@@ -7,6 +7,7 @@ use crate::error::{ConfigError, Field};
 use crate::experiment::Work;
 use crate::plant::PlantModel;
 use crate::robustness::worst_case::DEFAULT_BUDGET;
+use crate::robustness::UncertainStudy;
 use crate::robustness::{ControllerWorst, WorstCaseSearch, WorstCaseSettings};
 use crate::scenario::Knob;
 
@@ -93,12 +94,14 @@ impl WorstCaseRequest {
         }
         let source = self.source.read(names)?;
         let search = WorstCaseSearch::new(WorstCaseSettings {
-            plant: PlantModel::default(),
-            base: source.base,
-            uncertain: source.uncertain,
-            controllers: source.controllers,
-            config: source.config,
-            initial: source.initial,
+            study: UncertainStudy {
+                plant: PlantModel::default(),
+                base: source.base,
+                uncertain: source.uncertain,
+                controllers: source.controllers,
+                config: source.config,
+                initial: source.initial,
+            },
             budget: self.budget.unwrap_or(DEFAULT_BUDGET),
             seed: self.seed.unwrap_or(0),
         })?;

@@ -11,7 +11,8 @@
 //! **Memory.** Samples stream out as they finish, in order, a chunk at a time; the summary
 //! keeps one number per sample and controller (its NAST, for the quantiles).
 
-use crate::engine::{check_distinct_names, AnyController};
+use super::UncertainStudy;
+use crate::engine::AnyController;
 use crate::error::{ConfigError, Field};
 use crate::experiment::{screen, ConfigEcho, Interrupted, Provenance, Work};
 use crate::params::format_number;
@@ -104,18 +105,8 @@ pub fn sample_seed(seed: u64, k: u64) -> u64 {
 /// [`MonteCarlo::new`], which checks it.
 #[derive(Debug, Clone)]
 pub struct MonteCarloSettings<S: PlantSet = PlantModel> {
-    /// the plant every sample's condition changes (for the paper's plants, the nominal)
-    pub plant: S,
-    /// the condition every sample starts from (a study file's `[condition]`)
-    pub base: ConditionSpec,
-    /// the uncertain keys, in order
-    pub uncertain: Vec<Uncertainty>,
-    /// the controllers
-    pub controllers: Vec<AnyController<S>>,
-    /// the run settings
-    pub config: SimConfig,
-    /// the initial conditions each sample screens
-    pub initial: Vec<[f64; 2]>,
+    /// the study the samples change
+    pub study: UncertainStudy<S>,
     /// how many samples, 1 to [`MAX_SAMPLES`]
     pub samples: u64,
     /// the seed of the hypercube and of the samples' noise streams
@@ -131,16 +122,19 @@ pub struct MonteCarloSettings<S: PlantSet = PlantModel> {
 /// use naive_control::experiment::initial_conditions;
 /// use naive_control::plant::PlantModel;
 /// use naive_control::robustness::montecarlo::{MonteCarlo, MonteCarloSettings};
+/// use naive_control::robustness::UncertainStudy;
 /// use naive_control::scenario::{ConditionSpec, Uncertainty};
 /// use naive_control::sim::SimConfig;
 ///
 /// let study = MonteCarlo::new(MonteCarloSettings {
-///     plant: PlantModel::default(),
-///     base: ConditionSpec::default(),
-///     uncertain: vec![Uncertainty::from_item(Setting::Uncertain.into(), "mass=uniform:0.8:1.25")?],
-///     controllers: vec![ControllerId::Pd.build_nominal()?],
-///     config: SimConfig { horizon: 40.0, ..SimConfig::default() },
-///     initial: initial_conditions()[..2].to_vec(),
+///     study: UncertainStudy {
+///         plant: PlantModel::default(),
+///         base: ConditionSpec::default(),
+///         uncertain: vec![Uncertainty::from_item(Setting::Uncertain.into(), "mass=uniform:0.8:1.25")?],
+///         controllers: vec![ControllerId::Pd.build_nominal()?],
+///         config: SimConfig { horizon: 40.0, ..SimConfig::default() },
+///         initial: initial_conditions()[..2].to_vec(),
+///     },
 ///     samples: 4,
 ///     seed: 1,
 /// })?;
@@ -216,15 +210,10 @@ impl<S: PlantSet> MonteCarlo<S> {
     /// The study of `settings`, every key and range checked before anything runs: the number
     /// of samples, the initial conditions, the keys distinct and compatible, the condition
     /// valid at each end of each key's range, and the controllers' names distinct
-    /// ([`check_distinct_names`]).
+    /// ([`UncertainStudy::check`]).
     pub fn new(settings: MonteCarloSettings<S>) -> Result<Self, ConfigError> {
         let MonteCarloSettings {
-            plant,
-            base,
-            uncertain,
-            controllers,
-            config,
-            initial,
+            study,
             samples,
             seed,
         } = settings;
@@ -235,9 +224,15 @@ impl<S: PlantSet> MonteCarlo<S> {
                 allowed: format!("1 to {MAX_SAMPLES}"),
             });
         }
-        crate::experiment::check_initial_conditions(&initial, &config)?;
-        check_uncertain(&plant, &base, &uncertain, &config)?;
-        check_distinct_names(&controllers)?;
+        study.check()?;
+        let UncertainStudy {
+            plant,
+            base,
+            uncertain,
+            controllers,
+            config,
+            initial,
+        } = study;
         Ok(MonteCarlo {
             plant,
             samples,

@@ -19,8 +19,9 @@
 //! printed so they read back to the same bits) that simulates exactly that point again. The
 //! noise streams are the base condition's seed's, the same at every point.
 
-use super::montecarlo::{check_uncertain, ControllerEcho, KeyValues};
-use crate::engine::{check_distinct_names, AnyController};
+use super::montecarlo::{ControllerEcho, KeyValues};
+use super::UncertainStudy;
+use crate::engine::AnyController;
 use crate::error::{ConfigError, Field, Setting};
 use crate::experiment::{screen, Interrupted, Provenance, Runner, Work};
 use crate::params::format_number;
@@ -42,18 +43,8 @@ pub const MAX_BUDGET: usize = 1_000_000;
 /// given to [`WorstCaseSearch::new`], which checks it.
 #[derive(Debug, Clone)]
 pub struct WorstCaseSettings<S: PlantSet = PlantModel> {
-    /// the plant every point's condition changes (for the paper's plants, the nominal)
-    pub plant: S,
-    /// the condition every point starts from (a study file's `[condition]`)
-    pub base: ConditionSpec,
-    /// the uncertain keys, in order; their ranges make the box
-    pub uncertain: Vec<Uncertainty>,
-    /// the controllers, each searched on its own
-    pub controllers: Vec<AnyController<S>>,
-    /// the run settings
-    pub config: SimConfig,
-    /// the initial conditions each point screens
-    pub initial: Vec<[f64; 2]>,
+    /// the study the points change; its keys' ranges make the box
+    pub study: UncertainStudy<S>,
     /// points evaluated per controller
     pub budget: usize,
     /// seed of the swarm
@@ -142,22 +133,23 @@ pub struct WorstCaseResult {
 
 impl<S: PlantSet> WorstCaseSearch<S> {
     /// The search of `settings`, the initial conditions, the box, the budget and the
-    /// controllers' names ([`check_distinct_names`]) checked before anything runs (the box as
-    /// [`check_uncertain`] checks a Monte Carlo's ranges).
+    /// controllers' names checked before anything runs, as [`UncertainStudy::check`] checks a
+    /// Monte Carlo's.
     pub fn new(settings: WorstCaseSettings<S>) -> Result<Self, ConfigError> {
         let WorstCaseSettings {
+            study,
+            budget,
+            seed,
+        } = settings;
+        study.check()?;
+        let UncertainStudy {
             plant,
             base,
             uncertain,
             controllers,
             config,
             initial,
-            budget,
-            seed,
-        } = settings;
-        crate::experiment::check_initial_conditions(&initial, &config)?;
-        check_uncertain(&plant, &base, &uncertain, &config)?;
-        check_distinct_names(&controllers)?;
+        } = study;
         let needed = minimum_budget(uncertain.len());
         if !(needed..=MAX_BUDGET).contains(&budget) {
             return Err(ConfigError::OutOfRange {
@@ -454,15 +446,17 @@ mod tests {
 
     fn search(keys: &[(Knob, Distribution)], budget: usize) -> WorstCaseSearch {
         WorstCaseSearch::new(WorstCaseSettings {
-            plant: PlantModel::default(),
-            base: ConditionSpec::default(),
-            uncertain: keys
-                .iter()
-                .map(|&(knob, distribution)| Uncertainty { knob, distribution })
-                .collect(),
-            controllers: vec![ControllerId::Pd.build_nominal().unwrap()],
-            config: SimConfig::new(0.01, 100.0).unwrap(),
-            initial: initial_conditions().to_vec(),
+            study: UncertainStudy {
+                plant: PlantModel::default(),
+                base: ConditionSpec::default(),
+                uncertain: keys
+                    .iter()
+                    .map(|&(knob, distribution)| Uncertainty { knob, distribution })
+                    .collect(),
+                controllers: vec![ControllerId::Pd.build_nominal().unwrap()],
+                config: SimConfig::new(0.01, 100.0).unwrap(),
+                initial: initial_conditions().to_vec(),
+            },
             budget,
             seed: 1,
         })
@@ -542,12 +536,14 @@ mod tests {
             .point_of(Setting::At.into(), &[(Knob::Mass, 1.0), (Knob::Mass, 1.1)])
             .is_err());
         let too_small = WorstCaseSearch::new(WorstCaseSettings {
-            plant: PlantModel::default(),
-            base: s.base.clone(),
-            uncertain: s.uncertain.clone(),
-            controllers: s.controllers.clone(),
-            config: s.config,
-            initial: s.initial.clone(),
+            study: UncertainStudy {
+                plant: PlantModel::default(),
+                base: s.base.clone(),
+                uncertain: s.uncertain.clone(),
+                controllers: s.controllers.clone(),
+                config: s.config,
+                initial: s.initial.clone(),
+            },
             budget: 3,
             seed: 0,
         });

@@ -1,0 +1,38 @@
+//! What a Monte Carlo samples and a worst case searches: the study whose condition the
+//! uncertain keys change, checked the same way for both.
+
+use super::montecarlo::check_uncertain;
+use crate::engine::{check_distinct_names, AnyController};
+use crate::error::ConfigError;
+use crate::plant::{PlantModel, PlantSet};
+use crate::scenario::{ConditionSpec, Uncertainty};
+use crate::sim::SimConfig;
+
+/// The study of a box of uncertain keys on the plant set `S` (by default the paper's plants):
+/// the plant and condition the keys change, the keys, the controllers, the run settings and
+/// the initial conditions each point screens.
+#[derive(Debug, Clone)]
+pub struct UncertainStudy<S: PlantSet = PlantModel> {
+    /// the plant every point's condition changes (for the paper's plants, the nominal)
+    pub plant: S,
+    /// the condition every point starts from (a study file's `[condition]`)
+    pub base: ConditionSpec,
+    /// the uncertain keys, in order; their ranges make the box
+    pub uncertain: Vec<Uncertainty>,
+    /// the controllers
+    pub controllers: Vec<AnyController<S>>,
+    /// the run settings
+    pub config: SimConfig,
+    /// the initial conditions each point screens
+    pub initial: Vec<[f64; 2]>,
+}
+
+impl<S: PlantSet> UncertainStudy<S> {
+    /// Check the study before anything runs: the initial conditions, the box
+    /// ([`check_uncertain`]) and the controllers' names distinct ([`check_distinct_names`]).
+    pub fn check(&self) -> Result<(), ConfigError> {
+        crate::experiment::check_initial_conditions(&self.initial, &self.config)?;
+        check_uncertain(&self.plant, &self.base, &self.uncertain, &self.config)?;
+        check_distinct_names(&self.controllers)
+    }
+}
