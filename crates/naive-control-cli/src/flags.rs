@@ -44,6 +44,7 @@ pub fn flag(setting: Setting) -> &'static str {
         Setting::MaxSteps => "--max-steps",
         Setting::MaxMemory => "--max-memory",
         Setting::Merged => "OUT",
+        Setting::All => "--all",
     }
 }
 

@@ -85,6 +85,8 @@ pub enum Setting {
     MaxMemory,
     /// the file a merge writes
     Merged,
+    /// a tuning of every built-in law
+    All,
 }
 
 impl Setting {
@@ -128,6 +130,7 @@ impl Setting {
             Setting::MaxSteps => "max_steps",
             Setting::MaxMemory => "max_memory",
             Setting::Merged => "out",
+            Setting::All => "all",
         }
     }
 }

@@ -11,6 +11,7 @@ use naive_control::plant::PlantModel;
 use naive_control::robustness::margins::{sides_of, MarginSetting, MarginsResult, Tolerance};
 use naive_control::robustness::montecarlo::{MonteCarlo, MonteCarloSettings, SummaryBuilder};
 use naive_control::robustness::worst_case::{WorstCaseSearch, WorstCaseSettings};
+use naive_control::robustness::UncertainStudy;
 use naive_control::scenario::{ConditionSpec, Distribution, Knob, Uncertainty};
 use naive_control::sim::SimConfig;
 use naive_control::study_file::{StudyFile, StudyFileResult};
@@ -176,12 +177,14 @@ fn uncertain() -> Vec<Uncertainty> {
 #[test]
 fn a_monte_carlos_lines_read_back_as_they_were_written() {
     let study = MonteCarlo::new(MonteCarloSettings {
-        plant: PlantModel::default(),
-        base: ConditionSpec::default(),
-        uncertain: uncertain(),
-        controllers: laws(&[ControllerId::Pd, ControllerId::Homogeneous]),
-        config: config(),
-        initial: initial_conditions().to_vec(),
+        study: UncertainStudy {
+            plant: PlantModel::default(),
+            base: ConditionSpec::default(),
+            uncertain: uncertain(),
+            controllers: laws(&[ControllerId::Pd, ControllerId::Homogeneous]),
+            config: config(),
+            initial: initial_conditions().to_vec(),
+        },
         samples: 8,
         seed: 2,
     })
@@ -211,12 +214,14 @@ fn a_monte_carlos_lines_read_back_as_they_were_written() {
 #[test]
 fn a_worst_case_reads_back_as_it_was_written() {
     let search = WorstCaseSearch::new(WorstCaseSettings {
-        plant: PlantModel::default(),
-        base: ConditionSpec::default(),
-        uncertain: uncertain(),
-        controllers: laws(&[ControllerId::Pd]),
-        config: config(),
-        initial: initial_conditions().to_vec(),
+        study: UncertainStudy {
+            plant: PlantModel::default(),
+            base: ConditionSpec::default(),
+            uncertain: uncertain(),
+            controllers: laws(&[ControllerId::Pd]),
+            config: config(),
+            initial: initial_conditions().to_vec(),
+        },
         budget: 16,
         seed: 1,
     })
