@@ -10,11 +10,12 @@ use crate::render;
 use anyhow::Result;
 use naive_control::error::{ConfigError, Field};
 use naive_control::experiment::{Runner, Study, StudyResult};
-use naive_control::merge::{study_part_digests, take_points};
+use naive_control::merge::study_part_text;
 use naive_control::request::file::FileRequest;
 use naive_control::request::study::{point_total, shard_points, StudyJob, StudyRequest, Sweep};
 use naive_control::request::SettingsFrom;
 use naive_control::study_file::OutputFormat;
+use serde::Serialize;
 
 pub(super) fn list(args: ListArgs) -> Result<()> {
     match list_format_or_default(args.format) {
@@ -62,8 +63,8 @@ fn run_study(
     if !admit(&study.work()?, limits, SettingsFrom::Arguments, json)? {
         return Ok(());
     }
-    print_study_as(&study, request.name(), format, shard, |result| {
-        Ok(serde_json::to_string_pretty(result)?)
+    print_study_as(&study, request.name(), format, shard, |result, part| {
+        document_json(result, part)
     })
     .map(|_| ())
 }
@@ -87,9 +88,13 @@ pub(super) fn run_file(args: RunArgs) -> Result<()> {
     if !admit(&prepared.work, &args.limits, SettingsFrom::StudyFile, json)? {
         return Ok(());
     }
-    let result = print_study_as(&file.study, &file.file, format, request.shard, |result| {
-        Ok(serde_json::to_string_pretty(&file.result(result))?)
-    })?;
+    let result = print_study_as(
+        &file.study,
+        &file.file,
+        format,
+        request.shard,
+        |result, part| document_json(&file.result(result), part),
+    )?;
     if let Some(dir) = &prepared.figures {
         for figure in file.write_figures(dir, &result)? {
             eprintln!(
@@ -102,15 +107,32 @@ pub(super) fn run_file(args: RunArgs) -> Result<()> {
     Ok(())
 }
 
+/// Where a shard's part belongs: shard `index` of `count`, of a run of `points` points.
+#[derive(Debug, Clone, Copy)]
+struct PartOf {
+    index: u64,
+    count: u64,
+    points: u64,
+}
+
+/// The JSON text of `doc`, a study's document: the whole run's, or with `part` the part of a
+/// shard, digested and recorded for merge.
+fn document_json<T: Serialize>(doc: &T, part: Option<PartOf>) -> Result<String> {
+    Ok(match part {
+        Some(part) => study_part_text(doc, part.index, part.count, part.points)?,
+        None => serde_json::to_string_pretty(doc)? + "\n",
+    })
+}
+
 /// Run `study` with a progress bar and print its results in `format` (default: table on a
-/// terminal, json otherwise); `json` makes the JSON document from the results. Returns the
-/// results.
+/// terminal, json otherwise); `json` makes the JSON text from the results, of a shard's part
+/// where it is given one (see [`document_json`]). Returns the results.
 fn print_study_as(
     study: &Study,
     what: &str,
     format: Option<StudyFormat>,
     shard: Option<(u64, u64)>,
-    json: impl FnOnce(&StudyResult) -> Result<String>,
+    json: impl FnOnce(&StudyResult, Option<PartOf>) -> Result<String>,
 ) -> Result<StudyResult> {
     if let Some((index, count)) = shard {
         if let Some(other) = format.filter(|f| *f != StudyFormat::Json) {
@@ -128,18 +150,12 @@ fn print_study_as(
             .on_run(&|| bar.inc(1))
             .run();
         bar.finish_and_clear();
-        let mut part: serde_json::Value = serde_json::from_str(&json(&result)?)?;
-        let mut header = part.clone();
-        let points = take_points(&mut header);
-        let (header_digest, points_digest) = study_part_digests(&header, &points);
-        part["shard"] = serde_json::json!({
-            "index": index,
-            "count": count,
-            "points": point_total(study),
-            "header_sha256": header_digest,
-            "points_sha256": points_digest,
-        });
-        print(&(serde_json::to_string_pretty(&part)? + "\n"))?;
+        let part = PartOf {
+            index,
+            count,
+            points: point_total(study) as u64,
+        };
+        print(&json(&result, Some(part))?)?;
         return Ok(result);
     }
     let bar = progress(study.run_count(), what);
@@ -147,7 +163,7 @@ fn print_study_as(
     bar.finish_and_clear();
     match format_or_default(format, StudyFormat::Table, StudyFormat::Json) {
         StudyFormat::Table => print(&render::study_table(&result))?,
-        StudyFormat::Json => print(&(json(&result)? + "\n"))?,
+        StudyFormat::Json => print(&json(&result, None)?)?,
         StudyFormat::Csv => print_bytes(&render::study_csv(&result)?)?,
     }
     Ok(result)

@@ -24,7 +24,7 @@
 pub mod samples;
 pub mod study;
 
-pub use study::{study_part_digests, take_points, StudyShard};
+pub use study::{study_part_digests, study_part_text, StudyShard};
 
 use crate::error::{ConfigError, Field, OutputError, Role, Setting};
 use crate::input::InputFile;
@@ -164,19 +164,7 @@ mod tests {
         let result = Runner::new(&study)
             .points(range.start as usize..range.end as usize)
             .run();
-        let mut part = serde_json::to_value(&result).unwrap();
-        let mut header = part.clone();
-        let points = take_points(&mut header);
-        let (header_sha256, points_sha256) = study_part_digests(&header, &points);
-        part["shard"] = serde_json::to_value(StudyShard {
-            index: Some(index),
-            count: Some(count),
-            points: Some(total as u64),
-            header_sha256: Some(header_sha256),
-            points_sha256: Some(points_sha256),
-        })
-        .unwrap();
-        serde_json::to_string_pretty(&part).unwrap() + "\n"
+        study_part_text(&result, index, count, total as u64).unwrap()
     }
 
     fn write(dir: &Path, name: &str, text: &str) -> PathBuf {

@@ -47,24 +47,55 @@ pub struct StudyShard {
     pub points_sha256: Option<String>,
 }
 
-/// The digests a study part carries in its `"shard"`: of its document without the points
-/// (`header`: the document with each controller's `points` taken out and `"shard"` removed)
-/// and of each controller's points, one canonical line per controller, in order.
-pub fn study_part_digests(header: &Value, points: &[Value]) -> (String, String) {
+/// The digests a study part carries in its `"shard"`, of `doc`, the part's typed document (a
+/// [`StudyResult`] or a [`StudyFileResult`]) as it is written: of the document without the
+/// points (each controller's `points` taken out, no `"shard"`), and of each controller's
+/// points, one canonical line per controller, in order. The writer of a part and the merge
+/// both digest through here, so the two cannot disagree on what a digest covers.
+pub fn study_part_digests<T: Serialize + ?Sized>(
+    doc: &T,
+) -> Result<(String, String), serde_json::Error> {
+    let mut header = serde_json::to_value(doc)?;
     let mut lines = parts::LinesDigest::new();
-    for list in points {
-        lines.line(&parts::canonical(list));
+    for list in take_points(&mut header) {
+        lines.line(&parts::canonical(&list));
     }
-    (
-        parts::digest_of_line(&parts::canonical(header)),
+    Ok((
+        parts::digest_of_line(&parts::canonical(&header)),
         lines.hex(),
-    )
+    ))
+}
+
+/// The text of a study part as `--shard` writes it: `doc`, the shard's typed document (a
+/// [`StudyResult`] or a [`StudyFileResult`] holding the shard's points), with its `"shard"`
+/// record last: shard `index` of `count`, `points` the points of the whole run.
+pub fn study_part_text<T: Serialize + ?Sized>(
+    doc: &T,
+    index: u64,
+    count: u64,
+    points: u64,
+) -> Result<String, serde_json::Error> {
+    let (header_sha256, points_sha256) = study_part_digests(doc)?;
+    let mut part = serde_json::to_value(doc)?;
+    if let Some(object) = part.as_object_mut() {
+        object.insert(
+            "shard".into(),
+            serde_json::to_value(StudyShard {
+                index: Some(index),
+                count: Some(count),
+                points: Some(points),
+                header_sha256: Some(header_sha256),
+                points_sha256: Some(points_sha256),
+            })?,
+        );
+    }
+    Ok(serde_json::to_string_pretty(&part)? + "\n")
 }
 
 /// Each controller's points taken out of a study's document, in order (`null` left in their
 /// place, or put last where a controller has none). A controller that is not a JSON object
 /// has no points, and is no controller of [`controllers`].
-pub fn take_points(doc: &mut Value) -> Vec<Value> {
+fn take_points(doc: &mut Value) -> Vec<Value> {
     controllers(doc)
         .map(|controller| std::mem::take(controller.entry("points").or_insert(Value::Null)))
         .collect()
@@ -80,8 +111,10 @@ fn controllers(doc: &mut Value) -> impl Iterator<Item = &mut serde_json::Map<Str
 }
 
 /// The document of a study part, read into its type: a sweep's result, or a study file's
-/// (the study's result with the sweep's points and the file).
-#[derive(Debug, Clone, PartialEq)]
+/// (the study's result with the sweep's points and the file). It is written as the one it
+/// holds.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(untagged)]
 enum StudyDocument {
     /// `sweep --shard`'s part
     Sweep(StudyResult),
@@ -219,15 +252,14 @@ fn read_study_part(path: &Path, file: InputFile) -> Result<StudyPart<'_>, Config
     let total = number(shard.points, "points")?;
     let not_a_study = |e: serde_json::Error| refuse(path, format!("not a study's result: {e}"));
     let doc = StudyDocument::read(&read).map_err(not_a_study)?;
-    let mut header = doc.to_value().map_err(not_a_study)?;
-    if let Some(key) = unknown_key(&read, &header, "") {
+    let typed = doc.to_value().map_err(not_a_study)?;
+    if let Some(key) = unknown_key(&read, &typed, "") {
         return Err(refuse(
             path,
             format!("altered: it holds '{key}', which no study's result has"),
         ));
     }
-    let points = take_points(&mut header);
-    let (header_digest, points_digest) = study_part_digests(&header, &points);
+    let (header_digest, points_digest) = study_part_digests(&doc).map_err(not_a_study)?;
     if header_digest != recorded(shard.header_sha256, "header_sha256")? {
         return Err(refuse(
             path,
