@@ -1,15 +1,18 @@
 //! End-to-end tests of the `naive-control` binary: output contracts (conventions §6), study files
 //! (`run`, conventions §6.6) and exit codes.
 
+mod common;
+
+use common::run_within;
 use serde_json::Value;
 use std::path::PathBuf;
 use std::process::{Command, Output};
+use std::time::Duration;
 
+/// The binary run with `args`; a run that has not ended after ten minutes (the longest here is
+/// a rough `reproduce`) is a hang, and fails the test.
 fn naive_control(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_naive-control"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
+    run_within(args, Duration::from_secs(600))
 }
 
 fn stdout_json(output: &Output) -> Value {

@@ -3,6 +3,9 @@
 //! files replaced, leftovers of killed merges, and standard output that fails. Every command
 //! runs with a wall-clock bound, so a hang fails the test instead of stalling it.
 
+mod common;
+
+use common::{binary, output_within};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
@@ -12,34 +15,15 @@ const BIN: &str = env!("CARGO_BIN_EXE_naive-control");
 /// Rough run settings, so that a command that is not refused ends within seconds.
 const QUICK: &[&str] = &["--dt", "0.01", "--horizon", "20"];
 
-/// Run `command` to its end, killed (and the test failed) after `limit`.
-fn run_within(command: &mut Command, limit: Duration) -> Output {
-    let mut child = command
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("the binary runs");
-    let started = Instant::now();
-    while child.try_wait().expect("wait").is_none() {
-        if started.elapsed() > limit {
-            let _ = child.kill();
-            let _ = child.wait();
-            panic!("{command:?} still running after {limit:?}");
-        }
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    child.wait_with_output().expect("output")
-}
-
 fn naive_control(args: &[&str]) -> Command {
-    let mut command = Command::new(BIN);
+    let mut command = binary();
     command.args(args);
     command
 }
 
 /// Exits 2 within a few seconds (nothing ran), with one line holding every part of `names`.
 fn assert_refused(args: &[&str], names: &[&str]) {
-    let output = run_within(&mut naive_control(args), Duration::from_secs(10));
+    let output = output_within(&mut naive_control(args), Duration::from_secs(10));
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert_eq!(output.status.code(), Some(2), "{args:?}: {stderr}");
     assert_eq!(stderr.trim_end().lines().count(), 1, "{args:?}: {stderr}");
@@ -194,7 +178,7 @@ fn endless_and_blocking_inputs_are_refused_at_once() {
 
 /// A rough report into `dir`, which must succeed.
 fn reproduce_into(dir: &Path) -> Output {
-    let output = run_within(
+    let output = output_within(
         naive_control(&["reproduce", "--out", text(dir), "--tune-budget", "30"])
             .args(QUICK)
             .args(["--margin-tol", "0.1"]),
@@ -319,7 +303,7 @@ fn a_replaced_file_keeps_its_permissions() {
         let svg = root.path().join(format!("run-{mode:o}.svg"));
         std::fs::write(&svg, "old").unwrap();
         std::fs::set_permissions(&svg, std::fs::Permissions::from_mode(mode)).unwrap();
-        let output = run_within(
+        let output = output_within(
             &mut naive_control(&args_of(&simulate(&["--svg", text(&svg)]))),
             Duration::from_secs(60),
         );
@@ -335,7 +319,7 @@ fn merge_removes_what_a_killed_merge_left_and_nothing_else() {
     let root = tempfile::tempdir().unwrap();
     let mut parts = Vec::new();
     for shard in ["0/2", "1/2"] {
-        let output = run_within(
+        let output = output_within(
             naive_control(&["montecarlo", "--controllers", "pd", "--samples", "4"])
                 .args(["--uncertain", "mass=uniform:0.5:2", "--shard", shard])
                 .args(QUICK),
@@ -362,7 +346,7 @@ fn merge_removes_what_a_killed_merge_left_and_nothing_else() {
         std::fs::write(root.path().join(name), "not ours to remove").unwrap();
     }
     let out = root.path().join("all.jsonl");
-    let output = run_within(
+    let output = output_within(
         naive_control(&["merge", text(&out)]).args(&parts),
         Duration::from_secs(60),
     );
@@ -385,7 +369,7 @@ fn merge_removes_what_a_killed_merge_left_and_nothing_else() {
 /// `args` run by `sh` with `redirect` applied to its standard output (e.g. `>&-`).
 fn through_shell(args: &[&str], redirect: &str) -> Output {
     let script = format!("exec \"$0\" \"$@\" {redirect}");
-    run_within(
+    output_within(
         Command::new("sh").arg("-c").arg(script).arg(BIN).args(args),
         Duration::from_secs(60),
     )

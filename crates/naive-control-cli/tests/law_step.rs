@@ -2,29 +2,10 @@
 //! plant's are (conventions §1.9): exit 2, one line naming the law, its rate and the step to
 //! use, nothing on stdout.
 
-use std::process::{Command, Output, Stdio};
-use std::time::{Duration, Instant};
+mod common;
 
-/// Run the binary with a wall-clock bound: a hang fails the test instead of stalling it.
-fn run_within(args: &[&str], limit: Duration) -> Output {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_naive-control"))
-        .args(args)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("the binary runs");
-    let started = Instant::now();
-    loop {
-        if child.try_wait().expect("wait").is_some() {
-            return child.wait_with_output().expect("output");
-        }
-        if started.elapsed() > limit {
-            let _ = child.kill();
-            panic!("{args:?} still running after {limit:?}");
-        }
-        std::thread::sleep(Duration::from_millis(10));
-    }
-}
+use common::run_within;
+use std::time::Duration;
 
 fn assert_refused(args: &[&str], parts: &[&str]) {
     let output = run_within(args, Duration::from_secs(20));

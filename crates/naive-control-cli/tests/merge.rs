@@ -2,49 +2,14 @@
 //! and merges reformatted but equal parts byte for byte (conventions §8.3). Every command runs
 //! with a wall-clock bound.
 
+mod common;
+
+use common::run_within;
 use naive_control::robustness::montecarlo::shard_range;
 use naive_control::robustness::parts::{canonical, digest_of_line, LinesDigest};
 use serde_json::Value;
-use std::io::Read;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
-use std::time::{Duration, Instant};
-
-/// Run the binary with a wall-clock bound: a hang fails the test instead of stalling it. Its
-/// output is read as it comes, so a long output cannot block it on a full pipe.
-fn run_within(args: &[&str], limit: Duration) -> Output {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_naive-control"))
-        .args(args)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("the binary runs");
-    let drain = |mut pipe: Box<dyn Read + Send>| {
-        std::thread::spawn(move || {
-            let mut bytes = Vec::new();
-            pipe.read_to_end(&mut bytes).map(|_| bytes)
-        })
-    };
-    let stdout = drain(Box::new(child.stdout.take().unwrap()));
-    let stderr = drain(Box::new(child.stderr.take().unwrap()));
-    let started = Instant::now();
-    let status = loop {
-        if let Some(status) = child.try_wait().expect("wait") {
-            break status;
-        }
-        if started.elapsed() > limit {
-            let _ = child.kill();
-            let _ = child.wait();
-            panic!("{args:?} still running after {limit:?}");
-        }
-        std::thread::sleep(Duration::from_millis(5));
-    };
-    Output {
-        status,
-        stdout: stdout.join().unwrap().unwrap(),
-        stderr: stderr.join().unwrap().unwrap(),
-    }
-}
+use std::time::Duration;
 
 fn succeed(args: &[&str]) -> Vec<u8> {
     let output = run_within(args, Duration::from_secs(120));

@@ -6,43 +6,14 @@
 //! run sets 100000) through the binary with `--dry-run`, which validates everything and prints
 //! the work estimate but runs nothing.
 
+mod common;
+
+use common::{binary, run_within};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, TestRunner};
 use std::io::Read;
-use std::process::{Child, Command, Output, Stdio};
-use std::time::{Duration, Instant};
-
-fn binary() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_naive-control"))
-}
-
-/// Run with a wall-clock bound: a hang fails the test instead of stalling it.
-fn run_within(args: &[&str], limit: Duration) -> Output {
-    let mut child = binary()
-        .args(args)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("the binary runs");
-    let started = Instant::now();
-    loop {
-        if child.try_wait().expect("wait").is_some() {
-            return child.wait_with_output().expect("output");
-        }
-        let elapsed = started.elapsed();
-        if elapsed > limit {
-            let _ = child.kill();
-            panic!("{args:?} still running after {limit:?}");
-        }
-        // Most commands here end within milliseconds: poll finely at first.
-        let pause = if elapsed < Duration::from_millis(200) {
-            1
-        } else {
-            20
-        };
-        std::thread::sleep(Duration::from_millis(pause));
-    }
-}
+use std::process::{Child, Stdio};
+use std::time::Duration;
 
 /// Exits 2 within a few seconds, with a one-line message holding every part of `names`.
 fn assert_refused_quickly(args: &[&str], names: &[&str]) {

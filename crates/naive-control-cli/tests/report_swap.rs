@@ -5,12 +5,13 @@
 //! The reports here are rough ones (a short horizon, a coarse step, a small tuning budget) so
 //! that a whole `reproduce` takes a second or two.
 
+mod common;
+
+use common::{binary, run_within};
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
-
-const BIN: &str = env!("CARGO_BIN_EXE_naive-control");
 
 /// The old report's settings, and the new one's (different, so the two can be told apart).
 const OLD: &[&str] = &[
@@ -35,7 +36,7 @@ const NEW: &[&str] = &[
 ];
 
 fn reproduce(out: &Path, settings: &[&str]) -> Command {
-    let mut command = Command::new(BIN);
+    let mut command = binary();
     command
         .arg("reproduce")
         .arg("--out")
@@ -323,7 +324,7 @@ fn reproduce_failing_half_way_leaves_the_old_report() {
 
 fn assert_refused_at_once(args: &[&str], flag: &str, path: &Path, reason: &str) {
     let started = Instant::now();
-    let output = Command::new(BIN).args(args).output().unwrap();
+    let output = run_within(args, Duration::from_secs(60));
     let elapsed = started.elapsed();
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert_eq!(output.status.code(), Some(2), "{args:?}: {stderr}");
@@ -432,7 +433,7 @@ fn links_planted_in_an_output_folder_are_not_written_through() {
         symlink(&victim, dir.join(file)).unwrap();
     }
     symlink(&victim, dir.join(".tuning.md.naive-control-aaaaaa.tmp")).unwrap();
-    let mut tune = Command::new(BIN);
+    let mut tune = binary();
     tune.args(["tune", "--all", "--budget", "30", "--dt", "0.01"])
         .args(["--horizon", "5", "--format", "json", "--out"])
         .arg(&dir)

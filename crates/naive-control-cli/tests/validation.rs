@@ -3,28 +3,11 @@
 //! numbers in messages, initial conditions beyond the divergence bound and a study file's syntax
 //! error. Every run is bounded in wall-clock time: a hang fails the test.
 
-use serde_json::Value;
-use std::process::{Command, Output, Stdio};
-use std::time::{Duration, Instant};
+mod common;
 
-/// The binary run with `args`, killed (and the test failed) if it takes longer than `limit`.
-fn run_within(args: &[&str], limit: Duration) -> Output {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_naive-control"))
-        .args(args)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("the binary runs");
-    let started = Instant::now();
-    while child.try_wait().expect("wait").is_none() {
-        if started.elapsed() > limit {
-            let _ = child.kill();
-            panic!("{args:?} still running after {limit:?}");
-        }
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    child.wait_with_output().expect("output")
-}
+use common::run_within;
+use serde_json::Value;
+use std::time::Duration;
 
 /// Refused with exit 2 and one line on stderr holding every one of `parts`, nothing on stdout.
 fn refused(args: &[&str], parts: &[&str]) -> String {
