@@ -269,6 +269,7 @@ pub fn python_controller(
     let measured = match sensing {
         Sensing::FullState => 2,
         Sensing::Position => 1,
+        Sensing::Outputs(n) => n,
     };
     let record = record
         .map(|(nodes, outputs)| Record::new(&nodes, &outputs, states, measured))

@@ -16,7 +16,7 @@
 use crate::convert::bad_input;
 use crate::interrupt::interrupt_requested;
 use crate::record::Record;
-use naive_control::base::Lanes;
+use naive_control::base::{Lanes, StateVector};
 use naive_control::control::{through_lanes, Controller, Measurement, Sensing};
 use naive_control::engine::LawDefinition;
 use pyo3::exceptions::PyValueError;
@@ -99,7 +99,7 @@ impl<const N: usize> PythonLaw<N> {
         py: Python<'_>,
         tau: f64,
         xc: &[[f64; N]; L],
-        y: &[Measurement; L],
+        y: &[Measurement<'_>; L],
         running: &[bool; L],
     ) -> Result<[(f64, [f64; N]); L], LaneError> {
         let whole = |error: PyErr| (error, 0);
@@ -116,8 +116,10 @@ impl<const N: usize> PythonLaw<N> {
                 .append(PyTuple::new(py, &xc[l][..self.states]).map_err(whole)?)
                 .map_err(whole)?;
             let lane = match self.sensing {
-                Sensing::FullState => PyTuple::new(py, [y[l].q1, y[l].q2]),
-                Sensing::Position => PyTuple::new(py, [y[l].q1]),
+                Sensing::Position => PyTuple::new(py, [y[l].q1()]),
+                Sensing::FullState | Sensing::Outputs(_) => {
+                    PyTuple::new(py, [y[l].q1(), y[l].q2()])
+                }
             };
             measured.append(lane.map_err(whole)?).map_err(whole)?;
         }
@@ -204,8 +206,8 @@ impl<const N: usize> Controller for PythonLaw<N> {
     /// law's velocity, which it does not see, as 0).
     fn initial_state(&self, y: &Measurement) -> [f64; N] {
         let mut state = [0.0; N];
-        state[N - 2] = y.q1;
-        state[N - 1] = if y.q2.is_finite() { y.q2 } else { 0.0 };
+        state[N - 2] = y.q1();
+        state[N - 1] = if y.q2().is_finite() { y.q2() } else { 0.0 };
         state
     }
 
@@ -220,22 +222,21 @@ impl<const N: usize> Controller for PythonLaw<N> {
         &self,
         tau: f64,
         xc: &[[f64; N]; L],
-        y: &[Measurement; L],
+        y: &[Measurement<'_>; L],
     ) -> [(f64, [f64; N]); L] {
         self.evaluate_where(tau, xc, y, &[true; L])
     }
 
     /// The running lanes only: the others' results are ignored, and each costs a call into
     /// Python.
-    fn evaluate_running<const L: usize>(
+    fn evaluate_running<Y: StateVector, const L: usize>(
         &self,
         tau: f64,
         xc: &[Lanes<L>; N],
-        q1: Lanes<L>,
-        q2: Lanes<L>,
+        y: &Y::Wide<L>,
         running: &[bool; L],
     ) -> (Lanes<L>, [Lanes<L>; N]) {
-        through_lanes::<[f64; N], L>(xc, q1, q2, |states, y| {
+        through_lanes::<[f64; N], Y, L>(xc, y, |states, y| {
             self.evaluate_where(tau, states, y, running)
         })
     }
@@ -255,7 +256,7 @@ impl<const N: usize> PythonLaw<N> {
         &self,
         tau: f64,
         xc: &[[f64; N]; L],
-        y: &[Measurement; L],
+        y: &[Measurement<'_>; L],
         running: &[bool; L],
     ) -> [(f64, [f64; N]); L] {
         let failed = [(f64::NAN, [f64::NAN; N]); L];
@@ -396,7 +397,7 @@ const CHECKS: usize = 40;
 
 /// The points a record is checked at, `(tau, xc, (q1, q2))`: cycle times from 0 to 20 s, states
 /// 0 and then from −3 to 3, measurements from the paper's circle of radius 5 and within it.
-pub fn check_points() -> impl Iterator<Item = (f64, [f64; MAX_PYTHON_STATES], Measurement)> {
+pub fn check_points() -> impl Iterator<Item = (f64, [f64; MAX_PYTHON_STATES], [f64; 2])> {
     (0..CHECKS).map(|i| {
         let i_f = i as f64;
         let angle = std::f64::consts::TAU * i_f / 20.0;
@@ -407,10 +408,7 @@ pub fn check_points() -> impl Iterator<Item = (f64, [f64; MAX_PYTHON_STATES], Me
                 *x = 3.0 * (0.7 * i_f + 1.3 * k as f64).sin();
             }
         }
-        let y = Measurement {
-            q1: radius * angle.cos(),
-            q2: radius * angle.sin(),
-        };
+        let y = [radius * angle.cos(), radius * angle.sin()];
         (0.5 * i_f, xc, y)
     })
 }
@@ -422,11 +420,12 @@ impl<const N: usize> PythonLaw<N> {
         let Some(record) = &self.record else {
             return Ok(());
         };
-        for (tau, states, y) in check_points() {
-            let y = match self.sensing {
-                Sensing::FullState => y,
-                Sensing::Position => Measurement { q1: y.q1, q2: 0.0 },
+        for (tau, states, outputs) in check_points() {
+            let outputs = match self.sensing {
+                Sensing::Position => [outputs[0], 0.0],
+                Sensing::FullState | Sensing::Outputs(_) => outputs,
             };
+            let y = Measurement::new(&outputs);
             let mut xc = [0.0; N];
             xc[..self.states].copy_from_slice(&states[..self.states]);
             let [(u, rates)] =
@@ -467,8 +466,8 @@ impl<const N: usize> PythonLaw<N> {
     /// The measurement as the law sees it.
     fn shown(&self, y: &Measurement) -> Vec<f64> {
         match self.sensing {
-            Sensing::FullState => vec![y.q1, y.q2],
-            Sensing::Position => vec![y.q1],
+            Sensing::Position => vec![y.q1()],
+            Sensing::FullState | Sensing::Outputs(_) => vec![y.q1(), y.q2()],
         }
     }
 }

@@ -127,7 +127,7 @@ impl Record {
         &self,
         tau: f64,
         xc: &[[f64; N]; L],
-        y: &[Measurement; L],
+        y: &[Measurement<'_>; L],
     ) -> [(f64, [f64; N]); L] {
         thread_local! {
             /// Each worker's registers, grown to the largest record it has run and then reused:
@@ -158,7 +158,7 @@ impl Record {
         registers: &mut [f64],
         tau: f64,
         xc: &[impl AsRef<[f64]>; L],
-        y: &[Measurement; L],
+        y: &[Measurement<'_>; L],
     ) {
         for (i, node) in self.nodes.iter().enumerate() {
             let (done, rest) = registers.split_at_mut(i * L);
@@ -173,7 +173,7 @@ impl Record {
                 }
                 Node::Measured(k) => {
                     for (o, y) in out.iter_mut().zip(y) {
-                        *o = if k == 0 { y.q1 } else { y.q2 };
+                        *o = y.output(k);
                     }
                 }
                 Node::Constant(value) => out.fill(value),

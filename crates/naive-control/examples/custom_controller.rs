@@ -70,13 +70,13 @@ impl Controller for Ptos {
     type State = [f64; 0];
 
     fn evaluate(&self, _tau: f64, _xc: &[f64; 0], y: &Measurement) -> (f64, [f64; 0]) {
-        let e = -y.q1;
+        let e = -y.q1();
         let f = if e.abs() <= self.a / self.k1 {
             self.k1 / self.k2 * e
         } else {
             e.signum() * ((2.0 * self.alpha * self.a * e.abs()).sqrt() - self.a / self.k2)
         };
-        let u = (self.k2 * (f - y.q2)).clamp(-1.0, 1.0);
+        let u = (self.k2 * (f - y.q2())).clamp(-1.0, 1.0);
         (u, [])
     }
 }

@@ -54,6 +54,7 @@ impl CoulombFriction {
 
 impl Plant for CoulombFriction {
     type State = [f64; 2];
+    type Output = [f64; 2];
 
     fn initial_state(&self, q1: f64, q2: f64) -> [f64; 2] {
         [q1, q2]
@@ -62,6 +63,10 @@ impl Plant for CoulombFriction {
     fn derivative(&self, x: &[f64; 2], force: f64) -> [f64; 2] {
         let friction = self.friction * (x[1] / self.smoothing).tanh();
         [x[1], (force - friction) / self.mass]
+    }
+
+    fn outputs(&self, x: &[f64; 2]) -> [f64; 2] {
+        *x
     }
 
     fn body(&self, x: &[f64; 2]) -> [f64; 2] {

@@ -25,7 +25,7 @@ struct OneGain {
 impl Controller for OneGain {
     type State = [f64; 0];
     fn evaluate(&self, _tau: f64, _xc: &[f64; 0], y: &Measurement) -> (f64, [f64; 0]) {
-        (-self.k * (y.q1 + self.c * y.q2), [])
+        (-self.k * (y.q1() + self.c * y.q2()), [])
     }
 }
 
@@ -52,11 +52,11 @@ impl Controller for EightStates {
     type State = [f64; 8];
     fn evaluate(&self, _tau: f64, xc: &[f64; 8], y: &Measurement) -> (f64, [f64; 8]) {
         let mut rate = [0.0; 8];
-        rate[0] = y.q1 - xc[0];
+        rate[0] = y.q1() - xc[0];
         for i in 1..8 {
             rate[i] = xc[i - 1] - xc[i];
         }
-        (-(y.q1 + 2.0 * y.q2), rate)
+        (-(y.q1() + 2.0 * y.q2()), rate)
     }
 }
 
@@ -68,12 +68,17 @@ struct Friction {
 
 impl Plant for Friction {
     type State = [f64; 2];
+    type Output = [f64; 2];
     fn initial_state(&self, q1: f64, q2: f64) -> [f64; 2] {
         [q1, q2]
     }
     fn derivative(&self, x: &[f64; 2], force: f64) -> [f64; 2] {
         [x[1], (force - 0.2 * (x[1] / 0.05).tanh()) / self.mass]
     }
+    fn outputs(&self, x: &[f64; 2]) -> [f64; 2] {
+        *x
+    }
+
     fn body(&self, x: &[f64; 2]) -> [f64; 2] {
         *x
     }

@@ -26,12 +26,17 @@ const PLANT: Damped = Damped {
 
 impl Plant for Damped {
     type State = [f64; 2];
+    type Output = [f64; 2];
     fn initial_state(&self, q1: f64, q2: f64) -> [f64; 2] {
         [q1, q2]
     }
     fn derivative(&self, x: &[f64; 2], force: f64) -> [f64; 2] {
         [x[1], (force - self.damping * x[1]) / self.mass]
     }
+    fn outputs(&self, x: &[f64; 2]) -> [f64; 2] {
+        *x
+    }
+
     fn body(&self, x: &[f64; 2]) -> [f64; 2] {
         *x
     }

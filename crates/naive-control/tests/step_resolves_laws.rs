@@ -174,7 +174,7 @@ impl Controller for UndeclaredFilter {
     type State = [f64; 1];
 
     fn evaluate(&self, _tau: f64, xc: &[f64; 1], y: &Measurement) -> (f64, [f64; 1]) {
-        (-y.q1 - xc[0], [-1000.0 * xc[0] + 1000.0 * y.q2])
+        (-y.q1() - xc[0], [-1000.0 * xc[0] + 1000.0 * y.q2()])
     }
 }
 

@@ -3,7 +3,8 @@
 //! driver → experiment → consumers).
 //!
 //! - [`StateVector`]: the fixed-size states the integrator advances;
-//! - [`Measurement`] and [`Sensing`]: what a sensor hands a controller;
+//! - [`Measurement`] and [`Sensing`]: what a sensor hands a controller (the plant's outputs)
+//!   and what a law reads of them;
 //! - [`sat`], [`sign`], [`signed_power`]: the paper's functions;
 //! - [`format_number`]: how every message and table writes a number.
 
@@ -17,26 +18,121 @@ pub use state::StateVector;
 
 use serde::Serialize;
 
-/// What a controller measures: `C = I` (full state) or `C = [1 0]` (position only), (1)-(2).
+/// The most outputs a plant may have (and a law may read): `y = C x` has at most this many
+/// rows.
+pub const MAX_OUTPUTS: usize = 16;
+
+/// Which of the plant's outputs `y = C x` a controller reads (conventions §1.1).
+///
+/// The paper's laws read position and velocity, the plant's first two outputs, or position
+/// alone, its first; a law of one's own may read the first `n`. A law that needs more outputs
+/// than a plant has is refused before any run ([`Sensing::problem`]).
+///
+/// ```
+/// use naive_control::base::Sensing;
+/// assert_eq!(Sensing::FullState.outputs(), 2);
+/// assert_eq!(Sensing::Outputs(3).problem(3), None);
+/// assert!(Sensing::FullState.problem(1).unwrap().contains("2 outputs"));
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Sensing {
-    /// `y = (q1, q2)`
+    /// outputs 1 and 2, read as position and velocity: `y = (q1, q2)` on the paper's plants
     FullState,
-    /// `y = q1`
+    /// output 1, read as position: `y = q1` (every other output handed over as NaN)
     Position,
+    /// the first `n` outputs, each read as it is
+    Outputs(usize),
 }
 
-/// A measurement `y` handed to a controller.
+impl Sensing {
+    /// How many of the plant's outputs the law reads (the first ones).
+    pub const fn outputs(self) -> usize {
+        match self {
+            Sensing::FullState => 2,
+            Sensing::Position => 1,
+            Sensing::Outputs(n) => n,
+        }
+    }
+
+    /// What the law reads, for messages.
+    pub fn describe(self) -> String {
+        match self {
+            Sensing::FullState => "position and velocity (outputs 1 and 2)".to_string(),
+            Sensing::Position => "position (output 1)".to_string(),
+            Sensing::Outputs(1) => "output 1".to_string(),
+            Sensing::Outputs(n) => format!("outputs 1 to {n}"),
+        }
+    }
+
+    /// Why a law reading this cannot run on a plant of `available` outputs, or `None` when
+    /// it can.
+    pub fn problem(self, available: usize) -> Option<String> {
+        let needed = self.outputs();
+        (needed > available).then(|| {
+            let plural = |n: usize| if n == 1 { "" } else { "s" };
+            format!(
+                "the law reads {}, {needed} output{}, and the plant has {available} output{}",
+                self.describe(),
+                plural(needed),
+                plural(available)
+            )
+        })
+    }
+}
+
+/// A measurement `y` handed to a controller: the plant's outputs `y = C x` after the delay,
+/// the noise and the reference (subtracted from the first output).
 ///
-/// For [`Sensing::Position`] the sensor sets `q2` to NaN, so a position-only law that read the
-/// velocity by mistake would poison its run and be caught as a non-finite (diverged) result.
+/// Output `k` is [`Measurement::output`]`(k)`; the paper's laws read the first two as
+/// position and velocity ([`Measurement::q1`], [`Measurement::q2`]). An output the plant does
+/// not have reads NaN, and for [`Sensing::Position`] the sensor sets every output after the
+/// first to NaN, so a position-only law that read the velocity by mistake would poison its
+/// run and be caught as a non-finite (diverged) result.
+///
+/// ```
+/// use naive_control::base::Measurement;
+/// let outputs = [0.5, -1.0, 2.0];
+/// let y = Measurement::new(&outputs);
+/// assert_eq!((y.q1(), y.q2(), y.output(2)), (0.5, -1.0, 2.0));
+/// assert!(y.output(3).is_nan());
+/// assert_eq!(y.outputs().len(), 3);
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Measurement {
-    /// measured position
-    pub q1: f64,
-    /// measured velocity (NaN when not measured)
-    pub q2: f64,
+pub struct Measurement<'a> {
+    outputs: &'a [f64],
+}
+
+impl<'a> Measurement<'a> {
+    /// The measurement of the outputs `outputs`, in order.
+    #[inline(always)]
+    pub const fn new(outputs: &'a [f64]) -> Self {
+        Measurement { outputs }
+    }
+
+    /// Every output, in order.
+    #[inline(always)]
+    pub const fn outputs(&self) -> &'a [f64] {
+        self.outputs
+    }
+
+    /// Output `k` (from 0), NaN when the plant has no such output.
+    #[inline(always)]
+    pub fn output(&self, k: usize) -> f64 {
+        self.outputs.get(k).copied().unwrap_or(f64::NAN)
+    }
+
+    /// The measured position: output 1.
+    #[inline(always)]
+    pub fn q1(&self) -> f64 {
+        self.output(0)
+    }
+
+    /// The measured velocity: output 2 (NaN when not measured).
+    #[inline(always)]
+    pub fn q2(&self) -> f64 {
+        self.output(1)
+    }
 }
 
 /// Whether every component of `x` is within `bound` of zero.
@@ -104,16 +200,24 @@ pub fn per_lane_output<const N: usize, const L: usize>(
     out
 }
 
-/// The measurements of `L` lanes as two lanes of values, `(q1, q2)`.
+/// The first two outputs of the measurements of `L` lanes, `(q1, q2)`, as two lanes of values
+/// (NaN where a measurement has no such output).
 #[inline(always)]
-pub fn measurement_lanes<const L: usize>(y: &[Measurement; L]) -> (Lanes<L>, Lanes<L>) {
+pub fn measurement_lanes<const L: usize>(y: &[Measurement<'_>; L]) -> (Lanes<L>, Lanes<L>) {
     let mut q1 = [0.0; L];
     let mut q2 = [0.0; L];
     for l in 0..L {
-        q1[l] = y[l].q1;
-        q2[l] = y[l].q2;
+        q1[l] = y[l].q1();
+        q2[l] = y[l].q2();
     }
     (Lanes(q1), Lanes(q2))
+}
+
+/// Output `k` of the outputs of `L` lanes held component by component (`y`), NaN in every
+/// lane when there is no such output.
+#[inline(always)]
+pub fn output_lanes<const L: usize>(y: &[Lanes<L>], k: usize) -> Lanes<L> {
+    y.get(k).copied().unwrap_or(Lanes([f64::NAN; L]))
 }
 
 /// `value` in its shortest round-trip form, in exponent notation when very large or small

@@ -25,6 +25,8 @@ pub trait StateVector: Copy + Send + Sync + std::fmt::Debug {
     fn is_finite(&self) -> bool;
     /// The components.
     fn as_slice(&self) -> &[f64];
+    /// The components, to write.
+    fn as_mut_slice(&mut self) -> &mut [f64];
     /// The state with components `values` (`values.len() ≥ DIM`).
     fn from_slice(values: &[f64]) -> Self;
 
@@ -80,7 +82,13 @@ impl<const N: usize> StateVector for [f64; N] {
         self.iter().all(|v| v.is_finite())
     }
 
+    #[inline(always)]
     fn as_slice(&self) -> &[f64] {
+        self
+    }
+
+    #[inline(always)]
+    fn as_mut_slice(&mut self) -> &mut [f64] {
         self
     }
 

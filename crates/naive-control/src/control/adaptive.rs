@@ -93,7 +93,7 @@ impl Controller for DirectAdaptive {
 
     #[inline(always)]
     fn evaluate(&self, _tau: f64, xc: &[f64; 2], y: &Measurement) -> (f64, [f64; 2]) {
-        let (q1, q2) = (y.q1, y.q2);
+        let (q1, q2) = (y.q1(), y.q2());
         let (l1, l2, l12, p) = (self.lambda1, self.lambda2, self.lambda12, self.p);
         let dk1 = l1 * p * q1 * q1 + (l1 + p * l12) * q1 * q2 + l12 * q2 * q2;
         let dk2 = l12 * p * q1 * q1 + (l12 + l2 * p) * q1 * q2 + l2 * q2 * q2;

@@ -87,7 +87,7 @@ mod tests {
     use rand_chacha::ChaCha8Rng;
 
     /// Four measurements spread over the laws' range, zeros and signs included.
-    fn measurements(rng: &mut ChaCha8Rng) -> [Measurement; 4] {
+    fn measurements(rng: &mut ChaCha8Rng) -> [[f64; 2]; 4] {
         let mut value = || match rng.random_range(0..8) {
             0 => 0.0,
             _ => {
@@ -99,10 +99,7 @@ mod tests {
                 }
             }
         };
-        std::array::from_fn(|_| Measurement {
-            q1: value(),
-            q2: value(),
-        })
+        std::array::from_fn(|_| [value(), value()])
     }
 
     /// The batch path (on this CPU possibly the copy compiled for AVX2 and FMA) gives the bits
@@ -121,8 +118,9 @@ mod tests {
             MinimumTime::from_params(&ControllerId::MinimumTime.nominal_params()).unwrap();
         let universal = Universal::from_params(&ControllerId::Universal.nominal_params()).unwrap();
         for _ in 0..20_000 {
-            let y = measurements(&mut rng);
-            let (q1, q2) = (Lanes(y.map(|m| m.q1)), Lanes(y.map(|m| m.q2)));
+            let outputs = measurements(&mut rng);
+            let y = outputs.each_ref().map(|m| Measurement::new(m));
+            let (q1, q2) = (Lanes(outputs.map(|m| m[0])), Lanes(outputs.map(|m| m[1])));
             let xc = [rng.random_range(-5.0..5.0); 4];
             // the universal law's gain, k ≥ 1 up to where cos(√ln k) has turned many times
             let gain: [f64; 4] = std::array::from_fn(|_| 10f64.powf(rng.random_range(0.0..300.0)));

@@ -122,7 +122,10 @@ impl Controller for Pid {
 
     #[inline(always)]
     fn evaluate(&self, _tau: f64, xc: &[f64; 1], y: &Measurement) -> (f64, [f64; 1]) {
-        (-self.k1 * y.q1 - self.k2 * y.q2 - self.ki * xc[0], [y.q1])
+        (
+            -self.k1 * y.q1() - self.k2 * y.q2() - self.ki * xc[0],
+            [y.q1()],
+        )
     }
 
     fn is_quiescent(&self, xc: &[f64; 1], bound: f64) -> bool {
@@ -314,12 +317,12 @@ impl Controller for TripleSaturation {
     fn evaluate(&self, _tau: f64, xc: &[f64; 1], y: &Measurement) -> (f64, [f64; 1]) {
         let m = self.mass;
         let [kz, kp, kv] = self.gains;
-        let inner = sat(kv * m * y.q2, self.eps1);
-        let middle_input = kp * m * y.q1 + inner;
+        let inner = sat(kv * m * y.q2(), self.eps1);
+        let middle_input = kp * m * y.q1() + inner;
         let outer_input = kz * m * xc[0] + sat(middle_input, self.eps2);
         let held =
             self.anti_windup && (middle_input.abs() > self.eps2 || outer_input.abs() > self.umax);
-        let rate = if held { 0.0 } else { y.q1 };
+        let rate = if held { 0.0 } else { y.q1() };
         (-sat(outer_input, self.umax), [rate])
     }
 
@@ -512,7 +515,7 @@ impl Controller for DirectAdaptiveIntegral {
     #[inline(always)]
     fn evaluate(&self, tau: f64, xc: &[f64; 3], y: &Measurement) -> (f64, [f64; 3]) {
         let (u, [dk1, dk2]) = self.adaptive.evaluate(tau, &[xc[0], xc[1]], y);
-        let dphi = self.lambda3 * (self.adaptive.p * y.q1 + y.q2);
+        let dphi = self.lambda3 * (self.adaptive.p * y.q1() + y.q2());
         (u - xc[2], [dk1, dk2, dphi])
     }
 
@@ -546,7 +549,7 @@ mod tests {
 
     #[test]
     fn the_integral_state_integrates_the_position_error() {
-        let y = Measurement { q1: 0.3, q2: -0.2 };
+        let y = Measurement::new(&[0.3, -0.2]);
         for id in [
             ControllerId::Pid,
             ControllerId::Saturation3,
@@ -576,18 +579,16 @@ mod tests {
             anti_windup: false,
             ..law
         };
-        let near = Measurement { q1: 0.3, q2: -0.2 };
+        let near = Measurement::new(&[0.3, -0.2]);
         assert_eq!(
             law.evaluate(0.0, &[0.0], &near),
             literal.evaluate(0.0, &[0.0], &near)
         );
         // middle saturated: k_p m q1 > ε2
-        let far = Measurement {
-            q1: 2.0 * law.eps2 / (law.gains[1] * law.mass),
-            q2: 0.0,
-        };
+        let far_outputs = [2.0 * law.eps2 / (law.gains[1] * law.mass), 0.0];
+        let far = Measurement::new(&far_outputs);
         assert_eq!(law.evaluate(0.0, &[0.0], &far).1, [0.0]);
-        assert_eq!(literal.evaluate(0.0, &[0.0], &far).1, [far.q1]);
+        assert_eq!(literal.evaluate(0.0, &[0.0], &far).1, [far.q1()]);
         // outer saturated by the integral alone, the middle not
         let wound = [2.0 / (law.gains[0] * law.mass)];
         assert_eq!(law.evaluate(0.0, &wound, &near).1, [0.0]);

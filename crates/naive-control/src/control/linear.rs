@@ -60,6 +60,6 @@ impl Controller for Pd {
 
     #[inline(always)]
     fn evaluate(&self, _tau: f64, _xc: &[f64; 0], y: &Measurement) -> (f64, [f64; 0]) {
-        (-self.k1 * y.q1 - self.k2 * y.q2, [])
+        (-self.k1 * y.q1() - self.k2 * y.q2(), [])
     }
 }

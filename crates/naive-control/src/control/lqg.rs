@@ -149,8 +149,8 @@ impl KalmanFilter {
         let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 0.0, 0.0]);
         let b = DMatrix::from_row_slice(2, 1, &[0.0, 1.0 / m]);
         let c = match sensing {
-            Sensing::FullState => DMatrix::identity(2, 2),
             Sensing::Position => DMatrix::from_row_slice(1, 2, &[1.0, 0.0]),
+            Sensing::FullState | Sensing::Outputs(_) => DMatrix::identity(2, 2),
         };
         let outputs = c.nrows();
         let process = &b * w * b.transpose();
@@ -184,13 +184,13 @@ impl Controller for Lqg {
         // Position-only designs have a zero velocity column, and their q2 is NaN by contract:
         // never multiply it in.
         let velocity = match self.sensing {
-            Sensing::FullState => y.q2,
             Sensing::Position => 0.0,
+            Sensing::FullState | Sensing::Outputs(_) => y.q2(),
         };
         let (a, b) = (&self.a_c, &self.b_c);
         let dxc = [
-            a[0][0] * xc[0] + a[0][1] * xc[1] + b[0][0] * y.q1 + b[0][1] * velocity,
-            a[1][0] * xc[0] + a[1][1] * xc[1] + b[1][0] * y.q1 + b[1][1] * velocity,
+            a[0][0] * xc[0] + a[0][1] * xc[1] + b[0][0] * y.q1() + b[0][1] * velocity,
+            a[1][0] * xc[0] + a[1][1] * xc[1] + b[1][0] * y.q1() + b[1][1] * velocity,
         ];
         (-(self.k[0] * xc[0] + self.k[1] * xc[1]), dxc)
     }

@@ -157,24 +157,24 @@ impl Controller for LqgIntegral {
     fn evaluate(&self, _tau: f64, xc: &[f64; 3], y: &Measurement) -> (f64, [f64; 3]) {
         // A position-only design never multiplies in the (NaN) velocity.
         let velocity = match self.sensing {
-            Sensing::FullState => y.q2,
             Sensing::Position => 0.0,
+            Sensing::FullState | Sensing::Outputs(_) => y.q2(),
         };
         let (a, l, z) = (&self.a_c, &self.l, xc[0]);
         let dx = [
             a[0][0] * xc[1]
                 + a[0][1] * xc[2]
                 + self.b_z[0] * z
-                + l[0][0] * y.q1
+                + l[0][0] * y.q1()
                 + l[0][1] * velocity,
             a[1][0] * xc[1]
                 + a[1][1] * xc[2]
                 + self.b_z[1] * z
-                + l[1][0] * y.q1
+                + l[1][0] * y.q1()
                 + l[1][1] * velocity,
         ];
         let u = -(self.k[0] * z + self.k[1] * xc[1] + self.k[2] * xc[2]);
-        (u, [y.q1, dx[0], dx[1]])
+        (u, [y.q1(), dx[0], dx[1]])
     }
 
     fn is_quiescent(&self, xc: &[f64; 3], bound: f64) -> bool {

@@ -87,7 +87,7 @@ impl Controller for MinimumEnergyOpenLoop {
     }
 
     fn initial_state(&self, y: &Measurement) -> [f64; 2] {
-        [y.q1, y.q2]
+        [y.q1(), y.q2()]
     }
 
     #[inline(always)]
@@ -146,7 +146,7 @@ impl Controller for MinimumEnergyClosedLoop {
             return (0.0, []);
         }
         let inverse_to_go = 1.0 / (self.tf - tau).max(TIME_TO_GO_FLOOR);
-        let u = -self.mass * inverse_to_go * (6.0 * inverse_to_go * y.q1 + 4.0 * y.q2);
+        let u = -self.mass * inverse_to_go * (6.0 * inverse_to_go * y.q1() + 4.0 * y.q2());
         (u, [])
     }
 

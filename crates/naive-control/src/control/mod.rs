@@ -35,7 +35,7 @@ macro_rules! lane_kernel {
 macro_rules! law_on_lanes {
     ($law:ty, $n:literal) => {
         #[inline(always)]
-        fn evaluate(&self, tau: f64, xc: &[f64; $n], y: &Measurement) -> (f64, [f64; $n]) {
+        fn evaluate(&self, tau: f64, xc: &[f64; $n], y: &Measurement<'_>) -> (f64, [f64; $n]) {
             self.evaluate_lanes(tau, &[*xc], &[*y])[0]
         }
 
@@ -44,22 +44,24 @@ macro_rules! law_on_lanes {
             &self,
             tau: f64,
             xc: &[[f64; $n]; L],
-            y: &[Measurement; L],
+            y: &[Measurement<'_>; L],
         ) -> [(f64, [f64; $n]); L] {
             use $crate::base::{measurement_lanes, per_lane_output, state_lanes};
             let (q1, q2) = measurement_lanes(y);
-            let (u, rates) = self.evaluate_wide(tau, &state_lanes(xc), q1, q2);
+            let (u, rates) = self.evaluate_wide::<[f64; 2], L>(tau, &state_lanes(xc), &[q1, q2]);
             per_lane_output(u, rates)
         }
 
         #[inline(always)]
-        fn evaluate_wide<const L: usize>(
+        fn evaluate_wide<Y: $crate::base::StateVector, const L: usize>(
             &self,
             _tau: f64,
             xc: &[$crate::base::Lanes<L>; $n],
-            q1: $crate::base::Lanes<L>,
-            q2: $crate::base::Lanes<L>,
+            y: &Y::Wide<L>,
         ) -> ($crate::base::Lanes<L>, [$crate::base::Lanes<L>; $n]) {
+            let outputs = Y::components(y);
+            let q1 = $crate::base::output_lanes(outputs, 0);
+            let q2 = $crate::base::output_lanes(outputs, 1);
             lane_kernel!(fn baseline for $law, $n);
             lane_kernel!(
                 #[cfg(target_arch = "x86_64")]
@@ -120,25 +122,25 @@ pub use crate::base::{sat, sign, signed_power, Measurement, Sensing, StateVector
 use crate::params::ParamSpec;
 
 /// A law's evaluation `per_lane` on lanes held one by one, given the lanes held component by
-/// component (`xc`, and the measurement as `(q1, q2)`), as the stepper keeps them: the lanes
+/// component (`xc`, and the measured outputs `y`), as the stepper keeps them: the lanes
 /// split out, evaluated, and the commands and rates put back side by side.
 #[inline(always)]
-pub fn through_lanes<S: StateVector, const L: usize>(
+pub fn through_lanes<S: StateVector, Y: StateVector, const L: usize>(
     xc: &S::Wide<L>,
-    q1: Lanes<L>,
-    q2: Lanes<L>,
-    per_lane: impl FnOnce(&[S; L], &[Measurement; L]) -> [(f64, S); L],
+    y: &Y::Wide<L>,
+    per_lane: impl FnOnce(&[S; L], &[Measurement<'_>; L]) -> [(f64, S); L],
 ) -> (Lanes<L>, S::Wide<L>) {
     let mut states = [S::zero(); L];
-    let mut y = [Measurement { q1: 0.0, q2: 0.0 }; L];
+    let mut outputs = [Y::zero(); L];
     for l in 0..L {
         states[l] = S::lane(xc, l);
-        y[l] = Measurement {
-            q1: q1.0[l],
-            q2: q2.0[l],
-        };
+        outputs[l] = Y::lane(y, l);
     }
-    let out = per_lane(&states, &y);
+    let mut measured = [Measurement::new(&[]); L];
+    for (m, outputs) in measured.iter_mut().zip(&outputs) {
+        *m = Measurement::new(outputs.as_slice());
+    }
+    let out = per_lane(&states, &measured);
     let mut command = Lanes([0.0; L]);
     let mut rates = S::wide_zero::<L>();
     for (l, (u, rate)) in out.iter().enumerate() {
@@ -167,7 +169,7 @@ pub fn through_lanes<S: StateVector, const L: usize>(
 /// impl Controller for PdIntegral {
 ///     type State = [f64; 1];
 ///     fn evaluate(&self, _tau: f64, z: &[f64; 1], y: &Measurement) -> (f64, [f64; 1]) {
-///         (-(y.q1 + 2.0 * y.q2) - 0.1 * z[0], [y.q1])
+///         (-(y.q1() + 2.0 * y.q2()) - 0.1 * z[0], [y.q1()])
 ///     }
 /// }
 ///
@@ -187,14 +189,14 @@ pub trait Controller: Clone + Send + Sync {
     }
 
     /// The controller's states at `t = 0` given the first measurement (default: zero).
-    fn initial_state(&self, _y: &Measurement) -> Self::State {
+    fn initial_state(&self, _y: &Measurement<'_>) -> Self::State {
         Self::State::zero()
     }
 
     /// The command `u` and `dxc/dt` at cycle time `tau` (time since the last restart, or since
     /// `t = 0` for laws that never restart). The states are driven by this command, never by the
     /// actuator's output.
-    fn evaluate(&self, tau: f64, xc: &Self::State, y: &Measurement) -> (f64, Self::State);
+    fn evaluate(&self, tau: f64, xc: &Self::State, y: &Measurement<'_>) -> (f64, Self::State);
 
     /// [`Controller::evaluate`] for `L` runs side by side at the same cycle time: the stepper
     /// calls this once per RK4 stage for a batch, so that a law in straight-line code is
@@ -206,7 +208,7 @@ pub trait Controller: Clone + Send + Sync {
         &self,
         tau: f64,
         xc: &[Self::State; L],
-        y: &[Measurement; L],
+        y: &[Measurement<'_>; L],
     ) -> [(f64, Self::State); L] {
         // A plain loop, not `array::from_fn`, whose closure is not always inlined (and so not
         // vectorised, nor compiled for the caller's instruction set).
@@ -218,29 +220,30 @@ pub trait Controller: Clone + Send + Sync {
     }
 
     /// [`Controller::evaluate_lanes`] with the lanes' states held component by component, as the
-    /// stepper keeps them, and the measurement as two lanes `(q1, q2)`: returns the commands and
-    /// the states' rates, the same way round. The default goes through `evaluate_lanes`; a law
-    /// written on lanes takes its states as they are.
+    /// stepper keeps them, and the measured outputs `y` the same way (one lane of values per
+    /// output of the plant, `Y` the plant's output type): returns the commands and the states'
+    /// rates, the same way round. The default goes through `evaluate_lanes`; a law written on
+    /// lanes takes its states as they are.
     #[inline(always)]
-    fn evaluate_wide<const L: usize>(
+    fn evaluate_wide<Y: StateVector, const L: usize>(
         &self,
         tau: f64,
         xc: &<Self::State as StateVector>::Wide<L>,
-        q1: Lanes<L>,
-        q2: Lanes<L>,
+        y: &Y::Wide<L>,
     ) -> (Lanes<L>, <Self::State as StateVector>::Wide<L>) {
         // What `through_lanes` does, written out: through its closure the laws' evaluation is
         // not always inlined into the step loop, which makes their sweeps a quarter slower.
         let mut states = [Self::State::zero(); L];
-        let mut y = [Measurement { q1: 0.0, q2: 0.0 }; L];
+        let mut outputs = [Y::zero(); L];
         for l in 0..L {
             states[l] = Self::State::lane(xc, l);
-            y[l] = Measurement {
-                q1: q1.0[l],
-                q2: q2.0[l],
-            };
+            outputs[l] = Y::lane(y, l);
         }
-        let out = self.evaluate_lanes(tau, &states, &y);
+        let mut measured = [Measurement::new(&[]); L];
+        for (m, outputs) in measured.iter_mut().zip(&outputs) {
+            *m = Measurement::new(outputs.as_slice());
+        }
+        let out = self.evaluate_lanes(tau, &states, &measured);
         let mut command = Lanes([0.0; L]);
         let mut rates = Self::State::wide_zero::<L>();
         for (l, (u, rate)) in out.iter().enumerate() {
@@ -254,16 +257,15 @@ pub trait Controller: Clone + Send + Sync {
     /// stopped run's results are ignored, so a law whose evaluation is costly (one that calls
     /// into another language) may skip its lane. The default evaluates every lane.
     #[inline(always)]
-    fn evaluate_running<const L: usize>(
+    fn evaluate_running<Y: StateVector, const L: usize>(
         &self,
         tau: f64,
         xc: &<Self::State as StateVector>::Wide<L>,
-        q1: Lanes<L>,
-        q2: Lanes<L>,
+        y: &Y::Wide<L>,
         running: &[bool; L],
     ) -> (Lanes<L>, <Self::State as StateVector>::Wide<L>) {
         let _ = running;
-        self.evaluate_wide(tau, xc, q1, q2)
+        self.evaluate_wide::<Y, L>(tau, xc, y)
     }
 
     /// The period of the restarts, for the laws with a chosen settling time.
@@ -273,7 +275,7 @@ pub trait Controller: Clone + Send + Sync {
 
     /// The states at a restart, from the states `xc` just before it and the measurement at
     /// that instant (default: the initial states for `y`).
-    fn restart(&self, _xc: &Self::State, y: &Measurement) -> Self::State {
+    fn restart(&self, _xc: &Self::State, y: &Measurement<'_>) -> Self::State {
         self.initial_state(y)
     }
 
@@ -317,13 +319,14 @@ pub fn starting_rate<C: Controller>(law: &C, initial: [f64; 2]) -> Option<f64> {
     if n == 0 {
         return Some(0.0);
     }
-    let y = Measurement {
-        q1: initial[0],
-        q2: match law.sensing() {
-            Sensing::FullState => initial[1],
+    let outputs = [
+        initial[0],
+        match law.sensing() {
             Sensing::Position => f64::NAN,
+            Sensing::FullState | Sensing::Outputs(_) => initial[1],
         },
-    };
+    ];
+    let y = Measurement::new(&outputs);
     let start = law.initial_state(&y);
     let mut jacobian = nalgebra::DMatrix::<f64>::zeros(n, n);
     for j in 0..n {

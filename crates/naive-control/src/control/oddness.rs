@@ -15,13 +15,15 @@ pub const ODDNESS_POINTS: usize = 40;
 /// The points `(τ, xc, y)` an odd law is checked at, for a law with `states` states measuring
 /// `sensing` and restarting every `period` seconds (if it does): cycle times across `[0, 20]`
 /// s (across the period for a law that restarts), the law's states zero for the first ten and
-/// then spread over `[−3, 3]`, measurements on the paper's circle of radius 5 and inside it.
-/// A position-only law's velocity is NaN, as its sensor gives it (conventions §1.1).
+/// then spread over `[−3, 3]`, the measured outputs (as many as the law reads, and at least
+/// two) with their first two on the paper's circle of radius 5 and inside it, the others at
+/// the same radius. A position-only law's outputs after the first are NaN, as its sensor
+/// gives them (conventions §1.1).
 pub fn oddness_points(
     states: usize,
     sensing: Sensing,
     period: Option<f64>,
-) -> impl Iterator<Item = (f64, Vec<f64>, Measurement)> {
+) -> impl Iterator<Item = (f64, Vec<f64>, Vec<f64>)> {
     let span = period.filter(|p| p.is_finite() && *p > 0.0).unwrap_or(20.0);
     (0..ODDNESS_POINTS).map(move |i| {
         let i_f = i as f64;
@@ -37,18 +39,15 @@ pub fn oddness_points(
                 }
             })
             .collect();
-        let q2 = match sensing {
-            Sensing::FullState => radius * angle.sin(),
-            Sensing::Position => f64::NAN,
-        };
-        (
-            tau,
-            xc,
-            Measurement {
-                q1: radius * angle.cos(),
-                q2,
-            },
-        )
+        let outputs = (0..sensing.outputs().max(2))
+            .map(|k| match (k, sensing) {
+                (0, _) => radius * angle.cos(),
+                (_, Sensing::Position) => f64::NAN,
+                (1, _) => radius * angle.sin(),
+                _ => radius * (angle * k as f64).cos(),
+            })
+            .collect();
+        (tau, xc, outputs)
     })
 }
 
@@ -57,21 +56,19 @@ pub fn oddness_points(
 /// stays (an adaptive gain, whose rate is even in the measurement: the same at `y` and `−y`,
 /// or whose initial value is the same from `y` and `−y`), `−1.0` for one that is negated (the
 /// rest, as the trait's rule has it).
-fn state_signs<C: Controller>(law: &C, points: &[(f64, Vec<f64>, Measurement)]) -> Vec<f64> {
+fn state_signs<C: Controller>(law: &C, points: &[(f64, Vec<f64>, Vec<f64>)]) -> Vec<f64> {
     let mut signs = vec![-1.0; C::State::DIM];
-    let negated = |y: &Measurement| Measurement {
-        q1: -y.q1,
-        q2: -y.q2,
-    };
-    for (tau, xc, y) in points
+    for (tau, xc, outputs) in points
         .iter()
         .filter(|(_, xc, _)| xc.iter().all(|&x| x == 0.0))
     {
+        let negated = negated(outputs);
+        let (y, y_negated) = (Measurement::new(outputs), Measurement::new(&negated));
         let zero = C::State::from_slice(xc);
-        let rates = law.evaluate(*tau, &zero, y).1;
-        let rates_negated = law.evaluate(*tau, &zero, &negated(y)).1;
-        let start = law.initial_state(y);
-        let start_negated = law.initial_state(&negated(y));
+        let rates = law.evaluate(*tau, &zero, &y).1;
+        let rates_negated = law.evaluate(*tau, &zero, &y_negated).1;
+        let start = law.initial_state(&y);
+        let start_negated = law.initial_state(&y_negated);
         for (k, sign) in signs.iter_mut().enumerate() {
             let same = |a: &[f64], b: &[f64]| a[k] != 0.0 && a[k] == b[k];
             if same(rates.as_slice(), rates_negated.as_slice())
@@ -96,10 +93,6 @@ pub fn check_oddness<C: Controller>(name: &str, law: &C) -> Result<(), ConfigErr
     let points: Vec<_> =
         oddness_points(C::State::DIM, law.sensing(), law.restart_period()).collect();
     let signs = state_signs(law, &points);
-    let mirrored_measurement = |y: &Measurement| Measurement {
-        q1: -y.q1,
-        q2: -y.q2,
-    };
     let mirror = |x: &[f64]| -> Vec<f64> { x.iter().zip(&signs).map(|(x, s)| s * x).collect() };
     // `b` is the mirror image of `a` (a NaN answering a NaN)
     let mirrors = |a: &[f64], b: &[f64]| {
@@ -119,15 +112,15 @@ pub fn check_oddness<C: Controller>(name: &str, law: &C) -> Result<(), ConfigErr
         format!("({})", shown.join(", "))
     };
     let restarts = law.restart_period().is_some();
-    for (tau, xc, y) in &points {
+    for (tau, xc, outputs) in &points {
         let at = format!(
-            "at τ = {}, xc = {}, y = ({}, {})",
+            "at τ = {}, xc = {}, y = {}",
             format_number(*tau),
             list(xc),
-            format_number(y.q1),
-            format_number(y.q2)
+            list(outputs)
         );
-        let y_mirrored = mirrored_measurement(y);
+        let negated = negated(outputs);
+        let (y, y_mirrored) = (&Measurement::new(outputs), Measurement::new(&negated));
         let start = law.initial_state(y);
         let start_mirrored = law.initial_state(&y_mirrored);
         if let Some(k) = mirrors(start.as_slice(), start_mirrored.as_slice()) {
@@ -168,6 +161,11 @@ pub fn check_oddness<C: Controller>(name: &str, law: &C) -> Result<(), ConfigErr
         }
     }
     Ok(())
+}
+
+/// The outputs `y` negated.
+fn negated(y: &[f64]) -> Vec<f64> {
+    y.iter().map(|v| -v).collect()
 }
 
 #[cfg(test)]
@@ -219,7 +217,7 @@ mod tests {
         type State = [f64; 0];
 
         fn evaluate(&self, _tau: f64, _xc: &[f64; 0], y: &Measurement) -> (f64, [f64; 0]) {
-            (-y.q1 - y.q2 + self.0, [])
+            (-y.q1() - y.q2() + self.0, [])
         }
 
         fn is_odd(&self) -> bool {
@@ -256,7 +254,7 @@ mod tests {
         type State = [f64; 1];
 
         fn evaluate(&self, _tau: f64, xc: &[f64; 1], y: &Measurement) -> (f64, [f64; 1]) {
-            (-y.q1 - xc[0], [y.q1 * y.q1])
+            (-y.q1() - xc[0], [y.q1() * y.q1()])
         }
 
         fn is_odd(&self) -> bool {
@@ -272,7 +270,7 @@ mod tests {
         type State = [f64; 1];
 
         fn evaluate(&self, _tau: f64, xc: &[f64; 1], y: &Measurement) -> (f64, [f64; 1]) {
-            (-xc[0] * y.q1, [y.q1 * y.q1])
+            (-xc[0] * y.q1(), [y.q1() * y.q1()])
         }
 
         fn is_odd(&self) -> bool {
@@ -319,7 +317,7 @@ mod tests {
         impl Controller for Even {
             type State = [f64; 0];
             fn evaluate(&self, _tau: f64, _xc: &[f64; 0], y: &Measurement) -> (f64, [f64; 0]) {
-                (y.q1 * y.q1, [])
+                (y.q1() * y.q1(), [])
             }
         }
         assert!(check_oddness("even", &Even).is_ok());

@@ -95,6 +95,8 @@ pub enum Measurements {
     Position,
     /// only the initial state `q10, q20` (an open-loop law)
     InitialState,
+    /// the plant's outputs `y` (a law of one's own reading more than position and velocity)
+    Outputs,
 }
 
 impl Measurements {
@@ -104,6 +106,7 @@ impl Measurements {
             Measurements::FullState => "q1, q2",
             Measurements::Position => "q1",
             Measurements::InitialState => "q10, q20",
+            Measurements::Outputs => "y",
         }
     }
 }

@@ -97,7 +97,7 @@ impl Controller for NestedSaturation {
     #[inline(always)]
     fn evaluate(&self, _tau: f64, _xc: &[f64; 0], y: &Measurement) -> (f64, [f64; 0]) {
         let m = self.mass;
-        let inner = sat(self.a * m * y.q1 + self.a_over_b * m * y.q2, self.eps);
-        (-sat(self.b * m * y.q2 + inner, self.umax), [])
+        let inner = sat(self.a * m * y.q1() + self.a_over_b * m * y.q2(), self.eps);
+        (-sat(self.b * m * y.q2() + inner, self.umax), [])
     }
 }

@@ -110,8 +110,8 @@ impl Controller for DiscontinuousSlidingMode {
     #[inline(always)]
     fn evaluate(&self, _tau: f64, _xc: &[f64; 0], y: &Measurement) -> (f64, [f64; 0]) {
         let m = self.mass;
-        let surface = m * y.q1 + self.lambda * m * y.q2;
-        (-self.lambda * m * y.q2 - self.k * sign(surface), [])
+        let surface = m * y.q1() + self.lambda * m * y.q2();
+        (-self.lambda * m * y.q2() - self.k * sign(surface), [])
     }
 }
 
@@ -212,7 +212,8 @@ mod tests {
                     // dense near the origin and across both saturation thresholds
                     let q1 = 1e-3 * f64::from(i) * f64::from(i.abs());
                     let q2 = 1e-3 * f64::from(j) * f64::from(j.abs());
-                    let y = Measurement { q1, q2 };
+                    let outputs = [q1, q2];
+                    let y = Measurement::new(&outputs);
                     let (u, _) = law.evaluate(0.0, &[], &y);
                     let expected = continuous_law_as_written(&law, q1, q2);
                     worst = worst.max((u - expected).abs());

@@ -4,7 +4,8 @@
 //! xc' = A xc + B y,    u = C xc + D y,
 //! ```
 //!
-//! with `y = (q1, q2)` for a full-state design or `y = q1` for a position-only one, of any
+//! with `y = (q1, q2)` for a full-state design, `y = q1` for a position-only one, or the
+//! plant's first `m` outputs `y = (y1, …, ym)` (one column of `B` and `D` per output), of any
 //! order from 0 (`D` alone: a static gain) to [`MAX_ORDER`]. A transfer function `u/y =
 //! num(s)/den(s)` of a position-only design is turned into the same form
 //! ([`StateSpaceMatrices::from_transfer_function`]).
@@ -24,6 +25,7 @@ use super::properties::{Continuity, LawKind, Linearity, Measurements};
 use super::{
     fastest_mode, Controller, LawSink, Measurement, Properties, Sensing, SettlingBehaviour,
 };
+use crate::base::MAX_OUTPUTS;
 use crate::error::{ConfigError, Field};
 use crate::interned;
 use crate::params::{Interval, ParamSpec, Params, SearchRange};
@@ -33,8 +35,9 @@ use nalgebra::DMatrix;
 pub const MAX_ORDER: usize = 8;
 
 /// The matrices of a state-space law, checked: `A` is `n × n`, `B` is `n × m`, `C` is `1 × n`,
-/// `D` is `1 × m`, with `m` = 2 for a full-state design and 1 for a position-only one, and
-/// every entry finite.
+/// `D` is `1 × m`, with `m` = 2 for a full-state design, 1 for a position-only one and the
+/// number of outputs read for [`Sensing::Outputs`] (1 to [`MAX_OUTPUTS`]), and every entry
+/// finite.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StateSpaceMatrices {
     sensing: Sensing,
@@ -65,16 +68,14 @@ fn shape_of(rows: &[Vec<f64>]) -> String {
 
 /// The number of measured signals of `sensing`: the columns of `B` and `D`.
 pub fn measured_count(sensing: Sensing) -> usize {
-    match sensing {
-        Sensing::FullState => 2,
-        Sensing::Position => 1,
-    }
+    sensing.outputs()
 }
 
-fn sensing_words(sensing: Sensing) -> &'static str {
+fn sensing_words(sensing: Sensing) -> String {
     match sensing {
-        Sensing::FullState => "full-state (y = q1, q2)",
-        Sensing::Position => "position (y = q1)",
+        Sensing::FullState => "full-state (y = q1, q2)".to_string(),
+        Sensing::Position => "position (y = q1)".to_string(),
+        Sensing::Outputs(m) => format!("{m} outputs (y = y1, …, y{m})"),
     }
 }
 
@@ -100,6 +101,13 @@ impl StateSpaceMatrices {
         d: Vec<Vec<f64>>,
     ) -> Result<Self, ConfigError> {
         let m = measured_count(sensing);
+        if !(1..=MAX_OUTPUTS).contains(&m) {
+            return Err(shape_error(
+                "d",
+                format!("1 to {MAX_OUTPUTS} columns, one per output read"),
+                format!("{m}"),
+            ));
+        }
         let n = a.len();
         if n > MAX_ORDER {
             return Err(shape_error(
@@ -135,7 +143,7 @@ impl StateSpaceMatrices {
             }
         };
         let c = row("c", c, n, format!("order {n}"))?;
-        let d = row("d", d, m, words.to_string())?;
+        let d = row("d", d, m, words)?;
         let matrices = StateSpaceMatrices {
             sensing,
             a,
@@ -251,6 +259,7 @@ impl StateSpaceMatrices {
             measurements: match self.sensing {
                 Sensing::FullState => Measurements::FullState,
                 Sensing::Position => Measurements::Position,
+                Sensing::Outputs(_) => Measurements::Outputs,
             },
             order: self.order() as u8,
             mass_required: false,
@@ -268,10 +277,14 @@ impl StateSpaceMatrices {
     /// [ B Cy           A    ]      Cy = I (full state) or [1 0] (position)
     /// ```
     ///
-    /// has a negative real part.
+    /// has a negative real part. A law reading more than the double integrator's two outputs
+    /// is not counted as stabilising it.
     pub fn stabilises_the_double_integrator(&self) -> bool {
         let n = self.order();
         let m = measured_count(self.sensing);
+        if m > 2 {
+            return false;
+        }
         let size = n + 2;
         let mut closed = DMatrix::<f64>::zeros(size, size);
         closed[(0, 1)] = 1.0;
@@ -390,11 +403,12 @@ impl StateSpaceMatrices {
         let sensing = match count("d[") {
             1 => Sensing::Position,
             2 => Sensing::FullState,
+            m @ 3..=MAX_OUTPUTS => Sensing::Outputs(m),
             other => {
                 return Err(ConfigError::Malformed {
                     what: Field::named("state-space parameters"),
                     text: p.controller().to_string(),
-                    reason: format!("d must have 1 or 2 entries, found {other}"),
+                    reason: format!("d must have 1 to {MAX_OUTPUTS} entries, found {other}"),
                 })
             }
         };
@@ -508,10 +522,12 @@ pub struct StateSpace<const N: usize> {
     stabilising: bool,
     /// the largest `|λ|` of `A` (see [`Controller::fastest_rate`])
     fastest: Option<f64>,
+    /// the number of outputs read: the columns of `b` and `d` in use
+    inputs: usize,
     a: [[f64; N]; N],
-    b: [[f64; 2]; N],
+    b: [[f64; MAX_OUTPUTS]; N],
     c: [f64; N],
-    d: [f64; 2],
+    d: [f64; MAX_OUTPUTS],
 }
 
 impl<const N: usize> StateSpace<N> {
@@ -522,10 +538,11 @@ impl<const N: usize> StateSpace<N> {
             sensing: m.sensing,
             stabilising: m.stabilises_the_double_integrator(),
             fastest: m.fastest_rate(),
+            inputs: m.d.len(),
             a: [[0.0; N]; N],
-            b: [[0.0; 2]; N],
+            b: [[0.0; MAX_OUTPUTS]; N],
             c: [0.0; N],
-            d: [0.0; 2],
+            d: [0.0; MAX_OUTPUTS],
         };
         for i in 0..law.order {
             for j in 0..law.order {
@@ -553,20 +570,20 @@ impl<const N: usize> Controller for StateSpace<N> {
 
     #[inline(always)]
     fn evaluate(&self, _tau: f64, xc: &[f64; N], y: &Measurement) -> (f64, [f64; N]) {
-        // A position-only design has no velocity column, and its q2 is NaN by contract: never
-        // multiply it in. `D y` comes first, so a static gain computes `d0 q1 + d1 q2`, the
-        // same operations as the laws written out by hand.
-        let full = matches!(self.sensing, Sensing::FullState);
-        let mut u = self.d[0] * y.q1;
-        if full {
-            u += self.d[1] * y.q2;
+        // Only the outputs the design reads are multiplied in: a position-only design has no
+        // velocity column, and its q2 is NaN by contract. `D y` comes first, so a static gain
+        // computes `d0 q1 + d1 q2`, the same operations as the laws written out by hand.
+        let inputs = self.inputs;
+        let mut u = self.d[0] * y.q1();
+        for k in 1..inputs {
+            u += self.d[k] * y.output(k);
         }
         let mut rates = [0.0; N];
         for i in 0..self.order {
             u += self.c[i] * xc[i];
-            let mut rate = self.b[i][0] * y.q1;
-            if full {
-                rate += self.b[i][1] * y.q2;
+            let mut rate = self.b[i][0] * y.q1();
+            for k in 1..inputs {
+                rate += self.b[i][k] * y.output(k);
             }
             for (a, x) in self.a[i].iter().zip(xc).take(self.order) {
                 rate += a * x;
@@ -598,14 +615,7 @@ mod tests {
         type Output = (f64, Vec<f64>);
         fn accept<C: Controller + 'static>(self, law: C) -> Self::Output {
             let xc = C::State::from_slice(&self.2);
-            let (u, rates) = law.evaluate(
-                0.0,
-                &xc,
-                &Measurement {
-                    q1: self.0,
-                    q2: self.1,
-                },
-            );
+            let (u, rates) = law.evaluate(0.0, &xc, &Measurement::new(&[self.0, self.1]));
             (u, rates.as_slice().to_vec())
         }
     }

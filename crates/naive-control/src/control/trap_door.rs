@@ -95,15 +95,15 @@ impl Controller for TrapDoor {
     }
 
     fn initial_state(&self, y: &Measurement) -> [f64; 2] {
-        [y.q1, 0.0]
+        [y.q1(), 0.0]
     }
 
     #[inline(always)]
     fn evaluate(&self, tau: f64, xc: &[f64; 2], y: &Measurement) -> (f64, [f64; 2]) {
         let w = self.coupling;
-        let dxc = [xc[1], -w * xc[0] + w * y.q1];
+        let dxc = [xc[1], -w * xc[0] + w * y.q1()];
         let u = if tau <= self.tf {
-            self.k * xc[0] - (self.big_k + self.k) * y.q1
+            self.k * xc[0] - (self.big_k + self.k) * y.q1()
         } else {
             0.0
         };

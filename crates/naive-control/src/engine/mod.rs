@@ -27,7 +27,7 @@
 //! impl Controller for OneGain {
 //!     type State = [f64; 0];
 //!     fn evaluate(&self, _tau: f64, _xc: &[f64; 0], y: &Measurement) -> (f64, [f64; 0]) {
-//!         (-self.k * (y.q1 + 2.0 * y.q2), [])
+//!         (-self.k * (y.q1() + 2.0 * y.q2()), [])
 //!     }
 //! }
 //!

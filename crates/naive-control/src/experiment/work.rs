@@ -22,7 +22,7 @@ use crate::engine::{check_distinct_names, AnyController};
 use crate::error::{ConfigError, Field, Setting};
 use crate::params::format_number;
 use crate::plant::{PlantSet, MAX_RATE_STEP};
-use crate::sensor::{DelayLine, POINT_BYTES};
+use crate::sensor::{point_bytes, DelayLine, POINT_BYTES};
 use crate::sim::{Outcome, RunResult, Signal, SimConfig, MAX_STEPS};
 
 /// An upper bound on the cost of some work.
@@ -190,6 +190,25 @@ pub fn check_run<S: PlantSet>(
     Ok(run_steps(controller, config))
 }
 
+/// Refuse a law that reads more outputs than `plant` has ([`Sensing::problem`]): a
+/// full-state law on a plant of one output, a law of one's own with more columns than the
+/// plant has outputs.
+///
+/// [`Sensing::problem`]: crate::base::Sensing::problem
+pub fn check_reads<S: PlantSet>(
+    controller: &AnyController<S>,
+    plant: &S,
+) -> Result<(), ConfigError> {
+    match controller.law().sensing().problem(plant.output_count()) {
+        None => Ok(()),
+        Some(reason) => Err(ConfigError::Malformed {
+            what: Field::named("controller for this plant"),
+            text: controller.name().to_string(),
+            reason,
+        }),
+    }
+}
+
 /// Refuse a law whose own fastest mode ([`Controller::fastest_rate`](crate::control::Controller::fastest_rate))
 /// the step does not resolve, `|λ|·dt >` [`MAX_RATE_STEP`] (conventions §1.9): its runs would
 /// diverge by the integrator's instability, not the law's. A rate that is not known passes.
@@ -304,16 +323,18 @@ fn largest_step(rate: f64) -> f64 {
 }
 
 /// The bytes one run of `controller` holds under a condition with measurement delay `delay`
-/// whose response is recorded when `recorded` (the step-response figures).
+/// on a plant of `outputs` outputs, whose response is recorded when `recorded` (the
+/// step-response figures).
 fn run_bytes<S: PlantSet>(
     controller: &AnyController<S>,
     config: &SimConfig,
-    delay: f64,
+    (delay, outputs): (f64, usize),
     recorded: bool,
 ) -> f64 {
     let period = law_shape(controller).0;
     let line = if delay > 0.0 {
-        (DelayLine::capacity_for(delay, config.dt, config.horizon, period) * POINT_BYTES) as f64
+        let point = point_bytes(outputs);
+        (DelayLine::capacity_for(delay, config.dt, config.horizon, period) * point) as f64
     } else {
         0.0
     };
@@ -372,7 +393,8 @@ pub fn delay_lines_in_flight(delay: f64, config: &SimConfig) -> f64 {
 
 impl<S: PlantSet> Study<S> {
     /// The study's cost, after checking that it can run: no two controllers share a name
-    /// ([`check_distinct_names`]), no run would take more than [`MAX_STEPS`] steps and the step
+    /// ([`check_distinct_names`]), every law reads only outputs the plants have
+    /// ([`check_reads`]), no run would take more than [`MAX_STEPS`] steps and the step
     /// resolves every law ([`check_run`]; for a law whose rate is not known in advance, the
     /// first steps of its first run, [`check_start_resolved`]). Mirror images are not
     /// simulated, so they cost nothing.
@@ -383,6 +405,9 @@ impl<S: PlantSet> Study<S> {
         let mut largest_run: f64 = 0.0;
         let mut runs = 0.0;
         for controller in &self.controllers {
+            for condition in &self.conditions {
+                check_reads(controller, &condition.plant)?;
+            }
             let per_run = check_run(controller, &self.config)?;
             if let (Some(condition), Some(&initial)) =
                 (self.conditions.first(), self.initial.first())
@@ -399,7 +424,7 @@ impl<S: PlantSet> Study<S> {
                 largest_run = largest_run.max(run_bytes(
                     controller,
                     &self.config,
-                    condition.env.delay,
+                    (condition.env.delay, condition.plant.output_count()),
                     recorded,
                 ));
             }

@@ -55,6 +55,8 @@ impl FlexibleAppendage {
 impl Plant for FlexibleAppendage {
     /// `(q1, q2, xa, xa')`
     type State = [f64; 4];
+    /// the hub's `(q1, q2)`: a collocated sensor
+    type Output = [f64; 2];
 
     /// The frequency of the flexible mode with the hub free, `√(k·(1/m + 1/m0))` rad/s: the
     /// plant's fastest motion.
@@ -83,6 +85,11 @@ impl Plant for FlexibleAppendage {
     }
 
     #[inline(always)]
+    fn outputs(&self, x: &[f64; 4]) -> [f64; 2] {
+        [x[0], x[1]]
+    }
+
+    #[inline(always)]
     fn body(&self, x: &[f64; 4]) -> [f64; 2] {
         [x[0], x[1]]
     }
@@ -100,6 +107,11 @@ impl Plant for FlexibleAppendage {
             x[3],
             -spring * Lanes::splat(self.inverse_appendage_mass),
         ]
+    }
+
+    #[inline(always)]
+    fn outputs_lanes<const L: usize>(&self, x: &[Lanes<L>; 4]) -> [Lanes<L>; 2] {
+        [x[0], x[1]]
     }
 
     #[inline(always)]

@@ -125,6 +125,8 @@ impl DoubleIntegrator {
 
 impl Plant for DoubleIntegrator {
     type State = [f64; 2];
+    /// `(q1, q2)`: position and velocity
+    type Output = [f64; 2];
 
     /// The fastest pole of `1/(s² + a1·s + a0)`.
     fn fastest_rate(&self) -> f64 {
@@ -171,6 +173,11 @@ impl Plant for DoubleIntegrator {
     }
 
     #[inline(always)]
+    fn outputs(&self, x: &[f64; 2]) -> [f64; 2] {
+        *x
+    }
+
+    #[inline(always)]
     fn body(&self, x: &[f64; 2]) -> [f64; 2] {
         *x
     }
@@ -188,6 +195,11 @@ impl Plant for DoubleIntegrator {
         } else {
             [x[1], acceleration]
         }
+    }
+
+    #[inline(always)]
+    fn outputs_lanes<const L: usize>(&self, x: &[Lanes<L>; 2]) -> [Lanes<L>; 2] {
+        *x
     }
 
     #[inline(always)]

@@ -1,8 +1,9 @@
 //! Plants: the physics the controller acts on.
 //!
 //! A plant turns the force at its input (the saturated command plus any disturbance) into the
-//! derivative of its state, and names which part of its state is the controlled body's position
-//! and velocity `(q1, q2)`: what sensors measure and what settling is judged on.
+//! derivative of its state, gives the outputs `y = C x` that sensors measure, and names which
+//! part of its state is the controlled body's position and velocity `(q1, q2)`: what settling
+//! is judged on.
 
 mod appendage;
 mod double_integrator;
@@ -33,11 +34,15 @@ use crate::error::ConfigError;
 ///
 /// impl Plant for Damped {
 ///     type State = [f64; 2];
+///     type Output = [f64; 2];
 ///     fn initial_state(&self, q1: f64, q2: f64) -> [f64; 2] {
 ///         [q1, q2]
 ///     }
 ///     fn derivative(&self, x: &[f64; 2], force: f64) -> [f64; 2] {
 ///         [x[1], force - self.c * x[1]]
+///     }
+///     fn outputs(&self, x: &[f64; 2]) -> [f64; 2] {
+///         *x
 ///     }
 ///     fn body(&self, x: &[f64; 2]) -> [f64; 2] {
 ///         *x
@@ -57,10 +62,17 @@ use crate::error::ConfigError;
 pub trait Plant: Clone + Send + Sync {
     /// The plant's state.
     type State: StateVector;
+    /// The plant's outputs `y = C x`, what a sensor measures (conventions §1.1): position and
+    /// velocity `[q1, q2]` on the paper's plants. At least one output, at most
+    /// [`MAX_OUTPUTS`](crate::base::MAX_OUTPUTS).
+    type Output: StateVector;
     /// The state at rest-relative start from body position `q1` and velocity `q2`.
     fn initial_state(&self, q1: f64, q2: f64) -> Self::State;
     /// `dx/dt` under input force `force` (already saturated, disturbance included).
     fn derivative(&self, x: &Self::State, force: f64) -> Self::State;
+    /// The outputs `y = C x` in state `x`. Linear in the state: a delay line takes the
+    /// outputs of the state's rate as the outputs' rates.
+    fn outputs(&self, x: &Self::State) -> Self::Output;
     /// The controlled body's `(q1, q2)`.
     fn body(&self, x: &Self::State) -> [f64; 2];
 
@@ -77,6 +89,20 @@ pub trait Plant: Clone + Send + Sync {
         for l in 0..L {
             let rate = self.derivative(&Self::State::lane(x, l), force.0[l]);
             Self::State::set_lane(&mut out, l, &rate);
+        }
+        out
+    }
+
+    /// [`Plant::outputs`] for `L` states side by side, one lane of values per output.
+    #[inline(always)]
+    fn outputs_lanes<const L: usize>(
+        &self,
+        x: &<Self::State as StateVector>::Wide<L>,
+    ) -> <Self::Output as StateVector>::Wide<L> {
+        let mut out = Self::Output::wide_zero::<L>();
+        for l in 0..L {
+            let y = self.outputs(&Self::State::lane(x, l));
+            Self::Output::set_lane(&mut out, l, &y);
         }
         out
     }
@@ -179,6 +205,10 @@ pub trait PlantSet: Clone + Send + Sync + std::fmt::Debug + 'static {
     /// See [`Plant::is_odd`].
     fn is_odd(&self) -> bool;
 
+    /// The number of outputs of the plant ([`Plant::Output`]), fewest over the plants the set
+    /// holds: what a law may read of it.
+    fn output_count(&self) -> usize;
+
     /// See [`Plant::perturbed`].
     fn perturbed(&self, change: &Perturbation) -> Result<Option<Self>, ConfigError>;
 }
@@ -194,6 +224,10 @@ impl<P: Plant + std::fmt::Debug + 'static> PlantSet for P {
 
     fn is_odd(&self) -> bool {
         Plant::is_odd(self)
+    }
+
+    fn output_count(&self) -> usize {
+        P::Output::DIM
     }
 
     fn perturbed(&self, change: &Perturbation) -> Result<Option<Self>, ConfigError> {
@@ -249,6 +283,13 @@ impl PlantSet for PlantModel {
         match self {
             PlantModel::Rigid(p) => Plant::is_odd(p),
             PlantModel::Appendage(p) => Plant::is_odd(p),
+        }
+    }
+
+    fn output_count(&self) -> usize {
+        match self {
+            PlantModel::Rigid(p) => PlantSet::output_count(p),
+            PlantModel::Appendage(p) => PlantSet::output_count(p),
         }
     }
 

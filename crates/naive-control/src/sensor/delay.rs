@@ -1,8 +1,8 @@
-//! Measurement delay `e^{−τs}` (conventions §3.4, test `delay`): a history of the body's state with
-//! cubic Hermite interpolation between integration points.
+//! Measurement delay `e^{−τs}` (conventions §3.4, test `delay`): a history of the plant's outputs
+//! with cubic Hermite interpolation between integration points.
 //!
-//! The driver pushes `(t, q, q̇)` at every integration point (the derivative comes free from
-//! the first RK4 stage), and every RK4 stage reads `q(t − τ)`. Hermite interpolation with the
+//! The driver pushes `(t, y, ẏ)` at every integration point (the outputs' rates come free from
+//! the first RK4 stage, `ẏ = C ẋ`), and every RK4 stage reads `y(t − τ)`. Hermite interpolation with the
 //! stored derivatives is third-order accurate, so the delayed loop keeps RK4's convergence as
 //! `dt` shrinks (linear interpolation would cap it at second order). Before `t = τ` the
 //! controller sees 0. The buffer is sized once per run; the step loop never allocates. It
@@ -14,47 +14,64 @@
 //! interval and the Hermite weights once and applies them to every lane with the same
 //! operations a single run's line ([`DelayLine`], one lane) does.
 
-use crate::base::{Lanes, Real};
+use crate::base::{Lanes, Real, StateVector};
 use std::collections::VecDeque;
 
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Point<const L: usize> {
+struct Point<Y: StateVector, const L: usize> {
     t: f64,
-    value: [Lanes<L>; 2],
-    rate: [Lanes<L>; 2],
+    value: Y::Wide<L>,
+    rate: Y::Wide<L>,
 }
 
-/// The recent history of a two-component signal of `L` runs that share their instants, for
-/// delayed reads.
-#[derive(Debug, Clone, PartialEq)]
-pub struct DelayLanes<const L: usize> {
+impl<Y: StateVector, const L: usize> Clone for Point<Y, L> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+
+impl<Y: StateVector, const L: usize> Copy for Point<Y, L> {}
+
+/// The recent history of a signal `Y` (the plant's outputs) of `L` runs that share their
+/// instants, for delayed reads.
+#[derive(Clone)]
+pub struct DelayLanes<Y: StateVector, const L: usize> {
     delay: f64,
     /// the latest time whose point a read before the horizon can need
     last_needed: f64,
-    points: VecDeque<Point<L>>,
+    points: VecDeque<Point<Y, L>>,
 }
 
-/// The recent history of one run's two-component signal, for delayed reads.
-#[derive(Debug, Clone, PartialEq)]
-pub struct DelayLine(DelayLanes<1>);
+impl<Y: StateVector, const L: usize> std::fmt::Debug for DelayLanes<Y, L> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("DelayLanes")
+            .field("delay", &self.delay)
+            .field("points", &self.points.len())
+            .finish()
+    }
+}
 
-/// The bytes one stored point takes for one run (a batch's lanes share the point's time, so
-/// each of them takes less).
-pub const POINT_BYTES: usize = std::mem::size_of::<Point<1>>();
+/// The recent history of one run's signal `Y` (two components unless told), for delayed reads.
+#[derive(Debug, Clone)]
+pub struct DelayLine<Y: StateVector = [f64; 2]>(DelayLanes<Y, 1>);
 
-impl<const L: usize> DelayLanes<L> {
+/// The bytes one stored point of a two-output signal takes for one run (a batch's lanes share
+/// the point's time, so each of them takes less).
+pub const POINT_BYTES: usize = std::mem::size_of::<Point<[f64; 2], 1>>();
+
+/// The bytes one stored point of a signal of `outputs` components takes for one run: its time,
+/// and a value and a rate per component.
+pub const fn point_bytes(outputs: usize) -> usize {
+    std::mem::size_of::<f64>() * (1 + 2 * outputs)
+}
+
+impl<Y: StateVector, const L: usize> DelayLanes<Y, L> {
     /// A delay `τ > 0` for runs with step `dt` to `horizon`, of a law restarting every
     /// `restart_period` (each restart splits a step, adding a point).
     pub fn new(delay: f64, dt: f64, horizon: f64, restart_period: Option<f64>) -> Self {
         DelayLanes {
             delay,
             last_needed: horizon - delay + dt,
-            points: VecDeque::with_capacity(DelayLine::capacity_for(
-                delay,
-                dt,
-                horizon,
-                restart_period,
-            )),
+            points: VecDeque::with_capacity(capacity(delay, dt, horizon, restart_period)),
         }
     }
 
@@ -65,7 +82,7 @@ impl<const L: usize> DelayLanes<L> {
 
     /// Record the lanes' signal and rate at time `t` (times must increase).
     #[inline]
-    pub fn push(&mut self, t: f64, value: [Lanes<L>; 2], rate: [Lanes<L>; 2]) {
+    pub fn push(&mut self, t: f64, value: Y::Wide<L>, rate: Y::Wide<L>) {
         // Keep one point at or before the oldest time still to be read (t − τ minus a step).
         while self.points.len() >= 2 && self.points[1].t <= t - self.delay - 1e-12 {
             self.points.pop_front();
@@ -79,8 +96,8 @@ impl<const L: usize> DelayLanes<L> {
 
     /// The lanes' signal at `t − τ` (zero before the signal's first point).
     #[inline]
-    pub fn delayed(&self, t: f64) -> [Lanes<L>; 2] {
-        let zero = [Lanes([0.0; L]); 2];
+    pub fn delayed(&self, t: f64) -> Y::Wide<L> {
+        let zero = Y::wide_zero::<L>();
         let s = t - self.delay;
         let Some(first) = self.points.front() else {
             return zero;
@@ -107,9 +124,13 @@ impl<const L: usize> DelayLanes<L> {
         let h10 = Lanes::splat((x3 - 2.0 * x2 + x) * h);
         let h01 = Lanes::splat(-2.0 * x3 + 3.0 * x2);
         let h11 = Lanes::splat((x3 - x2) * h);
-        std::array::from_fn(|k| {
-            h00 * a.value[k] + h10 * a.rate[k] + h01 * b.value[k] + h11 * b.rate[k]
-        })
+        let mut out = Y::wide_zero::<L>();
+        let (a_value, a_rate) = (Y::components(&a.value), Y::components(&a.rate));
+        let (b_value, b_rate) = (Y::components(&b.value), Y::components(&b.rate));
+        for (k, out) in Y::components_mut(&mut out).iter_mut().enumerate() {
+            *out = h00 * a_value[k] + h10 * a_rate[k] + h01 * b_value[k] + h11 * b_rate[k];
+        }
+        out
     }
 
     /// Number of stored points (for tests of the no-growth property).
@@ -129,24 +150,33 @@ impl<const L: usize> DelayLanes<L> {
 }
 
 /// One value as one lane.
-fn one_lane(value: [f64; 2]) -> [Lanes<1>; 2] {
-    [Lanes([value[0]]), Lanes([value[1]])]
+fn one_lane<Y: StateVector>(value: &Y) -> Y::Wide<1> {
+    let mut out = Y::wide_zero::<1>();
+    Y::set_lane(&mut out, 0, value);
+    out
 }
 
 impl DelayLine {
-    /// A delay `τ > 0` for a run with step `dt` to `horizon`, of a law restarting every
-    /// `restart_period` (each restart splits a step, adding a point).
-    pub fn new(delay: f64, dt: f64, horizon: f64, restart_period: Option<f64>) -> Self {
-        DelayLine(DelayLanes::new(delay, dt, horizon, restart_period))
-    }
-
     /// The points a run holds at most: one delay window of steps and restart instants (or,
     /// when the delay is more than half the horizon, those up to `horizon − τ`, after which
     /// nothing is recorded), and a small margin.
     pub fn capacity_for(delay: f64, dt: f64, horizon: f64, restart_period: Option<f64>) -> usize {
-        let window = delay.min(horizon - delay).max(0.0);
-        let restarts = restart_period.map_or(0.0, |p| (window / p).ceil() + 1.0);
-        ((window / dt).ceil() + restarts) as usize + 8
+        capacity(delay, dt, horizon, restart_period)
+    }
+}
+
+/// See [`DelayLine::capacity_for`].
+fn capacity(delay: f64, dt: f64, horizon: f64, restart_period: Option<f64>) -> usize {
+    let window = delay.min(horizon - delay).max(0.0);
+    let restarts = restart_period.map_or(0.0, |p| (window / p).ceil() + 1.0);
+    ((window / dt).ceil() + restarts) as usize + 8
+}
+
+impl<Y: StateVector> DelayLine<Y> {
+    /// A delay `τ > 0` for a run with step `dt` to `horizon`, of a law restarting every
+    /// `restart_period` (each restart splits a step, adding a point).
+    pub fn new(delay: f64, dt: f64, horizon: f64, restart_period: Option<f64>) -> Self {
+        DelayLine(DelayLanes::new(delay, dt, horizon, restart_period))
     }
 
     /// The delay `τ`, s.
@@ -156,15 +186,14 @@ impl DelayLine {
 
     /// Record the signal and its rate at time `t` (times must increase).
     #[inline]
-    pub fn push(&mut self, t: f64, value: [f64; 2], rate: [f64; 2]) {
-        self.0.push(t, one_lane(value), one_lane(rate));
+    pub fn push(&mut self, t: f64, value: Y, rate: Y) {
+        self.0.push(t, one_lane(&value), one_lane(&rate));
     }
 
     /// The signal at `t − τ` (zero before the signal's first point).
     #[inline]
-    pub fn delayed(&self, t: f64) -> [f64; 2] {
-        let [q1, q2] = self.0.delayed(t);
-        [q1.0[0], q2.0[0]]
+    pub fn delayed(&self, t: f64) -> Y {
+        Y::lane(&self.0.delayed(t), 0)
     }
 
     /// Number of stored points (for tests of the no-growth property).
@@ -190,7 +219,7 @@ mod tests {
     #[test]
     fn reads_zero_before_the_delay_and_interpolates_cubics_exactly() {
         let (tau, dt) = (0.25, 0.01);
-        let mut line = DelayLine::new(tau, dt, 100.0, None);
+        let mut line = DelayLine::<[f64; 2]>::new(tau, dt, 100.0, None);
         let f = |t: f64| [t * t * t - t, 2.0 - t * t];
         let df = |t: f64| [3.0 * t * t - 1.0, -2.0 * t];
         let capacity = line.capacity();
@@ -218,8 +247,8 @@ mod tests {
     #[test]
     fn a_long_delay_holds_only_what_reads_reach() {
         let (tau, dt, horizon) = (7.5, 0.01, 10.0);
-        let mut short = DelayLine::new(tau, dt, horizon, None);
-        let mut full = DelayLine::new(tau, dt, 1e9, None);
+        let mut short = DelayLine::<[f64; 2]>::new(tau, dt, horizon, None);
+        let mut full = DelayLine::<[f64; 2]>::new(tau, dt, 1e9, None);
         assert!(short.capacity() < 260 + 16, "{}", short.capacity());
         let f = |t: f64| [t.sin(), t.cos()];
         let df = |t: f64| [t.cos(), -t.sin()];
@@ -246,7 +275,7 @@ mod tests {
     #[test]
     fn lanes_read_what_one_line_per_run_reads() {
         let (tau, dt) = (0.13, 0.01);
-        let mut lanes = DelayLanes::<3>::new(tau, dt, 5.0, Some(0.7));
+        let mut lanes = DelayLanes::<[f64; 2], 3>::new(tau, dt, 5.0, Some(0.7));
         let mut single: Vec<DelayLine> = (0..3)
             .map(|_| DelayLine::new(tau, dt, 5.0, Some(0.7)))
             .collect();

@@ -5,12 +5,13 @@
 //! seed gives the same bits at any thread count. A sample is drawn at every integration point
 //! and held over the step (all four RK4 stages see the same noise).
 
+use crate::base::StateVector;
 use crate::error::{ConfigError, Quantity};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 
-/// A seeded source of `N(0, σ²)` samples for the two measured components.
+/// A seeded source of `N(0, σ²)` samples for the measured outputs.
 #[derive(Debug, Clone)]
 pub struct NoiseSource {
     rng: ChaCha8Rng,
@@ -37,13 +38,14 @@ impl NoiseSource {
         Ok(NoiseSource { rng, normal })
     }
 
-    /// The next pair of samples.
+    /// The next samples, one per output, drawn in the outputs' order.
     #[inline]
-    pub fn sample(&mut self) -> [f64; 2] {
-        [
-            self.normal.sample(&mut self.rng),
-            self.normal.sample(&mut self.rng),
-        ]
+    pub fn sample<Y: StateVector>(&mut self) -> Y {
+        let mut y = Y::zero();
+        for value in y.as_mut_slice() {
+            *value = self.normal.sample(&mut self.rng);
+        }
+        y
     }
 }
 
@@ -67,7 +69,7 @@ mod tests {
     #[test]
     fn has_the_requested_standard_deviation() {
         let mut n = NoiseSource::new(0.003, 1, 0).unwrap();
-        let samples: Vec<f64> = (0..20_000).flat_map(|_| n.sample()).collect();
+        let samples: Vec<f64> = (0..20_000).flat_map(|_| n.sample::<[f64; 2]>()).collect();
         let mean = samples.iter().sum::<f64>() / samples.len() as f64;
         let var = samples.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / samples.len() as f64;
         assert!(mean.abs() < 1e-4);

@@ -11,10 +11,10 @@
 
 use super::joint::JointLanes;
 use super::Environment;
-use crate::base::{Lanes, Measurement, Real, Sensing, StateVector};
+use crate::base::{output_lanes, Lanes, Measurement, Real, Sensing, StateVector};
 use crate::control::Controller;
 use crate::plant::Plant;
-use crate::sensor::measure;
+use crate::sensor::{sensed, sensed_lanes};
 
 /// The closed loop's right-hand side. `IDEAL` compiles a loop with an ideal sensor and
 /// actuator (no delay, noise or input nonlinearity), whose checks for them vanish; an ideal
@@ -73,17 +73,19 @@ impl<'a, P: Plant, C: Controller, const IDEAL: bool, const DRIVEN: bool>
         }
     }
 
-    /// The law's command and the rates of its states at `tau` for the measurement `y`, with
-    /// the ad hoc integrator's term for its state `integral`.
+    /// The law's command and the rates of its states at `tau` for the measured outputs `y`,
+    /// with the ad hoc integrator's term for its state `integral`.
     #[inline(always)]
     pub(super) fn evaluate(
         &self,
         tau: f64,
         law_state: &C::State,
         integral: f64,
-        y: &Measurement,
+        y: &P::Output,
     ) -> (f64, C::State) {
-        let (u, rate) = self.law.evaluate(tau, law_state, y);
+        let (u, rate) = self
+            .law
+            .evaluate(tau, law_state, &Measurement::new(y.as_slice()));
         if self.integral_gain == 0.0 {
             (u, rate)
         } else {
@@ -92,18 +94,19 @@ impl<'a, P: Plant, C: Controller, const IDEAL: bool, const DRIVEN: bool>
     }
 
     /// [`ClosedLoop::evaluate`] for `L` lanes, the law at its states `x.law`, the integrator
-    /// at `x.integral`, for the measured `(q1, q2)`; only the `running` lanes' results are
+    /// at `x.integral`, for the measured outputs `y`; only the `running` lanes' results are
     /// used ([`Controller::evaluate_running`]).
     #[inline(always)]
     pub(super) fn evaluate_lanes<const L: usize>(
         &self,
         tau: f64,
         x: &JointLanes<P::State, C::State, L>,
-        q1: Lanes<L>,
-        q2: Lanes<L>,
+        y: &<P::Output as StateVector>::Wide<L>,
         running: &[bool; L],
     ) -> (Lanes<L>, <C::State as StateVector>::Wide<L>) {
-        let (u, rate) = self.law.evaluate_running(tau, &x.law, q1, q2, running);
+        let (u, rate) = self
+            .law
+            .evaluate_running::<P::Output, L>(tau, &x.law, y, running);
         if self.integral_gain == 0.0 {
             (u, rate)
         } else {
@@ -147,16 +150,17 @@ impl<'a, P: Plant, C: Controller, const IDEAL: bool, const DRIVEN: bool>
         ]
     }
 
-    /// The controller's measurement at time `t` with the plant in state `plant_state`, the
-    /// delay line reading `delayed` there (used when the loop measures through a delay line).
+    /// The controller's measured outputs at time `t` with the plant in state `plant_state`,
+    /// the delay line reading `delayed` there (used when the loop measures through a delay
+    /// line).
     #[inline(always)]
     pub(super) fn measure(
         &self,
-        delayed: [f64; 2],
-        held_noise: [f64; 2],
+        delayed: P::Output,
+        held_noise: P::Output,
         t: f64,
         plant_state: &P::State,
-    ) -> Measurement {
+    ) -> P::Output {
         let exogenous = self.exogenous(t);
         self.measure_from(delayed, held_noise, exogenous, plant_state)
     }
@@ -175,36 +179,42 @@ impl<'a, P: Plant, C: Controller, const IDEAL: bool, const DRIVEN: bool>
         }
     }
 
-    /// The controller's measurement given the delay line's read `delayed` at this instant
-    /// (used when the loop measures through a delay line).
+    /// The controller's measured outputs given the delay line's read `delayed` at this
+    /// instant (used when the loop measures through a delay line): the plant's outputs, or
+    /// their delayed read, plus the held noise, less the reference on the first output.
     #[inline(always)]
     pub(super) fn measure_from(
         &self,
-        delayed: [f64; 2],
-        held_noise: [f64; 2],
+        delayed: P::Output,
+        held_noise: P::Output,
         exogenous: Exogenous,
         plant_state: &P::State,
-    ) -> Measurement {
+    ) -> P::Output {
         if IDEAL {
-            let mut body = self.plant.body(plant_state);
+            let mut y = self.plant.outputs(plant_state);
             if DRIVEN {
-                body[0] -= exogenous.reference;
+                if let Some(first) = y.as_mut_slice().first_mut() {
+                    *first -= exogenous.reference;
+                }
             }
-            return measure(self.sensing, body);
+            return sensed(self.sensing, y);
         }
-        let mut body = if self.delayed {
+        let mut y = if self.delayed {
             delayed
         } else {
-            self.plant.body(plant_state)
+            self.plant.outputs(plant_state)
         };
         if self.noisy {
-            body[0] += held_noise[0];
-            body[1] += held_noise[1];
+            for (value, noise) in y.as_mut_slice().iter_mut().zip(held_noise.as_slice()) {
+                *value += noise;
+            }
         }
         if self.driven() {
-            body[0] -= exogenous.reference;
+            if let Some(first) = y.as_mut_slice().first_mut() {
+                *first -= exogenous.reference;
+            }
         }
-        measure(self.sensing, body)
+        sensed(self.sensing, y)
     }
 
     /// The actuator chain and the unit saturation.
@@ -233,36 +243,47 @@ impl<'a, P: Plant, C: Controller, const IDEAL: bool, const DRIVEN: bool>
         ]
     }
 
-    /// [`ClosedLoop::measure_from`] for `L` lanes whose bodies are at `body`: the lanes'
+    /// [`ClosedLoop::measure_from`] for `L` lanes whose outputs are `outputs`: the lanes'
     /// delay-line reads `delayed` (used when the loop measures through a delay line) and held
-    /// noise `noise`. Returns the measured `(q1, q2)`.
+    /// noise `noise`. Returns the measured outputs.
     #[inline(always)]
     pub(super) fn measure_lanes<const L: usize>(
         &self,
-        body: [Lanes<L>; 2],
-        delayed: [Lanes<L>; 2],
-        noise: &[[f64; 2]; L],
+        outputs: <P::Output as StateVector>::Wide<L>,
+        delayed: &<P::Output as StateVector>::Wide<L>,
+        noise: &[P::Output; L],
         exogenous: Exogenous,
-    ) -> (Lanes<L>, Lanes<L>) {
-        let [mut q1, mut q2] = body;
+    ) -> <P::Output as StateVector>::Wide<L> {
+        let mut y = outputs;
         if !IDEAL {
             if self.delayed {
-                [q1, q2] = delayed;
+                y = *delayed;
             }
             if self.noisy {
+                let components = P::Output::components_mut(&mut y);
                 for (l, held) in noise.iter().enumerate() {
-                    q1.0[l] += held[0];
-                    q2.0[l] += held[1];
+                    for (component, value) in components.iter_mut().zip(held.as_slice()) {
+                        component.0[l] += value;
+                    }
                 }
             }
         }
         if self.driven() {
-            q1 = q1 - Lanes::splat(exogenous.reference);
+            if let Some(first) = P::Output::components_mut(&mut y).first_mut() {
+                *first = *first - Lanes::splat(exogenous.reference);
+            }
         }
-        match self.sensing {
-            Sensing::FullState => (q1, q2),
-            Sensing::Position => (q1, Lanes::splat(f64::NAN)),
-        }
+        sensed_lanes(self.sensing, P::Output::components_mut(&mut y));
+        y
+    }
+
+    /// The first of the measured outputs `y` of `L` lanes, what the ad hoc integrator
+    /// integrates (NaN for a plant without outputs, so that such a run shows as diverged).
+    #[inline(always)]
+    pub(super) fn first_output<const L: usize>(
+        y: &<P::Output as StateVector>::Wide<L>,
+    ) -> Lanes<L> {
+        output_lanes(P::Output::components(y), 0)
     }
 
     /// `out = dx/dt` of `L` lanes for the commands' law-state rates `law_rate`, the forces

@@ -7,14 +7,14 @@ use super::closed_loop::ClosedLoop;
 use super::joint::Joint;
 use super::{Observer, Outcome, RunResult, Sample, SimConfig};
 use crate::actuator::ActuatorMemory;
-use crate::base::StateVector;
+use crate::base::{Measurement, StateVector};
 use crate::control::Controller;
 use crate::metrics::{ChatterCounter, SettlingTracker};
 use crate::plant::Plant;
 use crate::sensor::NoiseSource;
 
-/// Everything one run of a batch carries through the step loop.
-pub(super) struct Lane<PS, CS> {
+/// Everything one run of a batch carries through the step loop (`Y` the plant's outputs).
+pub(super) struct Lane<PS, CS, Y> {
     /// the initial condition `(q10, q20)`
     initial: [f64; 2],
     pub(super) x: Joint<PS, CS>,
@@ -32,14 +32,14 @@ pub(super) struct Lane<PS, CS> {
     pub(super) held: f64,
     pub(super) last_update: f64,
     /// the delay line's read at the run's current instant (at its end once it has stopped)
-    pub(super) delayed: [f64; 2],
+    pub(super) delayed: Y,
     pub(super) noise: Option<NoiseSource>,
-    pub(super) held_noise: [f64; 2],
+    pub(super) held_noise: Y,
     /// peak `|q1 − r|` over the last 20 % of the horizon
     pub(super) steady_error: f64,
 }
 
-impl<PS: StateVector, CS: StateVector> Lane<PS, CS> {
+impl<PS: StateVector, CS: StateVector, Y: StateVector> Lane<PS, CS, Y> {
     /// The run from `initial` at `t = 0`, `run_index` selecting its noise stream: the plant's
     /// initial state, the delay line and noise source the environment asks for, and the law's
     /// initial state from the first measurement.
@@ -50,7 +50,7 @@ impl<PS: StateVector, CS: StateVector> Lane<PS, CS> {
         run_index: u64,
     ) -> Self
     where
-        P: Plant<State = PS>,
+        P: Plant<State = PS, Output = Y>,
         C: Controller<State = CS>,
     {
         let (plant, law, env) = (closed_loop.plant, closed_loop.law, closed_loop.env);
@@ -81,15 +81,15 @@ impl<PS: StateVector, CS: StateVector> Lane<PS, CS> {
             memory: ActuatorMemory::default(),
             held: 0.0,
             last_update: 0.0,
-            delayed: [0.0; 2],
+            delayed: Y::zero(),
             noise,
-            held_noise: [0.0, 0.0],
+            held_noise: Y::zero(),
         };
         if let Some(noise) = lane.noise.as_mut() {
-            lane.held_noise = noise.sample();
+            lane.held_noise = noise.sample::<Y>();
         }
         let y0 = closed_loop.measure(lane.delayed, lane.held_noise, 0.0, &plant0);
-        lane.x.law = law.initial_state(&y0);
+        lane.x.law = law.initial_state(&Measurement::new(y0.as_slice()));
         lane
     }
 
@@ -112,7 +112,7 @@ impl<PS: StateVector, CS: StateVector> Lane<PS, CS> {
         observer: &mut O,
     ) -> RunResult
     where
-        P: Plant<State = PS>,
+        P: Plant<State = PS, Output = Y>,
         C: Controller<State = CS>,
         O: Observer,
     {

@@ -183,7 +183,7 @@ fn simulate_lanes_in<
     observer: &mut O,
 ) -> [RunResult; L] {
     let closed_loop = ClosedLoop::<P, C, IDEAL, DRIVEN>::new(plant, law, integrator, env);
-    let mut lanes: [Lane<P::State, C::State>; L] = std::array::from_fn(|l| {
+    let mut lanes: [Lane<P::State, C::State, P::Output>; L] = std::array::from_fn(|l| {
         let mut lane = Lane::new(&closed_loop, config, runs.initial[l], runs.run_index[l]);
         if l >= runs.live {
             lane.stop(0.0);

@@ -20,30 +20,30 @@ use super::joint::JointLanes;
 use super::lane::Lane;
 use super::stopping::StopRules;
 use super::{Observer, Sample, SimConfig, STEADY_STATE_SHARE};
-use crate::base::{Lanes, Real, StateVector};
+use crate::base::{Lanes, Measurement, Real, StateVector};
 use crate::control::Controller;
 use crate::metrics::ChatterLanes;
 use crate::plant::Plant;
 use crate::sensor::DelayLanes;
 
-/// Where an RK4 stage after the first is evaluated, for every lane.
-struct StageAt<'a, const L: usize> {
+/// Where an RK4 stage after the first is evaluated, for every lane (`Y` the plant's outputs).
+struct StageAt<'a, Y: StateVector, const L: usize> {
     /// time since the restart cycle's start
     tau: f64,
     /// the lanes' delay-line reads at the stage's instant
-    delayed: &'a [Lanes<L>; 2],
+    delayed: &'a Y::Wide<L>,
     exogenous: Exogenous,
     /// the actuator's output held over the step, if it has a memory
     held: Lanes<L>,
     /// the measurement noise held over the step
-    noise: &'a [[f64; 2]; L],
+    noise: &'a [Y; L],
     /// the lanes whose runs take this step
     running: &'a [bool; L],
 }
 
-/// What the stepper tracks for each lane besides its state, side by side; the lanes get
-/// their metrics back when the integration ends.
-struct Tally<const L: usize> {
+/// What the stepper tracks for each lane besides its state, side by side (`Y` the plant's
+/// outputs); the lanes get their metrics back when the integration ends.
+struct Tally<Y: StateVector, const L: usize> {
     /// whether the lane still takes steps
     active: [bool; L],
     /// whether the lane's tracking error was inside the settling circle at the last step
@@ -56,14 +56,14 @@ struct Tally<const L: usize> {
     /// since when the lane has been at rest (see [`SimConfig::early_stop`])
     quiet_since: [Option<f64>; L],
     /// the measurement noise held over the current step
-    noise: [[f64; 2]; L],
+    noise: [Y; L],
 }
 
-impl<const L: usize> Tally<L> {
+impl<Y: StateVector, const L: usize> Tally<Y, L> {
     /// The tally of `lanes` as set up.
     fn new<PS: StateVector, CS: StateVector>(
         config: &SimConfig,
-        lanes: &[Lane<PS, CS>; L],
+        lanes: &[Lane<PS, CS, Y>; L],
     ) -> Self {
         let mut tally = Tally {
             active: [false; L],
@@ -74,7 +74,7 @@ impl<const L: usize> Tally<L> {
             steady_error: Lanes([0.0; L]),
             chatter: ChatterLanes::new(config.chatter_from),
             quiet_since: [None; L],
-            noise: [[0.0; 2]; L],
+            noise: [Y::zero(); L],
         };
         for (l, lane) in lanes.iter().enumerate() {
             tally.active[l] = lane.active;
@@ -88,7 +88,7 @@ impl<const L: usize> Tally<L> {
     #[inline(always)]
     fn stop<PS: StateVector, CS: StateVector>(
         &mut self,
-        lane: &mut Lane<PS, CS>,
+        lane: &mut Lane<PS, CS, Y>,
         l: usize,
         t: f64,
     ) {
@@ -97,7 +97,7 @@ impl<const L: usize> Tally<L> {
     }
 
     /// Hand lane `l` its metrics.
-    fn hand_back<PS: StateVector, CS: StateVector>(&self, lane: &mut Lane<PS, CS>, l: usize) {
+    fn hand_back<PS: StateVector, CS: StateVector>(&self, lane: &mut Lane<PS, CS, Y>, l: usize) {
         lane.steps = self.steps[l];
         lane.peak_applied = self.peak_applied.0[l];
         lane.peak_command = self.peak_command.0[l];
@@ -112,7 +112,7 @@ impl<const L: usize> Tally<L> {
 pub(super) fn integrate<P, C, O, const L: usize, const IDEAL: bool, const DRIVEN: bool>(
     closed_loop: &ClosedLoop<'_, P, C, IDEAL, DRIVEN>,
     config: &SimConfig,
-    lanes: &mut [Lane<P::State, C::State>; L],
+    lanes: &mut [Lane<P::State, C::State, P::Output>; L],
     observer: &mut O,
 ) -> End
 where
@@ -139,14 +139,14 @@ where
     // One delay line for the batch (the lanes share their instants), and its read at the
     // current instant in every lane (kept, in a stopped lane, from when it stopped).
     let mut history = closed_loop.delayed.then(|| {
-        DelayLanes::<L>::new(
+        DelayLanes::<P::Output, L>::new(
             closed_loop.env.delay,
             config.dt,
             config.horizon,
             closed_loop.law.restart_period(),
         )
     });
-    let mut delayed_now = [Lanes([0.0; L]); 2];
+    let mut delayed_now = <P::Output as StateVector>::wide_zero::<L>();
     let mut first_step = true;
     let mut exogenous_start = closed_loop.exogenous(0.0);
     while !clock.at_horizon() && tally.active.iter().any(|&active| active) {
@@ -162,15 +162,15 @@ where
         if !IDEAL && !first_step {
             for (l, lane) in lanes.iter_mut().enumerate() {
                 if let (true, Some(noise)) = (tally.active[l], lane.noise.as_mut()) {
-                    lane.held_noise = noise.sample();
+                    lane.held_noise = noise.sample::<P::Output>();
                     tally.noise[l] = lane.held_noise;
                 }
             }
         }
         first_step = false;
-        let body = plant.body_lanes(&x.plant);
-        let (q1, q2) = closed_loop.measure_lanes(body, delayed_now, &tally.noise, exogenous_start);
-        let (command, law_rate) = closed_loop.evaluate_lanes(step.tau, &x, q1, q2, &tally.active);
+        let outputs = plant.outputs_lanes(&x.plant);
+        let y = closed_loop.measure_lanes(outputs, &delayed_now, &tally.noise, exogenous_start);
+        let (command, law_rate) = closed_loop.evaluate_lanes(step.tau, &x, &y, &tally.active);
         // The actuator's memory, if any, takes the command once per step and holds its output
         // over the step.
         let signal = if closed_loop.memory {
@@ -192,6 +192,7 @@ where
             command
         };
         let applied = closed_loop.force_lanes(signal);
+        let q1 = ClosedLoop::<P, C, IDEAL, DRIVEN>::first_output(&y);
         closed_loop.derivative_lanes(&x, &law_rate, applied, q1, exogenous_start, &mut k[0]);
         first_stage_records(
             closed_loop,
@@ -199,7 +200,7 @@ where
             &tally,
             &x,
             &step,
-            body,
+            outputs,
             &k[0],
             command,
             applied,
@@ -256,7 +257,11 @@ where
             live[l] &= !diverged[l];
         }
         if history.is_some() {
-            for (now, end) in delayed_now.iter_mut().zip(delayed_end) {
+            let ends = <P::Output as StateVector>::components(&delayed_end);
+            for (now, &end) in <P::Output as StateVector>::components_mut(&mut delayed_now)
+                .iter_mut()
+                .zip(ends)
+            {
                 *now = Lanes::select(active, end, *now);
             }
         }
@@ -317,13 +322,13 @@ where
     }
     for (l, lane) in lanes.iter_mut().enumerate() {
         lane.x = x.lane(l);
-        lane.delayed = [delayed_now[0].0[l], delayed_now[1].0[l]];
+        lane.delayed = <P::Output as StateVector>::lane(&delayed_now, l);
         tally.hand_back(lane, l);
     }
     clock.end()
 }
 
-/// What the first stage leaves for later: the delay line records the bodies and their rates
+/// What the first stage leaves for later: the delay line records the outputs and their rates
 /// at the step's start, and an active observer gets every active lane's sample.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
@@ -336,20 +341,21 @@ fn first_stage_records<
     const DRIVEN: bool,
 >(
     closed_loop: &ClosedLoop<'_, P, C, IDEAL, DRIVEN>,
-    history: &mut Option<DelayLanes<L>>,
-    tally: &Tally<L>,
+    history: &mut Option<DelayLanes<P::Output, L>>,
+    tally: &Tally<P::Output, L>,
     x: &JointLanes<P::State, C::State, L>,
     step: &Step,
-    body: [Lanes<L>; 2],
+    outputs: <P::Output as StateVector>::Wide<L>,
     k1: &JointLanes<P::State, C::State, L>,
     command: Lanes<L>,
     applied: Lanes<L>,
     observer: &mut O,
 ) {
     if let Some(line) = history.as_mut() {
-        line.push(step.t, body, closed_loop.plant.body_lanes(&k1.plant));
+        line.push(step.t, outputs, closed_loop.plant.outputs_lanes(&k1.plant));
     }
     if O::ACTIVE {
+        let body = closed_loop.plant.body_lanes(&x.plant);
         for l in 0..L {
             if tally.active[l] {
                 let state = x.lane(l);
@@ -376,18 +382,19 @@ fn first_stage_records<
 fn stage<P: Plant, C: Controller, const L: usize, const IDEAL: bool, const DRIVEN: bool>(
     closed_loop: &ClosedLoop<'_, P, C, IDEAL, DRIVEN>,
     x: &JointLanes<P::State, C::State, L>,
-    at: &StageAt<'_, L>,
+    at: &StageAt<'_, P::Output, L>,
     h: f64,
     k_in: &JointLanes<P::State, C::State, L>,
     k_out: &mut JointLanes<P::State, C::State, L>,
     at_stage: &mut JointLanes<P::State, C::State, L>,
 ) {
     x.add_scaled_into(h, k_in, at_stage, closed_loop.integrating);
-    let body = closed_loop.plant.body_lanes(&at_stage.plant);
-    let (q1, q2) = closed_loop.measure_lanes(body, *at.delayed, at.noise, at.exogenous);
-    let (command, law_rate) = closed_loop.evaluate_lanes(at.tau, at_stage, q1, q2, at.running);
+    let outputs = closed_loop.plant.outputs_lanes(&at_stage.plant);
+    let y = closed_loop.measure_lanes(outputs, at.delayed, at.noise, at.exogenous);
+    let (command, law_rate) = closed_loop.evaluate_lanes(at.tau, at_stage, &y, at.running);
     let signal = if closed_loop.memory { at.held } else { command };
     let applied = closed_loop.force_lanes(signal);
+    let q1 = ClosedLoop::<P, C, IDEAL, DRIVEN>::first_output(&y);
     closed_loop.derivative_lanes(at_stage, &law_rate, applied, q1, at.exogenous, k_out);
 }
 
@@ -397,8 +404,8 @@ fn stage<P: Plant, C: Controller, const L: usize, const IDEAL: bool, const DRIVE
 #[inline(always)]
 fn restart<P: Plant, C: Controller, const L: usize, const IDEAL: bool, const DRIVEN: bool>(
     closed_loop: &ClosedLoop<'_, P, C, IDEAL, DRIVEN>,
-    tally: &Tally<L>,
-    delayed: &[Lanes<L>; 2],
+    tally: &Tally<P::Output, L>,
+    delayed: &<P::Output as StateVector>::Wide<L>,
     live: &[bool; L],
     x: &mut JointLanes<P::State, C::State, L>,
     exogenous: Exogenous,
@@ -406,13 +413,15 @@ fn restart<P: Plant, C: Controller, const L: usize, const IDEAL: bool, const DRI
     for (l, noise) in tally.noise.iter().enumerate() {
         if live[l] {
             let y = closed_loop.measure_from(
-                [delayed[0].0[l], delayed[1].0[l]],
+                <P::Output as StateVector>::lane(delayed, l),
                 *noise,
                 exogenous,
                 &<P::State as StateVector>::lane(&x.plant, l),
             );
             let law_state = <C::State as StateVector>::lane(&x.law, l);
-            let restarted = closed_loop.law.restart(&law_state, &y);
+            let restarted = closed_loop
+                .law
+                .restart(&law_state, &Measurement::new(y.as_slice()));
             <C::State as StateVector>::set_lane(&mut x.law, l, &restarted);
         }
     }

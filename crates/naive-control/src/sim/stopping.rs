@@ -107,7 +107,7 @@ impl StopRules {
     >(
         &self,
         closed_loop: &ClosedLoop<'_, P, C, IDEAL, DRIVEN>,
-        lanes: &[Lane<P::State, C::State>; L],
+        lanes: &[Lane<P::State, C::State, P::Output>; L],
         quiet_since: &mut [Option<f64>; L],
         inside: &[bool; L],
         x: &JointLanes<P::State, C::State, L>,
