@@ -55,6 +55,7 @@ impl CoulombFriction {
 impl Plant for CoulombFriction {
     type State = [f64; 2];
     type Output = [f64; 2];
+    type Settled = [f64; 2];
 
     fn initial_state(&self, q1: f64, q2: f64) -> [f64; 2] {
         [q1, q2]
@@ -69,7 +70,7 @@ impl Plant for CoulombFriction {
         *x
     }
 
-    fn body(&self, x: &[f64; 2]) -> [f64; 2] {
+    fn settled(&self, x: &[f64; 2]) -> [f64; 2] {
         *x
     }
 

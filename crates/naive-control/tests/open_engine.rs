@@ -69,6 +69,7 @@ struct Friction {
 impl Plant for Friction {
     type State = [f64; 2];
     type Output = [f64; 2];
+    type Settled = [f64; 2];
     fn initial_state(&self, q1: f64, q2: f64) -> [f64; 2] {
         [q1, q2]
     }
@@ -79,7 +80,7 @@ impl Plant for Friction {
         *x
     }
 
-    fn body(&self, x: &[f64; 2]) -> [f64; 2] {
+    fn settled(&self, x: &[f64; 2]) -> [f64; 2] {
         *x
     }
     fn fastest_rate(&self) -> f64 {

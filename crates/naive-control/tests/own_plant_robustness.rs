@@ -27,6 +27,7 @@ const PLANT: Damped = Damped {
 impl Plant for Damped {
     type State = [f64; 2];
     type Output = [f64; 2];
+    type Settled = [f64; 2];
     fn initial_state(&self, q1: f64, q2: f64) -> [f64; 2] {
         [q1, q2]
     }
@@ -37,7 +38,7 @@ impl Plant for Damped {
         *x
     }
 
-    fn body(&self, x: &[f64; 2]) -> [f64; 2] {
+    fn settled(&self, x: &[f64; 2]) -> [f64; 2] {
         *x
     }
     fn is_odd(&self) -> bool {

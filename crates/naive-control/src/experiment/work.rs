@@ -209,6 +209,22 @@ pub fn check_reads<S: PlantSet>(
     }
 }
 
+/// Refuse a condition whose reference its plant cannot follow
+/// ([`Plant::reference_problem`](crate::plant::Plant::reference_problem)).
+pub fn check_reference<S: PlantSet>(condition: &Condition<S>) -> Result<(), ConfigError> {
+    if condition.env.reference == Signal::Zero {
+        return Ok(());
+    }
+    match condition.plant.reference_problem() {
+        None => Ok(()),
+        Some(reason) => Err(ConfigError::Malformed {
+            what: Field::named("condition for this plant"),
+            text: "a reference".to_string(),
+            reason,
+        }),
+    }
+}
+
 /// Refuse a law whose own fastest mode ([`Controller::fastest_rate`](crate::control::Controller::fastest_rate))
 /// the step does not resolve, `|λ|·dt >` [`MAX_RATE_STEP`] (conventions §1.9): its runs would
 /// diverge by the integrator's instability, not the law's. A rate that is not known passes.
@@ -393,7 +409,8 @@ pub fn delay_lines_in_flight(delay: f64, config: &SimConfig) -> f64 {
 
 impl<S: PlantSet> Study<S> {
     /// The study's cost, after checking that it can run: no two controllers share a name
-    /// ([`check_distinct_names`]), every law reads only outputs the plants have
+    /// ([`check_distinct_names`]), every plant follows the reference its condition asks for
+    /// ([`check_reference`]), every law reads only outputs the plants have
     /// ([`check_reads`]), no run would take more than [`MAX_STEPS`] steps and the step
     /// resolves every law ([`check_run`]; for a law whose rate is not known in advance, the
     /// first steps of its first run, [`check_start_resolved`]). Mirror images are not
@@ -401,6 +418,9 @@ impl<S: PlantSet> Study<S> {
     pub fn work(&self) -> Result<Work, ConfigError> {
         super::check_initial_conditions(&self.initial, &self.config)?;
         check_distinct_names(&self.controllers)?;
+        for condition in &self.conditions {
+            check_reference(condition)?;
+        }
         let mut steps = 0.0;
         let mut largest_run: f64 = 0.0;
         let mut runs = 0.0;

@@ -10,5 +10,5 @@ mod settling;
 mod step_info;
 
 pub use chattering::{ChatterCounter, ChatterLanes, CHATTER_DEADBAND, CHATTER_FLAG_PER_SECOND};
-pub use settling::SettlingTracker;
+pub use settling::{norm_squared, SettlingTracker};
 pub use step_info::{step_info, StepInfo};

@@ -57,6 +57,8 @@ impl Plant for FlexibleAppendage {
     type State = [f64; 4];
     /// the hub's `(q1, q2)`: a collocated sensor
     type Output = [f64; 2];
+    /// the hub's `(q1, q2)`
+    type Settled = [f64; 2];
 
     /// The frequency of the flexible mode with the hub free, `√(k·(1/m + 1/m0))` rad/s: the
     /// plant's fastest motion.
@@ -90,7 +92,7 @@ impl Plant for FlexibleAppendage {
     }
 
     #[inline(always)]
-    fn body(&self, x: &[f64; 4]) -> [f64; 2] {
+    fn settled(&self, x: &[f64; 4]) -> [f64; 2] {
         [x[0], x[1]]
     }
 
@@ -115,7 +117,7 @@ impl Plant for FlexibleAppendage {
     }
 
     #[inline(always)]
-    fn body_lanes<const L: usize>(&self, x: &[Lanes<L>; 4]) -> [Lanes<L>; 2] {
+    fn settled_lanes<const L: usize>(&self, x: &[Lanes<L>; 4]) -> [Lanes<L>; 2] {
         [x[0], x[1]]
     }
 }

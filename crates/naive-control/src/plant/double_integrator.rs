@@ -127,6 +127,8 @@ impl Plant for DoubleIntegrator {
     type State = [f64; 2];
     /// `(q1, q2)`: position and velocity
     type Output = [f64; 2];
+    /// `(q1, q2)`
+    type Settled = [f64; 2];
 
     /// The fastest pole of `1/(s² + a1·s + a0)`.
     fn fastest_rate(&self) -> f64 {
@@ -178,7 +180,7 @@ impl Plant for DoubleIntegrator {
     }
 
     #[inline(always)]
-    fn body(&self, x: &[f64; 2]) -> [f64; 2] {
+    fn settled(&self, x: &[f64; 2]) -> [f64; 2] {
         *x
     }
 
@@ -203,7 +205,7 @@ impl Plant for DoubleIntegrator {
     }
 
     #[inline(always)]
-    fn body_lanes<const L: usize>(&self, x: &[Lanes<L>; 2]) -> [Lanes<L>; 2] {
+    fn settled_lanes<const L: usize>(&self, x: &[Lanes<L>; 2]) -> [Lanes<L>; 2] {
         *x
     }
 

@@ -1,9 +1,9 @@
 //! Plants: the physics the controller acts on.
 //!
 //! A plant turns the force at its input (the saturated command plus any disturbance) into the
-//! derivative of its state, gives the outputs `y = C x` that sensors measure, and names which
-//! part of its state is the controlled body's position and velocity `(q1, q2)`: what settling
-//! is judged on.
+//! derivative of its state, gives the outputs `y = C x` that sensors measure, and names the
+//! states settling is judged on (the controlled body's position and velocity `(q1, q2)` on
+//! the paper's plants).
 
 mod appendage;
 mod double_integrator;
@@ -16,8 +16,8 @@ use crate::error::ConfigError;
 
 /// A plant of the closed loop.
 ///
-/// A plant states its state at a start, its derivative under a force, and where the body
-/// is; every law runs on it, and so does every test that changes the sensor, the actuator or
+/// A plant states its state at a start, its derivative under a force, its outputs and the
+/// states settling is judged on; every law runs on it, and so does every test that changes the sensor, the actuator or
 /// the signals (the tests that change the plant ask [`Plant::perturbed`]).
 ///
 /// ```
@@ -35,6 +35,7 @@ use crate::error::ConfigError;
 /// impl Plant for Damped {
 ///     type State = [f64; 2];
 ///     type Output = [f64; 2];
+///     type Settled = [f64; 2];
 ///     fn initial_state(&self, q1: f64, q2: f64) -> [f64; 2] {
 ///         [q1, q2]
 ///     }
@@ -44,7 +45,7 @@ use crate::error::ConfigError;
 ///     fn outputs(&self, x: &[f64; 2]) -> [f64; 2] {
 ///         *x
 ///     }
-///     fn body(&self, x: &[f64; 2]) -> [f64; 2] {
+///     fn settled(&self, x: &[f64; 2]) -> [f64; 2] {
 ///         *x
 ///     }
 ///     fn is_odd(&self) -> bool {
@@ -66,6 +67,10 @@ pub trait Plant: Clone + Send + Sync {
     /// velocity `[q1, q2]` on the paper's plants. At least one output, at most
     /// [`MAX_OUTPUTS`](crate::base::MAX_OUTPUTS).
     type Output: StateVector;
+    /// The states settling is judged on (conventions §1.4): the body's `[q1, q2]` on the
+    /// paper's plants. Under a reference, the first is compared with the reference and the
+    /// second with its rate.
+    type Settled: StateVector;
     /// The state at rest-relative start from body position `q1` and velocity `q2`.
     fn initial_state(&self, q1: f64, q2: f64) -> Self::State;
     /// `dx/dt` under input force `force` (already saturated, disturbance included).
@@ -73,8 +78,22 @@ pub trait Plant: Clone + Send + Sync {
     /// The outputs `y = C x` in state `x`. Linear in the state: a delay line takes the
     /// outputs of the state's rate as the outputs' rates.
     fn outputs(&self, x: &Self::State) -> Self::Output;
-    /// The controlled body's `(q1, q2)`.
-    fn body(&self, x: &Self::State) -> [f64; 2];
+    /// The states settling is judged on, in state `x`: the Euclidean norm of these (less the
+    /// reference and its rate, when one drives the loop) against the settling radius.
+    fn settled(&self, x: &Self::State) -> Self::Settled;
+
+    /// How many outputs the plant has: those of [`Plant::Output`] unless told (a plant sized
+    /// for more may use fewer; a law reading more than this is refused).
+    fn output_count(&self) -> usize {
+        Self::Output::DIM
+    }
+
+    /// Why the plant cannot follow a reference, or `None` when it can (default): the
+    /// reference is subtracted from the first output and judged against the first two
+    /// settled states as a position and its rate.
+    fn reference_problem(&self) -> Option<String> {
+        None
+    }
 
     /// [`Plant::derivative`] for `L` states side by side under the forces `force`; each lane
     /// must get exactly what `derivative` gives it alone. The default takes the lanes one at a
@@ -107,17 +126,16 @@ pub trait Plant: Clone + Send + Sync {
         out
     }
 
-    /// [`Plant::body`] for `L` states side by side, as lanes of `q1` and of `q2`.
+    /// [`Plant::settled`] for `L` states side by side, one lane of values per settled state.
     #[inline(always)]
-    fn body_lanes<const L: usize>(
+    fn settled_lanes<const L: usize>(
         &self,
         x: &<Self::State as StateVector>::Wide<L>,
-    ) -> [Lanes<L>; 2] {
-        let mut out = [Lanes([0.0; L]); 2];
+    ) -> <Self::Settled as StateVector>::Wide<L> {
+        let mut out = Self::Settled::wide_zero::<L>();
         for l in 0..L {
-            let [q1, q2] = self.body(&Self::State::lane(x, l));
-            out[0].0[l] = q1;
-            out[1].0[l] = q2;
+            let settled = self.settled(&Self::State::lane(x, l));
+            Self::Settled::set_lane(&mut out, l, &settled);
         }
         out
     }
@@ -205,9 +223,11 @@ pub trait PlantSet: Clone + Send + Sync + std::fmt::Debug + 'static {
     /// See [`Plant::is_odd`].
     fn is_odd(&self) -> bool;
 
-    /// The number of outputs of the plant ([`Plant::Output`]), fewest over the plants the set
-    /// holds: what a law may read of it.
+    /// See [`Plant::output_count`].
     fn output_count(&self) -> usize;
+
+    /// See [`Plant::reference_problem`].
+    fn reference_problem(&self) -> Option<String>;
 
     /// See [`Plant::perturbed`].
     fn perturbed(&self, change: &Perturbation) -> Result<Option<Self>, ConfigError>;
@@ -227,7 +247,11 @@ impl<P: Plant + std::fmt::Debug + 'static> PlantSet for P {
     }
 
     fn output_count(&self) -> usize {
-        P::Output::DIM
+        Plant::output_count(self)
+    }
+
+    fn reference_problem(&self) -> Option<String> {
+        Plant::reference_problem(self)
     }
 
     fn perturbed(&self, change: &Perturbation) -> Result<Option<Self>, ConfigError> {
@@ -288,9 +312,13 @@ impl PlantSet for PlantModel {
 
     fn output_count(&self) -> usize {
         match self {
-            PlantModel::Rigid(p) => PlantSet::output_count(p),
-            PlantModel::Appendage(p) => PlantSet::output_count(p),
+            PlantModel::Rigid(p) => Plant::output_count(p),
+            PlantModel::Appendage(p) => Plant::output_count(p),
         }
+    }
+
+    fn reference_problem(&self) -> Option<String> {
+        None
     }
 
     /// Every change of the paper, applied to the rigid body (an appendage replaces the body by

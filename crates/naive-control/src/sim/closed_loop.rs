@@ -137,17 +137,24 @@ impl<'a, P: Plant, C: Controller, const IDEAL: bool, const DRIVEN: bool>
         }
     }
 
-    /// What settling is judged on: the body's `(q1, q2)`, or `(q1 − r, q2 − ṙ)` when a
-    /// reference drives the loop (conventions §3.9), `exogenous` the signals at the body's instant.
+    /// What settling is judged on: the plant's settled states `s` (the body's `(q1, q2)` on
+    /// the paper's plants), or `s` with the reference taken from the first and its rate from
+    /// the second when a reference drives the loop (`(q1 − r, q2 − ṙ)`, conventions §3.9),
+    /// `exogenous` the signals at the states' instant.
     #[inline(always)]
-    pub(super) fn tracking_error(&self, body: [f64; 2], exogenous: Exogenous) -> [f64; 2] {
+    pub(super) fn tracking_error(&self, settled: P::Settled, exogenous: Exogenous) -> P::Settled {
         if !self.driven() {
-            return body;
+            return settled;
         }
-        [
-            body[0] - exogenous.reference,
-            body[1] - exogenous.reference_rate,
-        ]
+        let mut error = settled;
+        let components = error.as_mut_slice();
+        if let Some(first) = components.get_mut(0) {
+            *first -= exogenous.reference;
+        }
+        if let Some(second) = components.get_mut(1) {
+            *second -= exogenous.reference_rate;
+        }
+        error
     }
 
     /// The controller's measured outputs at time `t` with the plant in state `plant_state`,
@@ -231,16 +238,21 @@ impl<'a, P: Plant, C: Controller, const IDEAL: bool, const DRIVEN: bool>
     #[inline(always)]
     pub(super) fn tracking_error_lanes<const L: usize>(
         &self,
-        body: [Lanes<L>; 2],
+        settled: <P::Settled as StateVector>::Wide<L>,
         exogenous: Exogenous,
-    ) -> [Lanes<L>; 2] {
+    ) -> <P::Settled as StateVector>::Wide<L> {
         if !self.driven() {
-            return body;
+            return settled;
         }
-        [
-            body[0] - Lanes::splat(exogenous.reference),
-            body[1] - Lanes::splat(exogenous.reference_rate),
-        ]
+        let mut error = settled;
+        let components = P::Settled::components_mut(&mut error);
+        if let Some(first) = components.get_mut(0) {
+            *first = *first - Lanes::splat(exogenous.reference);
+        }
+        if let Some(second) = components.get_mut(1) {
+            *second = *second - Lanes::splat(exogenous.reference_rate);
+        }
+        error
     }
 
     /// [`ClosedLoop::measure_from`] for `L` lanes whose outputs are `outputs`: the lanes'

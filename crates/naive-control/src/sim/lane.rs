@@ -13,6 +13,15 @@ use crate::metrics::{ChatterCounter, SettlingTracker};
 use crate::plant::Plant;
 use crate::sensor::NoiseSource;
 
+/// The first two of the settled states `s` (the body's `(q1, q2)` on the paper's plants), what
+/// a run's samples and result report; zero where there are fewer.
+pub(super) fn first_two(s: &[f64]) -> [f64; 2] {
+    [
+        s.first().copied().unwrap_or(0.0),
+        s.get(1).copied().unwrap_or(0.0),
+    ]
+}
+
 /// Everything one run of a batch carries through the step loop (`Y` the plant's outputs).
 pub(super) struct Lane<PS, CS, Y> {
     /// the initial condition `(q10, q20)`
@@ -69,7 +78,9 @@ impl<PS: StateVector, CS: StateVector, Y: StateVector> Lane<PS, CS, Y> {
             active: true,
             settling: SettlingTracker::new(
                 config.settle_radius,
-                closed_loop.tracking_error(plant.body(&plant0), closed_loop.exogenous(0.0)),
+                closed_loop
+                    .tracking_error(plant.settled(&plant0), closed_loop.exogenous(0.0))
+                    .as_slice(),
             ),
             steady_error: 0.0,
             chatter: ChatterCounter::new(config.chatter_from),
@@ -133,7 +144,7 @@ impl<PS: StateVector, CS: StateVector, Y: StateVector> Lane<PS, CS, Y> {
             observer.record(&Sample {
                 lane,
                 t: self.end_time,
-                body: plant.body(&self.x.plant),
+                body: first_two(plant.settled(&self.x.plant).as_slice()),
                 plant: self.x.plant.as_slice(),
                 controller: self.x.law.as_slice(),
                 integral: closed_loop.integral(self.x.integral),
@@ -163,7 +174,7 @@ impl<PS: StateVector, CS: StateVector, Y: StateVector> Lane<PS, CS, Y> {
             chattering: self.chatter.rate(self.end_time),
             steps: self.steps,
             end_time: self.end_time,
-            final_body: plant.body(&self.x.plant),
+            final_body: first_two(plant.settled(&self.x.plant).as_slice()),
             steady_state_error: (closed_loop.driven() && self.diverged_at.is_none())
                 .then_some(self.steady_error),
         }

@@ -9,7 +9,8 @@ pub struct Sample<'a> {
     pub lane: usize,
     /// time, s
     pub t: f64,
-    /// the body's `(q1, q2)`
+    /// the first two settled states: the body's `(q1, q2)` on the paper's plants (zero where
+    /// a plant has fewer)
     pub body: [f64; 2],
     /// the full plant state
     pub plant: &'a [f64],

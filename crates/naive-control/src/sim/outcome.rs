@@ -87,7 +87,8 @@ pub struct RunResult {
     pub steps: u64,
     /// when the run ended: the horizon, the divergence, or an early stop, s
     pub end_time: f64,
-    /// the body's `(q1, q2)` when the run ended
+    /// the first two settled states when the run ended: the body's `(q1, q2)` on the paper's
+    /// plants (zero where a plant has fewer)
     pub final_body: [f64; 2],
     /// peak `|q1 − r|` over the last 20 % of the horizon, for runs driven by a disturbance or
     /// a reference (`None` otherwise, and for diverged runs)

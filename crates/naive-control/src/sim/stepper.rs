@@ -17,10 +17,10 @@
 use super::clock::{Clock, End, Step};
 use super::closed_loop::{ClosedLoop, Exogenous};
 use super::joint::JointLanes;
-use super::lane::Lane;
+use super::lane::{first_two, Lane};
 use super::stopping::StopRules;
 use super::{Observer, Sample, SimConfig, STEADY_STATE_SHARE};
-use crate::base::{Lanes, Measurement, Real, StateVector};
+use crate::base::{output_lanes, Lanes, Measurement, Real, StateVector};
 use crate::control::Controller;
 use crate::metrics::ChatterLanes;
 use crate::plant::Plant;
@@ -265,26 +265,32 @@ where
                 *now = Lanes::select(active, end, *now);
             }
         }
-        let body_next = plant.body_lanes(&next.plant);
-        let error_end = closed_loop.tracking_error_lanes(body_next, exogenous_end);
-        let inside_end = (error_end[0] * error_end[0] + error_end[1] * error_end[1]).le(settle2);
+        let settled_next = plant.settled_lanes(&next.plant);
+        let error_end = closed_loop.tracking_error_lanes(settled_next, exogenous_end);
+        let inside_end =
+            norm_squared_lanes(<P::Settled as StateVector>::components(&error_end)).le(settle2);
         for (l, lane) in lanes.iter_mut().enumerate() {
             // A step that stays on one side of the circle changes nothing in the tracker.
             if live[l] && inside_end[l] != tally.inside[l] {
-                let body_start = plant.body(&<P::State as StateVector>::lane(&x.plant, l));
+                let start = plant.settled(&<P::State as StateVector>::lane(&x.plant, l));
+                let end = <P::Settled as StateVector>::lane(&error_end, l);
                 lane.settling.step(
                     step.t,
-                    closed_loop.tracking_error(body_start, exogenous_start),
+                    closed_loop
+                        .tracking_error(start, exogenous_start)
+                        .as_slice(),
                     x.energy.0[l],
                     step.t_next,
-                    [error_end[0].0[l], error_end[1].0[l]],
+                    end.as_slice(),
                     next.energy.0[l],
                 );
                 tally.inside[l] = inside_end[l];
             }
         }
+        let settled_now = <P::Settled as StateVector>::components(&settled_next);
         if closed_loop.driven() && step.lands_on_grid && step.t_next >= steady_from {
-            let error = (body_next[0] - Lanes::splat(exogenous_end.reference)).abs();
+            let position = output_lanes(settled_now, 0);
+            let error = (position - Lanes::splat(exogenous_end.reference)).abs();
             tally.steady_error =
                 Lanes::select(live, tally.steady_error.max(error), tally.steady_error);
         }
@@ -307,7 +313,7 @@ where
             &x,
             &live,
             &step,
-            body_next,
+            [output_lanes(settled_now, 0), output_lanes(settled_now, 1)],
         );
         for (l, lane) in lanes.iter_mut().enumerate() {
             if diverged[l] {
@@ -326,6 +332,16 @@ where
         tally.hand_back(lane, l);
     }
     clock.end()
+}
+
+/// `|x|²` of `L` lanes of components `x`, summed in the components' order, as
+/// [`crate::metrics::norm_squared`] sums one lane's.
+#[inline(always)]
+fn norm_squared_lanes<const L: usize>(x: &[Lanes<L>]) -> Lanes<L> {
+    match x.split_first() {
+        None => Lanes([0.0; L]),
+        Some((&first, rest)) => rest.iter().fold(first * first, |sum, &v| sum + v * v),
+    }
 }
 
 /// What the first stage leaves for later: the delay line records the outputs and their rates
@@ -355,14 +371,14 @@ fn first_stage_records<
         line.push(step.t, outputs, closed_loop.plant.outputs_lanes(&k1.plant));
     }
     if O::ACTIVE {
-        let body = closed_loop.plant.body_lanes(&x.plant);
+        let settled = closed_loop.plant.settled_lanes(&x.plant);
         for l in 0..L {
             if tally.active[l] {
                 let state = x.lane(l);
                 observer.record(&Sample {
                     lane: l,
                     t: step.t,
-                    body: [body[0].0[l], body[1].0[l]],
+                    body: first_two(<P::Settled as StateVector>::lane(&settled, l).as_slice()),
                     plant: state.plant.as_slice(),
                     controller: state.law.as_slice(),
                     integral: closed_loop.integral(state.integral),

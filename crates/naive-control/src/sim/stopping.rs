@@ -93,8 +93,9 @@ impl StopRules {
     }
 
     /// Which of the `live` lanes of `x` (those that have just taken `step` without diverging)
-    /// have an outcome that nothing after `step.t_next` can change; `body` is their bodies'
-    /// `(q1, q2)` now, `inside` whether their tracking errors are inside the settling circle,
+    /// have an outcome that nothing after `step.t_next` can change; `body` is their first two
+    /// settled states now (the bodies' `(q1, q2)` on the paper's plants; NaN where there are
+    /// fewer), `inside` whether their tracking errors are inside the settling circle,
     /// and `quiet_since` since when each has been at rest (kept up to date here).
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
