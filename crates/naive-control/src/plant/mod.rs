@@ -7,9 +7,11 @@
 
 mod appendage;
 mod double_integrator;
+mod linear;
 
 pub use appendage::FlexibleAppendage;
 pub use double_integrator::DoubleIntegrator;
+pub use linear::{LinearPlant, LinearPlantMatrices, LinearSystem, MAX_PLANT_STATES};
 
 use crate::base::{Lanes, StateVector};
 use crate::error::ConfigError;

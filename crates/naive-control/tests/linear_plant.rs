@@ -1,0 +1,414 @@
+//! A linear plant of one's own (`LinearPlant`) against references that do not come from the
+//! engine: the matrix exponential of the unsaturated loop, and a plain RK4 written here from
+//! the documented rules (the unit saturation, the settling circle's last inward crossing,
+//! divergence beyond 1e6). The double integrator given as matrices is checked against the
+//! built-in plant too, which is a consistency check of the two, not an independent one.
+
+use naive_control::control::{Controller, ControllerId, Measurement, Pd};
+use naive_control::engine::LawDefinition;
+use naive_control::experiment::{circle, Runner, Study, StudyResult};
+use naive_control::plant::PlantSet;
+use naive_control::plant::{DoubleIntegrator, LinearPlant, LinearPlantMatrices, Perturbation};
+use naive_control::sim::SimConfig;
+
+/// A plant's matrices, `b` as its column.
+struct Matrices {
+    a: Vec<Vec<f64>>,
+    b: Vec<f64>,
+    c: Vec<Vec<f64>>,
+    settle: Vec<usize>,
+}
+
+impl Matrices {
+    fn plant(&self) -> LinearPlant {
+        LinearPlantMatrices::new(
+            self.a.clone(),
+            self.b.iter().map(|&v| vec![v]).collect(),
+            self.c.clone(),
+            self.settle.clone(),
+        )
+        .unwrap()
+        .build()
+    }
+}
+
+/// The double integrator behind a first-order actuator lag of pole −10, position and velocity
+/// measured and settled.
+fn lagged() -> Matrices {
+    Matrices {
+        a: vec![
+            vec![0.0, 1.0, 0.0],
+            vec![0.0, 0.0, 1.0],
+            vec![0.0, 0.0, -10.0],
+        ],
+        b: vec![0.0, 0.0, 10.0],
+        c: vec![vec![1.0, 0.0, 0.0], vec![0.0, 1.0, 0.0]],
+        settle: vec![0, 1],
+    }
+}
+
+/// `q'' = q + f`: open-loop unstable, both states measured and settled.
+fn unstable() -> Matrices {
+    Matrices {
+        a: vec![vec![0.0, 1.0], vec![1.0, 0.0]],
+        b: vec![0.0, 1.0],
+        c: vec![vec![1.0, 0.0], vec![0.0, 1.0]],
+        settle: vec![],
+    }
+}
+
+/// `u = −(3 y1 + 2 y2)`: a PD law strong enough for the unstable plant.
+#[derive(Debug, Clone)]
+struct Pd32;
+
+impl Controller for Pd32 {
+    type State = [f64; 0];
+    fn evaluate(&self, _tau: f64, _xc: &[f64; 0], y: &Measurement) -> (f64, [f64; 0]) {
+        (-(3.0 * y.q1() + 2.0 * y.q2()), [])
+    }
+    fn is_odd(&self) -> bool {
+        true
+    }
+}
+
+fn config(dt: f64, horizon: f64) -> SimConfig {
+    SimConfig {
+        early_stop: false,
+        ..SimConfig::new(dt, horizon).unwrap()
+    }
+}
+
+fn run(plant: LinearPlant, law: Law, config: SimConfig, initial: Vec<[f64; 2]>) -> StudyResult {
+    let controller = match law {
+        Law::Pd => ControllerId::Pd
+            .build_nominal_as::<Pd, LinearPlant>()
+            .unwrap(),
+        Law::Pd32 => LawDefinition::<LinearPlant>::fixed("pd-3-2", Pd32)
+            .unwrap()
+            .build_nominal()
+            .unwrap(),
+    };
+    let study = Study {
+        initial,
+        ..Study::nominal_on(plant, vec![controller], config)
+    };
+    Runner::new(&study).run()
+}
+
+#[derive(Clone, Copy)]
+enum Law {
+    /// the paper's PD, `k1 = 1`, `k2 = 1.25`
+    Pd,
+    Pd32,
+}
+
+impl Law {
+    fn gains(self) -> (f64, f64) {
+        match self {
+            Law::Pd => (1.0, 1.25),
+            Law::Pd32 => (3.0, 2.0),
+        }
+    }
+}
+
+/// What a run came to, as the reference computes it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Ending {
+    Settled(f64),
+    NotSettled,
+    Diverged(f64),
+}
+
+/// The run from `x0` by a plain RK4 of `x' = A x + b·sat₁(u)`, `u = −(k1 y1 + k2 y2)`,
+/// `y = C x`, on the grid `t_n = n·dt` to the horizon: diverged when `|x| > 1e6`, settled at
+/// the last inward crossing of `|x_settle| ≤ 0.01` (the norm interpolated linearly between
+/// steps) if it is inside at the end and no later than 90 % of the horizon.
+fn reference(m: &Matrices, law: Law, x0: &[f64], dt: f64, horizon: f64) -> Ending {
+    let n = m.a.len();
+    let (k1, k2) = law.gains();
+    let rate = |x: &[f64]| -> Vec<f64> {
+        let y: Vec<f64> =
+            m.c.iter()
+                .map(|row| row.iter().zip(x).map(|(c, x)| c * x).sum())
+                .collect();
+        let f = (-(k1 * y[0] + k2 * y[1])).clamp(-1.0, 1.0);
+        (0..n)
+            .map(|i| (0..n).map(|j| m.a[i][j] * x[j]).sum::<f64>() + m.b[i] * f)
+            .collect()
+    };
+    let settle: Vec<usize> = if m.settle.is_empty() {
+        (0..n).collect()
+    } else {
+        m.settle.clone()
+    };
+    let norm = |x: &[f64]| settle.iter().map(|&i| x[i] * x[i]).sum::<f64>().sqrt();
+    let r = 0.01;
+    let steps = (horizon / dt).round() as usize;
+    let mut x = x0.to_vec();
+    let mut entry = (norm(&x) <= r).then_some(0.0);
+    for s in 0..steps {
+        let t = s as f64 * dt;
+        let shifted = |x: &[f64], k: &[f64], h: f64| -> Vec<f64> {
+            x.iter().zip(k).map(|(x, k)| x + h * k).collect()
+        };
+        let k1v = rate(&x);
+        let k2v = rate(&shifted(&x, &k1v, dt / 2.0));
+        let k3v = rate(&shifted(&x, &k2v, dt / 2.0));
+        let k4v = rate(&shifted(&x, &k3v, dt));
+        let next: Vec<f64> = (0..n)
+            .map(|i| x[i] + dt / 6.0 * (k1v[i] + 2.0 * (k2v[i] + k3v[i]) + k4v[i]))
+            .collect();
+        let t_next = (s + 1) as f64 * dt;
+        if next.iter().map(|v| v * v).sum::<f64>().sqrt() > 1e6 {
+            return Ending::Diverged(t_next);
+        }
+        let (r0, r1) = (norm(&x), norm(&next));
+        if r1 <= r && r0 > r {
+            entry = Some(t + (r0 - r) / (r0 - r1) * dt);
+        } else if r1 > r {
+            entry = None;
+        }
+        x = next;
+    }
+    match entry {
+        Some(at) if at <= 0.9 * horizon => Ending::Settled(at),
+        _ => Ending::NotSettled,
+    }
+}
+
+/// The engine's endings of a one-controller, one-condition study, in the order of its
+/// initial conditions.
+fn endings(result: &StudyResult) -> Vec<Ending> {
+    result.controllers[0].points[0]
+        .runs
+        .iter()
+        .map(|run| match (run.ast, run.diverged_at) {
+            (Some(at), _) => Ending::Settled(at),
+            (None, Some(at)) => Ending::Diverged(at),
+            (None, None) => Ending::NotSettled,
+        })
+        .collect()
+}
+
+/// The plant's initial state from the point `(q1, q2)`: the first two states, the rest zero.
+fn start(m: &Matrices, point: [f64; 2]) -> Vec<f64> {
+    let mut x = vec![0.0; m.a.len()];
+    x[0] = point[0];
+    x[1] = point[1];
+    x
+}
+
+fn assert_matches_reference(m: &Matrices, law: Law, initial: Vec<[f64; 2]>, horizon: f64) {
+    let dt = 0.01;
+    let result = run(m.plant(), law, config(dt, horizon), initial.clone());
+    let mut kinds = [0; 3];
+    for (point, engine) in initial.iter().zip(endings(&result)) {
+        let expected = reference(m, law, &start(m, *point), dt, horizon);
+        match (engine, expected) {
+            (Ending::Settled(a), Ending::Settled(b)) => {
+                assert!((a - b).abs() < 1e-9, "{point:?}: AST {a} against {b}");
+                kinds[0] += 1;
+            }
+            (Ending::Diverged(a), Ending::Diverged(b)) => {
+                assert!(
+                    (a - b).abs() < 1e-9,
+                    "{point:?}: diverged at {a} against {b}"
+                );
+                kinds[2] += 1;
+            }
+            (a, b) => {
+                assert_eq!(a, b, "{point:?}");
+                kinds[1] += 1;
+            }
+        }
+    }
+    assert!(kinds[0] > 0, "some runs settle: {kinds:?}");
+}
+
+#[test]
+fn a_lagged_actuator_under_pd_matches_a_plain_rk4() {
+    assert_matches_reference(&lagged(), Law::Pd, circle(5.0, 20), 100.0);
+}
+
+#[test]
+fn an_unstable_plant_settles_or_diverges_as_a_plain_rk4_says() {
+    let m = unstable();
+    let initial = circle(1.2, 16);
+    assert_matches_reference(&m, Law::Pd32, initial.clone(), 40.0);
+    // both endings occur: the saturated loop has a bounded region of attraction
+    let result = run(m.plant(), Law::Pd32, config(0.01, 40.0), initial);
+    let ends = endings(&result);
+    assert!(
+        ends.iter().any(|e| matches!(e, Ending::Diverged(_))),
+        "{ends:?}"
+    );
+    assert!(
+        ends.iter().any(|e| matches!(e, Ending::Settled(_))),
+        "{ends:?}"
+    );
+}
+
+/// `e^{M t}` by scaling and squaring of a Taylor series summed to machine precision.
+fn expm(m: &[Vec<f64>], t: f64) -> Vec<Vec<f64>> {
+    let n = m.len();
+    let identity = |n: usize| -> Vec<Vec<f64>> {
+        (0..n)
+            .map(|i| (0..n).map(|j| f64::from(u8::from(i == j))).collect())
+            .collect()
+    };
+    let product = |a: &[Vec<f64>], b: &[Vec<f64>]| -> Vec<Vec<f64>> {
+        (0..n)
+            .map(|i| {
+                (0..n)
+                    .map(|j| (0..n).map(|k| a[i][k] * b[k][j]).sum())
+                    .collect()
+            })
+            .collect()
+    };
+    let squarings = 12;
+    let h = t / f64::from(1 << squarings);
+    let scaled: Vec<Vec<f64>> = m
+        .iter()
+        .map(|row| row.iter().map(|v| v * h).collect())
+        .collect();
+    let mut sum = identity(n);
+    let mut term = identity(n);
+    for k in 1..30 {
+        term = product(&term, &scaled);
+        for row in term.iter_mut() {
+            for v in row.iter_mut() {
+                *v /= f64::from(k);
+            }
+        }
+        for (s, t) in sum.iter_mut().zip(&term) {
+            for (s, t) in s.iter_mut().zip(t) {
+                *s += t;
+            }
+        }
+    }
+    for _ in 0..squarings {
+        sum = product(&sum, &sum);
+    }
+    sum
+}
+
+/// The unsaturated loop `x' = (A − b K C) x` in closed form: its AST, the last time the
+/// settled states' norm falls through 0.01 (found on a fine grid and by bisection), against
+/// the engine's within RK4's and the crossing's interpolation error.
+#[test]
+fn an_unsaturated_loop_settles_when_the_matrix_exponential_says() {
+    let m = lagged();
+    let (k1, k2) = Law::Pd.gains();
+    let n = m.a.len();
+    let closed: Vec<Vec<f64>> = (0..n)
+        .map(|i| {
+            (0..n)
+                .map(|j| m.a[i][j] - m.b[i] * (k1 * m.c[0][j] + k2 * m.c[1][j]))
+                .collect()
+        })
+        .collect();
+    let x0 = [0.5, 0.0, 0.0];
+    let state = |t: f64| -> Vec<f64> {
+        let e = expm(&closed, t);
+        (0..n)
+            .map(|i| (0..n).map(|j| e[i][j] * x0[j]).sum())
+            .collect()
+    };
+    let norm = |t: f64| {
+        let x = state(t);
+        x[0].hypot(x[1])
+    };
+    let horizon = 60.0;
+    let grid = 0.001;
+    let mut last_outside = 0.0;
+    let mut t: f64 = 0.0;
+    while t < horizon {
+        let x = state(t);
+        assert!(
+            (k1 * x[0] + k2 * x[1]).abs() <= 1.0,
+            "the loop stays unsaturated"
+        );
+        if norm(t) > 0.01 {
+            last_outside = t;
+        }
+        t += grid;
+    }
+    let (mut lo, mut hi) = (last_outside, last_outside + grid);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if norm(mid) > 0.01 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let exact = 0.5 * (lo + hi);
+    let result = run(
+        m.plant(),
+        Law::Pd,
+        config(0.01, horizon),
+        vec![[x0[0], x0[1]]],
+    );
+    let Ending::Settled(ast) = endings(&result)[0] else {
+        panic!("the unsaturated loop settles");
+    };
+    assert!(
+        (ast - exact).abs() < 1e-3,
+        "AST {ast} against the closed form's {exact}"
+    );
+}
+
+/// Halving the step changes every settled run's AST by less than conventions §1.8's
+/// tolerance, and no run's outcome.
+#[test]
+fn the_asts_converge_in_the_step() {
+    for (m, law, initial, horizon) in [
+        (lagged(), Law::Pd, circle(5.0, 20), 100.0),
+        (unstable(), Law::Pd32, circle(1.2, 16), 40.0),
+    ] {
+        let coarse = endings(&run(m.plant(), law, config(0.01, horizon), initial.clone()));
+        let fine = endings(&run(m.plant(), law, config(0.005, horizon), initial));
+        for (a, b) in coarse.iter().zip(&fine) {
+            match (a, b) {
+                (Ending::Settled(a), Ending::Settled(b)) => {
+                    assert!((a - b).abs() < (0.005 * a).max(0.02), "{a} against {b}");
+                }
+                (Ending::Diverged(_), Ending::Diverged(_))
+                | (Ending::NotSettled, Ending::NotSettled) => {}
+                (a, b) => panic!("{a:?} at dt, {b:?} at dt/2"),
+            }
+        }
+    }
+}
+
+/// The double integrator's matrices give the built-in plant's nominal PD study bit for bit,
+/// at the nominal mass and under the mass test's change (a consistency check of the two
+/// plants, not an independent one).
+#[test]
+fn the_double_integrators_matrices_give_the_built_in_plants_study() {
+    let matrices = Matrices {
+        a: vec![vec![0.0, 1.0], vec![0.0, 0.0]],
+        b: vec![0.0, 1.0],
+        c: vec![vec![1.0, 0.0], vec![0.0, 1.0]],
+        settle: vec![],
+    };
+    let config = SimConfig::default();
+    for mass in [1.0, 2.5] {
+        let change = Perturbation::Mass(mass);
+        let built_in = DoubleIntegrator::nominal().and_mass(mass).unwrap();
+        let linear = PlantSet::perturbed(&matrices.plant(), &change)
+            .unwrap()
+            .unwrap();
+        let pd = ControllerId::Pd
+            .build_nominal_as::<Pd, DoubleIntegrator>()
+            .unwrap();
+        let expected = Runner::new(&Study::nominal_on(built_in, vec![pd], config)).run();
+        let got = run(linear, Law::Pd, config, expected_initial());
+        let json = |r: &StudyResult| serde_json::to_string(r).unwrap();
+        assert_eq!(json(&got), json(&expected), "mass {mass}");
+    }
+}
+
+fn expected_initial() -> Vec<[f64; 2]> {
+    naive_control::experiment::initial_conditions().to_vec()
+}
