@@ -6,10 +6,11 @@
 
 use naive_control::control::{Controller, ControllerId, Measurement, Pd};
 use naive_control::engine::LawDefinition;
-use naive_control::experiment::{circle, Runner, Study, StudyResult};
-use naive_control::plant::PlantSet;
-use naive_control::plant::{DoubleIntegrator, LinearPlant, LinearPlantMatrices, Perturbation};
-use naive_control::sim::SimConfig;
+use naive_control::experiment::{circle, Condition, Runner, Study, StudyResult};
+use naive_control::plant::{
+    DoubleIntegrator, LinearPlant, LinearPlantMatrices, Perturbation, PlantSet,
+};
+use naive_control::sim::{Environment, Signal, SimConfig};
 
 /// A plant's matrices, `b` as its column.
 struct Matrices {
@@ -411,4 +412,50 @@ fn the_double_integrators_matrices_give_the_built_in_plants_study() {
 
 fn expected_initial() -> Vec<[f64; 2]> {
     naive_control::experiment::initial_conditions().to_vec()
+}
+
+/// A law reading more outputs than the plant has, and a reference on a plant whose first
+/// output is not the position its settled states start with, are refused before anything
+/// runs, each with its reason.
+#[test]
+fn what_a_plant_cannot_take_is_refused_before_any_run() {
+    let position_only = Matrices {
+        c: vec![vec![1.0, 0.0, 0.0]],
+        ..lagged()
+    };
+    let pd = ControllerId::Pd
+        .build_nominal_as::<Pd, LinearPlant>()
+        .unwrap();
+    let study = Study::nominal_on(position_only.plant(), vec![pd.clone()], config(0.01, 60.0));
+    let refused = study.work().unwrap_err().to_string();
+    assert!(
+        refused.contains("pd") && refused.contains("2 outputs") && refused.contains("1 output"),
+        "{refused}"
+    );
+    assert!(
+        Study::nominal_on(lagged().plant(), vec![pd.clone()], config(0.01, 60.0))
+            .work()
+            .is_ok()
+    );
+
+    let velocity_first = Matrices {
+        c: vec![vec![0.0, 1.0, 0.0], vec![1.0, 0.0, 0.0]],
+        ..lagged()
+    };
+    let driven = |plant: LinearPlant| Study {
+        conditions: vec![Condition {
+            env: Environment {
+                reference: Signal::Step { amplitude: 1.0 },
+                ..Environment::NOMINAL
+            },
+            ..Condition::on(plant.clone())
+        }],
+        ..Study::nominal_on(plant, vec![pd.clone()], config(0.01, 60.0))
+    };
+    let refused = driven(velocity_first.plant())
+        .work()
+        .unwrap_err()
+        .to_string();
+    assert!(refused.contains("a reference needs"), "{refused}");
+    assert!(driven(lagged().plant()).work().is_ok());
 }

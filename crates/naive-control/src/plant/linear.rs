@@ -204,10 +204,10 @@ impl LinearPlantMatrices {
     /// The plant in the smallest size that holds its states and its outputs.
     pub fn build(&self) -> LinearPlant {
         match self.order().max(self.outputs()) {
-            0..=2 => LinearPlant::Two(LinearSystem::from_matrices(self)),
-            3..=4 => LinearPlant::Four(LinearSystem::from_matrices(self)),
-            5..=8 => LinearPlant::Eight(LinearSystem::from_matrices(self)),
-            _ => LinearPlant::Sixteen(LinearSystem::from_matrices(self)),
+            0..=2 => LinearPlant::Two(Box::new(LinearSystem::from_matrices(self))),
+            3..=4 => LinearPlant::Four(Box::new(LinearSystem::from_matrices(self))),
+            5..=8 => LinearPlant::Eight(Box::new(LinearSystem::from_matrices(self))),
+            _ => LinearPlant::Sixteen(Box::new(LinearSystem::from_matrices(self))),
         }
     }
 }
@@ -325,7 +325,7 @@ impl<const N: usize> Plant for LinearSystem<N> {
     #[inline(always)]
     fn derivative(&self, x: &[f64; N], force: f64) -> [f64; N] {
         let mut rate = [0.0; N];
-        for i in 0..N {
+        for (i, rate) in rate.iter_mut().enumerate() {
             // the first term starts the sum, so that a row of one unit entry copies its state
             let terms = &self.terms[i][..self.counts[i]];
             let mut sum = match terms.first() {
@@ -338,7 +338,7 @@ impl<const N: usize> Plant for LinearSystem<N> {
             if !terms.is_empty() && self.input[i] != 0.0 {
                 sum += self.input[i] * force;
             }
-            rate[i] = sum;
+            *rate = sum;
         }
         rate
     }
@@ -350,7 +350,7 @@ impl<const N: usize> Plant for LinearSystem<N> {
         force: Lanes<L>,
     ) -> [Lanes<L>; N] {
         let mut rate = [Lanes([0.0; L]); N];
-        for i in 0..N {
+        for (i, rate) in rate.iter_mut().enumerate() {
             let terms = &self.terms[i][..self.counts[i]];
             let input = Lanes::splat(self.input[i]);
             let mut sum = match terms.first() {
@@ -363,7 +363,7 @@ impl<const N: usize> Plant for LinearSystem<N> {
             if !terms.is_empty() && self.input[i] != 0.0 {
                 sum = sum + input * force;
             }
-            rate[i] = sum;
+            *rate = sum;
         }
         rate
     }
@@ -423,7 +423,8 @@ impl<const N: usize> Plant for LinearSystem<N> {
 
 /// A linear plant of one's own ([`LinearPlantMatrices::build`]), in the smallest of four state
 /// sizes that holds its order: a [`PlantSet`] whose visit hands the sized plant to the step
-/// loop.
+/// loop. Each size is boxed: the plant is kept by every condition of a study and handed to the
+/// step loop by reference.
 ///
 /// ```
 /// use naive_control::control::{ControllerId, Pd};
@@ -445,25 +446,25 @@ impl<const N: usize> Plant for LinearSystem<N> {
 /// assert_eq!(result.controllers[0].points[0].settled, 20);
 /// # Ok::<(), naive_control::error::ConfigError>(())
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum LinearPlant {
     /// up to 2 states
-    Two(LinearSystem<2>),
+    Two(Box<LinearSystem<2>>),
     /// up to 4 states
-    Four(LinearSystem<4>),
+    Four(Box<LinearSystem<4>>),
     /// up to 8 states
-    Eight(LinearSystem<8>),
+    Eight(Box<LinearSystem<8>>),
     /// up to 16 states
-    Sixteen(LinearSystem<16>),
+    Sixteen(Box<LinearSystem<16>>),
 }
 
 impl PlantSet for LinearPlant {
     fn visit<V: PlantVisitor>(&self, visitor: V) -> V::Output {
         match self {
-            LinearPlant::Two(p) => visitor.visit(p),
-            LinearPlant::Four(p) => visitor.visit(p),
-            LinearPlant::Eight(p) => visitor.visit(p),
-            LinearPlant::Sixteen(p) => visitor.visit(p),
+            LinearPlant::Two(p) => visitor.visit(p.as_ref()),
+            LinearPlant::Four(p) => visitor.visit(p.as_ref()),
+            LinearPlant::Eight(p) => visitor.visit(p.as_ref()),
+            LinearPlant::Sixteen(p) => visitor.visit(p.as_ref()),
         }
     }
 
@@ -485,10 +486,18 @@ impl PlantSet for LinearPlant {
 
     fn perturbed(&self, change: &Perturbation) -> Result<Option<Self>, ConfigError> {
         Ok(match self {
-            LinearPlant::Two(p) => Plant::perturbed(p, change)?.map(LinearPlant::Two),
-            LinearPlant::Four(p) => Plant::perturbed(p, change)?.map(LinearPlant::Four),
-            LinearPlant::Eight(p) => Plant::perturbed(p, change)?.map(LinearPlant::Eight),
-            LinearPlant::Sixteen(p) => Plant::perturbed(p, change)?.map(LinearPlant::Sixteen),
+            LinearPlant::Two(p) => {
+                Plant::perturbed(p.as_ref(), change)?.map(|p| LinearPlant::Two(Box::new(p)))
+            }
+            LinearPlant::Four(p) => {
+                Plant::perturbed(p.as_ref(), change)?.map(|p| LinearPlant::Four(Box::new(p)))
+            }
+            LinearPlant::Eight(p) => {
+                Plant::perturbed(p.as_ref(), change)?.map(|p| LinearPlant::Eight(Box::new(p)))
+            }
+            LinearPlant::Sixteen(p) => {
+                Plant::perturbed(p.as_ref(), change)?.map(|p| LinearPlant::Sixteen(Box::new(p)))
+            }
         })
     }
 }
@@ -590,7 +599,7 @@ mod tests {
         assert!(y[2].is_nan() && y[3].is_nan(), "{y:?}");
         assert_eq!(system.settled(&x), [2.0, -1.0, 0.0, 0.0]);
         assert_eq!(lag.build().output_count(), 2);
-        assert_eq!(Plant::reference_problem(&system), None);
+        assert_eq!(Plant::reference_problem(system.as_ref()), None);
         assert!((PlantSet::fastest_rate(&lag.build()) - 10.0).abs() < 1e-12);
         let heavy = system.with_mass(2.0).unwrap();
         assert_eq!(heavy.derivative(&[0.0; 4], 1.0), [0.0, 0.0, 5.0, 0.0]);
