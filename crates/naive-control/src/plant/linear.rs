@@ -556,7 +556,15 @@ mod tests {
         let di = || vec![vec![0.0, 1.0], vec![0.0, 0.0]];
         let b = || vec![vec![0.0], vec![1.0]];
         let c = || vec![vec![1.0, 0.0]];
-        assert!(refused(vec![vec![0.0, 1.0]], b(), c(), vec![]).contains("2 × 2"));
+        let ragged = refused(vec![vec![0.0, 1.0], vec![0.0]], b(), c(), vec![]);
+        assert!(ragged.contains("2 × 2 (square)"), "{ragged}");
+        let wide = refused(
+            vec![vec![0.0, 1.0]],
+            vec![vec![0.0]],
+            vec![vec![1.0]],
+            vec![],
+        );
+        assert!(wide.contains("1 × 1 (square), found 1 × 2"), "{wide}");
         assert!(refused(vec![], vec![], c(), vec![]).contains("found 0"));
         let big = vec![vec![0.0; 17]; 17];
         assert!(refused(
