@@ -54,6 +54,8 @@ impl CoulombFriction {
 
 impl Plant for CoulombFriction {
     type State = [f64; 2];
+    type Output = [f64; 2];
+    type Settled = [f64; 2];
 
     fn initial_state(&self, q1: f64, q2: f64) -> [f64; 2] {
         [q1, q2]
@@ -64,7 +66,11 @@ impl Plant for CoulombFriction {
         [x[1], (force - friction) / self.mass]
     }
 
-    fn body(&self, x: &[f64; 2]) -> [f64; 2] {
+    fn outputs(&self, x: &[f64; 2]) -> [f64; 2] {
+        *x
+    }
+
+    fn settled(&self, x: &[f64; 2]) -> [f64; 2] {
         *x
     }
 

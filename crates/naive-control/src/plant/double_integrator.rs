@@ -125,6 +125,10 @@ impl DoubleIntegrator {
 
 impl Plant for DoubleIntegrator {
     type State = [f64; 2];
+    /// `(q1, q2)`: position and velocity
+    type Output = [f64; 2];
+    /// `(q1, q2)`
+    type Settled = [f64; 2];
 
     /// The fastest pole of `1/(s² + a1·s + a0)`.
     fn fastest_rate(&self) -> f64 {
@@ -171,7 +175,12 @@ impl Plant for DoubleIntegrator {
     }
 
     #[inline(always)]
-    fn body(&self, x: &[f64; 2]) -> [f64; 2] {
+    fn outputs(&self, x: &[f64; 2]) -> [f64; 2] {
+        *x
+    }
+
+    #[inline(always)]
+    fn settled(&self, x: &[f64; 2]) -> [f64; 2] {
         *x
     }
 
@@ -191,7 +200,12 @@ impl Plant for DoubleIntegrator {
     }
 
     #[inline(always)]
-    fn body_lanes<const L: usize>(&self, x: &[Lanes<L>; 2]) -> [Lanes<L>; 2] {
+    fn outputs_lanes<const L: usize>(&self, x: &[Lanes<L>; 2]) -> [Lanes<L>; 2] {
+        *x
+    }
+
+    #[inline(always)]
+    fn settled_lanes<const L: usize>(&self, x: &[Lanes<L>; 2]) -> [Lanes<L>; 2] {
         *x
     }
 

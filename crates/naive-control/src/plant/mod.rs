@@ -1,22 +1,25 @@
 //! Plants: the physics the controller acts on.
 //!
 //! A plant turns the force at its input (the saturated command plus any disturbance) into the
-//! derivative of its state, and names which part of its state is the controlled body's position
-//! and velocity `(q1, q2)`: what sensors measure and what settling is judged on.
+//! derivative of its state, gives the outputs `y = C x` that sensors measure, and names the
+//! states settling is judged on (the controlled body's position and velocity `(q1, q2)` on
+//! the paper's plants).
 
 mod appendage;
 mod double_integrator;
+mod linear;
 
 pub use appendage::FlexibleAppendage;
 pub use double_integrator::DoubleIntegrator;
+pub use linear::{LinearPlant, LinearPlantMatrices, LinearSystem, MAX_PLANT_STATES};
 
 use crate::base::{Lanes, StateVector};
 use crate::error::ConfigError;
 
 /// A plant of the closed loop.
 ///
-/// A plant states its state at a start, its derivative under a force, and where the body
-/// is; every law runs on it, and so does every test that changes the sensor, the actuator or
+/// A plant states its state at a start, its derivative under a force, its outputs and the
+/// states settling is judged on; every law runs on it, and so does every test that changes the sensor, the actuator or
 /// the signals (the tests that change the plant ask [`Plant::perturbed`]).
 ///
 /// ```
@@ -33,13 +36,18 @@ use crate::error::ConfigError;
 ///
 /// impl Plant for Damped {
 ///     type State = [f64; 2];
+///     type Output = [f64; 2];
+///     type Settled = [f64; 2];
 ///     fn initial_state(&self, q1: f64, q2: f64) -> [f64; 2] {
 ///         [q1, q2]
 ///     }
 ///     fn derivative(&self, x: &[f64; 2], force: f64) -> [f64; 2] {
 ///         [x[1], force - self.c * x[1]]
 ///     }
-///     fn body(&self, x: &[f64; 2]) -> [f64; 2] {
+///     fn outputs(&self, x: &[f64; 2]) -> [f64; 2] {
+///         *x
+///     }
+///     fn settled(&self, x: &[f64; 2]) -> [f64; 2] {
 ///         *x
 ///     }
 ///     fn is_odd(&self) -> bool {
@@ -57,12 +65,37 @@ use crate::error::ConfigError;
 pub trait Plant: Clone + Send + Sync {
     /// The plant's state.
     type State: StateVector;
+    /// The plant's outputs `y = C x`, what a sensor measures (conventions §1.1): position and
+    /// velocity `[q1, q2]` on the paper's plants. At least one output, at most
+    /// [`MAX_OUTPUTS`](crate::base::MAX_OUTPUTS).
+    type Output: StateVector;
+    /// The states settling is judged on (conventions §1.4): the body's `[q1, q2]` on the
+    /// paper's plants. Under a reference, the first is compared with the reference and the
+    /// second with its rate.
+    type Settled: StateVector;
     /// The state at rest-relative start from body position `q1` and velocity `q2`.
     fn initial_state(&self, q1: f64, q2: f64) -> Self::State;
     /// `dx/dt` under input force `force` (already saturated, disturbance included).
     fn derivative(&self, x: &Self::State, force: f64) -> Self::State;
-    /// The controlled body's `(q1, q2)`.
-    fn body(&self, x: &Self::State) -> [f64; 2];
+    /// The outputs `y = C x` in state `x`. Linear in the state: a delay line takes the
+    /// outputs of the state's rate as the outputs' rates.
+    fn outputs(&self, x: &Self::State) -> Self::Output;
+    /// The states settling is judged on, in state `x`: the Euclidean norm of these (less the
+    /// reference and its rate, when one drives the loop) against the settling radius.
+    fn settled(&self, x: &Self::State) -> Self::Settled;
+
+    /// How many outputs the plant has: those of [`Plant::Output`] unless told (a plant sized
+    /// for more may use fewer; a law reading more than this is refused).
+    fn output_count(&self) -> usize {
+        Self::Output::DIM
+    }
+
+    /// Why the plant cannot follow a reference, or `None` when it can (default): the
+    /// reference is subtracted from the first output and judged against the first two
+    /// settled states as a position and its rate.
+    fn reference_problem(&self) -> Option<String> {
+        None
+    }
 
     /// [`Plant::derivative`] for `L` states side by side under the forces `force`; each lane
     /// must get exactly what `derivative` gives it alone. The default takes the lanes one at a
@@ -81,17 +114,30 @@ pub trait Plant: Clone + Send + Sync {
         out
     }
 
-    /// [`Plant::body`] for `L` states side by side, as lanes of `q1` and of `q2`.
+    /// [`Plant::outputs`] for `L` states side by side, one lane of values per output.
     #[inline(always)]
-    fn body_lanes<const L: usize>(
+    fn outputs_lanes<const L: usize>(
         &self,
         x: &<Self::State as StateVector>::Wide<L>,
-    ) -> [Lanes<L>; 2] {
-        let mut out = [Lanes([0.0; L]); 2];
+    ) -> <Self::Output as StateVector>::Wide<L> {
+        let mut out = Self::Output::wide_zero::<L>();
         for l in 0..L {
-            let [q1, q2] = self.body(&Self::State::lane(x, l));
-            out[0].0[l] = q1;
-            out[1].0[l] = q2;
+            let y = self.outputs(&Self::State::lane(x, l));
+            Self::Output::set_lane(&mut out, l, &y);
+        }
+        out
+    }
+
+    /// [`Plant::settled`] for `L` states side by side, one lane of values per settled state.
+    #[inline(always)]
+    fn settled_lanes<const L: usize>(
+        &self,
+        x: &<Self::State as StateVector>::Wide<L>,
+    ) -> <Self::Settled as StateVector>::Wide<L> {
+        let mut out = Self::Settled::wide_zero::<L>();
+        for l in 0..L {
+            let settled = self.settled(&Self::State::lane(x, l));
+            Self::Settled::set_lane(&mut out, l, &settled);
         }
         out
     }
@@ -179,6 +225,12 @@ pub trait PlantSet: Clone + Send + Sync + std::fmt::Debug + 'static {
     /// See [`Plant::is_odd`].
     fn is_odd(&self) -> bool;
 
+    /// See [`Plant::output_count`].
+    fn output_count(&self) -> usize;
+
+    /// See [`Plant::reference_problem`].
+    fn reference_problem(&self) -> Option<String>;
+
     /// See [`Plant::perturbed`].
     fn perturbed(&self, change: &Perturbation) -> Result<Option<Self>, ConfigError>;
 }
@@ -194,6 +246,14 @@ impl<P: Plant + std::fmt::Debug + 'static> PlantSet for P {
 
     fn is_odd(&self) -> bool {
         Plant::is_odd(self)
+    }
+
+    fn output_count(&self) -> usize {
+        Plant::output_count(self)
+    }
+
+    fn reference_problem(&self) -> Option<String> {
+        Plant::reference_problem(self)
     }
 
     fn perturbed(&self, change: &Perturbation) -> Result<Option<Self>, ConfigError> {
@@ -250,6 +310,17 @@ impl PlantSet for PlantModel {
             PlantModel::Rigid(p) => Plant::is_odd(p),
             PlantModel::Appendage(p) => Plant::is_odd(p),
         }
+    }
+
+    fn output_count(&self) -> usize {
+        match self {
+            PlantModel::Rigid(p) => Plant::output_count(p),
+            PlantModel::Appendage(p) => Plant::output_count(p),
+        }
+    }
+
+    fn reference_problem(&self) -> Option<String> {
+        None
     }
 
     /// Every change of the paper, applied to the rigid body (an appendage replaces the body by
