@@ -149,6 +149,8 @@ pub enum Field {
     Role(Role),
     /// a part of a law given by its matrices or its transfer function
     LawPart(LawPart),
+    /// a part of a linear plant of one's own
+    PlantPart(PlantPart),
     /// a quantity or a part that no setting names on its own, printed as is: a controller's
     /// parameter (`pd.k1`), a plant's constant (`omega_n`), a part of a parse
     /// (`state-space parameters`)
@@ -188,6 +190,12 @@ impl From<LawPart> for Field {
     }
 }
 
+impl From<PlantPart> for Field {
+    fn from(part: PlantPart) -> Field {
+        Field::PlantPart(part)
+    }
+}
+
 /// A file or folder a job reads or writes whose name no front end chooses: each is called the
 /// same by all of them.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -217,7 +225,8 @@ impl Role {
     }
 }
 
-/// One of the matrices `xc' = A xc + B y, u = C xc + D y` of a state-space law.
+/// One of the matrices `xc' = A xc + B y, u = C xc + D y` of a state-space law; a linear
+/// plant `x' = A x + B f, y = C x` has the first three.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Matrix {
     /// `A`, the law's own dynamics
@@ -282,6 +291,35 @@ impl fmt::Display for LawPart {
             LawPart::Denominator => f.write_str("denominator"),
             LawPart::TransferFunction => f.write_str("tf"),
         }
+    }
+}
+
+/// A part of a linear plant of one's own (its matrices, its transfer function, its settled
+/// states), which an error blames so that a study file can point at the key that gave it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PlantPart {
+    /// `A`, `B` or `C`, whose shape is wrong
+    Shape(Matrix),
+    /// an entry of `A`, `B` or `C`, by row and column (each below the largest order, 16)
+    Entry(Matrix, u8, u8),
+    /// the numerator of the plant's transfer function
+    Numerator,
+    /// the denominator of the plant's transfer function
+    Denominator,
+    /// the states settling is judged on
+    Settled,
+}
+
+/// In words, as messages name it: `plant matrix`, `plant matrix entry`, …
+impl fmt::Display for PlantPart {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            PlantPart::Shape(_) => "plant matrix",
+            PlantPart::Entry(..) => "plant matrix entry",
+            PlantPart::Numerator => "plant numerator",
+            PlantPart::Denominator => "plant denominator",
+            PlantPart::Settled => "settled state",
+        })
     }
 }
 
@@ -395,6 +433,7 @@ impl fmt::Display for Field {
             Field::Quantity(quantity) => f.write_str(quantity.name()),
             Field::Role(role) => f.write_str(role.name()),
             Field::LawPart(part) => write!(f, "{part}"),
+            Field::PlantPart(part) => write!(f, "{part}"),
             Field::Named(name) => f.write_str(name),
         }
     }

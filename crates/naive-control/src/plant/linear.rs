@@ -16,7 +16,7 @@
 use super::{Perturbation, Plant, PlantSet, PlantVisitor};
 use crate::base::{Lanes, Real, MAX_OUTPUTS};
 use crate::control::fastest_mode;
-use crate::error::{ConfigError, Field};
+use crate::error::{ConfigError, Field, Matrix, PlantPart};
 use crate::params::format_number;
 
 /// The most states a linear plant may have.
@@ -33,10 +33,10 @@ pub struct LinearPlantMatrices {
     settle: Vec<usize>,
 }
 
-/// A malformed plant matrix, named with what was expected.
-fn malformed(what: &str, text: String, reason: String) -> ConfigError {
+/// A malformed part of the plant, named with what was expected.
+fn malformed(part: PlantPart, text: String, reason: String) -> ConfigError {
     ConfigError::Malformed {
-        what: Field::named(format!("plant {what}")),
+        what: part.into(),
         text,
         reason,
     }
@@ -90,21 +90,21 @@ impl LinearPlantMatrices {
         let n = a.len();
         if !(1..=MAX_PLANT_STATES).contains(&n) {
             return Err(malformed(
-                "matrix",
+                PlantPart::Shape(Matrix::A),
                 "a".into(),
                 format!("expected 1 to {MAX_PLANT_STATES} rows (the plant's states), found {n}"),
             ));
         }
         if a.iter().any(|row| row.len() != n) {
             return Err(malformed(
-                "matrix",
+                PlantPart::Shape(Matrix::A),
                 "a".into(),
                 format!("expected {n} × {n} (square), found {}", shape_of(&a)),
             ));
         }
         if b.len() != n || b.iter().any(|row| row.len() != 1) {
             return Err(malformed(
-                "matrix",
+                PlantPart::Shape(Matrix::B),
                 "b".into(),
                 format!(
                     "expected {n} × 1 (one input, a row per state), found {}",
@@ -115,7 +115,7 @@ impl LinearPlantMatrices {
         let p = c.len();
         if !(1..=MAX_OUTPUTS).contains(&p) || c.iter().any(|row| row.len() != n) {
             return Err(malformed(
-                "matrix",
+                PlantPart::Shape(Matrix::C),
                 "c".into(),
                 format!(
                     "expected p × {n} with 1 ≤ p ≤ {MAX_OUTPUTS} (a row per output, a column \
@@ -124,11 +124,12 @@ impl LinearPlantMatrices {
                 ),
             ));
         }
-        for (name, rows) in [("a", &a), ("b", &b), ("c", &c)] {
+        for (matrix, rows) in [(Matrix::A, &a), (Matrix::B, &b), (Matrix::C, &c)] {
             if let Some((i, j, value)) = non_finite(rows) {
+                // the shapes are checked: every index is below MAX_PLANT_STATES
                 return Err(malformed(
-                    "matrix entry",
-                    format!("{name}[{i}][{j}]"),
+                    PlantPart::Entry(matrix, i as u8, j as u8),
+                    format!("{}[{i}][{j}]", matrix.key()),
                     format!("{} is not a finite number", format_number(value)),
                 ));
             }
@@ -136,14 +137,14 @@ impl LinearPlantMatrices {
         for (k, &index) in settle.iter().enumerate() {
             if index >= n {
                 return Err(malformed(
-                    "settled state",
+                    PlantPart::Settled,
                     format!("{index}"),
                     format!("a state index must be below the plant's {n} states (from 0)"),
                 ));
             }
             if settle[..k].contains(&index) {
                 return Err(malformed(
-                    "settled state",
+                    PlantPart::Settled,
                     format!("{index}"),
                     "named twice".into(),
                 ));

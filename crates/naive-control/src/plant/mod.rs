@@ -8,6 +8,7 @@
 mod appendage;
 mod double_integrator;
 mod linear;
+mod transfer_function;
 
 pub use appendage::FlexibleAppendage;
 pub use double_integrator::DoubleIntegrator;
