@@ -175,7 +175,8 @@ fn per_step_against_c(c: &mut Criterion) {
     // The first ten initial conditions hold no mirror pair (see `experiment::mirror`): one
     // full batch of `experiment::LANES`.
     const RUNS: usize = 10;
-    let initial = &initial_conditions()[..RUNS];
+    let circle = initial_conditions().map(|p| p.first_two());
+    let initial = &circle[..RUNS];
     let per_run = (config.horizon / config.dt).round() as u64;
     let mut group = c.benchmark_group("per_step");
     for (id, c_ns) in C_LANES_NS_PER_STEP {
@@ -245,7 +246,8 @@ fn pd_full_horizon(c: &mut Criterion) {
     assert_eq!(steps, RUNS as u64 * per_run, "full-horizon runs");
     let params = ControllerId::Pd.nominal_params();
     let (k1, k2) = (params.get("k1"), params.get("k2"));
-    let initial = &initial_conditions()[..RUNS];
+    let circle = initial_conditions().map(|p| p.first_two());
+    let initial = &circle[..RUNS];
     let dt = config.dt;
 
     let library = best_of(3, || Runner::new(&study).serial().run()).as_secs_f64();

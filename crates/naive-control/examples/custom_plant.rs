@@ -15,7 +15,7 @@ use naive_control::engine::AnyController;
 use naive_control::error::{ConfigError, Field};
 use naive_control::experiment::suite::{Grid, SignalOptions, TestId};
 use naive_control::experiment::{Runner, Study};
-use naive_control::plant::{Perturbation, Plant};
+use naive_control::plant::{initial_components, Perturbation, Plant};
 use naive_control::sim::SimConfig;
 use naive_control::tuning::{tune, TuneRequest};
 
@@ -57,8 +57,8 @@ impl Plant for CoulombFriction {
     type Output = [f64; 2];
     type Settled = [f64; 2];
 
-    fn initial_state(&self, q1: f64, q2: f64) -> [f64; 2] {
-        [q1, q2]
+    fn initial_state(&self, x0: &[f64]) -> [f64; 2] {
+        initial_components(x0)
     }
 
     fn derivative(&self, x: &[f64; 2], force: f64) -> [f64; 2] {

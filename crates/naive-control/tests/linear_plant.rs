@@ -4,6 +4,7 @@
 //! divergence beyond 1e6). The double integrator given as matrices is checked against the
 //! built-in plant too, which is a consistency check of the two, not an independent one.
 
+use naive_control::base::InitialPoint;
 use naive_control::control::{Controller, ControllerId, Measurement, Pd};
 use naive_control::engine::LawDefinition;
 use naive_control::experiment::{circle, Condition, Runner, Study, StudyResult};
@@ -90,7 +91,7 @@ fn run(plant: LinearPlant, law: Law, config: SimConfig, initial: Vec<[f64; 2]>) 
             .unwrap(),
     };
     let study = Study {
-        initial,
+        initial: initial.into_iter().map(InitialPoint::from).collect(),
         ..Study::nominal_on(plant, vec![controller], config)
     };
     Runner::new(&study).run()
@@ -411,7 +412,9 @@ fn the_double_integrators_matrices_give_the_built_in_plants_study() {
 }
 
 fn expected_initial() -> Vec<[f64; 2]> {
-    naive_control::experiment::initial_conditions().to_vec()
+    naive_control::experiment::initial_conditions()
+        .map(|p| p.first_two())
+        .to_vec()
 }
 
 /// A law reading more outputs than the plant has, and a reference on a plant whose first

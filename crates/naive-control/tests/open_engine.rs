@@ -8,7 +8,7 @@ use naive_control::error::{ConfigError, Setting};
 use naive_control::experiment::suite::{Grid, SignalOptions, TestId};
 use naive_control::experiment::{initial_conditions, Runner, Study, StudyKind};
 use naive_control::params::{Interval, ParamSpec, Params};
-use naive_control::plant::{Perturbation, Plant, PlantModel};
+use naive_control::plant::{initial_components, Perturbation, Plant, PlantModel};
 use naive_control::robustness::montecarlo::{MonteCarlo, MonteCarloSettings};
 use naive_control::robustness::{
     margins_work, sides_of, UncertainStudy, WorstCaseSearch, WorstCaseSettings,
@@ -72,8 +72,8 @@ impl Plant for Friction {
     type State = [f64; 2];
     type Output = [f64; 2];
     type Settled = [f64; 2];
-    fn initial_state(&self, q1: f64, q2: f64) -> [f64; 2] {
-        [q1, q2]
+    fn initial_state(&self, x0: &[f64]) -> [f64; 2] {
+        initial_components(x0)
     }
     fn derivative(&self, x: &[f64; 2], force: f64) -> [f64; 2] {
         [x[1], (force - 0.2 * (x[1] / 0.05).tanh()) / self.mass]
@@ -321,7 +321,7 @@ fn a_law_of_eight_states_takes_the_ad_hoc_integrator() {
     let config = SimConfig::new(1e-2, 120.0).unwrap();
     let alone = Runner::condition(&disturbed, &law, &config)
         .serial()
-        .batch(&[[0.0, 0.0]])
+        .batch(&[[0.0, 0.0].into()])
         .remove(0);
     assert!(
         (alone.steady_state_error.unwrap() - 0.25).abs() < 1e-6,

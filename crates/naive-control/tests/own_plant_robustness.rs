@@ -5,7 +5,7 @@ use naive_control::control::{ControllerId, Pd};
 use naive_control::engine::AnyController;
 use naive_control::error::{ConfigError, Setting};
 use naive_control::experiment::{initial_conditions, Runner, Study};
-use naive_control::plant::{Perturbation, Plant};
+use naive_control::plant::{initial_components, Perturbation, Plant};
 use naive_control::robustness::montecarlo::{MonteCarlo, MonteCarloSettings};
 use naive_control::robustness::{UncertainStudy, WorstCaseSearch, WorstCaseSettings};
 use naive_control::scenario::{ConditionSpec, Uncertainty};
@@ -28,8 +28,8 @@ impl Plant for Damped {
     type State = [f64; 2];
     type Output = [f64; 2];
     type Settled = [f64; 2];
-    fn initial_state(&self, q1: f64, q2: f64) -> [f64; 2] {
-        [q1, q2]
+    fn initial_state(&self, x0: &[f64]) -> [f64; 2] {
+        initial_components(x0)
     }
     fn derivative(&self, x: &[f64; 2], force: f64) -> [f64; 2] {
         [x[1], (force - self.damping * x[1]) / self.mass]

@@ -529,7 +529,7 @@ fn runaway_plant_is_reported_as_diverged() {
     let cfg = config(1e-3, 30.0);
     for &id in ControllerId::ALL {
         let law = id.build_nominal().unwrap();
-        for start in initial_conditions() {
+        for start in initial_conditions().map(|p| p.first_two()) {
             let z0 = start[1] - 2.0 * start[0];
             assert!(z0.abs() > 1.5);
             let bound = 0.5 * ((5f64.sqrt() * cfg.divergence_norm + 0.5) / (z0.abs() - 0.5)).ln();
@@ -574,7 +574,7 @@ fn early_stop_gives_the_full_horizon_ast() {
     };
     let jobs: Vec<(ControllerId, [f64; 2])> = ControllerId::ALL
         .iter()
-        .flat_map(|&id| initial_conditions().map(|ic| (id, ic)))
+        .flat_map(|&id| initial_conditions().map(|ic| (id, ic.first_two())))
         .collect();
     // Both cores: 260 full-horizon runs.
     let results: Vec<(ControllerId, [f64; 2], RunResult, RunResult)> = std::thread::scope(|s| {
@@ -656,13 +656,13 @@ fn a_batch_ends_on_the_bits_of_a_plain_rk4_loop() {
         early_stop: false,
         ..config(0.01, 25.0)
     };
-    let initial: [[f64; 2]; 10] = std::array::from_fn(|i| initial_conditions()[i]);
+    let initial: [[f64; 2]; 10] = std::array::from_fn(|i| initial_conditions()[i].first_two());
     let runs = simulate_lanes(
         &DoubleIntegrator::nominal(),
         &law,
         &cfg,
         &Environment::NOMINAL,
-        initial,
+        initial.map(Into::into),
         std::array::from_fn(|i| i as u64),
         &mut NoObserver,
     );

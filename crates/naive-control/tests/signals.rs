@@ -1,6 +1,7 @@
 //! Disturbances, references and integral action (conventions §3.8–§3.10, §4): final values
 //! that the loop's structure dictates, and the ad hoc integrator's neutrality at zero gain.
 
+use naive_control::base::InitialPoint;
 use naive_control::control::ControllerId;
 use naive_control::engine::AnyController;
 use naive_control::experiment::suite::TestId;
@@ -48,7 +49,7 @@ fn pid_and_integral_lqg_drive_the_steady_state_error_to_zero() {
     let from_rest = |law: &AnyController, d: f64| {
         Runner::condition(&disturbed(d), law, &config)
             .serial()
-            .batch(&[[0.0, 0.0]])
+            .batch(&[[0.0, 0.0].into()])
             .remove(0)
     };
     for (id, plain) in [
@@ -89,7 +90,7 @@ fn every_lti_controller_follows_a_step_with_zero_steady_state_error() {
         let law = id.build_nominal().unwrap();
         let run = Runner::condition(&step, &law, &config)
             .serial()
-            .batch(&[[0.0, 0.0]])
+            .batch(&[[0.0, 0.0].into()])
             .remove(0);
         let sse = run.steady_state_error.unwrap();
         assert!(sse < 1e-6, "{id}: {sse}");
@@ -101,7 +102,7 @@ fn every_lti_controller_follows_a_step_with_zero_steady_state_error() {
 #[test]
 fn the_ad_hoc_integrator_with_zero_gain_is_the_wrapped_law() {
     let config = SimConfig::new(2e-3, 60.0).unwrap();
-    let initial: Vec<[f64; 2]> = initial_conditions().iter().copied().step_by(3).collect();
+    let initial: Vec<InitialPoint> = initial_conditions().iter().copied().step_by(3).collect();
     for &id in ControllerId::ALL {
         let law = id.build_nominal().unwrap();
         let wrapped = law.clone().with_integrator(0.0).unwrap();
@@ -133,7 +134,7 @@ fn the_ad_hoc_integrator_cancels_a_step_disturbance_for_pd() {
         .unwrap();
     let run = Runner::condition(&disturbed(0.25), &law, &config)
         .serial()
-        .batch(&[[0.0, 0.0]])
+        .batch(&[[0.0, 0.0].into()])
         .remove(0);
     assert!(run.steady_state_error.unwrap() < 1e-6, "{run:?}");
 }
@@ -195,10 +196,10 @@ fn the_driven_ideal_loop_matches_the_general_loop() {
                 },
                 ..Condition::nominal()
             };
-            let mut general = ideal;
+            let mut general = ideal.clone();
             general.env.actuator.dead_zone =
                 Some(naive_control::actuator::DeadZone::new(0.0).unwrap());
-            let starts = [[5.0, 0.0], [-1.0, 3.0], [0.0, 0.0]];
+            let starts = [[5.0, 0.0], [-1.0, 3.0], [0.0, 0.0]].map(InitialPoint::from);
             let a = Runner::condition(&ideal, law, &config)
                 .serial()
                 .batch(&starts);
@@ -233,7 +234,7 @@ fn step_figures_are_those_of_the_recorded_response() {
         .unwrap();
     let parallel = Runner::new(&study).run();
     assert_eq!(parallel, Runner::new(&study).serial().run());
-    let condition = study.conditions[0];
+    let condition = study.conditions[0].clone();
     for (law, result) in laws.iter().zip(&parallel.controllers) {
         let mut recorder = TrajectoryRecorder::new(1, 60_002);
         Runner::condition(&condition, law, &config).record([0.0, 0.0], &mut recorder);
@@ -277,7 +278,7 @@ fn the_anti_windup_reading_of_31_settles_the_circle_the_literal_law_winds_up_fro
     }
     let from_rest = Runner::condition(&disturbed(0.25), &variant, &config)
         .serial()
-        .batch(&[[0.0, 0.0]]);
+        .batch(&[[0.0, 0.0].into()]);
     let error = from_rest[0].steady_state_error.unwrap();
     assert!(error <= 0.01, "steady-state error {error}");
 }

@@ -76,7 +76,7 @@ fn initial_conditions_beyond_the_divergence_bound_are_refused_as_input() {
         // The library's own study construction refuses them before any work.
         let pd = ControllerId::Pd.build_nominal().unwrap();
         let study = Study {
-            initial: vec![[1e20, 0.0]],
+            initial: vec![[1e20, 0.0].into()],
             ..Study::nominal(vec![pd.clone()], SimConfig::default())
         };
         let error = study.work().unwrap_err().to_string();
@@ -92,7 +92,7 @@ fn initial_conditions_beyond_the_divergence_bound_are_refused_as_input() {
         )
         .unwrap();
         let config = SimConfig::default();
-        let far = [[0.0, 2.0 * bound]];
+        let far = [[0.0, 2.0 * bound].into()];
         assert!(margins_work(std::slice::from_ref(&pd), &sides, &config, &far).is_err());
         assert!(margins_work(&[pd], &sides, &config, &initial_conditions()).is_ok());
     });

@@ -1,19 +1,22 @@
 //! The lowest layer: plain data and the paper's notation, shared by every module and
-//! importing nothing from the crate, so every other dependency runs one way (model → law →
+//! importing nothing from the crate but its error type, so every other dependency runs one way (model → law →
 //! driver → experiment → consumers).
 //!
 //! - [`StateVector`]: the fixed-size states the integrator advances;
+//! - [`InitialPoint`]: a run's whole initial state;
 //! - [`Measurement`] and [`Sensing`]: what a sensor hands a controller (the plant's outputs)
 //!   and what a law reads of them;
 //! - [`sat`], [`sign`], [`signed_power`]: the paper's functions;
 //! - [`format_number`]: how every message and table writes a number;
 //! - [`json_number`]: a result's numbers read back from its JSON, `null` as NaN.
 
+mod initial_point;
 pub mod json_number;
 mod lanes;
 mod state;
 pub mod transcendental;
 
+pub use initial_point::{InitialPoint, MAX_PLANT_STATES};
 pub use lanes::{Lanes, Real, Word, Words};
 
 pub use state::StateVector;

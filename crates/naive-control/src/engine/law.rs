@@ -2,8 +2,8 @@
 //! [`Controller`] by a blanket impl that calls the generic driver.
 
 use super::Recording;
-use crate::base::Sensing;
 use crate::base::StateVector;
+use crate::base::{InitialPoint, Sensing};
 use crate::control::Controller;
 use crate::plant::{Plant, PlantSet, PlantVisitor};
 use crate::sim::{simulate_live_lanes, BatchRuns, Environment, NoObserver, RunResult, SimConfig};
@@ -35,7 +35,7 @@ pub trait StudyLaw<S>: Send + Sync {
         plant: &S,
         env: &Environment,
         config: &SimConfig,
-        initial: &[[f64; 2]],
+        initial: &[InitialPoint],
         run_index: &[u64],
     ) -> Vec<RunResult>;
 
@@ -47,7 +47,7 @@ pub trait StudyLaw<S>: Send + Sync {
         plant: &S,
         env: &Environment,
         config: &SimConfig,
-        initial: [f64; 2],
+        initial: InitialPoint,
         run_index: u64,
         recording: Recording<'_>,
     ) -> RunResult;
@@ -78,7 +78,7 @@ impl<S: PlantSet, C: Controller + 'static> StudyLaw<S> for C {
         plant: &S,
         env: &Environment,
         config: &SimConfig,
-        initial: &[[f64; 2]],
+        initial: &[InitialPoint],
         run_index: &[u64],
     ) -> Vec<RunResult> {
         plant.visit(Batch {
@@ -97,7 +97,7 @@ impl<S: PlantSet, C: Controller + 'static> StudyLaw<S> for C {
         plant: &S,
         env: &Environment,
         config: &SimConfig,
-        initial: [f64; 2],
+        initial: InitialPoint,
         run_index: u64,
         recording: Recording<'_>,
     ) -> RunResult {
@@ -143,7 +143,7 @@ struct Batch<'a, C> {
     integrator: Option<f64>,
     env: &'a Environment,
     config: &'a SimConfig,
-    initial: &'a [[f64; 2]],
+    initial: &'a [InitialPoint],
     run_index: &'a [u64],
 }
 
@@ -196,7 +196,7 @@ struct Recorded<'a, 'r, C> {
     integrator: Option<f64>,
     env: &'a Environment,
     config: &'a SimConfig,
-    initial: [f64; 2],
+    initial: InitialPoint,
     run_index: u64,
     recording: Recording<'r>,
 }
@@ -226,7 +226,7 @@ fn simulate_alone<P: Plant, C: Controller>(
     integrator: Option<f64>,
     config: &SimConfig,
     env: &Environment,
-    initial: [f64; 2],
+    initial: InitialPoint,
     run_index: u64,
     recording: &mut Recording<'_>,
 ) -> RunResult {

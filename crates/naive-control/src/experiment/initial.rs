@@ -4,6 +4,7 @@
 //! odd loop's runs come in mirror pairs that need simulating once (see
 //! [`crate::control::Controller::is_odd`]).
 
+use crate::base::InitialPoint;
 use crate::error::{ConfigError, Field};
 use crate::params::format_number;
 use crate::sim::SimConfig;
@@ -14,7 +15,7 @@ pub const INITIAL_RADIUS: f64 = 5.0;
 pub const INITIAL_COUNT: usize = 20;
 
 /// The 20 initial conditions `(q10, q20)`.
-pub fn initial_conditions() -> [[f64; 2]; INITIAL_COUNT] {
+pub fn initial_conditions() -> [InitialPoint; INITIAL_COUNT] {
     const HALF: usize = INITIAL_COUNT / 2;
     let point = |k: usize| {
         let angle = (18.0 * k as f64).to_radians();
@@ -23,10 +24,10 @@ pub fn initial_conditions() -> [[f64; 2]; INITIAL_COUNT] {
     // `+ 0.0` turns a negated zero into a plain one (JSON prints `-0.0` otherwise).
     std::array::from_fn(|k| {
         if k < HALF {
-            point(k)
+            InitialPoint::from(point(k))
         } else {
             let [q1, q2] = point(k - HALF);
-            [-q1 + 0.0, -q2 + 0.0]
+            InitialPoint::from([-q1 + 0.0, -q2 + 0.0])
         }
     })
 }
@@ -75,10 +76,11 @@ pub fn initial_state_problem([q1, q2]: [f64; 2], config: &SimConfig) -> Option<S
 /// Refuse the first of `initial` that cannot start a run under `config`
 /// ([`initial_state_problem`]), naming it and its place.
 pub fn check_initial_conditions(
-    initial: &[[f64; 2]],
+    initial: &[InitialPoint],
     config: &SimConfig,
 ) -> Result<(), ConfigError> {
-    for (k, &[q1, q2]) in initial.iter().enumerate() {
+    for (k, point) in initial.iter().enumerate() {
+        let [q1, q2] = point.first_two();
         if let Some(problem) = initial_state_problem([q1, q2], config) {
             return Err(ConfigError::Malformed {
                 what: Field::named("initial condition"),
@@ -111,7 +113,7 @@ mod tests {
         );
         assert!(initial_state_problem([1e308, 1e308], &config).is_some());
         assert!(check_initial_conditions(&initial_conditions(), &config).is_ok());
-        let error = check_initial_conditions(&[[5.0, 0.0], [1e300, 0.0]], &config)
+        let error = check_initial_conditions(&[[5.0, 0.0].into(), [1e300, 0.0].into()], &config)
             .unwrap_err()
             .to_string();
         assert!(
@@ -124,7 +126,7 @@ mod tests {
     fn the_circle_of_twenty_is_the_studys_initial_conditions() {
         assert_eq!(
             circle(INITIAL_RADIUS, INITIAL_COUNT),
-            initial_conditions().to_vec()
+            initial_conditions().map(|p| p.first_two()).to_vec()
         );
         let odd = circle(2.0, 3);
         assert_eq!(odd[0], [2.0, 0.0]);
@@ -133,7 +135,8 @@ mod tests {
 
     #[test]
     fn twenty_points_on_the_circle_starting_at_5_0() {
-        let ics = initial_conditions();
+        let ics = initial_conditions().map(|p| p.first_two());
+        assert!(initial_conditions().iter().all(|p| p.len() == 2));
         assert_eq!(ics[0], [5.0, 0.0]);
         for ic in ics {
             assert!((ic[0].hypot(ic[1]) - 5.0).abs() < 1e-12);

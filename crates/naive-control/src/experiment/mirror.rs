@@ -6,6 +6,7 @@
 //! norms, squares and sign changes only. Such a run is not simulated but mirrored; the test
 //! `mirrored_runs_are_the_runs_simulated` checks it bit for bit for every law and condition.
 
+use crate::base::InitialPoint;
 use crate::engine::AnyController;
 use crate::plant::PlantSet;
 use crate::sim::{Environment, RunResult};
@@ -21,24 +22,24 @@ pub enum Oddness {
 
 /// For each initial condition, the earlier one it is the negation of (a mirror pair), for an
 /// odd loop; `None` for the runs to simulate.
-pub fn mirror_plan(initial: &[[f64; 2]], oddness: Oddness) -> Vec<Option<usize>> {
+pub fn mirror_plan(initial: &[InitialPoint], oddness: Oddness) -> Vec<Option<usize>> {
     let mut plan: Vec<Option<usize>> = vec![None; initial.len()];
     if oddness == Oddness::NotOdd {
         return plan;
     }
     for i in 0..initial.len() {
-        let negated = [-initial[i][0], -initial[i][1]];
+        let negated = initial[i].negated();
         plan[i] = (0..i).find(|&j| plan[j].is_none() && initial[j] == negated);
     }
     plan
 }
 
 /// The run from `initial`, the mirror image of `run`.
-pub fn mirrored(run: &RunResult, initial: [f64; 2]) -> RunResult {
+pub fn mirrored(run: &RunResult, initial: InitialPoint) -> RunResult {
     // `+ 0.0` keeps a negated zero from printing as `-0.0`.
     RunResult {
-        q10: initial[0],
-        q20: initial[1],
+        q10: initial.first_two()[0],
+        q20: initial.first_two()[1],
         final_body: [-run.final_body[0] + 0.0, -run.final_body[1] + 0.0],
         ..*run
     }
@@ -66,7 +67,8 @@ mod tests {
             [-0.0, -2.0],
             [-1.0, -0.0],
             [3.0, 1.0],
-        ];
+        ]
+        .map(InitialPoint::from);
         assert_eq!(
             mirror_plan(&initial, Oddness::Odd),
             vec![None, None, Some(0), Some(1), Some(0), None]

@@ -29,6 +29,7 @@ pub use work::{
 
 pub use crate::engine::LANES;
 
+use crate::base::InitialPoint;
 use crate::engine::AnyController;
 use crate::plant::{PlantModel, PlantSet};
 use crate::sim::SimConfig;
@@ -49,7 +50,7 @@ pub struct Study<S: PlantSet = PlantModel> {
     /// the run settings
     pub config: SimConfig,
     /// the initial conditions
-    pub initial: Vec<[f64; 2]>,
+    pub initial: Vec<InitialPoint>,
     /// Of each pair of initial conditions that are negations of each other in an odd loop,
     /// simulate one run and mirror the other (see [`mirror`]; bit for bit the simulated run,
     /// tested). `false` simulates both, to verify the shortcut or to time equal work

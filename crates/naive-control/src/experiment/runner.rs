@@ -8,6 +8,7 @@
 //! simulates it or on the runs beside it.
 
 use super::{mirror, Condition, Study, StudyResult};
+use crate::base::InitialPoint;
 use crate::engine::{AnyController, Recording, LANES};
 use crate::metrics::{step_info, StepInfo};
 use crate::plant::PlantSet;
@@ -292,11 +293,11 @@ impl<'a, S: PlantSet> ConditionRunner<'a, S> {
     /// Simulate the runs from `initial`, [`LANES`] at a time; of a mirror pair of initial
     /// conditions in an odd loop only the first is simulated and the other mirrored (see
     /// [`mirror`]).
-    pub fn batch(&self, initial: &[[f64; 2]]) -> Vec<RunResult> {
+    pub fn batch(&self, initial: &[InitialPoint]) -> Vec<RunResult> {
         let (condition, controller) = (self.condition, self.controller);
         let (plan, simulated) = plan_runs(condition, controller, initial, true);
         let simulate = |which: &[usize]| {
-            let starts: Vec<[f64; 2]> = which.iter().map(|&i| initial[i]).collect();
+            let starts: Vec<InitialPoint> = which.iter().map(|&i| initial[i]).collect();
             let streams = streams_of(which, self.first_run);
             simulate_batch(condition, controller, self.config, &starts, &streams)
         };
@@ -312,13 +313,13 @@ impl<'a, S: PlantSet> ConditionRunner<'a, S> {
     }
 
     /// Simulate one run from `initial`, alone (never mirrored).
-    pub fn run(&self, initial: [f64; 2]) -> RunResult {
+    pub fn run(&self, initial: impl Into<InitialPoint>) -> RunResult {
         let (condition, controller) = (self.condition, self.controller);
         simulate_batch(
             condition,
             controller,
             self.config,
-            &[initial],
+            &[initial.into()],
             &[self.first_run],
         )
         .remove(0)
@@ -326,14 +327,18 @@ impl<'a, S: PlantSet> ConditionRunner<'a, S> {
 
     /// Simulate one run from `initial` into `recording` (a [`TrajectoryRecorder`], a phase-plane
     /// path or nothing; see [`Recording`]).
-    pub fn record<'r>(&self, initial: [f64; 2], recording: impl Into<Recording<'r>>) -> RunResult {
+    pub fn record<'r>(
+        &self,
+        initial: impl Into<InitialPoint>,
+        recording: impl Into<Recording<'r>>,
+    ) -> RunResult {
         let (condition, controller) = (self.condition, self.controller);
         controller.law().simulate_recorded(
             controller.integrator(),
             &condition.plant,
             &condition.env,
             self.config,
-            initial,
+            initial.into(),
             self.first_run,
             recording.into(),
         )
@@ -345,7 +350,7 @@ impl<'a, S: PlantSet> ConditionRunner<'a, S> {
 pub(super) fn plan_runs<S: PlantSet>(
     condition: &Condition<S>,
     controller: &AnyController<S>,
-    initial: &[[f64; 2]],
+    initial: &[InitialPoint],
     mirror_pairs: bool,
 ) -> (Vec<Option<usize>>, Vec<usize>) {
     let oddness =
@@ -365,7 +370,7 @@ fn expand_mirrors(
     plan: &[Option<usize>],
     simulated: &[usize],
     runs: &[RunResult],
-    initial: &[[f64; 2]],
+    initial: &[InitialPoint],
 ) -> Vec<RunResult> {
     let mut position = vec![0; plan.len()];
     for (k, &i) in simulated.iter().enumerate() {
@@ -386,7 +391,7 @@ fn with_mirrors(
     plan: &[Option<usize>],
     simulated: &[usize],
     runs: RunsWithSteps,
-    initial: &[[f64; 2]],
+    initial: &[InitialPoint],
 ) -> RunsWithSteps {
     let (runs, infos): (Vec<RunResult>, Vec<Option<StepInfo>>) = runs.into_iter().unzip();
     let mut infos = infos.into_iter();
@@ -410,7 +415,7 @@ pub(super) fn simulate_batch<S: PlantSet>(
     condition: &Condition<S>,
     controller: &AnyController<S>,
     config: &SimConfig,
-    initial: &[[f64; 2]],
+    initial: &[InitialPoint],
     run_index: &[u64],
 ) -> Vec<RunResult> {
     controller.law().simulate_batch(
@@ -442,7 +447,7 @@ fn run_study_batch<S: PlantSet>(
     let controller = &study.controllers[c];
     let first_run = p * study.initial.len();
     if !matches!(condition.env.reference, Signal::Step { .. }) {
-        let starts: Vec<[f64; 2]> = which.iter().map(|&i| study.initial[i]).collect();
+        let starts: Vec<InitialPoint> = which.iter().map(|&i| study.initial[i]).collect();
         let streams = streams_of(which, first_run as u64);
         return simulate_batch(condition, controller, &study.config, &starts, &streams)
             .into_iter()
@@ -578,9 +583,9 @@ mod tests {
         // every run is simulated.
         let circle = || initial_conditions().into_iter().take(7);
         let points = circle()
-            .chain(circle().map(|[q1, q2]| [0.5 * q1, 0.5 * q2]))
-            .chain(circle().map(|[q1, q2]| [0.8 * q1, 0.8 * q2]));
-        let all: Vec<[f64; 2]> = points.collect();
+            .chain(circle().map(|p| p.first_two().map(|v| 0.5 * v).into()))
+            .chain(circle().map(|p| p.first_two().map(|v| 0.8 * v).into()));
+        let all: Vec<InitialPoint> = points.collect();
         // A full batch, then a group one short of a partly filled batch, then the smallest
         // partly filled batch.
         let counts = [LANES + PADDED_FROM - 1, LANES + PADDED_FROM];

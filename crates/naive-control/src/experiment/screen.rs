@@ -8,6 +8,7 @@
 //! `i`), so a screened run is bit for bit the run of the study with the same condition.
 
 use super::{plan_runs, simulate_batch, streams_of, Condition, LANES};
+use crate::base::InitialPoint;
 use crate::engine::AnyController;
 use crate::plant::PlantSet;
 use crate::sim::SimConfig;
@@ -51,7 +52,7 @@ pub fn screen<S: PlantSet>(
     condition: &Condition<S>,
     controller: &AnyController<S>,
     config: &SimConfig,
-    initial: &[[f64; 2]],
+    initial: &[InitialPoint],
     first_run: u64,
     suspect: Option<Suspect>,
 ) -> Screening {
@@ -73,7 +74,7 @@ pub fn screen<S: PlantSet>(
     let mut count = 0;
     let mut nast: f64 = 0.0;
     for group in groups {
-        let starts: Vec<[f64; 2]> = group.iter().map(|&i| initial[i]).collect();
+        let starts: Vec<InitialPoint> = group.iter().map(|&i| initial[i]).collect();
         let runs = simulate_batch(
             condition,
             controller,

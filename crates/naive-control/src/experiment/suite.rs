@@ -204,7 +204,7 @@ impl<'a, S: PlantSet> TestStudy<'a, S> {
             controllers,
             config,
             initial: if test.follows_a_command() {
-                vec![[0.0, 0.0]]
+                vec![[0.0, 0.0].into()]
             } else {
                 initial_conditions().to_vec()
             },

@@ -18,6 +18,7 @@
 //! ```
 
 use super::{plan_runs, Condition, RunRecord, Study, LANES};
+use crate::base::InitialPoint;
 use crate::engine::{check_distinct_names, AnyController};
 use crate::error::{ConfigError, Field, Setting};
 use crate::params::format_number;
@@ -268,7 +269,7 @@ pub const START_STEPS: f64 = 1000.0;
 pub fn check_start_resolved<S: PlantSet>(
     controller: &AnyController<S>,
     condition: &Condition<S>,
-    initial: [f64; 2],
+    initial: InitialPoint,
     config: &SimConfig,
 ) -> Result<(), ConfigError> {
     let law = controller.law();
@@ -292,7 +293,7 @@ pub fn check_start_resolved<S: PlantSet>(
     let Some(Outcome::Diverged { at }) = run.first().map(|r| r.outcome) else {
         return Ok(());
     };
-    let Some(rate) = law.starting_rate(initial) else {
+    let Some(rate) = law.starting_rate(initial.first_two()) else {
         return Ok(());
     };
     if rate * config.dt <= MAX_RATE_STEP {
@@ -305,8 +306,8 @@ pub fn check_start_resolved<S: PlantSet>(
             "the step does not resolve this loop: its run from ({}, {}) diverges at t = {} s, \
              and the law's own states move at |λ| = {} rad/s at its start, more than {} for \
              dt = {} s (|λ|·dt ≤ {MAX_RATE_STEP}): try dt ≤ {} s",
-            format_number(initial[0]),
-            format_number(initial[1]),
+            format_number(initial.first_two()[0]),
+            format_number(initial.first_two()[1]),
             format_number(at),
             format_number(rate),
             format_number(MAX_RATE_STEP / config.dt),

@@ -71,8 +71,15 @@ impl Plant for FlexibleAppendage {
         true
     }
 
-    fn initial_state(&self, q1: f64, q2: f64) -> [f64; 4] {
+    /// The hub at `(q1, q2)` and the appendage at rest relative to it.
+    fn initial_state(&self, x0: &[f64]) -> [f64; 4] {
+        let [q1, q2] = super::initial_components(x0);
         [q1, q2, q1, q2]
+    }
+
+    /// The hub's `(q1, q2)`: the appendage starts at rest relative to it.
+    fn initial_dimension(&self) -> usize {
+        2
     }
 
     #[inline(always)]
@@ -140,6 +147,6 @@ mod tests {
         let dx = p.derivative(&x, 0.0);
         // d/dt (m q2 + m0 xa') = 0
         assert!((1.0 * dx[1] + 0.5 * dx[3]).abs() < 1e-15);
-        assert_eq!(p.initial_state(2.0, 1.0), [2.0, 1.0, 2.0, 1.0]);
+        assert_eq!(p.initial_state(&[2.0, 1.0]), [2.0, 1.0, 2.0, 1.0]);
     }
 }

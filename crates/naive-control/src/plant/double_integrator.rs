@@ -160,8 +160,8 @@ impl Plant for DoubleIntegrator {
     }
 
     #[inline(always)]
-    fn initial_state(&self, q1: f64, q2: f64) -> [f64; 2] {
-        [q1, q2]
+    fn initial_state(&self, x0: &[f64]) -> [f64; 2] {
+        super::initial_components(x0)
     }
 
     #[inline(always)]

@@ -14,13 +14,12 @@
 //! computes what [`super::DoubleIntegrator`] computes, bit for bit.
 
 use super::{Perturbation, Plant, PlantSet, PlantVisitor};
+pub use crate::base::MAX_PLANT_STATES;
+
 use crate::base::{Lanes, Real, MAX_OUTPUTS};
 use crate::control::fastest_mode;
 use crate::error::{ConfigError, Field};
 use crate::params::format_number;
-
-/// The most states a linear plant may have.
-pub const MAX_PLANT_STATES: usize = 16;
 
 /// The matrices of a linear plant, checked: `A` is `n × n` (`1 ≤ n ≤` [`MAX_PLANT_STATES`]),
 /// `B` is `n × 1`, `C` is `p × n` (`1 ≤ p ≤` [`MAX_OUTPUTS`]), every entry finite, and the
@@ -313,13 +312,18 @@ impl<const N: usize> Plant for LinearSystem<N> {
     type Output = [f64; N];
     type Settled = [f64; N];
 
-    /// `(q1, q2, 0, …)`: the first two states at the point, the others zero.
-    fn initial_state(&self, q1: f64, q2: f64) -> [f64; N] {
+    /// The point's components as the plant's states, the unused states of the size zero.
+    fn initial_state(&self, x0: &[f64]) -> [f64; N] {
         let mut x = [0.0; N];
-        for (value, start) in x.iter_mut().zip([q1, q2]).take(self.order) {
+        for (value, &start) in x.iter_mut().zip(x0).take(self.order) {
             *value = start;
         }
         x
+    }
+
+    /// The plant's order `n`.
+    fn initial_dimension(&self) -> usize {
+        self.order
     }
 
     #[inline(always)]
@@ -480,6 +484,10 @@ impl PlantSet for LinearPlant {
         self.visit(Outputs)
     }
 
+    fn initial_dimension(&self) -> usize {
+        self.visit(Dimension)
+    }
+
     fn reference_problem(&self) -> Option<String> {
         self.visit(Reference)
     }
@@ -519,6 +527,16 @@ impl PlantVisitor for Outputs {
     type Output = usize;
     fn visit<P: Plant + 'static>(self, plant: &P) -> usize {
         plant.output_count()
+    }
+}
+
+/// The sized plant's [`Plant::initial_dimension`].
+struct Dimension;
+
+impl PlantVisitor for Dimension {
+    type Output = usize;
+    fn visit<P: Plant + 'static>(self, plant: &P) -> usize {
+        plant.initial_dimension()
     }
 }
 

@@ -25,7 +25,7 @@ use crate::error::ConfigError;
 /// ```
 /// use naive_control::control::{ControllerId, Pd};
 /// use naive_control::experiment::{Runner, Study};
-/// use naive_control::plant::Plant;
+/// use naive_control::plant::{initial_components, Plant};
 /// use naive_control::sim::SimConfig;
 ///
 /// /// `q1' = q2`, `q2' = f − c·q2`: the double integrator with viscous damping `c`.
@@ -38,8 +38,8 @@ use crate::error::ConfigError;
 ///     type State = [f64; 2];
 ///     type Output = [f64; 2];
 ///     type Settled = [f64; 2];
-///     fn initial_state(&self, q1: f64, q2: f64) -> [f64; 2] {
-///         [q1, q2]
+///     fn initial_state(&self, x0: &[f64]) -> [f64; 2] {
+///         initial_components(x0)
 ///     }
 ///     fn derivative(&self, x: &[f64; 2], force: f64) -> [f64; 2] {
 ///         [x[1], force - self.c * x[1]]
@@ -73,8 +73,17 @@ pub trait Plant: Clone + Send + Sync {
     /// paper's plants. Under a reference, the first is compared with the reference and the
     /// second with its rate.
     type Settled: StateVector;
-    /// The state at rest-relative start from body position `q1` and velocity `q2`.
-    fn initial_state(&self, q1: f64, q2: f64) -> Self::State;
+    /// The state at the start of a run from the initial point `x0`, of
+    /// [`Plant::initial_dimension`] components (a study checks its length): the whole state
+    /// on a plant of one's own, `(q1, q2)` of the body on the paper's plants (the appendage at
+    /// rest relative to the hub, conventions §3.5).
+    fn initial_state(&self, x0: &[f64]) -> Self::State;
+
+    /// How many components an initial point of this plant has: its state's unless told
+    /// (2 on the paper's plants, the order `n` on a linear plant).
+    fn initial_dimension(&self) -> usize {
+        Self::State::DIM
+    }
     /// `dx/dt` under input force `force` (already saturated, disturbance included).
     fn derivative(&self, x: &Self::State, force: f64) -> Self::State;
     /// The outputs `y = C x` in state `x`. Linear in the state: a delay line takes the
@@ -228,6 +237,9 @@ pub trait PlantSet: Clone + Send + Sync + std::fmt::Debug + 'static {
     /// See [`Plant::output_count`].
     fn output_count(&self) -> usize;
 
+    /// See [`Plant::initial_dimension`]: the same for every plant of the set.
+    fn initial_dimension(&self) -> usize;
+
     /// See [`Plant::reference_problem`].
     fn reference_problem(&self) -> Option<String>;
 
@@ -252,6 +264,10 @@ impl<P: Plant + std::fmt::Debug + 'static> PlantSet for P {
         Plant::output_count(self)
     }
 
+    fn initial_dimension(&self) -> usize {
+        Plant::initial_dimension(self)
+    }
+
     fn reference_problem(&self) -> Option<String> {
         Plant::reference_problem(self)
     }
@@ -259,6 +275,23 @@ impl<P: Plant + std::fmt::Debug + 'static> PlantSet for P {
     fn perturbed(&self, change: &Perturbation) -> Result<Option<Self>, ConfigError> {
         Plant::perturbed(self, change)
     }
+}
+
+/// The first `N` components of the initial point `x0`, zero beyond its length: the state a
+/// plant of `N` states starts from.
+///
+/// ```
+/// use naive_control::plant::initial_components;
+/// assert_eq!(initial_components::<3>(&[1.0, 2.0]), [1.0, 2.0, 0.0]);
+/// assert_eq!(initial_components::<1>(&[1.0, 2.0]), [1.0]);
+/// ```
+#[inline(always)]
+pub fn initial_components<const N: usize>(x0: &[f64]) -> [f64; N] {
+    let mut x = [0.0; N];
+    for (value, &start) in x.iter_mut().zip(x0) {
+        *value = start;
+    }
+    x
 }
 
 /// The least time in which a double integrator with acceleration bound `a` can bring
@@ -277,12 +310,19 @@ pub fn minimum_time_to_origin(body: [f64; 2], a: f64) -> f64 {
 }
 
 /// Any plant of the study, chosen per condition; the step loop is monomorphised for each.
-#[derive(Debug, Clone, Copy, PartialEq)]
+///
+/// The paper's plants, and a linear plant of one's own ([`LinearPlant`], conventions §1.10),
+/// so that a study, a study file and every analysis run either without another type. On a
+/// linear plant the mass test scales its input and the pole tests and the appendage are
+/// refused: they change the paper's plant.
+#[derive(Debug, Clone, PartialEq)]
 pub enum PlantModel {
     /// the rigid double integrator (nominal, mass, pole perturbations)
     Rigid(DoubleIntegrator),
     /// the hub with a flexible appendage
     Appendage(FlexibleAppendage),
+    /// a linear plant of one's own
+    Linear(LinearPlant),
 }
 
 /// The largest `|λ|·dt` the step may take on the plant's fastest mode: RK4 is stable up to
@@ -295,6 +335,7 @@ impl PlantSet for PlantModel {
         match self {
             PlantModel::Rigid(p) => visitor.visit(p),
             PlantModel::Appendage(p) => visitor.visit(p),
+            PlantModel::Linear(p) => p.visit(visitor),
         }
     }
 
@@ -302,6 +343,7 @@ impl PlantSet for PlantModel {
         match self {
             PlantModel::Rigid(p) => Plant::fastest_rate(p),
             PlantModel::Appendage(p) => Plant::fastest_rate(p),
+            PlantModel::Linear(p) => p.fastest_rate(),
         }
     }
 
@@ -309,6 +351,7 @@ impl PlantSet for PlantModel {
         match self {
             PlantModel::Rigid(p) => Plant::is_odd(p),
             PlantModel::Appendage(p) => Plant::is_odd(p),
+            PlantModel::Linear(p) => p.is_odd(),
         }
     }
 
@@ -316,16 +359,32 @@ impl PlantSet for PlantModel {
         match self {
             PlantModel::Rigid(p) => Plant::output_count(p),
             PlantModel::Appendage(p) => Plant::output_count(p),
+            PlantModel::Linear(p) => p.output_count(),
+        }
+    }
+
+    fn initial_dimension(&self) -> usize {
+        match self {
+            PlantModel::Rigid(p) => Plant::initial_dimension(p),
+            PlantModel::Appendage(p) => Plant::initial_dimension(p),
+            PlantModel::Linear(p) => p.initial_dimension(),
         }
     }
 
     fn reference_problem(&self) -> Option<String> {
-        None
+        match self {
+            PlantModel::Rigid(_) | PlantModel::Appendage(_) => None,
+            PlantModel::Linear(p) => p.reference_problem(),
+        }
     }
 
     /// Every change of the paper, applied to the rigid body (an appendage replaces the body by
-    /// the hub of [`FlexibleAppendage`], whose hub mass is the nominal 1).
+    /// the hub of [`FlexibleAppendage`], whose hub mass is the nominal 1); a linear plant's
+    /// own changes (only the mass) applied to it.
     fn perturbed(&self, change: &Perturbation) -> Result<Option<Self>, ConfigError> {
+        if let PlantModel::Linear(p) = self {
+            return Ok(p.perturbed(change)?.map(PlantModel::Linear));
+        }
         Ok(Some(match *change {
             Perturbation::Appendage { stiffness, mass } => {
                 PlantModel::Appendage(FlexibleAppendage::new(mass, stiffness)?)
@@ -335,9 +394,15 @@ impl PlantSet for PlantModel {
                     Some(p) => PlantModel::Rigid(p),
                     None => return Ok(None),
                 },
-                PlantModel::Appendage(_) => return Ok(None),
+                PlantModel::Appendage(_) | PlantModel::Linear(_) => return Ok(None),
             },
         }))
+    }
+}
+
+impl From<LinearPlant> for PlantModel {
+    fn from(plant: LinearPlant) -> Self {
+        PlantModel::Linear(plant)
     }
 }
 

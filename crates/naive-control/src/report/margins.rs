@@ -161,7 +161,8 @@ impl MarginsResult {
                 let mut cells = vec![Cell::code(&*c.id)];
                 for m in &c.margins {
                     let mut details = Vec::new();
-                    if let (Some(f), Some([q1, q2])) = (m.first_failure, m.witness) {
+                    if let (Some(f), Some(witness)) = (m.first_failure, m.witness) {
+                        let [q1, q2] = witness.first_two();
                         details.push(format!(
                             "first failure at {} = {}, from (q1, q2) = ({}, {})",
                             m.parameter,

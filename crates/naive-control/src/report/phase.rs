@@ -2,6 +2,7 @@
 //! `(q1, q2)` plane, with the circle of initial conditions and the settling circle.
 
 use super::frame::{chart, failed, legend, mesh, titled, write_svg, Area, Layout, Legend, Title};
+use crate::base::InitialPoint;
 use crate::engine::{AnyController, PhasePathRecorder};
 use crate::error::OutputError;
 use crate::experiment::{initial_conditions, Condition, Runner};
@@ -52,7 +53,7 @@ pub fn record_portraits_under(
     condition: &Condition,
     controllers: &[AnyController],
     config: &SimConfig,
-    initial: &[[f64; 2]],
+    initial: &[InitialPoint],
 ) -> Vec<PhasePortrait> {
     if initial.is_empty() {
         return Vec::new();

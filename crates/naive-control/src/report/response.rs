@@ -209,7 +209,7 @@ impl SectionSteps for ResponseSection {
             .study(all.clone())
             .config(config)
             .build()?;
-        step_from_rest.initial = vec![AT_REST];
+        step_from_rest.initial = vec![AT_REST.into()];
         Ok(ResponsePlan {
             ids: base.iter().filter_map(|c| c.builtin()).collect(),
             integral_labels: integral.iter().map(label).collect(),

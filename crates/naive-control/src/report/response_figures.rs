@@ -151,7 +151,7 @@ pub fn plan_figures(
             .find(|(b, _)| b.builtin() == Some(id))
             .map(|(b, i)| [(b, false), (i, true)])
     };
-    let lines = |ids: &[ControllerId], condition: Condition| -> Vec<PlannedLine> {
+    let lines = |ids: &[ControllerId], condition: &Condition| -> Vec<PlannedLine> {
         ids.iter()
             .enumerate()
             .filter_map(|(colour, &id)| Some((colour, pair(id)?)))
@@ -159,7 +159,7 @@ pub fn plan_figures(
                 pair.map(|(controller, dashed)| PlannedLine {
                     label: label(controller),
                     controller: controller.clone(),
-                    condition,
+                    condition: condition.clone(),
                     colour,
                     dashed,
                 })
@@ -173,7 +173,7 @@ pub fn plan_figures(
             file,
             title: format!("{title}; integral versions dashed"),
             reference: true,
-            lines: lines(ids, step),
+            lines: lines(ids, &step),
         });
     }
     for (file, test, value, title) in DISTURBANCE_FIGURES {
@@ -181,7 +181,7 @@ pub fn plan_figures(
             file,
             title: format!("{title}; integral versions dashed"),
             reference: false,
-            lines: lines(&DISTURBANCE_PICKS, test.condition(Some(value)).build()?),
+            lines: lines(&DISTURBANCE_PICKS, &test.condition(Some(value)).build()?),
         });
     }
     Ok(FigureRuns {

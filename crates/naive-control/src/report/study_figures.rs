@@ -14,6 +14,7 @@ use super::heat_map::{draw_nast_heat_map, Axis};
 use super::output::create_folder;
 use super::phase::{draw_phase_figure, record_portraits_under, PhasePortrait};
 use super::sweep_plot::draw_sweep;
+use crate::base::InitialPoint;
 use crate::error::{ConfigError, OutputError, Role};
 use crate::experiment::{Study, StudyResult, Work};
 use std::path::Path;
@@ -36,7 +37,7 @@ pub struct Figure {
 
 /// The initial conditions a phase-portrait figure draws: all of them, or
 /// [`MAX_PORTRAIT_PATHS`] evenly spaced.
-fn portrait_starts(initial: &[[f64; 2]]) -> Vec<[f64; 2]> {
+fn portrait_starts(initial: &[InitialPoint]) -> Vec<InitialPoint> {
     if initial.len() <= MAX_PORTRAIT_PATHS {
         return initial.to_vec();
     }
@@ -67,7 +68,7 @@ impl StudyFigures<'_> {
     pub fn work(&self) -> Result<Work, ConfigError> {
         match (self.swept.len(), self.study.conditions.first()) {
             (0, Some(condition)) => Study {
-                conditions: vec![*condition],
+                conditions: vec![condition.clone()],
                 initial: portrait_starts(&self.study.initial),
                 mirror_pairs: false,
                 ..self.study.clone()
@@ -175,11 +176,11 @@ mod tests {
 
     #[test]
     fn a_long_list_of_starts_is_thinned_evenly() {
-        let many: Vec<[f64; 2]> = (0..400).map(|k| [k as f64, 0.0]).collect();
+        let many: Vec<InitialPoint> = (0..400).map(|k| [k as f64, 0.0].into()).collect();
         let chosen = portrait_starts(&many);
         assert_eq!(chosen.len(), MAX_PORTRAIT_PATHS);
-        assert_eq!(chosen[0], [0.0, 0.0]);
-        assert_eq!(chosen[1], [10.0, 0.0]);
+        assert_eq!(chosen[0].as_slice(), [0.0, 0.0]);
+        assert_eq!(chosen[1].as_slice(), [10.0, 0.0]);
         assert_eq!(portrait_starts(&many[..5]).len(), 5);
     }
 }

@@ -2,6 +2,7 @@
 //! or a study file's.
 
 use super::{set_items, Controllers, RunSettings, Setting, SettingsFrom};
+use crate::base::InitialPoint;
 use crate::control::ControllerId;
 use crate::engine::AnyController;
 use crate::error::{ConfigError, Field};
@@ -62,7 +63,7 @@ pub struct PreparedMargins {
     /// the simulation settings
     pub config: SimConfig,
     /// the initial conditions
-    pub initial: Vec<[f64; 2]>,
+    pub initial: Vec<InitialPoint>,
     /// the noise test's base seed
     pub seed: u64,
     /// the bisection's tolerance

@@ -2,6 +2,7 @@
 //! study, or uncertain keys given one by one for built-in controllers.
 
 use super::{set_items, Controllers, RunSettings, Setting, SettingsFrom};
+use crate::base::InitialPoint;
 use crate::control::ControllerId;
 use crate::engine::AnyController;
 use crate::error::{ConfigError, Field, Role};
@@ -46,7 +47,7 @@ pub struct UncertainSource {
     /// the simulation settings
     pub config: SimConfig,
     /// the initial conditions
-    pub initial: Vec<[f64; 2]>,
+    pub initial: Vec<InitialPoint>,
     /// where the run settings came from
     pub from: SettingsFrom,
 }

@@ -21,7 +21,7 @@
 //! Searches run in parallel, one per controller and side, each sequential, so the results are
 //! the same bits at any thread count.
 
-use crate::base::json_number;
+use crate::base::{json_number, InitialPoint};
 use crate::engine::{check_distinct_names, AnyController};
 use crate::error::{ConfigError, Field, Setting};
 use crate::experiment::suite::TestId;
@@ -307,7 +307,7 @@ pub struct Margin {
     /// the nearest value beyond the margin at which some initial condition did not settle
     pub first_failure: Option<f64>,
     /// the initial condition that failed there, `[q1(0), q2(0)]`
-    pub witness: Option<[f64; 2]>,
+    pub witness: Option<InitialPoint>,
     /// the values searched: the anchor and the farthest value reached
     #[serde(deserialize_with = "json_number::pair")]
     pub searched: [f64; 2],
@@ -335,7 +335,7 @@ pub struct MarginSetting<'a, S: PlantSet> {
     /// the run settings
     pub config: &'a SimConfig,
     /// the initial conditions
-    pub initial: &'a [[f64; 2]],
+    pub initial: &'a [InitialPoint],
     /// the noise seed (the noise test)
     pub seed: u64,
     /// the bisection's tolerance
@@ -386,7 +386,7 @@ pub fn margins_work<S: PlantSet>(
     controllers: &[AnyController<S>],
     sides: &[MarginSide],
     config: &SimConfig,
-    initial: &[[f64; 2]],
+    initial: &[InitialPoint],
 ) -> Result<Work, ConfigError> {
     crate::experiment::check_initial_conditions(initial, config)?;
     check_distinct_names(controllers)?;
@@ -949,7 +949,7 @@ mod tests {
     fn setting_of<'a>(
         config: &'a SimConfig,
         base: &'a PlantModel,
-        initial: &'a [[f64; 2]],
+        initial: &'a [InitialPoint],
         seed: u64,
     ) -> MarginSetting<'a, PlantModel> {
         MarginSetting {

@@ -12,7 +12,7 @@
 //! keeps one number per sample and controller (its NAST, for the quantiles).
 
 use super::UncertainStudy;
-use crate::base::json_number;
+use crate::base::{json_number, InitialPoint};
 use crate::engine::AnyController;
 use crate::error::{ConfigError, Setting};
 use crate::experiment::{screen, ConfigEcho, Interrupted, Provenance, Work};
@@ -159,7 +159,7 @@ pub struct MonteCarlo<S: PlantSet = PlantModel> {
     /// the run settings
     pub config: SimConfig,
     /// the initial conditions each sample screens
-    pub initial: Vec<[f64; 2]>,
+    pub initial: Vec<InitialPoint>,
     /// the seed
     pub seed: u64,
     samples: u64,
@@ -177,7 +177,7 @@ pub struct SampleOutcome {
     /// NAST, s (null unless all settled)
     pub nast: Option<f64>,
     /// the first initial condition found not to settle, `[q1(0), q2(0)]`
-    pub failure: Option<[f64; 2]>,
+    pub failure: Option<InitialPoint>,
 }
 
 /// One sample: its values, its noise seed and each controller's outcome (one JSON line).

@@ -2,6 +2,7 @@
 //! uncertain keys change, checked the same way for both.
 
 use super::montecarlo::check_uncertain;
+use crate::base::InitialPoint;
 use crate::engine::{check_distinct_names, AnyController};
 use crate::error::ConfigError;
 use crate::plant::{PlantModel, PlantSet};
@@ -24,7 +25,7 @@ pub struct UncertainStudy<S: PlantSet = PlantModel> {
     /// the run settings
     pub config: SimConfig,
     /// the initial conditions each point screens
-    pub initial: Vec<[f64; 2]>,
+    pub initial: Vec<InitialPoint>,
 }
 
 impl<S: PlantSet> UncertainStudy<S> {

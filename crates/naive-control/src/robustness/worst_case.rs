@@ -21,7 +21,7 @@
 
 use super::montecarlo::{ControllerEcho, KeyValues};
 use super::UncertainStudy;
-use crate::base::json_number;
+use crate::base::{json_number, InitialPoint};
 use crate::engine::AnyController;
 use crate::error::{ConfigError, Field, Setting};
 use crate::experiment::{screen, Interrupted, Provenance, Runner, Work};
@@ -68,7 +68,7 @@ pub struct WorstCaseSearch<S: PlantSet = PlantModel> {
     /// the run settings
     pub config: SimConfig,
     /// the initial conditions each point screens
-    pub initial: Vec<[f64; 2]>,
+    pub initial: Vec<InitialPoint>,
     /// points evaluated per controller
     pub budget: usize,
     /// seed of the swarm

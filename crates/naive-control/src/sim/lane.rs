@@ -7,7 +7,7 @@ use super::closed_loop::ClosedLoop;
 use super::joint::Joint;
 use super::{Observer, Outcome, RunResult, Sample, SimConfig};
 use crate::actuator::ActuatorMemory;
-use crate::base::{Measurement, StateVector};
+use crate::base::{InitialPoint, Measurement, StateVector};
 use crate::control::Controller;
 use crate::metrics::{ChatterCounter, SettlingTracker};
 use crate::plant::Plant;
@@ -25,7 +25,7 @@ pub(super) fn first_two(s: &[f64]) -> [f64; 2] {
 /// Everything one run of a batch carries through the step loop (`Y` the plant's outputs).
 pub(super) struct Lane<PS, CS, Y> {
     /// the initial condition `(q10, q20)`
-    initial: [f64; 2],
+    initial: InitialPoint,
     pub(super) x: Joint<PS, CS>,
     /// whether the run still takes steps
     pub(super) active: bool,
@@ -55,7 +55,7 @@ impl<PS: StateVector, CS: StateVector, Y: StateVector> Lane<PS, CS, Y> {
     pub(super) fn new<P, C, const IDEAL: bool, const DRIVEN: bool>(
         closed_loop: &ClosedLoop<'_, P, C, IDEAL, DRIVEN>,
         config: &SimConfig,
-        initial: [f64; 2],
+        initial: InitialPoint,
         run_index: u64,
     ) -> Self
     where
@@ -63,7 +63,7 @@ impl<PS: StateVector, CS: StateVector, Y: StateVector> Lane<PS, CS, Y> {
         C: Controller<State = CS>,
     {
         let (plant, law, env) = (closed_loop.plant, closed_loop.law, closed_loop.env);
-        let plant0 = plant.initial_state(initial[0], initial[1]);
+        let plant0 = plant.initial_state(initial.as_slice());
         let noise = (!IDEAL && env.noise_sigma > 0.0)
             .then(|| NoiseSource::new(env.noise_sigma, env.seed, run_index).ok())
             .flatten();
@@ -165,8 +165,8 @@ impl<PS: StateVector, CS: StateVector, Y: StateVector> Lane<PS, CS, Y> {
             ),
         };
         RunResult {
-            q10: self.initial[0],
-            q20: self.initial[1],
+            q10: self.initial.first_two()[0],
+            q20: self.initial.first_two()[1],
             outcome,
             energy,
             peak_applied: self.peak_applied,

@@ -45,6 +45,7 @@ pub use outcome::{Outcome, RunResult};
 pub use signal::Signal;
 pub use trajectory::{Row, Trajectory, TrajectoryRecorder};
 
+use crate::base::InitialPoint;
 use crate::control::Controller;
 use crate::plant::Plant;
 use closed_loop::ClosedLoop;
@@ -58,7 +59,7 @@ pub fn simulate<P: Plant, C: Controller, O: Observer>(
     plant: &P,
     law: &C,
     config: &SimConfig,
-    initial: [f64; 2],
+    initial: impl Into<InitialPoint>,
     observer: &mut O,
 ) -> RunResult {
     simulate_in(
@@ -78,10 +79,11 @@ pub fn simulate_in<P: Plant, C: Controller, O: Observer>(
     law: &C,
     config: &SimConfig,
     env: &Environment,
-    initial: [f64; 2],
+    initial: impl Into<InitialPoint>,
     run_index: u64,
     observer: &mut O,
 ) -> RunResult {
+    let initial = initial.into();
     let [result] = simulate_lanes(plant, law, config, env, [initial], [run_index], observer);
     result
 }
@@ -99,7 +101,7 @@ pub fn simulate_lanes<P: Plant, C: Controller, O: Observer, const L: usize>(
     law: &C,
     config: &SimConfig,
     env: &Environment,
-    initial: [[f64; 2]; L],
+    initial: [InitialPoint; L],
     run_index: [u64; L],
     observer: &mut O,
 ) -> [RunResult; L] {
@@ -114,7 +116,7 @@ pub fn simulate_lanes<P: Plant, C: Controller, O: Observer, const L: usize>(
 /// The runs of a batch: each lane's initial condition and noise stream, and how many of the
 /// lanes, the first ones, are simulated.
 pub(crate) struct BatchRuns<const L: usize> {
-    pub initial: [[f64; 2]; L],
+    pub initial: [InitialPoint; L],
     pub run_index: [u64; L],
     pub live: usize,
 }

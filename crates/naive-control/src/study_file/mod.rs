@@ -37,7 +37,7 @@ mod walk;
 use crate::report::study_figures::StudyFigures;
 pub use crate::report::study_figures::{Figure, FIGURE_FILES, MAX_PORTRAIT_PATHS};
 
-use crate::base::json_number;
+use crate::base::{json_number, InitialPoint};
 use crate::control::{ControllerId, Sensing, StateSpaceMatrices};
 use crate::engine::{AnyController, LawDefinition};
 use crate::error::{ConfigError, Field as Blamed, LawPart, Matrix, OutputError, Setting, Words};
@@ -385,7 +385,10 @@ fn read(root: &Field<'_>, overrides: Overrides<'_>) -> Walked<Parts> {
         None => SimConfig::default(),
     };
     let initial = match top.get("initial_conditions") {
-        Some(field) => initial_conditions_of(&field, &config)?,
+        Some(field) => initial_conditions_of(&field, &config)?
+            .into_iter()
+            .map(InitialPoint::from)
+            .collect(),
         None => initial_conditions().to_vec(),
     };
     let controllers = controllers(&top.require("controller")?, overrides)?;
