@@ -306,8 +306,9 @@ pub enum PlantPart {
     Numerator,
     /// the denominator of the plant's transfer function
     Denominator,
-    /// the states settling is judged on
-    Settled,
+    /// the states settling is judged on: the entry at this place of their list (the first
+    /// refused, so at most 16: those before it are distinct states of at most 16)
+    Settled(u8),
 }
 
 /// In words, as messages name it: `plant matrix`, `plant matrix entry`, …
@@ -318,7 +319,7 @@ impl fmt::Display for PlantPart {
             PlantPart::Entry(..) => "plant matrix entry",
             PlantPart::Numerator => "plant numerator",
             PlantPart::Denominator => "plant denominator",
-            PlantPart::Settled => "settled state",
+            PlantPart::Settled(_) => "settled state",
         })
     }
 }

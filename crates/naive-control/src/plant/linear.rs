@@ -136,14 +136,14 @@ impl LinearPlantMatrices {
         for (k, &index) in settle.iter().enumerate() {
             if index >= n {
                 return Err(malformed(
-                    PlantPart::Settled,
+                    PlantPart::Settled(k as u8),
                     format!("{index}"),
                     format!("a state index must be below the plant's {n} states (from 0)"),
                 ));
             }
             if settle[..k].contains(&index) {
                 return Err(malformed(
-                    PlantPart::Settled,
+                    PlantPart::Settled(k as u8),
                     format!("{index}"),
                     "named twice".into(),
                 ));
