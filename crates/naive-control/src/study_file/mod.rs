@@ -30,9 +30,13 @@
 //! line ([`ConfigError::StudyFile`]). A condition is built with the same constructors as the
 //! paper's tests, so a file that asks for one of them gives exactly the runs of that test.
 
+mod initial;
 pub mod node;
+mod plant;
 mod uncertain;
 mod walk;
+
+pub use plant::DEFAULT_PLANT_NAME;
 
 use crate::report::study_figures::StudyFigures;
 pub use crate::report::study_figures::{Figure, FIGURE_FILES, MAX_PORTRAIT_PATHS};
@@ -41,9 +45,9 @@ use crate::base::{json_number, InitialPoint};
 use crate::control::{ControllerId, Sensing, StateSpaceMatrices};
 use crate::engine::{AnyController, LawDefinition};
 use crate::error::{ConfigError, Field as Blamed, LawPart, Matrix, OutputError, Setting, Words};
-use crate::experiment::{circle, initial_conditions, Study, StudyKind, StudyResult, Work};
+use crate::experiment::{initial_conditions, Study, StudyKind, StudyResult, Work};
 use crate::params::SearchRange;
-use crate::plant::PlantModel;
+use crate::plant::{PlantModel, PlantSet};
 use crate::scenario::{ConditionSpec, Knob, Uncertainty};
 use crate::setup::Override;
 use crate::sim::SimConfig;
@@ -82,6 +86,10 @@ pub struct StudyFile {
     pub text: String,
     /// the study: one condition per sweep point
     pub study: Study,
+    /// the plant every condition starts from: the `[plant]`'s, or the paper's
+    pub plant: PlantModel,
+    /// what the results say of the `[plant]` (`None` for the paper's plant)
+    pub plant_echo: Option<PlantEcho>,
     /// the condition the sweep starts from (the `[condition]` table)
     pub condition: ConditionSpec,
     /// the swept keys, in the file's order (the first varies slowest)
@@ -142,6 +150,17 @@ impl std::fmt::Display for SweepPoint {
     }
 }
 
+/// The plant of a study file's `[plant]` table, as its results name it.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct PlantEcho {
+    /// its name (`"plant"` unless the file names it)
+    pub name: String,
+    /// its number of states `n`
+    pub states: usize,
+    /// its number of outputs `p`
+    pub outputs: usize,
+}
+
 /// The file that produced a result.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FileEcho {
@@ -159,6 +178,9 @@ pub struct StudyFileResult<'a> {
     /// the study's results
     #[serde(flatten)]
     pub result: Cow<'a, StudyResult>,
+    /// the file's own plant, absent for the paper's
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub plant: Option<PlantEcho>,
     /// the sweep's keys and each point's values
     pub sweep: SweepEcho,
     /// the file
@@ -258,6 +280,8 @@ impl StudyFile {
             file: file.to_string(),
             text: text.to_string(),
             study: parts.study,
+            plant: parts.plant,
+            plant_echo: parts.plant_echo,
             condition: parts.condition,
             swept: parts.swept,
             swept_values: parts.swept_values,
@@ -317,7 +341,7 @@ impl StudyFile {
         Ok(TuneRequest {
             base: params,
             config: self.study.config,
-            ..TuneRequest::for_law(controller.definition().clone(), PlantModel::default())
+            ..TuneRequest::for_law(controller.definition().clone(), self.plant.clone())
         })
     }
 
@@ -325,6 +349,7 @@ impl StudyFile {
     pub fn result<'a>(&self, result: &'a StudyResult) -> StudyFileResult<'a> {
         StudyFileResult {
             result: Cow::Borrowed(result),
+            plant: self.plant_echo.clone(),
             sweep: SweepEcho {
                 parameters: self.swept.iter().map(|&key| Cow::Borrowed(key)).collect(),
                 points: self.points.clone(),
@@ -339,6 +364,8 @@ impl StudyFile {
 
 struct Parts {
     study: Study,
+    plant: PlantModel,
+    plant_echo: Option<PlantEcho>,
     condition: ConditionSpec,
     swept: Vec<&'static str>,
     swept_values: Vec<Vec<f64>>,
@@ -359,6 +386,7 @@ pub const MAX_FIGURE_KEYS: usize = 2;
 
 const TOP: &[&str] = &[
     "simulation",
+    "plant",
     "initial_conditions",
     "controller",
     "condition",
@@ -384,14 +412,35 @@ fn read(root: &Field<'_>, overrides: Overrides<'_>) -> Walked<Parts> {
         Some(field) => simulation(&field)?,
         None => SimConfig::default(),
     };
-    let initial = match top.get("initial_conditions") {
-        Some(field) => initial_conditions_of(&field, &config)?
-            .into_iter()
-            .map(InitialPoint::from)
-            .collect(),
-        None => initial_conditions().to_vec(),
+    let plant = top
+        .get("plant")
+        .map(|field| plant::read(&field, &config))
+        .transpose()?;
+    let model = match &plant {
+        Some(table) => PlantModel::Linear(table.matrices.build()),
+        None => PlantModel::default(),
     };
-    let controllers = controllers(&top.require("controller")?, overrides)?;
+    let dimension = model.initial_dimension();
+    let initial = match top.get("initial_conditions") {
+        Some(field) => initial_points(&field, dimension, &config)?,
+        None if dimension >= 2 => initial_conditions()
+            .iter()
+            .map(|point| paper_point(point, dimension).map_err(|e| root.error(e.to_string())))
+            .collect::<Walked<Vec<_>>>()?,
+        None => {
+            let at = top.get("plant").unwrap_or_else(|| root.clone());
+            return Err(at.error(format!(
+                "the paper's circle of initial conditions lies in the plane of the first two \
+                 states, and the plant has {dimension}: give [initial_conditions] points, a \
+                 grid or a box"
+            )));
+        }
+    };
+    let outputs = plant.as_ref().map(|table| Outputs {
+        plant: &table.name,
+        count: table.matrices.outputs(),
+    });
+    let controllers = controllers(&top.require("controller")?, overrides, outputs)?;
     let (base, condition_fields) = match top.get("condition") {
         Some(field) => condition(&field)?,
         None => (ConditionSpec::default(), Vec::new()),
@@ -416,10 +465,7 @@ fn read(root: &Field<'_>, overrides: Overrides<'_>) -> Walked<Parts> {
             let uncertain: Vec<Uncertainty> = keys.iter().map(|(u, _)| *u).collect();
             // Checked here, where each key's line is known, rather than by the Monte Carlo.
             let problem = crate::robustness::montecarlo::uncertain_problem(
-                &PlantModel::default(),
-                &base,
-                &uncertain,
-                &config,
+                &model, &base, &uncertain, &config,
             );
             if let Some((k, reason)) = problem {
                 return Err(keys[k].1.error(reason));
@@ -469,8 +515,15 @@ fn read(root: &Field<'_>, overrides: Overrides<'_>) -> Walked<Parts> {
             return Err(blame(knob, reason));
         }
         let mut condition = spec
-            .condition(&config)
+            .condition_on(&model, &config)
             .map_err(|(knob, e)| blame(knob, e.to_string()))?;
+        if let Err(e) = crate::experiment::check_reference(&condition) {
+            let knob = [Knob::ReferenceSine, Knob::ReferenceFrequency]
+                .into_iter()
+                .find(|k| spec.has(*k))
+                .unwrap_or(Knob::ReferenceStep);
+            return Err(blame(knob, e.to_string()));
+        }
         // A point's value is its first swept key's, the appendage's mass being a family;
         // its family is the next swept key, so a two-key sweep is told apart in every format.
         let value_at = sweep
@@ -488,7 +541,14 @@ fn read(root: &Field<'_>, overrides: Overrides<'_>) -> Walked<Parts> {
         points.push(point);
     }
     let parameter = (!swept.is_empty()).then(|| swept.join(" × "));
+    let plant_echo = plant.as_ref().map(|table| PlantEcho {
+        name: table.name.clone(),
+        states: table.matrices.order(),
+        outputs: table.matrices.outputs(),
+    });
     Ok(Parts {
+        plant: model,
+        plant_echo,
         study: Study {
             test: StudyKind::File,
             parameter,
@@ -543,103 +603,80 @@ fn simulation(field: &Field<'_>) -> Walked<SimConfig> {
     Ok(config)
 }
 
-fn initial_conditions_of(field: &Field<'_>, config: &SimConfig) -> Walked<Vec<[f64; 2]>> {
-    let table = field.table(&["circle", "points", "grid"])?;
-    let given: Vec<_> = table.entries().to_vec();
-    let [(kind, shape)] = given.as_slice() else {
-        return Err(field.error(
-            "give exactly one of circle = { radius, count }, points = [[q1, q2], …] or \
-             grid = { q1 = [lo, hi, n], q2 = [lo, hi, n] }",
-        ));
-    };
-    let points = match *kind {
-        "circle" => {
-            let circle_table = shape.table(&["radius", "count"])?;
-            let radius_field = circle_table.require("radius")?;
-            let radius = radius_field.positive()?;
-            let count = circle_table
-                .require("count")?
-                .integer_in(1, MAX_INITIAL_CONDITIONS as i64)? as usize;
-            let points = circle(radius, count);
-            beyond_divergence(&points, config, |_| &radius_field)?;
-            points
+/// The initial conditions of `[initial_conditions]` at `field` ([`initial::read`]), each of
+/// `dimension` states and within the divergence bound, blamed on the key that gave it.
+fn initial_points(
+    field: &Field<'_>,
+    dimension: usize,
+    config: &SimConfig,
+) -> Walked<Vec<InitialPoint>> {
+    let points = initial::read(field, dimension)?;
+    let mut initial = Vec::with_capacity(points.len());
+    for (x0, at) in &points {
+        let point = InitialPoint::new(x0).map_err(|e| at.error(e.to_string()))?;
+        if let Some(problem) = crate::experiment::initial_state_problem(point.first_two(), config) {
+            return Err(at.error(problem));
         }
-        "points" => {
-            let items = shape.items()?;
-            if items.is_empty() || items.len() > MAX_INITIAL_CONDITIONS {
-                return Err(shape.error(format!(
-                    "expected 1 to {MAX_INITIAL_CONDITIONS} points, found {}",
-                    items.len()
-                )));
-            }
-            let points = items
-                .iter()
-                .map(|p| p.numbers_of(2).map(|v| [v[0] + 0.0, v[1] + 0.0]))
-                .collect::<Walked<Vec<_>>>()?;
-            beyond_divergence(&points, config, |k| &items[k])?;
-            points
-        }
-        _ => {
-            let grid = shape.table(&["q1", "q2"])?;
-            let axis = |key: &str| -> Walked<Vec<f64>> {
-                let field = grid.require(key)?;
-                let v = field.numbers_of(3)?;
-                let n = v[2];
-                if !(n >= 1.0 && n.fract() == 0.0 && n <= MAX_INITIAL_CONDITIONS as f64) {
-                    return Err(field.error(format!(
-                        "the count {} must be an integer from 1 to {MAX_INITIAL_CONDITIONS}",
-                        crate::params::format_number(n)
-                    )));
-                }
-                let n = n as usize;
-                if n == 1 && v[0] != v[1] {
-                    return Err(field.error("one point needs lo = hi"));
-                }
-                Ok((0..n)
-                    .map(|i| {
-                        if n == 1 {
-                            v[0]
-                        } else {
-                            v[0] + (v[1] - v[0]) * i as f64 / (n - 1) as f64
-                        }
-                    })
-                    .collect())
-            };
-            let (q1, q2) = (axis("q1")?, axis("q2")?);
-            if q1.len() * q2.len() > MAX_INITIAL_CONDITIONS {
-                return Err(shape.error(format!(
-                    "{} × {} points is more than {MAX_INITIAL_CONDITIONS}",
-                    q1.len(),
-                    q2.len()
-                )));
-            }
-            let points: Vec<[f64; 2]> = q1
-                .iter()
-                .flat_map(|&a| q2.iter().map(move |&b| [a + 0.0, b + 0.0]))
-                .collect();
-            beyond_divergence(&points, config, |_| shape)?;
-            points
-        }
-    };
-    Ok(points)
+        initial.push(point);
+    }
+    Ok(initial)
 }
 
-/// Refuse the first of `points` beyond the divergence bound, at the field `field_of(k)` that
-/// gave point `k`.
-fn beyond_divergence<'f, 'n: 'f>(
-    points: &[[f64; 2]],
-    config: &SimConfig,
-    field_of: impl Fn(usize) -> &'f Field<'n>,
-) -> Walked<()> {
-    for (k, &point) in points.iter().enumerate() {
-        if let Some(problem) = crate::experiment::initial_state_problem(point, config) {
-            return Err(field_of(k).error(problem));
+/// The paper's initial point `(q1, q2)` as a whole initial state of `dimension ≥ 2` states:
+/// the first two there, the others zero.
+fn paper_point(point: &InitialPoint, dimension: usize) -> Result<InitialPoint, ConfigError> {
+    let mut x0 = vec![0.0; dimension];
+    x0[..2].copy_from_slice(&point.first_two());
+    InitialPoint::new(&x0)
+}
+
+/// What the laws of a file with a `[plant]` may read: that plant's outputs.
+#[derive(Debug, Clone, Copy)]
+struct Outputs<'a> {
+    /// the plant's name
+    plant: &'a str,
+    /// how many outputs it has
+    count: usize,
+}
+
+impl Outputs<'_> {
+    /// What a law given by matrices reads when its `measure` is omitted: every output, the
+    /// first one or two read as the paper's laws read them (the way its parameter table is
+    /// read back, [`StateSpaceMatrices::from_params`]).
+    fn sensing(self) -> Sensing {
+        match self.count {
+            1 => Sensing::Position,
+            2 => Sensing::FullState,
+            m => Sensing::Outputs(m),
         }
     }
-    Ok(())
+
+    /// Why `law` cannot run on the plant, if it cannot ([`Sensing::problem`]).
+    fn problem(self, law: &AnyController) -> Option<String> {
+        let sensing = law.law().sensing();
+        sensing.problem(self.count).map(|reason| {
+            format!(
+                "the controller '{}' cannot run on the plant '{}': {reason}{}",
+                law.name(),
+                self.plant,
+                match sensing {
+                    Sensing::FullState if law.builtin().is_some() => {
+                        " (a built-in full-state law reads outputs 1 and 2 as position and \
+                         velocity: give the plant a c with those two rows, or choose a \
+                         position law)"
+                    }
+                    _ => "",
+                }
+            )
+        })
+    }
 }
 
-fn controllers(field: &Field<'_>, overrides: Overrides<'_>) -> Walked<Vec<AnyController>> {
+fn controllers(
+    field: &Field<'_>,
+    overrides: Overrides<'_>,
+    outputs: Option<Outputs<'_>>,
+) -> Walked<Vec<AnyController>> {
     let items = field.items()?;
     if items.is_empty() || items.len() > MAX_CONTROLLERS {
         return Err(field.error(format!(
@@ -649,7 +686,10 @@ fn controllers(field: &Field<'_>, overrides: Overrides<'_>) -> Walked<Vec<AnyCon
     }
     let mut built: Vec<(AnyController, Field<'_>)> = Vec::new();
     for item in &items {
-        let law = controller(item, overrides)?;
+        let law = controller(item, overrides, outputs)?;
+        if let Some(problem) = outputs.and_then(|o| o.problem(&law)) {
+            return Err(item.error(problem));
+        }
         if let Some((_, first)) = built.iter().find(|(c, _)| c.name() == law.name()) {
             return Err(item.error(format!(
                 "a second controller named '{}' (the first is {}): give each a name of its own",
@@ -675,7 +715,11 @@ fn controllers(field: &Field<'_>, overrides: Overrides<'_>) -> Walked<Vec<AnyCon
 const BUILTIN_KEYS: &[&str] = &["id", "set", "integrator"];
 const LINEAR_KEYS: &[&str] = &["name", "measure", "state_space", "tf", "tune", "integrator"];
 
-fn controller(item: &Field<'_>, overrides: Overrides<'_>) -> Walked<AnyController> {
+fn controller(
+    item: &Field<'_>,
+    overrides: Overrides<'_>,
+    outputs: Option<Outputs<'_>>,
+) -> Walked<AnyController> {
     let probe = item.open_table()?;
     let law = match (probe.get("id"), probe.get("name")) {
         (Some(id_field), None) => {
@@ -705,7 +749,7 @@ fn controller(item: &Field<'_>, overrides: Overrides<'_>) -> Walked<AnyControlle
         }
         (None, Some(name_field)) => {
             let table = item.table(LINEAR_KEYS)?;
-            linear(&table, &name_field, overrides)?
+            linear(&table, &name_field, overrides, outputs)?
         }
         (Some(_), Some(name_field)) => {
             return Err(name_field.error(
@@ -746,6 +790,7 @@ fn linear(
     table: &walk::Table<'_>,
     name_field: &Field<'_>,
     overrides: Overrides<'_>,
+    outputs: Option<Outputs<'_>>,
 ) -> Walked<AnyController> {
     let name = law_name(name_field)?;
     let measure = table
@@ -762,12 +807,18 @@ fn linear(
         .transpose()?;
     let matrices = match (table.get("state_space"), table.get("tf")) {
         (Some(ss), None) => {
-            let sensing = measure.ok_or_else(|| {
-                table
-                    .require("measure")
-                    .err()
-                    .unwrap_or_else(|| ss.error("missing key 'measure'"))
-            })?;
+            // Without a [plant] the law says what it reads; with one, it reads the plant's
+            // outputs unless it says otherwise.
+            let sensing = match (measure, outputs) {
+                (Some(sensing), _) => sensing,
+                (None, Some(outputs)) => outputs.sensing(),
+                (None, None) => {
+                    return Err(table
+                        .require("measure")
+                        .err()
+                        .unwrap_or_else(|| ss.error("missing key 'measure'")))
+                }
+            };
             let parts = ss.table(&["a", "b", "c", "d"])?;
             let matrix = |key: &str| -> Walked<Vec<Vec<f64>>> {
                 parts.get(key).map_or(Ok(Vec::new()), |f| f.matrix())
