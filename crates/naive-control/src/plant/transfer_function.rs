@@ -82,9 +82,7 @@ impl LinearPlantMatrices {
             return Err(refused(
                 PlantPart::Denominator,
                 den,
-                format!(
-                    "its degree {n} must be from 1 to {MAX_PLANT_STATES} (the plant's states)"
-                ),
+                format!("its degree {n} must be from 1 to {MAX_PLANT_STATES} (the plant's states)"),
             ));
         }
         // A numerator's leading zeros do not change the function, only how it is written.
@@ -150,9 +148,13 @@ mod tests {
             let columns: Vec<Vec<f64>> = (0..n)
                 .map(|j| plant.derivative(&unit(j), 0.0).as_slice()[..n].to_vec())
                 .collect();
-            let a = (0..n).map(|i| (0..n).map(|j| columns[j][i]).collect()).collect();
+            let a = (0..n)
+                .map(|i| (0..n).map(|j| columns[j][i]).collect())
+                .collect();
             let b = plant.derivative(&P::State::zero(), 1.0).as_slice()[..n].to_vec();
-            let c = (0..n).map(|j| plant.outputs(&unit(j)).as_slice()[0]).collect();
+            let c = (0..n)
+                .map(|j| plant.outputs(&unit(j)).as_slice()[0])
+                .collect();
             (a, b, c)
         }
     }
@@ -172,8 +174,9 @@ mod tests {
 
     /// `p(s)`, coefficients from the highest power down.
     fn polynomial(p: &[f64], s: Complex<f64>) -> Complex<f64> {
-        p.iter()
-            .fold(Complex::new(0.0, 0.0), |sum, &v| sum * s + Complex::new(v, 0.0))
+        p.iter().fold(Complex::new(0.0, 0.0), |sum, &v| {
+            sum * s + Complex::new(v, 0.0)
+        })
     }
 
     #[test]
@@ -183,13 +186,20 @@ mod tests {
             (&[10.0], &[1.0, 10.0, 0.0, 0.0]),
             (&[2.0, -3.0], &[4.0, 1.0, -4.0]),
             (&[0.0, 0.0, 1.5, 0.25, -2.0], &[-2.0, 0.5, 3.0, 1.0, 7.0]),
-            (&[1.0, 0.0, 3.0, 0.0, 0.0, 1.0], &[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]),
+            (
+                &[1.0, 0.0, 3.0, 0.0, 0.0, 1.0],
+                &[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0],
+            ),
         ];
         for (num, den) in cases {
             let m = LinearPlantMatrices::from_transfer_function(num, den, vec![]).unwrap();
             assert_eq!(m.order(), den.len() - 1);
             assert_eq!(m.outputs(), 1);
-            for s in [Complex::new(0.3, 1.7), Complex::new(-2.5, 0.4), Complex::new(5.0, -3.0)] {
+            for s in [
+                Complex::new(0.3, 1.7),
+                Complex::new(-2.5, 0.4),
+                Complex::new(5.0, -3.0),
+            ] {
                 let expected = polynomial(num, s) / polynomial(den, s);
                 let got = realised(&m, s);
                 assert!(
@@ -202,8 +212,8 @@ mod tests {
 
     #[test]
     fn one_over_s_squared_is_the_double_integrators_own_matrices() {
-        let m = LinearPlantMatrices::from_transfer_function(&[1.0], &[1.0, 0.0, 0.0], vec![])
-            .unwrap();
+        let m =
+            LinearPlantMatrices::from_transfer_function(&[1.0], &[1.0, 0.0, 0.0], vec![]).unwrap();
         let own = LinearPlantMatrices::new(
             vec![vec![0.0, 1.0], vec![0.0, 0.0]],
             vec![vec![0.0], vec![1.0]],
@@ -231,18 +241,25 @@ mod tests {
         assert!(proper.to_string().contains("strictly proper"), "{proper}");
         let leading = refused(&[1.0], &[0.0, 1.0, 2.0]);
         assert_eq!(part(&leading), PlantPart::Denominator);
-        assert!(leading.to_string().contains("leading coefficient"), "{leading}");
+        assert!(
+            leading.to_string().contains("leading coefficient"),
+            "{leading}"
+        );
         assert!(refused(&[1.0], &[2.0]).to_string().contains("degree 0"));
         assert!(refused(&[1.0], &[]).to_string().contains("no coefficients"));
         let zero = refused(&[0.0, 0.0], &[1.0, 1.0]);
         assert_eq!(part(&zero), PlantPart::Numerator);
         let nan = refused(&[f64::NAN], &[1.0, 1.0]);
         assert!(nan.to_string().contains("not a finite"), "{nan}");
-        assert_eq!(part(&refused(&[1.0], &[1.0, f64::INFINITY])), PlantPart::Denominator);
+        assert_eq!(
+            part(&refused(&[1.0], &[1.0, f64::INFINITY])),
+            PlantPart::Denominator
+        );
         let seventeen = vec![1.0; 18];
-        assert!(refused(&[1.0], &seventeen).to_string().contains("degree 17"));
+        assert!(refused(&[1.0], &seventeen)
+            .to_string()
+            .contains("degree 17"));
         // the settled states are checked as for matrices
-        assert!(LinearPlantMatrices::from_transfer_function(&[1.0], &[1.0, 0.0], vec![1])
-            .is_err());
+        assert!(LinearPlantMatrices::from_transfer_function(&[1.0], &[1.0, 0.0], vec![1]).is_err());
     }
 }
