@@ -771,7 +771,11 @@ pub fn worst_case_table(result: &naive_control::robustness::WorstCaseResult) -> 
             let starts: Vec<String> = c
                 .failures
                 .iter()
-                .map(|[q1, q2]| format!("({q1:.3}, {q2:.3})"))
+                .map(|point| {
+                    let numbers: Vec<String> =
+                        point.as_slice().iter().map(|v| format!("{v:.3}")).collect();
+                    format!("({})", numbers.join(", "))
+                })
                 .collect();
             text.push_str(&format!(
                 "{} does not settle at its point from {}\n",

@@ -167,7 +167,7 @@ fn a_key_the_plant_does_not_have_is_refused_before_anything_runs() {
     .expect("the plant has no pole change")
     .to_string();
     assert!(
-        error.contains("pole_imag") && error.contains("the plant has no"),
+        error.contains("pole_imag") && error.contains("the plant cannot take"),
         "{error}"
     );
 }

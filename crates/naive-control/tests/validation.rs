@@ -93,8 +93,9 @@ fn initial_conditions_beyond_the_divergence_bound_are_refused_as_input() {
         .unwrap();
         let config = SimConfig::default();
         let far = [[0.0, 2.0 * bound].into()];
-        assert!(margins_work(std::slice::from_ref(&pd), &sides, &config, &far).is_err());
-        assert!(margins_work(&[pd], &sides, &config, &initial_conditions()).is_ok());
+        let nominal = naive_control::plant::PlantModel::default();
+        assert!(margins_work(std::slice::from_ref(&pd), &sides, &nominal, &config, &far).is_err());
+        assert!(margins_work(&[pd], &sides, &nominal, &config, &initial_conditions()).is_ok());
     });
 }
 

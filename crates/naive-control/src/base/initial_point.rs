@@ -64,7 +64,7 @@ impl InitialPoint {
         self.len
     }
 
-    /// Always `false`: a point has at least one component.
+    /// Whether the point has no component: never, since [`InitialPoint::new`] refuses one.
     #[inline(always)]
     pub fn is_empty(&self) -> bool {
         self.len == 0

@@ -310,22 +310,24 @@ pub trait Controller: Clone + Send + Sync {
 }
 
 /// The largest `|λ|` of the Jacobian of `law`'s state rates in its own states, rad/s, at its
-/// initial state for a run starting from the body state `initial` (`0` for a law without
-/// states; `None` where it cannot be computed). Central differences of relative size 1e-6:
-/// the rate at which the law's states move at the start of a run, for a law whose
-/// [`Controller::fastest_rate`] is not known in advance.
-pub fn starting_rate<C: Controller>(law: &C, initial: [f64; 2]) -> Option<f64> {
+/// initial state for a run whose plant's outputs start at `outputs` (`(q1, q2)` of the body
+/// on the paper's plants; `0` for a law without states; `None` where it cannot be computed).
+/// Central differences of relative size 1e-6: the rate at which the law's states move at the
+/// start of a run, for a law whose [`Controller::fastest_rate`] is not known in advance.
+pub fn starting_rate<C: Controller>(law: &C, outputs: &[f64]) -> Option<f64> {
     let n = C::State::DIM;
     if n == 0 {
         return Some(0.0);
     }
-    let outputs = [
-        initial[0],
-        match law.sensing() {
-            Sensing::Position => f64::NAN,
-            Sensing::FullState | Sensing::Outputs(_) => initial[1],
-        },
-    ];
+    // a position-only law's sensor hands over every output after the first as NaN
+    let outputs: Vec<f64> = match law.sensing() {
+        Sensing::Position => outputs
+            .iter()
+            .enumerate()
+            .map(|(k, &v)| if k == 0 { v } else { f64::NAN })
+            .collect(),
+        Sensing::FullState | Sensing::Outputs(_) => outputs.to_vec(),
+    };
     let y = Measurement::new(&outputs);
     let start = law.initial_state(&y);
     let mut jacobian = nalgebra::DMatrix::<f64>::zeros(n, n);

@@ -65,7 +65,7 @@ pub trait StudyLaw<S>: Send + Sync {
     fn fastest_rate(&self) -> Option<f64>;
 
     /// See [`starting_rate`](crate::control::starting_rate).
-    fn starting_rate(&self, initial: [f64; 2]) -> Option<f64>;
+    fn starting_rate(&self, outputs: &[f64]) -> Option<f64>;
 
     /// The number of the law's own states.
     fn state_count(&self) -> usize;
@@ -128,8 +128,8 @@ impl<S: PlantSet, C: Controller + 'static> StudyLaw<S> for C {
         Controller::fastest_rate(self)
     }
 
-    fn starting_rate(&self, initial: [f64; 2]) -> Option<f64> {
-        crate::control::starting_rate(self, initial)
+    fn starting_rate(&self, outputs: &[f64]) -> Option<f64> {
+        crate::control::starting_rate(self, outputs)
     }
 
     fn state_count(&self) -> usize {

@@ -54,37 +54,57 @@ pub fn circle(radius: f64, count: usize) -> Vec<[f64; 2]> {
         .collect()
 }
 
-/// Why the initial state `x0 = (q1, q2)` cannot start a run under `config`, if it cannot: a
-/// state beyond the divergence bound (conventions §1.6) would be reported as diverged at the
-/// first step, an answer about the input rather than about the loop.
-pub fn initial_state_problem([q1, q2]: [f64; 2], config: &SimConfig) -> Option<String> {
-    let norm = q1.hypot(q2);
+/// The point `x0` as a message writes it: `(1, -2.5, 0)`.
+pub(crate) fn point_text(x0: &[f64]) -> String {
+    let numbers: Vec<String> = x0.iter().map(|&v| format_number(v)).collect();
+    format!("({})", numbers.join(", "))
+}
+
+/// Why the initial state `x0` (the whole plant state; `(q1, q2)` on the paper's plants) cannot
+/// start a run under `config`, if it cannot: a state whose Euclidean norm is beyond the
+/// divergence bound (conventions §1.6) would be reported as diverged at the first step, an
+/// answer about the input rather than about the loop.
+pub fn initial_state_problem(x0: &[f64], config: &SimConfig) -> Option<String> {
+    let norm = x0.iter().fold(0.0, |norm: f64, &v| norm.hypot(v));
     // A NaN component gives a NaN norm, which is not within the bound either.
     let within = norm <= config.divergence_norm;
+    let name = if x0.len() == 2 { "(q1, q2)" } else { "x0" };
     (!within).then(|| {
         format!(
-            "|(q1, q2)| = |({}, {})| = {} is beyond the divergence bound {} (conventions §1.6): \
-             a run from there diverges at its first step",
-            format_number(q1),
-            format_number(q2),
+            "|{name}| = |{}| = {} is beyond the divergence bound {} (conventions §1.6): a run \
+             from there diverges at its first step",
+            point_text(x0),
             format_number(norm),
             format_number(config.divergence_norm)
         )
     })
 }
 
-/// Refuse the first of `initial` that cannot start a run under `config`
-/// ([`initial_state_problem`]), naming it and its place.
+/// Refuse the first of `initial` that cannot start a run of a plant whose initial points have
+/// `dimension` components ([`Plant::initial_dimension`](crate::plant::Plant::initial_dimension))
+/// under `config`: a point of another length, or one beyond the divergence bound
+/// ([`initial_state_problem`]). The error names the point and its place.
 pub fn check_initial_conditions(
     initial: &[InitialPoint],
+    dimension: usize,
     config: &SimConfig,
 ) -> Result<(), ConfigError> {
     for (k, point) in initial.iter().enumerate() {
-        let [q1, q2] = point.first_two();
-        if let Some(problem) = initial_state_problem([q1, q2], config) {
+        let x0 = point.as_slice();
+        let problem = if x0.len() == dimension {
+            initial_state_problem(x0, config)
+        } else {
+            let plural = if x0.len() == 1 { "" } else { "s" };
+            Some(format!(
+                "it has {} component{plural}, and an initial point of this plant has \
+                 {dimension} (one per state)",
+                x0.len()
+            ))
+        };
+        if let Some(problem) = problem {
             return Err(ConfigError::Malformed {
                 what: Field::named("initial condition"),
-                text: format!("({}, {})", format_number(q1), format_number(q2)),
+                text: point_text(x0),
                 reason: format!("point {} of {}: {problem}", k + 1, initial.len()),
             });
         }
@@ -100,26 +120,55 @@ mod tests {
     fn initial_states_beyond_the_divergence_bound_are_refused() {
         let config = SimConfig::default();
         let bound = config.divergence_norm;
-        assert_eq!(initial_state_problem([bound, 0.0], &config), None);
+        assert_eq!(initial_state_problem(&[bound, 0.0], &config), None);
         assert_eq!(
-            initial_state_problem([0.6 * bound, -0.8 * bound], &config),
+            initial_state_problem(&[0.6 * bound, -0.8 * bound], &config),
             None
         );
-        let beyond = initial_state_problem([0.0, -1e20], &config).unwrap();
+        let beyond = initial_state_problem(&[0.0, -1e20], &config).unwrap();
         assert_eq!(
             beyond,
             "|(q1, q2)| = |(0, -1e20)| = 1e20 is beyond the divergence bound 1e6 (conventions \
              §1.6): a run from there diverges at its first step"
         );
-        assert!(initial_state_problem([1e308, 1e308], &config).is_some());
-        assert!(check_initial_conditions(&initial_conditions(), &config).is_ok());
-        let error = check_initial_conditions(&[[5.0, 0.0].into(), [1e300, 0.0].into()], &config)
+        assert!(initial_state_problem(&[1e308, 1e308], &config).is_some());
+        assert!(check_initial_conditions(&initial_conditions(), 2, &config).is_ok());
+        let error = check_initial_conditions(&[[5.0, 0.0].into(), [1e300, 0.0].into()], 2, &config)
             .unwrap_err()
             .to_string();
         assert!(
             error.starts_with("malformed initial condition '(1e300, 0)': point 2 of 2: "),
             "{error}"
         );
+    }
+
+    #[test]
+    fn a_point_of_any_length_is_judged_by_its_whole_norm_and_its_plants_dimension() {
+        let config = SimConfig::default();
+        let bound = config.divergence_norm;
+        // (0.6, 0, 0.8)·bound lies on the bound; a third component pushes (0.6, 0.8) beyond
+        assert_eq!(
+            initial_state_problem(&[0.6 * bound, 0.0, 0.8 * bound], &config),
+            None
+        );
+        let beyond = initial_state_problem(&[0.6 * bound, 0.8 * bound, 1.0], &config).unwrap();
+        assert!(
+            beyond.starts_with("|x0| = |(600000, 800000, 1)| = "),
+            "{beyond}"
+        );
+        assert!(initial_state_problem(&[0.0, f64::NAN, 0.0], &config).is_some());
+        let three = |v: [f64; 3]| InitialPoint::new(&v).unwrap();
+        let points = [three([1.0, 0.0, 0.0]), [1.0, 2.0].into()];
+        let error = check_initial_conditions(&points, 3, &config)
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            error,
+            "malformed initial condition '(1, 2)': point 2 of 2: it has 2 components, and an \
+             initial point of this plant has 3 (one per state)"
+        );
+        assert!(check_initial_conditions(&points[..1], 3, &config).is_ok());
+        assert!(check_initial_conditions(&points[..1], 2, &config).is_err());
     }
 
     #[test]

@@ -5,7 +5,7 @@
 //! when all settled (Table 1).
 
 use super::{ConfigEcho, Provenance, Study, StudyKind};
-use crate::base::json_number;
+use crate::base::{json_number, InitialPoint};
 use crate::control::ControllerId;
 use crate::metrics::{StepInfo, CHATTER_FLAG_PER_SECOND};
 use crate::plant::PlantSet;
@@ -64,6 +64,10 @@ pub struct RunRecord {
     /// initial velocity
     #[serde(deserialize_with = "json_number::number")]
     pub q20: f64,
+    /// the whole initial point, on a plant other than the paper's (whose `q10`, `q20` are the
+    /// whole point); `q10`, `q20` are its first two components
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub x0: Option<InitialPoint>,
     /// achieved settling time, s (null unless settled)
     pub ast: Option<f64>,
     /// `settled`, `not_settled` or `diverged`
@@ -111,6 +115,7 @@ impl From<&RunResult> for RunRecord {
         RunRecord {
             q10: r.q10,
             q20: r.q20,
+            x0: None,
             ast: r.ast(),
             outcome: RunOutcome::from(&r.outcome),
             diverged_at: match r.outcome {
@@ -166,8 +171,20 @@ pub struct PointResult {
 }
 
 impl PointResult {
-    fn gather(value: Option<f64>, family: Option<(&'static str, f64)>, runs: &[RunResult]) -> Self {
-        let records: Vec<RunRecord> = runs.iter().map(RunRecord::from).collect();
+    /// The point of `runs`, from the initial points `whole` when the records name them
+    /// (a plant other than the paper's), in the runs' order.
+    fn gather(
+        value: Option<f64>,
+        family: Option<(&'static str, f64)>,
+        runs: &[RunResult],
+        whole: Option<&[InitialPoint]>,
+    ) -> Self {
+        let mut records: Vec<RunRecord> = runs.iter().map(RunRecord::from).collect();
+        if let Some(points) = whole {
+            for (record, &point) in records.iter_mut().zip(points) {
+                record.x0 = Some(point);
+            }
+        }
         let settled = runs.iter().filter(|r| r.ast().is_some()).count();
         let all_settled = settled == runs.len() && !runs.is_empty();
         let max_of = |f: &dyn Fn(&RunResult) -> Option<f64>| -> Option<f64> {
@@ -311,10 +328,12 @@ impl StudyResult {
         for (k, &(c, p)) in pairs.iter().enumerate() {
             let condition = &study.conditions[p];
             let start = k * per_point;
+            let whole = (!condition.plant.is_the_papers()).then_some(study.initial.as_slice());
             controllers[c].points.push(PointResult::gather(
                 condition.value,
                 condition.family,
                 &runs[start..start + per_point],
+                whole,
             ));
         }
         StudyResult {

@@ -17,13 +17,15 @@
 //! assert!(WorkLimits::default().check(&work).is_ok());
 //! ```
 
+use super::initial::point_text;
 use super::{plan_runs, Condition, RunRecord, Study, LANES};
 use crate::base::InitialPoint;
+use crate::base::StateVector;
 use crate::engine::{check_distinct_names, AnyController};
 use crate::error::{ConfigError, Field, Setting};
 use crate::params::format_number;
-use crate::plant::{PlantSet, MAX_RATE_STEP};
-use crate::sensor::{point_bytes, DelayLine, POINT_BYTES};
+use crate::plant::{Plant, PlantSet, PlantVisitor, MAX_RATE_STEP};
+use crate::sensor::{point_bytes, DelayLine};
 use crate::sim::{Outcome, RunResult, Signal, SimConfig, MAX_STEPS};
 
 /// An upper bound on the cost of some work.
@@ -210,6 +212,63 @@ pub fn check_reads<S: PlantSet>(
     }
 }
 
+/// Refuse a plant whose fastest mode the step does not resolve, `|λ|·dt >` [`MAX_RATE_STEP`]
+/// (conventions §1.9): its runs would describe the integrator, not the plant. The paper's
+/// conditions are checked as they are built, naming the test; this covers a plant of one's
+/// own handed to a study or a search as it is.
+pub fn check_plant_resolved<S: PlantSet>(plant: &S, config: &SimConfig) -> Result<(), ConfigError> {
+    let rate = plant.fastest_rate();
+    if rate * config.dt <= MAX_RATE_STEP {
+        return Ok(());
+    }
+    Err(ConfigError::OutOfRange {
+        name: Field::named("plant fastest mode"),
+        value: rate,
+        allowed: format!(
+            "a plant whose fastest mode the step resolves, |λ|·dt ≤ {MAX_RATE_STEP}: here \
+             |λ| = {} rad/s, at most {} for dt = {} s: try dt ≤ {} s",
+            format_number(rate),
+            format_number(MAX_RATE_STEP / config.dt),
+            format_number(config.dt),
+            format_number(largest_step(rate)),
+        ),
+    })
+}
+
+/// Refuse what no run of `controllers` on `plant` from `initial` under `config` can start
+/// with, before any work: an initial point of another length than the plant's, or beyond the
+/// divergence bound ([`check_initial_conditions`](super::check_initial_conditions)), a plant
+/// mode the step does not resolve ([`check_plant_resolved`]) and a law reading more outputs
+/// than the plant has ([`check_reads`]). Every study and search (a study's work, margins,
+/// Monte Carlo, worst case, the tuner through its study) checks this.
+pub fn check_plant_runs<S: PlantSet>(
+    plant: &S,
+    controllers: &[AnyController<S>],
+    initial: &[InitialPoint],
+    config: &SimConfig,
+) -> Result<(), ConfigError> {
+    super::check_initial_conditions(initial, plant.initial_dimension(), config)?;
+    check_plant_resolved(plant, config)?;
+    for controller in controllers {
+        check_reads(controller, plant)?;
+    }
+    Ok(())
+}
+
+/// How many components a delay line of a run on `plant` stores per point: the width of the
+/// plant's outputs as the step loop holds them (a linear plant's size, which may exceed its
+/// outputs).
+pub fn delayed_width<S: PlantSet>(plant: &S) -> usize {
+    struct Width;
+    impl PlantVisitor for Width {
+        type Output = usize;
+        fn visit<P: Plant + 'static>(self, _: &P) -> usize {
+            P::Output::DIM
+        }
+    }
+    plant.visit(Width)
+}
+
 /// Refuse a condition whose reference its plant cannot follow
 /// ([`Plant::reference_problem`](crate::plant::Plant::reference_problem)).
 pub fn check_reference<S: PlantSet>(condition: &Condition<S>) -> Result<(), ConfigError> {
@@ -293,7 +352,7 @@ pub fn check_start_resolved<S: PlantSet>(
     let Some(Outcome::Diverged { at }) = run.first().map(|r| r.outcome) else {
         return Ok(());
     };
-    let Some(rate) = law.starting_rate(initial.first_two()) else {
+    let Some(rate) = law.starting_rate(&initial_outputs(&condition.plant, initial)) else {
         return Ok(());
     };
     if rate * config.dt <= MAX_RATE_STEP {
@@ -303,11 +362,10 @@ pub fn check_start_resolved<S: PlantSet>(
         name: Field::named(format!("{} fastest mode", controller.name())),
         value: rate,
         allowed: format!(
-            "the step does not resolve this loop: its run from ({}, {}) diverges at t = {} s, \
-             and the law's own states move at |λ| = {} rad/s at its start, more than {} for \
+            "the step does not resolve this loop: its run from {} diverges at t = {} s, and \
+             the law's own states move at |λ| = {} rad/s at its start, more than {} for \
              dt = {} s (|λ|·dt ≤ {MAX_RATE_STEP}): try dt ≤ {} s",
-            format_number(initial.first_two()[0]),
-            format_number(initial.first_two()[1]),
+            point_text(initial.as_slice()),
             format_number(at),
             format_number(rate),
             format_number(MAX_RATE_STEP / config.dt),
@@ -315,6 +373,19 @@ pub fn check_start_resolved<S: PlantSet>(
             format_number(largest_step(rate)),
         ),
     })
+}
+
+/// The plant's outputs at the start of a run from `x0`, as many as the plant has.
+fn initial_outputs<S: PlantSet>(plant: &S, x0: InitialPoint) -> Vec<f64> {
+    struct Start(InitialPoint);
+    impl PlantVisitor for Start {
+        type Output = Vec<f64>;
+        fn visit<P: Plant + 'static>(self, plant: &P) -> Vec<f64> {
+            let y = plant.outputs(&plant.initial_state(self.0.as_slice()));
+            y.as_slice()[..plant.output_count()].to_vec()
+        }
+    }
+    plant.visit(Start(x0))
 }
 
 /// The largest step that resolves a mode of rate `rate`, to three significant digits and
@@ -340,8 +411,8 @@ fn largest_step(rate: f64) -> f64 {
 }
 
 /// The bytes one run of `controller` holds under a condition with measurement delay `delay`
-/// on a plant of `outputs` outputs, whose response is recorded when `recorded` (the
-/// step-response figures).
+/// on a plant whose delay line stores `outputs` components ([`delayed_width`]), whose
+/// response is recorded when `recorded` (the step-response figures).
 fn run_bytes<S: PlantSet>(
     controller: &AnyController<S>,
     config: &SimConfig,
@@ -402,25 +473,34 @@ fn runs_in_flight() -> f64 {
 }
 
 /// The bytes the delay lines of the runs in flight hold at once, each run delayed by at most
-/// `delay` (a law without restarts: the searches' and samples' conditions).
-pub fn delay_lines_in_flight(delay: f64, config: &SimConfig) -> f64 {
-    let line = DelayLine::capacity_for(delay, config.dt, config.horizon, None) * POINT_BYTES;
+/// `delay` (a law without restarts: the searches' and samples' conditions) and storing
+/// `outputs` components per point ([`delayed_width`]).
+pub fn delay_lines_in_flight(delay: f64, outputs: usize, config: &SimConfig) -> f64 {
+    let line =
+        DelayLine::capacity_for(delay, config.dt, config.horizon, None) * point_bytes(outputs);
     line as f64 * runs_in_flight()
 }
 
 impl<S: PlantSet> Study<S> {
-    /// The study's cost, after checking that it can run: no two controllers share a name
-    /// ([`check_distinct_names`]), every plant follows the reference its condition asks for
+    /// The study's cost, after checking that it can run: every initial point fits every
+    /// condition's plant ([`check_initial_conditions`](super::check_initial_conditions)), no
+    /// two controllers share a name ([`check_distinct_names`]), the step resolves every plant
+    /// ([`check_plant_resolved`]), every plant follows the reference its condition asks for
     /// ([`check_reference`]), every law reads only outputs the plants have
     /// ([`check_reads`]), no run would take more than [`MAX_STEPS`] steps and the step
     /// resolves every law ([`check_run`]; for a law whose rate is not known in advance, the
     /// first steps of its first run, [`check_start_resolved`]). Mirror images are not
     /// simulated, so they cost nothing.
     pub fn work(&self) -> Result<Work, ConfigError> {
-        super::check_initial_conditions(&self.initial, &self.config)?;
+        // the checks of [`check_plant_runs`], each where it blames what the study gives
+        for condition in &self.conditions {
+            let dimension = condition.plant.initial_dimension();
+            super::check_initial_conditions(&self.initial, dimension, &self.config)?;
+        }
         check_distinct_names(&self.controllers)?;
         for condition in &self.conditions {
             check_reference(condition)?;
+            check_plant_resolved(&condition.plant, &self.config)?;
         }
         let mut steps = 0.0;
         let mut largest_run: f64 = 0.0;
@@ -445,7 +525,7 @@ impl<S: PlantSet> Study<S> {
                 largest_run = largest_run.max(run_bytes(
                     controller,
                     &self.config,
-                    (condition.env.delay, condition.plant.output_count()),
+                    (condition.env.delay, delayed_width(&condition.plant)),
                     recorded,
                 ));
             }
@@ -486,6 +566,7 @@ mod tests {
     use super::*;
     use crate::control::ControllerId;
     use crate::experiment::suite::TestId;
+    use crate::sensor::POINT_BYTES;
     use crate::setup::{build_controllers, Override};
 
     #[test]

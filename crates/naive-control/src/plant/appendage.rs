@@ -71,6 +71,10 @@ impl Plant for FlexibleAppendage {
         true
     }
 
+    fn is_the_papers(&self) -> bool {
+        true
+    }
+
     /// The hub at `(q1, q2)` and the appendage at rest relative to it.
     fn initial_state(&self, x0: &[f64]) -> [f64; 4] {
         let [q1, q2] = super::initial_components(x0);

@@ -159,6 +159,10 @@ impl Plant for DoubleIntegrator {
         true
     }
 
+    fn is_the_papers(&self) -> bool {
+        true
+    }
+
     #[inline(always)]
     fn initial_state(&self, x0: &[f64]) -> [f64; 2] {
         super::initial_components(x0)

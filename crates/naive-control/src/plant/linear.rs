@@ -184,6 +184,25 @@ impl LinearPlantMatrices {
             .unwrap_or(f64::INFINITY)
     }
 
+    /// Whether `A` has a mode growing without input, an eigenvalue of positive real part
+    /// (beyond rounding: `1e-9` of `A`'s largest entry).
+    pub fn open_loop_unstable(&self) -> bool {
+        let n = self.order();
+        let a = nalgebra::DMatrix::from_fn(n, n, |i, j| self.a[i][j]);
+        let largest = a.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+        if largest == 0.0 {
+            return false;
+        }
+        match nalgebra::linalg::Schur::try_new(a, f64::EPSILON, 10_000) {
+            Some(schur) => schur
+                .complex_eigenvalues()
+                .iter()
+                .any(|e| e.re > 1e-9 * largest),
+            // no decomposition: not known to hold its rest
+            None => true,
+        }
+    }
+
     /// Whether the plant can follow a reference: the reference is subtracted from the first
     /// output and from the first settled state, its rate from the second settled state, which
     /// is meaningful when the first output is the first settled state `q` itself and the second
@@ -239,6 +258,7 @@ pub struct LinearSystem<const N: usize> {
     mass: f64,
     fastest: f64,
     follows_reference: bool,
+    unstable: bool,
 }
 
 impl<const N: usize> LinearSystem<N> {
@@ -261,6 +281,7 @@ impl<const N: usize> LinearSystem<N> {
             mass: 1.0,
             fastest: m.fastest_rate(),
             follows_reference: m.follows_reference(),
+            unstable: m.open_loop_unstable(),
         };
         for i in 0..system.order {
             for (j, &coefficient) in m.a[i].iter().enumerate().take(system.order) {
@@ -415,6 +436,12 @@ impl<const N: usize> Plant for LinearSystem<N> {
         self.fastest
     }
 
+    /// Not when `A` has a mode growing without input: near the origin, a loop at rest on an
+    /// open-loop unstable plant may still leave it.
+    fn holds_rest(&self) -> bool {
+        !self.unstable
+    }
+
     /// The mass test scales the input, `B / m`; the other changes are the paper's plant's and
     /// do not apply.
     fn perturbed(&self, change: &Perturbation) -> Result<Option<Self>, ConfigError> {
@@ -486,6 +513,10 @@ impl PlantSet for LinearPlant {
 
     fn initial_dimension(&self) -> usize {
         self.visit(Dimension)
+    }
+
+    fn is_the_papers(&self) -> bool {
+        false
     }
 
     fn reference_problem(&self) -> Option<String> {

@@ -158,6 +158,21 @@ pub trait Plant: Clone + Send + Sync {
         None
     }
 
+    /// Whether a loop at rest near the origin (every state within the quiescence bound, the
+    /// law and actuator quiet) stays there, so that the at-rest stop (conventions §1.6) is
+    /// exact on it (default: `true`; a linear plant with a mode growing without input says
+    /// `false`).
+    fn holds_rest(&self) -> bool {
+        true
+    }
+
+    /// Whether this is one of the paper's plants (the double integrator and its variants, the
+    /// appendage; default `false`), whose initial points are `(q1, q2)`: a run's record names
+    /// the whole initial point on any other.
+    fn is_the_papers(&self) -> bool {
+        false
+    }
+
     /// Whether the plant is odd, exactly: the state from `(−q1, −q2)` and the derivative at
     /// `−x` under `−force` are the negations (default: `false`; true of every linear plant).
     fn is_odd(&self) -> bool {
@@ -222,7 +237,7 @@ pub trait PlantVisitor {
 /// The plants a study's conditions choose from: one type per study, the step loop compiled
 /// for each concrete plant it can hold. Every [`Plant`] is a set of one; [`PlantModel`] is the
 /// set of the paper's plants (the rigid body with its mass and pole changes, and the body with
-/// a flexible appendage).
+/// a flexible appendage) and of a linear plant of one's own.
 pub trait PlantSet: Clone + Send + Sync + std::fmt::Debug + 'static {
     /// Call `visitor` with the concrete plant: one `match` per run at most, static dispatch
     /// inside the step loop.
@@ -237,8 +252,12 @@ pub trait PlantSet: Clone + Send + Sync + std::fmt::Debug + 'static {
     /// See [`Plant::output_count`].
     fn output_count(&self) -> usize;
 
-    /// See [`Plant::initial_dimension`]: the same for every plant of the set.
+    /// See [`Plant::initial_dimension`] (of the plant the set holds: a study's conditions,
+    /// one plant changed by each, share it).
     fn initial_dimension(&self) -> usize;
+
+    /// See [`Plant::is_the_papers`].
+    fn is_the_papers(&self) -> bool;
 
     /// See [`Plant::reference_problem`].
     fn reference_problem(&self) -> Option<String>;
@@ -266,6 +285,10 @@ impl<P: Plant + std::fmt::Debug + 'static> PlantSet for P {
 
     fn initial_dimension(&self) -> usize {
         Plant::initial_dimension(self)
+    }
+
+    fn is_the_papers(&self) -> bool {
+        Plant::is_the_papers(self)
     }
 
     fn reference_problem(&self) -> Option<String> {
@@ -369,6 +392,10 @@ impl PlantSet for PlantModel {
             PlantModel::Appendage(p) => Plant::initial_dimension(p),
             PlantModel::Linear(p) => p.initial_dimension(),
         }
+    }
+
+    fn is_the_papers(&self) -> bool {
+        !matches!(self, PlantModel::Linear(_))
     }
 
     fn reference_problem(&self) -> Option<String> {

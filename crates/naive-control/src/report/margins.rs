@@ -215,6 +215,7 @@ impl Cost for MarginsPlan {
         margins_work(
             &self.controllers,
             &self.sides,
+            &PlantModel::default(),
             &self.config,
             &initial_conditions(),
         )

@@ -168,7 +168,13 @@ impl MarginsRequest {
         };
         let sides = self.sides(config.horizon)?;
         let tolerance = Tolerance::relative(self.tol)?;
-        let work = margins_work(&controllers, &sides, &config, &initial)?;
+        let work = margins_work(
+            &controllers,
+            &sides,
+            &PlantModel::default(),
+            &config,
+            &initial,
+        )?;
         Ok(PreparedMargins {
             controllers,
             sides,

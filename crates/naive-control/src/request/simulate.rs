@@ -74,7 +74,7 @@ pub struct PreparedSimulation {
 /// Refuse a run's initial state `(q1(0), q2(0))` beyond what `config`'s step can integrate,
 /// blamed on the component that puts it there: a NaN, else the larger one.
 pub fn check_start(start: [f64; 2], config: &SimConfig) -> Result<(), ConfigError> {
-    let Some(problem) = initial_state_problem(start, config) else {
+    let Some(problem) = initial_state_problem(&start, config) else {
         return Ok(());
     };
     let [q10, q20] = start;

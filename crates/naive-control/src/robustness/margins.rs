@@ -381,15 +381,27 @@ fn find_margins_until<S: PlantSet>(
 
 /// An upper bound on the work of [`find_margins`]: every side's [`MAX_PROBES`] probes, each
 /// simulating every initial condition to the horizon; controllers of one name are refused
-/// ([`check_distinct_names`]), since the margins name each by it.
+/// ([`check_distinct_names`]), since the margins name each by it, and so is what no run on
+/// `base` can start with ([`check_plant_runs`](crate::experiment::check_plant_runs)) and a
+/// test that does not apply to `base` (the pole tests on a linear plant).
 pub fn margins_work<S: PlantSet>(
     controllers: &[AnyController<S>],
     sides: &[MarginSide],
+    base: &S,
     config: &SimConfig,
     initial: &[InitialPoint],
 ) -> Result<Work, ConfigError> {
-    crate::experiment::check_initial_conditions(initial, config)?;
+    crate::experiment::check_plant_runs(base, controllers, initial, config)?;
     check_distinct_names(controllers)?;
+    // a test the plant does not have (a pole test on a linear plant) is refused at its first
+    // probe, before any run
+    for side in sides {
+        side.test
+            .condition(Some(side.first))
+            .m0(side.m0)
+            .on(base.clone())
+            .build()?;
+    }
     let mut steps = 0.0;
     for controller in controllers {
         let per_run = crate::experiment::check_run(controller, config)?;
@@ -402,7 +414,11 @@ pub fn margins_work<S: PlantSet>(
         .fold(0.0, f64::max);
     Ok(Work {
         steps,
-        peak_bytes: crate::experiment::delay_lines_in_flight(longest_delay, config),
+        peak_bytes: crate::experiment::delay_lines_in_flight(
+            longest_delay,
+            crate::experiment::delayed_width(base),
+            config,
+        ),
     })
 }
 

@@ -390,8 +390,11 @@ impl<S: PlantSet> MonteCarlo<S> {
             * (4.0 * self.uncertain.len() as f64 + 8.0 * self.controllers.len() as f64);
         Ok(Work {
             steps: per_sample * samples as f64,
-            peak_bytes: crate::experiment::delay_lines_in_flight(longest_delay, &self.config)
-                + held,
+            peak_bytes: crate::experiment::delay_lines_in_flight(
+                longest_delay,
+                crate::experiment::delayed_width(&self.plant),
+                &self.config,
+            ) + held,
         })
     }
 }

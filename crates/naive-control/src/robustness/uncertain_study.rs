@@ -5,6 +5,7 @@ use super::montecarlo::check_uncertain;
 use crate::base::InitialPoint;
 use crate::engine::{check_distinct_names, AnyController};
 use crate::error::ConfigError;
+use crate::experiment::{check_plant_runs, check_reference};
 use crate::plant::{PlantModel, PlantSet};
 use crate::scenario::{ConditionSpec, Uncertainty};
 use crate::sim::SimConfig;
@@ -29,11 +30,16 @@ pub struct UncertainStudy<S: PlantSet = PlantModel> {
 }
 
 impl<S: PlantSet> UncertainStudy<S> {
-    /// Check the study before anything runs: the initial conditions, the box
-    /// ([`check_uncertain`]) and the controllers' names distinct ([`check_distinct_names`]).
+    /// Check the study before anything runs: the initial conditions, the plant's step and the
+    /// outputs the laws read ([`check_plant_runs`]), the box ([`check_uncertain`]), a
+    /// reference the plant cannot follow ([`check_reference`]) and the controllers' names
+    /// distinct ([`check_distinct_names`]).
     pub fn check(&self) -> Result<(), ConfigError> {
-        crate::experiment::check_initial_conditions(&self.initial, &self.config)?;
+        check_plant_runs(&self.plant, &self.controllers, &self.initial, &self.config)?;
         check_uncertain(&self.plant, &self.base, &self.uncertain, &self.config)?;
+        if let Ok(condition) = self.base.condition_on(&self.plant, &self.config) {
+            check_reference(&condition)?;
+        }
         check_distinct_names(&self.controllers)
     }
 }

@@ -93,9 +93,9 @@ pub struct ControllerWorst {
     pub runs: usize,
     /// runs that diverged at the point
     pub diverged: usize,
-    /// the initial conditions that do not settle at the point, `[q1(0), q2(0)]`
-    #[serde(deserialize_with = "json_number::pairs")]
-    pub failures: Vec<[f64; 2]>,
+    /// the initial conditions that do not settle at the point, `[q1(0), q2(0)]` on the
+    /// paper's plants (each whole point)
+    pub failures: Vec<InitialPoint>,
     /// points evaluated (0: the point was given by `--at`)
     pub evaluations: usize,
     /// the front end's arguments that simulate exactly this point again (empty as the search
@@ -338,8 +338,9 @@ impl<S: PlantSet> WorstCaseSearch<S> {
                 .count(),
             failures: runs
                 .iter()
-                .filter(|r| r.ast().is_none())
-                .map(|r| [r.q10, r.q20])
+                .zip(&self.initial)
+                .filter(|(r, _)| r.ast().is_none())
+                .map(|(_, &point)| point)
                 .collect(),
             evaluations: 0,
             at_args: Vec::new(),
@@ -422,7 +423,11 @@ impl<S: PlantSet> WorstCaseSearch<S> {
             .fold(0.0, f64::max);
         Ok(Work {
             steps: per_point * (points as f64 + 1.0),
-            peak_bytes: crate::experiment::delay_lines_in_flight(longest_delay, &self.config),
+            peak_bytes: crate::experiment::delay_lines_in_flight(
+                longest_delay,
+                crate::experiment::delayed_width(&self.plant),
+                &self.config,
+            ),
         })
     }
 

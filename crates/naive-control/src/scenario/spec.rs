@@ -175,7 +175,11 @@ impl ConditionSpec {
                         ConfigError::Malformed {
                             what: Field::named("condition"),
                             text: knob.key().to_string(),
-                            reason: format!("the plant has no {}", change.describe()),
+                            reason: format!(
+                                "the plant cannot take {}: a change of the paper's plant \
+                                 (conventions §1.10)",
+                                change.describe()
+                            ),
                         },
                     )
                 })?;

@@ -123,7 +123,11 @@ impl<S: PlantSet> TestCondition<S> {
                         .ok_or_else(|| ConfigError::Malformed {
                             what: Field::named("test"),
                             text: spec.name.to_string(),
-                            reason: format!("the plant has no {}", change.describe()),
+                            reason: format!(
+                                "the plant cannot take {}: a change of the paper's plant \
+                                 (conventions §1.10)",
+                                change.describe()
+                            ),
                         })?;
                 if let Some(family) = spec.families {
                     condition.family = Some((family, m0));

@@ -38,11 +38,13 @@ impl NoiseSource {
         Ok(NoiseSource { rng, normal })
     }
 
-    /// The next samples, one per output, drawn in the outputs' order.
+    /// The next samples, one for each of the first `outputs` components of `Y` (the plant's
+    /// outputs), drawn in their order; the components beyond (a plant sized for more outputs
+    /// than it has) are zero and draw nothing, so the stream depends only on the outputs.
     #[inline]
-    pub fn sample<Y: StateVector>(&mut self) -> Y {
+    pub fn sample<Y: StateVector>(&mut self, outputs: usize) -> Y {
         let mut y = Y::zero();
-        for value in y.as_mut_slice() {
+        for value in y.as_mut_slice().iter_mut().take(outputs) {
             *value = self.normal.sample(&mut self.rng);
         }
         y
@@ -53,15 +55,29 @@ impl NoiseSource {
 mod tests {
     use super::*;
 
+    /// A plant held in a larger size than its outputs draws only for its outputs: the stream
+    /// of two outputs is the same whatever the size.
+    #[test]
+    fn only_the_plants_outputs_draw_samples() {
+        let mut two = NoiseSource::new(0.5, 11, 2).unwrap();
+        let mut sized = NoiseSource::new(0.5, 11, 2).unwrap();
+        for _ in 0..50 {
+            let a: [f64; 2] = two.sample(2);
+            let b: [f64; 4] = sized.sample(2);
+            assert_eq!([b[0], b[1]], a);
+            assert_eq!([b[2], b[3]], [0.0, 0.0]);
+        }
+    }
+
     #[test]
     fn same_seed_and_index_same_stream_different_index_different_stream() {
         let mut a = NoiseSource::new(0.01, 7, 3).unwrap();
         let mut b = NoiseSource::new(0.01, 7, 3).unwrap();
         assert!(NoiseSource::new(-1.0, 7, 3).is_err());
         let mut c = NoiseSource::new(0.01, 7, 4).unwrap();
-        let xa: Vec<[f64; 2]> = (0..100).map(|_| a.sample()).collect();
-        let xb: Vec<[f64; 2]> = (0..100).map(|_| b.sample()).collect();
-        let xc: Vec<[f64; 2]> = (0..100).map(|_| c.sample()).collect();
+        let xa: Vec<[f64; 2]> = (0..100).map(|_| a.sample(2)).collect();
+        let xb: Vec<[f64; 2]> = (0..100).map(|_| b.sample(2)).collect();
+        let xc: Vec<[f64; 2]> = (0..100).map(|_| c.sample(2)).collect();
         assert_eq!(xa, xb);
         assert_ne!(xa, xc);
     }
@@ -69,7 +85,7 @@ mod tests {
     #[test]
     fn has_the_requested_standard_deviation() {
         let mut n = NoiseSource::new(0.003, 1, 0).unwrap();
-        let samples: Vec<f64> = (0..20_000).flat_map(|_| n.sample::<[f64; 2]>()).collect();
+        let samples: Vec<f64> = (0..20_000).flat_map(|_| n.sample::<[f64; 2]>(2)).collect();
         let mean = samples.iter().sum::<f64>() / samples.len() as f64;
         let var = samples.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / samples.len() as f64;
         assert!(mean.abs() < 1e-4);

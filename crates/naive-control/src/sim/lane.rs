@@ -24,7 +24,7 @@ pub(super) fn first_two(s: &[f64]) -> [f64; 2] {
 
 /// Everything one run of a batch carries through the step loop (`Y` the plant's outputs).
 pub(super) struct Lane<PS, CS, Y> {
-    /// the initial condition `(q10, q20)`
+    /// the initial point (`(q10, q20)` on the paper's plants)
     initial: InitialPoint,
     pub(super) x: Joint<PS, CS>,
     /// whether the run still takes steps
@@ -97,7 +97,7 @@ impl<PS: StateVector, CS: StateVector, Y: StateVector> Lane<PS, CS, Y> {
             held_noise: Y::zero(),
         };
         if let Some(noise) = lane.noise.as_mut() {
-            lane.held_noise = noise.sample::<Y>();
+            lane.held_noise = noise.sample::<Y>(plant.output_count());
         }
         let y0 = closed_loop.measure(lane.delayed, lane.held_noise, 0.0, &plant0);
         lane.x.law = law.initial_state(&Measurement::new(y0.as_slice()));

@@ -54,7 +54,8 @@ use lane::Lane;
 /// The share of the horizon at its end over which the steady-state error is measured.
 pub const STEADY_STATE_SHARE: f64 = 0.2;
 
-/// Simulate one run of `law` on `plant` from `(q10, q20)` under nominal conditions.
+/// Simulate one run of `law` on `plant` from the initial point `initial` (`[q10, q20]` on the
+/// paper's plants) under nominal conditions.
 pub fn simulate<P: Plant, C: Controller, O: Observer>(
     plant: &P,
     law: &C,

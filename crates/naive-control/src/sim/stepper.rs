@@ -162,7 +162,7 @@ where
         if !IDEAL && !first_step {
             for (l, lane) in lanes.iter_mut().enumerate() {
                 if let (true, Some(noise)) = (tally.active[l], lane.noise.as_mut()) {
-                    lane.held_noise = noise.sample::<P::Output>();
+                    lane.held_noise = noise.sample::<P::Output>(closed_loop.plant.output_count());
                     tally.noise[l] = lane.held_noise;
                 }
             }

@@ -71,7 +71,9 @@ impl StopRules {
         StopRules {
             divergence2: config.divergence_norm * config.divergence_norm,
             quiet: config.quiet_ratio * config.settle_radius,
-            early_stop: config.early_stop && env.allows_early_stop(),
+            early_stop: config.early_stop
+                && env.allows_early_stop()
+                && closed_loop.plant.holds_rest(),
             decisive_stops,
             late_time: config.late_fraction * config.horizon,
             give_up_after: config.give_up_after,

@@ -632,7 +632,7 @@ fn beyond_divergence<'f, 'n: 'f>(
     field_of: impl Fn(usize) -> &'f Field<'n>,
 ) -> Walked<()> {
     for (k, &point) in points.iter().enumerate() {
-        if let Some(problem) = crate::experiment::initial_state_problem(point, config) {
+        if let Some(problem) = crate::experiment::initial_state_problem(&point, config) {
             return Err(field_of(k).error(problem));
         }
     }
