@@ -614,7 +614,7 @@ fn initial_points(
     let mut initial = Vec::with_capacity(points.len());
     for (x0, at) in &points {
         let point = InitialPoint::new(x0).map_err(|e| at.error(e.to_string()))?;
-        if let Some(problem) = crate::experiment::initial_state_problem(point.first_two(), config) {
+        if let Some(problem) = crate::experiment::initial_state_problem(point.as_slice(), config) {
             return Err(at.error(problem));
         }
         initial.push(point);
