@@ -58,6 +58,8 @@ pub struct MarginsRequest {
 pub struct PreparedMargins {
     /// the controllers
     pub controllers: Vec<AnyController>,
+    /// the plant the tests change: a study file's `[plant]`, or the paper's
+    pub plant: PlantModel,
     /// the sides searched, for every controller
     pub sides: Vec<MarginSide>,
     /// the simulation settings
@@ -126,12 +128,13 @@ impl MarginsRequest {
 
     /// The checked searches and their work; nothing runs.
     pub fn prepare(&self) -> Result<PreparedMargins, ConfigError> {
-        let (controllers, config, initial, from) = match &self.source {
+        let (controllers, plant, config, initial, from) = match &self.source {
             MarginsSource::Arguments { controllers, run } => {
                 let config = run.sim_config()?;
                 let controllers = controllers.controllers(ControllerId::suite())?;
                 (
                     controllers,
+                    PlantModel::default(),
                     config,
                     initial_conditions().to_vec(),
                     SettingsFrom::Arguments,
@@ -160,6 +163,7 @@ impl MarginsRequest {
                 let study = file.study;
                 (
                     study.controllers,
+                    file.plant,
                     study.config,
                     study.initial,
                     SettingsFrom::StudyFile,
@@ -171,12 +175,13 @@ impl MarginsRequest {
         let work = margins_work(
             &controllers,
             &sides,
-            &PlantModel::default(),
+            &plant,
             &config,
             &initial,
         )?;
         Ok(PreparedMargins {
             controllers,
+            plant,
             sides,
             config,
             initial,
@@ -209,9 +214,8 @@ impl PreparedMargins {
         on_search: &(dyn Fn() + Sync),
         stop: &(dyn Fn() -> bool + Sync),
     ) -> Result<MarginsResult, Interrupted> {
-        let base = PlantModel::default();
         let setting = MarginSetting {
-            base: &base,
+            base: &self.plant,
             config: &self.config,
             initial: &self.initial,
             seed: self.seed,

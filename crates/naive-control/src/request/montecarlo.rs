@@ -4,7 +4,6 @@ use super::uncertain::UncertainFrom;
 use super::{Setting, SettingsFrom};
 use crate::error::{ConfigError, Field};
 use crate::experiment::{Interrupted, Work};
-use crate::plant::PlantModel;
 use crate::robustness::montecarlo::{
     ControllerSummary, MonteCarlo, MonteCarloSettings, RerunCommand, SampleRecord, SummaryBuilder,
 };
@@ -44,7 +43,7 @@ impl MonteCarloRequest {
         let source = self.source.read()?;
         let study = MonteCarlo::new(MonteCarloSettings {
             study: UncertainStudy {
-                plant: PlantModel::default(),
+                plant: source.plant,
                 base: source.base,
                 uncertain: source.uncertain,
                 controllers: source.controllers,

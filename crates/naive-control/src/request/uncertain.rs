@@ -7,6 +7,7 @@ use crate::control::ControllerId;
 use crate::engine::AnyController;
 use crate::error::{ConfigError, Field, Role};
 use crate::experiment::initial_conditions;
+use crate::plant::PlantModel;
 use crate::scenario::{ConditionSpec, Uncertainty};
 use crate::sim::SimConfig;
 use crate::study_file::StudyFile;
@@ -38,6 +39,8 @@ pub enum UncertainFrom {
 /// The uncertain keys and the study they change, checked.
 #[derive(Debug, Clone)]
 pub struct UncertainSource {
+    /// the plant the condition is built on: a study file's `[plant]`, or the paper's
+    pub plant: PlantModel,
     /// the condition the uncertain keys change
     pub base: ConditionSpec,
     /// the uncertain keys and their distributions
@@ -66,6 +69,7 @@ impl UncertainFrom {
                     });
                 }
                 Ok(UncertainSource {
+                    plant: file.plant,
                     base: file.condition,
                     uncertain: file.uncertain,
                     controllers: file.study.controllers,
@@ -94,6 +98,7 @@ impl UncertainFrom {
                     .map(|u| Uncertainty::from_item(Setting::Uncertain.into(), u))
                     .collect::<Result<Vec<_>, _>>()?;
                 Ok(UncertainSource {
+                    plant: PlantModel::default(),
                     config,
                     uncertain,
                     controllers: controllers.controllers(ControllerId::suite())?,

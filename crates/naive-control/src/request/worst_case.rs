@@ -5,7 +5,6 @@ use super::uncertain::UncertainFrom;
 use super::{Setting, SettingsFrom};
 use crate::error::{ConfigError, Field, Words};
 use crate::experiment::Work;
-use crate::plant::PlantModel;
 use crate::robustness::worst_case::DEFAULT_BUDGET;
 use crate::robustness::UncertainStudy;
 use crate::robustness::{ControllerWorst, WorstCaseSearch, WorstCaseSettings};
@@ -96,7 +95,7 @@ impl WorstCaseRequest {
         let source = self.source.read()?;
         let search = WorstCaseSearch::new(WorstCaseSettings {
             study: UncertainStudy {
-                plant: PlantModel::default(),
+                plant: source.plant,
                 base: source.base,
                 uncertain: source.uncertain,
                 controllers: source.controllers,
