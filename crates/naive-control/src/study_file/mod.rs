@@ -662,8 +662,8 @@ impl Outputs<'_> {
                 match sensing {
                     Sensing::FullState if law.builtin().is_some() => {
                         " (a built-in full-state law reads outputs 1 and 2 as position and \
-                         velocity: give the plant a c with those two rows, or choose a \
-                         position law)"
+                         velocity: give the plant's c those two rows, or choose a position law \
+                         such as lqg-of)"
                     }
                     _ => "",
                 }
