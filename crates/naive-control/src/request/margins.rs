@@ -172,13 +172,7 @@ impl MarginsRequest {
         };
         let sides = self.sides(config.horizon)?;
         let tolerance = Tolerance::relative(self.tol)?;
-        let work = margins_work(
-            &controllers,
-            &sides,
-            &plant,
-            &config,
-            &initial,
-        )?;
+        let work = margins_work(&controllers, &sides, &plant, &config, &initial)?;
         Ok(PreparedMargins {
             controllers,
             plant,
