@@ -218,7 +218,7 @@ impl Role {
 }
 
 /// One of the matrices `xc' = A xc + B y, u = C xc + D y` of a state-space law.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Matrix {
     /// `A`, the law's own dynamics
     A,

@@ -58,6 +58,24 @@ impl Interval {
         }
     }
 
+    /// The lower end, as `(value, closed)`, if there is one.
+    pub fn lower_end(&self) -> Option<(f64, bool)> {
+        Interval::end(self.lo)
+    }
+
+    /// The upper end, as `(value, closed)`, if there is one.
+    pub fn upper_end(&self) -> Option<(f64, bool)> {
+        Interval::end(self.hi)
+    }
+
+    fn end(bound: Bound) -> Option<(f64, bool)> {
+        match bound {
+            Bound::Unbounded => None,
+            Bound::Closed(v) => Some((v, true)),
+            Bound::Open(v) => Some((v, false)),
+        }
+    }
+
     /// Whether `x` lies in the interval (non-finite values never do).
     pub fn contains(&self, x: f64) -> bool {
         if !x.is_finite() {

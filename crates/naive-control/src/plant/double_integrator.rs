@@ -150,7 +150,7 @@ impl Plant for DoubleIntegrator {
                 Some(with_poles_of(DoubleIntegrator::imaginary_poles(w)?))
             }
             Perturbation::RealPoles(a) => Some(with_poles_of(DoubleIntegrator::real_poles(a)?)),
-            Perturbation::Appendage { .. } => None,
+            Perturbation::Appendage { .. } | Perturbation::Entry { .. } => None,
         })
     }
 

@@ -16,7 +16,7 @@
 use super::{Perturbation, Plant, PlantSet, PlantVisitor};
 use crate::base::{Lanes, Real, MAX_OUTPUTS};
 use crate::control::fastest_mode;
-use crate::error::{ConfigError, Field};
+use crate::error::{ConfigError, Field, Matrix};
 use crate::params::format_number;
 
 /// The most states a linear plant may have.
@@ -162,6 +162,78 @@ impl LinearPlantMatrices {
         })
     }
 
+    /// The same plant with entry `[row][column]` of `matrix` set to `value` (indices from 0),
+    /// checked as a new plant is: an entry outside the matrix's shape or a value that is not
+    /// finite is refused, naming the entry.
+    ///
+    /// ```
+    /// use naive_control::error::Matrix;
+    /// use naive_control::plant::LinearPlantMatrices;
+    /// let lag = LinearPlantMatrices::new(
+    ///     vec![vec![0.0, 1.0, 0.0], vec![0.0, 0.0, 1.0], vec![0.0, 0.0, -10.0]],
+    ///     vec![vec![0.0], vec![0.0], vec![10.0]],
+    ///     vec![vec![1.0, 0.0, 0.0], vec![0.0, 1.0, 0.0]],
+    ///     vec![0, 1],
+    /// )?;
+    /// let slower = lag.with_entry(Matrix::A, 2, 2, -5.0)?;
+    /// assert!((slower.fastest_rate() - 5.0).abs() < 1e-12);
+    /// assert!(lag.with_entry(Matrix::B, 0, 1, 1.0).is_err());
+    /// assert!(lag.with_entry(Matrix::C, 2, 0, 1.0).is_err());
+    /// # Ok::<(), naive_control::error::ConfigError>(())
+    /// ```
+    pub fn with_entry(
+        &self,
+        matrix: Matrix,
+        row: usize,
+        column: usize,
+        value: f64,
+    ) -> Result<Self, ConfigError> {
+        let (rows, columns) = match matrix {
+            Matrix::A => (self.order(), self.order()),
+            Matrix::B => (self.order(), 1),
+            Matrix::C => (self.outputs(), self.order()),
+            Matrix::D => {
+                return Err(malformed(
+                    "matrix",
+                    "d".into(),
+                    "a plant has no matrix d: its outputs are y = C x".into(),
+                ))
+            }
+        };
+        if row >= rows || column >= columns {
+            return Err(malformed(
+                "matrix entry",
+                format!("{}[{row}][{column}]", matrix.key()),
+                format!(
+                    "the plant's {} is {rows} × {columns}: rows below {rows} and columns below \
+                     {columns} (from 0)",
+                    matrix.key()
+                ),
+            ));
+        }
+        let mut a = self.a.clone();
+        let mut b: Vec<Vec<f64>> = self.b.iter().map(|&v| vec![v]).collect();
+        let mut c = self.c.clone();
+        let entry = match matrix {
+            Matrix::A => &mut a[row][column],
+            Matrix::B => &mut b[row][column],
+            // (d was refused above)
+            Matrix::C | Matrix::D => &mut c[row][column],
+        };
+        *entry = value;
+        LinearPlantMatrices::new(a, b, c, self.settle.clone())
+    }
+
+    /// Entry `[row][column]` of `matrix` (from 0), if the matrix has it.
+    pub fn entry(&self, matrix: Matrix, row: usize, column: usize) -> Option<f64> {
+        match matrix {
+            Matrix::A => self.a.get(row)?.get(column).copied(),
+            Matrix::B => self.b.get(row).copied().filter(|_| column == 0),
+            Matrix::C => self.c.get(row)?.get(column).copied(),
+            Matrix::D => None,
+        }
+    }
+
     /// The number of states `n`.
     pub fn order(&self) -> usize {
         self.a.len()
@@ -283,6 +355,38 @@ impl<const N: usize> LinearSystem<N> {
         }
         system.settle[..system.settled].copy_from_slice(&m.settle[..system.settled]);
         system
+    }
+
+    /// The matrices the system was made from: `A` from its non-zero entries, `B` (not scaled
+    /// by the mass), `C` and the settled states.
+    fn matrices(&self) -> LinearPlantMatrices {
+        let n = self.order;
+        let mut a = vec![vec![0.0; n]; n];
+        for (i, row) in a.iter_mut().enumerate() {
+            for t in &self.terms[i][..self.counts[i]] {
+                row[t.state] = t.coefficient;
+            }
+        }
+        LinearPlantMatrices {
+            a,
+            b: self.b[..n].to_vec(),
+            c: self.c[..self.outputs].iter().map(|row| row[..n].to_vec()).collect(),
+            settle: self.settle[..self.settled].to_vec(),
+        }
+    }
+
+    /// The same plant, of the same mass, with one entry of its matrices set (see
+    /// [`LinearPlantMatrices::with_entry`]): rebuilt from the matrices, so that it is the plant
+    /// the matrices with that entry give, bit for bit, and its fastest mode is `A`'s again.
+    fn with_entry(
+        &self,
+        matrix: Matrix,
+        row: usize,
+        column: usize,
+        value: f64,
+    ) -> Result<Self, ConfigError> {
+        let changed = self.matrices().with_entry(matrix, row, column, value)?;
+        Self::from_matrices(&changed).with_mass(self.mass)
     }
 
     /// The same plant with true mass `mass > 0`: `B / m` at the input.
@@ -411,11 +515,20 @@ impl<const N: usize> Plant for LinearSystem<N> {
         self.fastest
     }
 
-    /// The mass test scales the input, `B / m`; the other changes are the paper's plant's and
-    /// do not apply.
+    /// The mass test scales the input, `B / m`, and an entry of the matrices is set (the
+    /// mass still scaling the new `B`); the other changes are the paper's plant's and do not
+    /// apply.
     fn perturbed(&self, change: &Perturbation) -> Result<Option<Self>, ConfigError> {
         match *change {
             Perturbation::Mass(m) => self.with_mass(m).map(Some),
+            Perturbation::Entry {
+                matrix,
+                row,
+                column,
+                value,
+            } => self
+                .with_entry(matrix, row.into(), column.into(), value)
+                .map(Some),
             _ => Ok(None),
         }
     }
@@ -482,6 +595,16 @@ impl PlantSet for LinearPlant {
 
     fn reference_problem(&self) -> Option<String> {
         self.visit(Reference)
+    }
+
+    fn matrix_entry(&self, matrix: Matrix, row: usize, column: usize) -> Option<f64> {
+        let matrices = match self {
+            LinearPlant::Two(p) => p.matrices(),
+            LinearPlant::Four(p) => p.matrices(),
+            LinearPlant::Eight(p) => p.matrices(),
+            LinearPlant::Sixteen(p) => p.matrices(),
+        };
+        matrices.entry(matrix, row, column)
     }
 
     fn perturbed(&self, change: &Perturbation) -> Result<Option<Self>, ConfigError> {
@@ -627,6 +750,66 @@ mod tests {
             vec![],
         );
         assert!(matches!(nine.unwrap().build(), LinearPlant::Sixteen(_)));
+    }
+
+    /// Setting an entry gives the plant the matrices with that entry give, of the same mass.
+    #[test]
+    fn an_entry_set_is_the_plant_written_with_it() {
+        let lag = plant(
+            &[&[0.0, 1.0, 0.0], &[0.0, 0.0, 1.0], &[0.0, 0.0, -10.0]],
+            &[0.0, 0.0, 10.0],
+            &[&[1.0, 0.0, 0.0], &[0.0, 1.0, 0.0]],
+            &[0, 1],
+        );
+        let written = plant(
+            &[&[0.0, 1.0, 0.0], &[-0.5, 0.0, 1.0], &[0.0, 0.0, -4.0]],
+            &[0.0, 0.0, 3.0],
+            &[&[1.0, 0.0, 0.0], &[0.0, 1.0, 0.0]],
+            &[0, 1],
+        );
+        let entry = |matrix, row, column, value| Perturbation::Entry {
+            matrix,
+            row,
+            column,
+            value,
+        };
+        let mut changed = lag.build();
+        for change in [
+            entry(Matrix::A, 2, 2, -4.0),
+            entry(Matrix::A, 1, 0, -0.5),
+            entry(Matrix::B, 2, 0, 3.0),
+        ] {
+            changed = PlantSet::perturbed(&changed, &change).unwrap().unwrap();
+        }
+        assert_eq!(changed, written.build());
+        assert!((PlantSet::fastest_rate(&changed) - 4.0).abs() < 1e-12);
+        // the mass scales the B the entries leave, in either order
+        let mass = Perturbation::Mass(2.0);
+        let heavy_first = PlantSet::perturbed(&lag.build(), &mass).unwrap().unwrap();
+        let heavy_first = PlantSet::perturbed(&heavy_first, &entry(Matrix::B, 2, 0, 3.0))
+            .unwrap()
+            .unwrap();
+        let LinearPlant::Four(system) = heavy_first else {
+            panic!("size 4");
+        };
+        assert_eq!(system.derivative(&[0.0; 4], 1.0), [0.0, 0.0, 1.5, 0.0]);
+        // an entry set to zero leaves the row's sum, and an entry outside the shape is refused
+        let zeroed = PlantSet::perturbed(&lag.build(), &entry(Matrix::A, 0, 1, 0.0))
+            .unwrap()
+            .unwrap();
+        let LinearPlant::Four(system) = zeroed else {
+            panic!("size 4");
+        };
+        assert_eq!(system.derivative(&[0.0, 7.0, 0.0, 0.0], 0.0)[0], 0.0);
+        for (change, says) in [
+            (entry(Matrix::A, 3, 0, 1.0), "a is 3 × 3"),
+            (entry(Matrix::B, 0, 1, 1.0), "b is 3 × 1"),
+            (entry(Matrix::C, 2, 0, 1.0), "c is 2 × 3"),
+            (entry(Matrix::A, 0, 0, f64::NAN), "not a finite number"),
+        ] {
+            let error = PlantSet::perturbed(&lag.build(), &change).unwrap_err();
+            assert!(error.to_string().contains(says), "{error}");
+        }
     }
 
     /// Each lane of the lanes' derivative is the derivative alone, bit for bit.

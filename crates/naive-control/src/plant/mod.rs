@@ -14,7 +14,7 @@ pub use double_integrator::DoubleIntegrator;
 pub use linear::{LinearPlant, LinearPlantMatrices, LinearSystem, MAX_PLANT_STATES};
 
 use crate::base::{Lanes, StateVector};
-use crate::error::ConfigError;
+use crate::error::{ConfigError, Matrix};
 
 /// A plant of the closed loop.
 ///
@@ -188,6 +188,18 @@ pub enum Perturbation {
         /// the appendage's mass `m0`
         mass: f64,
     },
+    /// one entry of a linear plant's matrix `A`, `B` or `C` set to `value` (conventions
+    /// §1.10), by row and column from 0 (each below [`MAX_PLANT_STATES`], so a byte holds it)
+    Entry {
+        /// the matrix
+        matrix: Matrix,
+        /// the entry's row
+        row: u8,
+        /// the entry's column
+        column: u8,
+        /// the entry's value
+        value: f64,
+    },
 }
 
 impl Perturbation {
@@ -198,6 +210,9 @@ impl Perturbation {
             Perturbation::ImaginaryPoles(_) => "poles moved onto the imaginary axis",
             Perturbation::RealPoles(_) => "a double real pole",
             Perturbation::Appendage { .. } => "a flexible appendage",
+            Perturbation::Entry { .. } => {
+                "matrices of its own to set an entry of (only a linear plant of one's own has)"
+            }
         }
     }
 }
@@ -233,6 +248,13 @@ pub trait PlantSet: Clone + Send + Sync + std::fmt::Debug + 'static {
 
     /// See [`Plant::perturbed`].
     fn perturbed(&self, change: &Perturbation) -> Result<Option<Self>, ConfigError>;
+
+    /// Entry `[row][column]` of the plant's matrix `matrix`, from 0, where the plant is a
+    /// linear plant of one's own that has it (default: `None`): the nominal value a search
+    /// over the entry starts from.
+    fn matrix_entry(&self, _matrix: Matrix, _row: usize, _column: usize) -> Option<f64> {
+        None
+    }
 }
 
 impl<P: Plant + std::fmt::Debug + 'static> PlantSet for P {

@@ -130,17 +130,36 @@ impl ConditionSpec {
     }
 
     /// The changes of the plant the condition asks for, each with its key, in the order they
-    /// apply: the appendage (which replaces the rigid body, so nothing else applies), or the
-    /// poles and then the mass.
+    /// apply: the entries of a linear plant's matrices, in the order they were set; then the
+    /// appendage (which replaces the rigid body, so nothing else applies), or the poles and
+    /// then the mass (which scales the input column the entries left).
     fn plant_changes(&self) -> Vec<(Knob, Perturbation)> {
+        let entries = self.values.iter().filter_map(|&(knob, value)| match knob {
+            Knob::PlantEntry {
+                matrix,
+                row,
+                column,
+            } => Some((
+                knob,
+                Perturbation::Entry {
+                    matrix,
+                    row,
+                    column,
+                    value,
+                },
+            )),
+            _ => None,
+        });
+        let mut changes: Vec<(Knob, Perturbation)> = entries.collect();
         if let (Some(stiffness), Some(mass)) = (
             self.get(Knob::AppendageStiffness),
             self.get(Knob::AppendageMass),
         ) {
-            return vec![(
+            changes.push((
                 Knob::AppendageStiffness,
                 Perturbation::Appendage { stiffness, mass },
-            )];
+            ));
+            return changes;
         }
         let poles = match (self.get(Knob::PoleImag), self.get(Knob::PoleReal)) {
             (Some(w), _) => Some((Knob::PoleImag, Perturbation::ImaginaryPoles(w))),
@@ -150,7 +169,8 @@ impl ConditionSpec {
         let mass = self
             .get(Knob::Mass)
             .map(|m| (Knob::Mass, Perturbation::Mass(m)));
-        poles.into_iter().chain(mass).collect()
+        changes.extend(poles.into_iter().chain(mass));
+        changes
     }
 
     /// The plant of the condition on the paper's plants: the rigid body with its mass and
@@ -170,11 +190,18 @@ impl ConditionSpec {
                 .perturbed(&change)
                 .map_err(|e| (knob, e))?
                 .ok_or_else(|| {
+                    // an entry's value is named too: the key alone does not say what was asked
+                    let text = match change {
+                        Perturbation::Entry { value, .. } => {
+                            format!("{} = {}", knob.key(), format_number(value))
+                        }
+                        _ => knob.key().to_string(),
+                    };
                     (
                         knob,
                         ConfigError::Malformed {
                             what: Field::named("condition"),
-                            text: knob.key().to_string(),
+                            text,
                             reason: format!("the plant has no {}", change.describe()),
                         },
                     )
@@ -262,8 +289,11 @@ impl ConditionSpec {
         let plant = self.plant_on(base)?;
         let rate = plant.fastest_rate();
         if rate * config.dt > MAX_RATE_STEP {
-            let knob = [Knob::AppendageStiffness, Knob::PoleImag, Knob::PoleReal]
+            // the last entry set is blamed first: it is the one a sweep or a search moves
+            let entry = self.values.iter().rev().map(|(k, _)| *k).find(|k| k.is_plant_entry());
+            let knob = entry
                 .into_iter()
+                .chain([Knob::AppendageStiffness, Knob::PoleImag, Knob::PoleReal])
                 .find(|k| self.has(*k))
                 .unwrap_or(Knob::Mass);
             return Err((
