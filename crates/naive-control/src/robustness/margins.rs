@@ -157,6 +157,97 @@ impl MarginSide {
     }
 }
 
+/// What a margin search moves (the phases of [`find_margin`] are the same for every one): a
+/// side's map between the search coordinate `s ≥ 0` (`0` at the nominal) and the parameter,
+/// the values it probes first and last, and the condition it simulates at each `s`. A side of
+/// a stabilization test ([`MarginSide`]) is one; a side of a condition key
+/// ([`super::KeySide`]) another.
+pub trait SearchedSide: Sync {
+    /// What a [`Margin`] records of the side.
+    type Written: Clone;
+    /// The record of the side.
+    fn written(&self) -> Self::Written;
+    /// The parameter at search coordinate `s`.
+    fn value_at(&self, s: f64) -> f64;
+    /// The search coordinate of parameter value `value`.
+    fn coordinate_of(&self, value: f64) -> f64;
+    /// The nominal value of the parameter (`s = 0`).
+    fn nominal(&self) -> f64;
+    /// The first value probed.
+    fn first_value(&self) -> f64;
+    /// The farthest value probed.
+    fn farthest_value(&self) -> f64;
+    /// Whether `s = 0` is a condition the search can simulate (else it starts at the first
+    /// probe).
+    fn nominal_is_a_condition(&self) -> bool;
+    /// The parameter's name in a margin.
+    fn parameter(&self) -> Cow<'static, str>;
+    /// The condition at search coordinate `s` on the setting's base plant, checked against
+    /// its run settings; `Err` for a value the step cannot simulate.
+    fn condition<S: PlantSet>(
+        &self,
+        s: f64,
+        setting: &MarginSetting<'_, S>,
+    ) -> Result<Condition<S>, ConfigError>;
+}
+
+impl SearchedSide for MarginSide {
+    type Written = MarginSide;
+
+    fn written(&self) -> MarginSide {
+        *self
+    }
+
+    fn value_at(&self, s: f64) -> f64 {
+        MarginSide::value_at(self, s)
+    }
+
+    fn coordinate_of(&self, value: f64) -> f64 {
+        MarginSide::coordinate_of(self, value)
+    }
+
+    fn nominal(&self) -> f64 {
+        MarginSide::nominal(self)
+    }
+
+    fn first_value(&self) -> f64 {
+        self.first
+    }
+
+    fn farthest_value(&self) -> f64 {
+        self.farthest
+    }
+
+    fn nominal_is_a_condition(&self) -> bool {
+        MarginSide::nominal_is_a_condition(self)
+    }
+
+    fn parameter(&self) -> Cow<'static, str> {
+        Cow::Borrowed(self.test.parameter().unwrap_or("value"))
+    }
+
+    /// The nominal plant and environment at `s = 0` (with the noise seed), else the test's
+    /// condition at the side's value.
+    fn condition<S: PlantSet>(
+        &self,
+        s: f64,
+        setting: &MarginSetting<'_, S>,
+    ) -> Result<Condition<S>, ConfigError> {
+        if s == 0.0 {
+            let mut nominal = Condition::on(setting.base.clone());
+            nominal.env.seed = setting.seed;
+            return Ok(nominal);
+        }
+        self.test
+            .condition(Some(MarginSide::value_at(self, s)))
+            .m0(self.m0)
+            .seed(setting.seed)
+            .on(setting.base.clone())
+            .checked_against(setting.config)
+            .build()
+    }
+}
+
 /// The margins the paper's stabilization tests have, for appendage masses `m0` and horizon
 /// `horizon` (the farthest delay probed is a quarter of it, at most 10 s).
 pub fn margin_sides(m0: &[f64], horizon: f64) -> Vec<MarginSide> {
@@ -291,12 +382,13 @@ pub struct ValueNast {
     pub nast: Option<f64>,
 }
 
-/// One margin of one controller. Its numbers that are not finite (an infinite nominal: the
-/// rate limit's, the stiffness') are written `null`, and read back as NaN.
+/// One margin of one controller, on a side `D` (by default a stabilization test's). Its
+/// numbers that are not finite (an infinite nominal: the rate limit's, the stiffness') are
+/// written `null`, and read back as NaN.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Margin {
+pub struct Margin<D = MarginSide> {
     /// the side searched
-    pub side: MarginSide,
+    pub side: D,
     /// the parameter's name
     pub parameter: Cow<'static, str>,
     /// how the search ended
@@ -354,17 +446,20 @@ pub fn find_margins<S: PlantSet>(
 }
 
 /// [`find_margins`], asking `stop` before each probe of each search.
-fn find_margins_until<S: PlantSet>(
+pub(crate) fn find_margins_until<S: PlantSet, D: SearchedSide>(
     controllers: &[AnyController<S>],
-    sides: &[MarginSide],
+    sides: &[D],
     setting: &MarginSetting<'_, S>,
     on_done: &(dyn Fn() + Sync),
     stop: &(dyn Fn() -> bool + Sync),
-) -> Vec<Vec<Margin>> {
+) -> Vec<Vec<Margin<D::Written>>>
+where
+    D::Written: Send,
+{
     let tasks: Vec<(usize, usize)> = (0..controllers.len())
         .flat_map(|c| (0..sides.len()).map(move |k| (c, k)))
         .collect();
-    let found: Vec<Margin> = tasks
+    let found: Vec<Margin<D::Written>> = tasks
         .par_iter()
         .map(|&(c, k)| {
             let margin = find_margin_until(&controllers[c], &sides[k], setting, stop);
@@ -416,9 +511,9 @@ enum Verdict {
 }
 
 /// One side's search state: the probes made so far.
-struct Search<'a, S: PlantSet> {
+struct Search<'a, S: PlantSet, D> {
     controller: &'a AnyController<S>,
-    side: &'a MarginSide,
+    side: &'a D,
     setting: &'a MarginSetting<'a, S>,
     /// `(s, verdict)` of every probe
     probes: Vec<(f64, Verdict)>,
@@ -445,22 +540,9 @@ fn never() -> bool {
     false
 }
 
-impl<'a, S: PlantSet> Search<'a, S> {
+impl<'a, S: PlantSet, D: SearchedSide> Search<'a, S, D> {
     fn condition(&self, s: f64) -> Result<Condition<S>, ConfigError> {
-        let setting = self.setting;
-        if s == 0.0 {
-            let mut nominal = Condition::on(setting.base.clone());
-            nominal.env.seed = setting.seed;
-            return Ok(nominal);
-        }
-        self.side
-            .test
-            .condition(Some(self.side.value_at(s)))
-            .m0(self.side.m0)
-            .seed(setting.seed)
-            .on(setting.base.clone())
-            .checked_against(setting.config)
-            .build()
+        self.side.condition(s, self.setting)
     }
 
     /// Probe coordinate `s`, `inside` when it lies inside the settling region found so far;
@@ -506,10 +588,10 @@ impl<'a, S: PlantSet> Search<'a, S> {
         if !g.is_finite() {
             // Towards an infinite nominal (no rate limit, a rigid appendage) the tolerance has
             // no scale: a failure a thousand times beyond the first probe is as far as we look.
-            return b.abs() >= 1e3 * self.side.first.abs();
+            return b.abs() >= 1e3 * self.side.first_value().abs();
         }
         let tolerance = self.setting.tolerance;
-        let first = (self.side.first - self.side.nominal()).abs();
+        let first = (self.side.first_value() - self.side.nominal()).abs();
         let absolute = if first.is_finite() {
             tolerance.absolute.min(first / 10.0)
         } else {
@@ -538,11 +620,11 @@ impl<'a, S: PlantSet> Search<'a, S> {
 }
 
 /// The margin of `controller` on `side`.
-pub fn find_margin<S: PlantSet>(
+pub fn find_margin<S: PlantSet, D: SearchedSide>(
     controller: &AnyController<S>,
-    side: &MarginSide,
+    side: &D,
     setting: &MarginSetting<'_, S>,
-) -> Margin {
+) -> Margin<D::Written> {
     find_margin_until(controller, side, setting, &never)
 }
 
@@ -566,14 +648,14 @@ fn ninety(anchor: f64, edge: f64) -> f64 {
     anchor + 0.9 * (edge - anchor)
 }
 
-impl<S: PlantSet> Search<'_, S> {
+impl<S: PlantSet, D: SearchedSide> Search<'_, S, D> {
     /// The anchor: the side's margin when it does not settle (or cannot be simulated), so
     /// that there is nothing to search; `None` when it settles.
     fn anchor(
         &mut self,
         anchor: f64,
-        margin: impl Fn(Bound, Option<String>) -> Margin,
-    ) -> Option<Margin> {
+        margin: impl Fn(Bound, Option<String>) -> Margin<D::Written>,
+    ) -> Option<Margin<D::Written>> {
         match self.probe(anchor, false) {
             Ok(Verdict::Settles) => None,
             Ok(Verdict::Fails(_)) => {
@@ -710,12 +792,12 @@ impl<S: PlantSet> Search<'_, S> {
 
 /// [`find_margin`], asking `stop` before each probe: the anchor, then the phases of
 /// [`Search`] in turn — bracket, narrow, grid, refine.
-fn find_margin_until<S: PlantSet>(
+fn find_margin_until<S: PlantSet, D: SearchedSide>(
     controller: &AnyController<S>,
-    side: &MarginSide,
+    side: &D,
     setting: &MarginSetting<'_, S>,
     stop: &(dyn Fn() -> bool + Sync),
-) -> Margin {
+) -> Margin<D::Written> {
     let mut search = Search {
         controller,
         side,
@@ -725,17 +807,17 @@ fn find_margin_until<S: PlantSet>(
         nasts: Vec::new(),
         stop,
     };
-    let first = side.coordinate_of(side.first);
-    let farthest = side.coordinate_of(side.farthest);
+    let first = side.coordinate_of(side.first_value());
+    let farthest = side.coordinate_of(side.farthest_value());
     let anchor = if side.nominal_is_a_condition() {
         0.0
     } else {
         first
     };
-    let parameter = side.test.parameter().unwrap_or("value");
+    let parameter = side.parameter();
     let unsearched = |bound, note| Margin {
-        side: *side,
-        parameter: Cow::Borrowed(parameter),
+        side: side.written(),
+        parameter: parameter.clone(),
         bound,
         margin: None,
         first_failure: None,
@@ -778,8 +860,8 @@ fn find_margin_until<S: PlantSet>(
         note = Some(format!("stopped at the limit of {MAX_PROBES} probes"));
     }
     Margin {
-        side: *side,
-        parameter: Cow::Borrowed(parameter),
+        side: side.written(),
+        parameter,
         bound,
         margin: Some(side.value_at(edge)),
         first_failure: failure.map(|(s, _)| side.value_at(s)),
