@@ -369,7 +369,10 @@ impl<const N: usize> LinearSystem<N> {
         LinearPlantMatrices {
             a,
             b: self.b[..n].to_vec(),
-            c: self.c[..self.outputs].iter().map(|row| row[..n].to_vec()).collect(),
+            c: self.c[..self.outputs]
+                .iter()
+                .map(|row| row[..n].to_vec())
+                .collect(),
             settle: self.settle[..self.settled].to_vec(),
         }
     }

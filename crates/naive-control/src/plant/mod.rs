@@ -402,7 +402,7 @@ impl PlantSet for PlantModel {
 
     /// Every change of the paper, applied to the rigid body (an appendage replaces the body by
     /// the hub of [`FlexibleAppendage`], whose hub mass is the nominal 1); a linear plant's
-    /// own changes (only the mass) applied to it.
+    /// own changes (the mass, an entry of its matrices) applied to it.
     fn perturbed(&self, change: &Perturbation) -> Result<Option<Self>, ConfigError> {
         if let PlantModel::Linear(p) = self {
             return Ok(p.perturbed(change)?.map(PlantModel::Linear));
@@ -419,6 +419,13 @@ impl PlantSet for PlantModel {
                 PlantModel::Appendage(_) | PlantModel::Linear(_) => return Ok(None),
             },
         }))
+    }
+
+    fn matrix_entry(&self, matrix: Matrix, row: usize, column: usize) -> Option<f64> {
+        match self {
+            PlantModel::Linear(p) => p.matrix_entry(matrix, row, column),
+            PlantModel::Rigid(_) | PlantModel::Appendage(_) => None,
+        }
     }
 }
 

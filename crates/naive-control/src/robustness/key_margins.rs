@@ -90,7 +90,11 @@ impl KeySide {
             if room <= 0.0 {
                 return None;
             }
-            distance = distance.min(if closed { room } else { room * (1.0 - OPEN_END) });
+            distance = distance.min(if closed {
+                room
+            } else {
+                room * (1.0 - OPEN_END)
+            });
         }
         let test_reach = TestId::ALL
             .iter()

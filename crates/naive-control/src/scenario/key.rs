@@ -196,11 +196,9 @@ impl Knob {
             | Knob::RateLimit
             | Knob::DisturbanceFrequency
             | Knob::ReferenceFrequency => Interval::POSITIVE,
-            Knob::PoleImag
-            | Knob::Delay
-            | Knob::NoiseSigma
-            | Knob::Backlash
-            | Knob::DeadZone => Interval::NON_NEGATIVE,
+            Knob::PoleImag | Knob::Delay | Knob::NoiseSigma | Knob::Backlash | Knob::DeadZone => {
+                Interval::NON_NEGATIVE
+            }
             Knob::PoleReal
             | Knob::DisturbanceStep
             | Knob::DisturbanceSine

@@ -290,7 +290,12 @@ impl ConditionSpec {
         let rate = plant.fastest_rate();
         if rate * config.dt > MAX_RATE_STEP {
             // the last entry set is blamed first: it is the one a sweep or a search moves
-            let entry = self.values.iter().rev().map(|(k, _)| *k).find(|k| k.is_plant_entry());
+            let entry = self
+                .values
+                .iter()
+                .rev()
+                .map(|(k, _)| *k)
+                .find(|k| k.is_plant_entry());
             let knob = entry
                 .into_iter()
                 .chain([Knob::AppendageStiffness, Knob::PoleImag, Knob::PoleReal])

@@ -42,7 +42,7 @@ use crate::control::{ControllerId, Sensing, StateSpaceMatrices};
 use crate::engine::{AnyController, LawDefinition};
 use crate::error::{ConfigError, Field as Blamed, LawPart, Matrix, OutputError, Setting, Words};
 use crate::experiment::{circle, initial_conditions, Study, StudyKind, StudyResult, Work};
-use crate::params::SearchRange;
+use crate::params::{format_number, SearchRange};
 use crate::plant::PlantModel;
 use crate::scenario::{ConditionSpec, Knob, Uncertainty};
 use crate::setup::Override;
@@ -218,7 +218,20 @@ impl StudyFile {
         text: &str,
         overrides: &[Override<String>],
     ) -> Result<Self, ConfigError> {
-        let overrides = Overrides { items: overrides };
+        // `--set plant.a[2][2]=-5` reads as an override of a controller `plant`: a condition
+        // key sets the condition instead (it wins over a controller of that name)
+        let (condition, items): (Vec<&Override<String>>, Vec<&Override<String>>) = overrides
+            .iter()
+            .partition(|o| Overrides::condition_key(o).is_some());
+        let items: Vec<Override<String>> = items.into_iter().cloned().collect();
+        let condition: Vec<(Knob, f64)> = condition
+            .into_iter()
+            .filter_map(|o| Overrides::condition_key(o).map(|knob| (knob, o.value)))
+            .collect();
+        let overrides = Overrides {
+            items: &items,
+            condition: &condition,
+        };
         let located = |e: Located| {
             let (line, _) = node::line_and_column(text, e.span.start);
             ConfigError::StudyFile {
@@ -367,10 +380,19 @@ const TOP: &[&str] = &[
     "output",
 ];
 
-/// The overrides a file is read with.
+/// The overrides a file is read with: of its controllers' parameters, and of condition
+/// keys (`plant.a[2][2]=-5`), which replace the `[condition]`'s values.
 #[derive(Debug, Clone, Copy)]
 struct Overrides<'a> {
     items: &'a [Override<String>],
+    condition: &'a [(Knob, f64)],
+}
+
+impl Overrides<'_> {
+    /// The condition key an override `NAME.PARAM=VALUE` names as a whole, if it names one.
+    fn condition_key(item: &Override<String>) -> Option<Knob> {
+        Knob::from_key(&format!("{}.{}", item.controller, item.param))
+    }
 }
 
 /// The reason an override given with the file is refused: blamed on the setting that gave it.
@@ -392,7 +414,7 @@ fn read(root: &Field<'_>, overrides: Overrides<'_>) -> Walked<Parts> {
         None => initial_conditions().to_vec(),
     };
     let controllers = controllers(&top.require("controller")?, overrides)?;
-    let (base, condition_fields) = match top.get("condition") {
+    let (mut base, condition_fields) = match top.get("condition") {
         Some(field) => condition(&field)?,
         None => (ConditionSpec::default(), Vec::new()),
     };
@@ -400,6 +422,16 @@ fn read(root: &Field<'_>, overrides: Overrides<'_>) -> Walked<Parts> {
         Some(field) => sweep(&field)?,
         None => Vec::new(),
     };
+    for &(knob, value) in overrides.condition {
+        if let Some((_, _, field)) = sweep.iter().find(|(k, _, _)| *k == knob) {
+            return Err(field.error(Words::new().field(Setting::Set).text(format!(
+                " {}={}: the [sweep] varies the key, so a value given with the file cannot fix it",
+                knob.key(),
+                format_number(value)
+            ))));
+        }
+        base.set(knob, value);
+    }
     let format = match top.get("output") {
         Some(field) => output(&field)?,
         None => Output::default(),
@@ -455,14 +487,22 @@ fn read(root: &Field<'_>, overrides: Overrides<'_>) -> Walked<Parts> {
             spec.set(*knob, value);
             point.0.push((Cow::Borrowed(knob.key()), value));
         }
-        // an error at a sweep point names the swept key, else the condition's
+        // an error at a sweep point names the swept key, else the value given with the file,
+        // else the condition's
         let blame = |knob: Knob, reason: String| -> Located {
-            match sweep.iter().find(|(k, _, _)| *k == knob) {
-                Some((_, _, field)) => field.error(format!("at {point}: {reason}")),
-                None => match condition_fields.iter().find(|(k, _)| *k == knob) {
-                    Some((_, field)) => field.error(reason),
-                    None => root.error(reason),
-                },
+            if let Some((_, _, field)) = sweep.iter().find(|(k, _, _)| *k == knob) {
+                return field.error(format!("at {point}: {reason}"));
+            }
+            if let Some((_, value)) = overrides.condition.iter().find(|(k, _)| *k == knob) {
+                return root.error(Words::new().field(Setting::Set).text(format!(
+                    " {}={}: {reason}",
+                    knob.key(),
+                    format_number(*value)
+                )));
+            }
+            match condition_fields.iter().find(|(k, _)| *k == knob) {
+                Some((_, field)) => field.error(reason),
+                None => root.error(reason),
             }
         };
         if let Err((knob, reason)) = spec.check_combination() {
@@ -853,20 +893,34 @@ fn linear(
 
 /// The condition and, for each knob it sets, where (so a later error can point there).
 fn condition<'n>(field: &Field<'n>) -> Walked<(ConditionSpec, Vec<(Knob, Field<'n>)>)> {
-    let table = field.table(&[
-        "mass",
-        "pole_imag",
-        "pole_real",
-        "appendage",
-        "delay",
-        "noise",
-        "rate_limit",
-        "backlash",
-        "dead_zone",
-        "relay",
-        "disturbance",
-        "reference",
-    ])?;
+    // a plant's entries are keys too ("plant.a[2][2]" = -5), checked against the plant later
+    let entries: Vec<&str> = field
+        .open_table()?
+        .entries()
+        .iter()
+        .map(|(key, _)| *key)
+        .filter(|key| Knob::from_key(key).is_some_and(Knob::is_plant_entry))
+        .collect();
+    let table = field.table(
+        &[
+            &[
+                "mass",
+                "pole_imag",
+                "pole_real",
+                "appendage",
+                "delay",
+                "noise",
+                "rate_limit",
+                "backlash",
+                "dead_zone",
+                "relay",
+                "disturbance",
+                "reference",
+            ][..],
+            &entries,
+        ]
+        .concat(),
+    )?;
     let mut spec = ConditionSpec::default();
     let mut fields = Vec::new();
     let mut set = |knob: Knob, value: &Field<'n>| -> Walked<()> {
