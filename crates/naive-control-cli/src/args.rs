@@ -56,7 +56,7 @@ pub enum Command {
     /// settling (bracketing from the nominal, then bisection; a coarse grid checks that the
     /// region is one interval).
     #[command(
-        after_help = "Example:\n  naive-control margins --controllers pd,homogeneous --format markdown\n  naive-control margins --tests mass,delay --tol 0.005 --format json\n  naive-control margins --study studies/lead-vs-pd.toml --tests delay"
+        after_help = "Example:\n  naive-control margins --controllers pd,homogeneous --format markdown\n  naive-control margins --tests mass,delay --tol 0.005 --format json\n  naive-control margins --study studies/lead-vs-pd.toml --tests delay\n  naive-control margins studies/lagged-actuator.toml --key 'plant.a[2][2]' --key delay"
     )]
     Margins(MarginsArgs),
     /// Monte Carlo: several uncertainties at once, sampled by Latin hypercube; per controller
@@ -231,9 +231,26 @@ pub struct MarginsArgs {
     #[arg(
         long,
         value_name = "FILE",
-        conflicts_with_all = ["controllers", "config", "integrator", "dt", "horizon", "full_horizon"]
+        conflicts_with_all = ["controllers", "config", "integrator", "dt", "horizon", "full_horizon", "file"]
     )]
     pub study: Option<PathBuf>,
+    /// a study file, as --study FILE
+    #[arg(
+        value_name = "FILE",
+        conflicts_with_all = ["controllers", "config", "integrator", "dt", "horizon", "full_horizon"]
+    )]
+    pub file: Option<PathBuf>,
+    /// search this condition key instead of the tests (repeatable): a plant's matrix entry
+    /// such as 'plant.a[2][2]', or any numeric key such as delay; each is bracketed from its
+    /// nominal value (the study file's [condition], its plant's entry, else the key's unset
+    /// value) down and up within its allowed values, then bisected; a study file may then
+    /// have a [condition], the searches' start
+    #[arg(
+        long = "key",
+        value_name = "KEY",
+        conflicts_with_all = ["tests", "m0", "seed"]
+    )]
+    pub keys: Vec<String>,
     /// step and horizon
     #[command(flatten)]
     pub run: RunOptions,

@@ -38,6 +38,7 @@ pub fn flag(setting: Setting) -> &'static str {
         Setting::Objective => "--objective",
         Setting::MaxChattering => "--max-chattering",
         Setting::Tests => "--tests",
+        Setting::Key => "--key",
         Setting::Tol => "--tol",
         Setting::Dt => "--dt",
         Setting::Horizon => "--horizon",

@@ -720,6 +720,73 @@ pub fn margins_table(result: &naive_control::robustness::MarginsResult) -> Strin
     text
 }
 
+/// The margins over condition keys as text (`markdown`: as a Markdown table): per key and
+/// controller, the nominal value and the margin below and above it, each as the paper's
+/// margins are written (`≥ x` / `≤ x` where nothing failed up to `x`, `—` where the nominal
+/// itself does not settle, `n/a` where the key has no room that way).
+pub fn key_margins_table(
+    result: &naive_control::robustness::KeyMarginsResult,
+    markdown: bool,
+) -> String {
+    use naive_control::report::margins::margin_text_towards;
+    use naive_control::scenario::Direction;
+    let text = |margin: &Option<naive_control::robustness::Margin<_>>, direction| {
+        margin
+            .as_ref()
+            .map_or_else(|| "n/a".to_string(), |m| margin_text_towards(m, direction))
+    };
+    let header = ["key", "nominal", "controller", "lower", "upper"];
+    let mut rows = Vec::new();
+    let mut notes = Vec::new();
+    for key in &result.keys {
+        for c in &key.controllers {
+            rows.push(vec![
+                key.key.to_string(),
+                format_number(key.nominal),
+                c.id.to_string(),
+                text(&c.down, Direction::Down),
+                text(&c.up, Direction::Up),
+            ]);
+            for margin in c.down.iter().chain(&c.up) {
+                if let Some(note) = &margin.note {
+                    notes.push(format!("{} {}: {note}", key.key, c.id));
+                }
+            }
+        }
+    }
+    let mut out = if markdown {
+        let mut out = format!("| {} |\n|{}\n", header.join(" | "), "---|".repeat(header.len()));
+        for row in &rows {
+            let _ = writeln!(out, "| {} |", row.join(" | "));
+        }
+        out
+    } else {
+        let mut table = table(&header, &[1, 3, 4]);
+        for row in rows {
+            table.add_row(row);
+        }
+        lines(&table)
+    };
+    let reach: Vec<String> = result
+        .keys
+        .iter()
+        .map(|key| {
+            let end = |v: Option<f64>| v.map_or_else(|| "n/a".to_string(), format_number);
+            format!("{} from {} to {}", key.key, end(key.reach[0]), end(key.reach[1]))
+        })
+        .collect();
+    let _ = writeln!(
+        out,
+        "searched: {} (≥ / ≤: settles up to there; —: the nominal does not settle; †: not one \
+         interval)",
+        reach.join("; ")
+    );
+    for note in notes {
+        let _ = writeln!(out, "{note}");
+    }
+    out
+}
+
 /// The worst-case search as text: each controller's worst point, its NAST (or the runs that
 /// fail there), and the command that simulates the point again.
 pub fn worst_case_table(result: &naive_control::robustness::WorstCaseResult) -> String {

@@ -73,6 +73,8 @@ pub enum Setting {
     MaxChattering,
     /// the tests a margin search runs
     Tests,
+    /// a condition key a margin search moves
+    Key,
     /// the tolerance of a margin search
     Tol,
     /// the integration step
@@ -124,6 +126,7 @@ impl Setting {
             Setting::Objective => "objective",
             Setting::MaxChattering => "max_chattering",
             Setting::Tests => "tests",
+            Setting::Key => "keys",
             Setting::Tol => "tol",
             Setting::Dt => "dt",
             Setting::Horizon => "horizon",

@@ -9,6 +9,7 @@ use crate::args::{
 };
 use crate::render;
 use anyhow::Result;
+use naive_control::request::key_margins::KeyMarginsRequest;
 use naive_control::request::margins::{MarginsRequest, MarginsSource};
 use naive_control::request::montecarlo::MonteCarloRequest;
 use naive_control::request::uncertain::UncertainFrom;
@@ -26,7 +27,7 @@ pub(super) fn rerun_sample(command: &str, sample: u64) -> String {
 }
 
 pub(super) fn margins(args: MarginsArgs) -> Result<()> {
-    let source = match args.study {
+    let source = match args.study.clone().or(args.file.clone()) {
         Some(path) => MarginsSource::StudyFile {
             path,
             set: args.selection.set.clone(),
@@ -36,6 +37,9 @@ pub(super) fn margins(args: MarginsArgs) -> Result<()> {
             run: run_settings(&args.run),
         },
     };
+    if !args.keys.is_empty() {
+        return key_margins(args, source);
+    }
     let request = MarginsRequest {
         source,
         tests: args.tests,
@@ -55,6 +59,28 @@ pub(super) fn margins(args: MarginsArgs) -> Result<()> {
         MarginsFormat::Table => print(&render::margins_table(&result)),
         MarginsFormat::Json => print(&(serde_json::to_string_pretty(&result)? + "\n")),
         MarginsFormat::Markdown => print(&result.to_markdown()),
+    }
+}
+
+/// `margins --key KEY`: the margins over condition keys.
+fn key_margins(args: MarginsArgs, source: MarginsSource) -> Result<()> {
+    let request = KeyMarginsRequest {
+        source,
+        keys: args.keys,
+        tol: args.tol,
+    };
+    let prepared = request.prepare()?;
+    let json = args.format == Some(MarginsFormat::Json);
+    if !admit(&prepared.work, &args.run.limits, prepared.from, json)? {
+        return Ok(());
+    }
+    let bar = progress_of(prepared.searches(), "margins", "searches");
+    let result = prepared.run(&|| bar.inc(1));
+    bar.finish_and_clear();
+    match format_or_default(args.format, MarginsFormat::Table, MarginsFormat::Json) {
+        MarginsFormat::Table => print(&render::key_margins_table(&result, false)),
+        MarginsFormat::Json => print(&(serde_json::to_string_pretty(&result)? + "\n")),
+        MarginsFormat::Markdown => print(&render::key_margins_table(&result, true)),
     }
 }
 

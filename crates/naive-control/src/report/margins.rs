@@ -47,7 +47,12 @@ pub fn side_heading(margin: &Margin) -> String {
 /// The margin alone: `0.42`, `≥ 1000` when every probe settled, `—` when the start fails;
 /// `†` marks a region found not to be one interval.
 pub fn margin_text(margin: &Margin) -> String {
-    let towards = match margin.side.direction {
+    margin_text_towards(margin, margin.side.direction)
+}
+
+/// [`margin_text`] of a margin on any side (a condition key's), searched towards `direction`.
+pub fn margin_text_towards<D>(margin: &Margin<D>, direction: Direction) -> String {
+    let towards = match direction {
         Direction::Up => "≥",
         Direction::Down => "≤",
     };

@@ -27,6 +27,7 @@ mod selection;
 mod setting;
 
 pub mod file;
+pub mod key_margins;
 pub mod margins;
 pub mod montecarlo;
 pub mod reproduce;
