@@ -755,7 +755,11 @@ pub fn key_margins_table(
         }
     }
     let mut out = if markdown {
-        let mut out = format!("| {} |\n|{}\n", header.join(" | "), "---|".repeat(header.len()));
+        let mut out = format!(
+            "| {} |\n|{}\n",
+            header.join(" | "),
+            "---|".repeat(header.len())
+        );
         for row in &rows {
             let _ = writeln!(out, "| {} |", row.join(" | "));
         }
@@ -772,7 +776,12 @@ pub fn key_margins_table(
         .iter()
         .map(|key| {
             let end = |v: Option<f64>| v.map_or_else(|| "n/a".to_string(), format_number);
-            format!("{} from {} to {}", key.key, end(key.reach[0]), end(key.reach[1]))
+            format!(
+                "{} from {} to {}",
+                key.key,
+                end(key.reach[0]),
+                end(key.reach[1])
+            )
         })
         .collect();
     let _ = writeln!(

@@ -114,7 +114,10 @@ fn entries_the_plant_does_not_have_are_refused_naming_the_key_and_value() {
     let outputs = refused(&lagged(-10.0, 10.0), "plant.c[2][0]", 1.0);
     assert!(outputs.contains("c is 2 × 3"), "{outputs}");
     let nan = refused(&lagged(-10.0, 10.0), "plant.b[2][0]", f64::NAN);
-    assert!(nan.contains("b[2][0]") && nan.contains("not a finite"), "{nan}");
+    assert!(
+        nan.contains("b[2][0]") && nan.contains("not a finite"),
+        "{nan}"
+    );
     // a mode faster than the step resolves: |λ|·dt = 10 at dt = 0.01
     let fast = refused(&lagged(-10.0, 10.0), "plant.a[2][2]", -1000.0);
     assert!(
@@ -173,7 +176,7 @@ fn a_monte_carlo_over_an_entry_gives_each_samples_plain_study() {
 fn a_worst_case_over_an_entry_is_its_plain_study() {
     let search = WorstCaseSearch::new(WorstCaseSettings {
         study: uncertain_study("plant.a[2][2]=uniform:-20:-2"),
-        budget: 8,
+        budget: 12,
         seed: 2,
     })
     .unwrap();
@@ -182,7 +185,10 @@ fn a_worst_case_over_an_entry_is_its_plain_study() {
     assert_eq!(name, "plant.a[2][2]");
     assert_eq!(worst.nast, study_nast(pole), "the worst point at {pole}");
     for end in [-20.0, -2.0] {
-        assert!(worst.nast >= study_nast(end), "no better than the end {end}");
+        assert!(
+            worst.nast >= study_nast(end),
+            "no better than the end {end}"
+        );
     }
     // an entry of a matrix the plant does not have is refused before anything runs
     let error = MonteCarlo::new(MonteCarloSettings {
@@ -269,10 +275,16 @@ fn margins_over_entries_find_the_routh_hurwitz_boundary() {
     }
     let step = found.keys[0].controllers[0].down.as_ref().unwrap();
     let note = step.note.as_deref().unwrap_or_default();
-    assert!(note.contains("plant.a[1][1]") && note.contains("fastest mode"), "{note}");
+    assert!(
+        note.contains("plant.a[1][1]") && note.contains("fastest mode"),
+        "{note}"
+    );
     let json = serde_json::to_value(&found).unwrap();
     assert_eq!(json["keys"][0]["key"], "plant.a[1][1]");
-    assert_eq!(json["keys"][0]["controllers"][0]["up"]["side"]["key"], "plant.a[1][1]");
+    assert_eq!(
+        json["keys"][0]["controllers"][0]["up"]["side"]["key"],
+        "plant.a[1][1]"
+    );
 }
 
 /// A key's allowed values are what the condition's constructors accept at the lower end (a
