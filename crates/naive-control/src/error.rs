@@ -73,6 +73,8 @@ pub enum Setting {
     MaxChattering,
     /// the tests a margin search runs
     Tests,
+    /// a condition key a margin search moves
+    Key,
     /// the tolerance of a margin search
     Tol,
     /// the integration step
@@ -124,6 +126,7 @@ impl Setting {
             Setting::Objective => "objective",
             Setting::MaxChattering => "max_chattering",
             Setting::Tests => "tests",
+            Setting::Key => "keys",
             Setting::Tol => "tol",
             Setting::Dt => "dt",
             Setting::Horizon => "horizon",
@@ -227,7 +230,7 @@ impl Role {
 
 /// One of the matrices `xc' = A xc + B y, u = C xc + D y` of a state-space law; a linear
 /// plant `x' = A x + B f, y = C x` has the first three.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Matrix {
     /// `A`, the law's own dynamics
     A,
