@@ -42,22 +42,35 @@ impl Observer for Recording<'_> {
     }
 }
 
-/// Records a phase-plane path `(q1, q2)`, keeping a point only once the body has moved
-/// `resolution` from the last kept one (and the run's last point), so a long run that sits
-/// near the origin costs a few points.
+/// Records a phase-plane path, keeping a point only once it has moved `resolution` from the
+/// last kept one (and the run's last point), so a long run that sits near the origin costs a
+/// few points. The path is of the first two settled states (the body's `(q1, q2)` on the
+/// paper's plants), or of two plant states chosen by index ([`PhasePathRecorder::in_plane`]).
 #[derive(Debug, Clone, Default)]
 pub struct PhasePathRecorder {
     resolution: f64,
+    /// the plant states drawn, by index; `None`: the first two settled states
+    plane: Option<[usize; 2]>,
     points: Vec<(f64, f64)>,
     last_seen: Option<(f64, f64)>,
 }
 
 impl PhasePathRecorder {
-    /// A recorder keeping points at least `resolution` apart.
+    /// A recorder of the first two settled states, keeping points at least `resolution`
+    /// apart.
     pub fn new(resolution: f64) -> Self {
         PhasePathRecorder {
             resolution,
             ..Self::default()
+        }
+    }
+
+    /// A recorder of the plant states `[across, up]` (indices into the plant's state; a
+    /// component the state lacks reads as NaN), keeping points at least `resolution` apart.
+    pub fn in_plane(resolution: f64, plane: [usize; 2]) -> Self {
+        PhasePathRecorder {
+            plane: Some(plane),
+            ..Self::new(resolution)
         }
     }
 
@@ -74,7 +87,13 @@ impl Observer for PhasePathRecorder {
     const ACTIVE: bool = true;
 
     fn record(&mut self, s: &Sample<'_>) {
-        let p = (s.body[0], s.body[1]);
+        let p = match self.plane {
+            None => (s.body[0], s.body[1]),
+            Some([across, up]) => {
+                let component = |i: usize| s.plant.get(i).copied().unwrap_or(f64::NAN);
+                (component(across), component(up))
+            }
+        };
         let keep = match self.points.last() {
             None => true,
             Some(&(x, y)) => (p.0 - x).hypot(p.1 - y) >= self.resolution,

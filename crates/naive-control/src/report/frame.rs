@@ -49,6 +49,47 @@ pub fn write_svg(
     write_atomic(path, svg.as_bytes())
 }
 
+/// [`write_svg`] with a layer of elements written by hand over the drawing: `draw` draws on
+/// the canvas and returns the layer's markup, placed last in the document (so on top), for
+/// elements plotters cannot address, such as marks with a class and a hover title.
+pub fn write_svg_layered(
+    path: &Path,
+    size: (u32, u32),
+    draw: impl FnOnce(&Area<'_>) -> Result<String, OutputError>,
+) -> Result<(), OutputError> {
+    ensure_registered()?;
+    let mut svg = String::new();
+    let layer = {
+        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
+        root.fill(&WHITE).map_err(failed(path))?;
+        let layer = draw(&root)?;
+        root.present().map_err(failed(path))?;
+        layer
+    };
+    let end = svg
+        .rfind("</svg>")
+        .ok_or_else(|| plot_error(path, "the drawing has no closing </svg>"))?;
+    svg.insert_str(end, &layer);
+    write_atomic(path, svg.as_bytes())
+}
+
+/// `text` with the characters XML gives a meaning to written as entities, for the text of a
+/// hand-written element or attribute.
+pub fn xml_escaped(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for c in text.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&apos;"),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
 /// A title band at the top of a canvas.
 #[derive(Debug, Clone, Copy)]
 pub struct Title<'t> {

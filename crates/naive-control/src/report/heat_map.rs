@@ -107,8 +107,9 @@ pub fn draw_nast_heat_map(
     })
 }
 
-/// The colour of `nast` on the scale `lo..hi`.
-fn colour_of(nast: f64, (lo, hi): (f64, f64)) -> RGBColor {
+/// The colour of `nast` on the scale `lo..hi` (viridis: dark is low); the settle map colours
+/// its marks by AST on it too.
+pub(super) fn colour_of(nast: f64, (lo, hi): (f64, f64)) -> RGBColor {
     ViridisRGB.get_color_normalized(nast as f32, lo as f32, hi as f32)
 }
 
@@ -229,16 +230,27 @@ fn draw_colour_bar(
         (14, 36),
     )
     .map_err(failed(path))?;
-    let Some((lo, hi)) = scale else {
+    let Some(scale) = scale else {
         return Ok(());
     };
+    draw_scale(path, &body, scale, "NAST (s)")
+}
+
+/// A vertical colour scale over `lo..hi` on `area`, with values up its side and `caption`
+/// above it.
+pub(super) fn draw_scale(
+    path: &Path,
+    area: &Area<'_>,
+    (lo, hi): (f64, f64),
+    caption: &str,
+) -> Result<(), OutputError> {
     let layout = Layout {
-        caption: Some(("NAST (s)", 13)),
+        caption: Some((caption, 13)),
         margin: 14,
         x_labels: 0,
         y_labels: 48,
     };
-    let mut bar = chart(path, &body, &layout, 0.0..1.0, lo..hi)?;
+    let mut bar = chart(path, area, &layout, 0.0..1.0, lo..hi)?;
     bar.configure_mesh()
         .disable_mesh()
         .disable_x_axis()

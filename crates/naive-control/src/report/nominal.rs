@@ -3,7 +3,7 @@
 
 use super::measured::Measured;
 use super::output;
-use super::phase::{draw_phase_figure, record_portraits, PhasePortrait};
+use super::phase::{draw_phase_figure, record_portraits, PhaseAxes, PhasePortrait};
 use super::section::{Cost, SectionSteps, SingleRuns};
 use super::table1::Table1;
 use super::{ReproduceOptions, SectionSummary};
@@ -155,6 +155,7 @@ impl SectionSteps for NominalSection {
                     k + 1
                 ),
                 &chosen,
+                &PhaseAxes::body(),
             )?;
             let names: Vec<&str> = ids.iter().map(|i| i.as_str()).collect();
             files.push((

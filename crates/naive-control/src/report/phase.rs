@@ -1,7 +1,9 @@
 //! Phase portraits (Figs. 1–3): the 20 nominal trajectories of each controller in the
-//! `(q1, q2)` plane, with the circle of initial conditions and the settling circle.
+//! `(q1, q2)` plane, with the circle of initial conditions and the settling circle; a study
+//! of one's own draws them in the plane of two plant states it chooses ([`Plane`]).
 
 use super::frame::{chart, failed, legend, mesh, titled, write_svg, Area, Layout, Legend, Title};
+use super::plane::{Plane, StateNames};
 use crate::engine::{AnyController, PhasePathRecorder};
 use crate::error::OutputError;
 use crate::experiment::{initial_conditions, Condition, Runner};
@@ -19,6 +21,34 @@ const PATH_RESOLUTION: f64 = 0.01;
 const MAX_Q1: f64 = 25.0;
 /// ...and this in `q2`; trajectories leaving it are clipped.
 const MAX_Q2: f64 = 10.0;
+
+/// What a phase figure's axes say: each axis's state, and how the settling circle's norm is
+/// written.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct PhaseAxes {
+    /// the names of the states across and up
+    pub labels: [String; 2],
+    /// the settled states' norm in the settling circle's legend entry, e.g. `|q|`
+    pub norm: &'static str,
+}
+
+impl PhaseAxes {
+    /// The axes of `plane`, its states called as `names` says.
+    pub fn of(plane: Plane, names: StateNames) -> Self {
+        PhaseAxes {
+            labels: plane.labels(names),
+            norm: match names {
+                StateNames::Body => "|q|",
+                StateNames::Indexed => "|x|",
+            },
+        }
+    }
+
+    /// The paper's axes: `q1 (position)` across, `q2 (velocity)` up.
+    pub fn body() -> Self {
+        Self::of(Plane::default(), StateNames::Body)
+    }
+}
 
 /// The trajectories of one controller from the 20 initial conditions.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -43,16 +73,19 @@ pub fn record_portraits(controllers: &[AnyController], config: &SimConfig) -> Ve
         controllers,
         config,
         &initial_conditions(),
+        Plane::default(),
     )
 }
 
 /// Simulate and record the portraits of `controllers` under `condition` from `initial` (in
-/// parallel); run `i` draws noise stream `i`, as in a study of that one condition.
+/// parallel), each path in `plane`; run `i` draws noise stream `i`, as in a study of that one
+/// condition.
 pub fn record_portraits_under(
     condition: &Condition,
     controllers: &[AnyController],
     config: &SimConfig,
     initial: &[[f64; 2]],
+    plane: Plane,
 ) -> Vec<PhasePortrait> {
     if initial.is_empty() {
         return Vec::new();
@@ -60,7 +93,7 @@ pub fn record_portraits_under(
     let runs: Vec<(Vec<(f64, f64)>, Outcome)> = (0..controllers.len() * initial.len())
         .into_par_iter()
         .map(|i| {
-            let mut recorder = PhasePathRecorder::new(PATH_RESOLUTION);
+            let mut recorder = PhasePathRecorder::in_plane(PATH_RESOLUTION, plane.indices());
             let run = Runner::condition(condition, &controllers[i / initial.len()], config)
                 .stream((i % initial.len()) as u64)
                 .record(initial[i % initial.len()], &mut recorder);
@@ -111,11 +144,13 @@ fn clipped(path: &[(f64, f64)], x: f64, y: f64) -> Vec<Vec<(f64, f64)>> {
     pieces
 }
 
-/// Draw one figure (a grid of panels, one per portrait) as an SVG, written atomically.
+/// Draw one figure (a grid of panels, one per portrait) as an SVG, written atomically, its
+/// axes named by `axes`.
 pub fn draw_phase_figure(
     path: &Path,
     title: &str,
     portraits: &[&PhasePortrait],
+    axes: &PhaseAxes,
 ) -> Result<(), OutputError> {
     let (q1_max, q2_max) = portraits
         .iter()
@@ -138,7 +173,7 @@ pub fn draw_phase_figure(
         let body = titled(path, root, title)?;
         let panels = body.split_evenly((rows, cols));
         for (portrait, panel) in portraits.iter().zip(panels.iter()) {
-            draw_panel(path, panel, portrait, (xr, yr))?;
+            draw_panel(path, panel, portrait, (xr, yr), axes)?;
         }
         Ok(())
     })
@@ -174,6 +209,7 @@ fn draw_panel(
     panel: &Area<'_>,
     portrait: &PhasePortrait,
     (xr, yr): (f64, f64),
+    axes: &PhaseAxes,
 ) -> Result<(), OutputError> {
     let caption = panel_caption(portrait);
     let layout = Layout {
@@ -183,7 +219,7 @@ fn draw_panel(
         y_labels: 44,
     };
     let mut chart = chart(path, panel, &layout, -xr..xr, -yr..yr)?;
-    mesh(path, &mut chart, "q1 (position)", "q2 (velocity)")?;
+    mesh(path, &mut chart, &axes.labels[0], &axes.labels[1])?;
     let circle = |r: f64| {
         (0..=180).map(move |k| {
             let a = k as f64 / 180.0 * std::f64::consts::TAU;
@@ -215,7 +251,8 @@ fn draw_panel(
         ))
         .map_err(failed(path))?
         .label(format!(
-            "settling circle |q| = {}",
+            "settling circle {} = {}",
+            axes.norm,
             crate::params::format_number(portrait.settle_radius)
         ))
         .legend(|(x, y)| Circle::new((x + 8, y), 3, RED.stroke_width(2)));

@@ -34,6 +34,7 @@ pub mod node;
 mod uncertain;
 mod walk;
 
+use crate::report::plane::Plane;
 use crate::report::study_figures::StudyFigures;
 pub use crate::report::study_figures::{Figure, FIGURE_FILES, MAX_PORTRAIT_PATHS};
 
@@ -94,6 +95,11 @@ pub struct StudyFile {
     pub format: Option<OutputFormat>,
     /// whether the file asks for figures (`[output] figures = true`)
     pub figures: bool,
+    /// the two plant states the figures draw (`[output] plane`, default `[0, 1]`)
+    pub plane: Plane,
+    /// whether the figures include the settle map (`[output] settle_map`; `None`: when the
+    /// initial conditions are not one circle about the origin)
+    pub settle_map: Option<bool>,
     /// the `[uncertain]` keys and their distributions, for `montecarlo` (empty without one)
     pub uncertain: Vec<Uncertainty>,
 }
@@ -175,6 +181,8 @@ impl StudyFile {
             fixed,
             swept: &self.swept,
             swept_values: &self.swept_values,
+            plane: self.plane,
+            settle_map: self.settle_map,
         }
     }
 
@@ -264,6 +272,8 @@ impl StudyFile {
             points: parts.points,
             format: parts.format.format,
             figures: parts.format.figures,
+            plane: parts.format.plane,
+            settle_map: parts.format.settle_map,
             uncertain: parts.uncertain,
         })
     }
@@ -352,6 +362,8 @@ struct Parts {
 struct Output {
     format: Option<OutputFormat>,
     figures: bool,
+    plane: Plane,
+    settle_map: Option<bool>,
 }
 
 /// The most swept keys a figure shows: a line plot for one, a heat map for two.
@@ -398,7 +410,7 @@ fn read(root: &Field<'_>, overrides: Overrides<'_>) -> Walked<Parts> {
         None => Vec::new(),
     };
     let format = match top.get("output") {
-        Some(field) => output(&field)?,
+        Some(field) => output(&field, initial.first().map_or(2, |p| p.len()))?,
         None => Output::default(),
     };
     let uncertain = match top.get("uncertain") {
@@ -967,8 +979,10 @@ fn sweep<'n>(field: &Field<'n>) -> Walked<Vec<(Knob, Vec<f64>, Field<'n>)>> {
     Ok(lists)
 }
 
-fn output(field: &Field<'_>) -> Walked<Output> {
-    let table = field.table(&["format", "figures"])?;
+/// The `[output]` table, its `plane` checked against initial states of `dimension`
+/// components.
+fn output(field: &Field<'_>, dimension: usize) -> Walked<Output> {
+    let table = field.table(&["format", "figures", "plane", "settle_map"])?;
     let format = table
         .get("format")
         .map(|f| {
@@ -984,5 +998,30 @@ fn output(field: &Field<'_>) -> Walked<Output> {
         .map(|f| f.boolean())
         .transpose()?
         .unwrap_or(false);
-    Ok(Output { format, figures })
+    let plane = table
+        .get("plane")
+        .map(|f| plane(&f, dimension))
+        .transpose()?
+        .unwrap_or_default();
+    let settle_map = table.get("settle_map").map(|f| f.boolean()).transpose()?;
+    Ok(Output {
+        format,
+        figures,
+        plane,
+        settle_map,
+    })
+}
+
+/// `plane = [i, j]`: two different plant states, by index from 0, below `dimension`.
+fn plane(field: &Field<'_>, dimension: usize) -> Walked<Plane> {
+    let items = field.items()?;
+    let [across, up] = items.as_slice() else {
+        return Err(field.error(format!(
+            "expected two state indices [i, j], found {}",
+            items.len()
+        )));
+    };
+    let index = |f: &Field<'_>| f.integer_in(0, i64::from(u32::MAX)).map(|i| i as usize);
+    let indices = [index(across)?, index(up)?];
+    Plane::new(indices, dimension).map_err(|reason| field.error(reason))
 }
