@@ -7,6 +7,7 @@ use naive_control::control::ControllerId;
 use naive_control::engine::PhasePathRecorder;
 use naive_control::error::ConfigError;
 use naive_control::experiment::{Condition, RunOutcome, Runner, StudyResult};
+use naive_control::params::format_number;
 use naive_control::plant::{FlexibleAppendage, PlantModel};
 use naive_control::sim::SimConfig;
 use naive_control::study_file::StudyFile;
@@ -284,13 +285,13 @@ fn the_settle_map_marks_every_start_by_its_outcome_in_the_chosen_plane() {
                 None => assert!(!mark.attributes.contains_key("data-ast")),
             }
             // the hover note names the start in the plane: q2 across, q1 up
-            assert!(
-                mark.text
-                    .contains(&format!("q2 (velocity) = {}", start[1] as i64))
-                    || mark.text.contains(&format!("q2 (velocity) = {}", start[1])),
-                "{}",
-                mark.text
+            let [q1, q2] = [start.as_slice()[0], start.as_slice()[1]];
+            let note = format!(
+                "q2 (velocity) = {}, q1 (position) = {}: ",
+                format_number(q2),
+                format_number(q1)
             );
+            assert!(mark.text.starts_with(&note), "{} {note}", mark.text);
         }
         // across is q2 and up is q1 (pixels grow downwards)
         for (a, b) in own
@@ -299,6 +300,7 @@ fn the_settle_map_marks_every_start_by_its_outcome_in_the_chosen_plane() {
             .flat_map(|p| own.iter().zip(starts).map(move |q| (p, q)))
         {
             let ((ma, sa), (mb, sb)) = (a, b);
+            let (sa, sb) = (sa.as_slice(), sb.as_slice());
             let (pa, pb) = (centre(ma), centre(mb));
             if sa[1] < sb[1] {
                 assert!(pa.0 < pb.0, "{sa:?} {sb:?}");

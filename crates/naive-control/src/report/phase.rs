@@ -4,6 +4,7 @@
 
 use super::frame::{chart, failed, legend, mesh, titled, write_svg, Area, Layout, Legend, Title};
 use super::plane::{Plane, StateNames};
+use crate::base::InitialPoint;
 use crate::engine::{AnyController, PhasePathRecorder};
 use crate::error::OutputError;
 use crate::experiment::{initial_conditions, Condition, Runner};
@@ -84,7 +85,7 @@ pub fn record_portraits_under(
     condition: &Condition,
     controllers: &[AnyController],
     config: &SimConfig,
-    initial: &[[f64; 2]],
+    initial: &[InitialPoint],
     plane: Plane,
 ) -> Vec<PhasePortrait> {
     if initial.is_empty() {

@@ -16,6 +16,7 @@ use super::frame::{
 };
 use super::heat_map::{colour_of, draw_scale};
 use super::plane::Plane;
+use crate::base::InitialPoint;
 use crate::error::OutputError;
 use crate::experiment::{RunOutcome, StudyResult};
 use crate::params::format_number;
@@ -120,7 +121,7 @@ pub fn shown_points(points: usize, controllers: usize) -> Vec<usize> {
 pub fn settle_panels(
     path: &Path,
     result: &StudyResult,
-    initial: &[[f64; 2]],
+    initial: &[InitialPoint],
     plane: Plane,
     shown: &[usize],
     point_words: impl Fn(usize) -> Option<String>,
@@ -147,7 +148,7 @@ pub fn settle_panels(
                 .iter()
                 .zip(initial)
                 .map(|(run, start)| Mark {
-                    at: plane.of(start),
+                    at: plane.of(start.as_slice()),
                     class: run.outcome.into(),
                     ast: run.ast,
                 })

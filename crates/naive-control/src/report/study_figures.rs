@@ -22,6 +22,7 @@ use super::phase::{draw_phase_figure, record_portraits_under, PhaseAxes, PhasePo
 use super::plane::{Plane, StateNames};
 use super::settle_map::{draw_settle_map, settle_panels, shown_points};
 use super::sweep_plot::draw_sweep;
+use crate::base::InitialPoint;
 use crate::error::{ConfigError, OutputError, Role};
 use crate::experiment::{Study, StudyResult, Work};
 use std::path::Path;
@@ -49,7 +50,7 @@ pub struct Figure {
 
 /// The initial conditions a phase-portrait figure draws: all of them, or
 /// [`MAX_PORTRAIT_PATHS`] evenly spaced.
-fn portrait_starts(initial: &[[f64; 2]]) -> Vec<[f64; 2]> {
+fn portrait_starts(initial: &[InitialPoint]) -> Vec<InitialPoint> {
     if initial.len() <= MAX_PORTRAIT_PATHS {
         return initial.to_vec();
     }
@@ -60,8 +61,11 @@ fn portrait_starts(initial: &[[f64; 2]]) -> Vec<[f64; 2]> {
 
 /// Whether the initial conditions all lie at one distance from the origin (a circle, as the
 /// paper's): a settle map of them says no more than the portraits' captions.
-fn on_one_circle(initial: &[[f64; 2]]) -> bool {
-    let radii: Vec<f64> = initial.iter().map(|p| p[0].hypot(p[1])).collect();
+fn on_one_circle(initial: &[InitialPoint]) -> bool {
+    let radii: Vec<f64> = initial
+        .iter()
+        .map(|p| p.as_slice().iter().map(|v| v * v).sum::<f64>().sqrt())
+        .collect();
     match radii.first() {
         None => true,
         Some(&first) => radii
@@ -98,7 +102,7 @@ impl StudyFigures<'_> {
     pub fn work(&self) -> Result<Work, ConfigError> {
         match (self.swept.len(), self.study.conditions.first()) {
             (0, Some(condition)) => Study {
-                conditions: vec![*condition],
+                conditions: vec![condition.clone()],
                 initial: portrait_starts(&self.study.initial),
                 mirror_pairs: false,
                 ..self.study.clone()
@@ -300,18 +304,25 @@ mod tests {
 
     #[test]
     fn a_long_list_of_starts_is_thinned_evenly() {
-        let many: Vec<[f64; 2]> = (0..400).map(|k| [k as f64, 0.0]).collect();
+        let many: Vec<InitialPoint> = (0..400).map(|k| [k as f64, 0.0].into()).collect();
         let chosen = portrait_starts(&many);
         assert_eq!(chosen.len(), MAX_PORTRAIT_PATHS);
-        assert_eq!(chosen[0], [0.0, 0.0]);
-        assert_eq!(chosen[1], [10.0, 0.0]);
+        assert_eq!(chosen[0].as_slice(), [0.0, 0.0]);
+        assert_eq!(chosen[1].as_slice(), [10.0, 0.0]);
         assert_eq!(portrait_starts(&many[..5]).len(), 5);
     }
 
     #[test]
     fn only_starts_at_several_distances_are_off_one_circle() {
         assert!(on_one_circle(&crate::experiment::initial_conditions()));
-        assert!(on_one_circle(&[[3.0, 4.0], [-5.0, 0.0]]));
-        assert!(!on_one_circle(&[[3.0, 4.0], [1.0, 0.0]]));
+        let points = |p: &[&[f64]]| -> Vec<InitialPoint> {
+            p.iter().map(|x| InitialPoint::new(x).unwrap()).collect()
+        };
+        assert!(on_one_circle(&points(&[&[3.0, 4.0], &[-5.0, 0.0]])));
+        assert!(on_one_circle(&points(&[
+            &[0.0, 0.0, 5.0],
+            &[3.0, 4.0, 0.0]
+        ])));
+        assert!(!on_one_circle(&points(&[&[3.0, 4.0], &[1.0, 0.0]])));
     }
 }
