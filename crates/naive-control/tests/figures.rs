@@ -3,13 +3,16 @@
 //! its coordinates in the plane and coloured in the order of its AST, the default plane is the
 //! body's `(q1, q2)` bit for bit, and a bad `plane` is refused with its key and line.
 
+use naive_control::base::InitialPoint;
 use naive_control::control::ControllerId;
 use naive_control::engine::PhasePathRecorder;
 use naive_control::error::ConfigError;
-use naive_control::experiment::{Condition, RunOutcome, Runner, StudyResult};
+use naive_control::experiment::{Condition, RunOutcome, Runner, Study, StudyResult};
 use naive_control::params::format_number;
-use naive_control::plant::{FlexibleAppendage, PlantModel};
-use naive_control::sim::SimConfig;
+use naive_control::plant::{FlexibleAppendage, LinearPlantMatrices, PlantModel};
+use naive_control::report::plane::Plane;
+use naive_control::report::study_figures::StudyFigures;
+use naive_control::sim::{SimConfig, TrajectoryRecorder};
 use naive_control::study_file::StudyFile;
 use std::collections::HashMap;
 use std::path::Path;
@@ -429,4 +432,98 @@ fn a_bad_plane_is_refused_with_its_key_and_line() {
     let (key, _, reason) = refusal(&format!("{base}settle_map = 1\n"));
     assert_eq!(key, "output.settle_map");
     assert!(reason.contains("true or false"), "{reason}");
+}
+
+#[test]
+fn a_linear_plant_is_drawn_in_the_plane_of_its_chosen_states() {
+    let dir = tempfile::tempdir().unwrap();
+    // the double integrator behind a first-order actuator lag of pole −10
+    let plant = LinearPlantMatrices::new(
+        vec![
+            vec![0.0, 1.0, 0.0],
+            vec![0.0, 0.0, 1.0],
+            vec![0.0, 0.0, -10.0],
+        ],
+        vec![vec![0.0], vec![0.0], vec![10.0]],
+        vec![vec![1.0, 0.0, 0.0], vec![0.0, 1.0, 0.0]],
+        vec![0, 1],
+    )
+    .unwrap()
+    .build();
+    let config = SimConfig {
+        dt: 0.01,
+        horizon: 40.0,
+        ..SimConfig::default()
+    };
+    let mut study = Study::nominal_on(
+        PlantModel::Linear(plant),
+        vec![ControllerId::Pd.build_nominal().unwrap()],
+        config,
+    );
+    study.initial = [-2.0, 0.0, 2.0]
+        .iter()
+        .flat_map(|&x0| [-1.0, 0.5, 3.0].map(|x2| InitialPoint::new(&[x0, 0.0, x2]).unwrap()))
+        .collect();
+    let result = Runner::new(&study).run();
+    let figures = StudyFigures {
+        file: "lagged",
+        study: &study,
+        fixed: None,
+        swept: &[],
+        swept_values: &[],
+        plane: Plane::new([2, 0], 3).unwrap(),
+        settle_map: None,
+    };
+    let written = figures.write(dir.path(), &result).unwrap();
+    assert_eq!(written.len(), 2);
+    let portraits = figure(&dir.path().join("phase-portraits.svg"));
+    let texts: Vec<&str> = portraits.iter().map(|e| e.text.trim()).collect();
+    assert!(texts.contains(&"x2") && texts.contains(&"x0"), "{texts:?}");
+    assert!(texts
+        .iter()
+        .any(|t| t.starts_with("settling circle |x| = ")));
+    let map = figure(&dir.path().join("settle-map.svg"));
+    let marks = marks(&map);
+    assert_eq!(marks.len(), study.initial.len());
+    for ((mark, start), run) in marks
+        .iter()
+        .zip(&study.initial)
+        .zip(&result.controllers[0].points[0].runs)
+    {
+        let x = start.as_slice();
+        let note = format!(
+            "x2 = {}, x0 = {}: ",
+            format_number(x[2]),
+            format_number(x[0])
+        );
+        assert!(mark.text.starts_with(&note), "{} {note}", mark.text);
+        assert_eq!(mark.attributes["class"], class_of(run.outcome));
+    }
+}
+
+#[test]
+fn a_trajectory_keeps_the_whole_plant_state_of_each_kept_sample() {
+    let config = SimConfig {
+        dt: 0.01,
+        horizon: 10.0,
+        ..SimConfig::default()
+    };
+    let condition = Condition::on(PlantModel::Appendage(
+        FlexibleAppendage::new(0.5, 2.0).unwrap(),
+    ));
+    let law = ControllerId::Pd.build_nominal().unwrap();
+    let mut recorder = TrajectoryRecorder::new(7, 1_000);
+    Runner::condition(&condition, &law, &config).record([3.0, -2.0], &mut recorder);
+    let trajectory = recorder.finish();
+    assert_eq!(trajectory.plant_dim, 4);
+    assert_eq!(trajectory.plant.len(), 4 * trajectory.len());
+    // the appendage starts at rest relative to the hub, and then moves apart from it
+    assert_eq!(trajectory.plant_state(0), [3.0, -2.0, 3.0, -2.0]);
+    let mut apart = false;
+    for i in 0..trajectory.len() {
+        let row = trajectory.row(i);
+        assert_eq!(row.plant[..2], row.body, "sample {i}");
+        apart |= row.plant[2] != row.plant[0];
+    }
+    assert!(apart);
 }

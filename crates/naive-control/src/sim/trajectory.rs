@@ -9,6 +9,11 @@ pub struct Trajectory {
     pub t: Vec<f64>,
     /// the body's `(q1, q2)`
     pub body: Vec<[f64; 2]>,
+    /// the plant's whole state as the step loop holds it, `plant_dim` per sample, row after
+    /// row (a linear plant's state is padded with zeros to the size it runs in)
+    pub plant: Vec<f64>,
+    /// number of plant states per sample
+    pub plant_dim: usize,
     /// the controller's states, `controller_dim` per sample, row after row
     pub controller: Vec<f64>,
     /// number of controller states per sample
@@ -20,6 +25,11 @@ pub struct Trajectory {
 }
 
 impl Trajectory {
+    /// The plant state of sample `i`.
+    pub fn plant_state(&self, i: usize) -> &[f64] {
+        &self.plant[i * self.plant_dim..(i + 1) * self.plant_dim]
+    }
+
     /// The controller states of sample `i`.
     pub fn controller_state(&self, i: usize) -> &[f64] {
         &self.controller[i * self.controller_dim..(i + 1) * self.controller_dim]
@@ -40,6 +50,7 @@ impl Trajectory {
         Row {
             t: self.t[i],
             body: self.body[i],
+            plant: self.plant_state(i),
             controller: self.controller_state(i),
             command: self.command[i],
             applied: self.applied[i],
@@ -49,8 +60,10 @@ impl Trajectory {
     /// Append a sample.
     pub fn push(&mut self, row: &Row<'_>) {
         self.controller_dim = row.controller.len();
+        self.plant_dim = row.plant.len();
         self.t.push(row.t);
         self.body.push(row.body);
+        self.plant.extend_from_slice(row.plant);
         self.controller.extend_from_slice(row.controller);
         self.command.push(row.command);
         self.applied.push(row.applied);
@@ -60,6 +73,7 @@ impl Trajectory {
     pub fn clear(&mut self) {
         self.t.clear();
         self.body.clear();
+        self.plant.clear();
         self.controller.clear();
         self.command.clear();
         self.applied.clear();
@@ -73,6 +87,8 @@ pub struct Row<'a> {
     pub t: f64,
     /// the body's `(q1, q2)`
     pub body: [f64; 2],
+    /// the plant's whole state as the step loop holds it
+    pub plant: &'a [f64],
     /// the controller's states
     pub controller: &'a [f64],
     /// the command `u`
@@ -97,6 +113,7 @@ pub struct TrajectoryRecorder {
     seen: u64,
     /// the latest sample not kept (reused buffer, so recording does not allocate per step)
     pending: Option<(f64, [f64; 2], f64, f64)>,
+    pending_plant: Vec<f64>,
     pending_controller: Vec<f64>,
     /// a kept sample's law and integrator states side by side (reused buffer)
     joined: Vec<f64>,
@@ -129,6 +146,7 @@ impl TrajectoryRecorder {
             every,
             seen: 0,
             pending: None,
+            pending_plant: Vec::new(),
             pending_controller: Vec::new(),
             joined: Vec::new(),
             trajectory: Trajectory {
@@ -151,10 +169,12 @@ impl TrajectoryRecorder {
         }
     }
 
-    fn push(&mut self, t: f64, body: [f64; 2], controller: &[f64], command: f64, applied: f64) {
+    fn push(&mut self, t: f64, body: [f64; 2], plant: &[f64], controller: &[f64], input: [f64; 2]) {
+        let [command, applied] = input;
         let row = Row {
             t,
             body,
+            plant,
             controller,
             command,
             applied,
@@ -169,7 +189,8 @@ impl TrajectoryRecorder {
     pub fn finish(mut self) -> Trajectory {
         if let Some((t, body, command, applied)) = self.pending.take() {
             let controller = std::mem::take(&mut self.pending_controller);
-            self.push(t, body, &controller, command, applied);
+            let plant = std::mem::take(&mut self.pending_plant);
+            self.push(t, body, &plant, &controller, [command, applied]);
         }
         self.trajectory
     }
@@ -183,19 +204,21 @@ impl Observer for TrajectoryRecorder {
     fn record(&mut self, s: &Sample<'_>) {
         if self.seen.is_multiple_of(self.every) {
             match s.integral {
-                None => self.push(s.t, s.body, s.controller, s.command, s.applied),
+                None => self.push(s.t, s.body, s.plant, s.controller, [s.command, s.applied]),
                 Some(z) => {
                     let mut joined = std::mem::take(&mut self.joined);
                     joined.clear();
                     joined.extend_from_slice(s.controller);
                     joined.push(z);
-                    self.push(s.t, s.body, &joined, s.command, s.applied);
+                    self.push(s.t, s.body, s.plant, &joined, [s.command, s.applied]);
                     self.joined = joined;
                 }
             }
             self.pending = None;
         } else {
             self.pending = Some((s.t, s.body, s.command, s.applied));
+            self.pending_plant.clear();
+            self.pending_plant.extend_from_slice(s.plant);
             self.pending_controller.clear();
             self.pending_controller.extend_from_slice(s.controller);
             self.pending_controller.extend(s.integral);
