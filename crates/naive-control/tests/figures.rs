@@ -234,7 +234,7 @@ fn centre(mark: &Element) -> (f64, f64) {
     }
     let d = &mark.attributes["d"];
     let numbers: Vec<f64> = d
-        .split(|c: char| c == 'M' || c == 'L' || c == ',')
+        .split(['M', 'L', ','])
         .filter(|s| !s.is_empty())
         .map(|s| s.parse().unwrap())
         .collect();
