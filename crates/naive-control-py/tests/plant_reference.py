@@ -193,73 +193,68 @@ def simulate(loops: Sequence[tuple[Plant, Law]], initial, dt: float, horizon: fl
              settle_radius: float = SETTLE_RADIUS, record: bool = False) -> Runs:
     """The runs of ``loops[r]`` (a plant and a law) from the plant state ``initial[r]``, the
     law's states at zero (§2.2), by RK4 at the step ``dt`` to ``horizon``. Every plant of a
-    batch has the same order and every law the same."""
+    batch has the same order and settled states, and every law the same order."""
     initial = np.atleast_2d(np.asarray(initial, dtype=float))
     runs = len(loops)
-    assert initial.shape[0] == runs
     plant0, law0 = loops[0]
     n, k = plant0.order, law0.order
-    assert initial.shape[1] == n, f"an initial state has {n} entries"
+    assert initial.shape == (runs, n), f"one initial state of {n} entries per run"
+    settle = plant0.settled_states
+    assert all(p.settled_states == settle for p, _ in loops)
     parts = [loop_matrices(p, l) for p, l in loops]
     m = np.stack([p[0] for p in parts])
     command = np.stack([p[1] for p in parts])
     column = np.stack([p[2] for p in parts])
-    settle = [p.settled_states for p, _ in loops]
-    assert all(s == settle[0] for s in settle)
-    settle = settle[0]
 
     def rates(z):
-        f = sat(np.einsum("rj,rj->r", command, z))
-        return np.einsum("rij,rj->ri", m, z) + f[:, None] * column, f
-
-    def norm(z):
-        return np.sqrt(np.sum(z[:, settle] ** 2, axis=1))
+        f = sat(np.sum(command * z, axis=1))
+        return np.matmul(m, z[:, :, None])[:, :, 0] + f[:, None] * column, f
 
     times = grid(dt, horizon)
     z = np.zeros((runs, n + k))
     z[:, :n] = initial
     energy = np.zeros(runs)
-    alive = np.ones(runs, dtype=bool)
-    diverged_at = np.full(runs, np.nan)
-    radius = norm(z)
-    inside = radius <= settle_radius
-    # the last inward crossing so far and the energy there; NaN while outside
-    ast = np.where(inside, 0.0, np.nan)
-    ast_energy = np.where(inside, 0.0, np.nan)
-    if record:
-        zs, fs = [z.copy()], []
+    states, energies, inputs = [z], [energy], []
+    # A diverged run's states overflow at last; each row is a run of its own, so that touches
+    # no other run, and the run is judged at its first step beyond the bound.
     with np.errstate(over="ignore", invalid="ignore"):
         for step in range(len(times) - 1):
-            t0, t1 = times[step], times[step + 1]
-            h = t1 - t0
+            h = times[step + 1] - times[step]
             k1, f1 = rates(z)
             k2, f2 = rates(z + h / 2 * k1)
             k3, f3 = rates(z + h / 2 * k2)
             k4, f4 = rates(z + h * k3)
-            z_new = z + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-            energy_new = energy + h / 6 * (f1**2 + 2 * f2**2 + 2 * f3**2 + f4**2)
-            if record:
-                zs.append(z_new.copy())
-                fs.append(f1)
-            finite = np.all(np.isfinite(z_new), axis=1) & np.isfinite(energy_new)
-            plant_norm = np.sqrt(np.sum(z_new[:, :n] ** 2, axis=1))
-            ends = alive & (~finite | ~(plant_norm <= DIVERGENCE_BOUND))
-            diverged_at[ends] = t1
-            alive &= ~ends
-            radius_new = norm(z_new)
-            inside_new = radius_new <= settle_radius
-            entered = alive & ~inside & inside_new
-            fraction = (radius - settle_radius) / (radius - radius_new)
-            ast = np.where(entered, t0 + fraction * h, ast)
-            ast_energy = np.where(entered, energy + fraction * (energy_new - energy), ast_energy)
-            ast = np.where(inside_new, ast, np.nan)
-            ast_energy = np.where(inside_new, ast_energy, np.nan)
-            # a diverged run is done: rest it at the origin so that it stays finite
-            z = np.where(alive[:, None], z_new, 0.0)
-            energy = np.where(alive, energy_new, 0.0)
-            radius, inside = norm(z), inside_new & alive
-    settled = alive & inside & (ast <= LATE_FRACTION * horizon)
-    outcome = np.where(~alive, "diverged", np.where(settled, "settled", "not_settled"))
+            z = z + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+            energy = energy + h / 6 * (f1**2 + 2 * f2**2 + 2 * f3**2 + f4**2)
+            states.append(z)
+            energies.append(energy)
+            inputs.append(f1)
+        inputs.append(rates(z)[1])
+        states = np.stack(states)
+        energies = np.stack(energies)
+        plant_norm = np.sqrt(np.sum(states[:, :, :n] ** 2, axis=2))
+        bad = ~np.all(np.isfinite(states), axis=2) | ~np.isfinite(energies)
+        bad |= ~(plant_norm <= DIVERGENCE_BOUND)
+        radius = np.sqrt(np.sum(states[:, :, settle] ** 2, axis=2))
+    diverged = np.any(bad, axis=0)
+    diverged_at = np.where(diverged, times[np.argmax(bad, axis=0)], np.nan)
+
+    inside = radius <= settle_radius
+    steps = len(times) - 1
+    ever_outside = np.any(~inside, axis=0)
+    # the last grid point outside the circle; the last inward crossing follows it
+    last_out = np.where(ever_outside, steps - np.argmax(~inside[::-1], axis=0), -1)
+    rows = np.arange(runs)
+    j = np.clip(last_out, 0, steps - 1)
+    before, after = radius[j, rows], radius[j + 1, rows]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        fraction = (before - settle_radius) / (before - after)
+    crossing = times[j] + fraction * (times[j + 1] - times[j])
+    crossing_energy = energies[j, rows] + fraction * (energies[j + 1, rows] - energies[j, rows])
+    ast = np.where(ever_outside, crossing, 0.0)
+    ast_energy = np.where(ever_outside, crossing_energy, 0.0)
+    settled = ~diverged & inside[-1] & (ast <= LATE_FRACTION * horizon)
+    outcome = np.where(diverged, "diverged", np.where(settled, "settled", "not_settled"))
     result = Runs(
         outcome=outcome,
         ast=np.where(settled, ast, np.nan),
@@ -267,10 +262,7 @@ def simulate(loops: Sequence[tuple[Plant, Law]], initial, dt: float, horizon: fl
         diverged_at=diverged_at,
     )
     if record:
-        result.t = times
-        result.z = np.stack(zs)
-        last = sat(np.einsum("rj,rj->r", command, z))
-        result.f = np.stack(fs + [last])
+        result.t, result.z, result.f = times, states, np.stack(inputs)
     return result
 
 
