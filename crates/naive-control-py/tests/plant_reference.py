@@ -138,12 +138,6 @@ def loop_matrices(plant: Plant, law: Law) -> tuple[np.ndarray, np.ndarray, np.nd
     return m, command, column
 
 
-def unsaturated_matrix(plant: Plant, law: Law) -> np.ndarray:
-    """The closed loop's matrix where the saturation does not act: ``M + G K``."""
-    m, command, column = loop_matrices(plant, law)
-    return m + np.outer(column, command)
-
-
 def sat(u: np.ndarray) -> np.ndarray:
     """The unit saturation (§1.1)."""
     return np.clip(u, -1.0, 1.0)
@@ -276,8 +270,8 @@ def circle(radius: float, count: int, order: int) -> np.ndarray:
     """``count`` (even) points on the circle of ``radius`` in the plane of the first two plant
     states, the others zero, at angles ``2π j / count`` from ``(radius, 0)``, the second half
     the negations of the first (§1.3)."""
-    first = [(radius * math.cos(2 * math.pi * j / count), radius * math.sin(2 * math.pi * j / count))
-             for j in range(count // 2)]
+    angles = [2 * math.pi * j / count for j in range(count // 2)]
+    first = [(radius * math.cos(angle), radius * math.sin(angle)) for angle in angles]
     plane = np.array(first + [(-q1, -q2) for q1, q2 in first]) + 0.0
     points = np.zeros((count, order))
     points[:, :2] = plane

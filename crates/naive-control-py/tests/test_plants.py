@@ -26,7 +26,7 @@ import pytest
 from scipy import integrate, linalg, optimize
 
 from plant_reference import LATE_FRACTION, SETTLE_RADIUS, Law, Plant, Runs, circle
-from plant_reference import loop_matrices, runs_of, simulate, unsaturated_matrix
+from plant_reference import runs_of, simulate
 
 BOUND = pytest.mark.timeout(120, method="thread")
 """Each test here takes a few seconds; a hang fails it instead of stalling the run."""
@@ -80,11 +80,12 @@ CHAIN = Plant.of(
     [[0, 1, 0, 0, 0, 0], [-2, -0.2, 2, 0.2, 0, 0], [0, 0, 0, 1, 0, 0],
      [2, 0.2, -4, -0.4, 2, 0.2], [0, 0, 0, 0, 0, 1], [0, 0, 2, 0.2, -2, -0.2]],
     [[0], [1], [0], [0], [0], [0]],
-    [[1, 0, 0, 0, 0, 0], [0, 1, 0, 0, 0, 0]],
+    [[1, 0, 0, 0, 0, 0], [0, 1, 0, 0, 0, 0], [0, 0, 0, 0, 1, 0]],
     settle=[0, 1],
 )
-"""Three unit masses in a chain (springs 2, dampers 0.2), driven and measured at the first;
-order 6, settling judged on the first mass only (``settle = [0, 1]``)."""
+"""Three unit masses in a chain (springs 2, dampers 0.2), driven at the first; three outputs,
+the first mass's position and velocity and the last one's position; order 6, settling judged
+on the first mass only (``settle = [0, 1]``)."""
 
 LAGGED_POSITION = Plant.of([[0, 1, 0], [0, 0, 1], [0, 0, -10]], [[0], [0], [10]], [[1, 0, 0]])
 """The lagged plant measured in position only: one output."""
@@ -95,9 +96,10 @@ FILTERED_PD = Law.of([[-5.0]], [[0.0, 5.0]], [[-1.2]], [[-1.0, 0.0]])
 STIFF_FILTERED_PD = Law.of([[-5.0]], [[0.0, 5.0]], [[-3.0]], [[-5.0, 0.0]])
 """A filtered PD with gains (5, 3): strong enough to hold the unstable plant."""
 
-FILTERED_BOTH = Law.of([[-5.0, 0.0], [0.0, -5.0]], [[5.0, 0.0], [0.0, 5.0]], [[-1.0, -1.25]],
-                       [[0.0, 0.0]])
-"""PD's gains on both outputs, each passed through a lag of pole −5: order 2."""
+CHAIN_LAW = Law.of([[-5.0, 0.0], [0.0, -5.0]], [[5.0, 0.0, 0.0], [0.0, 5.0, 0.0]],
+                   [[-1.0, -1.25]], [[0.0, 0.0, -0.1]])
+"""PD's gains on the chain's first two outputs, each passed through a lag of pole −5 (order 2),
+and a small direct gain on the third."""
 
 LEAD = Law.of([[-4.0]], [[1.0]], [[7.0]], [[-2.0]])
 """``u = −2 y + 7 xc``, ``xc' = −4 xc + y``: ``u/y = −(2 s + 1)/(s + 4)``, a lead from
@@ -118,10 +120,18 @@ UNSATURATED = [
     # (plant, law, an initial state small enough that |u| < 1 throughout, asserted)
     (LAGGED, Law.pd(1.0, 1.25), [0.5, -0.2, 0.1]),
     (TWO_MASS, FILTERED_PD, [0.4, 0.0, 0.5, 0.0]),
-    (CHAIN, FILTERED_BOTH, [0.3, 0.0, -0.2, 0.0, 0.1, 0.0]),
+    (CHAIN, CHAIN_LAW, [0.3, 0.0, -0.2, 0.0, 0.1, 0.0]),
     (UNSTABLE, STIFF_FILTERED_PD, [0.1, 0.0]),
     (LAGGED_POSITION, LEAD, [0.2, 0.0, 0.0]),
 ]
+
+
+def _unsaturated_loop(plant: Plant, law: Law) -> np.ndarray:
+    """The closed loop's matrix in ``(x, xc)`` while ``|u| ≤ 1``, written out by blocks from
+    ``x' = A x + (B/m)(Cl xc + Dl C x)``, ``xc' = Al xc + Bl C x``."""
+    b = plant.b[:, None] / plant.mass
+    return np.block([[plant.a + b @ law.d[None, :] @ plant.c, b @ law.c[None, :]],
+                     [law.b @ plant.c, law.a]])
 
 
 def _expm_error(plant: Plant, law: Law, x0: list[float], dt: float) -> float:
@@ -130,7 +140,7 @@ def _expm_error(plant: Plant, law: Law, x0: list[float], dt: float) -> float:
     runs = runs_of(plant, law, [x0], dt, 10.0, record=True)
     assert np.max(np.abs(runs.f)) < 1.0, "the loop saturates: choose a smaller start"
     # e^{M·10 dt} applied again and again: exact to rounding over these hundred-odd products
-    ten_steps = linalg.expm(unsaturated_matrix(plant, law) * 10 * dt)
+    ten_steps = linalg.expm(_unsaturated_loop(plant, law) * 10 * dt)
     exact = np.concatenate([x0, np.zeros(law.order)])
     worst = 0.0
     for index in range(0, len(runs.t), 10):
@@ -164,10 +174,9 @@ def test_the_reference_of_a_saturated_loop_is_scipys_adaptive_integration():
     runs = runs_of(plant, law, [x0], dt, horizon, record=True)
     assert np.mean(np.abs(runs.f[:, 0]) == 1.0) > 0.05
 
-    m, command, column = loop_matrices(plant, law)
-
-    def rate(_, z):
-        return m @ z + column * np.clip(command @ z, -1.0, 1.0)
+    def rate(_, x):
+        # PD is static: the loop's state is the plant's
+        return plant.a @ x + plant.b * np.clip(law.d @ (plant.c @ x), -1.0, 1.0)
 
     exact = integrate.solve_ivp(rate, (0.0, horizon), x0, method="DOP853", rtol=1e-12,
                                 atol=1e-12, t_eval=runs.t[::100], dense_output=True)
@@ -228,7 +237,8 @@ def test_the_reference_judges_the_euclidean_norm_of_the_settled_states():
     first = runs_of(dataclasses.replace(decay, settle=(0,)), Law.static([0.0, 0.0, 0.0]), x0,
                     DT, 10.0)
     for runs, start in [(whole, 1.3), (first, 1.2)]:
-        assert abs(runs.ast[0] - math.log(start / SETTLE_RADIUS)) < DT**2 / 8
+        # the interpolation's dt²/8 at most, and RK4's 1e-10 (as for the decay above)
+        assert abs(runs.ast[0] - math.log(start / SETTLE_RADIUS)) < DT**2 / 8 + 1e-9
 
 
 @BOUND
@@ -557,7 +567,7 @@ CASES = [
     Case("chain", CHAIN,
          [[5.0, 0.0, 5.0, 0.0, 5.0, 0.0], [0.0, 1.0, 0.0, -1.0, 0.0, 1.0],
           [1.0, 0.0, 0.0, 0.0, -1.0, 0.0]],
-         80.0, [builtin_pd(), matrix_law("filtered-both", FILTERED_BOTH)],
+         80.0, [builtin_pd(), matrix_law("chain-law", CHAIN_LAW)],
          frozenset({"settled"})),
     Case("position-only", LAGGED_POSITION,
          [[5.0, 0.0, 0.0], [0.0, 5.0, 0.0], [-2.0, 1.0, 0.0], [1.0, 0.0, 3.0]],
@@ -630,7 +640,7 @@ def test_a_sweep_over_a_plant_entry_runs_each_point_as_the_reference(tmp_path):
 MONTE_CARLO = [
     # (case, key, (row, column), range): a range where some samples settle and some do not
     (CASES[0], "plant.a[2][2]", (2, 2), (-6.0, -0.3)),
-    (CASES[1], "plant.a[1][0]", (1, 0), (0.5, 3.0)),
+    (CASES[1], "plant.a[1][0]", (1, 0), (0.2, 1.2)),
 ]
 
 
