@@ -384,32 +384,33 @@ def differences(point: dict[str, Any], reference: Runs, rows, points, label: str
     """How the engine's ``point`` (a study point's JSON) differs from the reference's runs
     ``rows`` from ``points``: one line per difference."""
     rows = list(rows)
+    points = np.atleast_2d(np.asarray(points, dtype=float))
     found = []
     runs = point["runs"]
     if len(runs) != len(rows):
         return [f"{label}: {len(runs)} runs, the reference {len(rows)}"]
     for i, (run, r) in enumerate(zip(runs, rows)):
-        where = f"{label}, initial condition {i} {list(points[i])}"
-        if "q10" in run and (run["q10"], run["q20"]) != (points[i][0], points[i][1]):
+        where = f"{label}, initial condition {i} {points[i].tolist()}"
+        ast, energy, diverged_at = (float(x[r]) for x in
+                                    (reference.ast, reference.energy, reference.diverged_at))
+        if "q10" in run and (run["q10"], run["q20"]) != tuple(points[i][:2]):
             found.append(f"{where}: starts at ({run['q10']}, {run['q20']})")
             continue
-        outcome = reference.outcome[r]
+        outcome = str(reference.outcome[r])
         if run["outcome"] != outcome:
-            found.append(f"{where}: {run['outcome']} (ast {run['ast']}), the reference "
-                         f"{outcome} (ast {reference.ast[r]}, diverged at "
-                         f"{reference.diverged_at[r]})")
+            found.append(f"{where}: {run['outcome']} (AST {run['ast']}), the reference "
+                         f"{outcome} (AST {ast}, diverged at {diverged_at})")
             continue
         if outcome == "settled":
-            if not _close(run["ast"], reference.ast[r]):
-                found.append(f"{where}: AST {run['ast']!r}, the reference {reference.ast[r]!r}")
-            if not _close(run["energy"], reference.energy[r]):
-                found.append(f"{where}: energy {run['energy']!r}, the reference "
-                             f"{reference.energy[r]!r}")
+            if not _close(run["ast"], ast):
+                found.append(f"{where}: AST {run['ast']!r}, the reference {ast!r}")
+            if not _close(run["energy"], energy):
+                found.append(f"{where}: energy {run['energy']!r}, the reference {energy!r}")
         elif run["ast"] is not None or run["energy"] is not None:
             found.append(f"{where}: {outcome} with AST {run['ast']} and energy {run['energy']}")
-        if outcome == "diverged" and not _close(run.get("diverged_at"), reference.diverged_at[r]):
+        if outcome == "diverged" and not _close(run.get("diverged_at"), diverged_at):
             found.append(f"{where}: diverged at {run.get('diverged_at')}, the reference at "
-                         f"{reference.diverged_at[r]}")
+                         f"{diverged_at}")
     nast = reference.nast(rows)
     if (point["nast"] is None) != (nast is None) or (nast is not None
                                                      and not _close(point["nast"], nast)):
@@ -500,11 +501,11 @@ def check_monte_carlo(result: nc.MonteCarlo, key: str, controllers: list[Control
             nast = reference.nast(rows)
             if outcome["settled"] != (nast is not None):
                 found.append(f"{label}: settled {outcome['settled']}, the reference's "
-                             f"outcomes {list(reference.outcome[rows])}")
+                             f"outcomes {reference.outcome[rows].tolist()}")
             elif nast is not None and not _close(outcome["nast"], nast):
                 found.append(f"{label}: NAST {outcome['nast']!r}, the reference {nast!r}")
             elif nast is None:
-                failing = [list(points[i]) for i in range(len(points))
+                failing = [points[i].tolist() for i in range(len(points))
                            if not reference.settled[rows[i]]]
                 reported = list(outcome["failure"])
                 if not any(reported == p[:len(reported)] for p in failing):
@@ -550,9 +551,11 @@ class Case:
 
 
 CASES = [
+    # the last two start inside the settling circle, the last within the at-rest bound 1e-4
+    # (conventions §1.6): where a swept or sampled lag pole leaves the loop unstable, they leave
     Case("lagged", LAGGED,
          [[5.0, 0.0, 0.0], [0.0, 5.0, 0.0], [-3.0, 2.0, 0.5], [1.0, -1.0, -2.0],
-          [0.003, 0.0, 0.001]],
+          [0.003, 0.0, 0.001], [5e-5, 0.0, 0.0]],
          40.0, [builtin_pd(), matrix_law("filtered-pd", FILTERED_PD)],
          frozenset({"settled"})),
     Case("unstable", UNSTABLE,
