@@ -7,8 +7,9 @@ time of an exponential decay, a damped oscillation's last inward crossing and th
 unstable mode passes the divergence bound. Then the engine runs study files (``nc.run``,
 ``nc.montecarlo``) of the issue's form: a ``[plant]`` with ``state_space = { a, b, c }``,
 initial points of the plant's dimension, built-in and matrix laws, a sweep and a Monte Carlo
-over a plant entry; and the paper's double integrator written without a ``[plant]``, which the
-reference must match too.
+over a plant entry; and the paper's plant in a file without a ``[plant]`` (the double
+integrator, a sweep and a Monte Carlo over its mass, the pole test's unstable plants), which
+the reference must match too.
 
 Agreement per initial condition: the same outcome, the AST and the energy within
 ``AST_TOLERANCE``, the divergence time within it, and per controller the same NAST and counts.
@@ -478,6 +479,36 @@ def test_a_mass_sweep_of_a_file_without_a_plant_is_the_references(tmp_path):
         for k, (mass, point) in enumerate(zip(masses, study_points)):
             rows = range(k * len(points), (k + 1) * len(points))
             found += differences(point, reference, rows, points, f"{c.name} at mass {mass}")
+    assert not found, "\n".join(found)
+
+
+POLE_REAL = [-1.0, -0.5, 0.5]
+"""The paper's ``pole-real`` values: both poles at ``−a`` (conventions §3.3), unstable for the
+first two, so that runs from far out diverge."""
+
+
+@BOUND
+def test_the_papers_pole_test_of_a_file_without_a_plant_is_the_references(tmp_path):
+    # q2' = f − 2a q2 − a² q1 (conventions §1.1, §3.3): the divergence of the engine's own
+    # unstable plant against the reference's, today
+    controllers = [builtin_pd(k2=3.0), matrix_law("stiff-filtered-pd", STIFF_FILTERED_PD,
+                                                  measure="full-state")]
+    extra = "[sweep]\npole_real = [" + ", ".join(_number(a) for a in POLE_REAL) + "]\n"
+    points = DOUBLE_INTEGRATOR_POINTS
+    path = study_file(tmp_path / "poles.toml", controllers=controllers, horizon=30.0,
+                      points=points, extra=extra)
+    study = nc.run(path)
+    assert _outcomes(study) == {"settled", "diverged"}
+    found = []
+    for c in controllers:
+        loops = [(Plant.of([[0, 1], [-a * a, -2 * a]], [[0], [1]], np.eye(2)),
+                  c.law(DOUBLE_INTEGRATOR)) for a in POLE_REAL for _ in points]
+        reference = simulate(loops, np.tile(points, (len(POLE_REAL), 1)), DT, 30.0)
+        (record,) = [r for r in study.data["controllers"] if r["id"] == c.name]
+        assert [p["value"] for p in record["points"]] == POLE_REAL
+        for k, (a, point) in enumerate(zip(POLE_REAL, record["points"])):
+            rows = range(k * len(points), (k + 1) * len(points))
+            found += differences(point, reference, rows, points, f"{c.name} at pole_real {a}")
     assert not found, "\n".join(found)
 
 
