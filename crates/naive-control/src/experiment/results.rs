@@ -64,10 +64,6 @@ pub struct RunRecord {
     /// initial velocity
     #[serde(deserialize_with = "json_number::number")]
     pub q20: f64,
-    /// the whole initial point, on a plant other than the paper's (whose `q10`, `q20` are the
-    /// whole point); `q10`, `q20` are its first two components
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub x0: Option<InitialPoint>,
     /// achieved settling time, s (null unless settled)
     pub ast: Option<f64>,
     /// `settled`, `not_settled` or `diverged`
@@ -115,7 +111,6 @@ impl From<&RunResult> for RunRecord {
         RunRecord {
             q10: r.q10,
             q20: r.q20,
-            x0: None,
             ast: r.ast(),
             outcome: RunOutcome::from(&r.outcome),
             diverged_at: match r.outcome {
@@ -168,6 +163,12 @@ pub struct PointResult {
     pub max_steady_state_error: Option<f64>,
     /// the runs, in the order of the initial conditions
     pub runs: Vec<RunRecord>,
+    /// the whole initial point of each run, in the runs' order, on a plant other than the
+    /// paper's (whose `q10`, `q20` are the whole point; a run's `q10`, `q20` are its point's
+    /// first two components). Kept here rather than in each [`RunRecord`], whose size the
+    /// memory estimates of every study count.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub x0: Option<Vec<InitialPoint>>,
 }
 
 impl PointResult {
@@ -179,12 +180,7 @@ impl PointResult {
         runs: &[RunResult],
         whole: Option<&[InitialPoint]>,
     ) -> Self {
-        let mut records: Vec<RunRecord> = runs.iter().map(RunRecord::from).collect();
-        if let Some(points) = whole {
-            for (record, &point) in records.iter_mut().zip(points) {
-                record.x0 = Some(point);
-            }
-        }
+        let records: Vec<RunRecord> = runs.iter().map(RunRecord::from).collect();
         let settled = runs.iter().filter(|r| r.ast().is_some()).count();
         let all_settled = settled == runs.len() && !runs.is_empty();
         let max_of = |f: &dyn Fn(&RunResult) -> Option<f64>| -> Option<f64> {
@@ -210,6 +206,7 @@ impl PointResult {
                 .filter_map(|r| r.steady_state_error)
                 .reduce(f64::max),
             runs: records,
+            x0: whole.map(|points| points[..runs.len().min(points.len())].to_vec()),
         }
     }
 }
