@@ -80,7 +80,12 @@ fn config(dt: f64, horizon: f64) -> SimConfig {
     }
 }
 
-fn run(plant: LinearPlant, law: Law, config: SimConfig, initial: Vec<[f64; 2]>) -> StudyResult {
+fn run<I: Into<InitialPoint>>(
+    plant: LinearPlant,
+    law: Law,
+    config: SimConfig,
+    initial: Vec<I>,
+) -> StudyResult {
     let controller = match law {
         Law::Pd => ControllerId::Pd
             .build_nominal_as::<Pd, LinearPlant>()
@@ -91,7 +96,7 @@ fn run(plant: LinearPlant, law: Law, config: SimConfig, initial: Vec<[f64; 2]>) 
             .unwrap(),
     };
     let study = Study {
-        initial: initial.into_iter().map(InitialPoint::from).collect(),
+        initial: initial.into_iter().map(Into::into).collect(),
         ..Study::nominal_on(plant, vec![controller], config)
     };
     Runner::new(&study).run()
@@ -192,20 +197,30 @@ fn endings(result: &StudyResult) -> Vec<Ending> {
         .collect()
 }
 
-/// The plant's initial state from the point `(q1, q2)`: the first two states, the rest zero.
-fn start(m: &Matrices, point: [f64; 2]) -> Vec<f64> {
-    let mut x = vec![0.0; m.a.len()];
-    x[0] = point[0];
-    x[1] = point[1];
-    x
+/// The plant's whole initial states from the points `(q1, q2)`: the first two states, the
+/// rest zero.
+fn start(m: &Matrices, points: &[[f64; 2]]) -> Vec<Vec<f64>> {
+    points
+        .iter()
+        .map(|point| {
+            let mut x = vec![0.0; m.a.len()];
+            x[..2].copy_from_slice(point);
+            x
+        })
+        .collect()
 }
 
-fn assert_matches_reference(m: &Matrices, law: Law, initial: Vec<[f64; 2]>, horizon: f64) {
+/// The engine's runs from the whole initial states `initial` against the plain RK4's.
+fn assert_matches_reference(m: &Matrices, law: Law, initial: Vec<Vec<f64>>, horizon: f64) {
     let dt = 0.01;
-    let result = run(m.plant(), law, config(dt, horizon), initial.clone());
+    let points: Vec<InitialPoint> = initial
+        .iter()
+        .map(|x| InitialPoint::new(x).unwrap())
+        .collect();
+    let result = run(m.plant(), law, config(dt, horizon), points);
     let mut kinds = [0; 3];
     for (point, engine) in initial.iter().zip(endings(&result)) {
-        let expected = reference(m, law, &start(m, *point), dt, horizon);
+        let expected = reference(m, law, point, dt, horizon);
         match (engine, expected) {
             (Ending::Settled(a), Ending::Settled(b)) => {
                 assert!((a - b).abs() < 1e-9, "{point:?}: AST {a} against {b}");
@@ -229,14 +244,15 @@ fn assert_matches_reference(m: &Matrices, law: Law, initial: Vec<[f64; 2]>, hori
 
 #[test]
 fn a_lagged_actuator_under_pd_matches_a_plain_rk4() {
-    assert_matches_reference(&lagged(), Law::Pd, circle(5.0, 20), 100.0);
+    let m = lagged();
+    assert_matches_reference(&m, Law::Pd, start(&m, &circle(5.0, 20)), 100.0);
 }
 
 #[test]
 fn an_unstable_plant_settles_or_diverges_as_a_plain_rk4_says() {
     let m = unstable();
     let initial = circle(1.2, 16);
-    assert_matches_reference(&m, Law::Pd32, initial.clone(), 40.0);
+    assert_matches_reference(&m, Law::Pd32, start(&m, &initial), 40.0);
     // both endings occur: the saturated loop has a bounded region of attraction
     let result = run(m.plant(), Law::Pd32, config(0.01, 40.0), initial);
     let ends = endings(&result);
@@ -309,7 +325,8 @@ fn an_unsaturated_loop_settles_when_the_matrix_exponential_says() {
                 .collect()
         })
         .collect();
-    let x0 = [0.5, 0.0, 0.0];
+    // the actuator's state starts away from zero too: the whole point sets the state
+    let x0 = [0.5, 0.0, -0.2];
     let state = |t: f64| -> Vec<f64> {
         let e = expm(&closed, t);
         (0..n)
@@ -349,7 +366,7 @@ fn an_unsaturated_loop_settles_when_the_matrix_exponential_says() {
         m.plant(),
         Law::Pd,
         config(0.01, horizon),
-        vec![[x0[0], x0[1]]],
+        vec![InitialPoint::new(&x0).unwrap()],
     );
     let Ending::Settled(ast) = endings(&result)[0] else {
         panic!("the unsaturated loop settles");
@@ -461,4 +478,367 @@ fn what_a_plant_cannot_take_is_refused_before_any_run() {
         .to_string();
     assert!(refused.contains("a reference needs"), "{refused}");
     assert!(driven(lagged().plant()).work().is_ok());
+}
+
+/// A flexible two-mass plant behind a second-order actuator lag, order 6: states
+/// `(q1, v1, q2, v2, z1, z2)`, the force `z2` on mass 1, a spring of stiffness 4 and damping
+/// 0.4 to mass 2, the lag `z1' = 20 (f − z1)`, `z2' = 20 (z1 − z2)`; the first mass's position
+/// and velocity measured, every state settled.
+fn two_mass_lagged() -> Matrices {
+    let (k, c, lag) = (4.0, 0.4, 20.0);
+    Matrices {
+        a: vec![
+            vec![0.0, 1.0, 0.0, 0.0, 0.0, 0.0],
+            vec![-k, -c, k, c, 0.0, 1.0],
+            vec![0.0, 0.0, 0.0, 1.0, 0.0, 0.0],
+            vec![k, c, -k, -c, 0.0, 0.0],
+            vec![0.0, 0.0, 0.0, 0.0, -lag, 0.0],
+            vec![0.0, 0.0, 0.0, 0.0, lag, -lag],
+        ],
+        b: vec![0.0, 0.0, 0.0, 0.0, lag, 0.0],
+        c: vec![
+            vec![1.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+            vec![0.0, 1.0, 0.0, 0.0, 0.0, 0.0],
+        ],
+        settle: vec![],
+    }
+}
+
+/// Points of `n` components spread over every state (none the negation of another).
+fn spread_points(n: usize, count: usize, scale: f64) -> Vec<Vec<f64>> {
+    (0..count)
+        .map(|k| {
+            (0..n)
+                .map(|i| scale * (0.7 * (k * n + i) as f64 + 0.3 * i as f64).sin())
+                .collect()
+        })
+        .collect()
+}
+
+fn points(whole: &[Vec<f64>]) -> Vec<InitialPoint> {
+    whole
+        .iter()
+        .map(|x| InitialPoint::new(x).unwrap())
+        .collect()
+}
+
+#[test]
+fn an_order_6_plant_from_whole_initial_states_matches_a_plain_rk4() {
+    let m = two_mass_lagged();
+    assert_matches_reference(&m, Law::Pd, spread_points(6, 12, 2.0), 100.0);
+}
+
+#[test]
+fn an_order_3_plant_from_whole_initial_states_matches_a_plain_rk4() {
+    let m = lagged();
+    assert_matches_reference(&m, Law::Pd, spread_points(3, 12, 3.0), 100.0);
+}
+
+/// From points of the plant's whole state and their negations, the mirrored runs of an odd
+/// loop are the simulated ones bit for bit, and the point's result names each run's whole point.
+#[test]
+fn mirror_pairs_from_whole_initial_states_are_the_simulated_runs() {
+    for m in [lagged(), two_mass_lagged()] {
+        let n = m.a.len();
+        let mut initial = points(&spread_points(n, 5, 1.5));
+        let negated: Vec<InitialPoint> = initial.iter().map(InitialPoint::negated).collect();
+        initial.extend(negated);
+        let pd = ControllerId::Pd
+            .build_nominal_as::<Pd, LinearPlant>()
+            .unwrap();
+        let study = |mirror_pairs| Study {
+            initial: initial.clone(),
+            mirror_pairs,
+            ..Study::nominal_on(
+                m.plant(),
+                vec![pd.clone()],
+                SimConfig::new(0.01, 60.0).unwrap(),
+            )
+        };
+        let mirrored = Runner::new(&study(true)).run();
+        let simulated = Runner::new(&study(false)).run();
+        let json = |r: &StudyResult| serde_json::to_string(r).unwrap();
+        assert_eq!(json(&mirrored), json(&simulated), "order {n}");
+        let point = &mirrored.controllers[0].points[0];
+        assert_eq!(point.x0.as_deref(), Some(&initial[..]));
+        for (run, x0) in point.runs.iter().zip(&initial) {
+            assert_eq!([run.q10, run.q20], x0.first_two());
+        }
+    }
+}
+
+/// The early stops end a run on a stable linear plant only where its outcome, AST and energy
+/// are those of the whole horizon; on an open-loop unstable plant a loop at rest near the
+/// origin is not stopped, since it may leave it.
+#[test]
+fn early_stops_on_a_linear_plant_change_no_outcome() {
+    for m in [lagged(), two_mass_lagged()] {
+        let initial = points(&spread_points(m.a.len(), 8, 2.0));
+        let pd = ControllerId::Pd
+            .build_nominal_as::<Pd, LinearPlant>()
+            .unwrap();
+        let study = |early_stop| Study {
+            initial: initial.clone(),
+            ..Study::nominal_on(
+                m.plant(),
+                vec![pd.clone()],
+                SimConfig {
+                    early_stop,
+                    ..SimConfig::new(0.01, 100.0).unwrap()
+                },
+            )
+        };
+        let early = Runner::new(&study(true)).run();
+        let full = Runner::new(&study(false)).run();
+        let (early, full) = (
+            &early.controllers[0].points[0].runs,
+            &full.controllers[0].points[0].runs,
+        );
+        assert!(early.iter().zip(full).any(|(e, f)| e.steps < f.steps));
+        for (e, f) in early.iter().zip(full) {
+            assert_eq!((e.outcome, e.ast, e.energy), (f.outcome, f.ast, f.energy));
+        }
+    }
+
+    // No force at all: from a point deep inside the circle, `q'' = q` leaves it.
+    #[derive(Debug, Clone)]
+    struct Off;
+    impl Controller for Off {
+        type State = [f64; 0];
+        fn evaluate(&self, _tau: f64, _xc: &[f64; 0], _y: &Measurement) -> (f64, [f64; 0]) {
+            (0.0, [])
+        }
+    }
+    let off = LawDefinition::<LinearPlant>::fixed("off", Off)
+        .unwrap()
+        .build_nominal()
+        .unwrap();
+    let study = Study {
+        initial: vec![[1e-6, 0.0].into()],
+        ..Study::nominal_on(
+            unstable().plant(),
+            vec![off],
+            SimConfig::new(0.01, 60.0).unwrap(),
+        )
+    };
+    let run = &Runner::new(&study).run().controllers[0].points[0].runs[0];
+    assert!(run.ast.is_none(), "{run:?}");
+    assert!(run.end_time > 10.0, "{run:?}");
+}
+
+/// An initial point of another length than the plant's order, a law reading more outputs
+/// than the plant has and a plant mode the step does not resolve are refused, as typed
+/// errors naming what is wrong, by the study and by every search before it runs.
+#[test]
+fn whole_state_refusals_are_typed_and_come_before_any_run() {
+    use naive_control::error::ConfigError;
+    use naive_control::experiment::suite::TestId;
+    use naive_control::robustness::montecarlo::{MonteCarlo, MonteCarloSettings};
+    use naive_control::robustness::{
+        margins_work, sides_of, UncertainStudy, WorstCaseSearch, WorstCaseSettings,
+    };
+    use naive_control::scenario::{ConditionSpec, Uncertainty};
+
+    let plant = two_mass_lagged().plant();
+    let pd = || {
+        vec![ControllerId::Pd
+            .build_nominal_as::<Pd, LinearPlant>()
+            .unwrap()]
+    };
+    let cfg = SimConfig::new(0.01, 40.0).unwrap();
+    let six = points(&spread_points(6, 2, 1.0));
+    let three = points(&spread_points(3, 1, 1.0));
+    let uncertain = || {
+        vec![Uncertainty::from_item(
+            naive_control::error::Setting::Uncertain.into(),
+            "mass=uniform:0.8:1.2",
+        )
+        .unwrap()]
+    };
+    let uncertain_study = |initial: Vec<InitialPoint>, controllers| UncertainStudy {
+        plant: plant.clone(),
+        base: ConditionSpec::default(),
+        uncertain: uncertain(),
+        controllers,
+        config: cfg,
+        initial,
+    };
+    let sides = sides_of(&[TestId::Mass], &TestId::DEFAULT_APPENDAGE_MASSES, 40.0).unwrap();
+    let refusals = |initial: Vec<InitialPoint>, controllers: Vec<_>| -> Vec<ConfigError> {
+        vec![
+            Study {
+                initial: initial.clone(),
+                ..Study::nominal_on(plant.clone(), controllers.clone(), cfg)
+            }
+            .work()
+            .unwrap_err(),
+            margins_work(&controllers, &sides, &plant, &cfg, &initial).unwrap_err(),
+            MonteCarlo::new(MonteCarloSettings {
+                study: uncertain_study(initial.clone(), controllers.clone()),
+                samples: 4,
+                seed: 1,
+            })
+            .err()
+            .expect("the Monte Carlo is refused"),
+            WorstCaseSearch::new(WorstCaseSettings {
+                study: uncertain_study(initial, controllers),
+                budget: 4,
+                seed: 1,
+            })
+            .expect_err("the worst case is refused"),
+        ]
+    };
+    let mut mixed = six.clone();
+    mixed.extend(&three);
+    for error in refusals(mixed, pd()) {
+        let ConfigError::Malformed { text, reason, .. } = &error else {
+            panic!("{error}");
+        };
+        assert!(
+            text.starts_with('(') && text.matches(',').count() == 2,
+            "{error}"
+        );
+        assert!(
+            reason.starts_with("point 3 of 3: it has 3 components")
+                && reason.contains("has 6 (one per state)"),
+            "{error}"
+        );
+    }
+    let three_outputs = LawDefinition::<LinearPlant>::fixed("three", ReadsThree)
+        .unwrap()
+        .build_nominal()
+        .unwrap();
+    for error in refusals(six.clone(), vec![three_outputs]) {
+        let ConfigError::Malformed { text, reason, .. } = &error else {
+            panic!("{error}");
+        };
+        assert_eq!(text, "three", "{error}");
+        assert!(
+            reason.contains("3 outputs") && reason.contains("2 outputs"),
+            "{error}"
+        );
+    }
+    let fast = Matrices {
+        a: vec![vec![0.0, 1.0], vec![0.0, -400.0]],
+        b: vec![0.0, 1.0],
+        c: vec![vec![1.0, 0.0], vec![0.0, 1.0]],
+        settle: vec![],
+    };
+    let study = Study::nominal_on(fast.plant(), pd(), cfg);
+    let error = study.work().unwrap_err();
+    let ConfigError::OutOfRange { value, .. } = &error else {
+        panic!("{error}");
+    };
+    assert_eq!(*value, 400.0);
+    assert!(error.to_string().contains("try dt ≤ 0.00125 s"), "{error}");
+    assert!(margins_work(&pd(), &sides, &fast.plant(), &cfg, &study.initial).is_err());
+    assert!(margins_work(&pd(), &sides, &plant, &cfg, &six).is_ok());
+}
+
+/// A law of one's own reading the first three outputs.
+#[derive(Debug, Clone)]
+struct ReadsThree;
+
+impl Controller for ReadsThree {
+    type State = [f64; 0];
+    fn evaluate(&self, _tau: f64, _xc: &[f64; 0], y: &Measurement) -> (f64, [f64; 0]) {
+        (-(y.output(0) + y.output(1) + y.output(2)), [])
+    }
+    fn sensing(&self) -> naive_control::base::Sensing {
+        naive_control::base::Sensing::Outputs(3)
+    }
+}
+
+/// Margins, a Monte Carlo and a worst case run on plants of order 3 and 6 from points of
+/// their whole state, through the plant set of the paper's plants too, and their failures
+/// name whole points.
+#[test]
+fn every_search_runs_on_plants_of_order_3_and_6_from_whole_states() {
+    use naive_control::experiment::suite::TestId;
+    use naive_control::plant::PlantModel;
+    use naive_control::robustness::margins::{find_margins, MarginSetting, Tolerance};
+    use naive_control::robustness::montecarlo::{MonteCarlo, MonteCarloSettings};
+    use naive_control::robustness::{
+        margins_work, sides_of, UncertainStudy, WorstCaseSearch, WorstCaseSettings,
+    };
+    use naive_control::scenario::{ConditionSpec, Uncertainty};
+
+    for m in [lagged(), two_mass_lagged()] {
+        let n = m.a.len();
+        let plant = PlantModel::Linear(m.plant());
+        let initial = points(&spread_points(n, 4, 1.0));
+        let cfg = SimConfig::new(0.01, 60.0).unwrap();
+        let pd = vec![ControllerId::Pd.build_nominal().unwrap()];
+
+        let nominal = Runner::new(&Study {
+            initial: initial.clone(),
+            ..Study::nominal_on(plant.clone(), pd.clone(), cfg)
+        })
+        .run();
+        assert_eq!(nominal.controllers[0].points[0].settled, 4, "order {n}");
+
+        let sides = sides_of(&[TestId::Mass], &TestId::DEFAULT_APPENDAGE_MASSES, 60.0).unwrap();
+        let setting = MarginSetting {
+            base: &plant,
+            config: &cfg,
+            initial: &initial,
+            seed: 0,
+            tolerance: Tolerance::relative(0.05).unwrap(),
+        };
+        let margins = find_margins(&pd, &sides, &setting, &|| {});
+        for margin in &margins[0] {
+            assert!(margin.margin.is_some(), "order {n}: {margin:?}");
+            if let Some(witness) = margin.witness {
+                assert_eq!(witness.len(), n);
+            }
+        }
+        // the pole tests change the paper's plant: refused on a linear one before any run
+        let poles = sides_of(&[TestId::PoleReal], &TestId::DEFAULT_APPENDAGE_MASSES, 60.0).unwrap();
+        let refused = margins_work(&pd, &poles, &plant, &cfg, &initial)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            refused.contains("the plant cannot take a double real pole"),
+            "{refused}"
+        );
+        assert!(margins_work(&pd, &sides, &plant, &cfg, &initial).is_ok());
+
+        let study = UncertainStudy {
+            plant: plant.clone(),
+            base: ConditionSpec::default(),
+            uncertain: vec![Uncertainty::from_item(
+                naive_control::error::Setting::Uncertain.into(),
+                "mass=uniform:0.5:40",
+            )
+            .unwrap()],
+            controllers: pd.clone(),
+            config: cfg,
+            initial: initial.clone(),
+        };
+        let mc = MonteCarlo::new(MonteCarloSettings {
+            study: study.clone(),
+            samples: 6,
+            seed: 2,
+        })
+        .unwrap();
+        let mut seen = 0;
+        mc.run_range(0..6, &mut |record| {
+            if let Some(failure) = record.controllers[0].failure {
+                assert_eq!(failure.len(), n);
+                assert!(initial.contains(&failure));
+            }
+            seen += 1;
+        });
+        assert_eq!(seen, 6);
+
+        let worst = WorstCaseSearch::new(WorstCaseSettings {
+            study,
+            budget: 6,
+            seed: 1,
+        })
+        .unwrap()
+        .search(0, &|| {});
+        let (_, mass) = worst.point.0[0];
+        assert!((0.5..=40.0).contains(&mass), "{mass}");
+    }
 }
