@@ -422,7 +422,11 @@ fn the_double_integrators_matrices_give_the_built_in_plants_study() {
             .build_nominal_as::<Pd, DoubleIntegrator>()
             .unwrap();
         let expected = Runner::new(&Study::nominal_on(built_in, vec![pd], config)).run();
-        let got = run(linear, Law::Pd, config, expected_initial());
+        let mut got = run(linear, Law::Pd, config, expected_initial());
+        // a plant of one's own also lists each run's whole point, here the paper's (q1, q2)
+        let point = &mut got.controllers[0].points[0];
+        let initial: Vec<InitialPoint> = expected_initial().into_iter().map(Into::into).collect();
+        assert_eq!(point.x0.take(), Some(initial));
         let json = |r: &StudyResult| serde_json::to_string(r).unwrap();
         assert_eq!(json(&got), json(&expected), "mass {mass}");
     }
@@ -833,7 +837,7 @@ fn every_search_runs_on_plants_of_order_3_and_6_from_whole_states() {
 
         let worst = WorstCaseSearch::new(WorstCaseSettings {
             study,
-            budget: 6,
+            budget: 12,
             seed: 1,
         })
         .unwrap()

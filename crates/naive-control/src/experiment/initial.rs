@@ -32,6 +32,31 @@ pub fn initial_conditions() -> [InitialPoint; INITIAL_COUNT] {
     })
 }
 
+/// The 20 initial conditions as points of `dimension` components: in the plane of the first
+/// two states, every other component zero (for one component, the first of each).
+///
+/// ```
+/// use naive_control::experiment::{initial_conditions, initial_conditions_of};
+/// let three = initial_conditions_of(3);
+/// assert_eq!(three[0].as_slice(), &[5.0, 0.0, 0.0]);
+/// assert_eq!(initial_conditions_of(2), initial_conditions().to_vec());
+/// ```
+pub fn initial_conditions_of(dimension: usize) -> Vec<InitialPoint> {
+    let circle = initial_conditions();
+    if dimension == 2 {
+        return circle.to_vec();
+    }
+    circle
+        .iter()
+        .map(|point| {
+            let mut x = [0.0; crate::base::MAX_PLANT_STATES];
+            let n = dimension.clamp(1, x.len());
+            x[..2].copy_from_slice(&point.first_two());
+            InitialPoint::new(&x[..n]).unwrap_or(*point)
+        })
+        .collect()
+}
+
 /// `count` points on the circle of radius `radius` at angles `360°·k/count`, the first on the
 /// positive `q1` axis. For an even count the second half is the exact negation of the first
 /// (mirror pairs, as in [`initial_conditions`], which is `circle(5, 20)`).

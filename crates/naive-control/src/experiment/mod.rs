@@ -14,8 +14,8 @@ mod work;
 pub use crate::scenario::Condition;
 pub use header::{ConfigEcho, Provenance};
 pub use initial::{
-    check_initial_conditions, circle, initial_conditions, initial_state_problem, INITIAL_COUNT,
-    INITIAL_RADIUS,
+    check_initial_conditions, circle, initial_conditions, initial_conditions_of,
+    initial_state_problem, INITIAL_COUNT, INITIAL_RADIUS,
 };
 pub use kind::StudyKind;
 pub use results::{ControllerResult, PointResult, RunOutcome, RunRecord, StudyResult};
@@ -66,15 +66,18 @@ impl Study {
 }
 
 impl<S: PlantSet> Study<S> {
-    /// The nominal study on `plant`: the ideal sensor and actuator, the 20 initial conditions.
+    /// The nominal study on `plant`: the ideal sensor and actuator, the 20 initial conditions
+    /// (in the plane of the plant's first two states, the others zero:
+    /// [`initial_conditions_of`]).
     pub fn nominal_on(plant: S, controllers: Vec<AnyController<S>>, config: SimConfig) -> Self {
+        let initial = initial_conditions_of(plant.initial_dimension());
         Study {
             test: StudyKind::Nominal,
             parameter: None,
             conditions: vec![Condition::on(plant)],
             controllers,
             config,
-            initial: initial_conditions().to_vec(),
+            initial,
             mirror_pairs: true,
         }
     }

@@ -185,7 +185,9 @@ impl LinearPlantMatrices {
     }
 
     /// Whether `A` has a mode growing without input, an eigenvalue of positive real part
-    /// (beyond rounding: `1e-9` of `A`'s largest entry).
+    /// beyond `1e-4` of `A`'s largest entry: the eigenvalues of a repeated pole (the double
+    /// integrator's at 0) come out of the decomposition perturbed by the root of rounding,
+    /// and a mode slower than that grows by at most `e^(1e-4·|A|·t)` over a run.
     pub fn open_loop_unstable(&self) -> bool {
         let n = self.order();
         let a = nalgebra::DMatrix::from_fn(n, n, |i, j| self.a[i][j]);
@@ -197,7 +199,7 @@ impl LinearPlantMatrices {
             Some(schur) => schur
                 .complex_eigenvalues()
                 .iter()
-                .any(|e| e.re > 1e-9 * largest),
+                .any(|e| e.re > 1e-4 * largest),
             // no decomposition: not known to hold its rest
             None => true,
         }
