@@ -62,15 +62,15 @@ fn a_bad_plant_is_refused_with_the_line_key_and_reason() {
         ),
         (
             format!(
-                "[plant]\nstate_space = {{ a = [[0, 1], [0, 0]],\n  b = [[0, 1], [1, 0]], c = [[1, 0]] }}\n{PD}"
+                "[plant]\n[plant.state_space]\na = [[0, 1], [0, 0]]\nb = [[0, 1], [1, 0]]\nc = [[1, 0]]\n{PD}"
             ),
-            "3: plant.state_space.b: malformed plant matrix 'b': expected 2 × 1",
+            "4: plant.state_space.b: malformed plant matrix 'b': expected 2 × 1",
         ),
         (
             format!(
-                "[plant]\nstate_space = {{ a = [[0, 1], [0, 0]], b = [[0], [1]],\n  c = [[1, 0, 0]] }}\n{PD}"
+                "[plant]\n[plant.state_space]\na = [[0, 1], [0, 0]]\nb = [[0], [1]]\nc = [[1, 0, 0]]\n{PD}"
             ),
-            "3: plant.state_space.c: malformed plant matrix 'c': expected p × 2",
+            "5: plant.state_space.c: malformed plant matrix 'c': expected p × 2",
         ),
         (seventeen, "2: plant.state_space.a: malformed plant matrix 'a': expected 1 to 16 rows"),
         (
@@ -138,7 +138,7 @@ fn initial_conditions_out_of_the_plants_states_are_refused() {
     for (initial, expected) in cases {
         let text = format!("{LAGGED}[initial_conditions]\n{initial}\n{PD}");
         let line = refusal(dir.path(), &text);
-        let expected = format!("7: {expected}");
+        let expected = format!("6: {expected}");
         assert!(line.starts_with(&expected), "{line}\nis not\n{expected}");
     }
 }
@@ -178,15 +178,15 @@ fn laws_and_conditions_the_plant_cannot_take_are_refused_at_their_keys() {
         ),
     );
     assert!(
-        reads_three.starts_with("15: condition.pole_imag:"),
+        reads_three.starts_with("12: condition.pole_imag:"),
         "{reads_three}"
     );
     for (condition, line) in [
         (
             "appendage = { m0 = 0.2, k = 4.0 }",
-            "7: condition.appendage.m0:",
+            "6: condition.appendage.k:",
         ),
-        ("pole_real = 0.5", "7: condition.pole_real:"),
+        ("pole_real = 0.5", "6: condition.pole_real:"),
     ] {
         let refused = refusal(
             dir.path(),
@@ -199,7 +199,7 @@ fn laws_and_conditions_the_plant_cannot_take_are_refused_at_their_keys() {
         &format!("{LAGGED}{PD}[sweep]\npole_imag = [0.5, 1.0]\n"),
     );
     assert!(
-        swept.starts_with("9: sweep.pole_imag: at pole_imag = 0.5:"),
+        swept.starts_with("8: sweep.pole_imag: at pole_imag = 0.5:"),
         "{swept}"
     );
     // a plant whose first output is not its first settled state cannot follow a reference
