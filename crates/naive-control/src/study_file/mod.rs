@@ -328,6 +328,18 @@ impl StudyFile {
                     .into(),
             });
         }
+        if let Some(plant) = self.plant_echo.as_ref().filter(|p| p.states != 2) {
+            return Err(ConfigError::Malformed {
+                what: Setting::Controller.into(),
+                text: name.to_string(),
+                reason: format!(
+                    "the tuner's objective starts from the paper's 20 initial conditions (q1, \
+                     q2), and the file's plant '{}' has {} states: a plant of one's own is tuned \
+                     on only when it has two",
+                    plant.name, plant.states
+                ),
+            });
+        }
         let params = controller.params().clone();
         if controller.builtin().is_none() && params.specs().iter().all(|s| s.search.is_none()) {
             return Err(ConfigError::Malformed {
