@@ -18,7 +18,7 @@ pub use crate::base::MAX_PLANT_STATES;
 
 use crate::base::{Lanes, Real, MAX_OUTPUTS};
 use crate::control::fastest_mode;
-use crate::error::{ConfigError, Field, Matrix};
+use crate::error::{ConfigError, Field, Matrix, PlantPart};
 use crate::params::format_number;
 
 /// The matrices of a linear plant, checked: `A` is `n × n` (`1 ≤ n ≤` [`MAX_PLANT_STATES`]),
@@ -32,10 +32,10 @@ pub struct LinearPlantMatrices {
     settle: Vec<usize>,
 }
 
-/// A malformed plant matrix, named with what was expected.
-fn malformed(what: &str, text: String, reason: String) -> ConfigError {
+/// A malformed part of the plant, named with what was expected.
+fn malformed(part: PlantPart, text: String, reason: String) -> ConfigError {
     ConfigError::Malformed {
-        what: Field::named(format!("plant {what}")),
+        what: part.into(),
         text,
         reason,
     }
@@ -89,21 +89,21 @@ impl LinearPlantMatrices {
         let n = a.len();
         if !(1..=MAX_PLANT_STATES).contains(&n) {
             return Err(malformed(
-                "matrix",
+                PlantPart::Shape(Matrix::A),
                 "a".into(),
                 format!("expected 1 to {MAX_PLANT_STATES} rows (the plant's states), found {n}"),
             ));
         }
         if a.iter().any(|row| row.len() != n) {
             return Err(malformed(
-                "matrix",
+                PlantPart::Shape(Matrix::A),
                 "a".into(),
                 format!("expected {n} × {n} (square), found {}", shape_of(&a)),
             ));
         }
         if b.len() != n || b.iter().any(|row| row.len() != 1) {
             return Err(malformed(
-                "matrix",
+                PlantPart::Shape(Matrix::B),
                 "b".into(),
                 format!(
                     "expected {n} × 1 (one input, a row per state), found {}",
@@ -114,7 +114,7 @@ impl LinearPlantMatrices {
         let p = c.len();
         if !(1..=MAX_OUTPUTS).contains(&p) || c.iter().any(|row| row.len() != n) {
             return Err(malformed(
-                "matrix",
+                PlantPart::Shape(Matrix::C),
                 "c".into(),
                 format!(
                     "expected p × {n} with 1 ≤ p ≤ {MAX_OUTPUTS} (a row per output, a column \
@@ -123,11 +123,12 @@ impl LinearPlantMatrices {
                 ),
             ));
         }
-        for (name, rows) in [("a", &a), ("b", &b), ("c", &c)] {
+        for (matrix, rows) in [(Matrix::A, &a), (Matrix::B, &b), (Matrix::C, &c)] {
             if let Some((i, j, value)) = non_finite(rows) {
+                // the shapes are checked: every index is below MAX_PLANT_STATES
                 return Err(malformed(
-                    "matrix entry",
-                    format!("{name}[{i}][{j}]"),
+                    PlantPart::Entry(matrix, i as u8, j as u8),
+                    format!("{}[{i}][{j}]", matrix.key()),
                     format!("{} is not a finite number", format_number(value)),
                 ));
             }
@@ -135,14 +136,14 @@ impl LinearPlantMatrices {
         for (k, &index) in settle.iter().enumerate() {
             if index >= n {
                 return Err(malformed(
-                    "settled state",
+                    PlantPart::Settled(k as u8),
                     format!("{index}"),
                     format!("a state index must be below the plant's {n} states (from 0)"),
                 ));
             }
             if settle[..k].contains(&index) {
                 return Err(malformed(
-                    "settled state",
+                    PlantPart::Settled(k as u8),
                     format!("{index}"),
                     "named twice".into(),
                 ));
@@ -193,15 +194,16 @@ impl LinearPlantMatrices {
             Matrix::C => (self.outputs(), self.order()),
             Matrix::D => {
                 return Err(malformed(
-                    "matrix",
+                    PlantPart::Shape(Matrix::D),
                     "d".into(),
                     "a plant has no matrix d: its outputs are y = C x".into(),
                 ))
             }
         };
         if row >= rows || column >= columns {
+            // the shape is what the entry is outside of
             return Err(malformed(
-                "matrix entry",
+                PlantPart::Shape(matrix),
                 format!("{}[{row}][{column}]", matrix.key()),
                 format!(
                     "the plant's {} is {rows} × {columns}: rows below {rows} and columns below \
@@ -254,6 +256,25 @@ impl LinearPlantMatrices {
         let n = self.order();
         fastest_mode(&nalgebra::DMatrix::from_fn(n, n, |i, j| self.a[i][j]))
             .unwrap_or(f64::INFINITY)
+    }
+
+    /// Whether `A` has a mode growing without input, an eigenvalue of positive real part
+    /// (beyond rounding: `1e-9` of `A`'s largest entry).
+    pub fn open_loop_unstable(&self) -> bool {
+        let n = self.order();
+        let a = nalgebra::DMatrix::from_fn(n, n, |i, j| self.a[i][j]);
+        let largest = a.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+        if largest == 0.0 {
+            return false;
+        }
+        match nalgebra::linalg::Schur::try_new(a, f64::EPSILON, 10_000) {
+            Some(schur) => schur
+                .complex_eigenvalues()
+                .iter()
+                .any(|e| e.re > 1e-9 * largest),
+            // no decomposition: not known to hold its rest
+            None => true,
+        }
     }
 
     /// Whether the plant can follow a reference: the reference is subtracted from the first
@@ -311,6 +332,7 @@ pub struct LinearSystem<const N: usize> {
     mass: f64,
     fastest: f64,
     follows_reference: bool,
+    unstable: bool,
 }
 
 impl<const N: usize> LinearSystem<N> {
@@ -333,6 +355,7 @@ impl<const N: usize> LinearSystem<N> {
             mass: 1.0,
             fastest: m.fastest_rate(),
             follows_reference: m.follows_reference(),
+            unstable: m.open_loop_unstable(),
         };
         for i in 0..system.order {
             for (j, &coefficient) in m.a[i].iter().enumerate().take(system.order) {
@@ -522,6 +545,12 @@ impl<const N: usize> Plant for LinearSystem<N> {
         self.fastest
     }
 
+    /// Not when `A` has a mode growing without input: near the origin, a loop at rest on an
+    /// open-loop unstable plant may still leave it.
+    fn holds_rest(&self) -> bool {
+        !self.unstable
+    }
+
     /// The mass test scales the input, `B / m`, and an entry of the matrices is set (the
     /// mass still scaling the new `B`); the other changes are the paper's plant's and do not
     /// apply.
@@ -602,6 +631,10 @@ impl PlantSet for LinearPlant {
 
     fn initial_dimension(&self) -> usize {
         self.visit(Dimension)
+    }
+
+    fn is_the_papers(&self) -> bool {
+        false
     }
 
     fn reference_problem(&self) -> Option<String> {

@@ -10,7 +10,7 @@ use crate::control::ControllerId;
 use crate::engine::{check_distinct_names, AnyController};
 use crate::error::{ConfigError, Field};
 use crate::experiment::{initial_conditions, Interrupted, Work};
-use crate::plant::PlantModel;
+use crate::plant::{PlantModel, PlantSet};
 use crate::robustness::margins::MAX_PROBES;
 use crate::robustness::{
     find_key_margins_until, nominal_of, KeyMarginsResult, KeySide, MarginSetting, Tolerance,
@@ -89,7 +89,7 @@ impl KeyMarginsRequest {
                     });
                 }
                 Ok(Source {
-                    plant: PlantModel::default(),
+                    plant: file.plant,
                     condition: file.condition,
                     controllers: file.study.controllers,
                     config: file.study.config,
@@ -151,7 +151,11 @@ impl KeyMarginsRequest {
             .condition
             .condition_on(&source.plant, &source.config)
             .map_err(|(_, e)| e)?;
-        crate::experiment::check_initial_conditions(&source.initial, &source.config)?;
+        crate::experiment::check_initial_conditions(
+            &source.initial,
+            source.plant.initial_dimension(),
+            &source.config,
+        )?;
         check_distinct_names(&source.controllers)?;
         let sides = keys.iter().flat_map(|&(key, nominal)| {
             [Direction::Down, Direction::Up]
@@ -172,7 +176,11 @@ impl KeyMarginsRequest {
         }
         let work = Work {
             steps,
-            peak_bytes: crate::experiment::delay_lines_in_flight(longest_delay, &source.config),
+            peak_bytes: crate::experiment::delay_lines_in_flight(
+                longest_delay,
+                source.plant.output_count(),
+                &source.config,
+            ),
         };
         Ok(PreparedKeyMargins {
             controllers: source.controllers,

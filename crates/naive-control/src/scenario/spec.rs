@@ -191,18 +191,28 @@ impl ConditionSpec {
                 .map_err(|e| (knob, e))?
                 .ok_or_else(|| {
                     // an entry's value is named too: the key alone does not say what was asked
-                    let text = match change {
-                        Perturbation::Entry { value, .. } => {
-                            format!("{} = {}", knob.key(), format_number(value))
-                        }
-                        _ => knob.key().to_string(),
+                    let (text, reason) = match change {
+                        Perturbation::Entry { value, .. } => (
+                            format!("{} = {}", knob.key(), format_number(value)),
+                            "only a linear plant of one's own (a [plant]) has matrix entries \
+                             to set"
+                                .to_string(),
+                        ),
+                        _ => (
+                            knob.key().to_string(),
+                            format!(
+                                "the plant cannot take {}: a change of the paper's plant \
+                                 (conventions §1.10)",
+                                change.describe()
+                            ),
+                        ),
                     };
                     (
                         knob,
                         ConfigError::Malformed {
                             what: Field::named("condition"),
                             text,
-                            reason: format!("the plant has no {}", change.describe()),
+                            reason,
                         },
                     )
                 })?;
