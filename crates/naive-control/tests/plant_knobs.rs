@@ -10,6 +10,9 @@ use naive_control::error::{ConfigError, Setting};
 use naive_control::experiment::{initial_conditions, Runner, Study, StudyKind, StudyResult};
 use naive_control::params::Bound;
 use naive_control::plant::{LinearPlantMatrices, PlantModel};
+use naive_control::request::key_margins::KeyMarginsRequest;
+use naive_control::request::margins::MarginsSource;
+use naive_control::request::set_items;
 use naive_control::robustness::montecarlo::{MonteCarlo, MonteCarloSettings};
 use naive_control::robustness::{
     find_key_margins_until, Bound as Search, MarginSetting, Tolerance, UncertainStudy,
@@ -17,6 +20,7 @@ use naive_control::robustness::{
 };
 use naive_control::scenario::{ConditionSpec, Knob, Uncertainty};
 use naive_control::sim::SimConfig;
+use naive_control::study_file::StudyFile;
 
 /// The double integrator behind a first-order actuator lag `gain/(s − pole)` (`A[2][2]` the
 /// pole, `B[2][0]` the gain), position and velocity measured and settled.
@@ -325,4 +329,124 @@ fn each_keys_allowed_values_are_those_the_condition_accepts() {
             assert!(allowed.contains(unset), "{name}");
         }
     }
+}
+
+/// A study file of PD on the lag `10/(s − pole)` behind the double integrator, with `rest`
+/// after its `[plant]` (a `[sweep]`, a `[condition]`, …).
+fn lag_file(pole: &str, rest: &str) -> String {
+    format!(
+        "[simulation]\ndt = 0.01\nhorizon = 60.0\n\n[[controller]]\nid = \"pd\"\n\n[plant]\n\
+         state_space = {{ a = [[0, 1, 0], [0, 0, 1], [0, 0, {pole}]], b = [[0], [0], [10]], \
+         c = [[1, 0, 0], [0, 1, 0]] }}\nsettle = [0, 1]\n\n{rest}"
+    )
+}
+
+fn parse(text: &str, set: &[&str]) -> Result<StudyFile, ConfigError> {
+    let set: Vec<String> = set.iter().map(|s| s.to_string()).collect();
+    StudyFile::parse("lag.toml", text, &set_items::<String>(&set)?)
+}
+
+#[test]
+fn a_files_sweep_and_set_over_an_entry_are_the_files_with_it_written() {
+    let swept = parse(
+        &lag_file("-10", "[sweep]\n\"plant.a[2][2]\" = [-10.0, -5.0]\n"),
+        &[],
+    )
+    .unwrap();
+    assert_eq!(swept.swept, ["plant.a[2][2]"]);
+    assert_eq!(swept.points[1].0[0], ("plant.a[2][2]".into(), -5.0));
+    let result = Runner::new(&swept.study).run();
+    let set = parse(&lag_file("-10", ""), &["plant.a[2][2]=-5"]).unwrap();
+    let in_condition = parse(
+        &lag_file("-10", "[condition]\n\"plant.a[2][2]\" = -5\n"),
+        &[],
+    );
+    for (k, pole) in ["-10", "-5"].into_iter().enumerate() {
+        let written = Runner::new(&parse(&lag_file(pole, ""), &[]).unwrap().study).run();
+        assert_eq!(runs_text(&result, k), runs_text(&written, 0), "at {pole}");
+        if k == 1 {
+            for other in [&set, in_condition.as_ref().unwrap()] {
+                let run = Runner::new(&other.study).run();
+                assert_eq!(runs_text(&run, 0), runs_text(&written, 0));
+            }
+        }
+    }
+    // refused with the file, the key and the reason, before anything runs
+    for (text, set, says) in [
+        (
+            lag_file("-10", "[sweep]\n\"plant.a[3][0]\" = [1.0]\n"),
+            &[][..],
+            "a is 3 × 3",
+        ),
+        (
+            lag_file("-10", "[sweep]\n\"plant.a[2]\" = [1.0]\n"),
+            &[][..],
+            "plant.a[i][j]",
+        ),
+        (
+            lag_file("-10", "[sweep]\n\"plant.a[2][2]\" = [-1000.0]\n"),
+            &[][..],
+            "|λ| = 1000",
+        ),
+        (
+            lag_file("-10", "[sweep]\n\"plant.a[2][2]\" = [-5.0]\n"),
+            &["plant.a[2][2]=-2"][..],
+            "the [sweep] varies",
+        ),
+        (lag_file("-10", ""), &["plant.c[2][0]=1"][..], "c is 2 × 3"),
+    ] {
+        let error = parse(&text, set).err().expect(says).to_string();
+        assert!(
+            error.contains("lag.toml") && error.contains(says),
+            "{error}"
+        );
+    }
+    let paper = "[[controller]]\nid = \"pd\"\n\n[sweep]\n\"plant.a[1][1]\" = [-1.0]\n";
+    let error = parse(paper, &[])
+        .err()
+        .expect("the paper's plant")
+        .to_string();
+    assert!(error.contains("only a linear plant"), "{error}");
+}
+
+#[test]
+fn margins_from_a_file_start_at_its_plants_entry() {
+    let path = std::env::temp_dir().join(format!("plant-knobs-{}.toml", std::process::id()));
+    std::fs::write(
+        &path,
+        lag_file(
+            "-10",
+            "[initial_conditions]\npoints = [[1, 0, 0], [-1, 0, 0]]\n",
+        ),
+    )
+    .unwrap();
+    let request = KeyMarginsRequest {
+        source: MarginsSource::StudyFile {
+            path: path.clone(),
+            set: vec![],
+        },
+        keys: vec!["plant.a[2][2]".into()],
+        tol: 0.05,
+    };
+    let prepared = request.prepare();
+    std::fs::remove_file(&path).unwrap();
+    let prepared = prepared.unwrap();
+    assert_eq!(prepared.keys, [(key("plant.a[2][2]"), -10.0)]);
+    let found = prepared.run(&|| {});
+    let margins = &found.keys[0];
+    assert_eq!(
+        (margins.key.as_ref(), margins.nominal),
+        ("plant.a[2][2]", -10.0)
+    );
+    // A slower lag (the pole `p` towards 0) costs PD its phase: the loop's characteristic
+    // polynomial is `s³ − p·s² + 12.5·K·s + 10·K` (K ≤ 1 the saturation's effective gain), stable
+    // by Routh–Hurwitz only while `−p·12.5 > 10`, `p < −0.8`, whatever K; near it the loop
+    // decays too slowly to settle, so the margin lies a little below.
+    let pd = &margins.controllers[0];
+    let upper = pd.upper.expect("the loop fails as the lag slows");
+    assert!((-5.0..-0.8).contains(&upper), "{:?}", pd.up);
+    // down, the lag's own mode outruns the step at |p|·dt > 0.5
+    let down = pd.down.as_ref().unwrap();
+    assert_eq!(down.bound, Search::Refused, "{:?}", down.note);
+    assert!(down.margin.unwrap() >= -50.0);
 }
