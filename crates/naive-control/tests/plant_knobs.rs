@@ -395,7 +395,7 @@ fn a_files_sweep_and_set_over_an_entry_are_the_files_with_it_written() {
         ),
         (lag_file("-10", ""), &["plant.c[2][0]=1"][..], "c is 2 × 3"),
     ] {
-        let error = parse(&text, set).err().expect(says).to_string();
+        let error = parse(&text, set).map(|_| ()).expect_err(says).to_string();
         assert!(
             error.contains("lag.toml") && error.contains(says),
             "{error}"
@@ -403,8 +403,8 @@ fn a_files_sweep_and_set_over_an_entry_are_the_files_with_it_written() {
     }
     let paper = "[[controller]]\nid = \"pd\"\n\n[sweep]\n\"plant.a[1][1]\" = [-1.0]\n";
     let error = parse(paper, &[])
-        .err()
-        .expect("the paper's plant")
+        .map(|_| ())
+        .expect_err("the paper's plant")
         .to_string();
     assert!(error.contains("only a linear plant"), "{error}");
 }
