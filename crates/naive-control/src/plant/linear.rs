@@ -201,6 +201,7 @@ impl LinearPlantMatrices {
             }
         };
         if row >= rows || column >= columns {
+            // the shape is what the entry is outside of
             return Err(malformed(
                 PlantPart::Shape(matrix),
                 format!("{}[{row}][{column}]", matrix.key()),
