@@ -10,7 +10,7 @@ use crate::control::ControllerId;
 use crate::engine::{check_distinct_names, AnyController};
 use crate::error::{ConfigError, Field};
 use crate::experiment::{initial_conditions, Interrupted, Work};
-use crate::plant::{PlantModel, PlantSet};
+use crate::plant::PlantModel;
 use crate::robustness::margins::MAX_PROBES;
 use crate::robustness::{
     find_key_margins_until, nominal_of, KeyMarginsResult, KeySide, MarginSetting, Tolerance,
