@@ -401,8 +401,9 @@ fn the_asts_converge_in_the_step() {
 }
 
 /// The double integrator's matrices give the built-in plant's nominal PD study bit for bit,
-/// at the nominal mass and under the mass test's change (a consistency check of the two
-/// plants, not an independent one).
+/// at the nominal mass and under the mass test's change, over the whole horizon (a plant of
+/// one's own is never stopped at rest, conventions §1.6); a consistency check of the two
+/// plants, not an independent one.
 #[test]
 fn the_double_integrators_matrices_give_the_built_in_plants_study() {
     let matrices = Matrices {
@@ -411,7 +412,10 @@ fn the_double_integrators_matrices_give_the_built_in_plants_study() {
         c: vec![vec![1.0, 0.0], vec![0.0, 1.0]],
         settle: vec![],
     };
-    let config = SimConfig::default();
+    let config = SimConfig {
+        early_stop: false,
+        ..SimConfig::default()
+    };
     for mass in [1.0, 2.5] {
         let change = Perturbation::Mass(mass);
         let built_in = DoubleIntegrator::nominal().and_mass(mass).unwrap();
@@ -571,9 +575,10 @@ fn mirror_pairs_from_whole_initial_states_are_the_simulated_runs() {
     }
 }
 
-/// The early stops end a run on a stable linear plant only where its outcome, AST and energy
-/// are those of the whole horizon; on an open-loop unstable plant a loop at rest near the
-/// origin is not stopped, since it may leave it.
+/// The early stops end a run on a linear plant only where its outcome, AST and energy are
+/// those of the whole horizon, and never at rest (conventions §1.6): a law's quiescence speaks
+/// of the double integrator, and a loop at rest near the origin may leave it, whether the
+/// plant grows without input or the loop it closes is unstable.
 #[test]
 fn early_stops_on_a_linear_plant_change_no_outcome() {
     for m in [lagged(), two_mass_lagged()] {
@@ -598,9 +603,11 @@ fn early_stops_on_a_linear_plant_change_no_outcome() {
             &early.controllers[0].points[0].runs,
             &full.controllers[0].points[0].runs,
         );
-        assert!(early.iter().zip(full).any(|(e, f)| e.steps < f.steps));
         for (e, f) in early.iter().zip(full) {
             assert_eq!((e.outcome, e.ast, e.energy), (f.outcome, f.ast, f.energy));
+            if e.ast.is_some() {
+                assert_eq!(e.steps, f.steps, "a settled run stopped at rest: {e:?}");
+            }
         }
     }
 
@@ -628,6 +635,26 @@ fn early_stops_on_a_linear_plant_change_no_outcome() {
     let run = &Runner::new(&study).run().controllers[0].points[0].runs[0];
     assert!(run.ast.is_none(), "{run:?}");
     assert!(run.end_time > 10.0, "{run:?}");
+
+    // A stable slow lag, `a[2][2] = −0.5`, under `u = −(3 y1 + 2 y2)`: the closed loop's
+    // characteristic polynomial `s³ + 0.5 s² + 20 s + 30` fails Routh's test (0.5 · 20 < 30),
+    // so a start within the at-rest bound grows out of the circle.
+    let mut slow_lag = lagged();
+    slow_lag.a[2][2] = -0.5;
+    let pd32 = LawDefinition::<LinearPlant>::fixed("pd-3-2", Pd32)
+        .unwrap()
+        .build_nominal()
+        .unwrap();
+    let study = Study {
+        initial: points(&[vec![5e-5, 0.0, 0.0]]),
+        ..Study::nominal_on(
+            slow_lag.plant(),
+            vec![pd32],
+            SimConfig::new(0.01, 40.0).unwrap(),
+        )
+    };
+    let run = &Runner::new(&study).run().controllers[0].points[0].runs[0];
+    assert!(run.ast.is_none(), "{run:?}");
 }
 
 /// An initial point of another length than the plant's order, a law reading more outputs

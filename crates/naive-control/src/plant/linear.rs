@@ -258,27 +258,6 @@ impl LinearPlantMatrices {
             .unwrap_or(f64::INFINITY)
     }
 
-    /// Whether `A` has a mode growing without input, an eigenvalue of positive real part
-    /// beyond `1e-4` of `A`'s largest entry: the eigenvalues of a repeated pole (the double
-    /// integrator's at 0) come out of the decomposition perturbed by the root of rounding,
-    /// and a mode slower than that grows by at most `e^(1e-4·|A|·t)` over a run.
-    pub fn open_loop_unstable(&self) -> bool {
-        let n = self.order();
-        let a = nalgebra::DMatrix::from_fn(n, n, |i, j| self.a[i][j]);
-        let largest = a.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
-        if largest == 0.0 {
-            return false;
-        }
-        match nalgebra::linalg::Schur::try_new(a, f64::EPSILON, 10_000) {
-            Some(schur) => schur
-                .complex_eigenvalues()
-                .iter()
-                .any(|e| e.re > 1e-4 * largest),
-            // no decomposition: not known to hold its rest
-            None => true,
-        }
-    }
-
     /// Whether the plant can follow a reference: the reference is subtracted from the first
     /// output and from the first settled state, its rate from the second settled state, which
     /// is meaningful when the first output is the first settled state `q` itself and the second
@@ -334,7 +313,6 @@ pub struct LinearSystem<const N: usize> {
     mass: f64,
     fastest: f64,
     follows_reference: bool,
-    unstable: bool,
 }
 
 impl<const N: usize> LinearSystem<N> {
@@ -357,7 +335,6 @@ impl<const N: usize> LinearSystem<N> {
             mass: 1.0,
             fastest: m.fastest_rate(),
             follows_reference: m.follows_reference(),
-            unstable: m.open_loop_unstable(),
         };
         for i in 0..system.order {
             for (j, &coefficient) in m.a[i].iter().enumerate().take(system.order) {
@@ -547,10 +524,11 @@ impl<const N: usize> Plant for LinearSystem<N> {
         self.fastest
     }
 
-    /// Not when `A` has a mode growing without input: near the origin, a loop at rest on an
-    /// open-loop unstable plant may still leave it.
+    /// Never: a law's quiescence (conventions §1.6) certifies rest with the double
+    /// integrator, not with this plant, so a loop near the origin that is unstable with this
+    /// plant (a lag under high gain, an open-loop unstable mode) may still leave it.
     fn holds_rest(&self) -> bool {
-        !self.unstable
+        false
     }
 
     /// The mass test scales the input, `B / m`, and an entry of the matrices is set (the

@@ -161,8 +161,8 @@ pub trait Plant: Clone + Send + Sync {
 
     /// Whether a loop at rest near the origin (every state within the quiescence bound, the
     /// law and actuator quiet) stays there, so that the at-rest stop (conventions §1.6) is
-    /// exact on it (default: `true`; a linear plant with a mode growing without input says
-    /// `false`).
+    /// exact on it (default: `true`; a linear plant of one's own says `false`, since a law's
+    /// quiescence speaks of the double integrator).
     fn holds_rest(&self) -> bool {
         true
     }
