@@ -96,10 +96,13 @@ const RUNNING: f64 = 4.0 * MIB;
 #[test]
 fn memory_over_the_limit_is_refused_naming_the_flag_the_estimate_and_the_limit() {
     // simulate's JSON holds every row until it is written: 200 s at dt = 1e-4, every step,
-    // the first and the last, five numbers of 8 bytes each (pd has no states), with the
-    // estimate's margin.
+    // the first and the last, seven numbers of 8 bytes each (the time, (q1, q2), the command,
+    // the applied input and the plant's two states; pd has no states), with the estimate's
+    // margin, printed to three significant digits.
     let rows = 200.0 / 1e-4 + 2.0;
-    let held = rows * 5.0 * 8.0 * MARGIN;
+    let held = rows * 7.0 * 8.0 * MARGIN;
+    let mib = held / MIB;
+    assert!((100.0..1000.0).contains(&mib), "{mib}");
     let ended = run_within(
         &[
             "simulate",
@@ -124,7 +127,7 @@ fn memory_over_the_limit_is_refused_naming_the_flag_the_estimate_and_the_limit()
     assert_eq!(ended.code, Some(2), "{}", ended.stderr);
     assert!(ended.stdout.is_empty());
     for part in [
-        format!("{:.1} MiB of memory", held / MIB),
+        format!("{mib:.0} MiB of memory"),
         format!("{:.1} MiB", 0.01 * 1024.0),
         "--max-memory".to_string(),
     ] {

@@ -627,6 +627,17 @@ impl From<std::convert::Infallible> for ConfigError {
     }
 }
 
+/// A point of the wrong length, as the initial point it was to be.
+impl From<crate::base::PointLengthError> for ConfigError {
+    fn from(e: crate::base::PointLengthError) -> Self {
+        ConfigError::Malformed {
+            what: Field::named("initial point"),
+            reason: e.to_string(),
+            text: e.text,
+        }
+    }
+}
+
 /// A failure while writing results (reports, plots).
 #[derive(Debug, Error)]
 pub enum OutputError {

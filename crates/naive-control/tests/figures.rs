@@ -359,6 +359,7 @@ fn the_map_follows_the_starts_unless_the_file_says() {
     let map = figure(&dir.path().join("settle-map.svg"));
     let captions: Vec<&str> = map
         .iter()
+        .filter(|e| e.name == "text")
         .map(|e| e.text.trim())
         .filter(|t| t.contains("settle") && t.contains("mass = "))
         .collect();

@@ -11,6 +11,24 @@ fn parse(text: &str) -> StudyFile {
 }
 
 /// Every point of every controller, as JSON text: the bytes the study JSON holds.
+/// `result` (on a plant of one's own) without the whole initial points each point lists,
+/// which are checked to be the paper's `(q1, q2)` of `reference`'s runs.
+fn without_whole_points(mut result: StudyResult, reference: &StudyResult) -> StudyResult {
+    let points = result.controllers.iter_mut().flat_map(|c| &mut c.points);
+    let references = reference.controllers.iter().flat_map(|c| &c.points);
+    for (point, paper) in points.zip(references) {
+        let whole = point
+            .x0
+            .take()
+            .expect("a plant of one's own names each run's point");
+        let starts: Vec<[f64; 2]> = paper.runs.iter().map(|r| [r.q10, r.q20]).collect();
+        let whole: Vec<Vec<f64>> = whole.iter().map(|x| x.as_slice().to_vec()).collect();
+        let starts: Vec<Vec<f64>> = starts.iter().map(|x| x.to_vec()).collect();
+        assert_eq!(whole, starts);
+    }
+    result
+}
+
 fn points_of(result: &StudyResult) -> Vec<String> {
     result
         .controllers
@@ -52,6 +70,12 @@ horizon = 60.0
 circle = { radius = 5.0, count = 8 }
 ";
 
+/// [`SETTINGS`] over the whole horizon: the paper's plant stops a run at rest, a plant of one's
+/// own never does (conventions §1.6), and a run's chattering is rated up to its end.
+fn whole_horizon() -> String {
+    SETTINGS.replace("horizon = 60.0\n", "horizon = 60.0\nearly_stop = false\n")
+}
+
 /// The double integrator's own matrices, both states measured and settled.
 const DOUBLE_INTEGRATOR: &str = "\
 [plant]
@@ -70,16 +94,15 @@ rate_limit = 20.0
 mass = [0.5, 2.0]
 delay = [0.0, 0.05]
 ";
-    let paper = parse(&format!("{SETTINGS}{CONTROLLERS}{conditions}"));
+    let settings = whole_horizon();
+    let paper = parse(&format!("{settings}{CONTROLLERS}{conditions}"));
     let own = parse(&format!(
-        "{SETTINGS}{DOUBLE_INTEGRATOR}{CONTROLLERS}{conditions}"
+        "{settings}{DOUBLE_INTEGRATOR}{CONTROLLERS}{conditions}"
     ));
     assert!(matches!(own.plant, PlantModel::Linear(_)));
     assert!(matches!(paper.plant, PlantModel::Rigid(_)) && paper.plant_echo.is_none());
-    let (paper_result, own_result) = (
-        Runner::new(&paper.study).run(),
-        Runner::new(&own.study).run(),
-    );
+    let paper_result = Runner::new(&paper.study).run();
+    let own_result = without_whole_points(Runner::new(&own.study).run(), &paper_result);
     assert_eq!(points_of(&paper_result), points_of(&own_result));
     assert_eq!(paper_result.controllers.len(), 5);
     // the file's JSON differs by the plant it names, and by nothing else but its own text
@@ -102,15 +125,15 @@ fn one_over_s_squared_runs_a_position_law_as_the_paper_plant_does() {
     let position = "[[controller]]\nid = \"lqg-of\"\n\n[[controller]]\nid = \"lqg-of-i\"\n\n\
                     [[controller]]\nname = \"lead\"\nmeasure = \"position\"\n\
                     tf = { num = [-10.0, -1.0], den = [1.0, 10.0] }\n";
-    let paper = parse(&format!("{SETTINGS}{position}"));
+    let settings = whole_horizon();
+    let paper = parse(&format!("{settings}{position}"));
     let own = parse(&format!(
-        "{SETTINGS}[plant]\ntf = {{ num = [1], den = [1, 0, 0] }}\n{position}"
+        "{settings}[plant]\ntf = {{ num = [1], den = [1, 0, 0] }}\n{position}"
     ));
     assert_eq!(own.plant_echo.as_ref().map(|p| p.outputs), Some(1));
-    assert_eq!(
-        points_of(&Runner::new(&paper.study).run()),
-        points_of(&Runner::new(&own.study).run())
-    );
+    let paper_result = Runner::new(&paper.study).run();
+    let own_result = without_whole_points(Runner::new(&own.study).run(), &paper_result);
+    assert_eq!(points_of(&paper_result), points_of(&own_result));
 }
 
 #[test]

@@ -7,7 +7,9 @@ use naive_control::base::InitialPoint;
 use naive_control::control::ControllerId;
 use naive_control::engine::AnyController;
 use naive_control::error::{ConfigError, Setting};
-use naive_control::experiment::{initial_conditions, Runner, Study, StudyKind, StudyResult};
+use naive_control::experiment::{
+    initial_conditions, initial_conditions_of, Runner, Study, StudyKind, StudyResult,
+};
 use naive_control::params::Bound;
 use naive_control::plant::{LinearPlantMatrices, PlantModel};
 use naive_control::request::key_margins::KeyMarginsRequest;
@@ -82,7 +84,7 @@ fn a_sweep_over_an_entry_is_the_studies_with_it_written_bit_for_bit() {
         conditions,
         controllers: pd(),
         config: config(),
-        initial: initial_conditions().to_vec(),
+        initial: initial_conditions_of(3),
         mirror_pairs: true,
     };
     let swept = Runner::new(&sweep).run();
@@ -152,7 +154,7 @@ fn uncertain_study(item: &str) -> UncertainStudy {
         uncertain: uncertain(item),
         controllers: pd(),
         config: config(),
-        initial: initial_conditions().to_vec(),
+        initial: initial_conditions_of(3),
     }
 }
 
@@ -188,10 +190,12 @@ fn a_worst_case_over_an_entry_is_its_plain_study() {
     let (name, pole) = worst.point.0[0].clone();
     assert_eq!(name, "plant.a[2][2]");
     assert_eq!(worst.nast, study_nast(pole), "the worst point at {pole}");
+    // a point where some run fails is worse than any NAST
+    let badness = |nast: Option<f64>| nast.unwrap_or(f64::INFINITY);
     for end in [-20.0, -2.0] {
         assert!(
-            worst.nast >= study_nast(end),
-            "no better than the end {end}"
+            badness(worst.nast) >= badness(study_nast(end)),
+            "no better than the end {end}: {worst:?}"
         );
     }
     // an entry of a matrix the plant does not have is refused before anything runs

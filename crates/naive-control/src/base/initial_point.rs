@@ -3,8 +3,6 @@
 
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
-use crate::error::{ConfigError, Field};
-
 /// The most states a plant's initial point (and a linear plant) may have.
 pub const MAX_PLANT_STATES: usize = 16;
 
@@ -22,7 +20,7 @@ pub const MAX_PLANT_STATES: usize = 16;
 /// assert_eq!(InitialPoint::from([5.0, 0.0]).as_slice(), &[5.0, 0.0]);
 /// assert!(InitialPoint::new(&[]).is_err());
 /// assert!(InitialPoint::new(&[0.0; 17]).is_err());
-/// # Ok::<(), naive_control::error::ConfigError>(())
+/// # Ok::<(), naive_control::base::PointLengthError>(())
 /// ```
 #[derive(Clone, Copy, PartialEq)]
 pub struct InitialPoint {
@@ -33,15 +31,11 @@ pub struct InitialPoint {
 
 impl InitialPoint {
     /// The point of components `values` (1 to [`MAX_PLANT_STATES`] of them, any numbers).
-    pub fn new(values: &[f64]) -> Result<Self, ConfigError> {
+    pub fn new(values: &[f64]) -> Result<Self, PointLengthError> {
         if values.is_empty() || values.len() > MAX_PLANT_STATES {
-            return Err(ConfigError::Malformed {
-                what: Field::named("initial point"),
+            return Err(PointLengthError {
                 text: format!("{values:?}"),
-                reason: format!(
-                    "it has {} components, and a point has 1 to {MAX_PLANT_STATES}",
-                    values.len()
-                ),
+                len: values.len(),
             });
         }
         let mut point = InitialPoint {
@@ -86,6 +80,17 @@ impl InitialPoint {
         }
         point
     }
+}
+
+/// A point of no component or of more than [`MAX_PLANT_STATES`]; a [`crate::error::ConfigError`]
+/// names it as the initial point it was to be.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("it has {len} components, and a point has 1 to {MAX_PLANT_STATES}")]
+pub struct PointLengthError {
+    /// the numbers as given
+    pub text: String,
+    /// how many there were
+    pub len: usize,
 }
 
 impl From<[f64; 2]> for InitialPoint {

@@ -16,7 +16,7 @@ mod lanes;
 mod state;
 pub mod transcendental;
 
-pub use initial_point::{InitialPoint, MAX_PLANT_STATES};
+pub use initial_point::{InitialPoint, PointLengthError, MAX_PLANT_STATES};
 pub use lanes::{Lanes, Real, Word, Words};
 
 pub use state::StateVector;

@@ -443,9 +443,23 @@ fn run_bytes<S: PlantSet>(
 pub const RECORDING_MARGIN: f64 = 1.0625;
 
 /// The bytes one kept sample of a recording holds (a [`crate::sim::Trajectory`] row): the
-/// time, `(q1, q2)`, the command, the applied input and the law's `states`.
-pub fn sample_bytes(states: usize) -> f64 {
-    ((5 + states) * std::mem::size_of::<f64>()) as f64
+/// time, `(q1, q2)`, the command, the applied input, the plant's `plant_states` (as the step
+/// loop holds them) and the law's `law_states`.
+pub fn sample_bytes(plant_states: usize, law_states: usize) -> f64 {
+    ((5 + plant_states + law_states) * std::mem::size_of::<f64>()) as f64
+}
+
+/// How many states a run on `plant` records per sample: its state as the step loop holds it
+/// (a linear plant's size, which may exceed its order).
+pub fn recorded_plant_states<S: PlantSet>(plant: &S) -> usize {
+    struct Width;
+    impl PlantVisitor for Width {
+        type Output = usize;
+        fn visit<P: Plant + 'static>(self, _: &P) -> usize {
+            P::State::DIM
+        }
+    }
+    plant.visit(Width)
 }
 
 /// The samples a recording of a run of `steps` steps keeps at every `every`-th step: those, the
@@ -544,20 +558,25 @@ pub fn single_run<S: PlantSet>(
     controller: &AnyController<S>,
     config: &SimConfig,
 ) -> Result<Work, ConfigError> {
-    recorded_run(controller, config, 0.0)
+    Ok(Work {
+        steps: check_run(controller, config)?,
+        peak_bytes: 0.0,
+    })
 }
 
-/// The cost of one trajectory of `controller`, after [`check_run`], that holds `rows` samples
-/// at once ([`recorded_rows`]; `simulate`'s JSON holds every kept sample until it is written,
-/// its figures one in a stride).
+/// The cost of one trajectory of `controller` on `plant`, after [`check_run`], that holds
+/// `rows` samples at once ([`recorded_rows`]; `simulate`'s JSON holds every kept sample until
+/// it is written, its figures one in a stride).
 pub fn recorded_run<S: PlantSet>(
+    plant: &S,
     controller: &AnyController<S>,
     config: &SimConfig,
     rows: f64,
 ) -> Result<Work, ConfigError> {
+    let bytes = sample_bytes(recorded_plant_states(plant), law_shape(controller).1);
     Ok(Work {
         steps: check_run(controller, config)?,
-        peak_bytes: rows * sample_bytes(law_shape(controller).1) * RECORDING_MARGIN,
+        peak_bytes: rows * bytes * RECORDING_MARGIN,
     })
 }
 

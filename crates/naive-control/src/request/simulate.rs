@@ -6,6 +6,7 @@ use crate::engine::AnyController;
 use crate::error::{ConfigError, Field};
 use crate::experiment::{initial_state_problem, recorded_rows, recorded_run, single_run, Work};
 use crate::params::format_number;
+use crate::plant::PlantModel;
 use crate::report::output::{check_distinct_outputs, check_output_file};
 use crate::sim::SimConfig;
 use std::path::{Path, PathBuf};
@@ -151,7 +152,7 @@ impl SimulateRequest {
         let figures = f64::from(u8::from(self.svg.is_some()) + u8::from(self.html.is_some()));
         let drawing = figures
             * (recorded_rows(steps, every * plot_stride) * DRAWING_BYTES_PER_ROW + DRAWING_BYTES);
-        let mut work = recorded_run(&law, &config, held)?;
+        let mut work = recorded_run(&PlantModel::default(), &law, &config, held)?;
         work.peak_bytes += drawing;
         Ok(PreparedSimulation {
             id,

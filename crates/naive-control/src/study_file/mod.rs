@@ -691,7 +691,7 @@ fn initial_points(
 fn paper_point(point: &InitialPoint, dimension: usize) -> Result<InitialPoint, ConfigError> {
     let mut x0 = vec![0.0; dimension];
     x0[..2].copy_from_slice(&point.first_two());
-    InitialPoint::new(&x0)
+    Ok(InitialPoint::new(&x0)?)
 }
 
 /// What the laws of a file with a `[plant]` may read: that plant's outputs.
