@@ -46,6 +46,9 @@ pub fn flag(setting: Setting) -> &'static str {
         Setting::MaxMemory => "--max-memory",
         Setting::Merged => "OUT",
         Setting::All => "--all",
+        // (the command line takes a plant and its initial conditions from a study file only)
+        Setting::Plant => "[plant]",
+        Setting::Initial => "[initial_conditions]",
     }
 }
 

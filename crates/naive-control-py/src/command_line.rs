@@ -18,6 +18,7 @@ fn source(from: &UncertainFrom) -> String {
             uncertain,
             controllers,
             run,
+            ..
         } => {
             let mut words = match controllers {
                 Controllers::Given(laws) => format!(

@@ -12,6 +12,7 @@ mod convert;
 mod interrupt;
 mod laws;
 mod merge;
+mod plants;
 mod python_law;
 mod record;
 mod robustness;
@@ -29,6 +30,8 @@ mod _native {
     };
     #[pymodule_export]
     use super::merge::merge;
+    #[pymodule_export]
+    use super::plants::{plant_matrices, plant_transfer_function, Plant};
     #[pymodule_export]
     use super::robustness::{margins, montecarlo, worst_case};
     #[pymodule_export]

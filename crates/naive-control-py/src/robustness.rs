@@ -6,10 +6,12 @@ use crate::command_line;
 use crate::convert::{bad_input, to_python};
 use crate::interrupt::run_interruptible;
 use crate::laws::Controller;
+use crate::plants::{problem, Plant};
 use crate::studies::{clear_failures, interrupted, limits, raise_python_failure, run_settings};
 use naive_control::engine::AnyController;
 use naive_control::error::{ConfigError, Field, Setting};
 use naive_control::experiment::{Work, DEFAULT_MAX_STEPS};
+use naive_control::request::key_margins::KeyMarginsRequest;
 use naive_control::request::margins::{MarginsRequest, MarginsSource};
 use naive_control::request::montecarlo::MonteCarloRequest;
 use naive_control::request::uncertain::UncertainFrom;
@@ -25,7 +27,8 @@ use std::path::PathBuf;
 /// stops settling, bisected to the relative tolerance `tol`.
 #[pyfunction]
 #[pyo3(signature = (controllers, *, tests = None, m0 = None, tol = 0.01, seed = 0, dt = 1e-3,
-    horizon = 200.0, max_steps = DEFAULT_MAX_STEPS, max_memory = 8.0))]
+    horizon = 200.0, max_steps = DEFAULT_MAX_STEPS, max_memory = 8.0, plant = None,
+    initial = None, keys = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn margins(
     py: Python<'_>,
@@ -38,13 +41,30 @@ pub fn margins(
     horizon: f64,
     max_steps: f64,
     max_memory: f64,
+    plant: Option<Bound<'_, Plant>>,
+    initial: Option<Vec<Vec<f64>>>,
+    keys: Option<Vec<String>>,
 ) -> PyResult<Py<PyAny>> {
     let laws: Vec<AnyController> = controllers.iter().map(|c| c.get().law.clone()).collect();
+    let source = MarginsSource::Arguments {
+        controllers: Controllers::Given(laws),
+        run: run_settings(dt, horizon, false),
+        problem: problem(plant.as_ref(), initial).map_err(bad_input)?,
+    };
+    if let Some(keys) = keys {
+        return key_margins(
+            py,
+            &controllers,
+            source,
+            keys,
+            [tests.is_some(), m0.is_some(), seed != 0],
+            tol,
+            max_steps,
+            max_memory,
+        );
+    }
     let request = MarginsRequest {
-        source: MarginsSource::Arguments {
-            controllers: Controllers::Given(laws),
-            run: run_settings(dt, horizon, false),
-        },
+        source,
         tests: tests.map(|ids| ids.join(",")),
         m0,
         tol,
@@ -56,6 +76,40 @@ pub fn margins(
     clear_failures(&controllers);
     let result = run_interruptible(py, |stop| prepared.run_until(&|| {}, &|| stop.requested()));
     raise_python_failure(py, &controllers, "the margins")?;
+    to_python(py, &result?.map_err(interrupted)?)
+}
+
+/// The margins over condition keys `keys` (`margins(keys=...)`, as `naive-control margins
+/// --key`): down and up from each key's nominal value; `tests`, `m0` and `seed` (`given`) go
+/// with the tests' margins only.
+#[allow(clippy::too_many_arguments)]
+fn key_margins(
+    py: Python<'_>,
+    controllers: &[Bound<'_, Controller>],
+    source: MarginsSource,
+    keys: Vec<String>,
+    given: [bool; 3],
+    tol: f64,
+    max_steps: f64,
+    max_memory: f64,
+) -> PyResult<Py<PyAny>> {
+    let settings = [Setting::Tests, Setting::M0, Setting::Seed];
+    if let Some((setting, _)) = settings.iter().zip(given).find(|(_, g)| *g) {
+        return Err(bad_input(ConfigError::Malformed {
+            what: Setting::Key.into(),
+            text: keys.join(","),
+            reason: format!(
+                "a margin search over condition keys takes no {}: it moves each key itself",
+                setting.key()
+            ),
+        }));
+    }
+    let request = KeyMarginsRequest { source, keys, tol };
+    let prepared = request.prepare().map_err(bad_input)?;
+    admit(Ok(prepared.work), max_steps, max_memory, prepared.from)?;
+    clear_failures(controllers);
+    let result = run_interruptible(py, |stop| prepared.run_until(&|| {}, &|| stop.requested()));
+    raise_python_failure(py, controllers, "the margins")?;
     to_python(py, &result?.map_err(interrupted)?)
 }
 
@@ -94,6 +148,8 @@ struct SourceArgs<'py> {
     controllers: Option<Vec<Bound<'py, Controller>>>,
     dt: Option<f64>,
     horizon: Option<f64>,
+    plant: Option<Bound<'py, Plant>>,
+    initial: Option<Vec<Vec<f64>>>,
 }
 
 impl<'py> SourceArgs<'py> {
@@ -107,6 +163,8 @@ impl<'py> SourceArgs<'py> {
             ("controllers", self.controllers.is_some()),
             ("dt", self.dt.is_some()),
             ("horizon", self.horizon.is_some()),
+            ("plant", self.plant.is_some()),
+            ("initial", self.initial.is_some()),
         ];
         if let Some((name, _)) = conflict.iter().find(|(_, given)| *given) {
             return Err(ConfigError::Malformed {
@@ -158,6 +216,7 @@ impl<'py> SourceArgs<'py> {
                     horizon: self.horizon.unwrap_or(defaults.horizon),
                     full_horizon: false,
                 },
+                problem: problem(self.plant.as_ref(), self.initial)?,
             },
             given,
         })
@@ -178,7 +237,7 @@ pub(crate) fn rerun_sample(command: &str, sample: u64) -> String {
 #[pyfunction]
 #[pyo3(signature = (path, samples, *, seed = 0, set = Vec::new(), uncertain = Vec::new(),
     controllers = None, dt = None, horizon = None, max_steps = DEFAULT_MAX_STEPS,
-    max_memory = 8.0))]
+    max_memory = 8.0, plant = None, initial = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn montecarlo<'py>(
     py: Python<'py>,
@@ -192,6 +251,8 @@ pub fn montecarlo<'py>(
     horizon: Option<f64>,
     max_steps: f64,
     max_memory: f64,
+    plant: Option<Bound<'py, Plant>>,
+    initial: Option<Vec<Vec<f64>>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let source = SourceArgs {
         path,
@@ -200,6 +261,8 @@ pub fn montecarlo<'py>(
         controllers,
         dt,
         horizon,
+        plant,
+        initial,
     }
     .read()
     .map_err(bad_input)?;
@@ -243,7 +306,7 @@ pub fn montecarlo<'py>(
 #[pyfunction]
 #[pyo3(signature = (path, *, budget = WORST_CASE_BUDGET, seed = 0, at = None, set = Vec::new(),
     uncertain = Vec::new(), controllers = None, dt = None, horizon = None,
-    max_steps = DEFAULT_MAX_STEPS, max_memory = 8.0))]
+    max_steps = DEFAULT_MAX_STEPS, max_memory = 8.0, plant = None, initial = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn worst_case<'py>(
     py: Python<'py>,
@@ -258,6 +321,8 @@ pub fn worst_case<'py>(
     horizon: Option<f64>,
     max_steps: f64,
     max_memory: f64,
+    plant: Option<Bound<'py, Plant>>,
+    initial: Option<Vec<Vec<f64>>>,
 ) -> PyResult<Py<PyAny>> {
     let source = SourceArgs {
         path,
@@ -266,6 +331,8 @@ pub fn worst_case<'py>(
         controllers,
         dt,
         horizon,
+        plant,
+        initial,
     }
     .read()
     .map_err(bad_input)?;

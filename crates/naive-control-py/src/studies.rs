@@ -4,6 +4,8 @@
 use crate::convert::{bad_input, to_python};
 use crate::interrupt::run_interruptible;
 use crate::laws::Controller;
+use crate::plants::{problem, Plant};
+use naive_control::base::InitialPoint;
 use naive_control::engine::AnyController;
 use naive_control::error::{ConfigError, Field, Setting};
 use naive_control::experiment::suite::TestId;
@@ -11,12 +13,13 @@ use naive_control::experiment::{
     single_run, Condition, Interrupted, Runner, Study, WorkLimits, DEFAULT_MAX_STEPS,
 };
 use naive_control::params::format_number;
+use naive_control::plant::PlantSet;
 use naive_control::request::file::FileRequest;
 use naive_control::request::simulate::check_start;
 use naive_control::request::study::{StudyJob, StudyRequest, Sweep};
 use naive_control::request::tune::{PreparedTune, TuneObjective, TuneSpec, TuneTarget};
-use naive_control::request::{ControllerSelection, Limits, RunSettings, SettingsFrom};
-use naive_control::sim::TrajectoryRecorder;
+use naive_control::request::{ControllerSelection, Limits, Problem, RunSettings, SettingsFrom};
+use naive_control::sim::{SimConfig, TrajectoryRecorder};
 use naive_control::tuning::integrator::tune_gain_until;
 use naive_control::tuning::tune_until;
 use numpy::{PyArray1, PyArrayMethods};
@@ -57,12 +60,14 @@ fn study_request(
     horizon: f64,
     full_horizon: bool,
     mirror_pairs: bool,
+    problem: Problem,
 ) -> StudyRequest {
     StudyRequest {
         job,
         selection: ControllerSelection::default(),
         run: run_settings(dt, horizon, full_horizon),
         mirror_pairs,
+        problem,
     }
 }
 
@@ -149,11 +154,12 @@ fn with_note(py: Python<'_>, error: PyErr, note: String) -> PyErr {
     wrapped
 }
 
-/// The nominal study (the 20 initial conditions on the nominal plant) of `controllers`: its
-/// results and the seconds the engine took.
+/// The nominal study (the 20 initial conditions on the nominal plant, or `initial` on
+/// `plant`) of `controllers`: its results and the seconds the engine took.
 #[pyfunction]
 #[pyo3(signature = (controllers, *, dt = 1e-3, horizon = 200.0, full_horizon = false,
-    mirror_pairs = true, max_steps = DEFAULT_MAX_STEPS, max_memory = 8.0))]
+    mirror_pairs = true, max_steps = DEFAULT_MAX_STEPS, max_memory = 8.0, plant = None,
+    initial = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn nominal(
     py: Python<'_>,
@@ -164,8 +170,18 @@ pub fn nominal(
     mirror_pairs: bool,
     max_steps: f64,
     max_memory: f64,
+    plant: Option<Bound<'_, Plant>>,
+    initial: Option<Vec<Vec<f64>>>,
 ) -> PyResult<(Py<PyAny>, f64)> {
-    let request = study_request(StudyJob::Nominal, dt, horizon, full_horizon, mirror_pairs);
+    let problem = problem(plant.as_ref(), initial).map_err(bad_input)?;
+    let request = study_request(
+        StudyJob::Nominal,
+        dt,
+        horizon,
+        full_horizon,
+        mirror_pairs,
+        problem,
+    );
     let study = request.study_of(laws(&controllers)).map_err(bad_input)?;
     let limits = work_limits(max_steps, max_memory).map_err(bad_input)?;
     run_study_py(py, &limits, &study, &controllers, "the nominal study")
@@ -176,7 +192,7 @@ pub fn nominal(
 #[pyfunction]
 #[pyo3(signature = (test, controllers, *, values = None, m0 = None, seed = 0, dt = 1e-3,
     horizon = 200.0, full_horizon = false, mirror_pairs = true, max_steps = DEFAULT_MAX_STEPS,
-    max_memory = 8.0))]
+    max_memory = 8.0, plant = None, initial = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn sweep(
     py: Python<'_>,
@@ -191,8 +207,11 @@ pub fn sweep(
     mirror_pairs: bool,
     max_steps: f64,
     max_memory: f64,
+    plant: Option<Bound<'_, Plant>>,
+    initial: Option<Vec<Vec<f64>>>,
 ) -> PyResult<(Py<PyAny>, f64)> {
     let test: TestId = test.parse().map_err(bad_input)?;
+    let problem = problem(plant.as_ref(), initial).map_err(bad_input)?;
     let job = StudyJob::Sweep(Sweep {
         values,
         m0,
@@ -200,7 +219,7 @@ pub fn sweep(
         seed: Some(seed).filter(|&s| s != 0),
         ..Sweep::of(test)
     });
-    let request = study_request(job, dt, horizon, full_horizon, mirror_pairs);
+    let request = study_request(job, dt, horizon, full_horizon, mirror_pairs, problem);
     let study = request.study_of(laws(&controllers)).map_err(bad_input)?;
     let limits = work_limits(max_steps, max_memory).map_err(bad_input)?;
     run_study_py(
@@ -244,23 +263,25 @@ pub fn run_file(
     to_python(py, &file.result(&result))
 }
 
-/// One run of `controller` from `q0` on the nominal plant, recorded every `every` steps: a
-/// dict of numpy arrays `t`, `q1`, `q2`, `u` (the command), `u_applied` (after the unit
-/// saturation), `xc` (the controller's states, one row per sample) and `run` (the run's
-/// figures, as a study's runs have them).
+/// One run of `controller` from `q0` on the nominal plant (`q0 = (q1, q2)`), or on `plant`
+/// (`q0` its whole initial state), recorded every `every` steps: a dict of numpy arrays `t`,
+/// `q1`, `q2` (the plant's first two states), `x` (its whole state, one row per sample), `u`
+/// (the command), `u_applied` (after the unit saturation), `xc` (the controller's states, one
+/// row per sample) and `run` (the run's figures, as a study's runs have them).
 #[pyfunction]
-#[pyo3(signature = (controller, q0 = (5.0, 0.0), *, dt = 1e-3, horizon = 200.0,
-    full_horizon = false, every = 1, max_steps = DEFAULT_MAX_STEPS))]
+#[pyo3(signature = (controller, q0 = vec![5.0, 0.0], *, dt = 1e-3, horizon = 200.0,
+    full_horizon = false, every = 1, max_steps = DEFAULT_MAX_STEPS, plant = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate<'py>(
     py: Python<'py>,
     controller: Bound<'py, Controller>,
-    q0: (f64, f64),
+    q0: Vec<f64>,
     dt: f64,
     horizon: f64,
     full_horizon: bool,
     every: u64,
     max_steps: f64,
+    plant: Option<Bound<'py, Plant>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let config = run_settings(dt, horizon, full_horizon)
         .sim_config()
@@ -274,7 +295,12 @@ pub fn simulate<'py>(
             allowed: "at least 1 (record every step)".into(),
         }));
     }
-    check_start([q0.0, q0.1], &config).map_err(bad_input)?;
+    let problem = problem(plant.as_ref(), None).map_err(bad_input)?;
+    let start = start_of(&problem, &q0, &config).map_err(bad_input)?;
+    problem
+        .check_plant(std::slice::from_ref(&law), &config)
+        .map_err(bad_input)?;
+    let condition = Condition::on(problem.plant.clone());
     let work = single_run(&law, &config).map_err(bad_input)?;
     let samples = work.steps / every as f64;
     if samples > MAX_SAMPLES {
@@ -293,8 +319,7 @@ pub fn simulate<'py>(
     clear_failures(std::slice::from_ref(&controller));
     let (result, trajectory) = py.detach(|| {
         let mut recorder = TrajectoryRecorder::new(every, samples as usize + 2);
-        let result = Runner::condition(&Condition::nominal(), &law, &config)
-            .record([q0.0, q0.1], &mut recorder);
+        let result = Runner::condition(&condition, &law, &config).record(start, &mut recorder);
         (result, recorder.finish())
     });
     raise_python_failure(py, std::slice::from_ref(&controller), "simulate")?;
@@ -303,6 +328,12 @@ pub fn simulate<'py>(
     out.set_item("t", PyArray1::from_vec(py, trajectory.t.clone()))?;
     out.set_item("q1", PyArray1::from_vec(py, column(0)))?;
     out.set_item("q2", PyArray1::from_vec(py, column(1)))?;
+    let order = start.as_slice().len().min(trajectory.plant_dim);
+    let whole: Vec<f64> = (0..trajectory.len())
+        .flat_map(|i| trajectory.plant_state(i)[..order].iter().copied())
+        .collect();
+    let whole = PyArray1::from_vec(py, whole).reshape([trajectory.len(), order])?;
+    out.set_item("x", whole)?;
     out.set_item("u", PyArray1::from_vec(py, trajectory.command.clone()))?;
     out.set_item(
         "u_applied",
@@ -318,6 +349,45 @@ pub fn simulate<'py>(
     let record = naive_control::experiment::RunRecord::from(&result);
     out.set_item("run", to_python(py, &record)?)?;
     Ok(out)
+}
+
+/// The initial state of a run from `q0`: `(q1, q2)` on the paper's plant, checked as the
+/// command line checks its start; the whole state of a plant of one's own, checked as a
+/// study's initial points are.
+fn start_of(
+    problem: &Problem,
+    q0: &[f64],
+    config: &SimConfig,
+) -> Result<InitialPoint, ConfigError> {
+    if problem.plant.is_the_papers() {
+        let &[q1, q2] = q0 else {
+            return Err(ConfigError::Malformed {
+                what: Setting::Q1.into(),
+                text: format!("{q0:?}"),
+                reason: format!(
+                    "the paper's plant starts from (q1, q2), and {} numbers were given",
+                    q0.len()
+                ),
+            });
+        };
+        check_start([q1, q2], config)?;
+        return Ok([q1, q2].into());
+    }
+    let at_q0 = |e: ConfigError| match e {
+        ConfigError::Malformed { text, reason, .. } => ConfigError::Malformed {
+            what: Setting::Q1.into(),
+            text,
+            reason,
+        },
+        other => other,
+    };
+    let point = InitialPoint::new(q0).map_err(at_q0)?;
+    let checked = Problem {
+        initial: Some(vec![point]),
+        ..problem.clone()
+    };
+    checked.initial(config).map_err(at_q0)?;
+    Ok(point)
 }
 
 /// What Python's `tune` tunes: a Controller, or the name of a law of a study file.
@@ -340,7 +410,7 @@ pub enum TuneTargetArg<'py> {
 #[pyfunction]
 #[pyo3(signature = (target, *, objective = "nominal", seed = 0, budget = None, params = None,
     max_chattering = None, integrator = None, study = None, set = Vec::new(), dt = 1e-3,
-    horizon = 200.0, max_steps = DEFAULT_MAX_STEPS))]
+    horizon = 200.0, max_steps = DEFAULT_MAX_STEPS, plant = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn tune(
     py: Python<'_>,
@@ -356,8 +426,10 @@ pub fn tune(
     dt: f64,
     horizon: f64,
     max_steps: f64,
+    plant: Option<Bound<'_, Plant>>,
 ) -> PyResult<Py<PyAny>> {
     let objective: TuneObjective = objective.parse().map_err(bad_input)?;
+    let problem = problem(plant.as_ref(), None).map_err(bad_input)?;
     let given: Vec<Bound<'_, Controller>> = match &target {
         TuneTargetArg::Built(controller) => vec![controller.clone()],
         TuneTargetArg::Named(_) => Vec::new(),
@@ -380,6 +452,7 @@ pub fn tune(
         max_chattering,
         integrator,
         run: run_settings(dt, horizon, false),
+        problem,
         ..TuneSpec::new(objective, target)
     };
     let prepared = spec.prepare().map_err(bad_input)?;

@@ -89,6 +89,10 @@ pub enum Setting {
     Merged,
     /// a tuning of every built-in law
     All,
+    /// a linear plant of one's own a job given by arguments runs on
+    Plant,
+    /// the initial conditions a job given by arguments runs from
+    Initial,
 }
 
 impl Setting {
@@ -134,6 +138,8 @@ impl Setting {
             Setting::MaxMemory => "max_memory",
             Setting::Merged => "out",
             Setting::All => "all",
+            Setting::Plant => "plant",
+            Setting::Initial => "initial",
         }
     }
 }

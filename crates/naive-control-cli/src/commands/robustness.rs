@@ -14,7 +14,7 @@ use naive_control::request::margins::{MarginsRequest, MarginsSource};
 use naive_control::request::montecarlo::MonteCarloRequest;
 use naive_control::request::uncertain::UncertainFrom;
 use naive_control::request::worst_case::{AtItem, WorstCaseRequest};
-use naive_control::request::{Controllers, Setting};
+use naive_control::request::{Controllers, Problem, Setting};
 use naive_control::robustness::parts;
 use naive_control::robustness::ControllerWorst;
 use std::io::Write;
@@ -35,6 +35,7 @@ pub(super) fn margins(args: MarginsArgs) -> Result<()> {
         None => MarginsSource::Arguments {
             controllers: Controllers::Selected(selection(&args.selection)),
             run: run_settings(&args.run),
+            problem: Problem::default(),
         },
     };
     if !args.keys.is_empty() {
@@ -101,6 +102,7 @@ fn uncertain_from(
             uncertain,
             controllers: Controllers::Selected(super::selection(selection)),
             run: run_settings(run),
+            problem: Problem::default(),
         },
     }
 }

@@ -13,7 +13,7 @@ use naive_control::experiment::{Runner, Study, StudyResult};
 use naive_control::merge::study_part_text;
 use naive_control::request::file::FileRequest;
 use naive_control::request::study::{point_total, shard_points, StudyJob, StudyRequest, Sweep};
-use naive_control::request::SettingsFrom;
+use naive_control::request::{Problem, SettingsFrom};
 use naive_control::study_file::OutputFormat;
 use serde::Serialize;
 
@@ -30,6 +30,7 @@ pub(super) fn nominal(args: NominalArgs) -> Result<()> {
         selection: selection(&args.selection),
         run: run_settings(&args.run),
         mirror_pairs: !args.no_mirror,
+        problem: Problem::default(),
     };
     run_study(&request, &args.run.limits, args.format, None)
 }
@@ -47,6 +48,7 @@ pub(super) fn sweep(args: SweepArgs) -> Result<()> {
         selection: selection(&args.selection),
         run: run_settings(&args.run),
         mirror_pairs: !args.no_mirror,
+        problem: Problem::default(),
     };
     run_study(&request, &args.run.limits, args.format, args.shard)
 }

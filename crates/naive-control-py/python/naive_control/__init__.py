@@ -12,6 +12,13 @@ carry the fields of the command line's JSON (``docs/conventions.md`` §6), bit f
     traj = nc.simulate(mine, q0=(5.0, 0.0), horizon=60.0)   # numpy arrays traj.t, traj.q1, ...
     nc.tune("homogeneous", objective="robust", seed=1)
 
+A linear plant of one's own (``docs/conventions.md`` §1.10) takes the double integrator's
+place in any study with ``plant=``, from whole initial states ``initial=``::
+
+    lagged = nc.plant([[0, 1, 0], [0, 0, 1], [0, 0, -10]], [[0], [0], [10]],
+                      [[1, 0, 0], [0, 1, 0]], name="lagged")
+    nc.nominal(["pd"], plant=lagged, initial=[[5, 0, 0], [0, 5, 0]])
+
 Bad input raises ``ValueError`` with the command line's message, before anything runs.
 """
 
@@ -25,12 +32,13 @@ import numpy as np
 
 from . import _native, _record
 from ._record import sat, sign
-from ._native import Controller, controller_ids, suite_ids, table1_ids, test_ids
+from ._native import Controller, Plant, controller_ids, suite_ids, table1_ids, test_ids
 
 __version__ = _native.VERSION
 
 __all__ = [
     "Controller",
+    "Plant",
     "Study",
     "Trajectory",
     "Tuning",
@@ -43,6 +51,7 @@ __all__ = [
     "merge",
     "montecarlo",
     "nominal",
+    "plant",
     "python_controller",
     "run",
     "sat",
@@ -175,6 +184,106 @@ def state_space(
         c = [[] for _ in c] if c else []
     name = DEFAULT_NAME if name is None else name
     return _native.state_space(name, measure, a, b, c, d, integrator, _ranges(tune))
+
+
+DEFAULT_PLANT_NAME = "plant"
+"""The name of a plant given none (:func:`plant`), as a study file's ``[plant]``."""
+
+
+def plant(A: Any, B: Any = None, C: Any = None, *, name: str | None = None,
+          settle: Sequence[int] | None = None) -> Plant:
+    """A linear plant of one's own, ``x' = A x + (B / m) f``, ``y = C x``, with the unit
+    saturation, actuator, disturbance, delay and noise acting as on the paper's plant
+    (``docs/conventions.md`` §1.10): ``A`` n × n (1 ≤ n ≤ 16), ``B`` n × 1 (a column, or its n
+    entries), ``C`` p × n (1 ≤ p ≤ 16), every entry finite (nested lists or numpy arrays).
+    ``settle`` names the states whose norm settling is judged on (from 0; default every one).
+
+    ``A`` may instead be a python-control ``StateSpace`` (one input, ``D`` zero) or a SISO
+    ``TransferFunction`` ``y/f = num(s)/den(s)`` (strictly proper), realised in controllable
+    canonical form as a study file's ``[plant] tf`` is; continuous-time only (a discrete-time
+    one raises ``ValueError``). ``name`` (1 to 64 letters, digits, ``-`` or ``_``) defaults to
+    the system's own name when its maker gave it one, else "plant".
+
+    Pass it as ``plant=`` to :func:`nominal`, :func:`sweep`, :func:`simulate`, :func:`margins`,
+    :func:`montecarlo`, :func:`worst_case` and :func:`tune` (a plant of two states), with
+    ``initial=`` whole initial states of its order (default: the paper's circle of 20 points
+    in the plane of its first two states). Bad input raises ``ValueError`` with the reason a
+    study file's ``[plant]`` gives.
+
+    >>> lagged = plant([[0, 1, 0], [0, 0, 1], [0, 0, -10]], [[0], [0], [10]],
+    ...                [[1, 0, 0], [0, 1, 0]], name="lagged")
+    >>> (lagged.order, lagged.outputs, lagged.name)
+    (3, 2, 'lagged')
+    """
+    settle = [] if settle is None else [_index(i) for i in settle]
+    if B is None and C is None:
+        system = A
+        if _is_transfer_function(system) or all(hasattr(system, m) for m in "ABCD"):
+            _check_continuous(system)
+            if name is None:
+                name = _system_name(system)
+        name = DEFAULT_PLANT_NAME if name is None else name
+        if _is_transfer_function(system):
+            inputs = getattr(system, "ninputs", 1)
+            outputs = getattr(system, "noutputs", 1)
+            if (inputs, outputs) != (1, 1):
+                raise ValueError(f"the plant's transfer function has {inputs} inputs and "
+                                 f"{outputs} outputs: a plant has one input, and a transfer "
+                                 "function gives it one output (give a StateSpace for more)")
+            num = np.asarray(system.num[0][0], dtype=float).ravel().tolist()
+            den = np.asarray(system.den[0][0], dtype=float).ravel().tolist()
+            return _native.plant_transfer_function(name, num, den, settle)
+        if all(hasattr(system, m) for m in "ABCD"):
+            d = np.asarray(system.D, dtype=float)
+            if d.size and np.any(d != 0):
+                raise ValueError("the plant's D is not zero: a plant's input never reaches its "
+                                 "outputs directly (y = C x, conventions §1.10)")
+            A, B, C = system.A, system.B, system.C
+        else:
+            raise ValueError("plant takes the matrices A, B, C, or a python-control StateSpace "
+                             "or TransferFunction")
+    elif B is None or C is None:
+        raise ValueError("plant needs the three matrices A, B, C (or one python-control system)")
+    name = DEFAULT_PLANT_NAME if name is None else name
+    b = np.asarray(B, dtype=float)
+    if b.ndim == 1:
+        b = b.reshape(-1, 1)
+    return _native.plant_matrices(name, _matrix(A), _matrix(b), _matrix(C), settle)
+
+
+def _index(value: Any) -> int:
+    if isinstance(value, bool) or int(value) != value or int(value) < 0:
+        raise ValueError(f"malformed settled state {value!r}: a state index is a whole number "
+                         "from 0")
+    return int(value)
+
+
+def _initial_points(initial: Any) -> list[list[float]]:
+    """Whole initial states, one per row (lists or a 2-D numpy array)."""
+    rows = list(initial)
+    if rows and all(np.ndim(row) == 0 for row in rows):
+        raise ValueError("initial takes a sequence of whole initial states, one per point "
+                         "(e.g. [[5, 0, 0], [0, 5, 0]] or a 2-D array), not one point")
+    points = []
+    for k, row in enumerate(rows):
+        point = np.asarray(row, dtype=float)
+        if point.ndim != 1:
+            raise ValueError(f"malformed initial: point {k + 1} of {len(rows)} has "
+                             f"{point.ndim} dimensions: each point is one state vector")
+        points.append(point.tolist())
+    return points
+
+
+def _problem(plant: Plant | None, initial: Any) -> dict[str, Any]:
+    """The keywords giving the engine a plant and initial conditions, where given."""
+    given: dict[str, Any] = {}
+    if plant is not None:
+        if not isinstance(plant, Plant):
+            raise ValueError(f"malformed plant {plant!r}: give a Plant made by nc.plant(...)")
+        given["plant"] = plant
+    if initial is not None:
+        given["initial"] = _initial_points(initial)
+    return given
 
 
 def _ranges(tune: Mapping[str, tuple[float, float]] | None) -> list[tuple[str, tuple[float, float]]]:
@@ -403,6 +512,8 @@ class Trajectory:
         self.u: np.ndarray = data["u"]
         self.u_applied: np.ndarray = data["u_applied"]
         self.xc: np.ndarray = data["xc"]
+        #: the plant's whole state, one row per sample (``q1``, ``q2`` its first two columns)
+        self.x: np.ndarray = data["x"]
         self.run: dict[str, Any] = data["run"]
 
     def __len__(self) -> int:
@@ -447,23 +558,35 @@ class Tuning(dict):
         return controller(self["id"], **self["params"])
 
 
-def nominal(controllers: Iterable[ControllerLike] | ControllerLike | None = None,
-            **settings: Any) -> Study:
+def nominal(controllers: Iterable[ControllerLike] | ControllerLike | None = None, *,
+            plant: Plant | None = None, initial: Any = None, **settings: Any) -> Study:
     """The nominal study (the 20 initial conditions on the circle of radius 5, the nominal
     plant) of ``controllers`` (Controllers or ids; default the paper's thirteen). Settings:
     ``dt``, ``horizon``, ``full_horizon``, ``mirror_pairs``, ``max_steps``, ``max_memory``
-    (GiB), as the command line's flags."""
-    return Study(*_native.nominal(_controllers(controllers, table1_ids()), **settings))
+    (GiB), as the command line's flags.
+
+    ``plant`` (from :func:`plant`) runs on a linear plant of one's own instead, and
+    ``initial`` gives the initial conditions as whole states of the plant's order (lists or a
+    2-D numpy array, one row per point; default: the paper's circle in the plane of the
+    first two states, the others zero). A point of another length, a plant mode the step
+    ``dt`` does not resolve or a law reading more outputs than the plant has raise
+    ``ValueError`` naming ``plant`` or ``initial``, before anything runs."""
+    return Study(*_native.nominal(_controllers(controllers, table1_ids()),
+                                  **_problem(plant, initial), **settings))
 
 
 def sweep(test: str, controllers: Iterable[ControllerLike] | ControllerLike | None = None,
-          values: Sequence[float] | None = None, **settings: Any) -> Study:
+          values: Sequence[float] | None = None, *, plant: Plant | None = None,
+          initial: Any = None, **settings: Any) -> Study:
     """The test ``test`` (one of ``test_ids()``) over its grid or ``values``, for
-    ``controllers`` (default the off-nominal suite). Settings as ``nominal``, and ``m0``
-    (appendage masses) and ``seed`` (noise)."""
+    ``controllers`` (default the off-nominal suite). Settings as ``nominal`` (``plant`` and
+    ``initial`` included: on a plant of one's own the pole tests and the appendage, which
+    change the paper's plant, are refused, and a command test needs a plant that can follow a
+    reference), and ``m0`` (appendage masses) and ``seed`` (noise)."""
     values = None if values is None else [float(v) for v in values]
     return Study(
-        *_native.sweep(test, _controllers(controllers, suite_ids()), values=values, **settings)
+        *_native.sweep(test, _controllers(controllers, suite_ids()), values=values,
+                       **_problem(plant, initial), **settings)
     )
 
 
@@ -483,16 +606,27 @@ def _set_items(set: Mapping[str, float] | Sequence[str] | None) -> list[str]:
     return list(set)
 
 
-def simulate(controller: ControllerLike, q0: tuple[float, float] = (5.0, 0.0), *,
+def simulate(controller: ControllerLike, q0: Sequence[float] | None = None, *,
              horizon: float = 200.0, dt: float = 1e-3, every: int = 1,
-             full_horizon: bool = False, **limits: Any) -> Trajectory:
-    """One run of ``controller`` from ``q0`` on the nominal plant, recorded every ``every``
-    steps, as ``naive-control simulate`` makes it: it stops once settled and quiet, unless
-    ``full_horizon=True``."""
+             full_horizon: bool = False, plant: Plant | None = None,
+             **limits: Any) -> Trajectory:
+    """One run of ``controller`` from ``q0`` (default ``(5, 0)``) on the nominal plant,
+    recorded every ``every`` steps, as ``naive-control simulate`` makes it: it stops once
+    settled and quiet, unless ``full_horizon=True``. With ``plant`` (from :func:`plant`) the
+    run is on that plant and ``q0`` is its whole initial state (default ``(5, 0, …, 0)``);
+    ``Trajectory.x`` holds the whole state."""
     law = _controllers(controller, [])[0]
+    given = _problem(plant, None)
+    if plant is None:
+        q0 = (5.0, 0.0) if q0 is None else q0
+        start = [float(q0[0]), float(q0[1])]
+    elif q0 is None:
+        start = [5.0] + [0.0] * (plant.order - 1)
+    else:
+        start = np.asarray(q0, dtype=float).ravel().tolist()
     return Trajectory(
-        _native.simulate(law, (float(q0[0]), float(q0[1])), dt=dt, horizon=horizon,
-                         full_horizon=full_horizon, every=every, **limits)
+        _native.simulate(law, start, dt=dt, horizon=horizon, full_horizon=full_horizon,
+                         every=every, **given, **limits)
     )
 
 
@@ -514,16 +648,22 @@ class Margins(dict):
 
 def margins(controllers: Iterable[ControllerLike] | ControllerLike | None = None, *,
             tests: Sequence[str] | None = None, tol: float = 0.01, seed: int = 0,
-            m0: Sequence[float] | None = None, **settings: Any) -> Margins:
+            m0: Sequence[float] | None = None, keys: Sequence[str] | None = None,
+            plant: Plant | None = None, initial: Any = None, **settings: Any) -> Margins:
     """Each controller's margin on each one-parameter test (default all of them and the
     off-nominal suite), as ``naive-control margins``: how far the parameter may go before some
     initial condition stops settling, bisected to the relative tolerance ``tol``. Settings:
-    ``dt``, ``horizon``, ``max_steps``, ``max_memory``."""
+    ``dt``, ``horizon``, ``max_steps``, ``max_memory``, and ``plant`` and ``initial`` as for
+    :func:`nominal` (the pole and appendage tests are not searched on a plant of one's own:
+    name the ``tests``). ``keys`` (condition keys, e.g. ``["plant.a[2][2]", "delay"]``)
+    searches those keys down and up from their nominal values instead, as ``naive-control
+    margins --key``."""
     return Margins(
         _native.margins(_controllers(controllers, suite_ids()),
                         tests=None if tests is None else list(tests),
                         m0=None if m0 is None else [float(m) for m in m0],
-                        tol=tol, seed=seed, **settings)
+                        tol=tol, seed=seed, keys=None if keys is None else list(keys),
+                        **_problem(plant, initial), **settings)
     )
 
 
@@ -571,16 +711,21 @@ def montecarlo(path: str | None = None, samples: int = 100, *, seed: int = 0,
                set: Mapping[str, float] | Sequence[str] | None = None,
                uncertain: Mapping[str, str] | Sequence[str] | None = None,
                controllers: Iterable[ControllerLike] | ControllerLike | None = None,
+               plant: Plant | None = None, initial: Any = None,
                **settings: Any) -> MonteCarlo:
     """``samples`` samples (Latin hypercube, ``seed``) of a box of uncertain keys, as
     ``naive-control montecarlo`` runs them: the study file ``path``'s ``[uncertain]`` table,
     its controllers and settings (``set``: overrides of its controllers), or ``uncertain``
     keys (``{"mass": "uniform:0.5:2", "delay": "uniform:0.01:0.3"}``) for ``controllers``
     (Controllers, ids or Python laws; default the off-nominal suite) on the paper's circle,
-    with ``dt`` and ``horizon``. Limits: ``max_steps``, ``max_memory`` (GiB)."""
+    with ``dt`` and ``horizon``. Limits: ``max_steps``, ``max_memory`` (GiB).
+
+    ``plant`` and ``initial`` (as for :func:`nominal`) put the keys' study on a plant of
+    one's own, whose entries are keys too: ``uncertain={"plant.a[2][2]": "uniform:-12:-8"}``."""
     return MonteCarlo(
         _native.montecarlo(None if path is None else str(path), int(samples), seed=seed,
-                           **_box(path, set, uncertain, controllers), **settings)
+                           **_box(path, set, uncertain, controllers),
+                           **_problem(plant, initial), **settings)
     )
 
 
@@ -629,16 +774,19 @@ def worst_case(path: str | None = None, *, budget: int = 300, seed: int = 0,
                set: Mapping[str, float] | Sequence[str] | None = None,
                uncertain: Mapping[str, str] | Sequence[str] | None = None,
                controllers: Iterable[ControllerLike] | ControllerLike | None = None,
+               plant: Plant | None = None, initial: Any = None,
                **settings: Any) -> WorstCase:
     """The worst case over a box of uncertain keys (given as for :func:`montecarlo`), as
     ``naive-control worst-case`` finds it: per controller the point where it settles slowest
     or some initial condition fails, in ``budget`` points (the tuner's search, ``seed``),
     simulated again in full. ``at`` (every key's value) simulates that point instead; it
-    searches nothing, so it takes no ``budget`` or ``seed`` of its own."""
+    searches nothing, so it takes no ``budget`` or ``seed`` of its own. ``plant`` and
+    ``initial`` as for :func:`montecarlo`."""
     return WorstCase(
         _native.worst_case(None if path is None else str(path), budget=budget, seed=seed,
                            at=None if at is None else [(k, float(v)) for k, v in at.items()],
-                           **_box(path, set, uncertain, controllers), **settings)
+                           **_box(path, set, uncertain, controllers),
+                           **_problem(plant, initial), **settings)
     )
 
 
@@ -646,7 +794,7 @@ def tune(id: str | ControllerLike, *, objective: str = "nominal", seed: int = 0,
          budget: int | None = None, params: Sequence[str] | None = None,
          max_chattering: float | None = None, integrator: float | None = None,
          study: str | None = None, dt: float = 1e-3, horizon: float = 200.0,
-         **start: float) -> Tuning:
+         plant: Plant | None = None, **start: float) -> Tuning:
     """Tune as ``naive-control tune`` does.
 
     - ``objective`` "nominal" (NAST) or "robust": the built-in law ``id``'s parameters
@@ -659,7 +807,12 @@ def tune(id: str | ControllerLike, *, objective: str = "nominal", seed: int = 0,
       ``id`` (a built-in id with ``start`` set, or any Controller, a Python law included), from
       the gain ``integrator`` (default 0.05), for the smallest worst steady-state error over the
       disturbance steps with every nominal run settling; budget 40.
+
+    ``plant`` (from :func:`plant`) tunes a law's own parameters on that plant, from the
+    paper's circle: the objective's initial conditions are ``(q1, q2)``, so the plant must
+    have two states (as ``naive-control tune --study`` requires of a ``[plant]``).
     """
+    given = _problem(plant, None)
     # Which options go with which objective and law is the library's to say (the command
     # line's rules); here only Python's own ways of giving a law are read: an id with its
     # parameters as keywords, or a Controller already built.
@@ -670,7 +823,7 @@ def tune(id: str | ControllerLike, *, objective: str = "nominal", seed: int = 0,
                                        max_chattering=max_chattering, integrator=integrator,
                                        study=str(study),
                                        set=[f"{id}.{k}={float(v)!r}" for k, v in start.items()],
-                                       dt=dt, horizon=horizon))
+                                       dt=dt, horizon=horizon, **given))
         law = controller(id, **start)
     elif start:
         raise ValueError(f"parameters {sorted(start)} are set on a built-in id; a Controller is "
@@ -682,6 +835,7 @@ def tune(id: str | ControllerLike, *, objective: str = "nominal", seed: int = 0,
         _native.tune(law, objective=objective, seed=seed, budget=budget,
                      params=None if params is None else list(params),
                      max_chattering=max_chattering, integrator=integrator,
-                     study=None if study is None else str(study), dt=dt, horizon=horizon),
+                     study=None if study is None else str(study), dt=dt, horizon=horizon,
+                     **given),
         law,
     )

@@ -20,6 +20,36 @@ class Controller:
         self,
     ) -> tuple[list[list[float]], list[list[float]], list[list[float]], list[list[float]]]: ...
 
+class Plant:
+    """A linear plant of one's own, x' = A x + (B/m) f, y = C x, checked; immutable."""
+
+    @property
+    def name(self) -> str: ...
+    @property
+    def order(self) -> int: ...
+    @property
+    def outputs(self) -> int: ...
+    @property
+    def settle(self) -> list[int]: ...
+    @property
+    def A(self) -> list[list[float]]: ...
+    @property
+    def B(self) -> list[list[float]]: ...
+    @property
+    def C(self) -> list[list[float]]: ...
+    @property
+    def fastest_mode(self) -> float: ...
+
+def plant_matrices(
+    name: str,
+    a: list[list[float]],
+    b: list[list[float]],
+    c: list[list[float]],
+    settle: list[int],
+) -> Plant: ...
+def plant_transfer_function(
+    name: str, num: list[float], den: list[float], settle: list[int]
+) -> Plant: ...
 def controller(
     id: str, params: dict[str, float] | None = None, integrator: float | None = None
 ) -> Controller: ...
@@ -62,6 +92,8 @@ def nominal(
     mirror_pairs: bool = True,
     max_steps: float = 1e11,
     max_memory: float = 8.0,
+    plant: Plant | None = None,
+    initial: list[list[float]] | None = None,
 ) -> tuple[dict[str, Any], float]: ...
 def sweep(
     test: str,
@@ -76,19 +108,22 @@ def sweep(
     mirror_pairs: bool = True,
     max_steps: float = 1e11,
     max_memory: float = 8.0,
+    plant: Plant | None = None,
+    initial: list[list[float]] | None = None,
 ) -> tuple[dict[str, Any], float]: ...
 def run_file(
     path: str, *, set: list[str] = ..., max_steps: float = 1e11, max_memory: float = 8.0
 ) -> dict[str, Any]: ...
 def simulate(
     controller: Controller,
-    q0: tuple[float, float] = (5.0, 0.0),
+    q0: list[float] = ...,
     *,
     dt: float = 1e-3,
     horizon: float = 200.0,
     full_horizon: bool = False,
     every: int = 1,
     max_steps: float = 1e11,
+    plant: Plant | None = None,
 ) -> dict[str, Any]: ...
 def tune(
     target: Controller | str,
@@ -104,6 +139,7 @@ def tune(
     dt: float = 1e-3,
     horizon: float = 200.0,
     max_steps: float = 1e11,
+    plant: Plant | None = None,
 ) -> dict[str, Any]: ...
 def margins(
     controllers: list[Controller],
@@ -116,6 +152,9 @@ def margins(
     horizon: float = 200.0,
     max_steps: float = 1e11,
     max_memory: float = 8.0,
+    plant: Plant | None = None,
+    initial: list[list[float]] | None = None,
+    keys: list[str] | None = None,
 ) -> dict[str, Any]: ...
 def montecarlo(
     path: str | None,
@@ -129,6 +168,8 @@ def montecarlo(
     horizon: float | None = None,
     max_steps: float = 1e11,
     max_memory: float = 8.0,
+    plant: Plant | None = None,
+    initial: list[list[float]] | None = None,
 ) -> dict[str, Any]: ...
 def merge(out: str, parts: list[str]) -> None: ...
 def worst_case(
@@ -144,4 +185,6 @@ def worst_case(
     horizon: float | None = None,
     max_steps: float = 1e11,
     max_memory: float = 8.0,
+    plant: Plant | None = None,
+    initial: list[list[float]] | None = None,
 ) -> dict[str, Any]: ...

@@ -235,6 +235,21 @@ impl LinearPlantMatrices {
         }
     }
 
+    /// `A`, row by row.
+    pub fn a(&self) -> &[Vec<f64>] {
+        &self.a
+    }
+
+    /// `B`, its `n` entries (one input).
+    pub fn b(&self) -> &[f64] {
+        &self.b
+    }
+
+    /// `C`, row by row.
+    pub fn c(&self) -> &[Vec<f64>] {
+        &self.c
+    }
+
     /// The number of states `n`.
     pub fn order(&self) -> usize {
         self.a.len()

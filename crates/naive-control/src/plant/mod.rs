@@ -376,6 +376,33 @@ pub enum PlantModel {
 /// more per period of an oscillation).
 pub const MAX_RATE_STEP: f64 = 0.5;
 
+/// Why `name` is not a plant's name, if it is not: a name is 1 to 64 letters, digits, `-` or
+/// `_`, as a law's (a study file's `[plant] name`, Python's `plant(name=...)`).
+pub fn plant_name_problem(name: &str) -> Option<String> {
+    let valid = !name.is_empty()
+        && name.len() <= 64
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_');
+    (!valid).then(|| format!("'{name}' is not a name: use 1 to 64 letters, digits, '-' or '_'"))
+}
+
+/// Why a plant whose fastest mode is `rate` rad/s cannot run at the step `dt`, if it cannot:
+/// `|λ|·dt >` [`MAX_RATE_STEP`] (conventions §1.9), in the words a study file's `[plant]` and
+/// Python's `plant=` give.
+pub fn unresolved_mode(rate: f64, dt: f64) -> Option<String> {
+    if rate * dt <= MAX_RATE_STEP {
+        return None;
+    }
+    Some(format!(
+        "the plant's fastest mode |λ| = {} rad/s is not resolved by the step dt = {} s \
+         (|λ|·dt ≤ {MAX_RATE_STEP}, conventions §1.9): try dt ≤ {} s",
+        crate::params::format_number(rate),
+        crate::params::format_number(dt),
+        crate::params::format_number(MAX_RATE_STEP / rate)
+    ))
+}
+
 impl PlantSet for PlantModel {
     fn visit<V: PlantVisitor>(&self, visitor: V) -> V::Output {
         match self {

@@ -9,7 +9,7 @@ use crate::base::InitialPoint;
 use crate::control::ControllerId;
 use crate::engine::{check_distinct_names, AnyController};
 use crate::error::{ConfigError, Field};
-use crate::experiment::{initial_conditions, Interrupted, Work};
+use crate::experiment::{Interrupted, Work};
 use crate::plant::PlantModel;
 use crate::robustness::margins::MAX_PROBES;
 use crate::robustness::{
@@ -67,14 +67,24 @@ struct Source {
 impl KeyMarginsRequest {
     fn source(&self) -> Result<Source, ConfigError> {
         match &self.source {
-            MarginsSource::Arguments { controllers, run } => Ok(Source {
-                controllers: controllers.controllers(ControllerId::suite())?,
-                plant: PlantModel::default(),
-                condition: ConditionSpec::default(),
-                config: run.sim_config()?,
-                initial: initial_conditions().to_vec(),
-                from: SettingsFrom::Arguments,
-            }),
+            MarginsSource::Arguments {
+                controllers,
+                run,
+                problem,
+            } => {
+                let config = run.sim_config()?;
+                let initial = problem.initial(&config)?;
+                let controllers = controllers.controllers(ControllerId::suite())?;
+                problem.check_plant(&controllers, &config)?;
+                Ok(Source {
+                    controllers,
+                    plant: problem.plant.clone(),
+                    condition: ConditionSpec::default(),
+                    config,
+                    initial,
+                    from: SettingsFrom::Arguments,
+                })
+            }
             MarginsSource::StudyFile { path, set } => {
                 let file = StudyFile::read(path, &set_items::<String>(set)?)?;
                 if !file.swept.is_empty() {
@@ -249,13 +259,14 @@ impl PreparedKeyMargins {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::request::{ControllerSelection, Controllers, RunSettings};
+    use crate::request::{ControllerSelection, Controllers, Problem, RunSettings};
 
     fn request(keys: &[&str]) -> KeyMarginsRequest {
         KeyMarginsRequest {
             source: MarginsSource::Arguments {
                 controllers: Controllers::Selected(ControllerSelection::of_ids("pd")),
                 run: RunSettings::default(),
+                problem: Problem::default(),
             },
             keys: keys.iter().map(|k| k.to_string()).collect(),
             tol: 0.05,

@@ -1,13 +1,13 @@
 //! `margins`: each controller's margin on each one-parameter test, for built-in controllers
 //! or a study file's.
 
-use super::{set_items, Controllers, RunSettings, Setting, SettingsFrom};
+use super::{set_items, Controllers, Problem, RunSettings, Setting, SettingsFrom};
 use crate::base::InitialPoint;
 use crate::control::ControllerId;
 use crate::engine::AnyController;
 use crate::error::{ConfigError, Field};
 use crate::experiment::suite::{TestId, TestSetting};
-use crate::experiment::{initial_conditions, Interrupted, Work};
+use crate::experiment::{Interrupted, Work};
 use crate::params::format_number;
 use crate::plant::PlantModel;
 use crate::robustness::{
@@ -27,6 +27,8 @@ pub enum MarginsSource {
         controllers: Controllers,
         /// the integration settings
         run: RunSettings,
+        /// the plant and the initial conditions (default: the paper's)
+        problem: Problem,
     },
     /// a study file's controllers, initial conditions and run settings (a file without
     /// `[condition]` or `[sweep]`: margins start from the nominal plant)
@@ -129,14 +131,20 @@ impl MarginsRequest {
     /// The checked searches and their work; nothing runs.
     pub fn prepare(&self) -> Result<PreparedMargins, ConfigError> {
         let (controllers, plant, config, initial, from) = match &self.source {
-            MarginsSource::Arguments { controllers, run } => {
+            MarginsSource::Arguments {
+                controllers,
+                run,
+                problem,
+            } => {
                 let config = run.sim_config()?;
+                let initial = problem.initial(&config)?;
                 let controllers = controllers.controllers(ControllerId::suite())?;
+                problem.check_plant(&controllers, &config)?;
                 (
                     controllers,
-                    PlantModel::default(),
+                    problem.plant.clone(),
                     config,
-                    initial_conditions().to_vec(),
+                    initial,
                     SettingsFrom::Arguments,
                 )
             }
@@ -230,6 +238,7 @@ mod tests {
             source: MarginsSource::Arguments {
                 controllers: Controllers::Selected(ControllerSelection::of_ids("pd")),
                 run: RunSettings::default(),
+                problem: Problem::default(),
             },
             tests: Some("mass".into()),
             m0: None,

@@ -7,7 +7,7 @@
 //! serves every front end in its own words.
 //!
 //! ```
-//! use naive_control::request::{ControllerSelection, Limits, RunSettings, SettingsFrom};
+//! use naive_control::request::{ControllerSelection, Limits, Problem, RunSettings, SettingsFrom};
 //! use naive_control::request::study::{StudyJob, StudyRequest};
 //! use naive_control::control::ControllerId;
 //!
@@ -16,6 +16,7 @@
 //!     selection: ControllerSelection::of_ids("pd"),
 //!     run: RunSettings::default(),
 //!     mirror_pairs: true,
+//!     problem: Problem::default(),
 //! };
 //! let study = request.study(ControllerId::table1()).unwrap();
 //! let admitted = Limits::default().admit(&study.work().unwrap(), SettingsFrom::Arguments);
@@ -30,6 +31,7 @@ pub mod file;
 pub mod key_margins;
 pub mod margins;
 pub mod montecarlo;
+pub mod problem;
 pub mod reproduce;
 pub mod simulate;
 pub mod study;
@@ -38,5 +40,6 @@ pub mod uncertain;
 pub mod worst_case;
 
 pub use limits::{Admitted, Limits, RunSettings, SettingsFrom};
+pub use problem::Problem;
 pub use selection::{overrides, set_items, ControllerSelection, Controllers};
 pub use setting::{keys, Names, Setting};

@@ -1,13 +1,15 @@
 //! `nominal` and `sweep`: the study of built-in controllers on the nominal plant or over a
 //! test's grid.
 
-use super::{ControllerSelection, RunSettings, Setting};
+use super::{ControllerSelection, Problem, RunSettings, Setting};
+use crate::base::InitialPoint;
 use crate::control::ControllerId;
 use crate::engine::AnyController;
 use crate::error::{ConfigError, Field, Words};
 use crate::experiment::suite::{Grid, SignalOptions, TestId, TestSetting};
 use crate::experiment::Study;
 use crate::params::format_number;
+use crate::plant::PlantSet;
 use crate::robustness::montecarlo::shard_range;
 
 /// The tests that draw random numbers, with their verb, for a message: "the noise test draws".
@@ -129,6 +131,8 @@ pub struct StudyRequest {
     pub run: RunSettings,
     /// whether one run of each mirror pair is mirrored instead of simulated
     pub mirror_pairs: bool,
+    /// the plant and the initial conditions (default: the paper's)
+    pub problem: Problem,
 }
 
 impl StudyRequest {
@@ -168,18 +172,45 @@ impl StudyRequest {
         &self,
         controllers: impl FnOnce() -> Result<Vec<AnyController>, ConfigError>,
     ) -> Result<Study, ConfigError> {
-        let study = match &self.job {
+        let problem = &self.problem;
+        let mut study = match &self.job {
             StudyJob::Nominal => {
                 let config = self.run.sim_config()?;
-                Study::nominal(controllers()?, config)
+                let initial = problem.initial(&config)?;
+                let controllers = controllers()?;
+                problem.check_plant(&controllers, &config)?;
+                Study {
+                    initial,
+                    ..Study::nominal_on(problem.plant.clone(), controllers, config)
+                }
             }
             StudyJob::Sweep(sweep) => {
                 let signals = sweep.signals()?;
                 let seed = sweep.seed()?;
                 let config = self.run.sim_config()?;
-                sweep
+                let follows = sweep.test.follows_a_command();
+                if let (true, Some(points)) = (follows, &problem.initial) {
+                    return Err(ConfigError::Malformed {
+                        what: Setting::Initial.into(),
+                        text: format!("{} points", points.len()),
+                        reason: format!(
+                            "the {} test follows a command from rest at the origin, so it takes \
+                             no initial conditions",
+                            sweep.test
+                        ),
+                    });
+                }
+                let initial = if follows {
+                    Vec::new()
+                } else {
+                    problem.initial(&config)?
+                };
+                let controllers = controllers()?;
+                problem.check_plant(&controllers, &config)?;
+                let mut study = sweep
                     .test
-                    .study(controllers()?)
+                    .study(controllers)
+                    .on(problem.plant.clone())
                     .config(config)
                     .grid(Grid {
                         values: sweep.values.as_deref(),
@@ -187,13 +218,24 @@ impl StudyRequest {
                     })
                     .seed(seed)
                     .signals(&signals)
-                    .build()?
+                    .build()
+                    .map_err(|e| problem.refuse_test(sweep.test, e))?;
+                if !follows {
+                    study.initial = initial;
+                } else if !problem.plant.is_the_papers() {
+                    // from rest: the origin of the plant's whole state
+                    study.initial = vec![InitialPoint::new(&vec![0.0; problem.order()])?];
+                }
+                study
             }
         };
-        Ok(Study {
-            mirror_pairs: self.mirror_pairs,
-            ..study
-        })
+        if !problem.plant.is_the_papers() {
+            for condition in &study.conditions {
+                problem.check_condition(condition)?;
+            }
+        }
+        study.mirror_pairs = self.mirror_pairs;
+        Ok(study)
     }
 }
 
@@ -264,6 +306,7 @@ mod tests {
             selection: ControllerSelection::of_ids("pd,csmc"),
             run: RunSettings::default(),
             mirror_pairs: false,
+            problem: Problem::default(),
         };
         let by_ids = request.study(request.default_controllers()).unwrap();
         let laws = request
@@ -296,6 +339,7 @@ mod tests {
             selection: ControllerSelection::of_ids("pd,csmc"),
             run: RunSettings::default(),
             mirror_pairs: false,
+            problem: Problem::default(),
         };
         let study = request.study(request.default_controllers()).unwrap();
         assert_eq!(request.name(), "mass");

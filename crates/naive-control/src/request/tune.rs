@@ -1,7 +1,7 @@
 //! `tune`: one built-in law, every built-in law, a law of a study file, or the ad hoc
 //! integrator's gain of one law.
 
-use super::{overrides, set_items, RunSettings, Setting, SettingsFrom};
+use super::{overrides, set_items, Problem, RunSettings, Setting, SettingsFrom};
 use crate::control::ControllerId;
 use crate::engine::AnyController;
 use crate::error::{ConfigError, Words};
@@ -29,6 +29,8 @@ pub struct TuneSettings {
     pub max_chattering: Option<f64>,
     /// the integration settings (a study file's law has the file's)
     pub run: RunSettings,
+    /// the plant the objective's runs are on (default: the paper's)
+    pub plant: PlantModel,
 }
 
 /// Which laws a tuning job tunes.
@@ -102,7 +104,7 @@ impl TuneSettings {
     pub fn request_of(&self, law: &AnyController) -> Result<TuneRequest, ConfigError> {
         Ok(TuneRequest {
             law: law.definition().clone(),
-            plant: PlantModel::default(),
+            plant: self.plant.clone(),
             base: law.params().clone(),
             free: self.free()?,
             objective: self.objective,
@@ -263,6 +265,9 @@ pub struct TuneSpec {
     pub out: Option<PathBuf>,
     /// the integration settings (a study file's law has the file's)
     pub run: RunSettings,
+    /// the plant the objective's runs are on (default: the paper's; its initial conditions
+    /// are always the paper's circle)
+    pub problem: Problem,
 }
 
 /// The searches a [`TuneSpec`] stands for, checked, with their work.
@@ -296,6 +301,7 @@ impl TuneSpec {
             integrator: None,
             out: None,
             run: RunSettings::default(),
+            problem: Problem::default(),
         }
     }
 
@@ -305,10 +311,65 @@ impl TuneSpec {
     /// folder nor a chattering bound; a starting gain goes with the integrator's tuning only;
     /// an output folder with every law's tuning only; a study file with a law named in it.
     pub fn prepare(&self) -> Result<PreparedTune, ConfigError> {
+        self.check_problem()?;
         match self.objective {
             TuneObjective::Integrator => self.prepare_gain(),
             TuneObjective::Law(objective) => self.prepare_laws(objective),
         }
+    }
+
+    /// Refuse a plant of one's own or initial conditions where the tuning cannot take them:
+    /// the objective starts from the paper's circle in the plane of two states (as a study
+    /// file's `[plant]` is refused by `tune --study` unless it has two), the integrator's
+    /// tuning and a study file's law are tuned on their own plants.
+    fn check_problem(&self) -> Result<(), ConfigError> {
+        let problem = &self.problem;
+        if let Some(points) = &problem.initial {
+            return Err(ConfigError::Malformed {
+                what: Setting::Initial.into(),
+                text: format!("{} points", points.len()),
+                reason: "the tuner's objective starts from the paper's 20 initial conditions \
+                         (q1, q2), and takes no others"
+                    .into(),
+            });
+        }
+        if problem.is_the_papers() {
+            return Ok(());
+        }
+        let name = problem.name.clone().unwrap_or_else(|| "plant".into());
+        let refuse = |reason: String| ConfigError::Malformed {
+            what: Setting::Plant.into(),
+            text: name.clone(),
+            reason,
+        };
+        if self.study.is_some() {
+            return Err(refuse(
+                "a study file's law is tuned on the file's own plant (its [plant] table)".into(),
+            ));
+        }
+        if self.objective == TuneObjective::Integrator {
+            return Err(refuse(
+                "objective integrator tunes the gain on the paper's plant (its disturbance \
+                 steps and nominal runs)"
+                    .into(),
+            ));
+        }
+        if matches!(self.target, TuneTarget::All) {
+            return Err(refuse("every law's tuning is on the paper's plant".into()));
+        }
+        let states = problem.order();
+        if states != 2 {
+            return Err(refuse(format!(
+                "the tuner's objective starts from the paper's 20 initial conditions (q1, q2), \
+                 and the plant '{name}' has {states} states: a plant of one's own is tuned on \
+                 only when it has two"
+            )));
+        }
+        let law = match &self.target {
+            TuneTarget::Given(law) => vec![law.clone()],
+            _ => Vec::new(),
+        };
+        problem.check_plant(&law, &self.run.sim_config()?)
     }
 
     fn prepare_gain(&self) -> Result<PreparedTune, ConfigError> {
@@ -368,6 +429,7 @@ impl TuneSpec {
             objective,
             max_chattering: self.max_chattering,
             run: self.run,
+            plant: self.problem.plant.clone(),
         };
         if let Some(path) = &self.study {
             let name = match &self.target {
@@ -512,6 +574,7 @@ mod tests {
             objective: Objective::Nominal,
             max_chattering: None,
             run: RunSettings::default(),
+            plant: PlantModel::default(),
         }
     }
 

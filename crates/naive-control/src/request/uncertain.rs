@@ -1,12 +1,11 @@
 //! What a Monte Carlo or a worst-case search runs: a study file's `[uncertain]` table and its
 //! study, or uncertain keys given one by one for built-in controllers.
 
-use super::{set_items, Controllers, RunSettings, Setting, SettingsFrom};
+use super::{set_items, Controllers, Problem, RunSettings, Setting, SettingsFrom};
 use crate::base::InitialPoint;
 use crate::control::ControllerId;
 use crate::engine::AnyController;
 use crate::error::{ConfigError, Field, Role};
-use crate::experiment::initial_conditions;
 use crate::plant::PlantModel;
 use crate::scenario::{ConditionSpec, Uncertainty};
 use crate::sim::SimConfig;
@@ -33,6 +32,8 @@ pub enum UncertainFrom {
         controllers: Controllers,
         /// the integration settings
         run: RunSettings,
+        /// the plant and the initial conditions (default: the paper's)
+        problem: Problem,
     },
 }
 
@@ -91,19 +92,23 @@ impl UncertainFrom {
                 uncertain,
                 controllers,
                 run,
+                problem,
             } => {
                 let config = run.sim_config()?;
                 let uncertain = uncertain
                     .iter()
                     .map(|u| Uncertainty::from_item(Setting::Uncertain.into(), u))
                     .collect::<Result<Vec<_>, _>>()?;
+                let initial = problem.initial(&config)?;
+                let controllers = controllers.controllers(ControllerId::suite())?;
+                problem.check_plant(&controllers, &config)?;
                 Ok(UncertainSource {
-                    plant: PlantModel::default(),
+                    plant: problem.plant.clone(),
                     config,
                     uncertain,
-                    controllers: controllers.controllers(ControllerId::suite())?,
+                    controllers,
                     base: ConditionSpec::default(),
-                    initial: initial_conditions().to_vec(),
+                    initial,
                     from: SettingsFrom::Arguments,
                 })
             }

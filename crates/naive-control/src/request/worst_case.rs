@@ -150,7 +150,7 @@ impl PreparedWorstCase {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::request::{ControllerSelection, Controllers, RunSettings};
+    use crate::request::{ControllerSelection, Controllers, Problem, RunSettings};
 
     fn request(at: Vec<AtItem>, budget: Option<usize>) -> WorstCaseRequest {
         WorstCaseRequest {
@@ -161,6 +161,7 @@ mod tests {
                     dt: 0.01,
                     ..RunSettings::default()
                 },
+                problem: Problem::default(),
             },
             budget,
             seed: None,

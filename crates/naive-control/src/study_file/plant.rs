@@ -11,8 +11,7 @@
 
 use super::walk::{Field, Walked};
 use crate::error::{ConfigError, Field as Blamed, Matrix, PlantPart};
-use crate::params::format_number;
-use crate::plant::{LinearPlantMatrices, MAX_RATE_STEP};
+use crate::plant::{plant_name_problem, unresolved_mode, LinearPlantMatrices};
 use crate::sim::SimConfig;
 
 /// The name of a plant whose `[plant]` table gives none.
@@ -102,15 +101,8 @@ pub(super) fn read<'n>(field: &Field<'n>, config: &SimConfig) -> Walked<PlantTab
             ))
         }
     };
-    let rate = matrices.fastest_rate();
-    if rate * config.dt > MAX_RATE_STEP {
-        return Err(dynamics.error(format!(
-            "the plant's fastest mode |λ| = {} rad/s is not resolved by the step dt = {} s \
-             (|λ|·dt ≤ {MAX_RATE_STEP}, conventions §1.9): try dt ≤ {} s",
-            format_number(rate),
-            format_number(config.dt),
-            format_number(MAX_RATE_STEP / rate)
-        )));
+    if let Some(reason) = unresolved_mode(matrices.fastest_rate(), config.dt) {
+        return Err(dynamics.error(reason));
     }
     Ok(PlantTable { name, matrices })
 }
@@ -118,17 +110,9 @@ pub(super) fn read<'n>(field: &Field<'n>, config: &SimConfig) -> Walked<PlantTab
 /// A plant's name: 1 to 64 letters, digits, `-` or `_`, as a law's.
 fn plant_name(field: &Field<'_>) -> Walked<String> {
     let name = field.string()?;
-    let valid = !name.is_empty()
-        && name.len() <= 64
-        && name
-            .chars()
-            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_');
-    if valid {
-        Ok(name.to_string())
-    } else {
-        Err(field.error(format!(
-            "'{name}' is not a name: use 1 to 64 letters, digits, '-' or '_'"
-        )))
+    match plant_name_problem(name) {
+        None => Ok(name.to_string()),
+        Some(reason) => Err(field.error(reason)),
     }
 }
 
