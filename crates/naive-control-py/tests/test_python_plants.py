@@ -305,8 +305,10 @@ def test_non_finite_entries_and_bad_settled_states_are_refused():
 
 def test_python_control_systems_are_refused_where_a_study_file_refuses_them():
     refused(lambda: nc.plant(control.tf([1.0, 0.0], [1.0, 1.0])), "strictly proper")
-    refused(lambda: nc.plant(control.tf([1.0], [1.0, 1.0], dt=0.1)), "discrete-time",
-            "dt = 0.1")
+    refused(lambda: nc.plant(control.tf([1.0], [1.0, 1.0], dt=0.1)), "plant's system is discrete-time",
+            "dt = 0.1", "continuous-time plants only")
+    refused(lambda: nc.plant(control.ss([[1.0]], [[1.0]], [[1.0]], 0, dt=True)),
+            "discrete-time (an unspecified step)")
     refused(lambda: nc.plant(control.ss([[0, 1], [0, 0]], [[0], [1]], [[1, 0]], [[1]])),
             "D is not zero")
     refused(lambda: nc.plant(control.ss([[0, 1], [0, 0]], [[0, 1], [1, 0]], [[1, 0]],

@@ -112,15 +112,21 @@ def _system_name(system: Any) -> str | None:
     return name
 
 
-def _check_continuous(system: Any) -> None:
-    """Refuse a discrete-time python-control system: the laws run in continuous time (RK4 on
-    their rates), so a difference equation read as a differential one would give another law.
+def _check_continuous(system: Any, plant: bool = False) -> None:
+    """Refuse a discrete-time python-control system: the laws and plants run in continuous
+    time (RK4 on their rates), so a difference equation read as a differential one would give
+    another law (or plant, with ``plant``).
     python-control's ``dt`` is 0 for continuous time, ``None`` for a timebase left open (which
     it treats as continuous), and ``True`` or a positive step for discrete time."""
     dt = getattr(system, "dt", 0)
     if dt is None or (dt is not True and dt == 0):
         return
     step = "an unspecified step" if dt is True else f"step dt = {dt!r}"
+    if plant:
+        raise ValueError(
+            f"the plant's system is discrete-time ({step}): naive-control runs continuous-time "
+            "plants only; give the plant's continuous-time model (before it was discretised)"
+        )
     raise ValueError(
         f"the system is discrete-time ({step}): naive-control runs continuous-time laws "
         "only; give the law's continuous-time form (the design before it was sampled)"
@@ -219,7 +225,7 @@ def plant(A: Any, B: Any = None, C: Any = None, *, name: str | None = None,
     if B is None and C is None:
         system = A
         if _is_transfer_function(system) or all(hasattr(system, m) for m in "ABCD"):
-            _check_continuous(system)
+            _check_continuous(system, plant=True)
             if name is None:
                 name = _system_name(system)
         name = DEFAULT_PLANT_NAME if name is None else name
