@@ -151,15 +151,7 @@ pub(crate) fn problem(
                 InitialPoint::new(x0).map_err(|e| ConfigError::Malformed {
                     what: Setting::Initial.into(),
                     text: format!("{x0:?}"),
-                    reason: format!(
-                        "point {} of {}: {}",
-                        k + 1,
-                        points.len(),
-                        match e {
-                            ConfigError::Malformed { reason, .. } => reason,
-                            other => other.to_string(),
-                        }
-                    ),
+                    reason: format!("point {} of {}: {}", k + 1, points.len(), e),
                 })
             })
             .collect::<Result<Vec<_>, _>>()?;

@@ -381,7 +381,7 @@ fn start_of(
         },
         other => other,
     };
-    let point = InitialPoint::new(q0).map_err(at_q0)?;
+    let point = InitialPoint::new(q0).map_err(|e| at_q0(e.into()))?;
     let checked = Problem {
         initial: Some(vec![point]),
         ..problem.clone()
