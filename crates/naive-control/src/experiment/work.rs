@@ -259,14 +259,27 @@ pub fn check_plant_runs<S: PlantSet>(
 /// plant's outputs as the step loop holds them (a linear plant's size, which may exceed its
 /// outputs).
 pub fn delayed_width<S: PlantSet>(plant: &S) -> usize {
-    struct Width;
-    impl PlantVisitor for Width {
-        type Output = usize;
-        fn visit<P: Plant + 'static>(self, _: &P) -> usize {
-            P::Output::DIM
+    step_loop_widths(plant).outputs
+}
+
+/// How many outputs and states the step loop holds for a run on `plant`.
+struct StepLoopWidths {
+    outputs: usize,
+    states: usize,
+}
+
+fn step_loop_widths<S: PlantSet>(plant: &S) -> StepLoopWidths {
+    struct Widths;
+    impl PlantVisitor for Widths {
+        type Output = StepLoopWidths;
+        fn visit<P: Plant + 'static>(self, _: &P) -> StepLoopWidths {
+            StepLoopWidths {
+                outputs: P::Output::DIM,
+                states: P::State::DIM,
+            }
         }
     }
-    plant.visit(Width)
+    plant.visit(Widths)
 }
 
 /// Refuse a condition whose reference its plant cannot follow
@@ -452,14 +465,7 @@ pub fn sample_bytes(plant_states: usize, law_states: usize) -> f64 {
 /// How many states a run on `plant` records per sample: its state as the step loop holds it
 /// (a linear plant's size, which may exceed its order).
 pub fn recorded_plant_states<S: PlantSet>(plant: &S) -> usize {
-    struct Width;
-    impl PlantVisitor for Width {
-        type Output = usize;
-        fn visit<P: Plant + 'static>(self, _: &P) -> usize {
-            P::State::DIM
-        }
-    }
-    plant.visit(Width)
+    step_loop_widths(plant).states
 }
 
 /// The samples a recording of a run of `steps` steps keeps at every `every`-th step: those, the
