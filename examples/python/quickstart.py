@@ -7,6 +7,8 @@
 #     pip install ./crates/naive-control-py            # add pandas and control for the last cells
 
 # %%
+import math
+
 import naive_control as nc
 import numpy as np
 
@@ -84,6 +86,28 @@ called = nc.python_controller(SaturatedPD(), name="sat-pd")
 recorded = nc.python_controller(SaturatedPD(), name="sat-pd-recorded", record=True)
 both = nc.nominal([called, recorded])
 print("saturated PD in Python: NAST", both.nast("sat-pd"), "s; recorded:", both.nast("sat-pd-recorded"), "s")
+
+# %% [markdown]
+# ## A plant written in Python
+# Any object with `states`, `derivative(x, f) -> dx` and linear `outputs(x) -> y`: here a
+# pendulum hanging down, driven at its pivot by the saturated command. Every study takes it as
+# `plant=`, from whole initial states `initial=`; a mass sweep divides its input by the mass.
+
+# %%
+class Pendulum:
+    states = 2
+
+    def derivative(self, x, f):
+        return x[1], -math.sin(x[0]) - 0.2 * x[1] + f
+
+    def outputs(self, x):
+        return x[0], x[1]
+
+
+swing = nc.python_plant(Pendulum())
+print("pendulum:", swing, "fastest mode", round(swing.fastest_mode, 6), "rad/s")
+upright = nc.nominal(["pd", "homogeneous"], plant=swing, initial=[[3.0, 0.0], [0.0, 2.0], [-1.0, 1.0]])
+print("on the pendulum: NAST pd", round(upright.nast("pd"), 3), "s; homogeneous", round(upright.nast("homogeneous"), 3), "s")
 
 # %% [markdown]
 # ## The tuner (a short budget here: the default is 300 evaluations)

@@ -14,6 +14,7 @@ mod laws;
 mod merge;
 mod plants;
 mod python_law;
+mod python_plant;
 mod record;
 mod robustness;
 mod studies;
@@ -31,7 +32,7 @@ mod _native {
     #[pymodule_export]
     use super::merge::merge;
     #[pymodule_export]
-    use super::plants::{plant_matrices, plant_transfer_function, Plant};
+    use super::plants::{plant_matrices, plant_transfer_function, python_plant, Plant};
     #[pymodule_export]
     use super::robustness::{margins, montecarlo, worst_case};
     #[pymodule_export]

@@ -1,20 +1,72 @@
-//! Linear plants of one's own from Python (conventions §1.10): matrices or a transfer function,
-//! checked by the library as a study file's `[plant]` is, and the `plant=` and `initial=` of
-//! the studies as the library's [`Problem`].
+//! Plants of one's own from Python (conventions §1.10): linear ones from matrices or a transfer
+//! function, checked by the library as a study file's `[plant]` is, and plants written in
+//! Python ([`crate::python_plant`]); and the `plant=` and `initial=` of the studies as the
+//! library's [`Problem`].
 
 use crate::convert::bad_input;
+use crate::python_law::FailureSlot;
+use crate::python_plant::{PlantFailure, PythonDynamics};
+use crate::record::{RawNode, Record};
 use naive_control::base::InitialPoint;
 use naive_control::error::{ConfigError, Field, Setting};
-use naive_control::plant::{plant_name_problem, LinearPlantMatrices, PlantModel};
+use naive_control::params::format_number;
+use naive_control::plant::{
+    plant_name_problem, CodedPlant, LinearPlantMatrices, PlantModel, PlantSet,
+};
 use naive_control::request::Problem;
+use pyo3::exceptions::{PyAttributeError, PyValueError};
 use pyo3::prelude::*;
+use std::sync::Arc;
 
-/// A linear plant of one's own, `x' = A x + (B/m) f`, `y = C x`, checked; immutable. Made by
-/// `plant_matrices` or `plant_transfer_function`.
+/// What a plant is made of.
+pub(crate) enum PlantKind {
+    /// `x' = A x + (B/m) f`, `y = C x`
+    Matrices(LinearPlantMatrices),
+    /// `x' = derivative(x, f/m)` written in Python, `y = C x`
+    Python {
+        plant: CodedPlant,
+        c: Vec<Vec<f64>>,
+        recorded: bool,
+        failures: Arc<FailureSlot<PlantFailure>>,
+    },
+}
+
+/// A plant of one's own, checked; immutable. Made by `plant_matrices`,
+/// `plant_transfer_function` or `python_plant`.
 #[pyclass(frozen, module = "naive_control._native")]
 pub struct Plant {
     pub(crate) name: String,
-    pub(crate) matrices: LinearPlantMatrices,
+    pub(crate) kind: PlantKind,
+}
+
+impl Plant {
+    /// The plant as the library runs it.
+    pub(crate) fn model(&self) -> PlantModel {
+        match &self.kind {
+            PlantKind::Matrices(matrices) => PlantModel::Linear(matrices.build()),
+            PlantKind::Python { plant, .. } => PlantModel::Coded(plant.clone()),
+        }
+    }
+
+    /// The failure slot of a plant written in Python.
+    pub(crate) fn failures(&self) -> Option<&FailureSlot<PlantFailure>> {
+        match &self.kind {
+            PlantKind::Matrices(_) => None,
+            PlantKind::Python { failures, .. } => Some(failures),
+        }
+    }
+
+    /// The matrices of a linear plant; an `AttributeError` naming `what` for one written in
+    /// Python.
+    fn matrices(&self, what: &str) -> PyResult<&LinearPlantMatrices> {
+        match &self.kind {
+            PlantKind::Matrices(matrices) => Ok(matrices),
+            PlantKind::Python { .. } => Err(PyAttributeError::new_err(format!(
+                "the plant '{}' is written in Python: it has no matrix {what}",
+                self.name
+            ))),
+        }
+    }
 }
 
 #[pymethods]
@@ -28,59 +80,81 @@ impl Plant {
     /// The number of states `n`.
     #[getter]
     fn order(&self) -> usize {
-        self.matrices.order()
+        self.model().initial_dimension()
     }
 
     /// The number of outputs `p` (the rows of `C`).
     #[getter]
     fn outputs(&self) -> usize {
-        self.matrices.outputs()
+        self.model().output_count()
     }
 
     /// The states settling is judged on (from 0).
     #[getter]
     fn settle(&self) -> Vec<usize> {
-        self.matrices.settle().to_vec()
+        match &self.kind {
+            PlantKind::Matrices(matrices) => matrices.settle().to_vec(),
+            PlantKind::Python { plant, .. } => plant.settle().to_vec(),
+        }
     }
 
     /// `A`, row by row.
     #[getter]
     #[allow(non_snake_case)]
-    fn A(&self) -> Vec<Vec<f64>> {
-        self.matrices.a().to_vec()
+    fn A(&self) -> PyResult<Vec<Vec<f64>>> {
+        Ok(self.matrices("A")?.a().to_vec())
     }
 
     /// `B`, a column of `n` rows.
     #[getter]
     #[allow(non_snake_case)]
-    fn B(&self) -> Vec<Vec<f64>> {
-        self.matrices.b().iter().map(|&v| vec![v]).collect()
+    fn B(&self) -> PyResult<Vec<Vec<f64>>> {
+        Ok(self.matrices("B")?.b().iter().map(|&v| vec![v]).collect())
     }
 
     /// `C`, row by row.
     #[getter]
     #[allow(non_snake_case)]
     fn C(&self) -> Vec<Vec<f64>> {
-        self.matrices.c().to_vec()
+        match &self.kind {
+            PlantKind::Matrices(matrices) => matrices.c().to_vec(),
+            PlantKind::Python { c, .. } => c.clone(),
+        }
     }
 
-    /// The largest `|λ|` of `A`, rad/s: the step must resolve it, `|λ|·dt ≤ 0.5`.
+    /// The fastest mode's `|λ|`, rad/s, the step must resolve (`|λ|·dt ≤ 0.5`): `A`'s largest,
+    /// or for a plant written in Python the one given, else the largest of the Jacobian of its
+    /// rates at the origin.
     #[getter]
     fn fastest_mode(&self) -> f64 {
-        self.matrices.fastest_rate()
+        self.model().fastest_rate()
+    }
+
+    /// Whether the plant is written in Python and runs from a record of its `derivative`.
+    #[getter]
+    fn recorded(&self) -> bool {
+        matches!(self.kind, PlantKind::Python { recorded: true, .. })
     }
 
     fn __repr__(&self) -> String {
-        let n = self.matrices.order();
-        let settle = if self.matrices.settle().len() == n {
+        let n = self.order();
+        let settle = self.settle();
+        let settle = if settle.len() == n {
             String::new()
         } else {
-            format!(", settle={:?}", self.matrices.settle())
+            format!(", settle={settle:?}")
+        };
+        let written = match self.kind {
+            PlantKind::Matrices(_) => "",
+            PlantKind::Python {
+                recorded: false, ..
+            } => ", python",
+            PlantKind::Python { recorded: true, .. } => ", python, recorded",
         };
         format!(
-            "Plant({:?}, order={n}, outputs={}{settle})",
+            "Plant({:?}, order={n}, outputs={}{settle}{written})",
             self.name,
-            self.matrices.outputs()
+            self.outputs()
         )
     }
 }
@@ -109,7 +183,10 @@ pub fn plant_matrices(
 ) -> PyResult<Plant> {
     check_name(&name).map_err(bad_input)?;
     let matrices = LinearPlantMatrices::new(a, b, c, settle).map_err(bad_input)?;
-    Ok(Plant { name, matrices })
+    Ok(Plant {
+        name,
+        kind: PlantKind::Matrices(matrices),
+    })
 }
 
 /// The plant `y/f = num(s)/den(s)` named `name`, realised as a study file's `[plant] tf` is
@@ -124,7 +201,85 @@ pub fn plant_transfer_function(
     check_name(&name).map_err(bad_input)?;
     let matrices =
         LinearPlantMatrices::from_transfer_function(&num, &den, settle).map_err(bad_input)?;
-    Ok(Plant { name, matrices })
+    Ok(Plant {
+        name,
+        kind: PlantKind::Matrices(matrices),
+    })
+}
+
+/// The plant named `name` whose `order` states move by `object.derivative(x, f)`, with outputs
+/// `y = c x` (`c` read by the package from `object.outputs`), settling judged on `settle`, odd
+/// if `odd`, its fastest mode `fastest_mode` rad/s (else the Jacobian's at the origin), and
+/// evaluated from `record` (nodes and the rates' nodes) if given, once checked against
+/// `derivative`.
+#[pyfunction]
+#[pyo3(signature = (name, object, order, c, settle, odd, fastest_mode, record))]
+#[allow(clippy::too_many_arguments)]
+pub fn python_plant(
+    py: Python<'_>,
+    name: String,
+    object: Py<PyAny>,
+    order: usize,
+    c: Vec<Vec<f64>>,
+    settle: Vec<usize>,
+    odd: bool,
+    fastest_mode: Option<f64>,
+    record: Option<(Vec<RawNode>, Vec<usize>)>,
+) -> PyResult<Plant> {
+    check_name(&name).map_err(bad_input)?;
+    if !(1..=naive_control::base::MAX_PLANT_STATES).contains(&order) {
+        return Err(bad_input(ConfigError::Malformed {
+            what: Field::named("states"),
+            text: order.to_string(),
+            reason: format!(
+                "a plant has 1 to {} states",
+                naive_control::base::MAX_PLANT_STATES
+            ),
+        }));
+    }
+    let recorded = record.is_some();
+    let record = record
+        .map(|(nodes, outputs)| Record::of_rates(&nodes, &outputs, order))
+        .transpose()
+        .map_err(|reason| {
+            PyValueError::new_err(format!("the plant '{name}' cannot be recorded: {reason}"))
+        })?;
+    let (dynamics, failures) = PythonDynamics::new(py, &name, object, order, record)?;
+    let made = CodedPlant::new(
+        Arc::new(dynamics),
+        order,
+        c.clone(),
+        settle,
+        odd,
+        fastest_mode,
+    );
+    if let Some(failure) = failures.take() {
+        return Err(crate::studies::with_note(
+            py,
+            failure.error,
+            format!(
+                "naive-control: raised by the plant '{name}' in derivative(x = {}, f = {}), \
+                 while its fastest mode was found from the rates at the origin",
+                shown_state(&failure.state),
+                format_number(failure.force)
+            ),
+        ));
+    }
+    Ok(Plant {
+        name,
+        kind: PlantKind::Python {
+            plant: made.map_err(bad_input)?,
+            c,
+            recorded,
+            failures,
+        },
+    })
+}
+
+/// A state as a note shows it: `(x1, …, xn)`.
+pub(crate) fn shown_state(state: &[f64]) -> String {
+    let parts: Vec<String> = state.iter().map(|&v| format_number(v)).collect();
+    format!("({})", parts.join(", "))
 }
 
 /// The library's problem of a call's `plant=` and `initial=` (each whole initial state a list
@@ -136,10 +291,7 @@ pub(crate) fn problem(
     let mut problem = match plant {
         Some(plant) => {
             let plant = plant.get();
-            Problem::on(
-                PlantModel::Linear(plant.matrices.build()),
-                plant.name.clone(),
-            )
+            Problem::on(plant.model(), plant.name.clone())
         }
         None => Problem::default(),
     };

@@ -47,15 +47,24 @@ pub struct Failure {
     pub first_measurement: [f64; 2],
 }
 
-/// The failure slot a law's copies share.
-#[derive(Default)]
-pub struct FailureSlot {
+/// The failure slot a law's (or a plant's, `F` its failure) copies share.
+pub struct FailureSlot<F = Failure> {
     failed: AtomicBool,
-    failure: Mutex<Option<Failure>>,
+    failure: Mutex<Option<F>>,
 }
 
-impl FailureSlot {
-    fn record(&self, failure: Failure) {
+impl<F> Default for FailureSlot<F> {
+    fn default() -> Self {
+        FailureSlot {
+            failed: AtomicBool::new(false),
+            failure: Mutex::new(None),
+        }
+    }
+}
+
+impl<F> FailureSlot<F> {
+    /// Keep `failure` unless one is kept already.
+    pub(crate) fn record(&self, failure: F) {
         let mut slot = self.failure.lock().unwrap_or_else(PoisonError::into_inner);
         if slot.is_none() {
             *slot = Some(failure);
@@ -63,12 +72,12 @@ impl FailureSlot {
         self.failed.store(true, Ordering::Relaxed);
     }
 
-    fn has_failed(&self) -> bool {
+    pub(crate) fn has_failed(&self) -> bool {
         self.failed.load(Ordering::Relaxed)
     }
 
     /// The failure, if any, leaving the slot empty for the next study.
-    pub fn take(&self) -> Option<Failure> {
+    pub fn take(&self) -> Option<F> {
         self.failed.store(false, Ordering::Relaxed);
         self.failure
             .lock()
@@ -295,7 +304,7 @@ thread_local! {
 /// state that lives as long as the thread. Without it, each hold of the GIL creates a thread
 /// state and destroys it on release, and with it the interpreter's frame stack, mapped and
 /// unmapped for every call into Python, which costs more than the call itself.
-fn keep_thread_state() {
+pub(crate) fn keep_thread_state() {
     KEPT.with(|kept| {
         if kept.get() {
             return;
@@ -317,14 +326,22 @@ fn keep_thread_state() {
 /// `naive_control._evaluate_lanes`, looked up once.
 fn lanes_helper(py: Python<'_>) -> PyResult<&Bound<'_, PyAny>> {
     static HELPER: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
-    HELPER
-        .get_or_try_init(py, || {
-            Ok(py
-                .import(intern!(py, "naive_control"))?
-                .getattr(intern!(py, "_evaluate_lanes"))?
-                .unbind())
-        })
-        .map(|helper| helper.bind(py))
+    package_function(py, &HELPER, intern!(py, "_evaluate_lanes"))
+}
+
+/// The package's function `name`, looked up once into `cell`.
+pub(crate) fn package_function<'py>(
+    py: Python<'py>,
+    cell: &'static PyOnceLock<Py<PyAny>>,
+    name: &Bound<'py, pyo3::types::PyString>,
+) -> PyResult<&'py Bound<'py, PyAny>> {
+    cell.get_or_try_init(py, || {
+        Ok(py
+            .import(intern!(py, "naive_control"))?
+            .getattr(name)?
+            .unbind())
+    })
+    .map(|helper| helper.bind(py))
 }
 
 /// The law `object` named `name`, with `states` states, measuring `sensing`, odd if `odd`,

@@ -1,9 +1,10 @@
-//! A Python law's record: the arithmetic its `evaluate` did on symbolic inputs, recorded once
-//! by the Python package (`python_controller(..., record=True)`) and evaluated here, off the
-//! GIL, for every run and RK4 stage.
+//! A Python law's or plant's record: the arithmetic its `evaluate` (a plant's `derivative`) did
+//! on symbolic inputs, recorded once by the Python package (`python_controller(...,
+//! record=True)`, `python_plant(..., record=True)`) and evaluated here, off the GIL, for every
+//! run and RK4 stage.
 //!
 //! The record is a list of nodes in the order Python computed them: the inputs (`tau`, the
-//! law's states, the measurement), constants, and IEEE operations on earlier nodes (`+ − × ÷`,
+//! law's states, the measurement; a plant's states and its force), constants, and IEEE operations on earlier nodes (`+ − × ÷`,
 //! negation, `abs`, and the package's `sat` and `sign`). Each operation here is the one Python's
 //! floats do, in the same order, so a lane gets the bits `evaluate` would have returned. The one
 //! difference is division by zero: Python raises `ZeroDivisionError`, the record gives ±∞ or NaN
@@ -45,13 +46,19 @@ enum Node {
 #[derive(Debug, Clone)]
 pub struct Record {
     nodes: Vec<Node>,
-    /// `u`, then each state's rate
+    /// a law's `u`, then each state's rate; a plant's rates
     outputs: Vec<usize>,
 }
 
 /// A node as the Python package sends it: `(operation, a, b, value)`; `a` and `b` are operand
 /// indices (or an input's index), `value` a constant's.
 pub type RawNode = (String, usize, usize, f64);
+
+/// How many outputs a record must have, and whose they are, for messages.
+struct Expected {
+    count: usize,
+    what: String,
+}
 
 impl Record {
     /// The record of a law with `states` states measuring `measured` numbers, from its
@@ -61,6 +68,30 @@ impl Record {
         outputs: &[usize],
         states: usize,
         measured: usize,
+    ) -> Result<Record, String> {
+        let expected = Expected {
+            count: states + 1,
+            what: format!("a law with {states} states (u and its rates)"),
+        };
+        Self::parse(nodes, outputs, states, measured, expected)
+    }
+
+    /// The record of a plant's `derivative(x, f)` with `order` states: its inputs are the
+    /// states (`state` nodes) and the force (`measured` node 0), its outputs the `order` rates.
+    pub fn of_rates(nodes: &[RawNode], outputs: &[usize], order: usize) -> Result<Record, String> {
+        let expected = Expected {
+            count: order,
+            what: format!("a plant of {order} states (a rate for each)"),
+        };
+        Self::parse(nodes, outputs, order, 1, expected)
+    }
+
+    fn parse(
+        nodes: &[RawNode],
+        outputs: &[usize],
+        states: usize,
+        measured: usize,
+        expected: Expected,
     ) -> Result<Record, String> {
         if nodes.len() > MAX_RECORD_NODES {
             return Err(format!(
@@ -85,7 +116,7 @@ impl Record {
                 "measured" if *a < measured => Node::Measured(*a),
                 "state" | "measured" => {
                     return Err(format!(
-                        "node {index} reads {operation} {a}; the law has {states} states and \
+                        "node {index} reads {operation} {a}; it has {states} states and \
                          measures {measured} numbers"
                     ))
                 }
@@ -102,11 +133,12 @@ impl Record {
             };
             parsed.push(node);
         }
-        if outputs.len() != states + 1 {
+        if outputs.len() != expected.count {
             return Err(format!(
-                "the record has {} outputs; a law with {states} states has {} (u and its rates)",
+                "the record has {} outputs; {} has {}",
                 outputs.len(),
-                states + 1
+                expected.what,
+                expected.count
             ));
         }
         if let Some(bad) = outputs.iter().find(|&&o| o >= parsed.len()) {
@@ -129,62 +161,76 @@ impl Record {
         xc: &[[f64; N]; L],
         y: &[Measurement<'_>; L],
     ) -> [(f64, [f64; N]); L] {
-        thread_local! {
-            /// Each worker's registers, grown to the largest record it has run and then reused:
-            /// no allocation per evaluation.
-            static REGISTERS: RefCell<Vec<f64>> = const { RefCell::new(Vec::new()) };
-        }
-        REGISTERS.with(|registers| {
-            let mut registers = registers.borrow_mut();
-            let needed = self.nodes.len() * L;
-            if registers.len() < needed {
-                registers.resize(needed, 0.0);
-            }
-            self.fill::<L>(&mut registers[..needed], tau, xc, y);
-            let mut out = [(0.0, [0.0; N]); L];
+        let mut out = [(0.0, [0.0; N]); L];
+        let inputs = Inputs {
+            tau,
+            state: |l: usize, k: usize| xc[l][k],
+            measured: |l: usize, k: usize| y[l].output(k),
+        };
+        with_registers(self.nodes.len() * L, |registers| {
+            self.fill(registers, L, &inputs);
             for (l, (u, rates)) in out.iter_mut().enumerate() {
                 *u = registers[self.outputs[0] * L + l];
                 for (k, &node) in self.outputs[1..].iter().enumerate() {
                     rates[k] = registers[node * L + l];
                 }
             }
-            out
-        })
+        });
+        out
     }
 
-    /// Every node's value in every lane, node `i` of lane `l` at `registers[i * L + l]`.
-    fn fill<const L: usize>(
+    /// A plant's rates, recorded as `derivative(x, f)` (the states its `state` inputs, the
+    /// force its `measured` input 0), for `lanes` lanes laid out state by state (component `k`
+    /// of lane `l` at `[k * lanes + l]`, as [`naive_control::plant::CodedDynamics`] has them).
+    pub fn evaluate_rates(&self, lanes: usize, x: &[f64], f: &[f64], rates: &mut [f64]) {
+        let inputs = Inputs {
+            tau: 0.0,
+            state: |l: usize, k: usize| x[k * lanes + l],
+            measured: |l: usize, _: usize| f[l],
+        };
+        with_registers(self.nodes.len() * lanes, |registers| {
+            self.fill(registers, lanes, &inputs);
+            for (k, &node) in self.outputs.iter().enumerate() {
+                rates[k * lanes..(k + 1) * lanes]
+                    .copy_from_slice(&registers[node * lanes..(node + 1) * lanes]);
+            }
+        });
+    }
+
+    /// Every node's value in every lane, node `i` of lane `l` at `registers[i * lanes + l]`.
+    /// Inlined, so that a caller with a constant number of lanes gets loops of that length.
+    #[inline(always)]
+    fn fill<S: Fn(usize, usize) -> f64, M: Fn(usize, usize) -> f64>(
         &self,
         registers: &mut [f64],
-        tau: f64,
-        xc: &[impl AsRef<[f64]>; L],
-        y: &[Measurement<'_>; L],
+        lanes: usize,
+        inputs: &Inputs<S, M>,
     ) {
         for (i, node) in self.nodes.iter().enumerate() {
-            let (done, rest) = registers.split_at_mut(i * L);
-            let out = &mut rest[..L];
-            let lanes = |k: usize| &done[k * L..k * L + L];
+            let (done, rest) = registers.split_at_mut(i * lanes);
+            let out = &mut rest[..lanes];
+            let lanes_of = |k: usize| &done[k * lanes..k * lanes + lanes];
             match *node {
-                Node::Tau => out.fill(tau),
+                Node::Tau => out.fill(inputs.tau),
                 Node::State(k) => {
-                    for (o, state) in out.iter_mut().zip(xc) {
-                        *o = state.as_ref()[k];
+                    for (l, o) in out.iter_mut().enumerate() {
+                        *o = (inputs.state)(l, k);
                     }
                 }
                 Node::Measured(k) => {
-                    for (o, y) in out.iter_mut().zip(y) {
-                        *o = y.output(k);
+                    for (l, o) in out.iter_mut().enumerate() {
+                        *o = (inputs.measured)(l, k);
                     }
                 }
                 Node::Constant(value) => out.fill(value),
-                Node::Add(a, b) => binary(out, lanes(a), lanes(b), |x, z| x + z),
-                Node::Subtract(a, b) => binary(out, lanes(a), lanes(b), |x, z| x - z),
-                Node::Multiply(a, b) => binary(out, lanes(a), lanes(b), |x, z| x * z),
-                Node::Divide(a, b) => binary(out, lanes(a), lanes(b), |x, z| x / z),
-                Node::Negate(a) => unary(out, lanes(a), |x| -x),
-                Node::Absolute(a) => unary(out, lanes(a), f64::abs),
-                Node::Saturate(a, b) => binary(out, lanes(a), lanes(b), sat::<f64>),
-                Node::Sign(a) => unary(out, lanes(a), sign::<f64>),
+                Node::Add(a, b) => binary(out, lanes_of(a), lanes_of(b), |x, z| x + z),
+                Node::Subtract(a, b) => binary(out, lanes_of(a), lanes_of(b), |x, z| x - z),
+                Node::Multiply(a, b) => binary(out, lanes_of(a), lanes_of(b), |x, z| x * z),
+                Node::Divide(a, b) => binary(out, lanes_of(a), lanes_of(b), |x, z| x / z),
+                Node::Negate(a) => unary(out, lanes_of(a), |x| -x),
+                Node::Absolute(a) => unary(out, lanes_of(a), f64::abs),
+                Node::Saturate(a, b) => binary(out, lanes_of(a), lanes_of(b), sat::<f64>),
+                Node::Sign(a) => unary(out, lanes_of(a), sign::<f64>),
             }
         }
     }
@@ -192,10 +238,37 @@ impl Record {
     /// `(u, dxc)` at one point, for checking the record against the law's `evaluate`.
     pub fn evaluate_at(&self, tau: f64, xc: &[f64], y: &Measurement) -> (f64, Vec<f64>) {
         let mut registers = vec![0.0; self.nodes.len()];
-        self.fill::<1>(&mut registers, tau, &[xc], &[*y]);
+        let inputs = Inputs {
+            tau,
+            state: |_: usize, k: usize| xc[k],
+            measured: |_: usize, k: usize| y.output(k),
+        };
+        self.fill(&mut registers, 1, &inputs);
         let rates = self.outputs[1..].iter().map(|&n| registers[n]).collect();
         (registers[self.outputs[0]], rates)
     }
+}
+
+/// What a record's input nodes read: `state(lane, k)` and `measured(lane, k)`.
+struct Inputs<S, M> {
+    tau: f64,
+    state: S,
+    measured: M,
+}
+
+/// `f` with `needed` registers of this thread: each worker's registers are grown to the
+/// largest record it has run and then reused, no allocation per evaluation.
+fn with_registers(needed: usize, f: impl FnOnce(&mut [f64])) {
+    thread_local! {
+        static REGISTERS: RefCell<Vec<f64>> = const { RefCell::new(Vec::new()) };
+    }
+    REGISTERS.with(|registers| {
+        let mut registers = registers.borrow_mut();
+        if registers.len() < needed {
+            registers.resize(needed, 0.0);
+        }
+        f(&mut registers[..needed]);
+    });
 }
 
 /// `out = f(x, z)` lane by lane (generic, so each operation's loop is compiled with it inlined).

@@ -54,7 +54,7 @@ pub fn margins(
     if let Some(keys) = keys {
         return key_margins(
             py,
-            &controllers,
+            (&controllers, plant.as_ref()),
             source,
             keys,
             [tests.is_some(), m0.is_some(), seed != 0],
@@ -73,9 +73,9 @@ pub fn margins(
     };
     let prepared = request.prepare().map_err(bad_input)?;
     admit(Ok(prepared.work), max_steps, max_memory, prepared.from)?;
-    clear_failures(&controllers);
+    clear_failures(&controllers, plant.as_ref());
     let result = run_interruptible(py, |stop| prepared.run_until(&|| {}, &|| stop.requested()));
-    raise_python_failure(py, &controllers, "the margins")?;
+    raise_python_failure(py, &controllers, plant.as_ref(), "the margins")?;
     to_python(py, &result?.map_err(interrupted)?)
 }
 
@@ -85,7 +85,7 @@ pub fn margins(
 #[allow(clippy::too_many_arguments)]
 fn key_margins(
     py: Python<'_>,
-    controllers: &[Bound<'_, Controller>],
+    (controllers, plant): (&[Bound<'_, Controller>], Option<&Bound<'_, Plant>>),
     source: MarginsSource,
     keys: Vec<String>,
     given: [bool; 3],
@@ -107,9 +107,9 @@ fn key_margins(
     let request = KeyMarginsRequest { source, keys, tol };
     let prepared = request.prepare().map_err(bad_input)?;
     admit(Ok(prepared.work), max_steps, max_memory, prepared.from)?;
-    clear_failures(controllers);
+    clear_failures(controllers, plant);
     let result = run_interruptible(py, |stop| prepared.run_until(&|| {}, &|| stop.requested()));
-    raise_python_failure(py, controllers, "the margins")?;
+    raise_python_failure(py, controllers, plant, "the margins")?;
     to_python(py, &result?.map_err(interrupted)?)
 }
 
@@ -138,6 +138,8 @@ struct UncertainSource<'py> {
     from: UncertainFrom,
     /// the Controllers given, whose Python laws' exceptions are raised
     given: Vec<Bound<'py, Controller>>,
+    /// the plant given, whose exceptions are raised if it is written in Python
+    plant: Option<Bound<'py, Plant>>,
 }
 
 /// The source's inputs, as the Python functions take them.
@@ -182,6 +184,7 @@ impl<'py> SourceArgs<'py> {
                 set: self.set,
             },
             given: Vec::new(),
+            plant: None,
         })
     }
 
@@ -219,6 +222,7 @@ impl<'py> SourceArgs<'py> {
                 problem: problem(self.plant.as_ref(), self.initial)?,
             },
             given,
+            plant: self.plant,
         })
     }
 }
@@ -278,7 +282,7 @@ pub fn montecarlo<'py>(
     let study = &prepared.study;
     // The command the header and the summary give: the command line's for the same run.
     let command = command_line::montecarlo(&request);
-    clear_failures(&source.given);
+    clear_failures(&source.given, source.plant.as_ref());
     let done = run_interruptible(py, |stop| {
         let mut records = Vec::new();
         prepared
@@ -290,7 +294,7 @@ pub fn montecarlo<'py>(
             )
             .map(|summary| (records, summary))
     });
-    raise_python_failure(py, &source.given, "the Monte Carlo")?;
+    raise_python_failure(py, &source.given, source.plant.as_ref(), "the Monte Carlo")?;
     let (records, summary) = done?.map_err(interrupted)?;
     let out = PyDict::new(py);
     out.set_item("montecarlo", to_python(py, &study.header(&command))?)?;
@@ -352,12 +356,17 @@ pub fn worst_case<'py>(
     let prepared = request.prepare().map_err(bad_input)?;
     admit(Ok(prepared.work), max_steps, max_memory, prepared.from)?;
     let (search, point) = (&prepared.search, &prepared.point);
-    clear_failures(&source.given);
+    clear_failures(&source.given, source.plant.as_ref());
     let found = run_interruptible(py, |stop| match point {
         Some(values) => Ok(search.run_at(values)),
         None => search.run_until(&|| {}, &|| stop.requested()),
     });
-    raise_python_failure(py, &source.given, "the worst-case search")?;
+    raise_python_failure(
+        py,
+        &source.given,
+        source.plant.as_ref(),
+        "the worst-case search",
+    )?;
     let mut found = found?.map_err(interrupted)?;
     // Each worst point with the command line's words that simulate it again.
     for worst in &mut found {

@@ -4,7 +4,7 @@
 use crate::convert::{bad_input, to_python};
 use crate::interrupt::run_interruptible;
 use crate::laws::Controller;
-use crate::plants::{problem, Plant};
+use crate::plants::{problem, shown_state, Plant};
 use naive_control::base::InitialPoint;
 use naive_control::engine::AnyController;
 use naive_control::error::{ConfigError, Field, Setting};
@@ -88,40 +88,62 @@ fn run_study_py(
     py: Python<'_>,
     limits: &WorkLimits,
     study: &Study,
-    controllers: &[Bound<'_, Controller>],
+    (controllers, plant): (&[Bound<'_, Controller>], Option<&Bound<'_, Plant>>),
     what: &str,
 ) -> PyResult<(Py<PyAny>, f64)> {
     limits
         .check(&study.work().map_err(bad_input)?)
         .map_err(bad_input)?;
-    clear_failures(controllers);
+    clear_failures(controllers, plant);
     let result = run_interruptible(py, |stop| {
         let started = Instant::now();
         let result = Runner::new(study).stop(&|| stop.requested()).run();
         (result, started.elapsed().as_secs_f64())
     });
-    raise_python_failure(py, controllers, what)?;
+    raise_python_failure(py, controllers, plant, what)?;
     let (result, seconds) = result?;
     let data = to_python(py, &result.map_err(interrupted)?)?;
     Ok((data, seconds))
 }
 
-/// Forget what the laws written in Python among `controllers` raised before.
-pub(crate) fn clear_failures(controllers: &[Bound<'_, Controller>]) {
+/// Forget what the laws written in Python among `controllers`, and the plant `plant` if it is
+/// written in Python, raised before.
+pub(crate) fn clear_failures(
+    controllers: &[Bound<'_, Controller>],
+    plant: Option<&Bound<'_, Plant>>,
+) {
     for c in controllers {
         if let Some(slot) = &c.get().failures {
             slot.take();
         }
     }
+    if let Some(slot) = plant.and_then(|p| p.get().failures()) {
+        slot.take();
+    }
 }
 
-/// The first exception a law written in Python among `controllers` raised during `what`,
-/// raised, with a note naming the controller, the time and the run.
+/// The first exception the plant `plant` (written in Python) or a law written in Python among
+/// `controllers` raised during `what`, raised, with a note naming the plant (the state and
+/// force it was called at) or the controller (the time and the run).
 pub(crate) fn raise_python_failure(
     py: Python<'_>,
     controllers: &[Bound<'_, Controller>],
+    plant: Option<&Bound<'_, Plant>>,
     what: &str,
 ) -> PyResult<()> {
+    if let Some(plant) = plant {
+        let plant = plant.get();
+        if let Some(failure) = plant.failures().and_then(|slot| slot.take()) {
+            let note = format!(
+                "naive-control: raised by the plant '{}' in derivative(x = {}, f = {}), during \
+                 {what}; the study was stopped and returns nothing",
+                plant.name,
+                shown_state(&failure.state),
+                format_number(failure.force),
+            );
+            return Err(with_note(py, failure.error, note));
+        }
+    }
     for c in controllers {
         let c = c.get();
         let Some(failure) = c.failures.as_ref().and_then(|slot| slot.take()) else {
@@ -142,7 +164,7 @@ pub(crate) fn raise_python_failure(
 
 /// `error` with `note` added (`add_note`, Python 3.11 and later), or, where exceptions have no
 /// notes, a `RuntimeError` saying `note` caused by `error`.
-fn with_note(py: Python<'_>, error: PyErr, note: String) -> PyErr {
+pub(crate) fn with_note(py: Python<'_>, error: PyErr, note: String) -> PyErr {
     let value = error.value(py);
     if value.hasattr("add_note").unwrap_or(false)
         && value.call_method1("add_note", (note.clone(),)).is_ok()
@@ -184,7 +206,13 @@ pub fn nominal(
     );
     let study = request.study_of(laws(&controllers)).map_err(bad_input)?;
     let limits = work_limits(max_steps, max_memory).map_err(bad_input)?;
-    run_study_py(py, &limits, &study, &controllers, "the nominal study")
+    run_study_py(
+        py,
+        &limits,
+        &study,
+        (&controllers, plant.as_ref()),
+        "the nominal study",
+    )
 }
 
 /// The test `test` (an id of `test_ids()`) of `controllers` over its grid, or over `values`:
@@ -226,7 +254,7 @@ pub fn sweep(
         py,
         &limits,
         &study,
-        &controllers,
+        (&controllers, plant.as_ref()),
         &format!("the {test} sweep"),
     )
 }
@@ -316,13 +344,18 @@ pub fn simulate<'py>(
     }
     limits.check(&work).map_err(bad_input)?;
     let shown_states = controller.get().shown_states;
-    clear_failures(std::slice::from_ref(&controller));
+    clear_failures(std::slice::from_ref(&controller), plant.as_ref());
     let (result, trajectory) = py.detach(|| {
         let mut recorder = TrajectoryRecorder::new(every, samples as usize + 2);
         let result = Runner::condition(&condition, &law, &config).record(start, &mut recorder);
         (result, recorder.finish())
     });
-    raise_python_failure(py, std::slice::from_ref(&controller), "simulate")?;
+    raise_python_failure(
+        py,
+        std::slice::from_ref(&controller),
+        plant.as_ref(),
+        "simulate",
+    )?;
     let out = PyDict::new(py);
     let column = |k: usize| trajectory.body.iter().map(|b| b[k]).collect::<Vec<f64>>();
     out.set_item("t", PyArray1::from_vec(py, trajectory.t.clone()))?;
@@ -471,11 +504,11 @@ pub fn tune(
         PreparedTune::Gain { request, work } => {
             let limits = work_limits(max_steps, 8.0).map_err(bad_input)?;
             limits.check(&work).map_err(bad_input)?;
-            clear_failures(&given);
+            clear_failures(&given, plant.as_ref());
             let result = run_interruptible(py, |stop| {
                 tune_gain_until(&request, &|| {}, &|| stop.requested())
             });
-            raise_python_failure(py, &given, "the integrator's tuning")?;
+            raise_python_failure(py, &given, plant.as_ref(), "the integrator's tuning")?;
             to_python(py, &result?.map_err(bad_input)?.map_err(interrupted)?)
         }
     }

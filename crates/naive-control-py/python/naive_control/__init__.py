@@ -19,11 +19,23 @@ place in any study with ``plant=``, from whole initial states ``initial=``::
                       [[1, 0, 0], [0, 1, 0]], name="lagged")
     nc.nominal(["pd"], plant=lagged, initial=[[5, 0, 0], [0, 5, 0]])
 
+and so does a plant written in Python, ``derivative(x, f)`` its rates and ``outputs(x)`` its
+(linear) outputs::
+
+    class Pendulum:
+        states = 2
+        def derivative(self, x, f):
+            return x[1], -math.sin(x[0]) - 0.2 * x[1] + f
+        def outputs(self, x):
+            return x[0], x[1]
+    nc.nominal(["pd"], plant=nc.python_plant(Pendulum()))
+
 Bad input raises ``ValueError`` with the command line's message, before anything runs.
 """
 
 from __future__ import annotations
 
+import math
 import os
 import re
 from typing import Any, Iterable, Mapping, Sequence, Union
@@ -53,6 +65,7 @@ __all__ = [
     "nominal",
     "plant",
     "python_controller",
+    "python_plant",
     "run",
     "sat",
     "sign",
@@ -150,7 +163,8 @@ def state_space(
     entries :func:`tune` may vary and their ranges: ``{"d[0][0]": (-5.0, -0.1)}`` (the entries
     are ``Controller.params``'s names).
 
-    ``A`` may instead be a python-control ``StateSpace`` or ``TransferFunction`` (SISO, from
+    ``A`` may instead be an object with ``derivative(x, f)``: a plant written in Python, as
+    :func:`python_plant` makes it. It may be a python-control ``StateSpace`` or ``TransferFunction`` (SISO, from
     ``q1``, continuous-time: a discrete-time one raises ``ValueError``), used as it is: for a
     ``K`` designed for ``u = -K y``, pass ``-K``.
 
@@ -204,7 +218,8 @@ def plant(A: Any, B: Any = None, C: Any = None, *, name: str | None = None,
     entries), ``C`` p × n (1 ≤ p ≤ 16), every entry finite (nested lists or numpy arrays).
     ``settle`` names the states whose norm settling is judged on (from 0; default every one).
 
-    ``A`` may instead be a python-control ``StateSpace`` (one input, ``D`` zero) or a SISO
+    ``A`` may instead be an object with ``derivative(x, f)``: a plant written in Python, as
+    :func:`python_plant` makes it. It may be a python-control ``StateSpace`` (one input, ``D`` zero) or a SISO
     ``TransferFunction`` ``y/f = num(s)/den(s)`` (strictly proper), realised in controllable
     canonical form as a study file's ``[plant] tf`` is; continuous-time only (a discrete-time
     one raises ``ValueError``). ``name`` (1 to 64 letters, digits, ``-`` or ``_``) defaults to
@@ -221,6 +236,8 @@ def plant(A: Any, B: Any = None, C: Any = None, *, name: str | None = None,
     >>> (lagged.order, lagged.outputs, lagged.name)
     (3, 2, 'lagged')
     """
+    if B is None and C is None and hasattr(A, "derivative"):
+        return python_plant(A, name=name, settle=settle)
     settle = [] if settle is None else [_index(i) for i in settle]
     if B is None and C is None:
         system = A
@@ -255,6 +272,155 @@ def plant(A: Any, B: Any = None, C: Any = None, *, name: str | None = None,
     if b.ndim == 1:
         b = b.reshape(-1, 1)
     return _native.plant_matrices(name, _matrix(A), _matrix(b), _matrix(C), settle)
+
+
+def python_plant(system: Any, *, states: int | None = None, name: str | None = None,
+                 settle: Sequence[int] | None = None, odd: bool | None = None,
+                 fastest_mode: float | None = None, record: bool = False) -> Plant:
+    """A plant written in Python (``docs/conventions.md`` §1.10): ``system.derivative(x, f)``
+    returns the rates of its ``states`` states (a sequence of n numbers) at the state ``x`` (a
+    tuple of n numbers) under the input ``f``, the saturated command plus any disturbance
+    divided by the true mass (the mass test divides it by m, as ``B / m`` on a linear plant);
+    ``system.outputs(x)`` returns its p outputs (1 ≤ p ≤ 16), what the sensor measures and the
+    laws see (after delay and noise). The outputs must be linear in the state, ``y = C x``: the
+    delay line takes their rates as ``C x'``. ``C`` is read from ``outputs`` at the unit states
+    and checked at 40 states; the engine then computes ``C x`` itself. A plant has 1 to 16
+    states, which start from ``initial=`` (the paper's circle in its first two states by
+    default).
+
+    ``states``, ``name``, ``settle`` and ``odd`` default to the object's attributes of those
+    names (``states`` must then be one; then the class's name, every state, False).
+    ``settle`` names the states whose norm settling is judged on. ``odd`` declares
+    ``derivative(-x, -f) == -derivative(x, f)`` exactly, so that the studies mirror one run of
+    each mirror pair. ``fastest_mode`` (rad/s) is the plant's fastest mode, which the step must
+    resolve (``|λ|·dt ≤ 0.5``); by default the largest ``|λ|`` of the Jacobian of the rates at
+    the origin under no force (central differences). A plant that is faster away from the
+    origin needs it given.
+
+    The rates are computed by calling ``derivative`` once per RK4 stage for every run still
+    going (the GIL held for each call). ``record=True`` instead calls it once on symbolic
+    inputs and keeps its arithmetic (``+ - * /``, unary minus, ``abs``, :func:`sat`,
+    :func:`sign`), which the engine evaluates without Python and the GIL, on every core (its
+    state held at the size 16, a two-state plant takes several times a matrix plant's time);
+    the record must give the bits ``derivative`` gives at 40 check points, or
+    ``ValueError`` says where it does not, and one that calls ``math`` or numpy, or branches
+    on its input, cannot be recorded. An exception ``derivative`` raises stops the study and
+    is raised again, with a note naming the plant and the state it was called at.
+
+    A plant written in Python takes the tests that change the sensor, the actuator, the
+    exogenous signals and the mass; the paper's pole and appendage tests, a command to follow,
+    and a study file are refused.
+
+    >>> class Stiffening:
+    ...     states = 2
+    ...     def derivative(self, x, f):
+    ...         return x[1], -0.1 * x[0] * x[0] * x[0] + f
+    ...     def outputs(self, x):
+    ...         return x[0], x[1]
+    >>> plant = python_plant(Stiffening(), record=True)
+    >>> (plant.order, plant.outputs, plant.recorded)
+    (2, 2, True)
+    >>> nominal("pd", plant=plant, horizon=60.0).nast("pd") > 0
+    True
+    """
+    for method in ("derivative", "outputs"):
+        if not callable(getattr(system, method, None)):
+            raise ValueError(f"a plant written in Python needs a method {method}(...): "
+                             f"{system!r} has none (derivative(x, f) -> dx, outputs(x) -> y)")
+    if states is None:
+        states = getattr(system, "states", None)
+        if states is None:
+            raise ValueError(f"a plant written in Python needs its number of states: give "
+                             f"states= or a states attribute to {system!r}")
+    if isinstance(states, bool) or int(states) != states or not 1 <= int(states) <= 16:
+        raise ValueError(f"malformed states {states!r}: a plant has 1 to 16 states")
+    states = int(states)
+    if name is None:
+        name = getattr(system, "name", None) or type(system).__name__
+    if settle is None:
+        settle = getattr(system, "settle", None)
+    settle = [] if settle is None else [_index(i) for i in settle]
+    if odd is None:
+        odd = bool(getattr(system, "odd", False))
+    c = _linear_outputs(system, states, name)
+    recorded = None
+    if record:
+        try:
+            recorded = _record.record_plant(system, states)
+        except Exception as error:
+            raise ValueError(f"the plant '{name}' cannot be recorded: {error}") from error
+    if fastest_mode is not None:
+        fastest_mode = float(fastest_mode)
+    return _native.python_plant(name, system, states, c, settle, bool(odd), fastest_mode,
+                                recorded)
+
+
+def _check_state(k: int, states: int) -> list[float]:
+    """State ``k`` of the points the outputs are checked at: within ±5 in each component."""
+    return [5.0 * math.sin(0.7 * k + 1.3 * i + 0.4) for i in range(states)]
+
+
+def _linear_outputs(system: Any, states: int, name: str) -> list[list[float]]:
+    """``C`` of ``system.outputs``, read at the unit states and checked to be linear: zero at
+    the origin, and ``C x`` to within rounding at 40 states."""
+
+    def outputs(x: list[float]) -> np.ndarray:
+        try:
+            y = np.asarray(system.outputs(tuple(x)), dtype=float)
+        except (TypeError, ValueError) as error:
+            raise ValueError(f"the plant '{name}': outputs(x) must return a sequence of "
+                             f"numbers ({error})") from error
+        if y.ndim != 1 or not 1 <= y.size <= 16:
+            raise ValueError(f"the plant '{name}': outputs(x) must return 1 to 16 numbers, "
+                             f"not {y.tolist()!r}")
+        return y
+
+    at_origin = outputs([0.0] * states)
+    if np.any(at_origin != 0):
+        raise ValueError(f"the plant '{name}': outputs must be linear in the state, y = C x, "
+                         f"but outputs(0) = {at_origin.tolist()}")
+    columns = []
+    for j in range(states):
+        unit = [0.0] * states
+        unit[j] = 1.0
+        column = outputs(unit)
+        if column.size != at_origin.size:
+            raise ValueError(f"the plant '{name}': outputs returned {at_origin.size} numbers "
+                             f"at the origin and {column.size} at state {unit}")
+        columns.append(column)
+    c = np.column_stack(columns)
+    if not np.all(np.isfinite(c)):
+        raise ValueError(f"the plant '{name}': outputs at the unit states are not finite: "
+                         f"C = {c.tolist()}")
+    for k in range(40):
+        x = np.array(_check_state(k, states))
+        y = outputs(x.tolist())
+        expected = c @ x
+        scale = np.abs(c) @ np.abs(x)
+        if y.size != expected.size or np.any(np.abs(y - expected) > 1e-12 * scale + 1e-300):
+            raise ValueError(f"the plant '{name}': outputs must be linear in the state, y = C "
+                             f"x (the delay line takes their rates as C x'): at x = "
+                             f"{x.tolist()} outputs gives {y.tolist()} and C x = "
+                             f"{expected.tolist()}, with C = {c.tolist()} read at the unit "
+                             "states")
+    return c.tolist()
+
+
+def _derivative_lanes(derivative: Any, states: list, forces: list) -> list:
+    """The engine's call for the runs side by side: each run's ``derivative(x, f)``. An
+    exception goes on to the engine with the index of the run that raised it."""
+    lane = 0
+    try:
+        answers = []
+        for lane, (x, f) in enumerate(zip(states, forces)):
+            answers.append(derivative(x, f))
+        return answers
+    except BaseException as error:
+        try:
+            error._naive_control_lane = lane
+        except AttributeError:
+            pass
+        raise
 
 
 def _index(value: Any) -> int:

@@ -21,7 +21,8 @@ class Controller:
     ) -> tuple[list[list[float]], list[list[float]], list[list[float]], list[list[float]]]: ...
 
 class Plant:
-    """A linear plant of one's own, x' = A x + (B/m) f, y = C x, checked; immutable."""
+    """A plant of one's own, checked; immutable: linear, x' = A x + (B/m) f, y = C x, or
+    written in Python, x' = derivative(x, f/m), y = C x (A and B raise AttributeError)."""
 
     @property
     def name(self) -> str: ...
@@ -39,6 +40,8 @@ class Plant:
     def C(self) -> list[list[float]]: ...
     @property
     def fastest_mode(self) -> float: ...
+    @property
+    def recorded(self) -> bool: ...
 
 def plant_matrices(
     name: str,
@@ -49,6 +52,16 @@ def plant_matrices(
 ) -> Plant: ...
 def plant_transfer_function(
     name: str, num: list[float], den: list[float], settle: list[int]
+) -> Plant: ...
+def python_plant(
+    name: str,
+    object: Any,
+    order: int,
+    c: list[list[float]],
+    settle: list[int],
+    odd: bool,
+    fastest_mode: float | None,
+    record: tuple[list[tuple[str, int, int, float]], list[int]] | None,
 ) -> Plant: ...
 def controller(
     id: str, params: dict[str, float] | None = None, integrator: float | None = None

@@ -1,6 +1,7 @@
-"""Recording a Python law: its ``evaluate`` is called once on symbolic inputs, and the
-arithmetic it does on them is kept, operation by operation, for the engine to evaluate without
-Python (``python_controller(..., record=True)``).
+"""Recording a Python law or plant: its ``evaluate`` (a plant's ``derivative``) is called once
+on symbolic inputs, and the arithmetic it does on them is kept, operation by operation, for the
+engine to evaluate without Python (``python_controller(..., record=True)``,
+``python_plant(..., record=True)``).
 
 Only what has one exact floating-point meaning is recorded: ``+``, ``-``, ``*``, ``/``, unary
 minus and plus, ``abs``, and this module's :func:`sat` and :func:`sign`, on the inputs and on
@@ -16,12 +17,12 @@ from typing import Any
 MAX_NODES = 10_000
 """The most operations (inputs and constants included) a record may have, as the engine's."""
 
-HINT = ("a recorded law may use only + - * /, unary minus, abs, naive_control.sat and "
+HINT = ("a record may use only + - * /, unary minus, abs, naive_control.sat and "
         "naive_control.sign on its inputs; leave record off for anything else")
 
 
 class Unrecordable(TypeError):
-    """What the law did to a symbolic input that a record cannot hold."""
+    """What the law or plant did to a symbolic input that a record cannot hold."""
 
 
 class _Tape:
@@ -33,7 +34,7 @@ class _Tape:
 
     def add(self, operation: str, a: int = 0, b: int = 0, value: float = 0.0) -> int:
         if len(self.nodes) >= MAX_NODES:
-            raise Unrecordable(f"the law does more than {MAX_NODES} operations")
+            raise Unrecordable(f"it does more than {MAX_NODES} operations")
         self.nodes.append((operation, a, b, value))
         return len(self.nodes) - 1
 
@@ -49,7 +50,7 @@ class _Tape:
             if key not in self.constants:
                 self.constants[key] = self.add("constant", value=number)
             return self.constants[key]
-        raise Unrecordable(f"the law used {value!r}, which is not a number")
+        raise Unrecordable(f"it used {value!r}, which is not a number")
 
 
 class Symbol:
@@ -103,7 +104,7 @@ class Symbol:
         return Symbol(self._tape, self._tape.add("absolute", self._node))
 
     def _refuse(self, what: str) -> Any:
-        raise Unrecordable(f"the law {what} an input; {HINT}")
+        raise Unrecordable(f"it {what} an input; {HINT}")
 
     def __bool__(self) -> bool:
         return self._refuse("branched on")
@@ -192,3 +193,22 @@ def record(law: Any, states: int, measured: int) -> tuple[list[tuple[str, int, i
         raise Unrecordable(f"evaluate returned {len(rates)} state rates; the controller has "
                            f"{states} states")
     return tape.nodes, [tape.node_of(u)] + [tape.node_of(r) for r in rates]
+
+
+def record_plant(plant: Any, states: int) -> tuple[list[tuple[str, int, int, float]], list[int]]:
+    """The nodes and outputs (each state's rate) of ``plant.derivative`` called once on
+    symbolic ``x`` (``states`` values, the record's ``state`` inputs) and ``f`` (its
+    ``measured`` input 0)."""
+    tape = _Tape()
+    x = tuple(Symbol(tape, tape.add("state", k)) for k in range(states))
+    f = Symbol(tape, tape.add("measured", 0))
+    answer = plant.derivative(x, f)
+    try:
+        rates = list(answer)
+    except TypeError:
+        raise Unrecordable(f"derivative must return the {states} state rates, not "
+                           f"{answer!r}") from None
+    if len(rates) != states:
+        raise Unrecordable(f"derivative returned {len(rates)} rates; the plant has {states} "
+                           "states")
+    return tape.nodes, [tape.node_of(r) for r in rates]

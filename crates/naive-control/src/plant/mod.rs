@@ -6,11 +6,13 @@
 //! the paper's plants).
 
 mod appendage;
+mod coded;
 mod double_integrator;
 mod linear;
 mod transfer_function;
 
 pub use appendage::FlexibleAppendage;
+pub use coded::{CodedDynamics, CodedPlant, CodedState};
 pub use double_integrator::DoubleIntegrator;
 pub use linear::{LinearPlant, LinearPlantMatrices, LinearSystem, MAX_PLANT_STATES};
 
@@ -122,6 +124,19 @@ pub trait Plant: Clone + Send + Sync {
             Self::State::set_lane(&mut out, l, &rate);
         }
         out
+    }
+
+    /// [`Plant::derivative_lanes`] where only the lanes `running` are read (the runs still
+    /// going); the others' rates may be anything (default: every lane's). A plant whose
+    /// rates cost a call of foreign code computes the running lanes alone.
+    #[inline(always)]
+    fn derivative_running<const L: usize>(
+        &self,
+        x: &<Self::State as StateVector>::Wide<L>,
+        force: Lanes<L>,
+        _running: &[bool; L],
+    ) -> <Self::State as StateVector>::Wide<L> {
+        self.derivative_lanes(x, force)
     }
 
     /// [`Plant::outputs`] for `L` states side by side, one lane of values per output.
@@ -369,6 +384,8 @@ pub enum PlantModel {
     Appendage(FlexibleAppendage),
     /// a linear plant of one's own
     Linear(LinearPlant),
+    /// a plant of one's own given as code (a class written in Python)
+    Coded(CodedPlant),
 }
 
 /// The largest `|λ|·dt` the step may take on the plant's fastest mode: RK4 is stable up to
@@ -409,6 +426,7 @@ impl PlantSet for PlantModel {
             PlantModel::Rigid(p) => visitor.visit(p),
             PlantModel::Appendage(p) => visitor.visit(p),
             PlantModel::Linear(p) => p.visit(visitor),
+            PlantModel::Coded(p) => visitor.visit(p),
         }
     }
 
@@ -417,6 +435,7 @@ impl PlantSet for PlantModel {
             PlantModel::Rigid(p) => Plant::fastest_rate(p),
             PlantModel::Appendage(p) => Plant::fastest_rate(p),
             PlantModel::Linear(p) => p.fastest_rate(),
+            PlantModel::Coded(p) => Plant::fastest_rate(p),
         }
     }
 
@@ -425,6 +444,7 @@ impl PlantSet for PlantModel {
             PlantModel::Rigid(p) => Plant::is_odd(p),
             PlantModel::Appendage(p) => Plant::is_odd(p),
             PlantModel::Linear(p) => p.is_odd(),
+            PlantModel::Coded(p) => Plant::is_odd(p),
         }
     }
 
@@ -433,6 +453,7 @@ impl PlantSet for PlantModel {
             PlantModel::Rigid(p) => Plant::output_count(p),
             PlantModel::Appendage(p) => Plant::output_count(p),
             PlantModel::Linear(p) => p.output_count(),
+            PlantModel::Coded(p) => Plant::output_count(p),
         }
     }
 
@@ -441,17 +462,19 @@ impl PlantSet for PlantModel {
             PlantModel::Rigid(p) => Plant::initial_dimension(p),
             PlantModel::Appendage(p) => Plant::initial_dimension(p),
             PlantModel::Linear(p) => p.initial_dimension(),
+            PlantModel::Coded(p) => Plant::initial_dimension(p),
         }
     }
 
     fn is_the_papers(&self) -> bool {
-        !matches!(self, PlantModel::Linear(_))
+        !matches!(self, PlantModel::Linear(_) | PlantModel::Coded(_))
     }
 
     fn reference_problem(&self) -> Option<String> {
         match self {
             PlantModel::Rigid(_) | PlantModel::Appendage(_) => None,
             PlantModel::Linear(p) => p.reference_problem(),
+            PlantModel::Coded(p) => Plant::reference_problem(p),
         }
     }
 
@@ -459,8 +482,10 @@ impl PlantSet for PlantModel {
     /// the hub of [`FlexibleAppendage`], whose hub mass is the nominal 1); a linear plant's
     /// own changes (the mass, an entry of its matrices) applied to it.
     fn perturbed(&self, change: &Perturbation) -> Result<Option<Self>, ConfigError> {
-        if let PlantModel::Linear(p) = self {
-            return Ok(p.perturbed(change)?.map(PlantModel::Linear));
+        match self {
+            PlantModel::Linear(p) => return Ok(p.perturbed(change)?.map(PlantModel::Linear)),
+            PlantModel::Coded(p) => return Ok(Plant::perturbed(p, change)?.map(PlantModel::Coded)),
+            PlantModel::Rigid(_) | PlantModel::Appendage(_) => {}
         }
         Ok(Some(match *change {
             Perturbation::Appendage { stiffness, mass } => {
@@ -471,7 +496,9 @@ impl PlantSet for PlantModel {
                     Some(p) => PlantModel::Rigid(p),
                     None => return Ok(None),
                 },
-                PlantModel::Appendage(_) | PlantModel::Linear(_) => return Ok(None),
+                PlantModel::Appendage(_) | PlantModel::Linear(_) | PlantModel::Coded(_) => {
+                    return Ok(None)
+                }
             },
         }))
     }
@@ -479,7 +506,7 @@ impl PlantSet for PlantModel {
     fn matrix_entry(&self, matrix: Matrix, row: usize, column: usize) -> Option<f64> {
         match self {
             PlantModel::Linear(p) => p.matrix_entry(matrix, row, column),
-            PlantModel::Rigid(_) | PlantModel::Appendage(_) => None,
+            PlantModel::Rigid(_) | PlantModel::Appendage(_) | PlantModel::Coded(_) => None,
         }
     }
 }

@@ -77,7 +77,7 @@ impl StateNames {
     pub fn of(plant: &PlantModel) -> Self {
         match plant {
             PlantModel::Rigid(_) | PlantModel::Appendage(_) => StateNames::Body,
-            PlantModel::Linear(_) => StateNames::Indexed,
+            PlantModel::Linear(_) | PlantModel::Coded(_) => StateNames::Indexed,
         }
     }
 

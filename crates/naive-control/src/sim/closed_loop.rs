@@ -299,8 +299,10 @@ impl<'a, P: Plant, C: Controller, const IDEAL: bool, const DRIVEN: bool>
     }
 
     /// `out = dx/dt` of `L` lanes for the commands' law-state rates `law_rate`, the forces
-    /// `applied` and the measured position errors `q1`.
+    /// `applied` and the measured position errors `q1`; the plant's rates are read in the
+    /// `running` lanes only.
     #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
     pub(super) fn derivative_lanes<const L: usize>(
         &self,
         x: &JointLanes<P::State, C::State, L>,
@@ -308,6 +310,7 @@ impl<'a, P: Plant, C: Controller, const IDEAL: bool, const DRIVEN: bool>
         applied: Lanes<L>,
         q1: Lanes<L>,
         exogenous: Exogenous,
+        running: &[bool; L],
         out: &mut JointLanes<P::State, C::State, L>,
     ) {
         let force = if self.driven() {
@@ -315,7 +318,7 @@ impl<'a, P: Plant, C: Controller, const IDEAL: bool, const DRIVEN: bool>
         } else {
             applied
         };
-        out.plant = self.plant.derivative_lanes(&x.plant, force);
+        out.plant = self.plant.derivative_running(&x.plant, force, running);
         out.law = *law_rate;
         out.energy = applied * applied;
         // Without the integrator, `out.integral` keeps the zero it was made with.

@@ -193,7 +193,15 @@ where
         };
         let applied = closed_loop.force_lanes(signal);
         let q1 = ClosedLoop::<P, C, IDEAL, DRIVEN>::first_output(&y);
-        closed_loop.derivative_lanes(&x, &law_rate, applied, q1, exogenous_start, &mut k[0]);
+        closed_loop.derivative_lanes(
+            &x,
+            &law_rate,
+            applied,
+            q1,
+            exogenous_start,
+            &tally.active,
+            &mut k[0],
+        );
         first_stage_records(
             closed_loop,
             &mut history,
@@ -411,7 +419,15 @@ fn stage<P: Plant, C: Controller, const L: usize, const IDEAL: bool, const DRIVE
     let signal = if closed_loop.memory { at.held } else { command };
     let applied = closed_loop.force_lanes(signal);
     let q1 = ClosedLoop::<P, C, IDEAL, DRIVEN>::first_output(&y);
-    closed_loop.derivative_lanes(at_stage, &law_rate, applied, q1, at.exogenous, k_out);
+    closed_loop.derivative_lanes(
+        at_stage,
+        &law_rate,
+        applied,
+        q1,
+        at.exogenous,
+        at.running,
+        k_out,
+    );
 }
 
 /// The law's restart at the step's end, in the `live` lanes (those that took the step and did
