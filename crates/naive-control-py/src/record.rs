@@ -54,10 +54,11 @@ pub struct Record {
 /// indices (or an input's index), `value` a constant's.
 pub type RawNode = (String, usize, usize, f64);
 
-/// How many outputs a record must have, and whose they are, for messages.
+/// How many outputs a record must have, whose they are and what they are, for messages.
 struct Expected {
     count: usize,
-    what: String,
+    whose: String,
+    what: &'static str,
 }
 
 impl Record {
@@ -71,7 +72,8 @@ impl Record {
     ) -> Result<Record, String> {
         let expected = Expected {
             count: states + 1,
-            what: format!("a law with {states} states (u and its rates)"),
+            whose: format!("a law with {states} states"),
+            what: "u and its rates",
         };
         Self::parse(nodes, outputs, states, measured, expected)
     }
@@ -81,7 +83,8 @@ impl Record {
     pub fn of_rates(nodes: &[RawNode], outputs: &[usize], order: usize) -> Result<Record, String> {
         let expected = Expected {
             count: order,
-            what: format!("a plant of {order} states (a rate for each)"),
+            whose: format!("a plant of {order} states"),
+            what: "a rate for each",
         };
         Self::parse(nodes, outputs, order, 1, expected)
     }
@@ -135,10 +138,11 @@ impl Record {
         }
         if outputs.len() != expected.count {
             return Err(format!(
-                "the record has {} outputs; {} has {}",
+                "the record has {} outputs; {} has {} ({})",
                 outputs.len(),
-                expected.what,
-                expected.count
+                expected.whose,
+                expected.count,
+                expected.what
             ));
         }
         if let Some(bad) = outputs.iter().find(|&&o| o >= parsed.len()) {
