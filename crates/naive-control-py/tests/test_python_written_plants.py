@@ -181,6 +181,33 @@ def test_a_recorded_duffing_plant_gives_the_called_ones_results_bit_for_bit():
         assert studies[0].nast(name) == studies[1].nast(name)
 
 
+class Counted(Duffing):
+    """The Duffing plant counting the calls of its derivative."""
+
+    calls = 0
+
+    def derivative(self, x, f):
+        self.calls += 1
+        return super().derivative(x, f)
+
+
+@BOUND
+def test_a_recorded_plant_runs_without_calling_its_derivative():
+    obj = Counted()
+    plant = nc.python_plant(obj, record=True)
+    assert plant.recorded and obj.calls >= 1
+    before = obj.calls
+    study = nc.nominal([pd()], plant=plant, initial=DUFFING_POINTS, dt=DT, horizon=40.0)
+    assert obj.calls == before
+    check(study, DUFFING, DUFFING_POINTS, 40.0, laws=LAWS[:1])
+    # called, it is called at every stage of every step (the run may stop at 90 % of the
+    # horizon, still outside: late and outside, conventions §1.6)
+    called = Counted()
+    nc.nominal([pd()], plant=nc.python_plant(called), initial=DUFFING_POINTS[:1], dt=DT,
+               horizon=1.0)
+    assert called.calls >= 4 * 90
+
+
 LAG_POINTS = [[5.0, 0.0, 0.0], [0.0, 3.0, 0.0], [-3.0, 2.0, 0.5], [1.0, -1.0, -2.0],
               [0.003, 0.0, 0.001]]
 LAG_LAWS = [("pd", lambda: nc.controller("pd", k1=1.0, k2=1.25), Law.pd(1.0, 1.25)),
@@ -338,7 +365,8 @@ def test_a_python_plants_attributes_come_from_the_object_or_the_keywords():
     assert pendulum.recorded is False
     np.testing.assert_array_equal(pendulum.C, np.eye(2))
     # the Jacobian at the origin is [[0, 1], [−1, −0.2]]: |λ|² = det = 1
-    assert abs(pendulum.fastest_mode - 1.0) < 1e-6
+    # (central differences of sin: an error of h²/6 relative)
+    assert abs(pendulum.fastest_mode - 1.0) < 1e-4
     lag = nc.python_plant(SaturatingLag())
     assert lag.name == "SaturatingLag" and list(lag.settle) == [0, 1]
     # [[0, 1, 0], [0, 0, 1], [0, 0, −10]]: the lag's pole
