@@ -493,7 +493,7 @@ def test_a_plant_mode_the_step_does_not_resolve_is_refused_naming_plant():
     for call in [lambda: nc.nominal([pd()], plant=stiff, initial=[[1.0, 0.0]], dt=1e-3),
                  lambda: nc.sweep("mass", [pd()], plant=stiff, initial=[[1.0, 0.0]], dt=1e-3),
                  lambda: nc.simulate(pd(), [1.0, 0.0], plant=stiff, dt=1e-3)]:
-        refused(call, "plant", "stiff")
+        refused(call, "plant 'stiff'", "fastest mode", "dt = 0.001")
     # resolved at the step 2e-4 (|λ|·dt = 0.4)
     study = nc.nominal([pd()], plant=stiff, initial=[[1e-3, 0.0]], dt=2e-4, horizon=0.2)
     assert study.controllers == ["pd"]
@@ -506,4 +506,4 @@ def test_tests_that_change_the_papers_plant_or_follow_a_reference_are_refused_on
     refused(lambda: nc.montecarlo(samples=2, uncertain={"pole_real": "uniform:-1:0"},
                                   controllers=[pd()], plant=plant, dt=DT), "pole_real")
     # a command test (a reference) is refused on it as well, though its outputs are (q, q')
-    refused(lambda: nc.sweep("command-step", [pd()], plant=plant, dt=DT))
+    refused(lambda: nc.sweep("command-step", [pd()], plant=plant, dt=DT), "plant", "reference")
