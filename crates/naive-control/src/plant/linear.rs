@@ -12,6 +12,11 @@
 //! unused states stay zero, and the rates are sums over the matrices' non-zero entries only,
 //! in the order of their columns, so that a plant given the double integrator's matrices
 //! computes what [`super::DoubleIntegrator`] computes, bit for bit.
+//!
+//! The step loop works on many runs side by side, so the rates, the outputs and the settled
+//! states are also written on lanes, each term one operation across the runs (the same
+//! operations, in the same order, as for one run), and the rates in place; the plant's
+//! [`Plant::state_width`] is its order, so the loop's own updates leave the unused states out.
 
 use super::{Perturbation, Plant, PlantSet, PlantVisitor};
 pub use crate::base::MAX_PLANT_STATES;
@@ -450,6 +455,11 @@ impl<const N: usize> Plant for LinearSystem<N> {
         self.order
     }
 
+    /// The plant's order `n`: no row of `A` or `C` reads a state beyond it.
+    fn state_width(&self) -> usize {
+        self.order
+    }
+
     #[inline(always)]
     fn derivative(&self, x: &[f64; N], force: f64) -> [f64; N] {
         let mut rate = [0.0; N];
@@ -478,7 +488,19 @@ impl<const N: usize> Plant for LinearSystem<N> {
         force: Lanes<L>,
     ) -> [Lanes<L>; N] {
         let mut rate = [Lanes([0.0; L]); N];
-        for (i, rate) in rate.iter_mut().enumerate() {
+        self.derivative_lanes_into(x, force, &mut rate);
+        rate
+    }
+
+    /// [`Plant::derivative`]'s sums on lanes, each row's written in place.
+    #[inline(always)]
+    fn derivative_lanes_into<const L: usize>(
+        &self,
+        x: &[Lanes<L>; N],
+        force: Lanes<L>,
+        out: &mut [Lanes<L>; N],
+    ) {
+        for (i, rate) in out.iter_mut().enumerate() {
             let terms = &self.terms[i][..self.counts[i]];
             let input = Lanes::splat(self.input[i]);
             let mut sum = match terms.first() {
@@ -493,7 +515,6 @@ impl<const N: usize> Plant for LinearSystem<N> {
             }
             *rate = sum;
         }
-        rate
     }
 
     /// `C x`, and NaN for the outputs the plant does not have (the size holds `N`), so that a
@@ -512,6 +533,21 @@ impl<const N: usize> Plant for LinearSystem<N> {
         y
     }
 
+    /// [`Plant::outputs`] on lanes: the same sums, each an operation across the lanes.
+    #[inline(always)]
+    fn outputs_lanes<const L: usize>(&self, x: &[Lanes<L>; N]) -> [Lanes<L>; N] {
+        let mut y = [Lanes([f64::NAN; L]); N];
+        for (k, out) in y.iter_mut().enumerate().take(self.outputs) {
+            let row = &self.c[k];
+            let mut sum = Lanes::splat(row[0]) * x[0];
+            for j in 1..self.order {
+                sum = sum + Lanes::splat(row[j]) * x[j];
+            }
+            *out = sum;
+        }
+        y
+    }
+
     fn output_count(&self) -> usize {
         self.outputs
     }
@@ -519,6 +555,16 @@ impl<const N: usize> Plant for LinearSystem<N> {
     #[inline(always)]
     fn settled(&self, x: &[f64; N]) -> [f64; N] {
         let mut s = [0.0; N];
+        for (value, &state) in s.iter_mut().zip(&self.settle[..self.settled]) {
+            *value = x[state];
+        }
+        s
+    }
+
+    /// [`Plant::settled`] on lanes: the settled states' lanes, copied.
+    #[inline(always)]
+    fn settled_lanes<const L: usize>(&self, x: &[Lanes<L>; N]) -> [Lanes<L>; N] {
+        let mut s = [Lanes([0.0; L]); N];
         for (value, &state) in s.iter_mut().zip(&self.settle[..self.settled]) {
             *value = x[state];
         }

@@ -94,6 +94,13 @@ pub trait Plant: Clone + Send + Sync {
     /// reference and its rate, when one drives the loop) against the settling radius.
     fn settled(&self, x: &Self::State) -> Self::Settled;
 
+    /// How many of the state's components the plant uses: those of [`Plant::State`] unless
+    /// told (a plant sized for more may use fewer). The others start at zero, no rate or
+    /// output reads them, and the stepper leaves them out of its updates, so they stay zero.
+    fn state_width(&self) -> usize {
+        Self::State::DIM
+    }
+
     /// How many outputs the plant has: those of [`Plant::Output`] unless told (a plant sized
     /// for more may use fewer; a law reading more than this is refused).
     fn output_count(&self) -> usize {
@@ -122,6 +129,19 @@ pub trait Plant: Clone + Send + Sync {
             Self::State::set_lane(&mut out, l, &rate);
         }
         out
+    }
+
+    /// [`Plant::derivative_lanes`] written into `out`, as the stepper's stages take it. The
+    /// default copies the returned lanes in; a plant whose lanes are large writes them in
+    /// place, so that no state is built elsewhere and copied at every stage.
+    #[inline(always)]
+    fn derivative_lanes_into<const L: usize>(
+        &self,
+        x: &<Self::State as StateVector>::Wide<L>,
+        force: Lanes<L>,
+        out: &mut <Self::State as StateVector>::Wide<L>,
+    ) {
+        *out = self.derivative_lanes(x, force);
     }
 
     /// [`Plant::outputs`] for `L` states side by side, one lane of values per output.

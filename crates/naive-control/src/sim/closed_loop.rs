@@ -315,7 +315,8 @@ impl<'a, P: Plant, C: Controller, const IDEAL: bool, const DRIVEN: bool>
         } else {
             applied
         };
-        out.plant = self.plant.derivative_lanes(&x.plant, force);
+        self.plant
+            .derivative_lanes_into(&x.plant, force, &mut out.plant);
         out.law = *law_rate;
         out.energy = applied * applied;
         // Without the integrator, `out.integral` keeps the zero it was made with.

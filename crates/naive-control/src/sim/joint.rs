@@ -2,7 +2,10 @@
 //! `∫ sat(u)² dt` and the ad hoc integrator's state `z = ∫ y1 dt` (Fig. 9), advanced together
 //! so the two quadratures are of the same order as the rest. A loop without the integrator
 //! keeps `z` at zero and skips it: each operation that advances the state takes whether the
-//! loop integrates (`integrating`, the same for every step of a batch).
+//! loop integrates (`integrating`, the same for every step of a batch). Likewise a plant sized
+//! for more states than it uses ([`Plant::state_width`](crate::plant::Plant::state_width))
+//! keeps the others at zero, and each operation takes the plant's width (`plant_width`) and
+//! leaves them out.
 
 use crate::base::{Lanes, Real, StateVector};
 
@@ -70,7 +73,14 @@ impl<PS: StateVector, CS: StateVector, const L: usize> JointLanes<PS, CS, L> {
     /// `out = self + h · k`, the state at which an RK4 stage after the first is evaluated.
     /// Written in place, as every operation here, so that the step loop copies no state.
     #[inline(always)]
-    pub(super) fn add_scaled_into(&self, h: f64, k: &Self, out: &mut Self, integrating: bool) {
+    pub(super) fn add_scaled_into(
+        &self,
+        h: f64,
+        k: &Self,
+        out: &mut Self,
+        plant_width: usize,
+        integrating: bool,
+    ) {
         let h = Lanes::splat(h);
         let combine = |out: &mut [Lanes<L>], x: &[Lanes<L>], k: &[Lanes<L>]| {
             for ((out, &x), &k) in out.iter_mut().zip(x).zip(k) {
@@ -78,9 +88,9 @@ impl<PS: StateVector, CS: StateVector, const L: usize> JointLanes<PS, CS, L> {
             }
         };
         combine(
-            PS::components_mut(&mut out.plant),
-            PS::components(&self.plant),
-            PS::components(&k.plant),
+            &mut PS::components_mut(&mut out.plant)[..plant_width],
+            &PS::components(&self.plant)[..plant_width],
+            &PS::components(&k.plant)[..plant_width],
         );
         combine(
             CS::components_mut(&mut out.law),
@@ -101,6 +111,7 @@ impl<PS: StateVector, CS: StateVector, const L: usize> JointLanes<PS, CS, L> {
         sixth: f64,
         k: [&Self; 4],
         out: &mut Self,
+        plant_width: usize,
         integrating: bool,
     ) {
         let (sixth, two) = (Lanes::splat(sixth), Lanes::splat(2.0));
@@ -115,7 +126,8 @@ impl<PS: StateVector, CS: StateVector, const L: usize> JointLanes<PS, CS, L> {
             PS::components(&k3.plant),
             PS::components(&k4.plant),
         );
-        for (i, out) in PS::components_mut(&mut out.plant).iter_mut().enumerate() {
+        let plant = &mut PS::components_mut(&mut out.plant)[..plant_width];
+        for (i, out) in plant.iter_mut().enumerate() {
             *out = update(x[i], k1p[i], k2p[i], k3p[i], k4p[i]);
         }
         let (x, k1c, k2c, k3c, k4c) = (
@@ -142,15 +154,21 @@ impl<PS: StateVector, CS: StateVector, const L: usize> JointLanes<PS, CS, L> {
 
     /// Take `other`'s values in the lanes where `mask` is set.
     #[inline(always)]
-    pub(super) fn replace_where(&mut self, mask: [bool; L], other: &Self, integrating: bool) {
+    pub(super) fn replace_where(
+        &mut self,
+        mask: [bool; L],
+        other: &Self,
+        plant_width: usize,
+        integrating: bool,
+    ) {
         let take = |x: &mut [Lanes<L>], y: &[Lanes<L>]| {
             for (x, &y) in x.iter_mut().zip(y) {
                 *x = Lanes::select(mask, y, *x);
             }
         };
         take(
-            PS::components_mut(&mut self.plant),
-            PS::components(&other.plant),
+            &mut PS::components_mut(&mut self.plant)[..plant_width],
+            &PS::components(&other.plant)[..plant_width],
         );
         take(
             CS::components_mut(&mut self.law),
@@ -166,15 +184,17 @@ impl<PS: StateVector, CS: StateVector, const L: usize> JointLanes<PS, CS, L> {
     /// beyond `norm2`, the square of the divergence norm. One comparison per lane tests both:
     /// `|x_plant|² + Σ (x − x)` over every component is NaN exactly when some component is not
     /// finite (`∞ − ∞` and `NaN − NaN` are NaN, and `x − x` is zero otherwise), and NaN fails
-    /// every comparison.
+    /// every comparison. The plant's states beyond `plant_width` are zero, and would add
+    /// zero to the sum, which is never −0 (it starts at `e − e`, zero or NaN, and adds no
+    /// negative terms).
     #[inline(always)]
     #[allow(clippy::eq_op, reason = "x − x is the finiteness test")]
-    pub(super) fn diverged(&self, norm2: f64, integrating: bool) -> [bool; L] {
+    pub(super) fn diverged(&self, norm2: f64, plant_width: usize, integrating: bool) -> [bool; L] {
         let mut check = self.energy - self.energy;
         if integrating {
             check = check + (self.integral - self.integral);
         }
-        for &x in PS::components(&self.plant) {
+        for &x in &PS::components(&self.plant)[..plant_width] {
             check = check + x * x + (x - x);
         }
         for &x in CS::components(&self.law) {
@@ -241,7 +261,7 @@ mod tests {
                             .all(|v| v.is_finite());
                         let expected = !finite || a * a + 0.25 > bound * bound;
                         assert_eq!(
-                            x.diverged(bound * bound, true),
+                            x.diverged(bound * bound, 2, true),
                             [expected],
                             "plant ({a}, 0.5), law {law}, energy {energy}, \
                              integral {integral}, bound {bound}"

@@ -122,6 +122,8 @@ where
 {
     let plant = closed_loop.plant;
     let integrating = closed_loop.integrating;
+    // The plant's states the step advances; those beyond stay at the zero they start with.
+    let width = plant.state_width();
     let stops = StopRules::new(closed_loop, config);
     let steady_from = (1.0 - STEADY_STATE_SHARE) * config.horizon;
     let settle2 = Lanes::splat(config.settle_radius * config.settle_radius);
@@ -221,13 +223,16 @@ where
 
         // The delay line's reads at mid-step and at the step's end, once per step, after the
         // first stage has recorded the step's start.
-        let (delayed_mid, delayed_end) = match history.as_ref() {
-            Some(line) => (line.delayed(step.t + half), line.delayed(step.t_next)),
-            None => (delayed_now, delayed_now),
+        let reads = history
+            .as_ref()
+            .map(|line| (line.delayed(step.t + half), line.delayed(step.t_next)));
+        let (delayed_mid, delayed_end) = match &reads {
+            Some((mid, end)) => (mid, end),
+            None => (&delayed_now, &delayed_now),
         };
         let mid = StageAt {
             tau: step.tau + half,
-            delayed: &delayed_mid,
+            delayed: delayed_mid,
             exogenous: exogenous_mid,
             held: signal,
             noise: &tally.noise,
@@ -235,7 +240,7 @@ where
         };
         let end = StageAt {
             tau: step.tau_end,
-            delayed: &delayed_end,
+            delayed: delayed_end,
             exogenous: exogenous_end,
             held: signal,
             noise: &tally.noise,
@@ -249,15 +254,21 @@ where
 
         // The step's end: every lane's new state, divergence and side of the settling circle
         // at once, then what only some lanes need.
-        x.rk4_update_into(step.h / 6.0, [k1, k2, k3, k4], &mut next, integrating);
-        let diverged = Lanes::<L>::and(stops.diverged_lanes(&next, integrating), active);
+        x.rk4_update_into(
+            step.h / 6.0,
+            [k1, k2, k3, k4],
+            &mut next,
+            width,
+            integrating,
+        );
+        let diverged = Lanes::<L>::and(stops.diverged_lanes(&next, width, integrating), active);
         let mut live = active;
         for l in 0..L {
             tally.steps[l] += u64::from(active[l]);
             live[l] &= !diverged[l];
         }
-        if history.is_some() {
-            let ends = <P::Output as StateVector>::components(&delayed_end);
+        if let Some((_, delayed_end)) = &reads {
+            let ends = <P::Output as StateVector>::components(delayed_end);
             for (now, &end) in <P::Output as StateVector>::components_mut(&mut delayed_now)
                 .iter_mut()
                 .zip(ends)
@@ -266,6 +277,11 @@ where
             }
         }
         let settled_next = plant.settled_lanes(&next.plant);
+        // The first two settled states, taken before the tracking error takes the rest.
+        let body_next = {
+            let settled = <P::Settled as StateVector>::components(&settled_next);
+            [output_lanes(settled, 0), output_lanes(settled, 1)]
+        };
         let error_end = closed_loop.tracking_error_lanes(settled_next, exogenous_end);
         let inside_end =
             norm_squared_lanes(<P::Settled as StateVector>::components(&error_end)).le(settle2);
@@ -287,14 +303,12 @@ where
                 tally.inside[l] = inside_end[l];
             }
         }
-        let settled_now = <P::Settled as StateVector>::components(&settled_next);
         if closed_loop.driven() && step.lands_on_grid && step.t_next >= steady_from {
-            let position = output_lanes(settled_now, 0);
-            let error = (position - Lanes::splat(exogenous_end.reference)).abs();
+            let error = (body_next[0] - Lanes::splat(exogenous_end.reference)).abs();
             tally.steady_error =
                 Lanes::select(live, tally.steady_error.max(error), tally.steady_error);
         }
-        x.replace_where(active, &next, integrating);
+        x.replace_where(active, &next, width, integrating);
         if step.restarts_after {
             restart(
                 closed_loop,
@@ -313,7 +327,7 @@ where
             &x,
             &live,
             &step,
-            [output_lanes(settled_now, 0), output_lanes(settled_now, 1)],
+            body_next,
         );
         for (l, lane) in lanes.iter_mut().enumerate() {
             if diverged[l] {
@@ -404,7 +418,13 @@ fn stage<P: Plant, C: Controller, const L: usize, const IDEAL: bool, const DRIVE
     k_out: &mut JointLanes<P::State, C::State, L>,
     at_stage: &mut JointLanes<P::State, C::State, L>,
 ) {
-    x.add_scaled_into(h, k_in, at_stage, closed_loop.integrating);
+    x.add_scaled_into(
+        h,
+        k_in,
+        at_stage,
+        closed_loop.plant.state_width(),
+        closed_loop.integrating,
+    );
     let outputs = closed_loop.plant.outputs_lanes(&at_stage.plant);
     let y = closed_loop.measure_lanes(outputs, at.delayed, at.noise, at.exogenous);
     let (command, law_rate) = closed_loop.evaluate_lanes(at.tau, at_stage, &y, at.running);

@@ -83,15 +83,16 @@ impl StopRules {
         }
     }
 
-    /// The lanes of `next` whose state has diverged: non-finite, or the plant's state beyond
-    /// the divergence norm.
+    /// The lanes of `next` whose state has diverged: non-finite, or the plant's state (its
+    /// first `plant_width` components) beyond the divergence norm.
     #[inline(always)]
     pub(super) fn diverged_lanes<PS: StateVector, CS: StateVector, const L: usize>(
         &self,
         next: &JointLanes<PS, CS, L>,
+        plant_width: usize,
         integrating: bool,
     ) -> [bool; L] {
-        next.diverged(self.divergence2, integrating)
+        next.diverged(self.divergence2, plant_width, integrating)
     }
 
     /// Which of the `live` lanes of `x` (those that have just taken `step` without diverging)
