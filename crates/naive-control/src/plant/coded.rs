@@ -20,8 +20,7 @@ pub type CodedState = [f64; MAX_PLANT_STATES];
 
 /// The rates of a plant given as code: `x' = g(x, f)` for the plant's `n` states, for several
 /// runs side by side (lanes). The states and rates are laid out state by state: component `k`
-/// of lane `l` at `[k * lanes + l]`, [`MAX_PLANT_STATES`]` * lanes` entries, those of `k ≥ n`
-/// neither read nor kept.
+/// of lane `l` at `[k * lanes + l]`, `n * lanes` entries.
 ///
 /// ```
 /// use naive_control::plant::CodedDynamics;
@@ -173,15 +172,16 @@ impl CodedPlant {
         &self.shape.settle
     }
 
-    /// The rates of the running lanes, the force divided by the true mass; a lane not running
-    /// stays where it is (rate zero), and so do the states beyond the order.
+    /// The rates of the running lanes into `out`, the force divided by the true mass; a lane
+    /// not running stays where it is (rate zero), and so do the states beyond the order.
     #[inline(always)]
-    fn rates<const L: usize>(
+    fn rates_into<const L: usize>(
         &self,
         x: &[Lanes<L>; MAX_PLANT_STATES],
         force: Lanes<L>,
         running: &[bool; L],
-    ) -> [Lanes<L>; MAX_PLANT_STATES] {
+        out: &mut [Lanes<L>; MAX_PLANT_STATES],
+    ) {
         let order = self.shape.order;
         let mut states = [[0.0; L]; MAX_PLANT_STATES];
         for (state, lanes) in states.iter_mut().zip(x).take(order) {
@@ -194,18 +194,20 @@ impl CodedPlant {
         let mut rates = [[0.0; L]; MAX_PLANT_STATES];
         self.dynamics.derivatives(
             L,
-            states.as_flattened(),
+            &states.as_flattened()[..order * L],
             &f,
             running,
-            rates.as_flattened_mut(),
+            &mut rates.as_flattened_mut()[..order * L],
         );
-        let mut out = [Lanes([0.0; L]); MAX_PLANT_STATES];
-        for (lanes, rate) in out.iter_mut().zip(&rates).take(order) {
-            for l in (0..L).filter(|&l| running[l]) {
-                lanes.0[l] = rate[l];
+        for (k, lanes) in out.iter_mut().enumerate() {
+            for l in 0..L {
+                lanes.0[l] = if k < order && running[l] {
+                    rates[k][l]
+                } else {
+                    0.0
+                };
             }
         }
-        out
     }
 }
 
@@ -218,7 +220,13 @@ fn origin_rate(dynamics: &dyn CodedDynamics, order: usize) -> Result<f64, Config
     };
     let origin = [0.0; MAX_PLANT_STATES];
     let mut at_origin = [0.0; MAX_PLANT_STATES];
-    dynamics.derivatives(1, &origin, &[0.0], &[true], &mut at_origin);
+    dynamics.derivatives(
+        1,
+        &origin[..order],
+        &[0.0],
+        &[true],
+        &mut at_origin[..order],
+    );
     if let Some(i) = at_origin[..order].iter().position(|v| !v.is_finite()) {
         return Err(not_finite(
             "at the origin",
@@ -233,10 +241,10 @@ fn origin_rate(dynamics: &dyn CodedDynamics, order: usize) -> Result<f64, Config
         let mut rates = [[0.0; 2]; MAX_PLANT_STATES];
         dynamics.derivatives(
             2,
-            moved.as_flattened(),
+            &moved.as_flattened()[..2 * order],
             &[0.0; 2],
             &[true; 2],
-            rates.as_flattened_mut(),
+            &mut rates.as_flattened_mut()[..2 * order],
         );
         for i in 0..order {
             let slope = (rates[i][0] - rates[i][1]) / (2.0 * JACOBIAN_STEP);
@@ -277,8 +285,13 @@ impl Plant for CodedPlant {
         self.shape.order
     }
 
+    /// The plant's order `n`: its rates and outputs read no state beyond it.
+    fn state_width(&self) -> usize {
+        self.shape.order
+    }
+
     fn derivative(&self, x: &CodedState, force: f64) -> CodedState {
-        let rates = self.rates(&x.map(|v| Lanes([v])), Lanes([force]), &[true]);
+        let rates = self.derivative_lanes(&x.map(|v| Lanes([v])), Lanes([force]));
         rates.map(|rate| rate.0[0])
     }
 
@@ -287,17 +300,20 @@ impl Plant for CodedPlant {
         x: &[Lanes<L>; MAX_PLANT_STATES],
         force: Lanes<L>,
     ) -> [Lanes<L>; MAX_PLANT_STATES] {
-        self.derivative_running(x, force, &[true; L])
+        let mut out = [Lanes([0.0; L]); MAX_PLANT_STATES];
+        self.rates_into(x, force, &[true; L], &mut out);
+        out
     }
 
     /// One call of the code for the lanes, the running ones computed.
-    fn derivative_running<const L: usize>(
+    fn derivative_lanes_into<const L: usize>(
         &self,
         x: &[Lanes<L>; MAX_PLANT_STATES],
         force: Lanes<L>,
         running: &[bool; L],
-    ) -> [Lanes<L>; MAX_PLANT_STATES] {
-        self.rates(x, force, running)
+        out: &mut [Lanes<L>; MAX_PLANT_STATES],
+    ) {
+        self.rates_into(x, force, running, out);
     }
 
     /// `C x`, and NaN for the outputs the plant does not have, as a linear plant's.
@@ -396,12 +412,13 @@ mod tests {
             running: &[bool],
             rates: &mut [f64],
         ) {
-            // what the plant must not read: a lane not running, the states beyond the order
+            // the plant is given its two states only
+            assert_eq!((x.len(), rates.len()), (2 * lanes, 2 * lanes));
+            // what the plant must not read: a lane not running
             rates.fill(f64::NAN);
             for l in (0..lanes).filter(|&l| running[l]) {
                 rates[l] = x[lanes + l];
                 rates[lanes + l] = f[l] - self.k * x[l];
-                rates[2 * lanes + l] = 7.0;
             }
         }
     }
@@ -509,11 +526,12 @@ mod tests {
         let plant = spring(1.0);
         let mut x = [Lanes([0.0; 3]); MAX_PLANT_STATES];
         x[0] = Lanes([1.0, 2.0, 3.0]);
-        let rates = plant.derivative_running(&x, Lanes([0.0; 3]), &[true, false, true]);
+        let mut rates = [Lanes([f64::NAN; 3]); MAX_PLANT_STATES];
+        plant.derivative_lanes_into(&x, Lanes([0.0; 3]), &[true, false, true], &mut rates);
         assert_eq!(rates[1].0[0], -1.0);
         assert_eq!(rates[1].0[2], -3.0);
-        // the idle lane stays where it is, and so do the states beyond the order (the code
-        // left NaN and 7 there)
+        // the idle lane stays where it is (the code left NaN there), and so do the states
+        // beyond the order
         assert!(rates.iter().all(|rate| rate.0[1] == 0.0));
         assert_eq!(rates[2].0, [0.0; 3]);
     }

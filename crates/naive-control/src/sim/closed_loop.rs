@@ -318,7 +318,8 @@ impl<'a, P: Plant, C: Controller, const IDEAL: bool, const DRIVEN: bool>
         } else {
             applied
         };
-        out.plant = self.plant.derivative_running(&x.plant, force, running);
+        self.plant
+            .derivative_lanes_into(&x.plant, force, running, &mut out.plant);
         out.law = *law_rate;
         out.energy = applied * applied;
         // Without the integrator, `out.integral` keeps the zero it was made with.
