@@ -34,8 +34,8 @@ pub const MAX_PYTHON_STATES: usize = 6;
 /// The hidden states: the run's first measurement `(q1, q2)`.
 const HIDDEN: usize = 2;
 
-/// An exception, and the lane (of the runs side by side) whose evaluation raised it.
-type LaneError = (PyErr, usize);
+/// An exception, and the lane (of the runs side by side) whose call raised it.
+pub(crate) type LaneError = (PyErr, usize);
 
 /// The first exception a Python law raised, and where.
 pub struct Failure {
@@ -143,14 +143,7 @@ impl<const N: usize> PythonLaw<N> {
             .map_err(whole)?;
         let answers = helper
             .call1((evaluate, tau, states, measured))
-            .map_err(|error| {
-                let index = error
-                    .value(py)
-                    .getattr(intern!(py, "_naive_control_lane"))
-                    .and_then(|lane| lane.extract::<usize>())
-                    .unwrap_or(0);
-                (error, passed[index.min(count - 1)])
-            })?;
+            .map_err(|error| raising_lane(py, error, &passed[..count]))?;
         let answers = answers.cast_into::<PyList>().map_err(|e| whole(e.into()))?;
         for (k, answer) in answers.iter().enumerate().take(count) {
             let l = passed[k];
@@ -293,6 +286,18 @@ impl<const N: usize> PythonLaw<N> {
             }
         })
     }
+}
+
+/// `error`, raised by the package's helper for the lanes `passed` (in order), and the lane
+/// whose call raised it: the one the helper tagged it with, else the first.
+pub(crate) fn raising_lane(py: Python<'_>, error: PyErr, passed: &[usize]) -> LaneError {
+    let index = error
+        .value(py)
+        .getattr(intern!(py, "_naive_control_lane"))
+        .and_then(|lane| lane.extract::<usize>())
+        .unwrap_or(0);
+    let lane = passed[index.min(passed.len().saturating_sub(1))];
+    (error, lane)
 }
 
 thread_local! {

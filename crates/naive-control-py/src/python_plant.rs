@@ -11,7 +11,9 @@
 //! bits `derivative` gives at the points of [`check_points`].
 
 use crate::interrupt::interrupt_requested;
-use crate::python_law::{keep_thread_state, package_function, FailureSlot};
+use crate::python_law::{
+    keep_thread_state, package_function, raising_lane, FailureSlot, LaneError,
+};
 use crate::record::Record;
 use naive_control::base::MAX_PLANT_STATES;
 use naive_control::plant::CodedDynamics;
@@ -49,9 +51,6 @@ impl std::fmt::Debug for PythonDynamics {
             .finish()
     }
 }
-
-/// An exception, and the lane (of the runs side by side) whose call raised it.
-type LaneError = (PyErr, usize);
 
 impl PythonDynamics {
     /// The rates of `object.derivative` for a plant of `order` states, from `record` if given
@@ -112,14 +111,7 @@ impl PythonDynamics {
             .map_err(whole)?;
         let answers = helper
             .call1((derivative, states, forces))
-            .map_err(|error| {
-                let index = error
-                    .value(py)
-                    .getattr(intern!(py, "_naive_control_lane"))
-                    .and_then(|lane| lane.extract::<usize>())
-                    .unwrap_or(0);
-                (error, passed[index.min(count - 1)])
-            })?;
+            .map_err(|error| raising_lane(py, error, &passed))?;
         let answers = answers.cast_into::<PyList>().map_err(|e| whole(e.into()))?;
         for (k, answer) in answers.iter().enumerate().take(count) {
             let l = passed[k];

@@ -407,20 +407,8 @@ def _linear_outputs(system: Any, states: int, name: str) -> list[list[float]]:
 
 
 def _derivative_lanes(derivative: Any, states: list, forces: list) -> list:
-    """The engine's call for the runs side by side: each run's ``derivative(x, f)``. An
-    exception goes on to the engine with the index of the run that raised it."""
-    lane = 0
-    try:
-        answers = []
-        for lane, (x, f) in enumerate(zip(states, forces)):
-            answers.append(derivative(x, f))
-        return answers
-    except BaseException as error:
-        try:
-            error._naive_control_lane = lane
-        except AttributeError:
-            pass
-        raise
+    """The engine's call for the runs side by side: each run's ``derivative(x, f)``."""
+    return _each_lane(derivative, zip(states, forces))
 
 
 def _index(value: Any) -> int:
@@ -539,13 +527,18 @@ def python_controller(law: Any, *, name: str | None = None, states: int | None =
 
 
 def _evaluate_lanes(evaluate: Any, tau: float, states: list, measurements: list) -> list:
-    """The engine's call for the runs side by side: each run's ``evaluate(tau, xc, y)``. An
-    exception goes on to the engine with the index of the run that raised it."""
+    """The engine's call for the runs side by side: each run's ``evaluate(tau, xc, y)``."""
+    return _each_lane(evaluate, ((tau, xc, y) for xc, y in zip(states, measurements)))
+
+
+def _each_lane(call: Any, arguments: Iterable[tuple]) -> list:
+    """``call(*args)`` for each run's arguments, in order. An exception goes on to the engine
+    with the index of the run that raised it."""
     lane = 0
     try:
         answers = []
-        for lane, (xc, y) in enumerate(zip(states, measurements)):
-            answers.append(evaluate(tau, xc, y))
+        for lane, args in enumerate(arguments):
+            answers.append(call(*args))
         return answers
     except BaseException as error:
         try:
