@@ -125,6 +125,13 @@ impl CodedPlant {
         odd: bool,
         fastest: Option<f64>,
     ) -> Result<Self, ConfigError> {
+        if !(1..=MAX_PLANT_STATES).contains(&order) {
+            return Err(ConfigError::Malformed {
+                what: Field::named("plant"),
+                text: format!("{order} states"),
+                reason: format!("a plant has 1 to {MAX_PLANT_STATES} states"),
+            });
+        }
         // The outputs and settled states are checked as a linear plant's (zero A and B, whose
         // only checks are their shapes, which these have).
         let checked = super::LinearPlantMatrices::new(
@@ -476,6 +483,8 @@ mod tests {
             .unwrap_err()
             .to_string()
             .contains("below the plant's 2 states"));
+        let empty = CodedPlant::new(Arc::new(Spring { k: 1.0 }), 0, vec![], vec![], false, None);
+        assert!(empty.unwrap_err().to_string().contains("1 to 16 states"));
     }
 
     #[test]
