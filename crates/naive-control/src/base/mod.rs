@@ -8,16 +8,19 @@
 //!   and what a law reads of them;
 //! - [`sat`], [`sign`], [`signed_power`]: the paper's functions;
 //! - [`format_number`]: how every message and table writes a number;
-//! - [`json_number`]: a result's numbers read back from its JSON, `null` as NaN.
+//! - [`json_number`]: a result's numbers read back from its JSON, `null` as NaN;
+//! - [`Quantizer`]: the uniform quantisation of a converter (ADC, DAC).
 
 mod initial_point;
 pub mod json_number;
 mod lanes;
+mod quantizer;
 mod state;
 pub mod transcendental;
 
 pub use initial_point::{InitialPoint, PointLengthError, MAX_PLANT_STATES};
 pub use lanes::{Lanes, Real, Word, Words};
+pub use quantizer::{Quantizer, MAX_BITS as MAX_CONVERTER_BITS};
 
 pub use state::StateVector;
 

@@ -204,6 +204,18 @@ impl Controller for Lqg {
     fn fastest_rate(&self) -> Option<f64> {
         observer_rate(&self.a_c, &self.b_c)
     }
+
+    /// `xc' = A_c xc + B_c y`; a position-only design reads `q1` alone.
+    fn linear_dynamics(&self) -> Option<super::LinearDynamics> {
+        let inputs = match self.sensing {
+            Sensing::Position => 1,
+            Sensing::FullState | Sensing::Outputs(_) => 2,
+        };
+        Some(super::LinearDynamics {
+            a: DMatrix::from_fn(2, 2, |i, j| self.a_c[i][j]),
+            b: DMatrix::from_fn(2, inputs, |i, j| self.b_c[i][j]),
+        })
+    }
 }
 
 /// The fastest mode an LQG compensator with own matrix `a_c` and Kalman gain `l` (columns:

@@ -307,6 +307,25 @@ pub trait Controller: Clone + Send + Sync {
     fn fastest_rate(&self) -> Option<f64> {
         None
     }
+
+    /// The law's states' dynamics when they are linear, `dxc/dt = A xc + B y`, `y` the
+    /// first `B.ncols()` components of the measurement as the law reads it (default: `None`,
+    /// not linear or not known to be). A sampled controller advances linear states by their
+    /// exact zero-order-hold discretisation, any others by RK4 over the period (conventions
+    /// §3.11). `A` is `State::DIM` square.
+    fn linear_dynamics(&self) -> Option<LinearDynamics> {
+        None
+    }
+}
+
+/// The linear dynamics `dxc/dt = A xc + B y` of a law's states (see
+/// [`Controller::linear_dynamics`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LinearDynamics {
+    /// `A`, one row and one column per state
+    pub a: nalgebra::DMatrix<f64>,
+    /// `B`, one row per state and one column per measured output it reads
+    pub b: nalgebra::DMatrix<f64>,
 }
 
 /// The largest `|λ|` of the Jacobian of `law`'s state rates in its own states, rad/s, at its

@@ -628,6 +628,31 @@ impl<const N: usize> Controller for StateSpace<N> {
         self.fastest
     }
 
+    /// `xc' = A xc + B y` over the states of the law's order (those beyond stay zero).
+    fn linear_dynamics(&self) -> Option<super::LinearDynamics> {
+        let order = self.order;
+        Some(super::LinearDynamics {
+            a: DMatrix::from_fn(N, N, |i, j| {
+                if i < order && j < order {
+                    self.a[i][j]
+                } else {
+                    0.0
+                }
+            }),
+            b: DMatrix::from_fn(
+                N,
+                self.inputs,
+                |i, k| {
+                    if i < order {
+                        self.b[i][k]
+                    } else {
+                        0.0
+                    }
+                },
+            ),
+        })
+    }
+
     /// At rest when its states are small and its loop with the double integrator is stable:
     /// a loop that is not would carry a small state away again.
     fn is_quiescent(&self, xc: &[f64; N], bound: f64) -> bool {

@@ -423,28 +423,26 @@ fn largest_step(rate: f64) -> f64 {
     }
 }
 
-/// The bytes one run of `controller` holds under a condition with measurement delay `delay`
+/// The bytes one run of `controller` holds under the sensor and controller conditions `env`
 /// on a plant whose delay line stores `outputs` components ([`delayed_width`]), whose
 /// response is recorded when `recorded` (the step-response figures).
 fn run_bytes<S: PlantSet>(
     controller: &AnyController<S>,
     config: &SimConfig,
-    (delay, outputs): (f64, usize),
+    (env, outputs): (&crate::sim::Environment, usize),
     recorded: bool,
 ) -> f64 {
-    let period = law_shape(controller).0;
-    let line = if delay > 0.0 {
+    let landings = env.landing_period(law_shape(controller).0);
+    let line = if env.delay > 0.0 {
         let point = point_bytes(outputs);
-        (DelayLine::capacity_for(delay, config.dt, config.horizon, period) * point) as f64
+        (DelayLine::capacity_for(env.delay, config.dt, config.horizon, landings) * point) as f64
     } else {
         0.0
     };
     // a step response keeps the time and the position of every step
+    let steps = run_steps(controller, config) + env.scheduled_instants(config.horizon);
     let recording = if recorded {
-        recorded_rows(run_steps(controller, config), 1)
-            * 2.0
-            * std::mem::size_of::<f64>() as f64
-            * RECORDING_MARGIN
+        recorded_rows(steps, 1) * 2.0 * std::mem::size_of::<f64>() as f64 * RECORDING_MARGIN
     } else {
         0.0
     };
@@ -539,13 +537,13 @@ impl<S: PlantSet> Study<S> {
                 let (_, simulated) =
                     plan_runs(condition, controller, &self.initial, self.mirror_pairs);
                 let count = simulated.len() as f64;
-                steps += count * per_run;
+                steps += count * (per_run + condition.env.scheduled_instants(self.config.horizon));
                 runs += count;
                 let recorded = matches!(condition.env.reference, Signal::Step { .. });
                 largest_run = largest_run.max(run_bytes(
                     controller,
                     &self.config,
-                    (condition.env.delay, delayed_width(&condition.plant)),
+                    (&condition.env, delayed_width(&condition.plant)),
                     recorded,
                 ));
             }

@@ -171,7 +171,7 @@ impl KeyMarginsRequest {
         check_distinct_names(&source.controllers)?;
         let sides = keys.iter().flat_map(|&(key, nominal)| {
             [Direction::Down, Direction::Up]
-                .map(|d| KeySide::of(key, nominal, d, source.config.horizon))
+                .map(|d| KeySide::of(key, nominal, d, (source.config.dt, source.config.horizon)))
         });
         let mut longest_delay = source.condition.get(Knob::Delay).unwrap_or(0.0);
         let mut searches = 0usize;
@@ -216,7 +216,7 @@ impl PreparedKeyMargins {
             .iter()
             .flat_map(|&(key, nominal)| {
                 [Direction::Down, Direction::Up]
-                    .map(|d| KeySide::of(key, nominal, d, self.config.horizon))
+                    .map(|d| KeySide::of(key, nominal, d, (self.config.dt, self.config.horizon)))
             })
             .flatten()
             .count();

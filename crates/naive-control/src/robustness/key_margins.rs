@@ -59,21 +59,30 @@ fn serialize_key<Se: serde::Serializer>(key: &Knob, s: Se) -> Result<Se::Ok, Se:
 }
 
 impl KeySide {
-    /// The side of `key` from `nominal` in `direction`, for runs of horizon `horizon`; `None`
-    /// when the key's allowed values leave no room that way (see the module's reach).
+    /// The side of `key` from `nominal` in `direction`, for runs of step `dt` and horizon
+    /// `horizon`; `None` when the key's allowed values (and, for a sample period, `[dt,
+    /// horizon]`) leave no room that way (see the module's reach).
     ///
     /// ```
     /// use naive_control::robustness::KeySide;
     /// use naive_control::scenario::{Direction, Knob};
     /// let lag = Knob::from_key("plant.a[2][2]").unwrap();
-    /// let down = KeySide::of(lag, -10.0, Direction::Down, 200.0).unwrap();
+    /// let down = KeySide::of(lag, -10.0, Direction::Down, (1e-3, 200.0)).unwrap();
     /// assert_eq!((down.first, down.farthest), (-10.5, -1010.0));
     /// // a delay of 0 cannot go down; up, it goes as far as the delay test's margin
-    /// assert!(KeySide::of(Knob::Delay, 0.0, Direction::Down, 200.0).is_none());
-    /// let up = KeySide::of(Knob::Delay, 0.0, Direction::Up, 200.0).unwrap();
+    /// assert!(KeySide::of(Knob::Delay, 0.0, Direction::Down, (1e-3, 200.0)).is_none());
+    /// let up = KeySide::of(Knob::Delay, 0.0, Direction::Up, (1e-3, 200.0)).unwrap();
     /// assert_eq!((up.first, up.farthest), (0.05, 10.0));
+    /// // a sample period goes down to the step at most
+    /// let down = KeySide::of(Knob::SamplePeriod, 0.1, Direction::Down, (1e-3, 200.0)).unwrap();
+    /// assert_eq!(down.farthest, 1e-3);
     /// ```
-    pub fn of(key: Knob, nominal: f64, direction: Direction, horizon: f64) -> Option<KeySide> {
+    pub fn of(
+        key: Knob,
+        nominal: f64,
+        direction: Direction,
+        (dt, horizon): (f64, f64),
+    ) -> Option<KeySide> {
         let sign = match direction {
             Direction::Down => -1.0,
             Direction::Up => 1.0,
@@ -85,6 +94,13 @@ impl KeySide {
             Direction::Down => allowed.lower_end(),
             Direction::Up => allowed.upper_end(),
         };
+        // a sample period is refused below the step and beyond the horizon (conventions §3.11)
+        let end = match (key, direction) {
+            (Knob::SamplePeriod, Direction::Down) => Some((dt, true)),
+            (Knob::SamplePeriod, Direction::Up) => Some((horizon, true)),
+            _ => end,
+        };
+        let mut closed_end = None;
         if let Some((end, closed)) = end {
             let room = sign * (end - nominal);
             if room <= 0.0 {
@@ -95,6 +111,7 @@ impl KeySide {
             } else {
                 room * (1.0 - OPEN_END)
             });
+            closed_end = closed.then_some((end, room));
         }
         let test_reach = TestId::ALL
             .iter()
@@ -106,12 +123,17 @@ impl KeySide {
             .fold(f64::INFINITY, f64::min);
         distance = distance.min(test_reach);
         let first = (FIRST_STEP * scale).min(distance);
+        // a closed end reached is probed at itself, not at its rounded distance's sum
+        let farthest = match closed_end {
+            Some((end, room)) if distance == room => end,
+            _ => nominal + sign * distance,
+        };
         Some(KeySide {
             key,
             direction,
             nominal,
             first: nominal + sign * first,
-            farthest: nominal + sign * distance,
+            farthest,
         })
     }
 
@@ -136,8 +158,14 @@ impl SearchedSide for KeySearch<'_> {
         self.side
     }
 
+    /// The value at distance `s`, never past the farthest value (a closed end's own value).
     fn value_at(&self, s: f64) -> f64 {
-        self.side.nominal + self.side.sign() * s
+        let value = self.side.nominal + self.side.sign() * s;
+        if (value - self.side.farthest) * self.side.sign() > 0.0 {
+            self.side.farthest
+        } else {
+            value
+        }
     }
 
     fn coordinate_of(&self, value: f64) -> f64 {
@@ -305,9 +333,9 @@ pub fn find_key_margins_until<S: PlantSet>(
     on_done: &(dyn Fn() + Sync),
     stop: &(dyn Fn() -> bool + Sync),
 ) -> Result<KeyMarginsResult, Interrupted> {
-    let horizon = setting.config.horizon;
+    let run = (setting.config.dt, setting.config.horizon);
     let sides_of = |&(key, nominal): &(Knob, f64)| {
-        [Direction::Down, Direction::Up].map(|d| KeySide::of(key, nominal, d, horizon))
+        [Direction::Down, Direction::Up].map(|d| KeySide::of(key, nominal, d, run))
     };
     let searches: Vec<KeySearch<'_>> = keys
         .iter()

@@ -41,6 +41,20 @@ pub enum Knob {
     ReferenceSine,
     /// frequency of the sinusoidal reference, Hz
     ReferenceFrequency,
+    /// the controller's sample period `Ts`, s (conventions §3.11)
+    SamplePeriod,
+    /// the first sample's instant `φ`, s
+    SamplePhase,
+    /// the computation delay `δ`: a sample's command applies `δ` after it, s
+    ComputationDelay,
+    /// the measurement converter's bits
+    AdcBits,
+    /// the measurement converter's range `R` (it reads `[−R, R]`)
+    AdcRange,
+    /// the command converter's bits (over `[−1, 1]`)
+    DacBits,
+    /// the standard deviation of the sample instants' jitter, s
+    JitterSigma,
     /// entry `[row][column]` of a linear plant's matrix (key `plant.a[2][2]`, indices from 0;
     /// `B`'s column is written too: `plant.b[2][0]`), conventions §1.10
     PlantEntry {
@@ -75,6 +89,13 @@ impl Knob {
         (Knob::ReferenceStep, "reference.step"),
         (Knob::ReferenceSine, "reference.sine"),
         (Knob::ReferenceFrequency, "reference.frequency"),
+        (Knob::SamplePeriod, "sample_period"),
+        (Knob::SamplePhase, "sample_phase"),
+        (Knob::ComputationDelay, "computation_delay"),
+        (Knob::AdcBits, "adc_bits"),
+        (Knob::AdcRange, "adc_range"),
+        (Knob::DacBits, "dac_bits"),
+        (Knob::JitterSigma, "jitter.sigma"),
     ];
 
     /// The knob of key `key` (`appendage.k`, `delay`, `plant.a[2][2]`, …). A plant entry's
@@ -195,10 +216,19 @@ impl Knob {
             | Knob::AppendageMass
             | Knob::RateLimit
             | Knob::DisturbanceFrequency
-            | Knob::ReferenceFrequency => Interval::POSITIVE,
-            Knob::PoleImag | Knob::Delay | Knob::NoiseSigma | Knob::Backlash | Knob::DeadZone => {
-                Interval::NON_NEGATIVE
-            }
+            | Knob::ReferenceFrequency
+            | Knob::SamplePeriod
+            | Knob::AdcBits
+            | Knob::AdcRange
+            | Knob::DacBits => Interval::POSITIVE,
+            Knob::PoleImag
+            | Knob::Delay
+            | Knob::NoiseSigma
+            | Knob::Backlash
+            | Knob::DeadZone
+            | Knob::SamplePhase
+            | Knob::ComputationDelay
+            | Knob::JitterSigma => Interval::NON_NEGATIVE,
             Knob::PoleReal
             | Knob::DisturbanceStep
             | Knob::DisturbanceSine
@@ -211,7 +241,8 @@ impl Knob {
     /// The value a condition that does not set the key has, where that is a number (mass 1,
     /// no delay, no noise, no disturbance, …); `None` where it is not one: an infinite rate
     /// limit or stiffness, an appendage's mass (no appendage), a sine's frequency (no sine),
-    /// a plant entry (the plant's own).
+    /// a plant entry (the plant's own), a sample period (continuous) or a converter's bits
+    /// and range (none).
     pub fn unset_value(self) -> Option<f64> {
         match self {
             Knob::Mass => Some(1.0),
@@ -224,7 +255,11 @@ impl Knob {
             | Knob::DisturbanceStep
             | Knob::DisturbanceSine
             | Knob::ReferenceStep
-            | Knob::ReferenceSine => Some(0.0),
+            | Knob::ReferenceSine
+            | Knob::SamplePhase
+            | Knob::ComputationDelay
+            | Knob::JitterSigma => Some(0.0),
+            Knob::SamplePeriod | Knob::AdcBits | Knob::AdcRange | Knob::DacBits => None,
             Knob::AppendageStiffness
             | Knob::AppendageMass
             | Knob::RateLimit

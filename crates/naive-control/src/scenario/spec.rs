@@ -5,10 +5,10 @@
 
 use super::{Condition, Knob, SINE_FREQUENCY};
 use crate::actuator::{ActuatorChain, Backlash, DeadZone, RateLimit};
-use crate::base::format_number;
+use crate::base::{format_number, Quantizer, MAX_CONVERTER_BITS};
 use crate::error::{ConfigError, Field, Quantity};
 use crate::plant::{Perturbation, PlantModel, PlantSet, MAX_RATE_STEP};
-use crate::sim::{Environment, Signal, SimConfig};
+use crate::sim::{Environment, Jitter, Sampling, Signal, SimConfig};
 
 /// A condition: the value of every knob that is set, the relay, and the noise seed.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -18,6 +18,8 @@ pub struct ConditionSpec {
     pub relay: bool,
     /// base seed of the noise streams
     pub seed: u64,
+    /// seed of the sample instants' jitter
+    pub jitter_seed: u64,
 }
 
 impl ConditionSpec {
@@ -109,6 +111,32 @@ impl ConditionSpec {
                         ),
                     ));
                 }
+            }
+        }
+        for knob in [Knob::SamplePhase, Knob::ComputationDelay, Knob::JitterSigma] {
+            if self.has(knob) && !self.has(Knob::SamplePeriod) {
+                return Err((
+                    knob,
+                    format!(
+                        "{} is a sampled controller's: set sample_period too",
+                        knob.key()
+                    ),
+                ));
+            }
+        }
+        for (given, needed, why) in [
+            (
+                Knob::AdcBits,
+                Knob::AdcRange,
+                "the range R the converter reads, [-R, R]",
+            ),
+            (Knob::AdcRange, Knob::AdcBits, "the converter's bits"),
+        ] {
+            if self.has(given) && !self.has(needed) {
+                return Err((
+                    given,
+                    format!("{} needs {}: {why}", given.key(), needed.key()),
+                ));
             }
         }
         for (frequency, amplitude) in [
@@ -264,6 +292,7 @@ impl ConditionSpec {
             Knob::ReferenceSine,
             Knob::ReferenceFrequency,
         )?;
+        self.implementation(&mut env)?;
         let blame = |e: &ConfigError| match e {
             ConfigError::OutOfRange {
                 name: Field::Quantity(Quantity::Delay),
@@ -273,6 +302,10 @@ impl ConditionSpec {
                 name: Field::Quantity(Quantity::NoiseSigma),
                 ..
             } => Knob::NoiseSigma,
+            ConfigError::OutOfRange {
+                name: Field::Named(key),
+                ..
+            } if Knob::from_key(key).is_some() => Knob::from_key(key).unwrap_or(Knob::Delay),
             _ if self.has(Knob::ReferenceFrequency) || self.has(Knob::ReferenceSine) => {
                 Knob::ReferenceFrequency
             }
@@ -280,6 +313,63 @@ impl ConditionSpec {
         };
         env.validate(config).map_err(|e| (blame(&e), e))?;
         Ok(env)
+    }
+
+    /// The controller's implementation the condition asks for, into `env`: its sampling
+    /// (period, phase, computation delay, jitter) and its converters (conventions §3.11).
+    fn implementation(&self, env: &mut Environment) -> Result<(), (Knob, ConfigError)> {
+        let bits = |knob: Knob| -> Result<Option<u32>, (Knob, ConfigError)> {
+            let Some(value) = self.get(knob) else {
+                return Ok(None);
+            };
+            let whole =
+                value.fract() == 0.0 && (1.0..=f64::from(MAX_CONVERTER_BITS)).contains(&value);
+            if !whole {
+                return Err((
+                    knob,
+                    ConfigError::OutOfRange {
+                        name: Field::named(knob.key()),
+                        value,
+                        allowed: format!("a whole number of bits, 1 to {MAX_CONVERTER_BITS}"),
+                    },
+                ));
+            }
+            Ok(Some(value as u32))
+        };
+        let converter = |bits: u32, range: f64, knob: Knob| {
+            Quantizer::new(bits, range).ok_or_else(|| {
+                (
+                    knob,
+                    ConfigError::OutOfRange {
+                        name: Field::named(knob.key()),
+                        value: range,
+                        allowed: "(0, inf): the converter's range R, of [-R, R]".into(),
+                    },
+                )
+            })
+        };
+        if let Some(adc_bits) = bits(Knob::AdcBits)? {
+            let range = self.get(Knob::AdcRange).unwrap_or(f64::NAN);
+            env.adc = Some(converter(adc_bits, range, Knob::AdcRange)?);
+        }
+        if let Some(dac_bits) = bits(Knob::DacBits)? {
+            env.dac = Some(converter(dac_bits, 1.0, Knob::DacBits)?);
+        }
+        if let Some(period) = self.get(Knob::SamplePeriod) {
+            env.sampling = Some(Sampling {
+                period,
+                phase: self.get(Knob::SamplePhase).unwrap_or(0.0),
+                computation_delay: self.get(Knob::ComputationDelay).unwrap_or(0.0),
+                jitter: self
+                    .get(Knob::JitterSigma)
+                    .filter(|&sigma| sigma != 0.0)
+                    .map(|sigma| Jitter {
+                        sigma,
+                        seed: self.jitter_seed,
+                    }),
+            });
+        }
+        Ok(())
     }
 
     /// The condition on the paper's plants: its plant and environment, with the plant's
@@ -334,5 +424,75 @@ impl ConditionSpec {
             plant,
             env,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spec(values: &[(Knob, f64)]) -> ConditionSpec {
+        let mut spec = ConditionSpec::default();
+        for &(knob, value) in values {
+            spec.set(knob, value);
+        }
+        spec
+    }
+
+    #[test]
+    fn the_implementation_keys_build_the_sampling_and_the_converters() {
+        let config = SimConfig::new(1e-3, 50.0).unwrap();
+        let mut given = spec(&[
+            (Knob::SamplePeriod, 0.05),
+            (Knob::SamplePhase, 0.01),
+            (Knob::ComputationDelay, 0.02),
+            (Knob::JitterSigma, 0.001),
+            (Knob::AdcBits, 12.0),
+            (Knob::AdcRange, 8.0),
+            (Knob::DacBits, 10.0),
+        ]);
+        given.jitter_seed = 4;
+        let env = given.environment(&config).unwrap();
+        let sampling = env.sampling.unwrap();
+        assert_eq!(
+            (sampling.period, sampling.phase, sampling.computation_delay),
+            (0.05, 0.01, 0.02)
+        );
+        let jitter = sampling.jitter.unwrap();
+        assert_eq!((jitter.sigma, jitter.seed), (0.001, 4));
+        assert_eq!(env.adc.unwrap().quantum(), 16.0 / 4096.0);
+        assert_eq!(env.dac.unwrap().quantum(), 2.0 / 1024.0);
+        assert!(!env.is_ideal() && !env.allows_early_stop() && env.keeps_loops_odd());
+        assert!((env.rest_before_stop() - 0.07).abs() < 1e-15);
+    }
+
+    #[test]
+    fn bad_implementation_keys_are_refused_at_their_key() {
+        let config = SimConfig::new(1e-3, 50.0).unwrap();
+        let refused = |values: &[(Knob, f64)]| {
+            let given = spec(values);
+            given
+                .check_combination()
+                .map(|()| given.environment(&config).map(|_| ()).unwrap_err().0)
+                .unwrap_or_else(|(knob, _)| knob)
+        };
+        use Knob::*;
+        assert_eq!(refused(&[(SamplePeriod, 1e-4)]), SamplePeriod);
+        assert_eq!(refused(&[(SamplePeriod, 60.0)]), SamplePeriod);
+        assert_eq!(
+            refused(&[(SamplePeriod, 0.1), (SamplePhase, 0.1)]),
+            SamplePhase
+        );
+        assert_eq!(
+            refused(&[(SamplePeriod, 0.1), (ComputationDelay, 0.11)]),
+            ComputationDelay
+        );
+        assert_eq!(refused(&[(ComputationDelay, 0.01)]), ComputationDelay);
+        assert_eq!(refused(&[(JitterSigma, 0.01)]), JitterSigma);
+        assert_eq!(refused(&[(AdcBits, 8.0)]), AdcBits);
+        assert_eq!(refused(&[(AdcRange, 8.0)]), AdcRange);
+        assert_eq!(refused(&[(AdcBits, 8.5), (AdcRange, 1.0)]), AdcBits);
+        assert_eq!(refused(&[(DacBits, 0.0)]), DacBits);
+        assert_eq!(refused(&[(DacBits, 53.0)]), DacBits);
     }
 }

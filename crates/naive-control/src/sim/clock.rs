@@ -1,8 +1,10 @@
 //! The time grid of a run and the steps taken on it. The grid is `t_n = n·dt`; a restart
-//! instant of a time-varying law that falls inside a grid interval splits it in two, so that
-//! the integrator lands exactly on the restart while the grid itself is unchanged, and the
-//! last step is shortened to land on the horizon.
+//! instant of a time-varying law, or an instant of a sampled controller's schedule (a sample,
+//! a command applied), that falls inside a grid interval splits it, so that the integrator
+//! lands exactly on the instant while the grid itself is unchanged, and the last step is
+//! shortened to land on the horizon.
 
+use super::sampling::{Due, Schedule};
 use super::SimConfig;
 
 /// One step of the integration.
@@ -22,6 +24,8 @@ pub(super) struct Step {
     pub(super) lands_on_grid: bool,
     /// whether the law restarts at `t_next`
     pub(super) restarts_after: bool,
+    /// what a sampled controller's schedule has at `t` (nothing for a continuous one)
+    pub(super) due: Due,
 }
 
 /// The time grid and the restart instants of a run.
@@ -39,14 +43,18 @@ pub(super) struct Clock {
     /// the current restart cycle's start, s
     cycle_start: f64,
     next_restart: f64,
+    /// a sampled controller's instants, and what falls due at the current instant
+    schedule: Option<Schedule>,
+    due: Due,
 }
 
 impl Clock {
-    /// The clock at `t = 0` for a law restarting every `period` (if any).
+    /// The clock at `t = 0` for a law restarting every `period` (if any), sampled on
+    /// `schedule` (if it is).
     #[inline(always)]
-    pub(super) fn new(config: &SimConfig, period: Option<f64>) -> Self {
+    pub(super) fn new(config: &SimConfig, period: Option<f64>, schedule: Option<Schedule>) -> Self {
         let (dt, horizon) = (config.dt, config.horizon);
-        Clock {
+        let mut clock = Clock {
             dt,
             horizon,
             grid_points: (horizon / dt - 1e-9).ceil() as u64,
@@ -57,6 +65,18 @@ impl Clock {
             restarts: 0,
             cycle_start: 0.0,
             next_restart: period.unwrap_or(f64::INFINITY),
+            schedule,
+            due: Due::default(),
+        };
+        clock.take_due();
+        clock
+    }
+
+    /// Take what the schedule has at the current instant.
+    #[inline(always)]
+    fn take_due(&mut self) {
+        if let Some(schedule) = self.schedule.as_mut() {
+            self.due = schedule.take(self.t, self.same_instant);
         }
     }
 
@@ -66,8 +86,9 @@ impl Clock {
         self.n >= self.grid_points
     }
 
-    /// The next step: to the next grid point (the horizon for the last), or to a restart
-    /// instant before it. A restart within `same_instant` of the grid point lands on the grid.
+    /// The next step: to the next grid point (the horizon for the last), or to a restart or
+    /// schedule instant before it. An instant within `same_instant` of the grid point lands
+    /// on the grid, and a restart within `same_instant` of the step's end is at its end.
     #[inline(always)]
     pub(super) fn step(&self) -> Step {
         let grid_next = if self.n + 1 >= self.grid_points {
@@ -75,14 +96,17 @@ impl Clock {
         } else {
             (self.n + 1) as f64 * self.dt
         };
-        let (t_next, lands_on_grid, restarts_after) =
-            if self.next_restart < grid_next - self.same_instant {
-                (self.next_restart, false, true)
-            } else if self.next_restart <= grid_next + self.same_instant {
-                (grid_next, true, true)
-            } else {
-                (grid_next, true, false)
-            };
+        let scheduled = self
+            .schedule
+            .as_ref()
+            .map_or(f64::INFINITY, Schedule::next_instant);
+        let event = self.next_restart.min(scheduled);
+        let (t_next, lands_on_grid) = if event < grid_next - self.same_instant {
+            (event, false)
+        } else {
+            (grid_next, true)
+        };
+        let restarts_after = self.next_restart <= t_next + self.same_instant;
         let h = t_next - self.t;
         let tau = self.t - self.cycle_start;
         // A step that ends on a restart ends its cycle exactly at the period: `k·t_f` and
@@ -101,6 +125,7 @@ impl Clock {
             tau_end,
             lands_on_grid,
             restarts_after,
+            due: self.due,
         }
     }
 
@@ -127,6 +152,7 @@ impl Clock {
                 self.next_restart = (self.restarts + 1) as f64 * period;
             }
         }
+        self.take_due();
     }
 }
 

@@ -8,10 +8,16 @@
 //! compiled loop as without it; with `k_I = 0` the command is the law's, bit for bit. The law's
 //! restarts leave `z` as it is. The driver's stepper calls these at every RK4 stage; nothing
 //! here advances time or keeps state of its own.
+//!
+//! **A sampled controller** (conventions §3.11) is evaluated only at its samples
+//! ([`ClosedLoop::take_sample`]): there its states and `z` advance over the period at once,
+//! and between samples their rates are zero, so the joint RK4 carries the plant and the
+//! energy under the held command alone.
 
 use super::joint::JointLanes;
-use super::Environment;
-use crate::base::{output_lanes, Lanes, Measurement, Real, Sensing, StateVector};
+use super::law_update::{exact_update, LawUpdate};
+use super::{Environment, Sampling};
+use crate::base::{output_lanes, Lanes, Measurement, Quantizer, Real, Sensing, StateVector};
 use crate::control::Controller;
 use crate::plant::Plant;
 use crate::sensor::{sensed, sensed_lanes};
@@ -36,6 +42,20 @@ pub(super) struct ClosedLoop<'a, P, C, const IDEAL: bool, const DRIVEN: bool> {
     pub(super) delayed: bool,
     /// whether a disturbance or a reference drives a non-ideal loop
     driven: bool,
+    /// the controller's sampling, if it is sampled, and how its states advance a period
+    pub(super) sampling: Option<Sampling>,
+    law_update: LawUpdate,
+    /// the converters of the measurement and of the command, if they quantise
+    adc: Option<Quantizer>,
+    dac: Option<Quantizer>,
+}
+
+/// What a sample of `L` lanes gives: the commands, and the law's states and the ad hoc
+/// integrator's for the next period.
+pub(super) struct Sampled<CS: StateVector, const L: usize> {
+    pub(super) command: Lanes<L>,
+    pub(super) law: CS::Wide<L>,
+    pub(super) integral: Lanes<L>,
 }
 
 /// The disturbance, the reference and its rate at one instant (zero unless the loop is
@@ -70,6 +90,109 @@ impl<'a, P: Plant, C: Controller, const IDEAL: bool, const DRIVEN: bool>
             noisy: !IDEAL && env.noise_sigma > 0.0,
             delayed: !IDEAL && env.delay > 0.0,
             driven: !IDEAL && !env.has_no_signals(),
+            sampling: env.sampling.filter(|_| !IDEAL),
+            law_update: match env.sampling {
+                Some(sampling) if !IDEAL => LawUpdate::of(law, sampling.period),
+                _ => LawUpdate::Stateless,
+            },
+            adc: env.adc.filter(|_| !IDEAL),
+            dac: env.dac.filter(|_| !IDEAL),
+        }
+    }
+
+    /// Whether the controller is sampled.
+    #[inline(always)]
+    pub(super) fn sampled(&self) -> bool {
+        !IDEAL && self.sampling.is_some()
+    }
+
+    /// The command as the DAC puts it out (as it is without one).
+    #[inline(always)]
+    pub(super) fn converted<const L: usize>(&self, command: Lanes<L>) -> Lanes<L> {
+        match (IDEAL, &self.dac) {
+            (false, Some(dac)) => {
+                let mut out = command;
+                for value in out.0.iter_mut() {
+                    *value = dac.apply(*value);
+                }
+                out
+            }
+            _ => command,
+        }
+    }
+
+    /// The sample of the `running` lanes of `x` whose measured outputs are `y`: the command
+    /// the law computes from it (through the DAC), and the law's states and the ad hoc
+    /// integrator's advanced over the period (see [`LawUpdate`]), kept as they are in the
+    /// other lanes.
+    #[inline(always)]
+    pub(super) fn take_sample<const L: usize>(
+        &self,
+        tau: f64,
+        x: &JointLanes<P::State, C::State, L>,
+        y: &<P::Output as StateVector>::Wide<L>,
+        running: &[bool; L],
+    ) -> Sampled<C::State, L> {
+        let (command, rate) = self.evaluate_lanes(tau, x, y, running);
+        let period = self.sampling.map_or(0.0, |s| s.period);
+        let mut law = x.law;
+        match &self.law_update {
+            LawUpdate::Stateless => {}
+            LawUpdate::Exact {
+                phi,
+                gamma,
+                states,
+                inputs,
+            } => exact_update(
+                (phi, gamma, *states, *inputs),
+                <C::State as StateVector>::components_mut(&mut law),
+                P::Output::components(y),
+            ),
+            LawUpdate::Rk4 => {
+                let half = 0.5 * period;
+                let rate_at = |k: &<C::State as StateVector>::Wide<L>, h: f64, t: f64| {
+                    let mut state = x.law;
+                    let parts = <C::State as StateVector>::components_mut(&mut state);
+                    for (v, r) in parts
+                        .iter_mut()
+                        .zip(<C::State as StateVector>::components(k))
+                    {
+                        *v = *v + Lanes::splat(h) * *r;
+                    }
+                    self.law
+                        .evaluate_running::<P::Output, L>(t, &state, y, running)
+                        .1
+                };
+                let k1 = rate;
+                let k2 = rate_at(&k1, half, tau + half);
+                let k3 = rate_at(&k2, half, tau + half);
+                let k4 = rate_at(&k3, period, tau + period);
+                let sixth = Lanes::splat(period / 6.0);
+                let two = Lanes::splat(2.0);
+                let ks = [&k1, &k2, &k3, &k4].map(<C::State as StateVector>::components);
+                let parts = <C::State as StateVector>::components_mut(&mut law);
+                for (i, v) in parts.iter_mut().enumerate() {
+                    *v = *v + sixth * (ks[0][i] + two * ks[1][i] + two * ks[2][i] + ks[3][i]);
+                }
+            }
+        }
+        let kept = <C::State as StateVector>::components(&x.law);
+        for (i, v) in <C::State as StateVector>::components_mut(&mut law)
+            .iter_mut()
+            .enumerate()
+        {
+            *v = Lanes::select(*running, *v, kept[i]);
+        }
+        let integral = if self.integrating {
+            let advanced = x.integral + Lanes::splat(period) * Self::first_output(y);
+            Lanes::select(*running, advanced, x.integral)
+        } else {
+            x.integral
+        };
+        Sampled {
+            command: self.converted(command),
+            law,
+            integral,
         }
     }
 
@@ -216,6 +339,11 @@ impl<'a, P: Plant, C: Controller, const IDEAL: bool, const DRIVEN: bool>
                 *value += noise;
             }
         }
+        if let Some(adc) = &self.adc {
+            for value in y.as_mut_slice() {
+                *value = adc.apply(*value);
+            }
+        }
         if self.driven() {
             if let Some(first) = y.as_mut_slice().first_mut() {
                 *first -= exogenous.reference;
@@ -276,6 +404,13 @@ impl<'a, P: Plant, C: Controller, const IDEAL: bool, const DRIVEN: bool>
                 for (l, held) in noise.iter().enumerate() {
                     for (component, value) in components.iter_mut().zip(held.as_slice()) {
                         component.0[l] += value;
+                    }
+                }
+            }
+            if let Some(adc) = &self.adc {
+                for component in P::Output::components_mut(&mut y) {
+                    for value in component.0.iter_mut() {
+                        *value = adc.apply(*value);
                     }
                 }
             }

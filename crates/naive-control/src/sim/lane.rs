@@ -46,6 +46,8 @@ pub(super) struct Lane<PS, CS, Y> {
     pub(super) held_noise: Y,
     /// peak `|q1 − r|` over the last 20 % of the horizon
     pub(super) steady_error: f64,
+    /// a sampled controller's command held over the run's last step
+    pub(super) sampled_command: f64,
 }
 
 impl<PS: StateVector, CS: StateVector, Y: StateVector> Lane<PS, CS, Y> {
@@ -83,6 +85,7 @@ impl<PS: StateVector, CS: StateVector, Y: StateVector> Lane<PS, CS, Y> {
                     .as_slice(),
             ),
             steady_error: 0.0,
+            sampled_command: 0.0,
             chatter: ChatterCounter::new(config.chatter_from),
             peak_applied: 0.0,
             peak_command: 0.0,
@@ -135,7 +138,12 @@ impl<PS: StateVector, CS: StateVector, Y: StateVector> Lane<PS, CS, Y> {
             let y =
                 closed_loop.measure(self.delayed, self.held_noise, self.end_time, &self.x.plant);
             let tau = self.end_time - end.cycle_start;
-            let (command, _) = closed_loop.evaluate(tau, &self.x.law, self.x.integral, &y);
+            let command = if closed_loop.sampled() {
+                self.sampled_command
+            } else {
+                let (command, _) = closed_loop.evaluate(tau, &self.x.law, self.x.integral, &y);
+                closed_loop.converted(crate::base::Lanes([command])).0[0]
+            };
             let signal = if closed_loop.memory {
                 self.held
             } else {

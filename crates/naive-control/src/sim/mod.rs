@@ -30,8 +30,10 @@ mod config;
 mod environment;
 mod joint;
 mod lane;
+mod law_update;
 mod observer;
 mod outcome;
+mod sampling;
 mod signal;
 mod stepper;
 mod stopping;
@@ -42,6 +44,7 @@ pub use config::{SimConfig, MAX_STEPS};
 pub use environment::Environment;
 pub use observer::{NoObserver, Observer, Sample};
 pub use outcome::{Outcome, RunResult};
+pub use sampling::{Jitter, Sampling, JITTER_BOUND};
 pub use signal::Signal;
 pub use trajectory::{Row, Trajectory, TrajectoryRecorder};
 

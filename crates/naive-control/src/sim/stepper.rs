@@ -13,11 +13,16 @@
 //!
 //! The lanes share the instants and the exogenous signals, never values, so every lane gets
 //! exactly the operations it would get alone.
+//!
+//! A sampled controller (conventions §3.11) is evaluated at the start of the step that starts
+//! on its sample; the command it computes waits in a queue until its instant, and the command
+//! that applies is held over every stage of the steps until the next one.
 
 use super::clock::{Clock, End, Step};
 use super::closed_loop::{ClosedLoop, Exogenous};
 use super::joint::JointLanes;
 use super::lane::{first_two, Lane};
+use super::sampling::{CommandQueue, Schedule};
 use super::stopping::StopRules;
 use super::{Observer, Sample, SimConfig, STEADY_STATE_SHARE};
 use crate::base::{output_lanes, Lanes, Measurement, Real, StateVector};
@@ -127,7 +132,11 @@ where
     let stops = StopRules::new(closed_loop, config);
     let steady_from = (1.0 - STEADY_STATE_SHARE) * config.horizon;
     let settle2 = Lanes::splat(config.settle_radius * config.settle_radius);
-    let mut clock = Clock::new(config, closed_loop.law.restart_period());
+    let schedule = closed_loop.sampling.as_ref().map(Schedule::new);
+    let mut clock = Clock::new(config, closed_loop.law.restart_period(), schedule);
+    // A sampled controller's queued commands and the one that applies (0 before the first).
+    let mut queue = CommandQueue::<L>::new();
+    let mut held_command = Lanes([0.0; L]);
     let mut tally = Tally::new(config, lanes);
     let mut x = JointLanes::<P::State, C::State, L>::zero();
     for (l, lane) in lanes.iter().enumerate() {
@@ -145,7 +154,9 @@ where
             closed_loop.env.delay,
             config.dt,
             config.horizon,
-            closed_loop.law.restart_period(),
+            closed_loop
+                .env
+                .landing_period(closed_loop.law.restart_period()),
         )
     });
     let mut delayed_now = <P::Output as StateVector>::wide_zero::<L>();
@@ -171,8 +182,31 @@ where
         }
         first_step = false;
         let outputs = plant.outputs_lanes(&x.plant);
-        let y = closed_loop.measure_lanes(outputs, &delayed_now, &tally.noise, exogenous_start);
-        let (command, law_rate) = closed_loop.evaluate_lanes(step.tau, &x, &y, &tally.active);
+        let mut sample = None;
+        let (command, law_rate, q1) = if closed_loop.sampled() {
+            if step.due.sample {
+                let y =
+                    closed_loop.measure_lanes(outputs, &delayed_now, &tally.noise, exogenous_start);
+                let taken = closed_loop.take_sample(step.tau, &x, &y, &tally.active);
+                queue.push(taken.command);
+                sample = Some(taken);
+            }
+            for _ in 0..step.due.applies {
+                if let Some(command) = queue.pop() {
+                    held_command = command;
+                }
+            }
+            let zero = <C::State as StateVector>::wide_zero::<L>();
+            (held_command, zero, Lanes([0.0; L]))
+        } else {
+            let y = closed_loop.measure_lanes(outputs, &delayed_now, &tally.noise, exogenous_start);
+            let (command, law_rate) = closed_loop.evaluate_lanes(step.tau, &x, &y, &tally.active);
+            (
+                closed_loop.converted(command),
+                law_rate,
+                ClosedLoop::<P, C, IDEAL, DRIVEN>::first_output(&y),
+            )
+        };
         // The actuator's memory, if any, takes the command once per step and holds its output
         // over the step.
         let signal = if closed_loop.memory {
@@ -194,7 +228,6 @@ where
             command
         };
         let applied = closed_loop.force_lanes(signal);
-        let q1 = ClosedLoop::<P, C, IDEAL, DRIVEN>::first_output(&y);
         closed_loop.derivative_lanes(
             &x,
             &law_rate,
@@ -216,6 +249,12 @@ where
             applied,
             observer,
         );
+        // A sample's states for the next period replace the law's, once the step's start is
+        // recorded with the states the sample was taken from.
+        if let Some(taken) = sample {
+            x.law = taken.law;
+            x.integral = taken.integral;
+        }
         tally.chatter.sample(step.t, &applied.0, &tally.active);
         let active = tally.active;
         tally.peak_applied = Lanes::select(
@@ -344,6 +383,9 @@ where
             } else if decided[l] {
                 tally.stop(lane, l, step.t_next);
             }
+            if active[l] {
+                lane.sampled_command = held_command.0[l];
+            }
         }
         exogenous_start = exogenous_end;
         clock.advance(&step);
@@ -433,9 +475,25 @@ fn stage<P: Plant, C: Controller, const L: usize, const IDEAL: bool, const DRIVE
         closed_loop.plant.state_width(),
         closed_loop.integrating,
     );
+    if closed_loop.sampled() {
+        // The held command drives the plant; the law's states and the integrator stand still.
+        let applied = closed_loop.force_lanes(at.held);
+        let zero = <C::State as StateVector>::wide_zero::<L>();
+        closed_loop.derivative_lanes(
+            at_stage,
+            &zero,
+            applied,
+            Lanes([0.0; L]),
+            at.exogenous,
+            at.running,
+            k_out,
+        );
+        return;
+    }
     let outputs = closed_loop.plant.outputs_lanes(&at_stage.plant);
     let y = closed_loop.measure_lanes(outputs, at.delayed, at.noise, at.exogenous);
     let (command, law_rate) = closed_loop.evaluate_lanes(at.tau, at_stage, &y, at.running);
+    let command = closed_loop.converted(command);
     let signal = if closed_loop.memory { at.held } else { command };
     let applied = closed_loop.force_lanes(signal);
     let q1 = ClosedLoop::<P, C, IDEAL, DRIVEN>::first_output(&y);

@@ -44,7 +44,8 @@ pub(super) struct StopRules {
     authority: Option<f64>,
     /// an upper bound on the minimum time from any point of the settling circle to the origin
     reach_slack: f64,
-    /// the measurement delay: how long a run must have been at rest before it stops
+    /// how long a run must have been at rest before it stops (the measurement delay, and a
+    /// sampled controller's lag)
     delay: f64,
 }
 
@@ -79,7 +80,7 @@ impl StopRules {
             give_up_after: config.give_up_after,
             authority,
             reach_slack,
-            delay: env.delay,
+            delay: env.rest_before_stop(),
         }
     }
 

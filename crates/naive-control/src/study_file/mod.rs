@@ -991,6 +991,13 @@ fn condition<'n>(field: &Field<'n>) -> Walked<(ConditionSpec, Vec<(Knob, Field<'
                 "relay",
                 "disturbance",
                 "reference",
+                "sample_period",
+                "sample_phase",
+                "computation_delay",
+                "adc_bits",
+                "adc_range",
+                "dac_bits",
+                "jitter",
             ][..],
             &entries,
         ]
@@ -1005,6 +1012,7 @@ fn condition<'n>(field: &Field<'n>) -> Walked<(ConditionSpec, Vec<(Knob, Field<'
     };
     let mut relay = false;
     let mut seed = 0;
+    let mut jitter_seed = 0;
     for (key, value) in table.entries() {
         match *key {
             "relay" => relay = value.boolean()?,
@@ -1018,6 +1026,13 @@ fn condition<'n>(field: &Field<'n>) -> Walked<(ConditionSpec, Vec<(Knob, Field<'
                 set(Knob::NoiseSigma, &parts.require("sigma")?)?;
                 if let Some(given) = parts.get("seed") {
                     seed = given.integer_in(0, i64::MAX)? as u64;
+                }
+            }
+            "jitter" => {
+                let parts = value.table(&["sigma", "seed"])?;
+                set(Knob::JitterSigma, &parts.require("sigma")?)?;
+                if let Some(given) = parts.get("seed") {
+                    jitter_seed = given.integer_in(0, i64::MAX)? as u64;
                 }
             }
             "disturbance" | "reference" => {
@@ -1041,6 +1056,7 @@ fn condition<'n>(field: &Field<'n>) -> Walked<(ConditionSpec, Vec<(Knob, Field<'
     }
     spec.relay = relay;
     spec.seed = seed;
+    spec.jitter_seed = jitter_seed;
     Ok((spec, fields))
 }
 
