@@ -156,8 +156,9 @@ fn sensing(measure: &str) -> Result<Sensing, ConfigError> {
 /// A user's linear law `xc' = A xc + B y`, `u = C xc + D y` (the law's own sign: a PD is
 /// `D = [[-k1, -k2]]`), measuring `measure` ("full-state" or "position"), named `name`.
 /// `tune`: the entries the tuner may vary (`"d[0][1]"`, …) and their ranges `(lo, hi)`.
+/// With `dt`, the law is discrete-time, `xc_{k+1} = A xc_k + B y_k`, run every `dt` seconds.
 #[pyfunction]
-#[pyo3(signature = (name, measure, a, b, c, d, integrator = None, tune = Vec::new()))]
+#[pyo3(signature = (name, measure, a, b, c, d, integrator = None, tune = Vec::new(), dt = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn state_space(
     name: &str,
@@ -168,10 +169,11 @@ pub fn state_space(
     d: Vec<Vec<f64>>,
     integrator: Option<f64>,
     tune: Vec<TunedEntry>,
+    dt: Option<f64>,
 ) -> PyResult<Controller> {
     let matrices = StateSpaceMatrices::new(sensing(measure).map_err(bad_input)?, a, b, c, d)
         .map_err(bad_input)?;
-    user_law(name, &matrices, integrator, &tune)
+    user_law(name, &discrete(matrices, dt)?, integrator, &tune)
 }
 
 /// An entry of a law's matrices the tuner may vary, and its range `(lo, hi)`.
@@ -197,18 +199,28 @@ fn search_ranges(
 }
 
 /// A user's position-only linear law `u/q1 = num(s)/den(s)`, coefficients from the highest
-/// power of `s` down, named `name`.
+/// power of `s` down, named `name` (of `z`, a discrete-time law run every `dt` seconds, with
+/// `dt`).
 #[pyfunction]
-#[pyo3(signature = (name, num, den, integrator = None, tune = Vec::new()))]
+#[pyo3(signature = (name, num, den, integrator = None, tune = Vec::new(), dt = None))]
 pub fn transfer_function(
     name: &str,
     num: Vec<f64>,
     den: Vec<f64>,
     integrator: Option<f64>,
     tune: Vec<TunedEntry>,
+    dt: Option<f64>,
 ) -> PyResult<Controller> {
     let matrices = StateSpaceMatrices::from_transfer_function(&num, &den).map_err(bad_input)?;
-    user_law(name, &matrices, integrator, &tune)
+    user_law(name, &discrete(matrices, dt)?, integrator, &tune)
+}
+
+/// `matrices` as a discrete-time law of period `dt`, if one is given.
+fn discrete(matrices: StateSpaceMatrices, dt: Option<f64>) -> PyResult<StateSpaceMatrices> {
+    match dt {
+        Some(period) => matrices.discrete(period).map_err(bad_input),
+        None => Ok(matrices),
+    }
 }
 
 /// The law `matrices` named `name`, the tuner free to vary the entries of `tune`; a name of a

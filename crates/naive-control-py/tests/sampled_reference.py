@@ -100,11 +100,16 @@ class Run:
 
 
 def simulate(plant: Plant, law: Law, x0, s: Sampled, dt: float, horizon: float,
-             settle_radius: float = SETTLE_RADIUS) -> Run:
-    """The sampled loop from ``x0`` (the law's states at zero)."""
+             settle_radius: float = SETTLE_RADIUS, discrete: bool = False) -> Run:
+    """The sampled loop from ``x0`` (the law's states at zero); with ``discrete`` the law's
+    matrices are a difference equation, ``xc ← A xc + B y``, rather than a differential one."""
     times, due_samples, due_applies = time_axis(dt, horizon, s)
-    phi, gamma = zoh(law.a, law.b, s.period) if law.order else (np.zeros((0, 0)),
-                                                                 np.zeros((0, law.d.size)))
+    if discrete:
+        phi, gamma = law.a, law.b
+    elif law.order:
+        phi, gamma = zoh(law.a, law.b, s.period)
+    else:
+        phi, gamma = np.zeros((0, 0)), np.zeros((0, law.d.size))
     x = np.array(x0, dtype=float)
     xc = np.zeros(law.order)
     energy = 0.0

@@ -125,15 +125,21 @@ def test_two_laws_of_one_name_are_refused_by_every_study():
 
 
 @BOUND
-@pytest.mark.parametrize("system", [
-    control.tf([1.0], [1.0, -0.5], 0.1),
-    control.ss([[0.5]], [[0.0, 1.0]], [[1.0]], [[-1.0, -1.0]], 0.01),
-    control.tf([1.0], [1.0, -0.5], True),
-    control.sample_system(control.tf([-2.0, -1.0], [0.2, 1.0]), 0.05),
-], ids=["tf", "ss", "unspecified-step", "sampled"])
-def test_a_discrete_time_system_is_refused(system):
-    with pytest.raises(ValueError, match="discrete-time.*continuous-time"):
-        nc.state_space(system)
+@pytest.mark.parametrize("system,dt", [
+    (control.tf([1.0], [1.0, -0.5], 0.1), 0.1),
+    (control.ss([[0.5]], [[0.0, 1.0]], [[1.0]], [[-1.0, -1.0]], 0.01), 0.01),
+    (control.sample_system(control.tf([-2.0, -1.0], [0.2, 1.0]), 0.05), 0.05),
+], ids=["tf", "ss", "sampled"])
+def test_a_discrete_time_system_is_a_law_of_its_period(system, dt):
+    law = nc.state_space(system)
+    assert law.params["dt"] == dt
+    with pytest.raises(ValueError, match="differs from the system's own dt"):
+        nc.state_space(system, dt=2 * dt)
+
+
+def test_a_discrete_time_system_of_unspecified_step_is_refused():
+    with pytest.raises(ValueError, match="discrete-time with dt = True: give its sample period"):
+        nc.state_space(control.tf([1.0], [1.0, -0.5], True))
 
 
 @BOUND

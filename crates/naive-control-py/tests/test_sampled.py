@@ -45,17 +45,20 @@ def _matrix(matrix) -> str:
     return "[" + ", ".join("[" + ", ".join(_number(v) for v in row) + "]" for row in rows) + "]"
 
 
-def _law_toml(name: str, law: Law, measure: bool) -> str:
-    """A law by its matrices (``measure``: the paper's plant needs it, a ``[plant]`` not)."""
+def _law_toml(name: str, law: Law, measure: bool, dt: float | None = None) -> str:
+    """A law by its matrices (``measure``: the paper's plant needs it, a ``[plant]`` not),
+    discrete-time of period ``dt`` if given."""
     text = f'[[controller]]\nname = "{name}"\n'
     if measure:
         text += 'measure = "full-state"\n'
+    period = "" if dt is None else f", dt = {_number(dt)}"
     return (text + f"state_space = {{ a = {_matrix(law.a)}, b = {_matrix(law.b)}, "
-            f"c = {_matrix(law.c)}, d = {_matrix(law.d)} }}\n\n")
+            f"c = {_matrix(law.c)}, d = {_matrix(law.d)}{period} }}\n\n")
 
 
 def _file(tmp_path, name: str, *, laws: dict[str, Law], condition: str, horizon: float = 40.0,
-          plant: Plant | None = None, points=POINTS, sweep: str = "") -> str:
+          plant: Plant | None = None, points=POINTS, sweep: str = "",
+          dt: float | None = None) -> str:
     text = f"[simulation]\ndt = {_number(DT)}\nhorizon = {_number(horizon)}\n\n"
     if plant is not None:
         text += (f'[plant]\nname = "mine"\n'
@@ -66,7 +69,7 @@ def _file(tmp_path, name: str, *, laws: dict[str, Law], condition: str, horizon:
         text += "\n"
     text += f"[initial_conditions]\npoints = {_matrix(points)}\n\n"
     for law_name, law in laws.items():
-        text += _law_toml(law_name, law, measure=plant is None)
+        text += _law_toml(law_name, law, measure=plant is None, dt=dt)
     text += f"[condition]\n{condition}\n"
     if sweep:
         text += f"\n[sweep]\n{sweep}\n"
@@ -75,10 +78,11 @@ def _file(tmp_path, name: str, *, laws: dict[str, Law], condition: str, horizon:
     return str(path)
 
 
-def _differences(point, plant, law, sampled, points, horizon, label) -> list[str]:
+def _differences(point, plant, law, sampled, points, horizon, label,
+                 discrete: bool = False) -> list[str]:
     found = []
     for i, (run, x0) in enumerate(zip(point["runs"], points)):
-        ref = simulate(plant, law, x0, sampled, DT, horizon)
+        ref = simulate(plant, law, x0, sampled, DT, horizon, discrete=discrete)
         where = f"{label}, initial condition {i} {x0}"
         if run["outcome"] != ref.outcome:
             found.append(f"{where}: {run['outcome']} (AST {run['ast']}), the reference "
@@ -228,6 +232,72 @@ REFUSED = [
 def test_bad_implementation_keys_are_refused_naming_the_key(condition, key, reason, tmp_path,
                                                             cli):
     path = _file(tmp_path, "bad", laws={"gains": PD}, condition=condition)
+    code, _, err = cli("run", path)
+    assert code == 2, err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert key in lines[0] and reason in lines[0], lines[0]
+
+
+# ---------------------------------------------------------------------------------------------
+# Discrete-time laws: a difference equation at the law's own period
+
+
+LEAD_Z = Law.of([[0.6]], [[0.0, 0.4]], [[-1.1]], [[-1.0, -0.2]])
+"""A discrete-time lead, ``xc_{k+1} = 0.6 xc_k + 0.4 q2_k``, ``u_k = −1.1 xc_k − q1_k − 0.2 q2_k``."""
+
+
+@BOUND
+def test_a_discrete_time_law_runs_as_its_difference_equation(tmp_path):
+    path = _file(tmp_path, "discrete", laws={"lead-z": LEAD_Z}, condition="", dt=0.05)
+    study = nc.run(path)
+    found = _differences(study.point("lead-z"), DOUBLE_INTEGRATOR, LEAD_Z, Sampled(0.05),
+                         POINTS, 40.0, "lead-z", discrete=True)
+    assert not found, "\n".join(found)
+    assert study.nast("lead-z") is not None
+    # with the condition's period the same, and computed late, as the reference
+    path = _file(tmp_path, "late", laws={"lead-z": LEAD_Z}, dt=0.05,
+                 condition="sample_period = 0.05\ncomputation_delay = 0.02")
+    found = _differences(nc.run(path).point("lead-z"), DOUBLE_INTEGRATOR, LEAD_Z,
+                         Sampled(0.05, delay=0.02), POINTS, 40.0, "late", discrete=True)
+    assert not found, "\n".join(found)
+
+
+@BOUND
+@pytest.mark.parametrize("period", [0.05, 0.13])
+def test_a_continuous_law_sampled_is_its_zoh_discretisation(period, tmp_path):
+    """python-control's ``c2d(…, 'zoh')`` of the lead, run as a discrete-time law, gives the
+    runs of the continuous lead sampled at the same period: the engine's exact hold of the
+    law's states is the zero-order-hold discretisation."""
+    control = pytest.importorskip("control")
+    continuous = control.ss(LEAD.a, LEAD.b, LEAD.c[None, :], LEAD.d[None, :])
+    discrete = control.c2d(continuous, period, method="zoh")
+    law = Law.of(discrete.A, discrete.B, discrete.C, discrete.D)
+    sampled = nc.run(_file(tmp_path, "sampled", laws={"lead": LEAD},
+                           condition=f"sample_period = {period!r}"))
+    by_c2d = nc.run(_file(tmp_path, "c2d", laws={"lead": law}, condition="", dt=period))
+    a, b = _asts(sampled), _asts(by_c2d)
+    assert len(a) == len(b) and all(x is not None for x in a)
+    assert max(abs(x - y) for x, y in zip(a, b)) < AST_TOLERANCE
+    # and the python-control system itself, through the Python API, is the same law
+    from_system = nc.state_space(discrete, measure="full-state", name="lead")
+    assert from_system.params["dt"] == period
+    runs = nc.nominal([from_system], initial=POINTS, horizon=40.0, dt=DT).runs()
+    assert max(abs(r["ast"] - y) for r, y in zip(runs, b)) < AST_TOLERANCE
+
+
+DISCRETE_REFUSED = [
+    ("sample_period = 0.1", 0.05, "sample_period", "the period of the discrete-time law"),
+    ("", 0.001, "lead-z dt", "dt"),
+    ("", -1.0, "dt", "(0, inf)"),
+]
+
+
+@pytest.mark.parametrize("condition,dt,key,reason", DISCRETE_REFUSED,
+                         ids=["mismatch", "below-the-step", "negative"])
+def test_a_discrete_law_at_a_period_the_run_cannot_take_is_refused(condition, dt, key, reason,
+                                                                   tmp_path, cli):
+    path = _file(tmp_path, "bad", laws={"lead-z": LEAD_Z}, condition=condition, dt=dt)
     code, _, err = cli("run", path)
     assert code == 2, err
     lines = err.strip().splitlines()

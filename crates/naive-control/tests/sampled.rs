@@ -190,3 +190,45 @@ fn sampled_runs_converge_to_the_continuous_one_at_first_order() {
         assert!((1.6..2.4).contains(&ratio), "{differences:?}");
     }
 }
+
+/// A discrete-time law runs its own difference equation at its own period under the nominal
+/// condition: the loop is `x_{k+1} = Φ x_k + Γ u_k`, `xc_{k+1} = A xc_k + B y_k`,
+/// `u_k = C xc_k + D y_k` at every sample.
+#[test]
+fn a_discrete_time_law_is_its_difference_equation_at_every_sample() {
+    use naive_control::control::{Sensing, StateSpaceMatrices};
+    use naive_control::engine::LawDefinition;
+    let ts = 0.05;
+    let matrices = StateSpaceMatrices::new(
+        Sensing::FullState,
+        vec![vec![0.6]],
+        vec![vec![0.0, 0.4]],
+        vec![vec![-1.1]],
+        vec![vec![-1.0, -0.2]],
+    )
+    .unwrap()
+    .discrete(ts)
+    .unwrap();
+    let law = LawDefinition::state_space("lead-z", &matrices, &|_| None)
+        .unwrap()
+        .build_nominal()
+        .unwrap();
+    let config = SimConfig::new(0.01, 20.0).unwrap();
+    let mut recorder = TrajectoryRecorder::new(1, 100_000);
+    let x0 = [0.3, -0.1];
+    Runner::condition(&Condition::nominal(), &law, &config).record(x0, &mut recorder);
+    let tr = recorder.finish();
+    let (a, b) = double_integrator();
+    let (phi, gamma) = zoh(&a, &b, ts);
+    let (mut x, mut xc) = (DVector::from_column_slice(&x0), 0.0);
+    let mut worst: f64 = 0.0;
+    for sample in 0..200 {
+        let got = state_at(&tr, sample as f64 * ts);
+        worst = worst.max((got[0] - x[0]).abs()).max((got[1] - x[1]).abs());
+        let u = -1.1 * xc - x[0] - 0.2 * x[1];
+        assert!(u.abs() < 1.0, "the check needs the command unsaturated");
+        xc = 0.6 * xc + 0.4 * x[1];
+        x = &phi * x + &gamma * u;
+    }
+    assert!(worst < 1e-9, "{worst:e}");
+}

@@ -125,25 +125,35 @@ def _system_name(system: Any) -> str | None:
     return name
 
 
-def _check_continuous(system: Any, plant: bool = False) -> None:
-    """Refuse a discrete-time python-control system: the laws and plants run in continuous
-    time (RK4 on their rates), so a difference equation read as a differential one would give
-    another law (or plant, with ``plant``).
-    python-control's ``dt`` is 0 for continuous time, ``None`` for a timebase left open (which
-    it treats as continuous), and ``True`` or a positive step for discrete time."""
+def _check_continuous(system: Any) -> None:
+    """Refuse a discrete-time python-control system as a plant: plants run in continuous time
+    (RK4 on their rates), so a difference equation read as a differential one would give
+    another plant. python-control's ``dt`` is 0 for continuous time, ``None`` for a timebase
+    left open (which it treats as continuous), and ``True`` or a positive step for discrete
+    time."""
     dt = getattr(system, "dt", 0)
     if dt is None or (dt is not True and dt == 0):
         return
     step = "an unspecified step" if dt is True else f"step dt = {dt!r}"
-    if plant:
-        raise ValueError(
-            f"the plant's system is discrete-time ({step}): naive-control runs continuous-time "
-            "plants only; give the plant's continuous-time model (before it was discretised)"
-        )
     raise ValueError(
-        f"the system is discrete-time ({step}): naive-control runs continuous-time laws "
-        "only; give the law's continuous-time form (the design before it was sampled)"
+        f"the plant's system is discrete-time ({step}): naive-control runs continuous-time "
+        "plants only; give the plant's continuous-time model (before it was discretised)"
     )
+
+
+def _system_step(system: Any) -> float | None:
+    """A python-control system's sample period: None for continuous time (``dt`` 0 or None);
+    a discrete-time system of an unspecified step (``dt = True``) raises ``ValueError``, since
+    a difference equation means nothing without its period."""
+    dt = getattr(system, "dt", 0)
+    if dt is None or (dt is not True and dt == 0):
+        return None
+    if dt is True or not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
+        raise ValueError(
+            f"the system is discrete-time with dt = {dt!r}: give its sample period in seconds "
+            "(control.ss(..., dt=0.01)), the period its difference equation runs at"
+        )
+    return float(dt)
 
 
 def state_space(
@@ -156,6 +166,7 @@ def state_space(
     name: str | None = None,
     integrator: float | None = None,
     tune: Mapping[str, tuple[float, float]] | None = None,
+    dt: float | None = None,
 ) -> Controller:
     """A linear law of your own, ``xc' = A xc + B y``, ``u = C xc + D y`` (the law's own
     sign: a PD is ``D = [[-k1, -k2]]``), measuring ``measure``: "full-state" (``y = (q1,
@@ -163,9 +174,12 @@ def state_space(
     entries :func:`tune` may vary and their ranges: ``{"d[0][0]": (-5.0, -0.1)}`` (the entries
     are ``Controller.params``'s names).
 
-    ``A`` may instead be an object with ``derivative(x, f)``: a plant written in Python, as
-    :func:`python_plant` makes it. It may be a python-control ``StateSpace`` or ``TransferFunction`` (SISO, from
-    ``q1``, continuous-time: a discrete-time one raises ``ValueError``), used as it is: for a
+    With ``dt`` (seconds) the law is discrete-time, ``xc_{k+1} = A xc_k + B y_k``, ``u_k =
+    C xc_k + D y_k``, evaluated every ``dt`` and its command held (conventions §3.11); a
+    python-control system with ``dt > 0`` is such a law at its own ``dt``.
+
+    ``A`` may instead be a python-control ``StateSpace`` or ``TransferFunction`` (SISO,
+    from ``q1``; continuous-time, or discrete-time with its period), used as it is: for a
     ``K`` designed for ``u = -K y``, pass ``-K``.
 
     ``name`` is the law's id in results: by default the python-control system's own name when
@@ -174,12 +188,17 @@ def state_space(
     """
     if B is None and C is None and D is None:
         if _is_transfer_function(A) or all(hasattr(A, m) for m in "ABCD"):
-            _check_continuous(A)
+            step = _system_step(A)
+            if dt is None:
+                dt = step
+            elif step is not None and step != dt:
+                raise ValueError(f"dt = {dt!r} differs from the system's own dt = {step!r}")
             if name is None:
                 name = _system_name(A)
         if _is_transfer_function(A):
             num, den = A.num[0][0], A.den[0][0]
-            return transfer_function(num, den, name=name, integrator=integrator, tune=tune)
+            return transfer_function(num, den, name=name, integrator=integrator, tune=tune,
+                                     dt=dt)
         if all(hasattr(A, m) for m in "ABCD"):
             A, B, C, D = A.A, A.B, A.C, A.D
         else:
@@ -203,7 +222,7 @@ def state_space(
         b = []
         c = [[] for _ in c] if c else []
     name = DEFAULT_NAME if name is None else name
-    return _native.state_space(name, measure, a, b, c, d, integrator, _ranges(tune))
+    return _native.state_space(name, measure, a, b, c, d, integrator, _ranges(tune), dt)
 
 
 DEFAULT_PLANT_NAME = "plant"
@@ -242,7 +261,7 @@ def plant(A: Any, B: Any = None, C: Any = None, *, name: str | None = None,
     if B is None and C is None:
         system = A
         if _is_transfer_function(system) or all(hasattr(system, m) for m in "ABCD"):
-            _check_continuous(system, plant=True)
+            _check_continuous(system)
             if name is None:
                 name = _system_name(system)
         name = DEFAULT_PLANT_NAME if name is None else name
@@ -463,14 +482,16 @@ def transfer_function(
     name: str | None = None,
     integrator: float | None = None,
     tune: Mapping[str, tuple[float, float]] | None = None,
+    dt: float | None = None,
 ) -> Controller:
     """A position-only linear law of your own, ``u/q1 = num(s)/den(s)`` (coefficients from
     the highest power of ``s`` down; proper), realised as matrices whose entries ``tune`` may
-    name, as for :func:`state_space`; named ``name`` (default "mine")."""
+    name, as for :func:`state_space`; named ``name`` (default "mine"). With ``dt`` it is
+    ``num(z)/den(z)``, a discrete-time law run every ``dt`` seconds."""
     num = np.asarray(num, dtype=float).ravel().tolist()
     den = np.asarray(den, dtype=float).ravel().tolist()
     name = DEFAULT_NAME if name is None else name
-    return _native.transfer_function(name, num, den, integrator, _ranges(tune))
+    return _native.transfer_function(name, num, den, integrator, _ranges(tune), dt)
 
 
 def python_controller(law: Any, *, name: str | None = None, states: int | None = None,

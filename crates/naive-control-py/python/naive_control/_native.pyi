@@ -75,6 +75,7 @@ def state_space(
     d: list[list[float]],
     integrator: float | None = None,
     tune: list[tuple[str, tuple[float, float]]] = ...,
+    dt: float | None = None,
 ) -> Controller: ...
 def transfer_function(
     name: str,
@@ -82,6 +83,7 @@ def transfer_function(
     den: list[float],
     integrator: float | None = None,
     tune: list[tuple[str, tuple[float, float]]] = ...,
+    dt: float | None = None,
 ) -> Controller: ...
 def python_controller(
     object: Any,

@@ -316,6 +316,20 @@ pub trait Controller: Clone + Send + Sync {
     fn linear_dynamics(&self) -> Option<LinearDynamics> {
         None
     }
+
+    /// The sample period of a discrete-time law, s (default: `None`, a continuous-time law).
+    /// A discrete-time law always runs sampled at its period (conventions §3.11); a
+    /// condition's `sample_period` must then be the same.
+    fn discrete_period(&self) -> Option<f64> {
+        None
+    }
+
+    /// A discrete-time law's difference equation `xc_{k+1} = A xc_k + B y_k`, `A` and `B`
+    /// as [`LinearDynamics`] holds them (default: `None`). Its command is `evaluate`'s, at
+    /// the sample; its `evaluate` rates are not used.
+    fn difference_equation(&self) -> Option<LinearDynamics> {
+        None
+    }
 }
 
 /// The linear dynamics `dxc/dt = A xc + B y` of a law's states (see

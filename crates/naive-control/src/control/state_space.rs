@@ -45,7 +45,12 @@ pub struct StateSpaceMatrices {
     b: Vec<Vec<f64>>,
     c: Vec<f64>,
     d: Vec<f64>,
+    /// the sample period of a discrete-time law, s (`None`: continuous time)
+    period: Option<f64>,
 }
+
+/// The parameter that holds a discrete-time law's period (never tuned).
+const PERIOD_PARAM: &str = "dt";
 
 /// A malformed matrix, named with what was expected.
 fn shape_error(matrix: Matrix, expected: String, found: String) -> ConfigError {
@@ -150,6 +155,7 @@ impl StateSpaceMatrices {
             b,
             c,
             d,
+            period: None,
         };
         match matrices.first_non_finite() {
             Some((part, value)) => Err(ConfigError::OutOfRange {
@@ -241,6 +247,38 @@ impl StateSpaceMatrices {
             .collect::<Vec<_>>();
         let c = if n == 0 { vec![] } else { vec![c] };
         StateSpaceMatrices::new(Sensing::Position, a, b, c, vec![vec![d]])
+    }
+
+    /// The same matrices as a discrete-time law of period `period` (conventions §3.11):
+    /// `xc_{k+1} = A xc_k + B y_k`, `u_k = C xc_k + D y_k`, run at the samples `k·period`.
+    /// The period must be a positive finite number of seconds.
+    ///
+    /// ```
+    /// use naive_control::control::StateSpaceMatrices;
+    /// // u_k = −0.5 (q1_k + q1_{k−1}): a moving average of two samples, every 50 ms
+    /// let law = StateSpaceMatrices::from_transfer_function(&[-0.5, -0.5], &[1.0, 0.0])?
+    ///     .discrete(0.05)?;
+    /// assert_eq!(law.period(), Some(0.05));
+    /// assert!(StateSpaceMatrices::from_transfer_function(&[1.0], &[1.0])?.discrete(0.0).is_err());
+    /// # Ok::<(), naive_control::error::ConfigError>(())
+    /// ```
+    pub fn discrete(self, period: f64) -> Result<Self, ConfigError> {
+        if !(period.is_finite() && period > 0.0) {
+            return Err(ConfigError::OutOfRange {
+                name: Field::named(PERIOD_PARAM),
+                value: period,
+                allowed: "(0, inf) seconds: a discrete-time law's sample period".into(),
+            });
+        }
+        Ok(StateSpaceMatrices {
+            period: Some(period),
+            ..self
+        })
+    }
+
+    /// The sample period of a discrete-time law (`None` for a continuous one).
+    pub fn period(&self) -> Option<f64> {
+        self.period
     }
 
     /// The first entry that is not finite, row by row of `A`, `B`, `C` and `D`, with its value
@@ -383,7 +421,8 @@ impl StateSpaceMatrices {
 
     /// The parameter table of the law: one real parameter per entry (any finite value), its
     /// nominal value the entry's, in the order of [`entries`](Self::entries); `search` gives
-    /// the tuner's range of an entry, by name (`None`: fixed). The table is interned (see
+    /// the tuner's range of an entry, by name (`None`: fixed). A discrete-time law has its
+    /// period last, as `dt` (never searched). The table is interned (see
     /// [`crate::interned`]) and is what [`from_params`](Self::from_params) reads back.
     pub fn param_table(
         &self,
@@ -400,6 +439,14 @@ impl StateSpaceMatrices {
                     ..spec
                 }
             })
+            .chain(self.period.map(|period| {
+                ParamSpec::real(
+                    PERIOD_PARAM,
+                    period,
+                    Interval::POSITIVE,
+                    "sample period of the discrete-time law, s",
+                )
+            }))
             .collect();
         interned::param_table(specs)
     }
@@ -471,7 +518,11 @@ impl StateSpaceMatrices {
         let c = take("c", 1, n)?;
         let d = take("d", 1, m)?;
         let c = if n == 0 { vec![] } else { c };
-        StateSpaceMatrices::new(sensing, a, b, c, d)
+        let matrices = StateSpaceMatrices::new(sensing, a, b, c, d)?;
+        match p.iter().find(|(name, _)| *name == PERIOD_PARAM) {
+            Some((_, period)) => matrices.discrete(period),
+            None => Ok(matrices),
+        }
     }
 
     /// Hand the law, in the smallest state size that holds its order, to `sink`.
@@ -558,6 +609,8 @@ pub struct StateSpace<const N: usize> {
     b: [[f64; MAX_OUTPUTS]; N],
     c: [f64; N],
     d: [f64; MAX_OUTPUTS],
+    /// the sample period of a discrete-time law
+    period: Option<f64>,
 }
 
 impl<const N: usize> StateSpace<N> {
@@ -573,6 +626,7 @@ impl<const N: usize> StateSpace<N> {
             b: [[0.0; MAX_OUTPUTS]; N],
             c: [0.0; N],
             d: [0.0; MAX_OUTPUTS],
+            period: m.period,
         };
         for i in 0..law.order {
             for j in 0..law.order {
@@ -623,15 +677,42 @@ impl<const N: usize> Controller for StateSpace<N> {
         (u, rates)
     }
 
-    /// The eigenvalues of `A`: the law's states move by `xc' = A xc + B y`.
+    /// The eigenvalues of `A`: the law's states move by `xc' = A xc + B y`. A discrete-time
+    /// law's states move only at its samples, which the step need not resolve.
     fn fastest_rate(&self) -> Option<f64> {
-        self.fastest
+        match self.period {
+            Some(_) => Some(0.0),
+            None => self.fastest,
+        }
     }
 
-    /// `xc' = A xc + B y` over the states of the law's order (those beyond stay zero).
+    /// `xc' = A xc + B y` of a continuous-time law.
     fn linear_dynamics(&self) -> Option<super::LinearDynamics> {
+        self.period.is_none().then(|| self.matrices())
+    }
+
+    fn discrete_period(&self) -> Option<f64> {
+        self.period
+    }
+
+    /// `xc_{k+1} = A xc_k + B y_k` of a discrete-time law.
+    fn difference_equation(&self) -> Option<super::LinearDynamics> {
+        self.period.map(|_| self.matrices())
+    }
+
+    /// At rest when its states are small and its loop with the double integrator is stable:
+    /// a loop that is not would carry a small state away again. A discrete-time law's loop is
+    /// not judged here, so it never counts as at rest.
+    fn is_quiescent(&self, xc: &[f64; N], bound: f64) -> bool {
+        self.period.is_none() && self.stabilising && super::all_within(&xc[..self.order], bound)
+    }
+}
+
+impl<const N: usize> StateSpace<N> {
+    /// `(A, B)` over the states of the law's order (those beyond stay zero).
+    fn matrices(&self) -> super::LinearDynamics {
         let order = self.order;
-        Some(super::LinearDynamics {
+        super::LinearDynamics {
             a: DMatrix::from_fn(N, N, |i, j| {
                 if i < order && j < order {
                     self.a[i][j]
@@ -650,13 +731,7 @@ impl<const N: usize> Controller for StateSpace<N> {
                     }
                 },
             ),
-        })
-    }
-
-    /// At rest when its states are small and its loop with the double integrator is stable:
-    /// a loop that is not would carry a small state away again.
-    fn is_quiescent(&self, xc: &[f64; N], bound: f64) -> bool {
-        self.stabilising && super::all_within(&xc[..self.order], bound)
+        }
     }
 }
 

@@ -61,6 +61,9 @@ pub trait StudyLaw<S>: Send + Sync {
     /// See [`Controller::restart_period`].
     fn restart_period(&self) -> Option<f64>;
 
+    /// See [`Controller::discrete_period`].
+    fn discrete_period(&self) -> Option<f64>;
+
     /// See [`Controller::fastest_rate`].
     fn fastest_rate(&self) -> Option<f64>;
 
@@ -122,6 +125,10 @@ impl<S: PlantSet, C: Controller + 'static> StudyLaw<S> for C {
 
     fn restart_period(&self) -> Option<f64> {
         Controller::restart_period(self)
+    }
+
+    fn discrete_period(&self) -> Option<f64> {
+        Controller::discrete_period(self)
     }
 
     fn fastest_rate(&self) -> Option<f64> {

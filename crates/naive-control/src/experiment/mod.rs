@@ -23,8 +23,9 @@ pub use runner::{ConditionRunner, Interrupted, NoStop, Runner};
 pub use screen::{screen, Screening, Suspect};
 pub use work::{
     approximately, check_plant_resolved, check_plant_runs, check_reads, check_reference, check_run,
-    delay_lines_in_flight, delayed_width, gib, recorded_rows, recorded_run, result_bytes_per_run,
-    run_steps, sample_bytes, single_run, Work, WorkLimits, DEFAULT_MAX_BYTES, DEFAULT_MAX_STEPS,
+    check_sampling, delay_lines_in_flight, delayed_width, gib, recorded_rows, recorded_run,
+    result_bytes_per_run, run_steps, sample_bytes, single_run, Work, WorkLimits, DEFAULT_MAX_BYTES,
+    DEFAULT_MAX_STEPS,
 };
 
 pub use crate::engine::LANES;

@@ -156,6 +156,61 @@ fn law_shape<S: PlantSet>(controller: &AnyController<S>) -> (Option<f64>, usize)
     (law.restart_period(), law.state_count() + integrator)
 }
 
+/// `env` with the sampling `controller` runs under: a discrete-time law's own period where
+/// the condition does not sample.
+fn sampled_env<S: PlantSet>(
+    controller: &AnyController<S>,
+    env: &crate::sim::Environment,
+) -> crate::sim::Environment {
+    match (controller.law().discrete_period(), env.sampling) {
+        (Some(period), None) => crate::sim::Environment {
+            sampling: Some(crate::sim::Sampling::every(period)),
+            ..*env
+        },
+        _ => *env,
+    }
+}
+
+/// Refuse a discrete-time law (conventions §3.11) whose period the run cannot take (below the
+/// step, beyond the horizon) or that differs from the condition's `sample_period`: a
+/// difference equation is designed for its own period.
+pub fn check_sampling<S: PlantSet>(
+    controller: &AnyController<S>,
+    env: &crate::sim::Environment,
+    config: &SimConfig,
+) -> Result<(), ConfigError> {
+    let Some(period) = controller.law().discrete_period() else {
+        return Ok(());
+    };
+    if !(period >= config.dt && period <= config.horizon) {
+        return Err(ConfigError::OutOfRange {
+            name: Field::named(format!("{} dt", controller.name())),
+            value: period,
+            allowed: format!(
+                "[dt, horizon] = [{}, {}] s: a discrete-time law's period below the step is \
+                 not resolved by it",
+                format_number(config.dt),
+                format_number(config.horizon)
+            ),
+        });
+    }
+    match env.sampling {
+        Some(sampling) if (sampling.period - period).abs() > 1e-12 * period => {
+            Err(ConfigError::OutOfRange {
+                name: Field::named("sample_period"),
+                value: sampling.period,
+                allowed: format!(
+                    "{} s, the period of the discrete-time law '{}': it runs as a difference \
+                     equation at its own period",
+                    format_number(period),
+                    controller.name()
+                ),
+            })
+        }
+        _ => Ok(()),
+    }
+}
+
 /// The RK4 steps of one run of `controller` to the horizon: the grid's steps and one more for
 /// each restart instant inside a step.
 pub fn run_steps<S: PlantSet>(controller: &AnyController<S>, config: &SimConfig) -> f64 {
@@ -526,6 +581,7 @@ impl<S: PlantSet> Study<S> {
         for controller in &self.controllers {
             for condition in &self.conditions {
                 check_reads(controller, &condition.plant)?;
+                check_sampling(controller, &condition.env, &self.config)?;
             }
             let per_run = check_run(controller, &self.config)?;
             if let (Some(condition), Some(&initial)) =
@@ -537,13 +593,14 @@ impl<S: PlantSet> Study<S> {
                 let (_, simulated) =
                     plan_runs(condition, controller, &self.initial, self.mirror_pairs);
                 let count = simulated.len() as f64;
-                steps += count * (per_run + condition.env.scheduled_instants(self.config.horizon));
+                let env = sampled_env(controller, &condition.env);
+                steps += count * (per_run + env.scheduled_instants(self.config.horizon));
                 runs += count;
                 let recorded = matches!(condition.env.reference, Signal::Step { .. });
                 largest_run = largest_run.max(run_bytes(
                     controller,
                     &self.config,
-                    (&condition.env, delayed_width(&condition.plant)),
+                    (&env, delayed_width(&condition.plant)),
                     recorded,
                 ));
             }

@@ -169,6 +169,22 @@ impl KeyMarginsRequest {
         )?;
         crate::experiment::check_reference(&start)?;
         check_distinct_names(&source.controllers)?;
+        for controller in &source.controllers {
+            crate::experiment::check_sampling(controller, &start.env, &source.config)?;
+            if controller.law().discrete_period().is_some()
+                && keys.iter().any(|&(key, _)| key == Knob::SamplePeriod)
+            {
+                return Err(ConfigError::Malformed {
+                    what: Field::named("--key"),
+                    text: Knob::SamplePeriod.key().into(),
+                    reason: format!(
+                        "'{}' is a discrete-time law, run at its own period: its sample \
+                         period cannot be searched",
+                        controller.name()
+                    ),
+                });
+            }
+        }
         let sides = keys.iter().flat_map(|&(key, nominal)| {
             [Direction::Down, Direction::Up]
                 .map(|d| KeySide::of(key, nominal, d, (source.config.dt, source.config.horizon)))

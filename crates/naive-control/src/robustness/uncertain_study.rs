@@ -39,7 +39,34 @@ impl<S: PlantSet> UncertainStudy<S> {
         check_uncertain(&self.plant, &self.base, &self.uncertain, &self.config)?;
         if let Ok(condition) = self.base.condition_on(&self.plant, &self.config) {
             check_reference(&condition)?;
+            for controller in &self.controllers {
+                crate::experiment::check_sampling(controller, &condition.env, &self.config)?;
+            }
         }
+        self.check_discrete_laws_are_not_resampled()?;
         check_distinct_names(&self.controllers)
+    }
+
+    /// Refuse an uncertain sample period with a discrete-time law: every sample would have to
+    /// run it at its own period (conventions §2.16).
+    fn check_discrete_laws_are_not_resampled(&self) -> Result<(), ConfigError> {
+        let drawn = self
+            .uncertain
+            .iter()
+            .any(|u| u.knob == crate::scenario::Knob::SamplePeriod);
+        match self
+            .controllers
+            .iter()
+            .find(|c| c.law().discrete_period().is_some())
+        {
+            Some(law) if drawn => Err(ConfigError::Malformed {
+                what: crate::error::Field::named("sample_period"),
+                text: law.name().to_string(),
+                reason: "a discrete-time law runs at its own period: sample_period cannot be \
+                         uncertain with it"
+                    .into(),
+            }),
+            _ => Ok(()),
+        }
     }
 }

@@ -50,6 +50,17 @@ pub(super) struct ClosedLoop<'a, P, C, const IDEAL: bool, const DRIVEN: bool> {
     dac: Option<Quantizer>,
 }
 
+/// How `law` is sampled under `env`: as the condition says, and a discrete-time law at its
+/// own period whatever the condition's (a study refuses a condition whose period differs;
+/// its phase, computation delay and jitter apply).
+pub(super) fn sampling_of<C: Controller>(law: &C, env: &Environment) -> Option<Sampling> {
+    match (law.discrete_period(), env.sampling) {
+        (Some(period), Some(sampling)) => Some(Sampling { period, ..sampling }),
+        (Some(period), None) => Some(Sampling::every(period)),
+        (None, sampling) => sampling,
+    }
+}
+
 /// What a sample of `L` lanes gives: the commands, and the law's states and the ad hoc
 /// integrator's for the next period.
 pub(super) struct Sampled<CS: StateVector, const L: usize> {
@@ -79,6 +90,7 @@ impl<'a, P: Plant, C: Controller, const IDEAL: bool, const DRIVEN: bool>
         integrator: Option<f64>,
         env: &'a Environment,
     ) -> Self {
+        let sampling = sampling_of(law, env);
         ClosedLoop {
             plant,
             law,
@@ -90,8 +102,8 @@ impl<'a, P: Plant, C: Controller, const IDEAL: bool, const DRIVEN: bool>
             noisy: !IDEAL && env.noise_sigma > 0.0,
             delayed: !IDEAL && env.delay > 0.0,
             driven: !IDEAL && !env.has_no_signals(),
-            sampling: env.sampling.filter(|_| !IDEAL),
-            law_update: match env.sampling {
+            sampling: sampling.filter(|_| !IDEAL),
+            law_update: match sampling {
                 Some(sampling) if !IDEAL => LawUpdate::of(law, sampling.period),
                 _ => LawUpdate::Stateless,
             },

@@ -4,6 +4,7 @@
 //! discretisation `xc ← Φ xc + Γ y_k` with `[Φ Γ; 0 I] = exp([A B; 0 0]·Ts)` (the matrix
 //! exponential of `nalgebra`); any others take one RK4 step of length `Ts`, which is what a
 //! digital implementation of a nonlinear law that integrates its states once a period does.
+//! A discrete-time law's states take its own difference equation.
 
 use crate::base::{Lanes, Real, StateVector};
 use crate::control::{Controller, LinearDynamics};
@@ -34,11 +35,35 @@ impl LawUpdate {
         if C::State::DIM > crate::base::MAX_PLANT_STATES {
             return LawUpdate::Rk4;
         }
+        if let Some(difference) = law.difference_equation() {
+            return as_update(&difference).unwrap_or(LawUpdate::Rk4);
+        }
         match law.linear_dynamics() {
             Some(dynamics) => exact(&dynamics, period).unwrap_or(LawUpdate::Rk4),
             None => LawUpdate::Rk4,
         }
     }
+}
+
+/// A discrete-time law's own `xc_{k+1} = A xc_k + B y_k` as the update; `None` when its
+/// shapes do not fit.
+fn as_update(difference: &LinearDynamics) -> Option<LawUpdate> {
+    let (n, m) = (difference.a.nrows(), difference.b.ncols());
+    if difference.a.ncols() != n || difference.b.nrows() != n {
+        return None;
+    }
+    Some(LawUpdate::Exact {
+        phi: (0..n)
+            .flat_map(|i| (0..n).map(move |j| (i, j)))
+            .map(|(i, j)| difference.a[(i, j)])
+            .collect(),
+        gamma: (0..n)
+            .flat_map(|i| (0..m).map(move |k| (i, k)))
+            .map(|(i, k)| difference.b[(i, k)])
+            .collect(),
+        states: n,
+        inputs: m,
+    })
 }
 
 /// The exact discretisation of `dynamics` over `period`; `None` when its shapes do not fit

@@ -24,7 +24,7 @@ use super::joint::JointLanes;
 use super::lane::{first_two, Lane};
 use super::sampling::{CommandQueue, Schedule};
 use super::stopping::StopRules;
-use super::{Observer, Sample, SimConfig, STEADY_STATE_SHARE};
+use super::{Environment, Observer, Sample, SimConfig, STEADY_STATE_SHARE};
 use crate::base::{output_lanes, Lanes, Measurement, Real, StateVector};
 use crate::control::Controller;
 use crate::metrics::ChatterLanes;
@@ -154,9 +154,11 @@ where
             closed_loop.env.delay,
             config.dt,
             config.horizon,
-            closed_loop
-                .env
-                .landing_period(closed_loop.law.restart_period()),
+            Environment {
+                sampling: closed_loop.sampling,
+                ..*closed_loop.env
+            }
+            .landing_period(closed_loop.law.restart_period()),
         )
     });
     let mut delayed_now = <P::Output as StateVector>::wide_zero::<L>();

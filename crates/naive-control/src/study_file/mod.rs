@@ -883,13 +883,13 @@ fn linear(
                         .unwrap_or_else(|| ss.error("missing key 'measure'")))
                 }
             };
-            let parts = ss.table(&["a", "b", "c", "d"])?;
+            let parts = ss.table(&["a", "b", "c", "d", "dt"])?;
             let matrix = |key: &str| -> Walked<Vec<Vec<f64>>> {
                 parts.get(key).map_or(Ok(Vec::new()), |f| f.matrix())
             };
             let d_field = parts.require("d")?;
             let (a, b, c, d) = (matrix("a")?, matrix("b")?, matrix("c")?, d_field.matrix()?);
-            StateSpaceMatrices::new(sensing, a, b, c, d).map_err(|e| {
+            let matrices = StateSpaceMatrices::new(sensing, a, b, c, d).map_err(|e| {
                 let which = match &e {
                     ConfigError::Malformed {
                         what: Blamed::LawPart(part),
@@ -908,7 +908,8 @@ fn linear(
                     key: format!("{}.{which}", ss.path()),
                     ..at.error(e.to_string())
                 }
-            })?
+            })?;
+            discrete(matrices, parts.get("dt"))?
         }
         (None, Some(tf)) => {
             if let (Some(Sensing::FullState), Some(m)) = (measure, table.get("measure")) {
@@ -916,11 +917,11 @@ fn linear(
                     "a transfer function is of a position-only design: measure = \"position\"",
                 ));
             }
-            let parts = tf.table(&["num", "den"])?;
+            let parts = tf.table(&["num", "den", "dt"])?;
             let num_field = parts.require("num")?;
             let den_field = parts.require("den")?;
             let (num, den) = (num_field.numbers()?, den_field.numbers()?);
-            StateSpaceMatrices::from_transfer_function(&num, &den).map_err(|e| {
+            let matrices = StateSpaceMatrices::from_transfer_function(&num, &den).map_err(|e| {
                 let at = match &e {
                     ConfigError::Malformed {
                         what: Blamed::LawPart(LawPart::Numerator),
@@ -929,7 +930,8 @@ fn linear(
                     _ => &den_field,
                 };
                 at.error(e.to_string())
-            })?
+            })?;
+            discrete(matrices, parts.get("dt"))?
         }
         (Some(_), Some(tf)) => {
             return Err(tf.error("give the law as state_space or as tf, not both"));
@@ -964,6 +966,19 @@ fn linear(
     definition
         .build(&params)
         .map_err(|e| name_field.error(e.to_string()))
+}
+
+/// `matrices` as a discrete-time law if its table gives `dt` (conventions §3.11).
+fn discrete<'n>(
+    matrices: StateSpaceMatrices,
+    period: Option<Field<'n>>,
+) -> Walked<StateSpaceMatrices> {
+    match period {
+        None => Ok(matrices),
+        Some(field) => matrices
+            .discrete(field.number()?)
+            .map_err(|e| field.error(e.to_string())),
+    }
 }
 
 /// The condition and, for each knob it sets, where (so a later error can point there).
