@@ -288,7 +288,7 @@ def test_a_continuous_law_sampled_is_its_zoh_discretisation(period, tmp_path):
 
 DISCRETE_REFUSED = [
     ("sample_period = 0.1", 0.05, "sample_period", "the period of the discrete-time law"),
-    ("", 0.001, "lead-z dt", "dt"),
+    ("", 0.001, "controller 'lead-z': dt", "resolve"),
     ("", -1.0, "dt", "(0, inf)"),
 ]
 

@@ -18,25 +18,15 @@
 //! they mirror instead of simulating (`experiment::mirror`): per step simulated, the cost is
 //! about twice the ns/step printed for `nominal/<id>` and `all_thirteen`.
 
+mod common;
+
+use common::best_of;
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use naive_control::control::ControllerId;
 use naive_control::experiment::{initial_conditions, Runner, Study};
 use naive_control::sim::SimConfig;
 use std::hint::black_box;
-use std::time::{Duration, Instant};
-
-/// The wall time of `f`, best of `passes` (after one untimed warm-up pass).
-fn best_of<T>(passes: usize, mut f: impl FnMut() -> T) -> Duration {
-    black_box(f());
-    (0..passes)
-        .map(|_| {
-            let start = Instant::now();
-            black_box(f());
-            start.elapsed()
-        })
-        .min()
-        .expect("at least one pass")
-}
+use std::time::Duration;
 
 fn nominal_study(ids: &[ControllerId], config: SimConfig) -> Study {
     let controllers = ids

@@ -13,6 +13,9 @@
 //! three, and the ratios against the built-in plant with their budgets: order 2 within 1.5×,
 //! order 6 within 3×.
 
+mod common;
+
+use common::best_of;
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use naive_control::base::InitialPoint;
 use naive_control::control::ControllerId;
@@ -20,20 +23,7 @@ use naive_control::experiment::{Runner, Study};
 use naive_control::plant::{LinearPlantMatrices, PlantModel};
 use naive_control::sim::SimConfig;
 use std::hint::black_box;
-use std::time::{Duration, Instant};
-
-/// The wall time of `f`, best of `passes` (after one untimed warm-up pass).
-fn best_of<T>(passes: usize, mut f: impl FnMut() -> T) -> Duration {
-    black_box(f());
-    (0..passes)
-        .map(|_| {
-            let start = Instant::now();
-            black_box(f());
-            start.elapsed()
-        })
-        .min()
-        .expect("at least one pass")
-}
+use std::time::Duration;
 
 /// The PD law's nominal study on `plant` without early stops, from the paper's 20 initial
 /// conditions placed in the plane of the plant's first two states.

@@ -6,33 +6,24 @@
 //! - `sampled/<id>/off_grid_late`: sampled at `Ts = 37·dt + dt/2` (every sample splits a step)
 //!   with a computation delay of `dt/4` (every command's application splits another).
 //!
-//! Besides criterion's report, the group prints (stderr) the serial wall times, best of three,
-//! and each sampled study's ratio to the continuous one against the budget of 1.2×. The
-//! continuous study runs the ideal loop; a sampled one runs the loop with every condition
-//! compiled in, and takes the samples' extra steps.
+//! Besides criterion's report, the group prints (stderr) each sampled study's serial wall time
+//! against the continuous one's, best of five passes taken in turn (so that the machine's load
+//! weighs on both alike), as a ratio against the budget of 1.2×. The continuous study runs the
+//! ideal loop; a sampled one runs the loop with every condition compiled in, and takes the
+//! samples' extra steps.
 
+mod common;
+
+use common::best_of_pair;
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use naive_control::control::ControllerId;
 use naive_control::experiment::{Condition, Runner, Study};
 use naive_control::sim::{Environment, Sampling, SimConfig};
 use std::hint::black_box;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 /// The budget on a sampled study's time against the continuous one's.
 const BUDGET: f64 = 1.2;
-
-/// The wall time of `f`, best of `passes` (after one untimed warm-up pass).
-fn best_of<T>(passes: usize, mut f: impl FnMut() -> T) -> Duration {
-    black_box(f());
-    (0..passes)
-        .map(|_| {
-            let start = Instant::now();
-            black_box(f());
-            start.elapsed()
-        })
-        .min()
-        .expect("at least one pass")
-}
 
 /// The nominal study of `id` without early stops, under `sampling` if given.
 fn study(id: ControllerId, sampling: Option<Sampling>) -> Study {
@@ -72,23 +63,24 @@ fn sampled(c: &mut Criterion) {
         ControllerId::DirectAdaptive,
     ] {
         let continuous = study(id, None);
-        let wall = |s: &Study| best_of(3, || Runner::new(s).serial().run()).as_secs_f64();
-        let base = wall(&continuous);
-        eprintln!(
-            "sampled/{:<16} continuous {:.1} ms serial",
-            id.as_str(),
-            base * 1e3
-        );
         group.throughput(Throughput::Elements(continuous.run_count() as u64));
         group.bench_function(format!("{}/continuous", id.as_str()), |b| {
             b.iter(|| Runner::new(black_box(&continuous)).serial().run())
         });
         for (name, sampling) in cases {
             let sampled = study(id, Some(sampling));
-            let ratio = wall(&sampled) / base;
+            let (base, wall) = best_of_pair(
+                5,
+                || Runner::new(&continuous).serial().run(),
+                || Runner::new(&sampled).serial().run(),
+            );
+            let ratio = wall.as_secs_f64() / base.as_secs_f64();
             eprintln!(
-                "sampled/{:<16} {name:<14} ratio to continuous {ratio:.2} (budget {BUDGET}×: {})",
+                "sampled/{:<16} {name:<14} {:.1} ms against {:.1} ms continuous: ratio {ratio:.2} \
+                 (budget {BUDGET}×: {})",
                 id.as_str(),
+                wall.as_secs_f64() * 1e3,
+                base.as_secs_f64() * 1e3,
                 if ratio <= BUDGET { "within" } else { "OVER" }
             );
             group.bench_function(format!("{}/{name}", id.as_str()), |b| {

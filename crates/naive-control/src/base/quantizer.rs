@@ -30,14 +30,14 @@ pub struct Quantizer {
 }
 
 impl Quantizer {
-    /// The quantiser of `bits` in `1..=`[`MAX_BITS`] over `[−range, range]`, `range` positive
-    /// and finite; `None` otherwise.
+    /// The quantiser of `bits` in `1..=`[`MAX_BITS`] over `[−range, range]`, `range` in
+    /// `(0, 1e300]`; `None` otherwise.
     pub fn new(bits: u32, range: f64) -> Option<Quantizer> {
-        if !((1..=MAX_BITS).contains(&bits) && range.is_finite() && range > 0.0) {
+        if !((1..=MAX_BITS).contains(&bits) && range > 0.0 && range <= 1e300) {
             return None;
         }
         let quantum = 2.0 * range / 2f64.powi(bits as i32);
-        (quantum > 0.0).then_some(Quantizer {
+        (quantum > 0.0 && quantum.is_finite()).then_some(Quantizer {
             bits,
             range,
             quantum,
@@ -100,5 +100,6 @@ mod tests {
         assert!(Quantizer::new(8, f64::INFINITY).is_none());
         assert!(Quantizer::new(8, f64::NAN).is_none());
         assert!(Quantizer::new(MAX_BITS, 1e300).is_some());
+        assert!(Quantizer::new(8, f64::MAX).is_none());
     }
 }

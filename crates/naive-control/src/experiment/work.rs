@@ -184,11 +184,11 @@ pub fn check_sampling<S: PlantSet>(
     };
     if !(period >= config.dt && period <= config.horizon) {
         return Err(ConfigError::OutOfRange {
-            name: Field::named(format!("{} dt", controller.name())),
+            name: Field::named(format!("controller '{}': dt", controller.name())),
             value: period,
             allowed: format!(
-                "[dt, horizon] = [{}, {}] s: a discrete-time law's period below the step is \
-                 not resolved by it",
+                "[dt, horizon] = [{}, {}] s: the step must resolve a discrete-time law's hold, \
+                 and the run must hold a period",
                 format_number(config.dt),
                 format_number(config.horizon)
             ),

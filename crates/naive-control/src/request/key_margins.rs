@@ -13,7 +13,8 @@ use crate::experiment::{Interrupted, Work};
 use crate::plant::PlantModel;
 use crate::robustness::margins::MAX_PROBES;
 use crate::robustness::{
-    find_key_margins_until, nominal_of, KeyMarginsResult, KeySide, MarginSetting, Tolerance,
+    find_key_margins_until, nominal_of, KeyMarginsResult, KeySide, MarginSetting, RunLimits,
+    Tolerance,
 };
 use crate::scenario::{ConditionSpec, Direction, Knob};
 use crate::sim::SimConfig;
@@ -185,9 +186,9 @@ impl KeyMarginsRequest {
                 });
             }
         }
+        let limits = RunLimits::of(&source.config, &source.condition);
         let sides = keys.iter().flat_map(|&(key, nominal)| {
-            [Direction::Down, Direction::Up]
-                .map(|d| KeySide::of(key, nominal, d, (source.config.dt, source.config.horizon)))
+            [Direction::Down, Direction::Up].map(|d| KeySide::of(key, nominal, d, &limits))
         });
         let mut longest_delay = source.condition.get(Knob::Delay).unwrap_or(0.0);
         let mut searches = 0usize;
@@ -227,12 +228,12 @@ impl KeyMarginsRequest {
 impl PreparedKeyMargins {
     /// The number of searches: one per controller, key and direction with room to move.
     pub fn searches(&self) -> usize {
+        let limits = RunLimits::of(&self.config, &self.condition);
         let sides = self
             .keys
             .iter()
             .flat_map(|&(key, nominal)| {
-                [Direction::Down, Direction::Up]
-                    .map(|d| KeySide::of(key, nominal, d, (self.config.dt, self.config.horizon)))
+                [Direction::Down, Direction::Up].map(|d| KeySide::of(key, nominal, d, &limits))
             })
             .flatten()
             .count();

@@ -59,29 +59,34 @@ fn serialize_key<Se: serde::Serializer>(key: &Knob, s: Se) -> Result<Se::Ok, Se:
 }
 
 impl KeySide {
-    /// The side of `key` from `nominal` in `direction`, for runs of step `dt` and horizon
-    /// `horizon`; `None` when the key's allowed values (and, for a sample period, `[dt,
-    /// horizon]`) leave no room that way (see the module's reach).
+    /// The side of `key` from `nominal` in `direction`, for runs within `limits`; `None` when
+    /// the key's allowed values (and, for the sampling keys, the run's [`RunLimits`]) leave
+    /// no room that way (see the module's reach).
     ///
     /// ```
     /// use naive_control::robustness::KeySide;
     /// use naive_control::scenario::{Direction, Knob};
     /// let lag = Knob::from_key("plant.a[2][2]").unwrap();
-    /// let down = KeySide::of(lag, -10.0, Direction::Down, (1e-3, 200.0)).unwrap();
+    /// use naive_control::robustness::RunLimits;
+    /// let run = RunLimits::new(1e-3, 200.0);
+    /// let down = KeySide::of(lag, -10.0, Direction::Down, &run).unwrap();
     /// assert_eq!((down.first, down.farthest), (-10.5, -1010.0));
     /// // a delay of 0 cannot go down; up, it goes as far as the delay test's margin
-    /// assert!(KeySide::of(Knob::Delay, 0.0, Direction::Down, (1e-3, 200.0)).is_none());
-    /// let up = KeySide::of(Knob::Delay, 0.0, Direction::Up, (1e-3, 200.0)).unwrap();
+    /// assert!(KeySide::of(Knob::Delay, 0.0, Direction::Down, &run).is_none());
+    /// let up = KeySide::of(Knob::Delay, 0.0, Direction::Up, &run).unwrap();
     /// assert_eq!((up.first, up.farthest), (0.05, 10.0));
-    /// // a sample period goes down to the step at most
-    /// let down = KeySide::of(Knob::SamplePeriod, 0.1, Direction::Down, (1e-3, 200.0)).unwrap();
+    /// // a sample period goes down to the step at most, a computation delay up to the period
+    /// let down = KeySide::of(Knob::SamplePeriod, 0.1, Direction::Down, &run).unwrap();
     /// assert_eq!(down.farthest, 1e-3);
+    /// let sampled = RunLimits { period: Some(0.05), ..run };
+    /// let up = KeySide::of(Knob::ComputationDelay, 0.01, Direction::Up, &sampled).unwrap();
+    /// assert_eq!(up.farthest, 0.05);
     /// ```
     pub fn of(
         key: Knob,
         nominal: f64,
         direction: Direction,
-        (dt, horizon): (f64, f64),
+        limits: &RunLimits,
     ) -> Option<KeySide> {
         let sign = match direction {
             Direction::Down => -1.0,
@@ -94,12 +99,7 @@ impl KeySide {
             Direction::Down => allowed.lower_end(),
             Direction::Up => allowed.upper_end(),
         };
-        // a sample period is refused below the step and beyond the horizon (conventions §3.11)
-        let end = match (key, direction) {
-            (Knob::SamplePeriod, Direction::Down) => Some((dt, true)),
-            (Knob::SamplePeriod, Direction::Up) => Some((horizon, true)),
-            _ => end,
-        };
+        let end = limits.end(key, direction).or(end);
         let mut closed_end = None;
         if let Some((end, closed)) = end {
             let room = sign * (end - nominal);
@@ -118,7 +118,7 @@ impl KeySide {
             .filter(|test| test.key() == Some(key))
             .flat_map(|test| test.margins())
             .filter(|rule| rule.direction == direction)
-            .map(|rule| sign * (rule.farthest.at(horizon) - nominal))
+            .map(|rule| sign * (rule.farthest.at(limits.horizon) - nominal))
             .filter(|&d| d > 0.0)
             .fold(f64::INFINITY, f64::min);
         distance = distance.min(test_reach);
@@ -141,6 +141,65 @@ impl KeySide {
         match self.direction {
             Direction::Down => -1.0,
             Direction::Up => 1.0,
+        }
+    }
+}
+
+/// What bounds the sampling keys besides their own allowed values (conventions §3.11): a
+/// sample period within `[dt, horizon]`, at least the computation delay and above the phase;
+/// a computation delay at most, and a phase below, the condition's period.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunLimits {
+    /// the step, s
+    pub dt: f64,
+    /// the horizon, s
+    pub horizon: f64,
+    /// the condition's sample period, if it sets one
+    pub period: Option<f64>,
+    /// the condition's computation delay
+    pub computation_delay: f64,
+    /// the condition's sample phase
+    pub phase: f64,
+}
+
+impl RunLimits {
+    /// The limits of runs of step `dt` to `horizon` under a continuous controller.
+    pub fn new(dt: f64, horizon: f64) -> Self {
+        RunLimits {
+            dt,
+            horizon,
+            period: None,
+            computation_delay: 0.0,
+            phase: 0.0,
+        }
+    }
+
+    /// The limits of runs under `config` from the condition `base`.
+    pub fn of(config: &crate::sim::SimConfig, base: &ConditionSpec) -> Self {
+        RunLimits {
+            period: base.get(Knob::SamplePeriod),
+            computation_delay: base.get(Knob::ComputationDelay).unwrap_or(0.0),
+            phase: base.get(Knob::SamplePhase).unwrap_or(0.0),
+            ..RunLimits::new(config.dt, config.horizon)
+        }
+    }
+
+    /// The end (and whether it is closed) that bounds `key` moving in `direction`, where the
+    /// run sets one.
+    fn end(&self, key: Knob, direction: Direction) -> Option<(f64, bool)> {
+        match (key, direction) {
+            (Knob::SamplePeriod, Direction::Down) => {
+                let closed = self.dt.max(self.computation_delay);
+                Some(if self.phase >= closed {
+                    (self.phase, false)
+                } else {
+                    (closed, true)
+                })
+            }
+            (Knob::SamplePeriod, Direction::Up) => Some((self.horizon, true)),
+            (Knob::ComputationDelay, Direction::Up) => self.period.map(|ts| (ts, true)),
+            (Knob::SamplePhase, Direction::Up) => self.period.map(|ts| (ts, false)),
+            _ => None,
         }
     }
 }
@@ -333,9 +392,9 @@ pub fn find_key_margins_until<S: PlantSet>(
     on_done: &(dyn Fn() + Sync),
     stop: &(dyn Fn() -> bool + Sync),
 ) -> Result<KeyMarginsResult, Interrupted> {
-    let run = (setting.config.dt, setting.config.horizon);
+    let run = RunLimits::of(setting.config, base);
     let sides_of = |&(key, nominal): &(Knob, f64)| {
-        [Direction::Down, Direction::Up].map(|d| KeySide::of(key, nominal, d, run))
+        [Direction::Down, Direction::Up].map(|d| KeySide::of(key, nominal, d, &run))
     };
     let searches: Vec<KeySearch<'_>> = keys
         .iter()

@@ -20,7 +20,9 @@ pub mod parts;
 mod uncertain_study;
 pub mod worst_case;
 
-pub use key_margins::{find_key_margins_until, nominal_of, KeyMargins, KeyMarginsResult, KeySide};
+pub use key_margins::{
+    find_key_margins_until, nominal_of, KeyMargins, KeyMarginsResult, KeySide, RunLimits,
+};
 pub use margins::{
     find_margin, find_margins, margin_sides, margins_work, sides_of, Bound, ControllerMargins,
     Margin, MarginSetting, MarginSide, MarginsResult, Tolerance,

@@ -343,7 +343,10 @@ impl ConditionSpec {
                     ConfigError::OutOfRange {
                         name: Field::named(knob.key()),
                         value: range,
-                        allowed: "(0, inf): the converter's range R, of [-R, R]".into(),
+                        allowed:
+                            "(0, 1e300], with a quantum 2R/2^bits above zero: the converter's \
+                                  range R, of [-R, R]"
+                                .into(),
                     },
                 )
             })

@@ -215,7 +215,8 @@ fn validate_sampling(sampling: &Sampling, config: &SimConfig) -> Result<(), Conf
             "sample_period",
             ts,
             format!(
-                "[dt, horizon] = [{}, {}] s: a period below the step dt is not resolved by it",
+                "[dt, horizon] = [{}, {}] s: the step must resolve the hold, and the run must \
+                 hold a period",
                 number(config.dt),
                 number(config.horizon)
             ),
