@@ -308,6 +308,11 @@ fn each_keys_allowed_values_are_those_the_condition_accepts() {
             Knob::AppendageMass => Some((Knob::AppendageStiffness, 4.0)),
             Knob::DisturbanceFrequency => Some((Knob::DisturbanceSine, 0.1)),
             Knob::ReferenceFrequency => Some((Knob::ReferenceSine, 0.1)),
+            Knob::SamplePhase | Knob::ComputationDelay | Knob::JitterSigma => {
+                Some((Knob::SamplePeriod, 0.1))
+            }
+            Knob::AdcBits => Some((Knob::AdcRange, 1.0)),
+            Knob::AdcRange => Some((Knob::AdcBits, 8.0)),
             _ => None,
         };
         if let Some((other, v)) = companion {

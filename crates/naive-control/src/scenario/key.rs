@@ -218,9 +218,10 @@ impl Knob {
             | Knob::DisturbanceFrequency
             | Knob::ReferenceFrequency
             | Knob::SamplePeriod
-            | Knob::AdcBits
-            | Knob::AdcRange
-            | Knob::DacBits => Interval::POSITIVE,
+            | Knob::AdcRange => Interval::POSITIVE,
+            Knob::AdcBits | Knob::DacBits => {
+                Interval::closed(1.0, crate::base::MAX_CONVERTER_BITS as f64)
+            }
             Knob::PoleImag
             | Knob::Delay
             | Knob::NoiseSigma
