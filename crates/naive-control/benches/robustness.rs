@@ -41,7 +41,7 @@ fn main() {
         seed: 0,
         tolerance: Tolerance::default(),
     };
-    let sides = margin_sides(&TestId::DEFAULT_APPENDAGE_MASSES, config.horizon);
+    let sides = margin_sides(&TestId::DEFAULT_APPENDAGE_MASSES, &config);
     println!("{:<16} {:>8} {:>8}", "controller", "wall (s)", "probes");
     let mut total = 0.0;
     for &id in ControllerId::suite() {

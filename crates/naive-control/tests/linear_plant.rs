@@ -694,7 +694,7 @@ fn whole_state_refusals_are_typed_and_come_before_any_run() {
         config: cfg,
         initial,
     };
-    let sides = sides_of(&[TestId::Mass], &TestId::DEFAULT_APPENDAGE_MASSES, 40.0).unwrap();
+    let sides = sides_of(&[TestId::Mass], &TestId::DEFAULT_APPENDAGE_MASSES, &cfg).unwrap();
     let refusals = |initial: Vec<InitialPoint>, controllers: Vec<_>| -> Vec<ConfigError> {
         vec![
             Study {
@@ -808,7 +808,7 @@ fn every_search_runs_on_plants_of_order_3_and_6_from_whole_states() {
         .run();
         assert_eq!(nominal.controllers[0].points[0].settled, 4, "order {n}");
 
-        let sides = sides_of(&[TestId::Mass], &TestId::DEFAULT_APPENDAGE_MASSES, 60.0).unwrap();
+        let sides = sides_of(&[TestId::Mass], &TestId::DEFAULT_APPENDAGE_MASSES, &cfg).unwrap();
         let setting = MarginSetting {
             base: &plant,
             config: &cfg,
@@ -824,7 +824,7 @@ fn every_search_runs_on_plants_of_order_3_and_6_from_whole_states() {
             }
         }
         // the pole tests change the paper's plant: refused on a linear one before any run
-        let poles = sides_of(&[TestId::PoleReal], &TestId::DEFAULT_APPENDAGE_MASSES, 60.0).unwrap();
+        let poles = sides_of(&[TestId::PoleReal], &TestId::DEFAULT_APPENDAGE_MASSES, &cfg).unwrap();
         let refused = margins_work(&pd, &poles, &plant, &cfg, &initial)
             .unwrap_err()
             .to_string();

@@ -404,7 +404,7 @@ fn a_law_needs_a_name_of_its_own_and_a_study_one_law_of_each_name() {
             .unwrap_err(),
         margins_work(
             &twice,
-            &sides_of(&[TestId::Mass], &TestId::DEFAULT_APPENDAGE_MASSES, 20.0).unwrap(),
+            &sides_of(&[TestId::Mass], &TestId::DEFAULT_APPENDAGE_MASSES, &quick()).unwrap(),
             &PlantModel::default(),
             &quick(),
             &initial_conditions(),

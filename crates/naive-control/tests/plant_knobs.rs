@@ -311,7 +311,7 @@ fn each_keys_allowed_values_are_those_the_condition_accepts() {
             Knob::SamplePhase | Knob::ComputationDelay | Knob::JitterSigma => {
                 Some((Knob::SamplePeriod, 0.1))
             }
-            Knob::AdcBits => Some((Knob::AdcRange, 1.0)),
+            Knob::AdcBits | Knob::ConverterBits => Some((Knob::AdcRange, 1.0)),
             Knob::AdcRange => Some((Knob::AdcBits, 8.0)),
             _ => None,
         };

@@ -139,7 +139,7 @@ delay = [0.0, 0.3]
 fn margins_read_back_as_they_were_written() {
     let controllers = laws(&[ControllerId::Pd, ControllerId::Homogeneous]);
     // the mass's two sides, and the rate limit's (its nominal is infinite: written null)
-    let sides = sides_of(&[TestId::Mass, TestId::RateLimit], &[0.2], 30.0).unwrap();
+    let sides = sides_of(&[TestId::Mass, TestId::RateLimit], &[0.2], &config()).unwrap();
     let initial = initial_conditions().to_vec();
     let setting = MarginSetting {
         base: &PlantModel::default(),

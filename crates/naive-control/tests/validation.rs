@@ -88,7 +88,7 @@ fn initial_conditions_beyond_the_divergence_bound_are_refused_as_input() {
         let sides = naive_control::robustness::sides_of(
             &[TestId::Mass],
             &TestId::DEFAULT_APPENDAGE_MASSES,
-            200.0,
+            &SimConfig::default(),
         )
         .unwrap();
         let config = SimConfig::default();

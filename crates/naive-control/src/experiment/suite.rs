@@ -129,7 +129,8 @@ impl<'a, S: PlantSet> TestStudy<'a, S> {
         let signals = &signals;
         check_distinct_names(&controllers)?;
         let Grid { values, m0 } = grid;
-        let grid: Vec<f64> = values.map_or_else(|| test.default_grid(), <[f64]>::to_vec);
+        let grid: Vec<f64> =
+            values.map_or_else(|| test.default_grid_for(config.dt), <[f64]>::to_vec);
         let listed = |values: Option<&[f64]>| {
             values
                 .unwrap_or_default()
@@ -143,6 +144,18 @@ impl<'a, S: PlantSet> TestStudy<'a, S> {
                 what: Setting::Values.into(),
                 text: String::new(),
                 reason: format!("the grid of '{}' is empty", test.as_str()),
+            });
+        }
+        if test.has_grid() && grid.is_empty() {
+            return Err(ConfigError::OutOfRange {
+                name: Setting::Dt.into(),
+                value: config.dt,
+                allowed: format!(
+                    "at most {}, the longest of the {} test's default grid: a shorter step \
+                     resolves its values (or give them with --values)",
+                    format_number(test.spec().grid.iter().copied().fold(0.0, f64::max)),
+                    test.as_str()
+                ),
             });
         }
         if !test.has_grid() && values.is_some() {

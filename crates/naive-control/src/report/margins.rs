@@ -92,6 +92,83 @@ fn pieces_text(margin: &Margin) -> String {
         .join(" ∪ ")
 }
 
+/// The deployed controller's margins in words: for `Ts*` and `bits*`, the range over the
+/// controllers whose search found the margin, with the laws at either end; `None` when the
+/// searches hold neither.
+pub fn deployed_paragraph(result: &MarginsResult) -> Option<String> {
+    let mut parts = Vec::new();
+    for (test, what, unit) in [
+        (
+            TestId::SamplePeriod,
+            "the longest sample period at which every initial condition still settles",
+            " s",
+        ),
+        (
+            TestId::Quantization,
+            "the fewest bits of both converters (the measurement over ±10, the command over ±1) \
+             at which every initial condition still settles",
+            "",
+        ),
+    ] {
+        let found: Vec<(&str, f64)> = result
+            .controllers
+            .iter()
+            .filter_map(|c| {
+                let margin = c.margins.iter().find(|m| m.side.test == test)?;
+                let value = margin.margin.filter(|_| margin.bound == Bound::Found)?;
+                Some((&*c.id, value))
+            })
+            .collect();
+        let searched = result
+            .controllers
+            .iter()
+            .filter(|c| c.margins.iter().any(|m| m.side.test == test))
+            .count();
+        let Some(label) = test.margins().first().map(|rule| rule.label) else {
+            continue;
+        };
+        if searched == 0 {
+            continue;
+        }
+        let lowest = found.iter().map(|f| f.1).fold(f64::INFINITY, f64::min);
+        let highest = found.iter().map(|f| f.1).fold(f64::NEG_INFINITY, f64::max);
+        let at = |value: f64| {
+            found
+                .iter()
+                .filter(|f| f.1 == value)
+                .map(|f| format!("`{}`", f.0))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let range = if found.is_empty() {
+            "no search found a bound".to_string()
+        } else if lowest == highest {
+            format!("{}{unit} for {}", short(lowest), at(lowest))
+        } else {
+            format!(
+                "from {}{unit} ({}) to {}{unit} ({})",
+                short(lowest),
+                at(lowest),
+                short(highest),
+                at(highest)
+            )
+        };
+        let unbounded = searched - found.len();
+        let rest = if unbounded > 0 {
+            format!("; {unbounded} of the {searched} searches found none within the range")
+        } else {
+            String::new()
+        };
+        parts.push(format!("{label}, {what}, runs {range}{rest}"));
+    }
+    (!parts.is_empty()).then(|| {
+        format!(
+            "The controller as deployed (conventions §3.12, not in the paper): {}.",
+            parts.join("; and ")
+        )
+    })
+}
+
 impl MarginsResult {
     /// The headings of the margin columns (from the first controller's sides).
     fn headings(&self) -> Vec<String> {
@@ -131,7 +208,8 @@ impl MarginsResult {
              region where all {} initial conditions settle, found by bracketing from the nominal \
              value and bisecting to {} % of the value or {} (conventions §8.1). In brackets: the \
              NAST 90 % of the way from the nominal to the margin (for m_lo and m_hi in log m, \
-             for R* and k* in 1/R and 1/k). ≥ / ≤: every probe settled up to the farthest value \
+             for R* and k* in 1/R and 1/k, for Ts* from the step dt, for bits* at bits* \
+             itself, the nearest whole number). ≥ / ≤: every probe settled up to the farthest value \
              searched; —: the start itself does not settle; †: the region is not one interval \
              (its pieces are listed below). dt = {} s, horizon {} s, noise seed {} (run i draws \
              stream i).\n\n",
@@ -143,6 +221,9 @@ impl MarginsResult {
             self.seed,
         ));
         md.push_str(&self.table().to_markdown());
+        if let Some(paragraph) = deployed_paragraph(self) {
+            md.push_str(&format!("\n{paragraph}\n"));
+        }
         let notes = self.notes();
         if !notes.is_empty() {
             md.push_str("\n## Notes\n\n");
@@ -240,7 +321,7 @@ impl SectionSteps for MarginsSection {
             .collect::<Result<_, _>>()?;
         Ok(MarginsPlan {
             controllers,
-            sides: margin_sides(&TestId::DEFAULT_APPENDAGE_MASSES, options.config.horizon),
+            sides: margin_sides(&TestId::DEFAULT_APPENDAGE_MASSES, &options.config),
             config: options.config,
             tolerance: options.margin_tolerance,
         })
@@ -303,7 +384,8 @@ impl SectionSteps for MarginsSection {
                 ),
             ],
             summary: format!(
-                "Of {searches} margins searched, {bounded} are bounded within the range searched, and {split} settling regions are not one interval."
+                "Of {searches} margins searched, {bounded} are bounded within the range searched, and {split} settling regions are not one interval.{}",
+                deployed_paragraph(data).map(|p| format!(" {p}")).unwrap_or_default()
             ),
             display: None,
             tables: vec![data.table()],

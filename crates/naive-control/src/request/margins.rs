@@ -80,7 +80,7 @@ pub struct PreparedMargins {
 
 impl MarginsRequest {
     /// The sides to search, every test and mass checked.
-    fn sides(&self, horizon: f64) -> Result<Vec<MarginSide>, ConfigError> {
+    fn sides(&self, config: &SimConfig) -> Result<Vec<MarginSide>, ConfigError> {
         let tests: Vec<TestId> = match &self.tests {
             Some(list) => list_items(Setting::Tests.into(), list)?
                 .into_iter()
@@ -125,7 +125,7 @@ impl MarginsRequest {
             .m0
             .as_deref()
             .unwrap_or(&TestId::DEFAULT_APPENDAGE_MASSES);
-        sides_of(&tests, m0, horizon)
+        sides_of(&tests, m0, config)
     }
 
     /// The checked searches and their work; nothing runs.
@@ -178,7 +178,7 @@ impl MarginsRequest {
                 )
             }
         };
-        let sides = self.sides(config.horizon)?;
+        let sides = self.sides(&config)?;
         let tolerance = Tolerance::relative(self.tol)?;
         let work = margins_work(&controllers, &sides, &plant, &config, &initial)?;
         Ok(PreparedMargins {

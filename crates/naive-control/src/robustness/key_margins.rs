@@ -118,11 +118,15 @@ impl KeySide {
             .filter(|test| test.key() == Some(key))
             .flat_map(|test| test.margins())
             .filter(|rule| rule.direction == direction)
-            .map(|rule| sign * (rule.farthest.at(limits.horizon) - nominal))
+            .map(|rule| sign * (rule.farthest.at(limits.dt, limits.horizon) - nominal))
             .filter(|&d| d > 0.0)
             .fold(f64::INFINITY, f64::min);
         distance = distance.min(test_reach);
-        let first = (FIRST_STEP * scale).min(distance);
+        let mut first = (FIRST_STEP * scale).min(distance);
+        if key.is_whole() {
+            // bits move by whole ones: the first probe is one away
+            first = first.round().max(1.0).min(distance);
+        }
         // a closed end reached is probed at itself, not at its rounded distance's sum
         let farthest = match closed_end {
             Some((end, room)) if distance == room => end,
@@ -245,6 +249,19 @@ impl SearchedSide for KeySearch<'_> {
 
     fn nominal_is_a_condition(&self) -> bool {
         true
+    }
+
+    /// A whole distance for a key of whole values (bits): the nominal is one of them.
+    fn snap(&self, s: f64) -> f64 {
+        if self.side.key.is_whole() {
+            s.round()
+        } else {
+            s
+        }
+    }
+
+    fn whole(&self) -> bool {
+        self.side.key.is_whole()
     }
 
     fn parameter(&self) -> Cow<'static, str> {

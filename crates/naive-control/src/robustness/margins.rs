@@ -21,6 +21,7 @@
 //! Searches run in parallel, one per controller and side, each sequential, so the results are
 //! the same bits at any thread count.
 
+use crate::base::MAX_CONVERTER_BITS;
 use crate::base::{json_number, InitialPoint};
 use crate::engine::{check_distinct_names, AnyController};
 use crate::error::{ConfigError, Field, Setting};
@@ -29,7 +30,7 @@ use crate::experiment::Provenance;
 use crate::experiment::{screen, Condition, ConfigEcho, Interrupted, Suspect, Work};
 use crate::plant::PlantSet;
 pub use crate::scenario::{Coordinate, Direction};
-use crate::scenario::{Knob, MarginRule};
+use crate::scenario::{Knob, MarginRule, Reach};
 use crate::sim::SimConfig;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -107,16 +108,16 @@ impl MarginSide {
 }
 
 impl MarginSide {
-    /// The side of `test` its row's `rule` describes, for runs of horizon `horizon` (and, for
-    /// the appendage, the mass `m0`).
-    pub fn of(test: TestId, rule: &MarginRule, horizon: f64, m0: Option<f64>) -> Self {
+    /// The side of `test` its row's `rule` describes, for runs under `config` (and, for the
+    /// appendage, the mass `m0`).
+    pub fn of(test: TestId, rule: &MarginRule, config: &SimConfig, m0: Option<f64>) -> Self {
         MarginSide {
             test,
             label: rule.label,
             direction: rule.direction,
             coordinate: rule.coordinate,
-            first: rule.first,
-            farthest: rule.farthest.at(horizon),
+            first: rule.first.at(config.dt, config.horizon),
+            farthest: rule.farthest.at(config.dt, config.horizon),
             m0,
         }
     }
@@ -131,6 +132,7 @@ impl MarginSide {
             Coordinate::Linear => sign * s,
             Coordinate::Log => (sign * s).exp(),
             Coordinate::Inverse => 1.0 / s,
+            Coordinate::Bits => -s.log2(),
         }
     }
 
@@ -140,6 +142,22 @@ impl MarginSide {
             Coordinate::Linear => value.abs(),
             Coordinate::Log => value.ln().abs(),
             Coordinate::Inverse => 1.0 / value,
+            Coordinate::Bits => (-value).exp2(),
+        }
+    }
+
+    /// The probe nearest coordinate `s` that the test can simulate: `s` itself, but for bits
+    /// the nearest whole number of them, 1 to [`MAX_CONVERTER_BITS`] (`s = 0`, no converter,
+    /// is kept).
+    pub fn snap(&self, s: f64) -> f64 {
+        match self.coordinate {
+            Coordinate::Bits if s > 0.0 => {
+                let bits = (-s.log2())
+                    .round()
+                    .clamp(1.0, f64::from(MAX_CONVERTER_BITS));
+                (-bits).exp2()
+            }
+            _ => s,
         }
     }
 
@@ -148,12 +166,18 @@ impl MarginSide {
         self.value_at(0.0)
     }
 
-    /// Whether `s = 0` is a condition of the test (the nominal plant and environment). A test
-    /// in families holds its second parameter off the nominal at every value (the appendage's
-    /// mass, on a spring of infinite stiffness at `s = 0`), so its search starts at the first
-    /// probe.
+    /// Whether `s = 0` is a condition of the test (the nominal plant and environment) that
+    /// the search may start from. A test in families holds its second parameter off the
+    /// nominal at every value (the appendage's mass, on a spring of infinite stiffness at
+    /// `s = 0`), and a test whose first probe is the step (the sample period) can simulate
+    /// nothing between the nominal and it, so the search of either starts at the first probe.
     pub fn nominal_is_a_condition(&self) -> bool {
-        !self.test.has_families()
+        let from_the_step = self
+            .test
+            .margins()
+            .iter()
+            .any(|rule| rule.label == self.label && rule.first == Reach::Step);
+        !self.test.has_families() && !from_the_step
     }
 }
 
@@ -180,6 +204,16 @@ pub trait SearchedSide: Sync {
     /// Whether `s = 0` is a condition the search can simulate (else it starts at the first
     /// probe).
     fn nominal_is_a_condition(&self) -> bool;
+    /// The probe nearest coordinate `s` the side can simulate (`s` itself where every value
+    /// can be; a whole number of bits where only those can).
+    fn snap(&self, s: f64) -> f64 {
+        s
+    }
+    /// Whether the parameter takes whole values only (bits): a bracket one apart is then
+    /// as narrow as it gets.
+    fn whole(&self) -> bool {
+        false
+    }
     /// The parameter's name in a margin.
     fn parameter(&self) -> Cow<'static, str>;
     /// The condition at search coordinate `s` on the setting's base plant, checked against
@@ -222,6 +256,14 @@ impl SearchedSide for MarginSide {
         MarginSide::nominal_is_a_condition(self)
     }
 
+    fn snap(&self, s: f64) -> f64 {
+        MarginSide::snap(self, s)
+    }
+
+    fn whole(&self) -> bool {
+        self.coordinate == Coordinate::Bits
+    }
+
     fn parameter(&self) -> Cow<'static, str> {
         Cow::Borrowed(self.test.parameter().unwrap_or("value"))
     }
@@ -248,13 +290,14 @@ impl SearchedSide for MarginSide {
     }
 }
 
-/// The margins the paper's stabilization tests have, for appendage masses `m0` and horizon
-/// `horizon` (the farthest delay probed is a quarter of it, at most 10 s).
-pub fn margin_sides(m0: &[f64], horizon: f64) -> Vec<MarginSide> {
+/// The margins the stabilization tests have, for appendage masses `m0` and runs under
+/// `config` (the farthest delay probed is a quarter of the horizon, at most 10 s; the first
+/// sample period the step).
+pub fn margin_sides(m0: &[f64], config: &SimConfig) -> Vec<MarginSide> {
     let mut sides = Vec::new();
     for &test in TestId::ALL {
         for rule in test.margins() {
-            let side = |m0| MarginSide::of(test, rule, horizon, m0);
+            let side = |m0| MarginSide::of(test, rule, config, m0);
             if test.spec().families.is_some() {
                 sides.extend(m0.iter().map(|&mass| side(Some(mass))));
             } else {
@@ -266,11 +309,11 @@ pub fn margin_sides(m0: &[f64], horizon: f64) -> Vec<MarginSide> {
 }
 
 /// The margins of `tests` (each a stabilization test with a parameter), in the order given,
-/// for appendage masses `m0` (checked here, before anything runs) and horizon `horizon`.
+/// for appendage masses `m0` (checked here, before anything runs) and runs under `config`.
 pub fn sides_of(
     tests: &[TestId],
     m0: &[f64],
-    horizon: f64,
+    config: &SimConfig,
 ) -> Result<Vec<MarginSide>, ConfigError> {
     for (k, test) in tests.iter().enumerate() {
         let reason = if !TestId::ALL.contains(test) {
@@ -306,7 +349,7 @@ pub fn sides_of(
             });
         }
     }
-    Ok(margin_sides(m0, horizon)
+    Ok(margin_sides(m0, config)
         .into_iter()
         .filter(|side| tests.contains(&side.test))
         .collect())
@@ -564,6 +607,10 @@ impl<'a, S: PlantSet, D: SearchedSide> Search<'a, S, D> {
     /// Probe coordinate `s`, `inside` when it lies inside the settling region found so far;
     /// `Err` for a value the step cannot simulate.
     fn probe(&mut self, s: f64, inside: bool) -> Result<Verdict, ConfigError> {
+        let s = self.side.snap(s);
+        if let Some(known) = self.verdict_at(s) {
+            return Ok(known);
+        }
         if (self.stop)() {
             return Err(stopped());
         }
@@ -601,6 +648,9 @@ impl<'a, S: PlantSet, D: SearchedSide> Search<'a, S, D> {
     /// Whether `good` and `bad` are within the tolerance, in the parameter's units.
     fn close(&self, good: f64, bad: f64) -> bool {
         let (g, b) = (self.side.value_at(good), self.side.value_at(bad));
+        if self.side.whole() && (g - b).abs() <= 1.0 {
+            return true;
+        }
         if !g.is_finite() {
             // Towards an infinite nominal (no rate limit, a rigid appendage) the tolerance has
             // no scale: a failure a thousand times beyond the first probe is as far as we look.
@@ -620,7 +670,11 @@ impl<'a, S: PlantSet, D: SearchedSide> Search<'a, S, D> {
     /// pair, or the reason a midpoint could not be simulated.
     fn bisect(&mut self, mut good: f64, mut bad: f64) -> ((f64, f64), Option<String>) {
         while !self.close(good, bad) && self.budget_left() {
-            let mid = 0.5 * (good + bad);
+            let mid = self.side.snap(0.5 * (good + bad));
+            if mid == good || mid == bad {
+                // no value the side can simulate lies between the two
+                break;
+            }
             match self.probe(mid, false) {
                 Ok(Verdict::Settles) => good = mid,
                 Ok(Verdict::Fails(_)) => bad = mid,
@@ -632,6 +686,12 @@ impl<'a, S: PlantSet, D: SearchedSide> Search<'a, S, D> {
 
     fn verdict_at(&self, s: f64) -> Option<Verdict> {
         self.probes.iter().find(|(p, _)| *p == s).map(|(_, v)| *v)
+    }
+
+    /// The probe 90 % of the way from `anchor` to `edge` (see [`ninety`]), snapped to one the
+    /// side can simulate.
+    fn ninety(&self, anchor: f64, edge: f64) -> f64 {
+        self.side.snap(ninety(anchor, edge))
     }
 }
 
@@ -694,7 +754,7 @@ impl<S: PlantSet, D: SearchedSide> Search<'_, S, D> {
         };
         let mut s = if anchor == first { 2.0 * first } else { first };
         while self.budget_left() {
-            let at = s.min(farthest);
+            let at = self.side.snap(s.min(farthest));
             match self.probe(at, false) {
                 Ok(Verdict::Settles) => bracket.good = at,
                 Ok(Verdict::Fails(_)) => {
@@ -736,7 +796,7 @@ impl<S: PlantSet, D: SearchedSide> Search<'_, S, D> {
     /// coordinate probed, from `reached`.
     fn grid(&mut self, anchor: f64, farthest: f64, bracket: &Bracket, mut reached: f64) -> f64 {
         if bracket.found() {
-            let _ = self.probe(ninety(anchor, bracket.good), true);
+            let _ = self.probe(self.ninety(anchor, bracket.good), true);
         }
         let good = bracket.good;
         let spacing = (good - anchor) / (GRID_POINTS + 1) as f64;
@@ -756,6 +816,7 @@ impl<S: PlantSet, D: SearchedSide> Search<'_, S, D> {
             if !self.budget_left() {
                 break;
             }
+            let s = self.side.snap(s);
             if self.verdict_at(s).is_none() {
                 match self.probe(s, s < good) {
                     Ok(_) => reached = reached.max(s),
@@ -792,7 +853,7 @@ impl<S: PlantSet, D: SearchedSide> Search<'_, S, D> {
             }
             let pieces = pieces_of(&self.probes, anchor);
             let edge = pieces.first().map_or(anchor, |p| p.1);
-            let s90 = ninety(anchor, edge);
+            let s90 = self.ninety(anchor, edge);
             let bounded = self
                 .probes
                 .iter()
@@ -866,7 +927,7 @@ fn find_margin_until<S: PlantSet, D: SearchedSide>(
         (None, None) => Bound::BeyondSearch,
     };
     let at_90 = failure.map(|_| {
-        let s90 = ninety(anchor, edge);
+        let s90 = search.ninety(anchor, edge);
         ValueNast {
             value: side.value_at(s90),
             nast: search.nasts.iter().find(|(s, _)| *s == s90).map(|p| p.1),
@@ -1018,7 +1079,7 @@ mod tests {
 
     #[test]
     fn coordinates_map_back_and_forth() {
-        for side in margin_sides(&[0.2], 200.0) {
+        for side in margin_sides(&[0.2], &SimConfig::default()) {
             for value in [side.first, side.farthest] {
                 let s = side.coordinate_of(value);
                 assert!(s > 0.0, "{}", side.label);
@@ -1033,6 +1094,32 @@ mod tests {
         }
         assert!(Tolerance::relative(0.0).is_err() && Tolerance::relative(0.6).is_err());
         assert!(Tolerance::relative(f64::NAN).is_err());
+    }
+
+    #[test]
+    fn bits_are_probed_whole_and_the_sample_period_from_the_step() {
+        let config = SimConfig::new(2e-3, 100.0).unwrap();
+        let sides = margin_sides(&[0.2], &config);
+        let bits = sides.iter().find(|s| s.label == "bits*").unwrap();
+        assert_eq!((bits.first, bits.farthest), (16.0, 1.0));
+        assert!(bits.nominal_is_a_condition() && bits.nominal().is_infinite());
+        // doubling s takes one bit away; a probe between two is the nearest whole one
+        assert_eq!(bits.value_at(2.0 * bits.coordinate_of(12.0)), 11.0);
+        assert_eq!(
+            bits.value_at(bits.snap(1.5 * bits.coordinate_of(12.0))),
+            11.0
+        );
+        assert_eq!(
+            bits.value_at(bits.snap(1.2 * bits.coordinate_of(12.0))),
+            12.0
+        );
+        assert_eq!(bits.snap(0.0), 0.0);
+        assert_eq!(bits.value_at(bits.snap(1.0)), 1.0);
+        assert_eq!(bits.value_at(bits.snap(1e-30)), 52.0);
+        let period = sides.iter().find(|s| s.label == "Ts*").unwrap();
+        assert_eq!((period.first, period.farthest), (2e-3, 10.0));
+        assert!(!period.nominal_is_a_condition());
+        assert_eq!(period.snap(0.123), 0.123);
     }
 
     use crate::control::ControllerId;
@@ -1085,7 +1172,7 @@ mod tests {
     fn bisection_agrees_with_a_fine_grid() {
         let (config, base, initial) = (quick(), PlantModel::default(), initial_conditions());
         let setting = setting_of(&config, &base, &initial, 0);
-        let sides = margin_sides(&[0.2], config.horizon);
+        let sides = margin_sides(&[0.2], &config);
         let side = |label: &str| *sides.iter().find(|s| s.label == label).unwrap();
         for (id, labels) in [
             (ControllerId::Pd, ["τ*", "m_hi", "R*"]),
@@ -1125,7 +1212,7 @@ mod tests {
         let (config, base, initial) = (quick(), PlantModel::default(), initial_conditions());
         let setting = setting_of(&config, &base, &initial, 4);
         let laws = vec![ControllerId::Pd.build_nominal().unwrap()];
-        let sides: Vec<MarginSide> = margin_sides(&[0.5], config.horizon)
+        let sides: Vec<MarginSide> = margin_sides(&[0.5], &config)
             .into_iter()
             .filter(|s| matches!(s.test, TestId::Noise | TestId::Appendage | TestId::Mass))
             .collect();
@@ -1148,9 +1235,17 @@ mod tests {
             (&[TestId::Appendage], &[]),
             (&[TestId::Appendage], &[-1.0]),
         ] {
-            assert!(sides_of(tests, m0, 200.0).is_err(), "{tests:?} {m0:?}");
+            assert!(
+                sides_of(tests, m0, &SimConfig::default()).is_err(),
+                "{tests:?} {m0:?}"
+            );
         }
-        let sides = sides_of(&[TestId::Appendage, TestId::Mass], &[0.2, 0.5], 200.0).unwrap();
+        let sides = sides_of(
+            &[TestId::Appendage, TestId::Mass],
+            &[0.2, 0.5],
+            &SimConfig::default(),
+        )
+        .unwrap();
         let labels: Vec<&str> = sides.iter().map(|s| s.label).collect();
         assert_eq!(labels, ["m_lo", "m_hi", "k*", "k*"]);
     }

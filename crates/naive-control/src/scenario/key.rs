@@ -53,6 +53,8 @@ pub enum Knob {
     AdcRange,
     /// the command converter's bits (over `[−1, 1]`)
     DacBits,
+    /// both converters' bits, `adc_bits = dac_bits` (test `quantization`)
+    ConverterBits,
     /// the standard deviation of the sample instants' jitter, s
     JitterSigma,
     /// entry `[row][column]` of a linear plant's matrix (key `plant.a[2][2]`, indices from 0;
@@ -95,6 +97,7 @@ impl Knob {
         (Knob::AdcBits, "adc_bits"),
         (Knob::AdcRange, "adc_range"),
         (Knob::DacBits, "dac_bits"),
+        (Knob::ConverterBits, "converter_bits"),
         (Knob::JitterSigma, "jitter.sigma"),
     ];
 
@@ -219,7 +222,7 @@ impl Knob {
             | Knob::ReferenceFrequency
             | Knob::SamplePeriod
             | Knob::AdcRange => Interval::POSITIVE,
-            Knob::AdcBits | Knob::DacBits => {
+            Knob::AdcBits | Knob::DacBits | Knob::ConverterBits => {
                 Interval::closed(1.0, crate::base::MAX_CONVERTER_BITS as f64)
             }
             Knob::PoleImag
@@ -260,7 +263,11 @@ impl Knob {
             | Knob::SamplePhase
             | Knob::ComputationDelay
             | Knob::JitterSigma => Some(0.0),
-            Knob::SamplePeriod | Knob::AdcBits | Knob::AdcRange | Knob::DacBits => None,
+            Knob::SamplePeriod
+            | Knob::AdcBits
+            | Knob::AdcRange
+            | Knob::DacBits
+            | Knob::ConverterBits => None,
             Knob::AppendageStiffness
             | Knob::AppendageMass
             | Knob::RateLimit
@@ -268,6 +275,11 @@ impl Knob {
             | Knob::ReferenceFrequency
             | Knob::PlantEntry { .. } => None,
         }
+    }
+
+    /// Whether the key takes whole numbers only (a converter's bits).
+    pub fn is_whole(self) -> bool {
+        matches!(self, Knob::AdcBits | Knob::DacBits | Knob::ConverterBits)
     }
 
     /// Whether the knob sets an entry of a linear plant's matrices.

@@ -13,6 +13,10 @@ pub enum Coordinate {
     Log,
     /// the parameter is `1/s` (nominal infinite: the rate limit, the appendage's stiffness)
     Inverse,
+    /// the parameter is a whole number of bits `b`, `s = 2^−b` (nominal infinite: no
+    /// converter), so that doubling `s` takes one bit away; a probe is the nearest whole
+    /// number of bits
+    Bits,
 }
 
 /// Which way a side moves the parameter from its nominal value.
@@ -25,11 +29,13 @@ pub enum Direction {
     Up,
 }
 
-/// The farthest value a margin's search probes.
+/// A value a margin's search probes first or farthest, fixed or set by the runs.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Reach {
     /// this value
     Fixed(f64),
+    /// the step `dt` (the sample period: no shorter period can be simulated)
+    Step,
     /// a quarter of the horizon, at most `at_most` (the delay: a longer delay than that leaves
     /// too little of the run to settle in)
     QuarterHorizon {
@@ -39,10 +45,17 @@ pub enum Reach {
 }
 
 impl Reach {
-    /// The farthest value for runs of horizon `horizon`.
-    pub fn at(self, horizon: f64) -> f64 {
+    /// The value for runs of step `dt` and horizon `horizon`.
+    ///
+    /// ```
+    /// use naive_control::scenario::Reach;
+    /// assert_eq!(Reach::Step.at(1e-3, 200.0), 1e-3);
+    /// assert_eq!(Reach::QuarterHorizon { at_most: 10.0 }.at(1e-3, 20.0), 5.0);
+    /// ```
+    pub fn at(self, dt: f64, horizon: f64) -> f64 {
         match self {
             Reach::Fixed(value) => value,
+            Reach::Step => dt,
             Reach::QuarterHorizon { at_most } => (horizon / 4.0).min(at_most),
         }
     }
@@ -59,7 +72,7 @@ pub struct MarginRule {
     /// how the search coordinate maps to the parameter
     pub coordinate: Coordinate,
     /// the first value probed
-    pub first: f64,
+    pub first: Reach,
     /// the farthest value probed
     pub farthest: Reach,
 }

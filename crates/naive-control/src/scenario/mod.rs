@@ -23,7 +23,7 @@ pub use margin::{Coordinate, Direction, MarginRule, Reach};
 pub use spec::ConditionSpec;
 pub use test_condition::TestCondition;
 pub use test_rows::{
-    Change, GridScale, SignalOptions, Table2Column, TestId, TestSetting, TestSpec, SINE_FREQUENCY,
-    TESTS,
+    Change, GridScale, SignalOptions, Table2Column, TestId, TestSetting, TestSpec,
+    QUANTIZATION_ADC_RANGE, SINE_FREQUENCY, TESTS,
 };
 pub use uncertain::{Distribution, Uncertainty};

@@ -124,20 +124,35 @@ impl ConditionSpec {
                 ));
             }
         }
-        for (given, needed, why) in [
-            (
-                Knob::AdcBits,
-                Knob::AdcRange,
-                "the range R the converter reads, [-R, R]",
-            ),
-            (Knob::AdcRange, Knob::AdcBits, "the converter's bits"),
-        ] {
-            if self.has(given) && !self.has(needed) {
+        for each in [Knob::AdcBits, Knob::DacBits] {
+            if self.has(Knob::ConverterBits) && self.has(each) {
                 return Err((
-                    given,
-                    format!("{} needs {}: {why}", given.key(), needed.key()),
+                    Knob::ConverterBits,
+                    format!(
+                        "converter_bits sets adc_bits and dac_bits both: give it or {}, \
+                         not both",
+                        each.key()
+                    ),
                 ));
             }
+        }
+        let adc_bits = [Knob::AdcBits, Knob::ConverterBits]
+            .into_iter()
+            .find(|&knob| self.has(knob));
+        if let Some(given) = adc_bits.filter(|_| !self.has(Knob::AdcRange)) {
+            return Err((
+                given,
+                format!(
+                    "{} needs adc_range: the range R the converter reads, [-R, R]",
+                    given.key()
+                ),
+            ));
+        }
+        if self.has(Knob::AdcRange) && adc_bits.is_none() {
+            return Err((
+                Knob::AdcRange,
+                "adc_range needs adc_bits (or converter_bits): the converter's bits".into(),
+            ));
         }
         for (frequency, amplitude) in [
             (Knob::DisturbanceFrequency, Knob::DisturbanceSine),
@@ -316,8 +331,9 @@ impl ConditionSpec {
     }
 
     /// The controller's implementation the condition asks for, into `env`: its sampling
-    /// (period, phase, computation delay, jitter) and its converters (conventions §3.11).
-    fn implementation(&self, env: &mut Environment) -> Result<(), (Knob, ConfigError)> {
+    /// (period, phase, computation delay, jitter) and its converters, `converter_bits`
+    /// standing for `adc_bits` and `dac_bits` both (conventions §3.11).
+    pub(super) fn implementation(&self, env: &mut Environment) -> Result<(), (Knob, ConfigError)> {
         let bits = |knob: Knob| -> Result<Option<u32>, (Knob, ConfigError)> {
             let Some(value) = self.get(knob) else {
                 return Ok(None);
@@ -351,12 +367,17 @@ impl ConditionSpec {
                 )
             })
         };
-        if let Some(adc_bits) = bits(Knob::AdcBits)? {
+        let both = bits(Knob::ConverterBits)?;
+        if let Some(adc_bits) = both.map_or_else(|| bits(Knob::AdcBits), |b| Ok(Some(b)))? {
             let range = self.get(Knob::AdcRange).unwrap_or(f64::NAN);
             env.adc = Some(converter(adc_bits, range, Knob::AdcRange)?);
         }
-        if let Some(dac_bits) = bits(Knob::DacBits)? {
-            env.dac = Some(converter(dac_bits, 1.0, Knob::DacBits)?);
+        let (dac_bits, dac_knob) = match both {
+            Some(b) => (Some(b), Knob::ConverterBits),
+            None => (bits(Knob::DacBits)?, Knob::DacBits),
+        };
+        if let Some(dac_bits) = dac_bits {
+            env.dac = Some(converter(dac_bits, 1.0, dac_knob)?);
         }
         if let Some(period) = self.get(Knob::SamplePeriod) {
             env.sampling = Some(Sampling {
@@ -497,5 +518,34 @@ mod tests {
         assert_eq!(refused(&[(AdcBits, 8.5), (AdcRange, 1.0)]), AdcBits);
         assert_eq!(refused(&[(DacBits, 0.0)]), DacBits);
         assert_eq!(refused(&[(DacBits, 53.0)]), DacBits);
+        assert_eq!(refused(&[(ConverterBits, 8.0)]), ConverterBits);
+        assert_eq!(
+            refused(&[(ConverterBits, 8.0), (AdcRange, 1.0), (DacBits, 8.0)]),
+            ConverterBits
+        );
+        assert_eq!(
+            refused(&[(ConverterBits, 8.0), (AdcRange, 1.0), (AdcBits, 8.0)]),
+            ConverterBits
+        );
+        assert_eq!(
+            refused(&[(ConverterBits, 0.5), (AdcRange, 1.0)]),
+            ConverterBits
+        );
+    }
+
+    #[test]
+    fn converter_bits_set_both_converters() {
+        let config = SimConfig::new(1e-3, 50.0).unwrap();
+        let both = spec(&[(Knob::ConverterBits, 10.0), (Knob::AdcRange, 10.0)]);
+        both.check_combination().unwrap();
+        let separate = spec(&[
+            (Knob::AdcBits, 10.0),
+            (Knob::AdcRange, 10.0),
+            (Knob::DacBits, 10.0),
+        ]);
+        let env = both.environment(&config).unwrap();
+        assert_eq!(env, separate.environment(&config).unwrap());
+        assert_eq!(env.adc.unwrap().quantum(), 20.0 / 1024.0);
+        assert_eq!(env.dac.unwrap().quantum(), 2.0 / 1024.0);
     }
 }

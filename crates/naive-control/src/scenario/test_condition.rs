@@ -198,6 +198,9 @@ mod tests {
                 if test.spec().families.is_some() {
                     spec.set(Knob::AppendageMass, TestId::DEFAULT_APPENDAGE_MASSES[0]);
                 }
+                if key == Knob::ConverterBits {
+                    spec.set(Knob::AdcRange, crate::scenario::QUANTIZATION_ADC_RANGE);
+                }
                 let by_key = spec.condition(&config).unwrap();
                 assert_eq!(by_key.plant, by_test.plant, "{test} = {value}");
                 assert_eq!(by_key.env, by_test.env, "{test} = {value}");

@@ -1,7 +1,8 @@
 //! The tests (conventions §3), one row each: the off-nominal stabilization tests of the
-//! paper's section "Off-Nominal Stabilization" (rows `mass` through `dead-zone`) and the
-//! disturbance-rejection and command-following tests (rows `disturbance-step` through
-//! `command-sine`, Fig. 9).
+//! paper's section "Off-Nominal Stabilization" (rows `mass` through `dead-zone`), the two of
+//! the controller as deployed that the paper does not have (`sample-period` and
+//! `quantization`, §3.12), and the disturbance-rejection and command-following tests (rows
+//! `disturbance-step` through `command-sine`, Fig. 9).
 //!
 //! Every test is one row of [`TESTS`] (a [`TestSpec`]): its id, swept parameter and the
 //! condition key it sets, default grid, figure, the margins the robustness search finds of it,
@@ -10,15 +11,15 @@
 //! [`Environment`] edit, which every plant takes). A new test is a new row and its physics.
 
 use super::margin::{
-    Coordinate::{Inverse, Linear, Log},
+    Coordinate::{Bits, Inverse, Linear, Log},
     Direction::{Down, Up},
     MarginRule, Reach,
 };
-use super::Knob;
+use super::{ConditionSpec, Knob};
 use crate::actuator::{ActuatorChain, Backlash, DeadZone, RateLimit};
 use crate::error::{ConfigError, Field};
 use crate::plant::Perturbation;
-use crate::sim::{Environment, Signal};
+use crate::sim::{Environment, Sampling, Signal};
 use std::fmt;
 use std::str::FromStr;
 
@@ -146,6 +147,11 @@ pub struct TestSpec {
     pub change: Change,
 }
 
+/// The range `R` of the quantization test's measurement converter, which reads `[−R, R]`:
+/// twice the radius of the initial conditions (conventions §1.3), so that the states of a
+/// settling run are read unclipped.
+pub const QUANTIZATION_ADC_RANGE: f64 = 10.0;
+
 fn with_actuator(env: &mut Environment, actuator: ActuatorChain) {
     env.actuator = actuator;
 }
@@ -180,15 +186,17 @@ macro_rules! test_rows {
         /// How many tests there are.
         const COUNT: usize = [$($s_name,)* $($r_name,)*].len();
 
-        /// Every test: the stabilization tests in the paper's order, then the disturbance and
-        /// command tests. Indexed by `TestId as usize`.
+        /// Every test: the stabilization tests in the paper's order (and the deployed
+        /// controller's after them), then the disturbance and command tests. Indexed by
+        /// `TestId as usize`.
         pub static TESTS: [TestSpec; COUNT] = [
             $( TestSpec { id: TestId::$s_variant, name: $s_name, $($s_field: $s_value),* }, )*
             $( TestSpec { id: TestId::$r_variant, name: $r_name, $($r_field: $r_value),* }, )*
         ];
 
         impl TestId {
-            /// Every stabilization test, in the paper's order.
+            /// Every stabilization test: the paper's, in its order, then the deployed
+            /// controller's.
             pub const ALL: &'static [TestId] = &[$(TestId::$s_variant),*];
 
             /// The disturbance-rejection and command-following tests.
@@ -224,14 +232,14 @@ test_rows! {
                     label: "m_lo",
                     direction: Down,
                     coordinate: Log,
-                    first: 0.8,
+                    first: Reach::Fixed(0.8),
                     farthest: Reach::Fixed(1e-3),
                 },
                 MarginRule {
                     label: "m_hi",
                     direction: Up,
                     coordinate: Log,
-                    first: 1.25,
+                    first: Reach::Fixed(1.25),
                     farthest: Reach::Fixed(1e3),
                 },
             ],
@@ -253,7 +261,7 @@ test_rows! {
                 label: "ωn*",
                 direction: Up,
                 coordinate: Linear,
-                first: 0.25,
+                first: Reach::Fixed(0.25),
                 farthest: Reach::Fixed(50.0),
             }],
             table2: Some(Table2Column::PolePerturbation),
@@ -275,14 +283,14 @@ test_rows! {
                     label: "a_lo",
                     direction: Down,
                     coordinate: Linear,
-                    first: -0.05,
+                    first: Reach::Fixed(-0.05),
                     farthest: Reach::Fixed(-10.0),
                 },
                 MarginRule {
                     label: "a_hi",
                     direction: Up,
                     coordinate: Linear,
-                    first: 0.05,
+                    first: Reach::Fixed(0.05),
                     farthest: Reach::Fixed(10.0),
                 },
             ],
@@ -304,7 +312,7 @@ test_rows! {
                 label: "τ*",
                 direction: Up,
                 coordinate: Linear,
-                first: 0.02,
+                first: Reach::Fixed(0.02),
                 farthest: Reach::QuarterHorizon { at_most: 10.0 },
             }],
             table2: Some(Table2Column::MeasurementDelay),
@@ -328,7 +336,7 @@ test_rows! {
                 label: "k*",
                 direction: Down,
                 coordinate: Inverse,
-                first: 100.0,
+                first: Reach::Fixed(100.0),
                 farthest: Reach::Fixed(1e-3),
             }],
             table2: Some(Table2Column::UnmodeledDynamics),
@@ -352,7 +360,7 @@ test_rows! {
                 label: "σ*",
                 direction: Up,
                 coordinate: Linear,
-                first: 1e-3,
+                first: Reach::Fixed(1e-3),
                 farthest: Reach::Fixed(10.0),
             }],
             table2: None,
@@ -376,7 +384,7 @@ test_rows! {
                 label: "R*",
                 direction: Down,
                 coordinate: Inverse,
-                first: 100.0,
+                first: Reach::Fixed(100.0),
                 farthest: Reach::Fixed(1e-3),
             }],
             table2: Some(Table2Column::InputNonlinear),
@@ -407,7 +415,7 @@ test_rows! {
                 label: "b*",
                 direction: Up,
                 coordinate: Linear,
-                first: 0.01,
+                first: Reach::Fixed(0.01),
                 farthest: Reach::Fixed(10.0),
             }],
             table2: Some(Table2Column::InputNonlinear),
@@ -462,7 +470,7 @@ test_rows! {
                 label: "d*",
                 direction: Up,
                 coordinate: Linear,
-                first: 0.01,
+                first: Reach::Fixed(0.01),
                 farthest: Reach::Fixed(1.0),
             }],
             table2: Some(Table2Column::InputNonlinear),
@@ -476,6 +484,58 @@ test_rows! {
                     },
                 );
                 Ok(())
+            }),
+        }
+        /// the controller sampled every `Ts`, its command held (conventions §3.12)
+        SamplePeriod => "sample-period" {
+            parameter: Some("Ts"),
+            label: "sample period Ts (s)",
+            figure: None,
+            grid: &[0.001, 0.002, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0],
+            scale: GridScale::Logarithmic,
+            follows_a_command: false,
+            families: None,
+            settings: &[],
+            key: Some(Knob::SamplePeriod),
+            margins: &[MarginRule {
+                label: "Ts*",
+                direction: Up,
+                coordinate: Linear,
+                first: Reach::Step,
+                farthest: Reach::QuarterHorizon { at_most: 10.0 },
+            }],
+            table2: None,
+            change: Change::Environment(|env, v, _| {
+                env.sampling = Some(Sampling::every(value_of("sample-period", v)?));
+                env.validate_values()
+            }),
+        }
+        /// both converters of `b` bits: the measurement over `[−10, 10]`, the command over
+        /// `[−1, 1]` (conventions §3.12)
+        Quantization => "quantization" {
+            parameter: Some("bits"),
+            label: "converter bits b (ADC over ±10, DAC over ±1)",
+            figure: None,
+            grid: &[6.0, 8.0, 10.0, 12.0, 14.0, 16.0],
+            scale: GridScale::Linear,
+            follows_a_command: false,
+            families: None,
+            settings: &[],
+            key: Some(Knob::ConverterBits),
+            margins: &[MarginRule {
+                label: "bits*",
+                direction: Down,
+                coordinate: Bits,
+                first: Reach::Fixed(16.0),
+                farthest: Reach::Fixed(1.0),
+            }],
+            table2: None,
+            change: Change::Environment(|env, v, _| {
+                // by the key's own rule, so that the test and `converter_bits` are one thing
+                let mut spec = ConditionSpec::default();
+                spec.set(Knob::ConverterBits, value_of("quantization", v)?);
+                spec.set(Knob::AdcRange, QUANTIZATION_ADC_RANGE);
+                spec.implementation(env).map_err(|(_, e)| e)
             }),
         }
     }
@@ -657,6 +717,19 @@ impl TestId {
     /// The default grid (conventions §3.1).
     pub fn default_grid(self) -> Vec<f64> {
         self.spec().grid.to_vec()
+    }
+
+    /// The default grid for runs of step `dt`: the grid without the sample periods below the
+    /// step, which no run can resolve (conventions §3.11); every value for the other tests.
+    ///
+    /// ```
+    /// use naive_control::experiment::suite::TestId;
+    /// assert_eq!(TestId::SamplePeriod.default_grid_for(0.01)[0], 0.01);
+    /// assert_eq!(TestId::Delay.default_grid_for(0.5), TestId::Delay.default_grid());
+    /// ```
+    pub fn default_grid_for(self, dt: f64) -> Vec<f64> {
+        let resolved = |&value: &f64| self.key() != Some(Knob::SamplePeriod) || value >= dt;
+        self.spec().grid.iter().copied().filter(resolved).collect()
     }
 
     /// The appendage masses `m0` of the appendage test's two families (conventions §3.5).

@@ -1012,6 +1012,7 @@ fn condition<'n>(field: &Field<'n>) -> Walked<(ConditionSpec, Vec<(Knob, Field<'
                 "adc_bits",
                 "adc_range",
                 "dac_bits",
+                "converter_bits",
                 "jitter",
             ][..],
             &entries,
