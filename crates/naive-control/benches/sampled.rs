@@ -8,9 +8,10 @@
 //!
 //! Besides criterion's report, the group prints (stderr) each sampled study's serial wall time
 //! against the continuous one's, best of five passes taken in turn (so that the machine's load
-//! weighs on both alike), as a ratio against the budget of 1.2×. The continuous study runs the
-//! ideal loop; a sampled one runs the loop with every condition compiled in, and takes the
-//! samples' extra steps.
+//! weighs on both alike), as a ratio against the budget of 1.2×. Both studies run the ideal
+//! loop (a sampled controller with an ideal sensor and actuator takes it too); the sampled one
+//! evaluates the law once a sample rather than at every stage, and takes the samples' extra
+//! steps.
 
 mod common;
 

@@ -232,3 +232,43 @@ fn a_discrete_time_law_is_its_difference_equation_at_every_sample() {
     }
     assert!(worst < 1e-9, "{worst:e}");
 }
+
+/// A sampled controller with an ideal sensor and actuator takes the ideal loop in a study's
+/// batches, and a recorded run the general one: the two give the same bits, for laws without
+/// states, with linear states and with nonlinear ones, on and off the grid, late, jittered and
+/// driven.
+#[test]
+fn batched_sampled_runs_are_the_recorded_runs_bit_for_bit() {
+    use naive_control::sim::{Jitter, Signal};
+    let config = SimConfig::new(1e-3, 30.0).unwrap();
+    let late = Sampling {
+        computation_delay: 0.004,
+        jitter: Some(Jitter {
+            sigma: 0.002,
+            seed: 3,
+        }),
+        ..Sampling::every(0.0375)
+    };
+    let mut driven = sampled(Sampling::every(0.01));
+    driven.env.disturbance = Signal::step(0.3).unwrap();
+    let conditions = [sampled(Sampling::every(1e-3)), sampled(late), driven];
+    let points: Vec<_> = [[5.0, 0.0], [0.0, 3.0], [-2.0, 1.0]]
+        .map(naive_control::base::InitialPoint::from)
+        .to_vec();
+    for condition in &conditions {
+        for id in [
+            ControllerId::Pd,
+            ControllerId::LqgOutput,
+            ControllerId::DirectAdaptive,
+        ] {
+            let law = id.build_nominal().unwrap();
+            let runner = Runner::condition(condition, &law, &config);
+            let batched = runner.batch(&points);
+            for (point, run) in points.iter().zip(&batched) {
+                let mut recorder = TrajectoryRecorder::new(1, 100_000);
+                let recorded = runner.record(*point, &mut recorder);
+                assert_eq!(&recorded, run, "{id:?} from {point:?}");
+            }
+        }
+    }
+}

@@ -23,9 +23,12 @@ use crate::plant::Plant;
 use crate::sensor::{sensed, sensed_lanes};
 
 /// The closed loop's right-hand side. `IDEAL` compiles a loop with an ideal sensor and
-/// actuator (no delay, noise or input nonlinearity), whose checks for them vanish; an ideal
-/// loop is driven by a disturbance or a reference exactly when `DRIVEN`, so the nominal loop
-/// carries no trace of the signals. A non-ideal loop (`DRIVEN` unused) reads `driven`.
+/// actuator (no delay, noise, converter or input nonlinearity), whose checks for them vanish;
+/// an ideal loop is driven by a disturbance or a reference exactly when `DRIVEN`, so the
+/// nominal loop carries no trace of the signals. A non-ideal loop (`DRIVEN` unused) reads
+/// `driven`. Either may be sampled: the sampling is a branch per step and per stage, which
+/// keeps a sampled law as cheap as it runs continuous (its own loop would compile every
+/// loop a third time).
 pub(super) struct ClosedLoop<'a, P, C, const IDEAL: bool, const DRIVEN: bool> {
     pub(super) plant: &'a P,
     pub(super) law: &'a C,
@@ -102,10 +105,10 @@ impl<'a, P: Plant, C: Controller, const IDEAL: bool, const DRIVEN: bool>
             noisy: !IDEAL && env.noise_sigma > 0.0,
             delayed: !IDEAL && env.delay > 0.0,
             driven: !IDEAL && !env.has_no_signals(),
-            sampling: sampling.filter(|_| !IDEAL),
+            sampling,
             law_update: match sampling {
-                Some(sampling) if !IDEAL => LawUpdate::of(law, sampling.period),
-                _ => LawUpdate::Stateless,
+                Some(sampling) => LawUpdate::of(law, sampling.period),
+                None => LawUpdate::Stateless,
             },
             adc: env.adc.filter(|_| !IDEAL),
             dac: env.dac.filter(|_| !IDEAL),
@@ -115,7 +118,7 @@ impl<'a, P: Plant, C: Controller, const IDEAL: bool, const DRIVEN: bool>
     /// Whether the controller is sampled.
     #[inline(always)]
     pub(super) fn sampled(&self) -> bool {
-        !IDEAL && self.sampling.is_some()
+        self.sampling.is_some()
     }
 
     /// The command as the DAC puts it out (as it is without one).

@@ -122,10 +122,15 @@ impl Environment {
     /// delay, no noise, continuous and unquantised, no input nonlinearity (a disturbance or a
     /// reference may still drive the loop).
     pub fn is_ideal(&self) -> bool {
+        self.is_ideal_but_sampled() && self.sampling.is_none()
+    }
+
+    /// Whether the sensor and actuator are ideal (no delay, noise, converter or actuator
+    /// block), the controller sampled or not.
+    pub fn is_ideal_but_sampled(&self) -> bool {
         self.delay == 0.0
             && self.noise_sigma == 0.0
             && self.actuator.is_empty()
-            && self.sampling.is_none()
             && self.adc.is_none()
             && self.dac.is_none()
     }

@@ -153,9 +153,10 @@ pub(crate) fn simulate_live_lanes<P: Plant, C: Controller, O: Observer, const L:
     // results bit for bit (the integration tests, built against the library as released,
     // check it), and the unit tests' build, which compiles every plant and law pair's loops a
     // second time, so compiles half as many.
-    // A discrete-time law is sampled whatever the condition: never an ideal loop.
+    // A sampled controller, continuous or discrete-time, takes the ideal loop when nothing
+    // else is off the nominal.
     #[cfg(not(test))]
-    if env.is_ideal() && law.discrete_period().is_none() {
+    if env.is_ideal_but_sampled() {
         return if env.has_no_signals() {
             simulate_lanes_in::<P, C, O, L, true, false>(
                 plant, law, integrator, config, env, runs, observer,
