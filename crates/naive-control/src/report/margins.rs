@@ -119,17 +119,17 @@ pub fn deployed_paragraph(result: &MarginsResult) -> Option<String> {
                 Some((&*c.id, value))
             })
             .collect();
-        let searched = result
-            .controllers
-            .iter()
-            .filter(|c| c.margins.iter().any(|m| m.side.test == test))
-            .count();
+        let others = |bound: Bound| {
+            result
+                .controllers
+                .iter()
+                .filter_map(|c| c.margins.iter().find(|m| m.side.test == test))
+                .filter(|m| m.bound == bound)
+                .count()
+        };
         let Some(label) = test.margins().first().map(|rule| rule.label) else {
             continue;
         };
-        if searched == 0 {
-            continue;
-        }
         let lowest = found.iter().map(|f| f.1).fold(f64::INFINITY, f64::min);
         let highest = found.iter().map(|f| f.1).fold(f64::NEG_INFINITY, f64::max);
         let at = |value: f64| {
@@ -140,26 +140,32 @@ pub fn deployed_paragraph(result: &MarginsResult) -> Option<String> {
                 .collect::<Vec<_>>()
                 .join(", ")
         };
-        let range = if found.is_empty() {
-            "no search found a bound".to_string()
-        } else if lowest == highest {
-            format!("{}{unit} for {}", short(lowest), at(lowest))
-        } else {
-            format!(
-                "from {}{unit} ({}) to {}{unit} ({})",
+        let mut clauses = Vec::new();
+        if lowest == highest {
+            clauses.push(format!("is {}{unit} for {}", short(lowest), at(lowest)));
+        } else if !found.is_empty() {
+            clauses.push(format!(
+                "runs from {}{unit} ({}) to {}{unit} ({})",
                 short(lowest),
                 at(lowest),
                 short(highest),
                 at(highest)
-            )
-        };
-        let unbounded = searched - found.len();
-        let rest = if unbounded > 0 {
-            format!("; {unbounded} of the {searched} searches found none within the range")
-        } else {
-            String::new()
-        };
-        parts.push(format!("{label}, {what}, runs {range}{rest}"));
+            ));
+        }
+        for (bound, what) in [
+            (Bound::BeyondSearch, "settle as far as the search looked"),
+            (Bound::FailsAtStart, "do not settle where the search starts"),
+            (Bound::Refused, "reached a value the step cannot simulate"),
+        ] {
+            let count = others(bound);
+            if count > 0 {
+                clauses.push(format!("{count} {what}"));
+            }
+        }
+        if clauses.is_empty() {
+            continue;
+        }
+        parts.push(format!("{label}, {what}, {}", clauses.join("; ")));
     }
     (!parts.is_empty()).then(|| {
         format!(
