@@ -99,6 +99,18 @@ pub enum Command {
         after_help = "The report is built in a staging folder beside DIR and swapped in whole at the end: DIR\nholds the complete old report or the complete new one, even after a failure or a kill.\n\nExample:\n  naive-control reproduce --out report\n  naive-control reproduce --out quick --horizon 20 --dt 0.01 --tune-budget 30 --margin-tol 0.1   # a rough report in seconds"
     )]
     Reproduce(ReproduceArgs),
+    /// Report a study file into a folder: the page `reproduce` writes, for the file's
+    /// controllers, plant and conditions (nominal table and portraits, the sweep's figure,
+    /// margins, the Monte Carlo and worst case of an [uncertain] box, tunings, provenance).
+    #[command(
+        after_help = "What the report holds beyond the study is set in the file's [report] table:
+  margins = [\"mass\", \"delay\", \"plant.a[2][2]\"]   # tests and condition keys (default: every test that applies)
+  tune = [\"filtered-pd\"]                          # controllers to tune (default: none)
+  samples = 100                                     # Monte Carlo samples of an [uncertain] box
+  worst_case = true                                 # search the box's worst point
+  title = \"My controllers\"\n\nThe report is built in a staging folder beside DIR and swapped in whole at the end.\n\nExample:\n  naive-control report studies/mass-delay.toml --out mass-delay-report\n  naive-control report studies/uncertain-mass-delay.toml --samples 20 --margin-tol 0.1 --dry-run"
+    )]
+    Report(ReportArgs),
 }
 
 /// The arguments of `list`.
@@ -452,6 +464,35 @@ pub struct ReproduceArgs {
     /// step and horizon
     #[command(flatten)]
     pub run: RunOptions,
+}
+
+/// The arguments of `report`.
+#[derive(Debug, Args)]
+pub struct ReportArgs {
+    /// the study file
+    pub file: PathBuf,
+    /// output folder, replaced whole at the end (created if missing; its parent must exist);
+    /// if it exists it must be empty or a previous report (default: FILE's name without
+    /// .toml, followed by -report, in the current folder)
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// parameter override NAME.PARAM=VALUE of a controller of the file, or a condition key
+    /// (repeatable)
+    #[arg(long = "set", value_name = "NAME.PARAM=VALUE")]
+    pub set: Vec<String>,
+    /// bisection tolerance of the margins, relative to the margin (larger: quicker, rougher)
+    #[arg(long, default_value = "0.01", value_name = "TOL", allow_hyphen_values = true, value_parser = finite)]
+    pub margin_tol: f64,
+    /// objective evaluations per controller the file's [report] tune names
+    #[arg(long, default_value = "300", value_name = "N", allow_hyphen_values = true, value_parser = evaluations)]
+    pub tune_budget: usize,
+    /// Monte Carlo samples of the file's [uncertain] box (default: its [report] samples, else
+    /// 100)
+    #[arg(long, value_name = "N", value_parser = positive_integer)]
+    pub samples: Option<u64>,
+    /// the work limits
+    #[command(flatten)]
+    pub limits: LimitOptions,
 }
 
 /// Which controllers, with which parameters.

@@ -1,5 +1,6 @@
-//! The report's web page in a real browser: `reproduce` writes a quick report, headless
-//! Chromium opens its `index.html` from disk at 1280 × 800, and the test fails on any console
+//! The report's web page in a real browser: `reproduce` (and `report` of four study files,
+//! one of them on a plant of its own) writes a quick report, headless Chromium opens its
+//! `index.html` from disk at 1280 × 800, and the test fails on any console
 //! error or failed resource, a figure of zero size, an anchor or a file link that does not
 //! resolve, a missing table, a page wider than the window, or a column that does not sort.
 //! Screenshots of the top of the page, of each table and of the first interactive chart are
@@ -316,6 +317,125 @@ fn the_report_page_loads_whole_in_chromium() {
     );
     // nothing went wrong on the way
     assert_quiet(&mut page);
+}
+
+/// `report` of the repository's study file `name` into a folder of `dir`, quickly (a coarse
+/// margin tolerance, few samples, a short tuning): the same sections and files as by default.
+fn study_report(dir: &Path, name: &str) -> PathBuf {
+    let out = dir.join(name.trim_end_matches(".toml"));
+    let file = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../studies")
+        .join(name);
+    succeed(&[
+        "report",
+        file.to_str().expect("a UTF-8 path"),
+        "--out",
+        out.to_str().expect("a UTF-8 path"),
+        "--margin-tol",
+        "0.2",
+        "--samples",
+        "12",
+        "--tune-budget",
+        "20",
+    ]);
+    out
+}
+
+/// The page of a study file's report opens cleanly: the tables `tables` with rows, every
+/// figure loaded and sized, every chart with a legend entry per series, every anchor and link
+/// resolving, no wider than the window, nothing reported by the browser.
+fn assert_study_page(report: &Path, tables: &[&str], shot: &str) {
+    let mut page = open(&report.join("index.html"));
+    let facts = evaluate(&mut page, INSPECT, true);
+    save_top(&mut page, shot);
+    let found = facts["tables"].as_array().unwrap();
+    for id in tables {
+        let table = found
+            .iter()
+            .find(|t| t["id"] == *id)
+            .unwrap_or_else(|| panic!("{}: no table {id}", report.display()));
+        assert!(table["rows"].as_u64().unwrap() > 0, "{id} has no rows");
+        assert!(table["box"][0].as_f64().unwrap() > 0.0, "{id} has no width");
+    }
+    let images = facts["images"].as_array().unwrap();
+    let charts = facts["charts"].as_array().unwrap();
+    assert!(!images.is_empty() || !charts.is_empty(), "no figure");
+    for image in images {
+        assert_eq!(image["loaded"], true, "{image} did not load");
+        assert!(
+            image["box"][0].as_f64().unwrap() > 0.0 && image["box"][1].as_f64().unwrap() > 0.0,
+            "{image} has zero size"
+        );
+        assert!(
+            !image["alt"].as_str().unwrap().is_empty(),
+            "{image}: no alt"
+        );
+    }
+    for chart in charts {
+        assert!(
+            chart["box"][0].as_f64().unwrap() > 0.0 && chart["box"][1].as_f64().unwrap() > 0.0,
+            "{chart} has zero size"
+        );
+        assert_eq!(
+            chart["series"], chart["legend"],
+            "{chart}: a legend entry per series"
+        );
+    }
+    assert_eq!(
+        facts["anchors"],
+        serde_json::json!([]),
+        "anchors without targets"
+    );
+    for link in facts["links"].as_array().unwrap() {
+        let file = link.as_str().unwrap();
+        assert!(report.join(file).is_file(), "the link {file} names no file");
+    }
+    assert_fits(&facts);
+    assert_quiet(&mut page);
+}
+
+#[test]
+fn the_report_of_the_example_study_loads_whole() {
+    let dir = tempfile::tempdir().unwrap();
+    let report = study_report(dir.path(), "example.toml");
+    assert_study_page(
+        &report,
+        &["nominal", "sweep", "margins"],
+        "study-example.png",
+    );
+}
+
+#[test]
+fn the_report_of_a_two_key_sweep_with_a_tuning_loads_whole() {
+    let dir = tempfile::tempdir().unwrap();
+    let report = study_report(dir.path(), "mass-delay.toml");
+    assert_study_page(
+        &report,
+        &["nominal", "sweep", "margins", "tuning"],
+        "study-mass-delay.png",
+    );
+}
+
+#[test]
+fn the_report_of_an_uncertain_box_loads_whole() {
+    let dir = tempfile::tempdir().unwrap();
+    let report = study_report(dir.path(), "uncertain-mass-delay.toml");
+    assert_study_page(
+        &report,
+        &["nominal", "margins", "montecarlo", "worst-case"],
+        "study-uncertain.png",
+    );
+}
+
+#[test]
+fn the_report_of_a_plant_of_ones_own_loads_whole() {
+    let dir = tempfile::tempdir().unwrap();
+    let report = study_report(dir.path(), "unstable-plant.toml");
+    assert!(
+        report.join("settle-map.svg").is_file(),
+        "a grid of starts draws the settle map"
+    );
+    assert_study_page(&report, &["nominal", "margins"], "study-own-plant.png");
 }
 
 #[test]

@@ -32,6 +32,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::WorstCase(args) => robustness::worst_case(args),
         Command::Merge(args) => merge::merge(&args.out, &args.parts),
         Command::Reproduce(args) => report::reproduce(args),
+        Command::Report(args) => report::report(args),
         Command::Tune(args) => tune::tune(args),
     }
 }

@@ -1,9 +1,10 @@
-//! `reproduce`: the paper's report into a folder.
+//! `reproduce`: the paper's report into a folder; `report`: a study file's.
 
-use super::{admit, print, progress, run_settings, shell_word};
-use crate::args::ReproduceArgs;
+use super::{admit, print, progress, progress_of, run_settings, shell_word};
+use crate::args::{ReportArgs, ReproduceArgs};
 use anyhow::Result;
 use naive_control::report::reproduce as reproduce_report;
+use naive_control::request::report::{ReportRequest, ReportWords};
 use naive_control::request::reproduce::ReproduceRequest;
 use naive_control::request::SettingsFrom;
 
@@ -56,5 +57,109 @@ pub(super) fn reproduce(args: ReproduceArgs) -> Result<()> {
             print(display)?;
         }
     }
+    Ok(())
+}
+
+/// The report folder of the study file at `path` by default: its name without `.toml`, then
+/// `-report`.
+fn default_report_dir(path: &std::path::Path) -> std::path::PathBuf {
+    let stem = path
+        .file_stem()
+        .map_or("study".into(), |s| s.to_string_lossy().into_owned());
+    std::path::PathBuf::from(format!("{stem}-report"))
+}
+
+/// The commands a study file's report names, as this command line words them.
+const WORDS: ReportWords = ReportWords {
+    margins: |file, items, keys, tol| {
+        let mut line = format!("naive-control margins {}", shell_word(file));
+        if keys {
+            for key in items {
+                line.push_str(&format!(" --key {}", shell_word(key)));
+            }
+        } else {
+            line.push_str(&format!(" --tests {}", shell_word(&items.join(","))));
+        }
+        line.push_str(&format!(" --tol {tol}"));
+        line
+    },
+    montecarlo: |file, samples| {
+        format!(
+            "naive-control montecarlo {} --samples {samples}",
+            shell_word(file)
+        )
+    },
+    rerun: super::robustness::rerun_sample,
+    worst_case: |file| format!("naive-control worst-case {}", shell_word(file)),
+    worst_point: |file, worst| {
+        let at: Vec<String> = worst
+            .point
+            .0
+            .iter()
+            .map(|(key, value)| format!("--at {key}={value:?}"))
+            .collect();
+        (
+            format!(
+                "naive-control worst-case {} {}",
+                shell_word(file),
+                at.join(" ")
+            ),
+            at,
+        )
+    },
+    tuned_run: |file, result| {
+        let mut line = format!("naive-control run {}", shell_word(file));
+        for arg in &result.set_args {
+            line.push_str(&format!(" --set {}", shell_word(arg)));
+        }
+        line
+    },
+    tune_again: |file, result| {
+        format!(
+            "naive-control tune --study {} --controller {} --budget {} --seed {}",
+            shell_word(file),
+            shell_word(&result.id),
+            result.budget,
+            result.seed
+        )
+    },
+};
+
+pub(super) fn report(args: ReportArgs) -> Result<()> {
+    let out = args.out.unwrap_or_else(|| default_report_dir(&args.file));
+    let request = ReportRequest {
+        path: args.file,
+        set: args.set,
+        out: out.clone(),
+        margin_tol: args.margin_tol,
+        tune_budget: args.tune_budget,
+        samples: args.samples,
+        command: std::iter::once("naive-control".to_string())
+            .chain(std::env::args().skip(1))
+            .map(|a| shell_word(&a))
+            .collect::<Vec<_>>()
+            .join(" "),
+        made_at: humantime::format_rfc3339_seconds(std::time::SystemTime::now()).to_string(),
+        words: WORDS,
+    };
+    let prepared = request.prepare()?;
+    if !admit(&prepared.work, &args.limits, SettingsFrom::StudyFile, false)? {
+        return Ok(());
+    }
+    let bar = progress_of(prepared.steps(), "report", "steps");
+    let started = std::time::Instant::now();
+    let sections = prepared.write(&|| bar.inc(1))?;
+    bar.finish_and_clear();
+    let mut text = String::new();
+    for s in &sections {
+        text.push_str(&format!("{}\n  {}\n", s.title, s.summary));
+    }
+    text.push_str(&format!(
+        "report written to {} in {:.1} s (open {})\n",
+        out.display(),
+        started.elapsed().as_secs_f64(),
+        out.join(naive_control::report::INDEX_HTML).display()
+    ));
+    eprint!("{text}");
     Ok(())
 }

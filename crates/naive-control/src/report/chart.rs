@@ -204,15 +204,28 @@ fn ticks(lo: f64, hi: f64) -> Vec<f64> {
         return vec![lo];
     }
     let raw = span / 5.0;
-    let magnitude = 10f64.powf(raw.log10().floor());
-    let step = [1.0, 2.0, 5.0, 10.0]
-        .iter()
-        .map(|m| m * magnitude)
-        .find(|s| span / s <= 6.0)
-        .unwrap_or(10.0 * magnitude);
+    let exponent = raw.log10().floor() as i32;
+    let magnitude = 10f64.powi(exponent);
+    let mantissa = [1.0, 2.0, 5.0, 10.0]
+        .into_iter()
+        .find(|m| span / (m * magnitude) <= 6.0)
+        .unwrap_or(10.0);
+    let step = mantissa * magnitude;
     let first = (lo / step).ceil() as i64;
     let last = (hi / step).floor() as i64;
-    (first..=last).map(|k| k as f64 * step).collect()
+    // `k · m` is a whole number, and a whole number divided by an exact power of ten rounds
+    // once, onto the double nearest the decimal tick (`0.6`, where `3 × 0.2` is
+    // `0.6000000000000001`), so each label prints in its shortest form.
+    (first..=last)
+        .map(|k| {
+            let whole = k as f64 * mantissa;
+            if exponent >= 0 {
+                whole * magnitude
+            } else {
+                whole / 10f64.powi(-exponent)
+            }
+        })
+        .collect()
 }
 
 /// Powers of ten over `lo..hi` (a logarithmic axis), or its ends when there are fewer than two.
@@ -430,6 +443,20 @@ mod tests {
             "{t:?}"
         );
         assert_eq!(log_ticks(0.5, 200.0), [1.0, 10.0, 100.0]);
+        // every label in shortest form, however the step falls
+        for (lo, hi) in [
+            (0.0, 1.2),
+            (-0.37, 0.93),
+            (0.0, 0.07),
+            (1e-4, 7e-4),
+            (0.3, 2.9),
+        ] {
+            for t in ticks(lo, hi) {
+                let label = format_number(t);
+                assert!(label.len() <= 7, "{lo}..{hi}: tick {label}");
+            }
+        }
+        assert_eq!(ticks(0.0, 1.2)[3], 0.6);
     }
 
     #[test]

@@ -39,6 +39,8 @@ pub struct HtmlSection {
     pub figures: Vec<HtmlFigure>,
     /// the other files it wrote, linked
     pub files: Vec<(String, String)>,
+    /// a text shown as written, after everything else (a study file)
+    pub verbatim: Option<String>,
 }
 
 /// Where the page came from.
@@ -54,6 +56,8 @@ pub struct Provenance {
     pub command: String,
     /// how long it took, s
     pub seconds: f64,
+    /// when it was made, as the front end writes the time (`None`: not shown)
+    pub made_at: Option<String>,
 }
 
 /// The page's style: readable at 1280 px, wide tables scrolled inside their own box so the
@@ -93,6 +97,7 @@ svg.chart .legend-item.off { opacity: 0.35; }
 svg.chart .legend-item:focus { outline: 2px solid #0b57d0; }
 svg.chart g.series.off { display: none; }
 .files { font-size: 0.9rem; }
+pre.verbatim { background: #f6f6f8; border: 1px solid var(--rule); padding: 0.6rem; overflow-x: auto; font-size: 0.85rem; }
 @media print {
   nav { display: none; }
   main { max-width: none; }
@@ -164,6 +169,23 @@ fn cell(cell: &Cell) -> Markup {
     }
 }
 
+/// A paragraph's text as the Markdown files write it, with its code spans (`` `table2.md` ``)
+/// set as code: the summaries are written once for `index.md` and shown here too. Only code
+/// spans are read (the summaries use no other Markdown); an unpaired backtick stays as text,
+/// and every piece is escaped.
+pub fn inline(text: &str) -> Markup {
+    let pieces: Vec<&str> = text.split('`').collect();
+    // an even number of pieces means one backtick has no partner: the last stays text
+    let paired = pieces.len() - usize::from(pieces.len().is_multiple_of(2));
+    html! {
+        @for (k, piece) in pieces.iter().enumerate() {
+            @if k % 2 == 1 && k < paired { code { (piece) } }
+            @else if k % 2 == 1 { "`" (piece) }
+            @else { (piece) }
+        }
+    }
+}
+
 /// The markup of one table.
 pub fn table(table: &Table) -> Markup {
     html! {
@@ -203,17 +225,18 @@ pub fn page(title: &str, intro: &str, provenance: &Provenance, sections: &[HtmlS
                 }
                 main {
                     h1 id="top" { (title) }
-                    p { (intro) }
+                    p { (inline(intro)) }
                     p.provenance {
                         "naive-control " (provenance.version) " · RK4, dt = " (provenance.dt)
                         " s, horizon " (provenance.horizon) " s · made in "
                         (format!("{:.1}", provenance.seconds)) " s by "
                         code { (provenance.command) }
+                        @if let Some(at) = &provenance.made_at { " at " (at) }
                     }
                     @for s in sections {
                         section aria-labelledby=(s.id) {
                             h2 id=(s.id) { (s.title) }
-                            p { (s.summary) }
+                            p { (inline(&s.summary)) }
                             @for t in &s.tables { (table(t)) }
                             @for f in &s.figures {
                                 figure {
@@ -232,6 +255,7 @@ pub fn page(title: &str, intro: &str, provenance: &Provenance, sections: &[HtmlS
                             @if !s.files.is_empty() {
                                 ul.files { @for (file, what) in &s.files { li { a href=(file) { (file) } " — " (what) } } }
                             }
+                            @if let Some(text) = &s.verbatim { pre.verbatim { (text) } }
                         }
                     }
                 }
@@ -300,5 +324,17 @@ mod tests {
         })
         .into_string();
         assert!(missing.contains(r#"data-sort="Infinity""#));
+    }
+
+    #[test]
+    fn code_spans_of_a_summary_are_code_and_everything_is_escaped() {
+        let text = |t: &str| inline(t).into_string();
+        assert_eq!(
+            text("see `table2.md` and `x<y`"),
+            "see <code>table2.md</code> and <code>x&lt;y</code>"
+        );
+        assert_eq!(text("a ` lone <b>"), "a ` lone &lt;b&gt;");
+        assert_eq!(text("`a` then `b"), "<code>a</code> then `b");
+        assert_eq!(text("plain"), "plain");
     }
 }

@@ -31,6 +31,7 @@ pub mod settle_map;
 pub mod stabilization;
 pub mod staged;
 pub mod study_figures;
+pub mod study_report;
 pub mod sweep_plot;
 pub mod table;
 pub mod table1;
@@ -190,7 +191,7 @@ pub fn reproduce(
 pub const INDEX_HTML: &str = "index.html";
 
 /// An anchor for `title`: its letters and digits, lower case, words joined by `-`.
-fn anchor(title: &str) -> String {
+pub(crate) fn anchor(title: &str) -> String {
     title
         .split(|c: char| !c.is_ascii_alphanumeric())
         .filter(|w| !w.is_empty())
@@ -199,10 +200,11 @@ fn anchor(title: &str) -> String {
         .join("-")
 }
 
-/// The report's `index.html`: each section's summary, tables and figures, from the summaries
-/// the sections returned (the same data their Markdown was written from).
-fn index_html(options: &ReproduceOptions, summaries: &[SectionSummary], seconds: f64) -> String {
-    let sections: Vec<html::HtmlSection> = summaries
+/// The page's sections from the summaries the sections returned (the same data their
+/// Markdown was written from): each section's summary, tables and figures, a figure shown as
+/// its interactive chart where the section made one.
+pub(crate) fn html_sections(summaries: &[SectionSummary]) -> Vec<html::HtmlSection> {
+    summaries
         .iter()
         .map(|s| {
             let (figures, files): (Vec<_>, Vec<_>) =
@@ -221,9 +223,15 @@ fn index_html(options: &ReproduceOptions, summaries: &[SectionSummary], seconds:
                     })
                     .collect(),
                 files: files.into_iter().cloned().collect(),
+                verbatim: None,
             }
         })
-        .collect();
+        .collect()
+}
+
+/// The report's `index.html`: each section's summary, tables and figures (see
+/// [`html_sections`]).
+fn index_html(options: &ReproduceOptions, summaries: &[SectionSummary], seconds: f64) -> String {
     html::page(
         "Naive Control of the Double Integrator — reproduced",
         "Rao & Bernstein, \"Naive Control of the Double Integrator\" (IEEE Control Systems \
@@ -236,8 +244,9 @@ fn index_html(options: &ReproduceOptions, summaries: &[SectionSummary], seconds:
             horizon: options.config.horizon,
             command: options.command.clone(),
             seconds,
+            made_at: None,
         },
-        &sections,
+        &html_sections(summaries),
     )
 }
 

@@ -35,6 +35,9 @@ pub const FIGURE_FILES: [&str; 4] = [
     "settle-map.svg",
 ];
 
+/// The most swept keys a figure draws: a line plot for one, a heat map for two.
+pub const MAX_SWEPT_KEYS: usize = 2;
+
 /// A phase-portrait figure draws at most this many of a file's initial conditions (evenly
 /// spaced through its list): more paths than this hide one another.
 pub const MAX_PORTRAIT_PATHS: usize = 40;
@@ -132,6 +135,12 @@ impl StudyFigures<'_> {
         // Under the folder's lock, so that the figures never land in a report being swapped.
         let _lock = super::staged::lock_folder(dir)?;
         create_folder(dir)?;
+        self.draw(dir, result)
+    }
+
+    /// Draw the figures of `result` into the folder `dir`, which exists and is the caller's to
+    /// write (a report's staging folder).
+    pub fn draw(&self, dir: &Path, result: &StudyResult) -> Result<Vec<Figure>, OutputError> {
         let subject = match (self.fixed, self.swept.is_empty()) {
             (Some(fixed), _) => format!("{} ({fixed})", self.file),
             (None, true) => format!("{} (nominal)", self.file),

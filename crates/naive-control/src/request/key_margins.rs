@@ -65,6 +65,21 @@ struct Source {
     from: SettingsFrom,
 }
 
+impl Source {
+    /// A study file's controllers, plant and settings, the searches starting from its
+    /// `[condition]` (its sweep is not searched).
+    fn of_file(file: StudyFile) -> Source {
+        Source {
+            plant: file.plant,
+            condition: file.condition,
+            controllers: file.study.controllers,
+            config: file.study.config,
+            initial: file.study.initial,
+            from: SettingsFrom::StudyFile,
+        }
+    }
+}
+
 impl KeyMarginsRequest {
     fn source(&self) -> Result<Source, ConfigError> {
         match &self.source {
@@ -99,14 +114,7 @@ impl KeyMarginsRequest {
                         ),
                     });
                 }
-                Ok(Source {
-                    plant: file.plant,
-                    condition: file.condition,
-                    controllers: file.study.controllers,
-                    config: file.study.config,
-                    initial: file.study.initial,
-                    from: SettingsFrom::StudyFile,
-                })
+                Ok(Source::of_file(file))
             }
         }
     }
@@ -146,7 +154,17 @@ impl KeyMarginsRequest {
 
     /// The checked searches and their work; nothing runs.
     pub fn prepare(&self) -> Result<PreparedKeyMargins, ConfigError> {
-        let source = self.source()?;
+        self.prepare_source(self.source()?)
+    }
+
+    /// [`KeyMarginsRequest::prepare`] for a study file already read (its own `source`
+    /// unused): the searches start from the file's `[condition]`, and its sweep, if any, is
+    /// not searched.
+    pub fn prepare_for_file(&self, file: StudyFile) -> Result<PreparedKeyMargins, ConfigError> {
+        self.prepare_source(Source::of_file(file))
+    }
+
+    fn prepare_source(&self, source: Source) -> Result<PreparedKeyMargins, ConfigError> {
         let keys = self.keys(&source.plant, &source.condition)?;
         let tolerance = Tolerance::relative(self.tol)?;
         // the searches start from the condition itself: it must be one that runs

@@ -32,6 +32,7 @@ pub mod key_margins;
 pub mod margins;
 pub mod montecarlo;
 pub mod problem;
+pub mod report;
 pub mod reproduce;
 pub mod simulate;
 pub mod study;

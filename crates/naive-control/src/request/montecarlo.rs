@@ -1,6 +1,6 @@
 //! `montecarlo`: samples of the box of uncertain keys, all of them, a shard or one.
 
-use super::uncertain::UncertainFrom;
+use super::uncertain::{UncertainFrom, UncertainSource};
 use super::{Setting, SettingsFrom};
 use crate::error::{ConfigError, Field};
 use crate::experiment::{Interrupted, Work};
@@ -40,7 +40,11 @@ pub struct PreparedMonteCarlo {
 impl MonteCarloRequest {
     /// The checked study, the samples it runs and their work; nothing runs.
     pub fn prepare(&self) -> Result<PreparedMonteCarlo, ConfigError> {
-        let source = self.source.read()?;
+        self.prepare_from(self.source.read()?)
+    }
+
+    /// [`MonteCarloRequest::prepare`] of a source already read (its own `source` unused).
+    pub fn prepare_from(&self, source: UncertainSource) -> Result<PreparedMonteCarlo, ConfigError> {
         let study = MonteCarlo::new(MonteCarloSettings {
             study: UncertainStudy {
                 plant: source.plant,

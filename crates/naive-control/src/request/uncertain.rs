@@ -56,28 +56,35 @@ pub struct UncertainSource {
     pub from: SettingsFrom,
 }
 
+impl UncertainSource {
+    /// The `[uncertain]` box of a study file already read, with its study; a file without
+    /// one is refused.
+    pub fn of_file(file: StudyFile) -> Result<UncertainSource, ConfigError> {
+        if file.uncertain.is_empty() {
+            return Err(ConfigError::Malformed {
+                what: Role::StudyFile.into(),
+                text: file.file,
+                reason: "it has no [uncertain] table of keys and their ranges".into(),
+            });
+        }
+        Ok(UncertainSource {
+            plant: file.plant,
+            base: file.condition,
+            uncertain: file.uncertain,
+            controllers: file.study.controllers,
+            config: file.study.config,
+            initial: file.study.initial,
+            from: SettingsFrom::StudyFile,
+        })
+    }
+}
+
 impl UncertainFrom {
     /// The source, read and checked; nothing runs.
     pub fn read(&self) -> Result<UncertainSource, ConfigError> {
         match self {
             UncertainFrom::StudyFile { path, set } => {
-                let file = StudyFile::read(path, &set_items::<String>(set)?)?;
-                if file.uncertain.is_empty() {
-                    return Err(ConfigError::Malformed {
-                        what: Role::StudyFile.into(),
-                        text: path.display().to_string(),
-                        reason: "it has no [uncertain] table of keys and their ranges".into(),
-                    });
-                }
-                Ok(UncertainSource {
-                    plant: file.plant,
-                    base: file.condition,
-                    uncertain: file.uncertain,
-                    controllers: file.study.controllers,
-                    config: file.study.config,
-                    initial: file.study.initial,
-                    from: SettingsFrom::StudyFile,
-                })
+                UncertainSource::of_file(StudyFile::read(path, &set_items::<String>(set)?)?)
             }
             UncertainFrom::Arguments { uncertain, .. } if uncertain.is_empty() => {
                 Err(ConfigError::Malformed {

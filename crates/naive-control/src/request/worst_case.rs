@@ -1,7 +1,7 @@
 //! `worst-case`: the point of the box of uncertain keys where each controller does worst,
 //! searched for or given.
 
-use super::uncertain::UncertainFrom;
+use super::uncertain::{UncertainFrom, UncertainSource};
 use super::{Setting, SettingsFrom};
 use crate::error::{ConfigError, Field, Words};
 use crate::experiment::Work;
@@ -71,8 +71,8 @@ fn at_item(what: Field, text: &str) -> Result<(Knob, f64), ConfigError> {
 }
 
 impl WorstCaseRequest {
-    /// The checked search (or point) and its work; nothing runs.
-    pub fn prepare(&self) -> Result<PreparedWorstCase, ConfigError> {
+    /// Refuse a search's settings with a point given: `at` searches nothing.
+    fn check_at(&self) -> Result<(), ConfigError> {
         if !self.at.is_empty() {
             let searched = [
                 (Setting::Budget, self.budget.map(|b| b.to_string())),
@@ -92,7 +92,18 @@ impl WorstCaseRequest {
                 });
             }
         }
-        let source = self.source.read()?;
+        Ok(())
+    }
+
+    /// The checked search (or point) and its work; nothing runs.
+    pub fn prepare(&self) -> Result<PreparedWorstCase, ConfigError> {
+        self.check_at()?;
+        self.prepare_from(self.source.read()?)
+    }
+
+    /// [`WorstCaseRequest::prepare`] of a source already read (its own `source` unused).
+    pub fn prepare_from(&self, source: UncertainSource) -> Result<PreparedWorstCase, ConfigError> {
+        self.check_at()?;
         let search = WorstCaseSearch::new(WorstCaseSettings {
             study: UncertainStudy {
                 plant: source.plant,

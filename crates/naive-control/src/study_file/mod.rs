@@ -33,10 +33,12 @@
 mod initial;
 pub mod node;
 mod plant;
+pub mod report;
 mod uncertain;
 mod walk;
 
 pub use plant::DEFAULT_PLANT_NAME;
+pub use report::{MarginItem, ReportTable};
 
 use crate::report::plane::Plane;
 use crate::report::study_figures::StudyFigures;
@@ -110,6 +112,8 @@ pub struct StudyFile {
     pub settle_map: Option<bool>,
     /// the `[uncertain]` keys and their distributions, for `montecarlo` (empty without one)
     pub uncertain: Vec<Uncertainty>,
+    /// what `report` adds to the study (the `[report]` table; its defaults without one)
+    pub report: ReportTable,
 }
 
 /// What a sweep point was: the values of the swept keys.
@@ -312,6 +316,7 @@ impl StudyFile {
             plane: parts.format.plane,
             settle_map: parts.format.settle_map,
             uncertain: parts.uncertain,
+            report: parts.report,
         })
     }
 
@@ -407,6 +412,7 @@ struct Parts {
     points: Vec<SweepPoint>,
     format: Output,
     uncertain: Vec<Uncertainty>,
+    report: ReportTable,
 }
 
 /// The `[output]` table.
@@ -430,6 +436,7 @@ const TOP: &[&str] = &[
     "sweep",
     "uncertain",
     "output",
+    "report",
 ];
 
 /// The overrides a file is read with: of its controllers' parameters, and of condition
@@ -505,6 +512,13 @@ fn read(root: &Field<'_>, overrides: Overrides<'_>) -> Walked<Parts> {
         }
         base.set(knob, value);
     }
+    let report = match top.get("report") {
+        Some(field) => {
+            let names: Vec<&str> = controllers.iter().map(|c| c.name()).collect();
+            report::read(&field, &names)?
+        }
+        None => ReportTable::default(),
+    };
     let format = match top.get("output") {
         Some(field) => output(&field, dimension)?,
         None => Output::default(),
@@ -628,6 +642,7 @@ fn read(root: &Field<'_>, overrides: Overrides<'_>) -> Walked<Parts> {
         points,
         format,
         uncertain,
+        report,
     })
 }
 
