@@ -438,6 +438,67 @@ fn the_report_of_a_plant_of_ones_own_loads_whole() {
     assert_study_page(&report, &["nominal", "margins"], "study-own-plant.png");
 }
 
+/// How long the page took from navigation to its load event, in ms, as the browser measured
+/// it (every image loaded).
+const LOAD_TIME: &str = r#"
+JSON.stringify(performance.getEntriesByType("navigation")[0].loadEventEnd)
+"#;
+
+#[test]
+fn the_report_of_twenty_controllers_over_ten_points_stays_light() {
+    let dir = tempfile::tempdir().unwrap();
+    let ids: Vec<String> = {
+        let list = Command::new(env!("CARGO_BIN_EXE_naive-control"))
+            .args(["list", "--format", "json"])
+            .output()
+            .expect("the binary runs");
+        let list: Value = serde_json::from_slice(&list.stdout).unwrap();
+        list["controllers"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|c| c["id"].as_str().unwrap().to_string())
+            .collect()
+    };
+    assert_eq!(ids.len(), 20);
+    let mut text = String::from("[simulation]\ndt = 0.002\nhorizon = 100.0\n\n");
+    for id in &ids {
+        text.push_str(&format!("[[controller]]\nid = \"{id}\"\n\n"));
+    }
+    text.push_str(
+        "[sweep]\nmass = [0.5, 0.6, 0.7, 0.8, 0.9, 1.1, 1.25, 1.5, 1.75, 2.0]\n\n\
+         [report]\nmargins = []\n",
+    );
+    let file = dir.path().join("twenty.toml");
+    std::fs::write(&file, text).unwrap();
+    let out = dir.path().join("twenty");
+    succeed(&[
+        "report",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    // what the page loads: itself and its images
+    let html = std::fs::read_to_string(out.join("index.html")).unwrap();
+    let mut page = open(&out.join("index.html"));
+    let facts = evaluate(&mut page, INSPECT, true);
+    let mut bytes = html.len() as u64;
+    for image in facts["images"].as_array().unwrap() {
+        let src = image["src"].as_str().unwrap();
+        bytes += std::fs::metadata(out.join(src)).unwrap().len();
+        assert_eq!(image["loaded"], true, "{image} did not load");
+    }
+    assert!(bytes < 5 << 20, "the page loads {bytes} bytes");
+    let loaded: f64 = serde_json::from_value(evaluate(&mut page, LOAD_TIME, false)).unwrap();
+    eprintln!("20 controllers × 10 points: the page loads {bytes} bytes in {loaded:.0} ms");
+    // nothing fetched from anywhere else
+    for outside in ["src=\"http", "href=\"http", "url(http"] {
+        assert!(!html.contains(outside), "the page loads {outside}…");
+    }
+    assert_fits(&facts);
+    assert_quiet(&mut page);
+}
+
 #[test]
 fn the_page_of_one_run_shows_its_charts() {
     let dir = tempfile::tempdir().unwrap();

@@ -4,7 +4,7 @@ use super::{admit, print, progress, progress_of, run_settings, shell_word};
 use crate::args::{ReportArgs, ReproduceArgs};
 use anyhow::Result;
 use naive_control::report::reproduce as reproduce_report;
-use naive_control::request::report::{ReportRequest, ReportWords};
+use naive_control::request::report::{default_report_dir, ReportRequest, ReportWords};
 use naive_control::request::reproduce::ReproduceRequest;
 use naive_control::request::SettingsFrom;
 
@@ -58,15 +58,6 @@ pub(super) fn reproduce(args: ReproduceArgs) -> Result<()> {
         }
     }
     Ok(())
-}
-
-/// The report folder of the study file at `path` by default: its name without `.toml`, then
-/// `-report`.
-fn default_report_dir(path: &std::path::Path) -> std::path::PathBuf {
-    let stem = path
-        .file_stem()
-        .map_or("study".into(), |s| s.to_string_lossy().into_owned());
-    std::path::PathBuf::from(format!("{stem}-report"))
 }
 
 /// The commands a study file's report names, as this command line words them.

@@ -145,6 +145,21 @@ fn clipped(path: &[(f64, f64)], x: f64, y: f64) -> Vec<Vec<(f64, f64)>> {
     pieces
 }
 
+/// The points of `piece` whose pixel (`pixels`, one per point) differs from the pixel of the
+/// point kept before it, and the last point: the same picture, without the points that fall
+/// on their predecessor's pixel.
+fn distinct_pixels(piece: &[(f64, f64)], pixels: &[(i32, i32)]) -> Vec<(f64, f64)> {
+    let mut kept: Vec<(f64, f64)> = Vec::new();
+    let mut last: Option<(i32, i32)> = None;
+    for (k, (&point, &pixel)) in piece.iter().zip(pixels).enumerate() {
+        if last != Some(pixel) || k + 1 == piece.len() {
+            kept.push(point);
+            last = Some(pixel);
+        }
+    }
+    kept
+}
+
 /// Draw one figure (a grid of panels, one per portrait) as an SVG, written atomically, its
 /// axes named by `axes`.
 pub fn draw_phase_figure(
@@ -235,8 +250,12 @@ fn draw_panel(
     for (k, trajectory) in portrait.paths.iter().enumerate() {
         let color = HSLColor(k as f64 / portrait.paths.len() as f64, 0.75, 0.42);
         for piece in clipped(trajectory, xr, yr) {
+            // The figure's pixels are whole numbers: a point on the pixel of the one before
+            // draws nothing, and a long settling path has thousands of them.
+            let pixels: Vec<(i32, i32)> = piece.iter().map(|p| chart.backend_coord(p)).collect();
+            let shown = distinct_pixels(&piece, &pixels);
             chart
-                .draw_series(LineSeries::new(piece, color.stroke_width(1)))
+                .draw_series(LineSeries::new(shown, color.stroke_width(1)))
                 .map_err(failed(path))?;
         }
         if let Some(&start) = trajectory.first() {
@@ -268,6 +287,19 @@ fn draw_panel(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn points_on_the_pixel_before_them_are_left_out_but_the_last() {
+        let piece = [(0.0, 0.0), (0.1, 0.0), (0.2, 0.0), (1.0, 0.0), (1.1, 0.0)];
+        let pixels = [(0, 0), (0, 0), (0, 0), (1, 0), (1, 0)];
+        assert_eq!(
+            distinct_pixels(&piece, &pixels),
+            [(0.0, 0.0), (1.0, 0.0), (1.1, 0.0)]
+        );
+        // a return to an earlier pixel is drawn
+        let pixels = [(0, 0), (1, 0), (0, 0), (0, 0), (2, 0)];
+        assert_eq!(distinct_pixels(&piece, &pixels).len(), 4);
+    }
 
     #[test]
     fn clipping_drops_points_outside_and_splits_the_path() {

@@ -96,6 +96,15 @@ pub struct PreparedReport {
     request: ReportRequest,
 }
 
+/// The report folder of the study file at `path` by default: its name without `.toml`, then
+/// `-report` (beside `run`'s `-figures`, in the current folder).
+pub fn default_report_dir(path: &std::path::Path) -> PathBuf {
+    let stem = path
+        .file_stem()
+        .map_or("study".into(), |s| s.to_string_lossy().into_owned());
+    PathBuf::from(format!("{stem}-report"))
+}
+
 /// What the report says of `file`.
 fn about(file: &StudyFile) -> StudyAbout {
     StudyAbout {
