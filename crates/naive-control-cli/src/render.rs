@@ -810,20 +810,7 @@ pub fn worst_case_table(result: &naive_control::robustness::WorstCaseResult) -> 
         &[1, 2, 4],
     );
     for c in &result.controllers {
-        let point = c
-            .point
-            .0
-            .iter()
-            .map(|(key, value)| {
-                let edge = if c.at_edge.contains(key) {
-                    " (edge)"
-                } else {
-                    ""
-                };
-                format!("{key} = {}{edge}", format_number(*value))
-            })
-            .collect::<Vec<_>>()
-            .join(", ");
+        let point = naive_control::report::study_report::tables::worst_point_words(c);
         out.add_row(vec![
             c.id.to_string(),
             c.nast

@@ -201,6 +201,34 @@ fn assert_fits(facts: &Value) {
     );
 }
 
+/// Every image loaded, with a size and a description.
+fn assert_images_load(images: &[Value]) {
+    for image in images {
+        assert_eq!(image["loaded"], true, "{image} did not load");
+        assert!(
+            image["box"][0].as_f64().unwrap() > 0.0 && image["box"][1].as_f64().unwrap() > 0.0,
+            "{image} has zero size"
+        );
+        assert!(
+            !image["alt"].as_str().unwrap().is_empty(),
+            "{image} has no alt text"
+        );
+    }
+}
+
+/// Every anchor resolves, and every link names a file of the report in `report`.
+fn assert_links_resolve(facts: &Value, report: &Path) {
+    assert_eq!(
+        facts["anchors"],
+        serde_json::json!([]),
+        "anchors without targets"
+    );
+    for link in facts["links"].as_array().unwrap() {
+        let file = link.as_str().unwrap();
+        assert!(report.join(file).is_file(), "the link {file} names no file");
+    }
+}
+
 /// A click on the first legend entry hides its series, a second shows it again.
 fn assert_legend_toggles(page: &mut Page) {
     let toggled: Vec<bool> = serde_json::from_value(evaluate(page, TOGGLE, false)).unwrap();
@@ -287,27 +315,8 @@ fn the_report_page_loads_whole_in_chromium() {
     let last = charts.last().unwrap()["id"].as_str().unwrap();
     photograph(&mut page, last, &shots.join("chart-last.png"));
     assert_legend_toggles(&mut page);
-    for image in images {
-        assert_eq!(image["loaded"], true, "{image} did not load");
-        assert!(
-            image["box"][0].as_f64().unwrap() > 0.0 && image["box"][1].as_f64().unwrap() > 0.0,
-            "{image} has zero size"
-        );
-        assert!(
-            !image["alt"].as_str().unwrap().is_empty(),
-            "{image} has no alt text"
-        );
-    }
-    // every anchor resolves, and every link names a file of the report
-    assert_eq!(
-        facts["anchors"],
-        serde_json::json!([]),
-        "anchors without targets"
-    );
-    for link in facts["links"].as_array().unwrap() {
-        let file = link.as_str().unwrap();
-        assert!(report.join(file).is_file(), "the link {file} names no file");
-    }
+    assert_images_load(images);
+    assert_links_resolve(&facts, &report);
     assert_fits(&facts);
     // a click on a header sorts the column
     let keys: Vec<f64> = serde_json::from_value(evaluate(&mut page, SORT_NAST, false)).unwrap();
@@ -360,17 +369,7 @@ fn assert_study_page(report: &Path, tables: &[&str], shot: &str) {
     let images = facts["images"].as_array().unwrap();
     let charts = facts["charts"].as_array().unwrap();
     assert!(!images.is_empty() || !charts.is_empty(), "no figure");
-    for image in images {
-        assert_eq!(image["loaded"], true, "{image} did not load");
-        assert!(
-            image["box"][0].as_f64().unwrap() > 0.0 && image["box"][1].as_f64().unwrap() > 0.0,
-            "{image} has zero size"
-        );
-        assert!(
-            !image["alt"].as_str().unwrap().is_empty(),
-            "{image}: no alt"
-        );
-    }
+    assert_images_load(images);
     for chart in charts {
         assert!(
             chart["box"][0].as_f64().unwrap() > 0.0 && chart["box"][1].as_f64().unwrap() > 0.0,
@@ -381,25 +380,25 @@ fn assert_study_page(report: &Path, tables: &[&str], shot: &str) {
             "{chart}: a legend entry per series"
         );
     }
-    assert_eq!(
-        facts["anchors"],
-        serde_json::json!([]),
-        "anchors without targets"
-    );
-    for link in facts["links"].as_array().unwrap() {
-        let file = link.as_str().unwrap();
-        assert!(report.join(file).is_file(), "the link {file} names no file");
-    }
+    assert_links_resolve(&facts, report);
     assert_fits(&facts);
     assert_quiet(&mut page);
 }
 
+/// `report` of the study file `name` opens cleanly with the tables `tables` (see
+/// [`assert_study_page`]); its top is saved as `shot`. Returns the folder's temporary parent
+/// and the report.
+fn check_study(name: &str, tables: &[&str], shot: &str) -> (tempfile::TempDir, PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    let report = study_report(dir.path(), name);
+    assert_study_page(&report, tables, shot);
+    (dir, report)
+}
+
 #[test]
 fn the_report_of_the_example_study_loads_whole() {
-    let dir = tempfile::tempdir().unwrap();
-    let report = study_report(dir.path(), "example.toml");
-    assert_study_page(
-        &report,
+    check_study(
+        "example.toml",
         &["nominal", "sweep", "margins"],
         "study-example.png",
     );
@@ -407,35 +406,22 @@ fn the_report_of_the_example_study_loads_whole() {
 
 #[test]
 fn the_report_of_a_two_key_sweep_with_a_tuning_loads_whole() {
-    let dir = tempfile::tempdir().unwrap();
-    let report = study_report(dir.path(), "mass-delay.toml");
-    assert_study_page(
-        &report,
-        &["nominal", "sweep", "margins", "tuning"],
-        "study-mass-delay.png",
-    );
+    let tables = ["nominal", "sweep", "margins", "tuning"];
+    check_study("mass-delay.toml", &tables, "study-mass-delay.png");
 }
 
 #[test]
 fn the_report_of_an_uncertain_box_loads_whole() {
-    let dir = tempfile::tempdir().unwrap();
-    let report = study_report(dir.path(), "uncertain-mass-delay.toml");
-    assert_study_page(
-        &report,
-        &["nominal", "margins", "montecarlo", "worst-case"],
-        "study-uncertain.png",
-    );
+    let tables = ["nominal", "margins", "montecarlo", "worst-case"];
+    check_study("uncertain-mass-delay.toml", &tables, "study-uncertain.png");
 }
 
 #[test]
 fn the_report_of_a_plant_of_ones_own_loads_whole() {
-    let dir = tempfile::tempdir().unwrap();
-    let report = study_report(dir.path(), "unstable-plant.toml");
-    assert!(
-        report.join("settle-map.svg").is_file(),
-        "a grid of starts draws the settle map"
-    );
-    assert_study_page(&report, &["nominal", "margins"], "study-own-plant.png");
+    let tables = ["nominal", "margins"];
+    let (_dir, report) = check_study("unstable-plant.toml", &tables, "study-own-plant.png");
+    let map = report.join("settle-map.svg");
+    assert!(map.is_file(), "a grid of starts draws the settle map");
 }
 
 /// How long the page took from navigation to its load event, in ms, as the browser measured

@@ -18,6 +18,19 @@ use crate::sim::SimConfig;
 use crate::study_file::StudyFile;
 use std::path::PathBuf;
 
+/// The relative tolerance of a report's margins, a value out of range blamed on
+/// [`Setting::MarginTol`].
+pub fn margin_tolerance(relative: f64) -> Result<Tolerance, ConfigError> {
+    Tolerance::relative(relative).map_err(|error| match error {
+        ConfigError::OutOfRange { value, allowed, .. } => ConfigError::OutOfRange {
+            name: Field::from(Setting::MarginTol),
+            value,
+            allowed,
+        },
+        other => other,
+    })
+}
+
 /// Whose margins are searched.
 #[derive(Debug, Clone)]
 pub enum MarginsSource {

@@ -173,15 +173,12 @@ impl ReportRequest {
     > {
         let config = &file.study.config;
         let controllers = &file.study.controllers;
+        let work_of = |sides: &[MarginSide]| {
+            margins_work(controllers, sides, &file.plant, config, &file.study.initial)
+        };
         let applies = |test: TestId| -> Result<Vec<MarginSide>, ConfigError> {
             let sides = sides_of(&[test], &TestId::DEFAULT_APPENDAGE_MASSES, config)?;
-            margins_work(
-                controllers,
-                &sides,
-                &file.plant,
-                config,
-                &file.study.initial,
-            )?;
+            work_of(&sides)?;
             Ok(sides)
         };
         let mut sides = Vec::new();
@@ -214,13 +211,7 @@ impl ReportRequest {
         let margins = if sides.is_empty() {
             None
         } else {
-            let work = margins_work(
-                controllers,
-                &sides,
-                &file.plant,
-                config,
-                &file.study.initial,
-            )?;
+            let work = work_of(&sides)?;
             Some(PreparedMargins {
                 controllers: controllers.clone(),
                 plant: file.plant.clone(),
@@ -257,14 +248,7 @@ impl ReportRequest {
     pub fn prepare(&self) -> Result<PreparedReport, ConfigError> {
         let file = StudyFile::read(&self.path, &set_items::<String>(&self.set)?)?;
         check_report_dir(&Setting::Out.into(), &self.out)?;
-        let tolerance = Tolerance::relative(self.margin_tol).map_err(|error| match error {
-            ConfigError::OutOfRange { value, allowed, .. } => ConfigError::OutOfRange {
-                name: Field::from(Setting::MarginTol),
-                value,
-                allowed,
-            },
-            other => other,
-        })?;
+        let tolerance = super::margins::margin_tolerance(self.margin_tol)?;
         let config = file.study.config;
         let nominal_condition = file
             .condition

@@ -2,10 +2,9 @@
 
 use super::{RunSettings, Setting};
 use crate::control::ControllerId;
-use crate::error::{ConfigError, Field};
+use crate::error::ConfigError;
 use crate::experiment::Work;
 use crate::report::{check_report_dir, reproduce_work, ReproduceOptions};
-use crate::robustness::Tolerance;
 use crate::tuning::TunedCommand;
 use std::path::PathBuf;
 
@@ -36,15 +35,7 @@ impl ReproduceRequest {
             self.tune_budget,
             Setting::TuneBudget,
         )?;
-        let margin_tolerance =
-            Tolerance::relative(self.margin_tol).map_err(|error| match error {
-                ConfigError::OutOfRange { value, allowed, .. } => ConfigError::OutOfRange {
-                    name: Field::from(Setting::MarginTol),
-                    value,
-                    allowed,
-                },
-                other => other,
-            })?;
+        let margin_tolerance = super::margins::margin_tolerance(self.margin_tol)?;
         check_report_dir(&Setting::Out.into(), &self.out)?;
         let options = ReproduceOptions {
             out_dir: self.out.clone(),

@@ -7,7 +7,7 @@ use super::super::table1::is_converged;
 use crate::experiment::{ControllerResult, StudyResult};
 use crate::params::format_number;
 use crate::robustness::montecarlo::ControllerSummary;
-use crate::robustness::{KeyMarginsResult, WorstCaseResult};
+use crate::robustness::{ControllerWorst, KeyMarginsResult, WorstCaseResult};
 use crate::scenario::Direction;
 use crate::tuning::TuneResult;
 
@@ -207,6 +207,24 @@ pub fn montecarlo_table(summary: &[ControllerSummary]) -> Table {
     )
 }
 
+/// A worst point in words: each key's value, `(edge)` after a value at an end of its range.
+pub fn worst_point_words(worst: &ControllerWorst) -> String {
+    worst
+        .point
+        .0
+        .iter()
+        .map(|(key, value)| {
+            let edge = if worst.at_edge.contains(key) {
+                " (edge)"
+            } else {
+                ""
+            };
+            format!("{key} = {}{edge}", format_number(*value))
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 /// The worst case: per controller the worst point found in the box, its NAST (or `fails`),
 /// and the command that simulates it again.
 pub fn worst_case_table(result: &WorstCaseResult) -> Table {
@@ -221,20 +239,7 @@ pub fn worst_case_table(result: &WorstCaseResult) -> Table {
         .controllers
         .iter()
         .map(|c| {
-            let point = c
-                .point
-                .0
-                .iter()
-                .map(|(key, value)| {
-                    let edge = if c.at_edge.contains(key) {
-                        " (edge)"
-                    } else {
-                        ""
-                    };
-                    format!("{key} = {}{edge}", format_number(*value))
-                })
-                .collect::<Vec<_>>()
-                .join(", ");
+            let point = worst_point_words(c);
             let mut details = vec![format!("simulate it again: {}", c.rerun)];
             if !c.failures.is_empty() {
                 details.push(format!(
