@@ -106,8 +106,8 @@ pub enum Command {
         after_help = "What the report holds beyond the study is set in the file's [report] table:
   margins = [\"mass\", \"delay\", \"plant.a[2][2]\"]   # tests and condition keys (default: every test that applies)
   tune = [\"filtered-pd\"]                          # controllers to tune (default: none)
-  samples = 100                                     # Monte Carlo samples of an [uncertain] box
-  worst_case = true                                 # search the box's worst point
+  samples = 100                                   # Monte Carlo samples of an [uncertain] box
+  worst_case = true                               # search the box's worst point
   title = \"My controllers\"\n\nThe report is built in a staging folder beside DIR and swapped in whole at the end.\n\nExample:\n  naive-control report studies/mass-delay.toml --out mass-delay-report\n  naive-control report studies/uncertain-mass-delay.toml --samples 20 --margin-tol 0.1 --dry-run"
     )]
     Report(ReportArgs),

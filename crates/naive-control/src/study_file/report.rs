@@ -26,10 +26,6 @@ impl MarginItem {
     }
 }
 
-/// The most Monte Carlo samples a report draws (each sample simulates every controller from
-/// every initial condition).
-pub const MAX_REPORT_SAMPLES: u64 = 100_000;
-
 /// The Monte Carlo samples of a report by default.
 pub const DEFAULT_REPORT_SAMPLES: u64 = 100;
 
@@ -128,7 +124,10 @@ pub(super) fn read(field: &Field<'_>, controllers: &[&str]) -> Walked<ReportTabl
         .unwrap_or_default();
     let samples = table
         .get("samples")
-        .map(|f| f.integer_in(1, MAX_REPORT_SAMPLES as i64).map(|n| n as u64))
+        .map(|f| {
+            f.integer_in(1, crate::robustness::montecarlo::MAX_SAMPLES as i64)
+                .map(|n| n as u64)
+        })
         .transpose()?
         .unwrap_or(DEFAULT_REPORT_SAMPLES);
     let worst_case = table
