@@ -315,9 +315,9 @@ pub fn tuning_table(tunings: &[(TuneResult, String, String)]) -> Table {
         .collect();
     Table::new(
         "tuning",
-        "Tuning: the paper's objective (the worst settling time from the file's initial \
-         conditions on its plant) over each controller's tunable parameters (‡: at an end of its \
-         search range)",
+        "Tuning: the paper's objective (the worst settling time from the paper's 20 initial \
+         conditions on the file's plant, nominal) over each controller's tunable parameters (‡: \
+         at an end of its search range)",
         columns,
         rows,
     )
