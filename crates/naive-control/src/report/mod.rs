@@ -175,16 +175,17 @@ pub fn reproduce(
     output::write_atomic(&stage.path().join(INDEX_HTML), page.as_bytes())?;
     let index = index_markdown(options, &summaries);
     output::write_atomic(&stage.path().join("index.md"), index.as_bytes())?;
-    manifest::Manifest::of_folder(stage.path())?.write(stage.path())?;
-    // Checked again under the lock, just before the old folder is swapped out and deleted:
-    // files may have been added to it while the report ran.
-    manifest::check_ours(
-        &Role::OutputFolder.into(),
-        &options.out_dir,
-        manifest::Replacing::Whole,
-    )?;
-    stage.commit()?;
+    commit_report(stage, &options.out_dir)?;
     Ok(summaries)
+}
+
+/// Finish a report staged for the folder `out`: list the staged files in its manifest, check
+/// `out` again under the lock, just before the old folder is swapped out and deleted (files
+/// may have been added to it while the report ran), and swap the new one in.
+pub fn commit_report(stage: staged::StagedDir, out: &Path) -> Result<(), OutputError> {
+    manifest::Manifest::of_folder(stage.path())?.write(stage.path())?;
+    manifest::check_ours(&Role::OutputFolder.into(), out, manifest::Replacing::Whole)?;
+    stage.commit()
 }
 
 /// The report's web page (see [`html`]).

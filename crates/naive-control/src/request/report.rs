@@ -15,7 +15,7 @@ use crate::report::study_report::{
     finish, render, MarginsRecord, MonteCarloRecord, StudyAbout, StudyReportData,
     StudyReportLabels, TuningRecord,
 };
-use crate::report::{check_report_dir, manifest, staged, SectionSummary};
+use crate::report::{check_report_dir, commit_report, staged, SectionSummary};
 use crate::robustness::montecarlo::RerunCommand;
 use crate::robustness::{margins_work, sides_of, ControllerWorst, MarginSide, Tolerance};
 use crate::sim::SimConfig;
@@ -406,14 +406,7 @@ impl PreparedReport {
             started.elapsed().as_secs_f64(),
             stage.path(),
         )?;
-        manifest::Manifest::of_folder(stage.path())?.write(stage.path())?;
-        // Checked again under the lock, just before the old folder is swapped out and deleted.
-        manifest::check_ours(
-            &Role::OutputFolder.into(),
-            &self.out,
-            manifest::Replacing::Whole,
-        )?;
-        stage.commit()?;
+        commit_report(stage, &self.out)?;
         Ok(sections)
     }
 
