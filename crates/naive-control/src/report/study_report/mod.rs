@@ -526,11 +526,7 @@ fn worst_case_section(worst: &WorstCaseResult, dir: &Path) -> Result<SectionSumm
 
 fn tuning_section(tuning: &[TuningRecord], dir: &Path) -> Result<SectionSummary, OutputError> {
     const TITLE: &str = "Tuning";
-    let rows: Vec<(TuneResult, String, String)> = tuning
-        .iter()
-        .map(|t| (t.result.clone(), t.run.clone(), t.again.clone()))
-        .collect();
-    let table = tables::tuning_table(&rows);
+    let table = tables::tuning_table(tuning);
     let changes: Vec<String> = tuning
         .iter()
         .map(|t| {

@@ -4,12 +4,12 @@
 use super::super::margins::margin_text_towards;
 use super::super::table::{Cell, Column, Table};
 use super::super::table1::is_converged;
+use super::TuningRecord;
 use crate::experiment::{ControllerResult, StudyResult};
 use crate::params::format_number;
 use crate::robustness::montecarlo::ControllerSummary;
 use crate::robustness::{ControllerWorst, KeyMarginsResult, WorstCaseResult};
 use crate::scenario::Direction;
-use crate::tuning::TuneResult;
 
 /// Seconds to two decimals, `—` for none.
 fn seconds(value: Option<f64>) -> String {
@@ -272,7 +272,7 @@ pub fn worst_case_table(result: &WorstCaseResult) -> Table {
 
 /// The tunings: per controller its parameters before and after, the NAST of each, and the
 /// commands that run the tuned study and the tuning again.
-pub fn tuning_table(tunings: &[(TuneResult, String, String)]) -> Table {
+pub fn tuning_table(tunings: &[TuningRecord]) -> Table {
     let columns = vec![
         Column::left("controller"),
         Column::right("NAST before (s)"),
@@ -282,7 +282,7 @@ pub fn tuning_table(tunings: &[(TuneResult, String, String)]) -> Table {
     ];
     let rows = tunings
         .iter()
-        .map(|(result, run, again)| {
+        .map(|TuningRecord { result, run, again }| {
             let params = result
                 .params
                 .0
