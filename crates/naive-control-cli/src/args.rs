@@ -127,6 +127,9 @@ pub struct NominalArgs {
     /// which controllers and how
     #[command(flatten)]
     pub selection: Selection,
+    /// the plant
+    #[command(flatten)]
+    pub plant: PlantOption,
     /// step and horizon
     #[command(flatten)]
     pub run: RunOptions,
@@ -148,6 +151,9 @@ pub struct SweepArgs {
     /// which controllers and how
     #[command(flatten)]
     pub selection: Selection,
+    /// the plant
+    #[command(flatten)]
+    pub plant: PlantOption,
     /// grid values replacing the default grid, comma separated
     // `std::vec::Vec`, not `Vec`: one value holding the whole list, not one per occurrence
     #[arg(long, value_name = "V1,V2,...", allow_hyphen_values = true, value_parser = number_list)]
@@ -222,6 +228,9 @@ pub struct MarginsArgs {
     /// which controllers and how
     #[command(flatten)]
     pub selection: Selection,
+    /// the plant
+    #[command(flatten)]
+    pub plant: PlantOption,
     /// the tests, comma separated (the default, every test with a margin, is named from the
     /// library's rows)
     #[arg(long, value_name = "T1,T2,...", help = margins_tests_help())]
@@ -243,13 +252,13 @@ pub struct MarginsArgs {
     #[arg(
         long,
         value_name = "FILE",
-        conflicts_with_all = ["controllers", "config", "integrator", "dt", "horizon", "full_horizon", "file"]
+        conflicts_with_all = ["controllers", "config", "integrator", "plant", "dt", "horizon", "full_horizon", "file"]
     )]
     pub study: Option<PathBuf>,
     /// a study file, as --study FILE
     #[arg(
         value_name = "FILE",
-        conflicts_with_all = ["controllers", "config", "integrator", "dt", "horizon", "full_horizon"]
+        conflicts_with_all = ["controllers", "config", "integrator", "plant", "dt", "horizon", "full_horizon"]
     )]
     pub file: Option<PathBuf>,
     /// search this condition key instead of the tests (repeatable): a plant's matrix entry
@@ -277,7 +286,7 @@ pub struct MonteCarloArgs {
     /// a study file with an [uncertain] table: its controllers, initial conditions,
     /// [simulation] and [condition] (then --set items are NAME.PARAM=VALUE of its
     /// controllers)
-    #[arg(conflicts_with_all = ["controllers", "config", "integrator", "uncertain", "dt", "horizon", "full_horizon"])]
+    #[arg(conflicts_with_all = ["controllers", "config", "integrator", "plant", "uncertain", "dt", "horizon", "full_horizon"])]
     pub file: Option<PathBuf>,
     /// how many samples
     #[arg(long, allow_hyphen_values = true, value_parser = positive_integer)]
@@ -292,6 +301,9 @@ pub struct MonteCarloArgs {
     /// which controllers and how
     #[command(flatten)]
     pub selection: Selection,
+    /// the plant
+    #[command(flatten)]
+    pub plant: PlantOption,
     /// step and horizon
     #[command(flatten)]
     pub run: RunOptions,
@@ -310,7 +322,7 @@ pub struct WorstCaseArgs {
     /// a study file with an [uncertain] table: its controllers, initial conditions,
     /// [simulation] and [condition] (then --set items are NAME.PARAM=VALUE of its
     /// controllers)
-    #[arg(conflicts_with_all = ["controllers", "config", "integrator", "uncertain", "dt", "horizon", "full_horizon"])]
+    #[arg(conflicts_with_all = ["controllers", "config", "integrator", "plant", "uncertain", "dt", "horizon", "full_horizon"])]
     pub file: Option<PathBuf>,
     /// an uncertain key and its range, KEY=DISTRIBUTION (repeatable), e.g.
     /// mass=uniform:0.5:2
@@ -330,6 +342,9 @@ pub struct WorstCaseArgs {
     /// which controllers and how
     #[command(flatten)]
     pub selection: Selection,
+    /// the plant
+    #[command(flatten)]
+    pub plant: PlantOption,
     /// step and horizon
     #[command(flatten)]
     pub run: RunOptions,
@@ -398,9 +413,12 @@ pub struct TuneArgs {
     #[arg(
         long,
         value_name = "FILE",
-        conflicts_with_all = ["all", "config", "out", "dt", "horizon", "full_horizon"]
+        conflicts_with_all = ["all", "config", "out", "plant", "dt", "horizon", "full_horizon"]
     )]
     pub study: Option<PathBuf>,
+    /// the plant
+    #[command(flatten)]
+    pub plant: PlantOption,
     /// tune every controller and write tuning.md / tuning.json into --out
     #[arg(long)]
     pub all: bool,
@@ -512,6 +530,15 @@ pub struct Selection {
     /// u = u_law − KI·∫(q1 − r) dt
     #[arg(long, value_name = "KI", allow_hyphen_values = true, value_parser = finite)]
     pub integrator: Option<f64>,
+}
+
+/// The plant of a job given by flags.
+#[derive(Debug, Args)]
+pub struct PlantOption {
+    /// run on this plant, by the name a program built on the naive_control_cli library
+    /// registered it under (default: the paper's double integrator)
+    #[arg(long, value_name = "NAME")]
+    pub plant: Option<String>,
 }
 
 /// Integration settings.

@@ -46,8 +46,8 @@ pub fn flag(setting: Setting) -> &'static str {
         Setting::MaxMemory => "--max-memory",
         Setting::Merged => "OUT",
         Setting::All => "--all",
-        // (the command line takes a plant and its initial conditions from a study file only)
-        Setting::Plant => "[plant]",
+        Setting::Plant => "--plant",
+        // (the command line takes initial conditions from a study file only)
         Setting::Initial => "[initial_conditions]",
     }
 }

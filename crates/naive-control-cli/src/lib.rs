@@ -1,15 +1,238 @@
 //! The `naive-control` command line as a library: argument declarations ([`args`]), the
-//! commands ([`commands`]) and how an error maps to an exit status ([`exit_status`]). The
-//! binary is a thin `main` over these, and tests drive them in-process (the argument fuzzing
-//! runs thousands of command lines with `--dry-run`, which validates and estimates but runs
-//! nothing).
+//! commands ([`commands`]), how an error maps to an exit status ([`exit_status`]), and
+//! [`CommandLine`], the whole program, for the `naive-control` binary and for a crate of one's
+//! own that adds its laws: its `main` registers them and gets every command with them by name.
+//! Tests drive the commands in-process (the argument fuzzing runs thousands of command lines
+//! with `--dry-run`, which validates and estimates but runs nothing).
+//!
+//! ```no_run
+//! use naive_control::control::{Controller, Measurement};
+//! use naive_control::engine::LawDefinition;
+//! use naive_control::params::{Interval, ParamSpec, Params};
+//!
+//! /// `u = −sat(k·(q1 + 2·q2))`
+//! #[derive(Debug, Clone)]
+//! struct OneGain(f64);
+//!
+//! impl Controller for OneGain {
+//!     type State = [f64; 0];
+//!     fn evaluate(&self, _tau: f64, _xc: &[f64; 0], y: &Measurement) -> (f64, [f64; 0]) {
+//!         ((-self.0 * (y.q1() + 2.0 * y.q2())).clamp(-1.0, 1.0), [])
+//!     }
+//! }
+//!
+//! const PARAMS: &[ParamSpec] =
+//!     &[ParamSpec::real("k", 0.5, Interval::POSITIVE, "the gain").tuned(0.1, 5.0)];
+//!
+//! fn main() -> std::process::ExitCode {
+//!     naive_control_cli::CommandLine::named("my-study")
+//!         .law(LawDefinition::new("one-gain", PARAMS, |p: &Params| Ok(OneGain(p.get("k")))))
+//!         .run()
+//! }
+//! ```
 
 pub mod args;
 pub mod commands;
 mod flags;
 mod render;
 
+use naive_control::engine::{LawDefinition, Registry};
 use naive_control::error::ConfigError;
+use naive_control::plant::{CodedPlant, Plant, PlantModel};
+use std::ffi::OsString;
+use std::io::Write;
+use std::process::ExitCode;
+use std::sync::OnceLock;
+
+/// The program's name, as the commands it prints for re-running a result name it.
+static PROGRAM: OnceLock<&'static str> = OnceLock::new();
+
+/// The name of the program: `naive-control`, or the one a crate of one's own gave
+/// [`CommandLine::named`]. Every command line the program prints for re-running a result
+/// starts with it.
+pub fn program() -> &'static str {
+    PROGRAM.get().copied().unwrap_or(DEFAULT_PROGRAM)
+}
+
+/// The name of the `naive-control` binary.
+const DEFAULT_PROGRAM: &str = "naive-control";
+
+/// A law to register: a [`LawDefinition`], or the result of making one (so that
+/// `LawDefinition::new(..)` goes in as it is, its error reported when the program runs).
+pub trait IntoLaw {
+    /// The definition, or why it could not be made.
+    fn into_law(self) -> Result<LawDefinition, ConfigError>;
+}
+
+impl IntoLaw for LawDefinition {
+    fn into_law(self) -> Result<LawDefinition, ConfigError> {
+        Ok(self)
+    }
+}
+
+impl IntoLaw for Result<LawDefinition, ConfigError> {
+    fn into_law(self) -> Result<LawDefinition, ConfigError> {
+        self
+    }
+}
+
+/// The whole command line, with the laws and plants of one's own it is given: `list`,
+/// `nominal`, `sweep`, `run`, `report`, `tune`, `margins`, `montecarlo`, `worst-case` and
+/// `simulate` take the laws by name, and so do study files (`[[controller]] id = "mine"`) and
+/// `--set mine.k=2`; the plants go by `--plant NAME` and `[plant] id = "NAME"`. See the
+/// crate's example (and `examples/own_cli.rs`).
+pub struct CommandLine {
+    name: Option<&'static str>,
+    registry: Result<Registry, ConfigError>,
+}
+
+impl Default for CommandLine {
+    fn default() -> Self {
+        CommandLine::new()
+    }
+}
+
+impl CommandLine {
+    /// The `naive-control` program: the built-in laws alone, until [`CommandLine::law`] adds
+    /// others.
+    pub fn new() -> Self {
+        CommandLine {
+            name: None,
+            registry: Ok(Registry::new()),
+        }
+    }
+
+    /// The program named `name` (its help, version and every command it prints for re-running
+    /// a result say this name; the binary should be called so).
+    pub fn named(name: &'static str) -> Self {
+        CommandLine {
+            name: Some(name),
+            ..CommandLine::new()
+        }
+    }
+
+    /// The program with `law` as well, by its name. A law that could not be made, or whose
+    /// name is taken, makes [`CommandLine::run`] fail (exit 2) before it reads its arguments.
+    pub fn law(mut self, law: impl IntoLaw) -> Self {
+        self.registry = self
+            .registry
+            .and_then(|laws| law.into_law().and_then(|law| laws.with_law(law)));
+        self
+    }
+
+    /// Run the command of the process's arguments; the exit status as [`exit_status`] gives
+    /// it, after the error on one line on stderr.
+    pub fn run(self) -> ExitCode {
+        self.run_from(std::env::args_os())
+    }
+
+    /// The program with `plant` as well, by `name`: `--plant NAME` on the commands given by
+    /// flags (`nominal`, `sweep`, `margins`, `montecarlo`, `worst-case`, `tune`) and
+    /// `[plant] id = "NAME"` in a study file run it. The plant goes behind a pointer
+    /// ([`CodedPlant::of`]), so no law's step loops are compiled again for it; a plant too
+    /// large for that, or a name that is taken or not a name, makes [`CommandLine::run`] fail
+    /// (exit 2) before it reads its arguments.
+    pub fn plant<P: Plant + std::fmt::Debug + 'static>(self, name: &str, plant: P) -> Self {
+        self.register_plant(name, CodedPlant::of(plant).map(PlantModel::Coded))
+    }
+
+    /// [`CommandLine::plant`] for a plant the library models already (a linear plant of
+    /// one's own, say).
+    pub fn plant_model(self, name: &str, plant: PlantModel) -> Self {
+        self.register_plant(name, Ok(plant))
+    }
+
+    fn register_plant(mut self, name: &str, plant: Result<PlantModel, ConfigError>) -> Self {
+        self.registry = self
+            .registry
+            .and_then(|laws| plant.and_then(|plant| laws.with_plant(name, plant)));
+        self
+    }
+
+    /// [`CommandLine::run`] with `args` as the arguments (the program's name first). The laws
+    /// are installed for the rest of the process, so a process runs one command line.
+    pub fn run_from<I, T>(self, args: I) -> ExitCode
+    where
+        I: IntoIterator<Item = T>,
+        T: Into<OsString> + Clone,
+    {
+        if let Some(name) = self.name {
+            if PROGRAM.set(name).is_err() && program() != name {
+                return finish(Err(anyhow::anyhow!(
+                    "the program is already named {}",
+                    program()
+                )));
+            }
+        }
+        if let Err(error) = self.registry.and_then(Registry::install) {
+            return finish(Err(error.into()));
+        }
+        match parse(self.name, args) {
+            Ok(cli) => finish(commands::run(cli)),
+            Err(error) if clap_prints_itself(&error) => print_clap(&error),
+            Err(error) => finish(Err(refusal(error))),
+        }
+    }
+}
+
+/// The arguments parsed, the program called `name` in help and usage when it was given one.
+fn parse<I, T>(name: Option<&'static str>, args: I) -> Result<args::Cli, clap::Error>
+where
+    I: IntoIterator<Item = T>,
+    T: Into<OsString> + Clone,
+{
+    use clap::{CommandFactory, FromArgMatches};
+    let mut command = args::Cli::command();
+    if let Some(name) = name {
+        command = command.name(name).bin_name(name);
+    }
+    if Registry::installed().plants().is_empty() {
+        // `--plant` names a plant the program registered: without any, its help would only
+        // mislead (the flag still parses, and says why it cannot be given)
+        let takers: Vec<String> = command
+            .get_subcommands()
+            .filter(|sub| sub.get_arguments().any(|arg| arg.get_id() == "plant"))
+            .map(|sub| sub.get_name().to_string())
+            .collect();
+        for sub in takers {
+            command = command.mut_subcommand(sub, |sub| sub.mut_arg("plant", |arg| arg.hide(true)));
+        }
+    }
+    let mut matches = command.try_get_matches_from(args)?;
+    args::Cli::from_arg_matches_mut(&mut matches)
+}
+
+/// Print help or the version as clap does, but fail, as any other output, when the write does.
+fn print_clap(error: &clap::Error) -> ExitCode {
+    let printed = if error.use_stderr() {
+        error.print().map_err(anyhow::Error::from)
+    } else {
+        check_stdout_open().and_then(|()| {
+            error
+                .print()
+                .and_then(|()| std::io::stdout().flush())
+                .map_err(stdout_error)
+        })
+    };
+    match printed {
+        Ok(()) => ExitCode::from(error.exit_code().clamp(0, 255) as u8),
+        Err(e) => finish(Err(e)),
+    }
+}
+
+/// The exit status of `result`, its error said on one line on stderr first.
+fn finish(result: anyhow::Result<()>) -> ExitCode {
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(error) => {
+            // A closed pipe ends quietly: its reader wanted no more.
+            if error.downcast_ref::<ClosedPipe>().is_none() {
+                eprintln!("error: {}", one_line(&error));
+            }
+            ExitCode::from(exit_status(&error))
+        }
+    }
+}
 
 /// Standard output's reader went away (a closed pipe, as `| head` closes it): the output was
 /// cut short, which is not a success, but nothing is wrong to say either.

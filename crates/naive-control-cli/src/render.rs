@@ -4,7 +4,7 @@
 use anyhow::Result;
 use comfy_table::{CellAlignment, Table, TableComponent};
 use naive_control::control::{ControllerId, Properties, SettlingBehaviour};
-use naive_control::engine::AnyController;
+use naive_control::engine::{AnyController, LawDefinition, Registry};
 use naive_control::experiment::{StudyKind, StudyResult};
 use naive_control::params::{format_number, ParamSpec};
 use naive_control::report::paper::table1_row;
@@ -44,8 +44,19 @@ fn opt(v: Option<f64>, digits: usize) -> String {
     v.map_or_else(|| "—".to_string(), |v| format!("{v:.digits$}"))
 }
 
+/// The laws `list` shows: the built-in ones in registry order, then the installed laws of
+/// one's own in the order they were registered.
+fn listed_laws() -> Vec<LawDefinition> {
+    ControllerId::ALL
+        .iter()
+        .map(|id| id.definition())
+        .chain(Registry::installed().laws().iter().cloned())
+        .collect()
+}
+
 /// `list` as tables: the controllers' Table 1 properties and nominal parameters, then where
-/// the tuner searches each parameter.
+/// the tuner searches each parameter. A law of one's own without Table 1 properties shows
+/// dashes for them.
 pub fn controller_table() -> String {
     let mut properties = table(
         &[
@@ -63,35 +74,39 @@ pub fn controller_table() -> String {
         ],
         &[5],
     );
-    for &id in ControllerId::ALL {
-        let p = id.properties();
-        let params = id
+    let laws = listed_laws();
+    for law in &laws {
+        let params = law
             .param_specs()
             .iter()
             .map(|s| format!("{}={}", s.name, trim(s.nominal)))
             .collect::<Vec<_>>()
             .join(" ");
-        properties.add_row(vec![
-            id.as_str().to_string(),
-            p.name.to_string(),
-            p.equations.to_string(),
-            p.kind.to_string(),
-            p.measurements.to_string(),
-            p.order.to_string(),
-            yn(p.mass_required).to_string(),
-            match p.settling {
-                SettlingBehaviour::Finite => "finite",
-                SettlingBehaviour::Infinite => "inf",
-            }
-            .to_string(),
-            p.settling_time_choosable.map_or("—", yn).to_string(),
-            yn(p.umax_choosable).to_string(),
-            params,
-        ]);
+        let mut row = vec![law.name().to_string()];
+        match law.properties() {
+            Some(p) => row.extend([
+                p.name.to_string(),
+                p.equations.to_string(),
+                p.kind.to_string(),
+                p.measurements.to_string(),
+                p.order.to_string(),
+                yn(p.mass_required).to_string(),
+                match p.settling {
+                    SettlingBehaviour::Finite => "finite",
+                    SettlingBehaviour::Infinite => "inf",
+                }
+                .to_string(),
+                p.settling_time_choosable.map_or("—", yn).to_string(),
+                yn(p.umax_choosable).to_string(),
+            ]),
+            None => row.extend(std::iter::repeat_n("—".to_string(), 9)),
+        }
+        row.push(params);
+        properties.add_row(row);
     }
     let mut ranges = table(&["id", "search ranges"], &[]);
-    for &id in ControllerId::ALL {
-        let text = id
+    for law in &laws {
+        let text = law
             .param_specs()
             .iter()
             .filter_map(|s| {
@@ -108,11 +123,14 @@ pub fn controller_table() -> String {
             })
             .collect::<Vec<_>>()
             .join(", ");
-        ranges.add_row(vec![id.as_str().to_string(), text]);
+        ranges.add_row(vec![law.name().to_string(), text]);
     }
     let mut out = lines(&properties);
-    out.push_str("\nOverride any parameter with --set ID.PARAM=VALUE; `naive-control list --format json` gives the allowed ranges.\n");
-    out.push_str("\nWhere `naive-control tune` searches (log: uniform in ln; other parameters stay fixed):\n");
+    let program = crate::program();
+    out.push_str(&format!("\nOverride any parameter with --set ID.PARAM=VALUE; `{program} list --format json` gives the allowed ranges.\n"));
+    out.push_str(&format!(
+        "\nWhere `{program} tune` searches (log: uniform in ln; other parameters stay fixed):\n"
+    ));
     out.push_str(&lines(&ranges));
     out
 }
@@ -138,11 +156,11 @@ struct ControllerList {
     controllers: Vec<ControllerEntry>,
 }
 
-/// One controller of `list`.
+/// One controller of `list`: `properties` is null for a law of one's own that gives none.
 #[derive(Serialize)]
 struct ControllerEntry {
-    id: ControllerId,
-    properties: Properties,
+    id: &'static str,
+    properties: Option<Properties>,
     params: &'static [ParamSpec],
 }
 
@@ -150,12 +168,12 @@ struct ControllerEntry {
 pub fn controller_json() -> Result<String> {
     let document = ControllerList {
         version: naive_control::VERSION,
-        controllers: ControllerId::ALL
+        controllers: listed_laws()
             .iter()
-            .map(|&id| ControllerEntry {
-                id,
-                properties: id.properties(),
-                params: id.param_specs(),
+            .map(|law| ControllerEntry {
+                id: law.name(),
+                properties: law.properties(),
+                params: law.param_specs(),
             })
             .collect(),
     };
@@ -164,7 +182,7 @@ pub fn controller_json() -> Result<String> {
 
 /// A study as text: a table with one row per controller and grid point, its notes, and the
 /// step-response figures of the runs that have them.
-pub fn study_table(result: &StudyResult) -> String {
+pub fn study_table(result: &StudyResult, papers_plant: bool) -> String {
     let driven = result
         .controllers
         .iter()
@@ -212,7 +230,8 @@ pub fn study_table(result: &StudyResult) -> String {
         // The paper's NAST is for its own tuning: beside a changed law it would mislead.
         let id = c.builtin;
         let as_published = id.is_some_and(|id| {
-            c.integrator.is_none()
+            papers_plant
+                && c.integrator.is_none()
                 && id
                     .nominal_params()
                     .iter()
@@ -244,8 +263,10 @@ pub fn study_table(result: &StudyResult) -> String {
                 if nominal {
                     if as_published {
                         opt(paper, 2)
-                    } else {
+                    } else if papers_plant {
                         "(changed)".to_string()
+                    } else {
+                        "—".to_string()
                     }
                 } else if driven {
                     opt(p.max_steady_state_error, 4)
@@ -283,10 +304,16 @@ pub fn study_table(result: &StudyResult) -> String {
         "NAST: the largest settling time over the runs, — unless all settle. `!`: chattering above {} sign changes/s.",
         result.chattering_threshold
     );
-    if changed && nominal {
+    if changed && nominal && papers_plant {
         let _ = writeln!(
             out,
             "paper NAST: the paper's figure for its own tuning, not shown for a controller changed with --set or --integrator."
+        );
+    }
+    if nominal && !papers_plant {
+        let _ = writeln!(
+            out,
+            "paper NAST: the paper's figures are of its own plant, so none is shown on this one."
         );
     }
     if driven {

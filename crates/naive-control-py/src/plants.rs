@@ -94,7 +94,9 @@ impl Plant {
     fn settle(&self) -> Vec<usize> {
         match &self.kind {
             PlantKind::Matrices(matrices) => matrices.settle().to_vec(),
-            PlantKind::Python { plant, .. } => plant.settle().to_vec(),
+            PlantKind::Python { plant, .. } => {
+                plant.settle().map(<[usize]>::to_vec).unwrap_or_default()
+            }
         }
     }
 

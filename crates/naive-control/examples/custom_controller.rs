@@ -1,16 +1,8 @@
 //! A control law of your own, run through the same studies as the paper's laws.
 //!
 //! The law is the proximate time-optimal servomechanism (PTOS; Workman, 1987), which is not in
-//! the paper: bang–bang-like far from the target, linear near it. With position error
-//! `e = −q1` and the unit saturation (`a = 1/m`, the largest acceleration),
-//!
-//! ```text
-//! u = sat(k2 · (f(e) − q2)),   f(e) = (k1/k2)·e                       for |e| ≤ a/k1,
-//!                              f(e) = sign(e)·(√(2·α·a·|e|) − a/k2)   otherwise,
-//! ```
-//!
-//! with `k2 = √(2·k1/α)`, which makes `f` continuous. `k1 > 0` is the linear gain and
-//! `α ∈ (0, 1]` the share of the full acceleration the braking curve assumes.
+//! the paper (written out in `shared/ptos.rs`, which the example `own_cli` of the command line
+//! shares).
 //!
 //! The example runs it next to PD through the nominal study, the mass sweep of Fig. 4 and the
 //! tuner, and prints its NAST next to PD's:
@@ -19,67 +11,15 @@
 //! cargo run --release --example custom_controller
 //! ```
 
-use naive_control::control::{Controller, ControllerId, Measurement};
-use naive_control::engine::LawDefinition;
+#[path = "shared/ptos.rs"]
+mod ptos;
+
+use naive_control::control::ControllerId;
 use naive_control::error::ConfigError;
 use naive_control::experiment::suite::TestId;
 use naive_control::experiment::{Runner, Study};
-use naive_control::params::{Interval, ParamSpec, Params};
 use naive_control::sim::SimConfig;
 use naive_control::tuning::{tune, TuneRequest};
-
-/// The PTOS law, built from its two parameters.
-#[derive(Debug, Clone)]
-struct Ptos {
-    k1: f64,
-    k2: f64,
-    alpha: f64,
-    /// the largest acceleration, `1/m` of the law's mass model
-    a: f64,
-}
-
-/// The parameter table: names, nominal values, allowed ranges and the ranges the tuner
-/// searches, exactly as the built-in laws declare theirs.
-const PARAMS: &[ParamSpec] = &[
-    ParamSpec::real("k1", 1.0, Interval::POSITIVE, "the linear region's gain")
-        .tuned_log(0.05, 20.0),
-    ParamSpec::real(
-        "alpha",
-        0.8,
-        Interval::closed(0.05, 1.0),
-        "the share of the full acceleration the braking curve assumes",
-    )
-    .tuned(0.2, 1.0),
-    ParamSpec::real("m", 1.0, Interval::POSITIVE, "the law's model of the mass"),
-];
-
-impl Ptos {
-    fn from_params(p: &Params) -> Result<Self, ConfigError> {
-        let (k1, alpha) = (p.get("k1"), p.get("alpha"));
-        Ok(Ptos {
-            k1,
-            k2: (2.0 * k1 / alpha).sqrt(),
-            alpha,
-            a: 1.0 / p.get("m"),
-        })
-    }
-}
-
-impl Controller for Ptos {
-    /// A static law: no states of its own.
-    type State = [f64; 0];
-
-    fn evaluate(&self, _tau: f64, _xc: &[f64; 0], y: &Measurement) -> (f64, [f64; 0]) {
-        let e = -y.q1();
-        let f = if e.abs() <= self.a / self.k1 {
-            self.k1 / self.k2 * e
-        } else {
-            e.signum() * ((2.0 * self.alpha * self.a * e.abs()).sqrt() - self.a / self.k2)
-        };
-        let u = (self.k2 * (f - y.q2())).clamp(-1.0, 1.0);
-        (u, [])
-    }
-}
 
 fn print_nast(label: &str, nast: Option<f64>, settled: usize) {
     match nast {
@@ -89,7 +29,7 @@ fn print_nast(label: &str, nast: Option<f64>, settled: usize) {
 }
 
 fn main() -> Result<(), ConfigError> {
-    let ptos = LawDefinition::new("ptos", PARAMS, Ptos::from_params)?;
+    let ptos = ptos::definition()?;
     let config = SimConfig::default();
 
     println!("Nominal study (20 initial conditions on the circle of radius 5):");

@@ -68,5 +68,23 @@ pub mod sim;
 pub mod study_file;
 pub mod tuning;
 
+/// The serialization the results use, re-exported so that a crate of one's own reads the JSON
+/// every command writes back into the library's types (`StudyResult`, `TuneResult`, …) with
+/// the same versions:
+///
+/// ```
+/// use naive_control::experiment::StudyResult;
+/// use naive_control::serde_json;
+/// # use naive_control::{control::ControllerId, experiment::{Runner, Study}, sim::SimConfig};
+/// # let pd = ControllerId::Pd.build_nominal()?;
+/// # let study = Runner::new(&Study::nominal(vec![pd], SimConfig::new(1e-2, 60.0)?)).run();
+/// let text = serde_json::to_string(&study).expect("JSON");
+/// let back: StudyResult = serde_json::from_str(&text).expect("a study's JSON");
+/// assert_eq!(back.controllers[0].points[0].nast, study.controllers[0].points[0].nast);
+/// # Ok::<(), naive_control::error::ConfigError>(())
+/// ```
+pub use serde;
+pub use serde_json;
+
 /// The library's version, reported in every study's JSON.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");

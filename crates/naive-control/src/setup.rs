@@ -2,14 +2,15 @@
 //! built controllers — before anything runs.
 
 use crate::control::ControllerId;
-use crate::engine::AnyController;
+use crate::engine::{AnyController, LawId};
 use crate::error::{ConfigError, Field, Setting};
 use crate::params::parse_number;
 
-/// One `ID.PARAM=VALUE` override: of a built-in controller (`C` = [`ControllerId`]), or of a
-/// study file's controller by its name (`C` = `String`, see [`crate::study_file`]).
+/// One `ID.PARAM=VALUE` override: of a law by its name (`C` = [`LawId`]: a built-in id or an
+/// installed law of one's own), or of a study file's controller by its name (`C` = `String`,
+/// see [`crate::study_file`]).
 #[derive(Debug, Clone, PartialEq)]
-pub struct Override<C = ControllerId> {
+pub struct Override<C = LawId> {
     /// the controller
     pub controller: C,
     /// the parameter name
@@ -60,26 +61,26 @@ where
     }
 }
 
-/// Parse a comma-separated list of controller ids (`None` or empty: the thirteen of Table 1).
-pub fn parse_controller_list(list: Option<&str>) -> Result<Vec<ControllerId>, ConfigError> {
+/// Parse a comma-separated list of controller names (`None` or empty: the thirteen of Table 1).
+pub fn parse_controller_list(list: Option<&str>) -> Result<Vec<LawId>, ConfigError> {
     parse_controller_list_or(list, ControllerId::table1())
 }
 
-/// Parse a comma-separated list of controller ids (`None`: `default`). An empty list, an
-/// empty item and a repeated id are refused: they would otherwise silently mean "the default",
-/// be skipped, or be dropped.
+/// Parse a comma-separated list of controller names, built-in ids or installed laws of one's
+/// own (`None`: `default`). An empty list, an empty item and a repeated name are refused: they
+/// would otherwise silently mean "the default", be skipped, or be dropped.
 pub fn parse_controller_list_or(
     list: Option<&str>,
     default: &[ControllerId],
-) -> Result<Vec<ControllerId>, ConfigError> {
+) -> Result<Vec<LawId>, ConfigError> {
     let Some(list) = list else {
-        return Ok(default.to_vec());
+        return Ok(default.iter().map(|&id| LawId::from(id)).collect());
     };
     let items = list_items(Setting::Controllers.into(), list)?;
-    let mut ids: Vec<ControllerId> = Vec::with_capacity(items.len());
+    let mut ids: Vec<LawId> = Vec::with_capacity(items.len());
     for (k, item) in items.iter().enumerate() {
-        let id: ControllerId = item.parse()?;
-        if let Some(first) = ids.iter().position(|&seen| seen == id) {
+        let id: LawId = item.parse()?;
+        if let Some(first) = ids.iter().position(|seen| *seen == id) {
             return Err(ConfigError::Malformed {
                 what: Setting::Controllers.into(),
                 text: list.to_string(),
@@ -149,10 +150,11 @@ pub fn check_no_repeats<C: PartialEq + std::fmt::Display>(
 
 /// Build `ids` with `overrides` applied; an override naming a controller that is not in `ids`
 /// is refused (it would silently do nothing).
-pub fn build_controllers(
-    ids: &[ControllerId],
+pub fn build_controllers<I: Clone + Into<LawId>>(
+    ids: &[I],
     overrides: &[Override],
 ) -> Result<Vec<AnyController>, ConfigError> {
+    let ids: Vec<LawId> = ids.iter().cloned().map(Into::into).collect();
     if let Some(stray) = overrides.iter().find(|o| !ids.contains(&o.controller)) {
         return Err(ConfigError::Malformed {
             what: Setting::Override.into(),
@@ -169,9 +171,9 @@ pub fn build_controllers(
         });
     }
     ids.iter()
-        .map(|&id| {
+        .map(|id| {
             let mut params = id.nominal_params();
-            for o in overrides.iter().filter(|o| o.controller == id) {
+            for o in overrides.iter().filter(|o| o.controller == *id) {
                 params.set(&o.param, o.value)?;
             }
             id.build(&params)
@@ -286,7 +288,7 @@ pub fn overrides_from_toml(text: &str) -> Result<Vec<Override>, ConfigError> {
     })?;
     let mut overrides = Vec::new();
     for (id, params) in &table {
-        let controller: ControllerId = id.parse()?;
+        let controller: LawId = id.parse()?;
         let params = params.as_table().ok_or_else(|| {
             malformed(format!("'{id}' must be a table of parameters, e.g. [{id}]"))
         })?;
@@ -302,7 +304,7 @@ pub fn overrides_from_toml(text: &str) -> Result<Vec<Override>, ConfigError> {
                 }
             };
             overrides.push(Override {
-                controller,
+                controller: controller.clone(),
                 param: param.clone(),
                 value,
             });

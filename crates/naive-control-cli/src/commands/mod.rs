@@ -9,13 +9,17 @@ mod simulate;
 mod study;
 mod tune;
 
-use crate::args::{Cli, Command, LimitOptions, ListFormat, RunOptions, Selection};
+use crate::args::{Cli, Command, LimitOptions, ListFormat, PlantOption, RunOptions, Selection};
 use crate::flags;
 use anyhow::Result;
 use indicatif::{ProgressBar, ProgressStyle};
+use naive_control::engine::Registry;
+use naive_control::error::ConfigError;
 use naive_control::experiment::{approximately, gib, Work};
 use naive_control::params::format_number;
-use naive_control::request::{ControllerSelection, Limits, RunSettings, SettingsFrom};
+use naive_control::request::{
+    ControllerSelection, Limits, Problem, RunSettings, Setting, SettingsFrom,
+};
 use std::io::IsTerminal;
 
 /// Run one command.
@@ -45,6 +49,54 @@ fn selection(selection: &Selection) -> ControllerSelection {
         config: selection.config.clone(),
         integrator: selection.integrator,
     }
+}
+
+/// The plant `--plant` names, registered by the program, else the paper's.
+fn problem(option: &PlantOption) -> Result<Problem, ConfigError> {
+    let Some(name) = &option.plant else {
+        return Ok(Problem::default());
+    };
+    let name = name.trim();
+    let plant = Registry::installed()
+        .plant(name)
+        .map_err(|reason| ConfigError::Malformed {
+            what: Setting::Plant.into(),
+            text: name.to_string(),
+            reason,
+        })?;
+    Ok(Problem::on(plant.clone(), name))
+}
+
+/// The options of this command line that say how its runs ran (`--dt`, `--horizon`,
+/// `--full-horizon`, `--plant`), each with its value, as given, each word after a space: the
+/// end of a printed command that re-runs a result as this command ran it.
+fn run_words() -> String {
+    const WITH_VALUE: &[&str] = &["--dt", "--horizon", "--plant"];
+    const SWITCHES: &[&str] = &["--full-horizon"];
+    let mut words = String::new();
+    let mut args = std::env::args().skip(1);
+    while let Some(arg) = args.next() {
+        let named = |flag: &&str| {
+            arg == *flag
+                || arg
+                    .strip_prefix(flag)
+                    .is_some_and(|rest| rest.starts_with('='))
+        };
+        if WITH_VALUE.iter().any(named) {
+            words.push(' ');
+            words.push_str(&shell_word(&arg));
+            if !arg.contains('=') {
+                if let Some(value) = args.next() {
+                    words.push(' ');
+                    words.push_str(&shell_word(&value));
+                }
+            }
+        } else if SWITCHES.contains(&arg.as_str()) {
+            words.push(' ');
+            words.push_str(&arg);
+        }
+    }
+    words
 }
 
 /// The integration settings of `run`.
@@ -163,7 +215,7 @@ fn shell_word(text: &str) -> String {
 /// ran it (without `--shard`), or the command a worst point is simulated again by (without
 /// `--at`, `--budget` and `--seed`).
 fn command_without(flags: &[&str]) -> String {
-    let mut words = vec!["naive-control".to_string()];
+    let mut words = vec![crate::program().to_string()];
     let mut args = std::env::args().skip(1);
     while let Some(arg) = args.next() {
         if flags.contains(&arg.as_str()) {

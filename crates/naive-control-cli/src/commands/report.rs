@@ -16,7 +16,7 @@ pub(super) fn reproduce(args: ReproduceArgs) -> Result<()> {
         margin_tol: args.margin_tol,
         run: run_settings(&args.run),
         // The report names the command line that made it, word for word.
-        command: std::iter::once("naive-control".to_string())
+        command: std::iter::once(crate::program().to_string())
             .chain(std::env::args().skip(1))
             .map(|a| shell_word(&a))
             .collect::<Vec<_>>()
@@ -63,7 +63,7 @@ pub(super) fn reproduce(args: ReproduceArgs) -> Result<()> {
 /// The commands a study file's report names, as this command line words them.
 const WORDS: ReportWords = ReportWords {
     margins: |file, items, keys, tol| {
-        let mut line = format!("naive-control margins {}", shell_word(file));
+        let mut line = format!("{} margins {}", crate::program(), shell_word(file));
         if keys {
             for key in items {
                 line.push_str(&format!(" --key {}", shell_word(key)));
@@ -76,12 +76,13 @@ const WORDS: ReportWords = ReportWords {
     },
     montecarlo: |file, samples| {
         format!(
-            "naive-control montecarlo {} --samples {samples}",
+            "{} montecarlo {} --samples {samples}",
+            crate::program(),
             shell_word(file)
         )
     },
     rerun: super::robustness::rerun_sample,
-    worst_case: |file| format!("naive-control worst-case {}", shell_word(file)),
+    worst_case: |file| format!("{} worst-case {}", crate::program(), shell_word(file)),
     worst_point: |file, worst| {
         let at: Vec<String> = worst
             .point
@@ -91,7 +92,8 @@ const WORDS: ReportWords = ReportWords {
             .collect();
         (
             format!(
-                "naive-control worst-case {} {}",
+                "{} worst-case {} {}",
+                crate::program(),
                 shell_word(file),
                 at.join(" ")
             ),
@@ -99,7 +101,7 @@ const WORDS: ReportWords = ReportWords {
         )
     },
     tuned_run: |file, result| {
-        let mut line = format!("naive-control run {}", shell_word(file));
+        let mut line = format!("{} run {}", crate::program(), shell_word(file));
         for arg in &result.set_args {
             line.push_str(&format!(" --set {}", shell_word(arg)));
         }
@@ -107,7 +109,8 @@ const WORDS: ReportWords = ReportWords {
     },
     tune_again: |file, result| {
         format!(
-            "naive-control tune --study {} --controller {} --budget {} --seed {}",
+            "{} tune --study {} --controller {} --budget {} --seed {}",
+            crate::program(),
             shell_word(file),
             shell_word(&result.id),
             result.budget,
@@ -125,7 +128,7 @@ pub(super) fn report(args: ReportArgs) -> Result<()> {
         margin_tol: args.margin_tol,
         tune_budget: args.tune_budget,
         samples: args.samples,
-        command: std::iter::once("naive-control".to_string())
+        command: std::iter::once(crate::program().to_string())
             .chain(std::env::args().skip(1))
             .map(|a| shell_word(&a))
             .collect::<Vec<_>>()

@@ -1,20 +1,22 @@
 //! `margins`, `montecarlo` and `worst-case`: what the paper's grids cannot answer.
 
 use super::{
-    admit, command_without, format_or_default, names, print, progress_of, run_settings, selection,
+    admit, command_without, format_or_default, names, print, problem, progress_of, run_settings,
+    selection,
 };
 use crate::args::{
-    MarginsArgs, MarginsFormat, MonteCarloArgs, RunOptions, Selection, WorstCaseArgs,
+    MarginsArgs, MarginsFormat, MonteCarloArgs, PlantOption, RunOptions, Selection, WorstCaseArgs,
     WorstCaseFormat,
 };
 use crate::render;
 use anyhow::Result;
+use naive_control::error::ConfigError;
 use naive_control::request::key_margins::KeyMarginsRequest;
 use naive_control::request::margins::{MarginsRequest, MarginsSource};
 use naive_control::request::montecarlo::MonteCarloRequest;
 use naive_control::request::uncertain::UncertainFrom;
 use naive_control::request::worst_case::{AtItem, WorstCaseRequest};
-use naive_control::request::{Controllers, Problem, Setting};
+use naive_control::request::{Controllers, Setting};
 use naive_control::robustness::parts;
 use naive_control::robustness::ControllerWorst;
 use std::io::Write;
@@ -35,7 +37,7 @@ pub(super) fn margins(args: MarginsArgs) -> Result<()> {
         None => MarginsSource::Arguments {
             controllers: Controllers::Selected(selection(&args.selection)),
             run: run_settings(&args.run),
-            problem: Problem::default(),
+            problem: problem(&args.plant)?,
         },
     };
     if !args.keys.is_empty() {
@@ -91,9 +93,10 @@ fn uncertain_from(
     file: Option<PathBuf>,
     uncertain: Vec<String>,
     selection: &Selection,
+    plant: &PlantOption,
     run: &RunOptions,
-) -> UncertainFrom {
-    match file {
+) -> Result<UncertainFrom, ConfigError> {
+    Ok(match file {
         Some(path) => UncertainFrom::StudyFile {
             path,
             set: selection.set.clone(),
@@ -102,14 +105,20 @@ fn uncertain_from(
             uncertain,
             controllers: Controllers::Selected(super::selection(selection)),
             run: run_settings(run),
-            problem: Problem::default(),
+            problem: problem(plant)?,
         },
-    }
+    })
 }
 
 pub(super) fn montecarlo(args: MonteCarloArgs) -> Result<()> {
     let request = MonteCarloRequest {
-        source: uncertain_from(args.file, args.uncertain, &args.selection, &args.run),
+        source: uncertain_from(
+            args.file,
+            args.uncertain,
+            &args.selection,
+            &args.plant,
+            &args.run,
+        )?,
         samples: args.samples,
         seed: args.seed,
         shard: args.shard,
@@ -187,7 +196,13 @@ fn at_args(worst: &ControllerWorst) -> Vec<String> {
 
 pub(super) fn worst_case(args: WorstCaseArgs) -> Result<()> {
     let request = WorstCaseRequest {
-        source: uncertain_from(args.file, args.uncertain, &args.selection, &args.run),
+        source: uncertain_from(
+            args.file,
+            args.uncertain,
+            &args.selection,
+            &args.plant,
+            &args.run,
+        )?,
         budget: args.budget,
         seed: args.seed,
         at: args.at.into_iter().map(AtItem::Text).collect(),

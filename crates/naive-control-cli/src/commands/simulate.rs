@@ -39,7 +39,12 @@ pub(super) fn simulate(args: SimulateArgs) -> Result<()> {
     )? {
         return Ok(());
     }
-    let (id, law, config) = (prepared.id, &prepared.law, &prepared.config);
+    let (id, law, config) = (&prepared.id, &prepared.law, &prepared.config);
+    // the paper's name beside the id, where the law has one
+    let named = match law.definition().properties() {
+        Some(properties) => format!("{} ({id})", properties.name),
+        None => id.to_string(),
+    };
     let [q10, q20] = request.start;
     let (svg, html, every) = (&request.svg, &request.html, request.every);
     let mut plot = request.draws().then(|| PlotRows::new(prepared.plot_stride));
@@ -85,11 +90,7 @@ pub(super) fn simulate(args: SimulateArgs) -> Result<()> {
             })
         }
     };
-    let title = format!(
-        "{} ({id}) from ({q10}, {q20}): {}",
-        id.properties().name,
-        result.outcome
-    );
+    let title = format!("{named} from ({q10}, {q20}): {}", result.outcome);
     let plotted = plot.map(PlotRows::finish);
     if let (Some(path), Some(plotted)) = (svg, &plotted) {
         // Under the lock of its name, which also removes the temporaries of killed runs.
@@ -104,7 +105,7 @@ pub(super) fn simulate(args: SimulateArgs) -> Result<()> {
             .collect::<Vec<_>>()
             .join(", ");
         let facts = [
-            ("controller", format!("{} ({id})", id.properties().name)),
+            ("controller", named.clone()),
             ("parameters", params),
             ("initial condition", format!("q1 = {q10}, q2 = {q20}")),
             ("outcome", result.outcome.to_string()),

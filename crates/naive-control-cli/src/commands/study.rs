@@ -2,8 +2,8 @@
 //! JSON.
 
 use super::{
-    admit, format_or_default, list_format_or_default, print, print_bytes, progress, run_settings,
-    selection,
+    admit, format_or_default, list_format_or_default, print, print_bytes, problem, progress,
+    run_settings, selection,
 };
 use crate::args::{ListArgs, ListFormat, NominalArgs, RunArgs, StudyFormat, SweepArgs};
 use crate::render;
@@ -13,7 +13,7 @@ use naive_control::experiment::{Runner, Study, StudyResult};
 use naive_control::merge::study_part_text;
 use naive_control::request::file::FileRequest;
 use naive_control::request::study::{point_total, shard_points, StudyJob, StudyRequest, Sweep};
-use naive_control::request::{Problem, SettingsFrom};
+use naive_control::request::SettingsFrom;
 use naive_control::study_file::OutputFormat;
 use serde::Serialize;
 
@@ -30,7 +30,7 @@ pub(super) fn nominal(args: NominalArgs) -> Result<()> {
         selection: selection(&args.selection),
         run: run_settings(&args.run),
         mirror_pairs: !args.no_mirror,
-        problem: Problem::default(),
+        problem: problem(&args.plant)?,
     };
     run_study(&request, &args.run.limits, args.format, None)
 }
@@ -48,7 +48,7 @@ pub(super) fn sweep(args: SweepArgs) -> Result<()> {
         selection: selection(&args.selection),
         run: run_settings(&args.run),
         mirror_pairs: !args.no_mirror,
-        problem: Problem::default(),
+        problem: problem(&args.plant)?,
     };
     run_study(&request, &args.run.limits, args.format, args.shard)
 }
@@ -164,7 +164,14 @@ fn print_study_as(
     let result = Runner::new(study).on_run(&|| bar.inc(1)).run();
     bar.finish_and_clear();
     match format_or_default(format, StudyFormat::Table, StudyFormat::Json) {
-        StudyFormat::Table => print(&render::study_table(&result))?,
+        StudyFormat::Table => {
+            // the paper's figures are of its plant: beside another they would mislead
+            let papers_plant = study
+                .conditions
+                .iter()
+                .all(|c| naive_control::plant::PlantSet::is_the_papers(&c.plant));
+            print(&render::study_table(&result, papers_plant))?
+        }
         StudyFormat::Json => print(&json(&result, None)?)?,
         StudyFormat::Csv => print_bytes(&render::study_csv(&result)?)?,
     }

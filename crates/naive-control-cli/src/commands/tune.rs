@@ -6,6 +6,7 @@ use crate::args::{ListFormat, ObjectiveArg, TuneArgs};
 use crate::render;
 use anyhow::Result;
 use indicatif::{ProgressBar, ProgressStyle};
+use naive_control::control::ControllerId;
 use naive_control::error::ConfigError;
 use naive_control::report::tuning::{tuning_markdown, write_tuning_report};
 use naive_control::request::tune::{PreparedTune, TuneObjective, TuneSpec, TuneTarget};
@@ -37,6 +38,7 @@ pub(super) fn tune(args: TuneArgs) -> Result<()> {
         integrator: args.integrator,
         out: args.out.clone(),
         run: run_settings(&args.run),
+        problem: super::problem(&args.plant)?,
         ..TuneSpec::new(objective, target)
     };
     let json = args.format == Some(ListFormat::Json);
@@ -70,7 +72,12 @@ pub(super) fn tune(args: TuneArgs) -> Result<()> {
             match format {
                 ListFormat::Table => print(&render::tune_table(
                     &result,
-                    "paper",
+                    // a built-in law starts from the paper's tuning, one's own from its nominal
+                    if result.id.parse::<ControllerId>().is_ok() {
+                        "paper"
+                    } else {
+                        "nominal"
+                    },
                     &nominal_command(&result),
                 )),
                 ListFormat::Json => print(&(serde_json::to_string_pretty(&result)? + "\n")),
@@ -86,7 +93,7 @@ pub(super) fn tune(args: TuneArgs) -> Result<()> {
             })?;
             match format {
                 ListFormat::Table => {
-                    let mut command = format!("naive-control run {}", shell_word(file));
+                    let mut command = format!("{} run {}", crate::program(), shell_word(file));
                     for arg in &result.set_args {
                         command.push_str(&format!(" --set {}", shell_word(arg)));
                     }
@@ -148,18 +155,22 @@ fn tune_gain_of(request: &GainRequest, format: ListFormat) -> Result<()> {
 /// The command line that reproduces `result`'s tuned NAST: the nominal study of the law with
 /// its tuned values.
 pub(super) fn nominal_command(result: &TuneResult) -> String {
-    let mut line = format!("naive-control nominal --controllers {}", result.id);
+    let mut line = format!("{} nominal --controllers {}", crate::program(), result.id);
     for arg in &result.set_args {
         line.push_str(&format!(" --set {arg}"));
     }
+    line.push_str(&super::run_words());
     line
 }
 
 /// The command line that simulates the disturbance steps of `result`'s tuned gain again.
 fn sweep_command(result: &GainTuning) -> String {
     format!(
-        "naive-control sweep disturbance-step --controllers {} --integrator {}",
-        result.id, result.gain
+        "{} sweep disturbance-step --controllers {} --integrator {}{}",
+        crate::program(),
+        result.id,
+        result.gain,
+        super::run_words()
     )
 }
 

@@ -48,6 +48,7 @@ mod builtin;
 mod controller;
 mod law;
 mod recording;
+mod registry;
 
 pub use controller::{
     check_distinct_names, check_law_name, law_name_problem, AnyController, LawDefinition,
@@ -56,3 +57,4 @@ pub use controller::{
 pub(crate) use law::PADDED_FROM;
 pub use law::{StudyLaw, LANES};
 pub use recording::{PhasePathRecorder, Recording};
+pub use registry::{LawId, Registry, MAX_REGISTERED};

@@ -395,7 +395,8 @@ pub enum PlantModel {
     Appendage(FlexibleAppendage),
     /// a linear plant of one's own
     Linear(LinearPlant),
-    /// a plant of one's own given as code (a class written in Python)
+    /// a plant of one's own known at run time: code (a class written in Python) or a Rust
+    /// [`Plant`] behind a pointer ([`CodedPlant`])
     Coded(CodedPlant),
 }
 
@@ -478,7 +479,11 @@ impl PlantSet for PlantModel {
     }
 
     fn is_the_papers(&self) -> bool {
-        !matches!(self, PlantModel::Linear(_) | PlantModel::Coded(_))
+        match self {
+            PlantModel::Rigid(_) | PlantModel::Appendage(_) => true,
+            PlantModel::Linear(_) => false,
+            PlantModel::Coded(p) => Plant::is_the_papers(p),
+        }
     }
 
     fn reference_problem(&self) -> Option<String> {

@@ -338,7 +338,20 @@ impl ReportRequest {
             work = work.then(part);
         }
         for request in &tuning {
-            work = work.then(crate::tuning::work(request)?);
+            // the tunings' budget is the report's --tune-budget, not a tuning's own
+            let tuned = crate::tuning::work(request).map_err(|e| match e {
+                ConfigError::OutOfRange { name, value, allowed }
+                    if name == Field::from(Setting::Budget) =>
+                {
+                    ConfigError::OutOfRange {
+                        name: Setting::TuneBudget.into(),
+                        value,
+                        allowed: format!("{allowed} of {}", request.law.name()),
+                    }
+                }
+                other => other,
+            })?;
+            work = work.then(tuned);
         }
         Ok(PreparedReport {
             file,

@@ -3,7 +3,7 @@
 
 use super::Setting;
 use crate::control::ControllerId;
-use crate::engine::AnyController;
+use crate::engine::{AnyController, LawId};
 use crate::error::ConfigError;
 use crate::setup::{
     build_controllers, check_no_repeats, overrides_from_toml, parse_controller_list_or, Override,
@@ -87,7 +87,7 @@ pub fn overrides(config: Option<&Path>, set: &[String]) -> Result<Vec<Override>,
         }
         None => Vec::new(),
     };
-    all.extend(set_items::<ControllerId>(set)?);
+    all.extend(set_items::<LawId>(set)?);
     Ok(all)
 }
 

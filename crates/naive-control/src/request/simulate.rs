@@ -1,8 +1,7 @@
 //! `simulate`: one built-in law's run from one initial condition, its rows and pictures.
 
 use super::{overrides, RunSettings, Setting};
-use crate::control::ControllerId;
-use crate::engine::AnyController;
+use crate::engine::{AnyController, LawId};
 use crate::error::{ConfigError, Field};
 use crate::experiment::{initial_state_problem, recorded_rows, recorded_run, single_run, Work};
 use crate::params::format_number;
@@ -32,10 +31,10 @@ pub enum RowFormat {
     Json,
 }
 
-/// One run of a built-in law.
+/// One run of a law by its name (a built-in id, or an installed law of one's own).
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimulateRequest {
-    /// the law's id
+    /// the law's name
     pub controller: String,
     /// the initial state `(q1(0), q2(0))`
     pub start: [f64; 2],
@@ -58,8 +57,8 @@ pub struct SimulateRequest {
 /// A run checked and bounded, ready to simulate.
 #[derive(Debug, Clone)]
 pub struct PreparedSimulation {
-    /// the law's id
-    pub id: ControllerId,
+    /// the law: a built-in id or an installed law of one's own
+    pub id: LawId,
     /// the law at its parameters
     pub law: AnyController,
     /// the simulation settings
@@ -102,8 +101,8 @@ impl SimulateRequest {
         let overrides = overrides(self.config.as_deref(), &self.set)?;
         let config = self.run.sim_config()?;
         check_start(self.start, &config)?;
-        let id: ControllerId = self.controller.parse()?;
-        let law = crate::setup::build_controllers(&[id], &overrides)?.remove(0);
+        let id: LawId = self.controller.parse()?;
+        let law = crate::setup::build_controllers(std::slice::from_ref(&id), &overrides)?.remove(0);
         let steps = single_run(&law, &config)?.steps;
         let every = self.every;
         let rows = steps / every as f64;

@@ -3,7 +3,7 @@
 
 use super::{overrides, set_items, Problem, RunSettings, Setting, SettingsFrom};
 use crate::control::ControllerId;
-use crate::engine::AnyController;
+use crate::engine::{AnyController, LawId};
 use crate::error::{ConfigError, Words};
 use crate::experiment::Work;
 use crate::params::format_number;
@@ -36,9 +36,10 @@ pub struct TuneSettings {
 /// Which laws a tuning job tunes.
 #[derive(Debug, Clone, PartialEq)]
 pub enum TuneJob {
-    /// one built-in law by its id, from its paper tuning with the overrides (of it alone)
+    /// one law by its name (a built-in id, or an installed law of one's own), from its
+    /// nominal tuning with the overrides (of it alone)
     One {
-        /// the law's id
+        /// the law's name
         controller: String,
         /// overrides of its starting point
         overrides: Vec<Override>,
@@ -84,12 +85,14 @@ impl TuneSettings {
             .map(|items| items.into_iter().map(str::to_string).collect()))
     }
 
-    /// The search of `id`, its starting point the paper's tuning with `overrides` applied.
+    /// The search of `id`, its starting point its nominal tuning (a built-in law's is the
+    /// paper's) with `overrides` applied.
     pub fn request(
         &self,
-        id: ControllerId,
+        id: impl Into<LawId>,
         overrides: &[Override],
     ) -> Result<TuneRequest, ConfigError> {
+        let id: LawId = id.into();
         let mine: Vec<Override> = overrides
             .iter()
             .filter(|o| o.controller == id)
@@ -117,8 +120,8 @@ impl TuneSettings {
 }
 
 /// Refuse overrides of any law but `id`, the one being tuned.
-pub fn only_overrides_of(id: ControllerId, overrides: &[Override]) -> Result<(), ConfigError> {
-    match overrides.iter().find(|o| o.controller != id) {
+pub fn only_overrides_of(id: &LawId, overrides: &[Override]) -> Result<(), ConfigError> {
+    match overrides.iter().find(|o| o.controller != *id) {
         Some(stray) => Err(ConfigError::Malformed {
             what: Setting::Override.into(),
             text: format!("{}.{}={}", stray.controller, stray.param, stray.value),
@@ -157,8 +160,8 @@ impl TuneJob {
                 controller,
                 overrides,
             } => {
-                let id: ControllerId = controller.parse()?;
-                only_overrides_of(id, overrides)?;
+                let id: LawId = controller.parse()?;
+                only_overrides_of(&id, overrides)?;
                 let requests = vec![settings.request(id, overrides)?];
                 Ok(PreparedTuning {
                     work: work_of(&requests)?,
@@ -513,10 +516,10 @@ fn no_overrides_of_a_built_law(overrides: &[Override]) -> Result<(), ConfigError
     }
 }
 
-/// A tuning of the ad hoc integrator's gain of one built-in law.
+/// A tuning of the ad hoc integrator's gain of one law by its name.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GainJob {
-    /// the law's id
+    /// the law's name (a built-in id, or an installed law of one's own)
     pub controller: String,
     /// overrides of its parameters (of it alone)
     pub overrides: Vec<Override>,
@@ -533,8 +536,8 @@ pub struct GainJob {
 impl GainJob {
     /// The checked search and its work; nothing runs.
     pub fn prepare(&self) -> Result<(GainRequest, Work), ConfigError> {
-        let id: ControllerId = self.controller.parse()?;
-        only_overrides_of(id, &self.overrides)?;
+        let id: LawId = self.controller.parse()?;
+        only_overrides_of(&id, &self.overrides)?;
         let law = build_controllers(&[id], &self.overrides)?.remove(0);
         self.prepare_of(law)
     }
@@ -582,7 +585,7 @@ mod tests {
     fn a_law_given_built_is_searched_from_the_parameters_it_was_built_at() {
         let id = ControllerId::Pd;
         let set = vec![Override {
-            controller: id,
+            controller: id.into(),
             param: "k1".into(),
             value: 0.5,
         }];

@@ -46,7 +46,7 @@ pub use crate::report::study_figures::{Figure, FIGURE_FILES, MAX_PORTRAIT_PATHS}
 
 use crate::base::{json_number, InitialPoint};
 use crate::control::{ControllerId, Sensing, StateSpaceMatrices};
-use crate::engine::{AnyController, LawDefinition};
+use crate::engine::{AnyController, LawDefinition, LawId};
 use crate::error::{ConfigError, Field as Blamed, LawPart, Matrix, OutputError, Setting, Words};
 use crate::experiment::{initial_conditions, Study, StudyKind, StudyResult, Work};
 use crate::params::{format_number, SearchRange};
@@ -470,7 +470,7 @@ fn read(root: &Field<'_>, overrides: Overrides<'_>) -> Walked<Parts> {
         .map(|field| plant::read(&field, &config))
         .transpose()?;
     let model = match &plant {
-        Some(table) => PlantModel::Linear(table.matrices.build()),
+        Some(table) => table.model.clone(),
         None => PlantModel::default(),
     };
     let dimension = model.initial_dimension();
@@ -491,7 +491,7 @@ fn read(root: &Field<'_>, overrides: Overrides<'_>) -> Walked<Parts> {
     };
     let outputs = plant.as_ref().map(|table| Outputs {
         plant: &table.name,
-        count: table.matrices.outputs(),
+        count: table.outputs,
     });
     let controllers = controllers(&top.require("controller")?, overrides, outputs)?;
     let (mut base, condition_fields) = match top.get("condition") {
@@ -621,8 +621,8 @@ fn read(root: &Field<'_>, overrides: Overrides<'_>) -> Walked<Parts> {
     let parameter = (!swept.is_empty()).then(|| swept.join(" × "));
     let plant_echo = plant.as_ref().map(|table| PlantEcho {
         name: table.name.clone(),
-        states: table.matrices.order(),
-        outputs: table.matrices.outputs(),
+        states: table.states,
+        outputs: table.outputs,
     });
     Ok(Parts {
         plant: model,
@@ -803,7 +803,7 @@ fn controller(
     let law = match (probe.get("id"), probe.get("name")) {
         (Some(id_field), None) => {
             let table = item.table(BUILTIN_KEYS)?;
-            let id: ControllerId = id_field
+            let id: LawId = id_field
                 .string()?
                 .parse()
                 .map_err(|e: ConfigError| id_field.error(e.to_string()))?;
@@ -815,11 +815,7 @@ fn controller(
                         .map_err(|e| value.error(e.to_string()))?;
                 }
             }
-            for o in overrides
-                .items
-                .iter()
-                .filter(|o| o.controller == id.as_str())
-            {
+            for o in overrides.items.iter().filter(|o| o.controller == id.name()) {
                 params
                     .set(&o.param, o.value)
                     .map_err(|e| item.error(refused_override(e)))?;

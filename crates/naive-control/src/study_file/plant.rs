@@ -1,6 +1,6 @@
 //! The `[plant]` table of a study file: a linear plant of one's own (conventions §1.10), given
 //! by its matrices or its transfer function, with its name and the states settling is judged
-//! on.
+//! on; or a plant the program registered by name (`id`, see [`crate::engine::Registry`]).
 //!
 //! ```toml
 //! [plant]
@@ -8,10 +8,19 @@
 //! state_space = { a = [[0, 1, 0], [0, 0, 1], [0, 0, -10]], b = [[0], [0], [10]], c = [[1, 0, 0], [0, 1, 0]] }
 //! settle = [0, 1]
 //! ```
+//!
+//! ```toml
+//! [plant]
+//! id = "coulomb"   # registered by the program that reads the file
+//! ```
 
 use super::walk::{Field, Walked};
+use crate::engine::Registry;
 use crate::error::{ConfigError, Field as Blamed, Matrix, PlantPart};
-use crate::plant::{plant_name_problem, unresolved_mode, LinearPlantMatrices};
+use crate::plant::{
+    plant_name_problem, unresolved_mode, LinearPlantMatrices, Plant, PlantModel, PlantSet,
+    PlantVisitor,
+};
 use crate::sim::SimConfig;
 
 /// The name of a plant whose `[plant]` table gives none.
@@ -20,17 +29,62 @@ pub const DEFAULT_PLANT_NAME: &str = "plant";
 /// A `[plant]` table, read and checked.
 #[derive(Debug, Clone)]
 pub(super) struct PlantTable {
-    /// the plant's name (`name`, or [`DEFAULT_PLANT_NAME`])
+    /// the plant's name (`name` or `id`, or [`DEFAULT_PLANT_NAME`])
     pub name: String,
-    /// its matrices
-    pub matrices: LinearPlantMatrices,
+    /// the plant
+    pub model: PlantModel,
+    /// its number of states
+    pub states: usize,
+    /// its number of outputs
+    pub outputs: usize,
 }
 
 const KEYS: &[&str] = &["name", "state_space", "tf", "settle"];
 
+/// The keys of a registered plant: its name alone, since the program defines the rest.
+const REGISTERED_KEYS: &[&str] = &["id"];
+
+/// How many states a plant uses.
+struct StateCount;
+
+impl PlantVisitor for StateCount {
+    type Output = usize;
+    fn visit<P: Plant + 'static>(self, plant: &P) -> usize {
+        plant.state_width()
+    }
+}
+
 /// Read the `[plant]` table at `field`; its fastest mode must be resolved by the step of
 /// `config` (conventions §1.9).
 pub(super) fn read<'n>(field: &Field<'n>, config: &SimConfig) -> Walked<PlantTable> {
+    if let Some(id) = field.open_table()?.get("id") {
+        field.table(REGISTERED_KEYS)?;
+        let name = id.string()?.trim();
+        let model = Registry::installed()
+            .plant(name)
+            .map_err(|reason| id.error(format!("'{name}': {reason}")))?
+            .clone();
+        if let Some(reason) = unresolved_mode(model.fastest_rate(), config.dt) {
+            return Err(id.error(reason));
+        }
+        return Ok(PlantTable {
+            name: name.to_string(),
+            states: model.visit(StateCount),
+            outputs: model.output_count(),
+            model,
+        });
+    }
+    let (name, matrices) = linear(field, config)?;
+    Ok(PlantTable {
+        name,
+        model: PlantModel::Linear(matrices.build()),
+        states: matrices.order(),
+        outputs: matrices.outputs(),
+    })
+}
+
+/// The name and matrices of the `[plant]` table at `field` that gives them, checked.
+fn linear<'n>(field: &Field<'n>, config: &SimConfig) -> Walked<(String, LinearPlantMatrices)> {
     let table = field.table(KEYS)?;
     let name = match table.get("name") {
         Some(name) => plant_name(&name)?,
@@ -95,16 +149,15 @@ pub(super) fn read<'n>(field: &Field<'n>, config: &SimConfig) -> Walked<PlantTab
         (Some(_), Some(tf)) => {
             return Err(tf.error("give the plant as state_space or as tf, not both"));
         }
-        (None, None) => {
-            return Err(field.error(
-                "missing key 'state_space' (matrices a, b, c) or 'tf' (num, den) in [plant]",
-            ))
-        }
+        (None, None) => return Err(field.error(
+            "missing key 'state_space' (matrices a, b, c), 'tf' (num, den) or 'id' (a plant the \
+                 program registered) in [plant]",
+        )),
     };
     if let Some(reason) = unresolved_mode(matrices.fastest_rate(), config.dt) {
         return Err(dynamics.error(reason));
     }
-    Ok(PlantTable { name, matrices })
+    Ok((name, matrices))
 }
 
 /// A plant's name: 1 to 64 letters, digits, `-` or `_`, as a law's.
@@ -129,12 +182,10 @@ mod tests {
         let root = Field::root(&root);
         let field = root.open_table().unwrap().get("plant").unwrap();
         let config = SimConfig::new(dt, 10.0).unwrap();
-        read(&field, &config)
-            .map(|table| (table.name, table.matrices))
-            .map_err(|e| {
-                let (line, _) = node::line_and_column(&text, e.span.start);
-                format!("{line}: {}: {}", e.key, e.reason)
-            })
+        linear(&field, &config).map_err(|e| {
+            let (line, _) = node::line_and_column(&text, e.span.start);
+            format!("{line}: {}: {}", e.key, e.reason)
+        })
     }
 
     const LAGGED: &str = "state_space = { a = [[0, 1, 0], [0, 0, 1], [0, 0, -10]], b = [[0], \
