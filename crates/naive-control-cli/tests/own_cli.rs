@@ -289,7 +289,13 @@ fn a_study_file_names_the_law_and_the_plant_and_reports_on_them() {
 #[test]
 fn unknown_names_are_refused_with_the_known_ones() {
     let file = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/own-cli.toml");
-    let budget = refusal(own_cli(&["report", file, "--tune-budget", "12", "--dry-run"]));
+    let budget = refusal(own_cli(&[
+        "report",
+        file,
+        "--tune-budget",
+        "12",
+        "--dry-run",
+    ]));
     assert!(
         budget.starts_with("error: --tune-budget = 12 is out of range: at least 14"),
         "{budget}"

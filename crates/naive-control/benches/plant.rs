@@ -5,10 +5,12 @@
 //!   (`plant::LinearPlantMatrices`, run as `PlantModel::Linear`), as a study file's `[plant]`
 //!   builds it;
 //! - `plant/order_6`: the same law and initial conditions on a plant of order 6, the double
-//!   integrator behind four first-order actuator lags of pole −50.
+//!   integrator behind four first-order actuator lags of pole −50;
+//! - `plant/by_name`: the built-in double integrator behind the pointer a plant registered by
+//!   name runs through (`CodedPlant::of`), its methods called lane by lane.
 //!
 //! Every run goes the whole horizon (no early stop) and the mirror pairs are simulated once in
-//! all three, so the three studies take the same RK4 steps and their times compare as ratios.
+//! all four, so the four studies take the same RK4 steps and their times compare as ratios.
 //! Besides criterion's report, the group prints (stderr) the serial wall time of each, best of
 //! three, and the ratios against the built-in plant with their budgets: order 2 within 1.5×,
 //! order 6 within 3×.
@@ -20,7 +22,7 @@ use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use naive_control::base::InitialPoint;
 use naive_control::control::ControllerId;
 use naive_control::experiment::{Runner, Study};
-use naive_control::plant::{LinearPlantMatrices, PlantModel};
+use naive_control::plant::{CodedPlant, DoubleIntegrator, LinearPlantMatrices, PlantModel};
 use naive_control::sim::SimConfig;
 use std::hint::black_box;
 use std::time::Duration;
@@ -78,6 +80,12 @@ fn lagged_order_six() -> PlantModel {
     PlantModel::Linear(matrices.build())
 }
 
+/// The built-in double integrator behind the pointer of a plant known by name.
+fn by_name() -> PlantModel {
+    let plant = CodedPlant::of(DoubleIntegrator::nominal()).expect("the double integrator fits");
+    PlantModel::Coded(plant)
+}
+
 /// RK4 steps taken by all runs of a study.
 fn study_steps(study: &Study) -> u64 {
     Runner::new(study)
@@ -96,6 +104,7 @@ fn own_plants(c: &mut Criterion) {
         ("builtin", pd_study(PlantModel::default(), 2), None),
         ("order_2", pd_study(double_integrator(), 2), Some(1.5)),
         ("order_6", pd_study(lagged_order_six(), 6), Some(3.0)),
+        ("by_name", pd_study(by_name(), 2), None),
     ];
     let steps = study_steps(&studies[0].1);
     for (name, study, _) in &studies[1..] {

@@ -144,20 +144,32 @@ impl Registry {
         })
     }
 
-    /// Make this the registry every name is resolved in, for the rest of the process. Once
-    /// only: a second install is refused (names already resolved would mean other laws).
+    /// The names it holds: its laws', then its plants'.
+    fn names(&self) -> Vec<&str> {
+        self.laws
+            .iter()
+            .map(|law| law.name())
+            .chain(self.plants.iter().map(|(name, _)| name.as_str()))
+            .collect()
+    }
+
+    /// Make this the registry every name is resolved in, for the rest of the process. Once:
+    /// a second install of other names is refused (names already resolved would mean other
+    /// laws); of the same names it changes nothing.
     pub fn install(self) -> Result<(), ConfigError> {
+        if INSTALLED
+            .get()
+            .is_some_and(|installed| installed.names() == self.names())
+        {
+            return Ok(());
+        }
         INSTALLED
             .set(self)
             .map_err(|refused| ConfigError::Malformed {
                 what: Field::named("law registry"),
-                text: refused
-                    .laws
-                    .iter()
-                    .map(|law| law.name())
-                    .collect::<Vec<_>>()
-                    .join(", "),
-                reason: "a registry is already installed: install one, once, before reading input"
+                text: refused.names().join(", "),
+                reason: "another registry is already installed: install one, once, before reading \
+                     input"
                     .into(),
             })
     }

@@ -340,15 +340,15 @@ impl ReportRequest {
         for request in &tuning {
             // the tunings' budget is the report's --tune-budget, not a tuning's own
             let tuned = crate::tuning::work(request).map_err(|e| match e {
-                ConfigError::OutOfRange { name, value, allowed }
-                    if name == Field::from(Setting::Budget) =>
-                {
-                    ConfigError::OutOfRange {
-                        name: Setting::TuneBudget.into(),
-                        value,
-                        allowed: format!("{allowed} of {}", request.law.name()),
-                    }
-                }
+                ConfigError::OutOfRange {
+                    name,
+                    value,
+                    allowed,
+                } if name == Field::from(Setting::Budget) => ConfigError::OutOfRange {
+                    name: Setting::TuneBudget.into(),
+                    value,
+                    allowed: format!("{allowed} of {}", request.law.name()),
+                },
                 other => other,
             })?;
             work = work.then(tuned);
