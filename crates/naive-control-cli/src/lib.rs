@@ -42,7 +42,7 @@ use naive_control::plant::{CodedPlant, Plant, PlantModel};
 use std::ffi::OsString;
 use std::io::Write;
 use std::process::ExitCode;
-use std::sync::OnceLock;
+use std::sync::{Mutex, OnceLock};
 
 /// The program's name, as the commands it prints for re-running a result name it.
 static PROGRAM: OnceLock<&'static str> = OnceLock::new();
@@ -52,6 +52,29 @@ static PROGRAM: OnceLock<&'static str> = OnceLock::new();
 /// starts with it.
 pub fn program() -> &'static str {
     PROGRAM.get().copied().unwrap_or(DEFAULT_PROGRAM)
+}
+
+/// The arguments the program was run with (after its name), each lossily made text: the
+/// command lines it records and prints for re-running a result are made from these.
+static ARGUMENTS: Mutex<Option<Vec<String>>> = Mutex::new(None);
+
+/// The arguments of the command line being run, after the program's name: those given to
+/// [`CommandLine::run_from`], else the process's (each made text, any bytes that are not
+/// UTF-8 replaced, so that an argument of other bytes never stops the program).
+pub fn arguments() -> Vec<String> {
+    let given = ARGUMENTS
+        .lock()
+        .unwrap_or_else(|poisoned| poisoned.into_inner());
+    match &*given {
+        Some(args) => args.clone(),
+        None => text_of(std::env::args_os().skip(1)),
+    }
+}
+
+/// Each of `args` as text, any bytes that are not UTF-8 replaced.
+fn text_of<T: AsRef<std::ffi::OsStr>>(args: impl Iterator<Item = T>) -> Vec<String> {
+    args.map(|a| a.as_ref().to_string_lossy().into_owned())
+        .collect()
 }
 
 /// The name of the `naive-control` binary.
@@ -167,6 +190,10 @@ impl CommandLine {
         if let Err(error) = self.registry.and_then(Registry::install) {
             return finish(Err(error.into()));
         }
+        let args: Vec<OsString> = args.into_iter().map(Into::into).collect();
+        *ARGUMENTS
+            .lock()
+            .unwrap_or_else(|poisoned| poisoned.into_inner()) = Some(text_of(args.iter().skip(1)));
         match parse(self.name, args) {
             Ok(cli) => finish(commands::run(cli)),
             Err(error) if clap_prints_itself(&error) => print_clap(&error),

@@ -627,3 +627,28 @@ fn a_study_file_with_two_laws_of_one_name_is_refused_by_every_command() {
         &["controller[0].name", "'pd' is a built-in controller's id"],
     );
 }
+
+#[cfg(unix)]
+#[test]
+fn arguments_of_bytes_that_are_not_text_are_refused_not_crashed_on() {
+    use std::ffi::OsStr;
+    use std::os::unix::ffi::OsStrExt;
+    // the commands that record their own command line (a report's provenance, a Monte Carlo's
+    // header, a worst point's re-run), given a file named by bytes that are not UTF-8
+    let file = OsStr::from_bytes(b"/nonexistent/\xff.toml");
+    for command in [
+        &["report"][..],
+        &["montecarlo", "--samples", "3"][..],
+        &["worst-case"][..],
+        &["run"][..],
+    ] {
+        let output = common::output_within(
+            binary().args(command).arg(file).arg("--dry-run"),
+            Duration::from_secs(60),
+        );
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(2), "{command:?}: {stderr}");
+        assert_eq!(stderr.trim().lines().count(), 1, "{command:?}: {stderr}");
+        assert!(stderr.contains("\u{fffd}.toml"), "{command:?}: {stderr}");
+    }
+}

@@ -74,7 +74,7 @@ fn run_words() -> String {
     const WITH_VALUE: &[&str] = &["--dt", "--horizon", "--plant"];
     const SWITCHES: &[&str] = &["--full-horizon"];
     let mut words = String::new();
-    let mut args = std::env::args().skip(1);
+    let mut args = crate::arguments().into_iter();
     while let Some(arg) = args.next() {
         let named = |flag: &&str| {
             arg == *flag
@@ -216,7 +216,7 @@ fn shell_word(text: &str) -> String {
 /// `--at`, `--budget` and `--seed`).
 fn command_without(flags: &[&str]) -> String {
     let mut words = vec![crate::program().to_string()];
-    let mut args = std::env::args().skip(1);
+    let mut args = crate::arguments().into_iter();
     while let Some(arg) = args.next() {
         if flags.contains(&arg.as_str()) {
             args.next();

@@ -17,7 +17,7 @@ pub(super) fn reproduce(args: ReproduceArgs) -> Result<()> {
         run: run_settings(&args.run),
         // The report names the command line that made it, word for word.
         command: std::iter::once(crate::program().to_string())
-            .chain(std::env::args().skip(1))
+            .chain(crate::arguments())
             .map(|a| shell_word(&a))
             .collect::<Vec<_>>()
             .join(" "),
@@ -129,7 +129,7 @@ pub(super) fn report(args: ReportArgs) -> Result<()> {
         tune_budget: args.tune_budget,
         samples: args.samples,
         command: std::iter::once(crate::program().to_string())
-            .chain(std::env::args().skip(1))
+            .chain(crate::arguments())
             .map(|a| shell_word(&a))
             .collect::<Vec<_>>()
             .join(" "),

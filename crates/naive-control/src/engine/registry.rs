@@ -153,9 +153,11 @@ impl Registry {
             .collect()
     }
 
-    /// Make this the registry every name is resolved in, for the rest of the process. Once:
+    /// Make this the registry every name is resolved in, for the rest of the process; call it
+    /// before anything resolves a name ([`Registry::installed`] installs an empty one). Once:
     /// a second install of other names is refused (names already resolved would mean other
-    /// laws); of the same names it changes nothing.
+    /// laws), and one of the same names keeps the registry installed first, whatever its laws
+    /// and plants are (a program that runs its command line again registers the same ones).
     pub fn install(self) -> Result<(), ConfigError> {
         if INSTALLED
             .get()

@@ -479,11 +479,7 @@ impl PlantSet for PlantModel {
     }
 
     fn is_the_papers(&self) -> bool {
-        match self {
-            PlantModel::Rigid(_) | PlantModel::Appendage(_) => true,
-            PlantModel::Linear(_) => false,
-            PlantModel::Coded(p) => Plant::is_the_papers(p),
-        }
+        !matches!(self, PlantModel::Linear(_) | PlantModel::Coded(_))
     }
 
     fn reference_problem(&self) -> Option<String> {

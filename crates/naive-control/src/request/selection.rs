@@ -1,5 +1,5 @@
-//! Which built-in controllers a job runs, with which parameters: the shared piece of every
-//! request that selects laws by id.
+//! Which controllers a job runs, with which parameters: the shared piece of every request that
+//! selects laws by name (a built-in id, or a law the program registered).
 
 use super::Setting;
 use crate::control::ControllerId;
@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 /// they are wrapped in.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct ControllerSelection {
-    /// comma-separated ids (`None`: the job's default list)
+    /// comma-separated names (`None`: the job's default list)
     pub ids: Option<String>,
     /// `ID.PARAM=VALUE` overrides, which win over the file's
     pub set: Vec<String>,
@@ -54,7 +54,7 @@ impl ControllerSelection {
 /// (Python's `Controller` objects).
 #[derive(Debug, Clone)]
 pub enum Controllers {
-    /// built-in controllers by id
+    /// controllers by name
     Selected(ControllerSelection),
     /// laws given built
     Given(Vec<AnyController>),

@@ -1,4 +1,5 @@
-//! `simulate`: one built-in law's run from one initial condition, its rows and pictures.
+//! `simulate`: one law's run (a built-in id or a registered law) from one initial condition,
+//! its rows and pictures.
 
 use super::{overrides, RunSettings, Setting};
 use crate::engine::{AnyController, LawId};

@@ -171,6 +171,16 @@ impl TuneJob {
                 })
             }
             TuneJob::All { overrides, out } => {
+                if let Some(own) = overrides.iter().find(|o| o.controller.builtin().is_none()) {
+                    return Err(ConfigError::Malformed {
+                        what: Setting::Override.into(),
+                        text: format!("{}.{}={}", own.controller, own.param, own.value),
+                        reason: format!(
+                            "every law's tuning is of the built-in laws, and '{}' is not one",
+                            own.controller
+                        ),
+                    });
+                }
                 crate::report::tuning::check_tuning_dir(&Setting::Out.into(), out)?;
                 let requests = ControllerId::ALL
                     .iter()
@@ -389,7 +399,7 @@ impl TuneSpec {
                 what: Setting::Objective.into(),
                 text: "integrator".into(),
                 reason: Words::new()
-                    .text("it tunes one built-in controller's k_I, without ")
+                    .text("it tunes one controller's k_I, without ")
                     .field(*setting),
             });
         }

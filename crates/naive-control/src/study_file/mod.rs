@@ -46,7 +46,7 @@ pub use crate::report::study_figures::{Figure, FIGURE_FILES, MAX_PORTRAIT_PATHS}
 
 use crate::base::{json_number, InitialPoint};
 use crate::control::{ControllerId, Sensing, StateSpaceMatrices};
-use crate::engine::{AnyController, LawDefinition, LawId};
+use crate::engine::{AnyController, LawDefinition, LawId, Registry};
 use crate::error::{ConfigError, Field as Blamed, LawPart, Matrix, OutputError, Setting, Words};
 use crate::experiment::{initial_conditions, Study, StudyKind, StudyResult, Work};
 use crate::params::{format_number, SearchRange};
@@ -356,7 +356,13 @@ impl StudyFile {
                     .into(),
             });
         }
-        if let Some(plant) = self.plant_echo.as_ref().filter(|p| p.states != 2) {
+        // the tuner's runs start from the paper's (q1, q2), which the plant's initial points
+        // must be
+        if let Some(plant) = self
+            .plant_echo
+            .as_ref()
+            .filter(|_| self.plant.initial_dimension() != 2)
+        {
             return Err(ConfigError::Malformed {
                 what: Setting::Controller.into(),
                 text: name.to_string(),
@@ -370,12 +376,18 @@ impl StudyFile {
         }
         let params = controller.params().clone();
         if controller.builtin().is_none() && params.specs().iter().all(|s| s.search.is_none()) {
+            let registered = Registry::installed().find_law(controller.name()).is_some();
             return Err(ConfigError::Malformed {
                 what: Setting::Controller.into(),
                 text: name.to_string(),
-                reason: "no entry of its matrices is tunable: name the entries to tune and \
-                         their ranges, e.g. tune = { \"d[0][1]\" = [0.1, 10.0] }"
-                    .into(),
+                reason: if registered {
+                    "none of its parameters has a search range: the program's law gives its \
+                     tunable parameters one (ParamSpec::tuned)"
+                } else {
+                    "no entry of its matrices is tunable: name the entries to tune and their \
+                     ranges, e.g. tune = { \"d[0][1]\" = [0.1, 10.0] }"
+                }
+                .into(),
             });
         }
         Ok(TuneRequest {

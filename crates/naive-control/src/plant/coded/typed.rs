@@ -144,15 +144,16 @@ impl<P: Plant + std::fmt::Debug + 'static> Dynamics for Typed<P> {
         self.0.reference_problem()
     }
 
+    /// Never: a plant known by name is the program's own, even the double integrator at
+    /// another mass, so the paper's figures, tunings and checks are not taken for its.
     fn is_the_papers(&self) -> bool {
-        self.0.is_the_papers()
+        false
     }
 
+    /// The plant's own change, its shape checked again: a changed plant may say it uses
+    /// more states or outputs than the one checked when it was registered.
     fn perturbed(&self, change: &Perturbation) -> Result<Option<CodedPlant>, ConfigError> {
-        Ok(self
-            .0
-            .perturbed(change)?
-            .map(|plant| CodedPlant::from_dynamics(Typed(plant))))
+        self.0.perturbed(change)?.map(CodedPlant::of).transpose()
     }
 
     /// Only itself (see [`CodedPlant`]'s equality): a plant of one's own need not compare.
