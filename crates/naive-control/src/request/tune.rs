@@ -623,7 +623,7 @@ mod tests {
         let pd = || TuneTarget::Named("pd".into());
         assert_eq!(
             refusal(&gain(TuneTarget::All)),
-            "malformed objective 'integrator': it tunes one built-in controller's k_I, without all"
+            "malformed objective 'integrator': it tunes one controller's k_I, without all"
         );
         for (spec, without) in [
             (
